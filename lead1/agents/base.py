@@ -1,0 +1,91 @@
+"""The one interface every agent implements, and the registry ``lead1 run --agent`` uses.
+
+The experiment runner drives an agent through epochs like this::
+
+    agent.begin_epoch(percept, epoch_start)          # new epoch, first percept
+    while not done:
+        action = agent.act(percept, reward)          # r_t of the current percept
+        percept, reward, terminated, truncated, info = env.step(action)
+    agent.end_epoch(percept, reward, reached)        # last transition, no action
+
+``act`` receives the reinforcement r_t of the *current* percept (1 iff it is a goal state).
+The first ``act`` of an epoch gets the reward of the start state, which is always 0: a
+start is never a goal state.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Callable
+
+Percept = tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class EpochStart:
+    """What an agent is told when an epoch begins.
+
+    goal_percept: the percept at the goal cell when this epoch's goal is a single state
+        (tasks 1-5 and 8), else None (predicate goals). LEAD1 uses it as the injected goal
+        when ``given_by == "injection"``; ADP knows that identity's reward of 1 from the
+        epoch's start (SPEC section 7); Q-learning ignores it.
+    given_by: "injection" or "reinforcement", as the task says (baselines always use
+        reinforcement, whatever it says).
+    shape: (H, W) of the percept.
+    epoch: 0-based epoch number within the trial.
+    """
+
+    goal_percept: Percept | None
+    given_by: str
+    shape: tuple[int, int]
+    epoch: int
+
+
+class Agent(ABC):
+    """An agent acting in a grid world through percepts and rewards only."""
+
+    name: str = "agent"
+
+    @abstractmethod
+    def begin_epoch(self, percept: Percept, start: EpochStart) -> None:
+        """A new epoch starts in ``percept``; no transition links it to the last epoch."""
+
+    @abstractmethod
+    def act(self, percept: Percept, reward: float) -> str:
+        """Choose an action (``up``, ``down``, ``left``, ``right``) in ``percept``."""
+
+    @abstractmethod
+    def end_epoch(self, percept: Percept, reward: float, reached: bool) -> None:
+        """The epoch ended in ``percept`` (goal reached or step cap): learn from it."""
+
+    def stats(self) -> dict:
+        """Counters for benchmarks and traces (e.g. trees rebuilt); empty by default."""
+        return {}
+
+    def close(self) -> None:
+        """Release what the agent holds (e.g. its Prolog model)."""
+
+
+AgentFactory = Callable[..., Agent]
+_REGISTRY: dict[str, str] = {
+    # name -> "module:Class", imported on demand so `lead1 --help` stays light
+    "lead1": "lead1.agents.lead1:Lead1Agent",
+    "qlearning": "lead1.agents.qlearning:QLearningAgent",
+    "adp": "lead1.agents.adp:ADPAgent",
+}
+
+
+def agent_names() -> list[str]:
+    return list(_REGISTRY)
+
+
+def agent_class(name: str):
+    """The class registered as ``name`` (imported now)."""
+    from importlib import import_module
+
+    from lead1.errors import InputError
+
+    if name not in _REGISTRY:
+        raise InputError(f"unknown agent '{name}': choose one of {', '.join(_REGISTRY)}")
+    module, cls = _REGISTRY[name].split(":")
+    return getattr(import_module(module), cls)

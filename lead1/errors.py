@@ -1,0 +1,34 @@
+"""Exceptions that carry one clear, user-facing message to the CLI.
+
+Nothing below the CLI prints or exits: modules raise these, and ``lead1.cli`` turns them
+into a single line on stderr and a non-zero exit.
+"""
+
+
+class Lead1Error(Exception):
+    """Base class: the message is what the user sees."""
+
+
+class InputError(Lead1Error):
+    """Bad input: a task file, transitions line, model file or parameter.
+
+    Build the message with :func:`where` so it names the file and the line or field.
+    """
+
+
+class PrologError(Lead1Error):
+    """An error raised inside Prolog, with Prolog's own message."""
+
+
+class SetupError(Lead1Error):
+    """The environment cannot run LEAD1 (e.g. no compatible SWI-Prolog)."""
+
+
+def where(path, line=None, field=None) -> str:
+    """``file:line`` or ``file: field 'x'`` prefix for an error message."""
+    s = str(path)
+    if line is not None:
+        s += f":{line}"
+    if field is not None:
+        s += f": field '{field}'"
+    return s
