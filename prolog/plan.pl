@@ -1,0 +1,109 @@
+/*  LEAD1 planner: breadth-first search over a world model's predictions.
+*/
+:- module(plan,
+          [ plan/5                      % +Model, +Start, +Goal, +Options, -Result
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(option)).
+:- use_module(library(apply)).
+
+/** <module> Breadth-first planning over predicted percepts
+
+The planner of LEAD1 (paper section 3.3): a breadth-first, depth-limited search in the
+space of the agent's percepts, from the current percept, whose successors are the world
+model's predictions, returning a shortest action sequence to a percept that passes the
+goal test. The whole plan comes back in one call.
+
+A wrong model invents a new percept at almost every step, so pruning duplicate percepts
+does not bound the search: the number of expanded nodes is capped as well.
+
+Unknown cells: a predicted percept may hold the atom `unknown` where a tree gives no
+prediction. Such a percept stays in the search (its known cells still carry information,
+and the trees may still predict from them), but `unknown` equals no label: an injected
+goal percept is reached only by a prediction that matches it cell for cell, and a learned
+goal test sees `unknown` as a label that is none of the vocabulary. A prediction that
+equals its parent percept (a move the model says is blocked) is not a new node.
+*/
+
+:- meta_predicate plan(+, +, +, :, -).
+
+%!  plan(+Model, +Start:list, +Goal, +Options, -Result:dict) is det.
+%
+%   Search a shortest action sequence from percept Start to a percept satisfying Goal:
+%
+%     - percept(GoalPercept): equality with an injected goal percept;
+%     - learned: goal:goal_holds(Model, Percept), the induced goal test.
+%
+%   Options:
+%     - depth(D): depth limit (default 15, paper footnote 8)
+%     - node_cap(N): most nodes expanded (default 20000)
+%     - actions(As): the actions to try, in order (default up, down, left, right)
+%     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
+%       tree:predict_percept(Model, Percept, Action, Next) (for tests)
+%
+%   Result is a dict `_{status:S, actions:As, nodes:N, depth:D}` where S is `found`
+%   (As is the plan), `none` (the reachable predicted space holds no goal within the
+%   depth limit) or `capped` (the node cap stopped the search). As is [] unless found.
+plan(Model, Start, Goal, M:Options, Result) :-
+    option(depth(MaxDepth), Options, 15),
+    option(node_cap(Cap), Options, 20000),
+    option(actions(Actions), Options, [up, down, left, right]),
+    (   option(successor(Succ), Options)
+    ->  Step = call(M:Succ)
+    ;   Step = tree:predict_percept(Model)
+    ),
+    goal_check(Goal, Model, Check),
+    trie_new(Seen),
+    trie_insert(Seen, Start),
+    catch(bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes),
+          E, (trie_destroy(Seen), throw(E))),
+    trie_destroy(Seen),
+    length(Plan, Len),
+    Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len}.
+
+goal_check(percept(G), _, equal(G)) :- !.
+goal_check(learned, Model, learned(Model)) :- !.
+goal_check(Goal, _, _) :-
+    domain_error(plan_goal, Goal).
+
+satisfies(equal(G), P) :- P == G.
+satisfies(learned(Model), P) :- goal:goal_holds(Model, P).
+
+%   bfs(+Layer, +Depth, ...): Layer holds Percept-ReversedActions pairs at Depth.
+bfs([], _, _, _, _, _, _, _, N, none, [], N) :- !.
+bfs(_, D, Max, _, _, _, _, _, N, none, [], N) :-
+    D >= Max, !.
+bfs(Layer, D, Max, Cap, Actions, Step, Check, Seen, N0, Status, Plan, N) :-
+    expand_layer(Layer, Actions, Step, Check, Seen, Cap, N0, N1, Next, Found),
+    (   Found = found(Rev)
+    ->  reverse(Rev, Plan), Status = found, N = N1
+    ;   Found == capped
+    ->  Status = capped, Plan = [], N = N1
+    ;   D1 is D + 1,
+        bfs(Next, D1, Max, Cap, Actions, Step, Check, Seen, N1, Status, Plan, N)
+    ).
+
+%   expand_layer(+Layer, ..., -NextLayer, -Found): Found is found(RevPlan), capped or none.
+expand_layer([], _, _, _, _, _, N, N, [], none).
+expand_layer([P-Rev|Layer], Actions, Step, Check, Seen, Cap, N0, N, Next, Found) :-
+    (   N0 >= Cap
+    ->  N = N0, Next = [], Found = capped
+    ;   N1 is N0 + 1,
+        expand_node(Actions, P, Rev, Step, Check, Seen, Next, Next1, F),
+        (   F = found(_)
+        ->  N = N1, Next1 = [], Found = F
+        ;   expand_layer(Layer, Actions, Step, Check, Seen, Cap, N1, N, Next1, Found)
+        )
+    ).
+
+expand_node([], _, _, _, _, _, Next, Next, none).
+expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
+    call(Step, P, A, Q),
+    (   Q \== P, trie_insert(Seen, Q)
+    ->  (   satisfies(Check, Q)
+        ->  Next = Tail, Found = found([A|Rev])
+        ;   Next = [Q-[A|Rev]|Next1],
+            expand_node(As, P, Rev, Step, Check, Seen, Next1, Tail, Found)
+        )
+    ;   expand_node(As, P, Rev, Step, Check, Seen, Next, Tail, Found)
+    ).

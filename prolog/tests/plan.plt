@@ -1,0 +1,55 @@
+:- use_module('../plan').
+
+%   A toy model on a 5x5 grid of positions, percept [Row, Col]; a wall at row 2 col 1..3.
+toy([R, C], A, [R1, C1]) :-
+    move(A, R, C, R2, C2),
+    (   R2 >= 0, R2 < 5, C2 >= 0, C2 < 5, \+ wall(R2, C2)
+    ->  R1 = R2, C1 = C2
+    ;   R1 = R, C1 = C
+    ).
+move(up, R, C, R1, C) :- R1 is R - 1.
+move(down, R, C, R1, C) :- R1 is R + 1.
+move(left, R, C, R, C1) :- C1 is C - 1.
+move(right, R, C, R, C1) :- C1 is C + 1.
+wall(2, C) :- between(0, 3, C).
+
+%   An "invented" model: every prediction is new, as a wrong model's are.
+fresh([N], A, [N1]) :-
+    nth0(I, [up, down, left, right], A), !,
+    N1 is N * 4 + I + 1.
+
+:- begin_tests(plan).
+
+test(shortest_plan) :-
+    plan(m, [0, 0], percept([4, 0]), [successor(toy)], R),
+    R.status == found,
+    length(R.actions, 12),           % around the wall: right*4, down*4, left*4
+    foldl([A, P0, P]>>toy(P0, A, P), R.actions, [0, 0], End),
+    End == [4, 0].
+
+test(already_adjacent) :-
+    plan(m, [0, 0], percept([0, 1]), [successor(toy)], R),
+    assertion(R.actions == [right]).
+
+test(unreachable_goal_is_none) :-
+    plan(m, [0, 0], percept([2, 0]), [successor(toy)], R),
+    assertion(R.status == none),
+    assertion(R.actions == []).
+
+test(depth_limit) :-
+    plan(m, [0, 0], percept([4, 0]), [successor(toy), depth(5)], R),
+    assertion(R.status == none).
+
+test(node_cap_stops_invented_percepts) :-
+    plan(m, [0], percept([-1]), [successor(fresh), node_cap(50)], R),
+    assertion(R.status == capped),
+    assertion(R.nodes == 50).
+
+test(bad_goal, [error(domain_error(plan_goal, foo))]) :-
+    plan(m, [0, 0], foo, [successor(toy)], _).
+
+test(depth_reported) :-
+    plan(m, [0, 0], percept([1, 1]), [successor(toy)], R),
+    assertion(R.depth == 2).
+
+:- end_tests(plan).
