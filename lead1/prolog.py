@@ -43,7 +43,8 @@ def _recorded_home() -> str | None:
 
 
 def _swipl_summary() -> str:
-    exe = shutil.which("swipl")
+    venv_swipl = Path(sys.prefix) / "bin" / "swipl"
+    exe = str(venv_swipl) if venv_swipl.exists() else shutil.which("swipl")
     if not exe:
         return "no swipl on PATH"
     try:
@@ -74,8 +75,10 @@ def _check_home_before_import() -> None:
         [sys.executable, "-c", "import janus_swi as j; j.query_once('true')"],
         capture_output=True, text=True, timeout=60, env=os.environ.copy())
     if probe.returncode != 0:
-        tail = (probe.stderr.strip().splitlines() or ["(no message)"])[-1]
-        raise SetupError(f"janus-swi cannot start SWI-Prolog ({tail}). {_fix_hint()}")
+        lines = [ln.strip(" \t[]") for ln in probe.stderr.strip().splitlines() if ln.strip()]
+        tail = lines[-1] if lines else f"exit status {probe.returncode}"
+        where = f" with SWI_HOME_DIR={home}" if home else ""
+        raise SetupError(f"janus-swi cannot start SWI-Prolog{where} ({tail}). {_fix_hint()}")
 
 
 def janus():
@@ -138,15 +141,5 @@ def consult(path: str | Path) -> None:
 
 
 def _message(e: Exception) -> str:
-    """Prolog's own message for an exception term, as print_message would say it."""
-    text = str(e)
-    try:
-        import janus_swi as j
-        term = e.term() if hasattr(e, "term") else None
-        if term is not None:
-            r = j.query_once("message_to_codes(T, _, C), string_codes(S, C)", {"T": term})
-            if r.get("truth"):
-                return r["S"]
-    except Exception:  # pragma: no cover - best effort only
-        pass
-    return text
+    """Prolog's own message: janus formats the exception term as print_message does."""
+    return str(e)
