@@ -1,0 +1,379 @@
+"""The verdict table and Figure 8, computed from results rows (SPEC sections 3 and 8).
+
+Pure functions from rows to text, plus the drawing of the performance curves. A results
+row is ``{"task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached"}``;
+``task`` is the task's name (``"task01"`` ... ``"task10"``) and ``agent`` one of the labels
+of :data:`AGENT_LABELS` (``lead1-shallowest`` is LEAD1 run with ``search="shallowest"``).
+
+matplotlib is imported only by the plotting functions, through its object-oriented API
+(``matplotlib.figure.Figure``, which renders PNG with the Agg backend), so no GUI backend
+and no ``pyplot`` global state is ever involved.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable
+
+from lead1.errors import InputError, where
+
+#: how many final epochs of every trial the verdict looks at
+LAST = 50
+#: "solved": pooled actions of the last epochs at most this many times their optimal lengths
+SOLVED_RATIO = 1.5
+#: sliding window of the curves (paper Fig. 8)
+WINDOW = 20
+
+#: the agents of the main table, in the order the table lists them
+MAIN_AGENTS = ("lead1", "adp", "qlearning")
+#: LEAD1 in the shallowest-first tree-search order: the second table
+SHALLOWEST = "lead1-shallowest"
+AGENT_LABELS = {"lead1": "LEAD1", "adp": "ADP", "qlearning": "Q-learning",
+                SHALLOWEST: "LEAD1 (shallowest)"}
+
+_ROW_FIELDS = ("task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
+
+
+def paper_verdict(task: int, agent: str) -> bool:
+    """Whether the paper reports ``agent`` solving task number ``task`` (SPEC section 3).
+
+    Tasks 1-4: all three solve. Q-learning fails the changing-goal tasks 5 and 8-10 (and so
+    solves 6-7, the paper naming only those as its failures); ADP solves 5 but fails 8-10;
+    LEAD1 solves all ten.
+    """
+    if agent in ("lead1", SHALLOWEST):
+        return True
+    if agent == "qlearning":
+        return task not in (5, 8, 9, 10)
+    if agent == "adp":
+        return task not in (8, 9, 10)
+    raise ValueError(f"no paper verdict for agent '{agent}'")
+
+
+def task_number(name: str) -> int | None:
+    """10 for ``"task10"``; None for a task name that is not one of the paper's ten."""
+    m = re.fullmatch(r"task0*(\d+)", name)
+    if m and 1 <= int(m.group(1)) <= 10:
+        return int(m.group(1))
+    return None
+
+
+# --- reading results ------------------------------------------------------------------
+
+def parse_results(path: str | os.PathLike) -> tuple[list[dict], int, bool]:
+    """The rows of a results file, the byte length of its whole lines, whether a tail was cut.
+
+    A last line without its newline (a write cut short by a kill) is not a row: it is left
+    out and reported through the third value, and the second value is where the file's
+    whole lines end (what a resuming writer truncates to). Any other line that is not a
+    valid row raises :class:`InputError` naming the file and line.
+    """
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as e:
+        raise InputError(f"{p}: cannot read results file: {e.strerror or e}") from e
+    end = data.rfind(b"\n") + 1  # 0 when there is no whole line at all
+    cut = end < len(data)
+    rows = []
+    for n, raw in enumerate(data[:end].split(b"\n")[:-1], start=1):
+        if not raw.strip():
+            continue
+        try:
+            obj = json.loads(raw.decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise InputError(f"{where(p, n)}: not a JSON object: {e}") from e
+        rows.append(_check_row(obj, p, n))
+    return rows, end, cut
+
+
+def _check_row(obj, path, line) -> dict:
+    if not isinstance(obj, dict):
+        raise InputError(f"{where(path, line)}: a results row must be a JSON object")
+    for f in _ROW_FIELDS:
+        if f not in obj:
+            raise InputError(f"{where(path, line, f)}: missing in results row")
+    for f in ("task", "agent"):
+        if not isinstance(obj[f], str):
+            raise InputError(f"{where(path, line, f)}: must be a string, not {obj[f]!r}")
+    for f in ("trial", "seed", "epoch", "actions", "optimal"):
+        v = obj[f]
+        if isinstance(v, bool) or not isinstance(v, int) or (v < 0 and f != "seed"):
+            raise InputError(f"{where(path, line, f)}: must be a non-negative integer, "
+                             f"not {v!r}")
+    if not isinstance(obj["reached"], bool):
+        raise InputError(f"{where(path, line, 'reached')}: must be true or false, "
+                         f"not {obj['reached']!r}")
+    return obj
+
+
+def read_results(path: str | os.PathLike) -> list[dict]:
+    """The rows of a results file (a cut last line ignored; see :func:`parse_results`)."""
+    return parse_results(path)[0]
+
+
+# --- the verdict table ----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Summary:
+    """One (task, agent) over its trials' last :data:`LAST` epochs."""
+
+    task: str
+    agent: str
+    trials: int
+    actions_mean: float     # mean over trials of each trial's mean actions
+    actions_spread: float   # sample standard deviation of those trial means (0 for 1 trial)
+    optimal_mean: float     # mean optimal length of the same epochs, pooled
+    ratio: float            # pooled sum of actions / pooled sum of optimal lengths
+
+    @property
+    def solved(self) -> bool:
+        return self.ratio <= SOLVED_RATIO
+
+
+def _by_trial(rows: Iterable[dict]) -> dict[tuple[str, str], dict[tuple[int, int], list[dict]]]:
+    out: dict = {}
+    for r in rows:
+        out.setdefault((r["task"], r["agent"]), {}).setdefault(
+            (r["trial"], r["seed"]), []).append(r)
+    return out
+
+
+def summarize(rows: Iterable[dict], last: int = LAST) -> dict[tuple[str, str], Summary]:
+    """Per (task, agent): the statistics of the last ``last`` epochs of every trial.
+
+    A trial with fewer epochs contributes all it has (tiny test runs).
+    """
+    out = {}
+    for (task, agent), trials in _by_trial(rows).items():
+        means, tot_a, tot_o, n_ep = [], 0, 0, 0
+        for key in sorted(trials):
+            tail = sorted(trials[key], key=lambda r: r["epoch"])[-last:]
+            a = sum(r["actions"] for r in tail)
+            o = sum(r["optimal"] for r in tail)
+            means.append(a / len(tail))
+            tot_a, tot_o, n_ep = tot_a + a, tot_o + o, n_ep + len(tail)
+        m = sum(means) / len(means)
+        sd = (math.sqrt(sum((x - m) ** 2 for x in means) / (len(means) - 1))
+              if len(means) > 1 else 0.0)
+        out[(task, agent)] = Summary(task, agent, len(means), m, sd, tot_o / n_ep,
+                                     tot_a / tot_o if tot_o else math.inf)
+    return out
+
+
+def _task_order(tasks: Iterable[str]) -> list[str]:
+    return sorted(set(tasks), key=lambda t: (task_number(t) is None, task_number(t) or 0, t))
+
+
+def _verdict(solved: bool) -> str:
+    return "solved" if solved else "failed"
+
+
+def _task_cell(task: str) -> str:
+    n = task_number(task)
+    return str(n) if n is not None else task
+
+
+def verdict_table(rows: Iterable[dict]) -> str:
+    """table.md: the verdict table against the paper, then LEAD1's two search orders.
+
+    The first line says how many of the (task, agent) verdicts of the main table match the
+    paper's: "k of 30" for a full run, fewer for runs of fewer tasks or agents.
+    """
+    s = summarize(rows)
+    tasks = _task_order(t for t, _ in s)
+    main = [(t, a) for t in tasks for a in MAIN_AGENTS if (t, a) in s]
+    judged = [(t, a) for t, a in main if task_number(t) is not None]
+    matches = sum(s[k].solved == paper_verdict(task_number(k[0]), k[1]) for k in judged)
+    first = f"{matches} of {len(judged)} verdicts match the paper"
+    if len(judged) < 30:
+        first += (f" (a partial run: {30 - len(judged)} of the paper's 30 task-agent pairs "
+                  f"have no results here)")
+    out = [first, ""]
+    out += [f"Mean actions per epoch over the last {LAST} epochs of every trial (mean ± sample "
+            f"standard deviation over trials), mean optimal length of the same epochs, and "
+            f"their ratio (pooled over trials). Solved: ratio <= {SOLVED_RATIO}. LEAD1 uses "
+            f"the paper's tree-search order.", ""]
+    out += ["| task | agent | trials | actions | optimal | ratio | ours | paper | match |",
+            "|---:|---|---:|---:|---:|---:|---|---|---|"]
+    for t, a in main:
+        x = s[(t, a)]
+        n = task_number(t)
+        if n is None:
+            paper, match = "-", "-"
+        else:
+            p = paper_verdict(n, a)
+            paper, match = _verdict(p), ("yes" if p == x.solved else "**no**")
+        out.append(f"| {_task_cell(t)} | {AGENT_LABELS[a]} | {x.trials} | "
+                   f"{x.actions_mean:.2f} ± {x.actions_spread:.2f} | {x.optimal_mean:.2f} | "
+                   f"{x.ratio:.2f} | {_verdict(x.solved)} | {paper} | {match} |")
+    pairs = [t for t in tasks if (t, "lead1") in s or (t, SHALLOWEST) in s]
+    if any((t, SHALLOWEST) in s for t in pairs):
+        out += ["", "## LEAD1: the paper's tree-search order beside `shallowest`", ""]
+        out += ["| task | paper order: actions | ratio | verdict "
+                "| shallowest: actions | ratio | verdict |",
+                "|---:|---:|---:|---|---:|---:|---|"]
+        for t in pairs:
+            cells = []
+            for a in ("lead1", SHALLOWEST):
+                x = s.get((t, a))
+                cells += (["-", "-", "-"] if x is None else
+                          [f"{x.actions_mean:.2f} ± {x.actions_spread:.2f}", f"{x.ratio:.2f}",
+                           _verdict(x.solved)])
+            out.append(f"| {_task_cell(t)} | " + " | ".join(cells) + " |")
+    others = sorted({a for _, a in s} - set(MAIN_AGENTS) - {SHALLOWEST})
+    if others:
+        out += ["", f"Rows of other agents, not judged: {', '.join(others)}."]
+    return "\n".join(out) + "\n"
+
+
+# --- Figure 8 -------------------------------------------------------------------------
+
+#: (label, matplotlib style) of the curves, as in the paper's Figure 8
+CURVES = (("lead1", {"color": "black", "linestyle": "-", "linewidth": 1.4}),
+          ("adp", {"color": "black", "linestyle": "--", "linewidth": 1.2}),
+          ("qlearning", {"color": "0.6", "linestyle": "-", "linewidth": 1.2}))
+OPTIMAL_STYLE = {"color": "black", "linestyle": ":", "linewidth": 0.9}
+
+
+def sliding_mean(values: list[float], window: int = WINDOW) -> list[float]:
+    """Trailing mean over ``window`` values (fewer at the start, where fewer exist)."""
+    out, acc = [], 0.0
+    for i, v in enumerate(values):
+        acc += v
+        if i >= window:
+            acc -= values[i - window]
+        out.append(acc / min(i + 1, window))
+    return out
+
+
+def curve(rows: Iterable[dict], field: str = "actions",
+          window: int = WINDOW) -> tuple[list[int], list[float]]:
+    """Epochs (1-based) and the sliding mean over ``window`` of the mean over trials of
+    ``field`` at each epoch; an epoch counts only the trials that have it."""
+    per: dict[int, list[float]] = {}
+    for r in rows:
+        per.setdefault(r["epoch"], []).append(r[field])
+    epochs = sorted(per)
+    means = [sum(per[e]) / len(per[e]) for e in epochs]
+    return [e + 1 for e in epochs], sliding_mean(means, window)
+
+
+def _draw_panel(ax, task: str, rows: list[dict]) -> None:
+    n = task_number(task)
+    ax.set_title(f"Task No. {n}" if n is not None else task, fontsize=10)
+    for agent, style in CURVES:
+        sub = [r for r in rows if r["agent"] == agent]
+        if sub:
+            x, y = curve(sub)
+            ax.plot(x, y, label=AGENT_LABELS[agent], **style)
+    # the optimal line: the epochs' optimal lengths are the same for every agent of a
+    # (task, trial) seed; take them from all rows of the main agents
+    base = [r for r in rows if r["agent"] in MAIN_AGENTS] or rows
+    x, y = curve(_dedupe_optimal(base), field="optimal")
+    ax.plot(x, y, label="optimal", **OPTIMAL_STYLE)
+    ax.set_xlabel("epoch", fontsize=8)
+    ax.set_ylabel(f"actions (mean of {WINDOW})", fontsize=8)
+    ax.set_ylim(bottom=0)
+    ax.set_xlim(left=1)
+    ax.tick_params(labelsize=7)
+
+
+def _dedupe_optimal(rows: list[dict]) -> list[dict]:
+    """One row per (trial, seed, epoch): agents on the same seed share the epoch's world."""
+    seen = {}
+    for r in rows:
+        seen.setdefault((r["trial"], r["seed"], r["epoch"]), r)
+    return list(seen.values())
+
+
+def _save_atomic(fig, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fig.savefig(fh, format="png", dpi=110)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def plot_file_name(task: str) -> str:
+    """``task-08.png`` for ``task08``; ``task-NAME.png`` for a task outside the ten."""
+    n = task_number(task)
+    return f"task-{n:02d}.png" if n is not None else f"task-{task}.png"
+
+
+def plot_figures(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]:
+    """DIR/task-NN.png for every task in ``rows`` and DIR/fig8.png with the paper's ten
+    tasks as panels (2 x 5; a panel without results says so). Returns the files written."""
+    from matplotlib.figure import Figure
+
+    rows = list(rows)
+    out = Path(out_dir)
+    by_task: dict[str, list[dict]] = {}
+    for r in rows:
+        by_task.setdefault(r["task"], []).append(r)
+    tasks = _task_order(by_task)
+    written = []
+    for t in tasks:
+        fig = Figure(figsize=(5, 3.4))
+        ax = fig.add_subplot()
+        _draw_panel(ax, t, by_task[t])
+        ax.legend(fontsize=7, frameon=False)
+        fig.tight_layout()
+        _save_atomic(fig, out / plot_file_name(t))
+        written.append(out / plot_file_name(t))
+    fig = Figure(figsize=(20, 7.5))
+    axes = fig.subplots(2, 5).ravel()
+    panels = {task_number(t): t for t in tasks if task_number(t) is not None}
+    for i, ax in enumerate(axes):
+        t = panels.get(i + 1)
+        if t is None:
+            ax.set_title(f"Task No. {i + 1}", fontsize=10)
+            ax.text(0.5, 0.5, "no results", ha="center", va="center",
+                    transform=ax.transAxes, color="0.5")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            continue
+        _draw_panel(ax, t, by_task[t])
+    from matplotlib.lines import Line2D
+
+    keys = [(AGENT_LABELS[a], st) for a, st in CURVES] + [("optimal", OPTIMAL_STYLE)]
+    fig.legend([Line2D([], [], **st) for _, st in keys], [k for k, _ in keys],
+               loc="lower center", ncol=len(keys), frameon=False)
+    fig.suptitle("Figure 8: actions per epoch (sliding window of 20, mean over trials)")
+    fig.tight_layout(rect=(0, 0.05, 1, 0.96))
+    _save_atomic(fig, out / "fig8.png")
+    written.append(out / "fig8.png")
+    return written
+
+
+def write_report(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]:
+    """DIR/table.md and the figures, from ``rows``. Returns the files written."""
+    rows = list(rows)
+    if not rows:
+        raise InputError("no results rows to report on")
+    out = Path(out_dir)
+    write_text_atomic(out / "table.md", verdict_table(rows))
+    return [out / "table.md", *plot_figures(rows, out)]

@@ -1,0 +1,143 @@
+"""The verdict table (golden text on a hand-made results file) and Figure 8's files."""
+from __future__ import annotations
+
+import json
+import shutil
+
+import pytest
+from click.testing import CliRunner
+
+from lead1 import report
+from lead1.cli import main
+from lead1.errors import InputError
+
+DATA = "tests/data/report_results.jsonl"
+GOLDEN = "tests/data/report_table.md"
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture
+def rows(root):
+    return report.read_results(root / DATA)
+
+
+def test_table_matches_golden_text(root, rows):
+    assert report.verdict_table(rows) == (root / GOLDEN).read_text(encoding="utf-8")
+
+
+def test_summary_uses_the_last_50_epochs_pooled(rows):
+    s = report.summarize(rows)
+    # task05 lead1: 55 epochs, the first 5 at the step cap (200); the last 50 take one
+    # action more than their optimal lengths 3, 4, 5, ... which sum to 200: 250 / 200
+    t5 = s[("task05", "lead1")]
+    assert (t5.trials, t5.actions_mean, t5.optimal_mean, t5.ratio) == (1, 5.0, 4.0, 1.25)
+    assert t5.solved
+    # task01 qlearning: trials of 24 and 12 actions over 3 epochs of optimal 2
+    q = s[("task01", "qlearning")]
+    assert (q.actions_mean, q.ratio, q.solved) == (6.0, 3.0, False)
+    assert q.actions_spread == pytest.approx(8 ** 0.5)
+
+
+def test_solved_is_pooled_not_per_trial():
+    # one trial at ratio 2.0 (a detour on a 2-step task) and one at 1.0: pooled 1.5, solved
+    rows = [dict(task="task01", agent="adp", trial=k, seed=k, epoch=0, actions=a,
+                 optimal=2, reached=True) for k, a in enumerate((4, 2))]
+    s = report.summarize(rows)[("task01", "adp")]
+    assert s.ratio == 1.5 and s.solved
+
+
+def test_paper_verdicts_are_those_of_spec_section_3():
+    failed = {a: {t for t in range(1, 11) if not report.paper_verdict(t, a)}
+              for a in ("lead1", "adp", "qlearning")}
+    assert failed == {"lead1": set(), "adp": {8, 9, 10}, "qlearning": {5, 8, 9, 10}}
+
+
+def test_full_run_first_line_counts_30(rows):
+    # every task x main agent solved at the optimum: the paper's failures do not match
+    full = [dict(task=f"task{t:02d}", agent=a, trial=0, seed=0, epoch=0, actions=3,
+                 optimal=3, reached=True) for t in range(1, 11) for a in report.MAIN_AGENTS]
+    first = report.verdict_table(full).splitlines()[0]
+    assert first == "23 of 30 verdicts match the paper"
+
+
+def test_sliding_mean_is_trailing_with_short_start():
+    assert report.sliding_mean([1, 2, 3, 5], window=2) == [1, 1.5, 2.5, 4]
+
+
+def test_curve_averages_trials_then_windows():
+    rows = [dict(epoch=e, actions=a) for e, a in [(0, 2), (0, 4), (1, 6), (1, 6)]]
+    assert report.curve(rows, window=2) == ([1, 2], [3.0, 4.5])
+
+
+def test_cut_last_line_is_ignored(tmp_path, root):
+    text = (root / DATA).read_text()
+    p = tmp_path / "r.jsonl"
+    p.write_text(text + '{"task": "task01", "agent": "ad')
+    rows, end, cut = report.parse_results(p)
+    assert cut and end == len(text.encode())
+    assert rows == report.read_results(root / DATA)
+
+
+def test_bad_line_names_file_and_line(tmp_path):
+    p = tmp_path / "r.jsonl"
+    good = dict(task="task01", agent="adp", trial=0, seed=0, epoch=0, actions=2, optimal=2,
+                reached=True)
+    p.write_text(json.dumps(good) + "\nnot json\n" + json.dumps(good) + "\n")
+    with pytest.raises(InputError, match=r"r\.jsonl:2: not a JSON object"):
+        report.parse_results(p)
+    bad = dict(good)
+    del bad["optimal"]
+    p.write_text(json.dumps(good) + "\n" + json.dumps(bad) + "\n")
+    with pytest.raises(InputError, match=r"r\.jsonl:2: field 'optimal'"):
+        report.parse_results(p)
+
+
+def test_panel_styles_are_the_papers(rows):
+    from matplotlib.figure import Figure
+
+    ax = Figure().add_subplot()
+    report._draw_panel(ax, "task01", [r for r in rows if r["task"] == "task01"])
+    styles = {ln.get_label(): (ln.get_color(), ln.get_linestyle()) for ln in ax.get_lines()}
+    assert styles == {"LEAD1": ("black", "-"), "ADP": ("black", "--"),
+                      "Q-learning": ("0.6", "-"), "optimal": ("black", ":")}
+    (opt,) = [ln for ln in ax.get_lines() if ln.get_label() == "optimal"]
+    assert list(opt.get_ydata()) == [2.0, 2.0, 2.0]
+
+
+def _assert_png(path):
+    import matplotlib.image as mpimg
+
+    assert path.read_bytes()[:8] == PNG_SIGNATURE
+    img = mpimg.imread(path)
+    assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100
+
+
+def test_write_report_writes_table_and_valid_pngs(tmp_path, rows):
+    files = report.write_report(rows, tmp_path)
+    names = sorted(f.name for f in files)
+    assert names == ["fig8.png", "table.md", "task-01.png", "task-05.png",
+                     "task-corridor.png"]
+    for f in files:
+        if f.suffix == ".png":
+            _assert_png(f)
+    assert sorted(p.name for p in tmp_path.iterdir()) == names  # no temporary files left
+
+
+def test_plot_command(tmp_path, root):
+    res = tmp_path / "r.jsonl"
+    shutil.copy(root / DATA, res)
+    with open(res, "a") as fh:
+        fh.write('{"task": "tas')
+    out = tmp_path / "out"
+    r = CliRunner().invoke(main, ["plot", str(res), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "ignored a cut last line" in r.output
+    assert (out / "table.md").read_text() == (root / GOLDEN).read_text()
+    _assert_png(out / "fig8.png")
+
+
+def test_plot_command_missing_file_is_one_error(tmp_path):
+    r = CliRunner().invoke(main, ["plot", str(tmp_path / "none.jsonl"), "--out",
+                                  str(tmp_path)])
+    assert r.exit_code == 1
+    assert r.output.startswith("lead1: error: ") and r.output.count("\n") == 1
