@@ -1,0 +1,213 @@
+"""Tabular Q-learning over percept identities (the paper's model-free baseline, SPEC 7).
+
+The whole percept tuple is one state identity: two percepts that differ in one cell are
+two unrelated states, which is why this agent cannot transfer to a new layout. Q-values
+start at 0 and live in one table for the whole run (across epochs and worlds).
+
+Update (Watkins & Dayan), on each transition ``s --a--> s'`` with the reward ``r`` of
+``s'`` (1 iff ``s'`` is a goal state)::
+
+    Q(s, a) += alpha * (r + gamma * max_b Q(s', b) - Q(s, a))     s' not terminal
+    Q(s, a) += alpha * (r - Q(s, a))                              s' a goal (terminal)
+
+An epoch cut by the step cap is not terminal: its last transition bootstraps from
+``s'``. Actions are epsilon-greedy; ties between greedy actions (e.g. the four zeros of a
+new state) are broken uniformly at random from the agent's seeded generator.
+
+The goal reaches this agent through the reward only: ``EpochStart.goal_percept`` is
+ignored (paper footnote 13; SPEC section 7).
+
+The module also holds :func:`make_params`, the parameter parsing/validation both
+baselines share.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from lead1.agents.base import Agent, EpochStart, Percept
+from lead1.errors import InputError
+from lead1.world import ACTIONS
+
+_N_ACTIONS = len(ACTIONS)
+
+
+def make_params(cls, params: dict | None, agent: str):
+    """Build the hyperparameter dataclass ``cls`` from ``params`` and validate it.
+
+    Values may be numbers or the strings a command line gives (``"0.5"``, ``"true"``).
+    Raises :class:`InputError` naming the agent and the parameter on an unknown name, a
+    value of the wrong type, or one outside its range (``cls.validate``).
+    """
+    params = dict(params or {})
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    kwargs = {}
+    for key, value in params.items():
+        if key not in fields:
+            raise InputError(
+                f"{agent}: unknown parameter '{key}' (parameters: {', '.join(fields)})")
+        kwargs[key] = _coerce(agent, key, fields[key].type, value)
+    p = cls(**kwargs)
+    p.validate(agent)
+    return p
+
+
+def _coerce(agent: str, key: str, typ, value):
+    typ = typ if isinstance(typ, str) else getattr(typ, "__name__", str(typ))
+    bad = InputError(f"{agent}: parameter '{key}' must be {typ}, got {value!r}")
+    if typ == "bool":
+        if isinstance(value, bool):
+            return value
+        if isinstance(value, str) and value.lower() in ("true", "false", "1", "0", "yes", "no"):
+            return value.lower() in ("true", "1", "yes")
+        raise bad
+    if typ == "int":
+        if isinstance(value, bool):
+            raise bad
+        if isinstance(value, (int, np.integer)):
+            return int(value)
+        if isinstance(value, str):
+            try:
+                return int(value)
+            except ValueError:
+                raise bad from None
+        raise bad
+    if typ == "float":
+        if isinstance(value, bool):
+            raise bad
+        if isinstance(value, (int, float, np.integer, np.floating)):
+            v = float(value)
+        elif isinstance(value, str):
+            try:
+                v = float(value)
+            except ValueError:
+                raise bad from None
+        else:
+            raise bad
+        if not math.isfinite(v):
+            raise bad
+        return v
+    return value
+
+
+def _check_range(agent: str, key: str, value: float, lo: float, hi: float,
+                 lo_open: bool = False) -> None:
+    ok = (value > lo if lo_open else value >= lo) and value <= hi
+    if not ok:
+        left = "(" if lo_open else "["
+        raise InputError(
+            f"{agent}: parameter '{key}' must be in {left}{lo:g}, {hi:g}], got {value:g}")
+
+
+@dataclass(frozen=True)
+class QLearningParams:
+    """Hyperparameters of :class:`QLearningAgent` (defaults per SPEC section 7).
+
+    learning_rate: alpha in (0, 1]. 1.0 suits a deterministic world (a reference
+        Q-learner with 0.5 failed task 4 in 500 epochs).
+    discount: gamma in [0, 1].
+    epsilon: probability in [0, 1] of a uniformly random action, at the first epoch.
+    epsilon_decay: in (0, 1]; epoch e (0-based) explores with
+        ``max(epsilon_min, epsilon * epsilon_decay ** e)``. 1.0 (default): no decay.
+    epsilon_min: floor in [0, 1] of the decayed exploration rate.
+    """
+
+    learning_rate: float = 1.0
+    discount: float = 0.95
+    epsilon: float = 0.1
+    epsilon_decay: float = 1.0
+    epsilon_min: float = 0.0
+
+    def validate(self, agent: str = "qlearning") -> None:
+        _check_range(agent, "learning_rate", self.learning_rate, 0.0, 1.0, lo_open=True)
+        _check_range(agent, "discount", self.discount, 0.0, 1.0)
+        _check_range(agent, "epsilon", self.epsilon, 0.0, 1.0)
+        _check_range(agent, "epsilon_decay", self.epsilon_decay, 0.0, 1.0, lo_open=True)
+        _check_range(agent, "epsilon_min", self.epsilon_min, 0.0, 1.0)
+
+
+def epsilon_at(epsilon: float, decay: float, floor: float, epoch: int) -> float:
+    """The exploration rate of 0-based ``epoch``: ``max(floor, epsilon * decay**epoch)``."""
+    if decay == 1.0:
+        return epsilon
+    return max(floor, epsilon * decay ** epoch)
+
+
+class QLearningAgent(Agent):
+    """Epsilon-greedy tabular Q-learning; the state is the percept's identity.
+
+    ``QLearningAgent(task, rng, **params)``: ``task`` is only used for its name (the agent
+    knows nothing of the world), ``rng`` is the numpy Generator all its randomness comes
+    from, ``params`` are the fields of :class:`QLearningParams`.
+    """
+
+    name = "qlearning"
+
+    def __init__(self, task, rng: np.random.Generator, **params):
+        self.params = make_params(QLearningParams, params, self.name)
+        self.task = task
+        self.rng = rng
+        self._ids: dict[Percept, int] = {}
+        self._q: list[list[float]] = []       # state id -> Q of each action (ACTIONS order)
+        self._prev: tuple[int, int] | None = None  # (state id, action index) just taken
+        self._epsilon = self.params.epsilon
+        self._steps = 0
+        self._updates = 0
+
+    # -- table ------------------------------------------------------------------------
+    def _state(self, percept: Percept) -> int:
+        sid = self._ids.get(percept)
+        if sid is None:
+            sid = len(self._q)
+            self._ids[percept] = sid
+            self._q.append([0.0] * _N_ACTIONS)
+        return sid
+
+    def q_values(self, percept: Percept) -> list[float]:
+        """The Q-values of ``percept`` in ACTIONS order (zeros for an unseen percept)."""
+        sid = self._ids.get(tuple(percept))
+        return list(self._q[sid]) if sid is not None else [0.0] * _N_ACTIONS
+
+    def _update(self, target: float) -> None:
+        s, a = self._prev
+        row = self._q[s]
+        row[a] += self.params.learning_rate * (target - row[a])
+        self._updates += 1
+
+    # -- the Agent interface ----------------------------------------------------------
+    def begin_epoch(self, percept: Percept, start: EpochStart) -> None:
+        p = self.params
+        self._epsilon = epsilon_at(p.epsilon, p.epsilon_decay, p.epsilon_min, start.epoch)
+        self._prev = None
+
+    def act(self, percept: Percept, reward: float) -> str:
+        s = self._state(percept)
+        row = self._q[s]
+        if self._prev is not None:
+            self._update(reward + self.params.discount * max(row))
+        rng = self.rng
+        if self._epsilon > 0.0 and rng.random() < self._epsilon:
+            a = int(rng.integers(_N_ACTIONS))
+        else:
+            best = max(row)
+            ties = [i for i in range(_N_ACTIONS) if row[i] == best]
+            a = ties[0] if len(ties) == 1 else ties[int(rng.integers(len(ties)))]
+        self._prev = (s, a)
+        self._steps += 1
+        return ACTIONS[a]
+
+    def end_epoch(self, percept: Percept, reward: float, reached: bool) -> None:
+        if self._prev is not None:
+            if reached:
+                self._update(reward)
+            else:
+                row = self._q[self._state(percept)]
+                self._update(reward + self.params.discount * max(row))
+        self._prev = None
+
+    def stats(self) -> dict:
+        return {"states": len(self._q), "steps": self._steps, "updates": self._updates,
+                "epsilon": self._epsilon}
