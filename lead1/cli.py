@@ -45,6 +45,82 @@ def _task_argument(f):
 
 # --- agents and experiments (issues 5-7) ----------------------------------------------
 
+@main.command()
+@click.option("--trials", type=click.IntRange(min=1), default=5, show_default=True,
+              help="Trials (seeds) per task and agent.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
+              help="Directory for results.jsonl, table.md and the plots; rerun to resume.")
+@click.option("--jobs", type=click.IntRange(min=1), default=None,
+              help="Parallel worker processes [default: the CPUs available]; 1 runs "
+                   "trials in this process.")
+@click.option("--tasks", "tasks_", default="1,2,3,4,5,6,7,8,9,10", show_default=True,
+              help="Comma-separated tasks (numbers, names or task files).")
+@click.option("--agents", default="lead1,lead1-shallowest,adp,qlearning", show_default=True,
+              help="Comma-separated row sets; lead1-shallowest is LEAD1 with "
+                   "search=shallowest.")
+@click.option("--epochs", type=click.IntRange(min=1), default=None,
+              help="Epochs per trial instead of each task's own (for quick runs).")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Trial k of every task uses seed SEED+k.")
+def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
+    """Every task x agent x trial: DIR/results.jsonl, DIR/table.md, DIR/*.png (Figure 8).
+
+    Running it again on the same DIR resumes: finished trials are kept and skipped.
+    """
+    import time
+    from pathlib import Path
+
+    from rich.console import Console
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                               TimeElapsedColumn, TimeRemainingColumn)
+
+    from lead1 import reproduce as rep
+
+    agent_list, task_list = rep.parse_agents(agents), rep.parse_tasks(tasks_)
+    n_jobs = jobs or rep.default_jobs()
+    console = Console(stderr=True)
+    t0 = time.monotonic()
+    with Progress(TextColumn("[bold]reproduce[/] {task.description}"), BarColumn(),
+                  MofNCompleteColumn(), TextColumn("trials"), TimeElapsedColumn(),
+                  TextColumn("left"), TimeRemainingColumn(), console=console) as bar:
+        task_id = None
+
+        def on_progress(done, total, job):
+            nonlocal task_id
+            if task_id is None:
+                task_id = bar.add_task(f"({n_jobs} jobs)", total=total, completed=done)
+            else:
+                bar.update(task_id, completed=done,
+                           description=f"({n_jobs} jobs) last: {job.describe()}")
+
+        outcome = rep.reproduce(out_dir, trials=trials, jobs=n_jobs, tasks=task_list,
+                                agents=agent_list, epochs=epochs, seed=seed,
+                                on_progress=on_progress)
+    took = time.monotonic() - t0
+    if outcome.cut_line or outcome.dropped_rows:
+        click.echo(f"resumed: removed a cut last line ({outcome.cut_line}) and "
+                   f"{outcome.dropped_rows} rows of unfinished trials", err=True)
+    click.echo(f"{outcome.ran} trials run, {outcome.skipped} already finished, of "
+               f"{outcome.total}; {took:.1f} s")
+    click.echo((Path(out_dir) / "table.md").read_text().splitlines()[0])
+    for f in outcome.files:
+        click.echo(f"wrote {f}")
+
+
+@main.command()
+@click.argument("results", type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
+              help="Directory for table.md, task-NN.png and fig8.png.")
+def plot(results, out_dir):
+    """Redraw the verdict table and Figure 8 from any RESULTS file."""
+    from lead1 import report
+
+    rows, _, cut = report.parse_results(results)
+    if cut:
+        click.echo(f"{results}: ignored a cut last line", err=True)
+    for f in report.write_report(rows, out_dir):
+        click.echo(f"wrote {f}")
+
 
 if __name__ == "__main__":  # pragma: no cover
     main()
