@@ -45,6 +45,139 @@ def _task_argument(f):
 
 # --- agents and experiments (issues 5-7) ----------------------------------------------
 
+def _parse_params(items) -> dict:
+    """``key=value`` strings -> a dict; values become int, float or bool where they read so."""
+    from lead1.errors import InputError
+
+    out = {}
+    for item in items:
+        key, sep, raw = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise InputError(f"--param {item!r}: expected key=value")
+        if key in out:
+            raise InputError(f"--param {key}: given twice")
+        value: object = raw.strip()
+        if value.lower() in ("true", "false"):
+            value = value.lower() == "true"
+        else:
+            for conv in (int, float):
+                try:
+                    value = conv(value)
+                    break
+                except ValueError:
+                    pass
+        out[key] = value
+    return out
+
+
+def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
+                make_agent=None, on_step=None):
+    """The body of ``lead1 run``: trials with a progress bar, a results file, a summary.
+
+    ``make_agent(task, trial, seed)`` may build each trial's agent (LEAD1's extra options);
+    by default ``agent_params`` go to the registered class. Returns the rows.
+    """
+    from rich.console import Console
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                               TimeElapsedColumn, TimeRemainingColumn)
+
+    from lead1 import experiment as ex
+    from lead1.tasks import load_task
+
+    t = load_task(task_spec)
+    n_epochs = epochs or t.epochs
+    if make_agent is None:
+        # build (and so validate) the agent once before any file is written
+        ex.make_agent(agent_name, t, ex.trial_seed(seed, 0), agent_params).close()
+    writer = ex.ResultsWriter(out) if out else None
+    err = Console(stderr=True)
+    rows = []
+    try:
+        with Progress(TextColumn(f"[bold]{agent_name}[/] on {t.name}"), BarColumn(),
+                      MofNCompleteColumn(), TextColumn("epochs"), TimeElapsedColumn(),
+                      TimeRemainingColumn(), console=err,
+                      transient=not err.is_terminal) as bar:
+            bar_id = bar.add_task("", total=trials * n_epochs)
+            for k in range(trials):
+                s = ex.trial_seed(seed, k)
+                agent = make_agent(t, k, s) if make_agent is not None else None
+                try:
+                    rows += ex.run_trial(t, agent_name, trial=k, seed=s, epochs=n_epochs,
+                                         params=agent_params, agent=agent,
+                                         on_epoch=writer, on_step=on_step,
+                                         progress=lambda n: bar.advance(bar_id, n))
+                finally:
+                    if agent is not None:
+                        agent.close()
+    finally:
+        if writer is not None:
+            writer.close()
+    _print_summary(rows, agent_name, t.name)
+    if out:
+        click.echo(f"wrote {len(rows)} rows to {out}")
+    return rows
+
+
+def _print_summary(rows, agent_name, task_name):
+    from rich import box
+    from rich.console import Console
+    from rich.table import Table
+
+    from lead1 import experiment as ex
+
+    last = ex.LAST_EPOCHS
+    table = Table(title=f"{agent_name} on {task_name}: the last {last} epochs of each trial",
+                  box=box.SIMPLE_HEAD)
+    for h in ("trial", "seed", "reached", "mean actions", "mean optimal", "ratio"):
+        table.add_column(h, justify="right")
+    by_trial = {}
+    for r in rows:
+        by_trial.setdefault((r["trial"], r["seed"]), []).append(r)
+    for (k, s), rs in by_trial.items():
+        (st,) = ex.summarize(rs, last)
+        reached = sum(r["reached"] for r in rs)
+        table.add_row(str(k), str(s), f"{reached}/{len(rs)}", f"{st['actions']:.2f}",
+                      f"{st['optimal']:.2f}", f"{st['ratio']:.2f}")
+    (pooled,) = ex.summarize(rows, last)
+    verdict = "solved" if pooled["solved"] else "not solved"
+    table.add_row("all", "", "", f"{pooled['actions']:.2f}", f"{pooled['optimal']:.2f}",
+                  f"{pooled['ratio']:.2f} {verdict}", style="bold")
+    console = Console()
+    if not console.is_terminal:
+        console = Console(width=100)
+    console.print(table)
+
+
+@main.command("run")
+@_task_argument
+@click.option("--agent", "agent_name", default="lead1", show_default=True,
+              help="lead1, qlearning or adp.")
+@click.option("--trials", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Trials; trial k uses seed SEED+k.")
+@click.option("--epochs", type=click.IntRange(min=1), default=None,
+              help="Epochs per trial [default: the task's].")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Seed of trial 0 (the environment's and the agent's randomness).")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Results file (JSON Lines, one row per epoch; overwritten).")
+@click.option("--param", "params", multiple=True, metavar="KEY=VALUE",
+              help="An agent hyperparameter, e.g. --param epsilon=0.05 (repeatable).")
+def run(task, agent_name, trials, epochs, seed, out, params):
+    """Run AGENT on TASK for a number of trials; write the results file, print a summary.
+
+    The summary pools the last 50 epochs of every trial: SOLVED when their actions sum to
+    at most 1.5 times their optimal lengths (SPEC section 3).
+    """
+    from lead1.agents.base import agent_class
+
+    agent_class(agent_name)  # an unknown agent is an error before anything runs
+    agent_params = _parse_params(params)
+    # LEAD1's own options (--search, --model-in, --model-out, --trace) go in here: into
+    # agent_params, or a make_agent(task, trial, seed) callback for _run_trials.
+    _run_trials(task, agent_name, trials, epochs, seed, out, agent_params)
+
+
 @main.command()
 @click.option("--trials", type=click.IntRange(min=1), default=5, show_default=True,
               help="Trials (seeds) per task and agent.")

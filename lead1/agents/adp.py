@@ -267,6 +267,23 @@ class ADPAgent(Agent):
         sid = self._ids.get(tuple(percept))
         return None if sid is None else self._u.get(sid)
 
+    def reference_utilities(self, percept: Percept) -> dict[Percept, float]:
+        """Utilities recomputed from zero over the states reachable from ``percept``, as
+        at an epoch's start, leaving the agent's own utilities and counters untouched
+        (a check on the incremental updates)."""
+        sid = self._ids.get(tuple(percept))
+        if sid is None:
+            return {}
+        saved_u, saved_counts = self._u, dict(self._counts)
+        try:
+            self._u = {}
+            self._value_iteration(self._closure(sid, skip_valued=False))
+            by_id = self._u
+        finally:
+            self._u, self._counts = saved_u, saved_counts
+        names = {i: p for p, i in self._ids.items() if i in by_id}
+        return {names[i]: v for i, v in by_id.items()}
+
     def q_values(self, percept: Percept) -> list[float] | None:
         """This epoch's Q of ``percept``'s actions (ACTIONS order), None if not valued."""
         sid = self._ids.get(tuple(percept))

@@ -1,0 +1,200 @@
+"""The experiment runner, results files and ``lead1 run``."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from lead1.agents.base import Agent
+from lead1.cli import main
+from lead1.errors import InputError
+from lead1.experiment import (
+    RESULT_FIELDS, ResultsWriter, read_results, run_trial, summarize, write_results,
+)
+from lead1.tasks import load_task
+
+
+class Recorder(Agent):
+    """A random agent that checks the protocol of lead1.agents.base and records it."""
+
+    name = "recorder"
+
+    def __init__(self, seed=0):
+        self.rng = np.random.default_rng(seed)
+        self.calls = []
+        self.in_epoch = False
+
+    def begin_epoch(self, percept, start):
+        assert not self.in_epoch
+        self.in_epoch = True
+        self.first = True
+        self.calls.append(("begin", percept, start))
+
+    def act(self, percept, reward):
+        assert self.in_epoch
+        if self.first:
+            assert reward == 0.0                    # a start is never a goal state
+        self.first = False
+        self.calls.append(("act", percept, reward))
+        return ("up", "down", "left", "right")[int(self.rng.integers(4))]
+
+    def end_epoch(self, percept, reward, reached):
+        assert self.in_epoch
+        self.in_epoch = False
+        self.calls.append(("end", percept, reward, reached))
+
+
+def test_rows_follow_the_results_format():
+    task = load_task(6)
+    rows = run_trial(task, "qlearning", trial=2, seed=7, epochs=15)
+    assert [r["epoch"] for r in rows] == list(range(15))          # 0-based
+    for r in rows:
+        assert tuple(r) == RESULT_FIELDS
+        assert (r["task"], r["agent"], r["trial"], r["seed"]) == ("task06", "qlearning", 2, 7)
+        assert 1 <= r["optimal"] <= r["actions"] <= task.step_cap
+        assert r["reached"] or r["actions"] == task.step_cap
+
+
+def test_the_loop_follows_the_agent_protocol():
+    task = load_task(4)
+    agent = Recorder()
+    events = []
+    rows = run_trial(task, "recorder", trial=0, seed=1, epochs=6, agent=agent,
+                     on_step=events.append)
+    begins = [c for c in agent.calls if c[0] == "begin"]
+    ends = [c for c in agent.calls if c[0] == "end"]
+    acts = [c for c in agent.calls if c[0] == "act"]
+    assert len(begins) == len(ends) == 6
+    assert len(acts) == len(events) == sum(r["actions"] for r in rows)
+    assert [b[2].epoch for b in begins] == list(range(6))
+    assert all(b[2].goal_percept is not None and b[2].shape == (5, 5) for b in begins)
+    for end, row in zip(ends, rows):
+        assert end[3] == row["reached"] and end[2] == (1.0 if row["reached"] else 0.0)
+    # each step's event chains into the next act's percept within an epoch
+    i = 0
+    for c in agent.calls:
+        if c[0] == "act":
+            assert events[i]["percept"] == c[1]
+            if i + 1 < len(events) and events[i + 1]["epoch"] == events[i]["epoch"]:
+                assert events[i]["next"] == events[i + 1]["percept"]
+            i += 1
+    assert {"trial", "epoch", "step", "percept", "action", "next", "reward", "terminated",
+            "truncated"} <= set(events[0])
+
+
+def test_agents_of_one_trial_meet_the_same_epochs():
+    task = load_task(8)
+    q = run_trial(task, "qlearning", trial=0, seed=4, epochs=20)
+    a = run_trial(task, "adp", trial=0, seed=4, epochs=20)
+    assert [r["optimal"] for r in q] == [r["optimal"] for r in a]
+    other = run_trial(task, "adp", trial=0, seed=5, epochs=20)
+    assert [r["optimal"] for r in other] != [r["optimal"] for r in a]
+
+
+@pytest.mark.parametrize("agent", ["qlearning", "adp"])
+def test_same_seed_twice_gives_the_same_file(agent, tmp_path):
+    task = load_task(5)
+    for name in ("a.jsonl", "b.jsonl"):
+        write_results(tmp_path / name, run_trial(task, agent, trial=0, seed=9, epochs=25))
+    assert (tmp_path / "a.jsonl").read_bytes() == (tmp_path / "b.jsonl").read_bytes()
+    write_results(tmp_path / "c.jsonl", run_trial(task, agent, trial=0, seed=10, epochs=25))
+    assert (tmp_path / "a.jsonl").read_bytes() != (tmp_path / "c.jsonl").read_bytes()
+
+
+def test_writer_flushes_whole_lines_and_reader_round_trips(tmp_path):
+    rows = run_trial(load_task(1), "adp", trial=0, seed=0, epochs=3)
+    path = tmp_path / "r.jsonl"
+    with ResultsWriter(path) as w:
+        w.write(rows[0])
+        text = path.read_text()                      # visible before close
+        assert text.endswith("\n") and json.loads(text) == rows[0]
+        for r in rows[1:]:
+            w(r)
+    assert read_results(path) == rows
+    write_results(path, rows, mode="a")
+    assert read_results(path) == rows + rows
+
+
+@pytest.mark.parametrize("line,match", [
+    ("{not json", r"r.jsonl:2: not a JSON line"),
+    ("[1, 2]", r"r.jsonl:2: expected a JSON object"),
+    ('{"task": "t"}', r"r.jsonl:2: field 'agent': missing"),
+    ('{"task": "t", "agent": "adp", "trial": 0, "seed": 0, "epoch": -1, "actions": 3, '
+     '"optimal": 2, "reached": true}', r"r.jsonl:2: field 'epoch': expected an integer >= 0"),
+    ('{"task": "t", "agent": "adp", "trial": 0, "seed": 0, "epoch": 1, "actions": 3, '
+     '"optimal": 2, "reached": 1}', r"r.jsonl:2: field 'reached': expected true or false"),
+])
+def test_reader_names_file_line_and_field(tmp_path, line, match):
+    good = ('{"task": "t", "agent": "adp", "trial": 0, "seed": 0, "epoch": 0, '
+            '"actions": 3, "optimal": 2, "reached": true}')
+    path = tmp_path / "r.jsonl"
+    path.write_text(good + "\n" + line + "\n")
+    with pytest.raises(InputError, match=match):
+        read_results(path)
+
+
+def test_reader_missing_file(tmp_path):
+    with pytest.raises(InputError, match="no such results file"):
+        read_results(tmp_path / "none.jsonl")
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    ({"epochs": 0}, "epochs must be an integer >= 1"),
+    ({"seed": -1}, "seed must be an integer >= 0"),
+    ({"params": {"epsilon": 3}}, "qlearning: parameter 'epsilon'"),
+])
+def test_run_trial_validates(kwargs, match):
+    args = {"trial": 0, "seed": 0, **kwargs}
+    with pytest.raises(InputError, match=match):
+        run_trial(load_task(1), "qlearning", **args)
+
+
+def test_unknown_agent():
+    with pytest.raises(InputError, match="unknown agent 'sarsa'"):
+        run_trial(load_task(1), "sarsa", trial=0, seed=0)
+
+
+def test_summarize_pools_the_last_epochs_of_every_trial():
+    def row(trial, epoch, actions):
+        return {"task": "t", "agent": "a", "trial": trial, "seed": trial, "epoch": epoch,
+                "actions": actions, "optimal": 2, "reached": True}
+
+    rows = [row(0, e, 100) for e in range(10)] + [row(0, e, 2) for e in range(10, 60)]
+    rows += [row(1, e, 4) for e in range(60)]
+    (s,) = summarize(rows)
+    assert s["epochs"] == 100 and s["trials"] == 2
+    assert s["ratio"] == pytest.approx(300 / 200) and s["solved"]
+    (s,) = summarize(rows, last=55)
+    assert not s["solved"]
+
+
+def test_cli_run_writes_results_and_summary(tmp_path):
+    out = tmp_path / "r.jsonl"
+    args = ["run", "1", "--agent", "adp", "--trials", "2", "--epochs", "12", "--seed", "3",
+            "--out", str(out), "--param", "epsilon=0.05"]
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 0, res.output
+    rows = read_results(out)
+    assert len(rows) == 24 and {r["seed"] for r in rows} == {3, 4}
+    assert {r["trial"] for r in rows} == {0, 1}
+    assert "mean optimal" in res.output and "wrote 24 rows" in res.output
+    first = out.read_bytes()
+    assert CliRunner().invoke(main, args).exit_code == 0
+    assert out.read_bytes() == first
+
+
+@pytest.mark.parametrize("extra,match", [
+    (["--agent", "sarsa"], "unknown agent 'sarsa'"),
+    (["--agent", "qlearning", "--param", "epsilon=2"], "parameter 'epsilon' must be in"),
+    (["--agent", "qlearning", "--param", "epsilon"], "expected key=value"),
+    (["--agent", "adp", "--param", "gamma=0.9"], "adp: unknown parameter 'gamma'"),
+])
+def test_cli_run_errors_are_one_line(tmp_path, extra, match):
+    out = tmp_path / "r.jsonl"
+    res = CliRunner().invoke(main, ["run", "1", "--epochs", "2", "--out", str(out), *extra])
+    assert res.exit_code == 1
+    lines = res.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("lead1: error:") and match in lines[0]
+    assert not out.exists()                          # nothing written on bad input
