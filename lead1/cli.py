@@ -193,7 +193,7 @@ def run(task, agent_name, trials, epochs, seed, out, params):
                    "search=shallowest.")
 @click.option("--epochs", type=click.IntRange(min=1), default=None,
               help="Epochs per trial instead of each task's own (for quick runs).")
-@click.option("--seed", type=int, default=0, show_default=True,
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="Trial k of every task uses seed SEED+k.")
 def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     """Every task x agent x trial: DIR/results.jsonl, DIR/table.md, DIR/*.png (Figure 8).
@@ -211,28 +211,34 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
 
     agent_list, task_list = rep.parse_agents(agents), rep.parse_tasks(tasks_)
     n_jobs = jobs or rep.default_jobs()
-    console = Console(stderr=True)
     t0 = time.monotonic()
-    with Progress(TextColumn("[bold]reproduce[/] {task.description}"), BarColumn(),
-                  MofNCompleteColumn(), TextColumn("trials"), TimeElapsedColumn(),
-                  TextColumn("left"), TimeRemainingColumn(), console=console) as bar:
-        task_id = None
+    # started at the first report, once the run is planned: a bad option leaves no bar
+    bar = Progress(TextColumn("[bold]reproduce[/] {task.description}"), BarColumn(),
+                   MofNCompleteColumn(), TextColumn("trials"), TimeElapsedColumn(),
+                   TextColumn("left"), TimeRemainingColumn(), console=Console(stderr=True))
+    task_id = None
 
-        def on_progress(done, total, job):
-            nonlocal task_id
-            if task_id is None:
-                task_id = bar.add_task(f"({n_jobs} jobs)", total=total, completed=done)
-            else:
-                bar.update(task_id, completed=done,
-                           description=f"({n_jobs} jobs) last: {job.describe()}")
+    def on_progress(done, total, job):
+        nonlocal task_id
+        if task_id is None:
+            bar.start()
+            task_id = bar.add_task(f"({n_jobs} jobs)", total=total, completed=done)
+        else:
+            bar.update(task_id, completed=done)
 
+    try:
         outcome = rep.reproduce(out_dir, trials=trials, jobs=n_jobs, tasks=task_list,
                                 agents=agent_list, epochs=epochs, seed=seed,
                                 on_progress=on_progress)
+    finally:
+        if task_id is not None:
+            bar.stop()
     took = time.monotonic() - t0
-    if outcome.cut_line or outcome.dropped_rows:
-        click.echo(f"resumed: removed a cut last line ({outcome.cut_line}) and "
-                   f"{outcome.dropped_rows} rows of unfinished trials", err=True)
+    if outcome.cut_line:
+        click.echo("resumed: removed a cut last line from results.jsonl", err=True)
+    if outcome.dropped_rows:
+        click.echo(f"resumed: removed {outcome.dropped_rows} rows of unfinished trials",
+                   err=True)
     click.echo(f"{outcome.ran} trials run, {outcome.skipped} already finished, of "
                f"{outcome.total}; {took:.1f} s")
     click.echo((Path(out_dir) / "table.md").read_text().splitlines()[0])

@@ -1,0 +1,343 @@
+"""``lead1 reproduce``: every task x agent x trial of the paper, in parallel, resumable.
+
+One *job* is one trial of one agent on one task. Jobs run in worker processes started with
+the ``spawn`` context (each worker gets its own SWI-Prolog through the bridge, which starts
+lazily on the first Prolog call; the baselines never start it). The parent process is the
+only writer of ``DIR/results.jsonl``: when a trial finishes, all its epoch rows are appended
+in one write, flushed and synced. So a Ctrl-C or a kill loses at most the trials in flight,
+and running the same command on the same directory again skips every finished trial.
+
+A trial is identified by ``(task, agent, trial, seed)``, ``agent`` being the row-set label
+(``lead1``, ``lead1-shallowest``, ``adp``, ``qlearning``), and is finished when its rows
+hold exactly the epochs 0..N-1. On resume, a cut last line (a write interrupted by a kill)
+and the rows of unfinished trials are dropped by rewriting the file through a temporary
+file and a rename; finished rows are never touched. No time limit cuts a trial short.
+
+Seeds: trial ``k`` of every task and agent uses seed ``seed + k`` (recorded in every row),
+so the agents of a (task, trial) meet the same sequence of worlds, and ``lead1 run TASK
+--trials N --seed S`` repeats the same trials.
+
+Nothing here prints: the caller passes ``on_progress`` to show progress.
+"""
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import signal
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from lead1.errors import InputError, Lead1Error
+from lead1.report import SHALLOWEST, parse_results, read_results, write_report
+
+#: row-set label -> (registered agent name, agent params)
+RUNS: dict[str, tuple[str, dict]] = {
+    "lead1": ("lead1", {"search": "paper"}),
+    SHALLOWEST: ("lead1", {"search": "shallowest"}),
+    "adp": ("adp", {}),
+    "qlearning": ("qlearning", {}),
+}
+DEFAULT_AGENTS = ("lead1", SHALLOWEST, "adp", "qlearning")
+DEFAULT_TASKS = tuple(range(1, 11))
+RESULTS = "results.jsonl"
+_FIELDS = ("task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
+
+
+@dataclass(frozen=True)
+class Job:
+    """One trial to run: what the worker needs, all of it picklable."""
+
+    task_spec: str          # what load_task accepts: "8", "task08" or a path
+    task: str               # the task's name, as the rows carry it
+    label: str              # row-set label, written as the rows' "agent"
+    agent: str              # registered agent name
+    params: tuple           # agent params as sorted (name, value) pairs
+    trial: int
+    seed: int
+    epochs: int             # epochs the trial must have (the task's, or the override)
+    epochs_override: int | None = None
+
+    @property
+    def key(self) -> tuple[str, str, int, int]:
+        return (self.task, self.label, self.trial, self.seed)
+
+    def describe(self) -> str:
+        return f"{self.task} {self.label} trial {self.trial} (seed {self.seed})"
+
+
+@dataclass
+class Outcome:
+    """What :func:`reproduce` did."""
+
+    out_dir: Path
+    total: int                      # trials planned
+    skipped: int                    # of them already finished in the results file
+    ran: int                        # finished by this call
+    dropped_rows: int               # rows of unfinished trials removed on resume
+    cut_line: bool                  # a cut last line was removed on resume
+    files: list[Path] = field(default_factory=list)
+
+
+def trial_seed(seed: int, trial: int) -> int:
+    """The seed of trial ``trial`` (the same for every task and agent):
+    :func:`lead1.experiment.trial_seed`, ``seed + trial``, as ``lead1 run`` uses."""
+    from lead1.experiment import trial_seed as seed_of
+
+    return seed_of(seed, trial)
+
+
+def parse_agents(text: str) -> list[str]:
+    """``"lead1,adp"`` -> ``["lead1", "adp"]``, each a key of :data:`RUNS`."""
+    names = [a.strip() for a in text.split(",") if a.strip()]
+    if not names:
+        raise InputError("--agents: give at least one agent")
+    for a in names:
+        if a not in RUNS:
+            raise InputError(f"--agents: unknown agent '{a}': choose from {', '.join(RUNS)}")
+    return list(dict.fromkeys(names))
+
+
+def parse_tasks(text: str) -> list[str]:
+    """``"1,2,8"`` -> ``["1", "2", "8"]`` (task specs: numbers, names or paths)."""
+    specs = [t.strip() for t in text.split(",") if t.strip()]
+    if not specs:
+        raise InputError("--tasks: give at least one task")
+    return list(dict.fromkeys(specs))
+
+
+def _load_task(spec):
+    from lead1 import tasks
+
+    return tasks.load_task(int(spec) if str(spec).isdigit() else spec)
+
+
+def plan_jobs(task_specs, agents, trials: int, seed: int = 0,
+              epochs: int | None = None) -> list[Job]:
+    """Every task x agent x trial, the costliest first (LEAD1, big worlds, many epochs),
+    so that parallel workers do not end waiting on one long trial started last."""
+    if trials < 1:
+        raise InputError(f"--trials must be at least 1, not {trials}")
+    if seed < 0:
+        raise InputError(f"--seed must be at least 0, not {seed}")
+    if epochs is not None and epochs < 1:
+        raise InputError(f"--epochs must be at least 1, not {epochs}")
+    jobs, cost = [], {}
+    for spec in task_specs:
+        task = _load_task(spec)
+        n = epochs if epochs is not None else task.epochs
+        size = _cells(task)
+        for label in agents:
+            agent, params = RUNS[label]
+            for k in range(trials):
+                j = Job(str(spec), task.name, label, agent, tuple(sorted(params.items())),
+                        k, trial_seed(seed, k), n, epochs)
+                jobs.append(j)
+                cost[j] = (100 if agent == "lead1" else 1) * n * size
+    jobs.sort(key=lambda j: (-cost[j], j.task, j.label, j.trial))
+    return jobs
+
+
+def _cells(task) -> int:
+    w = getattr(task, "world", None)
+    for attr in ("size", "shape"):
+        v = getattr(w, attr, None)
+        if isinstance(v, (tuple, list)) and len(v) == 2:
+            return int(v[0]) * int(v[1])
+    return 1
+
+
+# --- the results file -----------------------------------------------------------------
+
+def _scan(path: Path, planned: dict[tuple, int]) -> tuple[set, int, bool]:
+    """Finished trial keys of the results file, after making its tail safe.
+
+    Drops (rewriting the file atomically) a cut last line and the rows of every trial that
+    is not finished: epochs missing or repeated, or fewer than planned. A planned trial with
+    more epochs than planned is an error: the directory holds another experiment. Rows of
+    trials this run does not plan (other tasks or agents) are kept if their epochs are
+    0..N-1 for some N.
+    """
+    if not path.exists():
+        return set(), 0, False
+    rows, _, cut = parse_results(path)
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["task"], r["agent"], r["trial"], r["seed"]), []).append(r)
+    finished = set()
+    for key, rs in groups.items():
+        eps = sorted(r["epoch"] for r in rs)
+        if eps != list(range(len(eps))):
+            continue  # epochs missing or duplicated: run again
+        if key in planned and len(eps) < planned[key]:
+            continue  # a trial cut short: run again
+        if key in planned and len(eps) > planned[key]:
+            raise InputError(
+                f"{path}: {key[0]} {key[1]} trial {key[2]} (seed {key[3]}) has "
+                f"{len(eps)} epochs there but this run asks for {planned[key]}: use another "
+                f"--out directory (or the same --epochs)")
+        finished.add(key)
+    keep = [r for r in rows if (r["task"], r["agent"], r["trial"], r["seed"]) in finished]
+    dropped = len(rows) - len(keep)
+    if dropped or cut:
+        tmp = path.with_name(f".{path.name}.rewrite")
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write("".join(_line(r) for r in keep))
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    return finished, dropped, cut
+
+
+def _line(row: dict) -> str:
+    return json.dumps({k: row[k] for k in _FIELDS}) + "\n"
+
+
+class _Appender:
+    """The one writer of the results file: a whole trial a write, flushed and synced."""
+
+    def __init__(self, path: Path):
+        self.fh = open(path, "a", encoding="utf-8")
+
+    def add(self, rows: list[dict]) -> None:
+        self.fh.write("".join(_line(r) for r in rows))
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
+
+    def close(self) -> None:
+        self.fh.close()
+
+
+# --- running trials -------------------------------------------------------------------
+
+_TASKS: dict[str, object] = {}  # per process: task spec -> Task
+
+
+def run_job(job: Job) -> list[dict]:
+    """Run one trial in this process; its rows, labelled with the job's row-set label."""
+    from lead1 import experiment
+
+    task = _TASKS.get(job.task_spec)
+    if task is None:
+        task = _TASKS[job.task_spec] = _load_task(job.task_spec)
+    rows = experiment.run_trial(task, job.agent, trial=job.trial, seed=job.seed,
+                                epochs=job.epochs_override, params=dict(job.params))
+    rows = [dict(r, agent=job.label) for r in rows]
+    eps = sorted(r["epoch"] for r in rows)
+    if eps != list(range(job.epochs)):
+        raise Lead1Error(f"{job.describe()}: run_trial returned epochs {eps[:3]}... "
+                         f"({len(eps)} rows), expected 0..{job.epochs - 1}")
+    for r in rows:
+        if r["trial"] != job.trial or r["seed"] != job.seed or r["task"] != job.task:
+            raise Lead1Error(f"{job.describe()}: run_trial returned a row of another trial: "
+                             f"{r}")
+    return rows
+
+
+def _worker_init() -> None:
+    """Workers leave Ctrl-C to the parent, and die with it (Linux) if it is killed."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+
+
+def _worker(job: Job):
+    """Runs in a worker: (job, rows, None) or (job, None, (error class, message, trace))."""
+    try:
+        return job, run_job(job), None
+    except Exception as e:  # noqa: BLE001 - carried to the parent, re-raised there
+        import traceback
+
+        return job, None, (type(e).__name__, str(e), traceback.format_exc(),
+                           isinstance(e, Lead1Error))
+
+
+def _raise_failed(job: Job, err) -> None:
+    name, msg, trace, is_lead1 = err
+    if is_lead1:
+        raise Lead1Error(f"{job.describe()}: {msg}")
+    raise RuntimeError(f"{job.describe()} failed in its worker process:\n{trace}")
+
+
+def default_jobs() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+ProgressFn = Callable[[int, int, "Job | None"], None]
+
+
+def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_TASKS,
+              agents=DEFAULT_AGENTS, epochs: int | None = None, seed: int = 0,
+              on_progress: ProgressFn | None = None, report: bool = True) -> Outcome:
+    """Run (or finish) every task x agent x trial into ``out_dir``; then the report.
+
+    ``on_progress(done, total, job)`` is called once before any trial runs (``job`` None,
+    ``done`` the trials already finished) and after every finished trial. ``jobs`` worker
+    processes run trials in parallel; with ``jobs=1`` they run in this process, one after
+    another. Writes ``out_dir/results.jsonl`` and, when ``report``, ``table.md``,
+    ``task-NN.png`` and ``fig8.png`` from all the rows of the results file.
+    """
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = default_jobs() if jobs is None else jobs
+    if jobs < 1:
+        raise InputError(f"--jobs must be at least 1, not {jobs}")
+    agents = list(agents)
+    for a in agents:
+        if a not in RUNS:
+            raise InputError(f"unknown agent '{a}': choose from {', '.join(RUNS)}")
+    planned = plan_jobs([str(t) for t in tasks], agents, trials, seed, epochs)
+    results = out / RESULTS
+    finished, dropped, cut = _scan(results, {j.key: j.epochs for j in planned})
+    todo = [j for j in planned if j.key not in finished]
+    total, done = len(planned), len(planned) - len(todo)
+    outcome = Outcome(out, total, done, 0, dropped, cut)
+    if on_progress:
+        on_progress(done, total, None)
+    writer = _Appender(results)
+    try:
+        for job, rows in _run_all(todo, jobs):
+            writer.add(rows)
+            done += 1
+            outcome.ran += 1
+            if on_progress:
+                on_progress(done, total, job)
+    finally:
+        writer.close()
+    if report:
+        outcome.files = [results, *write_report(read_results(results), out)]
+    return outcome
+
+
+def _run_all(todo: list[Job], jobs: int):
+    """Yield (job, rows) as trials finish: in this process for ``jobs == 1``, else in a
+    pool of spawned workers, terminated on Ctrl-C or on the first failure."""
+    if not todo:
+        return
+    if jobs == 1:
+        for job in todo:
+            yield job, run_job(job)
+        return
+    ctx = multiprocessing.get_context("spawn")
+    pool = ctx.Pool(min(jobs, len(todo)), initializer=_worker_init)
+    try:
+        for job, rows, err in pool.imap_unordered(_worker, todo, chunksize=1):
+            if err is not None:
+                _raise_failed(job, err)
+            yield job, rows
+        pool.close()
+    except BaseException:
+        pool.terminate()
+        raise
+    finally:
+        pool.join()
