@@ -135,9 +135,14 @@ save_model(Model, File) :-
 
 goal_clauses(Model, Clauses) :-
     (   current_predicate(goal:goal_clauses/2)
-    ->  goal:goal_clauses(Model, Clauses)
-    ;   Clauses = []
-    ).
+    ->  goal:goal_clauses(Model, Rule)
+    ;   Rule = []
+    ),
+    (   current_predicate(goal:goal_example_clauses/2)
+    ->  goal:goal_example_clauses(Model, Examples)
+    ;   Examples = []
+    ),
+    Clauses = Rule-Examples.
 
 write_model(Out, Model, H, W, Pairs, GoalClauses) :-
     N is H*W,
@@ -164,10 +169,16 @@ write_model(Out, Model, H, W, Pairs, GoalClauses) :-
     format(Out, '%  Written by lead1 (lead1 rules show/diff read it); lead1 checks it on load.~n~n', []),
     format(Out, 'shape(~d, ~d).~n', [H, W]),
     forall(member(Cell-Tree, Pairs), write_cell(Out, W, Cell, Tree)),
-    (   GoalClauses == []
+    GoalClauses = Rule-Examples,
+    (   Rule == []
     ->  true
     ;   format(Out, '~n%  Goal test: goal(Percept) holds in the goal percepts.~n~n', []),
-        forall(member(C, GoalClauses), portray_clause(Out, C))
+        forall(member(C, Rule), portray_clause(Out, C))
+    ),
+    (   Examples == []
+    ->  true
+    ;   format(Out, '~n%  The <percept, reward> pairs the goal test was induced from.~n~n', []),
+        forall(member(C, Examples), portray_clause(Out, C))
     ).
 
 write_cell(Out, W, Cell, Tree) :-
@@ -271,14 +282,26 @@ load_model(Model, File) :-
     keysort(Paths0, Paths),
     group_pairs_by_key(Paths, ByCell),
     maplist(cell_tree(File), ByCell, Trees),
+    (   current_predicate(goal:set_goal_clauses/2)
+    ->  pairs_values(GoalClauses, GoalTerms),
+        catch(goal:set_goal_clauses(Model, [shape(H, W)|GoalTerms]), E,
+              goal_error(E, File, GoalClauses))
+    ;   true
+    ),
     % everything checked: replace
     retractall(tree:model_tree(Model, _, _)),
     forall(member(Cell-Tree, Trees), assertz(tree:model_tree(Model, Cell, Tree))),
-    set_model_shape(Model, H, W),
-    (   current_predicate(goal:set_goal_clauses/2)
-    ->  goal:set_goal_clauses(Model, GoalClauses)
-    ;   true
-    ).
+    set_model_shape(Model, H, W).
+
+goal_error(error(domain_error(goal_clause, C), context(_, Message)), File, Clauses) :-
+    !,
+    (   member(Line-C1, Clauses), C1 =@= C
+    ->  true
+    ;   Line = 0
+    ),
+    model_error(File, Line, Message).
+goal_error(E, _, _) :-
+    throw(E).
 
 model_error(File, Line, Message) :-
     throw(error(lead1_model_file(File, Line, Message), _)).
@@ -350,16 +373,21 @@ file_shape([Line-T], File, H, W) :-
 file_shape([_, Line-_|_], File, _, _) :-
     model_error(File, Line, 'a second shape/2 clause').
 
-%   goal_part(+Others, +File, -GoalClauses): the clauses of goal/1 and of every
-%   predicate it calls (transitively); any other clause is an error.
+%   goal_part(+Others, +File, -GoalClauses): the goal test's clauses: those of the
+%   predicates goal:goal_support_predicate/1 names when the goal module is loaded, else
+%   those of goal/1, goal_example/4 and every predicate goal/1 calls (transitively). Any
+%   other clause is an error.
 goal_part(Others, File, GoalClauses) :-
-    reachable([goal/1], Others, [], Reach),
+    (   current_predicate(goal:goal_support_predicate/1)
+    ->  findall(PI, goal:goal_support_predicate(PI), Reach)
+    ;   reachable([goal/1], Others, [goal_example/4], Reach)
+    ),
     partition([_-C]>>( clause_head(C, H), functor(H, F, A), memberchk(F/A, Reach) ),
               Others, Goal, Unknown),
     (   Unknown = [Line-C|_]
     ->  clause_head(C, H), functor(H, F, A),
         model_error(File, Line, 'unknown clause for ~q (a model file defines shape/2, next/4 and goal/1)', [F/A])
-    ;   pairs_values(Goal, GoalClauses)
+    ;   GoalClauses = Goal
     ).
 
 reachable([], _, Seen, Seen).
