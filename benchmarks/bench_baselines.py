@@ -1,0 +1,122 @@
+"""Baseline benchmark: steps per second and seconds per trial of Q-learning and ADP.
+
+    .venv/bin/python benchmarks/bench_baselines.py             # tables below, ~1 min
+    .venv/bin/python benchmarks/bench_baselines.py --quick     # fewer epochs and trials
+
+Table 1: one 500-epoch trial (the task's own epochs) of each baseline on a fixed task
+(7, 7x7) and a variable one (10, 7x7), and a long variable run (task 8 for --long epochs)
+where the table of percept identities grows past 10^5: steps per second must not fall as
+it grows (ADP recomputes over the reachable states only). A random agent gives the
+environment's own cost. Table 2: the verdict of each baseline on tasks 1-10, pooled over
+--trials trials (SPEC section 3: last 50 epochs within 1.5 x optimal).
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from lead1.agents.base import Agent
+from lead1.experiment import agent_rng, make_agent, run_trial, summarize
+from lead1.tasks import load_task
+from lead1.world import ACTIONS
+
+PAPER = {  # the paper's verdicts (SPEC section 3): solved tasks per agent
+    "qlearning": {1, 2, 3, 4, 6, 7},
+    "adp": {1, 2, 3, 4, 5, 6, 7},
+}
+
+
+class RandomAgent(Agent):
+    """Uniformly random actions: the cost of the environment and the loop alone."""
+
+    name = "random"
+
+    def __init__(self, task, rng, **params):
+        self.rng = rng
+
+    def begin_epoch(self, percept, start):
+        pass
+
+    def act(self, percept, reward):
+        return ACTIONS[int(self.rng.integers(4))]
+
+    def end_epoch(self, percept, reward, reached):
+        pass
+
+
+def bench(agent_name: str, task_no: int, epochs: int | None, seed: int = 0) -> dict:
+    task = load_task(task_no)
+    if agent_name == "random":
+        agent = RandomAgent(task, agent_rng(seed))
+    else:
+        agent = make_agent(agent_name, task, seed)
+    t0 = time.perf_counter()
+    rows = run_trial(task, agent_name, trial=0, seed=seed, epochs=epochs, agent=agent)
+    wall = time.perf_counter() - t0
+    steps = sum(r["actions"] for r in rows)
+    st = agent.stats()
+    return {"agent": agent_name, "task": task_no, "kind": task.world.kind,
+            "epochs": len(rows), "steps": steps, "wall": wall,
+            "per_500": wall * 500 / len(rows), "steps_per_s": steps / wall,
+            "states": st.get("states"), "backups": st.get("backups")}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="100 epochs, 1 trial, short long run")
+    ap.add_argument("--trials", type=int, default=2, help="trials per verdict (default 2)")
+    ap.add_argument("--long", type=int, default=20000,
+                    help="epochs of the long variable run (default 20000)")
+    args = ap.parse_args()
+    epochs = 100 if args.quick else None
+    trials = 1 if args.quick else args.trials
+    long_epochs = 2000 if args.quick else args.long
+    console = Console()
+    if not console.is_terminal:
+        console = Console(width=140)
+
+    t = Table(title="Baselines: speed (one trial each, seed 0)")
+    for h in ("agent", "task", "world", "epochs", "steps", "seconds", "s per 500 epochs",
+              "steps/s", "identities", "backups/step"):
+        t.add_column(h, justify="left" if h in ("agent", "world") else "right")
+    runs = [(a, n, epochs) for n in (7, 10) for a in ("random", "qlearning", "adp")]
+    runs += [(a, 8, long_epochs) for a in ("qlearning", "adp")]
+    for a, n, e in runs:
+        r = bench(a, n, e)
+        bps = "" if r["backups"] is None else f"{r['backups'] / r['steps']:.1f}"
+        t.add_row(a, str(n), r["kind"], str(r["epochs"]), f"{r['steps']:,}",
+                  f"{r['wall']:.2f}", f"{r['per_500']:.2f}", f"{r['steps_per_s']:,.0f}",
+                  "" if r["states"] is None else f"{r['states']:,}", bps)
+        console.print(f"  {a} task {n}: {r['wall']:.1f} s", style="dim")
+    console.print(t)
+
+    v = Table(title=f"Baselines: verdicts on tasks 1-10 ({trials} trials pooled, last 50 epochs)")
+    v.add_column("task", justify="right")
+    for a in ("qlearning", "adp"):
+        v.add_column(f"{a} actions/optimal", justify="right")
+        v.add_column(f"{a} verdict")
+    agree = 0
+    for n in range(1, 11):
+        cells = [str(n)]
+        for a in ("qlearning", "adp"):
+            rows = []
+            for k in range(trials):
+                rows += run_trial(load_task(n), a, trial=k, seed=k, epochs=epochs)
+            (s,) = summarize(rows)
+            paper = n in PAPER[a]
+            agree += s["solved"] == paper
+            mark = "" if s["solved"] == paper else " (paper: " + (
+                "solved" if paper else "fails") + ")"
+            cells += [f"{s['ratio']:.2f}", ("solved" if s["solved"] else "fails") + mark]
+        v.add_row(*cells)
+    console.print(v)
+    console.print(f"{agree}/20 verdicts as in the paper")
+
+
+if __name__ == "__main__":
+    np.seterr(all="raise")
+    main()
