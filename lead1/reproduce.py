@@ -123,9 +123,12 @@ def plan_jobs(task_specs, agents, trials: int, seed: int = 0,
         raise InputError(f"--seed must be at least 0, not {seed}")
     if epochs is not None and epochs < 1:
         raise InputError(f"--epochs must be at least 1, not {epochs}")
-    jobs, cost = [], {}
+    jobs, cost, names = [], {}, set()
     for spec in task_specs:
         task = _load_task(spec)
+        if task.name in names:
+            raise InputError(f"--tasks: '{spec}' is {task.name}, already listed")
+        names.add(task.name)
         n = epochs if epochs is not None else task.epochs
         size = _cells(task)
         for label in agents:
@@ -288,7 +291,6 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
     jobs = default_jobs() if jobs is None else jobs
     if jobs < 1:
         raise InputError(f"--jobs must be at least 1, not {jobs}")
@@ -297,6 +299,7 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
         if a not in RUNS:
             raise InputError(f"unknown agent '{a}': choose from {', '.join(RUNS)}")
     planned = plan_jobs([str(t) for t in tasks], agents, trials, seed, epochs)
+    out.mkdir(parents=True, exist_ok=True)
     results = out / RESULTS
     finished, dropped, cut = _scan(results, {j.key: j.epochs for j in planned})
     todo = [j for j in planned if j.key not in finished]

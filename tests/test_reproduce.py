@@ -176,6 +176,11 @@ def test_bad_options_are_one_clear_error(tmp_path):
     assert r.exit_code == 1 and r.output.startswith("lead1: error: --agents: unknown agent")
     r = CliRunner().invoke(main, ["reproduce", "--out", str(tmp_path), "--tasks", "11"])
     assert r.exit_code == 1 and r.output.startswith("lead1: error: ")
+    r = CliRunner().invoke(main, ["reproduce", "--out", str(tmp_path / "new"), "--tasks",
+                                  "1,task01"])
+    assert r.exit_code == 1
+    assert r.output == "lead1: error: --tasks: 'task01' is task01, already listed\n"
+    assert list(tmp_path.iterdir()) == []  # nothing written on a bad option
 
 
 def test_cli_reproduce_and_plot(tmp_path, fake):
