@@ -212,3 +212,31 @@ given_by = "injection"
         assert world.ambiguous_cells() == []
         assert [p for p in world.passable_cells()
                 if world.percept(p) == info["goal_percept"]] == [info["goal"]]
+
+
+@pytest.mark.parametrize("topology, view, shape", [("bounded", "egocentric", (9, 9)),
+                                                   ("torus", "allocentric", (5, 5)),
+                                                   ("bounded", "allocentric", (5, 5))])
+def test_variants_from_task_files(topology, view, shape):
+    from lead1.tasks import parse_task
+
+    for n in (4, 9):
+        t = dataclasses.replace(TASKS[n], world=dataclasses.replace(
+            TASKS[n].world, topology=topology, view=view))
+        env = GridEnv(t, seed=2)
+        assert env.view_shape == shape
+        for _ in range(5):
+            percept, info = env.reset()
+            assert len(percept) == shape[0] * shape[1]
+            assert ("agent" in percept) == (view == "allocentric")
+            assert ("wall" in percept) == (topology == "bounded" and view == "egocentric")
+            path = info["world"].shortest_path(info["start"], info["goal_states"])
+            assert len(path) == info["optimal"]
+            for a in path:
+                percept, reward, terminated, *_ = env.step(a)
+            assert terminated and reward == 1.0
+    # the same, written in a task file
+    text = TASKS[4].path.read_text().replace('topology = "torus"', f'topology = "{topology}"')
+    t = parse_task(text.replace('view = "egocentric"', f'view = "{view}"'), "variant.toml")
+    assert (t.world.topology, t.world.view) == (topology, view)
+    assert GridEnv(t, seed=0).reset()[1]["world"].view_shape == shape
