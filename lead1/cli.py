@@ -241,7 +241,7 @@ def _print_summary(rows, agent_name, task_name):
 @click.option("--param", "params", multiple=True, metavar="KEY=VALUE",
               help="An agent hyperparameter, e.g. --param epsilon=0.05 (repeatable).")
 def run(task, agent_name, trials, epochs, seed, out, params):
-    """Run AGENT on TASK for a number of trials; write the results file, print a summary.
+    """Run an agent (--agent) on TASK for some trials; write the results, print a summary.
 
     The summary pools the last 50 epochs of every trial: SOLVED when their actions sum to
     at most 1.5 times their optimal lengths (SPEC section 3).
