@@ -25,18 +25,21 @@ from lead1.errors import InputError, where
 
 SEARCHES = ("paper", "shallowest")
 
-_Q_CLEAR = "experience:clear_experience(M), rules:clear_model_trees(M), rules:set_model_shape(M, H, W)"
+_Q_CLEAR = ("( current_predicate(experience:clear_experience/1) -> experience:clear_experience(M) "
+            "; true ), rules:clear_model_trees(M), rules:set_model_shape(M, H, W)")
+_Q_PUT = "rules:put_model_tree_list(M, Trees)"
 _Q_ADD = ("catch((experience:add_transition(M, P, A, N, New), Old = []), "
           "error(lead1_contradiction(_, _, Old, _), _), New = contradiction)")
-_Q_LEARN = "rules:learn_options(Pairs, Opts), tree:learn_model(M, Opts)"
+_Q_LEARN = "rules:learn_options(Pairs, _Opts), tree:learn_model(M, _Opts)"
 _Q_UPDATE = "tree:update_model(M, P, A, N, Rebuilt)"
 _Q_PREDICT = "tree:predict_percept(M, P, A, N)"
 _Q_SAVE = "rules:save_model(M, F)"
 _Q_LOAD = ("catch((rules:load_model(M, F), rules:model_shape(M, H, W), E = none, L = 0, Msg = ''), "
            "error(lead1_model_file(_, L, Msg), _), (E = bad, H = 0, W = 0))")
 _Q_TREES = "rules:model_tree_list(M, Trees)"
-_Q_STATS = ("experience:transition_count(M, N), "
-            "aggregate_all(bag(C), tree:model_tree(M, C, _), Cells)")
+_Q_STATS = ("( current_predicate(experience:transition_count/2) -> experience:transition_count(M, N) "
+            "; N = 0 ), "
+            "aggregate_all(bag(_C), tree:model_tree(M, _C, _), Cells)")
 
 
 class ContradictionError(InputError):
@@ -151,6 +154,10 @@ class WorldModel:
     def trees(self) -> dict[int, list]:
         """Every cell's tree as nested lists, keyed by 1-based cell (see rules:model_tree_list/2)."""
         return {cell: tree for cell, tree in self._q(_Q_TREES)["Trees"]}
+
+    def set_trees(self, trees: dict[int, list]) -> None:
+        """Replace every tree by ``trees`` (the form :meth:`trees` gives), e.g. hand-built."""
+        self._q(_Q_PUT, Trees=[[c, t] for c, t in sorted(trees.items())])
 
     def stats(self) -> dict:
         """``transitions`` stored, ``trees`` built, ``without_tree`` (0-based cells), ``shape``."""

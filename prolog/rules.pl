@@ -4,6 +4,7 @@
             set_model_shape/3,          % +Model, +H, +W
             model_shape/3,              % ?Model, ?H, ?W
             model_tree_list/2,          % +Model, -Cells
+            put_model_tree_list/2,      % +Model, +Cells
             clear_model_trees/1,        % +Model
             learn_options/2             % +Pairs, -Options
           ]).
@@ -88,6 +89,31 @@ model_tree_list(Model, Cells) :-
     findall(Cell-Tree, tree:model_tree(Model, Cell, Tree), Pairs0),
     keysort(Pairs0, Pairs),
     maplist([C-T, [C, L]]>>tree_list(T, L), Pairs, Cells).
+
+%!  put_model_tree_list(+Model, +Cells:list) is det.
+%
+%   Make the trees in Cells (the form model_tree_list/2 gives) Model's trees, replacing
+%   all its old ones. For tools and tests that build trees by hand.
+put_model_tree_list(Model, Cells) :-
+    must_be(atom, Model),
+    maplist([[C, L], C-T]>>(must_be(positive_integer, C), list_tree(L, T)), Cells, Pairs),
+    retractall(tree:model_tree(Model, _, _)),
+    forall(member(C-T, Pairs), assertz(tree:model_tree(Model, C, T))).
+
+list_tree([class, Label], leaf(class(Label))) :- !,
+    must_be(atom, Label).
+list_tree([copy, J], leaf(copy(J))) :- !,
+    must_be(positive_integer, J).
+list_tree([split, Kind, Index, Bs, O], split(Attr, Branches, Other)) :- !,
+    attr_kind(Attr, Kind, Index),
+    maplist([[V, L], V-T]>>list_tree(L, T), Bs, Branches0),
+    msort(Branches0, Branches),
+    (   O == none
+    ->  Other = none
+    ;   list_tree(O, Other)
+    ).
+list_tree(L, _) :-
+    type_error(lead1_tree_list, L).
 
 tree_list(leaf(class(Label)), [class, Label]).
 tree_list(leaf(copy(J)), [copy, J]).
@@ -382,13 +408,17 @@ goal_part(Others, File, GoalClauses) :-
     ->  findall(PI, goal:goal_support_predicate(PI), Reach)
     ;   reachable([goal/1], Others, [goal_example/4], Reach)
     ),
-    partition([_-C]>>( clause_head(C, H), functor(H, F, A), memberchk(F/A, Reach) ),
-              Others, Goal, Unknown),
+    partition(defines_one_of(Reach), Others, Goal, Unknown),
     (   Unknown = [Line-C|_]
     ->  clause_head(C, H), functor(H, F, A),
         model_error(File, Line, 'unknown clause for ~q (a model file defines shape/2, next/4 and goal/1)', [F/A])
     ;   GoalClauses = Goal
     ).
+
+defines_one_of(PIs, _-Clause) :-
+    clause_head(Clause, Head),
+    functor(Head, F, A),
+    memberchk(F/A, PIs).
 
 reachable([], _, Seen, Seen).
 reachable([PI|PIs], Clauses, Seen, Reach) :-
