@@ -198,3 +198,34 @@ def test_cli_run_errors_are_one_line(tmp_path, extra, match):
     lines = res.output.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("lead1: error:") and match in lines[0]
     assert not out.exists()                          # nothing written on bad input
+
+
+def test_cli_rows_equal_run_trial_rows(tmp_path):
+    out = tmp_path / "r.jsonl"
+    res = CliRunner().invoke(main, ["run", "4", "--agent", "qlearning", "--trials", "2",
+                                    "--epochs", "8", "--seed", "5", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    task = load_task(4)
+    expected = (run_trial(task, "qlearning", trial=0, seed=5, epochs=8)
+                + run_trial(task, "qlearning", trial=1, seed=6, epochs=8))
+    assert read_results(out) == expected
+
+
+def test_run_body_takes_an_agent_factory(tmp_path):
+    """The hook LEAD1's extra options use: one agent per trial, built and closed."""
+    from lead1.cli import _run_trials
+
+    built, closed = [], []
+
+    class Closing(Recorder):
+        def close(self):
+            closed.append(self)
+
+    def factory(task, trial, seed):
+        built.append((task.name, trial, seed))
+        return Closing(seed)
+
+    rows = _run_trials("1", "recorder", 2, 3, 10, str(tmp_path / "r.jsonl"), {},
+                       make_agent=factory)
+    assert built == [("task01", 0, 10), ("task01", 1, 11)] and len(closed) == 2
+    assert read_results(tmp_path / "r.jsonl") == rows and len(rows) == 6
