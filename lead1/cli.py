@@ -120,6 +120,125 @@ def _side_by_side(panels, gap=4) -> str:
 
 # --- world-model learner (issue 4) ----------------------------------------------------
 
+@main.command("learn")
+@click.argument("transitions", type=click.Path(dir_okay=False))
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Model file to write (plain Prolog).")
+@click.option("--max-depth", type=click.IntRange(min=0), default=3, show_default=True,
+              help="MaxDepth: most tests on a root-to-leaf path.")
+@click.option("--search", type=click.Choice(["paper", "shallowest"]), default="paper",
+              show_default=True, help="Search order (SPEC section 4).")
+@click.option("--node-budget", type=click.IntRange(min=1), default=None,
+              help="Most node expansions per tree (default: no limit).")
+@click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Seconds per tree (default: no limit).")
+def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit):
+    """Learn a world model from recorded transitions (JSON Lines) and write it."""
+    from lead1.model import WorldModel, cell_ranges
+    from lead1.transitions import read_transitions
+
+    ts = read_transitions(transitions)
+    h, w = ts[0].shape
+    click.echo(f"lead1 learn: {len(ts)} transitions, {h}x{w} view, from {transitions}", err=True)
+    model = WorldModel("lead1_learn", (h, w), max_depth=max_depth, search=search,
+                       node_budget=node_budget, time_limit=time_limit)
+    distinct = sum(model.add(t.percept, t.action, t.next) for t in ts)
+    click.echo(f"lead1 learn: {distinct} distinct instances; building {h * w} trees "
+               f"(max depth {max_depth}, search {search}) ...", err=True)
+    model.learn()
+    st = model.stats()
+    click.echo(f"lead1 learn: built {st['trees']} of {h * w} trees in "
+               f"{model.last_learn_seconds:.2f} s", err=True)
+    if st["without_tree"]:
+        cells = cell_ranges(c + 1 for c in st["without_tree"])
+        click.echo(f"lead1 learn: {len(st['without_tree'])} cells without a tree (no consistent "
+                   f"tree within depth {max_depth}, or the search budget ran out): cells {cells}; "
+                   f"they predict nothing", err=True)
+    model.save(out)
+    click.echo(f"lead1 learn: wrote {out}", err=True)
+
+
+@main.command("predict")
+@click.argument("model_file", metavar="M.pl", type=click.Path(dir_okay=False))
+@click.argument("transitions", metavar="T.jsonl", type=click.Path(dir_okay=False))
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Write the predictions here (default: stdout).")
+def predict_cmd(model_file, transitions, out):
+    """Predict the next percept of every transition: one {"next": [...]} line each.
+
+    Cells without a prediction are null. If the file has "next", the accuracy goes to
+    stderr.
+    """
+    import json
+
+    from lead1.errors import InputError, where
+    from lead1.model import load_model_file
+    from lead1.transitions import read_transitions, write_lines
+
+    model = load_model_file(model_file, "lead1_predict")
+    ts = read_transitions(transitions, require_next=False)
+    if ts[0].shape != model.shape:
+        raise InputError(f"{where(transitions, ts[0].line, 'shape')}: {list(ts[0].shape)}, but "
+                         f"the model {model_file} is for a {model.shape[0]}x{model.shape[1]} view")
+    lines, cells, right, exact, known, scored = [], 0, 0, 0, 0, 0
+    for t in ts:
+        pred = model.predict(t.percept, t.action)
+        lines.append(json.dumps({"next": pred}))
+        if t.next is not None:
+            scored += 1
+            ok = sum(p == n for p, n in zip(pred, t.next))
+            cells += len(pred)
+            right += ok
+            known += sum(p is not None for p in pred)
+            exact += ok == len(pred)
+    if out:
+        write_lines(out, lines)
+    else:
+        for line in lines:
+            click.echo(line)
+    if scored:
+        click.echo(f"lead1 predict: {right / cells:.1%} of next cells right ({right}/{cells}), "
+                   f"{exact}/{scored} percepts exact ({exact / scored:.1%}), "
+                   f"{cells - known} cells without a prediction", err=True)
+
+
+@main.group("rules")
+def rules_group():
+    """Read learned world models: action definitions, differences."""
+
+
+@rules_group.command("show")
+@click.argument("model_file", metavar="M.pl", type=click.Path(dir_okay=False))
+@click.option("--action", type=click.Choice(["up", "down", "left", "right"]), default=None,
+              help="Only this action (default: all four).")
+def rules_show_cmd(model_file, action):
+    """The model's action definitions, readable: a law shared by many cells said once."""
+    from lead1.model import describe_rules, load_model_file
+    from lead1.world import ACTIONS
+
+    model = load_model_file(model_file, "lead1_show")
+    click.echo(describe_rules(model.trees(), model.shape, [action] if action else ACTIONS,
+                              title=f"{model_file}: "))
+
+
+@rules_group.command("diff")
+@click.argument("model_a", metavar="A.pl", type=click.Path(dir_okay=False))
+@click.argument("model_b", metavar="B.pl", type=click.Path(dir_okay=False))
+def rules_diff_cmd(model_a, model_b):
+    """What two models agree and differ on, per cell and action (summary line first)."""
+    from lead1.errors import InputError
+    from lead1.model import diff_rules, load_model_file
+    from lead1.transitions import VOCABULARY
+    from lead1.world import ACTIONS
+
+    a = load_model_file(model_a, "lead1_diff_a")
+    b = load_model_file(model_b, "lead1_diff_b")
+    if a.shape != b.shape:
+        raise InputError(f"{model_b}: a {b.shape[0]}x{b.shape[1]} view, but {model_a} is "
+                         f"{a.shape[0]}x{a.shape[1]}: the cells do not correspond")
+    click.echo(diff_rules(a.trees(), b.trees(), a.shape, model_a, model_b, VOCABULARY, ACTIONS))
+
+
 # --- agents and experiments (issues 5-7) ----------------------------------------------
 
 def _parse_params(items) -> dict:
