@@ -91,11 +91,11 @@ def test_utilities_are_recomputed_at_every_epoch_when_the_goal_moves():
     assert u2[p] == pytest.approx(0.95 ** d_g2)
 
 
-def check_incremental_matches_recompute(task_number, epochs):
+def check_incremental_matches_recompute(task_number, epochs, **params):
     """At every third step (when the agent has just acted) the incrementally maintained
     utilities equal a recompute from zero over the states reachable from its state."""
     task = load_task(task_number)
-    d = ADPAgent(task, np.random.default_rng(1))
+    d = ADPAgent(task, np.random.default_rng(1), **params)
     checked = 0
 
     def on_step(ev):
@@ -110,6 +110,7 @@ def check_incremental_matches_recompute(task_number, epochs):
 
     d_rows = run_trial(task, "adp", trial=0, seed=2, epochs=epochs, agent=d, on_step=on_step)
     assert checked > 20 and len(d_rows) == epochs
+    return d
 
 
 def test_incremental_updates_match_a_full_recompute_on_a_fixed_world():
@@ -118,6 +119,11 @@ def test_incremental_updates_match_a_full_recompute_on_a_fixed_world():
 
 def test_incremental_updates_match_a_full_recompute_on_a_variable_world():
     check_incremental_matches_recompute(9, 30)
+
+
+def test_a_sweep_over_budget_falls_back_to_a_full_recompute():
+    d = check_incremental_matches_recompute(7, 20, max_backups=1)
+    assert d.stats()["fallbacks"] > 0
 
 
 def test_per_epoch_work_stays_small_on_a_variable_world():
