@@ -405,6 +405,7 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     from rich.console import Console
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
                                TimeElapsedColumn, TimeRemainingColumn)
+    from rich.text import Text
 
     from lead1 import reproduce as rep
 
@@ -412,25 +413,32 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     n_jobs = jobs or rep.default_jobs()
     t0 = time.monotonic()
     # started at the first report, once the run is planned: a bad option leaves no bar
-    bar = Progress(TextColumn("[bold]reproduce[/] {task.description}"), BarColumn(),
-                   MofNCompleteColumn(), TextColumn("trials"), TimeElapsedColumn(),
-                   TextColumn("left"), TimeRemainingColumn(), console=Console(stderr=True))
-    task_id = None
+    class EpochsLeft(TimeRemainingColumn):
+        """Time left, from the rate of finished epochs: on the epochs row only."""
 
-    def on_progress(done, total, job):
-        nonlocal task_id
-        if task_id is None:
+        def render(self, task):
+            return super().render(task) if task.fields["left"] else Text("")
+
+    bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   TimeElapsedColumn(), TextColumn("{task.fields[left]}"), EpochsLeft(),
+                   console=Console(stderr=True))
+    ids = {}
+
+    def on_progress(state):
+        if not ids:
             bar.start()
-            task_id = bar.add_task(f"({n_jobs} jobs)", total=total, completed=done)
-        else:
-            bar.update(task_id, completed=done)
+            ids["t"] = bar.add_task(f"trials ({n_jobs} jobs)", total=state.trials_total,
+                                    left="")
+            ids["e"] = bar.add_task("epochs", total=state.epochs_total, left="left")
+        bar.update(ids["t"], completed=state.trials_done)
+        bar.update(ids["e"], completed=state.epochs_done)
 
     try:
         outcome = rep.reproduce(out_dir, trials=trials, jobs=n_jobs, tasks=task_list,
                                 agents=agent_list, epochs=epochs, seed=seed,
                                 on_progress=on_progress)
     finally:
-        if task_id is not None:
+        if ids:
             bar.stop()
     took = time.monotonic() - t0
     if outcome.cut_line:

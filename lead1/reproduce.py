@@ -25,8 +25,10 @@ import json
 import multiprocessing
 import os
 import signal
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from queue import Empty
 from typing import Callable
 
 from lead1.errors import InputError, Lead1Error
@@ -217,15 +219,17 @@ class _Appender:
 _TASKS: dict[str, object] = {}  # per process: task spec -> Task
 
 
-def run_job(job: Job) -> list[dict]:
-    """Run one trial in this process; its rows, labelled with the job's row-set label."""
+def run_job(job: Job, progress: Callable[[int], None] | None = None) -> list[dict]:
+    """Run one trial in this process; its rows, labelled with the job's row-set label.
+    ``progress(1)`` is called after every epoch."""
     from lead1 import experiment
 
     task = _TASKS.get(job.task_spec)
     if task is None:
         task = _TASKS[job.task_spec] = _load_task(job.task_spec)
     rows = experiment.run_trial(task, job.agent, trial=job.trial, seed=job.seed,
-                                epochs=job.epochs_override, params=dict(job.params))
+                                epochs=job.epochs_override, params=dict(job.params),
+                                progress=progress)
     rows = [dict(r, agent=job.label) for r in rows]
     eps = sorted(r["epoch"] for r in rows)
     if eps != list(range(job.epochs)):
@@ -238,8 +242,14 @@ def run_job(job: Job) -> list[dict]:
     return rows
 
 
-def _worker_init() -> None:
+_EPOCHS_QUEUE = None  # in a worker: where finished epochs are reported to the parent
+TICK = 0.2            # seconds between epoch reports (worker) and progress calls (parent)
+
+
+def _worker_init(epochs_queue) -> None:
     """Workers leave Ctrl-C to the parent, and die with it (Linux) if it is killed."""
+    global _EPOCHS_QUEUE
+    _EPOCHS_QUEUE = epochs_queue
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         import ctypes
@@ -250,9 +260,20 @@ def _worker_init() -> None:
 
 
 def _worker(job: Job):
-    """Runs in a worker: (job, rows, None) or (job, None, (error class, message, trace))."""
+    """Runs in a worker: (job, rows, None) or (job, None, (error class, message, trace,
+    is a Lead1Error)). Finished epochs go to the parent as (job key, count), batched."""
+    pending, last = 0, time.monotonic()
+
+    def progress(n):
+        nonlocal pending, last
+        pending += n
+        now = time.monotonic()
+        if now - last >= TICK and _EPOCHS_QUEUE is not None:
+            _EPOCHS_QUEUE.put((job.key, pending))
+            pending, last = 0, now
+
     try:
-        return job, run_job(job), None
+        return job, run_job(job, progress), None
     except Exception as e:  # noqa: BLE001 - carried to the parent, re-raised there
         import traceback
 
@@ -274,7 +295,18 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-ProgressFn = Callable[[int, int, "Job | None"], None]
+@dataclass(frozen=True)
+class RunState:
+    """What a progress display shows: trials and epochs done of all planned."""
+
+    trials_done: int
+    trials_total: int
+    epochs_done: int        # of finished trials, plus those of trials in flight
+    epochs_total: int
+    job: Job | None         # the trial just finished, None for other reports
+
+
+ProgressFn = Callable[[RunState], None]
 
 
 def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_TASKS,
@@ -282,11 +314,12 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
               on_progress: ProgressFn | None = None, report: bool = True) -> Outcome:
     """Run (or finish) every task x agent x trial into ``out_dir``; then the report.
 
-    ``on_progress(done, total, job)`` is called once before any trial runs (``job`` None,
-    ``done`` the trials already finished) and after every finished trial. ``jobs`` worker
-    processes run trials in parallel; with ``jobs=1`` they run in this process, one after
-    another. Writes ``out_dir/results.jsonl`` and, when ``report``, ``table.md``,
-    ``task-NN.png`` and ``fig8.png`` from all the rows of the results file.
+    ``on_progress(state)`` (a :class:`RunState`) is called once before any trial runs
+    (counting the trials already finished as done), after every finished trial, and every
+    :data:`TICK` seconds or so while epochs finish. ``jobs`` worker processes run trials in
+    parallel; with ``jobs=1`` they run in this process, one after another. Writes
+    ``out_dir/results.jsonl`` and, when ``report``, ``table.md``, ``task-NN.png`` and
+    ``fig8.png`` from all the rows of the results file.
     """
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
@@ -305,16 +338,34 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
     todo = [j for j in planned if j.key not in finished]
     total, done = len(planned), len(planned) - len(todo)
     outcome = Outcome(out, total, done, 0, dropped, cut)
-    if on_progress:
-        on_progress(done, total, None)
+    ep_total = sum(j.epochs for j in planned)
+    ep_done = ep_total - sum(j.epochs for j in todo)
+    in_flight: dict[tuple, int] = {}
+    last_report = [0.0]
+
+    def report_state(job=None, force=False):
+        now = time.monotonic()
+        if on_progress and (force or now - last_report[0] >= TICK):
+            last_report[0] = now
+            on_progress(RunState(done, total, ep_done + sum(in_flight.values()), ep_total,
+                                 job))
+
+    def on_epochs(key, n):
+        if key not in finished:
+            in_flight[key] = in_flight.get(key, 0) + n
+            report_state()
+
+    report_state(force=True)
     writer = _Appender(results)
     try:
-        for job, rows in _run_all(todo, jobs):
+        for job, rows in _run_all(todo, jobs, on_epochs):
             writer.add(rows)
+            finished.add(job.key)
+            in_flight.pop(job.key, None)
             done += 1
+            ep_done += job.epochs
             outcome.ran += 1
-            if on_progress:
-                on_progress(done, total, job)
+            report_state(job, force=True)
     finally:
         writer.close()
     if report:
@@ -322,19 +373,39 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
     return outcome
 
 
-def _run_all(todo: list[Job], jobs: int):
-    """Yield (job, rows) as trials finish: in this process for ``jobs == 1``, else in a
-    pool of spawned workers, terminated on Ctrl-C or on the first failure."""
+def _run_all(todo: list[Job], jobs: int, on_epochs: Callable[[tuple, int], None]):
+    """Yield (job, rows) as trials finish, calling ``on_epochs(job key, n)`` as epochs
+    finish: in this process for ``jobs == 1``, else in a pool of spawned workers,
+    terminated on Ctrl-C or on the first failure."""
     if not todo:
         return
     if jobs == 1:
         for job in todo:
-            yield job, run_job(job)
+            yield job, run_job(job, lambda n, key=job.key: on_epochs(key, n))
         return
     ctx = multiprocessing.get_context("spawn")
-    pool = ctx.Pool(min(jobs, len(todo)), initializer=_worker_init)
+    queue = ctx.Queue()
+    pool = ctx.Pool(min(jobs, len(todo)), initializer=_worker_init, initargs=(queue,))
+
+    def drain():
+        while True:
+            try:
+                key, n = queue.get_nowait()
+            except Empty:
+                return
+            on_epochs(key, n)
+
     try:
-        for job, rows, err in pool.imap_unordered(_worker, todo, chunksize=1):
+        results = pool.imap_unordered(_worker, todo, chunksize=1)
+        while True:
+            try:
+                job, rows, err = results.next(timeout=TICK)
+            except multiprocessing.TimeoutError:
+                drain()
+                continue
+            except StopIteration:
+                break
+            drain()
             if err is not None:
                 _raise_failed(job, err)
             yield job, rows
@@ -344,3 +415,4 @@ def _run_all(todo: list[Job], jobs: int):
         raise
     finally:
         pool.join()
+        queue.close()

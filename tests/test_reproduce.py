@@ -49,6 +49,9 @@ class FakeTrials:
         if self.interrupt_at is not None and len(self.calls) == self.interrupt_at:
             raise KeyboardInterrupt
         n = task.epochs if epochs is None else epochs
+        for _ in range(n):
+            if kw.get("progress"):
+                kw["progress"](1)
         return [{"task": task.name, "agent": agent_name, "trial": trial, "seed": seed,
                  "epoch": e, "actions": 3 + trial + seed % 2, "optimal": 3,
                  "reached": True} for e in range(n)]
@@ -200,3 +203,16 @@ def test_cli_reproduce_and_plot(tmp_path, fake):
     assert r.exit_code == 0, r.output
     assert (plots / "table.md").read_text() == (tmp_path / "table.md").read_text()
     _assert_png(plots / "task-05.png")
+
+
+def test_progress_reports_trials_and_epochs(tmp_path, fake):
+    reproduce.reproduce(tmp_path, trials=1, jobs=1, tasks=[1], agents=["adp"], epochs=3,
+                        report=False)
+    states = []
+    reproduce.reproduce(tmp_path, trials=2, jobs=1, tasks=[1, 2], agents=["adp"],
+                        epochs=3, report=False, on_progress=states.append)
+    # the first report counts the trial already finished, then one per trial run
+    assert (states[0].trials_done, states[0].epochs_done, states[0].job) == (1, 3, None)
+    finished = [s for s in states if s.job is not None]
+    assert [(s.trials_done, s.epochs_done) for s in finished] == [(2, 6), (3, 9), (4, 12)]
+    assert {(s.trials_total, s.epochs_total) for s in states} == {(4, 12)}
