@@ -1,0 +1,870 @@
+:- module(goal,
+          [ goal_shape/3,               % +Model, +H, +W
+            add_goal_pair/4,            % +Model, +Percept, +Reward, -New
+            induce_goal/2,              % +Model, -Found
+            induce_goal/3,              % +Model, +Options, -Found
+            goal_holds/2,               % +Model, +Percept
+            goal_rule/2,                % +Model, -Text
+            goal_clauses/2,             % +Model, -Clauses
+            goal_example_clauses/2,     % +Model, -Clauses
+            set_goal_clauses/2,         % +Model, +Clauses
+            clear_goal/1,               % +Model
+            goal_pair_count/3,          % +Model, -Positives, -Negatives
+            goal_features/3,            % +Model, +Percept, -Features
+            goal_support_predicate/1    % ?Name/Arity
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(error)).
+:- use_module(library(option)).
+:- use_module(library(pairs)).
+:- use_module(library(aggregate)).
+
+/** <module> Goal test by constructive induction from <percept, reward> pairs
+
+LEAD1 (paper 3.2, SPEC section 5) learns what its goal is from reinforcement: it stores
+every <percept, reward> pair it meets and induces the shortest rule, over features built
+from spatial relations to the agent's cell, that holds in every rewarded percept and in no
+unrewarded one. The rule is kept and refined across worlds: a percept that passes the test
+but is not rewarded is stored as a new negative, and the next induce_goal/2 excludes it.
+
+## Views and the agent's cell
+
+A percept is a list of H*W label atoms, row by row (goal_shape/3 gives H and W). The agent's
+cell is the cell labelled `agent` if there is one (an allocentric view), else the centre
+cell, row H//2, column W//2 (0-based; an egocentric view). A cell at row R, column C has the
+offset DR = (R - AR + H//2) mod H - H//2, DC = (C - AC + W//2) mod W - W//2 from the agent's
+cell (AR, AC) and the distance |DR| + |DC|: Manhattan distance on the torus view. In an
+egocentric view of odd size (torus or bounded) this is the plain offset from the centre
+(the wrap never shortens it); in an allocentric view it is right for a torus world and wraps
+at the edges of a bounded one (a known limitation). The distances run 0..H//2 + W//2.
+Any label atom is allowed; `unknown` (a cell the world model cannot predict) is just another
+label: a positive literal never matches it, a `none_within` literal counts it as not-L.
+
+## Features and literals
+
+Each stored percept's feature set is computed once, when it is added:
+
+    near(L, D)          some cell at distance exactly D has label L
+    within(L, D)        some cell at distance =< D has label L
+    at(DR, DC, L)       the cell at offset (DR, DC) has label L
+
+A rule's literals are these features and the negations of the `within` features, written
+
+    none_within(L, D)   no cell at distance =< D has label L
+
+Features and literals are integers whose order is the preference order used to break ties:
+the distance literals first (smaller D first; at equal D near, then within, then
+none_within; then by label), then the `at` literals (nearest offset first, then DR, DC,
+label). Labels are ordered ground, sand, flower, tree, rock, water, wall, agent, unknown,
+then any other label in the order this Prolog process first met it.
+
+## Induction (induce_goal/3)
+
+Every stored pair is one example; positives and negatives are kept as bitsets per feature,
+updated when a pair is added, so induction never revisits percepts.
+
+  1. No positive pair: no goal test (unless the current rule, e.g. one restored from a model
+     file, is still consistent with the stored negatives: then it is kept).
+  2. The current rule is kept if it is still consistent with every stored pair (the data only
+     grows, so a rule that was the shortest stays the shortest): refinement happens exactly
+     when a stored pair contradicts it.
+  3. Otherwise the shortest conjunction of literals true in every positive and false in
+     every negative, of at most max_literals(K) literals (default 3), found exhaustively
+     (a literal is dropped when a literal earlier in the order is false in at least the same
+     negatives; then a bounded hitting-set search over the negatives), ties broken by the
+     lexicographically smallest sorted list of literals. The search gives up after
+     search_budget(N) literal tests (default 200000) and goes on to 4.
+  4. Otherwise a disjunction of conjunctions found greedily (sequential covering: seed the
+     first uncovered positive, add the literal with the best FOIL gain until no negative is
+     left, drop literals not needed, remove the covered positives, repeat; then drop terms
+     the others cover).
+
+With no negative pair the rule is `goal(_).`: every percept is a goal until one is not.
+
+## Model files
+
+goal_clauses/2 gives the rule as clauses `goal(P) :- near(P, tree, 1).` (one clause per
+disjunct) plus the support predicates they call (goal_support_predicate/1), which need only
+`shape(H, W)` from the same file and load in plain swipl. set_goal_clauses/2 reads them back.
+goal_example_clauses/2 gives the stored pairs as `goal_example(H, W, Reward, Percept)` facts,
+which set_goal_clauses/2 also accepts, so that a model file can carry the pairs across runs.
+*/
+
+:- det(goal_shape/3).
+:- det(add_goal_pair/4).
+:- det(induce_goal/2).
+:- det(induce_goal/3).
+:- det(goal_clauses/2).
+:- det(goal_example_clauses/2).
+:- det(set_goal_clauses/2).
+:- det(clear_goal/1).
+:- det(goal_pair_count/3).
+:- det(goal_features/3).
+
+:- dynamic
+    shape_/3,          % Model, H, W
+    pair_/6,           % Model, Hash, Percept, Reward, H-W, Index among its reward's pairs
+    count_/3,          % Model, Positives, Negatives
+    feat_/2,           % Model, Feature: every feature met in some pair
+    pbits_/3,          % Model, Feature, Bitset over the positives holding it
+    nbits_/3,          % Model, Feature, Bitset over the negatives holding it
+    rule_/2,           % Model, Terms: a list of conjunctions, each a sorted list of literals
+    check_/3,          % Model, AgentIndex, Checks: the rule compiled for one agent cell
+    label_/2.          % Label, Index
+
+label_(ground, 0).
+label_(sand, 1).
+label_(flower, 2).
+label_(tree, 3).
+label_(rock, 4).
+label_(water, 5).
+label_(wall, 6).
+label_(agent, 7).
+label_(unknown, 8).
+
+label_index(L, I) :-
+    (   label_(L, I0)
+    ->  I = I0
+    ;   with_mutex(goal_labels,
+                   (   label_(L, I0)
+                   ->  I = I0
+                   ;   aggregate_all(max(J), label_(_, J), Max),
+                       I is Max + 1,
+                       assertz(label_(L, I))
+                   ))
+    ).
+
+                 /*******************************
+                 *      FEATURE ENCODING        *
+                 *******************************/
+
+% kinds: 0 near, 1 within, 2 none_within, 3 at
+lit_code(G, D, K, DR, DC, Li, F) :-
+    F is ((((G*128 + D)*4 + K)*256 + DR + 128)*256 + DC + 128)*1024 + Li.
+
+lit_decode(F, G, D, K, DR, DC, Li) :-
+    Li is F mod 1024, F1 is F // 1024,
+    DC is F1 mod 256 - 128, F2 is F1 // 256,
+    DR is F2 mod 256 - 128, F3 is F2 // 256,
+    K is F3 mod 4, F4 is F3 // 4,
+    D is F4 mod 128, G is F4 // 128.
+
+%   lit_term(?Lit, ?Term): a literal integer and its readable term
+%   near(L, D), within(L, D), none_within(L, D), at(DR, DC, L).
+lit_term(F, T) :-
+    integer(F), !,
+    lit_decode(F, _, D, K, DR, DC, Li),
+    label_(L, Li),
+    kind_term(K, L, D, DR, DC, T).
+lit_term(F, T) :-
+    term_kind(T, G, D, K, DR, DC, L),
+    label_index(L, Li),
+    lit_code(G, D, K, DR, DC, Li, F).
+
+kind_term(0, L, D, _, _, near(L, D)).
+kind_term(1, L, D, _, _, within(L, D)).
+kind_term(2, L, D, _, _, none_within(L, D)).
+kind_term(3, L, _, DR, DC, at(DR, DC, L)).
+
+term_kind(near(L, D), 0, D, 0, 0, 0, L).
+term_kind(within(L, D), 0, D, 1, 0, 0, L).
+term_kind(none_within(L, D), 0, D, 2, 0, 0, L).
+term_kind(at(DR, DC, L), 1, D, 3, DR, DC, L) :- D is abs(DR) + abs(DC).
+
+%   the stored feature a literal tests, and whether the literal negates it
+lit_feature(F, Feat, Neg) :-
+    lit_decode(F, G, D, K, DR, DC, Li),
+    (   K =:= 2
+    ->  Neg = true, lit_code(G, D, 1, DR, DC, Li, Feat)
+    ;   Neg = false, Feat = F
+    ).
+
+                 /*******************************
+                 *            SHAPE             *
+                 *******************************/
+
+%!  goal_shape(+Model, +H:positive_integer, +W:positive_integer) is det.
+%
+%   Set the view shape of Model's percepts (rows, columns). It may change between worlds:
+%   features are relations to the agent's cell, so stored pairs and the rule keep their
+%   meaning in a view of another size. Without a call, the shape recorded by the rules
+%   module (rules:model_shape/3) is used if there is one.
+goal_shape(Model, H, W) :-
+    must_be(atom, Model),
+    must_be(positive_integer, H),
+    must_be(positive_integer, W),
+    retractall(shape_(Model, _, _)),
+    assertz(shape_(Model, H, W)),
+    retractall(check_(Model, _, _)).
+
+model_shape(Model, H, W) :-
+    (   shape_(Model, H0, W0)
+    ->  H = H0, W = W0
+    ;   catch(rules:model_shape(Model, H0, W0), _, fail)
+    ->  H = H0, W = W0
+    ;   throw(error(existence_error(goal_shape, Model),
+                    context(goal:goal_shape/3,
+                            'no view shape for this model: call goal_shape/3 first')))
+    ).
+
+                 /*******************************
+                 *          FEATURES            *
+                 *******************************/
+
+%!  goal_features(+Model, +Percept:list, -Features:list) is det.
+%
+%   The features of Percept, as readable terms near(L, D), within(L, D), at(DR, DC, L), in
+%   the preference order.
+goal_features(Model, Percept, Features) :-
+    model_shape(Model, H, W),
+    check_percept(Percept, H, W),
+    percept_features(Percept, H, W, Fs),
+    maplist(lit_term, Fs, Features).
+
+check_percept(Percept, H, W) :-
+    N is H*W,
+    (   is_list(Percept)
+    ->  true
+    ;   type_error(list, Percept)
+    ),
+    length(Percept, Len),
+    (   Len =:= N
+    ->  true
+    ;   format(string(Msg), "a percept of a ~d x ~d view has ~d cells, this one has ~d: ~q",
+               [H, W, N, Len, Percept]),
+        throw(error(domain_error(percept_length(N), Len), context(goal:add_goal_pair/4, Msg)))
+    ),
+    (   member(L, Percept), \+ atom(L)
+    ->  format(string(Msg), "a percept cell must be a label atom, not ~q, in ~q", [L, Percept]),
+        throw(error(type_error(atom, L), context(goal:add_goal_pair/4, Msg)))
+    ;   true
+    ).
+
+agent_index(Percept, H, W, I) :-
+    (   nth0(I0, Percept, agent)
+    ->  I = I0
+    ;   I is (H // 2)*W + W // 2
+    ).
+
+%   percept_features(+P, +H, +W, -Features): the sorted feature integers of P
+percept_features(P, H, W, Fs) :-
+    agent_index(P, H, W, A),
+    AR is A // W, AC is A mod W,
+    cells(P, 0, H, W, AR, AC, Ats, Nears, Mins),
+    MaxD is H // 2 + W // 2,
+    sort(Mins, MinsS),                          % Li-D pairs, smallest D first per label
+    within_features(MinsS, MaxD, Withins),
+    append([Ats, Nears, Withins], Fs0),
+    sort(Fs0, Fs).
+
+cells([], _, _, _, _, _, [], [], []).
+cells([L|Ls], I, H, W, AR, AC, [At|Ats], [Near|Nears], [Li-D|Mins]) :-
+    label_index(L, Li),
+    R is I // W, C is I mod W,
+    DR is (R - AR + H // 2) mod H - H // 2,
+    DC is (C - AC + W // 2) mod W - W // 2,
+    D is abs(DR) + abs(DC),
+    lit_code(1, D, 3, DR, DC, Li, At),
+    lit_code(0, D, 0, 0, 0, Li, Near),
+    I1 is I + 1,
+    cells(Ls, I1, H, W, AR, AC, Ats, Nears, Mins).
+
+within_features([], _, []).
+within_features([Li-D|Ps], MaxD, Fs) :-
+    skip_label(Ps, Li, Rest),
+    findall(F, ( between(D, MaxD, D1), lit_code(0, D1, 1, 0, 0, Li, F) ), Fs, Fs1),
+    within_features(Rest, MaxD, Fs1).
+
+skip_label([Li-_|Ps], Li, Rest) :- !, skip_label(Ps, Li, Rest).
+skip_label(Ps, _, Ps).
+
+                 /*******************************
+                 *            PAIRS             *
+                 *******************************/
+
+%!  add_goal_pair(+Model, +Percept:list, +Reward:integer, -New:boolean) is det.
+%
+%   Store the pair <Percept, Reward> (Reward 0 or 1) of Model; New is `true` iff it was not
+%   stored before (identical pairs are stored once). Percept must have H*W label atoms. A
+%   percept already stored with the other reward raises an error naming it.
+add_goal_pair(Model, Percept, Reward, New) :-
+    must_be(atom, Model),
+    (   ( Reward == 0 ; Reward == 1 )
+    ->  true
+    ;   throw(error(domain_error(reward, Reward),
+                    context(goal:add_goal_pair/4, 'a reward is the integer 0 or 1')))
+    ),
+    model_shape(Model, H, W),
+    check_percept(Percept, H, W),
+    term_hash(Percept, Hash),
+    (   pair_(Model, Hash, Percept, R0, _, _)
+    ->  (   R0 =:= Reward
+        ->  New = false
+        ;   format(string(Msg),
+                   "percept ~q was stored with reward ~d and is now given reward ~d",
+                   [Percept, R0, Reward]),
+            throw(error(domain_error(consistent_reward, Percept),
+                        context(goal:add_goal_pair/4, Msg)))
+        )
+    ;   percept_features(Percept, H, W, Fs),
+        store_pair(Model, Hash, Percept, Reward, H-W, Fs),
+        New = true
+    ).
+
+store_pair(Model, Hash, Percept, Reward, Shape, Fs) :-
+    (   count_(Model, P0, N0) -> true ; P0 = 0, N0 = 0 ),
+    (   Reward =:= 1
+    ->  Index = P0, P is P0 + 1, N = N0,
+        maplist(set_bit(pbits_, Model, Index), Fs)
+    ;   Index = N0, N is N0 + 1, P = P0,
+        maplist(set_bit(nbits_, Model, Index), Fs)
+    ),
+    retractall(count_(Model, _, _)),
+    assertz(count_(Model, P, N)),
+    assertz(pair_(Model, Hash, Percept, Reward, Shape, Index)).
+
+set_bit(Table, Model, Index, F) :-
+    Old =.. [Table, Model, F, B0],
+    (   retract(Old)
+    ->  true
+    ;   B0 = 0,
+        (   feat_(Model, F) -> true ; assertz(feat_(Model, F)) )
+    ),
+    B is B0 \/ (1 << Index),
+    New =.. [Table, Model, F, B],
+    assertz(New).
+
+%!  goal_pair_count(+Model, -Positives:integer, -Negatives:integer) is det.
+%
+%   How many rewarded and unrewarded percepts Model has stored.
+goal_pair_count(Model, P, N) :-
+    (   count_(Model, P0, N0) -> P = P0, N = N0 ; P = 0, N = 0 ).
+
+%!  clear_goal(+Model) is det.
+%
+%   Forget Model's pairs and rule (its shape stays).
+clear_goal(Model) :-
+    must_be(atom, Model),
+    retractall(pair_(Model, _, _, _, _, _)),
+    retractall(count_(Model, _, _)),
+    retractall(feat_(Model, _)),
+    retractall(pbits_(Model, _, _)),
+    retractall(nbits_(Model, _, _)),
+    set_rule(Model, none).
+
+set_rule(Model, Rule) :-
+    retractall(rule_(Model, _)),
+    retractall(check_(Model, _, _)),
+    (   Rule == none
+    ->  true
+    ;   assertz(rule_(Model, Rule))
+    ).
+
+                 /*******************************
+                 *          INDUCTION           *
+                 *******************************/
+
+%!  induce_goal(+Model, -Found:boolean) is det.
+%
+%   induce_goal/3 with the default options.
+induce_goal(Model, Found) :-
+    induce_goal(Model, [], Found).
+
+%!  induce_goal(+Model, +Options:list, -Found:boolean) is det.
+%
+%   Learn Model's goal test from all its stored pairs (see the module header for the
+%   method); Found is `true` iff there is a goal test afterwards. Options:
+%   max_literals(K) (default 3), the longest conjunction searched exhaustively;
+%   search_budget(N) (default 200000), literal tests before the exhaustive search gives way
+%   to the greedy one.
+induce_goal(Model, Options, Found) :-
+    must_be(atom, Model),
+    option(max_literals(K), Options, 3),
+    option(search_budget(Budget), Options, 200000),
+    must_be(nonneg, K),
+    must_be(nonneg, Budget),
+    goal_pair_count(Model, NP, NN),
+    AllPos is (1 << NP) - 1,
+    AllNeg is (1 << NN) - 1,
+    (   rule_(Model, Rule0),
+        rule_consistent(Model, Rule0, AllPos, AllNeg)
+    ->  Found = true
+    ;   NP =:= 0
+    ->  set_rule(Model, none),
+        Found = false
+    ;   NN =:= 0
+    ->  set_rule(Model, [[]]),
+        Found = true
+    ;   literals(Model, AllPos, AllNeg, Lits),
+        catch(learn_rule(Lits, AllPos, AllNeg, K, Budget, Rule),
+              goal_inseparable(Seed),
+              inseparable(Model, Seed)),
+        set_rule(Model, Rule),
+        Found = true
+    ).
+
+%   literal_bits(+Model, +Lit, +AllPos, +AllNeg, -TruePos, -TrueNeg)
+literal_bits(Model, Lit, AllPos, AllNeg, TP, TN) :-
+    lit_feature(Lit, F, Neg),
+    ( pbits_(Model, F, PB) -> true ; PB = 0 ),
+    ( nbits_(Model, F, NB) -> true ; NB = 0 ),
+    (   Neg == true
+    ->  TP is AllPos xor PB, TN is AllNeg xor NB
+    ;   TP = PB, TN = NB
+    ).
+
+rule_consistent(Model, Rule, AllPos, AllNeg) :-
+    foldl(term_cover(Model, AllPos, AllNeg), Rule, 0-0, Pos-Neg),
+    Pos =:= AllPos,
+    Neg =:= 0.
+
+term_cover(Model, AllPos, AllNeg, Term, P0-N0, P-N) :-
+    foldl(lit_and(Model, AllPos, AllNeg), Term, AllPos-AllNeg, TP-TN),
+    P is P0 \/ TP,
+    N is N0 \/ TN.
+
+lit_and(Model, AllPos, AllNeg, Lit, P0-N0, P-N) :-
+    literal_bits(Model, Lit, AllPos, AllNeg, TP, TN),
+    P is P0 /\ TP,
+    N is N0 /\ TN.
+
+%   literals(+Model, +AllPos, +AllNeg, -Lits): every literal of a met feature, as
+%   Lit-TruePos-TrueNeg in the preference order
+literals(Model, AllPos, AllNeg, Lits) :-
+    findall(Lit-TP-TN,
+            ( feat_(Model, F),
+              ( pbits_(Model, F, PB) -> true ; PB = 0 ),
+              ( nbits_(Model, F, NB) -> true ; NB = 0 ),
+              (   Lit = F, TP = PB, TN = NB
+              ;   lit_decode(F, G, D, 1, DR, DC, Li),
+                  lit_code(G, D, 2, DR, DC, Li, Lit),
+                  TP is AllPos xor PB, TN is AllNeg xor NB
+              )
+            ),
+            Lits0),
+    sort(Lits0, Lits).
+
+learn_rule(Lits, AllPos, AllNeg, K, Budget, Rule) :-
+    convlist(candidate(AllPos, AllNeg), Lits, Cands0),
+    undominated(Cands0, [], Cands),
+    (   shortest_conjunction(Cands, AllNeg, K, Budget, Term)
+    ->  Rule = [Term]
+    ;   greedy_rule(Lits, AllPos, AllNeg, Rule)
+    ).
+
+%   candidate(+AllPos, +AllNeg, +Lit-TP-TN, -Lit-TN): a literal true in every positive and
+%   false in some negative
+candidate(AllPos, AllNeg, L-TP-TN, L-TN) :-
+    TP =:= AllPos,
+    TN =\= AllNeg.
+
+%   undominated(+Cands, +Kept, -Result): drop a literal when one earlier in the order is
+%   false in every negative it is false in (TrueNeg(earlier) is a subset of its TrueNeg)
+undominated([], Kept, Cands) :-
+    reverse(Kept, Cands).
+undominated([L-T|Ls], Kept, Cands) :-
+    (   member(_-T0, Kept), T0 /\ \T =:= 0
+    ->  undominated(Ls, Kept, Cands)
+    ;   undominated(Ls, [L-T|Kept], Cands)
+    ).
+
+shortest_conjunction(Cands, AllNeg, K, Budget, Term) :-
+    Counter = count(0),
+    catch(shortest_conjunction_(1, K, Cands, AllNeg, Budget, Counter, Term),
+          goal_search_budget, fail).
+
+shortest_conjunction_(Size, K, Cands, AllNeg, Budget, Counter, Term) :-
+    Size =< K,
+    findall(S, cover(Size, AllNeg, Cands, [], Budget, Counter, S), Sols),
+    (   Sols = [_|_]
+    ->  min_member(Term, Sols)
+    ;   Size1 is Size + 1,
+        shortest_conjunction_(Size1, K, Cands, AllNeg, Budget, Counter, Term)
+    ).
+
+%   cover(+K, +R, +Cands, +Acc, +Budget, +Counter, -Sol): Sol (sorted) extends Acc with at
+%   most K literals, together false in every negative of the bitset R. Each solution must
+%   exclude the negative of R that the fewest candidates exclude (of a sample), so the
+%   search branches on those candidates only.
+cover(_, R, _, Acc, _, _, Sol) :-
+    R =:= 0, !,
+    msort(Acc, Sol).
+cover(1, R, Cands, Acc, Budget, Counter, Sol) :-
+    !,
+    member(L-T, Cands),
+    tick(Counter, Budget),
+    R /\ T =:= 0,
+    msort([L|Acc], Sol).
+cover(K, R, Cands, Acc, Budget, Counter, Sol) :-
+    K > 1,
+    hardest_negative(R, Cands, Budget, Counter, Bit),
+    K1 is K - 1,
+    member(L-T, Cands),
+    T /\ Bit =:= 0,
+    R1 is R /\ T,
+    cover(K1, R1, Cands, [L|Acc], Budget, Counter, Sol).
+
+hardest_negative(R, Cands, Budget, Counter, Bit) :-
+    sample_bits(R, 8, Bits),
+    findall(N-B,
+            ( member(B, Bits),
+              aggregate_all(count, ( member(_-T, Cands), T /\ B =:= 0 ), N),
+              length(Cands, NC), tick(Counter, Budget, NC) ),
+            NBs),
+    min_member(_-Bit, NBs).
+
+sample_bits(R, Max, Bits) :-
+    (   ( R =:= 0 ; Max =:= 0 )
+    ->  Bits = []
+    ;   B is 1 << lsb(R),
+        R1 is R xor B,
+        Max1 is Max - 1,
+        Bits = [B|Bits1],
+        sample_bits(R1, Max1, Bits1)
+    ).
+
+tick(Counter, Budget) :-
+    tick(Counter, Budget, 1).
+tick(Counter, Budget, N) :-
+    arg(1, Counter, C0),
+    C is C0 + N,
+    (   C > Budget
+    ->  throw(goal_search_budget)
+    ;   nb_setarg(1, Counter, C)
+    ).
+
+%   greedy_rule(+Lits, +AllPos, +AllNeg, -Rule): sequential covering
+greedy_rule(Lits, AllPos, AllNeg, Rule) :-
+    greedy_terms(AllPos, Lits, AllPos, AllNeg, Terms0),
+    drop_covered_terms(Terms0, [], Terms),
+    pairs_values(Terms, Rule).
+
+greedy_terms(U, _, _, _, []) :-
+    U =:= 0, !.
+greedy_terms(U, Lits, AllPos, AllNeg, [TP-Term|Terms]) :-
+    Seed is 1 << lsb(U),
+    include(true_on(Seed), Lits, SeedLits),
+    grow_term(SeedLits, U, AllNeg, Seed, [], Grown),
+    prune_term(Grown, [], AllNeg, Pruned),
+    pairs_keys(Pruned, Keys),
+    maplist(lit_key, Keys, Term0),
+    msort(Term0, Term),
+    foldl(and_pos, Pruned, AllPos, TP),
+    U1 is U /\ \TP,
+    greedy_terms(U1, Lits, AllPos, AllNeg, Terms).
+
+grow_term(_, _, N, _, Acc, Acc) :-
+    N =:= 0, !.
+grow_term(Lits, P, N, Seed, Acc, Term) :-
+    P0 is popcount(P), N0 is popcount(N),
+    Base is log(P0 / (P0 + N0)),
+    foldl(best_gain(P, N, N0, Base), Lits, none, Best),
+    (   Best = best(_, L-TP-TN)
+    ->  P1 is P /\ TP,
+        N1 is N /\ TN,
+        grow_term(Lits, P1, N1, Seed, [L-TP-TN|Acc], Term)
+    ;   throw(goal_inseparable(Seed))
+    ).
+
+inseparable(Model, Seed) :-
+    Index is lsb(Seed),
+    pair_(Model, _, Percept, 1, _, Index), !,
+    format(string(Msg), "rewarded percept ~q has the features of an unrewarded one", [Percept]),
+    throw(error(domain_error(separable_percept, Percept), context(goal:induce_goal/2, Msg))).
+
+best_gain(P, N, N0, Base, L-TP-TN, Best0, Best) :-
+    Pn is popcount(P /\ TP),
+    Nn is popcount(N /\ TN),
+    (   Nn < N0, Pn > 0
+    ->  Gain is Pn * (log(Pn / (Pn + Nn)) - Base),
+        (   Best0 = best(G0, _), G0 >= Gain
+        ->  Best = Best0
+        ;   Best = best(Gain, L-TP-TN)
+        )
+    ;   Best = Best0
+    ).
+
+%   prune_term(+Lits, +Kept, +AllNeg, -Term): drop each literal (last added first) that the
+%   others do not need to exclude every negative
+prune_term([], Kept, _, Kept).
+prune_term([L|Ls], Kept, AllNeg, Term) :-
+    append(Ls, Kept, Others),
+    foldl(and_neg, Others, AllNeg, N),
+    (   N =:= 0
+    ->  prune_term(Ls, Kept, AllNeg, Term)
+    ;   prune_term(Ls, [L|Kept], AllNeg, Term)
+    ).
+
+true_on(Seed, _-P-_) :- P /\ Seed =\= 0.
+lit_key(L-_, L).
+and_pos(_-P-_, A0, A) :- A is A0 /\ P.
+and_neg(_-_-N, A0, A) :- A is A0 /\ N.
+or_key(P-_, A0, A) :- A is A0 \/ P.
+
+drop_covered_terms([], Kept, Terms) :-
+    reverse(Kept, Terms).
+drop_covered_terms([TP-T|Ts], Kept, Terms) :-
+    foldl(or_key, Ts, 0, Later),
+    foldl(or_key, Kept, Later, Others),
+    (   TP /\ \Others =:= 0
+    ->  drop_covered_terms(Ts, Kept, Terms)
+    ;   drop_covered_terms(Ts, [TP-T|Kept], Terms)
+    ).
+
+                 /*******************************
+                 *          THE TEST            *
+                 *******************************/
+
+%!  goal_holds(+Model, +Percept:list) is semidet.
+%
+%   True iff Percept passes Model's goal test; fails if Model has no goal test.
+goal_holds(Model, Percept) :-
+    rule_(Model, Rule),
+    model_shape(Model, H, W),
+    T =.. [p|Percept],
+    (   functor(T, _, N), N =:= H*W
+    ->  true
+    ;   check_percept(Percept, H, W)
+    ),
+    agent_index(Percept, H, W, A),
+    (   check_(Model, A, Checks)
+    ->  true
+    ;   compile_rule(Rule, H, W, A, Checks),
+        assertz(check_(Model, A, Checks))
+    ),
+    member(Term, Checks),
+    term_holds(Term, T),
+    !.
+
+term_holds([], _).
+term_holds([C|Cs], T) :-
+    check_holds(C, T),
+    term_holds(Cs, T).
+
+check_holds(any(Cells, L), T) :-
+    member(I, Cells), arg(I, T, L), !.
+check_holds(none(Cells, L), T) :-
+    \+ ( member(I, Cells), arg(I, T, L) ).
+
+compile_rule(Rule, H, W, A, Checks) :-
+    AR is A // W, AC is A mod W,
+    N is H*W,
+    findall(I-DR-DC-D,
+            ( between(1, N, I),
+              R is (I - 1) // W, C is (I - 1) mod W,
+              DR is (R - AR + H // 2) mod H - H // 2,
+              DC is (C - AC + W // 2) mod W - W // 2,
+              D is abs(DR) + abs(DC) ),
+            Cells),
+    maplist(compile_term(Cells), Rule, Checks).
+
+compile_term(Cells, Term, Checks) :-
+    maplist(compile_lit(Cells), Term, Checks).
+
+compile_lit(Cells, Lit, Check) :-
+    lit_term(Lit, T),
+    compile_lit_(T, Cells, Check).
+
+compile_lit_(near(L, D), Cells, any(Is, L)) :-
+    findall(I, member(I-_-_-D, Cells), Is).
+compile_lit_(within(L, D), Cells, any(Is, L)) :-
+    findall(I, ( member(I-_-_-D1, Cells), D1 =< D ), Is).
+compile_lit_(none_within(L, D), Cells, none(Is, L)) :-
+    findall(I, ( member(I-_-_-D1, Cells), D1 =< D ), Is).
+compile_lit_(at(DR, DC, L), Cells, any(Is, L)) :-
+    findall(I, member(I-DR-DC-_, Cells), Is).
+
+                 /*******************************
+                 *         READABLE RULE        *
+                 *******************************/
+
+%!  goal_rule(+Model, -Text:string) is semidet.
+%
+%   Model's goal test as Prolog text, one clause per disjunct, e.g.
+%   "goal(P) :- near(P, tree, 1)."; fails if Model has no goal test.
+goal_rule(Model, Text) :-
+    rule_(Model, Rule),
+    maplist(term_text, Rule, Lines),
+    atomic_list_concat(Lines, '\n', A),
+    atom_string(A, Text).
+
+term_text([], "goal(_).") :- !.
+term_text(Term, Text) :-
+    maplist(lit_text, Term, Ts),
+    atomic_list_concat(Ts, ', ', Body),
+    format(string(Text), "goal(P) :- ~w.", [Body]).
+
+lit_text(Lit, Text) :-
+    lit_term(Lit, T),
+    (   T = at(DR, DC, L)
+    ->  format(string(Text), "at(P, ~d, ~d, ~q)", [DR, DC, L])
+    ;   T =.. [F, L, D],
+        format(string(Text), "~w(P, ~q, ~d)", [F, L, D])
+    ).
+
+                 /*******************************
+                 *           CLAUSES            *
+                 *******************************/
+
+%!  goal_support_predicate(?PI) is nondet.
+%
+%   The predicates (Name/Arity) that goal_clauses/2 and goal_example_clauses/2 define:
+%   goal/1, the literals near/3, within/3, none_within/3, at/4, their helpers
+%   goal_cell/5 and goal_agent_cell/5, and goal_example/4.
+goal_support_predicate(goal/1).
+goal_support_predicate(near/3).
+goal_support_predicate(within/3).
+goal_support_predicate(none_within/3).
+goal_support_predicate(at/4).
+goal_support_predicate(goal_cell/5).
+goal_support_predicate(goal_agent_cell/5).
+goal_support_predicate(goal_example/4).
+
+% The support clauses: what goal/1 calls. They need shape(H, W) from the model file.
+support_clause((near(P, L, D) :- goal_cell(P, _, _, D1, L), D1 =:= D, !)).
+support_clause((within(P, L, D) :- goal_cell(P, _, _, D1, L), D1 =< D, !)).
+support_clause((none_within(P, L, D) :- \+ within(P, L, D))).
+support_clause((at(P, DR, DC, L) :- goal_cell(P, DR1, DC1, _, L), DR1 =:= DR, DC1 =:= DC, !)).
+support_clause((goal_cell(P, DR, DC, D, L) :-
+                    shape(H, W),
+                    goal_agent_cell(P, H, W, AR, AC),
+                    nth0(I, P, L),
+                    R is I // W,
+                    C is I mod W,
+                    DR is (R - AR + H // 2) mod H - H // 2,
+                    DC is (C - AC + W // 2) mod W - W // 2,
+                    D is abs(DR) + abs(DC))).
+support_clause((goal_agent_cell(P, H, W, AR, AC) :-
+                    (   nth0(I, P, agent)
+                    ->  true
+                    ;   I is (H // 2) * W + W // 2
+                    ),
+                    AR is I // W,
+                    AC is I mod W)).
+
+%!  goal_clauses(+Model, -Clauses:list) is det.
+%
+%   Model's goal test as clause terms for a model file: one `goal(P) :- Literals` clause
+%   per disjunct (`goal(_)` for the empty conjunction), then the support clauses (they
+%   use the file's shape(H, W)). [] when Model has no goal test. The stored pairs are not
+%   included: goal_example_clauses/2 gives them.
+goal_clauses(Model, Clauses) :-
+    (   rule_(Model, Rule)
+    ->  maplist(goal_clause, Rule, GoalClauses),
+        findall(C, support_clause(C), Support),
+        append(GoalClauses, Support, Clauses)
+    ;   Clauses = []
+    ).
+
+goal_clause([], goal(_)) :- !.
+goal_clause(Term, (goal(P) :- Body)) :-
+    maplist(lit_goal(P), Term, Goals),
+    list_conj(Goals, Body).
+
+lit_goal(P, Lit, G) :-
+    lit_term(Lit, T),
+    T =.. [F|Args],
+    G =.. [F, P|Args].
+
+list_conj([G], G) :- !.
+list_conj([G|Gs], (G, C)) :- list_conj(Gs, C).
+
+conj_list(C, _) :- var(C), !, fail.
+conj_list((A, B), Gs) :- !, conj_list(A, G1), conj_list(B, G2), append(G1, G2, Gs).
+conj_list(G, [G]).
+
+%!  goal_example_clauses(+Model, -Clauses:list) is det.
+%
+%   Model's stored pairs as facts goal_example(H, W, Reward, Percept), in the order they
+%   were stored.
+goal_example_clauses(Model, Clauses) :-
+    findall(goal_example(H, W, R, P), pair_(Model, _, P, R, H-W, _), Clauses).
+
+%!  set_goal_clauses(+Model, +Clauses:list) is det.
+%
+%   Restore Model's goal test from clauses in the form goal_clauses/2 writes (the inverse
+%   used when a model file is loaded): its goal/1 clauses become the rule; support clauses
+%   must be those goal_clauses/2 writes; a shape(H, W) fact sets the shape; goal_example/4
+%   facts (goal_example_clauses/2) replace the stored pairs. Without goal_example/4 facts
+%   the stored pairs are kept. [] removes the rule. Anything else raises an error naming
+%   the clause, and changes nothing.
+set_goal_clauses(Model, Clauses) :-
+    must_be(atom, Model),
+    must_be(list, Clauses),
+    foldl(classify_clause, Clauses, parts([], [], []), parts(Terms0, Shapes, Examples0)),
+    reverse(Terms0, Terms),
+    reverse(Examples0, Examples),
+    (   Shapes = [H-W|_] -> goal_shape(Model, H, W) ; true ),
+    (   Examples == []
+    ->  true
+    ;   clear_goal(Model),
+        forall(member(goal_example(EH, EW, R, P), Examples),
+               ( goal_shape(Model, EH, EW), add_goal_pair(Model, P, R, _) )),
+        (   Shapes = [H1-W1|_] -> goal_shape(Model, H1, W1) ; true )
+    ),
+    (   Terms == []
+    ->  set_rule(Model, none)
+    ;   set_rule(Model, Terms)
+    ).
+
+classify_clause(C, parts(Ts, Ss, Es), Parts) :-
+    (   var(C)
+    ->  bad_clause(C, 'a variable is not a clause')
+    ;   C = goal(P)
+    ->  (   var(P)
+        ->  Parts = parts([[]|Ts], Ss, Es)
+        ;   bad_clause(C, 'the argument of a goal/1 fact must be a variable')
+        )
+    ;   C = (goal(P) :- Body)
+    ->  parse_goal_body(C, P, Body, Term),
+        Parts = parts([Term|Ts], Ss, Es)
+    ;   C = shape(H, W)
+    ->  (   integer(H), integer(W), H > 0, W > 0
+        ->  Parts = parts(Ts, [H-W|Ss], Es)
+        ;   bad_clause(C, 'shape must be shape(H, W) of positive integers')
+        )
+    ;   C = goal_example(H, W, R, P)
+    ->  (   integer(H), integer(W), H > 0, W > 0, ( R == 0 ; R == 1 ), is_list(P)
+        ->  Parts = parts(Ts, Ss, [C|Es])
+        ;   bad_clause(C, 'expected goal_example(H, W, Reward, Percept)')
+        )
+    ;   support_clause(S), C =@= S
+    ->  Parts = parts(Ts, Ss, Es)
+    ;   bad_clause(C, 'not a goal test clause in the form goal_clauses/2 writes')
+    ).
+
+parse_goal_body(C, P, Body, Term) :-
+    (   var(P)
+    ->  true
+    ;   bad_clause(C, 'the argument of goal/1 must be a variable')
+    ),
+    (   conj_list(Body, Goals)
+    ->  true
+    ;   bad_clause(C, 'the body must be a conjunction of literals')
+    ),
+    maplist(parse_literal(C, P), Goals, Lits),
+    msort(Lits, Term).
+
+parse_literal(C, P, G, Lit) :-
+    (   nonvar(G),
+        G =.. [F, P1|Args], P1 == P,
+        T =.. [F|Args],
+        valid_literal(T)
+    ->  lit_term(Lit, T)
+    ;   format(string(Msg),
+               "literal ~q is not near(P, L, D), within(P, L, D), none_within(P, L, D) or at(P, DR, DC, L)",
+               [G]),
+        bad_clause(C, Msg)
+    ).
+
+valid_literal(near(L, D)) :- atom(L), integer(D), between(0, 127, D).
+valid_literal(within(L, D)) :- atom(L), integer(D), between(0, 127, D).
+valid_literal(none_within(L, D)) :- atom(L), integer(D), between(0, 127, D).
+valid_literal(at(DR, DC, L)) :-
+    atom(L), integer(DR), integer(DC),
+    between(-127, 127, DR), between(-127, 127, DC).
+
+bad_clause(C, Why) :-
+    format(string(Msg), "goal test clause ~q: ~w", [C, Why]),
+    throw(error(domain_error(goal_clause, C), context(goal:set_goal_clauses/2, Msg))).

@@ -1,0 +1,285 @@
+/*  plunit tests of the goal module: features, induction, refinement, clauses.
+    Run: swipl -g run_tests -t halt prolog/tests/goal.plt
+*/
+:- use_module(library(plunit)).
+:- use_module(library(lists)).
+:- use_module('../goal').
+
+% a 3x3 egocentric percept: all ground but the given (Cell-Label) cells (1-based)
+view3(Cells, P) :-
+    length(P, 9),
+    foldl(put_cell(Cells), P, 1, _).
+put_cell(Cells, L, I, I1) :-
+    ( memberchk(I-L0, Cells) -> L = L0 ; L = ground ),
+    I1 is I + 1.
+
+fresh(M) :-
+    clear_goal(M),
+    goal_shape(M, 3, 3).
+
+add_all(M, Pairs) :-
+    forall(member(Cells-R, Pairs), ( view3(Cells, P), add_goal_pair(M, P, R, _) )).
+
+rule_text(M, T) :-
+    induce_goal(M, true),
+    goal_rule(M, T).
+
+:- begin_tests(goal_features).
+
+test(egocentric_3x3) :-
+    fresh(f),
+    view3([2-tree, 9-rock], P),
+    goal_features(f, P, Fs),
+    assertion(memberchk(at(-1, 0, tree), Fs)),
+    assertion(memberchk(at(1, 1, rock), Fs)),
+    assertion(memberchk(near(tree, 1), Fs)),
+    assertion(memberchk(near(rock, 2), Fs)),
+    assertion(memberchk(near(ground, 0), Fs)),
+    assertion(memberchk(within(tree, 2), Fs)),
+    assertion(\+ memberchk(within(rock, 1), Fs)),
+    assertion(\+ memberchk(near(tree, 2), Fs)),
+    % one at/3 per cell, the distance features first
+    aggregate_all(count, member(at(_, _, _), Fs), 9),
+    Fs = [near(ground, 0)|_],
+    last(Fs, at(1, 1, rock)).
+
+test(exact_feature_set) :-
+    fresh(f),
+    view3([2-tree], P),
+    goal_features(f, P, Fs),
+    assertion(Fs == [near(ground,0), within(ground,0), near(ground,1), near(tree,1),
+                     within(ground,1), within(tree,1), near(ground,2), within(ground,2),
+                     within(tree,2), at(0,0,ground), at(-1,0,tree), at(0,-1,ground),
+                     at(0,1,ground), at(1,0,ground), at(-1,-1,ground), at(-1,1,ground),
+                     at(1,-1,ground), at(1,1,ground)]).
+
+test(torus_distance_allocentric) :-
+    % 5x5 allocentric view, agent in the corner (0,0): the cell at (4,0) is right above
+    % it on the torus, (2,2) is the farthest
+    clear_goal(a), goal_shape(a, 5, 5),
+    length(P, 25),
+    foldl([L, I, I1]>>( ( I =:= 0 -> L = agent ; I =:= 20 -> L = tree
+                        ; I =:= 12 -> L = rock ; L = ground ), I1 is I + 1 ), P, 0, _),
+    goal_features(a, P, Fs),
+    assertion(memberchk(at(-1, 0, tree), Fs)),
+    assertion(memberchk(near(tree, 1), Fs)),
+    assertion(memberchk(at(2, 2, rock), Fs)),
+    assertion(memberchk(near(rock, 4), Fs)),
+    assertion(memberchk(near(agent, 0), Fs)).
+
+test(duplicates_once) :-
+    fresh(d),
+    view3([2-tree], P),
+    add_goal_pair(d, P, 1, N1),
+    add_goal_pair(d, P, 1, N2),
+    goal_pair_count(d, Pos, Neg),
+    assertion(N1 == true), assertion(N2 == false),
+    assertion(Pos-Neg == 1-0).
+
+test(contradiction, [error(domain_error(consistent_reward, P))]) :-
+    fresh(c),
+    view3([2-tree], P),
+    add_goal_pair(c, P, 1, _),
+    add_goal_pair(c, P, 0, _).
+
+test(wrong_length, [error(domain_error(percept_length(9), 3))]) :-
+    fresh(w),
+    add_goal_pair(w, [ground, tree, ground], 1, _).
+
+test(bad_reward, [error(domain_error(reward, 2))]) :-
+    fresh(w),
+    view3([], P),
+    add_goal_pair(w, P, 2, _).
+
+test(no_shape, [error(existence_error(goal_shape, no_such_model_shape))]) :-
+    view3([], P),
+    add_goal_pair(no_such_model_shape, P, 1, _).
+
+:- end_tests(goal_features).
+
+:- begin_tests(goal_induction).
+
+test(no_positive_no_test) :-
+    fresh(n),
+    add_all(n, [[]-0, [9-rock]-0]),
+    induce_goal(n, Found),
+    assertion(Found == false),
+    view3([], P),
+    assertion(\+ goal_holds(n, P)),
+    assertion(\+ goal_rule(n, _)),
+    goal_clauses(n, Cs),
+    assertion(Cs == []).
+
+test(no_negative_everything) :-
+    fresh(e),
+    add_all(e, [[2-tree]-1]),
+    rule_text(e, T),
+    assertion(T == "goal(_)."),
+    view3([9-water], Q),
+    assertion(goal_holds(e, Q)).
+
+test(next_to_tree_prefers_near_over_at) :-
+    % the one positive has a tree above: at(-1,0,tree) is just as consistent, near wins
+    fresh(t),
+    add_all(t, [[2-tree]-1, []-0, [1-tree]-0, [9-rock]-0, [5-sand]-0]),
+    rule_text(t, T),
+    assertion(T == "goal(P) :- near(P, tree, 1).").
+
+test(shortest_conjunction) :-
+    % goal: next to a tree while standing on sand; neither literal alone is consistent
+    fresh(s),
+    add_all(s, [[2-tree, 5-sand]-1, [4-tree, 5-sand]-1,
+                [2-tree]-0, [5-sand]-0, [5-sand, 1-tree]-0, [6-tree]-0]),
+    rule_text(s, T),
+    assertion(T == "goal(P) :- near(P, sand, 0), near(P, tree, 1).").
+
+test(negated_feature) :-
+    % goal: no rock anywhere near
+    fresh(r),
+    add_all(r, [[]-1, [1-tree]-1, [8-flower]-1, [2-rock]-0, [9-rock]-0, [5-rock]-0]),
+    rule_text(r, T),
+    assertion(T == "goal(P) :- none_within(P, rock, 2).").
+
+test(disjunction_when_no_conjunction) :-
+    fresh(o),
+    add_all(o, [[2-tree]-1, [4-water]-1, [8-tree]-1, [6-water]-1,
+                []-0, [1-tree]-0, [9-water]-0, [3-rock]-0, [2-rock]-0]),
+    induce_goal(o, [max_literals(1)], true),
+    goal_rule(o, T),
+    assertion(T == "goal(P) :- near(P, tree, 1).\ngoal(P) :- near(P, water, 1).").
+
+test(consistent_with_every_pair) :-
+    fresh(k),
+    Pairs = [[2-tree]-1, [4-water, 1-rock]-1, [8-tree, 5-sand]-1, [6-flower]-0,
+             []-0, [1-tree]-0, [9-water]-0, [3-rock]-0, [2-rock, 4-tree]-1,
+             [2-sand, 3-sand]-0, [7-water, 8-water]-1],
+    add_all(k, Pairs),
+    induce_goal(k, true),
+    forall(member(Cells-R, Pairs),
+           ( view3(Cells, P),
+             ( goal_holds(k, P) -> R1 = 1 ; R1 = 0 ),
+             assertion(R1 == R) )).
+
+test(refinement_after_false_positive) :-
+    % positives next to both a flower and a tree: near(flower, 1) is learned first
+    fresh(x),
+    add_all(x, [[2-tree, 4-flower]-1, [8-tree, 6-flower]-1, []-0, [1-tree, 3-flower]-0]),
+    rule_text(x, T0),
+    assertion(T0 == "goal(P) :- near(P, flower, 1)."),
+    % a state next to a flower but no tree passes the test without reward
+    view3([4-flower], FP),
+    assertion(goal_holds(x, FP)),
+    add_goal_pair(x, FP, 0, true),
+    rule_text(x, T1),
+    assertion(\+ goal_holds(x, FP)),
+    assertion(T1 == "goal(P) :- near(P, tree, 1).").
+
+test(consistent_rule_is_kept) :-
+    fresh(y),
+    add_all(y, [[2-tree]-1, []-0, [9-rock]-0]),
+    rule_text(y, T0),
+    add_all(y, [[4-tree, 9-rock]-1, [1-sand]-0]),
+    rule_text(y, T1),
+    assertion(T0 == T1).
+
+test(clear) :-
+    fresh(z),
+    add_all(z, [[2-tree]-1, []-0]),
+    induce_goal(z, true),
+    clear_goal(z),
+    goal_pair_count(z, 0, 0),
+    assertion(\+ goal_rule(z, _)),
+    induce_goal(z, false).
+
+test(unknown_cells) :-
+    fresh(u),
+    add_all(u, [[2-tree]-1, []-0]),
+    rule_text(u, _),
+    view3([2-unknown], P),
+    assertion(\+ goal_holds(u, P)).
+
+:- end_tests(goal_induction).
+
+:- begin_tests(goal_clauses).
+
+round_trip(M, M2) :-
+    goal_clauses(M, Cs),
+    goal_rule(M, T),
+    clear_goal(M2), goal_shape(M2, 3, 3),
+    set_goal_clauses(M2, Cs),
+    goal_rule(M2, T2),
+    assertion(T2 == T),
+    forall(( between(1, 9, I), member(L, [tree, rock, water, sand]) ),
+           ( view3([I-L], P),
+             ( goal_holds(M, P) -> assertion(goal_holds(M2, P))
+             ; assertion(\+ goal_holds(M2, P)) ) )).
+
+test(round_trip_conjunction) :-
+    fresh(c1),
+    add_all(c1, [[2-tree, 5-sand]-1, [4-tree, 5-sand]-1,
+                 [2-tree]-0, [5-sand]-0, [5-sand, 1-tree]-0]),
+    induce_goal(c1, true),
+    round_trip(c1, c2).
+
+test(round_trip_disjunction_negation_at) :-
+    fresh(c3),
+    add_all(c3, [[2-tree]-1, [4-water]-1, [8-tree]-1, [6-water]-1,
+                 []-0, [1-tree]-0, [9-water]-0, [3-rock]-0]),
+    induce_goal(c3, [max_literals(1)], true),
+    goal_clauses(c3, Cs0),
+    % a hand-made rule in the same form: every literal kind
+    Extra = (goal(P) :- at(P, -1, 1, rock), none_within(P, sand, 1), within(P, flower, 2)),
+    set_goal_clauses(c3, [Extra|Cs0]),
+    goal_rule(c3, T),
+    assertion(once(sub_string(T, _, _, _, "at(P, -1, 1, rock)"))),
+    round_trip(c3, c4).
+
+test(round_trip_everything) :-
+    fresh(c5),
+    add_all(c5, [[2-tree]-1]),
+    induce_goal(c5, true),
+    goal_clauses(c5, Cs),
+    assertion(memberchk(goal(_), Cs)),
+    round_trip(c5, c6).
+
+test(examples_round_trip) :-
+    fresh(c7),
+    add_all(c7, [[2-tree]-1, []-0, [9-rock]-0]),
+    induce_goal(c7, true),
+    goal_example_clauses(c7, Es),
+    length(Es, 3),
+    goal_clauses(c7, Cs),
+    append(Cs, Es, All),
+    clear_goal(c8), goal_shape(c8, 3, 3),
+    set_goal_clauses(c8, All),
+    goal_pair_count(c8, 1, 2),
+    goal_rule(c8, T), goal_rule(c7, T).
+
+test(reload_replaces) :-
+    fresh(c9),
+    add_all(c9, [[2-tree]-1, []-0]),
+    induce_goal(c9, true),
+    set_goal_clauses(c9, [(goal(P) :- near(P, rock, 2))]),
+    goal_rule(c9, T),
+    assertion(T == "goal(P) :- near(P, rock, 2)."),
+    set_goal_clauses(c9, []),
+    assertion(\+ goal_rule(c9, _)).
+
+test(bad_clause, [error(domain_error(goal_clause, _))]) :-
+    set_goal_clauses(b, [(goal(P) :- member(P, [a]))]).
+
+test(bad_literal_argument, [error(domain_error(goal_clause, _))]) :-
+    set_goal_clauses(b, [(goal(P) :- near(P, tree, one))]).
+
+test(foreign_clause, [error(domain_error(goal_clause, _))]) :-
+    set_goal_clauses(b, [(near(P, L, D) :- member(P-L-D, []))]).
+
+test(bad_clause_changes_nothing) :-
+    fresh(c10),
+    add_all(c10, [[2-tree]-1, []-0]),
+    rule_text(c10, T0),
+    catch(set_goal_clauses(c10, [(goal(P) :- near(P, rock, 1)), foo(1)]), _, true),
+    goal_rule(c10, T1),
+    assertion(T0 == T1).
+
+:- end_tests(goal_clauses).
