@@ -23,7 +23,8 @@ from typing import Sequence
 
 from lead1.errors import InputError, where
 
-SEARCHES = ("paper", "shallowest")
+#: search orders: the paper's, the shallowest tree, and the learner's ``consensus`` extension
+SEARCHES = ("paper", "shallowest", "consensus")
 
 _Q_CLEAR = ("( current_predicate(experience:clear_experience/1) -> experience:clear_experience(M) "
             "; true ), rules:clear_model_trees(M), rules:set_model_shape(M, H, W)")
@@ -39,7 +40,9 @@ _Q_LOAD = ("catch((rules:load_model(M, F), rules:model_shape(M, H, W), E = none,
 _Q_TREES = "rules:model_tree_list(M, Trees)"
 _Q_STATS = ("( current_predicate(experience:transition_count/2) -> experience:transition_count(M, N) "
             "; N = 0 ), "
-            "aggregate_all(bag(_C), tree:model_tree(M, _C, _), Cells)")
+            "aggregate_all(bag(_C), tree:model_tree(M, _C, _), Cells), "
+            "( current_predicate(tree:model_stats/2), experience:transition_count(M, _K), _K > 0 "
+            "-> tree:model_stats(M, S) ; S = _{} )")
 
 
 class ContradictionError(InputError):
@@ -160,10 +163,15 @@ class WorldModel:
         self._q(_Q_PUT, Trees=[[c, t] for c, t in sorted(trees.items())])
 
     def stats(self) -> dict:
-        """``transitions`` stored, ``trees`` built, ``without_tree`` (0-based cells), ``shape``."""
+        """``transitions`` stored, ``trees`` built, ``without_tree`` (0-based cells), ``shape``,
+        ``learn_seconds``, and ``learner``: what the last learn or update did, from
+        tree:model_stats/2 (``nodes``, ``cache_hits``, ``failed`` and ``exhausted`` cells,
+        1-based, ``seconds``, ...; empty before any learning).
+        """
         r = self._q(_Q_STATS)
         have = set(r["Cells"])
         return {
+            "learner": dict(r["S"]),
             "shape": self.shape,
             "transitions": r["N"],
             "trees": len(have),
@@ -227,7 +235,9 @@ def restrict(tree, action: str):
             if v == action:
                 return restrict(sub, action)
         return restrict(other, action)
-    bs = tuple((v, restrict(sub, action)) for v, sub in branches)
+    # under branch v the tested cell j holds v: a leaf "becomes v" there is "copies j"
+    bs = tuple((v, ("copy", j) if (r := restrict(sub, action)) == ("class", v) else r)
+               for v, sub in branches)
     o = restrict(other, action)
     subs = {sub for _, sub in bs} | {o}
     if len(subs) == 1:  # every branch the same: the test does not matter for this action
@@ -332,8 +342,10 @@ def describe(t, cell: int | None, shape, indent: str = "") -> list[str]:
     if len(groups) == 1 and o != NONE and o_leaf is not None:
         (sub, vals), = groups.items()
         sub_leaf = _leaf_text(sub, cell, shape)
-        if sub_leaf is not None:
+        if sub_leaf == "keeps its label":
             return [f"{indent}unless {what} is {'/'.join(vals)}, {o_leaf}; if it is, {sub_leaf}"]
+        if sub_leaf is not None:
+            return [f"{indent}if {what} is {'/'.join(vals)}, {sub_leaf}; otherwise {o_leaf}"]
     lines = []
     for sub, vals in groups.items():
         head = f"{indent}if {what} is {'/'.join(vals)}:"

@@ -47,6 +47,9 @@ side does so when it creates a model); load_model/2 sets it from the file.
 */
 
 :- dynamic model_shape/3.
+%   The trees live in the tree module (tree.pl declares the same); declared here too so
+%   that this module works, and its tests run, with hand-written trees and no learner.
+:- dynamic tree:model_tree/3.
 
 %!  model_shape(?Model, ?H, ?W) is nondet.
 %
@@ -64,9 +67,13 @@ set_model_shape(Model, H, W) :-
 
 %!  clear_model_trees(+Model) is det.
 %
-%   Remove every tree of Model (its experience is left alone).
+%   Remove every tree of Model, and what the tree module derived from them (options,
+%   statistics, memo: tree:clear_model/1 when it is loaded); the experience stays.
 clear_model_trees(Model) :-
-    retractall(tree:model_tree(Model, _, _)).
+    (   current_predicate(tree:clear_model/1)
+    ->  tree:clear_model(Model)
+    ;   retractall(tree:model_tree(Model, _, _))
+    ).
 
 %!  learn_options(+Pairs:list, -Options:list) is det.
 %
@@ -97,7 +104,7 @@ model_tree_list(Model, Cells) :-
 put_model_tree_list(Model, Cells) :-
     must_be(atom, Model),
     maplist([[C, L], C-T]>>(must_be(positive_integer, C), list_tree(L, T)), Cells, Pairs),
-    retractall(tree:model_tree(Model, _, _)),
+    clear_model_trees(Model),
     forall(member(C-T, Pairs), assertz(tree:model_tree(Model, C, T))).
 
 list_tree([class, Label], leaf(class(Label))) :- !,
@@ -175,16 +182,14 @@ write_model(Out, Model, H, W, Pairs, GoalClauses) :-
     Agent is (H // 2)*W + W // 2 + 1,
     pairs_keys(Pairs, Cells),
     length(Cells, NTrees),
-    format(Out, '%  LEAD1 world model ~q: learned action definitions.~n', [Model]),
+    format(Out, '%  LEAD1 world model ~q: learned action definitions, as plain Prolog.~n', [Model]),
     format(Out, '%~n', []),
-    format(Out, '%  The view is ~d rows x ~d columns; cells are numbered 1..~d row by row~n',
+    format(Out, '%  View: ~d rows x ~d columns; cells 1..~d row by row (cell 1 top left);~n',
            [H, W, N]),
-    format(Out, '%  (cell 1 top left); the agent\'s cell is ~d. next(Cell, Action, Percept,~n',
-           [Agent]),
-    format(Out, '%  Label): after Action in Percept (a list of ~d labels), Cell shows Label.~n',
-           [N]),
-    format(Out, '%  Each clause is one root-to-leaf path of the cell\'s decision tree; a cell~n', []),
-    format(Out, '%  without a clause for a percept and action has no prediction (next/4 fails).~n', []),
+    format(Out, '%  the agent\'s cell is ~d.~n', [Agent]),
+    format(Out, '%  next(Cell, Action, Percept, Label): after Action in Percept (a list of ~d~n', [N]),
+    format(Out, '%  labels), Cell shows Label; it fails where the model has no prediction.~n', []),
+    format(Out, '%  Each clause is one root-to-leaf path of the cell\'s decision tree;~n', []),
     format(Out, '%  ~d of ~d cells have a tree.~n', [NTrees, N]),
     format(Out, '%~n', []),
     format(Out, '%  Plain SWI-Prolog, nothing else needed:~n', []),
@@ -315,7 +320,7 @@ load_model(Model, File) :-
     ;   true
     ),
     % everything checked: replace
-    retractall(tree:model_tree(Model, _, _)),
+    clear_model_trees(Model),
     forall(member(Cell-Tree, Trees), assertz(tree:model_tree(Model, Cell, Tree))),
     set_model_shape(Model, H, W).
 
