@@ -1,0 +1,339 @@
+:- use_module('../experience').
+:- use_module('../tree').
+:- use_module(library(lists)).
+:- use_module(library(random)).
+
+%   Paper Fig. 6a: rows o1 o2 o3 o4 -> class o5
+fig6([ [a, b, a, b]-c, [a, c, b, b]-c, [a, b, b, a]-c,
+       [b, b, a, b]-b, [b, c, b, a]-c, [b, a, a, a]-a ]).
+
+%   Paper Fig. 3: three instances of a 3x3 world, labels '-', a, b, c
+fig3(M) :-
+    clear_experience(M), clear_model(M),
+    add_transition(M, ['-',a,'-',a,'-','-',c,b,'-'], right, [a,'-','-','-','-',a,b,'-',c], _),
+    add_transition(M, [a,'-','-','-','-',a,b,'-',c], up, [b,'-',c,a,'-','-','-','-',a], _),
+    add_transition(M, [b,'-',c,a,'-','-','-','-',a], up, [b,'-',c,a,'-','-','-','-',a], _).
+
+cleanup(M) :- clear_experience(M), clear_model(M).
+
+:- begin_tests(paper_figures).
+
+test(fig6_utilities) :-
+    fig6(Rows),
+    rows_utilities(Rows, Ranking),
+    pairs_keys(Ranking, Order),
+    Order == [1, 2, 3, 4],                     % o1 > o2 > o3 > o4
+    memberchk(1-U1, Ranking), U1 =:= 3,
+    memberchk(3-U3, Ranking), U3 =:= 1r2,
+    memberchk(4-U4, Ranking), U4 =:= 0.
+
+%   The paper prints U(o2) = 2; formula (2) gives 1/2 (class c: K=1, N=1) + 0 (class b:
+%   N=1) + 1 (class a: K=1) = 3/2. The ranking is the same either way.
+test(fig6_u_o2_is_3_halves_where_the_paper_prints_2) :-
+    fig6(Rows),
+    rows_utilities(Rows, Ranking),
+    memberchk(2-U2, Ranking),
+    PaperU2 = 2,
+    U2 =:= 3r2,
+    U2 =\= PaperU2.
+
+test(fig6_tree, [forall(member(S, [paper, shallowest]))]) :-
+    fig6(Rows),
+    rows_tree(Rows, [search(S)], T),
+    T == split(cell(1), [a-leaf(class(c)), b-leaf(copy(2))], none).
+
+test(fig3_f6_is_copy_o2, [cleanup(cleanup(t_fig3))]) :-
+    fig3(t_fig3),
+    learn_model(t_fig3, []),
+    model_tree(t_fig3, 6, T),
+    T == leaf(copy(2)).
+
+test(fig3_f1_other_branch, [cleanup(cleanup(t_fig3))]) :-
+    fig3(t_fig3),
+    learn_model(t_fig3, []),
+    model_tree(t_fig3, 1, T),
+    T == split(cell(1), ['-'-leaf(class(a))], leaf(class(b))).
+
+test(fig3_f1_predicts_unseen_value_by_other, [cleanup(cleanup(t_fig3))]) :-
+    fig3(t_fig3),
+    learn_model(t_fig3, []),
+    predict_cell(t_fig3, 1, [c,'-','-','-','-','-','-','-','-'], up, V),
+    V == b.
+
+test(fig3_predicts_own_instances, [cleanup(cleanup(t_fig3))]) :-
+    fig3(t_fig3),
+    learn_model(t_fig3, []),
+    predict_percept(t_fig3, ['-',a,'-',a,'-','-',c,b,'-'], right, N),
+    N == [a,'-','-','-','-',a,b,'-',c].
+
+:- end_tests(paper_figures).
+
+:- begin_tests(build_tree).
+
+test(pure_set_is_class_leaf) :-
+    rows_tree([[a, b]-x, [b, a]-x], [], T),
+    T == leaf(class(x)).
+
+test(predictive_lowest_index) :-
+    rows_tree([[a, a, b]-a, [b, b, b]-b], [], T),
+    T == leaf(copy(1)).
+
+test(no_tree_within_depth_zero) :-
+    rows_tree([[a]-x, [b]-y], [max_depth(0)], T),
+    T == none.
+
+test(single_value_attribute_not_split) :-
+    %   attribute 1 is constant: only attribute 2 separates
+    rows_tree([[k, a]-x, [k, b]-y, [k, c]-y], [], T),
+    T == split(cell(2), [a-leaf(class(x))], leaf(class(y))).
+
+test(other_prefers_larger_group) :-
+    %   values a,b -> x (two), c,d,e -> y (three): y's group becomes `other`
+    rows_tree([[a]-x, [b]-x, [c]-y, [d]-y, [e]-y], [], T),
+    T == split(cell(1), [a-leaf(class(x)), b-leaf(class(x))], leaf(class(y))).
+
+test(other_equal_groups_more_instances_wins) :-
+    rows_tree([[a, 1]-x, [b, 1]-x, [c, 1]-y, [d, 1]-y, [d, 2]-y], [], T),
+    T == split(cell(1), [a-leaf(class(x)), b-leaf(class(x))], leaf(class(y))).
+
+test(xor_needs_depth_two) :-
+    Rows = [[a, a]-s, [a, b]-d, [b, a]-d, [b, b]-s],
+    rows_tree(Rows, [max_depth(1)], none),
+    rows_tree(Rows, [max_depth(2)], T),
+    tree_depth(T, 2).
+
+test(shallowest_is_not_deeper_than_paper, [forall(between(1, 15, Seed))]) :-
+    random_rows(Seed, 5, 3, 14, Rows),
+    rows_tree(Rows, [search(paper)], TP),
+    rows_tree(Rows, [search(shallowest)], TS),
+    (   TP == none
+    ->  TS == none
+    ;   tree_depth(TP, DP), tree_depth(TS, DS), DS =< DP
+    ).
+
+:- end_tests(build_tree).
+
+%   random_rows(+Seed, +NAttrs, +NLabels, +NRows, -Rows): distinct value vectors, class
+%   a random function of them
+random_rows(Seed, NA, NL, NR, Rows) :-
+    set_random(seed(Seed)),
+    numlist(1, NL, Ls0), maplist([I, L]>>atom_concat(l, I, L), Ls0, Ls),
+    length(Rows0, NR),
+    maplist(random_row(NA, Ls), Rows0),
+    sort(1, @<, Rows0, Rows).
+
+random_row(NA, Ls, Vs-C) :-
+    length(Vs, NA),
+    maplist([V]>>random_member(V, Ls), Vs),
+    (   random(X), X < 0.5
+    ->  random_member(C, Ls)
+    ;   random_between(1, NA, J), nth1(J, Vs, C)
+    ).
+
+%   random transitions: percepts over few labels, next cells copies or constants
+random_model(M, Seed, NCells, NInst) :-
+    cleanup(M),
+    set_random(seed(Seed)),
+    Ls = [p, q, r],
+    numlist(1, NInst, Is),
+    forall(member(_, Is),
+           ( length(P, NCells), maplist([V]>>random_member(V, Ls), P),
+             random_member(A, [up, down, left, right]),
+             length(N, NCells),
+             maplist(random_cell(P, A), N),
+             catch(add_transition(M, P, A, N, _), error(lead1_contradiction(_, _, _, _), _),
+                   true) )).
+
+random_cell(P, A, V) :-
+    random(X),
+    (   X < 0.3 -> random_member(V, [p, q, r])
+    ;   A == up -> nth1(1, P, V)
+    ;   last(P, V)
+    ).
+
+:- begin_tests(consistency).
+
+test(every_tree_fits_every_instance,
+     [ forall((between(1, 6, Seed), member(S, [paper, shallowest, consensus]))),
+       cleanup(cleanup(t_rand)) ]) :-
+    random_model(t_rand, Seed, 5, 40),
+    learn_model(t_rand, [search(S)]),
+    model_consistent(t_rand, V),
+    V == [],
+    model_stats(t_rand, St),
+    length(St.failed, NF),
+    length(St.exhausted, NE),
+    St.trees + NF + NE =:= 5.
+
+test(update_keeps_consistency, [forall(member(S, [paper, shallowest])), cleanup(cleanup(t_upd))]) :-
+    random_model(t_upd, 7, 5, 15),
+    learn_model(t_upd, [search(S)]),
+    random_model(t_src, 8, 5, 30),
+    experience_triples(t_src, Ts),
+    cleanup(t_src),
+    forall(member([P, A, N], Ts),
+           catch(update_model(t_upd, P, A, N, _), error(lead1_contradiction(_, _, _, _), _),
+                 true)),
+    model_consistent(t_upd, V),
+    V == [].
+
+test(update_rebuilds_only_mispredicting_trees, [cleanup(cleanup(t_fig3))]) :-
+    fig3(t_fig3),
+    experience_triples(t_fig3, [T0, T1, [P2, A2, N2]]),
+    cleanup(t_fig3),
+    forall(member([P, A, N], [T0, T1]), add_transition(t_fig3, P, A, N, _)),
+    learn_model(t_fig3, []),
+    findall(C, ( between(1, 9, C),
+                 predict_cell(t_fig3, C, P2, A2, V), \+ nth1(C, N2, V) ), Wrong),
+    update_model(t_fig3, P2, A2, N2, Rebuilt),
+    Rebuilt == Wrong,
+    model_stats(t_fig3, St),
+    St.rebuilt == Wrong,
+    predict_percept(t_fig3, P2, A2, Pred),
+    Pred == N2,
+    update_model(t_fig3, P2, A2, N2, Again),
+    Again == [].
+
+test(update_same_tree_as_full_rebuild_for_rebuilt_cells,
+     [forall(member(S, [paper, shallowest])), cleanup((cleanup(t_inc), cleanup(t_full)))]) :-
+    random_model(t_inc, 11, 5, 30),
+    experience_triples(t_inc, Ts),
+    append(First, Rest, Ts), length(First, 20), !,
+    cleanup(t_inc),
+    forall(member([P, A, N], First), add_transition(t_inc, P, A, N, _)),
+    learn_model(t_inc, [search(S)]),
+    forall(member([P, A, N], Rest),
+           ( update_model(t_inc, P, A, N, Rebuilt),
+             cleanup(t_full),
+             experience_triples(t_inc, All),
+             forall(member([P1, A1, N1], All), add_transition(t_full, P1, A1, N1, _)),
+             learn_model(t_full, [search(S)]),
+             forall(( member(C, Rebuilt), model_tree(t_inc, C, TI) ),
+                    ( model_tree(t_full, C, TF), TI == TF )) )).
+
+:- end_tests(consistency).
+
+:- begin_tests(prediction).
+
+test(unseen_value_without_other_is_unknown, [cleanup(retractall(tree:model_tree(t_pred, _, _)))]) :-
+    assertz(tree:model_tree(t_pred, 1, split(cell(2), [a-leaf(class(x))], none))),
+    assertz(tree:model_tree(t_pred, 2, split(action, [up-leaf(copy(1))], leaf(class(y))))),
+    predict_percept(t_pred, [g, a], up, N1), N1 == [x, g],
+    predict_percept(t_pred, [g, b], down, N2), N2 == [unknown, y],
+    predict_percept(t_pred, [g, b, h], down, N3), N3 == [unknown, y, unknown].
+
+test(no_tree_is_unknown) :-
+    predict_percept(t_none, [a, b], up, N),
+    N == [unknown, unknown].
+
+test(bulk_prediction, [cleanup(cleanup(t_fig3))]) :-
+    fig3(t_fig3),
+    learn_model(t_fig3, []),
+    experience_triples(t_fig3, Ts),
+    findall([P, A], member([P, A, _], Ts), Qs),
+    findall(N, member([_, _, N], Ts), Ns),
+    predict_percepts(t_fig3, Qs, Ps),
+    Ps == Ns.
+
+:- end_tests(prediction).
+
+%   cell 1 = a iff cells 1 and 2 agree: x1 = b needs a second test
+xor_model(M) :-
+    cleanup(M),
+    forall(( member(X1, [a, b]), member(X2, [a, b]), member(X3, [a, b]) ),
+             ( ( X1 == X2 -> Y = a ; Y = b ),
+               add_transition(M, [X1, X2, X3], up, [Y, X2, X3], _) )).
+
+:- begin_tests(budget).
+
+test(node_budget_leaves_cell_treeless, [cleanup(cleanup(t_xor))]) :-
+    xor_model(t_xor),
+    learn_model(t_xor, [node_budget(1)]),
+    \+ model_tree(t_xor, 1, _),
+    model_tree(t_xor, 2, leaf(copy(2))),
+    model_stats(t_xor, St),
+    St.exhausted == [1],
+    St.failed == [],
+    predict_percept(t_xor, [b, a, a], up, N),
+    N == [unknown, a, a].
+
+test(enough_budget_finds_tree, [cleanup(cleanup(t_xor))]) :-
+    xor_model(t_xor),
+    learn_model(t_xor, [node_budget(2)]),
+    model_tree(t_xor, 1, T),
+    tree_depth(T, 2),
+    model_stats(t_xor, St),
+    St.exhausted == [],
+    St.nodes =:= 2.
+
+test(failed_cell_reported, [cleanup(cleanup(t_xor))]) :-
+    xor_model(t_xor),
+    learn_model(t_xor, [max_depth(1)]),
+    \+ model_tree(t_xor, 1, _),
+    model_stats(t_xor, St),
+    St.failed == [1],
+    St.exhausted == [].
+
+test(failed_cell_not_retried_on_update, [cleanup(cleanup(t_xor))]) :-
+    xor_model(t_xor),
+    learn_model(t_xor, [max_depth(1)]),
+    update_model(t_xor, [a, a, a], down, [b, a, a], Rebuilt),
+    \+ memberchk(1, Rebuilt).
+
+%   cell 1 needs two expansions; the second one starts well after a microsecond
+test(time_limit_leaves_cell_treeless, [cleanup(cleanup(t_xor))]) :-
+    xor_model(t_xor),
+    learn_model(t_xor, [time_limit(1.0e-6)]),
+    \+ model_tree(t_xor, 1, _),
+    model_stats(t_xor, St),
+    St.exhausted == [1],
+    model_tree(t_xor, 3, leaf(copy(3))).
+
+test(budget_options_recorded_and_reused, [cleanup(cleanup(t_xor))]) :-
+    xor_model(t_xor),
+    learn_model(t_xor, [node_budget(1), search(shallowest), max_depth(2)]),
+    model_option(t_xor, node_budget, 1),
+    model_option(t_xor, search, shallowest),
+    model_option(t_xor, max_depth, 2),
+    update_model(t_xor, [a, b, a], down, [b, b, a], Rebuilt),
+    memberchk(1, Rebuilt),                 % retried, and out of budget again
+    model_stats(t_xor, St),
+    St.exhausted == [1].
+
+test(bad_option_rejected, [throws(error(domain_error(_, deepest), _))]) :-
+    learn_model(t_bad, [search(deepest)]).
+
+:- end_tests(budget).
+
+:- begin_tests(memo).
+
+test(second_build_hits_cache, [cleanup(cleanup(t_memo))]) :-
+    random_model(t_memo, 5, 6, 60),
+    learn_model(t_memo, [search(paper)]),
+    model_stats(t_memo, S1),
+    findall(C-T, model_tree(t_memo, C, T), Trees1),
+    learn_model(t_memo, [search(paper)]),
+    model_stats(t_memo, S2),
+    findall(C-T, model_tree(t_memo, C, T), Trees2),
+    Trees1 == Trees2,
+    S2.nodes =< S1.nodes,
+    (   S1.nodes > 0 -> S2.cache_hits > 0 ; true ).
+
+test(clear_memo_starts_cold, [cleanup(cleanup(t_memo))]) :-
+    random_model(t_memo, 5, 6, 60),
+    learn_model(t_memo, []),
+    model_stats(t_memo, S1),
+    clear_memo(t_memo),
+    learn_model(t_memo, []),
+    model_stats(t_memo, S2),
+    S2.nodes =:= S1.nodes.
+
+test(memo_forgotten_when_experience_cleared, [cleanup(cleanup(t_memo))]) :-
+    random_model(t_memo, 5, 6, 60),
+    learn_model(t_memo, []),
+    random_model(t_memo, 6, 6, 60),            % clears and refills the store
+    learn_model(t_memo, []),
+    model_consistent(t_memo, V),
+    V == [].
+
+:- end_tests(memo).

@@ -1,0 +1,977 @@
+/*  LEAD1 world-model learner: the paper's decision trees (SPEC section 4).
+*/
+:- module(tree,
+          [ learn_model/2,              % +Model, +Options
+            update_model/5,             % +Model, +Percept, +Action, +Next, -Rebuilt
+            predict_percept/4,          % +Model, +Percept, +Action, -Next
+            predict_cell/5,             % +Model, +Cell, +Percept, +Action, -Label
+            predict_percepts/3,         % +Model, +Queries, -Nexts
+            model_tree/3,               % ?Model, ?Cell, ?Tree
+            model_option/3,             % ?Model, ?Key, ?Value
+            model_stats/2,              % +Model, -Dict
+            model_consistent/2,         % +Model, -Violations
+            clear_model/1,              % +Model
+            clear_memo/1,               % +Model
+            tree_prediction/4,          % +Tree, +Percept:compound, +Action, -Label
+            tree_depth/2,               % +Tree, -Depth
+            tree_leaves/2,              % +Tree, -Count
+            rows_tree/3,                % +Rows, +Options, -Tree
+            rows_utilities/2            % +Rows, -Ranking
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(pairs)).
+:- use_module(library(option)).
+:- use_module(library(error)).
+:- use_module(library(yall)).
+:- use_module(library(aggregate)).
+:- use_module(experience).
+
+/** <module> BuildTree: the world model's decision trees
+
+One decision tree per percept cell J predicts that cell's next label from the percept and
+the action, o^J_{t+1} = f_J(o_t, a_t) (paper section 3.1, SPEC section 4). A tree is
+
+    leaf(class(Label))                 predict Label
+    leaf(copy(J))                      predict the label of percept cell J (1-based)
+    split(Attr, Branches, Other)       Attr is action or cell(J); Branches a list of
+                                       Value-Subtree pairs sorted by Value (standard
+                                       order); Other is none or the Subtree for every
+                                       value not listed (the paper's "other" branch)
+
+and the trees of a model are the facts model_tree(Model, Cell, Tree). A cell whose search
+failed (no consistent tree within MaxDepth) or ran out of budget has no fact; its
+prediction is the atom `unknown`, as is that of an unseen value with no `other` branch.
+
+BuildTree, exactly as SPEC section 4 fixes it: (1) one class -> class leaf; (2) else the
+lowest-index cell whose value equals the class on every instance -> copy leaf (the action
+is never predictive); (3) else at MaxDepth -> failure; (4) else, for every attribute taking
+two or more values, split, aggregate into `other` the largest group (then: most instances,
+then smallest first value) of two or more values whose children would be identical
+leaves, rank by utility U (formula 2) on the aggregated children, best first, ties by
+index (cells 1..n, then the action), and try each in turn: every non-leaf child is built
+one level deeper, a failing child moves on to the next attribute.
+
+Search orders (option search/1): `paper` returns the first consistent tree of depth <=
+MaxDepth in that order; `shallowest` runs the same search with depth limits 1..MaxDepth
+and returns the first tree found at the smallest limit; `consensus` (ours, see
+learn_model/2) is `shallowest` with attributes ranked by how many cells' trees use them.
+
+Implementation. Instance subsets are bitsets (unbounded integers, bit I = instance I);
+for every attribute and value the set of instances taking it, and for every cell and
+class the set of instances in that class, are kept in a per-model index (a global
+variable, extended in place as instances arrive and rebuilt from the experience store
+when missing). Predictive attributes are found through per-instance masks (the cells
+holding a given label). The result of solving a subset at a remaining depth, for a cell,
+is memoised (the DL8.5 / MurTree idea) in memo/5 facts that live as long as the
+experience does: instances never change, so a subset that does not contain a new
+instance keeps its answer across rebuilds, and a subset that had no tree within a depth
+still has none when an instance is added (trees restrict), so the failure of S \ {new}
+answers S. Nodes expanded and cache hits are counted per tree.
+*/
+
+:- dynamic
+    model_tree/3,                       % Model, Cell, Tree
+    model_option/3,                     % Model, Key, Value
+    cell_status/3,                      % Model, Cell, failed(MaxDepth) | exhausted(Why)
+    model_stat/2,                       % Model, Dict of the last learn/update
+    model_total/3,                      % Model, Key, Count (cumulative)
+    memo/5,                             % Tag, Cell, R, Subset, Result
+    memo_gen/3,                         % Model, Tag, Generation
+    model_pop/2.                        % Model, attribute popularity (consensus)
+
+%!  model_tree(?Model, ?Cell, ?Tree) is nondet.
+%
+%   The learned tree of Cell (1-based) of Model; no fact for a cell without a tree.
+
+%!  model_option(?Model, ?Key, ?Value) is nondet.
+%
+%   The options Model was last learned with (max_depth, search, node_budget, time_limit,
+%   shape), reused by update_model/5.
+
+:- det(learn_model/2).
+:- det(update_model/5).
+:- det(predict_percept/4).
+:- det(model_stats/2).
+
+defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
+          memo_limit(400000)]).
+
+                 /*******************************
+                 *          LEARNING            *
+                 *******************************/
+
+%!  learn_model(+Model:atom, +Options:list) is det.
+%
+%   (Re)build the tree of every cell of Model from all its stored instances. Options:
+%
+%     - max_depth(D): at most D tests on a path (default 3, the paper's MaxDepth)
+%     - search(S): `paper` (default), `shallowest` or `consensus`
+%     - node_budget(N): most nodes a single tree's search may expand (default inf)
+%     - time_limit(Sec): most seconds a single tree's search may take (default inf)
+%     - shape(H, W): the percept's shape (recorded only)
+%     - memo_limit(N): forget the memo once it holds more than N entries (default 400000)
+%
+%   A cell with no consistent tree within MaxDepth, or whose search ran out of budget,
+%   keeps no tree; model_stats/2 lists both kinds. `consensus` is our extension: a
+%   `shallowest` pass, then a second pass in which, at every node, attributes are ranked
+%   first by how many cells' first-pass trees test them, then by U: it prefers the law
+%   many cells share over a layout-specific coincidence of the same depth.
+learn_model(Model, Options) :-
+    must_be(atom, Model),
+    must_be(list, Options),
+    get_time(T0),
+    store_options(Model, Options),
+    model_opts(Model, Opts),
+    prepare(Model, Opts, Ix, Tag),
+    retractall(model_tree(Model, _, _)),
+    retractall(cell_status(Model, _, _)),
+    arg(3, Ix, NCells),
+    new_counter(St),
+    (   Opts.search == consensus
+    ->  learn_consensus(Model, Ix, Tag, Opts, St, NCells)
+    ;   forall(between(1, NCells, Cell),
+               learn_cell_store(Model, Ix, Tag, Cell, Opts, 0, St))
+    ),
+    get_time(T1),
+    numlist_or_empty(NCells, Cells),
+    record_stats(Model, learn, Cells, St, T1-T0).
+
+numlist_or_empty(N, L) :-
+    (   N >= 1 -> numlist(1, N, L) ; L = [] ).
+
+learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
+    learn_cell(Ix, Tag, Cell, Opts, NewBit, St, none, Outcome),
+    store_outcome(Outcome, Model, Cell, Opts).
+
+store_outcome(tree(T), Model, Cell, _) :-
+    retractall(cell_status(Model, Cell, _)),
+    assertz(model_tree(Model, Cell, T)).
+store_outcome(failed, Model, Cell, Opts) :-
+    retractall(cell_status(Model, Cell, _)),
+    assertz(cell_status(Model, Cell, failed(Opts.max_depth))).
+store_outcome(exhausted(Why), Model, Cell, _) :-
+    retractall(cell_status(Model, Cell, _)),
+    assertz(cell_status(Model, Cell, exhausted(Why))).
+
+%   consensus: a shallowest pass, then attribute popularity across cells as the first key
+%   (the popularity is kept for updates; the memo under the consensus tag depends on it,
+%   so it is cleared when a new popularity is computed)
+learn_consensus(Model, Ix, Tag, Opts, St, NCells) :-
+    Opts1 = Opts.put(search, shallowest),
+    atom_concat(Tag, '/shallowest', Tag1),
+    ensure_memo_tag(Model, Tag1),
+    findall(Cell-Out,
+            ( between(1, NCells, Cell),
+              learn_cell(Ix, Tag1, Cell, Opts1, 0, St, none, Out) ),
+            First),
+    popularity(First, Ix, Pop),
+    retractall(model_pop(Model, _)),
+    assertz(model_pop(Model, Pop)),
+    retractall(memo(Tag, _, _, _, _)),
+    forall(member(Cell-_, First),
+           ( learn_cell(Ix, Tag, Cell, Opts1, 0, St, Pop, Out2),
+             store_outcome(Out2, Model, Cell, Opts) )).
+
+%   Pop: a compound p(W1, ..., Wm): how many first-pass trees test attribute J
+popularity(Outcomes, Ix, Pop) :-
+    arg(4, Ix, NAttrs),
+    findall(J, ( member(_-tree(T), Outcomes), tree_attrs(T, NAttrs, As), member(J, As) ),
+            Js0),
+    msort(Js0, Js),
+    clumped_pairs(Js, Counts),
+    numlist_or_empty(NAttrs, AllJs),
+    maplist(count_of(Counts), AllJs, Ws),
+    Pop =.. [p|Ws].
+
+count_of(Counts, J, W) :-
+    (   memberchk(J-W0, Counts) -> W = W0 ; W = 0 ).
+
+clumped_pairs(Sorted, Pairs) :-
+    clumped(Sorted, Pairs).
+
+%   the attribute indices a tree tests (cell(J) is J, the action NAttrs)
+tree_attrs(T, NAttrs, As) :-
+    tree_attrs_(T, NAttrs, As0, []),
+    sort(As0, As).
+tree_attrs_(leaf(_), _) --> [].
+tree_attrs_(split(Attr, Bs, O), NA) -->
+    { Attr = cell(J) -> true ; J = NA },
+    [J],
+    branches_attrs(Bs, NA),
+    (   { O == none } -> [] ; tree_attrs_(O, NA) ).
+branches_attrs([], _) --> [].
+branches_attrs([_-T|Bs], NA) --> tree_attrs_(T, NA), branches_attrs(Bs, NA).
+
+%!  update_model(+Model:atom, +Percept:list, +Action:atom, +Next:list,
+%!               -Rebuilt:list(integer)) is det.
+%
+%   Add the triple to Model's experience and rebuild only the trees that mispredict it
+%   or give no prediction for it, with the options Model was learned with. Rebuilt is
+%   the list of cells rebuilt. An identical triple already stored changes nothing
+%   (Rebuilt = []). Cells proved to have no tree within MaxDepth are not retried (more
+%   instances cannot make one exist); cells that ran out of budget are.
+update_model(Model, Percept, Action, Next, Rebuilt) :-
+    must_be(atom, Model),
+    get_time(T0),
+    add_transition(Model, Percept, Action, Next, New),
+    new_counter(St),
+    (   New == false
+    ->  Rebuilt = []
+    ;   model_opts(Model, Opts),
+        prepare(Model, Opts, Ix, Tag),
+        arg(2, Ix, Id),
+        NewBit is 1 << Id,
+        PT =.. [p|Percept],
+        NT =.. [p|Next],
+        arg(3, Ix, NCells),
+        findall(Cell,
+                ( between(1, NCells, Cell),
+                  \+ cell_status(Model, Cell, failed(_)),
+                  \+ ( model_tree(Model, Cell, T),
+                       tree_prediction(T, PT, Action, V),
+                       arg(Cell, NT, V) ) ),
+                Rebuilt),
+        search_opts(Model, Opts, SOpts, Pop),
+        forall(member(Cell, Rebuilt),
+               ( retractall(model_tree(Model, Cell, _)),
+                 learn_cell(Ix, Tag, Cell, SOpts, NewBit, St, Pop, Out),
+                 store_outcome(Out, Model, Cell, Opts) ))
+    ),
+    get_time(T1),
+    record_stats(Model, update, Rebuilt, St, T1-T0).
+
+%   consensus rebuilds shallowest, ranked by the popularity of the last full build
+search_opts(Model, Opts, SOpts, Pop) :-
+    (   Opts.search == consensus, model_pop(Model, Pop0)
+    ->  SOpts = Opts.put(search, shallowest), Pop = Pop0
+    ;   Opts.search == consensus
+    ->  SOpts = Opts.put(search, shallowest), Pop = none
+    ;   SOpts = Opts, Pop = none
+    ).
+
+store_options(Model, Options) :-
+    defaults(Defs),
+    findall(K-V,
+            ( member(D, Defs),
+              functor(D, K, 1), arg(1, D, Def),
+              Q =.. [K, V],
+              option(Q, Options, Def) ),
+            KVs0),
+    (   option(shape(H, W), Options)
+    ->  must_be(positive_integer, H), must_be(positive_integer, W),
+        append(KVs0, [shape-[H, W]], KVs)
+    ;   KVs = KVs0
+    ),
+    forall(member(K-V, KVs), check_option(K, V)),
+    retractall(model_option(Model, _, _)),
+    forall(member(K-V, KVs), assertz(model_option(Model, K, V))).
+
+check_option(max_depth, V) :- !, must_be(nonneg, V).
+check_option(search, V) :- !,
+    (   memberchk(V, [paper, shallowest, consensus]) -> true ; domain_error(search_order, V) ).
+check_option(node_budget, V) :- !, ( V == inf -> true ; must_be(positive_integer, V) ).
+check_option(time_limit, V) :- !,
+    (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
+check_option(memo_limit, V) :- !, must_be(nonneg, V).
+check_option(_, _).
+
+model_opts(Model, Opts) :-
+    defaults(Defs),
+    foldl(model_opt(Model), Defs, _{}, Opts).
+
+model_opt(Model, D, O0, O) :-
+    functor(D, K, 1),
+    arg(1, D, Def),
+    (   model_option(Model, K, V) -> true ; V = Def ),
+    put_dict(K, O0, V, O).
+
+%   the index (extended to the whole store), the memo tag, and memo housekeeping
+prepare(Model, Opts, Ix, Tag) :-
+    model_index(Model, Ix),
+    atomic_list_concat([Model, '/', Opts.search], Tag),
+    ensure_memo_tag(Model, Tag),
+    memo_housekeeping(Model, Opts.memo_limit).
+
+ensure_memo_tag(Model, Tag) :-
+    experience_state(Model, Gen, _),
+    (   memo_gen(Model, Tag, Gen)
+    ->  true
+    ;   retractall(memo(Tag, _, _, _, _)),
+        retractall(memo_gen(Model, Tag, _)),
+        assertz(memo_gen(Model, Tag, Gen))
+    ).
+
+memo_housekeeping(Model, Limit) :-
+    (   model_total(Model, memo_entries, N), N > Limit
+    ->  clear_memo(Model)
+    ;   true
+    ).
+
+%!  clear_memo(+Model:atom) is det.
+%
+%   Forget every memoised subproblem of Model (the next build starts cold).
+clear_memo(Model) :-
+    forall(retract(memo_gen(Model, Tag, _)),
+           retractall(memo(Tag, _, _, _, _))),
+    retractall(model_total(Model, memo_entries, _)).
+
+%!  clear_model(+Model:atom) is det.
+%
+%   Forget Model's trees, options, statistics and memo (not its experience).
+clear_model(Model) :-
+    clear_memo(Model),
+    retractall(model_tree(Model, _, _)),
+    retractall(model_option(Model, _, _)),
+    retractall(cell_status(Model, _, _)),
+    retractall(model_stat(Model, _)),
+    retractall(model_pop(Model, _)),
+    retractall(model_total(Model, _, _)).
+
+                 /*******************************
+                 *          STATISTICS          *
+                 *******************************/
+
+new_counter(st(0, 0, 0, inf)).          % nodes, cache hits, budget left, deadline
+
+record_stats(Model, Op, Cells, st(Nodes, Hits, _, _), Secs0) :-
+    Secs is Secs0,
+    findall(C, cell_status(Model, C, failed(_)), Failed),
+    findall(C-W, cell_status(Model, C, exhausted(W)), Exh),
+    aggregate_all(count, model_tree(Model, _, _), Trees),
+    experience_width(Model, NCells),
+    transition_count(Model, Count),
+    add_total(Model, nodes, Nodes, TN),
+    add_total(Model, cache_hits, Hits, TH),
+    add_total(Model, memo_entries, Nodes, ME),
+    pairs_keys(Exh, ExhCells),
+    Dict = _{op:Op, cells:NCells, instances:Count, trees:Trees, nodes:Nodes,
+             cache_hits:Hits, failed:Failed, exhausted:ExhCells, rebuilt:Cells,
+             seconds:Secs, total_nodes:TN, total_cache_hits:TH, memo_entries:ME},
+    retractall(model_stat(Model, _)),
+    assertz(model_stat(Model, Dict)).
+
+add_total(Model, Key, N, Total) :-
+    (   retract(model_total(Model, Key, T0)) -> true ; T0 = 0 ),
+    Total is T0 + N,
+    assertz(model_total(Model, Key, Total)).
+
+%!  model_stats(+Model:atom, -Stats:dict) is det.
+%
+%   What the last learn_model/2 or update_model/5 did: `op` (learn or update), `cells`,
+%   `instances`, `trees` (cells with a tree), `nodes` (nodes expanded), `cache_hits`,
+%   `failed` (cells with no consistent tree within MaxDepth), `exhausted` (cells whose
+%   search ran out of node or time budget), `rebuilt` (cells (re)built), `seconds`, and
+%   the cumulative `total_nodes`, `total_cache_hits`, `memo_entries`.
+model_stats(Model, Stats) :-
+    (   model_stat(Model, S0)
+    ->  Stats = S0
+    ;   experience_width(Model, NCells),
+        transition_count(Model, Count),
+        Stats = _{op:none, cells:NCells, instances:Count, trees:0, nodes:0,
+                  cache_hits:0, failed:[], exhausted:[], rebuilt:[], seconds:0,
+                  total_nodes:0, total_cache_hits:0, memo_entries:0}
+    ).
+
+                 /*******************************
+                 *           THE INDEX          *
+                 *******************************/
+
+%   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Arr)
+%     Attrs  a(VB1, ..., VBm): VBj the sorted list of Value-Bits of attribute j
+%            (cells 1..n, the action n+1)
+%     Nexts  a(NB1, ..., NBn): NBc the sorted list of Class-Bits of target cell c
+%     Arr    i(In1, ..., InCap): In = in(Next, Masks), Masks the sorted list of
+%            Label-CellBits of the instance's percept; unused slots hold 0
+
+model_index(Model, Ix) :-
+    experience_state(Model, Gen, Count),
+    atom_concat(lead1_tree_ix_, Model, Key),
+    (   nb_current(Key, Ix0),
+        Ix0 = ix(Gen, C0, _, _, _, _, _),
+        C0 =< Count
+    ->  (   C0 < Count
+        ->  C1 is C0 + 1,
+            forall(between(C1, Count, Id),
+                   ( experience_instance(Model, Id, P, A, N),
+                     nb_getval(Key, IxG),
+                     index_add(IxG, Id, P, A, N) ))
+        ;   true
+        ),
+        nb_getval(Key, Ix)
+    ;   findall(Id-t(P, A, N), experience_instance(Model, Id, P, A, N), Insts),
+        experience_width(Model, NCells),
+        NAttrs is NCells + 1,
+        build_index(Insts, Gen, Count, NCells, NAttrs, NCells, Ix0),
+        nb_setval(Key, Ix0),
+        nb_getval(Key, Ix)
+    ).
+
+build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
+    numlist_or_empty(NAttrs, Js),
+    maplist(attr_bits(Insts, NCells), Js, VBs),
+    Attrs =.. [a|VBs],
+    numlist_or_empty(NTargets, Cs),
+    maplist(next_bits(Insts), Cs, NBs),
+    Nexts =.. [a|NBs],
+    Cap is max(64, 2*Count),
+    findall(in(N, Masks), ( member(_-t(P, _, N), Insts), percept_masks(P, NCells, Masks) ),
+            Ins),
+    length(Ins, Len),
+    Pad is Cap - Len,
+    length(Zs, Pad), maplist(=(0), Zs),
+    append(Ins, Zs, Slots),
+    Arr =.. [i|Slots],
+    Ix = ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Arr).
+
+attr_bits(Insts, NCells, J, VB) :-
+    (   J =< NCells
+    ->  findall(V-Id, ( member(Id-t(P, _, _), Insts), arg(J, P, V) ), Pairs)
+    ;   findall(V-Id, member(Id-t(_, V, _), Insts), Pairs)
+    ),
+    pairs_bits(Pairs, VB).
+
+next_bits(Insts, C, NB) :-
+    findall(V-Id, ( member(Id-t(_, _, N), Insts), arg(C, N, V) ), Pairs),
+    pairs_bits(Pairs, NB).
+
+pairs_bits(Pairs, VB) :-
+    keysort(Pairs, Sorted),
+    group_pairs_by_key(Sorted, Groups),
+    maplist([V-Ids, V-Bits]>>ids_bits(Ids, Bits), Groups, VB).
+
+%   OR of 1<<I for I in Ids, in a balanced reduction (no quadratic bigint copying)
+ids_bits(Ids, Bits) :-
+    maplist([I, B]>>(B is 1 << I), Ids, Bs),
+    or_reduce(Bs, Bits).
+
+or_reduce([], 0).
+or_reduce([B], B) :- !.
+or_reduce(Bs, Bits) :-
+    or_pairs(Bs, Bs1),
+    or_reduce(Bs1, Bits).
+
+or_pairs([], []).
+or_pairs([B], [B]) :- !.
+or_pairs([A, B|T], [C|R]) :- C is A \/ B, or_pairs(T, R).
+
+percept_masks(P, NCells, Masks) :-
+    findall(V-J, ( between(1, NCells, J), arg(J, P, V) ), Pairs),
+    pairs_bits(Pairs, Masks).
+
+index_add(Ix, Id, P, A, N) :-
+    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Arr0),
+    Bit is 1 << Id,
+    forall(between(1, NCells, J),
+           ( arg(J, P, V), arg(J, Attrs, VB0), vb_add(VB0, V, Bit, VB),
+             nb_setarg(J, Attrs, VB) )),
+    arg(NAttrs, Attrs, AB0), vb_add(AB0, A, Bit, AB), nb_setarg(NAttrs, Attrs, AB),
+    forall(between(1, NCells, C),
+           ( arg(C, N, K), arg(C, Nexts, NB0), vb_add(NB0, K, Bit, NB),
+             nb_setarg(C, Nexts, NB) )),
+    functor(Arr0, _, Cap),
+    (   Id > Cap
+    ->  Arr0 =.. [i|Old],
+        length(Zs, Cap), maplist(=(0), Zs),
+        append(Old, Zs, New),
+        Arr1 =.. [i|New],
+        nb_setarg(7, Ix, Arr1)
+    ;   true
+    ),
+    arg(7, Ix, Arr),
+    percept_masks(P, NCells, Masks),
+    nb_setarg(Id, Arr, in(N, Masks)),
+    nb_setarg(2, Ix, Id).
+
+vb_add([], V, Bit, [V-Bit]).
+vb_add([W-B|T], V, Bit, L) :-
+    compare(O, V, W),
+    (   O == (=) -> B1 is B \/ Bit, L = [W-B1|T]
+    ;   O == (<) -> L = [V-Bit, W-B|T]
+    ;   L = [W-B|L1], vb_add(T, V, Bit, L1)
+    ).
+
+                 /*******************************
+                 *          THE SEARCH          *
+                 *******************************/
+
+%   ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, Arr, Tag, St, NewBit, Pop)
+%     Classes  the cell's Class-Bits list; NotE e(NE1, ..., NEn), NEj the complement of
+%     the instances whose cell j equals their class; St the mutable counter
+%     st(Nodes, Hits, NodesLeft, Deadline); NewBit the bit of the instance an update
+%     adds (0 in a full build); Pop none or the attribute popularity of `consensus`.
+
+%   learn_cell(+Ix, +Tag, +Cell, +Opts, +NewBit, +St, +Pop, -Outcome)
+learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Pop, Outcome) :-
+    Ix = ix(_, Count, NCells, NAttrs, Attrs, Nexts, Arr),
+    arg(Cell, Nexts, Classes),
+    not_predictive(NCells, Attrs, Classes, NotE),
+    Ctx = ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, Arr, Tag, St, NewBit, Pop),
+    All is (1 << (Count + 1)) - 2,
+    (   Count =:= 0
+    ->  Outcome = failed
+    ;   node_classes(Classes, All, SC),
+        child_leaf(All, SC, Ctx, Leaf, _),
+        (   Leaf \== node
+        ->  Outcome = tree(leaf(Leaf))
+        ;   set_budget(St, Opts),
+            catch(search_root(Opts.search, All, Opts.max_depth, Ctx, Res),
+                  lead1_budget(Why), Res = exhausted(Why)),
+            (   Res = tree(T) -> Outcome = tree(T)
+            ;   Res == fail -> Outcome = failed
+            ;   Outcome = Res
+            )
+        )
+    ).
+
+set_budget(St, Opts) :-
+    B = Opts.node_budget,
+    (   B == inf -> Left = inf ; Left = B ),
+    nb_setarg(3, St, Left),
+    TL = Opts.time_limit,
+    (   TL == inf -> D = inf ; get_time(Now), D is Now + TL ),
+    nb_setarg(4, St, D).
+
+search_root(paper, S, Max, Ctx, Res) :-
+    solve(S, Max, Ctx, Res).
+search_root(shallowest, S, Max, Ctx, Res) :-
+    shallowest(1, Max, S, Ctx, Res).
+search_root(consensus, S, Max, Ctx, Res) :-
+    shallowest(1, Max, S, Ctx, Res).
+
+shallowest(L, Max, S, Ctx, Res) :-
+    (   L > Max
+    ->  Res = fail
+    ;   solve(S, L, Ctx, Res0),
+        (   Res0 == fail
+        ->  L1 is L + 1,
+            shallowest(L1, Max, S, Ctx, Res)
+        ;   Res = Res0
+        )
+    ).
+
+not_predictive(NCells, Attrs, Classes, NotE) :-
+    numlist_or_empty(NCells, Js),
+    maplist(ne_bits(Attrs, Classes), Js, NEs),
+    NotE =.. [e|NEs].
+
+ne_bits(Attrs, Classes, J, NE) :-
+    arg(J, Attrs, VB),
+    foldl(pred_bits(Classes), VB, 0, E),
+    NE is \ E.
+
+pred_bits(Classes, V-B, E0, E) :-
+    (   memberchk(V-C, Classes) -> E is E0 \/ (B /\ C) ; E = E0 ).
+
+%   node_classes(+Classes, +S, -SC): the classes present in S, restricted to S
+node_classes([], _, []).
+node_classes([K-B|T], S, SC) :-
+    X is S /\ B,
+    (   X =:= 0 -> SC = SC1 ; SC = [K-X|SC1] ),
+    node_classes(T, S, SC1).
+
+%   child_leaf(+S, +SC, +Ctx, -Leaf, -Cov): Leaf is class(K), copy(J) or node; Cov the
+%   bitmask of the positions in SC of the classes S covers
+child_leaf(S, SC, Ctx, Leaf, Cov) :-
+    coverage(SC, S, 0, 0, Cov, none, K),
+    (   Cov /\ (Cov - 1) =:= 0
+    ->  Leaf = class(K)
+    ;   predictive(S, Ctx, J)
+    ->  Leaf = copy(J)
+    ;   Leaf = node
+    ).
+
+coverage([], _, _, Cov, Cov, K, K).
+coverage([K1-B|T], S, I, Cov0, Cov, K0, K) :-
+    (   S /\ B =:= 0
+    ->  Cov1 = Cov0, K2 = K0
+    ;   Cov1 is Cov0 \/ (1 << I), K2 = K1
+    ),
+    I1 is I + 1,
+    coverage(T, S, I1, Cov1, Cov, K2, K).
+
+%   the lowest cell J whose value equals the class on every instance of S (S impure)
+predictive(S, Ctx, J) :-
+    arg(1, Ctx, Cell),
+    arg(7, Ctx, Arr),
+    I0 is lsb(S),
+    inst_mask(Arr, I0, Cell, M0),
+    M0 =\= 0,
+    S1 is S xor (1 << I0),
+    I1 is lsb(S1),
+    inst_mask(Arr, I1, Cell, M1),
+    C1 is M0 /\ M1,
+    C1 =\= 0,
+    S2 is S1 xor (1 << I1),
+    (   S2 =:= 0
+    ->  J = _, J is lsb(C1)
+    ;   I2 is lsb(S2),
+        inst_mask(Arr, I2, Cell, M2),
+        C2 is C1 /\ M2,
+        C2 =\= 0,
+        arg(6, Ctx, NotE),
+        first_predictive(C2, S2, NotE, J)
+    ).
+
+inst_mask(Arr, I, Cell, M) :-
+    arg(I, Arr, in(N, Masks)),
+    arg(Cell, N, K),
+    (   memberchk(K-M0, Masks) -> M = M0 ; M = 0 ).
+
+first_predictive(Cand, S, NotE, J) :-
+    Cand =\= 0,
+    J0 is lsb(Cand),
+    arg(J0, NotE, NE),
+    (   S /\ NE =:= 0
+    ->  J = J0
+    ;   Cand1 is Cand xor (1 << J0),
+        first_predictive(Cand1, S, NotE, J)
+    ).
+
+%   solve(+S, +R, +Ctx, -Res): S a non-leaf subset, R the remaining depth;
+%   Res is tree(T) or fail
+solve(S, R, Ctx, Res) :-
+    (   R =:= 0
+    ->  Res = fail
+    ;   arg(8, Ctx, Tag), arg(1, Ctx, Cell),
+        (   memo(Tag, Cell, R, S, Res0)
+        ->  hit(Ctx), Res = Res0
+        ;   inherited_failure(S, R, Ctx)
+        ->  hit(Ctx), Res = fail,
+            assertz(memo(Tag, Cell, R, S, fail))
+        ;   expand(S, R, Ctx, Res),
+            assertz(memo(Tag, Cell, R, S, Res))
+        )
+    ).
+
+%   an update's new instance X: S \ {X} had no tree within R, so S has none
+inherited_failure(S, R, Ctx) :-
+    arg(10, Ctx, NewBit),
+    NewBit =\= 0,
+    S /\ NewBit =\= 0,
+    S0 is S xor NewBit,
+    arg(8, Ctx, Tag), arg(1, Ctx, Cell),
+    memo(Tag, Cell, R0, S0, fail),
+    R0 >= R,
+    !.
+
+hit(Ctx) :-
+    arg(9, Ctx, St),
+    arg(2, St, H0), H is H0 + 1, nb_setarg(2, St, H).
+
+tick(Ctx) :-
+    arg(9, Ctx, St),
+    St = st(N0, _, Left, Deadline),
+    N is N0 + 1,
+    nb_setarg(1, St, N),
+    (   Left == inf -> true
+    ;   Left =< 0 -> throw(lead1_budget(nodes))
+    ;   Left1 is Left - 1, nb_setarg(3, St, Left1)
+    ),
+    (   Deadline == inf -> true
+    ;   get_time(Now), Now > Deadline -> throw(lead1_budget(time))
+    ;   true
+    ).
+
+expand(S, R, Ctx, Res) :-
+    tick(Ctx),
+    arg(5, Ctx, Classes),
+    node_classes(Classes, S, SC),
+    arg(2, Ctx, NAttrs),
+    candidates(1, NAttrs, S, SC, R, Ctx, Cands),
+    order_candidates(Cands, Ctx, Ordered),
+    R1 is R - 1,
+    try_candidates(Ordered, R1, Ctx, Res).
+
+order_candidates(Cands, Ctx, Ordered) :-
+    arg(11, Ctx, Pop),
+    (   Pop == none
+    ->  keysort(Cands, Ordered)
+    ;   maplist(pop_key(Pop), Cands, Keyed),
+        keysort(Keyed, Ordered)
+    ).
+
+pop_key(Pop, NU-C, k(NW, NU)-C) :-
+    C = cand(J, _, _),
+    arg(J, Pop, W),
+    NW is -W.
+
+candidates(J, NAttrs, S, SC, R, Ctx, Cands) :-
+    (   J > NAttrs
+    ->  Cands = []
+    ;   arg(4, Ctx, Attrs),
+        arg(J, Attrs, VB),
+        (   split_children(VB, S, SC, R, Ctx, Children),
+            Children = [_, _|_]
+        ->  aggregate_other(Children, Branches, Other),
+            utility(Branches, Other, U),
+            NU is -U,
+            Cands = [NU-cand(J, Branches, Other)|Cands1]
+        ;   Cands = Cands1
+        ),
+        J1 is J + 1,
+        candidates(J1, NAttrs, S, SC, R, Ctx, Cands1)
+    ).
+
+%   split_children(+VB, +S, +SC, +R, +Ctx, -Children): ch(V, Sv, Leaf, Cov) in value
+%   order; fails at once on an attribute with a single value, and at R = 1 on the first
+%   non-leaf child (the attribute cannot give a tree within the depth)
+split_children([], _, _, _, _, []).
+split_children([V-B|T], S, SC, R, Ctx, Children) :-
+    Sv is S /\ B,
+    (   Sv =:= 0
+    ->  split_children(T, S, SC, R, Ctx, Children)
+    ;   Sv =:= S
+    ->  fail
+    ;   child_leaf(Sv, SC, Ctx, Leaf, Cov),
+        (   R =:= 1, Leaf == node
+        ->  fail
+        ;   Children = [ch(V, Sv, Leaf, Cov)|Children1],
+            split_children(T, S, SC, R, Ctx, Children1)
+        )
+    ).
+
+%   aggregate_other(+Children, -Branches, -Other): Other is none or oth(Leaf, Cov)
+aggregate_other(Children, Branches, Other) :-
+    findall(Leaf-ch(V, Sv, Leaf, Cov),
+            ( member(ch(V, Sv, Leaf, Cov), Children), Leaf \== node ),
+            LeafKeyed),
+    keysort(LeafKeyed, Sorted),
+    group_pairs_by_key(Sorted, Groups),
+    best_group(Groups, none, Best),
+    (   Best = g(_, _, _, Leaf, Members)
+    ->  exclude(member_of(Members), Children, Branches),
+        foldl([ch(_, _, _, C), C0, C1]>>(C1 is C0 \/ C), Members, 0, CovU),
+        Other = oth(Leaf, CovU)
+    ;   Branches = Children,
+        Other = none
+    ).
+
+member_of(Members, ch(V, _, _, _)) :-
+    memberchk(ch(V, _, _, _), Members).
+
+%   the largest group (values), then most instances, then smallest first value
+best_group([], Best, Best).
+best_group([Leaf-Members|Gs], Best0, Best) :-
+    length(Members, N),
+    (   N >= 2
+    ->  foldl([ch(_, Sv, _, _), I0, I]>>(I is I0 + popcount(Sv)), Members, 0, Inst),
+        Members = [ch(V1, _, _, _)|_],
+        G = g(N, Inst, V1, Leaf, Members),
+        (   Best0 == none -> Best1 = G
+        ;   better_group(G, Best0) -> Best1 = G
+        ;   Best1 = Best0
+        )
+    ;   Best1 = Best0
+    ),
+    best_group(Gs, Best1, Best).
+
+better_group(g(N, I, V, _, _), g(N0, I0, V0, _, _)) :-
+    (   N > N0 -> true
+    ;   N =:= N0, I > I0 -> true
+    ;   N =:= N0, I =:= I0, V @< V0
+    ).
+
+%   utility(+Branches, +Other, -U): formula (2) on the aggregated children
+utility(Branches, Other, U) :-
+    (   Other = oth(OLeaf, OCov)
+    ->  Kids = [ch(other, 0, OLeaf, OCov)|Branches]
+    ;   Kids = Branches
+    ),
+    leaf_classes(Kids, 0, LC),
+    (   LC =:= 0
+    ->  U = 0
+    ;   class_utilities(LC, Kids, 0, U)
+    ).
+
+leaf_classes([], LC, LC).
+leaf_classes([ch(_, _, Leaf, Cov)|T], LC0, LC) :-
+    (   Leaf == node -> LC1 = LC0 ; LC1 is LC0 \/ Cov ),
+    leaf_classes(T, LC1, LC).
+
+class_utilities(LC, Kids, U0, U) :-
+    (   LC =:= 0
+    ->  U = U0
+    ;   I is lsb(LC),
+        Bit is 1 << I,
+        kpn(Kids, Bit, 0, KP, 0, N),
+        U1 is U0 + KP rdiv (KP + N),
+        LC1 is LC xor Bit,
+        class_utilities(LC1, Kids, U1, U)
+    ).
+
+%   K + P and N for the class at Bit
+kpn([], _, KP, KP, N, N).
+kpn([ch(_, _, Leaf, Cov)|T], Bit, KP0, KP, N0, N) :-
+    (   Cov /\ Bit =:= 0
+    ->  KP1 = KP0, N1 = N0
+    ;   Leaf == node
+    ->  KP1 = KP0, N1 is N0 + 1
+    ;   KP1 is KP0 + 1, N1 = N0
+    ),
+    kpn(T, Bit, KP1, KP, N1, N).
+
+try_candidates([], _, _, fail).
+try_candidates([_-cand(J, Branches, Other)|Cs], R1, Ctx, Res) :-
+    (   solve_branches(Branches, R1, Ctx, Bs)
+    ->  attr_name(J, Ctx, Attr),
+        (   Other = oth(Leaf, _) -> OT = leaf(Leaf) ; OT = none ),
+        Res = tree(split(Attr, Bs, OT))
+    ;   try_candidates(Cs, R1, Ctx, Res)
+    ).
+
+solve_branches([], _, _, []).
+solve_branches([ch(V, Sv, Leaf, _)|T], R1, Ctx, [V-Tree|Bs]) :-
+    (   Leaf == node
+    ->  solve(Sv, R1, Ctx, Res),
+        Res = tree(Tree)
+    ;   Tree = leaf(Leaf)
+    ),
+    solve_branches(T, R1, Ctx, Bs).
+
+attr_name(J, Ctx, Attr) :-
+    arg(3, Ctx, NCells),
+    (   J =< NCells -> Attr = cell(J) ; Attr = action ).
+
+                 /*******************************
+                 *          PREDICTION          *
+                 *******************************/
+
+%!  predict_percept(+Model:atom, +Percept:list, +Action:atom, -Next:list) is det.
+%
+%   The whole predicted next percept: for every cell its tree's label, or the atom
+%   `unknown` where the cell has no tree or its tree meets a value it has no branch for.
+predict_percept(Model, Percept, Action, Next) :-
+    PT =.. [p|Percept],
+    predict_cells(Percept, 1, Model, PT, Action, Next).
+
+predict_cells([], _, _, _, _, []).
+predict_cells([_|T], C, Model, PT, A, [V|Vs]) :-
+    (   model_tree(Model, C, Tree)
+    ->  tree_prediction(Tree, PT, A, V)
+    ;   V = unknown
+    ),
+    C1 is C + 1,
+    predict_cells(T, C1, Model, PT, A, Vs).
+
+%!  predict_percepts(+Model:atom, +Queries:list, -Nexts:list) is det.
+%
+%   predict_percept/4 for every `[Percept, Action]` of Queries (one bridge call for many).
+predict_percepts(Model, Queries, Nexts) :-
+    maplist(predict_query(Model), Queries, Nexts).
+
+predict_query(Model, [P, A], N) :-
+    predict_percept(Model, P, A, N).
+
+%!  predict_cell(+Model:atom, +Cell:integer, +Percept:list, +Action:atom, -Label) is det.
+%
+%   One cell's prediction (`unknown` as in predict_percept/4).
+predict_cell(Model, Cell, Percept, Action, V) :-
+    (   model_tree(Model, Cell, Tree)
+    ->  PT =.. [p|Percept],
+        tree_prediction(Tree, PT, Action, V)
+    ;   V = unknown
+    ).
+
+%!  tree_prediction(+Tree, +Percept:compound, +Action:atom, -Label) is det.
+%
+%   Walk Tree on a percept given as a compound (arg J = cell J): the leaf's label, or
+%   `unknown` for a value with neither a branch nor an `other` branch.
+tree_prediction(leaf(L), P, _, V) :-
+    leaf_value(L, P, V).
+tree_prediction(split(Attr, Bs, O), P, A, V) :-
+    (   Attr = cell(J) -> arg(J, P, X) ; X = A ),
+    (   memberchk(X-Sub, Bs)
+    ->  tree_prediction(Sub, P, A, V)
+    ;   O == none
+    ->  V = unknown
+    ;   tree_prediction(O, P, A, V)
+    ).
+
+leaf_value(class(K), _, K).
+leaf_value(copy(J), P, V) :- arg(J, P, V).
+
+%!  model_consistent(+Model:atom, -Violations:list) is det.
+%
+%   Every stored instance against every tree of Model: Violations lists `[Cell, Id]`
+%   for each tree whose prediction differs from the instance's next label (it should be
+%   empty: trees are consistent with every instance they were learned from).
+model_consistent(Model, Violations) :-
+    findall([Cell, Id],
+            ( model_tree(Model, Cell, T),
+              experience_instance(Model, Id, P, A, N),
+              tree_prediction(T, P, A, V),
+              \+ arg(Cell, N, V) ),
+            Violations).
+
+%!  tree_depth(+Tree, -Depth:integer) is det.
+%
+%   The number of tests on Tree's longest path (0 for a leaf).
+tree_depth(leaf(_), 0).
+tree_depth(split(_, Bs, O), D) :-
+    pairs_values(Bs, Ts0),
+    (   O == none -> Ts = Ts0 ; Ts = [O|Ts0] ),
+    maplist(tree_depth, Ts, Ds),
+    max_list([0|Ds], D0),
+    D is D0 + 1.
+
+%!  tree_leaves(+Tree, -Count:integer) is det.
+%
+%   The number of leaves of Tree.
+tree_leaves(leaf(_), 1).
+tree_leaves(split(_, Bs, O), N) :-
+    foldl([_-T, N0, N1]>>(tree_leaves(T, L), N1 is N0 + L), Bs, 0, NB),
+    (   O == none -> N = NB ; tree_leaves(O, NO), N is NB + NO ).
+
+                 /*******************************
+                 *     PLAIN SAMPLE SETS        *
+                 *******************************/
+
+%!  rows_tree(+Rows:list, +Options:list, -Tree) is det.
+%
+%   BuildTree on a plain sample set, as in the paper's Fig. 6: Rows is a list of
+%   `Values-Class`, Values a list (attribute J is cell(J); there is no action). Options
+%   max_depth(D) (default 3) and search(paper|shallowest) (default paper). Tree is the
+%   tree, or the atom `none` if there is none within the depth.
+rows_tree(Rows, Options, Tree) :-
+    option(max_depth(Max), Options, 3),
+    option(search(Search), Options, paper),
+    must_be(oneof([paper, shallowest]), Search),
+    rows_index(Rows, Ix),
+    gensym(lead1_rows_, Tag),
+    new_counter(St),
+    Opts = _{search:Search, max_depth:Max, node_budget:inf, time_limit:inf},
+    setup_call_cleanup(
+        true,
+        learn_cell(Ix, Tag, 1, Opts, 0, St, none, Out),
+        retractall(memo(Tag, _, _, _, _))),
+    (   Out = tree(T) -> Tree = T ; Tree = none ).
+
+%!  rows_utilities(+Rows:list, -Ranking:list) is det.
+%
+%   The utility U (formula 2) of splitting the whole sample set Rows (as rows_tree/3)
+%   on every attribute taking two or more values, as `J-U` pairs best first (ties by
+%   index); U is exact (an integer or a rational such as 3r2).
+rows_utilities(Rows, Ranking) :-
+    rows_index(Rows, Ix),
+    Ix = ix(_, Count, NCells, NAttrs, Attrs, Nexts, Arr),
+    arg(1, Nexts, Classes),
+    not_predictive(NCells, Attrs, Classes, NotE),
+    new_counter(St),
+    Ctx = ctx(1, NAttrs, NCells, Attrs, Classes, NotE, Arr, none, St, 0, none),
+    All is (1 << (Count + 1)) - 2,
+    node_classes(Classes, All, SC),
+    candidates(1, NAttrs, All, SC, 2, Ctx, Cands),
+    keysort(Cands, Sorted),
+    maplist([NU-cand(J, _, _), J-U]>>(U is -NU), Sorted, Ranking).
+
+%   rows as an index with one target "cell" (the class) and no action attribute
+rows_index(Rows, Ix) :-
+    must_be(list, Rows),
+    Rows = [Vs0-_|_],
+    length(Vs0, NCells),
+    findall(Id-t(P, none, n(C)),
+            ( nth1(Id, Rows, Vs-C), P =.. [p|Vs] ),
+            Insts),
+    length(Insts, Count),
+    build_index(Insts, 0, Count, NCells, NCells, 1, Ix).
