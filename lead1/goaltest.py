@@ -20,6 +20,7 @@ from lead1.errors import InputError
 
 _SHAPE = "goal:goal_shape(M, H, W)"
 _ADD = "goal:add_goal_pair(M, P, R, New)"
+_OBSERVE = "goal:observe_goal_pair(M, P, R, New, Induced)"
 _INDUCE = "goal:induce_goal(M, Found)"
 _HOLDS = "goal:goal_holds(M, P)"
 _RULE = "( goal:goal_rule(M, S) -> true ; S = @(none) )"
@@ -73,6 +74,17 @@ class GoalTest:
         cells = self._percept(percept, "percept")
         r = prolog.query_once(_ADD, {"M": self.model, "P": cells, "R": int(reward)})
         return r["New"] == "true"
+
+    def observe(self, percept: Sequence[str], reward) -> bool:
+        """What the agent does each step, in one bridge call: :meth:`add` the pair, then
+        :meth:`induce` if the current test disagrees with ``reward`` on ``percept`` (it
+        passes without reward: a false positive; or it fails, or there is no test yet, on a
+        rewarded percept). True iff the test was re-induced."""
+        if isinstance(reward, bool) or reward not in (0, 1):
+            raise InputError(f"goal test: field 'reward': expected 0 or 1, got {reward!r}")
+        cells = self._percept(percept, "percept")
+        r = prolog.query_once(_OBSERVE, {"M": self.model, "P": cells, "R": int(reward)})
+        return r["Induced"] == "true"
 
     def induce(self) -> bool:
         """Learn the goal test from every stored pair; True iff there is one now."""

@@ -1,6 +1,7 @@
 :- module(goal,
           [ goal_shape/3,               % +Model, +H, +W
             add_goal_pair/4,            % +Model, +Percept, +Reward, -New
+            observe_goal_pair/5,        % +Model, +Percept, +Reward, -New, -Induced
             induce_goal/2,              % +Model, -Found
             induce_goal/3,              % +Model, +Options, -Found
             goal_holds/2,               % +Model, +Percept
@@ -93,6 +94,7 @@ which set_goal_clauses/2 also accepts, so that a model file can carry the pairs 
 
 :- det(goal_shape/3).
 :- det(add_goal_pair/4).
+:- det(observe_goal_pair/5).
 :- det(induce_goal/2).
 :- det(induce_goal/3).
 :- det(goal_clauses/2).
@@ -111,7 +113,8 @@ which set_goal_clauses/2 also accepts, so that a model file can carry the pairs 
     nbits_/3,          % Model, Feature, Bitset over the negatives holding it
     rule_/2,           % Model, Terms: a list of conjunctions, each a sorted list of literals
     check_/3,          % Model, AgentIndex, Checks: the rule compiled for one agent cell
-    label_/2.          % Label, Index
+    label_/2,          % Label, Index
+    offsets_/4.        % H, W, AgentIndex, per-cell feature bases
 
 label_(ground, 0).
 label_(sand, 1).
@@ -219,7 +222,12 @@ model_shape(Model, H, W) :-
 goal_features(Model, Percept, Features) :-
     model_shape(Model, H, W),
     check_percept(Percept, H, W),
-    percept_features(Percept, H, W, Fs),
+    percept_features(Percept, H, W, Fs0),
+    MaxD is H // 2 + W // 2,
+    findall(F, ( member(N, Fs0), lit_decode(N, 0, D0, 0, _, _, Li),
+                 between(D0, MaxD, D), lit_code(0, D, 1, 0, 0, Li, F) ), Ws),
+    append(Fs0, Ws, Fs1),
+    sort(Fs1, Fs),
     maplist(lit_term, Fs, Features).
 
 check_percept(Percept, H, W) :-
@@ -247,37 +255,40 @@ agent_index(Percept, H, W, I) :-
     ;   I is (H // 2)*W + W // 2
     ).
 
-%   percept_features(+P, +H, +W, -Features): the sorted feature integers of P
+%   percept_features(+P, +H, +W, -Features): the near and at feature integers of P, each
+%   once (the within features are derived from the near ones when needed)
 percept_features(P, H, W, Fs) :-
     agent_index(P, H, W, A),
-    AR is A // W, AC is A mod W,
-    cells(P, 0, H, W, AR, AC, Ats, Nears, Mins),
-    MaxD is H // 2 + W // 2,
-    sort(Mins, MinsS),                          % Li-D pairs, smallest D first per label
-    within_features(MinsS, MaxD, Withins),
-    append([Ats, Nears, Withins], Fs0),
-    sort(Fs0, Fs).
+    offsets(H, W, A, Offs),
+    cells(P, Offs, Ats, Nears),
+    sort(Nears, NearsS),
+    append(NearsS, Ats, Fs).
 
-cells([], _, _, _, _, _, [], [], []).
-cells([L|Ls], I, H, W, AR, AC, [At|Ats], [Near|Nears], [Li-D|Mins]) :-
+%   offsets(+H, +W, +A, -Offs): per cell, the codes of at(DR, DC, L) and near(L, D) with
+%   label index 0, so that adding the label's index gives the feature (cached)
+offsets(H, W, A, Offs) :-
+    (   offsets_(H, W, A, Offs0)
+    ->  Offs = Offs0
+    ;   AR is A // W, AC is A mod W,
+        N is H*W - 1,
+        findall(AtBase-NearBase,
+                ( between(0, N, I),
+                  R is I // W, C is I mod W,
+                  DR is (R - AR + H // 2) mod H - H // 2,
+                  DC is (C - AC + W // 2) mod W - W // 2,
+                  D is abs(DR) + abs(DC),
+                  lit_code(1, D, 3, DR, DC, 0, AtBase),
+                  lit_code(0, D, 0, 0, 0, 0, NearBase) ),
+                Offs),
+        assertz(offsets_(H, W, A, Offs))
+    ).
+
+cells([], [], [], []).
+cells([L|Ls], [AtB-NearB|Os], [At|Ats], [Near|Nears]) :-
     label_index(L, Li),
-    R is I // W, C is I mod W,
-    DR is (R - AR + H // 2) mod H - H // 2,
-    DC is (C - AC + W // 2) mod W - W // 2,
-    D is abs(DR) + abs(DC),
-    lit_code(1, D, 3, DR, DC, Li, At),
-    lit_code(0, D, 0, 0, 0, Li, Near),
-    I1 is I + 1,
-    cells(Ls, I1, H, W, AR, AC, Ats, Nears, Mins).
-
-within_features([], _, []).
-within_features([Li-D|Ps], MaxD, Fs) :-
-    skip_label(Ps, Li, Rest),
-    findall(F, ( between(D, MaxD, D1), lit_code(0, D1, 1, 0, 0, Li, F) ), Fs, Fs1),
-    within_features(Rest, MaxD, Fs1).
-
-skip_label([Li-_|Ps], Li, Rest) :- !, skip_label(Ps, Li, Rest).
-skip_label(Ps, _, Ps).
+    At is AtB + Li,
+    Near is NearB + Li,
+    cells(Ls, Os, Ats, Nears).
 
                  /*******************************
                  *            PAIRS             *
@@ -310,6 +321,22 @@ add_goal_pair(Model, Percept, Reward, New) :-
     ;   percept_features(Percept, H, W, Fs),
         store_pair(Model, Hash, Percept, Reward, H-W, Fs),
         New = true
+    ).
+
+%!  observe_goal_pair(+Model, +Percept:list, +Reward:integer, -New:boolean,
+%!                    -Induced:boolean) is det.
+%
+%   What the agent does with each <percept, reward> pair, in one call: add_goal_pair/4,
+%   then, if the current goal test disagrees with Reward on Percept (it passes without
+%   reward, or a rewarded percept fails it or there is no test yet), induce_goal/2.
+%   Induced is `true` iff induce_goal/2 ran.
+observe_goal_pair(Model, Percept, Reward, New, Induced) :-
+    add_goal_pair(Model, Percept, Reward, New),
+    (   goal_holds(Model, Percept) -> Test = 1 ; Test = 0 ),
+    (   Test =:= Reward
+    ->  Induced = false
+    ;   induce_goal(Model, _),
+        Induced = true
     ).
 
 store_pair(Model, Hash, Percept, Reward, Shape, Fs) :-
@@ -406,13 +433,30 @@ induce_goal(Model, Options, Found) :-
 
 %   literal_bits(+Model, +Lit, +AllPos, +AllNeg, -TruePos, -TrueNeg)
 literal_bits(Model, Lit, AllPos, AllNeg, TP, TN) :-
-    lit_feature(Lit, F, Neg),
-    ( pbits_(Model, F, PB) -> true ; PB = 0 ),
-    ( nbits_(Model, F, NB) -> true ; NB = 0 ),
-    (   Neg == true
-    ->  TP is AllPos xor PB, TN is AllNeg xor NB
-    ;   TP = PB, TN = NB
+    lit_decode(Lit, _, D, K, _, _, Li),
+    (   ( K =:= 0 ; K =:= 3 )
+    ->  feature_bits(Model, Lit, TP, TN)
+    ;   within_bits(Model, Li, D, 0, 0, PB, NB),
+        (   K =:= 1
+        ->  TP = PB, TN = NB
+        ;   TP is AllPos xor PB, TN is AllNeg xor NB
+        )
     ).
+
+feature_bits(Model, F, PB, NB) :-
+    ( pbits_(Model, F, PB0) -> PB = PB0 ; PB = 0 ),
+    ( nbits_(Model, F, NB0) -> NB = NB0 ; NB = 0 ).
+
+%   within_bits(+Model, +Li, +D, +P0, +N0, -P, -N): OR of the bits of near(L, 0..D), Li
+%   being L's index
+within_bits(_, _, D, P, N, P, N) :-
+    D < 0, !.
+within_bits(Model, Li, D, P0, N0, P, N) :-
+    lit_code(0, D, 0, 0, 0, Li, F),
+    feature_bits(Model, F, PB, NB),
+    P1 is P0 \/ PB, N1 is N0 \/ NB,
+    D1 is D - 1,
+    within_bits(Model, Li, D1, P1, N1, P, N).
 
 rule_consistent(Model, Rule, AllPos, AllNeg) :-
     foldl(term_cover(Model, AllPos, AllNeg), Rule, 0-0, Pos-Neg),
@@ -430,20 +474,39 @@ lit_and(Model, AllPos, AllNeg, Lit, P0-N0, P-N) :-
     N is N0 /\ TN.
 
 %   literals(+Model, +AllPos, +AllNeg, -Lits): every literal of a met feature, as
-%   Lit-TruePos-TrueNeg in the preference order
+%   Lit-TruePos-TrueNeg in the preference order: the near and at features, and for each
+%   label met, within(L, D) and none_within(L, D) for D up to the largest distance met
 literals(Model, AllPos, AllNeg, Lits) :-
-    findall(Lit-TP-TN,
-            ( feat_(Model, F),
-              ( pbits_(Model, F, PB) -> true ; PB = 0 ),
-              ( nbits_(Model, F, NB) -> true ; NB = 0 ),
-              (   Lit = F, TP = PB, TN = NB
-              ;   lit_decode(F, G, D, 1, DR, DC, Li),
-                  lit_code(G, D, 2, DR, DC, Li, Lit),
-                  TP is AllPos xor PB, TN is AllNeg xor NB
-              )
-            ),
-            Lits0),
+    findall(F-PB-NB, ( feat_(Model, F), feature_bits(Model, F, PB, NB) ), Stored),
+    findall(Li-D-PB-NB, ( member(F-PB-NB, Stored), lit_decode(F, 0, D, 0, _, _, Li) ), Nears),
+    (   aggregate_all(max(D), member(_-D-_-_, Nears), MaxD0) -> MaxD = MaxD0 ; MaxD = -1 ),
+    sort(Nears, NearsS),
+    within_literals(NearsS, MaxD, AllPos, AllNeg, Withins),
+    append(Stored, Withins, Lits0),
     sort(Lits0, Lits).
+
+within_literals([], _, _, _, []).
+within_literals([Li-D0-PB-NB|Ns], MaxD, AllPos, AllNeg, Lits) :-
+    label_near_bits(Ns, Li, Rest, Bits),
+    cumulative(0, MaxD, Li, [D0-PB-NB|Bits], 0, 0, AllPos, AllNeg, Lits, Lits1),
+    within_literals(Rest, MaxD, AllPos, AllNeg, Lits1).
+
+label_near_bits([Li-D-PB-NB|Ns], Li, Rest, [D-PB-NB|Bits]) :- !,
+    label_near_bits(Ns, Li, Rest, Bits).
+label_near_bits(Ns, _, Ns, []).
+
+cumulative(D, MaxD, _, _, _, _, _, _, Lits, Lits) :-
+    D > MaxD, !.
+cumulative(D, MaxD, Li, Bits, P0, N0, AllPos, AllNeg, [W-P-N, NW-NP-NN|Lits], Lits1) :-
+    (   Bits = [D-PB-NB|Bits1]
+    ->  P is P0 \/ PB, N is N0 \/ NB
+    ;   Bits1 = Bits, P = P0, N = N0
+    ),
+    lit_code(0, D, 1, 0, 0, Li, W),
+    lit_code(0, D, 2, 0, 0, Li, NW),
+    NP is AllPos xor P, NN is AllNeg xor N,
+    D1 is D + 1,
+    cumulative(D1, MaxD, Li, Bits1, P, N, AllPos, AllNeg, Lits, Lits1).
 
 learn_rule(Lits, AllPos, AllNeg, K, Budget, Rule) :-
     convlist(candidate(AllPos, AllNeg), Lits, Cands0),

@@ -79,6 +79,20 @@ def test_next_to_tree_is_induced_from_random_walks(prolog, topology, view, shape
     assert wrong == []
 
 
+def test_observe_as_the_agent_does(prolog):
+    # the agent hands every pair to observe(); it re-induces only on a disagreement
+    rng = np.random.default_rng(14)
+    pairs = walk_pairs(rng, worlds=20, steps=20)
+    gt = GoalTest("observe", (5, 5))
+    gt.clear()
+    induced = [gt.observe(p, r) for p, r in pairs]
+    first = next(i for i, (_, r) in enumerate(pairs) if r == 1)
+    assert not any(induced[:first]) and induced[first]
+    assert 1 <= sum(induced) <= 10
+    assert gt.rule() == "goal(P) :- near(P, tree, 1)."
+    assert all(gt.holds(p) == bool(r) for p, r in pairs)
+
+
 def test_no_goal_test_before_the_first_reward(prolog):
     rng = np.random.default_rng(7)
     pairs = [pr for pr in walk_pairs(rng, worlds=5, steps=20) if pr[1] == 0]

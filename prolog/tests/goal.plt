@@ -198,6 +198,24 @@ test(unknown_cells) :-
     view3([2-unknown], P),
     assertion(\+ goal_holds(u, P)).
 
+test(observe_refines_on_disagreement) :-
+    fresh(ob),
+    view3([], P0), view3([2-tree, 4-flower], P1), view3([4-flower], P2),
+    view3([6-tree], P3),
+    observe_goal_pair(ob, P0, 0, true, I0),        % no test, no reward: nothing to learn
+    assertion(I0 == false),
+    observe_goal_pair(ob, P1, 1, true, I1),        % first reward: induce
+    assertion(I1 == true),
+    goal_rule(ob, T1),
+    assertion(T1 == "goal(P) :- near(P, flower, 1)."),
+    observe_goal_pair(ob, P2, 0, true, I2),        % false positive: a new negative, refine
+    assertion(I2 == true),
+    assertion(\+ goal_holds(ob, P2)),
+    observe_goal_pair(ob, P3, 1, true, I3),        % predicted: the test is kept
+    assertion(I3 == false),
+    goal_rule(ob, T3),
+    assertion(T3 == "goal(P) :- near(P, tree, 1).").
+
 :- end_tests(goal_induction).
 
 :- begin_tests(goal_clauses).
