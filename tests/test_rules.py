@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import random
 import subprocess
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -39,10 +40,11 @@ def plain_next(model_file: Path, queries) -> list[list[str | None]]:
     prog += "        atomic_list_concat(Ls, ' ', S), writeln(S))).\n"
     for p, a in queries:
         prog += "q([%s], %s).\n" % (", ".join(p), a)
-    script = model_file.with_suffix(".query.pl")
-    script.write_text(prog)
-    proc = subprocess.run([swipl_exe(), str(script)], capture_output=True, text=True,
-                          timeout=60)
+    with tempfile.TemporaryDirectory() as d:
+        script = Path(d) / "query.pl"
+        script.write_text(prog)
+        proc = subprocess.run([swipl_exe(), str(script)], capture_output=True, text=True,
+                              timeout=60)
     assert proc.returncode == 0, proc.stderr
     assert "Warning" not in proc.stderr, proc.stderr
     return [[None if x == "null" else x for x in line.split()]
