@@ -83,6 +83,12 @@ updated when a pair is added, so induction never revisits percepts.
 
 With no negative pair the rule is `goal(_).`: every percept is a goal until one is not.
 
+## The agent's step
+
+observe_goal_pair/5 is what the behaviour control does with each <percept, reward> pair:
+store it, and re-induce iff the current test disagrees with the reward on it (a false
+positive becomes a negative and the test is refined; a missed reward becomes a positive).
+
 ## Model files
 
 goal_clauses/2 gives the rule as clauses `goal(P) :- near(P, tree, 1).` (one clause per
@@ -323,8 +329,7 @@ add_goal_pair(Model, Percept, Reward, New) :-
         New = true
     ).
 
-%!  observe_goal_pair(+Model, +Percept:list, +Reward:integer, -New:boolean,
-%!                    -Induced:boolean) is det.
+%!  observe_goal_pair(+Model, +Percept:list, +Reward:integer, -New:boolean, -Induced:boolean) is det.
 %
 %   What the agent does with each <percept, reward> pair, in one call: add_goal_pair/4,
 %   then, if the current goal test disagrees with Reward on Percept (it passes without
@@ -862,9 +867,14 @@ set_goal_clauses(Model, Clauses) :-
     (   Examples == []
     ->  true
     ;   clear_goal(Model),
+        findall(H0-W0, shape_(Model, H0, W0), Shape0),
         forall(member(goal_example(EH, EW, R, P), Examples),
                ( goal_shape(Model, EH, EW), add_goal_pair(Model, P, R, _) )),
-        (   Shapes = [H1-W1|_] -> goal_shape(Model, H1, W1) ; true )
+        (   Shape0 = [H1-W1]
+        ->  goal_shape(Model, H1, W1)
+        ;   retractall(shape_(Model, _, _)),
+            retractall(check_(Model, _, _))
+        )
     ),
     (   Terms == []
     ->  set_rule(Model, none)

@@ -10,6 +10,8 @@ import subprocess
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from conftest import swipl_exe
 from lead1.errors import InputError, Lead1Error, PrologError
@@ -153,6 +155,22 @@ def test_emitted_clauses_load_in_plain_swipl_and_agree(prolog, tmp_path):
     assert len(plain) == len(test)
     assert [plain[i] == 1 for i in range(len(test))] == [gt.holds(p) for p in test]
     assert 0 < sum(plain.values()) < len(test)
+
+
+_LABELS = ("ground", "tree", "rock")
+
+
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.dictionaries(st.tuples(*[st.sampled_from(_LABELS)] * 9), st.integers(0, 1),
+                       min_size=1, max_size=60))
+def test_any_labelling_gets_a_consistent_test(prolog, pairs):
+    # arbitrary rewards need long disjunctions: the greedy cover must still fit every pair
+    gt = learn("any", pairs.items(), (3, 3))
+    found = gt.induce()
+    assert found == any(pairs.values())
+    for p, r in pairs.items():
+        assert gt.holds(p) == (found and bool(r))
 
 
 def test_identical_pairs_are_stored_once(prolog):

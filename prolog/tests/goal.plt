@@ -216,6 +216,15 @@ test(observe_refines_on_disagreement) :-
     goal_rule(ob, T3),
     assertion(T3 == "goal(P) :- near(P, tree, 1).").
 
+test(inseparable_allocentric, [error(domain_error(separable_percept, P1))]) :-
+    % allocentric torus views: P2 is P1 shifted one column, the same relations to the agent
+    clear_goal(al), goal_shape(al, 3, 3),
+    P1 = [agent, tree, ground, ground, ground, ground, ground, ground, ground],
+    P2 = [ground, agent, tree, ground, ground, ground, ground, ground, ground],
+    add_goal_pair(al, P1, 1, _),
+    add_goal_pair(al, P2, 0, _),
+    induce_goal(al, _).
+
 :- end_tests(goal_induction).
 
 :- begin_tests(goal_clauses).
@@ -299,5 +308,27 @@ test(bad_clause_changes_nothing) :-
     catch(set_goal_clauses(c10, [(goal(P) :- near(P, rock, 1)), foo(1)]), _, true),
     goal_rule(c10, T1),
     assertion(T0 == T1).
+
+test(emitted_clauses_load_on_their_own) :-
+    % the clauses and a shape/2 fact, written as a file and loaded into a module of their
+    % own: goal/1 there agrees with goal_holds/2
+    fresh(pl),
+    add_all(pl, [[2-tree]-1, [4-water, 1-rock]-1, [8-tree, 5-sand]-1, [6-flower]-0,
+                 []-0, [1-tree]-0, [9-water]-0, [3-rock]-0, [2-rock, 4-tree]-1,
+                 [2-sand, 3-sand]-0, [7-water, 8-water]-1, [3-rock, 2-sand]-1]),
+    induce_goal(pl, true),
+    goal_clauses(pl, Cs),
+    tmp_file_stream(text, File, Out),
+    format(Out, "shape(3, 3).~n", []),
+    forall(member(C, Cs), portray_clause(Out, C)),
+    close(Out),
+    load_files(goal_plain:File, [silent(true)]),
+    delete_file(File),
+    forall(( between(1, 9, I), member(L, [tree, rock, water, sand, flower]),
+             between(1, 9, J), member(L2, [tree, rock]) ),
+           ( view3([I-L, J-L2], P),
+             ( goal_holds(pl, P) -> G = 1 ; G = 0 ),
+             ( goal_plain:goal(P) -> F = 1 ; F = 0 ),
+             assertion(G == F) )).
 
 :- end_tests(goal_clauses).
