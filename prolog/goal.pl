@@ -44,7 +44,8 @@ label: a positive literal never matches it, a `none_within` literal counts it as
 
 ## Features and literals
 
-Each stored percept's feature set is computed once, when it is added:
+A percept has these features (its near and at features are computed once, when it is
+stored; its within features are derived from its near features at induction):
 
     near(L, D)          some cell at distance exactly D has label L
     within(L, D)        some cell at distance =< D has label L
@@ -62,8 +63,9 @@ then any other label in the order this Prolog process first met it.
 
 ## Induction (induce_goal/3)
 
-Every stored pair is one example; positives and negatives are kept as bitsets per feature,
-updated when a pair is added, so induction never revisits percepts.
+Every stored pair is one example; for each near and at feature, the positives and the
+negatives that have it are kept as two bitsets, updated when a pair is added, so induction
+never revisits percepts (a within feature's bitsets are ORs of near ones).
 
   1. No positive pair: no goal test (unless the current rule, e.g. one restored from a model
      file, is still consistent with the stored negatives: then it is kept).
