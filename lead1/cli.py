@@ -126,8 +126,9 @@ def _side_by_side(panels, gap=4) -> str:
               help="Model file to write (plain Prolog).")
 @click.option("--max-depth", type=click.IntRange(min=0), default=3, show_default=True,
               help="MaxDepth: most tests on a root-to-leaf path.")
-@click.option("--search", type=click.Choice(["paper", "shallowest"]), default="paper",
-              show_default=True, help="Search order (SPEC section 4).")
+@click.option("--search", type=click.Choice(["paper", "shallowest", "consensus"]),
+              default="paper", show_default=True,
+              help="Search order (SPEC section 4; consensus: the learner's extension).")
 @click.option("--node-budget", type=click.IntRange(min=1), default=None,
               help="Most node expansions per tree (default: no limit).")
 @click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
@@ -147,13 +148,17 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit):
                f"(max depth {max_depth}, search {search}) ...", err=True)
     model.learn()
     st = model.stats()
+    ls = st["learner"]
     click.echo(f"lead1 learn: built {st['trees']} of {h * w} trees in "
-               f"{model.last_learn_seconds:.2f} s", err=True)
-    if st["without_tree"]:
-        cells = cell_ranges(c + 1 for c in st["without_tree"])
-        click.echo(f"lead1 learn: {len(st['without_tree'])} cells without a tree (no consistent "
-                   f"tree within depth {max_depth}, or the search budget ran out): cells {cells}; "
-                   f"they predict nothing", err=True)
+               f"{model.last_learn_seconds:.2f} s ({ls.get('nodes', 0)} nodes expanded, "
+               f"{ls.get('cache_hits', 0)} cache hits)", err=True)
+    failed, exhausted = ls.get("failed", []), ls.get("exhausted", [])
+    if failed:
+        click.echo(f"lead1 learn: no consistent tree within depth {max_depth} for "
+                   f"{len(failed)} cells ({cell_ranges(failed)}): they predict nothing", err=True)
+    if exhausted:
+        click.echo(f"lead1 learn: the search budget ran out for {len(exhausted)} cells "
+                   f"({cell_ranges(exhausted)}): they keep no tree and predict nothing", err=True)
     model.save(out)
     click.echo(f"lead1 learn: wrote {out}", err=True)
 

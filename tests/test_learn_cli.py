@@ -234,3 +234,23 @@ def test_world_model_add_update_predict(prolog):
         pytest.fail("the model predicted everything: no update exercised")
     m.clear()
     assert m.stats()["transitions"] == 0 and m.stats()["trees"] == 0
+
+
+def test_learn_says_which_cells_have_no_tree(learned, tmp_path):
+    train, test, _ = learned
+    out = tmp_path / "budget.pl"
+    result = CliRunner().invoke(main, ["learn", str(train), "--out", str(out), "--node-budget", "1"])
+    assert result.exit_code == 0, result.output
+    assert "the search budget ran out for 25 cells (1-25)" in result.stderr
+    shallow = CliRunner().invoke(main, ["learn", str(train), "--out", str(out), "--max-depth", "1"])
+    assert "no consistent tree within depth 1 for 25 cells (1-25)" in shallow.stderr
+    pred = CliRunner().invoke(main, ["predict", str(out), str(test)])
+    assert json.loads(pred.stdout.splitlines()[0]) == {"next": [None] * 25}
+    assert "0/200 percepts exact" in pred.stderr
+
+
+def test_learn_rejects_a_bad_search(tmp_path):
+    f = write(tmp_path, line())
+    result = CliRunner().invoke(main, ["learn", f, "--out", str(tmp_path / "m.pl"),
+                                       "--search", "fastest"])
+    assert result.exit_code == 2 and "fastest" in result.output
