@@ -29,6 +29,10 @@ SEARCHES = ("paper", "shallowest", "consensus")
 _Q_CLEAR = ("( current_predicate(experience:clear_experience/1) -> experience:clear_experience(M) "
             "; true ), rules:clear_model_trees(M), rules:set_model_shape(M, H, W)")
 _Q_PUT = "rules:put_model_tree_list(M, Trees)"
+# the options update_model/5 rebuilds with (learn_model/2 stores them too)
+_Q_OPTIONS = ("( current_predicate(tree:model_option/3) -> "
+              "forall(member([_K, _V], Opts), ( retractall(tree:model_option(M, _K, _)), "
+              "assertz(tree:model_option(M, _K, _V)) )) ; true )")
 _Q_ADD = ("catch((experience:add_transition(M, P, A, N, New), Old = []), "
           "error(lead1_contradiction(_, _, Old, _), _), New = contradiction)")
 _Q_LEARN = "rules:learn_options(Pairs, _Opts), tree:learn_model(M, _Opts)"
@@ -94,6 +98,12 @@ class WorldModel:
     def clear(self) -> None:
         """Forget every transition and tree of this model (the shape stays)."""
         self._q(_Q_CLEAR, H=self.shape[0], W=self.shape[1])
+        self._q(_Q_OPTIONS, Opts=self._option_pairs())
+
+    def _option_pairs(self) -> list[list]:
+        return [["max_depth", self.max_depth], ["search", self.search],
+                ["node_budget", "inf" if self.node_budget is None else self.node_budget],
+                ["time_limit", "inf" if self.time_limit is None else float(self.time_limit)]]
 
     def add(self, percept: Sequence[str], action: str, next: Sequence[str]) -> bool:
         """Store one transition; True if it was new. Raises ContradictionError."""
@@ -153,6 +163,7 @@ class WorldModel:
             line = r["L"] or None
             raise InputError(f"{where(path, line)}: damaged model file: {r['Msg']}")
         self.shape = (r["H"], r["W"])
+        self._q(_Q_OPTIONS, Opts=self._option_pairs())
 
     def trees(self) -> dict[int, list]:
         """Every cell's tree as nested lists, keyed by 1-based cell (see rules:model_tree_list/2)."""

@@ -46,6 +46,13 @@ The view shape must be known to save a model: set_model_shape/3 records it (the 
 side does so when it creates a model); load_model/2 sets it from the file.
 */
 
+:- det(save_model/2).
+:- det(load_model/2).
+:- det(set_model_shape/3).
+:- det(model_tree_list/2).
+:- det(put_model_tree_list/2).
+:- det(clear_model_trees/1).
+
 :- dynamic model_shape/3.
 %   The trees live in the tree module (tree.pl declares the same); declared here too so
 %   that this module works, and its tests run, with hand-written trees and no learner.

@@ -254,3 +254,15 @@ def test_learn_rejects_a_bad_search(tmp_path):
     result = CliRunner().invoke(main, ["learn", f, "--out", str(tmp_path / "m.pl"),
                                        "--search", "fastest"])
     assert result.exit_code == 2 and "fastest" in result.output
+
+
+def test_a_loaded_model_updates_with_its_own_options(prolog, learned):
+    """update() after load() rebuilds with the WorldModel's search order, not a default."""
+    from lead1.model import WorldModel
+
+    _, _, runs = learned
+    m = WorldModel("loaded_opts", (5, 5), search="shallowest", node_budget=500)
+    m.load(runs["paper"][0])
+    r = prolog.query_once("findall(_K-_V, tree:model_option(M, _K, _V), _L), "
+                          "format(string(S), '~q', [_L])", {"M": "loaded_opts"})
+    assert "search-shallowest" in r["S"] and "node_budget-500" in r["S"]
