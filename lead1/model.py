@@ -26,20 +26,21 @@ from lead1.errors import InputError, where
 #: search orders: the paper's, the shallowest tree, and the learner's ``consensus`` extension
 SEARCHES = ("paper", "shallowest", "consensus")
 
-_Q_CLEAR = ("( current_predicate(experience:clear_experience/1) -> experience:clear_experience(M) "
-            "; true ), rules:clear_model_trees(M), rules:set_model_shape(M, H, W)")
-_Q_PUT = "rules:put_model_tree_list(M, Trees)"
 # the options update_model/5 rebuilds with (learn_model/2 stores them too)
-_Q_OPTIONS = ("( current_predicate(tree:model_option/3) -> "
-              "forall(member([_K, _V], Opts), ( retractall(tree:model_option(M, _K, _)), "
-              "assertz(tree:model_option(M, _K, _V)) )) ; true )")
+_OPTIONS = ("( current_predicate(tree:model_option/3) -> "
+            "forall(member([_K, _V], Opts), ( retractall(tree:model_option(M, _K, _)), "
+            "assertz(tree:model_option(M, _K, _V)) )) ; true )")
+_Q_CLEAR = ("( current_predicate(experience:clear_experience/1) -> experience:clear_experience(M) "
+            "; true ), rules:clear_model_trees(M), rules:set_model_shape(M, H, W), " + _OPTIONS)
+_Q_PUT = "rules:put_model_tree_list(M, Trees), " + _OPTIONS
 _Q_ADD = ("catch((experience:add_transition(M, P, A, N, New), Old = []), "
           "error(lead1_contradiction(_, _, Old, _), _), New = contradiction)")
 _Q_LEARN = "rules:learn_options(Pairs, _Opts), tree:learn_model(M, _Opts)"
 _Q_UPDATE = "tree:update_model(M, P, A, N, Rebuilt)"
 _Q_PREDICT = "tree:predict_percept(M, P, A, N)"
 _Q_SAVE = "rules:save_model(M, F)"
-_Q_LOAD = ("catch((rules:load_model(M, F), rules:model_shape(M, H, W), E = none, L = 0, Msg = ''), "
+_Q_LOAD = ("catch((rules:load_model(M, F), rules:model_shape(M, H, W), E = none, L = 0, Msg = '', "
+           + _OPTIONS + "), "
            "error(lead1_model_file(_, L, Msg), _), (E = bad, H = 0, W = 0))")
 _Q_TREES = "rules:model_tree_list(M, Trees)"
 _Q_STATS = ("( current_predicate(experience:transition_count/2) -> experience:transition_count(M, N) "
@@ -97,8 +98,7 @@ class WorldModel:
 
     def clear(self) -> None:
         """Forget every transition and tree of this model (the shape stays)."""
-        self._q(_Q_CLEAR, H=self.shape[0], W=self.shape[1])
-        self._q(_Q_OPTIONS, Opts=self._option_pairs())
+        self._q(_Q_CLEAR, H=self.shape[0], W=self.shape[1], Opts=self._option_pairs())
 
     def _option_pairs(self) -> list[list]:
         return [["max_depth", self.max_depth], ["search", self.search],
@@ -158,12 +158,11 @@ class WorldModel:
         path = Path(path)
         if not path.is_file():
             raise InputError(f"{path}: no such model file")
-        r = self._q(_Q_LOAD, F=str(path))
+        r = self._q(_Q_LOAD, F=str(path), Opts=self._option_pairs())
         if r["E"] != "none":
             line = r["L"] or None
             raise InputError(f"{where(path, line)}: damaged model file: {r['Msg']}")
         self.shape = (r["H"], r["W"])
-        self._q(_Q_OPTIONS, Opts=self._option_pairs())
 
     def trees(self) -> dict[int, list]:
         """Every cell's tree as nested lists, keyed by 1-based cell (see rules:model_tree_list/2)."""
@@ -171,7 +170,7 @@ class WorldModel:
 
     def set_trees(self, trees: dict[int, list]) -> None:
         """Replace every tree by ``trees`` (the form :meth:`trees` gives), e.g. hand-built."""
-        self._q(_Q_PUT, Trees=[[c, t] for c, t in sorted(trees.items())])
+        self._q(_Q_PUT, Trees=[[c, t] for c, t in sorted(trees.items())], Opts=self._option_pairs())
 
     def stats(self) -> dict:
         """``transitions`` stored, ``trees`` built, ``without_tree`` (0-based cells), ``shape``,
