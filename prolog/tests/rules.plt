@@ -144,6 +144,18 @@ test(damaged_changes_nothing, Trees == Before) :-
     delete_file(File),
     trees(keep, Trees).
 
+test(goal_clauses_without_goal_module) :-
+    % goal/1 and what it calls are the goal test's; with no goal module they are accepted
+    tmp_model_file(File),
+    write_text(File, "shape(3, 3).\nnext(1, _, _, sand).\ngoal(P) :- near(P, tree).\nnear(P, L) :- memberchk(L, P).\ngoal_example(3, 3, 1, [a]).\n"),
+    load_model(goalfile, File),
+    delete_file(File),
+    findall(C, tree:model_tree(goalfile, C, _), [1]).
+
+test(clause_not_reached_from_goal, Line == 4) :-
+    load_error("shape(3, 3).\ngoal(P) :- near(P, tree).\nnear(P, L) :- memberchk(L, P).\nfar(_).\n",
+               Line, 'unknown clause for far/1').
+
 :- end_tests(rules_damaged).
 
 :- begin_tests(rules_lists).
