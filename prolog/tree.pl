@@ -77,6 +77,7 @@ answers S. Nodes expanded and cache hits are counted per tree.
     model_stat/2,                       % Model, Dict of the last learn/update
     model_total/3,                      % Model, Key, Count (cumulative)
     memo/5,                             % Tag, Cell, R, Subset, Result
+    memo_open/4,                        % Tag, Cell, Subset, Attrs (see expand/4)
     memo_gen/3,                         % Model, Tag, Generation
     model_pop/2.                        % Model, attribute popularity (consensus)
 
@@ -168,7 +169,7 @@ learn_consensus(Model, Ix, Tag, Opts, St, NCells) :-
     popularity(First, Ix, Pop),
     retractall(model_pop(Model, _)),
     assertz(model_pop(Model, Pop)),
-    retractall(memo(Tag, _, _, _, _)),
+    forget_memo(Tag),
     forall(member(Cell-_, First),
            ( learn_cell(Ix, Tag, Cell, Opts1, 0, St, Pop, Out2),
              store_outcome(Out2, Model, Cell, Opts) )).
@@ -297,7 +298,7 @@ ensure_memo_tag(Model, Tag) :-
     experience_state(Model, Gen, _),
     (   memo_gen(Model, Tag, Gen)
     ->  true
-    ;   retractall(memo(Tag, _, _, _, _)),
+    ;   forget_memo(Tag),
         retractall(memo_gen(Model, Tag, _)),
         assertz(memo_gen(Model, Tag, Gen))
     ).
@@ -313,8 +314,12 @@ memo_housekeeping(Model, Limit) :-
 %   Forget every memoised subproblem of Model (the next build starts cold).
 clear_memo(Model) :-
     forall(retract(memo_gen(Model, Tag, _)),
-           retractall(memo(Tag, _, _, _, _))),
+           forget_memo(Tag)),
     retractall(model_total(Model, memo_entries, _)).
+
+forget_memo(Tag) :-
+    retractall(memo(Tag, _, _, _, _)),
+    retractall(memo_open(Tag, _, _, _)).
 
 %!  clear_model(+Model:atom) is det.
 %
@@ -377,18 +382,22 @@ model_stats(Model, Stats) :-
                  *           THE INDEX          *
                  *******************************/
 
-%   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Arr)
+%   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs)
 %     Attrs  a(VB1, ..., VBm): VBj the sorted list of Value-Bits of attribute j
 %            (cells 1..n, the action n+1)
-%     Nexts  a(NB1, ..., NBn): NBc the sorted list of Class-Bits of target cell c
-%     Arr    i(In1, ..., InCap): In = in(Next, Masks), Masks the sorted list of
-%            Label-CellBits of the instance's percept; unused slots hold 0
+%     Nexts  a(NB1, ..., NBt): NBc the sorted list of Class-Bits of target cell c
+%     Cls    a(CL1, ..., CLt): CLc = i(K1, ..., KCap), Ki the class of instance i at c
+%     PMs    a(PM1, ..., PMt): PMc = i(M1, ..., MCap), Mi the bitmask of the cells j
+%            whose value in instance i equals its class at c (the candidates for a
+%            predictive attribute); unused slots hold 0
+%     IMs    i(IM1, ..., IMCap): IMi = im(Masks, Action), Masks the sorted list of
+%            Label-CellBits of instance i's percept
 
 model_index(Model, Ix) :-
     experience_state(Model, Gen, Count),
     atom_concat(lead1_tree_ix_, Model, Key),
     (   nb_current(Key, Ix0),
-        Ix0 = ix(Gen, C0, _, _, _, _, _),
+        Ix0 = ix(Gen, C0, _, _, _, _, _, _, _),
         C0 =< Count
     ->  (   C0 < Count
         ->  C1 is C0 + 1,
@@ -415,14 +424,35 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     maplist(next_bits(Insts), Cs, NBs),
     Nexts =.. [a|NBs],
     Cap is max(64, 2*Count),
-    findall(in(N, Masks), ( member(_-t(P, _, N), Insts), percept_masks(P, NCells, Masks) ),
-            Ins),
-    length(Ins, Len),
+    findall(x(N, Masks), ( member(_-t(P, _, N), Insts), percept_masks(P, NCells, Masks) ),
+            Xs),
+    maplist(class_array(Xs, Cap), Cs, CLs),
+    Cls =.. [a|CLs],
+    maplist(pm_array(Xs, Cap), Cs, PMl),
+    PMs =.. [a|PMl],
+    pairs_values(Insts, Ts),
+    maplist([t(_, A, _), x(_, Masks), im(Masks, A)]>>true, Ts, Xs, IMl),
+    padded_array(IMl, Cap, IMs),
+    Ix = ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs).
+
+class_array(Xs, Cap, C, Arr) :-
+    findall(K, ( member(x(N, _), Xs), arg(C, N, K) ), Ks),
+    padded_array(Ks, Cap, Arr).
+
+pm_array(Xs, Cap, C, Arr) :-
+    findall(M, ( member(x(N, Masks), Xs), arg(C, N, K), mask_of(K, Masks, M) ), Ms),
+    padded_array(Ms, Cap, Arr).
+
+mask_of(K, Masks, M) :-
+    (   memberchk(K-M0, Masks) -> M = M0 ; M = 0 ).
+
+%   i(E1, ..., En, 0, ...): slot I is instance I (bit I; bit 0 is never used)
+padded_array(Es, Cap, Arr) :-
+    length(Es, Len),
     Pad is Cap - Len,
     length(Zs, Pad), maplist(=(0), Zs),
-    append(Ins, Zs, Slots),
-    Arr =.. [i|Slots],
-    Ix = ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Arr).
+    append(Es, Zs, Slots),
+    Arr =.. [i|Slots].
 
 attr_bits(Insts, NCells, J, VB) :-
     (   J =< NCells
@@ -460,28 +490,46 @@ percept_masks(P, NCells, Masks) :-
     pairs_bits(Pairs, Masks).
 
 index_add(Ix, Id, P, A, N) :-
-    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Arr0),
+    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Cls0, _, _),
     Bit is 1 << Id,
     forall(between(1, NCells, J),
            ( arg(J, P, V), arg(J, Attrs, VB0), vb_add(VB0, V, Bit, VB),
              nb_setarg(J, Attrs, VB) )),
     arg(NAttrs, Attrs, AB0), vb_add(AB0, A, Bit, AB), nb_setarg(NAttrs, Attrs, AB),
-    forall(between(1, NCells, C),
+    functor(Nexts, _, NT),
+    forall(between(1, NT, C),
            ( arg(C, N, K), arg(C, Nexts, NB0), vb_add(NB0, K, Bit, NB),
              nb_setarg(C, Nexts, NB) )),
-    functor(Arr0, _, Cap),
+    arg(1, Cls0, CL0),
+    functor(CL0, _, Cap),
     (   Id > Cap
-    ->  Arr0 =.. [i|Old],
-        length(Zs, Cap), maplist(=(0), Zs),
-        append(Old, Zs, New),
-        Arr1 =.. [i|New],
-        nb_setarg(7, Ix, Arr1)
+    ->  Cap2 is 2 * Cap,
+        grow_arrays(Ix, 7, NT, Cap2),
+        grow_arrays(Ix, 8, NT, Cap2),
+        arg(9, Ix, IMs0),
+        IMs0 =.. [i|OldIMs],
+        padded_array(OldIMs, Cap2, IMs1),
+        nb_setarg(9, Ix, IMs1)
     ;   true
     ),
-    arg(7, Ix, Arr),
+    arg(7, Ix, Cls),
+    arg(8, Ix, PMs),
     percept_masks(P, NCells, Masks),
-    nb_setarg(Id, Arr, in(N, Masks)),
+    arg(9, Ix, IMs),
+    nb_setarg(Id, IMs, im(Masks, A)),
+    forall(between(1, NT, C),
+           ( arg(C, N, K), mask_of(K, Masks, M),
+             arg(C, Cls, CL), nb_setarg(Id, CL, K),
+             arg(C, PMs, PM), nb_setarg(Id, PM, M) )),
     nb_setarg(2, Ix, Id).
+
+grow_arrays(Ix, Field, NT, Cap) :-
+    arg(Field, Ix, Arrs),
+    forall(between(1, NT, C),
+           ( arg(C, Arrs, Arr0),
+             Arr0 =.. [i|Old],
+             padded_array(Old, Cap, Arr),
+             nb_setarg(C, Arrs, Arr) )).
 
 vb_add([], V, Bit, [V-Bit]).
 vb_add([W-B|T], V, Bit, L) :-
@@ -495,22 +543,22 @@ vb_add([W-B|T], V, Bit, L) :-
                  *          THE SEARCH          *
                  *******************************/
 
-%   ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, Arr, Tag, St, NewBit, Pop)
+%   ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Pop, PM, IMs)
 %     Classes  the cell's Class-Bits list; NotE e(NE1, ..., NEn), NEj the complement of
-%     the instances whose cell j equals their class; St the mutable counter
-%     st(Nodes, Hits, NodesLeft, Deadline); NewBit the bit of the instance an update
-%     adds (0 in a full build); Pop none or the attribute popularity of `consensus`.
+%     the instances whose cell j equals their class; CL and PM the cell's class and
+%     predictive-mask arrays; St the mutable counter st(Nodes, Hits, NodesLeft,
+%     Deadline); NewBit the bit of the instance an update adds (0 in a full build); Pop
+%     none or the attribute popularity of `consensus`.
 
 %   learn_cell(+Ix, +Tag, +Cell, +Opts, +NewBit, +St, +Pop, -Outcome)
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Pop, Outcome) :-
-    Ix = ix(_, Count, NCells, NAttrs, Attrs, Nexts, Arr),
-    arg(Cell, Nexts, Classes),
-    not_predictive(NCells, Attrs, Classes, NotE),
-    Ctx = ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, Arr, Tag, St, NewBit, Pop),
+    cell_ctx(Ix, Tag, Cell, NewBit, St, Pop, Ctx),
+    arg(2, Ix, Count),
     All is (1 << (Count + 1)) - 2,
     (   Count =:= 0
     ->  Outcome = failed
-    ;   node_classes(Classes, All, SC),
+    ;   arg(5, Ctx, Classes),
+        node_classes(Classes, All, 1, SC),
         child_leaf(All, SC, Ctx, Leaf, _),
         (   Leaf \== node
         ->  Outcome = tree(leaf(Leaf))
@@ -523,6 +571,15 @@ learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Pop, Outcome) :-
             )
         )
     ).
+
+cell_ctx(Ix, Tag, Cell, NewBit, St, Pop, Ctx) :-
+    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs),
+    arg(Cell, Nexts, Classes),
+    arg(Cell, Cls, CL),
+    arg(Cell, PMs, PM),
+    not_predictive(NCells, Attrs, Classes, NotE),
+    Ctx = ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Pop, PM,
+              IMs).
 
 set_budget(St, Opts) :-
     B = Opts.node_budget,
@@ -563,60 +620,57 @@ ne_bits(Attrs, Classes, J, NE) :-
 pred_bits(Classes, V-B, E0, E) :-
     (   memberchk(V-C, Classes) -> E is E0 \/ (B /\ C) ; E = E0 ).
 
-%   node_classes(+Classes, +S, -SC): the classes present in S, restricted to S
-node_classes([], _, []).
-node_classes([K-B|T], S, SC) :-
+%   node_classes(+Classes, +S, +Bit0, -SC): the classes present in S as c(K, Bits, Bit),
+%   Bits restricted to S, Bit a distinct power of two per class (for coverage masks)
+node_classes([], _, _, []).
+node_classes([K-B|T], S, Bit, SC) :-
     X is S /\ B,
-    (   X =:= 0 -> SC = SC1 ; SC = [K-X|SC1] ),
-    node_classes(T, S, SC1).
+    (   X =:= 0
+    ->  SC = SC1, Bit1 = Bit
+    ;   SC = [c(K, X, Bit)|SC1], Bit1 is Bit << 1
+    ),
+    node_classes(T, S, Bit1, SC1).
 
-%   child_leaf(+S, +SC, +Ctx, -Leaf, -Cov): Leaf is class(K), copy(J) or node; Cov the
-%   bitmask of the positions in SC of the classes S covers
-child_leaf(S, SC, Ctx, Leaf, Cov) :-
-    coverage(SC, S, 0, 0, Cov, none, K),
-    (   Cov /\ (Cov - 1) =:= 0
-    ->  Leaf = class(K)
-    ;   predictive(S, Ctx, J)
-    ->  Leaf = copy(J)
-    ;   Leaf = node
+%   child_leaf(+S, +SC, +Ctx, -Leaf, -Bit): Leaf is class(K) (Bit its class bit),
+%   copy(J) or node (Bit 0)
+child_leaf(S, SC, Ctx, Leaf, Bit) :-
+    arg(7, Ctx, CL),
+    I0 is lsb(S),
+    arg(I0, CL, K0),
+    memberchk(c(K0, B0, Bit0), SC),
+    (   S /\ B0 =:= S
+    ->  Leaf = class(K0), Bit = Bit0
+    ;   Bit = 0,
+        (   predictive(S, I0, Ctx, J)
+        ->  Leaf = copy(J)
+        ;   Leaf = node
+        )
     ).
 
-coverage([], _, _, Cov, Cov, K, K).
-coverage([K1-B|T], S, I, Cov0, Cov, K0, K) :-
-    (   S /\ B =:= 0
-    ->  Cov1 = Cov0, K2 = K0
-    ;   Cov1 is Cov0 \/ (1 << I), K2 = K1
-    ),
-    I1 is I + 1,
-    coverage(T, S, I1, Cov1, Cov, K2, K).
-
-%   the lowest cell J whose value equals the class on every instance of S (S impure)
-predictive(S, Ctx, J) :-
-    arg(1, Ctx, Cell),
-    arg(7, Ctx, Arr),
-    I0 is lsb(S),
-    inst_mask(Arr, I0, Cell, M0),
+%   the lowest cell J whose value equals the class on every instance of S (S impure,
+%   I0 its lowest instance): candidates from the masks of three instances, then checked
+predictive(S, I0, Ctx, J) :-
+    arg(12, Ctx, PM),
+    arg(I0, PM, M0),
     M0 =\= 0,
     S1 is S xor (1 << I0),
     I1 is lsb(S1),
-    inst_mask(Arr, I1, Cell, M1),
+    arg(I1, PM, M1),
     C1 is M0 /\ M1,
     C1 =\= 0,
     S2 is S1 xor (1 << I1),
     (   S2 =:= 0
-    ->  J = _, J is lsb(C1)
+    ->  J is lsb(C1)
     ;   I2 is lsb(S2),
-        inst_mask(Arr, I2, Cell, M2),
+        arg(I2, PM, M2),
         C2 is C1 /\ M2,
         C2 =\= 0,
-        arg(6, Ctx, NotE),
-        first_predictive(C2, S2, NotE, J)
+        (   C2 /\ (C2 - 1) =:= 0, S2 /\ (S2 - 1) =:= 0
+        ->  J is lsb(C2)
+        ;   arg(6, Ctx, NotE),
+            first_predictive(C2, S2, NotE, J)
+        )
     ).
-
-inst_mask(Arr, I, Cell, M) :-
-    arg(I, Arr, in(N, Masks)),
-    arg(Cell, N, K),
-    (   memberchk(K-M0, Masks) -> M = M0 ; M = 0 ).
 
 first_predictive(Cand, S, NotE, J) :-
     Cand =\= 0,
@@ -673,15 +727,39 @@ tick(Ctx) :-
     ;   true
     ).
 
+%   expand(+S, +R, +Ctx, -Res): one node of the search. At R = 1 every child must be a
+%   leaf, and the attributes that can still do that are kept as memo_open/4: an
+%   attribute with a non-leaf child on S has one on every superset of S (impure and
+%   non-predictive stays so), as has one pruned by a conflicting pair, so an update's
+%   S + {new} need only try the attributes still open on S.
 expand(S, R, Ctx, Res) :-
     tick(Ctx),
     arg(5, Ctx, Classes),
-    node_classes(Classes, S, SC),
+    node_classes(Classes, S, 1, SC),
     arg(2, Ctx, NAttrs),
-    candidates(1, NAttrs, S, SC, R, Ctx, Cands),
+    (   R =:= 1
+    ->  (   open_before(S, Ctx, Open0)
+        ->  Allowed = Open0
+        ;   conflict_pruned(SC, Ctx, Pruned),
+            Allowed is ((1 << (NAttrs + 1)) - 2) /\ \ Pruned
+        ),
+        candidates_in(Allowed, S, SC, R, Ctx, Cands, 0, Open),
+        arg(8, Ctx, Tag), arg(1, Ctx, Cell),
+        assertz(memo_open(Tag, Cell, S, Open))
+    ;   candidates(1, NAttrs, S, SC, R, Ctx, Cands)
+    ),
     order_candidates(Cands, Ctx, Ordered),
     R1 is R - 1,
     try_candidates(Ordered, R1, Ctx, Res).
+
+open_before(S, Ctx, Open) :-
+    arg(10, Ctx, NewBit),
+    NewBit =\= 0,
+    S /\ NewBit =\= 0,
+    S0 is S xor NewBit,
+    arg(8, Ctx, Tag), arg(1, Ctx, Cell),
+    memo_open(Tag, Cell, S0, Open),
+    !.
 
 order_candidates(Cands, Ctx, Ordered) :-
     arg(11, Ctx, Pop),
@@ -704,7 +782,7 @@ candidates(J, NAttrs, S, SC, R, Ctx, Cands) :-
         (   split_children(VB, S, SC, R, Ctx, Children),
             Children = [_, _|_]
         ->  aggregate_other(Children, Branches, Other),
-            utility(Branches, Other, U),
+            utility(Branches, Other, SC, U),
             NU is -U,
             Cands = [NU-cand(J, Branches, Other)|Cands1]
         ;   Cands = Cands1
@@ -713,39 +791,111 @@ candidates(J, NAttrs, S, SC, R, Ctx, Cands) :-
         candidates(J1, NAttrs, S, SC, R, Ctx, Cands1)
     ).
 
-%   split_children(+VB, +S, +SC, +R, +Ctx, -Children): ch(V, Sv, Leaf, Cov) in value
-%   order; fails at once on an attribute with a single value, and at R = 1 on the first
-%   non-leaf child (the attribute cannot give a tree within the depth)
+%   candidates_in(+Allowed, +S, +SC, +R, +Ctx, -Cands, +Open0, -Open): candidates/7 at
+%   R = 1 for the attributes in bitmask Allowed; Open adds those that were not ruled
+%   out (all children leaves, or a single value on S)
+candidates_in(Allowed, S, SC, R, Ctx, Cands, Open0, Open) :-
+    (   Allowed =:= 0
+    ->  Cands = [], Open = Open0
+    ;   J is lsb(Allowed),
+        JBit is 1 << J,
+        arg(4, Ctx, Attrs),
+        arg(J, Attrs, VB),
+        (   split_children(VB, S, SC, R, Ctx, Children)
+        ->  Open1 is Open0 \/ JBit,
+            (   Children = [_, _|_]
+            ->  aggregate_other(Children, Branches, Other),
+                utility(Branches, Other, SC, U),
+                NU is -U,
+                Cands = [NU-cand(J, Branches, Other)|Cands1]
+            ;   Cands = Cands1
+            )
+        ;   Open1 = Open0, Cands = Cands1
+        ),
+        Allowed1 is Allowed xor JBit,
+        candidates_in(Allowed1, S, SC, R, Ctx, Cands1, Open1, Open)
+    ).
+
+%   conflict_pruned(+SC, +Ctx, -Pruned): at remaining depth 1 every child must be a
+%   leaf. Two instances of different classes with no common predictive cell can share
+%   no leaf, so no attribute on which they agree can split this node: Pruned is the
+%   bitmask of those attributes, over pairs of the lowest instances of every class.
+conflict_pruned(SC, Ctx, Pruned) :-
+    findall(I, ( member(c(_, B, _), SC), I is lsb(B) ), Reps),
+    arg(12, Ctx, PM),
+    arg(13, Ctx, IMs),
+    arg(2, Ctx, NAttrs),
+    conflict_pairs(Reps, PM, IMs, NAttrs, 0, Pruned).
+
+conflict_pairs([], _, _, _, P, P).
+conflict_pairs([X|Xs], PM, IMs, NA, P0, P) :-
+    arg(X, PM, MX),
+    arg(X, IMs, IX),
+    foldl(conflict_with(MX, IX, PM, IMs, NA), Xs, P0, P1),
+    conflict_pairs(Xs, PM, IMs, NA, P1, P).
+
+conflict_with(MX, IX, PM, IMs, NA, Y, P0, P) :-
+    arg(Y, PM, MY),
+    (   MX /\ MY =:= 0
+    ->  arg(Y, IMs, IY),
+        agree_mask(IX, IY, NA, A),
+        P is P0 \/ A
+    ;   P = P0
+    ).
+
+%   the attributes on which two instances agree: cells with the same label, the action
+%   (none in a plain sample set, which has no action attribute)
+agree_mask(im(MX, AX), im(MY, AY), NA, A) :-
+    foldl(agree_label(MY), MX, 0, A0),
+    (   AX == AY, AX \== none -> A is A0 \/ (1 << NA) ; A = A0 ).
+
+agree_label(MY, V-BX, A0, A) :-
+    (   memberchk(V-BY, MY) -> A is A0 \/ (BX /\ BY) ; A = A0 ).
+
+%   split_children(+VB, +S, +SC, +R, +Ctx, -Children): ch(V, Sv, Leaf, Bit) in value
+%   order; [] at once for an attribute with a single value on S; fails at R = 1 on the
+%   first non-leaf child (the attribute cannot give a tree within the depth)
 split_children([], _, _, _, _, []).
 split_children([V-B|T], S, SC, R, Ctx, Children) :-
     Sv is S /\ B,
     (   Sv =:= 0
     ->  split_children(T, S, SC, R, Ctx, Children)
     ;   Sv =:= S
-    ->  fail
-    ;   child_leaf(Sv, SC, Ctx, Leaf, Cov),
+    ->  Children = []
+    ;   child_leaf(Sv, SC, Ctx, Leaf, Bit),
         (   R =:= 1, Leaf == node
         ->  fail
-        ;   Children = [ch(V, Sv, Leaf, Cov)|Children1],
+        ;   Children = [ch(V, Sv, Leaf, Bit)|Children1],
             split_children(T, S, SC, R, Ctx, Children1)
         )
     ).
 
-%   aggregate_other(+Children, -Branches, -Other): Other is none or oth(Leaf, Cov)
+%   aggregate_other(+Children, -Branches, -Other): Other is none or
+%   ch(other, SvUnion, Leaf, Bit), the group of identical leaves merged
 aggregate_other(Children, Branches, Other) :-
-    findall(Leaf-ch(V, Sv, Leaf, Cov),
-            ( member(ch(V, Sv, Leaf, Cov), Children), Leaf \== node ),
-            LeafKeyed),
-    keysort(LeafKeyed, Sorted),
-    group_pairs_by_key(Sorted, Groups),
-    best_group(Groups, none, Best),
+    leaf_keyed(Children, LeafKeyed),
+    (   LeafKeyed = [_, _|_]
+    ->  keysort(LeafKeyed, Sorted),
+        group_pairs_by_key(Sorted, Groups),
+        best_group(Groups, none, Best)
+    ;   Best = none
+    ),
     (   Best = g(_, _, _, Leaf, Members)
     ->  exclude(member_of(Members), Children, Branches),
-        foldl([ch(_, _, _, C), C0, C1]>>(C1 is C0 \/ C), Members, 0, CovU),
-        Other = oth(Leaf, CovU)
+        foldl(or_sv, Members, 0, SvU),
+        Members = [ch(_, _, _, Bit)|_],
+        Other = ch(other, SvU, Leaf, Bit)
     ;   Branches = Children,
         Other = none
     ).
+
+leaf_keyed([], []).
+leaf_keyed([Ch|T], L) :-
+    Ch = ch(_, _, Leaf, _),
+    (   Leaf == node -> L = L1 ; L = [Leaf-Ch|L1] ),
+    leaf_keyed(T, L1).
+
+or_sv(ch(_, Sv, _, _), S0, S) :- S is S0 \/ Sv.
 
 member_of(Members, ch(V, _, _, _)) :-
     memberchk(ch(V, _, _, _), Members).
@@ -753,10 +903,9 @@ member_of(Members, ch(V, _, _, _)) :-
 %   the largest group (values), then most instances, then smallest first value
 best_group([], Best, Best).
 best_group([Leaf-Members|Gs], Best0, Best) :-
-    length(Members, N),
-    (   N >= 2
-    ->  foldl([ch(_, Sv, _, _), I0, I]>>(I is I0 + popcount(Sv)), Members, 0, Inst),
-        Members = [ch(V1, _, _, _)|_],
+    (   Members = [ch(V1, _, _, _), _|_]
+    ->  length(Members, N),
+        foldl([ch(_, Sv, _, _), I0, I]>>(I is I0 + popcount(Sv)), Members, 0, Inst),
         G = g(N, Inst, V1, Leaf, Members),
         (   Best0 == none -> Best1 = G
         ;   better_group(G, Best0) -> Best1 = G
@@ -772,62 +921,90 @@ better_group(g(N, I, V, _, _), g(N0, I0, V0, _, _)) :-
     ;   N =:= N0, I =:= I0, V @< V0
     ).
 
-%   utility(+Branches, +Other, -U): formula (2) on the aggregated children
-utility(Branches, Other, U) :-
-    (   Other = oth(OLeaf, OCov)
-    ->  Kids = [ch(other, 0, OLeaf, OCov)|Branches]
-    ;   Kids = Branches
-    ),
-    leaf_classes(Kids, 0, LC),
+%   utility(+Branches, +Other, +SC, -U): formula (2) on the aggregated children.
+%   Only classes some leaf child covers contribute; a class covered by non-leaf
+%   children only adds 0.
+utility(Branches, Other, SC, U) :-
+    (   Other == none -> Kids = Branches ; Kids = [Other|Branches] ),
+    leaf_classes(Kids, SC, 0, LC),
     (   LC =:= 0
     ->  U = 0
-    ;   class_utilities(LC, Kids, 0, U)
+    ;   class_utilities(LC, Kids, SC, 0, U)
     ).
 
-leaf_classes([], LC, LC).
-leaf_classes([ch(_, _, Leaf, Cov)|T], LC0, LC) :-
-    (   Leaf == node -> LC1 = LC0 ; LC1 is LC0 \/ Cov ),
-    leaf_classes(T, LC1, LC).
+leaf_classes([], _, LC, LC).
+leaf_classes([ch(_, Sv, Leaf, Bit)|T], SC, LC0, LC) :-
+    (   Leaf == node -> LC1 = LC0
+    ;   Leaf = class(_) -> LC1 is LC0 \/ Bit
+    ;   coverage(SC, Sv, LC0, LC1)
+    ),
+    leaf_classes(T, SC, LC1, LC).
 
-class_utilities(LC, Kids, U0, U) :-
+coverage([], _, Cov, Cov).
+coverage([c(_, B, Bit)|T], S, Cov0, Cov) :-
+    (   S /\ B =:= 0 -> Cov1 = Cov0 ; Cov1 is Cov0 \/ Bit ),
+    coverage(T, S, Cov1, Cov).
+
+class_utilities(LC, Kids, SC, U0, U) :-
     (   LC =:= 0
     ->  U = U0
-    ;   I is lsb(LC),
-        Bit is 1 << I,
-        kpn(Kids, Bit, 0, KP, 0, N),
+    ;   Bit is 1 << lsb(LC),
+        memberchk(c(_, B, Bit), SC),
+        kpn(Kids, Bit, B, 0, KP, 0, N),
         U1 is U0 + KP rdiv (KP + N),
         LC1 is LC xor Bit,
-        class_utilities(LC1, Kids, U1, U)
+        class_utilities(LC1, Kids, SC, U1, U)
     ).
 
-%   K + P and N for the class at Bit
-kpn([], _, KP, KP, N, N).
-kpn([ch(_, _, Leaf, Cov)|T], Bit, KP0, KP, N0, N) :-
-    (   Cov /\ Bit =:= 0
+%   K + P and N for the class with bit Bit and instances B
+kpn([], _, _, KP, KP, N, N).
+kpn([ch(_, Sv, Leaf, CBit)|T], Bit, B, KP0, KP, N0, N) :-
+    (   Leaf = class(_)
+    ->  N1 = N0, ( CBit =:= Bit -> KP1 is KP0 + 1 ; KP1 = KP0 )
+    ;   Sv /\ B =:= 0
     ->  KP1 = KP0, N1 = N0
     ;   Leaf == node
     ->  KP1 = KP0, N1 is N0 + 1
     ;   KP1 is KP0 + 1, N1 = N0
     ),
-    kpn(T, Bit, KP1, KP, N1, N).
+    kpn(T, Bit, B, KP1, KP, N1, N).
 
 try_candidates([], _, _, fail).
 try_candidates([_-cand(J, Branches, Other)|Cs], R1, Ctx, Res) :-
     (   solve_branches(Branches, R1, Ctx, Bs)
     ->  attr_name(J, Ctx, Attr),
-        (   Other = oth(Leaf, _) -> OT = leaf(Leaf) ; OT = none ),
+        (   Other = ch(_, _, Leaf, _) -> OT = leaf(Leaf) ; OT = none ),
         Res = tree(split(Attr, Bs, OT))
     ;   try_candidates(Cs, R1, Ctx, Res)
     ).
 
-solve_branches([], _, _, []).
-solve_branches([ch(V, Sv, Leaf, _)|T], R1, Ctx, [V-Tree|Bs]) :-
-    (   Leaf == node
-    ->  solve(Sv, R1, Ctx, Res),
-        Res = tree(Tree)
-    ;   Tree = leaf(Leaf)
+%   every non-leaf child solved one level deeper, the largest first (the likeliest to
+%   fail: the order changes nothing but the work), then the branches in value order
+solve_branches(Branches, R1, Ctx, Bs) :-
+    node_children(Branches, Keyed),
+    (   Keyed = [_, _|_]
+    ->  keysort(Keyed, Sorted)
+    ;   Sorted = Keyed
     ),
-    solve_branches(T, R1, Ctx, Bs).
+    solve_nodes(Sorted, R1, Ctx, Solved),
+    maplist(branch_tree(Solved), Branches, Bs).
+
+node_children([], []).
+node_children([ch(V, Sv, Leaf, _)|T], L) :-
+    (   Leaf == node
+    ->  K is -popcount(Sv), L = [K-(V-Sv)|L1]
+    ;   L = L1
+    ),
+    node_children(T, L1).
+
+solve_nodes([], _, _, []).
+solve_nodes([_-(V-Sv)|T], R1, Ctx, [V-Tree|Ts]) :-
+    solve(Sv, R1, Ctx, Res),
+    Res = tree(Tree),
+    solve_nodes(T, R1, Ctx, Ts).
+
+branch_tree(Solved, ch(V, _, Leaf, _), V-Tree) :-
+    (   Leaf == node -> memberchk(V-Tree, Solved) ; Tree = leaf(Leaf) ).
 
 attr_name(J, Ctx, Attr) :-
     arg(3, Ctx, NCells),
@@ -944,7 +1121,7 @@ rows_tree(Rows, Options, Tree) :-
     setup_call_cleanup(
         true,
         learn_cell(Ix, Tag, 1, Opts, 0, St, none, Out),
-        retractall(memo(Tag, _, _, _, _))),
+        forget_memo(Tag)),
     (   Out = tree(T) -> Tree = T ; Tree = none ).
 
 %!  rows_utilities(+Rows:list, -Ranking:list) is det.
@@ -954,13 +1131,13 @@ rows_tree(Rows, Options, Tree) :-
 %   index); U is exact (an integer or a rational such as 3r2).
 rows_utilities(Rows, Ranking) :-
     rows_index(Rows, Ix),
-    Ix = ix(_, Count, NCells, NAttrs, Attrs, Nexts, Arr),
-    arg(1, Nexts, Classes),
-    not_predictive(NCells, Attrs, Classes, NotE),
     new_counter(St),
-    Ctx = ctx(1, NAttrs, NCells, Attrs, Classes, NotE, Arr, none, St, 0, none),
+    cell_ctx(Ix, none, 1, 0, St, none, Ctx),
+    arg(2, Ix, Count),
+    arg(2, Ctx, NAttrs),
+    arg(5, Ctx, Classes),
     All is (1 << (Count + 1)) - 2,
-    node_classes(Classes, All, SC),
+    node_classes(Classes, All, 1, SC),
     candidates(1, NAttrs, All, SC, 2, Ctx, Cands),
     keysort(Cands, Sorted),
     maplist([NU-cand(J, _, _), J-U]>>(U is -NU), Sorted, Ranking).
