@@ -53,9 +53,19 @@ index (cells 1..n, then the action), and try each in turn: every non-leaf child 
 one level deeper, a failing child moves on to the next attribute.
 
 Search orders (option search/1): `paper` returns the first consistent tree of depth <=
-MaxDepth in that order; `shallowest` runs the same search with depth limits 1..MaxDepth
-and returns the first tree found at the smallest limit; `consensus` (ours, see
-learn_model/2) is `shallowest` with attributes ranked by how many cells' trees use them.
+MaxDepth in that order. `shallowest_plain` runs the same search with depth limits
+1..MaxDepth and returns the first tree found at the smallest limit. `shallowest` (the
+default extension, ours) is `shallowest_plain` with one change in how leaves are
+labelled, the frame rule: a node whose instances all keep the cell's own label is the
+leaf copy(Cell) ("nothing changes here"), before the class and lowest-index rules.
+Which nodes are leaves is unchanged, so the depth found is the same and the tree is still
+a shallowest consistent one; only the labels (and hence the `other` groups and U) differ.
+It fixes what made plain shallowest trees transfer imperfectly: a small branch such as
+"the move is blocked by water" whose few instances happen to show one label became a
+class leaf ("sand") or a coincidental copy of a lower cell, where the law is "the cell
+keeps its label". Measured (benchmarks/bench_learner.py, 4 random 5x5 training layouts,
+5 unseen test layouts): at 600 transitions plain 97.3-99.5% of next cells over five data
+seeds, frame 100% (every percept exact).
 
 Implementation. Instance subsets are bitsets (unbounded integers, bit I = instance I);
 for every attribute and value the set of instances taking it, and for every cell and
@@ -78,8 +88,7 @@ answers S. Nodes expanded and cache hits are counted per tree.
     model_total/3,                      % Model, Key, Count (cumulative)
     memo/5,                             % Tag, Cell, R, Subset, Result
     memo_open/4,                        % Tag, Cell, Subset, Attrs (see expand/4)
-    memo_gen/3,                         % Model, Tag, Generation
-    model_pop/2.                        % Model, attribute popularity (consensus)
+    memo_gen/3.                         % Model, Tag, Generation
 
 %!  model_tree(?Model, ?Cell, ?Tree) is nondet.
 %
@@ -107,17 +116,15 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %   (Re)build the tree of every cell of Model from all its stored instances. Options:
 %
 %     - max_depth(D): at most D tests on a path (default 3, the paper's MaxDepth)
-%     - search(S): `paper` (default), `shallowest` or `consensus`
+%     - search(S): `paper` (default), `shallowest` or `shallowest_plain` (see the module
+%       header: `shallowest` adds the frame rule for leaves to `shallowest_plain`)
 %     - node_budget(N): most nodes a single tree's search may expand (default inf)
 %     - time_limit(Sec): most seconds a single tree's search may take (default inf)
 %     - shape(H, W): the percept's shape (recorded only)
 %     - memo_limit(N): forget the memo once it holds more than N entries (default 400000)
 %
 %   A cell with no consistent tree within MaxDepth, or whose search ran out of budget,
-%   keeps no tree; model_stats/2 lists both kinds. `consensus` is our extension: a
-%   `shallowest` pass, then a second pass in which, at every node, attributes are ranked
-%   first by how many cells' first-pass trees test them, then by U: it prefers the law
-%   many cells share over a layout-specific coincidence of the same depth.
+%   keeps no tree; model_stats/2 lists both kinds.
 learn_model(Model, Options) :-
     must_be(atom, Model),
     must_be(list, Options),
@@ -129,11 +136,8 @@ learn_model(Model, Options) :-
     retractall(cell_status(Model, _, _)),
     arg(3, Ix, NCells),
     new_counter(St),
-    (   Opts.search == consensus
-    ->  learn_consensus(Model, Ix, Tag, Opts, St, NCells)
-    ;   forall(between(1, NCells, Cell),
-               learn_cell_store(Model, Ix, Tag, Cell, Opts, 0, St))
-    ),
+    forall(between(1, NCells, Cell),
+           learn_cell_store(Model, Ix, Tag, Cell, Opts, 0, St)),
     get_time(T1),
     numlist_or_empty(NCells, Cells),
     record_stats(Model, learn, Cells, St, T1-T0).
@@ -142,7 +146,7 @@ numlist_or_empty(N, L) :-
     (   N >= 1 -> numlist(1, N, L) ; L = [] ).
 
 learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
-    learn_cell(Ix, Tag, Cell, Opts, NewBit, St, none, Outcome),
+    learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome),
     store_outcome(Outcome, Model, Cell, Opts).
 
 store_outcome(tree(T), Model, Cell, _) :-
@@ -154,55 +158,6 @@ store_outcome(failed, Model, Cell, Opts) :-
 store_outcome(exhausted(Why), Model, Cell, _) :-
     retractall(cell_status(Model, Cell, _)),
     assertz(cell_status(Model, Cell, exhausted(Why))).
-
-%   consensus: a shallowest pass, then attribute popularity across cells as the first key
-%   (the popularity is kept for updates; the memo under the consensus tag depends on it,
-%   so it is cleared when a new popularity is computed)
-learn_consensus(Model, Ix, Tag, Opts, St, NCells) :-
-    Opts1 = Opts.put(search, shallowest),
-    atom_concat(Tag, '/shallowest', Tag1),
-    ensure_memo_tag(Model, Tag1),
-    findall(Cell-Out,
-            ( between(1, NCells, Cell),
-              learn_cell(Ix, Tag1, Cell, Opts1, 0, St, none, Out) ),
-            First),
-    popularity(First, Ix, Pop),
-    retractall(model_pop(Model, _)),
-    assertz(model_pop(Model, Pop)),
-    forget_memo(Tag),
-    forall(member(Cell-_, First),
-           ( learn_cell(Ix, Tag, Cell, Opts1, 0, St, Pop, Out2),
-             store_outcome(Out2, Model, Cell, Opts) )).
-
-%   Pop: a compound p(W1, ..., Wm): how many first-pass trees test attribute J
-popularity(Outcomes, Ix, Pop) :-
-    arg(4, Ix, NAttrs),
-    findall(J, ( member(_-tree(T), Outcomes), tree_attrs(T, NAttrs, As), member(J, As) ),
-            Js0),
-    msort(Js0, Js),
-    clumped_pairs(Js, Counts),
-    numlist_or_empty(NAttrs, AllJs),
-    maplist(count_of(Counts), AllJs, Ws),
-    Pop =.. [p|Ws].
-
-count_of(Counts, J, W) :-
-    (   memberchk(J-W0, Counts) -> W = W0 ; W = 0 ).
-
-clumped_pairs(Sorted, Pairs) :-
-    clumped(Sorted, Pairs).
-
-%   the attribute indices a tree tests (cell(J) is J, the action NAttrs)
-tree_attrs(T, NAttrs, As) :-
-    tree_attrs_(T, NAttrs, As0, []),
-    sort(As0, As).
-tree_attrs_(leaf(_), _) --> [].
-tree_attrs_(split(Attr, Bs, O), NA) -->
-    { Attr = cell(J) -> true ; J = NA },
-    [J],
-    branches_attrs(Bs, NA),
-    (   { O == none } -> [] ; tree_attrs_(O, NA) ).
-branches_attrs([], _) --> [].
-branches_attrs([_-T|Bs], NA) --> tree_attrs_(T, NA), branches_attrs(Bs, NA).
 
 %!  update_model(+Model:atom, +Percept:list, +Action:atom, +Next:list,
 %!               -Rebuilt:list(integer)) is det.
@@ -233,23 +188,13 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
                        tree_prediction(T, PT, Action, V),
                        arg(Cell, NT, V) ) ),
                 Rebuilt),
-        search_opts(Model, Opts, SOpts, Pop),
         forall(member(Cell, Rebuilt),
                ( retractall(model_tree(Model, Cell, _)),
-                 learn_cell(Ix, Tag, Cell, SOpts, NewBit, St, Pop, Out),
+                 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Out),
                  store_outcome(Out, Model, Cell, Opts) ))
     ),
     get_time(T1),
     record_stats(Model, update, Rebuilt, St, T1-T0).
-
-%   consensus rebuilds shallowest, ranked by the popularity of the last full build
-search_opts(Model, Opts, SOpts, Pop) :-
-    (   Opts.search == consensus, model_pop(Model, Pop0)
-    ->  SOpts = Opts.put(search, shallowest), Pop = Pop0
-    ;   Opts.search == consensus
-    ->  SOpts = Opts.put(search, shallowest), Pop = none
-    ;   SOpts = Opts, Pop = none
-    ).
 
 store_options(Model, Options) :-
     defaults(Defs),
@@ -270,7 +215,10 @@ store_options(Model, Options) :-
 
 check_option(max_depth, V) :- !, must_be(nonneg, V).
 check_option(search, V) :- !,
-    (   memberchk(V, [paper, shallowest, consensus]) -> true ; domain_error(search_order, V) ).
+    (   memberchk(V, [paper, shallowest, shallowest_plain])
+    ->  true
+    ;   domain_error(search_order, V)
+    ).
 check_option(node_budget, V) :- !, ( V == inf -> true ; must_be(positive_integer, V) ).
 check_option(time_limit, V) :- !,
     (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
@@ -330,7 +278,6 @@ clear_model(Model) :-
     retractall(model_option(Model, _, _)),
     retractall(cell_status(Model, _, _)),
     retractall(model_stat(Model, _)),
-    retractall(model_pop(Model, _)),
     retractall(model_total(Model, _, _)).
 
                  /*******************************
@@ -543,16 +490,18 @@ vb_add([W-B|T], V, Bit, L) :-
                  *          THE SEARCH          *
                  *******************************/
 
-%   ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Pop, PM, IMs)
+%   ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Mode, PM, IMs)
 %     Classes  the cell's Class-Bits list; NotE e(NE1, ..., NEn), NEj the complement of
 %     the instances whose cell j equals their class; CL and PM the cell's class and
 %     predictive-mask arrays; St the mutable counter st(Nodes, Hits, NodesLeft,
-%     Deadline); NewBit the bit of the instance an update adds (0 in a full build); Pop
-%     none or the attribute popularity of `consensus`.
+%     Deadline); NewBit the bit of the instance an update adds (0 in a full build); Mode
+%     `frame` (search shallowest: a cell that keeps its own label is a copy of itself,
+%     see leaf/5) or `paper`.
 
-%   learn_cell(+Ix, +Tag, +Cell, +Opts, +NewBit, +St, +Pop, -Outcome)
-learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Pop, Outcome) :-
-    cell_ctx(Ix, Tag, Cell, NewBit, St, Pop, Ctx),
+%   learn_cell(+Ix, +Tag, +Cell, +Opts, +NewBit, +St, -Outcome)
+learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
+    leaf_mode(Opts.search, Mode),
+    cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Ctx),
     arg(2, Ix, Count),
     All is (1 << (Count + 1)) - 2,
     (   Count =:= 0
@@ -572,13 +521,16 @@ learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Pop, Outcome) :-
         )
     ).
 
-cell_ctx(Ix, Tag, Cell, NewBit, St, Pop, Ctx) :-
+leaf_mode(shallowest, frame) :- !.
+leaf_mode(_, paper).
+
+cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Ctx) :-
     Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs),
     arg(Cell, Nexts, Classes),
     arg(Cell, Cls, CL),
     arg(Cell, PMs, PM),
     not_predictive(NCells, Attrs, Classes, NotE),
-    Ctx = ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Pop, PM,
+    Ctx = ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Mode, PM,
               IMs).
 
 set_budget(St, Opts) :-
@@ -593,7 +545,7 @@ search_root(paper, S, Max, Ctx, Res) :-
     solve(S, Max, Ctx, Res).
 search_root(shallowest, S, Max, Ctx, Res) :-
     shallowest(1, Max, S, Ctx, Res).
-search_root(consensus, S, Max, Ctx, Res) :-
+search_root(shallowest_plain, S, Max, Ctx, Res) :-
     shallowest(1, Max, S, Ctx, Res).
 
 shallowest(L, Max, S, Ctx, Res) :-
@@ -638,7 +590,9 @@ child_leaf(S, SC, Ctx, Leaf, Bit) :-
     I0 is lsb(S),
     arg(I0, CL, K0),
     memberchk(c(K0, B0, Bit0), SC),
-    (   S /\ B0 =:= S
+    (   arg(11, Ctx, frame), own_predictive(S, Ctx, J)
+    ->  Leaf = copy(J), Bit = 0
+    ;   S /\ B0 =:= S
     ->  Leaf = class(K0), Bit = Bit0
     ;   Bit = 0,
         (   predictive(S, I0, Ctx, J)
@@ -646,6 +600,14 @@ child_leaf(S, SC, Ctx, Leaf, Bit) :-
         ;   Leaf = node
         )
     ).
+
+own_predictive(S, Ctx, Cell) :-
+    arg(1, Ctx, Cell),
+    arg(3, Ctx, NCells),
+    Cell =< NCells,
+    arg(6, Ctx, NotE),
+    arg(Cell, NotE, NE),
+    S /\ NE =:= 0.
 
 %   the lowest cell J whose value equals the class on every instance of S (S impure,
 %   I0 its lowest instance): candidates from the masks of three instances, then checked
@@ -748,7 +710,7 @@ expand(S, R, Ctx, Res) :-
         assertz(memo_open(Tag, Cell, S, Open))
     ;   candidates(1, NAttrs, S, SC, R, Ctx, Cands)
     ),
-    order_candidates(Cands, Ctx, Ordered),
+    keysort(Cands, Ordered),
     R1 is R - 1,
     try_candidates(Ordered, R1, Ctx, Res).
 
@@ -760,19 +722,6 @@ open_before(S, Ctx, Open) :-
     arg(8, Ctx, Tag), arg(1, Ctx, Cell),
     memo_open(Tag, Cell, S0, Open),
     !.
-
-order_candidates(Cands, Ctx, Ordered) :-
-    arg(11, Ctx, Pop),
-    (   Pop == none
-    ->  keysort(Cands, Ordered)
-    ;   maplist(pop_key(Pop), Cands, Keyed),
-        keysort(Keyed, Ordered)
-    ).
-
-pop_key(Pop, NU-C, k(NW, NU)-C) :-
-    C = cand(J, _, _),
-    arg(J, Pop, W),
-    NW is -W.
 
 candidates(J, NAttrs, S, SC, R, Ctx, Cands) :-
     (   J > NAttrs
@@ -1109,18 +1058,20 @@ tree_leaves(split(_, Bs, O), N) :-
 %   BuildTree on a plain sample set, as in the paper's Fig. 6: Rows is a list of
 %   `Values-Class`, Values a list (attribute J is cell(J); there is no action). Options
 %   max_depth(D) (default 3) and search(paper|shallowest) (default paper). Tree is the
-%   tree, or the atom `none` if there is none within the depth.
+%   tree, or the atom `none` if there is none within the depth. A sample set has no
+%   cell of its own, so `shallowest` is `shallowest_plain` here (no frame rule).
 rows_tree(Rows, Options, Tree) :-
     option(max_depth(Max), Options, 3),
-    option(search(Search), Options, paper),
-    must_be(oneof([paper, shallowest]), Search),
+    option(search(Search0), Options, paper),
+    check_option(search, Search0),
+    (   Search0 == shallowest -> Search = shallowest_plain ; Search = Search0 ),
     rows_index(Rows, Ix),
     gensym(lead1_rows_, Tag),
     new_counter(St),
     Opts = _{search:Search, max_depth:Max, node_budget:inf, time_limit:inf},
     setup_call_cleanup(
         true,
-        learn_cell(Ix, Tag, 1, Opts, 0, St, none, Out),
+        learn_cell(Ix, Tag, 1, Opts, 0, St, Out),
         forget_memo(Tag)),
     (   Out = tree(T) -> Tree = T ; Tree = none ).
 
@@ -1132,7 +1083,7 @@ rows_tree(Rows, Options, Tree) :-
 rows_utilities(Rows, Ranking) :-
     rows_index(Rows, Ix),
     new_counter(St),
-    cell_ctx(Ix, none, 1, 0, St, none, Ctx),
+    cell_ctx(Ix, none, 1, 0, St, paper, Ctx),
     arg(2, Ix, Count),
     arg(2, Ctx, NAttrs),
     arg(5, Ctx, Classes),

@@ -37,7 +37,7 @@ test(fig6_u_o2_is_3_halves_where_the_paper_prints_2) :-
     U2 =:= 3r2,
     U2 =\= PaperU2.
 
-test(fig6_tree, [forall(member(S, [paper, shallowest]))]) :-
+test(fig6_tree, [forall(member(S, [paper, shallowest, shallowest_plain]))]) :-
     fig6(Rows),
     rows_tree(Rows, [search(S)], T),
     T == split(cell(1), [a-leaf(class(c)), b-leaf(copy(2))], none).
@@ -111,6 +111,20 @@ test(shallowest_is_not_deeper_than_paper, [forall(between(1, 15, Seed))]) :-
     ;   tree_depth(TP, DP), tree_depth(TS, DS), DS =< DP
     ).
 
+%   cell 2 keeps its label "s" in every instance: the paper labels that class(s), the
+%   frame rule of `shallowest` copy(2); a set whose own label changes stays class(p)
+test(frame_rule_copies_own_cell, [cleanup(cleanup(t_frame))]) :-
+    cleanup(t_frame),
+    add_transition(t_frame, [p, s], up, [p, s], _),
+    add_transition(t_frame, [q, s], up, [p, s], _),
+    learn_model(t_frame, [search(paper)]),
+    model_tree(t_frame, 2, leaf(class(s))),
+    learn_model(t_frame, [search(shallowest_plain)]),
+    model_tree(t_frame, 2, leaf(class(s))),
+    learn_model(t_frame, [search(shallowest)]),
+    model_tree(t_frame, 2, leaf(copy(2))),
+    model_tree(t_frame, 1, leaf(class(p))).
+
 :- end_tests(build_tree).
 
 %   random_rows(+Seed, +NAttrs, +NLabels, +NRows, -Rows): distinct value vectors, class
@@ -154,7 +168,7 @@ random_cell(P, A, V) :-
 :- begin_tests(consistency).
 
 test(every_tree_fits_every_instance,
-     [ forall((between(1, 6, Seed), member(S, [paper, shallowest, consensus]))),
+     [ forall((between(1, 6, Seed), member(S, [paper, shallowest, shallowest_plain]))),
        cleanup(cleanup(t_rand)) ]) :-
     random_model(t_rand, Seed, 5, 40),
     learn_model(t_rand, [search(S)]),
