@@ -351,3 +351,129 @@ test(memo_forgotten_when_experience_cleared, [cleanup(cleanup(t_memo))]) :-
     V == [].
 
 :- end_tests(memo).
+
+%   A plain reference BuildTree, written straight from SPEC section 4 with lists and no
+%   memo, pruning or bitsets: the optimised learner must return exactly its trees.
+%   Instances are i(Values, Class), Values the n cells then the action.
+ref_tree(Insts, NC, Search, Cell, Max, Tree) :-
+    (   Search == paper
+    ->  ref_build(Insts, NC, paper, Cell, Max, Tree0)
+    ;   ( Search == shallowest -> Mode = frame ; Mode = paper ),
+        between(0, Max, L), ref_build(Insts, NC, Mode, Cell, L, Tree0)
+    ->  true
+    ;   Tree0 = none
+    ),
+    !,
+    Tree = Tree0.
+ref_tree(_, _, _, _, _, none).
+
+ref_build(Insts, NC, Mode, Cell, R, Tree) :-
+    (   ref_leaf(Insts, NC, Mode, Cell, Leaf)
+    ->  Tree = leaf(Leaf)
+    ;   R > 0,
+        Insts = [i(Vs, _)|_], length(Vs, NA),
+        R1 is R - 1,
+        findall(NU-J-Bs-O,
+                ( between(1, NA, J), ref_split(Insts, NC, Mode, Cell, J, Bs, O, U), NU is -U ),
+                Cands),
+        keysort(Cands, Sorted),          % stable: ties stay in index order
+        member(_-J-Bs-O, Sorted),
+        maplist(ref_branch(NC, Mode, Cell, R1), Bs, Branches),
+        !,
+        ( J =< NC -> Attr = cell(J) ; Attr = action ),
+        ( O = o(OL, _) -> OT = leaf(OL) ; OT = none ),
+        Tree = split(Attr, Branches, OT)
+    ).
+
+ref_branch(_, _, _, _, V-leaf(L)-_, V-leaf(L)) :- !.
+ref_branch(NC, Mode, Cell, R1, V-node-Sub, V-T) :-
+    ref_build(Sub, NC, Mode, Cell, R1, T).
+
+ref_leaf(Insts, NC, Mode, Cell, Leaf) :-
+    (   Mode == frame, ref_predictive(Insts, Cell)
+    ->  Leaf = copy(Cell)
+    ;   Insts = [i(_, K)|_], forall(member(i(_, K1), Insts), K1 == K)
+    ->  Leaf = class(K)
+    ;   between(1, NC, J), ref_predictive(Insts, J)
+    ->  Leaf = copy(J)
+    ).
+
+ref_predictive(Insts, J) :-
+    forall(member(i(Vs, K), Insts), nth1(J, Vs, K)).
+
+ref_split(Insts, NC, Mode, Cell, J, Branches, Other, U) :-
+    findall(V, ( member(i(Vs, _), Insts), nth1(J, Vs, V) ), Vs0),
+    sort(Vs0, Values),
+    Values = [_, _|_],
+    findall(V-Kind-Sub,
+            ( member(V, Values),
+              include([i(Vs, _)]>>nth1(J, Vs, V), Insts, Sub),
+              ( ref_leaf(Sub, NC, Mode, Cell, L) -> Kind = leaf(L) ; Kind = node ) ),
+            Kids),
+    findall(L, member(_-leaf(L)-_, Kids), Ls0),
+    msort(Ls0, Ls), clumped(Ls, Counts),
+    findall(g(N, NI, V1, L),
+            ( member(L-N, Counts), N >= 2,
+              findall(V-Sub, member(V-leaf(L)-Sub, Kids), [V1-_|VSs]),
+              findall(X, ( member(_-S0, [V1-_|VSs]), true, X = S0 ), _),
+              aggregate_all(sum(C), ( member(_-leaf(L)-S1, Kids), length(S1, C) ), NI) ),
+            Groups),
+    (   Groups == []
+    ->  Branches = Kids, Other = none
+    ;   ref_best_group(Groups, g(_, _, _, GL)),
+        exclude([_-Kd-_]>>(Kd == leaf(GL)), Kids, Branches),
+        findall(I, ( member(_-leaf(GL)-S2, Kids), member(I, S2) ), OSub),
+        Other = o(GL, OSub)
+    ),
+    (   Other = o(OL, OS) -> All = [x-leaf(OL)-OS|Branches] ; All = Branches ),
+    findall(K, member(i(_, K), Insts), Ks0), sort(Ks0, Ks),
+    foldl(ref_class_u(All), Ks, 0, U).
+
+ref_best_group([G|Gs], Best) :-
+    foldl([g(N, I, V, L), g(N0, I0, V0, L0), B]>>
+          (   ( N > N0 ; N =:= N0, I > I0 ; N =:= N0, I =:= I0, V @< V0 )
+          ->  B = g(N, I, V, L) ; B = g(N0, I0, V0, L0) ),
+          Gs, G, Best).
+
+ref_class_u(Kids, K, U0, U) :-
+    aggregate_all(count, member(_-leaf(class(K))-_, Kids), KK),
+    aggregate_all(count, ( member(_-leaf(copy(_))-S, Kids), memberchk(i(_, K), S) ), P),
+    aggregate_all(count, ( member(_-node-S, Kids), memberchk(i(_, K), S) ), N),
+    (   KK + P + N =:= 0 -> U = U0 ; U is U0 + (KK + P) rdiv (KK + P + N) ).
+
+ref_instances(M, Cell, Insts) :-
+    findall(i(Vs, K),
+            ( experience_instance(M, _, P, A, N), P =.. [_|Ps], append(Ps, [A], Vs),
+              arg(Cell, N, K) ),
+            Insts).
+
+:- begin_tests(reference).
+
+test(learner_equals_reference,
+     [ forall(( between(1, 8, Seed), member(S, [paper, shallowest_plain, shallowest]) )),
+       cleanup(cleanup(t_ref)) ]) :-
+    NI is 12 + 4 * Seed,
+    random_model(t_ref, Seed, 4, NI),
+    learn_model(t_ref, [search(S)]),
+    forall(between(1, 4, Cell),
+           ( ref_instances(t_ref, Cell, Insts),
+             ref_tree(Insts, 4, S, Cell, 3, Ref),
+             ( model_tree(t_ref, Cell, T) -> true ; T = none ),
+             assertion(T == Ref) )).
+
+test(update_equals_reference, [forall(member(S, [paper, shallowest])), cleanup(cleanup(t_ref))]) :-
+    random_model(t_ref, 21, 4, 40),
+    experience_triples(t_ref, Ts),
+    length(First, 15), append(First, Rest, Ts),
+    cleanup(t_ref),
+    forall(member([P, A, N], First), add_transition(t_ref, P, A, N, _)),
+    learn_model(t_ref, [search(S)]),
+    forall(member([P, A, N], Rest),
+           ( update_model(t_ref, P, A, N, Rebuilt),
+             forall(member(Cell, Rebuilt),
+                    ( ref_instances(t_ref, Cell, Insts),
+                      ref_tree(Insts, 4, S, Cell, 3, Ref),
+                      ( model_tree(t_ref, Cell, T) -> true ; T = none ),
+                      assertion(T == Ref) )) )).
+
+:- end_tests(reference).

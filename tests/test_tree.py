@@ -1,0 +1,199 @@
+"""The world-model learner through the bridge: consistency, transfer, updates, errors.
+
+The paper-figure and reference-implementation tests are plunit (prolog/tests/tree.plt);
+these check what the Python side relies on, on data from real grid worlds.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from lead1.errors import PrologError
+from lead1.world import ACTIONS, World, random_layout
+
+MODEL = "t_test_tree"
+
+
+def walk(rng, size, n_layouts, n):
+    """n random-walk transitions spread over n_layouts random torus layouts."""
+    out = []
+    for k in range(n_layouts):
+        w = World(random_layout(rng, size, 0.3))
+        cells = w.passable_cells()
+        pos = cells[rng.integers(len(cells))]
+        steps = n // n_layouts + (1 if k < n % n_layouts else 0)
+        for _ in range(steps):
+            a = ACTIONS[rng.integers(4)]
+            q = w.step(pos, a)
+            out.append([list(w.percept(pos)), a, list(w.percept(q))])
+            pos = q
+    return out
+
+
+def every_transition(rng, size, n_layouts):
+    """Every (position, action) of n_layouts unseen layouts: queries and true next."""
+    qs, truth = [], []
+    for _ in range(n_layouts):
+        w = World(random_layout(rng, size, 0.3))
+        for p in w.passable_cells():
+            for a in ACTIONS:
+                qs.append([list(w.percept(p)), a])
+                truth.append(list(w.percept(w.step(p, a))))
+    return qs, truth
+
+
+def fresh(prolog, triples, model=MODEL):
+    prolog.query_once("experience:clear_experience(M), tree:clear_model(M)", {"M": model})
+    if triples:
+        prolog.query_once("experience:add_transitions(M, T, _)", {"M": model, "T": triples})
+
+
+def learn(prolog, search, model=MODEL, **opts):
+    prolog.query_once("tree:learn_model(M, [search(S), max_depth(D)])",
+                      {"M": model, "S": search, "D": opts.get("max_depth", 3)})
+    return prolog.query_once("tree:model_stats(M, D)", {"M": model})["D"]
+
+
+def predict(prolog, queries, model=MODEL):
+    return prolog.query_once("tree:predict_percepts(M, Q, N)", {"M": model, "Q": queries})["N"]
+
+
+def accuracy(pred, truth):
+    cells = sum(a == b for p, t in zip(pred, truth) for a, b in zip(p, t))
+    total = sum(len(t) for t in truth)
+    exact = sum(p == t for p, t in zip(pred, truth))
+    return cells / total, exact / len(truth)
+
+
+# -- consistency: every tree agrees with every stored instance ------------------------------
+LABELS = ["p", "q", "r"]
+
+
+@st.composite
+def transition_sets(draw):
+    """Random percepts of 4 cells; every next cell a fixed rule of the percept and action
+    (a copy, a constant, or a test on one cell), so that the data are deterministic."""
+    n = 4
+    rules = [draw(st.tuples(st.sampled_from(["copy", "const", "test"]),
+                            st.integers(0, n - 1), st.sampled_from(LABELS),
+                            st.sampled_from(ACTIONS)))
+             for _ in range(n)]
+    percepts = draw(st.lists(st.lists(st.sampled_from(LABELS), min_size=n, max_size=n),
+                             min_size=1, max_size=30))
+    actions = draw(st.lists(st.sampled_from(ACTIONS), min_size=len(percepts),
+                            max_size=len(percepts)))
+    out = []
+    for p, a in zip(percepts, actions):
+        nxt = []
+        for kind, j, lab, act in rules:
+            if kind == "copy":
+                nxt.append(p[j])
+            elif kind == "const":
+                nxt.append(lab)
+            else:
+                nxt.append(lab if (p[j] == lab) == (a == act) else p[j])
+        out.append([p, a, nxt])
+    return out
+
+
+@settings(max_examples=40, deadline=None)
+@given(transition_sets(), st.sampled_from(["paper", "shallowest", "shallowest_plain"]))
+def test_every_tree_consistent_with_every_instance(prolog, triples, search):
+    fresh(prolog, triples)
+    stats = learn(prolog, search)
+    stored = prolog.query_once("experience:experience_triples(M, T)", {"M": MODEL})["T"]
+    pred = predict(prolog, [[p, a] for p, a, _ in stored])
+    treeless = set(stats["failed"]) | set(stats["exhausted"])
+    for (_, _, nxt), got in zip(stored, pred):
+        for cell, (want, have) in enumerate(zip(nxt, got), start=1):
+            if cell in treeless:
+                assert have == "unknown"
+            else:
+                assert have == want
+    assert prolog.query_once("tree:model_consistent(M, V)", {"M": MODEL})["V"] == []
+
+
+def test_identical_triples_stored_once_through_bridge(prolog):
+    t = [["p", "q"], "up", ["q", "q"]]
+    fresh(prolog, [t, t, t])
+    assert prolog.query_once("experience:transition_count(M, N)", {"M": MODEL})["N"] == 1
+
+
+def test_contradiction_is_an_error_naming_both_nexts(prolog):
+    fresh(prolog, [[["p", "q"], "up", ["q", "q"]]])
+    with pytest.raises(PrologError, match="contradictory") as e:
+        prolog.query_once("experience:add_transition(M, P, A, N, _)",
+                          {"M": MODEL, "P": ["p", "q"], "A": "up", "N": ["p", "q"]})
+    assert "[q,q]" in str(e.value) and "[p,q]" in str(e.value)
+
+
+# -- transfer to unseen layouts -----------------------------------------------------------
+@pytest.fixture(scope="module")
+def data5():
+    """The issue's protocol: random walks in 4 random 5x5 layouts (600 and 1500
+    transitions), tested on every transition of 5 unseen layouts."""
+    train600 = walk(np.random.default_rng(20261213), 5, 4, 600)
+    train1500 = walk(np.random.default_rng(20261214), 5, 4, 1500)
+    queries, truth = every_transition(np.random.default_rng(7), 5, 5)
+    return train600, train1500, queries, truth
+
+
+def test_shallowest_transfers_from_600_transitions(prolog, data5):
+    train, _, queries, truth = data5
+    fresh(prolog, train)
+    stats = learn(prolog, "shallowest")
+    assert stats["failed"] == [] and stats["trees"] == 25
+    cells, _ = accuracy(predict(prolog, queries), truth)
+    assert cells >= 0.99
+
+
+def test_shallowest_exact_from_1500_transitions(prolog, data5):
+    _, train, queries, truth = data5
+    fresh(prolog, train)
+    learn(prolog, "shallowest")
+    assert accuracy(predict(prolog, queries), truth) == (1.0, 1.0)
+
+
+def test_paper_order_fits_the_layouts_not_the_law(prolog, data5):
+    """The first tree in U order is consistent with the data but transfers badly: the
+    reason `shallowest` exists (issue 4). Both stay exact on the training data."""
+    train, _, queries, truth = data5
+    fresh(prolog, train)
+    learn(prolog, "paper")
+    paper_cells, _ = accuracy(predict(prolog, queries), truth)
+    assert prolog.query_once("tree:model_consistent(M, V)", {"M": MODEL})["V"] == []
+    learn(prolog, "shallowest")
+    shallow_cells, _ = accuracy(predict(prolog, queries), truth)
+    assert paper_cells < 0.9 < shallow_cells
+
+
+# -- incremental updates ------------------------------------------------------------------
+@pytest.mark.parametrize("search", ["paper", "shallowest"])
+def test_update_rebuilds_only_mispredicting_cells(prolog, search):
+    rng = np.random.default_rng(5)
+    train = walk(rng, 5, 2, 200)
+    new = walk(rng, 5, 1, 60)
+    fresh(prolog, train)
+    learn(prolog, search)
+    for p, a, n in new:
+        before = predict(prolog, [[p, a]])[0]
+        wrong = [c for c, (x, y) in enumerate(zip(before, n), start=1) if x != y]
+        r = prolog.query_once("tree:update_model(M, P, A, N, R)",
+                              {"M": MODEL, "P": p, "A": a, "N": n})
+        known = prolog.query_once("tree:model_stats(M, D)", {"M": MODEL})["D"]["failed"]
+        assert r["R"] == [c for c in wrong if c not in known]
+        assert predict(prolog, [[p, a]])[0] == [
+            "unknown" if c in known else lab for c, lab in enumerate(n, start=1)]
+    assert prolog.query_once("tree:model_consistent(M, V)", {"M": MODEL})["V"] == []
+
+
+def test_stats_and_options_reach_python(prolog):
+    fresh(prolog, walk(np.random.default_rng(1), 5, 1, 100))
+    stats = learn(prolog, "shallowest", max_depth=2)
+    for key in ("nodes", "cache_hits", "failed", "exhausted", "trees", "seconds", "rebuilt"):
+        assert key in stats
+    assert stats["op"] == "learn" and stats["cells"] == 25
+    opts = prolog.query_once("findall([_K, _V], tree:model_option(M, _K, _V), Out)",
+                             {"M": MODEL})["Out"]
+    assert ["search", "shallowest"] in opts and ["max_depth", 2] in opts
