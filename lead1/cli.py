@@ -273,13 +273,14 @@ def _parse_params(items) -> dict:
 
 
 def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
-                make_agent=None, on_step=None):
+                make_agent=None, on_step=None, after_trial=None):
     """The body of ``lead1 run``: trials with a progress bar, a results file, a summary.
 
     ``make_agent(task, trial, seed)`` may build each trial's agent (LEAD1's extra options);
     by default it is ``experiment.make_agent(agent_name, task, seed, agent_params)``, the
     agent ``run_trial`` would build. Each trial's agent is closed after its trial.
-    ``on_step`` goes to ``run_trial`` (e.g. a trace writer). The results file is opened
+    ``on_step`` goes to ``run_trial`` (e.g. a trace writer); ``after_trial(agent)`` runs
+    before the agent is closed (e.g. to save its model). The results file is opened
     only once the first agent is built, so bad parameters leave no file. Returns the rows.
     """
     from rich.console import Console
@@ -312,6 +313,8 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
                     rows += ex.run_trial(t, agent_name, trial=k, seed=s, epochs=n_epochs,
                                          agent=agent, on_epoch=writer, on_step=on_step,
                                          progress=lambda n: bar.advance(bar_id, n))
+                    if after_trial is not None:
+                        after_trial(agent)
                 finally:
                     agent.close()
     finally:
@@ -367,7 +370,18 @@ def _print_summary(rows, agent_name, task_name):
               help="Results file (JSON Lines, one row per epoch; overwritten).")
 @click.option("--param", "params", multiple=True, metavar="KEY=VALUE",
               help="An agent hyperparameter, e.g. --param epsilon=0.05 (repeatable).")
-def run(task, agent_name, trials, epochs, seed, out, params):
+@click.option("--search", type=click.Choice(["paper", "shallowest"]), default=None,
+              help="LEAD1's tree search order [default: paper].")
+@click.option("--model-in", type=click.Path(dir_okay=False, exists=True), default=None,
+              help="LEAD1: start from this model file (trees, goal test, and the experience "
+                   "saved beside it).")
+@click.option("--model-out", type=click.Path(dir_okay=False), default=None,
+              help="LEAD1: write the learned model here after the run (the last trial's).")
+@click.option("--trace", type=click.Path(dir_okay=False), default=None,
+              help="LEAD1: write a JSON line per step (action, plan, predicted vs actual "
+                   "percept, trees rebuilt and why).")
+def run(task, agent_name, trials, epochs, seed, out, params, search, model_in, model_out,
+        trace):
     """Run an agent (--agent) on TASK for some trials; write the results, print a summary.
 
     The summary pools the last 50 epochs of every trial: SOLVED when their actions sum to
@@ -376,10 +390,44 @@ def run(task, agent_name, trials, epochs, seed, out, params):
     from lead1.agents.base import agent_class
 
     agent_class(agent_name)  # an unknown agent is an error before anything runs
+    from lead1.errors import InputError
+
     agent_params = _parse_params(params)
-    # LEAD1's own options (--search, --model-in, --model-out, --trace) go in here: into
-    # agent_params, or a make_agent(task, trial, seed) callback for _run_trials.
-    _run_trials(task, agent_name, trials, epochs, seed, out, agent_params)
+    lead1_only = {"--search": search, "--model-in": model_in, "--model-out": model_out,
+                  "--trace": trace}
+    if agent_name != "lead1":
+        given = [k for k, v in lead1_only.items() if v is not None]
+        if given:
+            raise InputError(f"{', '.join(given)}: only for --agent lead1")
+        _run_trials(task, agent_name, trials, epochs, seed, out, agent_params)
+        return
+    if search is not None:
+        agent_params["search"] = search
+    _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace)
+
+
+def _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace):
+    """``lead1 run --agent lead1``: LEAD1's options around the common trial loop."""
+    import contextlib
+
+    from lead1 import experiment as ex
+    from lead1.agents.lead1 import Lead1Agent
+
+    with contextlib.ExitStack() as stack:
+        trace_fh = stack.enter_context(open(trace, "w", encoding="utf-8")) if trace else None
+
+        def make_agent(t, trial, s):
+            return Lead1Agent(t, ex.agent_rng(s), model_in=model_in, trace=trace_fh,
+                              **agent_params)
+
+        def after_trial(agent):
+            if model_out:
+                agent.save(model_out)
+
+        _run_trials(task, "lead1", trials, epochs, seed, out, agent_params,
+                    make_agent=make_agent, after_trial=after_trial)
+    if model_out:
+        click.echo(f"wrote the learned model to {model_out}")
 
 
 @main.command()

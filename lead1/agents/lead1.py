@@ -1,0 +1,287 @@
+"""The LEAD1 agent: the paper's behaviour control module (section 3.4), line by line.
+
+Per time step, with the current percept and reinforcement::
+
+    InstWM <- Update(<previous percept, action, current percept>)
+    InstGT <- Update(<current percept, reinforcement>)
+    IF anticipated percept != current percept THEN
+        world model <- Learner(world model, InstWM); action queue <- {}
+    IF Satisfy(current percept, goal test) THEN
+        IF reinforcement = off THEN goal test <- Learner(InstGT); action queue <- {}
+        ELSE return (the goal is reached: the epoch ends)
+    IF action queue = {} THEN action queue <- Planner(world model, current percept, goal test)
+    IF action queue = {} THEN action <- random action
+    ELSE IF random < p_rnd THEN action <- random action; action queue <- {}
+    ELSE action <- RemoveTopAction(action queue)
+    anticipated percept <- Predict(world model, current percept, action)
+
+The world model (one decision tree per percept cell) lives in Prolog (``lead1.model``);
+``update`` stores the triple and rebuilds only the trees that mispredicted it, which is
+the paper's "Learner(world model, InstWM)" on a surprise. The goal is either injected (the
+goal percept: the test is equality) or induced from <percept, reward> pairs
+(``lead1.goaltest``). Until the first reward there is no goal test: the agent explores.
+
+Two things the pseudo-code leaves implicit, and what is done here:
+- The goal test is learned when a reward arrives that the test does not predict (the
+  first reward, or any false negative), as well as on a false positive (the paper's
+  "reinforcement = off" branch). Without the first case there would never be a test.
+- The epoch ends in the runner when the environment reports the goal; the last transition
+  is still stored (``end_epoch``).
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import time
+from dataclasses import asdict, dataclass, fields
+from typing import IO
+
+from lead1.agents.base import Agent, EpochStart, Percept
+from lead1.errors import InputError
+from lead1.world import ACTIONS
+
+SEARCH_ORDERS = ("paper", "shallowest")
+_model_ids = itertools.count(1)
+
+
+@dataclass
+class Lead1Config:
+    """LEAD1's parameters, with their defaults.
+
+    p_rnd: probability of a random action instead of the plan's next one (SPEC section 6,
+        reconstructed: 0.05).
+    max_depth: MaxDepth of the decision trees: tests on a root-to-leaf path (paper: 3).
+    search: tree search order, "paper" (first consistent tree in U order, the paper's) or
+        "shallowest" (the shallowest consistent tree; our extension).
+    plan_depth: depth limit of the breadth-first planner (paper footnote 8: 15).
+    node_cap: most search nodes expanded per plan; 0 (the default) means 10 x the number
+        of view cells. A wrong model invents new percepts at every step, so duplicate
+        pruning alone does not bound the search; a right one never needs more nodes than
+        the world has cells (one percept per agent position), so a search past ten times
+        that is chasing invented percepts.
+    node_budget: most nodes expanded when building one tree (0: no limit); a tree whose
+        search runs out keeps no tree, its cell's predictions are unknown.
+    time_limit: seconds allowed for building one tree (0: no limit).
+    """
+
+    p_rnd: float = 0.05
+    max_depth: int = 3
+    search: str = "paper"
+    plan_depth: int = 15
+    node_cap: int = 0
+    node_budget: int = 0
+    time_limit: float = 0.0
+
+    def __post_init__(self):
+        def bad(name, why):
+            raise InputError(f"lead1 agent: parameter '{name}': {why}")
+
+        if not 0.0 <= self.p_rnd <= 1.0:
+            bad("p_rnd", f"must be a probability in [0, 1], got {self.p_rnd}")
+        if not 0 <= self.max_depth <= 10:
+            bad("max_depth", f"must be an integer in 0..10, got {self.max_depth}")
+        if self.search not in SEARCH_ORDERS:
+            bad("search", f"must be one of {', '.join(SEARCH_ORDERS)}, got '{self.search}'")
+        if not 1 <= self.plan_depth <= 100:
+            bad("plan_depth", f"must be an integer in 1..100, got {self.plan_depth}")
+        if self.node_cap < 0:
+            bad("node_cap", f"must be >= 0 (0: 10 x the view's cells), got {self.node_cap}")
+        if self.node_budget < 0:
+            bad("node_budget", f"must be >= 0 (0: no limit), got {self.node_budget}")
+        if self.time_limit < 0:
+            bad("time_limit", f"must be >= 0 (0: no limit), got {self.time_limit}")
+
+    @classmethod
+    def from_params(cls, params: dict) -> "Lead1Config":
+        """Build from strings or values (as ``--param key=value`` gives), checking names."""
+        known = {f.name: f.type for f in fields(cls)}
+        values = {}
+        for key, value in params.items():
+            if key not in known:
+                raise InputError(f"lead1 agent: unknown parameter '{key}' "
+                                 f"(known: {', '.join(known)})")
+            kind = {"float": float, "int": int, "str": str}[str(known[key])]
+            try:
+                values[key] = kind(value)
+            except (TypeError, ValueError):
+                raise InputError(f"lead1 agent: parameter '{key}': expected {kind.__name__}, "
+                                 f"got {value!r}") from None
+        return cls(**values)
+
+
+class Lead1Agent(Agent):
+    """LEAD1: learns a world model of decision trees and plans with it by BFS."""
+
+    name = "lead1"
+
+    def __init__(self, task, rng, *, model_in=None, trace: IO[str] | None = None, **params):
+        from lead1.goaltest import GoalTest
+        from lead1.model import WorldModel
+
+        self.config = Lead1Config.from_params(params)
+        self.rng = rng
+        self.task = task
+        self._name = f"lead1_{next(_model_ids)}"
+        self.shape = None
+        self.model = None
+        self.goaltest = None
+        self._WorldModel, self._GoalTest = WorldModel, GoalTest
+        self._model_in = model_in
+        self.trace = trace
+        self.goal_percept: Percept | None = None
+        self._last_plan_status = None
+        self.plan_seconds: list[float] = []    # wall time of every planner call
+        # plans that found nothing since the model or goal test last changed
+        self._failed_plans: set = set()
+        self.counters = {"steps": 0, "plans": 0, "plans_found": 0, "plans_capped": 0,
+                         "plan_nodes": 0, "surprises": 0, "trees_rebuilt": 0,
+                         "goal_inductions": 0, "random_actions": 0}
+        self._reset_epoch_state()
+
+    # --- the parts -----------------------------------------------------------------
+
+    def _ensure_model(self, shape):
+        if self.model is not None:
+            if tuple(shape) != self.shape:
+                raise InputError(f"lead1 agent: percept shape {tuple(shape)} differs from the "
+                                 f"model's {self.shape}")
+            return
+        self.shape = tuple(shape)
+        c = self.config
+        self.model = self._WorldModel(self._name, self.shape, max_depth=c.max_depth,
+                                      search=c.search, node_budget=c.node_budget or None,
+                                      time_limit=c.time_limit or None)
+        self.goaltest = self._GoalTest(self._name, self.shape)
+        if self._model_in is not None:
+            self.model.load(self._model_in)
+
+    def _reset_epoch_state(self):
+        self.prev: Percept | None = None
+        self.action: str | None = None
+        self.anticipated: list | None = None
+        self.queue: list[str] = []
+        self.epoch = 0
+        self.step_in_epoch = 0
+        self._pending_trace: dict | None = None
+
+    def _plan(self, percept: Percept) -> list[str]:
+        from lead1.planner import plan
+
+        self.counters["plans"] += 1
+        c = self.config
+        if self.goal_percept is None and self.goaltest.rule() is None:
+            return []                      # no goal test yet: explore
+        key = (tuple(percept), self.goal_percept)
+        if key in self._failed_plans:      # same model, same question: the same answer
+            return []
+        t0 = time.perf_counter()
+        cap = c.node_cap or 10 * self.shape[0] * self.shape[1]
+        result = plan(self._name, percept, self.goal_percept, depth=c.plan_depth,
+                      node_cap=cap)
+        self.plan_seconds.append(time.perf_counter() - t0)
+        self.counters["plan_nodes"] += result["nodes"]
+        if result["status"] == "capped":
+            self.counters["plans_capped"] += 1
+        if result["status"] == "found":
+            self.counters["plans_found"] += 1
+        self._last_plan_status = result["status"]
+        if result["status"] != "found":
+            self._failed_plans.add(key)
+        return list(result["actions"])
+
+    def _random_action(self) -> str:
+        self.counters["random_actions"] += 1
+        return ACTIONS[int(self.rng.integers(len(ACTIONS)))]
+
+    def _observe(self, percept: Percept, reward: float) -> bool:
+        """Store experience and learn from it; True iff the percept was not the anticipated one."""
+        surprised = False
+        rebuilt: list[int] = []
+        if self.prev is not None:
+            rebuilt = self.model.update(self.prev, self.action, percept)
+            surprised = self.anticipated is None or list(self.anticipated) != list(percept)
+            if surprised:
+                self.counters["surprises"] += 1
+                self.queue = []
+            self.counters["trees_rebuilt"] += len(rebuilt)
+            if rebuilt:
+                self._failed_plans.clear()
+        if self.trace is not None and self._pending_trace is not None:
+            self._write_trace(percept, rebuilt)
+        if self.goal_percept is None:
+            # store <percept, reward>; re-induce on a false positive, or on a reward the
+            # test missed (the first reward included): one bridge call
+            if self.goaltest.observe(percept, int(reward > 0)):
+                self.counters["goal_inductions"] += 1
+                self._failed_plans.clear()
+                self.queue = []
+        return surprised
+
+    def _write_trace(self, actual: Percept, rebuilt: list[int]):
+        rec = self._pending_trace
+        predicted = rec.pop("predicted")
+        wrong = [i + 1 for i, (p, a) in enumerate(zip(predicted, actual)) if p != a]
+        rec.update(predicted=predicted, actual=list(actual), mispredicted_cells=wrong,
+                   rebuilt_trees=[c + 1 for c in rebuilt],
+                   why=("cells " + ", ".join(map(str, wrong)) + " were mispredicted (or unknown)"
+                        if wrong else "prediction right: no tree rebuilt"))
+        self.trace.write(json.dumps(rec) + "\n")
+        self._pending_trace = None
+
+    # --- the Agent interface -------------------------------------------------------
+
+    def begin_epoch(self, percept: Percept, start: EpochStart) -> None:
+        self._ensure_model(start.shape)
+        self._reset_epoch_state()
+        self.epoch = start.epoch
+        injected = start.given_by == "injection" and start.goal_percept is not None
+        self.goal_percept = tuple(start.goal_percept) if injected else None
+
+    def act(self, percept: Percept, reward: float) -> str:
+        self._observe(percept, reward)
+        if not self.queue:
+            self.queue = self._plan(percept)
+        if not self.queue:
+            action, was_random = self._random_action(), True
+        elif self.rng.random() < self.config.p_rnd:
+            action, was_random = self._random_action(), True
+            self.queue = []
+        else:
+            action, was_random = self.queue.pop(0), False
+        self.anticipated = self.model.predict(percept, action)
+        self.prev, self.action = tuple(percept), action
+        self.counters["steps"] += 1
+        self.step_in_epoch += 1
+        if self.trace is not None:
+            self._pending_trace = {"epoch": self.epoch, "step": self.step_in_epoch,
+                                   "action": action, "random": was_random,
+                                   "plan_left": list(self.queue),
+                                   "predicted": list(self.anticipated)}
+        return action
+
+    def end_epoch(self, percept: Percept, reward: float, reached: bool) -> None:
+        self._observe(percept, reward)
+        self.prev = None
+
+    # --- persistence and statistics --------------------------------------------------
+
+    def save(self, path) -> None:
+        """Write the learned model (and goal test) as a Prolog model file."""
+        if self.model is None:
+            raise InputError("lead1 agent: nothing learned yet, no model to save")
+        self.model.save(path)
+
+    def stats(self) -> dict:
+        out = dict(self.counters)
+        out["config"] = asdict(self.config)
+        if self.model is not None:
+            out["model"] = self.model.stats()
+        if self.goaltest is not None:
+            out["goal_rule"] = self.goaltest.rule()
+        return out
+
+    def close(self) -> None:
+        if self.model is not None:
+            self.model.clear()
+        if self.goaltest is not None:
+            self.goaltest.clear()

@@ -1,0 +1,124 @@
+"""The LEAD1 agent end to end: behaviour control, planning with learned trees, transfer."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from lead1.agents.lead1 import Lead1Agent, Lead1Config
+from lead1.errors import InputError
+from lead1.tasks import load_task
+from lead1.world import ACTIONS, World, random_layout
+
+
+def solved(rows, last=50):
+    tail = rows[-last:]
+    return sum(r["actions"] for r in tail) <= 1.5 * sum(r["optimal"] for r in tail)
+
+
+def random_walk_transitions(seed, worlds, steps_per_world, size=(5, 5)):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(worlds):
+        world = World(random_layout(rng, size, 0.3))
+        cells = world.passable_cells()
+        pos = cells[int(rng.integers(len(cells)))]
+        for _ in range(steps_per_world):
+            a = ACTIONS[int(rng.integers(4))]
+            nxt = world.step(pos, a)
+            out.append((world.percept(pos), a, world.percept(nxt)))
+            pos = nxt
+    return out
+
+
+def test_optimal_on_task1(prolog):
+    from lead1.experiment import run_trial
+
+    task = load_task(1)
+    rows = run_trial(task, "lead1", trial=0, seed=11)
+    assert len(rows) == task.epochs
+    assert solved(rows)
+    tail = rows[-50:]
+    # p_rnd = 0.05 allows the odd detour; most late epochs take the shortest path
+    assert sum(r["actions"] == r["optimal"] for r in tail) >= 40
+
+
+def test_zero_shot_transfer_to_fresh_variable_worlds(prolog, tmp_path):
+    """A model learned from random walks in a few fixed worlds solves new worlds at once."""
+    from lead1.experiment import run_trial
+    from lead1.model import WorldModel
+
+    model = WorldModel("transfer_src", (5, 5), search="shallowest")
+    for p, a, n in random_walk_transitions(seed=3, worlds=4, steps_per_world=400):
+        model.add(p, a, n)
+    model.learn()
+    path = tmp_path / "walks.pl"
+    model.save(path)
+    model.clear()
+
+    task = load_task(8)
+    agent = Lead1Agent(task, np.random.default_rng(0), model_in=path, search="shallowest")
+    rows = run_trial(task, "lead1", trial=0, seed=5, epochs=20, agent=agent)
+    actions = sum(r["actions"] for r in rows)
+    optimal = sum(r["optimal"] for r in rows)
+    assert all(r["reached"] for r in rows)
+    assert actions <= 1.2 * optimal, (actions, optimal)
+    agent.close()
+
+
+def test_trace_shows_predictions_and_rebuilds(prolog, tmp_path):
+    from lead1.experiment import run_trial
+
+    task = load_task(1)
+    trace = tmp_path / "trace.jsonl"
+    with open(trace, "w") as fh:
+        agent = Lead1Agent(task, np.random.default_rng(0), trace=fh)
+        run_trial(task, "lead1", trial=0, seed=1, epochs=5, agent=agent)
+    lines = [json.loads(s) for s in trace.read_text().splitlines()]
+    assert lines, "no trace written"
+    first = lines[0]
+    for key in ("epoch", "step", "action", "plan_left", "predicted", "actual", "rebuilt_trees"):
+        assert key in first
+    # the first step's prediction comes from an empty model: every cell is unknown
+    assert all(v == "unknown" or v is None for v in first["predicted"])
+    assert first["rebuilt_trees"], "a surprise must rebuild trees"
+    assert any(not ln["mispredicted_cells"] for ln in lines), "the model never predicted right"
+
+
+@pytest.mark.parametrize("params,field", [
+    ({"p_rnd": 1.5}, "p_rnd"), ({"max_depth": -1}, "max_depth"),
+    ({"search": "widest"}, "search"), ({"plan_depth": 0}, "plan_depth"),
+    ({"node_cap": -1}, "node_cap"), ({"node_budget": -3}, "node_budget"),
+    ({"time_limit": -1}, "time_limit"), ({"colour": "red"}, "colour"),
+    ({"p_rnd": "lots"}, "p_rnd"),
+])
+def test_every_parameter_is_validated(params, field):
+    with pytest.raises(InputError, match=f"'{field}'"):
+        Lead1Config.from_params(params)
+
+
+def test_config_from_strings():
+    c = Lead1Config.from_params({"p_rnd": "0.1", "max_depth": "2", "search": "shallowest"})
+    assert (c.p_rnd, c.max_depth, c.search) == (0.1, 2, "shallowest")
+
+
+def test_cli_run_lead1_with_model_out_and_in(prolog, tmp_path):
+    from lead1.cli import main
+
+    runner = CliRunner()
+    out1, m = tmp_path / "r1.jsonl", tmp_path / "m.pl"
+    res = runner.invoke(main, ["run", "2", "--agent", "lead1", "--epochs", "15", "--seed", "4",
+                               "--search", "shallowest", "--out", str(out1),
+                               "--model-out", str(m)])
+    assert res.exit_code == 0, res.output
+    assert m.read_text().count("next(") > 25
+    out2 = tmp_path / "r2.jsonl"
+    res = runner.invoke(main, ["run", "4", "--agent", "lead1", "--epochs", "5", "--seed", "4",
+                               "--search", "shallowest", "--out", str(out2),
+                               "--model-in", str(m)])
+    assert res.exit_code == 0, res.output
+    rows = [json.loads(s) for s in out2.read_text().splitlines()]
+    assert len(rows) == 5 and {r["agent"] for r in rows} == {"lead1"}
+    assert all(r["seed"] == 4 for r in rows)
