@@ -43,6 +43,8 @@ _Q_LOAD = ("catch((rules:load_model(M, F), rules:model_shape(M, H, W), E = none,
            + _OPTIONS + "), "
            "error(lead1_model_file(_, L, Msg), _), (E = bad, H = 0, W = 0))")
 _Q_TREES = "rules:model_tree_list(M, Trees)"
+_Q_TRIPLES = "experience:experience_triples(M, Triples)"
+_Q_ADD_MANY = "experience:add_transitions(M, Triples, Added)"
 _Q_STATS = ("( current_predicate(experience:transition_count/2) -> experience:transition_count(M, N) "
             "; N = 0 ), "
             "aggregate_all(bag(_C), tree:model_tree(M, _C, _), Cells), "
@@ -163,6 +165,35 @@ class WorldModel:
             line = r["L"] or None
             raise InputError(f"{where(path, line)}: damaged model file: {r['Msg']}")
         self.shape = (r["H"], r["W"])
+
+    def experience(self) -> list[tuple[tuple[str, ...], str, tuple[str, ...]]]:
+        """Every stored transition, in order of arrival, as (percept, action, next)."""
+        return [(tuple(p), a, tuple(n)) for p, a, n in self._q(_Q_TRIPLES)["Triples"]]
+
+    def add_many(self, triples) -> int:
+        """Store many (percept, action, next) transitions in one call; how many were new.
+
+        The trees are left as they are (call :meth:`learn` to rebuild them).
+        """
+        data = [[self._percept(p), str(a), self._percept(n)] for p, a, n in triples]
+        return int(self._q(_Q_ADD_MANY, Triples=data)["Added"])
+
+    def save_experience(self, path: str | Path) -> None:
+        """Write the stored transitions as a transitions file (SPEC section 8), whole."""
+        from lead1.transitions import Transition, write_transitions
+
+        write_transitions(path, (Transition(self.shape, p, a, n)
+                                 for p, a, n in self.experience()))
+
+    def load_experience(self, path: str | Path) -> int:
+        """Add the transitions of a transitions file to the store; how many were new."""
+        from lead1.transitions import read_transitions
+
+        ts = read_transitions(path)
+        if ts and tuple(ts[0].shape) != tuple(self.shape):
+            raise InputError(f"{path}: transitions of shape {ts[0].shape} for a model of "
+                             f"shape {self.shape}")
+        return self.add_many((t.percept, t.action, t.next) for t in ts)
 
     def trees(self) -> dict[int, list]:
         """Every cell's tree as nested lists, keyed by 1-based cell (see rules:model_tree_list/2)."""

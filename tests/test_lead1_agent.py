@@ -114,6 +114,8 @@ def test_cli_run_lead1_with_model_out_and_in(prolog, tmp_path):
                                "--model-out", str(m)])
     assert res.exit_code == 0, res.output
     assert m.read_text().count("next(") > 25
+    experience = (tmp_path / "m.experience.jsonl").read_text().splitlines()
+    assert len(experience) > 15 and json.loads(experience[0])["shape"] == [5, 5]
     out2 = tmp_path / "r2.jsonl"
     res = runner.invoke(main, ["run", "4", "--agent", "lead1", "--epochs", "5", "--seed", "4",
                                "--search", "shallowest", "--out", str(out2),
@@ -122,3 +124,27 @@ def test_cli_run_lead1_with_model_out_and_in(prolog, tmp_path):
     rows = [json.loads(s) for s in out2.read_text().splitlines()]
     assert len(rows) == 5 and {r["agent"] for r in rows} == {"lead1"}
     assert all(r["seed"] == 4 for r in rows)
+
+
+def test_model_in_carries_trees_and_experience(prolog, tmp_path):
+    """A model saved by one agent and loaded by another predicts the same and keeps its
+    experience, so later rebuilds refine the same trees instead of starting over."""
+    from lead1.experiment import run_trial
+
+    task = load_task(2)
+    a = Lead1Agent(task, np.random.default_rng(0), search="shallowest")
+    run_trial(task, "lead1", trial=0, seed=2, epochs=8, agent=a)
+    path = tmp_path / "m.pl"
+    a.save(path)
+    b = Lead1Agent(task, np.random.default_rng(0), model_in=path, search="shallowest")
+    from lead1.agents.base import EpochStart
+    from lead1.env import GridEnv
+
+    env = GridEnv(task, 9)
+    p, info = env.reset()
+    b.begin_epoch(p, EpochStart(info["goal_percept"], "injection", env.view_shape, 0))
+    assert b.model.experience() == a.model.experience()
+    for act in ACTIONS:
+        assert b.model.predict(p, act) == a.model.predict(p, act)
+    a.close()
+    b.close()

@@ -34,6 +34,7 @@ import itertools
 import json
 import time
 from dataclasses import asdict, dataclass, fields
+from pathlib import Path
 from typing import IO
 
 from lead1.agents.base import Agent, EpochStart, Percept
@@ -41,6 +42,12 @@ from lead1.errors import InputError
 from lead1.world import ACTIONS
 
 SEARCH_ORDERS = ("paper", "shallowest")
+
+
+def experience_path(model_path) -> Path:
+    """Where the experience of model file ``M.pl`` is kept: ``M.experience.jsonl``."""
+    p = Path(model_path)
+    return p.with_name(p.stem + ".experience.jsonl")
 _model_ids = itertools.count(1)
 
 
@@ -154,6 +161,9 @@ class Lead1Agent(Agent):
         self.goaltest = self._GoalTest(self._name, self.shape)
         if self._model_in is not None:
             self.model.load(self._model_in)
+            sidecar = experience_path(self._model_in)
+            if sidecar.is_file():
+                self.model.load_experience(sidecar)
 
     def _reset_epoch_state(self):
         self.prev: Percept | None = None
@@ -266,10 +276,13 @@ class Lead1Agent(Agent):
     # --- persistence and statistics --------------------------------------------------
 
     def save(self, path) -> None:
-        """Write the learned model (and goal test) as a Prolog model file."""
+        """Write the learned model (and goal test) as a Prolog model file, and the
+        experience it was learned from beside it (``M.pl`` -> ``M.experience.jsonl``), so
+        that a run started from it (``--model-in``) keeps refining the same trees."""
         if self.model is None:
             raise InputError("lead1 agent: nothing learned yet, no model to save")
         self.model.save(path)
+        self.model.save_experience(experience_path(path))
 
     def stats(self) -> dict:
         out = dict(self.counters)
