@@ -329,7 +329,7 @@ model_stats(Model, Stats) :-
                  *           THE INDEX          *
                  *******************************/
 
-%   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs)
+%   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs, Codes, Ones)
 %     Attrs  a(VB1, ..., VBm): VBj the sorted list of Value-Bits of attribute j
 %            (cells 1..n, the action n+1)
 %     Nexts  a(NB1, ..., NBt): NBc the sorted list of Class-Bits of target cell c
@@ -337,14 +337,17 @@ model_stats(Model, Stats) :-
 %     PMs    a(PM1, ..., PMt): PMc = i(M1, ..., MCap), Mi the bitmask of the cells j
 %            whose value in instance i equals its class at c (the candidates for a
 %            predictive attribute); unused slots hold 0
-%     IMs    i(IM1, ..., IMCap): IMi = im(Masks, Action), Masks the sorted list of
-%            Label-CellBits of instance i's percept
+%     IMs    i(IM1, ..., IMCap): IMi = im(Action, Packed, Percept), Packed the percept
+%            as one integer, 4 bits a cell (cell j at bits 4j..4j+3) holding its
+%            label's code, or `none` once a model has more than 15 labels
+%     Codes  codes(Label-Code pairs), codes 1, 2, ... in order of appearance
+%     Ones   the integer with bit 4j set for every cell j (the "nibble" positions)
 
 model_index(Model, Ix) :-
     experience_state(Model, Gen, Count),
     atom_concat(lead1_tree_ix_, Model, Key),
     (   nb_current(Key, Ix0),
-        Ix0 = ix(Gen, C0, _, _, _, _, _, _, _),
+        Ix0 = ix(Gen, C0, _, _, _, _, _, _, _, _, _),
         C0 =< Count
     ->  (   C0 < Count
         ->  C1 is C0 + 1,
@@ -377,10 +380,33 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     Cls =.. [a|CLs],
     maplist(pm_array(Xs, Cap), Cs, PMl),
     PMs =.. [a|PMl],
-    pairs_values(Insts, Ts),
-    maplist([t(_, A, _), x(_, Masks), im(Masks, A)]>>true, Ts, Xs, IMl),
+    findall(L, ( between(1, NCells, J), arg(J, Attrs, VB), member(L-_, VB) ), Ls0),
+    sort(Ls0, Ls),
+    foldl([L, C0-[L-C0|T], C1-T]>>(C1 is C0 + 1), Ls, 1-Codes0, _-[]),
+    Codes = codes(Codes0),
+    maplist(instance_im(Codes, NCells), Insts, IMl),
     padded_array(IMl, Cap, IMs),
-    Ix = ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs).
+    nibble_ones(NCells, Ones),
+    Ix = ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs, Codes, Ones).
+
+instance_im(codes(Codes), NCells, _-t(P, A, _), im(A, Packed, P)) :-
+    packed(Codes, NCells, P, Packed).
+
+packed(Codes, NCells, P, Packed) :-
+    (   last(Codes, _-Max), Max > 15
+    ->  Packed = none
+    ;   numlist_or_empty(NCells, Js),
+        foldl(pack_cell(Codes, P), Js, 0, Packed)
+    ).
+
+pack_cell(Codes, P, J, X0, X) :-
+    arg(J, P, L),
+    memberchk(L-C, Codes),
+    X is X0 \/ (C << (4 * J)).
+
+nibble_ones(NCells, Ones) :-
+    numlist_or_empty(NCells, Js),
+    foldl([J, O0, O]>>(O is O0 \/ (1 << (4 * J))), Js, 0, Ones).
 
 class_array(Xs, Cap, C, Arr) :-
     findall(K, ( member(x(N, _), Xs), arg(C, N, K) ), Ks),
@@ -437,7 +463,9 @@ percept_masks(P, NCells, Masks) :-
     pairs_bits(Pairs, Masks).
 
 index_add(Ix, Id, P, A, N) :-
-    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Cls0, _, _),
+    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Cls0, _, _, Codes0, _),
+    add_codes(P, NCells, Codes0, Codes),
+    (   Codes == Codes0 -> true ; nb_setarg(10, Ix, Codes) ),
     Bit is 1 << Id,
     forall(between(1, NCells, J),
            ( arg(J, P, V), arg(J, Attrs, VB0), vb_add(VB0, V, Bit, VB),
@@ -463,12 +491,27 @@ index_add(Ix, Id, P, A, N) :-
     arg(8, Ix, PMs),
     percept_masks(P, NCells, Masks),
     arg(9, Ix, IMs),
-    nb_setarg(Id, IMs, im(Masks, A)),
+    arg(10, Ix, codes(CodeList)),
+    packed(CodeList, NCells, P, Packed),
+    nb_setarg(Id, IMs, im(A, Packed, P)),
     forall(between(1, NT, C),
            ( arg(C, N, K), mask_of(K, Masks, M),
              arg(C, Cls, CL), nb_setarg(Id, CL, K),
              arg(C, PMs, PM), nb_setarg(Id, PM, M) )),
     nb_setarg(2, Ix, Id).
+
+add_codes(P, NCells, codes(C0), Codes) :-
+    numlist_or_empty(NCells, Js),
+    foldl(add_code(P), Js, C0, C1),
+    Codes = codes(C1).
+
+add_code(P, J, C0, C) :-
+    arg(J, P, L),
+    (   memberchk(L-_, C0)
+    ->  C = C0
+    ;   length(C0, N), N1 is N + 1,
+        append(C0, [L-N1], C)
+    ).
 
 grow_arrays(Ix, Field, NT, Cap) :-
     arg(Field, Ix, Arrs),
@@ -490,7 +533,8 @@ vb_add([W-B|T], V, Bit, L) :-
                  *          THE SEARCH          *
                  *******************************/
 
-%   ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Mode, PM, IMs)
+%   ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Mode, PM, IMs,
+%       Ones)
 %     Classes  the cell's Class-Bits list; NotE e(NE1, ..., NEn), NEj the complement of
 %     the instances whose cell j equals their class; CL and PM the cell's class and
 %     predictive-mask arrays; St the mutable counter st(Nodes, Hits, NodesLeft,
@@ -525,13 +569,13 @@ leaf_mode(shallowest, frame) :- !.
 leaf_mode(_, paper).
 
 cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Ctx) :-
-    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs),
+    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs, _, Ones),
     arg(Cell, Nexts, Classes),
     arg(Cell, Cls, CL),
     arg(Cell, PMs, PM),
     not_predictive(NCells, Attrs, Classes, NotE),
     Ctx = ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Mode, PM,
-              IMs).
+              IMs, Ones).
 
 set_budget(St, Opts) :-
     B = Opts.node_budget,
@@ -703,7 +747,8 @@ expand(S, R, Ctx, Res) :-
     ->  (   open_before(S, Ctx, Open0)
         ->  Allowed = Open0
         ;   conflict_pruned(SC, Ctx, Pruned),
-            Allowed is ((1 << (NAttrs + 1)) - 2) /\ \ Pruned
+            arg(14, Ctx, Ones),
+            Allowed is (Ones \/ (1 << (4 * NAttrs))) /\ \ Pruned
         ),
         candidates_in(Allowed, S, SC, R, Ctx, Cands, 0, Open),
         arg(8, Ctx, Tag), arg(1, Ctx, Cell),
@@ -741,13 +786,13 @@ candidates(J, NAttrs, S, SC, R, Ctx, Cands) :-
     ).
 
 %   candidates_in(+Allowed, +S, +SC, +R, +Ctx, -Cands, +Open0, -Open): candidates/7 at
-%   R = 1 for the attributes in bitmask Allowed; Open adds those that were not ruled
-%   out (all children leaves, or a single value on S)
+%   R = 1 for the attributes in Allowed (attribute J at bit 4J); Open adds those that
+%   were not ruled out (all children leaves, or a single value on S)
 candidates_in(Allowed, S, SC, R, Ctx, Cands, Open0, Open) :-
     (   Allowed =:= 0
     ->  Cands = [], Open = Open0
-    ;   J is lsb(Allowed),
-        JBit is 1 << J,
+    ;   J is lsb(Allowed) >> 2,
+        JBit is 1 << (4 * J),
         arg(4, Ctx, Attrs),
         arg(J, Attrs, VB),
         (   split_children(VB, S, SC, R, Ctx, Children)
@@ -774,7 +819,8 @@ conflict_pruned(SC, Ctx, Pruned) :-
     arg(12, Ctx, PM),
     arg(13, Ctx, IMs),
     arg(2, Ctx, NAttrs),
-    conflict_pairs(Reps, PM, IMs, NAttrs, 0, Pruned).
+    arg(14, Ctx, Ones),
+    conflict_pairs(Reps, PM, IMs, NAttrs-Ones, 0, Pruned).
 
 conflict_pairs([], _, _, _, P, P).
 conflict_pairs([X|Xs], PM, IMs, NA, P0, P) :-
@@ -792,14 +838,27 @@ conflict_with(MX, IX, PM, IMs, NA, Y, P0, P) :-
     ;   P = P0
     ).
 
-%   the attributes on which two instances agree: cells with the same label, the action
-%   (none in a plain sample set, which has no action attribute)
-agree_mask(im(MX, AX), im(MY, AY), NA, A) :-
-    foldl(agree_label(MY), MX, 0, A0),
-    (   AX == AY, AX \== none -> A is A0 \/ (1 << NA) ; A = A0 ).
+%   the attributes on which two instances agree (attribute J at bit 4J): cells with the
+%   same label, found with a few operations on the packed percepts (a nibble is zero in
+%   their xor), and the action (none in a plain sample set, which has no action)
+agree_mask(im(AX, CX, PX), im(AY, CY, PY), NA-Ones, A) :-
+    (   CX \== none, CY \== none
+    ->  Z is CX xor CY,
+        T is Z \/ (Z >> 1) \/ (Z >> 2) \/ (Z >> 3),
+        A0 is Ones /\ \ T
+    ;   functor(PX, _, N),
+        agree_cells(1, N, PX, PY, 0, A0)
+    ),
+    (   AX == AY, AX \== none -> A is A0 \/ (1 << (4 * NA)) ; A = A0 ).
 
-agree_label(MY, V-BX, A0, A) :-
-    (   memberchk(V-BY, MY) -> A is A0 \/ (BX /\ BY) ; A = A0 ).
+agree_cells(J, N, PX, PY, A0, A) :-
+    (   J > N
+    ->  A = A0
+    ;   arg(J, PX, V), arg(J, PY, W),
+        ( V == W -> A1 is A0 \/ (1 << (4 * J)) ; A1 = A0 ),
+        J1 is J + 1,
+        agree_cells(J1, N, PX, PY, A1, A)
+    ).
 
 %   split_children(+VB, +S, +SC, +R, +Ctx, -Children): ch(V, Sv, Leaf, Bit) in value
 %   order; [] at once for an attribute with a single value on S; fails at R = 1 on the
