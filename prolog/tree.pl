@@ -119,7 +119,9 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %     - search(S): `paper` (default), `shallowest` or `shallowest_plain` (see the module
 %       header: `shallowest` adds the frame rule for leaves to `shallowest_plain`)
 %     - node_budget(N): most nodes a single tree's search may expand (default inf)
-%     - time_limit(Sec): most seconds a single tree's search may take (default inf)
+%     - time_limit(Sec): most seconds a single tree's search may take (default inf);
+%       checked at every node expansion, so a search stops within one node's work of
+%       its limit
 %     - shape(H, W): the percept's shape (recorded only)
 %     - memo_limit(N): forget the memo once it holds more than N entries (default 400000)
 %
