@@ -23,8 +23,8 @@ from typing import Sequence
 
 from lead1.errors import InputError, where
 
-#: search orders: the paper's, the shallowest tree, and the learner's ``consensus`` extension
-SEARCHES = ("paper", "shallowest", "consensus")
+#: search orders: the paper's, the shallowest tree (with the frame rule), and shallowest without it
+SEARCHES = ("paper", "shallowest", "shallowest_plain")
 
 # the options update_model/5 rebuilds with (learn_model/2 stores them too)
 _OPTIONS = ("( current_predicate(tree:model_option/3) -> "

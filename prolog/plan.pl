@@ -18,11 +18,13 @@ A wrong model invents a new percept at almost every step, so pruning duplicate p
 does not bound the search: the number of expanded nodes is capped as well.
 
 Unknown cells: a predicted percept may hold the atom `unknown` where a tree gives no
-prediction. Such a percept stays in the search (its known cells still carry information,
-and the trees may still predict from them), but `unknown` equals no label: an injected
-goal percept is reached only by a prediction that matches it cell for cell, and a learned
-goal test sees `unknown` as a label that is none of the vocabulary. A prediction that
-equals its parent percept (a move the model says is blocked) is not a new node.
+prediction. Such a percept is a dead end of the search (option `unknown(prune)`, the
+default): it is neither expanded nor a goal, since an unknown cell equals no label and
+plans through it are guesses; the agent acts, observes and learns instead. With a
+partial model, unknown cells also multiply along a path (copy leaves pass them on), so
+expanding them mostly fills the search with invented percepts. `unknown(keep)` expands
+them all the same (their known cells still carry information). A prediction that equals
+its parent percept (a move the model says is blocked) is not a new node.
 */
 
 :- meta_predicate plan(+, +, +, :, -).
@@ -38,6 +40,8 @@ equals its parent percept (a move the model says is blocked) is not a new node.
 %     - depth(D): depth limit (default 15, paper footnote 8)
 %     - node_cap(N): most nodes expanded (default 20000)
 %     - actions(As): the actions to try, in order (default up, down, left, right)
+%     - unknown(prune|keep): what to do with a predicted percept holding `unknown`
+%       cells (default prune: a dead end; see the module comment)
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
 %       tree:predict_percept(Model, Percept, Action, Next) (for tests)
 %
@@ -52,7 +56,10 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ->  Step = call(M:Succ)
     ;   Step = tree:predict_percept(Model)
     ),
-    goal_check(Goal, Model, Check),
+    option(unknown(Unknown), Options, prune),
+    must_be(oneof([prune, keep]), Unknown),
+    goal_check(Goal, Model, Check0),
+    Check = Check0/Unknown,
     trie_new(Seen),
     trie_insert(Seen, Start),
     catch(bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes),
@@ -68,6 +75,10 @@ goal_check(Goal, _, _) :-
 
 satisfies(equal(G), P) :- P == G.
 satisfies(learned(Model), P) :- goal:goal_holds(Model, P).
+
+%   usable(+Check, +Percept): Percept may be a node of the search.
+usable(_/keep, _) :- !.
+usable(_/prune, P) :- \+ memberchk(unknown, P).
 
 %   bfs(+Layer, +Depth, ...): Layer holds Percept-ReversedActions pairs at Depth.
 bfs([], _, _, _, _, _, _, _, N, none, [], N) :- !.
@@ -99,8 +110,9 @@ expand_layer([P-Rev|Layer], Actions, Step, Check, Seen, Cap, N0, N, Next, Found)
 expand_node([], _, _, _, _, _, Next, Next, none).
 expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
-    (   Q \== P, trie_insert(Seen, Q)
-    ->  (   satisfies(Check, Q)
+    (   Q \== P, trie_insert(Seen, Q), usable(Check, Q)
+    ->  Check = Goal/_,
+        (   satisfies(Goal, Q)
         ->  Next = Tail, Found = found([A|Rev])
         ;   Next = [Q-[A|Rev]|Next1],
             expand_node(As, P, Rev, Step, Check, Seen, Next1, Tail, Found)

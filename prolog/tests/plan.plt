@@ -52,4 +52,17 @@ test(depth_reported) :-
     plan(m, [0, 0], percept([1, 1]), [successor(toy)], R),
     assertion(R.depth == 2).
 
+%   A model that knows nothing past column 2: its predictions there are unknown.
+partial([R, C], A, Q) :-
+    toy([R, C], A, [R1, C1]),
+    (   C1 > 2 -> Q = [R1, unknown] ; Q = [R1, C1] ).
+
+test(unknown_percepts_are_dead_ends) :-
+    plan(m, [0, 0], percept([4, 0]), [successor(partial)], R),
+    assertion(R.status == none).
+
+test(unknown_percepts_kept_on_request) :-
+    plan(m, [0, 0], percept([1, 1]), [successor(partial), unknown(keep)], R),
+    assertion(R.status == found).
+
 :- end_tests(plan).
