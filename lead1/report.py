@@ -377,3 +377,49 @@ def write_report(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]
     out = Path(out_dir)
     write_text_atomic(out / "table.md", verdict_table(rows))
     return [out / "table.md", *plot_figures(rows, out)]
+
+
+# --- timings --------------------------------------------------------------------------
+
+def read_timings(path: str | os.PathLike) -> list[dict]:
+    """The trial timings ``lead1 reproduce`` appends (``{"task", "agent", "trial", "seed",
+    "epochs", "seconds"}`` a line); a missing file or a damaged line yields nothing."""
+    p = Path(path)
+    if not p.exists():
+        return []
+    out = []
+    for raw in p.read_text(encoding="utf-8").splitlines():
+        try:
+            t = json.loads(raw)
+            if isinstance(t, dict) and isinstance(t.get("seconds"), (int, float)):
+                out.append(t)
+        except json.JSONDecodeError:
+            continue
+    return out
+
+
+def timing_table(timings: Iterable[dict], rows: Iterable[dict] | None = None) -> str:
+    """timings.md: wall seconds per trial, per task and agent (mean and the slowest), and
+    the sum over all. Only trials present in ``rows`` count (when given); a trial timed
+    twice counts its last timing."""
+    present = None if rows is None else {(r["task"], r["agent"], r["trial"], r["seed"])
+                                         for r in rows}
+    last = {}
+    for t in timings:
+        key = (t.get("task"), t.get("agent"), t.get("trial"), t.get("seed"))
+        if present is None or key in present:
+            last[key] = t["seconds"]
+    by: dict[tuple[str, str], list[float]] = {}
+    for (task, agent, _, _), sec in last.items():
+        by.setdefault((task, agent), []).append(sec)
+    order = [*MAIN_AGENTS, SHALLOWEST]
+    keys = sorted(by, key=lambda k: (task_number(k[0]) or 99, k[0],
+                                     order.index(k[1]) if k[1] in order else 9, k[1]))
+    out = [f"Wall seconds per trial, in its worker process ({len(last)} trials timed, "
+           f"{sum(last.values()):.0f} s of trial time in all).", "",
+           "| task | agent | trials | s/trial | slowest |", "|---:|---|---:|---:|---:|"]
+    for task, agent in keys:
+        v = by[(task, agent)]
+        out.append(f"| {_task_cell(task)} | {AGENT_LABELS.get(agent, agent)} | {len(v)} | "
+                   f"{sum(v) / len(v):.1f} | {max(v):.1f} |")
+    return "\n".join(out) + "\n"

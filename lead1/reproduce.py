@@ -32,7 +32,8 @@ from queue import Empty
 from typing import Callable
 
 from lead1.errors import InputError, Lead1Error
-from lead1.report import SHALLOWEST, parse_results, read_results, write_report
+from lead1.report import (SHALLOWEST, parse_results, read_results, read_timings,
+                          timing_table, write_report, write_text_atomic)
 
 #: row-set label -> (registered agent name, agent params)
 RUNS: dict[str, tuple[str, dict]] = {
@@ -44,6 +45,8 @@ RUNS: dict[str, tuple[str, dict]] = {
 DEFAULT_AGENTS = ("lead1", SHALLOWEST, "adp", "qlearning")
 DEFAULT_TASKS = tuple(range(1, 11))
 RESULTS = "results.jsonl"
+#: wall seconds of every trial run, one JSON object a line (not part of the results)
+TIMINGS = "timings.jsonl"
 _FIELDS = ("task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
 
 
@@ -210,6 +213,12 @@ class _Appender:
         self.fh.flush()
         os.fsync(self.fh.fileno())
 
+    def add_timing(self, job: Job, seconds: float) -> None:
+        t = {"task": job.task, "agent": job.label, "trial": job.trial, "seed": job.seed,
+             "epochs": job.epochs, "seconds": round(seconds, 3)}
+        self.fh.write(json.dumps(t) + "\n")
+        self.fh.flush()
+
     def close(self) -> None:
         self.fh.close()
 
@@ -260,8 +269,9 @@ def _worker_init(epochs_queue) -> None:
 
 
 def _worker(job: Job):
-    """Runs in a worker: (job, rows, None) or (job, None, (error class, message, trace,
-    is a Lead1Error)). Finished epochs go to the parent as (job key, count), batched."""
+    """Runs in a worker: (job, rows, None, seconds) or (job, None, (error class, message,
+    trace, is a Lead1Error), seconds). Finished epochs go to the parent as (job key,
+    count), batched."""
     pending, last = 0, time.monotonic()
 
     def progress(n):
@@ -272,13 +282,14 @@ def _worker(job: Job):
             _EPOCHS_QUEUE.put((job.key, pending))
             pending, last = 0, now
 
+    t0 = time.perf_counter()
     try:
-        return job, run_job(job, progress), None
+        return job, run_job(job, progress), None, time.perf_counter() - t0
     except Exception as e:  # noqa: BLE001 - carried to the parent, re-raised there
         import traceback
 
         return job, None, (type(e).__name__, str(e), traceback.format_exc(),
-                           isinstance(e, Lead1Error))
+                           isinstance(e, Lead1Error)), time.perf_counter() - t0
 
 
 def _raise_failed(job: Job, err) -> None:
@@ -356,10 +367,11 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
             report_state()
 
     report_state(force=True)
-    writer = _Appender(results)
+    writer, timer = _Appender(results), _Appender(out / TIMINGS)
     try:
-        for job, rows in _run_all(todo, jobs, on_epochs):
+        for job, rows, seconds in _run_all(todo, jobs, on_epochs):
             writer.add(rows)
+            timer.add_timing(job, seconds)
             finished.add(job.key)
             in_flight.pop(job.key, None)
             done += 1
@@ -368,20 +380,26 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
             report_state(job, force=True)
     finally:
         writer.close()
+        timer.close()
     if report:
-        outcome.files = [results, *write_report(read_results(results), out)]
+        rows = read_results(results)
+        outcome.files = [results, *write_report(rows, out)]
+        write_text_atomic(out / "timings.md", timing_table(read_timings(out / TIMINGS), rows))
+        outcome.files.append(out / "timings.md")
     return outcome
 
 
 def _run_all(todo: list[Job], jobs: int, on_epochs: Callable[[tuple, int], None]):
-    """Yield (job, rows) as trials finish, calling ``on_epochs(job key, n)`` as epochs
+    """Yield (job, rows, seconds) as trials finish, calling ``on_epochs(job key, n)`` as epochs
     finish: in this process for ``jobs == 1``, else in a pool of spawned workers,
     terminated on Ctrl-C or on the first failure."""
     if not todo:
         return
     if jobs == 1:
         for job in todo:
-            yield job, run_job(job, lambda n, key=job.key: on_epochs(key, n))
+            t0 = time.perf_counter()
+            rows = run_job(job, lambda n, key=job.key: on_epochs(key, n))
+            yield job, rows, time.perf_counter() - t0
         return
     ctx = multiprocessing.get_context("spawn")
     queue = ctx.Queue()
@@ -399,7 +417,7 @@ def _run_all(todo: list[Job], jobs: int, on_epochs: Callable[[tuple, int], None]
         results = pool.imap_unordered(_worker, todo, chunksize=1)
         while True:
             try:
-                job, rows, err = results.next(timeout=TICK)
+                job, rows, err, seconds = results.next(timeout=TICK)
             except multiprocessing.TimeoutError:
                 drain()
                 continue
@@ -408,7 +426,7 @@ def _run_all(todo: list[Job], jobs: int, on_epochs: Callable[[tuple, int], None]
             drain()
             if err is not None:
                 _raise_failed(job, err)
-            yield job, rows
+            yield job, rows, seconds
         pool.close()
     except BaseException:
         pool.terminate()

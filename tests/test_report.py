@@ -141,3 +141,19 @@ def test_plot_command_missing_file_is_one_error(tmp_path):
                                   str(tmp_path)])
     assert r.exit_code == 1
     assert r.output.startswith("lead1: error: ") and r.output.count("\n") == 1
+
+
+def test_timing_table_counts_the_last_timing_of_trials_present():
+    timings = [dict(task="task02", agent="adp", trial=0, seed=0, epochs=3, seconds=s)
+               for s in (9.0, 1.0)]  # timed twice (a rerun): the last counts
+    timings += [dict(task="task02", agent="adp", trial=1, seed=1, epochs=3, seconds=2.0),
+                dict(task="task01", agent="lead1", trial=0, seed=0, epochs=3, seconds=4.0),
+                dict(task="task01", agent="lead1", trial=5, seed=5, epochs=3, seconds=99.0)]
+    rows = [dict(task=t["task"], agent=t["agent"], trial=t["trial"], seed=t["seed"])
+            for t in timings[:4]]  # trial 5 of task01 is not in the results
+    assert report.timing_table(timings, rows) == (
+        "Wall seconds per trial, in its worker process (3 trials timed, 7 s of trial time "
+        "in all).\n\n"
+        "| task | agent | trials | s/trial | slowest |\n|---:|---|---:|---:|---:|\n"
+        "| 1 | LEAD1 | 1 | 4.0 | 4.0 |\n"
+        "| 2 | ADP | 2 | 1.5 | 2.0 |\n")

@@ -87,7 +87,10 @@ def test_real_tiny_run_in_parallel_writes_every_file(tmp_path):
         block = [json.loads(x) for x in lines[i:i + 3]]
         assert len(_keys(block)) == 1 and [r["epoch"] for r in block] == [0, 1, 2]
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["fig8.png", "results.jsonl", "table.md", "task-01.png", "task-02.png"]
+    assert names == ["fig8.png", "results.jsonl", "table.md", "task-01.png", "task-02.png",
+                     "timings.jsonl", "timings.md"]
+    timed = [json.loads(x) for x in (tmp_path / "timings.jsonl").read_text().splitlines()]
+    assert {(t["task"], t["agent"], t["trial"], t["seed"]) for t in timed} == _keys(rows)
     for n in ("fig8.png", "task-01.png", "task-02.png"):
         _assert_png(tmp_path / n)
     first = (tmp_path / "table.md").read_text().splitlines()[0]
