@@ -52,7 +52,7 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     epochs = 100 if args.quick else None
-    console = Console()
+    console = Console(width=200)
     table = Table(title="LEAD1 agent (seed %d)" % args.seed)
     for col in ("task", "search", "epochs", "steps", "wall s", "steps/s", "median plan ms",
                 "capped/plans", "trees rebuilt/epoch", "last-50 ratio", "s per 500 epochs"):

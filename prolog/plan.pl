@@ -1,7 +1,8 @@
 /*  LEAD1 planner: breadth-first search over a world model's predictions.
 */
 :- module(plan,
-          [ plan/5                      % +Model, +Start, +Goal, +Options, -Result
+          [ plan/5,                     % +Model, +Start, +Goal, +Options, -Result
+            compiled_predict/4          % +Model, +Percept, +Action, -Next
           ]).
 :- use_module(library(lists)).
 :- use_module(library(option)).
@@ -25,6 +26,12 @@ partial model, unknown cells also multiply along a path (copy leaves pass them o
 expanding them mostly fills the search with invented percepts. `unknown(keep)` expands
 them all the same (their known cells still carry information). A prediction that equals
 its parent percept (a move the model says is blocked) is not a new node.
+
+Speed: a search predicts thousands of whole percepts from the same trees, and fetching a
+tree term from the database copies it at every call. So the model's trees are compiled,
+once per distinct set of trees, into a single clause per model that computes the whole
+next percept (compiled_predict/4): each tree becomes nested if-then-else goals on
+arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 */
 
 :- meta_predicate plan(+, +, +, :, -).
@@ -54,7 +61,8 @@ plan(Model, Start, Goal, M:Options, Result) :-
     option(actions(Actions), Options, [up, down, left, right]),
     (   option(successor(Succ), Options)
     ->  Step = call(M:Succ)
-    ;   Step = tree:predict_percept(Model)
+    ;   ensure_compiled(Model, Start),
+        Step = compiled_step(Model)
     ),
     option(unknown(Unknown), Options, prune),
     must_be(oneof([prune, keep]), Unknown),
@@ -119,3 +127,63 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
         )
     ;   expand_node(As, P, Rev, Step, Check, Seen, Next, Tail, Found)
     ).
+
+
+                 /*******************************
+                 *     COMPILED PREDICTION      *
+                 *******************************/
+
+:- dynamic
+    compiled_hash/2,                    % Model, variant_sha1 of its trees
+    compiled_percept/4.                 % Model, PerceptCompound, Action, NextList
+
+%!  compiled_predict(+Model, +Percept:list, +Action, -Next:list) is det.
+%
+%   tree:predict_percept/4 through the compiled trees (compiled now if the trees changed).
+compiled_predict(Model, Percept, Action, Next) :-
+    ensure_compiled(Model, Percept),
+    compiled_step(Model, Percept, Action, Next).
+
+compiled_step(Model, Percept, Action, Next) :-
+    PT =.. [p|Percept],
+    compiled_percept(Model, PT, Action, Next), !.
+
+%   ensure_compiled(+Model, +Percept): the compiled clause matches Model's current trees.
+ensure_compiled(Model, Percept) :-
+    length(Percept, N),
+    findall(C-T, tree:model_tree(Model, C, T), CTs),
+    variant_sha1(N-CTs, Hash),
+    (   compiled_hash(Model, Hash)
+    ->  true
+    ;   retractall(compiled_percept(Model, _, _, _)),
+        retractall(compiled_hash(Model, _)),
+        numlist(1, N, Cells),
+        maplist(cell_goal(CTs, PT, A), Cells, Next, Goals),
+        list_conj(Goals, Body),
+        assertz((compiled_percept(Model, PT, A, Next) :- Body)),
+        assertz(compiled_hash(Model, Hash))
+    ).
+
+cell_goal(CTs, PT, A, Cell, V, Goal) :-
+    (   memberchk(Cell-T, CTs)
+    ->  tree_goal(T, PT, A, V, Goal)
+    ;   Goal = (V = unknown)
+    ).
+
+%   tree_goal(+Tree, ?PT, ?A, ?V, -Goal): Goal binds V as tree:tree_prediction/4 would.
+tree_goal(leaf(class(L)), _, _, V, V = L).
+tree_goal(leaf(copy(J)), PT, _, V, arg(J, PT, V)).
+tree_goal(split(Attr, Bs, O), PT, A, V, (Get, Switch)) :-
+    (   Attr = cell(J) -> Get = arg(J, PT, X) ; Get = (X = A) ),
+    branches_goal(Bs, O, X, PT, A, V, Switch).
+
+branches_goal([], none, _, _, _, V, V = unknown) :- !.
+branches_goal([], O, _, PT, A, V, G) :-
+    tree_goal(O, PT, A, V, G).
+branches_goal([Val-Sub|Bs], O, X, PT, A, V, (X == Val -> G ; Rest)) :-
+    tree_goal(Sub, PT, A, V, G),
+    branches_goal(Bs, O, X, PT, A, V, Rest).
+
+list_conj([], true).
+list_conj([G], G) :- !.
+list_conj([G|Gs], (G, C)) :- list_conj(Gs, C).

@@ -1,0 +1,74 @@
+"""The planner on learned models: compiled prediction and shortest plans in true worlds."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lead1.model import WorldModel
+from lead1.planner import plan
+from lead1.world import ACTIONS, World, random_layout
+
+
+def walks(seed, layouts, steps, size):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(layouts):
+        w = World(random_layout(rng, size, 0.3))
+        cells = w.passable_cells()
+        pos = cells[int(rng.integers(len(cells)))]
+        for _ in range(steps):
+            a = ACTIONS[int(rng.integers(4))]
+            nxt = w.step(pos, a)
+            out.append((w.percept(pos), a, w.percept(nxt)))
+            pos = nxt
+    return out
+
+
+@pytest.mark.parametrize("search", ["paper", "shallowest"])
+def test_compiled_prediction_equals_tree_prediction(prolog, search):
+    model = WorldModel(f"plan_cmp_{search}", (5, 5), search=search)
+    for t in walks(1, 3, 120, (5, 5)):
+        model.add(*t)
+    model.learn()
+    probe = walks(9, 3, 60, (5, 5))
+    for p, a, _ in probe:
+        trees = prolog.query_once("tree:predict_percept(M, P, A, N)",
+                                  {"M": model.name, "P": list(p), "A": a})["N"]
+        compiled = prolog.query_once("plan:compiled_predict(M, P, A, N)",
+                                     {"M": model.name, "P": list(p), "A": a})["N"]
+        assert compiled == trees
+    # a rebuilt tree is recompiled: unknown percepts change the trees, and so the answers
+    model.update(*probe[0])
+    p, a, _ = probe[1]
+    assert (prolog.query_once("plan:compiled_predict(M, P, A, N)",
+                              {"M": model.name, "P": list(p), "A": a})["N"]
+            == prolog.query_once("tree:predict_percept(M, P, A, N)",
+                                 {"M": model.name, "P": list(p), "A": a})["N"])
+    model.clear()
+
+
+def test_plans_are_shortest_in_unseen_worlds(prolog):
+    """With a right model (shallowest, 1500 walks), BFS plans are the true shortest paths."""
+    model = WorldModel("plan_opt", (5, 5), search="shallowest")
+    for t in walks(2, 4, 375, (5, 5)):
+        model.add(*t)
+    model.learn()
+    rng = np.random.default_rng(7)
+    checked = 0
+    for _ in range(10):
+        w = World(random_layout(rng, (5, 5), 0.3))
+        cells = w.passable_cells()
+        start, goal = (cells[int(i)] for i in rng.choice(len(cells), 2, replace=False))
+        best = w.shortest_path_length(start, {goal})
+        if best is None or w.percept(start) == w.percept(goal):
+            continue
+        r = plan(model.name, w.percept(start), w.percept(goal))
+        assert r["status"] == "found"
+        assert len(r["actions"]) == best
+        pos = start
+        for a in r["actions"]:
+            pos = w.step(pos, a)
+        assert w.percept(pos) == w.percept(goal)
+        checked += 1
+    assert checked >= 5
+    model.clear()
