@@ -121,6 +121,10 @@ def test_write_report_writes_table_and_valid_pngs(tmp_path, rows):
         if f.suffix == ".png":
             _assert_png(f)
     assert sorted(p.name for p in tmp_path.iterdir()) == names  # no temporary files left
+    # modes as for any file written here (mkstemp's private 0600 is not kept)
+    probe = tmp_path / "probe"
+    probe.write_text("")
+    assert {f.stat().st_mode & 0o777 for f in files} == {probe.stat().st_mode & 0o777}
 
 
 def test_plot_command(tmp_path, root):
