@@ -10,27 +10,13 @@ from click.testing import CliRunner
 from lead1.agents.lead1 import Lead1Agent, Lead1Config
 from lead1.errors import InputError
 from lead1.tasks import load_task
-from lead1.world import ACTIONS, World, random_layout
+from lead1.walks import random_walks
+from lead1.world import ACTIONS
 
 
 def solved(rows, last=50):
     tail = rows[-last:]
     return sum(r["actions"] for r in tail) <= 1.5 * sum(r["optimal"] for r in tail)
-
-
-def random_walk_transitions(seed, worlds, steps_per_world, size=(5, 5)):
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(worlds):
-        world = World(random_layout(rng, size, 0.3))
-        cells = world.passable_cells()
-        pos = cells[int(rng.integers(len(cells)))]
-        for _ in range(steps_per_world):
-            a = ACTIONS[int(rng.integers(4))]
-            nxt = world.step(pos, a)
-            out.append((world.percept(pos), a, world.percept(nxt)))
-            pos = nxt
-    return out
 
 
 def test_optimal_on_task1(prolog):
@@ -51,7 +37,7 @@ def test_zero_shot_transfer_to_fresh_variable_worlds(prolog, tmp_path):
     from lead1.model import WorldModel
 
     model = WorldModel("transfer_src", (5, 5), search="shallowest")
-    for p, a, n in random_walk_transitions(seed=3, worlds=4, steps_per_world=400):
+    for p, a, n in random_walks(np.random.default_rng(3), (5, 5), 1600, 4):
         model.add(p, a, n)
     model.learn()
     path = tmp_path / "walks.pl"

@@ -6,31 +6,17 @@ import pytest
 
 from lead1.model import WorldModel
 from lead1.planner import plan
-from lead1.world import ACTIONS, World, random_layout
-
-
-def walks(seed, layouts, steps, size):
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(layouts):
-        w = World(random_layout(rng, size, 0.3))
-        cells = w.passable_cells()
-        pos = cells[int(rng.integers(len(cells)))]
-        for _ in range(steps):
-            a = ACTIONS[int(rng.integers(4))]
-            nxt = w.step(pos, a)
-            out.append((w.percept(pos), a, w.percept(nxt)))
-            pos = nxt
-    return out
+from lead1.walks import random_walks
+from lead1.world import World, random_layout
 
 
 @pytest.mark.parametrize("search", ["paper", "shallowest"])
 def test_compiled_prediction_equals_tree_prediction(prolog, search):
     model = WorldModel(f"plan_cmp_{search}", (5, 5), search=search)
-    for t in walks(1, 3, 120, (5, 5)):
+    for t in random_walks(np.random.default_rng(1), (5, 5), 360, 3):
         model.add(*t)
     model.learn()
-    probe = walks(9, 3, 60, (5, 5))
+    probe = random_walks(np.random.default_rng(9), (5, 5), 180, 3)
     for p, a, _ in probe:
         trees = prolog.query_once("tree:predict_percept(M, P, A, N)",
                                   {"M": model.name, "P": list(p), "A": a})["N"]
@@ -50,7 +36,7 @@ def test_compiled_prediction_equals_tree_prediction(prolog, search):
 def test_plans_are_shortest_in_unseen_worlds(prolog):
     """With a right model (shallowest, 1500 walks), BFS plans are the true shortest paths."""
     model = WorldModel("plan_opt", (5, 5), search="shallowest")
-    for t in walks(2, 4, 375, (5, 5)):
+    for t in random_walks(np.random.default_rng(2), (5, 5), 1500, 4):
         model.add(*t)
     model.learn()
     rng = np.random.default_rng(7)
