@@ -110,6 +110,12 @@ def test_cli_run_lead1_with_model_out_and_in(prolog, tmp_path):
     rows = [json.loads(s) for s in out2.read_text().splitlines()]
     assert len(rows) == 5 and {r["agent"] for r in rows} == {"lead1"}
     assert all(r["seed"] == 4 for r in rows)
+    res = runner.invoke(main, ["run", "3", "--agent", "lead1", "--epochs", "2",
+                               "--model-in", str(m)])
+    assert res.exit_code == 1
+    assert "a model of 5x5 percepts, but this task's view is 7x7" in res.output
+    res = runner.invoke(main, ["run", "3", "--agent", "adp", "--search", "paper"])
+    assert res.exit_code == 1 and "only for --agent lead1" in res.output
 
 
 def test_model_in_carries_trees_and_experience(prolog, tmp_path):

@@ -161,6 +161,10 @@ class Lead1Agent(Agent):
         self.goaltest = self._GoalTest(self._name, self.shape)
         if self._model_in is not None:
             self.model.load(self._model_in)
+            if tuple(self.model.shape) != self.shape:
+                raise InputError(f"{self._model_in}: a model of {self.model.shape[0]}x"
+                                 f"{self.model.shape[1]} percepts, but this task's view is "
+                                 f"{self.shape[0]}x{self.shape[1]}")
             sidecar = experience_path(self._model_in)
             if sidecar.is_file():
                 self.model.load_experience(sidecar)
