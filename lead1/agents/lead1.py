@@ -122,9 +122,6 @@ class Lead1Agent(Agent):
     name = "lead1"
 
     def __init__(self, task, rng, *, model_in=None, trace: IO[str] | None = None, **params):
-        from lead1.goaltest import GoalTest
-        from lead1.model import WorldModel
-
         self.config = Lead1Config.from_params(params)
         self.rng = rng
         self.task = task
@@ -132,11 +129,9 @@ class Lead1Agent(Agent):
         self.shape = None
         self.model = None
         self.goaltest = None
-        self._WorldModel, self._GoalTest = WorldModel, GoalTest
         self._model_in = model_in
         self.trace = trace
         self.goal_percept: Percept | None = None
-        self._last_plan_status = None
         self.plan_seconds: list[float] = []    # wall time of every planner call
         # plans that found nothing since the model or goal test last changed
         self._failed_plans: set = set()
@@ -148,6 +143,9 @@ class Lead1Agent(Agent):
     # --- the parts -----------------------------------------------------------------
 
     def _ensure_model(self, shape):
+        from lead1.goaltest import GoalTest
+        from lead1.model import WorldModel
+
         if self.model is not None:
             if tuple(shape) != self.shape:
                 raise InputError(f"lead1 agent: percept shape {tuple(shape)} differs from the "
@@ -155,10 +153,10 @@ class Lead1Agent(Agent):
             return
         self.shape = tuple(shape)
         c = self.config
-        self.model = self._WorldModel(self._name, self.shape, max_depth=c.max_depth,
+        self.model = WorldModel(self._name, self.shape, max_depth=c.max_depth,
                                       search=c.search, node_budget=c.node_budget or None,
                                       time_limit=c.time_limit or None)
-        self.goaltest = self._GoalTest(self._name, self.shape)
+        self.goaltest = GoalTest(self._name, self.shape)
         if self._model_in is not None:
             self.model.load(self._model_in)
             if tuple(self.model.shape) != self.shape:
@@ -198,7 +196,6 @@ class Lead1Agent(Agent):
             self.counters["plans_capped"] += 1
         if result["status"] == "found":
             self.counters["plans_found"] += 1
-        self._last_plan_status = result["status"]
         if result["status"] != "found":
             self._failed_plans.add(key)
         return list(result["actions"])
