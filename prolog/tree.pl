@@ -77,7 +77,14 @@ is memoised (the DL8.5 / MurTree idea) in memo/5 facts that live as long as the
 experience does: instances never change, so a subset that does not contain a new
 instance keeps its answer across rebuilds, and a subset that had no tree within a depth
 still has none when an instance is added (trees restrict), so the failure of S \ {new}
-answers S. Nodes expanded and cache hits are counted per tree.
+answers S, where \ {new} is every instance added since the cell was last built
+(cell_built/3). Rebuilds after an update reuse more than answers (node_kids/7): the
+ranking of a node at depth R >= 2 is kept per path of tests from the root, and the next
+rebuild's node at that path (the same tests on more instances) recomputes only the
+children the added instances reach, and the utility only of the attributes whose
+changed children changed their leaf or classes; attributes that failed there are left
+out (they fail on every superset). Nodes expanded and cache hits are counted per tree
+(these counts, not the trees, depend on what was reused).
 */
 
 :- dynamic
@@ -88,6 +95,9 @@ answers S. Nodes expanded and cache hits are counted per tree.
     model_total/3,                      % Model, Key, Count (cumulative)
     memo/5,                             % Tag, Cell, R, Subset, Result
     memo_open/4,                        % Tag, Cell, Subset, Attrs (see expand/4)
+    cell_built/3,                       % Tag, Cell, Count of instances at its last build
+    state_key/2,                        % Tag, Key of a split state (see node_kids/7)
+    path_failed/4,                      % Key, R, Subset, Attrs (see record_failed/4)
     memo_gen/3.                         % Model, Tag, Generation
 
 %!  model_tree(?Model, ?Cell, ?Tree) is nondet.
@@ -149,6 +159,8 @@ numlist_or_empty(N, L) :-
 
 learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
     learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome),
+    arg(2, Ix, Count),
+    set_cell_built(Tag, Cell, Count),
     store_outcome(Outcome, Model, Cell, Opts).
 
 store_outcome(tree(T), Model, Cell, _) :-
@@ -192,11 +204,25 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
                 Rebuilt),
         forall(member(Cell, Rebuilt),
                ( retractall(model_tree(Model, Cell, _)),
-                 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Out),
+                 new_since_built(Tag, Cell, Id, NewBit, Delta),
+                 learn_cell(Ix, Tag, Cell, Opts, Delta, St, Out),
+                 set_cell_built(Tag, Cell, Id),
                  store_outcome(Out, Model, Cell, Opts) ))
     ),
     get_time(T1),
     record_stats(Model, update, Rebuilt, St, T1-T0).
+
+%   the instances added since Cell was last built (at least the new one, Id): the memo
+%   holds the answers for the subsets without them (see solve/4)
+new_since_built(Tag, Cell, Id, NewBit, Delta) :-
+    (   cell_built(Tag, Cell, C0), C0 < Id
+    ->  Delta is ((1 << (Id + 1)) - 1) xor ((1 << (C0 + 1)) - 1)
+    ;   Delta = NewBit
+    ).
+
+set_cell_built(Tag, Cell, Count) :-
+    retractall(cell_built(Tag, Cell, _)),
+    assertz(cell_built(Tag, Cell, Count)).
 
 store_options(Model, Options) :-
     defaults(Defs),
@@ -269,6 +295,10 @@ clear_memo(Model) :-
 
 forget_memo(Tag) :-
     retractall(memo(Tag, _, _, _, _)),
+    retractall(cell_built(Tag, _, _)),
+    forall(retract(state_key(Tag, Key)),
+           ( forall(recorded(Key, _, Ref), erase(Ref)),
+             retractall(path_failed(Key, _, _, _)) )),
     retractall(memo_open(Tag, _, _, _)).
 
 %!  clear_model(+Model:atom) is det.
@@ -331,7 +361,7 @@ model_stats(Model, Stats) :-
                  *           THE INDEX          *
                  *******************************/
 
-%   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs, Codes, Ones)
+%   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs, Codes, Ones, NEs)
 %     Attrs  a(VB1, ..., VBm): VBj the sorted list of Value-Bits of attribute j
 %            (cells 1..n, the action n+1)
 %     Nexts  a(NB1, ..., NBt): NBc the sorted list of Class-Bits of target cell c
@@ -344,13 +374,16 @@ model_stats(Model, Stats) :-
 %            label's code, or `none` once a model has more than 15 labels
 %     Codes  codes(Label-Code pairs), codes 1, 2, ... in order of appearance
 %     Ones   the integer with bit 4j set for every cell j (the "nibble" positions)
+%     NEs    a(X1, ..., Xt): Xc = 0 or ne(Count, NotE), the NotE of target cell c (see
+%            cell_ctx/7) for instances 1..Count, brought up to date when used
 
 model_index(Model, Ix) :-
     experience_state(Model, Gen, Count),
     atom_concat(lead1_tree_ix_, Model, Key),
     (   nb_current(Key, Ix0),
-        Ix0 = ix(Gen, C0, _, _, _, _, _, _, _, _, _),
-        C0 =< Count
+        Ix0 = ix(Gen, C0, NC0, _, _, _, _, _, _, _, _, _),
+        C0 =< Count,
+        experience_width(Model, NC0)
     ->  (   C0 < Count
         ->  C1 is C0 + 1,
             forall(between(C1, Count, Id),
@@ -389,7 +422,9 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     maplist(instance_im(Codes, NCells), Insts, IMl),
     padded_array(IMl, Cap, IMs),
     nibble_ones(NCells, Ones),
-    Ix = ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs, Codes, Ones).
+    length(NEl, NTargets), maplist(=(0), NEl),
+    NEs =.. [a|NEl],
+    Ix = ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs, Codes, Ones, NEs).
 
 instance_im(codes(Codes), NCells, _-t(P, A, _), im(A, Packed, P)) :-
     packed(Codes, NCells, P, Packed).
@@ -465,7 +500,7 @@ percept_masks(P, NCells, Masks) :-
     pairs_bits(Pairs, Masks).
 
 index_add(Ix, Id, P, A, N) :-
-    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Cls0, _, _, Codes0, _),
+    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Cls0, _, _, Codes0, _, _),
     add_codes(P, NCells, Codes0, Codes),
     (   Codes == Codes0 -> true ; nb_setarg(10, Ix, Codes) ),
     Bit is 1 << Id,
@@ -548,6 +583,7 @@ vb_add([W-B|T], V, Bit, L) :-
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
     leaf_mode(Opts.search, Mode),
     cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Ctx),
+    nb_setarg(15, Ctx, Opts.max_depth),
     arg(2, Ix, Count),
     All is (1 << (Count + 1)) - 2,
     (   Count =:= 0
@@ -571,13 +607,25 @@ leaf_mode(shallowest, frame) :- !.
 leaf_mode(_, paper).
 
 cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Ctx) :-
-    Ix = ix(_, _, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs, _, Ones),
+    Ix = ix(_, Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs, _, Ones, NEs),
     arg(Cell, Nexts, Classes),
     arg(Cell, Cls, CL),
     arg(Cell, PMs, PM),
-    not_predictive(NCells, Attrs, Classes, NotE),
+    arg(Cell, NEs, NE0),
+    (   NE0 = ne(Count, NotE)
+    ->  true
+    ;   NE0 = ne(C0, NotE0)
+    ->  C1 is C0 + 1,
+        NotE0 =.. [e|NEl0],
+        new_predictive(C1, Count, NCells, PM, Clear),
+        maplist(clear_bits, NEl0, Clear, NEl),
+        NotE =.. [e|NEl],
+        nb_setarg(Cell, NEs, ne(Count, NotE))
+    ;   not_predictive(NCells, Attrs, Classes, NotE),
+        nb_setarg(Cell, NEs, ne(Count, NotE))
+    ),
     Ctx = ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Mode, PM,
-              IMs, Ones).
+              IMs, Ones, 2).
 
 set_budget(St, Opts) :-
     B = Opts.node_budget,
@@ -588,7 +636,7 @@ set_budget(St, Opts) :-
     nb_setarg(4, St, D).
 
 search_root(paper, S, Max, Ctx, Res) :-
-    solve(S, Max, Ctx, Res).
+    solve(S, Max, [], Ctx, Res).
 search_root(shallowest, S, Max, Ctx, Res) :-
     shallowest(1, Max, S, Ctx, Res).
 search_root(shallowest_plain, S, Max, Ctx, Res) :-
@@ -597,13 +645,34 @@ search_root(shallowest_plain, S, Max, Ctx, Res) :-
 shallowest(L, Max, S, Ctx, Res) :-
     (   L > Max
     ->  Res = fail
-    ;   solve(S, L, Ctx, Res0),
+    ;   solve(S, L, [], Ctx, Res0),
         (   Res0 == fail
         ->  L1 is L + 1,
             shallowest(L1, Max, S, Ctx, Res)
         ;   Res = Res0
         )
     ).
+
+%   new_predictive(+I, +Count, +NCells, +PM, -Clear): Clear lists, for every cell j, the
+%   bits of the instances I..Count whose cell j equals their class (PM's masks)
+new_predictive(I, Count, NCells, PM, Clear) :-
+    length(Z, NCells), maplist(=(0), Z),
+    Clear0 =.. [c|Z],
+    forall(between(I, Count, K),
+           ( arg(K, PM, M), KBit is 1 << K,
+             forall(mask_member(M, J),
+                    ( arg(J, Clear0, C0), C1 is C0 \/ KBit, nb_setarg(J, Clear0, C1) )) )),
+    Clear0 =.. [c|Clear].
+
+mask_member(M, J) :-
+    M =\= 0,
+    J0 is lsb(M),
+    (   J = J0
+    ;   M1 is M xor (1 << J0),
+        mask_member(M1, J)
+    ).
+
+clear_bits(NE0, C, NE) :- NE is NE0 /\ \ C.
 
 not_predictive(NCells, Attrs, Classes, NotE) :-
     numlist_or_empty(NCells, Js),
@@ -629,22 +698,20 @@ node_classes([K-B|T], S, Bit, SC) :-
     ),
     node_classes(T, S, Bit1, SC1).
 
-%   child_leaf(+S, +SC, +Ctx, -Leaf, -Bit): Leaf is class(K) (Bit its class bit),
-%   copy(J) or node (Bit 0)
-child_leaf(S, SC, Ctx, Leaf, Bit) :-
+%   child_leaf(+S, +SC, +Ctx, -Leaf, -CM): Leaf is class(K) (CM its class bit), copy(J)
+%   or node (CM 0: their class masks are found by utility/4 when needed)
+child_leaf(S, SC, Ctx, Leaf, CM) :-
     arg(7, Ctx, CL),
     I0 is lsb(S),
     arg(I0, CL, K0),
     memberchk(c(K0, B0, Bit0), SC),
     (   arg(11, Ctx, frame), own_predictive(S, Ctx, J)
-    ->  Leaf = copy(J), Bit = 0
+    ->  Leaf = copy(J), CM = 0
     ;   S /\ B0 =:= S
-    ->  Leaf = class(K0), Bit = Bit0
-    ;   Bit = 0,
-        (   predictive(S, I0, Ctx, J)
-        ->  Leaf = copy(J)
-        ;   Leaf = node
-        )
+    ->  Leaf = class(K0), CM = Bit0
+    ;   predictive(S, I0, Ctx, J)
+    ->  Leaf = copy(J), CM = 0
+    ;   Leaf = node, CM = 0
     ).
 
 own_predictive(S, Ctx, Cell) :-
@@ -690,9 +757,9 @@ first_predictive(Cand, S, NotE, J) :-
         first_predictive(Cand1, S, NotE, J)
     ).
 
-%   solve(+S, +R, +Ctx, -Res): S a non-leaf subset, R the remaining depth;
-%   Res is tree(T) or fail
-solve(S, R, Ctx, Res) :-
+%   solve(+S, +R, +Path, +Ctx, -Res): S a non-leaf subset, R the remaining depth, Path
+%   the tests from the root to it (J-V pairs, the last first); Res is tree(T) or fail
+solve(S, R, Path, Ctx, Res) :-
     (   R =:= 0
     ->  Res = fail
     ;   arg(8, Ctx, Tag), arg(1, Ctx, Cell),
@@ -701,17 +768,17 @@ solve(S, R, Ctx, Res) :-
         ;   inherited_failure(S, R, Ctx)
         ->  hit(Ctx), Res = fail,
             assertz(memo(Tag, Cell, R, S, fail))
-        ;   expand(S, R, Ctx, Res),
+        ;   expand(S, R, Path, Ctx, Res),
             assertz(memo(Tag, Cell, R, S, Res))
         )
     ).
 
 %   an update's new instance X: S \ {X} had no tree within R, so S has none
 inherited_failure(S, R, Ctx) :-
-    arg(10, Ctx, NewBit),
-    NewBit =\= 0,
-    S /\ NewBit =\= 0,
-    S0 is S xor NewBit,
+    arg(10, Ctx, Delta),
+    Delta =\= 0,
+    S /\ Delta =\= 0,
+    S0 is S /\ \ Delta,
     arg(8, Ctx, Tag), arg(1, Ctx, Cell),
     memo(Tag, Cell, R0, S0, fail),
     R0 >= R,
@@ -740,7 +807,7 @@ tick(Ctx) :-
 %   attribute with a non-leaf child on S has one on every superset of S (impure and
 %   non-predictive stays so), as has one pruned by a conflicting pair, so an update's
 %   S + {new} need only try the attributes still open on S.
-expand(S, R, Ctx, Res) :-
+expand(S, R, Path, Ctx, Res) :-
     tick(Ctx),
     arg(5, Ctx, Classes),
     node_classes(Classes, S, 1, SC),
@@ -755,37 +822,298 @@ expand(S, R, Ctx, Res) :-
         candidates_in(Allowed, S, SC, R, Ctx, Cands, 0, Open),
         arg(8, Ctx, Tag), arg(1, Ctx, Cell),
         assertz(memo_open(Tag, Cell, S, Open))
-    ;   candidates(1, NAttrs, S, SC, R, Ctx, Cands)
+    ;   node_kids(S, SC, Path, R, Ctx, Cands, Key)
     ),
     keysort(Cands, Ordered),
     R1 is R - 1,
-    try_candidates(Ordered, R1, Ctx, Res).
+    try_candidates(Ordered, S, R1, Path, Ctx, Res, 0, Failed),
+    (   R > 1, Failed =\= 0, Key \== none
+    ->  record_failed(Key, R, S, Failed)
+    ;   true
+    ).
+
+%   record_failed(+Key, +R, +S, +Failed): the attributes of Failed (attribute J at bit
+%   J) have no tree within R on S, so none on any superset of S at the same tests
+%   (a non-leaf child that fails only grows): node_kids/7 leaves them out there
+record_failed(Key, R, S, Failed) :-
+    (   retract(path_failed(Key, R, _, F0)) -> true ; F0 = 0 ),
+    F is F0 \/ Failed,
+    assertz(path_failed(Key, R, S, F)).
+
+%   the attributes known to fail on S at depth R or more (Skip), and those known to
+%   fail at the most depth the path can have (Drop: their children are not needed)
+path_skip(Key, S, R, MaxR, Skip, Drop) :-
+    (   Key == none
+    ->  Skip = 0, Drop = 0
+    ;   aggregate_all(bag(R0-F), ( path_failed(Key, R0, Sf, F), Sf /\ \ S =:= 0 ), RFs),
+        foldl(failed_from(R), RFs, 0, Skip),
+        foldl(failed_from(MaxR), RFs, 0, Drop)
+    ).
+
+failed_from(R, R0-F, A0, A) :-
+    (   R0 >= R -> A is A0 \/ F ; A = A0 ).
 
 open_before(S, Ctx, Open) :-
-    arg(10, Ctx, NewBit),
-    NewBit =\= 0,
-    S /\ NewBit =\= 0,
-    S0 is S xor NewBit,
+    arg(10, Ctx, Delta),
+    Delta =\= 0,
+    S /\ Delta =\= 0,
+    S0 is S /\ \ Delta,
     arg(8, Ctx, Tag), arg(1, Ctx, Cell),
     memo_open(Tag, Cell, S0, Open),
     !.
 
-candidates(J, NAttrs, S, SC, R, Ctx, Cands) :-
-    (   J > NAttrs
-    ->  Cands = []
-    ;   arg(4, Ctx, Attrs),
-        arg(J, Attrs, VB),
-        (   split_children(VB, S, SC, R, Ctx, Children),
-            Children = [_, _|_]
-        ->  aggregate_other(Children, Branches, Other),
-            utility(Branches, Other, SC, U),
-            NU is -U,
-            Cands = [NU-cand(J, Branches, Other)|Cands1]
-        ;   Cands = Cands1
-        ),
-        J1 is J + 1,
-        candidates(J1, NAttrs, S, SC, R, Ctx, Cands1)
+%   node_kids(+S, +SC, +Path, +R, +Ctx, -Cands, -Key): the candidates NU-cand(J,
+%   Branches, Other) of S at remaining depth R >= 2 (unordered; Branches without their
+%   instance sets: solve_branches/6 finds them again), and the key of the node's split
+%   state. The state, recorded under Key as ss(S, Kids, Cands, Skip): Kids k(L1, ..., Lm), Lj
+%   the children ch(V, 0, Leaf, 0) of every value V of attribute j on S (value order;
+%   one child, S itself, for an attribute with a single value on S; `failed` for an
+%   attribute dropped, see below), Cands c(C1, ..., Cm), Cj attribute j's candidate or
+%   `none`. The state of the node last expanded at Path (a subset S0 of S: the same
+%   tests on fewer instances) is brought up to date with the instances of S \ S0 only
+%   (change_children/10): a child's leaf depends on its instances only, a non-leaf
+%   child stays one when instances are added, and an attribute's utility and `other`
+%   group stay the same when its changed children keep their leaf and classes and take
+%   part in no group of identical leaves. Attributes that failed at Path on a subset of
+%   S at depth R or more (record_failed/4) are no candidates; those that failed at the
+%   most depth Path can have are no longer kept.
+node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
+    arg(8, Ctx, Tag), arg(1, Ctx, Cell),
+    arg(2, Ctx, NAttrs),
+    state_key(Tag, Cell, Path, Key),
+    arg(15, Ctx, Max),
+    length(Path, Depth),
+    MaxR is Max - Depth,
+    path_skip(Key, S, R, MaxR, Skip, Drop),
+    (   recorded(Key, ss(S0, Kids0, CT0, Skip0), Ref0),
+        S0 /\ \ S =:= 0
+    ->  D is S xor S0,
+        (   D =:= 0, Skip0 =:= Skip
+        ->  CT = CT0
+        ;   popcount(D) =< 16
+        ->  delta_instances(D, Ctx, Xs),
+            update_kids(1, NAttrs, Kids0, CT0, Xs, S0, S, SC, Skip-Drop, Ctx, KL, CL, CL0),
+            CT =.. [c|CL],
+            erase(Ref0), record_stripped(Key, S, KL, CL0, Skip)
+        ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
+            CT =.. [c|CL],
+            erase(Ref0), record_state(Key, S, KL, CL, Skip)
+        )
+    ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
+        CT =.. [c|CL],
+        (   Tag == none
+        ->  true
+        ;   forall(recorded(Key, _, Ref), erase(Ref)),
+            record_state(Key, S, KL, CL, Skip)
+        )
+    ),
+    CT =.. [_|CL1],
+    exclude(==(none), CL1, Cands).
+
+%   the recorded-database key of the split state of Path (kept in state_key/2 for
+%   forget_memo/1)
+state_key(Tag, Cell, Path, Key) :-
+    (   Tag == none
+    ->  Key = lead1_tree_ss_none
+    ;   format(atom(Key), 'lead1_tree_ss_~q_~q_~q', [Tag, Cell, Path]),
+        (   state_key(Tag, Key) -> true ; assertz(state_key(Tag, Key)) )
     ).
+
+%   the state (Skip: the attributes left out of its candidates) is recorded without the children's instance sets (S /\ B again when
+%   used): a small term to copy
+record_state(Key, S, KL, CL, Skip) :-
+    maplist(strip_kids, KL, KL0),
+    maplist(strip_cand, CL, CL0),
+    record_stripped(Key, S, KL0, CL0, Skip).
+
+record_stripped(Key, S, KL, CL, Skip) :-
+    Kids =.. [k|KL],
+    CT =.. [c|CL],
+    recordz(Key, ss(S, Kids, CT, Skip)).
+
+strip_ch(ch(V, _, Leaf, _), ch(V, 0, Leaf, 0)).
+
+strip_kids(failed, failed) :- !.
+strip_kids(L, L0) :- maplist(strip_ch, L, L0).
+
+strip_cand(none, none).
+strip_cand(NU-cand(J, Bs, O), NU-cand(J, Bs0, O0)) :-
+    maplist(strip_ch, Bs, Bs0),
+    (   O == none -> O0 = none ; strip_ch(O, O0) ).
+
+%   the instances of D as im(Action, Packed, Percept) terms
+delta_instances(D, Ctx, Xs) :-
+    (   D =:= 0
+    ->  Xs = []
+    ;   I is lsb(D),
+        arg(13, Ctx, IMs),
+        arg(I, IMs, X),
+        Xs = [X|Xs1],
+        D1 is D xor (1 << I),
+        delta_instances(D1, Ctx, Xs1)
+    ).
+
+scratch_kids(J, NAttrs, S, SC, SD, Ctx, KL, CL) :-
+    (   J > NAttrs
+    ->  KL = [], CL = []
+    ;   SD = Skip-Drop,
+        (   Drop /\ (1 << J) =\= 0
+        ->  L = failed, C = none
+        ;   arg(4, Ctx, Attrs),
+            arg(J, Attrs, VB),
+            all_children(VB, S, SC, Ctx, L),
+            (   Skip /\ (1 << J) =\= 0
+            ->  C = none
+            ;   kid_candidate(L, J, SC, C)
+            )
+        ),
+        KL = [L|KL1], CL = [C|CL1],
+        J1 is J + 1,
+        scratch_kids(J1, NAttrs, S, SC, SD, Ctx, KL1, CL1)
+    ).
+
+kid_candidate(Children, J, SC, C) :-
+    (   Children = [_, _|_]
+    ->  aggregate_other(Children, Branches, Other),
+        utility(Branches, Other, SC, U),
+        NU is -U,
+        C = NU-cand(J, Branches, Other)
+    ;   C = none
+    ).
+
+all_children([], _, _, _, []).
+all_children([V-B|T], S, SC, Ctx, L) :-
+    Sv is S /\ B,
+    (   Sv =:= 0
+    ->  all_children(T, S, SC, Ctx, L)
+    ;   Sv =:= S
+    ->  L = [ch(V, Sv, node, 0)]
+    ;   child_leaf(Sv, SC, Ctx, Leaf, _),
+        L = [ch(V, Sv, Leaf, 0)|L1],
+        all_children(T, S, SC, Ctx, L1)
+    ).
+
+update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
+    (   J > NAttrs
+    ->  KL = [], CL = [], CLs = []
+    ;   SD = Skip-Drop,
+        arg(J, Kids0, Old),
+        (   Drop /\ (1 << J) =\= 0
+        ->  L = failed, C = none, C0s = none
+        ;   arg(4, Ctx, Attrs),
+            arg(J, Attrs, VB),
+            (   Old == failed
+            ->  all_children(VB, S, SC, Ctx, LF),
+                maplist(strip_ch, LF, L),
+                Keep0 = false
+            ;   arg(3, Ctx, NCells),
+                changed_values(Xs, J, NCells, CV0),
+                sort(CV0, CV),
+                change_children(CV, VB, Old, S0, S, SC, Ctx, true, Keep0, L)
+            ),
+            arg(J, CT0, C0),
+            (   Skip /\ (1 << J) =\= 0
+            ->  C = none, C0s = none
+            ;   Keep0 == true, C0 \== none,
+                unique_changed(CV, L)
+            ->  C = C0, C0s = C0
+            ;   fill_sv(L, S, VB, LF1),
+                kid_candidate(LF1, J, SC, C),
+                strip_cand(C, C0s)
+            )
+        ),
+        KL = [L|KL1], CL = [C|CL1], CLs = [C0s|CLs1],
+        J1 is J + 1,
+        update_kids(J1, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL1, CL1, CLs1)
+    ).
+
+changed_values([], _, _, []).
+changed_values([im(A, _, P)|T], J, NCells, [V|Vs]) :-
+    (   J =< NCells -> arg(J, P, V) ; V = A ),
+    changed_values(T, J, NCells, Vs).
+
+%   change_children(+CV, +VB, +Old, +S0, +S, +SC, +Ctx, +Keep0, -Keep, -L): the
+%   children of S (without their instance sets) from those of S0 (Old): only the
+%   values CV the new instances take change. Keep stays true while every changed
+%   child existed on S0 and keeps its leaf and its classes.
+change_children([], _, Old, _, _, _, _, K, K, Old).
+change_children([V|Vs], VB, Old, S0, S, SC, Ctx, K0, K, L) :-
+    memberchk(V-B, VB),
+    Sv is S /\ B,
+    (   Sv =:= S
+    ->  L = [ch(V, 0, node, 0)], K = false
+    ;   (   memberchk(ch(V, _, OLeaf, _), Old)
+        ->  (   OLeaf == node
+            ->  Leaf = node
+            ;   child_leaf(Sv, SC, Ctx, Leaf, _)
+            ),
+            (   K0 == true, Leaf == OLeaf,
+                (   Leaf = class(_)
+                ->  true
+                ;   OSv is S0 /\ B,
+                    same_classes(OSv, Sv, Ctx)
+                )
+            ->  K1 = true
+            ;   K1 = false
+            ),
+            replace_child(Old, V, Leaf, Old1)
+        ;   child_leaf(Sv, SC, Ctx, Leaf, _),
+            K1 = false,
+            insert_child(Old, V, Leaf, Old1)
+        ),
+        change_children(Vs, VB, Old1, S0, S, SC, Ctx, K1, K, L)
+    ).
+
+replace_child([ch(W, X, L0, Y)|T], V, Leaf, R) :-
+    (   W == V
+    ->  R = [ch(V, 0, Leaf, 0)|T]
+    ;   R = [ch(W, X, L0, Y)|R1],
+        replace_child(T, V, Leaf, R1)
+    ).
+
+insert_child([], V, Leaf, [ch(V, 0, Leaf, 0)]).
+insert_child([ch(W, X, L0, Y)|T], V, Leaf, R) :-
+    (   V @< W
+    ->  R = [ch(V, 0, Leaf, 0), ch(W, X, L0, Y)|T]
+    ;   R = [ch(W, X, L0, Y)|R1],
+        insert_child(T, V, Leaf, R1)
+    ).
+
+%   every changed child is a non-leaf or a leaf no other child has (so in no group of
+%   identical leaves: the `other` group and the utility stay)
+unique_changed([], _).
+unique_changed([V|Vs], L) :-
+    memberchk(ch(V, _, Leaf, _), L),
+    (   Leaf == node -> true ; unique_leaf(L, V, Leaf) ),
+    unique_changed(Vs, L).
+
+fill_sv([], _, _, []).
+fill_sv([ch(V, _, Leaf, X)|T], S, VB, [ch(V, Sv, Leaf, X)|T1]) :-
+    memberchk(V-B, VB),
+    Sv is S /\ B,
+    fill_sv(T, S, VB, T1).
+
+%   the instances Sv adds to OSv are all of classes OSv has
+same_classes(OSv, Sv, Ctx) :-
+    New is Sv xor OSv,
+    arg(7, Ctx, CL),
+    arg(5, Ctx, Classes),
+    same_classes_(New, OSv, CL, Classes).
+
+same_classes_(New, OSv, CL, Classes) :-
+    (   New =:= 0
+    ->  true
+    ;   I is lsb(New),
+        arg(I, CL, K),
+        memberchk(K-B, Classes),
+        OSv /\ B =\= 0,
+        New1 is New xor (1 << I),
+        same_classes_(New1, OSv, CL, Classes)
+    ).
+
+%   no child of L but that of V has leaf Leaf
+unique_leaf(L, V, Leaf) :-
+    \+ ( member(ch(W, _, Leaf1, _), L), W \== V, Leaf1 == Leaf ).
 
 %   candidates_in(+Allowed, +S, +SC, +R, +Ctx, -Cands, +Open0, -Open): candidates/7 at
 %   R = 1 for the attributes in Allowed (attribute J at bit 4J); Open adds those that
@@ -862,7 +1190,7 @@ agree_cells(J, N, PX, PY, A0, A) :-
         agree_cells(J1, N, PX, PY, A1, A)
     ).
 
-%   split_children(+VB, +S, +SC, +R, +Ctx, -Children): ch(V, Sv, Leaf, Bit) in value
+%   split_children(+VB, +S, +SC, +R, +Ctx, -Children): ch(V, Sv, Leaf, CM) in value
 %   order; [] at once for an attribute with a single value on S; fails at R = 1 on the
 %   first non-leaf child (the attribute cannot give a tree within the depth)
 split_children([], _, _, _, _, []).
@@ -881,7 +1209,7 @@ split_children([V-B|T], S, SC, R, Ctx, Children) :-
     ).
 
 %   aggregate_other(+Children, -Branches, -Other): Other is none or
-%   ch(other, SvUnion, Leaf, Bit), the group of identical leaves merged
+%   ch(other, SvUnion, Leaf, CM), the group of identical leaves merged (CM their union)
 aggregate_other(Children, Branches, Other) :-
     leaf_keyed(Children, LeafKeyed),
     (   LeafKeyed = [_, _|_]
@@ -892,9 +1220,8 @@ aggregate_other(Children, Branches, Other) :-
     ),
     (   Best = g(_, _, _, Leaf, Members)
     ->  exclude(member_of(Members), Children, Branches),
-        foldl(or_sv, Members, 0, SvU),
-        Members = [ch(_, _, _, Bit)|_],
-        Other = ch(other, SvU, Leaf, Bit)
+        or_members(Members, 0, SvU, 0, CM),
+        Other = ch(other, SvU, Leaf, CM)
     ;   Branches = Children,
         Other = none
     ).
@@ -905,7 +1232,10 @@ leaf_keyed([Ch|T], L) :-
     (   Leaf == node -> L = L1 ; L = [Leaf-Ch|L1] ),
     leaf_keyed(T, L1).
 
-or_sv(ch(_, Sv, _, _), S0, S) :- S is S0 \/ Sv.
+or_members([], S, S, CM, CM).
+or_members([ch(_, Sv, _, C)|T], S0, S, CM0, CM) :-
+    S1 is S0 \/ Sv, CM1 is CM0 \/ C,
+    or_members(T, S1, S, CM1, CM).
 
 member_of(Members, ch(V, _, _, _)) :-
     memberchk(ch(V, _, _, _), Members).
@@ -932,86 +1262,113 @@ better_group(g(N, I, V, _, _), g(N0, I0, V0, _, _)) :-
     ).
 
 %   utility(+Branches, +Other, +SC, -U): formula (2) on the aggregated children.
-%   Only classes some leaf child covers contribute; a class covered by non-leaf
-%   children only adds 0.
+%   Only classes some leaf child covers (LC) contribute; a class covered by non-leaf
+%   children only adds 0. K_k + P_k counts the leaves whose class mask has k, N_k the
+%   non-leaf children covering k (their masks computed here, over LC only).
 utility(Branches, Other, SC, U) :-
     (   Other == none -> Kids = Branches ; Kids = [Other|Branches] ),
-    leaf_classes(Kids, SC, 0, LC),
+    leaf_masks(Kids, SC, 0, LC, Masks),
     (   LC =:= 0
     ->  U = 0
-    ;   class_utilities(LC, Kids, SC, 0, U)
+    ;   node_masks(Masks, SC, LC, Masks1),
+        class_utilities(LC, Masks1, 0, U)
     ).
 
-leaf_classes([], _, LC, LC).
-leaf_classes([ch(_, Sv, Leaf, Bit)|T], SC, LC0, LC) :-
-    (   Leaf == node -> LC1 = LC0
-    ;   Leaf = class(_) -> LC1 is LC0 \/ Bit
-    ;   coverage(SC, Sv, LC0, LC1)
+%   the kids as l(CM) (a leaf, CM its classes) or n(Sv) (a non-leaf); LC the union of
+%   the leaves' classes
+leaf_masks([], _, LC, LC, []).
+leaf_masks([ch(_, Sv, Leaf, _)|T], SC, LC0, LC, [M|Ms]) :-
+    (   Leaf == node -> M = n(Sv), LC1 = LC0
+    ;   Leaf = class(K) -> memberchk(c(K, _, CM0), SC), M = l(CM0), LC1 is LC0 \/ CM0
+    ;   coverage(SC, Sv, 0, CM), M = l(CM), LC1 is LC0 \/ CM
     ),
-    leaf_classes(T, SC, LC1, LC).
+    leaf_masks(T, SC, LC1, LC, Ms).
+
+%   n(Sv) replaced by n(CM), CM over the classes in LC only
+node_masks([], _, _, []).
+node_masks([M0|T], SC, LC, [M|Ms]) :-
+    (   M0 = n(Sv)
+    ->  coverage_in(SC, Sv, LC, 0, NM), M = n(NM)
+    ;   M = M0
+    ),
+    node_masks(T, SC, LC, Ms).
 
 coverage([], _, Cov, Cov).
 coverage([c(_, B, Bit)|T], S, Cov0, Cov) :-
     (   S /\ B =:= 0 -> Cov1 = Cov0 ; Cov1 is Cov0 \/ Bit ),
     coverage(T, S, Cov1, Cov).
 
-class_utilities(LC, Kids, SC, U0, U) :-
+coverage_in([], _, _, Cov, Cov).
+coverage_in([c(_, B, Bit)|T], S, LC, Cov0, Cov) :-
+    (   Bit /\ LC =:= 0 -> Cov1 = Cov0
+    ;   S /\ B =:= 0 -> Cov1 = Cov0
+    ;   Cov1 is Cov0 \/ Bit
+    ),
+    coverage_in(T, S, LC, Cov1, Cov).
+
+class_utilities(LC, Masks, U0, U) :-
     (   LC =:= 0
     ->  U = U0
     ;   Bit is 1 << lsb(LC),
-        memberchk(c(_, B, Bit), SC),
-        kpn(Kids, Bit, B, 0, KP, 0, N),
+        kpn(Masks, Bit, 0, KP, 0, N),
         U1 is U0 + KP rdiv (KP + N),
         LC1 is LC xor Bit,
-        class_utilities(LC1, Kids, SC, U1, U)
+        class_utilities(LC1, Masks, U1, U)
     ).
 
-%   K + P and N for the class with bit Bit and instances B
-kpn([], _, _, KP, KP, N, N).
-kpn([ch(_, Sv, Leaf, CBit)|T], Bit, B, KP0, KP, N0, N) :-
-    (   Leaf = class(_)
-    ->  N1 = N0, ( CBit =:= Bit -> KP1 is KP0 + 1 ; KP1 = KP0 )
-    ;   Sv /\ B =:= 0
-    ->  KP1 = KP0, N1 = N0
-    ;   Leaf == node
-    ->  KP1 = KP0, N1 is N0 + 1
-    ;   KP1 is KP0 + 1, N1 = N0
+%   K + P and N for the class with bit Bit
+kpn([], _, KP, KP, N, N).
+kpn([M|T], Bit, KP0, KP, N0, N) :-
+    (   M = l(CM)
+    ->  N1 = N0, ( CM /\ Bit =:= 0 -> KP1 = KP0 ; KP1 is KP0 + 1 )
+    ;   M = n(CM),
+        KP1 = KP0, ( CM /\ Bit =:= 0 -> N1 = N0 ; N1 is N0 + 1 )
     ),
-    kpn(T, Bit, B, KP1, KP, N1, N).
+    kpn(T, Bit, KP1, KP, N1, N).
 
-try_candidates([], _, _, fail).
-try_candidates([_-cand(J, Branches, Other)|Cs], R1, Ctx, Res) :-
-    (   solve_branches(Branches, R1, Ctx, Bs)
+try_candidates([], _, _, _, _, fail, F, F).
+try_candidates([_-cand(J, Branches, Other)|Cs], S, R1, Path, Ctx, Res, F0, F) :-
+    (   solve_branches(Branches, S, R1, [J|Path], Ctx, Bs)
     ->  attr_name(J, Ctx, Attr),
         (   Other = ch(_, _, Leaf, _) -> OT = leaf(Leaf) ; OT = none ),
-        Res = tree(split(Attr, Bs, OT))
-    ;   try_candidates(Cs, R1, Ctx, Res)
+        Res = tree(split(Attr, Bs, OT)),
+        F = F0
+    ;   F1 is F0 \/ (1 << J),
+        try_candidates(Cs, S, R1, Path, Ctx, Res, F1, F)
     ).
 
 %   every non-leaf child solved one level deeper, the largest first (the likeliest to
-%   fail: the order changes nothing but the work), then the branches in value order
-solve_branches(Branches, R1, Ctx, Bs) :-
-    node_children(Branches, Keyed),
+%   fail: the order changes nothing but the work), then the branches in value order.
+%   A non-leaf child's instances are found again (a candidate kept in a split state
+%   does not hold them).
+solve_branches(Branches, S, R1, JPath, Ctx, Bs) :-
+    JPath = [J|_],
+    arg(4, Ctx, Attrs),
+    arg(J, Attrs, VB),
+    node_children(Branches, S, VB, Keyed),
     (   Keyed = [_, _|_]
     ->  keysort(Keyed, Sorted)
     ;   Sorted = Keyed
     ),
-    solve_nodes(Sorted, R1, Ctx, Solved),
+    solve_nodes(Sorted, R1, JPath, Ctx, Solved),
     maplist(branch_tree(Solved), Branches, Bs).
 
-node_children([], []).
-node_children([ch(V, Sv, Leaf, _)|T], L) :-
+node_children([], _, _, []).
+node_children([ch(V, _, Leaf, _)|T], S, VB, L) :-
     (   Leaf == node
-    ->  K is -popcount(Sv), L = [K-(V-Sv)|L1]
+    ->  memberchk(V-B, VB),
+        Sv is S /\ B,
+        K is -popcount(Sv), L = [K-(V-Sv)|L1]
     ;   L = L1
     ),
-    node_children(T, L1).
+    node_children(T, S, VB, L1).
 
-solve_nodes([], _, _, []).
-solve_nodes([_-(V-Sv)|T], R1, Ctx, [V-Tree|Ts]) :-
-    solve(Sv, R1, Ctx, Res),
+solve_nodes([], _, _, _, []).
+solve_nodes([_-(V-Sv)|T], R1, JPath, Ctx, [V-Tree|Ts]) :-
+    JPath = [J|Path],
+    solve(Sv, R1, [J-V|Path], Ctx, Res),
     Res = tree(Tree),
-    solve_nodes(T, R1, Ctx, Ts).
+    solve_nodes(T, R1, JPath, Ctx, Ts).
 
 branch_tree(Solved, ch(V, _, Leaf, _), V-Tree) :-
     (   Leaf == node -> memberchk(V-Tree, Solved) ; Tree = leaf(Leaf) ).
@@ -1150,7 +1507,8 @@ rows_utilities(Rows, Ranking) :-
     arg(5, Ctx, Classes),
     All is (1 << (Count + 1)) - 2,
     node_classes(Classes, All, 1, SC),
-    candidates(1, NAttrs, All, SC, 2, Ctx, Cands),
+    scratch_kids(1, NAttrs, All, SC, 0-0, Ctx, _, CL),
+    exclude(==(none), CL, Cands),
     keysort(Cands, Sorted),
     maplist([NU-cand(J, _, _), J-U]>>(U is -NU), Sorted, Ranking).
 

@@ -188,6 +188,35 @@ def test_update_rebuilds_only_mispredicting_cells(prolog, search):
     assert prolog.query_once("tree:model_consistent(M, V)", {"M": MODEL})["V"] == []
 
 
+# every update's rebuilt trees against a full rebuild from the same instances
+_Q_UPDATE_VS_FULL = (
+    "tree:update_model(M, P, A, N, R), experience:experience_triples(M, _T), "
+    "experience:clear_experience(F), tree:clear_model(F), experience:add_transitions(F, _T, _), "
+    "tree:learn_model(F, [search(S)]), "
+    "findall(_C, ( member(_C, R), "
+    "             ( tree:model_tree(M, _C, _T1) -> true ; _T1 = none ), "
+    "             ( tree:model_tree(F, _C, _T2) -> true ; _T2 = none ), _T1 \\== _T2 ), Bad)")
+
+
+@pytest.mark.parametrize("search", ["paper", "shallowest"])
+def test_agent_like_updates_build_the_trees_a_full_rebuild_does(prolog, search):
+    # as the agent learns: from no instance, one update per step, a new layout every 25
+    # steps (the reuse across rebuilds in tree.pl must not change a tree)
+    rng = np.random.default_rng(11)
+    steps = walk(rng, 5, 4, 100)
+    fresh(prolog, [])
+    learn(prolog, search)
+    full = MODEL + "_full"
+    rebuilt = 0
+    for p, a, n in steps:
+        r = prolog.query_once(_Q_UPDATE_VS_FULL,
+                              {"M": MODEL, "F": full, "P": p, "A": a, "N": n, "S": search})
+        assert r["Bad"] == [], (p, a, n)
+        rebuilt += len(r["R"])
+    assert rebuilt > 100
+    prolog.query_once("experience:clear_experience(F), tree:clear_model(F)", {"F": full})
+
+
 def test_stats_and_options_reach_python(prolog):
     fresh(prolog, walk(np.random.default_rng(1), 5, 1, 100))
     stats = learn(prolog, "shallowest", max_depth=2)
