@@ -570,14 +570,14 @@ vb_add([W-B|T], V, Bit, L) :-
                  *          THE SEARCH          *
                  *******************************/
 
-%   ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, NewBit, Mode, PM, IMs,
-%       Ones)
+%   ctx(Cell, NAttrs, NCells, Attrs, Classes, NotE, CL, Tag, St, Delta, Mode, PM, IMs,
+%       Ones, MaxDepth)
 %     Classes  the cell's Class-Bits list; NotE e(NE1, ..., NEn), NEj the complement of
 %     the instances whose cell j equals their class; CL and PM the cell's class and
 %     predictive-mask arrays; St the mutable counter st(Nodes, Hits, NodesLeft,
-%     Deadline); NewBit the bit of the instance an update adds (0 in a full build); Mode
-%     `frame` (search shallowest: a cell that keeps its own label is a copy of itself,
-%     see leaf/5) or `paper`.
+%     Deadline); Delta the bits of the instances added since the cell was last built (0
+%     in a full build); Mode `frame` (search shallowest: a cell that keeps its own label
+%     is a copy of itself, see child_leaf/5) or `paper`; MaxDepth the search's.
 
 %   learn_cell(+Ix, +Tag, +Cell, +Opts, +NewBit, +St, -Outcome)
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
@@ -880,12 +880,13 @@ open_before(S, Ctx, Open) :-
 node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
     arg(8, Ctx, Tag), arg(1, Ctx, Cell),
     arg(2, Ctx, NAttrs),
-    state_key(Tag, Cell, Path, Key),
+    state_key(Ctx, Tag, Cell, Path, Key),
     arg(15, Ctx, Max),
     length(Path, Depth),
     MaxR is Max - Depth,
     path_skip(Key, S, R, MaxR, Skip, Drop),
-    (   recorded(Key, ss(S0, Kids0, CT0, Skip0), Ref0),
+    (   Key \== none,
+        recorded(Key, ss(S0, Kids0, CT0, Skip0), Ref0),
         S0 /\ \ S =:= 0
     ->  D is S xor S0,
         (   D =:= 0, Skip0 =:= Skip
@@ -901,7 +902,7 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
         )
     ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
         CT =.. [c|CL],
-        (   Tag == none
+        (   Key == none
         ->  true
         ;   forall(recorded(Key, _, Ref), erase(Ref)),
             record_state(Key, S, KL, CL, Skip)
@@ -911,10 +912,11 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
     exclude(==(none), CL1, Cands).
 
 %   the recorded-database key of the split state of Path (kept in state_key/2 for
-%   forget_memo/1)
-state_key(Tag, Cell, Path, Key) :-
-    (   Tag == none
-    ->  Key = lead1_tree_ss_none
+%   forget_memo/1), or `none`: a full build (no instance added since a last build) keeps
+%   no split states, as it would not use them
+state_key(Ctx, Tag, Cell, Path, Key) :-
+    (   ( Tag == none ; arg(10, Ctx, 0) )
+    ->  Key = none
     ;   format(atom(Key), 'lead1_tree_ss_~q_~q_~q', [Tag, Cell, Path]),
         (   state_key(Tag, Key) -> true ; assertz(state_key(Tag, Key)) )
     ).
