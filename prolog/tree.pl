@@ -990,8 +990,8 @@ all_children([V-B|T], S, SC, Ctx, L) :-
     ->  all_children(T, S, SC, Ctx, L)
     ;   Sv =:= S
     ->  L = [ch(V, Sv, node, 0)]
-    ;   child_leaf(Sv, SC, Ctx, Leaf, _),
-        L = [ch(V, Sv, Leaf, 0)|L1],
+    ;   child_leaf(Sv, SC, Ctx, Leaf, CM),
+        L = [ch(V, Sv, Leaf, CM)|L1],
         all_children(T, S, SC, Ctx, L1)
     ).
 
@@ -1019,7 +1019,7 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
             ;   Keep0 == true, C0 \== none,
                 unique_changed(CV, L)
             ->  C = C0, C0s = C0
-            ;   fill_sv(L, S, VB, LF1),
+            ;   fill_sv(L, S, VB, SC, LF1),
                 kid_candidate(LF1, J, SC, C),
                 strip_cand(C, C0s)
             )
@@ -1089,11 +1089,13 @@ unique_changed([V|Vs], L) :-
     (   Leaf == node -> true ; unique_leaf(L, V, Leaf) ),
     unique_changed(Vs, L).
 
-fill_sv([], _, _, []).
-fill_sv([ch(V, _, Leaf, X)|T], S, VB, [ch(V, Sv, Leaf, X)|T1]) :-
+%   the children's instance sets, and the class bits (in SC) of the class leaves
+fill_sv([], _, _, _, []).
+fill_sv([ch(V, _, Leaf, _)|T], S, VB, SC, [ch(V, Sv, Leaf, CM)|T1]) :-
     memberchk(V-B, VB),
     Sv is S /\ B,
-    fill_sv(T, S, VB, T1).
+    (   Leaf = class(K) -> memberchk(c(K, _, CM), SC) ; CM = 0 ),
+    fill_sv(T, S, VB, SC, T1).
 
 %   the instances Sv adds to OSv are all of classes OSv has
 same_classes(OSv, Sv, Ctx) :-
@@ -1279,9 +1281,9 @@ utility(Branches, Other, SC, U) :-
 %   the kids as l(CM) (a leaf, CM its classes) or n(Sv) (a non-leaf); LC the union of
 %   the leaves' classes
 leaf_masks([], _, LC, LC, []).
-leaf_masks([ch(_, Sv, Leaf, _)|T], SC, LC0, LC, [M|Ms]) :-
+leaf_masks([ch(_, Sv, Leaf, CM0)|T], SC, LC0, LC, [M|Ms]) :-
     (   Leaf == node -> M = n(Sv), LC1 = LC0
-    ;   Leaf = class(K) -> memberchk(c(K, _, CM0), SC), M = l(CM0), LC1 is LC0 \/ CM0
+    ;   Leaf = class(_) -> M = l(CM0), LC1 is LC0 \/ CM0
     ;   coverage(SC, Sv, 0, CM), M = l(CM), LC1 is LC0 \/ CM
     ),
     leaf_masks(T, SC, LC1, LC, Ms).
