@@ -10,37 +10,15 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from lead1.errors import PrologError
-from lead1.world import ACTIONS, World, random_layout
+from lead1.walks import every_transition, random_walks
+from lead1.world import ACTIONS
 
 MODEL = "t_test_tree"
 
 
 def walk(rng, size, n_layouts, n):
-    """n random-walk transitions spread over n_layouts random torus layouts."""
-    out = []
-    for k in range(n_layouts):
-        w = World(random_layout(rng, size, 0.3))
-        cells = w.passable_cells()
-        pos = cells[rng.integers(len(cells))]
-        steps = n // n_layouts + (1 if k < n % n_layouts else 0)
-        for _ in range(steps):
-            a = ACTIONS[rng.integers(4)]
-            q = w.step(pos, a)
-            out.append([list(w.percept(pos)), a, list(w.percept(q))])
-            pos = q
-    return out
-
-
-def every_transition(rng, size, n_layouts):
-    """Every (position, action) of n_layouts unseen layouts: queries and true next."""
-    qs, truth = [], []
-    for _ in range(n_layouts):
-        w = World(random_layout(rng, size, 0.3))
-        for p in w.passable_cells():
-            for a in ACTIONS:
-                qs.append([list(w.percept(p)), a])
-                truth.append(list(w.percept(w.step(p, a))))
-    return qs, truth
+    """n random-walk transitions over n_layouts random layouts, as [percept, action, next]."""
+    return [[list(p), a, list(q)] for p, a, q in random_walks(rng, size, n, n_layouts)]
 
 
 def fresh(prolog, triples, model=MODEL):
