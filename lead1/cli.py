@@ -6,7 +6,6 @@ them, so ``lead1 --help`` starts nothing.
 """
 from __future__ import annotations
 
-import functools
 import sys
 
 import click
@@ -29,6 +28,16 @@ class _Lead1Group(click.Group):
             sys.exit(130)
 
 
+def _print_table(table, width: int) -> None:
+    """Print a rich table on stdout; at a fixed width when stdout is not a terminal."""
+    from rich.console import Console
+
+    console = Console()
+    if not console.is_terminal:
+        console = Console(width=width)
+    console.print(table)
+
+
 @click.group(cls=_Lead1Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="lead1")
 def main():
@@ -44,7 +53,6 @@ def _task_argument(f):
 def tasks_cmd():
     """The tasks, one line each, as the paper's Table 1."""
     from rich import box
-    from rich.console import Console
     from rich.table import Table
 
     from lead1.tasks import load_task, task_paths
@@ -58,10 +66,7 @@ def tasks_cmd():
                          justify="right" if h in ("number", "epochs") else "left")
     for r in rows:
         table.add_row(*(r[h] for h in heads))
-    console = Console()
-    if not console.is_terminal:
-        console = Console(width=120)
-    console.print(table)
+    _print_table(table, width=120)
 
 
 @main.command("show")
@@ -328,7 +333,6 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
 
 def _print_summary(rows, agent_name, task_name):
     from rich import box
-    from rich.console import Console
     from rich.table import Table
 
     from lead1 import experiment as ex
@@ -350,10 +354,7 @@ def _print_summary(rows, agent_name, task_name):
     verdict = "solved" if pooled["solved"] else "not solved"
     table.add_row("all", "", "", f"{pooled['actions']:.2f}", f"{pooled['optimal']:.2f}",
                   f"{pooled['ratio']:.2f} {verdict}", style="bold")
-    console = Console()
-    if not console.is_terminal:
-        console = Console(width=100)
-    console.print(table)
+    _print_table(table, width=100)
 
 
 @main.command("run")
