@@ -77,8 +77,13 @@ def _check_home_before_import() -> None:
     if probe.returncode != 0:
         lines = [ln.strip(" \t[]") for ln in probe.stderr.strip().splitlines() if ln.strip()]
         tail = lines[-1] if lines else f"exit status {probe.returncode}"
-        where = f" with SWI_HOME_DIR={home}" if home else ""
-        raise SetupError(f"janus-swi cannot start SWI-Prolog{where} ({tail}). {_fix_hint()}")
+        foreign = "SWI_HOME_DIR" in os.environ and os.environ["SWI_HOME_DIR"] != _recorded_home()
+        fix = ("unset SWI_HOME_DIR or set it to that swipl's home, or run `bash scripts/setup`"
+               if foreign else "run `bash scripts/setup`, or put that swipl first on PATH")
+        raise SetupError(
+            f"janus-swi cannot start SWI-Prolog from the home {home or '(default)'} ({tail}); "
+            f"LEAD1 needs SWI-Prolog >= {NEEDED} and the swipl janus was built against, "
+            f"found {_swipl_summary()}: {fix}.")
 
 
 def janus():

@@ -41,8 +41,8 @@ def test_mismatched_home_is_one_clear_sentence_not_a_crash():
                           env=env, timeout=120)
     assert proc.returncode == 0, proc.stderr
     out = proc.stdout.strip()
-    assert out.startswith("SETUP janus-swi cannot start SWI-Prolog with SWI_HOME_DIR=")
-    assert ">= 9.1.12" in out and "scripts/setup" in out
+    assert out.startswith(f"SETUP janus-swi cannot start SWI-Prolog from the home {ROOT / 'tests'}")
+    assert ">= 9.1.12" in out and "unset SWI_HOME_DIR" in out and "scripts/setup" in out
     assert out.count("\n") == 0
 
 
