@@ -140,7 +140,7 @@ def _side_by_side(panels, gap=4) -> str:
               help="Seconds per tree (default: no limit).")
 def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit):
     """Learn a world model from recorded transitions (JSON Lines) and write it."""
-    from lead1.model import WorldModel, cell_ranges
+    from lead1.model import WorldModel, cell_ranges, experience_path
     from lead1.transitions import read_transitions
 
     ts = read_transitions(transitions)
@@ -165,7 +165,9 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit):
         click.echo(f"lead1 learn: the search budget ran out for {len(exhausted)} cells "
                    f"({cell_ranges(exhausted)}): they keep no tree and predict nothing", err=True)
     model.save(out)
-    click.echo(f"lead1 learn: wrote {out}", err=True)
+    model.save_experience(experience_path(out))
+    click.echo(f"lead1 learn: wrote {out} (and its experience, {experience_path(out).name})",
+               err=True)
 
 
 @main.command("predict")

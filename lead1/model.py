@@ -52,6 +52,13 @@ _Q_STATS = ("( current_predicate(experience:transition_count/2) -> experience:tr
             "-> tree:model_stats(M, S) ; S = _{} )")
 
 
+def experience_path(model_path: str | Path) -> Path:
+    """Where the experience of model file ``M.pl`` is kept: ``M.experience.jsonl`` (a
+    transitions file), so that a model loaded later keeps refining the same trees."""
+    p = Path(model_path)
+    return p.with_name(p.stem + ".experience.jsonl")
+
+
 class ContradictionError(InputError):
     """The same percept and action were already followed by a different next percept."""
 

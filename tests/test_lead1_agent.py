@@ -140,3 +140,22 @@ def test_model_in_carries_trees_and_experience(prolog, tmp_path):
         assert b.model.predict(p, act) == a.model.predict(p, act)
     a.close()
     b.close()
+
+
+def test_learned_model_file_brings_its_experience_to_an_agent(prolog, tmp_path):
+    """`lead1 learn` writes the experience beside the model; --model-in loads both."""
+    from lead1.cli import main
+    from lead1.transitions import Transition, write_transitions
+
+    triples = random_walks(np.random.default_rng(5), (5, 5), 300, 2)
+    walks = tmp_path / "walks.jsonl"
+    write_transitions(walks, (Transition((5, 5), p, a, n) for p, a, n in triples))
+    m = tmp_path / "w.pl"
+    res = CliRunner().invoke(main, ["learn", str(walks), "--out", str(m), "--search",
+                                    "shallowest"])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "w.experience.jsonl").is_file()
+    agent = Lead1Agent(load_task(8), np.random.default_rng(0), model_in=m, search="shallowest")
+    agent._ensure_model((5, 5))
+    assert set(agent.model.experience()) == set(triples)
+    agent.close()

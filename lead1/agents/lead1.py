@@ -34,7 +34,6 @@ import itertools
 import json
 import time
 from dataclasses import asdict, dataclass, fields
-from pathlib import Path
 from typing import IO
 
 from lead1.agents.base import Agent, EpochStart, Percept
@@ -43,11 +42,6 @@ from lead1.world import ACTIONS
 
 SEARCH_ORDERS = ("paper", "shallowest")
 
-
-def experience_path(model_path) -> Path:
-    """Where the experience of model file ``M.pl`` is kept: ``M.experience.jsonl``."""
-    p = Path(model_path)
-    return p.with_name(p.stem + ".experience.jsonl")
 _model_ids = itertools.count(1)
 
 
@@ -144,7 +138,7 @@ class Lead1Agent(Agent):
 
     def _ensure_model(self, shape):
         from lead1.goaltest import GoalTest
-        from lead1.model import WorldModel
+        from lead1.model import WorldModel, experience_path
 
         if self.model is not None:
             if tuple(shape) != self.shape:
@@ -282,6 +276,8 @@ class Lead1Agent(Agent):
         that a run started from it (``--model-in``) keeps refining the same trees."""
         if self.model is None:
             raise InputError("lead1 agent: nothing learned yet, no model to save")
+        from lead1.model import experience_path
+
         self.model.save(path)
         self.model.save_experience(experience_path(path))
 
