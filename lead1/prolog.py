@@ -64,20 +64,22 @@ def _check_home_before_import() -> None:
     """Refuse, with one sentence, a home whose boot file janus cannot load.
 
     janus aborts the whole process ("incompatible VM-signature") when SWI_HOME_DIR points
-    at another version's home; a subprocess probe finds that out without dying.
+    at another version's home; a subprocess probe finds that out without dying. The home
+    scripts/setup recorded for this environment needs no probe.
     """
     home = os.environ.get("SWI_HOME_DIR")
-    if home is None:
-        home = _recorded_home()
-        if home is not None:
-            os.environ["SWI_HOME_DIR"] = home
+    recorded = _recorded_home()
+    if home is None and recorded is not None:
+        home = os.environ["SWI_HOME_DIR"] = recorded
+    if home is not None and home == recorded:
+        return                          # the home janus was built against (scripts/setup)
     probe = subprocess.run(
         [sys.executable, "-c", "import janus_swi as j; j.query_once('true')"],
         capture_output=True, text=True, timeout=60, env=os.environ.copy())
     if probe.returncode != 0:
         lines = [ln.strip(" \t[]") for ln in probe.stderr.strip().splitlines() if ln.strip()]
         tail = lines[-1] if lines else f"exit status {probe.returncode}"
-        foreign = "SWI_HOME_DIR" in os.environ and os.environ["SWI_HOME_DIR"] != _recorded_home()
+        foreign = "SWI_HOME_DIR" in os.environ and os.environ["SWI_HOME_DIR"] != recorded
         fix = ("unset SWI_HOME_DIR or set it to that swipl's home, or run `bash scripts/setup`"
                if foreign else "run `bash scripts/setup`, or put that swipl first on PATH")
         raise SetupError(
