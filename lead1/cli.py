@@ -305,6 +305,9 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
     writer = None
     err = Console(stderr=True)
     rows = []
+    # the first agent is built before the progress bar, so that bad parameters are one
+    # error line and nothing else
+    agent = make_agent(t, 0, ex.trial_seed(seed, 0))
     try:
         with Progress(TextColumn(f"[bold]{agent_name}[/] on {t.name}"), BarColumn(),
                       MofNCompleteColumn(), TextColumn("epochs"), TimeElapsedColumn(),
@@ -313,7 +316,8 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
             bar_id = bar.add_task("", total=trials * n_epochs)
             for k in range(trials):
                 s = ex.trial_seed(seed, k)
-                agent = make_agent(t, k, s)
+                if agent is None:
+                    agent = make_agent(t, k, s)
                 try:
                     if out and writer is None:
                         writer = ex.ResultsWriter(out)
@@ -324,7 +328,10 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
                         after_trial(agent)
                 finally:
                     agent.close()
+                    agent = None
     finally:
+        if agent is not None:
+            agent.close()
         if writer is not None:
             writer.close()
     _print_summary(rows, agent_name, t.name)

@@ -159,3 +159,17 @@ def test_learned_model_file_brings_its_experience_to_an_agent(prolog, tmp_path):
     agent._ensure_model((5, 5))
     assert set(agent.model.experience()) == set(triples)
     agent.close()
+
+
+@pytest.mark.parametrize("args", [["--param", "p_rnd=2"], ["--agent", "adp", "--param",
+                                                          "epsilon=5"]])
+def test_bad_parameter_is_one_line_and_exit_1(tmp_path, args):
+    import subprocess
+    import sys
+
+    out = tmp_path / "r.jsonl"
+    proc = subprocess.run([sys.executable, "-m", "lead1.cli", "run", "1", "--out", str(out),
+                           *args], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 1
+    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("lead1: error: ")
+    assert proc.stdout == "" and not out.exists()
