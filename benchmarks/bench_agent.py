@@ -1,6 +1,6 @@
 """LEAD1 agent benchmark: steps per second, plan time, trees rebuilt, seconds per trial.
 
-    .venv/bin/python benchmarks/bench_agent.py            # tasks 2, 8, 10, both orders
+    .venv/bin/python benchmarks/bench_agent.py            # tasks 2, 8, 9, 10, both orders
     .venv/bin/python benchmarks/bench_agent.py --quick    # 100 epochs each
 
 Targets (issue 5): median plan time under 20 ms at 7x7; at least 10x faster per 500-epoch
@@ -47,7 +47,7 @@ def bench(task_no: int, search: str, epochs: int | None, seed: int) -> dict:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="100 epochs per run")
-    ap.add_argument("--tasks", default="2,8,10")
+    ap.add_argument("--tasks", default="2,8,9,10")
     ap.add_argument("--search", default="paper,shallowest")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
