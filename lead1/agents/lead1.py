@@ -231,6 +231,7 @@ class Lead1Agent(Agent):
                    why=("cells " + ", ".join(map(str, wrong)) + " were mispredicted (or unknown)"
                         if wrong else "prediction right: no tree rebuilt"))
         self.trace.write(json.dumps(rec) + "\n")
+        self.trace.flush()                 # whole lines survive an interrupted run
         self._pending_trace = None
 
     # --- the Agent interface -------------------------------------------------------
