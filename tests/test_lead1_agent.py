@@ -71,6 +71,10 @@ def test_trace_shows_predictions_and_rebuilds(prolog, tmp_path):
     assert all(v == "unknown" or v is None for v in first["predicted"])
     assert first["rebuilt_trees"], "a surprise must rebuild trees"
     assert any(not ln["mispredicted_cells"] for ln in lines), "the model never predicted right"
+    planned = [ln for ln in lines if ln["new_plan"]]
+    assert planned, "the agent never planned"
+    # a step that made a plan takes its first action (unless it explored at random)
+    assert all(ln["action"] == ln["new_plan"][0] for ln in planned if not ln["random"])
 
 
 @pytest.mark.parametrize("params,field", [

@@ -245,8 +245,10 @@ class Lead1Agent(Agent):
 
     def act(self, percept: Percept, reward: float) -> str:
         self._observe(percept, reward)
+        new_plan = None
         if not self.queue:
             self.queue = self._plan(percept)
+            new_plan = list(self.queue)
         if not self.queue:
             action, was_random = self._random_action(), True
         elif self.rng.random() < self.config.p_rnd:
@@ -261,7 +263,7 @@ class Lead1Agent(Agent):
         if self.trace is not None:
             self._pending_trace = {"epoch": self.epoch, "step": self.step_in_epoch,
                                    "action": action, "random": was_random,
-                                   "plan_left": list(self.queue),
+                                   "new_plan": new_plan, "plan_left": list(self.queue),
                                    "predicted": list(self.anticipated)}
         return action
 
