@@ -24,6 +24,18 @@ class SetupError(Lead1Error):
     """The environment cannot run LEAD1 (e.g. no compatible SWI-Prolog)."""
 
 
+def read_text(path, what: str) -> str:
+    """The UTF-8 text of the ``what`` file ``path`` (e.g. "task"), or one InputError."""
+    from pathlib import Path
+
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such {what} file") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError(f"{path}: cannot read {what} file ({e})") from None
+
+
 def where(path, line=None, field=None) -> str:
     """``file:line`` or ``file: field 'x'`` prefix for an error message."""
     s = str(path)

@@ -33,7 +33,7 @@ from typing import Callable
 import numpy as np
 
 from lead1.agents.base import Agent, EpochStart, agent_class
-from lead1.errors import InputError, where
+from lead1.errors import InputError, read_text, where
 
 #: The fields of a results row, in file order.
 RESULT_FIELDS: tuple[str, ...] = (
@@ -190,12 +190,7 @@ def read_results(path) -> list[dict]:
     or a negative count (blank lines are skipped).
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such results file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"{path}: cannot read: {e}") from None
+    text = read_text(path, "results")
     rows = []
     for n, line in enumerate(text.splitlines(), 1):
         if not line.strip():

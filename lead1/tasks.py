@@ -34,7 +34,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from lead1.errors import InputError, where
+from lead1.errors import InputError, read_text, where
 from lead1.world import (
     LAYOUT_LABELS, LABEL_TO_CHAR, OBSTACLES, TOPOLOGIES, VIEWS, Layout, Pos, World,
     parse_layout,
@@ -172,13 +172,7 @@ def load_task(spec) -> Task:
 def load_task_file(path) -> Task:
     """Read, parse and validate one task file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such task file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"{path}: cannot read: {e}") from None
-    return parse_task(text, path)
+    return parse_task(read_text(path, "task"), path)
 
 
 _AT_LINE = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")

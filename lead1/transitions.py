@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
-from lead1.errors import InputError, where
+from lead1.errors import InputError, read_text, where
 from lead1.world import ACTIONS, CHAR_TO_LABEL
 
 #: Every label a percept may hold: the six world labels, ``wall`` and ``agent``.
@@ -46,12 +46,7 @@ def read_transitions(path: str | Path, require_next: bool = True) -> list[Transi
     lines, and on a file without any transition.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such transitions file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"{path}: cannot read transitions file ({e})") from None
+    text = read_text(path, "transitions")
     out: list[Transition] = []
     first: Transition | None = None
     seen: dict[tuple, Transition] = {}
