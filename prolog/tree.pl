@@ -775,14 +775,19 @@ solve(S, R, Path, Ctx, Res) :-
 
 %   an update's new instance X: S \ {X} had no tree within R, so S has none
 inherited_failure(S, R, Ctx) :-
+    before_update(S, Ctx, S0, Tag, Cell),
+    memo(Tag, Cell, R0, S0, fail),
+    R0 >= R,
+    !.
+
+%   before_update(+S, +Ctx, -S0, -Tag, -Cell): S holds instances added since the cell's
+%   last build; S0 is S without them (the subset that build may have solved).
+before_update(S, Ctx, S0, Tag, Cell) :-
     arg(10, Ctx, Delta),
     Delta =\= 0,
     S /\ Delta =\= 0,
     S0 is S /\ \ Delta,
-    arg(8, Ctx, Tag), arg(1, Ctx, Cell),
-    memo(Tag, Cell, R0, S0, fail),
-    R0 >= R,
-    !.
+    arg(8, Ctx, Tag), arg(1, Ctx, Cell).
 
 hit(Ctx) :-
     arg(9, Ctx, St),
@@ -854,11 +859,7 @@ failed_from(R, R0-F, A0, A) :-
     (   R0 >= R -> A is A0 \/ F ; A = A0 ).
 
 open_before(S, Ctx, Open) :-
-    arg(10, Ctx, Delta),
-    Delta =\= 0,
-    S /\ Delta =\= 0,
-    S0 is S /\ \ Delta,
-    arg(8, Ctx, Tag), arg(1, Ctx, Cell),
+    before_update(S, Ctx, S0, Tag, Cell),
     memo_open(Tag, Cell, S0, Open),
     !.
 
