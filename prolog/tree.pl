@@ -11,6 +11,7 @@
             model_stats/2,              % +Model, -Dict
             model_consistent/2,         % +Model, -Violations
             clear_model/1,              % +Model
+            set_model_trees/2,          % +Model, +CellTreePairs
             clear_memo/1,               % +Model
             tree_prediction/4,          % +Tree, +Percept:compound, +Action, -Label
             tree_depth/2,               % +Tree, -Depth
@@ -113,6 +114,7 @@ out (they fail on every superset). Nodes expanded and cache hits are counted per
 :- det(update_model/5).
 :- det(predict_percept/4).
 :- det(model_stats/2).
+:- det(set_model_trees/2).
 
 defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
           memo_limit(400000)]).
@@ -311,6 +313,16 @@ clear_model(Model) :-
     retractall(cell_status(Model, _, _)),
     retractall(model_stat(Model, _)),
     retractall(model_total(Model, _, _)).
+
+%!  set_model_trees(+Model:atom, +Pairs:list) is det.
+%
+%   Make the Cell-Tree pairs in Pairs Model's trees, forgetting its old trees, options,
+%   statistics and memo (as clear_model/1). The one way other modules (model files,
+%   hand-built trees) give a model its trees: model_tree/3 is owned here.
+set_model_trees(Model, Pairs) :-
+    must_be(list, Pairs),
+    clear_model(Model),
+    forall(member(Cell-Tree, Pairs), assertz(model_tree(Model, Cell, Tree))).
 
                  /*******************************
                  *          STATISTICS          *
