@@ -123,7 +123,7 @@ def _side_by_side(panels, gap=4) -> str:
     return "\n".join(out)
 
 
-# --- world-model learner (issue 4) ----------------------------------------------------
+# --- world-model learner ----------------------------------------------------------------
 
 @main.command("learn")
 @click.argument("transitions", type=click.Path(dir_okay=False))
@@ -133,28 +133,41 @@ def _side_by_side(panels, gap=4) -> str:
               help="MaxDepth: most tests on a root-to-leaf path.")
 @click.option("--search", type=click.Choice(["paper", "shallowest", "shallowest_plain"]),
               default="paper", show_default=True,
-              help="Search order (SPEC section 4; shallowest_plain: shallowest without the frame rule).")
+              help="Search order (docs/reconstruction.md#the-learner; shallowest_plain: "
+                   "shallowest without the frame rule).")
 @click.option("--node-budget", type=click.IntRange(min=1), default=None,
               help="Most node expansions per tree (default: no limit).")
 @click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Seconds per tree (default: no limit).")
-def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit):
-    """Learn a world model from recorded transitions (JSON Lines) and write it."""
-    from lead1.model import WorldModel, cell_ranges, experience_path
-    from lead1.transitions import read_transitions
+@click.option("--wraps/--no-wraps", default=None,
+              help="Whether the view wraps around its edges (default: it does for the "
+                   "paper's labels and actions, not otherwise).")
+def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wraps):
+    """Learn a world model from recorded transitions (JSON Lines) and write it.
+
+    The model's vocabulary (actions, labels, attributes) is the file's.
+    """
+    from lead1.model import WorldModel, experience_path
+    from lead1.rules_text import cell_ranges
+    from lead1.transitions import file_vocabulary, read_transitions
 
     ts = read_transitions(transitions)
-    h, w = ts[0].shape
-    click.echo(f"lead1 learn: {len(ts)} transitions, {h}x{w} view, from {transitions}", err=True)
-    model = WorldModel("lead1_learn", (h, w), max_depth=max_depth, search=search,
+    vocab = file_vocabulary(ts, wraps)
+    h, w = vocab.shape
+    n = vocab.size
+    attrs = f" and {len(vocab.attributes)} attributes" if vocab.attributes else ""
+    click.echo(f"lead1 learn: {len(ts)} transitions, {h}x{w} view{attrs}, "
+               f"{len(vocab.actions)} actions, {len(vocab.labels)} labels, from {transitions}",
+               err=True)
+    model = WorldModel("lead1_learn", vocab, max_depth=max_depth, search=search,
                        node_budget=node_budget, time_limit=time_limit)
-    distinct = sum(model.add(t.percept, t.action, t.next) for t in ts)
-    click.echo(f"lead1 learn: {distinct} distinct instances; building {h * w} trees "
+    distinct = model.add_many((t.percept, t.action, t.next) for t in ts)
+    click.echo(f"lead1 learn: {distinct} distinct instances; building {n} trees "
                f"(max depth {max_depth}, search {search}) ...", err=True)
     model.learn()
     st = model.stats()
     ls = st["learner"]
-    click.echo(f"lead1 learn: built {st['trees']} of {h * w} trees in "
+    click.echo(f"lead1 learn: built {st['trees']} of {n} trees in "
                f"{model.last_learn_seconds:.2f} s ({ls.get('nodes', 0)} nodes expanded, "
                f"{ls.get('cache_hits', 0)} cache hits)", err=True)
     failed, exhausted = ls.get("failed", []), ls.get("exhausted", [])
@@ -170,6 +183,32 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit):
                err=True)
 
 
+def _check_against_model(ts, transitions, model_file, vocab) -> None:
+    """Refuse predict input whose shape, attributes, actions or labels are not the model's
+    (one line naming the transitions file, line and field)."""
+    from lead1.errors import InputError, where
+
+    t0 = ts[0]
+    if t0.shape != vocab.shape:
+        raise InputError(f"{where(transitions, t0.line, 'shape')}: {list(t0.shape)}, but "
+                         f"the model {model_file} is for a {vocab.shape[0]}x{vocab.shape[1]} view")
+    if t0.attributes != vocab.attributes:
+        raise InputError(f"{where(transitions, t0.line, 'attributes')}: {list(t0.attributes)}, "
+                         f"but the model {model_file} declares {list(vocab.attributes)}")
+    actions, labels = set(vocab.actions), set(vocab.labels)
+    for t in ts:
+        if t.action not in actions:
+            raise InputError(f"{where(transitions, t.line, 'action')}: {t.action!r} is not an "
+                             f"action of the model {model_file} ({', '.join(vocab.actions)})")
+        for field_name, percept in (("percept", t.percept), ("next", t.next)):
+            for i, lab in enumerate(percept or ()):
+                if lab not in labels:
+                    raise InputError(
+                        f"{where(transitions, t.line, field_name)}: cell {i} (0-based): "
+                        f"{lab!r} is not a label of the model {model_file} "
+                        f"({', '.join(vocab.labels)})")
+
+
 @main.command("predict")
 @click.argument("model_file", metavar="M.pl", type=click.Path(dir_okay=False))
 @click.argument("transitions", metavar="T.jsonl", type=click.Path(dir_okay=False))
@@ -179,19 +218,16 @@ def predict_cmd(model_file, transitions, out):
     """Predict the next percept of every transition: one {"next": [...]} line each.
 
     Cells without a prediction are null. If the file has "next", the accuracy goes to
-    stderr.
+    stderr. Input whose labels, actions or attributes are not the model's is refused.
     """
     import json
 
-    from lead1.errors import InputError, where
     from lead1.model import load_model_file
     from lead1.transitions import read_transitions, write_lines
 
     model = load_model_file(model_file, "lead1_predict")
     ts = read_transitions(transitions, require_next=False)
-    if ts[0].shape != model.shape:
-        raise InputError(f"{where(transitions, ts[0].line, 'shape')}: {list(ts[0].shape)}, but "
-                         f"the model {model_file} is for a {model.shape[0]}x{model.shape[1]} view")
+    _check_against_model(ts, transitions, model_file, model.vocabulary)
     lines, cells, right, exact, known, scored = [], 0, 0, 0, 0, 0
     for t in ts:
         pred = model.predict(t.percept, t.action)
@@ -221,34 +257,48 @@ def rules_group():
 
 @rules_group.command("show")
 @click.argument("model_file", metavar="M.pl", type=click.Path(dir_okay=False))
-@click.option("--action", type=click.Choice(["up", "down", "left", "right"]), default=None,
-              help="Only this action (default: all four).")
+@click.option("--action", default=None, metavar="ACTION",
+              help="Only this action, one of the model's (default: all of them).")
 def rules_show_cmd(model_file, action):
     """The model's action definitions, readable: a law shared by many cells said once."""
-    from lead1.model import describe_rules, load_model_file
-    from lead1.world import ACTIONS
+    from lead1.errors import InputError
+    from lead1.model import load_model_file
+    from lead1.rules_text import describe_rules
 
     model = load_model_file(model_file, "lead1_show")
-    click.echo(describe_rules(model.trees(), model.shape, [action] if action else ACTIONS,
-                              title=f"{model_file}: "))
+    actions = model.vocabulary.actions
+    if action is not None and action not in actions:
+        raise InputError(f"option '--action': {action!r} is not an action of the model "
+                         f"{model_file} (one of {', '.join(actions)})")
+    click.echo(describe_rules(model.trees(), model.vocabulary,
+                              [action] if action else actions, title=f"{model_file}: "))
 
 
 @rules_group.command("diff")
 @click.argument("model_a", metavar="A.pl", type=click.Path(dir_okay=False))
 @click.argument("model_b", metavar="B.pl", type=click.Path(dir_okay=False))
 def rules_diff_cmd(model_a, model_b):
-    """What two models agree and differ on, per cell and action (summary line first)."""
+    """What two models agree and differ on, per cell and action (summary line first).
+
+    The actions compared are those of both models; the labels a cell may hold, those of
+    either.
+    """
     from lead1.errors import InputError
-    from lead1.model import diff_rules, load_model_file
-    from lead1.transitions import VOCABULARY
-    from lead1.world import ACTIONS
+    from lead1.model import load_model_file
+    from lead1.rules_text import diff_rules
 
     a = load_model_file(model_a, "lead1_diff_a")
     b = load_model_file(model_b, "lead1_diff_b")
-    if a.shape != b.shape:
-        raise InputError(f"{model_b}: a {b.shape[0]}x{b.shape[1]} view, but {model_a} is "
-                         f"{a.shape[0]}x{a.shape[1]}: the cells do not correspond")
-    click.echo(diff_rules(a.trees(), b.trees(), a.shape, model_a, model_b, VOCABULARY, ACTIONS))
+    va, vb = a.vocabulary, b.vocabulary
+    if va.shape != vb.shape:
+        raise InputError(f"{model_b}: a {vb.shape[0]}x{vb.shape[1]} view, but {model_a} is "
+                         f"{va.shape[0]}x{va.shape[1]}: the cells do not correspond")
+    if va.attributes != vb.attributes:
+        raise InputError(f"{model_b}: attributes {list(vb.attributes)}, but {model_a} has "
+                         f"{list(va.attributes)}: the cells do not correspond")
+    actions = [x for x in va.actions if x in vb.actions]
+    labels = list(dict.fromkeys(va.labels + vb.labels))
+    click.echo(diff_rules(a.trees(), b.trees(), va, model_a, model_b, labels, actions))
 
 
 # --- agents and experiments (issues 5-7) ----------------------------------------------

@@ -1,10 +1,11 @@
-"""The goal test learned by constructive induction (SPEC section 5), Python face.
+"""The goal test learned by constructive induction (docs/reconstruction.md#the-goal-test),
+Python face.
 
 The pairs, the features and the rule live in Prolog (``prolog/goal.pl``, module ``goal``);
-this class is a thin handle on one model's part of that store, one bridge call a method,
-constant query strings. The rule is kept across worlds until :meth:`GoalTest.clear`.
+this class is a thin handle on one model's part of that store, one call of
+``prolog/lead1_api.pl`` a method, constant query strings. The rule is kept across worlds until :meth:`GoalTest.clear`.
 
-    gt = GoalTest("m", (5, 5))
+    gt = GoalTest("m", (5, 5))   # or a Vocabulary
     gt.add(percept, 0)          # True: a new pair
     gt.add(goal_percept, 1)
     gt.induce()                 # True: there is a goal test now
@@ -17,29 +18,44 @@ from collections.abc import Sequence
 
 from lead1 import prolog
 from lead1.errors import InputError
+from lead1.vocabulary import Vocabulary
 
-_SHAPE = "goal:goal_shape(M, H, W)"
-_ADD = "goal:add_goal_pair(M, P, R, New)"
-_OBSERVE = "goal:observe_goal_pair(M, P, R, New, Induced)"
-_INDUCE = "goal:induce_goal(M, Found)"
-_HOLDS = "goal:goal_holds(M, P)"
-_RULE = "( goal:goal_rule(M, S) -> true ; S = @(none) )"
-_CLEAR = "goal:clear_goal(M)"
-_COUNT = "goal:goal_pair_count(M, P, N)"
+_VOCABULARY = "lead1_api:goal_vocabulary(M, H, W, Actions, Labels, Attributes, Wraps)"
+_SHAPE = "lead1_api:goal_shape(M, H, W)"
+_ADD = "lead1_api:goal_add(M, P, R, New)"
+_OBSERVE = "lead1_api:goal_observe(M, P, R, New, Induced)"
+_INDUCE = "lead1_api:goal_induce(M, Found)"
+_HOLDS = "lead1_api:goal_holds(M, P)"
+_RULE = "lead1_api:goal_rule(M, S)"
+_CLEAR = "lead1_api:goal_clear(M)"
+_COUNT = "lead1_api:goal_counts(M, P, N)"
 
 
 class GoalTest:
-    """The induced goal test of the model named ``model_name`` for views of ``shape`` (H, W).
+    """The induced goal test of the model named ``model_name`` over ``vocabulary``: a
+    :class:`~lead1.vocabulary.Vocabulary`, or a view shape (H, W).
 
-    Creating one sets the view shape of the model's goal part; stored pairs and the rule
+    Creating one sets the model's vocabulary (a plain shape changes only the view shape
+    of the model's vocabulary, the paper's if it has none); stored pairs and the rule
     stay (they mean the same in a view of another size: features are relations to the
-    agent's cell).
+    agent's cell). The features look at the grid cells only, not at attributes.
     """
 
-    def __init__(self, model_name: str, shape: tuple[int, int]):
+    def __init__(self, model_name: str, vocabulary):
         if not isinstance(model_name, str) or not model_name:
             raise InputError(f"goal test: field 'model_name': expected a non-empty string, "
                              f"got {model_name!r}")
+        self.model = model_name
+        if isinstance(vocabulary, Vocabulary):
+            v = vocabulary
+            self.shape = v.shape
+            self.attributes = v.attributes
+            prolog.query_once(_VOCABULARY, {"M": model_name, "H": v.shape[0], "W": v.shape[1],
+                                            "Actions": list(v.actions), "Labels": list(v.labels),
+                                            "Attributes": list(v.attributes),
+                                            "Wraps": "true" if v.wraps else "false"})
+            return
+        shape = vocabulary
         try:
             h, w = (int(shape[0]), int(shape[1]))
             ok = len(shape) == 2 and h > 0 and w > 0
@@ -48,16 +64,18 @@ class GoalTest:
         if not ok:
             raise InputError(f"goal test: field 'shape': expected (rows, columns) of positive "
                              f"integers, got {shape!r}")
-        self.model = model_name
         self.shape = (h, w)
+        self.attributes = ()
         prolog.query_once(_SHAPE, {"M": model_name, "H": h, "W": w})
 
     def _percept(self, percept: Sequence[str], what: str) -> list[str]:
         cells = list(percept)
         h, w = self.shape
-        if len(cells) != h * w:
-            raise InputError(f"goal test: field '{what}': a percept of a {h} x {w} view has "
-                             f"{h * w} cells, got {len(cells)}")
+        n = h * w + len(self.attributes)
+        if len(cells) != n:
+            extra = f" and {len(self.attributes)} attributes" if self.attributes else ""
+            raise InputError(f"goal test: field '{what}': a percept of a {h} x {w} view{extra} "
+                             f"has {n} values, got {len(cells)}")
         for c in cells:
             if not isinstance(c, str) or not c:
                 raise InputError(f"goal test: field '{what}': a percept cell must be a label "

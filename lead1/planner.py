@@ -1,10 +1,11 @@
-"""Python face of the planner (``prolog/plan.pl``): one bridge call returns a whole plan."""
+"""Python face of the planner (``prolog/plan.pl``): one call of ``prolog/lead1_api.pl``
+returns a whole plan, over the model's own actions (its vocabulary's, in order)."""
 from __future__ import annotations
 
 from lead1 import prolog
 
-_PLAN_INJECTED = ("plan:plan(M, P, percept(G), [depth(D), node_cap(C)], R)")
-_PLAN_LEARNED = ("plan:plan(M, P, learned, [depth(D), node_cap(C)], R)")
+_PLAN_INJECTED = "lead1_api:plan_to_percept(M, P, G, D, C, R)"
+_PLAN_LEARNED = "lead1_api:plan_to_goal(M, P, D, C, R)"
 
 
 def plan(model: str, percept, goal_percept=None, *, depth: int = 15,

@@ -1,7 +1,7 @@
 """The janus bridge: the one module that imports ``janus_swi``.
 
 It finds the SWI-Prolog home that janus was built against, consults the project's Prolog
-modules once, and turns Prolog exceptions into :class:`lead1.errors.PrologError` carrying
+API (``prolog/lead1_api.pl``, which loads every other module) once, and turns Prolog exceptions into :class:`lead1.errors.PrologError` carrying
 Prolog's own message. Query strings stay constant (janus caches them parsed); data goes in
 a fresh input dict per call (janus writes ``truth`` into it).
 
@@ -18,8 +18,8 @@ from pathlib import Path
 from lead1.errors import PrologError, SetupError
 
 NEEDED = "9.1.12"
-#: the Prolog modules consulted at start-up, in load order
-MODULES = ("experience", "tree", "rules", "goal", "plan")
+#: the one Prolog module Python calls (it loads the rest)
+API = "lead1_api.pl"
 
 _janus = None
 
@@ -89,7 +89,7 @@ def _check_home_before_import() -> None:
 
 
 def janus():
-    """The initialised ``janus_swi`` module, with LEAD1's Prolog modules loaded."""
+    """The initialised ``janus_swi`` module, with LEAD1's Prolog API loaded."""
     global _janus
     if _janus is not None:
         return _janus
@@ -101,14 +101,11 @@ def janus():
     version = j.query_once("current_prolog_flag(version, V)")["V"]
     if version < 90112:
         raise SetupError(f"SWI-Prolog {version} is too old. {_fix_hint()}")
-    base = prolog_dir()
-    for name in MODULES:
-        path = base / f"{name}.pl"
-        if path.is_file():
-            try:
-                j.consult(str(path))
-            except j.PrologError as e:
-                raise PrologError(f"loading {path}: {e}") from None
+    path = prolog_dir() / API
+    try:
+        j.consult(str(path))
+    except j.PrologError as e:
+        raise PrologError(f"loading {path}: {e}") from None
     _janus = j
     return j
 

@@ -6,13 +6,13 @@
             induce_goal/3,              % +Model, +Options, -Found
             goal_holds/2,               % +Model, +Percept
             goal_rule/2,                % +Model, -Text
-            goal_clauses/2,             % +Model, -Clauses
-            goal_example_clauses/2,     % +Model, -Clauses
-            set_goal_clauses/2,         % +Model, +Clauses
+            goal_rule_terms/2,          % +Model, -Terms
+            set_goal_rule_terms/2,      % +Model, +Terms
+            goal_pairs/2,               % +Model, -Pairs
+            set_goal_pairs/2,           % +Model, +Pairs
             clear_goal/1,               % +Model
             goal_pair_count/3,          % +Model, -Positives, -Negatives
-            goal_features/3,            % +Model, +Percept, -Features
-            goal_support_predicate/1    % ?Name/Arity
+            goal_features/3             % +Model, +Percept, -Features
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -20,6 +20,8 @@
 :- use_module(library(option)).
 :- use_module(library(pairs)).
 :- use_module(library(aggregate)).
+:- use_module(library(yall)).
+:- use_module(vocabulary).
 
 /** <module> Goal test by constructive induction from <percept, reward> pairs
 
@@ -93,11 +95,15 @@ positive becomes a negative and the test is refined; a missed reward becomes a p
 
 ## Model files
 
-goal_clauses/2 gives the rule as clauses `goal(P) :- near(P, tree, 1).` (one clause per
-disjunct) plus the support predicates they call (goal_support_predicate/1), which need only
-`shape(H, W)` from the same file and load in plain swipl. set_goal_clauses/2 reads them back.
-goal_example_clauses/2 gives the stored pairs as `goal_example(H, W, Reward, Percept)` facts,
-which set_goal_clauses/2 also accepts, so that a model file can carry the pairs across runs.
+The model file module (rules.pl) writes and reads the goal test: goal_rule_terms/2 gives
+the rule as readable literal terms, set_goal_rule_terms/2 takes them back (checking them);
+goal_pairs/2 and set_goal_pairs/2 do the same for the stored pairs.
+
+## Attributes
+
+A percept may carry attribute values after its H*W grid cells (vocabulary.pl); the goal
+test's features are relations between grid cells only, so a pair is stored with its grid
+part, and goal_holds/2 looks at the grid part of a longer percept.
 */
 
 :- det(goal_shape/3).
@@ -105,22 +111,22 @@ which set_goal_clauses/2 also accepts, so that a model file can carry the pairs 
 :- det(observe_goal_pair/5).
 :- det(induce_goal/2).
 :- det(induce_goal/3).
-:- det(goal_clauses/2).
-:- det(goal_example_clauses/2).
-:- det(set_goal_clauses/2).
+:- det(goal_rule_terms/2).
+:- det(set_goal_rule_terms/2).
+:- det(goal_pairs/2).
+:- det(set_goal_pairs/2).
 :- det(clear_goal/1).
 :- det(goal_pair_count/3).
 :- det(goal_features/3).
 
 :- dynamic
-    shape_/3,          % Model, H, W
     pair_/6,           % Model, Hash, Percept, Reward, H-W, Index among its reward's pairs
     count_/3,          % Model, Positives, Negatives
     feat_/2,           % Model, Feature: every feature met in some pair
     pbits_/3,          % Model, Feature, Bitset over the positives holding it
     nbits_/3,          % Model, Feature, Bitset over the negatives holding it
     rule_/2,           % Model, Terms: a list of conjunctions, each a sorted list of literals
-    check_/3,          % Model, AgentIndex, Checks: the rule compiled for one agent cell
+    check_/3,          % Model, H-W-AgentIndex, Checks: the rule compiled for one agent cell
     label_/2,          % Label, Index
     offsets_/4.        % H, W, AgentIndex, per-cell feature bases
 
@@ -197,26 +203,30 @@ lit_feature(F, Feat, Neg) :-
 
 %!  goal_shape(+Model, +H:positive_integer, +W:positive_integer) is det.
 %
-%   Set the view shape of Model's percepts (rows, columns). It may change between worlds:
+%   Set the view shape of Model's percepts (rows, columns), in the model's one store of
+%   shape and vocabulary (vocabulary:set_model_shape/3). It may change between worlds:
 %   features are relations to the agent's cell, so stored pairs and the rule keep their
-%   meaning in a view of another size. Without a call, the shape recorded by the rules
-%   module (rules:model_shape/3) is used if there is one.
+%   meaning in a view of another size.
 goal_shape(Model, H, W) :-
-    must_be(atom, Model),
-    must_be(positive_integer, H),
-    must_be(positive_integer, W),
-    retractall(shape_(Model, _, _)),
-    assertz(shape_(Model, H, W)),
-    retractall(check_(Model, _, _)).
+    set_model_shape(Model, H, W).
 
-model_shape(Model, H, W) :-
-    (   shape_(Model, H0, W0)
-    ->  H = H0, W = W0
-    ;   catch(rules:model_shape(Model, H0, W0), _, fail)
+goal_model_shape(Model, H, W) :-
+    (   vocabulary:model_shape(Model, H0, W0)
     ->  H = H0, W = W0
     ;   throw(error(existence_error(goal_shape, Model),
                     context(goal:goal_shape/3,
                             'no view shape for this model: call goal_shape/3 first')))
+    ).
+
+%   grid_part(+Model, +H, +W, +Percept, -Grid): the H*W grid cells of Percept, which may
+%   also carry Model's attribute values after them
+grid_part(Model, H, W, Percept, Grid) :-
+    N is H*W,
+    (   is_list(Percept), length(Percept, Len), Len > N,
+        catch(model_percept_size(Model, Len), _, fail)
+    ->  length(Grid, N),
+        append(Grid, _, Percept)
+    ;   Grid = Percept
     ).
 
                  /*******************************
@@ -227,8 +237,9 @@ model_shape(Model, H, W) :-
 %
 %   The features of Percept, as readable terms near(L, D), within(L, D), at(DR, DC, L), in
 %   the preference order.
-goal_features(Model, Percept, Features) :-
-    model_shape(Model, H, W),
+goal_features(Model, Percept0, Features) :-
+    goal_model_shape(Model, H, W),
+    grid_part(Model, H, W, Percept0, Percept),
     check_percept(Percept, H, W),
     percept_features(Percept, H, W, Fs0),
     MaxD is H // 2 + W // 2,
@@ -307,14 +318,18 @@ cells([L|Ls], [AtB-NearB|Os], [At|Ats], [Near|Nears]) :-
 %   Store the pair <Percept, Reward> (Reward 0 or 1) of Model; New is `true` iff it was not
 %   stored before (identical pairs are stored once). Percept must have H*W label atoms. A
 %   percept already stored with the other reward raises an error naming it.
-add_goal_pair(Model, Percept, Reward, New) :-
+add_goal_pair(Model, Percept0, Reward, New) :-
     must_be(atom, Model),
+    goal_model_shape(Model, H, W),
+    grid_part(Model, H, W, Percept0, Percept),
+    add_goal_pair(Model, H, W, Percept, Reward, New).
+
+add_goal_pair(Model, H, W, Percept, Reward, New) :-
     (   ( Reward == 0 ; Reward == 1 )
     ->  true
     ;   throw(error(domain_error(reward, Reward),
                     context(goal:add_goal_pair/4, 'a reward is the integer 0 or 1')))
     ),
-    model_shape(Model, H, W),
     check_percept(Percept, H, W),
     term_hash(Percept, Hash),
     (   pair_(Model, Hash, Percept, R0, _, _)
@@ -691,17 +706,18 @@ drop_covered_terms([TP-T|Ts], Kept, Terms) :-
 %   True iff Percept passes Model's goal test; fails if Model has no goal test.
 goal_holds(Model, Percept) :-
     rule_(Model, Rule),
-    model_shape(Model, H, W),
+    goal_model_shape(Model, H, W),
     T =.. [p|Percept],
     (   functor(T, _, N), N =:= H*W
     ->  true
-    ;   check_percept(Percept, H, W)
+    ;   grid_part(Model, H, W, Percept, Grid),
+        check_percept(Grid, H, W)
     ),
     agent_index(Percept, H, W, A),
-    (   check_(Model, A, Checks)
+    (   check_(Model, H-W-A, Checks)
     ->  true
     ;   compile_rule(Rule, H, W, A, Checks),
-        assertz(check_(Model, A, Checks))
+        assertz(check_(Model, H-W-A, Checks))
     ),
     member(Term, Checks),
     term_holds(Term, T),
@@ -774,163 +790,45 @@ lit_text(Lit, Text) :-
     ).
 
                  /*******************************
-                 *           CLAUSES            *
+                 *    RULE AND PAIRS AS TERMS   *
                  *******************************/
 
-%!  goal_support_predicate(?PI) is nondet.
+%!  goal_rule_terms(+Model, -Terms) is det.
 %
-%   The predicates (Name/Arity) that goal_clauses/2 and goal_example_clauses/2 define:
-%   goal/1, the literals near/3, within/3, none_within/3, at/4, their helpers
-%   goal_cell/5 and goal_agent_cell/5, and goal_example/4.
-goal_support_predicate(goal/1).
-goal_support_predicate(near/3).
-goal_support_predicate(within/3).
-goal_support_predicate(none_within/3).
-goal_support_predicate(at/4).
-goal_support_predicate(goal_cell/5).
-goal_support_predicate(goal_agent_cell/5).
-goal_support_predicate(goal_example/4).
-
-% The support clauses: what goal/1 calls. They need shape(H, W) from the model file.
-support_clause((near(P, L, D) :- goal_cell(P, _, _, D1, L), D1 =:= D, !)).
-support_clause((within(P, L, D) :- goal_cell(P, _, _, D1, L), D1 =< D, !)).
-support_clause((none_within(P, L, D) :- \+ within(P, L, D))).
-support_clause((at(P, DR, DC, L) :- goal_cell(P, DR1, DC1, _, L), DR1 =:= DR, DC1 =:= DC, !)).
-support_clause((goal_cell(P, DR, DC, D, L) :-
-                    shape(H, W),
-                    goal_agent_cell(P, H, W, AR, AC),
-                    nth0(I, P, L),
-                    R is I // W,
-                    C is I mod W,
-                    DR is (R - AR + H // 2) mod H - H // 2,
-                    DC is (C - AC + W // 2) mod W - W // 2,
-                    D is abs(DR) + abs(DC))).
-support_clause((goal_agent_cell(P, H, W, AR, AC) :-
-                    (   nth0(I, P, agent)
-                    ->  true
-                    ;   I is (H // 2) * W + W // 2
-                    ),
-                    AR is I // W,
-                    AC is I mod W)).
-
-%!  goal_clauses(+Model, -Clauses:list) is det.
-%
-%   Model's goal test as clause terms for a model file: one `goal(P) :- Literals` clause
-%   per disjunct (`goal(_)` for the empty conjunction), then the support clauses (they
-%   use the file's shape(H, W)). [] when Model has no goal test. The stored pairs are not
-%   included: goal_example_clauses/2 gives them.
-goal_clauses(Model, Clauses) :-
+%   Model's goal test as a list of conjunctions (one per disjunct), each a list of
+%   readable literals near(L, D), within(L, D), none_within(L, D), at(DR, DC, L) in the
+%   preference order ([] is the empty conjunction: every percept); `none` when Model has
+%   no goal test.
+goal_rule_terms(Model, Terms) :-
     (   rule_(Model, Rule)
-    ->  maplist(goal_clause, Rule, GoalClauses),
-        findall(C, support_clause(C), Support),
-        append(GoalClauses, Support, Clauses)
-    ;   Clauses = []
+    ->  maplist(maplist(lit_term), Rule, Terms)
+    ;   Terms = none
     ).
 
-goal_clause([], goal(_)) :- !.
-goal_clause(Term, (goal(P) :- Body)) :-
-    maplist(lit_goal(P), Term, Goals),
-    list_conj(Goals, Body).
-
-lit_goal(P, Lit, G) :-
-    lit_term(Lit, T),
-    T =.. [F|Args],
-    G =.. [F, P|Args].
-
-list_conj([G], G) :- !.
-list_conj([G|Gs], (G, C)) :- list_conj(Gs, C).
-
-conj_list(C, _) :- var(C), !, fail.
-conj_list((A, B), Gs) :- !, conj_list(A, G1), conj_list(B, G2), append(G1, G2, Gs).
-conj_list(G, [G]).
-
-%!  goal_example_clauses(+Model, -Clauses:list) is det.
+%!  set_goal_rule_terms(+Model, +Terms) is det.
 %
-%   Model's stored pairs as facts goal_example(H, W, Reward, Percept), in the order they
-%   were stored.
-goal_example_clauses(Model, Clauses) :-
-    findall(goal_example(H, W, R, P), pair_(Model, _, P, R, H-W, _), Clauses).
-
-%!  set_goal_clauses(+Model, +Clauses:list) is det.
-%
-%   Restore Model's goal test from clauses in the form goal_clauses/2 writes (the inverse
-%   used when a model file is loaded): its goal/1 clauses become the rule; support clauses
-%   must be those goal_clauses/2 writes; a shape(H, W) fact sets the shape; goal_example/4
-%   facts (goal_example_clauses/2) replace the stored pairs. Without goal_example/4 facts
-%   the stored pairs are kept. [] removes the rule. Anything else raises an error naming
-%   the clause, and changes nothing.
-set_goal_clauses(Model, Clauses) :-
+%   Make Terms (the form goal_rule_terms/2 gives) Model's goal test; `none` removes it.
+%   A literal of another form raises `domain_error(goal_literal, Literal)` and changes
+%   nothing.
+set_goal_rule_terms(Model, Terms) :-
     must_be(atom, Model),
-    must_be(list, Clauses),
-    foldl(classify_clause, Clauses, parts([], [], []), parts(Terms0, Shapes, Examples0)),
-    reverse(Terms0, Terms),
-    reverse(Examples0, Examples),
-    (   Shapes = [H-W|_] -> goal_shape(Model, H, W) ; true ),
-    (   Examples == []
-    ->  true
-    ;   clear_goal(Model),
-        findall(H0-W0, shape_(Model, H0, W0), Shape0),
-        forall(member(goal_example(EH, EW, R, P), Examples),
-               ( goal_shape(Model, EH, EW), add_goal_pair(Model, P, R, _) )),
-        (   Shape0 = [H1-W1]
-        ->  goal_shape(Model, H1, W1)
-        ;   retractall(shape_(Model, _, _)),
-            retractall(check_(Model, _, _))
-        )
-    ),
-    (   Terms == []
+    (   Terms == none
     ->  set_rule(Model, none)
-    ;   set_rule(Model, Terms)
+    ;   must_be(list, Terms),
+        maplist(must_be(list), Terms),
+        forall(( member(T, Terms), member(L, T) ), check_literal(L)),
+        maplist([T, Lits]>>(maplist([L, F]>>lit_term(F, L), T, Fs), msort(Fs, Lits)),
+                Terms, Rule),
+        set_rule(Model, Rule)
     ).
 
-classify_clause(C, parts(Ts, Ss, Es), Parts) :-
-    (   var(C)
-    ->  bad_clause(C, 'a variable is not a clause')
-    ;   C = goal(P)
-    ->  (   var(P)
-        ->  Parts = parts([[]|Ts], Ss, Es)
-        ;   bad_clause(C, 'the argument of a goal/1 fact must be a variable')
-        )
-    ;   C = (goal(P) :- Body)
-    ->  parse_goal_body(C, P, Body, Term),
-        Parts = parts([Term|Ts], Ss, Es)
-    ;   C = shape(H, W)
-    ->  (   integer(H), integer(W), H > 0, W > 0
-        ->  Parts = parts(Ts, [H-W|Ss], Es)
-        ;   bad_clause(C, 'shape must be shape(H, W) of positive integers')
-        )
-    ;   C = goal_example(H, W, R, P)
-    ->  (   integer(H), integer(W), H > 0, W > 0, ( R == 0 ; R == 1 ), is_list(P)
-        ->  Parts = parts(Ts, Ss, [C|Es])
-        ;   bad_clause(C, 'expected goal_example(H, W, Reward, Percept)')
-        )
-    ;   support_clause(S), C =@= S
-    ->  Parts = parts(Ts, Ss, Es)
-    ;   bad_clause(C, 'not a goal test clause in the form goal_clauses/2 writes')
-    ).
-
-parse_goal_body(C, P, Body, Term) :-
-    (   var(P)
+check_literal(L) :-
+    (   nonvar(L), valid_literal(L)
     ->  true
-    ;   bad_clause(C, 'the argument of goal/1 must be a variable')
-    ),
-    (   conj_list(Body, Goals)
-    ->  true
-    ;   bad_clause(C, 'the body must be a conjunction of literals')
-    ),
-    maplist(parse_literal(C, P), Goals, Lits),
-    msort(Lits, Term).
-
-parse_literal(C, P, G, Lit) :-
-    (   nonvar(G),
-        G =.. [F, P1|Args], P1 == P,
-        T =.. [F|Args],
-        valid_literal(T)
-    ->  lit_term(Lit, T)
     ;   format(string(Msg),
-               "literal ~q is not near(P, L, D), within(P, L, D), none_within(P, L, D) or at(P, DR, DC, L)",
-               [G]),
-        bad_clause(C, Msg)
+               "literal ~q is not near(L, D), within(L, D), none_within(L, D) or at(DR, DC, L)",
+               [L]),
+        throw(error(domain_error(goal_literal, L), context(goal:set_goal_rule_terms/2, Msg)))
     ).
 
 valid_literal(near(L, D)) :- atom(L), integer(D), between(0, 127, D).
@@ -940,6 +838,25 @@ valid_literal(at(DR, DC, L)) :-
     atom(L), integer(DR), integer(DC),
     between(-127, 127, DR), between(-127, 127, DC).
 
-bad_clause(C, Why) :-
-    format(string(Msg), "goal test clause ~q: ~w", [C, Why]),
-    throw(error(domain_error(goal_clause, C), context(goal:set_goal_clauses/2, Msg))).
+%!  goal_pairs(+Model, -Pairs:list) is det.
+%
+%   Model's stored pairs as pair(H, W, Reward, Percept) terms (H x W the view they were
+%   met in), in the order they were stored.
+goal_pairs(Model, Pairs) :-
+    findall(pair(H, W, R, P), pair_(Model, _, P, R, H-W, _), Pairs).
+
+%!  set_goal_pairs(+Model, +Pairs:list) is det.
+%
+%   Replace Model's stored pairs and rule by Pairs (the form goal_pairs/2 gives); the
+%   rule is gone until set_goal_rule_terms/2 or induce_goal/2. Model's shape is unchanged.
+set_goal_pairs(Model, Pairs) :-
+    must_be(list, Pairs),
+    forall(member(Pair, Pairs),
+           (   Pair = pair(H, W, R, P), integer(H), integer(W), H > 0, W > 0,
+               ( R == 0 ; R == 1 ), is_list(P)
+           ->  true
+           ;   format(string(Msg), "~q is not pair(H, W, Reward, Percept)", [Pair]),
+               throw(error(domain_error(goal_pair, Pair), context(goal:set_goal_pairs/2, Msg)))
+           )),
+    clear_goal(Model),
+    forall(member(pair(H, W, R, P), Pairs), add_goal_pair(Model, H, W, P, R, _)).

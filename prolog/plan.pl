@@ -7,6 +7,10 @@
 :- use_module(library(lists)).
 :- use_module(library(option)).
 :- use_module(library(apply)).
+:- use_module(library(error)).
+:- use_module(vocabulary).
+:- use_module(tree).
+:- use_module(goal).
 
 /** <module> Breadth-first planning over predicted percepts
 
@@ -46,7 +50,8 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %   Options:
 %     - depth(D): depth limit (default 15, paper footnote 8)
 %     - node_cap(N): most nodes expanded (default 20000)
-%     - actions(As): the actions to try, in order (default up, down, left, right)
+%     - actions(As): the actions to try, in order (default: the model's actions, in its
+%       environment's order; vocabulary:model_actions/2)
 %     - unknown(prune|keep): what to do with a predicted percept holding `unknown`
 %       cells (default prune: a dead end; see the module comment)
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
@@ -58,7 +63,10 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 plan(Model, Start, Goal, M:Options, Result) :-
     option(depth(MaxDepth), Options, 15),
     option(node_cap(Cap), Options, 20000),
-    option(actions(Actions), Options, [up, down, left, right]),
+    (   option(actions(Actions0), Options)
+    ->  Actions = Actions0
+    ;   model_actions(Model, Actions)
+    ),
     (   option(successor(Succ), Options)
     ->  Step = call(M:Succ)
     ;   ensure_compiled(Model, Start),

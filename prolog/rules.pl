@@ -1,18 +1,26 @@
 :- module(rules,
           [ save_model/2,               % +Model, +File
             load_model/2,               % +Model, +File
-            set_model_shape/3,          % +Model, +H, +W
-            model_shape/3,              % ?Model, ?H, ?W
             model_tree_list/2,          % +Model, -Cells
             put_model_tree_list/2,      % +Model, +Cells
             clear_model_trees/1,        % +Model
-            learn_options/2             % +Pairs, -Options
+            learn_options/2,            % +Pairs, -Options
+            goal_clauses/2,             % +Model, -Clauses
+            goal_example_clauses/2,     % +Model, -Clauses
+            set_goal_clauses/2,         % +Model, +Clauses
+            goal_support_predicate/1    % ?Name/Arity
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(pairs)).
+:- use_module(library(error)).
+:- use_module(library(yall)).
+:- use_module(vocabulary).
+:- use_module(tree).
+:- use_module(goal).
+:- reexport(vocabulary, [set_model_shape/3, model_shape/3]).
 
-/** <module> Trees <-> clauses: writing and reading world model files
+/** <module> Model files: a world model (trees, vocabulary, goal test) as plain Prolog
 
 A learned world model is one decision tree per percept cell, stored by the `tree` module
 as facts tree:model_tree(Model, Cell, Tree), with
@@ -23,64 +31,52 @@ as facts tree:model_tree(Model, Cell, Tree), with
                                          Value-Subtree; Other = none | Subtree, taken by
                                          any value not in Branches
 
-This module writes such a model as a *model file* (SPEC section 8): plain Prolog that
-loads in `swipl` with nothing else of the project, defining shape(H, W) and
-next(Cell, Action, Percept, Label), one clause per root-to-leaf path, grouped by cell.
-A test on the action at a tree's root is the clause head's action argument; every other
-test is a body goal, in the path's order:
+This module writes such a model as a *model file* (docs/formats.md): plain Prolog that
+loads in `swipl` with nothing else of the project. It holds the model's vocabulary
+(vocabulary.pl) as facts
+
+    shape(H, W).                         the view: H rows, W columns, cells 1..H*W
+    actions([A1, ...]).                  the actions, in the environment's order
+    labels([L1, ...]).                   the labels the model knows
+    attributes([Name, ...]).             values after the grid: cells H*W+1, ...
+    wraps(Bool).                         whether the view wraps around its edges
+
+and next(Cell, Action, Percept, Label), one clause per root-to-leaf path, grouped by
+cell. A test on the action at a tree's root is the clause head's action argument; every
+other test is a body goal, in the path's order:
 
     nth1(J, P, v)                            percept cell J is v
     nth1(J, P, V1), \+ memberchk(V1, Vs)     percept cell J is none of Vs (the other branch)
     A = a                                    the action is a (tested below the root)
-    member(A, As)                            the action is one of As (the other branch)
+    member(A, As)                            the action is one of As (the other branch: the
+                                             model's actions not tested, in standard order)
 
 and a leaf is either the head's Label (a class) or a last goal nth1(K, P, L) (copy cell
 K). load_model/2 reads such a file back *as terms* (it is never consulted into the
-project), checks it, and rebuilds exactly the trees it was written from.
+project), checks it (every cell, action and label against the file's vocabulary) and
+rebuilds exactly the trees it was written from. A file without the vocabulary facts
+after shape/2 (written before they existed) is read with the paper's vocabulary.
 
-If the `goal` module has a learned goal test for the model (goal:goal_clauses/2), its
-clauses (goal/1 and what goal/1 calls) are written after the transition rules, and handed
-back to goal:set_goal_clauses/2 on load.
-
-The view shape must be known to save a model: set_model_shape/3 records it (the Python
-side does so when it creates a model); load_model/2 sets it from the file.
+The goal test (goal.pl) is written after the transition rules: goal/1, one clause per
+disjunct, the support predicates it calls (goal_support_predicate/1, they need only
+shape/2), and the stored <percept, reward> pairs as goal_example(H, W, Reward, Percept).
 */
 
 :- det(save_model/2).
 :- det(load_model/2).
-:- det(set_model_shape/3).
 :- det(model_tree_list/2).
 :- det(put_model_tree_list/2).
 :- det(clear_model_trees/1).
-
-:- dynamic model_shape/3.
-%   The trees live in the tree module (tree.pl declares the same); declared here too so
-%   that this module works, and its tests run, with hand-written trees and no learner.
-:- dynamic tree:model_tree/3.
-
-%!  model_shape(?Model, ?H, ?W) is nondet.
-%
-%   The view shape (rows, columns) recorded for Model.
-
-%!  set_model_shape(+Model, +H:positive_integer, +W:positive_integer) is det.
-%
-%   Record the view shape of Model, replacing any earlier one.
-set_model_shape(Model, H, W) :-
-    must_be(atom, Model),
-    must_be(positive_integer, H),
-    must_be(positive_integer, W),
-    retractall(model_shape(Model, _, _)),
-    assertz(model_shape(Model, H, W)).
+:- det(goal_clauses/2).
+:- det(goal_example_clauses/2).
+:- det(set_goal_clauses/2).
 
 %!  clear_model_trees(+Model) is det.
 %
 %   Remove every tree of Model, and what the tree module derived from them (options,
-%   statistics, memo: tree:clear_model/1 when it is loaded); the experience stays.
+%   statistics, memo); the experience stays.
 clear_model_trees(Model) :-
-    (   current_predicate(tree:clear_model/1)
-    ->  tree:clear_model(Model)
-    ;   retractall(tree:model_tree(Model, _, _))
-    ).
+    tree:clear_model(Model).
 
 %!  learn_options(+Pairs:list, -Options:list) is det.
 %
@@ -90,8 +86,6 @@ learn_options([], []).
 learn_options([[Name, Value]|Pairs], [Opt|Opts]) :-
     Opt =.. [Name, Value],
     learn_options(Pairs, Opts).
-
-actions([down, left, right, up]).
 
 %!  model_tree_list(+Model, -Cells:list) is det.
 %
@@ -107,13 +101,11 @@ model_tree_list(Model, Cells) :-
 %!  put_model_tree_list(+Model, +Cells:list) is det.
 %
 %   Make the trees in Cells (the form model_tree_list/2 gives) Model's trees, replacing
-%   all its old ones. For tools and tests that build trees by hand.
+%   all its old ones (tree:set_model_trees/2). For tools and tests that build trees by hand.
 put_model_tree_list(Model, Cells) :-
     must_be(atom, Model),
     maplist([[C, L], C-T]>>(must_be(positive_integer, C), list_tree(L, T)), Cells, Pairs),
-    clear_model_trees(Model),
-    forall(member(C-T, Pairs), assertz(tree:model_tree(Model, C, T))).
-
+    tree:set_model_trees(Model, Pairs).
 list_tree([class, Label], leaf(class(Label))) :- !,
     must_be(atom, Label).
 list_tree([copy, J], leaf(copy(J))) :- !,
@@ -148,19 +140,22 @@ attr_kind(cell(J), cell, J).
 
 %!  save_model(+Model, +File) is det.
 %
-%   Write Model's trees (and its goal test, if the goal module has one) to File as a
-%   model file. The file is written whole or not at all: to a temporary file in the same
-%   directory, renamed over File at the end. Raises an error if Model has no shape.
+%   Write Model's vocabulary, trees and goal test to File as a model file. The file is
+%   written whole or not at all: to a temporary file in the same directory, renamed over
+%   File at the end. Raises an error if Model has no vocabulary, or if its trees or goal
+%   test use an action or label its vocabulary does not declare.
 save_model(Model, File) :-
     must_be(atom, Model),
-    (   model_shape(Model, H, W)
-    ->  true
+    (   vocabulary:model_shape(Model, _, _)
+    ->  model_vocabulary(Model, V)
     ;   throw(error(existence_error(model_shape, Model),
                     context(save_model/2, 'the view shape of the model is not known')))
     ),
     findall(Cell-Tree, tree:model_tree(Model, Cell, Tree), Pairs0),
     keysort(Pairs0, Pairs),
-    goal_clauses(Model, GoalClauses),
+    goal_clauses(Model, Rule),
+    goal_example_clauses(Model, Examples),
+    check_declared(V, Pairs, Rule),
     absolute_file_name(File, Abs),
     file_directory_name(Abs, Dir),
     file_base_name(Abs, Base),
@@ -168,25 +163,61 @@ save_model(Model, File) :-
     format(atom(Tmp), '~w/.~w.~d.tmp', [Dir, Base, R]),
     setup_call_cleanup(
         open(Tmp, write, Out, [encoding(utf8)]),
-        catch(write_model(Out, Model, H, W, Pairs, GoalClauses), E,
+        catch(write_model(Out, Model, V, Pairs, Rule-Examples), E,
               ( close(Out), delete_file(Tmp), throw(E) )),
         close(Out)),
     rename_file(Tmp, Abs).
 
-goal_clauses(Model, Clauses) :-
-    (   current_predicate(goal:goal_clauses/2)
-    ->  goal:goal_clauses(Model, Rule)
-    ;   Rule = []
-    ),
-    (   current_predicate(goal:goal_example_clauses/2)
-    ->  goal:goal_example_clauses(Model, Examples)
-    ;   Examples = []
-    ),
-    Clauses = Rule-Examples.
+%   check_declared(+Vocab, +Pairs, +GoalRule): every action and label the trees and the
+%   goal rule use is declared (a model file that could not be read back is never written)
+check_declared(V, Pairs, Rule) :-
+    vocab_actions(V, As),
+    vocab_labels(V, Ls),
+    forall(( member(_-T, Pairs), tree_uses(T, action, A) ),
+           declared(A, As, action)),
+    forall(( member(_-T, Pairs), tree_uses(T, label, L) ),
+           declared(L, Ls, label)),
+    forall(( member(C, Rule), goal_clause_label(C, L) ),
+           declared(L, Ls, label)).
 
-write_model(Out, Model, H, W, Pairs, GoalClauses) :-
+declared(X, Xs, What) :-
+    (   memberchk(X, Xs)
+    ->  true
+    ;   format(string(Msg), "the model uses ~w ~q, which its vocabulary does not declare (~q)",
+               [What, X, Xs]),
+        throw(error(domain_error(declared(What), X), context(save_model/2, Msg)))
+    ).
+
+%   tree_uses(+Tree, ?Kind, -Value): an action or label that Tree tests or predicts
+tree_uses(leaf(class(L)), label, L).
+tree_uses(split(Attr, Branches, Other), Kind, V) :-
+    (   member(V0-_, Branches),
+        ( Attr == action -> Kind = action ; Kind = label ),
+        V = V0
+    ;   member(_-Sub, Branches), tree_uses(Sub, Kind, V)
+    ;   Other \== none, tree_uses(Other, Kind, V)
+    ).
+
+goal_clause_label((goal(_) :- Body), L) :-
+    conj_member(G, Body),
+    G =.. [F, _|Args],
+    literal_label(F, Args, L).
+
+literal_label(at, [_, _, L], L).
+literal_label(F, [L, _], L) :- memberchk(F, [near, within, none_within]).
+
+conj_member(G, (A, B)) :- !, ( conj_member(G, A) ; conj_member(G, B) ).
+conj_member(G, G).
+
+write_model(Out, Model, V, Pairs, GoalClauses) :-
+    vocab_height(V, H), vocab_width(V, W),
+    vocab_actions(V, Actions), vocab_labels(V, Labels),
+    vocab_attributes(V, Attributes), vocab_wraps(V, Wraps),
     N is H*W,
+    length(Attributes, K),
+    Size is N + K,
     Agent is (H // 2)*W + W // 2 + 1,
+    (   memberchk(right, Actions) -> Example = right ; Actions = [Example|_] ),
     pairs_keys(Pairs, Cells),
     length(Cells, NTrees),
     format(Out, '%  LEAD1 world model ~q: learned action definitions, as plain Prolog.~n', [Model]),
@@ -194,19 +225,27 @@ write_model(Out, Model, H, W, Pairs, GoalClauses) :-
     format(Out, '%  View: ~d rows x ~d columns; cells 1..~d row by row (cell 1 top left);~n',
            [H, W, N]),
     format(Out, '%  the agent\'s cell is ~d.~n', [Agent]),
-    format(Out, '%  next(Cell, Action, Percept, Label): after Action in Percept (a list of ~d~n', [N]),
+    forall(nth1(I, Attributes, Name),
+           ( C is N + I,
+             format(Out, '%  Cell ~d is the attribute ~q.~n', [C, Name]) )),
+    format(Out, '%  next(Cell, Action, Percept, Label): after Action in Percept (a list of ~d~n', [Size]),
     format(Out, '%  labels), Cell shows Label; it fails where the model has no prediction.~n', []),
     format(Out, '%  Each clause is one root-to-leaf path of the cell\'s decision tree;~n', []),
-    format(Out, '%  ~d of ~d cells have a tree.~n', [NTrees, N]),
+    format(Out, '%  ~d of ~d cells have a tree.~n', [NTrees, Size]),
     format(Out, '%~n', []),
     format(Out, '%  Plain SWI-Prolog, nothing else needed:~n', []),
     format(Out, '%      ?- consult(\'this-file.pl\').~n', []),
-    format(Out, '%      ?- next(~d, right, Percept, Label).          % one cell~n', [Agent]),
-    format(Out, '%      ?- findall(C-L, next(C, right, Percept, L), Next).   % the whole percept~n', []),
+    format(Out, '%      ?- next(~d, ~q, Percept, Label).          % one cell~n', [Agent, Example]),
+    format(Out, '%      ?- findall(C-L, next(C, ~q, Percept, L), Next).   % the whole percept~n', [Example]),
     format(Out, '%      ?- listing(next/4).~n', []),
     format(Out, '%  Written by lead1 (lead1 rules show/diff read it); lead1 checks it on load.~n~n', []),
     format(Out, 'shape(~d, ~d).~n', [H, W]),
-    forall(member(Cell-Tree, Pairs), write_cell(Out, W, Cell, Tree)),
+    portray_clause(Out, actions(Actions)),
+    portray_clause(Out, labels(Labels)),
+    portray_clause(Out, attributes(Attributes)),
+    portray_clause(Out, wraps(Wraps)),
+    msort(Actions, Sorted),
+    forall(member(Cell-Tree, Pairs), write_cell(Out, W, N, Attributes, Sorted, Cell, Tree)),
     GoalClauses = Rule-Examples,
     (   Rule == []
     ->  true
@@ -219,11 +258,16 @@ write_model(Out, Model, H, W, Pairs, GoalClauses) :-
         forall(member(C, Examples), portray_clause(Out, C))
     ).
 
-write_cell(Out, W, Cell, Tree) :-
-    Row is (Cell - 1) // W + 1,
-    Col is (Cell - 1) mod W + 1,
-    format(Out, '~n% cell ~d (row ~d, column ~d)~n', [Cell, Row, Col]),
-    forall(tree_path(Tree, Tests, Leaf), write_path(Out, Cell, Tests, Leaf)).
+write_cell(Out, W, N, Attributes, Actions, Cell, Tree) :-
+    (   Cell > N
+    ->  I is Cell - N,
+        nth1(I, Attributes, Name),
+        format(Out, '~n% cell ~d (attribute ~q)~n', [Cell, Name])
+    ;   Row is (Cell - 1) // W + 1,
+        Col is (Cell - 1) mod W + 1,
+        format(Out, '~n% cell ~d (row ~d, column ~d)~n', [Cell, Row, Col])
+    ),
+    forall(tree_path(Tree, Tests, Leaf), write_path(Out, Actions, Cell, Tests, Leaf)).
 
 %   tree_path(+Tree, -Tests, -Leaf): one root-to-leaf path, in order; Tests are
 %   eq(Attr, V) or other(Attr, Excluded).
@@ -238,7 +282,7 @@ tree_path(split(Attr, Branches, Other), [Test|Tests], Leaf) :-
     ),
     tree_path(Sub, Tests, Leaf).
 
-write_path(Out, Cell, Tests0, Leaf) :-
+write_path(Out, Actions, Cell, Tests0, Leaf) :-
     (   Tests0 = [eq(action, A0)|Tests]
     ->  format(atom(ActArg), '~q', [A0])
     ;   Tests = Tests0,
@@ -247,7 +291,7 @@ write_path(Out, Cell, Tests0, Leaf) :-
         ;   ActArg = '_'
         )
     ),
-    foldl(test_goals, Tests, GoalLists, 1, _),
+    foldl(test_goals(Actions), Tests, GoalLists, 1, _),
     append(GoalLists, Goals0),
     leaf_goals(Leaf, LabelArg, LeafGoals),
     append(Goals0, LeafGoals, Goals),
@@ -265,16 +309,18 @@ write_path(Out, Cell, Tests0, Leaf) :-
 test_attr(eq(A, _), A).
 test_attr(other(A, _), A).
 
-test_goals(eq(action, V), [G], N, N) :-
+%   test_goals(+Actions, +Test, -Goals, +N0, -N): the body goals of one test; Actions are
+%   the model's actions in standard order (the other branch of an action test names the
+%   rest of them)
+test_goals(_, eq(action, V), [G], N, N) :-
     format(atom(G), 'A = ~q', [V]).
-test_goals(other(action, Vs), [G], N, N) :-
-    actions(All),
-    subtract(All, Vs, Rest),
+test_goals(Actions, other(action, Vs), [G], N, N) :-
+    subtract(Actions, Vs, Rest),
     atom_list_text(Rest, Text),
     format(atom(G), 'member(A, ~w)', [Text]).
-test_goals(eq(cell(J), V), [G], N, N) :-
+test_goals(_, eq(cell(J), V), [G], N, N) :-
     format(atom(G), 'nth1(~d, P, ~q)', [J, V]).
-test_goals(other(cell(J), Vs), [G1, G2], N, N1) :-
+test_goals(_, other(cell(J), Vs), [G1, G2], N, N1) :-
     N1 is N + 1,
     format(atom(G1), 'nth1(~d, P, V~d)', [J, N]),
     atom_list_text(Vs, Text),
@@ -291,16 +337,177 @@ leaf_goals(copy(J), 'L', [G]) :-
     format(atom(G), 'nth1(~d, P, L)', [J]).
 
                  /*******************************
+                 *        THE GOAL TEST         *
+                 *******************************/
+
+%!  goal_support_predicate(?PI) is nondet.
+%
+%   The predicates (Name/Arity) that goal_clauses/2 and goal_example_clauses/2 define:
+%   goal/1, the literals near/3, within/3, none_within/3, at/4, their helpers
+%   goal_cell/5 and goal_agent_cell/5, and goal_example/4.
+goal_support_predicate(goal/1).
+goal_support_predicate(near/3).
+goal_support_predicate(within/3).
+goal_support_predicate(none_within/3).
+goal_support_predicate(at/4).
+goal_support_predicate(goal_cell/5).
+goal_support_predicate(goal_agent_cell/5).
+goal_support_predicate(goal_example/4).
+
+% The support clauses: what goal/1 calls. They need shape(H, W) from the model file, and
+% compute the offsets and distances of goal.pl (its module header).
+support_clause((near(P, L, D) :- goal_cell(P, _, _, D1, L), D1 =:= D, !)).
+support_clause((within(P, L, D) :- goal_cell(P, _, _, D1, L), D1 =< D, !)).
+support_clause((none_within(P, L, D) :- \+ within(P, L, D))).
+support_clause((at(P, DR, DC, L) :- goal_cell(P, DR1, DC1, _, L), DR1 =:= DR, DC1 =:= DC, !)).
+support_clause((goal_cell(P, DR, DC, D, L) :-
+                    shape(H, W),
+                    goal_agent_cell(P, H, W, AR, AC),
+                    nth0(I, P, L),
+                    R is I // W,
+                    C is I mod W,
+                    DR is (R - AR + H // 2) mod H - H // 2,
+                    DC is (C - AC + W // 2) mod W - W // 2,
+                    D is abs(DR) + abs(DC))).
+support_clause((goal_agent_cell(P, H, W, AR, AC) :-
+                    (   nth0(I, P, agent)
+                    ->  true
+                    ;   I is (H // 2) * W + W // 2
+                    ),
+                    AR is I // W,
+                    AC is I mod W)).
+
+%!  goal_clauses(+Model, -Clauses:list) is det.
+%
+%   Model's goal test as clause terms for a model file: one `goal(P) :- Literals` clause
+%   per disjunct (`goal(_)` for the empty conjunction), then the support clauses (they
+%   use the file's shape(H, W)). [] when Model has no goal test. The stored pairs are not
+%   included: goal_example_clauses/2 gives them.
+goal_clauses(Model, Clauses) :-
+    goal:goal_rule_terms(Model, Terms),
+    (   Terms == none
+    ->  Clauses = []
+    ;   maplist(goal_clause, Terms, GoalClauses),
+        findall(C, support_clause(C), Support),
+        append(GoalClauses, Support, Clauses)
+    ).
+
+goal_clause([], goal(_)) :- !.
+goal_clause(Term, (goal(P) :- Body)) :-
+    maplist(lit_goal(P), Term, Goals),
+    list_conj(Goals, Body).
+
+lit_goal(P, T, G) :-
+    T =.. [F|Args],
+    G =.. [F, P|Args].
+
+list_conj([G], G) :- !.
+list_conj([G|Gs], (G, C)) :- list_conj(Gs, C).
+
+conj_list(C, _) :- var(C), !, fail.
+conj_list((A, B), Gs) :- !, conj_list(A, G1), conj_list(B, G2), append(G1, G2, Gs).
+conj_list(G, [G]).
+
+%!  goal_example_clauses(+Model, -Clauses:list) is det.
+%
+%   Model's stored pairs as facts goal_example(H, W, Reward, Percept), in the order they
+%   were stored.
+goal_example_clauses(Model, Clauses) :-
+    goal:goal_pairs(Model, Pairs),
+    maplist([pair(H, W, R, P), goal_example(H, W, R, P)]>>true, Pairs, Clauses).
+
+%!  set_goal_clauses(+Model, +Clauses:list) is det.
+%
+%   Restore Model's goal test from clauses in the form goal_clauses/2 and
+%   goal_example_clauses/2 write: its goal/1 clauses become the rule (none: no rule);
+%   support clauses must be those goal_clauses/2 writes; goal_example/4 facts replace the
+%   stored pairs (without them the stored pairs are kept). Anything else raises
+%   `domain_error(goal_clause, Clause)` naming the clause, and changes nothing.
+set_goal_clauses(Model, Clauses) :-
+    must_be(atom, Model),
+    must_be(list, Clauses),
+    foldl(classify_goal_clause, Clauses, parts([], []), parts(Terms0, Examples0)),
+    reverse(Terms0, Terms),
+    reverse(Examples0, Examples),
+    install_goal(Model, Terms, Examples).
+
+install_goal(Model, Terms, Examples) :-
+    (   Examples == []
+    ->  true
+    ;   maplist([goal_example(H, W, R, P), pair(H, W, R, P)]>>true, Examples, Pairs),
+        goal:set_goal_pairs(Model, Pairs)
+    ),
+    (   Terms == []
+    ->  goal:set_goal_rule_terms(Model, none)
+    ;   goal:set_goal_rule_terms(Model, Terms)
+    ).
+
+classify_goal_clause(C, parts(Ts, Es), Parts) :-
+    (   var(C)
+    ->  bad_goal_clause(C, 'a variable is not a clause')
+    ;   C = goal(P)
+    ->  (   var(P)
+        ->  Parts = parts([[]|Ts], Es)
+        ;   bad_goal_clause(C, 'the argument of a goal/1 fact must be a variable')
+        )
+    ;   C = (goal(P) :- Body)
+    ->  parse_goal_body(C, P, Body, Term),
+        Parts = parts([Term|Ts], Es)
+    ;   C = goal_example(H, W, R, P)
+    ->  (   integer(H), integer(W), H > 0, W > 0, ( R == 0 ; R == 1 ), is_list(P)
+        ->  Parts = parts(Ts, [C|Es])
+        ;   bad_goal_clause(C, 'expected goal_example(H, W, Reward, Percept)')
+        )
+    ;   support_clause(S), C =@= S
+    ->  Parts = parts(Ts, Es)
+    ;   bad_goal_clause(C, 'not a goal test clause in the form goal_clauses/2 writes')
+    ).
+
+parse_goal_body(C, P, Body, Term) :-
+    (   var(P)
+    ->  true
+    ;   bad_goal_clause(C, 'the argument of goal/1 must be a variable')
+    ),
+    (   conj_list(Body, Goals)
+    ->  true
+    ;   bad_goal_clause(C, 'the body must be a conjunction of literals')
+    ),
+    maplist(parse_literal(C, P), Goals, Term).
+
+parse_literal(C, P, G, T) :-
+    (   nonvar(G),
+        G =.. [F, P1|Args], P1 == P,
+        T =.. [F|Args],
+        literal_form(T)
+    ->  true
+    ;   format(string(Msg),
+               "literal ~q is not near(P, L, D), within(P, L, D), none_within(P, L, D) or at(P, DR, DC, L)",
+               [G]),
+        bad_goal_clause(C, Msg)
+    ).
+
+literal_form(near(L, D)) :- atom(L), integer(D), between(0, 127, D).
+literal_form(within(L, D)) :- atom(L), integer(D), between(0, 127, D).
+literal_form(none_within(L, D)) :- atom(L), integer(D), between(0, 127, D).
+literal_form(at(DR, DC, L)) :-
+    atom(L), integer(DR), integer(DC),
+    between(-127, 127, DR), between(-127, 127, DC).
+
+bad_goal_clause(C, Why) :-
+    format(string(Msg), "goal test clause ~q: ~w", [C, Why]),
+    throw(error(domain_error(goal_clause, C), context(rules:set_goal_clauses/2, Msg))).
+
+                 /*******************************
                  *            LOADING           *
                  *******************************/
 
 %!  load_model(+Model, +File) is det.
 %
-%   Read the model file File as terms (never consulting it), check it and make its trees
-%   Model's trees, replacing all of Model's old trees; set Model's shape from it. Goal
-%   clauses (goal/1 and the predicates it calls) go to goal:set_goal_clauses/2 when the
-%   goal module is loaded. A damaged file raises
-%   `error(lead1_model_file(File, Line, Message), _)` and changes nothing.
+%   Read the model file File as terms (never consulting it), check it and make its
+%   vocabulary, trees and goal test Model's, replacing Model's old ones (the experience
+%   stays). Every cell, action and label the trees and the goal test use must be one the
+%   file declares. A damaged file raises `error(lead1_model_file(File, Line, Message), _)`
+%   and changes nothing.
 load_model(Model, File) :-
     must_be(atom, Model),
     absolute_file_name(File, Abs),
@@ -312,34 +519,40 @@ load_model(Model, File) :-
         open(Abs, read, In, [encoding(utf8)]),
         read_clauses(In, File, Clauses),
         close(In)),
-    classify(Clauses, File, Shapes, Nexts, Others),
-    file_shape(Shapes, File, H, W),
-    N is H*W,
+    classify(Clauses, File, Facts, Nexts, Others),
+    file_vocabulary(Facts, File, V),
+    vocab_actions(V, Actions),
+    vocab_labels(V, Labels),
+    model_size(V, N),
+    msort(Actions, Sorted),
+    Ctx = ctx(File, N, Sorted, Labels),
     goal_part(Others, File, GoalClauses),
-    maplist(parse_next(File, N), Nexts, Paths0),
+    maplist(parse_next(Ctx), Nexts, Paths0),
     keysort(Paths0, Paths),
     group_pairs_by_key(Paths, ByCell),
     maplist(cell_tree(File), ByCell, Trees),
-    (   current_predicate(goal:set_goal_clauses/2)
-    ->  pairs_values(GoalClauses, GoalTerms),
-        catch(goal:set_goal_clauses(Model, [shape(H, W)|GoalTerms]), E,
-              goal_error(E, File, GoalClauses))
-    ;   true
-    ),
+    foldl(goal_clause_part(Ctx), GoalClauses, parts([], []), parts(Terms0, Examples0)),
+    reverse(Terms0, Terms),
+    reverse(Examples0, Examples),
     % everything checked: replace
-    clear_model_trees(Model),
-    forall(member(Cell-Tree, Trees), assertz(tree:model_tree(Model, Cell, Tree))),
-    set_model_shape(Model, H, W).
+    set_model_vocabulary(Model, V),
+    tree:set_model_trees(Model, Trees),
+    install_goal(Model, Terms, Examples).
 
-goal_error(error(domain_error(goal_clause, C), context(_, Message)), File, Clauses) :-
-    !,
-    (   member(Line-C1, Clauses), C1 =@= C
-    ->  true
-    ;   Line = 0
-    ),
-    model_error(File, Line, Message).
-goal_error(E, _, _) :-
-    throw(E).
+model_size(V, N) :-
+    vocab_height(V, H), vocab_width(V, W), vocab_attributes(V, Ats),
+    length(Ats, K),
+    N is H*W + K.
+
+goal_clause_part(Ctx, Line-C, Parts0, Parts) :-
+    catch(classify_goal_clause(C, Parts0, Parts), error(domain_error(goal_clause, _), context(_, Msg)),
+          ( Ctx = ctx(File, _, _, _), model_error(File, Line, Msg) )),
+    (   C = (goal(_) :- _)
+    ->  forall(goal_clause_label(C, L), check_label(Ctx, Line, L))
+    ;   C = goal_example(_, _, _, P)
+    ->  maplist(check_label(Ctx, Line), P)
+    ;   true
+    ).
 
 model_error(File, Line, Message) :-
     throw(error(lead1_model_file(File, Line, Message), _)).
@@ -379,7 +592,7 @@ read_error(E, _) :-
     throw(E).
 
 classify([], _, [], [], []).
-classify([Line-T|Ts], File, Shapes, Nexts, Others) :-
+classify([Line-T|Ts], File, Facts, Nexts, Others) :-
     (   var(T)
     ->  model_error(File, Line, 'a variable is not a clause')
     ;   T = (:- _)
@@ -387,18 +600,75 @@ classify([Line-T|Ts], File, Shapes, Nexts, Others) :-
     ;   clause_head(T, Head),
         (   var(Head) ; \+ callable(Head) )
     ->  model_error(File, Line, 'not a clause: ~q', [T])
-    ;   clause_head(T, shape(_, _))
-    ->  Shapes = [Line-T|Shapes1],
-        classify(Ts, File, Shapes1, Nexts, Others)
+    ;   clause_head(T, Head),
+        functor(Head, Name, Arity),
+        vocabulary_fact(Name/Arity)
+    ->  Facts = [Name-(Line-T)|Facts1],
+        classify(Ts, File, Facts1, Nexts, Others)
     ;   clause_head(T, next(_, _, _, _))
     ->  Nexts = [Line-T|Nexts1],
-        classify(Ts, File, Shapes, Nexts1, Others)
+        classify(Ts, File, Facts, Nexts1, Others)
     ;   Others = [Line-T|Others1],
-        classify(Ts, File, Shapes, Nexts, Others1)
+        classify(Ts, File, Facts, Nexts, Others1)
     ).
+
+vocabulary_fact(shape/2).
+vocabulary_fact(actions/1).
+vocabulary_fact(labels/1).
+vocabulary_fact(attributes/1).
+vocabulary_fact(wraps/1).
 
 clause_head((H :- _), H) :- !.
 clause_head(H, H).
+
+%   file_vocabulary(+Facts, +File, -Vocab): the vocabulary the file declares: shape/2 and
+%   either all of actions/1, labels/1, attributes/1, wraps/1 or none of them (a file
+%   written before they existed: the paper's vocabulary)
+file_vocabulary(Facts, File, V) :-
+    findall(Line-T, member(shape-(Line-T), Facts), Shapes),
+    file_shape(Shapes, File, H, W),
+    Names = [actions, labels, attributes, wraps],
+    maplist(named_fact(Facts, File), Names, Found),
+    (   Found = [none, none, none, none]
+    ->  paper_vocabulary(H, W, V)
+    ;   nth1(I, Found, none)
+    ->  nth1(I, Names, Missing),
+        model_error(File, 0, 'no ~w/1 fact (a model file that declares its vocabulary has shape/2, actions/1, labels/1, attributes/1 and wraps/1)', [Missing])
+    ;   maplist(fact_value(File), Names, Found, [As, Ls, Ats, Wr]),
+        make_vocab([height(H), width(W), actions(As), labels(Ls), attributes(Ats),
+                    wraps(Wr)], V)
+    ).
+
+named_fact(Facts, File, Name, Found) :-
+    findall(Line-T, member(Name-(Line-T), Facts), Ts),
+    (   Ts == []
+    ->  Found = none
+    ;   Ts = [One]
+    ->  Found = One
+    ;   Ts = [_, Line-_|_],
+        model_error(File, Line, 'a second ~w/1 clause', [Name])
+    ).
+
+fact_value(File, Name, Line-T, Value) :-
+    (   T =.. [Name, Value], fact_ok(Name, Value)
+    ->  true
+    ;   fact_form(Name, Form),
+        model_error(File, Line, '~w must be a fact ~w, not ~q', [Name, Form, T])
+    ).
+
+fact_ok(actions, As) :- names_ok(As), As \== [].
+fact_ok(labels, Ls) :- names_ok(Ls).
+fact_ok(attributes, As) :- names_ok(As).
+fact_ok(wraps, B) :- ( B == true ; B == false ).
+
+names_ok(L) :-
+    is_list(L), maplist(atom, L),
+    sort(L, S), length(S, N), length(L, N).
+
+fact_form(actions, 'actions(List) of one or more distinct atoms').
+fact_form(labels, 'labels(List) of distinct atoms').
+fact_form(attributes, 'attributes(List) of distinct atoms').
+fact_form(wraps, 'wraps(true) or wraps(false)').
 
 file_shape([], File, _, _) :-
     model_error(File, 0, 'no shape(H, W) fact').
@@ -411,19 +681,14 @@ file_shape([Line-T], File, H, W) :-
 file_shape([_, Line-_|_], File, _, _) :-
     model_error(File, Line, 'a second shape/2 clause').
 
-%   goal_part(+Others, +File, -GoalClauses): the goal test's clauses: those of the
-%   predicates goal:goal_support_predicate/1 names when the goal module is loaded, else
-%   those of goal/1, goal_example/4 and every predicate goal/1 calls (transitively). Any
-%   other clause is an error.
+%   goal_part(+Others, +File, -GoalClauses): the goal test's clauses, those of the
+%   predicates goal_support_predicate/1 names. Any other clause is an error.
 goal_part(Others, File, GoalClauses) :-
-    (   current_predicate(goal:goal_support_predicate/1)
-    ->  findall(PI, goal:goal_support_predicate(PI), Reach)
-    ;   reachable([goal/1], Others, [goal_example/4], Reach)
-    ),
+    findall(PI, goal_support_predicate(PI), Reach),
     partition(defines_one_of(Reach), Others, Goal, Unknown),
     (   Unknown = [Line-C|_]
     ->  clause_head(C, H), functor(H, F, A),
-        model_error(File, Line, 'unknown clause for ~q (a model file defines shape/2, next/4 and goal/1)', [F/A])
+        model_error(File, Line, 'unknown clause for ~q (a model file defines shape/2, actions/1, labels/1, attributes/1, wraps/1, next/4 and goal/1)', [F/A])
     ;   GoalClauses = Goal
     ).
 
@@ -432,44 +697,23 @@ defines_one_of(PIs, _-Clause) :-
     functor(Head, F, A),
     memberchk(F/A, PIs).
 
-reachable([], _, Seen, Seen).
-reachable([PI|PIs], Clauses, Seen, Reach) :-
-    (   memberchk(PI, Seen)
-    ->  reachable(PIs, Clauses, Seen, Reach)
-    ;   PI = F/A,
-        findall(Called,
-                ( member(_-C, Clauses), C = (H :- B), functor(H, F, A),
-                  body_called(B, Called) ),
-                New),
-        append(PIs, New, Todo),
-        reachable(Todo, Clauses, [PI|Seen], Reach)
-    ).
-
-body_called(B, _) :- var(B), !, fail.
-body_called((A, B), PI) :- !, ( body_called(A, PI) ; body_called(B, PI) ).
-body_called((A ; B), PI) :- !, ( body_called(A, PI) ; body_called(B, PI) ).
-body_called((A -> B), PI) :- !, ( body_called(A, PI) ; body_called(B, PI) ).
-body_called((A *-> B), PI) :- !, ( body_called(A, PI) ; body_called(B, PI) ).
-body_called(\+ A, PI) :- !, body_called(A, PI).
-body_called(findall(_, G, _), PI) :- !, body_called(G, PI).
-body_called(forall(A, B), PI) :- !, ( body_called(A, PI) ; body_called(B, PI) ).
-body_called(aggregate_all(_, G, _), PI) :- !, body_called(G, PI).
-body_called(G, F/A) :- callable(G), functor(G, F, A).
-
-%   parse_next(+File, +N, +Line-Clause, -Cell-(Line-path(Tests, Leaf)))
-parse_next(File, N, Line-Clause, Cell-(Line-path(Tests, Leaf))) :-
+%   parse_next(+Ctx, +Line-Clause, -Cell-(Line-path(Tests, Leaf))): Ctx is
+%   ctx(File, N, Actions, Labels), N the cells of a percept (grid and attributes) and
+%   Actions in standard order
+parse_next(Ctx, Line-Clause, Cell-(Line-path(Tests, Leaf))) :-
+    Ctx = ctx(File, N, _, _),
     clause_head(Clause, next(Cell, ActArg, P, LabelArg)),
     (   Clause = (_ :- Body) -> body_list(Body, Goals) ; Goals = [] ),
     (   integer(Cell), between(1, N, Cell)
     ->  true
-    ;   model_error(File, Line, 'cell ~q is not a cell of the view (1..~d)', [Cell, N])
+    ;   model_error(File, Line, 'cell ~q is not a cell of the percept (1..~d)', [Cell, N])
     ),
     (   var(P)
     ->  true
     ;   model_error(File, Line, 'the percept argument of next/4 must be a variable')
     ),
     (   atom(ActArg)
-    ->  check_action(File, Line, ActArg),
+    ->  check_action(Ctx, Line, ActArg),
         Tests = [eq(action, ActArg)|Tests1],
         A = none
     ;   var(ActArg)
@@ -478,58 +722,66 @@ parse_next(File, N, Line-Clause, Cell-(Line-path(Tests, Leaf))) :-
     ;   model_error(File, Line, 'the action argument must be an action or a variable')
     ),
     (   atom(LabelArg)
-    ->  Leaf = class(LabelArg),
+    ->  check_label(Ctx, Line, LabelArg),
+        Leaf = class(LabelArg),
         CondGoals = Goals
     ;   var(LabelArg),
         append(CondGoals, [Last], Goals),
         nonvar(Last), Last = nth1(K, P1, L1), P1 == P, L1 == LabelArg
-    ->  check_cell(File, Line, N, K),
+    ->  check_cell(Ctx, Line, K),
         Leaf = copy(K)
     ;   model_error(File, Line, 'the clause must end in a label or in nth1(K, P, Label) copying a cell')
     ),
-    parse_tests(CondGoals, File, Line, N, P, A, Tests1).
+    parse_tests(CondGoals, Ctx, Line, P, A, Tests1).
 
 body_list(B, _) :- var(B), !, fail.
 body_list((A, B), Gs) :- !, body_list(A, G1), body_list(B, G2), append(G1, G2, Gs).
 body_list(G, [G]).
 
-parse_tests([], _, _, _, _, _, []).
-parse_tests([G|Gs], File, Line, N, P, A, Tests) :-
+parse_tests([], _, _, _, _, []).
+parse_tests([G|Gs], Ctx, Line, P, A, Tests) :-
+    Ctx = ctx(File, _, Actions, _),
     (   nonvar(G), G = nth1(J, P1, V), P1 == P, atom(V)
-    ->  check_cell(File, Line, N, J),
+    ->  check_cell(Ctx, Line, J),
+        check_label(Ctx, Line, V),
         Tests = [eq(cell(J), V)|Tests1],
         Rest = Gs
     ;   nonvar(G), G = nth1(J, P1, V), P1 == P, var(V),
         Gs = [G2|Rest], nonvar(G2), G2 = (\+ memberchk(V2, Vs)), V2 == V,
         is_list(Vs), maplist(atom, Vs)
-    ->  check_cell(File, Line, N, J),
+    ->  check_cell(Ctx, Line, J),
+        maplist(check_label(Ctx, Line), Vs),
         sort(Vs, Sorted),
         Tests = [other(cell(J), Sorted)|Tests1]
     ;   nonvar(G), G = (A1 = V), A1 == A, atom(V)
-    ->  check_action(File, Line, V),
+    ->  check_action(Ctx, Line, V),
         Tests = [eq(action, V)|Tests1],
         Rest = Gs
     ;   nonvar(G), G = member(A1, As), A1 == A, is_list(As), maplist(atom, As)
-    ->  maplist(check_action(File, Line), As),
-        actions(All),
-        subtract(All, As, Excl),
+    ->  maplist(check_action(Ctx, Line), As),
+        subtract(Actions, As, Excl),
         Tests = [other(action, Excl)|Tests1],
         Rest = Gs
     ;   model_error(File, Line, 'cannot read the condition ~q', [G])
     ),
-    parse_tests(Rest, File, Line, N, P, A, Tests1).
+    parse_tests(Rest, Ctx, Line, P, A, Tests1).
 
-check_cell(File, Line, N, J) :-
+check_cell(ctx(File, N, _, _), Line, J) :-
     (   integer(J), between(1, N, J)
     ->  true
-    ;   model_error(File, Line, '~q is not a cell of the view (1..~d)', [J, N])
+    ;   model_error(File, Line, '~q is not a cell of the percept (1..~d)', [J, N])
     ).
 
-check_action(File, Line, A) :-
-    actions(All),
-    (   memberchk(A, All)
+check_action(ctx(File, _, Actions, _), Line, A) :-
+    (   memberchk(A, Actions)
     ->  true
-    ;   model_error(File, Line, 'unknown action ~q', [A])
+    ;   model_error(File, Line, 'unknown action ~q: the file declares actions ~q', [A, Actions])
+    ).
+
+check_label(ctx(File, _, _, Labels), Line, L) :-
+    (   memberchk(L, Labels)
+    ->  true
+    ;   model_error(File, Line, 'unknown label ~q: the file declares labels ~q', [L, Labels])
     ).
 
 %   cell_tree(+File, +Cell-Paths, -Cell-Tree): the one tree whose paths are Paths.

@@ -18,11 +18,7 @@ from lead1.errors import InputError, Lead1Error, PrologError
 from lead1.goaltest import GoalTest
 from lead1.world import ACTIONS, World, random_layout
 
-_SAVE = ("goal:goal_clauses(M, _Cs), "
-         "setup_call_cleanup(open(F, write, _S), "
-         "( format(_S, 'shape(~d, ~d).~n', [H, W]), "
-         "forall(member(_C, _Cs), portray_clause(_S, _C)) ), "
-         "close(_S))")
+_SAVE = "lead1_api:save_model(M, F)"
 
 
 def random_world(rng, size=5, topology="torus", view="egocentric"):
@@ -140,7 +136,7 @@ def test_emitted_clauses_load_in_plain_swipl_and_agree(prolog, tmp_path):
     assert gt.rule() == ("goal(P) :- none_within(P, water, 1), at(P, -1, 0, rock).\n"
                          "goal(P) :- near(P, tree, 1).")
     model = tmp_path / "goal_model.pl"
-    prolog.query_once(_SAVE, {"M": "plain", "F": str(model), "H": 5, "W": 5})
+    prolog.query_once(_SAVE, {"M": "plain", "F": str(model)})
     test = [p for p, _ in unseen(np.random.default_rng(11), 300)] + [p for p, _ in pairs]
     facts = tmp_path / "percepts.pl"
     facts.write_text("".join(

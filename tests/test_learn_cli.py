@@ -51,9 +51,15 @@ def test_read_good_file(tmp_path):
     (line(shape=[0, 3]), 2, "field 'shape'"),
     (line(percept=["ground"] * 8), 2, "8 labels, but the shape needs 9"),
     (line(next=["ground"] * 10), 2, "field 'next': 10 labels"),
-    (line(percept=["lava"] + ["ground"] * 8), 2, '"lava" is not a label'),
+    (line(percept=[""] + ["ground"] * 8), 2, '"" is not a label'),
+    (line(percept=[3] + ["ground"] * 8), 2, "3 is not a label"),
     (line(next="ground"), 2, "expected a list of 9 labels"),
-    (line(action="jump"), 2, 'unknown action "jump"'),
+    (line(action=""), 2, "field 'action': expected an action name"),
+    (line(action=7), 2, "field 'action': expected an action name"),
+    (line(attributes="carrying"), 2, "field 'attributes'"),
+    (line(attributes=["carrying"]), 2, "9 labels, but the shape and 1 attributes needs 10"),
+    (line(attributes=["carrying"], percept=["ground"] * 10, next=["ground"] * 10), 2,
+     "field 'attributes': ['carrying'] differ from [] on line 1"),
     (line(shape=[1, 9]), 2, "differs from shape [3, 3] on line 1"),
     (line(next=["sand"] + ["ground"] * 8), 2, "contradicts line 1"),
 ])
@@ -105,10 +111,11 @@ def test_write_then_read(tmp_path):
 
 
 def test_learn_bad_input_is_one_line(tmp_path):
-    f = write(tmp_path, line(), line(action="jump"))
+    f = write(tmp_path, line(), line(action=""))
     result = CliRunner().invoke(main, ["learn", f, "--out", str(tmp_path / "m.pl")])
     assert result.exit_code == 1
-    assert result.output == f"lead1: error: {f}:2: field 'action': unknown action \"jump\" (one of up, down, left, right)\n"
+    assert result.output == (f"lead1: error: {f}:2: field 'action': expected an action name "
+                             f"(a non-empty string), got \"\"\n")
     assert not (tmp_path / "m.pl").exists()
 
 

@@ -26,6 +26,7 @@ MOVE = {"up": (-1, 0), "down": (1, 0), "left": (0, -1), "right": (0, 1)}
 def write_golden(out: Path) -> None:
     goal = (f"consult({str(DATA / 'golden_trees.pl')!r}), "
             f"use_module({str(ROOT / 'prolog' / 'rules')!r}), "
+            "findall(C-T, golden_tree(C, T), Ts), tree:set_model_trees(golden, Ts), "
             f"set_model_shape(golden, 3, 3), save_model(golden, {str(out)!r})")
     proc = subprocess.run([swipl_exe(), "-q", "-g", goal, "-t", "halt"],
                           capture_output=True, text=True, timeout=60)
@@ -186,13 +187,11 @@ def test_written_whole_or_not_at_all(prolog, tmp_path):
 
 
 def test_goal_test_travels_in_the_model_file(prolog, tmp_path):
-    if not prolog.query_bool("current_predicate(goal:set_goal_clauses/2)"):
-        pytest.skip("the goal module is not loaded")
     from lead1.model import WorldModel
 
     m = WorldModel("with_goal", (3, 3))
     m.set_trees({1: ["class", "sand"]})
-    prolog.query_once("goal:set_goal_clauses(M, [shape(3, 3), (goal(_P) :- near(_P, tree, 1))])",
+    prolog.query_once("rules:set_goal_clauses(M, [(goal(_P) :- near(_P, tree, 1))])",
                       {"M": "with_goal"})
     f = tmp_path / "goal.pl"
     m.save(f)
@@ -200,8 +199,8 @@ def test_goal_test_travels_in_the_model_file(prolog, tmp_path):
     assert "goal(A) :-\n    near(A, tree, 1)." in text
     back = WorldModel("goal_back", (3, 3))
     back.load(f)
-    assert prolog.query_bool("goal:goal_clauses(M, _Cs), _Cs = [(goal(_X) :- near(_Y, tree, 1))|_], "
-                             "_X == _Y", {"M": "goal_back"})
+    assert prolog.query_once("goal:goal_rule(M, T)", {"M": "goal_back"})["T"] == \
+        "goal(P) :- near(P, tree, 1)."
     # in plain swipl, goal/1 answers with the shape of the same file
     prog = (f":- initialization(main, main).\nmain :- consult({str(f)!r}),\n"
             "  ( goal([ground, ground, ground, ground, ground, tree, ground, ground, ground]) -> writeln(yes) ; writeln(no) ),\n"
@@ -274,7 +273,7 @@ def test_rules_show_lists_a_deviating_cell_on_its_own(prolog, tmp_path):
 
 def test_rules_show_groups_laws_relative_to_the_cell():
     """Tests on a cell's own neighbour (not the agent's) are grouped as well."""
-    from lead1.model import describe_rules
+    from lead1.rules_text import describe_rules
 
     # allocentric-like: after "right" a cell becomes agent if its left neighbour is agent
     trees = {}
@@ -317,8 +316,8 @@ def test_rules_diff(prolog, tmp_path):
 
 
 def test_diff_is_semantic():
-    from lead1.model import first_difference, restrict
-    from lead1.transitions import VOCABULARY
+    from lead1.rules_text import first_difference, restrict
+    from lead1.vocabulary import PAPER_LABELS as VOCABULARY
 
     copy_form = ["split", "cell", 4, [["rock", ["copy", 4]]], ["copy", 1]]
     class_form = ["split", "cell", 4, [["rock", ["class", "rock"]]], ["copy", 1]]

@@ -1,4 +1,5 @@
-/*  plunit tests of the goal module: features, induction, refinement, clauses.
+/*  plunit tests of the goal module: features, induction, refinement, the rule as terms.
+    (Its model-file clauses are tested in rules.plt.)
     Run: swipl -g run_tests -t halt prolog/tests/goal.plt
 */
 :- use_module(library(plunit)).
@@ -107,8 +108,8 @@ test(no_positive_no_test) :-
     view3([], P),
     assertion(\+ goal_holds(n, P)),
     assertion(\+ goal_rule(n, _)),
-    goal_clauses(n, Cs),
-    assertion(Cs == []).
+    goal_rule_terms(n, Terms),
+    assertion(Terms == none).
 
 test(no_negative_everything) :-
     fresh(e),
@@ -227,108 +228,43 @@ test(inseparable_allocentric, [error(domain_error(separable_percept, P1))]) :-
 
 :- end_tests(goal_induction).
 
-:- begin_tests(goal_clauses).
+:- begin_tests(goal_terms).
 
-round_trip(M, M2) :-
-    goal_clauses(M, Cs),
-    goal_rule(M, T),
-    clear_goal(M2), goal_shape(M2, 3, 3),
-    set_goal_clauses(M2, Cs),
-    goal_rule(M2, T2),
-    assertion(T2 == T),
-    forall(( between(1, 9, I), member(L, [tree, rock, water, sand]) ),
-           ( view3([I-L], P),
-             ( goal_holds(M, P) -> assertion(goal_holds(M2, P))
-             ; assertion(\+ goal_holds(M2, P)) ) )).
+test(rule_terms_round_trip) :-
+    fresh(t1),
+    add_all(t1, [[2-tree]-1, [4-water]-1, []-0, [1-tree]-0]),
+    induce_goal(t1, true),
+    goal_rule_terms(t1, Terms),
+    goal_rule(t1, T),
+    clear_goal(t2), goal_shape(t2, 3, 3),
+    set_goal_rule_terms(t2, Terms),
+    goal_rule(t2, T).
 
-test(round_trip_conjunction) :-
-    fresh(c1),
-    add_all(c1, [[2-tree, 5-sand]-1, [4-tree, 5-sand]-1,
-                 [2-tree]-0, [5-sand]-0, [5-sand, 1-tree]-0]),
-    induce_goal(c1, true),
-    round_trip(c1, c2).
+test(bad_literal, [error(domain_error(goal_literal, near(tree, one)))]) :-
+    set_goal_rule_terms(t3, [[near(tree, one)]]).
 
-test(round_trip_disjunction_negation_at) :-
-    fresh(c3),
-    add_all(c3, [[2-tree]-1, [4-water]-1, [8-tree]-1, [6-water]-1,
-                 []-0, [1-tree]-0, [9-water]-0, [3-rock]-0]),
-    induce_goal(c3, [max_literals(1)], true),
-    goal_clauses(c3, Cs0),
-    % a hand-made rule in the same form: every literal kind
-    Extra = (goal(P) :- at(P, -1, 1, rock), none_within(P, sand, 1), within(P, flower, 2)),
-    set_goal_clauses(c3, [Extra|Cs0]),
-    goal_rule(c3, T),
-    assertion(once(sub_string(T, _, _, _, "at(P, -1, 1, rock)"))),
-    round_trip(c3, c4).
+test(pairs_round_trip, Pairs2 == Pairs) :-
+    fresh(t4),
+    add_all(t4, [[2-tree]-1, []-0]),
+    goal_pairs(t4, Pairs),
+    length(Pairs, 2),
+    fresh(t5),
+    set_goal_pairs(t5, Pairs),
+    goal_pairs(t5, Pairs2).
 
-test(round_trip_everything) :-
-    fresh(c5),
-    add_all(c5, [[2-tree]-1]),
-    induce_goal(c5, true),
-    goal_clauses(c5, Cs),
-    assertion(memberchk(goal(_), Cs)),
-    round_trip(c5, c6).
+test(attributes_are_not_features) :-
+    % a 3x3 view and one attribute: the goal test looks at the grid part
+    clear_goal(at), goal_shape(at, 3, 3),
+    vocabulary:model_vocabulary(at, V0),
+    vocabulary:set_attributes_of_vocab([carrying], V0, V),
+    vocabulary:set_model_vocabulary(at, V),
+    view3([2-tree], P1), append(P1, [key], Q1),
+    view3([], P0), append(P0, [key], Q0),
+    add_goal_pair(at, Q1, 1, _),
+    add_goal_pair(at, Q0, 0, _),
+    induce_goal(at, true),
+    goal_rule(at, "goal(P) :- near(P, tree, 1)."),
+    assertion(goal_holds(at, Q1)),
+    assertion(\+ goal_holds(at, Q0)).
 
-test(examples_round_trip) :-
-    fresh(c7),
-    add_all(c7, [[2-tree]-1, []-0, [9-rock]-0]),
-    induce_goal(c7, true),
-    goal_example_clauses(c7, Es),
-    length(Es, 3),
-    goal_clauses(c7, Cs),
-    append(Cs, Es, All),
-    clear_goal(c8), goal_shape(c8, 3, 3),
-    set_goal_clauses(c8, All),
-    goal_pair_count(c8, 1, 2),
-    goal_rule(c8, T), goal_rule(c7, T).
-
-test(reload_replaces) :-
-    fresh(c9),
-    add_all(c9, [[2-tree]-1, []-0]),
-    induce_goal(c9, true),
-    set_goal_clauses(c9, [(goal(P) :- near(P, rock, 2))]),
-    goal_rule(c9, T),
-    assertion(T == "goal(P) :- near(P, rock, 2)."),
-    set_goal_clauses(c9, []),
-    assertion(\+ goal_rule(c9, _)).
-
-test(bad_clause, [error(domain_error(goal_clause, _))]) :-
-    set_goal_clauses(b, [(goal(P) :- member(P, [a]))]).
-
-test(bad_literal_argument, [error(domain_error(goal_clause, _))]) :-
-    set_goal_clauses(b, [(goal(P) :- near(P, tree, one))]).
-
-test(foreign_clause, [error(domain_error(goal_clause, _))]) :-
-    set_goal_clauses(b, [(near(P, L, D) :- member(P-L-D, []))]).
-
-test(bad_clause_changes_nothing) :-
-    fresh(c10),
-    add_all(c10, [[2-tree]-1, []-0]),
-    rule_text(c10, T0),
-    catch(set_goal_clauses(c10, [(goal(P) :- near(P, rock, 1)), foo(1)]), _, true),
-    goal_rule(c10, T1),
-    assertion(T0 == T1).
-
-test(emitted_clauses_load_on_their_own) :-
-    % the clauses and a shape/2 fact, written as a file and loaded into a module of their
-    % own: goal/1 there agrees with goal_holds/2
-    fresh(pl),
-    add_all(pl, [[2-tree]-1, [4-water, 1-rock]-1, [8-tree, 5-sand]-1, [6-flower]-0,
-                 []-0, [1-tree]-0, [9-water]-0, [3-rock]-0, [2-rock, 4-tree]-1,
-                 [2-sand, 3-sand]-0, [7-water, 8-water]-1, [3-rock, 2-sand]-1]),
-    induce_goal(pl, true),
-    goal_clauses(pl, Cs),
-    tmp_file_stream(text, File, Out),
-    format(Out, "shape(3, 3).~n", []),
-    forall(member(C, Cs), portray_clause(Out, C)),
-    close(Out),
-    load_files(goal_plain:File, [silent(true)]),
-    delete_file(File),
-    forall(( between(1, 9, I), member(L, [tree, rock, water, sand, flower]),
-             between(1, 9, J), member(L2, [tree, rock]) ),
-           ( view3([I-L, J-L2], P),
-             ( goal_holds(pl, P) -> G = 1 ; G = 0 ),
-             ( goal_plain:goal(P) -> F = 1 ; F = 0 ),
-             assertion(G == F) )).
-
-:- end_tests(goal_clauses).
+:- end_tests(goal_terms).

@@ -1,9 +1,10 @@
-%   Tests of rules.pl: model files written from trees and read back.
-%   The trees are hand-written facts in tree:model_tree/3 (declared here, so these tests
-%   need nothing of the learner).
+%   Tests of rules.pl: model files (vocabulary, trees, goal test) written and read back.
+%   The trees are hand-written and given to tree:set_model_trees/2, so these tests need
+%   nothing of the learner's search.
 
-:- dynamic tree:model_tree/3.
 :- use_module('../rules').
+:- use_module('../goal').
+:- use_module('../vocabulary').
 :- use_module(library(plunit)).
 :- use_module(library(lists)).
 
@@ -22,8 +23,8 @@ sample_tree(3, split(cell(4), [rock-split(action, [up-leaf(class(rock))], leaf(c
 sample_tree(4, split(action, [down-leaf(class(rock))], leaf(class(water)))).
 
 put_sample(Model) :-
-    retractall(tree:model_tree(Model, _, _)),
-    forall(sample_tree(C, T), assertz(tree:model_tree(Model, C, T))),
+    findall(C-T, sample_tree(C, T), Pairs),
+    tree:set_model_trees(Model, Pairs),
     set_model_shape(Model, 3, 3).
 
 trees(Model, Trees) :-
@@ -87,7 +88,7 @@ test(plain_prolog_predicts) :-
     m5file:shape(3, 3).
 
 test(whole_or_nothing, [error(existence_error(model_shape, noshape), _)]) :-
-    retractall(tree:model_tree(noshape, _, _)),
+    tree:set_model_trees(noshape, []),
     tmp_model_file(File),
     delete_file(File),
     save_model(noshape, File).
@@ -144,31 +145,244 @@ test(damaged_changes_nothing, Trees == Before) :-
     delete_file(File),
     trees(keep, Trees).
 
-test(goal_clauses_without_goal_module) :-
-    % goal/1 and what it calls are the goal test's; with no goal module they are accepted
-    tmp_model_file(File),
-    write_text(File, "shape(3, 3).\nnext(1, _, _, sand).\ngoal(P) :- near(P, tree).\nnear(P, L) :- memberchk(L, P).\ngoal_example(3, 3, 1, [a]).\n"),
-    load_model(goalfile, File),
-    delete_file(File),
-    findall(C, tree:model_tree(goalfile, C, _), [1]).
+test(foreign_goal_clause, Line == 3) :-
+    % goal/1 clauses must be those goal.pl induces
+    load_error("shape(3, 3).\nnext(1, _, _, sand).\ngoal(P) :- near(P, tree).\n", Line, 'goal test clause').
 
-test(clause_not_reached_from_goal, Line == 4) :-
-    load_error("shape(3, 3).\ngoal(P) :- near(P, tree).\nnear(P, L) :- memberchk(L, P).\nfar(_).\n",
-               Line, 'unknown clause for far/1').
+test(unknown_clause_is_named, Line == 3) :-
+    load_error("shape(3, 3).\nnext(1, _, _, sand).\nfar(_).\n", Line, 'unknown clause for far/1').
 
 :- end_tests(rules_damaged).
+
+:- begin_tests(rules_vocabulary).
+
+%   A 2x2 view and one attribute (cell 5), six actions none of which is the paper's.
+mg_vocab(V) :-
+    make_vocab([height(2), width(2), actions([left, right, forward, pickup, drop, toggle]),
+                labels([empty, wall, key_red, nothing]), attributes([carrying]),
+                wraps(false)], V).
+
+mg_trees([ 1-split(action, [forward-leaf(copy(3)), left-leaf(copy(2))], leaf(copy(1))),
+           2-split(cell(1), [wall-leaf(class(wall))], leaf(class(empty))),
+           5-split(action, [pickup-split(cell(1), [key_red-leaf(copy(1))], leaf(copy(5)))],
+                   leaf(copy(5)))
+         ]).
+
+put_mg(M) :-
+    mg_vocab(V),
+    set_model_vocabulary(M, V),
+    mg_trees(Ts),
+    tree:set_model_trees(M, Ts).
+
+file_text(File, Text) :-
+    read_file_to_string(File, Text, []).
+
+test(round_trip_any_vocabulary) :-
+    put_mg(v1),
+    tmp_model_file(File),
+    save_model(v1, File),
+    load_model(v2, File),
+    file_text(File, Text),
+    delete_file(File),
+    trees(v1, T1), trees(v2, T2),
+    assertion(T1 == T2),
+    model_vocabulary(v1, V1), model_vocabulary(v2, V2),
+    assertion(V1 == V2),
+    % the other branch of an action test names the model's own actions
+    assertion(sub_string(Text, _, _, _, "member(A, [drop, pickup, right, toggle])")),
+    split_string(Text, " ,()[].\n:%'", "", Words),
+    assertion(\+ memberchk("up", Words)),
+    assertion(\+ memberchk("down", Words)),
+    assertion(sub_string(Text, _, _, _, "actions([left, right, forward, pickup, drop, toggle]).")),
+    assertion(sub_string(Text, _, _, _, "attributes([carrying]).")),
+    assertion(sub_string(Text, _, _, _, "% cell 5 (attribute carrying)")).
+
+test(plain_prolog_answers_attributes) :-
+    put_mg(v3),
+    tmp_model_file(File),
+    save_model(v3, File),
+    load_files(v3file:File, [silent(true)]),
+    delete_file(File),
+    once(v3file:next(5, pickup, [key_red, empty, empty, empty, nothing], L1)),
+    assertion(L1 == key_red),
+    once(v3file:next(5, toggle, [key_red, empty, empty, empty, nothing], L2)),
+    assertion(L2 == nothing),
+    once(v3file:next(1, drop, [key_red, empty, wall, empty, nothing], L3)),
+    assertion(L3 == key_red).
+
+test(unknown_action_is_refused, Line == 7) :-
+    load_error("shape(1, 1).\nactions([left]).\nlabels([a]).\nattributes([]).\nwraps(false).\nnext(1, left, _, a).\nnext(1, up, _, a).\n",
+               Line, 'unknown action up').
+
+test(unknown_label_is_refused, Line == 6) :-
+    load_error("shape(1, 1).\nactions([left]).\nlabels([a]).\nattributes([]).\nwraps(false).\nnext(1, _, P, b) :- nth1(1, P, a).\n",
+               Line, 'unknown label b').
+
+test(unknown_label_in_a_test_is_refused, Line == 6) :-
+    load_error("shape(1, 1).\nactions([left]).\nlabels([a]).\nattributes([]).\nwraps(false).\nnext(1, _, P, a) :- nth1(1, P, c).\n",
+               Line, 'unknown label c').
+
+test(attribute_cells_follow_the_grid, Line == 6) :-
+    load_error("shape(1, 1).\nactions([left]).\nlabels([a]).\nattributes([x]).\nwraps(false).\nnext(3, _, _, a).\n",
+               Line, 'not a cell of the percept (1..2)').
+
+test(partial_vocabulary_is_refused, Line == 0) :-
+    load_error("shape(1, 1).\nactions([left]).\nnext(1, _, _, a).\n", Line, 'no labels/1 fact').
+
+test(a_second_actions_fact, Line == 3) :-
+    load_error("shape(1, 1).\nactions([left]).\nactions([right]).\n", Line, 'a second actions/1').
+
+test(file_without_vocabulary_is_the_paper_vocabulary) :-
+    tmp_model_file(File),
+    write_text(File, "shape(3, 3).\nnext(1, up, _, sand).\n"),
+    load_model(old, File),
+    delete_file(File),
+    model_vocabulary(old, V),
+    paper_vocabulary(3, 3, V).
+
+test(save_refuses_an_undeclared_label, [error(domain_error(declared(label), lava), _)]) :-
+    put_mg(v4),
+    tree:set_model_trees(v4, [1-leaf(class(lava))]),
+    tmp_model_file(File),
+    delete_file(File),
+    save_model(v4, File).
+
+:- end_tests(rules_vocabulary).
 
 :- begin_tests(rules_lists).
 
 test(tree_list, Cells == [[2, [class, sand]],
                           [3, [split, cell, 4, [[rock, [split, action, 0, [[up, [class, rock]]], [copy, 7]]]], none]]]) :-
-    retractall(tree:model_tree(l1, _, _)),
     sample_tree(3, T3), sample_tree(2, T2),
-    assertz(tree:model_tree(l1, 3, T3)),
-    assertz(tree:model_tree(l1, 2, T2)),
+    tree:set_model_trees(l1, [3-T3, 2-T2]),
     model_tree_list(l1, Cells).
 
 test(learn_options, Opts == [max_depth(3), search(paper)]) :-
     learn_options([[max_depth, 3], [search, paper]], Opts).
 
 :- end_tests(rules_lists).
+
+% a 3x3 egocentric percept: all ground but the given (Cell-Label) cells (1-based)
+view3(Cells, P) :-
+    length(P, 9),
+    foldl(put_cell(Cells), P, 1, _).
+put_cell(Cells, L, I, I1) :-
+    ( memberchk(I-L0, Cells) -> L = L0 ; L = ground ),
+    I1 is I + 1.
+
+fresh(M) :-
+    clear_goal(M),
+    goal_shape(M, 3, 3).
+
+add_all(M, Pairs) :-
+    forall(member(Cells-R, Pairs), ( view3(Cells, P), add_goal_pair(M, P, R, _) )).
+
+rule_text(M, T) :-
+    induce_goal(M, true),
+    goal_rule(M, T).
+
+:- begin_tests(goal_clauses).
+
+round_trip(M, M2) :-
+    goal_clauses(M, Cs),
+    goal_rule(M, T),
+    clear_goal(M2), goal_shape(M2, 3, 3),
+    set_goal_clauses(M2, Cs),
+    goal_rule(M2, T2),
+    assertion(T2 == T),
+    forall(( between(1, 9, I), member(L, [tree, rock, water, sand]) ),
+           ( view3([I-L], P),
+             ( goal_holds(M, P) -> assertion(goal_holds(M2, P))
+             ; assertion(\+ goal_holds(M2, P)) ) )).
+
+test(round_trip_conjunction) :-
+    fresh(c1),
+    add_all(c1, [[2-tree, 5-sand]-1, [4-tree, 5-sand]-1,
+                 [2-tree]-0, [5-sand]-0, [5-sand, 1-tree]-0]),
+    induce_goal(c1, true),
+    round_trip(c1, c2).
+
+test(round_trip_disjunction_negation_at) :-
+    fresh(c3),
+    add_all(c3, [[2-tree]-1, [4-water]-1, [8-tree]-1, [6-water]-1,
+                 []-0, [1-tree]-0, [9-water]-0, [3-rock]-0]),
+    induce_goal(c3, [max_literals(1)], true),
+    goal_clauses(c3, Cs0),
+    % a hand-made rule in the same form: every literal kind
+    Extra = (goal(P) :- at(P, -1, 1, rock), none_within(P, sand, 1), within(P, flower, 2)),
+    set_goal_clauses(c3, [Extra|Cs0]),
+    goal_rule(c3, T),
+    assertion(once(sub_string(T, _, _, _, "at(P, -1, 1, rock)"))),
+    round_trip(c3, c4).
+
+test(round_trip_everything) :-
+    fresh(c5),
+    add_all(c5, [[2-tree]-1]),
+    induce_goal(c5, true),
+    goal_clauses(c5, Cs),
+    assertion(memberchk(goal(_), Cs)),
+    round_trip(c5, c6).
+
+test(examples_round_trip) :-
+    fresh(c7),
+    add_all(c7, [[2-tree]-1, []-0, [9-rock]-0]),
+    induce_goal(c7, true),
+    goal_example_clauses(c7, Es),
+    length(Es, 3),
+    goal_clauses(c7, Cs),
+    append(Cs, Es, All),
+    clear_goal(c8), goal_shape(c8, 3, 3),
+    set_goal_clauses(c8, All),
+    goal_pair_count(c8, 1, 2),
+    goal_rule(c8, T), goal_rule(c7, T).
+
+test(reload_replaces) :-
+    fresh(c9),
+    add_all(c9, [[2-tree]-1, []-0]),
+    induce_goal(c9, true),
+    set_goal_clauses(c9, [(goal(P) :- near(P, rock, 2))]),
+    goal_rule(c9, T),
+    assertion(T == "goal(P) :- near(P, rock, 2)."),
+    set_goal_clauses(c9, []),
+    assertion(\+ goal_rule(c9, _)).
+
+test(bad_clause, [error(domain_error(goal_clause, _))]) :-
+    set_goal_clauses(b, [(goal(P) :- member(P, [a]))]).
+
+test(bad_literal_argument, [error(domain_error(goal_clause, _))]) :-
+    set_goal_clauses(b, [(goal(P) :- near(P, tree, one))]).
+
+test(foreign_clause, [error(domain_error(goal_clause, _))]) :-
+    set_goal_clauses(b, [(near(P, L, D) :- member(P-L-D, []))]).
+
+test(bad_clause_changes_nothing) :-
+    fresh(c10),
+    add_all(c10, [[2-tree]-1, []-0]),
+    rule_text(c10, T0),
+    catch(set_goal_clauses(c10, [(goal(P) :- near(P, rock, 1)), foo(1)]), _, true),
+    goal_rule(c10, T1),
+    assertion(T0 == T1).
+
+test(emitted_clauses_load_on_their_own) :-
+    % the clauses and a shape/2 fact, written as a file and loaded into a module of their
+    % own: goal/1 there agrees with goal_holds/2
+    fresh(pl),
+    add_all(pl, [[2-tree]-1, [4-water, 1-rock]-1, [8-tree, 5-sand]-1, [6-flower]-0,
+                 []-0, [1-tree]-0, [9-water]-0, [3-rock]-0, [2-rock, 4-tree]-1,
+                 [2-sand, 3-sand]-0, [7-water, 8-water]-1, [3-rock, 2-sand]-1]),
+    induce_goal(pl, true),
+    goal_clauses(pl, Cs),
+    tmp_file_stream(text, File, Out),
+    format(Out, "shape(3, 3).~n", []),
+    forall(member(C, Cs), portray_clause(Out, C)),
+    close(Out),
+    load_files(goal_plain:File, [silent(true)]),
+    delete_file(File),
+    forall(( between(1, 9, I), member(L, [tree, rock, water, sand, flower]),
+             between(1, 9, J), member(L2, [tree, rock]) ),
+           ( view3([I-L, J-L2], P),
+             ( goal_holds(pl, P) -> G = 1 ; G = 0 ),
+             ( goal_plain:goal(P) -> F = 1 ; F = 0 ),
+             assertion(G == F) )).
+
+:- end_tests(goal_clauses).

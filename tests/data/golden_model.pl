@@ -15,6 +15,10 @@
 %  Written by lead1 (lead1 rules show/diff read it); lead1 checks it on load.
 
 shape(3, 3).
+actions([up, down, left, right]).
+labels([ground, sand, flower, tree, rock, water, wall, agent]).
+attributes([]).
+wraps(true).
 
 % cell 1 (row 1, column 1)
 next(1, left, P, L) :-

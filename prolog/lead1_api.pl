@@ -1,0 +1,261 @@
+:- module(lead1_api,
+          [ new_model/8,                % +M, +H, +W, +Actions, +Labels, +Attributes, +Wraps, +Options
+            set_model_options/2,        % +M, +Options
+            add_transition/6,           % +M, +P, +A, +N, -New, -Old
+            add_transitions/3,          % +M, +Triples, -Added
+            experience_triples/2,       % +M, -Triples
+            learn/2,                    % +M, +Options
+            update/5,                   % +M, +P, +A, +N, -Rebuilt
+            predict/4,                  % +M, +P, +A, -N
+            model_trees/2,              % +M, -Trees
+            set_trees/3,                % +M, +Trees, +Options
+            model_stats/4,              % +M, -Transitions, -Cells, -Stats
+            save_model/2,               % +M, +File
+            load_model/4,               % +M, +File, +Options, -Result
+            goal_vocabulary/7,          % +M, +H, +W, +Actions, +Labels, +Attributes, +Wraps
+            goal_shape/3,               % +M, +H, +W
+            goal_add/4,                 % +M, +P, +R, -New
+            goal_observe/5,             % +M, +P, +R, -New, -Induced
+            goal_induce/2,              % +M, -Found
+            goal_holds/2,               % +M, +P
+            goal_rule/2,                % +M, -Text
+            goal_counts/3,              % +M, -Positives, -Negatives
+            goal_clear/1,               % +M
+            plan_to_percept/6,          % +M, +P, +Goal, +Depth, +Cap, -Result
+            plan_to_goal/5              % +M, +P, +Depth, +Cap, -Result
+          ]).
+:- use_module(library(error)).
+:- use_module(library(apply)).
+:- use_module(library(aggregate)).
+:- use_module(vocabulary, [make_vocab/2, set_model_vocabulary/2, model_vocabulary/2,
+                              vocab_height/2, vocab_width/2, vocab_actions/2,
+                              vocab_labels/2, vocab_attributes/2, vocab_wraps/2]).
+:- use_module(experience, []).
+:- use_module(tree, []).
+:- use_module(rules, []).
+:- use_module(goal, []).
+:- use_module(plan, []).
+
+/** <module> The Prolog API of LEAD1: the only predicates Python calls
+
+Python (lead1/model.py, lead1/goaltest.py, lead1/planner.py, through lead1/prolog.py)
+calls these predicates and nothing else, one call per operation, with constant query
+strings; data crosses as janus converts it: atoms for Python strings, lists, integers,
+floats, `true`/`false` for booleans, dicts for results. Loading this module loads every
+module of the project.
+
+A model M is named by an atom. Its vocabulary (vocabulary.pl) is the shape H x W of its
+view, its Actions (in the environment's order), its Labels, its Attributes (the percept's
+values after the grid: cells H*W+1, ...) and Wraps (whether the view wraps around its
+edges). Percepts are lists of H*W + |Attributes| atoms. Options are `[[Name, Value], ...]`
+pairs of learner options (tree:learn_model/2: max_depth, search, node_budget,
+time_limit); `inf` stands for no limit.
+*/
+
+:- det(new_model/8).
+:- det(set_model_options/2).
+:- det(add_transition/6).
+:- det(add_transitions/3).
+:- det(experience_triples/2).
+:- det(learn/2).
+:- det(update/5).
+:- det(predict/4).
+:- det(model_trees/2).
+:- det(set_trees/3).
+:- det(model_stats/4).
+:- det(save_model/2).
+:- det(load_model/4).
+:- det(goal_vocabulary/7).
+:- det(goal_shape/3).
+:- det(goal_add/4).
+:- det(goal_observe/5).
+:- det(goal_induce/2).
+:- det(goal_rule/2).
+:- det(goal_counts/3).
+:- det(goal_clear/1).
+:- det(plan_to_percept/6).
+:- det(plan_to_goal/5).
+
+                 /*******************************
+                 *          THE MODEL           *
+                 *******************************/
+
+%!  new_model(+M, +H, +W, +Actions, +Labels, +Attributes, +Wraps, +Options) is det.
+%
+%   Start model M afresh: no experience, no trees; its vocabulary and learner options
+%   as given.
+new_model(M, H, W, Actions, Labels, Attributes, Wraps, Options) :-
+    must_be(atom, M),
+    make_vocab([height(H), width(W), actions(Actions), labels(Labels),
+                attributes(Attributes), wraps(Wraps)], V),
+    experience:clear_experience(M),
+    rules:clear_model_trees(M),
+    set_model_vocabulary(M, V),
+    set_model_options(M, Options).
+
+%!  set_model_options(+M, +Options:list) is det.
+%
+%   Make Options (`[[Name, Value], ...]`) the learner options update/5 rebuilds M's trees
+%   with, replacing the old ones.
+%
+%   TODO(treesplit): becomes tree:set_model_options/2 when that lands; until then the
+%   options are stored as learn_model/2 stores them.
+set_model_options(M, Options) :-
+    must_be(list, Options),
+    retractall(tree:model_option(M, _, _)),
+    forall(member([K, V], Options), assertz(tree:model_option(M, K, V))).
+
+%!  add_transition(+M, +P, +A, +N, -New, -Old) is det.
+%
+%   Store the transition; New is `true` (new), `false` (already stored) or
+%   `contradiction`: the same percept and action were stored with the next percept Old
+%   ([] otherwise).
+add_transition(M, P, A, N, New, Old) :-
+    catch(( experience:add_transition(M, P, A, N, New), Old = [] ),
+          error(lead1_contradiction(_, _, Old, _), _),
+          New = contradiction).
+
+%!  add_transitions(+M, +Triples, -Added) is det.
+%
+%   Store `[[P, A, N], ...]`; Added is how many were new.
+add_transitions(M, Triples, Added) :-
+    experience:add_transitions(M, Triples, Added).
+
+%!  experience_triples(+M, -Triples) is det.
+%
+%   Every stored transition of M as `[P, A, N]`, in order of arrival.
+experience_triples(M, Triples) :-
+    experience:experience_triples(M, Triples).
+
+%!  learn(+M, +Options) is det.
+%
+%   Build every cell's tree of M from its experience, with Options (`[[Name, Value], ...]`).
+learn(M, Options) :-
+    rules:learn_options(Options, Opts),
+    tree:learn_model(M, Opts).
+
+%!  update(+M, +P, +A, +N, -Rebuilt:list) is det.
+%
+%   Store the transition and rebuild the trees that mispredict it; Rebuilt are their cells.
+update(M, P, A, N, Rebuilt) :-
+    tree:update_model(M, P, A, N, Rebuilt).
+
+%!  predict(+M, +P, +A, -N) is det.
+%
+%   The next percept after A in P: a label per cell, `unknown` where M has no prediction.
+predict(M, P, A, N) :-
+    tree:predict_percept(M, P, A, N).
+
+%!  model_trees(+M, -Trees) is det.
+%
+%   M's trees in the nested-list form of rules:model_tree_list/2.
+model_trees(M, Trees) :-
+    rules:model_tree_list(M, Trees).
+
+%!  set_trees(+M, +Trees, +Options) is det.
+%
+%   Make Trees (the form model_trees/2 gives) M's trees, with learner Options.
+set_trees(M, Trees, Options) :-
+    rules:put_model_tree_list(M, Trees),
+    set_model_options(M, Options).
+
+%!  model_stats(+M, -Transitions:integer, -Cells:list, -Stats:dict) is det.
+%
+%   How many transitions M has stored, the cells that have a tree, and what the last
+%   learn or update did (tree:model_stats/2; an empty dict before any experience).
+model_stats(M, Transitions, Cells, Stats) :-
+    experience:transition_count(M, Transitions),
+    aggregate_all(bag(C), tree:model_tree(M, C, _), Cells),
+    (   Transitions > 0
+    ->  tree:model_stats(M, Stats)
+    ;   Stats = _{}
+    ).
+
+%!  save_model(+M, +File) is det.
+%
+%   Write M as a model file (rules:save_model/2).
+save_model(M, File) :-
+    rules:save_model(M, File).
+
+%!  load_model(+M, +File, +Options, -Result:dict) is det.
+%
+%   Read the model file File into M (rules:load_model/2) and set its learner Options.
+%   Result is `_{ok:true, h:H, w:W, actions:As, labels:Ls, attributes:Ats, wraps:B}`, or
+%   `_{ok:false, line:Line, message:Msg}` for a damaged file (M unchanged).
+load_model(M, File, Options, Result) :-
+    catch(( rules:load_model(M, File),
+            set_model_options(M, Options),
+            model_vocabulary(M, V),
+            vocab_dict(V, Result)
+          ),
+          error(lead1_model_file(_, Line, Msg), _),
+          Result = _{ok:false, line:Line, message:Msg}).
+
+vocab_dict(V, _{ok:true, h:H, w:W, actions:As, labels:Ls, attributes:Ats, wraps:B}) :-
+    vocab_height(V, H), vocab_width(V, W),
+    vocab_actions(V, As), vocab_labels(V, Ls),
+    vocab_attributes(V, Ats), vocab_wraps(V, B).
+
+                 /*******************************
+                 *        THE GOAL TEST         *
+                 *******************************/
+
+%!  goal_vocabulary(+M, +H, +W, +Actions, +Labels, +Attributes, +Wraps) is det.
+%
+%   Give M this vocabulary (the goal test and the world model of M share it).
+goal_vocabulary(M, H, W, Actions, Labels, Attributes, Wraps) :-
+    make_vocab([height(H), width(W), actions(Actions), labels(Labels),
+                attributes(Attributes), wraps(Wraps)], V),
+    set_model_vocabulary(M, V).
+
+%!  goal_shape(+M, +H, +W) is det.
+%
+%   Give M an H x W view, keeping the rest of its vocabulary (the paper's if it has none).
+goal_shape(M, H, W) :-
+    goal:goal_shape(M, H, W).
+
+%!  goal_add(+M, +P, +R, -New) is det.
+%!  goal_observe(+M, +P, +R, -New, -Induced) is det.
+%!  goal_induce(+M, -Found) is det.
+%!  goal_holds(+M, +P) is semidet.
+%!  goal_counts(+M, -Positives, -Negatives) is det.
+%!  goal_clear(+M) is det.
+%
+%   goal:add_goal_pair/4, goal:observe_goal_pair/5, goal:induce_goal/2,
+%   goal:goal_holds/2, goal:goal_pair_count/3 and goal:clear_goal/1.
+goal_add(M, P, R, New) :-
+    goal:add_goal_pair(M, P, R, New).
+goal_observe(M, P, R, New, Induced) :-
+    goal:observe_goal_pair(M, P, R, New, Induced).
+goal_induce(M, Found) :-
+    goal:induce_goal(M, Found).
+goal_holds(M, P) :-
+    goal:goal_holds(M, P).
+goal_counts(M, P, N) :-
+    goal:goal_pair_count(M, P, N).
+goal_clear(M) :-
+    goal:clear_goal(M).
+
+%!  goal_rule(+M, -Text) is det.
+%
+%   M's goal test as Prolog text (goal:goal_rule/2), or `@(none)` (Python's None) when M
+%   has none.
+goal_rule(M, Text) :-
+    (   goal:goal_rule(M, Text0)
+    ->  Text = Text0
+    ;   Text = @(none)
+    ).
+
+                 /*******************************
+                 *         THE PLANNER          *
+                 *******************************/
+
+%!  plan_to_percept(+M, +P, +Goal:list, +Depth, +Cap, -Result:dict) is det.
+%!  plan_to_goal(+M, +P, +Depth, +Cap, -Result:dict) is det.
+%
+%   plan:plan/5 from percept P over M's actions, to the percept Goal or to a percept
+%   that passes M's learned goal test, with depth limit Depth and node cap Cap.
+plan_to_percept(M, P, Goal, Depth, Cap, Result) :-
+    plan:plan(M, P, percept(Goal), [depth(Depth), node_cap(Cap)], Result).
+plan_to_goal(M, P, Depth, Cap, Result) :-
+    plan:plan(M, P, learned, [depth(Depth), node_cap(Cap)], Result).
