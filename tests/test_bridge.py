@@ -1,6 +1,7 @@
 """The janus bridge: one importer, constant queries, errors as exceptions, a clear set-up error."""
 from __future__ import annotations
 
+import ast
 import os
 import re
 import subprocess
@@ -52,10 +53,76 @@ def test_only_the_bridge_imports_janus():
     assert [str(p) for p in importers] == ["lead1/prolog.py"]
 
 
-def test_no_fstring_queries():
-    pattern = re.compile(r"query(_once|_bool)?\(\s*f[\"']")
-    offenders = [str(p) for p in (ROOT / "lead1").rglob("*.py") if pattern.search(p.read_text())]
-    assert offenders == []
+_QUERY_CALLS = {"query_once", "query_bool", "_q"}
+
+
+def _query_problems(source: str, name: str) -> list[str]:
+    """Where ``source`` builds a Prolog query from parts: an f-string, ``%`` or ``+``
+    (anything but a constant string) as the query argument of query_once, query_bool or a
+    wrapper ``_q``, or a module-level ``_Q...`` / ``_...`` query constant built so."""
+    tree = ast.parse(source)
+    problems = []
+
+    def built(node) -> bool:
+        return isinstance(node, (ast.JoinedStr, ast.BinOp)) or (
+            isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+            and node.func.attr in ("format", "join"))
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            f = node.func
+            fname = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", None)
+            if fname in _QUERY_CALLS and node.args and built(node.args[0]):
+                problems.append(f"{name}:{node.lineno}: {fname}() of a built string")
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and built(node.value):
+            for t in node.targets:
+                if isinstance(t, ast.Name) and re.fullmatch(r"_[A-Z][A-Z0-9_]*", t.id):
+                    problems.append(f"{name}:{node.lineno}: constant {t.id} is built")
+    return problems
+
+
+def test_no_built_queries():
+    problems = [msg for p in sorted((ROOT / "lead1").rglob("*.py"))
+                for msg in _query_problems(p.read_text(), str(p.relative_to(ROOT)))]
+    assert problems == []
+
+
+def test_the_query_scan_catches_wrappers_and_built_constants():
+    bad = ('_Q_A = "x(" + "Y)"\n'
+           '_Q_B = f"p({1})"\n'
+           'def f(self, v):\n'
+           '    self._q(f"lead1_api:p({v})")\n'
+           '    query_once("a" + v)\n'
+           '    prolog.query_bool("q(~w)".format(v))\n')
+    assert len(_query_problems(bad, "bad.py")) == 5
+    good = ('_Q_A = "lead1_api:p(M, X)"\n'
+            'def f(self):\n'
+            '    self._q(_Q_A, X=1)\n'
+            '    prolog.query_once(_Q_A, {"M": "m"})\n')
+    assert _query_problems(good, "good.py") == []
+
+
+def test_python_calls_only_the_api():
+    """lead1/model.py, goaltest.py and planner.py query only lead1_api:..., with no
+    Prolog control constructs in their query strings."""
+    for name in ("model.py", "goaltest.py", "planner.py"):
+        tree = ast.parse((ROOT / "lead1" / name).read_text())
+        queries = [n.value.value for n in tree.body
+                   if isinstance(n, ast.Assign) and isinstance(n.value, ast.Constant)
+                   and isinstance(n.value.value, str)
+                   and any(isinstance(t, ast.Name) and t.id.startswith("_") for t in n.targets)]
+        assert queries, name
+        for q in queries:
+            assert re.fullmatch(r"lead1_api:[a-z_]+\([A-Za-z, ]*\)", q), (name, q)
+            for construct in ("->", "catch", "forall", "current_predicate", ";"):
+                assert construct not in q, (name, q)
+
+
+def test_the_bridge_consults_the_api_only():
+    src = (ROOT / "lead1" / "prolog.py").read_text()
+    assert 'API = "lead1_api.pl"' in src
+    assert "MODULES" not in src
 
 
 def test_help_does_not_start_prolog():

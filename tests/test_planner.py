@@ -10,6 +10,11 @@ from lead1.walks import random_walks
 from lead1.world import World, random_layout
 
 
+def compiled_predict(prolog, model, p, a):
+    return prolog.query_once("plan:compiled_predict(M, P, A, N)",
+                             {"M": model.name, "P": list(p), "A": a})["N"]
+
+
 @pytest.mark.parametrize("search", ["paper", "shallowest"])
 def test_compiled_prediction_equals_tree_prediction(prolog, search):
     model = WorldModel(f"plan_cmp_{search}", (5, 5), search=search)
@@ -23,13 +28,23 @@ def test_compiled_prediction_equals_tree_prediction(prolog, search):
         compiled = prolog.query_once("plan:compiled_predict(M, P, A, N)",
                                      {"M": model.name, "P": list(p), "A": a})["N"]
         assert compiled == trees
-    # a rebuilt tree is recompiled: unknown percepts change the trees, and so the answers
-    model.update(*probe[0])
-    p, a, _ = probe[1]
-    assert (prolog.query_once("plan:compiled_predict(M, P, A, N)",
-                              {"M": model.name, "P": list(p), "A": a})["N"]
-            == prolog.query_once("tree:predict_percept(M, P, A, N)",
-                                 {"M": model.name, "P": list(p), "A": a})["N"])
+    # a rebuilt tree is recompiled: a transition the trees mispredict (a percept never
+    # stored, its next percept the prediction with cell 1 changed) makes update rebuild
+    # cell 1's tree; the compiled clause must change with it
+    stored = {(tuple(q), b) for q, b, _ in model.experience()}
+    p, a, _ = next(t for t in probe if (tuple(t[0]), t[1]) not in stored)
+    predicted = compiled_predict(prolog, model, p, a)
+    surprise = list(predicted)
+    surprise[0] = "flower" if predicted[0] != "flower" else "sand"
+    surprise = [lab if lab != "unknown" else "ground" for lab in surprise]
+    hash_before = prolog.query_once("plan:compiled_hash(M, H)", {"M": model.name})["H"]
+    rebuilt = model.update(p, a, surprise)
+    assert 0 in rebuilt
+    after = compiled_predict(prolog, model, p, a)
+    assert prolog.query_once("plan:compiled_hash(M, H)", {"M": model.name})["H"] != hash_before
+    assert after == prolog.query_once("tree:predict_percept(M, P, A, N)",
+                                      {"M": model.name, "P": list(p), "A": a})["N"]
+    assert after[0] in (surprise[0], "unknown") and after[0] != predicted[0]
     model.clear()
 
 
