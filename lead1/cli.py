@@ -155,7 +155,8 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wrap
     vocab = file_vocabulary(ts, wraps)
     h, w = vocab.shape
     n = vocab.size
-    attrs = f" and {len(vocab.attributes)} attributes" if vocab.attributes else ""
+    k = len(vocab.attributes)
+    attrs = f" and {k} attribute{'s' if k > 1 else ''}" if k else ""
     click.echo(f"lead1 learn: {len(ts)} transitions, {h}x{w} view{attrs}, "
                f"{len(vocab.actions)} actions, {len(vocab.labels)} labels, from {transitions}",
                err=True)

@@ -73,7 +73,8 @@ class GoalTest:
         h, w = self.shape
         n = h * w + len(self.attributes)
         if len(cells) != n:
-            extra = f" and {len(self.attributes)} attributes" if self.attributes else ""
+            k = len(self.attributes)
+            extra = f" and {k} attribute{'s' if k > 1 else ''}" if k else ""
             raise InputError(f"goal test: field '{what}': a percept of a {h} x {w} view{extra} "
                              f"has {n} values, got {len(cells)}")
         for c in cells:

@@ -244,7 +244,8 @@ class WorldModel:
         p = [str(x) for x in percept]
         if len(p) != self.cells:
             v = self.vocabulary
-            extra = f" and {len(v.attributes)} attributes" if v.attributes else ""
+            k = len(v.attributes)
+            extra = f" and {k} attribute{'s' if k > 1 else ''}" if k else ""
             raise InputError(f"a percept of {len(p)} labels for a model of shape "
                              f"{self.shape[0]}x{self.shape[1]}{extra} ({self.cells} values)")
         return p

@@ -118,7 +118,8 @@ def parse_line(raw: str, path, no: int, require_next: bool = True) -> Transition
 
 
 def _percept(value, n: int, path, no: int, field: str, attributes) -> tuple[str, ...]:
-    extra = f" and {len(attributes)} attributes" if attributes else ""
+    k = len(attributes)
+    extra = f" and {k} attribute{'s' if k > 1 else ''}" if k else ""
     if not isinstance(value, list):
         raise InputError(f"{where(path, no, field)}: expected a list of {n} labels, "
                          f"got {json.dumps(value)}")

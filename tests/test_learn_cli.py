@@ -57,7 +57,7 @@ def test_read_good_file(tmp_path):
     (line(action=""), 2, "field 'action': expected an action name"),
     (line(action=7), 2, "field 'action': expected an action name"),
     (line(attributes="carrying"), 2, "field 'attributes'"),
-    (line(attributes=["carrying"]), 2, "9 labels, but the shape and 1 attributes needs 10"),
+    (line(attributes=["carrying"]), 2, "9 labels, but the shape and 1 attribute needs 10"),
     (line(attributes=["carrying"], percept=["ground"] * 10, next=["ground"] * 10), 2,
      "field 'attributes': ['carrying'] differ from [] on line 1"),
     (line(shape=[1, 9]), 2, "differs from shape [3, 3] on line 1"),
