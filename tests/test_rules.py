@@ -337,3 +337,22 @@ def test_rules_diff_refuses_different_shapes(prolog, tmp_path):
     result = CliRunner().invoke(main, ["rules", "diff", str(a), str(b)])
     assert result.exit_code == 1
     assert "do not correspond" in result.output
+
+
+def test_a_model_file_without_vocabulary_facts_is_the_paper_vocabulary(prolog, tmp_path):
+    """Files written before the vocabulary facts existed load as the paper's vocabulary."""
+    from lead1.model import WorldModel
+    from lead1.vocabulary import paper_vocabulary
+
+    golden = (DATA / "golden_model.pl").read_text()
+    old = "".join(line for line in golden.splitlines(keepends=True)
+                  if not line.startswith(("actions(", "labels(", "attributes(", "wraps(")))
+    assert old != golden
+    f = tmp_path / "old.pl"
+    f.write_text(old)
+    m = WorldModel("old_file", (1, 1))
+    m.load(f)
+    assert m.vocabulary == paper_vocabulary((3, 3))
+    out = tmp_path / "again.pl"
+    m.save(out)
+    assert out.read_text().replace("old_file", "golden") == golden

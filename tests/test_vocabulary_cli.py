@@ -234,3 +234,25 @@ def test_input_that_disagrees_with_the_model_file_is_refused(tmp_path, change, f
     assert r.output.startswith(f"lead1: error: {bad}:3: field '{field_name}': "), r.output
     assert what in r.output and f"of the model {model}" in r.output
     assert r.output.count("\n") == 1
+
+
+def test_the_planner_uses_the_models_own_actions(prolog):
+    from lead1.model import WorldModel
+    from lead1.planner import plan
+    from lead1.transitions import file_vocabulary
+
+    train = [t for s in range(4) for t in transitions(s, 12, 25)]
+    vocab = file_vocabulary(train)
+    model = WorldModel("minigrid_plan", vocab, search="shallowest")
+    model.add_many((t.percept, t.action, t.next) for t in train)
+    model.learn()
+    # from a start, the percept two steps on: turn right, then forward
+    g = layout()
+    start = percept(g, (1, 2), 3)[:-1]
+    g2, pos, d, c, _ = step(g, (1, 2), 3, NOTHING, "right")
+    g3, pos, d, c, _ = step(g2, pos, d, c, "forward")
+    goal = percept(g3, pos, d, c)[:-1]
+    r = plan(model.name, start, goal)
+    assert r["status"] == "found"
+    assert r["actions"] == ["right", "forward"]
+    model.clear()
