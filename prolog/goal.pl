@@ -25,7 +25,7 @@
 
 /** <module> Goal test by constructive induction from <percept, reward> pairs
 
-LEAD1 (paper 3.2, SPEC section 5) learns what its goal is from reinforcement: it stores
+LEAD1 (paper 3.2, docs/reconstruction.md#the-goal-test) learns what its goal is from reinforcement: it stores
 every <percept, reward> pair it meets and induces the shortest rule, over features built
 from spatial relations to the agent's cell, that holds in every rewarded percept and in no
 unrewarded one. The rule is kept and refined across worlds: a percept that passes the test

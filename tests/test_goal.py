@@ -1,8 +1,9 @@
 """The induced goal test (lead1.goaltest over prolog/goal.pl) on percepts of random worlds.
 
 The agent meets percepts along random walks in random 5x5 torus worlds (six labels,
-obstacle fraction 0.3) and is rewarded iff it is next to a tree (SPEC section 2); the goal
-test induced from those pairs must agree with that predicate on unseen random percepts.
+obstacle fraction 0.3) and is rewarded iff it is next to a tree
+(docs/reconstruction.md#goals-and-epochs); the goal test induced from those pairs must
+agree with that predicate on unseen random percepts.
 """
 from __future__ import annotations
 
