@@ -20,6 +20,10 @@ class PrologError(Lead1Error):
     """An error raised inside Prolog, with Prolog's own message."""
 
 
+class OutputError(Lead1Error):
+    """A file cannot be written: the message names the path and the system's reason."""
+
+
 class SetupError(Lead1Error):
     """The environment cannot run LEAD1 (e.g. no compatible SWI-Prolog)."""
 

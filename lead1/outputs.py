@@ -1,0 +1,228 @@
+"""Every file a command writes goes through here, so that nothing a user has is lost.
+
+The rules, written once:
+
+- An output never names one of the command's inputs or another of its outputs
+  (:func:`check_paths`, called before any work, says which two collide).
+- An output is written whole or not at all: into a temporary file beside the target,
+  renamed over it only when everything was written (:func:`write_whole`,
+  :func:`whole_path`). A failure leaves a pre-existing file as it was.
+- A special file (a device such as ``/dev/null``, a FIFO) is written in place: renaming
+  over it would replace the device by a regular file.
+- A write error is one line naming the path and the operating system's reason
+  (:class:`~lead1.errors.OutputError`), never a traceback; :func:`check_writable`
+  finds the common ones (missing directory, no permission) before long work starts.
+- A results directory is held by one command at a time (:func:`dir_lock`).
+- A path built from file content stays inside its output directory (:func:`inside`).
+"""
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import errno
+import json
+import os
+import stat
+import tempfile
+from pathlib import Path
+from typing import IO, Iterator, Mapping
+
+from lead1.errors import InputError, OutputError
+
+PathLike = str | os.PathLike
+
+
+def _reason(e: OSError) -> str:
+    return e.strerror or str(e)
+
+
+def _key(path: PathLike) -> tuple:
+    """What identifies a file: its device and inode when it exists, else its real path."""
+    p = Path(path)
+    try:
+        st = p.stat()
+        return ("inode", st.st_dev, st.st_ino)
+    except OSError:
+        return ("path", os.path.realpath(p))
+
+
+def _is_special(path: PathLike) -> bool:
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return not stat.S_ISREG(mode) and not stat.S_ISDIR(mode)
+
+
+def check_paths(inputs: Mapping[str, PathLike | None],
+                outputs: Mapping[str, PathLike | None]) -> None:
+    """Refuse an output that is one of the inputs or another output.
+
+    ``inputs`` and ``outputs`` map what the user calls each file (``"--out"``,
+    ``"MODEL_FILE"``) to its path, or None when not given. Special files (``/dev/null``)
+    may be named by several outputs. Raises InputError naming both.
+    """
+    seen: dict[tuple, str] = {}
+    for name, path in inputs.items():
+        if path is not None:
+            seen.setdefault(_key(path), name)
+    for name, path in outputs.items():
+        if path is None:
+            continue
+        if _is_special(path):
+            continue
+        k = _key(path)
+        other = seen.get(k)
+        if other is not None:
+            kind = "input" if other in inputs else "output"
+            raise InputError(f"{name} {path} is also the {kind} {other}: "
+                             f"choose another file for {name}")
+        seen[k] = name
+
+
+def check_writable(path: PathLike, what: str = "output") -> None:
+    """Fail now, in one line, if ``path`` obviously cannot be written (no directory, no
+    permission, a directory in the way), rather than after the work that makes it."""
+    p = Path(path)
+    if _is_special(p):
+        if not os.access(p, os.W_OK):
+            raise OutputError(f"{p}: cannot write {what}: permission denied")
+        return
+    if p.is_dir():
+        raise OutputError(f"{p}: cannot write {what}: it is a directory")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise OutputError(f"{p}: cannot write {what}: no such directory {parent}")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(f"{p}: cannot write {what}: permission denied in {parent}")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise OutputError(f"{p}: cannot write {what}: permission denied")
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+@contextlib.contextmanager
+def whole_path(path: PathLike, what: str = "output") -> Iterator[Path]:
+    """Yield a path to write ``path``'s new content to; on success it becomes ``path``.
+
+    For writers that want a file name (matplotlib, Prolog). A special file is yielded
+    as itself (written in place). On an exception the temporary file is removed and
+    ``path`` is left as it was; an OSError becomes one OutputError line.
+    """
+    target = Path(path)
+    if _is_special(target):
+        try:
+            yield target
+        except OSError as e:
+            raise OutputError(f"{target}: cannot write {what}: {_reason(e)}") from None
+        return
+    directory = target.parent if str(target.parent) else Path(".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+        os.close(fd)
+        # mkstemp's 0600 would outlive the rename: give the file the usual mode
+        mode = (target.stat().st_mode & 0o777) if target.exists() else (0o666 & ~_umask())
+        os.chmod(tmp, mode)
+    except OSError as e:
+        raise OutputError(f"{target}: cannot write {what}: {_reason(e)}") from None
+    try:
+        yield Path(tmp)
+        os.replace(tmp, target)
+    except OSError as e:
+        Path(tmp).unlink(missing_ok=True)
+        raise OutputError(f"{target}: cannot write {what}: {_reason(e)}") from None
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+@contextlib.contextmanager
+def write_whole(path: PathLike, what: str = "output", binary: bool = False) -> Iterator[IO]:
+    """Open ``path`` for writing, whole or not at all (see :func:`whole_path`).
+
+    The file object is flushed and closed before the rename; a write error (a full disk,
+    ``/dev/full``) is one OutputError naming the path.
+    """
+    with whole_path(path, what) as tmp:
+        try:
+            mode = "wb" if binary else "w"
+            kwargs = {} if binary else {"encoding": "utf-8"}
+            with open(tmp, mode, **kwargs) as fh:
+                yield fh
+        except OSError as e:
+            raise OutputError(f"{path}: cannot write {what}: {_reason(e)}") from None
+
+
+def write_text(path: PathLike, text: str, what: str = "output") -> None:
+    """Write ``text`` to ``path`` whole or not at all."""
+    with write_whole(path, what) as fh:
+        fh.write(text)
+
+
+def write_lines(path: PathLike, lines, what: str = "output") -> None:
+    """Write ``lines`` (each without its newline) to ``path`` whole or not at all."""
+    with write_whole(path, what) as fh:
+        for line in lines:
+            fh.write(line + "\n")
+
+
+def inside(directory: PathLike, name: str) -> Path:
+    """``directory / name``, refusing a name (from file content) that would leave it."""
+    base = Path(directory).resolve()
+    target = (base / name).resolve()
+    if name in ("", ".", "..") or os.sep in name or (os.altsep and os.altsep in name) \
+            or target.parent != base:
+        raise InputError(f"{name!r} cannot name a file in {directory}: "
+                         f"it would be written outside it")
+    return Path(directory) / name
+
+
+LOCK_NAME = ".lead1.lock"
+
+
+@contextlib.contextmanager
+def dir_lock(directory: PathLike, command: str) -> Iterator[None]:
+    """Hold an exclusive lock on ``directory`` while the block runs.
+
+    The lock is ``DIR/.lead1.lock`` held with ``flock``: the kernel releases it when the
+    process ends, even by ``kill -9``, so a stale lock never blocks a resume. A second
+    command on the same directory is refused with one line naming the holder.
+    """
+    import fcntl
+
+    d = Path(directory)
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        fh = open(d / LOCK_NAME, "a+", encoding="utf-8")
+    except OSError as e:
+        raise OutputError(f"{d}: cannot use as output directory: {_reason(e)}") from None
+    try:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as e:
+            if e.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise OutputError(f"{d}: cannot lock: {_reason(e)}") from None
+            fh.seek(0)
+            holder = _holder(fh.read())
+            raise OutputError(f"{d} is in use by {holder}: wait for it to finish, "
+                              f"or choose another directory") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(json.dumps({"pid": os.getpid(), "command": command,
+                             "since": _dt.datetime.now().isoformat(timespec="seconds")}) + "\n")
+        fh.flush()
+        yield
+    finally:
+        fh.close()  # closing releases the flock
+
+
+def _holder(text: str) -> str:
+    try:
+        info = json.loads(text)
+        return f"pid {info['pid']} ({info['command']}, since {info['since']})"
+    except (ValueError, KeyError, TypeError):
+        return "another lead1 process"
