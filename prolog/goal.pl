@@ -12,7 +12,8 @@
             set_goal_pairs/2,           % +Model, +Pairs
             clear_goal/1,               % +Model
             goal_pair_count/3,          % +Model, -Positives, -Negatives
-            goal_features/3             % +Model, +Percept, -Features
+            goal_features/3,            % +Model, +Percept, -Features
+            goal_literal/1              % @Literal
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -823,7 +824,7 @@ set_goal_rule_terms(Model, Terms) :-
     ).
 
 check_literal(L) :-
-    (   nonvar(L), valid_literal(L)
+    (   nonvar(L), goal_literal(L)
     ->  true
     ;   format(string(Msg),
                "literal ~q is not near(L, D), within(L, D), none_within(L, D) or at(DR, DC, L)",
@@ -831,10 +832,15 @@ check_literal(L) :-
         throw(error(domain_error(goal_literal, L), context(goal:set_goal_rule_terms/2, Msg)))
     ).
 
-valid_literal(near(L, D)) :- atom(L), integer(D), between(0, 127, D).
-valid_literal(within(L, D)) :- atom(L), integer(D), between(0, 127, D).
-valid_literal(none_within(L, D)) :- atom(L), integer(D), between(0, 127, D).
-valid_literal(at(DR, DC, L)) :-
+%!  goal_literal(@Literal) is semidet.
+%
+%   Literal is a literal of the goal test's rules: near(L, D), within(L, D),
+%   none_within(L, D) or at(DR, DC, L), L a label, D a distance 0..127, DR and DC
+%   offsets -127..127.
+goal_literal(near(L, D)) :- atom(L), integer(D), between(0, 127, D).
+goal_literal(within(L, D)) :- atom(L), integer(D), between(0, 127, D).
+goal_literal(none_within(L, D)) :- atom(L), integer(D), between(0, 127, D).
+goal_literal(at(DR, DC, L)) :-
     atom(L), integer(DR), integer(DC),
     between(-127, 127, DR), between(-127, 127, DC).
 

@@ -478,20 +478,13 @@ parse_literal(C, P, G, T) :-
     (   nonvar(G),
         G =.. [F, P1|Args], P1 == P,
         T =.. [F|Args],
-        literal_form(T)
+        goal:goal_literal(T)
     ->  true
     ;   format(string(Msg),
                "literal ~q is not near(P, L, D), within(P, L, D), none_within(P, L, D) or at(P, DR, DC, L)",
                [G]),
         bad_goal_clause(C, Msg)
     ).
-
-literal_form(near(L, D)) :- atom(L), integer(D), between(0, 127, D).
-literal_form(within(L, D)) :- atom(L), integer(D), between(0, 127, D).
-literal_form(none_within(L, D)) :- atom(L), integer(D), between(0, 127, D).
-literal_form(at(DR, DC, L)) :-
-    atom(L), integer(DR), integer(DC),
-    between(-127, 127, DR), between(-127, 127, DC).
 
 bad_goal_clause(C, Why) :-
     format(string(Msg), "goal test clause ~q: ~w", [C, Why]),
