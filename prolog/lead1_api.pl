@@ -98,8 +98,10 @@ new_model(M, H, W, Actions, Labels, Attributes, Wraps, Options) :-
 %   Make Options (`[[Name, Value], ...]`) the learner options update/5 rebuilds M's trees
 %   with, replacing the old ones.
 %
-%   TODO(treesplit): becomes tree:set_model_options/2 when that lands; until then the
-%   options are stored as learn_model/2 stores them.
+%   TODO(treesplit): when tree:set_model_options/2 lands on main, the body becomes
+%   `rules:learn_options(Options, Opts), tree:set_model_options(M, Opts)` (tried on a
+%   merge of both branches: the suite passes); until then the options are stored as
+%   learn_model/2 stores them.
 set_model_options(M, Options) :-
     must_be(list, Options),
     retractall(tree:model_option(M, _, _)),
