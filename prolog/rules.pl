@@ -355,7 +355,8 @@ goal_support_predicate(goal_agent_cell/5).
 goal_support_predicate(goal_example/4).
 
 % The support clauses: what goal/1 calls. They need shape(H, W) from the model file, and
-% compute the offsets and distances of goal.pl (its module header).
+% compute the offsets and distances of goal.pl (its module header) over the grid cells
+% only (a percept's attribute values after them are no cells of the view).
 support_clause((near(P, L, D) :- goal_cell(P, _, _, D1, L), D1 =:= D, !)).
 support_clause((within(P, L, D) :- goal_cell(P, _, _, D1, L), D1 =< D, !)).
 support_clause((none_within(P, L, D) :- \+ within(P, L, D))).
@@ -364,18 +365,39 @@ support_clause((goal_cell(P, DR, DC, D, L) :-
                     shape(H, W),
                     goal_agent_cell(P, H, W, AR, AC),
                     nth0(I, P, L),
+                    I < H * W,
                     R is I // W,
                     C is I mod W,
                     DR is (R - AR + H // 2) mod H - H // 2,
                     DC is (C - AC + W // 2) mod W - W // 2,
                     D is abs(DR) + abs(DC))).
 support_clause((goal_agent_cell(P, H, W, AR, AC) :-
-                    (   nth0(I, P, agent)
+                    (   nth0(I, P, agent),
+                        I < H * W
                     ->  true
                     ;   I is (H // 2) * W + W // 2
                     ),
                     AR is I // W,
                     AC is I mod W)).
+
+% The same two helpers as model files wrote them before percepts had attributes: still
+% read (they agree on percepts without attributes, the only ones such files knew).
+legacy_support_clause((goal_cell(P, DR, DC, D, L) :-
+                           shape(H, W),
+                           goal_agent_cell(P, H, W, AR, AC),
+                           nth0(I, P, L),
+                           R is I // W,
+                           C is I mod W,
+                           DR is (R - AR + H // 2) mod H - H // 2,
+                           DC is (C - AC + W // 2) mod W - W // 2,
+                           D is abs(DR) + abs(DC))).
+legacy_support_clause((goal_agent_cell(P, H, W, AR, AC) :-
+                           (   nth0(I, P, agent)
+                           ->  true
+                           ;   I is (H // 2) * W + W // 2
+                           ),
+                           AR is I // W,
+                           AC is I mod W)).
 
 %!  goal_clauses(+Model, -Clauses:list) is det.
 %
@@ -458,7 +480,7 @@ classify_goal_clause(C, parts(Ts, Es), Parts) :-
         ->  Parts = parts(Ts, [C|Es])
         ;   bad_goal_clause(C, 'expected goal_example(H, W, Reward, Percept)')
         )
-    ;   support_clause(S), C =@= S
+    ;   ( support_clause(S) ; legacy_support_clause(S) ), C =@= S
     ->  Parts = parts(Ts, Es)
     ;   bad_goal_clause(C, 'not a goal test clause in the form goal_clauses/2 writes')
     ).
