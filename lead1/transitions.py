@@ -5,7 +5,8 @@ One JSON object a line, UTF-8::
     {"shape": [3, 3], "percept": ["ground", ...], "action": "right", "next": [...]}
 
 with H*W labels row by row, then, if the line has ``"attributes": ["carrying", ...]``, one
-value per attribute. Labels and actions are whatever the file has (any non-empty string);
+value per attribute. Labels and actions are whatever the file has (any non-empty string
+but the label ``unknown``, which stands for "no prediction");
 a model's vocabulary is built from them (:func:`file_vocabulary`).
 :func:`read_transitions` checks every line and raises one
 :class:`~lead1.errors.InputError` naming the file and line for the first problem:
@@ -25,6 +26,10 @@ from typing import Iterable, Sequence
 
 from lead1.errors import InputError, read_text, where
 from lead1.vocabulary import PAPER_ACTIONS, PAPER_LABELS, Vocabulary
+
+
+#: what the learner predicts for a cell it has no prediction for; no label of a file
+UNKNOWN = "unknown"
 
 
 @dataclass(frozen=True)
@@ -130,6 +135,9 @@ def _percept(value, n: int, path, no: int, field: str, attributes) -> tuple[str,
         if not isinstance(lab, str) or not lab:
             raise InputError(f"{where(path, no, field)}: cell {i} (0-based): "
                              f"{json.dumps(lab)} is not a label (a non-empty string)")
+        if lab == UNKNOWN:
+            raise InputError(f"{where(path, no, field)}: cell {i} (0-based): the label "
+                             f"\"{UNKNOWN}\" is reserved: it stands for no prediction")
     return tuple(value)
 
 

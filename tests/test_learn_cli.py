@@ -53,6 +53,7 @@ def test_read_good_file(tmp_path):
     (line(next=["ground"] * 10), 2, "field 'next': 10 labels"),
     (line(percept=[""] + ["ground"] * 8), 2, '"" is not a label'),
     (line(percept=[3] + ["ground"] * 8), 2, "3 is not a label"),
+    (line(next=["ground"] * 8 + ["unknown"]), 2, "cell 8 (0-based): the label \"unknown\" is reserved"),
     (line(next="ground"), 2, "expected a list of 9 labels"),
     (line(action=""), 2, "field 'action': expected an action name"),
     (line(action=7), 2, "field 'action': expected an action name"),
