@@ -142,12 +142,13 @@ attr_kind(cell(J), cell, J).
 %
 %   Write Model's vocabulary, trees and goal test to File as a model file. The file is
 %   written whole or not at all: to a temporary file in the same directory, renamed over
-%   File at the end. Raises an error if Model has no vocabulary, or if its trees or goal
-%   test use an action or label its vocabulary does not declare.
+%   File at the end. Raises an error if Model has no vocabulary. An action or label that
+%   the trees or the goal test use but the vocabulary lacks (the model met it after its
+%   vocabulary was set) is declared after the others, so that the file reads back.
 save_model(Model, File) :-
     must_be(atom, Model),
     (   vocabulary:model_shape(Model, _, _)
-    ->  model_vocabulary(Model, V)
+    ->  model_vocabulary(Model, V0)
     ;   throw(error(existence_error(model_shape, Model),
                     context(save_model/2, 'the view shape of the model is not known')))
     ),
@@ -155,7 +156,7 @@ save_model(Model, File) :-
     keysort(Pairs0, Pairs),
     goal_clauses(Model, Rule),
     goal_example_clauses(Model, Examples),
-    check_declared(V, Pairs, Rule),
+    declare_used(V0, Pairs, Rule, Examples, V),
     absolute_file_name(File, Abs),
     file_directory_name(Abs, Dir),
     file_base_name(Abs, Base),
@@ -168,25 +169,24 @@ save_model(Model, File) :-
         close(Out)),
     rename_file(Tmp, Abs).
 
-%   check_declared(+Vocab, +Pairs, +GoalRule): every action and label the trees and the
-%   goal rule use is declared (a model file that could not be read back is never written)
-check_declared(V, Pairs, Rule) :-
-    vocab_actions(V, As),
-    vocab_labels(V, Ls),
-    forall(( member(_-T, Pairs), tree_uses(T, action, A) ),
-           declared(A, As, action)),
-    forall(( member(_-T, Pairs), tree_uses(T, label, L) ),
-           declared(L, Ls, label)),
-    forall(( member(C, Rule), goal_clause_label(C, L) ),
-           declared(L, Ls, label)).
+%   declare_used(+Vocab0, +Pairs, +GoalRule, +Examples, -Vocab): Vocab0 with every action
+%   and label the trees, the goal rule and the goal examples use (in order of first use,
+%   after the declared ones)
+declare_used(V0, Pairs, Rule, Examples, V) :-
+    vocab_actions(V0, As0),
+    vocab_labels(V0, Ls0),
+    findall(A, ( member(_-T, Pairs), tree_uses(T, action, A) ), UsedAs),
+    findall(L, ( member(_-T, Pairs), tree_uses(T, label, L)
+               ; member(C, Rule), goal_clause_label(C, L)
+               ; member(goal_example(_, _, _, P), Examples), member(L, P)
+               ), UsedLs),
+    add_new(UsedAs, As0, As),
+    add_new(UsedLs, Ls0, Ls),
+    set_actions_of_vocab(As, V0, V1),
+    set_labels_of_vocab(Ls, V1, V).
 
-declared(X, Xs, What) :-
-    (   memberchk(X, Xs)
-    ->  true
-    ;   format(string(Msg), "the model uses ~w ~q, which its vocabulary does not declare (~q)",
-               [What, X, Xs]),
-        throw(error(domain_error(declared(What), X), context(save_model/2, Msg)))
-    ).
+add_new(Used, Known, All) :-
+    foldl([X, K0, K]>>( memberchk(X, K0) -> K = K0 ; append(K0, [X], K) ), Used, Known, All).
 
 %   tree_uses(+Tree, ?Kind, -Value): an action or label that Tree tests or predicts
 tree_uses(leaf(class(L)), label, L).

@@ -16,7 +16,10 @@
             vocab_actions/2,            % +Vocabulary, -Actions
             vocab_labels/2,             % +Vocabulary, -Labels
             vocab_attributes/2,         % +Vocabulary, -Attributes
-            vocab_wraps/2               % +Vocabulary, -Wraps
+            vocab_wraps/2,              % +Vocabulary, -Wraps
+            set_actions_of_vocab/3,     % +Actions, +Vocabulary0, -Vocabulary
+            set_labels_of_vocab/3,      % +Labels, +Vocabulary0, -Vocabulary
+            set_attributes_of_vocab/3   % +Attributes, +Vocabulary0, -Vocabulary
           ]).
 :- use_module(library(error)).
 :- use_module(library(lists)).

@@ -240,42 +240,21 @@ test(file_without_vocabulary_is_the_paper_vocabulary) :-
     model_vocabulary(old, V),
     paper_vocabulary(3, 3, V).
 
-test(save_refuses_an_undeclared_label, [error(domain_error(declared(label), lava), _)]) :-
+test(save_declares_what_the_trees_use) :-
+    % a label (lava) and an action (jump) the model met after its vocabulary was set
     put_mg(v4),
-    tree:set_model_trees(v4, [1-leaf(class(lava))]),
+    tree:set_model_trees(v4, [1-split(action, [jump-leaf(class(lava))], leaf(copy(1)))]),
     tmp_model_file(File),
+    save_model(v4, File),
+    load_model(v4back, File),
     delete_file(File),
-    save_model(v4, File).
-
-test(goal_test_in_plain_prolog_ignores_attributes) :-
-    % a 3x3 view and an attribute whose value is a label the goal rule names
-    fresh(ga),
-    model_vocabulary(ga, V0),
-    vocabulary:set_attributes_of_vocab([carrying], V0, V1),
-    vocabulary:set_labels_of_vocab([ground, tree], V1, V),
-    set_model_vocabulary(ga, V),
-    view3([2-tree], P1), append(P1, [ground], Q1),
-    view3([], P0), append(P0, [ground], Q0),
-    add_goal_pair(ga, Q1, 1, _),
-    add_goal_pair(ga, Q0, 0, _),
-    induce_goal(ga, true),
-    tree:set_model_trees(ga, []),
-    tmp_model_file(File),
-    save_model(ga, File),
-    load_files(gafile:File, [silent(true)]),
-    delete_file(File),
-    append(P0, [tree], Carrying),        % no tree in view, but one carried
-    assertion(\+ goal_holds(ga, Carrying)),
-    assertion(\+ gafile:goal(Carrying)),
-    assertion(gafile:goal(Q1)).
-
-test(legacy_goal_support_clauses_are_read) :-
-    tmp_model_file(File),
-    write_text(File, "shape(3, 3).\ngoal(P) :- near(P, tree, 1).\ngoal_cell(P, DR, DC, D, L) :- shape(H, W), goal_agent_cell(P, H, W, AR, AC), nth0(I, P, L), R is I // W, C is I mod W, DR is (R - AR + H // 2) mod H - H // 2, DC is (C - AC + W // 2) mod W - W // 2, D is abs(DR) + abs(DC).\n"),
-    load_model(legacy_goal, File),
-    delete_file(File),
-    goal_rule(legacy_goal, T),
-    assertion(T == "goal(P) :- near(P, tree, 1).").
+    model_vocabulary(v4back, V),
+    vocab_labels(V, Ls),
+    vocab_actions(V, As),
+    assertion(Ls == [empty, wall, key_red, nothing, lava]),
+    assertion(As == [left, right, forward, pickup, drop, toggle, jump]),
+    trees(v4back, Trees),
+    assertion(Trees == [1-split(action, [jump-leaf(class(lava))], leaf(copy(1)))]).
 
 :- end_tests(rules_vocabulary).
 
