@@ -20,7 +20,8 @@ from rich.console import Console
 from rich.table import Table
 
 from lead1.agents.base import Agent
-from lead1.experiment import agent_rng, make_agent, run_trial, summarize
+from lead1.experiment import agent_rng, make_agent, run_trial
+from lead1.results import summarize
 from lead1.tasks import load_task
 from lead1.world import ACTIONS
 
@@ -106,12 +107,12 @@ def main() -> None:
             rows = []
             for k in range(trials):
                 rows += run_trial(load_task(n), a, trial=k, seed=k, epochs=epochs)
-            (s,) = summarize(rows)
+            (s,) = summarize(rows).values()
             paper = n in PAPER[a]
-            agree += s["solved"] == paper
-            mark = "" if s["solved"] == paper else " (paper: " + (
+            agree += s.solved == paper
+            mark = "" if s.solved == paper else " (paper: " + (
                 "solved" if paper else "fails") + ")"
-            cells += [f"{s['ratio']:.2f}", ("solved" if s["solved"] else "fails") + mark]
+            cells += [f"{s.ratio:.2f}", ("solved" if s.solved else "fails") + mark]
         v.add_row(*cells)
     console.print(v)
     console.print(f"{agree}/20 verdicts as in the paper")

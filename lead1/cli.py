@@ -48,7 +48,7 @@ def _task_argument(f):
     return click.argument("task", metavar="TASK")(f)
 
 
-# --- worlds and tasks (issue 3) -------------------------------------------------------
+# --- worlds and tasks -----------------------------------------------------------------
 @main.command("tasks")
 def tasks_cmd():
     """The tasks, one line each, as the paper's Table 1."""
@@ -251,89 +251,35 @@ def rules_diff_cmd(model_a, model_b):
     click.echo(diff_rules(a.trees(), b.trees(), a.shape, model_a, model_b, VOCABULARY, ACTIONS))
 
 
-# --- agents and experiments (issues 5-7) ----------------------------------------------
+# --- agents and experiments -----------------------------------------------------------
 
-def _parse_params(items) -> dict:
-    """``key=value`` strings -> a dict; values become int, float or bool where they read so."""
-    from lead1.errors import InputError
-
-    out = {}
-    for item in items:
-        key, sep, raw = item.partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise InputError(f"--param {item!r}: expected key=value")
-        if key in out:
-            raise InputError(f"--param {key}: given twice")
-        value: object = raw.strip()
-        if value.lower() in ("true", "false"):
-            value = value.lower() == "true"
-        else:
-            for conv in (int, float):
-                try:
-                    value = conv(value)
-                    break
-                except ValueError:
-                    pass
-        out[key] = value
-    return out
-
-
-def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
-                make_agent=None, on_step=None, after_trial=None):
-    """The body of ``lead1 run``: trials with a progress bar, a results file, a summary.
-
-    ``make_agent(task, trial, seed)`` may build each trial's agent (LEAD1's extra options);
-    by default it is ``experiment.make_agent(agent_name, task, seed, agent_params)``, the
-    agent ``run_trial`` would build. Each trial's agent is closed after its trial.
-    ``on_step`` goes to ``run_trial`` (e.g. a trace writer); ``after_trial(agent)`` runs
-    before the agent is closed (e.g. to save its model). The results file is opened
-    only once the first agent is built, so bad parameters leave no file. Returns the rows.
-    """
+def _run_trials(task_spec, agent_name, trials, epochs, seed, out, params, **options):
+    """``experiment.run_trials`` with a progress bar on stderr, then the summary table."""
     from rich.console import Console
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
                                TimeElapsedColumn, TimeRemainingColumn)
 
-    from lead1 import experiment as ex
+    from lead1 import experiment
     from lead1.tasks import load_task
 
     t = load_task(task_spec)
-    n_epochs = epochs or t.epochs
-    if make_agent is None:
-        def make_agent(task, trial, s):
-            return ex.make_agent(agent_name, task, s, agent_params)
-    writer = None
     err = Console(stderr=True)
-    rows = []
-    # the first agent is built before the progress bar, so that bad parameters are one
-    # error line and nothing else
-    agent = make_agent(t, 0, ex.trial_seed(seed, 0))
+    bar = Progress(TextColumn(f"[bold]{agent_name}[/] on {t.name}"), BarColumn(),
+                   MofNCompleteColumn(), TextColumn("epochs"), TimeElapsedColumn(),
+                   TimeRemainingColumn(), console=err, transient=not err.is_terminal)
+    ids = []
+
+    def on_start(total):  # once the first agent is built: bad parameters show no bar
+        bar.start()
+        ids.append(bar.add_task("", total=total))
+
     try:
-        with Progress(TextColumn(f"[bold]{agent_name}[/] on {t.name}"), BarColumn(),
-                      MofNCompleteColumn(), TextColumn("epochs"), TimeElapsedColumn(),
-                      TimeRemainingColumn(), console=err,
-                      transient=not err.is_terminal) as bar:
-            bar_id = bar.add_task("", total=trials * n_epochs)
-            for k in range(trials):
-                s = ex.trial_seed(seed, k)
-                if agent is None:
-                    agent = make_agent(t, k, s)
-                try:
-                    if out and writer is None:
-                        writer = ex.ResultsWriter(out)
-                    rows += ex.run_trial(t, agent_name, trial=k, seed=s, epochs=n_epochs,
-                                         agent=agent, on_epoch=writer, on_step=on_step,
-                                         progress=lambda n: bar.advance(bar_id, n))
-                    if after_trial is not None:
-                        after_trial(agent)
-                finally:
-                    agent.close()
-                    agent = None
+        rows = experiment.run_trials(t, agent_name, trials, epochs, seed, out, params,
+                                     on_start=on_start,
+                                     progress=lambda n: bar.advance(ids[0], n), **options)
     finally:
-        if agent is not None:
-            agent.close()
-        if writer is not None:
-            writer.close()
+        if ids:
+            bar.stop()
     _print_summary(rows, agent_name, t.name)
     if out:
         click.echo(f"wrote {len(rows)} rows to {out}")
@@ -341,28 +287,36 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
 
 
 def _print_summary(rows, agent_name, task_name):
+    """The table of ``lead1 run``: each trial, then all pooled with the verdict; for rows
+    without optimal lengths, the success rate instead of the ratio (no verdict)."""
     from rich import box
     from rich.table import Table
 
-    from lead1 import experiment as ex
+    from lead1 import results
 
-    last = ex.LAST_EPOCHS
+    last = results.LAST_EPOCHS
     table = Table(title=f"{agent_name} on {task_name}: the last {last} epochs of each trial",
                   box=box.SIMPLE_HEAD)
-    for h in ("trial", "seed", "reached", "mean actions", "mean optimal", "ratio"):
+    (pooled,) = results.summarize(rows, last).values()
+    known = pooled.ratio is not None
+    heads = ["trial", "seed", "reached", "mean actions"]
+    heads += ["mean optimal", "ratio"] if known else ["success"]
+    for h in heads:
         table.add_column(h, justify="right")
-    by_trial = {}
-    for r in rows:
-        by_trial.setdefault((r["trial"], r["seed"]), []).append(r)
-    for (k, s), rs in by_trial.items():
-        (st,) = ex.summarize(rs, last)
-        reached = sum(r["reached"] for r in rs)
-        table.add_row(str(k), str(s), f"{reached}/{len(rs)}", f"{st['actions']:.2f}",
-                      f"{st['optimal']:.2f}", f"{st['ratio']:.2f}")
-    (pooled,) = ex.summarize(rows, last)
-    verdict = "solved" if pooled["solved"] else "not solved"
-    table.add_row("all", "", "", f"{pooled['actions']:.2f}", f"{pooled['optimal']:.2f}",
-                  f"{pooled['ratio']:.2f} {verdict}", style="bold")
+    for st in results.summarize_trials(rows, last):
+        cells = [str(st.trial), str(st.seed), f"{st.reached}/{st.epochs}",
+                 f"{st.actions_mean:.2f}"]
+        cells += ([f"{st.optimal_mean:.2f}", f"{st.ratio:.2f}"] if known
+                  else [f"{st.success:.0%}"])
+        table.add_row(*cells)
+    if known:
+        verdict = "solved" if pooled.solved else "not solved"
+        table.add_row("all", "", "", f"{pooled.actions_pooled:.2f}",
+                      f"{pooled.optimal_mean:.2f}", f"{pooled.ratio:.2f} {verdict}",
+                      style="bold")
+    else:
+        table.add_row("all", "", "", f"{pooled.actions_pooled:.2f}",
+                      f"{pooled.success:.0%} (no optimal lengths: no verdict)", style="bold")
     _print_table(table, width=100)
 
 
@@ -395,47 +349,25 @@ def run(task, agent_name, trials, epochs, seed, out, params, search, model_in, m
     """Run an agent (--agent) on TASK for some trials; write the results, print a summary.
 
     The summary pools the last 50 epochs of every trial: SOLVED when their actions sum to
-    at most 1.5 times their optimal lengths (SPEC section 3).
+    at most 1.5 times their optimal lengths (docs/reconstruction.md#tasks-and-verdicts).
     """
     from lead1.agents.base import agent_class
-
-    agent_class(agent_name)  # an unknown agent is an error before anything runs
+    from lead1.agents.params import merge_option, parse_assignments
     from lead1.errors import InputError
 
-    agent_params = _parse_params(params)
-    lead1_only = {"--search": search, "--model-in": model_in, "--model-out": model_out,
-                  "--trace": trace}
+    agent_class(agent_name)  # an unknown agent is an error before anything runs
+    agent_params = parse_assignments(params)
     if agent_name != "lead1":
+        lead1_only = {"--search": search, "--model-in": model_in, "--model-out": model_out,
+                      "--trace": trace}
         given = [k for k, v in lead1_only.items() if v is not None]
         if given:
             raise InputError(f"{', '.join(given)}: only for --agent lead1")
         _run_trials(task, agent_name, trials, epochs, seed, out, agent_params)
         return
-    if search is not None:
-        agent_params["search"] = search
-    _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace)
-
-
-def _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace):
-    """``lead1 run --agent lead1``: LEAD1's options around the common trial loop."""
-    import contextlib
-
-    from lead1 import experiment as ex
-    from lead1.agents.lead1 import Lead1Agent
-
-    with contextlib.ExitStack() as stack:
-        trace_fh = stack.enter_context(open(trace, "w", encoding="utf-8")) if trace else None
-
-        def make_agent(t, trial, s):
-            return Lead1Agent(t, ex.agent_rng(s), model_in=model_in, trace=trace_fh,
-                              **agent_params)
-
-        def after_trial(agent):
-            if model_out:
-                agent.save(model_out)
-
-        _run_trials(task, "lead1", trials, epochs, seed, out, agent_params,
-                    make_agent=make_agent, after_trial=after_trial)
+    agent_params = merge_option(agent_params, "search", search, "--search")
+    _run_trials(task, "lead1", trials, epochs, seed, out, agent_params, model_in=model_in,
+                model_out=model_out, trace=trace)
     if model_out:
         click.echo(f"wrote the learned model to {model_out}")
 
@@ -523,11 +455,12 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
 def plot(results, out_dir):
     """Redraw the verdict table and Figure 8 from any RESULTS file."""
     from lead1 import report
+    from lead1.results import parse_results
 
-    rows, _, cut = report.parse_results(results)
-    if cut:
+    parsed = parse_results(results)
+    if parsed.cut:
         click.echo(f"{results}: ignored a cut last line", err=True)
-    for f in report.write_report(rows, out_dir):
+    for f in report.write_report(parsed.rows, out_dir):
         click.echo(f"wrote {f}")
 
 

@@ -1,4 +1,5 @@
-"""Trials of an agent on a task, and the results files they write (SPEC section 8).
+"""Trials of an agent on a task: one trial (:func:`run_trial`), and the trials of a run
+with their results file (:func:`run_trials`, the body of ``lead1 run``).
 
 One trial is ``task.epochs`` epochs of one agent, run exactly as
 :mod:`lead1.agents.base` says::
@@ -15,33 +16,19 @@ of the same trial meets the same worlds, starts and goals; the agent's generator
 :func:`agent_rng` ``(seed)``, an independent stream of the same seed. The same seed twice
 gives the same rows.
 
-Epochs are numbered from 0 in results rows, as in :class:`lead1.agents.base.EpochStart`
-(a plot's x axis shows ``epoch + 1``). A results row::
-
-    {"task": "task01", "agent": "adp", "trial": 0, "seed": 0, "epoch": 0,
-     "actions": 7, "optimal": 2, "reached": true}
-
-``actions``: the actions the agent took in the epoch (at most ``task.step_cap``);
-``optimal``: the BFS shortest path length of the epoch; ``reached``: the goal was reached.
+Each epoch gives one results row (:mod:`lead1.results`), epochs numbered from 0 as in
+:class:`lead1.agents.base.EpochStart` (a plot's x axis shows ``epoch + 1``).
 """
 from __future__ import annotations
 
-import json
-from pathlib import Path
+import contextlib
 from typing import Callable
 
 import numpy as np
 
 from lead1.agents.base import Agent, EpochStart, agent_class
-from lead1.errors import InputError, read_text, where
-
-#: The fields of a results row, in file order.
-RESULT_FIELDS: tuple[str, ...] = (
-    "task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
-#: How many final epochs of each trial the "solved" verdict pools (SPEC section 3).
-LAST_EPOCHS = 50
-#: Solved: pooled actions of the last epochs at most this many times their optimal sum.
-SOLVED_RATIO = 1.5
+from lead1.errors import InputError
+from lead1.results import ResultsWriter, make_row
 
 _AGENT_STREAM = 0x6167656E74  # "agent": the agent's stream of a trial's seed
 
@@ -116,9 +103,9 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
                              "terminated": terminated, "truncated": truncated})
                 percept = nxt
             agent.end_epoch(percept, reward, bool(terminated))
-            row = {"task": task.name, "agent": agent_name, "trial": trial, "seed": seed,
-                   "epoch": e, "actions": steps, "optimal": int(info["optimal"]),
-                   "reached": bool(terminated)}
+            optimal = info["optimal"]
+            row = make_row(task.name, agent_name, trial, seed, e, steps,
+                           None if optimal is None else int(optimal), bool(terminated))
             rows.append(row)
             if on_epoch is not None:
                 on_epoch(row)
@@ -130,114 +117,62 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
     return rows
 
 
-# --- results files --------------------------------------------------------------------
+def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, seed: int = 0,
+               out=None, params: dict | None = None, *, model_in=None, model_out=None,
+               trace=None, make_agent: Callable | None = None,
+               on_start: Callable[[int], None] | None = None,
+               progress: Callable[[int], None] | None = None,
+               on_step: Callable[[dict], None] | None = None) -> list[dict]:
+    """The trials ``0..trials-1`` of ``agent_name`` on ``task`` (a :class:`lead1.tasks.Task`),
+    trial ``k`` seeded ``trial_seed(seed, k)``; their rows, also written to ``out`` (a
+    results file, overwritten) as each epoch ends.
 
-def _line(row: dict) -> str:
-    try:
-        return json.dumps({k: row[k] for k in RESULT_FIELDS}) + "\n"
-    except KeyError as e:
-        raise InputError(f"results row without field {e.args[0]!r}: {row!r}") from None
+    Each trial gets a new agent, closed after its trial: by default the one
+    :func:`run_trial` would build (``params`` its parameters); ``make_agent(task, trial,
+    seed)`` may build it instead. LEAD1's options: ``model_in`` (a model file every
+    trial's agent starts from), ``model_out`` (where the last trial's model is saved,
+    after each trial), ``trace`` (a file of one JSON line per step).
 
-
-class ResultsWriter:
-    """Writes results rows, a whole line each, flushed as it is written.
-
-    ``mode`` "w" (default) starts the file afresh, "a" appends. A run cut short leaves
-    only whole lines behind. Use as a context manager, or call :meth:`close`.
+    The first agent is built before anything else happens, so that bad parameters leave
+    no file; then ``on_start(total epochs)`` is called (e.g. to show a progress bar), and
+    ``progress(1)`` after every epoch.
     """
+    n_epochs = epochs or task.epochs
+    lead1_options = {"model_in": model_in, "model_out": model_out, "trace": trace}
+    if agent_name != "lead1" and any(v is not None for v in lead1_options.values()):
+        given = ", ".join(k for k, v in lead1_options.items() if v is not None)
+        raise InputError(f"{given}: only for the lead1 agent")
+    if trace is not None and make_agent is None:
+        from lead1.agents.lead1 import Lead1Config
 
-    def __init__(self, path, mode: str = "w"):
-        if mode not in ("w", "a"):
-            raise ValueError(f"mode must be 'w' or 'a', got {mode!r}")
-        self.path = Path(path)
-        try:
-            self._fh = open(self.path, mode, encoding="utf-8")
-        except OSError as e:
-            raise InputError(f"{self.path}: cannot write: {e.strerror}") from None
+        Lead1Config.from_params(params or {})  # bad parameters leave the trace file alone
+    with contextlib.ExitStack() as stack:
+        trace_fh = (stack.enter_context(open(trace, "w", encoding="utf-8"))
+                    if trace is not None else None)
+        if make_agent is None:
+            options = ({"model_in": model_in, "trace": trace_fh} if agent_name == "lead1"
+                       else {})
 
-    def write(self, row: dict) -> None:
-        self._fh.write(_line(row))
-        self._fh.flush()
+            def make_agent(t, k, s):
+                return agent_class(agent_name)(t, agent_rng(s), **(params or {}), **options)
 
-    __call__ = write  # usable directly as run_trial(on_epoch=writer)
-
-    def close(self) -> None:
-        self._fh.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-
-def write_results(path, rows, mode: str = "w") -> None:
-    """Write ``rows`` to the results file ``path`` (JSON Lines, fields RESULT_FIELDS)."""
-    with ResultsWriter(path, mode) as w:
-        for row in rows:
-            w.write(row)
-
-
-_TYPES = {"task": str, "agent": str, "trial": int, "seed": int, "epoch": int,
-          "actions": int, "optimal": int, "reached": bool}
-
-
-def read_results(path) -> list[dict]:
-    """The rows of the results file ``path``.
-
-    Raises :class:`InputError` naming the file, the line and the field on a missing
-    file, a line that is not a JSON object, a missing field, a value of the wrong type
-    or a negative count (blank lines are skipped).
-    """
-    path = Path(path)
-    text = read_text(path, "results")
-    rows = []
-    for n, line in enumerate(text.splitlines(), 1):
-        if not line.strip():
-            continue
-        try:
-            obj = json.loads(line)
-        except json.JSONDecodeError as e:
-            raise InputError(f"{where(path, n)}: not a JSON line ({e.msg})") from None
-        if not isinstance(obj, dict):
-            raise InputError(f"{where(path, n)}: expected a JSON object, got "
-                             f"{type(obj).__name__}")
-        for key, typ in _TYPES.items():
-            if key not in obj:
-                raise InputError(f"{where(path, n, key)}: missing")
-            v = obj[key]
-            if typ is int:
-                ok = isinstance(v, int) and not isinstance(v, bool) and (key == "seed" or v >= 0)
-            else:
-                ok = isinstance(v, typ)
-            if not ok:
-                want = {str: "a string", bool: "true or false",
-                        int: "an integer" if key == "seed" else "an integer >= 0"}[typ]
-                raise InputError(f"{where(path, n, key)}: expected {want}, got {v!r}")
-        rows.append({k: obj[k] for k in RESULT_FIELDS})
+        agent = make_agent(task, 0, trial_seed(seed, 0))
+        stack.callback(lambda: agent is not None and agent.close())
+        writer = stack.enter_context(ResultsWriter(out)) if out else None
+        if on_start is not None:
+            on_start(trials * n_epochs)
+        rows: list[dict] = []
+        for k in range(trials):
+            s = trial_seed(seed, k)
+            if agent is None:
+                agent = make_agent(task, k, s)
+            try:
+                rows += run_trial(task, agent_name, trial=k, seed=s, epochs=n_epochs,
+                                  agent=agent, on_epoch=writer, on_step=on_step,
+                                  progress=progress)
+                if model_out is not None:
+                    agent.save(model_out)
+            finally:
+                agent.close()
+                agent = None
     return rows
-
-
-def summarize(rows, last: int = LAST_EPOCHS) -> list[dict]:
-    """Per (task, agent), pooled over trials: the last ``last`` epochs of every trial.
-
-    Each entry: ``task``, ``agent``, ``trials``, ``epochs`` (pooled count), ``actions``
-    and ``optimal`` (means per epoch), ``ratio`` (sum of actions / sum of optimal) and
-    ``solved`` (ratio <= SOLVED_RATIO, SPEC section 3).
-    """
-    groups: dict[tuple, dict[tuple, list[dict]]] = {}
-    for r in rows:
-        groups.setdefault((r["task"], r["agent"]), {}).setdefault(
-            (r["trial"], r["seed"]), []).append(r)
-    out = []
-    for (task, agent), trials in groups.items():
-        tail = []
-        for rs in trials.values():
-            tail += sorted(rs, key=lambda r: r["epoch"])[-last:]
-        acts = sum(r["actions"] for r in tail)
-        opt = sum(r["optimal"] for r in tail)
-        ratio = acts / opt if opt else float("inf")
-        out.append({"task": task, "agent": agent, "trials": len(trials), "epochs": len(tail),
-                    "actions": acts / len(tail), "optimal": opt / len(tail), "ratio": ratio,
-                    "solved": ratio <= SOLVED_RATIO})
-    return out

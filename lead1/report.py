@@ -1,9 +1,10 @@
-"""The verdict table and Figure 8, computed from results rows (SPEC sections 3 and 8).
+"""The verdict table and Figure 8, computed from results rows.
 
-Pure functions from rows to text, plus the drawing of the performance curves. A results
-row is ``{"task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached"}``;
-``task`` is the task's name (``"task01"`` ... ``"task10"``) and ``agent`` one of the labels
-of :data:`AGENT_LABELS` (``lead1-shallowest`` is LEAD1 run with ``search="shallowest"``).
+Pure functions from rows (:mod:`lead1.results`, whose summaries and verdict they print) to
+text, plus the drawing of the performance curves. ``task`` is the task's name
+(``"task01"`` ... ``"task10"``) and ``agent`` one of the labels of :data:`AGENT_LABELS`
+(``lead1-shallowest`` is LEAD1 run with ``search="shallowest"``). The paper's verdicts:
+``docs/reconstruction.md#tasks-and-verdicts``.
 
 matplotlib is imported only by the plotting functions, through its object-oriented API
 (``matplotlib.figure.Figure``, which renders PNG with the Agg backend), so no GUI backend
@@ -12,20 +13,15 @@ and no ``pyplot`` global state is ever involved.
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
-from lead1.errors import InputError, where
+from lead1.errors import InputError
+from lead1.results import LAST_EPOCHS, SOLVED_RATIO, summarize
 
-#: how many final epochs of every trial the verdict looks at
-LAST = 50
-#: "solved": pooled actions of the last epochs at most this many times their optimal lengths
-SOLVED_RATIO = 1.5
 #: sliding window of the curves (paper Fig. 8)
 WINDOW = 20
 
@@ -36,11 +32,9 @@ SHALLOWEST = "lead1-shallowest"
 AGENT_LABELS = {"lead1": "LEAD1", "adp": "ADP", "qlearning": "Q-learning",
                 SHALLOWEST: "LEAD1 (shallowest)"}
 
-_ROW_FIELDS = ("task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
-
 
 def paper_verdict(task: int, agent: str) -> bool:
-    """Whether the paper reports ``agent`` solving task number ``task`` (SPEC section 3).
+    """Whether the paper reports ``agent`` solving task number ``task``.
 
     Tasks 1-4: all three solve. Q-learning fails the changing-goal tasks 5 and 8-10 (and so
     solves 6-7, the paper naming only those as its failures); ADP solves 5 but fails 8-10;
@@ -63,115 +57,18 @@ def task_number(name: str) -> int | None:
     return None
 
 
-# --- reading results ------------------------------------------------------------------
-
-def parse_results(path: str | os.PathLike) -> tuple[list[dict], int, bool]:
-    """The rows of a results file, the byte length of its whole lines, whether a tail was cut.
-
-    A last line without its newline (a write cut short by a kill) is not a row: it is left
-    out and reported through the third value, and the second value is where the file's
-    whole lines end (what a resuming writer truncates to). Any other line that is not a
-    valid row raises :class:`InputError` naming the file and line.
-    """
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as e:
-        raise InputError(f"{p}: cannot read results file: {e.strerror or e}") from e
-    end = data.rfind(b"\n") + 1  # 0 when there is no whole line at all
-    cut = end < len(data)
-    rows = []
-    for n, raw in enumerate(data[:end].split(b"\n")[:-1], start=1):
-        if not raw.strip():
-            continue
-        try:
-            obj = json.loads(raw.decode("utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError) as e:
-            raise InputError(f"{where(p, n)}: not a JSON object: {e}") from e
-        rows.append(_check_row(obj, p, n))
-    return rows, end, cut
-
-
-def _check_row(obj, path, line) -> dict:
-    if not isinstance(obj, dict):
-        raise InputError(f"{where(path, line)}: a results row must be a JSON object")
-    for f in _ROW_FIELDS:
-        if f not in obj:
-            raise InputError(f"{where(path, line, f)}: missing in results row")
-    for f in ("task", "agent"):
-        if not isinstance(obj[f], str):
-            raise InputError(f"{where(path, line, f)}: must be a string, not {obj[f]!r}")
-    for f in ("trial", "seed", "epoch", "actions", "optimal"):
-        v = obj[f]
-        if isinstance(v, bool) or not isinstance(v, int) or (v < 0 and f != "seed"):
-            raise InputError(f"{where(path, line, f)}: must be a non-negative integer, "
-                             f"not {v!r}")
-    if not isinstance(obj["reached"], bool):
-        raise InputError(f"{where(path, line, 'reached')}: must be true or false, "
-                         f"not {obj['reached']!r}")
-    return obj
-
-
-def read_results(path: str | os.PathLike) -> list[dict]:
-    """The rows of a results file (a cut last line ignored; see :func:`parse_results`)."""
-    return parse_results(path)[0]
-
-
 # --- the verdict table ----------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Summary:
-    """One (task, agent) over its trials' last :data:`LAST` epochs."""
-
-    task: str
-    agent: str
-    trials: int
-    actions_mean: float     # mean over trials of each trial's mean actions
-    actions_spread: float   # sample standard deviation of those trial means (0 for 1 trial)
-    optimal_mean: float     # mean optimal length of the same epochs, pooled
-    ratio: float            # pooled sum of actions / pooled sum of optimal lengths
-
-    @property
-    def solved(self) -> bool:
-        return self.ratio <= SOLVED_RATIO
-
-
-def _by_trial(rows: Iterable[dict]) -> dict[tuple[str, str], dict[tuple[int, int], list[dict]]]:
-    out: dict = {}
-    for r in rows:
-        out.setdefault((r["task"], r["agent"]), {}).setdefault(
-            (r["trial"], r["seed"]), []).append(r)
-    return out
-
-
-def summarize(rows: Iterable[dict], last: int = LAST) -> dict[tuple[str, str], Summary]:
-    """Per (task, agent): the statistics of the last ``last`` epochs of every trial.
-
-    A trial with fewer epochs contributes all it has (tiny test runs).
-    """
-    out = {}
-    for (task, agent), trials in _by_trial(rows).items():
-        means, tot_a, tot_o, n_ep = [], 0, 0, 0
-        for key in sorted(trials):
-            tail = sorted(trials[key], key=lambda r: r["epoch"])[-last:]
-            a = sum(r["actions"] for r in tail)
-            o = sum(r["optimal"] for r in tail)
-            means.append(a / len(tail))
-            tot_a, tot_o, n_ep = tot_a + a, tot_o + o, n_ep + len(tail)
-        m = sum(means) / len(means)
-        sd = (math.sqrt(sum((x - m) ** 2 for x in means) / (len(means) - 1))
-              if len(means) > 1 else 0.0)
-        out[(task, agent)] = Summary(task, agent, len(means), m, sd, tot_o / n_ep,
-                                     tot_a / tot_o if tot_o else math.inf)
-    return out
-
 
 def _task_order(tasks: Iterable[str]) -> list[str]:
     return sorted(set(tasks), key=lambda t: (task_number(t) is None, task_number(t) or 0, t))
 
 
-def _verdict(solved: bool) -> str:
-    return "solved" if solved else "failed"
+def _verdict(solved: bool | None) -> str:
+    return "no verdict" if solved is None else "solved" if solved else "failed"
+
+
+def _num(x: float | None) -> str:
+    return "-" if x is None else f"{x:.2f}"
 
 
 def _task_cell(task: str) -> str:
@@ -188,17 +85,18 @@ def verdict_table(rows: Iterable[dict]) -> str:
     s = summarize(rows)
     tasks = _task_order(t for t, _ in s)
     main = [(t, a) for t in tasks for a in MAIN_AGENTS if (t, a) in s]
-    judged = [(t, a) for t, a in main if task_number(t) is not None]
+    judged = [(t, a) for t, a in main
+              if task_number(t) is not None and s[(t, a)].solved is not None]
     matches = sum(s[k].solved == paper_verdict(task_number(k[0]), k[1]) for k in judged)
     first = f"{matches} of {len(judged)} verdicts match the paper"
     if len(judged) < 30:
         first += (f" (a partial run: {30 - len(judged)} of the paper's 30 task-agent pairs "
                   f"have no results here)")
     out = [first, ""]
-    out += [f"Mean actions per epoch over the last {LAST} epochs of every trial (mean ± sample "
-            f"standard deviation over trials), mean optimal length of the same epochs, and "
-            f"their ratio (pooled over trials). Solved: ratio <= {SOLVED_RATIO}. LEAD1 uses "
-            f"the paper's tree-search order.", ""]
+    out += [f"Mean actions per epoch over the last {LAST_EPOCHS} epochs of every trial (mean "
+            f"± sample standard deviation over trials), mean optimal length of the same "
+            f"epochs, and their ratio (pooled over trials). Solved: ratio <= {SOLVED_RATIO}. "
+            f"LEAD1 uses the paper's tree-search order.", ""]
     out += ["| task | agent | trials | actions | optimal | ratio | ours | paper | match |",
             "|---:|---|---:|---:|---:|---:|---|---|---|"]
     for t, a in main:
@@ -208,10 +106,11 @@ def verdict_table(rows: Iterable[dict]) -> str:
             paper, match = "-", "-"
         else:
             p = paper_verdict(n, a)
-            paper, match = _verdict(p), ("yes" if p == x.solved else "**no**")
+            paper = _verdict(p)
+            match = "-" if x.solved is None else "yes" if p == x.solved else "**no**"
         out.append(f"| {_task_cell(t)} | {AGENT_LABELS[a]} | {x.trials} | "
-                   f"{x.actions_mean:.2f} ± {x.actions_spread:.2f} | {x.optimal_mean:.2f} | "
-                   f"{x.ratio:.2f} | {_verdict(x.solved)} | {paper} | {match} |")
+                   f"{x.actions_mean:.2f} ± {x.actions_spread:.2f} | {_num(x.optimal_mean)} | "
+                   f"{_num(x.ratio)} | {_verdict(x.solved)} | {paper} | {match} |")
     pairs = [t for t in tasks if (t, "lead1") in s or (t, SHALLOWEST) in s]
     if any((t, SHALLOWEST) in s for t in pairs):
         out += ["", "## LEAD1: the paper's tree-search order beside `shallowest`", ""]
@@ -223,12 +122,17 @@ def verdict_table(rows: Iterable[dict]) -> str:
             for a in ("lead1", SHALLOWEST):
                 x = s.get((t, a))
                 cells += (["-", "-", "-"] if x is None else
-                          [f"{x.actions_mean:.2f} ± {x.actions_spread:.2f}", f"{x.ratio:.2f}",
+                          [f"{x.actions_mean:.2f} ± {x.actions_spread:.2f}", _num(x.ratio),
                            _verdict(x.solved)])
             out.append(f"| {_task_cell(t)} | " + " | ".join(cells) + " |")
     others = sorted({a for _, a in s} - set(MAIN_AGENTS) - {SHALLOWEST})
     if others:
         out += ["", f"Rows of other agents, not judged: {', '.join(others)}."]
+    undefined = [x for x in s.values() if x.solved is None]
+    if undefined:
+        out += ["", "No verdict where the rows have no optimal lengths (external "
+                "environments); their success rates over the same epochs: "
+                + ", ".join(f"{x.task} {x.agent} {x.success:.0%}" for x in undefined) + "."]
     return "\n".join(out) + "\n"
 
 
@@ -275,8 +179,9 @@ def _draw_panel(ax, task: str, rows: list[dict]) -> None:
     # the optimal line: the epochs' optimal lengths are the same for every agent of a
     # (task, trial) seed; take them from all rows of the main agents
     base = [r for r in rows if r["agent"] in MAIN_AGENTS] or rows
-    x, y = curve(_dedupe_optimal(base), field="optimal")
-    ax.plot(x, y, label="optimal", **OPTIMAL_STYLE)
+    if all(r["optimal"] is not None for r in base):
+        x, y = curve(_dedupe_optimal(base), field="optimal")
+        ax.plot(x, y, label="optimal", **OPTIMAL_STYLE)
     ax.set_xlabel("epoch", fontsize=8)
     ax.set_ylabel(f"actions (mean of {WINDOW})", fontsize=8)
     ax.set_ylim(bottom=0)

@@ -10,8 +10,8 @@ and running the same command on the same directory again skips every finished tr
 A trial is identified by ``(task, agent, trial, seed)``, ``agent`` being the row-set label
 (``lead1``, ``lead1-shallowest``, ``adp``, ``qlearning``), and is finished when its rows
 hold exactly the epochs 0..N-1. On resume, a cut last line (a write interrupted by a kill)
-and the rows of unfinished trials are dropped by rewriting the file through a temporary
-file and a rename; finished rows are never touched. No time limit cuts a trial short.
+and the rows of unfinished trials are dropped (:func:`lead1.results.resume`); finished
+rows are never touched. No time limit cuts a trial short.
 
 Seeds: trial ``k`` of every task and agent uses seed ``seed + k`` (recorded in every row),
 so the agents of a (task, trial) meet the same sequence of worlds, and ``lead1 run TASK
@@ -32,8 +32,9 @@ from queue import Empty
 from typing import Callable
 
 from lead1.errors import InputError, Lead1Error
-from lead1.report import (SHALLOWEST, parse_results, read_results, read_timings,
-                          timing_table, write_report, write_text_atomic)
+from lead1.report import (SHALLOWEST, read_timings, timing_table, write_report,
+                          write_text_atomic)
+from lead1.results import ResultsWriter, read_results, resume
 
 #: row-set label -> (registered agent name, agent params)
 RUNS: dict[str, tuple[str, dict]] = {
@@ -47,7 +48,6 @@ DEFAULT_TASKS = tuple(range(1, 11))
 RESULTS = "results.jsonl"
 #: wall seconds of every trial run, one JSON object a line (not part of the results)
 TIMINGS = "timings.jsonl"
-_FIELDS = ("task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
 
 
 @dataclass(frozen=True)
@@ -156,64 +156,15 @@ def _cells(task) -> int:
     return 1
 
 
-# --- the results file -----------------------------------------------------------------
+# --- timings ------------------------------------------------------------------------
 
-def _scan(path: Path, planned: dict[tuple, int]) -> tuple[set, int, bool]:
-    """Finished trial keys of the results file, after making its tail safe.
-
-    Drops (rewriting the file atomically) a cut last line and the rows of every trial that
-    is not finished: epochs missing or repeated, or fewer than planned. A planned trial with
-    more epochs than planned is an error: the directory holds another experiment. Rows of
-    trials this run does not plan (other tasks or agents) are kept if their epochs are
-    0..N-1 for some N.
-    """
-    if not path.exists():
-        return set(), 0, False
-    rows, _, cut = parse_results(path)
-    groups: dict[tuple, list[dict]] = {}
-    for r in rows:
-        groups.setdefault((r["task"], r["agent"], r["trial"], r["seed"]), []).append(r)
-    finished = set()
-    for key, rs in groups.items():
-        eps = sorted(r["epoch"] for r in rs)
-        if eps != list(range(len(eps))):
-            continue  # epochs missing or duplicated: run again
-        if key in planned and len(eps) < planned[key]:
-            continue  # a trial cut short: run again
-        if key in planned and len(eps) > planned[key]:
-            raise InputError(
-                f"{path}: {key[0]} {key[1]} trial {key[2]} (seed {key[3]}) has "
-                f"{len(eps)} epochs there but this run asks for {planned[key]}: use another "
-                f"--out directory (or the same --epochs)")
-        finished.add(key)
-    keep = [r for r in rows if (r["task"], r["agent"], r["trial"], r["seed"]) in finished]
-    dropped = len(rows) - len(keep)
-    if dropped or cut:
-        tmp = path.with_name(f".{path.name}.rewrite")
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write("".join(_line(r) for r in keep))
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    return finished, dropped, cut
-
-
-def _line(row: dict) -> str:
-    return json.dumps({k: row[k] for k in _FIELDS}) + "\n"
-
-
-class _Appender:
-    """The one writer of the results file: a whole trial a write, flushed and synced."""
+class _Timings:
+    """Appends the wall seconds of every trial run to DIR/timings.jsonl."""
 
     def __init__(self, path: Path):
         self.fh = open(path, "a", encoding="utf-8")
 
-    def add(self, rows: list[dict]) -> None:
-        self.fh.write("".join(_line(r) for r in rows))
-        self.fh.flush()
-        os.fsync(self.fh.fileno())
-
-    def add_timing(self, job: Job, seconds: float) -> None:
+    def add(self, job: Job, seconds: float) -> None:
         t = {"task": job.task, "agent": job.label, "trial": job.trial, "seed": job.seed,
              "epochs": job.epochs, "seconds": round(seconds, 3)}
         self.fh.write(json.dumps(t) + "\n")
@@ -345,10 +296,11 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
     planned = plan_jobs([str(t) for t in tasks], agents, trials, seed, epochs)
     out.mkdir(parents=True, exist_ok=True)
     results = out / RESULTS
-    finished, dropped, cut = _scan(results, {j.key: j.epochs for j in planned})
+    resumed = resume(results, {j.key: j.epochs for j in planned})
+    finished = resumed.finished
     todo = [j for j in planned if j.key not in finished]
     total, done = len(planned), len(planned) - len(todo)
-    outcome = Outcome(out, total, done, 0, dropped, cut)
+    outcome = Outcome(out, total, done, 0, resumed.dropped_rows, resumed.cut_line)
     ep_total = sum(j.epochs for j in planned)
     ep_done = ep_total - sum(j.epochs for j in todo)
     in_flight: dict[tuple, int] = {}
@@ -367,11 +319,11 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
             report_state()
 
     report_state(force=True)
-    writer, timer = _Appender(results), _Appender(out / TIMINGS)
+    writer, timer = ResultsWriter(results, "a", sync=True), _Timings(out / TIMINGS)
     try:
         for job, rows, seconds in _run_all(todo, jobs, on_epochs):
-            writer.add(rows)
-            timer.add_timing(job, seconds)
+            writer.write(*rows)
+            timer.add(job, seconds)
             finished.add(job.key)
             in_flight.pop(job.key, None)
             done += 1

@@ -1,6 +1,6 @@
 """Task files: the paper's ten tasks (Table 1) as TOML, loaded and validated.
 
-A task file (SPEC section 8)::
+A task file (the format: ``docs/formats.md``)::
 
     name = "task04"
     epochs = 500
@@ -404,67 +404,14 @@ class _Validator:
 
     def solvable(self, ws: WorldSpec, start: StartSpec, goal: GoalSpec):
         world = World(ws.layout, ws.topology, ws.view)
-        cells = world.passable_cells()
-        if goal.mode == "predicate":
-            goals = set(world.goal_states(goal.label))
-            if not goals:
-                self.fail("goal.label", f"no passable cell is next to a {goal.label}: "
-                                        f"the goal is unreachable")
-            comps = {world.component(g) for g in goals}
-            if start.mode == "fixed":
-                if start.position in goals:
-                    self.fail("start.position", f"{_fmt_pos(start.position)} is already "
-                                                f"next to a {goal.label} (a start is never "
-                                                f"a goal state)")
-                if world.component(start.position) not in comps:
-                    self.fail("goal.label", f"no cell next to a {goal.label} can be reached "
-                                            f"from the start {_fmt_pos(start.position)}")
-            else:
-                starts = [c for c in cells if c not in goals]
-                if not starts:
-                    self.fail("goal.label", f"every passable cell is next to a {goal.label}: "
-                                            f"no start that is not a goal state")
-                for c in starts:
-                    if world.component(c) not in comps:
-                        self.fail("goal.label", f"no cell next to a {goal.label} can be "
-                                                f"reached from passable cell {_fmt_pos(c)} "
-                                                f"(with start mode 'random' every passable "
-                                                f"cell must reach the goal)")
-        elif goal.mode == "fixed":
-            g = goal.position
-            if start.mode == "fixed":
-                if start.position == g:
-                    self.fail("goal.position", f"{_fmt_pos(g)} is the start (a start is never "
-                                               f"a goal state)")
-                if not world.reachable(start.position, g):
-                    self.fail("goal.position", f"unreachable goal: {_fmt_pos(g)} cannot be "
-                                               f"reached from the start "
-                                               f"{_fmt_pos(start.position)}")
-            else:
-                if len(cells) < 2:
-                    self.fail("goal.position", "no passable cell other than the goal to start on")
-                for c in cells:
-                    if not world.reachable(c, g):
-                        self.fail("goal.position", f"unreachable goal: {_fmt_pos(g)} cannot be "
-                                                   f"reached from passable cell {_fmt_pos(c)} "
-                                                   f"(with start mode 'random' every passable "
-                                                   f"cell must reach the goal)")
-        else:  # random goal: any passable cell, reachable from the start
-            if start.mode == "fixed":
-                others = [c for c in cells if c != start.position
-                          and world.reachable(start.position, c)]
-                if not others:
-                    self.fail("goal.mode", f"no cell other than the start "
-                                           f"{_fmt_pos(start.position)} can be reached")
-            else:
-                for c in cells:
-                    if not world.reachable(cells[0], c):
-                        self.fail("goal.mode", f"unreachable goal: passable cells "
-                                               f"{_fmt_pos(cells[0])} and {_fmt_pos(c)} are "
-                                               f"not connected (with start and goal mode "
-                                               f"'random' every cell must reach every other)")
-                if len(cells) < 2:
-                    self.fail("goal.mode", "fewer than 2 passable cells")
+        problem = world.unsolvable(start.position if start.mode == "fixed" else None,
+                                   goal.position if goal.mode == "fixed" else None,
+                                   goal.label if goal.mode == "predicate" else None)
+        if problem is not None:
+            part, why = problem
+            self.fail("start.position" if part == "start" else
+                      {"predicate": "goal.label", "fixed": "goal.position",
+                       "random": "goal.mode"}[goal.mode], why)
 
 
 def _type(v) -> str:

@@ -1,6 +1,6 @@
 """Grid worlds: labels, actions, views (percepts), steps, shortest paths, random layouts.
 
-A world is an H x W grid of cell labels (SPEC section 1). Positions are ``(row, col)``,
+A world is an H x W grid of cell labels (``docs/reconstruction.md#grid-worlds``). Positions are ``(row, col)``,
 0-based. The agent stands on a passable cell; moving into an obstacle (or, in a bounded
 world, off the edge) fails and leaves the position unchanged.
 
@@ -20,7 +20,6 @@ their inner loops.
 from __future__ import annotations
 
 from collections import deque
-from enum import Enum
 from typing import Iterable
 
 import numpy as np
@@ -63,18 +62,6 @@ _DELTA: dict[str, tuple[int, int]] = {
 Pos = tuple[int, int]
 Percept = tuple[str, ...]
 Layout = tuple[tuple[str, ...], ...]
-
-
-class Action(str, Enum):
-    """The four moves; members compare and hash equal to their strings ("up", ...)."""
-
-    up = "up"
-    down = "down"
-    left = "left"
-    right = "right"
-
-    def __str__(self) -> str:  # "up", not "Action.up"
-        return self.value
 
 
 class World:
@@ -154,11 +141,6 @@ class World:
     def passable_cells(self) -> list[Pos]:
         """All passable positions, row by row."""
         return sorted(self._passable)
-
-    def cells_with(self, label: str) -> list[Pos]:
-        """All positions holding ``label``, row by row."""
-        return [(r, c) for r in range(self.height) for c in range(self.width)
-                if self.layout[r][c] == label]
 
     # -- dynamics ---------------------------------------------------------------------
     def step(self, pos: Pos, action: str) -> Pos:
@@ -292,6 +274,77 @@ class World:
     def goal_states(self, label: str) -> list[Pos]:
         """Passable cells where ``next_to(pos, label)`` holds, row by row."""
         return [p for p in self.passable_cells() if self.next_to(p, label)]
+
+    def unsolvable(self, start: Pos | None, goal: Pos | None = None,
+                   label: str | None = None) -> tuple[str, str] | None:
+        """Why some epoch with this start and goal could not be solved; None if every one
+        can.
+
+        ``start``: a position, or None for a start drawn from the passable cells that are
+        not goal states. ``goal``: a position; or None with ``label``, the goal states
+        being the passable cells next to a ``label``; or None without a label, a goal
+        drawn from the passable cells other than the start. The answer is ``(part,
+        why)``: ``part`` "start" when the given start is at fault, else "goal"; ``why``
+        the reason, positions written ``[row, col]``.
+        """
+        cells = self.passable_cells()
+        if label is not None:
+            goals = set(self.goal_states(label))
+            if not goals:
+                return "goal", f"no passable cell is next to a {label}: the goal is unreachable"
+            comps = {self.component(g) for g in goals}
+            if start is not None:
+                if start in goals:
+                    return "start", (f"{_fmt(start)} is already next to a {label} (a start "
+                                     f"is never a goal state)")
+                if self.component(start) not in comps:
+                    return "goal", (f"no cell next to a {label} can be reached from the "
+                                    f"start {_fmt(start)}")
+                return None
+            starts = [c for c in cells if c not in goals]
+            if not starts:
+                return "goal", (f"every passable cell is next to a {label}: no start that "
+                                f"is not a goal state")
+            for c in starts:
+                if self.component(c) not in comps:
+                    return "goal", (f"no cell next to a {label} can be reached from passable "
+                                    f"cell {_fmt(c)} (with start mode 'random' every passable "
+                                    f"cell must reach the goal)")
+            return None
+        if goal is not None:
+            if start is not None:
+                if start == goal:
+                    return "goal", (f"{_fmt(goal)} is the start (a start is never a goal "
+                                    f"state)")
+                if not self.reachable(start, goal):
+                    return "goal", (f"unreachable goal: {_fmt(goal)} cannot be reached from "
+                                    f"the start {_fmt(start)}")
+                return None
+            if len(cells) < 2:
+                return "goal", "no passable cell other than the goal to start on"
+            for c in cells:
+                if not self.reachable(c, goal):
+                    return "goal", (f"unreachable goal: {_fmt(goal)} cannot be reached from "
+                                    f"passable cell {_fmt(c)} (with start mode 'random' "
+                                    f"every passable cell must reach the goal)")
+            return None
+        if start is not None:
+            if not any(c != start and self.reachable(start, c) for c in cells):
+                return "goal", (f"no cell other than the start {_fmt(start)} can be "
+                                f"reached")
+            return None
+        for c in cells:
+            if not self.reachable(cells[0], c):
+                return "goal", (f"unreachable goal: passable cells {_fmt(cells[0])} and "
+                                f"{_fmt(c)} are not connected (with start and goal mode "
+                                f"'random' every cell must reach every other)")
+        if len(cells) < 2:
+            return "goal", "fewer than 2 passable cells"
+        return None
+
+
+def _fmt(p: Pos) -> str:
+    return f"[{p[0]}, {p[1]}]"
 
 
 def _as_goal_set(goal_positions) -> frozenset[Pos]:

@@ -7,7 +7,8 @@ import pytest
 from lead1.agents.adp import ADPAgent, ADPParams
 from lead1.agents.base import EpochStart
 from lead1.errors import InputError
-from lead1.experiment import run_trial, summarize
+from lead1.experiment import run_trial
+from lead1.results import summarize
 from lead1.tasks import load_task
 from lead1.world import ACTIONS
 
@@ -169,12 +170,12 @@ def test_converges_on_fixed_worlds(number):
     rows = []
     for k in range(2):
         rows += run_trial(task, "adp", trial=k, seed=k)
-    (s,) = summarize(rows)
-    assert s["solved"], s
+    (s,) = summarize(rows).values()
+    assert s.solved, s
 
 
 def test_fails_on_a_variable_world():
     task = load_task(8)
     rows = run_trial(task, "adp", trial=0, seed=0, epochs=120)
-    (s,) = summarize(rows)
-    assert s["ratio"] > 2.0, s
+    (s,) = summarize(rows).values()
+    assert s.ratio > 2.0, s

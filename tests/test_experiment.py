@@ -1,4 +1,4 @@
-"""The experiment runner, results files and ``lead1 run``."""
+"""The experiment runner and ``lead1 run`` (the results files: test_results.py)."""
 from __future__ import annotations
 
 import json
@@ -10,9 +10,8 @@ from click.testing import CliRunner
 from lead1.agents.base import Agent
 from lead1.cli import main
 from lead1.errors import InputError
-from lead1.experiment import (
-    RESULT_FIELDS, ResultsWriter, read_results, run_trial, summarize, write_results,
-)
+from lead1.experiment import run_trial, run_trials
+from lead1.results import FIELDS, read_results, write_results
 from lead1.tasks import load_task
 
 
@@ -51,7 +50,7 @@ def test_rows_follow_the_results_format():
     rows = run_trial(task, "qlearning", trial=2, seed=7, epochs=15)
     assert [r["epoch"] for r in rows] == list(range(15))          # 0-based
     for r in rows:
-        assert tuple(r) == RESULT_FIELDS
+        assert tuple(r) == FIELDS
         assert (r["task"], r["agent"], r["trial"], r["seed"]) == ("task06", "qlearning", 2, 7)
         assert 1 <= r["optimal"] <= r["actions"] <= task.step_cap
         assert r["reached"] or r["actions"] == task.step_cap
@@ -103,43 +102,6 @@ def test_same_seed_twice_gives_the_same_file(agent, tmp_path):
     assert (tmp_path / "a.jsonl").read_bytes() != (tmp_path / "c.jsonl").read_bytes()
 
 
-def test_writer_flushes_whole_lines_and_reader_round_trips(tmp_path):
-    rows = run_trial(load_task(1), "adp", trial=0, seed=0, epochs=3)
-    path = tmp_path / "r.jsonl"
-    with ResultsWriter(path) as w:
-        w.write(rows[0])
-        text = path.read_text()                      # visible before close
-        assert text.endswith("\n") and json.loads(text) == rows[0]
-        for r in rows[1:]:
-            w(r)
-    assert read_results(path) == rows
-    write_results(path, rows, mode="a")
-    assert read_results(path) == rows + rows
-
-
-@pytest.mark.parametrize("line,match", [
-    ("{not json", r"r.jsonl:2: not a JSON line"),
-    ("[1, 2]", r"r.jsonl:2: expected a JSON object"),
-    ('{"task": "t"}', r"r.jsonl:2: field 'agent': missing"),
-    ('{"task": "t", "agent": "adp", "trial": 0, "seed": 0, "epoch": -1, "actions": 3, '
-     '"optimal": 2, "reached": true}', r"r.jsonl:2: field 'epoch': expected an integer >= 0"),
-    ('{"task": "t", "agent": "adp", "trial": 0, "seed": 0, "epoch": 1, "actions": 3, '
-     '"optimal": 2, "reached": 1}', r"r.jsonl:2: field 'reached': expected true or false"),
-])
-def test_reader_names_file_line_and_field(tmp_path, line, match):
-    good = ('{"task": "t", "agent": "adp", "trial": 0, "seed": 0, "epoch": 0, '
-            '"actions": 3, "optimal": 2, "reached": true}')
-    path = tmp_path / "r.jsonl"
-    path.write_text(good + "\n" + line + "\n")
-    with pytest.raises(InputError, match=match):
-        read_results(path)
-
-
-def test_reader_missing_file(tmp_path):
-    with pytest.raises(InputError, match="no such results file"):
-        read_results(tmp_path / "none.jsonl")
-
-
 @pytest.mark.parametrize("kwargs,match", [
     ({"epochs": 0}, "epochs must be an integer >= 1"),
     ({"seed": -1}, "seed must be an integer >= 0"),
@@ -154,20 +116,6 @@ def test_run_trial_validates(kwargs, match):
 def test_unknown_agent():
     with pytest.raises(InputError, match="unknown agent 'sarsa'"):
         run_trial(load_task(1), "sarsa", trial=0, seed=0)
-
-
-def test_summarize_pools_the_last_epochs_of_every_trial():
-    def row(trial, epoch, actions):
-        return {"task": "t", "agent": "a", "trial": trial, "seed": trial, "epoch": epoch,
-                "actions": actions, "optimal": 2, "reached": True}
-
-    rows = [row(0, e, 100) for e in range(10)] + [row(0, e, 2) for e in range(10, 60)]
-    rows += [row(1, e, 4) for e in range(60)]
-    (s,) = summarize(rows)
-    assert s["epochs"] == 100 and s["trials"] == 2
-    assert s["ratio"] == pytest.approx(300 / 200) and s["solved"]
-    (s,) = summarize(rows, last=55)
-    assert not s["solved"]
 
 
 def test_cli_run_writes_results_and_summary(tmp_path):
@@ -211,10 +159,8 @@ def test_cli_rows_equal_run_trial_rows(tmp_path):
     assert read_results(out) == expected
 
 
-def test_run_body_takes_an_agent_factory(tmp_path):
-    """The hook LEAD1's extra options use: one agent per trial, built and closed."""
-    from lead1.cli import _run_trials
-
+def test_run_trials_takes_an_agent_factory(tmp_path):
+    """One agent per trial, built by the factory and closed after its trial."""
     built, closed = [], []
 
     class Closing(Recorder):
@@ -225,7 +171,9 @@ def test_run_body_takes_an_agent_factory(tmp_path):
         built.append((task.name, trial, seed))
         return Closing(seed)
 
-    rows = _run_trials("1", "recorder", 2, 3, 10, str(tmp_path / "r.jsonl"), {},
-                       make_agent=factory)
+    started = []
+    rows = run_trials(load_task(1), "recorder", 2, 3, 10, str(tmp_path / "r.jsonl"),
+                      make_agent=factory, on_start=started.append)
     assert built == [("task01", 0, 10), ("task01", 1, 11)] and len(closed) == 2
     assert read_results(tmp_path / "r.jsonl") == rows and len(rows) == 6
+    assert started == [6]

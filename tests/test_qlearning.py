@@ -7,7 +7,8 @@ import pytest
 from lead1.agents.base import EpochStart
 from lead1.agents.qlearning import QLearningAgent, QLearningParams
 from lead1.errors import InputError
-from lead1.experiment import run_trial, summarize
+from lead1.experiment import run_trial
+from lead1.results import summarize
 from lead1.tasks import load_task
 
 A, B, C = ("a",), ("b",), ("c",)          # abstract percepts of a test double
@@ -131,13 +132,13 @@ def test_converges_on_task1():
     rows = []
     for k in range(2):
         rows += run_trial(task, "qlearning", trial=k, seed=k)
-    (s,) = summarize(rows)
-    assert s["solved"], s                            # pooled last 50 <= 1.5 x optimal
+    (s,) = summarize(rows).values()
+    assert s.solved, s                            # pooled last 50 <= 1.5 x optimal
 
 
 def test_fails_on_a_variable_world():
     """A new layout every epoch: percept identities never repeat, nothing transfers."""
     task = load_task(9)
     rows = run_trial(task, "qlearning", trial=0, seed=0, epochs=120)
-    (s,) = summarize(rows)
-    assert s["ratio"] > 2.0, s
+    (s,) = summarize(rows).values()
+    assert s.ratio > 2.0, s

@@ -10,6 +10,7 @@ from click.testing import CliRunner
 from lead1 import report
 from lead1.cli import main
 from lead1.errors import InputError
+from lead1.results import make_row, parse_results, read_results, summarize
 
 DATA = "tests/data/report_results.jsonl"
 GOLDEN = "tests/data/report_table.md"
@@ -18,7 +19,7 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture
 def rows(root):
-    return report.read_results(root / DATA)
+    return read_results(root / DATA)
 
 
 def test_table_matches_golden_text(root, rows):
@@ -26,7 +27,7 @@ def test_table_matches_golden_text(root, rows):
 
 
 def test_summary_uses_the_last_50_epochs_pooled(rows):
-    s = report.summarize(rows)
+    s = summarize(rows)
     # task05 lead1: 55 epochs, the first 5 at the step cap (200); the last 50 take one
     # action more than their optimal lengths 3, 4, 5, ... which sum to 200: 250 / 200
     t5 = s[("task05", "lead1")]
@@ -42,7 +43,7 @@ def test_solved_is_pooled_not_per_trial():
     # one trial at ratio 2.0 (a detour on a 2-step task) and one at 1.0: pooled 1.5, solved
     rows = [dict(task="task01", agent="adp", trial=k, seed=k, epoch=0, actions=a,
                  optimal=2, reached=True) for k, a in enumerate((4, 2))]
-    s = report.summarize(rows)[("task01", "adp")]
+    s = summarize(rows)[("task01", "adp")]
     assert s.ratio == 1.5 and s.solved
 
 
@@ -73,9 +74,9 @@ def test_cut_last_line_is_ignored(tmp_path, root):
     text = (root / DATA).read_text()
     p = tmp_path / "r.jsonl"
     p.write_text(text + '{"task": "task01", "agent": "ad')
-    rows, end, cut = report.parse_results(p)
-    assert cut and end == len(text.encode())
-    assert rows == report.read_results(root / DATA)
+    parsed = parse_results(p)
+    assert parsed.cut and parsed.spans[-1][1] == len(text.encode())
+    assert parsed.rows == read_results(root / DATA)
 
 
 def test_bad_line_names_file_and_line(tmp_path):
@@ -83,13 +84,26 @@ def test_bad_line_names_file_and_line(tmp_path):
     good = dict(task="task01", agent="adp", trial=0, seed=0, epoch=0, actions=2, optimal=2,
                 reached=True)
     p.write_text(json.dumps(good) + "\nnot json\n" + json.dumps(good) + "\n")
-    with pytest.raises(InputError, match=r"r\.jsonl:2: not a JSON object"):
-        report.parse_results(p)
+    r = CliRunner().invoke(main, ["plot", str(p), "--out", str(tmp_path / "o")])
+    assert r.exit_code == 1
+    assert r.output == f"lead1: error: {p}:2: not a JSON line (Expecting value)\n"
     bad = dict(good)
     del bad["optimal"]
     p.write_text(json.dumps(good) + "\n" + json.dumps(bad) + "\n")
     with pytest.raises(InputError, match=r"r\.jsonl:2: field 'optimal'"):
-        report.parse_results(p)
+        parse_results(p)
+
+
+def test_rows_without_optimal_lengths_get_no_verdict(tmp_path):
+    rows = [make_row("task01", "adp", 0, 0, e, 3, 2, True) for e in range(3)]
+    rows += [make_row("task02", "adp", 0, 0, e, 5, None, e > 0, env="MiniGrid-Empty-5x5-v0")
+             for e in range(3)]
+    table = report.verdict_table(rows)
+    assert table.splitlines()[0].startswith("1 of 1 verdicts match the paper")
+    assert "| 2 | ADP | 1 | 5.00 ± 0.00 | - | - | no verdict | solved | - |" in table
+    assert "task02 adp 67%" in table
+    files = report.write_report(rows, tmp_path)     # the curves draw without an optimal line
+    assert (tmp_path / "task-02.png").exists() and tmp_path / "fig8.png" in files
 
 
 def test_panel_styles_are_the_papers(rows):

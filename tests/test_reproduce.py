@@ -10,7 +10,7 @@ from click.testing import CliRunner
 from lead1 import experiment, reproduce
 from lead1.cli import main
 from lead1.errors import InputError
-from lead1.report import read_results
+from lead1.results import read_results
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

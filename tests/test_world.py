@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lead1.world import (
-    ACTIONS, CHAR_TO_LABEL, LABELS, OBSTACLES, Action, World, parse_layout,
+    ACTIONS, CHAR_TO_LABEL, LABELS, OBSTACLES, World, parse_layout,
     random_layout, render_layout, render_percept, render_world,
 )
 
@@ -41,8 +41,6 @@ def test_vocabulary_contract():
     assert OBSTACLES == frozenset({"tree", "rock", "water", "wall"})
     assert ACTIONS == ("up", "down", "left", "right")
     assert CHAR_TO_LABEL["T"] == "tree" and CHAR_TO_LABEL["#"] == "wall"
-    assert [a.value for a in Action] == list(ACTIONS)
-    assert Action.right == "right" and {"right": 1}[Action.right] == 1
 
 
 def test_fig3_first_two_steps():
@@ -55,7 +53,7 @@ def test_fig3_first_two_steps():
     pos = world.step(pos, "right")
     assert pos == (1, 2)
     assert world.percept(pos) == o1
-    pos = world.step(pos, Action.up)
+    pos = world.step(pos, "up")
     assert pos == (0, 2)
     assert world.percept(pos) == o2
 

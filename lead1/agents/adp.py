@@ -54,8 +54,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from lead1.agents.base import Agent, EpochStart, Percept
-from lead1.agents.qlearning import _check_range, epsilon_at, make_params
-from lead1.errors import InputError
+from lead1.agents.params import make_params, param
+from lead1.agents.qlearning import epsilon_at
 from lead1.world import ACTIONS
 
 _N_ACTIONS = len(ACTIONS)
@@ -64,7 +64,7 @@ _TIE = 1e-12
 
 @dataclass(frozen=True)
 class ADPParams:
-    """Hyperparameters of :class:`ADPAgent` (defaults per SPEC section 7).
+    """Hyperparameters of :class:`ADPAgent` (defaults: ``docs/reconstruction.md#baselines``).
 
     discount: gamma in (0, 1).
     epsilon: probability in [0, 1] of a uniformly random action, at the first epoch.
@@ -80,33 +80,15 @@ class ADPParams:
         beyond which the reachable utilities are recomputed from zero.
     """
 
-    discount: float = 0.95
-    epsilon: float = 0.1
-    epsilon_decay: float = 1.0
-    epsilon_min: float = 0.0
-    r_plus: float = 1.0
-    n_e: int = 1
-    theta: float = 1e-9
-    max_sweeps: int = 1000
-    max_backups: int = 5000
-
-    def validate(self, agent: str = "adp") -> None:
-        if not 0.0 < self.discount < 1.0:
-            raise InputError(
-                f"{agent}: parameter 'discount' must be in (0, 1), got {self.discount:g}")
-        _check_range(agent, "epsilon", self.epsilon, 0.0, 1.0)
-        _check_range(agent, "epsilon_decay", self.epsilon_decay, 0.0, 1.0, lo_open=True)
-        _check_range(agent, "epsilon_min", self.epsilon_min, 0.0, 1.0)
-        if self.r_plus < 0.0:
-            raise InputError(f"{agent}: parameter 'r_plus' must be >= 0, got {self.r_plus:g}")
-        if self.n_e < 1:
-            raise InputError(f"{agent}: parameter 'n_e' must be >= 1, got {self.n_e}")
-        if not self.theta > 0.0:
-            raise InputError(f"{agent}: parameter 'theta' must be > 0, got {self.theta:g}")
-        for key in ("max_sweeps", "max_backups"):
-            if getattr(self, key) < 1:
-                raise InputError(
-                    f"{agent}: parameter '{key}' must be >= 1, got {getattr(self, key)}")
+    discount: float = param(0.95, lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+    epsilon: float = param(0.1, lo=0.0, hi=1.0)
+    epsilon_decay: float = param(1.0, lo=0.0, hi=1.0, lo_open=True)
+    epsilon_min: float = param(0.0, lo=0.0, hi=1.0)
+    r_plus: float = param(1.0, lo=0.0)
+    n_e: int = param(1, lo=1)
+    theta: float = param(1e-9, lo=0.0, lo_open=True)
+    max_sweeps: int = param(1000, lo=1)
+    max_backups: int = param(5000, lo=1)
 
 
 class ADPAgent(Agent):

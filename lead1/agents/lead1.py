@@ -33,10 +33,11 @@ from __future__ import annotations
 import itertools
 import json
 import time
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import IO
 
 from lead1.agents.base import Agent, EpochStart, Percept
+from lead1.agents.params import make_params, param
 from lead1.errors import InputError
 from lead1.world import ACTIONS
 
@@ -49,8 +50,8 @@ _model_ids = itertools.count(1)
 class Lead1Config:
     """LEAD1's parameters, with their defaults.
 
-    p_rnd: probability of a random action instead of the plan's next one (SPEC section 6,
-        reconstructed: 0.05).
+    p_rnd: probability of a random action instead of the plan's next one (reconstructed:
+        0.05, ``docs/reconstruction.md#planner-and-behaviour-control``).
     max_depth: MaxDepth of the decision trees: tests on a root-to-leaf path (paper: 3).
     search: tree search order, "paper" (first consistent tree in U order, the paper's) or
         "shallowest" (the shallowest consistent tree; our extension).
@@ -65,49 +66,18 @@ class Lead1Config:
     time_limit: seconds allowed for building one tree (0: no limit).
     """
 
-    p_rnd: float = 0.05
-    max_depth: int = 3
-    search: str = "paper"
-    plan_depth: int = 15
-    node_cap: int = 0
-    node_budget: int = 0
-    time_limit: float = 0.0
-
-    def __post_init__(self):
-        def bad(name, why):
-            raise InputError(f"lead1 agent: parameter '{name}': {why}")
-
-        if not 0.0 <= self.p_rnd <= 1.0:
-            bad("p_rnd", f"must be a probability in [0, 1], got {self.p_rnd}")
-        if not 0 <= self.max_depth <= 10:
-            bad("max_depth", f"must be an integer in 0..10, got {self.max_depth}")
-        if self.search not in SEARCH_ORDERS:
-            bad("search", f"must be one of {', '.join(SEARCH_ORDERS)}, got '{self.search}'")
-        if not 1 <= self.plan_depth <= 100:
-            bad("plan_depth", f"must be an integer in 1..100, got {self.plan_depth}")
-        if self.node_cap < 0:
-            bad("node_cap", f"must be >= 0 (0: 10 x the view's cells), got {self.node_cap}")
-        if self.node_budget < 0:
-            bad("node_budget", f"must be >= 0 (0: no limit), got {self.node_budget}")
-        if self.time_limit < 0:
-            bad("time_limit", f"must be >= 0 (0: no limit), got {self.time_limit}")
+    p_rnd: float = param(0.05, lo=0.0, hi=1.0)
+    max_depth: int = param(3, lo=0, hi=10)
+    search: str = param("paper", choices=SEARCH_ORDERS)
+    plan_depth: int = param(15, lo=1, hi=100)
+    node_cap: int = param(0, lo=0, note="0: 10 x the view's cells")
+    node_budget: int = param(0, lo=0, note="0: no limit")
+    time_limit: float = param(0.0, lo=0.0, note="0: no limit")
 
     @classmethod
     def from_params(cls, params: dict) -> "Lead1Config":
-        """Build from strings or values (as ``--param key=value`` gives), checking names."""
-        known = {f.name: f.type for f in fields(cls)}
-        values = {}
-        for key, value in params.items():
-            if key not in known:
-                raise InputError(f"lead1 agent: unknown parameter '{key}' "
-                                 f"(known: {', '.join(known)})")
-            kind = {"float": float, "int": int, "str": str}[str(known[key])]
-            try:
-                values[key] = kind(value)
-            except (TypeError, ValueError):
-                raise InputError(f"lead1 agent: parameter '{key}': expected {kind.__name__}, "
-                                 f"got {value!r}") from None
-        return cls(**values)
+        """Build from text or values (as ``--param key=value`` gives), every one checked."""
+        return make_params(cls, params, "lead1 agent")
 
 
 class Lead1Agent(Agent):

@@ -16,95 +16,23 @@ new state) are broken uniformly at random from the agent's seeded generator.
 
 The goal reaches this agent through the reward only: ``EpochStart.goal_percept`` is
 ignored (paper footnote 13; SPEC section 7).
-
-The module also holds :func:`make_params`, the parameter parsing/validation both
-baselines share.
 """
 from __future__ import annotations
 
-import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from lead1.agents.base import Agent, EpochStart, Percept
-from lead1.errors import InputError
+from lead1.agents.params import make_params, param
 from lead1.world import ACTIONS
 
 _N_ACTIONS = len(ACTIONS)
 
 
-def make_params(cls, params: dict | None, agent: str):
-    """Build the hyperparameter dataclass ``cls`` from ``params`` and validate it.
-
-    Values may be numbers or the strings a command line gives (``"0.5"``, ``"true"``).
-    Raises :class:`InputError` naming the agent and the parameter on an unknown name, a
-    value of the wrong type, or one outside its range (``cls.validate``).
-    """
-    params = dict(params or {})
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    kwargs = {}
-    for key, value in params.items():
-        if key not in fields:
-            raise InputError(
-                f"{agent}: unknown parameter '{key}' (parameters: {', '.join(fields)})")
-        kwargs[key] = _coerce(agent, key, fields[key].type, value)
-    p = cls(**kwargs)
-    p.validate(agent)
-    return p
-
-
-def _coerce(agent: str, key: str, typ, value):
-    typ = typ if isinstance(typ, str) else getattr(typ, "__name__", str(typ))
-    bad = InputError(f"{agent}: parameter '{key}' must be {typ}, got {value!r}")
-    if typ == "bool":
-        if isinstance(value, bool):
-            return value
-        if isinstance(value, str) and value.lower() in ("true", "false", "1", "0", "yes", "no"):
-            return value.lower() in ("true", "1", "yes")
-        raise bad
-    if typ == "int":
-        if isinstance(value, bool):
-            raise bad
-        if isinstance(value, (int, np.integer)):
-            return int(value)
-        if isinstance(value, str):
-            try:
-                return int(value)
-            except ValueError:
-                raise bad from None
-        raise bad
-    if typ == "float":
-        if isinstance(value, bool):
-            raise bad
-        if isinstance(value, (int, float, np.integer, np.floating)):
-            v = float(value)
-        elif isinstance(value, str):
-            try:
-                v = float(value)
-            except ValueError:
-                raise bad from None
-        else:
-            raise bad
-        if not math.isfinite(v):
-            raise bad
-        return v
-    return value
-
-
-def _check_range(agent: str, key: str, value: float, lo: float, hi: float,
-                 lo_open: bool = False) -> None:
-    ok = (value > lo if lo_open else value >= lo) and value <= hi
-    if not ok:
-        left = "(" if lo_open else "["
-        raise InputError(
-            f"{agent}: parameter '{key}' must be in {left}{lo:g}, {hi:g}], got {value:g}")
-
-
 @dataclass(frozen=True)
 class QLearningParams:
-    """Hyperparameters of :class:`QLearningAgent` (defaults per SPEC section 7).
+    """Hyperparameters of :class:`QLearningAgent` (defaults: ``docs/reconstruction.md#baselines``).
 
     learning_rate: alpha in (0, 1]. 1.0 suits a deterministic world (a reference
         Q-learner with 0.5 failed task 4 in 500 epochs).
@@ -115,18 +43,11 @@ class QLearningParams:
     epsilon_min: floor in [0, 1] of the decayed exploration rate.
     """
 
-    learning_rate: float = 1.0
-    discount: float = 0.95
-    epsilon: float = 0.1
-    epsilon_decay: float = 1.0
-    epsilon_min: float = 0.0
-
-    def validate(self, agent: str = "qlearning") -> None:
-        _check_range(agent, "learning_rate", self.learning_rate, 0.0, 1.0, lo_open=True)
-        _check_range(agent, "discount", self.discount, 0.0, 1.0)
-        _check_range(agent, "epsilon", self.epsilon, 0.0, 1.0)
-        _check_range(agent, "epsilon_decay", self.epsilon_decay, 0.0, 1.0, lo_open=True)
-        _check_range(agent, "epsilon_min", self.epsilon_min, 0.0, 1.0)
+    learning_rate: float = param(1.0, lo=0.0, hi=1.0, lo_open=True)
+    discount: float = param(0.95, lo=0.0, hi=1.0)
+    epsilon: float = param(0.1, lo=0.0, hi=1.0)
+    epsilon_decay: float = param(1.0, lo=0.0, hi=1.0, lo_open=True)
+    epsilon_min: float = param(0.0, lo=0.0, hi=1.0)
 
 
 def epsilon_at(epsilon: float, decay: float, floor: float, epoch: int) -> float:
