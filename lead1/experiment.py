@@ -43,10 +43,12 @@ def agent_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng([_AGENT_STREAM, seed])
 
 
-def make_agent(agent_name: str, task, seed: int, params: dict | None = None) -> Agent:
-    """``agent_class(agent_name)(task, agent_rng(seed), **params)``."""
+def make_agent(agent_name: str, task, seed: int, params: dict | None = None,
+               **options) -> Agent:
+    """``agent_class(agent_name)(task, agent_rng(seed), **params, **options)``: the agent
+    of a trial seeded ``seed`` (``options``: an agent's own, e.g. LEAD1's ``model_in``)."""
     cls = agent_class(agent_name)
-    return cls(task, agent_rng(seed), **(params or {}))
+    return cls(task, agent_rng(seed), **(params or {}), **options)
 
 
 def _check_int(name: str, value, minimum: int) -> int:
@@ -119,7 +121,7 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
 
 def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, seed: int = 0,
                out=None, params: dict | None = None, *, model_in=None, model_out=None,
-               trace=None, make_agent: Callable | None = None,
+               trace=None, agent_factory: Callable | None = None,
                on_start: Callable[[int], None] | None = None,
                progress: Callable[[int], None] | None = None,
                on_step: Callable[[dict], None] | None = None) -> list[dict]:
@@ -128,7 +130,7 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
     results file, overwritten) as each epoch ends.
 
     Each trial gets a new agent, closed after its trial: by default the one
-    :func:`run_trial` would build (``params`` its parameters); ``make_agent(task, trial,
+    :func:`make_agent` builds (``params`` its parameters); ``agent_factory(task, trial,
     seed)`` may build it instead. LEAD1's options: ``model_in`` (a model file every
     trial's agent starts from), ``model_out`` (where the last trial's model is saved,
     after each trial), ``trace`` (a file of one JSON line per step).
@@ -142,21 +144,22 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
     if agent_name != "lead1" and any(v is not None for v in lead1_options.values()):
         given = ", ".join(k for k, v in lead1_options.items() if v is not None)
         raise InputError(f"{given}: only for the lead1 agent")
-    if trace is not None and make_agent is None:
+    if trace is not None and agent_factory is None:
         from lead1.agents.lead1 import Lead1Config
 
         Lead1Config.from_params(params or {})  # bad parameters leave the trace file alone
     with contextlib.ExitStack() as stack:
         trace_fh = (stack.enter_context(open(trace, "w", encoding="utf-8"))
                     if trace is not None else None)
-        if make_agent is None:
+        build = agent_factory
+        if build is None:
             options = ({"model_in": model_in, "trace": trace_fh} if agent_name == "lead1"
                        else {})
 
-            def make_agent(t, k, s):
-                return agent_class(agent_name)(t, agent_rng(s), **(params or {}), **options)
+            def build(t, k, s):
+                return make_agent(agent_name, t, s, params, **options)
 
-        agent = make_agent(task, 0, trial_seed(seed, 0))
+        agent = build(task, 0, trial_seed(seed, 0))
         stack.callback(lambda: agent is not None and agent.close())
         writer = stack.enter_context(ResultsWriter(out)) if out else None
         if on_start is not None:
@@ -165,7 +168,7 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
         for k in range(trials):
             s = trial_seed(seed, k)
             if agent is None:
-                agent = make_agent(task, k, s)
+                agent = build(task, k, s)
             try:
                 rows += run_trial(task, agent_name, trial=k, seed=s, epochs=n_epochs,
                                   agent=agent, on_epoch=writer, on_step=on_step,

@@ -173,7 +173,39 @@ def test_run_trials_takes_an_agent_factory(tmp_path):
 
     started = []
     rows = run_trials(load_task(1), "recorder", 2, 3, 10, str(tmp_path / "r.jsonl"),
-                      make_agent=factory, on_start=started.append)
+                      agent_factory=factory, on_start=started.append)
     assert built == [("task01", 0, 10), ("task01", 1, 11)] and len(closed) == 2
     assert read_results(tmp_path / "r.jsonl") == rows and len(rows) == 6
     assert started == [6]
+
+
+@pytest.mark.parametrize("task,verdict", [(1, "solved"), (2, "failed")])
+def test_run_verdict_is_the_reports_on_the_same_rows(tmp_path, task, verdict):
+    """`lead1 run`'s summary and table.md judge the same rows alike (ADP, 2 trials of 30
+    epochs: task 1 at ratio 1.49, task 2 at 1.56)."""
+    from lead1 import report
+
+    out = tmp_path / "r.jsonl"
+    res = CliRunner().invoke(main, ["run", str(task), "--agent", "adp", "--trials", "2",
+                                    "--epochs", "30", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    (pooled,) = [x.split() for x in res.output.splitlines() if x.split()[:1] == ["all"]]
+    table = report.verdict_table(read_results(out))
+    (line,) = [x for x in table.splitlines() if x.startswith(f"| {task} | ADP |")]
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[5] == pooled[3]                                   # the same ratio
+    assert cells[6] == verdict
+    assert pooled[4:] == (["solved"] if verdict == "solved" else ["not", "solved"])
+
+
+def test_run_summary_without_optimal_lengths_gives_success_not_a_verdict(capsys):
+    from lead1.cli import _print_summary
+    from lead1.results import make_row
+
+    rows = [make_row("t", "adp", k, k, e, 4 + e, None, e != 1, env="MiniGrid-Empty-5x5-v0")
+            for k in range(2) for e in range(4)]
+    _print_summary(rows, "adp", "t")
+    out = capsys.readouterr().out
+    assert "success" in out and "ratio" not in out and "solved" not in out
+    assert out.count("75%") == 3 and "no optimal lengths: no verdict" in out
+    assert "3/4" in out and "5.50" in out                   # reached, mean actions

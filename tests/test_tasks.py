@@ -12,7 +12,7 @@ from lead1.errors import InputError
 from lead1.tasks import load_task, parse_task, task_paths
 from lead1.world import OBSTACLES
 
-# SPEC section 3 (the paper's Table 1, sizes and epochs reconstructed):
+# The paper's Table 1 (docs/reconstruction.md#tasks-and-verdicts), sizes and epochs reconstructed:
 # (environment, initial state, goal mode, given by, size, epochs)
 TABLE1 = {
     1: ("fixed", "fixed", "fixed", "injection", 3, 200),

@@ -226,6 +226,30 @@ R . .
     assert not boxed.reachable((1, 1), (0, 0)) and boxed.reachable((1, 1), (2, 2))
 
 
+def test_unsolvable_says_which_part_is_at_fault():
+    boxed = World(lay("""
+. R .
+R . .
+. . ."""), topology="bounded")
+    # a fixed start and goal, cut off from each other by the rocks
+    assert boxed.unsolvable((1, 1), (0, 0)) == (
+        "goal", "unreachable goal: [0, 0] cannot be reached from the start [1, 1]")
+    assert boxed.unsolvable((1, 1), (2, 2)) is None
+    # a random start: every passable cell must reach the goal
+    assert boxed.unsolvable(None, (2, 2))[1].startswith(
+        "unreachable goal: [2, 2] cannot be reached from passable cell [0, 0]")
+    # a goal predicate: the fixed start already next to a rock is the start's fault
+    assert boxed.unsolvable((0, 2), None, "rock") == (
+        "start", "[0, 2] is already next to a rock (a start is never a goal state)")
+    assert boxed.unsolvable((2, 2), None, "rock") is None
+    assert boxed.unsolvable(None, None, "water")[1] == (
+        "no passable cell is next to a water: the goal is unreachable")
+    # random start and goal: every cell must reach every other
+    assert boxed.unsolvable(None)[1].startswith(
+        "unreachable goal: passable cells [0, 0] and [0, 2] are not connected")
+    assert World(lay(". . .")).unsolvable(None) is None
+
+
 def test_task02_layout_detour():
     """Task 2's fixed start and goal: 3 apart by Manhattan distance, 6 by the true world."""
     from lead1.tasks import load_task

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Callable
 
 Percept = tuple[str, ...]
 
@@ -66,17 +65,12 @@ class Agent(ABC):
         """Release what the agent holds (e.g. its Prolog model)."""
 
 
-AgentFactory = Callable[..., Agent]
 _REGISTRY: dict[str, str] = {
     # name -> "module:Class", imported on demand so `lead1 --help` stays light
     "lead1": "lead1.agents.lead1:Lead1Agent",
     "qlearning": "lead1.agents.qlearning:QLearningAgent",
     "adp": "lead1.agents.adp:ADPAgent",
 }
-
-
-def agent_names() -> list[str]:
-    return list(_REGISTRY)
 
 
 def agent_class(name: str):
