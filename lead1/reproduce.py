@@ -32,6 +32,7 @@ from queue import Empty
 from typing import Callable
 
 from lead1.errors import InputError, Lead1Error
+from lead1.experiment import trial_seed
 from lead1.report import (SHALLOWEST, read_timings, timing_table, write_report,
                           write_text_atomic)
 from lead1.results import ResultsWriter, read_results, resume
@@ -83,14 +84,6 @@ class Outcome:
     dropped_rows: int               # rows of unfinished trials removed on resume
     cut_line: bool                  # a cut last line was removed on resume
     files: list[Path] = field(default_factory=list)
-
-
-def trial_seed(seed: int, trial: int) -> int:
-    """The seed of trial ``trial`` (the same for every task and agent):
-    :func:`lead1.experiment.trial_seed`, ``seed + trial``, as ``lead1 run`` uses."""
-    from lead1.experiment import trial_seed as seed_of
-
-    return seed_of(seed, trial)
 
 
 def parse_agents(text: str) -> list[str]:

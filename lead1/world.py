@@ -1,8 +1,8 @@
 """Grid worlds: labels, actions, views (percepts), steps, shortest paths, random layouts.
 
-A world is an H x W grid of cell labels (``docs/reconstruction.md#grid-worlds``). Positions are ``(row, col)``,
-0-based. The agent stands on a passable cell; moving into an obstacle (or, in a bounded
-world, off the edge) fails and leaves the position unchanged.
+A world is an H x W grid of cell labels (``docs/reconstruction.md#grid-worlds``).
+Positions are ``(row, col)``, 0-based. The agent stands on a passable cell; moving into an
+obstacle (or, in a bounded world, off the edge) fails and leaves the position unchanged.
 
 The percept is a tuple of label names, row by row, for a view of shape ``view_shape``:
 

@@ -47,7 +47,7 @@ def test_solved_is_pooled_not_per_trial():
     assert s.ratio == 1.5 and s.solved
 
 
-def test_paper_verdicts_are_those_of_spec_section_3():
+def test_paper_verdicts_are_the_papers():
     failed = {a: {t for t in range(1, 11) if not report.paper_verdict(t, a)}
               for a in ("lead1", "adp", "qlearning")}
     assert failed == {"lead1": set(), "adp": {8, 9, 10}, "qlearning": {5, 8, 9, 10}}

@@ -27,7 +27,7 @@ class EpochStart:
     goal_percept: the percept at the goal cell when this epoch's goal is a single state
         (tasks 1-5 and 8), else None (predicate goals). LEAD1 uses it as the injected goal
         when ``given_by == "injection"``; ADP knows that identity's reward of 1 from the
-        epoch's start (SPEC section 7); Q-learning ignores it.
+        epoch's start (``docs/reconstruction.md#baselines``); Q-learning ignores it.
     given_by: "injection" or "reinforcement", as the task says (baselines always use
         reinforcement, whatever it says).
     shape: (H, W) of the percept.
