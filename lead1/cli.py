@@ -253,7 +253,7 @@ def rules_diff_cmd(model_a, model_b):
 
 # --- agents and experiments -----------------------------------------------------------
 
-def _run_trials(task_spec, agent_name, trials, epochs, seed, out, params, **options):
+def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params, **options):
     """``experiment.run_trials`` with a progress bar on stderr, then the summary table."""
     from rich.console import Console
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
@@ -363,11 +363,11 @@ def run(task, agent_name, trials, epochs, seed, out, params, search, model_in, m
         given = [k for k, v in lead1_only.items() if v is not None]
         if given:
             raise InputError(f"{', '.join(given)}: only for --agent lead1")
-        _run_trials(task, agent_name, trials, epochs, seed, out, agent_params)
+        _run_with_progress(task, agent_name, trials, epochs, seed, out, agent_params)
         return
     agent_params = merge_option(agent_params, "search", search, "--search")
-    _run_trials(task, "lead1", trials, epochs, seed, out, agent_params, model_in=model_in,
-                model_out=model_out, trace=trace)
+    _run_with_progress(task, "lead1", trials, epochs, seed, out, agent_params,
+                       model_in=model_in, model_out=model_out, trace=trace)
     if model_out:
         click.echo(f"wrote the learned model to {model_out}")
 
