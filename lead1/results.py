@@ -183,7 +183,7 @@ class ResultsWriter:
     """Writes results rows, whole lines, each :meth:`write` flushed (``sync``: and synced
     to disk, so a kill or a power cut leaves only whole lines behind).
 
-    ``mode`` "w" (default) starts the file afresh, "a" appends. A use as a context manager,
+    ``mode`` "w" (default) starts the file afresh, "a" appends. Use it as a context manager,
     or call :meth:`close`. The writer is callable, so it can be ``run_trial``'s ``on_epoch``.
     """
 

@@ -1,8 +1,6 @@
 """The experiment runner and ``lead1 run`` (the results files: test_results.py)."""
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 from click.testing import CliRunner
