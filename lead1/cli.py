@@ -7,11 +7,13 @@ them, so ``lead1 --help`` starts nothing.
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import click
 
 from lead1 import __version__
 from lead1.errors import Lead1Error
+from lead1.outputs import check_files
 
 
 class _Lead1Group(click.Group):
@@ -147,10 +149,12 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wrap
 
     The model's vocabulary (actions, labels, attributes) is the file's.
     """
-    from lead1.model import WorldModel, experience_path
+    from lead1.model import WorldModel, model_outputs
     from lead1.rules_text import cell_ranges
     from lead1.transitions import file_vocabulary, read_transitions
 
+    outputs = model_outputs(out, "--out")
+    check_files({"T.jsonl": transitions}, outputs)
     ts = read_transitions(transitions)
     vocab = file_vocabulary(ts, wraps)
     h, w = vocab.shape
@@ -178,36 +182,10 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wrap
     if exhausted:
         click.echo(f"lead1 learn: the search budget ran out for {len(exhausted)} cells "
                    f"({cell_ranges(exhausted)}): they keep no tree and predict nothing", err=True)
-    model.save(out)
-    model.save_experience(experience_path(out))
-    click.echo(f"lead1 learn: wrote {out} (and its experience, {experience_path(out).name})",
-               err=True)
-
-
-def _check_against_model(ts, transitions, model_file, vocab) -> None:
-    """Refuse predict input whose shape, attributes, actions or labels are not the model's
-    (one line naming the transitions file, line and field)."""
-    from lead1.errors import InputError, where
-
-    t0 = ts[0]
-    if t0.shape != vocab.shape:
-        raise InputError(f"{where(transitions, t0.line, 'shape')}: {list(t0.shape)}, but "
-                         f"the model {model_file} is for a {vocab.shape[0]}x{vocab.shape[1]} view")
-    if t0.attributes != vocab.attributes:
-        raise InputError(f"{where(transitions, t0.line, 'attributes')}: {list(t0.attributes)}, "
-                         f"but the model {model_file} declares {list(vocab.attributes)}")
-    actions, labels = set(vocab.actions), set(vocab.labels)
-    for t in ts:
-        if t.action not in actions:
-            raise InputError(f"{where(transitions, t.line, 'action')}: {t.action!r} is not an "
-                             f"action of the model {model_file} ({', '.join(vocab.actions)})")
-        for field_name, percept in (("percept", t.percept), ("next", t.next)):
-            for i, lab in enumerate(percept or ()):
-                if lab not in labels:
-                    raise InputError(
-                        f"{where(transitions, t.line, field_name)}: cell {i} (0-based): "
-                        f"{lab!r} is not a label of the model {model_file} "
-                        f"({', '.join(vocab.labels)})")
+    model.save_files(out)
+    exp = [p for k, p in outputs.items() if k != "--out"]
+    click.echo(f"lead1 learn: wrote {out}"
+               + (f" (and its experience, {Path(exp[0]).name})" if exp else ""), err=True)
 
 
 @main.command("predict")
@@ -223,12 +201,14 @@ def predict_cmd(model_file, transitions, out):
     """
     import json
 
-    from lead1.model import load_model_file
-    from lead1.transitions import read_transitions, write_lines
+    from lead1.model import check_transitions, load_model_file
+    from lead1.outputs import write_lines
+    from lead1.transitions import read_transitions
 
+    check_files({"M.pl": model_file, "T.jsonl": transitions}, {"--out": out})
     model = load_model_file(model_file, "lead1_predict")
     ts = read_transitions(transitions, require_next=False)
-    _check_against_model(ts, transitions, model_file, model.vocabulary)
+    check_transitions(ts, transitions, model.vocabulary, model_file)
     lines, cells, right, exact, known, scored = [], 0, 0, 0, 0, 0
     for t in ts:
         pred = model.predict(t.percept, t.action)

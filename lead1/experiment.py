@@ -133,23 +133,36 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
     :func:`make_agent` builds (``params`` its parameters); ``agent_factory(task, trial,
     seed)`` may build it instead. LEAD1's options: ``model_in`` (a model file every
     trial's agent starts from), ``model_out`` (where the last trial's model is saved,
-    after each trial), ``trace`` (a file of one JSON line per step).
+    after it), ``trace`` (a file of one JSON line per step).
+
+    Files (:mod:`lead1.outputs`): no output may name an input or another output, and
+    each is checked writable before anything runs; every output is written whole when
+    the run ends without an error, and left as it was otherwise.
 
     The first agent is built before anything else happens, so that bad parameters leave
     no file; then ``on_start(total epochs)`` is called (e.g. to show a progress bar), and
     ``progress(1)`` after every epoch.
     """
+    from lead1.model import experience_path, model_outputs
+    from lead1.outputs import check_files, write_whole
+
     n_epochs = epochs or task.epochs
     lead1_options = {"model_in": model_in, "model_out": model_out, "trace": trace}
     if agent_name != "lead1" and any(v is not None for v in lead1_options.values()):
         given = ", ".join(k for k, v in lead1_options.items() if v is not None)
         raise InputError(f"{given}: only for the lead1 agent")
-    if trace is not None and agent_factory is None:
+    inputs = {"--model-in": model_in}
+    if model_in is not None and experience_path(model_in).is_file():
+        inputs["the experience file of --model-in"] = experience_path(model_in)
+    check_files(inputs, {"--out": out, "--trace": trace,
+                         **model_outputs(model_out, "--model-out")})
+    if agent_name == "lead1" and agent_factory is None:
         from lead1.agents.lead1 import Lead1Config
 
-        Lead1Config.from_params(params or {})  # bad parameters leave the trace file alone
+        Lead1Config.from_params(params or {})  # bad parameters: before any file is opened
+    # every output is written whole when the run ends well, else left as it was
     with contextlib.ExitStack() as stack:
-        trace_fh = (stack.enter_context(open(trace, "w", encoding="utf-8"))
+        trace_fh = (stack.enter_context(write_whole(trace, "trace file"))
                     if trace is not None else None)
         build = agent_factory
         if build is None:
@@ -173,7 +186,7 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
                 rows += run_trial(task, agent_name, trial=k, seed=s, epochs=n_epochs,
                                   agent=agent, on_epoch=writer, on_step=on_step,
                                   progress=progress)
-                if model_out is not None:
+                if model_out is not None and k == trials - 1:
                     agent.save(model_out)
             finally:
                 agent.close()

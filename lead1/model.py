@@ -20,12 +20,13 @@ trees (``lead1 rules show`` and ``diff``) are in :mod:`lead1.rules_text`.
 """
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
-from lead1.errors import InputError, where
+from lead1.errors import InputError, Lead1Error, OutputError, where
 from lead1.vocabulary import Vocabulary, paper_vocabulary
 
 #: search orders: the paper's, the shallowest tree (with the frame rule), and shallowest without it
@@ -37,7 +38,7 @@ _Q_ADD = "lead1_api:add_transition(M, P, A, N, New, Old)"
 _Q_LEARN = "lead1_api:learn(M, Pairs)"
 _Q_UPDATE = "lead1_api:update(M, P, A, N, Rebuilt)"
 _Q_PREDICT = "lead1_api:predict(M, P, A, N)"
-_Q_SAVE = "lead1_api:save_model(M, F)"
+_Q_SAVE = "lead1_api:save_model(M, F, R)"
 _Q_LOAD = "lead1_api:load_model(M, F, Opts, R)"
 _Q_TREES = "lead1_api:model_trees(M, Trees)"
 _Q_TRIPLES = "lead1_api:experience_triples(M, Triples)"
@@ -50,6 +51,19 @@ def experience_path(model_path: str | Path) -> Path:
     transitions file), so that a model loaded later keeps refining the same trees."""
     p = Path(model_path)
     return p.with_name(p.stem + ".experience.jsonl")
+
+
+def model_outputs(path, name: str) -> dict:
+    """The files a model output ``path`` (the option ``name``) writes, for
+    :func:`lead1.outputs.check_files`: the model file and its experience beside it (none
+    beside a special file such as /dev/null, see :meth:`WorldModel.save_files`)."""
+    from lead1.outputs import is_special
+
+    if path is None:
+        return {}
+    if is_special(path):
+        return {name: path}
+    return {name: path, f"the experience file of {name}": experience_path(path)}
 
 
 class ContradictionError(InputError):
@@ -162,8 +176,28 @@ class WorldModel:
         return [None if lab == "unknown" else lab for lab in r["N"]]
 
     def save(self, path: str | Path) -> None:
-        """Write the model file (docs/formats.md), whole or not at all."""
-        self._q(_Q_SAVE, F=str(Path(path)))
+        """Write the model file (docs/formats.md), whole or not at all
+        (:func:`lead1.outputs.whole_path`); a write error is one OutputError line."""
+        from lead1.outputs import whole_path
+
+        with whole_path(path, "model file") as tmp:
+            # absolute: Prolog keeps its own working directory
+            r = self._q(_Q_SAVE, F=os.path.abspath(tmp))["R"]
+            if r != "ok":
+                raise OutputError(f"{path}: cannot write model file: {r}")
+
+    def save_files(self, path: str | Path) -> None:
+        """Write the model file ``path`` and its experience beside it
+        (:func:`experience_path`): both whole, or neither changed. A special file (e.g.
+        ``/dev/null``) has no "beside": it gets the model alone."""
+        from lead1.outputs import is_special, whole_path
+
+        if is_special(path):
+            self.save(path)
+            return
+        with whole_path(experience_path(path), "experience file") as exp:
+            self.save_experience(exp)
+            self.save(path)
 
     def load(self, path: str | Path) -> None:
         """Replace this model's vocabulary, trees (and goal test) by those of a model file.
@@ -174,7 +208,7 @@ class WorldModel:
         path = Path(path)
         if not path.is_file():
             raise InputError(f"{path}: no such model file")
-        r = self._q(_Q_LOAD, F=str(path), Opts=self._option_pairs())["R"]
+        r = self._q(_Q_LOAD, F=os.path.abspath(path), Opts=self._option_pairs())["R"]
         if r["ok"] != "true":
             raise InputError(f"{where(path, r['line'] or None)}: damaged model file: "
                              f"{r['message']}")
@@ -206,14 +240,11 @@ class WorldModel:
         from lead1.transitions import read_transitions
 
         ts = read_transitions(path)
-        if ts and tuple(ts[0].shape) != tuple(self.shape):
-            raise InputError(f"{path}: transitions of shape {ts[0].shape} for a model of "
-                             f"shape {self.shape}")
-        if ts and tuple(ts[0].attributes) != tuple(self.vocabulary.attributes):
-            raise InputError(f"{where(path, ts[0].line, 'attributes')}: "
-                             f"{list(ts[0].attributes)}, but the model's attributes are "
-                             f"{list(self.vocabulary.attributes)}")
-        return self.add_many((t.percept, t.action, t.next) for t in ts)
+        check_transitions(ts, path, self.vocabulary, "")
+        try:
+            return self.add_many((t.percept, t.action, t.next) for t in ts)
+        except Lead1Error as e:
+            raise InputError(f"{path}: {e}") from None
 
     def trees(self) -> dict[int, list]:
         """Every cell's tree as nested lists, keyed by 1-based cell (see rules:model_tree_list/2)."""
@@ -249,6 +280,34 @@ class WorldModel:
             raise InputError(f"a percept of {len(p)} labels for a model of shape "
                              f"{self.shape[0]}x{self.shape[1]}{extra} ({self.cells} values)")
         return p
+
+
+def check_transitions(ts, path, vocab: Vocabulary, model_file) -> None:
+    """Refuse transitions (read from ``path``) whose shape, attributes, actions or labels
+    are not those of ``vocab``, the vocabulary of the model ``model_file`` ("" when the
+    model is the one being loaded): one line naming the transitions file, line and field.
+    """
+    if not ts:
+        return
+    model = f"the model {model_file}" if model_file else "the model"
+    t0 = ts[0]
+    if tuple(t0.shape) != tuple(vocab.shape):
+        raise InputError(f"{where(path, t0.line, 'shape')}: {list(t0.shape)}, but "
+                         f"{model} is for a {vocab.shape[0]}x{vocab.shape[1]} view")
+    if tuple(t0.attributes) != tuple(vocab.attributes):
+        raise InputError(f"{where(path, t0.line, 'attributes')}: {list(t0.attributes)}, "
+                         f"but {model} declares {list(vocab.attributes)}")
+    actions, labels = set(vocab.actions), set(vocab.labels)
+    for t in ts:
+        if t.action not in actions:
+            raise InputError(f"{where(path, t.line, 'action')}: {t.action!r} is not an "
+                             f"action of {model} ({', '.join(vocab.actions)})")
+        for field_name, percept in (("percept", t.percept), ("next", t.next)):
+            for i, lab in enumerate(percept or ()):
+                if lab not in labels:
+                    raise InputError(
+                        f"{where(path, t.line, field_name)}: cell {i} (0-based): "
+                        f"{lab!r} is not a label of {model} ({', '.join(vocab.labels)})")
 
 
 def next_diff(a: Sequence[str], b: Sequence[str]) -> int:

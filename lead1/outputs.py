@@ -46,7 +46,9 @@ def _key(path: PathLike) -> tuple:
         return ("path", os.path.realpath(p))
 
 
-def _is_special(path: PathLike) -> bool:
+def is_special(path: PathLike) -> bool:
+    """True for an existing file that is neither regular nor a directory (a device, a
+    FIFO, a socket): such a file is written in place."""
     try:
         mode = os.stat(path).st_mode
     except OSError:
@@ -69,7 +71,7 @@ def check_paths(inputs: Mapping[str, PathLike | None],
     for name, path in outputs.items():
         if path is None:
             continue
-        if _is_special(path):
+        if is_special(path):
             continue
         k = _key(path)
         other = seen.get(k)
@@ -84,7 +86,7 @@ def check_writable(path: PathLike, what: str = "output") -> None:
     """Fail now, in one line, if ``path`` obviously cannot be written (no directory, no
     permission, a directory in the way), rather than after the work that makes it."""
     p = Path(path)
-    if _is_special(p):
+    if is_special(p):
         if not os.access(p, os.W_OK):
             raise OutputError(f"{p}: cannot write {what}: permission denied")
         return
@@ -97,6 +99,16 @@ def check_writable(path: PathLike, what: str = "output") -> None:
         raise OutputError(f"{p}: cannot write {what}: permission denied in {parent}")
     if p.exists() and not os.access(p, os.W_OK):
         raise OutputError(f"{p}: cannot write {what}: permission denied")
+
+
+def check_files(inputs: Mapping[str, PathLike | None],
+                outputs: Mapping[str, PathLike | None]) -> None:
+    """:func:`check_paths`, then :func:`check_writable` for every output given: what a
+    command calls before its work, so that a bad output costs nothing."""
+    check_paths(inputs, outputs)
+    for name, path in outputs.items():
+        if path is not None:
+            check_writable(path, name)
 
 
 def _umask() -> int:
@@ -114,7 +126,7 @@ def whole_path(path: PathLike, what: str = "output") -> Iterator[Path]:
     ``path`` is left as it was; an OSError becomes one OutputError line.
     """
     target = Path(path)
-    if _is_special(target):
+    if is_special(target):
         try:
             yield target
         except OSError as e:

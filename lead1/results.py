@@ -27,6 +27,7 @@ their numbers and verdicts from :func:`summarize` and :func:`summarize_trials` h
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -34,7 +35,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
-from lead1.errors import InputError, where
+from lead1.errors import InputError, OutputError, where
 
 #: The fields of every results row, in file order.
 FIELDS: tuple[str, ...] = (
@@ -179,41 +180,77 @@ def read_results(path) -> list[dict]:
 
 # --- writing and resuming -------------------------------------------------------------
 
+class _Discarded(Exception):
+    """Thrown into whole_path to make it drop its temporary file."""
+
+
 class ResultsWriter:
     """Writes results rows, whole lines, each :meth:`write` flushed (``sync``: and synced
     to disk, so a kill or a power cut leaves only whole lines behind).
 
-    ``mode`` "w" (default) starts the file afresh, "a" appends. Use it as a context manager,
-    or call :meth:`close`. The writer is callable, so it can be ``run_trial``'s ``on_epoch``.
+    ``mode`` "w" (default) writes a new file whole or not at all
+    (:func:`lead1.outputs.whole_path`): the rows go to a temporary file beside ``path``,
+    renamed over it when the writer is closed without an error, so a failed run leaves an
+    earlier file as it was. "a" appends to ``path`` itself (a resumable file). Use it as a
+    context manager, or call :meth:`close`. A write error is one OutputError line. The
+    writer is callable, so it can be ``run_trial``'s ``on_epoch``.
     """
 
     def __init__(self, path, mode: str = "w", sync: bool = False):
+        from lead1.outputs import whole_path
+
         if mode not in ("w", "a"):
             raise ValueError(f"mode must be 'w' or 'a', got {mode!r}")
         self.path = Path(path)
         self.sync = sync
+        self._stack = contextlib.ExitStack()
+        target = self.path
+        if mode == "w":
+            target = self._stack.enter_context(whole_path(self.path, "results file"))
         try:
-            self._fh = open(self.path, mode, encoding="utf-8")
+            self._fh = open(target, mode, encoding="utf-8")
         except OSError as e:
-            raise InputError(f"{self.path}: cannot write: {e.strerror}") from None
+            self._stack.close()
+            raise OutputError(f"{self.path}: cannot write results file: {e.strerror}") from None
 
     def write(self, *rows: dict) -> None:
         """Append ``rows`` in one write (a whole trial, for resumable files)."""
-        self._fh.write("".join(row_line(r) for r in rows))
-        self._fh.flush()
-        if self.sync:
-            os.fsync(self._fh.fileno())
+        try:
+            self._fh.write("".join(row_line(r) for r in rows))
+            self._fh.flush()
+            if self.sync:
+                os.fsync(self._fh.fileno())
+        except OSError as e:
+            raise OutputError(f"{self.path}: cannot write results file: {e.strerror}") from None
 
     __call__ = write
 
     def close(self) -> None:
-        self._fh.close()
+        """Close the file; in mode "w", the rows written replace ``path``."""
+        try:
+            self._fh.close()
+        except OSError as e:
+            self.discard()
+            raise OutputError(f"{self.path}: cannot write results file: {e.strerror}") from None
+        self._stack.close()
+
+    def discard(self) -> None:
+        """Close the file; in mode "w", ``path`` stays as it was."""
+        try:
+            self._fh.close()
+        except OSError:
+            pass
+        gone = _Discarded()
+        self._stack.__exit__(type(gone), gone, None)   # whole_path removes its temporary
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
-        self.close()
+        if exc[0] is None:
+            self.close()
+        else:
+            self.discard()
 
 
 def write_results(path, rows, mode: str = "w") -> None:

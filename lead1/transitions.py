@@ -18,8 +18,6 @@ named). :func:`write_transitions` writes such a file, whole or not at all.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -179,24 +177,8 @@ def transition_json(t: Transition) -> str:
     return json.dumps(obj)
 
 
-def write_lines(path: str | Path, lines: Iterable[str]) -> None:
-    """Write ``lines`` (each without newline) to ``path`` whole or not at all."""
-    path = Path(path)
-    directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            for line in lines:
-                f.write(line + "\n")
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
 def write_transitions(path: str | Path, transitions: Iterable[Transition]) -> None:
-    """Write a transitions file (whole or not at all)."""
+    """Write a transitions file (whole or not at all, :mod:`lead1.outputs`)."""
+    from lead1.outputs import write_lines
+
     write_lines(path, (transition_json(t) for t in transitions))

@@ -11,6 +11,7 @@
             set_trees/3,                % +M, +Trees, +Options
             model_stats/4,              % +M, -Transitions, -Cells, -Stats
             save_model/2,               % +M, +File
+            save_model/3,               % +M, +File, -Result
             load_model/4,               % +M, +File, +Options, -Result
             goal_vocabulary/7,          % +M, +H, +W, +Actions, +Labels, +Attributes, +Wraps
             goal_shape/3,               % +M, +H, +W
@@ -64,6 +65,7 @@ time_limit); `inf` stands for no limit.
 :- det(set_trees/3).
 :- det(model_stats/4).
 :- det(save_model/2).
+:- det(save_model/3).
 :- det(load_model/4).
 :- det(goal_vocabulary/7).
 :- det(goal_shape/3).
@@ -174,10 +176,16 @@ model_stats(M, Transitions, Cells, Stats) :-
     ).
 
 %!  save_model(+M, +File) is det.
+%!  save_model(+M, +File, -Result) is det.
 %
-%   Write M as a model file (rules:save_model/2).
+%   Write M as a model file (rules:save_model/2). Result is `ok`, or the system's reason
+%   (an atom) when File cannot be written.
 save_model(M, File) :-
     rules:save_model(M, File).
+save_model(M, File, Result) :-
+    catch(( rules:save_model(M, File), Result = ok ),
+          error(lead1_output(_, Reason), _),
+          Result = Reason).
 
 %!  load_model(+M, +File, +Options, -Result:dict) is det.
 %

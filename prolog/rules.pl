@@ -140,10 +140,13 @@ attr_kind(cell(J), cell, J).
 
 %!  save_model(+Model, +File) is det.
 %
-%   Write Model's vocabulary, trees and goal test to File as a model file. The file is
-%   written whole or not at all: to a temporary file in the same directory, renamed over
-%   File at the end. Raises an error if Model has no vocabulary. An action or label that
-%   the trees or the goal test use but the vocabulary lacks (the model met it after its
+%   Write Model's vocabulary, trees and goal test to File as a model file. A regular file
+%   is written whole or not at all: to a temporary file in the same directory, renamed
+%   over File at the end. A special file (a device such as /dev/null, a FIFO) is written
+%   in place: a rename would replace it by a regular file. Raises an error if Model has
+%   no vocabulary, and `error(lead1_output(File, Reason), _)` if File cannot be written
+%   (Reason the system's, e.g. 'No space left on device'). An action or label that the
+%   trees or the goal test use but the vocabulary lacks (the model met it after its
 %   vocabulary was set) is declared after the others, so that the file reads back.
 save_model(Model, File) :-
     must_be(atom, Model),
@@ -158,16 +161,39 @@ save_model(Model, File) :-
     goal_example_clauses(Model, Examples),
     declare_used(V0, Pairs, Rule, Examples, V),
     absolute_file_name(File, Abs),
-    file_directory_name(Abs, Dir),
-    file_base_name(Abs, Base),
-    R is random(1000000000),
-    format(atom(Tmp), '~w/.~w.~d.tmp', [Dir, Base, R]),
-    setup_call_cleanup(
-        open(Tmp, write, Out, [encoding(utf8)]),
-        catch(write_model(Out, Model, V, Pairs, Rule-Examples), E,
-              ( close(Out), delete_file(Tmp), throw(E) )),
-        close(Out)),
-    rename_file(Tmp, Abs).
+    catch(write_file(Abs, model_text(Model, V, Pairs, Rule-Examples)), E,
+          output_error(E, File)).
+
+model_text(Model, V, Pairs, Goal, Out) :-
+    write_model(Out, Model, V, Pairs, Goal).
+
+%   write_file(+Abs, :Write): call(Write, Stream) on Abs, whole (temporary file and a
+%   rename) or, for a special file, in place
+write_file(Abs, Write) :-
+    (   \+ exists_file(Abs), \+ exists_directory(Abs), access_file(Abs, exist)
+    ->  setup_call_cleanup(open(Abs, write, Out, [encoding(utf8)]),
+                           call(Write, Out),
+                           close(Out))
+    ;   file_directory_name(Abs, Dir),
+        file_base_name(Abs, Base),
+        R is random(1000000000),
+        format(atom(Tmp), '~w/.~w.~d.tmp', [Dir, Base, R]),
+        catch(( setup_call_cleanup(open(Tmp, write, Out, [encoding(utf8)]),
+                                   call(Write, Out),
+                                   close(Out)),
+                rename_file(Tmp, Abs)
+              ), E,
+              ( catch(delete_file(Tmp), _, true), throw(E) ))
+    ).
+
+%   output_error(+Error, +File): a system error while writing File as
+%   lead1_output(File, Reason); other errors unchanged
+output_error(error(_, context(_, Reason)), File) :-
+    atomic(Reason), Reason \== '',
+    !,
+    throw(error(lead1_output(File, Reason), _)).
+output_error(E, _) :-
+    throw(E).
 
 %   declare_used(+Vocab0, +Pairs, +GoalRule, +Examples, -Vocab): Vocab0 with every action
 %   and label the trees, the goal rule and the goal examples use (in order of first use,
@@ -530,6 +556,7 @@ load_model(Model, File) :-
     ->  true
     ;   model_error(File, 0, 'no such file')
     ),
+    check_text(Abs, File),
     setup_call_cleanup(
         open(Abs, read, In, [encoding(utf8)]),
         read_clauses(In, File, Clauses),
@@ -577,11 +604,110 @@ model_error(File, Line, Format, Args) :-
     model_error(File, Line, Message).
 
 :- multifile prolog:message//1.
+prolog:message(error(lead1_output(File, Reason), _)) -->
+    [ '~w: cannot write model file: ~w'-[File, Reason] ].
 prolog:message(error(lead1_model_file(File, Line, Message), _)) -->
     (   { Line > 0 }
     ->  [ '~w:~d: ~w'-[File, Line, Message] ]
     ;   [ '~w: ~w'-[File, Message] ]
     ).
+
+%!  max_nesting(-Depth) is det.
+%
+%   The deepest bracket nesting a model file may have. A saved model nests a few levels
+%   (a clause, a list of labels); read_term/3 recurses in C for every bracket, and a term
+%   nested some ten thousand deep overflows the C stack, which under janus is a crash of
+%   the whole process rather than an error. So the text is checked before it is read.
+max_nesting(1000).
+
+%   check_text(+Abs, +File): File's bytes are UTF-8 and nest brackets at most
+%   max_nesting/1 deep outside quotes and comments; else a model_error with the line.
+%   Bytes, not characters: every byte the scan looks at is ASCII, and a bad UTF-8
+%   sequence is found here rather than warned about by the reader.
+check_text(Abs, File) :-
+    read_file_to_codes(Abs, Bytes, [encoding(octet)]),
+    max_nesting(Max),
+    catch(scan(Bytes, code, 1, 0, Max), scan_error(Line, Why),
+          model_error(File, Line, Why)).
+
+%   scan(+Bytes, +State, +Line, +Depth, +Max): State is code, quote(Q), line_comment or
+%   block_comment; throws scan_error(Line, Message)
+scan([], State, Line, _, _) :-
+    (   State = quote(_)
+    ->  throw(scan_error(Line, 'a quoted text is not closed before the end of the file'))
+    ;   true
+    ).
+scan([B|Bs], State, Line0, D0, Max) :-
+    (   B =:= 0'\n -> Line is Line0 + 1 ; Line = Line0 ),
+    (   B < 0x80
+    ->  Rest = Bs
+    ;   utf8_tail(B, N), length(Cont, N), append(Cont, Rest, Bs),
+        maplist([C]>>(C >= 0x80, C =< 0xBF), Cont)
+    ->  true
+    ;   throw(scan_error(Line0, 'not UTF-8 text (a model file is UTF-8)'))
+    ),
+    scan_byte(State, B, Rest, Rest1, Line0, D0, D, State1, Max),
+    scan(Rest1, State1, Line, D, Max).
+
+utf8_tail(B, 1) :- B >= 0xC2, B =< 0xDF, !.
+utf8_tail(B, 2) :- B >= 0xE0, B =< 0xEF, !.
+utf8_tail(B, 3) :- B >= 0xF0, B =< 0xF4.
+
+%   scan_byte(+State, +Byte, +Rest0, -Rest, +Line, +Depth0, -Depth, -State, +Max)
+scan_byte(code, B, Rest0, Rest, Line, D0, D, State, Max) :-
+    !,
+    (   open_bracket(B)
+    ->  D is D0 + 1, Rest = Rest0, State = code,
+        (   D > Max
+        ->  format(atom(Why), 'terms nested deeper than ~d brackets', [Max]),
+            throw(scan_error(Line, Why))
+        ;   true
+        )
+    ;   close_bracket(B)
+    ->  D is max(0, D0 - 1), Rest = Rest0, State = code
+    ;   D = D0,
+        (   quote(B)
+        ->  Rest = Rest0, State = quote(B)
+        ;   B =:= 0'%
+        ->  Rest = Rest0, State = line_comment
+        ;   B =:= 0'/, Rest0 = [0'*|Rest]
+        ->  State = block_comment
+        ;   B =:= 0'0, Rest0 = [0''|R1]
+        ->  State = code,                   % 0'c, 0'\c, 0''' : one character
+            (   R1 = [0'\\, _|Rest] -> true
+            ;   R1 = [0'', 0''|Rest] -> true
+            ;   R1 = [_|Rest] -> true
+            ;   Rest = R1
+            )
+        ;   Rest = Rest0, State = code
+        )
+    ).
+scan_byte(quote(Q), B, Rest0, Rest, _, D, D, State, _) :-
+    !,
+    (   B =:= 0'\\, Rest0 = [_|Rest]
+    ->  State = quote(Q)
+    ;   B =:= Q
+    ->  Rest = Rest0, State = code
+    ;   Rest = Rest0, State = quote(Q)
+    ).
+scan_byte(line_comment, B, Rest, Rest, _, D, D, State, _) :-
+    !,
+    (   B =:= 0'\n -> State = code ; State = line_comment ).
+scan_byte(block_comment, B, Rest0, Rest, _, D, D, State, _) :-
+    (   B =:= 0'*, Rest0 = [0'/|Rest]
+    ->  State = code
+    ;   Rest = Rest0, State = block_comment
+    ).
+
+open_bracket(0'().
+open_bracket(0'[).
+open_bracket(0'{).
+close_bracket(0')).
+close_bracket(0']).
+close_bracket(0'}).
+quote(0'').
+quote(0'").
+quote(0'`).
 
 %   read_clauses(+In, +File, -Clauses): Line-Term pairs, in file order.
 read_clauses(In, File, Clauses) :-
@@ -719,6 +845,11 @@ parse_next(Ctx, Line-Clause, Cell-(Line-path(Tests, Leaf))) :-
     Ctx = ctx(File, N, _, _),
     clause_head(Clause, next(Cell, ActArg, P, LabelArg)),
     (   Clause = (_ :- Body) -> body_list(Body, Goals) ; Goals = [] ),
+    max_nesting(Max),
+    (   length(Goals, Len), Len > Max
+    ->  model_error(File, Line, 'a clause of ~d conditions: a tree is at most ~d deep', [Len, Max])
+    ;   true
+    ),
     (   integer(Cell), between(1, N, Cell)
     ->  true
     ;   model_error(File, Line, 'cell ~q is not a cell of the percept (1..~d)', [Cell, N])
@@ -799,11 +930,21 @@ check_label(ctx(File, _, _, Labels), Line, L) :-
     ;   model_error(File, Line, 'unknown label ~q: the file declares labels ~q', [L, Labels])
     ).
 
+%   branch_tree(+File, +Cell, +Value-Paths, -Value-Tree) (a helper, not a lambda: a
+%   compiled yall lambda would not see File and Cell)
+branch_tree(File, Cell, V-Ps, V-Sub) :-
+    paths_tree(Ps, File, Cell, Sub).
+
 %   cell_tree(+File, +Cell-Paths, -Cell-Tree): the one tree whose paths are Paths.
 cell_tree(File, Cell-Paths, Cell-Tree) :-
     paths_tree(Paths, File, Cell, Tree).
 
 paths_tree([_-path([], Leaf)], _, _, leaf(Leaf)) :- !.
+paths_tree(Paths, File, Cell, _) :-
+    select(Line0-path([], _), Paths, Others),
+    member(Line-path([], _), Others),
+    !,
+    model_error(File, Line, 'cell ~d: the same conditions as the clause at line ~d (a clause twice, or a branch lost)', [Cell, Line0]).
 paths_tree(Paths, File, Cell, _) :-
     member(Line-path([], _), Paths),
     !,
@@ -829,7 +970,7 @@ paths_tree(Paths, File, Cell, split(Attr, Branches, Other)) :-
            ;   model_error(File, L, 'cell ~d: the other branch excludes ~q, but the branches are ~q (inconsistent paths)',
                            [Cell, Vs, Values])
            )),
-    maplist([V-Ps, V-Sub]>>paths_tree(Ps, File, Cell, Sub), Groups, Branches),
+    maplist(branch_tree(File, Cell), Groups, Branches),
     (   OtherPaths == []
     ->  Other = none
     ;   paths_tree(OtherPaths, File, Cell, Other)

@@ -35,13 +35,27 @@ def test_writer_flushes_whole_lines_and_reader_round_trips(tmp_path):
     path = tmp_path / "r.jsonl"
     with ResultsWriter(path) as w:
         w.write(rows[0])
-        text = path.read_text()                      # visible before close
-        assert text.endswith("\n") and json.loads(text) == rows[0]
+        assert not path.exists()                     # "w": whole, at close
         for r in rows[1:]:
             w(r)
     assert read_results(path) == rows
-    write_results(path, rows, mode="a")
+    with ResultsWriter(path, mode="a") as w:
+        w.write(rows[0])
+        text = path.read_text()                      # "a": each line visible at once
+        assert text.endswith("\n") and json.loads(text.splitlines()[-1]) == rows[0]
+        w.write(*rows[1:])
     assert read_results(path) == rows + rows
+
+
+def test_a_failed_run_leaves_the_earlier_results_file(tmp_path):
+    path = tmp_path / "r.jsonl"
+    path.write_text("earlier\n")
+    with pytest.raises(RuntimeError):
+        with ResultsWriter(path) as w:
+            w.write(make_row("x", "y", 0, 0, 0, 4, None, False))
+            raise RuntimeError("the run failed")
+    assert path.read_text() == "earlier\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["r.jsonl"]
 
 
 GOOD = ('{"task": "t", "agent": "adp", "trial": 0, "seed": 0, "epoch": 0, "actions": 3, '

@@ -172,12 +172,12 @@ def test_reload_replaces_the_old_trees(prolog, tmp_path):
 
 
 def test_written_whole_or_not_at_all(prolog, tmp_path):
-    from lead1.errors import PrologError
+    from lead1.errors import OutputError
     from lead1.model import WorldModel
 
     m = WorldModel("whole", (3, 3))
     m.set_trees(GOLDEN_TREES)
-    with pytest.raises(PrologError):
+    with pytest.raises(OutputError, match=r"no-such-dir/m\.pl: cannot write model file"):
         m.save(tmp_path / "no-such-dir" / "m.pl")
     target = tmp_path / "m.pl"
     target.write_text("old")

@@ -249,10 +249,7 @@ class Lead1Agent(Agent):
         that a run started from it (``--model-in``) keeps refining the same trees."""
         if self.model is None:
             raise InputError("lead1 agent: nothing learned yet, no model to save")
-        from lead1.model import experience_path
-
-        self.model.save(path)
-        self.model.save_experience(experience_path(path))
+        self.model.save_files(path)   # both whole, or neither
 
     def stats(self) -> dict:
         out = dict(self.counters)

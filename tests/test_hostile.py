@@ -1,0 +1,311 @@
+"""Hostile inputs and faults (issue 15), each as it was reported, now refused or handled.
+
+Every case checks what a user sees: one ``lead1: error:`` line and a non-zero exit where
+it is an error, no traceback, no crash, and no file changed that the command was not
+asked to write (contents and modes, before and after). Most run in-process through
+click's runner; the ones that crashed the process run as subprocesses.
+"""
+from __future__ import annotations
+
+import json
+import os
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from lead1.cli import main
+
+
+def lead1(*args):
+    """Run ``lead1 ARGS`` in-process: (exit code, stderr, stdout)."""
+    res = CliRunner().invoke(main, [str(a) for a in args])
+    if res.exception is not None and not isinstance(res.exception, SystemExit):
+        raise AssertionError(f"traceback: {res.exception!r}\n{res.stderr}")
+    return res.exit_code, res.stderr, res.stdout
+
+
+def lead1_process(*args, cwd=None):
+    """Run ``lead1 ARGS`` as its own process (a crash would take pytest with it)."""
+    return subprocess.run([sys.executable, "-m", "lead1.cli", *map(str, args)],
+                          capture_output=True, text=True, timeout=120, cwd=cwd)
+
+
+def snapshot(directory: Path) -> dict:
+    """Every file under ``directory``: its bytes and mode."""
+    return {p.relative_to(directory): (p.read_bytes(), stat.S_IMODE(p.stat().st_mode))
+            for p in sorted(directory.rglob("*")) if p.is_file()}
+
+
+def one_error_line(code, err, match=None):
+    """The command failed with exactly one ``lead1: error:`` line and nothing else."""
+    assert code != 0
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert len(lines) == 1 and lines[0].startswith("lead1: error: "), err
+    assert "Traceback" not in err
+    if match is not None:
+        assert match in lines[0], lines[0]
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def made(tmp_path_factory):
+    """A model learned by a short run (M.pl, M.experience.jsonl) and its experience as a
+    transitions file T.jsonl."""
+    d = tmp_path_factory.mktemp("made")
+    code, err, _ = lead1("run", "8", "--epochs", "1", "--model-out", d / "M.pl")
+    assert code == 0, err
+    (d / "T.jsonl").write_bytes((d / "M.experience.jsonl").read_bytes())
+    return d
+
+
+@pytest.fixture
+def work(made, tmp_path, monkeypatch):
+    """A fresh copy of ``made`` as the current directory."""
+    for p in made.iterdir():
+        (tmp_path / p.name).write_bytes(p.read_bytes())
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+# --- 1. an input destroyed by an output with the same path ------------------------------
+
+@pytest.mark.parametrize("args,match", [
+    (["run", "1", "--epochs", "1", "--model-in", "M.pl", "--out", "M.pl"],
+     "--out M.pl is also the input --model-in"),
+    (["run", "1", "--epochs", "1", "--model-in", "M.pl", "--trace", "M.experience.jsonl"],
+     "--trace M.experience.jsonl is also the input the experience file of --model-in"),
+    (["predict", "M.pl", "T.jsonl", "--out", "M.pl"], "--out M.pl is also the input M.pl"),
+    (["predict", "M.pl", "T.jsonl", "--out", "./T.jsonl"], "is also the input T.jsonl"),
+    (["learn", "T.jsonl", "--out", "T.jsonl"], "--out T.jsonl is also the input T.jsonl"),
+    (["learn", "M.experience.jsonl", "--out", "M.pl"],
+     "the experience file of --out M.experience.jsonl is also the input"),
+    (["run", "8", "--epochs", "1", "--out", "X", "--trace", "X"],
+     "--trace X is also the output --out"),
+    (["run", "8", "--epochs", "1", "--out", "X", "--model-out", "X"],
+     "--model-out X is also the output --out"),
+    (["run", "8", "--epochs", "1", "--out", "X.experience.jsonl", "--model-out", "X.pl"],
+     "is also the output --out"),
+])
+def test_an_output_never_names_an_input_or_another_output(work, args, match):
+    before = snapshot(work)
+    one_error_line(*lead1(*args)[:2], match=match)
+    assert snapshot(work) == before
+
+
+# --- 2. a failed run leaves existing outputs as they were -------------------------------
+
+def test_a_failed_run_leaves_its_outputs_as_they_were(work):
+    (work / "r.jsonl").write_text("earlier results\n")
+    (work / "t.jsonl").write_text("earlier trace\n")
+    (work / "damaged.pl").write_text("shape(5, 5).\nnext(1, foo).\n")
+    before = snapshot(work)
+    one_error_line(*lead1("run", "8", "--model-in", "damaged.pl", "--out", "r.jsonl",
+                          "--trace", "t.jsonl", "--model-out", "M.pl")[:2],
+                   match="damaged.pl:2: damaged model file")
+    one_error_line(*lead1("run", "8", "--param", "p_rnd=2", "--trace", "t.jsonl",
+                          "--out", "r.jsonl")[:2], match="p_rnd")
+    assert snapshot(work) == before
+
+
+def test_outputs_are_written_whole_with_the_usual_mode(work):
+    old = os.umask(0o022)
+    try:
+        code, err, _ = lead1("run", "8", "--epochs", "2", "--out", "r.jsonl", "--trace",
+                             "t.jsonl", "--model-out", "new.pl")
+    finally:
+        os.umask(old)
+    assert code == 0, err
+    for name in ("r.jsonl", "t.jsonl", "new.pl", "new.experience.jsonl"):
+        assert stat.S_IMODE((work / name).stat().st_mode) == 0o644, name
+    assert len((work / "r.jsonl").read_text().splitlines()) == 2
+    assert not [p for p in work.iterdir() if p.name.startswith(".")]   # no temporary left
+
+
+# --- 3. a special file is written in place ----------------------------------------------
+
+def test_a_special_file_output_stays_a_device(work):
+    before = os.stat(os.devnull)
+    code, err, _ = lead1("learn", "T.jsonl", "--out", os.devnull)
+    assert code == 0, err
+    code, err, _ = lead1("run", "8", "--epochs", "1", "--out", os.devnull, "--trace",
+                         os.devnull, "--model-out", os.devnull)
+    assert code == 0, err
+    after = os.stat(os.devnull)
+    assert stat.S_ISCHR(after.st_mode) and after.st_rdev == before.st_rdev
+    assert not Path(os.devnull + ".experience.jsonl").exists()
+
+
+# --- 4. a term nested 30,000 deep: no segfault ------------------------------------------
+
+@pytest.mark.parametrize("command", [["rules", "show"], ["predict"]])
+def test_a_deeply_nested_term_is_refused_without_a_crash(work, command):
+    text = (work / "M.pl").read_text()
+    line = text.count("\n") + 1
+    n = 30_000
+    (work / "deep.pl").write_text(text + "foo(" + "f(" * n + "a" + ")" * n + ").\n"
+                                  + "bar(" + "[" * n + "]" * n + ").\n")
+    args = [*command, "deep.pl"] + (["T.jsonl"] if command == ["predict"] else [])
+    proc = lead1_process(*args, cwd=work)
+    one_error_line(proc.returncode, proc.stderr,
+                   match=f"deep.pl:{line}: damaged model file: terms nested deeper than 1000")
+    assert proc.returncode == 1
+
+
+def test_a_clause_of_thousands_of_conditions_is_refused(work):
+    conds = ", ".join("nth1(2, P, rock)" for _ in range(3000))
+    (work / "long.pl").write_text("shape(5, 5).\nnext(1, right, P, rock) :- " + conds + ".\n")
+    one_error_line(*lead1("rules", "show", "long.pl")[:2],
+                   match="long.pl:2: damaged model file: a clause of 3000 conditions")
+
+
+def test_brackets_in_quotes_and_comments_do_not_count(work):
+    text = (work / "M.pl").read_text()
+    deep = "(" * 2000
+    (work / "q.pl").write_text(f"% {deep}\n/* {deep} */\n" + text)
+    code, err, _ = lead1("rules", "show", "q.pl")
+    assert code == 0, err
+
+
+# --- 6. write errors: one line, before the work where it can be known -------------------
+
+@pytest.mark.parametrize("args,match", [
+    (["predict", "M.pl", "T.jsonl", "--out", "/missing/x"],
+     "/missing/x: cannot write --out: no such directory /missing"),
+    (["run", "8", "--trace", "/missing/x"], "/missing/x: cannot write --trace"),
+    (["run", "8", "--model-out", "/missing/m.pl"], "/missing/m.pl: cannot write --model-out"),
+    (["learn", "T.jsonl", "--out", "/missing/m.pl"], "/missing/m.pl: cannot write --out"),
+])
+def test_an_unwritable_output_is_one_line_before_the_work(work, args, match):
+    before = snapshot(work)
+    code, err, out = lead1(*args)
+    one_error_line(code, err, match=match)
+    assert "building" not in err and "lead1 learn:" not in err   # nothing learned first
+    assert snapshot(work) == before
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+@pytest.mark.parametrize("option,what", [("--out", "results file"), ("--trace", "trace file"),
+                                          ("--model-out", "model file")])
+def test_a_full_disk_is_one_line(work, option, what):
+    before = snapshot(work)
+    one_error_line(*lead1("run", "8", "--epochs", "1", option, "/dev/full")[:2],
+                   match=f"/dev/full: cannot write {what}: No space left on device")
+    assert snapshot(work) == before
+
+
+def test_predict_to_a_full_disk_is_one_line(work):
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    one_error_line(*lead1("predict", "M.pl", "T.jsonl", "--out", "/dev/full")[:2],
+                   match="/dev/full: cannot write")
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere")
+def test_a_read_only_directory_is_one_line_before_the_work(work):
+    ro = work / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        one_error_line(*lead1("learn", "T.jsonl", "--out", ro / "m.pl")[:2],
+                       match="permission denied")
+    finally:
+        ro.chmod(0o755)
+
+
+# --- 7. a damaged model: file and line --------------------------------------------------
+
+def _model_lines(work):
+    return (work / "M.pl").read_text().split("\n")
+
+
+def _clause_starts(lines, cell=None):
+    """0-based indexes of the lines that start a next/4 clause (of ``cell``)."""
+    head = "next(" if cell is None else f"next({cell}, "
+    return [i for i, x in enumerate(lines) if x.startswith(head)]
+
+
+def _clause(lines, i):
+    """Lines i.. of the clause starting at line index i."""
+    j = i
+    while not lines[j].rstrip().endswith("."):
+        j += 1
+    return lines[i:j + 1]
+
+
+def test_a_duplicated_clause_names_file_and_line(work):
+    lines = _model_lines(work)
+    i = _clause_starts(lines)[1]
+    c = _clause(lines, i)
+    damaged = lines[:i + len(c)] + c + lines[i + len(c):]
+    (work / "dup.pl").write_text("\n".join(damaged))
+    err = one_error_line(*lead1("rules", "show", "dup.pl")[:2])
+    assert f"dup.pl:{i + len(c) + 1}: damaged model file:" in err
+    assert "the same conditions as the clause at line" in err
+
+
+def test_a_deleted_branch_names_file_and_line(work):
+    lines = _model_lines(work)
+    # the clause of an "other" branch (nth1(J, P, V1), \+ memberchk(V1, [a, ...])) and
+    # the clause of its sibling branch a, deleted
+    k = next(i for i, x in enumerate(lines) if "\\+ memberchk" in x)
+    j = lines[k - 1].strip().split("(")[1].split(",")[0]
+    first = lines[k][lines[k].index("[") + 1:].split(",")[0].split("]")[0]
+    cell = lines[k - 2].split("(")[1].split(",")[0]
+    victims = {n for i in _clause_starts(lines, cell) if i < k
+               and lines[i + 1].strip().startswith(f"nth1({j}, P, {first})")
+               for n in range(i, i + len(_clause(lines, i)))}
+    assert victims
+    (work / "del.pl").write_text("\n".join(x for n, x in enumerate(lines) if n not in victims))
+    err = one_error_line(*lead1("predict", "del.pl", "T.jsonl")[:2])
+    assert "del.pl:" in err and "damaged model file" in err and "inconsistent paths" in err
+
+
+def test_a_changed_label_below_the_root_names_file_and_line(work):
+    lines = _model_lines(work)
+    k = next(i for i, x in enumerate(lines) if "\\+ memberchk" in x)
+    lst = lines[k][lines[k].index("["):lines[k].index("]") + 1]
+    labels = lst.strip("[]").split(", ")
+    lines[k] = lines[k].replace(lst, "[" + ", ".join(labels[:-1]) + "]")
+    (work / "mis.pl").write_text("\n".join(lines))
+    err = one_error_line(*lead1("rules", "show", "mis.pl")[:2])
+    assert "mis.pl:" in err and "the other branch excludes" in err
+    assert "format/3" not in err
+
+
+# --- 10. a model's vocabulary, its experience file, invalid UTF-8 -----------------------
+
+def test_an_undeclared_label_in_a_model_file_is_refused(work):
+    lines = _model_lines(work)
+    i = next(i for i, x in enumerate(lines) if x.startswith("next(") and "P, L)" not in x
+             and x.rstrip().endswith(") :-"))
+    label = lines[i].rsplit(", ", 1)[1].split(")")[0]
+    lines[i] = lines[i].replace(f", {label})", ", unicorn)")
+    (work / "u.pl").write_text("\n".join(lines))
+    one_error_line(*lead1("rules", "show", "u.pl")[:2],
+                   match=f"u.pl:{i + 1}: damaged model file: unknown label unicorn")
+
+
+def test_an_experience_file_that_disagrees_with_its_model_is_named(work):
+    exp = work / "M.experience.jsonl"
+    rows = [json.loads(x) for x in exp.read_text().splitlines()]
+    rows[2]["next"][3] = "unicorn"
+    exp.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    before = snapshot(work)
+    one_error_line(*lead1("run", "8", "--epochs", "1", "--model-in", "M.pl",
+                          "--out", "r.jsonl")[:2],
+                   match="M.experience.jsonl:3: field 'next': cell 3 (0-based): 'unicorn' "
+                         "is not a label of the model")
+    assert snapshot(work) == before
+
+
+def test_a_model_file_with_invalid_utf8_fails_in_one_line(work):
+    (work / "bad.pl").write_bytes((work / "M.pl").read_bytes() + b"% caf\xe9\n")
+    line = (work / "M.pl").read_text().count("\n") + 1
+    proc = lead1_process("rules", "show", "bad.pl", cwd=work)
+    one_error_line(proc.returncode, proc.stderr,
+                   match=f"bad.pl:{line}: damaged model file: not UTF-8")
+    assert "Warning" not in proc.stderr
