@@ -491,7 +491,7 @@ def plot(results, out_dir):
     parsed = parse_results(results)
     if parsed.cut:
         click.echo(f"{results}: ignored a cut last line", err=True)
-    for f in report.write_report(parsed.rows, out_dir):
+    for f in report.write_report(parsed.rows, out_dir, inputs={"RESULTS": results}):
         click.echo(f"wrote {f}")
 
 

@@ -15,11 +15,10 @@ from __future__ import annotations
 import json
 import os
 import re
-import tempfile
 from pathlib import Path
 from typing import Iterable
 
-from lead1.errors import InputError
+from lead1.errors import InputError, OutputError
 from lead1.results import LAST_EPOCHS, SOLVED_RATIO, summarize
 
 #: sliding window of the curves (paper Fig. 8)
@@ -197,44 +196,35 @@ def _dedupe_optimal(rows: list[dict]) -> list[dict]:
     return list(seen.values())
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _save_figure(fig, path: Path) -> None:
+    """``fig`` as a PNG at ``path``, whole or not at all (:mod:`lead1.outputs`)."""
+    from lead1.outputs import write_whole
 
-
-def _save_atomic(fig, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format="png", dpi=110)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0600 would outlive the rename
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with write_whole(path, "figure", binary=True) as fh:
+        fig.savefig(fh, format="png", dpi=110)
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``text`` to ``path`` whole or not at all (:func:`lead1.outputs.write_text`)."""
+    from lead1.outputs import write_text
+
+    write_text(path, text)
 
 
 def plot_file_name(task: str) -> str:
     """``task-08.png`` for ``task08``; ``task-NAME.png`` for a task outside the ten."""
     n = task_number(task)
     return f"task-{n:02d}.png" if n is not None else f"task-{task}.png"
+
+
+def _plot_path(out: Path, task: str) -> Path:
+    """``out / plot_file_name(task)``, refused if the task's name would leave ``out``."""
+    from lead1.outputs import inside
+
+    try:
+        return inside(out, plot_file_name(task))
+    except InputError as e:
+        raise InputError(f"results of task {task!r}: {e}") from None
 
 
 def plot_figures(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]:
@@ -248,6 +238,9 @@ def plot_figures(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]
     for r in rows:
         by_task.setdefault(r["task"], []).append(r)
     tasks = _task_order(by_task)
+    for t in tasks:   # every name from the rows checked before anything is drawn
+        _plot_path(out, t)
+    out.mkdir(parents=True, exist_ok=True)
     written = []
     for t in tasks:
         fig = Figure(figsize=(5, 3.4))
@@ -255,7 +248,7 @@ def plot_figures(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]
         _draw_panel(ax, t, by_task[t])
         ax.legend(fontsize=7, frameon=False)
         fig.tight_layout()
-        _save_atomic(fig, out / plot_file_name(t))
+        _save_figure(fig, out / plot_file_name(t))
         written.append(out / plot_file_name(t))
     fig = Figure(figsize=(20, 7.5))
     axes = fig.subplots(2, 5).ravel()
@@ -277,17 +270,33 @@ def plot_figures(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]
                loc="lower center", ncol=len(keys), frameon=False)
     fig.suptitle("Figure 8: actions per epoch (sliding window of 20, mean over trials)")
     fig.tight_layout(rect=(0, 0.05, 1, 0.96))
-    _save_atomic(fig, out / "fig8.png")
+    _save_figure(fig, out / "fig8.png")
     written.append(out / "fig8.png")
     return written
 
 
-def write_report(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]:
-    """DIR/table.md and the figures, from ``rows``. Returns the files written."""
+def write_report(rows: Iterable[dict], out_dir: str | os.PathLike,
+                 inputs: dict | None = None) -> list[Path]:
+    """DIR/table.md and the figures, from ``rows``. Returns the files written.
+
+    A file name built from a row (a task's plot) must stay in DIR, and no file written
+    may be one of ``inputs`` (name -> path, e.g. the results file read), both checked
+    before anything is written."""
+    from lead1.outputs import check_paths, check_writable
+
     rows = list(rows)
     if not rows:
         raise InputError("no results rows to report on")
     out = Path(out_dir)
+    paths = [out / "table.md", out / "fig8.png"]
+    paths += [_plot_path(out, t) for t in sorted({r["task"] for r in rows})]
+    check_paths(inputs or {}, {f"the output {p.name} of --out": p for p in paths})
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise OutputError(f"{out}: cannot make the output directory: {e.strerror}") from None
+    for p in paths:
+        check_writable(p, p.name)
     write_text_atomic(out / "table.md", verdict_table(rows))
     return [out / "table.md", *plot_figures(rows, out)]
 

@@ -309,3 +309,51 @@ def test_a_model_file_with_invalid_utf8_fails_in_one_line(work):
     one_error_line(proc.returncode, proc.stderr,
                    match=f"bad.pl:{line}: damaged model file: not UTF-8")
     assert "Warning" not in proc.stderr
+
+
+# --- 8. parameters: integers, infinities, contradictions --------------------------------
+
+@pytest.mark.parametrize("args,match", [
+    (["--param", "max_depth=2.9"], "'max_depth' must be an integer"),
+    (["--param", "plan_depth=True"], "'plan_depth' must be an integer"),
+    (["--param", "node_cap=1e30"], "'node_cap' must be an integer"),
+    (["--param", "node_budget=1e30"], "'node_budget' must be an integer"),
+    (["--param", "time_limit=inf"], "'time_limit' must be a finite number"),
+    (["--param", "time_limit=nan"], "'time_limit' must be a finite number"),
+    (["--param", "learn_budget=-1"], "'learn_budget'"),
+    (["--search", "shallowest", "--param", "search=paper"], "contradict"),
+    (["--agent", "adp", "--param", "n_e=1.5"], "'n_e' must be an integer"),
+])
+def test_bad_parameters_are_one_line_and_leave_the_outputs(work, args, match):
+    (work / "t.jsonl").write_text("earlier trace\n")
+    (work / "r.jsonl").write_text("earlier results\n")
+    before = snapshot(work)
+    out = ["--out", "r.jsonl"] + ([] if "adp" in args else ["--trace", "t.jsonl"])
+    one_error_line(*lead1("run", "8", "--epochs", "1", *args, *out)[:2], match=match)
+    assert snapshot(work) == before
+
+
+# --- 9. paths built from file content stay in the output directory ----------------------
+
+def test_plot_never_writes_outside_its_directory(work):
+    row = {"task": "/../../escaped", "agent": "lead1", "trial": 0, "seed": 0, "epoch": 0,
+        "actions": 3, "optimal": 2, "reached": True}
+    (work / "r.jsonl").write_text(json.dumps(row) + "\n")
+    (work / "a" / "b").mkdir(parents=True)
+    before = snapshot(work)
+    one_error_line(*lead1("plot", "r.jsonl", "--out", "a/b")[:2],
+                   match="results of task '/../../escaped': 'task-/../../escaped.png' "
+                         "cannot name a file in a/b")
+    assert snapshot(work) == before
+    assert sorted(p.name for p in work.rglob("*")) == sorted(
+        ["a", "b"] + [p.name for p in work.iterdir() if p.is_file()])
+
+
+def test_plot_never_overwrites_its_results_file(work):
+    row = {"task": "task08", "agent": "lead1", "trial": 0, "seed": 0, "epoch": 0,
+           "actions": 3, "optimal": 2, "reached": True}
+    (work / "table.md").write_text(json.dumps(row) + "\n")
+    before = snapshot(work)
+    one_error_line(*lead1("plot", "table.md", "--out", ".")[:2],
+                   match="the output table.md of --out table.md is also the input RESULTS")
+    assert snapshot(work) == before
