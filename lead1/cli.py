@@ -297,7 +297,8 @@ def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params,
     err = Console(stderr=True)
     bar = Progress(TextColumn(f"[bold]{agent_name}[/] on {t.name}"), BarColumn(),
                    MofNCompleteColumn(), TextColumn("epochs"), TimeElapsedColumn(),
-                   TimeRemainingColumn(), console=err, transient=not err.is_terminal)
+                   TimeRemainingColumn(), console=err, transient=not err.is_terminal,
+                   disable=not err.is_terminal)   # else a blank line before an error
     ids = []
 
     def on_start(total):  # once the first agent is built: bad parameters show no bar

@@ -40,6 +40,13 @@ def read_text(path, what: str) -> str:
         raise InputError(f"{path}: cannot read {what} file ({e})") from None
 
 
+def json_reason(e) -> str:
+    """A json.JSONDecodeError as ``what at column N`` (its message may end in "at":
+    "Unterminated string starting at")."""
+    msg = e.msg[:-3] if e.msg.endswith(" at") else e.msg
+    return f"{msg} at column {e.colno}"
+
+
 def where(path, line=None, field=None) -> str:
     """``file:line`` or ``file: field 'x'`` prefix for an error message."""
     s = str(path)

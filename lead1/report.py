@@ -108,7 +108,7 @@ def verdict_table(rows: Iterable[dict]) -> str:
             paper = _verdict(p)
             match = "-" if x.solved is None else "yes" if p == x.solved else "**no**"
         out.append(f"| {_task_cell(t)} | {AGENT_LABELS[a]} | {x.trials} | "
-                   f"{x.actions_mean:.2f} ± {x.actions_spread:.2f} | {_num(x.optimal_mean)} | "
+                   f"{_mean_spread(x)} | {_num(x.optimal_mean)} | "
                    f"{_num(x.ratio)} | {_verdict(x.solved)} | {paper} | {match} |")
     pairs = [t for t in tasks if (t, "lead1") in s or (t, SHALLOWEST) in s]
     if any((t, SHALLOWEST) in s for t in pairs):
@@ -121,7 +121,7 @@ def verdict_table(rows: Iterable[dict]) -> str:
             for a in ("lead1", SHALLOWEST):
                 x = s.get((t, a))
                 cells += (["-", "-", "-"] if x is None else
-                          [f"{x.actions_mean:.2f} ± {x.actions_spread:.2f}", _num(x.ratio),
+                          [_mean_spread(x), _num(x.ratio),
                            _verdict(x.solved)])
             out.append(f"| {_task_cell(t)} | " + " | ".join(cells) + " |")
     others = sorted({a for _, a in s} - set(MAIN_AGENTS) - {SHALLOWEST})
@@ -209,6 +209,14 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> None:
     from lead1.outputs import write_text
 
     write_text(path, text)
+
+
+def _mean_spread(x) -> str:
+    """``mean ± spread`` of a summary's actions; the mean alone for a single trial (a
+    sample standard deviation needs two)."""
+    if x.trials < 2:
+        return f"{x.actions_mean:.2f}"
+    return f"{x.actions_mean:.2f} ± {x.actions_spread:.2f}"
 
 
 def plot_file_name(task: str) -> str:

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
-from lead1.errors import InputError, OutputError, where
+from lead1.errors import InputError, OutputError, json_reason, where
 
 #: The fields of every results row, in file order.
 FIELDS: tuple[str, ...] = (
@@ -162,7 +162,7 @@ def _parse_line(raw: bytes, path, n: int) -> dict:
     try:
         obj = json.loads(text)
     except json.JSONDecodeError as e:
-        raise InputError(f"{where(path, n)}: not a JSON line ({e.msg})") from None
+        raise InputError(f"{where(path, n)}: not a JSON line ({json_reason(e)})") from None
     return check_row(obj, path, n)
 
 

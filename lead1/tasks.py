@@ -180,6 +180,9 @@ _AT_LINE = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
 
 def parse_task(text: str, path="<task>") -> Task:
     """Parse and validate the text of a task file; ``path`` names it in messages."""
+    if text.startswith("\ufeff"):
+        raise InputError(f"{where(path, 1)}: the file starts with a byte-order mark (BOM): "
+                         f"a TOML file is UTF-8 without one; save it without the BOM")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:

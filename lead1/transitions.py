@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from lead1.errors import InputError, read_text, where
+from lead1.errors import InputError, json_reason, read_text, where
 from lead1.vocabulary import PAPER_ACTIONS, PAPER_LABELS, Vocabulary
 
 
@@ -89,7 +89,7 @@ def parse_line(raw: str, path, no: int, require_next: bool = True) -> Transition
     try:
         obj = json.loads(raw)
     except json.JSONDecodeError as e:
-        raise InputError(f"{where(path, no)}: malformed JSON ({e.msg} at column {e.colno})") from None
+        raise InputError(f"{where(path, no)}: malformed JSON ({json_reason(e)})") from None
     if not isinstance(obj, dict):
         raise InputError(f"{where(path, no)}: expected a JSON object, got {type(obj).__name__}")
     keys = ("shape", "percept", "action") + (("next",) if require_next else ())

@@ -357,3 +357,28 @@ def test_plot_never_overwrites_its_results_file(work):
     one_error_line(*lead1("plot", "table.md", "--out", ".")[:2],
                    match="the output table.md of --out table.md is also the input RESULTS")
     assert snapshot(work) == before
+
+
+# --- cosmetics ----------------------------------------------------------------------------
+
+def test_a_run_error_is_one_line_without_a_blank_line_before_it(work):
+    (work / "damaged.pl").write_text("shape(5, 5).\nnext(1, foo).\n")
+    proc = lead1_process("run", "8", "--epochs", "1", "--model-in", "damaged.pl", cwd=work)
+    assert proc.returncode == 1
+    assert proc.stderr.startswith("lead1: error: damaged.pl:2: damaged model file")
+    assert proc.stderr.count("\n") == 1
+
+
+def test_a_task_file_with_a_byte_order_mark_says_so(work):
+    (work / "bom.toml").write_bytes(b"\xef\xbb\xbf" + (Path(__file__).parent.parent / "tasks"
+                                                      / "task01.toml").read_bytes())
+    one_error_line(*lead1("show", "bom.toml")[:2],
+                   match="bom.toml:1: the file starts with a byte-order mark (BOM)")
+
+
+def test_a_cut_json_line_says_where_in_plain_words(work):
+    (work / "j.jsonl").write_text('{"shape": [1, 1], "percept": ["abc\n')
+    err = one_error_line(*lead1("learn", "j.jsonl", "--out", "j.pl")[:2],
+                         match="j.jsonl:1: malformed JSON (Unterminated string starting at "
+                               "column 31)")
+    assert "at at" not in err

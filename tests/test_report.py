@@ -86,7 +86,7 @@ def test_bad_line_names_file_and_line(tmp_path):
     p.write_text(json.dumps(good) + "\nnot json\n" + json.dumps(good) + "\n")
     r = CliRunner().invoke(main, ["plot", str(p), "--out", str(tmp_path / "o")])
     assert r.exit_code == 1
-    assert r.output == f"lead1: error: {p}:2: not a JSON line (Expecting value)\n"
+    assert r.output == f"lead1: error: {p}:2: not a JSON line (Expecting value at column 1)\n"
     bad = dict(good)
     del bad["optimal"]
     p.write_text(json.dumps(good) + "\n" + json.dumps(bad) + "\n")
@@ -100,7 +100,7 @@ def test_rows_without_optimal_lengths_get_no_verdict(tmp_path):
              for e in range(3)]
     table = report.verdict_table(rows)
     assert table.splitlines()[0].startswith("1 of 1 verdicts match the paper")
-    assert "| 2 | ADP | 1 | 5.00 ± 0.00 | - | - | no verdict | solved | - |" in table
+    assert "| 2 | ADP | 1 | 5.00 | - | - | no verdict | solved | - |" in table
     assert "task02 adp 67%" in table
     files = report.write_report(rows, tmp_path)     # the curves draw without an optimal line
     assert (tmp_path / "task-02.png").exists() and tmp_path / "fig8.png" in files
