@@ -440,6 +440,22 @@ def _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_ou
         click.echo(f"wrote the learned model to {model_out}")
 
 
+def _executor_options(f):
+    """``--executor local|ray``, ``--address``, ``--retries``: where the trials run
+    (lead1.executors)."""
+    f = click.option("--retries", type=click.IntRange(min=0), default=None,
+                     help="With --executor ray: how many times Ray reruns a trial whose "
+                          "worker died [default: 3].")(f)
+    f = click.option("--address", default=None, metavar="ADDR",
+                     help="With --executor ray: the cluster, 'auto' (the one `ray start` "
+                          "runs here), HOST:PORT or ray://HOST:10001 [default: a Ray "
+                          "instance started for this run, or RAY_ADDRESS].")(f)
+    return click.option("--executor", type=click.Choice(["local", "ray"]), default="local",
+                        show_default=True,
+                        help="local: worker processes on this machine (--jobs); ray: each "
+                             "trial a Ray task (see docs/cluster.md).")(f)
+
+
 @main.command()
 @click.option("--trials", type=click.IntRange(min=1), default=5, show_default=True,
               help="Trials (seeds) per task and agent.")
@@ -457,7 +473,9 @@ def _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_ou
               help="Epochs per trial instead of each task's own (for quick runs).")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="Trial k of every task uses seed SEED+k.")
-def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
+@_executor_options
+def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed, executor, address,
+              retries):
     """Every task x agent x trial: DIR/results.jsonl, DIR/table.md, DIR/*.png (Figure 8).
 
     Running it again on the same DIR resumes: finished trials are kept and skipped.
@@ -472,8 +490,11 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
 
     from lead1 import reproduce as rep
 
+    from lead1.executors import make_executor
+
     agent_list, task_list = rep.parse_agents(agents), rep.parse_tasks(tasks_)
     n_jobs = jobs or rep.default_jobs()
+    runner = make_executor(executor, n_jobs, address, retries)
     t0 = time.monotonic()
     # started at the first report, once the run is planned: a bad option leaves no bar
     class EpochsLeft(TimeRemainingColumn):
@@ -490,7 +511,7 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     def on_progress(state):
         if not ids:
             bar.start()
-            ids["t"] = bar.add_task(f"trials ({n_jobs} jobs)", total=state.trials_total,
+            ids["t"] = bar.add_task(f"trials ({runner.describe()})", total=state.trials_total,
                                     left="")
             ids["e"] = bar.add_task("epochs", total=state.epochs_total, left="left")
         bar.update(ids["t"], completed=state.trials_done)
@@ -499,7 +520,7 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     try:
         outcome = rep.reproduce(out_dir, trials=trials, jobs=n_jobs, tasks=task_list,
                                 agents=agent_list, epochs=epochs, seed=seed,
-                                on_progress=on_progress)
+                                on_progress=on_progress, executor=runner)
     finally:
         if ids:
             bar.stop()

@@ -22,16 +22,15 @@ Nothing here prints: the caller passes ``on_progress`` to show progress.
 from __future__ import annotations
 
 import json
-import multiprocessing
 import os
-import signal
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from queue import Empty
 from typing import Callable
 
 from lead1.errors import InputError, Lead1Error
+from lead1.executors import TICK, LocalExecutor
+from lead1.outputs import dir_lock
 from lead1.report import (SHALLOWEST, parse_results, read_results, read_timings,
                           timing_table, write_report, write_text_atomic)
 
@@ -251,54 +250,6 @@ def run_job(job: Job, progress: Callable[[int], None] | None = None) -> list[dic
     return rows
 
 
-_EPOCHS_QUEUE = None  # in a worker: where finished epochs are reported to the parent
-TICK = 0.2            # seconds between epoch reports (worker) and progress calls (parent)
-
-
-def _worker_init(epochs_queue) -> None:
-    """Workers leave Ctrl-C to the parent, and die with it (Linux) if it is killed."""
-    global _EPOCHS_QUEUE
-    _EPOCHS_QUEUE = epochs_queue
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):  # pragma: no cover - not Linux
-        pass
-
-
-def _worker(job: Job):
-    """Runs in a worker: (job, rows, None, seconds) or (job, None, (error class, message,
-    trace, is a Lead1Error), seconds). Finished epochs go to the parent as (job key,
-    count), batched."""
-    pending, last = 0, time.monotonic()
-
-    def progress(n):
-        nonlocal pending, last
-        pending += n
-        now = time.monotonic()
-        if now - last >= TICK and _EPOCHS_QUEUE is not None:
-            _EPOCHS_QUEUE.put((job.key, pending))
-            pending, last = 0, now
-
-    t0 = time.perf_counter()
-    try:
-        return job, run_job(job, progress), None, time.perf_counter() - t0
-    except Exception as e:  # noqa: BLE001 - carried to the parent, re-raised there
-        import traceback
-
-        return job, None, (type(e).__name__, str(e), traceback.format_exc(),
-                           isinstance(e, Lead1Error)), time.perf_counter() - t0
-
-
-def _raise_failed(job: Job, err) -> None:
-    name, msg, trace, is_lead1 = err
-    if is_lead1:
-        raise Lead1Error(f"{job.describe()}: {msg}")
-    raise RuntimeError(f"{job.describe()} failed in its worker process:\n{trace}")
-
-
 def default_jobs() -> int:
     try:
         return max(1, len(os.sched_getaffinity(0)))
@@ -322,13 +273,16 @@ ProgressFn = Callable[[RunState], None]
 
 def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_TASKS,
               agents=DEFAULT_AGENTS, epochs: int | None = None, seed: int = 0,
-              on_progress: ProgressFn | None = None, report: bool = True) -> Outcome:
+              on_progress: ProgressFn | None = None, report: bool = True,
+              executor=None) -> Outcome:
     """Run (or finish) every task x agent x trial into ``out_dir``; then the report.
 
     ``on_progress(state)`` (a :class:`RunState`) is called once before any trial runs
     (counting the trials already finished as done), after every finished trial, and every
-    :data:`TICK` seconds or so while epochs finish. ``jobs`` worker processes run trials in
-    parallel; with ``jobs=1`` they run in this process, one after another. Writes
+    :data:`TICK` seconds or so while epochs finish. ``executor`` (a
+    :mod:`lead1.executors` executor) runs the trials; by default ``jobs`` worker processes
+    run them in parallel, and with ``jobs=1`` they run in this process, one after another.
+    Writes
     ``out_dir/results.jsonl`` and, when ``report``, ``table.md``, ``task-NN.png`` and
     ``fig8.png`` from all the rows of the results file.
     """
@@ -338,12 +292,18 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
     jobs = default_jobs() if jobs is None else jobs
     if jobs < 1:
         raise InputError(f"--jobs must be at least 1, not {jobs}")
+    executor = LocalExecutor(jobs) if executor is None else executor
     agents = list(agents)
     for a in agents:
         if a not in RUNS:
             raise InputError(f"unknown agent '{a}': choose from {', '.join(RUNS)}")
     planned = plan_jobs([str(t) for t in tasks], agents, trials, seed, epochs)
-    out.mkdir(parents=True, exist_ok=True)
+    with dir_lock(out, "lead1 reproduce"):
+        return _reproduce_locked(out, planned, executor, on_progress, report)
+
+
+def _reproduce_locked(out: Path, planned: list[Job], executor, on_progress, report) -> Outcome:
+    """:func:`reproduce` once it holds ``out``'s lock."""
     results = out / RESULTS
     finished, dropped, cut = _scan(results, {j.key: j.epochs for j in planned})
     todo = [j for j in planned if j.key not in finished]
@@ -369,7 +329,7 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
     report_state(force=True)
     writer, timer = _Appender(results), _Appender(out / TIMINGS)
     try:
-        for job, rows, seconds in _run_all(todo, jobs, on_epochs):
+        for job, rows, seconds in executor.run(todo, on_epochs):
             writer.add(rows)
             timer.add_timing(job, seconds)
             finished.add(job.key)
@@ -387,50 +347,3 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
         write_text_atomic(out / "timings.md", timing_table(read_timings(out / TIMINGS), rows))
         outcome.files.append(out / "timings.md")
     return outcome
-
-
-def _run_all(todo: list[Job], jobs: int, on_epochs: Callable[[tuple, int], None]):
-    """Yield (job, rows, seconds) as trials finish, calling ``on_epochs(job key, n)`` as epochs
-    finish: in this process for ``jobs == 1``, else in a pool of spawned workers,
-    terminated on Ctrl-C or on the first failure."""
-    if not todo:
-        return
-    if jobs == 1:
-        for job in todo:
-            t0 = time.perf_counter()
-            rows = run_job(job, lambda n, key=job.key: on_epochs(key, n))
-            yield job, rows, time.perf_counter() - t0
-        return
-    ctx = multiprocessing.get_context("spawn")
-    queue = ctx.Queue()
-    pool = ctx.Pool(min(jobs, len(todo)), initializer=_worker_init, initargs=(queue,))
-
-    def drain():
-        while True:
-            try:
-                key, n = queue.get_nowait()
-            except Empty:
-                return
-            on_epochs(key, n)
-
-    try:
-        results = pool.imap_unordered(_worker, todo, chunksize=1)
-        while True:
-            try:
-                job, rows, err, seconds = results.next(timeout=TICK)
-            except multiprocessing.TimeoutError:
-                drain()
-                continue
-            except StopIteration:
-                break
-            drain()
-            if err is not None:
-                _raise_failed(job, err)
-            yield job, rows, seconds
-        pool.close()
-    except BaseException:
-        pool.terminate()
-        raise
-    finally:
-        pool.join()
-        queue.close()
