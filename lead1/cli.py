@@ -537,6 +537,59 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed, executor, add
         click.echo(f"wrote {f}")
 
 
+@main.command("sweep")
+@click.argument("spec", metavar="SPEC.toml", type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
+              help="Directory for results.jsonl, summary.md and sweep.png; rerun to resume.")
+@click.option("--jobs", type=click.IntRange(min=1), default=None,
+              help="With --executor local: parallel worker processes [default: the CPUs "
+                   "available].")
+@_executor_options
+def sweep_cmd(spec, out_dir, jobs, executor, address, retries):
+    """Every task x agent setting x trial of the sweep file SPEC.toml (a grid of agent
+    parameters, docs/cluster.md): DIR/results.jsonl (the parameters in every row),
+    DIR/summary.md (one row per setting) and DIR/sweep.png (ratio against each swept
+    parameter). Running it again on the same DIR resumes."""
+    import time
+
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, \
+        TimeElapsedColumn
+
+    from lead1 import sweep
+    from lead1.executors import make_executor
+    from lead1.reproduce import default_jobs
+
+    runner = make_executor(executor, jobs or default_jobs(), address, retries)
+    t0 = time.monotonic()
+    bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   TimeElapsedColumn(), console=Console(stderr=True))
+    ids = {}
+
+    def on_progress(state):
+        if not ids:
+            bar.start()
+            ids["t"] = bar.add_task(f"trials ({runner.describe()})", total=state.trials_total)
+            ids["e"] = bar.add_task("epochs", total=state.epochs_total)
+        bar.update(ids["t"], completed=state.trials_done)
+        bar.update(ids["e"], completed=state.epochs_done)
+
+    try:
+        outcome = sweep.run_sweep(spec, out_dir, runner, on_progress)
+    finally:
+        if ids:
+            bar.stop()
+    if outcome.cut_line:
+        click.echo("resumed: removed a cut last line from results.jsonl", err=True)
+    if outcome.dropped_rows:
+        click.echo(f"resumed: removed {outcome.dropped_rows} rows of unfinished trials",
+                   err=True)
+    click.echo(f"{outcome.ran} trials run, {outcome.skipped} already finished, of "
+               f"{outcome.total}; {time.monotonic() - t0:.1f} s")
+    for f in outcome.files:
+        click.echo(f"wrote {f}")
+
+
 @main.command()
 @click.argument("results", type=click.Path(dir_okay=False))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,

@@ -1,0 +1,551 @@
+"""``lead1 sweep SPEC.toml``: a grid of agent parameters over tasks and seeds, resumable.
+
+A sweep file (TOML)::
+
+    tasks = [1, 8]          # numbers, names, or task files (relative to the sweep file)
+    trials = 3              # trials per setting; trial k uses seed SEED+k (default 1)
+    seed = 0                # default 0
+    epochs = 40             # optional: epochs per trial instead of each task's own
+
+    [agents.lead1]          # an agent (lead1, adp, qlearning) and its grid:
+    p_rnd = [0.0, 0.05, 0.2]    # a list is swept,
+    max_depth = [2, 3]
+    search = "paper"            # a single value is fixed
+
+    [agents.adp]
+    epsilon = [0.05, 0.1]
+
+    [agents.qlearning]      # an empty table: the agent with its defaults
+
+The parameters are the fields of the agents' parameter dataclasses
+(:class:`lead1.agents.lead1.Lead1Config`, :class:`~lead1.agents.adp.ADPParams`,
+:class:`~lead1.agents.qlearning.QLearningParams`). A *setting* is one agent with one value
+of each of its parameters; every task x setting x trial is one trial, run by an executor
+(:mod:`lead1.executors`: this machine's pool or a Ray cluster). Tasks only: a sweep over
+Gymnasium environment ids is not supported yet.
+
+``DIR`` receives:
+
+- ``results.jsonl``: one row per epoch, as ``lead1 reproduce`` writes them plus the
+  setting's parameters: ``{"task", "agent", "trial", "seed", "epoch", "actions",
+  "optimal", "reached", "params": {"max_depth": 2, "p_rnd": 0.0, ...}}`` (the parameters
+  given in the sweep file, by name, with the agent's types: ``p_rnd = 0`` is ``0.0``).
+  Appended a whole trial at a time by this process only, as ``lead1 reproduce`` does: a
+  kill loses the trials in flight, and running the same command again runs only the
+  trials not finished (a trial is ``(task, agent, params, trial, seed)``).
+- ``timings.jsonl``: the wall seconds of every trial run.
+- ``summary.md``: one row per task and setting: the last 50 epochs of its trials pooled
+  as the verdict pools them (``docs/reconstruction.md#tasks-and-verdicts``): mean actions
+  and mean optimal per epoch, their ratio, solved or not, the mean of the trials' own
+  ratios, and the trials' seconds.
+- ``sweep.png``: the pooled ratio against each swept parameter (one panel each, one line
+  per task and agent, pooled over the other parameters' values), when one is swept.
+
+A bad sweep file is one error line naming the file and the field.
+"""
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+import math
+import os
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from lead1.errors import InputError, where
+from lead1.reproduce import Job, RunState
+
+RESULTS = "results.jsonl"
+TIMINGS = "timings.jsonl"
+SUMMARY = "summary.md"
+PLOT = "sweep.png"
+AGENTS = ("lead1", "adp", "qlearning")
+_FIELDS = ("task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
+_TOP = ("tasks", "trials", "seed", "epochs", "agents")
+
+
+# --- the sweep file -------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Setting:
+    """One agent and one value of each parameter the sweep file names."""
+
+    agent: str
+    params: tuple           # sorted (name, value) pairs
+
+    def text(self) -> str:
+        return ", ".join(f"{k}={_fmt(v)}" for k, v in self.params) or "defaults"
+
+
+@dataclass
+class Sweep:
+    path: Path
+    tasks: list[tuple[str, object]]         # (spec as the jobs carry it, Task)
+    trials: int
+    seed: int
+    epochs: int | None
+    settings: list[Setting]
+    swept: dict[str, list]                  # parameter -> its values, where > 1 value
+
+
+def _fmt(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return f"{v:g}"
+    return str(v)
+
+
+def _type(v) -> str:
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+            list: "an array", dict: "a table"}.get(type(v), type(v).__name__)
+
+
+def _params_class(agent: str):
+    if agent == "lead1":
+        from lead1.agents.lead1 import Lead1Config
+        return Lead1Config
+    if agent == "adp":
+        from lead1.agents.adp import ADPParams
+        return ADPParams
+    from lead1.agents.qlearning import QLearningParams
+    return QLearningParams
+
+
+def _typed(agent: str, params: dict) -> dict:
+    """``params`` as the agent reads them (its types), or the agent's InputError."""
+    cls = _params_class(agent)
+    if agent == "lead1":
+        made = cls.from_params(params)
+    else:
+        from lead1.agents.qlearning import make_params
+
+        made = make_params(cls, params, agent)
+    return {k: getattr(made, k) for k in params}
+
+
+class _Checker:
+    def __init__(self, path: Path):
+        self.path = path
+
+    def fail(self, field: str, msg: str):
+        raise InputError(f"{where(self.path, field=field)}: {msg}")
+
+    def count(self, data, key, minimum, default):
+        v = data.get(key, default)
+        if v is None:
+            return None
+        if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
+            self.fail(key, f"must be an integer >= {minimum}, not {_type(v)} {v!r}")
+        return v
+
+    def tasks(self, data) -> list[tuple[str, object]]:
+        from lead1.tasks import load_task
+
+        v = data.get("tasks")
+        if v is None:
+            self.fail("tasks", "missing (a list of tasks: numbers, names or task files)")
+        if not isinstance(v, list) or not v:
+            self.fail("tasks", f"must be a non-empty array of tasks, not {_type(v)} {v!r}")
+        out, names = [], {}
+        for i, t in enumerate(v):
+            f = f"tasks[{i}]"
+            if isinstance(t, bool) or not isinstance(t, (int, str)):
+                self.fail(f, f"must be a task number, name or file, not {_type(t)} {t!r}")
+            spec = str(t)
+            if isinstance(t, str) and (t.endswith(".toml") or "/" in t):
+                spec = str((self.path.parent / t).resolve())
+            try:
+                task = load_task(int(spec) if spec.isdigit() else spec)
+            except InputError as e:
+                self.fail(f, str(e))
+            if task.name in names:
+                self.fail(f, f"{t!r} is {task.name}, already tasks[{names[task.name]}]")
+            names[task.name] = i
+            out.append((spec, task))
+        return out
+
+    def agents(self, data) -> tuple[list[Setting], dict[str, list]]:
+        v = data.get("agents")
+        if v is None:
+            self.fail("agents", "missing (a table [agents.NAME] per agent, NAME one of "
+                                f"{', '.join(AGENTS)})")
+        if not isinstance(v, dict) or not v:
+            self.fail("agents", f"must be tables [agents.NAME], NAME one of {', '.join(AGENTS)}")
+        settings, swept = [], {}
+        for agent, grid in v.items():
+            if agent not in AGENTS:
+                self.fail(f"agents.{agent}", f"unknown agent (expected one of: "
+                                             f"{', '.join(AGENTS)})")
+            if not isinstance(grid, dict):
+                self.fail(f"agents.{agent}", f"must be a table of parameters, not {_type(grid)}")
+            names = [f.name for f in dataclasses.fields(_params_class(agent))]
+            axes = []
+            for key in sorted(grid):
+                f = f"agents.{agent}.{key}"
+                if key not in names:
+                    self.fail(f, f"unknown parameter of {agent} (parameters: {', '.join(names)})")
+                raw = grid[key]
+                values = raw if isinstance(raw, list) else [raw]
+                if isinstance(raw, list) and not raw:
+                    self.fail(f, "an empty array: give one value, or several to sweep")
+                typed = []
+                for i, x in enumerate(values):
+                    fx = f"{f}[{i}]" if isinstance(raw, list) else f
+                    if isinstance(x, (list, dict)):
+                        self.fail(fx, f"must be a value, not {_type(x)}")
+                    try:
+                        t = _typed(agent, {key: x})[key]
+                    except InputError as e:
+                        self.fail(fx, str(e))
+                    if t in typed:
+                        self.fail(fx, f"{x!r} is listed twice")
+                    typed.append(t)
+                axes.append([(key, t) for t in typed])
+                if len(typed) > 1:
+                    seen = swept.setdefault(key, [])
+                    seen += [t for t in typed if t not in seen]
+            for combo in itertools.product(*axes):
+                try:
+                    _typed(agent, dict(combo))  # checks between parameters, if any
+                except InputError as e:
+                    self.fail(f"agents.{agent}", str(e))
+                settings.append(Setting(agent, tuple(combo)))
+        return settings, swept
+
+
+def load_sweep(path) -> Sweep:
+    """Read and check a sweep file; one InputError naming the file and field if bad."""
+    from lead1.errors import read_text
+
+    path = Path(path)
+    text = read_text(path, "sweep")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"{path}: bad TOML: {e}") from None
+    c = _Checker(path)
+    for k in data:
+        if k not in _TOP:
+            c.fail(k, f"unknown field (expected one of: {', '.join(_TOP)})")
+    tasks = c.tasks(data)
+    trials = c.count(data, "trials", 1, 1)
+    seed = c.count(data, "seed", 0, 0)
+    epochs = c.count(data, "epochs", 1, None)
+    settings, swept = c.agents(data)
+    return Sweep(path, tasks, trials, seed, epochs, settings, swept)
+
+
+# --- jobs and rows ----------------------------------------------------------------------
+
+def params_text(params) -> str:
+    """The canonical JSON of a setting's parameters (sorted by name): part of a trial's key."""
+    return json.dumps(dict(params), sort_keys=True)
+
+
+@dataclass(frozen=True)
+class SweepJob(Job):
+    """A trial of one setting: a :class:`~lead1.reproduce.Job` whose key names the
+    setting's parameters too."""
+
+    @property
+    def key(self) -> tuple:
+        return (self.task, self.agent, params_text(self.params), self.trial, self.seed)
+
+    def describe(self) -> str:
+        return (f"{self.task} {self.agent} ({Setting(self.agent, self.params).text()}) "
+                f"trial {self.trial} (seed {self.seed})")
+
+
+def plan(sweep: Sweep) -> list[SweepJob]:
+    """Every task x setting x trial, the costliest first (LEAD1, big worlds, many epochs)."""
+    from lead1.experiment import trial_seed
+
+    jobs, cost = [], {}
+    for spec, task in sweep.tasks:
+        n = sweep.epochs if sweep.epochs is not None else task.epochs
+        h, w = task.world.size
+        for s in sweep.settings:
+            for k in range(sweep.trials):
+                j = SweepJob(spec, task.name, s.agent, s.agent, s.params, k,
+                             trial_seed(sweep.seed, k), n, sweep.epochs)
+                jobs.append(j)
+                cost[j] = (100 if s.agent == "lead1" else 1) * n * h * w
+    jobs.sort(key=lambda j: (-cost[j], j.task, j.agent, params_text(j.params), j.trial))
+    return jobs
+
+
+def row_key(row: dict) -> tuple:
+    return (row["task"], row["agent"], params_text(row["params"].items()), row["trial"],
+            row["seed"])
+
+
+def _line(row: dict) -> str:
+    out = {k: row[k] for k in _FIELDS}
+    out["params"] = dict(sorted(row["params"].items()))
+    return json.dumps(out) + "\n"
+
+
+def _check_row(obj, path, n) -> dict:
+    if not isinstance(obj, dict):
+        raise InputError(f"{where(path, n)}: expected a JSON object, got {type(obj).__name__}")
+    for key in _FIELDS + ("params",):
+        if key not in obj:
+            raise InputError(f"{where(path, n, key)}: missing")
+    ok = {"task": isinstance(obj["task"], str), "agent": isinstance(obj["agent"], str),
+          "reached": isinstance(obj["reached"], bool), "params": isinstance(obj["params"], dict)}
+    for key in ("trial", "seed", "epoch", "actions", "optimal"):
+        ok[key] = isinstance(obj[key], int) and not isinstance(obj[key], bool) and obj[key] >= 0
+    for key, good in ok.items():
+        if not good:
+            raise InputError(f"{where(path, n, key)}: unexpected value {obj[key]!r}")
+    return {k: obj[k] for k in _FIELDS + ("params",)}
+
+
+def read_rows(path) -> tuple[list[dict], bool]:
+    """The rows of a sweep results file and whether its last line was cut (left out)."""
+    data = Path(path).read_bytes()
+    end = data.rfind(b"\n") + 1
+    rows = []
+    for n, raw in enumerate(data[:end].split(b"\n")[:-1], 1):
+        if not raw.strip():
+            continue
+        try:
+            obj = json.loads(raw)
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise InputError(f"{where(path, n)}: not a JSON line ({e})") from None
+        rows.append(_check_row(obj, path, n))
+    return rows, end < len(data)
+
+
+def _resume(path: Path, planned: dict[tuple, int]) -> tuple[set, int, bool]:
+    """Finished trial keys; a cut last line and the rows of unfinished trials are dropped
+    (the file rewritten whole); a planned trial with more epochs than planned is an error."""
+    if not path.exists():
+        return set(), 0, False
+    rows, cut = read_rows(path)
+    groups: dict[tuple, list[int]] = {}
+    for r in rows:
+        groups.setdefault(row_key(r), []).append(r["epoch"])
+    finished = set()
+    for key, eps in groups.items():
+        eps = sorted(eps)
+        if eps != list(range(len(eps))):
+            continue
+        if key in planned and len(eps) < planned[key]:
+            continue
+        if key in planned and len(eps) > planned[key]:
+            raise InputError(f"{path}: {key[0]} {key[1]} {key[2]} trial {key[3]} has "
+                             f"{len(eps)} epochs there but this sweep asks for {planned[key]}: "
+                             f"use another --out directory (or the same epochs)")
+        finished.add(key)
+    keep = [r for r in rows if row_key(r) in finished]
+    if len(keep) < len(rows) or cut:
+        from lead1.outputs import write_whole
+
+        with write_whole(path, "results") as fh:
+            fh.write("".join(_line(r) for r in keep))
+            fh.flush()
+            os.fsync(fh.fileno())
+    return finished, len(rows) - len(keep), cut
+
+
+# --- running ----------------------------------------------------------------------------
+
+@dataclass
+class Outcome:
+    out_dir: Path
+    total: int
+    skipped: int
+    ran: int
+    dropped_rows: int
+    cut_line: bool
+    files: list[Path] = field(default_factory=list)
+
+
+def run_sweep(spec_path, out_dir, executor=None,
+              on_progress: Callable[[RunState], None] | None = None) -> Outcome:
+    """Run (or finish) the sweep ``spec_path`` into ``out_dir``, then write its summary and
+    plot from all the rows there. ``executor``: a :mod:`lead1.executors` executor (default:
+    the local pool on every CPU). ``on_progress`` as :func:`lead1.reproduce.reproduce`'s."""
+    from lead1.executors import LocalExecutor
+    from lead1.outputs import check_paths, dir_lock
+    from lead1.reproduce import default_jobs
+
+    sweep = load_sweep(spec_path)
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a directory")
+    check_paths({"SPEC": sweep.path}, {f"--out {out}/{name}": out / name
+                                       for name in (RESULTS, TIMINGS, SUMMARY, PLOT)})
+    executor = executor or LocalExecutor(default_jobs())
+    jobs = plan(sweep)
+    with dir_lock(out, "lead1 sweep"):
+        results = out / RESULTS
+        finished, dropped, cut = _resume(results, {j.key: j.epochs for j in jobs})
+        todo = [j for j in jobs if j.key not in finished]
+        outcome = Outcome(out, len(jobs), len(jobs) - len(todo), 0, dropped, cut)
+        ep_total = sum(j.epochs for j in jobs)
+        state = {"done": outcome.skipped, "ep": ep_total - sum(j.epochs for j in todo)}
+        in_flight: dict[tuple, int] = {}
+        last = [0.0]
+
+        def report(job=None, force=False):
+            now = time.monotonic()
+            if on_progress and (force or now - last[0] >= 0.2):
+                last[0] = now
+                on_progress(RunState(state["done"], len(jobs),
+                                     state["ep"] + sum(in_flight.values()), ep_total, job))
+
+        def on_epochs(key, n):
+            in_flight[key] = in_flight.get(key, 0) + n
+            report()
+
+        report(force=True)
+        with open(results, "a", encoding="utf-8") as fh, \
+                open(out / TIMINGS, "a", encoding="utf-8") as th:
+            for job, rows, seconds in executor.run(todo, on_epochs):
+                params = dict(job.params)
+                fh.write("".join(_line(dict(r, params=params)) for r in rows))
+                fh.flush()
+                os.fsync(fh.fileno())
+                th.write(json.dumps({"task": job.task, "agent": job.agent, "params": params,
+                                     "trial": job.trial, "seed": job.seed,
+                                     "epochs": job.epochs, "seconds": round(seconds, 3)})
+                         + "\n")
+                th.flush()
+                in_flight.pop(job.key, None)
+                state["done"] += 1
+                state["ep"] += job.epochs
+                outcome.ran += 1
+                report(job, force=True)
+        rows, _ = read_rows(results)
+        seconds = _read_seconds(out / TIMINGS)
+        outcome.files = [results, out / TIMINGS, write_summary(rows, seconds, out / SUMMARY)]
+        png = write_plot(rows, sweep.swept, out / PLOT)
+        if png is not None:
+            outcome.files.append(png)
+    return outcome
+
+
+def _read_seconds(path: Path) -> dict[tuple, float]:
+    """Trial key -> its seconds (the last run of it recorded)."""
+    out = {}
+    if path.exists():
+        for line in path.read_text(encoding="utf-8").splitlines():
+            try:
+                t = json.loads(line)
+                out[row_key(t)] = float(t["seconds"])
+            except (ValueError, KeyError, TypeError, AttributeError):
+                continue  # a cut line: its trial's seconds are unknown
+    return out
+
+
+# --- summary and plot -------------------------------------------------------------------
+
+def _groups(rows) -> dict[tuple, dict[tuple, list[dict]]]:
+    """(task, agent, params json) -> trial key -> rows."""
+    out: dict[tuple, dict[tuple, list[dict]]] = {}
+    for r in rows:
+        k = row_key(r)
+        out.setdefault(k[:3], {}).setdefault(k, []).append(r)
+    return out
+
+
+def _pooled(trials: list[list[dict]]) -> dict:
+    """The verdict's pooling (:func:`lead1.experiment.summarize`) of these trials' rows,
+    with the mean of the trials' own ratios."""
+    from lead1.experiment import summarize
+
+    flat = [dict(r, agent="x", trial=i) for i, rs in enumerate(trials) for r in rs]
+    (pooled,) = summarize(flat)
+    own = [summarize([dict(r, agent="x") for r in rs])[0]["ratio"] for rs in trials]
+    pooled["mean_trial_ratio"] = sum(own) / len(own)
+    return pooled
+
+
+def summary_rows(rows, seconds: dict[tuple, float]) -> list[dict]:
+    """One entry per task and setting, sorted by task, agent and parameters."""
+    out = []
+    for (task, agent, ptext), trials in sorted(_groups(rows).items()):
+        p = _pooled(list(trials.values()))
+        secs = [seconds[k] for k in trials if k in seconds]
+        out.append({"task": task, "agent": agent, "params": json.loads(ptext),
+                    "trials": len(trials), "actions": p["actions"], "optimal": p["optimal"],
+                    "ratio": p["ratio"], "solved": p["solved"],
+                    "mean_trial_ratio": p["mean_trial_ratio"],
+                    "seconds": sum(secs) if len(secs) == len(trials) else None})
+    return out
+
+
+def summary_table(rows, seconds: dict[tuple, float]) -> str:
+    from lead1.experiment import LAST_EPOCHS, SOLVED_RATIO
+
+    entries = summary_rows(rows, seconds)
+    names = sorted({k for e in entries for k in e["params"]})
+    head = (["task", "agent", *names, "trials", "mean actions", "mean optimal", "ratio",
+             "verdict", "mean trial ratio", "seconds"])
+    lines = [f"Sweep: the last {LAST_EPOCHS} epochs of every trial pooled; solved when the "
+             f"ratio of mean actions to mean optimal is at most {SOLVED_RATIO:g}.", "",
+             "| " + " | ".join(head) + " |",
+             "|" + "|".join("---" if h in ("task", "agent", "verdict", *names) else "---:"
+                            for h in head) + "|"]
+    for e in entries:
+        cells = [e["task"], e["agent"],
+                 *(_fmt(e["params"][n]) if n in e["params"] else "" for n in names),
+                 str(e["trials"]), f"{e['actions']:.2f}", f"{e['optimal']:.2f}",
+                 f"{e['ratio']:.2f}", "solved" if e["solved"] else "not solved",
+                 f"{e['mean_trial_ratio']:.2f}",
+                 "?" if e["seconds"] is None else f"{e['seconds']:.2f}"]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_summary(rows, seconds, path: Path) -> Path:
+    from lead1.outputs import write_text
+
+    write_text(path, summary_table(rows, seconds), "summary")
+    return path
+
+
+def write_plot(rows, swept: dict[str, list], path: Path) -> Path | None:
+    """The pooled ratio against each swept parameter; None (nothing written) when the
+    sweep varies no parameter."""
+    from lead1.experiment import SOLVED_RATIO
+    from lead1.outputs import whole_path
+
+    if not swept:
+        return None
+    from matplotlib.figure import Figure
+
+    names = sorted(swept)
+    fig = Figure(figsize=(4.2 * len(names), 3.4), layout="constrained")
+    axes = fig.subplots(1, len(names), squeeze=False)[0]
+    lines = sorted({(r["task"], r["agent"]) for r in rows})
+    for ax, name in zip(axes, names):
+        values = sorted(swept[name], key=lambda v: (isinstance(v, str), v))
+        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+        xs = values if numeric else list(range(len(values)))
+        for task, agent in lines:
+            ys = []
+            for v in values:
+                trials: dict[tuple, list[dict]] = {}
+                for r in rows:
+                    if (r["task"], r["agent"]) == (task, agent) and r["params"].get(name) == v:
+                        trials.setdefault(row_key(r), []).append(r)
+                ys.append(_pooled(list(trials.values()))["ratio"] if trials else math.nan)
+            if not all(math.isnan(y) for y in ys):
+                ax.plot(xs, ys, marker="o", label=f"{task} {agent}")
+        ax.axhline(SOLVED_RATIO, color="grey", linestyle=":", linewidth=0.9)
+        if not numeric:
+            ax.set_xticks(xs, [_fmt(v) for v in values])
+        ax.set_xlabel(name)
+        ax.set_ylabel("actions / optimal (last epochs)")
+        ax.legend(fontsize="small")
+    with whole_path(path, "plot") as tmp:
+        fig.savefig(tmp, format="png", dpi=100)
+    return path
