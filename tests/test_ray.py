@@ -301,3 +301,20 @@ def test_address_is_only_for_ray(tmp_path):
     r = run_lead1("reproduce", *REPRODUCE, "--out", str(tmp_path), "--address", "auto")
     assert r.returncode == 1
     assert r.stderr.strip() == "lead1: error: --address: only for --executor ray"
+
+
+def test_ray_sweep_gives_the_local_rows(cluster, root, tmp_path):
+    spec = root / "tests" / "data" / "sweep_small.toml"
+    local, remote = tmp_path / "local", tmp_path / "ray"
+    r = run_lead1("sweep", str(spec), "--out", str(local), "--jobs", "2")
+    assert r.returncode == 0, r.stderr
+    r = run_lead1("sweep", str(spec), "--out", str(remote), "--executor", "ray",
+                  "--address", cluster.address, env=cluster.env)
+    assert r.returncode == 0, r.stderr
+    assert "16 trials run, 0 already finished, of 16" in r.stdout
+    assert sorted_bytes(remote / "results.jsonl") == sorted_bytes(local / "results.jsonl")
+
+    def without_seconds(path):
+        return [line.rsplit("|", 2)[0] for line in path.read_text().splitlines()]
+
+    assert without_seconds(remote / "summary.md") == without_seconds(local / "summary.md")

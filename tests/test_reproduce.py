@@ -86,7 +86,7 @@ def test_real_tiny_run_in_parallel_writes_every_file(tmp_path):
     for i in range(0, len(lines), 3):
         block = [json.loads(x) for x in lines[i:i + 3]]
         assert len(_keys(block)) == 1 and [r["epoch"] for r in block] == [0, 1, 2]
-    names = sorted(p.name for p in tmp_path.iterdir())
+    names = sorted(p.name for p in tmp_path.iterdir() if p.name != ".lead1.lock")
     assert names == ["fig8.png", "results.jsonl", "table.md", "task-01.png", "task-02.png",
                      "timings.jsonl", "timings.md"]
     timed = [json.loads(x) for x in (tmp_path / "timings.jsonl").read_text().splitlines()]
