@@ -40,7 +40,10 @@ class LocalCluster:
         self.tmp = Path(tempfile.mkdtemp(prefix="lr", dir="/tmp"))
         self.port = free_port()
         self.address = f"127.0.0.1:{self.port}"
-        self.env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0")
+        # token authentication off, explicitly: Ray 2.60 turns it on for a new cluster when
+        # a token file exists (~/.ray/auth_token, left by an earlier local ray.init), and
+        # the head and the drivers must agree
+        self.env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", RAY_AUTH_MODE="disabled")
         self.log = open(self.tmp / "head.log", "w+")
         self.proc = subprocess.Popen(
             [str(RAY), "start", "--head", "--block", f"--port={self.port}",
