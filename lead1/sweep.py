@@ -32,7 +32,7 @@ Gymnasium environment ids is not supported yet.
   given in the sweep file, by name, with the agent's types: ``p_rnd = 0`` is ``0.0``).
   Appended a whole trial at a time by this process only, as ``lead1 reproduce`` does: a
   kill loses the trials in flight, and running the same command again runs only the
-  trials not finished (a trial is ``(task, agent, params, trial, seed)``).
+  trials not finished (a trial is ``(task, agent, trial, seed, params)``).
 - ``timings.jsonl``: the wall seconds of every trial run.
 - ``summary.md``: one row per task and setting: the last 50 epochs of its trials pooled
   as the verdict pools them (``docs/reconstruction.md#tasks-and-verdicts``): mean actions
@@ -49,7 +49,6 @@ import dataclasses
 import itertools
 import json
 import math
-import os
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -58,13 +57,14 @@ from typing import Callable
 
 from lead1.errors import InputError, where
 from lead1.reproduce import Job, RunState
+from lead1.results import (LAST_EPOCHS, SOLVED_RATIO, ResultsWriter, parse_results, resume,
+                           summarize, summarize_trials, trial_key)
 
 RESULTS = "results.jsonl"
 TIMINGS = "timings.jsonl"
 SUMMARY = "summary.md"
 PLOT = "sweep.png"
 AGENTS = ("lead1", "adp", "qlearning")
-_FIELDS = ("task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
 _TOP = ("tasks", "trials", "seed", "epochs", "agents")
 
 
@@ -118,13 +118,9 @@ def _params_class(agent: str):
 
 def _typed(agent: str, params: dict) -> dict:
     """``params`` as the agent reads them (its types), or the agent's InputError."""
-    cls = _params_class(agent)
-    if agent == "lead1":
-        made = cls.from_params(params)
-    else:
-        from lead1.agents.qlearning import make_params
+    from lead1.agents.params import make_params
 
-        made = make_params(cls, params, agent)
+    made = make_params(_params_class(agent), params, agent)
     return {k: getattr(made, k) for k in params}
 
 
@@ -250,11 +246,11 @@ def params_text(params) -> str:
 @dataclass(frozen=True)
 class SweepJob(Job):
     """A trial of one setting: a :class:`~lead1.reproduce.Job` whose key names the
-    setting's parameters too."""
+    setting's parameters too (:func:`row_key`)."""
 
     @property
     def key(self) -> tuple:
-        return (self.task, self.agent, params_text(self.params), self.trial, self.seed)
+        return (self.task, self.agent, self.trial, self.seed, params_text(self.params))
 
     def describe(self) -> str:
         return (f"{self.task} {self.agent} ({Setting(self.agent, self.params).text()}) "
@@ -280,78 +276,15 @@ def plan(sweep: Sweep) -> list[SweepJob]:
 
 
 def row_key(row: dict) -> tuple:
-    return (row["task"], row["agent"], params_text(row["params"].items()), row["trial"],
-            row["seed"])
-
-
-def _line(row: dict) -> str:
-    out = {k: row[k] for k in _FIELDS}
-    out["params"] = dict(sorted(row["params"].items()))
-    return json.dumps(out) + "\n"
-
-
-def _check_row(obj, path, n) -> dict:
-    if not isinstance(obj, dict):
-        raise InputError(f"{where(path, n)}: expected a JSON object, got {type(obj).__name__}")
-    for key in _FIELDS + ("params",):
-        if key not in obj:
-            raise InputError(f"{where(path, n, key)}: missing")
-    ok = {"task": isinstance(obj["task"], str), "agent": isinstance(obj["agent"], str),
-          "reached": isinstance(obj["reached"], bool), "params": isinstance(obj["params"], dict)}
-    for key in ("trial", "seed", "epoch", "actions", "optimal"):
-        ok[key] = isinstance(obj[key], int) and not isinstance(obj[key], bool) and obj[key] >= 0
-    for key, good in ok.items():
-        if not good:
-            raise InputError(f"{where(path, n, key)}: unexpected value {obj[key]!r}")
-    return {k: obj[k] for k in _FIELDS + ("params",)}
+    """A sweep row's trial: its :func:`lead1.results.trial_key`, then its parameters."""
+    return (*trial_key(row), params_text(row.get("params", {}).items()))
 
 
 def read_rows(path) -> tuple[list[dict], bool]:
-    """The rows of a sweep results file and whether its last line was cut (left out)."""
-    data = Path(path).read_bytes()
-    end = data.rfind(b"\n") + 1
-    rows = []
-    for n, raw in enumerate(data[:end].split(b"\n")[:-1], 1):
-        if not raw.strip():
-            continue
-        try:
-            obj = json.loads(raw)
-        except (json.JSONDecodeError, UnicodeDecodeError) as e:
-            raise InputError(f"{where(path, n)}: not a JSON line ({e})") from None
-        rows.append(_check_row(obj, path, n))
-    return rows, end < len(data)
-
-
-def _resume(path: Path, planned: dict[tuple, int]) -> tuple[set, int, bool]:
-    """Finished trial keys; a cut last line and the rows of unfinished trials are dropped
-    (the file rewritten whole); a planned trial with more epochs than planned is an error."""
-    if not path.exists():
-        return set(), 0, False
-    rows, cut = read_rows(path)
-    groups: dict[tuple, list[int]] = {}
-    for r in rows:
-        groups.setdefault(row_key(r), []).append(r["epoch"])
-    finished = set()
-    for key, eps in groups.items():
-        eps = sorted(eps)
-        if eps != list(range(len(eps))):
-            continue
-        if key in planned and len(eps) < planned[key]:
-            continue
-        if key in planned and len(eps) > planned[key]:
-            raise InputError(f"{path}: {key[0]} {key[1]} {key[2]} trial {key[3]} has "
-                             f"{len(eps)} epochs there but this sweep asks for {planned[key]}: "
-                             f"use another --out directory (or the same epochs)")
-        finished.add(key)
-    keep = [r for r in rows if row_key(r) in finished]
-    if len(keep) < len(rows) or cut:
-        from lead1.outputs import write_whole
-
-        with write_whole(path, "results") as fh:
-            fh.write("".join(_line(r) for r in keep))
-            fh.flush()
-            os.fsync(fh.fileno())
-    return finished, len(rows) - len(keep), cut
+    """The rows of a sweep results file (:func:`lead1.results.parse_results`) and whether
+    its last line was cut (left out)."""
+    parsed = parse_results(path)
+    return parsed.rows, parsed.cut
 
 
 # --- running ----------------------------------------------------------------------------
@@ -386,9 +319,10 @@ def run_sweep(spec_path, out_dir, executor=None,
     jobs = plan(sweep)
     with dir_lock(out, "lead1 sweep"):
         results = out / RESULTS
-        finished, dropped, cut = _resume(results, {j.key: j.epochs for j in jobs})
-        todo = [j for j in jobs if j.key not in finished]
-        outcome = Outcome(out, len(jobs), len(jobs) - len(todo), 0, dropped, cut)
+        resumed = resume(results, {j.key: j.epochs for j in jobs}, key=row_key)
+        todo = [j for j in jobs if j.key not in resumed.finished]
+        outcome = Outcome(out, len(jobs), len(jobs) - len(todo), 0, resumed.dropped_rows,
+                          resumed.cut_line)
         ep_total = sum(j.epochs for j in jobs)
         state = {"done": outcome.skipped, "ep": ep_total - sum(j.epochs for j in todo)}
         in_flight: dict[tuple, int] = {}
@@ -406,13 +340,11 @@ def run_sweep(spec_path, out_dir, executor=None,
             report()
 
         report(force=True)
-        with open(results, "a", encoding="utf-8") as fh, \
+        with ResultsWriter(results, "a", sync=True) as fh, \
                 open(out / TIMINGS, "a", encoding="utf-8") as th:
             for job, rows, seconds in executor.run(todo, on_epochs):
                 params = dict(job.params)
-                fh.write("".join(_line(dict(r, params=params)) for r in rows))
-                fh.flush()
-                os.fsync(fh.fileno())
+                fh.write(*(dict(r, params=params) for r in rows))
                 th.write(json.dumps({"task": job.task, "agent": job.agent, "params": params,
                                      "trial": job.trial, "seed": job.seed,
                                      "epochs": job.epochs, "seconds": round(seconds, 3)})
@@ -452,20 +384,19 @@ def _groups(rows) -> dict[tuple, dict[tuple, list[dict]]]:
     out: dict[tuple, dict[tuple, list[dict]]] = {}
     for r in rows:
         k = row_key(r)
-        out.setdefault(k[:3], {}).setdefault(k, []).append(r)
+        out.setdefault((k[0], k[1], k[4]), {}).setdefault(k, []).append(r)
     return out
 
 
 def _pooled(trials: list[list[dict]]) -> dict:
-    """The verdict's pooling (:func:`lead1.experiment.summarize`) of these trials' rows,
-    with the mean of the trials' own ratios."""
-    from lead1.experiment import summarize
-
-    flat = [dict(r, agent="x", trial=i) for i, rs in enumerate(trials) for r in rs]
-    (pooled,) = summarize(flat)
-    own = [summarize([dict(r, agent="x") for r in rs])[0]["ratio"] for rs in trials]
-    pooled["mean_trial_ratio"] = sum(own) / len(own)
-    return pooled
+    """The verdict's pooling (:func:`lead1.results.summarize`) of these trials' rows, and
+    the mean of the trials' own ratios (:func:`lead1.results.summarize_trials`)."""
+    flat = [dict(r, agent="x", trial=i, seed=0) for i, rs in enumerate(trials) for r in rs]
+    (pooled,) = summarize(flat).values()
+    own = [t.ratio for t in summarize_trials(flat)]
+    mean_own = None if any(x is None for x in own) else sum(own) / len(own)
+    return {"actions": pooled.actions_pooled, "optimal": pooled.optimal_mean,
+            "ratio": pooled.ratio, "solved": pooled.solved, "mean_trial_ratio": mean_own}
 
 
 def summary_rows(rows, seconds: dict[tuple, float]) -> list[dict]:
@@ -483,8 +414,6 @@ def summary_rows(rows, seconds: dict[tuple, float]) -> list[dict]:
 
 
 def summary_table(rows, seconds: dict[tuple, float]) -> str:
-    from lead1.experiment import LAST_EPOCHS, SOLVED_RATIO
-
     entries = summary_rows(rows, seconds)
     names = sorted({k for e in entries for k in e["params"]})
     head = (["task", "agent", *names, "trials", "mean actions", "mean optimal", "ratio",
@@ -515,7 +444,6 @@ def write_summary(rows, seconds, path: Path) -> Path:
 def write_plot(rows, swept: dict[str, list], path: Path) -> Path | None:
     """The pooled ratio against each swept parameter; None (nothing written) when the
     sweep varies no parameter."""
-    from lead1.experiment import SOLVED_RATIO
     from lead1.outputs import whole_path
 
     if not swept:

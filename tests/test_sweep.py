@@ -7,7 +7,7 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from lead1 import experiment, sweep
+from lead1 import experiment, results, sweep
 from lead1.cli import main
 from lead1.executors import LocalExecutor
 from lead1.outputs import dir_lock
@@ -73,7 +73,7 @@ def test_summary_has_one_row_per_setting_and_the_plot_one_panel_per_swept_parame
     mine = [r for r in rows if r["task"] == "task03" and r["params"].get("epsilon") == 0.4]
     acts, opt = sum(r["actions"] for r in mine), sum(r["optimal"] for r in mine)
     assert e["ratio"] == pytest.approx(acts / opt)  # 6 epochs: all of them pooled
-    assert e["solved"] == (acts / opt <= experiment.SOLVED_RATIO)
+    assert e["solved"] == (acts / opt <= results.SOLVED_RATIO)
     assert (o / "sweep.png").read_bytes()[:8] == PNG_SIGNATURE
     assert out.files[-1] == o / "sweep.png"
     import matplotlib.image as mpimg
@@ -163,3 +163,13 @@ def test_a_task_file_is_found_beside_the_sweep_file(tmp_path, root):
     _run(spec, tmp_path / "o")
     rows, _ = sweep.read_rows(tmp_path / "o" / "results.jsonl")
     assert {r["task"] for r in rows} == {"mine"}
+
+
+def test_the_params_of_a_row_are_checked_and_written_sorted(tmp_path):
+    row = {"task": "task01", "agent": "adp", "trial": 0, "seed": 0, "epoch": 0, "actions": 3,
+           "optimal": 2, "reached": True, "params": {"n_e": 2, "epsilon": 0.1}}
+    assert results.row_line(row).endswith('"params": {"epsilon": 0.1, "n_e": 2}}\n')
+    p = tmp_path / "r.jsonl"
+    p.write_text(results.row_line(row) + results.row_line(dict(row, params={"x": [1]})))
+    with pytest.raises(results.InputError, match=rf"^{p}:2: field 'params': expected an object"):
+        sweep.read_rows(p)
