@@ -202,6 +202,7 @@ class RayExecutor:
     """
 
     def __init__(self, address: str | None = None, max_retries: int = RAY_RETRIES):
+        _ray()  # no Ray installed: say so now, before a directory is touched
         self.address = address
         self.max_retries = max_retries
 

@@ -173,3 +173,17 @@ def test_the_params_of_a_row_are_checked_and_written_sorted(tmp_path):
     p.write_text(results.row_line(row) + results.row_line(dict(row, params={"x": [1]})))
     with pytest.raises(results.InputError, match=rf"^{p}:2: field 'params': expected an object"):
         sweep.read_rows(p)
+
+
+def test_without_ray_the_ray_executor_is_one_line_saying_what_to_install(tmp_path,
+                                                                         monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray fails, as when not installed
+    spec = _write(tmp_path, FAST)
+    r = CliRunner().invoke(main, ["sweep", str(spec), "--out", str(tmp_path / "o"),
+                                  "--executor", "ray"])
+    assert r.exit_code == 1
+    (line,) = r.output.strip().splitlines()
+    assert line.startswith("lead1: error: --executor ray needs Ray: pip install 'lead1[ray]'")
+    assert not (tmp_path / "o").exists()
