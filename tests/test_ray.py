@@ -284,8 +284,9 @@ def test_a_killed_driver_loses_only_the_trials_in_flight(cluster, local_results,
         if driver.poll() is None:
             driver.kill()
     kept = len(trials_in(results))
+    # the re-run finds the cluster through RAY_ADDRESS, as Ray's own tools do
     r = run_lead1("reproduce", *REPRODUCE, "--out", str(tmp_path), "--executor", "ray",
-                  "--address", cluster.address, env=cluster.env)
+                  env=dict(cluster.env, RAY_ADDRESS=cluster.address))
     assert r.returncode == 0, r.stderr
     assert f"already finished, of {N_TRIALS}" in r.stdout
     _assert_complete(results, local_results)
