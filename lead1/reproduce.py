@@ -1,11 +1,13 @@
 """``lead1 reproduce``: every task x agent x trial of the paper, in parallel, resumable.
 
-One *job* is one trial of one agent on one task. Jobs run in worker processes started with
-the ``spawn`` context (each worker gets its own SWI-Prolog through the bridge, which starts
-lazily on the first Prolog call; the baselines never start it). The parent process is the
-only writer of ``DIR/results.jsonl``: when a trial finishes, all its epoch rows are appended
-in one write, flushed and synced. So a Ctrl-C or a kill loses at most the trials in flight,
-and running the same command on the same directory again skips every finished trial.
+One *job* is one trial of one agent on one task. Jobs run through an executor
+(:mod:`lead1.executors`): worker processes on this machine, or Ray tasks on a cluster; each
+worker gets its own SWI-Prolog through the bridge, which starts lazily on the first Prolog
+call (the baselines never start it). The parent process is the only writer of
+``DIR/results.jsonl`` (and holds ``DIR``'s lock): when a trial finishes, all its epoch rows
+are appended in one write, flushed and synced. So a Ctrl-C or a kill loses at most the
+trials in flight, and running the same command on the same directory again skips every
+finished trial.
 
 A trial is identified by ``(task, agent, trial, seed)``, ``agent`` being the row-set label
 (``lead1``, ``lead1-shallowest``, ``adp``, ``qlearning``), and is finished when its rows
