@@ -197,7 +197,7 @@ class _Checker:
                     try:
                         t = _typed(agent, {key: x})[key]
                     except InputError as e:
-                        self.fail(fx, str(e))
+                        self.fail(fx, str(e).removeprefix(f"{agent}: "))
                     if t in typed:
                         self.fail(fx, f"{x!r} is listed twice")
                     typed.append(t)
