@@ -5,6 +5,7 @@ A sweep file (TOML)::
     tasks = [1, 8]          # numbers, names, or task files (relative to the sweep file)
     trials = 3              # trials per setting; trial k uses seed SEED+k (default 1)
     seed = 0                # default 0
+    # seeds = [0, 7, 9]     # or the seeds themselves: trial k uses seeds[k]
     epochs = 40             # optional: epochs per trial instead of each task's own
 
     [agents.lead1]          # an agent (lead1, adp, qlearning) and its grid:
@@ -17,7 +18,8 @@ A sweep file (TOML)::
 
     [agents.qlearning]      # an empty table: the agent with its defaults
 
-The parameters are the fields of the agents' parameter dataclasses
+(``agents = ["adp", "qlearning"]``, a list of names, runs each with its defaults.) The
+parameters are the fields of the agents' parameter dataclasses
 (:class:`lead1.agents.lead1.Lead1Config`, :class:`~lead1.agents.adp.ADPParams`,
 :class:`~lead1.agents.qlearning.QLearningParams`). A *setting* is one agent with one value
 of each of its parameters; every task x setting x trial is one trial, run by an executor
@@ -65,7 +67,7 @@ TIMINGS = "timings.jsonl"
 SUMMARY = "summary.md"
 PLOT = "sweep.png"
 AGENTS = ("lead1", "adp", "qlearning")
-_TOP = ("tasks", "trials", "seed", "epochs", "agents")
+_TOP = ("tasks", "trials", "seed", "seeds", "epochs", "agents")
 
 
 # --- the sweep file -------------------------------------------------------------------
@@ -85,8 +87,7 @@ class Setting:
 class Sweep:
     path: Path
     tasks: list[tuple[str, object]]         # (spec as the jobs carry it, Task)
-    trials: int
-    seed: int
+    seeds: list[int]                        # the seed of trial k
     epochs: int | None
     settings: list[Setting]
     swept: dict[str, list]                  # parameter -> its values, where > 1 value
@@ -165,8 +166,37 @@ class _Checker:
             out.append((spec, task))
         return out
 
+    def seeds(self, data) -> list[int]:
+        from lead1.experiment import trial_seed
+
+        if "seeds" not in data:
+            trials = self.count(data, "trials", 1, 1)
+            seed = self.count(data, "seed", 0, 0)
+            return [trial_seed(seed, k) for k in range(trials)]
+        for k in ("trials", "seed"):
+            if k in data:
+                self.fail(k, "give either seeds = [...] or trials and seed, not both")
+        v = data["seeds"]
+        if not isinstance(v, list) or not v:
+            self.fail("seeds", f"must be a non-empty array of seeds, not {_type(v)} {v!r}")
+        for i, x in enumerate(v):
+            if isinstance(x, bool) or not isinstance(x, int) or x < 0:
+                self.fail(f"seeds[{i}]", f"must be an integer >= 0, not {_type(x)} {x!r}")
+            if x in v[:i]:
+                self.fail(f"seeds[{i}]", f"{x} is listed twice")
+        return list(v)
+
     def agents(self, data) -> tuple[list[Setting], dict[str, list]]:
         v = data.get("agents")
+        if isinstance(v, list):  # names only: each agent with its defaults
+            names = {}
+            for i, a in enumerate(v):
+                if not isinstance(a, str):
+                    self.fail(f"agents[{i}]", f"must be an agent name, not {_type(a)} {a!r}")
+                if a in names:
+                    self.fail(f"agents[{i}]", f"{a!r} is listed twice")
+                names[a] = {}
+            v = names
         if v is None:
             self.fail("agents", "missing (a table [agents.NAME] per agent, NAME one of "
                                 f"{', '.join(AGENTS)})")
@@ -226,14 +256,16 @@ def load_sweep(path) -> Sweep:
         raise InputError(f"{path}: bad TOML: {e}") from None
     c = _Checker(path)
     for k in data:
+        if k in ("env", "envs"):
+            c.fail(k, "lead1 sweep runs tasks only (no Gymnasium environments yet): "
+                      "use tasks = [...]")
         if k not in _TOP:
             c.fail(k, f"unknown field (expected one of: {', '.join(_TOP)})")
     tasks = c.tasks(data)
-    trials = c.count(data, "trials", 1, 1)
-    seed = c.count(data, "seed", 0, 0)
+    seeds = c.seeds(data)
     epochs = c.count(data, "epochs", 1, None)
     settings, swept = c.agents(data)
-    return Sweep(path, tasks, trials, seed, epochs, settings, swept)
+    return Sweep(path, tasks, seeds, epochs, settings, swept)
 
 
 # --- jobs and rows ----------------------------------------------------------------------
@@ -259,16 +291,14 @@ class SweepJob(Job):
 
 def plan(sweep: Sweep) -> list[SweepJob]:
     """Every task x setting x trial, the costliest first (LEAD1, big worlds, many epochs)."""
-    from lead1.experiment import trial_seed
-
     jobs, cost = [], {}
     for spec, task in sweep.tasks:
         n = sweep.epochs if sweep.epochs is not None else task.epochs
         h, w = task.world.size
         for s in sweep.settings:
-            for k in range(sweep.trials):
-                j = SweepJob(spec, task.name, s.agent, s.agent, s.params, k,
-                             trial_seed(sweep.seed, k), n, sweep.epochs)
+            for k, seed in enumerate(sweep.seeds):
+                j = SweepJob(spec, task.name, s.agent, s.agent, s.params, k, seed, n,
+                             sweep.epochs)
                 jobs.append(j)
                 cost[j] = (100 if s.agent == "lead1" else 1) * n * h * w
     jobs.sort(key=lambda j: (-cost[j], j.task, j.agent, params_text(j.params), j.trial))

@@ -127,7 +127,8 @@ def test_cli_sweep_and_its_lock(tmp_path):
     ("tasks = [1]\ntrials = 0\n[agents.adp]\n", "trials", "integer >= 1"),
     ("tasks = [1]\nseed = -1\n[agents.adp]\n", "seed", "integer >= 0"),
     ("tasks = [1]\nepochs = 1.5\n[agents.adp]\n", "epochs", "integer >= 1"),
-    ("tasks = [1]\nseeds = 3\n[agents.adp]\n", "seeds", "unknown field"),
+    ("tasks = [1]\nseedz = 3\n[agents.adp]\n", "seedz", "unknown field"),
+    ("tasks = [1]\nseeds = 3\n[agents.adp]\n", "seeds", "non-empty array"),
     ("tasks = [1]\n", "agents", "missing"),
     ("tasks = [1]\n[agents.sarsa]\n", "agents.sarsa", "unknown agent"),
     ("tasks = [1]\n[agents.lead1]\np_rndd = 0.1\n", "agents.lead1.p_rndd", "unknown parameter"),
@@ -137,6 +138,12 @@ def test_cli_sweep_and_its_lock(tmp_path):
     ("tasks = [1]\n[agents.lead1]\nmax_depth = [2, 2]\n", "agents.lead1.max_depth[1]", "twice"),
     ("tasks = [1]\n[agents.adp]\nepsilon = [[0.1]]\n", "agents.adp.epsilon[0]", "a value"),
     ("tasks = [1]\n[agents.adp]\nepsilon = 'lots'\n", "agents.adp.epsilon", "epsilon"),
+    ("tasks = [1]\nseeds = [1, 1]\n[agents.adp]\n", "seeds[1]", "twice"),
+    ("tasks = [1]\nseeds = [-2]\n[agents.adp]\n", "seeds[0]", "integer >= 0"),
+    ("tasks = [1]\nseeds = [1]\ntrials = 2\n[agents.adp]\n", "trials", "not both"),
+    ("tasks = [1]\nagents = ['adp', 'adp']\n", "agents[1]", "twice"),
+    ("tasks = [1]\nagents = ['sarsa']\n", "agents.sarsa", "unknown agent"),
+    ("envs = ['MiniGrid-Empty-5x5-v0']\n[agents.adp]\n", "envs", "tasks only"),
 ])
 def test_a_bad_sweep_file_is_one_line_naming_file_and_field(tmp_path, text, field, says):
     spec = _write(tmp_path, text)
@@ -187,3 +194,13 @@ def test_without_ray_the_ray_executor_is_one_line_saying_what_to_install(tmp_pat
     (line,) = r.output.strip().splitlines()
     assert line.startswith("lead1: error: --executor ray needs Ray: pip install 'lead1[ray]'")
     assert not (tmp_path / "o").exists()
+
+
+def test_seeds_and_agent_names_as_lists(tmp_path):
+    spec = _write(tmp_path, "tasks = [1]\nseeds = [7, 2]\nepochs = 2\n"
+                            "agents = ['adp', 'qlearning']\n")
+    _run(spec, tmp_path / "o")
+    rows, _ = sweep.read_rows(tmp_path / "o" / "results.jsonl")
+    assert {(r["agent"], r["trial"], r["seed"]) for r in rows} == {
+        (a, k, s) for a in ("adp", "qlearning") for k, s in ((0, 7), (1, 2))}
+    assert all(r["params"] == {} for r in rows)
