@@ -317,6 +317,34 @@ test(budget_options_recorded_and_reused, [cleanup(cleanup(t_xor))]) :-
 test(bad_option_rejected, [throws(error(domain_error(_, deepest), _))]) :-
     learn_model(t_bad, [search(deepest)]).
 
+test(set_options_replace_those_updates_use, [cleanup(cleanup(t_xor))]) :-
+    xor_model(t_xor),
+    learn_model(t_xor, [max_depth(1)]),
+    model_stats(t_xor, St0),
+    St0.failed == [1],
+    set_model_options(t_xor, [max_depth(2), search(shallowest), shape(3, 1)]),
+    findall(K-V, model_option(t_xor, K, V), KVs),
+    msort(KVs, Sorted),
+    Sorted == [max_depth-2, memo_limit-400000, node_budget-inf, search-shallowest,
+               time_limit-inf],
+    clear_model(t_xor),
+    learn_model(t_xor, []),                 % depth 3: cell 1 has a tree
+    model_tree(t_xor, 1, _),
+    set_model_options(t_xor, [max_depth(1)]),
+    update_model(t_xor, [a, b, b], down, [a, b, b], Rebuilt),
+    memberchk(1, Rebuilt),                  % mispredicted, rebuilt within depth 1: none
+    model_stats(t_xor, St),
+    St.failed == [1].
+
+test(set_options_validated, [throws(error(domain_error(search_order, deepest), _))]) :-
+    set_model_options(t_bad, [search(deepest)]).
+
+test(set_options_bad_budget_keeps_old, [cleanup(cleanup(t_xor))]) :-
+    xor_model(t_xor),
+    set_model_options(t_xor, [max_depth(2)]),
+    catch(set_model_options(t_xor, [node_budget(0)]), error(_, _), true),
+    model_option(t_xor, max_depth, 2).
+
 :- end_tests(budget).
 
 :- begin_tests(memo).
@@ -352,7 +380,8 @@ test(memo_forgotten_when_experience_cleared, [cleanup(cleanup(t_memo))]) :-
 
 :- end_tests(memo).
 
-%   A plain reference BuildTree, written straight from SPEC section 4 with lists and no
+%   A plain reference BuildTree, written straight from docs/reconstruction.md#the-learner
+%   with lists and no
 %   memo, pruning or bitsets: the optimised learner must return exactly its trees.
 %   Instances are i(Values, Class), Values the n cells then the action.
 ref_tree(Insts, NC, Search, Cell, Max, Tree) :-

@@ -1,0 +1,63 @@
+:- use_module('../experience').
+:- use_module('../tree').
+:- use_module('../tree_index').
+:- use_module('../tree_node').
+:- use_module(library(lists)).
+:- use_module(library(random)).
+:- use_module(library(apply)).
+
+:- begin_tests(tree_index).
+
+random_store(M, Seed, NCells, NInst) :-
+    clear_experience(M), clear_model(M),
+    set_random(seed(Seed)),
+    forall(between(1, NInst, _),
+           ( length(P, NCells), maplist([V]>>random_member(V, [p, q, r, s]), P),
+             random_member(A, [up, down]),
+             length(N, NCells), maplist([V]>>random_member(V, [p, q, r, s]), N),
+             catch(add_transition(M, P, A, N, _), error(lead1_contradiction(_, _, _, _), _),
+                   true) )).
+
+%   what an index says about instances 1..Count, independent of its capacity and of the
+%   order labels were given codes in
+index_view(Ix, view(Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs)) :-
+    ix_count(Ix, Count), ix_ncells(Ix, NCells), ix_nattrs(Ix, NAttrs),
+    ix_attrs(Ix, Attrs), ix_nexts(Ix, Nexts),
+    ix_classes(Ix, Cls0), slots(Cls0, Count, Cls),
+    ix_pred_masks(Ix, PMs0), slots(PMs0, Count, PMs),
+    ix_instances(Ix, IMs0),
+    findall(A-P, ( between(1, Count, I), arg(I, IMs0, im(A, _, P)) ), IMs).
+
+slots(Arrs, Count, L) :-
+    findall(Xs,
+            ( arg(_, Arrs, Arr),
+              findall(X, ( between(1, Count, I), arg(I, Arr, X) ), Xs) ),
+            L).
+
+test(extended_index_equals_fresh, [cleanup((clear_experience(t_ix), clear_model(t_ix)))]) :-
+    random_store(t_ix, 3, 5, 150),
+    experience_triples(t_ix, Ts),
+    length(First, 20), append(First, Rest, Ts),
+    clear_experience(t_ix), clear_model(t_ix),
+    add_transitions(t_ix, First, _),
+    model_index(t_ix, _),                   % built from 20 instances (capacity 64)
+    foldl([[P, A, N], _, _]>>( add_transition(t_ix, P, A, N, _), model_index(t_ix, _) ),
+          Rest, _, _),                      % extended one by one, past its capacity
+    model_index(t_ix, Extended),
+    index_view(Extended, V1),
+    nb_delete(lead1_tree_ix_t_ix),
+    model_index(t_ix, Fresh),
+    index_view(Fresh, V2),
+    V1 == V2,
+    forall(between(1, 5, Cell),
+           ( cell_not_equal(Extended, Cell, NE1),
+             cell_not_equal(Fresh, Cell, NE2),
+             assertion(NE1 == NE2) )).
+
+%   record fields are read with arg/3 in the compiled search (record_arg)
+test(accessors_compiled_to_arg) :-
+    clause(tree_node:own_predictive(_, Ctx, Cell), Body),
+    Body = (arg(I, C, X), _),
+    I == 1, C == Ctx, X == Cell.
+
+:- end_tests(tree_index).
