@@ -13,6 +13,7 @@
 :- use_module(library(apply)).
 :- use_module(library(pairs)).
 :- use_module(library(yall)).
+:- use_module(library(error)).
 :- use_module(library(record)).
 :- use_module(experience).
 :- use_module(record_arg).

@@ -13,6 +13,7 @@
 :- use_module(library(apply)).
 :- use_module(library(option)).
 :- use_module(library(error)).
+:- use_module(library(gensym)).
 :- use_module(library(yall)).
 :- use_module(library(record)).
 :- use_module(tree_index).

@@ -204,3 +204,32 @@ def test_stats_and_options_reach_python(prolog):
     opts = prolog.query_once("findall([_K, _V], tree:model_option(M, _K, _V), Out)",
                              {"M": MODEL})["Out"]
     assert ["search", "shallowest"] in opts and ["max_depth", 2] in opts
+
+
+_Q_SET_OPTIONS = "tree:set_model_options(M, [max_depth(D), search(S), shape(5, 5)])"
+
+
+def test_set_model_options_are_what_updates_rebuild_with(prolog):
+    rng = np.random.default_rng(4)
+    fresh(prolog, walk(rng, 5, 2, 200))
+    learn(prolog, "shallowest")
+    prolog.query_once(_Q_SET_OPTIONS, {"M": MODEL, "D": 0, "S": "paper"})
+    opts = prolog.query_once("findall([_K, _V], tree:model_option(M, _K, _V), Out)",
+                             {"M": MODEL})["Out"]
+    assert ["search", "paper"] in opts and ["max_depth", 0] in opts
+    assert not any(k == "shape" for k, _ in opts)      # accepted, not stored
+    rebuilt_failed = []
+    for p, a, n in walk(rng, 5, 1, 100):
+        r = prolog.query_once("tree:update_model(M, P, A, N, R)",
+                              {"M": MODEL, "P": p, "A": a, "N": n})["R"]
+        if r:
+            stats = prolog.query_once("tree:model_stats(M, D)", {"M": MODEL})["D"]
+            rebuilt_failed = [c for c in r if c in stats["failed"]]
+            break
+    # depth 0 allows only leaves: a rebuilt cell whose instances disagree has no tree
+    assert rebuilt_failed
+
+
+def test_set_model_options_rejects_a_bad_order(prolog):
+    with pytest.raises(PrologError):
+        prolog.query_once(_Q_SET_OPTIONS, {"M": MODEL, "D": 3, "S": "deepest"})
