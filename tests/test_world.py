@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lead1.world import (
-    ACTIONS, CHAR_TO_LABEL, LABELS, OBSTACLES, Action, World, parse_layout,
+    ACTIONS, CHAR_TO_LABEL, LABELS, OBSTACLES, World, parse_layout,
     random_layout, render_layout, render_percept, render_world,
 )
 
@@ -41,8 +41,6 @@ def test_vocabulary_contract():
     assert OBSTACLES == frozenset({"tree", "rock", "water", "wall"})
     assert ACTIONS == ("up", "down", "left", "right")
     assert CHAR_TO_LABEL["T"] == "tree" and CHAR_TO_LABEL["#"] == "wall"
-    assert [a.value for a in Action] == list(ACTIONS)
-    assert Action.right == "right" and {"right": 1}[Action.right] == 1
 
 
 def test_fig3_first_two_steps():
@@ -55,7 +53,7 @@ def test_fig3_first_two_steps():
     pos = world.step(pos, "right")
     assert pos == (1, 2)
     assert world.percept(pos) == o1
-    pos = world.step(pos, Action.up)
+    pos = world.step(pos, "up")
     assert pos == (0, 2)
     assert world.percept(pos) == o2
 
@@ -226,6 +224,30 @@ R . .
 . . ."""), topology="bounded")
     assert boxed.shortest_path_length((1, 1), {(0, 0)}) is None
     assert not boxed.reachable((1, 1), (0, 0)) and boxed.reachable((1, 1), (2, 2))
+
+
+def test_unsolvable_says_which_part_is_at_fault():
+    boxed = World(lay("""
+. R .
+R . .
+. . ."""), topology="bounded")
+    # a fixed start and goal, cut off from each other by the rocks
+    assert boxed.unsolvable((1, 1), (0, 0)) == (
+        "goal", "unreachable goal: [0, 0] cannot be reached from the start [1, 1]")
+    assert boxed.unsolvable((1, 1), (2, 2)) is None
+    # a random start: every passable cell must reach the goal
+    assert boxed.unsolvable(None, (2, 2))[1].startswith(
+        "unreachable goal: [2, 2] cannot be reached from passable cell [0, 0]")
+    # a goal predicate: the fixed start already next to a rock is the start's fault
+    assert boxed.unsolvable((0, 2), None, "rock") == (
+        "start", "[0, 2] is already next to a rock (a start is never a goal state)")
+    assert boxed.unsolvable((2, 2), None, "rock") is None
+    assert boxed.unsolvable(None, None, "water")[1] == (
+        "no passable cell is next to a water: the goal is unreachable")
+    # random start and goal: every cell must reach every other
+    assert boxed.unsolvable(None)[1].startswith(
+        "unreachable goal: passable cells [0, 0] and [0, 2] are not connected")
+    assert World(lay(". . .")).unsolvable(None) is None
 
 
 def test_task02_layout_detour():
