@@ -10,7 +10,7 @@
 library(record) gives a record `:- record ctx(cell, ...)` named accessors such as
 ctx_cell(Ctx, Cell) and nb_set_cell_of_ctx(Cell, Ctx), but they are ordinary predicates:
 a call that unifies the whole record in its head. In the learner's inner loop that is an
-order of magnitude slower than arg/3 (measured: 1.5 s against 0.11 s for a million
+order of magnitude slower than arg/3 (measured: 1.5-2.4 s against 0.11 s for a million
 iterations of three field reads), so a module that reads records in a hot loop expands
 the accessor calls into arg/3 and nb_setarg/3 at compile time:
 
