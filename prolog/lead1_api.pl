@@ -96,16 +96,11 @@ new_model(M, H, W, Actions, Labels, Attributes, Wraps, Options) :-
 %!  set_model_options(+M, +Options:list) is det.
 %
 %   Make Options (`[[Name, Value], ...]`) the learner options update/5 rebuilds M's trees
-%   with, replacing the old ones.
-%
-%   TODO(treesplit): when tree:set_model_options/2 lands on main, the body becomes
-%   `rules:learn_options(Options, Opts), tree:set_model_options(M, Opts)` (tried on a
-%   merge of both branches: the suite passes); until then the options are stored as
-%   learn_model/2 stores them.
+%   with, replacing the old ones (validated as tree:learn_model/2 validates them).
 set_model_options(M, Options) :-
     must_be(list, Options),
-    retractall(tree:model_option(M, _, _)),
-    forall(member([K, V], Options), assertz(tree:model_option(M, K, V))).
+    rules:learn_options(Options, Opts),
+    tree:set_model_options(M, Opts).
 
 %!  add_transition(+M, +P, +A, +N, -New, -Old) is det.
 %
