@@ -404,6 +404,22 @@ def run(task, agent_name, trials, epochs, seed, out, params, search, model_in, m
         click.echo(f"wrote the learned model to {model_out}")
 
 
+def _executor_options(f):
+    """``--executor local|ray``, ``--address``, ``--retries``: where the trials run
+    (lead1.executors)."""
+    f = click.option("--retries", type=click.IntRange(min=0), default=None,
+                     help="With --executor ray: how many times Ray reruns a trial whose "
+                          "worker died [default: 3].")(f)
+    f = click.option("--address", default=None, metavar="ADDR",
+                     help="With --executor ray: the cluster, 'auto' (the one `ray start` "
+                          "runs here), HOST:PORT or ray://HOST:10001 [default: a Ray "
+                          "instance started for this run, or RAY_ADDRESS].")(f)
+    return click.option("--executor", type=click.Choice(["local", "ray"]), default="local",
+                        show_default=True,
+                        help="local: worker processes on this machine (--jobs); ray: each "
+                             "trial a Ray task (see docs/cluster.md).")(f)
+
+
 @main.command()
 @click.option("--trials", type=click.IntRange(min=1), default=5, show_default=True,
               help="Trials (seeds) per task and agent.")
@@ -421,7 +437,9 @@ def run(task, agent_name, trials, epochs, seed, out, params, search, model_in, m
               help="Epochs per trial instead of each task's own (for quick runs).")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="Trial k of every task uses seed SEED+k.")
-def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
+@_executor_options
+def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed, executor, address,
+              retries):
     """Every task x agent x trial: DIR/results.jsonl, DIR/table.md, DIR/*.png (Figure 8).
 
     Running it again on the same DIR resumes: finished trials are kept and skipped.
@@ -436,8 +454,11 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
 
     from lead1 import reproduce as rep
 
+    from lead1.executors import make_executor
+
     agent_list, task_list = rep.parse_agents(agents), rep.parse_tasks(tasks_)
     n_jobs = jobs or rep.default_jobs()
+    runner = make_executor(executor, n_jobs, address, retries)
     t0 = time.monotonic()
     # started at the first report, once the run is planned: a bad option leaves no bar
     class EpochsLeft(TimeRemainingColumn):
@@ -454,7 +475,7 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     def on_progress(state):
         if not ids:
             bar.start()
-            ids["t"] = bar.add_task(f"trials ({n_jobs} jobs)", total=state.trials_total,
+            ids["t"] = bar.add_task(f"trials ({runner.describe()})", total=state.trials_total,
                                     left="")
             ids["e"] = bar.add_task("epochs", total=state.epochs_total, left="left")
         bar.update(ids["t"], completed=state.trials_done)
@@ -463,7 +484,7 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     try:
         outcome = rep.reproduce(out_dir, trials=trials, jobs=n_jobs, tasks=task_list,
                                 agents=agent_list, epochs=epochs, seed=seed,
-                                on_progress=on_progress)
+                                on_progress=on_progress, executor=runner)
     finally:
         if ids:
             bar.stop()
@@ -476,6 +497,59 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     click.echo(f"{outcome.ran} trials run, {outcome.skipped} already finished, of "
                f"{outcome.total}; {took:.1f} s")
     click.echo((Path(out_dir) / "table.md").read_text().splitlines()[0])
+    for f in outcome.files:
+        click.echo(f"wrote {f}")
+
+
+@main.command("sweep")
+@click.argument("spec", metavar="SPEC.toml", type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
+              help="Directory for results.jsonl, summary.md and sweep.png; rerun to resume.")
+@click.option("--jobs", type=click.IntRange(min=1), default=None,
+              help="With --executor local: parallel worker processes [default: the CPUs "
+                   "available].")
+@_executor_options
+def sweep_cmd(spec, out_dir, jobs, executor, address, retries):
+    """Every task x agent setting x trial of the sweep file SPEC.toml (a grid of agent
+    parameters, docs/cluster.md): DIR/results.jsonl (the parameters in every row),
+    DIR/summary.md (one row per setting) and DIR/sweep.png (ratio against each swept
+    parameter). Running it again on the same DIR resumes."""
+    import time
+
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, \
+        TimeElapsedColumn
+
+    from lead1 import sweep
+    from lead1.executors import make_executor
+    from lead1.reproduce import default_jobs
+
+    runner = make_executor(executor, jobs or default_jobs(), address, retries)
+    t0 = time.monotonic()
+    bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   TimeElapsedColumn(), console=Console(stderr=True))
+    ids = {}
+
+    def on_progress(state):
+        if not ids:
+            bar.start()
+            ids["t"] = bar.add_task(f"trials ({runner.describe()})", total=state.trials_total)
+            ids["e"] = bar.add_task("epochs", total=state.epochs_total)
+        bar.update(ids["t"], completed=state.trials_done)
+        bar.update(ids["e"], completed=state.epochs_done)
+
+    try:
+        outcome = sweep.run_sweep(spec, out_dir, runner, on_progress)
+    finally:
+        if ids:
+            bar.stop()
+    if outcome.cut_line:
+        click.echo("resumed: removed a cut last line from results.jsonl", err=True)
+    if outcome.dropped_rows:
+        click.echo(f"resumed: removed {outcome.dropped_rows} rows of unfinished trials",
+                   err=True)
+    click.echo(f"{outcome.ran} trials run, {outcome.skipped} already finished, of "
+               f"{outcome.total}; {time.monotonic() - t0:.1f} s")
     for f in outcome.files:
         click.echo(f"wrote {f}")
 
