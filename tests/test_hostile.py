@@ -382,3 +382,22 @@ def test_a_cut_json_line_says_where_in_plain_words(work):
                          match="j.jsonl:1: malformed JSON (Unterminated string starting at "
                                "column 31)")
     assert "at at" not in err
+
+
+# --- 5. one command at a time on a reproduce or sweep directory -------------------------
+
+def test_a_second_reproduce_on_a_held_directory_is_refused(tmp_path):
+    from lead1.outputs import dir_lock
+
+    out = tmp_path / "D"
+    args = ["reproduce", "--out", out, "--tasks", "1", "--agents", "adp", "--trials", "1",
+            "--epochs", "2", "--jobs", "1"]
+    with dir_lock(out, "lead1 reproduce"):
+        before = snapshot(out)
+        one_error_line(*lead1(*args)[:2],
+                       match=f"{out} is in use by pid {os.getpid()} (lead1 reproduce, since")
+        assert snapshot(out) == before
+    code, err, _ = lead1(*args)
+    assert code == 0, err
+    rows = [json.loads(x) for x in (out / "results.jsonl").read_text().splitlines()]
+    assert [r["epoch"] for r in rows] == [0, 1]
