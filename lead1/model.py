@@ -90,6 +90,10 @@ class WorldModel:
     (``paper`` or ``shallowest``, docs/reconstruction.md#the-learner), ``node_budget`` the
     most node expansions per tree and ``time_limit`` the seconds per tree (None: no
     limit); a cell whose search runs out keeps no tree and predicts None.
+    ``learn_budget`` bounds the seconds of tree search of one :meth:`learn` or
+    :meth:`update`, all cells together (None: no limit): once spent, the cells not yet
+    rebuilt keep their previous tree in an update (and are retried at their next
+    misprediction), and keep none in a learn.
     """
 
     name: str
@@ -98,6 +102,7 @@ class WorldModel:
     search: str = "paper"
     node_budget: int | None = None
     time_limit: float | None = None
+    learn_budget: float | None = None
     last_learn_seconds: float = field(default=0.0, init=False)
 
     def __post_init__(self):
@@ -108,8 +113,10 @@ class WorldModel:
             raise InputError(f"search: expected one of {', '.join(SEARCHES)}, got {self.search!r}")
         if self.node_budget is not None and (not isinstance(self.node_budget, int) or self.node_budget <= 0):
             raise InputError(f"node_budget: expected a positive integer, got {self.node_budget!r}")
-        if self.time_limit is not None and not self.time_limit > 0:
-            raise InputError(f"time_limit: expected a positive number of seconds, got {self.time_limit!r}")
+        for name in ("time_limit", "learn_budget"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (int, float)) and 0 < v < float("inf")):
+                raise InputError(f"{name}: expected a positive number of seconds, got {v!r}")
         self.clear()
 
     @property
@@ -136,7 +143,9 @@ class WorldModel:
     def _option_pairs(self) -> list[list]:
         return [["max_depth", self.max_depth], ["search", self.search],
                 ["node_budget", "inf" if self.node_budget is None else self.node_budget],
-                ["time_limit", "inf" if self.time_limit is None else float(self.time_limit)]]
+                ["time_limit", "inf" if self.time_limit is None else float(self.time_limit)],
+                ["learn_budget",
+                 "inf" if self.learn_budget is None else float(self.learn_budget)]]
 
     def add(self, percept: Sequence[str], action: str, next: Sequence[str]) -> bool:
         """Store one transition; True if it was new. Raises ContradictionError."""
@@ -158,6 +167,8 @@ class WorldModel:
             pairs.append(["node_budget", self.node_budget])
         if self.time_limit is not None:
             pairs.append(["time_limit", float(self.time_limit)])
+        if self.learn_budget is not None:
+            pairs.append(["learn_budget", float(self.learn_budget)])
         t0 = time.perf_counter()
         self._q(_Q_LEARN, Pairs=pairs)
         self.last_learn_seconds = time.perf_counter() - t0

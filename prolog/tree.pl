@@ -101,7 +101,7 @@ The learner is six modules, one concern each:
 :- det(set_model_options/2).
 
 defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
-          memo_limit(400000)]).
+          memo_limit(400000), learn_budget(inf)]).
 
                  /*******************************
                  *          LEARNING            *
@@ -119,6 +119,11 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %       checked at every node expansion, so a search stops within one node's work of
 %       its limit
 %     - memo_limit(N): forget the memo once it holds more than N entries (default 400000)
+%     - learn_budget(Sec): most seconds one learn_model/2 or update_model/5 call spends
+%       searching trees, all cells together (default inf). Each tree's search gets the
+%       time left (and at most time_limit); once it is spent, the cells not yet rebuilt
+%       are not searched: in an update they keep their previous tree (retried at the
+%       next misprediction), in a full learn they keep none and predict nothing
 %
 %   Other options (such as shape(H, W)) are ignored. A cell with no consistent tree
 %   within MaxDepth, or whose search ran out of budget, keeps no tree; model_stats/2
@@ -134,8 +139,12 @@ learn_model(Model, Options) :-
     retractall(cell_status(Model, _, _)),
     ix_ncells(Ix, NCells),
     new_counter(St),
+    budget_deadline(Opts, T0, Deadline),
     forall(between(1, NCells, Cell),
-           learn_cell_store(Model, Ix, Tag, Cell, Opts, 0, St)),
+           (   cell_opts(Opts, Deadline, COpts)
+           ->  learn_cell_store(Model, Ix, Tag, Cell, COpts, 0, St)
+           ;   store_outcome(exhausted(time), Model, Cell, Opts)
+           )),
     get_time(T1),
     numlist_or_empty(NCells, Cells),
     record_stats(Model, learn, Cells, St, T1-T0).
@@ -185,15 +194,40 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
                        tree_prediction(T, PT, Action, V),
                        arg(Cell, NT, V) ) ),
                 Rebuilt),
+        budget_deadline(Opts, T0, Deadline),
         forall(member(Cell, Rebuilt),
-               ( retractall(model_tree(Model, Cell, _)),
-                 new_since_built(Tag, Cell, Id, NewBit, Delta),
-                 learn_cell(Ix, Tag, Cell, Opts, Delta, St, Out),
-                 set_cell_built(Tag, Cell, Id),
-                 store_outcome(Out, Model, Cell, Opts) ))
+               (   cell_opts(Opts, Deadline, COpts)
+               ->  new_since_built(Tag, Cell, Id, NewBit, Delta),
+                   learn_cell(Ix, Tag, Cell, COpts, Delta, St, Out),
+                   (   Out = exhausted(time), COpts.time_limit \== Opts.time_limit
+                   ->  true                 % the step's budget ran out: keep the old tree
+                   ;   retractall(model_tree(Model, Cell, _)),
+                       set_cell_built(Tag, Cell, Id),
+                       store_outcome(Out, Model, Cell, Opts)
+                   )
+               ;   true                     % no budget left: keep the old tree
+               ))
     ),
     get_time(T1),
     record_stats(Model, update, Rebuilt, St, T1-T0).
+
+%   budget_deadline(+Opts, +T0, -Deadline): when the learn_budget started at T0 ends
+budget_deadline(Opts, T0, Deadline) :-
+    B = Opts.learn_budget,
+    (   B == inf -> Deadline = inf ; Deadline is T0 + B ).
+
+%   cell_opts(+Opts, +Deadline, -CellOpts) is semidet: Opts for one more tree, its
+%   time_limit cut to the budget left; fails when none is left
+cell_opts(Opts, inf, Opts) :- !.
+cell_opts(Opts, Deadline, COpts) :-
+    get_time(Now),
+    Left is Deadline - Now,
+    Left > 0,
+    TL = Opts.time_limit,
+    (   TL \== inf, TL =< Left
+    ->  COpts = Opts
+    ;   COpts = Opts.put(time_limit, Left)
+    ).
 
 %!  set_model_options(+Model:atom, +Options:list) is det.
 %
@@ -220,6 +254,8 @@ check_option(node_budget, V) :- !, ( V == inf -> true ; must_be(positive_integer
 check_option(time_limit, V) :- !,
     (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
 check_option(memo_limit, V) :- !, must_be(nonneg, V).
+check_option(learn_budget, V) :- !,
+    (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
 check_option(_, _).
 
 model_opts(Model, Opts) :-

@@ -64,6 +64,10 @@ class Lead1Config:
     node_budget: most nodes expanded when building one tree (0: no limit); a tree whose
         search runs out keeps no tree, its cell's predictions are unknown.
     time_limit: seconds allowed for building one tree (0: no limit).
+    learn_budget: seconds of tree search per step, all trees together (0: no limit); it
+        bounds the agent's total learning time. Trees not rebuilt within it keep their
+        previous version (they may mispredict the step's transition) and are rebuilt
+        at their next misprediction.
     """
 
     p_rnd: float = param(0.05, lo=0.0, hi=1.0)
@@ -73,6 +77,7 @@ class Lead1Config:
     node_cap: int = param(0, lo=0, note="0: 10 x the view's cells")
     node_budget: int = param(0, lo=0, note="0: no limit")
     time_limit: float = param(0.0, lo=0.0, note="0: no limit")
+    learn_budget: float = param(0.0, lo=0.0, note="0: no limit")
 
     @classmethod
     def from_params(cls, params: dict) -> "Lead1Config":
@@ -119,7 +124,8 @@ class Lead1Agent(Agent):
         c = self.config
         self.model = WorldModel(self._name, self.shape, max_depth=c.max_depth,
                                       search=c.search, node_budget=c.node_budget or None,
-                                      time_limit=c.time_limit or None)
+                                      time_limit=c.time_limit or None,
+                                      learn_budget=c.learn_budget or None)
         self.goaltest = GoalTest(self._name, self.shape)
         if self._model_in is not None:
             self.model.load(self._model_in)
