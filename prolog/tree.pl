@@ -101,7 +101,7 @@ The learner is six modules, one concern each:
 :- det(set_model_options/2).
 
 defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
-          memo_limit(400000), learn_budget(inf)]).
+          memo_limit(400000), memo_memory(512), learn_budget(inf)]).
 
                  /*******************************
                  *          LEARNING            *
@@ -119,6 +119,8 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %       checked at every node expansion, so a search stops within one node's work of
 %       its limit
 %     - memo_limit(N): forget the memo once it holds more than N entries (default 400000)
+%     - memo_memory(MB): forget the memo once it is estimated to take more than MB
+%       megabytes, split states included (default 512; see memo_memory_bound/3)
 %     - learn_budget(Sec): most seconds one learn_model/2 or update_model/5 call spends
 %       searching trees, all cells together (default inf). Each tree's search gets the
 %       time left (and at most time_limit); once it is spent, the cells not yet rebuilt
@@ -254,6 +256,7 @@ check_option(node_budget, V) :- !, ( V == inf -> true ; must_be(positive_integer
 check_option(time_limit, V) :- !,
     (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
 check_option(memo_limit, V) :- !, must_be(nonneg, V).
+check_option(memo_memory, V) :- !, ( V == inf -> true ; must_be(positive_integer, V) ).
 check_option(learn_budget, V) :- !,
     (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
 check_option(_, _).
@@ -273,7 +276,9 @@ prepare(Model, Opts, Ix, Tag) :-
     model_index(Model, Ix),
     atomic_list_concat([Model, '/', Opts.search], Tag),
     ensure_memo_tag(Model, Tag),
-    memo_housekeeping(Model, Opts.memo_limit).
+    memo_housekeeping(Model, Opts.memo_limit),
+    ix_nattrs(Ix, NAttrs),
+    memo_memory_bound(Model, NAttrs, Opts.memo_memory).
 
 %!  clear_model(+Model:atom) is det.
 %

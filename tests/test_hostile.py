@@ -401,3 +401,57 @@ def test_a_second_reproduce_on_a_held_directory_is_refused(tmp_path):
     assert code == 0, err
     rows = [json.loads(x) for x in (out / "results.jsonl").read_text().splitlines()]
     assert [r["epoch"] for r in rows] == [0, 1]
+
+
+# --- 11. bounded resources: the memo's memory, a learning budget per step ---------------
+
+def _walk(n, seed=0):
+    import numpy as np
+
+    from lead1.walks import random_walks
+
+    return [(list(p), a, list(q))
+            for p, a, q in random_walks(np.random.default_rng(seed), 5, n, 3)]
+
+
+def test_evicting_the_memo_changes_no_tree(prolog):
+    from lead1.model import WorldModel
+
+    kept, evicted = WorldModel("mem_kept", (5, 5)), WorldModel("mem_evicted", (5, 5))
+    pairs = [[k, v] for k, v in evicted._option_pairs()] + [["memo_memory", 1]]
+    prolog.query_once("lead1_api:set_model_options(M, P)", {"M": "mem_evicted", "P": pairs})
+    for p, a, q in _walk(60):
+        kept.update(p, a, q)
+        evicted.update(p, a, q)
+    assert kept.trees() == evicted.trees()
+    n = {m: prolog.query_once("(tree_reuse:memo_entries(M, N) -> true ; N = 0)",
+                              {"M": m})["N"] for m in ("mem_kept", "mem_evicted")}
+    assert n["mem_evicted"] < n["mem_kept"] / 4   # over 1 MB: forgotten, again and again
+
+
+def test_a_spent_learning_budget_keeps_the_previous_trees(prolog):
+    from lead1.model import WorldModel
+
+    walk = _walk(200)
+    m = WorldModel("budget", (5, 5))
+    for p, a, q in walk[:150]:
+        m.add(p, a, q)
+    m.learn()
+    before = m.trees()
+    m.learn_budget = 1e-9
+    m.set_trees(before)    # the options (now with the budget) travel with the trees
+    rebuilt = []
+    for p, a, q in walk[150:]:
+        rebuilt += m.update(p, a, q)
+    assert rebuilt                      # some trees mispredicted the new transitions ...
+    assert m.trees() == before          # ... and, the budget spent, kept their version
+    m.learn()                           # a whole learn within no budget: no tree at all
+    assert m.trees() == {} or all(c not in m.trees() for c in m.stats()["without_tree"])
+    assert m.stats()["without_tree"]
+
+
+def test_the_learning_budget_is_a_parameter_of_the_agent(work):
+    code, err, _ = lead1("run", "1", "--epochs", "1", "--param", "learn_budget=0.05",
+                         "--out", "r.jsonl")
+    assert code == 0, err
+    assert len((work / "r.jsonl").read_text().splitlines()) == 1
