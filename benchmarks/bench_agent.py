@@ -22,6 +22,15 @@ from lead1.experiment import run_trial
 from lead1.tasks import load_task
 
 
+def peak_mb() -> float:
+    """This process's peak resident memory so far, in MB (resource.getrusage; Linux
+    reports kilobytes). Rows run in order in one process: a row's figure is the peak of
+    everything up to and including it."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def bench(task_no: int, search: str, epochs: int | None, seed: int) -> dict:
     task = load_task(task_no)
     agent = Lead1Agent(task, np.random.default_rng(seed), search=search)
@@ -40,7 +49,7 @@ def bench(task_no: int, search: str, epochs: int | None, seed: int) -> dict:
         "plans_capped": st["plans_capped"], "plans": st["plans"],
         "rebuilt_per_epoch": st["trees_rebuilt"] / max(1, len(rows)),
         "ratio": sum(r["actions"] for r in tail) / max(1, sum(r["optimal"] for r in tail)),
-        "s_per_500": wall * 500 / max(1, len(rows)),
+        "s_per_500": wall * 500 / max(1, len(rows)), "peak_mb": peak_mb(),
     }
 
 
@@ -55,7 +64,8 @@ def main():
     console = Console(width=200)
     table = Table(title="LEAD1 agent (seed %d)" % args.seed)
     for col in ("task", "search", "epochs", "steps", "wall s", "steps/s", "median plan ms",
-                "capped/plans", "trees rebuilt/epoch", "last-50 ratio", "s per 500 epochs"):
+                "capped/plans", "trees rebuilt/epoch", "last-50 ratio", "s per 500 epochs",
+                "peak MB"):
         table.add_column(col, justify="right")
     for t in [int(x) for x in args.tasks.split(",")]:
         for search in args.search.split(","):
@@ -65,7 +75,7 @@ def main():
                           f"{r['wall']:.1f}", f"{r['steps_per_s']:.0f}",
                           f"{r['plan_median_ms']:.2f}", f"{r['plans_capped']}/{r['plans']}",
                           f"{r['rebuilt_per_epoch']:.1f}", f"{r['ratio']:.2f}",
-                          f"{r['s_per_500']:.1f}")
+                          f"{r['s_per_500']:.1f}", f"{r['peak_mb']:.0f}")
     console.print(table)
 
 

@@ -66,6 +66,14 @@ def bench(agent_name: str, task_no: int, epochs: int | None, seed: int = 0) -> d
             "states": st.get("states"), "backups": st.get("backups")}
 
 
+def peak_mb() -> float:
+    """This process's peak resident memory so far, in MB (resource.getrusage; Linux
+    reports kilobytes). Rows run in order in one process: a row's figure is the peak of
+    everything up to and including it."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="100 epochs, 1 trial, short long run")
@@ -82,7 +90,7 @@ def main() -> None:
 
     t = Table(title="Baselines: speed (one trial each, seed 0)")
     for h in ("agent", "task", "world", "epochs", "steps", "seconds", "s per 500 epochs",
-              "steps/s", "identities", "backups/step"):
+              "steps/s", "identities", "backups/step", "peak MB"):
         t.add_column(h, justify="left" if h in ("agent", "world") else "right")
     runs = [(a, n, epochs) for n in (7, 10) for a in ("random", "qlearning", "adp")]
     runs += [(a, 8, long_epochs) for a in ("qlearning", "adp")]
@@ -91,12 +99,13 @@ def main() -> None:
         bps = "" if r["backups"] is None else f"{r['backups'] / r['steps']:.1f}"
         t.add_row(a, str(n), r["kind"], str(r["epochs"]), f"{r['steps']:,}",
                   f"{r['wall']:.2f}", f"{r['per_500']:.2f}", f"{r['steps_per_s']:,.0f}",
-                  "" if r["states"] is None else f"{r['states']:,}", bps)
+                  "" if r["states"] is None else f"{r['states']:,}", bps, f"{peak_mb():.0f}")
         console.print(f"  {a} task {n}: {r['wall']:.1f} s", style="dim")
     console.print(t)
 
     v = Table(title=f"Baselines: verdicts on tasks 1-10 ({trials} trials pooled, last 50 epochs)")
     v.add_column("task", justify="right")
+    v.add_column("peak MB", justify="right")
     for a in ("qlearning", "adp"):
         v.add_column(f"{a} actions/optimal", justify="right")
         v.add_column(f"{a} verdict")
@@ -113,7 +122,7 @@ def main() -> None:
             mark = "" if s.solved == paper else " (paper: " + (
                 "solved" if paper else "fails") + ")"
             cells += [f"{s.ratio:.2f}", ("solved" if s.solved else "fails") + mark]
-        v.add_row(*cells)
+        v.add_row(cells[0], f"{peak_mb():.0f}", *cells[1:])
     console.print(v)
     console.print(f"{agree}/20 verdicts as in the paper")
 

@@ -107,10 +107,18 @@ def sklearn_run(train, queries, truth):
     return fit, acc, exact
 
 
+def peak_mb() -> float:
+    """This process's peak resident memory so far, in MB (resource.getrusage; Linux
+    reports kilobytes). Rows run in order in one process: a row's figure is the peak of
+    everything up to and including it."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
 def table_builds(console, configs):
     t = Table(title="Full builds (cold); accuracy on every transition of 5 unseen layouts")
     for col in ("size", "trans.", "distinct", "learner", "wall s", "cpu s", "nodes",
-                "cache hits", "no tree", "next-cell acc", "exact percepts"):
+                "cache hits", "no tree", "next-cell acc", "exact percepts", "peak MB"):
         t.add_column(col, justify="right")
     slowest = None
     for size, n in configs:
@@ -124,15 +132,16 @@ def table_builds(console, configs):
             acc, exact = score(predict(queries), truth)
             notree = len(st["failed"]) + len(st["exhausted"])
             t.add_row(*head, search, f"{wall:.3f}", f"{cpu:.3f}", str(st["nodes"]),
-                      str(st["cache_hits"]), str(notree), f"{acc:.4f}", f"{exact:.3f}")
+                      str(st["cache_hits"]), str(notree), f"{acc:.4f}", f"{exact:.3f}",
+                      f"{peak_mb():.0f}")
             if search == "paper" and (slowest is None or wall > slowest[2]):
                 slowest = (size, n, wall, train)
         sk = sklearn_run(train, queries, truth)
         if sk is None:
-            t.add_row(*head, "sklearn DT", "not installed", *["-"] * 6)
+            t.add_row(*head, "sklearn DT", "not installed", *["-"] * 6, f"{peak_mb():.0f}")
         else:
             t.add_row(*head, "sklearn DT", f"{sk[0]:.3f}", "-", "-", "-", "0",
-                      f"{sk[1]:.4f}", f"{sk[2]:.3f}", end_section=True)
+                      f"{sk[1]:.4f}", f"{sk[2]:.3f}", f"{peak_mb():.0f}", end_section=True)
     console.print(t)
     return slowest
 
@@ -140,7 +149,7 @@ def table_builds(console, configs):
 def table_updates(console, size, n):
     t = Table(title=f"Incremental updates at {size}x{size}/{n}: 300 transitions of a new layout")
     for col in ("order", "updates", "surprises", "trees / surprise", "median surprise ms",
-                "max ms", "median all ms", "acc after (new layout)"):
+                "max ms", "median all ms", "acc after (new layout)", "peak MB"):
         t.add_column(col, justify="right")
     train = walk(np.random.default_rng(size * 100 + n), size, 4, n)
     new = walk(np.random.default_rng(99), size, 1, 300)
@@ -162,14 +171,15 @@ def table_updates(console, size, n):
         t.add_row(search, str(len(times)), str(len(surprise)),
                   f"{statistics.mean(rebuilt):.1f}" if rebuilt else "-",
                   f"{statistics.median(surprise):.1f}" if surprise else "-",
-                  f"{max(times):.1f}", f"{statistics.median(times):.2f}", f"{acc:.4f}")
+                  f"{max(times):.1f}", f"{statistics.median(times):.2f}", f"{acc:.4f}",
+                  f"{peak_mb():.0f}")
     console.print(t)
 
 
 def table_research(console, seeds):
     t = Table(title="shallowest research: 5x5, 600 transitions, 4 layouts; 5 unseen layouts")
     for col in ("data seed", "shallowest_plain acc", "plain exact", "shallowest acc",
-                "shallowest exact", "paper acc"):
+                "shallowest exact", "paper acc", "peak MB"):
         t.add_column(col, justify="right")
     for seed in seeds:
         train = walk(np.random.default_rng(seed), 5, 4, 600)
@@ -182,7 +192,7 @@ def table_research(console, seeds):
             res[search] = score(predict(queries), truth)
         row += [f"{res['shallowest_plain'][0]:.4f}", f"{res['shallowest_plain'][1]:.3f}",
                 f"{res['shallowest'][0]:.4f}", f"{res['shallowest'][1]:.3f}",
-                f"{res['paper'][0]:.4f}"]
+                f"{res['paper'][0]:.4f}", f"{peak_mb():.0f}"]
         t.add_row(*row)
     console.print(t)
 
@@ -192,9 +202,10 @@ def table_time_limit(console, slowest, limit):
     fresh(train)
     wall, cpu, st = build("paper", {"time_limit": limit})
     t = Table(title=f"Time limit honoured: {size}x{size}/{n} paper, time_limit({limit}) per tree")
-    for col in ("unlimited wall s", "limited wall s", "cells out of time", "trees"):
+    for col in ("unlimited wall s", "limited wall s", "cells out of time", "trees", "peak MB"):
         t.add_column(col, justify="right")
-    t.add_row(f"{wall0:.3f}", f"{wall:.3f}", str(len(st["exhausted"])), str(st["trees"]))
+    t.add_row(f"{wall0:.3f}", f"{wall:.3f}", str(len(st["exhausted"])), str(st["trees"]),
+              f"{peak_mb():.0f}")
     console.print(t)
 
 

@@ -20,14 +20,50 @@ class _Lead1Group(click.Group):
     """A click group whose commands report Lead1Error as one line, never a traceback."""
 
     def invoke(self, ctx):
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            # a plain kill (SIGTERM) unwinds like Ctrl-C: every output's temporary file
+            # is removed and a pre-existing output stays as it was
+            signal.signal(signal.SIGTERM, _terminated)
         try:
             return super().invoke(ctx)
         except Lead1Error as e:
             click.echo(f"lead1: error: {e}", err=True)
             sys.exit(1)
+        except _Terminated:
+            click.echo("lead1: terminated", err=True)
+            sys.exit(143)
         except KeyboardInterrupt:
             click.echo("lead1: interrupted", err=True)
             sys.exit(130)
+        except Exception as e:
+            # a signal while C code runs (SWI-Prolog starting) comes back wrapped
+            for cause, code, word in ((_Terminated, 143, "terminated"),
+                                      (KeyboardInterrupt, 130, "interrupted")):
+                if _caused_by(e, cause):
+                    click.echo(f"lead1: {word}", err=True)
+                    sys.exit(code)
+            raise
+
+
+def _caused_by(e: BaseException, kind: type) -> bool:
+    seen = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, kind):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
+
+
+class _Terminated(BaseException):
+    """SIGTERM arrived (raised by the handler, like KeyboardInterrupt for SIGINT)."""
+
+
+def _terminated(signum, frame):
+    raise _Terminated()
 
 
 def _print_table(table, width: int) -> None:

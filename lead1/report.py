@@ -323,7 +323,7 @@ def read_timings(path: str | os.PathLike) -> list[dict]:
             t = json.loads(raw)
             if isinstance(t, dict) and isinstance(t.get("seconds"), (int, float)):
                 out.append(t)
-        except json.JSONDecodeError:
+        except (json.JSONDecodeError, RecursionError):
             continue
     return out
 

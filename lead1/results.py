@@ -169,6 +169,8 @@ def _parse_line(raw: bytes, path, n: int) -> dict:
         obj = json.loads(text)
     except json.JSONDecodeError as e:
         raise InputError(f"{where(path, n)}: not a JSON line ({json_reason(e)})") from None
+    except RecursionError:
+        raise InputError(f"{where(path, n)}: not a results row (JSON nested too deeply)") from None
     return check_row(obj, path, n)
 
 

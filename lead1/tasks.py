@@ -194,6 +194,8 @@ def parse_task(text: str, path="<task>") -> Task:
         else:
             line = None
         raise InputError(f"{where(path, line)}: bad TOML: {msg}") from None
+    except RecursionError:
+        raise InputError(f"{where(path)}: bad TOML: values nested too deeply") from None
     return _Validator(path).task(data)
 
 

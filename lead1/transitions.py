@@ -90,6 +90,8 @@ def parse_line(raw: str, path, no: int, require_next: bool = True) -> Transition
         obj = json.loads(raw)
     except json.JSONDecodeError as e:
         raise InputError(f"{where(path, no)}: malformed JSON ({json_reason(e)})") from None
+    except RecursionError:
+        raise InputError(f"{where(path, no)}: JSON nested too deeply") from None
     if not isinstance(obj, dict):
         raise InputError(f"{where(path, no)}: expected a JSON object, got {type(obj).__name__}")
     keys = ("shape", "percept", "action") + (("next",) if require_next else ())

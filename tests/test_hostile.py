@@ -455,3 +455,54 @@ def test_the_learning_budget_is_a_parameter_of_the_agent(work):
                          "--out", "r.jsonl")
     assert code == 0, err
     assert len((work / "r.jsonl").read_text().splitlines()) == 1
+
+
+# --- found beyond the list ----------------------------------------------------------------
+
+@pytest.mark.parametrize("name,text,args,match", [
+    ("d.jsonl", '{"shape": [5, 5], "percept": ' + "[" * 100_000 + "]" * 100_000 + "}\n",
+     ["learn", "d.jsonl", "--out", "d.pl"], "d.jsonl:1: JSON nested too deeply"),
+    ("d.toml", "x = " + "[" * 100_000 + "]" * 100_000 + "\n", ["show", "d.toml"],
+     "d.toml: bad TOML: values nested too deeply"),
+    ("r.jsonl", '{"task": ' + "[" * 100_000 + "]" * 100_000 + "}\n",
+     ["plot", "r.jsonl", "--out", "p"], "r.jsonl:1: not a results row (JSON nested too deeply)"),
+])
+def test_deeply_nested_json_and_toml_are_one_line(work, name, text, args, match):
+    (work / name).write_text(text)
+    before = snapshot(work)
+    one_error_line(*lead1(*args)[:2], match=match)
+    assert snapshot(work) == before
+
+
+def test_an_experience_file_in_the_way_is_found_before_the_learning(work):
+    (work / "N.experience.jsonl").mkdir()
+    one_error_line(*lead1("learn", "T.jsonl", "--out", "N.pl")[:2],
+                   match="N.experience.jsonl: cannot write the experience file of --out: "
+                         "it is a directory")
+    assert not (work / "N.pl").exists()
+
+
+def test_a_hard_link_to_an_input_is_the_input(work):
+    os.link(work / "M.pl", work / "hard.pl")
+    one_error_line(*lead1("predict", "M.pl", "T.jsonl", "--out", "hard.pl")[:2],
+                   match="--out hard.pl is also the input M.pl")
+
+
+def test_a_terminated_run_leaves_its_outputs_and_no_temporary_file(work):
+    import signal
+    import time
+
+    (work / "r.jsonl").write_text("earlier\n")
+    proc = subprocess.Popen([sys.executable, "-m", "lead1.cli", "run", "8", "--epochs", "400",
+                             "--out", "r.jsonl", "--trace", "t.jsonl"], cwd=work,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not list(work.glob(".r.jsonl.*.tmp")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143 and err.strip() == "lead1: terminated", err
+    assert (work / "r.jsonl").read_text() == "earlier\n"
+    assert not (work / "t.jsonl").exists()
+    assert not [p for p in work.iterdir() if p.name.startswith(".")]
