@@ -40,11 +40,13 @@ class _Lead1Group(click.Group):
             sys.exit(130)
         except Exception as e:
             # a signal while C code runs (SWI-Prolog starting) comes back wrapped
-            for cause, code, word in ((_Terminated, 143, "terminated"),
-                                      (KeyboardInterrupt, 130, "interrupted")):
-                if _caused_by(e, cause):
-                    click.echo(f"lead1: {word}", err=True)
-                    sys.exit(code)
+            # (as a SystemError that has lost the signal's exception, at times)
+            if _SIGNALLED or _caused_by(e, _Terminated):
+                click.echo("lead1: terminated", err=True)
+                sys.exit(143)
+            if _caused_by(e, KeyboardInterrupt):
+                click.echo("lead1: interrupted", err=True)
+                sys.exit(130)
             raise
 
 
@@ -62,7 +64,12 @@ class _Terminated(BaseException):
     """SIGTERM arrived (raised by the handler, like KeyboardInterrupt for SIGINT)."""
 
 
+_SIGNALLED = False
+
+
 def _terminated(signum, frame):
+    global _SIGNALLED
+    _SIGNALLED = True
     raise _Terminated()
 
 

@@ -260,6 +260,26 @@ xor_model(M) :-
 
 :- begin_tests(budget).
 
+test(learn_budget_spent_keeps_old_trees, [cleanup(cleanup(t_xor))]) :-
+    xor_model(t_xor),
+    learn_model(t_xor, [max_depth(3)]),
+    findall(C-T, model_tree(t_xor, C, T), Before),
+    set_model_options(t_xor, [max_depth(3), learn_budget(1.0e-9)]),
+    update_model(t_xor, [a, a, a], down, [b, a, a], Rebuilt),
+    memberchk(1, Rebuilt),                  % cell 1 mispredicts: a rebuild was due ...
+    findall(C-T, model_tree(t_xor, C, T), After),
+    After == Before.                        % ... and, no budget left, kept its tree
+
+test(learn_budget_in_a_full_build_leaves_cells_treeless, [cleanup(cleanup(t_xor))]) :-
+    xor_model(t_xor),
+    learn_model(t_xor, [learn_budget(1.0e-9)]),
+    \+ model_tree(t_xor, _, _),
+    model_stats(t_xor, St),
+    St.exhausted \== [].
+
+test(learn_budget_checked, [error(domain_error(positive, 0))]) :-
+    set_model_options(t_bad, [learn_budget(0)]).
+
 test(node_budget_leaves_cell_treeless, [cleanup(cleanup(t_xor))]) :-
     xor_model(t_xor),
     learn_model(t_xor, [node_budget(1)]),
@@ -325,8 +345,8 @@ test(set_options_replace_those_updates_use, [cleanup(cleanup(t_xor))]) :-
     set_model_options(t_xor, [max_depth(2), search(shallowest), shape(3, 1)]),
     findall(K-V, model_option(t_xor, K, V), KVs),
     msort(KVs, Sorted),
-    Sorted == [max_depth-2, memo_limit-400000, node_budget-inf, search-shallowest,
-               time_limit-inf],
+    Sorted == [learn_budget-inf, max_depth-2, memo_limit-400000, memo_memory-512,
+               node_budget-inf, search-shallowest, time_limit-inf],
     clear_model(t_xor),
     learn_model(t_xor, []),                 % depth 3: cell 1 has a tree
     model_tree(t_xor, 1, _),
