@@ -3,6 +3,11 @@
 Reimplementation of Kapočiūtė-Dzikienė & Raškinis (ITC 2012). The world-model learner,
 rule emission and goal induction are SWI-Prolog modules (``prolog/``); this package runs
 worlds, agents, baselines and experiments around them.
+
+Importing it registers the tasks as Gymnasium environments (``lead1/Task01-v0`` ...,
+``lead1/Grid-v0``; :mod:`lead1.gym_registration`).
 """
 
 __version__ = "0.1.0"
+
+from lead1 import gym_registration as _gym_registration  # noqa: E402,F401  (registers the ids)

@@ -83,7 +83,8 @@ def show_cmd(task, seed):
 
     t = load_task(task)
     env = GridEnv(t, seed)
-    percept, info = env.reset()
+    _, info = env.reset()
+    percept = env.percept()
     world = info["world"]
     goal_states = info["goal_states"] if info["goal"] is None else ()
     panels = [("world", render_world(world, info["start"], info["goal"], goal_states)),

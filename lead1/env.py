@@ -1,12 +1,25 @@
-"""The epochs of a task, Gymnasium-style: ``reset()`` begins an epoch, ``step()`` moves.
+"""The epochs of a task as a Gymnasium environment: ``reset()`` begins an epoch, ``step()`` moves.
 
-    env = GridEnv(load_task(4), seed=0)
-    percept, info = env.reset()
-    percept, reward, terminated, truncated, info = env.step("right")
+    import gymnasium as gym, lead1
+    env = gym.make("lead1/Task04-v0", render_mode="rgb_array")
+    obs, info = env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(3)      # 3: "right"
 
-All randomness (layouts of variable worlds, random starts and goals) comes from one
-``numpy.random.Generator`` (``env.np_random``) made from the seed, so the same seed gives
-the same sequence of epochs. ``reset(seed=s)`` re-seeds it, as in Gymnasium.
+Spaces. The observation is the percept as label indices, row by row:
+``MultiDiscrete([len(labels)] * H*W)``, ``labels`` the paper's eight (``env.label_names``,
+also ``env.metadata["label_names"]``). A categorical space says what a percept is (each
+cell one of eight labels, no order between them), where a ``Box`` would invent a
+distance between "sand" and "water"; Stable-Baselines3 accepts ``MultiDiscrete``
+observations as they are (its policies one-hot encode each cell), and LEAD1's agents
+decode it back to label names (:mod:`lead1.adapters`). The actions are
+``Discrete(4)``: ``env.action_names`` (``metadata["action_names"]``), the paper's order
+up, down, left, right.
+
+Seeding. All randomness (layouts of variable worlds, random starts and goals) comes from
+one ``numpy.random.Generator``, Gymnasium's ``env.np_random``: ``reset(seed=s)`` seeds it
+through ``super().reset``, and ``GridEnv(task, seed=s)`` seeds it at construction (the
+same generator: ``np.random.default_rng(s)``), so the same seed gives the same sequence of
+epochs, whichever way it was given.
 
 Every epoch is solvable: the goal (a cell, or some state satisfying the predicate) is
 reachable from the start, and the start is never a goal state. A variable world whose
@@ -15,40 +28,64 @@ under a shift) is redrawn, so a goal percept always names one cell.
 """
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
 
 from lead1.errors import InputError
-from lead1.tasks import Task
-from lead1.world import ACTIONS, Percept, Pos, World, random_layout, render_layout
+from lead1.tasks import Task, load_task
+from lead1.vocabulary import PAPER_ACTIONS, PAPER_LABELS, Vocabulary
+from lead1.world import Percept, Pos, World, random_layout, render_layout, render_percept
 
 #: Draws of a variable layout before generation gives up (it never does at fraction 0.3).
 MAX_LAYOUT_TRIES = 1000
 
 
-class GridEnv:
-    """One task's environment. ``task``: a :class:`lead1.tasks.Task`; ``seed``: an int or
-    None (fresh entropy).
+class GridEnv(gym.Env):
+    """One task's environment. ``task``: a :class:`lead1.tasks.Task`, or what
+    :func:`lead1.tasks.load_task` takes (a number, a name, a task file); ``seed``: an int
+    or None (fresh entropy at the first reset); ``render_mode``: None, "ansi" or
+    "rgb_array".
 
-    ``reset()`` returns ``(percept, info)`` with info keys ``goal_percept`` (the percept at
-    the goal cell for a single-state goal, whatever ``given_by`` says; None for a
-    predicate goal), ``optimal`` (BFS length start -> goal), ``world`` (the epoch's
-    :class:`World`), ``start``, ``goal`` (a position or None), ``goal_states`` (the set of
-    goal positions), ``epoch`` (0-based).
+    ``reset()`` returns ``(observation, info)`` with info keys ``goal_percept`` (the
+    percept, as label names, at the goal cell for a single-state goal, whatever
+    ``given_by`` says; None for a predicate goal), ``given_by`` (the task's),
+    ``optimal`` (BFS length start -> goal), ``world`` (the epoch's :class:`World`),
+    ``start``, ``goal`` (a position or None), ``goal_states`` (the set of goal positions),
+    ``epoch`` (0-based).
 
-    ``step(action)`` returns ``(percept, reward, terminated, truncated, info)``: reward 1.0
-    iff the new state is a goal state, and then ``terminated``; ``truncated`` when the
-    epoch's ``task.step_cap``-th action did not reach the goal. Info keys: ``position``,
-    ``steps`` (actions taken in this epoch).
+    ``step(action)`` (an index into :attr:`action_names`) returns ``(observation, reward,
+    terminated, truncated, info)``: reward 1.0 iff the new state is a goal state, and then
+    ``terminated``; ``truncated`` when the epoch's ``task.step_cap``-th action did not
+    reach the goal. Info keys: ``position``, ``steps`` (actions taken in this epoch).
     """
 
-    metadata = {"render_modes": ["ansi"]}
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
 
-    def __init__(self, task: Task, seed: int | None = None):
+    def __init__(self, task: Task | int | str, seed: int | None = None,
+                 render_mode: str | None = None):
+        if not isinstance(task, Task):
+            task = load_task(task)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise InputError(f"render_mode {render_mode!r}: expected one of "
+                             f"{', '.join(self.metadata['render_modes'])} (or none)")
         self.task = task
-        self.np_random = np.random.default_rng(seed)
+        self.render_mode = render_mode
+        self.action_names: tuple[str, ...] = PAPER_ACTIONS
+        self.label_names: tuple[str, ...] = PAPER_LABELS
+        self._label_index = {lab: i for i, lab in enumerate(self.label_names)}
         self._fixed = task.fixed_world() if task.world.kind == "fixed" else None
-        self.epoch = -1
         self.world: World | None = None
+        h, w = self.view_shape
+        self.observation_space = spaces.MultiDiscrete(
+            np.full(h * w, len(self.label_names), dtype=np.int64))
+        self.action_space = spaces.Discrete(len(self.action_names))
+        self.metadata = {**type(self).metadata, "label_names": self.label_names,
+                         "action_names": self.action_names, "view_shape": (h, w)}
+        if seed is not None:
+            self._np_random, self._np_random_seed = seeding.np_random(seed)
+        self.epoch = -1
         self.position: Pos | None = None
         self.start: Pos | None = None
         self.goal: Pos | None = None
@@ -67,12 +104,30 @@ class GridEnv:
             return (2 * h - 1, 2 * wd - 1)
         return (h, wd)
 
+    @property
+    def vocabulary(self) -> Vocabulary:
+        """The shape, actions and labels of this env's percepts (wrapping on a torus seen
+        egocentrically)."""
+        ws = self.task.world
+        return Vocabulary(self.view_shape, self.action_names, self.label_names, (),
+                          ws.topology == "torus" and ws.view == "egocentric")
+
+    def observation(self, percept: Percept) -> np.ndarray:
+        """``percept`` (label names) as an observation (a new array every call)."""
+        index = self._label_index
+        return np.fromiter((index[lab] for lab in percept), dtype=np.int64,
+                           count=len(percept))
+
+    def percept(self) -> Percept:
+        """The current percept, as label names."""
+        return self.world.percept(self.position)
+
     # -- epochs -----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Begin a new epoch (a new random layout for a variable world, a new start and goal
-        as the task's modes say). ``seed`` re-seeds the generator first."""
-        if seed is not None:
-            self.np_random = np.random.default_rng(seed)
+        as the task's modes say). ``seed`` re-seeds the generator first; ``options`` are
+        accepted and unused (the task decides everything)."""
+        super().reset(seed=seed)
         rng = self.np_random
         if self._fixed is not None:
             world = self._fixed
@@ -100,6 +155,7 @@ class GridEnv:
         optimal = world.shortest_path_length(start, goals)
         info = {
             "goal_percept": world.percept(goal) if goal is not None else None,
+            "given_by": self.task.goal.given_by,
             "optimal": optimal,
             "world": world,
             "start": start,
@@ -107,7 +163,7 @@ class GridEnv:
             "goal_states": goals,
             "epoch": self.epoch,
         }
-        return world.percept(start), info
+        return self.observation(world.percept(start)), info
 
     def _place(self, world: World, rng: np.random.Generator):
         """(start, goal or None, goal states) for this epoch, or None if the layout cannot
@@ -153,32 +209,53 @@ class GridEnv:
         """True iff ``pos`` is a goal state of the current epoch."""
         return pos in self.goal_states
 
-    def step(self, action: str):
-        """Take ``action`` (one of :data:`lead1.world.ACTIONS`)."""
+    def step(self, action):
+        """Take ``action``, an index into :attr:`action_names` (an int or numpy integer)."""
         if self._done:
             raise RuntimeError("the epoch is over (or never began): call reset() first")
-        if action not in ACTIONS:
-            raise ValueError(f"unknown action {action!r}; expected one of {', '.join(ACTIONS)}")
-        self.position = self.world.step(self.position, action)
+        if not self.action_space.contains(action):
+            n = self.action_space.n
+            names = ", ".join(f"{i} {a}" for i, a in enumerate(self.action_names))
+            raise InputError(f"action {action!r}: expected an integer in 0..{n - 1} "
+                             f"({names})")
+        name = self.action_names[int(action)]
+        self.position = self.world.step(self.position, name)
         self.steps += 1
         terminated = self.position in self.goal_states
         truncated = not terminated and self.steps >= self.task.step_cap
         self._done = terminated or truncated
         reward = 1.0 if terminated else 0.0
         info = {"position": self.position, "steps": self.steps}
-        return self.world.percept(self.position), reward, terminated, truncated, info
+        return self.observation(self.world.percept(self.position)), reward, terminated, \
+            truncated, info
 
-    def percept(self) -> Percept:
-        """The current percept."""
-        return self.world.percept(self.position)
-
-    def render(self) -> str:
-        """The current world as text: ``A`` at the agent, ``G`` at the goal cell, ``g`` at
-        the states satisfying a goal predicate."""
+    # -- rendering --------------------------------------------------------------------
+    def render(self):
+        """The current epoch as ``render_mode`` says: "ansi", the world as text (``A`` at the
+        agent, ``G`` at the goal cell, ``g`` at the states satisfying a goal predicate)
+        beside the agent's view; "rgb_array", the same drawn as an image
+        (:func:`lead1.render.frame`); None without a render mode."""
+        if self.render_mode is None:
+            return None
         if self.world is None:
             raise RuntimeError("call reset() first")
+        if self.render_mode == "rgb_array":
+            from lead1.render import frame
+
+            return frame(self.world, self.position, self.goal, self.goal_states)
         marks = {p: "g" for p in self.goal_states} if self.goal is None else {}
         if self.goal is not None:
             marks[self.goal] = "G"
         marks[self.position] = "A"
-        return render_layout(self.world.layout, marks)
+        world = render_layout(self.world.layout, marks).splitlines()
+        view = render_percept(self.percept(), self.world.view_shape).splitlines()
+        width = max(len(x) for x in world)
+        lines = [f"{'world':<{width}}    view"]
+        for k in range(max(len(world), len(view))):
+            left = world[k] if k < len(world) else ""
+            right = view[k] if k < len(view) else ""
+            lines.append(f"{left:<{width}}    {right}".rstrip())
+        return "\n".join(lines) + "\n"
+
+    def close(self) -> None:
+        """Nothing to release (no window); safe to call twice."""

@@ -73,52 +73,73 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
               progress: Callable[[int], None] | None = None,
               on_epoch: Callable[[dict], None] | None = None,
               agent: Agent | None = None,
-              on_step: Callable[[dict], None] | None = None) -> list[dict]:
+              on_step: Callable[[dict], None] | None = None,
+              env=None, env_id: str | None = None) -> list[dict]:
     """Run one trial; its results rows, one per epoch (epochs numbered from 0).
 
-    task: a :class:`lead1.tasks.Task`. agent_name: the registry name (and the rows'
-    ``agent``). trial: its number (for the rows). seed: the trial's own seed (>= 0), from
-    which the env and the agent's generator both derive. epochs: overrides
-    ``task.epochs``. params: the agent's hyperparameters (ignored when ``agent`` is
-    given). progress: called with 1 after every epoch (e.g. a progress bar's advance).
-    on_epoch: called with each row as soon as its epoch ends (e.g. a results appender).
-    agent: a prebuilt agent to drive instead of building ``agent_name`` (its owner then
-    closes it; one built here is closed here). on_step: called after every step with
-    ``{"trial", "epoch", "step", "percept", "action", "next", "reward", "terminated",
-    "truncated"}`` (``step`` from 1; percepts are tuples of label names).
+    task: a :class:`lead1.tasks.Task` (None with ``env_id``). agent_name: the registry
+    name (and the rows' ``agent``). trial: its number (for the rows). seed: the trial's
+    own seed (>= 0), from which the env and the agent's generator both derive. epochs:
+    overrides ``task.epochs`` (required without a task). params: the agent's
+    hyperparameters (ignored when ``agent`` is given). progress: called with 1 after every
+    epoch (e.g. a progress bar's advance). on_epoch: called with each row as soon as its
+    epoch ends (e.g. a results appender). agent: a prebuilt agent to drive instead of
+    building ``agent_name`` (its owner then closes it; one built here is closed here).
+    on_step: called after every step with ``{"trial", "epoch", "step", "percept",
+    "action", "next", "reward", "terminated", "truncated"}`` (``step`` from 1; percepts
+    are tuples of label names). env: a Gymnasium env to run instead of ``GridEnv(task)``
+    (e.g. one wrapped to record frames); env_id: run ``gym.make(env_id)`` instead, and
+    write it in the rows' ``env`` field. Either goes through its adapter
+    (:mod:`lead1.adapters`); the env is seeded by its first ``reset(seed=seed)``.
     """
-    from lead1.env import GridEnv
+    from lead1.adapters import PerceptEnv
 
     trial = _check_int("trial", trial, 0)
     seed = _check_int("seed", seed, 0)
+    if env is None:
+        if env_id is not None:
+            from lead1.gym_registration import make
+
+            env = make(env_id)
+        else:
+            from lead1.env import GridEnv
+
+            env = GridEnv(task)
+    penv = PerceptEnv(env, env_id=env_id)
+    if task is None and epochs is None:
+        raise InputError("epochs: needed for an env without a task")
     n_epochs = task.epochs if epochs is None else _check_int("epochs", epochs, 1)
     own = agent is None
     if own:
         agent = make_agent(agent_name, task, seed, params)
-    env = GridEnv(task, seed)
-    given_by = task.goal.given_by
-    shape = tuple(env.view_shape)
+    vocabulary = penv.vocabulary
+    shape, actions = vocabulary.shape, vocabulary.actions
     rows: list[dict] = []
     try:
         for e in range(n_epochs):
-            percept, info = env.reset()
-            agent.begin_epoch(percept, EpochStart(info["goal_percept"], given_by, shape, e))
+            percept, start, _ = penv.reset(seed=seed if e == 0 else None)
+            agent.begin_epoch(percept, EpochStart(start.goal_percept, start.given_by, shape,
+                                                  e, actions, vocabulary))
             reward = 0.0
             steps = 0
             terminated = truncated = False
             while not (terminated or truncated):
                 action = agent.act(percept, reward)
-                nxt, reward, terminated, truncated, _ = env.step(action)
+                nxt, reward, terminated, truncated, info = penv.step(action)
                 steps += 1
                 if on_step is not None:
                     on_step({"trial": trial, "epoch": e, "step": steps, "percept": percept,
                              "action": str(action), "next": nxt, "reward": reward,
                              "terminated": terminated, "truncated": truncated})
                 percept = nxt
-            agent.end_epoch(percept, reward, bool(terminated))
-            row = {"task": task.name, "agent": agent_name, "trial": trial, "seed": seed,
-                   "epoch": e, "actions": steps, "optimal": int(info["optimal"]),
-                   "reached": bool(terminated)}
+            reached = info["reached"]
+            agent.end_epoch(percept, reward, reached)
+            row = {"task": penv.task_name, "agent": agent_name, "trial": trial, "seed": seed,
+                   "epoch": e, "actions": steps,
+                   "optimal": None if start.optimal is None else int(start.optimal),
+                   "reached": reached}
+            if env_id is not None:
+                row["env"] = env_id
             rows.append(row)
             if on_epoch is not None:
                 on_epoch(row)
@@ -127,6 +148,7 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
     finally:
         if own:
             agent.close()
+        penv.close()
     return rows
 
 
@@ -134,7 +156,10 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
 
 def _line(row: dict) -> str:
     try:
-        return json.dumps({k: row[k] for k in RESULT_FIELDS}) + "\n"
+        out = {k: row[k] for k in RESULT_FIELDS}
+        if row.get("env") is not None:        # a run of a Gymnasium id (--env)
+            out["env"] = row["env"]
+        return json.dumps(out) + "\n"
     except KeyError as e:
         raise InputError(f"results row without field {e.args[0]!r}: {row!r}") from None
 
@@ -206,6 +231,8 @@ def read_results(path) -> list[dict]:
             if key not in obj:
                 raise InputError(f"{where(path, n, key)}: missing")
             v = obj[key]
+            if key == "optimal" and v is None:   # an env without an optimal length
+                continue
             if typ is int:
                 ok = isinstance(v, int) and not isinstance(v, bool) and (key == "seed" or v >= 0)
             else:
@@ -214,7 +241,10 @@ def read_results(path) -> list[dict]:
                 want = {str: "a string", bool: "true or false",
                         int: "an integer" if key == "seed" else "an integer >= 0"}[typ]
                 raise InputError(f"{where(path, n, key)}: expected {want}, got {v!r}")
-        rows.append({k: obj[k] for k in RESULT_FIELDS})
+        row = {k: obj[k] for k in RESULT_FIELDS}
+        if isinstance(obj.get("env"), str):
+            row["env"] = obj["env"]
+        rows.append(row)
     return rows
 
 
@@ -223,7 +253,9 @@ def summarize(rows, last: int = LAST_EPOCHS) -> list[dict]:
 
     Each entry: ``task``, ``agent``, ``trials``, ``epochs`` (pooled count), ``actions``
     and ``optimal`` (means per epoch), ``ratio`` (sum of actions / sum of optimal) and
-    ``solved`` (ratio <= SOLVED_RATIO, SPEC section 3).
+    ``solved`` (ratio <= SOLVED_RATIO, SPEC section 3), ``success`` (the share of pooled
+    epochs that reached the goal). Where a row has no optimal length (``null``: an env
+    that knows none), ``optimal``, ``ratio`` and ``solved`` are None.
     """
     groups: dict[tuple, dict[tuple, list[dict]]] = {}
     for r in rows:
@@ -235,9 +267,15 @@ def summarize(rows, last: int = LAST_EPOCHS) -> list[dict]:
         for rs in trials.values():
             tail += sorted(rs, key=lambda r: r["epoch"])[-last:]
         acts = sum(r["actions"] for r in tail)
+        success = sum(bool(r["reached"]) for r in tail) / len(tail)
+        if any(r["optimal"] is None for r in tail):
+            out.append({"task": task, "agent": agent, "trials": len(trials),
+                        "epochs": len(tail), "actions": acts / len(tail), "optimal": None,
+                        "ratio": None, "solved": None, "success": success})
+            continue
         opt = sum(r["optimal"] for r in tail)
         ratio = acts / opt if opt else float("inf")
         out.append({"task": task, "agent": agent, "trials": len(trials), "epochs": len(tail),
                     "actions": acts / len(tail), "optimal": opt / len(tail), "ratio": ratio,
-                    "solved": ratio <= SOLVED_RATIO})
+                    "solved": ratio <= SOLVED_RATIO, "success": success})
     return out

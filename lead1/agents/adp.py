@@ -54,11 +54,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from lead1.agents.base import Agent, EpochStart, Percept
-from lead1.agents.qlearning import _check_range, epsilon_at, make_params
+from lead1.agents.qlearning import _check_range, _same_actions, epsilon_at, make_params
 from lead1.errors import InputError
-from lead1.world import ACTIONS
+from lead1.vocabulary import PAPER_ACTIONS
 
-_N_ACTIONS = len(ACTIONS)
 _TIE = 1e-12
 
 
@@ -129,6 +128,7 @@ class ADPAgent(Agent):
         self._r_plus = p.r_plus
         self._n_e = p.n_e
         self._theta = p.theta
+        self.actions: tuple[str, ...] = PAPER_ACTIONS  # the env's, from each EpochStart
         # the model, over state ids
         self._ids: dict[Percept, int] = {}
         self._out: list[list[dict[int, int] | None]] = []   # s -> per action {s': count}
@@ -149,8 +149,9 @@ class ADPAgent(Agent):
         if sid is None:
             sid = len(self._out)
             self._ids[percept] = sid
-            self._out.append([None] * _N_ACTIONS)
-            self._tried.append([0] * _N_ACTIONS)
+            n = len(self.actions)
+            self._out.append([None] * n)
+            self._tried.append([0] * n)
             self._pred.append(set())
             self._reward.append(0.0)
         return sid
@@ -188,7 +189,9 @@ class ADPAgent(Agent):
         if r > 0.0:                                   # a goal state is terminal
             return r
         q = self._q
-        return r + self._gamma * max(q(s, 0), q(s, 1), q(s, 2), q(s, 3))
+        if len(self.actions) == 4:   # the paper's four moves, unrolled: ADP's inner loop
+            return r + self._gamma * max(q(s, 0), q(s, 1), q(s, 2), q(s, 3))
+        return r + self._gamma * max([q(s, a) for a in range(len(self.actions))])
 
     def _closure(self, s0: int, skip_valued: bool) -> list[int]:
         """States reachable in the model from ``s0`` (breadth-first order)."""
@@ -285,15 +288,16 @@ class ADPAgent(Agent):
         return {names[i]: v for i, v in by_id.items()}
 
     def q_values(self, percept: Percept) -> list[float] | None:
-        """This epoch's Q of ``percept``'s actions (ACTIONS order), None if not valued."""
+        """This epoch's Q of ``percept``'s actions (the env's order), None if not valued."""
         sid = self._ids.get(tuple(percept))
         if sid is None or sid not in self._u:
             return None
-        return [self._q(sid, a) for a in range(_N_ACTIONS)]
+        return [self._q(sid, a) for a in range(len(self.actions))]
 
     # -- the Agent interface ----------------------------------------------------------
     def begin_epoch(self, percept: Percept, start: EpochStart) -> None:
         p = self.params
+        self.actions = _same_actions(self, start)
         self._epsilon = epsilon_at(p.epsilon, p.epsilon_decay, p.epsilon_min, start.epoch)
         self._prev = None
         self._goal = None if start.goal_percept is None else self._state(
@@ -325,16 +329,17 @@ class ADPAgent(Agent):
     def act(self, percept: Percept, reward: float) -> str:
         s = self._observe(percept, reward)
         rng = self.rng
+        n = len(self.actions)
         if self._epsilon > 0.0 and rng.random() < self._epsilon:
-            a = int(rng.integers(_N_ACTIONS))
+            a = int(rng.integers(n))
         else:
-            q = [self._q(s, b) for b in range(_N_ACTIONS)]
+            q = [self._q(s, b) for b in range(n)]
             best = max(q) - _TIE
-            ties = [b for b in range(_N_ACTIONS) if q[b] >= best]
+            ties = [b for b in range(n) if q[b] >= best]
             a = ties[0] if len(ties) == 1 else ties[int(rng.integers(len(ties)))]
         self._prev = (s, a)
         self._counts["steps"] += 1
-        return ACTIONS[a]
+        return self.actions[a]
 
     def end_epoch(self, percept: Percept, reward: float, reached: bool) -> None:
         # learn the last transition and reward; the utilities are recomputed next epoch

@@ -18,6 +18,8 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Callable
 
+from lead1.vocabulary import PAPER_ACTIONS, Vocabulary
+
 Percept = tuple[str, ...]
 
 
@@ -33,12 +35,19 @@ class EpochStart:
         reinforcement, whatever it says).
     shape: (H, W) of the percept.
     epoch: 0-based epoch number within the trial.
+    actions: the environment's action names, in its order: what ``act`` answers with,
+        and the order an agent's random choices index into (the paper's tasks: up,
+        down, left, right).
+    vocabulary: the environment's :class:`lead1.vocabulary.Vocabulary` (shape, actions,
+        labels, attributes), or None where the caller gives only the shape.
     """
 
     goal_percept: Percept | None
     given_by: str
     shape: tuple[int, int]
     epoch: int
+    actions: tuple[str, ...] = PAPER_ACTIONS
+    vocabulary: Vocabulary | None = None
 
 
 class Agent(ABC):
@@ -52,7 +61,7 @@ class Agent(ABC):
 
     @abstractmethod
     def act(self, percept: Percept, reward: float) -> str:
-        """Choose an action (``up``, ``down``, ``left``, ``right``) in ``percept``."""
+        """Choose an action in ``percept``: one of the epoch's ``EpochStart.actions``."""
 
     @abstractmethod
     def end_epoch(self, percept: Percept, reward: float, reached: bool) -> None:

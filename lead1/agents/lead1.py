@@ -38,7 +38,7 @@ from typing import IO
 
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.errors import InputError
-from lead1.world import ACTIONS
+from lead1.vocabulary import PAPER_ACTIONS
 
 SEARCH_ORDERS = ("paper", "shallowest")
 
@@ -126,6 +126,7 @@ class Lead1Agent(Agent):
         self._model_in = model_in
         self.trace = trace
         self.goal_percept: Percept | None = None
+        self.actions: tuple[str, ...] = PAPER_ACTIONS   # the env's, from each EpochStart
         self.plan_seconds: list[float] = []    # wall time of every planner call
         # plans that found nothing since the model or goal test last changed
         self._failed_plans: set = set()
@@ -196,7 +197,7 @@ class Lead1Agent(Agent):
 
     def _random_action(self) -> str:
         self.counters["random_actions"] += 1
-        return ACTIONS[int(self.rng.integers(len(ACTIONS)))]
+        return self.actions[int(self.rng.integers(len(self.actions)))]
 
     def _observe(self, percept: Percept, reward: float) -> bool:
         """Store experience and learn from it; True iff the percept was not the anticipated one."""
@@ -238,6 +239,7 @@ class Lead1Agent(Agent):
 
     def begin_epoch(self, percept: Percept, start: EpochStart) -> None:
         self._ensure_model(start.shape)
+        self.actions = tuple(start.actions)
         self._reset_epoch_state()
         self.epoch = start.epoch
         injected = start.given_by == "injection" and start.goal_percept is not None

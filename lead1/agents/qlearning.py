@@ -30,9 +30,7 @@ import numpy as np
 
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.errors import InputError
-from lead1.world import ACTIONS
-
-_N_ACTIONS = len(ACTIONS)
+from lead1.vocabulary import PAPER_ACTIONS
 
 
 def make_params(cls, params: dict | None, agent: str):
@@ -93,6 +91,16 @@ def _coerce(agent: str, key: str, typ, value):
     return value
 
 
+def _same_actions(agent, start: EpochStart) -> tuple[str, ...]:
+    """The epoch's action names; an agent's tables are per action, so an agent that has
+    learned already refuses an epoch with other actions."""
+    actions = tuple(start.actions)
+    if actions != agent.actions and agent._ids:
+        raise InputError(f"{agent.name}: this epoch's actions {', '.join(actions)} differ "
+                         f"from those learned so far ({', '.join(agent.actions)})")
+    return actions
+
+
 def _check_range(agent: str, key: str, value: float, lo: float, hi: float,
                  lo_open: bool = False) -> None:
     ok = (value > lo if lo_open else value >= lo) and value <= hi
@@ -151,7 +159,8 @@ class QLearningAgent(Agent):
         self.task = task
         self.rng = rng
         self._ids: dict[Percept, int] = {}
-        self._q: list[list[float]] = []       # state id -> Q of each action (ACTIONS order)
+        self.actions: tuple[str, ...] = PAPER_ACTIONS  # the env's, from each EpochStart
+        self._q: list[list[float]] = []       # state id -> Q of each action (env's order)
         self._prev: tuple[int, int] | None = None  # (state id, action index) just taken
         self._epsilon = self.params.epsilon
         self._steps = 0
@@ -163,13 +172,14 @@ class QLearningAgent(Agent):
         if sid is None:
             sid = len(self._q)
             self._ids[percept] = sid
-            self._q.append([0.0] * _N_ACTIONS)
+            self._q.append([0.0] * len(self.actions))
         return sid
 
     def q_values(self, percept: Percept) -> list[float]:
-        """The Q-values of ``percept`` in ACTIONS order (zeros for an unseen percept)."""
+        """The Q-values of ``percept`` in the env's action order (zeros for an unseen
+        percept)."""
         sid = self._ids.get(tuple(percept))
-        return list(self._q[sid]) if sid is not None else [0.0] * _N_ACTIONS
+        return list(self._q[sid]) if sid is not None else [0.0] * len(self.actions)
 
     def _update(self, target: float) -> None:
         s, a = self._prev
@@ -180,6 +190,7 @@ class QLearningAgent(Agent):
     # -- the Agent interface ----------------------------------------------------------
     def begin_epoch(self, percept: Percept, start: EpochStart) -> None:
         p = self.params
+        self.actions = _same_actions(self, start)
         self._epsilon = epsilon_at(p.epsilon, p.epsilon_decay, p.epsilon_min, start.epoch)
         self._prev = None
 
@@ -189,15 +200,16 @@ class QLearningAgent(Agent):
         if self._prev is not None:
             self._update(reward + self.params.discount * max(row))
         rng = self.rng
+        n = len(row)
         if self._epsilon > 0.0 and rng.random() < self._epsilon:
-            a = int(rng.integers(_N_ACTIONS))
+            a = int(rng.integers(n))
         else:
             best = max(row)
-            ties = [i for i in range(_N_ACTIONS) if row[i] == best]
+            ties = [i for i in range(n) if row[i] == best]
             a = ties[0] if len(ties) == 1 else ties[int(rng.integers(len(ties)))]
         self._prev = (s, a)
         self._steps += 1
-        return ACTIONS[a]
+        return self.actions[a]
 
     def end_epoch(self, percept: Percept, reward: float, reached: bool) -> None:
         if self._prev is not None:
