@@ -1,4 +1,7 @@
-"""GridEnv: epochs, rewards, termination, truncation, seeding, solvable generation."""
+"""GridEnv: epochs, rewards, termination, truncation, seeding, solvable generation.
+
+Most tests drive it as the agents do, in percepts and action names through its adapter
+(:class:`Named`); tests/test_gym.py drives it as Gymnasium does."""
 from __future__ import annotations
 
 import dataclasses
@@ -7,11 +10,34 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lead1.env import GridEnv
+from lead1.adapters import PerceptEnv
+from lead1.env import GridEnv as _GridEnv
+from lead1.errors import InputError
 from lead1.tasks import StartSpec, load_task
 from lead1.world import ACTIONS, OBSTACLES
 
 TASKS = {n: load_task(n) for n in range(1, 11)}
+
+
+class Named:
+    """A GridEnv in percepts and action names: ``reset() -> (percept, info)``."""
+
+    def __init__(self, task, seed=None):
+        self.env = _GridEnv(task, seed=seed)
+        self._p = PerceptEnv(self.env)
+        self.np_random = self.env.np_random
+        self.view_shape = self.env.view_shape
+
+    def reset(self, **kw):
+        percept, _, info = self._p.reset(**kw)
+        self.np_random = self.env.np_random
+        return percept, info
+
+    def step(self, action):
+        return self._p.step(action)
+
+
+GridEnv = Named
 
 
 def epochs(env, k):
@@ -139,8 +165,10 @@ def test_blocked_move_keeps_percept():
 def test_bad_action():
     env = GridEnv(TASKS[1], seed=0)
     env.reset()
-    with pytest.raises(ValueError, match="unknown action"):
+    with pytest.raises(InputError, match="unknown action 'jump'"):
         env.step("jump")
+    with pytest.raises(InputError, match=r"action 4: expected an integer in 0\.\.3"):
+        env.env.step(4)
 
 
 @pytest.mark.parametrize("n", [4, 5, 6, 8, 9, 10])

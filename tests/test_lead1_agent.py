@@ -137,7 +137,8 @@ def test_model_in_carries_trees_and_experience(prolog, tmp_path):
     from lead1.env import GridEnv
 
     env = GridEnv(task, 9)
-    p, info = env.reset()
+    _, info = env.reset()
+    p = env.percept()
     b.begin_epoch(p, EpochStart(info["goal_percept"], "injection", env.view_shape, 0))
     assert b.model.experience() == a.model.experience()
     for act in ACTIONS:
