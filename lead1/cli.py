@@ -281,7 +281,7 @@ def _parse_params(items) -> dict:
 
 
 def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
-                make_agent=None, on_step=None, after_trial=None):
+                make_agent=None, on_step=None, after_trial=None, env_id=None):
     """The body of ``lead1 run``: trials with a progress bar, a results file, a summary.
 
     ``make_agent(task, trial, seed)`` may build each trial's agent (LEAD1's extra options);
@@ -289,7 +289,9 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
     agent ``run_trial`` would build. Each trial's agent is closed after its trial.
     ``on_step`` goes to ``run_trial`` (e.g. a trace writer); ``after_trial(agent)`` runs
     before the agent is closed (e.g. to save its model). The results file is opened
-    only once the first agent is built, so bad parameters leave no file. Returns the rows.
+    only once the first agent is built, so bad parameters leave no file. ``env_id``: a
+    registered Gymnasium id to run instead of TASK (its task's epochs by default, for the
+    project's own envs; --epochs otherwise). Returns the rows.
     """
     from rich.console import Console
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
@@ -298,7 +300,7 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
     from lead1 import experiment as ex
     from lead1.tasks import load_task
 
-    t = load_task(task_spec)
+    t = load_task(task_spec) if env_id is None else _env_task(env_id, epochs)
     n_epochs = epochs or t.epochs
     if make_agent is None:
         def make_agent(task, trial, s):
@@ -324,7 +326,8 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
                         writer = ex.ResultsWriter(out)
                     rows += ex.run_trial(t, agent_name, trial=k, seed=s, epochs=n_epochs,
                                          agent=agent, on_epoch=writer, on_step=on_step,
-                                         progress=lambda n: bar.advance(bar_id, n))
+                                         progress=lambda n: bar.advance(bar_id, n),
+                                         env_id=env_id)
                     if after_trial is not None:
                         after_trial(agent)
                 finally:
@@ -335,10 +338,34 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
             agent.close()
         if writer is not None:
             writer.close()
-    _print_summary(rows, agent_name, t.name)
+    _print_summary(rows, agent_name, env_id or t.name)
     if out:
         click.echo(f"wrote {len(rows)} rows to {out}")
     return rows
+
+
+def _env_task(env_id, epochs):
+    """The task behind a registered id (the project's envs), or, for an env that has
+    none, a stand-in naming the id (then --epochs is needed)."""
+    from types import SimpleNamespace
+
+    from lead1.adapters import adapter_for
+    from lead1.errors import InputError
+    from lead1.gym_registration import make
+
+    env = make(env_id)
+    try:
+        adapter_for(env, env_id)                  # no adapter: one error, before any run
+        task = getattr(env.unwrapped, "task", None)
+    finally:
+        env.close()
+    from lead1.tasks import Task
+
+    if isinstance(task, Task):
+        return task
+    if epochs is None:
+        raise InputError(f"--env {env_id}: --epochs is needed (this env has no task file)")
+    return SimpleNamespace(name=env_id, epochs=epochs)
 
 
 def _print_summary(rows, agent_name, task_name):
@@ -348,6 +375,12 @@ def _print_summary(rows, agent_name, task_name):
     from lead1 import experiment as ex
 
     last = ex.LAST_EPOCHS
+    (pooled,) = ex.summarize(rows, last)
+    if pooled["ratio"] is None:                # an env without optimal lengths
+        click.echo(f"{agent_name} on {task_name}: the last {last} epochs of each trial: "
+                   f"success rate {pooled['success']:.0%}, mean steps "
+                   f"{pooled['actions']:.2f} (no optimal length: no ratio)")
+        return
     table = Table(title=f"{agent_name} on {task_name}: the last {last} epochs of each trial",
                   box=box.SIMPLE_HEAD)
     for h in ("trial", "seed", "reached", "mean actions", "mean optimal", "ratio"):
@@ -360,7 +393,6 @@ def _print_summary(rows, agent_name, task_name):
         reached = sum(r["reached"] for r in rs)
         table.add_row(str(k), str(s), f"{reached}/{len(rs)}", f"{st['actions']:.2f}",
                       f"{st['optimal']:.2f}", f"{st['ratio']:.2f}")
-    (pooled,) = ex.summarize(rows, last)
     verdict = "solved" if pooled["solved"] else "not solved"
     table.add_row("all", "", "", f"{pooled['actions']:.2f}", f"{pooled['optimal']:.2f}",
                   f"{pooled['ratio']:.2f} {verdict}", style="bold")
@@ -368,7 +400,10 @@ def _print_summary(rows, agent_name, task_name):
 
 
 @main.command("run")
-@_task_argument
+@click.argument("task", metavar="[TASK]", required=False)
+@click.option("--env", "env_id", default=None, metavar="ID",
+              help="Run a registered Gymnasium id instead of TASK (e.g. lead1/Task02-v0; "
+                   "any id an adapter knows).")
 @click.option("--agent", "agent_name", default="lead1", show_default=True,
               help="lead1, qlearning or adp.")
 @click.option("--trials", type=click.IntRange(min=1), default=1, show_default=True,
@@ -391,18 +426,22 @@ def _print_summary(rows, agent_name, task_name):
 @click.option("--trace", type=click.Path(dir_okay=False), default=None,
               help="LEAD1: write a JSON line per step (action, plan, predicted vs actual "
                    "percept, trees rebuilt and why).")
-def run(task, agent_name, trials, epochs, seed, out, params, search, model_in, model_out,
-        trace):
-    """Run an agent (--agent) on TASK for some trials; write the results, print a summary.
+def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, model_in,
+        model_out, trace):
+    """Run an agent (--agent) on TASK (or --env ID) for some trials; write the results,
+    print a summary.
 
     The summary pools the last 50 epochs of every trial: SOLVED when their actions sum to
-    at most 1.5 times their optimal lengths (SPEC section 3).
+    at most 1.5 times their optimal lengths (SPEC section 3). For an env without optimal
+    lengths it gives the success rate and the mean steps.
     """
     from lead1.agents.base import agent_class
 
     agent_class(agent_name)  # an unknown agent is an error before anything runs
     from lead1.errors import InputError
 
+    if (task is None) == (env_id is None):
+        raise InputError("run: give a TASK or --env ID (one of them)")
     agent_params = _parse_params(params)
     lead1_only = {"--search": search, "--model-in": model_in, "--model-out": model_out,
                   "--trace": trace}
@@ -410,14 +449,17 @@ def run(task, agent_name, trials, epochs, seed, out, params, search, model_in, m
         given = [k for k, v in lead1_only.items() if v is not None]
         if given:
             raise InputError(f"{', '.join(given)}: only for --agent lead1")
-        _run_trials(task, agent_name, trials, epochs, seed, out, agent_params)
+        _run_trials(task, agent_name, trials, epochs, seed, out, agent_params,
+                    env_id=env_id)
         return
     if search is not None:
         agent_params["search"] = search
-    _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace)
+    _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace,
+               env_id)
 
 
-def _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace):
+def _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace,
+               env_id=None):
     """``lead1 run --agent lead1``: LEAD1's options around the common trial loop."""
     import contextlib
 
@@ -436,7 +478,7 @@ def _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_ou
                 agent.save(model_out)
 
         _run_trials(task, "lead1", trials, epochs, seed, out, agent_params,
-                    make_agent=make_agent, after_trial=after_trial)
+                    make_agent=make_agent, after_trial=after_trial, env_id=env_id)
     if model_out:
         click.echo(f"wrote the learned model to {model_out}")
 
