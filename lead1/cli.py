@@ -73,7 +73,9 @@ def tasks_cmd():
 @_task_argument
 @click.option("--seed", type=int, default=0, show_default=True,
               help="Seed of the epoch drawn (random layout, start, goal).")
-def show_cmd(task, seed):
+@click.option("--gif", type=click.Path(dir_okay=False), default=None,
+              help="Also write an animated GIF of a BFS-optimal path through the epoch.")
+def show_cmd(task, seed, gif):
     """Draw TASK's world (S start, G goal, g goal states) and the agent's view.
 
     For a task with random parts, one epoch generated with --seed is drawn."""
@@ -107,6 +109,12 @@ def show_cmd(task, seed):
     legend.append(f"optimal path length {info['optimal']}")
     click.echo("; ".join(legend))
     click.echo("labels: " + ", ".join(f"{c} {lab}" for lab, c in LABEL_TO_CHAR.items()))
+    if gif:
+        from lead1.record import optimal_path_frames, write_gif
+
+        frames = optimal_path_frames(env)
+        write_gif(gif, frames)
+        click.echo(f"wrote {gif} ({len(frames)} frames: the start and {len(frames) - 1} steps)")
 
 
 def _side_by_side(panels, gap=4) -> str:
@@ -281,7 +289,8 @@ def _parse_params(items) -> dict:
 
 
 def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
-                make_agent=None, on_step=None, after_trial=None, env_id=None):
+                make_agent=None, on_step=None, after_trial=None, env_id=None,
+                record=None):
     """The body of ``lead1 run``: trials with a progress bar, a results file, a summary.
 
     ``make_agent(task, trial, seed)`` may build each trial's agent (LEAD1's extra options);
@@ -291,7 +300,8 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
     before the agent is closed (e.g. to save its model). The results file is opened
     only once the first agent is built, so bad parameters leave no file. ``env_id``: a
     registered Gymnasium id to run instead of TASK (its task's epochs by default, for the
-    project's own envs; --epochs otherwise). Returns the rows.
+    project's own envs; --epochs otherwise). ``record``: (DIR, epochs spec) to write a GIF
+    of each chosen epoch of every trial (:mod:`lead1.record`). Returns the rows.
     """
     from rich.console import Console
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
@@ -302,6 +312,11 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
 
     t = load_task(task_spec) if env_id is None else _env_task(env_id, epochs)
     n_epochs = epochs or t.epochs
+    if record is not None:
+        from lead1.record import parse_epochs
+
+        record = (record[0], parse_epochs(record[1], n_epochs))
+    written = []
     if make_agent is None:
         def make_agent(task, trial, s):
             return ex.make_agent(agent_name, task, s, agent_params)
@@ -324,10 +339,14 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
                 try:
                     if out and writer is None:
                         writer = ex.ResultsWriter(out)
+                    env = None if record is None else _recorder(
+                        t, env_id, record, f"{t.name}-{agent_name}-trial{k}", agent)
                     rows += ex.run_trial(t, agent_name, trial=k, seed=s, epochs=n_epochs,
                                          agent=agent, on_epoch=writer, on_step=on_step,
                                          progress=lambda n: bar.advance(bar_id, n),
-                                         env_id=env_id)
+                                         env_id=env_id, env=env)
+                    if env is not None:
+                        written += env.written
                     if after_trial is not None:
                         after_trial(agent)
                 finally:
@@ -341,7 +360,24 @@ def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
     _print_summary(rows, agent_name, env_id or t.name)
     if out:
         click.echo(f"wrote {len(rows)} rows to {out}")
+    for f in written:
+        click.echo(f"wrote {f}")
     return rows
+
+
+def _recorder(task, env_id, record, name, agent):
+    """One trial's env, drawn in rgb_array and wrapped to record GIFs."""
+    from lead1.env import GridEnv
+    from lead1.errors import InputError
+    from lead1.gym_registration import make
+    from lead1.record import EpisodeRecorder
+
+    env = GridEnv(task, render_mode="rgb_array") if env_id is None else make(
+        env_id, render_mode="rgb_array")
+    if not isinstance(env.unwrapped, GridEnv):
+        raise InputError(f"--record: only for the project's grid envs, not {env_id}")
+    directory, epochs = record
+    return EpisodeRecorder(env, directory, epochs, name, agent)
 
 
 def _env_task(env_id, epochs):
@@ -426,8 +462,13 @@ def _print_summary(rows, agent_name, task_name):
 @click.option("--trace", type=click.Path(dir_okay=False), default=None,
               help="LEAD1: write a JSON line per step (action, plan, predicted vs actual "
                    "percept, trees rebuilt and why).")
+@click.option("--record", "record_dir", type=click.Path(file_okay=False), default=None,
+              help="Write an animated GIF of chosen epochs of every trial into this "
+                   "directory (LEAD1's plan and mispredicted cells drawn).")
+@click.option("--record-epochs", default="0,last", show_default=True,
+              help="The epochs --record draws: numbers from 0, or 'last', comma-separated.")
 def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, model_in,
-        model_out, trace):
+        model_out, trace, record_dir, record_epochs):
     """Run an agent (--agent) on TASK (or --env ID) for some trials; write the results,
     print a summary.
 
@@ -442,6 +483,7 @@ def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, mod
 
     if (task is None) == (env_id is None):
         raise InputError("run: give a TASK or --env ID (one of them)")
+    record = None if record_dir is None else (record_dir, record_epochs)
     agent_params = _parse_params(params)
     lead1_only = {"--search": search, "--model-in": model_in, "--model-out": model_out,
                   "--trace": trace}
@@ -450,16 +492,16 @@ def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, mod
         if given:
             raise InputError(f"{', '.join(given)}: only for --agent lead1")
         _run_trials(task, agent_name, trials, epochs, seed, out, agent_params,
-                    env_id=env_id)
+                    env_id=env_id, record=record)
         return
     if search is not None:
         agent_params["search"] = search
     _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace,
-               env_id)
+               env_id, record)
 
 
 def _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace,
-               env_id=None):
+               env_id=None, record=None):
     """``lead1 run --agent lead1``: LEAD1's options around the common trial loop."""
     import contextlib
 
@@ -478,7 +520,8 @@ def _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_ou
                 agent.save(model_out)
 
         _run_trials(task, "lead1", trials, epochs, seed, out, agent_params,
-                    make_agent=make_agent, after_trial=after_trial, env_id=env_id)
+                    make_agent=make_agent, after_trial=after_trial, env_id=env_id,
+                    record=record)
     if model_out:
         click.echo(f"wrote the learned model to {model_out}")
 
