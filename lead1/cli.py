@@ -441,7 +441,7 @@ def _print_summary(rows, agent_name, task_name):
               help="Run a registered Gymnasium id instead of TASK (e.g. lead1/Task02-v0; "
                    "any id an adapter knows).")
 @click.option("--agent", "agent_name", default="lead1", show_default=True,
-              help="lead1, qlearning or adp.")
+              help="lead1, qlearning, adp, or (extra 'deep') ppo, dqn.")
 @click.option("--trials", type=click.IntRange(min=1), default=1, show_default=True,
               help="Trials; trial k uses seed SEED+k.")
 @click.option("--epochs", type=click.IntRange(min=1), default=None,

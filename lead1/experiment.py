@@ -38,6 +38,10 @@ from lead1.errors import InputError, read_text, where
 #: The fields of a results row, in file order.
 RESULT_FIELDS: tuple[str, ...] = (
     "task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
+#: Fields a row has only sometimes, written after the others: ``env``, the Gymnasium id
+#: of a ``--env`` run; ``train_steps``, a deep-RL agent's environment steps trained on
+#: by the end of the epoch.
+OPTIONAL_FIELDS: dict[str, type] = {"env": str, "train_steps": int}
 #: How many final epochs of each trial the "solved" verdict pools (SPEC section 3).
 LAST_EPOCHS = 50
 #: Solved: pooled actions of the last epochs at most this many times their optimal sum.
@@ -115,7 +119,25 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
     vocabulary = penv.vocabulary
     shape, actions = vocabulary.shape, vocabulary.actions
     rows: list[dict] = []
+
+    def add_row(e, steps, optimal, reached, **extra):
+        row = {"task": penv.task_name, "agent": agent_name, "trial": trial, "seed": seed,
+               "epoch": e, "actions": steps,
+               "optimal": None if optimal is None else int(optimal),
+               "reached": bool(reached), **extra}
+        if env_id is not None:
+            row["env"] = env_id
+        rows.append(row)
+        if on_epoch is not None:
+            on_epoch(row)
+        if progress is not None:
+            progress(1)
+
     try:
+        if getattr(agent, "drives_env", False):     # a deep-RL trainer runs the env itself
+            agent.train(penv.env, n_epochs, seed, lambda steps, optimal, reached, trained:
+                        add_row(len(rows), steps, optimal, reached, train_steps=trained))
+            return rows
         for e in range(n_epochs):
             percept, start, _ = penv.reset(seed=seed if e == 0 else None)
             agent.begin_epoch(percept, EpochStart(start.goal_percept, start.given_by, shape,
@@ -134,17 +156,7 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
                 percept = nxt
             reached = info["reached"]
             agent.end_epoch(percept, reward, reached)
-            row = {"task": penv.task_name, "agent": agent_name, "trial": trial, "seed": seed,
-                   "epoch": e, "actions": steps,
-                   "optimal": None if start.optimal is None else int(start.optimal),
-                   "reached": reached}
-            if env_id is not None:
-                row["env"] = env_id
-            rows.append(row)
-            if on_epoch is not None:
-                on_epoch(row)
-            if progress is not None:
-                progress(1)
+            add_row(e, steps, start.optimal, reached)
     finally:
         if own:
             agent.close()
@@ -157,8 +169,9 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
 def _line(row: dict) -> str:
     try:
         out = {k: row[k] for k in RESULT_FIELDS}
-        if row.get("env") is not None:        # a run of a Gymnasium id (--env)
-            out["env"] = row["env"]
+        for k in OPTIONAL_FIELDS:
+            if row.get(k) is not None:
+                out[k] = row[k]
         return json.dumps(out) + "\n"
     except KeyError as e:
         raise InputError(f"results row without field {e.args[0]!r}: {row!r}") from None
@@ -242,8 +255,9 @@ def read_results(path) -> list[dict]:
                         int: "an integer" if key == "seed" else "an integer >= 0"}[typ]
                 raise InputError(f"{where(path, n, key)}: expected {want}, got {v!r}")
         row = {k: obj[k] for k in RESULT_FIELDS}
-        if isinstance(obj.get("env"), str):
-            row["env"] = obj["env"]
+        for k, typ in OPTIONAL_FIELDS.items():
+            if isinstance(obj.get(k), typ) and not isinstance(obj.get(k), bool):
+                row[k] = obj[k]
         rows.append(row)
     return rows
 

@@ -81,6 +81,8 @@ _REGISTRY: dict[str, str] = {
     "lead1": "lead1.agents.lead1:Lead1Agent",
     "qlearning": "lead1.agents.qlearning:QLearningAgent",
     "adp": "lead1.agents.adp:ADPAgent",
+    "ppo": "lead1.agents.sb3:PPOAgent",          # optional extra 'deep'
+    "dqn": "lead1.agents.sb3:DQNAgent",
 }
 
 
