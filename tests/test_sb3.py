@@ -1,0 +1,55 @@
+"""Deep-RL baselines (extra 'deep'): PPO and DQN trained through the same env, their
+training steps in the results rows. Skipped cleanly without stable-baselines3."""
+from __future__ import annotations
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from lead1.cli import main
+from lead1.experiment import run_trial
+from lead1.tasks import load_task
+
+pytest.importorskip("stable_baselines3", reason="extra 'deep' not installed")
+
+
+@pytest.mark.parametrize("agent", ["ppo", "dqn"])
+def test_deep_agent_trains_through_the_env(agent):
+    task = load_task(2)
+    rows = run_trial(task, agent, trial=0, seed=1, epochs=5,
+                     params={"train_steps": 400})
+    assert 1 <= len(rows) <= 5
+    total = 0
+    for e, r in enumerate(rows):
+        total += r["actions"]
+        assert r["epoch"] == e and r["optimal"] == 6 and r["agent"] == agent
+        assert r["train_steps"] == total          # steps trained on by the epoch's end
+    # the epochs are the task's own: a truncated one took the whole step cap
+    assert all(r["reached"] or r["actions"] == task.step_cap for r in rows)
+
+
+def test_run_ppo_writes_train_steps(tmp_path):
+    out = tmp_path / "r.jsonl"
+    res = CliRunner().invoke(main, ["run", "2", "--agent", "ppo", "--epochs", "3",
+                                    "--param", "train_steps=300", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    rows = [json.loads(x) for x in out.read_text().splitlines()]
+    assert rows and all("train_steps" in r for r in rows)
+
+
+def test_deep_agent_bad_parameter_is_one_line():
+    res = CliRunner().invoke(main, ["run", "2", "--agent", "dqn", "--param", "gama=0.9"])
+    assert res.exit_code == 1
+    assert res.output.startswith("lead1: error: dqn: unknown parameter 'gama'")
+    assert res.output.count("\n") == 1
+
+
+def test_without_the_extra_it_is_one_line(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)   # import fails
+    res = CliRunner().invoke(main, ["run", "2", "--agent", "ppo"])
+    assert res.exit_code == 1
+    assert res.output == ("lead1: error: the deep-RL agents need the optional extra 'deep': "
+                          "pip install -e '.[deep]' (stable-baselines3, torch 2.13.0 CPU)\n")
