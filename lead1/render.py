@@ -80,8 +80,9 @@ def world_panel(world: World, position: Pos, goal: Pos | None = None,
         for p in goal_states:
             _dot(img, p, GOAL, CELL * 0.18)
     for p in plan:
-        if p != position:
-            _dot(img, p, PLAN, CELL * 0.16)
+        if p != position:                 # white on a dark ring: visible on every label
+            _dot(img, p, AGENT, CELL * 0.26)
+            _dot(img, p, PLAN, CELL * 0.17)
     if goal is not None:
         _frame_cell(img, goal, GOAL)
     _dot(img, position, AGENT, CELL * 0.36)

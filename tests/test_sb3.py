@@ -53,3 +53,21 @@ def test_without_the_extra_it_is_one_line(monkeypatch):
     assert res.exit_code == 1
     assert res.output == ("lead1: error: the deep-RL agents need the optional extra 'deep': "
                           "pip install -e '.[deep]' (stable-baselines3, torch 2.13.0 CPU)\n")
+
+
+def test_sb3_accepts_the_multidiscrete_env_as_it_is():
+    """SB3's own env checker passes on GridEnv, and PPO learns on the MultiDiscrete
+    observations directly (it one-hot encodes each cell itself)."""
+    import warnings
+
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_checker import check_env
+
+    from lead1.env import GridEnv
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(GridEnv(8))
+    model = PPO("MlpPolicy", GridEnv(8), n_steps=64, batch_size=32, device="cpu", seed=0)
+    model.learn(64)
+    assert model.num_timesteps == 64
