@@ -3,15 +3,18 @@
 One trial is ``task.epochs`` epochs of one agent, run exactly as
 :mod:`lead1.agents.base` says::
 
-    agent.begin_epoch(percept, EpochStart(goal_percept, given_by, shape, epoch))
+    agent.begin_epoch(percept, EpochStart(goal_percept, given_by, shape, epoch, actions))
     while not done:
         action = agent.act(percept, reward)          # reward of the current percept
         percept, reward, terminated, truncated, info = env.step(action)
     agent.end_epoch(percept, reward, terminated)
 
-Seeds: a trial is run from one seed (trial ``k`` of a run seeded ``S`` uses ``S + k``,
-:func:`trial_seed`). The environment is ``GridEnv(task, seed)`` itself, so every agent
-of the same trial meets the same worlds, starts and goals; the agent's generator is
+The env is the task's :class:`lead1.env.GridEnv` (or any Gymnasium id an adapter knows,
+``env_id``), driven in percepts and action names through its adapter
+(:class:`lead1.adapters.PerceptEnv`). Seeds: a trial is run from one seed (trial ``k`` of
+a run seeded ``S`` uses ``S + k``, :func:`trial_seed`). The env's first
+``reset(seed=seed)`` seeds it, so every agent of the same trial meets the same worlds,
+starts and goals; the agent's generator is
 :func:`agent_rng` ``(seed)``, an independent stream of the same seed. The same seed twice
 gives the same rows.
 
@@ -22,7 +25,8 @@ Epochs are numbered from 0 in results rows, as in :class:`lead1.agents.base.Epoc
      "actions": 7, "optimal": 2, "reached": true}
 
 ``actions``: the actions the agent took in the epoch (at most ``task.step_cap``);
-``optimal``: the BFS shortest path length of the epoch; ``reached``: the goal was reached.
+``optimal``: the BFS shortest path length of the epoch (``null`` for an env that knows
+none); ``reached``: the goal was reached. Rows may end with :data:`OPTIONAL_FIELDS`.
 """
 from __future__ import annotations
 
