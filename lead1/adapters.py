@@ -31,6 +31,8 @@ from lead1.errors import InputError
 from lead1.vocabulary import Vocabulary
 
 Percept = tuple[str, ...]
+#: Most decoded observations an adapter keeps.
+_PERCEPT_CACHE = 50_000
 
 
 @dataclass(frozen=True)
@@ -71,6 +73,7 @@ class GridAdapter:
     def __init__(self, env=None):
         self._labels: tuple[str, ...] = ()
         self._actions: dict[str, int] = {}
+        self._percepts: dict[bytes, Percept] = {}
         if env is not None:
             self.bind(env)
 
@@ -91,8 +94,15 @@ class GridAdapter:
         return self._vocabulary
 
     def percept(self, obs) -> Percept:
-        labels = self._labels
-        return tuple(labels[i] for i in obs.tolist())
+        # one tuple per distinct observation: a trial meets few, and steps are many
+        key = obs.tobytes()
+        p = self._percepts.get(key)
+        if p is None:
+            if len(self._percepts) >= _PERCEPT_CACHE:    # new worlds every epoch: bounded
+                self._percepts.clear()
+            labels = self._labels
+            p = self._percepts[key] = tuple(labels[i] for i in obs.tolist())
+        return p
 
     def action(self, name: str) -> int:
         try:

@@ -92,6 +92,8 @@ class GridEnv(gym.Env):
         self.goal_states: frozenset[Pos] = frozenset()
         self.steps = 0
         self._done = True
+        self._obs_cache: dict[Pos, np.ndarray] = {}
+        self._obs_world: World | None = None
 
     @property
     def view_shape(self) -> tuple[int, int]:
@@ -115,8 +117,15 @@ class GridEnv(gym.Env):
     def observation(self, percept: Percept) -> np.ndarray:
         """``percept`` (label names) as an observation (a new array every call)."""
         index = self._label_index
-        return np.fromiter((index[lab] for lab in percept), dtype=np.int64,
-                           count=len(percept))
+        return np.array([index[lab] for lab in percept], dtype=np.int64)
+
+    def _obs_at(self, pos: Pos) -> np.ndarray:
+        """The observation at ``pos`` in this epoch's world: computed once per cell (the
+        loop's inner step), a fresh copy returned every time."""
+        obs = self._obs_cache.get(pos)
+        if obs is None:
+            obs = self._obs_cache[pos] = self.observation(self.world.percept(pos))
+        return obs.copy()
 
     def percept(self) -> Percept:
         """The current percept, as label names."""
@@ -152,6 +161,8 @@ class GridEnv(gym.Env):
         self.position = start
         self.steps = 0
         self._done = False
+        if world is not self._obs_world:
+            self._obs_cache, self._obs_world = {}, world
         optimal = world.shortest_path_length(start, goals)
         info = {
             "goal_percept": world.percept(goal) if goal is not None else None,
@@ -163,7 +174,7 @@ class GridEnv(gym.Env):
             "goal_states": goals,
             "epoch": self.epoch,
         }
-        return self.observation(world.percept(start)), info
+        return self._obs_at(start), info
 
     def _place(self, world: World, rng: np.random.Generator):
         """(start, goal or None, goal states) for this epoch, or None if the layout cannot
@@ -213,8 +224,10 @@ class GridEnv(gym.Env):
         """Take ``action``, an index into :attr:`action_names` (an int or numpy integer)."""
         if self._done:
             raise RuntimeError("the epoch is over (or never began): call reset() first")
-        if not self.action_space.contains(action):
-            n = self.action_space.n
+        n = self.action_space.n
+        # a plain int in range is the common case; anything else as Gymnasium decides
+        if not (type(action) is int and 0 <= action < n) and \
+                not self.action_space.contains(action):
             names = ", ".join(f"{i} {a}" for i, a in enumerate(self.action_names))
             raise InputError(f"action {action!r}: expected an integer in 0..{n - 1} "
                              f"({names})")
@@ -226,8 +239,7 @@ class GridEnv(gym.Env):
         self._done = terminated or truncated
         reward = 1.0 if terminated else 0.0
         info = {"position": self.position, "steps": self.steps}
-        return self.observation(self.world.percept(self.position)), reward, terminated, \
-            truncated, info
+        return self._obs_at(self.position), reward, terminated, truncated, info
 
     # -- rendering --------------------------------------------------------------------
     def render(self):
