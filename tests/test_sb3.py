@@ -71,3 +71,14 @@ def test_sb3_accepts_the_multidiscrete_env_as_it_is():
     model = PPO("MlpPolicy", GridEnv(8), n_steps=64, batch_size=32, device="cpu", seed=0)
     model.learn(64)
     assert model.num_timesteps == 64
+
+
+@pytest.mark.parametrize("agent", ["ppo", "dqn"])
+def test_deep_agents_meet_the_epochs_of_every_other_agent(agent):
+    """Seeded like every trial: the same worlds, starts and goals as ADP's, epoch by epoch
+    (a variable task, so the optimal lengths tell the epochs apart)."""
+    task = load_task(8)
+    adp = [r["optimal"] for r in run_trial(task, "adp", trial=0, seed=3, epochs=8)]
+    deep = [r["optimal"] for r in run_trial(task, agent, trial=0, seed=3, epochs=8,
+                                            params={"train_steps": 3000})]
+    assert deep == adp
