@@ -20,7 +20,8 @@ import time
 from rich.console import Console
 from rich.table import Table
 
-from lead1.experiment import LAST_EPOCHS, SOLVED_RATIO, run_trial
+from lead1.experiment import run_trial
+from lead1.results import LAST_EPOCHS, SOLVED_RATIO
 from lead1.tasks import load_task
 
 AGENTS = (("lead1", {}), ("lead1-shallowest", {"search": "shallowest"}), ("adp", {}),

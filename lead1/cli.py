@@ -48,7 +48,7 @@ def _task_argument(f):
     return click.argument("task", metavar="TASK")(f)
 
 
-# --- worlds and tasks (issue 3) -------------------------------------------------------
+# --- worlds and tasks -----------------------------------------------------------------
 @main.command("tasks")
 def tasks_cmd():
     """The tasks, one line each, as the paper's Table 1."""
@@ -132,7 +132,7 @@ def _side_by_side(panels, gap=4) -> str:
     return "\n".join(out)
 
 
-# --- world-model learner (issue 4) ----------------------------------------------------
+# --- world-model learner ----------------------------------------------------------------
 
 @main.command("learn")
 @click.argument("transitions", type=click.Path(dir_okay=False))
@@ -142,28 +142,42 @@ def _side_by_side(panels, gap=4) -> str:
               help="MaxDepth: most tests on a root-to-leaf path.")
 @click.option("--search", type=click.Choice(["paper", "shallowest", "shallowest_plain"]),
               default="paper", show_default=True,
-              help="Search order (SPEC section 4; shallowest_plain: shallowest without the frame rule).")
+              help="Search order (docs/reconstruction.md#the-learner; shallowest_plain: "
+                   "shallowest without the frame rule).")
 @click.option("--node-budget", type=click.IntRange(min=1), default=None,
               help="Most node expansions per tree (default: no limit).")
 @click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Seconds per tree (default: no limit).")
-def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit):
-    """Learn a world model from recorded transitions (JSON Lines) and write it."""
-    from lead1.model import WorldModel, cell_ranges, experience_path
-    from lead1.transitions import read_transitions
+@click.option("--wraps/--no-wraps", default=None,
+              help="Whether the view wraps around its edges (default: it does for the "
+                   "paper's labels and actions, not otherwise).")
+def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wraps):
+    """Learn a world model from recorded transitions (JSON Lines) and write it.
+
+    The model's vocabulary (actions, labels, attributes) is the file's.
+    """
+    from lead1.model import WorldModel, experience_path
+    from lead1.rules_text import cell_ranges
+    from lead1.transitions import file_vocabulary, read_transitions
 
     ts = read_transitions(transitions)
-    h, w = ts[0].shape
-    click.echo(f"lead1 learn: {len(ts)} transitions, {h}x{w} view, from {transitions}", err=True)
-    model = WorldModel("lead1_learn", (h, w), max_depth=max_depth, search=search,
+    vocab = file_vocabulary(ts, wraps)
+    h, w = vocab.shape
+    n = vocab.size
+    k = len(vocab.attributes)
+    attrs = f" and {k} attribute{'s' if k > 1 else ''}" if k else ""
+    click.echo(f"lead1 learn: {len(ts)} transitions, {h}x{w} view{attrs}, "
+               f"{len(vocab.actions)} actions, {len(vocab.labels)} labels, from {transitions}",
+               err=True)
+    model = WorldModel("lead1_learn", vocab, max_depth=max_depth, search=search,
                        node_budget=node_budget, time_limit=time_limit)
-    distinct = sum(model.add(t.percept, t.action, t.next) for t in ts)
-    click.echo(f"lead1 learn: {distinct} distinct instances; building {h * w} trees "
+    distinct = model.add_many((t.percept, t.action, t.next) for t in ts)
+    click.echo(f"lead1 learn: {distinct} distinct instances; building {n} trees "
                f"(max depth {max_depth}, search {search}) ...", err=True)
     model.learn()
     st = model.stats()
     ls = st["learner"]
-    click.echo(f"lead1 learn: built {st['trees']} of {h * w} trees in "
+    click.echo(f"lead1 learn: built {st['trees']} of {n} trees in "
                f"{model.last_learn_seconds:.2f} s ({ls.get('nodes', 0)} nodes expanded, "
                f"{ls.get('cache_hits', 0)} cache hits)", err=True)
     failed, exhausted = ls.get("failed", []), ls.get("exhausted", [])
@@ -179,6 +193,32 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit):
                err=True)
 
 
+def _check_against_model(ts, transitions, model_file, vocab) -> None:
+    """Refuse predict input whose shape, attributes, actions or labels are not the model's
+    (one line naming the transitions file, line and field)."""
+    from lead1.errors import InputError, where
+
+    t0 = ts[0]
+    if t0.shape != vocab.shape:
+        raise InputError(f"{where(transitions, t0.line, 'shape')}: {list(t0.shape)}, but "
+                         f"the model {model_file} is for a {vocab.shape[0]}x{vocab.shape[1]} view")
+    if t0.attributes != vocab.attributes:
+        raise InputError(f"{where(transitions, t0.line, 'attributes')}: {list(t0.attributes)}, "
+                         f"but the model {model_file} declares {list(vocab.attributes)}")
+    actions, labels = set(vocab.actions), set(vocab.labels)
+    for t in ts:
+        if t.action not in actions:
+            raise InputError(f"{where(transitions, t.line, 'action')}: {t.action!r} is not an "
+                             f"action of the model {model_file} ({', '.join(vocab.actions)})")
+        for field_name, percept in (("percept", t.percept), ("next", t.next)):
+            for i, lab in enumerate(percept or ()):
+                if lab not in labels:
+                    raise InputError(
+                        f"{where(transitions, t.line, field_name)}: cell {i} (0-based): "
+                        f"{lab!r} is not a label of the model {model_file} "
+                        f"({', '.join(vocab.labels)})")
+
+
 @main.command("predict")
 @click.argument("model_file", metavar="M.pl", type=click.Path(dir_okay=False))
 @click.argument("transitions", metavar="T.jsonl", type=click.Path(dir_okay=False))
@@ -188,19 +228,16 @@ def predict_cmd(model_file, transitions, out):
     """Predict the next percept of every transition: one {"next": [...]} line each.
 
     Cells without a prediction are null. If the file has "next", the accuracy goes to
-    stderr.
+    stderr. Input whose labels, actions or attributes are not the model's is refused.
     """
     import json
 
-    from lead1.errors import InputError, where
     from lead1.model import load_model_file
     from lead1.transitions import read_transitions, write_lines
 
     model = load_model_file(model_file, "lead1_predict")
     ts = read_transitions(transitions, require_next=False)
-    if ts[0].shape != model.shape:
-        raise InputError(f"{where(transitions, ts[0].line, 'shape')}: {list(ts[0].shape)}, but "
-                         f"the model {model_file} is for a {model.shape[0]}x{model.shape[1]} view")
+    _check_against_model(ts, transitions, model_file, model.vocabulary)
     lines, cells, right, exact, known, scored = [], 0, 0, 0, 0, 0
     for t in ts:
         pred = model.predict(t.percept, t.action)
@@ -230,208 +267,129 @@ def rules_group():
 
 @rules_group.command("show")
 @click.argument("model_file", metavar="M.pl", type=click.Path(dir_okay=False))
-@click.option("--action", type=click.Choice(["up", "down", "left", "right"]), default=None,
-              help="Only this action (default: all four).")
+@click.option("--action", default=None, metavar="ACTION",
+              help="Only this action, one of the model's (default: all of them).")
 def rules_show_cmd(model_file, action):
     """The model's action definitions, readable: a law shared by many cells said once."""
-    from lead1.model import describe_rules, load_model_file
-    from lead1.world import ACTIONS
+    from lead1.errors import InputError
+    from lead1.model import load_model_file
+    from lead1.rules_text import describe_rules
 
     model = load_model_file(model_file, "lead1_show")
-    click.echo(describe_rules(model.trees(), model.shape, [action] if action else ACTIONS,
-                              title=f"{model_file}: "))
+    actions = model.vocabulary.actions
+    if action is not None and action not in actions:
+        raise InputError(f"option '--action': {action!r} is not an action of the model "
+                         f"{model_file} (one of {', '.join(actions)})")
+    click.echo(describe_rules(model.trees(), model.vocabulary,
+                              [action] if action else actions, title=f"{model_file}: "))
 
 
 @rules_group.command("diff")
 @click.argument("model_a", metavar="A.pl", type=click.Path(dir_okay=False))
 @click.argument("model_b", metavar="B.pl", type=click.Path(dir_okay=False))
 def rules_diff_cmd(model_a, model_b):
-    """What two models agree and differ on, per cell and action (summary line first)."""
+    """What two models agree and differ on, per cell and action (summary line first).
+
+    The actions compared are those of both models; the labels a cell may hold, those of
+    either.
+    """
     from lead1.errors import InputError
-    from lead1.model import diff_rules, load_model_file
-    from lead1.transitions import VOCABULARY
-    from lead1.world import ACTIONS
+    from lead1.model import load_model_file
+    from lead1.rules_text import diff_rules
 
     a = load_model_file(model_a, "lead1_diff_a")
     b = load_model_file(model_b, "lead1_diff_b")
-    if a.shape != b.shape:
-        raise InputError(f"{model_b}: a {b.shape[0]}x{b.shape[1]} view, but {model_a} is "
-                         f"{a.shape[0]}x{a.shape[1]}: the cells do not correspond")
-    click.echo(diff_rules(a.trees(), b.trees(), a.shape, model_a, model_b, VOCABULARY, ACTIONS))
+    va, vb = a.vocabulary, b.vocabulary
+    if va.shape != vb.shape:
+        raise InputError(f"{model_b}: a {vb.shape[0]}x{vb.shape[1]} view, but {model_a} is "
+                         f"{va.shape[0]}x{va.shape[1]}: the cells do not correspond")
+    if va.attributes != vb.attributes:
+        raise InputError(f"{model_b}: attributes {list(vb.attributes)}, but {model_a} has "
+                         f"{list(va.attributes)}: the cells do not correspond")
+    actions = [x for x in va.actions if x in vb.actions]
+    labels = list(dict.fromkeys(va.labels + vb.labels))
+    click.echo(diff_rules(a.trees(), b.trees(), va, model_a, model_b, labels, actions))
 
 
-# --- agents and experiments (issues 5-7) ----------------------------------------------
+# --- agents and experiments -----------------------------------------------------------
 
-def _parse_params(items) -> dict:
-    """``key=value`` strings -> a dict; values become int, float or bool where they read so."""
-    from lead1.errors import InputError
-
-    out = {}
-    for item in items:
-        key, sep, raw = item.partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise InputError(f"--param {item!r}: expected key=value")
-        if key in out:
-            raise InputError(f"--param {key}: given twice")
-        value: object = raw.strip()
-        if value.lower() in ("true", "false"):
-            value = value.lower() == "true"
-        else:
-            for conv in (int, float):
-                try:
-                    value = conv(value)
-                    break
-                except ValueError:
-                    pass
-        out[key] = value
-    return out
-
-
-def _run_trials(task_spec, agent_name, trials, epochs, seed, out, agent_params,
-                make_agent=None, on_step=None, after_trial=None, env_id=None,
-                record=None):
-    """The body of ``lead1 run``: trials with a progress bar, a results file, a summary.
-
-    ``make_agent(task, trial, seed)`` may build each trial's agent (LEAD1's extra options);
-    by default it is ``experiment.make_agent(agent_name, task, seed, agent_params)``, the
-    agent ``run_trial`` would build. Each trial's agent is closed after its trial.
-    ``on_step`` goes to ``run_trial`` (e.g. a trace writer); ``after_trial(agent)`` runs
-    before the agent is closed (e.g. to save its model). The results file is opened
-    only once the first agent is built, so bad parameters leave no file. ``env_id``: a
-    registered Gymnasium id to run instead of TASK (its task's epochs by default, for the
-    project's own envs; --epochs otherwise). ``record``: (DIR, epochs spec) to write a GIF
-    of each chosen epoch of every trial (:mod:`lead1.record`). Returns the rows.
-    """
+def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params, **options):
+    """``experiment.run_trials`` with a progress bar on stderr, then the summary table."""
     from rich.console import Console
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
                                TimeElapsedColumn, TimeRemainingColumn)
 
-    from lead1 import experiment as ex
+    from lead1 import experiment
     from lead1.tasks import load_task
 
-    t = load_task(task_spec) if env_id is None else _env_task(env_id, epochs)
-    n_epochs = epochs or t.epochs
-    if record is not None:
-        from lead1.record import parse_epochs
+    env_id, record = options.pop("env_id", None), options.pop("record", None)
+    if env_id is None:
+        t = load_task(task_spec)
+    else:
+        from lead1.gym_registration import env_task
 
-        record = (record[0], parse_epochs(record[1], n_epochs))
-    written = []
-    if make_agent is None:
-        def make_agent(task, trial, s):
-            return ex.make_agent(agent_name, task, s, agent_params)
-    writer = None
+        t = env_task(env_id, epochs)
+    if record is not None:                  # (DIR, epochs spec): checked before any run
+        from lead1.record import Recording, parse_epochs
+
+        record = Recording(record[0], parse_epochs(record[1], epochs or t.epochs))
     err = Console(stderr=True)
-    rows = []
-    # the first agent is built before the progress bar, so that bad parameters are one
-    # error line and nothing else
-    agent = make_agent(t, 0, ex.trial_seed(seed, 0))
+    bar = Progress(TextColumn(f"[bold]{agent_name}[/] on {t.name}"), BarColumn(),
+                   MofNCompleteColumn(), TextColumn("epochs"), TimeElapsedColumn(),
+                   TimeRemainingColumn(), console=err, transient=not err.is_terminal)
+    ids = []
+
+    def on_start(total):  # once the first agent is built: bad parameters show no bar
+        bar.start()
+        ids.append(bar.add_task("", total=total))
+
     try:
-        with Progress(TextColumn(f"[bold]{agent_name}[/] on {t.name}"), BarColumn(),
-                      MofNCompleteColumn(), TextColumn("epochs"), TimeElapsedColumn(),
-                      TimeRemainingColumn(), console=err,
-                      transient=not err.is_terminal) as bar:
-            bar_id = bar.add_task("", total=trials * n_epochs)
-            for k in range(trials):
-                s = ex.trial_seed(seed, k)
-                if agent is None:
-                    agent = make_agent(t, k, s)
-                try:
-                    if out and writer is None:
-                        writer = ex.ResultsWriter(out)
-                    env = None if record is None else _recorder(
-                        t, env_id, record, f"{t.name}-{agent_name}-trial{k}", agent)
-                    rows += ex.run_trial(t, agent_name, trial=k, seed=s, epochs=n_epochs,
-                                         agent=agent, on_epoch=writer, on_step=on_step,
-                                         progress=lambda n: bar.advance(bar_id, n),
-                                         env_id=env_id, env=env)
-                    if env is not None:
-                        written += env.written
-                    if after_trial is not None:
-                        after_trial(agent)
-                finally:
-                    agent.close()
-                    agent = None
+        rows = experiment.run_trials(t, agent_name, trials, epochs, seed, out, params,
+                                     on_start=on_start,
+                                     progress=lambda n: bar.advance(ids[0], n),
+                                     env_id=env_id, record=record, **options)
     finally:
-        if agent is not None:
-            agent.close()
-        if writer is not None:
-            writer.close()
+        if ids:
+            bar.stop()
     _print_summary(rows, agent_name, env_id or t.name)
     if out:
         click.echo(f"wrote {len(rows)} rows to {out}")
-    for f in written:
+    for f in record.written if record is not None else ():
         click.echo(f"wrote {f}")
     return rows
 
 
-def _recorder(task, env_id, record, name, agent):
-    """One trial's env, drawn in rgb_array and wrapped to record GIFs."""
-    from lead1.env import GridEnv
-    from lead1.errors import InputError
-    from lead1.gym_registration import make
-    from lead1.record import EpisodeRecorder
-
-    env = GridEnv(task, render_mode="rgb_array") if env_id is None else make(
-        env_id, render_mode="rgb_array")
-    if not isinstance(env.unwrapped, GridEnv):
-        raise InputError(f"--record: only for the project's grid envs, not {env_id}")
-    directory, epochs = record
-    return EpisodeRecorder(env, directory, epochs, name, agent)
-
-
-def _env_task(env_id, epochs):
-    """The task behind a registered id (the project's envs), or, for an env that has
-    none, a stand-in naming the id (then --epochs is needed)."""
-    from types import SimpleNamespace
-
-    from lead1.adapters import adapter_for
-    from lead1.errors import InputError
-    from lead1.gym_registration import make
-
-    env = make(env_id)
-    try:
-        adapter_for(env, env_id)                  # no adapter: one error, before any run
-        task = getattr(env.unwrapped, "task", None)
-    finally:
-        env.close()
-    from lead1.tasks import Task
-
-    if isinstance(task, Task):
-        return task
-    if epochs is None:
-        raise InputError(f"--env {env_id}: --epochs is needed (this env has no task file)")
-    return SimpleNamespace(name=env_id, epochs=epochs)
-
-
 def _print_summary(rows, agent_name, task_name):
+    """The table of ``lead1 run``: each trial, then all pooled with the verdict; for rows
+    without optimal lengths, the success rate instead of the ratio (no verdict)."""
     from rich import box
     from rich.table import Table
 
-    from lead1 import experiment as ex
+    from lead1 import results
 
-    last = ex.LAST_EPOCHS
-    (pooled,) = ex.summarize(rows, last)
-    if pooled["ratio"] is None:                # an env without optimal lengths
-        click.echo(f"{agent_name} on {task_name}: the last {last} epochs of each trial: "
-                   f"success rate {pooled['success']:.0%}, mean steps "
-                   f"{pooled['actions']:.2f} (no optimal length: no ratio)")
-        return
+    last = results.LAST_EPOCHS
     table = Table(title=f"{agent_name} on {task_name}: the last {last} epochs of each trial",
                   box=box.SIMPLE_HEAD)
-    for h in ("trial", "seed", "reached", "mean actions", "mean optimal", "ratio"):
+    (pooled,) = results.summarize(rows, last).values()
+    known = pooled.ratio is not None
+    heads = ["trial", "seed", "reached", "mean actions"]
+    heads += ["mean optimal", "ratio"] if known else ["success"]
+    for h in heads:
         table.add_column(h, justify="right")
-    by_trial = {}
-    for r in rows:
-        by_trial.setdefault((r["trial"], r["seed"]), []).append(r)
-    for (k, s), rs in by_trial.items():
-        (st,) = ex.summarize(rs, last)
-        reached = sum(r["reached"] for r in rs)
-        table.add_row(str(k), str(s), f"{reached}/{len(rs)}", f"{st['actions']:.2f}",
-                      f"{st['optimal']:.2f}", f"{st['ratio']:.2f}")
-    verdict = "solved" if pooled["solved"] else "not solved"
-    table.add_row("all", "", "", f"{pooled['actions']:.2f}", f"{pooled['optimal']:.2f}",
-                  f"{pooled['ratio']:.2f} {verdict}", style="bold")
+    for st in results.summarize_trials(rows, last):
+        cells = [str(st.trial), str(st.seed), f"{st.reached}/{st.epochs}",
+                 f"{st.actions_mean:.2f}"]
+        cells += ([f"{st.optimal_mean:.2f}", f"{st.ratio:.2f}"] if known
+                  else [f"{st.success:.0%}"])
+        table.add_row(*cells)
+    if known:
+        verdict = "solved" if pooled.solved else "not solved"
+        table.add_row("all", "", "", f"{pooled.actions_pooled:.2f}",
+                      f"{pooled.optimal_mean:.2f}", f"{pooled.ratio:.2f} {verdict}",
+                      style="bold")
+    else:
+        table.add_row("all", "", "", f"{pooled.actions_pooled:.2f}",
+                      f"{pooled.success:.0%} (no optimal lengths: no verdict)", style="bold")
     _print_table(table, width=100)
 
 
@@ -473,55 +431,31 @@ def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, mod
     print a summary.
 
     The summary pools the last 50 epochs of every trial: SOLVED when their actions sum to
-    at most 1.5 times their optimal lengths (SPEC section 3). For an env without optimal
-    lengths it gives the success rate and the mean steps.
+    at most 1.5 times their optimal lengths (docs/reconstruction.md#tasks-and-verdicts).
+    For an env without optimal lengths it gives the success rate instead.
     """
     from lead1.agents.base import agent_class
-
-    agent_class(agent_name)  # an unknown agent is an error before anything runs
+    from lead1.agents.params import merge_option, parse_assignments
     from lead1.errors import InputError
 
+    agent_class(agent_name)  # an unknown agent is an error before anything runs
     if (task is None) == (env_id is None):
         raise InputError("run: give a TASK or --env ID (one of them)")
-    record = None if record_dir is None else (record_dir, record_epochs)
-    agent_params = _parse_params(params)
-    lead1_only = {"--search": search, "--model-in": model_in, "--model-out": model_out,
-                  "--trace": trace}
+    where = {"env_id": env_id,
+             "record": None if record_dir is None else (record_dir, record_epochs)}
+    agent_params = parse_assignments(params)
     if agent_name != "lead1":
+        lead1_only = {"--search": search, "--model-in": model_in, "--model-out": model_out,
+                      "--trace": trace}
         given = [k for k, v in lead1_only.items() if v is not None]
         if given:
             raise InputError(f"{', '.join(given)}: only for --agent lead1")
-        _run_trials(task, agent_name, trials, epochs, seed, out, agent_params,
-                    env_id=env_id, record=record)
+        _run_with_progress(task, agent_name, trials, epochs, seed, out, agent_params,
+                           **where)
         return
-    if search is not None:
-        agent_params["search"] = search
-    _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace,
-               env_id, record)
-
-
-def _run_lead1(task, trials, epochs, seed, out, agent_params, model_in, model_out, trace,
-               env_id=None, record=None):
-    """``lead1 run --agent lead1``: LEAD1's options around the common trial loop."""
-    import contextlib
-
-    from lead1 import experiment as ex
-    from lead1.agents.lead1 import Lead1Agent
-
-    with contextlib.ExitStack() as stack:
-        trace_fh = stack.enter_context(open(trace, "w", encoding="utf-8")) if trace else None
-
-        def make_agent(t, trial, s):
-            return Lead1Agent(t, ex.agent_rng(s), model_in=model_in, trace=trace_fh,
-                              **agent_params)
-
-        def after_trial(agent):
-            if model_out:
-                agent.save(model_out)
-
-        _run_trials(task, "lead1", trials, epochs, seed, out, agent_params,
-                    make_agent=make_agent, after_trial=after_trial, env_id=env_id,
-                    record=record)
+    agent_params = merge_option(agent_params, "search", search, "--search")
+    _run_with_progress(task, "lead1", trials, epochs, seed, out, agent_params,
+                       model_in=model_in, model_out=model_out, trace=trace, **where)
     if model_out:
         click.echo(f"wrote the learned model to {model_out}")
 
@@ -609,11 +543,12 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
 def plot(results, out_dir):
     """Redraw the verdict table and Figure 8 from any RESULTS file."""
     from lead1 import report
+    from lead1.results import parse_results
 
-    rows, _, cut = report.parse_results(results)
-    if cut:
+    parsed = parse_results(results)
+    if parsed.cut:
         click.echo(f"{results}: ignored a cut last line", err=True)
-    for f in report.write_report(rows, out_dir):
+    for f in report.write_report(parsed.rows, out_dir):
         click.echo(f"wrote {f}")
 
 

@@ -57,6 +57,28 @@ def make(env_id: str, **kwargs):
         raise InputError(f"--env {env_id}: {str(e).splitlines()[0]}") from None
 
 
+def env_task(env_id: str, epochs: int | None):
+    """The task behind a registered id (the project's envs), or, for an env that has
+    none, a stand-in naming the id (then ``epochs`` is needed); one InputError for an
+    unknown id or an env no adapter knows."""
+    from types import SimpleNamespace
+
+    from lead1.adapters import adapter_for
+    from lead1.tasks import Task
+
+    env = make(env_id)
+    try:
+        adapter_for(env, env_id)
+        task = getattr(env.unwrapped, "task", None)
+    finally:
+        env.close()
+    if isinstance(task, Task):
+        return task
+    if epochs is None:
+        raise InputError(f"--env {env_id}: --epochs is needed (this env has no task file)")
+    return SimpleNamespace(name=env_id, epochs=epochs)
+
+
 def register_all() -> None:
     """Register the ten tasks and ``lead1/Grid-v0`` (once; again is harmless)."""
     from lead1.tasks import NUM_TASKS, load_task

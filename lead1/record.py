@@ -154,3 +154,33 @@ def optimal_path_frames(env) -> list[np.ndarray]:
         frames.append(frame(u.world, u.position, u.goal, u.goal_states,
                             _path_cells(u.world, u.position, path[k + 1:])))
     return frames
+
+
+class Recording:
+    """What ``lead1 run --record DIR --record-epochs ...`` asks for: GIFs of the epochs
+    ``epochs`` of every trial into ``directory``; ``written`` lists the files so far."""
+
+    def __init__(self, directory, epochs: set[int]):
+        self.directory = Path(directory)
+        self.epochs = set(epochs)
+        self.written: list[Path] = []
+
+    def env(self, task, env_id: str | None, agent_name: str, trial: int, agent):
+        """One trial's env, drawn in rgb_array and wrapped to record."""
+        from lead1.env import GridEnv
+        from lead1.gym_registration import make
+
+        env = (GridEnv(task, render_mode="rgb_array") if env_id is None
+               else make(env_id, render_mode="rgb_array"))
+        if not isinstance(env.unwrapped, GridEnv):
+            raise InputError(f"--record: only for the project's grid envs, not {env_id}")
+        name = f"{task.name}-{agent_name}-trial{trial}"
+        return _Collected(env, self, name, agent)
+
+
+class _Collected(EpisodeRecorder):
+    """An EpisodeRecorder that also lists its files in its Recording."""
+
+    def __init__(self, env, recording: Recording, name: str, agent):
+        super().__init__(env, recording.directory, recording.epochs, name, agent)
+        self.written = recording.written

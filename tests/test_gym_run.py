@@ -9,7 +9,8 @@ from click.testing import CliRunner
 
 from lead1.agents.base import EpochStart
 from lead1.cli import main
-from lead1.experiment import read_results, run_trial, summarize
+from lead1.experiment import run_trial
+from lead1.results import read_results, summarize, write_results
 from lead1.tasks import load_task
 
 
@@ -79,10 +80,8 @@ def test_summary_without_optimal_lengths(tmp_path):
     rows = [{"task": "x", "agent": "adp", "trial": 0, "seed": 0, "epoch": e, "actions": 4,
              "optimal": None, "reached": e % 2 == 0, "env": "other/Grid-v0"}
             for e in range(10)]
-    (s,) = summarize(rows)
-    assert s["ratio"] is None and s["success"] == 0.5 and s["actions"] == 4
-    from lead1.experiment import write_results
-
+    (s,) = summarize(rows).values()
+    assert s.ratio is None and s.success == 0.5 and s.actions_pooled == 4
     write_results(tmp_path / "r.jsonl", rows)
     assert read_results(tmp_path / "r.jsonl") == rows
 
