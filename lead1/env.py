@@ -216,10 +216,6 @@ class GridEnv(gym.Env):
         return start, goal, frozenset({goal})
 
     # -- steps ------------------------------------------------------------------------
-    def is_goal(self, pos: Pos) -> bool:
-        """True iff ``pos`` is a goal state of the current epoch."""
-        return pos in self.goal_states
-
     def step(self, action):
         """Take ``action``, an index into :attr:`action_names` (an int or numpy integer)."""
         if self._done:
