@@ -9,10 +9,11 @@ A results file is JSON Lines, one row per epoch (file format: ``docs/formats.md`
 ``qlearning``, or any registered agent); ``trial`` and ``seed``: the trial's number and its
 seed; ``epoch``: from 0; ``actions``: the actions taken in the epoch; ``optimal``: the
 epoch's shortest path length, or ``null`` where it is not known (an external environment);
-``reached``: the goal was reached. An optional field ``env`` names the Gymnasium
-environment a run was made in (present only for runs made with ``--env``), and an optional
-last field ``params`` holds the agent parameters of a ``lead1 sweep`` setting (an object
-of name -> number, string or boolean, keys sorted). The fields are
+``reached``: the goal was reached. Optional last fields, each present only when set:
+``env`` names the Gymnasium environment a run was made in (runs made with ``--env``);
+``train_steps``, a deep-RL agent's environment steps trained on by the end of the epoch
+(``--agent ppo|dqn``); ``params``, the agent parameters of a ``lead1 sweep`` setting (an
+object of name -> number, string or boolean, keys sorted). The fields are
 written in this order, so the same rows give the same bytes.
 
 A trial is identified by ``(task, agent, trial, seed)`` (:func:`trial_key`) and is finished
@@ -42,7 +43,7 @@ from lead1.errors import InputError, where
 FIELDS: tuple[str, ...] = (
     "task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
 #: Fields a row may carry after :data:`FIELDS`, in file order, each only when it is set.
-OPTIONAL_FIELDS: tuple[str, ...] = ("env", "params")
+OPTIONAL_FIELDS: tuple[str, ...] = ("env", "train_steps", "params")
 #: How many final epochs of each trial the verdict pools.
 LAST_EPOCHS = 50
 #: Solved: pooled actions of the last epochs at most this many times their optimal sum.
@@ -121,6 +122,9 @@ def check_row(obj, path, line: int) -> dict:
             isinstance(v, (int, float, str, bool)) for v in obj["params"].values())):
         raise InputError(f"{where(path, line, 'params')}: expected an object of parameter "
                          f"values (numbers, strings, booleans), got {obj['params']!r}")
+    if "train_steps" in obj and not _is_count(obj["train_steps"]):
+        raise InputError(f"{where(path, line, 'train_steps')}: expected an integer >= 0 "
+                         f"(a deep-RL agent's steps trained on), got {obj['train_steps']!r}")
     return {k: obj[k] for k in FIELDS + OPTIONAL_FIELDS if k in obj}
 
 

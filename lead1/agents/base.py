@@ -17,6 +17,8 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
+from lead1.vocabulary import PAPER_ACTIONS, Vocabulary
+
 Percept = tuple[str, ...]
 
 
@@ -32,12 +34,19 @@ class EpochStart:
         reinforcement, whatever it says).
     shape: (H, W) of the percept.
     epoch: 0-based epoch number within the trial.
+    actions: the environment's action names, in its order: what ``act`` answers with,
+        and the order an agent's random choices index into (the paper's tasks: up,
+        down, left, right).
+    vocabulary: the environment's :class:`lead1.vocabulary.Vocabulary` (shape, actions,
+        labels, attributes), or None where the caller gives only the shape.
     """
 
     goal_percept: Percept | None
     given_by: str
     shape: tuple[int, int]
     epoch: int
+    actions: tuple[str, ...] = PAPER_ACTIONS
+    vocabulary: Vocabulary | None = None
 
 
 class Agent(ABC):
@@ -51,7 +60,7 @@ class Agent(ABC):
 
     @abstractmethod
     def act(self, percept: Percept, reward: float) -> str:
-        """Choose an action (``up``, ``down``, ``left``, ``right``) in ``percept``."""
+        """Choose an action in ``percept``: one of the epoch's ``EpochStart.actions``."""
 
     @abstractmethod
     def end_epoch(self, percept: Percept, reward: float, reached: bool) -> None:
@@ -70,6 +79,8 @@ _REGISTRY: dict[str, str] = {
     "lead1": "lead1.agents.lead1:Lead1Agent",
     "qlearning": "lead1.agents.qlearning:QLearningAgent",
     "adp": "lead1.agents.adp:ADPAgent",
+    "ppo": "lead1.agents.sb3:PPOAgent",          # optional extra 'deep'
+    "dqn": "lead1.agents.sb3:DQNAgent",
 }
 
 
