@@ -120,7 +120,7 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %       its limit
 %     - memo_limit(N): forget the memo once it holds more than N entries (default 400000)
 %     - memo_memory(MB): forget the memo once it is estimated to take more than MB
-%       megabytes, split states included (default 512; see memo_memory_bound/3)
+%       megabytes, split states included (default 512; see memo_memory_bound/4)
 %     - learn_budget(Sec): most seconds one learn_model/2 or update_model/5 call spends
 %       searching trees, all cells together (default inf). Each tree's search gets the
 %       time left (and at most time_limit); once it is spent, the cells not yet rebuilt
@@ -278,7 +278,8 @@ prepare(Model, Opts, Ix, Tag) :-
     ensure_memo_tag(Model, Tag),
     memo_housekeeping(Model, Opts.memo_limit),
     ix_nattrs(Ix, NAttrs),
-    memo_memory_bound(Model, NAttrs, Opts.memo_memory).
+    ix_count(Ix, Count),
+    memo_memory_bound(Model, NAttrs, Count, Opts.memo_memory).
 
 %!  clear_model(+Model:atom) is det.
 %

@@ -3,7 +3,7 @@
 :- module(tree_reuse,
           [ ensure_memo_tag/2,          % +Model, +Tag
             memo_housekeeping/2,        % +Model, +Limit
-            memo_memory_bound/3,        % +Model, +NAttrs, +MB
+            memo_memory_bound/4,        % +Model, +NAttrs, +Count, +MB
             add_memo_entries/3,         % +Model, +N, -Total
             clear_memo/1,               % +Model
             forget_memo/1,              % +Tag
@@ -88,20 +88,21 @@ memo_housekeeping(Model, Limit) :-
     ;   true
     ).
 
-%!  memo_memory_bound(+Model:atom, +NAttrs:integer, +MB) is det.
+%!  memo_memory_bound(+Model:atom, +NAttrs:integer, +Count:integer, +MB) is det.
 %
 %   Forget Model's memo once what it keeps is estimated to take more than MB megabytes
-%   (`inf`: no bound). memo_housekeeping/2 counts entries, and an entry is small; a
+%   (`inf`: no bound); Count instances are stored (an entry's key is a set of them). memo_housekeeping/2 counts entries, and an entry is small; a
 %   split state holds a child list for each of the NAttrs attributes, so on a large view
 %   (226 attributes at 15x15: about 120 KB a state, measured) a few thousand states
 %   outweigh the whole memo. The estimate (about 300 bytes an entry, 560 bytes per
-%   attribute of a state) costs a count of the states, not a walk over them. Clearing
+%   attribute of a state, and a bit per instance in each instance set) costs a count of the states, not a walk over them. Clearing
 %   changes no tree: the memo only saves work.
-memo_memory_bound(_, _, inf) :- !.
-memo_memory_bound(Model, NAttrs, MB) :-
+memo_memory_bound(_, _, _, inf) :- !.
+memo_memory_bound(Model, NAttrs, Count, MB) :-
     (   memo_entries(Model, NE) -> true ; NE = 0 ),
     aggregate_all(count, ( memo_gen(Model, Tag, _), state_key(Tag, _) ), NS),
-    Bytes is NE * 300 + NS * NAttrs * 560,
+    Set is Count // 8,                  % bytes of an instance set (a bit per instance)
+    Bytes is NE * (300 + Set) + NS * (NAttrs * 560 + Set),
     (   Bytes > MB * 1048576
     ->  clear_memo(Model)
     ;   true
