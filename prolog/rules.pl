@@ -15,6 +15,7 @@
 :- use_module(library(pairs)).
 :- use_module(library(error)).
 :- use_module(library(yall)).
+:- use_module(library(pure_input), [stream_to_lazy_list/2]).
 :- use_module(vocabulary).
 :- use_module(tree).
 :- use_module(goal).
@@ -625,10 +626,13 @@ max_nesting(1000).
 %   Bytes, not characters: every byte the scan looks at is ASCII, and a bad UTF-8
 %   sequence is found here rather than warned about by the reader.
 check_text(Abs, File) :-
-    read_file_to_codes(Abs, Bytes, [encoding(octet)]),
     max_nesting(Max),
-    catch(scan(Bytes, code, 1, 0, Max), scan_error(Line, Why),
-          model_error(File, Line, Why)).
+    setup_call_cleanup(
+        open(Abs, read, In, [type(binary)]),
+        ( stream_to_lazy_list(In, Bytes),   % read as scanned: memory of a block, not the file
+          catch(once(scan(Bytes, code, 1, 0, Max)), scan_error(Line, Why),
+                model_error(File, Line, Why)) ),
+        close(In)).
 
 %   scan(+Bytes, +State, +Line, +Depth, +Max): State is code, quote(Q), line_comment or
 %   block_comment; throws scan_error(Line, Message)
