@@ -8,7 +8,8 @@ The rules, written once:
   renamed over it only when everything was written (:func:`write_whole`,
   :func:`whole_path`). A failure leaves a pre-existing file as it was.
 - A special file (a device such as ``/dev/null``, a FIFO) is written in place: renaming
-  over it would replace the device by a regular file.
+  over it would replace the device by a regular file. A symbolic link is followed: its
+  target is written (whole), the link stays.
 - A write error is one line naming the path and the operating system's reason
   (:class:`~lead1.errors.OutputError`), never a traceback; :func:`check_writable`
   finds the common ones (missing directory, no permission) before long work starts.
@@ -126,6 +127,9 @@ def whole_path(path: PathLike, what: str = "output") -> Iterator[Path]:
     ``path`` is left as it was; an OSError becomes one OutputError line.
     """
     target = Path(path)
+    if target.is_symlink():
+        # the link's target is the output: a rename would replace the link itself
+        target = Path(os.path.realpath(target))
     if is_special(target):
         try:
             yield target

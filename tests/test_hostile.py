@@ -506,3 +506,14 @@ def test_a_terminated_run_leaves_its_outputs_and_no_temporary_file(work):
     assert (work / "r.jsonl").read_text() == "earlier\n"
     assert not (work / "t.jsonl").exists()
     assert not [p for p in work.iterdir() if p.name.startswith(".")]
+
+
+def test_an_output_through_a_symbolic_link_writes_its_target(work):
+    (work / "store").mkdir()
+    (work / "store" / "r.jsonl").write_text("earlier\n")
+    (work / "r.jsonl").symlink_to(work / "store" / "r.jsonl")
+    code, err, _ = lead1("run", "8", "--epochs", "1", "--out", "r.jsonl")
+    assert code == 0, err
+    assert (work / "r.jsonl").is_symlink()
+    assert len((work / "store" / "r.jsonl").read_text().splitlines()) == 1
+    assert json.loads((work / "store" / "r.jsonl").read_text())["task"] == "task08"
