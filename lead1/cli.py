@@ -23,6 +23,10 @@ class _Lead1Group(click.Group):
         import signal
         import threading
 
+        # after a kill -9, multiprocessing's resource tracker (started with the first
+        # worker pool, with these -W options) frees the pool's semaphores, as it should,
+        # and would warn about "leaked semaphore objects" besides: a cosmetic line
+        sys.warnoptions.append("ignore:resource_tracker:UserWarning")
         if threading.current_thread() is threading.main_thread():
             # a plain kill (SIGTERM) unwinds like Ctrl-C: every output's temporary file
             # is removed and a pre-existing output stays as it was

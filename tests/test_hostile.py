@@ -517,3 +517,22 @@ def test_an_output_through_a_symbolic_link_writes_its_target(work):
     assert (work / "r.jsonl").is_symlink()
     assert len((work / "store" / "r.jsonl").read_text().splitlines()) == 1
     assert json.loads((work / "store" / "r.jsonl").read_text())["task"] == "task08"
+
+
+def test_no_leaked_semaphore_warning_after_kill_9(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "D"
+    proc = subprocess.Popen([sys.executable, "-m", "lead1.cli", "reproduce", "--out", out,
+                             "--tasks", "8", "--agents", "lead1", "--trials", "4",
+                             "--epochs", "30", "--jobs", "2"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not (out / "timings.jsonl").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(3)                       # the worker pool running
+    proc.send_signal(signal.SIGKILL)
+    _, err = proc.communicate(timeout=60)
+    time.sleep(2)                       # the resource tracker's last words
+    assert "leaked semaphore" not in err, err
