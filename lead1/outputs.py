@@ -96,10 +96,18 @@ def check_writable(path: PathLike, what: str = "output") -> None:
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise OutputError(f"{p}: cannot write {what}: no such directory {parent}")
+    if _read_only(parent):
+        raise OutputError(f"{p}: cannot write {what}: read-only file system")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputError(f"{p}: cannot write {what}: permission denied in {parent}")
     if p.exists() and not os.access(p, os.W_OK):
         raise OutputError(f"{p}: cannot write {what}: permission denied")
+    try:    # what the checks above cannot tell (e.g. /proc, a quota): try it
+        fd, probe = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise OutputError(f"{p}: cannot write {what}: {_reason(e)}") from None
 
 
 def check_files(inputs: Mapping[str, PathLike | None],
@@ -110,6 +118,13 @@ def check_files(inputs: Mapping[str, PathLike | None],
     for name, path in outputs.items():
         if path is not None:
             check_writable(path, name)
+
+
+def _read_only(directory: Path) -> bool:
+    try:
+        return bool(os.statvfs(directory).f_flag & os.ST_RDONLY)
+    except (OSError, AttributeError):
+        return False
 
 
 def _umask() -> int:

@@ -536,3 +536,10 @@ def test_no_leaked_semaphore_warning_after_kill_9(tmp_path):
     _, err = proc.communicate(timeout=60)
     time.sleep(2)                       # the resource tracker's last words
     assert "leaked semaphore" not in err, err
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="no /proc")
+def test_an_output_on_a_file_system_that_refuses_is_found_before_the_work(work):
+    code, err, _ = lead1("learn", "T.jsonl", "--out", "/proc/m.pl")
+    one_error_line(code, err, match="/proc/m.pl: cannot write --out:")
+    assert "building" not in err
