@@ -33,11 +33,17 @@ def read_text(path, what: str) -> str:
     from pathlib import Path
 
     try:
-        return Path(path).read_text(encoding="utf-8")
+        data = Path(path).read_bytes()
     except FileNotFoundError:
         raise InputError(f"{path}: no such {what} file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"{path}: cannot read {what} file ({e})") from None
+    except OSError as e:
+        raise InputError(f"{path}: cannot read {what} file ({e.strerror or e})") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        raise InputError(f"{path}:{line}: not UTF-8 text (byte {data[e.start]:#04x}); "
+                         f"a {what} file is UTF-8") from None
 
 
 def json_reason(e) -> str:

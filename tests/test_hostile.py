@@ -543,3 +543,11 @@ def test_an_output_on_a_file_system_that_refuses_is_found_before_the_work(work):
     code, err, _ = lead1("learn", "T.jsonl", "--out", "/proc/m.pl")
     one_error_line(code, err, match="/proc/m.pl: cannot write --out:")
     assert "building" not in err
+
+
+def test_an_experience_file_with_invalid_utf8_names_its_line(work):
+    exp = work / "M.experience.jsonl"
+    exp.write_bytes(exp.read_bytes() + b'{"shape": [5, 5], "percept": ["caf\xe9"]}\n')
+    line = exp.read_bytes().count(b"\n")
+    one_error_line(*lead1("run", "8", "--epochs", "1", "--model-in", "M.pl")[:2],
+                   match=f"M.experience.jsonl:{line}: not UTF-8 text (byte 0xe9)")

@@ -292,7 +292,7 @@ def test_missing_and_unreadable_files(tmp_path):
         load_task(tmp_path / "nope.toml")
     bad = tmp_path / "latin1.toml"
     bad.write_bytes(b"name = \"caf\xe9\"\n")
-    with pytest.raises(InputError, match="cannot read"):
+    with pytest.raises(InputError, match=r"latin1.toml:1: not UTF-8 text \(byte 0xe9\)"):
         load_task(bad)
 
 
