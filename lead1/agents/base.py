@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Callable
 
 Percept = tuple[str, ...]
 
@@ -28,7 +27,7 @@ class EpochStart:
     goal_percept: the percept at the goal cell when this epoch's goal is a single state
         (tasks 1-5 and 8), else None (predicate goals). LEAD1 uses it as the injected goal
         when ``given_by == "injection"``; ADP knows that identity's reward of 1 from the
-        epoch's start (SPEC section 7); Q-learning ignores it.
+        epoch's start (``docs/reconstruction.md#baselines``); Q-learning ignores it.
     given_by: "injection" or "reinforcement", as the task says (baselines always use
         reinforcement, whatever it says).
     shape: (H, W) of the percept.
@@ -66,17 +65,12 @@ class Agent(ABC):
         """Release what the agent holds (e.g. its Prolog model)."""
 
 
-AgentFactory = Callable[..., Agent]
 _REGISTRY: dict[str, str] = {
     # name -> "module:Class", imported on demand so `lead1 --help` stays light
     "lead1": "lead1.agents.lead1:Lead1Agent",
     "qlearning": "lead1.agents.qlearning:QLearningAgent",
     "adp": "lead1.agents.adp:ADPAgent",
 }
-
-
-def agent_names() -> list[str]:
-    return list(_REGISTRY)
 
 
 def agent_class(name: str):
