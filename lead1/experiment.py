@@ -4,15 +4,18 @@ with their results file (:func:`run_trials`, the body of ``lead1 run``).
 One trial is ``task.epochs`` epochs of one agent, run exactly as
 :mod:`lead1.agents.base` says::
 
-    agent.begin_epoch(percept, EpochStart(goal_percept, given_by, shape, epoch))
+    agent.begin_epoch(percept, EpochStart(goal_percept, given_by, shape, epoch, actions))
     while not done:
         action = agent.act(percept, reward)          # reward of the current percept
         percept, reward, terminated, truncated, info = env.step(action)
     agent.end_epoch(percept, reward, terminated)
 
-Seeds: a trial is run from one seed (trial ``k`` of a run seeded ``S`` uses ``S + k``,
-:func:`trial_seed`). The environment is ``GridEnv(task, seed)`` itself, so every agent
-of the same trial meets the same worlds, starts and goals; the agent's generator is
+The env is the task's :class:`lead1.env.GridEnv` (or any Gymnasium id an adapter knows,
+``env_id``), driven in percepts and action names through its adapter
+(:class:`lead1.adapters.PerceptEnv`). Seeds: a trial is run from one seed (trial ``k`` of
+a run seeded ``S`` uses ``S + k``, :func:`trial_seed`). The env's first
+``reset(seed=seed)`` seeds it, so every agent of the same trial meets the same worlds,
+starts and goals; the agent's generator is
 :func:`agent_rng` ``(seed)``, an independent stream of the same seed. The same seed twice
 gives the same rows.
 
@@ -62,60 +65,87 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
               progress: Callable[[int], None] | None = None,
               on_epoch: Callable[[dict], None] | None = None,
               agent: Agent | None = None,
-              on_step: Callable[[dict], None] | None = None) -> list[dict]:
+              on_step: Callable[[dict], None] | None = None,
+              env=None, env_id: str | None = None) -> list[dict]:
     """Run one trial; its results rows, one per epoch (epochs numbered from 0).
 
-    task: a :class:`lead1.tasks.Task`. agent_name: the registry name (and the rows'
-    ``agent``). trial: its number (for the rows). seed: the trial's own seed (>= 0), from
-    which the env and the agent's generator both derive. epochs: overrides
-    ``task.epochs``. params: the agent's hyperparameters (ignored when ``agent`` is
-    given). progress: called with 1 after every epoch (e.g. a progress bar's advance).
-    on_epoch: called with each row as soon as its epoch ends (e.g. a results appender).
-    agent: a prebuilt agent to drive instead of building ``agent_name`` (its owner then
-    closes it; one built here is closed here). on_step: called after every step with
-    ``{"trial", "epoch", "step", "percept", "action", "next", "reward", "terminated",
-    "truncated"}`` (``step`` from 1; percepts are tuples of label names).
+    task: a :class:`lead1.tasks.Task` (None with ``env_id``). agent_name: the registry
+    name (and the rows' ``agent``). trial: its number (for the rows). seed: the trial's
+    own seed (>= 0), from which the env and the agent's generator both derive. epochs:
+    overrides ``task.epochs`` (required without a task). params: the agent's
+    hyperparameters (ignored when ``agent`` is given). progress: called with 1 after every
+    epoch (e.g. a progress bar's advance). on_epoch: called with each row as soon as its
+    epoch ends (e.g. a results appender). agent: a prebuilt agent to drive instead of
+    building ``agent_name`` (its owner then closes it; one built here is closed here).
+    on_step: called after every step with ``{"trial", "epoch", "step", "percept",
+    "action", "next", "reward", "terminated", "truncated"}`` (``step`` from 1; percepts
+    are tuples of label names). env: a Gymnasium env to run instead of ``GridEnv(task)``
+    (e.g. one wrapped to record frames); env_id: run ``gym.make(env_id)`` instead, and
+    write it in the rows' ``env`` field. Either goes through its adapter
+    (:mod:`lead1.adapters`); the env is seeded by its first ``reset(seed=seed)``.
     """
-    from lead1.env import GridEnv
+    from lead1.adapters import PerceptEnv
 
     trial = _check_int("trial", trial, 0)
     seed = _check_int("seed", seed, 0)
+    if task is None and epochs is None:
+        raise InputError("epochs: needed for an env without a task")
     n_epochs = task.epochs if epochs is None else _check_int("epochs", epochs, 1)
+    if env is None:
+        if env_id is not None:
+            from lead1.gym_registration import make
+
+            env = make(env_id)
+        else:
+            from lead1.env import GridEnv
+
+            env = GridEnv(task)
+    penv = PerceptEnv(env, env_id=env_id)
     own = agent is None
     if own:
         agent = make_agent(agent_name, task, seed, params)
-    env = GridEnv(task, seed)
-    given_by = task.goal.given_by
-    shape = tuple(env.view_shape)
+    vocabulary = penv.vocabulary
+    shape, actions = vocabulary.shape, vocabulary.actions
     rows: list[dict] = []
+
+    def add_row(e, steps, optimal, reached, **extra):
+        row = make_row(penv.task_name, agent_name, trial, seed, e, steps,
+                       None if optimal is None else int(optimal), bool(reached), env_id)
+        row.update(extra)
+        rows.append(row)
+        if on_epoch is not None:
+            on_epoch(row)
+        if progress is not None:
+            progress(1)
+
     try:
+        if getattr(agent, "drives_env", False):     # a deep-RL trainer runs the env itself
+            agent.train(penv.env, n_epochs, seed, lambda steps, optimal, reached, trained:
+                        add_row(len(rows), steps, optimal, reached, train_steps=trained))
+            return rows
         for e in range(n_epochs):
-            percept, info = env.reset()
-            agent.begin_epoch(percept, EpochStart(info["goal_percept"], given_by, shape, e))
+            percept, start, _ = penv.reset(seed=seed if e == 0 else None)
+            agent.begin_epoch(percept, EpochStart(start.goal_percept, start.given_by, shape,
+                                                  e, actions, vocabulary))
             reward = 0.0
             steps = 0
             terminated = truncated = False
             while not (terminated or truncated):
                 action = agent.act(percept, reward)
-                nxt, reward, terminated, truncated, _ = env.step(action)
+                nxt, reward, terminated, truncated, info = penv.step(action)
                 steps += 1
                 if on_step is not None:
                     on_step({"trial": trial, "epoch": e, "step": steps, "percept": percept,
                              "action": str(action), "next": nxt, "reward": reward,
                              "terminated": terminated, "truncated": truncated})
                 percept = nxt
-            agent.end_epoch(percept, reward, bool(terminated))
-            optimal = info["optimal"]
-            row = make_row(task.name, agent_name, trial, seed, e, steps,
-                           None if optimal is None else int(optimal), bool(terminated))
-            rows.append(row)
-            if on_epoch is not None:
-                on_epoch(row)
-            if progress is not None:
-                progress(1)
+            reached = info["reached"]
+            agent.end_epoch(percept, reward, reached)
+            add_row(e, steps, start.optimal, reached)
     finally:
         if own:
             agent.close()
+        penv.close()
     return rows
 
 
@@ -124,7 +154,8 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
                trace=None, agent_factory: Callable | None = None,
                on_start: Callable[[int], None] | None = None,
                progress: Callable[[int], None] | None = None,
-               on_step: Callable[[dict], None] | None = None) -> list[dict]:
+               on_step: Callable[[dict], None] | None = None,
+               env_id: str | None = None, record=None) -> list[dict]:
     """The trials ``0..trials-1`` of ``agent_name`` on ``task`` (a :class:`lead1.tasks.Task`),
     trial ``k`` seeded ``trial_seed(seed, k)``; their rows, also written to ``out`` (a
     results file, overwritten) as each epoch ends.
@@ -138,6 +169,10 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
     The first agent is built before anything else happens, so that bad parameters leave
     no file; then ``on_start(total epochs)`` is called (e.g. to show a progress bar), and
     ``progress(1)`` after every epoch.
+
+    ``env_id``: run that Gymnasium id (:func:`lead1.gym_registration.env_task` gives the
+    ``task`` to pass with it). ``record``: a :class:`lead1.record.Recording` that wraps each
+    trial's env to write GIFs of chosen epochs.
     """
     n_epochs = epochs or task.epochs
     lead1_options = {"model_in": model_in, "model_out": model_out, "trace": trace}
@@ -170,9 +205,11 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
             if agent is None:
                 agent = build(task, k, s)
             try:
+                env = None if record is None else record.env(task, env_id, agent_name, k,
+                                                             agent)
                 rows += run_trial(task, agent_name, trial=k, seed=s, epochs=n_epochs,
                                   agent=agent, on_epoch=writer, on_step=on_step,
-                                  progress=progress)
+                                  progress=progress, env=env, env_id=env_id)
                 if model_out is not None:
                     agent.save(model_out)
             finally:

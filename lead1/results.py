@@ -9,8 +9,11 @@ A results file is JSON Lines, one row per epoch (file format: ``docs/formats.md`
 ``qlearning``, or any registered agent); ``trial`` and ``seed``: the trial's number and its
 seed; ``epoch``: from 0; ``actions``: the actions taken in the epoch; ``optimal``: the
 epoch's shortest path length, or ``null`` where it is not known (an external environment);
-``reached``: the goal was reached. An optional last field ``env`` names the Gymnasium
-environment a run was made in (present only for runs made with ``--env``). The fields are
+``reached``: the goal was reached. Optional last fields, each present only when set:
+``env`` names the Gymnasium environment a run was made in (runs made with ``--env``);
+``train_steps``, a deep-RL agent's environment steps trained on by the end of the epoch
+(``--agent ppo|dqn``); ``params``, the agent parameters of a ``lead1 sweep`` setting (an
+object of name -> number, string or boolean, keys sorted). The fields are
 written in this order, so the same rows give the same bytes.
 
 A trial is identified by ``(task, agent, trial, seed)`` (:func:`trial_key`) and is finished
@@ -40,7 +43,7 @@ from lead1.errors import InputError, where
 FIELDS: tuple[str, ...] = (
     "task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
 #: Fields a row may carry after :data:`FIELDS`, in file order, each only when it is set.
-OPTIONAL_FIELDS: tuple[str, ...] = ("env",)
+OPTIONAL_FIELDS: tuple[str, ...] = ("env", "train_steps", "params")
 #: How many final epochs of each trial the verdict pools.
 LAST_EPOCHS = 50
 #: Solved: pooled actions of the last epochs at most this many times their optimal sum.
@@ -73,7 +76,7 @@ def row_line(row: dict) -> str:
         raise InputError(f"results row without field {e.args[0]!r}: {row!r}") from None
     for k in OPTIONAL_FIELDS:
         if row.get(k) is not None:
-            out[k] = row[k]
+            out[k] = dict(sorted(row[k].items())) if k == "params" else row[k]
     return json.dumps(out) + "\n"
 
 
@@ -115,6 +118,13 @@ def check_row(obj, path, line: int) -> dict:
     if "env" in obj and not (isinstance(obj["env"], str) and obj["env"]):
         raise InputError(f"{where(path, line, 'env')}: expected an environment id (a "
                          f"non-empty string), got {obj['env']!r}")
+    if "params" in obj and not (isinstance(obj["params"], dict) and all(
+            isinstance(v, (int, float, str, bool)) for v in obj["params"].values())):
+        raise InputError(f"{where(path, line, 'params')}: expected an object of parameter "
+                         f"values (numbers, strings, booleans), got {obj['params']!r}")
+    if "train_steps" in obj and not _is_count(obj["train_steps"]):
+        raise InputError(f"{where(path, line, 'train_steps')}: expected an integer >= 0 "
+                         f"(a deep-RL agent's steps trained on), got {obj['train_steps']!r}")
     return {k: obj[k] for k in FIELDS + OPTIONAL_FIELDS if k in obj}
 
 
@@ -231,38 +241,39 @@ class Resumed:
     cut_line: bool          # a cut last line removed
 
 
-def resume(path, planned: dict[TrialKey, int]) -> Resumed:
+def resume(path, planned: dict[tuple, int], key=trial_key) -> Resumed:
     """Make the results file ``path`` safe to append to; its finished trials.
 
     ``planned`` maps the trials about to be run to the epochs each must have. A cut last
     line and the rows of every unfinished trial are removed: epochs missing or repeated,
     or fewer than planned. A planned trial with more epochs than planned is an error (the
     file holds another experiment). Rows of trials not planned are kept if their epochs
-    are ``0..N-1`` for some N. Finished rows are never rewritten: when everything removed
-    follows them, the file is cut after them; otherwise their lines, byte for byte, go
-    through a temporary file and a rename. A missing file is no trial at all.
+    are ``0..N-1`` for some N. ``key(row)`` names a row's trial (``lead1 sweep``: the
+    trial key, then the setting's parameters). Finished rows are never rewritten: when
+    everything removed follows them, the file is cut after them; otherwise their lines,
+    byte for byte, go through a temporary file and a rename. A missing file is no trial.
     """
     path = Path(path)
     if not path.exists():
         return Resumed(set(), 0, False)
     parsed = parse_results(path)
-    groups: dict[TrialKey, list[int]] = {}
+    groups: dict[tuple, list[int]] = {}
     for r in parsed.rows:
-        groups.setdefault(trial_key(r), []).append(r["epoch"])
+        groups.setdefault(key(r), []).append(r["epoch"])
     finished = set()
-    for key, epochs in groups.items():
+    for k, epochs in groups.items():
         eps = sorted(epochs)
         if eps != list(range(len(eps))):
             continue  # epochs missing or duplicated: run again
-        if key in planned and len(eps) < planned[key]:
+        if k in planned and len(eps) < planned[k]:
             continue  # a trial cut short: run again
-        if key in planned and len(eps) > planned[key]:
+        if k in planned and len(eps) > planned[k]:
             raise InputError(
-                f"{path}: {key[0]} {key[1]} trial {key[2]} (seed {key[3]}) has "
-                f"{len(eps)} epochs there but this run asks for {planned[key]}: use another "
+                f"{path}: {k[0]} {k[1]} trial {k[2]} (seed {k[3]}) has "
+                f"{len(eps)} epochs there but this run asks for {planned[k]}: use another "
                 f"--out directory (or the same --epochs)")
-        finished.add(key)
-    keep = [trial_key(r) in finished for r in parsed.rows]
+        finished.add(k)
+    keep = [key(r) in finished for r in parsed.rows]
     dropped = keep.count(False)
     if dropped or parsed.cut:
         kept_spans = [s for s, k in zip(parsed.spans, keep) if k]

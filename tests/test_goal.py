@@ -1,8 +1,9 @@
 """The induced goal test (lead1.goaltest over prolog/goal.pl) on percepts of random worlds.
 
 The agent meets percepts along random walks in random 5x5 torus worlds (six labels,
-obstacle fraction 0.3) and is rewarded iff it is next to a tree (SPEC section 2); the goal
-test induced from those pairs must agree with that predicate on unseen random percepts.
+obstacle fraction 0.3) and is rewarded iff it is next to a tree
+(docs/reconstruction.md#goals-and-epochs); the goal test induced from those pairs must
+agree with that predicate on unseen random percepts.
 """
 from __future__ import annotations
 
@@ -18,11 +19,7 @@ from lead1.errors import InputError, Lead1Error, PrologError
 from lead1.goaltest import GoalTest
 from lead1.world import ACTIONS, World, random_layout
 
-_SAVE = ("goal:goal_clauses(M, _Cs), "
-         "setup_call_cleanup(open(F, write, _S), "
-         "( format(_S, 'shape(~d, ~d).~n', [H, W]), "
-         "forall(member(_C, _Cs), portray_clause(_S, _C)) ), "
-         "close(_S))")
+_SAVE = "lead1_api:save_model(M, F)"
 
 
 def random_world(rng, size=5, topology="torus", view="egocentric"):
@@ -140,7 +137,7 @@ def test_emitted_clauses_load_in_plain_swipl_and_agree(prolog, tmp_path):
     assert gt.rule() == ("goal(P) :- none_within(P, water, 1), at(P, -1, 0, rock).\n"
                          "goal(P) :- near(P, tree, 1).")
     model = tmp_path / "goal_model.pl"
-    prolog.query_once(_SAVE, {"M": "plain", "F": str(model), "H": 5, "W": 5})
+    prolog.query_once(_SAVE, {"M": "plain", "F": str(model)})
     test = [p for p, _ in unseen(np.random.default_rng(11), 300)] + [p for p, _ in pairs]
     facts = tmp_path / "percepts.pl"
     facts.write_text("".join(
