@@ -1,4 +1,4 @@
-"""ADP over percept identities (SPEC section 7): model, optimism, per-epoch recompute."""
+"""ADP over percept identities (docs/reconstruction.md#baselines): model, optimism, per-epoch recompute."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Tabular Q-learning over percept identities (SPEC section 7)."""
+"""Tabular Q-learning over percept identities (docs/reconstruction.md#baselines)."""
 from __future__ import annotations
 
 import numpy as np

@@ -8,9 +8,9 @@ model and plans on it (Russell & Norvig's ADP agent with an exploration function
   need not identify the position, so outcomes are kept as counts);
 - reward model: the reward last observed on arriving in each state (1 iff a goal state).
   Where the epoch's goal is one state (``EpochStart.goal_percept`` is not None, tasks
-  1-5 and 8), SPEC section 7 gives the agent that identity's reward of 1 from the epoch's
-  start: for planning the reward is then 1 at that identity and 0 everywhere else (the
-  goal is one state, so the rewards remembered from earlier epochs' goals do not apply).
+  1-5 and 8), the agent knows that identity's reward of 1 from the epoch's start
+  (docs/reconstruction.md#baselines): for planning the reward is then 1 at that identity
+  and 0 everywhere else (the goal is one state, so the rewards remembered from earlier epochs' goals do not apply).
   Where the goal is a predicate (tasks 6, 7, 9, 10) rewards are known only for the
   states visited. Nothing else of the goal is used: no goal injection.
 - utilities, with the optimistic exploration function (R+ = 1, N_e = 1 by default)::

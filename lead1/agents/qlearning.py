@@ -1,4 +1,5 @@
-"""Tabular Q-learning over percept identities (the paper's model-free baseline, SPEC 7).
+"""Tabular Q-learning over percept identities (the paper's model-free baseline;
+docs/reconstruction.md#baselines).
 
 The whole percept tuple is one state identity: two percepts that differ in one cell are
 two unrelated states, which is why this agent cannot transfer to a new layout. Q-values
@@ -15,7 +16,7 @@ An epoch cut by the step cap is not terminal: its last transition bootstraps fro
 new state) are broken uniformly at random from the agent's seeded generator.
 
 The goal reaches this agent through the reward only: ``EpochStart.goal_percept`` is
-ignored (paper footnote 13; SPEC section 7).
+ignored (paper footnote 13; docs/reconstruction.md#baselines).
 """
 from __future__ import annotations
 
