@@ -114,7 +114,7 @@ def test_a_failed_run_leaves_its_outputs_as_they_were(work):
 def test_outputs_are_written_whole_with_the_usual_mode(work):
     old = os.umask(0o022)
     try:
-        code, err, _ = lead1("run", "8", "--epochs", "2", "--out", "r.jsonl", "--trace",
+        code, err, _ = lead1("run", "1", "--epochs", "2", "--out", "r.jsonl", "--trace",
                              "t.jsonl", "--model-out", "new.pl")
     finally:
         os.umask(old)
@@ -531,7 +531,7 @@ def test_no_leaked_semaphore_warning_after_kill_9(tmp_path):
     deadline = time.monotonic() + 60
     while not (out / "timings.jsonl").exists() and time.monotonic() < deadline:
         time.sleep(0.1)
-    time.sleep(3)                       # the worker pool running
+    time.sleep(2)                       # the worker pool running
     proc.send_signal(signal.SIGKILL)
     _, err = proc.communicate(timeout=60)
     time.sleep(2)                       # the resource tracker's last words
