@@ -815,12 +815,20 @@ fact_form(labels, 'labels(List) of distinct atoms').
 fact_form(attributes, 'attributes(List) of distinct atoms').
 fact_form(wraps, 'wraps(true) or wraps(false)').
 
+%   max_view_cells(-N): the most cells a model file's view may have; a larger one is a
+%   damaged file, and every reader that walks the cells would hang on it
+max_view_cells(10000).
+
 file_shape([], File, _, _) :-
     model_error(File, 0, 'no shape(H, W) fact').
 file_shape([Line-T], File, H, W) :-
     !,
     (   T = shape(H, W), integer(H), integer(W), H > 0, W > 0
-    ->  true
+    ->  max_view_cells(Max),
+        (   H * W =< Max
+        ->  true
+        ;   model_error(File, Line, 'shape(~d, ~d): a view of at most ~d cells (the worlds are at most 50x50)', [H, W, Max])
+        )
     ;   model_error(File, Line, 'shape must be a fact shape(H, W) of positive integers, not ~q', [T])
     ).
 file_shape([_, Line-_|_], File, _, _) :-

@@ -551,3 +551,11 @@ def test_an_experience_file_with_invalid_utf8_names_its_line(work):
     line = exp.read_bytes().count(b"\n")
     one_error_line(*lead1("run", "8", "--epochs", "1", "--model-in", "M.pl")[:2],
                    match=f"M.experience.jsonl:{line}: not UTF-8 text (byte 0xe9)")
+
+
+def test_a_model_file_of_a_huge_view_is_refused_not_walked(work):
+    (work / "huge.pl").write_text("shape(100000, 100000).\nactions([up]).\nlabels([a]).\n"
+                                  "attributes([]).\nwraps(false).\n")
+    one_error_line(*lead1("rules", "show", "huge.pl")[:2],
+                   match="huge.pl:1: damaged model file: shape(100000, 100000): a view of "
+                         "at most 10000 cells")
