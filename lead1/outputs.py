@@ -87,6 +87,8 @@ def check_writable(path: PathLike, what: str = "output") -> None:
     """Fail now, in one line, if ``path`` obviously cannot be written (no directory, no
     permission, a directory in the way), rather than after the work that makes it."""
     p = Path(path)
+    if p.is_symlink():
+        p = Path(os.path.realpath(p))   # what whole_path will write
     if is_special(p):
         if not os.access(p, os.W_OK):
             raise OutputError(f"{p}: cannot write {what}: permission denied")

@@ -559,3 +559,9 @@ def test_a_model_file_of_a_huge_view_is_refused_not_walked(work):
     one_error_line(*lead1("rules", "show", "huge.pl")[:2],
                    match="huge.pl:1: damaged model file: shape(100000, 100000): a view of "
                          "at most 10000 cells")
+
+
+def test_a_dangling_symbolic_link_as_output_is_found_before_the_work(work):
+    (work / "r.jsonl").symlink_to("/nonexistent/x")
+    one_error_line(*lead1("run", "8", "--epochs", "1", "--out", "r.jsonl")[:2],
+                   match="/nonexistent/x: cannot write --out: no such directory /nonexistent")
