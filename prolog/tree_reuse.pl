@@ -91,16 +91,17 @@ memo_housekeeping(Model, Limit) :-
 %!  memo_memory_bound(+Model:atom, +NAttrs:integer, +Count:integer, +MB) is det.
 %
 %   Forget Model's memo once what it keeps is estimated to take more than MB megabytes
-%   (`inf`: no bound); Count instances are stored (an entry's key is a set of them). memo_housekeeping/2 counts entries, and an entry is small; a
-%   split state holds a child list for each of the NAttrs attributes, so on a large view
-%   (226 attributes at 15x15: about 120 KB a state, measured) a few thousand states
-%   outweigh the whole memo. The estimate (about 300 bytes an entry, 560 bytes per
-%   attribute of a state, and a bit per instance in each instance set) costs a count of the states, not a walk over them. Clearing
-%   changes no tree: the memo only saves work.
+%   (`inf`: no bound); Count instances are stored (an entry's key is a set of them).
+%   memo_housekeeping/2 counts entries, and an entry is small; a split state holds a
+%   child list for each of the NAttrs attributes, so on a large view (226 attributes at
+%   15x15: about 120 KB a state, measured) a few thousand states outweigh the whole
+%   memo. The estimate (about 300 bytes an entry, 560 bytes per attribute of a state,
+%   and a bit per instance in each instance set) reads counters, it walks nothing.
+%   Clearing changes no tree: the memo only saves work.
 memo_memory_bound(_, _, _, inf) :- !.
 memo_memory_bound(Model, NAttrs, Count, MB) :-
     (   memo_entries(Model, NE) -> true ; NE = 0 ),
-    aggregate_all(count, ( memo_gen(Model, Tag, _), state_key(Tag, _) ), NS),
+    aggregate_all(sum(N), ( memo_gen(Model, Tag, _), flag(lead1_states(Tag), N, N) ), NS),
     Set is Count // 8,                  % bytes of an instance set (a bit per instance)
     Bytes is NE * (300 + Set) + NS * (NAttrs * 560 + Set),
     (   Bytes > MB * 1048576
@@ -128,6 +129,7 @@ clear_memo(Model) :-
 %
 %   Forget everything kept under Tag.
 forget_memo(Tag) :-
+    flag(lead1_states(Tag), _, 0),
     retractall(memo(Tag, _, _, _, _)),
     retractall(cell_built(Tag, _, _)),
     forall(retract(state_key(Tag, Key)),
@@ -292,7 +294,11 @@ state_key(Ctx, Tag, Cell, Path, Key) :-
     (   ( Tag == none ; ctx_delta(Ctx, 0) )
     ->  Key = none
     ;   format(atom(Key), 'lead1_tree_ss_~q_~q_~q', [Tag, Cell, Path]),
-        (   state_key(Tag, Key) -> true ; assertz(state_key(Tag, Key)) )
+        (   state_key(Tag, Key)
+        ->  true
+        ;   assertz(state_key(Tag, Key)),
+            flag(lead1_states(Tag), N, N + 1)   % counted for memo_memory_bound/4
+        )
     ).
 
 %   the state (Skip: the attributes left out of its candidates) is recorded without the
