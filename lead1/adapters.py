@@ -124,8 +124,15 @@ class GridAdapter:
         return self._task_name
 
 
-#: Adapter classes, tried in order by :func:`adapter_for` (the next issue adds MiniGrid).
-ADAPTERS: list[type] = [GridAdapter]
+def _adapters() -> list[type]:
+    from lead1.adapters_minigrid import MiniGridAdapter
+
+    return [GridAdapter, MiniGridAdapter]
+
+
+#: Adapter classes, tried in order by :func:`adapter_for`: the project's grid envs, then
+#: Farama's MiniGrid (:mod:`lead1.adapters_minigrid`).
+ADAPTERS: list[type] = _adapters()
 
 
 def adapter_for(env, env_id: str | None = None):

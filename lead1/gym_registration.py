@@ -46,7 +46,12 @@ def make_grid_env(task=None, render_mode: str | None = None, seed: int | None = 
 def make(env_id: str, **kwargs):
     """``gym.make(env_id, **kwargs)``, raising one InputError line where Gymnasium would
     raise its own error (an unknown id, a version or namespace that does not exist, bad
-    arguments)."""
+    arguments). A ``MiniGrid-...`` id imports MiniGrid first (which registers its ids)."""
+    if env_id.startswith("MiniGrid-") and env_id not in gym.registry:
+        try:
+            import minigrid  # noqa: F401
+        except ImportError:
+            raise InputError(f"--env {env_id}: needs the minigrid package") from None
     try:
         return gym.make(env_id, **kwargs)
     except Lead1Error:
