@@ -13,7 +13,8 @@
             clear_goal/1,               % +Model
             goal_pair_count/3,          % +Model, -Positives, -Negatives
             goal_features/3,            % +Model, +Percept, -Features
-            goal_literal/1              % @Literal
+            goal_literal/1,             % @Literal
+            seen_percept/2              % +Model, +Percept
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -221,6 +222,17 @@ goal_model_shape(Model, H, W) :-
 
 %   grid_part(+Model, +H, +W, +Percept, -Grid): the H*W grid cells of Percept, which may
 %   also carry Model's attribute values after them
+%!  seen_percept(+Model, +Percept:list) is semidet.
+%
+%   Percept's grid part was stored as a pair of Model (with either reward): the agent has
+%   been there. The planner's novelty exploration plans to percepts that fail this.
+seen_percept(Model, Percept0) :-
+    goal_model_shape(Model, H, W),
+    grid_part(Model, H, W, Percept0, Percept),
+    term_hash(Percept, Hash),
+    pair_(Model, Hash, Percept, _, _, _),
+    !.
+
 grid_part(Model, H, W, Percept, Grid) :-
     N is H*W,
     (   is_list(Percept), length(Percept, Len), Len > N,

@@ -22,7 +22,8 @@
             goal_counts/3,              % +M, -Positives, -Negatives
             goal_clear/1,               % +M
             plan_to_percept/6,          % +M, +P, +Goal, +Depth, +Cap, -Result
-            plan_to_goal/5              % +M, +P, +Depth, +Cap, -Result
+            plan_to_goal/5,             % +M, +P, +Depth, +Cap, -Result
+            plan_learned/7              % +M, +P, +Goal, +Fail, +Depth, +Cap, -Result
           ]).
 :- use_module(library(error)).
 :- use_module(library(apply)).
@@ -75,6 +76,7 @@ time_limit); `inf` stands for no limit.
 :- det(goal_clear/1).
 :- det(plan_to_percept/6).
 :- det(plan_to_goal/5).
+:- det(plan_learned/7).
 
                  /*******************************
                  *          THE MODEL           *
@@ -256,3 +258,16 @@ plan_to_percept(M, P, Goal, Depth, Cap, Result) :-
     plan:plan(M, P, percept(Goal), [depth(Depth), node_cap(Cap)], Result).
 plan_to_goal(M, P, Depth, Cap, Result) :-
     plan:plan(M, P, learned, [depth(Depth), node_cap(Cap)], Result).
+
+%!  plan_learned(+M, +P, +Goal, +Fail, +Depth, +Cap, -Result:dict) is det.
+%
+%   plan:plan/5 from P to a percept passing M's learned goal test (Goal = `learned`) or
+%   to the nearest percept the model cannot fully predict (Goal = `novel`, the
+%   exploration extension), never through a percept passing the failure test of the
+%   goal-test store Fail (`none`: no failure test).
+plan_learned(M, P, Goal, Fail, Depth, Cap, Result) :-
+    (   Fail == none
+    ->  Options = [depth(Depth), node_cap(Cap)]
+    ;   Options = [depth(Depth), node_cap(Cap), fail(Fail)]
+    ),
+    plan:plan(M, P, Goal, Options, Result).

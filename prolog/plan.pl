@@ -45,7 +45,11 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %   Search a shortest action sequence from percept Start to a percept satisfying Goal:
 %
 %     - percept(GoalPercept): equality with an injected goal percept;
-%     - learned: goal:goal_holds(Model, Percept), the induced goal test.
+%     - learned: goal:goal_holds(Model, Percept), the induced goal test;
+%     - novel: a predicted percept the agent has never been in (no pair of it in the
+%       goal test's store, goal:seen_percept/2) or holding `unknown` cells (the model
+%       cannot say what the last action does there): the exploration extension, a plan
+%       to the nearest experience the agent lacks.
 %
 %   Options:
 %     - depth(D): depth limit (default 15, paper footnote 8)
@@ -54,6 +58,9 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %       environment's order; vocabulary:model_actions/2)
 %     - unknown(prune|keep): what to do with a predicted percept holding `unknown`
 %       cells (default prune: a dead end; see the module comment)
+%     - fail(FailModel): a predicted percept that passes FailModel's induced test
+%       (goal:goal_holds(FailModel, Percept): the failure test, learned from episodes
+%       that ended without reward) is a dead end: never expanded, never a goal
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
 %       tree:predict_percept(Model, Percept, Action, Next) (for tests)
 %
@@ -72,10 +79,14 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ;   ensure_compiled(Model, Start),
         Step = compiled_step(Model)
     ),
-    option(unknown(Unknown), Options, prune),
-    must_be(oneof([prune, keep]), Unknown),
+    option(unknown(Unknown0), Options, prune),
+    must_be(oneof([prune, keep]), Unknown0),
+    (   Goal == novel -> Unknown = keep ; Unknown = Unknown0 ),
     goal_check(Goal, Model, Check0),
-    Check = Check0/Unknown,
+    (   option(fail(FailModel), Options)
+    ->  Check = avoid(Check0, FailModel)/Unknown
+    ;   Check = Check0/Unknown
+    ),
     trie_new(Seen),
     trie_insert(Seen, Start),
     catch(bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes),
@@ -86,11 +97,20 @@ plan(Model, Start, Goal, M:Options, Result) :-
 
 goal_check(percept(G), _, equal(G)) :- !.
 goal_check(learned, Model, learned(Model)) :- !.
+goal_check(novel, Model, novel(Model)) :- !.
 goal_check(Goal, _, _) :-
     domain_error(plan_goal, Goal).
 
 satisfies(equal(G), P) :- P == G.
 satisfies(learned(Model), P) :- goal:goal_holds(Model, P).
+satisfies(novel(Model), P) :-
+    (   memberchk(unknown, P)
+    ->  true
+    ;   \+ goal:seen_percept(Model, P)
+    ).
+
+%   failing(+Check, +Percept): Percept passes the failure test of Check (if it has one).
+failing(avoid(_, FailModel)/_, P) :- goal:goal_holds(FailModel, P).
 
 %   usable(+Check, +Percept): Percept may be a node of the search.
 usable(_/keep, _) :- !.
@@ -123,11 +143,14 @@ expand_layer([P-Rev|Layer], Actions, Step, Check, Seen, Cap, N0, N, Next, Found)
         )
     ).
 
+check_goal(avoid(Goal, _)/_, Goal) :- !.
+check_goal(Goal/_, Goal).
+
 expand_node([], _, _, _, _, _, Next, Next, none).
 expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
-    (   Q \== P, trie_insert(Seen, Q), usable(Check, Q)
-    ->  Check = Goal/_,
+    (   Q \== P, trie_insert(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
+    ->  check_goal(Check, Goal),
         (   satisfies(Goal, Q)
         ->  Next = Tail, Found = found([A|Rev])
         ;   Next = [Q-[A|Rev]|Next1],

@@ -42,6 +42,7 @@ from lead1.errors import InputError
 from lead1.vocabulary import PAPER_ACTIONS
 
 SEARCH_ORDERS = ("paper", "shallowest")
+EXPLORE = ("random", "novelty")
 
 _model_ids = itertools.count(1)
 
@@ -64,6 +65,15 @@ class Lead1Config:
     node_budget: most nodes expanded when building one tree (0: no limit); a tree whose
         search runs out keeps no tree, its cell's predictions are unknown.
     time_limit: seconds allowed for building one tree (0: no limit).
+    explore: what the agent does with no plan to the goal: "random" (the paper's: a
+        random action) or "novelty" (our extension: plan to the nearest percept the
+        model cannot fully predict, i.e. an experience it lacks, and take a random
+        action only where there is none; ``docs/minigrid.md#exploration``).
+    world_scale: outside the paper's vocabulary (actions other than up, down, left,
+        right: e.g. MiniGrid), the plan depth and node cap follow the view: depth at
+        least 2 x (H + W), node cap at least 40 x the view's cells (turns multiply the
+        states by four, a carried object by a few more). The paper's worlds keep
+        plan_depth and node_cap as given.
     """
 
     p_rnd: float = param(0.05, lo=0.0, hi=1.0)
@@ -73,6 +83,8 @@ class Lead1Config:
     node_cap: int = param(0, lo=0, note="0: 10 x the view's cells")
     node_budget: int = param(0, lo=0, note="0: no limit")
     time_limit: float = param(0.0, lo=0.0, note="0: no limit")
+    explore: str = param("random", choices=EXPLORE)
+    world_scale: bool = param(True)
 
     @classmethod
     def from_params(cls, params: dict) -> "Lead1Config":
@@ -93,6 +105,8 @@ class Lead1Agent(Agent):
         self.shape = None
         self.model = None
         self.goaltest = None
+        self.failtest = None               # learned from epochs that end without reward
+        self._has_fail = False
         self._model_in = model_in
         self.trace = trace
         self.goal_percept: Percept | None = None
@@ -102,7 +116,8 @@ class Lead1Agent(Agent):
         self._failed_plans: set = set()
         self.counters = {"steps": 0, "plans": 0, "plans_found": 0, "plans_capped": 0,
                          "plan_nodes": 0, "surprises": 0, "trees_rebuilt": 0,
-                         "goal_inductions": 0, "random_actions": 0}
+                         "goal_inductions": 0, "random_actions": 0, "fail_inductions": 0,
+                         "novelty_plans": 0}
         self._reset_epoch_state()
 
     # --- the parts -----------------------------------------------------------------
@@ -123,7 +138,15 @@ class Lead1Agent(Agent):
         self.model = WorldModel(self._name, vocabulary or self.shape, max_depth=c.max_depth,
                                       search=c.search, node_budget=c.node_budget or None,
                                       time_limit=c.time_limit or None)
-        self.goaltest = GoalTest(self._name, self.shape)
+        self.goaltest = GoalTest(self._name, vocabulary or self.shape)
+        self.failtest = GoalTest(self._name + "_fail", vocabulary or self.shape)
+        actions = vocabulary.actions if vocabulary is not None else PAPER_ACTIONS
+        cells = self.shape[0] * self.shape[1]
+        self._depth = c.plan_depth
+        self._cap = c.node_cap or 10 * cells
+        if c.world_scale and tuple(actions) != PAPER_ACTIONS:
+            self._depth = max(self._depth, 2 * (self.shape[0] + self.shape[1]))
+            self._cap = max(self._cap, 40 * cells)
         if self._model_in is not None:
             self.model.load(self._model_in)
             if tuple(self.model.shape) != self.shape:
@@ -144,19 +167,27 @@ class Lead1Agent(Agent):
         self._pending_trace: dict | None = None
 
     def _plan(self, percept: Percept) -> list[str]:
+        self.counters["plans"] += 1
+        found = []
+        if self.goal_percept is not None or self.goaltest.rule() is not None:
+            found = self._search(percept, False)
+        if not found and self.config.explore == "novelty":
+            found = self._search(percept, True)
+            if found:
+                self.counters["novelty_plans"] += 1
+        return found
+
+    def _search(self, percept: Percept, novel: bool) -> list[str]:
+        """One planner call: to the goal, or (``novel``) to an experience the model lacks."""
         from lead1.planner import plan
 
-        self.counters["plans"] += 1
-        c = self.config
-        if self.goal_percept is None and self.goaltest.rule() is None:
-            return []                      # no goal test yet: explore
-        key = (tuple(percept), self.goal_percept)
+        key = (tuple(percept), self.goal_percept, novel)
         if key in self._failed_plans:      # same model, same question: the same answer
             return []
         t0 = time.perf_counter()
-        cap = c.node_cap or 10 * self.shape[0] * self.shape[1]
-        result = plan(self._name, percept, self.goal_percept, depth=c.plan_depth,
-                      node_cap=cap)
+        fail = self.failtest.model if self._has_fail and self.goal_percept is None else None
+        result = plan(self._name, percept, self.goal_percept, depth=self._depth,
+                      node_cap=self._cap, fail=fail, novel=novel)
         self.plan_seconds.append(time.perf_counter() - t0)
         self.counters["plan_nodes"] += result["nodes"]
         if result["status"] == "capped":
@@ -168,6 +199,8 @@ class Lead1Agent(Agent):
         return list(result["actions"])
 
     def _random_action(self) -> str:
+        # the paper's: uniform over every action, unsafe ones included (a young model's
+        # failure predictions are too often wrong to filter by: it would never learn)
         self.counters["random_actions"] += 1
         return self.actions[int(self.rng.integers(len(self.actions)))]
 
@@ -191,6 +224,13 @@ class Lead1Agent(Agent):
             # test missed (the first reward included): one bridge call
             if self.goaltest.observe(percept, int(reward > 0)):
                 self.counters["goal_inductions"] += 1
+                self._failed_plans.clear()
+                self.queue = []
+            # an epoch that ends without reward (reinforcement -1: lava) teaches the
+            # failure test, induced from the same kind of pairs as the goal test
+            if self.failtest.observe(percept, int(reward < 0)):
+                self.counters["fail_inductions"] += 1
+                self._has_fail = self.failtest.rule() is not None
                 self._failed_plans.clear()
                 self.queue = []
         return surprised
@@ -265,6 +305,8 @@ class Lead1Agent(Agent):
             out["model"] = self.model.stats()
         if self.goaltest is not None:
             out["goal_rule"] = self.goaltest.rule()
+        if self.failtest is not None:
+            out["fail_rule"] = self.failtest.rule()
         return out
 
     def close(self) -> None:
@@ -272,3 +314,5 @@ class Lead1Agent(Agent):
             self.model.clear()
         if self.goaltest is not None:
             self.goaltest.clear()
+        if self.failtest is not None:
+            self.failtest.clear()
