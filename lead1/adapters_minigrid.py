@@ -106,25 +106,35 @@ def true_state(env):
     return (x, y, int(u.agent_dir), carry, g), u.grid.width
 
 
-def optimal_length(env, cap: int = 200_000) -> int | None:
-    """The fewest actions from the env's current state to the goal (None: unreachable,
-    or more than ``cap`` states searched)."""
+def optimal_plan(env, cap: int = 200_000) -> list[str] | None:
+    """A shortest action sequence from the env's current state onto the goal, never
+    through lava (None: unreachable, or more than ``cap`` states searched)."""
     start, width = true_state(env)
-    seen = {start}
-    frontier = deque([(start, 0)])
+    parent = {start: None}
+    frontier = deque([start])
     while frontier:
-        s, n = frontier.popleft()
+        s = frontier.popleft()
         for a in ACTIONS:
             t, outcome = successor(width, s, a)
             if outcome == "goal":
-                return n + 1
-            if outcome == "fail" or t in seen:
+                plan = [a]
+                while parent[s] is not None:
+                    s, step = parent[s]
+                    plan.append(step)
+                return plan[::-1]
+            if outcome == "fail" or t in parent:
                 continue
-            if len(seen) >= cap:
+            if len(parent) >= cap:
                 return None
-            seen.add(t)
-            frontier.append((t, n + 1))
+            parent[t] = (s, a)
+            frontier.append(t)
     return None
+
+
+def optimal_length(env) -> int | None:
+    """The length of :func:`optimal_plan` (None where it finds none)."""
+    plan = optimal_plan(env)
+    return None if plan is None else len(plan)
 
 
 class MiniGridAdapter:

@@ -209,7 +209,7 @@ class Lead1Agent(Agent):
         surprised = False
         rebuilt: list[int] = []
         if self.prev is not None:
-            rebuilt = self.model.update(self.prev, self.action, percept)
+            rebuilt = self._update(percept)
             surprised = self.anticipated is None or list(self.anticipated) != list(percept)
             if surprised:
                 self.counters["surprises"] += 1
@@ -234,6 +234,33 @@ class Lead1Agent(Agent):
                 self._failed_plans.clear()
                 self.queue = []
         return surprised
+
+    def _update(self, percept: Percept) -> list[int]:
+        """Store <previous percept, action, percept>; a percept met before with the same
+        action and another successor (a non-deterministic world: moving obstacles) stops
+        the agent with one message naming the two transitions' differing cells."""
+        from lead1.errors import PrologError
+
+        try:
+            return self.model.update(self.prev, self.action, percept)
+        except PrologError as e:
+            if "contradictory transitions" not in str(e):
+                raise
+            before = self.model.predict(self.prev, self.action)   # the stored successor
+            h, w = self.shape
+            names = list(self.model.vocabulary.attributes)
+
+            def where(i):
+                return f"row {i // w + 1} col {i % w + 1}" if i < h * w else names[i - h * w]
+
+            diff = [f"{where(i)}: {b} then {a}" for i, (b, a) in
+                    enumerate(zip(before, percept)) if b != a]
+            raise InputError(
+                f"lead1 agent: the world is not deterministic (epoch {self.epoch}, step "
+                f"{self.step_in_epoch}): action '{self.action}' in a percept met before led "
+                f"to another percept than before ({len(diff)} cells differ: "
+                f"{'; '.join(diff[:6])}{' ...' if len(diff) > 6 else ''}); LEAD1 learns "
+                f"deterministic laws only") from None
 
     def _write_trace(self, actual: Percept, rebuilt: list[int]):
         rec = self._pending_trace
