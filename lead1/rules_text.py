@@ -127,11 +127,42 @@ _NEIGHBOUR = {(0, 1): "its right neighbour", (0, -1): "its left neighbour",
               (-1, 0): "the cell above it", (1, 0): "the cell below it", (0, 0): "itself"}
 
 
+_AHEAD = {(-1, 0): "in front of", (1, 0): "behind", (0, 1): "right of", (0, -1): "left of"}
+
+
+def _facing_up(vocab) -> bool:
+    """A view that turns with an agent facing up (MiniGrid's: it has ``forward``): rows
+    are then ahead/behind, and offsets are worded so."""
+    return "forward" in _vocab(vocab).actions
+
+
+def _offset_words(dr: int, dc: int) -> str:
+    """(rows, columns) as ahead/behind, right/left of a view facing up."""
+    parts = []
+    if dr:
+        parts.append(f"{abs(dr)} {'ahead' if dr < 0 else 'behind'}")
+    if dc:
+        parts.append(f"{abs(dc)} {'right' if dc > 0 else 'left'}")
+    # "3 behind it", "2 ahead of it", "2 ahead, 1 left of it"
+    return ", ".join(parts) + (" " if dc == 0 and dr > 0 else " of ")
+
+
 def _ref_text(ref, cell: int | None, vocab) -> str:
     """Words for a cell reference; with the cell number when it is one fixed cell."""
     kind, dr, dc = ref
     if kind == "T":
         return cell_name(dr, vocab)
+    if kind != "T" and _facing_up(vocab) and (dr, dc) != (0, 0):
+        if kind == "A":
+            words = (f"the cell {_AHEAD[(dr, dc)]} the agent" if (dr, dc) in _AHEAD else
+                     f"the cell {_offset_words(dr, dc)}the agent")
+            return f"{words} (cell {_absolute(ref, 1, vocab)})"
+        words = ("the cell ahead of it" if (dr, dc) == (-1, 0) else
+                 "the cell behind it" if (dr, dc) == (1, 0) else
+                 _NEIGHBOUR.get((dr, dc), f"the cell {_offset_words(dr, dc)}it"))
+        if cell is not None:
+            words += f" (cell {_absolute(ref, cell, vocab)})"
+        return words
     if kind == "A":
         if (dr, dc) == (0, 0):
             words = "the agent's cell"

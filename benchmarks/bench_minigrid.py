@@ -1,0 +1,102 @@
+"""LEAD1 and the baselines on Farama's MiniGrid, through the MiniGrid adapter.
+
+    .venv/bin/python benchmarks/bench_minigrid.py [--envs Empty-5x5,LavaGapS5] [--trials 5]
+        [--epochs 100] [--agents lead1-shallowest,lead1-paper,adp,qlearning] [--seed 5000]
+
+Protocol: per env (``MiniGrid-<name>-v0``) and agent, ``--trials`` trials, trial k seeded
+``--seed + k`` (seeds from 5000 on: never used by the project's tests or training); each
+trial runs ``--epochs`` episodes from that seed (MiniGrid draws a new layout per episode).
+LEAD1 runs with ``--param explore=novelty`` (lead1-paper / lead1-shallowest: its two
+search orders). Per env and agent: environment steps until 20 consecutive successes
+(``-`` if never), success rate and mean-steps ratio (mean actions / mean BFS-optimal
+actions) over the last 50 episodes, episodes ending in failure (terminated without
+reward: lava), seconds per trial. Prints one Markdown table.
+
+Targets (issue 12): LEAD1 shallowest solves each env (success >= 95%, ratio <= 1.2 over the
+last 50 episodes) within 2,000 steps until 20 consecutive successes on DoorKey-5x5 and
+Empty-Random-6x6 and 5,000 on the others; after its first 20 episodes at most 5% of
+LavaGap episodes end in lava.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from lead1.experiment import make_agent, run_trial  # noqa: E402
+
+ENVS = ("Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5",
+        "DoorKey-8x8", "SimpleCrossingS9N1", "DistShift1")
+AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", "explore": "novelty"}),
+          "lead1-paper": ("lead1", {"search": "paper", "explore": "novelty"}),
+          "adp": ("adp", {}), "qlearning": ("qlearning", {})}
+
+
+def steps_to_streak(rows, n=20):
+    """Environment steps until the n-th consecutive success (None if never)."""
+    total = streak = 0
+    for r in rows:
+        total += r["actions"]
+        streak = streak + 1 if r["reached"] else 0
+        if streak >= n:
+            return total
+    return None
+
+
+def trial(env_id, agent_key, seed, epochs):
+    name, params = AGENTS[agent_key]
+    fails = []
+    agent = make_agent(name, None, seed, dict(params))
+    t0 = time.perf_counter()
+    try:
+        rows = run_trial(None, name, 0, seed, epochs, agent=agent, env_id=env_id,
+                         on_step=lambda s: (s["terminated"] and s["reward"] < 0
+                                            and fails.append(s["epoch"])))
+        plans = getattr(agent, "plan_seconds", [])
+    finally:
+        agent.close()
+    secs = time.perf_counter() - t0
+    last = rows[-50:]
+    opt = [r["optimal"] for r in last if r["optimal"]]
+    return {"streak": steps_to_streak(rows),
+            "success": sum(r["reached"] for r in last) / len(last),
+            "ratio": statistics.mean(r["actions"] for r in last) / statistics.mean(opt),
+            "fails": len(fails), "fails_after_20": len([e for e in fails if e >= 20]),
+            "secs": secs, "plan_ms": 1000 * statistics.mean(plans) if plans else None}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--envs", default=",".join(ENVS))
+    ap.add_argument("--agents", default=",".join(AGENTS))
+    ap.add_argument("--trials", type=int, default=5)
+    ap.add_argument("--epochs", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=5000)
+    args = ap.parse_args()
+    print("| env | agent | trials | steps to 20 in a row (median) | success, last 50 | "
+          "ratio, last 50 | failure episodes (after ep. 20) | s per trial | ms per plan |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for e in args.envs.split(","):
+        env_id = f"MiniGrid-{e}-v0"
+        for a in args.agents.split(","):
+            rs = [trial(env_id, a, args.seed + k, args.epochs) for k in range(args.trials)]
+            streaks = [r["streak"] for r in rs]
+            solved = [s for s in streaks if s is not None]
+            med = (f"{statistics.median(solved):.0f}" if len(solved) == len(rs)
+                   else f"{len(solved)}/{len(rs)} trials")
+            pm = [r["plan_ms"] for r in rs if r["plan_ms"] is not None]
+            plan_ms = f"{statistics.mean(pm):.1f}" if pm else "-"
+            print(f"| {e} | {a} | {len(rs)} | {med} | "
+                  f"{statistics.mean(r['success'] for r in rs):.0%} | "
+                  f"{statistics.mean(r['ratio'] for r in rs):.2f} | "
+                  f"{sum(r['fails'] for r in rs)} ({sum(r['fails_after_20'] for r in rs)}) | "
+                  f"{statistics.mean(r['secs'] for r in rs):.1f} | {plan_ms} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
