@@ -164,7 +164,8 @@ save_model(Model, File) :-
     format(atom(Tmp), '~w/.~w.~d.tmp', [Dir, Base, R]),
     setup_call_cleanup(
         open(Tmp, write, Out, [encoding(utf8)]),
-        catch(write_model(Out, Model, V, Pairs, Rule-Examples), E,
+        catch(( write_model(Out, Model, V, Pairs, Rule-Examples),
+                write_fail(Out, Model, Rule) ), E,
               ( close(Out), delete_file(Tmp), throw(E) )),
         close(Out)),
     rename_file(Tmp, Abs).
@@ -534,13 +535,15 @@ load_model(Model, File) :-
         open(Abs, read, In, [encoding(utf8)]),
         read_clauses(In, File, Clauses),
         close(In)),
-    classify(Clauses, File, Facts, Nexts, Others),
+    classify(Clauses, File, Facts, Nexts, Others0),
     file_vocabulary(Facts, File, V),
     vocab_actions(V, Actions),
     vocab_labels(V, Labels),
     model_size(V, N),
     msort(Actions, Sorted),
     Ctx = ctx(File, N, Sorted, Labels),
+    partition(is_fail_clause, Others0, FailClauses, Others),
+    fail_terms(Ctx, FailClauses, FailTerms),
     goal_part(Others, File, GoalClauses),
     maplist(parse_next(Ctx), Nexts, Paths0),
     keysort(Paths0, Paths),
@@ -552,7 +555,8 @@ load_model(Model, File) :-
     % everything checked: replace
     set_model_vocabulary(Model, V),
     tree:set_model_trees(Model, Trees),
-    install_goal(Model, Terms, Examples).
+    install_goal(Model, Terms, Examples),
+    install_fail(Model, V, FailTerms).
 
 model_size(V, N) :-
     vocab_height(V, H), vocab_width(V, W), vocab_attributes(V, Ats),
@@ -834,3 +838,52 @@ paths_tree(Paths, File, Cell, split(Attr, Branches, Other)) :-
     ->  Other = none
     ;   paths_tree(OtherPaths, File, Cell, Other)
     ).
+
+
+                 /*******************************
+                 *        FAILURE TEST          *
+                 *******************************/
+
+%   The failure test (an epoch ended there without reward: lava) is induced like the
+%   goal test, by goal.pl, in a store of its own named fail_store/2. A model file keeps
+%   its rule as fail/1 clauses, in goal/1's literals, after the goal test (with the
+%   support clauses when there is no goal test to bring them); its pairs are not kept.
+
+%!  fail_store(+Model, -Store) is det.
+%
+%   The goal.pl store of Model's failure test (lead1/agents/lead1.py names it so too).
+fail_store(Model, Store) :-
+    atom_concat(Model, '_fail', Store).
+
+write_fail(Out, Model, GoalRule) :-
+    fail_store(Model, Store),
+    (   catch(goal:goal_rule_terms(Store, Terms), _, Terms = none),
+        Terms \== none
+    ->  format(Out, '~n%  Failure test: fail(Percept) holds where an epoch ended without reward.~n~n', []),
+        forall(member(T, Terms),
+               ( goal_clause(T, (goal(P) :- B)) -> portray_clause(Out, (fail(P) :- B))
+               ; portray_clause(Out, fail(_)) )),
+        (   GoalRule == []
+        ->  forall(support_clause(C), portray_clause(Out, C))
+        ;   true
+        )
+    ;   true
+    ).
+
+is_fail_clause(_-C) :-
+    clause_head(C, H), nonvar(H), functor(H, fail, 1).
+
+%   fail_terms(+Ctx, +LineClauses, -Terms): the fail/1 clauses read as goal.pl's rule
+%   terms (checked as goal/1 clauses are).
+fail_terms(_, [], none) :- !.
+fail_terms(Ctx, LineClauses, Terms) :-
+    maplist([Line-C, Line-G]>>( C = (fail(P) :- B) -> G = (goal(P) :- B) ; G = goal(_) ),
+            LineClauses, GoalLike),
+    foldl(goal_clause_part(Ctx), GoalLike, parts([], []), parts(Terms0, _)),
+    reverse(Terms0, Terms).
+
+install_fail(_, _, none) :- !.
+install_fail(Model, V, Terms) :-
+    fail_store(Model, Store),
+    set_model_vocabulary(Store, V),
+    goal:set_goal_rule_terms(Store, Terms).

@@ -117,3 +117,17 @@ def test_non_deterministic_world_stops_with_one_line(tmp_path):
     lines = [x for x in r.stderr.splitlines() if x.strip()]
     assert len(lines) == 1 and "Traceback" not in r.stderr
     assert "not deterministic" in lines[0] and "differ" in lines[0]
+
+
+def test_model_file_keeps_the_failure_test_as_fail_1(tmp_path):
+    from lead1.experiment import make_agent, run_trial
+
+    rows, model = _run(tmp_path, "MiniGrid-LavaGapS5-v0", 10, "explore=novelty")
+    text = model.read_text()
+    assert "fail(A) :-\n    near(A, lava, 0)." in text
+    agent = make_agent("lead1", None, 0, {"search": "shallowest"}, model_in=model)
+    try:
+        run_trial(None, "lead1", 0, 77, 1, agent=agent, env_id="MiniGrid-LavaGapS5-v0")
+        assert agent.stats()["fail_rule"] == "goal(P) :- near(P, lava, 0)."
+    finally:
+        agent.close()

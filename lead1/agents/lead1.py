@@ -153,6 +153,7 @@ class Lead1Agent(Agent):
                 raise InputError(f"{self._model_in}: a model of {self.model.shape[0]}x"
                                  f"{self.model.shape[1]} percepts, but this task's view is "
                                  f"{self.shape[0]}x{self.shape[1]}")
+            self._has_fail = self.failtest.rule() is not None    # fail/1 of the file
             sidecar = experience_path(self._model_in)
             if sidecar.is_file():
                 self.model.load_experience(sidecar)
