@@ -127,7 +127,9 @@ _NEIGHBOUR = {(0, 1): "its right neighbour", (0, -1): "its left neighbour",
               (-1, 0): "the cell above it", (1, 0): "the cell below it", (0, 0): "itself"}
 
 
-_AHEAD = {(-1, 0): "in front of", (1, 0): "behind", (0, 1): "right of", (0, -1): "left of"}
+# "leftward"/"rightward", not "left"/"right": those name the turning actions here
+_AHEAD = {(-1, 0): "in front of", (1, 0): "behind", (0, 1): "rightward of",
+          (0, -1): "leftward of"}
 
 
 def _facing_up(vocab) -> bool:
@@ -137,13 +139,13 @@ def _facing_up(vocab) -> bool:
 
 
 def _offset_words(dr: int, dc: int) -> str:
-    """(rows, columns) as ahead/behind, right/left of a view facing up."""
+    """(rows, columns) as ahead/behind, rightward/leftward of a view facing up."""
     parts = []
     if dr:
         parts.append(f"{abs(dr)} {'ahead' if dr < 0 else 'behind'}")
     if dc:
-        parts.append(f"{abs(dc)} {'right' if dc > 0 else 'left'}")
-    # "3 behind it", "2 ahead of it", "2 ahead, 1 left of it"
+        parts.append(f"{abs(dc)} {'rightward' if dc > 0 else 'leftward'}")
+    # "3 behind it", "2 ahead of it", "2 ahead, 1 leftward of it"
     return ", ".join(parts) + (" " if dc == 0 and dr > 0 else " of ")
 
 
@@ -159,7 +161,7 @@ def _ref_text(ref, cell: int | None, vocab) -> str:
             return f"{words} (cell {_absolute(ref, 1, vocab)})"
         words = ("the cell ahead of it" if (dr, dc) == (-1, 0) else
                  "the cell behind it" if (dr, dc) == (1, 0) else
-                 _NEIGHBOUR.get((dr, dc), f"the cell {_offset_words(dr, dc)}it"))
+                 f"the cell {_offset_words(dr, dc)}it")
         if cell is not None:
             words += f" (cell {_absolute(ref, cell, vocab)})"
         return words

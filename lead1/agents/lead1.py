@@ -70,10 +70,11 @@ class Lead1Config:
         model cannot fully predict, i.e. an experience it lacks, and take a random
         action only where there is none; ``docs/minigrid.md#exploration``).
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
-        right: e.g. MiniGrid), the plan depth and node cap follow the view: depth at
-        least 2 x (H + W), node cap at least 40 x the view's cells (turns multiply the
-        states by four, a carried object by a few more). The paper's worlds keep
-        plan_depth and node_cap as given.
+        right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
+        least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
+        egocentric H x W view shows a world of ((H+1)/2) x ((W+1)/2) cells; turns
+        multiply the states by four, a carried object and doors by a few more). The
+        paper's worlds keep plan_depth and node_cap as given.
     """
 
     p_rnd: float = param(0.05, lo=0.0, hi=1.0)
@@ -146,7 +147,8 @@ class Lead1Agent(Agent):
         self._cap = c.node_cap or 10 * cells
         if c.world_scale and tuple(actions) != PAPER_ACTIONS:
             self._depth = max(self._depth, 2 * (self.shape[0] + self.shape[1]))
-            self._cap = max(self._cap, 40 * cells)
+            world = ((self.shape[0] + 1) // 2) * ((self.shape[1] + 1) // 2)
+            self._cap = max(self._cap, 32 * world)
         if self._model_in is not None:
             self.model.load(self._model_in)
             if tuple(self.model.shape) != self.shape:
