@@ -12,6 +12,13 @@ search orders). Per env and agent: environment steps until 20 consecutive succes
 actions) over the last 50 episodes, episodes ending in failure (terminated without
 reward: lava), seconds per trial. Prints one Markdown table.
 
+``--zero-shot DIR``: instead, the zero-shot check. A model is learned by LEAD1 walking at
+random (``p_rnd=1``: every action random; it still stores every transition and induces
+goal and failure tests from the reinforcement) for 15 episodes of Empty-Random-6x6 (seed
+9000) and then 15 of LavaGapS6 (seed 9100, ``--model-in`` the first), both 11 x 11 views;
+then LEAD1 (default p_rnd, explore=novelty) runs 20 episodes of LavaGapS6 seeded 9500
+(unseen layouts) from that model (``--model-in``). Target: >= 90% success in those 20.
+
 Targets (issue 12): LEAD1 shallowest solves each env (success >= 95%, ratio <= 1.2 over the
 last 50 episodes) within 2,000 steps until 20 consecutive successes on DoorKey-5x5 and
 Empty-Random-6x6 and 5,000 on the others; after its first 20 episodes at most 5% of
@@ -69,6 +76,40 @@ def trial(env_id, agent_key, seed, epochs):
             "secs": secs, "plan_ms": 1000 * statistics.mean(plans) if plans else None}
 
 
+def zero_shot(work: Path) -> int:
+    """The zero-shot check (see the module docstring), through the CLI; prints the rows."""
+    import json
+    import subprocess
+
+    work.mkdir(parents=True, exist_ok=True)
+    exe = str(Path(sys.executable).with_name("lead1"))
+    common = ["--agent", "lead1", "--search", "shallowest"]
+    steps = [("MiniGrid-Empty-Random-6x6-v0", 9000, ["--param", "p_rnd=1"], None, "walk1.pl"),
+             ("MiniGrid-LavaGapS6-v0", 9100, ["--param", "p_rnd=1"], "walk1.pl", "walk2.pl"),
+             ("MiniGrid-LavaGapS6-v0", 9500, ["--param", "explore=novelty"], "walk2.pl", None)]
+    for k, (env, seed, params, model_in, model_out) in enumerate(steps):
+        out = work / f"rows{k}.jsonl"
+        cmd = [exe, "run", "--env", env, *common, *params, "--epochs",
+               "20" if model_out is None else "15", "--seed", str(seed), "--out", str(out)]
+        if model_in:
+            cmd += ["--model-in", str(work / model_in)]
+        if model_out:
+            cmd += ["--model-out", str(work / model_out)]
+        t0 = time.perf_counter()
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        if r.returncode != 0:
+            raise SystemExit(r.stderr)
+        rows = [json.loads(x) for x in out.read_text().splitlines()]
+        ratios = " ".join(f"{x['actions']}/{x['optimal']}" for x in rows)
+        print(f"{env} seed {seed} {' '.join(params)}: {sum(x['reached'] for x in rows)}/"
+              f"{len(rows)} reached, actions/optimal "
+              f"{ratios} "
+              f"({time.perf_counter() - t0:.0f} s)", flush=True)
+    ok = sum(x["reached"] for x in rows) / len(rows) >= 0.9
+    print(f"zero-shot target (>= 90% of the first 20): {'met' if ok else 'MISSED'}")
+    return 0 if ok else 1
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--envs", default=",".join(ENVS))
@@ -76,7 +117,11 @@ def main() -> int:
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--epochs", type=int, default=100)
     ap.add_argument("--seed", type=int, default=5000)
+    ap.add_argument("--zero-shot", type=Path, default=None, metavar="DIR",
+                    help="run the zero-shot check instead, its files in DIR")
     args = ap.parse_args()
+    if args.zero_shot is not None:
+        return zero_shot(args.zero_shot)
     print("| env | agent | trials | steps to 20 in a row (median) | success, last 50 | "
           "ratio, last 50 | failure episodes (after ep. 20) | s per trial | ms per plan |")
     print("|---|---|---|---|---|---|---|---|---|")
