@@ -114,9 +114,13 @@ class EpisodeRecorder(gym.Wrapper):
         self.epoch = -1
         self.frames: list[np.ndarray] | None = None
         self.written: list[Path] = []
+        # another env (MiniGrid): its own rgb_array drawing, without plan or mispredictions
+        self._grid = hasattr(env.unwrapped, "world")
 
     def _frame(self, wrong=(), plan=()):
         u = self.env.unwrapped
+        if not self._grid:
+            return np.asarray(self.env.render(), dtype=np.uint8)
         return frame(u.world, u.position, u.goal, u.goal_states, plan, wrong)
 
     def reset(self, **kwargs):
@@ -128,17 +132,19 @@ class EpisodeRecorder(gym.Wrapper):
     def step(self, action):
         predicted = getattr(self.agent, "anticipated", None)
         obs, reward, terminated, truncated, info = self.env.step(action)
-        if self.frames is not None:
+        if self.frames is not None and not self._grid:
+            self.frames.append(self._frame())
+        elif self.frames is not None:
             u = self.env.unwrapped
             actual = u.percept()
             wrong = ([k for k, (p, a) in enumerate(zip(predicted, actual)) if p != a]
                      if predicted is not None else [])
             plan = _path_cells(u.world, u.position, getattr(self.agent, "queue", ()) or ())
             self.frames.append(self._frame(wrong, plan))
-            if terminated or truncated:
-                path = self.directory / f"{self.name}-epoch{self.epoch:03d}.gif"
-                self.written.append(write_gif(path, self.frames))
-                self.frames = None
+        if self.frames is not None and (terminated or truncated):
+            path = self.directory / f"{self.name}-epoch{self.epoch:03d}.gif"
+            self.written.append(write_gif(path, self.frames))
+            self.frames = None
         return obs, reward, terminated, truncated, info
 
 
@@ -172,8 +178,11 @@ class Recording:
 
         env = (GridEnv(task, render_mode="rgb_array") if env_id is None
                else make(env_id, render_mode="rgb_array"))
-        if not isinstance(env.unwrapped, GridEnv):
-            raise InputError(f"--record: only for the project's grid envs, not {env_id}")
+        from lead1.adapters_minigrid import MiniGridAdapter
+
+        if not isinstance(env.unwrapped, GridEnv) and not MiniGridAdapter().matches(env):
+            raise InputError(f"--record: only for the project's grid envs and MiniGrid's, "
+                             f"not {env_id}")
         name = f"{task.name}-{agent_name}-trial{trial}"
         return _Collected(env, self, name, agent)
 

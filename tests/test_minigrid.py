@@ -131,3 +131,18 @@ def test_model_file_keeps_the_failure_test_as_fail_1(tmp_path):
         assert agent.stats()["fail_rule"] == "goal(P) :- near(P, lava, 0)."
     finally:
         agent.close()
+
+
+def test_record_writes_a_gif_of_minigrid_frames(tmp_path):
+    from PIL import Image
+
+    out = tmp_path / "r.jsonl"
+    r = subprocess.run(LEAD1 + ["run", "--env", "MiniGrid-Empty-5x5-v0", "--agent", "qlearning",
+                                "--epochs", "1", "--seed", "0", "--out", str(out),
+                                "--record", str(tmp_path / "gifs")],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    steps = json.loads(out.read_text().splitlines()[0])["actions"]
+    gifs = list((tmp_path / "gifs").glob("*.gif"))
+    assert len(gifs) == 1
+    assert Image.open(gifs[0]).n_frames == steps + 1
