@@ -29,6 +29,7 @@ _HOLDS = "lead1_api:goal_holds(M, P)"
 _RULE = "lead1_api:goal_rule(M, S)"
 _CLEAR = "lead1_api:goal_clear(M)"
 _COUNT = "lead1_api:goal_counts(M, P, N)"
+_SEED = "lead1_api:goal_seed_negatives(From, To)"
 
 
 class GoalTest:
@@ -121,6 +122,12 @@ class GoalTest:
         """(rewarded, unrewarded) stored percepts."""
         r = prolog.query_once(_COUNT, {"M": self.model})
         return r["P"], r["N"]
+
+    def seed_negatives(self, other: "GoalTest") -> None:
+        """Replace this test's pairs by ``other``'s percepts, each unrewarded (the rule is
+        gone): how a failure test starts at the first failure, from the goal test's store
+        of every percept met so far."""
+        prolog.query_once(_SEED, {"From": other.model, "To": self.model})
 
     def clear(self) -> None:
         """Forget every pair and the rule."""

@@ -21,6 +21,7 @@
             goal_rule/2,                % +M, -Text
             goal_counts/3,              % +M, -Positives, -Negatives
             goal_clear/1,               % +M
+            goal_seed_negatives/2,      % +From, +To
             plan_to_percept/6,          % +M, +P, +Goal, +Depth, +Cap, -Result
             plan_to_goal/5,             % +M, +P, +Depth, +Cap, -Result
             plan_learned/7              % +M, +P, +Goal, +Fail, +Depth, +Cap, -Result
@@ -74,6 +75,7 @@ time_limit); `inf` stands for no limit.
 :- det(goal_rule/2).
 :- det(goal_counts/3).
 :- det(goal_clear/1).
+:- det(goal_seed_negatives/2).
 :- det(plan_to_percept/6).
 :- det(plan_to_goal/5).
 :- det(plan_learned/7).
@@ -234,6 +236,17 @@ goal_counts(M, P, N) :-
     goal:goal_pair_count(M, P, N).
 goal_clear(M) :-
     goal:clear_goal(M).
+
+%!  goal_seed_negatives(+From, +To) is det.
+%
+%   To's stored pairs become From's percepts, every one with reward 0 (To's rule is
+%   gone). The agent's failure test starts so at the first failure: every percept met
+%   before was no failure, and the paper's worlds, which have none, never pay for a
+%   second store.
+goal_seed_negatives(From, To) :-
+    goal:goal_pairs(From, Pairs),
+    maplist([pair(H, W, _, P), pair(H, W, 0, P)]>>true, Pairs, Negatives),
+    goal:set_goal_pairs(To, Negatives).
 
 %!  goal_rule(+M, -Text) is det.
 %

@@ -108,6 +108,7 @@ class Lead1Agent(Agent):
         self.goaltest = None
         self.failtest = None               # learned from epochs that end without reward
         self._has_fail = False
+        self._fail_started = False          # pairs go to the failure test from then on
         self._model_in = model_in
         self.trace = trace
         self.goal_percept: Percept | None = None
@@ -156,6 +157,7 @@ class Lead1Agent(Agent):
                                  f"{self.model.shape[1]} percepts, but this task's view is "
                                  f"{self.shape[0]}x{self.shape[1]}")
             self._has_fail = self.failtest.rule() is not None    # fail/1 of the file
+            self._fail_started = self._has_fail
             sidecar = experience_path(self._model_in)
             if sidecar.is_file():
                 self.model.load_experience(sidecar)
@@ -223,6 +225,11 @@ class Lead1Agent(Agent):
         if self.trace is not None and self._pending_trace is not None:
             self._write_trace(percept, rebuilt)
         if self.goal_percept is None:
+            if reward < 0 and not self._fail_started:
+                # the first failure: the failure test's negatives are every percept met
+                # so far (the goal test's store), before this one joins it
+                self.failtest.seed_negatives(self.goaltest)
+                self._fail_started = True
             # store <percept, reward>; re-induce on a false positive, or on a reward the
             # test missed (the first reward included): one bridge call
             if self.goaltest.observe(percept, int(reward > 0)):
@@ -231,7 +238,7 @@ class Lead1Agent(Agent):
                 self.queue = []
             # an epoch that ends without reward (reinforcement -1: lava) teaches the
             # failure test, induced from the same kind of pairs as the goal test
-            if self.failtest.observe(percept, int(reward < 0)):
+            if self._fail_started and self.failtest.observe(percept, int(reward < 0)):
                 self.counters["fail_inductions"] += 1
                 self._has_fail = self.failtest.rule() is not None
                 self._failed_plans.clear()
