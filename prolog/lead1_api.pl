@@ -22,8 +22,10 @@
             goal_rule/2,                % +M, -Text
             goal_counts/3,              % +M, -Positives, -Negatives
             goal_clear/1,               % +M
+            goal_seed_negatives/2,      % +From, +To
             plan_to_percept/6,          % +M, +P, +Goal, +Depth, +Cap, -Result
-            plan_to_goal/5              % +M, +P, +Depth, +Cap, -Result
+            plan_to_goal/5,             % +M, +P, +Depth, +Cap, -Result
+            plan_learned/7              % +M, +P, +Goal, +Fail, +Depth, +Cap, -Result
           ]).
 :- use_module(library(error)).
 :- use_module(library(apply)).
@@ -75,8 +77,10 @@ time_limit); `inf` stands for no limit.
 :- det(goal_rule/2).
 :- det(goal_counts/3).
 :- det(goal_clear/1).
+:- det(goal_seed_negatives/2).
 :- det(plan_to_percept/6).
 :- det(plan_to_goal/5).
+:- det(plan_learned/7).
 
                  /*******************************
                  *          THE MODEL           *
@@ -241,6 +245,17 @@ goal_counts(M, P, N) :-
 goal_clear(M) :-
     goal:clear_goal(M).
 
+%!  goal_seed_negatives(+From, +To) is det.
+%
+%   To's stored pairs become From's percepts, every one with reward 0 (To's rule is
+%   gone). The agent's failure test starts so at the first failure: every percept met
+%   before was no failure, and the paper's worlds, which have none, never pay for a
+%   second store.
+goal_seed_negatives(From, To) :-
+    goal:goal_pairs(From, Pairs),
+    maplist([pair(H, W, _, P), pair(H, W, 0, P)]>>true, Pairs, Negatives),
+    goal:set_goal_pairs(To, Negatives).
+
 %!  goal_rule(+M, -Text) is det.
 %
 %   M's goal test as Prolog text (goal:goal_rule/2), or `@(none)` (Python's None) when M
@@ -264,3 +279,16 @@ plan_to_percept(M, P, Goal, Depth, Cap, Result) :-
     plan:plan(M, P, percept(Goal), [depth(Depth), node_cap(Cap)], Result).
 plan_to_goal(M, P, Depth, Cap, Result) :-
     plan:plan(M, P, learned, [depth(Depth), node_cap(Cap)], Result).
+
+%!  plan_learned(+M, +P, +Goal, +Fail, +Depth, +Cap, -Result:dict) is det.
+%
+%   plan:plan/5 from P to a percept passing M's learned goal test (Goal = `learned`) or
+%   to the nearest percept the model cannot fully predict (Goal = `novel`, the
+%   exploration extension), never through a percept passing the failure test of the
+%   goal-test store Fail (`none`: no failure test).
+plan_learned(M, P, Goal, Fail, Depth, Cap, Result) :-
+    (   Fail == none
+    ->  Options = [depth(Depth), node_cap(Cap)]
+    ;   Options = [depth(Depth), node_cap(Cap), fail(Fail)]
+    ),
+    plan:plan(M, P, Goal, Options, Result).
