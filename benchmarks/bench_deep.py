@@ -59,6 +59,14 @@ def run(task_no: int, name: str, params: dict, budget: int, seed: int):
     return rows, time.perf_counter() - t0
 
 
+def peak_mb() -> float:
+    """This process's peak resident memory so far, in MB (resource.getrusage; Linux
+    reports kilobytes). Rows run in order in one process: a row's figure is the peak of
+    everything up to and including it."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tasks", default="2,4,5,8,9")
@@ -71,7 +79,7 @@ def main():
     table = Table(title=f"steps until the last-{LAST_EPOCHS}-epoch ratio <= {SOLVED_RATIO} "
                         f"(1 trial, seed {args.seed}; deep agents {args.budget:,} steps)")
     for h in ("task", "agent", "epochs", "steps run", "steps to solve", "final ratio",
-              "wall s"):
+              "wall s", "peak MB"):
         table.add_column(h, justify="right")
     console = Console()
     for t in (int(x) for x in args.tasks.split(",")):
@@ -81,12 +89,12 @@ def main():
             try:
                 rows, wall = run(t, name, params, args.budget, args.seed)
             except Exception as e:     # e.g. the extra 'deep' is not installed
-                table.add_row(str(t), name, "", "", f"not run: {e}", "", "")
+                table.add_row(str(t), name, "", "", f"not run: {e}", "", "", "")
                 continue
             first, final, total = steps_to_solve(rows)
             table.add_row(str(t), name, str(len(rows)), f"{total:,}",
                           f"{first:,}" if first is not None else "not solved",
-                          f"{final:.2f}", f"{wall:.0f}")
+                          f"{final:.2f}", f"{wall:.0f}", f"{peak_mb():.0f}")
             console.print(f"task {t} {name}: {len(rows)} epochs, {total} steps, "
                           f"solved at {first}, final {final:.2f}, {wall:.0f} s")
     console.print(table)

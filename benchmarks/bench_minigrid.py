@@ -110,6 +110,14 @@ def zero_shot(work: Path) -> int:
     return 0 if ok else 1
 
 
+def peak_mb() -> float:
+    """This process's peak resident memory so far, in MB (resource.getrusage; Linux
+    reports kilobytes). Rows run in order in one process: a row's figure is the peak of
+    everything up to and including it."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--envs", default=",".join(ENVS))
@@ -123,8 +131,9 @@ def main() -> int:
     if args.zero_shot is not None:
         return zero_shot(args.zero_shot)
     print("| env | agent | trials | steps to 20 in a row (median) | success, last 50 | "
-          "ratio, last 50 | failure episodes (after ep. 20) | s per trial | ms per plan |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "ratio, last 50 | failure episodes (after ep. 20) | s per trial | ms per plan | "
+          "peak MB |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for e in args.envs.split(","):
         env_id = f"MiniGrid-{e}-v0"
         for a in args.agents.split(","):
@@ -139,7 +148,8 @@ def main() -> int:
                   f"{statistics.mean(r['success'] for r in rs):.0%} | "
                   f"{statistics.mean(r['ratio'] for r in rs):.2f} | "
                   f"{sum(r['fails'] for r in rs)} ({sum(r['fails_after_20'] for r in rs)}) | "
-                  f"{statistics.mean(r['secs'] for r in rs):.1f} | {plan_ms} |", flush=True)
+                  f"{statistics.mean(r['secs'] for r in rs):.1f} | {plan_ms} | "
+                  f"{peak_mb():.0f} |", flush=True)
     return 0
 
 
