@@ -10,6 +10,7 @@
             candidates_in/8,            % +Allowed, +S, +SC, +R, +Ctx, -Cands, +Open0, -Open
             conflict_pruned/3,          % +SC, +Ctx, -Pruned
             attr_name/3,                % +J, +Ctx, -Attr
+            own_predictive/3,           % +S, +Ctx, -Cell
             ctx_cell/2, ctx_nattrs/2, ctx_ncells/2, ctx_attrs/2, ctx_classes/2,
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
             ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2
@@ -106,6 +107,9 @@ child_leaf(S, SC, Ctx, Leaf, CM) :-
     ;   Leaf = node, CM = 0
     ).
 
+%!  own_predictive(+S, +Ctx, -Cell) is semidet.
+%
+%   Every instance of S keeps the cell's own label (Cell is the target cell).
 own_predictive(S, Ctx, Cell) :-
     ctx_cell(Ctx, Cell),
     ctx_ncells(Ctx, NCells),

@@ -77,7 +77,8 @@ learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
         node_classes(Classes, All, 1, SC),
         child_leaf(All, SC, Ctx, Leaf, _),
         (   Leaf \== node
-        ->  Outcome = tree(leaf(Leaf))
+        ->  guarded_leaf(Leaf, All, Ctx, T0),
+            Outcome = tree(T0)
         ;   set_budget(St, Opts),
             catch(search_root(Opts.search, All, Opts.max_depth, Ctx, Res),
                   lead1_budget(Why), Res = exhausted(Why)),
@@ -180,12 +181,120 @@ try_candidates([], _, _, _, _, fail, F, F).
 try_candidates([_-cand(J, Branches, Other)|Cs], S, R1, Path, Ctx, Res, F0, F) :-
     (   solve_branches(Branches, S, R1, [J|Path], Ctx, Bs)
     ->  attr_name(J, Ctx, Attr),
-        (   Other = ch(_, _, Leaf, _) -> OT = leaf(Leaf) ; OT = none ),
-        Res = tree(split(Attr, Bs, OT)),
+        other_tree(Other, J, S, Bs, Ctx, Bs2, OT),
+        guard_branches(Bs2, J, S, Ctx, Bs1),
+        Res = tree(split(Attr, Bs1, OT)),
         F = F0
     ;   F1 is F0 \/ (1 << J),
         try_candidates(Cs, S, R1, Path, Ctx, Res, F1, F)
     ).
+
+%   other_tree(+Other, +J, +S, +Bs, +Ctx, -Bs1, -OT): the branches and the `other`
+%   subtree of a split on J. In the paper's semantics the `other` group's leaf covers
+%   its values and every value S never showed. With the frame rule (search shallowest)
+%   the model abstains where its data has no support: the group's values become
+%   branches of their own and there is no `other`, so a value no instance of S had is
+%   predicted `unknown` (docs/deviations.md). The search (which tree) is the same.
+other_tree(none, _, _, Bs, _, Bs, none).
+other_tree(ch(_, _, Leaf, _), J, S, Bs, Ctx, Bs1, OT) :-
+    (   ctx_mode(Ctx, frame)
+    ->  ctx_attrs(Ctx, Attrs),
+        arg(J, Attrs, VB),
+        findall(V-leaf(Leaf),
+                ( member(V-B, VB), S /\ B =\= 0, \+ memberchk(V-_, Bs) ),
+                Group),
+        append(Bs, Group, Bs2),
+        keysort(Bs2, Bs1),
+        OT = none
+    ;   Bs1 = Bs, OT = leaf(Leaf)
+    ).
+
+%   guard_branches(+Bs, +J, +S, +Ctx, -Bs1): every leaf branch V-leaf(L) of a split
+%   on J at S guarded (guarded_leaf/4) on its instances
+guard_branches(Bs, J, S, Ctx, Bs1) :-
+    (   ctx_mode(Ctx, frame)
+    ->  ctx_attrs(Ctx, Attrs),
+        arg(J, Attrs, VB),
+        maplist(guard_branch(VB, S, Ctx), Bs, Bs1)
+    ;   Bs1 = Bs
+    ).
+
+guard_branch(VB, S, Ctx, V-T0, V-T) :-
+    (   T0 = leaf(L)
+    ->  memberchk(V-B, VB),
+        Sv is S /\ B,
+        guarded_leaf(L, Sv, Ctx, T)
+    ;   T = T0
+    ).
+
+%!  guarded_leaf(+Leaf, +S, +Ctx, -Tree) is det.
+%
+%   With the frame rule (search shallowest), a leaf predicts only where every reading
+%   its instances S support agrees: the cell's own label (if S keeps it), the class (if
+%   S is pure) and the lowest predictive cell. Leaf is the one the leaf rules chose; the
+%   others become tests on the percept, a value with no branch predicting `unknown`:
+%   class(K) against copy(J) is "cell J is K", copy(J1) against copy(J2) is "cells J1
+%   and J2 hold the same value". Where the readings agree nothing changes; where they
+%   differ the data cannot tell which is the law, and the model says so. Outside the
+%   frame mode, Tree is leaf(Leaf).
+guarded_leaf(Leaf, S, Ctx, Tree) :-
+    (   ctx_mode(Ctx, frame), \+ ctx_cell(Ctx, Leaf, copy)
+    ->  leaf_readings(S, Ctx, Rs0),
+        sort([Leaf|Rs0], Rs1),
+        selectchk(Leaf, Rs1, Others),
+        guard(Others, Leaf, Ctx, Tree)
+    ;   Tree = leaf(Leaf)
+    ).
+
+leaf_readings(S, Ctx, Rs) :-
+    ctx_class_of(Ctx, CL),
+    I0 is lsb(S),
+    arg(I0, CL, K0),
+    ctx_classes(Ctx, Classes),
+    memberchk(K0-B0, Classes),
+    (   S /\ B0 =:= S -> Rs0 = [class(K0)] ; Rs0 = [] ),
+    (   own_predictive(S, Ctx, Cell) -> Rs1 = [copy(Cell)|Rs0] ; Rs1 = Rs0 ),
+    ctx_pred_masks(Ctx, PM),
+    and_masks(S, PM, -1, M),
+    mask_copies(M, Rs1, Rs).
+
+mask_copies(M, Rs0, Rs) :-
+    (   M =< 0
+    ->  Rs = Rs0
+    ;   J is lsb(M),
+        M1 is M xor (1 << J),
+        mask_copies(M1, [copy(J)|Rs0], Rs)
+    ).
+
+and_masks(S, PM, M0, M) :-
+    (   S =:= 0 ; M0 =:= 0 )
+    ->  M = M0
+    ;   I is lsb(S),
+        arg(I, PM, MI),
+        M1 is M0 /\ MI,
+        S1 is S xor (1 << I),
+        and_masks(S1, PM, M1, M).
+
+ctx_cell(Ctx, copy(J), copy) :- ctx_cell(Ctx, J).
+
+guard([], Leaf, _, leaf(Leaf)).
+guard([R|Rs], Leaf, Ctx, Tree) :-
+    (   memberchk(class(K), [Leaf, R|Rs])
+    ->  exclude(==(class(K)), [Leaf, R|Rs], Copies),
+        class_guard(Copies, K, leaf(Leaf), Tree)
+    ;   Leaf = copy(J1),
+        ctx_attrs(Ctx, Attrs),
+        arg(J1, Attrs, VB1),
+        findall(V-T,
+                ( member(V-_, VB1),
+                  class_guard([R|Rs], V, leaf(Leaf), T) ),
+                Bs),
+        Tree = split(cell(J1), Bs, none)
+    ).
+
+class_guard([], _, Sub, Sub).
+class_guard([copy(J)|Cs], K, Sub, split(cell(J), [K-T], none)) :-
+    class_guard(Cs, K, Sub, T).
 
 %   every non-leaf child solved one level deeper, the largest first (the likeliest to
 %   fail: the order changes nothing but the work), then the branches in value order.
