@@ -24,6 +24,7 @@
 :- use_module(tree_index).
 :- use_module(tree_search).
 :- use_module(tree_reuse).
+:- use_module(tree_alike).
 :- reexport(tree_reuse, [clear_memo/1]).                % +Model
 :- reexport(tree_predict, [tree_prediction/4,           % +Tree, +Percept, +Action, -Label
                            tree_depth/2,                % +Tree, -Depth
@@ -79,6 +80,7 @@ The learner is six modules, one concern each:
 
 :- dynamic
     model_tree/3,                       % Model, Cell, Tree
+    raw_tree/3,                         % Model, Cell, Tree as searched (shallowest)
     model_option/3,                     % Model, Key, Value
     cell_status/3,                      % Model, Cell, failed(MaxDepth) | exhausted(Why)
     model_stat/2,                       % Model, Dict of the last learn/update
@@ -131,11 +133,13 @@ learn_model(Model, Options) :-
     model_opts(Model, Opts),
     prepare(Model, Opts, Ix, Tag),
     retractall(model_tree(Model, _, _)),
+    retractall(raw_tree(Model, _, _)),
     retractall(cell_status(Model, _, _)),
     ix_ncells(Ix, NCells),
     new_counter(St),
     forall(between(1, NCells, Cell),
            learn_cell_store(Model, Ix, Tag, Cell, Opts, 0, St)),
+    fill_alike(Model, Opts),
     get_time(T1),
     numlist_or_empty(NCells, Cells),
     record_stats(Model, learn, Cells, St, T1-T0).
@@ -146,13 +150,17 @@ learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
     set_cell_built(Tag, Cell, Count),
     store_outcome(Outcome, Model, Cell, Opts).
 
-store_outcome(tree(T), Model, Cell, _) :-
+store_outcome(tree(T), Model, Cell, Opts) :-
     retractall(cell_status(Model, Cell, _)),
-    assertz(model_tree(Model, Cell, T)).
+    retractall(raw_tree(Model, Cell, _)),
+    assertz(model_tree(Model, Cell, T)),
+    (   Opts.search == shallowest -> assertz(raw_tree(Model, Cell, T)) ; true ).
 store_outcome(failed, Model, Cell, Opts) :-
+    retractall(raw_tree(Model, Cell, _)),
     retractall(cell_status(Model, Cell, _)),
     assertz(cell_status(Model, Cell, failed(Opts.max_depth))).
 store_outcome(exhausted(Why), Model, Cell, _) :-
+    retractall(raw_tree(Model, Cell, _)),
     retractall(cell_status(Model, Cell, _)),
     assertz(cell_status(Model, Cell, exhausted(Why))).
 
@@ -190,10 +198,23 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
                  new_since_built(Tag, Cell, Id, NewBit, Delta),
                  learn_cell(Ix, Tag, Cell, Opts, Delta, St, Out),
                  set_cell_built(Tag, Cell, Id),
-                 store_outcome(Out, Model, Cell, Opts) ))
+                 store_outcome(Out, Model, Cell, Opts) )),
+        (   Rebuilt == [] -> true ; fill_alike(Model, Opts) )
     ),
     get_time(T1),
     record_stats(Model, update, Rebuilt, St, T1-T0).
+
+%   In `shallowest` order the trees as searched are kept (raw_tree/3) and the model's
+%   trees are them with the branches tree_alike gives to values a split never saw,
+%   recomputed over every tree whenever a tree changes (the evidence is the whole model's).
+fill_alike(Model, Opts) :-
+    (   Opts.search == shallowest
+    ->  findall(C-T, raw_tree(Model, C, T), Raw),
+        alike_fill(Raw, Filled),
+        retractall(model_tree(Model, _, _)),
+        forall(member(C-T, Filled), assertz(model_tree(Model, C, T)))
+    ;   true
+    ).
 
 %!  set_model_options(+Model:atom, +Options:list) is det.
 %
@@ -245,6 +266,7 @@ prepare(Model, Opts, Ix, Tag) :-
 clear_model(Model) :-
     clear_memo(Model),
     retractall(model_tree(Model, _, _)),
+    retractall(raw_tree(Model, _, _)),
     retractall(model_option(Model, _, _)),
     retractall(cell_status(Model, _, _)),
     retractall(model_stat(Model, _)),

@@ -1,0 +1,83 @@
+/*  LEAD1 world-model learner: labels that behave alike, for values a split never saw.
+*/
+:- module(tree_alike,
+          [ alike_fill/2                % +CellTreePairs, -FilledPairs
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(pairs)).
+:- use_module(library(ordsets)).
+:- use_module(library(yall)).
+
+/** <module> Reading an unseen value by the labels that behave like it
+
+In `shallowest` order a split lists only the values its instances showed, so a value it
+never saw is predicted `unknown` (tree_search, docs/deviations.md). Often other trees of
+the same model do have evidence about that value: a walk that never tried `left` into a
+rock still saw `up`, `down` and `right` into one, and in every split where rock was seen
+it went the same way as tree and water. alike_fill/2 uses that evidence, and only that:
+
+  - for every split on a cell in any tree of the model, and every value V it lists, the
+    values W it lists with the very same subtree as V are V's companions there;
+  - Alike(V) is the intersection of V's companions over every split that lists V and at
+    least one other value (so one split where V and W go different ways is enough to
+    part them);
+  - a split that never saw V, but saw some of Alike(V), all with the same subtree, gets
+    the branch V with that subtree. Otherwise V stays unknown there.
+
+A filled branch is consistent with every instance (no instance reaches it) and never
+replaces a branch the data made.
+*/
+
+%!  alike_fill(+Pairs:list, -Filled:list) is det.
+%
+%   Pairs are Cell-Tree pairs of one model (`shallowest` trees); Filled the same trees
+%   with the branches Alike gives to values their splits never saw.
+alike_fill(Pairs, Filled) :-
+    findall(V-Same, ( member(_-T, Pairs), split_same(T, V, Same) ), VS0),
+    keysort(VS0, VS),
+    group_pairs_by_key(VS, Groups),
+    maplist(alike_of, Groups, Alike),
+    maplist(fill_pair(Alike), Pairs, Filled).
+
+alike_of(V-[S|Ss], V-A) :-
+    foldl([X, A0, A1]>>ord_intersection(A0, X, A1), Ss, S, A).
+
+split_same(T, V, Same) :-
+    sub_split(T, split(cell(_), Bs, none)),
+    Bs = [_, _|_],
+    member(V-Sub, Bs),
+    findall(W, ( member(W-SubW, Bs), W \== V, SubW == Sub ), Same0),
+    sort(Same0, Same).
+
+sub_split(T, T) :-
+    T = split(_, _, _).
+sub_split(split(_, Bs, O), S) :-
+    (   member(_-Sub, Bs) ; O \== none, Sub = O ),
+    sub_split(Sub, S).
+
+fill_pair(Alike, Cell-T0, Cell-T) :-
+    fill(T0, Alike, T).
+
+fill(leaf(L), _, leaf(L)).
+fill(split(Attr, Bs0, O0), Alike, split(Attr, Bs, O)) :-
+    maplist(fill_branch(Alike), Bs0, Bs1),
+    (   O0 == none -> O = none ; fill(O0, Alike, O) ),
+    (   Attr = cell(_), O == none
+    ->  findall(V-Sub,
+                ( member(V-A, Alike),
+                  \+ memberchk(V-_, Bs1),
+                  alike_branch(A, Bs1, Sub) ),
+                New),
+        append(Bs1, New, Bs2),
+        keysort(Bs2, Bs)
+    ;   Bs = Bs1
+    ).
+
+fill_branch(Alike, V-S0, V-S) :-
+    fill(S0, Alike, S).
+
+%   the one subtree of every listed value in A, if at least one is listed
+alike_branch(A, Bs, Sub) :-
+    findall(S, ( member(W, A), memberchk(W-S, Bs) ), [Sub|Subs]),
+    maplist(==(Sub), Subs).
