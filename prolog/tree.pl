@@ -8,6 +8,7 @@
             predict_cell/5,             % +Model, +Cell, +Percept, +Action, -Label
             predict_percepts/3,         % +Model, +Queries, -Nexts
             model_tree/3,               % ?Model, ?Cell, ?Tree
+            searched_tree/3,            % ?Model, ?Cell, ?Tree
             model_option/3,             % ?Model, ?Key, ?Value
             model_stats/2,              % +Model, -Dict
             model_consistent/2,         % +Model, -Violations
@@ -90,6 +91,17 @@ The learner is six modules, one concern each:
 %
 %   The learned tree of Cell (1-based) of Model; no fact for a cell without a tree.
 
+%!  searched_tree(?Model, ?Cell, ?Tree) is nondet.
+%
+%   Cell's tree as its search found it: in `shallowest` order with abstain(true), before
+%   the alike fill (tree_alike), its guarded leaves marked guard(Leaf, Tests); otherwise
+%   model_tree/3. What a rebuild must reproduce (the fill reads the whole model).
+searched_tree(Model, Cell, Tree) :-
+    (   raw_tree(Model, Cell, Tree)
+    ;   model_tree(Model, Cell, Tree),
+        \+ raw_tree(Model, Cell, _)
+    ).
+
 %!  model_option(?Model, ?Key, ?Value) is nondet.
 %
 %   The options update_model/5 rebuilds Model with (max_depth, search, node_budget,
@@ -103,7 +115,7 @@ The learner is six modules, one concern each:
 :- det(set_model_options/2).
 
 defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
-          memo_limit(400000)]).
+          memo_limit(400000), abstain(true)]).
 
                  /*******************************
                  *          LEARNING            *
@@ -121,6 +133,9 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %       checked at every node expansion, so a search stops within one node's work of
 %       its limit
 %     - memo_limit(N): forget the memo once it holds more than N entries (default 400000)
+%     - abstain(Bool): in `shallowest` order, predict nothing where the data gives no
+%       support (default true; see the module header); false gives the trees of the
+%       frame rule alone, with the paper's `other` semantics
 %
 %   Other options (such as shape(H, W)) are ignored. A cell with no consistent tree
 %   within MaxDepth, or whose search ran out of budget, keeps no tree; model_stats/2
@@ -154,7 +169,7 @@ store_outcome(tree(T), Model, Cell, Opts) :-
     retractall(cell_status(Model, Cell, _)),
     retractall(raw_tree(Model, Cell, _)),
     assertz(model_tree(Model, Cell, T)),
-    (   Opts.search == shallowest -> assertz(raw_tree(Model, Cell, T)) ; true ).
+    (   abstaining(Opts) -> assertz(raw_tree(Model, Cell, T)) ; true ).
 store_outcome(failed, Model, Cell, Opts) :-
     retractall(raw_tree(Model, Cell, _)),
     retractall(cell_status(Model, Cell, _)),
@@ -208,13 +223,18 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
 %   trees are them with the branches tree_alike gives to values a split never saw,
 %   recomputed over every tree whenever a tree changes (the evidence is the whole model's).
 fill_alike(Model, Opts) :-
-    (   Opts.search == shallowest
+    (   abstaining(Opts)
     ->  findall(C-T, raw_tree(Model, C, T), Raw),
         alike_fill(Raw, Filled),
         retractall(model_tree(Model, _, _)),
-        forall(member(C-T, Filled), assertz(model_tree(Model, C, T)))
+        forall(member(C-T0, Filled),
+               ( unguard(T0, T), assertz(model_tree(Model, C, T)) ))
     ;   true
     ).
+
+abstaining(Opts) :-
+    Opts.search == shallowest,
+    Opts.abstain == true.
 
 %!  set_model_options(+Model:atom, +Options:list) is det.
 %
@@ -241,6 +261,7 @@ check_option(node_budget, V) :- !, ( V == inf -> true ; must_be(positive_integer
 check_option(time_limit, V) :- !,
     (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
 check_option(memo_limit, V) :- !, must_be(nonneg, V).
+check_option(abstain, V) :- !, must_be(boolean, V).
 check_option(_, _).
 
 model_opts(Model, Opts) :-
@@ -256,7 +277,10 @@ model_opt(Model, D, O0, O) :-
 %   the index (extended to the whole store), the memo tag, and memo housekeeping
 prepare(Model, Opts, Ix, Tag) :-
     model_index(Model, Ix),
-    atomic_list_concat([Model, '/', Opts.search], Tag),
+    (   Opts.search == shallowest, Opts.abstain == true
+    ->  atomic_list_concat([Model, '/', Opts.search, '/abstain'], Tag)
+    ;   atomic_list_concat([Model, '/', Opts.search], Tag)
+    ),
     ensure_memo_tag(Model, Tag),
     memo_housekeeping(Model, Opts.memo_limit).
 

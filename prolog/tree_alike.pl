@@ -1,7 +1,8 @@
 /*  LEAD1 world-model learner: labels that behave alike, for values a split never saw.
 */
 :- module(tree_alike,
-          [ alike_fill/2                % +CellTreePairs, -FilledPairs
+          [ alike_fill/2,               % +CellTreePairs, -FilledPairs
+            unguard/2                   % +Tree, -ContractTree
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -24,6 +25,10 @@ it went the same way as tree and water. alike_fill/2 uses that evidence, and onl
     part them);
   - a split that never saw V, but saw some of Alike(V), all with the same subtree, gets
     the branch V with that subtree. Otherwise V stays unknown there.
+
+The search marks the leaves it guarded (guard(Leaf, Tests), tree_search): their
+Tests are not splits of the data, so they are neither evidence nor filled; unguard/2
+makes them plain splits once the fill is done.
 
 A filled branch is consistent with every instance (no instance reaches it) and never
 replaces a branch the data made.
@@ -60,6 +65,7 @@ fill_pair(Alike, Cell-T0, Cell-T) :-
     fill(T0, Alike, T).
 
 fill(leaf(L), _, leaf(L)).
+fill(guard(L, G), _, guard(L, G)).
 fill(split(Attr, Bs0, O0), Alike, split(Attr, Bs, O)) :-
     maplist(fill_branch(Alike), Bs0, Bs1),
     (   O0 == none -> O = none ; fill(O0, Alike, O) ),
@@ -73,6 +79,16 @@ fill(split(Attr, Bs0, O0), Alike, split(Attr, Bs, O)) :-
         keysort(Bs2, Bs)
     ;   Bs = Bs1
     ).
+
+%!  unguard(+Tree, -ContractTree) is det.
+%
+%   Tree with every guard(Leaf, Tests) of the search (tree_search:guarded_leaf/4)
+%   replaced by its Tests: the tree terms of tree.pl's header.
+unguard(leaf(L), leaf(L)).
+unguard(guard(_, G), G).
+unguard(split(A, Bs0, O0), split(A, Bs, O)) :-
+    maplist([V-S0, V-S]>>unguard(S0, S), Bs0, Bs),
+    (   O0 == none -> O = none ; unguard(O0, O) ).
 
 fill_branch(Alike, V-S0, V-S) :-
     fill(S0, Alike, S).

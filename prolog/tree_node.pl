@@ -51,7 +51,8 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %     delta       the bits of the instances added since the cell was last built (0 in a
 %                 full build)
 %     mode        `frame` (search shallowest: a cell that keeps its own label is a copy
-%                 of itself, see child_leaf/5) or `paper`
+%                 of itself, see child_leaf/5), `abstain` (the frame rule, and no
+%                 prediction without support: tree_search) or `paper`
 %     max_depth   the search's MaxDepth
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth).
@@ -98,7 +99,7 @@ child_leaf(S, SC, Ctx, Leaf, CM) :-
     I0 is lsb(S),
     arg(I0, CL, K0),
     memberchk(c(K0, B0, Bit0), SC),
-    (   ctx_mode(Ctx, frame), own_predictive(S, Ctx, J)
+    (   ctx_mode(Ctx, Mode), Mode \== paper, own_predictive(S, Ctx, J)
     ->  Leaf = copy(J), CM = 0
     ;   S /\ B0 =:= S
     ->  Leaf = class(K0), CM = Bit0

@@ -67,7 +67,7 @@ new_counter(St) :-
 %   last built (0 in a full build). Outcome is tree(T), `failed` (no tree within
 %   MaxDepth) or exhausted(nodes|time).
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
-    leaf_mode(Opts.search, Mode),
+    leaf_mode(Opts, Mode),
     cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Opts.max_depth, Ctx),
     ix_count(Ix, Count),
     All is (1 << (Count + 1)) - 2,
@@ -89,8 +89,13 @@ learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
         )
     ).
 
-leaf_mode(shallowest, frame) :- !.
-leaf_mode(_, paper).
+%   the leaf rules: `paper`, `frame` (the frame rule) or `abstain` (the frame rule, and
+%   no prediction without support: other_tree/7, guarded_leaf/4)
+leaf_mode(Opts, Mode) :-
+    (   Opts.search == shallowest
+    ->  ( get_dict(abstain, Opts, false) -> Mode = frame ; Mode = abstain )
+    ;   Mode = paper
+    ).
 
 set_budget(St, Opts) :-
     B = Opts.node_budget,
@@ -197,7 +202,7 @@ try_candidates([_-cand(J, Branches, Other)|Cs], S, R1, Path, Ctx, Res, F0, F) :-
 %   predicted `unknown` (docs/deviations.md). The search (which tree) is the same.
 other_tree(none, _, _, Bs, _, Bs, none).
 other_tree(ch(_, _, Leaf, _), J, S, Bs, Ctx, Bs1, OT) :-
-    (   ctx_mode(Ctx, frame)
+    (   ctx_mode(Ctx, abstain)
     ->  ctx_attrs(Ctx, Attrs),
         arg(J, Attrs, VB),
         findall(V-leaf(Leaf),
@@ -212,7 +217,7 @@ other_tree(ch(_, _, Leaf, _), J, S, Bs, Ctx, Bs1, OT) :-
 %   guard_branches(+Bs, +J, +S, +Ctx, -Bs1): every leaf branch V-leaf(L) of a split
 %   on J at S guarded (guarded_leaf/4) on its instances
 guard_branches(Bs, J, S, Ctx, Bs1) :-
-    (   ctx_mode(Ctx, frame)
+    (   ctx_mode(Ctx, abstain)
     ->  ctx_attrs(Ctx, Attrs),
         arg(J, Attrs, VB),
         maplist(guard_branch(VB, S, Ctx), Bs, Bs1)
@@ -234,15 +239,22 @@ guard_branch(VB, S, Ctx, V-T0, V-T) :-
 %   S is pure) and the lowest predictive cell. Leaf is the one the leaf rules chose; the
 %   others become tests on the percept, a value with no branch predicting `unknown`:
 %   class(K) against copy(J) is "cell J is K", copy(J1) against copy(J2) is "cells J1
-%   and J2 hold the same value". Where the readings agree nothing changes; where they
-%   differ the data cannot tell which is the law, and the model says so. Outside the
-%   frame mode, Tree is leaf(Leaf).
+%   and J2 hold the same value, one S showed there". Where the readings agree nothing changes; where they
+%   differ the data cannot tell which is the law, and the model says so. Tree is
+%   guard(Leaf, Tests) (tree_alike reads the guard as the leaf it stands for, then
+%   replaces it by Tests), or leaf(Leaf) where there is nothing to guard and outside the
+%   frame mode.
 guarded_leaf(Leaf, S, Ctx, Tree) :-
-    (   ctx_mode(Ctx, frame), \+ ctx_cell(Ctx, Leaf, copy)
+    (   ctx_mode(Ctx, abstain), \+ ctx_cell(Ctx, Leaf, copy)
     ->  leaf_readings(S, Ctx, Rs0),
         sort([Leaf|Rs0], Rs1),
         selectchk(Leaf, Rs1, Others),
-        guard(Others, Leaf, Ctx, Tree)
+        length(Others, NOthers),
+        (   ( NOthers =:= 0 ; NOthers > 2 )
+        ->  Tree = leaf(Leaf)
+        ;   guard(Others, S, Leaf, Ctx, G),
+            Tree = guard(Leaf, G)
+        )
     ;   Tree = leaf(Leaf)
     ).
 
@@ -277,8 +289,8 @@ and_masks(S, PM, M0, M) :-
 
 ctx_cell(Ctx, copy(J), copy) :- ctx_cell(Ctx, J).
 
-guard([], Leaf, _, leaf(Leaf)).
-guard([R|Rs], Leaf, Ctx, Tree) :-
+guard([], _, Leaf, _, leaf(Leaf)).
+guard([R|Rs], S, Leaf, Ctx, Tree) :-
     (   memberchk(class(K), [Leaf, R|Rs])
     ->  exclude(==(class(K)), [Leaf, R|Rs], Copies),
         class_guard(Copies, K, leaf(Leaf), Tree)
@@ -286,7 +298,7 @@ guard([R|Rs], Leaf, Ctx, Tree) :-
         ctx_attrs(Ctx, Attrs),
         arg(J1, Attrs, VB1),
         findall(V-T,
-                ( member(V-_, VB1),
+                ( member(V-B, VB1), S /\ B =\= 0,
                   class_guard([R|Rs], V, leaf(Leaf), T) ),
                 Bs),
         Tree = split(cell(J1), Bs, none)

@@ -172,8 +172,8 @@ _Q_UPDATE_VS_FULL = (
     "experience:clear_experience(F), tree:clear_model(F), experience:add_transitions(F, _T, _), "
     "tree:learn_model(F, [search(S)]), "
     "findall(_C, ( member(_C, R), "
-    "             ( tree:model_tree(M, _C, _T1) -> true ; _T1 = none ), "
-    "             ( tree:model_tree(F, _C, _T2) -> true ; _T2 = none ), _T1 \\== _T2 ), Bad)")
+    "             ( tree:searched_tree(M, _C, _T1) -> true ; _T1 = none ), "
+    "             ( tree:searched_tree(F, _C, _T2) -> true ; _T2 = none ), _T1 \\== _T2 ), Bad)")
 
 
 @pytest.mark.parametrize("search", ["paper", "shallowest"])

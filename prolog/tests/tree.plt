@@ -222,8 +222,8 @@ test(update_same_tree_as_full_rebuild_for_rebuilt_cells,
              experience_triples(t_inc, All),
              forall(member([P1, A1, N1], All), add_transition(t_full, P1, A1, N1, _)),
              learn_model(t_full, [search(S)]),
-             forall(( member(C, Rebuilt), model_tree(t_inc, C, TI) ),
-                    ( model_tree(t_full, C, TF), TI == TF )) )).
+             forall(( member(C, Rebuilt), searched_tree(t_inc, C, TI) ),
+                    ( searched_tree(t_full, C, TF), TI == TF )) )).
 
 :- end_tests(consistency).
 
@@ -325,8 +325,8 @@ test(set_options_replace_those_updates_use, [cleanup(cleanup(t_xor))]) :-
     set_model_options(t_xor, [max_depth(2), search(shallowest), shape(3, 1)]),
     findall(K-V, model_option(t_xor, K, V), KVs),
     msort(KVs, Sorted),
-    Sorted == [max_depth-2, memo_limit-400000, node_budget-inf, search-shallowest,
-               time_limit-inf],
+    Sorted == [abstain-true, max_depth-2, memo_limit-400000, node_budget-inf,
+               search-shallowest, time_limit-inf],
     clear_model(t_xor),
     learn_model(t_xor, []),                 % depth 3: cell 1 has a tree
     model_tree(t_xor, 1, _),
@@ -483,7 +483,7 @@ test(learner_equals_reference,
        cleanup(cleanup(t_ref)) ]) :-
     NI is 12 + 4 * Seed,
     random_model(t_ref, Seed, 4, NI),
-    learn_model(t_ref, [search(S)]),
+    learn_model(t_ref, [search(S), abstain(false)]),
     forall(between(1, 4, Cell),
            ( ref_instances(t_ref, Cell, Insts),
              ref_tree(Insts, 4, S, Cell, 3, Ref),
@@ -496,7 +496,7 @@ test(update_equals_reference, [forall(member(S, [paper, shallowest])), cleanup(c
     length(First, 15), append(First, Rest, Ts),
     cleanup(t_ref),
     forall(member([P, A, N], First), add_transition(t_ref, P, A, N, _)),
-    learn_model(t_ref, [search(S)]),
+    learn_model(t_ref, [search(S), abstain(false)]),
     forall(member([P, A, N], Rest),
            ( update_model(t_ref, P, A, N, Rebuilt),
              forall(member(Cell, Rebuilt),
