@@ -103,7 +103,7 @@ child_leaf(S, SC, Ctx, Leaf, CM) :-
     ->  Leaf = copy(J), CM = 0
     ;   S /\ B0 =:= S
     ->  Leaf = class(K0), CM = Bit0
-    ;   predictive(S, I0, Ctx, J)
+    ;   predictive(S, SC, Ctx, J)
     ->  Leaf = copy(J), CM = 0
     ;   Leaf = node, CM = 0
     ).
@@ -119,28 +119,54 @@ own_predictive(S, Ctx, Cell) :-
     arg(Cell, NotE, NE),
     S /\ NE =:= 0.
 
-%   the lowest cell J whose value equals the class on every instance of S (S impure,
-%   I0 its lowest instance): candidates from the masks of three instances, then checked
-predictive(S, I0, Ctx, J) :-
+%   the lowest cell J whose value equals the class on every instance of S (S impure):
+%   the candidates are the cells that do so on the lowest instance of every class in S
+%   (an instance's class is a different label in each, so in views where most cells
+%   share one label, such as `outside`, few cells survive), then checked on the rest
+predictive(S, SC, Ctx, J) :-
     ctx_pred_masks(Ctx, PM),
-    arg(I0, PM, M0),
-    M0 =\= 0,
-    S1 is S xor (1 << I0),
-    I1 is lsb(S1),
-    arg(I1, PM, M1),
-    C1 is M0 /\ M1,
-    C1 =\= 0,
-    S2 is S1 xor (1 << I1),
-    (   S2 =:= 0
-    ->  J is lsb(C1)
-    ;   I2 is lsb(S2),
-        arg(I2, PM, M2),
-        C2 is C1 /\ M2,
-        C2 =\= 0,
-        (   C2 /\ (C2 - 1) =:= 0, S2 /\ (S2 - 1) =:= 0
-        ->  J is lsb(C2)
-        ;   ctx_not_equal(Ctx, NotE),
-            first_predictive(C2, S2, NotE, J)
+    class_reps(SC, S, PM, -1, C0, 0, Used),
+    C0 > 0,
+    Rest0 is S /\ \ Used,
+    narrow(Rest0, PM, 16, C0, C, Rest),
+    C > 0,
+    (   Rest =:= 0
+    ->  J is lsb(C)
+    ;   C /\ (C - 1) =:= 0
+    ->  ctx_not_equal(Ctx, NotE),
+        J is lsb(C),
+        arg(J, NotE, NE),
+        Rest /\ NE =:= 0
+    ;   ctx_not_equal(Ctx, NotE),
+        first_predictive(C, Rest, NotE, J)
+    ).
+
+%   narrow(+Rest0, +PM, +N, +C0, -C, -Rest): C0 and the masks of up to N more instances
+%   (the lowest of Rest0), while more than one candidate is left; Rest the instances
+%   not used
+narrow(Rest0, PM, N, C0, C, Rest) :-
+    (   ( Rest0 =:= 0 ; N =:= 0 ; C0 /\ (C0 - 1) =:= 0 )
+    ->  C = C0, Rest = Rest0
+    ;   I is lsb(Rest0),
+        arg(I, PM, M),
+        C1 is C0 /\ M,
+        Rest1 is Rest0 xor (1 << I),
+        N1 is N - 1,
+        narrow(Rest1, PM, N1, C1, C, Rest)
+    ).
+
+class_reps([], _, _, C, C, U, U).
+class_reps([c(_, B, _)|T], S, PM, C0, C, U0, U) :-
+    X is S /\ B,
+    (   X =:= 0
+    ->  class_reps(T, S, PM, C0, C, U0, U)
+    ;   I is lsb(X),
+        arg(I, PM, M),
+        C1 is C0 /\ M,
+        (   C1 =:= 0
+        ->  C = 0, U = U0
+        ;   U1 is U0 \/ (1 << I),
+            class_reps(T, S, PM, C1, C, U1, U)
         )
     ).
 
