@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/bench_learner.py            # everything (a few minutes)
     .venv/bin/python benchmarks/bench_learner.py --quick    # 5x5 and 7x7 at 600 only
+    .venv/bin/python benchmarks/bench_learner.py --builds 7x3000 9x3000   # builds beside CART
 
 Protocol (issue 4): random walks in 4 random layouts of the size (torus, egocentric view,
 obstacle fraction 0.3, six labels), 600 or 3000 transitions; accuracy on every
@@ -201,9 +202,14 @@ def table_time_limit(console, slowest, limit):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="5x5 and 7x7 at 600 only")
+    ap.add_argument("--builds", nargs="+", metavar="SIZExN",
+                    help="only the full-build table, for these configurations (e.g. 7x3000 9x3000)")
     args = ap.parse_args()
     console = Console(width=150)
     bridge.janus()
+    if args.builds:
+        table_builds(console, [tuple(int(x) for x in b.split("x")) for b in args.builds])
+        return
     if args.quick:
         configs = [(5, 600), (7, 600)]
     else:

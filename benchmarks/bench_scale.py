@@ -1,0 +1,96 @@
+"""Learner scale: build seconds and peak memory of one full build, each in a fresh process.
+
+    .venv/bin/python benchmarks/bench_scale.py                       # the default configurations
+    .venv/bin/python benchmarks/bench_scale.py --configs torus:9:3000 fourrooms:37:300
+
+A configuration is KIND:SIDE:STEPS: `torus` is lead1.walks' random walks in 4 random SIDE x
+SIDE torus layouts; `fourrooms` is MiniGrid-FourRooms-v0 (19x19, so SIDE 37: the
+agent-centred rotated view of lead1.minigrid_view, 1,369 cells and the attribute
+`carrying`), a uniformly random policy from seed 0 (needs `pip install minigrid`).
+Accuracy: for torus, every transition of 5 unseen layouts; for fourrooms, 300 random-policy
+steps from each of the unseen seeds 100 and 101. Peak memory is the process's maximum
+resident set (Python, the embedded Prolog and the data), read after the build.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+DEFAULT = ["torus:9:3000", "torus:15:600", "fourrooms:37:300"]
+
+
+def data(kind, side, steps):
+    import numpy as np
+    if kind == "torus":
+        from lead1.walks import every_transition, random_walks
+        train = [[list(p), a, list(q)] for p, a, q in
+                 random_walks(np.random.default_rng(side * 100 + steps), side, steps, 4)]
+        queries, truth = every_transition(np.random.default_rng(1000 + side), side, 5)
+        return train, queries, truth
+    import minigrid  # noqa: F401  (registers the MiniGrid ids)
+    from minigrid_vocab import record
+    train = [[list(t.percept), t.action, list(t.next)] for t in record("MiniGrid-FourRooms-v0", [0], steps)]
+    test = record("MiniGrid-FourRooms-v0", [100, 101], 300)
+    return train, [[list(t.percept), t.action] for t in test], [list(t.next) for t in test]
+
+
+def one(config, order):
+    """Build once in this process; print one JSON line."""
+    from lead1 import prolog as bridge
+    kind, side, steps = config.split(":")
+    train, queries, truth = data(kind, int(side), int(steps))
+    bridge.janus()
+    m = {"M": "bench_scale"}
+    bridge.query_once("experience:clear_experience(M), tree:clear_model(M)", m)
+    bridge.query_once("experience:add_transitions(M, T, _)", {**m, "T": train})
+    t0, c0 = time.perf_counter(), time.process_time()
+    bridge.query_once("tree:learn_model(M, [search(S)])", {**m, "S": order})
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    st = bridge.query_once("tree:model_stats(M, D)", m)["D"]
+    pred = bridge.query_once("tree:predict_percepts(M, Q, N)", {**m, "Q": queries})["N"]
+    cells = sum(len(t) for t in truth)
+    right = sum(a == b for p, t in zip(pred, truth) for a, b in zip(p, t))
+    unknown = sum(a == "unknown" for p in pred for a in p)
+    exact = sum(p == t for p, t in zip(pred, truth)) / len(truth)
+    print(json.dumps({"config": config, "order": order, "cells": len(train[0][0]),
+                      "distinct": st["instances"], "wall": wall, "cpu": cpu,
+                      "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                      "acc": right / cells, "unknown": unknown / cells, "exact": exact}))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--configs", nargs="+", default=DEFAULT)
+    ap.add_argument("--orders", nargs="+", default=["shallowest"])
+    ap.add_argument("--one", nargs=2, metavar=("CONFIG", "ORDER"), help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.one:
+        one(*args.one)
+        return
+    print("| view | data | cells | distinct | order | build wall s | cpu s | peak MB | next-cell acc | unknown | exact |")
+    print("|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|")
+    for config in args.configs:
+        for order in args.orders:
+            r = subprocess.run([sys.executable, __file__, "--one", config, order],
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                print(f"| {config} | {order} | failed: {r.stderr.strip().splitlines()[-1]} |")
+                continue
+            d = json.loads(r.stdout.strip().splitlines()[-1])
+            kind, side, steps = config.split(":")
+            print(f"| {side}x{side} {kind} | {steps} steps | {d['cells']} | {d['distinct']} | {order} "
+                  f"| {d['wall']:.2f} | {d['cpu']:.2f} | {d['peak_mb']:.0f} | {d['acc']:.4f} "
+                  f"| {d['unknown']:.4f} | {d['exact']:.3f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
