@@ -73,7 +73,9 @@ def tasks_cmd():
 @_task_argument
 @click.option("--seed", type=int, default=0, show_default=True,
               help="Seed of the epoch drawn (random layout, start, goal).")
-def show_cmd(task, seed):
+@click.option("--gif", type=click.Path(dir_okay=False), default=None,
+              help="Also write an animated GIF of a BFS-optimal path through the epoch.")
+def show_cmd(task, seed, gif):
     """Draw TASK's world (S start, G goal, g goal states) and the agent's view.
 
     For a task with random parts, one epoch generated with --seed is drawn."""
@@ -83,7 +85,8 @@ def show_cmd(task, seed):
 
     t = load_task(task)
     env = GridEnv(t, seed)
-    percept, info = env.reset()
+    _, info = env.reset()
+    percept = env.percept()
     world = info["world"]
     goal_states = info["goal_states"] if info["goal"] is None else ()
     panels = [("world", render_world(world, info["start"], info["goal"], goal_states)),
@@ -106,6 +109,12 @@ def show_cmd(task, seed):
     legend.append(f"optimal path length {info['optimal']}")
     click.echo("; ".join(legend))
     click.echo("labels: " + ", ".join(f"{c} {lab}" for lab, c in LABEL_TO_CHAR.items()))
+    if gif:
+        from lead1.record import optimal_path_frames, write_gif
+
+        frames = optimal_path_frames(env)
+        write_gif(gif, frames)
+        click.echo(f"wrote {gif} ({len(frames)} frames: the start and {len(frames) - 1} steps)")
 
 
 def _side_by_side(panels, gap=4) -> str:
@@ -313,7 +322,17 @@ def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params,
     from lead1 import experiment
     from lead1.tasks import load_task
 
-    t = load_task(task_spec)
+    env_id, record = options.pop("env_id", None), options.pop("record", None)
+    if env_id is None:
+        t = load_task(task_spec)
+    else:
+        from lead1.gym_registration import env_task
+
+        t = env_task(env_id, epochs)
+    if record is not None:                  # (DIR, epochs spec): checked before any run
+        from lead1.record import Recording, parse_epochs
+
+        record = Recording(record[0], parse_epochs(record[1], epochs or t.epochs))
     err = Console(stderr=True)
     bar = Progress(TextColumn(f"[bold]{agent_name}[/] on {t.name}"), BarColumn(),
                    MofNCompleteColumn(), TextColumn("epochs"), TimeElapsedColumn(),
@@ -327,13 +346,16 @@ def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params,
     try:
         rows = experiment.run_trials(t, agent_name, trials, epochs, seed, out, params,
                                      on_start=on_start,
-                                     progress=lambda n: bar.advance(ids[0], n), **options)
+                                     progress=lambda n: bar.advance(ids[0], n),
+                                     env_id=env_id, record=record, **options)
     finally:
         if ids:
             bar.stop()
-    _print_summary(rows, agent_name, t.name)
+    _print_summary(rows, agent_name, env_id or t.name)
     if out:
         click.echo(f"wrote {len(rows)} rows to {out}")
+    for f in record.written if record is not None else ():
+        click.echo(f"wrote {f}")
     return rows
 
 
@@ -372,9 +394,12 @@ def _print_summary(rows, agent_name, task_name):
 
 
 @main.command("run")
-@_task_argument
+@click.argument("task", metavar="[TASK]", required=False)
+@click.option("--env", "env_id", default=None, metavar="ID",
+              help="Run a registered Gymnasium id instead of TASK (e.g. lead1/Task02-v0; "
+                   "any id an adapter knows).")
 @click.option("--agent", "agent_name", default="lead1", show_default=True,
-              help="lead1, qlearning or adp.")
+              help="lead1, qlearning, adp, or (extra 'deep') ppo, dqn.")
 @click.option("--trials", type=click.IntRange(min=1), default=1, show_default=True,
               help="Trials; trial k uses seed SEED+k.")
 @click.option("--epochs", type=click.IntRange(min=1), default=None,
@@ -395,18 +420,29 @@ def _print_summary(rows, agent_name, task_name):
 @click.option("--trace", type=click.Path(dir_okay=False), default=None,
               help="LEAD1: write a JSON line per step (action, plan, predicted vs actual "
                    "percept, trees rebuilt and why).")
-def run(task, agent_name, trials, epochs, seed, out, params, search, model_in, model_out,
-        trace):
-    """Run an agent (--agent) on TASK for some trials; write the results, print a summary.
+@click.option("--record", "record_dir", type=click.Path(file_okay=False), default=None,
+              help="Write an animated GIF of chosen epochs of every trial into this "
+                   "directory (LEAD1's plan and mispredicted cells drawn).")
+@click.option("--record-epochs", default="0,last", show_default=True,
+              help="The epochs --record draws: numbers from 0, or 'last', comma-separated.")
+def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, model_in,
+        model_out, trace, record_dir, record_epochs):
+    """Run an agent (--agent) on TASK (or --env ID) for some trials; write the results,
+    print a summary.
 
     The summary pools the last 50 epochs of every trial: SOLVED when their actions sum to
     at most 1.5 times their optimal lengths (docs/reconstruction.md#tasks-and-verdicts).
+    For an env without optimal lengths it gives the success rate instead.
     """
     from lead1.agents.base import agent_class
     from lead1.agents.params import merge_option, parse_assignments
     from lead1.errors import InputError
 
     agent_class(agent_name)  # an unknown agent is an error before anything runs
+    if (task is None) == (env_id is None):
+        raise InputError("run: give a TASK or --env ID (one of them)")
+    where = {"env_id": env_id,
+             "record": None if record_dir is None else (record_dir, record_epochs)}
     agent_params = parse_assignments(params)
     if agent_name != "lead1":
         lead1_only = {"--search": search, "--model-in": model_in, "--model-out": model_out,
@@ -414,13 +450,30 @@ def run(task, agent_name, trials, epochs, seed, out, params, search, model_in, m
         given = [k for k, v in lead1_only.items() if v is not None]
         if given:
             raise InputError(f"{', '.join(given)}: only for --agent lead1")
-        _run_with_progress(task, agent_name, trials, epochs, seed, out, agent_params)
+        _run_with_progress(task, agent_name, trials, epochs, seed, out, agent_params,
+                           **where)
         return
     agent_params = merge_option(agent_params, "search", search, "--search")
     _run_with_progress(task, "lead1", trials, epochs, seed, out, agent_params,
-                       model_in=model_in, model_out=model_out, trace=trace)
+                       model_in=model_in, model_out=model_out, trace=trace, **where)
     if model_out:
         click.echo(f"wrote the learned model to {model_out}")
+
+
+def _executor_options(f):
+    """``--executor local|ray``, ``--address``, ``--retries``: where the trials run
+    (lead1.executors)."""
+    f = click.option("--retries", type=click.IntRange(min=0), default=None,
+                     help="With --executor ray: how many times Ray reruns a trial whose "
+                          "worker died [default: 3].")(f)
+    f = click.option("--address", default=None, metavar="ADDR",
+                     help="With --executor ray: the cluster, 'auto' (the one `ray start` "
+                          "runs here), HOST:PORT or ray://HOST:10001 [default: a Ray "
+                          "instance started for this run, or RAY_ADDRESS].")(f)
+    return click.option("--executor", type=click.Choice(["local", "ray"]), default="local",
+                        show_default=True,
+                        help="local: worker processes on this machine (--jobs); ray: each "
+                             "trial a Ray task (see docs/cluster.md).")(f)
 
 
 @main.command()
@@ -440,7 +493,9 @@ def run(task, agent_name, trials, epochs, seed, out, params, search, model_in, m
               help="Epochs per trial instead of each task's own (for quick runs).")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="Trial k of every task uses seed SEED+k.")
-def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
+@_executor_options
+def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed, executor, address,
+              retries):
     """Every task x agent x trial: DIR/results.jsonl, DIR/table.md, DIR/*.png (Figure 8).
 
     Running it again on the same DIR resumes: finished trials are kept and skipped.
@@ -455,8 +510,11 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
 
     from lead1 import reproduce as rep
 
+    from lead1.executors import make_executor
+
     agent_list, task_list = rep.parse_agents(agents), rep.parse_tasks(tasks_)
     n_jobs = jobs or rep.default_jobs()
+    runner = make_executor(executor, n_jobs, address, retries)
     t0 = time.monotonic()
     # started at the first report, once the run is planned: a bad option leaves no bar
     class EpochsLeft(TimeRemainingColumn):
@@ -473,7 +531,7 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     def on_progress(state):
         if not ids:
             bar.start()
-            ids["t"] = bar.add_task(f"trials ({n_jobs} jobs)", total=state.trials_total,
+            ids["t"] = bar.add_task(f"trials ({runner.describe()})", total=state.trials_total,
                                     left="")
             ids["e"] = bar.add_task("epochs", total=state.epochs_total, left="left")
         bar.update(ids["t"], completed=state.trials_done)
@@ -482,7 +540,7 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     try:
         outcome = rep.reproduce(out_dir, trials=trials, jobs=n_jobs, tasks=task_list,
                                 agents=agent_list, epochs=epochs, seed=seed,
-                                on_progress=on_progress)
+                                on_progress=on_progress, executor=runner)
     finally:
         if ids:
             bar.stop()
@@ -495,6 +553,59 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed):
     click.echo(f"{outcome.ran} trials run, {outcome.skipped} already finished, of "
                f"{outcome.total}; {took:.1f} s")
     click.echo((Path(out_dir) / "table.md").read_text().splitlines()[0])
+    for f in outcome.files:
+        click.echo(f"wrote {f}")
+
+
+@main.command("sweep")
+@click.argument("spec", metavar="SPEC.toml", type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
+              help="Directory for results.jsonl, summary.md and sweep.png; rerun to resume.")
+@click.option("--jobs", type=click.IntRange(min=1), default=None,
+              help="With --executor local: parallel worker processes [default: the CPUs "
+                   "available].")
+@_executor_options
+def sweep_cmd(spec, out_dir, jobs, executor, address, retries):
+    """Every task x agent setting x trial of the sweep file SPEC.toml (a grid of agent
+    parameters, docs/cluster.md): DIR/results.jsonl (the parameters in every row),
+    DIR/summary.md (one row per setting) and DIR/sweep.png (ratio against each swept
+    parameter). Running it again on the same DIR resumes."""
+    import time
+
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, \
+        TimeElapsedColumn
+
+    from lead1 import sweep
+    from lead1.executors import make_executor
+    from lead1.reproduce import default_jobs
+
+    runner = make_executor(executor, jobs or default_jobs(), address, retries)
+    t0 = time.monotonic()
+    bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   TimeElapsedColumn(), console=Console(stderr=True))
+    ids = {}
+
+    def on_progress(state):
+        if not ids:
+            bar.start()
+            ids["t"] = bar.add_task(f"trials ({runner.describe()})", total=state.trials_total)
+            ids["e"] = bar.add_task("epochs", total=state.epochs_total)
+        bar.update(ids["t"], completed=state.trials_done)
+        bar.update(ids["e"], completed=state.epochs_done)
+
+    try:
+        outcome = sweep.run_sweep(spec, out_dir, runner, on_progress)
+    finally:
+        if ids:
+            bar.stop()
+    if outcome.cut_line:
+        click.echo("resumed: removed a cut last line from results.jsonl", err=True)
+    if outcome.dropped_rows:
+        click.echo(f"resumed: removed {outcome.dropped_rows} rows of unfinished trials",
+                   err=True)
+    click.echo(f"{outcome.ran} trials run, {outcome.skipped} already finished, of "
+               f"{outcome.total}; {time.monotonic() - t0:.1f} s")
     for f in outcome.files:
         click.echo(f"wrote {f}")
 

@@ -39,7 +39,7 @@ from typing import IO
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.agents.params import make_params, param
 from lead1.errors import InputError
-from lead1.world import ACTIONS
+from lead1.vocabulary import PAPER_ACTIONS
 
 SEARCH_ORDERS = ("paper", "shallowest")
 
@@ -96,6 +96,7 @@ class Lead1Agent(Agent):
         self._model_in = model_in
         self.trace = trace
         self.goal_percept: Percept | None = None
+        self.actions: tuple[str, ...] = PAPER_ACTIONS   # the env's, from each EpochStart
         self.plan_seconds: list[float] = []    # wall time of every planner call
         # plans that found nothing since the model or goal test last changed
         self._failed_plans: set = set()
@@ -106,7 +107,9 @@ class Lead1Agent(Agent):
 
     # --- the parts -----------------------------------------------------------------
 
-    def _ensure_model(self, shape):
+    def _ensure_model(self, shape, vocabulary=None):
+        """The model (over the env's ``vocabulary``, or the paper's for ``shape``) and
+        goal test, made at the first epoch."""
         from lead1.goaltest import GoalTest
         from lead1.model import WorldModel, experience_path
 
@@ -117,7 +120,7 @@ class Lead1Agent(Agent):
             return
         self.shape = tuple(shape)
         c = self.config
-        self.model = WorldModel(self._name, self.shape, max_depth=c.max_depth,
+        self.model = WorldModel(self._name, vocabulary or self.shape, max_depth=c.max_depth,
                                       search=c.search, node_budget=c.node_budget or None,
                                       time_limit=c.time_limit or None)
         self.goaltest = GoalTest(self._name, self.shape)
@@ -166,7 +169,7 @@ class Lead1Agent(Agent):
 
     def _random_action(self) -> str:
         self.counters["random_actions"] += 1
-        return ACTIONS[int(self.rng.integers(len(ACTIONS)))]
+        return self.actions[int(self.rng.integers(len(self.actions)))]
 
     def _observe(self, percept: Percept, reward: float) -> bool:
         """Store experience and learn from it; True iff the percept was not the anticipated one."""
@@ -207,7 +210,8 @@ class Lead1Agent(Agent):
     # --- the Agent interface -------------------------------------------------------
 
     def begin_epoch(self, percept: Percept, start: EpochStart) -> None:
-        self._ensure_model(start.shape)
+        self._ensure_model(start.shape, start.vocabulary)
+        self.actions = tuple(start.actions)
         self._reset_epoch_state()
         self.epoch = start.epoch
         injected = start.given_by == "injection" and start.goal_percept is not None
