@@ -66,7 +66,14 @@ became a class leaf ("sand") or a coincidental copy of a lower cell, where the l
 layouts, 5 unseen test layouts): at 600 transitions plain 97.3-99.5% of next cells over
 five data seeds, frame 100% (every percept exact).
 
-The learner is six modules, one concern each:
+By default (option abstain(true)) `shallowest` also predicts nothing where its data give
+no support (docs/reconstruction.md#the-learner): its splits list every value they saw and
+have no `other` branch, a leaf whose instances support several readings predicts only
+where they agree (tree_search:guarded_leaf/4), and a value a split never saw takes the
+branch of the labels that behave alike in the whole model (tree_alike). The trees as
+searched are kept (searched_tree/3); model_tree/3 holds them filled.
+
+The learner is seven modules, one concern each:
 
   - tree (this one): a model's lifecycle, options and statistics, learn_model/2 and
     update_model/5 (which cells to (re)build, and storing what they gave), model_tree/3,
@@ -76,7 +83,8 @@ The learner is six modules, one concern each:
   - tree_node: one node of the search: its leaf, candidate splits and their utility;
   - tree_reuse: what a rebuild reuses (memo, open attributes, split states, failure
     records), which is why only the nodes and cache hits, not the trees, depend on it;
-  - tree_predict: walking a tree.
+  - tree_predict: walking a tree;
+  - tree_alike: the branches labels that behave alike give to values a split never saw.
 */
 
 :- dynamic

@@ -233,3 +233,46 @@ def test_set_model_options_are_what_updates_rebuild_with(prolog):
 def test_set_model_options_rejects_a_bad_order(prolog):
     with pytest.raises(PrologError):
         prolog.query_once(_Q_SET_OPTIONS, {"M": MODEL, "D": 3, "S": "deepest"})
+
+
+# -- knowing what it does not know (shallowest abstains without support) --------------------
+_Q_LEARN_ABSTAIN = "tree:learn_model(M, [search(shallowest), abstain(B)])"
+
+
+def wrong_unknown(pred, truth):
+    cells = [(a, b) for p, t in zip(pred, truth) for a, b in zip(p, t)]
+    wrong = sum(a != b and a != "unknown" for a, b in cells)
+    unknown = sum(a == "unknown" for a, _ in cells)
+    return wrong / len(cells), unknown / len(cells)
+
+
+@pytest.mark.parametrize("seed", [34, 35, 69])
+def test_shallowest_makes_no_confident_mistake_where_the_frame_rule_alone_did(prolog, seed):
+    # seeds where the frame rule alone predicts wrong labels in unseen layouts: 34 never
+    # tried `left` into rock (a value its splits never saw), 35 and 69 have leaves whose few
+    # instances support two readings (a class and a copy, two copies)
+    rng = np.random.default_rng(seed)
+    fresh(prolog, walk(rng, 5, 4, 600))
+    queries, truth = every_transition(rng, 5, 5)
+    prolog.query_once(_Q_LEARN_ABSTAIN, {"M": MODEL, "B": "false"})
+    before, _ = wrong_unknown(predict(prolog, queries), truth)
+    prolog.query_once(_Q_LEARN_ABSTAIN, {"M": MODEL, "B": "true"})
+    wrong, unknown = wrong_unknown(predict(prolog, queries), truth)
+    assert before > 0.001
+    assert wrong == 0 and unknown <= 0.02
+    assert prolog.query_once("tree:model_consistent(M, V)", {"M": MODEL})["V"] == []
+
+
+def test_shallowest_trees_have_no_other_branch_and_unseen_values_are_unknown(prolog):
+    # a split lists the values its instances showed; a value never seen anywhere has no
+    # alike labels, so no branch: unknown (cells that keep their label still predict)
+    rng = np.random.default_rng(3)
+    fresh(prolog, walk(rng, 5, 4, 600))
+    learn(prolog, "shallowest")
+    trees = prolog.query_once("( tree:model_tree(M, _, _T), sub_term(split(_, _, _O), _T), "
+                              "_O \\== none -> Other = true ; Other = false )", {"M": MODEL})
+    assert trees["Other"] == "false"
+    p, a, _ = walk(np.random.default_rng(4), 5, 1, 1)[0]
+    p[12 + 1] = "lava"                  # right of the agent: a label no instance showed
+    n = predict(prolog, [[p, "right"]])[0]
+    assert n.count("unknown") >= 20     # every cell that would shift left
