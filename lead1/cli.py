@@ -237,6 +237,12 @@ def predict_cmd(model_file, transitions, out):
 
     model = load_model_file(model_file, "lead1_predict")
     ts = read_transitions(transitions, require_next=False)
+    if ts[0].shape != model.shape and not ts[0].attributes:
+        # a model whose laws are relative to the agent and the cell predicts any view size
+        old = model.shape
+        model.resize(ts[0].shape)
+        click.echo(f"lead1 predict: the {old[0]}x{old[1]} model's relative law stated for "
+                   f"{ts[0].shape[0]}x{ts[0].shape[1]} views", err=True)
     _check_against_model(ts, transitions, model_file, model.vocabulary)
     lines, cells, right, exact, known, scored = [], 0, 0, 0, 0, 0
     for t in ts:

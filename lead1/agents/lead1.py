@@ -126,12 +126,14 @@ class Lead1Agent(Agent):
         self.goaltest = GoalTest(self._name, self.shape)
         if self._model_in is not None:
             self.model.load(self._model_in)
-            if tuple(self.model.shape) != self.shape:
-                raise InputError(f"{self._model_in}: a model of {self.model.shape[0]}x"
-                                 f"{self.model.shape[1]} percepts, but this task's view is "
-                                 f"{self.shape[0]}x{self.shape[1]}")
+            resized = tuple(self.model.shape) != self.shape
+            if resized:     # its relative law for this view, or a clear error
+                try:
+                    self.model.resize(self.shape)
+                except InputError as e:
+                    raise InputError(f"{self._model_in}: {e}") from None
             sidecar = experience_path(self._model_in)
-            if sidecar.is_file():
+            if sidecar.is_file() and not resized:   # its transitions are of the old view
                 self.model.load_experience(sidecar)
 
     def _reset_epoch_state(self):
