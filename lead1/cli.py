@@ -239,8 +239,15 @@ def predict_cmd(model_file, transitions, out):
     ts = read_transitions(transitions, require_next=False)
     if ts[0].shape != model.shape and not ts[0].attributes:
         # a model whose laws are relative to the agent and the cell predicts any view size
+        from lead1.errors import InputError, where
+
         old = model.shape
-        model.resize(ts[0].shape)
+        try:
+            model.resize(ts[0].shape)
+        except InputError as e:
+            raise InputError(f"{where(transitions, ts[0].line, 'shape')}: {list(ts[0].shape)}, "
+                             f"but the model {model_file} is for a {old[0]}x{old[1]} view "
+                             f"and {e}") from None
         click.echo(f"lead1 predict: the {old[0]}x{old[1]} model's relative law stated for "
                    f"{ts[0].shape[0]}x{ts[0].shape[1]} views", err=True)
     _check_against_model(ts, transitions, model_file, model.vocabulary)

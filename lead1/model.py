@@ -43,7 +43,7 @@ _Q_TREES = "lead1_api:model_trees(M, Trees)"
 _Q_TRIPLES = "lead1_api:experience_triples(M, Triples)"
 _Q_ADD_MANY = "lead1_api:add_transitions(M, Triples, Added)"
 _Q_STATS = "lead1_api:model_stats(M, N, Cells, S)"
-_Q_RESIZE = "lead1_api:resize_model(M, H, W)"
+_Q_RESIZE = "lead1_api:resize_model(M, H, W, R)"
 
 
 def experience_path(model_path: str | Path) -> Path:
@@ -185,16 +185,13 @@ class WorldModel:
     def resize(self, shape) -> None:
         """Make this a model of ``shape`` views: the law most of its cells share, relative
         to the agent and the cell, stated for every cell of the new view
-        (``prolog/tree_relative.pl``). Raises InputError for a model whose laws are not
-        relative (or that has attributes). The experience store is left as it was."""
-        from lead1.errors import PrologError
-
+        (``prolog/tree_relative.pl``). Raises InputError (the reason) for a model whose
+        laws are not relative, or that has attributes; the model is then unchanged. The
+        experience store is left as it was."""
         h, w = _check_shape(shape, "shape")
-        try:
-            self._q(_Q_RESIZE, H=h, W=w)
-        except PrologError as e:
-            raise InputError(f"cannot use a {self.shape[0]}x{self.shape[1]} model in a {h}x{w} "
-                             f"view: {e}") from None
+        r = self._q(_Q_RESIZE, H=h, W=w)["R"]
+        if r != "ok":
+            raise InputError(r)
         v = self.vocabulary
         self.vocabulary = Vocabulary((h, w), v.actions, v.labels, v.attributes, v.wraps)
 

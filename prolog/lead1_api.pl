@@ -9,7 +9,7 @@
             predict/4,                  % +M, +P, +A, -N
             model_trees/2,              % +M, -Trees
             set_trees/3,                % +M, +Trees, +Options
-            resize_model/3,             % +M, +H, +W
+            resize_model/4,             % +M, +H, +W, -Result
             model_stats/4,              % +M, -Transitions, -Cells, -Stats
             save_model/2,               % +M, +File
             load_model/4,               % +M, +File, +Options, -Result
@@ -65,7 +65,7 @@ time_limit); `inf` stands for no limit.
 :- det(predict/4).
 :- det(model_trees/2).
 :- det(set_trees/3).
-:- det(resize_model/3).
+:- det(resize_model/4).
 :- det(model_stats/4).
 :- det(save_model/2).
 :- det(load_model/4).
@@ -147,26 +147,32 @@ update(M, P, A, N, Rebuilt) :-
 predict(M, P, A, N) :-
     tree:predict_percept(M, P, A, N).
 
-%!  resize_model(+M, +H, +W) is det.
+%!  resize_model(+M, +H, +W, -Result) is det.
 %
 %   Make M a model of H x W views: the law most of its cells share, relative to the
 %   agent and the cell, stated for every cell of the new view (tree_relative); the
-%   vocabulary's shape becomes H x W, the rest stays. Raises domain_error(relative_model,
-%   Why) for a model whose laws are not relative, or that has attributes.
-resize_model(M, H, W) :-
+%   vocabulary's shape becomes H x W, the rest stays. Result is `ok`, or the reason (a
+%   string) M's laws do not carry (they are not relative, or it has attributes); then M
+%   is unchanged.
+resize_model(M, H, W, Result) :-
     must_be(positive_integer, H),
     must_be(positive_integer, W),
     model_vocabulary(M, V),
     vocab_height(V, H0), vocab_width(V, W0), vocab_wraps(V, Wraps),
     vocab_attributes(V, Ats),
-    (   Ats == []
-    ->  true
-    ;   domain_error(relative_model, 'a model with attributes keeps its view size')
-    ),
     findall(C-T, tree:model_tree(M, C, T), Pairs),
-    tree_relative:transfer_trees(Pairs, H0-W0, Wraps, H-W, New),
-    tree:set_model_trees(M, New),
-    set_model_shape(M, H, W).
+    (   Ats \== []
+    ->  Result = "a model with attributes keeps its view size"
+    ;   catch(tree_relative:transfer_trees(Pairs, H0-W0, Wraps, H-W, New),
+              error(domain_error(relative_model, Why), _),
+              true),
+        (   var(Why)
+        ->  tree:set_model_trees(M, New),
+            set_model_shape(M, H, W),
+            Result = ok
+        ;   format(string(Result), 'its laws are not relative: ~w', [Why])
+        )
+    ).
 
 %!  model_trees(+M, -Trees) is det.
 %

@@ -83,12 +83,25 @@ fill(split(Attr, Bs0, O0), Alike, split(Attr, Bs, O)) :-
 %!  unguard(+Tree, -ContractTree) is det.
 %
 %   Tree with every guard(Leaf, Tests) of the search (tree_search:guarded_leaf/4)
-%   replaced by its Tests: the tree terms of tree.pl's header.
-unguard(leaf(L), leaf(L)).
-unguard(guard(_, G), G).
-unguard(split(A, Bs0, O0), split(A, Bs, O)) :-
-    maplist([V-S0, V-S]>>unguard(S0, S), Bs0, Bs),
-    (   O0 == none -> O = none ; unguard(O0, O) ).
+%   replaced by its Tests: the tree terms of tree.pl's header. A test on a cell the path
+%   to the guard already tested is left out (its branch is the one the path took).
+unguard(T0, T) :-
+    unguard(T0, [], T).
+
+unguard(leaf(L), _, leaf(L)).
+unguard(guard(_, G0), Known, G) :-
+    unguard(G0, Known, G).
+unguard(split(A, Bs0, O0), Known, T) :-
+    (   A = cell(J), memberchk(J-V, Known), memberchk(V-Sub, Bs0)
+    ->  unguard(Sub, Known, T)
+    ;   maplist(unguard_branch(A, Known), Bs0, Bs),
+        (   O0 == none -> O = none ; unguard(O0, Known, O) ),
+        T = split(A, Bs, O)
+    ).
+
+unguard_branch(A, Known, V-S0, V-S) :-
+    (   A = cell(J) -> Known1 = [J-V|Known] ; Known1 = Known ),
+    unguard(S0, Known1, S).
 
 fill_branch(Alike, V-S0, V-S) :-
     fill(S0, Alike, S).

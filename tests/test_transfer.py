@@ -50,5 +50,5 @@ def test_predict_accepts_another_view_size_for_a_relative_model_and_refuses_othe
     assert "100.0% of next cells right" in r.output
     r = runner.invoke(main, ["predict", str(tmp_path / "paper.pl"), str(tmp_path / "t9.jsonl")])
     assert r.exit_code == 1
-    assert "lead1: error: cannot use a 5x5 model in a 9x9 view" in r.output
+    assert "is for a 5x5 view and its laws are not relative" in r.output
     assert "Traceback" not in r.output

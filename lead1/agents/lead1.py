@@ -128,10 +128,13 @@ class Lead1Agent(Agent):
             self.model.load(self._model_in)
             resized = tuple(self.model.shape) != self.shape
             if resized:     # its relative law for this view, or a clear error
+                old = self.model.shape
                 try:
                     self.model.resize(self.shape)
                 except InputError as e:
-                    raise InputError(f"{self._model_in}: {e}") from None
+                    raise InputError(f"{self._model_in}: a model of {old[0]}x{old[1]} "
+                                     f"percepts, but this task's view is {self.shape[0]}x"
+                                     f"{self.shape[1]}, and {e}") from None
             sidecar = experience_path(self._model_in)
             if sidecar.is_file() and not resized:   # its transitions are of the old view
                 self.model.load_experience(sidecar)
