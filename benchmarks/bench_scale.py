@@ -51,6 +51,11 @@ def one(config, order):
     bridge.janus()
     m = {"M": "bench_scale"}
     bridge.query_once("experience:clear_experience(M), tree:clear_model(M)", m)
+    if kind == "torus":     # the view's shape and wrapping, for search `relative`
+        from lead1.vocabulary import PAPER_ACTIONS, PAPER_LABELS
+        bridge.query_once("lead1_api:new_model(M, H, W, A, L, [], true, [])",
+                          {**m, "H": int(side), "W": int(side), "A": list(PAPER_ACTIONS),
+                           "L": list(PAPER_LABELS)})
     bridge.query_once("experience:add_transitions(M, T, _)", {**m, "T": train})
     t0, c0 = time.perf_counter(), time.process_time()
     bridge.query_once("tree:learn_model(M, [search(S)])", {**m, "S": order})

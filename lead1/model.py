@@ -28,8 +28,9 @@ from typing import Sequence
 from lead1.errors import InputError, where
 from lead1.vocabulary import Vocabulary, paper_vocabulary
 
-#: search orders: the paper's, the shallowest tree (with the frame rule), and shallowest without it
-SEARCHES = ("paper", "shallowest", "shallowest_plain")
+#: search orders: the paper's, the shallowest tree (with the frame rule), shallowest without it,
+#: and shallowest laws shared by cells relative to the agent and the cell
+SEARCHES = ("paper", "shallowest", "shallowest_plain", "relative")
 
 _Q_NEW = "lead1_api:new_model(M, H, W, Actions, Labels, Attributes, Wraps, Opts)"
 _Q_PUT = "lead1_api:set_trees(M, Trees, Opts)"

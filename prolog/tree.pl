@@ -26,6 +26,8 @@
 :- use_module(tree_search).
 :- use_module(tree_reuse).
 :- use_module(tree_alike).
+:- use_module(tree_relative).
+:- use_module(vocabulary, []).
 :- reexport(tree_reuse, [clear_memo/1]).                % +Model
 :- reexport(tree_predict, [tree_prediction/4,           % +Tree, +Percept, +Action, -Label
                            tree_depth/2,                % +Tree, -Depth
@@ -134,8 +136,10 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %   (Re)build the tree of every cell of Model from all its stored instances. Options:
 %
 %     - max_depth(D): at most D tests on a path (default 3, the paper's MaxDepth)
-%     - search(S): `paper` (default), `shallowest` or `shallowest_plain` (see the module
-%       header: `shallowest` adds the frame rule for leaves to `shallowest_plain`)
+%     - search(S): `paper` (default), `shallowest`, `shallowest_plain` (see the module
+%       header: `shallowest` adds the frame rule for leaves to `shallowest_plain`) or
+%       `relative` (`shallowest` searches for a few cells, their shared law stated for
+%       the others where it holds: search_opts/2)
 %     - node_budget(N): most nodes a single tree's search may expand (default inf)
 %     - time_limit(Sec): most seconds a single tree's search may take (default inf);
 %       checked at every node expansion, so a search stops within one node's work of
@@ -153,19 +157,66 @@ learn_model(Model, Options) :-
     must_be(list, Options),
     get_time(T0),
     set_model_options(Model, Options),
-    model_opts(Model, Opts),
+    model_opts(Model, Opts0),
+    search_opts(Opts0, Opts),
     prepare(Model, Opts, Ix, Tag),
     retractall(model_tree(Model, _, _)),
     retractall(raw_tree(Model, _, _)),
     retractall(cell_status(Model, _, _)),
     ix_ncells(Ix, NCells),
     new_counter(St),
-    forall(between(1, NCells, Cell),
-           learn_cell_store(Model, Ix, Tag, Cell, Opts, 0, St)),
+    (   Opts0.search == relative,
+        relative_sample(Model, NCells, Shape, Wraps, Sample)
+    ->  forall(member(Cell, Sample),
+               learn_cell_store(Model, Ix, Tag, Cell, Opts, 0, St)),
+        fill_alike(Model, Opts),
+        findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
+        (   relative_law(Learned, Shape, Wraps, Law, _)
+        ->  law_trees(Law, Shape, Wraps, LawPairs)
+        ;   LawPairs = []
+        ),
+        forall(( between(1, NCells, Cell), \+ memberchk(Cell, Sample) ),
+               (   memberchk(Cell-T, LawPairs), law_holds(Model, Cell, T)
+               ->  assertz(raw_tree(Model, Cell, T)),
+                   assertz(model_tree(Model, Cell, T))
+               ;   learn_cell_store(Model, Ix, Tag, Cell, Opts, 0, St)
+               ))
+    ;   forall(between(1, NCells, Cell),
+               learn_cell_store(Model, Ix, Tag, Cell, Opts, 0, St))
+    ),
     fill_alike(Model, Opts),
     get_time(T1),
     numlist_or_empty(NCells, Cells),
     record_stats(Model, learn, Cells, St, T1-T0).
+
+%   search `relative`: the trees of a few cells are searched (shallowest, abstaining),
+%   the law most of them share relative to the agent and the cell (tree_relative) is
+%   stated for every other cell and kept where it holds on every instance; the other
+%   cells are searched. Every search is the shallowest one's (the same memo).
+search_opts(Opts0, Opts) :-
+    (   Opts0.search == relative -> Opts = Opts0.put(search, shallowest) ; Opts = Opts0 ).
+
+%   the sampled cells: the agent's cell, its eight neighbours and every attribute
+relative_sample(Model, NCells, H-W, Wraps, Sample) :-
+    vocabulary:model_vocabulary(Model, V),
+    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
+    vocabulary:vocab_wraps(V, Wraps),
+    H >= 3, W >= 3,
+    AR is H // 2, AC is W // 2,
+    findall(C, ( between(-1, 1, DR), between(-1, 1, DC),
+                 C is (AR + DR) * W + AC + DC + 1 ), Near),
+    G is H * W + 1,
+    numlist_or_empty_from(G, NCells, Attrs),
+    append(Near, Attrs, Sample).
+
+numlist_or_empty_from(L, H, Ns) :-
+    (   L > H -> Ns = [] ; numlist(L, H, Ns) ).
+
+%   the law's tree for Cell predicts Cell's next label on every instance
+law_holds(Model, Cell, T) :-
+    \+ ( experience_instance(Model, _, P, A, N),
+         tree_prediction(T, P, A, V),
+         \+ arg(Cell, N, V) ).
 
 learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
     learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome),
@@ -202,7 +253,8 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
     new_counter(St),
     (   New == false
     ->  Rebuilt = []
-    ;   model_opts(Model, Opts),
+    ;   model_opts(Model, Opts0),
+        search_opts(Opts0, Opts),
         prepare(Model, Opts, Ix, Tag),
         ix_count(Ix, Id),
         NewBit is 1 << Id,

@@ -46,10 +46,11 @@ goal_expansion(G, E) :- record_arg_expansion(G, E).
 
 %!  check_search_order(+Order) is det.
 %
-%   Order is a search order, `paper`, `shallowest` or `shallowest_plain`; else a
+%   Order is a search order, `paper`, `shallowest`, `shallowest_plain` or `relative`
+%   (tree.pl runs it as `shallowest` searches for some cells); else a
 %   domain_error(search_order, Order).
 check_search_order(V) :-
-    (   memberchk(V, [paper, shallowest, shallowest_plain])
+    (   memberchk(V, [paper, shallowest, shallowest_plain, relative])
     ->  true
     ;   domain_error(search_order, V)
     ).

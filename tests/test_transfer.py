@@ -52,3 +52,16 @@ def test_predict_accepts_another_view_size_for_a_relative_model_and_refuses_othe
     assert r.exit_code == 1
     assert "is for a 5x5 view and its laws are not relative" in r.output
     assert "Traceback" not in r.output
+
+
+def test_search_relative_states_one_law_for_most_cells_and_predicts_as_shallowest():
+    # a few cells searched, the law they share stated for the rest where it holds
+    rel = _model("t_rel", "relative", seed=2)
+    sh = _model("t_sh", "shallowest", seed=2)
+    assert rel.stats()["learner"]["nodes"] < sh.stats()["learner"]["nodes"] / 2
+    assert rel.stats()["trees"] == 25
+    queries, truth = every_transition(np.random.default_rng(7), 5, 3)
+    for (p, a), t in zip(queries, truth):
+        assert rel.predict(p, a) == sh.predict(p, a) == t
+    from lead1.prolog import query_once
+    assert query_once("tree:model_consistent(M, V)", {"M": "t_rel"})["V"] == []
