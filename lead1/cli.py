@@ -140,10 +140,11 @@ def _side_by_side(panels, gap=4) -> str:
               help="Model file to write (plain Prolog).")
 @click.option("--max-depth", type=click.IntRange(min=0), default=3, show_default=True,
               help="MaxDepth: most tests on a root-to-leaf path.")
-@click.option("--search", type=click.Choice(["paper", "shallowest", "shallowest_plain"]),
+@click.option("--search", type=click.Choice(["paper", "shallowest", "shallowest_plain", "relative"]),
               default="paper", show_default=True,
               help="Search order (docs/reconstruction.md#the-learner; shallowest_plain: "
-                   "shallowest without the frame rule).")
+                   "shallowest without the frame rule; relative: shallowest for a few "
+                   "cells, their shared law for the rest).")
 @click.option("--node-budget", type=click.IntRange(min=1), default=None,
               help="Most node expansions per tree (default: no limit).")
 @click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
