@@ -189,10 +189,11 @@ def _side_by_side(panels, gap=4) -> str:
               help="Model file to write (plain Prolog).")
 @click.option("--max-depth", type=click.IntRange(min=0), default=3, show_default=True,
               help="MaxDepth: most tests on a root-to-leaf path.")
-@click.option("--search", type=click.Choice(["paper", "shallowest", "shallowest_plain"]),
+@click.option("--search", type=click.Choice(["paper", "shallowest", "shallowest_plain", "relative"]),
               default="paper", show_default=True,
               help="Search order (docs/reconstruction.md#the-learner; shallowest_plain: "
-                   "shallowest without the frame rule).")
+                   "shallowest without the frame rule; relative: shallowest for a few "
+                   "cells, their shared law for the rest).")
 @click.option("--node-budget", type=click.IntRange(min=1), default=None,
               help="Most node expansions per tree (default: no limit).")
 @click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
@@ -264,6 +265,19 @@ def predict_cmd(model_file, transitions, out):
     check_files({"M.pl": model_file, "T.jsonl": transitions}, {"--out": out})
     model = load_model_file(model_file, "lead1_predict")
     ts = read_transitions(transitions, require_next=False)
+    if ts[0].shape != model.shape and not ts[0].attributes:
+        # a model whose laws are relative to the agent and the cell predicts any view size
+        from lead1.errors import InputError, where
+
+        old = model.shape
+        try:
+            model.resize(ts[0].shape)
+        except InputError as e:
+            raise InputError(f"{where(transitions, ts[0].line, 'shape')}: {list(ts[0].shape)}, "
+                             f"but the model {model_file} is for a {old[0]}x{old[1]} view "
+                             f"and {e}") from None
+        click.echo(f"lead1 predict: the {old[0]}x{old[1]} model's relative law stated for "
+                   f"{ts[0].shape[0]}x{ts[0].shape[1]} views", err=True)
     check_transitions(ts, transitions, model.vocabulary, model_file)
     lines, cells, right, exact, known, scored = [], 0, 0, 0, 0, 0
     for t in ts:

@@ -29,8 +29,9 @@ from typing import Sequence
 from lead1.errors import InputError, Lead1Error, OutputError, where
 from lead1.vocabulary import Vocabulary, paper_vocabulary
 
-#: search orders: the paper's, the shallowest tree (with the frame rule), and shallowest without it
-SEARCHES = ("paper", "shallowest", "shallowest_plain")
+#: search orders: the paper's, the shallowest tree (with the frame rule), shallowest without it,
+#: and shallowest laws shared by cells relative to the agent and the cell
+SEARCHES = ("paper", "shallowest", "shallowest_plain", "relative")
 
 _Q_NEW = "lead1_api:new_model(M, H, W, Actions, Labels, Attributes, Wraps, Opts)"
 _Q_PUT = "lead1_api:set_trees(M, Trees, Opts)"
@@ -44,6 +45,7 @@ _Q_TREES = "lead1_api:model_trees(M, Trees)"
 _Q_TRIPLES = "lead1_api:experience_triples(M, Triples)"
 _Q_ADD_MANY = "lead1_api:add_transitions(M, Triples, Added)"
 _Q_STATS = "lead1_api:model_stats(M, N, Cells, S)"
+_Q_RESIZE = "lead1_api:resize_model(M, H, W, R)"
 
 
 def experience_path(model_path: str | Path) -> Path:
@@ -225,6 +227,19 @@ class WorldModel:
                              f"{r['message']}")
         self.vocabulary = Vocabulary((r["h"], r["w"]), tuple(r["actions"]), tuple(r["labels"]),
                                      tuple(r["attributes"]), r["wraps"] == "true")
+
+    def resize(self, shape) -> None:
+        """Make this a model of ``shape`` views: the law most of its cells share, relative
+        to the agent and the cell, stated for every cell of the new view
+        (``prolog/tree_relative.pl``). Raises InputError (the reason) for a model whose
+        laws are not relative, or that has attributes; the model is then unchanged. The
+        experience store is left as it was."""
+        h, w = _check_shape(shape, "shape")
+        r = self._q(_Q_RESIZE, H=h, W=w)["R"]
+        if r != "ok":
+            raise InputError(r)
+        v = self.vocabulary
+        self.vocabulary = Vocabulary((h, w), v.actions, v.labels, v.attributes, v.wraps)
 
     def experience(self) -> list[tuple[tuple[str, ...], str, tuple[str, ...]]]:
         """Every stored transition, in order of arrival, as (percept, action, next)."""

@@ -8,6 +8,7 @@
             predict_cell/5,             % +Model, +Cell, +Percept, +Action, -Label
             predict_percepts/3,         % +Model, +Queries, -Nexts
             model_tree/3,               % ?Model, ?Cell, ?Tree
+            searched_tree/3,            % ?Model, ?Cell, ?Tree
             model_option/3,             % ?Model, ?Key, ?Value
             model_stats/2,              % +Model, -Dict
             model_consistent/2,         % +Model, -Violations
@@ -24,6 +25,9 @@
 :- use_module(tree_index).
 :- use_module(tree_search).
 :- use_module(tree_reuse).
+:- use_module(tree_alike).
+:- use_module(tree_relative).
+:- use_module(vocabulary, []).
 :- reexport(tree_reuse, [clear_memo/1]).                % +Model
 :- reexport(tree_predict, [tree_prediction/4,           % +Tree, +Percept, +Action, -Label
                            tree_depth/2,                % +Tree, -Depth
@@ -64,7 +68,14 @@ became a class leaf ("sand") or a coincidental copy of a lower cell, where the l
 layouts, 5 unseen test layouts): at 600 transitions plain 97.3-99.5% of next cells over
 five data seeds, frame 100% (every percept exact).
 
-The learner is six modules, one concern each:
+By default (option abstain(true)) `shallowest` also predicts nothing where its data give
+no support (docs/reconstruction.md#the-learner): its splits list every value they saw and
+have no `other` branch, a leaf whose instances support several readings predicts only
+where they agree (tree_search:guarded_leaf/4), and a value a split never saw takes the
+branch of the labels that behave alike in the whole model (tree_alike). The trees as
+searched are kept (searched_tree/3); model_tree/3 holds them filled.
+
+The learner is seven modules, one concern each:
 
   - tree (this one): a model's lifecycle, options and statistics, learn_model/2 and
     update_model/5 (which cells to (re)build, and storing what they gave), model_tree/3,
@@ -74,11 +85,13 @@ The learner is six modules, one concern each:
   - tree_node: one node of the search: its leaf, candidate splits and their utility;
   - tree_reuse: what a rebuild reuses (memo, open attributes, split states, failure
     records), which is why only the nodes and cache hits, not the trees, depend on it;
-  - tree_predict: walking a tree.
+  - tree_predict: walking a tree;
+  - tree_alike: the branches labels that behave alike give to values a split never saw.
 */
 
 :- dynamic
     model_tree/3,                       % Model, Cell, Tree
+    raw_tree/3,                         % Model, Cell, Tree as searched (shallowest)
     model_option/3,                     % Model, Key, Value
     cell_status/3,                      % Model, Cell, failed(MaxDepth) | exhausted(Why)
     model_stat/2,                       % Model, Dict of the last learn/update
@@ -87,6 +100,17 @@ The learner is six modules, one concern each:
 %!  model_tree(?Model, ?Cell, ?Tree) is nondet.
 %
 %   The learned tree of Cell (1-based) of Model; no fact for a cell without a tree.
+
+%!  searched_tree(?Model, ?Cell, ?Tree) is nondet.
+%
+%   Cell's tree as its search found it: in `shallowest` order with abstain(true), before
+%   the alike fill (tree_alike), its guarded leaves marked guard(Leaf, Tests); otherwise
+%   model_tree/3. What a rebuild must reproduce (the fill reads the whole model).
+searched_tree(Model, Cell, Tree) :-
+    (   raw_tree(Model, Cell, Tree)
+    ;   model_tree(Model, Cell, Tree),
+        \+ raw_tree(Model, Cell, _)
+    ).
 
 %!  model_option(?Model, ?Key, ?Value) is nondet.
 %
@@ -101,7 +125,7 @@ The learner is six modules, one concern each:
 :- det(set_model_options/2).
 
 defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
-          memo_limit(400000), memo_memory(512), learn_budget(inf)]).
+          memo_limit(400000), memo_memory(512), learn_budget(inf), abstain(true)]).
 
                  /*******************************
                  *          LEARNING            *
@@ -112,8 +136,10 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %   (Re)build the tree of every cell of Model from all its stored instances. Options:
 %
 %     - max_depth(D): at most D tests on a path (default 3, the paper's MaxDepth)
-%     - search(S): `paper` (default), `shallowest` or `shallowest_plain` (see the module
-%       header: `shallowest` adds the frame rule for leaves to `shallowest_plain`)
+%     - search(S): `paper` (default), `shallowest`, `shallowest_plain` (see the module
+%       header: `shallowest` adds the frame rule for leaves to `shallowest_plain`) or
+%       `relative` (`shallowest` searches for a few cells, their shared law stated for
+%       the others where it holds: search_opts/2)
 %     - node_budget(N): most nodes a single tree's search may expand (default inf)
 %     - time_limit(Sec): most seconds a single tree's search may take (default inf);
 %       checked at every node expansion, so a search stops within one node's work of
@@ -126,6 +152,9 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %       time left (and at most time_limit); once it is spent, the cells not yet rebuilt
 %       are not searched: in an update they keep their previous tree (retried at the
 %       next misprediction), in a full learn they keep none and predict nothing
+%     - abstain(Bool): in `shallowest` order, predict nothing where the data gives no
+%       support (default true; see the module header); false gives the trees of the
+%       frame rule alone, with the paper's `other` semantics
 %
 %   Other options (such as shape(H, W)) are ignored. A cell with no consistent tree
 %   within MaxDepth, or whose search ran out of budget, keeps no tree; model_stats/2
@@ -135,21 +164,67 @@ learn_model(Model, Options) :-
     must_be(list, Options),
     get_time(T0),
     set_model_options(Model, Options),
-    model_opts(Model, Opts),
+    model_opts(Model, Opts0),
+    search_opts(Opts0, Opts),
     prepare(Model, Opts, Ix, Tag),
     retractall(model_tree(Model, _, _)),
+    retractall(raw_tree(Model, _, _)),
     retractall(cell_status(Model, _, _)),
     ix_ncells(Ix, NCells),
     new_counter(St),
     budget_deadline(Opts, T0, Deadline),
-    forall(between(1, NCells, Cell),
-           (   cell_opts(Opts, Deadline, COpts)
-           ->  learn_cell_store(Model, Ix, Tag, Cell, COpts, 0, St)
-           ;   store_outcome(exhausted(time), Model, Cell, Opts)
-           )),
+    (   Opts0.search == relative,
+        relative_sample(Model, NCells, Shape, Wraps, Sample)
+    ->  forall(member(Cell, Sample),
+               budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)),
+        fill_alike(Model, Opts),
+        findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
+        (   relative_law(Learned, Shape, Wraps, Law, _)
+        ->  law_trees(Law, Shape, Wraps, LawPairs)
+        ;   LawPairs = []
+        ),
+        forall(( between(1, NCells, Cell), \+ memberchk(Cell, Sample) ),
+               (   memberchk(Cell-T, LawPairs), law_holds(Model, Cell, T)
+               ->  assertz(raw_tree(Model, Cell, T)),
+                   assertz(model_tree(Model, Cell, T))
+               ;   budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)
+               ))
+    ;   forall(between(1, NCells, Cell),
+               budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St))
+    ),
+    fill_alike(Model, Opts),
     get_time(T1),
     numlist_or_empty(NCells, Cells),
     record_stats(Model, learn, Cells, St, T1-T0).
+
+%   search `relative`: the trees of a few cells are searched (shallowest, abstaining),
+%   the law most of them share relative to the agent and the cell (tree_relative) is
+%   stated for every other cell and kept where it holds on every instance; the other
+%   cells are searched. Every search is the shallowest one's (the same memo).
+search_opts(Opts0, Opts) :-
+    (   Opts0.search == relative -> Opts = Opts0.put(search, shallowest) ; Opts = Opts0 ).
+
+%   the sampled cells: the agent's cell, its eight neighbours and every attribute
+relative_sample(Model, NCells, H-W, Wraps, Sample) :-
+    vocabulary:model_vocabulary(Model, V),
+    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
+    vocabulary:vocab_wraps(V, Wraps),
+    H >= 3, W >= 3,
+    AR is H // 2, AC is W // 2,
+    findall(C, ( between(-1, 1, DR), between(-1, 1, DC),
+                 C is (AR + DR) * W + AC + DC + 1 ), Near),
+    G is H * W + 1,
+    numlist_or_empty_from(G, NCells, Attrs),
+    append(Near, Attrs, Sample).
+
+numlist_or_empty_from(L, H, Ns) :-
+    (   L > H -> Ns = [] ; numlist(L, H, Ns) ).
+
+%   the law's tree for Cell predicts Cell's next label on every instance
+law_holds(Model, Cell, T) :-
+    \+ ( experience_instance(Model, _, P, A, N),
+         tree_prediction(T, P, A, V),
+         \+ arg(Cell, N, V) ).
 
 learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
     learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome),
@@ -157,13 +232,17 @@ learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
     set_cell_built(Tag, Cell, Count),
     store_outcome(Outcome, Model, Cell, Opts).
 
-store_outcome(tree(T), Model, Cell, _) :-
+store_outcome(tree(T), Model, Cell, Opts) :-
     retractall(cell_status(Model, Cell, _)),
-    assertz(model_tree(Model, Cell, T)).
+    retractall(raw_tree(Model, Cell, _)),
+    assertz(model_tree(Model, Cell, T)),
+    (   abstaining(Opts) -> assertz(raw_tree(Model, Cell, T)) ; true ).
 store_outcome(failed, Model, Cell, Opts) :-
+    retractall(raw_tree(Model, Cell, _)),
     retractall(cell_status(Model, Cell, _)),
     assertz(cell_status(Model, Cell, failed(Opts.max_depth))).
 store_outcome(exhausted(Why), Model, Cell, _) :-
+    retractall(raw_tree(Model, Cell, _)),
     retractall(cell_status(Model, Cell, _)),
     assertz(cell_status(Model, Cell, exhausted(Why))).
 
@@ -182,7 +261,8 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
     new_counter(St),
     (   New == false
     ->  Rebuilt = []
-    ;   model_opts(Model, Opts),
+    ;   model_opts(Model, Opts0),
+        search_opts(Opts0, Opts),
         prepare(Model, Opts, Ix, Tag),
         ix_count(Ix, Id),
         NewBit is 1 << Id,
@@ -208,7 +288,8 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
                        store_outcome(Out, Model, Cell, Opts)
                    )
                ;   true                     % no budget left: keep the old tree
-               ))
+               )),
+        (   Rebuilt == [] -> true ; fill_alike(Model, Opts) )
     ),
     get_time(T1),
     record_stats(Model, update, Rebuilt, St, T1-T0).
@@ -230,6 +311,31 @@ cell_opts(Opts, Deadline, COpts) :-
     ->  COpts = Opts
     ;   COpts = Opts.put(time_limit, Left)
     ).
+
+%   budget_cell_store(+Model, +Ix, +Tag, +Cell, +Opts, +Deadline, +St): learn_cell_store/7
+%   within the learn_budget left; none left: the cell is out of time (no tree)
+budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St) :-
+    (   cell_opts(Opts, Deadline, COpts)
+    ->  learn_cell_store(Model, Ix, Tag, Cell, COpts, 0, St)
+    ;   store_outcome(exhausted(time), Model, Cell, Opts)
+    ).
+
+%   In `shallowest` order the trees as searched are kept (raw_tree/3) and the model's
+%   trees are them with the branches tree_alike gives to values a split never saw,
+%   recomputed over every tree whenever a tree changes (the evidence is the whole model's).
+fill_alike(Model, Opts) :-
+    (   abstaining(Opts)
+    ->  findall(C-T, raw_tree(Model, C, T), Raw),
+        alike_fill(Raw, Filled),
+        retractall(model_tree(Model, _, _)),
+        forall(member(C-T0, Filled),
+               ( unguard(T0, T), assertz(model_tree(Model, C, T)) ))
+    ;   true
+    ).
+
+abstaining(Opts) :-
+    Opts.search == shallowest,
+    Opts.abstain == true.
 
 %!  set_model_options(+Model:atom, +Options:list) is det.
 %
@@ -259,6 +365,7 @@ check_option(memo_limit, V) :- !, must_be(nonneg, V).
 check_option(memo_memory, V) :- !, ( V == inf -> true ; must_be(positive_integer, V) ).
 check_option(learn_budget, V) :- !,
     (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
+check_option(abstain, V) :- !, must_be(boolean, V).
 check_option(_, _).
 
 model_opts(Model, Opts) :-
@@ -274,7 +381,10 @@ model_opt(Model, D, O0, O) :-
 %   the index (extended to the whole store), the memo tag, and memo housekeeping
 prepare(Model, Opts, Ix, Tag) :-
     model_index(Model, Ix),
-    atomic_list_concat([Model, '/', Opts.search], Tag),
+    (   Opts.search == shallowest, Opts.abstain == true
+    ->  atomic_list_concat([Model, '/', Opts.search, '/abstain'], Tag)
+    ;   atomic_list_concat([Model, '/', Opts.search], Tag)
+    ),
     ensure_memo_tag(Model, Tag),
     memo_housekeeping(Model, Opts.memo_limit),
     ix_nattrs(Ix, NAttrs),
@@ -287,6 +397,7 @@ prepare(Model, Opts, Ix, Tag) :-
 clear_model(Model) :-
     clear_memo(Model),
     retractall(model_tree(Model, _, _)),
+    retractall(raw_tree(Model, _, _)),
     retractall(model_option(Model, _, _)),
     retractall(cell_status(Model, _, _)),
     retractall(model_stat(Model, _)),

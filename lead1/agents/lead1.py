@@ -158,14 +158,21 @@ class Lead1Agent(Agent):
             self._cap = max(self._cap, 32 * world)
         if self._model_in is not None:
             self.model.load(self._model_in)
-            if tuple(self.model.shape) != self.shape:
-                raise InputError(f"{self._model_in}: a model of {self.model.shape[0]}x"
-                                 f"{self.model.shape[1]} percepts, but this task's view is "
-                                 f"{self.shape[0]}x{self.shape[1]}")
+            resized = tuple(self.model.shape) != self.shape
+            if resized:     # its relative law for this view, or a clear error
+                old = self.model.shape
+                try:
+                    self.model.resize(self.shape)
+                except InputError as e:
+                    raise InputError(f"{self._model_in}: a model of {old[0]}x{old[1]} "
+                                     f"percepts, but this task's view is {self.shape[0]}x"
+                                     f"{self.shape[1]}, and {e}") from None
+                self.goaltest.clear()       # the file's goal test names the old view's cells
+                self.failtest.clear()
             self._has_fail = self.failtest.rule() is not None    # fail/1 of the file
             self._fail_started = self._has_fail
             sidecar = experience_path(self._model_in)
-            if sidecar.is_file():
+            if sidecar.is_file() and not resized:   # its transitions are of the old view
                 self.model.load_experience(sidecar)
 
     def _reset_epoch_state(self):
