@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench_agent.py            # tasks 2, 8, 9, 10, both orders
     .venv/bin/python benchmarks/bench_agent.py --quick    # 100 epochs each
 
-Targets (issue 5): median plan time under 20 ms at 7x7; at least 10x faster per 500-epoch
+Targets: median plan time under 20 ms at 7x7; at least 10x faster per 500-epoch
 trial than a plain Python reference (task 8: 760 s paper / 54 s shallowest; task 9: 475 s /
 22 s; task 10: > 1,000 s for 69 epochs paper / 173 s shallowest).
 """

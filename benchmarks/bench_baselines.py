@@ -8,7 +8,7 @@ Table 1: one 500-epoch trial (the task's own epochs) of each baseline on a fixed
 where the table of percept identities grows past 10^5: steps per second must not fall as
 it grows (ADP recomputes over the reachable states only). A random agent gives the
 environment's own cost. Table 2: the verdict of each baseline on tasks 1-10, pooled over
---trials trials (SPEC section 3: last 50 epochs within 1.5 x optimal).
+--trials trials (docs/reconstruction.md#tasks-and-verdicts: last 50 epochs within 1.5 x optimal).
 """
 from __future__ import annotations
 
@@ -25,7 +25,8 @@ from lead1.results import summarize
 from lead1.tasks import load_task
 from lead1.world import ACTIONS
 
-PAPER = {  # the paper's verdicts (SPEC section 3): solved tasks per agent
+# the paper's verdicts (docs/reconstruction.md#tasks-and-verdicts): solved tasks per agent
+PAPER = {
     "qlearning": {1, 2, 3, 4, 6, 7},
     "adp": {1, 2, 3, 4, 5, 6, 7},
 }

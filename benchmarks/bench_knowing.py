@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench_knowing.py                  # 20 seeds, 5x5, 600 and 1500
     .venv/bin/python benchmarks/bench_knowing.py --seeds 5 --n 600 --orders shallowest
 
-Protocol (issue 13): for each data seed s, a random walk of N transitions over 4 random
+Protocol: for each data seed s, a random walk of N transitions over 4 random
 5x5 torus layouts (lead1.walks, generator seed s); the test is every (position, action) of
 5 unseen layouts drawn next from the same generator (`--protocol split`: from a generator
 of seed 1000 + s, as bench_learner.py does). Per predicted cell: `wrong` (a label that is
@@ -11,7 +11,7 @@ not the true one), `unknown` (the model abstains). `exact`: percepts with every 
 Targets: at 600, wrong <= 0.1% of cells on every seed with <= 2% unknown; at 1500, every
 percept exact on every seed (shallowest; `paper` and `shallowest_plain` keep the paper's
 `other` semantics). The order `shallowest:noabstain` is shallowest with abstain(false),
-the frame rule alone (the `shallowest` of before issue 13).
+the frame rule alone.
 """
 from __future__ import annotations
 

@@ -4,7 +4,7 @@
     .venv/bin/python benchmarks/bench_learner.py --quick    # 5x5 and 7x7 at 600 only
     .venv/bin/python benchmarks/bench_learner.py --builds 7x3000 9x3000   # builds beside CART
 
-Protocol (issue 4): random walks in 4 random layouts of the size (torus, egocentric view,
+Protocol: random walks in 4 random layouts of the size (torus, egocentric view,
 obstacle fraction 0.3, six labels), 600 or 3000 transitions; accuracy on every
 (position, action) of 5 unseen layouts of the same size: next-cell accuracy (an
 `unknown` counts as wrong) and the rate of exactly predicted percepts. Every full build

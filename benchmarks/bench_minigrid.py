@@ -19,7 +19,7 @@ goal and failure tests from the reinforcement) for 15 episodes of Empty-Random-6
 then LEAD1 (default p_rnd, explore=novelty) runs 20 episodes of LavaGapS6 seeded 9500
 (unseen layouts) from that model (``--model-in``). Target: >= 90% success in those 20.
 
-Targets (issue 12): LEAD1 shallowest solves each env (success >= 95%, ratio <= 1.2 over the
+Targets: LEAD1 shallowest solves each env (success >= 95%, ratio <= 1.2 over the
 last 50 episodes) within 2,000 steps until 20 consecutive successes on DoorKey-5x5 and
 Empty-Random-6x6 and 5,000 on the others; after its first 20 episodes at most 5% of
 LavaGap episodes end in lava.

@@ -1,4 +1,4 @@
-"""Hostile inputs and faults (issue 15), each as it was reported, now refused or handled.
+"""Hostile inputs and faults, each as it was first reported, now refused or handled.
 
 Every case checks what a user sees: one ``lead1: error:`` line and a non-zero exit where
 it is an error, no traceback, no crash, and no file changed that the command was not

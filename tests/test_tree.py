@@ -135,7 +135,7 @@ def test_shallowest_exact_from_1500_transitions(prolog, data5):
 
 def test_paper_order_fits_the_layouts_not_the_law(prolog, data5):
     """The first tree in U order is consistent with the data but transfers badly: the
-    reason `shallowest` exists (issue 4). Both stay exact on the training data."""
+    reason `shallowest` exists. Both stay exact on the training data."""
     train, _, queries, truth = data5
     fresh(prolog, train)
     learn(prolog, "paper")
