@@ -518,6 +518,17 @@ def _executor_options(f):
                              "trial a Ray task (see docs/cluster.md).")(f)
 
 
+def _print_resumed_run(outcome, seconds: float) -> None:
+    """What a resumable run (reproduce, sweep) repaired, ran and skipped."""
+    if outcome.cut_line:
+        click.echo("resumed: removed a cut last line from results.jsonl", err=True)
+    if outcome.dropped_rows:
+        click.echo(f"resumed: removed {outcome.dropped_rows} rows of unfinished trials",
+                   err=True)
+    click.echo(f"{outcome.ran} trials run, {outcome.skipped} already finished, of "
+               f"{outcome.total}; {seconds:.1f} s")
+
+
 @main.command()
 @click.option("--trials", type=click.IntRange(min=1), default=5, show_default=True,
               help="Trials (seeds) per task and agent.")
@@ -586,14 +597,7 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed, executor, add
     finally:
         if ids:
             bar.stop()
-    took = time.monotonic() - t0
-    if outcome.cut_line:
-        click.echo("resumed: removed a cut last line from results.jsonl", err=True)
-    if outcome.dropped_rows:
-        click.echo(f"resumed: removed {outcome.dropped_rows} rows of unfinished trials",
-                   err=True)
-    click.echo(f"{outcome.ran} trials run, {outcome.skipped} already finished, of "
-               f"{outcome.total}; {took:.1f} s")
+    _print_resumed_run(outcome, time.monotonic() - t0)
     click.echo((Path(out_dir) / "table.md").read_text().splitlines()[0])
     for f in outcome.files:
         click.echo(f"wrote {f}")
@@ -641,13 +645,7 @@ def sweep_cmd(spec, out_dir, jobs, executor, address, retries):
     finally:
         if ids:
             bar.stop()
-    if outcome.cut_line:
-        click.echo("resumed: removed a cut last line from results.jsonl", err=True)
-    if outcome.dropped_rows:
-        click.echo(f"resumed: removed {outcome.dropped_rows} rows of unfinished trials",
-                   err=True)
-    click.echo(f"{outcome.ran} trials run, {outcome.skipped} already finished, of "
-               f"{outcome.total}; {time.monotonic() - t0:.1f} s")
+    _print_resumed_run(outcome, time.monotonic() - t0)
     for f in outcome.files:
         click.echo(f"wrote {f}")
 
