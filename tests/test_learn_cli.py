@@ -10,7 +10,8 @@ from click.testing import CliRunner
 from lead1.cli import main
 from lead1.errors import InputError
 from lead1.transitions import Transition, read_transitions, write_transitions
-from test_rules import LABELS, plain_next, torus_step
+from conftest import plain_next
+from test_rules import LABELS, torus_step
 
 P9 = ["ground"] * 9
 GOOD = {"shape": [3, 3], "percept": P9, "action": "right", "next": P9}

@@ -7,13 +7,12 @@ from __future__ import annotations
 
 import random
 import subprocess
-import tempfile
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
-from conftest import ROOT, swipl_exe
+from conftest import ROOT, plain_next, swipl_exe
 from lead1.cli import main
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -31,25 +30,6 @@ def write_golden(out: Path) -> None:
     proc = subprocess.run([swipl_exe(), "-q", "-g", goal, "-t", "halt"],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
-
-
-def plain_next(model_file: Path, queries) -> list[list[str | None]]:
-    """next/4 asked of ``model_file`` in a plain swipl: one list per (percept, action)."""
-    prog = ":- initialization(main, main).\nmain :- consult(%r),\n" % str(model_file)
-    prog += "    shape(H, W), N is H*W,\n    forall(q(P, A), (numlist(1, N, Cs),\n"
-    prog += "        maplist([C, L]>>(next(C, A, P, L0) -> L = L0 ; L = null), Cs, Ls),\n"
-    prog += "        atomic_list_concat(Ls, ' ', S), writeln(S))).\n"
-    for p, a in queries:
-        prog += "q([%s], %s).\n" % (", ".join(p), a)
-    with tempfile.TemporaryDirectory() as d:
-        script = Path(d) / "query.pl"
-        script.write_text(prog)
-        proc = subprocess.run([swipl_exe(), str(script)], capture_output=True, text=True,
-                              timeout=60)
-    assert proc.returncode == 0, proc.stderr
-    assert "Warning" not in proc.stderr, proc.stderr
-    return [[None if x == "null" else x for x in line.split()]
-            for line in proc.stdout.splitlines()]
 
 
 def eval_tree(tree, percept, action):

@@ -9,15 +9,12 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import tempfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from conftest import swipl_exe
+from conftest import plain_next
 from lead1.cli import main
 from lead1.minigrid_view import ACTIONS, DIRECTIONS, NOTHING, egocentric_view, percept
 from lead1.transitions import Transition, write_transitions
@@ -98,26 +95,6 @@ def transitions(seed, episodes, steps, attributes=False, **world):
     return out
 
 
-def plain_answers(model_file: Path, queries) -> list[list[str | None]]:
-    """next/4 of ``model_file`` in a plain swipl, for every cell of the percept (grid and
-    attributes): one list per (percept, action)."""
-    prog = (":- initialization(main, main).\nmain :- consult(%r),\n"
-            "    shape(H, W), attributes(As), length(As, K), N is H*W + K,\n"
-            "    forall(q(P, A), (numlist(1, N, Cs),\n"
-            "        maplist([C, L]>>(next(C, A, P, L0) -> L = L0 ; L = null), Cs, Ls),\n"
-            "        atomic_list_concat(Ls, ' ', S), writeln(S))).\n") % str(model_file)
-    for p, a in queries:
-        prog += "q([%s], %s).\n" % (", ".join(p), a)
-    with tempfile.TemporaryDirectory() as d:
-        script = Path(d) / "query.pl"
-        script.write_text(prog)
-        proc = subprocess.run([swipl_exe(), str(script)], capture_output=True, text=True,
-                              timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert "Warning" not in proc.stderr, proc.stderr
-    return [[None if x == "null" else x for x in line.split()] for line in proc.stdout.splitlines()]
-
-
 def learn(tmp_path, name, ts):
     data = tmp_path / f"{name}.jsonl"
     write_transitions(data, ts)
@@ -171,7 +148,7 @@ def test_a_non_paper_vocabulary_end_to_end(tmp_path):
     assert "of next cells right" in r.stderr
     right = sum(p == n for pr, t in zip(preds, probe) for p, n in zip(pr, t.next))
     assert right / sum(len(t.next) for t in probe) > 0.95
-    assert plain_answers(model, [(t.percept, t.action) for t in probe]) == preds
+    assert plain_next(model, [(t.percept, t.action) for t in probe]) == preds
     # rules show speaks of the model's own actions, and not of wrapping
     shown = CliRunner().invoke(main, ["rules", "show", str(model), "--action", "forward"])
     assert shown.exit_code == 0, shown.output
@@ -203,7 +180,7 @@ def test_an_attribute_is_learned_and_named(tmp_path):
     probe = [t for s in (200, 201, 202) for t in transitions(s, 6, 30, attributes=True, key=True)]
     preds, _ = predict(model, probe, tmp_path)
     assert all(len(p) == n + 1 for p in preds)
-    assert plain_answers(model, [(t.percept, t.action) for t in probe]) == preds
+    assert plain_next(model, [(t.percept, t.action) for t in probe]) == preds
     carried = [(p[-1], t.next[-1]) for p, t in zip(preds, probe) if t.action == "pickup"]
     assert carried and sum(a == b for a, b in carried) / len(carried) > 0.9
     shown = CliRunner().invoke(main, ["rules", "show", str(model), "--action", "pickup"])
