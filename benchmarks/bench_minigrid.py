@@ -12,6 +12,13 @@ search orders). Per env and agent: environment steps until 20 consecutive succes
 actions) over the last 50 episodes, episodes ending in failure (terminated without
 reward: lava), seconds per trial. Prints one Markdown table.
 
+``ppo`` (needs the extra ``deep``; lead1/agents/sb3.py): SB3's PPO with RL Baselines3
+Zoo's MiniGrid hyperparameters, trained for the Zoo's budget of 100,000 environment steps
+(``--epochs`` is then not the limit); its rows are the episodes it plays while training.
+A second table gives every agent's mean MiniGrid reward (``1 - 0.9 steps / max_steps``
+on reaching the goal, else 0) over the last 50 episodes beside RL Zoo's published PPO
+figure for the env (:data:`RL_ZOO_PPO`).
+
 ``--zero-shot DIR``: instead, the zero-shot check. A model is learned by LEAD1 walking at
 random (``p_rnd=1``: every action random; it still stores every transition and induces
 goal and failure tests from the reinforcement) for 15 episodes of Empty-Random-6x6 (seed
@@ -40,7 +47,13 @@ ENVS = ("Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5"
         "DoorKey-8x8", "SimpleCrossingS9N1", "DistShift1")
 AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", "explore": "novelty"}),
           "lead1-paper": ("lead1", {"search": "paper", "explore": "novelty"}),
-          "adp": ("adp", {}), "qlearning": ("qlearning", {})}
+          "adp": ("adp", {}), "qlearning": ("qlearning", {}),
+          "ppo": ("ppo", {"train_steps": 100_000})}
+#: RL Baselines3 Zoo's PPO results (benchmark.md at commit 22e3ff24 of
+#: DLR-RM/rl-baselines3-zoo): mean reward of the deterministic policy after training,
+#: and the training budget in environment steps.
+RL_ZOO_PPO = {"DoorKey-5x5": (0.964, "100k"), "Empty-Random-5x5": (0.968, "100k"),
+              "FourRooms": (0.573, "5M")}
 
 
 def steps_to_streak(rows, n=20):
@@ -58,6 +71,14 @@ def trial(env_id, agent_key, seed, epochs):
     name, params = AGENTS[agent_key]
     fails = []
     agent = make_agent(name, None, seed, dict(params))
+    drives_env = getattr(agent, "drives_env", False)
+    if drives_env:                 # a deep-RL trainer: its step budget is the limit
+        epochs = agent.train_steps
+    from lead1.gym_registration import make
+
+    env = make(env_id)
+    max_steps = env.unwrapped.max_steps
+    env.close()
     t0 = time.perf_counter()
     try:
         rows = run_trial(None, name, 0, seed, epochs, agent=agent, env_id=env_id,
@@ -67,13 +88,17 @@ def trial(env_id, agent_key, seed, epochs):
     finally:
         agent.close()
     secs = time.perf_counter() - t0
+    if drives_env:                 # no on_step: a failure ends before MiniGrid's step cap
+        fails = [r["epoch"] for r in rows if not r["reached"] and r["actions"] < max_steps]
     last = rows[-50:]
     opt = [r["optimal"] for r in last if r["optimal"]]
     return {"streak": steps_to_streak(rows),
             "success": sum(r["reached"] for r in last) / len(last),
             "ratio": statistics.mean(r["actions"] for r in last) / statistics.mean(opt),
             "fails": len(fails), "fails_after_20": len([e for e in fails if e >= 20]),
-            "secs": secs, "plan_ms": 1000 * statistics.mean(plans) if plans else None}
+            "secs": secs, "plan_ms": 1000 * statistics.mean(plans) if plans else None,
+            "reward": statistics.mean(1 - 0.9 * r["actions"] / max_steps if r["reached"]
+                                      else 0.0 for r in last)}
 
 
 def zero_shot(work: Path) -> int:
@@ -134,6 +159,7 @@ def main() -> int:
           "ratio, last 50 | failure episodes (after ep. 20) | s per trial | ms per plan | "
           "peak MB |")
     print("|---|---|---|---|---|---|---|---|---|---|")
+    rewards = []
     for e in args.envs.split(","):
         env_id = f"MiniGrid-{e}-v0"
         for a in args.agents.split(","):
@@ -150,6 +176,12 @@ def main() -> int:
                   f"{sum(r['fails'] for r in rs)} ({sum(r['fails_after_20'] for r in rs)}) | "
                   f"{statistics.mean(r['secs'] for r in rs):.1f} | {plan_ms} | "
                   f"{peak_mb():.0f} |", flush=True)
+            rewards.append((e, a, len(rs), statistics.mean(r["reward"] for r in rs)))
+    print("\n| env | agent | trials | mean reward, last 50 | RL Zoo PPO (steps) |")
+    print("|---|---|---|---|---|")
+    for e, a, n, reward in rewards:
+        zoo = "{:.3f} ({})".format(*RL_ZOO_PPO[e]) if e in RL_ZOO_PPO else "-"
+        print(f"| {e} | {a} | {n} | {reward:.3f} | {zoo} |")
     return 0
 
 

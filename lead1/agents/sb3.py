@@ -1,20 +1,33 @@
 """Deep-RL baselines: Stable-Baselines3's PPO and DQN, trained through the same env.
 
 What a user would pick instead of LEAD1. Each trial trains one SB3 model from scratch on
-the task's own :class:`lead1.env.GridEnv`, seeded like every other agent's trial (the
-env's first ``reset(seed=seed)``, so the epochs are the same worlds, starts and goals),
-observing the percept as flat one-hot vectors (Gymnasium's ``FlattenObservation`` of the
-``MultiDiscrete`` label indices: one block of ``len(labels)`` per cell). Every epoch the
-model plays while it trains is a results row, as for the other agents, with
-``train_steps``, the environment steps trained on so far. Training stops after the
-task's epochs or after ``train_steps`` steps (the budget), whichever comes first.
+the trial's env, seeded like every other agent's trial (the env's first
+``reset(seed=seed)``, so the epochs are the same worlds, starts and goals). Every epoch
+the model plays while it trains is a results row, as for the other agents, with
+``train_steps``, the environment steps trained on so far; the row's optimal length and
+``reached`` are the env's adapter's (:mod:`lead1.adapters`), as for every agent. Training
+stops after the trial's epochs or after ``train_steps`` steps (the budget), whichever
+comes first.
 
-Hyperparameters are RL Baselines3 Zoo's (``hyperparams/ppo.yml``, ``dqn.yml``) for the
-closest tasks it has: PPO's ``MiniGrid-DoorKey-5x5-v0`` entry (a small grid world with a
-sparse goal reward), with one env instead of 8 (so epochs run in order) and no
-observation normalisation (one-hot inputs need none); DQN's ``CartPole-v1`` entry (the
-Zoo has no grid world for DQN; CartPole is its small discrete-action MLP task). Any of
-them can be changed with ``--param key=value``.
+What the policy observes (:func:`policy_env`):
+
+- the project's :class:`lead1.env.GridEnv`: the percept as flat one-hot vectors
+  (Gymnasium's ``FlattenObservation`` of the ``MultiDiscrete`` label indices: one block
+  of ``len(labels)`` per cell);
+- a MiniGrid env: what RL Baselines3 Zoo's MiniGrid entries use, MiniGrid's own
+  ``FlatObsWrapper`` (its 7 x 7 x 3 partial view flattened, and the mission string one
+  character a one-hot block: a ``Box`` of 2,835 values), with the Zoo's ``normalize:
+  true`` for PPO (SB3's ``VecNormalize`` of observations and rewards, the Zoo's gamma).
+  Not the full-world view LEAD1 gets (:mod:`lead1.adapters_minigrid`): PPO plays as the
+  Zoo's agents do.
+
+Hyperparameters are RL Baselines3 Zoo's (``hyperparams/ppo.yml``, ``dqn.yml``; the
+figures in docs/gymnasium.md): PPO's MiniGrid entry (``MiniGrid-Empty-Random-5x5-v0``'s
+``minigrid-defaults``, which ``MiniGrid-DoorKey-5x5-v0`` takes unchanged, a small grid
+world with a sparse goal reward), with one env instead of 8 (so epochs run in order,
+one results row each), and on GridEnv no normalisation (one-hot inputs need none); DQN's
+``CartPole-v1`` entry (the Zoo has no grid world for DQN; CartPole is its small
+discrete-action MLP task). Any of them can be changed with ``--param key=value``.
 
 Needs the optional extra ``deep`` (``pip install -e '.[deep]'``: stable-baselines3 and
 torch 2.13.0, the CPU build); without it, ``--agent ppo`` is one error line.
@@ -24,7 +37,8 @@ from __future__ import annotations
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.errors import InputError
 
-#: RL Zoo's PPO hyperparameters for MiniGrid-DoorKey-5x5-v0 (n_envs 8 -> 1, no normalize).
+#: RL Zoo's PPO hyperparameters for MiniGrid (``minigrid-defaults``; n_envs 8 -> 1;
+#: ``normalize`` is :func:`policy_env`'s).
 PPO_DEFAULTS = {"n_steps": 128, "batch_size": 64, "gae_lambda": 0.95, "gamma": 0.99,
                 "n_epochs": 10, "ent_coef": 0.0, "learning_rate": 2.5e-4, "clip_range": 0.2}
 #: RL Zoo's DQN hyperparameters for CartPole-v1.
@@ -45,6 +59,18 @@ def _sb3():
                          "pip install -e '.[deep]' (stable-baselines3, torch 2.13.0 CPU)") \
             from None
     return stable_baselines3, torch
+
+
+def policy_env(env, adapter_name: str, algo: str):
+    """``(env as the policy observes it, whether to normalise it)`` for an env of the
+    adapter named ``adapter_name`` (see the module docstring)."""
+    import gymnasium as gym
+
+    if adapter_name == "minigrid":
+        from minigrid.wrappers import FlatObsWrapper
+
+        return FlatObsWrapper(env), algo == "PPO"
+    return gym.wrappers.FlattenObservation(env), False
 
 
 class _SB3Agent(Agent):
@@ -72,22 +98,27 @@ class _SB3Agent(Agent):
         self.trained_steps = 0
 
     def train(self, env, n_epochs: int, seed: int, on_epoch) -> None:
-        """Train on ``env`` (a GridEnv, not yet reset) for ``n_epochs`` epochs or
-        ``train_steps`` steps; ``on_epoch(steps, optimal, reached, train_steps)`` after
-        every finished epoch."""
+        """Train on ``env`` (a GridEnv or a MiniGrid env, not yet reset) for ``n_epochs``
+        epochs or ``train_steps`` steps; ``on_epoch(steps, optimal, reached, train_steps)``
+        after every finished epoch, ``optimal`` and ``reached`` as the env's adapter
+        (:mod:`lead1.adapters`) says."""
         import gymnasium as gym
         sb3, torch = _sb3()
         from stable_baselines3.common.callbacks import BaseCallback
 
+        from lead1.adapters import adapter_for
+
         torch.set_num_threads(1)     # a shared 2-core machine
+        adapter = adapter_for(env)
         done = {"epochs": 0}
 
         class Epochs(gym.Wrapper):
-            """Reports every finished epoch; the model sees flat one-hot percepts."""
+            """Reports every finished epoch (outside the observation wrapper: the rewards
+            and infos it sees are the env's own)."""
 
             def reset(self, **kw):
                 obs, info = self.env.reset(**kw)
-                self.optimal, self.steps = info["optimal"], 0
+                self.optimal, self.steps = adapter.epoch_info(info).optimal, 0
                 return obs, info
 
             def step(self, action):
@@ -96,7 +127,8 @@ class _SB3Agent(Agent):
                 agent.trained_steps += 1
                 if (term or trunc) and done["epochs"] < n_epochs:
                     done["epochs"] += 1
-                    on_epoch(self.steps, self.optimal, bool(term), agent.trained_steps)
+                    on_epoch(self.steps, self.optimal,
+                             adapter.reached(r, term, trunc, info), agent.trained_steps)
                 return obs, r, term, trunc, info
 
         class Stop(BaseCallback):
@@ -104,7 +136,14 @@ class _SB3Agent(Agent):
                 return done["epochs"] < n_epochs
 
         agent = self
-        wrapped = Epochs(gym.wrappers.FlattenObservation(env))
+        wrapped, normalize = policy_env(env, adapter.name, self.algo)
+        wrapped = Epochs(wrapped)
+        if normalize:                # RL Zoo's `normalize: true`: observations and rewards
+            from stable_baselines3.common.monitor import Monitor
+            from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+            wrapped = VecNormalize(DummyVecEnv([lambda: Monitor(wrapped)]),
+                                   gamma=self.hyper["gamma"])
         cls = getattr(sb3, self.algo)
         model = cls("MlpPolicy", wrapped, seed=seed, device="cpu", verbose=0, **self.hyper)
         model.learn(total_timesteps=self.train_steps, callback=Stop())
