@@ -12,9 +12,10 @@ search orders). Per env and agent: environment steps until 20 consecutive succes
 actions) over the last 50 episodes, episodes ending in failure (terminated without
 reward: lava), seconds per trial. Prints one Markdown table.
 
-``ppo`` (needs the extra ``deep``; lead1/agents/sb3.py): SB3's PPO with RL Baselines3
-Zoo's MiniGrid hyperparameters, trained for the Zoo's budget of 100,000 environment steps
-(``--epochs`` is then not the limit); its rows are the episodes it plays while training.
+``ppo`` and ``dqn`` (need the extra ``deep``; lead1/agents/sb3.py): SB3's PPO with RL
+Baselines3 Zoo's MiniGrid hyperparameters (DQN with its CartPole ones: the Zoo has no
+MiniGrid DQN), trained for the Zoo's PPO budget of 100,000 environment steps
+(``--epochs`` is then not the limit); their rows are the episodes played while training.
 A second table gives every agent's mean MiniGrid reward (``1 - 0.9 steps / max_steps``
 on reaching the goal, else 0) over the last 50 episodes beside RL Zoo's published PPO
 figure for the env (:data:`RL_ZOO_PPO`).
@@ -48,7 +49,9 @@ ENVS = ("Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5"
 AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", "explore": "novelty"}),
           "lead1-paper": ("lead1", {"search": "paper", "explore": "novelty"}),
           "adp": ("adp", {}), "qlearning": ("qlearning", {}),
-          "ppo": ("ppo", {"train_steps": 100_000})}
+          "ppo": ("ppo", {"train_steps": 100_000}), "dqn": ("dqn", {"train_steps": 100_000})}
+#: Not in the default ``--agents`` (the extra ``deep``, and minutes per trial).
+DEEP = ("ppo", "dqn")
 #: RL Baselines3 Zoo's PPO results (benchmark.md at commit 22e3ff24 of
 #: DLR-RM/rl-baselines3-zoo): mean reward of the deterministic policy after training,
 #: and the training budget in environment steps.
@@ -146,7 +149,7 @@ def peak_mb() -> float:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--envs", default=",".join(ENVS))
-    ap.add_argument("--agents", default=",".join(AGENTS))
+    ap.add_argument("--agents", default=",".join(a for a in AGENTS if a not in DEEP))
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--epochs", type=int, default=100)
     ap.add_argument("--seed", type=int, default=5000)
