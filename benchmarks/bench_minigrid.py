@@ -16,6 +16,8 @@ reward: lava), seconds per trial. Prints one Markdown table.
 Baselines3 Zoo's MiniGrid hyperparameters (DQN with its CartPole ones: the Zoo has no
 MiniGrid DQN), trained for the Zoo's PPO budget of 100,000 environment steps
 (``--epochs`` is then not the limit); their rows are the episodes played while training.
+``ppo`` steps one env (its episodes in order, the same layouts as every other agent's);
+``ppo-8envs`` the Zoo's 8 copies (``n_envs``), its episodes in the order they end.
 A second table gives every agent's mean MiniGrid reward (``1 - 0.9 steps / max_steps``
 on reaching the goal, else 0) over the last 50 episodes beside RL Zoo's published PPO
 figure for the env (:data:`RL_ZOO_PPO`).
@@ -49,9 +51,11 @@ ENVS = ("Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5"
 AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", "explore": "novelty"}),
           "lead1-paper": ("lead1", {"search": "paper", "explore": "novelty"}),
           "adp": ("adp", {}), "qlearning": ("qlearning", {}),
-          "ppo": ("ppo", {"train_steps": 100_000}), "dqn": ("dqn", {"train_steps": 100_000})}
+          "ppo": ("ppo", {"train_steps": 100_000}),
+          "ppo-8envs": ("ppo", {"train_steps": 100_000, "n_envs": 8}),
+          "dqn": ("dqn", {"train_steps": 100_000})}
 #: Not in the default ``--agents`` (the extra ``deep``, and minutes per trial).
-DEEP = ("ppo", "dqn")
+DEEP = ("ppo", "ppo-8envs", "dqn")
 #: RL Baselines3 Zoo's PPO results (benchmark.md at commit 22e3ff24 of
 #: DLR-RM/rl-baselines3-zoo): mean reward of the deterministic policy after training,
 #: and the training budget in environment steps.
@@ -60,10 +64,11 @@ RL_ZOO_PPO = {"DoorKey-5x5": (0.964, "100k"), "Empty-Random-5x5": (0.968, "100k"
 
 
 def steps_to_streak(rows, n=20):
-    """Environment steps until the n-th consecutive success (None if never)."""
+    """Environment steps until the n-th consecutive success (None if never; a deep-RL
+    trainer's rows count its ``train_steps``, the steps of all its env copies)."""
     total = streak = 0
     for r in rows:
-        total += r["actions"]
+        total = r["train_steps"] if "train_steps" in r else total + r["actions"]
         streak = streak + 1 if r["reached"] else 0
         if streak >= n:
             return total

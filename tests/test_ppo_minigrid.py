@@ -45,9 +45,10 @@ def test_the_policy_sees_a_box_for_a_minigrid_env():
         check_env(wrapped)
 
 
-def _rows(seed, env_id=EMPTY, agent="ppo", train_steps=300, epochs=50):
+def _rows(seed, env_id=EMPTY, agent="ppo", train_steps=300, epochs=50, **params):
     return run_trial(None, agent, trial=0, seed=seed, epochs=epochs, env_id=env_id,
-                     params={"train_steps": train_steps} if agent != "adp" else None)
+                     params={"train_steps": train_steps, **params} if agent != "adp"
+                     else None)
 
 
 @deep
@@ -61,7 +62,9 @@ def test_a_tiny_ppo_run_writes_rows_with_train_steps_optimal_and_reached():
     for e, r in enumerate(rows):
         total += r["actions"]
         assert r["epoch"] == e and r["agent"] == "ppo" and r["env"] == EMPTY
-        assert r["train_steps"] == total <= 300     # steps trained on by the epoch's end
+        # steps trained on by the epoch's end; SB3 stops at the end of the rollout (of
+        # n_steps 128) that crosses the budget
+        assert r["train_steps"] == total <= 3 * 128
         assert r["optimal"] == 5                    # BFS: 2 forward, right, 2 forward
         # Empty-5x5 has no failure state: an episode ends at the goal or at the step cap
         assert r["reached"] == (r["actions"] < max_steps)
@@ -107,3 +110,29 @@ def test_without_the_extra_minigrid_ppo_is_one_line(monkeypatch):
     assert res.exit_code == 1
     assert res.output == ("lead1: error: the deep-RL agents need the optional extra 'deep': "
                           "pip install -e '.[deep]' (stable-baselines3, torch 2.13.0 CPU)\n")
+
+
+@deep
+def test_n_envs_copies_report_every_episode_with_every_copys_steps():
+    """Two copies stepped in turn: every episode that ends is a row, in the order they end;
+    its train_steps counts both copies' steps, so it runs ahead of the rows' actions."""
+    env = "MiniGrid-Empty-Random-5x5-v0"
+    rows = _rows(seed=4, env_id=env, train_steps=512, n_envs=2)
+    steps = [r["train_steps"] for r in rows]
+    assert steps == sorted(steps) and steps[-1] <= 512       # 2 rollouts of 2 x 128
+    ahead = [r["train_steps"] - sum(x["actions"] for x in rows[:e + 1])
+             for e, r in enumerate(rows)]
+    assert min(ahead) >= 0 and max(ahead) > 0
+
+
+@deep
+def test_hyperparameters_from_the_command_line_are_numbers(tmp_path):
+    out = tmp_path / "r.jsonl"
+    res = CliRunner().invoke(main, ["run", "--env", EMPTY, "--agent", "ppo", "--epochs", "2",
+                                    "--param", "learning_rate=1e-3", "--param", "n_steps=64",
+                                    "--param", "train_steps=200", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    res = CliRunner().invoke(main, ["run", "--env", EMPTY, "--agent", "ppo",
+                                    "--param", "n_envs=0", "--epochs", "2"])
+    assert res.exit_code == 1
+    assert res.output == "lead1: error: ppo: parameter 'n_envs' must be an integer >= 1, got 0\n"

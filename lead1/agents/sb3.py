@@ -24,10 +24,15 @@ What the policy observes (:func:`policy_env`):
 Hyperparameters are RL Baselines3 Zoo's (``hyperparams/ppo.yml``, ``dqn.yml``; the
 figures in docs/gymnasium.md): PPO's MiniGrid entry (``MiniGrid-Empty-Random-5x5-v0``'s
 ``minigrid-defaults``, which ``MiniGrid-DoorKey-5x5-v0`` takes unchanged, a small grid
-world with a sparse goal reward), with one env instead of 8 (so epochs run in order,
-one results row each), and on GridEnv no normalisation (one-hot inputs need none); DQN's
-``CartPole-v1`` entry (the Zoo has no grid world for DQN; CartPole is its small
-discrete-action MLP task). Any of them can be changed with ``--param key=value``.
+world with a sparse goal reward), on GridEnv with no normalisation (one-hot inputs need
+none); DQN's ``CartPole-v1`` entry (the Zoo has no grid world for DQN; CartPole is its
+small discrete-action MLP task). Any of them can be changed with ``--param key=value``.
+
+``n_envs``: the Zoo trains on 8 copies of the env; by default one is trained on here, so
+that the epochs run in order and are the same worlds as every other agent's. With
+``--param n_envs=8`` SB3 steps 8 copies in turn (copy ``j`` seeded ``seed + j``), the
+epochs are the rows in the order they end, and ``train_steps`` counts every copy's
+steps.
 
 Needs the optional extra ``deep`` (``pip install -e '.[deep]'``: stable-baselines3 and
 torch 2.13.0, the CPU build); without it, ``--agent ppo`` is one error line.
@@ -37,8 +42,8 @@ from __future__ import annotations
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.errors import InputError
 
-#: RL Zoo's PPO hyperparameters for MiniGrid (``minigrid-defaults``; n_envs 8 -> 1;
-#: ``normalize`` is :func:`policy_env`'s).
+#: RL Zoo's PPO hyperparameters for MiniGrid (``minigrid-defaults``; its ``n_envs`` is a
+#: parameter of every SB3 agent here, its ``normalize`` :func:`policy_env`'s).
 PPO_DEFAULTS = {"n_steps": 128, "batch_size": 64, "gae_lambda": 0.95, "gamma": 0.99,
                 "n_epochs": 10, "ent_coef": 0.0, "learning_rate": 2.5e-4, "clip_range": 0.2}
 #: RL Zoo's DQN hyperparameters for CartPole-v1.
@@ -73,6 +78,31 @@ def policy_env(env, adapter_name: str, algo: str):
     return gym.wrappers.FlattenObservation(env), False
 
 
+def _params_class(algo: str, defaults: dict):
+    """The parameters of an SB3 agent as :func:`lead1.agents.params.make_params` reads
+    them (text from ``--param`` converted to each default's type): ``train_steps``,
+    ``n_envs``, then the algorithm's hyperparameters."""
+    import dataclasses
+
+    from lead1.agents.params import param
+
+    fields = [("train_steps", int, param(DEFAULT_TRAIN_STEPS, lo=1)),
+              ("n_envs", int, param(1, lo=1))]
+    fields += [(k, type(v), param(v)) for k, v in defaults.items()]
+    return dataclasses.make_dataclass(f"{algo}Params", fields, frozen=True)
+
+
+def _copy(env, agent: str):
+    """Another instance of ``env``, made from its Gymnasium id."""
+    from lead1.gym_registration import make
+
+    spec = env.spec or env.unwrapped.spec
+    if spec is None:
+        raise InputError(f"{agent}: parameter 'n_envs' > 1 needs an env made from a "
+                         f"Gymnasium id")
+    return make(spec.id, **spec.kwargs)
+
+
 class _SB3Agent(Agent):
     """Trains an SB3 model in ``train``; ``act`` is not how it is driven (SB3 runs the
     env itself), so :func:`lead1.experiment.run_trial` calls ``train`` instead."""
@@ -82,18 +112,16 @@ class _SB3Agent(Agent):
     drives_env = True
 
     def __init__(self, task, rng, **params):
+        import dataclasses
+
+        from lead1.agents.params import make_params
+
         self.task = task
         self.rng = rng
-        params = dict(params)
-        self.train_steps = int(params.pop("train_steps", DEFAULT_TRAIN_STEPS))
-        if self.train_steps < 1:
-            raise InputError(f"{self.name}: parameter 'train_steps' must be >= 1, "
-                             f"got {self.train_steps}")
-        unknown = set(params) - set(self.defaults)
-        if unknown:
-            raise InputError(f"{self.name}: unknown parameter '{sorted(unknown)[0]}' "
-                             f"(parameters: train_steps, {', '.join(self.defaults)})")
-        self.hyper = {**self.defaults, **params}
+        given = make_params(_params_class(self.algo, self.defaults), params, self.name)
+        self.hyper = dataclasses.asdict(given)
+        self.train_steps = self.hyper.pop("train_steps")
+        self.n_envs = self.hyper.pop("n_envs")
         _sb3()                      # a missing extra is an error before the run starts
         self.trained_steps = 0
 
@@ -101,24 +129,35 @@ class _SB3Agent(Agent):
         """Train on ``env`` (a GridEnv or a MiniGrid env, not yet reset) for ``n_epochs``
         epochs or ``train_steps`` steps; ``on_epoch(steps, optimal, reached, train_steps)``
         after every finished epoch, ``optimal`` and ``reached`` as the env's adapter
-        (:mod:`lead1.adapters`) says."""
+        (:mod:`lead1.adapters`) says.
+
+        ``n_envs`` > 1: SB3 steps ``n_envs`` copies of the env in turn (made from the
+        env's Gymnasium id; SB3 seeds copy ``j`` with ``seed + j``), and the epochs are
+        reported in the order they end, ``train_steps`` counting the steps of every
+        copy."""
         import gymnasium as gym
         sb3, torch = _sb3()
         from stable_baselines3.common.callbacks import BaseCallback
+        from stable_baselines3.common.monitor import Monitor
+        from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
         from lead1.adapters import adapter_for
 
         torch.set_num_threads(1)     # a shared 2-core machine
-        adapter = adapter_for(env)
         done = {"epochs": 0}
+        agent = self
 
         class Epochs(gym.Wrapper):
             """Reports every finished epoch (outside the observation wrapper: the rewards
             and infos it sees are the env's own)."""
 
+            def __init__(self, env, adapter):
+                super().__init__(env)
+                self.adapter = adapter
+
             def reset(self, **kw):
                 obs, info = self.env.reset(**kw)
-                self.optimal, self.steps = adapter.epoch_info(info).optimal, 0
+                self.optimal, self.steps = self.adapter.epoch_info(info).optimal, 0
                 return obs, info
 
             def step(self, action):
@@ -128,25 +167,29 @@ class _SB3Agent(Agent):
                 if (term or trunc) and done["epochs"] < n_epochs:
                     done["epochs"] += 1
                     on_epoch(self.steps, self.optimal,
-                             adapter.reached(r, term, trunc, info), agent.trained_steps)
+                             self.adapter.reached(r, term, trunc, info), agent.trained_steps)
                 return obs, r, term, trunc, info
 
         class Stop(BaseCallback):
             def _on_step(self) -> bool:
                 return done["epochs"] < n_epochs
 
-        agent = self
-        wrapped, normalize = policy_env(env, adapter.name, self.algo)
-        wrapped = Epochs(wrapped)
-        if normalize:                # RL Zoo's `normalize: true`: observations and rewards
-            from stable_baselines3.common.monitor import Monitor
-            from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-            wrapped = VecNormalize(DummyVecEnv([lambda: Monitor(wrapped)]),
-                                   gamma=self.hyper["gamma"])
-        cls = getattr(sb3, self.algo)
-        model = cls("MlpPolicy", wrapped, seed=seed, device="cpu", verbose=0, **self.hyper)
-        model.learn(total_timesteps=self.train_steps, callback=Stop())
+        copies = [env] + [_copy(env, self.name) for _ in range(self.n_envs - 1)]
+        try:
+            wrapped, normalize = [], False
+            for e in copies:
+                adapter = adapter_for(e)
+                w, normalize = policy_env(e, adapter.name, self.algo)
+                wrapped.append(Monitor(Epochs(w, adapter)))
+            venv = DummyVecEnv([lambda w=w: w for w in wrapped])
+            if normalize:            # RL Zoo's `normalize: true`: observations and rewards
+                venv = VecNormalize(venv, gamma=self.hyper["gamma"])
+            cls = getattr(sb3, self.algo)
+            model = cls("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **self.hyper)
+            model.learn(total_timesteps=self.train_steps, callback=Stop())
+        finally:
+            for e in copies[1:]:
+                e.close()
 
     # the Agent interface: not used (train drives the env)
     def begin_epoch(self, percept: Percept, start: EpochStart) -> None:
