@@ -17,7 +17,8 @@ Baselines3 Zoo's MiniGrid hyperparameters (DQN with its CartPole ones: the Zoo h
 MiniGrid DQN), trained for the Zoo's PPO budget of 100,000 environment steps
 (``--epochs`` is then not the limit); their rows are the episodes played while training.
 ``ppo`` steps one env (its episodes in order, the same layouts as every other agent's);
-``ppo-8envs`` the Zoo's 8 copies (``n_envs``), its episodes in the order they end.
+``ppo-8envs`` the Zoo's 8 copies (``n_envs``), its episodes in the order they end;
+``ppo-nonorm`` one env without the Zoo's VecNormalize.
 A second table gives every agent's mean MiniGrid reward (``1 - 0.9 steps / max_steps``
 on reaching the goal, else 0) over the last 50 episodes beside RL Zoo's published PPO
 figure for the env (:data:`RL_ZOO_PPO`).
@@ -53,9 +54,10 @@ AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", "explore": "nov
           "adp": ("adp", {}), "qlearning": ("qlearning", {}),
           "ppo": ("ppo", {"train_steps": 100_000}),
           "ppo-8envs": ("ppo", {"train_steps": 100_000, "n_envs": 8}),
+          "ppo-nonorm": ("ppo", {"train_steps": 100_000, "normalize": "off"}),
           "dqn": ("dqn", {"train_steps": 100_000})}
 #: Not in the default ``--agents`` (the extra ``deep``, and minutes per trial).
-DEEP = ("ppo", "ppo-8envs", "dqn")
+DEEP = ("ppo", "ppo-8envs", "ppo-nonorm", "dqn")
 #: RL Baselines3 Zoo's PPO results (benchmark.md at commit 22e3ff24 of
 #: DLR-RM/rl-baselines3-zoo): mean reward of the deterministic policy after training,
 #: and the training budget in environment steps.

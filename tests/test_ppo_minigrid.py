@@ -136,3 +136,21 @@ def test_hyperparameters_from_the_command_line_are_numbers(tmp_path):
                                     "--param", "n_envs=0", "--epochs", "2"])
     assert res.exit_code == 1
     assert res.output == "lead1: error: ppo: parameter 'n_envs' must be an integer >= 1, got 0\n"
+    res = CliRunner().invoke(main, ["run", "--env", EMPTY, "--agent", "ppo",
+                                    "--param", "normalize=yes", "--epochs", "2"])
+    assert res.exit_code == 1
+    assert res.output == ("lead1: error: ppo: parameter 'normalize' must be one of auto, on, "
+                          "off, got 'yes'\n")
+
+
+@deep
+def test_normalize_off_is_not_the_zoos_default():
+    """normalize=off trains without VecNormalize: other rows than the default's, the same
+    as normalize=auto's on GridEnv (where the Zoo's choice is off)."""
+    from lead1.tasks import load_task
+
+    assert _rows(seed=5, normalize="off") != _rows(seed=5)
+    task = load_task(2)
+    grid = [run_trial(task, "ppo", trial=0, seed=1, epochs=5,
+                      params={"train_steps": 300, "normalize": n}) for n in ("auto", "off")]
+    assert grid[0] == grid[1]

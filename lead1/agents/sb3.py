@@ -34,6 +34,12 @@ that the epochs run in order and are the same worlds as every other agent's. Wit
 epochs are the rows in the order they end, and ``train_steps`` counts every copy's
 steps.
 
+``normalize``: ``auto`` (the default) is the Zoo's choice above; ``on`` or ``off`` sets
+SB3's ``VecNormalize`` of observations and rewards either way. Measured on MiniGrid
+(benchmarks/README.md, "PPO on MiniGrid"): with one env, the Zoo's normalisation is what
+keeps PPO from learning Empty-Random-5x5; ``normalize=off`` learns it in a few thousand
+steps.
+
 Needs the optional extra ``deep`` (``pip install -e '.[deep]'``: stable-baselines3 and
 torch 2.13.0, the CPU build); without it, ``--agent ppo`` is one error line.
 """
@@ -51,6 +57,8 @@ DQN_DEFAULTS = {"learning_rate": 2.5e-4, "batch_size": 512, "buffer_size": 100_0
                 "learning_starts": 0, "gamma": 0.99, "target_update_interval": 5000,
                 "train_freq": 16, "gradient_steps": 4, "exploration_fraction": 0.06,
                 "exploration_final_eps": 0.11}
+#: ``normalize``: RL Zoo's choice for the env (:func:`policy_env`), or VecNormalize on or off.
+NORMALIZE = ("auto", "on", "off")
 #: Environment steps a trial may train on, by default.
 DEFAULT_TRAIN_STEPS = 50_000
 
@@ -87,7 +95,8 @@ def _params_class(algo: str, defaults: dict):
     from lead1.agents.params import param
 
     fields = [("train_steps", int, param(DEFAULT_TRAIN_STEPS, lo=1)),
-              ("n_envs", int, param(1, lo=1))]
+              ("n_envs", int, param(1, lo=1)),
+              ("normalize", str, param("auto", choices=NORMALIZE))]
     fields += [(k, type(v), param(v)) for k, v in defaults.items()]
     return dataclasses.make_dataclass(f"{algo}Params", fields, frozen=True)
 
@@ -122,6 +131,7 @@ class _SB3Agent(Agent):
         self.hyper = dataclasses.asdict(given)
         self.train_steps = self.hyper.pop("train_steps")
         self.n_envs = self.hyper.pop("n_envs")
+        self.normalize = self.hyper.pop("normalize")
         _sb3()                      # a missing extra is an error before the run starts
         self.trained_steps = 0
 
@@ -180,6 +190,7 @@ class _SB3Agent(Agent):
             for e in copies:
                 adapter = adapter_for(e)
                 w, normalize = policy_env(e, adapter.name, self.algo)
+                normalize = normalize if self.normalize == "auto" else self.normalize == "on"
                 wrapped.append(Monitor(Epochs(w, adapter)))
             venv = DummyVecEnv([lambda w=w: w for w in wrapped])
             if normalize:            # RL Zoo's `normalize: true`: observations and rewards
