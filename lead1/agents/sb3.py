@@ -36,9 +36,9 @@ steps.
 
 ``normalize``: ``auto`` (the default) is the Zoo's choice above; ``on`` or ``off`` sets
 SB3's ``VecNormalize`` of observations and rewards either way. Measured on MiniGrid
-(benchmarks/README.md, "PPO on MiniGrid"): with one env, the Zoo's normalisation is what
-keeps PPO from learning Empty-Random-5x5; ``normalize=off`` learns it in a few thousand
-steps.
+(benchmarks/README.md, "PPO on MiniGrid"): with the Zoo's normalisation PPO solved
+DoorKey-5x5 in none of 4 trials of 100k steps (1 env or 8); with ``normalize=off`` and
+one env it solved DoorKey-5x5 and Empty-Random-5x5 at the Zoo's published mean rewards.
 
 Needs the optional extra ``deep`` (``pip install -e '.[deep]'``: stable-baselines3 and
 torch 2.13.0, the CPU build); without it, ``--agent ppo`` is one error line.
