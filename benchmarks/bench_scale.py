@@ -51,11 +51,18 @@ def one(config, order):
     bridge.janus()
     m = {"M": "bench_scale"}
     bridge.query_once("experience:clear_experience(M), tree:clear_model(M)", m)
-    if kind == "torus":     # the view's shape and wrapping, for search `relative`
+    # the view's vocabulary (shape, wrapping, attributes), which search `relative` reads
+    if kind == "torus":
         from lead1.vocabulary import PAPER_ACTIONS, PAPER_LABELS
-        bridge.query_once("lead1_api:new_model(M, H, W, A, L, [], true, [])",
-                          {**m, "H": int(side), "W": int(side), "A": list(PAPER_ACTIONS),
-                           "L": list(PAPER_LABELS)})
+        actions, labels, attrs, wraps = list(PAPER_ACTIONS), list(PAPER_LABELS), [], True
+    else:
+        from lead1.minigrid_view import ACTIONS, ATTRIBUTES
+        actions, attrs, wraps = list(ACTIONS), list(ATTRIBUTES), False
+        seen = [p + q for p, _, q in train] + [q[0] for q in queries] + truth
+        labels = sorted({v for row in seen for v in row})
+    bridge.query_once("lead1_api:new_model(M, H, W, A, L, X, R, [])",
+                      {**m, "H": int(side), "W": int(side), "A": actions, "L": labels,
+                       "X": attrs, "R": "true" if wraps else "false"})
     bridge.query_once("experience:add_transitions(M, T, _)", {**m, "T": train})
     t0, c0 = time.perf_counter(), time.process_time()
     bridge.query_once("tree:learn_model(M, [search(S)])", {**m, "S": order})

@@ -165,7 +165,7 @@ learn_model(Model, Options) :-
     get_time(T0),
     set_model_options(Model, Options),
     model_opts(Model, Opts0),
-    search_opts(Opts0, Opts),
+    search_opts(Model, Opts0, Opts),
     prepare(Model, Opts, Ix, Tag),
     retractall(model_tree(Model, _, _)),
     retractall(raw_tree(Model, _, _)),
@@ -200,15 +200,49 @@ learn_model(Model, Options) :-
 %   search `relative`: the trees of a few cells are searched (shallowest, abstaining),
 %   the law most of them share relative to the agent and the cell (tree_relative) is
 %   stated for every other cell and kept where it holds on every instance; the other
-%   cells are searched. Every search is the shallowest one's (the same memo).
-search_opts(Opts0, Opts) :-
-    (   Opts0.search == relative -> Opts = Opts0.put(search, shallowest) ; Opts = Opts0 ).
+%   cells are searched. Every search is the shallowest one's with one change, the order
+%   of a node's candidates (near_rank/4): nearest the agent first, so that among the
+%   splits that give a tree within the depth the law tests the cell the action acts on
+%   (the cell in front for `forward`), not a farther cell that happens to coincide with
+%   it in the data. A model without a view shape has no rank (utility order).
+search_opts(Model, Opts0, Opts) :-
+    (   Opts0.search == relative
+    ->  (   view_shape(Model, H-W, _)
+        ->  experience_width(Model, NCells),
+            near_rank(H, W, NCells, Rank),
+            Opts = Opts0.put(_{search:shallowest, rank:Rank})
+        ;   Opts = Opts0.put(search, shallowest)
+        )
+    ;   Opts = Opts0
+    ).
+
+%!  near_rank(+H, +W, +NCells, -Rank) is det.
+%
+%   Rank is r(R1, ..., Rn), the rank of every attribute of a view H x W with NCells
+%   cells (the grid, then the attributes) and the action (n = NCells + 1): the action
+%   0, an attribute (of the agent, such as `carrying`) 1, the grid cell at offset
+%   (DR, DC) from the agent's cell 2 + DR^2 + DC^2. Candidates of equal rank keep the
+%   utility order.
+near_rank(H, W, NCells, Rank) :-
+    N is NCells + 1,
+    findall(K, ( between(1, N, J), attr_rank(J, H, W, N, K) ), Ks),
+    Rank =.. [r|Ks].
+
+attr_rank(J, H, W, N, K) :-
+    (   J =:= N -> K = 0
+    ;   J > H * W -> K = 1
+    ;   R is (J - 1) // W, C is (J - 1) mod W,
+        K is 2 + (R - H // 2)^2 + (C - W // 2)^2
+    ).
+
+view_shape(Model, H-W, Wraps) :-
+    vocabulary:model_vocabulary(Model, V),
+    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
+    vocabulary:vocab_wraps(V, Wraps).
 
 %   the sampled cells: the agent's cell, its eight neighbours and every attribute
 relative_sample(Model, NCells, H-W, Wraps, Sample) :-
-    vocabulary:model_vocabulary(Model, V),
-    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
-    vocabulary:vocab_wraps(V, Wraps),
+    view_shape(Model, H-W, Wraps),
     H >= 3, W >= 3,
     AR is H // 2, AC is W // 2,
     findall(C, ( between(-1, 1, DR), between(-1, 1, DC),
@@ -262,7 +296,7 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
     (   New == false
     ->  Rebuilt = []
     ;   model_opts(Model, Opts0),
-        search_opts(Opts0, Opts),
+        search_opts(Model, Opts0, Opts),
         prepare(Model, Opts, Ix, Tag),
         ix_count(Ix, Id),
         NewBit is 1 << Id,
@@ -382,9 +416,10 @@ model_opt(Model, D, O0, O) :-
 prepare(Model, Opts, Ix, Tag) :-
     model_index(Model, Ix),
     (   Opts.search == shallowest, Opts.abstain == true
-    ->  atomic_list_concat([Model, '/', Opts.search, '/abstain'], Tag)
-    ;   atomic_list_concat([Model, '/', Opts.search], Tag)
+    ->  atomic_list_concat([Model, '/', Opts.search, '/abstain'], Tag0)
+    ;   atomic_list_concat([Model, '/', Opts.search], Tag0)
     ),
+    (   get_dict(rank, Opts, _) -> atom_concat(Tag0, '/near', Tag) ; Tag = Tag0 ),
     ensure_memo_tag(Model, Tag),
     memo_housekeeping(Model, Opts.memo_limit),
     ix_nattrs(Ix, NAttrs),

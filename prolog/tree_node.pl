@@ -13,7 +13,8 @@
             own_predictive/3,           % +S, +Ctx, -Cell
             ctx_cell/2, ctx_nattrs/2, ctx_ncells/2, ctx_attrs/2, ctx_classes/2,
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
-            ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2
+            ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
+            ctx_rank/2, set_rank_of_ctx/3
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -54,8 +55,11 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 of itself, see child_leaf/5), `abstain` (the frame rule, and no
 %                 prediction without support: tree_search) or `paper`
 %     max_depth   the search's MaxDepth
+%     rank        `none` (candidates by utility, then index) or r(R1, ..., Rn): the
+%                 rank of every attribute, candidates by rank first (search relative:
+%                 tree_search:order_candidates/3)
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
-              delta, mode, pred_masks, instances, ones, max_depth).
+              delta, mode, pred_masks, instances, ones, max_depth, rank=none).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 

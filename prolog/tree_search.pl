@@ -15,6 +15,7 @@
 :- use_module(library(error)).
 :- use_module(library(gensym)).
 :- use_module(library(yall)).
+:- use_module(library(pairs)).
 :- use_module(library(record)).
 :- use_module(tree_index).
 :- use_module(tree_node).
@@ -69,7 +70,8 @@ new_counter(St) :-
 %   MaxDepth) or exhausted(nodes|time).
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
     leaf_mode(Opts, Mode),
-    cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Opts.max_depth, Ctx),
+    cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Opts.max_depth, Ctx0),
+    (   get_dict(rank, Opts, Rank) -> set_rank_of_ctx(Rank, Ctx0, Ctx) ; Ctx = Ctx0 ),
     ix_count(Ix, Count),
     All is (1 << (Count + 1)) - 2,
     (   Count =:= 0
@@ -175,13 +177,30 @@ expand(S, R, Path, Ctx, Res) :-
         remember_open(S, Ctx, Open)
     ;   node_kids(S, SC, Path, R, Ctx, Cands, Key)
     ),
-    keysort(Cands, Ordered),
+    order_candidates(Cands, Ctx, Ordered),
     R1 is R - 1,
     try_candidates(Ordered, S, R1, Path, Ctx, Res, 0, Failed),
     (   R > 1, Failed =\= 0, Key \== none
     ->  record_failed(Key, R, S, Failed)
     ;   true
     ).
+
+%   order_candidates(+Cands, +Ctx, -Ordered): best utility first, ties by index (the
+%   candidates come in index order; keysort is stable); with a rank (search relative)
+%   by rank first: among the splits that give a tree within the depth, the one nearest
+%   the agent is found first (tree.pl's near_rank/4)
+order_candidates(Cands, Ctx, Ordered) :-
+    ctx_rank(Ctx, Rank),
+    (   Rank == none
+    ->  keysort(Cands, Ordered)
+    ;   maplist(rank_key(Rank), Cands, Keyed),
+        keysort(Keyed, Sorted),
+        pairs_values(Sorted, Ordered)
+    ).
+
+rank_key(Rank, C, (K-NU)-C) :-
+    C = NU-cand(J, _, _),
+    arg(J, Rank, K).
 
 try_candidates([], _, _, _, _, fail, F, F).
 try_candidates([_-cand(J, Branches, Other)|Cs], S, R1, Path, Ctx, Res, F0, F) :-
