@@ -4,6 +4,7 @@
           [ model_index/2,              % +Model, -Ix
             rows_index/2,               % +Rows, -Ix
             cell_not_equal/3,           % +Ix, +Cell, -NotE
+            target_arrays/4,            % +Ix, +Cell, -ClassOf, -PredMasks
             numlist_or_empty/2,         % +N, -List
             ix_gen/2, ix_count/2, ix_ncells/2, ix_nattrs/2, ix_attrs/2, ix_nexts/2,
             ix_classes/2, ix_pred_masks/2, ix_instances/2, ix_codes/2, ix_ones/2,
@@ -34,7 +35,7 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 */
 
 %   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Classes, PredMasks, Instances, Codes,
-%      Ones, NotEqual)
+%      Ones, NotEqual, Masks)
 %     gen        the experience store's generation the index was built from
 %     count      the instances indexed (1..Count)
 %     ncells     the percept's cells; nattrs the attributes (cells, then the action)
@@ -44,7 +45,10 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 %     classes    a(CL1, ..., CLt): CLc = i(K1, ..., KCap), Ki the class of instance i at c
 %     pred_masks a(PM1, ..., PMt): PMc = i(M1, ..., MCap), Mi the bitmask of the cells j
 %                whose value in instance i equals its class at c (the candidates for a
-%                predictive attribute); unused slots hold 0
+%                predictive attribute); unused slots hold 0. CLc and PMc are `none`
+%                until a search of target c needs them (target_arrays/4): they take
+%                Count words and bigints per target cell, most of the index's memory
+%                in a large view, and search `relative` searches only a few cells
 %     instances  i(IM1, ..., IMCap): IMi = im(Action, Packed, Percept), Packed the
 %                percept as one integer, 4 bits a cell (cell j at bits 4j..4j+3) holding
 %                its label's code, or `none` once a model has more than 15 labels
@@ -53,9 +57,11 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 %     not_equal  a(X1, ..., Xt): Xc = 0 or ne(Count, NotE), the NotE of target cell c
 %                (see cell_not_equal/3) for instances 1..Count, brought up to date when
 %                used
+%     masks      i(X1, ..., XCap): Xi the Label-Bits list of instance i's percept (bit
+%                j for cell j), what the pred_masks of a target are made from
 %   Fields are read with ix_<field>/2, compiled to arg/3 (record_arg).
 :- record ix(gen, count, ncells, nattrs, attrs, nexts, classes, pred_masks, instances,
-             codes, ones, not_equal).
+             codes, ones, not_equal, masks).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -111,12 +117,11 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     maplist(next_bits(Insts), Cs, NBs),
     Nexts =.. [a|NBs],
     Cap is max(64, 2*Count),
-    findall(x(N, Masks), ( member(_-t(P, _, N), Insts), percept_masks(P, NCells, Masks) ),
-            Xs),
-    maplist(class_array(Xs, Cap), Cs, CLs),
-    Cls =.. [a|CLs],
-    maplist(pm_array(Xs, Cap), Cs, PMl),
-    PMs =.. [a|PMl],
+    findall(Masks, ( member(_-t(P, _, _), Insts), percept_masks(P, NCells, Masks) ), Ml),
+    padded_array(Ml, Cap, MAs),
+    length(CLs, NTargets), maplist(=(none), CLs),
+    Cls =.. [a|CLs],                    % made per target on use (target_arrays/4)
+    PMs =.. [a|CLs],
     findall(L, ( between(1, NCells, J), arg(J, Attrs, VB), member(L-_, VB) ), Ls0),
     sort(Ls0, Ls),
     foldl([L, C0-[L-C0|T], C1-T]>>(C1 is C0 + 1), Ls, 1-Codes0, _-[]),
@@ -128,7 +133,7 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     NEs =.. [a|NEl],
     make_ix([gen(Gen), count(Count), ncells(NCells), nattrs(NAttrs), attrs(Attrs),
              nexts(Nexts), classes(Cls), pred_masks(PMs), instances(IMs), codes(Codes),
-             ones(Ones), not_equal(NEs)], Ix).
+             ones(Ones), not_equal(NEs), masks(MAs)], Ix).
 
 %!  numlist_or_empty(+N, -List) is det.
 %
@@ -155,13 +160,40 @@ nibble_ones(NCells, Ones) :-
     numlist_or_empty(NCells, Js),
     foldl([J, O0, O]>>(O is O0 \/ (1 << (4 * J))), Js, 0, Ones).
 
-class_array(Xs, Cap, C, Arr) :-
-    findall(K, ( member(x(N, _), Xs), arg(C, N, K) ), Ks),
-    padded_array(Ks, Cap, Arr).
+%!  target_arrays(+Ix, +Cell, -ClassOf, -PredMasks) is det.
+%
+%   The classes and pred_masks arrays of target Cell (see ix/13), made on first use
+%   from the target's Class-Bits and the instances' percept masks and kept in Ix.
+target_arrays(Ix, Cell, CL, PM) :-
+    ix_classes(Ix, Cls),
+    arg(Cell, Cls, CL0),
+    (   CL0 \== none
+    ->  CL = CL0,
+        ix_pred_masks(Ix, PMs), arg(Cell, PMs, PM)
+    ;   ix_count(Ix, Count),
+        ix_masks(Ix, MAs),
+        functor(MAs, _, Cap),
+        ix_nexts(Ix, Nexts), arg(Cell, Nexts, Classes),
+        functor(CL1, i, Cap),
+        forall(( member(K-B, Classes), bit_member(B, I) ), nb_setarg(I, CL1, K)),
+        functor(PM1, i, Cap),
+        forall(between(1, Count, I),
+               ( arg(I, CL1, K), arg(I, MAs, Masks), mask_of(K, Masks, M),
+                 nb_setarg(I, PM1, M) )),
+        forall(( between(1, Cap, I), arg(I, CL1, V), var(V) ), nb_setarg(I, CL1, 0)),
+        forall(( between(1, Cap, I), arg(I, PM1, V), var(V) ), nb_setarg(I, PM1, 0)),
+        nb_setarg(Cell, Cls, CL1),
+        ix_pred_masks(Ix, PMs), nb_setarg(Cell, PMs, PM1),
+        arg(Cell, Cls, CL), arg(Cell, PMs, PM)
+    ).
 
-pm_array(Xs, Cap, C, Arr) :-
-    findall(M, ( member(x(N, Masks), Xs), arg(C, N, K), mask_of(K, Masks, M) ), Ms),
-    padded_array(Ms, Cap, Arr).
+bit_member(B, I) :-
+    B =\= 0,
+    I0 is lsb(B),
+    (   I = I0
+    ;   B1 is B xor (1 << I0),
+        bit_member(B1, I)
+    ).
 
 mask_of(K, Masks, M) :-
     (   memberchk(K-M0, Masks) -> M = M0 ; M = 0 ).
@@ -227,8 +259,8 @@ index_add(Ix, Id, P, A, N) :-
     forall(between(1, NT, C),
            ( arg(C, N, K), arg(C, Nexts, NB0), vb_add(NB0, K, Bit, NB),
              nb_setarg(C, Nexts, NB) )),
-    arg(1, Cls0, CL0),
-    functor(CL0, _, Cap),
+    ix_masks(Ix, MAs0),
+    functor(MAs0, _, Cap),
     (   Id > Cap
     ->  Cap2 is 2 * Cap,
         grow_arrays(Cls0, NT, Cap2),
@@ -237,7 +269,10 @@ index_add(Ix, Id, P, A, N) :-
         ix_instances(Ix, IMs0),
         IMs0 =.. [i|OldIMs],
         padded_array(OldIMs, Cap2, IMs1),
-        nb_set_instances_of_ix(IMs1, Ix)
+        nb_set_instances_of_ix(IMs1, Ix),
+        MAs0 =.. [i|OldMAs],
+        padded_array(OldMAs, Cap2, MAs1),
+        nb_set_masks_of_ix(MAs1, Ix)
     ;   true
     ),
     ix_classes(Ix, Cls),
@@ -247,9 +282,10 @@ index_add(Ix, Id, P, A, N) :-
     ix_codes(Ix, codes(CodeList)),
     packed(CodeList, NCells, P, Packed),
     nb_setarg(Id, IMs, im(A, Packed, P)),
-    forall(between(1, NT, C),
+    ix_masks(Ix, MAs), nb_setarg(Id, MAs, Masks),
+    forall(( between(1, NT, C), arg(C, Cls, CL), CL \== none ),
            ( arg(C, N, K), mask_of(K, Masks, M),
-             arg(C, Cls, CL), nb_setarg(Id, CL, K),
+             nb_setarg(Id, CL, K),
              arg(C, PMs, PM), nb_setarg(Id, PM, M) )),
     nb_set_count_of_ix(Id, Ix).
 
@@ -268,9 +304,8 @@ add_code(P, J, C0, C) :-
 
 %   every per-instance array of Arrs (one per target cell) padded to Cap slots
 grow_arrays(Arrs, NT, Cap) :-
-    forall(between(1, NT, C),
-           ( arg(C, Arrs, Arr0),
-             Arr0 =.. [i|Old],
+    forall(( between(1, NT, C), arg(C, Arrs, Arr0), Arr0 \== none ),
+           ( Arr0 =.. [i|Old],
              padded_array(Old, Cap, Arr),
              nb_setarg(C, Arrs, Arr) )).
 

@@ -22,6 +22,7 @@ random_store(M, Seed, NCells, NInst) :-
 %   order labels were given codes in
 index_view(Ix, view(Count, NCells, NAttrs, Attrs, Nexts, Cls, PMs, IMs)) :-
     ix_count(Ix, Count), ix_ncells(Ix, NCells), ix_nattrs(Ix, NAttrs),
+    forall(between(1, NCells, C), target_arrays(Ix, C, _, _)),
     ix_attrs(Ix, Attrs), ix_nexts(Ix, Nexts),
     ix_classes(Ix, Cls0), slots(Cls0, Count, Cls),
     ix_pred_masks(Ix, PMs0), slots(PMs0, Count, PMs),
@@ -40,7 +41,9 @@ test(extended_index_equals_fresh, [cleanup((clear_experience(t_ix), clear_model(
     length(First, 20), append(First, Rest, Ts),
     clear_experience(t_ix), clear_model(t_ix),
     add_transitions(t_ix, First, _),
-    model_index(t_ix, _),                   % built from 20 instances (capacity 64)
+    model_index(t_ix, Ix0),                 % built from 20 instances (capacity 64)
+    target_arrays(Ix0, 2, _, _),            % target 2 made now and extended, the others
+                                            % made from the extended index (lazily)
     foldl([[P, A, N], _, _]>>( add_transition(t_ix, P, A, N, _), model_index(t_ix, _) ),
           Rest, _, _),                      % extended one by one, past its capacity
     model_index(t_ix, Extended),
