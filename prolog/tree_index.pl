@@ -5,6 +5,7 @@
             rows_index/2,               % +Rows, -Ix
             cell_not_equal/3,           % +Ix, +Cell, -NotE
             target_arrays/4,            % +Ix, +Cell, -ClassOf, -PredMasks
+            target_nexts/3,             % +Ix, +Cell, -ClassBits
             numlist_or_empty/2,         % +N, -List
             ix_gen/2, ix_count/2, ix_ncells/2, ix_nattrs/2, ix_attrs/2, ix_nexts/2,
             ix_classes/2, ix_pred_masks/2, ix_instances/2, ix_codes/2, ix_ones/2,
@@ -35,13 +36,14 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 */
 
 %   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Classes, PredMasks, Instances, Codes,
-%      Ones, NotEqual, Masks)
+%      Ones, NotEqual, Masks, NextPercepts)
 %     gen        the experience store's generation the index was built from
 %     count      the instances indexed (1..Count)
 %     ncells     the percept's cells; nattrs the attributes (cells, then the action)
 %     attrs      a(VB1, ..., VBm): VBj the sorted list of Value-Bits of attribute j
 %                (cells 1..n, the action n+1)
-%     nexts      a(NB1, ..., NBt): NBc the sorted list of Class-Bits of target cell c
+%     nexts      a(NB1, ..., NBt): NBc the sorted list of Class-Bits of target cell c,
+%                `none` until a search of target c needs it (target_nexts/3)
 %     classes    a(CL1, ..., CLt): CLc = i(K1, ..., KCap), Ki the class of instance i at c
 %     pred_masks a(PM1, ..., PMt): PMc = i(M1, ..., MCap), Mi the bitmask of the cells j
 %                whose value in instance i equals its class at c (the candidates for a
@@ -59,9 +61,11 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 %                used
 %     masks      i(X1, ..., XCap): Xi the Label-Bits list of instance i's percept (bit
 %                j for cell j), what the pred_masks of a target are made from
+%     next_percepts  i(N1, ..., NCap): Ni instance i's next percept, what the nexts of
+%                a target are made from
 %   Fields are read with ix_<field>/2, compiled to arg/3 (record_arg).
 :- record ix(gen, count, ncells, nattrs, attrs, nexts, classes, pred_masks, instances,
-             codes, ones, not_equal, masks).
+             codes, ones, not_equal, masks, next_percepts).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -113,13 +117,11 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     numlist_or_empty(NAttrs, Js),
     maplist(attr_bits(Insts, NCells), Js, VBs),
     Attrs =.. [a|VBs],
-    numlist_or_empty(NTargets, Cs),
-    maplist(next_bits(Insts), Cs, NBs),
-    Nexts =.. [a|NBs],
     Cap is max(64, 2*Count),
-    findall(Masks, ( member(_-t(P, _, _), Insts), percept_masks(P, NCells, Masks) ), Ml),
-    padded_array(Ml, Cap, MAs),
     length(CLs, NTargets), maplist(=(none), CLs),
+    Nexts =.. [a|CLs],                  % made per target on use (target_nexts/3)
+    findall(N, member(_-t(_, _, N), Insts), NPl),
+    padded_array(NPl, Cap, NPs),
     Cls =.. [a|CLs],                    % made per target on use (target_arrays/4)
     PMs =.. [a|CLs],
     findall(L, ( between(1, NCells, J), arg(J, Attrs, VB), member(L-_, VB) ), Ls0),
@@ -129,11 +131,13 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     maplist(instance_im(Codes, NCells), Insts, IMl),
     padded_array(IMl, Cap, IMs),
     nibble_ones(NCells, Ones),
+    maplist(im_masks(Codes0, NCells, Ones), IMl, Ml),
+    padded_array(Ml, Cap, MAs),
     length(NEl, NTargets), maplist(=(0), NEl),
     NEs =.. [a|NEl],
     make_ix([gen(Gen), count(Count), ncells(NCells), nattrs(NAttrs), attrs(Attrs),
              nexts(Nexts), classes(Cls), pred_masks(PMs), instances(IMs), codes(Codes),
-             ones(Ones), not_equal(NEs), masks(MAs)], Ix).
+             ones(Ones), not_equal(NEs), masks(MAs), next_percepts(NPs)], Ix).
 
 %!  numlist_or_empty(+N, -List) is det.
 %
@@ -147,18 +151,51 @@ instance_im(codes(Codes), NCells, _-t(P, A, _), im(A, Packed, P)) :-
 packed(Codes, NCells, P, Packed) :-
     (   last(Codes, _-Max), Max > 15
     ->  Packed = none
-    ;   numlist_or_empty(NCells, Js),
-        foldl(pack_cell(Codes, P), Js, 0, Packed)
+    ;   cell_digits(1, NCells, P, Codes, [0'0], Ds),
+        hex_number(Ds, Packed)
     ).
 
-pack_cell(Codes, P, J, X0, X) :-
-    arg(J, P, L),
-    memberchk(L-C, Codes),
-    X is X0 \/ (C << (4 * J)).
+%   the hexadecimal digits of the packed percept, cell NCells first (most significant)
+cell_digits(J, N, P, Codes, Ds0, Ds) :-
+    (   J > N
+    ->  Ds = Ds0
+    ;   arg(J, P, L),
+        memberchk(L-C, Codes),
+        hex_digit(C, D),
+        J1 is J + 1,
+        cell_digits(J1, N, P, Codes, [D|Ds0], Ds)
+    ).
 
 nibble_ones(NCells, Ones) :-
-    numlist_or_empty(NCells, Js),
-    foldl([J, O0, O]>>(O is O0 \/ (1 << (4 * J))), Js, 0, Ones).
+    (   NCells < 1 -> Ones = 0 ; Ones is (16^(NCells + 1) - 1) // 15 - 1 ).
+
+%   Bitsets are built in C, not bit by bit: the values of N positions are written as
+%   the hexadecimal digits of one integer (a code 1..15 per position), the positions
+%   holding code K are the zero nibbles of its xor with K in every nibble, and that
+%   nibble mask (each nibble 0 or 1) printed in hexadecimal is the bitset in binary.
+hex_digit(C, D) :- C < 10 -> D is 0'0 + C ; D is 0'a + C - 10.
+
+hex_number(Ds, N) :- number_codes(N, [0'0, 0'x|Ds]).
+
+%   nibble_bits(+X, +K, +Ones, -Bits): bit j of Bits for every nibble j of Ones holding
+%   K in X
+nibble_bits(X, K, Ones, Bits) :-
+    Z is X xor (K * Ones),
+    T is Z \/ (Z >> 1) \/ (Z >> 2) \/ (Z >> 3),
+    E is Ones /\ \ T,
+    (   E =:= 0
+    ->  Bits = 0
+    ;   format(codes(Cs), '~16r', [E]),
+        number_codes(Bits, [0'0, 0'b|Cs])
+    ).
+
+%   the Label-Bits list of a packed percept (bit j: cell j holds Label), in label order
+im_masks(Codes, NCells, Ones, im(_, Packed, P), Masks) :-
+    (   Packed == none
+    ->  percept_masks(P, NCells, Masks)
+    ;   findall(L-B, ( member(L-C, Codes), nibble_bits(Packed, C, Ones, B), B =\= 0 ), Ms),
+        keysort(Ms, Masks)
+    ).
 
 %!  target_arrays(+Ix, +Cell, -ClassOf, -PredMasks) is det.
 %
@@ -173,7 +210,7 @@ target_arrays(Ix, Cell, CL, PM) :-
     ;   ix_count(Ix, Count),
         ix_masks(Ix, MAs),
         functor(MAs, _, Cap),
-        ix_nexts(Ix, Nexts), arg(Cell, Nexts, Classes),
+        target_nexts(Ix, Cell, Classes),
         functor(CL1, i, Cap),
         forall(( member(K-B, Classes), bit_member(B, I) ), nb_setarg(I, CL1, K)),
         functor(PM1, i, Cap),
@@ -185,6 +222,23 @@ target_arrays(Ix, Cell, CL, PM) :-
         nb_setarg(Cell, Cls, CL1),
         ix_pred_masks(Ix, PMs), nb_setarg(Cell, PMs, PM1),
         arg(Cell, Cls, CL), arg(Cell, PMs, PM)
+    ).
+
+%!  target_nexts(+Ix, +Cell, -Classes) is det.
+%
+%   The sorted Class-Bits list of target Cell (see ix/14), made on first use from the
+%   instances' next percepts and kept in Ix.
+target_nexts(Ix, Cell, Classes) :-
+    ix_nexts(Ix, Nexts),
+    arg(Cell, Nexts, NB0),
+    (   NB0 \== none
+    ->  Classes = NB0
+    ;   ix_count(Ix, Count),
+        ix_next_percepts(Ix, NPs),
+        findall(Id-t(0, 0, N), ( between(1, Count, Id), arg(Id, NPs, N) ), Insts),
+        next_bits(Insts, Cell, NB),
+        nb_setarg(Cell, Nexts, NB),
+        arg(Cell, Nexts, Classes)
     ).
 
 bit_member(B, I) :-
@@ -207,15 +261,52 @@ padded_array(Es, Cap, Arr) :-
     Arr =.. [i|Slots].
 
 attr_bits(Insts, NCells, J, VB) :-
-    (   J =< NCells
-    ->  findall(V-Id, ( member(Id-t(P, _, _), Insts), arg(J, P, V) ), Pairs)
-    ;   findall(V-Id, member(Id-t(_, V, _), Insts), Pairs)
-    ),
-    pairs_bits(Pairs, VB).
+    (   J =< NCells -> Get = p(J) ; Get = a ),
+    value_bits(Insts, Get, VB).
 
 next_bits(Insts, C, NB) :-
-    findall(V-Id, ( member(Id-t(_, _, N), Insts), arg(C, N, V) ), Pairs),
-    pairs_bits(Pairs, NB).
+    value_bits(Insts, n(C), NB).
+
+%   value_bits(+Insts, +Get, -VB): the Value-Bits list of one attribute (Get: p(J) cell
+%   J of the percept, n(C) cell C of the next percept, `a` the action) over Insts
+%   (Id-t(P, A, N), the Ids 1, 2, ... in order); through hex_number/2 and
+%   nibble_bits/4 while it takes at most 15 values
+value_bits(Insts, Get, VB) :-
+    value_digits(Insts, Get, Map, [0'0], Ds, 0, Count),
+    number_map(Map, 1, NV),
+    (   NV =< 15
+    ->  hex_number(Ds, X),
+        nibble_ones(Count, Ones),
+        msort(Map, Sorted),
+        maplist(value_nibbles(X, Ones), Sorted, VB)
+    ;   findall(V-Id, ( member(Id-T, Insts), get_value(Get, T, V) ), Pairs),
+        pairs_bits(Pairs, VB)
+    ).
+
+value_nibbles(X, Ones, V-c(K, _), V-B) :-
+    nibble_bits(X, K, Ones, B).
+
+value_digits([], _, _, Ds, Ds, N, N).
+value_digits([_-T|Ts], Get, Map, Ds0, Ds, N0, N) :-
+    get_value(Get, T, V),
+    memberchk(V-c(_, D), Map),          % Map is open: a new value joins it
+    N1 is N0 + 1,
+    value_digits(Ts, Get, Map, [D|Ds0], Ds, N1, N).
+
+get_value(p(J), t(P, _, _), V) :- arg(J, P, V).
+get_value(n(C), t(_, _, N), V) :- arg(C, N, V).
+get_value(a, t(_, A, _), A).
+
+%   the values of the open Map numbered 1, 2, ... (their digits bound: up to 15); NV
+%   the number of values
+number_map(Map, K, NV) :-
+    (   var(Map)
+    ->  Map = [], NV is K - 1
+    ;   Map = [_-c(K, D)|T],
+        ( K =< 15 -> hex_digit(K, D) ; D = 0'0 ),
+        K1 is K + 1,
+        number_map(T, K1, NV)
+    ).
 
 pairs_bits(Pairs, VB) :-
     keysort(Pairs, Sorted),
@@ -256,8 +347,8 @@ index_add(Ix, Id, P, A, N) :-
              nb_setarg(J, Attrs, VB) )),
     arg(NAttrs, Attrs, AB0), vb_add(AB0, A, Bit, AB), nb_setarg(NAttrs, Attrs, AB),
     functor(Nexts, _, NT),
-    forall(between(1, NT, C),
-           ( arg(C, N, K), arg(C, Nexts, NB0), vb_add(NB0, K, Bit, NB),
+    forall(( between(1, NT, C), arg(C, Nexts, NB0), NB0 \== none ),
+           ( arg(C, N, K), vb_add(NB0, K, Bit, NB),
              nb_setarg(C, Nexts, NB) )),
     ix_masks(Ix, MAs0),
     functor(MAs0, _, Cap),
@@ -272,17 +363,23 @@ index_add(Ix, Id, P, A, N) :-
         nb_set_instances_of_ix(IMs1, Ix),
         MAs0 =.. [i|OldMAs],
         padded_array(OldMAs, Cap2, MAs1),
-        nb_set_masks_of_ix(MAs1, Ix)
+        nb_set_masks_of_ix(MAs1, Ix),
+        ix_next_percepts(Ix, NPs0),
+        NPs0 =.. [i|OldNPs],
+        padded_array(OldNPs, Cap2, NPs1),
+        nb_set_next_percepts_of_ix(NPs1, Ix)
     ;   true
     ),
     ix_classes(Ix, Cls),
     ix_pred_masks(Ix, PMs),
-    percept_masks(P, NCells, Masks),
     ix_instances(Ix, IMs),
     ix_codes(Ix, codes(CodeList)),
     packed(CodeList, NCells, P, Packed),
+    ix_ones(Ix, Ones),
+    im_masks(CodeList, NCells, Ones, im(A, Packed, P), Masks),
     nb_setarg(Id, IMs, im(A, Packed, P)),
     ix_masks(Ix, MAs), nb_setarg(Id, MAs, Masks),
+    ix_next_percepts(Ix, NPs), nb_setarg(Id, NPs, N),
     forall(( between(1, NT, C), arg(C, Cls, CL), CL \== none ),
            ( arg(C, N, K), mask_of(K, Masks, M),
              nb_setarg(Id, CL, K),
@@ -340,8 +437,7 @@ cell_not_equal(Ix, Cell, NotE) :-
         NotE =.. [e|NEl],
         nb_setarg(Cell, NEs, ne(Count, NotE))
     ;   ix_attrs(Ix, Attrs),
-        ix_nexts(Ix, Nexts),
-        arg(Cell, Nexts, Classes),
+        target_nexts(Ix, Cell, Classes),
         not_predictive(NCells, Attrs, Classes, NotE),
         nb_setarg(Cell, NEs, ne(Count, NotE))
     ).

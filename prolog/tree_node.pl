@@ -70,7 +70,7 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     ix_ncells(Ix, NCells),
     ix_nattrs(Ix, NAttrs),
     ix_attrs(Ix, Attrs),
-    ix_nexts(Ix, Nexts), arg(Cell, Nexts, Classes),
+    target_nexts(Ix, Cell, Classes),
     target_arrays(Ix, Cell, CL, PM),
     ix_instances(Ix, IMs),
     ix_ones(Ix, Ones),
