@@ -230,10 +230,12 @@ class WorldModel:
 
     def resize(self, shape) -> None:
         """Make this a model of ``shape`` views: the law most of its cells share, relative
-        to the agent and the cell, stated for every cell of the new view
+        to the agent and the cell, stated for every cell of the new view; cells near the
+        agent that follow another law (the cell in front, the agent's own) and the
+        attributes keep theirs, at the same offsets from the agent
         (``prolog/tree_relative.pl``). Raises InputError (the reason) for a model whose
-        laws are not relative, or that has attributes; the model is then unchanged. The
-        experience store is left as it was."""
+        laws are not relative; the model is then unchanged. The experience store is
+        left as it was."""
         h, w = _check_shape(shape, "shape")
         r = self._q(_Q_RESIZE, H=h, W=w)["R"]
         if r != "ok":

@@ -156,28 +156,27 @@ predict(M, P, A, N) :-
 %!  resize_model(+M, +H, +W, -Result) is det.
 %
 %   Make M a model of H x W views: the law most of its cells share, relative to the
-%   agent and the cell, stated for every cell of the new view (tree_relative); the
-%   vocabulary's shape becomes H x W, the rest stays. Result is `ok`, or the reason (a
-%   string) M's laws do not carry (they are not relative, or it has attributes); then M
-%   is unchanged.
+%   agent and the cell, stated for every cell of the new view, the cells near the agent
+%   that follow other laws and the attributes keeping theirs (tree_relative:
+%   transfer_trees/6); the vocabulary's shape becomes H x W, the rest stays. Result is
+%   `ok`, or the reason (a string) M's laws do not carry (they are not relative); then
+%   M is unchanged.
 resize_model(M, H, W, Result) :-
     must_be(positive_integer, H),
     must_be(positive_integer, W),
     model_vocabulary(M, V),
     vocab_height(V, H0), vocab_width(V, W0), vocab_wraps(V, Wraps),
     vocab_attributes(V, Ats),
+    length(Ats, NAttrs),
     findall(C-T, tree:model_tree(M, C, T), Pairs),
-    (   Ats \== []
-    ->  Result = "a model with attributes keeps its view size"
-    ;   catch(tree_relative:transfer_trees(Pairs, H0-W0, Wraps, H-W, New),
-              error(domain_error(relative_model, Why), _),
-              true),
-        (   var(Why)
-        ->  tree:set_model_trees(M, New),
-            set_model_shape(M, H, W),
-            Result = ok
-        ;   format(string(Result), 'its laws are not relative: ~w', [Why])
-        )
+    catch(tree_relative:transfer_trees(Pairs, H0-W0, Wraps, NAttrs, H-W, New),
+          error(domain_error(relative_model, Why), _),
+          true),
+    (   var(Why)
+    ->  tree:set_model_trees(M, New),
+        set_model_shape(M, H, W),
+        Result = ok
+    ;   format(string(Result), 'its laws are not relative: ~w', [Why])
     ).
 
 %!  model_trees(+M, -Trees) is det.

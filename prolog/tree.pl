@@ -179,12 +179,15 @@ learn_model(Model, Options) :-
                budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)),
         fill_alike(Model, Opts),
         findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
+        findall(C, ( between(1, NCells, C), \+ memberchk(C, Sample) ), Rest),
+        Shape = H-W, G is H * W,
         (   relative_law(Learned, Shape, Wraps, Law, _)
-        ->  law_trees(Law, Shape, Wraps, LawPairs)
+        ->  include(>=(G), Rest, Grid),
+            law_cells(Model, Law, Shape, Wraps, Grid, LawPairs)
         ;   LawPairs = []
         ),
-        forall(( between(1, NCells, Cell), \+ memberchk(Cell, Sample) ),
-               (   memberchk(Cell-T, LawPairs), law_holds(Model, Cell, T)
+        forall(member(Cell, Rest),
+               (   memberchk(Cell-T, LawPairs)
                ->  assertz(raw_tree(Model, Cell, T)),
                    assertz(model_tree(Model, Cell, T))
                ;   budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)
@@ -253,12 +256,6 @@ relative_sample(Model, NCells, H-W, Wraps, Sample) :-
 
 numlist_or_empty_from(L, H, Ns) :-
     (   L > H -> Ns = [] ; numlist(L, H, Ns) ).
-
-%   the law's tree for Cell predicts Cell's next label on every instance
-law_holds(Model, Cell, T) :-
-    \+ ( experience_instance(Model, _, P, A, N),
-         tree_prediction(T, P, A, V),
-         \+ arg(Cell, N, V) ).
 
 learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
     learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome),
