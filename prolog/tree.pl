@@ -221,15 +221,20 @@ search_opts(Model, Opts0, Opts) :-
 
 %!  near_rank(+H, +W, +NCells, -Rank) is det.
 %
-%   Rank is r(R1, ..., Rn), the rank of every attribute of a view H x W with NCells
-%   cells (the grid, then the attributes) and the action (n = NCells + 1): the action
-%   0, an attribute (of the agent, such as `carrying`) 1, the grid cell at offset
-%   (DR, DC) from the agent's cell 2 + DR^2 + DC^2. Candidates of equal rank keep the
-%   utility order.
-near_rank(H, W, NCells, Rank) :-
+%   Rank is ranked(r(R1, ..., Rn), Groups): the rank of every attribute of a view H x W
+%   with NCells cells (the grid, then the attributes) and the action (n = NCells + 1):
+%   the action 0, an attribute (of the agent, such as `carrying`) 1, the grid cell at
+%   offset (DR, DC) from the agent's cell 2 + DR^2 + DC^2; Groups the attributes of
+%   each rank, lowest rank first, each group in index order. Candidates of equal rank
+%   keep the utility order.
+near_rank(H, W, NCells, ranked(Rank, Groups)) :-
     N is NCells + 1,
     findall(K, ( between(1, N, J), attr_rank(J, H, W, N, K) ), Ks),
-    Rank =.. [r|Ks].
+    Rank =.. [r|Ks],
+    findall(K-J, ( between(1, N, J), arg(J, Rank, K) ), KJs),
+    keysort(KJs, Sorted),
+    group_pairs_by_key(Sorted, KGroups),
+    pairs_values(KGroups, Groups).
 
 attr_rank(J, H, W, N, K) :-
     (   J =:= N -> K = 0

@@ -235,10 +235,19 @@ target_nexts(Ix, Cell, Classes) :-
     ->  Classes = NB0
     ;   ix_count(Ix, Count),
         ix_next_percepts(Ix, NPs),
-        findall(Id-t(0, 0, N), ( between(1, Count, Id), arg(Id, NPs, N) ), Insts),
+        next_insts(1, Count, NPs, Insts),   % the percepts shared, not copied
         next_bits(Insts, Cell, NB),
         nb_setarg(Cell, Nexts, NB),
         arg(Cell, Nexts, Classes)
+    ).
+
+next_insts(Id, Count, NPs, Insts) :-
+    (   Id > Count
+    ->  Insts = []
+    ;   arg(Id, NPs, N),
+        Insts = [Id-t(0, 0, N)|T],
+        Id1 is Id + 1,
+        next_insts(Id1, Count, NPs, T)
     ).
 
 bit_member(B, I) :-

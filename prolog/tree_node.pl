@@ -55,9 +55,10 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 of itself, see child_leaf/5), `abstain` (the frame rule, and no
 %                 prediction without support: tree_search) or `paper`
 %     max_depth   the search's MaxDepth
-%     rank        `none` (candidates by utility, then index) or r(R1, ..., Rn): the
-%                 rank of every attribute, candidates by rank first (search relative:
-%                 tree_search:order_candidates/3)
+%     rank        `none` (candidates by utility, then index) or ranked(r(R1, ...,
+%                 Rn), Groups): the rank of every attribute and the attributes of each
+%                 rank, candidates by rank first (search relative: tree.pl's
+%                 near_rank/4, tree_search:order_candidates/3)
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none).
 

@@ -175,15 +175,44 @@ expand(S, R, Path, Ctx, Res) :-
         ),
         candidates_in(Allowed, S, SC, R, Ctx, Cands, 0, Open),
         remember_open(S, Ctx, Open)
+    ;   ctx_rank(Ctx, ranked(_, Groups)), ctx_delta(Ctx, 0)
+    ->  Key = none                      % a full build by rank: candidates made lazily
     ;   node_kids(S, SC, Path, R, Ctx, Cands, Key)
     ),
-    order_candidates(Cands, Ctx, Ordered),
     R1 is R - 1,
-    try_candidates(Ordered, S, R1, Path, Ctx, Res, 0, Failed),
-    (   R > 1, Failed =\= 0, Key \== none
-    ->  record_failed(Key, R, S, Failed)
-    ;   true
+    (   var(Cands)
+    ->  try_groups(Groups, S, SC, R1, Path, Ctx, Res)
+    ;   order_candidates(Cands, Ctx, Ordered),
+        try_candidates(Ordered, S, R1, Path, Ctx, Res, 0, Failed),
+        (   R > 1, Failed =\= 0, Key \== none
+        ->  record_failed(Key, R, S, Failed)
+        ;   true
+        )
     ).
+
+%   try_groups(+Groups, +S, +SC, +R1, +Path, +Ctx, -Res): the candidates of one rank
+%   group at a time (Groups: the attributes by rank, each group in index order), best
+%   utility first within the group: the order order_candidates/3 gives all of them,
+%   without making the candidates of the ranks after the one that gives a tree (in a
+%   full build, where no split state is kept)
+try_groups([], _, _, _, _, _, fail).
+try_groups([G|Gs], S, SC, R1, Path, Ctx, Res) :-
+    ctx_attrs(Ctx, Attrs),
+    group_candidates(G, Attrs, S, SC, Ctx, Cands),
+    keysort(Cands, Ordered),
+    try_candidates(Ordered, S, R1, Path, Ctx, Res0, 0, _),
+    (   Res0 == fail
+    ->  try_groups(Gs, S, SC, R1, Path, Ctx, Res)
+    ;   Res = Res0
+    ).
+
+group_candidates([], _, _, _, _, []).
+group_candidates([J|Js], Attrs, S, SC, Ctx, Cands) :-
+    arg(J, Attrs, VB),
+    all_children(VB, S, SC, Ctx, L),
+    kid_candidate(L, J, SC, C),
+    (   C == none -> Cands = Cands1 ; Cands = [C|Cands1] ),
+    group_candidates(Js, Attrs, S, SC, Ctx, Cands1).
 
 %   order_candidates(+Cands, +Ctx, -Ordered): best utility first, ties by index (the
 %   candidates come in index order; keysort is stable); with a rank (search relative)
@@ -198,7 +227,7 @@ order_candidates(Cands, Ctx, Ordered) :-
         pairs_values(Sorted, Ordered)
     ).
 
-rank_key(Rank, C, (K-NU)-C) :-
+rank_key(ranked(Rank, _), C, (K-NU)-C) :-
     C = NU-cand(J, _, _),
     arg(J, Rank, K).
 

@@ -43,6 +43,7 @@ test(shallowest_takes_the_lower_index_relative_the_cell_in_front,
 
 test(near_rank_orders_action_attributes_then_distance) :-
     tree:near_rank(3, 3, 10, R),
-    R == r(4, 3, 4, 3, 2, 3, 4, 3, 4, 1, 0).
+    R = ranked(r(4, 3, 4, 3, 2, 3, 4, 3, 4, 1, 0), Groups),
+    Groups == [[11], [10], [5], [2, 4, 6, 8], [1, 3, 7, 9]].
 
 :- end_tests(near_first).
