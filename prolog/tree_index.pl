@@ -114,8 +114,24 @@ rows_index(Rows, Ix) :-
     build_index(Insts, 0, Count, NCells, NCells, 1, Ix).
 
 build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
-    numlist_or_empty(NAttrs, Js),
-    maplist(attr_bits(Insts, NCells), Js, VBs),
+    findall(L, ( member(_-t(P, _, _), Insts), P =.. [_|Vs], sort(Vs, Ss), member(L, Ss) ),
+            Ls0),
+    sort(Ls0, Ls),
+    foldl([L, C0-[L-C0|T], C1-T]>>(C1 is C0 + 1), Ls, 1-Codes0, _-[]),
+    Codes = codes(Codes0),
+    maplist(instance_im(Codes, NCells), Insts, IMDs),
+    pairs_keys_values(IMDs, IMl, Strs),
+    numlist_or_empty(NCells, Js),
+    (   Strs = [S1|_], S1 \== none
+    ->  nibble_ones(Count, OnesI),
+        AllI is (1 << (Count + 1)) - 2,
+        maplist(grid_bits(Strs, NCells, Codes0, OnesI-AllI), Js, GVBs)
+    ;   maplist(attr_bits(Insts, NCells), Js, GVBs)
+    ),
+    (   NAttrs > NCells
+    ->  attr_bits(Insts, NCells, NAttrs, AVB), append(GVBs, [AVB], VBs)
+    ;   VBs = GVBs
+    ),
     Attrs =.. [a|VBs],
     Cap is max(64, 2*Count),
     length(CLs, NTargets), maplist(=(none), CLs),
@@ -124,11 +140,6 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     padded_array(NPl, Cap, NPs),
     Cls =.. [a|CLs],                    % made per target on use (target_arrays/4)
     PMs =.. [a|CLs],
-    findall(L, ( between(1, NCells, J), arg(J, Attrs, VB), member(L-_, VB) ), Ls0),
-    sort(Ls0, Ls),
-    foldl([L, C0-[L-C0|T], C1-T]>>(C1 is C0 + 1), Ls, 1-Codes0, _-[]),
-    Codes = codes(Codes0),
-    maplist(instance_im(Codes, NCells), Insts, IMl),
     padded_array(IMl, Cap, IMs),
     nibble_ones(NCells, Ones),
     maplist(im_masks(Codes0, NCells, Ones), IMl, Ml),
@@ -145,15 +156,57 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
 numlist_or_empty(N, L) :-
     (   N >= 1 -> numlist(1, N, L) ; L = [] ).
 
-instance_im(codes(Codes), NCells, _-t(P, A, _), im(A, Packed, P)) :-
-    packed(Codes, NCells, P, Packed).
+%   the instance's im/3 term and its percept's hexadecimal digits as a term d(...) (cell
+%   NCells first), or `none` (more than 15 labels)
+instance_im(codes(Codes), NCells, _-t(P, A, _), im(A, Packed, P)-Str) :-
+    (   last(Codes, _-Max), Max > 15
+    ->  Packed = none, Str = none
+    ;   cell_digits(1, NCells, P, Codes, [0'0], Ds),
+        hex_number(Ds, Packed),
+        Str =.. [d|Ds]
+    ).
 
 packed(Codes, NCells, P, Packed) :-
-    (   last(Codes, _-Max), Max > 15
-    ->  Packed = none
-    ;   cell_digits(1, NCells, P, Codes, [0'0], Ds),
-        hex_number(Ds, Packed)
+    instance_im(codes(Codes), NCells, 0-t(P, 0, 0), im(_, Packed, _)-_).
+
+%   grid_bits(+Strs, +NCells, +Codes, +OnesAll, +J, -VB): the Value-Bits of grid cell J
+%   from the instances' digit strings (instance Count most significant)
+grid_bits(Strs, NCells, Codes, OnesAll, J, VB) :-
+    Pos is NCells - J + 1,
+    str_digits(Strs, Pos, [0'0], Ds),
+    hex_number(Ds, X),
+    code_bits(Codes, X, OnesAll, VB).
+
+str_digits([], _, Ds, Ds).
+str_digits([S|Ss], Pos, Ds0, Ds) :-
+    arg(Pos, S, D),
+    str_digits(Ss, Pos, [D|Ds0], Ds).
+
+%   code_bits(+Codes, +X, +Ones-All, -VB): Label-Bits for the Label-Code pairs whose code
+%   X holds in some nibble of Ones (All: every position); the most frequent value's
+%   bits are All less the others' (one nibble mask fewer to turn into a bitset)
+code_bits(Codes, X, Ones-All, VB) :-
+    findall(L-E, ( member(L-K, Codes), nibble_eq(X, K, Ones, E), E =\= 0 ), LEs),
+    (   LEs = [L1-_]
+    ->  VB = [L1-All]
+    ;   foldl(most_bits, LEs, none, Most),
+        maplist(le_bits(Most), LEs, VB0),
+        foldl(or_bits, VB0, 0, Others),
+        Rest is All /\ \ Others,
+        maplist(most_fill(Most, Rest), VB0, VB)
     ).
+
+most_bits(L-E, none, L-N) :- !, N is popcount(E).
+most_bits(L-E, L0-N0, M) :-
+    N is popcount(E),
+    ( N > N0 -> M = L-N ; M = L0-N0 ).
+
+le_bits(M-_, L-E, L-B) :-
+    (   L == M -> B = most ; nibble_mask_bits(E, B) ).
+
+or_bits(_-B, O0, O) :- ( B == most -> O = O0 ; O is O0 \/ B ).
+
+most_fill(M-_, Rest, L-B0, L-B) :- ( L == M -> B = Rest ; B = B0 ).
 
 %   the hexadecimal digits of the packed percept, cell NCells first (most significant)
 cell_digits(J, N, P, Codes, Ds0, Ds) :-
@@ -178,15 +231,50 @@ hex_digit(C, D) :- C < 10 -> D is 0'0 + C ; D is 0'a + C - 10.
 hex_number(Ds, N) :- number_codes(N, [0'0, 0'x|Ds]).
 
 %   nibble_bits(+X, +K, +Ones, -Bits): bit j of Bits for every nibble j of Ones holding
-%   K in X
+%   K in X (nibble_eq/4: that nibble mask)
 nibble_bits(X, K, Ones, Bits) :-
+    nibble_eq(X, K, Ones, E),
+    nibble_mask_bits(E, Bits).
+
+nibble_eq(X, K, Ones, E) :-
     Z is X xor (K * Ones),
     T is Z \/ (Z >> 1) \/ (Z >> 2) \/ (Z >> 3),
-    E is Ones /\ \ T,
+    E is Ones /\ \ T.
+
+nibble_mask_bits(E, Bits) :-
     (   E =:= 0
     ->  Bits = 0
-    ;   format(codes(Cs), '~16r', [E]),
-        number_codes(Bits, [0'0, 0'b|Cs])
+    ;   N is msb(E) // 4,
+        compress_steps(N, Steps),
+        foldl(compress_step, Steps, E, Bits)
+    ).
+
+%   Compressing a nibble mask: log2(N) steps, each merging neighbouring fields of bits
+%   into one of twice the width (Hacker's Delight's compress for a regular mask), the
+%   last leaving bit j for nibble j. The steps' masks are kept per size class.
+compress_step(S-M, X0, X) :-
+    X is (X0 \/ (X0 >> S)) /\ M.
+
+:- dynamic compress_steps_/2.
+
+compress_steps(N, Steps) :-
+    L0 is 4 * (N + 1),
+    L is 1 << (msb(L0) + 1),            % sizes by powers of two: few kept
+    (   compress_steps_(L, Steps)
+    ->  true
+    ;   steps_(1, L, Steps),
+        assertz(compress_steps_(L, Steps))
+    ).
+
+steps_(W, L, Steps) :-
+    (   4 * W >= L
+    ->  Steps = []
+    ;   S is 3 * W, F is 2 * W, P is 8 * W,
+        NF is (L + P - 1) // P,
+        M is ((1 << F) - 1) * (((1 << (P * NF)) - 1) // ((1 << P) - 1)),
+        Steps = [S-M|T],
+        W1 is 2 * W,
+        steps_(W1, L, T)
     ).
 
 %   the Label-Bits list of a packed percept (bit j: cell j holds Label), in label order
@@ -286,14 +374,13 @@ value_bits(Insts, Get, VB) :-
     (   NV =< 15
     ->  hex_number(Ds, X),
         nibble_ones(Count, Ones),
+        All is (1 << (Count + 1)) - 2,
         msort(Map, Sorted),
-        maplist(value_nibbles(X, Ones), Sorted, VB)
+        maplist([V-c(K, _), V-K]>>true, Sorted, Codes),
+        code_bits(Codes, X, Ones-All, VB)
     ;   findall(V-Id, ( member(Id-T, Insts), get_value(Get, T, V) ), Pairs),
         pairs_bits(Pairs, VB)
     ).
-
-value_nibbles(X, Ones, V-c(K, _), V-B) :-
-    nibble_bits(X, K, Ones, B).
 
 value_digits([], _, _, Ds, Ds, N, N).
 value_digits([_-T|Ts], Get, Map, Ds0, Ds, N0, N) :-
