@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-DEFAULT = ["torus:9:3000", "torus:15:600", "fourrooms:37:300"]
+DEFAULT = ["torus:9:3000", "torus:15:600", "fourrooms:37:300", "fourrooms:37:3000"]
 
 
 def data(kind, side, steps):
@@ -63,7 +63,8 @@ def one(config, order):
     bridge.query_once("lead1_api:new_model(M, H, W, A, L, X, R, [])",
                       {**m, "H": int(side), "W": int(side), "A": actions, "L": labels,
                        "X": attrs, "R": "true" if wraps else "false"})
-    bridge.query_once("experience:add_transitions(M, T, _)", {**m, "T": train})
+    for i in range(0, len(train), 100):     # in chunks: one bridge term per chunk
+        bridge.query_once("experience:add_transitions(M, T, _)", {**m, "T": train[i:i + 100]})
     t0, c0 = time.perf_counter(), time.process_time()
     bridge.query_once("tree:learn_model(M, [search(S)])", {**m, "S": order})
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0

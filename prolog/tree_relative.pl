@@ -306,9 +306,9 @@ fill_branch(C, Shape, Leaves, V-S0, V-S) :-
 %
 %   The trees of a model of view FromShape (H-W, NAttrs attributes) for a view of
 %   ToShape: every grid cell takes the model's most shared relative law (relative_law/5),
-%   except a cell at the same offset from the agent as one of the model's cells that
-%   follows another law (such as the cell in front of the agent, which `pickup`
-%   empties) and that reads within the new view: it takes that cell's law. Attributes
+%   except a cell at the same offset from the agent as the agent's cell or one of its
+%   neighbours in the model that follows another law (such as the cell in front of the
+%   agent, which `pickup` empties): it takes that cell's law (own_laws/6). Attributes
 %   keep their trees, their references to grid cells at the same offsets from the
 %   agent. Where the law reads beyond a view that does not wrap, the leaf is the class
 %   the model's own border cells give there (none: such a cell has no tree). Raises
@@ -377,13 +377,18 @@ beyond_var(split(A, Bs0, O0), K, split(A, Bs, O)) :-
 beyond_branch(K, V-S0, V-S) :-
     beyond_var(S0, K, S).
 
-%   the grid cells of the model that follow another law than Law (not beyond its view
-%   with Beyond), as Offset-RelativeTree pairs
+%   the agent's cell and its eight neighbours in the model that follow another law
+%   than Law, as Offset-RelativeTree pairs. Only these: they are where an action acts
+%   on the world (the cell in front, the agent's own), while a farther cell with a law
+%   of its own has it from what its world's size happened to show there (a cell four
+%   rows behind the agent in a 6x6 world is never empty); in the new view it follows
+%   the law
 own_laws(Pairs, Law, Shape, Wraps, Beyond, Own) :-
     Shape = H-W, G is H * W,
     findall(O-Rel,
             ( member(C-T, Pairs), C =< G,
+              agent_offset(C, Shape, O), O = DR-DC,
+              abs(DR) =< 1, abs(DC) =< 1,
               \+ absolute(Law, C, Shape, Wraps, Beyond, T),
-              relative_tree(T, C, Shape, Wraps, Rel),
-              agent_offset(C, Shape, O) ),
+              relative_tree(T, C, Shape, Wraps, Rel) ),
             Own).

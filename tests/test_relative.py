@@ -1,0 +1,128 @@
+"""Search `relative` on egocentric, rotated views: laws shared by cells, rotations about the
+agent, and their transfer across view sizes (prolog/tree_relative.pl)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import plain_next
+from lead1.minigrid_view import ACTIONS, ATTRIBUTES, DIRECTIONS, NOTHING, percept
+from lead1.model import WorldModel
+from lead1.vocabulary import Vocabulary
+
+
+def _rooms(rng, size):
+    """A walled size x size world with a random inner wall (with a gap) and a goal."""
+    g = [["wall" if x in (0, size - 1) or y in (0, size - 1) else "empty"
+          for x in range(size)] for y in range(size)]
+    x = int(rng.integers(2, size - 2))
+    for y in range(1, size - 1):
+        g[y][x] = "wall"
+    g[int(rng.integers(1, size - 1))][x] = "empty"
+    g[size - 2][size - 2] = "goal"
+    return g
+
+
+def _walk(rng, grid, steps):
+    """A random policy on MiniGrid's rules for left, right and forward (the others
+    change nothing here): transitions of the agent-centred rotated view."""
+    size = len(grid)
+    free = [(x, y) for y in range(size) for x in range(size) if grid[y][x] == "empty"]
+    pos = free[int(rng.integers(len(free)))]
+    d = int(rng.integers(4))
+    out = []
+    for _ in range(steps):
+        a = ACTIONS[int(rng.integers(len(ACTIONS)))]
+        p = percept(grid, pos, d, NOTHING)
+        if a == "left":
+            d = (d - 1) % 4
+        elif a == "right":
+            d = (d + 1) % 4
+        elif a == "forward":
+            nx, ny = pos[0] + DIRECTIONS[d][0], pos[1] + DIRECTIONS[d][1]
+            if grid[ny][nx] != "wall":
+                pos = (nx, ny)
+        out.append((p, a, percept(grid, pos, d, NOTHING)))
+        if grid[pos[1]][pos[0]] == "goal":      # an episode ends on the goal
+            pos, d = free[int(rng.integers(len(free)))], int(rng.integers(4))
+    return out
+
+
+LABELS = ("empty", "goal", "nothing", "outside", "wall")
+
+
+def _model(name, size, worlds, steps, seed=0):
+    rng = np.random.default_rng(seed)
+    side = 2 * size - 1
+    m = WorldModel(name, Vocabulary((side, side), ACTIONS, LABELS, ATTRIBUTES, False),
+                   search="relative")
+    for _ in range(worlds):
+        m.add_many(_walk(rng, _rooms(rng, size), steps))
+    m.learn()
+    return m
+
+
+def _scores(m, transitions):
+    cells = right = exact = 0
+    for p, a, n in transitions:
+        pred = m.predict(p, a)
+        cells += len(n)
+        right += sum(x == y for x, y in zip(pred, n))
+        exact += tuple(pred) == tuple(n)
+    return right / cells, exact / len(transitions)
+
+
+def _unseen(size, seed=100, worlds=3, steps=150):
+    rng = np.random.default_rng(seed)
+    return [t for _ in range(worlds) for t in _walk(rng, _rooms(rng, size), steps)]
+
+
+def test_relative_learns_a_rotated_view_from_one_law_with_rotated_copies():
+    m = _model("t_rot", 7, worlds=6, steps=300)             # 13x13 view, 170 cells
+    acc, exact = _scores(m, _unseen(7))
+    assert acc == 1.0 and exact == 1.0
+    # the law of a cell off the agent: a turn copies the cell at its position rotated
+    # about the agent (left: offset (DR, DC) shows what was at (-DC, DR))
+    side, c = 13, 6
+    cell = (c - 2) * side + (c + 1) + 1                     # offset (-2, 1)
+    tree = m.trees()[cell]
+    branches = dict((v, t) for v, t in tree[3])
+    assert tree[:2] == ["split", "action"]
+    assert branches["left"] == ["copy", (c - 1) * side + (c - 2) + 1]    # (-1, -2)
+    assert branches["right"] == ["copy", (c + 1) * side + (c + 2) + 1]   # (1, 2)
+
+
+def test_plain_swipl_answers_a_relative_model_as_predict(tmp_path):
+    m = _model("t_rot_file", 5, worlds=4, steps=200)
+    m.save(tmp_path / "m.pl")
+    queries = [(p, a) for p, a, _ in _unseen(5, steps=20)]
+    plain = plain_next(tmp_path / "m.pl", queries)
+    assert plain == [m.predict(p, a) for p, a in queries]
+
+
+def test_a_rotated_model_resized_to_a_larger_view_predicts_larger_worlds():
+    m = _model("t_rot_resize", 6, worlds=6, steps=300)      # 11x11 views
+    m.resize((17, 17))
+    acc, exact = _scores(m, _unseen(9))                     # 9x9 worlds: 17x17 views
+    assert acc == 1.0 and exact == 1.0
+
+
+def test_minigrid_11x11_model_predicts_17x17_minigrid_views():
+    pytest.importorskip("minigrid")
+    import sys
+    from conftest import ROOT
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from minigrid_vocab import record
+
+    train = (record("MiniGrid-Empty-Random-6x6-v0", range(5), 300)
+             + record("MiniGrid-LavaGapS6-v0", range(5), 300))
+    test = record("MiniGrid-SimpleCrossingS9N1-v0", range(100, 102), 150)
+    labels = sorted({v for t in train + test for v in t.percept + t.next})
+    m = WorldModel("t_mg_resize", Vocabulary((11, 11), ACTIONS, tuple(labels), ATTRIBUTES,
+                                             False), search="relative")
+    m.add_many((t.percept, t.action, t.next) for t in train)
+    m.learn()
+    m.resize((17, 17))
+    assert m.shape == (17, 17)
+    acc, exact = _scores(m, [(t.percept, t.action, t.next) for t in test])
+    assert acc >= 0.999 and exact >= 0.95
