@@ -4,6 +4,7 @@
 :- use_module('../lead1_api', [new_model/8]).
 :- use_module(library(lists)).
 :- use_module(library(random)).
+:- use_module(library(pairs)).
 
 cleanup(M) :- clear_experience(M), clear_model(M).
 
@@ -47,3 +48,55 @@ test(near_rank_orders_action_attributes_then_distance) :-
     Groups == [[11], [10], [5], [2, 4, 6, 8], [1, 3, 7, 9]].
 
 :- end_tests(near_first).
+
+%   5x5 view, no wrap, agent cell 13 at (2, 2); cell 8 is offset (-1, 0), cell 12 (0, -1)
+:- begin_tests(law_forms).
+
+test(rotated_copy_reads_as_rotation) :-
+    % after `left`, the cell in front (8, offset (-1, 0)) shows what was at (0, -1): 12
+    relative_tree(leaf(copy(12)), 8, 5-5, false, R1),
+    R1 == leaf(r(1)),
+    relative_tree(leaf(copy(14)), 8, 5-5, false, R3),      % (0, 1): right
+    R3 == leaf(r(3)),
+    relative_tree(leaf(copy(18)), 8, 5-5, false, R2),      % (1, 0): half a turn
+    R2 == leaf(r(2)).
+
+test(translation_agents_cell_and_wrapping_views_read_as_offsets) :-
+    relative_tree(leaf(copy(3)), 8, 5-5, false, T),         % one up: a translation
+    T == leaf(c(-1, 0)),
+    relative_tree(leaf(copy(13)), 13, 5-5, false, A),       % the agent's own cell
+    A == leaf(c(0, 0)),
+    relative_tree(leaf(copy(12)), 8, 5-5, true, W),         % a torus: no rotation
+    W == leaf(c(1, -1)).
+
+test(attribute_tests_and_copies_read_as_attributes) :-
+    relative_tree(split(cell(26), [nothing-leaf(copy(26)), key-leaf(copy(8))], none),
+                  26, 5-5, false, R),
+    R == split(x(1), [nothing-leaf(x(1)), key-leaf(a(-1, 0))], none),
+    relative_tree(split(cell(8), [wall-leaf(class(wall))], none), 3, 5-5, false, S),
+    S == split(a(-1, 0), [wall-leaf(class(wall))], none).
+
+test(law_stated_in_a_larger_view_with_beyond_as_a_class) :-
+    Law = split(action, [forward-leaf(c(-1, 0)), left-leaf(r(1))], none),
+    law_trees(Law, 7-7, false, outside, Pairs),
+    length(Pairs, 49),
+    memberchk(4-T4, Pairs),                                 % top row: beyond under forward
+    T4 == split(action, [forward-leaf(class(outside)), left-leaf(copy(22))], none),
+    law_trees(Law, 7-7, false, none, Pairs0),
+    \+ memberchk(4-_, Pairs0).                              % no beyond class: no tree
+
+test(law_cells_checks_every_instance_and_induces_beyond, [cleanup(cleanup(t_law))]) :-
+    % 3x3 view, no wrap, one action `up`: every cell takes the label of the cell above
+    % it (a translation c(-1, 0)); the top row shows `out`, but cell 2 once shows `a`
+    cleanup(t_law),
+    new_model(t_law, 3, 3, [up], [a, b, out], [], false, []),
+    forall(member(P-N, [ [a,b,a, b,b,a, a,a,b]-[out,out,out, a,b,a, b,b,a],
+                         [b,a,b, a,b,b, b,a,a]-[out,a,out, b,a,b, a,b,b] ]),
+           experience:add_transition(t_law, P, up, N, _)),
+    law_cells(t_law, leaf(c(-1, 0)), 3-3, false, [1, 2, 3, 4, 5, 6, 7, 8, 9], Pairs),
+    pairs_keys(Pairs, Cells),
+    Cells == [1, 3, 4, 5, 6, 7, 8, 9],                      % cell 2 is not `out` twice
+    memberchk(1-T1, Pairs), T1 == leaf(class(out)),
+    memberchk(7-T7, Pairs), T7 == leaf(copy(4)).
+
+:- end_tests(law_forms).
