@@ -63,7 +63,10 @@ def relative(tree, cell: int, vocab, conditions: str):
     """``tree`` (restricted, absolute cells) with each cell J replaced by a reference.
 
     Copy sources are ``("C", dr, dc)``: offsets from ``cell`` (wrapping around the view's
-    edges where the view wraps). Tested cells are ``("A", dr, dc)`` (offsets from the
+    edges where the view wraps), or ``("R", k, 0)`` in a square view that does not wrap
+    where the source is ``cell``'s position rotated ``k`` quarter turns about the agent,
+    a quarter turn taking offset (dr, dc) to (-dc, dr) (what a turn does to an
+    egocentric view; prolog/tree_relative.pl reads copies the same way). Tested cells are ``("A", dr, dc)`` (offsets from the
     agent's cell) when ``conditions == "agent"``, else ``("C", dr, dc)`` as well. An
     attribute is ``("T", j, 0)``; the grid cells a tree of an attribute uses are always
     ``("A", dr, dc)`` (an attribute has no place to be offset from).
@@ -80,6 +83,12 @@ def relative(tree, cell: int, vocab, conditions: str):
         rj, kj = _cell_pos(j, w)
         if kind == "A" or cell > n:
             return ("A", rj - ar, kj - ak)
+        if not v.wraps and h == w and (r, k) != (ar, ak):
+            o, src = (r - ar, k - ak), (rj - ar, kj - ak)
+            for turns in (1, 2, 3):
+                o = (-o[1], o[0])
+                if o == src:
+                    return ("R", turns, 0)
         if v.wraps:
             return ("C", _wrap(rj - r, h), _wrap(kj - k, w))
         return ("C", rj - r, kj - k)
@@ -101,6 +110,12 @@ def _absolute(ref, cell: int, vocab) -> int:
     kind, dr, dc = ref
     if kind == "T":
         return dr
+    if kind == "R":
+        r0, k0 = _cell_pos(cell, w)
+        o = (r0 - h // 2, k0 - w // 2)
+        for _ in range(dr):
+            o = (-o[1], o[0])
+        return (h // 2 + o[0]) * w + w // 2 + o[1] + 1
     if kind == "A":
         r, k = h // 2 + dr, w // 2 + dc
     else:
@@ -126,6 +141,10 @@ _SIDE = {(0, 1): "right of", (0, -1): "left of", (-1, 0): "above", (1, 0): "belo
 _NEIGHBOUR = {(0, 1): "its right neighbour", (0, -1): "its left neighbour",
               (-1, 0): "the cell above it", (1, 0): "the cell below it", (0, 0): "itself"}
 
+
+# a copy of the cell at the predicted cell's position rotated K quarter turns about the
+# agent (on the page: a quarter turn takes the cell above the agent to its left)
+_TURNED = {1: "a quarter turn anticlockwise", 2: "half a turn", 3: "a quarter turn clockwise"}
 
 # "leftward"/"rightward", not "left"/"right": those name the turning actions here
 _AHEAD = {(-1, 0): "in front of", (1, 0): "behind", (0, 1): "rightward of",
@@ -154,6 +173,11 @@ def _ref_text(ref, cell: int | None, vocab) -> str:
     kind, dr, dc = ref
     if kind == "T":
         return cell_name(dr, vocab)
+    if kind == "R":
+        words = f"the cell {_TURNED[dr]} of it about the agent"
+        if cell is not None:
+            words += f" (cell {_absolute(ref, cell, vocab)})"
+        return words
     if kind != "T" and _facing_up(vocab) and (dr, dc) != (0, 0):
         if kind == "A":
             words = (f"the cell {_AHEAD[(dr, dc)]} the agent" if (dr, dc) in _AHEAD else
