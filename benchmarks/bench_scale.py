@@ -3,6 +3,8 @@
     .venv/bin/python benchmarks/bench_scale.py                       # the default configurations
     .venv/bin/python benchmarks/bench_scale.py --configs torus:9:3000 fourrooms:37:300
 
+    .venv/bin/python benchmarks/bench_scale.py --transfer              # across view sizes
+
 A configuration is KIND:SIDE:STEPS: `torus` is lead1.walks' random walks in 4 random SIDE x
 SIDE torus layouts; `fourrooms` is MiniGrid-FourRooms-v0 (19x19, so SIDE 37: the
 agent-centred rotated view of lead1.minigrid_view, 1,369 cells and the attribute
@@ -10,6 +12,12 @@ agent-centred rotated view of lead1.minigrid_view, 1,369 cells and the attribute
 Accuracy: for torus, every transition of 5 unseen layouts; for fourrooms, 300 random-policy
 steps from each of the unseen seeds 100 and 101. Peak memory is the process's maximum
 resident set (Python, the embedded Prolog and the data), read after the build.
+
+`--transfer`: a `relative` model of 11x11 MiniGrid views (300 random-policy steps from
+each of the seeds 0..4 of MiniGrid-Empty-Random-6x6-v0 and of MiniGrid-LavaGapS6-v0: labels
+outside, wall, empty, goal, lava) resized to 17x17 views (WorldModel.resize) and tested on
+200 steps from each of the seeds 100..104 of MiniGrid-SimpleCrossingS9N1-v0 and
+MiniGrid-LavaCrossingS9N1-v0 (9x9 worlds, the same labels).
 """
 from __future__ import annotations
 
@@ -80,12 +88,53 @@ def one(config, order):
                       "acc": right / cells, "unknown": unknown / cells, "exact": exact}))
 
 
+TRAIN = ("MiniGrid-Empty-Random-6x6-v0", "MiniGrid-LavaGapS6-v0")
+TEST = ("MiniGrid-SimpleCrossingS9N1-v0", "MiniGrid-LavaCrossingS9N1-v0")
+
+
+def transfer():
+    """The --transfer table: 11x11 MiniGrid model, 17x17 MiniGrid test worlds."""
+    import minigrid  # noqa: F401
+    from minigrid_vocab import record
+    from lead1.minigrid_view import ACTIONS, ATTRIBUTES
+    from lead1.model import WorldModel
+    from lead1.vocabulary import Vocabulary
+
+    train = [t for w in TRAIN for t in record(w, range(5), 300)]
+    tests = {w: record(w, range(100, 105), 200) for w in TEST}
+    labels = sorted({v for t in train + [t for ts in tests.values() for t in ts]
+                     for v in t.percept + t.next})
+    m = WorldModel("bench_transfer", Vocabulary((11, 11), ACTIONS, tuple(labels), ATTRIBUTES,
+                                                False), search="relative")
+    m.add_many((t.percept, t.action, t.next) for t in train)
+    c0 = time.process_time()
+    m.learn()
+    cpu = time.process_time() - c0
+    m.resize((17, 17))
+    print(f"model: 11x11 views, {len(train)} steps of {', '.join(TRAIN)}; learned in {cpu:.2f} s CPU")
+    print("| test world (17x17 view) | steps | next-cell acc | unknown | exact |")
+    print("|---|---:|---:|---:|---:|")
+    for w, ts in tests.items():
+        cells = right = unknown = exact = 0
+        for t in ts:
+            p = m.predict(t.percept, t.action)
+            cells += len(p)
+            right += sum(a == b for a, b in zip(p, t.next))
+            unknown += sum(a is None for a in p)
+            exact += tuple(p) == tuple(t.next)
+        print(f"| {w} | {len(ts)} | {right / cells:.4f} | {unknown / cells:.4f} | {exact / len(ts):.3f} |")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--configs", nargs="+", default=DEFAULT)
     ap.add_argument("--orders", nargs="+", default=["shallowest"])
     ap.add_argument("--one", nargs=2, metavar=("CONFIG", "ORDER"), help=argparse.SUPPRESS)
+    ap.add_argument("--transfer", action="store_true", help="the cross-size table instead")
     args = ap.parse_args()
+    if args.transfer:
+        transfer()
+        return
     if args.one:
         one(*args.one)
         return
