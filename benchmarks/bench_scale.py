@@ -150,8 +150,8 @@ def main():
             d = json.loads(r.stdout.strip().splitlines()[-1])
             kind, side, steps = config.split(":")
             print(f"| {side}x{side} {kind} | {steps} steps | {d['cells']} | {d['distinct']} | {order} "
-                  f"| {d['wall']:.2f} | {d['cpu']:.2f} | {d['peak_mb']:.0f} | {d['acc']:.4f} "
-                  f"| {d['unknown']:.4f} | {d['exact']:.3f} |", flush=True)
+                  f"| {d['wall']:.2f} | {d['cpu']:.2f} | {d['peak_mb']:.0f} | {d['acc']:.5f} "
+                  f"| {d['unknown']:.5f} | {d['exact']:.3f} |", flush=True)
 
 
 if __name__ == "__main__":
