@@ -265,7 +265,7 @@ def predict_cmd(model_file, transitions, out):
     check_files({"M.pl": model_file, "T.jsonl": transitions}, {"--out": out})
     model = load_model_file(model_file, "lead1_predict")
     ts = read_transitions(transitions, require_next=False)
-    if ts[0].shape != model.shape and not ts[0].attributes:
+    if ts[0].shape != model.shape:
         # a model whose laws are relative to the agent and the cell predicts any view size
         from lead1.errors import InputError, where
 
