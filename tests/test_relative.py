@@ -126,3 +126,27 @@ def test_minigrid_11x11_model_predicts_17x17_minigrid_views():
     assert m.shape == (17, 17)
     acc, exact = _scores(m, [(t.percept, t.action, t.next) for t in test])
     assert acc >= 0.999 and exact >= 0.95
+
+
+def test_predict_resizes_a_model_with_attributes(tmp_path):
+    from click.testing import CliRunner
+
+    from lead1.cli import main
+    from lead1.transitions import Transition, write_transitions
+
+    rng = np.random.default_rng(0)
+    train = [t for _ in range(6) for t in _walk(rng, _rooms(rng, 6), 300)]
+    test = [t for _ in range(2) for t in _walk(rng, _rooms(rng, 9), 60)]
+    for name, side, ts in (("t11", 11, train), ("t17", 17, test)):
+        write_transitions(tmp_path / f"{name}.jsonl",
+                          [Transition((side, side), p, a, n, attributes=ATTRIBUTES)
+                           for p, a, n in ts])
+    runner = CliRunner()
+    r = runner.invoke(main, ["learn", str(tmp_path / "t11.jsonl"), "--search", "relative",
+                             "--out", str(tmp_path / "m.pl")])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(main, ["predict", str(tmp_path / "m.pl"), str(tmp_path / "t17.jsonl"),
+                             "--out", str(tmp_path / "p.jsonl")])
+    assert r.exit_code == 0, r.output
+    assert "relative law stated for 17x17 views" in r.output
+    assert "0 cells without a prediction" in r.output
