@@ -22,6 +22,7 @@
 :- use_module(library(record)).
 :- use_module(tree_index).
 :- use_module(record_arg).
+:- set_prolog_flag(optimise, true).   % arithmetic compiled inline (this file only)
 
 /** <module> One node of BuildTree: its leaf, its candidate splits and their utility
 
@@ -103,7 +104,7 @@ child_leaf(S, SC, Ctx, Leaf, CM) :-
     ->  Leaf = copy(J), CM = 0
     ;   S /\ B0 =:= S
     ->  Leaf = class(K0), CM = Bit0
-    ;   predictive(S, SC, Ctx, J)
+    ;   predictive(S, I0, B0, SC, Ctx, J)
     ->  Leaf = copy(J), CM = 0
     ;   Leaf = node, CM = 0
     ).
@@ -119,14 +120,18 @@ own_predictive(S, Ctx, Cell) :-
     arg(Cell, NotE, NE),
     S /\ NE =:= 0.
 
-%   the lowest cell J whose value equals the class on every instance of S (S impure):
-%   the candidates are the cells that do so on the lowest instance of every class in S
-%   (an instance's class is a different label in each, so in views where most cells
-%   share one label, such as `outside`, few cells survive), then checked on the rest
-predictive(S, SC, Ctx, J) :-
+%   the lowest cell J whose value equals the class on every instance of S (S impure;
+%   I0 its lowest instance, B0 the instances of I0's class): the candidates are the cells
+%   that do so on the lowest instance of every class in S (an instance's class is a
+%   different label in each, so in views where most cells share one label, such as
+%   `outside`, few cells survive), then checked on the rest
+predictive(S, I0, B0, SC, Ctx, J) :-
     ctx_pred_masks(Ctx, PM),
-    class_reps(SC, S, PM, -1, C0, 0, Used),
-    C0 > 0,
+    arg(I0, PM, C00),
+    C00 =\= 0,
+    ctx_class_of(Ctx, CL),
+    Others is S /\ \ B0,
+    class_reps(Others, CL, SC, PM, C00, C0, 1 << I0, Used),
     Rest0 is S /\ \ Used,
     narrow(Rest0, PM, 16, C0, C, Rest),
     C > 0,
@@ -155,19 +160,21 @@ narrow(Rest0, PM, N, C0, C, Rest) :-
         narrow(Rest1, PM, N1, C1, C, Rest)
     ).
 
-class_reps([], _, _, C, C, U, U).
-class_reps([c(_, B, _)|T], S, PM, C0, C, U0, U) :-
-    X is S /\ B,
-    (   X =:= 0
-    ->  class_reps(T, S, PM, C0, C, U0, U)
-    ;   I is lsb(X),
+%   class_reps(+Others, +CL, +SC, +PM, +C0, -C, +U0, -U): C0 and the masks of the
+%   lowest instance of every class in Others (the instances of the classes not yet
+%   represented), U0 and their bits; fails once no candidate is left
+class_reps(Others, CL, SC, PM, C0, C, U0, U) :-
+    (   Others =:= 0
+    ->  C = C0, U = U0
+    ;   I is lsb(Others),
         arg(I, PM, M),
         C1 is C0 /\ M,
-        (   C1 =:= 0
-        ->  C = 0, U = U0
-        ;   U1 is U0 \/ (1 << I),
-            class_reps(T, S, PM, C1, C, U1, U)
-        )
+        C1 =\= 0,
+        arg(I, CL, K),
+        memberchk(c(K, B, _), SC),
+        Others1 is Others /\ \ B,
+        U1 is U0 \/ (1 << I),
+        class_reps(Others1, CL, SC, PM, C1, C, U1, U)
     ).
 
 first_predictive(Cand, S, NotE, J) :-
@@ -266,28 +273,35 @@ candidates_in(Allowed, S, SC, R, Ctx, Cands, Open0, Open) :-
 %   agree can split this node: Pruned is the bitmask of those attributes (J at bit 4J),
 %   over pairs of the lowest instances of every class.
 conflict_pruned(SC, Ctx, Pruned) :-
-    findall(I, ( member(c(_, B, _), SC), I is lsb(B) ), Reps),
+    class_lowest(SC, Reps),
     ctx_pred_masks(Ctx, PM),
     ctx_instances(Ctx, IMs),
     ctx_nattrs(Ctx, NAttrs),
     ctx_ones(Ctx, Ones),
     conflict_pairs(Reps, PM, IMs, NAttrs-Ones, 0, Pruned).
 
+class_lowest([], []).
+class_lowest([c(_, B, _)|T], [I|Is]) :-
+    I is lsb(B),
+    class_lowest(T, Is).
+
 conflict_pairs([], _, _, _, P, P).
 conflict_pairs([X|Xs], PM, IMs, NA, P0, P) :-
     arg(X, PM, MX),
     arg(X, IMs, IX),
-    foldl(conflict_with(MX, IX, PM, IMs, NA), Xs, P0, P1),
+    conflicts_with(Xs, MX, IX, PM, IMs, NA, P0, P1),
     conflict_pairs(Xs, PM, IMs, NA, P1, P).
 
-conflict_with(MX, IX, PM, IMs, NA, Y, P0, P) :-
+conflicts_with([], _, _, _, _, _, P, P).
+conflicts_with([Y|Ys], MX, IX, PM, IMs, NA, P0, P) :-
     arg(Y, PM, MY),
     (   MX /\ MY =:= 0
     ->  arg(Y, IMs, IY),
         agree_mask(IX, IY, NA, A),
-        P is P0 \/ A
-    ;   P = P0
-    ).
+        P1 is P0 \/ A
+    ;   P1 = P0
+    ),
+    conflicts_with(Ys, MX, IX, PM, IMs, NA, P1, P).
 
 %   the attributes on which two instances agree (attribute J at bit 4J): cells with the
 %   same label, found with a few operations on the packed percepts (a nibble is zero in

@@ -22,6 +22,7 @@
 :- use_module(experience).
 :- use_module(tree_node).
 :- use_module(record_arg).
+:- set_prolog_flag(optimise, true).   % arithmetic compiled inline (this file only)
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 

@@ -20,6 +20,7 @@
 :- use_module(tree_node).
 :- use_module(tree_reuse).
 :- use_module(record_arg).
+:- set_prolog_flag(optimise, true).   % arithmetic compiled inline (this file only)
 
 /** <module> BuildTree: the search for one cell's tree
 
