@@ -13,7 +13,8 @@
             own_predictive/3,           % +S, +Ctx, -Cell
             ctx_cell/2, ctx_nattrs/2, ctx_ncells/2, ctx_attrs/2, ctx_classes/2,
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
-            ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2
+            ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
+            ctx_class_bits/2
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -55,8 +56,11 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 of itself, see child_leaf/5), `abstain` (the frame rule, and no
 %                 prediction without support: tree_search) or `paper`
 %     max_depth   the search's MaxDepth
+%     class_bits  i(B1, ...): Bi the instances of instance i's class at the cell (its
+%                 Bits in `classes`; 0 in unused slots), so a node finds the instances
+%                 of one of its classes by position, not by a search of its class list
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
-              delta, mode, pred_masks, instances, ones, max_depth).
+              delta, mode, pred_masks, instances, ones, max_depth, class_bits).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -73,10 +77,30 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     ix_instances(Ix, IMs),
     ix_ones(Ix, Ones),
     cell_not_equal(Ix, Cell, NotE),
+    functor(CL, _, Cap),
+    functor(CB, i, Cap),
+    class_bits(Classes, CB),
+    forall(( between(1, Cap, I), arg(I, CB, X), var(X) ), nb_setarg(I, CB, 0)),
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
-              mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max)],
+              mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
+              class_bits(CB)],
              Ctx).
+
+%   class_bits(+Classes, +CB): every instance's slot of CB bound to its class's Bits
+class_bits([], _).
+class_bits([_-B|T], CB) :-
+    class_slots(B, B, CB),
+    class_bits(T, CB).
+
+class_slots(B, M, CB) :-
+    (   M =:= 0
+    ->  true
+    ;   I is lsb(M),
+        arg(I, CB, B),
+        M1 is M xor (1 << I),
+        class_slots(B, M1, CB)
+    ).
 
 %!  node_classes(+Classes, +S, +Bit0, -SC) is det.
 %
@@ -96,15 +120,17 @@ node_classes([K-B|T], S, Bit, SC) :-
 %   Leaf is class(K) (CM its class bit), copy(J) or node (CM 0: their class masks are
 %   found by utility/4 when needed).
 child_leaf(S, SC, Ctx, Leaf, CM) :-
-    ctx_class_of(Ctx, CL),
+    ctx_class_bits(Ctx, CB),
     I0 is lsb(S),
-    arg(I0, CL, K0),
-    memberchk(c(K0, B0, Bit0), SC),
+    arg(I0, CB, B0),
     (   ctx_mode(Ctx, Mode), Mode \== paper, own_predictive(S, Ctx, J)
     ->  Leaf = copy(J), CM = 0
     ;   S /\ B0 =:= S
-    ->  Leaf = class(K0), CM = Bit0
-    ;   predictive(S, I0, B0, SC, Ctx, J)
+    ->  ctx_class_of(Ctx, CL),
+        arg(I0, CL, K0),
+        memberchk(c(K0, _, Bit0), SC),
+        Leaf = class(K0), CM = Bit0
+    ;   predictive(S, I0, B0, CB, Ctx, J)
     ->  Leaf = copy(J), CM = 0
     ;   Leaf = node, CM = 0
     ).
@@ -125,13 +151,12 @@ own_predictive(S, Ctx, Cell) :-
 %   that do so on the lowest instance of every class in S (an instance's class is a
 %   different label in each, so in views where most cells share one label, such as
 %   `outside`, few cells survive), then checked on the rest
-predictive(S, I0, B0, SC, Ctx, J) :-
+predictive(S, I0, B0, CB, Ctx, J) :-
     ctx_pred_masks(Ctx, PM),
     arg(I0, PM, C00),
     C00 =\= 0,
-    ctx_class_of(Ctx, CL),
     Others is S /\ \ B0,
-    class_reps(Others, CL, SC, PM, C00, C0, 1 << I0, Used),
+    class_reps(Others, CB, PM, C00, C0, 1 << I0, Used),
     Rest0 is S /\ \ Used,
     narrow(Rest0, PM, 16, C0, C, Rest),
     C > 0,
@@ -160,21 +185,20 @@ narrow(Rest0, PM, N, C0, C, Rest) :-
         narrow(Rest1, PM, N1, C1, C, Rest)
     ).
 
-%   class_reps(+Others, +CL, +SC, +PM, +C0, -C, +U0, -U): C0 and the masks of the
-%   lowest instance of every class in Others (the instances of the classes not yet
+%   class_reps(+Others, +CB, +PM, +C0, -C, +U0, -U): C0 and the masks of the lowest
+%   instance of every class in Others (the instances of the classes not yet
 %   represented), U0 and their bits; fails once no candidate is left
-class_reps(Others, CL, SC, PM, C0, C, U0, U) :-
+class_reps(Others, CB, PM, C0, C, U0, U) :-
     (   Others =:= 0
     ->  C = C0, U = U0
     ;   I is lsb(Others),
         arg(I, PM, M),
         C1 is C0 /\ M,
         C1 =\= 0,
-        arg(I, CL, K),
-        memberchk(c(K, B, _), SC),
+        arg(I, CB, B),
         Others1 is Others /\ \ B,
         U1 is U0 \/ (1 << I),
-        class_reps(Others1, CL, SC, PM, C1, C, U1, U)
+        class_reps(Others1, CB, PM, C1, C, U1, U)
     ).
 
 first_predictive(Cand, S, NotE, J) :-
