@@ -333,7 +333,8 @@ conflicts_with([Y|Ys], MX, IX, PM, IMs, NA, P0, P) :-
 agree_mask(im(AX, CX, PX), im(AY, CY, PY), NA-Ones, A) :-
     (   CX \== none, CY \== none
     ->  Z is CX xor CY,
-        T is Z \/ (Z >> 1) \/ (Z >> 2) \/ (Z >> 3),
+        Z1 is Z \/ (Z >> 1),
+        T is Z1 \/ (Z1 >> 2),
         A0 is Ones /\ \ T
     ;   functor(PX, _, N),
         agree_cells(1, N, PX, PY, 0, A0)

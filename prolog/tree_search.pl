@@ -312,8 +312,8 @@ class_guard([copy(J)|Cs], K, Sub, split(cell(J), [K-T], none)) :-
 
 %   every non-leaf child solved one level deeper, the largest first (the likeliest to
 %   fail: the order changes nothing but the work), then the branches in value order.
-%   A non-leaf child's instances are found again (a candidate kept in a split state
-%   does not hold them).
+%   A non-leaf child's instances are found again where the candidate does not hold
+%   them (one kept in a split state, 0 there).
 solve_branches(Branches, S, R1, JPath, Ctx, Bs) :-
     JPath = [J|_],
     ctx_attrs(Ctx, Attrs),
@@ -327,10 +327,13 @@ solve_branches(Branches, S, R1, JPath, Ctx, Bs) :-
     maplist(branch_tree(Solved), Branches, Bs).
 
 node_children([], _, _, []).
-node_children([ch(V, _, Leaf, _)|T], S, VB, L) :-
+node_children([ch(V, Sv0, Leaf, _)|T], S, VB, L) :-
     (   Leaf == node
-    ->  memberchk(V-B, VB),
-        Sv is S /\ B,
+    ->  (   Sv0 =\= 0
+        ->  Sv = Sv0
+        ;   memberchk(V-B, VB),
+            Sv is S /\ B
+        ),
         K is -popcount(Sv), L = [K-(V-Sv)|L1]
     ;   L = L1
     ),
