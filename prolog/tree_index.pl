@@ -112,8 +112,7 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     maplist(next_bits(Insts), Cs, NBs),
     Nexts =.. [a|NBs],
     Cap is max(64, 2*Count),
-    findall(x(N, Masks), ( member(_-t(P, _, N), Insts), percept_masks(P, NCells, Masks) ),
-            Xs),
+    maplist(instance_masks(NCells), Insts, Xs),
     maplist(class_array(Xs, Cap), Cs, CLs),
     Cls =.. [a|CLs],
     maplist(pm_array(Xs, Cap), Cs, PMl),
@@ -122,7 +121,8 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     sort(Ls0, Ls),
     foldl([L, C0-[L-C0|T], C1-T]>>(C1 is C0 + 1), Ls, 1-Codes0, _-[]),
     Codes = codes(Codes0),
-    maplist(instance_im(Codes, NCells), Insts, IMl),
+    pack_cells(Codes, NCells, PackJs),
+    maplist(instance_im(PackJs, Codes), Insts, IMl),
     padded_array(IMl, Cap, IMs),
     nibble_ones(NCells, Ones),
     length(NEl, NTargets), maplist(=(0), NEl),
@@ -137,15 +137,25 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
 numlist_or_empty(N, L) :-
     (   N >= 1 -> numlist(1, N, L) ; L = [] ).
 
-instance_im(codes(Codes), NCells, _-t(P, A, _), im(A, Packed, P)) :-
-    packed(Codes, NCells, P, Packed).
+instance_im(PackJs, codes(Codes), _-t(P, A, _), im(A, Packed, P)) :-
+    packed_with(PackJs, Codes, P, Packed).
 
 packed(Codes, NCells, P, Packed) :-
+    pack_cells(codes(Codes), NCells, PackJs),
+    packed_with(PackJs, Codes, P, Packed).
+
+%   pack_cells(+Codes, +NCells, -PackJs): the cells to pack, or `none` once a model has
+%   more than 15 labels
+pack_cells(codes(Codes), NCells, PackJs) :-
     (   last(Codes, _-Max), Max > 15
-    ->  Packed = none
-    ;   numlist_or_empty(NCells, Js),
-        foldl(pack_cell(Codes, P), Js, 0, Packed)
+    ->  PackJs = none
+    ;   numlist_or_empty(NCells, PackJs)
     ).
+
+packed_with(none, _, _, none).
+packed_with(Js, Codes, P, Packed) :-
+    Js \== none,
+    foldl(pack_cell(Codes, P), Js, 0, Packed).
 
 pack_cell(Codes, P, J, X0, X) :-
     arg(J, P, L),
@@ -157,12 +167,18 @@ nibble_ones(NCells, Ones) :-
     foldl([J, O0, O]>>(O is O0 \/ (1 << (4 * J))), Js, 0, Ones).
 
 class_array(Xs, Cap, C, Arr) :-
-    findall(K, ( member(x(N, _), Xs), arg(C, N, K) ), Ks),
+    maplist(x_class(C), Xs, Ks),
     padded_array(Ks, Cap, Arr).
 
+x_class(C, x(N, _), K) :- arg(C, N, K).
+
 pm_array(Xs, Cap, C, Arr) :-
-    findall(M, ( member(x(N, Masks), Xs), arg(C, N, K), mask_of(K, Masks, M) ), Ms),
+    maplist(x_mask(C), Xs, Ms),
     padded_array(Ms, Cap, Arr).
+
+x_mask(C, x(N, Masks), M) :-
+    arg(C, N, K),
+    mask_of(K, Masks, M).
 
 mask_of(K, Masks, M) :-
     (   memberchk(K-M0, Masks) -> M = M0 ; M = 0 ).
@@ -177,14 +193,19 @@ padded_array(Es, Cap, Arr) :-
 
 attr_bits(Insts, NCells, J, VB) :-
     (   J =< NCells
-    ->  findall(V-Id, ( member(Id-t(P, _, _), Insts), arg(J, P, V) ), Pairs)
-    ;   findall(V-Id, member(Id-t(_, V, _), Insts), Pairs)
+    ->  maplist(cell_pair(J), Insts, Pairs)
+    ;   maplist(action_pair, Insts, Pairs)
     ),
     pairs_bits(Pairs, VB).
 
+cell_pair(J, Id-t(P, _, _), V-Id) :- arg(J, P, V).
+action_pair(Id-t(_, V, _), V-Id).
+
 next_bits(Insts, C, NB) :-
-    findall(V-Id, ( member(Id-t(_, _, N), Insts), arg(C, N, V) ), Pairs),
+    maplist(next_pair(C), Insts, Pairs),
     pairs_bits(Pairs, NB).
+
+next_pair(C, Id-t(_, _, N), V-Id) :- arg(C, N, V).
 
 pairs_bits(Pairs, VB) :-
     keysort(Pairs, Sorted),
@@ -206,9 +227,31 @@ or_pairs([], []).
 or_pairs([B], [B]) :- !.
 or_pairs([A, B|T], [C|R]) :- C is A \/ B, or_pairs(T, R).
 
+instance_masks(NCells, _-t(P, _, N), x(N, Masks)) :-
+    percept_masks(P, NCells, Masks).
+
+%   percept_masks(+P, +NCells, -Masks): Label-Bits for every label of P, Bits its cells
+%   (in order of first appearance: only looked up)
 percept_masks(P, NCells, Masks) :-
-    findall(V-J, ( between(1, NCells, J), arg(J, P, V) ), Pairs),
-    pairs_bits(Pairs, Masks).
+    cell_masks(1, NCells, P, [], Masks).
+
+cell_masks(J, N, P, M0, M) :-
+    (   J > N
+    ->  M = M0
+    ;   arg(J, P, V),
+        Bit is 1 << J,
+        add_mask(M0, V, Bit, M1),
+        J1 is J + 1,
+        cell_masks(J1, N, P, M1, M)
+    ).
+
+add_mask([], V, Bit, [V-Bit]).
+add_mask([W-B|T], V, Bit, L) :-
+    (   W == V
+    ->  B1 is B \/ Bit, L = [W-B1|T]
+    ;   L = [W-B|L1],
+        add_mask(T, V, Bit, L1)
+    ).
 
 index_add(Ix, Id, P, A, N) :-
     ix_ncells(Ix, NCells),

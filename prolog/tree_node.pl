@@ -19,7 +19,6 @@
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(pairs)).
-:- use_module(library(yall)).
 :- use_module(library(record)).
 :- use_module(tree_index).
 :- use_module(record_arg).
@@ -374,8 +373,11 @@ aggregate_other(Children, Branches, Other) :-
     leaf_keyed(Children, LeafKeyed),
     (   LeafKeyed = [_, _|_]
     ->  keysort(LeafKeyed, Sorted),
-        group_pairs_by_key(Sorted, Groups),
-        best_group(Groups, none, Best)
+        (   same_adjacent(Sorted)
+        ->  group_pairs_by_key(Sorted, Groups),
+            best_group(Groups, none, Best)
+        ;   Best = none                 % every leaf differs: no group
+        )
     ;   Best = none
     ),
     (   Best = g(_, _, _, Leaf, Members)
@@ -385,6 +387,10 @@ aggregate_other(Children, Branches, Other) :-
     ;   Branches = Children,
         Other = none
     ).
+
+same_adjacent([K-_|T]) :-
+    T = [K1-_|_],
+    (   K == K1 -> true ; same_adjacent(T) ).
 
 leaf_keyed([], []).
 leaf_keyed([Ch|T], L) :-
@@ -405,7 +411,7 @@ best_group([], Best, Best).
 best_group([Leaf-Members|Gs], Best0, Best) :-
     (   Members = [ch(V1, _, _, _), _|_]
     ->  length(Members, N),
-        foldl([ch(_, Sv, _, _), I0, I]>>(I is I0 + popcount(Sv)), Members, 0, Inst),
+        members_size(Members, 0, Inst),
         G = g(N, Inst, V1, Leaf, Members),
         (   Best0 == none -> Best1 = G
         ;   better_group(G, Best0) -> Best1 = G
@@ -414,6 +420,11 @@ best_group([Leaf-Members|Gs], Best0, Best) :-
     ;   Best1 = Best0
     ),
     best_group(Gs, Best1, Best).
+
+members_size([], N, N).
+members_size([ch(_, Sv, _, _)|T], N0, N) :-
+    N1 is N0 + popcount(Sv),
+    members_size(T, N1, N).
 
 better_group(g(N, I, V, _, _), g(N0, I0, V0, _, _)) :-
     (   N > N0 -> true
