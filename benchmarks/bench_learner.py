@@ -9,7 +9,10 @@ obstacle fraction 0.3, six labels), 600 or 3000 transitions; accuracy on every
 (position, action) of 5 unseen layouts of the same size: next-cell accuracy (an
 `unknown` counts as wrong) and the rate of exactly predicted percepts. Every full build
 starts cold (a fresh model, no memo). Times are wall seconds of the one learn_model/2
-call, and the process's CPU seconds for it (the embedded Prolog runs in this process).
+call, and the process's CPU seconds for it (the embedded Prolog runs in this process):
+a build from the stored experience, the learner's index of it included, the storing
+not. For scikit-learn the same two clocks time the fit calls alone (the one-hot matrix
+is built before). The peak MB column is the process's peak resident memory so far.
 
 Tables:
   1. full builds, sizes 5/7/9 x 600/3000 transitions x orders paper / shallowest, and
@@ -76,7 +79,9 @@ def predict(queries):
 
 
 def sklearn_run(train, queries, truth):
-    """One DecisionTreeClassifier per cell on one-hot percept + action; (fit s, acc, exact)."""
+    """One DecisionTreeClassifier per cell on one-hot percept + action; (fit wall s, fit
+    cpu s, acc, exact). The one-hot matrix is built before the clock starts (as the
+    stored experience is, for LEAD1)."""
     try:
         from sklearn.tree import DecisionTreeClassifier
     except ImportError:
@@ -100,12 +105,12 @@ def sklearn_run(train, queries, truth):
     xs = features([[list(p), a] for p, a in seen])
     ys = np.array(list(seen.values()))
     xq = features(queries)
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     trees = [DecisionTreeClassifier(random_state=0).fit(xs, ys[:, c]) for c in range(n)]
-    fit = time.perf_counter() - t0
+    fit, fit_cpu = time.perf_counter() - t0, time.process_time() - c0
     pred = np.stack([t.predict(xq) for t in trees], axis=1).tolist()
     acc, exact = score(pred, truth)
-    return fit, acc, exact
+    return fit, fit_cpu, acc, exact
 
 
 def peak_mb() -> float:
@@ -141,8 +146,8 @@ def table_builds(console, configs):
         if sk is None:
             t.add_row(*head, "sklearn DT", "not installed", *["-"] * 6, f"{peak_mb():.0f}")
         else:
-            t.add_row(*head, "sklearn DT", f"{sk[0]:.3f}", "-", "-", "-", "0",
-                      f"{sk[1]:.4f}", f"{sk[2]:.3f}", f"{peak_mb():.0f}", end_section=True)
+            t.add_row(*head, "sklearn DT", f"{sk[0]:.3f}", f"{sk[1]:.3f}", "-", "-", "0",
+                      f"{sk[2]:.4f}", f"{sk[3]:.3f}", f"{peak_mb():.0f}", end_section=True)
     console.print(t)
     return slowest
 

@@ -55,9 +55,9 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 of itself, see child_leaf/5), `abstain` (the frame rule, and no
 %                 prediction without support: tree_search) or `paper`
 %     max_depth   the search's MaxDepth
-%     class_bits  i(B1, ...): Bi the instances of instance i's class at the cell (its
-%                 Bits in `classes`; 0 in unused slots), so a node finds the instances
-%                 of one of its classes by position, not by a search of its class list
+%     class_bits  i(B1, ..., BCount): Bi the instances of instance i's class at the
+%                 cell (its Bits in `classes`), so a node finds the instances of one of
+%                 its classes by position, not by a search of its class list
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, class_bits).
 
@@ -76,10 +76,9 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     ix_instances(Ix, IMs),
     ix_ones(Ix, Ones),
     cell_not_equal(Ix, Cell, NotE),
-    functor(CL, _, Cap),
-    functor(CB, i, Cap),
+    ix_count(Ix, Count),
+    functor(CB, i, Count),
     class_bits(Classes, CB),
-    forall(( between(1, Cap, I), arg(I, CB, X), var(X) ), nb_setarg(I, CB, 0)),
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
               mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
