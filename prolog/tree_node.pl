@@ -154,19 +154,19 @@ predictive(S, I0, B0, CB, Ctx, J) :-
     arg(I0, PM, C00),
     C00 =\= 0,
     Others is S /\ \ B0,
-    class_reps(Others, CB, PM, C00, C0, 1 << I0, Used),
-    Rest0 is S /\ \ Used,
-    narrow(Rest0, PM, 16, C0, C, Rest),
-    C > 0,
-    (   Rest =:= 0
-    ->  J is lsb(C)
-    ;   C /\ (C - 1) =:= 0
-    ->  ctx_not_equal(Ctx, NotE),
-        J is lsb(C),
+    class_reps(Others, CB, PM, C00, C0),
+    ctx_not_equal(Ctx, NotE),
+    (   C0 /\ (C0 - 1) =:= 0
+    ->  J is lsb(C0),
         arg(J, NotE, NE),
-        Rest /\ NE =:= 0
-    ;   ctx_not_equal(Ctx, NotE),
-        first_predictive(C, Rest, NotE, J)
+        S /\ NE =:= 0
+    ;   Rest0 is S xor (1 << I0),
+        narrow(Rest0, PM, 16, C0, C, Rest),
+        C > 0,
+        (   Rest =:= 0
+        ->  J is lsb(C)
+        ;   first_predictive(C, Rest, NotE, J)
+        )
     ).
 
 %   narrow(+Rest0, +PM, +N, +C0, -C, -Rest): C0 and the masks of up to N more instances
@@ -183,20 +183,19 @@ narrow(Rest0, PM, N, C0, C, Rest) :-
         narrow(Rest1, PM, N1, C1, C, Rest)
     ).
 
-%   class_reps(+Others, +CB, +PM, +C0, -C, +U0, -U): C0 and the masks of the lowest
-%   instance of every class in Others (the instances of the classes not yet
-%   represented), U0 and their bits; fails once no candidate is left
-class_reps(Others, CB, PM, C0, C, U0, U) :-
+%   class_reps(+Others, +CB, +PM, +C0, -C): C0 and the masks of the lowest instance of
+%   every class in Others (the instances of the classes not yet represented); fails
+%   once no candidate is left
+class_reps(Others, CB, PM, C0, C) :-
     (   Others =:= 0
-    ->  C = C0, U = U0
+    ->  C = C0
     ;   I is lsb(Others),
         arg(I, PM, M),
         C1 is C0 /\ M,
         C1 =\= 0,
         arg(I, CB, B),
         Others1 is Others /\ \ B,
-        U1 is U0 \/ (1 << I),
-        class_reps(Others1, CB, PM, C1, C, U1, U)
+        class_reps(Others1, CB, PM, C1, C)
     ).
 
 first_predictive(Cand, S, NotE, J) :-
