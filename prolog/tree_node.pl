@@ -121,14 +121,15 @@ child_leaf(S, SC, Ctx, Leaf, CM) :-
     ctx_class_bits(Ctx, CB),
     I0 is lsb(S),
     arg(I0, CB, B0),
+    X0 is S /\ B0,
     (   ctx_mode(Ctx, Mode), Mode \== paper, own_predictive(S, Ctx, J)
     ->  Leaf = copy(J), CM = 0
-    ;   S /\ B0 =:= S
+    ;   X0 =:= S
     ->  ctx_class_of(Ctx, CL),
         arg(I0, CL, K0),
         memberchk(c(K0, _, Bit0), SC),
         Leaf = class(K0), CM = Bit0
-    ;   predictive(S, I0, B0, CB, Ctx, J)
+    ;   predictive(S, I0, X0, CB, Ctx, J)
     ->  Leaf = copy(J), CM = 0
     ;   Leaf = node, CM = 0
     ).
@@ -145,15 +146,15 @@ own_predictive(S, Ctx, Cell) :-
     S /\ NE =:= 0.
 
 %   the lowest cell J whose value equals the class on every instance of S (S impure;
-%   I0 its lowest instance, B0 the instances of I0's class): the candidates are the cells
+%   I0 its lowest instance, X0 those of S in I0's class): the candidates are the cells
 %   that do so on the lowest instance of every class in S (an instance's class is a
 %   different label in each, so in views where most cells share one label, such as
 %   `outside`, few cells survive), then checked on the rest
-predictive(S, I0, B0, CB, Ctx, J) :-
+predictive(S, I0, X0, CB, Ctx, J) :-
     ctx_pred_masks(Ctx, PM),
     arg(I0, PM, C00),
     C00 =\= 0,
-    Others is S /\ \ B0,
+    Others is S xor X0,
     class_reps(Others, CB, PM, C00, C0),
     ctx_not_equal(Ctx, NotE),
     (   C0 /\ (C0 - 1) =:= 0
