@@ -165,7 +165,7 @@ learn_model(Model, Options) :-
     get_time(T0),
     set_model_options(Model, Options),
     model_opts(Model, Opts0),
-    search_opts(Opts0, Opts),
+    search_opts(Model, Opts0, Opts),
     prepare(Model, Opts, Ix, Tag),
     retractall(model_tree(Model, _, _)),
     retractall(raw_tree(Model, _, _)),
@@ -179,12 +179,15 @@ learn_model(Model, Options) :-
                budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)),
         fill_alike(Model, Opts),
         findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
+        findall(C, ( between(1, NCells, C), \+ memberchk(C, Sample) ), Rest),
+        Shape = H-W, G is H * W,
         (   relative_law(Learned, Shape, Wraps, Law, _)
-        ->  law_trees(Law, Shape, Wraps, LawPairs)
+        ->  include(>=(G), Rest, Grid),
+            law_cells(Model, Law, Shape, Wraps, Grid, LawPairs)
         ;   LawPairs = []
         ),
-        forall(( between(1, NCells, Cell), \+ memberchk(Cell, Sample) ),
-               (   memberchk(Cell-T, LawPairs), law_holds(Model, Cell, T)
+        forall(member(Cell, Rest),
+               (   memberchk(Cell-T, LawPairs)
                ->  assertz(raw_tree(Model, Cell, T)),
                    assertz(model_tree(Model, Cell, T))
                ;   budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)
@@ -200,15 +203,54 @@ learn_model(Model, Options) :-
 %   search `relative`: the trees of a few cells are searched (shallowest, abstaining),
 %   the law most of them share relative to the agent and the cell (tree_relative) is
 %   stated for every other cell and kept where it holds on every instance; the other
-%   cells are searched. Every search is the shallowest one's (the same memo).
-search_opts(Opts0, Opts) :-
-    (   Opts0.search == relative -> Opts = Opts0.put(search, shallowest) ; Opts = Opts0 ).
+%   cells are searched. Every search is the shallowest one's with one change, the order
+%   of a node's candidates (near_rank/4): nearest the agent first, so that among the
+%   splits that give a tree within the depth the law tests the cell the action acts on
+%   (the cell in front for `forward`), not a farther cell that happens to coincide with
+%   it in the data. A model without a view shape has no rank (utility order).
+search_opts(Model, Opts0, Opts) :-
+    (   Opts0.search == relative
+    ->  (   view_shape(Model, H-W, _)
+        ->  experience_width(Model, NCells),
+            near_rank(H, W, NCells, Rank),
+            Opts = Opts0.put(_{search:shallowest, rank:Rank})
+        ;   Opts = Opts0.put(search, shallowest)
+        )
+    ;   Opts = Opts0
+    ).
+
+%!  near_rank(+H, +W, +NCells, -Rank) is det.
+%
+%   Rank is ranked(r(R1, ..., Rn), Groups): the rank of every attribute of a view H x W
+%   with NCells cells (the grid, then the attributes) and the action (n = NCells + 1):
+%   the action 0, an attribute (of the agent, such as `carrying`) 1, the grid cell at
+%   offset (DR, DC) from the agent's cell 2 + DR^2 + DC^2; Groups the attributes of
+%   each rank, lowest rank first, each group in index order. Candidates of equal rank
+%   keep the utility order.
+near_rank(H, W, NCells, ranked(Rank, Groups)) :-
+    N is NCells + 1,
+    findall(K, ( between(1, N, J), attr_rank(J, H, W, N, K) ), Ks),
+    Rank =.. [r|Ks],
+    findall(K-J, ( between(1, N, J), arg(J, Rank, K) ), KJs),
+    keysort(KJs, Sorted),
+    group_pairs_by_key(Sorted, KGroups),
+    pairs_values(KGroups, Groups).
+
+attr_rank(J, H, W, N, K) :-
+    (   J =:= N -> K = 0
+    ;   J > H * W -> K = 1
+    ;   R is (J - 1) // W, C is (J - 1) mod W,
+        K is 2 + (R - H // 2)^2 + (C - W // 2)^2
+    ).
+
+view_shape(Model, H-W, Wraps) :-
+    vocabulary:model_vocabulary(Model, V),
+    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
+    vocabulary:vocab_wraps(V, Wraps).
 
 %   the sampled cells: the agent's cell, its eight neighbours and every attribute
 relative_sample(Model, NCells, H-W, Wraps, Sample) :-
-    vocabulary:model_vocabulary(Model, V),
-    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
-    vocabulary:vocab_wraps(V, Wraps),
+    view_shape(Model, H-W, Wraps),
     H >= 3, W >= 3,
     AR is H // 2, AC is W // 2,
     findall(C, ( between(-1, 1, DR), between(-1, 1, DC),
@@ -219,12 +261,6 @@ relative_sample(Model, NCells, H-W, Wraps, Sample) :-
 
 numlist_or_empty_from(L, H, Ns) :-
     (   L > H -> Ns = [] ; numlist(L, H, Ns) ).
-
-%   the law's tree for Cell predicts Cell's next label on every instance
-law_holds(Model, Cell, T) :-
-    \+ ( experience_instance(Model, _, P, A, N),
-         tree_prediction(T, P, A, V),
-         \+ arg(Cell, N, V) ).
 
 learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
     learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome),
@@ -262,7 +298,7 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
     (   New == false
     ->  Rebuilt = []
     ;   model_opts(Model, Opts0),
-        search_opts(Opts0, Opts),
+        search_opts(Model, Opts0, Opts),
         prepare(Model, Opts, Ix, Tag),
         ix_count(Ix, Id),
         NewBit is 1 << Id,
@@ -382,9 +418,10 @@ model_opt(Model, D, O0, O) :-
 prepare(Model, Opts, Ix, Tag) :-
     model_index(Model, Ix),
     (   Opts.search == shallowest, Opts.abstain == true
-    ->  atomic_list_concat([Model, '/', Opts.search, '/abstain'], Tag)
-    ;   atomic_list_concat([Model, '/', Opts.search], Tag)
+    ->  atomic_list_concat([Model, '/', Opts.search, '/abstain'], Tag0)
+    ;   atomic_list_concat([Model, '/', Opts.search], Tag0)
     ),
+    (   get_dict(rank, Opts, _) -> atom_concat(Tag0, '/near', Tag) ; Tag = Tag0 ),
     ensure_memo_tag(Model, Tag),
     memo_housekeeping(Model, Opts.memo_limit),
     ix_nattrs(Ix, NAttrs),
