@@ -41,7 +41,7 @@ from lead1.agents.params import make_params, param
 from lead1.errors import InputError
 from lead1.vocabulary import PAPER_ACTIONS
 
-SEARCH_ORDERS = ("paper", "shallowest")
+SEARCH_ORDERS = ("paper", "shallowest", "relative")
 EXPLORE = ("random", "novelty")
 
 _model_ids = itertools.count(1)
