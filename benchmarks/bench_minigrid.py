@@ -38,9 +38,12 @@ from lead1.experiment import make_agent, run_trial  # noqa: E402
 
 ENVS = ("Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5",
         "DoorKey-8x8", "SimpleCrossingS9N1", "DistShift1")
-AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", "explore": "novelty"}),
-          "lead1-paper": ("lead1", {"search": "paper", "explore": "novelty"}),
-          "adp": ("adp", {}), "qlearning": ("qlearning", {})}
+#: LEAD1's MiniGrid extensions, the same for its three search orders (docs/minigrid.md)
+LEAD1_MINIGRID = {"explore": "novelty", "plan_unknown": "keep", "try_unknown": 0.2}
+AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", **LEAD1_MINIGRID}),
+          "lead1-paper": ("lead1", {"search": "paper", **LEAD1_MINIGRID}),
+          "adp": ("adp", {}), "qlearning": ("qlearning", {}),
+          "lead1-relative": ("lead1", {"search": "relative", **LEAD1_MINIGRID})}
 
 
 def steps_to_streak(rows, n=20):
@@ -54,7 +57,7 @@ def steps_to_streak(rows, n=20):
     return None
 
 
-def trial(env_id, agent_key, seed, epochs):
+def trial(env_id, agent_key, seed, epochs, out: Path | None = None):
     name, params = AGENTS[agent_key]
     fails = []
     agent = make_agent(name, None, seed, dict(params))
@@ -67,6 +70,12 @@ def trial(env_id, agent_key, seed, epochs):
     finally:
         agent.close()
     secs = time.perf_counter() - t0
+    if out is not None:         # the trial's rows, one JSON line an episode
+        import json
+
+        out.mkdir(parents=True, exist_ok=True)
+        (out / f"{env_id}.{agent_key}.{seed}.jsonl").write_text(
+            "".join(json.dumps(r) + "\n" for r in rows))
     last = rows[-50:]
     opt = [r["optimal"] for r in last if r["optimal"]]
     return {"streak": steps_to_streak(rows),
@@ -125,6 +134,8 @@ def main() -> int:
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--epochs", type=int, default=100)
     ap.add_argument("--seed", type=int, default=5000)
+    ap.add_argument("--out", type=Path, default=None, metavar="DIR",
+                    help="also write each trial's rows to DIR/ENV.AGENT.SEED.jsonl")
     ap.add_argument("--zero-shot", type=Path, default=None, metavar="DIR",
                     help="run the zero-shot check instead, its files in DIR")
     args = ap.parse_args()
@@ -137,7 +148,13 @@ def main() -> int:
     for e in args.envs.split(","):
         env_id = f"MiniGrid-{e}-v0"
         for a in args.agents.split(","):
-            rs = [trial(env_id, a, args.seed + k, args.epochs) for k in range(args.trials)]
+            rs = []
+            for k in range(args.trials):
+                rs.append(trial(env_id, a, args.seed + k, args.epochs, args.out))
+                r = rs[-1]
+                print(f"  {e} {a} seed {args.seed + k}: streak {r['streak']}, success "
+                      f"{r['success']:.0%}, ratio {r['ratio']:.2f}, {r['fails']} failures, "
+                      f"{r['secs']:.0f} s", file=sys.stderr, flush=True)
             streaks = [r["streak"] for r in rs]
             solved = [s for s in streaks if s is not None]
             med = (f"{statistics.median(solved):.0f}" if len(solved) == len(rs)

@@ -26,7 +26,8 @@
             goal_seed_negatives/2,      % +From, +To
             plan_to_percept/6,          % +M, +P, +Goal, +Depth, +Cap, -Result
             plan_to_goal/5,             % +M, +P, +Depth, +Cap, -Result
-            plan_learned/7              % +M, +P, +Goal, +Fail, +Depth, +Cap, -Result
+            plan_learned/7,             % +M, +P, +Goal, +Fail, +Depth, +Cap, -Result
+            plan_learned/8              % +M, +P, +Goal, +Fail, +Unknown, +Depth, +Cap, -Result
           ]).
 :- use_module(library(error)).
 :- use_module(library(apply)).
@@ -85,6 +86,7 @@ time_limit); `inf` stands for no limit.
 :- det(plan_to_percept/6).
 :- det(plan_to_goal/5).
 :- det(plan_learned/7).
+:- det(plan_learned/8).
 
                  /*******************************
                  *          THE MODEL           *
@@ -314,12 +316,20 @@ plan_to_goal(M, P, Depth, Cap, Result) :-
 %!  plan_learned(+M, +P, +Goal, +Fail, +Depth, +Cap, -Result:dict) is det.
 %
 %   plan:plan/5 from P to a percept passing M's learned goal test (Goal = `learned`) or
-%   to the nearest percept the model cannot fully predict (Goal = `novel`, the
+%   to the nearest percept the model cannot fully predict (Goal = `novel` or
+%   `unpredicted`, the
 %   exploration extension), never through a percept passing the failure test of the
 %   goal-test store Fail (`none`: no failure test).
 plan_learned(M, P, Goal, Fail, Depth, Cap, Result) :-
+    plan_learned(M, P, Goal, Fail, prune, Depth, Cap, Result).
+
+%!  plan_learned(+M, +P, +Goal, +Fail, +Unknown, +Depth, +Cap, -Result:dict) is det.
+%
+%   plan_learned/7 with the planner's option unknown(Unknown) (`prune`, the default of
+%   plan_learned/7, or `keep`: a predicted percept holding unknown cells is expanded).
+plan_learned(M, P, Goal, Fail, Unknown, Depth, Cap, Result) :-
     (   Fail == none
-    ->  Options = [depth(Depth), node_cap(Cap)]
-    ;   Options = [depth(Depth), node_cap(Cap), fail(Fail)]
+    ->  Options = [depth(Depth), node_cap(Cap), unknown(Unknown)]
+    ;   Options = [depth(Depth), node_cap(Cap), unknown(Unknown), fail(Fail)]
     ),
     plan:plan(M, P, Goal, Options, Result).

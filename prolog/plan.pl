@@ -50,6 +50,10 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %       goal test's store, goal:seen_percept/2) or holding `unknown` cells (the model
 %       cannot say what the last action does there): the exploration extension, a plan
 %       to the nearest experience the agent lacks.
+%     - unpredicted: a predicted percept holding `unknown` cells only (the model cannot
+%       say what the last action does there): the same extension without the "never
+%       been in" part, which in a world drawn anew every episode holds for every
+%       percept (every plan would be one step long).
 %
 %   Options:
 %     - depth(D): depth limit (default 15, paper footnote 8)
@@ -81,7 +85,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ),
     option(unknown(Unknown0), Options, prune),
     must_be(oneof([prune, keep]), Unknown0),
-    (   Goal == novel -> Unknown = keep ; Unknown = Unknown0 ),
+    (   ( Goal == novel ; Goal == unpredicted ) -> Unknown = keep ; Unknown = Unknown0 ),
     goal_check(Goal, Model, Check0),
     (   option(fail(FailModel), Options)
     ->  Check = avoid(Check0, FailModel)/Unknown
@@ -98,6 +102,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
 goal_check(percept(G), _, equal(G)) :- !.
 goal_check(learned, Model, learned(Model)) :- !.
 goal_check(novel, Model, novel(Model)) :- !.
+goal_check(unpredicted, _, unpredicted) :- !.
 goal_check(Goal, _, _) :-
     domain_error(plan_goal, Goal).
 
@@ -108,6 +113,9 @@ satisfies(novel(Model), P) :-
     ->  true
     ;   \+ goal:seen_percept(Model, P)
     ).
+
+satisfies(unpredicted, P) :-
+    memberchk(unknown, P).
 
 %   failing(+Check, +Percept): Percept passes the failure test of Check (if it has one).
 failing(avoid(_, FailModel)/_, P) :- goal:goal_holds(FailModel, P).

@@ -42,7 +42,8 @@ from lead1.errors import InputError
 from lead1.vocabulary import PAPER_ACTIONS
 
 SEARCH_ORDERS = ("paper", "shallowest", "relative")
-EXPLORE = ("random", "novelty")
+EXPLORE = ("random", "novelty", "unknown")
+UNKNOWN = ("prune", "keep")
 
 _model_ids = itertools.count(1)
 
@@ -54,8 +55,10 @@ class Lead1Config:
     p_rnd: probability of a random action instead of the plan's next one (reconstructed:
         0.05, ``docs/reconstruction.md#planner-and-behaviour-control``).
     max_depth: MaxDepth of the decision trees: tests on a root-to-leaf path (paper: 3).
-    search: tree search order, "paper" (first consistent tree in U order, the paper's) or
-        "shallowest" (the shallowest consistent tree; our extension).
+    search: tree search order, "paper" (first consistent tree in U order, the paper's),
+        "shallowest" (the shallowest consistent tree; our extension) or "relative"
+        (shallowest, its ties broken by the cell nearest the agent, laws shared by cells
+        relative to the agent; our extension, ``docs/deviations.md#the-learner``).
     plan_depth: depth limit of the breadth-first planner (paper footnote 8: 15).
     node_cap: most search nodes expanded per plan; 0 (the default) means 10 x the number
         of view cells. A wrong model invents new percepts at every step, so duplicate
@@ -72,7 +75,24 @@ class Lead1Config:
     explore: what the agent does with no plan to the goal: "random" (the paper's: a
         random action) or "novelty" (our extension: plan to the nearest percept the
         model cannot fully predict, i.e. an experience it lacks, and take a random
-        action only where there is none; ``docs/minigrid.md#exploration``).
+        action only where there is none; ``docs/minigrid.md#exploration``) or "unknown"
+        (the same, to the nearest percept holding cells the model cannot predict only:
+        "never been in" holds for every percept of a world drawn anew each episode).
+    try_unknown: probability, at a step where the agent has a plan, of taking instead an
+        action whose outcome the model cannot fully predict in the current percept (its
+        prediction holds unknown cells; uniform among those, never one it predicts to
+        fail; the plan's action if there is none), the plan then dropped (our extension;
+        0, the default, is the paper's behaviour). A model that abstains on an experience
+        the agent's plans avoid (forward while carrying a key, when every plan so far
+        dropped it first) is never completed by following its plans; trying such actions
+        completes it, and costs nothing once the model predicts every action it meets
+        (``docs/minigrid.md#exploration``).
+    plan_unknown: what the planner does with a predicted percept holding cells the model
+        cannot predict, with a learned goal test: "prune" (the default: a dead end,
+        ``docs/deviations.md#planner-and-behaviour-control``) or "keep" (it is expanded;
+        its unknown cells equal no label, so it is never a goal by them). In a big view a
+        young model leaves a few far cells unknown on most paths, and pruning them all
+        leaves only detours (``docs/minigrid.md#exploration``).
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
         right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
         least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
@@ -90,6 +110,8 @@ class Lead1Config:
     time_limit: float = param(0.0, lo=0.0, note="0: no limit")
     learn_budget: float = param(0.0, lo=0.0, note="0: no limit")
     explore: str = param("random", choices=EXPLORE)
+    try_unknown: float = param(0.0, lo=0.0, hi=1.0)
+    plan_unknown: str = param("prune", choices=UNKNOWN)
     world_scale: bool = param(True)
 
     @classmethod
@@ -124,7 +146,7 @@ class Lead1Agent(Agent):
         self.counters = {"steps": 0, "plans": 0, "plans_found": 0, "plans_capped": 0,
                          "plan_nodes": 0, "surprises": 0, "trees_rebuilt": 0,
                          "goal_inductions": 0, "random_actions": 0, "fail_inductions": 0,
-                         "novelty_plans": 0}
+                         "novelty_plans": 0, "unknown_actions": 0}
         self._reset_epoch_state()
 
     # --- the parts -----------------------------------------------------------------
@@ -189,13 +211,14 @@ class Lead1Agent(Agent):
         found = []
         if self.goal_percept is not None or self.goaltest.rule() is not None:
             found = self._search(percept, False)
-        if not found and self.config.explore == "novelty":
-            found = self._search(percept, True)
+        if not found and self.config.explore != "random":
+            found = self._search(percept, "unpredicted" if self.config.explore == "unknown"
+                                 else True)
             if found:
                 self.counters["novelty_plans"] += 1
         return found
 
-    def _search(self, percept: Percept, novel: bool) -> list[str]:
+    def _search(self, percept: Percept, novel: bool | str) -> list[str]:
         """One planner call: to the goal, or (``novel``) to an experience the model lacks."""
         from lead1.planner import plan
 
@@ -205,7 +228,9 @@ class Lead1Agent(Agent):
         t0 = time.perf_counter()
         fail = self.failtest.model if self._has_fail and self.goal_percept is None else None
         result = plan(self._name, percept, self.goal_percept, depth=self._depth,
-                      node_cap=self._cap, fail=fail, novel=novel)
+                      node_cap=self._cap, fail=fail, novel=novel,
+                      unknown="prune" if self.goal_percept is not None
+                      else self.config.plan_unknown)
         self.plan_seconds.append(time.perf_counter() - t0)
         self.counters["plan_nodes"] += result["nodes"]
         if result["status"] == "capped":
@@ -221,6 +246,23 @@ class Lead1Agent(Agent):
         # failure predictions are too often wrong to filter by: it would never learn)
         self.counters["random_actions"] += 1
         return self.actions[int(self.rng.integers(len(self.actions)))]
+
+    def _unknown_action(self, percept: Percept) -> str | None:
+        """With probability try_unknown, an action whose predicted outcome in ``percept``
+        holds unknown cells and does not pass the failure test (None: not this step, or
+        no such action)."""
+        if self.rng.random() >= self.config.try_unknown:
+            return None
+        options = []
+        for a in self.actions:
+            nxt = self.model.predict(percept, a)
+            if None in nxt and not (self._has_fail and self.failtest.holds(
+                    ["unknown" if x is None else x for x in nxt])):
+                options.append(a)
+        if not options:
+            return None
+        self.counters["unknown_actions"] += 1
+        return options[int(self.rng.integers(len(options)))]
 
     def _observe(self, percept: Percept, reward: float) -> bool:
         """Store experience and learn from it; True iff the percept was not the anticipated one."""
@@ -317,6 +359,9 @@ class Lead1Agent(Agent):
             action, was_random = self._random_action(), True
         elif self.rng.random() < self.config.p_rnd:
             action, was_random = self._random_action(), True
+            self.queue = []
+        elif self.config.try_unknown > 0 and (unknown := self._unknown_action(percept)):
+            action, was_random = unknown, True
             self.queue = []
         else:
             action, was_random = self.queue.pop(0), False
