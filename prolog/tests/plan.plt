@@ -65,4 +65,15 @@ test(unknown_percepts_kept_on_request) :-
     plan(m, [0, 0], percept([1, 1]), [successor(partial), unknown(keep)], R),
     assertion(R.status == found).
 
+%   Exploration to what the model cannot predict: the nearest percept holding unknown
+%   cells, whether it was seen before or not (three steps right reach column 3).
+test(unpredicted_is_the_nearest_unknown_outcome) :-
+    plan(m, [0, 0], unpredicted, [successor(partial)], R),
+    assertion(R.status == found),
+    assertion(R.actions == [right, right, right]).
+
+test(unpredicted_none_where_the_model_predicts_everything) :-
+    plan(m, [0, 0], unpredicted, [successor(toy)], R),
+    assertion(R.status == none).
+
 :- end_tests(plan).

@@ -1,0 +1,98 @@
+"""LEAD1's MiniGrid extensions (lead1/agents/lead1.py): the relative search order, planning
+through unknown cells (plan_unknown), trying actions the model cannot predict
+(try_unknown) and exploring towards them (explore=unknown); each off by default, so the
+paper's tasks run the paper's behaviour."""
+import pytest
+
+pytest.importorskip("minigrid")
+
+from lead1.agents.lead1 import Lead1Config  # noqa: E402
+from lead1.errors import InputError  # noqa: E402
+from lead1.experiment import make_agent, run_trial  # noqa: E402
+
+EMPTY5 = "MiniGrid-Empty-5x5-v0"
+DOORKEY5 = "MiniGrid-DoorKey-5x5-v0"
+
+
+def test_extensions_are_off_by_default():
+    c = Lead1Config()
+    assert (c.search, c.explore, c.plan_unknown, c.try_unknown) == ("paper", "random",
+                                                                     "prune", 0.0)
+
+
+@pytest.mark.parametrize("params,field", [
+    ({"try_unknown": 1.5}, "try_unknown"), ({"try_unknown": -0.1}, "try_unknown"),
+    ({"try_unknown": "often"}, "try_unknown"), ({"plan_unknown": "maybe"}, "plan_unknown"),
+    ({"explore": "curious"}, "explore"), ({"search": "nearest"}, "search"),
+])
+def test_extension_parameters_are_validated(params, field):
+    with pytest.raises(InputError, match=f"'{field}'"):
+        Lead1Config.from_params(params)
+
+
+def test_extension_parameters_from_strings():
+    c = Lead1Config.from_params({"search": "relative", "explore": "unknown",
+                                 "plan_unknown": "keep", "try_unknown": "0.2"})
+    assert (c.search, c.explore, c.plan_unknown, c.try_unknown) == ("relative", "unknown",
+                                                                     "keep", 0.2)
+
+
+def _trial(env_id, seed, epochs, params):
+    agent = make_agent("lead1", None, seed, params)
+    try:
+        rows = run_trial(None, "lead1", 0, seed, epochs, agent=agent, env_id=env_id)
+        return rows, agent.stats()
+    finally:
+        agent.close()
+
+
+def test_relative_search_ends_empty_5x5_on_optimal_episodes():
+    # the same start every episode: shallowest's forward law for the agent's cell tests a
+    # proxy cell, so the shortest way's last step (onto the goal from above) is predicted
+    # wrong and never taken (6 actions for 5, measured); relative's tests the cell in
+    # front of the agent
+    params = {"explore": "novelty", "plan_unknown": "keep"}
+    rows, _ = _trial(EMPTY5, 0, 40, {"search": "relative", **params})
+    assert [r["actions"] for r in rows[-8:]] == [r["optimal"] for r in rows[-8:]] == [5] * 8
+    rows, _ = _trial(EMPTY5, 0, 40, {"search": "shallowest", **params})
+    assert sum(r["actions"] for r in rows[-8:]) > sum(r["optimal"] for r in rows[-8:])
+
+
+def test_try_unknown_takes_only_actions_the_model_cannot_predict():
+    agent = make_agent("lead1", None, 0, {"search": "relative", "explore": "novelty",
+                                          "plan_unknown": "keep", "try_unknown": 1.0,
+                                          "p_rnd": 0.0})
+    taken = []
+    choose = agent._unknown_action
+
+    def spy(percept):
+        a = choose(percept)
+        if a is not None:
+            taken.append(None in agent.model.predict(percept, a))
+        return a
+
+    agent._unknown_action = spy
+    try:
+        run_trial(None, "lead1", 0, 0, 4, agent=agent, env_id=DOORKEY5)
+        n = agent.stats()["unknown_actions"]
+    finally:
+        agent.close()
+    assert n == len(taken) > 0
+    assert all(taken)
+
+
+def test_try_unknown_zero_changes_nothing():
+    params = {"search": "shallowest", "explore": "novelty"}
+    a, _ = _trial(EMPTY5, 3, 6, params)
+    b, st = _trial(EMPTY5, 3, 6, {**params, "try_unknown": 0.0})
+    assert a == b and st["unknown_actions"] == 0
+
+
+def test_explore_unknown_first_reward_on_doorkey():
+    # with no goal test yet, plans lead to what the model cannot predict (a key picked
+    # up, a door toggled, the goal stepped on) and the first reward comes within the
+    # first episodes
+    rows, st = _trial(DOORKEY5, 0, 3, {"search": "relative", "explore": "unknown",
+                                        "plan_unknown": "keep"})
+    assert any(r["reached"] for r in rows)
+    assert st["novelty_plans"] > 0
