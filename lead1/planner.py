@@ -7,6 +7,7 @@ from lead1 import prolog
 _PLAN_INJECTED = "lead1_api:plan_to_percept(M, P, G, D, C, R)"
 _PLAN_LEARNED = "lead1_api:plan_to_goal(M, P, D, C, R)"
 _PLAN_WITH = "lead1_api:plan_learned(M, P, Goal, Fail, U, D, C, R)"
+_PLAN_LOCAL = "lead1_api:plan_local(M, P, Cells, Seen, Fail, D, C, R)"
 
 
 def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
@@ -33,6 +34,20 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     else:
         inputs["G"] = list(goal_percept)
         result = prolog.query_once(_PLAN_INJECTED, inputs)
-    r = result["R"]
+    return _result(result["R"])
+
+
+def plan_local(model: str, percept, cells, seen, *, depth: int = 15, node_cap: int = 20000,
+               fail: str | None = None) -> dict:
+    """Exploration: the shortest action sequence from ``percept`` to the nearest predicted
+    percept holding unknown cells or whose values at ``cells`` (1-based indices) are none
+    of the lists ``seen`` (a neighbourhood the agent has never been in); as :func:`plan`."""
+    result = prolog.query_once(_PLAN_LOCAL, {
+        "M": model, "P": list(percept), "Cells": list(cells),
+        "Seen": [list(k) for k in seen], "Fail": fail or "none", "D": depth, "C": node_cap})
+    return _result(result["R"])
+
+
+def _result(r) -> dict:
     return {"status": str(r["status"]), "actions": [str(a) for a in r["actions"]],
             "nodes": int(r["nodes"]), "depth": int(r["depth"])}

@@ -27,7 +27,8 @@
             plan_to_percept/6,          % +M, +P, +Goal, +Depth, +Cap, -Result
             plan_to_goal/5,             % +M, +P, +Depth, +Cap, -Result
             plan_learned/7,             % +M, +P, +Goal, +Fail, +Depth, +Cap, -Result
-            plan_learned/8              % +M, +P, +Goal, +Fail, +Unknown, +Depth, +Cap, -Result
+            plan_learned/8,             % +M, +P, +Goal, +Fail, +Unknown, +Depth, +Cap, -Result
+            plan_local/8                % +M, +P, +Cells, +Seen, +Fail, +Depth, +Cap, -Result
           ]).
 :- use_module(library(error)).
 :- use_module(library(apply)).
@@ -87,6 +88,7 @@ time_limit); `inf` stands for no limit.
 :- det(plan_to_goal/5).
 :- det(plan_learned/7).
 :- det(plan_learned/8).
+:- det(plan_local/8).
 
                  /*******************************
                  *          THE MODEL           *
@@ -333,3 +335,16 @@ plan_learned(M, P, Goal, Fail, Unknown, Depth, Cap, Result) :-
     ;   Options = [depth(Depth), node_cap(Cap), unknown(Unknown), fail(Fail)]
     ),
     plan:plan(M, P, Goal, Options, Result).
+
+%!  plan_local(+M, +P, +Cells, +Seen, +Fail, +Depth, +Cap, -Result:dict) is det.
+%
+%   plan:plan/5 from P to the nearest percept holding unknown cells or whose values at
+%   the indices Cells are none of the lists Seen (Goal local(Cells, Seen): the
+%   exploration extension for worlds drawn anew every episode), never through a percept
+%   passing the failure test of the goal-test store Fail (`none`: no failure test).
+plan_local(M, P, Cells, Seen, Fail, Depth, Cap, Result) :-
+    (   Fail == none
+    ->  Options = [depth(Depth), node_cap(Cap)]
+    ;   Options = [depth(Depth), node_cap(Cap), fail(Fail)]
+    ),
+    plan:plan(M, P, local(Cells, Seen), Options, Result).

@@ -54,6 +54,11 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %       say what the last action does there): the same extension without the "never
 %       been in" part, which in a world drawn anew every episode holds for every
 %       percept (every plan would be one step long).
+%     - local(Cells, Seen): a predicted percept holding `unknown` cells, or whose values
+%       at the cells Cells (indices, e.g. the agent's cell, its four neighbours and the
+%       attributes) are none of the lists Seen: the agent has never been in that
+%       neighbourhood (carrying that object, standing on that label), whatever the rest
+%       of the world; the same extension for worlds drawn anew every episode.
 %
 %   Options:
 %     - depth(D): depth limit (default 15, paper footnote 8)
@@ -85,7 +90,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ),
     option(unknown(Unknown0), Options, prune),
     must_be(oneof([prune, keep]), Unknown0),
-    (   ( Goal == novel ; Goal == unpredicted ) -> Unknown = keep ; Unknown = Unknown0 ),
+    (   exploring(Goal) -> Unknown = keep ; Unknown = Unknown0 ),
     goal_check(Goal, Model, Check0),
     (   option(fail(FailModel), Options)
     ->  Check = avoid(Check0, FailModel)/Unknown
@@ -94,8 +99,9 @@ plan(Model, Start, Goal, M:Options, Result) :-
     trie_new(Seen),
     trie_insert(Seen, Start),
     catch(bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes),
-          E, (trie_destroy(Seen), throw(E))),
+          E, (trie_destroy(Seen), goal_done(Check0), throw(E))),
     trie_destroy(Seen),
+    goal_done(Check0),
     length(Plan, Len),
     Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len}.
 
@@ -103,6 +109,10 @@ goal_check(percept(G), _, equal(G)) :- !.
 goal_check(learned, Model, learned(Model)) :- !.
 goal_check(novel, Model, novel(Model)) :- !.
 goal_check(unpredicted, _, unpredicted) :- !.
+goal_check(local(Cells, Keys), _, local(Cells, T)) :- !,
+    must_be(list(positive_integer), Cells),
+    trie_new(T),
+    forall(member(K, Keys), trie_insert(T, K)).
 goal_check(Goal, _, _) :-
     domain_error(plan_goal, Goal).
 
@@ -116,6 +126,30 @@ satisfies(novel(Model), P) :-
 
 satisfies(unpredicted, P) :-
     memberchk(unknown, P).
+satisfies(local(Cells, T), P) :-
+    (   memberchk(unknown, P)
+    ->  true
+    ;   local_key(Cells, P, K),
+        \+ trie_lookup(T, K, _)
+    ).
+
+exploring(novel).
+exploring(unpredicted).
+exploring(local(_, _)).
+
+%   goal_done(+Check): free what goal_check/3 made
+goal_done(local(_, T)) :- !, trie_destroy(T).
+goal_done(_).
+
+%   local_key(+Cells, +Percept, -Key): Percept's values at Cells, in order
+local_key(Cells, P, K) :-
+    PT =.. [p|P],
+    cell_values(Cells, PT, K).
+
+cell_values([], _, []).
+cell_values([I|Is], PT, [V|Vs]) :-
+    arg(I, PT, V),
+    cell_values(Is, PT, Vs).
 
 %   failing(+Check, +Percept): Percept passes the failure test of Check (if it has one).
 failing(avoid(_, FailModel)/_, P) :- goal:goal_holds(FailModel, P).

@@ -42,7 +42,7 @@ from lead1.errors import InputError
 from lead1.vocabulary import PAPER_ACTIONS
 
 SEARCH_ORDERS = ("paper", "shallowest", "relative")
-EXPLORE = ("random", "novelty", "unknown")
+EXPLORE = ("random", "novelty", "unknown", "local")
 UNKNOWN = ("prune", "keep")
 
 _model_ids = itertools.count(1)
@@ -77,7 +77,10 @@ class Lead1Config:
         model cannot fully predict, i.e. an experience it lacks, and take a random
         action only where there is none; ``docs/minigrid.md#exploration``) or "unknown"
         (the same, to the nearest percept holding cells the model cannot predict only:
-        "never been in" holds for every percept of a world drawn anew each episode).
+        "never been in" holds for every percept of a world drawn anew each episode) or
+        "local" (to the nearest percept holding unknown cells or whose neighbourhood,
+        the view's centre cell, the four around it and the attributes, the agent has
+        never been in: in egocentric views, what it stands on, faces and carries).
     try_unknown: probability, at a step where the agent has a plan, of taking instead an
         action whose outcome the model cannot fully predict in the current percept (its
         prediction holds unknown cells; uniform among those, never one it predicts to
@@ -143,6 +146,8 @@ class Lead1Agent(Agent):
         self.plan_seconds: list[float] = []    # wall time of every planner call
         # plans that found nothing since the model or goal test last changed
         self._failed_plans: set = set()
+        self._local_seen: set = set()      # neighbourhoods been in (explore=local)
+        self._local_cells: list[int] = []
         self.counters = {"steps": 0, "plans": 0, "plans_found": 0, "plans_capped": 0,
                          "plan_nodes": 0, "surprises": 0, "trees_rebuilt": 0,
                          "goal_inductions": 0, "random_actions": 0, "fail_inductions": 0,
@@ -172,6 +177,11 @@ class Lead1Agent(Agent):
         self.failtest = GoalTest(self._name + "_fail", vocabulary or self.shape)
         actions = vocabulary.actions if vocabulary is not None else PAPER_ACTIONS
         cells = self.shape[0] * self.shape[1]
+        h, w = self.shape                  # the view's centre, its four neighbours, attributes
+        centre = (h // 2) * w + w // 2
+        self._local_cells = [1 + centre + d for d in (0, -w, w, -1, 1)
+                             if 0 <= centre + d < cells] + list(
+            range(cells + 1, cells + 1 + len(vocabulary.attributes if vocabulary else ())))
         self._depth = c.plan_depth
         self._cap = c.node_cap or 10 * cells
         if c.world_scale and tuple(actions) != PAPER_ACTIONS:
@@ -212,8 +222,8 @@ class Lead1Agent(Agent):
         if self.goal_percept is not None or self.goaltest.rule() is not None:
             found = self._search(percept, False)
         if not found and self.config.explore != "random":
-            found = self._search(percept, "unpredicted" if self.config.explore == "unknown"
-                                 else True)
+            found = self._search(percept, {"novelty": True, "unknown": "unpredicted",
+                                           "local": "local"}[self.config.explore])
             if found:
                 self.counters["novelty_plans"] += 1
         return found
@@ -222,15 +232,21 @@ class Lead1Agent(Agent):
         """One planner call: to the goal, or (``novel``) to an experience the model lacks."""
         from lead1.planner import plan
 
-        key = (tuple(percept), self.goal_percept, novel)
+        from lead1.planner import plan_local
+
+        key = (tuple(percept), self.goal_percept, novel, len(self._local_seen))
         if key in self._failed_plans:      # same model, same question: the same answer
             return []
         t0 = time.perf_counter()
         fail = self.failtest.model if self._has_fail and self.goal_percept is None else None
-        result = plan(self._name, percept, self.goal_percept, depth=self._depth,
-                      node_cap=self._cap, fail=fail, novel=novel,
-                      unknown="prune" if self.goal_percept is not None
-                      else self.config.plan_unknown)
+        if novel == "local":
+            result = plan_local(self._name, percept, self._local_cells, self._local_seen,
+                                depth=self._depth, node_cap=self._cap, fail=fail)
+        else:
+            result = plan(self._name, percept, self.goal_percept, depth=self._depth,
+                          node_cap=self._cap, fail=fail, novel=novel,
+                          unknown="prune" if self.goal_percept is not None
+                          else self.config.plan_unknown)
         self.plan_seconds.append(time.perf_counter() - t0)
         self.counters["plan_nodes"] += result["nodes"]
         if result["status"] == "capped":
@@ -268,6 +284,8 @@ class Lead1Agent(Agent):
         """Store experience and learn from it; True iff the percept was not the anticipated one."""
         surprised = False
         rebuilt: list[int] = []
+        if self.config.explore == "local":
+            self._local_seen.add(tuple(percept[i - 1] for i in self._local_cells))
         if self.prev is not None:
             rebuilt = self._update(percept)
             surprised = self.anticipated is None or list(self.anticipated) != list(percept)

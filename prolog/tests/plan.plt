@@ -76,4 +76,17 @@ test(unpredicted_none_where_the_model_predicts_everything) :-
     plan(m, [0, 0], unpredicted, [successor(toy)], R),
     assertion(R.status == none).
 
+%   Local novelty: the nearest percept whose values at the given cells were never seen
+%   (row 0 seen at columns 0..2: the first new neighbourhood is column 3).
+test(local_is_the_nearest_unseen_neighbourhood) :-
+    plan(m, [0, 0], local([2], [[0], [1], [2]]), [successor(toy)], R),
+    assertion(R.status == found),
+    assertion(R.actions == [right, right, right]).
+
+test(local_none_where_every_neighbourhood_was_seen) :-
+    numlist(0, 4, Cols),
+    findall([C], member(C, Cols), Seen),
+    plan(m, [0, 0], local([2], Seen), [successor(toy)], R),
+    assertion(R.status == none).
+
 :- end_tests(plan).
