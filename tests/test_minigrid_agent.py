@@ -88,6 +88,19 @@ def test_try_unknown_zero_changes_nothing():
     assert a == b and st["unknown_actions"] == 0
 
 
+def test_explore_local_reaches_the_first_reward_random_walks_miss():
+    # DoorKey-5x5 seed 0, 3 episodes: the paper's random exploration never reaches the
+    # goal (250 steps each, measured); planning to neighbourhoods never been in (key
+    # carried, door open in front, standing in the doorway, on the goal) reaches it in
+    # the first episode
+    params = {"search": "relative", "plan_unknown": "keep"}
+    rows, st = _trial(DOORKEY5, 0, 3, {**params, "explore": "local"})
+    assert rows[0]["reached"] and all(r["reached"] for r in rows)
+    assert st["novelty_plans"] > 0
+    rows, st = _trial(DOORKEY5, 0, 3, {**params, "explore": "random"})
+    assert not any(r["reached"] for r in rows) and st["novelty_plans"] == 0
+
+
 def test_explore_unknown_first_reward_on_doorkey():
     # with no goal test yet, plans lead to what the model cannot predict (a key picked
     # up, a door toggled, the goal stepped on) and the first reward comes within the
