@@ -39,9 +39,10 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
 
 def plan_local(model: str, percept, cells, seen, *, depth: int = 15, node_cap: int = 20000,
                fail: str | None = None) -> dict:
-    """Exploration: the shortest action sequence from ``percept`` to the nearest predicted
-    percept holding unknown cells or whose values at ``cells`` (1-based indices) are none
-    of the lists ``seen`` (a neighbourhood the agent has never been in); as :func:`plan`."""
+    """Exploration: the shortest action sequence from ``percept`` ending in an action A
+    taken in a predicted percept P such that ``(A, *P's values at cells)`` (1-based
+    indices) is none of ``seen`` (an action never taken in that neighbourhood), or whose
+    predicted outcome holds unknown cells; as :func:`plan`."""
     result = prolog.query_once(_PLAN_LOCAL, {
         "M": model, "P": list(percept), "Cells": list(cells),
         "Seen": [list(k) for k in seen], "Fail": fail or "none", "D": depth, "C": node_cap})

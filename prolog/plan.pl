@@ -54,11 +54,15 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %       say what the last action does there): the same extension without the "never
 %       been in" part, which in a world drawn anew every episode holds for every
 %       percept (every plan would be one step long).
-%     - local(Cells, Seen): a predicted percept holding `unknown` cells, or whose values
-%       at the cells Cells (indices, e.g. the agent's cell, its four neighbours and the
-%       attributes) are none of the lists Seen: the agent has never been in that
-%       neighbourhood (carrying that object, standing on that label), whatever the rest
-%       of the world; the same extension for worlds drawn anew every episode.
+%     - local(Cells, Tried): the nearest action A, in a percept P reached by the plan,
+%       such that [A|K] is none of the lists Tried, K being P's values at the cells
+%       Cells (indices: e.g. the agent's cell, the one ahead and the attributes), or
+%       whose predicted outcome holds `unknown` cells. The plan ends with A, whatever
+%       the model predicts it does (blocked included): the agent has never taken that
+%       action in that neighbourhood (toggle, facing a locked door, carrying a key),
+%       whatever the rest of the world. The same extension for worlds drawn anew every
+%       episode, where every whole percept is new; it ends once every such pair was
+%       tried.
 %
 %   Options:
 %     - depth(D): depth limit (default 15, paper footnote 8)
@@ -126,12 +130,15 @@ satisfies(novel(Model), P) :-
 
 satisfies(unpredicted, P) :-
     memberchk(unknown, P).
-satisfies(local(Cells, T), P) :-
-    (   memberchk(unknown, P)
-    ->  true
-    ;   local_key(Cells, P, K),
-        \+ trie_lookup(T, K, _)
-    ).
+satisfies(local(_, _), P) :-
+    memberchk(unknown, P).
+
+%   untried(+Check, +Percept, +Action): with a local/2 goal, Action was never taken in
+%   Percept's neighbourhood
+untried(Check, P, A) :-
+    check_goal(Check, local(Cells, T)),
+    local_key(Cells, P, K),
+    \+ trie_lookup(T, [A|K], _).
 
 exploring(novel).
 exploring(unpredicted).
@@ -191,7 +198,9 @@ check_goal(Goal/_, Goal).
 expand_node([], _, _, _, _, _, Next, Next, none).
 expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
-    (   Q \== P, trie_insert(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
+    (   untried(Check, P, A), \+ failing(Check, Q)
+    ->  Next = Tail, Found = found([A|Rev])     % blocked or not, as predicted: try it
+    ;   Q \== P, trie_insert(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
     ->  check_goal(Check, Goal),
         (   satisfies(Goal, Q)
         ->  Next = Tail, Found = found([A|Rev])

@@ -78,9 +78,10 @@ class Lead1Config:
         action only where there is none; ``docs/minigrid.md#exploration``) or "unknown"
         (the same, to the nearest percept holding cells the model cannot predict only:
         "never been in" holds for every percept of a world drawn anew each episode) or
-        "local" (to the nearest percept holding unknown cells or whose neighbourhood,
-        the view's centre cell, the four around it and the attributes, the agent has
-        never been in: in egocentric views, what it stands on, faces and carries).
+        "local" (to the nearest action never taken in its neighbourhood, the view's
+        centre cell, the cell above it and the attributes: in a view that turns with the
+        agent, what it stands on, faces and carries; blocked or not as predicted; or
+        whose outcome the model cannot predict).
     try_unknown: probability, at a step where the agent has a plan, of taking instead an
         action whose outcome the model cannot fully predict in the current percept (its
         prediction holds unknown cells; uniform among those, never one it predicts to
@@ -146,7 +147,7 @@ class Lead1Agent(Agent):
         self.plan_seconds: list[float] = []    # wall time of every planner call
         # plans that found nothing since the model or goal test last changed
         self._failed_plans: set = set()
-        self._local_seen: set = set()      # neighbourhoods been in (explore=local)
+        self._local_seen: set = set()      # (action, neighbourhood...) taken (explore=local)
         self._local_cells: list[int] = []
         self.counters = {"steps": 0, "plans": 0, "plans_found": 0, "plans_capped": 0,
                          "plan_nodes": 0, "surprises": 0, "trees_rebuilt": 0,
@@ -177,10 +178,9 @@ class Lead1Agent(Agent):
         self.failtest = GoalTest(self._name + "_fail", vocabulary or self.shape)
         actions = vocabulary.actions if vocabulary is not None else PAPER_ACTIONS
         cells = self.shape[0] * self.shape[1]
-        h, w = self.shape                  # the view's centre, its four neighbours, attributes
+        h, w = self.shape                  # the view's centre, the cell above, attributes
         centre = (h // 2) * w + w // 2
-        self._local_cells = [1 + centre + d for d in (0, -w, w, -1, 1)
-                             if 0 <= centre + d < cells] + list(
+        self._local_cells = [1 + centre + d for d in (0, -w) if 0 <= centre + d < cells] + list(
             range(cells + 1, cells + 1 + len(vocabulary.attributes if vocabulary else ())))
         self._depth = c.plan_depth
         self._cap = c.node_cap or 10 * cells
@@ -284,8 +284,6 @@ class Lead1Agent(Agent):
         """Store experience and learn from it; True iff the percept was not the anticipated one."""
         surprised = False
         rebuilt: list[int] = []
-        if self.config.explore == "local":
-            self._local_seen.add(tuple(percept[i - 1] for i in self._local_cells))
         if self.prev is not None:
             rebuilt = self._update(percept)
             surprised = self.anticipated is None or list(self.anticipated) != list(percept)
@@ -384,6 +382,8 @@ class Lead1Agent(Agent):
         else:
             action, was_random = self.queue.pop(0), False
         self.anticipated = self.model.predict(percept, action)
+        if self.config.explore == "local":
+            self._local_seen.add((action, *(percept[i - 1] for i in self._local_cells)))
         self.prev, self.action = tuple(percept), action
         self.counters["steps"] += 1
         self.step_in_epoch += 1

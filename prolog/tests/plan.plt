@@ -76,17 +76,29 @@ test(unpredicted_none_where_the_model_predicts_everything) :-
     plan(m, [0, 0], unpredicted, [successor(toy)], R),
     assertion(R.status == none).
 
-%   Local novelty: the nearest percept whose values at the given cells were never seen
-%   (row 0 seen at columns 0..2: the first new neighbourhood is column 3).
-test(local_is_the_nearest_unseen_neighbourhood) :-
-    plan(m, [0, 0], local([2], [[0], [1], [2]]), [successor(toy)], R),
-    assertion(R.status == found),
-    assertion(R.actions == [right, right, right]).
-
-test(local_none_where_every_neighbourhood_was_seen) :-
+%   Local novelty: the nearest action never taken in a neighbourhood (here the column,
+%   cell 2), blocked or not: `up` was taken everywhere in row 0 but `right` only in
+%   columns 0..2, so the plan goes right to column 3 and then tries `right` there.
+test(local_is_the_nearest_untried_action) :-
     numlist(0, 4, Cols),
-    findall([C], member(C, Cols), Seen),
-    plan(m, [0, 0], local([2], Seen), [successor(toy)], R),
+    findall(Try, ( member(C, Cols), member(A, [up, down, left]), Try = [A, C] ), T0),
+    findall([right, C], between(0, 2, C), T1),
+    append(T0, T1, Tried),
+    plan(m, [0, 0], local([2], Tried), [successor(toy)], R),
+    assertion(R.status == found),
+    assertion(R.actions == [right, right, right, right]).
+
+test(local_tries_an_action_predicted_blocked) :-
+    % at [0, 0] every action was tried but `up` (blocked by the border): it is the plan
+    findall([A, 0], member(A, [down, left, right]), T0),
+    findall([A, C], ( between(1, 4, C), member(A, [up, down, left, right]) ), T1),
+    append(T0, T1, Tried),
+    plan(m, [0, 0], local([2], Tried), [successor(toy)], R),
+    assertion(R.actions == [up]).
+
+test(local_none_where_every_action_was_tried) :-
+    findall([A, C], ( between(0, 4, C), member(A, [up, down, left, right]) ), Tried),
+    plan(m, [0, 0], local([2], Tried), [successor(toy)], R),
     assertion(R.status == none).
 
 :- end_tests(plan).
