@@ -43,7 +43,9 @@ LEAD1_MINIGRID = {"explore": "novelty", "plan_unknown": "keep", "try_unknown": 0
 AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", **LEAD1_MINIGRID}),
           "lead1-paper": ("lead1", {"search": "paper", **LEAD1_MINIGRID}),
           "adp": ("adp", {}), "qlearning": ("qlearning", {}),
-          "lead1-relative": ("lead1", {"search": "relative", **LEAD1_MINIGRID})}
+          "lead1-relative": ("lead1", {"search": "relative", **LEAD1_MINIGRID}),
+          "lead1-relative-local": ("lead1", {"search": "relative", **LEAD1_MINIGRID,
+                                             "explore": "local"})}
 
 
 def steps_to_streak(rows, n=20):
