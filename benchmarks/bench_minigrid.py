@@ -1,16 +1,22 @@
 """LEAD1 and the baselines on Farama's MiniGrid, through the MiniGrid adapter.
 
     .venv/bin/python benchmarks/bench_minigrid.py [--envs Empty-5x5,LavaGapS5] [--trials 5]
-        [--epochs 100] [--agents lead1-shallowest,lead1-paper,adp,qlearning] [--seed 5000]
+        [--epochs 100] [--agents lead1-shallowest,lead1-relative,adp,qlearning] [--seed 5000]
+        [--out DIR]
 
 Protocol: per env (``MiniGrid-<name>-v0``) and agent, ``--trials`` trials, trial k seeded
 ``--seed + k`` (seeds from 5000 on: never used by the project's tests or training); each
 trial runs ``--epochs`` episodes from that seed (MiniGrid draws a new layout per episode).
-LEAD1 runs with ``--param explore=novelty`` (lead1-paper / lead1-shallowest: its two
-search orders). Per env and agent: environment steps until 20 consecutive successes
-(``-`` if never), success rate and mean-steps ratio (mean actions / mean BFS-optimal
+LEAD1 runs with its MiniGrid extensions, ``LEAD1_MINIGRID`` (``explore=novelty``,
+``plan_unknown=keep``, ``try_unknown=0.2``; docs/minigrid.md), in each search order
+(lead1-paper, lead1-shallowest, lead1-relative), and lead1-relative-local with
+``explore=local`` (worlds drawn anew every episode: DoorKey-8x8). Per env and agent:
+environment steps until 20 consecutive successes (the median over trials, or how many
+trials got there), success rate and mean-steps ratio (mean actions / mean BFS-optimal
 actions) over the last 50 episodes, episodes ending in failure (terminated without
-reward: lava), seconds per trial. Prints one Markdown table.
+reward: lava), seconds per trial, mean milliseconds per planner call, the process's peak
+resident memory so far. Prints one Markdown table, and a line per trial on stderr;
+``--out DIR`` also writes each trial's rows to ``DIR/ENV.AGENT.SEED.jsonl``.
 
 ``--zero-shot DIR``: instead, the zero-shot check. A model is learned by LEAD1 walking at
 random (``p_rnd=1``: every action random; it still stores every transition and induces
