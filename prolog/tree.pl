@@ -179,12 +179,15 @@ learn_model(Model, Options) :-
                budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)),
         fill_alike(Model, Opts),
         findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
+        findall(C, ( between(1, NCells, C), \+ memberchk(C, Sample) ), Rest),
+        Shape = H-W, G is H * W,
         (   relative_law(Learned, Shape, Wraps, Law, _)
-        ->  law_trees(Law, Shape, Wraps, LawPairs)
+        ->  include(>=(G), Rest, Grid),
+            law_cells(Model, Law, Shape, Wraps, Grid, LawPairs)
         ;   LawPairs = []
         ),
-        forall(( between(1, NCells, Cell), \+ memberchk(Cell, Sample) ),
-               (   memberchk(Cell-T, LawPairs), law_holds(Model, Cell, T)
+        forall(member(Cell, Rest),
+               (   memberchk(Cell-T, LawPairs)
                ->  assertz(raw_tree(Model, Cell, T)),
                    assertz(model_tree(Model, Cell, T))
                ;   budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)
@@ -218,15 +221,20 @@ search_opts(Model, Opts0, Opts) :-
 
 %!  near_rank(+H, +W, +NCells, -Rank) is det.
 %
-%   Rank is r(R1, ..., Rn), the rank of every attribute of a view H x W with NCells
-%   cells (the grid, then the attributes) and the action (n = NCells + 1): the action
-%   0, an attribute (of the agent, such as `carrying`) 1, the grid cell at offset
-%   (DR, DC) from the agent's cell 2 + DR^2 + DC^2. Candidates of equal rank keep the
-%   utility order.
-near_rank(H, W, NCells, Rank) :-
+%   Rank is ranked(r(R1, ..., Rn), Groups): the rank of every attribute of a view H x W
+%   with NCells cells (the grid, then the attributes) and the action (n = NCells + 1):
+%   the action 0, an attribute (of the agent, such as `carrying`) 1, the grid cell at
+%   offset (DR, DC) from the agent's cell 2 + DR^2 + DC^2; Groups the attributes of
+%   each rank, lowest rank first, each group in index order. Candidates of equal rank
+%   keep the utility order.
+near_rank(H, W, NCells, ranked(Rank, Groups)) :-
     N is NCells + 1,
     findall(K, ( between(1, N, J), attr_rank(J, H, W, N, K) ), Ks),
-    Rank =.. [r|Ks].
+    Rank =.. [r|Ks],
+    findall(K-J, ( between(1, N, J), arg(J, Rank, K) ), KJs),
+    keysort(KJs, Sorted),
+    group_pairs_by_key(Sorted, KGroups),
+    pairs_values(KGroups, Groups).
 
 attr_rank(J, H, W, N, K) :-
     (   J =:= N -> K = 0
@@ -253,12 +261,6 @@ relative_sample(Model, NCells, H-W, Wraps, Sample) :-
 
 numlist_or_empty_from(L, H, Ns) :-
     (   L > H -> Ns = [] ; numlist(L, H, Ns) ).
-
-%   the law's tree for Cell predicts Cell's next label on every instance
-law_holds(Model, Cell, T) :-
-    \+ ( experience_instance(Model, _, P, A, N),
-         tree_prediction(T, P, A, V),
-         \+ arg(Cell, N, V) ).
 
 learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
     learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome),

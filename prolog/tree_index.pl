@@ -4,6 +4,8 @@
           [ model_index/2,              % +Model, -Ix
             rows_index/2,               % +Rows, -Ix
             cell_not_equal/3,           % +Ix, +Cell, -NotE
+            target_arrays/4,            % +Ix, +Cell, -ClassOf, -PredMasks
+            target_nexts/3,             % +Ix, +Cell, -ClassBits
             numlist_or_empty/2,         % +N, -List
             ix_gen/2, ix_count/2, ix_ncells/2, ix_nattrs/2, ix_attrs/2, ix_nexts/2,
             ix_classes/2, ix_pred_masks/2, ix_instances/2, ix_codes/2, ix_ones/2,
@@ -34,17 +36,21 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 */
 
 %   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Classes, PredMasks, Instances, Codes,
-%      Ones, NotEqual)
+%      Ones, NotEqual, Masks, NextPercepts)
 %     gen        the experience store's generation the index was built from
 %     count      the instances indexed (1..Count)
 %     ncells     the percept's cells; nattrs the attributes (cells, then the action)
 %     attrs      a(VB1, ..., VBm): VBj the sorted list of Value-Bits of attribute j
 %                (cells 1..n, the action n+1)
-%     nexts      a(NB1, ..., NBt): NBc the sorted list of Class-Bits of target cell c
+%     nexts      a(NB1, ..., NBt): NBc the sorted list of Class-Bits of target cell c,
+%                `none` until a search of target c needs it (target_nexts/3)
 %     classes    a(CL1, ..., CLt): CLc = i(K1, ..., KCap), Ki the class of instance i at c
 %     pred_masks a(PM1, ..., PMt): PMc = i(M1, ..., MCap), Mi the bitmask of the cells j
 %                whose value in instance i equals its class at c (the candidates for a
-%                predictive attribute); unused slots hold 0
+%                predictive attribute); unused slots hold 0. CLc and PMc are `none`
+%                until a search of target c needs them (target_arrays/4): they take
+%                Count words and bigints per target cell, most of the index's memory
+%                in a large view, and search `relative` searches only a few cells
 %     instances  i(IM1, ..., IMCap): IMi = im(Action, Packed, Percept), Packed the
 %                percept as one integer, 4 bits a cell (cell j at bits 4j..4j+3) holding
 %                its label's code, or `none` once a model has more than 15 labels
@@ -53,9 +59,13 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 %     not_equal  a(X1, ..., Xt): Xc = 0 or ne(Count, NotE), the NotE of target cell c
 %                (see cell_not_equal/3) for instances 1..Count, brought up to date when
 %                used
+%     masks      i(X1, ..., XCap): Xi the Label-Bits list of instance i's percept (bit
+%                j for cell j), what the pred_masks of a target are made from
+%     next_percepts  i(N1, ..., NCap): Ni instance i's next percept, what the nexts of
+%                a target are made from
 %   Fields are read with ix_<field>/2, compiled to arg/3 (record_arg).
 :- record ix(gen, count, ncells, nattrs, attrs, nexts, classes, pred_masks, instances,
-             codes, ones, not_equal).
+             codes, ones, not_equal, masks, next_percepts).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -104,31 +114,41 @@ rows_index(Rows, Ix) :-
     build_index(Insts, 0, Count, NCells, NCells, 1, Ix).
 
 build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
-    numlist_or_empty(NAttrs, Js),
-    maplist(attr_bits(Insts, NCells), Js, VBs),
-    Attrs =.. [a|VBs],
-    numlist_or_empty(NTargets, Cs),
-    maplist(next_bits(Insts), Cs, NBs),
-    Nexts =.. [a|NBs],
-    Cap is max(64, 2*Count),
-    findall(x(N, Masks), ( member(_-t(P, _, N), Insts), percept_masks(P, NCells, Masks) ),
-            Xs),
-    maplist(class_array(Xs, Cap), Cs, CLs),
-    Cls =.. [a|CLs],
-    maplist(pm_array(Xs, Cap), Cs, PMl),
-    PMs =.. [a|PMl],
-    findall(L, ( between(1, NCells, J), arg(J, Attrs, VB), member(L-_, VB) ), Ls0),
+    findall(L, ( member(_-t(P, _, _), Insts), P =.. [_|Vs], sort(Vs, Ss), member(L, Ss) ),
+            Ls0),
     sort(Ls0, Ls),
     foldl([L, C0-[L-C0|T], C1-T]>>(C1 is C0 + 1), Ls, 1-Codes0, _-[]),
     Codes = codes(Codes0),
-    maplist(instance_im(Codes, NCells), Insts, IMl),
+    maplist(instance_im(Codes, NCells), Insts, IMDs),
+    pairs_keys_values(IMDs, IMl, Strs),
+    numlist_or_empty(NCells, Js),
+    (   Strs = [S1|_], S1 \== none
+    ->  nibble_ones(Count, OnesI),
+        AllI is (1 << (Count + 1)) - 2,
+        maplist(grid_bits(Strs, NCells, Codes0, OnesI-AllI), Js, GVBs)
+    ;   maplist(attr_bits(Insts, NCells), Js, GVBs)
+    ),
+    (   NAttrs > NCells
+    ->  attr_bits(Insts, NCells, NAttrs, AVB), append(GVBs, [AVB], VBs)
+    ;   VBs = GVBs
+    ),
+    Attrs =.. [a|VBs],
+    Cap is max(64, 2*Count),
+    length(CLs, NTargets), maplist(=(none), CLs),
+    Nexts =.. [a|CLs],                  % made per target on use (target_nexts/3)
+    findall(N, member(_-t(_, _, N), Insts), NPl),
+    padded_array(NPl, Cap, NPs),
+    Cls =.. [a|CLs],                    % made per target on use (target_arrays/4)
+    PMs =.. [a|CLs],
     padded_array(IMl, Cap, IMs),
     nibble_ones(NCells, Ones),
+    maplist(im_masks(Codes0, NCells, Ones), IMl, Ml),
+    padded_array(Ml, Cap, MAs),
     length(NEl, NTargets), maplist(=(0), NEl),
     NEs =.. [a|NEl],
     make_ix([gen(Gen), count(Count), ncells(NCells), nattrs(NAttrs), attrs(Attrs),
              nexts(Nexts), classes(Cls), pred_masks(PMs), instances(IMs), codes(Codes),
-             ones(Ones), not_equal(NEs)], Ix).
+             ones(Ones), not_equal(NEs), masks(MAs), next_percepts(NPs)], Ix).
 
 %!  numlist_or_empty(+N, -List) is det.
 %
@@ -136,32 +156,195 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
 numlist_or_empty(N, L) :-
     (   N >= 1 -> numlist(1, N, L) ; L = [] ).
 
-instance_im(codes(Codes), NCells, _-t(P, A, _), im(A, Packed, P)) :-
-    packed(Codes, NCells, P, Packed).
-
-packed(Codes, NCells, P, Packed) :-
+%   the instance's im/3 term and its percept's hexadecimal digits as a term d(...) (cell
+%   NCells first), or `none` (more than 15 labels)
+instance_im(codes(Codes), NCells, _-t(P, A, _), im(A, Packed, P)-Str) :-
     (   last(Codes, _-Max), Max > 15
-    ->  Packed = none
-    ;   numlist_or_empty(NCells, Js),
-        foldl(pack_cell(Codes, P), Js, 0, Packed)
+    ->  Packed = none, Str = none
+    ;   cell_digits(1, NCells, P, Codes, [0'0], Ds),
+        hex_number(Ds, Packed),
+        Str =.. [d|Ds]
     ).
 
-pack_cell(Codes, P, J, X0, X) :-
-    arg(J, P, L),
-    memberchk(L-C, Codes),
-    X is X0 \/ (C << (4 * J)).
+packed(Codes, NCells, P, Packed) :-
+    instance_im(codes(Codes), NCells, 0-t(P, 0, 0), im(_, Packed, _)-_).
+
+%   grid_bits(+Strs, +NCells, +Codes, +OnesAll, +J, -VB): the Value-Bits of grid cell J
+%   from the instances' digit strings (instance Count most significant)
+grid_bits(Strs, NCells, Codes, OnesAll, J, VB) :-
+    Pos is NCells - J + 1,
+    str_digits(Strs, Pos, [0'0], Ds),
+    hex_number(Ds, X),
+    code_bits(Codes, X, OnesAll, VB).
+
+str_digits([], _, Ds, Ds).
+str_digits([S|Ss], Pos, Ds0, Ds) :-
+    arg(Pos, S, D),
+    str_digits(Ss, Pos, [D|Ds0], Ds).
+
+%   code_bits(+Codes, +X, +Ones-All, -VB): Label-Bits for the Label-Code pairs whose code
+%   X holds in some nibble of Ones (All: every position); the most frequent value's
+%   bits are All less the others' (one nibble mask fewer to turn into a bitset)
+code_bits(Codes, X, Ones-All, VB) :-
+    findall(L-E, ( member(L-K, Codes), nibble_eq(X, K, Ones, E), E =\= 0 ), LEs),
+    (   LEs = [L1-_]
+    ->  VB = [L1-All]
+    ;   foldl(most_bits, LEs, none, Most),
+        maplist(le_bits(Most), LEs, VB0),
+        foldl(or_bits, VB0, 0, Others),
+        Rest is All /\ \ Others,
+        maplist(most_fill(Most, Rest), VB0, VB)
+    ).
+
+most_bits(L-E, none, L-N) :- !, N is popcount(E).
+most_bits(L-E, L0-N0, M) :-
+    N is popcount(E),
+    ( N > N0 -> M = L-N ; M = L0-N0 ).
+
+le_bits(M-_, L-E, L-B) :-
+    (   L == M -> B = most ; nibble_mask_bits(E, B) ).
+
+or_bits(_-B, O0, O) :- ( B == most -> O = O0 ; O is O0 \/ B ).
+
+most_fill(M-_, Rest, L-B0, L-B) :- ( L == M -> B = Rest ; B = B0 ).
+
+%   the hexadecimal digits of the packed percept, cell NCells first (most significant)
+cell_digits(J, N, P, Codes, Ds0, Ds) :-
+    (   J > N
+    ->  Ds = Ds0
+    ;   arg(J, P, L),
+        memberchk(L-C, Codes),
+        hex_digit(C, D),
+        J1 is J + 1,
+        cell_digits(J1, N, P, Codes, [D|Ds0], Ds)
+    ).
 
 nibble_ones(NCells, Ones) :-
-    numlist_or_empty(NCells, Js),
-    foldl([J, O0, O]>>(O is O0 \/ (1 << (4 * J))), Js, 0, Ones).
+    (   NCells < 1 -> Ones = 0 ; Ones is (16^(NCells + 1) - 1) // 15 - 1 ).
 
-class_array(Xs, Cap, C, Arr) :-
-    findall(K, ( member(x(N, _), Xs), arg(C, N, K) ), Ks),
-    padded_array(Ks, Cap, Arr).
+%   Bitsets are built in C, not bit by bit: the values of N positions are written as
+%   the hexadecimal digits of one integer (a code 1..15 per position), the positions
+%   holding code K are the zero nibbles of its xor with K in every nibble, and that
+%   nibble mask (each nibble 0 or 1) printed in hexadecimal is the bitset in binary.
+hex_digit(C, D) :- C < 10 -> D is 0'0 + C ; D is 0'a + C - 10.
 
-pm_array(Xs, Cap, C, Arr) :-
-    findall(M, ( member(x(N, Masks), Xs), arg(C, N, K), mask_of(K, Masks, M) ), Ms),
-    padded_array(Ms, Cap, Arr).
+hex_number(Ds, N) :- number_codes(N, [0'0, 0'x|Ds]).
+
+%   nibble_bits(+X, +K, +Ones, -Bits): bit j of Bits for every nibble j of Ones holding
+%   K in X (nibble_eq/4: that nibble mask)
+nibble_bits(X, K, Ones, Bits) :-
+    nibble_eq(X, K, Ones, E),
+    nibble_mask_bits(E, Bits).
+
+nibble_eq(X, K, Ones, E) :-
+    Z is X xor (K * Ones),
+    T is Z \/ (Z >> 1) \/ (Z >> 2) \/ (Z >> 3),
+    E is Ones /\ \ T.
+
+nibble_mask_bits(E, Bits) :-
+    (   E =:= 0
+    ->  Bits = 0
+    ;   N is msb(E) // 4,
+        compress_steps(N, Steps),
+        foldl(compress_step, Steps, E, Bits)
+    ).
+
+%   Compressing a nibble mask: log2(N) steps, each merging neighbouring fields of bits
+%   into one of twice the width (Hacker's Delight's compress for a regular mask), the
+%   last leaving bit j for nibble j. The steps' masks are kept per size class.
+compress_step(S-M, X0, X) :-
+    X is (X0 \/ (X0 >> S)) /\ M.
+
+:- dynamic compress_steps_/2.
+
+compress_steps(N, Steps) :-
+    L0 is 4 * (N + 1),
+    L is 1 << (msb(L0) + 1),            % sizes by powers of two: few kept
+    (   compress_steps_(L, Steps)
+    ->  true
+    ;   steps_(1, L, Steps),
+        assertz(compress_steps_(L, Steps))
+    ).
+
+steps_(W, L, Steps) :-
+    (   4 * W >= L
+    ->  Steps = []
+    ;   S is 3 * W, F is 2 * W, P is 8 * W,
+        NF is (L + P - 1) // P,
+        M is ((1 << F) - 1) * (((1 << (P * NF)) - 1) // ((1 << P) - 1)),
+        Steps = [S-M|T],
+        W1 is 2 * W,
+        steps_(W1, L, T)
+    ).
+
+%   the Label-Bits list of a packed percept (bit j: cell j holds Label), in label order
+im_masks(Codes, NCells, Ones, im(_, Packed, P), Masks) :-
+    (   Packed == none
+    ->  percept_masks(P, NCells, Masks)
+    ;   findall(L-B, ( member(L-C, Codes), nibble_bits(Packed, C, Ones, B), B =\= 0 ), Ms),
+        keysort(Ms, Masks)
+    ).
+
+%!  target_arrays(+Ix, +Cell, -ClassOf, -PredMasks) is det.
+%
+%   The classes and pred_masks arrays of target Cell (see ix/13), made on first use
+%   from the target's Class-Bits and the instances' percept masks and kept in Ix.
+target_arrays(Ix, Cell, CL, PM) :-
+    ix_classes(Ix, Cls),
+    arg(Cell, Cls, CL0),
+    (   CL0 \== none
+    ->  CL = CL0,
+        ix_pred_masks(Ix, PMs), arg(Cell, PMs, PM)
+    ;   ix_count(Ix, Count),
+        ix_masks(Ix, MAs),
+        functor(MAs, _, Cap),
+        target_nexts(Ix, Cell, Classes),
+        functor(CL1, i, Cap),
+        forall(( member(K-B, Classes), bit_member(B, I) ), nb_setarg(I, CL1, K)),
+        functor(PM1, i, Cap),
+        forall(between(1, Count, I),
+               ( arg(I, CL1, K), arg(I, MAs, Masks), mask_of(K, Masks, M),
+                 nb_setarg(I, PM1, M) )),
+        forall(( between(1, Cap, I), arg(I, CL1, V), var(V) ), nb_setarg(I, CL1, 0)),
+        forall(( between(1, Cap, I), arg(I, PM1, V), var(V) ), nb_setarg(I, PM1, 0)),
+        nb_setarg(Cell, Cls, CL1),
+        ix_pred_masks(Ix, PMs), nb_setarg(Cell, PMs, PM1),
+        arg(Cell, Cls, CL), arg(Cell, PMs, PM)
+    ).
+
+%!  target_nexts(+Ix, +Cell, -Classes) is det.
+%
+%   The sorted Class-Bits list of target Cell (see ix/14), made on first use from the
+%   instances' next percepts and kept in Ix.
+target_nexts(Ix, Cell, Classes) :-
+    ix_nexts(Ix, Nexts),
+    arg(Cell, Nexts, NB0),
+    (   NB0 \== none
+    ->  Classes = NB0
+    ;   ix_count(Ix, Count),
+        ix_next_percepts(Ix, NPs),
+        next_insts(1, Count, NPs, Insts),   % the percepts shared, not copied
+        next_bits(Insts, Cell, NB),
+        nb_setarg(Cell, Nexts, NB),
+        arg(Cell, Nexts, Classes)
+    ).
+
+next_insts(Id, Count, NPs, Insts) :-
+    (   Id > Count
+    ->  Insts = []
+    ;   arg(Id, NPs, N),
+        Insts = [Id-t(0, 0, N)|T],
+        Id1 is Id + 1,
+        next_insts(Id1, Count, NPs, T)
+    ).
+
+bit_member(B, I) :-
+    B =\= 0,
+    I0 is lsb(B),
+    (   I = I0
+    ;   B1 is B xor (1 << I0),
+        bit_member(B1, I)
+    ).
 
 mask_of(K, Masks, M) :-
     (   memberchk(K-M0, Masks) -> M = M0 ; M = 0 ).
@@ -175,15 +358,51 @@ padded_array(Es, Cap, Arr) :-
     Arr =.. [i|Slots].
 
 attr_bits(Insts, NCells, J, VB) :-
-    (   J =< NCells
-    ->  findall(V-Id, ( member(Id-t(P, _, _), Insts), arg(J, P, V) ), Pairs)
-    ;   findall(V-Id, member(Id-t(_, V, _), Insts), Pairs)
-    ),
-    pairs_bits(Pairs, VB).
+    (   J =< NCells -> Get = p(J) ; Get = a ),
+    value_bits(Insts, Get, VB).
 
 next_bits(Insts, C, NB) :-
-    findall(V-Id, ( member(Id-t(_, _, N), Insts), arg(C, N, V) ), Pairs),
-    pairs_bits(Pairs, NB).
+    value_bits(Insts, n(C), NB).
+
+%   value_bits(+Insts, +Get, -VB): the Value-Bits list of one attribute (Get: p(J) cell
+%   J of the percept, n(C) cell C of the next percept, `a` the action) over Insts
+%   (Id-t(P, A, N), the Ids 1, 2, ... in order); through hex_number/2 and
+%   nibble_bits/4 while it takes at most 15 values
+value_bits(Insts, Get, VB) :-
+    value_digits(Insts, Get, Map, [0'0], Ds, 0, Count),
+    number_map(Map, 1, NV),
+    (   NV =< 15
+    ->  hex_number(Ds, X),
+        nibble_ones(Count, Ones),
+        All is (1 << (Count + 1)) - 2,
+        msort(Map, Sorted),
+        maplist([V-c(K, _), V-K]>>true, Sorted, Codes),
+        code_bits(Codes, X, Ones-All, VB)
+    ;   findall(V-Id, ( member(Id-T, Insts), get_value(Get, T, V) ), Pairs),
+        pairs_bits(Pairs, VB)
+    ).
+
+value_digits([], _, _, Ds, Ds, N, N).
+value_digits([_-T|Ts], Get, Map, Ds0, Ds, N0, N) :-
+    get_value(Get, T, V),
+    memberchk(V-c(_, D), Map),          % Map is open: a new value joins it
+    N1 is N0 + 1,
+    value_digits(Ts, Get, Map, [D|Ds0], Ds, N1, N).
+
+get_value(p(J), t(P, _, _), V) :- arg(J, P, V).
+get_value(n(C), t(_, _, N), V) :- arg(C, N, V).
+get_value(a, t(_, A, _), A).
+
+%   the values of the open Map numbered 1, 2, ... (their digits bound: up to 15); NV
+%   the number of values
+number_map(Map, K, NV) :-
+    (   var(Map)
+    ->  Map = [], NV is K - 1
+    ;   Map = [_-c(K, D)|T],
+        ( K =< 15 -> hex_digit(K, D) ; D = 0'0 ),
+        K1 is K + 1,
+        number_map(T, K1, NV)
+    ).
 
 pairs_bits(Pairs, VB) :-
     keysort(Pairs, Sorted),
@@ -224,11 +443,11 @@ index_add(Ix, Id, P, A, N) :-
              nb_setarg(J, Attrs, VB) )),
     arg(NAttrs, Attrs, AB0), vb_add(AB0, A, Bit, AB), nb_setarg(NAttrs, Attrs, AB),
     functor(Nexts, _, NT),
-    forall(between(1, NT, C),
-           ( arg(C, N, K), arg(C, Nexts, NB0), vb_add(NB0, K, Bit, NB),
+    forall(( between(1, NT, C), arg(C, Nexts, NB0), NB0 \== none ),
+           ( arg(C, N, K), vb_add(NB0, K, Bit, NB),
              nb_setarg(C, Nexts, NB) )),
-    arg(1, Cls0, CL0),
-    functor(CL0, _, Cap),
+    ix_masks(Ix, MAs0),
+    functor(MAs0, _, Cap),
     (   Id > Cap
     ->  Cap2 is 2 * Cap,
         grow_arrays(Cls0, NT, Cap2),
@@ -237,19 +456,29 @@ index_add(Ix, Id, P, A, N) :-
         ix_instances(Ix, IMs0),
         IMs0 =.. [i|OldIMs],
         padded_array(OldIMs, Cap2, IMs1),
-        nb_set_instances_of_ix(IMs1, Ix)
+        nb_set_instances_of_ix(IMs1, Ix),
+        MAs0 =.. [i|OldMAs],
+        padded_array(OldMAs, Cap2, MAs1),
+        nb_set_masks_of_ix(MAs1, Ix),
+        ix_next_percepts(Ix, NPs0),
+        NPs0 =.. [i|OldNPs],
+        padded_array(OldNPs, Cap2, NPs1),
+        nb_set_next_percepts_of_ix(NPs1, Ix)
     ;   true
     ),
     ix_classes(Ix, Cls),
     ix_pred_masks(Ix, PMs),
-    percept_masks(P, NCells, Masks),
     ix_instances(Ix, IMs),
     ix_codes(Ix, codes(CodeList)),
     packed(CodeList, NCells, P, Packed),
+    ix_ones(Ix, Ones),
+    im_masks(CodeList, NCells, Ones, im(A, Packed, P), Masks),
     nb_setarg(Id, IMs, im(A, Packed, P)),
-    forall(between(1, NT, C),
+    ix_masks(Ix, MAs), nb_setarg(Id, MAs, Masks),
+    ix_next_percepts(Ix, NPs), nb_setarg(Id, NPs, N),
+    forall(( between(1, NT, C), arg(C, Cls, CL), CL \== none ),
            ( arg(C, N, K), mask_of(K, Masks, M),
-             arg(C, Cls, CL), nb_setarg(Id, CL, K),
+             nb_setarg(Id, CL, K),
              arg(C, PMs, PM), nb_setarg(Id, PM, M) )),
     nb_set_count_of_ix(Id, Ix).
 
@@ -268,9 +497,8 @@ add_code(P, J, C0, C) :-
 
 %   every per-instance array of Arrs (one per target cell) padded to Cap slots
 grow_arrays(Arrs, NT, Cap) :-
-    forall(between(1, NT, C),
-           ( arg(C, Arrs, Arr0),
-             Arr0 =.. [i|Old],
+    forall(( between(1, NT, C), arg(C, Arrs, Arr0), Arr0 \== none ),
+           ( Arr0 =.. [i|Old],
              padded_array(Old, Cap, Arr),
              nb_setarg(C, Arrs, Arr) )).
 
@@ -305,8 +533,7 @@ cell_not_equal(Ix, Cell, NotE) :-
         NotE =.. [e|NEl],
         nb_setarg(Cell, NEs, ne(Count, NotE))
     ;   ix_attrs(Ix, Attrs),
-        ix_nexts(Ix, Nexts),
-        arg(Cell, Nexts, Classes),
+        target_nexts(Ix, Cell, Classes),
         not_predictive(NCells, Attrs, Classes, NotE),
         nb_setarg(Cell, NEs, ne(Count, NotE))
     ).

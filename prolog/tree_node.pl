@@ -14,15 +14,15 @@
             ctx_cell/2, ctx_nattrs/2, ctx_ncells/2, ctx_attrs/2, ctx_classes/2,
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
             ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
-            ctx_rank/2, set_rank_of_ctx/3
+            ctx_class_bits/2, ctx_rank/2, set_rank_of_ctx/3
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(pairs)).
-:- use_module(library(yall)).
 :- use_module(library(record)).
 :- use_module(tree_index).
 :- use_module(record_arg).
+:- set_prolog_flag(optimise, true).   % arithmetic compiled inline (this file only)
 
 /** <module> One node of BuildTree: its leaf, its candidate splits and their utility
 
@@ -55,11 +55,15 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 of itself, see child_leaf/5), `abstain` (the frame rule, and no
 %                 prediction without support: tree_search) or `paper`
 %     max_depth   the search's MaxDepth
-%     rank        `none` (candidates by utility, then index) or r(R1, ..., Rn): the
-%                 rank of every attribute, candidates by rank first (search relative:
-%                 tree_search:order_candidates/3)
+%     class_bits  i(B1, ..., BCount): Bi the instances of instance i's class at the
+%                 cell (its Bits in `classes`), so a node finds the instances of one of
+%                 its classes by position, not by a search of its class list
+%     rank        `none` (candidates by utility, then index) or ranked(r(R1, ...,
+%                 Rn), Groups): the rank of every attribute and the attributes of each
+%                 rank, candidates by rank first (search relative: tree.pl's
+%                 near_rank/4, tree_search:order_candidates/3)
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
-              delta, mode, pred_masks, instances, ones, max_depth, rank=none).
+              delta, mode, pred_masks, instances, ones, max_depth, class_bits, rank=none).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -70,16 +74,34 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     ix_ncells(Ix, NCells),
     ix_nattrs(Ix, NAttrs),
     ix_attrs(Ix, Attrs),
-    ix_nexts(Ix, Nexts), arg(Cell, Nexts, Classes),
-    ix_classes(Ix, Cls), arg(Cell, Cls, CL),
-    ix_pred_masks(Ix, PMs), arg(Cell, PMs, PM),
+    target_nexts(Ix, Cell, Classes),
+    target_arrays(Ix, Cell, CL, PM),
     ix_instances(Ix, IMs),
     ix_ones(Ix, Ones),
     cell_not_equal(Ix, Cell, NotE),
+    ix_count(Ix, Count),
+    functor(CB, i, Count),
+    class_bits(Classes, CB),
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
-              mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max)],
+              mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
+              class_bits(CB)],
              Ctx).
+
+%   class_bits(+Classes, +CB): every instance's slot of CB bound to its class's Bits
+class_bits([], _).
+class_bits([_-B|T], CB) :-
+    class_slots(B, B, CB),
+    class_bits(T, CB).
+
+class_slots(B, M, CB) :-
+    (   M =:= 0
+    ->  true
+    ;   I is lsb(M),
+        arg(I, CB, B),
+        M1 is M xor (1 << I),
+        class_slots(B, M1, CB)
+    ).
 
 %!  node_classes(+Classes, +S, +Bit0, -SC) is det.
 %
@@ -99,15 +121,18 @@ node_classes([K-B|T], S, Bit, SC) :-
 %   Leaf is class(K) (CM its class bit), copy(J) or node (CM 0: their class masks are
 %   found by utility/4 when needed).
 child_leaf(S, SC, Ctx, Leaf, CM) :-
-    ctx_class_of(Ctx, CL),
+    ctx_class_bits(Ctx, CB),
     I0 is lsb(S),
-    arg(I0, CL, K0),
-    memberchk(c(K0, B0, Bit0), SC),
+    arg(I0, CB, B0),
+    X0 is S /\ B0,
     (   ctx_mode(Ctx, Mode), Mode \== paper, own_predictive(S, Ctx, J)
     ->  Leaf = copy(J), CM = 0
-    ;   S /\ B0 =:= S
-    ->  Leaf = class(K0), CM = Bit0
-    ;   predictive(S, SC, Ctx, J)
+    ;   X0 =:= S
+    ->  ctx_class_of(Ctx, CL),
+        arg(I0, CL, K0),
+        memberchk(c(K0, _, Bit0), SC),
+        Leaf = class(K0), CM = Bit0
+    ;   predictive(S, I0, X0, CB, Ctx, J)
     ->  Leaf = copy(J), CM = 0
     ;   Leaf = node, CM = 0
     ).
@@ -123,26 +148,29 @@ own_predictive(S, Ctx, Cell) :-
     arg(Cell, NotE, NE),
     S /\ NE =:= 0.
 
-%   the lowest cell J whose value equals the class on every instance of S (S impure):
-%   the candidates are the cells that do so on the lowest instance of every class in S
-%   (an instance's class is a different label in each, so in views where most cells
-%   share one label, such as `outside`, few cells survive), then checked on the rest
-predictive(S, SC, Ctx, J) :-
+%   the lowest cell J whose value equals the class on every instance of S (S impure;
+%   I0 its lowest instance, X0 those of S in I0's class): the candidates are the cells
+%   that do so on the lowest instance of every class in S (an instance's class is a
+%   different label in each, so in views where most cells share one label, such as
+%   `outside`, few cells survive), then checked on the rest
+predictive(S, I0, X0, CB, Ctx, J) :-
     ctx_pred_masks(Ctx, PM),
-    class_reps(SC, S, PM, -1, C0, 0, Used),
-    C0 > 0,
-    Rest0 is S /\ \ Used,
-    narrow(Rest0, PM, 16, C0, C, Rest),
-    C > 0,
-    (   Rest =:= 0
-    ->  J is lsb(C)
-    ;   C /\ (C - 1) =:= 0
-    ->  ctx_not_equal(Ctx, NotE),
-        J is lsb(C),
+    arg(I0, PM, C00),
+    C00 =\= 0,
+    Others is S xor X0,
+    class_reps(Others, CB, PM, C00, C0),
+    ctx_not_equal(Ctx, NotE),
+    (   C0 /\ (C0 - 1) =:= 0
+    ->  J is lsb(C0),
         arg(J, NotE, NE),
-        Rest /\ NE =:= 0
-    ;   ctx_not_equal(Ctx, NotE),
-        first_predictive(C, Rest, NotE, J)
+        S /\ NE =:= 0
+    ;   Rest0 is S xor (1 << I0),
+        narrow(Rest0, PM, 16, C0, C, Rest),
+        C > 0,
+        (   Rest =:= 0
+        ->  J is lsb(C)
+        ;   first_predictive(C, Rest, NotE, J)
+        )
     ).
 
 %   narrow(+Rest0, +PM, +N, +C0, -C, -Rest): C0 and the masks of up to N more instances
@@ -159,19 +187,19 @@ narrow(Rest0, PM, N, C0, C, Rest) :-
         narrow(Rest1, PM, N1, C1, C, Rest)
     ).
 
-class_reps([], _, _, C, C, U, U).
-class_reps([c(_, B, _)|T], S, PM, C0, C, U0, U) :-
-    X is S /\ B,
-    (   X =:= 0
-    ->  class_reps(T, S, PM, C0, C, U0, U)
-    ;   I is lsb(X),
+%   class_reps(+Others, +CB, +PM, +C0, -C): C0 and the masks of the lowest instance of
+%   every class in Others (the instances of the classes not yet represented); fails
+%   once no candidate is left
+class_reps(Others, CB, PM, C0, C) :-
+    (   Others =:= 0
+    ->  C = C0
+    ;   I is lsb(Others),
         arg(I, PM, M),
         C1 is C0 /\ M,
-        (   C1 =:= 0
-        ->  C = 0, U = U0
-        ;   U1 is U0 \/ (1 << I),
-            class_reps(T, S, PM, C1, C, U1, U)
-        )
+        C1 =\= 0,
+        arg(I, CB, B),
+        Others1 is Others /\ \ B,
+        class_reps(Others1, CB, PM, C1, C)
     ).
 
 first_predictive(Cand, S, NotE, J) :-
@@ -270,28 +298,35 @@ candidates_in(Allowed, S, SC, R, Ctx, Cands, Open0, Open) :-
 %   agree can split this node: Pruned is the bitmask of those attributes (J at bit 4J),
 %   over pairs of the lowest instances of every class.
 conflict_pruned(SC, Ctx, Pruned) :-
-    findall(I, ( member(c(_, B, _), SC), I is lsb(B) ), Reps),
+    class_lowest(SC, Reps),
     ctx_pred_masks(Ctx, PM),
     ctx_instances(Ctx, IMs),
     ctx_nattrs(Ctx, NAttrs),
     ctx_ones(Ctx, Ones),
     conflict_pairs(Reps, PM, IMs, NAttrs-Ones, 0, Pruned).
 
+class_lowest([], []).
+class_lowest([c(_, B, _)|T], [I|Is]) :-
+    I is lsb(B),
+    class_lowest(T, Is).
+
 conflict_pairs([], _, _, _, P, P).
 conflict_pairs([X|Xs], PM, IMs, NA, P0, P) :-
     arg(X, PM, MX),
     arg(X, IMs, IX),
-    foldl(conflict_with(MX, IX, PM, IMs, NA), Xs, P0, P1),
+    conflicts_with(Xs, MX, IX, PM, IMs, NA, P0, P1),
     conflict_pairs(Xs, PM, IMs, NA, P1, P).
 
-conflict_with(MX, IX, PM, IMs, NA, Y, P0, P) :-
+conflicts_with([], _, _, _, _, _, P, P).
+conflicts_with([Y|Ys], MX, IX, PM, IMs, NA, P0, P) :-
     arg(Y, PM, MY),
     (   MX /\ MY =:= 0
     ->  arg(Y, IMs, IY),
         agree_mask(IX, IY, NA, A),
-        P is P0 \/ A
-    ;   P = P0
-    ).
+        P1 is P0 \/ A
+    ;   P1 = P0
+    ),
+    conflicts_with(Ys, MX, IX, PM, IMs, NA, P1, P).
 
 %   the attributes on which two instances agree (attribute J at bit 4J): cells with the
 %   same label, found with a few operations on the packed percepts (a nibble is zero in
@@ -299,7 +334,8 @@ conflict_with(MX, IX, PM, IMs, NA, Y, P0, P) :-
 agree_mask(im(AX, CX, PX), im(AY, CY, PY), NA-Ones, A) :-
     (   CX \== none, CY \== none
     ->  Z is CX xor CY,
-        T is Z \/ (Z >> 1) \/ (Z >> 2) \/ (Z >> 3),
+        Z1 is Z \/ (Z >> 1),
+        T is Z1 \/ (Z1 >> 2),
         A0 is Ones /\ \ T
     ;   functor(PX, _, N),
         agree_cells(1, N, PX, PY, 0, A0)
@@ -339,8 +375,11 @@ aggregate_other(Children, Branches, Other) :-
     leaf_keyed(Children, LeafKeyed),
     (   LeafKeyed = [_, _|_]
     ->  keysort(LeafKeyed, Sorted),
-        group_pairs_by_key(Sorted, Groups),
-        best_group(Groups, none, Best)
+        (   same_adjacent(Sorted)
+        ->  group_pairs_by_key(Sorted, Groups),
+            best_group(Groups, none, Best)
+        ;   Best = none                 % every leaf differs: no group
+        )
     ;   Best = none
     ),
     (   Best = g(_, _, _, Leaf, Members)
@@ -350,6 +389,10 @@ aggregate_other(Children, Branches, Other) :-
     ;   Branches = Children,
         Other = none
     ).
+
+same_adjacent([K-_|T]) :-
+    T = [K1-_|_],
+    (   K == K1 -> true ; same_adjacent(T) ).
 
 leaf_keyed([], []).
 leaf_keyed([Ch|T], L) :-
@@ -370,7 +413,7 @@ best_group([], Best, Best).
 best_group([Leaf-Members|Gs], Best0, Best) :-
     (   Members = [ch(V1, _, _, _), _|_]
     ->  length(Members, N),
-        foldl([ch(_, Sv, _, _), I0, I]>>(I is I0 + popcount(Sv)), Members, 0, Inst),
+        members_size(Members, 0, Inst),
         G = g(N, Inst, V1, Leaf, Members),
         (   Best0 == none -> Best1 = G
         ;   better_group(G, Best0) -> Best1 = G
@@ -379,6 +422,11 @@ best_group([Leaf-Members|Gs], Best0, Best) :-
     ;   Best1 = Best0
     ),
     best_group(Gs, Best1, Best).
+
+members_size([], N, N).
+members_size([ch(_, Sv, _, _)|T], N0, N) :-
+    N1 is N0 + popcount(Sv),
+    members_size(T, N1, N).
 
 better_group(g(N, I, V, _, _), g(N0, I0, V0, _, _)) :-
     (   N > N0 -> true

@@ -21,6 +21,7 @@
 :- use_module(tree_node).
 :- use_module(tree_reuse).
 :- use_module(record_arg).
+:- set_prolog_flag(optimise, true).   % arithmetic compiled inline (this file only)
 
 /** <module> BuildTree: the search for one cell's tree
 
@@ -175,15 +176,44 @@ expand(S, R, Path, Ctx, Res) :-
         ),
         candidates_in(Allowed, S, SC, R, Ctx, Cands, 0, Open),
         remember_open(S, Ctx, Open)
+    ;   ctx_rank(Ctx, ranked(_, Groups)), ctx_delta(Ctx, 0)
+    ->  Key = none                      % a full build by rank: candidates made lazily
     ;   node_kids(S, SC, Path, R, Ctx, Cands, Key)
     ),
-    order_candidates(Cands, Ctx, Ordered),
     R1 is R - 1,
-    try_candidates(Ordered, S, R1, Path, Ctx, Res, 0, Failed),
-    (   R > 1, Failed =\= 0, Key \== none
-    ->  record_failed(Key, R, S, Failed)
-    ;   true
+    (   var(Cands)
+    ->  try_groups(Groups, S, SC, R1, Path, Ctx, Res)
+    ;   order_candidates(Cands, Ctx, Ordered),
+        try_candidates(Ordered, S, R1, Path, Ctx, Res, 0, Failed),
+        (   R > 1, Failed =\= 0, Key \== none
+        ->  record_failed(Key, R, S, Failed)
+        ;   true
+        )
     ).
+
+%   try_groups(+Groups, +S, +SC, +R1, +Path, +Ctx, -Res): the candidates of one rank
+%   group at a time (Groups: the attributes by rank, each group in index order), best
+%   utility first within the group: the order order_candidates/3 gives all of them,
+%   without making the candidates of the ranks after the one that gives a tree (in a
+%   full build, where no split state is kept)
+try_groups([], _, _, _, _, _, fail).
+try_groups([G|Gs], S, SC, R1, Path, Ctx, Res) :-
+    ctx_attrs(Ctx, Attrs),
+    group_candidates(G, Attrs, S, SC, Ctx, Cands),
+    keysort(Cands, Ordered),
+    try_candidates(Ordered, S, R1, Path, Ctx, Res0, 0, _),
+    (   Res0 == fail
+    ->  try_groups(Gs, S, SC, R1, Path, Ctx, Res)
+    ;   Res = Res0
+    ).
+
+group_candidates([], _, _, _, _, []).
+group_candidates([J|Js], Attrs, S, SC, Ctx, Cands) :-
+    arg(J, Attrs, VB),
+    all_children(VB, S, SC, Ctx, L),
+    kid_candidate(L, J, SC, C),
+    (   C == none -> Cands = Cands1 ; Cands = [C|Cands1] ),
+    group_candidates(Js, Attrs, S, SC, Ctx, Cands1).
 
 %   order_candidates(+Cands, +Ctx, -Ordered): best utility first, ties by index (the
 %   candidates come in index order; keysort is stable); with a rank (search relative)
@@ -198,7 +228,7 @@ order_candidates(Cands, Ctx, Ordered) :-
         pairs_values(Sorted, Ordered)
     ).
 
-rank_key(Rank, C, (K-NU)-C) :-
+rank_key(ranked(Rank, _), C, (K-NU)-C) :-
     C = NU-cand(J, _, _),
     arg(J, Rank, K).
 
@@ -330,8 +360,8 @@ class_guard([copy(J)|Cs], K, Sub, split(cell(J), [K-T], none)) :-
 
 %   every non-leaf child solved one level deeper, the largest first (the likeliest to
 %   fail: the order changes nothing but the work), then the branches in value order.
-%   A non-leaf child's instances are found again (a candidate kept in a split state
-%   does not hold them).
+%   A non-leaf child's instances are found again where the candidate does not hold
+%   them (one kept in a split state, 0 there).
 solve_branches(Branches, S, R1, JPath, Ctx, Bs) :-
     JPath = [J|_],
     ctx_attrs(Ctx, Attrs),
@@ -345,10 +375,13 @@ solve_branches(Branches, S, R1, JPath, Ctx, Bs) :-
     maplist(branch_tree(Solved), Branches, Bs).
 
 node_children([], _, _, []).
-node_children([ch(V, _, Leaf, _)|T], S, VB, L) :-
+node_children([ch(V, Sv0, Leaf, _)|T], S, VB, L) :-
     (   Leaf == node
-    ->  memberchk(V-B, VB),
-        Sv is S /\ B,
+    ->  (   Sv0 =\= 0
+        ->  Sv = Sv0
+        ;   memberchk(V-B, VB),
+            Sv is S /\ B
+        ),
         K is -popcount(Sv), L = [K-(V-Sv)|L1]
     ;   L = L1
     ),
