@@ -51,7 +51,10 @@ AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", **LEAD1_MINIGRI
           "adp": ("adp", {}), "qlearning": ("qlearning", {}),
           "lead1-relative": ("lead1", {"search": "relative", **LEAD1_MINIGRID}),
           "lead1-relative-local": ("lead1", {"search": "relative", **LEAD1_MINIGRID,
-                                             "explore": "local"})}
+                                             "explore": "local"}),
+          # DoorKey-8x8: the cap by world (32 x 64 cells) stops 22-step plans
+          "lead1-relative-local-8192": ("lead1", {"search": "relative", **LEAD1_MINIGRID,
+                                                  "explore": "local", "node_cap": 8192})}
 
 
 def steps_to_streak(rows, n=20):
