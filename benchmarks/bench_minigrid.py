@@ -1,16 +1,22 @@
 """LEAD1 and the baselines on Farama's MiniGrid, through the MiniGrid adapter.
 
     .venv/bin/python benchmarks/bench_minigrid.py [--envs Empty-5x5,LavaGapS5] [--trials 5]
-        [--epochs 100] [--agents lead1-shallowest,lead1-paper,adp,qlearning] [--seed 5000]
+        [--epochs 100] [--agents lead1-shallowest,lead1-relative,adp,qlearning] [--seed 5000]
+        [--out DIR]
 
 Protocol: per env (``MiniGrid-<name>-v0``) and agent, ``--trials`` trials, trial k seeded
 ``--seed + k`` (seeds from 5000 on: never used by the project's tests or training); each
 trial runs ``--epochs`` episodes from that seed (MiniGrid draws a new layout per episode).
-LEAD1 runs with ``--param explore=novelty`` (lead1-paper / lead1-shallowest: its two
-search orders). Per env and agent: environment steps until 20 consecutive successes
-(``-`` if never), success rate and mean-steps ratio (mean actions / mean BFS-optimal
+LEAD1 runs with its MiniGrid extensions, ``LEAD1_MINIGRID`` (``explore=novelty``,
+``plan_unknown=keep``, ``try_unknown=0.2``; docs/minigrid.md), in each search order
+(lead1-paper, lead1-shallowest, lead1-relative), and lead1-relative-local with
+``explore=local`` (worlds drawn anew every episode: DoorKey-8x8). Per env and agent:
+environment steps until 20 consecutive successes (the median over trials, or how many
+trials got there), success rate and mean-steps ratio (mean actions / mean BFS-optimal
 actions) over the last 50 episodes, episodes ending in failure (terminated without
-reward: lava), seconds per trial. Prints one Markdown table.
+reward: lava), seconds per trial, mean milliseconds per planner call, the process's peak
+resident memory so far. Prints one Markdown table, and a line per trial on stderr;
+``--out DIR`` also writes each trial's rows to ``DIR/ENV.AGENT.SEED.jsonl``.
 
 ``ppo`` and ``dqn`` (need the extra ``deep``; lead1/agents/sb3.py): SB3's PPO with RL
 Baselines3 Zoo's MiniGrid hyperparameters (DQN with its CartPole ones: the Zoo has no
@@ -49,9 +55,17 @@ from lead1.experiment import make_agent, run_trial  # noqa: E402
 
 ENVS = ("Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5",
         "DoorKey-8x8", "SimpleCrossingS9N1", "DistShift1")
-AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", "explore": "novelty"}),
-          "lead1-paper": ("lead1", {"search": "paper", "explore": "novelty"}),
+#: LEAD1's MiniGrid extensions, the same for its three search orders (docs/minigrid.md)
+LEAD1_MINIGRID = {"explore": "novelty", "plan_unknown": "keep", "try_unknown": 0.2}
+AGENTS = {"lead1-shallowest": ("lead1", {"search": "shallowest", **LEAD1_MINIGRID}),
+          "lead1-paper": ("lead1", {"search": "paper", **LEAD1_MINIGRID}),
           "adp": ("adp", {}), "qlearning": ("qlearning", {}),
+          "lead1-relative": ("lead1", {"search": "relative", **LEAD1_MINIGRID}),
+          "lead1-relative-local": ("lead1", {"search": "relative", **LEAD1_MINIGRID,
+                                             "explore": "local"}),
+          # DoorKey-8x8: the cap by world (32 x 64 cells) stops 22-step plans
+          "lead1-relative-local-8192": ("lead1", {"search": "relative", **LEAD1_MINIGRID,
+                                                  "explore": "local", "node_cap": 8192}),
           "ppo": ("ppo", {"train_steps": 100_000}),
           "ppo-8envs": ("ppo", {"train_steps": 100_000, "n_envs": 8}),
           "ppo-nonorm": ("ppo", {"train_steps": 100_000, "normalize": "off"}),
@@ -77,7 +91,7 @@ def steps_to_streak(rows, n=20):
     return None
 
 
-def trial(env_id, agent_key, seed, epochs):
+def trial(env_id, agent_key, seed, epochs, out: Path | None = None):
     name, params = AGENTS[agent_key]
     fails = []
     agent = make_agent(name, None, seed, dict(params))
@@ -100,6 +114,12 @@ def trial(env_id, agent_key, seed, epochs):
     secs = time.perf_counter() - t0
     if drives_env:                 # no on_step: a failure ends before MiniGrid's step cap
         fails = [r["epoch"] for r in rows if not r["reached"] and r["actions"] < max_steps]
+    if out is not None:         # the trial's rows, one JSON line an episode
+        import json
+
+        out.mkdir(parents=True, exist_ok=True)
+        (out / f"{env_id}.{agent_key}.{seed}.jsonl").write_text(
+            "".join(json.dumps(r) + "\n" for r in rows))
     last = rows[-50:]
     opt = [r["optimal"] for r in last if r["optimal"]]
     return {"streak": steps_to_streak(rows),
@@ -160,6 +180,8 @@ def main() -> int:
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--epochs", type=int, default=100)
     ap.add_argument("--seed", type=int, default=5000)
+    ap.add_argument("--out", type=Path, default=None, metavar="DIR",
+                    help="also write each trial's rows to DIR/ENV.AGENT.SEED.jsonl")
     ap.add_argument("--zero-shot", type=Path, default=None, metavar="DIR",
                     help="run the zero-shot check instead, its files in DIR")
     args = ap.parse_args()
@@ -173,7 +195,13 @@ def main() -> int:
     for e in args.envs.split(","):
         env_id = f"MiniGrid-{e}-v0"
         for a in args.agents.split(","):
-            rs = [trial(env_id, a, args.seed + k, args.epochs) for k in range(args.trials)]
+            rs = []
+            for k in range(args.trials):
+                rs.append(trial(env_id, a, args.seed + k, args.epochs, args.out))
+                r = rs[-1]
+                print(f"  {e} {a} seed {args.seed + k}: streak {r['streak']}, success "
+                      f"{r['success']:.0%}, ratio {r['ratio']:.2f}, {r['fails']} failures, "
+                      f"{r['secs']:.0f} s", file=sys.stderr, flush=True)
             streaks = [r["streak"] for r in rs]
             solved = [s for s in streaks if s is not None]
             med = (f"{statistics.median(solved):.0f}" if len(solved) == len(rs)

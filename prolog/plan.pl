@@ -50,6 +50,19 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %       goal test's store, goal:seen_percept/2) or holding `unknown` cells (the model
 %       cannot say what the last action does there): the exploration extension, a plan
 %       to the nearest experience the agent lacks.
+%     - unpredicted: a predicted percept holding `unknown` cells only (the model cannot
+%       say what the last action does there): the same extension without the "never
+%       been in" part, which in a world drawn anew every episode holds for every
+%       percept (every plan would be one step long).
+%     - local(Cells, Tried): the nearest action A, in a percept P reached by the plan,
+%       such that [A|K] is none of the lists Tried, K being P's values at the cells
+%       Cells (indices: e.g. the agent's cell, the one ahead and the attributes), or
+%       whose predicted outcome holds `unknown` cells. The plan ends with A, whatever
+%       the model predicts it does (blocked included): the agent has never taken that
+%       action in that neighbourhood (toggle, facing a locked door, carrying a key),
+%       whatever the rest of the world. The same extension for worlds drawn anew every
+%       episode, where every whole percept is new; it ends once every such pair was
+%       tried.
 %
 %   Options:
 %     - depth(D): depth limit (default 15, paper footnote 8)
@@ -81,7 +94,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ),
     option(unknown(Unknown0), Options, prune),
     must_be(oneof([prune, keep]), Unknown0),
-    (   Goal == novel -> Unknown = keep ; Unknown = Unknown0 ),
+    (   exploring(Goal) -> Unknown = keep ; Unknown = Unknown0 ),
     goal_check(Goal, Model, Check0),
     (   option(fail(FailModel), Options)
     ->  Check = avoid(Check0, FailModel)/Unknown
@@ -90,14 +103,20 @@ plan(Model, Start, Goal, M:Options, Result) :-
     trie_new(Seen),
     trie_insert(Seen, Start),
     catch(bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes),
-          E, (trie_destroy(Seen), throw(E))),
+          E, (trie_destroy(Seen), goal_done(Check0), throw(E))),
     trie_destroy(Seen),
+    goal_done(Check0),
     length(Plan, Len),
     Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len}.
 
 goal_check(percept(G), _, equal(G)) :- !.
 goal_check(learned, Model, learned(Model)) :- !.
 goal_check(novel, Model, novel(Model)) :- !.
+goal_check(unpredicted, _, unpredicted) :- !.
+goal_check(local(Cells, Keys), _, local(Cells, T)) :- !,
+    must_be(list(positive_integer), Cells),
+    trie_new(T),
+    forall(member(K, Keys), trie_insert(T, K)).
 goal_check(Goal, _, _) :-
     domain_error(plan_goal, Goal).
 
@@ -108,6 +127,36 @@ satisfies(novel(Model), P) :-
     ->  true
     ;   \+ goal:seen_percept(Model, P)
     ).
+
+satisfies(unpredicted, P) :-
+    memberchk(unknown, P).
+satisfies(local(_, _), P) :-
+    memberchk(unknown, P).
+
+%   untried(+Check, +Percept, +Action): with a local/2 goal, Action was never taken in
+%   Percept's neighbourhood
+untried(Check, P, A) :-
+    check_goal(Check, local(Cells, T)),
+    local_key(Cells, P, K),
+    \+ trie_lookup(T, [A|K], _).
+
+exploring(novel).
+exploring(unpredicted).
+exploring(local(_, _)).
+
+%   goal_done(+Check): free what goal_check/3 made
+goal_done(local(_, T)) :- !, trie_destroy(T).
+goal_done(_).
+
+%   local_key(+Cells, +Percept, -Key): Percept's values at Cells, in order
+local_key(Cells, P, K) :-
+    PT =.. [p|P],
+    cell_values(Cells, PT, K).
+
+cell_values([], _, []).
+cell_values([I|Is], PT, [V|Vs]) :-
+    arg(I, PT, V),
+    cell_values(Is, PT, Vs).
 
 %   failing(+Check, +Percept): Percept passes the failure test of Check (if it has one).
 failing(avoid(_, FailModel)/_, P) :- goal:goal_holds(FailModel, P).
@@ -149,7 +198,9 @@ check_goal(Goal/_, Goal).
 expand_node([], _, _, _, _, _, Next, Next, none).
 expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
-    (   Q \== P, trie_insert(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
+    (   untried(Check, P, A), \+ failing(Check, Q)
+    ->  Next = Tail, Found = found([A|Rev])     % blocked or not, as predicted: try it
+    ;   Q \== P, trie_insert(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
     ->  check_goal(Check, Goal),
         (   satisfies(Goal, Q)
         ->  Next = Tail, Found = found([A|Rev])
