@@ -452,8 +452,9 @@ def _print_summary(rows, agent_name, task_name):
               help="Results file (JSON Lines, one row per epoch; overwritten).")
 @click.option("--param", "params", multiple=True, metavar="KEY=VALUE",
               help="An agent hyperparameter, e.g. --param epsilon=0.05 (repeatable).")
-@click.option("--search", type=click.Choice(["paper", "shallowest"]), default=None,
-              help="LEAD1's tree search order [default: paper].")
+@click.option("--search", type=click.Choice(["paper", "shallowest", "relative"]), default=None,
+              help="LEAD1's tree search order [default: paper]; relative: laws shared by "
+                   "cells, nearest the agent first (docs/minigrid.md).")
 @click.option("--model-in", type=click.Path(dir_okay=False, exists=True), default=None,
               help="LEAD1: start from this model file (trees, goal test, and the experience "
                    "saved beside it).")

@@ -109,3 +109,25 @@ def test_explore_unknown_first_reward_on_doorkey():
                                         "plan_unknown": "keep"})
     assert any(r["reached"] for r in rows)
     assert st["novelty_plans"] > 0
+
+
+def test_run_offers_the_relative_order(tmp_path, monkeypatch):
+    # `lead1 run --search relative` reaches the agent's configuration
+    from click.testing import CliRunner
+
+    from lead1.cli import main
+    seen = []
+    real = Lead1Config.from_params.__func__
+
+    def spy(cls, params):
+        c = real(cls, params)
+        seen.append(c.search)
+        return c
+    monkeypatch.setattr(Lead1Config, "from_params", classmethod(spy))
+    out = tmp_path / "rows.jsonl"
+    res = CliRunner().invoke(main, ["run", "--env", EMPTY5, "--agent", "lead1", "--search",
+                                    "relative", "--epochs", "2", "--seed", "3",
+                                    "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert len(out.read_text().splitlines()) == 2
+    assert seen and set(seen) == {"relative"}
