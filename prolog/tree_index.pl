@@ -298,18 +298,26 @@ target_arrays(Ix, Cell, CL, PM) :-
     ;   ix_count(Ix, Count),
         ix_masks(Ix, MAs),
         functor(MAs, _, Cap),
-        target_nexts(Ix, Cell, Classes),
-        functor(CL1, i, Cap),
-        forall(( member(K-B, Classes), bit_member(B, I) ), nb_setarg(I, CL1, K)),
-        functor(PM1, i, Cap),
-        forall(between(1, Count, I),
-               ( arg(I, CL1, K), arg(I, MAs, Masks), mask_of(K, Masks, M),
-                 nb_setarg(I, PM1, M) )),
-        forall(( between(1, Cap, I), arg(I, CL1, V), var(V) ), nb_setarg(I, CL1, 0)),
-        forall(( between(1, Cap, I), arg(I, PM1, V), var(V) ), nb_setarg(I, PM1, 0)),
+        ix_next_percepts(Ix, NPs),
+        target_rows(1, Count, Cell, NPs, MAs, Ks, Ms),
+        padded_array(Ks, Cap, CL1),
+        padded_array(Ms, Cap, PM1),
         nb_setarg(Cell, Cls, CL1),
         ix_pred_masks(Ix, PMs), nb_setarg(Cell, PMs, PM1),
         arg(Cell, Cls, CL), arg(Cell, PMs, PM)
+    ).
+
+%   target_rows(+I, +Count, +Cell, +NPs, +MAs, -Ks, -Ms): for instances I..Count, the
+%   class at Cell (its next label) and the mask of the cells holding it; one pass, the
+%   arrays then made at once (no slot-by-slot setarg)
+target_rows(I, Count, Cell, NPs, MAs, Ks, Ms) :-
+    (   I > Count
+    ->  Ks = [], Ms = []
+    ;   arg(I, NPs, N), arg(Cell, N, K),
+        arg(I, MAs, Masks), mask_of(K, Masks, M),
+        Ks = [K|Ks1], Ms = [M|Ms1],
+        I1 is I + 1,
+        target_rows(I1, Count, Cell, NPs, MAs, Ks1, Ms1)
     ).
 
 %!  target_nexts(+Ix, +Cell, -Classes) is det.
