@@ -346,14 +346,6 @@ next_insts(Id, Count, NPs, Insts) :-
         next_insts(Id1, Count, NPs, T)
     ).
 
-bit_member(B, I) :-
-    B =\= 0,
-    I0 is lsb(B),
-    (   I = I0
-    ;   B1 is B xor (1 << I0),
-        bit_member(B1, I)
-    ).
-
 mask_of(K, Masks, M) :-
     (   memberchk(K-M0, Masks) -> M = M0 ; M = 0 ).
 
