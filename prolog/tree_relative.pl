@@ -49,25 +49,33 @@ one its model's cells show (transfer_trees/6).
 %!  relative_tree(+Tree, +Cell, +Shape, +Wraps, -Rel) is det.
 %
 %   Rel is Tree, the tree of Cell in a view of Shape = H-W, in the relative form.
-relative_tree(leaf(L0), C, Shape, Wraps, leaf(L)) :-
-    rel_leaf(L0, C, Shape, Wraps, L).
-relative_tree(split(A0, Bs0, O0), C, Shape, Wraps, split(A, Bs, O)) :-
-    rel_attr(A0, Shape, A),
-    maplist(rel_branch(C, Shape, Wraps), Bs0, Bs),
-    (   O0 == none -> O = none ; relative_tree(O0, C, Shape, Wraps, O) ).
+relative_tree(T0, C, Shape, Wraps, T) :-
+    map_tree(rel_attr(Shape), rel_leaf(C, Shape, Wraps), T0, T).
 
-rel_branch(C, Shape, Wraps, V-S0, V-S) :-
-    relative_tree(S0, C, Shape, Wraps, S).
+%!  map_tree(:OnAttr, :OnLeaf, +Tree0, -Tree) is semidet.
+%
+%   Tree is Tree0 with call(OnAttr, A0, A) on every split's attribute and
+%   call(OnLeaf, L0, L) on every leaf's label; fails where one of them fails. The one
+%   walk over a tree's form that the translations of this module share.
+map_tree(_, OnLeaf, leaf(L0), leaf(L)) :-
+    call(OnLeaf, L0, L).
+map_tree(OnAttr, OnLeaf, split(A0, Bs0, O0), split(A, Bs, O)) :-
+    call(OnAttr, A0, A),
+    maplist(map_branch(OnAttr, OnLeaf), Bs0, Bs),
+    (   O0 == none -> O = none ; map_tree(OnAttr, OnLeaf, O0, O) ).
 
-rel_attr(cell(J), H-W, A) :- !,
+map_branch(OnAttr, OnLeaf, V-S0, V-S) :-
+    map_tree(OnAttr, OnLeaf, S0, S).
+
+rel_attr(H-W, cell(J), A) :- !,
     (   J > H * W
     ->  K is J - H * W, A = x(K)
     ;   agent_offset(J, H-W, DR-DC), A = a(DR, DC)
     ).
-rel_attr(A, _, A).
+rel_attr(_, A, A).
 
-rel_leaf(class(K), _, _, _, class(K)).
-rel_leaf(copy(J), C, H-W, Wraps, L) :-
+rel_leaf(_, _, _, class(K), class(K)).
+rel_leaf(C, H-W, Wraps, copy(J), L) :-
     G is H * W,
     (   J > G
     ->  K is J - G, L = x(K)
@@ -136,35 +144,28 @@ law_trees(Law, H-W, Wraps, Beyond, Pairs) :-
     N is H * W,
     findall(C-T, ( between(1, N, C), absolute(Law, C, H-W, Wraps, Beyond, T) ), Pairs).
 
-absolute(leaf(L0), C, Shape, Wraps, Beyond, leaf(L)) :-
-    abs_leaf(L0, C, Shape, Wraps, Beyond, L).
-absolute(split(A0, Bs0, O0), C, Shape, Wraps, Beyond, split(A, Bs, O)) :-
-    abs_attr(A0, Shape, A),
-    maplist(abs_branch(C, Shape, Wraps, Beyond), Bs0, Bs),
-    (   O0 == none -> O = none ; absolute(O0, C, Shape, Wraps, Beyond, O) ).
+absolute(T0, C, Shape, Wraps, Beyond, T) :-
+    map_tree(abs_attr(Shape), abs_leaf(C, Shape, Wraps, Beyond), T0, T).
 
-abs_branch(C, Shape, Wraps, Beyond, V-S0, V-S) :-
-    absolute(S0, C, Shape, Wraps, Beyond, S).
-
-abs_attr(a(DR, DC), H-W, cell(J)) :- !,
+abs_attr(H-W, a(DR, DC), cell(J)) :- !,
     agent_cell(DR-DC, H-W, J).
-abs_attr(x(K), H-W, cell(J)) :- !,
+abs_attr(H-W, x(K), cell(J)) :- !,
     J is H * W + K.
-abs_attr(A, _, A).
+abs_attr(_, A, A).
 
 agent_cell(DR-DC, H-W, J) :-
     R is H // 2 + DR, K is W // 2 + DC,
     in_view(R, K, H-W),
     J is R * W + K + 1.
 
-abs_leaf(class(K), _, _, _, _, class(K)).
-abs_leaf(x(K), _, H-W, _, _, copy(J)) :-
+abs_leaf(_, _, _, _, class(K), class(K)).
+abs_leaf(_, H-W, _, _, x(K), copy(J)) :-
     J is H * W + K.
-abs_leaf(a(DR, DC), _, Shape, _, Beyond, L) :-
+abs_leaf(_, Shape, _, Beyond, a(DR, DC), L) :-
     (   agent_cell(DR-DC, Shape, J) -> L = copy(J) ; beyond(Beyond, L) ).
-abs_leaf(c(DR, DC), C, Shape, Wraps, Beyond, L) :-
+abs_leaf(C, Shape, Wraps, Beyond, c(DR, DC), L) :-
     (   translated(C, DR-DC, Shape, Wraps, J) -> L = copy(J) ; beyond(Beyond, L) ).
-abs_leaf(r(K), C, Shape, _, Beyond, L) :-
+abs_leaf(C, Shape, _, Beyond, r(K), L) :-
     (   rotated(C, K, Shape, J) -> L = copy(J) ; beyond(Beyond, L) ).
 
 beyond(Beyond, class(Beyond)) :- Beyond \== none.
@@ -216,7 +217,7 @@ law_cells(Model, Law, Shape, Wraps, Cells, Pairs) :-
                 ( member(C, Cells),
                   maplist(leaf_holds(C, Shape, Wraps, Groups), Forms, Leaves0),
                   beyond_leaves(Leaves0, Leaves),
-                  fill_leaves(Numbered, C, Shape, Leaves, T) ),
+                  fill_leaves(Numbered, Shape, Leaves, T) ),
                 Pairs)
     ;   Pairs = []                      % the law predicts nothing for some instance
     ).
@@ -239,7 +240,7 @@ number_branch(V-S0, V-S, I0-F0-T0, I-F0-T) :-
 law_leaf(leaf(I), _, _, _, I).
 law_leaf(split(Attr, Bs, O), Shape, P, A, I) :-
     (   Attr == action -> X = A
-    ;   abs_attr(Attr, Shape, cell(J)), arg(J, P, X)
+    ;   abs_attr(Shape, Attr, cell(J)), arg(J, P, X)
     ),
     (   memberchk(X-Sub, Bs) -> true ; O \== none, Sub = O ),
     law_leaf(Sub, Shape, P, A, I).
@@ -251,7 +252,7 @@ law_leaf(split(Attr, Bs, O), Shape, P, A, I) :-
 %   values the data never showed: beyond_leaves/2)
 leaf_holds(C, Shape, Wraps, Groups, I-Form, I-Leaf) :-
     (   memberchk(I-PNs, Groups) -> true ; PNs = [] ),
-    (   abs_leaf(Form, C, Shape, Wraps, none, Leaf0)
+    (   abs_leaf(C, Shape, Wraps, none, Form, Leaf0)
     ->  Leaf = Leaf0,
         leaf_agrees(Leaf, C, PNs)
     ;   PNs = [_-N0|_]
@@ -288,15 +289,11 @@ copy_agrees([P-N|T], C, J) :-
     copy_agrees(T, C, J).
 
 %   the numbered law with its leaves stated for cell C
-fill_leaves(leaf(I), _, _, Leaves, leaf(L)) :-
-    memberchk(I-L, Leaves).
-fill_leaves(split(A0, Bs0, O0), C, Shape, Leaves, split(A, Bs, O)) :-
-    abs_attr(A0, Shape, A),
-    maplist(fill_branch(C, Shape, Leaves), Bs0, Bs),
-    (   O0 == none -> O = none ; fill_leaves(O0, C, Shape, Leaves, O) ).
+fill_leaves(Numbered, Shape, Leaves, T) :-
+    map_tree(abs_attr(Shape), numbered_leaf(Leaves), Numbered, T).
 
-fill_branch(C, Shape, Leaves, V-S0, V-S) :-
-    fill_leaves(S0, C, Shape, Leaves, S).
+numbered_leaf(Leaves, I, L) :-
+    memberchk(I-L, Leaves).
 
                  /*******************************
                  *      ACROSS VIEW SIZES       *
@@ -368,14 +365,11 @@ beyond_class(Pattern, T, K) :-
     P2 = T,
     atom(K).
 
-beyond_var(leaf(class('$beyond')), K, leaf(class(K))) :- !.
-beyond_var(leaf(L), _, leaf(L)).
-beyond_var(split(A, Bs0, O0), K, split(A, Bs, O)) :-
-    maplist(beyond_branch(K), Bs0, Bs),
-    (   O0 == none -> O = none ; beyond_var(O0, K, O) ).
+beyond_var(T0, K, T) :-
+    map_tree(=, beyond_leaf_var(K), T0, T).
 
-beyond_branch(K, V-S0, V-S) :-
-    beyond_var(S0, K, S).
+beyond_leaf_var(K, class('$beyond'), class(K)) :- !.
+beyond_leaf_var(_, L, L).
 
 %   the agent's cell and its eight neighbours in the model that follow another law
 %   than Law, as Offset-RelativeTree pairs. Only these: they are where an action acts
