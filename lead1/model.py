@@ -39,6 +39,7 @@ _Q_ADD = "lead1_api:add_transition(M, P, A, N, New, Old)"
 _Q_LEARN = "lead1_api:learn(M, Pairs)"
 _Q_UPDATE = "lead1_api:update(M, P, A, N, Rebuilt)"
 _Q_PREDICT = "lead1_api:predict(M, P, A, N)"
+_Q_PREDICT_ACTIONS = "lead1_api:predict_actions(M, P, As, Ns)"
 _Q_SAVE = "lead1_api:save_model(M, F, R)"
 _Q_LOAD = "lead1_api:load_model(M, F, Opts, R)"
 _Q_TREES = "lead1_api:model_trees(M, Trees)"
@@ -187,6 +188,12 @@ class WorldModel:
         """The predicted next percept: a label per cell, None where the model has none."""
         r = self._q(_Q_PREDICT, P=self._percept(percept), A=str(action))
         return [None if lab == "unknown" else lab for lab in r["N"]]
+
+    def predict_actions(self, percept: Sequence[str], actions: Sequence[str]
+                        ) -> list[list[str | None]]:
+        """:meth:`predict` for each of ``actions`` in ``percept``, in one bridge call."""
+        r = self._q(_Q_PREDICT_ACTIONS, P=self._percept(percept), As=[str(a) for a in actions])
+        return [[None if lab == "unknown" else lab for lab in n] for n in r["Ns"]]
 
     def save(self, path: str | Path) -> None:
         """Write the model file (docs/formats.md), whole or not at all

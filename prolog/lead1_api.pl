@@ -7,6 +7,7 @@
             learn/2,                    % +M, +Options
             update/5,                   % +M, +P, +A, +N, -Rebuilt
             predict/4,                  % +M, +P, +A, -N
+            predict_actions/4,          % +M, +P, +As, -Ns
             model_trees/2,              % +M, -Trees
             set_trees/3,                % +M, +Trees, +Options
             resize_model/4,             % +M, +H, +W, -Result
@@ -26,7 +27,6 @@
             goal_seed_negatives/2,      % +From, +To
             plan_to_percept/6,          % +M, +P, +Goal, +Depth, +Cap, -Result
             plan_to_goal/5,             % +M, +P, +Depth, +Cap, -Result
-            plan_learned/7,             % +M, +P, +Goal, +Fail, +Depth, +Cap, -Result
             plan_learned/8,             % +M, +P, +Goal, +Fail, +Unknown, +Depth, +Cap, -Result
             plan_local/8                % +M, +P, +Cells, +Seen, +Fail, +Depth, +Cap, -Result
           ]).
@@ -68,6 +68,7 @@ time_limit); `inf` stands for no limit.
 :- det(learn/2).
 :- det(update/5).
 :- det(predict/4).
+:- det(predict_actions/4).
 :- det(model_trees/2).
 :- det(set_trees/3).
 :- det(resize_model/4).
@@ -86,7 +87,6 @@ time_limit); `inf` stands for no limit.
 :- det(goal_seed_negatives/2).
 :- det(plan_to_percept/6).
 :- det(plan_to_goal/5).
-:- det(plan_learned/7).
 :- det(plan_learned/8).
 :- det(plan_local/8).
 
@@ -156,6 +156,12 @@ update(M, P, A, N, Rebuilt) :-
 %   The next percept after A in P: a label per cell, `unknown` where M has no prediction.
 predict(M, P, A, N) :-
     tree:predict_percept(M, P, A, N).
+
+%!  predict_actions(+M, +P, +As, -Ns) is det.
+%
+%   predict/4 for each action of As in P, in one call: Ns the next percepts, in order.
+predict_actions(M, P, As, Ns) :-
+    maplist(predict(M, P), As, Ns).
 
 %!  resize_model(+M, +H, +W, -Result) is det.
 %
@@ -314,20 +320,14 @@ plan_to_percept(M, P, Goal, Depth, Cap, Result) :-
 plan_to_goal(M, P, Depth, Cap, Result) :-
     plan:plan(M, P, learned, [depth(Depth), node_cap(Cap)], Result).
 
-%!  plan_learned(+M, +P, +Goal, +Fail, +Depth, +Cap, -Result:dict) is det.
+%!  plan_learned(+M, +P, +Goal, +Fail, +Unknown, +Depth, +Cap, -Result:dict) is det.
 %
 %   plan:plan/5 from P to a percept passing M's learned goal test (Goal = `learned`) or
 %   to the nearest percept the model cannot fully predict (Goal = `novel` or
-%   `unpredicted`, the
-%   exploration extension), never through a percept passing the failure test of the
-%   goal-test store Fail (`none`: no failure test).
-plan_learned(M, P, Goal, Fail, Depth, Cap, Result) :-
-    plan_learned(M, P, Goal, Fail, prune, Depth, Cap, Result).
-
-%!  plan_learned(+M, +P, +Goal, +Fail, +Unknown, +Depth, +Cap, -Result:dict) is det.
-%
-%   plan_learned/7 with the planner's option unknown(Unknown) (`prune`, the default of
-%   plan_learned/7, or `keep`: a predicted percept holding unknown cells is expanded).
+%   `unpredicted`, the exploration extension), never through a percept passing the
+%   failure test of the goal-test store Fail (`none`: no failure test); Unknown is the
+%   planner's option unknown/1 (`prune`, a predicted percept holding unknown cells is a
+%   dead end, or `keep`: it is expanded).
 plan_learned(M, P, Goal, Fail, Unknown, Depth, Cap, Result) :-
     (   Fail == none
     ->  Options = [depth(Depth), node_cap(Cap), unknown(Unknown)]

@@ -241,6 +241,10 @@ def test_world_model_add_update_predict(prolog):
             break
     else:
         pytest.fail("the model predicted everything: no update exercised")
+    # one call for several actions answers as one call each
+    t = new[0]
+    acts = ["up", "right", "down", "left"]
+    assert m.predict_actions(t.percept, acts) == [m.predict(t.percept, a) for a in acts]
     m.clear()
     assert m.stats()["transitions"] == 0 and m.stats()["trees"] == 0
 

@@ -230,9 +230,7 @@ class Lead1Agent(Agent):
 
     def _search(self, percept: Percept, novel: bool | str) -> list[str]:
         """One planner call: to the goal, or (``novel``) to an experience the model lacks."""
-        from lead1.planner import plan
-
-        from lead1.planner import plan_local
+        from lead1.planner import plan, plan_local
 
         key = (tuple(percept), self.goal_percept, novel, len(self._local_seen))
         if key in self._failed_plans:      # same model, same question: the same answer
@@ -270,8 +268,7 @@ class Lead1Agent(Agent):
         if self.rng.random() >= self.config.try_unknown:
             return None
         options = []
-        for a in self.actions:
-            nxt = self.model.predict(percept, a)
+        for a, nxt in zip(self.actions, self.model.predict_actions(percept, self.actions)):
             if None in nxt and not (self._has_fail and self.failtest.holds(
                     ["unknown" if x is None else x for x in nxt])):
                 options.append(a)
