@@ -18,8 +18,8 @@ from rich.console import Console
 from rich.table import Table
 
 from lead1.agents.lead1 import Lead1Agent
-from lead1.experiment import run_trial
-from lead1.tasks import load_task
+from lead1.runs.trial import run_trial
+from lead1.envs.tasks import load_task
 
 
 def peak_mb() -> float:

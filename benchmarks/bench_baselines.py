@@ -20,10 +20,10 @@ from rich.console import Console
 from rich.table import Table
 
 from lead1.agents.base import Agent
-from lead1.experiment import agent_rng, make_agent, run_trial
-from lead1.results import summarize
-from lead1.tasks import load_task
-from lead1.world import ACTIONS
+from lead1.runs.trial import agent_rng, make_agent, run_trial
+from lead1.runs.results import summarize
+from lead1.envs.tasks import load_task
+from lead1.envs.world import ACTIONS
 
 # the paper's verdicts (docs/reconstruction.md#tasks-and-verdicts): solved tasks per agent
 PAPER = {

@@ -20,9 +20,9 @@ import time
 from rich.console import Console
 from rich.table import Table
 
-from lead1.experiment import run_trial
-from lead1.results import LAST_EPOCHS, SOLVED_RATIO
-from lead1.tasks import load_task
+from lead1.runs.trial import run_trial
+from lead1.runs.results import LAST_EPOCHS, SOLVED_RATIO
+from lead1.envs.tasks import load_task
 
 AGENTS = (("lead1", {}), ("lead1-shallowest", {"search": "shallowest"}), ("adp", {}),
           ("qlearning", {}), ("ppo", {}), ("dqn", {}))

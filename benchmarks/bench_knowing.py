@@ -4,7 +4,7 @@
     .venv/bin/python benchmarks/bench_knowing.py --seeds 5 --n 600 --orders shallowest
 
 Protocol: for each data seed s, a random walk of N transitions over 4 random
-5x5 torus layouts (lead1.walks, generator seed s); the test is every (position, action) of
+5x5 torus layouts (lead1.envs.walks, generator seed s); the test is every (position, action) of
 5 unseen layouts drawn next from the same generator (`--protocol split`: from a generator
 of seed 1000 + s, as bench_learner.py does). Per predicted cell: `wrong` (a label that is
 not the true one), `unknown` (the model abstains). `exact`: percepts with every cell right.
@@ -22,8 +22,8 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-from lead1 import prolog as bridge
-from lead1.walks import every_transition, random_walks
+from lead1.model import bridge
+from lead1.envs.walks import every_transition, random_walks
 
 MODEL = "bench_knowing"
 

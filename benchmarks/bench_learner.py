@@ -40,9 +40,9 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-from lead1 import prolog as bridge
-from lead1.walks import every_transition, random_walks
-from lead1.world import ACTIONS, LABELS
+from lead1.model import bridge
+from lead1.envs.walks import every_transition, random_walks
+from lead1.envs.world import ACTIONS, LABELS
 
 MODEL = "bench_learner"
 

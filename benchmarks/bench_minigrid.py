@@ -51,7 +51,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from lead1.experiment import make_agent, run_trial  # noqa: E402
+from lead1.runs.trial import make_agent, run_trial  # noqa: E402
 
 ENVS = ("Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5",
         "DoorKey-8x8", "SimpleCrossingS9N1", "DistShift1")
@@ -98,7 +98,7 @@ def trial(env_id, agent_key, seed, epochs, out: Path | None = None):
     drives_env = getattr(agent, "drives_env", False)
     if drives_env:                 # a deep-RL trainer: its step budget is the limit
         epochs = agent.train_steps
-    from lead1.gym_registration import make
+    from lead1.envs.registration import make
 
     env = make(env_id)
     max_steps = env.unwrapped.max_steps

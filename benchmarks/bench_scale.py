@@ -5,9 +5,9 @@
 
     .venv/bin/python benchmarks/bench_scale.py --transfer              # across view sizes
 
-A configuration is KIND:SIDE:STEPS: `torus` is lead1.walks' random walks in 4 random SIDE x
+A configuration is KIND:SIDE:STEPS: `torus` is lead1.envs.walks' random walks in 4 random SIDE x
 SIDE torus layouts; `fourrooms` is MiniGrid-FourRooms-v0 (19x19, so SIDE 37: the
-agent-centred rotated view of lead1.minigrid_view, 1,369 cells and the attribute
+agent-centred rotated view of lead1.envs.minigrid_view, 1,369 cells and the attribute
 `carrying`), a uniformly random policy from seed 0 (needs `pip install minigrid`).
 Accuracy: for torus, every transition of 5 unseen layouts; for fourrooms, 300 random-policy
 steps from each of the unseen seeds 100 and 101. Peak memory is the process's maximum
@@ -39,7 +39,7 @@ DEFAULT = ["torus:9:3000", "torus:15:600", "fourrooms:37:300", "fourrooms:37:300
 def data(kind, side, steps):
     import numpy as np
     if kind == "torus":
-        from lead1.walks import every_transition, random_walks
+        from lead1.envs.walks import every_transition, random_walks
         train = [[list(p), a, list(q)] for p, a, q in
                  random_walks(np.random.default_rng(side * 100 + steps), side, steps, 4)]
         queries, truth = every_transition(np.random.default_rng(1000 + side), side, 5)
@@ -53,7 +53,7 @@ def data(kind, side, steps):
 
 def one(config, order):
     """Build once in this process; print one JSON line."""
-    from lead1 import prolog as bridge
+    from lead1.model import bridge
     kind, side, steps = config.split(":")
     train, queries, truth = data(kind, int(side), int(steps))
     bridge.janus()
@@ -61,10 +61,10 @@ def one(config, order):
     bridge.query_once("experience:clear_experience(M), tree:clear_model(M)", m)
     # the view's vocabulary (shape, wrapping, attributes), which search `relative` reads
     if kind == "torus":
-        from lead1.vocabulary import PAPER_ACTIONS, PAPER_LABELS
+        from lead1.model.vocabulary import PAPER_ACTIONS, PAPER_LABELS
         actions, labels, attrs, wraps = list(PAPER_ACTIONS), list(PAPER_LABELS), [], True
     else:
-        from lead1.minigrid_view import ACTIONS, ATTRIBUTES
+        from lead1.envs.minigrid_view import ACTIONS, ATTRIBUTES
         actions, attrs, wraps = list(ACTIONS), list(ATTRIBUTES), False
         seen = [p + q for p, _, q in train] + [q[0] for q in queries] + truth
         labels = sorted({v for row in seen for v in row})
@@ -96,9 +96,9 @@ def transfer():
     """The --transfer table: 11x11 MiniGrid model, 17x17 MiniGrid test worlds."""
     import minigrid  # noqa: F401
     from minigrid_vocab import record
-    from lead1.minigrid_view import ACTIONS, ATTRIBUTES
-    from lead1.model import WorldModel
-    from lead1.vocabulary import Vocabulary
+    from lead1.envs.minigrid_view import ACTIONS, ATTRIBUTES
+    from lead1.model.world_model import WorldModel
+    from lead1.model.vocabulary import Vocabulary
 
     train = [t for w in TRAIN for t in record(w, range(5), 300)]
     tests = {w: record(w, range(100, 105), 200) for w in TEST}

@@ -7,7 +7,7 @@ Protocol: for each world (MiniGrid-LavaGapS5-v0, MiniGrid-Empty-Random-5x5-v0,
 MiniGrid-DoorKey-5x5-v0; all 5x5 grids), a uniformly random policy over MiniGrid's six
 actions (left, right, forward, pickup, drop, toggle; `done` is left out) runs `--steps`
 steps from env.reset(seed=s) for each training seed s (resetting, unseeded, when an
-episode ends); each step is a transition of lead1.minigrid_view's percept: the 9x9 view
+episode ends); each step is a transition of lead1.envs.minigrid_view's percept: the 9x9 view
 centred on the agent, rotated so that it faces up, `outside` beyond the grid, then the
 attribute `carrying`. The transitions go to a transitions file, and the model is learned
 by the CLI, `lead1 learn --search shallowest`. Measured on transitions from unseen seeds
@@ -34,8 +34,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from lead1.minigrid_view import ACTIONS, minigrid_percept, minigrid_shape  # noqa: E402
-from lead1.transitions import Transition, write_transitions  # noqa: E402
+from lead1.envs.minigrid_view import ACTIONS, minigrid_percept, minigrid_shape  # noqa: E402
+from lead1.model.transitions import Transition, write_transitions  # noqa: E402
 
 WORLDS = {"lavagap": "MiniGrid-LavaGapS5-v0",
           "empty": "MiniGrid-Empty-Random-5x5-v0",

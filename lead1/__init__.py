@@ -5,9 +5,9 @@ rule emission and goal induction are SWI-Prolog modules (``prolog/``); this pack
 worlds, agents, baselines and experiments around them.
 
 Importing it registers the tasks as Gymnasium environments (``lead1/Task01-v0`` ...,
-``lead1/Grid-v0``; :mod:`lead1.gym_registration`).
+``lead1/Grid-v0``; :mod:`lead1.envs.registration`).
 """
 
 __version__ = "0.1.0"
 
-from lead1 import gym_registration as _gym_registration  # noqa: E402,F401  (registers the ids)
+from lead1.envs import registration as _gym_registration  # noqa: E402,F401  (registers the ids)

@@ -38,15 +38,15 @@
                               vocab_labels/2, vocab_attributes/2, vocab_wraps/2,
                               set_model_shape/3]).
 :- use_module(experience, []).
-:- use_module(tree, []).
-:- use_module(tree_relative, []).
+:- use_module(learner/tree, []).
+:- use_module(learner/tree_relative, []).
 :- use_module(rules, []).
 :- use_module(goal, []).
 :- use_module(plan, []).
 
 /** <module> The Prolog API of LEAD1: the only predicates Python calls
 
-Python (lead1/model.py, lead1/goaltest.py, lead1/planner.py, through lead1/prolog.py)
+Python (lead1/model/world_model.py, lead1/model/goal_test.py, lead1/model/planner.py, through lead1/model/bridge.py)
 calls these predicates and nothing else, one call per operation, with constant query
 strings; data crosses as janus converts it: atoms for Python strings, lists, integers,
 floats, `true`/`false` for booleans, dicts for results. Loading this module loads every

@@ -9,7 +9,7 @@
 :- use_module(library(apply)).
 :- use_module(library(error)).
 :- use_module(vocabulary).
-:- use_module(tree).
+:- use_module(learner/tree).
 :- use_module(goal).
 
 /** <module> Breadth-first planning over predicted percepts

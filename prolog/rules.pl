@@ -17,7 +17,7 @@
 :- use_module(library(yall)).
 :- use_module(library(pure_input), [stream_to_lazy_list/2]).
 :- use_module(vocabulary).
-:- use_module(tree).
+:- use_module(learner/tree).
 :- use_module(goal).
 :- reexport(vocabulary, [set_model_shape/3, model_shape/3]).
 

@@ -46,8 +46,8 @@ def plain_next(model_file: Path, queries) -> list[list[str | None]]:
 
 @pytest.fixture(scope="session")
 def prolog():
-    """The initialised bridge module :mod:`lead1.prolog`."""
-    import lead1.prolog as bridge
+    """The initialised bridge module :mod:`lead1.model.bridge`."""
+    import lead1.model.bridge as bridge
 
     bridge.janus()
     return bridge

@@ -7,10 +7,10 @@ import pytest
 from lead1.agents.adp import ADPAgent, ADPParams
 from lead1.agents.base import EpochStart
 from lead1.errors import InputError
-from lead1.experiment import run_trial
-from lead1.results import summarize
-from lead1.tasks import load_task
-from lead1.world import ACTIONS
+from lead1.runs.trial import run_trial
+from lead1.runs.results import summarize
+from lead1.envs.tasks import load_task
+from lead1.envs.world import ACTIONS
 
 A, B, C, D = ("a",), ("b",), ("c",), ("d",)      # abstract percepts of a test double
 
@@ -70,7 +70,7 @@ def test_utilities_are_recomputed_at_every_epoch_when_the_goal_moves():
     task = load_task(5)
     d = ADPAgent(task, np.random.default_rng(0))
     run_trial(task, "adp", trial=0, seed=0, epochs=60, agent=d)
-    from lead1.env import GridEnv
+    from lead1.envs.grid_env import GridEnv
 
     env = GridEnv(task, 0)
     env.reset()

@@ -35,7 +35,7 @@ def test_project_modules_loaded(prolog):
 
 def test_mismatched_home_is_one_clear_sentence_not_a_crash():
     env = dict(os.environ, SWI_HOME_DIR=str(ROOT / "tests"))
-    code = ("import lead1.prolog as p\n"
+    code = ("import lead1.model.bridge as p\n"
             "from lead1.errors import SetupError\n"
             "try:\n    p.janus()\nexcept SetupError as e:\n    print('SETUP', e)\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -50,7 +50,7 @@ def test_mismatched_home_is_one_clear_sentence_not_a_crash():
 def test_only_the_bridge_imports_janus():
     importers = [p.relative_to(ROOT) for p in (ROOT / "lead1").rglob("*.py")
                  if re.search(r"^\s*(import|from)\s+janus_swi", p.read_text(), re.M)]
-    assert [str(p) for p in importers] == ["lead1/prolog.py"]
+    assert [str(p) for p in importers] == ["lead1/model/bridge.py"]
 
 
 _QUERY_CALLS = {"query_once", "query_bool", "_q"}
@@ -104,9 +104,9 @@ def test_the_query_scan_catches_wrappers_and_built_constants():
 
 
 def test_python_calls_only_the_api():
-    """lead1/model.py, goaltest.py and planner.py query only lead1_api:..., with no
+    """lead1/model/world_model.py, goal_test.py and planner.py query only lead1_api:..., with no
     Prolog control constructs in their query strings."""
-    for name in ("model.py", "goaltest.py", "planner.py"):
+    for name in ("model/world_model.py", "model/goal_test.py", "model/planner.py"):
         tree = ast.parse((ROOT / "lead1" / name).read_text())
         queries = [n.value.value for n in tree.body
                    if isinstance(n, ast.Assign) and isinstance(n.value, ast.Constant)
@@ -120,7 +120,7 @@ def test_python_calls_only_the_api():
 
 
 def test_the_bridge_consults_the_api_only():
-    src = (ROOT / "lead1" / "prolog.py").read_text()
+    src = (ROOT / "lead1" / "model" / "bridge.py").read_text()
     assert 'API = "lead1_api.pl"' in src
     assert "MODULES" not in src
 

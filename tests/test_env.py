@@ -10,11 +10,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lead1.adapters import PerceptEnv
-from lead1.env import GridEnv as _GridEnv
+from lead1.envs.adapter import PerceptEnv
+from lead1.envs.grid_env import GridEnv as _GridEnv
 from lead1.errors import InputError
-from lead1.tasks import StartSpec, load_task
-from lead1.world import ACTIONS, OBSTACLES
+from lead1.envs.tasks import StartSpec, load_task
+from lead1.envs.world import ACTIONS, OBSTACLES
 
 TASKS = {n: load_task(n) for n in range(1, 11)}
 
@@ -219,7 +219,7 @@ def test_generation_always_solvable(seed, n):
 def test_variable_layouts_with_repeating_views_are_redrawn():
     """In a 2x3 world of passable labels, layouts that repeat under a shift are common;
     the env redraws them, so a goal percept always names one cell."""
-    from lead1.tasks import parse_task
+    from lead1.envs.tasks import parse_task
 
     t = parse_task('''name = "tiny"
 epochs = 1
@@ -246,7 +246,7 @@ given_by = "injection"
                                                    ("torus", "allocentric", (5, 5)),
                                                    ("bounded", "allocentric", (5, 5))])
 def test_variants_from_task_files(topology, view, shape):
-    from lead1.tasks import parse_task
+    from lead1.envs.tasks import parse_task
 
     for n in (4, 9):
         t = dataclasses.replace(TASKS[n], world=dataclasses.replace(

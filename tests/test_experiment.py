@@ -8,9 +8,9 @@ from click.testing import CliRunner
 from lead1.agents.base import Agent
 from lead1.cli import main
 from lead1.errors import InputError
-from lead1.experiment import run_trial, run_trials
-from lead1.results import FIELDS, read_results, write_results
-from lead1.tasks import load_task
+from lead1.runs.trial import run_trial, run_trials
+from lead1.runs.results import FIELDS, read_results, write_results
+from lead1.envs.tasks import load_task
 
 
 class Recorder(Agent):
@@ -181,7 +181,7 @@ def test_run_trials_takes_an_agent_factory(tmp_path):
 def test_run_verdict_is_the_reports_on_the_same_rows(tmp_path, task, verdict):
     """`lead1 run`'s summary and table.md judge the same rows alike (ADP, 2 trials of 30
     epochs: task 1 at ratio 1.49, task 2 at 1.56)."""
-    from lead1 import report
+    from lead1.runs import report
 
     out = tmp_path / "r.jsonl"
     res = CliRunner().invoke(main, ["run", str(task), "--agent", "adp", "--trials", "2",
@@ -197,8 +197,8 @@ def test_run_verdict_is_the_reports_on_the_same_rows(tmp_path, task, verdict):
 
 
 def test_run_summary_without_optimal_lengths_gives_success_not_a_verdict(capsys):
-    from lead1.cli import _print_summary
-    from lead1.results import make_row
+    from lead1.cli.run import _print_summary
+    from lead1.runs.results import make_row
 
     rows = [make_row("t", "adp", k, k, e, 4 + e, None, e != 1, env="MiniGrid-Empty-5x5-v0")
             for k in range(2) for e in range(4)]

@@ -1,4 +1,4 @@
-"""The induced goal test (lead1.goaltest over prolog/goal.pl) on percepts of random worlds.
+"""The induced goal test (lead1.model.goal_test over prolog/goal.pl) on percepts of random worlds.
 
 The agent meets percepts along random walks in random 5x5 torus worlds (six labels,
 obstacle fraction 0.3) and is rewarded iff it is next to a tree
@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 
 from conftest import swipl_exe
 from lead1.errors import InputError, Lead1Error, PrologError
-from lead1.goaltest import GoalTest
-from lead1.world import ACTIONS, World, random_layout
+from lead1.model.goal_test import GoalTest
+from lead1.envs.world import ACTIONS, World, random_layout
 
 _SAVE = "lead1_api:save_model(M, F)"
 

@@ -10,12 +10,12 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import lead1  # noqa: F401  (registers the ids)
-from lead1.adapters import PerceptEnv, adapter_for
-from lead1.env import GridEnv
+from lead1.envs.adapter import PerceptEnv, adapter_for
+from lead1.envs.grid_env import GridEnv
 from lead1.errors import InputError
-from lead1.gym_registration import GRID_ID, make, task_id
-from lead1.tasks import load_task
-from lead1.vocabulary import PAPER_ACTIONS, PAPER_LABELS
+from lead1.envs.registration import GRID_ID, make, task_id
+from lead1.envs.tasks import load_task
+from lead1.model.vocabulary import PAPER_ACTIONS, PAPER_LABELS
 
 TASK_FILE = '''name = "hidden"
 epochs = 3
@@ -141,7 +141,7 @@ def test_render_ansi_and_rgb_array():
     env.reset(seed=1)
     img = env.render()
     assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
-    from lead1.render import CELL, GAP
+    from lead1.envs.render import CELL, GAP
     h, w = env.unwrapped.task.world.size      # a torus: the view is as large as the world
     assert img.shape[:2] == (h * CELL + 1 + 2 * GAP, 2 * (w * CELL + 1) + 3 * GAP)
     u = env.unwrapped

@@ -9,9 +9,9 @@ from click.testing import CliRunner
 
 from lead1.agents.base import EpochStart
 from lead1.cli import main
-from lead1.experiment import run_trial
-from lead1.results import read_results, summarize, write_results
-from lead1.tasks import load_task
+from lead1.runs.trial import run_trial
+from lead1.runs.results import read_results, summarize, write_results
+from lead1.envs.tasks import load_task
 
 
 def _rows(path):
@@ -47,7 +47,7 @@ def test_env_id_and_task_give_the_same_baseline_rows(agent):
 def test_agents_answer_with_the_env_actions():
     """An env whose actions are other names (here the paper's four, renamed) is driven in
     its own names: every agent's choices come from EpochStart.actions."""
-    from lead1.experiment import make_agent
+    from lead1.runs.trial import make_agent
 
     names = ("north", "south", "west", "east")
     task = load_task(4)

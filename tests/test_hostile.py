@@ -408,14 +408,14 @@ def test_a_second_reproduce_on_a_held_directory_is_refused(tmp_path):
 def _walk(n, seed=0):
     import numpy as np
 
-    from lead1.walks import random_walks
+    from lead1.envs.walks import random_walks
 
     return [(list(p), a, list(q))
             for p, a, q in random_walks(np.random.default_rng(seed), 5, n, 3)]
 
 
 def test_evicting_the_memo_changes_no_tree(prolog):
-    from lead1.model import WorldModel
+    from lead1.model.world_model import WorldModel
 
     kept, evicted = WorldModel("mem_kept", (5, 5)), WorldModel("mem_evicted", (5, 5))
     pairs = [[k, v] for k, v in evicted._option_pairs()] + [["memo_memory", 1]]
@@ -430,7 +430,7 @@ def test_evicting_the_memo_changes_no_tree(prolog):
 
 
 def test_a_spent_learning_budget_keeps_the_previous_trees(prolog):
-    from lead1.model import WorldModel
+    from lead1.model.world_model import WorldModel
 
     walk = _walk(200)
     m = WorldModel("budget", (5, 5))

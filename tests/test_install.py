@@ -15,8 +15,8 @@ def test_wheel_install_runs_lead1_without_the_checkout(tmp_path):
     (wheel,) = wheels.glob("lead1-*.whl")
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
                     str(target), str(wheel)], check=True, capture_output=True, timeout=300)
-    code = ("import lead1.prolog, lead1.tasks, sys\n"
-            "print(lead1.prolog.prolog_dir())\nprint(lead1.tasks.tasks_dir())\n"
+    code = ("import lead1.model.bridge, lead1.envs.tasks, sys\n"
+            "print(lead1.model.bridge.prolog_dir())\nprint(lead1.envs.tasks.tasks_dir())\n"
             "from lead1.cli import main\n"
             "main(['run', '1', '--agent', 'lead1', '--epochs', '5', '--seed', '1'])\n")
     env = dict(os.environ, PYTHONPATH=str(target))

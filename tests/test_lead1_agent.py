@@ -9,9 +9,9 @@ from click.testing import CliRunner
 
 from lead1.agents.lead1 import Lead1Agent, Lead1Config
 from lead1.errors import InputError
-from lead1.tasks import load_task
-from lead1.walks import random_walks
-from lead1.world import ACTIONS
+from lead1.envs.tasks import load_task
+from lead1.envs.walks import random_walks
+from lead1.envs.world import ACTIONS
 
 
 def solved(rows, last=50):
@@ -20,7 +20,7 @@ def solved(rows, last=50):
 
 
 def test_optimal_on_task1(prolog):
-    from lead1.experiment import run_trial
+    from lead1.runs.trial import run_trial
 
     task = load_task(1)
     rows = run_trial(task, "lead1", trial=0, seed=11)
@@ -33,8 +33,8 @@ def test_optimal_on_task1(prolog):
 
 def test_zero_shot_transfer_to_fresh_variable_worlds(prolog, tmp_path):
     """A model learned from random walks in a few fixed worlds solves new worlds at once."""
-    from lead1.experiment import run_trial
-    from lead1.model import WorldModel
+    from lead1.runs.trial import run_trial
+    from lead1.model.world_model import WorldModel
 
     model = WorldModel("transfer_src", (5, 5), search="shallowest")
     for p, a, n in random_walks(np.random.default_rng(3), (5, 5), 1600, 4):
@@ -55,7 +55,7 @@ def test_zero_shot_transfer_to_fresh_variable_worlds(prolog, tmp_path):
 
 
 def test_trace_shows_predictions_and_rebuilds(prolog, tmp_path):
-    from lead1.experiment import run_trial
+    from lead1.runs.trial import run_trial
 
     task = load_task(1)
     trace = tmp_path / "trace.jsonl"
@@ -125,7 +125,7 @@ def test_cli_run_lead1_with_model_out_and_in(prolog, tmp_path):
 def test_model_in_carries_trees_and_experience(prolog, tmp_path):
     """A model saved by one agent and loaded by another predicts the same and keeps its
     experience, so later rebuilds refine the same trees instead of starting over."""
-    from lead1.experiment import run_trial
+    from lead1.runs.trial import run_trial
 
     task = load_task(2)
     a = Lead1Agent(task, np.random.default_rng(0), search="shallowest")
@@ -134,7 +134,7 @@ def test_model_in_carries_trees_and_experience(prolog, tmp_path):
     a.save(path)
     b = Lead1Agent(task, np.random.default_rng(0), model_in=path, search="shallowest")
     from lead1.agents.base import EpochStart
-    from lead1.env import GridEnv
+    from lead1.envs.grid_env import GridEnv
 
     env = GridEnv(task, 9)
     _, info = env.reset()
@@ -150,7 +150,7 @@ def test_model_in_carries_trees_and_experience(prolog, tmp_path):
 def test_learned_model_file_brings_its_experience_to_an_agent(prolog, tmp_path):
     """`lead1 learn` writes the experience beside the model; --model-in loads both."""
     from lead1.cli import main
-    from lead1.transitions import Transition, write_transitions
+    from lead1.model.transitions import Transition, write_transitions
 
     triples = random_walks(np.random.default_rng(5), (5, 5), 300, 2)
     walks = tmp_path / "walks.jsonl"

@@ -1,4 +1,4 @@
-"""Transitions files (lead1/transitions.py) and the commands lead1 learn / lead1 predict."""
+"""Transitions files (lead1/model/transitions.py) and the commands lead1 learn / lead1 predict."""
 from __future__ import annotations
 
 import json
@@ -9,7 +9,7 @@ from click.testing import CliRunner
 
 from lead1.cli import main
 from lead1.errors import InputError
-from lead1.transitions import Transition, read_transitions, write_transitions
+from lead1.model.transitions import Transition, read_transitions, write_transitions
 from conftest import plain_next
 from test_rules import LABELS, torus_step
 
@@ -129,7 +129,7 @@ def test_learn_contradiction_stops_with_both_lines(tmp_path):
     assert not (tmp_path / "m.pl").exists()
 
 
-# --- learn and predict end to end (needs the learner, prolog/tree.pl) --------------------
+# --- learn and predict end to end (needs the learner, prolog/learner/tree.pl) --------------------
 
 def torus_transitions(n, seed, h=5, w=5):
     rng = random.Random(seed)
@@ -217,7 +217,7 @@ def test_predict_refuses_a_shape_mismatch(learned, tmp_path):
 
 
 def test_world_model_add_update_predict(prolog):
-    from lead1.model import ContradictionError, WorldModel
+    from lead1.model.world_model import ContradictionError, WorldModel
 
     m = WorldModel("py_face", (3, 3), search="shallowest")
     ts = torus_transitions(20, seed=5, h=3, w=3)
@@ -271,7 +271,7 @@ def test_learn_rejects_a_bad_search(tmp_path):
 
 def test_a_loaded_model_updates_with_its_own_options(prolog, learned):
     """update() after load() rebuilds with the WorldModel's search order, not a default."""
-    from lead1.model import WorldModel
+    from lead1.model.world_model import WorldModel
 
     _, _, runs = learned
     m = WorldModel("loaded_opts", (5, 5), search="shallowest", node_budget=500)

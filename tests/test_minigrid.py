@@ -1,4 +1,4 @@
-"""The MiniGrid adapter (lead1/adapters_minigrid.py) and LEAD1 on MiniGrid: percepts,
+"""The MiniGrid adapter (lead1/envs/minigrid.py) and LEAD1 on MiniGrid: percepts,
 actions, reinforcement, BFS-optimal lengths checked against the real env, the induced goal
 and failure tests, and the one-line stop in a non-deterministic world."""
 import json
@@ -10,10 +10,10 @@ import pytest
 
 pytest.importorskip("minigrid")
 
-from lead1.adapters import PerceptEnv, adapter_for  # noqa: E402
-from lead1.adapters_minigrid import MiniGridAdapter, optimal_plan, successor, true_state  # noqa: E402
-from lead1.gym_registration import make  # noqa: E402
-from lead1.minigrid_view import ACTIONS  # noqa: E402
+from lead1.envs.adapter import PerceptEnv, adapter_for  # noqa: E402
+from lead1.envs.minigrid import MiniGridAdapter, optimal_plan, successor, true_state  # noqa: E402
+from lead1.envs.registration import make  # noqa: E402
+from lead1.envs.minigrid_view import ACTIONS  # noqa: E402
 
 LEAD1 = [str(Path(sys.executable).with_name("lead1"))]
 
@@ -90,7 +90,7 @@ def test_goal_test_induced_from_reward_is_standing_on_the_goal(tmp_path):
 
 
 def test_failure_test_is_standing_in_lava_and_plans_avoid_it():
-    from lead1.experiment import make_agent, run_trial
+    from lead1.runs.trial import make_agent, run_trial
 
     fails = []
     agent = make_agent("lead1", None, 0, {"search": "shallowest", "explore": "novelty"})
@@ -120,7 +120,7 @@ def test_non_deterministic_world_stops_with_one_line(tmp_path):
 
 
 def test_model_file_keeps_the_failure_test_as_fail_1(tmp_path):
-    from lead1.experiment import make_agent, run_trial
+    from lead1.runs.trial import make_agent, run_trial
 
     rows, model = _run(tmp_path, "MiniGrid-LavaGapS5-v0", 10, "explore=novelty")
     text = model.read_text()

@@ -8,7 +8,7 @@ pytest.importorskip("minigrid")
 
 from lead1.agents.lead1 import Lead1Config  # noqa: E402
 from lead1.errors import InputError  # noqa: E402
-from lead1.experiment import make_agent, run_trial  # noqa: E402
+from lead1.runs.trial import make_agent, run_trial  # noqa: E402
 
 EMPTY5 = "MiniGrid-Empty-5x5-v0"
 DOORKEY5 = "MiniGrid-DoorKey-5x5-v0"

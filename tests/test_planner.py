@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lead1.model import WorldModel
-from lead1.planner import plan
-from lead1.walks import random_walks
-from lead1.world import World, random_layout
+from lead1.model.world_model import WorldModel
+from lead1.model.planner import plan
+from lead1.envs.walks import random_walks
+from lead1.envs.world import World, random_layout
 
 
 def compiled_predict(prolog, model, p, a):

@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from lead1.cli import main
-from lead1.experiment import run_trial
+from lead1.runs.trial import run_trial
 
 deep = pytest.mark.skipif(importlib.util.find_spec("stable_baselines3") is None,
                           reason="extra 'deep' not installed")
@@ -27,9 +27,9 @@ def test_the_policy_sees_a_box_for_a_minigrid_env():
 
     from stable_baselines3.common.env_checker import check_env
 
-    from lead1.adapters import adapter_for
+    from lead1.envs.adapter import adapter_for
     from lead1.agents.sb3 import policy_env
-    from lead1.gym_registration import make
+    from lead1.envs.registration import make
 
     env = make(EMPTY)
     assert isinstance(env.observation_space, gym.spaces.Dict)
@@ -53,7 +53,7 @@ def _rows(seed, env_id=EMPTY, agent="ppo", train_steps=300, epochs=50, **params)
 
 @deep
 def test_a_tiny_ppo_run_writes_rows_with_train_steps_optimal_and_reached():
-    from lead1.gym_registration import make
+    from lead1.envs.registration import make
 
     max_steps = make(EMPTY).unwrapped.max_steps
     rows = _rows(seed=2)
@@ -147,7 +147,7 @@ def test_hyperparameters_from_the_command_line_are_numbers(tmp_path):
 def test_normalize_off_is_not_the_zoos_default():
     """normalize=off trains without VecNormalize: other rows than the default's, the same
     as normalize=auto's on GridEnv (where the Zoo's choice is off)."""
-    from lead1.tasks import load_task
+    from lead1.envs.tasks import load_task
 
     assert _rows(seed=5, normalize="off") != _rows(seed=5)
     task = load_task(2)

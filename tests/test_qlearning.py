@@ -7,9 +7,9 @@ import pytest
 from lead1.agents.base import EpochStart
 from lead1.agents.qlearning import QLearningAgent, QLearningParams
 from lead1.errors import InputError
-from lead1.experiment import run_trial
-from lead1.results import summarize
-from lead1.tasks import load_task
+from lead1.runs.trial import run_trial
+from lead1.runs.results import summarize
+from lead1.envs.tasks import load_task
 
 A, B, C = ("a",), ("b",), ("c",)          # abstract percepts of a test double
 

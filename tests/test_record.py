@@ -10,10 +10,10 @@ from click.testing import CliRunner
 from PIL import Image
 
 from lead1.cli import main
-from lead1.env import GridEnv
-from lead1.record import optimal_path_frames, parse_epochs, with_strips
-from lead1.render import PLAN, WRONG
-from lead1.tasks import load_task
+from lead1.envs.grid_env import GridEnv
+from lead1.envs.record import optimal_path_frames, parse_epochs, with_strips
+from lead1.envs.render import PLAN, WRONG
+from lead1.envs.tasks import load_task
 
 
 def _frames(path):

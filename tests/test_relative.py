@@ -1,14 +1,14 @@
 """Search `relative` on egocentric, rotated views: laws shared by cells, rotations about the
-agent, and their transfer across view sizes (prolog/tree_relative.pl)."""
+agent, and their transfer across view sizes (prolog/learner/tree_relative.pl)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 from conftest import plain_next
-from lead1.minigrid_view import ACTIONS, ATTRIBUTES, DIRECTIONS, NOTHING, percept
-from lead1.model import WorldModel
-from lead1.vocabulary import Vocabulary
+from lead1.envs.minigrid_view import ACTIONS, ATTRIBUTES, DIRECTIONS, NOTHING, percept
+from lead1.model.world_model import WorldModel
+from lead1.model.vocabulary import Vocabulary
 
 
 def _rooms(rng, size):
@@ -132,7 +132,7 @@ def test_predict_resizes_a_model_with_attributes(tmp_path):
     from click.testing import CliRunner
 
     from lead1.cli import main
-    from lead1.transitions import Transition, write_transitions
+    from lead1.model.transitions import Transition, write_transitions
 
     rng = np.random.default_rng(0)
     train = [t for _ in range(6) for t in _walk(rng, _rooms(rng, 6), 300)]

@@ -7,10 +7,10 @@ import shutil
 import pytest
 from click.testing import CliRunner
 
-from lead1 import report
+from lead1.runs import report
 from lead1.cli import main
 from lead1.errors import InputError
-from lead1.results import make_row, parse_results, read_results, summarize
+from lead1.runs.results import make_row, parse_results, read_results, summarize
 
 DATA = "tests/data/report_results.jsonl"
 GOLDEN = "tests/data/report_table.md"

@@ -1,32 +1,19 @@
 """`lead1 reproduce`: tiny real runs write every file; resuming recomputes nothing finished."""
 from __future__ import annotations
 
-import importlib.util
 import json
 
 import pytest
 from click.testing import CliRunner
 
-from lead1 import experiment, reproduce
+from lead1.runs import trial as experiment, reproduce
 from lead1.cli import main
 from lead1.errors import InputError
-from lead1.results import read_results
+from lead1.runs.jobs import load_task
+from lead1.runs.results import read_results
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
-
-def _lead1_available() -> bool:
-    """LEAD1 joins the real tiny run once its agent module and what it imports exist
-    (while it is being written, a missing module is not this test's failure)."""
-    if importlib.util.find_spec("lead1.agents.lead1") is None:
-        return False
-    try:
-        agent = experiment.make_agent("lead1", reproduce._load_task("1"), 0,
-                                      {"search": "paper"})
-    except ImportError:
-        return False
-    agent.close()
-    return True
 
 
 def _assert_png(path):
@@ -72,8 +59,7 @@ AGENTS4 = ["lead1", "lead1-shallowest", "adp", "qlearning"]
 
 
 def test_real_tiny_run_in_parallel_writes_every_file(tmp_path):
-    agents = ["qlearning", "adp"] + (["lead1", "lead1-shallowest"] if _lead1_available()
-                                     else [])
+    agents = ["qlearning", "adp", "lead1", "lead1-shallowest"]
     out = reproduce.reproduce(tmp_path, trials=2, jobs=2, tasks=[1, 2], agents=agents,
                               epochs=3, seed=4)
     assert (out.total, out.ran, out.skipped) == (2 * len(agents) * 2, out.total, 0)
@@ -96,7 +82,7 @@ def test_real_tiny_run_in_parallel_writes_every_file(tmp_path):
     first = (tmp_path / "table.md").read_text().splitlines()[0]
     assert f" of {2 * len(set(agents) & {'lead1', 'adp', 'qlearning'})} verdicts match" in first
     # the baselines' rows equal lead1 run's: the same seed gives the same trial
-    task = reproduce._load_task("2")
+    task = load_task("2")
     again = experiment.run_trial(task, "adp", trial=1, seed=5, epochs=3)
     assert [r for r in rows if r["task"] == "task02" and r["agent"] == "adp"
             and r["trial"] == 1] == again

@@ -1,18 +1,18 @@
-"""Results files (lead1.results): the schema, the strict reader, resuming, the verdict."""
+"""Results files (lead1.runs.results): the schema, the strict reader, resuming, the verdict."""
 from __future__ import annotations
 
 import json
 
 import pytest
 
-from lead1 import results
+from lead1.runs import results
 from lead1.errors import InputError
-from lead1.experiment import run_trial
-from lead1.results import (
+from lead1.runs.trial import run_trial
+from lead1.runs.results import (
     FIELDS, ResultsWriter, make_row, parse_results, read_results, resume, row_line,
     summarize, summarize_trials, write_results,
 )
-from lead1.tasks import load_task
+from lead1.envs.tasks import load_task
 
 
 def row(trial=0, epoch=0, actions=3, optimal=2, reached=True, task="t", agent="a", **kw):

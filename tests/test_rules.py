@@ -94,7 +94,7 @@ def torus_step(percept, action, h, w):
 
 
 def save_trees(prolog, trees, shape, path, name="handbuilt"):
-    from lead1.model import WorldModel
+    from lead1.model.world_model import WorldModel
 
     m = WorldModel(name, shape)
     m.set_trees(trees)
@@ -127,7 +127,7 @@ def test_golden_file_in_plain_swipl_agrees_with_its_trees(tmp_path):
 
 
 def test_load_gives_the_trees_and_save_gives_the_text_back(prolog, tmp_path):
-    from lead1.model import WorldModel
+    from lead1.model.world_model import WorldModel
 
     m = WorldModel("golden", (1, 1))
     m.load(DATA / "golden_model.pl")
@@ -139,7 +139,7 @@ def test_load_gives_the_trees_and_save_gives_the_text_back(prolog, tmp_path):
 
 
 def test_reload_replaces_the_old_trees(prolog, tmp_path):
-    from lead1.model import WorldModel
+    from lead1.model.world_model import WorldModel
 
     one = tmp_path / "one.pl"
     save_trees(prolog, {5: ["class", "rock"]}, (3, 3), one, "one_tree")
@@ -153,7 +153,7 @@ def test_reload_replaces_the_old_trees(prolog, tmp_path):
 
 def test_written_whole_or_not_at_all(prolog, tmp_path):
     from lead1.errors import OutputError
-    from lead1.model import WorldModel
+    from lead1.model.world_model import WorldModel
 
     m = WorldModel("whole", (3, 3))
     m.set_trees(GOLDEN_TREES)
@@ -167,7 +167,7 @@ def test_written_whole_or_not_at_all(prolog, tmp_path):
 
 
 def test_goal_test_travels_in_the_model_file(prolog, tmp_path):
-    from lead1.model import WorldModel
+    from lead1.model.world_model import WorldModel
 
     m = WorldModel("with_goal", (3, 3))
     m.set_trees({1: ["class", "sand"]})
@@ -253,7 +253,7 @@ def test_rules_show_lists_a_deviating_cell_on_its_own(prolog, tmp_path):
 
 def test_rules_show_groups_laws_relative_to_the_cell():
     """Tests on a cell's own neighbour (not the agent's) are grouped as well."""
-    from lead1.rules_text import describe_rules
+    from lead1.model.laws import describe_rules
 
     # allocentric-like: after "right" a cell becomes agent if its left neighbour is agent
     trees = {}
@@ -296,8 +296,8 @@ def test_rules_diff(prolog, tmp_path):
 
 
 def test_diff_is_semantic():
-    from lead1.rules_text import first_difference, restrict
-    from lead1.vocabulary import PAPER_LABELS as VOCABULARY
+    from lead1.model.laws import first_difference, restrict
+    from lead1.model.vocabulary import PAPER_LABELS as VOCABULARY
 
     copy_form = ["split", "cell", 4, [["rock", ["copy", 4]]], ["copy", 1]]
     class_form = ["split", "cell", 4, [["rock", ["class", "rock"]]], ["copy", 1]]
@@ -321,8 +321,8 @@ def test_rules_diff_refuses_different_shapes(prolog, tmp_path):
 
 def test_a_model_file_without_vocabulary_facts_is_the_paper_vocabulary(prolog, tmp_path):
     """Files written before the vocabulary facts existed load as the paper's vocabulary."""
-    from lead1.model import WorldModel
-    from lead1.vocabulary import paper_vocabulary
+    from lead1.model.world_model import WorldModel
+    from lead1.model.vocabulary import paper_vocabulary
 
     golden = (DATA / "golden_model.pl").read_text()
     old = "".join(line for line in golden.splitlines(keepends=True)

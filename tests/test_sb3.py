@@ -8,8 +8,8 @@ import pytest
 from click.testing import CliRunner
 
 from lead1.cli import main
-from lead1.experiment import run_trial
-from lead1.tasks import load_task
+from lead1.runs.trial import run_trial
+from lead1.envs.tasks import load_task
 
 pytest.importorskip("stable_baselines3", reason="extra 'deep' not installed")
 
@@ -63,7 +63,7 @@ def test_sb3_accepts_the_multidiscrete_env_as_it_is():
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_checker import check_env
 
-    from lead1.env import GridEnv
+    from lead1.envs.grid_env import GridEnv
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -7,11 +7,11 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from lead1 import experiment, results, sweep
+from lead1.runs import trial as experiment, results, sweep
 from lead1.cli import main
-from lead1.executors import LocalExecutor
+from lead1.runs.executors import LocalExecutor
 from lead1.outputs import dir_lock
-from lead1.tasks import load_task
+from lead1.envs.tasks import load_task
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

@@ -9,8 +9,8 @@ from click.testing import CliRunner
 
 from lead1.cli import main
 from lead1.errors import InputError
-from lead1.tasks import load_task, parse_task, task_paths
-from lead1.world import OBSTACLES
+from lead1.envs.tasks import load_task, parse_task, task_paths
+from lead1.envs.world import OBSTACLES
 
 # The paper's Table 1 (docs/reconstruction.md#tasks-and-verdicts), sizes and epochs reconstructed:
 # (environment, initial state, goal mode, given by, size, epochs)

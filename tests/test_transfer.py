@@ -5,9 +5,9 @@ import numpy as np
 from click.testing import CliRunner
 
 from lead1.cli import main
-from lead1.model import WorldModel
-from lead1.transitions import Transition, write_transitions
-from lead1.walks import every_transition, random_walks
+from lead1.model.world_model import WorldModel
+from lead1.model.transitions import Transition, write_transitions
+from lead1.envs.walks import every_transition, random_walks
 
 
 def _model(name, search, seed=0):
@@ -63,5 +63,5 @@ def test_search_relative_states_one_law_for_most_cells_and_predicts_as_shallowes
     queries, truth = every_transition(np.random.default_rng(7), 5, 3)
     for (p, a), t in zip(queries, truth):
         assert rel.predict(p, a) == sh.predict(p, a) == t
-    from lead1.prolog import query_once
+    from lead1.model.bridge import query_once
     assert query_once("tree:model_consistent(M, V)", {"M": "t_rel"})["V"] == []

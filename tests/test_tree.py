@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from lead1.errors import PrologError
-from lead1.walks import every_transition, random_walks
-from lead1.world import ACTIONS
+from lead1.envs.walks import every_transition, random_walks
+from lead1.envs.world import ACTIONS
 
 MODEL = "t_test_tree"
 

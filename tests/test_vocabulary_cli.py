@@ -3,7 +3,7 @@ swipl, rules show and diff, an attribute, and input that disagrees with the mode
 
 The transitions come from a small MiniGrid-like world simulated here (walls, lava, a goal,
 a yellow door, maybe a yellow key; actions left, right, forward, pickup, drop, toggle),
-seen through lead1.minigrid_view's egocentric, rotated view.
+seen through lead1.envs.minigrid_view's egocentric, rotated view.
 """
 from __future__ import annotations
 
@@ -16,8 +16,8 @@ from click.testing import CliRunner
 
 from conftest import plain_next
 from lead1.cli import main
-from lead1.minigrid_view import ACTIONS, DIRECTIONS, NOTHING, egocentric_view, percept
-from lead1.transitions import Transition, write_transitions
+from lead1.envs.minigrid_view import ACTIONS, DIRECTIONS, NOTHING, egocentric_view, percept
+from lead1.model.transitions import Transition, write_transitions
 
 PASSABLE = ("empty", "goal", "lava")
 
@@ -214,9 +214,9 @@ def test_input_that_disagrees_with_the_model_file_is_refused(tmp_path, change, f
 
 
 def test_the_planner_uses_the_models_own_actions(prolog):
-    from lead1.model import WorldModel
-    from lead1.planner import plan
-    from lead1.transitions import file_vocabulary
+    from lead1.model.world_model import WorldModel
+    from lead1.model.planner import plan
+    from lead1.model.transitions import file_vocabulary
 
     train = [t for s in range(4) for t in transitions(s, 12, 25)]
     vocab = file_vocabulary(train)

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lead1.world import (
+from lead1.envs.world import (
     ACTIONS, CHAR_TO_LABEL, LABELS, OBSTACLES, World, parse_layout,
     random_layout, render_layout, render_percept, render_world,
 )
@@ -252,7 +252,7 @@ R . .
 
 def test_task02_layout_detour():
     """Task 2's fixed start and goal: 3 apart by Manhattan distance, 6 by the true world."""
-    from lead1.tasks import load_task
+    from lead1.envs.tasks import load_task
 
     t = load_task(2)
     w = t.fixed_world()

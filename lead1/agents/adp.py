@@ -56,7 +56,7 @@ import numpy as np
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.agents.params import make_params, param
 from lead1.agents.qlearning import _same_actions, epsilon_at
-from lead1.vocabulary import PAPER_ACTIONS
+from lead1.model.vocabulary import PAPER_ACTIONS
 
 _TIE = 1e-12
 

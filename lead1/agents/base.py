@@ -17,7 +17,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
-from lead1.vocabulary import PAPER_ACTIONS, Vocabulary
+from lead1.model.vocabulary import PAPER_ACTIONS, Vocabulary
 
 Percept = tuple[str, ...]
 
@@ -37,7 +37,7 @@ class EpochStart:
     actions: the environment's action names, in its order: what ``act`` answers with,
         and the order an agent's random choices index into (the paper's tasks: up,
         down, left, right).
-    vocabulary: the environment's :class:`lead1.vocabulary.Vocabulary` (shape, actions,
+    vocabulary: the environment's :class:`lead1.model.vocabulary.Vocabulary` (shape, actions,
         labels, attributes), or None where the caller gives only the shape.
     """
 

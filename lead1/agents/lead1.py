@@ -15,11 +15,11 @@ Per time step, with the current percept and reinforcement::
     ELSE action <- RemoveTopAction(action queue)
     anticipated percept <- Predict(world model, current percept, action)
 
-The world model (one decision tree per percept cell) lives in Prolog (``lead1.model``);
+The world model (one decision tree per percept cell) lives in Prolog (``lead1.model.world_model``);
 ``update`` stores the triple and rebuilds only the trees that mispredicted it, which is
 the paper's "Learner(world model, InstWM)" on a surprise. The goal is either injected (the
 goal percept: the test is equality) or induced from <percept, reward> pairs
-(``lead1.goaltest``). Until the first reward there is no goal test: the agent explores.
+(``lead1.model.goal_test``). Until the first reward there is no goal test: the agent explores.
 
 Two things the pseudo-code leaves implicit, and what is done here:
 - The goal test is learned when a reward arrives that the test does not predict (the
@@ -39,7 +39,7 @@ from typing import IO
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.agents.params import make_params, param
 from lead1.errors import InputError
-from lead1.vocabulary import PAPER_ACTIONS
+from lead1.model.vocabulary import PAPER_ACTIONS
 
 SEARCH_ORDERS = ("paper", "shallowest", "relative")
 EXPLORE = ("random", "novelty", "unknown", "local")
@@ -160,8 +160,8 @@ class Lead1Agent(Agent):
     def _ensure_model(self, shape, vocabulary=None):
         """The model (over the env's ``vocabulary``, or the paper's for ``shape``) and
         goal test, made at the first epoch."""
-        from lead1.goaltest import GoalTest
-        from lead1.model import WorldModel, experience_path
+        from lead1.model.goal_test import GoalTest
+        from lead1.model.world_model import WorldModel, experience_path
 
         if self.model is not None:
             if tuple(shape) != self.shape:
@@ -230,7 +230,7 @@ class Lead1Agent(Agent):
 
     def _search(self, percept: Percept, novel: bool | str) -> list[str]:
         """One planner call: to the goal, or (``novel``) to an experience the model lacks."""
-        from lead1.planner import plan, plan_local
+        from lead1.model.planner import plan, plan_local
 
         key = (tuple(percept), self.goal_percept, novel, len(self._local_seen))
         if key in self._failed_plans:      # same model, same question: the same answer

@@ -27,7 +27,7 @@ import numpy as np
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.agents.params import make_params, param
 from lead1.errors import InputError
-from lead1.vocabulary import PAPER_ACTIONS
+from lead1.model.vocabulary import PAPER_ACTIONS
 
 
 def _same_actions(agent, start: EpochStart) -> tuple[str, ...]:

@@ -5,20 +5,20 @@ the trial's env, seeded like every other agent's trial (the env's first
 ``reset(seed=seed)``, so the epochs are the same worlds, starts and goals). Every epoch
 the model plays while it trains is a results row, as for the other agents, with
 ``train_steps``, the environment steps trained on so far; the row's optimal length and
-``reached`` are the env's adapter's (:mod:`lead1.adapters`), as for every agent. Training
+``reached`` are the env's adapter's (:mod:`lead1.envs.adapter`), as for every agent. Training
 stops after the trial's epochs or after ``train_steps`` steps (the budget), whichever
 comes first.
 
 What the policy observes (:func:`policy_env`):
 
-- the project's :class:`lead1.env.GridEnv`: the percept as flat one-hot vectors
+- the project's :class:`lead1.envs.grid_env.GridEnv`: the percept as flat one-hot vectors
   (Gymnasium's ``FlattenObservation`` of the ``MultiDiscrete`` label indices: one block
   of ``len(labels)`` per cell);
 - a MiniGrid env: what RL Baselines3 Zoo's MiniGrid entries use, MiniGrid's own
   ``FlatObsWrapper`` (its 7 x 7 x 3 partial view flattened, and the mission string one
   character a one-hot block: a ``Box`` of 2,835 values), with the Zoo's ``normalize:
   true`` for PPO (SB3's ``VecNormalize`` of observations and rewards, the Zoo's gamma).
-  Not the full-world view LEAD1 gets (:mod:`lead1.adapters_minigrid`): PPO plays as the
+  Not the full-world view LEAD1 gets (:mod:`lead1.envs.minigrid`): PPO plays as the
   Zoo's agents do.
 
 Hyperparameters are RL Baselines3 Zoo's (``hyperparams/ppo.yml``, ``dqn.yml``; the
@@ -103,7 +103,7 @@ def _params_class(algo: str, defaults: dict):
 
 def _copy(env, agent: str):
     """Another instance of ``env``, made from its Gymnasium id."""
-    from lead1.gym_registration import make
+    from lead1.envs.registration import make
 
     spec = env.spec or env.unwrapped.spec
     if spec is None:
@@ -114,7 +114,7 @@ def _copy(env, agent: str):
 
 class _SB3Agent(Agent):
     """Trains an SB3 model in ``train``; ``act`` is not how it is driven (SB3 runs the
-    env itself), so :func:`lead1.experiment.run_trial` calls ``train`` instead."""
+    env itself), so :func:`lead1.runs.trial.run_trial` calls ``train`` instead."""
 
     algo = ""
     defaults: dict = {}
@@ -139,7 +139,7 @@ class _SB3Agent(Agent):
         """Train on ``env`` (a GridEnv or a MiniGrid env, not yet reset) for ``n_epochs``
         epochs or ``train_steps`` steps; ``on_epoch(steps, optimal, reached, train_steps)``
         after every finished epoch, ``optimal`` and ``reached`` as the env's adapter
-        (:mod:`lead1.adapters`) says.
+        (:mod:`lead1.envs.adapter`) says.
 
         ``n_envs`` > 1: SB3 steps ``n_envs`` copies of the env in turn (made from the
         env's Gymnasium id; SB3 seeds copy ``j`` with ``seed + j``), and the epochs are
@@ -151,7 +151,7 @@ class _SB3Agent(Agent):
         from stable_baselines3.common.monitor import Monitor
         from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-        from lead1.adapters import adapter_for
+        from lead1.envs.adapter import adapter_for
 
         torch.set_num_threads(1)     # a shared 2-core machine
         done = {"epochs": 0}

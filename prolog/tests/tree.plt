@@ -1,5 +1,5 @@
 :- use_module('../experience').
-:- use_module('../tree').
+:- use_module('../learner/tree').
 :- use_module(library(lists)).
 :- use_module(library(random)).
 

@@ -1,7 +1,7 @@
 :- use_module('../experience').
-:- use_module('../tree').
-:- use_module('../tree_index').
-:- use_module('../tree_node').
+:- use_module('../learner/tree').
+:- use_module('../learner/tree_index').
+:- use_module('../learner/tree_node').
 :- use_module(library(lists)).
 :- use_module(library(random)).
 :- use_module(library(apply)).

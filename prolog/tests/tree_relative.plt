@@ -1,6 +1,6 @@
 :- use_module('../experience').
-:- use_module('../tree').
-:- use_module('../tree_relative').
+:- use_module('../learner/tree').
+:- use_module('../learner/tree_relative').
 :- use_module('../lead1_api', [new_model/8]).
 :- use_module(library(lists)).
 :- use_module(library(random)).

@@ -1,0 +1,4 @@
+"""``python -m lead1.cli``: the ``lead1`` command."""
+from lead1.cli import main
+
+main()

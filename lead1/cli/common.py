@@ -1,0 +1,86 @@
+"""What every ``lead1`` command shares: the group that turns a
+:class:`lead1.errors.Lead1Error` into one line, signals into a clean stop, and the
+helpers for tables and the task argument."""
+from __future__ import annotations
+
+import sys
+
+import click
+
+from lead1.errors import Lead1Error
+
+
+class Lead1Group(click.Group):
+    """A click group whose commands report Lead1Error as one line, never a traceback."""
+
+    def invoke(self, ctx):
+        import signal
+        import threading
+
+        # after a kill -9, multiprocessing's resource tracker (started with the first
+        # worker pool, with these -W options) frees the pool's semaphores, as it should,
+        # and would warn about "leaked semaphore objects" besides: a cosmetic line
+        sys.warnoptions.append("ignore:resource_tracker:UserWarning")
+        if threading.current_thread() is threading.main_thread():
+            # a plain kill (SIGTERM) unwinds like Ctrl-C: every output's temporary file
+            # is removed and a pre-existing output stays as it was
+            signal.signal(signal.SIGTERM, _terminated)
+        try:
+            return super().invoke(ctx)
+        except Lead1Error as e:
+            click.echo(f"lead1: error: {e}", err=True)
+            sys.exit(1)
+        except _Terminated:
+            click.echo("lead1: terminated", err=True)
+            sys.exit(143)
+        except KeyboardInterrupt:
+            click.echo("lead1: interrupted", err=True)
+            sys.exit(130)
+        except Exception as e:
+            # a signal while C code runs (SWI-Prolog starting) comes back wrapped
+            # (as a SystemError that has lost the signal's exception, at times)
+            if _SIGNALLED or _caused_by(e, _Terminated):
+                click.echo("lead1: terminated", err=True)
+                sys.exit(143)
+            if _caused_by(e, KeyboardInterrupt):
+                click.echo("lead1: interrupted", err=True)
+                sys.exit(130)
+            raise
+
+
+def _caused_by(e: BaseException, kind: type) -> bool:
+    seen = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, kind):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
+
+
+class _Terminated(BaseException):
+    """SIGTERM arrived (raised by the handler, like KeyboardInterrupt for SIGINT)."""
+
+
+_SIGNALLED = False
+
+
+def _terminated(signum, frame):
+    global _SIGNALLED
+    _SIGNALLED = True
+    raise _Terminated()
+
+
+def print_table(table, width: int) -> None:
+    """Print a rich table on stdout; at a fixed width when stdout is not a terminal."""
+    from rich.console import Console
+
+    console = Console()
+    if not console.is_terminal:
+        console = Console(width=width)
+    console.print(table)
+
+
+
+def task_argument(f):
+    return click.argument("task", metavar="TASK")(f)

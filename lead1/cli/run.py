@@ -1,0 +1,156 @@
+"""``lead1 run``: trials of an agent on a task or a Gymnasium env."""
+from __future__ import annotations
+
+
+import click
+
+from lead1.cli.common import print_table
+
+
+def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params, **options):
+    """``experiment.run_trials`` with a progress bar on stderr, then the summary table."""
+    from rich.console import Console
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                               TimeElapsedColumn, TimeRemainingColumn)
+
+    from lead1.runs import trial as experiment
+    from lead1.envs.tasks import load_task
+
+    env_id, record = options.pop("env_id", None), options.pop("record", None)
+    if env_id is None:
+        t = load_task(task_spec)
+    else:
+        from lead1.envs.registration import env_task
+
+        t = env_task(env_id, epochs)
+    if record is not None:                  # (DIR, epochs spec): checked before any run
+        from lead1.envs.record import Recording, parse_epochs
+
+        record = Recording(record[0], parse_epochs(record[1], epochs or t.epochs))
+    err = Console(stderr=True)
+    bar = Progress(TextColumn(f"[bold]{agent_name}[/] on {t.name}"), BarColumn(),
+                   MofNCompleteColumn(), TextColumn("epochs"), TimeElapsedColumn(),
+                   TimeRemainingColumn(), console=err, transient=not err.is_terminal,
+                   disable=not err.is_terminal)   # else a blank line before an error
+    ids = []
+
+    def on_start(total):  # once the first agent is built: bad parameters show no bar
+        bar.start()
+        ids.append(bar.add_task("", total=total))
+
+    try:
+        rows = experiment.run_trials(t, agent_name, trials, epochs, seed, out, params,
+                                     on_start=on_start,
+                                     progress=lambda n: bar.advance(ids[0], n),
+                                     env_id=env_id, record=record, **options)
+    finally:
+        if ids:
+            bar.stop()
+    _print_summary(rows, agent_name, env_id or t.name)
+    if out:
+        click.echo(f"wrote {len(rows)} rows to {out}")
+    for f in record.written if record is not None else ():
+        click.echo(f"wrote {f}")
+    return rows
+
+
+def _print_summary(rows, agent_name, task_name):
+    """The table of ``lead1 run``: each trial, then all pooled with the verdict; for rows
+    without optimal lengths, the success rate instead of the ratio (no verdict)."""
+    from rich import box
+    from rich.table import Table
+
+    from lead1.runs import results
+
+    last = results.LAST_EPOCHS
+    table = Table(title=f"{agent_name} on {task_name}: the last {last} epochs of each trial",
+                  box=box.SIMPLE_HEAD)
+    (pooled,) = results.summarize(rows, last).values()
+    known = pooled.ratio is not None
+    heads = ["trial", "seed", "reached", "mean actions"]
+    heads += ["mean optimal", "ratio"] if known else ["success"]
+    for h in heads:
+        table.add_column(h, justify="right")
+    for st in results.summarize_trials(rows, last):
+        cells = [str(st.trial), str(st.seed), f"{st.reached}/{st.epochs}",
+                 f"{st.actions_mean:.2f}"]
+        cells += ([f"{st.optimal_mean:.2f}", f"{st.ratio:.2f}"] if known
+                  else [f"{st.success:.0%}"])
+        table.add_row(*cells)
+    if known:
+        verdict = "solved" if pooled.solved else "not solved"
+        table.add_row("all", "", "", f"{pooled.actions_pooled:.2f}",
+                      f"{pooled.optimal_mean:.2f}", f"{pooled.ratio:.2f} {verdict}",
+                      style="bold")
+    else:
+        table.add_row("all", "", "", f"{pooled.actions_pooled:.2f}",
+                      f"{pooled.success:.0%} (no optimal lengths: no verdict)", style="bold")
+    print_table(table, width=100)
+
+
+@click.command("run")
+@click.argument("task", metavar="[TASK]", required=False)
+@click.option("--env", "env_id", default=None, metavar="ID",
+              help="Run a registered Gymnasium id instead of TASK (e.g. lead1/Task02-v0; "
+                   "any id an adapter knows).")
+@click.option("--agent", "agent_name", default="lead1", show_default=True,
+              help="lead1, qlearning, adp, or (extra 'deep') ppo, dqn.")
+@click.option("--trials", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Trials; trial k uses seed SEED+k.")
+@click.option("--epochs", type=click.IntRange(min=1), default=None,
+              help="Epochs per trial [default: the task's].")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Seed of trial 0 (the environment's and the agent's randomness).")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Results file (JSON Lines, one row per epoch; overwritten).")
+@click.option("--param", "params", multiple=True, metavar="KEY=VALUE",
+              help="An agent hyperparameter, e.g. --param epsilon=0.05 (repeatable).")
+@click.option("--search", type=click.Choice(["paper", "shallowest", "relative"]), default=None,
+              help="LEAD1's tree search order [default: paper]; relative: laws shared by "
+                   "cells, nearest the agent first (docs/minigrid.md).")
+@click.option("--model-in", type=click.Path(dir_okay=False, exists=True), default=None,
+              help="LEAD1: start from this model file (trees, goal test, and the experience "
+                   "saved beside it).")
+@click.option("--model-out", type=click.Path(dir_okay=False), default=None,
+              help="LEAD1: write the learned model here after the run (the last trial's).")
+@click.option("--trace", type=click.Path(dir_okay=False), default=None,
+              help="LEAD1: write a JSON line per step (action, plan, predicted vs actual "
+                   "percept, trees rebuilt and why).")
+@click.option("--record", "record_dir", type=click.Path(file_okay=False), default=None,
+              help="Write an animated GIF of chosen epochs of every trial into this "
+                   "directory (LEAD1's plan and mispredicted cells drawn).")
+@click.option("--record-epochs", default="0,last", show_default=True,
+              help="The epochs --record draws: numbers from 0, or 'last', comma-separated.")
+def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, model_in,
+        model_out, trace, record_dir, record_epochs):
+    """Run an agent (--agent) on TASK (or --env ID) for some trials; write the results,
+    print a summary.
+
+    The summary pools the last 50 epochs of every trial: SOLVED when their actions sum to
+    at most 1.5 times their optimal lengths (docs/reconstruction.md#tasks-and-verdicts).
+    For an env without optimal lengths it gives the success rate instead.
+    """
+    from lead1.agents.base import agent_class
+    from lead1.agents.params import merge_option, parse_assignments
+    from lead1.errors import InputError
+
+    agent_class(agent_name)  # an unknown agent is an error before anything runs
+    if (task is None) == (env_id is None):
+        raise InputError("run: give a TASK or --env ID (one of them)")
+    where = {"env_id": env_id,
+             "record": None if record_dir is None else (record_dir, record_epochs)}
+    agent_params = parse_assignments(params)
+    if agent_name != "lead1":
+        lead1_only = {"--search": search, "--model-in": model_in, "--model-out": model_out,
+                      "--trace": trace}
+        given = [k for k, v in lead1_only.items() if v is not None]
+        if given:
+            raise InputError(f"{', '.join(given)}: only for --agent lead1")
+        _run_with_progress(task, agent_name, trials, epochs, seed, out, agent_params,
+                           **where)
+        return
+    agent_params = merge_option(agent_params, "search", search, "--search")
+    _run_with_progress(task, "lead1", trials, epochs, seed, out, agent_params,
+                       model_in=model_in, model_out=model_out, trace=trace, **where)
+    if model_out:
+        click.echo(f"wrote the learned model to {model_out}")

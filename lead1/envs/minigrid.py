@@ -1,0 +1,191 @@
+"""Farama's MiniGrid envs under the adapter contract (:mod:`lead1.envs.adapter`).
+
+    lead1 run --env MiniGrid-DoorKey-5x5-v0 --agent lead1 --epochs 50 --seed 0
+
+The percept is :mod:`lead1.envs.minigrid_view`'s: the whole world in an egocentric, rotated
+S x S view (S = 2 max(H, W) - 1; the agent at the centre facing up, ``outside`` beyond the
+grid, the centre showing what lies under the agent), then the attribute ``carrying``. It
+is read from the env's state after every ``reset``/``step`` (MiniGrid's own observation,
+a 7 x 7 partial view, is not used). Labels name an object's type, colour and state
+(``door_yellow_locked``, ``key_red``, ``lava``, ``goal``, ``wall``, ``empty``,
+``outside``).
+
+Actions: ``left``, ``right``, ``forward``, ``pickup``, ``drop``, ``toggle``, MiniGrid's
+indices 0-5 (``done`` is left out: it changes nothing).
+
+Reinforcement: MiniGrid pays ``1 - 0.9 * steps / max_steps`` on reaching the goal and 0
+otherwise; the agents get 1 for a reward > 0 (the goal reached, as in the paper's
+worlds), -1 for an episode that *terminates* without reward (stepping into lava, hitting
+a moving obstacle: a failure state) and 0 otherwise, so that the failure is as visible
+to every agent as the goal is. A truncated episode (MiniGrid's ``max_steps``) is neither.
+
+Optimal length: a breadth-first search over the true state (position, direction, carried
+object and every cell's object, so doors' states and a key picked up or dropped) from
+the epoch's start to a step onto the goal, never through lava (:func:`optimal_length`);
+the rows' ratio and verdicts then mean what they mean on the paper's tasks. Moving
+obstacles (``Dynamic-Obstacles``) are taken where they stand at the start.
+"""
+from __future__ import annotations
+
+from collections import deque
+
+from lead1.envs.adapter import EpochInfo, Percept
+from lead1.errors import InputError
+from lead1.envs.minigrid_view import (ACTIONS, ATTRIBUTES, DIRECTIONS, NOTHING, OUTSIDE,
+                                 minigrid_percept, minigrid_shape, object_label)
+from lead1.model.vocabulary import Vocabulary
+
+#: MiniGrid's colours and the kinds of objects its worlds hold (its constants, copied so
+#: that the vocabulary is known without importing MiniGrid).
+COLOURS: tuple[str, ...] = ("red", "green", "blue", "purple", "yellow", "grey")
+_PLAIN = ("empty", "wall", "floor", "goal", "lava", OUTSIDE)
+_CARRIED = ("key", "ball", "box")
+
+
+def labels() -> tuple[str, ...]:
+    """Every label a MiniGrid percept can show (``carrying``'s values included)."""
+    out = list(_PLAIN)
+    for c in COLOURS:
+        out += [f"{k}_{c}" for k in _CARRIED]
+        out += [f"door_{c}_{s}" for s in ("locked", "closed", "open")]
+    return tuple(out) + (NOTHING,)
+
+
+def _passable(label: str) -> bool:
+    """MiniGrid's ``can_overlap``: the agent may stand there."""
+    return label in ("empty", "floor", "goal", "lava") or label.endswith("_open")
+
+
+def successor(width: int, state, action: str):
+    """MiniGrid's dynamics on a state whose grid is a flat tuple of labels (row by row,
+    ``width`` wide):
+    ``(next state, outcome)``, outcome ``"goal"``, ``"fail"`` (lava) or None. A state is
+    ``(x, y, direction, carried label, grid)``."""
+    x, y, d, carry, g = state
+    if action == "left":
+        return (x, y, (d - 1) % 4, carry, g), None
+    if action == "right":
+        return (x, y, (d + 1) % 4, carry, g), None
+    dx, dy = DIRECTIONS[d]
+    fx, fy = x + dx, y + dy
+    height = len(g) // width
+    if not (0 <= fx < width and 0 <= fy < height):
+        return state, None
+    i = fy * width + fx
+    front = g[i]
+    if action == "forward":
+        if not _passable(front):
+            return state, None
+        nxt = (fx, fy, d, carry, g)
+        return nxt, "goal" if front == "goal" else "fail" if front == "lava" else None
+    if action == "pickup":
+        if carry == NOTHING and front.split("_")[0] in _CARRIED:
+            return (x, y, d, front, g[:i] + ("empty",) + g[i + 1:]), None
+        return state, None
+    if action == "drop":
+        if carry != NOTHING and front == "empty":
+            return (x, y, d, NOTHING, g[:i] + (carry,) + g[i + 1:]), None
+        return state, None
+    if action == "toggle" and front.startswith("door_"):
+        _, colour, s = front.split("_")
+        if s == "locked":
+            s = "open" if carry == f"key_{colour}" else s
+        else:
+            s = "closed" if s == "open" else "open"
+        return (x, y, d, carry, g[:i] + (f"door_{colour}_{s}",) + g[i + 1:]), None
+    return state, None                  # toggle elsewhere (a box's contents are unknown)
+
+
+def true_state(env):
+    """``(state, width)`` of a MiniGrid env for :func:`successor`."""
+    u = env.unwrapped
+    g = tuple(object_label(u.grid.get(x, y)) for y in range(u.grid.height)
+              for x in range(u.grid.width))
+    carry = object_label(u.carrying) if u.carrying is not None else NOTHING
+    x, y = (int(v) for v in u.agent_pos)
+    return (x, y, int(u.agent_dir), carry, g), u.grid.width
+
+
+def optimal_plan(env, cap: int = 200_000) -> list[str] | None:
+    """A shortest action sequence from the env's current state onto the goal, never
+    through lava (None: unreachable, or more than ``cap`` states searched)."""
+    start, width = true_state(env)
+    parent = {start: None}
+    frontier = deque([start])
+    while frontier:
+        s = frontier.popleft()
+        for a in ACTIONS:
+            t, outcome = successor(width, s, a)
+            if outcome == "goal":
+                plan = [a]
+                while parent[s] is not None:
+                    s, step = parent[s]
+                    plan.append(step)
+                return plan[::-1]
+            if outcome == "fail" or t in parent:
+                continue
+            if len(parent) >= cap:
+                return None
+            parent[t] = (s, a)
+            frontier.append(t)
+    return None
+
+
+def optimal_length(env) -> int | None:
+    """The length of :func:`optimal_plan` (None where it finds none)."""
+    plan = optimal_plan(env)
+    return None if plan is None else len(plan)
+
+
+class MiniGridAdapter:
+    """The adapter of every ``minigrid.minigrid_env.MiniGridEnv`` (any wrappers around it)."""
+
+    name = "minigrid"
+
+    def __init__(self):
+        self._env = None
+
+    def matches(self, env) -> bool:
+        try:
+            from minigrid.minigrid_env import MiniGridEnv
+        except ImportError:
+            return False
+        return isinstance(env.unwrapped, MiniGridEnv)
+
+    def bind(self, env) -> "MiniGridAdapter":
+        self._env = env
+        self._index = {a: i for i, a in enumerate(ACTIONS)}   # MiniGrid's own indices
+        spec = getattr(env, "spec", None) or getattr(env.unwrapped, "spec", None)
+        self._task_name = spec.id if spec is not None else type(env.unwrapped).__name__
+        return self
+
+    def vocabulary(self, env=None) -> Vocabulary:
+        # the shape is known only once a grid exists: MiniGrid builds it at reset
+        u = self._env.unwrapped
+        if getattr(u, "grid", None) is None:
+            self._env.reset(seed=0)
+        return Vocabulary(minigrid_shape(self._env), ACTIONS, labels(), ATTRIBUTES, False)
+
+    def percept(self, obs) -> Percept:
+        return minigrid_percept(self._env)
+
+    def action(self, name: str) -> int:
+        try:
+            return self._index[name]
+        except KeyError:
+            raise InputError(f"unknown action {name!r}: this env's actions are "
+                             f"{', '.join(ACTIONS)}") from None
+
+    def reward(self, reward, terminated, truncated, info) -> float:
+        if reward > 0:
+            return 1.0
+        return -1.0 if terminated else 0.0
+
+    def reached(self, reward, terminated, truncated, info) -> bool:
+        return reward > 0
+
+    def epoch_info(self, info) -> EpochInfo:
+        return EpochInfo(None, "reinforcement", optimal_length(self._env))
+
+    def task_name(self, env=None) -> str:
+        return self._task_name

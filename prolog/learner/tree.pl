@@ -1,0 +1,551 @@
+/*  LEAD1 world-model learner: the public face (docs/reconstruction.md#the-learner).
+*/
+:- module(tree,
+          [ learn_model/2,              % +Model, +Options
+            update_model/5,             % +Model, +Percept, +Action, +Next, -Rebuilt
+            set_model_options/2,        % +Model, +Options
+            predict_percept/4,          % +Model, +Percept, +Action, -Next
+            predict_cell/5,             % +Model, +Cell, +Percept, +Action, -Label
+            predict_percepts/3,         % +Model, +Queries, -Nexts
+            model_tree/3,               % ?Model, ?Cell, ?Tree
+            searched_tree/3,            % ?Model, ?Cell, ?Tree
+            model_option/3,             % ?Model, ?Key, ?Value
+            model_stats/2,              % +Model, -Dict
+            model_consistent/2,         % +Model, -Violations
+            clear_model/1,              % +Model
+            set_model_trees/2           % +Model, +CellTreePairs
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(pairs)).
+:- use_module(library(option)).
+:- use_module(library(error)).
+:- use_module(library(aggregate)).
+:- use_module('../experience').
+:- use_module(tree_index).
+:- use_module(tree_search).
+:- use_module(tree_reuse).
+:- use_module(tree_alike).
+:- use_module(tree_relative).
+:- use_module('../vocabulary', []).
+:- reexport(tree_reuse, [clear_memo/1]).                % +Model
+:- reexport(tree_predict, [tree_prediction/4,           % +Tree, +Percept, +Action, -Label
+                           tree_depth/2,                % +Tree, -Depth
+                           tree_leaves/2]).             % +Tree, -Count
+:- reexport(tree_search, [rows_tree/3,                  % +Rows, +Options, -Tree
+                          rows_utilities/2]).           % +Rows, -Ranking
+
+/** <module> The world model's decision trees: learning, updating, predicting
+
+One decision tree per percept cell J predicts that cell's next label from the percept and
+the action, o^J_{t+1} = f_J(o_t, a_t) (paper section 3.1, docs/reconstruction.md#the-learner).
+A tree is
+
+    leaf(class(Label))                 predict Label
+    leaf(copy(J))                      predict the label of percept cell J (1-based)
+    split(Attr, Branches, Other)       Attr is action or cell(J); Branches a list of
+                                       Value-Subtree pairs sorted by Value (standard
+                                       order); Other is none or the Subtree for every
+                                       value not listed (the paper's "other" branch)
+
+and the trees of a model are the facts model_tree(Model, Cell, Tree), owned here (other
+modules give a model its trees with set_model_trees/2). A cell whose search failed (no
+consistent tree within MaxDepth) or ran out of budget has no fact; its prediction is the
+atom `unknown`, as is that of an unseen value with no `other` branch.
+
+Search orders (option search/1): `paper` returns the first consistent tree of depth <=
+MaxDepth in the paper's order (BuildTree, tree_search). `shallowest_plain` runs the same
+search with depth limits 1..MaxDepth and returns the first tree found at the smallest
+limit. `shallowest` (the default extension, ours) is `shallowest_plain` with one change in
+how leaves are labelled, the frame rule: a node whose instances all keep the cell's own
+label is the leaf copy(Cell) ("nothing changes here"), before the class and lowest-index
+rules. Which nodes are leaves is unchanged, so the depth found is the same and the tree
+is still a shallowest consistent one; only the labels (and hence the `other` groups and
+U) differ. It fixes what made plain shallowest trees transfer imperfectly: a small branch
+such as "the move is blocked by water" whose few instances happen to show one label
+became a class leaf ("sand") or a coincidental copy of a lower cell, where the law is
+"the cell keeps its label". Measured (benchmarks/bench_learner.py, 4 random 5x5 training
+layouts, 5 unseen test layouts): at 600 transitions plain 97.3-99.5% of next cells over
+five data seeds, frame 100% (every percept exact).
+
+By default (option abstain(true)) `shallowest` also predicts nothing where its data give
+no support (docs/reconstruction.md#the-learner): its splits list every value they saw and
+have no `other` branch, a leaf whose instances support several readings predicts only
+where they agree (tree_search:guarded_leaf/4), and a value a split never saw takes the
+branch of the labels that behave alike in the whole model (tree_alike). The trees as
+searched are kept (searched_tree/3); model_tree/3 holds them filled.
+
+The learner is seven modules, one concern each:
+
+  - tree (this one): a model's lifecycle, options and statistics, learn_model/2 and
+    update_model/5 (which cells to (re)build, and storing what they gave), model_tree/3,
+    and a model's predictions;
+  - tree_index: instance subsets as bitsets, the per-model index of the experience;
+  - tree_search: BuildTree, the search for one cell's tree, and plain sample sets;
+  - tree_node: one node of the search: its leaf, candidate splits and their utility;
+  - tree_reuse: what a rebuild reuses (memo, open attributes, split states, failure
+    records), which is why only the nodes and cache hits, not the trees, depend on it;
+  - tree_predict: walking a tree;
+  - tree_alike: the branches labels that behave alike give to values a split never saw.
+*/
+
+:- dynamic
+    model_tree/3,                       % Model, Cell, Tree
+    raw_tree/3,                         % Model, Cell, Tree as searched (shallowest)
+    model_option/3,                     % Model, Key, Value
+    cell_status/3,                      % Model, Cell, failed(MaxDepth) | exhausted(Why)
+    model_stat/2,                       % Model, Dict of the last learn/update
+    model_total/3.                      % Model, Key, Count (cumulative)
+
+%!  model_tree(?Model, ?Cell, ?Tree) is nondet.
+%
+%   The learned tree of Cell (1-based) of Model; no fact for a cell without a tree.
+
+%!  searched_tree(?Model, ?Cell, ?Tree) is nondet.
+%
+%   Cell's tree as its search found it: in `shallowest` order with abstain(true), before
+%   the alike fill (tree_alike), its guarded leaves marked guard(Leaf, Tests); otherwise
+%   model_tree/3. What a rebuild must reproduce (the fill reads the whole model).
+searched_tree(Model, Cell, Tree) :-
+    (   raw_tree(Model, Cell, Tree)
+    ;   model_tree(Model, Cell, Tree),
+        \+ raw_tree(Model, Cell, _)
+    ).
+
+%!  model_option(?Model, ?Key, ?Value) is nondet.
+%
+%   The options update_model/5 rebuilds Model with (max_depth, search, node_budget,
+%   time_limit, memo_limit): those of the last learn_model/2 or set_model_options/2.
+
+:- det(learn_model/2).
+:- det(update_model/5).
+:- det(predict_percept/4).
+:- det(model_stats/2).
+:- det(set_model_trees/2).
+:- det(set_model_options/2).
+
+defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
+          memo_limit(400000), memo_memory(512), learn_budget(inf), abstain(true)]).
+
+                 /*******************************
+                 *          LEARNING            *
+                 *******************************/
+
+%!  learn_model(+Model:atom, +Options:list) is det.
+%
+%   (Re)build the tree of every cell of Model from all its stored instances. Options:
+%
+%     - max_depth(D): at most D tests on a path (default 3, the paper's MaxDepth)
+%     - search(S): `paper` (default), `shallowest`, `shallowest_plain` (see the module
+%       header: `shallowest` adds the frame rule for leaves to `shallowest_plain`) or
+%       `relative` (`shallowest` searches for a few cells, their shared law stated for
+%       the others where it holds: search_opts/2)
+%     - node_budget(N): most nodes a single tree's search may expand (default inf)
+%     - time_limit(Sec): most seconds a single tree's search may take (default inf);
+%       checked at every node expansion, so a search stops within one node's work of
+%       its limit
+%     - memo_limit(N): forget the memo once it holds more than N entries (default 400000)
+%     - memo_memory(MB): forget the memo once it is estimated to take more than MB
+%       megabytes, split states included (default 512; see memo_memory_bound/4)
+%     - learn_budget(Sec): most seconds one learn_model/2 or update_model/5 call spends
+%       searching trees, all cells together (default inf). Each tree's search gets the
+%       time left (and at most time_limit); once it is spent, the cells not yet rebuilt
+%       are not searched: in an update they keep their previous tree (retried at the
+%       next misprediction), in a full learn they keep none and predict nothing
+%     - abstain(Bool): in `shallowest` order, predict nothing where the data gives no
+%       support (default true; see the module header); false gives the trees of the
+%       frame rule alone, with the paper's `other` semantics
+%
+%   Other options (such as shape(H, W)) are ignored. A cell with no consistent tree
+%   within MaxDepth, or whose search ran out of budget, keeps no tree; model_stats/2
+%   lists both kinds.
+learn_model(Model, Options) :-
+    must_be(atom, Model),
+    must_be(list, Options),
+    get_time(T0),
+    set_model_options(Model, Options),
+    model_opts(Model, Opts0),
+    search_opts(Model, Opts0, Opts),
+    prepare(Model, Opts, Ix, Tag),
+    retractall(model_tree(Model, _, _)),
+    retractall(raw_tree(Model, _, _)),
+    retractall(cell_status(Model, _, _)),
+    ix_ncells(Ix, NCells),
+    new_counter(St),
+    budget_deadline(Opts, T0, Deadline),
+    (   Opts0.search == relative,
+        relative_sample(Model, NCells, Shape, Wraps, Sample)
+    ->  forall(member(Cell, Sample),
+               budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)),
+        fill_alike(Model, Opts),
+        findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
+        findall(C, ( between(1, NCells, C), \+ memberchk(C, Sample) ), Rest),
+        Shape = H-W, G is H * W,
+        (   relative_law(Learned, Shape, Wraps, Law, _)
+        ->  include(>=(G), Rest, Grid),
+            law_cells(Model, Law, Shape, Wraps, Grid, LawPairs)
+        ;   LawPairs = []
+        ),
+        forall(member(Cell, Rest),
+               (   memberchk(Cell-T, LawPairs)
+               ->  assertz(raw_tree(Model, Cell, T)),
+                   assertz(model_tree(Model, Cell, T))
+               ;   budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)
+               ))
+    ;   forall(between(1, NCells, Cell),
+               budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St))
+    ),
+    fill_alike(Model, Opts),
+    get_time(T1),
+    numlist_or_empty(NCells, Cells),
+    record_stats(Model, learn, Cells, St, T1-T0).
+
+%   search `relative`: the trees of a few cells are searched (shallowest, abstaining),
+%   the law most of them share relative to the agent and the cell (tree_relative) is
+%   stated for every other cell and kept where it holds on every instance; the other
+%   cells are searched. Every search is the shallowest one's with one change, the order
+%   of a node's candidates (near_rank/4): nearest the agent first, so that among the
+%   splits that give a tree within the depth the law tests the cell the action acts on
+%   (the cell in front for `forward`), not a farther cell that happens to coincide with
+%   it in the data. A model without a view shape has no rank (utility order).
+search_opts(Model, Opts0, Opts) :-
+    (   Opts0.search == relative
+    ->  (   view_shape(Model, H-W, _)
+        ->  experience_width(Model, NCells),
+            near_rank(H, W, NCells, Rank),
+            Opts = Opts0.put(_{search:shallowest, rank:Rank})
+        ;   Opts = Opts0.put(search, shallowest)
+        )
+    ;   Opts = Opts0
+    ).
+
+%!  near_rank(+H, +W, +NCells, -Rank) is det.
+%
+%   Rank is ranked(r(R1, ..., Rn), Groups): the rank of every attribute of a view H x W
+%   with NCells cells (the grid, then the attributes) and the action (n = NCells + 1):
+%   the action 0, an attribute (of the agent, such as `carrying`) 1, the grid cell at
+%   offset (DR, DC) from the agent's cell 2 + DR^2 + DC^2; Groups the attributes of
+%   each rank, lowest rank first, each group in index order. Candidates of equal rank
+%   keep the utility order.
+near_rank(H, W, NCells, ranked(Rank, Groups)) :-
+    N is NCells + 1,
+    findall(K, ( between(1, N, J), attr_rank(J, H, W, N, K) ), Ks),
+    Rank =.. [r|Ks],
+    findall(K-J, ( between(1, N, J), arg(J, Rank, K) ), KJs),
+    keysort(KJs, Sorted),
+    group_pairs_by_key(Sorted, KGroups),
+    pairs_values(KGroups, Groups).
+
+attr_rank(J, H, W, N, K) :-
+    (   J =:= N -> K = 0
+    ;   J > H * W -> K = 1
+    ;   R is (J - 1) // W, C is (J - 1) mod W,
+        K is 2 + (R - H // 2)^2 + (C - W // 2)^2
+    ).
+
+view_shape(Model, H-W, Wraps) :-
+    vocabulary:model_vocabulary(Model, V),
+    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
+    vocabulary:vocab_wraps(V, Wraps).
+
+%   the sampled cells: the agent's cell, its eight neighbours and every attribute
+relative_sample(Model, NCells, H-W, Wraps, Sample) :-
+    view_shape(Model, H-W, Wraps),
+    H >= 3, W >= 3,
+    AR is H // 2, AC is W // 2,
+    findall(C, ( between(-1, 1, DR), between(-1, 1, DC),
+                 C is (AR + DR) * W + AC + DC + 1 ), Near),
+    G is H * W + 1,
+    numlist_or_empty_from(G, NCells, Attrs),
+    append(Near, Attrs, Sample).
+
+numlist_or_empty_from(L, H, Ns) :-
+    (   L > H -> Ns = [] ; numlist(L, H, Ns) ).
+
+learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
+    learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome),
+    ix_count(Ix, Count),
+    set_cell_built(Tag, Cell, Count),
+    store_outcome(Outcome, Model, Cell, Opts).
+
+store_outcome(tree(T), Model, Cell, Opts) :-
+    retractall(cell_status(Model, Cell, _)),
+    retractall(raw_tree(Model, Cell, _)),
+    assertz(model_tree(Model, Cell, T)),
+    (   abstaining(Opts) -> assertz(raw_tree(Model, Cell, T)) ; true ).
+store_outcome(failed, Model, Cell, Opts) :-
+    retractall(raw_tree(Model, Cell, _)),
+    retractall(cell_status(Model, Cell, _)),
+    assertz(cell_status(Model, Cell, failed(Opts.max_depth))).
+store_outcome(exhausted(Why), Model, Cell, _) :-
+    retractall(raw_tree(Model, Cell, _)),
+    retractall(cell_status(Model, Cell, _)),
+    assertz(cell_status(Model, Cell, exhausted(Why))).
+
+%!  update_model(+Model:atom, +Percept:list, +Action:atom, +Next:list,
+%!               -Rebuilt:list(integer)) is det.
+%
+%   Add the triple to Model's experience and rebuild only the trees that mispredict it
+%   or give no prediction for it, with the options Model was learned with. Rebuilt is
+%   the list of cells rebuilt. An identical triple already stored changes nothing
+%   (Rebuilt = []). Cells proved to have no tree within MaxDepth are not retried (more
+%   instances cannot make one exist); cells that ran out of budget are.
+update_model(Model, Percept, Action, Next, Rebuilt) :-
+    must_be(atom, Model),
+    get_time(T0),
+    add_transition(Model, Percept, Action, Next, New),
+    new_counter(St),
+    (   New == false
+    ->  Rebuilt = []
+    ;   model_opts(Model, Opts0),
+        search_opts(Model, Opts0, Opts),
+        prepare(Model, Opts, Ix, Tag),
+        ix_count(Ix, Id),
+        NewBit is 1 << Id,
+        PT =.. [p|Percept],
+        NT =.. [p|Next],
+        ix_ncells(Ix, NCells),
+        findall(Cell,
+                ( between(1, NCells, Cell),
+                  \+ cell_status(Model, Cell, failed(_)),
+                  \+ ( model_tree(Model, Cell, T),
+                       tree_prediction(T, PT, Action, V),
+                       arg(Cell, NT, V) ) ),
+                Rebuilt),
+        budget_deadline(Opts, T0, Deadline),
+        forall(member(Cell, Rebuilt),
+               (   cell_opts(Opts, Deadline, COpts)
+               ->  new_since_built(Tag, Cell, Id, NewBit, Delta),
+                   learn_cell(Ix, Tag, Cell, COpts, Delta, St, Out),
+                   (   Out = exhausted(time), COpts.time_limit \== Opts.time_limit
+                   ->  true                 % the step's budget ran out: keep the old tree
+                   ;   retractall(model_tree(Model, Cell, _)),
+                       set_cell_built(Tag, Cell, Id),
+                       store_outcome(Out, Model, Cell, Opts)
+                   )
+               ;   true                     % no budget left: keep the old tree
+               )),
+        (   Rebuilt == [] -> true ; fill_alike(Model, Opts) )
+    ),
+    get_time(T1),
+    record_stats(Model, update, Rebuilt, St, T1-T0).
+
+%   budget_deadline(+Opts, +T0, -Deadline): when the learn_budget started at T0 ends
+budget_deadline(Opts, T0, Deadline) :-
+    B = Opts.learn_budget,
+    (   B == inf -> Deadline = inf ; Deadline is T0 + B ).
+
+%   cell_opts(+Opts, +Deadline, -CellOpts) is semidet: Opts for one more tree, its
+%   time_limit cut to the budget left; fails when none is left
+cell_opts(Opts, inf, Opts) :- !.
+cell_opts(Opts, Deadline, COpts) :-
+    get_time(Now),
+    Left is Deadline - Now,
+    Left > 0,
+    TL = Opts.time_limit,
+    (   TL \== inf, TL =< Left
+    ->  COpts = Opts
+    ;   COpts = Opts.put(time_limit, Left)
+    ).
+
+%   budget_cell_store(+Model, +Ix, +Tag, +Cell, +Opts, +Deadline, +St): learn_cell_store/7
+%   within the learn_budget left; none left: the cell is out of time (no tree)
+budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St) :-
+    (   cell_opts(Opts, Deadline, COpts)
+    ->  learn_cell_store(Model, Ix, Tag, Cell, COpts, 0, St)
+    ;   store_outcome(exhausted(time), Model, Cell, Opts)
+    ).
+
+%   In `shallowest` order the trees as searched are kept (raw_tree/3) and the model's
+%   trees are them with the branches tree_alike gives to values a split never saw,
+%   recomputed over every tree whenever a tree changes (the evidence is the whole model's).
+fill_alike(Model, Opts) :-
+    (   abstaining(Opts)
+    ->  findall(C-T, raw_tree(Model, C, T), Raw),
+        alike_fill(Raw, Filled),
+        retractall(model_tree(Model, _, _)),
+        forall(member(C-T0, Filled),
+               ( unguard(T0, T), assertz(model_tree(Model, C, T)) ))
+    ;   true
+    ).
+
+abstaining(Opts) :-
+    Opts.search == shallowest,
+    Opts.abstain == true.
+
+%!  set_model_options(+Model:atom, +Options:list) is det.
+%
+%   Make Options (as learn_model/2 takes them; defaults for those not given, others
+%   ignored) the options update_model/5 rebuilds Model with, replacing those stored.
+%   Raises the errors learn_model/2 would for a bad value.
+set_model_options(Model, Options) :-
+    must_be(atom, Model),
+    must_be(list, Options),
+    defaults(Defs),
+    findall(K-V,
+            ( member(D, Defs),
+              functor(D, K, 1), arg(1, D, Def),
+              Q =.. [K, V],
+              option(Q, Options, Def) ),
+            KVs),
+    forall(member(K-V, KVs), check_option(K, V)),
+    retractall(model_option(Model, _, _)),
+    forall(member(K-V, KVs), assertz(model_option(Model, K, V))).
+
+check_option(max_depth, V) :- !, must_be(nonneg, V).
+check_option(search, V) :- !, check_search_order(V).
+check_option(node_budget, V) :- !, ( V == inf -> true ; must_be(positive_integer, V) ).
+check_option(time_limit, V) :- !,
+    (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
+check_option(memo_limit, V) :- !, must_be(nonneg, V).
+check_option(memo_memory, V) :- !, ( V == inf -> true ; must_be(positive_integer, V) ).
+check_option(learn_budget, V) :- !,
+    (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
+check_option(abstain, V) :- !, must_be(boolean, V).
+check_option(_, _).
+
+model_opts(Model, Opts) :-
+    defaults(Defs),
+    foldl(model_opt(Model), Defs, _{}, Opts).
+
+model_opt(Model, D, O0, O) :-
+    functor(D, K, 1),
+    arg(1, D, Def),
+    (   model_option(Model, K, V) -> true ; V = Def ),
+    put_dict(K, O0, V, O).
+
+%   the index (extended to the whole store), the memo tag, and memo housekeeping
+prepare(Model, Opts, Ix, Tag) :-
+    model_index(Model, Ix),
+    (   Opts.search == shallowest, Opts.abstain == true
+    ->  atomic_list_concat([Model, '/', Opts.search, '/abstain'], Tag0)
+    ;   atomic_list_concat([Model, '/', Opts.search], Tag0)
+    ),
+    (   get_dict(rank, Opts, _) -> atom_concat(Tag0, '/near', Tag) ; Tag = Tag0 ),
+    ensure_memo_tag(Model, Tag),
+    memo_housekeeping(Model, Opts.memo_limit),
+    ix_nattrs(Ix, NAttrs),
+    ix_count(Ix, Count),
+    memo_memory_bound(Model, NAttrs, Count, Opts.memo_memory).
+
+%!  clear_model(+Model:atom) is det.
+%
+%   Forget Model's trees, options, statistics and memo (not its experience).
+clear_model(Model) :-
+    clear_memo(Model),
+    retractall(model_tree(Model, _, _)),
+    retractall(raw_tree(Model, _, _)),
+    retractall(model_option(Model, _, _)),
+    retractall(cell_status(Model, _, _)),
+    retractall(model_stat(Model, _)),
+    retractall(model_total(Model, _, _)).
+
+%!  set_model_trees(+Model:atom, +Pairs:list) is det.
+%
+%   Make the Cell-Tree pairs in Pairs Model's trees, forgetting its old trees, options,
+%   statistics and memo (as clear_model/1). The one way other modules (model files,
+%   hand-built trees) give a model its trees: model_tree/3 is owned here.
+set_model_trees(Model, Pairs) :-
+    must_be(list, Pairs),
+    clear_model(Model),
+    forall(member(Cell-Tree, Pairs), assertz(model_tree(Model, Cell, Tree))).
+
+                 /*******************************
+                 *          STATISTICS          *
+                 *******************************/
+
+record_stats(Model, Op, Cells, St, Secs0) :-
+    st_nodes(St, Nodes),
+    st_hits(St, Hits),
+    Secs is Secs0,
+    findall(C, cell_status(Model, C, failed(_)), Failed),
+    findall(C-W, cell_status(Model, C, exhausted(W)), Exh),
+    aggregate_all(count, model_tree(Model, _, _), Trees),
+    experience_width(Model, NCells),
+    transition_count(Model, Count),
+    add_total(Model, nodes, Nodes, TN),
+    add_total(Model, cache_hits, Hits, TH),
+    add_memo_entries(Model, Nodes, ME),
+    pairs_keys(Exh, ExhCells),
+    Dict = _{op:Op, cells:NCells, instances:Count, trees:Trees, nodes:Nodes,
+             cache_hits:Hits, failed:Failed, exhausted:ExhCells, rebuilt:Cells,
+             seconds:Secs, total_nodes:TN, total_cache_hits:TH, memo_entries:ME},
+    retractall(model_stat(Model, _)),
+    assertz(model_stat(Model, Dict)).
+
+add_total(Model, Key, N, Total) :-
+    (   retract(model_total(Model, Key, T0)) -> true ; T0 = 0 ),
+    Total is T0 + N,
+    assertz(model_total(Model, Key, Total)).
+
+%!  model_stats(+Model:atom, -Stats:dict) is det.
+%
+%   What the last learn_model/2 or update_model/5 did: `op` (learn or update), `cells`,
+%   `instances`, `trees` (cells with a tree), `nodes` (nodes expanded), `cache_hits`,
+%   `failed` (cells with no consistent tree within MaxDepth), `exhausted` (cells whose
+%   search ran out of node or time budget), `rebuilt` (cells (re)built), `seconds`, and
+%   the cumulative `total_nodes`, `total_cache_hits`, `memo_entries`.
+model_stats(Model, Stats) :-
+    (   model_stat(Model, S0)
+    ->  Stats = S0
+    ;   experience_width(Model, NCells),
+        transition_count(Model, Count),
+        Stats = _{op:none, cells:NCells, instances:Count, trees:0, nodes:0,
+                  cache_hits:0, failed:[], exhausted:[], rebuilt:[], seconds:0,
+                  total_nodes:0, total_cache_hits:0, memo_entries:0}
+    ).
+
+                 /*******************************
+                 *          PREDICTION          *
+                 *******************************/
+
+%   a model's trees applied (tree_predict walks one tree)
+
+%!  predict_percept(+Model:atom, +Percept:list, +Action:atom, -Next:list) is det.
+%
+%   The whole predicted next percept: for every cell its tree's label, or the atom
+%   `unknown` where the cell has no tree or its tree meets a value it has no branch for.
+predict_percept(Model, Percept, Action, Next) :-
+    PT =.. [p|Percept],
+    predict_cells(Percept, 1, Model, PT, Action, Next).
+
+predict_cells([], _, _, _, _, []).
+predict_cells([_|T], C, Model, PT, A, [V|Vs]) :-
+    (   model_tree(Model, C, Tree)
+    ->  tree_prediction(Tree, PT, A, V)
+    ;   V = unknown
+    ),
+    C1 is C + 1,
+    predict_cells(T, C1, Model, PT, A, Vs).
+
+%!  predict_percepts(+Model:atom, +Queries:list, -Nexts:list) is det.
+%
+%   predict_percept/4 for every `[Percept, Action]` of Queries (one bridge call for many).
+predict_percepts(Model, Queries, Nexts) :-
+    maplist(predict_query(Model), Queries, Nexts).
+
+predict_query(Model, [P, A], N) :-
+    predict_percept(Model, P, A, N).
+
+%!  predict_cell(+Model:atom, +Cell:integer, +Percept:list, +Action:atom, -Label) is det.
+%
+%   One cell's prediction (`unknown` as in predict_percept/4).
+predict_cell(Model, Cell, Percept, Action, V) :-
+    (   model_tree(Model, Cell, Tree)
+    ->  PT =.. [p|Percept],
+        tree_prediction(Tree, PT, Action, V)
+    ;   V = unknown
+    ).
+
+%!  model_consistent(+Model:atom, -Violations:list) is det.
+%
+%   Every stored instance against every tree of Model: Violations lists `[Cell, Id]`
+%   for each tree whose prediction differs from the instance's next label (it should be
+%   empty: trees are consistent with every instance they were learned from).
+model_consistent(Model, Violations) :-
+    findall([Cell, Id],
+            ( model_tree(Model, Cell, T),
+              experience_instance(Model, Id, P, A, N),
+              tree_prediction(T, P, A, V),
+              \+ arg(Cell, N, V) ),
+            Violations).

@@ -1,0 +1,573 @@
+/*  LEAD1 world-model learner: the bitset index of a model's instances.
+*/
+:- module(tree_index,
+          [ model_index/2,              % +Model, -Ix
+            rows_index/2,               % +Rows, -Ix
+            cell_not_equal/3,           % +Ix, +Cell, -NotE
+            target_arrays/4,            % +Ix, +Cell, -ClassOf, -PredMasks
+            target_nexts/3,             % +Ix, +Cell, -ClassBits
+            numlist_or_empty/2,         % +N, -List
+            ix_gen/2, ix_count/2, ix_ncells/2, ix_nattrs/2, ix_attrs/2, ix_nexts/2,
+            ix_classes/2, ix_pred_masks/2, ix_instances/2, ix_codes/2, ix_ones/2,
+            ix_not_equal/2
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(pairs)).
+:- use_module(library(yall)).
+:- use_module(library(error)).
+:- use_module(library(record)).
+:- use_module('../experience').
+:- use_module('../record_arg').
+
+/** <module> The learner's index: instance subsets as bitsets
+
+The search (tree_search) works on sets of instances as unbounded integers, bit I =
+instance I (bit 0 is never used). The index holds, for every attribute and value, the set
+of instances taking it, for every target cell and class the set of instances in that
+class, and per instance what the search reads one instance at a time. It is built from
+the experience store once and extended in place (nb_setarg/3) as instances arrive, so an
+update costs the new instance's work only. One index per model, in a global variable
+(nb_setval/2 under `lead1_tree_ix_<Model>`): it is one large term mutated in place, which
+no database store allows; it is rebuilt whenever the experience store's generation
+changes (the store was cleared) or the percept width differs.
+
+See docs/reconstruction.md#the-learner for the search the index serves.
+*/
+
+%   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Classes, PredMasks, Instances, Codes,
+%      Ones, NotEqual, Masks, NextPercepts)
+%     gen        the experience store's generation the index was built from
+%     count      the instances indexed (1..Count)
+%     ncells     the percept's cells; nattrs the attributes (cells, then the action)
+%     attrs      a(VB1, ..., VBm): VBj the sorted list of Value-Bits of attribute j
+%                (cells 1..n, the action n+1)
+%     nexts      a(NB1, ..., NBt): NBc the sorted list of Class-Bits of target cell c,
+%                `none` until a search of target c needs it (target_nexts/3)
+%     classes    a(CL1, ..., CLt): CLc = i(K1, ..., KCap), Ki the class of instance i at c
+%     pred_masks a(PM1, ..., PMt): PMc = i(M1, ..., MCap), Mi the bitmask of the cells j
+%                whose value in instance i equals its class at c (the candidates for a
+%                predictive attribute); unused slots hold 0. CLc and PMc are `none`
+%                until a search of target c needs them (target_arrays/4): they take
+%                Count words and bigints per target cell, most of the index's memory
+%                in a large view, and search `relative` searches only a few cells
+%     instances  i(IM1, ..., IMCap): IMi = im(Action, Packed, Percept), Packed the
+%                percept as one integer, 4 bits a cell (cell j at bits 4j..4j+3) holding
+%                its label's code, or `none` once a model has more than 15 labels
+%     codes      codes(Label-Code pairs), codes 1, 2, ... in order of appearance
+%     ones       the integer with bit 4j set for every cell j (the "nibble" positions)
+%     not_equal  a(X1, ..., Xt): Xc = 0 or ne(Count, NotE), the NotE of target cell c
+%                (see cell_not_equal/3) for instances 1..Count, brought up to date when
+%                used
+%     masks      i(X1, ..., XCap): Xi the Label-Bits list of instance i's percept (bit
+%                j for cell j), what the pred_masks of a target are made from
+%     next_percepts  i(N1, ..., NCap): Ni instance i's next percept, what the nexts of
+%                a target are made from
+%   Fields are read with ix_<field>/2, compiled to arg/3 (record_arg).
+:- record ix(gen, count, ncells, nattrs, attrs, nexts, classes, pred_masks, instances,
+             codes, ones, not_equal, masks, next_percepts).
+
+goal_expansion(G, E) :- record_arg_expansion(G, E).
+
+%!  model_index(+Model:atom, -Ix) is det.
+%
+%   The index of every stored instance of Model: the stored one extended with the
+%   instances added since, or a new one.
+model_index(Model, Ix) :-
+    experience_state(Model, Gen, Count),
+    atom_concat(lead1_tree_ix_, Model, Key),
+    (   nb_current(Key, Ix0),
+        ix_gen(Ix0, Gen),
+        ix_count(Ix0, C0),
+        C0 =< Count,
+        ix_ncells(Ix0, NC0),
+        experience_width(Model, NC0)
+    ->  (   C0 < Count
+        ->  C1 is C0 + 1,
+            forall(between(C1, Count, Id),
+                   ( experience_instance(Model, Id, P, A, N),
+                     nb_getval(Key, IxG),
+                     index_add(IxG, Id, P, A, N) ))
+        ;   true
+        ),
+        nb_getval(Key, Ix)
+    ;   findall(Id-t(P, A, N), experience_instance(Model, Id, P, A, N), Insts),
+        experience_width(Model, NCells),
+        NAttrs is NCells + 1,
+        build_index(Insts, Gen, Count, NCells, NAttrs, NCells, Ix0),
+        nb_setval(Key, Ix0),
+        nb_getval(Key, Ix)
+    ).
+
+%!  rows_index(+Rows:list, -Ix) is det.
+%
+%   A plain sample set (`Values-Class` rows, see tree:rows_tree/3) as an index with one
+%   target "cell" (the class) and no action attribute.
+rows_index(Rows, Ix) :-
+    must_be(list, Rows),
+    Rows = [Vs0-_|_],
+    length(Vs0, NCells),
+    findall(Id-t(P, none, n(C)),
+            ( nth1(Id, Rows, Vs-C), P =.. [p|Vs] ),
+            Insts),
+    length(Insts, Count),
+    build_index(Insts, 0, Count, NCells, NCells, 1, Ix).
+
+build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
+    findall(L, ( member(_-t(P, _, _), Insts), P =.. [_|Vs], sort(Vs, Ss), member(L, Ss) ),
+            Ls0),
+    sort(Ls0, Ls),
+    foldl([L, C0-[L-C0|T], C1-T]>>(C1 is C0 + 1), Ls, 1-Codes0, _-[]),
+    Codes = codes(Codes0),
+    maplist(instance_im(Codes, NCells), Insts, IMDs),
+    pairs_keys_values(IMDs, IMl, Strs),
+    numlist_or_empty(NCells, Js),
+    (   Strs = [S1|_], S1 \== none
+    ->  nibble_ones(Count, OnesI),
+        AllI is (1 << (Count + 1)) - 2,
+        maplist(grid_bits(Strs, NCells, Codes0, OnesI-AllI), Js, GVBs)
+    ;   maplist(attr_bits(Insts, NCells), Js, GVBs)
+    ),
+    (   NAttrs > NCells
+    ->  attr_bits(Insts, NCells, NAttrs, AVB), append(GVBs, [AVB], VBs)
+    ;   VBs = GVBs
+    ),
+    Attrs =.. [a|VBs],
+    Cap is max(64, 2*Count),
+    length(CLs, NTargets), maplist(=(none), CLs),
+    Nexts =.. [a|CLs],                  % made per target on use (target_nexts/3)
+    findall(N, member(_-t(_, _, N), Insts), NPl),
+    padded_array(NPl, Cap, NPs),
+    Cls =.. [a|CLs],                    % made per target on use (target_arrays/4)
+    PMs =.. [a|CLs],
+    padded_array(IMl, Cap, IMs),
+    nibble_ones(NCells, Ones),
+    maplist(im_masks(Codes0, NCells, Ones), IMl, Ml),
+    padded_array(Ml, Cap, MAs),
+    length(NEl, NTargets), maplist(=(0), NEl),
+    NEs =.. [a|NEl],
+    make_ix([gen(Gen), count(Count), ncells(NCells), nattrs(NAttrs), attrs(Attrs),
+             nexts(Nexts), classes(Cls), pred_masks(PMs), instances(IMs), codes(Codes),
+             ones(Ones), not_equal(NEs), masks(MAs), next_percepts(NPs)], Ix).
+
+%!  numlist_or_empty(+N, -List) is det.
+%
+%   1..N, or [] for N < 1.
+numlist_or_empty(N, L) :-
+    (   N >= 1 -> numlist(1, N, L) ; L = [] ).
+
+%   the instance's im/3 term and its percept's hexadecimal digits as a term d(...) (cell
+%   NCells first), or `none` (more than 15 labels)
+instance_im(codes(Codes), NCells, _-t(P, A, _), im(A, Packed, P)-Str) :-
+    (   last(Codes, _-Max), Max > 15
+    ->  Packed = none, Str = none
+    ;   cell_digits(1, NCells, P, Codes, [0'0], Ds),
+        hex_number(Ds, Packed),
+        Str =.. [d|Ds]
+    ).
+
+packed(Codes, NCells, P, Packed) :-
+    instance_im(codes(Codes), NCells, 0-t(P, 0, 0), im(_, Packed, _)-_).
+
+%   grid_bits(+Strs, +NCells, +Codes, +OnesAll, +J, -VB): the Value-Bits of grid cell J
+%   from the instances' digit strings (instance Count most significant)
+grid_bits(Strs, NCells, Codes, OnesAll, J, VB) :-
+    Pos is NCells - J + 1,
+    str_digits(Strs, Pos, [0'0], Ds),
+    hex_number(Ds, X),
+    code_bits(Codes, X, OnesAll, VB).
+
+str_digits([], _, Ds, Ds).
+str_digits([S|Ss], Pos, Ds0, Ds) :-
+    arg(Pos, S, D),
+    str_digits(Ss, Pos, [D|Ds0], Ds).
+
+%   code_bits(+Codes, +X, +Ones-All, -VB): Label-Bits for the Label-Code pairs whose code
+%   X holds in some nibble of Ones (All: every position); the most frequent value's
+%   bits are All less the others' (one nibble mask fewer to turn into a bitset)
+code_bits(Codes, X, Ones-All, VB) :-
+    findall(L-E, ( member(L-K, Codes), nibble_eq(X, K, Ones, E), E =\= 0 ), LEs),
+    (   LEs = [L1-_]
+    ->  VB = [L1-All]
+    ;   foldl(most_bits, LEs, none, Most),
+        maplist(le_bits(Most), LEs, VB0),
+        foldl(or_bits, VB0, 0, Others),
+        Rest is All /\ \ Others,
+        maplist(most_fill(Most, Rest), VB0, VB)
+    ).
+
+most_bits(L-E, none, L-N) :- !, N is popcount(E).
+most_bits(L-E, L0-N0, M) :-
+    N is popcount(E),
+    ( N > N0 -> M = L-N ; M = L0-N0 ).
+
+le_bits(M-_, L-E, L-B) :-
+    (   L == M -> B = most ; nibble_mask_bits(E, B) ).
+
+or_bits(_-B, O0, O) :- ( B == most -> O = O0 ; O is O0 \/ B ).
+
+most_fill(M-_, Rest, L-B0, L-B) :- ( L == M -> B = Rest ; B = B0 ).
+
+%   the hexadecimal digits of the packed percept, cell NCells first (most significant)
+cell_digits(J, N, P, Codes, Ds0, Ds) :-
+    (   J > N
+    ->  Ds = Ds0
+    ;   arg(J, P, L),
+        memberchk(L-C, Codes),
+        hex_digit(C, D),
+        J1 is J + 1,
+        cell_digits(J1, N, P, Codes, [D|Ds0], Ds)
+    ).
+
+nibble_ones(NCells, Ones) :-
+    (   NCells < 1 -> Ones = 0 ; Ones is (16^(NCells + 1) - 1) // 15 - 1 ).
+
+%   Bitsets are built in C, not bit by bit: the values of N positions are written as
+%   the hexadecimal digits of one integer (a code 1..15 per position), the positions
+%   holding code K are the zero nibbles of its xor with K in every nibble, and that
+%   nibble mask (each nibble 0 or 1) printed in hexadecimal is the bitset in binary.
+hex_digit(C, D) :- C < 10 -> D is 0'0 + C ; D is 0'a + C - 10.
+
+hex_number(Ds, N) :- number_codes(N, [0'0, 0'x|Ds]).
+
+%   nibble_bits(+X, +K, +Ones, -Bits): bit j of Bits for every nibble j of Ones holding
+%   K in X (nibble_eq/4: that nibble mask)
+nibble_bits(X, K, Ones, Bits) :-
+    nibble_eq(X, K, Ones, E),
+    nibble_mask_bits(E, Bits).
+
+nibble_eq(X, K, Ones, E) :-
+    Z is X xor (K * Ones),
+    T is Z \/ (Z >> 1) \/ (Z >> 2) \/ (Z >> 3),
+    E is Ones /\ \ T.
+
+nibble_mask_bits(E, Bits) :-
+    (   E =:= 0
+    ->  Bits = 0
+    ;   N is msb(E) // 4,
+        compress_steps(N, Steps),
+        foldl(compress_step, Steps, E, Bits)
+    ).
+
+%   Compressing a nibble mask: log2(N) steps, each merging neighbouring fields of bits
+%   into one of twice the width (Hacker's Delight's compress for a regular mask), the
+%   last leaving bit j for nibble j. The steps' masks are kept per size class.
+compress_step(S-M, X0, X) :-
+    X is (X0 \/ (X0 >> S)) /\ M.
+
+:- dynamic compress_steps_/2.
+
+compress_steps(N, Steps) :-
+    L0 is 4 * (N + 1),
+    L is 1 << (msb(L0) + 1),            % sizes by powers of two: few kept
+    (   compress_steps_(L, Steps)
+    ->  true
+    ;   steps_(1, L, Steps),
+        assertz(compress_steps_(L, Steps))
+    ).
+
+steps_(W, L, Steps) :-
+    (   4 * W >= L
+    ->  Steps = []
+    ;   S is 3 * W, F is 2 * W, P is 8 * W,
+        NF is (L + P - 1) // P,
+        M is ((1 << F) - 1) * (((1 << (P * NF)) - 1) // ((1 << P) - 1)),
+        Steps = [S-M|T],
+        W1 is 2 * W,
+        steps_(W1, L, T)
+    ).
+
+%   the Label-Bits list of a packed percept (bit j: cell j holds Label), in label order
+im_masks(Codes, NCells, Ones, im(_, Packed, P), Masks) :-
+    (   Packed == none
+    ->  percept_masks(P, NCells, Masks)
+    ;   findall(L-B, ( member(L-C, Codes), nibble_bits(Packed, C, Ones, B), B =\= 0 ), Ms),
+        keysort(Ms, Masks)
+    ).
+
+%!  target_arrays(+Ix, +Cell, -ClassOf, -PredMasks) is det.
+%
+%   The classes and pred_masks arrays of target Cell (see ix/13), made on first use
+%   from the target's Class-Bits and the instances' percept masks and kept in Ix.
+target_arrays(Ix, Cell, CL, PM) :-
+    ix_classes(Ix, Cls),
+    arg(Cell, Cls, CL0),
+    (   CL0 \== none
+    ->  CL = CL0,
+        ix_pred_masks(Ix, PMs), arg(Cell, PMs, PM)
+    ;   ix_count(Ix, Count),
+        ix_masks(Ix, MAs),
+        functor(MAs, _, Cap),
+        ix_next_percepts(Ix, NPs),
+        target_rows(1, Count, Cell, NPs, MAs, Ks, Ms),
+        padded_array(Ks, Cap, CL1),
+        padded_array(Ms, Cap, PM1),
+        nb_setarg(Cell, Cls, CL1),
+        ix_pred_masks(Ix, PMs), nb_setarg(Cell, PMs, PM1),
+        arg(Cell, Cls, CL), arg(Cell, PMs, PM)
+    ).
+
+%   target_rows(+I, +Count, +Cell, +NPs, +MAs, -Ks, -Ms): for instances I..Count, the
+%   class at Cell (its next label) and the mask of the cells holding it; one pass, the
+%   arrays then made at once (no slot-by-slot setarg)
+target_rows(I, Count, Cell, NPs, MAs, Ks, Ms) :-
+    (   I > Count
+    ->  Ks = [], Ms = []
+    ;   arg(I, NPs, N), arg(Cell, N, K),
+        arg(I, MAs, Masks), mask_of(K, Masks, M),
+        Ks = [K|Ks1], Ms = [M|Ms1],
+        I1 is I + 1,
+        target_rows(I1, Count, Cell, NPs, MAs, Ks1, Ms1)
+    ).
+
+%!  target_nexts(+Ix, +Cell, -Classes) is det.
+%
+%   The sorted Class-Bits list of target Cell (see ix/14), made on first use from the
+%   instances' next percepts and kept in Ix.
+target_nexts(Ix, Cell, Classes) :-
+    ix_nexts(Ix, Nexts),
+    arg(Cell, Nexts, NB0),
+    (   NB0 \== none
+    ->  Classes = NB0
+    ;   ix_count(Ix, Count),
+        ix_next_percepts(Ix, NPs),
+        next_insts(1, Count, NPs, Insts),   % the percepts shared, not copied
+        next_bits(Insts, Cell, NB),
+        nb_setarg(Cell, Nexts, NB),
+        arg(Cell, Nexts, Classes)
+    ).
+
+next_insts(Id, Count, NPs, Insts) :-
+    (   Id > Count
+    ->  Insts = []
+    ;   arg(Id, NPs, N),
+        Insts = [Id-t(0, 0, N)|T],
+        Id1 is Id + 1,
+        next_insts(Id1, Count, NPs, T)
+    ).
+
+mask_of(K, Masks, M) :-
+    (   memberchk(K-M0, Masks) -> M = M0 ; M = 0 ).
+
+%   i(E1, ..., En, 0, ...): slot I is instance I (bit I; bit 0 is never used)
+padded_array(Es, Cap, Arr) :-
+    length(Es, Len),
+    Pad is Cap - Len,
+    length(Zs, Pad), maplist(=(0), Zs),
+    append(Es, Zs, Slots),
+    Arr =.. [i|Slots].
+
+attr_bits(Insts, NCells, J, VB) :-
+    (   J =< NCells -> Get = p(J) ; Get = a ),
+    value_bits(Insts, Get, VB).
+
+next_bits(Insts, C, NB) :-
+    value_bits(Insts, n(C), NB).
+
+%   value_bits(+Insts, +Get, -VB): the Value-Bits list of one attribute (Get: p(J) cell
+%   J of the percept, n(C) cell C of the next percept, `a` the action) over Insts
+%   (Id-t(P, A, N), the Ids 1, 2, ... in order); through hex_number/2 and
+%   nibble_bits/4 while it takes at most 15 values
+value_bits(Insts, Get, VB) :-
+    value_digits(Insts, Get, Map, [0'0], Ds, 0, Count),
+    number_map(Map, 1, NV),
+    (   NV =< 15
+    ->  hex_number(Ds, X),
+        nibble_ones(Count, Ones),
+        All is (1 << (Count + 1)) - 2,
+        msort(Map, Sorted),
+        maplist([V-c(K, _), V-K]>>true, Sorted, Codes),
+        code_bits(Codes, X, Ones-All, VB)
+    ;   findall(V-Id, ( member(Id-T, Insts), get_value(Get, T, V) ), Pairs),
+        pairs_bits(Pairs, VB)
+    ).
+
+value_digits([], _, _, Ds, Ds, N, N).
+value_digits([_-T|Ts], Get, Map, Ds0, Ds, N0, N) :-
+    get_value(Get, T, V),
+    memberchk(V-c(_, D), Map),          % Map is open: a new value joins it
+    N1 is N0 + 1,
+    value_digits(Ts, Get, Map, [D|Ds0], Ds, N1, N).
+
+get_value(p(J), t(P, _, _), V) :- arg(J, P, V).
+get_value(n(C), t(_, _, N), V) :- arg(C, N, V).
+get_value(a, t(_, A, _), A).
+
+%   the values of the open Map numbered 1, 2, ... (their digits bound: up to 15); NV
+%   the number of values
+number_map(Map, K, NV) :-
+    (   var(Map)
+    ->  Map = [], NV is K - 1
+    ;   Map = [_-c(K, D)|T],
+        ( K =< 15 -> hex_digit(K, D) ; D = 0'0 ),
+        K1 is K + 1,
+        number_map(T, K1, NV)
+    ).
+
+pairs_bits(Pairs, VB) :-
+    keysort(Pairs, Sorted),
+    group_pairs_by_key(Sorted, Groups),
+    maplist([V-Ids, V-Bits]>>ids_bits(Ids, Bits), Groups, VB).
+
+%   OR of 1<<I for I in Ids, in a balanced reduction (no quadratic bigint copying)
+ids_bits(Ids, Bits) :-
+    maplist([I, B]>>(B is 1 << I), Ids, Bs),
+    or_reduce(Bs, Bits).
+
+or_reduce([], 0).
+or_reduce([B], B) :- !.
+or_reduce(Bs, Bits) :-
+    or_pairs(Bs, Bs1),
+    or_reduce(Bs1, Bits).
+
+or_pairs([], []).
+or_pairs([B], [B]) :- !.
+or_pairs([A, B|T], [C|R]) :- C is A \/ B, or_pairs(T, R).
+
+percept_masks(P, NCells, Masks) :-
+    findall(V-J, ( between(1, NCells, J), arg(J, P, V) ), Pairs),
+    pairs_bits(Pairs, Masks).
+
+index_add(Ix, Id, P, A, N) :-
+    ix_ncells(Ix, NCells),
+    ix_nattrs(Ix, NAttrs),
+    ix_attrs(Ix, Attrs),
+    ix_nexts(Ix, Nexts),
+    ix_classes(Ix, Cls0),
+    ix_codes(Ix, Codes0),
+    add_codes(P, NCells, Codes0, Codes),
+    (   Codes == Codes0 -> true ; nb_set_codes_of_ix(Codes, Ix) ),
+    Bit is 1 << Id,
+    forall(between(1, NCells, J),
+           ( arg(J, P, V), arg(J, Attrs, VB0), vb_add(VB0, V, Bit, VB),
+             nb_setarg(J, Attrs, VB) )),
+    arg(NAttrs, Attrs, AB0), vb_add(AB0, A, Bit, AB), nb_setarg(NAttrs, Attrs, AB),
+    functor(Nexts, _, NT),
+    forall(( between(1, NT, C), arg(C, Nexts, NB0), NB0 \== none ),
+           ( arg(C, N, K), vb_add(NB0, K, Bit, NB),
+             nb_setarg(C, Nexts, NB) )),
+    ix_masks(Ix, MAs0),
+    functor(MAs0, _, Cap),
+    (   Id > Cap
+    ->  Cap2 is 2 * Cap,
+        grow_arrays(Cls0, NT, Cap2),
+        ix_pred_masks(Ix, PMs0),
+        grow_arrays(PMs0, NT, Cap2),
+        ix_instances(Ix, IMs0),
+        IMs0 =.. [i|OldIMs],
+        padded_array(OldIMs, Cap2, IMs1),
+        nb_set_instances_of_ix(IMs1, Ix),
+        MAs0 =.. [i|OldMAs],
+        padded_array(OldMAs, Cap2, MAs1),
+        nb_set_masks_of_ix(MAs1, Ix),
+        ix_next_percepts(Ix, NPs0),
+        NPs0 =.. [i|OldNPs],
+        padded_array(OldNPs, Cap2, NPs1),
+        nb_set_next_percepts_of_ix(NPs1, Ix)
+    ;   true
+    ),
+    ix_classes(Ix, Cls),
+    ix_pred_masks(Ix, PMs),
+    ix_instances(Ix, IMs),
+    ix_codes(Ix, codes(CodeList)),
+    packed(CodeList, NCells, P, Packed),
+    ix_ones(Ix, Ones),
+    im_masks(CodeList, NCells, Ones, im(A, Packed, P), Masks),
+    nb_setarg(Id, IMs, im(A, Packed, P)),
+    ix_masks(Ix, MAs), nb_setarg(Id, MAs, Masks),
+    ix_next_percepts(Ix, NPs), nb_setarg(Id, NPs, N),
+    forall(( between(1, NT, C), arg(C, Cls, CL), CL \== none ),
+           ( arg(C, N, K), mask_of(K, Masks, M),
+             nb_setarg(Id, CL, K),
+             arg(C, PMs, PM), nb_setarg(Id, PM, M) )),
+    nb_set_count_of_ix(Id, Ix).
+
+add_codes(P, NCells, codes(C0), Codes) :-
+    numlist_or_empty(NCells, Js),
+    foldl(add_code(P), Js, C0, C1),
+    Codes = codes(C1).
+
+add_code(P, J, C0, C) :-
+    arg(J, P, L),
+    (   memberchk(L-_, C0)
+    ->  C = C0
+    ;   length(C0, N), N1 is N + 1,
+        append(C0, [L-N1], C)
+    ).
+
+%   every per-instance array of Arrs (one per target cell) padded to Cap slots
+grow_arrays(Arrs, NT, Cap) :-
+    forall(( between(1, NT, C), arg(C, Arrs, Arr0), Arr0 \== none ),
+           ( Arr0 =.. [i|Old],
+             padded_array(Old, Cap, Arr),
+             nb_setarg(C, Arrs, Arr) )).
+
+vb_add([], V, Bit, [V-Bit]).
+vb_add([W-B|T], V, Bit, L) :-
+    compare(O, V, W),
+    (   O == (=) -> B1 is B \/ Bit, L = [W-B1|T]
+    ;   O == (<) -> L = [V-Bit, W-B|T]
+    ;   L = [W-B|L1], vb_add(T, V, Bit, L1)
+    ).
+
+%!  cell_not_equal(+Ix, +Cell:integer, -NotE) is det.
+%
+%   NotE = e(NE1, ..., NEn), NEj the complement of the instances whose cell j equals
+%   their class at target Cell (a predictive cell j of a subset S has S /\ NEj =:= 0).
+%   Kept in the index per target cell and brought up to date with the instances added
+%   since it was last used.
+cell_not_equal(Ix, Cell, NotE) :-
+    ix_count(Ix, Count),
+    ix_ncells(Ix, NCells),
+    ix_not_equal(Ix, NEs),
+    arg(Cell, NEs, NE0),
+    (   NE0 = ne(Count, NotE)
+    ->  true
+    ;   NE0 = ne(C0, NotE0)
+    ->  C1 is C0 + 1,
+        ix_pred_masks(Ix, PMs),
+        arg(Cell, PMs, PM),
+        NotE0 =.. [e|NEl0],
+        new_predictive(C1, Count, NCells, PM, Clear),
+        maplist(clear_bits, NEl0, Clear, NEl),
+        NotE =.. [e|NEl],
+        nb_setarg(Cell, NEs, ne(Count, NotE))
+    ;   ix_attrs(Ix, Attrs),
+        target_nexts(Ix, Cell, Classes),
+        not_predictive(NCells, Attrs, Classes, NotE),
+        nb_setarg(Cell, NEs, ne(Count, NotE))
+    ).
+
+%   new_predictive(+I, +Count, +NCells, +PM, -Clear): Clear lists, for every cell j, the
+%   bits of the instances I..Count whose cell j equals their class (PM's masks)
+new_predictive(I, Count, NCells, PM, Clear) :-
+    length(Z, NCells), maplist(=(0), Z),
+    Clear0 =.. [c|Z],
+    forall(between(I, Count, K),
+           ( arg(K, PM, M), KBit is 1 << K,
+             forall(mask_member(M, J),
+                    ( arg(J, Clear0, C0), C1 is C0 \/ KBit, nb_setarg(J, Clear0, C1) )) )),
+    Clear0 =.. [c|Clear].
+
+mask_member(M, J) :-
+    M =\= 0,
+    J0 is lsb(M),
+    (   J = J0
+    ;   M1 is M xor (1 << J0),
+        mask_member(M1, J)
+    ).
+
+clear_bits(NE0, C, NE) :- NE is NE0 /\ \ C.
+
+not_predictive(NCells, Attrs, Classes, NotE) :-
+    numlist_or_empty(NCells, Js),
+    maplist(ne_bits(Attrs, Classes), Js, NEs),
+    NotE =.. [e|NEs].
+
+ne_bits(Attrs, Classes, J, NE) :-
+    arg(J, Attrs, VB),
+    foldl(pred_bits(Classes), VB, 0, E),
+    NE is \ E.
+
+pred_bits(Classes, V-B, E0, E) :-
+    (   memberchk(V-C, Classes) -> E is E0 \/ (B /\ C) ; E = E0 ).

@@ -1,0 +1,507 @@
+/*  LEAD1 world-model learner: one node of the search.
+*/
+:- module(tree_node,
+          [ cell_ctx/8,                 % +Ix, +Tag, +Cell, +Delta, +St, +Mode, +Max, -Ctx
+            node_classes/4,             % +Classes, +S, +Bit0, -SC
+            child_leaf/5,               % +S, +SC, +Ctx, -Leaf, -CM
+            all_children/5,             % +VB, +S, +SC, +Ctx, -Children
+            kid_candidate/4,            % +Children, +J, +SC, -Cand
+            scratch_kids/8,             % +J, +NAttrs, +S, +SC, +Skip-Drop, +Ctx, -KL, -CL
+            candidates_in/8,            % +Allowed, +S, +SC, +R, +Ctx, -Cands, +Open0, -Open
+            conflict_pruned/3,          % +SC, +Ctx, -Pruned
+            attr_name/3,                % +J, +Ctx, -Attr
+            own_predictive/3,           % +S, +Ctx, -Cell
+            ctx_cell/2, ctx_nattrs/2, ctx_ncells/2, ctx_attrs/2, ctx_classes/2,
+            ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
+            ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
+            ctx_class_bits/2, ctx_rank/2, set_rank_of_ctx/3
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(pairs)).
+:- use_module(library(record)).
+:- use_module(tree_index).
+:- use_module('../record_arg').
+:- set_prolog_flag(optimise, true).   % arithmetic compiled inline (this file only)
+
+/** <module> One node of BuildTree: its leaf, its candidate splits and their utility
+
+What the search (tree_search) and the reuse of split states (tree_reuse) compute at a
+node, a subset S of a cell's instances: the classes present (node_classes/4), the leaf S
+is, if any (child_leaf/5: a class leaf, a copy of the lowest predictive cell, or, with
+the frame rule, a copy of the cell itself), and the candidate splits: the children of an
+attribute (all_children/5, split_children/6), the `other` group (aggregate_other/3) and
+the utility U, formula (2) (utility/4). See docs/reconstruction.md#the-learner.
+
+Everything a node needs about its cell is in one context record, `ctx` (below), made
+once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to arg/3
+(record_arg).
+*/
+
+%   ctx(Cell, NAttrs, NCells, Attrs, Classes, NotEqual, ClassOf, Tag, Counter, Delta,
+%       Mode, PredMasks, Instances, Ones, MaxDepth)
+%     cell        the target cell
+%     nattrs, ncells, attrs, pred_masks, instances, ones  from the index (tree_index)
+%     classes     the cell's Class-Bits list
+%     not_equal   e(NE1, ..., NEn), NEj the complement of the instances whose cell j
+%                 equals their class (tree_index:cell_not_equal/3)
+%     class_of    i(K1, ...): the class of every instance at the cell
+%     pred_masks  here the cell's own array i(M1, ...) of predictive masks
+%     tag         the memo tag (tree_reuse), or `none`
+%     counter     the search's mutable counter (tree_search)
+%     delta       the bits of the instances added since the cell was last built (0 in a
+%                 full build)
+%     mode        `frame` (search shallowest: a cell that keeps its own label is a copy
+%                 of itself, see child_leaf/5), `abstain` (the frame rule, and no
+%                 prediction without support: tree_search) or `paper`
+%     max_depth   the search's MaxDepth
+%     class_bits  i(B1, ..., BCount): Bi the instances of instance i's class at the
+%                 cell (its Bits in `classes`), so a node finds the instances of one of
+%                 its classes by position, not by a search of its class list
+%     rank        `none` (candidates by utility, then index) or ranked(r(R1, ...,
+%                 Rn), Groups): the rank of every attribute and the attributes of each
+%                 rank, candidates by rank first (search relative: tree.pl's
+%                 near_rank/4, tree_search:order_candidates/3)
+:- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
+              delta, mode, pred_masks, instances, ones, max_depth, class_bits, rank=none).
+
+goal_expansion(G, E) :- record_arg_expansion(G, E).
+
+%!  cell_ctx(+Ix, +Tag, +Cell, +Delta, +St, +Mode, +MaxDepth, -Ctx) is det.
+%
+%   The context of a search for Cell's tree on index Ix.
+cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
+    ix_ncells(Ix, NCells),
+    ix_nattrs(Ix, NAttrs),
+    ix_attrs(Ix, Attrs),
+    target_nexts(Ix, Cell, Classes),
+    target_arrays(Ix, Cell, CL, PM),
+    ix_instances(Ix, IMs),
+    ix_ones(Ix, Ones),
+    cell_not_equal(Ix, Cell, NotE),
+    ix_count(Ix, Count),
+    functor(CB, i, Count),
+    class_bits(Classes, CB),
+    make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
+              not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
+              mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
+              class_bits(CB)],
+             Ctx).
+
+%   class_bits(+Classes, +CB): every instance's slot of CB bound to its class's Bits
+class_bits([], _).
+class_bits([_-B|T], CB) :-
+    class_slots(B, B, CB),
+    class_bits(T, CB).
+
+class_slots(B, M, CB) :-
+    (   M =:= 0
+    ->  true
+    ;   I is lsb(M),
+        arg(I, CB, B),
+        M1 is M xor (1 << I),
+        class_slots(B, M1, CB)
+    ).
+
+%!  node_classes(+Classes, +S, +Bit0, -SC) is det.
+%
+%   The classes present in S as c(K, Bits, Bit), Bits restricted to S, Bit a distinct
+%   power of two per class (for coverage masks).
+node_classes([], _, _, []).
+node_classes([K-B|T], S, Bit, SC) :-
+    X is S /\ B,
+    (   X =:= 0
+    ->  SC = SC1, Bit1 = Bit
+    ;   SC = [c(K, X, Bit)|SC1], Bit1 is Bit << 1
+    ),
+    node_classes(T, S, Bit1, SC1).
+
+%!  child_leaf(+S, +SC, +Ctx, -Leaf, -CM) is det.
+%
+%   Leaf is class(K) (CM its class bit), copy(J) or node (CM 0: their class masks are
+%   found by utility/4 when needed).
+child_leaf(S, SC, Ctx, Leaf, CM) :-
+    ctx_class_bits(Ctx, CB),
+    I0 is lsb(S),
+    arg(I0, CB, B0),
+    X0 is S /\ B0,
+    (   ctx_mode(Ctx, Mode), Mode \== paper, own_predictive(S, Ctx, J)
+    ->  Leaf = copy(J), CM = 0
+    ;   X0 =:= S
+    ->  ctx_class_of(Ctx, CL),
+        arg(I0, CL, K0),
+        memberchk(c(K0, _, Bit0), SC),
+        Leaf = class(K0), CM = Bit0
+    ;   predictive(S, I0, X0, CB, Ctx, J)
+    ->  Leaf = copy(J), CM = 0
+    ;   Leaf = node, CM = 0
+    ).
+
+%!  own_predictive(+S, +Ctx, -Cell) is semidet.
+%
+%   Every instance of S keeps the cell's own label (Cell is the target cell).
+own_predictive(S, Ctx, Cell) :-
+    ctx_cell(Ctx, Cell),
+    ctx_ncells(Ctx, NCells),
+    Cell =< NCells,
+    ctx_not_equal(Ctx, NotE),
+    arg(Cell, NotE, NE),
+    S /\ NE =:= 0.
+
+%   the lowest cell J whose value equals the class on every instance of S (S impure;
+%   I0 its lowest instance, X0 those of S in I0's class): the candidates are the cells
+%   that do so on the lowest instance of every class in S (an instance's class is a
+%   different label in each, so in views where most cells share one label, such as
+%   `outside`, few cells survive), then checked on the rest
+predictive(S, I0, X0, CB, Ctx, J) :-
+    ctx_pred_masks(Ctx, PM),
+    arg(I0, PM, C00),
+    C00 =\= 0,
+    Others is S xor X0,
+    class_reps(Others, CB, PM, C00, C0),
+    ctx_not_equal(Ctx, NotE),
+    (   C0 /\ (C0 - 1) =:= 0
+    ->  J is lsb(C0),
+        arg(J, NotE, NE),
+        S /\ NE =:= 0
+    ;   Rest0 is S xor (1 << I0),
+        narrow(Rest0, PM, 16, C0, C, Rest),
+        C > 0,
+        (   Rest =:= 0
+        ->  J is lsb(C)
+        ;   first_predictive(C, Rest, NotE, J)
+        )
+    ).
+
+%   narrow(+Rest0, +PM, +N, +C0, -C, -Rest): C0 and the masks of up to N more instances
+%   (the lowest of Rest0), while more than one candidate is left; Rest the instances
+%   not used
+narrow(Rest0, PM, N, C0, C, Rest) :-
+    (   ( Rest0 =:= 0 ; N =:= 0 ; C0 /\ (C0 - 1) =:= 0 )
+    ->  C = C0, Rest = Rest0
+    ;   I is lsb(Rest0),
+        arg(I, PM, M),
+        C1 is C0 /\ M,
+        Rest1 is Rest0 xor (1 << I),
+        N1 is N - 1,
+        narrow(Rest1, PM, N1, C1, C, Rest)
+    ).
+
+%   class_reps(+Others, +CB, +PM, +C0, -C): C0 and the masks of the lowest instance of
+%   every class in Others (the instances of the classes not yet represented); fails
+%   once no candidate is left
+class_reps(Others, CB, PM, C0, C) :-
+    (   Others =:= 0
+    ->  C = C0
+    ;   I is lsb(Others),
+        arg(I, PM, M),
+        C1 is C0 /\ M,
+        C1 =\= 0,
+        arg(I, CB, B),
+        Others1 is Others /\ \ B,
+        class_reps(Others1, CB, PM, C1, C)
+    ).
+
+first_predictive(Cand, S, NotE, J) :-
+    Cand =\= 0,
+    J0 is lsb(Cand),
+    arg(J0, NotE, NE),
+    (   S /\ NE =:= 0
+    ->  J = J0
+    ;   Cand1 is Cand xor (1 << J0),
+        first_predictive(Cand1, S, NotE, J)
+    ).
+
+%!  scratch_kids(+J, +NAttrs, +S, +SC, +SkipDrop, +Ctx, -KL, -CL) is det.
+%
+%   The children (KL) and candidates (CL, `none` for none) of S for the attributes
+%   J..NAttrs computed from nothing. SkipDrop is Skip-Drop, attribute bitmasks (J at
+%   bit J): a skipped attribute is no candidate, a dropped one has `failed` children.
+scratch_kids(J, NAttrs, S, SC, SD, Ctx, KL, CL) :-
+    (   J > NAttrs
+    ->  KL = [], CL = []
+    ;   SD = Skip-Drop,
+        (   Drop /\ (1 << J) =\= 0
+        ->  L = failed, C = none
+        ;   ctx_attrs(Ctx, Attrs),
+            arg(J, Attrs, VB),
+            all_children(VB, S, SC, Ctx, L),
+            (   Skip /\ (1 << J) =\= 0
+            ->  C = none
+            ;   kid_candidate(L, J, SC, C)
+            )
+        ),
+        KL = [L|KL1], CL = [C|CL1],
+        J1 is J + 1,
+        scratch_kids(J1, NAttrs, S, SC, SD, Ctx, KL1, CL1)
+    ).
+
+%!  kid_candidate(+Children, +J, +SC, -Cand) is det.
+%
+%   Cand is NU-cand(J, Branches, Other) (NU = -U) for an attribute with two or more
+%   children, else `none`.
+kid_candidate(Children, J, SC, C) :-
+    (   Children = [_, _|_]
+    ->  aggregate_other(Children, Branches, Other),
+        utility(Branches, Other, SC, U),
+        NU is -U,
+        C = NU-cand(J, Branches, Other)
+    ;   C = none
+    ).
+
+%!  all_children(+VB, +S, +SC, +Ctx, -Children) is det.
+%
+%   ch(V, Sv, Leaf, CM) for every value V of the attribute (Value-Bits list VB) on S, in
+%   value order; one child ch(V, S, node, 0) for an attribute with a single value on S.
+all_children([], _, _, _, []).
+all_children([V-B|T], S, SC, Ctx, L) :-
+    Sv is S /\ B,
+    (   Sv =:= 0
+    ->  all_children(T, S, SC, Ctx, L)
+    ;   Sv =:= S
+    ->  L = [ch(V, Sv, node, 0)]
+    ;   child_leaf(Sv, SC, Ctx, Leaf, CM),
+        L = [ch(V, Sv, Leaf, CM)|L1],
+        all_children(T, S, SC, Ctx, L1)
+    ).
+
+%!  candidates_in(+Allowed, +S, +SC, +R, +Ctx, -Cands, +Open0, -Open) is det.
+%
+%   The candidates at R = 1 for the attributes in Allowed (attribute J at bit 4J); Open
+%   adds those that were not ruled out (all children leaves, or a single value on S).
+candidates_in(Allowed, S, SC, R, Ctx, Cands, Open0, Open) :-
+    (   Allowed =:= 0
+    ->  Cands = [], Open = Open0
+    ;   J is lsb(Allowed) >> 2,
+        JBit is 1 << (4 * J),
+        ctx_attrs(Ctx, Attrs),
+        arg(J, Attrs, VB),
+        (   split_children(VB, S, SC, R, Ctx, Children)
+        ->  Open1 is Open0 \/ JBit,
+            (   Children = [_, _|_]
+            ->  aggregate_other(Children, Branches, Other),
+                utility(Branches, Other, SC, U),
+                NU is -U,
+                Cands = [NU-cand(J, Branches, Other)|Cands1]
+            ;   Cands = Cands1
+            )
+        ;   Open1 = Open0, Cands = Cands1
+        ),
+        Allowed1 is Allowed xor JBit,
+        candidates_in(Allowed1, S, SC, R, Ctx, Cands1, Open1, Open)
+    ).
+
+%!  conflict_pruned(+SC, +Ctx, -Pruned) is det.
+%
+%   At remaining depth 1 every child must be a leaf. Two instances of different classes
+%   with no common predictive cell can share no leaf, so no attribute on which they
+%   agree can split this node: Pruned is the bitmask of those attributes (J at bit 4J),
+%   over pairs of the lowest instances of every class.
+conflict_pruned(SC, Ctx, Pruned) :-
+    class_lowest(SC, Reps),
+    ctx_pred_masks(Ctx, PM),
+    ctx_instances(Ctx, IMs),
+    ctx_nattrs(Ctx, NAttrs),
+    ctx_ones(Ctx, Ones),
+    conflict_pairs(Reps, PM, IMs, NAttrs-Ones, 0, Pruned).
+
+class_lowest([], []).
+class_lowest([c(_, B, _)|T], [I|Is]) :-
+    I is lsb(B),
+    class_lowest(T, Is).
+
+conflict_pairs([], _, _, _, P, P).
+conflict_pairs([X|Xs], PM, IMs, NA, P0, P) :-
+    arg(X, PM, MX),
+    arg(X, IMs, IX),
+    conflicts_with(Xs, MX, IX, PM, IMs, NA, P0, P1),
+    conflict_pairs(Xs, PM, IMs, NA, P1, P).
+
+conflicts_with([], _, _, _, _, _, P, P).
+conflicts_with([Y|Ys], MX, IX, PM, IMs, NA, P0, P) :-
+    arg(Y, PM, MY),
+    (   MX /\ MY =:= 0
+    ->  arg(Y, IMs, IY),
+        agree_mask(IX, IY, NA, A),
+        P1 is P0 \/ A
+    ;   P1 = P0
+    ),
+    conflicts_with(Ys, MX, IX, PM, IMs, NA, P1, P).
+
+%   the attributes on which two instances agree (attribute J at bit 4J): cells with the
+%   same label, found with a few operations on the packed percepts (a nibble is zero in
+%   their xor), and the action (none in a plain sample set, which has no action)
+agree_mask(im(AX, CX, PX), im(AY, CY, PY), NA-Ones, A) :-
+    (   CX \== none, CY \== none
+    ->  Z is CX xor CY,
+        Z1 is Z \/ (Z >> 1),
+        T is Z1 \/ (Z1 >> 2),
+        A0 is Ones /\ \ T
+    ;   functor(PX, _, N),
+        agree_cells(1, N, PX, PY, 0, A0)
+    ),
+    (   AX == AY, AX \== none -> A is A0 \/ (1 << (4 * NA)) ; A = A0 ).
+
+agree_cells(J, N, PX, PY, A0, A) :-
+    (   J > N
+    ->  A = A0
+    ;   arg(J, PX, V), arg(J, PY, W),
+        ( V == W -> A1 is A0 \/ (1 << (4 * J)) ; A1 = A0 ),
+        J1 is J + 1,
+        agree_cells(J1, N, PX, PY, A1, A)
+    ).
+
+%   split_children(+VB, +S, +SC, +R, +Ctx, -Children): ch(V, Sv, Leaf, CM) in value
+%   order; [] at once for an attribute with a single value on S; fails at R = 1 on the
+%   first non-leaf child (the attribute cannot give a tree within the depth)
+split_children([], _, _, _, _, []).
+split_children([V-B|T], S, SC, R, Ctx, Children) :-
+    Sv is S /\ B,
+    (   Sv =:= 0
+    ->  split_children(T, S, SC, R, Ctx, Children)
+    ;   Sv =:= S
+    ->  Children = []
+    ;   child_leaf(Sv, SC, Ctx, Leaf, Bit),
+        (   R =:= 1, Leaf == node
+        ->  fail
+        ;   Children = [ch(V, Sv, Leaf, Bit)|Children1],
+            split_children(T, S, SC, R, Ctx, Children1)
+        )
+    ).
+
+%   aggregate_other(+Children, -Branches, -Other): Other is none or
+%   ch(other, SvUnion, Leaf, CM), the group of identical leaves merged (CM their union)
+aggregate_other(Children, Branches, Other) :-
+    leaf_keyed(Children, LeafKeyed),
+    (   LeafKeyed = [_, _|_]
+    ->  keysort(LeafKeyed, Sorted),
+        (   same_adjacent(Sorted)
+        ->  group_pairs_by_key(Sorted, Groups),
+            best_group(Groups, none, Best)
+        ;   Best = none                 % every leaf differs: no group
+        )
+    ;   Best = none
+    ),
+    (   Best = g(_, _, _, Leaf, Members)
+    ->  exclude(member_of(Members), Children, Branches),
+        or_members(Members, 0, SvU, 0, CM),
+        Other = ch(other, SvU, Leaf, CM)
+    ;   Branches = Children,
+        Other = none
+    ).
+
+same_adjacent([K-_|T]) :-
+    T = [K1-_|_],
+    (   K == K1 -> true ; same_adjacent(T) ).
+
+leaf_keyed([], []).
+leaf_keyed([Ch|T], L) :-
+    Ch = ch(_, _, Leaf, _),
+    (   Leaf == node -> L = L1 ; L = [Leaf-Ch|L1] ),
+    leaf_keyed(T, L1).
+
+or_members([], S, S, CM, CM).
+or_members([ch(_, Sv, _, C)|T], S0, S, CM0, CM) :-
+    S1 is S0 \/ Sv, CM1 is CM0 \/ C,
+    or_members(T, S1, S, CM1, CM).
+
+member_of(Members, ch(V, _, _, _)) :-
+    memberchk(ch(V, _, _, _), Members).
+
+%   the largest group (values), then most instances, then smallest first value
+best_group([], Best, Best).
+best_group([Leaf-Members|Gs], Best0, Best) :-
+    (   Members = [ch(V1, _, _, _), _|_]
+    ->  length(Members, N),
+        members_size(Members, 0, Inst),
+        G = g(N, Inst, V1, Leaf, Members),
+        (   Best0 == none -> Best1 = G
+        ;   better_group(G, Best0) -> Best1 = G
+        ;   Best1 = Best0
+        )
+    ;   Best1 = Best0
+    ),
+    best_group(Gs, Best1, Best).
+
+members_size([], N, N).
+members_size([ch(_, Sv, _, _)|T], N0, N) :-
+    N1 is N0 + popcount(Sv),
+    members_size(T, N1, N).
+
+better_group(g(N, I, V, _, _), g(N0, I0, V0, _, _)) :-
+    (   N > N0 -> true
+    ;   N =:= N0, I > I0 -> true
+    ;   N =:= N0, I =:= I0, V @< V0
+    ).
+
+%   utility(+Branches, +Other, +SC, -U): formula (2) on the aggregated children.
+%   Only classes some leaf child covers (LC) contribute; a class covered by non-leaf
+%   children only adds 0. K_k + P_k counts the leaves whose class mask has k, N_k the
+%   non-leaf children covering k (their masks computed here, over LC only).
+utility(Branches, Other, SC, U) :-
+    (   Other == none -> Kids = Branches ; Kids = [Other|Branches] ),
+    leaf_masks(Kids, SC, 0, LC, Masks),
+    (   LC =:= 0
+    ->  U = 0
+    ;   node_masks(Masks, SC, LC, Masks1),
+        class_utilities(LC, Masks1, 0, U)
+    ).
+
+%   the kids as l(CM) (a leaf, CM its classes) or n(Sv) (a non-leaf); LC the union of
+%   the leaves' classes
+leaf_masks([], _, LC, LC, []).
+leaf_masks([ch(_, Sv, Leaf, CM0)|T], SC, LC0, LC, [M|Ms]) :-
+    (   Leaf == node -> M = n(Sv), LC1 = LC0
+    ;   Leaf = class(_) -> M = l(CM0), LC1 is LC0 \/ CM0
+    ;   coverage(SC, Sv, 0, CM), M = l(CM), LC1 is LC0 \/ CM
+    ),
+    leaf_masks(T, SC, LC1, LC, Ms).
+
+%   n(Sv) replaced by n(CM), CM over the classes in LC only
+node_masks([], _, _, []).
+node_masks([M0|T], SC, LC, [M|Ms]) :-
+    (   M0 = n(Sv)
+    ->  coverage_in(SC, Sv, LC, 0, NM), M = n(NM)
+    ;   M = M0
+    ),
+    node_masks(T, SC, LC, Ms).
+
+coverage([], _, Cov, Cov).
+coverage([c(_, B, Bit)|T], S, Cov0, Cov) :-
+    (   S /\ B =:= 0 -> Cov1 = Cov0 ; Cov1 is Cov0 \/ Bit ),
+    coverage(T, S, Cov1, Cov).
+
+coverage_in([], _, _, Cov, Cov).
+coverage_in([c(_, B, Bit)|T], S, LC, Cov0, Cov) :-
+    (   Bit /\ LC =:= 0 -> Cov1 = Cov0
+    ;   S /\ B =:= 0 -> Cov1 = Cov0
+    ;   Cov1 is Cov0 \/ Bit
+    ),
+    coverage_in(T, S, LC, Cov1, Cov).
+
+class_utilities(LC, Masks, U0, U) :-
+    (   LC =:= 0
+    ->  U = U0
+    ;   Bit is 1 << lsb(LC),
+        kpn(Masks, Bit, 0, KP, 0, N),
+        U1 is U0 + KP rdiv (KP + N),
+        LC1 is LC xor Bit,
+        class_utilities(LC1, Masks, U1, U)
+    ).
+
+%   K + P and N for the class with bit Bit
+kpn([], _, KP, KP, N, N).
+kpn([M|T], Bit, KP0, KP, N0, N) :-
+    (   M = l(CM)
+    ->  N1 = N0, ( CM /\ Bit =:= 0 -> KP1 = KP0 ; KP1 is KP0 + 1 )
+    ;   M = n(CM),
+        KP1 = KP0, ( CM /\ Bit =:= 0 -> N1 = N0 ; N1 is N0 + 1 )
+    ),
+    kpn(T, Bit, KP1, KP, N1, N).
+
+%!  attr_name(+J, +Ctx, -Attr) is det.
+%
+%   The attribute with index J as it appears in a tree: cell(J), or `action`.
+attr_name(J, Ctx, Attr) :-
+    ctx_ncells(Ctx, NCells),
+    (   J =< NCells -> Attr = cell(J) ; Attr = action ).

@@ -1,0 +1,388 @@
+/*  LEAD1 world-model learner: laws relative to the agent and the cell, across view sizes.
+*/
+:- module(tree_relative,
+          [ relative_tree/5,            % +Tree, +Cell, +Shape, +Wraps, -Rel
+            relative_law/5,             % +Pairs, +Shape, +Wraps, -Law, -Shared
+            law_trees/5,                % +Law, +Shape, +Wraps, +Beyond, -Pairs
+            law_cells/6,                % +Model, +Law, +Shape, +Wraps, +Cells, -Pairs
+            transfer_trees/6            % +Pairs, +FromShape, +Wraps, +NAttrs, +ToShape, -ToPairs
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(pairs)).
+:- use_module(library(error)).
+:- use_module('../experience').
+
+/** <module> A model's law, stated relative to the agent and the cell, in any view size
+
+A tree names absolute cells of one view shape (H, W), the agent's cell at (H//2, W//2);
+cells H*W+1, ... are the percept's attributes (such as `carrying`). Read relative to the
+agent and the cell, many cells' trees are one law (what `lead1 rules show` states
+once). In the relative form (relative_tree/5):
+
+    a(DR, DC)   a test on the grid cell at offset (DR, DC) from the agent's cell, or a
+                leaf of an attribute's tree copying that cell
+    x(K)        a test on, or a copy of, attribute K (cell H*W+K)
+    c(DR, DC)   a leaf: the label of the cell at offset (DR, DC) from the target cell
+                (on a wrapping view the shortest offset): a translation
+    r(K)        a leaf: the label of the cell at the target cell's position rotated K
+                quarter turns about the agent's cell, a quarter turn taking offset
+                (DR, DC) to (-DC, DR) (in an egocentric view a turn rotates the view:
+                after turning left, the cell at offset (DR, DC) shows what was at
+                (-DC, DR))
+
+and class leaves and the action stay as they are. A copy has one reading where several
+fit: an attribute's copy is x(K); a grid cell's copy of its own position rotated (not the
+agent's cell, which every rotation keeps) is r(K) in a square view that does not wrap;
+every other copy is c(DR, DC). A translation never coincides with a rotation for a one-
+cell step, so this chooses between readings only for far copies.
+
+relative_law/5 finds the law most cells of a model share; law_cells/6 states it for
+other cells of the same view and keeps it where it holds on every stored instance (the
+learner's search `relative`, tree.pl); law_trees/5 and transfer_trees/6 state a model's
+laws for a view of another size. Where the law reads a cell beyond a view that does not
+wrap, the cell's leaf is a class: induced from the data by law_cells/6 (in an
+egocentric view of a whole world, what lies beyond the view is always `outside`), or the
+one its model's cells show (transfer_trees/6).
+*/
+
+%!  relative_tree(+Tree, +Cell, +Shape, +Wraps, -Rel) is det.
+%
+%   Rel is Tree, the tree of Cell in a view of Shape = H-W, in the relative form.
+relative_tree(T0, C, Shape, Wraps, T) :-
+    map_tree(rel_attr(Shape), rel_leaf(C, Shape, Wraps), T0, T).
+
+%!  map_tree(:OnAttr, :OnLeaf, +Tree0, -Tree) is semidet.
+%
+%   Tree is Tree0 with call(OnAttr, A0, A) on every split's attribute and
+%   call(OnLeaf, L0, L) on every leaf's label; fails where one of them fails. The one
+%   walk over a tree's form that the translations of this module share.
+map_tree(_, OnLeaf, leaf(L0), leaf(L)) :-
+    call(OnLeaf, L0, L).
+map_tree(OnAttr, OnLeaf, split(A0, Bs0, O0), split(A, Bs, O)) :-
+    call(OnAttr, A0, A),
+    maplist(map_branch(OnAttr, OnLeaf), Bs0, Bs),
+    (   O0 == none -> O = none ; map_tree(OnAttr, OnLeaf, O0, O) ).
+
+map_branch(OnAttr, OnLeaf, V-S0, V-S) :-
+    map_tree(OnAttr, OnLeaf, S0, S).
+
+rel_attr(H-W, cell(J), A) :- !,
+    (   J > H * W
+    ->  K is J - H * W, A = x(K)
+    ;   agent_offset(J, H-W, DR-DC), A = a(DR, DC)
+    ).
+rel_attr(_, A, A).
+
+rel_leaf(_, _, _, class(K), class(K)).
+rel_leaf(C, H-W, Wraps, copy(J), L) :-
+    G is H * W,
+    (   J > G
+    ->  K is J - G, L = x(K)
+    ;   C > G
+    ->  agent_offset(J, H-W, DR-DC), L = a(DR, DC)
+    ;   agent_offset(C, H-W, O),
+        agent_offset(J, H-W, OJ),
+        (   Wraps \== true, H =:= W, O \== 0-0,
+            between(1, 3, K), rot(K, O, OJ)
+        ->  L = r(K)
+        ;   pos(J, W, RJ, KJ), pos(C, W, RC, KC),
+            DR0 is RJ - RC, DC0 is KJ - KC,
+            (   Wraps == true
+            ->  shortest(DR0, H, DR), shortest(DC0, W, DC)
+            ;   DR = DR0, DC = DC0
+            ),
+            L = c(DR, DC)
+        )
+    ).
+
+%   rot(+K, +Offset, -Rotated): K quarter turns, each (DR, DC) -> (-DC, DR)
+rot(K, DR-DC, O) :-
+    (   K =:= 0
+    ->  O = DR-DC
+    ;   NDC is -DC,
+        K1 is K - 1,
+        rot(K1, NDC-DR, O)
+    ).
+
+shortest(D0, N, D) :-
+    D1 is D0 mod N,
+    ( D1 > N // 2 -> D is D1 - N ; D = D1 ).
+
+agent_offset(J, H-W, DR-DC) :-
+    pos(J, W, R, K),
+    DR is R - H // 2, DC is K - W // 2.
+
+pos(J, W, R, K) :- R is (J - 1) // W, K is (J - 1) mod W.
+
+%!  relative_law(+Pairs, +Shape, +Wraps, -Law, -Shared) is semidet.
+%
+%   Law is the relative form shared by the most grid cells' trees of the Cell-Tree Pairs
+%   of a model of view Shape = H-W (Wraps true for a torus view); Shared the cells that
+%   have it (ties: the law of the lowest cell). Fails for no grid cell's tree.
+relative_law(Pairs, H-W, Wraps, Law, Shared) :-
+    G is H * W,
+    findall(L-C, ( member(C-T, Pairs), C =< G, relative_tree(T, C, H-W, Wraps, L) ),
+            LCs),
+    LCs \== [],
+    msort(LCs, Sorted),
+    group_pairs_by_key(Sorted, Groups),
+    foldl(largest, Groups, none, Law-Shared).
+
+largest(L-Cs, none, L-Cs) :- !.
+largest(L-Cs, L0-Cs0, Best) :-
+    length(Cs, N), length(Cs0, N0),
+    Cs = [C|_], Cs0 = [C0|_],
+    (   ( N > N0 ; N =:= N0, C < C0 ) -> Best = L-Cs ; Best = L0-Cs0 ).
+
+%!  law_trees(+Law, +Shape, +Wraps, +Beyond, -Pairs) is det.
+%
+%   The Cell-Tree pairs of Law stated for every grid cell of a view of Shape = H-W. Where
+%   the law reads a cell beyond a view that does not wrap, the leaf is class(Beyond);
+%   Beyond `none`: such a cell has no pair.
+law_trees(Law, H-W, Wraps, Beyond, Pairs) :-
+    N is H * W,
+    findall(C-T, ( between(1, N, C), absolute(Law, C, H-W, Wraps, Beyond, T) ), Pairs).
+
+absolute(T0, C, Shape, Wraps, Beyond, T) :-
+    map_tree(abs_attr(Shape), abs_leaf(C, Shape, Wraps, Beyond), T0, T).
+
+abs_attr(H-W, a(DR, DC), cell(J)) :- !,
+    agent_cell(DR-DC, H-W, J).
+abs_attr(H-W, x(K), cell(J)) :- !,
+    J is H * W + K.
+abs_attr(_, A, A).
+
+agent_cell(DR-DC, H-W, J) :-
+    R is H // 2 + DR, K is W // 2 + DC,
+    in_view(R, K, H-W),
+    J is R * W + K + 1.
+
+abs_leaf(_, _, _, _, class(K), class(K)).
+abs_leaf(_, H-W, _, _, x(K), copy(J)) :-
+    J is H * W + K.
+abs_leaf(_, Shape, _, Beyond, a(DR, DC), L) :-
+    (   agent_cell(DR-DC, Shape, J) -> L = copy(J) ; beyond(Beyond, L) ).
+abs_leaf(C, Shape, Wraps, Beyond, c(DR, DC), L) :-
+    (   translated(C, DR-DC, Shape, Wraps, J) -> L = copy(J) ; beyond(Beyond, L) ).
+abs_leaf(C, Shape, _, Beyond, r(K), L) :-
+    (   rotated(C, K, Shape, J) -> L = copy(J) ; beyond(Beyond, L) ).
+
+beyond(Beyond, class(Beyond)) :- Beyond \== none.
+
+%   the cell at offset D from cell C (semidet: fails beyond a view that does not wrap)
+translated(C, DR-DC, H-W, Wraps, J) :-
+    pos(C, W, RC, KC),
+    R0 is RC + DR, K0 is KC + DC,
+    (   Wraps == true
+    ->  R is R0 mod H, K is K0 mod W
+    ;   R = R0, K = K0, in_view(R, K, H-W)
+    ),
+    J is R * W + K + 1.
+
+%   the cell at C's position rotated K quarter turns about the agent (semidet)
+rotated(C, K, Shape, J) :-
+    agent_offset(C, Shape, O),
+    rot(K, O, OJ),
+    agent_cell(OJ, Shape, J).
+
+in_view(R, K, H-W) :- R >= 0, R < H, K >= 0, K < W.
+
+                 /*******************************
+                 *   A LAW ON THE STORED DATA   *
+                 *******************************/
+
+%!  law_cells(+Model, +Law, +Shape, +Wraps, +Cells, -Pairs) is det.
+%
+%   Pairs are the Cell-Tree pairs of Law stated for those grid Cells of Model's view
+%   (Shape = H-W) where it predicts the next label of every stored instance. Where the
+%   law reads beyond the view, the cell's leaf is the class its instances at that leaf
+%   show, if they show one. The law's tests are on the action, the attributes and cells
+%   at fixed offsets from the agent, so an instance reaches the same leaf for every
+%   cell: each instance's leaf is found once, and a cell is checked leaf by leaf
+%   (compare its next label with the one its reference held), not by walking a tree
+%   per cell and instance.
+law_cells(Model, Law, Shape, Wraps, Cells, Pairs) :-
+    number_leaves(Law, 0, _, Numbered, Forms),
+    findall(I-(P-N),
+            ( experience_instance(Model, _, P, A, N),
+              law_leaf(Numbered, Shape, P, A, I) ),
+            IPNs),
+    length(IPNs, NReached),
+    transition_count(Model, Count),
+    (   NReached =:= Count
+    ->  keysort(IPNs, Sorted),
+        group_pairs_by_key(Sorted, Groups),
+        findall(C-T,
+                ( member(C, Cells),
+                  maplist(leaf_holds(C, Shape, Wraps, Groups), Forms, Leaves0),
+                  beyond_leaves(Leaves0, Leaves),
+                  fill_leaves(Numbered, Shape, Leaves, T) ),
+                Pairs)
+    ;   Pairs = []                      % the law predicts nothing for some instance
+    ).
+
+%   the law with leaf(I) for its I-th leaf (0-based), Forms the I-Form pairs
+number_leaves(leaf(F), I0, I, leaf(I0), [I0-F]) :-
+    I is I0 + 1.
+number_leaves(split(A, Bs0, O0), I0, I, split(A, Bs, O), Forms) :-
+    foldl(number_branch, Bs0, Bs, I0-Forms-F1, I1-F1-F2),
+    (   O0 == none
+    ->  O = none, I = I1, F2 = []
+    ;   number_leaves(O0, I1, I, O, FO), F2 = FO
+    ).
+
+number_branch(V-S0, V-S, I0-F0-T0, I-F0-T) :-
+    number_leaves(S0, I0, I, S, Fs),
+    append(Fs, T, T0).
+
+%   law_leaf(+Numbered, +Shape, +P, +A, -I): the leaf an instance reaches (semidet)
+law_leaf(leaf(I), _, _, _, I).
+law_leaf(split(Attr, Bs, O), Shape, P, A, I) :-
+    (   Attr == action -> X = A
+    ;   abs_attr(Shape, Attr, cell(J)), arg(J, P, X)
+    ),
+    (   memberchk(X-Sub, Bs) -> true ; O \== none, Sub = O ),
+    law_leaf(Sub, Shape, P, A, I).
+
+%   leaf_holds(+C, +Shape, +Wraps, +Groups, +I-Form, -I-Leaf) is semidet: the law's
+%   leaf I stated for cell C (Leaf) predicts C's next label on every instance reaching
+%   it. Where the leaf reads beyond the view, Leaf is the class of C's next label on
+%   those instances if they agree; `beyond` if none reaches it (a branch given to
+%   values the data never showed: beyond_leaves/2)
+leaf_holds(C, Shape, Wraps, Groups, I-Form, I-Leaf) :-
+    (   memberchk(I-PNs, Groups) -> true ; PNs = [] ),
+    (   abs_leaf(C, Shape, Wraps, none, Form, Leaf0)
+    ->  Leaf = Leaf0,
+        leaf_agrees(Leaf, C, PNs)
+    ;   PNs = [_-N0|_]
+    ->  arg(C, N0, K),
+        Leaf = class(K),
+        leaf_agrees(Leaf, C, PNs)
+    ;   Leaf = beyond
+    ).
+
+%   a leaf beyond the view no instance reached takes the class the cell's other leaves
+%   beyond the view have (they agree); none: the law does not hold for the cell
+beyond_leaves(Leaves0, Leaves) :-
+    (   memberchk(_-beyond, Leaves0)
+    ->  findall(K, ( member(_-class(K), Leaves0) ), Ks0),
+        sort(Ks0, [K]),
+        maplist(beyond_leaf(K), Leaves0, Leaves)
+    ;   Leaves = Leaves0
+    ).
+
+beyond_leaf(K, I-beyond, I-class(K)) :- !.
+beyond_leaf(_, L, L).
+
+leaf_agrees(class(K), C, PNs) :- class_agrees(PNs, C, K).
+leaf_agrees(copy(J), C, PNs) :- copy_agrees(PNs, C, J).
+
+class_agrees([], _, _).
+class_agrees([_-N|T], C, K) :-
+    arg(C, N, V), V == K,
+    class_agrees(T, C, K).
+
+copy_agrees([], _, _).
+copy_agrees([P-N|T], C, J) :-
+    arg(C, N, V), arg(J, P, V0), V == V0,
+    copy_agrees(T, C, J).
+
+%   the numbered law with its leaves stated for cell C
+fill_leaves(Numbered, Shape, Leaves, T) :-
+    map_tree(abs_attr(Shape), numbered_leaf(Leaves), Numbered, T).
+
+numbered_leaf(Leaves, I, L) :-
+    memberchk(I-L, Leaves).
+
+                 /*******************************
+                 *      ACROSS VIEW SIZES       *
+                 *******************************/
+
+%!  transfer_trees(+Pairs, +FromShape, +Wraps, +NAttrs, +ToShape, -ToPairs) is det.
+%
+%   The trees of a model of view FromShape (H-W, NAttrs attributes) for a view of
+%   ToShape: every grid cell takes the model's most shared relative law (relative_law/5),
+%   except a cell at the same offset from the agent as the agent's cell or one of its
+%   neighbours in the model that follows another law (such as the cell in front of the
+%   agent, which `pickup` empties): it takes that cell's law (own_laws/6). Attributes
+%   keep their trees, their references to grid cells at the same offsets from the
+%   agent. Where the law reads beyond a view that does not wrap, the leaf is the class
+%   the model's own border cells give there (none: such a cell has no tree). Raises
+%   domain_error(relative_model, ...) unless the law is shared by at least half the
+%   model's grid cells (its laws are not relative: its cells do not correspond across
+%   sizes).
+transfer_trees(Pairs, From, Wraps, NAttrs, To, ToPairs) :-
+    From = H-W, NCells is H * W,
+    length(Pairs, NT),
+    (   relative_law(Pairs, From, Wraps, Law, Shared)
+    ->  length(Shared, NS)
+    ;   NS = 0
+    ),
+    (   2 * NS >= NCells
+    ->  law_beyond(Pairs, Law, From, Wraps, Beyond),
+        own_laws(Pairs, Law, From, Wraps, Beyond, Own),
+        To = H2-W2, G2 is H2 * W2,
+        findall(C-T,
+                ( between(1, G2, C),
+                  agent_offset(C, To, O),
+                  (   memberchk(O-Rel, Own),
+                      absolute(Rel, C, To, Wraps, Beyond, T0)
+                  ->  T = T0
+                  ;   absolute(Law, C, To, Wraps, Beyond, T)
+                  ) ),
+                GridPairs),
+        G is H * W,
+        findall(C2-T,
+                ( member(C-T0, Pairs), C > G, C =< G + NAttrs,
+                  C2 is G2 + C - G,
+                  relative_tree(T0, C, From, Wraps, Rel),
+                  absolute(Rel, C2, To, Wraps, Beyond, T) ),
+                AttrPairs),
+        append(GridPairs, AttrPairs, ToPairs)
+    ;   format(atom(Why), 'only ~d of its ~d cells (~d with a tree) share one relative law',
+               [NS, NCells, NT]),
+        domain_error(relative_model, Why)
+    ).
+
+%   law_beyond(+Pairs, +Law, +Shape, +Wraps, -Beyond): the class the model's cells
+%   follow where Law reads beyond its view (the first such cell's), or `none`
+law_beyond(Pairs, Law, Shape, Wraps, Beyond) :-
+    Shape = H-W, G is H * W,
+    (   Wraps \== true,
+        member(C-T, Pairs), C =< G,
+        \+ absolute(Law, C, Shape, Wraps, none, _),
+        absolute(Law, C, Shape, Wraps, '$beyond', Pattern),
+        beyond_class(Pattern, T, K)
+    ->  Beyond = K
+    ;   Beyond = none
+    ).
+
+%   the class tree T has where Pattern has class('$beyond') (and T is Pattern otherwise)
+beyond_class(Pattern, T, K) :-
+    copy_term(Pattern, P1),
+    beyond_var(P1, K, P2),
+    P2 = T,
+    atom(K).
+
+beyond_var(T0, K, T) :-
+    map_tree(=, beyond_leaf_var(K), T0, T).
+
+beyond_leaf_var(K, class('$beyond'), class(K)) :- !.
+beyond_leaf_var(_, L, L).
+
+%   the agent's cell and its eight neighbours in the model that follow another law
+%   than Law, as Offset-RelativeTree pairs. Only these: they are where an action acts
+%   on the world (the cell in front, the agent's own), while a farther cell with a law
+%   of its own has it from what its world's size happened to show there (a cell four
+%   rows behind the agent in a 6x6 world is never empty); in the new view it follows
+%   the law
+own_laws(Pairs, Law, Shape, Wraps, Beyond, Own) :-
+    Shape = H-W, G is H * W,
+    findall(O-Rel,
+            ( member(C-T, Pairs), C =< G,
+              agent_offset(C, Shape, O), O = DR-DC,
+              abs(DR) =< 1, abs(DC) =< 1,
+              \+ absolute(Law, C, Shape, Wraps, Beyond, T),
+              relative_tree(T, C, Shape, Wraps, Rel) ),
+            Own).

@@ -1,0 +1,461 @@
+/*  LEAD1 world-model learner: what a rebuild reuses from the builds before it.
+*/
+:- module(tree_reuse,
+          [ ensure_memo_tag/2,          % +Model, +Tag
+            memo_housekeeping/2,        % +Model, +Limit
+            memo_memory_bound/4,        % +Model, +NAttrs, +Count, +MB
+            add_memo_entries/3,         % +Model, +N, -Total
+            clear_memo/1,               % +Model
+            forget_memo/1,              % +Tag
+            new_since_built/5,          % +Tag, +Cell, +Id, +NewBit, -Delta
+            set_cell_built/3,           % +Tag, +Cell, +Count
+            known_answer/4,             % +S, +R, +Ctx, -Res
+            remember_answer/4,          % +S, +R, +Ctx, +Res
+            open_before/3,              % +S, +Ctx, -Open
+            remember_open/3,            % +S, +Ctx, +Open
+            node_kids/7,                % +S, +SC, +Path, +R, +Ctx, -Cands, -Key
+            record_failed/4             % +Key, +R, +S, +Failed
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(aggregate)).
+:- use_module('../experience').
+:- use_module(tree_node).
+:- use_module('../record_arg').
+:- set_prolog_flag(optimise, true).   % arithmetic compiled inline (this file only)
+
+goal_expansion(G, E) :- record_arg_expansion(G, E).
+
+/** <module> Reuse across rebuilds: the memo, split states and failure records
+
+The answers of the search (tree_search) that stay true when instances are added, kept
+per memo tag (`Model/SearchOrder`) for as long as the experience store keeps its
+generation (ensure_memo_tag/2):
+
+  - the memo (memo/5): the result of solving a subset at a remaining depth, for a cell
+    (the DL8.5 / MurTree idea). Instances never change, so a subset that does not contain
+    a new instance keeps its answer across rebuilds; and a subset that had no tree within
+    a depth still has none when an instance is added (trees restrict), so the failure of
+    S \ {new} answers S, where \ {new} is every instance added since the cell was last
+    built (cell_built/3, new_since_built/5);
+  - open attributes (memo_open/4): at remaining depth 1, the attributes that could still
+    split S with leaf children only; an update's S + {new} tries only those;
+  - split states (node_kids/7): the ranking of a node at depth R >= 2, per path of tests
+    from the root; the next rebuild's node at that path (the same tests on more
+    instances) recomputes only the children the added instances reach, and the utility
+    only of the attributes whose changed children changed their leaf or classes;
+  - failure records (path_failed/4, record_failed/4): the attributes that failed at a
+    path; they fail on every superset there and are left out.
+
+Every store is a dynamic predicate of this module but for the split states themselves,
+which are in the recorded database under a per-path key (state_key/2 lists the keys of
+a tag): a state is replaced at nearly every rebuild of its node, and recordz/erase of
+such a term (a child list per attribute) costs about two thirds of assertz/erase
+(measured), the one kind of store not compiled to a clause. See
+docs/reconstruction.md#the-learner.
+*/
+
+:- dynamic
+    memo/5,                             % Tag, Cell, R, Subset, Result
+    memo_open/4,                        % Tag, Cell, Subset, Attrs (see remember_open/3)
+    cell_built/3,                       % Tag, Cell, Count of instances at its last build
+    state_key/2,                        % Tag, Key of a split state (see node_kids/7)
+    path_failed/4,                      % Key, R, Subset, Attrs (see record_failed/4)
+    memo_gen/3,                         % Model, Tag, Generation
+    memo_entries/2.                     % Model, nodes memoised since the memo was cleared
+
+                 /*******************************
+                 *      TAGS AND LIFETIME       *
+                 *******************************/
+
+%!  ensure_memo_tag(+Model:atom, +Tag:atom) is det.
+%
+%   Tag's memo is that of the experience store's current generation (else forgotten).
+ensure_memo_tag(Model, Tag) :-
+    experience_state(Model, Gen, _),
+    (   memo_gen(Model, Tag, Gen)
+    ->  true
+    ;   forget_memo(Tag),
+        retractall(memo_gen(Model, Tag, _)),
+        assertz(memo_gen(Model, Tag, Gen))
+    ).
+
+%!  memo_housekeeping(+Model:atom, +Limit:integer) is det.
+%
+%   Forget Model's memo once it holds more than Limit entries.
+memo_housekeeping(Model, Limit) :-
+    (   memo_entries(Model, N), N > Limit
+    ->  clear_memo(Model)
+    ;   true
+    ).
+
+%!  memo_memory_bound(+Model:atom, +NAttrs:integer, +Count:integer, +MB) is det.
+%
+%   Forget Model's memo once what it keeps is estimated to take more than MB megabytes
+%   (`inf`: no bound); Count instances are stored (an entry's key is a set of them).
+%   memo_housekeeping/2 counts entries, and an entry is small; a split state holds a
+%   child list for each of the NAttrs attributes, so on a large view (226 attributes at
+%   15x15: about 120 KB a state, measured) a few thousand states outweigh the whole
+%   memo. The estimate (about 300 bytes an entry, 560 bytes per attribute of a state,
+%   and a bit per instance in each instance set) reads counters, it walks nothing.
+%   Clearing changes no tree: the memo only saves work.
+memo_memory_bound(_, _, _, inf) :- !.
+memo_memory_bound(Model, NAttrs, Count, MB) :-
+    (   memo_entries(Model, NE) -> true ; NE = 0 ),
+    aggregate_all(sum(N), ( memo_gen(Model, Tag, _), flag(lead1_states(Tag), N, N) ), NS),
+    Set is Count // 8,                  % bytes of an instance set (a bit per instance)
+    Bytes is NE * (300 + Set) + NS * (NAttrs * 560 + Set),
+    (   Bytes > MB * 1048576
+    ->  clear_memo(Model)
+    ;   true
+    ).
+
+%!  add_memo_entries(+Model:atom, +N:integer, -Total:integer) is det.
+%
+%   Count N more memo entries (nodes expanded) for Model; Total since the last clear.
+add_memo_entries(Model, N, Total) :-
+    (   retract(memo_entries(Model, T0)) -> true ; T0 = 0 ),
+    Total is T0 + N,
+    assertz(memo_entries(Model, Total)).
+
+%!  clear_memo(+Model:atom) is det.
+%
+%   Forget every memoised subproblem of Model (the next build starts cold).
+clear_memo(Model) :-
+    forall(retract(memo_gen(Model, Tag, _)),
+           forget_memo(Tag)),
+    retractall(memo_entries(Model, _)).
+
+%!  forget_memo(+Tag:atom) is det.
+%
+%   Forget everything kept under Tag.
+forget_memo(Tag) :-
+    flag(lead1_states(Tag), _, 0),
+    retractall(memo(Tag, _, _, _, _)),
+    retractall(cell_built(Tag, _, _)),
+    forall(retract(state_key(Tag, Key)),
+           ( forall(recorded(Key, _, Ref), erase(Ref)),
+             retractall(path_failed(Key, _, _, _)) )),
+    retractall(memo_open(Tag, _, _, _)).
+
+%!  new_since_built(+Tag, +Cell, +Id, +NewBit, -Delta) is det.
+%
+%   The instances added since Cell was last built (at least the new one, Id): the memo
+%   holds the answers for the subsets without them.
+new_since_built(Tag, Cell, Id, NewBit, Delta) :-
+    (   cell_built(Tag, Cell, C0), C0 < Id
+    ->  Delta is ((1 << (Id + 1)) - 1) xor ((1 << (C0 + 1)) - 1)
+    ;   Delta = NewBit
+    ).
+
+%!  set_cell_built(+Tag, +Cell, +Count) is det.
+%
+%   Cell was built from instances 1..Count.
+set_cell_built(Tag, Cell, Count) :-
+    retractall(cell_built(Tag, Cell, _)),
+    assertz(cell_built(Tag, Cell, Count)).
+
+                 /*******************************
+                 *            THE MEMO          *
+                 *******************************/
+
+%!  known_answer(+S, +R, +Ctx, -Res) is semidet.
+%
+%   Res (tree(T) or fail) is known for S at remaining depth R: memoised, or inherited:
+%   S \ {new} had no tree within R or more, so S has none (memoised now).
+known_answer(S, R, Ctx, Res) :-
+    ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
+    (   memo(Tag, Cell, R, S, Res0)
+    ->  Res = Res0
+    ;   inherited_failure(S, R, Ctx)
+    ->  Res = fail,
+        assertz(memo(Tag, Cell, R, S, fail))
+    ).
+
+%!  remember_answer(+S, +R, +Ctx, +Res) is det.
+remember_answer(S, R, Ctx, Res) :-
+    ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
+    assertz(memo(Tag, Cell, R, S, Res)).
+
+inherited_failure(S, R, Ctx) :-
+    before_update(S, Ctx, S0, Tag, Cell),
+    memo(Tag, Cell, R0, S0, fail),
+    R0 >= R,
+    !.
+
+%   before_update(+S, +Ctx, -S0, -Tag, -Cell): S holds instances added since the cell's
+%   last build; S0 is S without them (the subset that build may have solved).
+before_update(S, Ctx, S0, Tag, Cell) :-
+    ctx_delta(Ctx, Delta),
+    Delta =\= 0,
+    S /\ Delta =\= 0,
+    S0 is S /\ \ Delta,
+    ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell).
+
+%!  open_before(+S, +Ctx, -Open) is semidet.
+%
+%   The attributes still open (remember_open/3) on S without the added instances. An
+%   attribute with a non-leaf child on S has one on every superset of S (impure and
+%   non-predictive stays so), as has one pruned by a conflicting pair, so an update's
+%   S + {new} need only try these.
+open_before(S, Ctx, Open) :-
+    before_update(S, Ctx, S0, Tag, Cell),
+    memo_open(Tag, Cell, S0, Open),
+    !.
+
+%!  remember_open(+S, +Ctx, +Open) is det.
+%
+%   Open (attribute J at bit 4J) are the attributes that can split S at remaining depth
+%   1 with leaf children only.
+remember_open(S, Ctx, Open) :-
+    ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
+    assertz(memo_open(Tag, Cell, S, Open)).
+
+                 /*******************************
+                 *   SPLIT STATES AND FAILURES  *
+                 *******************************/
+
+%!  record_failed(+Key, +R, +S, +Failed) is det.
+%
+%   The attributes of Failed (attribute J at bit J) have no tree within R on S, so none
+%   on any superset of S at the same tests (a non-leaf child that fails only grows):
+%   node_kids/7 leaves them out there.
+record_failed(Key, R, S, Failed) :-
+    (   retract(path_failed(Key, R, _, F0)) -> true ; F0 = 0 ),
+    F is F0 \/ Failed,
+    assertz(path_failed(Key, R, S, F)).
+
+%   the attributes known to fail on S at depth R or more (Skip), and those known to
+%   fail at the most depth the path can have (Drop: their children are not needed)
+path_skip(Key, S, R, MaxR, Skip, Drop) :-
+    (   Key == none
+    ->  Skip = 0, Drop = 0
+    ;   aggregate_all(bag(R0-F), ( path_failed(Key, R0, Sf, F), Sf /\ \ S =:= 0 ), RFs),
+        foldl(failed_from(R), RFs, 0, Skip),
+        foldl(failed_from(MaxR), RFs, 0, Drop)
+    ).
+
+failed_from(R, R0-F, A0, A) :-
+    (   R0 >= R -> A is A0 \/ F ; A = A0 ).
+
+%!  node_kids(+S, +SC, +Path, +R, +Ctx, -Cands, -Key) is det.
+%
+%   The candidates NU-cand(J, Branches, Other) of S at remaining depth R >= 2
+%   (unordered; Branches without their instance sets: tree_search finds them again),
+%   and the key of the node's split state. The state, recorded under Key as ss(S, Kids,
+%   Cands, Skip): Kids k(L1, ..., Lm), Lj the children ch(V, 0, Leaf, 0) of every value
+%   V of attribute j on S (value order; one child, S itself, for an attribute with a
+%   single value on S; `failed` for an attribute dropped, see below), Cands c(C1, ...,
+%   Cm), Cj attribute j's candidate or `none`. The state of the node last expanded at
+%   Path (a subset S0 of S: the same tests on fewer instances) is brought up to date
+%   with the instances of S \ S0 only (change_children/10): a child's leaf depends on
+%   its instances only, a non-leaf child stays one when instances are added, and an
+%   attribute's utility and `other` group stay the same when its changed children keep
+%   their leaf and classes and take part in no group of identical leaves. Attributes
+%   that failed at Path on a subset of S at depth R or more (record_failed/4) are no
+%   candidates; those that failed at the most depth Path can have are no longer kept.
+node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
+    ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
+    ctx_nattrs(Ctx, NAttrs),
+    state_key(Ctx, Tag, Cell, Path, Key),
+    ctx_max_depth(Ctx, Max),
+    length(Path, Depth),
+    MaxR is Max - Depth,
+    path_skip(Key, S, R, MaxR, Skip, Drop),
+    (   Key \== none,
+        recorded(Key, ss(S0, Kids0, CT0, Skip0), Ref0),
+        S0 /\ \ S =:= 0
+    ->  D is S xor S0,
+        (   D =:= 0, Skip0 =:= Skip
+        ->  CT = CT0
+        ;   popcount(D) =< 16
+        ->  delta_instances(D, Ctx, Xs),
+            update_kids(1, NAttrs, Kids0, CT0, Xs, S0, S, SC, Skip-Drop, Ctx, KL, CL, CL0),
+            CT =.. [c|CL],
+            erase(Ref0), record_stripped(Key, S, KL, CL0, Skip)
+        ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
+            CT =.. [c|CL],
+            erase(Ref0), record_state(Key, S, KL, CL, Skip)
+        )
+    ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
+        CT =.. [c|CL],
+        (   Key == none
+        ->  true
+        ;   forall(recorded(Key, _, Ref), erase(Ref)),
+            record_state(Key, S, KL, CL, Skip)
+        )
+    ),
+    CT =.. [_|CL1],
+    exclude(==(none), CL1, Cands).
+
+%   the recorded-database key of the split state of Path (kept in state_key/2 for
+%   forget_memo/1), or `none`: a full build (no instance added since a last build) keeps
+%   no split states, as it would not use them
+state_key(Ctx, Tag, Cell, Path, Key) :-
+    (   ( Tag == none ; ctx_delta(Ctx, 0) )
+    ->  Key = none
+    ;   format(atom(Key), 'lead1_tree_ss_~q_~q_~q', [Tag, Cell, Path]),
+        (   state_key(Tag, Key)
+        ->  true
+        ;   assertz(state_key(Tag, Key)),
+            flag(lead1_states(Tag), N, N + 1)   % counted for memo_memory_bound/4
+        )
+    ).
+
+%   the state (Skip: the attributes left out of its candidates) is recorded without the
+%   children's instance sets (S /\ B again when used): a small term to copy
+record_state(Key, S, KL, CL, Skip) :-
+    maplist(strip_kids, KL, KL0),
+    maplist(strip_cand, CL, CL0),
+    record_stripped(Key, S, KL0, CL0, Skip).
+
+record_stripped(Key, S, KL, CL, Skip) :-
+    Kids =.. [k|KL],
+    CT =.. [c|CL],
+    recordz(Key, ss(S, Kids, CT, Skip)).
+
+strip_ch(ch(V, _, Leaf, _), ch(V, 0, Leaf, 0)).
+
+strip_kids(failed, failed) :- !.
+strip_kids(L, L0) :- maplist(strip_ch, L, L0).
+
+strip_cand(none, none).
+strip_cand(NU-cand(J, Bs, O), NU-cand(J, Bs0, O0)) :-
+    maplist(strip_ch, Bs, Bs0),
+    (   O == none -> O0 = none ; strip_ch(O, O0) ).
+
+%   the instances of D as im(Action, Packed, Percept) terms
+delta_instances(D, Ctx, Xs) :-
+    (   D =:= 0
+    ->  Xs = []
+    ;   I is lsb(D),
+        ctx_instances(Ctx, IMs),
+        arg(I, IMs, X),
+        Xs = [X|Xs1],
+        D1 is D xor (1 << I),
+        delta_instances(D1, Ctx, Xs1)
+    ).
+
+update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
+    (   J > NAttrs
+    ->  KL = [], CL = [], CLs = []
+    ;   SD = Skip-Drop,
+        arg(J, Kids0, Old),
+        (   Drop /\ (1 << J) =\= 0
+        ->  L = failed, C = none, C0s = none
+        ;   ctx_attrs(Ctx, Attrs),
+            arg(J, Attrs, VB),
+            (   Old == failed
+            ->  all_children(VB, S, SC, Ctx, LF),
+                maplist(strip_ch, LF, L),
+                Keep0 = false
+            ;   ctx_ncells(Ctx, NCells),
+                changed_values(Xs, J, NCells, CV0),
+                sort(CV0, CV),
+                change_children(CV, VB, Old, S0, S, SC, Ctx, true, Keep0, L)
+            ),
+            arg(J, CT0, C0),
+            (   Skip /\ (1 << J) =\= 0
+            ->  C = none, C0s = none
+            ;   Keep0 == true, C0 \== none,
+                unique_changed(CV, L)
+            ->  C = C0, C0s = C0
+            ;   fill_sv(L, S, VB, SC, LF1),
+                kid_candidate(LF1, J, SC, C),
+                strip_cand(C, C0s)
+            )
+        ),
+        KL = [L|KL1], CL = [C|CL1], CLs = [C0s|CLs1],
+        J1 is J + 1,
+        update_kids(J1, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL1, CL1, CLs1)
+    ).
+
+changed_values([], _, _, []).
+changed_values([im(A, _, P)|T], J, NCells, [V|Vs]) :-
+    (   J =< NCells -> arg(J, P, V) ; V = A ),
+    changed_values(T, J, NCells, Vs).
+
+%   change_children(+CV, +VB, +Old, +S0, +S, +SC, +Ctx, +Keep0, -Keep, -L): the
+%   children of S (without their instance sets) from those of S0 (Old): only the
+%   values CV the new instances take change. Keep stays true while every changed
+%   child existed on S0 and keeps its leaf and its classes.
+change_children([], _, Old, _, _, _, _, K, K, Old).
+change_children([V|Vs], VB, Old, S0, S, SC, Ctx, K0, K, L) :-
+    memberchk(V-B, VB),
+    Sv is S /\ B,
+    (   Sv =:= S
+    ->  L = [ch(V, 0, node, 0)], K = false
+    ;   (   memberchk(ch(V, _, OLeaf, _), Old)
+        ->  (   OLeaf == node
+            ->  Leaf = node
+            ;   child_leaf(Sv, SC, Ctx, Leaf, _)
+            ),
+            (   K0 == true, Leaf == OLeaf,
+                (   Leaf = class(_)
+                ->  true
+                ;   OSv is S0 /\ B,
+                    same_classes(OSv, Sv, Ctx)
+                )
+            ->  K1 = true
+            ;   K1 = false
+            ),
+            replace_child(Old, V, Leaf, Old1)
+        ;   child_leaf(Sv, SC, Ctx, Leaf, _),
+            K1 = false,
+            insert_child(Old, V, Leaf, Old1)
+        ),
+        change_children(Vs, VB, Old1, S0, S, SC, Ctx, K1, K, L)
+    ).
+
+replace_child([ch(W, X, L0, Y)|T], V, Leaf, R) :-
+    (   W == V
+    ->  R = [ch(V, 0, Leaf, 0)|T]
+    ;   R = [ch(W, X, L0, Y)|R1],
+        replace_child(T, V, Leaf, R1)
+    ).
+
+insert_child([], V, Leaf, [ch(V, 0, Leaf, 0)]).
+insert_child([ch(W, X, L0, Y)|T], V, Leaf, R) :-
+    (   V @< W
+    ->  R = [ch(V, 0, Leaf, 0), ch(W, X, L0, Y)|T]
+    ;   R = [ch(W, X, L0, Y)|R1],
+        insert_child(T, V, Leaf, R1)
+    ).
+
+%   every changed child is a non-leaf or a leaf no other child has (so in no group of
+%   identical leaves: the `other` group and the utility stay)
+unique_changed([], _).
+unique_changed([V|Vs], L) :-
+    memberchk(ch(V, _, Leaf, _), L),
+    (   Leaf == node -> true ; unique_leaf(L, V, Leaf) ),
+    unique_changed(Vs, L).
+
+%   the children's instance sets, and the class bits (in SC) of the class leaves
+fill_sv([], _, _, _, []).
+fill_sv([ch(V, _, Leaf, _)|T], S, VB, SC, [ch(V, Sv, Leaf, CM)|T1]) :-
+    memberchk(V-B, VB),
+    Sv is S /\ B,
+    (   Leaf = class(K) -> memberchk(c(K, _, CM), SC) ; CM = 0 ),
+    fill_sv(T, S, VB, SC, T1).
+
+%   the instances Sv adds to OSv are all of classes OSv has
+same_classes(OSv, Sv, Ctx) :-
+    New is Sv xor OSv,
+    ctx_class_of(Ctx, CL),
+    ctx_classes(Ctx, Classes),
+    same_classes_(New, OSv, CL, Classes).
+
+same_classes_(New, OSv, CL, Classes) :-
+    (   New =:= 0
+    ->  true
+    ;   I is lsb(New),
+        arg(I, CL, K),
+        memberchk(K-B, Classes),
+        OSv /\ B =\= 0,
+        New1 is New xor (1 << I),
+        same_classes_(New1, OSv, CL, Classes)
+    ).
+
+%   no child of L but that of V has leaf Leaf
+unique_leaf(L, V, Leaf) :-
+    \+ ( member(ch(W, _, Leaf1, _), L), W \== V, Leaf1 == Leaf ).

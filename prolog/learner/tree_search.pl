@@ -1,0 +1,443 @@
+/*  LEAD1 world-model learner: BuildTree, the search for one cell's tree.
+*/
+:- module(tree_search,
+          [ learn_cell/7,               % +Ix, +Tag, +Cell, +Opts, +Delta, +St, -Outcome
+            check_search_order/1,       % +Order
+            new_counter/1,              % -St
+            st_nodes/2,                 % +St, -Nodes
+            st_hits/2,                  % +St, -CacheHits
+            rows_tree/3,                % +Rows, +Options, -Tree
+            rows_utilities/2            % +Rows, -Ranking
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(option)).
+:- use_module(library(error)).
+:- use_module(library(gensym)).
+:- use_module(library(yall)).
+:- use_module(library(pairs)).
+:- use_module(library(record)).
+:- use_module(tree_index).
+:- use_module(tree_node).
+:- use_module(tree_reuse).
+:- use_module('../record_arg').
+:- set_prolog_flag(optimise, true).   % arithmetic compiled inline (this file only)
+
+/** <module> BuildTree: the search for one cell's tree
+
+BuildTree, as docs/reconstruction.md#the-learner fixes it: (1) one class -> class leaf;
+(2) else the lowest-index cell whose value equals the class on every instance -> copy leaf
+(the action is never predictive); (3) else at MaxDepth -> failure; (4) else, for every
+attribute taking two or more values, split, aggregate into `other` the largest group
+(then: most instances, then smallest first value) of two or more values whose children
+would be identical leaves, rank by utility U (formula 2) on the aggregated children, best
+first, ties by index (cells 1..n, then the action), and try each in turn: every non-leaf
+child is built one level deeper, a failing child moves on to the next attribute.
+
+The search orders (option search/1) are described in tree.pl's header. A node's leaf and
+candidates are computed by tree_node; the answers and rankings that stay true across
+rebuilds are looked up in and recorded to tree_reuse. A tree's search is bounded by its
+node budget and time limit (a mutable counter, `st` below).
+*/
+
+%   the search's mutable counter: nodes expanded, cache hits, nodes left (or inf), and
+%   the deadline (or inf); fields read with st_<field>/2, compiled to arg/3 (record_arg)
+:- record st(nodes=0, hits=0, left=inf, deadline=inf).
+
+goal_expansion(G, E) :- record_arg_expansion(G, E).
+
+%!  check_search_order(+Order) is det.
+%
+%   Order is a search order, `paper`, `shallowest`, `shallowest_plain` or `relative`
+%   (tree.pl runs it as `shallowest` searches for some cells); else a
+%   domain_error(search_order, Order).
+check_search_order(V) :-
+    (   memberchk(V, [paper, shallowest, shallowest_plain, relative])
+    ->  true
+    ;   domain_error(search_order, V)
+    ).
+
+%!  new_counter(-St) is det.
+%
+%   A fresh counter (no node expanded, no budget).
+new_counter(St) :-
+    default_st(St).
+
+%!  learn_cell(+Ix, +Tag, +Cell, +Opts:dict, +Delta, +St, -Outcome) is det.
+%
+%   Search Cell's tree on the index Ix with the options Opts (search, max_depth,
+%   node_budget, time_limit). Delta: the bits of the instances added since the cell was
+%   last built (0 in a full build). Outcome is tree(T), `failed` (no tree within
+%   MaxDepth) or exhausted(nodes|time).
+learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
+    leaf_mode(Opts, Mode),
+    cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Opts.max_depth, Ctx0),
+    (   get_dict(rank, Opts, Rank) -> set_rank_of_ctx(Rank, Ctx0, Ctx) ; Ctx = Ctx0 ),
+    ix_count(Ix, Count),
+    All is (1 << (Count + 1)) - 2,
+    (   Count =:= 0
+    ->  Outcome = failed
+    ;   ctx_classes(Ctx, Classes),
+        node_classes(Classes, All, 1, SC),
+        child_leaf(All, SC, Ctx, Leaf, _),
+        (   Leaf \== node
+        ->  guarded_leaf(Leaf, All, Ctx, T0),
+            Outcome = tree(T0)
+        ;   set_budget(St, Opts),
+            catch(search_root(Opts.search, All, Opts.max_depth, Ctx, Res),
+                  lead1_budget(Why), Res = exhausted(Why)),
+            (   Res = tree(T) -> Outcome = tree(T)
+            ;   Res == fail -> Outcome = failed
+            ;   Outcome = Res
+            )
+        )
+    ).
+
+%   the leaf rules: `paper`, `frame` (the frame rule) or `abstain` (the frame rule, and
+%   no prediction without support: other_tree/7, guarded_leaf/4)
+leaf_mode(Opts, Mode) :-
+    (   Opts.search == shallowest
+    ->  ( get_dict(abstain, Opts, false) -> Mode = frame ; Mode = abstain )
+    ;   Mode = paper
+    ).
+
+set_budget(St, Opts) :-
+    B = Opts.node_budget,
+    (   B == inf -> Left = inf ; Left = B ),
+    nb_set_left_of_st(Left, St),
+    TL = Opts.time_limit,
+    (   TL == inf -> D = inf ; get_time(Now), D is Now + TL ),
+    nb_set_deadline_of_st(D, St).
+
+search_root(paper, S, Max, Ctx, Res) :-
+    solve(S, Max, [], Ctx, Res).
+search_root(shallowest, S, Max, Ctx, Res) :-
+    shallowest(1, Max, S, Ctx, Res).
+search_root(shallowest_plain, S, Max, Ctx, Res) :-
+    shallowest(1, Max, S, Ctx, Res).
+
+shallowest(L, Max, S, Ctx, Res) :-
+    (   L > Max
+    ->  Res = fail
+    ;   solve(S, L, [], Ctx, Res0),
+        (   Res0 == fail
+        ->  L1 is L + 1,
+            shallowest(L1, Max, S, Ctx, Res)
+        ;   Res = Res0
+        )
+    ).
+
+%   solve(+S, +R, +Path, +Ctx, -Res): S a non-leaf subset, R the remaining depth, Path
+%   the tests from the root to it (J-V pairs, the last first); Res is tree(T) or fail
+solve(S, R, Path, Ctx, Res) :-
+    (   R =:= 0
+    ->  Res = fail
+    ;   known_answer(S, R, Ctx, Res0)
+    ->  hit(Ctx), Res = Res0
+    ;   expand(S, R, Path, Ctx, Res),
+        remember_answer(S, R, Ctx, Res)
+    ).
+
+hit(Ctx) :-
+    ctx_counter(Ctx, St),
+    st_hits(St, H0), H is H0 + 1, nb_set_hits_of_st(H, St).
+
+tick(Ctx) :-
+    ctx_counter(Ctx, St),
+    st_nodes(St, N0),
+    st_left(St, Left),
+    st_deadline(St, Deadline),
+    N is N0 + 1,
+    nb_set_nodes_of_st(N, St),
+    (   Left == inf -> true
+    ;   Left =< 0 -> throw(lead1_budget(nodes))
+    ;   Left1 is Left - 1, nb_set_left_of_st(Left1, St)
+    ),
+    (   Deadline == inf -> true
+    ;   get_time(Now), Now > Deadline -> throw(lead1_budget(time))
+    ;   true
+    ).
+
+%   expand(+S, +R, +Path, +Ctx, -Res): one node of the search. At R = 1 every child must
+%   be a leaf: only the attributes still open before an update (tree_reuse:open_before/3)
+%   or not pruned by a conflicting pair are tried, and those that can still do it are
+%   remembered for the next update.
+expand(S, R, Path, Ctx, Res) :-
+    tick(Ctx),
+    ctx_classes(Ctx, Classes),
+    node_classes(Classes, S, 1, SC),
+    ctx_nattrs(Ctx, NAttrs),
+    (   R =:= 1
+    ->  (   open_before(S, Ctx, Open0)
+        ->  Allowed = Open0
+        ;   conflict_pruned(SC, Ctx, Pruned),
+            ctx_ones(Ctx, Ones),
+            Allowed is (Ones \/ (1 << (4 * NAttrs))) /\ \ Pruned
+        ),
+        candidates_in(Allowed, S, SC, R, Ctx, Cands, 0, Open),
+        remember_open(S, Ctx, Open)
+    ;   ctx_rank(Ctx, ranked(_, Groups)), ctx_delta(Ctx, 0)
+    ->  Key = none                      % a full build by rank: candidates made lazily
+    ;   node_kids(S, SC, Path, R, Ctx, Cands, Key)
+    ),
+    R1 is R - 1,
+    (   var(Cands)
+    ->  try_groups(Groups, S, SC, R1, Path, Ctx, Res)
+    ;   order_candidates(Cands, Ctx, Ordered),
+        try_candidates(Ordered, S, R1, Path, Ctx, Res, 0, Failed),
+        (   R > 1, Failed =\= 0, Key \== none
+        ->  record_failed(Key, R, S, Failed)
+        ;   true
+        )
+    ).
+
+%   try_groups(+Groups, +S, +SC, +R1, +Path, +Ctx, -Res): the candidates of one rank
+%   group at a time (Groups: the attributes by rank, each group in index order), best
+%   utility first within the group: the order order_candidates/3 gives all of them,
+%   without making the candidates of the ranks after the one that gives a tree (in a
+%   full build, where no split state is kept)
+try_groups([], _, _, _, _, _, fail).
+try_groups([G|Gs], S, SC, R1, Path, Ctx, Res) :-
+    ctx_attrs(Ctx, Attrs),
+    group_candidates(G, Attrs, S, SC, Ctx, Cands),
+    keysort(Cands, Ordered),
+    try_candidates(Ordered, S, R1, Path, Ctx, Res0, 0, _),
+    (   Res0 == fail
+    ->  try_groups(Gs, S, SC, R1, Path, Ctx, Res)
+    ;   Res = Res0
+    ).
+
+group_candidates([], _, _, _, _, []).
+group_candidates([J|Js], Attrs, S, SC, Ctx, Cands) :-
+    arg(J, Attrs, VB),
+    all_children(VB, S, SC, Ctx, L),
+    kid_candidate(L, J, SC, C),
+    (   C == none -> Cands = Cands1 ; Cands = [C|Cands1] ),
+    group_candidates(Js, Attrs, S, SC, Ctx, Cands1).
+
+%   order_candidates(+Cands, +Ctx, -Ordered): best utility first, ties by index (the
+%   candidates come in index order; keysort is stable); with a rank (search relative)
+%   by rank first: among the splits that give a tree within the depth, the one nearest
+%   the agent is found first (tree.pl's near_rank/4)
+order_candidates(Cands, Ctx, Ordered) :-
+    ctx_rank(Ctx, Rank),
+    (   Rank == none
+    ->  keysort(Cands, Ordered)
+    ;   maplist(rank_key(Rank), Cands, Keyed),
+        keysort(Keyed, Sorted),
+        pairs_values(Sorted, Ordered)
+    ).
+
+rank_key(ranked(Rank, _), C, (K-NU)-C) :-
+    C = NU-cand(J, _, _),
+    arg(J, Rank, K).
+
+try_candidates([], _, _, _, _, fail, F, F).
+try_candidates([_-cand(J, Branches, Other)|Cs], S, R1, Path, Ctx, Res, F0, F) :-
+    (   solve_branches(Branches, S, R1, [J|Path], Ctx, Bs)
+    ->  attr_name(J, Ctx, Attr),
+        other_tree(Other, J, S, Bs, Ctx, Bs2, OT),
+        guard_branches(Bs2, J, S, Ctx, Bs1),
+        Res = tree(split(Attr, Bs1, OT)),
+        F = F0
+    ;   F1 is F0 \/ (1 << J),
+        try_candidates(Cs, S, R1, Path, Ctx, Res, F1, F)
+    ).
+
+%   other_tree(+Other, +J, +S, +Bs, +Ctx, -Bs1, -OT): the branches and the `other`
+%   subtree of a split on J. In the paper's semantics the `other` group's leaf covers
+%   its values and every value S never showed. With the frame rule (search shallowest)
+%   the model abstains where its data has no support: the group's values become
+%   branches of their own and there is no `other`, so a value no instance of S had is
+%   predicted `unknown` (docs/deviations.md). The search (which tree) is the same.
+other_tree(none, _, _, Bs, _, Bs, none).
+other_tree(ch(_, _, Leaf, _), J, S, Bs, Ctx, Bs1, OT) :-
+    (   ctx_mode(Ctx, abstain)
+    ->  ctx_attrs(Ctx, Attrs),
+        arg(J, Attrs, VB),
+        findall(V-leaf(Leaf),
+                ( member(V-B, VB), S /\ B =\= 0, \+ memberchk(V-_, Bs) ),
+                Group),
+        append(Bs, Group, Bs2),
+        keysort(Bs2, Bs1),
+        OT = none
+    ;   Bs1 = Bs, OT = leaf(Leaf)
+    ).
+
+%   guard_branches(+Bs, +J, +S, +Ctx, -Bs1): every leaf branch V-leaf(L) of a split
+%   on J at S guarded (guarded_leaf/4) on its instances
+guard_branches(Bs, J, S, Ctx, Bs1) :-
+    (   ctx_mode(Ctx, abstain)
+    ->  ctx_attrs(Ctx, Attrs),
+        arg(J, Attrs, VB),
+        maplist(guard_branch(VB, S, Ctx), Bs, Bs1)
+    ;   Bs1 = Bs
+    ).
+
+guard_branch(VB, S, Ctx, V-T0, V-T) :-
+    (   T0 = leaf(L)
+    ->  memberchk(V-B, VB),
+        Sv is S /\ B,
+        guarded_leaf(L, Sv, Ctx, T)
+    ;   T = T0
+    ).
+
+%!  guarded_leaf(+Leaf, +S, +Ctx, -Tree) is det.
+%
+%   With the frame rule (search shallowest), a leaf predicts only where every reading
+%   its instances S support agrees: the cell's own label (if S keeps it), the class (if
+%   S is pure) and the lowest predictive cell. Leaf is the one the leaf rules chose; the
+%   others become tests on the percept, a value with no branch predicting `unknown`:
+%   class(K) against copy(J) is "cell J is K", copy(J1) against copy(J2) is "cells J1
+%   and J2 hold the same value, one S showed there". Where the readings agree nothing changes; where they
+%   differ the data cannot tell which is the law, and the model says so. Tree is
+%   guard(Leaf, Tests) (tree_alike reads the guard as the leaf it stands for, then
+%   replaces it by Tests), or leaf(Leaf) where there is nothing to guard and outside the
+%   frame mode.
+guarded_leaf(Leaf, S, Ctx, Tree) :-
+    (   ctx_mode(Ctx, abstain), \+ ctx_cell(Ctx, Leaf, copy)
+    ->  leaf_readings(S, Ctx, Rs0),
+        sort([Leaf|Rs0], Rs1),
+        selectchk(Leaf, Rs1, Others),
+        length(Others, NOthers),
+        (   ( NOthers =:= 0 ; NOthers > 2 )
+        ->  Tree = leaf(Leaf)
+        ;   guard(Others, S, Leaf, Ctx, G),
+            Tree = guard(Leaf, G)
+        )
+    ;   Tree = leaf(Leaf)
+    ).
+
+leaf_readings(S, Ctx, Rs) :-
+    ctx_class_of(Ctx, CL),
+    I0 is lsb(S),
+    arg(I0, CL, K0),
+    ctx_classes(Ctx, Classes),
+    memberchk(K0-B0, Classes),
+    (   S /\ B0 =:= S -> Rs0 = [class(K0)] ; Rs0 = [] ),
+    (   own_predictive(S, Ctx, Cell) -> Rs1 = [copy(Cell)|Rs0] ; Rs1 = Rs0 ),
+    ctx_pred_masks(Ctx, PM),
+    and_masks(S, PM, -1, M),
+    mask_copies(M, Rs1, Rs).
+
+mask_copies(M, Rs0, Rs) :-
+    (   M =< 0
+    ->  Rs = Rs0
+    ;   J is lsb(M),
+        M1 is M xor (1 << J),
+        mask_copies(M1, [copy(J)|Rs0], Rs)
+    ).
+
+and_masks(S, PM, M0, M) :-
+    (   S =:= 0 ; M0 =:= 0 )
+    ->  M = M0
+    ;   I is lsb(S),
+        arg(I, PM, MI),
+        M1 is M0 /\ MI,
+        S1 is S xor (1 << I),
+        and_masks(S1, PM, M1, M).
+
+ctx_cell(Ctx, copy(J), copy) :- ctx_cell(Ctx, J).
+
+guard([], _, Leaf, _, leaf(Leaf)).
+guard([R|Rs], S, Leaf, Ctx, Tree) :-
+    (   memberchk(class(K), [Leaf, R|Rs])
+    ->  exclude(==(class(K)), [Leaf, R|Rs], Copies),
+        class_guard(Copies, K, leaf(Leaf), Tree)
+    ;   Leaf = copy(J1),
+        ctx_attrs(Ctx, Attrs),
+        arg(J1, Attrs, VB1),
+        findall(V-T,
+                ( member(V-B, VB1), S /\ B =\= 0,
+                  class_guard([R|Rs], V, leaf(Leaf), T) ),
+                Bs),
+        Tree = split(cell(J1), Bs, none)
+    ).
+
+class_guard([], _, Sub, Sub).
+class_guard([copy(J)|Cs], K, Sub, split(cell(J), [K-T], none)) :-
+    class_guard(Cs, K, Sub, T).
+
+%   every non-leaf child solved one level deeper, the largest first (the likeliest to
+%   fail: the order changes nothing but the work), then the branches in value order.
+%   A non-leaf child's instances are found again where the candidate does not hold
+%   them (one kept in a split state, 0 there).
+solve_branches(Branches, S, R1, JPath, Ctx, Bs) :-
+    JPath = [J|_],
+    ctx_attrs(Ctx, Attrs),
+    arg(J, Attrs, VB),
+    node_children(Branches, S, VB, Keyed),
+    (   Keyed = [_, _|_]
+    ->  keysort(Keyed, Sorted)
+    ;   Sorted = Keyed
+    ),
+    solve_nodes(Sorted, R1, JPath, Ctx, Solved),
+    maplist(branch_tree(Solved), Branches, Bs).
+
+node_children([], _, _, []).
+node_children([ch(V, Sv0, Leaf, _)|T], S, VB, L) :-
+    (   Leaf == node
+    ->  (   Sv0 =\= 0
+        ->  Sv = Sv0
+        ;   memberchk(V-B, VB),
+            Sv is S /\ B
+        ),
+        K is -popcount(Sv), L = [K-(V-Sv)|L1]
+    ;   L = L1
+    ),
+    node_children(T, S, VB, L1).
+
+solve_nodes([], _, _, _, []).
+solve_nodes([_-(V-Sv)|T], R1, JPath, Ctx, [V-Tree|Ts]) :-
+    JPath = [J|Path],
+    solve(Sv, R1, [J-V|Path], Ctx, Res),
+    Res = tree(Tree),
+    solve_nodes(T, R1, JPath, Ctx, Ts).
+
+branch_tree(Solved, ch(V, _, Leaf, _), V-Tree) :-
+    (   Leaf == node -> memberchk(V-Tree, Solved) ; Tree = leaf(Leaf) ).
+
+                 /*******************************
+                 *     PLAIN SAMPLE SETS        *
+                 *******************************/
+
+%!  rows_tree(+Rows:list, +Options:list, -Tree) is det.
+%
+%   BuildTree on a plain sample set, as in the paper's Fig. 6: Rows is a list of
+%   `Values-Class`, Values a list (attribute J is cell(J); there is no action). Options
+%   max_depth(D) (default 3) and search(paper|shallowest) (default paper). Tree is the
+%   tree, or the atom `none` if there is none within the depth. A sample set has no
+%   cell of its own, so `shallowest` is `shallowest_plain` here (no frame rule).
+rows_tree(Rows, Options, Tree) :-
+    option(max_depth(Max), Options, 3),
+    option(search(Search0), Options, paper),
+    check_search_order(Search0),
+    (   Search0 == shallowest -> Search = shallowest_plain ; Search = Search0 ),
+    rows_index(Rows, Ix),
+    gensym(lead1_rows_, Tag),
+    new_counter(St),
+    Opts = _{search:Search, max_depth:Max, node_budget:inf, time_limit:inf},
+    setup_call_cleanup(
+        true,
+        learn_cell(Ix, Tag, 1, Opts, 0, St, Out),
+        forget_memo(Tag)),
+    (   Out = tree(T) -> Tree = T ; Tree = none ).
+
+%!  rows_utilities(+Rows:list, -Ranking:list) is det.
+%
+%   The utility U (formula 2) of splitting the whole sample set Rows (as rows_tree/3)
+%   on every attribute taking two or more values, as `J-U` pairs best first (ties by
+%   index); U is exact (an integer or a rational such as 3r2).
+rows_utilities(Rows, Ranking) :-
+    rows_index(Rows, Ix),
+    new_counter(St),
+    cell_ctx(Ix, none, 1, 0, St, paper, 2, Ctx),
+    ix_count(Ix, Count),
+    ctx_nattrs(Ctx, NAttrs),
+    ctx_classes(Ctx, Classes),
+    All is (1 << (Count + 1)) - 2,
+    node_classes(Classes, All, 1, SC),
+    scratch_kids(1, NAttrs, All, SC, 0-0, Ctx, _, CL),
+    exclude(==(none), CL, Cands),
+    keysort(Cands, Sorted),
+    maplist([NU-cand(J, _, _), J-U]>>(U is -NU), Sorted, Ranking).
