@@ -446,8 +446,8 @@ def test_a_spent_learning_budget_keeps_the_previous_trees(prolog):
     assert rebuilt                      # some trees mispredicted the new transitions ...
     assert m.trees() == before          # ... and, the budget spent, kept their version
     m.learn()                           # a whole learn within no budget: no tree at all
-    assert m.trees() == {} or all(c not in m.trees() for c in m.stats()["without_tree"])
-    assert m.stats()["without_tree"]
+    assert m.trees() == {}
+    assert m.stats()["without_tree"] == list(range(m.cells))   # 0-based: every cell
 
 
 def test_the_learning_budget_is_a_parameter_of_the_agent(work):

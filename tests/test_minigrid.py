@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("minigrid")
 
 from lead1.envs.adapter import PerceptEnv, adapter_for  # noqa: E402
 from lead1.envs.minigrid import MiniGridAdapter, optimal_plan, successor, true_state  # noqa: E402

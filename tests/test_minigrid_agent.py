@@ -4,7 +4,6 @@ through unknown cells (plan_unknown), trying actions the model cannot predict
 paper's tasks run the paper's behaviour."""
 import pytest
 
-pytest.importorskip("minigrid")
 
 from lead1.agents.lead1 import Lead1Config  # noqa: E402
 from lead1.errors import InputError  # noqa: E402

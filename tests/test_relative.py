@@ -3,7 +3,6 @@ agent, and their transfer across view sizes (prolog/learner/tree_relative.pl).""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from conftest import plain_next
 from lead1.envs.minigrid_view import ACTIONS, ATTRIBUTES, DIRECTIONS, NOTHING, percept
@@ -108,7 +107,6 @@ def test_a_rotated_model_resized_to_a_larger_view_predicts_larger_worlds():
 
 
 def test_minigrid_11x11_model_predicts_17x17_minigrid_views():
-    pytest.importorskip("minigrid")
     import sys
     from conftest import ROOT
     sys.path.insert(0, str(ROOT / "benchmarks"))
