@@ -73,8 +73,9 @@ def test_real_tiny_run_in_parallel_writes_every_file(tmp_path):
         block = [json.loads(x) for x in lines[i:i + 3]]
         assert len(_keys(block)) == 1 and [r["epoch"] for r in block] == [0, 1, 2]
     names = sorted(p.name for p in tmp_path.iterdir() if p.name != ".lead1.lock")
-    assert names == ["fig8.png", "results.jsonl", "table.md", "task-01.png", "task-02.png",
-                     "timings.jsonl", "timings.md"]
+    assert names == [".lead1.json", "fig8.png", "results.jsonl", "table.md", "task-01.png",
+                     "task-02.png", "timings.jsonl", "timings.md"]
+    assert json.loads((tmp_path / ".lead1.json").read_text()) == {"made_by": "lead1 reproduce"}
     timed = [json.loads(x) for x in (tmp_path / "timings.jsonl").read_text().splitlines()]
     assert {(t["task"], t["agent"], t["trial"], t["seed"]) for t in timed} == _keys(rows)
     for n in ("fig8.png", "task-01.png", "task-02.png"):

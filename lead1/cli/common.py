@@ -82,5 +82,79 @@ def print_table(table, width: int) -> None:
 
 
 
+class Bars:
+    """The one progress display of ``lead1 run``, ``reproduce`` and ``sweep``: rows of
+    done / total on stderr, started at the first :meth:`start` (so a bad option, found
+    before, leaves no bar), stopped by :meth:`stop` or leaving the ``with`` block.
+
+    ``rows``: (name, description, unit, time left shown) a row; the description is rich
+    markup (escape what comes from files). ``terminal_only``: draw nothing unless stderr
+    is a terminal (``lead1 run``, whose error line must not follow a blank one); otherwise
+    a log gets the final state of the bars when they stop.
+    """
+
+    def __init__(self, rows, terminal_only: bool = False):
+        from rich.console import Console
+        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                                   TimeElapsedColumn, TimeRemainingColumn)
+        from rich.text import Text
+
+        class TimeLeft(TimeRemainingColumn):
+            """Time left, from the rate so far: on the rows that ask for it only."""
+
+            def render(self, task):
+                return super().render(task) if task.fields["left"] else Text("")
+
+        err = Console(stderr=True)
+        hide = terminal_only and not err.is_terminal
+        self.rows = list(rows)
+        self.progress = Progress(
+            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("{task.fields[unit]}"), TimeElapsedColumn(),
+            TextColumn("{task.fields[left]}"), TimeLeft(), console=err, transient=hide,
+            disable=hide)
+        self.ids: dict[str, int] = {}
+
+    def start(self, **totals: int) -> None:
+        """Show the bars (once), each row's total given by its name."""
+        if self.ids:
+            return
+        self.progress.start()
+        for name, description, unit, left in self.rows:
+            self.ids[name] = self.progress.add_task(description, total=totals[name],
+                                                    unit=unit, left="left" if left else "")
+
+    def set(self, name: str, completed: int) -> None:
+        self.progress.update(self.ids[name], completed=completed)
+
+    def advance(self, name: str, n: int = 1) -> None:
+        self.progress.advance(self.ids[name], n)
+
+    def stop(self) -> None:
+        if self.ids:
+            self.progress.stop()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()
+
+    @classmethod
+    def for_trials(cls, executor) -> "Bars":
+        """The two rows of a run of many trials (reproduce, sweep): trials, then epochs
+        with the time left; :meth:`show` is its ``on_progress``."""
+        from rich.markup import escape
+
+        return cls([("trials", f"[bold]trials ({escape(executor.describe())})", "", False),
+                    ("epochs", "[bold]epochs", "", True)])
+
+    def show(self, state) -> None:
+        """``on_progress`` of :func:`lead1.runs.loop.run_plan`: a RunState shown."""
+        self.start(trials=state.trials_total, epochs=state.epochs_total)
+        self.set("trials", state.trials_done)
+        self.set("epochs", state.epochs_done)
+
+
 def task_argument(f):
     return click.argument("task", metavar="TASK")(f)

@@ -61,11 +61,7 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed, executor, add
     """
     import time
 
-    from rich.console import Console
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                               TimeElapsedColumn, TimeRemainingColumn)
-    from rich.text import Text
-
+    from lead1.cli.common import Bars
     from lead1.runs import reproduce as rep
     from lead1.runs.executors import make_executor
     from lead1.runs.jobs import default_jobs
@@ -74,34 +70,10 @@ def reproduce(trials, out_dir, jobs, tasks_, agents, epochs, seed, executor, add
     n_jobs = jobs or default_jobs()
     runner = make_executor(executor, n_jobs, address, retries)
     t0 = time.monotonic()
-    # started at the first report, once the run is planned: a bad option leaves no bar
-    class EpochsLeft(TimeRemainingColumn):
-        """Time left, from the rate of finished epochs: on the epochs row only."""
-
-        def render(self, task):
-            return super().render(task) if task.fields["left"] else Text("")
-
-    bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                   TimeElapsedColumn(), TextColumn("{task.fields[left]}"), EpochsLeft(),
-                   console=Console(stderr=True))
-    ids = {}
-
-    def on_progress(state):
-        if not ids:
-            bar.start()
-            ids["t"] = bar.add_task(f"trials ({runner.describe()})", total=state.trials_total,
-                                    left="")
-            ids["e"] = bar.add_task("epochs", total=state.epochs_total, left="left")
-        bar.update(ids["t"], completed=state.trials_done)
-        bar.update(ids["e"], completed=state.epochs_done)
-
-    try:
+    with Bars.for_trials(runner) as bars:  # shown at the first report: once it is planned
         outcome = rep.reproduce(out_dir, trials=trials, jobs=n_jobs, tasks=task_list,
                                 agents=agent_list, epochs=epochs, seed=seed,
-                                on_progress=on_progress, executor=runner)
-    finally:
-        if ids:
-            bar.stop()
+                                on_progress=bars.show, executor=runner)
     _print_resumed_run(outcome, time.monotonic() - t0)
     click.echo((Path(out_dir) / "table.md").read_text().splitlines()[0])
     for f in outcome.files:
@@ -123,33 +95,15 @@ def sweep_cmd(spec, out_dir, jobs, executor, address, retries):
     parameter). Running it again on the same DIR resumes."""
     import time
 
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, \
-        TimeElapsedColumn
-
+    from lead1.cli.common import Bars
     from lead1.runs import sweep
     from lead1.runs.executors import make_executor
     from lead1.runs.jobs import default_jobs
 
     runner = make_executor(executor, jobs or default_jobs(), address, retries)
     t0 = time.monotonic()
-    bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                   TimeElapsedColumn(), console=Console(stderr=True))
-    ids = {}
-
-    def on_progress(state):
-        if not ids:
-            bar.start()
-            ids["t"] = bar.add_task(f"trials ({runner.describe()})", total=state.trials_total)
-            ids["e"] = bar.add_task("epochs", total=state.epochs_total)
-        bar.update(ids["t"], completed=state.trials_done)
-        bar.update(ids["e"], completed=state.epochs_done)
-
-    try:
-        outcome = sweep.run_sweep(spec, out_dir, runner, on_progress)
-    finally:
-        if ids:
-            bar.stop()
+    with Bars.for_trials(runner) as bars:
+        outcome = sweep.run_sweep(spec, out_dir, runner, bars.show)
     _print_resumed_run(outcome, time.monotonic() - t0)
     for f in outcome.files:
         click.echo(f"wrote {f}")
@@ -161,12 +115,19 @@ def sweep_cmd(spec, out_dir, jobs, executor, address, retries):
               help="Directory for table.md, task-NN.png and fig8.png.")
 def plot(results, out_dir):
     """Redraw the verdict table and Figure 8 from any RESULTS file."""
+    from lead1.errors import InputError
+    from lead1.outputs import dir_lock
     from lead1.runs import report
+    from lead1.runs.loop import check_out_dir
     from lead1.runs.results import parse_results
 
     parsed = parse_results(results)
     if parsed.cut:
         click.echo(f"{results}: ignored a cut last line", err=True)
-    for f in report.write_report(parsed.rows, out_dir, inputs={"RESULTS": results}):
+    if not parsed.rows:     # said before DIR is made (as write_report would say it)
+        raise InputError("no results rows to report on")
+    with dir_lock(check_out_dir(out_dir), "lead1 plot"):  # not while reproduce writes there
+        written = report.write_report(parsed.rows, out_dir, inputs={"RESULTS": results})
+    for f in written:
         click.echo(f"wrote {f}")
 

@@ -9,10 +9,9 @@ from lead1.cli.common import print_table
 
 def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params, **options):
     """``experiment.run_trials`` with a progress bar on stderr, then the summary table."""
-    from rich.console import Console
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                               TimeElapsedColumn, TimeRemainingColumn)
+    from rich.markup import escape
 
+    from lead1.cli.common import Bars
     from lead1.runs import trial as experiment
     from lead1.envs.tasks import load_task
 
@@ -27,25 +26,13 @@ def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params,
         from lead1.envs.record import Recording, parse_epochs
 
         record = Recording(record[0], parse_epochs(record[1], epochs or t.epochs))
-    err = Console(stderr=True)
-    bar = Progress(TextColumn(f"[bold]{agent_name}[/] on {t.name}"), BarColumn(),
-                   MofNCompleteColumn(), TextColumn("epochs"), TimeElapsedColumn(),
-                   TimeRemainingColumn(), console=err, transient=not err.is_terminal,
-                   disable=not err.is_terminal)   # else a blank line before an error
-    ids = []
-
-    def on_start(total):  # once the first agent is built: bad parameters show no bar
-        bar.start()
-        ids.append(bar.add_task("", total=total))
-
-    try:
+    # started once the first agent is built: bad parameters show no bar
+    with Bars([("epochs", f"[bold]{escape(agent_name)}[/] on {escape(t.name)}", "epochs",
+                True)], terminal_only=True) as bar:
         rows = experiment.run_trials(t, agent_name, trials, epochs, seed, out, params,
-                                     on_start=on_start,
-                                     progress=lambda n: bar.advance(ids[0], n),
+                                     on_start=lambda total: bar.start(epochs=total),
+                                     progress=lambda n: bar.advance("epochs", n),
                                      env_id=env_id, record=record, **options)
-    finally:
-        if ids:
-            bar.stop()
     _print_summary(rows, agent_name, env_id or t.name)
     if out:
         click.echo(f"wrote {len(rows)} rows to {out}")

@@ -1,6 +1,7 @@
 """Where trials run: this machine's process pool, or a Ray cluster.
 
-An executor takes the trials still to run (:class:`lead1.runs.jobs.Job`) and yields
+An executor takes the trials still to run (:class:`lead1.runs.jobs.Job`s, an iterable with
+a length, generated as they are taken: a plan may hold a billion) and yields
 ``(job, rows, seconds)`` as each one finishes, in whatever order they finish; it calls
 ``on_epochs(job key, n)`` when it knows that ``n`` more epochs of a trial in flight are
 done. It never writes a file: the caller (``lead1 reproduce``, ``lead1 sweep``) is the
@@ -40,6 +41,8 @@ EXECUTORS = ("local", "ray")
 
 
 RAY_RETRIES = 3       # Ray's own default for tasks
+#: Ray tasks submitted and not yet finished, at most: enough to keep a big cluster busy
+RAY_WINDOW = 1000
 
 
 def make_executor(name: str, jobs: int = 1, address: str | None = None,
@@ -193,11 +196,12 @@ class LostTrials(Lead1Error):
 class RayExecutor:
     """Each trial a Ray task on the cluster at ``address``.
 
-    ``address``: None starts a Ray instance on this machine for the run (or joins the
-    cluster ``RAY_ADDRESS`` names), ``"auto"`` joins the cluster started on this machine
-    by ``ray start``, ``"HOST:PORT"`` the cluster whose head is there (this machine must
-    be one of its nodes' network), ``"ray://HOST:10001"`` a remote cluster through Ray
-    Client. Ray reruns the trial of a worker that died up to ``max_retries`` times.
+    ``address``: None starts a Ray instance on this machine for the run, in a temporary
+    directory of its own (or joins the cluster ``RAY_ADDRESS`` names), ``"auto"`` joins
+    the cluster started on this machine by ``ray start`` (or ``RAY_ADDRESS``'s),
+    ``"HOST:PORT"`` the cluster whose head is there (this machine must be one of its
+    nodes' network), ``"ray://HOST:10001"`` a remote cluster through Ray Client. A
+    cluster that does not answer is one error line within seconds (:func:`_connect`). Ray reruns the trial of a worker that died up to ``max_retries`` times.
     Progress: finished trials only (epochs are counted when their trial comes back).
     """
 
@@ -220,23 +224,20 @@ class RayExecutor:
         from ray import exceptions as rx
 
         started = not ray.is_initialized()
-        if started:
-            import logging
-
-            _check_reachable(self.address)
-
-            try:
-                ray.init(address=self.address, log_to_driver=False,
-                         logging_level=logging.WARNING, include_dashboard=False)
-            except (ConnectionError, ValueError, RuntimeError) as e:
-                where = self.address or "a new local Ray instance"
-                raise SetupError(f"--executor ray: cannot connect to {where}: "
-                                 f"{str(e).splitlines()[0] if str(e) else type(e).__name__}"
-                                 ) from None
+        temp_dir = _connect(ray, self.address) if started else None
         task = ray.remote(num_cpus=1, max_retries=self.max_retries)(_ray_trial)
-        pending = {task.remote(_portable(job)): job for job in todo}
+        jobs = iter(todo)
+        pending: dict = {}
+
+        def submit():   # at most RAY_WINDOW tasks on the cluster at once: a plan is lazy
+            for job in jobs:
+                pending[task.remote(_portable(job))] = job
+                if len(pending) >= RAY_WINDOW:
+                    return
+
         lost: list[tuple[Job, str]] = []
         try:
+            submit()
             while pending:
                 ready, _ = ray.wait(list(pending), num_returns=1, timeout=TICK)
                 for ref in ready:
@@ -252,6 +253,7 @@ class RayExecutor:
                     if err is not None:
                         _raise_failed(job, err)
                     yield job, rows, seconds
+                submit()
             if lost:
                 job, why = lost[0]
                 raise LostTrials(
@@ -268,24 +270,136 @@ class RayExecutor:
         finally:
             if started:
                 ray.shutdown()
+            if temp_dir is not None:
+                import shutil
+
+                shutil.rmtree(temp_dir, ignore_errors=True)
 
 
-def _check_reachable(address: str | None) -> None:
+#: seconds to wait for a TCP connection to a cluster's head before saying it is unreachable
+CONNECT_TIMEOUT = 10
+
+
+def _connect(ray, address: str | None) -> str | None:
+    """``ray.init`` for ``--address address``, failing in one line, within seconds, where
+    Ray itself would retry for minutes (a stale ``ray_current_cluster`` file, a bad
+    ``RAY_ADDRESS``, a head that is gone). Returns the temporary directory of the local
+    instance it started (removed after the run), or None when it joined a cluster."""
+    import logging
+    import os
+
+    target, named = _resolve_address(address)
+    if target is None:      # a local instance of our own, apart from any other on the host
+        import tempfile
+
+        # a short path: Ray's Unix sockets live under it (108 bytes at most)
+        temp_dir = tempfile.mkdtemp(prefix="lead1-ray-",
+                                    dir=os.environ.get("RAY_TMPDIR") or "/tmp")
+        try:
+            ray.init(address="local", _temp_dir=temp_dir, log_to_driver=False,
+                     logging_level=logging.WARNING, include_dashboard=False)
+        except BaseException as e:
+            import shutil
+
+            shutil.rmtree(temp_dir, ignore_errors=True)
+            if isinstance(e, (ConnectionError, ValueError, RuntimeError)):
+                raise SetupError(f"--executor ray: cannot start a local Ray instance: "
+                                 f"{_first_line(e)}") from None
+            raise
+        return temp_dir
+    # one connection attempt, not Ray's twenty of half a minute each: the head answered
+    # the probe, so a failure now is not a head still starting
+    wait = os.environ.get("RAY_gcs_server_port_wait_time_s")
+    os.environ["RAY_gcs_server_port_wait_time_s"] = wait or "1"
+    try:
+        ray.init(address=target, log_to_driver=False, logging_level=logging.WARNING,
+                 include_dashboard=False)
+    except (ConnectionError, ValueError, RuntimeError) as e:
+        raise SetupError(f"--executor ray: cannot connect to {named}: {_first_line(e)}"
+                         ) from None
+    finally:
+        if wait is None:
+            os.environ.pop("RAY_gcs_server_port_wait_time_s", None)
+    return None
+
+
+def _first_line(e: BaseException) -> str:
+    return str(e).splitlines()[0] if str(e).strip() else type(e).__name__
+
+
+def _current_cluster_file() -> Path:
+    """Where ``ray start`` records the cluster it started on this machine (Ray's own
+    rule: RAY_TMPDIR, else TMPDIR, else /tmp; then ray/ray_current_cluster)."""
+    import os
+
+    base = os.environ.get("RAY_TMPDIR") or os.environ.get("TMPDIR") or "/tmp"
+    return Path(base) / "ray" / "ray_current_cluster"
+
+
+def _resolve_address(address: str | None) -> tuple[str | None, str | None]:
+    """The cluster ``--address address`` names, checked to answer: (what ray.init is
+    given, how an error names it); (None, None) for a local instance of this run's own.
+
+    As Ray reads them: no address is ``RAY_ADDRESS`` when set, else a new local
+    instance (never the cluster of a ``ray_current_cluster`` file, which another process
+    may have left behind); ``auto`` is ``RAY_ADDRESS`` when set, else the cluster ``ray
+    start`` recorded on this machine (never "any Ray process found", Ray's fallback)."""
+    import os
+
+    env = os.environ.get("RAY_ADDRESS", "").strip()
+    named = address
+    if address is None:
+        if not env or env == "local":
+            return None, None
+        address, named = env, f"{env} (RAY_ADDRESS)"
+    if address == "local":
+        return None, None
+    if address == "auto":
+        if env and env != "auto":
+            address, named = env, f"{env} (RAY_ADDRESS)"
+        else:
+            f = _current_cluster_file()
+            try:
+                with open(f, encoding="utf-8", errors="replace") as fh:
+                    address = fh.read(4096).strip()
+            except FileNotFoundError:
+                raise SetupError(f"--executor ray: cannot connect to auto: no cluster was "
+                                 f"started on this machine by `ray start` (no {f})") from None
+            except OSError as e:
+                raise SetupError(f"--executor ray: cannot connect to auto: cannot read "
+                                 f"{f}: {e.strerror or e}") from None
+            named = f"{address} (the cluster {f} names)"
+    _check_reachable(address, named)
+    return address, named
+
+
+def _check_reachable(address: str, named: str | None = None) -> None:
     """Fail in one line, at once, when nothing listens at ``HOST:PORT`` (or
-    ``ray://HOST:PORT``): Ray itself would retry for minutes before saying so."""
-    if not address or address == "auto":
-        return
+    ``ray://HOST:PORT``): Ray itself would retry for minutes before saying so. A local
+    host is tried where Ray will connect to it (this node's address), too."""
+    named = named or address
     hostport = address.removeprefix("ray://")
     host, sep, port = hostport.rpartition(":")
-    if not sep or not port.isdigit():
-        raise InputError(f"--address {address}: expected auto, HOST:PORT or ray://HOST:PORT")
+    if not sep or not port.isdigit() or not host:
+        raise InputError(f"--address {named}: expected auto, HOST:PORT or ray://HOST:PORT")
     import socket
 
-    try:
-        socket.create_connection((host.strip("[]"), int(port)), timeout=10).close()
-    except OSError as e:
-        raise SetupError(f"--executor ray: cannot connect to {address}: "
-                         f"{e.strerror or e}") from None
+    hosts = [host.strip("[]")]
+    if not address.startswith("ray://"):
+        try:    # Ray's own reading of the address (a local host becomes this node's IP)
+            from ray._private.services import canonicalize_bootstrap_address
+
+            resolved = canonicalize_bootstrap_address(hostport).rpartition(":")[0]
+            if resolved.strip("[]") not in hosts:
+                hosts.append(resolved.strip("[]"))
+        except Exception:  # noqa: BLE001 - a private API: the probe of HOST stands alone
+            pass
+    for h in hosts:
+        try:
+            socket.create_connection((h, int(port)), timeout=CONNECT_TIMEOUT).close()
+        except OSError as e:
+            raise SetupError(f"--executor ray: cannot connect to {named}: "
+                             f"{e.strerror or e}") from None
 
 
 def _portable(job: Job) -> Job:

@@ -411,21 +411,26 @@ def summarize_trials(rows: Iterable[dict], last: int = LAST_EPOCHS) -> list[Tria
 def summarize(rows: Iterable[dict], last: int = LAST_EPOCHS) -> dict[tuple[str, str], Summary]:
     """Per (task, agent): the last ``last`` epochs of every trial, pooled (a trial of fewer
     epochs contributes all it has)."""
-    out = {}
-    for (task, agent), trials in _trials(rows).items():
-        means, tot_a, opt, reached = [], 0, [], 0
-        for key in sorted(trials):
-            tail = sorted(trials[key], key=lambda r: r["epoch"])[-last:]
-            a = sum(r["actions"] for r in tail)
-            means.append(a / len(tail))
-            tot_a += a
-            opt += [r["optimal"] for r in tail]
-            reached += sum(r["reached"] for r in tail)
-        m = sum(means) / len(means)
-        sd = (math.sqrt(sum((x - m) ** 2 for x in means) / (len(means) - 1))
-              if len(means) > 1 else 0.0)
-        ratio = _ratio(tot_a, opt)
-        out[(task, agent)] = Summary(
-            task, agent, len(means), len(opt), m, sd, tot_a / len(opt),
-            None if ratio is None else sum(opt) / len(opt), ratio, reached / len(opt))
-    return out
+    return {(task, agent): pool(task, agent, [trials[k] for k in sorted(trials)], last)
+            for (task, agent), trials in _trials(rows).items()}
+
+
+def pool(task: str, agent: str, trials: Iterable[list[dict]],
+         last: int = LAST_EPOCHS) -> Summary:
+    """The :class:`Summary` of ``trials`` (each the rows of one trial), pooled as the
+    verdict pools them: what :func:`summarize` gives each (task, agent), for callers that
+    group trials otherwise (``lead1 sweep``: by setting)."""
+    means, tot_a, opt, reached = [], 0, [], 0
+    for rs in trials:
+        tail = sorted(rs, key=lambda r: r["epoch"])[-last:]
+        a = sum(r["actions"] for r in tail)
+        means.append(a / len(tail))
+        tot_a += a
+        opt += [r["optimal"] for r in tail]
+        reached += sum(r["reached"] for r in tail)
+    m = sum(means) / len(means)
+    sd = (math.sqrt(sum((x - m) ** 2 for x in means) / (len(means) - 1))
+          if len(means) > 1 else 0.0)
+    ratio = _ratio(tot_a, opt)
+    return Summary(task, agent, len(means), len(opt), m, sd, tot_a / len(opt),
+                   None if ratio is None else sum(opt) / len(opt), ratio, reached / len(opt))

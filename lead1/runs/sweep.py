@@ -23,8 +23,11 @@ parameters are the fields of the agents' parameter dataclasses
 (:class:`lead1.agents.lead1.Lead1Config`, :class:`~lead1.agents.adp.ADPParams`,
 :class:`~lead1.agents.qlearning.QLearningParams`). A *setting* is one agent with one value
 of each of its parameters; every task x setting x trial is one trial, run by an executor
-(:mod:`lead1.runs.executors`: this machine's pool or a Ray cluster). Tasks only: a sweep over
-Gymnasium environment ids is not supported yet.
+(:mod:`lead1.runs.executors`: this machine's pool or a Ray cluster), by the run loop
+``lead1 reproduce`` runs too (:mod:`lead1.runs.loop`). The trials are generated as they
+run, so ``trials = 1000000000`` costs no memory; the settings (the product of the swept
+values) are at most :data:`MAX_SETTINGS`. Tasks only: a sweep over Gymnasium environment
+ids is not supported yet.
 
 ``DIR`` receives:
 
@@ -42,6 +45,8 @@ Gymnasium environment ids is not supported yet.
   ratios, and the trials' seconds.
 - ``sweep.png``: the pooled ratio against each swept parameter (one panel each, one line
   per task and agent, pooled over the other parameters' values), when one is swept.
+- ``.lead1.json``: the sweep file's absolute path: another sweep file, or ``lead1
+  reproduce``, is refused on this ``DIR`` (their trials would be pooled with these).
 
 A bad sweep file is one error line naming the file and the field.
 """
@@ -51,24 +56,24 @@ import dataclasses
 import itertools
 import json
 import math
-import time
 import tomllib
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 from lead1.errors import InputError, where
-from lead1.runs.jobs import Job
-from lead1.runs.reproduce import RunState
-from lead1.runs.results import (LAST_EPOCHS, SOLVED_RATIO, ResultsWriter, parse_results, resume,
-                           summarize, summarize_trials, trial_key)
+from lead1.runs.jobs import params_text, settings_text, value_text
+from lead1.runs.loop import (RESULTS, TIMINGS, Group, Outcome, Plan, RunState,  # noqa: F401
+                             TrialSeeds, check_out_dir, run_plan, task_cells)
+from lead1.runs.results import LAST_EPOCHS, SOLVED_RATIO, parse_results, pool, trial_key
 
-RESULTS = "results.jsonl"
-TIMINGS = "timings.jsonl"
 SUMMARY = "summary.md"
 PLOT = "sweep.png"
 AGENTS = ("lead1", "adp", "qlearning")
 _TOP = ("tasks", "trials", "seed", "seeds", "epochs", "agents")
+#: settings a sweep file may make, at most (they are listed; the trials are not)
+MAX_SETTINGS = 100_000
 
 
 # --- the sweep file -------------------------------------------------------------------
@@ -81,25 +86,20 @@ class Setting:
     params: tuple           # sorted (name, value) pairs
 
     def text(self) -> str:
-        return ", ".join(f"{k}={_fmt(v)}" for k, v in self.params) or "defaults"
+        return settings_text(self.params)
 
 
 @dataclass
 class Sweep:
     path: Path
     tasks: list[tuple[str, object]]         # (spec as the jobs carry it, Task)
-    seeds: list[int]                        # the seed of trial k
+    seeds: Sequence[int]                    # the seed of trial k (computed, not listed)
     epochs: int | None
     settings: list[Setting]
     swept: dict[str, list]                  # parameter -> its values, where > 1 value
 
 
-def _fmt(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return f"{v:g}"
-    return str(v)
+_fmt = value_text
 
 
 def _type(v) -> str:
@@ -167,24 +167,24 @@ class _Checker:
             out.append((spec, task))
         return out
 
-    def seeds(self, data) -> list[int]:
-        from lead1.runs.trial import trial_seed
-
+    def seeds(self, data) -> Sequence[int]:
         if "seeds" not in data:
             trials = self.count(data, "trials", 1, 1)
             seed = self.count(data, "seed", 0, 0)
-            return [trial_seed(seed, k) for k in range(trials)]
+            return TrialSeeds(seed, trials)
         for k in ("trials", "seed"):
             if k in data:
                 self.fail(k, "give either seeds = [...] or trials and seed, not both")
         v = data["seeds"]
         if not isinstance(v, list) or not v:
             self.fail("seeds", f"must be a non-empty array of seeds, not {_type(v)} {v!r}")
+        seen = set()
         for i, x in enumerate(v):
             if isinstance(x, bool) or not isinstance(x, int) or x < 0:
                 self.fail(f"seeds[{i}]", f"must be an integer >= 0, not {_type(x)} {x!r}")
-            if x in v[:i]:
+            if x in seen:
                 self.fail(f"seeds[{i}]", f"{x} is listed twice")
+            seen.add(x)
         return list(v)
 
     def agents(self, data) -> tuple[list[Setting], dict[str, list]]:
@@ -236,6 +236,11 @@ class _Checker:
                 if len(typed) > 1:
                     seen = swept.setdefault(key, [])
                     seen += [t for t in typed if t not in seen]
+            count = len(settings) + math.prod(len(a) for a in axes)
+            if count > MAX_SETTINGS:
+                self.fail(f"agents.{agent}", f"{count} settings (the product of the swept "
+                                             f"values) are more than {MAX_SETTINGS}: split "
+                                             f"the sweep")
             for combo in itertools.product(*axes):
                 try:
                     _typed(agent, dict(combo))  # checks between parameters, if any
@@ -269,46 +274,24 @@ def load_sweep(path) -> Sweep:
     return Sweep(path, tasks, seeds, epochs, settings, swept)
 
 
-# --- jobs and rows ----------------------------------------------------------------------
+# --- the plan and its rows ----------------------------------------------------------
 
-def params_text(params) -> str:
-    """The canonical JSON of a setting's parameters (sorted by name): part of a trial's key."""
-    return json.dumps(dict(params), sort_keys=True)
-
-
-@dataclass(frozen=True)
-class SweepJob(Job):
-    """A trial of one setting: a :class:`~lead1.runs.jobs.Job` whose key names the
-    setting's parameters too (:func:`row_key`)."""
-
-    @property
-    def key(self) -> tuple:
-        return (self.task, self.agent, self.trial, self.seed, params_text(self.params))
-
-    def describe(self) -> str:
-        return (f"{self.task} {self.agent} ({Setting(self.agent, self.params).text()}) "
-                f"trial {self.trial} (seed {self.seed})")
-
-
-def plan(sweep: Sweep) -> list[SweepJob]:
-    """Every task x setting x trial, the costliest first (LEAD1, big worlds, many epochs)."""
-    jobs, cost = [], {}
+def plan(sweep: Sweep) -> Plan:
+    """Every task x setting x trial (a :class:`lead1.runs.loop.Plan`: generated as it is
+    run, the costliest first)."""
+    groups = []
     for spec, task in sweep.tasks:
         n = sweep.epochs if sweep.epochs is not None else task.epochs
-        h, w = task.world.size
         for s in sweep.settings:
-            for k, seed in enumerate(sweep.seeds):
-                j = SweepJob(spec, task.name, s.agent, s.agent, s.params, k, seed, n,
-                             sweep.epochs)
-                jobs.append(j)
-                cost[j] = (100 if s.agent == "lead1" else 1) * n * h * w
-    jobs.sort(key=lambda j: (-cost[j], j.task, j.agent, params_text(j.params), j.trial))
-    return jobs
+            groups.append(Group(spec, task.name, s.agent, s.agent, s.params, n, sweep.epochs,
+                                task_cells(task)))
+    return Plan(groups, sweep.seeds, record_params=True)
 
 
 def row_key(row: dict) -> tuple:
-    """A sweep row's trial: its :func:`lead1.runs.results.trial_key`, then its parameters."""
-    return (*trial_key(row), params_text(row.get("params", {}).items()))
+    """A sweep row's trial: its :func:`lead1.runs.results.trial_key`, then its parameters
+    (as :attr:`lead1.runs.jobs.Job.key` names a sweep's trial)."""
+    return (*trial_key(row), params_text(row.get("params", {})))
 
 
 def read_rows(path) -> tuple[list[dict], bool]:
@@ -320,79 +303,31 @@ def read_rows(path) -> tuple[list[dict], bool]:
 
 # --- running ----------------------------------------------------------------------------
 
-@dataclass
-class Outcome:
-    out_dir: Path
-    total: int
-    skipped: int
-    ran: int
-    dropped_rows: int
-    cut_line: bool
-    files: list[Path] = field(default_factory=list)
-
-
 def run_sweep(spec_path, out_dir, executor=None,
               on_progress: Callable[[RunState], None] | None = None) -> Outcome:
     """Run (or finish) the sweep ``spec_path`` into ``out_dir``, then write its summary and
     plot from all the rows there. ``executor``: a :mod:`lead1.runs.executors` executor (default:
-    the local pool on every CPU). ``on_progress`` as :func:`lead1.runs.reproduce.reproduce`'s."""
+    the local pool on every CPU). ``on_progress`` as :func:`lead1.runs.reproduce.reproduce`'s.
+    The loop itself (lock, manifest, resume, timings): :func:`lead1.runs.loop.run_plan`."""
+    from lead1.outputs import check_paths
     from lead1.runs.executors import LocalExecutor
-    from lead1.outputs import check_paths, dir_lock
     from lead1.runs.jobs import default_jobs
 
     sweep = load_sweep(spec_path)
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out {out}: exists and is not a directory")
+    out = check_out_dir(out_dir)
     check_paths({"SPEC": sweep.path}, {f"--out {out}/{name}": out / name
                                        for name in (RESULTS, TIMINGS, SUMMARY, PLOT)})
     executor = executor or LocalExecutor(default_jobs())
-    jobs = plan(sweep)
-    with dir_lock(out, "lead1 sweep"):
-        results = out / RESULTS
-        resumed = resume(results, {j.key: j.epochs for j in jobs}, key=row_key)
-        todo = [j for j in jobs if j.key not in resumed.finished]
-        outcome = Outcome(out, len(jobs), len(jobs) - len(todo), 0, resumed.dropped_rows,
-                          resumed.cut_line)
-        ep_total = sum(j.epochs for j in jobs)
-        state = {"done": outcome.skipped, "ep": ep_total - sum(j.epochs for j in todo)}
-        in_flight: dict[tuple, int] = {}
-        last = [0.0]
+    manifest = {"made_by": "lead1 sweep", "sweep_file": str(sweep.path.resolve())}
 
-        def report(job=None, force=False):
-            now = time.monotonic()
-            if on_progress and (force or now - last[0] >= 0.2):
-                last[0] = now
-                on_progress(RunState(state["done"], len(jobs),
-                                     state["ep"] + sum(in_flight.values()), ep_total, job))
-
-        def on_epochs(key, n):
-            in_flight[key] = in_flight.get(key, 0) + n
-            report()
-
-        report(force=True)
-        with ResultsWriter(results, "a", sync=True) as fh, \
-                open(out / TIMINGS, "a", encoding="utf-8") as th:
-            for job, rows, seconds in executor.run(todo, on_epochs):
-                params = dict(job.params)
-                fh.write(*(dict(r, params=params) for r in rows))
-                th.write(json.dumps({"task": job.task, "agent": job.agent, "params": params,
-                                     "trial": job.trial, "seed": job.seed,
-                                     "epochs": job.epochs, "seconds": round(seconds, 3)})
-                         + "\n")
-                th.flush()
-                in_flight.pop(job.key, None)
-                state["done"] += 1
-                state["ep"] += job.epochs
-                outcome.ran += 1
-                report(job, force=True)
+    def report(results: Path) -> list[Path]:
         rows, _ = read_rows(results)
         seconds = _read_seconds(out / TIMINGS)
-        outcome.files = [results, out / TIMINGS, write_summary(rows, seconds, out / SUMMARY)]
+        files = [results, out / TIMINGS, write_summary(rows, seconds, out / SUMMARY)]
         png = write_plot(rows, sweep.swept, out / PLOT)
-        if png is not None:
-            outcome.files.append(png)
-    return outcome
+        return files if png is None else [*files, png]
+
+    return run_plan(out, plan(sweep), executor, manifest, on_progress, report)
 
 
 def _read_seconds(path: Path) -> dict[tuple, float]:
@@ -420,11 +355,12 @@ def _groups(rows) -> dict[tuple, dict[tuple, list[dict]]]:
 
 
 def _pooled(trials: list[list[dict]]) -> dict:
-    """The verdict's pooling (:func:`lead1.runs.results.summarize`) of these trials' rows, and
-    the mean of the trials' own ratios (:func:`lead1.runs.results.summarize_trials`)."""
-    flat = [dict(r, agent="x", trial=i, seed=0) for i, rs in enumerate(trials) for r in rs]
-    (pooled,) = summarize(flat).values()
-    own = [t.ratio for t in summarize_trials(flat)]
+    """The verdict's pooling (:func:`lead1.runs.results.pool`) of these trials (each the rows
+    of one trial, of one task and agent; a plot pools the trials of several settings), and
+    the mean of the trials' own ratios."""
+    task, agent = trials[0][0]["task"], trials[0][0]["agent"]
+    pooled = pool(task, agent, trials)
+    own = [pool(task, agent, [rs]).ratio for rs in trials]
     mean_own = None if any(x is None for x in own) else sum(own) / len(own)
     return {"actions": pooled.actions_pooled, "optimal": pooled.optimal_mean,
             "ratio": pooled.ratio, "solved": pooled.solved, "mean_trial_ratio": mean_own}
