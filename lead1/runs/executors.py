@@ -209,6 +209,9 @@ class RayExecutor:
         _ray()  # no Ray installed: say so now, before a directory is touched
         self.address = address
         self.max_retries = max_retries
+        # and a cluster that does not answer, likewise (Ray is started or joined later,
+        # when there are trials to run)
+        self.target, self.named = _resolve_address(address)
 
     def describe(self) -> str:
         return f"ray {self.address}" if self.address else "ray"
@@ -224,7 +227,7 @@ class RayExecutor:
         from ray import exceptions as rx
 
         started = not ray.is_initialized()
-        temp_dir = _connect(ray, self.address) if started else None
+        temp_dir = _connect(ray, self.target, self.named) if started else None
         task = ray.remote(num_cpus=1, max_retries=self.max_retries)(_ray_trial)
         jobs = iter(todo)
         pending: dict = {}
@@ -280,15 +283,14 @@ class RayExecutor:
 CONNECT_TIMEOUT = 10
 
 
-def _connect(ray, address: str | None) -> str | None:
-    """``ray.init`` for ``--address address``, failing in one line, within seconds, where
-    Ray itself would retry for minutes (a stale ``ray_current_cluster`` file, a bad
-    ``RAY_ADDRESS``, a head that is gone). Returns the temporary directory of the local
-    instance it started (removed after the run), or None when it joined a cluster."""
+def _connect(ray, target: str | None, named: str | None) -> str | None:
+    """``ray.init`` for the cluster ``target`` (:func:`_resolve_address`: checked to answer),
+    failing in one line where Ray itself would retry for minutes; None: a local instance of
+    this run's own. Returns the temporary directory of the local instance it started
+    (removed after the run), or None when it joined a cluster."""
     import logging
     import os
 
-    target, named = _resolve_address(address)
     if target is None:      # a local instance of our own, apart from any other on the host
         import tempfile
 
