@@ -127,11 +127,11 @@ def test_plot_respects_the_lock_of_its_directory(tmp_path):
     d = tmp_path / "D"
     r = lead1("reproduce", *REPRODUCE, "--out", d)
     assert r.returncode == 0, r.stderr
-    holder = subprocess.Popen(
-        [sys.executable, "-c", "import sys, time\nfrom lead1.outputs import dir_lock\n"
-         "with dir_lock(sys.argv[1], 'lead1 reproduce'):\n"
-         "    print('held', flush=True)\n    time.sleep(60)\n", str(d)],
-        stdout=subprocess.PIPE, text=True)
+    hold = ("import sys, time\nfrom lead1.outputs import dir_lock\n"
+            "with dir_lock(sys.argv[1], 'lead1 reproduce'):\n"
+            "    print('held', flush=True)\n    time.sleep(60)\n")
+    holder = subprocess.Popen([sys.executable, "-c", hold, str(d)], stdout=subprocess.PIPE,
+                              text=True)
     try:
         assert holder.stdout.readline() == "held\n"
         before = snapshot(d)

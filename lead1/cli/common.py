@@ -97,6 +97,7 @@ class Bars:
         from rich.console import Console
         from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
                                    TimeElapsedColumn, TimeRemainingColumn)
+        from rich.table import Column
         from rich.text import Text
 
         class TimeLeft(TimeRemainingColumn):
@@ -109,7 +110,10 @@ class Bars:
         hide = terminal_only and not err.is_terminal
         self.rows = list(rows)
         self.progress = Progress(
-            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+            # the counts never cut ("924/1000000…"): the bar gives way to them
+            TextColumn("{task.description}"),
+            BarColumn(table_column=Column(ratio=1, max_width=40)),
+            MofNCompleteColumn(table_column=Column(no_wrap=True)),
             TextColumn("{task.fields[unit]}"), TimeElapsedColumn(),
             TextColumn("{task.fields[left]}"), TimeLeft(), console=err, transient=hide,
             disable=hide)

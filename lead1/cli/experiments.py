@@ -115,7 +115,6 @@ def sweep_cmd(spec, out_dir, jobs, executor, address, retries):
               help="Directory for table.md, task-NN.png and fig8.png.")
 def plot(results, out_dir):
     """Redraw the verdict table and Figure 8 from any RESULTS file."""
-    from lead1.errors import InputError
     from lead1.outputs import dir_lock
     from lead1.runs import report
     from lead1.runs.loop import check_out_dir
@@ -124,10 +123,10 @@ def plot(results, out_dir):
     parsed = parse_results(results)
     if parsed.cut:
         click.echo(f"{results}: ignored a cut last line", err=True)
-    if not parsed.rows:     # said before DIR is made (as write_report would say it)
-        raise InputError("no results rows to report on")
+    inputs = {"RESULTS": results}
+    report.report_paths(parsed.rows, out_dir, inputs)  # a bad name: said before DIR is made
     with dir_lock(check_out_dir(out_dir), "lead1 plot"):  # not while reproduce writes there
-        written = report.write_report(parsed.rows, out_dir, inputs={"RESULTS": results})
+        written = report.write_report(parsed.rows, out_dir, inputs=inputs)
     for f in written:
         click.echo(f"wrote {f}")
 

@@ -20,8 +20,12 @@ running the same command again finishes the rest.
 """
 from __future__ import annotations
 
+import contextlib
+import logging
 import multiprocessing
+import os
 import signal
+import threading
 import time
 from pathlib import Path
 from queue import Empty
@@ -288,9 +292,24 @@ def _connect(ray, target: str | None, named: str | None) -> str | None:
     failing in one line where Ray itself would retry for minutes; None: a local instance of
     this run's own. Returns the temporary directory of the local instance it started
     (removed after the run), or None when it joined a cluster."""
-    import logging
-    import os
+    with _keeping_sigterm():
+        return _init(ray, target, named)
 
+
+@contextlib.contextmanager
+def _keeping_sigterm():
+    """``ray.init`` makes SIGTERM a bare ``sys.exit``: the command's own handler (a clean
+    stop, ``lead1: terminated``, exit 143) is put back."""
+    handler = signal.getsignal(signal.SIGTERM)
+    try:
+        yield
+    finally:
+        if threading.current_thread() is threading.main_thread() and handler is not None:
+            signal.signal(signal.SIGTERM, handler)
+
+
+def _init(ray, target: str | None, named: str | None) -> str | None:
+    """:func:`_connect`'s body."""
     if target is None:      # a local instance of our own, apart from any other on the host
         import tempfile
 
@@ -332,8 +351,6 @@ def _first_line(e: BaseException) -> str:
 def _current_cluster_file() -> Path:
     """Where ``ray start`` records the cluster it started on this machine (Ray's own
     rule: RAY_TMPDIR, else TMPDIR, else /tmp; then ray/ray_current_cluster)."""
-    import os
-
     base = os.environ.get("RAY_TMPDIR") or os.environ.get("TMPDIR") or "/tmp"
     return Path(base) / "ray" / "ray_current_cluster"
 
@@ -346,8 +363,6 @@ def _resolve_address(address: str | None) -> tuple[str | None, str | None]:
     instance (never the cluster of a ``ray_current_cluster`` file, which another process
     may have left behind); ``auto`` is ``RAY_ADDRESS`` when set, else the cluster ``ray
     start`` recorded on this machine (never "any Ray process found", Ray's fallback)."""
-    import os
-
     env = os.environ.get("RAY_ADDRESS", "").strip()
     named = address
     if address is None:

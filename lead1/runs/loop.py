@@ -36,6 +36,7 @@ from typing import Callable, Iterator
 from lead1.errors import InputError
 from lead1.runs.executors import TICK
 from lead1.runs.jobs import Job, params_text
+from lead1.runs.trial import trial_seed
 
 RESULTS = "results.jsonl"
 #: wall seconds of every trial run, one JSON object a line (not part of the results)
@@ -58,8 +59,6 @@ class TrialSeeds(Sequence):
         return self.trials
 
     def __getitem__(self, k):
-        from lead1.runs.trial import trial_seed
-
         if isinstance(k, slice):
             return [self[i] for i in range(*k.indices(self.trials))]
         if not 0 <= k < self.trials:

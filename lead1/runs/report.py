@@ -283,6 +283,21 @@ def plot_figures(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]
     return written
 
 
+def report_paths(rows: list[dict], out_dir: str | os.PathLike,
+                 inputs: dict | None = None) -> list[Path]:
+    """The files :func:`write_report` would write, checked (rows to report on, names that
+    stay in DIR, none of them one of ``inputs``) without touching anything."""
+    from lead1.outputs import check_paths
+
+    if not rows:
+        raise InputError("no results rows to report on")
+    out = Path(out_dir)
+    paths = [out / "table.md", out / "fig8.png"]
+    paths += [_plot_path(out, t) for t in sorted({r["task"] for r in rows})]
+    check_paths(inputs or {}, {f"the output {p.name} of --out": p for p in paths})
+    return paths
+
+
 def write_report(rows: Iterable[dict], out_dir: str | os.PathLike,
                  inputs: dict | None = None) -> list[Path]:
     """DIR/table.md and the figures, from ``rows``. Returns the files written.
@@ -290,15 +305,11 @@ def write_report(rows: Iterable[dict], out_dir: str | os.PathLike,
     A file name built from a row (a task's plot) must stay in DIR, and no file written
     may be one of ``inputs`` (name -> path, e.g. the results file read), both checked
     before anything is written."""
-    from lead1.outputs import check_paths, check_writable
+    from lead1.outputs import check_writable
 
     rows = list(rows)
-    if not rows:
-        raise InputError("no results rows to report on")
     out = Path(out_dir)
-    paths = [out / "table.md", out / "fig8.png"]
-    paths += [_plot_path(out, t) for t in sorted({r["task"] for r in rows})]
-    check_paths(inputs or {}, {f"the output {p.name} of --out": p for p in paths})
+    paths = report_paths(rows, out, inputs)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:

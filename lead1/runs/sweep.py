@@ -64,8 +64,8 @@ from typing import Callable
 
 from lead1.errors import InputError, where
 from lead1.runs.jobs import params_text, settings_text, value_text
-from lead1.runs.loop import (RESULTS, TIMINGS, Group, Outcome, Plan, RunState,  # noqa: F401
-                             TrialSeeds, check_out_dir, run_plan, task_cells)
+from lead1.runs.loop import (RESULTS, TIMINGS, Group, Outcome, Plan, RunState, TrialSeeds,
+                             check_out_dir, run_plan, task_cells)
 from lead1.runs.results import LAST_EPOCHS, SOLVED_RATIO, parse_results, pool, trial_key
 
 SUMMARY = "summary.md"
@@ -97,9 +97,6 @@ class Sweep:
     epochs: int | None
     settings: list[Setting]
     swept: dict[str, list]                  # parameter -> its values, where > 1 value
-
-
-_fmt = value_text
 
 
 def _type(v) -> str:
@@ -392,7 +389,7 @@ def summary_table(rows, seconds: dict[tuple, float]) -> str:
                             for h in head) + "|"]
     for e in entries:
         cells = [e["task"], e["agent"],
-                 *(_fmt(e["params"][n]) if n in e["params"] else "" for n in names),
+                 *(value_text(e["params"][n]) if n in e["params"] else "" for n in names),
                  str(e["trials"]), f"{e['actions']:.2f}", f"{e['optimal']:.2f}",
                  f"{e['ratio']:.2f}", "solved" if e["solved"] else "not solved",
                  f"{e['mean_trial_ratio']:.2f}",
@@ -437,7 +434,7 @@ def write_plot(rows, swept: dict[str, list], path: Path) -> Path | None:
                 ax.plot(xs, ys, marker="o", label=f"{task} {agent}")
         ax.axhline(SOLVED_RATIO, color="grey", linestyle=":", linewidth=0.9)
         if not numeric:
-            ax.set_xticks(xs, [_fmt(v) for v in values])
+            ax.set_xticks(xs, [value_text(v) for v in values])
         ax.set_xlabel(name)
         ax.set_ylabel("actions / optimal (last epochs)")
         ax.legend(fontsize="small")
