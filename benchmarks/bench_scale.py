@@ -68,9 +68,9 @@ def one(config, order):
         actions, attrs, wraps = list(ACTIONS), list(ATTRIBUTES), False
         seen = [p + q for p, _, q in train] + [q[0] for q in queries] + truth
         labels = sorted({v for row in seen for v in row})
-    bridge.query_once("lead1_api:new_model(M, H, W, A, L, X, R, [])",
+    bridge.query_once("lead1_api:new_model(M, H, W, A, L, X, R, _{})",
                       {**m, "H": int(side), "W": int(side), "A": actions, "L": labels,
-                       "X": attrs, "R": "true" if wraps else "false"})
+                       "X": attrs, "R": bool(wraps)})
     for i in range(0, len(train), 100):     # in chunks: one bridge term per chunk
         bridge.query_once("experience:add_transitions(M, T, _)", {**m, "T": train[i:i + 100]})
     t0, c0 = time.perf_counter(), time.process_time()

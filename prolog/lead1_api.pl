@@ -1,5 +1,6 @@
 :- module(lead1_api,
-          [ new_model/8,                % +M, +H, +W, +Actions, +Labels, +Attributes, +Wraps, +Options
+          [ search_orders/1,            % -Orders
+            new_model/8,                % +M, +H, +W, +Actions, +Labels, +Attributes, +Wraps, +Options
             set_model_options/2,        % +M, +Options
             add_transition/6,           % +M, +P, +A, +N, -New, -Old
             add_transitions/3,          % +M, +Triples, -Added
@@ -40,6 +41,7 @@
 :- use_module(experience, []).
 :- use_module(learner/tree, []).
 :- use_module(learner/tree_relative, []).
+:- use_module(learner/tree_search, []).
 :- use_module(rules, []).
 :- use_module(goal, []).
 :- use_module(plan, []).
@@ -56,10 +58,13 @@ A model M is named by an atom. Its vocabulary (vocabulary.pl) is the shape H x W
 view, its Actions (in the environment's order), its Labels, its Attributes (the percept's
 values after the grid: cells H*W+1, ...) and Wraps (whether the view wraps around its
 edges). Percepts are lists of H*W + |Attributes| atoms. Options are `[[Name, Value], ...]`
-pairs of learner options (tree:learn_model/2: max_depth, search, node_budget,
-time_limit); `inf` stands for no limit.
+one dict of learner options (tree:learn_model/2: max_depth, search, node_budget,
+time_limit, learn_budget), read with option/2,3; an option left out takes the learner's
+default (no limit, for the budgets). Booleans cross as janus gives them: `@(true)` and
+`@(false)` (Python's True and False), both ways.
 */
 
+:- det(search_orders/1).
 :- det(new_model/8).
 :- det(set_model_options/2).
 :- det(add_transition/6).
@@ -94,12 +99,24 @@ time_limit); `inf` stands for no limit.
                  *          THE MODEL           *
                  *******************************/
 
+%!  search_orders(-Orders:list(atom)) is det.
+%
+%   The learner's search orders (tree_search:search_orders/1), the one list; Python's
+%   is tested against it.
+search_orders(Orders) :-
+    tree_search:search_orders(Orders).
+
+%   janus's booleans (@(true), @(false)) and the learner's (true, false)
+py_bool(@(true), true).
+py_bool(@(false), false).
+
 %!  new_model(+M, +H, +W, +Actions, +Labels, +Attributes, +Wraps, +Options) is det.
 %
 %   Start model M afresh: no experience, no trees; its vocabulary and learner options
 %   as given.
-new_model(M, H, W, Actions, Labels, Attributes, Wraps, Options) :-
+new_model(M, H, W, Actions, Labels, Attributes, PyWraps, Options) :-
     must_be(atom, M),
+    py_bool(PyWraps, Wraps),
     make_vocab([height(H), width(W), actions(Actions), labels(Labels),
                 attributes(Attributes), wraps(Wraps)], V),
     experience:clear_experience(M),
@@ -107,14 +124,13 @@ new_model(M, H, W, Actions, Labels, Attributes, Wraps, Options) :-
     set_model_vocabulary(M, V),
     set_model_options(M, Options).
 
-%!  set_model_options(+M, +Options:list) is det.
+%!  set_model_options(+M, +Options:dict) is det.
 %
-%   Make Options (`[[Name, Value], ...]`) the learner options update/5 rebuilds M's trees
-%   with, replacing the old ones (validated as tree:learn_model/2 validates them).
+%   Make Options the learner options update/5 rebuilds M's trees with, replacing the
+%   old ones (validated as tree:learn_model/2 validates them).
 set_model_options(M, Options) :-
-    must_be(list, Options),
-    rules:learn_options(Options, Opts),
-    tree:set_model_options(M, Opts).
+    must_be(dict, Options),
+    tree:set_model_options(M, Options).
 
 %!  add_transition(+M, +P, +A, +N, -New, -Old) is det.
 %
@@ -138,12 +154,12 @@ add_transitions(M, Triples, Added) :-
 experience_triples(M, Triples) :-
     experience:experience_triples(M, Triples).
 
-%!  learn(+M, +Options) is det.
+%!  learn(+M, +Options:dict) is det.
 %
-%   Build every cell's tree of M from its experience, with Options (`[[Name, Value], ...]`).
+%   Build every cell's tree of M from its experience, with the learner Options.
 learn(M, Options) :-
-    rules:learn_options(Options, Opts),
-    tree:learn_model(M, Opts).
+    must_be(dict, Options),
+    tree:learn_model(M, Options).
 
 %!  update(+M, +P, +A, +N, -Rebuilt:list) is det.
 %
@@ -229,8 +245,8 @@ save_model(M, File, Result) :-
 %!  load_model(+M, +File, +Options, -Result:dict) is det.
 %
 %   Read the model file File into M (rules:load_model/2) and set its learner Options.
-%   Result is `_{ok:true, h:H, w:W, actions:As, labels:Ls, attributes:Ats, wraps:B}`, or
-%   `_{ok:false, line:Line, message:Msg}` for a damaged file (M unchanged).
+%   Result is `_{ok: @(true), h:H, w:W, actions:As, labels:Ls, attributes:Ats, wraps:B}`, or
+%   `_{ok: @(false), line:Line, message:Msg}` for a damaged file (M unchanged).
 load_model(M, File, Options, Result) :-
     catch(( rules:load_model(M, File),
             set_model_options(M, Options),
@@ -238,12 +254,13 @@ load_model(M, File, Options, Result) :-
             vocab_dict(V, Result)
           ),
           error(lead1_model_file(_, Line, Msg), _),
-          Result = _{ok:false, line:Line, message:Msg}).
+          Result = _{ok: @(false), line:Line, message:Msg}).
 
-vocab_dict(V, _{ok:true, h:H, w:W, actions:As, labels:Ls, attributes:Ats, wraps:B}) :-
+vocab_dict(V, _{ok: @(true), h:H, w:W, actions:As, labels:Ls, attributes:Ats, wraps:PyB}) :-
     vocab_height(V, H), vocab_width(V, W),
     vocab_actions(V, As), vocab_labels(V, Ls),
-    vocab_attributes(V, Ats), vocab_wraps(V, B).
+    vocab_attributes(V, Ats), vocab_wraps(V, B),
+    py_bool(PyB, B).
 
                  /*******************************
                  *        THE GOAL TEST         *
@@ -252,7 +269,8 @@ vocab_dict(V, _{ok:true, h:H, w:W, actions:As, labels:Ls, attributes:Ats, wraps:
 %!  goal_vocabulary(+M, +H, +W, +Actions, +Labels, +Attributes, +Wraps) is det.
 %
 %   Give M this vocabulary (the goal test and the world model of M share it).
-goal_vocabulary(M, H, W, Actions, Labels, Attributes, Wraps) :-
+goal_vocabulary(M, H, W, Actions, Labels, Attributes, PyWraps) :-
+    py_bool(PyWraps, Wraps),
     make_vocab([height(H), width(W), actions(Actions), labels(Labels),
                 attributes(Attributes), wraps(Wraps)], V),
     set_model_vocabulary(M, V).
@@ -272,12 +290,16 @@ goal_shape(M, H, W) :-
 %
 %   goal:add_goal_pair/4, goal:observe_goal_pair/5, goal:induce_goal/2,
 %   goal:goal_holds/2, goal:goal_pair_count/3 and goal:clear_goal/1.
-goal_add(M, P, R, New) :-
-    goal:add_goal_pair(M, P, R, New).
-goal_observe(M, P, R, New, Induced) :-
-    goal:observe_goal_pair(M, P, R, New, Induced).
-goal_induce(M, Found) :-
-    goal:induce_goal(M, Found).
+goal_add(M, P, R, PyNew) :-
+    goal:add_goal_pair(M, P, R, New),
+    py_bool(PyNew, New).
+goal_observe(M, P, R, PyNew, PyInduced) :-
+    goal:observe_goal_pair(M, P, R, New, Induced),
+    py_bool(PyNew, New),
+    py_bool(PyInduced, Induced).
+goal_induce(M, PyFound) :-
+    goal:induce_goal(M, Found),
+    py_bool(PyFound, Found).
 goal_holds(M, P) :-
     goal:goal_holds(M, P).
 goal_counts(M, P, N) :-

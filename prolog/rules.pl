@@ -4,7 +4,6 @@
             model_tree_list/2,          % +Model, -Cells
             put_model_tree_list/2,      % +Model, +Cells
             clear_model_trees/1,        % +Model
-            learn_options/2,            % +Pairs, -Options
             goal_clauses/2,             % +Model, -Clauses
             goal_example_clauses/2,     % +Model, -Clauses
             set_goal_clauses/2,         % +Model, +Clauses
@@ -78,15 +77,6 @@ shape/2), and the stored <percept, reward> pairs as goal_example(H, W, Reward, P
 %   statistics, memo); the experience stays.
 clear_model_trees(Model) :-
     tree:clear_model(Model).
-
-%!  learn_options(+Pairs:list, -Options:list) is det.
-%
-%   Turn `[[Name, Value], ...]` (what Python can send) into `[Name(Value), ...]`, the
-%   option list of tree:learn_model/2.
-learn_options([], []).
-learn_options([[Name, Value]|Pairs], [Opt|Opts]) :-
-    Opt =.. [Name, Value],
-    learn_options(Pairs, Opts).
 
 %!  model_tree_list(+Model, -Cells:list) is det.
 %

@@ -132,3 +132,33 @@ def test_help_does_not_start_prolog():
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert "Usage" in proc.stdout
     assert proc.stdout.strip().splitlines()[-1] == "HEAVY []"
+
+
+def test_python_and_prolog_have_one_list_of_search_orders(prolog):
+    """The learner's search orders: the Python list that click, the agent's parameters
+    and WorldModel check is the list Prolog's check takes."""
+    from lead1.agents.lead1 import Lead1Config
+    from lead1.cli.learning import learn_cmd
+    from lead1.cli.run import run
+    from lead1.model.world_model import SEARCHES
+
+    assert tuple(prolog.query_once("lead1_api:search_orders(Os)", {})["Os"]) == SEARCHES
+    choices = {p.name: p.type.choices for cmd in (learn_cmd, run) for p in cmd.params
+               if p.name == "search"}
+    assert choices and all(tuple(c) == SEARCHES for c in choices.values())
+    import dataclasses
+    field = {f.name: f for f in dataclasses.fields(Lead1Config)}["search"]
+    assert tuple(field.metadata["choices"]) == SEARCHES
+
+
+def test_learner_options_cross_as_one_dict(prolog):
+    """WorldModel sends one dict (budgets left out when unlimited); Prolog's option/2,3
+    read it as the learner's options."""
+    from lead1.model.world_model import WorldModel
+
+    m = WorldModel("opts_dict", (3, 3), max_depth=2, search="shallowest", node_budget=50)
+    assert m.options() == {"max_depth": 2, "search": "shallowest", "node_budget": 50}
+    got = prolog.query_once("tree:model_option(M, max_depth, D), tree:model_option(M, search, S),"
+                            " tree:model_option(M, node_budget, B),"
+                            " tree:model_option(M, time_limit, T)", {"M": "opts_dict"})
+    assert (got["D"], got["S"], got["B"], got["T"]) == (2, "shallowest", 50, "inf")

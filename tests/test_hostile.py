@@ -418,8 +418,8 @@ def test_evicting_the_memo_changes_no_tree(prolog):
     from lead1.model.world_model import WorldModel
 
     kept, evicted = WorldModel("mem_kept", (5, 5)), WorldModel("mem_evicted", (5, 5))
-    pairs = [[k, v] for k, v in evicted._option_pairs()] + [["memo_memory", 1]]
-    prolog.query_once("lead1_api:set_model_options(M, P)", {"M": "mem_evicted", "P": pairs})
+    opts = {**evicted.options(), "memo_memory": 1}
+    prolog.query_once("lead1_api:set_model_options(M, P)", {"M": "mem_evicted", "P": opts})
     for p, a, q in _walk(60):
         kept.update(p, a, q)
         evicted.update(p, a, q)

@@ -40,8 +40,8 @@ from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.agents.params import make_params, param
 from lead1.errors import InputError
 from lead1.model.vocabulary import PAPER_ACTIONS
+from lead1.model.world_model import SEARCHES
 
-SEARCH_ORDERS = ("paper", "shallowest", "relative")
 EXPLORE = ("random", "novelty", "unknown", "local")
 UNKNOWN = ("prune", "keep")
 
@@ -107,7 +107,7 @@ class Lead1Config:
 
     p_rnd: float = param(0.05, lo=0.0, hi=1.0)
     max_depth: int = param(3, lo=0, hi=10)
-    search: str = param("paper", choices=SEARCH_ORDERS)
+    search: str = param("paper", choices=SEARCHES)
     plan_depth: int = param(15, lo=1, hi=100)
     node_cap: int = param(0, lo=0, note="0: 10 x the view's cells")
     node_budget: int = param(0, lo=0, note="0: no limit")

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from lead1.model.world_model import SEARCHES
 from lead1.outputs import check_files
 
 
@@ -15,7 +16,7 @@ from lead1.outputs import check_files
               help="Model file to write (plain Prolog).")
 @click.option("--max-depth", type=click.IntRange(min=0), default=3, show_default=True,
               help="MaxDepth: most tests on a root-to-leaf path.")
-@click.option("--search", type=click.Choice(["paper", "shallowest", "shallowest_plain", "relative"]),
+@click.option("--search", type=click.Choice(SEARCHES),
               default="paper", show_default=True,
               help="Search order (docs/reconstruction.md#the-learner; shallowest_plain: "
                    "shallowest without the frame rule; relative: shallowest for a few "

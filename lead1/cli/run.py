@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from lead1.cli.common import print_table
+from lead1.model.world_model import SEARCHES
 
 
 def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params, **options):
@@ -105,7 +106,7 @@ def _print_summary(rows, agent_name, task_name):
               help="Results file (JSON Lines, one row per epoch; overwritten).")
 @click.option("--param", "params", multiple=True, metavar="KEY=VALUE",
               help="An agent hyperparameter, e.g. --param epsilon=0.05 (repeatable).")
-@click.option("--search", type=click.Choice(["paper", "shallowest", "relative"]), default=None,
+@click.option("--search", type=click.Choice(SEARCHES), default=None,
               help="LEAD1's tree search order [default: paper]; relative: laws shared by "
                    "cells, nearest the agent first (docs/minigrid.md).")
 @click.option("--model-in", type=click.Path(dir_okay=False, exists=True), default=None,

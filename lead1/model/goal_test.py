@@ -54,7 +54,7 @@ class GoalTest:
             prolog.query_once(_VOCABULARY, {"M": model_name, "H": v.shape[0], "W": v.shape[1],
                                             "Actions": list(v.actions), "Labels": list(v.labels),
                                             "Attributes": list(v.attributes),
-                                            "Wraps": "true" if v.wraps else "false"})
+                                            "Wraps": bool(v.wraps)})
             return
         shape = vocabulary
         try:
@@ -93,7 +93,7 @@ class GoalTest:
             raise InputError(f"goal test: field 'reward': expected 0 or 1, got {reward!r}")
         cells = self._percept(percept, "percept")
         r = prolog.query_once(_ADD, {"M": self.model, "P": cells, "R": int(reward)})
-        return r["New"] == "true"
+        return r["New"]
 
     def observe(self, percept: Sequence[str], reward) -> bool:
         """What the agent does each step, in one bridge call: :meth:`add` the pair, then
@@ -104,11 +104,11 @@ class GoalTest:
             raise InputError(f"goal test: field 'reward': expected 0 or 1, got {reward!r}")
         cells = self._percept(percept, "percept")
         r = prolog.query_once(_OBSERVE, {"M": self.model, "P": cells, "R": int(reward)})
-        return r["Induced"] == "true"
+        return r["Induced"]
 
     def induce(self) -> bool:
         """Learn the goal test from every stored pair; True iff there is one now."""
-        return prolog.query_once(_INDUCE, {"M": self.model})["Found"] == "true"
+        return prolog.query_once(_INDUCE, {"M": self.model})["Found"]
 
     def holds(self, percept: Sequence[str]) -> bool:
         """True iff ``percept`` passes the goal test (False when there is none)."""

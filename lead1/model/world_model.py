@@ -36,7 +36,7 @@ SEARCHES = ("paper", "shallowest", "shallowest_plain", "relative")
 _Q_NEW = "lead1_api:new_model(M, H, W, Actions, Labels, Attributes, Wraps, Opts)"
 _Q_PUT = "lead1_api:set_trees(M, Trees, Opts)"
 _Q_ADD = "lead1_api:add_transition(M, P, A, N, New, Old)"
-_Q_LEARN = "lead1_api:learn(M, Pairs)"
+_Q_LEARN = "lead1_api:learn(M, Opts)"
 _Q_UPDATE = "lead1_api:update(M, P, A, N, Rebuilt)"
 _Q_PREDICT = "lead1_api:predict(M, P, A, N)"
 _Q_PREDICT_ACTIONS = "lead1_api:predict_actions(M, P, As, Ns)"
@@ -140,15 +140,17 @@ class WorldModel:
         """Forget every transition and tree of this model (the vocabulary stays)."""
         v = self.vocabulary
         self._q(_Q_NEW, H=v.shape[0], W=v.shape[1], Actions=list(v.actions),
-                Labels=list(v.labels), Attributes=list(v.attributes), Wraps="true" if v.wraps else "false",
-                Opts=self._option_pairs())
+                Labels=list(v.labels), Attributes=list(v.attributes), Wraps=bool(v.wraps),
+                Opts=self.options())
 
-    def _option_pairs(self) -> list[list]:
-        return [["max_depth", self.max_depth], ["search", self.search],
-                ["node_budget", "inf" if self.node_budget is None else self.node_budget],
-                ["time_limit", "inf" if self.time_limit is None else float(self.time_limit)],
-                ["learn_budget",
-                 "inf" if self.learn_budget is None else float(self.learn_budget)]]
+    def options(self) -> dict:
+        """The learner options, as they cross the bridge: one dict, read on the Prolog side
+        with option/2,3 (tree:learn_model/2); a budget of None is left out (no limit)."""
+        opts = {"max_depth": self.max_depth, "search": self.search,
+                "node_budget": self.node_budget,
+                "time_limit": None if self.time_limit is None else float(self.time_limit),
+                "learn_budget": None if self.learn_budget is None else float(self.learn_budget)}
+        return {k: v for k, v in opts.items() if v is not None}
 
     def add(self, percept: Sequence[str], action: str, next: Sequence[str]) -> bool:
         """Store one transition; True if it was new. Raises ContradictionError."""
@@ -165,15 +167,8 @@ class WorldModel:
 
     def learn(self) -> None:
         """Build every cell's tree from all stored transitions (replacing the old trees)."""
-        pairs = [["max_depth", self.max_depth], ["search", self.search]]
-        if self.node_budget is not None:
-            pairs.append(["node_budget", self.node_budget])
-        if self.time_limit is not None:
-            pairs.append(["time_limit", float(self.time_limit)])
-        if self.learn_budget is not None:
-            pairs.append(["learn_budget", float(self.learn_budget)])
         t0 = time.perf_counter()
-        self._q(_Q_LEARN, Pairs=pairs)
+        self._q(_Q_LEARN, Opts=self.options())
         self.last_learn_seconds = time.perf_counter() - t0
 
     def update(self, percept: Sequence[str], action: str, next: Sequence[str]) -> list[int]:
@@ -228,12 +223,12 @@ class WorldModel:
         path = Path(path)
         if not path.is_file():
             raise InputError(f"{path}: no such model file")
-        r = self._q(_Q_LOAD, F=os.path.abspath(path), Opts=self._option_pairs())["R"]
-        if r["ok"] != "true":
+        r = self._q(_Q_LOAD, F=os.path.abspath(path), Opts=self.options())["R"]
+        if r["ok"] is not True:
             raise InputError(f"{where(path, r['line'] or None)}: damaged model file: "
                              f"{r['message']}")
         self.vocabulary = Vocabulary((r["h"], r["w"]), tuple(r["actions"]), tuple(r["labels"]),
-                                     tuple(r["attributes"]), r["wraps"] == "true")
+                                     tuple(r["attributes"]), r["wraps"])
 
     def resize(self, shape) -> None:
         """Make this a model of ``shape`` views: the law most of its cells share, relative
@@ -287,7 +282,7 @@ class WorldModel:
 
     def set_trees(self, trees: dict[int, list]) -> None:
         """Replace every tree by ``trees`` (the form :meth:`trees` gives), e.g. hand-built."""
-        self._q(_Q_PUT, Trees=[[c, t] for c, t in sorted(trees.items())], Opts=self._option_pairs())
+        self._q(_Q_PUT, Trees=[[c, t] for c, t in sorted(trees.items())], Opts=self.options())
 
     def stats(self) -> dict:
         """``transitions`` stored, ``trees`` built, ``without_tree`` (0-based cells), ``shape``,

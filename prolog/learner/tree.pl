@@ -131,7 +131,7 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
                  *          LEARNING            *
                  *******************************/
 
-%!  learn_model(+Model:atom, +Options:list) is det.
+%!  learn_model(+Model:atom, +Options:list_or_dict) is det.
 %
 %   (Re)build the tree of every cell of Model from all its stored instances. Options:
 %
@@ -161,7 +161,7 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %   lists both kinds.
 learn_model(Model, Options) :-
     must_be(atom, Model),
-    must_be(list, Options),
+    must_be_options(Options),
     get_time(T0),
     set_model_options(Model, Options),
     model_opts(Model, Opts0),
@@ -373,14 +373,14 @@ abstaining(Opts) :-
     Opts.search == shallowest,
     Opts.abstain == true.
 
-%!  set_model_options(+Model:atom, +Options:list) is det.
+%!  set_model_options(+Model:atom, +Options:list_or_dict) is det.
 %
 %   Make Options (as learn_model/2 takes them; defaults for those not given, others
 %   ignored) the options update_model/5 rebuilds Model with, replacing those stored.
 %   Raises the errors learn_model/2 would for a bad value.
 set_model_options(Model, Options) :-
     must_be(atom, Model),
-    must_be(list, Options),
+    must_be_options(Options),
     defaults(Defs),
     findall(K-V,
             ( member(D, Defs),
@@ -391,6 +391,14 @@ set_model_options(Model, Options) :-
     forall(member(K-V, KVs), check_option(K, V)),
     retractall(model_option(Model, _, _)),
     forall(member(K-V, KVs), assertz(model_option(Model, K, V))).
+
+%   Options as option/2,3 read them: a list of Name(Value), or a dict (what the API
+%   gets from Python)
+must_be_options(Options) :-
+    (   is_dict(Options)
+    ->  true
+    ;   must_be(list, Options)
+    ).
 
 check_option(max_depth, V) :- !, must_be(nonneg, V).
 check_option(search, V) :- !, check_search_order(V).

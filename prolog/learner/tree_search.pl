@@ -2,6 +2,7 @@
 */
 :- module(tree_search,
           [ learn_cell/7,               % +Ix, +Tag, +Cell, +Opts, +Delta, +St, -Outcome
+            search_orders/1,            % -Orders
             check_search_order/1,       % +Order
             new_counter/1,              % -St
             st_nodes/2,                 % +St, -Nodes
@@ -46,13 +47,19 @@ node budget and time limit (a mutable counter, `st` below).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
+%!  search_orders(-Orders:list(atom)) is det.
+%
+%   The search orders, the one list: `paper`, `shallowest`, `shallowest_plain` and
+%   `relative` (tree.pl runs it as `shallowest` searches for some cells). Python's
+%   lead1.model.world_model.SEARCHES is tested to be the same list.
+search_orders([paper, shallowest, shallowest_plain, relative]).
+
 %!  check_search_order(+Order) is det.
 %
-%   Order is a search order, `paper`, `shallowest`, `shallowest_plain` or `relative`
-%   (tree.pl runs it as `shallowest` searches for some cells); else a
-%   domain_error(search_order, Order).
+%   Order is one of search_orders/1; else a domain_error(search_order, Order).
 check_search_order(V) :-
-    (   memberchk(V, [paper, shallowest, shallowest_plain, relative])
+    search_orders(Orders),
+    (   memberchk(V, Orders)
     ->  true
     ;   domain_error(search_order, V)
     ).

@@ -266,9 +266,6 @@ test(tree_list, Cells == [[2, [class, sand]],
     tree:set_model_trees(l1, [3-T3, 2-T2]),
     model_tree_list(l1, Cells).
 
-test(learn_options, Opts == [max_depth(3), search(paper)]) :-
-    learn_options([[max_depth, 3], [search, paper]], Opts).
-
 :- end_tests(rules_lists).
 
 % a 3x3 egocentric percept: all ground but the given (Cell-Label) cells (1-based)

@@ -14,7 +14,7 @@ cleanup(M) :- clear_experience(M), clear_model(M).
 %   agent's cell's instances alike (the same utility); the lower index is cell 3.
 proxy_world(M) :-
     cleanup(M),
-    new_model(M, 5, 5, [go], [a, b, x, y], [], false, []),
+    new_model(M, 5, 5, [go], [a, b, x, y], [], @(false), _{}),
     set_random(seed(7)),
     forall(between(1, 40, _),
            (   findall(V, ( between(1, 25, _), random_member(V, [a, b]) ), P0),
@@ -89,7 +89,7 @@ test(law_cells_checks_every_instance_and_induces_beyond, [cleanup(cleanup(t_law)
     % 3x3 view, no wrap, one action `up`: every cell takes the label of the cell above
     % it (a translation c(-1, 0)); the top row shows `out`, but cell 2 once shows `a`
     cleanup(t_law),
-    new_model(t_law, 3, 3, [up], [a, b, out], [], false, []),
+    new_model(t_law, 3, 3, [up], [a, b, out], [], @(false), _{}),
     forall(member(P-N, [ [a,b,a, b,b,a, a,a,b]-[out,out,out, a,b,a, b,b,a],
                          [b,a,b, a,b,b, b,a,a]-[out,a,out, b,a,b, a,b,b] ]),
            experience:add_transition(t_law, P, up, N, _)),
