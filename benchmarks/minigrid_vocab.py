@@ -44,10 +44,11 @@ WORLDS = {"lavagap": "MiniGrid-LavaGapS5-v0",
 
 def record(env_id: str, seeds, steps: int) -> list[Transition]:
     """Random-policy transitions of the world ``env_id``, ``steps`` from each seed."""
-    import gymnasium as gym
     import numpy as np
 
-    env = gym.make(env_id)
+    from lead1.envs.registration import make
+
+    env = make(env_id)          # a MiniGrid id registers MiniGrid's ids first
     out = []
     for seed in seeds:
         rng = np.random.default_rng(seed)

@@ -10,6 +10,7 @@
             predict/4,                  % +M, +P, +A, -N
             predict_actions/4,          % +M, +P, +As, -Ns
             model_trees/2,              % +M, -Trees
+            action_laws/3,              % +M, +Action, -Laws
             set_trees/3,                % +M, +Trees, +Options
             resize_model/4,             % +M, +H, +W, -Result
             model_stats/4,              % +M, -Transitions, -Cells, -Stats
@@ -42,6 +43,7 @@
 :- use_module(learner/tree, []).
 :- use_module(learner/tree_relative, []).
 :- use_module(learner/tree_search, []).
+:- use_module(learner/tree_laws, []).
 :- use_module(rules, []).
 :- use_module(goal, []).
 :- use_module(plan, []).
@@ -75,6 +77,7 @@ default (no limit, for the budgets). Booleans cross as janus gives them: `@(true
 :- det(predict/4).
 :- det(predict_actions/4).
 :- det(model_trees/2).
+:- det(action_laws/3).
 :- det(set_trees/3).
 :- det(resize_model/4).
 :- det(model_stats/4).
@@ -210,6 +213,13 @@ resize_model(M, H, W, Result) :-
 %   M's trees in the nested-list form of rules:model_tree_list/2.
 model_trees(M, Trees) :-
     rules:model_tree_list(M, Trees).
+
+%!  action_laws(+M, +Action, -Laws) is det.
+%
+%   Every cell's tree of M restricted to Action and read relative to the agent and the
+%   cell (tree_laws:action_laws/3): what `lead1 rules show` and `rules diff` word.
+action_laws(M, Action, Laws) :-
+    tree_laws:action_laws(M, Action, Laws).
 
 %!  set_trees(+M, +Trees, +Options) is det.
 %

@@ -251,9 +251,10 @@ def test_rules_show_lists_a_deviating_cell_on_its_own(prolog, tmp_path):
     assert "no prediction: cells 2, 7 (2 cells)" in left
 
 
-def test_rules_show_groups_laws_relative_to_the_cell():
+def test_rules_show_groups_laws_relative_to_the_cell(prolog):
     """Tests on a cell's own neighbour (not the agent's) are grouped as well."""
     from lead1.model.laws import describe_rules
+    from lead1.model.world_model import WorldModel
 
     # allocentric-like: after "right" a cell becomes agent if its left neighbour is agent
     trees = {}
@@ -261,7 +262,9 @@ def test_rules_show_groups_laws_relative_to_the_cell():
         r, k = (c - 1) // 3, (c - 1) % 3
         left = r * 3 + (k - 1) % 3 + 1
         trees[c] = ["split", "cell", left, [["agent", ["class", "agent"]]], ["copy", c]]
-    text = describe_rules(trees, (3, 3), ["right"])
+    model = WorldModel("cell_relative", (3, 3))
+    model.set_trees(trees)
+    text = describe_rules(model, ["right"])
     assert ("every cell: if its left neighbour is agent, takes the label of its left "
             "neighbour; otherwise keeps its label") in text
 
@@ -295,10 +298,21 @@ def test_rules_diff(prolog, tmp_path):
     assert "  right: cell 9" in lines
 
 
-def test_diff_is_semantic():
-    from lead1.model.laws import first_difference, restrict
+def _restricted(tree, action):
+    """``tree``, cell 1's, restricted to ``action`` as the learner reads it."""
+    from lead1.model.laws import action_laws
+    from lead1.model.world_model import WorldModel
+
+    model = WorldModel("restricted", (3, 3))
+    model.set_trees({1: tree})
+    return action_laws(model, action)[1].absolute
+
+
+def test_diff_is_semantic(prolog):
+    from lead1.model.laws import first_difference
     from lead1.model.vocabulary import PAPER_LABELS as VOCABULARY
 
+    restrict = _restricted
     copy_form = ["split", "cell", 4, [["rock", ["copy", 4]]], ["copy", 1]]
     class_form = ["split", "cell", 4, [["rock", ["class", "rock"]]], ["copy", 1]]
     assert first_difference(restrict(copy_form, "up"), restrict(class_form, "up"), VOCABULARY) is None

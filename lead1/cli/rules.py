@@ -1,9 +1,7 @@
 """``lead1 rules show`` and ``lead1 rules diff``: a model's trees read as laws."""
 from __future__ import annotations
 
-
 import click
-
 
 
 @click.group("rules")
@@ -26,8 +24,7 @@ def rules_show_cmd(model_file, action):
     if action is not None and action not in actions:
         raise InputError(f"option '--action': {action!r} is not an action of the model "
                          f"{model_file} (one of {', '.join(actions)})")
-    click.echo(describe_rules(model.trees(), model.vocabulary,
-                              [action] if action else actions, title=f"{model_file}: "))
+    click.echo(describe_rules(model, [action] if action else actions, title=f"{model_file}: "))
 
 
 @rules_group.command("diff")
@@ -54,7 +51,5 @@ def rules_diff_cmd(model_a, model_b):
                          f"{list(va.attributes)}: the cells do not correspond")
     actions = [x for x in va.actions if x in vb.actions]
     labels = list(dict.fromkeys(va.labels + vb.labels))
-    click.echo(diff_rules(a.trees(), b.trees(), va, model_a, model_b, labels, actions))
+    click.echo(diff_rules(a, b, model_a, model_b, labels, actions))
 
-
-# --- agents and experiments -----------------------------------------------------------

@@ -1,129 +1,58 @@
 """The readable forms of a world model's trees: ``lead1 rules show`` and ``lead1 rules diff``.
 
-A tree here is the nested-list form of rules:model_tree_list/2: ``["class", L]``,
-``["copy", J]``, ``["split", "action" | "cell", J, [[v, T], ...], T | "none"]``; cells
-1-based, the cells after the view's H*W grid being the model's attributes (named by the
-model's :class:`~lead1.model.vocabulary.Vocabulary`). ``("none",)`` stands for "no prediction".
+The laws are the learner's own reading of its trees, one call per action
+(``lead1_api:action_laws/3``, ``prolog/learner/tree_laws.pl``): every cell's tree
+restricted to the action, in the absolute form and in two readings relative to the
+agent and the cell (offsets in (rows, columns), wrapping around the view's edges only
+where the view wraps), with a legend naming the cell each reference stands for. This
+module groups cells by those readings, so that cells following one law are said once,
+and puts the laws in words; it computes no reading of its own (scikit-learn's exporter
+reads the fitted tree the same way).
 
-A tree is first restricted to one action (:func:`restrict`), then its cells are replaced
-by references relative to the predicted cell or to the agent's cell (:func:`relative`), so
-that cells following the same law are said once. Offsets are (rows, columns); they wrap
-around the view's edges only where the vocabulary says the view wraps. Every function
-taking ``vocab`` also takes a plain ``(H, W)``: the paper's vocabulary for that view.
+Forms are nested tuples: ``("class", L)``, ``("copy", Ref)``, ``("none",)``, ``("split",
+Ref, ((V, T), ...), T)``; Ref ``("A", dr, dc)`` (from the agent's cell), ``("C", dr,
+dc)`` (from the cell), ``("R", k, 0)`` (the cell's position k quarter turns about the
+agent), ``("T", j, 0)`` (attribute cell j); in the absolute form Ref is a cell number.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Sequence
 
 from lead1.model.vocabulary import Vocabulary, paper_vocabulary
+
+_Q_LAWS = "lead1_api:action_laws(M, A, Laws)"
 
 
 def _vocab(vocab) -> Vocabulary:
     return vocab if isinstance(vocab, Vocabulary) else paper_vocabulary(tuple(vocab))
 
+
 NONE = ("none",)
 
 
-def restrict(tree, action: str):
-    """The action-free tree ``tree`` computes after ``action``, as nested tuples."""
-    if tree is None or tree == "none":
-        return NONE
-    kind = tree[0]
-    if kind == "class":
-        return ("class", tree[1])
-    if kind == "copy":
-        return ("copy", tree[1])
-    if kind == "none":
-        return NONE
-    _, attr, j, branches, other = tree
-    if attr == "action":
-        for v, sub in branches:
-            if v == action:
-                return restrict(sub, action)
-        return restrict(other, action)
-    # under branch v the tested cell j holds v: a leaf "becomes v" there is "copies j"
-    bs = tuple((v, ("copy", j) if (r := restrict(sub, action)) == ("class", v) else r)
-               for v, sub in branches)
-    o = restrict(other, action)
-    subs = {sub for _, sub in bs} | {o}
-    if len(subs) == 1:  # every branch the same: the test does not matter for this action
-        return o
-    return ("split", j, bs, o)
+def _tuples(x):
+    return tuple(_tuples(y) for y in x) if isinstance(x, list) else x
 
 
-def _cell_pos(c: int, w: int) -> tuple[int, int]:
-    return (c - 1) // w, (c - 1) % w
+@dataclass(frozen=True)
+class Law:
+    """One cell's tree after one action, as the learner reads it."""
+
+    absolute: tuple                 # restricted to the action, absolute cells
+    agent: tuple                    # tests relative to the agent's cell
+    cell: tuple                     # tests relative to the cell itself
+    legend: dict                    # Ref -> the absolute cell it stands for
 
 
-def _wrap(d: int, n: int) -> int:
-    return (d + n // 2) % n - n // 2
+def action_laws(model, action: str) -> dict[int, Law]:
+    """Every cell's :class:`Law` after ``action`` (1-based cells), in one bridge call."""
+    from lead1.model.bridge import query_once
 
-
-def relative(tree, cell: int, vocab, conditions: str):
-    """``tree`` (restricted, absolute cells) with each cell J replaced by a reference.
-
-    Copy sources are ``("C", dr, dc)``: offsets from ``cell`` (wrapping around the view's
-    edges where the view wraps), or ``("R", k, 0)`` in a square view that does not wrap
-    where the source is ``cell``'s position rotated ``k`` quarter turns about the agent,
-    a quarter turn taking offset (dr, dc) to (-dc, dr) (what a turn does to an
-    egocentric view; prolog/learner/tree_relative.pl reads copies the same way). Tested cells are ``("A", dr, dc)`` (offsets from the
-    agent's cell) when ``conditions == "agent"``, else ``("C", dr, dc)`` as well. An
-    attribute is ``("T", j, 0)``; the grid cells a tree of an attribute uses are always
-    ``("A", dr, dc)`` (an attribute has no place to be offset from).
-    """
-    v = _vocab(vocab)
-    h, w = v.shape
-    n = h * w
-    r, k = _cell_pos(cell, w) if cell <= n else (0, 0)
-    ar, ak = h // 2, w // 2
-
-    def ref(j, kind):
-        if j > n:
-            return ("T", j, 0)
-        rj, kj = _cell_pos(j, w)
-        if kind == "A" or cell > n:
-            return ("A", rj - ar, kj - ak)
-        if not v.wraps and h == w and (r, k) != (ar, ak):
-            o, src = (r - ar, k - ak), (rj - ar, kj - ak)
-            for turns in (1, 2, 3):
-                o = (-o[1], o[0])
-                if o == src:
-                    return ("R", turns, 0)
-        if v.wraps:
-            return ("C", _wrap(rj - r, h), _wrap(kj - k, w))
-        return ("C", rj - r, kj - k)
-
-    def go(t):
-        if t[0] == "copy":
-            return ("copy", ("C", 0, 0) if t[1] == cell else ref(t[1], "C"))
-        if t[0] == "split":
-            _, j, bs, o = t
-            return ("split", ref(j, "A" if conditions == "agent" else "C"),
-                    tuple((val, go(s)) for val, s in bs), go(o))
-        return t
-    return go(tree)
-
-
-def _absolute(ref, cell: int, vocab) -> int:
-    v = _vocab(vocab)
-    h, w = v.shape
-    kind, dr, dc = ref
-    if kind == "T":
-        return dr
-    if kind == "R":
-        r0, k0 = _cell_pos(cell, w)
-        o = (r0 - h // 2, k0 - w // 2)
-        for _ in range(dr):
-            o = (-o[1], o[0])
-        return (h // 2 + o[0]) * w + w // 2 + o[1] + 1
-    if kind == "A":
-        r, k = h // 2 + dr, w // 2 + dc
-    else:
-        r0, k0 = _cell_pos(cell, w)
-        r, k = (r0 + dr, k0 + dc)
-        if v.wraps:
-            r, k = r % h, k % w
-    return r * w + k + 1
+    laws = query_once(_Q_LAWS, {"M": model.name, "A": str(action)})["Laws"]
+    return {c: Law(_tuples(ab), _tuples(ag), _tuples(ce),
+                   {_tuples(ref): j for ref, j in leg})
+            for c, ab, ag, ce, leg in laws}
 
 
 def _attribute_name(j: int, vocab) -> str:
@@ -168,26 +97,27 @@ def _offset_words(dr: int, dc: int) -> str:
     return ", ".join(parts) + (" " if dc == 0 and dr > 0 else " of ")
 
 
-def _ref_text(ref, cell: int | None, vocab) -> str:
-    """Words for a cell reference; with the cell number when it is one fixed cell."""
+def _ref_text(ref, cell: int | None, vocab, legend: dict) -> str:
+    """Words for a cell reference; with the cell number (from the ``legend``) when it is
+    one fixed cell."""
     kind, dr, dc = ref
     if kind == "T":
         return cell_name(dr, vocab)
     if kind == "R":
         words = f"the cell {_TURNED[dr]} of it about the agent"
         if cell is not None:
-            words += f" (cell {_absolute(ref, cell, vocab)})"
+            words += f" (cell {legend[ref]})"
         return words
     if kind != "T" and _facing_up(vocab) and (dr, dc) != (0, 0):
         if kind == "A":
             words = (f"the cell {_AHEAD[(dr, dc)]} the agent" if (dr, dc) in _AHEAD else
                      f"the cell {_offset_words(dr, dc)}the agent")
-            return f"{words} (cell {_absolute(ref, 1, vocab)})"
+            return f"{words} (cell {legend[ref]})"
         words = ("the cell ahead of it" if (dr, dc) == (-1, 0) else
                  "the cell behind it" if (dr, dc) == (1, 0) else
                  f"the cell {_offset_words(dr, dc)}it")
         if cell is not None:
-            words += f" (cell {_absolute(ref, cell, vocab)})"
+            words += f" (cell {legend[ref]})"
         return words
     if kind == "A":
         if (dr, dc) == (0, 0):
@@ -196,14 +126,14 @@ def _ref_text(ref, cell: int | None, vocab) -> str:
             words = f"the cell {_SIDE[(dr, dc)]} the agent"
         else:
             words = f"the cell at offset ({dr:+d}, {dc:+d}) from the agent"
-        return f"{words} (cell {_absolute(ref, 1, vocab)})"
+        return f"{words} (cell {legend[ref]})"
     words = _NEIGHBOUR.get((dr, dc), f"the cell at offset ({dr:+d}, {dc:+d}) from it")
     if cell is not None:
-        words += f" (cell {_absolute(ref, cell, vocab)})"
+        words += f" (cell {legend[ref]})"
     return words
 
 
-def _leaf_text(t, cell, vocab) -> str | None:
+def _leaf_text(t, cell, vocab, legend: dict) -> str | None:
     if t[0] == "class":
         return f"becomes {t[1]}"
     if t[0] == "copy":
@@ -211,26 +141,27 @@ def _leaf_text(t, cell, vocab) -> str | None:
             return f"takes the label of {cell_name(t[1][1], vocab)}"
         if t[1][0] == "C" and t[1][1:] == (0, 0):
             return "keeps its label"
-        return f"takes the label of {_ref_text(t[1], cell, vocab)}"
+        return f"takes the label of {_ref_text(t[1], cell, vocab, legend)}"
     if t[0] == "none":
         return "no prediction"
     return None
 
 
-def describe(t, cell: int | None, vocab, indent: str = "") -> list[str]:
-    """Lines saying what template ``t`` does; ``cell`` None for a group of cells."""
-    leaf = _leaf_text(t, cell, vocab)
+def describe(t, cell: int | None, vocab, legend: dict, indent: str = "") -> list[str]:
+    """Lines saying what template ``t`` does; ``cell`` None for a group of cells (whose
+    first cell's ``legend`` names the cells relative to the agent)."""
+    leaf = _leaf_text(t, cell, vocab, legend)
     if leaf is not None:
         return [indent + leaf]
     _, ref, bs, o = t
-    what = _ref_text(ref, cell, vocab)
+    what = _ref_text(ref, cell, vocab, legend)
     groups: dict = {}
     for v, sub in bs:
         groups.setdefault(sub, []).append(v)
-    o_leaf = _leaf_text(o, cell, vocab)
+    o_leaf = _leaf_text(o, cell, vocab, legend)
     if len(groups) == 1 and o != NONE and o_leaf is not None:
         (sub, vals), = groups.items()
-        sub_leaf = _leaf_text(sub, cell, vocab)
+        sub_leaf = _leaf_text(sub, cell, vocab, legend)
         if sub_leaf == "keeps its label":
             return [f"{indent}unless {what} is {'/'.join(vals)}, {o_leaf}; if it is, {sub_leaf}"]
         if sub_leaf is not None:
@@ -238,13 +169,13 @@ def describe(t, cell: int | None, vocab, indent: str = "") -> list[str]:
     lines = []
     for sub, vals in groups.items():
         head = f"{indent}if {what} is {'/'.join(vals)}:"
-        sub_lines = describe(sub, cell, vocab, indent + "    ")
+        sub_lines = describe(sub, cell, vocab, legend, indent + "    ")
         if len(sub_lines) == 1:
             lines.append(f"{head} {sub_lines[0].strip()}")
         else:
             lines.append(head)
             lines.extend(sub_lines)
-    sub_lines = describe(o, cell, vocab, indent + "    ")
+    sub_lines = describe(o, cell, vocab, legend, indent + "    ")
     if len(sub_lines) == 1:
         lines.append(f"{indent}otherwise: {sub_lines[0].strip()}")
     else:
@@ -280,27 +211,28 @@ def _cells_text(cells, vocab) -> str:
     return ", ".join(parts)
 
 
-def group_laws(trees: dict, vocab, action: str):
-    """Cells grouped by the relative law they follow after ``action``.
+def group_laws(laws: dict[int, Law], vocab):
+    """Cells grouped by the relative law they follow after one action (``laws``, from
+    :func:`action_laws`).
 
     Returns ``(groups, unchanged, unknown)``: groups a list of ``(template, cells)``,
     largest first (a template said once for all its cells; an attribute is a group of its
     own), unchanged the cells that always keep their label, unknown the cells without any
-    prediction for ``action``.
+    prediction for the action. A cell joins the group of whichever of its two readings
+    (tests relative to the agent, or to the cell) more cells share.
     """
     v = _vocab(vocab)
     n = v.grid_cells
-    restricted = {c: restrict(trees.get(c), action) for c in range(1, v.size + 1)}
-    unknown = [c for c, t in restricted.items() if t == NONE]
+    unknown = [c for c, law in laws.items() if law.absolute == NONE]
     keep = ("copy", ("C", 0, 0))
     keys = {}
-    for c, t in restricted.items():
-        if t == NONE:
+    for c, law in laws.items():
+        if law.absolute == NONE:
             continue
         if c > n:
-            keys[c] = (("T", c, relative(t, c, v, "agent")),) * 2
+            keys[c] = (("T", c, law.agent),) * 2
         else:
-            keys[c] = (relative(t, c, v, "agent"), relative(t, c, v, "cell"))
+            keys[c] = (law.agent, law.cell)
     count: dict = {}
     for k1, k2 in keys.values():
         count[k1] = count.get(k1, 0) + 1
@@ -318,11 +250,11 @@ def group_laws(trees: dict, vocab, action: str):
     return groups, sorted(unchanged), unknown
 
 
-def describe_rules(trees: dict, vocab, actions: Sequence[str] | None = None,
-                   title: str = "") -> str:
+def describe_rules(model, actions: Sequence[str] | None = None, title: str = "") -> str:
     """The readable action definitions of a model (``lead1 rules show``), for ``actions``
     (default: all of the vocabulary's)."""
-    v = _vocab(vocab)
+    v = model.vocabulary
+    trees = model.trees()
     h, w = v.shape
     n = h * w
     agent = (h // 2) * w + w // 2 + 1
@@ -335,14 +267,15 @@ def describe_rules(trees: dict, vocab, actions: Sequence[str] | None = None,
            "offsets are (rows, columns) and wrap around the view's edges" if v.wraps
            else "offsets are (rows, columns) within the view"]
     for action in (v.actions if actions is None else actions):
-        groups, unchanged, unknown = group_laws(trees, v, action)
+        laws = action_laws(model, action)
+        groups, unchanged, unknown = group_laws(laws, v)
         changed = sum(len(cells) for _, cells in groups)
         out.append("")
         out.append(f"{action}: {changed} cells may change, {len(unchanged)} keep their label, "
                    f"{len(unknown)} without a prediction")
         for template, cells in groups:
             cell = cells[0] if len(cells) == 1 else None
-            lines = describe(template, cell, v, "      ")
+            lines = describe(template, cell, v, laws[cells[0]].legend, "      ")
             label = "every cell" if len(cells) == n and max(cells) <= n else _cells_text(cells, v)
             if len(lines) == 1:
                 out.append(f"  {label}: {lines[0].strip()}")
@@ -423,7 +356,7 @@ def _conditions_text(cons: dict, labels, vocab) -> str:
     return " and ".join(parts) if parts else "always"
 
 
-def diff_rules(trees_a: dict, trees_b: dict, vocab, name_a: str, name_b: str,
+def diff_rules(model_a, model_b, name_a: str, name_b: str,
                labels: Sequence[str] | None = None,
                actions: Sequence[str] | None = None) -> str:
     """``lead1 rules diff``: per cell and action identical, different or only in one.
@@ -431,12 +364,13 @@ def diff_rules(trees_a: dict, trees_b: dict, vocab, name_a: str, name_b: str,
     ``labels`` the labels a cell may hold (default the vocabulary's), ``actions`` those
     compared (default the vocabulary's).
     """
-    v = _vocab(vocab)
+    v = model_a.vocabulary
     labels = v.labels if labels is None else labels
     same, diff, only_a, only_b = {}, [], [], []
     for action in (v.actions if actions is None else actions):
+        laws_a, laws_b = action_laws(model_a, action), action_laws(model_b, action)
         for c in range(1, v.size + 1):
-            ta, tb = restrict(trees_a.get(c), action), restrict(trees_b.get(c), action)
+            ta, tb = laws_a[c].absolute, laws_b[c].absolute
             if ta == NONE and tb == NONE:
                 continue
             if tb == NONE:
@@ -456,8 +390,8 @@ def diff_rules(trees_a: dict, trees_b: dict, vocab, name_a: str, name_b: str,
     if diff:
         out.append("different:")
         for c, action, (cons, la, lb) in diff:
-            sa = _leaf_text(_abs_leaf(la, c), c, v)
-            sb = _leaf_text(_abs_leaf(lb, c), c, v)
+            sa = _leaf_text(_abs_leaf(la, c), c, v, {})
+            sb = _leaf_text(_abs_leaf(lb, c), c, v, {})
             out.append(f"  {cell_name(c, v)}, {action}: when {_conditions_text(cons, labels, v)}: "
                        f"{name_a} {sa}, {name_b} {sb}")
     for name, only in ((name_a, only_a), (name_b, only_b)):

@@ -2,6 +2,7 @@
 */
 :- module(tree_relative,
           [ relative_tree/5,            % +Tree, +Cell, +Shape, +Wraps, -Rel
+            relative_tree/6,            % +Tree, +Cell, +Shape, +Wraps, +Tests, -Rel
             relative_law/5,             % +Pairs, +Shape, +Wraps, -Law, -Shared
             law_trees/5,                % +Law, +Shape, +Wraps, +Beyond, -Pairs
             law_cells/6,                % +Model, +Law, +Shape, +Wraps, +Cells, -Pairs
@@ -52,11 +53,28 @@ one its model's cells show (transfer_trees/6).
 relative_tree(T0, C, Shape, Wraps, T) :-
     map_tree(rel_attr(Shape), rel_leaf(C, Shape, Wraps), T0, T).
 
+%!  relative_tree(+Tree, +Cell, +Shape, +Wraps, +Tests, -Rel) is det.
+%
+%   As relative_tree/5 with Tests = `agent`; with Tests = `cell` a test on a grid cell
+%   is read as a copy of it is (relative to Cell: c(DR, DC) or r(K)), the reading under
+%   which the tests of cells that look at their own neighbours are one law (the paper's
+%   torus worlds; what `lead1 rules show` groups by, tree_laws.pl). Tree may be `none`
+%   or hold `none` subtrees (a tree restricted to an action).
+relative_tree(T0, C, Shape, Wraps, agent, T) =>
+    map_tree(rel_attr(Shape), rel_leaf(C, Shape, Wraps), T0, T).
+relative_tree(T0, C, Shape, Wraps, cell, T) =>
+    map_tree(rel_test(C, Shape, Wraps), rel_leaf(C, Shape, Wraps), T0, T).
+
+rel_test(C, Shape, Wraps, cell(J), A) :- !,
+    rel_leaf(C, Shape, Wraps, copy(J), A).
+rel_test(_, _, _, A, A).
+
 %!  map_tree(:OnAttr, :OnLeaf, +Tree0, -Tree) is semidet.
 %
 %   Tree is Tree0 with call(OnAttr, A0, A) on every split's attribute and
 %   call(OnLeaf, L0, L) on every leaf's label; fails where one of them fails. The one
 %   walk over a tree's form that the translations of this module share.
+map_tree(_, _, none, none).
 map_tree(_, OnLeaf, leaf(L0), leaf(L)) :-
     call(OnLeaf, L0, L).
 map_tree(OnAttr, OnLeaf, split(A0, Bs0, O0), split(A, Bs, O)) :-
