@@ -100,6 +100,7 @@ class ADPAgent(Agent):
     """
 
     name = "adp"
+    Params = ADPParams
 
     def __init__(self, task, rng: np.random.Generator, **params):
         self.params = make_params(ADPParams, params, self.name)

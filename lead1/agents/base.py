@@ -53,6 +53,10 @@ class Agent(ABC):
     """An agent acting in a grid world through percepts and rewards only."""
 
     name: str = "agent"
+    #: the agent's parameters: a dataclass of ``lead1.agents.params.param`` fields, each
+    #: with a docstring-like note, its default and range (what ``--param`` and sweep files
+    #: set); None for an agent without any
+    Params: type | None = None
 
     @abstractmethod
     def begin_epoch(self, percept: Percept, start: EpochStart) -> None:

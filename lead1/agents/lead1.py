@@ -128,6 +128,7 @@ class Lead1Agent(Agent):
     """LEAD1: learns a world model of decision trees and plans with it by BFS."""
 
     name = "lead1"
+    Params = Lead1Config
 
     def __init__(self, task, rng, *, model_in=None, trace: IO[str] | None = None, **params):
         self.config = Lead1Config.from_params(params)

@@ -76,6 +76,7 @@ class QLearningAgent(Agent):
     """
 
     name = "qlearning"
+    Params = QLearningParams
 
     def __init__(self, task, rng: np.random.Generator, **params):
         self.params = make_params(QLearningParams, params, self.name)

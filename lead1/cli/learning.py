@@ -85,6 +85,7 @@ def predict_cmd(model_file, transitions, out):
     """
     import json
 
+    from lead1.model.evaluate import predict_transitions
     from lead1.model.world_model import check_transitions, load_model_file
     from lead1.outputs import write_lines
     from lead1.model.transitions import read_transitions
@@ -106,23 +107,12 @@ def predict_cmd(model_file, transitions, out):
         click.echo(f"lead1 predict: the {old[0]}x{old[1]} model's relative law stated for "
                    f"{ts[0].shape[0]}x{ts[0].shape[1]} views", err=True)
     check_transitions(ts, transitions, model.vocabulary, model_file)
-    lines, cells, right, exact, known, scored = [], 0, 0, 0, 0, 0
-    for t in ts:
-        pred = model.predict(t.percept, t.action)
-        lines.append(json.dumps({"next": pred}))
-        if t.next is not None:
-            scored += 1
-            ok = sum(p == n for p, n in zip(pred, t.next))
-            cells += len(pred)
-            right += ok
-            known += sum(p is not None for p in pred)
-            exact += ok == len(pred)
+    predictions, score = predict_transitions(model, ts)
+    lines = [json.dumps({"next": pred}) for pred in predictions]
     if out:
         write_lines(out, lines)
     else:
         for line in lines:
             click.echo(line)
-    if scored:
-        click.echo(f"lead1 predict: {right / cells:.1%} of next cells right ({right}/{cells}), "
-                   f"{exact}/{scored} percepts exact ({exact / scored:.1%}), "
-                   f"{cells - known} cells without a prediction", err=True)
+    if score is not None:
+        click.echo(f"lead1 predict: {score.text()}", err=True)

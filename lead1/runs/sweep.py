@@ -108,14 +108,9 @@ def _type(v) -> str:
 
 
 def _params_class(agent: str):
-    if agent == "lead1":
-        from lead1.agents.lead1 import Lead1Config
-        return Lead1Config
-    if agent == "adp":
-        from lead1.agents.adp import ADPParams
-        return ADPParams
-    from lead1.agents.qlearning import QLearningParams
-    return QLearningParams
+    from lead1.agents.base import agent_class
+
+    return agent_class(agent).Params
 
 
 def _typed(agent: str, params: dict) -> dict:
