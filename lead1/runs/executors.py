@@ -69,7 +69,7 @@ def make_executor(name: str, jobs: int = 1, address: str | None = None,
 _EPOCHS_QUEUE = None  # in a worker: where finished epochs are reported to the parent
 
 
-def _worker_init(epochs_queue) -> None:
+def _worker_init(epochs_queue, parent: int | None = None) -> None:
     """Workers leave Ctrl-C to the parent, and die with it (Linux) if it is killed."""
     global _EPOCHS_QUEUE
     _EPOCHS_QUEUE = epochs_queue
@@ -80,6 +80,11 @@ def _worker_init(epochs_queue) -> None:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):  # pragma: no cover - not Linux
         pass
+    if parent is not None and os.getppid() != parent:
+        # the parent was killed while this worker was starting (a spawn takes seconds on
+        # a loaded machine), before the line above could tie the two: nobody will ever
+        # send it a trial, and it holds the parent's stderr open
+        os._exit(1)
 
 
 def _worker(job: Job):
@@ -143,7 +148,7 @@ class LocalExecutor:
         ctx = multiprocessing.get_context("spawn")
         queue = ctx.Queue()
         pool = ctx.Pool(min(self.jobs, len(todo)), initializer=_worker_init,
-                        initargs=(queue,))
+                        initargs=(queue, os.getpid()))
 
         def drain():
             while True:
