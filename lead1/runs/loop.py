@@ -219,6 +219,8 @@ def _read_manifest(path: Path) -> dict | None:
     if not path.exists():
         return None
     try:
+        if not path.is_file():      # a FIFO would block the open, a device never end
+            raise ValueError
         with open(path, "rb") as fh:
             data = json.loads(fh.read(64 * 1024).decode("utf-8"))
         if not isinstance(data, dict) or not isinstance(data.get("made_by"), str) or \
@@ -233,6 +235,8 @@ def _read_manifest(path: Path) -> dict | None:
 def _inferred_manifest(out: Path) -> dict | None:
     """What made a results directory written before manifests existed, told by its first
     row: a sweep's rows carry ``params``. None for no rows at all."""
+    if not (out / RESULTS).is_file():
+        return None
     try:
         with open(out / RESULTS, "rb") as fh:
             first = fh.readline(1024 * 1024)
