@@ -42,7 +42,7 @@ next(2, _, _, sand).
 % cell 3 (row 1, column 3)
 next(3, A, P, rock) :-
     nth1(4, P, rock),
-    A = up.
+    A=up.
 next(3, A, P, L) :-
     nth1(4, P, rock),
     member(A, [down, left, right]),
