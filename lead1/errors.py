@@ -28,24 +28,6 @@ class SetupError(Lead1Error):
     """The environment cannot run LEAD1 (e.g. no compatible SWI-Prolog)."""
 
 
-def read_text(path, what: str) -> str:
-    """The UTF-8 text of the ``what`` file ``path`` (e.g. "task"), or one InputError."""
-    from pathlib import Path
-
-    try:
-        data = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such {what} file") from None
-    except OSError as e:
-        raise InputError(f"{path}: cannot read {what} file ({e.strerror or e})") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        line = data.count(b"\n", 0, e.start) + 1
-        raise InputError(f"{path}:{line}: not UTF-8 text (byte {data[e.start]:#04x}); "
-                         f"a {what} file is UTF-8") from None
-
-
 def json_reason(e) -> str:
     """A json.JSONDecodeError as ``what at column N`` (its message may end in "at":
     "Unterminated string starting at")."""

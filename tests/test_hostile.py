@@ -77,7 +77,7 @@ def work(made, tmp_path, monkeypatch):
     (["run", "1", "--epochs", "1", "--model-in", "M.pl", "--out", "M.pl"],
      "--out M.pl is also the input --model-in"),
     (["run", "1", "--epochs", "1", "--model-in", "M.pl", "--trace", "M.experience.jsonl"],
-     "--trace M.experience.jsonl is also the input the experience file of --model-in"),
+     "--trace M.experience.jsonl is also the experience file of --model-in (an input)"),
     (["predict", "M.pl", "T.jsonl", "--out", "M.pl"], "--out M.pl is also the input M.pl"),
     (["predict", "M.pl", "T.jsonl", "--out", "./T.jsonl"], "is also the input T.jsonl"),
     (["learn", "T.jsonl", "--out", "T.jsonl"], "--out T.jsonl is also the input T.jsonl"),

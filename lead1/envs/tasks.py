@@ -30,11 +30,11 @@ percept (a layout that repeats under a shift: the agent could not tell them apar
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from lead1.errors import InputError, read_text, where
+from lead1.errors import InputError, where
+from lead1.inputs import parse_toml, read_text
 from lead1.envs.world import (
     LAYOUT_LABELS, LABEL_TO_CHAR, OBSTACLES, TOPOLOGIES, VIEWS, Layout, Pos, World,
     parse_layout,
@@ -175,28 +175,9 @@ def load_task_file(path) -> Task:
     return parse_task(read_text(path, "task"), path)
 
 
-_AT_LINE = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
-
-
 def parse_task(text: str, path="<task>") -> Task:
     """Parse and validate the text of a task file; ``path`` names it in messages."""
-    if text.startswith("\ufeff"):
-        raise InputError(f"{where(path, 1)}: the file starts with a byte-order mark (BOM): "
-                         f"a TOML file is UTF-8 without one; save it without the BOM")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        msg = str(e)
-        m = _AT_LINE.search(msg)
-        if m:
-            line = int(m.group(1))
-            msg = f"{msg[:m.start()]} (column {m.group(2)})"
-        else:
-            line = None
-        raise InputError(f"{where(path, line)}: bad TOML: {msg}") from None
-    except RecursionError:
-        raise InputError(f"{where(path)}: bad TOML: values nested too deeply") from None
-    return _Validator(path).task(data)
+    return _Validator(path).task(parse_toml(text, path, "task"))
 
 
 # -- validation -------------------------------------------------------------------------

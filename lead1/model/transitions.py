@@ -22,7 +22,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from lead1.errors import InputError, json_reason, read_text, where
+from lead1.errors import InputError, json_reason, where
+from lead1.inputs import read_text
 from lead1.model.vocabulary import PAPER_ACTIONS, PAPER_LABELS, Vocabulary
 
 
@@ -43,7 +44,8 @@ class Transition:
     attributes: tuple[str, ...] = ()
 
 
-def read_transitions(path: str | Path, require_next: bool = True) -> list[Transition]:
+def read_transitions(path: str | Path, require_next: bool = True,
+                     what: str = "transitions") -> list[Transition]:
     """Every transition of the file at ``path``, checked; blank lines are skipped.
 
     With ``require_next=False`` the ``next`` key may be missing (``lead1 predict`` input).
@@ -51,7 +53,7 @@ def read_transitions(path: str | Path, require_next: bool = True) -> list[Transi
     lines, and on a file without any transition.
     """
     path = Path(path)
-    text = read_text(path, "transitions")
+    text = read_text(path, what)   # bounded, regular files only (lead1.inputs)
     out: list[Transition] = []
     first: Transition | None = None
     seen: dict[tuple, Transition] = {}
@@ -179,8 +181,19 @@ def transition_json(t: Transition) -> str:
     return json.dumps(obj)
 
 
-def write_transitions(path: str | Path, transitions: Iterable[Transition]) -> None:
-    """Write a transitions file (whole or not at all, :mod:`lead1.outputs`)."""
+def write_transitions(path: str | Path, transitions: Iterable[Transition],
+                      whole: bool = True) -> None:
+    """Write a transitions file (whole or not at all, :mod:`lead1.outputs`).
+
+    ``whole=False``: ``path`` is already a temporary file of
+    :func:`lead1.outputs.whole_path`, written as it is (a temporary of a temporary would
+    outlive a kill); an OSError is left to that block, which names the real output."""
     from lead1.outputs import write_lines
 
-    write_lines(path, (transition_json(t) for t in transitions))
+    lines = (transition_json(t) for t in transitions)
+    if whole:
+        write_lines(path, lines)
+        return
+    with open(path, "w", encoding="utf-8") as fh:
+        for line in lines:
+            fh.write(line + "\n")

@@ -216,7 +216,7 @@ class WorldModel:
             self.save(path)
             return
         with whole_path(experience_path(path), "experience file") as exp:
-            self.save_experience(exp)
+            self.save_experience(exp, whole=False)
             self.save(path)
 
     def load(self, path: str | Path) -> None:
@@ -225,9 +225,9 @@ class WorldModel:
         The experience store is left as it was. A damaged file raises InputError naming
         the file and line.
         """
-        path = Path(path)
-        if not path.is_file():
-            raise InputError(f"{path}: no such model file")
+        from lead1.inputs import check_input
+
+        path = check_input(path, "model")   # a regular file within the bound: Prolog reads it
         r = self._q(_Q_LOAD, F=os.path.abspath(path), Opts=self._option_pairs())["R"]
         if r["ok"] != "true":
             raise InputError(f"{where(path, r['line'] or None)}: damaged model file: "
@@ -262,19 +262,21 @@ class WorldModel:
         data = [[self._percept(p), str(a), self._percept(n)] for p, a, n in triples]
         return int(self._q(_Q_ADD_MANY, Triples=data)["Added"])
 
-    def save_experience(self, path: str | Path) -> None:
-        """Write the stored transitions as a transitions file (docs/formats.md), whole."""
+    def save_experience(self, path: str | Path, whole: bool = True) -> None:
+        """Write the stored transitions as a transitions file (docs/formats.md), whole
+        (``whole=False``: into ``path`` as it is, a temporary file of
+        :func:`lead1.outputs.whole_path`)."""
         from lead1.model.transitions import Transition, write_transitions
 
         attrs = self.vocabulary.attributes
         write_transitions(path, (Transition(self.shape, p, a, n, attributes=attrs)
-                                 for p, a, n in self.experience()))
+                                 for p, a, n in self.experience()), whole=whole)
 
     def load_experience(self, path: str | Path) -> int:
         """Add the transitions of a transitions file to the store; how many were new."""
         from lead1.model.transitions import read_transitions
 
-        ts = read_transitions(path)
+        ts = read_transitions(path, what="experience")
         check_transitions(ts, path, self.vocabulary, "")
         try:
             return self.add_many((t.percept, t.action, t.next) for t in ts)

@@ -314,11 +314,13 @@ def write_report(rows: Iterable[dict], out_dir: str | os.PathLike,
 def read_timings(path: str | os.PathLike) -> list[dict]:
     """The trial timings ``lead1 reproduce`` appends (``{"task", "agent", "trial", "seed",
     "epochs", "seconds"}`` a line); a missing file or a damaged line yields nothing."""
+    from lead1.inputs import read_bytes
+
     p = Path(path)
     if not p.exists():
         return []
     out = []
-    for raw in p.read_text(encoding="utf-8").splitlines():
+    for raw in read_bytes(p, "timings").decode("utf-8", "replace").splitlines():
         try:
             t = json.loads(raw)
             if isinstance(t, dict) and isinstance(t.get("seconds"), (int, float)):

@@ -145,13 +145,10 @@ def parse_results(path) -> Parsed:
     """Read the results file ``path``. Every whole line (blank lines aside) must be a row;
     a last line without its newline is left out and reported as ``cut``. A missing file,
     a line that is not JSON or not a row: one :class:`InputError` naming file and line."""
+    from lead1.inputs import read_bytes
+
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{p}: no such results file") from None
-    except OSError as e:
-        raise InputError(f"{p}: cannot read results file ({e.strerror or e})") from None
+    data = read_bytes(p, "results")   # bounded, regular files only
     end = data.rfind(b"\n") + 1  # 0 when there is no whole line at all
     rows, spans, start = [], [], 0
     for n, raw in enumerate(data[:end].split(b"\n")[:-1], start=1):

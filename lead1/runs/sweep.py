@@ -52,7 +52,6 @@ import itertools
 import json
 import math
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -247,14 +246,10 @@ class _Checker:
 
 def load_sweep(path) -> Sweep:
     """Read and check a sweep file; one InputError naming the file and field if bad."""
-    from lead1.errors import read_text
+    from lead1.inputs import read_toml
 
     path = Path(path)
-    text = read_text(path, "sweep")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise InputError(f"{path}: bad TOML: {e}") from None
+    data = read_toml(path, "sweep")   # bounded, regular files only; one line if bad
     c = _Checker(path)
     for k in data:
         if k in ("env", "envs"):

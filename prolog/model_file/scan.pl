@@ -97,15 +97,14 @@ scan_byte(code, B, Rest0, Rest, Line, D0, D, State, Max) :-
     ).
 scan_byte(quote(Q), B, Rest0, Rest, _, D, D, State, _) :-
     !,
-    State = quote(Q),
     (   B =:= 0'\\
-    ->  escape(Rest0, Rest)
+    ->  escape(Rest0, Rest), State = quote(Q)
     ;   B =:= Q
     ->  (   Rest0 = [Q|Rest]                % a doubled quote stands for itself
-        ->  true
+        ->  State = quote(Q)
         ;   Rest = Rest0, State = code
         )
-    ;   Rest = Rest0
+    ;   Rest = Rest0, State = quote(Q)
     ).
 scan_byte(line_comment, B, Rest, Rest, _, D, D, State, _) :-
     !,

@@ -27,10 +27,10 @@ Only the comments are formatted text.
 
 %!  save_model(+Model, +File) is det.
 %
-%   Write Model's vocabulary, trees and goal test to File as a model file. A regular file
-%   is written whole or not at all: to a temporary file in the same directory, renamed
-%   over File at the end. A special file (a device such as /dev/null, a FIFO) is written
-%   in place: a rename would replace it by a regular file. Raises an error if Model has
+%   Write Model's vocabulary, trees and goal test to File as a model file, in place.
+%   Making it whole or not at all is the caller's: lead1/model/world_model.py gives a
+%   temporary file of lead1/outputs.py, renamed over the target once written (one
+%   temporary file, never a temporary of a temporary). Raises an error if Model has
 %   no vocabulary, and `error(lead1_output(File, Reason), _)` if File cannot be written
 %   (Reason the system's, e.g. 'No space left on device'). An action or label that the
 %   trees or the goal test use but the vocabulary lacks (the model met it after its
@@ -53,26 +53,11 @@ save_model(Model, File) :-
     catch(write_file(Abs, write_model(Model, V, Pairs, Rule, Examples, Fail)), E,
           output_error(E, File)).
 
-%   write_file(+Abs, :Write): call(Write, Stream) on Abs, whole (temporary file and a
-%   rename) or, for a special file, in place. The caller (lead1/model/world_model.py)
-%   gives a temporary path of its own for a regular file, so Abs is renamed over, never
-%   a temporary of a temporary.
+%   write_file(+Abs, :Write): call(Write, Stream) on Abs, opened for writing
 write_file(Abs, Write) :-
-    (   \+ exists_file(Abs), \+ exists_directory(Abs), access_file(Abs, exist)
-    ->  setup_call_cleanup(open(Abs, write, Out, [encoding(utf8)]),
-                           call(Write, Out),
-                           close(Out))
-    ;   file_directory_name(Abs, Dir),
-        file_base_name(Abs, Base),
-        R is random(1000000000),
-        format(atom(Tmp), '~w/.~w.~d.tmp', [Dir, Base, R]),
-        catch(( setup_call_cleanup(open(Tmp, write, Out, [encoding(utf8)]),
-                                   call(Write, Out),
-                                   close(Out)),
-                rename_file(Tmp, Abs)
-              ), E,
-              ( catch(delete_file(Tmp), _, true), throw(E) ))
-    ).
+    setup_call_cleanup(open(Abs, write, Out, [encoding(utf8)]),
+                       call(Write, Out),
+                       close(Out)).
 
 %   output_error(+Error, +File): a system error while writing File as
 %   lead1_output(File, Reason); other errors unchanged
