@@ -43,3 +43,22 @@ def where(path, line=None, field=None) -> str:
     if field is not None:
         s += f": field '{field}'"
     return s
+
+
+def printable(text, limit: int | None = None) -> str:
+    """``text`` safe to show on a terminal, on one line: control characters (an escape
+    sequence could retitle or clear the terminal), DEL, line breaks and lone surrogates
+    written as ``\\x1b``, ``\\u2028`` escapes; cut to ``limit`` characters (with its
+    length said) when longer."""
+    s = str(text)
+    out = []
+    for ch in s:
+        o = ord(ch)
+        if o < 0x20 or 0x7F <= o < 0xA0 or o in (0x2028, 0x2029) or 0xD800 <= o < 0xE000:
+            out.append(f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}")
+        else:
+            out.append(ch)
+    s = "".join(out)
+    if limit is not None and len(s) > limit:
+        s = f"{s[:limit]}... ({len(text)} characters)"
+    return s

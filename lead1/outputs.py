@@ -95,8 +95,9 @@ def check_paths(inputs: Mapping[str, PathLike | None],
         other = seen.get(k)
         if other is not None:
             kind = "input" if other in inputs else "output"
+            option = name[:-len(str(path))].strip() if name.endswith(str(path)) else name
             raise InputError(f"{_named(name, path)} is also {_other(other, kind)}: "
-                             f"choose another file for {name}")
+                             f"choose another file for {option or name}")
         seen[k] = name
 
 

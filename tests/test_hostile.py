@@ -355,7 +355,7 @@ def test_plot_never_overwrites_its_results_file(work):
     (work / "table.md").write_text(json.dumps(row) + "\n")
     before = snapshot(work)
     one_error_line(*lead1("plot", "table.md", "--out", ".")[:2],
-                   match="the output table.md of --out table.md is also the input RESULTS")
+                   match="--out table.md is also the input RESULTS: choose another file for --out")
     assert snapshot(work) == before
 
 

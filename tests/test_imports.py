@@ -82,7 +82,7 @@ def circles(graph: dict[str, set[str]]) -> list[list[str]]:
 def test_the_package_has_modules_in_packages():
     assert {"lead1.envs", "lead1.model", "lead1.runs", "lead1.cli", "lead1.agents"} <= set(MODULES)
     flat = [m for m in MODULES if m.count(".") == 1 and MODULES[m].name != "__init__.py"]
-    assert sorted(flat) == ["lead1.errors", "lead1.outputs"], flat
+    assert sorted(flat) == ["lead1.errors", "lead1.inputs", "lead1.outputs"], flat
 
 
 def test_no_import_circle():

@@ -7,7 +7,7 @@ import sys
 
 import click
 
-from lead1.errors import Lead1Error
+from lead1.errors import Lead1Error, printable
 
 
 class Lead1Group(click.Group):
@@ -28,7 +28,8 @@ class Lead1Group(click.Group):
         try:
             return super().invoke(ctx)
         except Lead1Error as e:
-            click.echo(f"lead1: error: {e}", err=True)
+            # printable: a label or path from a file could hold a terminal's escapes
+            click.echo(f"lead1: error: {printable(e)}", err=True)
             sys.exit(1)
         except _Terminated:
             click.echo("lead1: terminated", err=True)

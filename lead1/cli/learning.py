@@ -88,7 +88,11 @@ def predict_cmd(model_file, transitions, out):
     from lead1.outputs import write_lines
     from lead1.model.transitions import read_transitions
 
-    check_files({"M.pl": model_file, "T.jsonl": transitions}, {"--out": out})
+    from lead1.model.world_model import experience_path
+
+    # the model's experience file is its own: `run --model-in M.pl` reads it next
+    check_files({"M.pl": model_file, "T.jsonl": transitions,
+                 "the experience file of M.pl": experience_path(model_file)}, {"--out": out})
     model = load_model_file(model_file, "lead1_predict")
     ts = read_transitions(transitions, require_next=False)
     if ts[0].shape != model.shape:

@@ -18,7 +18,10 @@ def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params,
 
     env_id, record = options.pop("env_id", None), options.pop("record", None)
     if env_id is None:
+        from lead1.envs.tasks import task_file
+
         t = load_task(task_spec)
+        options["inputs"] = {"TASK": task_file(task_spec)}   # no output may name it
     else:
         from lead1.envs.registration import env_task
 
@@ -119,8 +122,9 @@ def _print_summary(rows, agent_name, task_name):
 @click.option("--record", "record_dir", type=click.Path(file_okay=False), default=None,
               help="Write an animated GIF of chosen epochs of every trial into this "
                    "directory (LEAD1's plan and mispredicted cells drawn).")
-@click.option("--record-epochs", default="0,last", show_default=True,
-              help="The epochs --record draws: numbers from 0, or 'last', comma-separated.")
+@click.option("--record-epochs", default=None,
+              help="The epochs --record draws: numbers from 0, or 'last', comma-separated "
+                   "[default: 0,last].")
 def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, model_in,
         model_out, trace, record_dir, record_epochs):
     """Run an agent (--agent) on TASK (or --env ID) for some trials; write the results,
@@ -137,6 +141,9 @@ def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, mod
     agent_class(agent_name)  # an unknown agent is an error before anything runs
     if (task is None) == (env_id is None):
         raise InputError("run: give a TASK or --env ID (one of them)")
+    if record_epochs is not None and record_dir is None:
+        raise InputError("--record-epochs: only with --record DIR (the epochs it draws)")
+    record_epochs = "0,last" if record_epochs is None else record_epochs
     where = {"env_id": env_id,
              "record": None if record_dir is None else (record_dir, record_epochs)}
     agent_params = parse_assignments(params)

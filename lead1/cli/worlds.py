@@ -29,7 +29,7 @@ def tasks_cmd():
 
 @click.command("show")
 @task_argument
-@click.option("--seed", type=int, default=0, show_default=True,
+@click.option("--seed", type=click.IntRange(0, 2**63 - 1), default=0, show_default=True,
               help="Seed of the epoch drawn (random layout, start, goal).")
 @click.option("--gif", type=click.Path(dir_okay=False), default=None,
               help="Also write an animated GIF of a BFS-optimal path through the epoch.")
@@ -38,9 +38,11 @@ def show_cmd(task, seed, gif):
 
     For a task with random parts, one epoch generated with --seed is drawn."""
     from lead1.envs.grid_env import GridEnv
-    from lead1.envs.tasks import load_task
+    from lead1.envs.tasks import load_task, task_file
     from lead1.envs.world import LABEL_TO_CHAR, render_percept, render_world
+    from lead1.outputs import check_files
 
+    check_files({"TASK": task_file(task)}, {"--gif": gif})   # before the work
     t = load_task(task)
     env = GridEnv(t, seed)
     _, info = env.reset()

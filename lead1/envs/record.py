@@ -175,6 +175,12 @@ class Recording:
         self.epochs = set(epochs)
         self.written: list[Path] = []
 
+    def planned(self, task, agent_name: str, trials: int) -> list[Path]:
+        """Every GIF the trials ``0..trials-1`` will write (the names
+        :class:`EpisodeRecorder` gives), known before they run."""
+        return [inside(self.directory, f"{_name(task, agent_name, k)}-epoch{e:03d}.gif")
+                for k in range(trials) for e in sorted(self.epochs)]
+
     def env(self, task, env_id: str | None, agent_name: str, trial: int, agent):
         """One trial's env, drawn in rgb_array and wrapped to record."""
         from lead1.envs.grid_env import GridEnv
@@ -187,8 +193,12 @@ class Recording:
         if not isinstance(env.unwrapped, GridEnv) and not MiniGridAdapter().matches(env):
             raise InputError(f"--record: only for the project's grid envs and MiniGrid's, "
                              f"not {env_id}")
-        name = f"{task.name}-{agent_name}-trial{trial}"
-        return _Collected(env, self, name, agent)
+        return _Collected(env, self, _name(task, agent_name, trial), agent)
+
+
+def _name(task, agent_name: str, trial: int) -> str:
+    """What a trial's GIFs are named after: ``task01-lead1-trial0``."""
+    return f"{task.name}-{agent_name}-trial{trial}"
 
 
 class _Collected(EpisodeRecorder):

@@ -43,6 +43,27 @@ def make_grid_env(task=None, render_mode: str | None = None, seed: int | None = 
     return TimeLimit(env, env.task.step_cap)
 
 
+class TaskEnv:
+    """The entry point of ``lead1/TaskNN-v0``: ``GridEnv(task NN)``. A ``task=`` given
+    to ``gym.make`` for such an id is refused unless it is the id's own task (Gymnasium
+    would pass it on, and build task 8 under the Task01 id); ``lead1/Grid-v0`` takes any."""
+
+    def __init__(self, number: int):
+        self.number = number
+
+    def __call__(self, task=None, **kwargs):
+        from lead1.envs.grid_env import GridEnv
+        from lead1.envs.tasks import task_file
+
+        if task is not None:
+            own = task_file(self.number)
+            if task_file(task).resolve() != own.resolve():
+                raise InputError(f"{task_id(self.number)} is task {self.number}: it takes no "
+                                 f"other task (task={task!r}); use gym.make('{GRID_ID}', "
+                                 f"task={task!r})")
+        return GridEnv(self.number, **kwargs)
+
+
 def make(env_id: str, **kwargs):
     """``gym.make(env_id, **kwargs)``, raising one InputError line where Gymnasium would
     raise its own error (an unknown id, a version or namespace that does not exist, bad
@@ -91,7 +112,7 @@ def register_all() -> None:
     registry = gym.envs.registry
     for n in range(1, NUM_TASKS + 1):
         if task_id(n) not in registry:
-            gym.register(task_id(n), entry_point="lead1.envs.grid_env:GridEnv", kwargs={"task": n},
+            gym.register(task_id(n), entry_point=TaskEnv(n),
                          max_episode_steps=load_task(n).step_cap)
     if GRID_ID not in registry:
         gym.register(GRID_ID, entry_point="lead1.envs.registration:make_grid_env")

@@ -33,7 +33,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from lead1.errors import InputError, where
+from lead1.errors import InputError, printable, where
 from lead1.inputs import parse_toml, read_text
 from lead1.envs.world import (
     LAYOUT_LABELS, LABEL_TO_CHAR, OBSTACLES, TOPOLOGIES, VIEWS, Layout, Pos, World,
@@ -148,25 +148,48 @@ def task_paths() -> list[Path]:
 def load_task(spec) -> Task:
     """Load and validate a task: ``spec`` is a number 1-10, a task name ("task04"), or a
     path to a TOML task file."""
+    return load_task_file(task_file(spec))
+
+
+def task_file(spec) -> Path:
+    """The task file a task spec names: a shipped task's for a number 1-10 or a name
+    ("task04"), else the path given. One InputError for anything else (a boolean, a
+    number out of range, a name that is no task)."""
     if isinstance(spec, Path):
-        return load_task_file(spec)
+        return spec
+    if isinstance(spec, bool) or not isinstance(spec, (str, int)):
+        raise InputError(f"task: expected a task number 1-{NUM_TASKS}, a task name or a "
+                         f"path to a task file, got {spec!r}")
     s = str(spec).strip()
-    if isinstance(spec, int) or s.isdigit():
+    if isinstance(spec, int) or (s.isdigit() and s.isascii()):
         n = int(s)
         if not 1 <= n <= NUM_TASKS:
-            raise InputError(f"no task {n}: tasks are numbered 1-{NUM_TASKS}")
-        return load_task_file(tasks_dir() / f"task{n:02d}.toml")
-    m = re.fullmatch(r"task0*(\d+)", s)
+            raise InputError(f"no task {printable(s, 40)}: tasks are numbered 1-{NUM_TASKS}")
+        return tasks_dir() / f"task{n:02d}.toml"
+    m = re.fullmatch(r"task0*(\d{1,3})", s, flags=re.ASCII)
     if m:
         n = int(m.group(1))
         path = tasks_dir() / f"task{n:02d}.toml"
         if not path.is_file():
             raise InputError(f"no task {s!r}: the tasks are task01 ... task{NUM_TASKS:02d}")
-        return load_task_file(path)
-    if s.endswith(".toml") or "/" in s or Path(s).exists():
-        return load_task_file(Path(s))
-    raise InputError(f"no task {s!r}: give a number 1-{NUM_TASKS}, a task name "
+        return path
+    if s.endswith(".toml") or "/" in s or _exists(s):
+        return Path(s)
+    raise InputError(f"no task {printable(s, 80)!r}: give a number 1-{NUM_TASKS}, a task name "
                      f"(task01 ... task{NUM_TASKS:02d}) or a path to a task file")
+
+
+def _exists(s: str) -> bool:
+    try:
+        return Path(s).exists()
+    except (OSError, ValueError):
+        return False
+
+
+def task_files(specs, option: str = "TASK") -> dict[str, Path]:
+    """The task files of several task specs, keyed as messages name them (``--tasks
+    3``, ``--tasks my.toml``): the inputs of a command for :mod:`lead1.outputs`."""
+    return {f"{option} {s}": task_file(s) for s in specs}
 
 
 def load_task_file(path) -> Task:

@@ -225,14 +225,32 @@ def plot_file_name(task: str) -> str:
     return f"task-{n:02d}.png" if n is not None else f"task-{task}.png"
 
 
+def report_names(tasks) -> list[str]:
+    """The files :func:`write_report` writes for rows of ``tasks`` (names in DIR)."""
+    return ["table.md", "fig8.png", *(plot_file_name(t) for t in tasks)]
+
+
+#: the longest task name a plot file is named after (a file name has at most 255 bytes)
+MAX_TASK_NAME = 200
+
+
 def _plot_path(out: Path, task: str) -> Path:
-    """``out / plot_file_name(task)``, refused if the task's name would leave ``out``."""
+    """``out / plot_file_name(task)``, refused if the task's name would leave ``out`` or
+    cannot be part of a file name (a NUL or control character, too long)."""
+    from lead1.errors import printable
     from lead1.outputs import inside
 
+    shown = printable(task, 60)
+    if any(ord(c) < 0x20 or ord(c) == 0x7F for c in task):
+        raise InputError(f"results of task '{shown}': a task name with control characters "
+                         f"(a NUL, an escape) cannot name a plot file")
+    if len(task.encode("utf-8", "surrogatepass")) > MAX_TASK_NAME:
+        raise InputError(f"results of task '{shown}': a task name of at most "
+                         f"{MAX_TASK_NAME} bytes names a plot file")
     try:
         return inside(out, plot_file_name(task))
     except InputError as e:
-        raise InputError(f"results of task {task!r}: {e}") from None
+        raise InputError(f"results of task '{shown}': {e}") from None
 
 
 def plot_figures(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]:
@@ -298,7 +316,7 @@ def write_report(rows: Iterable[dict], out_dir: str | os.PathLike,
     out = Path(out_dir)
     paths = [out / "table.md", out / "fig8.png"]
     paths += [_plot_path(out, t) for t in sorted({r["task"] for r in rows})]
-    check_paths(inputs or {}, {f"the output {p.name} of --out": p for p in paths})
+    check_paths(inputs or {}, {f"--out {p}": p for p in paths})
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:

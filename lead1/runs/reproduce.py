@@ -33,9 +33,10 @@ from lead1.errors import InputError
 from lead1.runs.executors import TICK, LocalExecutor
 from lead1.runs.jobs import Job, default_jobs, load_task, run_job  # noqa: F401  (re-exported)
 from lead1.runs.trial import trial_seed
-from lead1.outputs import dir_lock
-from lead1.runs.report import (SHALLOWEST, read_timings, timing_table, write_report,
-                          write_text_atomic)
+from lead1.envs.tasks import task_files
+from lead1.outputs import check_run_directory, dir_lock
+from lead1.runs.report import (SHALLOWEST, read_timings, report_names, timing_table,
+                               write_report, write_text_atomic)
 from lead1.runs.results import ResultsWriter, read_results, resume
 
 #: row-set label -> (registered agent name, agent params)
@@ -181,6 +182,10 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
         if a not in RUNS:
             raise InputError(f"unknown agent '{a}': choose from {', '.join(RUNS)}")
     planned = plan_jobs([str(t) for t in tasks], agents, trials, seed, epochs)
+    # no file it writes may be one of the task files it reads (lead1/outputs.py)
+    check_run_directory(task_files([str(t) for t in tasks], "--tasks"), out,
+                        [RESULTS, TIMINGS, "timings.md",
+                         *report_names(sorted({j.task for j in planned}))])
     with dir_lock(out, "lead1 reproduce"):
         return _reproduce_locked(out, planned, executor, on_progress, report)
 

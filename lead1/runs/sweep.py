@@ -332,15 +332,17 @@ def run_sweep(spec_path, out_dir, executor=None,
     plot from all the rows there. ``executor``: a :mod:`lead1.runs.executors` executor (default:
     the local pool on every CPU). ``on_progress`` as :func:`lead1.runs.reproduce.reproduce`'s."""
     from lead1.runs.executors import LocalExecutor
-    from lead1.outputs import check_paths, dir_lock
+    from lead1.envs.tasks import task_files
+    from lead1.outputs import check_run_directory, dir_lock
     from lead1.runs.jobs import default_jobs
 
     sweep = load_sweep(spec_path)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: exists and is not a directory")
-    check_paths({"SPEC": sweep.path}, {f"--out {out}/{name}": out / name
-                                       for name in (RESULTS, TIMINGS, SUMMARY, PLOT)})
+    check_run_directory({"SPEC": sweep.path, **task_files([s for s, _ in sweep.tasks],
+                                                          "the task file of SPEC's tasks")},
+                        out, (RESULTS, TIMINGS, SUMMARY, PLOT))
     executor = executor or LocalExecutor(default_jobs())
     jobs = plan(sweep)
     with dir_lock(out, "lead1 sweep"):

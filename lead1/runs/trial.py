@@ -155,7 +155,8 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
                on_start: Callable[[int], None] | None = None,
                progress: Callable[[int], None] | None = None,
                on_step: Callable[[dict], None] | None = None,
-               env_id: str | None = None, record=None) -> list[dict]:
+               env_id: str | None = None, record=None,
+               inputs: dict | None = None) -> list[dict]:
     """The trials ``0..trials-1`` of ``agent_name`` on ``task`` (a :class:`lead1.envs.tasks.Task`),
     trial ``k`` seeded ``trial_seed(seed, k)``; their rows, also written to ``out`` (a
     results file, overwritten) as each epoch ends.
@@ -176,7 +177,9 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
 
     ``env_id``: run that Gymnasium id (:func:`lead1.envs.registration.env_task` gives the
     ``task`` to pass with it). ``record``: a :class:`lead1.envs.record.Recording` that wraps each
-    trial's env to write GIFs of chosen epochs.
+    trial's env to write GIFs of chosen epochs; every GIF it will write is checked
+    with the other outputs before the run. ``inputs``: other files the command read
+    (``{"TASK": path}``), which no output may name.
     """
     from lead1.model.world_model import experience_path, model_outputs
     from lead1.outputs import check_files, write_whole
@@ -186,11 +189,16 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
     if agent_name != "lead1" and any(v is not None for v in lead1_options.values()):
         given = ", ".join(k for k, v in lead1_options.items() if v is not None)
         raise InputError(f"{given}: only for the lead1 agent")
-    inputs = {"--model-in": model_in}
-    if model_in is not None and experience_path(model_in).is_file():
+    inputs = {**(inputs or {}), "--model-in": model_in}
+    if model_in is not None:    # read when it is there; never written over either way
         inputs["the experience file of --model-in"] = experience_path(model_in)
-    check_files(inputs, {"--out": out, "--trace": trace,
-                         **model_outputs(model_out, "--model-out")})
+    outputs = {"--out": out, "--trace": trace, **model_outputs(model_out, "--model-out")}
+    directories = {}
+    if record is not None:      # the GIFs are known before the run: their names checked now
+        directories["--record"] = record.directory
+        outputs.update({f"--record {p}": p
+                        for p in record.planned(task, agent_name, trials)})
+    check_files(inputs, outputs, directories)
     if agent_name == "lead1" and agent_factory is None:
         from lead1.agents.lead1 import Lead1Config
 
