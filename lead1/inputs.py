@@ -38,6 +38,11 @@ def limit(what: str) -> int:
     return LIMITS.get(what, MAX_BYTES)
 
 
+def _a(what: str) -> str:
+    """``a task file``, ``an experience file``."""
+    return f"{'an' if what[:1] in 'aeiou' else 'a'} {what}"
+
+
 def _kind(mode: int) -> str:
     if stat.S_ISDIR(mode):
         return "a directory"
@@ -57,9 +62,9 @@ def _size_text(n: int) -> str:
 def _refuse_stat(path, st: os.stat_result, what: str) -> None:
     if not stat.S_ISREG(st.st_mode):
         raise InputError(f"{path}: is {_kind(st.st_mode)}, not a regular file: "
-                         f"a {what} file must be a regular file")
+                         f"{_a(what)} file must be a regular file")
     if st.st_size > limit(what):
-        raise InputError(f"{path}: {_size_text(st.st_size)}: a {what} file is at most "
+        raise InputError(f"{path}: {_size_text(st.st_size)}: {_a(what)} file is at most "
                          f"{_size_text(limit(what))}")
 
 
@@ -108,7 +113,7 @@ def read_bytes(path, what: str) -> bytes:
     finally:
         os.close(fd)
     if n > bound:
-        raise InputError(f"{p}: more than {_size_text(bound)}: a {what} file is at most "
+        raise InputError(f"{p}: more than {_size_text(bound)}: {_a(what)} file is at most "
                          f"{_size_text(bound)}")
     return b"".join(chunks)
 
@@ -117,13 +122,13 @@ def decode(data: bytes, path, what: str) -> str:
     """``data`` (the bytes of the ``what`` file ``path``) as UTF-8 text without a BOM."""
     if data.startswith(b"\xef\xbb\xbf"):
         raise InputError(f"{where(path, 1)}: the file starts with a byte-order mark (BOM): "
-                         f"a {what} file is UTF-8 without one; save it without the BOM")
+                         f"{_a(what)} file is UTF-8 without one; save it without the BOM")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as e:
         line = data.count(b"\n", 0, e.start) + 1
         raise InputError(f"{path}:{line}: not UTF-8 text (byte {data[e.start]:#04x}); "
-                         f"a {what} file is UTF-8") from None
+                         f"{_a(what)} file is UTF-8") from None
 
 
 def read_text(path, what: str) -> str:

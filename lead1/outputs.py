@@ -208,7 +208,7 @@ def check_files(inputs: Mapping[str, PathLike | None],
         if path is None:
             continue
         if any(Path(path).parent == Path(d) for d in directories.values()) \
-                and not Path(path).parent.is_dir():
+                and not os.path.isdir(Path(path).parent):
             continue
         check_writable(path, name)
 

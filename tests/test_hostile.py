@@ -297,7 +297,7 @@ def test_an_experience_file_that_disagrees_with_its_model_is_named(work):
     before = snapshot(work)
     one_error_line(*lead1("run", "8", "--epochs", "1", "--model-in", "M.pl",
                           "--out", "r.jsonl")[:2],
-                   match="M.experience.jsonl:3: field 'next': cell 3 (0-based): 'unicorn' "
+                   match="M.experience.jsonl:3: field 'next': cell 4: 'unicorn' "
                          "is not a label of the model")
     assert snapshot(work) == before
 

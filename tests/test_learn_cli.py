@@ -54,7 +54,7 @@ def test_read_good_file(tmp_path):
     (line(next=["ground"] * 10), 2, "field 'next': 10 labels"),
     (line(percept=[""] + ["ground"] * 8), 2, '"" is not a label'),
     (line(percept=[3] + ["ground"] * 8), 2, "3 is not a label"),
-    (line(next=["ground"] * 8 + ["unknown"]), 2, "cell 8 (0-based): the label \"unknown\" is reserved"),
+    (line(next=["ground"] * 8 + ["unknown"]), 2, "cell 9: the label \"unknown\" is reserved"),
     (line(next="ground"), 2, "expected a list of 9 labels"),
     (line(action=""), 2, "field 'action': expected an action name"),
     (line(action=7), 2, "field 'action': expected an action name"),
@@ -82,7 +82,7 @@ def test_contradiction_names_both_lines_and_the_cell(tmp_path):
         read_transitions(f)
     msg = str(e.value)
     assert msg.startswith(f"{f}:3: contradicts line 1")
-    assert "cell 4" in msg and "'ground' on line 1 and 'rock' on line 3" in msg
+    assert "cell 5 is" in msg and "'ground' on line 1 and 'rock' on line 3" in msg
 
 
 def test_empty_and_missing_files(tmp_path):

@@ -197,7 +197,7 @@ def test_an_attribute_is_learned_and_named(tmp_path):
 @pytest.mark.parametrize("change,field_name,what", [
     (lambda t: Transition(t.shape, t.percept, "jump", t.next), "action", "'jump' is not an action"),
     (lambda t: Transition(t.shape, ("key_red",) + t.percept[1:], t.action, t.next), "percept",
-     "cell 0 (0-based): 'key_red' is not a label"),
+     "cell 1: 'key_red' is not a label"),
     (lambda t: Transition(t.shape, t.percept, t.action, ("ball_blue",) + t.next[1:]), "next",
      "'ball_blue' is not a label"),
 ])

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import os
 import time
 from dataclasses import asdict, dataclass
 from typing import IO
@@ -39,7 +40,7 @@ from typing import IO
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.agents.params import make_params, param
 from lead1.errors import InputError
-from lead1.model.vocabulary import PAPER_ACTIONS
+from lead1.model.vocabulary import PAPER_ACTIONS, paper_vocabulary
 
 SEARCH_ORDERS = ("paper", "shallowest", "relative")
 EXPLORE = ("random", "novelty", "unknown", "local")
@@ -190,6 +191,8 @@ class Lead1Agent(Agent):
             self._cap = max(self._cap, 32 * world)
         if self._model_in is not None:
             self.model.load(self._model_in)
+            _check_fits(self._model_in, self.model.vocabulary,
+                        vocabulary or paper_vocabulary(self.shape))
             resized = tuple(self.model.shape) != self.shape
             if resized:     # its relative law for this view, or a clear error
                 old = self.model.shape
@@ -204,7 +207,8 @@ class Lead1Agent(Agent):
             self._has_fail = self.failtest.rule() is not None    # fail/1 of the file
             self._fail_started = self._has_fail
             sidecar = experience_path(self._model_in)
-            if sidecar.is_file() and not resized:   # its transitions are of the old view
+            if os.path.lexists(sidecar) and not resized:  # its transitions: of the old view
+                # a directory, FIFO or device there is refused, not passed over
                 self.model.load_experience(sidecar)
 
     def _reset_epoch_state(self):
@@ -423,3 +427,23 @@ class Lead1Agent(Agent):
             self.goaltest.clear()
         if self.failtest is not None:
             self.failtest.clear()
+
+
+def _check_fits(model_file, model_vocab, env_vocab) -> None:
+    """Refuse a model file whose vocabulary cannot describe the env's percepts (other
+    attributes, or no action or no label in common: a model of another world), in one
+    line, before anything uses it. Labels and actions the model has not met yet are
+    fine (it learns them); a view of another size is for resize (a relative law)."""
+    def names(xs):
+        return ", ".join(map(str, xs)) or "none"
+
+    if tuple(model_vocab.attributes) != tuple(env_vocab.attributes):
+        raise InputError(f"{model_file}: the model's percepts end in the attributes "
+                         f"[{names(model_vocab.attributes)}], this env's in "
+                         f"[{names(env_vocab.attributes)}]: the model does not fit the env")
+    for what, mine, env in (("actions", model_vocab.actions, env_vocab.actions),
+                            ("labels", model_vocab.labels, env_vocab.labels)):
+        if not set(env) & set(mine):
+            raise InputError(f"{model_file}: the model knows the {what} [{names(mine)}], "
+                             f"none of this env's [{names(env)}]: the model does not fit "
+                             f"the env")

@@ -13,6 +13,23 @@ from lead1.errors import Lead1Error, printable
 class Lead1Group(click.Group):
     """A click group whose commands report Lead1Error as one line, never a traceback."""
 
+    def main(self, *args, **kwargs):
+        """click's main, then standard output flushed here: a stdout that cannot be
+        written (``lead1 tasks > /dev/full``, a closed pipe; ``--help`` and
+        ``--version`` too, which click prints before any command runs) is one line on
+        stderr and exit status 1, not a traceback at the interpreter's exit."""
+        try:
+            rv = super().main(*args, **kwargs)
+        except SystemExit as e:
+            _flush_stdout()
+            raise e
+        except OSError as e:
+            if not _from_stdout(e):
+                raise
+            _stdout_failed(e)
+        _flush_stdout()
+        return rv
+
     def invoke(self, ctx):
         import signal
         import threading
@@ -37,6 +54,10 @@ class Lead1Group(click.Group):
         except KeyboardInterrupt:
             click.echo("lead1: interrupted", err=True)
             sys.exit(130)
+        except OSError as e:
+            if _from_stdout(e):         # a write to stdout failed (a full disk, a pipe)
+                _stdout_failed(e)
+            raise
         except Exception as e:
             # a signal while C code runs (SWI-Prolog starting) comes back wrapped
             # (as a SystemError that has lost the signal's exception, at times)
@@ -47,6 +68,43 @@ class Lead1Group(click.Group):
                 click.echo("lead1: interrupted", err=True)
                 sys.exit(130)
             raise
+
+
+def _from_stdout(e: OSError) -> bool:
+    """True if ``e`` was raised writing standard output: a frame of its traceback
+    holds sys.stdout (click.echo's ``file``, rich's ``Console.file``)."""
+    out = sys.stdout
+    targets = [out, getattr(out, "buffer", None)]
+    tb = e.__traceback__
+    while tb is not None:
+        for v in tb.tb_frame.f_locals.values():
+            if any(v is t for t in targets if t is not None) or \
+                    any(getattr(v, "file", None) is t for t in targets if t is not None):
+                return True
+        tb = tb.tb_next
+    return False
+
+
+def _stdout_failed(e: OSError):
+    """Say in one line that stdout cannot be written, and exit 1. Standard output is
+    pointed at /dev/null first: the interpreter flushes it again as it exits."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+    reason = e.strerror or str(e)
+    click.echo(f"lead1: error: cannot write to standard output: {reason}", err=True)
+    sys.exit(1)
+
+
+def _flush_stdout() -> None:
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError) as e:
+        _stdout_failed(e if isinstance(e, OSError) else OSError(str(e)))
 
 
 def _caused_by(e: BaseException, kind: type) -> bool:

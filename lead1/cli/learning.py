@@ -32,10 +32,17 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wrap
 
     The model's vocabulary (actions, labels, attributes) is the file's.
     """
+    import math
+
+    from lead1.errors import InputError
     from lead1.model.world_model import WorldModel, model_outputs
     from lead1.model.laws import cell_ranges
     from lead1.model.transitions import file_vocabulary, read_transitions
 
+    if time_limit is not None and math.isinf(time_limit):
+        time_limit = None               # inf seconds: no limit, as without the option
+    elif time_limit is not None and math.isnan(time_limit):
+        raise InputError("--time-limit: nan is not a number of seconds")
     outputs = model_outputs(out, "--out")
     check_files({"T.jsonl": transitions}, outputs)
     ts = read_transitions(transitions)

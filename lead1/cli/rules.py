@@ -26,8 +26,9 @@ def rules_show_cmd(model_file, action):
     if action is not None and action not in actions:
         raise InputError(f"option '--action': {action!r} is not an action of the model "
                          f"{model_file} (one of {', '.join(actions)})")
-    click.echo(describe_rules(model.trees(), model.vocabulary,
-                              [action] if action else actions, title=f"{model_file}: "))
+    click.echo(_printable(describe_rules(model.trees(), model.vocabulary,
+                                         [action] if action else actions,
+                                         title=f"{model_file}: ")))
 
 
 @rules_group.command("diff")
@@ -54,7 +55,16 @@ def rules_diff_cmd(model_a, model_b):
                          f"{list(va.attributes)}: the cells do not correspond")
     actions = [x for x in va.actions if x in vb.actions]
     labels = list(dict.fromkeys(va.labels + vb.labels))
-    click.echo(diff_rules(a.trees(), b.trees(), va, model_a, model_b, labels, actions))
+    click.echo(_printable(diff_rules(a.trees(), b.trees(), va, model_a, model_b, labels,
+                                     actions)))
+
+
+def _printable(text: str) -> str:
+    """Every line of ``text`` safe for a terminal: a label or action from a model file
+    may hold escape sequences (retitle, clear the screen); they are shown escaped."""
+    from lead1.errors import printable
+
+    return "\n".join(printable(line) for line in text.split("\n"))
 
 
 # --- agents and experiments -----------------------------------------------------------

@@ -78,7 +78,7 @@ def read_transitions(path: str | Path, require_next: bool = True,
                 cell = next(i for i, (a, b) in enumerate(zip(old.next, t.next)) if a != b)
                 raise InputError(
                     f"{where(path, no)}: contradicts line {old.line}: same percept and action "
-                    f"'{t.action}', but next cell {cell} (0-based) is '{old.next[cell]}' on "
+                    f"'{t.action}', but next cell {cell + 1} is '{old.next[cell]}' on "
                     f"line {old.line} and '{t.next[cell]}' on line {no}")
         out.append(t)
     if not out:
@@ -94,6 +94,9 @@ def parse_line(raw: str, path, no: int, require_next: bool = True) -> Transition
         raise InputError(f"{where(path, no)}: malformed JSON ({json_reason(e)})") from None
     except RecursionError:
         raise InputError(f"{where(path, no)}: JSON nested too deeply") from None
+    except ValueError:      # an integer of more than 4,300 digits (Python's bound)
+        raise InputError(f"{where(path, no)}: malformed JSON (an integer too long to "
+                         f"read)") from None
     if not isinstance(obj, dict):
         raise InputError(f"{where(path, no)}: expected a JSON object, got {type(obj).__name__}")
     keys = ("shape", "percept", "action") + (("next",) if require_next else ())
@@ -118,6 +121,9 @@ def parse_line(raw: str, path, no: int, require_next: bool = True) -> Transition
     if not isinstance(action, str) or not action:
         raise InputError(f"{where(path, no, 'action')}: expected an action name (a non-empty "
                          f"string), got {json.dumps(action)}")
+    if not _text(action):
+        raise InputError(f"{where(path, no, 'action')}: {json.dumps(action)} holds a lone "
+                         f"surrogate (\\ud800-\\udfff), which is no character")
     nxt = obj.get("next")
     if nxt is not None or require_next:
         nxt = _percept(nxt, n, path, no, "next", attributes)
@@ -135,12 +141,26 @@ def _percept(value, n: int, path, no: int, field: str, attributes) -> tuple[str,
                          f"{extra} needs {n}")
     for i, lab in enumerate(value):
         if not isinstance(lab, str) or not lab:
-            raise InputError(f"{where(path, no, field)}: cell {i} (0-based): "
+            raise InputError(f"{where(path, no, field)}: cell {i + 1}: "
                              f"{json.dumps(lab)} is not a label (a non-empty string)")
+        if not _text(lab):
+            raise InputError(f"{where(path, no, field)}: cell {i + 1}: {json.dumps(lab)} "
+                             f"holds a lone surrogate (\\ud800-\\udfff), which is no "
+                             f"character")
         if lab == UNKNOWN:
-            raise InputError(f"{where(path, no, field)}: cell {i} (0-based): the label "
+            raise InputError(f"{where(path, no, field)}: cell {i + 1}: the label "
                              f"\"{UNKNOWN}\" is reserved: it stands for no prediction")
     return tuple(value)
+
+
+def _text(s: str) -> bool:
+    """True unless ``s`` holds a lone surrogate (JSON's ``"\\ud800"``): no character,
+    not UTF-8, and nothing Prolog can hold as an atom."""
+    try:
+        s.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
 
 
 def file_vocabulary(transitions: Sequence[Transition], wraps: bool | None = None) -> Vocabulary:

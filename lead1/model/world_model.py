@@ -159,8 +159,8 @@ class WorldModel:
             old = tuple(r["Old"])
             cell = next_diff(old, n)
             raise ContradictionError(
-                f"contradictory transition: after '{action}' in the same percept, cell {cell} "
-                f"(0-based) was '{old[cell]}' before and is '{n[cell]}' now", old)
+                f"contradictory transition: after '{action}' in the same percept, cell "
+                f"{cell + 1} was '{old[cell]}' before and is '{n[cell]}' now", old)
         return new is True or new == "true"
 
     def learn(self) -> None:
@@ -343,7 +343,7 @@ def check_transitions(ts, path, vocab: Vocabulary, model_file) -> None:
             for i, lab in enumerate(percept or ()):
                 if lab not in labels:
                     raise InputError(
-                        f"{where(path, t.line, field_name)}: cell {i} (0-based): "
+                        f"{where(path, t.line, field_name)}: cell {i + 1}: "
                         f"{lab!r} is not a label of {model} ({', '.join(vocab.labels)})")
 
 

@@ -241,7 +241,7 @@ def _plot_path(out: Path, task: str) -> Path:
     from lead1.outputs import inside
 
     shown = printable(task, 60)
-    if any(ord(c) < 0x20 or ord(c) == 0x7F for c in task):
+    if any(ord(c) < 0x20 or ord(c) == 0x7F or 0xD800 <= ord(c) < 0xE000 for c in task):
         raise InputError(f"results of task '{shown}': a task name with control characters "
                          f"(a NUL, an escape) cannot name a plot file")
     if len(task.encode("utf-8", "surrogatepass")) > MAX_TASK_NAME:
@@ -343,7 +343,7 @@ def read_timings(path: str | os.PathLike) -> list[dict]:
             t = json.loads(raw)
             if isinstance(t, dict) and isinstance(t.get("seconds"), (int, float)):
                 out.append(t)
-        except (json.JSONDecodeError, RecursionError):
+        except (ValueError, RecursionError):     # a cut line, a huge integer
             continue
     return out
 

@@ -172,6 +172,9 @@ def _parse_line(raw: bytes, path, n: int) -> dict:
         raise InputError(f"{where(path, n)}: not a JSON line ({json_reason(e)})") from None
     except RecursionError:
         raise InputError(f"{where(path, n)}: not a results row (JSON nested too deeply)") from None
+    except ValueError:      # an integer of more than 4,300 digits
+        raise InputError(f"{where(path, n)}: not a JSON line (an integer too long to "
+                         f"read)") from None
     return check_row(obj, path, n)
 
 
