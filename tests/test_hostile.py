@@ -565,3 +565,446 @@ def test_a_dangling_symbolic_link_as_output_is_found_before_the_work(work):
     (work / "r.jsonl").symlink_to("/nonexistent/x")
     one_error_line(*lead1("run", "8", "--epochs", "1", "--out", "r.jsonl")[:2],
                    match="/nonexistent/x: cannot write --out: no such directory /nonexistent")
+
+
+# ========================================================================================
+# Round two (issue 24): each defect as reported, from the CLI where it was found there.
+# ========================================================================================
+
+TASKS = Path(__file__).resolve().parent.parent / "tasks"
+
+
+def task_copy(path: Path, n: int = 1) -> Path:
+    """A copy of the shipped task n at ``path`` (whatever its name)."""
+    path.write_bytes((TASKS / f"task{n:02d}.toml").read_bytes())
+    return path
+
+
+def refused(proc, match=None):
+    """A subprocess that failed with one ``lead1: error:`` line (and no traceback)."""
+    return one_error_line(proc.returncode, proc.stderr, match=match)
+
+
+# --- R1. outputs never overwrite the task file ------------------------------------------
+
+@pytest.mark.parametrize("args,match", [
+    (["run", "t.toml", "--epochs", "1", "--out", "t.toml"], "--out t.toml is also the input TASK"),
+    (["run", "t.toml", "--epochs", "1", "--trace", "t.toml"], "--trace t.toml is also the input TASK"),
+    (["run", "t.toml", "--epochs", "1", "--model-out", "t.toml"],
+     "--model-out t.toml is also the input TASK"),
+    (["run", "t.toml", "--epochs", "1", "--agent", "adp", "--out", "t.toml"],
+     "--out t.toml is also the input TASK"),
+    (["show", "t.toml", "--gif", "t.toml"], "--gif t.toml is also the input TASK"),
+])
+def test_an_output_never_overwrites_the_task_file(work, args, match):
+    task_copy(work / "t.toml")
+    before = snapshot(work)
+    refused(lead1_process(*args, cwd=work), match=match)
+    assert snapshot(work) == before
+
+
+def test_reproduce_never_overwrites_its_task_files(work):
+    d = work / "D"
+    d.mkdir()
+    task_copy(d / "table.md", 1)
+    task_copy(d / "task-01.png", 1)
+    task_copy(d / "timings.jsonl", 2)
+    before = snapshot(work)
+    for task, match in (("D/table.md", "--out D/table.md is also the input --tasks D/table.md"),
+                        ("D/task-01.png", "--out D/task-01.png is also the input --tasks"),
+                        ("D/timings.jsonl", "--out D/timings.jsonl is also the input --tasks")):
+        refused(lead1_process("reproduce", "--tasks", task, "--out", "D", "--trials", "1",
+                              "--epochs", "1", "--agents", "qlearning", "--jobs", "1",
+                              cwd=work), match=match)
+    assert snapshot(work) == before
+
+
+def test_a_sweep_never_overwrites_the_task_files_it_names(work):
+    d = work / "D"
+    d.mkdir()
+    task_copy(d / "sweep.png", 1)
+    (work / "s.toml").write_text('tasks = ["D/sweep.png"]\ntrials = 1\nepochs = 1\n\n'
+                                 '[agents.qlearning]\nepsilon = [0.1]\n')
+    before = snapshot(work)
+    refused(lead1_process("sweep", "s.toml", "--out", "D", "--jobs", "1", cwd=work),
+            match="--out D/sweep.png is also the input SPEC's task ")
+    assert snapshot(work) == before
+
+
+# --- R2. the GIFs of --record are checked against every other file ------------------------
+
+def test_a_record_gif_never_overwrites_the_results(work):
+    (work / "d").mkdir()
+    before = snapshot(work)
+    refused(lead1_process("run", "--env", "lead1/Task01-v0", "--epochs", "1", "--record", "d",
+                          "--out", "d/task01-lead1-trial0-epoch000.gif", cwd=work),
+            match="--record d/task01-lead1-trial0-epoch000.gif is also the output --out")
+    assert snapshot(work) == before
+
+
+def test_a_record_gif_never_overwrites_the_model_in(work):
+    (work / "d").mkdir()
+    (work / "d" / "task08-lead1-trial0-epoch000.gif").write_bytes((work / "M.pl").read_bytes())
+    before = snapshot(work)
+    refused(lead1_process("run", "8", "--epochs", "1", "--record", "d", "--model-in",
+                          "d/task08-lead1-trial0-epoch000.gif", cwd=work),
+            match="is also the input --model-in")
+    assert snapshot(work) == before
+
+
+# --- R3. the model's experience file is the model's -------------------------------------
+
+def test_predict_never_overwrites_the_models_experience(work):
+    before = snapshot(work)
+    refused(lead1_process("predict", "M.pl", "T.jsonl", "--out", "M.experience.jsonl",
+                          cwd=work),
+            match="--out M.experience.jsonl is also the experience file of M.pl (an input)")
+    assert snapshot(work) == before
+    proc = lead1_process("run", "8", "--epochs", "1", "--model-in", "M.pl", cwd=work)
+    assert proc.returncode == 0, proc.stderr
+
+
+# --- R4. --record's target is checked before the run -------------------------------------
+
+@pytest.mark.parametrize("record,out,match", [
+    ("same", "same", "--out same is also the output --record"),
+    (os.devnull, "r.jsonl", f"{os.devnull}: cannot write --record: it is a device or FIFO, "
+                            f"not a directory"),
+])
+def test_the_record_directory_is_checked_before_the_run(work, record, out, match):
+    (work / "f.txt").write_text("mine\n")
+    before = snapshot(work)
+    proc = lead1_process("run", "1", "--epochs", "3", "--record", record, "--out", out,
+                         cwd=work)
+    refused(proc, match=match)
+    assert "wrote" not in proc.stdout and snapshot(work) == before   # nothing ran
+
+
+# --- R6. a kill -9 leaves no temporary file that nothing removes ------------------------
+
+def test_temporary_files_of_a_killed_run_are_removed_by_the_next(work):
+    import signal
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "lead1.cli", "run", "8", "--epochs", "400",
+                             "--out", "r.jsonl", "--trace", "t.jsonl", "--model-out", "m.pl"],
+                            cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while not list(work.glob(".*.tmp")) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert list(work.glob(".*.tmp")), "the run never opened its outputs"
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    assert list(work.glob(".*.tmp"))          # what SIGKILL leaves: no handler ran
+    done = lead1_process("run", "8", "--epochs", "1", "--out", "r.jsonl", "--trace",
+                         "t.jsonl", "--model-out", "m.pl", cwd=work)
+    assert done.returncode == 0, done.stderr
+    assert list(work.glob(".*.tmp")) == []
+
+
+def test_a_model_and_its_experience_use_one_temporary_file_each(work):
+    """The experience file was written as the temporary of a temporary
+    (``..m.experience.jsonl.X.tmp.Y.tmp``): a process killed mid-save now leaves one
+    temporary per output, named after the output, which the next save removes."""
+    script = (
+        "import os, lead1.outputs as o\n"
+        "from lead1.model.world_model import load_model_file\n"
+        "m = load_model_file('M.pl', 'k')\n"
+        "m.load_experience('M.experience.jsonl')\n"
+        "o.os.replace = lambda *a: os._exit(9)   # as if killed before the rename\n"
+        "m.save_files('m.pl')\n")
+    proc = subprocess.run([sys.executable, "-c", script], cwd=work, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 9, proc.stderr
+    left = sorted(p.name for p in work.glob(".*.tmp"))
+    assert len(left) == 2 and all(not n.startswith("..") for n in left), left
+    assert {n.split(".lead1-")[0] for n in left} == {".m.experience.jsonl", ".m.pl"}
+    from lead1.model.world_model import load_model_file
+    m = load_model_file(work / "M.pl", "k2")
+    m.save_files(work / "m.pl")
+    assert list(work.glob(".*.tmp")) == []
+
+
+# --- R7. devices, FIFOs, huge files: refused in one line, never read -----------------
+
+DEV_ZERO = "/dev/zero"
+
+
+@pytest.mark.parametrize("args,match", [
+    (["learn", DEV_ZERO, "--out", "m.pl"], "/dev/zero: is a device, not a regular file"),
+    (["predict", "M.pl", DEV_ZERO], "/dev/zero: is a device, not a regular file"),
+    (["predict", DEV_ZERO, "T.jsonl"], "/dev/zero: is a device, not a regular file"),
+    (["rules", "show", DEV_ZERO], "/dev/zero: is a device"),
+    (["run", DEV_ZERO, "--epochs", "1"], "/dev/zero: is a device"),
+    (["run", "8", "--epochs", "1", "--model-in", DEV_ZERO], "/dev/zero: is a device"),
+    (["show", DEV_ZERO], "/dev/zero: is a device"),
+    (["plot", DEV_ZERO, "--out", "P"], "/dev/zero: is a device"),
+    (["reproduce", "--tasks", DEV_ZERO, "--out", "D", "--trials", "1"], "/dev/zero: is a device"),
+    (["sweep", DEV_ZERO, "--out", "D"], "/dev/zero: is a device"),
+])
+def test_dev_zero_as_an_input_is_one_line(work, args, match):
+    proc = lead1_process(*args, cwd=work)
+    refused(proc, match=match)
+
+
+def test_dev_zero_named_in_a_sweep_or_to_gym_is_one_line(work):
+    (work / "s.toml").write_text('tasks = ["/dev/zero"]\ntrials = 1\n\n'
+                                 '[agents.qlearning]\nepsilon = [0.1]\n')
+    refused(lead1_process("sweep", "s.toml", "--out", "D", cwd=work), match="/dev/zero: is a device")
+    script = ("import gymnasium as gym, lead1\n"
+              "from lead1.errors import InputError\n"
+              "try:\n    gym.make('lead1/Grid-v0', task='/dev/zero')\n"
+              "except InputError as e:\n    print(e)\n")
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0 and "/dev/zero: is a device" in proc.stdout, proc.stderr
+
+
+def test_a_fifo_without_a_writer_is_one_line_not_a_hang(work):
+    os.mkfifo(work / "fifo")
+    for args in (["learn", "fifo", "--out", "m.pl"], ["run", "fifo"], ["plot", "fifo", "--out", "P"],
+                 ["predict", "fifo", "T.jsonl"]):
+        refused(lead1_process(*args, cwd=work), match="fifo: is a FIFO (named pipe), not a regular file")
+
+
+def test_an_input_over_its_bound_is_refused_unread(work):
+    big = work / "big.toml"
+    with open(big, "wb") as fh:     # sparse: 2 MiB of nothing, over the 1 MiB of a task file
+        fh.truncate(2 * 2**20)
+    refused(lead1_process("show", "big.toml", cwd=work),
+            match="big.toml: 2 MiB: a task file is at most 1 MiB")
+
+
+# --- R10, R11. operators, NUL and DEL as actions and labels: quoted, read back -----------
+
+HOSTILE_ACTIONS = [":-", "-", "+", "*", "=", "\\+", "->", "-->", "?-", "dynamic"]
+HOSTILE_LABELS = ["table", "discontiguous", "$", "^", ":", "@", ">>", "=..", "?", "\\",
+                  "a\x00b", "\x7f", "end_of_file", "|", ",", "[]", "{}", "'", "0'", "%", "/*"]
+
+
+def test_operators_and_control_characters_survive_a_model_file(work):
+    from conftest import plain_next
+
+    labels, lines = HOSTILE_LABELS, []
+    for i, a in enumerate(HOSTILE_ACTIONS):
+        for j, lab in enumerate(labels):
+            lines.append(json.dumps({"shape": [1, 2], "percept": [lab, labels[0]], "action": a,
+                                     "next": [labels[(i + j) % len(labels)], labels[0]]}))
+    (work / "ops.jsonl").write_text("\n".join(lines) + "\n")
+    proc = lead1_process("learn", "ops.jsonl", "--out", "ops.pl", cwd=work)
+    assert proc.returncode == 0, proc.stderr
+    proc = lead1_process("predict", "ops.pl", "ops.jsonl", cwd=work)
+    assert proc.returncode == 0, proc.stderr
+    assert "100.0% of next cells right" in proc.stderr
+    proc = lead1_process("rules", "show", "ops.pl", cwd=work)
+    assert proc.returncode == 0, proc.stderr
+    # plain swipl reads every clause, and its next/4 answers what the transitions say
+    queries = [(["'%s'" % x.replace("\\", "\\\\").replace("'", "\\'").replace("\x00", "\\x0\\")
+                 for x in json.loads(t)["percept"]], None) for t in lines]
+    prolog_acts = {a: "'%s'" % a.replace("\\", "\\\\") for a in HOSTILE_ACTIONS}
+    queries = [(p, prolog_acts[json.loads(t)["action"]]) for (p, _), t in zip(queries, lines)]
+    got = plain_next(work / "ops.pl", queries)
+    assert got == [json.loads(t)["next"] for t in lines]
+
+
+# --- R12. end_of_file and the reserved label in model files ------------------------------
+
+def test_end_of_file_in_a_model_file_is_refused(work):
+    lines = (work / "M.pl").read_text().split("\n")
+    at = next(i for i, x in enumerate(lines) if x.startswith("next("))
+    lines.insert(at, "end_of_file.")
+    (work / "eof.pl").write_text("\n".join(lines))
+    one_error_line(*lead1("rules", "show", "eof.pl")[:2],
+                   match=f"eof.pl:{at + 1}: damaged model file: end_of_file before the end "
+                         f"of the file")
+
+
+def test_a_final_end_of_file_is_harmless(work):
+    (work / "eof.pl").write_text((work / "M.pl").read_text() + "end_of_file.\n")
+    code, err, out = lead1("rules", "show", "eof.pl")
+    assert code == 0, err
+
+
+@pytest.mark.parametrize("edit,match", [
+    (lambda t: t.replace("labels([", "labels([unknown, ", 1), "the label unknown is reserved"),
+    (lambda t: t + "next(1, up, _, unknown).\n", "unknown label unknown"),
+])
+def test_the_reserved_label_unknown_is_refused_in_a_model_file(work, edit, match):
+    (work / "u.pl").write_text(edit((work / "M.pl").read_text()))
+    one_error_line(*lead1("rules", "show", "u.pl")[:2], match=match)
+
+
+# --- R13. tracebacks and raw errors, now one line ---------------------------------------
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+@pytest.mark.parametrize("args", [["tasks"], ["--help"], ["--version"], ["run", "--help"],
+                                  ["show", "1"]])
+def test_a_stdout_that_cannot_be_written_is_one_line(args):
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "lead1.cli", *args], stdout=full,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    refused(proc, match="cannot write to standard output: No space left on device")
+
+
+@pytest.mark.parametrize("args,match", [
+    (["learn", "T.jsonl", "--out", "x" * 300 + ".pl"], "cannot write --out: File name too long"),
+    (["run", "1", "--epochs", "1", "--out", "d/" * 2100 + "r.jsonl"], "cannot write --out"),
+    (["rules", "show", "x" * 300 + ".pl"], "cannot read model file (File name too long)"),
+    (["predict", "M.pl", "y" * 300 + ".jsonl"], "File name too long"),
+])
+def test_a_path_too_long_is_one_line(work, args, match):
+    refused(lead1_process(*args, cwd=work), match=match)
+
+
+def test_a_sweep_file_nested_900_deep_is_one_line(work):
+    (work / "deep.toml").write_text("tasks = " + "[" * 950 + "1" + "]" * 950 + "\n")
+    refused(lead1_process("sweep", "deep.toml", "--out", "D", cwd=work),
+            match="deep.toml: bad TOML: values nested too deeply")
+
+
+def test_a_5000_digit_integer_in_a_transitions_shape_is_one_line(work):
+    (work / "big.jsonl").write_text('{"shape": [' + "9" * 5000 + ', 1], "percept": ["a"], '
+                                    '"action": "x", "next": ["a"]}\n')
+    refused(lead1_process("learn", "big.jsonl", "--out", "m.pl", cwd=work),
+            match="big.jsonl:1: malformed JSON (an integer too long to read)")
+
+
+def test_a_lone_surrogate_label_is_one_line(work):
+    (work / "s.jsonl").write_text('{"shape": [1, 1], "percept": ["\\ud800"], "action": "x", '
+                                  '"next": ["a"]}\n')
+    refused(lead1_process("learn", "s.jsonl", "--out", "m.pl", cwd=work),
+            match="s.jsonl:1: field 'percept': cell 1: \"\\ud800\" holds a lone surrogate")
+
+
+@pytest.mark.parametrize("task,match", [("a\x00b", "control characters"),
+                                        ("t" * 300, "at most 200 bytes")])
+def test_plot_of_a_task_name_no_file_can_have_is_one_line(work, task, match):
+    row = {"task": task, "agent": "lead1", "trial": 0, "seed": 0, "epoch": 0, "actions": 3,
+           "optimal": 2, "reached": True}
+    (work / "r.jsonl").write_text(json.dumps(row) + "\n")
+    refused(lead1_process("plot", "r.jsonl", "--out", "P", cwd=work), match=match)
+    assert not (work / "P").exists()
+
+
+def test_show_with_a_negative_seed_is_refused_by_the_option(work):
+    proc = lead1_process("show", "1", "--seed", "-1", cwd=work)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "'--seed': -1 is not in the range" in proc.stderr
+
+
+def test_gym_make_with_a_task_that_is_no_task_is_one_error():
+    import gymnasium as gym
+    import lead1  # noqa: F401
+    from lead1.errors import InputError
+
+    with pytest.raises(InputError, match="task: expected a task number 1-10"):
+        gym.make("lead1/Grid-v0", task=True)
+
+
+def test_a_model_in_that_does_not_fit_the_env_is_one_line(work):
+    lines = [json.dumps({"shape": [1, 2], "attributes": ["carrying"],
+                         "percept": ["ground", "sand", "none"], "action": a,
+                         "next": ["sand", "ground", "none"]}) for a in ("up", "down")]
+    (work / "a.jsonl").write_text("\n".join(lines) + "\n")
+    assert lead1_process("learn", "a.jsonl", "--out", "a.pl", cwd=work).returncode == 0
+    refused(lead1_process("run", "1", "--epochs", "1", "--model-in", "a.pl", cwd=work),
+            match="a.pl: the model's percepts end in the attributes [carrying], this env's in "
+                  "[none]: the model does not fit the env")
+
+
+# --- R15. silently wrong, now refused or right -------------------------------------------
+
+def test_a_task_id_refuses_another_task():
+    import gymnasium as gym
+    import lead1  # noqa: F401
+    from lead1.errors import InputError
+
+    assert gym.make("lead1/Task01-v0").unwrapped.task.name == "task01"
+    with pytest.raises(InputError, match="lead1/Task01-v0 is task 1: it takes no other task"):
+        gym.make("lead1/Task01-v0", task=8)
+
+
+@pytest.mark.parametrize("kind", ["directory", "fifo", "device"])
+def test_an_experience_file_that_is_not_a_file_is_refused(work, kind):
+    exp = work / "M.experience.jsonl"
+    exp.unlink()
+    if kind == "directory":
+        exp.mkdir()
+    elif kind == "fifo":
+        os.mkfifo(exp)
+    else:
+        exp.symlink_to(DEV_ZERO)
+    proc = lead1_process("run", "8", "--epochs", "1", "--model-in", "M.pl", cwd=work)
+    refused(proc, match="M.experience.jsonl: is ")
+    assert "not a regular file: an experience file must be a regular file" in proc.stderr
+
+
+def test_record_epochs_without_record_is_refused(work):
+    refused(lead1_process("run", "1", "--epochs", "1", "--record-epochs", "0", cwd=work),
+            match="--record-epochs: only with --record DIR")
+
+
+def test_terminal_escapes_in_labels_are_shown_escaped(work):
+    esc = "\x1b]0;pwned\x07\x1b[2J"
+    lines = [json.dumps({"shape": [1, 2], "percept": p, "action": "go", "next": [esc, esc]})
+             for p in ([esc, "b"], ["b", esc])]
+    (work / "e.jsonl").write_text("\n".join(lines) + "\n")
+    assert lead1_process("learn", "e.jsonl", "--out", "e.pl", cwd=work).returncode == 0
+    proc = lead1_process("rules", "show", "e.pl", cwd=work)
+    assert proc.returncode == 0, proc.stderr
+    assert "\x1b" not in proc.stdout and "\\x1b]0;pwned\\x07" in proc.stdout
+    proc = lead1_process("rules", "show", "e.pl", "--action", esc, cwd=work)
+    refused(proc)
+    assert "\x1b" not in proc.stderr and "\\x1b" in proc.stderr
+
+
+def test_out_dev_stdout_into_a_pipe_writes_the_rows(work):
+    proc = lead1_process("run", "1", "--epochs", "2", "--out", "/dev/stdout", cwd=work)
+    assert proc.returncode == 0, proc.stderr
+    rows = [json.loads(x) for x in proc.stdout.splitlines() if x.startswith("{")]
+    assert [r["epoch"] for r in rows] == [0, 1]
+
+
+# --- cosmetic: the wording of the messages ----------------------------------------------
+
+def test_a_bom_in_a_sweep_or_transitions_file_says_so(work):
+    (work / "b.toml").write_bytes(b"\xef\xbb\xbf" + (Path(__file__).parent / "data"
+                                                    / "sweep_small.toml").read_bytes())
+    refused(lead1_process("sweep", "b.toml", "--out", "D", cwd=work),
+            match="b.toml:1: the file starts with a byte-order mark (BOM)")
+    (work / "b.jsonl").write_bytes(b"\xef\xbb\xbf" + (work / "T.jsonl").read_bytes())
+    refused(lead1_process("learn", "b.jsonl", "--out", "m.pl", cwd=work),
+            match="b.jsonl:1: the file starts with a byte-order mark (BOM)")
+
+
+def test_model_file_messages_show_no_prolog_internals(work):
+    text = (work / "M.pl").read_text()
+    (work / "v.pl").write_text(text + "next(1, up, P, rock) :- foo(P, Q, _).\n")
+    line = one_error_line(*lead1("rules", "show", "v.pl")[:2], match="cannot read the condition")
+    assert "foo(A, B, C)" in line and "_G" not in line and not any(
+        f"_{d}" in line for d in "0123456789")
+    lines = text.split("\n")
+    i = next(k for k, x in enumerate(lines) if x.startswith("next(2, "))
+    lines.insert(i, "next(2, A, P, rock) :- A = up, nth1(3, P, rock).")
+    (work / "w.pl").write_text("\n".join(lines))
+    line = one_error_line(*lead1("rules", "show", "w.pl")[:2], match="inconsistent paths")
+    assert "eq(" not in line and "cell(" not in line
+
+
+def test_unknown_actions_are_named_with_the_files_actions_in_its_order(work):
+    (work / "a.pl").write_text((work / "M.pl").read_text() + "next(1, jump, _, rock).\n")
+    one_error_line(*lead1("rules", "show", "a.pl")[:2],
+                   match="unknown action jump: the file declares actions [up, down, left, right]")
+
+
+def test_a_fifo_as_model_file_is_not_called_missing(work):
+    os.mkfifo(work / "m.pl")
+    refused(lead1_process("rules", "show", "m.pl", cwd=work),
+            match="m.pl: is a FIFO (named pipe), not a regular file: a model file must be")
+
+
+def test_time_limit_inf_is_no_limit(work):
+    proc = lead1_process("learn", "T.jsonl", "--out", "m.pl", "--time-limit", "inf", cwd=work)
+    assert proc.returncode == 0, proc.stderr

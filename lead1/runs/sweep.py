@@ -341,7 +341,7 @@ def run_sweep(spec_path, out_dir, executor=None,
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: exists and is not a directory")
     check_run_directory({"SPEC": sweep.path, **task_files([s for s, _ in sweep.tasks],
-                                                          "the task file of SPEC's tasks")},
+                                                          "SPEC's task")},
                         out, (RESULTS, TIMINGS, SUMMARY, PLOT))
     executor = executor or LocalExecutor(default_jobs())
     jobs = plan(sweep)
