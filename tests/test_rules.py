@@ -138,6 +138,21 @@ def test_load_gives_the_trees_and_save_gives_the_text_back(prolog, tmp_path):
     assert out.read_text() == (DATA / "golden_model.pl").read_text()
 
 
+def test_a_model_file_written_before_the_split_loads_to_the_same_trees(prolog, tmp_path):
+    """golden_model_before.pl is the golden file as the formatted-text writer wrote it
+    (``A = up``); portray_clause writes ``A=up``: the same term, the same trees."""
+    from lead1.model.world_model import WorldModel
+
+    before = (DATA / "golden_model_before.pl").read_text()
+    assert "    A = up.\n" in before
+    m = WorldModel("golden", (1, 1))
+    m.load(DATA / "golden_model_before.pl")
+    assert m.trees() == GOLDEN_TREES
+    out = tmp_path / "again.pl"
+    m.save(out)
+    assert out.read_text() == before.replace("    A = up.\n", "    A=up.\n")
+
+
 def test_reload_replaces_the_old_trees(prolog, tmp_path):
     from lead1.model.world_model import WorldModel
 
