@@ -781,17 +781,35 @@ def test_an_input_over_its_bound_is_refused_unread(work):
 
 HOSTILE_ACTIONS = [":-", "-", "+", "*", "=", "\\+", "->", "-->", "?-", "dynamic"]
 HOSTILE_LABELS = ["table", "discontiguous", "$", "^", ":", "@", ">>", "=..", "?", "\\",
-                  "a\x00b", "\x7f", "end_of_file", "|", ",", "[]", "{}", "'", "0'", "%", "/*"]
+                  "a\x00b", "\x7f", "end_of_file", "|", ",", "[]", "{}", "'", "0'", "%", "/*",
+                  "X", "_", "1", "0.5", "\"", "`"]
+
+
+def pl_atom(s: str) -> str:
+    """``s`` as a quoted Prolog atom (for a query file)."""
+    out = []
+    for c in s:
+        if c in "\\'":
+            out.append("\\" + c)
+        elif ord(c) < 0x20 or ord(c) == 0x7F:
+            out.append(f"\\x{ord(c):x}\\")
+        else:
+            out.append(c)
+    return "'" + "".join(out) + "'"
+
+
+def hostile_transitions(actions, labels) -> list[str]:
+    """A 1x2 world in which every action maps every label to another: each atom is a
+    test or a leaf of some tree."""
+    return [json.dumps({"shape": [1, 2], "percept": [lab, labels[0]], "action": a,
+                        "next": [labels[(i + j) % len(labels)], labels[0]]})
+            for i, a in enumerate(actions) for j, lab in enumerate(labels)]
 
 
 def test_operators_and_control_characters_survive_a_model_file(work):
     from conftest import plain_next
 
-    labels, lines = HOSTILE_LABELS, []
-    for i, a in enumerate(HOSTILE_ACTIONS):
-        for j, lab in enumerate(labels):
-            lines.append(json.dumps({"shape": [1, 2], "percept": [lab, labels[0]], "action": a,
-                                     "next": [labels[(i + j) % len(labels)], labels[0]]}))
+    lines = hostile_transitions(HOSTILE_ACTIONS, HOSTILE_LABELS)
     (work / "ops.jsonl").write_text("\n".join(lines) + "\n")
     proc = lead1_process("learn", "ops.jsonl", "--out", "ops.pl", cwd=work)
     assert proc.returncode == 0, proc.stderr
@@ -801,12 +819,19 @@ def test_operators_and_control_characters_survive_a_model_file(work):
     proc = lead1_process("rules", "show", "ops.pl", cwd=work)
     assert proc.returncode == 0, proc.stderr
     # plain swipl reads every clause, and its next/4 answers what the transitions say
-    queries = [(["'%s'" % x.replace("\\", "\\\\").replace("'", "\\'").replace("\x00", "\\x0\\")
-                 for x in json.loads(t)["percept"]], None) for t in lines]
-    prolog_acts = {a: "'%s'" % a.replace("\\", "\\\\") for a in HOSTILE_ACTIONS}
-    queries = [(p, prolog_acts[json.loads(t)["action"]]) for (p, _), t in zip(queries, lines)]
+    queries = [([pl_atom(x) for x in json.loads(t)["percept"]], pl_atom(json.loads(t)["action"]))
+               for t in lines]
     got = plain_next(work / "ops.pl", queries)
     assert got == [json.loads(t)["next"] for t in lines]
+
+
+def test_spaces_newlines_and_separators_in_labels_survive_a_model_file(work):
+    lines = hostile_transitions(["go", "a b"], ["a b", "a\nb", "\u2028", "\u00e9", "\t", " "])
+    (work / "sp.jsonl").write_text("\n".join(lines) + "\n")
+    proc = lead1_process("learn", "sp.jsonl", "--out", "sp.pl", cwd=work)
+    assert proc.returncode == 0, proc.stderr
+    proc = lead1_process("predict", "sp.pl", "sp.jsonl", cwd=work)
+    assert proc.returncode == 0 and "100.0% of next cells right" in proc.stderr, proc.stderr
 
 
 # --- R12. end_of_file and the reserved label in model files ------------------------------
