@@ -1,8 +1,7 @@
 :- module(bridge_forms,
           [ model_tree_list/2,          % +Model, -Cells
             put_model_tree_list/2,      % +Model, +Cells
-            clear_model_trees/1,        % +Model
-            learn_options/2             % +Pairs, -Options
+            clear_model_trees/1         % +Model
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -11,11 +10,11 @@
 :- use_module(library(yall)).
 :- use_module(learner/tree, []).
 
-/** <module> The forms a model's trees and options take across the janus bridge
+/** <module> The form a model's trees take across the janus bridge
 
 janus returns lists, atoms and numbers to Python, never compounds: a tree crosses as
-nested lists (model_tree_list/2, put_model_tree_list/2), and learner options arrive as
-`[[Name, Value], ...]` pairs (learn_options/2).
+nested lists (model_tree_list/2, put_model_tree_list/2). (Learner options cross as one
+dict, read by option/2,3 where they are used.)
 */
 
 :- det(model_tree_list/2).
@@ -28,15 +27,6 @@ nested lists (model_tree_list/2, put_model_tree_list/2), and learner options arr
 %   statistics, memo); the experience stays.
 clear_model_trees(Model) :-
     tree:clear_model(Model).
-
-%!  learn_options(+Pairs:list, -Options:list) is det.
-%
-%   Turn `[[Name, Value], ...]` (what Python can send) into `[Name(Value), ...]`, the
-%   option list of tree:learn_model/2.
-learn_options([], []).
-learn_options([[Name, Value]|Pairs], [Opt|Opts]) :-
-    Opt =.. [Name, Value],
-    learn_options(Pairs, Opts).
 
 %!  model_tree_list(+Model, -Cells:list) is det.
 %

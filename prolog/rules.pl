@@ -4,7 +4,6 @@
             model_tree_list/2,          % +Model, -Cells
             put_model_tree_list/2,      % +Model, +Cells
             clear_model_trees/1,        % +Model
-            learn_options/2,            % +Pairs, -Options
             goal_clauses/2,             % +Model, -Clauses
             goal_example_clauses/2,     % +Model, -Clauses
             set_goal_clauses/2,         % +Model, +Clauses
@@ -14,8 +13,7 @@
 :- reexport(model_file/read, [load_model/2]).
 :- reexport(model_file/goal_clauses, [goal_clauses/2, goal_example_clauses/2,
                                       set_goal_clauses/2, goal_support_predicate/1]).
-:- reexport(bridge_forms, [model_tree_list/2, put_model_tree_list/2, clear_model_trees/1,
-                           learn_options/2]).
+:- reexport(bridge_forms, [model_tree_list/2, put_model_tree_list/2, clear_model_trees/1]).
 :- reexport(vocabulary, [set_model_shape/3, model_shape/3]).
 :- use_module(learner/tree, []).
 
@@ -35,5 +33,5 @@ its own:
   - model_file/goal_clauses.pl: the goal and failure tests as goal/1 and fail/1 clauses,
     and back;
   - model_file/errors.pl: the errors of damaged files and their wording;
-  - bridge_forms.pl: trees as nested lists and options as pairs, as they cross janus.
+  - bridge_forms.pl: trees as nested lists, as they cross janus.
 */

@@ -1,9 +1,7 @@
 """``lead1 rules show`` and ``lead1 rules diff``: a model's trees read as laws."""
 from __future__ import annotations
 
-
 import click
-
 
 
 @click.group("rules")
@@ -26,8 +24,7 @@ def rules_show_cmd(model_file, action):
     if action is not None and action not in actions:
         raise InputError(f"option '--action': {action!r} is not an action of the model "
                          f"{model_file} (one of {', '.join(actions)})")
-    click.echo(_printable(describe_rules(model.trees(), model.vocabulary,
-                                         [action] if action else actions,
+    click.echo(_printable(describe_rules(model, [action] if action else actions,
                                          title=f"{model_file}: ")))
 
 
@@ -55,8 +52,7 @@ def rules_diff_cmd(model_a, model_b):
                          f"{list(va.attributes)}: the cells do not correspond")
     actions = [x for x in va.actions if x in vb.actions]
     labels = list(dict.fromkeys(va.labels + vb.labels))
-    click.echo(_printable(diff_rules(a.trees(), b.trees(), va, model_a, model_b, labels,
-                                     actions)))
+    click.echo(_printable(diff_rules(a, b, model_a, model_b, labels, actions)))
 
 
 def _printable(text: str) -> str:
@@ -66,5 +62,3 @@ def _printable(text: str) -> str:
 
     return "\n".join(printable(line) for line in text.split("\n"))
 
-
-# --- agents and experiments -----------------------------------------------------------
