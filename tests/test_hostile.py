@@ -1018,6 +1018,12 @@ def test_model_file_messages_show_no_prolog_internals(work):
     assert "eq(" not in line and "cell(" not in line
 
 
+def test_a_variable_as_a_clause_body_is_refused(work):
+    (work / "b.pl").write_text((work / "M.pl").read_text() + "next(1, up, P, rock) :- B.\n")
+    one_error_line(*lead1("rules", "show", "b.pl")[:2],
+                   match="damaged model file: a clause body cannot be a variable")
+
+
 def test_unknown_actions_are_named_with_the_files_actions_in_its_order(work):
     (work / "a.pl").write_text((work / "M.pl").read_text() + "next(1, jump, _, rock).\n")
     one_error_line(*lead1("rules", "show", "a.pl")[:2],

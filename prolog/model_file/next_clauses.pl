@@ -9,7 +9,9 @@
 :- use_module(library(apply)).
 :- use_module(library(pairs)).
 :- use_module(library(prolog_code), [comma_list/2]).
+:- use_module(library(occurs), [occurrences_of_var/3]).
 :- use_module(errors, [model_error/3, model_error/4, term_text/2]).
+:- use_module(scan, [max_nesting/1]).
 
 /** <module> Model files: a decision tree as next/4 clauses, and back
 
@@ -88,7 +90,6 @@ path_clause(Actions, Cell, Tests0, Leaf, Clause-Bindings) :-
 
 used_twice(Clause, _=V) :-
     var(V),
-    term_variables(Clause, _),
     occurrences_of_var(V, Clause, N),
     N > 1.
 
@@ -154,13 +155,14 @@ next_clause_path(Ctx, Line-Clause, Cell-(Line-path(Tests, Leaf))) :-
 
 %   body_goals(+Body, +File, +Line, -Goals): the conditions of a clause body, at most
 %   max_nesting/1 of them (a tree is no deeper)
-body_goals(true, _, _, []) :- !.
 body_goals(Body, File, Line, Goals) :-
     (   var(Body)
     ->  model_error(File, Line, 'a clause body cannot be a variable')
+    ;   Body == true
+    ->  Goals = []
     ;   comma_list(Body, Goals)
     ),
-    model_scan:max_nesting(Max),
+    max_nesting(Max),
     (   length(Goals, Len), Len > Max
     ->  model_error(File, Line, 'a clause of ~d conditions: a tree is at most ~d deep', [Len, Max])
     ;   true
