@@ -27,10 +27,13 @@ from __future__ import annotations
 from lead1.errors import InputError
 from lead1.runs.executors import LocalExecutor
 from lead1.runs.jobs import Job, default_jobs, load_task, run_job  # noqa: F401  (re-exported)
-from lead1.runs.loop import (RESULTS, TIMINGS, Group, Outcome, Plan, ProgressFn,  # noqa: F401
-                             RunState, TrialSeeds, check_out_dir, run_plan, task_cells)
-from lead1.runs.report import SHALLOWEST, read_timings, timing_table, write_report, \
-    write_text_atomic
+from lead1.envs.tasks import task_files
+from lead1.outputs import check_run_directory
+from lead1.runs.loop import (MANIFEST, RESULTS, TIMINGS, Group, Outcome, Plan,  # noqa: F401
+                             ProgressFn, RunState, TrialSeeds, check_out_dir, run_plan,
+                             task_cells)
+from lead1.runs.report import (SHALLOWEST, read_timings, report_names, timing_table,
+                               write_report, write_text_atomic)
 from lead1.runs.results import read_results
 
 #: row-set label -> (registered agent name, agent params)
@@ -43,7 +46,7 @@ RUNS: dict[str, tuple[str, dict]] = {
 DEFAULT_AGENTS = ("lead1", SHALLOWEST, "adp", "qlearning")
 DEFAULT_TASKS = tuple(range(1, 11))
 #: what DIR/.lead1.json records of a reproduce directory (lead1.runs.loop.MANIFEST)
-MANIFEST = {"made_by": "lead1 reproduce"}
+MADE_BY = {"made_by": "lead1 reproduce"}
 
 
 def parse_agents(text: str) -> list[str]:
@@ -114,7 +117,11 @@ def reproduce(out_dir, trials: int = 5, jobs: int | None = None, tasks=DEFAULT_T
         if a not in RUNS:
             raise InputError(f"unknown agent '{a}': choose from {', '.join(RUNS)}")
     plan = plan_jobs([str(t) for t in tasks], agents, trials, seed, epochs)
-    return run_plan(out, plan, executor, MANIFEST, on_progress,
+    # no file it writes may be one of the task files it reads (lead1/outputs.py)
+    check_run_directory(task_files([str(t) for t in tasks], "--tasks"), out,
+                        [RESULTS, TIMINGS, "timings.md", MANIFEST,
+                         *report_names(sorted({g.task for g in plan.groups}))])
+    return run_plan(out, plan, executor, MADE_BY, on_progress,
                     _write_report if report else None)
 
 

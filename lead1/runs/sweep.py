@@ -56,7 +56,6 @@ import dataclasses
 import itertools
 import json
 import math
-import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -64,8 +63,8 @@ from typing import Callable
 
 from lead1.errors import InputError, where
 from lead1.runs.jobs import params_text, settings_text, value_text
-from lead1.runs.loop import (RESULTS, TIMINGS, Group, Outcome, Plan, RunState, TrialSeeds,
-                             check_out_dir, run_plan, task_cells)
+from lead1.runs.loop import (MANIFEST, RESULTS, TIMINGS, Group, Outcome, Plan, RunState,
+                             TrialSeeds, check_out_dir, run_plan, task_cells)
 from lead1.runs.results import LAST_EPOCHS, SOLVED_RATIO, parse_results, pool, trial_key
 
 SUMMARY = "summary.md"
@@ -244,14 +243,10 @@ class _Checker:
 
 def load_sweep(path) -> Sweep:
     """Read and check a sweep file; one InputError naming the file and field if bad."""
-    from lead1.errors import read_text
+    from lead1.inputs import read_toml
 
     path = Path(path)
-    text = read_text(path, "sweep")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise InputError(f"{path}: bad TOML: {e}") from None
+    data = read_toml(path, "sweep")   # bounded, regular files only; one line if bad
     c = _Checker(path)
     for k in data:
         if k in ("env", "envs"):
@@ -301,14 +296,16 @@ def run_sweep(spec_path, out_dir, executor=None,
     plot from all the rows there. ``executor``: a :mod:`lead1.runs.executors` executor (default:
     the local pool on every CPU). ``on_progress`` as :func:`lead1.runs.reproduce.reproduce`'s.
     The loop itself (lock, manifest, resume, timings): :func:`lead1.runs.loop.run_plan`."""
-    from lead1.outputs import check_paths
+    from lead1.envs.tasks import task_files
+    from lead1.outputs import check_run_directory
     from lead1.runs.executors import LocalExecutor
     from lead1.runs.jobs import default_jobs
 
     sweep = load_sweep(spec_path)
     out = check_out_dir(out_dir)
-    check_paths({"SPEC": sweep.path}, {f"--out {out}/{name}": out / name
-                                       for name in (RESULTS, TIMINGS, SUMMARY, PLOT)})
+    check_run_directory({"SPEC": sweep.path, **task_files([s for s, _ in sweep.tasks],
+                                                          "SPEC's task")},
+                        out, (RESULTS, TIMINGS, SUMMARY, PLOT, MANIFEST))
     executor = executor or LocalExecutor(default_jobs())
     manifest = {"made_by": "lead1 sweep", "sweep_file": str(sweep.path.resolve())}
 
