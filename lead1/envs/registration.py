@@ -1,7 +1,7 @@
-"""The project's tasks as registered Gymnasium ids (imported by ``import lead1``).
+"""The project's tasks as registered Gymnasium ids.
 
+    import lead1                                  # registers the ids below, on use
     import gymnasium as gym
-    import lead1                                  # registers the ids below
     env = gym.make("lead1/Task08-v0")
     env = gym.make("lead1/Grid-v0", task="my.toml")
 
@@ -14,10 +14,17 @@ too, with or without the wrapper).
 
 :func:`make` is ``gym.make`` with the project's errors: an unknown id, or an id whose
 creation fails inside Gymnasium, is one :class:`lead1.errors.InputError` line.
+
+Registration on use: ``import lead1`` does not import Gymnasium (it costs about 0.2 s, and
+``lead1 --help`` or ``lead1 learn`` never need it). It calls :func:`register_on_import`,
+which registers the ids at once if Gymnasium is already imported and otherwise the moment
+Gymnasium's own import finishes (a post-import hook on ``sys.meta_path``, in the manner of
+PEP 369; Gymnasium 1.x has no entry-point plugin mechanism any more). So
+``import lead1; import gymnasium; gym.make("lead1/Task01-v0")`` works in either order.
 """
 from __future__ import annotations
 
-import gymnasium as gym
+import sys
 
 from lead1.errors import InputError, Lead1Error
 
@@ -47,6 +54,9 @@ def make(env_id: str, **kwargs):
     """``gym.make(env_id, **kwargs)``, raising one InputError line where Gymnasium would
     raise its own error (an unknown id, a version or namespace that does not exist, bad
     arguments). A ``MiniGrid-...`` id imports MiniGrid first (which registers its ids)."""
+    import gymnasium as gym
+
+    register_all()
     if env_id.startswith("MiniGrid-") and env_id not in gym.registry:
         try:
             import minigrid  # noqa: F401
@@ -86,6 +96,8 @@ def env_task(env_id: str, epochs: int | None):
 
 def register_all() -> None:
     """Register the ten tasks and ``lead1/Grid-v0`` (once; again is harmless)."""
+    import gymnasium as gym
+
     from lead1.envs.tasks import NUM_TASKS, load_task
 
     registry = gym.envs.registry
@@ -97,4 +109,54 @@ def register_all() -> None:
         gym.register(GRID_ID, entry_point="lead1.envs.registration:make_grid_env")
 
 
-register_all()
+
+class _RegisteringLoader:
+    """Gymnasium's own loader, followed by :func:`register_all` once the package is
+    executed; every other attribute is the original loader's (a plain class: importing
+    ``importlib.abc`` would cost more than the rest of the module)."""
+
+    def __init__(self, loader):
+        self._loader = loader
+
+    def create_module(self, spec):
+        return self._loader.create_module(spec)
+
+    def exec_module(self, module):
+        self._loader.exec_module(module)
+        register_all()
+
+    def __getattr__(self, name):
+        return getattr(self._loader, name)
+
+
+class _GymnasiumHook:
+    """A finder that answers only for ``gymnasium``: it finds the real spec with the other
+    finders and wraps its loader, then leaves ``sys.meta_path`` (it is needed once)."""
+
+    def find_spec(self, fullname, path, target=None):
+        if fullname != "gymnasium":
+            return None
+        _remove_hook()
+        spec = None
+        for finder in sys.meta_path:
+            find = getattr(finder, "find_spec", None)
+            spec = find(fullname, path, target) if find is not None else None
+            if spec is not None:
+                break
+        if spec is None or spec.loader is None:
+            return spec
+        spec.loader = _RegisteringLoader(spec.loader)
+        return spec
+
+
+def _remove_hook() -> None:
+    sys.meta_path[:] = [f for f in sys.meta_path if not isinstance(f, _GymnasiumHook)]
+
+
+def register_on_import() -> None:
+    """Register the ids now if Gymnasium is imported, else when it is (``import lead1``
+    calls this; Gymnasium is not imported by it)."""
+    if "gymnasium" in sys.modules:
+        register_all()
+    elif not any(isinstance(f, _GymnasiumHook) for f in sys.meta_path):
+        sys.meta_path.insert(0, _GymnasiumHook())
