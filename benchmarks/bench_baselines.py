@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/bench_baselines.py             # tables below, ~1 min
     .venv/bin/python benchmarks/bench_baselines.py --quick     # fewer epochs and trials
+    .venv/bin/python benchmarks/bench_baselines.py --against ../old --repeats 5
 
 Table 1: one 500-epoch trial (the task's own epochs) of each baseline on a fixed task
 (7, 7x7) and a variable one (10, 7x7), and a long variable run (task 8 for --long epochs)
@@ -9,11 +10,22 @@ where the table of percept identities grows past 10^5: steps per second must not
 it grows (ADP recomputes over the reachable states only). A random agent gives the
 environment's own cost. Table 2: the verdict of each baseline on tasks 1-10, pooled over
 --trials trials (docs/reconstruction.md#tasks-and-verdicts: last 50 epochs within 1.5 x optimal).
+
+``--against TREE``: table 1 only, side by side with another checkout of the project (e.g.
+a worktree of an older commit, whose own ``benchmarks/bench_baselines.py`` is used): each
+row runs ``--repeats`` times in a fresh process per tree, the two trees alternating, each
+process warmed up by a short run first; the median seconds of each and their ratio.
 """
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from rich.console import Console
@@ -75,12 +87,69 @@ def peak_mb() -> float:
 
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
+SPEED_ROWS = [(a, n) for n in (7, 10) for a in ("random", "qlearning", "adp")] + \
+    [(a, 8) for a in ("qlearning", "adp")]
+
+# one row of table 1 in a fresh interpreter of the tree given as argv[1]: a short warm-up
+# run first (imports, caches), then the timed run; its result as one JSON line
+_CHILD = """
+import json, sys
+sys.path.insert(0, sys.argv[1] + "/benchmarks")
+import bench_baselines as b
+agent, task, epochs = sys.argv[2], int(sys.argv[3]), sys.argv[4]
+b.bench(agent, task, 20)
+r = b.bench(agent, task, None if epochs == "-" else int(epochs))
+print(json.dumps({"wall": r["wall"], "steps": r["steps"]}))
+"""
+
+
+def _run_in(tree: Path, agent: str, task: int, epochs: int | None) -> dict:
+    # the tree first on the path, and as the cwd (-c puts the cwd before PYTHONPATH)
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(tree), agent, str(task),
+                          "-" if epochs is None else str(epochs)],
+                         capture_output=True, text=True, env=env, cwd=tree,
+                         check=True).stdout
+    return json.loads(out.splitlines()[-1])
+
+
+def against(other: Path, repeats: int, epochs: int | None, long_epochs: int,
+            console) -> None:
+    """Table 1 side by side with the checkout ``other`` (see the module's docstring)."""
+    here = Path(__file__).resolve().parent.parent
+    t = Table(title=f"Baselines: seconds per trial, this tree against {other} "
+                    f"(median of {repeats}, alternating)")
+    for h in ("agent", "task", "epochs", "steps", "this tree s", "other s",
+              "this / other"):
+        t.add_column(h, justify="left" if h == "agent" else "right")
+    for a, n in SPEED_ROWS:
+        e = long_epochs if n == 8 else epochs
+        mine, theirs = [], []
+        for _ in range(repeats):
+            r = _run_in(here, a, n, e)
+            mine.append(r["wall"])
+            o = _run_in(other, a, n, e)
+            theirs.append(o["wall"])
+            if o["steps"] != r["steps"]:
+                raise SystemExit(f"{a} task {n}: {r['steps']} steps here, "
+                                 f"{o['steps']} there: not the same run")
+        m, o = statistics.median(mine), statistics.median(theirs)
+        t.add_row(a, str(n), str(e or load_task(n).epochs), f"{r['steps']:,}",
+                  f"{m:.3f}", f"{o:.3f}", f"{m / o:.2f}")
+        console.print(f"  {a} task {n}: {m:.3f} s against {o:.3f} s", style="dim")
+    console.print(t)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="100 epochs, 1 trial, short long run")
     ap.add_argument("--trials", type=int, default=2, help="trials per verdict (default 2)")
     ap.add_argument("--long", type=int, default=20000,
                     help="epochs of the long variable run (default 20000)")
+    ap.add_argument("--against", type=Path, metavar="TREE",
+                    help="table 1 side by side with the checkout TREE (another commit)")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="runs of each row and tree with --against (default 5)")
     args = ap.parse_args()
     epochs = 100 if args.quick else None
     trials = 1 if args.quick else args.trials
@@ -88,13 +157,15 @@ def main() -> None:
     console = Console()
     if not console.is_terminal:
         console = Console(width=140)
+    if args.against is not None:
+        against(args.against.resolve(), args.repeats, epochs, long_epochs, console)
+        return
 
     t = Table(title="Baselines: speed (one trial each, seed 0)")
     for h in ("agent", "task", "world", "epochs", "steps", "seconds", "s per 500 epochs",
               "steps/s", "identities", "backups/step", "peak MB"):
         t.add_column(h, justify="left" if h in ("agent", "world") else "right")
-    runs = [(a, n, epochs) for n in (7, 10) for a in ("random", "qlearning", "adp")]
-    runs += [(a, 8, long_epochs) for a in ("qlearning", "adp")]
+    runs = [(a, n, long_epochs if n == 8 else epochs) for a, n in SPEED_ROWS]
     for a, n, e in runs:
         r = bench(a, n, e)
         bps = "" if r["backups"] is None else f"{r['backups'] / r['steps']:.1f}"

@@ -22,6 +22,12 @@ says, for one family of envs:
 ``step(name)`` -> ``(percept, reward, terminated, truncated, info)``. The project's own
 :class:`lead1.envs.grid_env.GridEnv` has the first adapter,
 :class:`lead1.envs.grid_adapter.GridAdapter`.
+
+An adapter may also offer ``direct(env)``: an env that speaks percepts and action names
+itself (``reset_percept(seed=)`` -> ``(percept, info)``, ``step_percept(name)`` -> the
+five values with ``info["reached"]``), or None. :class:`PerceptEnv` then skips the
+observation round trip (label names -> index array -> label names), which cost the
+baselines more than the rest of the environment's step (benchmarks/README.md).
 """
 from __future__ import annotations
 
@@ -104,15 +110,23 @@ class PerceptEnv:
         self.adapter = adapter if adapter is not None else adapter_for(env, env_id)
         self.vocabulary: Vocabulary = self.adapter.vocabulary(env)
         self.task_name: str = self.adapter.task_name(env)
+        direct = getattr(self.adapter, "direct", None)
+        self._direct = direct(env) if direct is not None else None
+        self._names = frozenset(self.vocabulary.actions)
 
     def reset(self, seed: int | None = None):
         """A new epoch: ``(percept, EpochInfo, info)``."""
+        if self._direct is not None:
+            percept, info = self._direct.reset_percept(seed=seed)
+            return percept, self.adapter.epoch_info(info), info
         obs, info = self.env.reset(seed=seed)
         return self.adapter.percept(obs), self.adapter.epoch_info(info), info
 
     def step(self, action: str):
         """Take the action named ``action``: ``(percept, reward, terminated, truncated,
         info)``, reward as the adapter says; ``info["reached"]`` the adapter's verdict."""
+        if self._direct is not None and action in self._names:
+            return self._direct.step_percept(action)
         a = self.adapter
         obs, reward, terminated, truncated, info = self.env.step(a.action(action))
         r = a.reward(reward, terminated, truncated, info)

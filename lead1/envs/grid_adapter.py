@@ -38,6 +38,13 @@ class GridAdapter:
         self._task_name = u.task.name
         return self
 
+    def direct(self, env):
+        """The env itself when it is a bare GridEnv (no wrapper to see its steps): then
+        :class:`lead1.envs.adapter.PerceptEnv` steps it in percepts and action names
+        (``reset_percept``, ``step_percept``), with no observation array made and decoded
+        again; None for a wrapped env, which is stepped through its wrappers."""
+        return env if env is env.unwrapped else None
+
     def vocabulary(self, env=None) -> Vocabulary:
         return self._vocabulary
 

@@ -136,6 +136,17 @@ class GridEnv(gym.Env):
         """Begin a new epoch (a new random layout for a variable world, a new start and goal
         as the task's modes say). ``seed`` re-seeds the generator first; ``options`` are
         accepted and unused (the task decides everything)."""
+        info = self._new_epoch(seed)
+        return self._obs_at(self.start), info
+
+    def reset_percept(self, *, seed: int | None = None):
+        """:meth:`reset` with the percept (label names) for the observation:
+        ``(percept, info)``, no array made (the agents' loop, :mod:`lead1.envs.adapter`)."""
+        info = self._new_epoch(seed)
+        return self.world.percept(self.start), info
+
+    def _new_epoch(self, seed: int | None) -> dict:
+        """The body of :meth:`reset`: the epoch's world, start and goal; its info."""
         super().reset(seed=seed)
         rng = self.np_random
         if self._fixed is not None:
@@ -174,7 +185,7 @@ class GridEnv(gym.Env):
             "goal_states": goals,
             "epoch": self.epoch,
         }
-        return self._obs_at(start), info
+        return info
 
     def _place(self, world: World, rng: np.random.Generator):
         """(start, goal or None, goal states) for this epoch, or None if the layout cannot
@@ -218,24 +229,41 @@ class GridEnv(gym.Env):
     # -- steps ------------------------------------------------------------------------
     def step(self, action):
         """Take ``action``, an index into :attr:`action_names` (an int or numpy integer)."""
-        if self._done:
-            raise RuntimeError("the epoch is over (or never began): call reset() first")
         n = self.action_space.n
         # a plain int in range is the common case; anything else as Gymnasium decides
         if not (type(action) is int and 0 <= action < n) and \
                 not self.action_space.contains(action):
+            self._check_running()
             names = ", ".join(f"{i} {a}" for i, a in enumerate(self.action_names))
             raise InputError(f"action {action!r}: expected an integer in 0..{n - 1} "
                              f"({names})")
-        name = self.action_names[int(action)]
+        reward, terminated, truncated, info = self._move(self.action_names[int(action)])
+        return self._obs_at(self.position), reward, terminated, truncated, info
+
+    def step_percept(self, name: str):
+        """:meth:`step` by action name, with the percept (label names) for the
+        observation: ``(percept, reward, terminated, truncated, info)``, no array made;
+        ``info["reached"]`` is ``terminated`` (the agents' loop through
+        :class:`lead1.envs.adapter.PerceptEnv`, whose adapter checks the name)."""
+        reward, terminated, truncated, info = self._move(name)
+        info["reached"] = terminated
+        return self.world.percept(self.position), reward, terminated, truncated, info
+
+    def _check_running(self) -> None:
+        if self._done:
+            raise RuntimeError("the epoch is over (or never began): call reset() first")
+
+    def _move(self, name: str):
+        """One step by action name: ``(reward, terminated, truncated, info)``."""
+        if self._done:
+            self._check_running()
         self.position = self.world.step(self.position, name)
         self.steps += 1
         terminated = self.position in self.goal_states
         truncated = not terminated and self.steps >= self.task.step_cap
         self._done = terminated or truncated
         reward = 1.0 if terminated else 0.0
-        info = {"position": self.position, "steps": self.steps}
-        return self._obs_at(self.position), reward, terminated, truncated, info
+        return reward, terminated, truncated, {"position": self.position, "steps": self.steps}
 
     # -- rendering --------------------------------------------------------------------
     def render(self):
