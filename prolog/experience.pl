@@ -8,6 +8,7 @@
             experience_state/3,         % +Model, -Generation, -Count
             experience_instance/5,      % ?Model, ?Id, ?Percept, ?Action, ?Next (compounds)
             experience_triples/2,       % +Model, -Triples (lists, for Python)
+            experience_slice/4,         % +Model, +From, +To, -Triples
             experience_width/2          % +Model, -Cells
           ]).
 :- use_module(library(error)).
@@ -137,6 +138,19 @@ experience_instance(Model, Id, P, A, N) :-
 experience_triples(Model, Triples) :-
     findall([PL, A, NL],
             ( exp_inst(Model, _, P, A, N), P =.. [_|PL], N =.. [_|NL] ),
+            Triples).
+
+%!  experience_slice(+Model:atom, +From:integer, +To:integer, -Triples:list) is det.
+%
+%   The stored triples with ids From..To (as experience_triples/2 gives them), for a
+%   caller that takes a big store a slice at a time: one list of all 3,000 triples of
+%   37x37 views is 8 million atoms, and as many strings in Python at once.
+experience_slice(Model, From, To, Triples) :-
+    must_be(integer, From),
+    must_be(integer, To),
+    findall([PL, A, NL],
+            ( between(From, To, Id), exp_inst(Model, Id, P, A, N),
+              P =.. [_|PL], N =.. [_|NL] ),
             Triples).
 
 %!  experience_width(+Model:atom, -Cells:integer) is det.

@@ -4,6 +4,7 @@
             add_transition/6,           % +M, +P, +A, +N, -New, -Old
             add_transitions/3,          % +M, +Triples, -Added
             experience_triples/2,       % +M, -Triples
+            experience_slice/4,         % +M, +From, +To, -Triples
             learn/2,                    % +M, +Options
             update/5,                   % +M, +P, +A, +N, -Rebuilt
             predict/4,                  % +M, +P, +A, -N
@@ -65,6 +66,7 @@ time_limit); `inf` stands for no limit.
 :- det(add_transition/6).
 :- det(add_transitions/3).
 :- det(experience_triples/2).
+:- det(experience_slice/4).
 :- det(learn/2).
 :- det(update/5).
 :- det(predict/4).
@@ -137,6 +139,13 @@ add_transitions(M, Triples, Added) :-
 %   Every stored transition of M as `[P, A, N]`, in order of arrival.
 experience_triples(M, Triples) :-
     experience:experience_triples(M, Triples).
+
+%!  experience_slice(+M, +From, +To, -Triples) is det.
+%
+%   The stored transitions of M with ids From..To (1-based, in order of arrival), as
+%   experience_triples/2 gives them: a big store read a slice at a time.
+experience_slice(M, From, To, Triples) :-
+    experience:experience_slice(M, From, To, Triples).
 
 %!  learn(+M, +Options) is det.
 %

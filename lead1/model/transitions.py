@@ -18,6 +18,7 @@ named). :func:`write_transitions` writes such a file, whole or not at all.
 from __future__ import annotations
 
 import json
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -55,10 +56,16 @@ def read_transitions(path: str | Path, require_next: bool = True) -> list[Transi
     out: list[Transition] = []
     first: Transition | None = None
     seen: dict[tuple, Transition] = {}
-    for no, raw in enumerate(text.splitlines(), start=1):
+    # one tuple per distinct percept (a step's next is the following step's percept) of
+    # interned labels: JSON makes a new string per cell, 8 million at 3,000 37x37 steps
+    percepts: dict[tuple, tuple] = {}
+    lines = text.splitlines()
+    del text
+    for no, raw in enumerate(lines, start=1):
         if not raw.strip():
             continue
-        t = parse_line(raw, path, no, require_next)
+        t = parse_line(raw, path, no, require_next, percepts)
+        lines[no - 1] = ""
         if first is None:
             first = t
         elif t.shape != first.shape:
@@ -84,8 +91,11 @@ def read_transitions(path: str | Path, require_next: bool = True) -> list[Transi
     return out
 
 
-def parse_line(raw: str, path, no: int, require_next: bool = True) -> Transition:
-    """One line of a transitions file as a Transition; InputError naming ``path:no``."""
+def parse_line(raw: str, path, no: int, require_next: bool = True,
+               percepts: dict | None = None) -> Transition:
+    """One line of a transitions file as a Transition; InputError naming ``path:no``.
+    ``percepts``: the distinct percepts met so far (a tuple is kept once, its labels
+    interned), filled in here."""
     try:
         obj = json.loads(raw)
     except json.JSONDecodeError as e:
@@ -111,18 +121,31 @@ def parse_line(raw: str, path, no: int, require_next: bool = True) -> Transition
         raise InputError(f"{where(path, no, 'attributes')}: expected a list of distinct "
                          f"non-empty names, got {json.dumps(attributes)}")
     n = h * w + len(attributes)
-    percept = _percept(obj["percept"], n, path, no, "percept", attributes)
+    percept = _percept(obj["percept"], n, path, no, "percept", attributes, percepts)
     action = obj["action"]
     if not isinstance(action, str) or not action:
         raise InputError(f"{where(path, no, 'action')}: expected an action name (a non-empty "
                          f"string), got {json.dumps(action)}")
     nxt = obj.get("next")
     if nxt is not None or require_next:
-        nxt = _percept(nxt, n, path, no, "next", attributes)
+        nxt = _percept(nxt, n, path, no, "next", attributes, percepts)
     return Transition((h, w), percept, action, nxt, no, tuple(attributes))
 
 
-def _percept(value, n: int, path, no: int, field: str, attributes) -> tuple[str, ...]:
+def _percept(value, n: int, path, no: int, field: str, attributes,
+             percepts: dict | None = None) -> tuple[str, ...]:
+    if percepts is not None and isinstance(value, list) and len(value) == n:
+        try:
+            p = tuple(value)
+            known = percepts.get(p)
+        except TypeError:          # an unhashable cell: the checks below name it
+            p = known = None
+        if known is not None:
+            return known
+        if p is not None and all(type(x) is str and x and x != UNKNOWN for x in set(p)):
+            p = tuple(map(sys.intern, p))
+            percepts[p] = p
+            return p
     k = len(attributes)
     extra = f" and {k} attribute{'s' if k > 1 else ''}" if k else ""
     if not isinstance(value, list):

@@ -44,6 +44,10 @@ _Q_SAVE = "lead1_api:save_model(M, F, R)"
 _Q_LOAD = "lead1_api:load_model(M, F, Opts, R)"
 _Q_TREES = "lead1_api:model_trees(M, Trees)"
 _Q_TRIPLES = "lead1_api:experience_triples(M, Triples)"
+_Q_SLICE = "lead1_api:experience_slice(M, From, To, Triples)"
+#: transitions a bridge call carries at most in add_many and save_experience: a whole
+#: store of big views in one term costs its size again on each side of the bridge
+CHUNK_CELLS = 200_000
 _Q_ADD_MANY = "lead1_api:add_transitions(M, Triples, Added)"
 _Q_STATS = "lead1_api:model_stats(M, N, Cells, S)"
 _Q_RESIZE = "lead1_api:resize_model(M, H, W, R)"
@@ -259,8 +263,31 @@ class WorldModel:
 
         The trees are left as they are (call :meth:`learn` to rebuild them).
         """
-        data = [[self._percept(p), str(a), self._percept(n)] for p, a, n in triples]
-        return int(self._q(_Q_ADD_MANY, Triples=data)["Added"])
+        added, data, chunk = 0, [], self._chunk()
+        for p, a, n in triples:
+            data.append([self._percept(p), str(a), self._percept(n)])
+            if len(data) >= chunk:
+                added += int(self._q(_Q_ADD_MANY, Triples=data)["Added"])
+                data = []
+        if data:
+            added += int(self._q(_Q_ADD_MANY, Triples=data)["Added"])
+        return added
+
+    def _chunk(self) -> int:
+        """Transitions per bridge call of add_many and save_experience: CHUNK_CELLS
+        values (all of them in one call for small views)."""
+        return max(1, CHUNK_CELLS // (2 * self.cells))
+
+    def iter_experience(self):
+        """:meth:`experience`, read from Prolog a slice at a time (a generator)."""
+        from lead1.model.bridge import query_once
+
+        total = self._q(_Q_STATS)["N"]
+        step = self._chunk()
+        for lo in range(1, total + 1, step):
+            for p, a, n in query_once(_Q_SLICE, {"M": self.name, "From": lo,
+                                                 "To": min(total, lo + step - 1)})["Triples"]:
+                yield tuple(p), a, tuple(n)
 
     def save_experience(self, path: str | Path) -> None:
         """Write the stored transitions as a transitions file (docs/formats.md), whole."""
@@ -268,7 +295,7 @@ class WorldModel:
 
         attrs = self.vocabulary.attributes
         write_transitions(path, (Transition(self.shape, p, a, n, attributes=attrs)
-                                 for p, a, n in self.experience()))
+                                 for p, a, n in self.iter_experience()))
 
     def load_experience(self, path: str | Path) -> int:
         """Add the transitions of a transitions file to the store; how many were new."""
@@ -307,7 +334,7 @@ class WorldModel:
         }
 
     def _percept(self, percept: Sequence[str]) -> list[str]:
-        p = [str(x) for x in percept]
+        p = list(map(str, percept))
         if len(p) != self.cells:
             v = self.vocabulary
             k = len(v.attributes)
