@@ -14,7 +14,8 @@
             ctx_cell/2, ctx_nattrs/2, ctx_ncells/2, ctx_attrs/2, ctx_classes/2,
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
             ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
-            ctx_class_bits/2, ctx_rank/2, set_rank_of_ctx/3
+            ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2,
+            ctx_inst_bit/2
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -55,15 +56,19 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 of itself, see child_leaf/5), `abstain` (the frame rule, and no
 %                 prediction without support: tree_search) or `paper`
 %     max_depth   the search's MaxDepth
-%     class_bits  i(B1, ..., BCount): Bi the instances of instance i's class at the
-%                 cell (its Bits in `classes`), so a node finds the instances of one of
-%                 its classes by position, not by a search of its class list
+%     class_nbits i(NB1, ..., NBCount): NBi the complement of the instances of
+%                 instance i's class at the cell (of its Bits in `classes`), so a node
+%                 finds the instances of S outside one of its classes by position, in
+%                 one operation
+%     inst_bit    i(C1, ..., CCount): Ci the bit of instance i's class in every node's
+%                 class masks (a class has the same bit at every node: node_classes/4)
 %     rank        `none` (candidates by utility, then index) or ranked(r(R1, ...,
 %                 Rn), Groups): the rank of every attribute and the attributes of each
 %                 rank, candidates by rank first (search relative: tree.pl's
 %                 near_rank/4, tree_search:order_candidates/3)
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
-              delta, mode, pred_masks, instances, ones, max_depth, class_bits, rank=none).
+              delta, mode, pred_masks, instances, ones, max_depth, rank=none,
+              class_nbits, inst_bit).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -80,59 +85,69 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     ix_ones(Ix, Ones),
     cell_not_equal(Ix, Cell, NotE),
     ix_count(Ix, Count),
-    functor(CB, i, Count),
-    class_bits(Classes, CB),
+    functor(CNB, i, Count),
+    functor(IB, i, Count),
+    class_bits(Classes, 1, CNB, IB),
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
               mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
-              class_bits(CB)],
+              class_nbits(CNB), inst_bit(IB)],
              Ctx).
 
-%   class_bits(+Classes, +CB): every instance's slot of CB bound to its class's Bits
-class_bits([], _).
-class_bits([_-B|T], CB) :-
-    class_slots(B, B, CB),
-    class_bits(T, CB).
+%   class_bits(+Classes, +Bit, +CNB, +IB): every instance's slot of CNB bound to the
+%   complement of its class's Bits, of IB to the class's bit (Bit for the first class of
+%   Classes, doubled for each next one: node_classes/4's)
+class_bits([], _, _, _).
+class_bits([_-B|T], Bit, CNB, IB) :-
+    NB is \ B,
+    class_slots(NB, Bit, B, CNB, IB),
+    Bit1 is Bit << 1,
+    class_bits(T, Bit1, CNB, IB).
 
-class_slots(B, M, CB) :-
+class_slots(NB, Bit, M, CNB, IB) :-
     (   M =:= 0
     ->  true
     ;   I is lsb(M),
-        arg(I, CB, B),
+        arg(I, CNB, NB),
+        arg(I, IB, Bit),
         M1 is M xor (1 << I),
-        class_slots(B, M1, CB)
+        class_slots(NB, Bit, M1, CNB, IB)
     ).
 
 %!  node_classes(+Classes, +S, +Bit0, -SC) is det.
 %
-%   The classes present in S as c(K, Bits, Bit), Bits restricted to S, Bit a distinct
-%   power of two per class (for coverage masks).
+%   The classes present in S as c(K, Bits, Bit), Bits restricted to S, Bit the class's
+%   power of two (for coverage masks): Bit0 for the first class of Classes, doubled for
+%   each next, present in S or not, so that a class has the same bit at every node
+%   (child_leaf/5 finds a pure child's bit by its lowest instance, ctx `inst_bit`).
 node_classes([], _, _, []).
 node_classes([K-B|T], S, Bit, SC) :-
     X is S /\ B,
     (   X =:= 0
-    ->  SC = SC1, Bit1 = Bit
-    ;   SC = [c(K, X, Bit)|SC1], Bit1 is Bit << 1
+    ->  SC = SC1
+    ;   SC = [c(K, X, Bit)|SC1]
     ),
+    Bit1 is Bit << 1,
     node_classes(T, S, Bit1, SC1).
 
 %!  child_leaf(+S, +SC, +Ctx, -Leaf, -CM) is det.
 %
 %   Leaf is class(K) (CM its class bit), copy(J) or node (CM 0: their class masks are
 %   found by utility/4 when needed).
-child_leaf(S, SC, Ctx, Leaf, CM) :-
-    ctx_class_bits(Ctx, CB),
+child_leaf(S, _SC, Ctx, Leaf, CM) :-
+    ctx_class_nbits(Ctx, CNB),
     I0 is lsb(S),
-    arg(I0, CB, B0),
-    X0 is S /\ B0,
+    arg(I0, CNB, NB0),
+    Others is S /\ NB0,                % the instances not in I0's class
     (   ctx_mode(Ctx, Mode), Mode \== paper, own_predictive(S, Ctx, J)
     ->  Leaf = copy(J), CM = 0
-    ;   X0 =:= S
+    ;   Others =:= 0
     ->  ctx_class_of(Ctx, CL),
         arg(I0, CL, K0),
-        memberchk(c(K0, _, Bit0), SC),
-        Leaf = class(K0), CM = Bit0
-    ;   predictive(S, I0, X0, CB, Ctx, J)
+        ctx_inst_bit(Ctx, IB),
+        arg(I0, IB, CM),
+        Leaf = class(K0)
+    ;   predictive(S, I0, Others, CNB, Ctx, J)
     ->  Leaf = copy(J), CM = 0
     ;   Leaf = node, CM = 0
     ).
@@ -149,16 +164,15 @@ own_predictive(S, Ctx, Cell) :-
     S /\ NE =:= 0.
 
 %   the lowest cell J whose value equals the class on every instance of S (S impure;
-%   I0 its lowest instance, X0 those of S in I0's class): the candidates are the cells
+%   I0 its lowest instance, Others those of S not in I0's class): the candidates are the cells
 %   that do so on the lowest instance of every class in S (an instance's class is a
 %   different label in each, so in views where most cells share one label, such as
 %   `outside`, few cells survive), then checked on the rest
-predictive(S, I0, X0, CB, Ctx, J) :-
+predictive(S, I0, Others, CNB, Ctx, J) :-
     ctx_pred_masks(Ctx, PM),
     arg(I0, PM, C00),
     C00 =\= 0,
-    Others is S xor X0,
-    class_reps(Others, CB, PM, C00, C0),
+    class_reps(Others, CNB, PM, C00, C0),
     ctx_not_equal(Ctx, NotE),
     (   C0 /\ (C0 - 1) =:= 0
     ->  J is lsb(C0),
@@ -187,19 +201,19 @@ narrow(Rest0, PM, N, C0, C, Rest) :-
         narrow(Rest1, PM, N1, C1, C, Rest)
     ).
 
-%   class_reps(+Others, +CB, +PM, +C0, -C): C0 and the masks of the lowest instance of
+%   class_reps(+Others, +CNB, +PM, +C0, -C): C0 and the masks of the lowest instance of
 %   every class in Others (the instances of the classes not yet represented); fails
 %   once no candidate is left
-class_reps(Others, CB, PM, C0, C) :-
+class_reps(Others, CNB, PM, C0, C) :-
     (   Others =:= 0
     ->  C = C0
     ;   I is lsb(Others),
         arg(I, PM, M),
         C1 is C0 /\ M,
         C1 =\= 0,
-        arg(I, CB, B),
-        Others1 is Others /\ \ B,
-        class_reps(Others1, CB, PM, C1, C)
+        arg(I, CNB, NB),
+        Others1 is Others /\ NB,
+        class_reps(Others1, CNB, PM, C1, C)
     ).
 
 first_predictive(Cand, S, NotE, J) :-
