@@ -14,7 +14,8 @@ environment's own cost. Table 2: the verdict of each baseline on tasks 1-10, poo
 ``--against TREE``: table 1 only, side by side with another checkout of the project (e.g.
 a worktree of an older commit, whose own ``benchmarks/bench_baselines.py`` is used): each
 row runs ``--repeats`` times in a fresh process per tree, the two trees alternating, each
-process warmed up by a short run first; the median seconds of each and their ratio.
+process warmed up by a short run first; the median seconds of each and their ratio, wall
+and (in brackets) the process's CPU seconds, which a loaded machine disturbs less.
 """
 from __future__ import annotations
 
@@ -93,13 +94,15 @@ SPEED_ROWS = [(a, n) for n in (7, 10) for a in ("random", "qlearning", "adp")] +
 # one row of table 1 in a fresh interpreter of the tree given as argv[1]: a short warm-up
 # run first (imports, caches), then the timed run; its result as one JSON line
 _CHILD = """
-import json, sys
+import json, sys, time
 sys.path.insert(0, sys.argv[1] + "/benchmarks")
 import bench_baselines as b
 agent, task, epochs = sys.argv[2], int(sys.argv[3]), sys.argv[4]
 b.bench(agent, task, 20)
+c0 = time.process_time()
 r = b.bench(agent, task, None if epochs == "-" else int(epochs))
-print(json.dumps({"wall": r["wall"], "steps": r["steps"]}))
+cpu = time.process_time() - c0
+print(json.dumps({"wall": r["wall"], "cpu": cpu, "steps": r["steps"]}))
 """
 
 
@@ -119,23 +122,26 @@ def against(other: Path, repeats: int, epochs: int | None, long_epochs: int,
     here = Path(__file__).resolve().parent.parent
     t = Table(title=f"Baselines: seconds per trial, this tree against {other} "
                     f"(median of {repeats}, alternating)")
-    for h in ("agent", "task", "epochs", "steps", "this tree s", "other s",
-              "this / other"):
+    for h in ("agent", "task", "epochs", "steps", "this tree s (CPU)", "other s (CPU)",
+              "this / other (CPU)"):
         t.add_column(h, justify="left" if h == "agent" else "right")
     for a, n in SPEED_ROWS:
         e = long_epochs if n == 8 else epochs
         mine, theirs = [], []
         for _ in range(repeats):
             r = _run_in(here, a, n, e)
-            mine.append(r["wall"])
+            mine.append(r)
             o = _run_in(other, a, n, e)
-            theirs.append(o["wall"])
+            theirs.append(o)
             if o["steps"] != r["steps"]:
                 raise SystemExit(f"{a} task {n}: {r['steps']} steps here, "
                                  f"{o['steps']} there: not the same run")
-        m, o = statistics.median(mine), statistics.median(theirs)
+        m, o = (statistics.median(x["wall"] for x in mine),
+                statistics.median(x["wall"] for x in theirs))
+        mc, oc = (statistics.median(x["cpu"] for x in mine),
+                  statistics.median(x["cpu"] for x in theirs))
         t.add_row(a, str(n), str(e or load_task(n).epochs), f"{r['steps']:,}",
-                  f"{m:.3f}", f"{o:.3f}", f"{m / o:.2f}")
+                  f"{m:.3f} ({mc:.3f})", f"{o:.3f} ({oc:.3f})", f"{m / o:.2f} ({mc / oc:.2f})")
         console.print(f"  {a} task {n}: {m:.3f} s against {o:.3f} s", style="dim")
     console.print(t)
 
