@@ -11,6 +11,10 @@ ORDERS = {
     "lead1 first": "import lead1\nimport gymnasium as gym\n",
     "gymnasium first": "import gymnasium as gym\nimport lead1\n",
     "minigrid first": "import minigrid\nimport gymnasium as gym\nimport lead1\n",
+    # a library probing for an optional package finds the spec first, imports it later
+    "probed first": "import lead1, importlib.util\n"
+                    "assert importlib.util.find_spec('gymnasium') is not None\n"
+                    "import gymnasium as gym\n",
 }
 
 

@@ -123,6 +123,7 @@ class _RegisteringLoader:
 
     def exec_module(self, module):
         self._loader.exec_module(module)
+        _remove_hook()
         register_all()
 
     def __getattr__(self, name):
@@ -131,14 +132,17 @@ class _RegisteringLoader:
 
 class _GymnasiumHook:
     """A finder that answers only for ``gymnasium``: it finds the real spec with the other
-    finders and wraps its loader, then leaves ``sys.meta_path`` (it is needed once)."""
+    finders and wraps its loader; the loader takes the hook off ``sys.meta_path`` once
+    Gymnasium is executed (a mere ``importlib.util.find_spec("gymnasium")``, as libraries
+    probe for optional packages, leaves it in place)."""
 
     def find_spec(self, fullname, path, target=None):
         if fullname != "gymnasium":
             return None
-        _remove_hook()
         spec = None
         for finder in sys.meta_path:
+            if finder is self:
+                continue
             find = getattr(finder, "find_spec", None)
             spec = find(fullname, path, target) if find is not None else None
             if spec is not None:
