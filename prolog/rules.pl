@@ -827,13 +827,14 @@ file_shape([], File, _, _) :-
     model_error(File, 0, 'no shape(H, W) fact').
 file_shape([Line-T], File, H, W) :-
     !,
-    (   T = shape(H, W), integer(H), integer(W), H > 0, W > 0
+    (   T = shape(H, W), integer(H), integer(W),
+        ( H > 0, W > 0 ; H =:= 0, W =:= 0 )   % shape(0, 0): no grid, attributes only
     ->  max_view_cells(Max),
         (   H * W =< Max
         ->  true
         ;   model_error(File, Line, 'shape(~d, ~d): a view of at most ~d cells (the worlds are at most 50x50)', [H, W, Max])
         )
-    ;   model_error(File, Line, 'shape must be a fact shape(H, W) of positive integers, not ~q', [T])
+    ;   model_error(File, Line, 'shape must be a fact shape(H, W) of positive integers (or shape(0, 0): no grid), not ~q', [T])
     ).
 file_shape([_, Line-_|_], File, _, _) :-
     model_error(File, Line, 'a second shape/2 clause').

@@ -41,7 +41,7 @@ vocabulary from here; nothing else stores them. The paper's worlds are one vocab
 others: paper_vocabulary/3.
 */
 
-:- record vocab(height:positive_integer, width:positive_integer,
+:- record vocab(height:nonneg, width:nonneg,
                 actions:list(atom), labels:list(atom), attributes:list(atom),
                 wraps:boolean).
 

@@ -9,12 +9,31 @@ import click
 from lead1.outputs import check_files
 
 
+class _DepthType(click.ParamType):
+    """--max-depth: an integer >= 0 or ``auto``."""
+
+    name = "N|auto"
+
+    def convert(self, value, param, ctx):
+        if value == "auto" or isinstance(value, int):
+            return value
+        try:
+            depth = int(value)
+        except (TypeError, ValueError):
+            depth = -1
+        if depth < 0:
+            self.fail(f"{value!r} is neither an integer >= 0 nor 'auto'", param, ctx)
+        return depth
+
+
 @click.command("learn")
 @click.argument("transitions", type=click.Path(dir_okay=False))
 @click.option("--out", required=True, type=click.Path(dir_okay=False),
               help="Model file to write (plain Prolog).")
-@click.option("--max-depth", type=click.IntRange(min=0), default=3, show_default=True,
-              help="MaxDepth: most tests on a root-to-leaf path.")
+@click.option("--max-depth", type=_DepthType(), default=None,
+              help="MaxDepth: most tests on a root-to-leaf path; 'auto': each cell's "
+                   "smallest depth with a consistent tree (default: 3; auto for a "
+                   "Boolean network's transitions, which have no grid).")
 @click.option("--search", type=click.Choice(["paper", "shallowest", "shallowest_plain", "relative"]),
               default="paper", show_default=True,
               help="Search order (docs/reconstruction.md#the-learner; shallowest_plain: "
@@ -40,6 +59,8 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wrap
     check_files({"T.jsonl": transitions}, outputs)
     ts = read_transitions(transitions)
     vocab = file_vocabulary(ts, wraps)
+    if max_depth is None:   # a network's functions have as many inputs as they need
+        max_depth = "auto" if vocab.grid_cells == 0 else 3
     h, w = vocab.shape
     n = vocab.size
     k = len(vocab.attributes)

@@ -100,9 +100,10 @@ def parse_line(raw: str, path, no: int, require_next: bool = True) -> Transition
             raise InputError(f"{where(path, no)}: missing key '{key}'")
     shape = obj["shape"]
     if (not isinstance(shape, list) or len(shape) != 2
-            or not all(isinstance(x, int) and not isinstance(x, bool) and x > 0 for x in shape)):
-        raise InputError(f"{where(path, no, 'shape')}: expected [H, W] of positive integers, "
-                         f"got {json.dumps(shape)}")
+            or not all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in shape)
+            or (0 in shape and shape != [0, 0])):
+        raise InputError(f"{where(path, no, 'shape')}: expected [H, W] of positive integers "
+                         f"(or [0, 0]: no grid), got {json.dumps(shape)}")
     h, w = shape
     attributes = obj.get("attributes", [])
     if (not isinstance(attributes, list)
@@ -110,6 +111,8 @@ def parse_line(raw: str, path, no: int, require_next: bool = True) -> Transition
             or len(set(attributes)) != len(attributes)):
         raise InputError(f"{where(path, no, 'attributes')}: expected a list of distinct "
                          f"non-empty names, got {json.dumps(attributes)}")
+    if h == 0 and not attributes:
+        raise InputError(f"{where(path, no, 'shape')}: [0, 0] (no grid) needs attributes")
     n = h * w + len(attributes)
     percept = _percept(obj["percept"], n, path, no, "percept", attributes)
     action = obj["action"]

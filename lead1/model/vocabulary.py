@@ -33,7 +33,8 @@ PAPER_LABELS: tuple[str, ...] = ("ground", "sand", "flower", "tree", "rock", "wa
 class Vocabulary:
     """The shape, actions, labels and attributes of a model's percepts.
 
-    ``shape``: (rows, columns) of the view's grid. ``actions``: action names, in the
+    ``shape``: (rows, columns) of the view's grid; (0, 0) for none, a percept of
+    attributes only (a Boolean network: docs/networks.md). ``actions``: action names, in the
     environment's order. ``labels``: the labels known (any order; kept as given).
     ``attributes``: names of the percept's values after the grid. ``wraps``: whether
     the view wraps around its edges (a torus seen egocentrically), which decides how
@@ -48,8 +49,11 @@ class Vocabulary:
 
     def __post_init__(self):
         h, w = self.shape
-        if not (isinstance(h, int) and isinstance(w, int) and h > 0 and w > 0):
-            raise ValueError(f"shape: expected (H, W) of positive integers, got {self.shape!r}")
+        # (0, 0): no grid, a percept of attributes only (a Boolean network's variables)
+        if not (isinstance(h, int) and isinstance(w, int)
+                and ((h > 0 and w > 0) or (h == 0 and w == 0))):
+            raise ValueError(f"shape: expected (H, W) of positive integers, or (0, 0), "
+                             f"got {self.shape!r}")
         object.__setattr__(self, "shape", (h, w))
         for name in ("actions", "labels", "attributes"):
             values = tuple(getattr(self, name))

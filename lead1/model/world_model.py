@@ -29,6 +29,9 @@ from typing import Sequence
 from lead1.errors import InputError, Lead1Error, OutputError, where
 from lead1.model.vocabulary import Vocabulary, paper_vocabulary
 
+#: max_depth's value for each cell's smallest depth with a consistent tree
+AUTO_DEPTH = "auto"
+
 #: search orders: the paper's, the shallowest tree (with the frame rule), shallowest without it,
 #: and shallowest laws shared by cells relative to the agent and the cell
 SEARCHES = ("paper", "shallowest", "shallowest_plain", "relative")
@@ -89,7 +92,9 @@ class WorldModel:
     """A world model named ``name`` over ``vocabulary`` (a Vocabulary, or a view shape
     ``(rows, columns)`` for the paper's vocabulary).
 
-    ``max_depth`` is BuildTree's MaxDepth (tests on a path), ``search`` the search order
+    ``max_depth`` is BuildTree's MaxDepth (tests on a path), or ``"auto"``: each cell's
+    smallest depth with a consistent tree (the learner's iterative deepening,
+    prolog/learner/tree_search.pl learn_cell/7), ``search`` the search order
     (``paper`` or ``shallowest``, docs/reconstruction.md#the-learner), ``node_budget`` the
     most node expansions per tree and ``time_limit`` the seconds per tree (None: no
     limit); a cell whose search runs out keeps no tree and predicts None.
@@ -101,7 +106,7 @@ class WorldModel:
 
     name: str
     vocabulary: Vocabulary
-    max_depth: int = 3
+    max_depth: int | str = 3
     search: str = "paper"
     node_budget: int | None = None
     time_limit: float | None = None
@@ -110,8 +115,11 @@ class WorldModel:
 
     def __post_init__(self):
         self.vocabulary = as_vocabulary(self.vocabulary)
-        if not isinstance(self.max_depth, int) or self.max_depth < 0:
-            raise InputError(f"max_depth: expected an integer >= 0, got {self.max_depth!r}")
+        if self.max_depth != AUTO_DEPTH and (not isinstance(self.max_depth, int)
+                                             or isinstance(self.max_depth, bool)
+                                             or self.max_depth < 0):
+            raise InputError(f"max_depth: expected an integer >= 0 or {AUTO_DEPTH!r}, "
+                             f"got {self.max_depth!r}")
         if self.search not in SEARCHES:
             raise InputError(f"search: expected one of {', '.join(SEARCHES)}, got {self.search!r}")
         if self.node_budget is not None and (not isinstance(self.node_budget, int) or self.node_budget <= 0):

@@ -135,7 +135,8 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %
 %   (Re)build the tree of every cell of Model from all its stored instances. Options:
 %
-%     - max_depth(D): at most D tests on a path (default 3, the paper's MaxDepth)
+%     - max_depth(D): at most D tests on a path (default 3, the paper's MaxDepth);
+%       `auto`: each cell's smallest depth with a consistent tree (tree_search:learn_cell/7)
 %     - search(S): `paper` (default), `shallowest`, `shallowest_plain` (see the module
 %       header: `shallowest` adds the frame rule for leaves to `shallowest_plain`) or
 %       `relative` (`shallowest` searches for a few cells, their shared law stated for
@@ -392,7 +393,7 @@ set_model_options(Model, Options) :-
     retractall(model_option(Model, _, _)),
     forall(member(K-V, KVs), assertz(model_option(Model, K, V))).
 
-check_option(max_depth, V) :- !, must_be(nonneg, V).
+check_option(max_depth, V) :- !, ( V == auto -> true ; must_be(nonneg, V) ).
 check_option(search, V) :- !, check_search_order(V).
 check_option(node_budget, V) :- !, ( V == inf -> true ; must_be(positive_integer, V) ).
 check_option(time_limit, V) :- !,

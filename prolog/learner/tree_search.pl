@@ -69,7 +69,37 @@ new_counter(St) :-
 %   node_budget, time_limit). Delta: the bits of the instances added since the cell was
 %   last built (0 in a full build). Outcome is tree(T), `failed` (no tree within
 %   MaxDepth) or exhausted(nodes|time).
+%
+%   max_depth `auto`: the cell's smallest depth that has a consistent tree, found by
+%   iterative deepening up to the number of attributes (the percept's cells and the
+%   action: a path that tests each once). In `paper` order the search runs with
+%   MaxDepth 1, 2, ... until one succeeds, each exactly the search with that MaxDepth
+%   (so the tree is the one `max_depth(D)` gives for the first D that has one); the
+%   `shallowest` orders deepen by themselves, so they run once with that bound. The
+%   node budget and time limit are the cell's, all depths together.
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
+    (   Opts.max_depth == auto
+    ->  ix_nattrs(Ix, Cap),
+        (   Opts.search == paper
+        ->  deepen_cell(1, Cap, Ix, Tag, Cell, Opts, NewBit, St, true, Outcome)
+        ;   learn_cell_at(Ix, Tag, Cell, Opts.put(max_depth, Cap), NewBit, St, true,
+                          Outcome)
+        )
+    ;   learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, true, Outcome)
+    ).
+
+deepen_cell(D, Cap, Ix, Tag, Cell, Opts, NewBit, St, Budget, Outcome) :-
+    learn_cell_at(Ix, Tag, Cell, Opts.put(max_depth, D), NewBit, St, Budget, Out0),
+    (   Out0 == failed, D < Cap
+    ->  D1 is D + 1,
+        deepen_cell(D1, Cap, Ix, Tag, Cell, Opts, NewBit, St, false, Outcome)
+    ;   Outcome = Out0
+    ).
+
+%   learn_cell_at(+Ix, +Tag, +Cell, +Opts, +Delta, +St, +Budget, -Outcome): learn_cell/7
+%   at Opts.max_depth, an integer; Budget `true` starts the cell's node budget and time
+%   limit, `false` goes on with what is left of them (a deeper try of the same cell)
+learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, Budget, Outcome) :-
     leaf_mode(Opts, Mode),
     cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Opts.max_depth, Ctx0),
     (   get_dict(rank, Opts, Rank) -> set_rank_of_ctx(Rank, Ctx0, Ctx) ; Ctx = Ctx0 ),
@@ -83,7 +113,7 @@ learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
         (   Leaf \== node
         ->  guarded_leaf(Leaf, All, Ctx, T0),
             Outcome = tree(T0)
-        ;   set_budget(St, Opts),
+        ;   ( Budget == true -> set_budget(St, Opts) ; true ),
             catch(search_root(Opts.search, All, Opts.max_depth, Ctx, Res),
                   lead1_budget(Why), Res = exhausted(Why)),
             (   Res = tree(T) -> Outcome = tree(T)
