@@ -15,19 +15,34 @@ def rules_group():
 @click.argument("model_file", metavar="M.pl", type=click.Path(dir_okay=False))
 @click.option("--action", default=None, metavar="ACTION",
               help="Only this action, one of the model's (default: all of them).")
-def rules_show_cmd(model_file, action):
-    """The model's action definitions, readable: a law shared by many cells said once."""
+@click.option("--format", "fmt", type=click.Choice(["text", "bnet"]), default="text",
+              show_default=True,
+              help="bnet: a Boolean network's model as a PyBoolNet .bnet file on stdout "
+                   "(docs/networks.md).")
+def rules_show_cmd(model_file, action, fmt):
+    """The model's action definitions, readable: a law shared by many cells said once;
+    a Boolean network's model (no grid, labels 0/1, one action) as update functions."""
     from lead1.errors import InputError
     from lead1.model.world_model import load_model_file
     from lead1.model.laws import describe_rules
+    from lead1.networks.functions import describe_network, is_network, network_bnet
 
     model = load_model_file(model_file, "lead1_show")
     actions = model.vocabulary.actions
     if action is not None and action not in actions:
         raise InputError(f"option '--action': {action!r} is not an action of the model "
                          f"{model_file} (one of {', '.join(actions)})")
-    click.echo(describe_rules(model.trees(), model.vocabulary,
-                              [action] if action else actions, title=f"{model_file}: "))
+    network = is_network(model.vocabulary)
+    if fmt == "bnet" and not network:
+        raise InputError(f"option '--format': bnet needs a Boolean network's model (no grid, "
+                         f"labels 0 and 1, one action); {model_file} is not one")
+    if fmt == "bnet":
+        click.echo(network_bnet(model.trees(), model.vocabulary, model_file), nl=False)
+    elif network:
+        click.echo(describe_network(model.trees(), model.vocabulary, title=f"{model_file}: "))
+    else:
+        click.echo(describe_rules(model.trees(), model.vocabulary,
+                                  [action] if action else actions, title=f"{model_file}: "))
 
 
 @rules_group.command("diff")
@@ -52,6 +67,11 @@ def rules_diff_cmd(model_a, model_b):
     if va.attributes != vb.attributes:
         raise InputError(f"{model_b}: attributes {list(vb.attributes)}, but {model_a} has "
                          f"{list(va.attributes)}: the cells do not correspond")
+    from lead1.networks.functions import diff_networks, is_network
+
+    if is_network(va) and is_network(vb) and va.actions == vb.actions:
+        click.echo(diff_networks(a.trees(), b.trees(), va, model_a, model_b))
+        return
     actions = [x for x in va.actions if x in vb.actions]
     labels = list(dict.fromkeys(va.labels + vb.labels))
     click.echo(diff_rules(a.trees(), b.trees(), va, model_a, model_b, labels, actions))
