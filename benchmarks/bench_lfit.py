@@ -1,0 +1,267 @@
+"""LEAD1 beside PyLFIT (PRIDE, GULA) on the Boolean networks of PyLFIT's benchmark.
+
+    .venv/bin/pip install -e '.[lfit]'                      # pylfit 0.5.1
+    .venv/bin/python benchmarks/bench_lfit.py --networks DIR --out runs/lfit.jsonl
+
+DIR holds the networks' files (``NAME.bnet`` / ``NAME.net``, any depth below DIR):
+PyLFIT's ``tests/benchmarks/boolean_networks/`` (repository Tony-sama/pylfit, commit
+c5887eb973058d3a1424d89d27df7f69b291ce3b). ``--only NAME ...`` picks networks, ``--quick``
+the small ones only.
+
+Protocol: PyLFIT's ``tests/evaluations/mlj2020/mlj2020_bn_benchmarks.py``, accuracy
+experiment, mode ``all_from_init_states`` with train size 0.8 (read at that commit; no
+code taken): the network's synchronous transitions from every one of its 2^n states
+(``lead1.networks.bnet``; for networks of more than ``--sample`` states, 100,000 by
+default, that many distinct states drawn with the seed), the initial states shuffled
+(seeded), the transitions of the first 80% to train on and of the other 20% to test;
+accuracy = pylfit's ``accuracy_score_from_predictions``: 1 - the mean absolute error of
+the predicted probability of every value of every variable over the held-out initial
+states. PRIDE and GULA are fitted as the protocol fits them (a WDMVLP,
+``compile(algorithm=...)``, ``fit``) and scored with pylfit's ``accuracy_score``; LEAD1
+predicts one value per variable (probability 1 for it, 0 for the other; 0.5 for both
+where a tree gives no prediction), scored by the same function. The mlj2020 script
+averages ``run_tests`` runs (10 in its paper's runs); ``--runs`` sets ours (1 by
+default, the seeds of run r being ``seed + r``).
+
+Every learner runs in this one process on the same split: LEAD1 in the paper's order
+at the paper's MaxDepth 3, and at ``--max-depth auto`` in the paper's and the
+``shallowest`` order; PRIDE; GULA. Per learner: learning seconds (wall, from the
+training transitions to the model: LEAD1's storing and learn, pylfit's fit), the peak
+resident memory of the process during the learning (Linux's VmHWM, reset before each
+fit through /proc/self/clear_refs; the process's size, LEAD1's and pylfit's own data
+included), the held-out accuracy, and ``exact``: whether the learned functions equal the
+true ones on all 2^n states (LEAD1: its trees, read as functions by
+``lead1.networks.functions``, compared with the network's on every assignment of the
+variables either mentions; pylfit: its model's most probable value on every state, for
+networks of at most ``--exact-max`` variables, else not checked). pylfit's fits are
+bounded by ``--lfit-timeout`` seconds (SIGALRM, as the mlj2020 script bounds them); GULA
+is run up to ``--gula-max`` variables.
+
+Output: one JSON row per (network, run, learner) in ``--out`` (whole), then a markdown
+table on stdout.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import signal
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from lead1.model.vocabulary import Vocabulary
+from lead1.model.world_model import WorldModel
+from lead1.networks.bnet import LABELS, STEP, all_states, read_network, sample_states, state_labels
+from lead1.networks.functions import functions_equal, network_functions
+
+PYLFIT_COMMIT = "c5887eb973058d3a1424d89d27df7f69b291ce3b"
+SMALL = ["xiao_wnt5a", "randomnet_n7k3", "n7s3", "arellano_rootstem", "faure_cellcycle",
+         "n12c5", "saadatpour_guardcell", "fission_yeast", "budding_yeast"]
+LARGE = ["randomnet_n15k3", "dinwoodie_life", "irons_yeast", "dahlhaus_neuroplastoma",
+         "remy_tumorigenesis", "klamt_tcr", "grieco_mapk"]
+LEAD1_CONFIGS = [("LEAD1 paper d3", "paper", 3), ("LEAD1 paper auto", "paper", "auto"),
+                 ("LEAD1 shallowest auto", "shallowest", "auto")]
+
+
+class Timeout(Exception):
+    """pylfit's fit ran past --lfit-timeout."""
+
+
+def _alarm(signum, frame):
+    raise Timeout()
+
+
+def reset_peak() -> None:
+    """Reset the process's peak resident memory (VmHWM) to its current size."""
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")
+
+
+def peak_mb() -> float:
+    text = Path("/proc/self/status").read_text()
+    return int(re.search(r"VmHWM:\s+(\d+)", text).group(1)) / 1024
+
+
+def find_networks(root: Path) -> dict[str, Path]:
+    return {p.stem: p for p in sorted(root.rglob("*")) if p.suffix in (".bnet", ".net")}
+
+
+def split(states: np.ndarray, seed: int):
+    """The protocol's split: initial states shuffled, the first 80% to train on."""
+    order = np.random.default_rng(seed).permutation(len(states))
+    cut = max(1, int(0.8 * len(states)))
+    return states[order[:cut]], states[order[cut:]]
+
+
+def lfit_accuracy(predictions: dict, test_p, test_q, names) -> float:
+    """pylfit's accuracy_score_from_predictions on our test set."""
+    from pylfit.postprocessing import accuracy_score_from_predictions
+
+    ds = lfit_dataset(test_p, test_q, names)
+    return float(accuracy_score_from_predictions(predictions, ds))
+
+
+def lfit_dataset(p, q, names):
+    from pylfit.datasets import DiscreteStateTransitionsDataset
+
+    features = [(n + "_t_1", list(LABELS)) for n in names]
+    targets = [(n + "_t", list(LABELS)) for n in names]
+    data = [(np.array(a), np.array(b)) for a, b in zip(p, q)]
+    return DiscreteStateTransitionsDataset(data, features, targets)
+
+
+def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q):
+    names = net.names
+    vocab = Vocabulary((0, 0), (STEP,), LABELS, names)
+    reset_peak()
+    t0 = time.perf_counter()
+    model = WorldModel("bench_lfit", vocab, max_depth=depth, search=search)
+    model.add_many((p, STEP, q) for p, q in zip(train_p, train_q))
+    model.learn()
+    seconds = time.perf_counter() - t0
+    peak = peak_mb()
+    stats = model.stats()
+    predictions = {}
+    for p in test_p:
+        pred = model.predict(p, STEP)
+        predictions[tuple(p)] = {
+            n + "_t": ({"0": 0.5, "1": 0.5} if v is None else
+                       {"0": float(v == "0"), "1": float(v == "1")})
+            for n, v in zip(names, pred)}
+    acc = lfit_accuracy(predictions, test_p, test_q, names)
+    fs = network_functions(model.trees(), vocab)
+    # a function with a region of no prediction (or no tree) is not the true one
+    verdicts = [False if f["function"] is None else functions_equal(f["function"], g, net.size)
+                for f, g in zip(fs, net.functions)]
+    exact = None if None in verdicts else all(verdicts)
+    model.clear()
+    return {"learner": label, "seconds": seconds, "peak_mb": peak, "accuracy": acc,
+            "exact": exact, "without_tree": len(stats["without_tree"]),
+            "max_tree_depth": max(f["depth"] for f in fs)}
+
+
+def run_lfit(algorithm, net, train_p, train_q, test_p, test_q, timeout, exact_max):
+    from pylfit.models import WDMVLP
+    from pylfit.postprocessing import accuracy_score
+
+    names = net.names
+    train = lfit_dataset(train_p, train_q, names)
+    test = lfit_dataset(test_p, test_q, names)
+    row = {"learner": algorithm.upper(), "timeout": timeout}
+    reset_peak()
+    signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(timeout)
+    t0 = time.perf_counter()
+    try:
+        model = WDMVLP(features=train.features, targets=train.targets)
+        model.compile(algorithm=algorithm)
+        model.fit(dataset=train)
+        signal.alarm(0)
+    except Timeout:
+        row.update(seconds=None, peak_mb=peak_mb(), accuracy=None, exact=None,
+                   status=f"timeout {timeout} s")
+        return row
+    finally:
+        signal.alarm(0)
+    row.update(seconds=time.perf_counter() - t0, peak_mb=peak_mb(), status="ok")
+    row["accuracy"] = float(accuracy_score(model=model, dataset=test))
+    row["exact"] = None
+    if net.size <= exact_max:
+        states = all_states(net.size)
+        truth = state_labels(net.step(states))
+        pred = model.predict(state_labels(states))
+        ok = True
+        for s, t in zip(state_labels(states), truth):
+            item = pred[tuple(s)]
+            for n, v in zip(names, t):
+                pv = item[n + "_t"]
+                other = "1" if v == "0" else "0"
+                if not pv[v][0] > pv[other][0]:
+                    ok = False
+                    break
+            if not ok:
+                break
+        row["exact"] = ok
+    return row
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--networks", required=True, type=Path,
+                    help="directory with the networks' .bnet/.net files (PyLFIT's "
+                         "tests/benchmarks/boolean_networks/)")
+    ap.add_argument("--only", nargs="*", default=None, help="network names (default: all 16)")
+    ap.add_argument("--quick", action="store_true", help="the nine small networks only")
+    ap.add_argument("--runs", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--sample", type=int, default=100_000,
+                    help="states drawn for networks with more (default 100000)")
+    ap.add_argument("--lfit-timeout", type=int, default=600, help="seconds per pylfit fit")
+    ap.add_argument("--gula-max", type=int, default=13, help="most variables GULA is run on")
+    ap.add_argument("--exact-max", type=int, default=13,
+                    help="most variables pylfit's model is checked on all 2^n states")
+    ap.add_argument("--no-lfit", action="store_true", help="LEAD1 only")
+    ap.add_argument("--out", type=Path, default=None, help="results file (JSON lines)")
+    args = ap.parse_args(argv)
+
+    found = find_networks(args.networks)
+    names = args.only or (SMALL if args.quick else SMALL + LARGE)
+    missing = [n for n in names if n not in found]
+    if missing:
+        sys.exit(f"bench_lfit: not in {args.networks}: {', '.join(missing)}")
+    # start Prolog (and load the learner) before any clock runs
+    WorldModel("bench_lfit", Vocabulary((0, 0), (STEP,), LABELS, ("x",))).clear()
+    rows = []
+    for name in names:
+        net = read_network(found[name])
+        n = net.size
+        for run in range(args.runs):
+            seed = args.seed + run
+            if n < 63 and (1 << n) <= args.sample:
+                states, how = all_states(n), "all"
+            else:
+                states, how = sample_states(n, args.sample, seed), f"sample {args.sample}"
+            train_s, test_s = split(states, seed)
+            train_p, test_p = state_labels(train_s), state_labels(test_s)
+            train_q, test_q = state_labels(net.step(train_s)), state_labels(net.step(test_s))
+            base = {"network": name, "variables": n, "states": how, "train": len(train_p),
+                    "test": len(test_p), "run": run, "seed": seed}
+            results = [run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q)
+                       for label, search, depth in LEAD1_CONFIGS]
+            if not args.no_lfit:
+                results.append(run_lfit("pride", net, train_p, train_q, test_p, test_q,
+                                        args.lfit_timeout, args.exact_max))
+                if n <= args.gula_max:
+                    results.append(run_lfit("gula", net, train_p, train_q, test_p, test_q,
+                                            args.lfit_timeout, args.exact_max))
+            for r in results:
+                row = {**base, **r}
+                rows.append(row)
+                print(json.dumps(row), file=sys.stderr, flush=True)
+    if args.out:
+        from lead1.outputs import write_lines
+
+        write_lines(args.out, (json.dumps(r) for r in rows))
+    print(table(rows))
+
+
+def table(rows) -> str:
+    def f(x, fmt):
+        return "-" if x is None else format(x, fmt)
+    out = ["| network | n | states (train/test) | learner | learn s | peak MB | held-out acc. | exact |",
+           "|---|---:|---|---|---:|---:|---:|---|"]
+    for r in rows:
+        exact = {True: "yes", False: "no", None: "-"}[r["exact"]]
+        secs = f(r["seconds"], ".2f") if r.get("status", "ok") == "ok" else r["status"]
+        acc = "-" if r["accuracy"] is None else f"{100 * r['accuracy']:.2f}%"
+        out.append(f"| {r['network']} | {r['variables']} | {r['states']} "
+                   f"({r['train']}/{r['test']}) | {r['learner']} | {secs} | "
+                   f"{r['peak_mb']:.0f} | {acc} | {exact} |")
+    return "\n".join(out)
+
+
+if __name__ == "__main__":
+    main()
