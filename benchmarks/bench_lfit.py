@@ -17,9 +17,11 @@ default, that many distinct states drawn with the seed), the initial states shuf
 accuracy = pylfit's ``accuracy_score_from_predictions``: 1 - the mean absolute error of
 the predicted probability of every value of every variable over the held-out initial
 states. PRIDE and GULA are fitted as the protocol fits them (a WDMVLP,
-``compile(algorithm=...)``, ``fit``) and scored with pylfit's ``accuracy_score``; LEAD1
-predicts one value per variable (probability 1 for it, 0 for the other; 0.5 for both
-where a tree gives no prediction), scored by the same function. The mlj2020 script
+``compile(algorithm=...)``, ``fit``) and their predicted probabilities scored as pylfit's
+``accuracy_score`` scores them; LEAD1 predicts one value per variable (probability 1 for
+it, 0 for the other; 0.5 for both where a tree gives no prediction), scored the same
+way (:func:`protocol_accuracy`: pylfit's formula in linear time, checked equal to
+pylfit's own function wherever the test set is small enough for it). The mlj2020 script
 averages ``run_tests`` runs (10 in its paper's runs); ``--runs`` sets ours (1 by
 default, the seeds of run r being ``seed + r``).
 
@@ -96,12 +98,37 @@ def split(states: np.ndarray, seed: int):
     return states[order[:cut]], states[order[cut:]]
 
 
-def lfit_accuracy(predictions: dict, test_p, test_q, names) -> float:
-    """pylfit's accuracy_score_from_predictions on our test set."""
+def protocol_accuracy(p0: np.ndarray, p1: np.ndarray, truth: np.ndarray) -> float:
+    """pylfit's accuracy_score_from_predictions for deterministic transitions, in
+    linear time (pylfit's groups the transitions by initial state in quadratic time,
+    hours at 20,000 test states): 1 - the mean over the initial states of the mean
+    absolute error of the predicted probabilities ``p0``/``p1`` (one row a state, one
+    column a variable) of the values 0 and 1 against the true next values ``truth``.
+    Checked equal to pylfit's on the networks with at most CHECK_METRIC test states."""
+    t = truth.astype(float)
+    err = np.abs((1 - t) - p0) + np.abs(t - p1)
+    return float(1.0 - err.mean())
+
+
+#: networks with at most this many test states are also scored by pylfit's own function
+CHECK_METRIC = 300
+
+
+def pylfit_accuracy(predictions: dict, test_p, test_q, names) -> float:
     from pylfit.postprocessing import accuracy_score_from_predictions
 
-    ds = lfit_dataset(test_p, test_q, names)
-    return float(accuracy_score_from_predictions(predictions, ds))
+    return float(accuracy_score_from_predictions(predictions, lfit_dataset(test_p, test_q, names)))
+
+
+def scored(predictions: dict, test_p, test_q, names) -> float:
+    """The protocol's accuracy of ``predictions`` ({state: {var_t: {value: p}}})."""
+    p0 = np.array([[predictions[tuple(s)][n + "_t"]["0"] for n in names] for s in test_p])
+    p1 = np.array([[predictions[tuple(s)][n + "_t"]["1"] for n in names] for s in test_p])
+    acc = protocol_accuracy(p0, p1, np.array(test_q) == "1")
+    if len(test_p) <= CHECK_METRIC:
+        ref = pylfit_accuracy(predictions, test_p, test_q, names)
+        assert abs(acc - ref) < 1e-9, (acc, ref)
+    return acc
 
 
 def lfit_dataset(p, q, names):
@@ -117,11 +144,12 @@ def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q):
     names = net.names
     vocab = Vocabulary((0, 0), (STEP,), LABELS, names)
     reset_peak()
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     model = WorldModel("bench_lfit", vocab, max_depth=depth, search=search)
     model.add_many((p, STEP, q) for p, q in zip(train_p, train_q))
+    stored = time.perf_counter() - t0
     model.learn()
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     peak = peak_mb()
     stats = model.stats()
     predictions = {}
@@ -131,43 +159,46 @@ def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q):
             n + "_t": ({"0": 0.5, "1": 0.5} if v is None else
                        {"0": float(v == "0"), "1": float(v == "1")})
             for n, v in zip(names, pred)}
-    acc = lfit_accuracy(predictions, test_p, test_q, names)
+    acc = scored(predictions, test_p, test_q, names)
     fs = network_functions(model.trees(), vocab)
     # a function with a region of no prediction (or no tree) is not the true one
     verdicts = [False if f["function"] is None else functions_equal(f["function"], g, net.size)
                 for f, g in zip(fs, net.functions)]
     exact = None if None in verdicts else all(verdicts)
     model.clear()
-    return {"learner": label, "seconds": seconds, "peak_mb": peak, "accuracy": acc,
+    return {"learner": label, "seconds": seconds, "cpu_seconds": cpu, "store_seconds": stored,
+            "peak_mb": peak, "accuracy": acc,
             "exact": exact, "without_tree": len(stats["without_tree"]),
             "max_tree_depth": max(f["depth"] for f in fs)}
 
 
 def run_lfit(algorithm, net, train_p, train_q, test_p, test_q, timeout, exact_max):
     from pylfit.models import WDMVLP
-    from pylfit.postprocessing import accuracy_score
 
     names = net.names
     train = lfit_dataset(train_p, train_q, names)
-    test = lfit_dataset(test_p, test_q, names)
     row = {"learner": algorithm.upper(), "timeout": timeout}
     reset_peak()
     signal.signal(signal.SIGALRM, _alarm)
     signal.alarm(timeout)
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     try:
         model = WDMVLP(features=train.features, targets=train.targets)
         model.compile(algorithm=algorithm)
         model.fit(dataset=train)
         signal.alarm(0)
     except Timeout:
-        row.update(seconds=None, peak_mb=peak_mb(), accuracy=None, exact=None,
+        row.update(seconds=None, cpu_seconds=time.process_time() - c0, peak_mb=peak_mb(),
+                   accuracy=None, exact=None,
                    status=f"timeout {timeout} s")
         return row
     finally:
         signal.alarm(0)
-    row.update(seconds=time.perf_counter() - t0, peak_mb=peak_mb(), status="ok")
-    row["accuracy"] = float(accuracy_score(model=model, dataset=test))
+    row.update(seconds=time.perf_counter() - t0, cpu_seconds=time.process_time() - c0,
+               peak_mb=peak_mb(), status="ok")
+    pred = model.predict([list(x) for x in test_p])
+    row["accuracy"] = scored({s: {v: {x: pv[x][0] for x in LABELS} for v, pv in item.items()}
+                              for s, item in pred.items()}, test_p, test_q, names)
     row["exact"] = None
     if net.size <= exact_max:
         states = all_states(net.size)
@@ -251,14 +282,15 @@ def main(argv=None):
 def table(rows) -> str:
     def f(x, fmt):
         return "-" if x is None else format(x, fmt)
-    out = ["| network | n | states (train/test) | learner | learn s | peak MB | held-out acc. | exact |",
-           "|---|---:|---|---|---:|---:|---:|---|"]
+    out = ["| network | n | states (train/test) | learner | learn s | CPU s | peak MB | held-out acc. | exact |",
+           "|---|---:|---|---|---:|---:|---:|---:|---|"]
     for r in rows:
         exact = {True: "yes", False: "no", None: "-"}[r["exact"]]
         secs = f(r["seconds"], ".2f") if r.get("status", "ok") == "ok" else r["status"]
         acc = "-" if r["accuracy"] is None else f"{100 * r['accuracy']:.2f}%"
         out.append(f"| {r['network']} | {r['variables']} | {r['states']} "
                    f"({r['train']}/{r['test']}) | {r['learner']} | {secs} | "
+                   f"{f(r.get('cpu_seconds'), '.2f')} | "
                    f"{r['peak_mb']:.0f} | {acc} | {exact} |")
     return "\n".join(out)
 
