@@ -36,8 +36,11 @@ true ones on all 2^n states (LEAD1: its trees, read as functions by
 ``lead1.networks.functions``, compared with the network's on every assignment of the
 variables either mentions; pylfit: its model's most probable value on every state, for
 networks of at most ``--exact-max`` variables, else not checked). pylfit's fits are
-bounded by ``--lfit-timeout`` seconds (SIGALRM, as the mlj2020 script bounds them); GULA
-is run up to ``--gula-max`` variables.
+bounded by ``--lfit-timeout`` CPU seconds (the mlj2020 script bounds them by a SIGALRM
+of wall seconds; CPU seconds, ITIMER_PROF, give pylfit the same work on a loaded
+machine); GULA is run up to ``--gula-max`` variables. Both clocks are recorded: wall
+seconds and the process's CPU seconds (LEAD1's Prolog runs in this process, so both
+count it); on a shared machine the CPU seconds are the comparable figure.
 
 Output: one JSON row per (network, run, learner) in ``--out`` (whole), then a markdown
 table on stdout.
@@ -106,8 +109,9 @@ def protocol_accuracy(p0: np.ndarray, p1: np.ndarray, truth: np.ndarray) -> floa
     column a variable) of the values 0 and 1 against the true next values ``truth``.
     Checked equal to pylfit's on the networks with at most CHECK_METRIC test states."""
     t = truth.astype(float)
+    # pylfit's mean runs over every (variable, value): two per variable
     err = np.abs((1 - t) - p0) + np.abs(t - p1)
-    return float(1.0 - err.mean())
+    return float(1.0 - err.mean() / 2)
 
 
 #: networks with at most this many test states are also scored by pylfit's own function
@@ -179,21 +183,23 @@ def run_lfit(algorithm, net, train_p, train_q, test_p, test_q, timeout, exact_ma
     train = lfit_dataset(train_p, train_q, names)
     row = {"learner": algorithm.upper(), "timeout": timeout}
     reset_peak()
-    signal.signal(signal.SIGALRM, _alarm)
-    signal.alarm(timeout)
+    # the bound is CPU seconds of this process (ITIMER_PROF), not wall seconds: on a
+    # loaded machine a wall clock would stop pylfit after a small share of a core
+    signal.signal(signal.SIGPROF, _alarm)
+    signal.setitimer(signal.ITIMER_PROF, timeout)
     c0, t0 = time.process_time(), time.perf_counter()
     try:
         model = WDMVLP(features=train.features, targets=train.targets)
         model.compile(algorithm=algorithm)
         model.fit(dataset=train)
-        signal.alarm(0)
+        signal.setitimer(signal.ITIMER_PROF, 0)
     except Timeout:
         row.update(seconds=None, cpu_seconds=time.process_time() - c0, peak_mb=peak_mb(),
                    accuracy=None, exact=None,
-                   status=f"timeout {timeout} s")
+                   status=f"stopped at {timeout} CPU s")
         return row
     finally:
-        signal.alarm(0)
+        signal.setitimer(signal.ITIMER_PROF, 0)
     row.update(seconds=time.perf_counter() - t0, cpu_seconds=time.process_time() - c0,
                peak_mb=peak_mb(), status="ok")
     pred = model.predict([list(x) for x in test_p])
@@ -230,11 +236,14 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--sample", type=int, default=100_000,
                     help="states drawn for networks with more (default 100000)")
-    ap.add_argument("--lfit-timeout", type=int, default=600, help="seconds per pylfit fit")
+    ap.add_argument("--lfit-timeout", type=float, default=600,
+                    help="CPU seconds per pylfit fit (default 600)")
     ap.add_argument("--gula-max", type=int, default=13, help="most variables GULA is run on")
     ap.add_argument("--exact-max", type=int, default=13,
                     help="most variables pylfit's model is checked on all 2^n states")
     ap.add_argument("--no-lfit", action="store_true", help="LEAD1 only")
+    ap.add_argument("--lead1", nargs="*", default=[label for label, _, _ in LEAD1_CONFIGS],
+                    metavar="CONFIG", help="LEAD1's configurations (default: all three)")
     ap.add_argument("--out", type=Path, default=None, help="results file (JSON lines)")
     args = ap.parse_args(argv)
 
@@ -261,7 +270,7 @@ def main(argv=None):
             base = {"network": name, "variables": n, "states": how, "train": len(train_p),
                     "test": len(test_p), "run": run, "seed": seed}
             results = [run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q)
-                       for label, search, depth in LEAD1_CONFIGS]
+                       for label, search, depth in LEAD1_CONFIGS if label in args.lead1]
             if not args.no_lfit:
                 results.append(run_lfit("pride", net, train_p, train_q, test_p, test_q,
                                         args.lfit_timeout, args.exact_max))
