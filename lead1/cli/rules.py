@@ -1,9 +1,7 @@
 """``lead1 rules show`` and ``lead1 rules diff``: a model's trees read as laws."""
 from __future__ import annotations
 
-
 import click
-
 
 
 @click.group("rules")
@@ -41,8 +39,8 @@ def rules_show_cmd(model_file, action, fmt):
     elif network:
         click.echo(describe_network(model.trees(), model.vocabulary, title=f"{model_file}: "))
     else:
-        click.echo(describe_rules(model.trees(), model.vocabulary,
-                                  [action] if action else actions, title=f"{model_file}: "))
+        click.echo(describe_rules(model, [action] if action else actions,
+                                  title=f"{model_file}: "))
 
 
 @rules_group.command("diff")
@@ -74,7 +72,5 @@ def rules_diff_cmd(model_a, model_b):
         return
     actions = [x for x in va.actions if x in vb.actions]
     labels = list(dict.fromkeys(va.labels + vb.labels))
-    click.echo(diff_rules(a.trees(), b.trees(), va, model_a, model_b, labels, actions))
+    click.echo(diff_rules(a, b, model_a, model_b, labels, actions))
 
-
-# --- agents and experiments -----------------------------------------------------------
