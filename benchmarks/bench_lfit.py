@@ -164,7 +164,7 @@ def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q):
                        {"0": float(v == "0"), "1": float(v == "1")})
             for n, v in zip(names, pred)}
     acc = scored(predictions, test_p, test_q, names)
-    fs = network_functions(model.trees(), vocab)
+    fs = network_functions(model)
     # a function with a region of no prediction (or no tree) is not the true one
     verdicts = [False if f["function"] is None else functions_equal(f["function"], g, net.size)
                 for f, g in zip(fs, net.functions)]

@@ -35,9 +35,9 @@ def rules_show_cmd(model_file, action, fmt):
         raise InputError(f"option '--format': bnet needs a Boolean network's model (no grid, "
                          f"labels 0 and 1, one action); {model_file} is not one")
     if fmt == "bnet":
-        click.echo(network_bnet(model.trees(), model.vocabulary, model_file), nl=False)
+        click.echo(network_bnet(model, model_file), nl=False)
     elif network:
-        click.echo(describe_network(model.trees(), model.vocabulary, title=f"{model_file}: "))
+        click.echo(describe_network(model, title=f"{model_file}: "))
     else:
         click.echo(describe_rules(model, [action] if action else actions,
                                   title=f"{model_file}: "))
@@ -68,7 +68,7 @@ def rules_diff_cmd(model_a, model_b):
     from lead1.networks.functions import diff_networks, is_network
 
     if is_network(va) and is_network(vb) and va.actions == vb.actions:
-        click.echo(diff_networks(a.trees(), b.trees(), va, model_a, model_b))
+        click.echo(diff_networks(a, b, model_a, model_b))
         return
     actions = [x for x in va.actions if x in vb.actions]
     labels = list(dict.fromkeys(va.labels + vb.labels))

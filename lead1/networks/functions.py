@@ -4,9 +4,9 @@ Boolean network's transitions (docs/networks.md).
 
 A *network model* has no grid, one action and the labels ``0``/``1`` only
 (:func:`is_network`): its cells are the network's variables, named by its attributes.
-The learner's own tree of each cell (:meth:`lead1.model.world_model.WorldModel.trees`,
-restricted to the one action by :func:`lead1.model.laws.restrict`) is the update
-function; nothing here learns. A tree is read as the disjunction of its paths to ``1``
+The learner's own reading of each cell's tree restricted to the one action
+(:func:`lead1.model.laws.action_laws`, ``lead1_api:action_laws/3``) is the update
+function; nothing here learns or restricts. A tree is read as the disjunction of its paths to ``1``
 (a copy leaf of variable J is a path that ends in "J is 1"), then written as a smallest
 sum of products over the variables the tree tests (:func:`minimal_dnf`; the same
 function, shorter to read), with the tree's size beside it. A region where the tree has
@@ -21,7 +21,7 @@ from typing import Sequence
 import numpy as np
 
 from lead1.errors import InputError
-from lead1.model.laws import NONE, restrict
+from lead1.model.laws import NONE, action_laws
 from lead1.model.vocabulary import Vocabulary
 from lead1.networks.bnet import LABELS, bnet_text, evaluate, expression_text, variables_of
 
@@ -36,12 +36,10 @@ def is_network(vocab: Vocabulary) -> bool:
             and set(vocab.labels) <= set(LABELS))
 
 
-def cell_function(tree, vocab: Vocabulary):
-    """The restricted tree of one cell (``trees()[cell]``, None for no tree), 0-based
-    variables: ``("class", "0"|"1")``, ``("copy", i)``, ``("split", i, ((v, t), ...),
-    other)`` or ``("none",)``."""
-    t = restrict(tree, vocab.actions[0])
-
+def cell_function(law) -> tuple:
+    """One cell's tree restricted to the action (the learner's absolute form, 1-based
+    cells) with 0-based variables: ``("class", "0"|"1")``, ``("copy", i)``, ``("split",
+    i, ((v, t), ...), other)`` or ``("none",)``."""
     def zero_based(t):
         if t[0] == "copy":
             return ("copy", t[1] - 1)
@@ -49,7 +47,7 @@ def cell_function(tree, vocab: Vocabulary):
             return ("split", t[1] - 1, tuple((v, zero_based(s)) for v, s in t[2]),
                     zero_based(t[3]))
         return t
-    return zero_based(t)
+    return zero_based(law)
 
 
 def tree_support(t) -> set[int]:
@@ -205,22 +203,26 @@ def path_dnf(t):
     return expr, unknown[0]
 
 
-def network_functions(trees: dict, vocab: Vocabulary) -> list[dict]:
-    """Per variable (the model's order): ``name``, ``tree`` (restricted, 0-based),
-    ``function`` (an expression tree, None where the tree has a region of no
-    prediction), ``depth`` and ``leaves`` of the tree, ``learned`` (False: no tree)."""
+def network_functions(model) -> list[dict]:
+    """Per variable of a network model (a WorldModel; the model's order): ``name``,
+    ``tree`` (restricted, 0-based), ``function`` (an expression tree, None where the
+    tree has a region of no prediction), ``depth`` and ``leaves`` of the tree,
+    ``learned`` (False: no tree)."""
+    vocab = model.vocabulary
     n = len(vocab.attributes)
+    laws = action_laws(model, vocab.actions[0])
+    have = set(model.trees())
     out = []
     for i, name in enumerate(vocab.attributes):
-        raw = trees.get(i + 1)
-        t = cell_function(raw, vocab)
+        law = laws.get(i + 1)
+        t = NONE if law is None else cell_function(law.absolute)
         depth, leaves = tree_size(t)
         f = minimal_dnf(t, n)
         if f is None:
             f, unknown = path_dnf(t)
             f = None if unknown else f
         out.append({"name": name, "tree": t, "function": f, "depth": depth,
-                    "leaves": leaves, "learned": raw is not None})
+                    "leaves": leaves, "learned": i + 1 in have})
     return out
 
 
@@ -244,10 +246,11 @@ def _assignment_text(t, names, known_only: bool = True) -> str:
     return " | ".join(paths)
 
 
-def describe_network(trees: dict, vocab: Vocabulary, title: str = "") -> str:
+def describe_network(model, title: str = "") -> str:
     """``lead1 rules show`` of a network model: one update function a variable."""
+    vocab = model.vocabulary
     names = vocab.attributes
-    fs = network_functions(trees, vocab)
+    fs = network_functions(model)
     have = sum(f["learned"] for f in fs)
     out = [f"{title}a Boolean network of {len(names)} variables, updated synchronously "
            f"(action {vocab.actions[0]}); {have} of {len(names)} have a learned function",
@@ -269,10 +272,11 @@ def describe_network(trees: dict, vocab: Vocabulary, title: str = "") -> str:
     return "\n".join(out)
 
 
-def network_bnet(trees: dict, vocab: Vocabulary, source: str = "") -> str:
+def network_bnet(model, source: str = "") -> str:
     """The learned network as a ``.bnet`` file (PyBoolNet's format); InputError naming
     the variables without a total function (no tree, or a region of no prediction)."""
-    fs = network_functions(trees, vocab)
+    vocab = model.vocabulary
+    fs = network_functions(model)
     partial = [f["name"] for f in fs if f["function"] is None]
     if partial:
         raise InputError(f"{source}: no update function for {', '.join(partial)} on every "
@@ -310,12 +314,11 @@ def _first_difference(f, g, names) -> str:
     return ""
 
 
-def diff_networks(trees_a: dict, trees_b: dict, vocab: Vocabulary, name_a: str,
-                  name_b: str) -> str:
+def diff_networks(model_a, model_b, name_a: str, name_b: str) -> str:
     """``lead1 rules diff`` of two network models over the same variables: per
     variable, identical or different functions (and a state where they differ)."""
-    names = vocab.attributes
-    fa, fb = network_functions(trees_a, vocab), network_functions(trees_b, vocab)
+    names = model_a.vocabulary.attributes
+    fa, fb = network_functions(model_a), network_functions(model_b)
     same, diff = [], []
     for a, b in zip(fa, fb):
         if a["function"] is None or b["function"] is None:
