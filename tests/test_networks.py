@@ -269,3 +269,21 @@ def test_rules_diff_names_the_changed_function(tmp_path):
     assert lines[0] == f"{a} vs {b}: 6 update functions: 5 identical, 1 different"
     assert lines[1].startswith(f"  c: {a} c = a | b; {b} c = a & b; at a=")
     assert lines[2] == "  identical: a, b, d, e, f"
+
+
+def test_auto_depth_holds_in_updates(prolog):
+    """An agent's model rebuilt transition by transition deepens as a full learn does."""
+    net = parse_bnet(TOY)
+    states = all_states(net.size)
+    p = [["1" if b else "0" for b in s] for s in states]
+    q = [["1" if b else "0" for b in s] for s in net.step(states)]
+    m = WorldModel("test_auto_update", Vocabulary((0, 0), (STEP,), LABELS, net.names),
+                   max_depth="auto")
+    m.add_many((a, STEP, b) for a, b in zip(p[:10], q[:10]))
+    m.learn()
+    for a, b in zip(p[10:], q[10:]):
+        m.update(a, STEP, b)
+    assert all(m.predict(a, STEP) == b for a, b in zip(p, q))
+    with pytest.raises(InputError, match="max_depth: expected an integer >= 0 or 'auto'"):
+        WorldModel("test_auto_bad", Vocabulary((0, 0), (STEP,), LABELS, net.names),
+                   max_depth="deep")
