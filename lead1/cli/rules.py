@@ -35,12 +35,12 @@ def rules_show_cmd(model_file, action, fmt):
         raise InputError(f"option '--format': bnet needs a Boolean network's model (no grid, "
                          f"labels 0 and 1, one action); {model_file} is not one")
     if fmt == "bnet":
-        click.echo(network_bnet(model, model_file), nl=False)
+        click.echo(_printable(network_bnet(model, model_file)), nl=False)
     elif network:
-        click.echo(describe_network(model, title=f"{model_file}: "))
+        click.echo(_printable(describe_network(model, title=f"{model_file}: ")))
     else:
-        click.echo(describe_rules(model, [action] if action else actions,
-                                  title=f"{model_file}: "))
+        click.echo(_printable(describe_rules(model, [action] if action else actions,
+                                             title=f"{model_file}: ")))
 
 
 @rules_group.command("diff")
@@ -68,9 +68,17 @@ def rules_diff_cmd(model_a, model_b):
     from lead1.networks.functions import diff_networks, is_network
 
     if is_network(va) and is_network(vb) and va.actions == vb.actions:
-        click.echo(diff_networks(a, b, model_a, model_b))
+        click.echo(_printable(diff_networks(a, b, model_a, model_b)))
         return
     actions = [x for x in va.actions if x in vb.actions]
     labels = list(dict.fromkeys(va.labels + vb.labels))
-    click.echo(diff_rules(a, b, model_a, model_b, labels, actions))
+    click.echo(_printable(diff_rules(a, b, model_a, model_b, labels, actions)))
+
+
+def _printable(text: str) -> str:
+    """Every line of ``text`` safe for a terminal: a label or action from a model file
+    may hold escape sequences (retitle, clear the screen); they are shown escaped."""
+    from lead1.errors import printable
+
+    return "\n".join(printable(line) for line in text.split("\n"))
 

@@ -52,7 +52,6 @@ import itertools
 import json
 import math
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -242,14 +241,10 @@ class _Checker:
 
 def load_sweep(path) -> Sweep:
     """Read and check a sweep file; one InputError naming the file and field if bad."""
-    from lead1.errors import read_text
+    from lead1.inputs import read_toml
 
     path = Path(path)
-    text = read_text(path, "sweep")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise InputError(f"{path}: bad TOML: {e}") from None
+    data = read_toml(path, "sweep")   # bounded, regular files only; one line if bad
     c = _Checker(path)
     for k in data:
         if k in ("env", "envs"):
@@ -332,15 +327,17 @@ def run_sweep(spec_path, out_dir, executor=None,
     plot from all the rows there. ``executor``: a :mod:`lead1.runs.executors` executor (default:
     the local pool on every CPU). ``on_progress`` as :func:`lead1.runs.reproduce.reproduce`'s."""
     from lead1.runs.executors import LocalExecutor
-    from lead1.outputs import check_paths, dir_lock
+    from lead1.envs.tasks import task_files
+    from lead1.outputs import check_run_directory, dir_lock
     from lead1.runs.jobs import default_jobs
 
     sweep = load_sweep(spec_path)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: exists and is not a directory")
-    check_paths({"SPEC": sweep.path}, {f"--out {out}/{name}": out / name
-                                       for name in (RESULTS, TIMINGS, SUMMARY, PLOT)})
+    check_run_directory({"SPEC": sweep.path, **task_files([s for s, _ in sweep.tasks],
+                                                          "SPEC's task")},
+                        out, (RESULTS, TIMINGS, SUMMARY, PLOT))
     executor = executor or LocalExecutor(default_jobs())
     jobs = plan(sweep)
     with dir_lock(out, "lead1 sweep"):
