@@ -41,7 +41,8 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-from lead1.errors import InputError, read_text, where
+from lead1.errors import InputError, where
+from lead1.inputs import read_text
 
 #: the one action of a network's transitions: a synchronous step
 STEP = "step"
