@@ -222,7 +222,8 @@ file_shape([], File, _, _) :-
     model_error(File, 0, 'no shape(H, W) fact').
 file_shape([Line-T], File, H, W) :-
     !,
-    (   T = shape(H, W), integer(H), integer(W), H > 0, W > 0
+    (   T = shape(H, W), integer(H), integer(W),
+        ( H > 0, W > 0 ; H =:= 0, W =:= 0 )   % shape(0, 0): no grid, attributes only
     ->  max_view_cells(Max),
         (   H * W =< Max
         ->  true
