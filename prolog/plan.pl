@@ -8,6 +8,7 @@
 :- use_module(library(option)).
 :- use_module(library(apply)).
 :- use_module(library(error)).
+:- use_module(library(pairs)).
 :- use_module(vocabulary).
 :- use_module(learner/tree).
 :- use_module(goal).
@@ -216,8 +217,8 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
                  *******************************/
 
 :- dynamic
-    compiled_hash/2,                    % Model, variant_sha1 of its trees
-    compiled_percept/4.                 % Model, PerceptCompound, Action, NextList
+    compiled_generation/2,              % Model, tree:model_generation/2 compiled
+    compiled_percept/4.                 % Model, Action, PerceptCompound, NextList
 
 %!  compiled_predict(+Model, +Percept:list, +Action, -Next:list) is det.
 %
@@ -228,43 +229,118 @@ compiled_predict(Model, Percept, Action, Next) :-
 
 compiled_step(Model, Percept, Action, Next) :-
     PT =.. [p|Percept],
-    compiled_percept(Model, PT, Action, Next), !.
+    (   compiled_percept(Model, Action, PT, Next0)
+    ->  Next = Next0
+    ;   tree:predict_percept(Model, Percept, Action, Next)   % an action the model lacks
+    ).
 
-%   ensure_compiled(+Model, +Percept): the compiled clause matches Model's current trees.
+%   ensure_compiled(+Model, +Percept): the compiled clauses match Model's current trees
+%   (tree:model_generation/2 changes whenever they may have changed).
+%
+%   One clause per action: each cell's tree is specialised to the action (its tests on
+%   the action decided now), then cells whose specialised trees differ only in their
+%   leaves (one law stated for many cells: its tests are on the same cells, at fixed
+%   offsets from the agent) are walked once, the leaf reached giving all their labels
+%   in one unification. A leaf copying cell J is the head's J-th argument, so a cell
+%   whose tree is a leaf costs nothing at run time: under a turn, a view that turns
+%   with the agent is one head unification.
 ensure_compiled(Model, Percept) :-
+    tree:model_generation(Model, Gen),
     length(Percept, N),
-    findall(C-T, tree:model_tree(Model, C, T), CTs),
-    variant_sha1(N-CTs, Hash),
-    (   compiled_hash(Model, Hash)
+    (   compiled_generation(Model, Gen-N)
     ->  true
     ;   retractall(compiled_percept(Model, _, _, _)),
-        retractall(compiled_hash(Model, _)),
-        numlist(1, N, Cells),
-        maplist(cell_goal(CTs, PT, A), Cells, Next, Goals),
-        list_conj(Goals, Body),
-        assertz((compiled_percept(Model, PT, A, Next) :- Body)),
-        assertz(compiled_hash(Model, Hash))
+        retractall(compiled_generation(Model, _)),
+        findall(C-T, tree:model_tree(Model, C, T), CTs),
+        (   catch(model_actions(Model, Actions), _, fail) -> true ; Actions = [] ),
+        forall(member(A, Actions), compile_action(Model, N, CTs, A)),
+        assertz(compiled_generation(Model, Gen-N))
     ).
 
-cell_goal(CTs, PT, A, Cell, V, Goal) :-
-    (   memberchk(Cell-T, CTs)
-    ->  tree_goal(T, PT, A, V, Goal)
-    ;   Goal = (V = unknown)
+compile_action(Model, N, CTs, A) :-
+    functor(PT, p, N),
+    length(Next, N),
+    numlist(1, N, Cells),
+    foldl(cell_skeleton(CTs, A, PT, Next), Cells, [], Keyed0),
+    msort(Keyed0, Keyed),
+    group_pairs_by_key(Keyed, Groups),
+    maplist(group_goal(PT), Groups, Goals),
+    list_conj(Goals, Body),
+    assertz((compiled_percept(Model, A, PT, Next) :- Body)).
+
+%   cell_skeleton(+CTs, +A, +PT, +Next, +Cell, +Keyed0, -Keyed): Cell's tree specialised
+%   to action A. A leaf (or no tree) is its label now, in Next; else the tree's skeleton
+%   (its leaves numbered) keyed with the cell's output variable and leaf labels.
+cell_skeleton(CTs, A, PT, Next, Cell, K0, K) :-
+    nth1(Cell, Next, V),
+    (   memberchk(Cell-T0, CTs)
+    ->  specialise(T0, A, T),
+        (   T = leaf(L)
+        ->  leaf_term(L, PT, V), K = K0
+        ;   skeleton(T, Skel, 0, _, Leaves, []),
+            K = [Skel-(V-Leaves)|K0]
+        )
+    ;   V = unknown, K = K0
     ).
 
-%   tree_goal(+Tree, ?PT, ?A, ?V, -Goal): Goal binds V as tree:tree_prediction/4 would.
-tree_goal(leaf(class(L)), _, _, V, V = L).
-tree_goal(leaf(copy(J)), PT, _, V, arg(J, PT, V)).
-tree_goal(split(Attr, Bs, O), PT, A, V, (Get, Switch)) :-
-    (   Attr = cell(J) -> Get = arg(J, PT, X) ; Get = (X = A) ),
-    branches_goal(Bs, O, X, PT, A, V, Switch).
+leaf_term(class(L), _, L).
+leaf_term(copy(J), PT, V) :- arg(J, PT, V).
 
-branches_goal([], none, _, _, _, V, V = unknown) :- !.
-branches_goal([], O, _, PT, A, V, G) :-
-    tree_goal(O, PT, A, V, G).
-branches_goal([Val-Sub|Bs], O, X, PT, A, V, (X == Val -> G ; Rest)) :-
-    tree_goal(Sub, PT, A, V, G),
-    branches_goal(Bs, O, X, PT, A, V, Rest).
+%   specialise(+Tree, +Action, -Tree1): Tree for Action alone (tests on the action
+%   decided; a split whose branches and `other` all became one leaf is that leaf)
+specialise(leaf(L), _, leaf(L)).
+specialise(split(action, Bs, O), A, T) :-
+    (   memberchk(A-S, Bs) -> specialise(S, A, T)
+    ;   O == none -> T = leaf(class(unknown))
+    ;   specialise(O, A, T)
+    ).
+specialise(split(cell(J), Bs0, O0), A, T) :-
+    maplist(specialise_branch(A), Bs0, Bs),
+    (   O0 == none -> O = none ; specialise(O0, A, O) ),
+    (   O = leaf(L), forall(member(_-S, Bs), S == leaf(L))
+    ->  T = O
+    ;   T = split(cell(J), Bs, O)
+    ).
+
+specialise_branch(A, V-S0, V-S) :-
+    specialise(S0, A, S).
+
+%   skeleton(+Tree, -Skel, +I0, -I, -Leaves, ?Tail): Skel is Tree with its leaves
+%   numbered from I0, Leaves their labels in that order
+skeleton(leaf(L), leaf(I0), I0, I, [L|T], T) :-
+    I is I0 + 1.
+skeleton(split(At, Bs0, O0), split(At, Bs, O), I0, I, Ls, T) :-
+    foldl(skel_branch, Bs0, Bs, I0-Ls, I1-L1),
+    (   O0 == none -> O = none, I = I1, L1 = T
+    ;   skeleton(O0, O, I1, I, L1, T)
+    ).
+
+skel_branch(V-S0, V-S, I0-L0, I-L) :-
+    skeleton(S0, S, I0, I, L0, L).
+
+%   group_goal(+PT, +Skel-Members, -Goal): walk Skel once; at leaf I bind every
+%   member's output variable to its I-th leaf label
+group_goal(PT, Skel-Members, Goal) :-
+    pairs_keys_values(Members, Vs, LeafLists),
+    skel_goal(Skel, PT, Vs, LeafLists, Goal).
+
+skel_goal(leaf(I), PT, Vs, LeafLists, Vs = Ts) :-
+    maplist(nth_leaf_term(I, PT), LeafLists, Ts).
+skel_goal(split(cell(J), Bs, O), PT, Vs, LLs, Goal) :-
+    arg(J, PT, X),
+    branches_goal(Bs, O, X, PT, Vs, LLs, Goal).
+
+nth_leaf_term(I, PT, Leaves, V) :-
+    nth0(I, Leaves, L),
+    leaf_term(L, PT, V).
+
+branches_goal([], none, _, _, Vs, _, Vs = Us) :- !,
+    length(Vs, N), length(Us, N), maplist(=(unknown), Us).
+branches_goal([], O, _, PT, Vs, LLs, G) :-
+    skel_goal(O, PT, Vs, LLs, G).
+branches_goal([Val-Sub|Bs], O, X, PT, Vs, LLs, (X == Val -> G ; Rest)) :-
+    skel_goal(Sub, PT, Vs, LLs, G),
+    branches_goal(Bs, O, X, PT, Vs, LLs, Rest).
 
 list_conj([], true).
 list_conj([G], G) :- !.

@@ -37,11 +37,11 @@ def test_compiled_prediction_equals_tree_prediction(prolog, search):
     surprise = list(predicted)
     surprise[0] = "flower" if predicted[0] != "flower" else "sand"
     surprise = [lab if lab != "unknown" else "ground" for lab in surprise]
-    hash_before = prolog.query_once("plan:compiled_hash(M, H)", {"M": model.name})["H"]
+    hash_before = prolog.query_once("plan:compiled_generation(M, H)", {"M": model.name})["H"]
     rebuilt = model.update(p, a, surprise)
     assert 0 in rebuilt
     after = compiled_predict(prolog, model, p, a)
-    assert prolog.query_once("plan:compiled_hash(M, H)", {"M": model.name})["H"] != hash_before
+    assert prolog.query_once("plan:compiled_generation(M, H)", {"M": model.name})["H"] != hash_before
     assert after == prolog.query_once("tree:predict_percept(M, P, A, N)",
                                       {"M": model.name, "P": list(p), "A": a})["N"]
     assert after[0] in (surprise[0], "unknown") and after[0] != predicted[0]

@@ -13,7 +13,8 @@
             model_stats/2,              % +Model, -Dict
             model_consistent/2,         % +Model, -Violations
             clear_model/1,              % +Model
-            set_model_trees/2           % +Model, +CellTreePairs
+            set_model_trees/2,          % +Model, +CellTreePairs
+            model_generation/2          % +Model, -Generation
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -95,7 +96,9 @@ The learner is seven modules, one concern each:
     model_option/3,                     % Model, Key, Value
     cell_status/3,                      % Model, Cell, failed(MaxDepth) | exhausted(Why)
     model_stat/2,                       % Model, Dict of the last learn/update
-    model_total/3.                      % Model, Key, Count (cumulative)
+    model_total/3,                      % Model, Key, Count (cumulative)
+    generation/2,                       % Model, Generation (model_generation/2)
+    model_law/2.                        % Model, the shared law of search `relative`
 
 %!  model_tree(?Model, ?Cell, ?Tree) is nondet.
 %
@@ -181,8 +184,10 @@ learn_model(Model, Options) :-
         findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
         findall(C, ( between(1, NCells, C), \+ memberchk(C, Sample) ), Rest),
         Shape = H-W, G is H * W,
+        retractall(model_law(Model, _)),
         (   relative_law(Learned, Shape, Wraps, Law, _)
-        ->  include(>=(G), Rest, Grid),
+        ->  assertz(model_law(Model, Law)),
+            include(>=(G), Rest, Grid),
             law_cells(Model, Law, Shape, Wraps, Grid, LawPairs)
         ;   LawPairs = []
         ),
@@ -196,6 +201,7 @@ learn_model(Model, Options) :-
                budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St))
     ),
     fill_alike(Model, Opts),
+    bump_generation(Model),
     get_time(T1),
     numlist_or_empty(NCells, Cells),
     record_stats(Model, learn, Cells, St, T1-T0).
@@ -305,30 +311,103 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
         PT =.. [p|Percept],
         NT =.. [p|Next],
         ix_ncells(Ix, NCells),
+        (   Opts0.search == relative -> Judged = searched ; Judged = model ),
         findall(Cell,
                 ( between(1, NCells, Cell),
                   \+ cell_status(Model, Cell, failed(_)),
-                  \+ ( model_tree(Model, Cell, T),
+                  \+ ( judged_tree(Judged, Model, Cell, T),
                        tree_prediction(T, PT, Action, V),
                        arg(Cell, NT, V) ) ),
-                Rebuilt),
+                Wrong),
         budget_deadline(Opts, T0, Deadline),
-        forall(member(Cell, Rebuilt),
-               (   cell_opts(Opts, Deadline, COpts)
-               ->  new_since_built(Tag, Cell, Id, NewBit, Delta),
-                   learn_cell(Ix, Tag, Cell, COpts, Delta, St, Out),
-                   (   Out = exhausted(time), COpts.time_limit \== Opts.time_limit
-                   ->  true                 % the step's budget ran out: keep the old tree
-                   ;   retractall(model_tree(Model, Cell, _)),
-                       set_cell_built(Tag, Cell, Id),
-                       store_outcome(Out, Model, Cell, Opts)
-                   )
-               ;   true                     % no budget left: keep the old tree
-               )),
-        (   Rebuilt == [] -> true ; fill_alike(Model, Opts) )
+        (   Opts0.search == relative,
+            relative_sample(Model, NCells, Shape, Wraps, Sample)
+        ->  relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St,
+                            Shape-Wraps, Sample, Wrong, Rebuilt)
+        ;   Rebuilt = Wrong,
+            forall(member(Cell, Wrong),
+                   rebuild_cell(Model, Ix, Tag, Cell, Id, NewBit, Opts, Deadline, St)),
+            (   Rebuilt == [] -> true ; fill_alike(Model, Opts), bump_generation(Model) )
+        )
     ),
     get_time(T1),
     record_stats(Model, update, Rebuilt, St, T1-T0).
+
+%   rebuild_cell(+Model, +Ix, +Tag, +Cell, +Id, +NewBit, +Opts, +Deadline, +St): search
+%   Cell's tree again within the step's budget (none left, or the step's budget ran out
+%   during the search: the old tree stays)
+rebuild_cell(Model, Ix, Tag, Cell, Id, NewBit, Opts, Deadline, St) :-
+    (   cell_opts(Opts, Deadline, COpts)
+    ->  new_since_built(Tag, Cell, Id, NewBit, Delta),
+        learn_cell(Ix, Tag, Cell, COpts, Delta, St, Out),
+        (   Out = exhausted(time), COpts.time_limit \== Opts.time_limit
+        ->  true                            % the step's budget ran out: keep the old tree
+        ;   retractall(model_tree(Model, Cell, _)),
+            set_cell_built(Tag, Cell, Id),
+            store_outcome(Out, Model, Cell, Opts)
+        )
+    ;   true                                % no budget left: keep the old tree
+    ).
+
+%   relative_update(+Model, +Ix, +Tag, +Id, +NewBit, +Opts, +Deadline, +St,
+%                   +Shape-Wraps, +Sample, +Wrong, -Rebuilt)
+%
+%   An update in search `relative`, the shared law restated as a full build states it:
+%   the sampled cells (the agent's, its neighbours, the attributes) that mispredict are
+%   searched again; the law most of them share (relative_law/5) is stated, where it
+%   holds on every stored instance (law_cells/6), for the other grid cells that
+%   mispredict and, when the law itself changed, for every other grid cell (a cell
+%   keeps a tree of its own only where the law does not hold); a mispredicting cell the
+%   law does not fit is searched. Rebuilt: every cell whose tree was searched or
+%   restated, in cell order. So the model stays a few laws through a run, not one tree
+%   per cell, as it is after learn_model/2.
+relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St, Shape-Wraps, Sample,
+                Wrong, Rebuilt) :-
+    partition(in_list(Sample), Wrong, WrongSample, WrongRest),
+    forall(member(Cell, WrongSample),
+           rebuild_cell(Model, Ix, Tag, Cell, Id, NewBit, Opts, Deadline, St)),
+    (   WrongSample == [] -> true ; fill_alike(Model, Opts) ),
+    findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
+    Shape = H-W, G is H * W,
+    (   relative_law(Learned, Shape, Wraps, Law, _)
+    ->  (   model_law(Model, Law0), Law0 =@= Law
+        ->  include(>=(G), WrongRest, Restate)
+        ;   retractall(model_law(Model, _)),
+            assertz(model_law(Model, Law)),
+            findall(C, ( between(1, G, C), \+ memberchk(C, Sample),
+                         \+ cell_status(Model, C, failed(_)) ),
+                    Restate)
+        ),
+        law_cells(Model, Law, Shape, Wraps, Restate, LawPairs)
+    ;   LawPairs = []
+    ),
+    findall(C, ( member(C-T, LawPairs), \+ ( raw_tree(Model, C, T0), T0 == T ) ), Stated),
+    forall(member(C, Stated),
+           (   memberchk(C-T, LawPairs),
+               retractall(model_tree(Model, C, _)),
+               store_outcome(tree(T), Model, C, Opts.put(abstain, true)) )),
+    exclude(has_pair(LawPairs), WrongRest, Search),
+    forall(member(Cell, Search),
+           rebuild_cell(Model, Ix, Tag, Cell, Id, NewBit, Opts, Deadline, St)),
+    append([WrongSample, Stated, Search], Rebuilt0),
+    sort(Rebuilt0, Rebuilt),
+    (   Rebuilt == [] -> true ; fill_alike(Model, Opts), bump_generation(Model) ).
+
+%   judged_tree(+Judged, +Model, +Cell, -Tree): the tree an update judges Cell by. In
+%   search `relative` its tree as searched (guards as tests): a value its splits never
+%   saw but the alike fill predicted right is still new to the cell, and its search must
+%   see it; judged by the filled tree, the cell kept a tree that never covered that
+%   instance, and a later fill (other trees changed, so other evidence) could take the
+%   branch away: a tree inconsistent with stored experience, which no later step
+%   rebuilds (a stored triple rebuilds nothing). The other orders judge by the model's
+%   tree, as the paper's control does.
+judged_tree(searched, Model, Cell, T) :-
+    (   raw_tree(Model, Cell, T0) -> unguard(T0, T) ; model_tree(Model, Cell, T) ).
+judged_tree(model, Model, Cell, T) :-
+    model_tree(Model, Cell, T).
+
+in_list(List, X) :- memberchk(X, List).
+has_pair(Pairs, K) :- memberchk(K-_, Pairs).
 
 %   budget_deadline(+Opts, +T0, -Deadline): when the learn_budget started at T0 ends
 budget_deadline(Opts, T0, Deadline) :-
@@ -438,7 +517,9 @@ clear_model(Model) :-
     retractall(model_option(Model, _, _)),
     retractall(cell_status(Model, _, _)),
     retractall(model_stat(Model, _)),
-    retractall(model_total(Model, _, _)).
+    retractall(model_total(Model, _, _)),
+    retractall(model_law(Model, _)),
+    bump_generation(Model).
 
 %!  set_model_trees(+Model:atom, +Pairs:list) is det.
 %
@@ -448,7 +529,22 @@ clear_model(Model) :-
 set_model_trees(Model, Pairs) :-
     must_be(list, Pairs),
     clear_model(Model),
-    forall(member(Cell-Tree, Pairs), assertz(model_tree(Model, Cell, Tree))).
+    forall(member(Cell-Tree, Pairs), assertz(model_tree(Model, Cell, Tree))),
+    bump_generation(Model).
+
+%!  model_generation(+Model:atom, -Generation:integer) is det.
+%
+%   A number that changes whenever Model's trees may have changed (a learn, an update
+%   that rebuilt trees, new trees given, a clear), unique across models: what a
+%   compiled form of the trees (plan.pl) checks instead of hashing every tree.
+model_generation(Model, G) :-
+    (   generation(Model, G0) -> G = G0 ; G = 0 ).
+
+bump_generation(Model) :-
+    flag(tree_generation, G0, G0 + 1),
+    G is G0 + 1,
+    retractall(generation(Model, _)),
+    assertz(generation(Model, G)).
 
                  /*******************************
                  *          STATISTICS          *
