@@ -5,7 +5,7 @@
             add_transitions/3,          % +M, +Triples, -Added
             experience_triples/2,       % +M, -Triples
             learn/2,                    % +M, +Options
-            update/5,                   % +M, +P, +A, +N, -Rebuilt
+            update/6,                   % +M, +P, +A, +N, -Rebuilt, -Old
             predict/4,                  % +M, +P, +A, -N
             predict_actions/4,          % +M, +P, +As, -Ns
             model_trees/2,              % +M, -Trees
@@ -25,10 +25,7 @@
             goal_counts/3,              % +M, -Positives, -Negatives
             goal_clear/1,               % +M
             goal_seed_negatives/2,      % +From, +To
-            plan_to_percept/6,          % +M, +P, +Goal, +Depth, +Cap, -Result
-            plan_to_goal/5,             % +M, +P, +Depth, +Cap, -Result
-            plan_learned/8,             % +M, +P, +Goal, +Fail, +Unknown, +Depth, +Cap, -Result
-            plan_local/8                % +M, +P, +Cells, +Seen, +Fail, +Depth, +Cap, -Result
+            plan/4                      % +M, +P, +Options, -Result
           ]).
 :- use_module(library(error)).
 :- use_module(library(apply)).
@@ -66,7 +63,7 @@ time_limit); `inf` stands for no limit.
 :- det(add_transitions/3).
 :- det(experience_triples/2).
 :- det(learn/2).
-:- det(update/5).
+:- det(update/6).
 :- det(predict/4).
 :- det(predict_actions/4).
 :- det(model_trees/2).
@@ -85,10 +82,7 @@ time_limit); `inf` stands for no limit.
 :- det(goal_counts/3).
 :- det(goal_clear/1).
 :- det(goal_seed_negatives/2).
-:- det(plan_to_percept/6).
-:- det(plan_to_goal/5).
-:- det(plan_learned/8).
-:- det(plan_local/8).
+:- det(plan/4).
 
                  /*******************************
                  *          THE MODEL           *
@@ -109,7 +103,7 @@ new_model(M, H, W, Actions, Labels, Attributes, Wraps, Options) :-
 
 %!  set_model_options(+M, +Options:list) is det.
 %
-%   Make Options (`[[Name, Value], ...]`) the learner options update/5 rebuilds M's trees
+%   Make Options (`[[Name, Value], ...]`) the learner options update/6 rebuilds M's trees
 %   with, replacing the old ones (validated as tree:learn_model/2 validates them).
 set_model_options(M, Options) :-
     must_be(list, Options),
@@ -145,11 +139,16 @@ learn(M, Options) :-
     rules:learn_options(Options, Opts),
     tree:learn_model(M, Opts).
 
-%!  update(+M, +P, +A, +N, -Rebuilt:list) is det.
+%!  update(+M, +P, +A, +N, -Rebuilt, -Old) is det.
 %
-%   Store the transition and rebuild the trees that mispredict it; Rebuilt are their cells.
-update(M, P, A, N, Rebuilt) :-
-    tree:update_model(M, P, A, N, Rebuilt).
+%   Store the transition and rebuild the trees that mispredict it; Rebuilt are their
+%   cells and Old is []. A contradiction is data, as in add_transition/6: the same
+%   percept and action were stored with the next percept Old, Rebuilt is the atom
+%   `contradiction`, and nothing changed.
+update(M, P, A, N, Rebuilt, Old) :-
+    catch(( tree:update_model(M, P, A, N, Rebuilt), Old = [] ),
+          error(lead1_contradiction(_, _, Old, _), _),
+          Rebuilt = contradiction).
 
 %!  predict(+M, +P, +A, -N) is det.
 %
@@ -310,40 +309,41 @@ goal_rule(M, Text) :-
                  *         THE PLANNER          *
                  *******************************/
 
-%!  plan_to_percept(+M, +P, +Goal:list, +Depth, +Cap, -Result:dict) is det.
-%!  plan_to_goal(+M, +P, +Depth, +Cap, -Result:dict) is det.
+%!  plan(+M, +P, +Options:dict, -Result:dict) is det.
 %
-%   plan:plan/5 from percept P over M's actions, to the percept Goal or to a percept
-%   that passes M's learned goal test, with depth limit Depth and node cap Cap.
-plan_to_percept(M, P, Goal, Depth, Cap, Result) :-
-    plan:plan(M, P, percept(Goal), [depth(Depth), node_cap(Cap)], Result).
-plan_to_goal(M, P, Depth, Cap, Result) :-
-    plan:plan(M, P, learned, [depth(Depth), node_cap(Cap)], Result).
+%   plan:plan/5 from percept P over M's actions, the one planner entry point. Options
+%   (a dict, janus passes Python's; every key but `goal` optional):
+%
+%     - goal: `percept` (equality with the percept `goal_percept`), `learned` (M's
+%       induced goal test), `novel`, `unpredicted` (the exploration extension: to the
+%       nearest percept never been in or not fully predicted, or not fully predicted
+%       only) or `local` (the nearest action never taken in the neighbourhood of the
+%       cells `cells`, `seen` the [Action|Values] lists taken; plan.pl)
+%     - depth: depth limit (default 15); node_cap: most nodes expanded (an integer,
+%       default 20000) or `auto` with node_per_depth K: at most K x (D + 1) nodes by
+%       the end of depth D (plan.pl)
+%     - fail: the goal-test store of a failure test (`none`: no failure test)
+%     - unknown: `prune` (default) or `keep`, the planner's option unknown/1
+%     - heuristic: `none` (default: breadth-first) or `distance` (with a learned goal
+%       test: best-first on plan length plus a lower bound read from the goal test;
+%       plan.pl)
+plan(M, P, Options, Result) :-
+    get_dict(goal, Options, G0),
+    plan_goal(G0, Options, Goal),
+    findall(O, plan_option(Options, O), Opts),
+    plan:plan(M, P, Goal, Opts, Result).
 
-%!  plan_learned(+M, +P, +Goal, +Fail, +Unknown, +Depth, +Cap, -Result:dict) is det.
-%
-%   plan:plan/5 from P to a percept passing M's learned goal test (Goal = `learned`) or
-%   to the nearest percept the model cannot fully predict (Goal = `novel` or
-%   `unpredicted`, the exploration extension), never through a percept passing the
-%   failure test of the goal-test store Fail (`none`: no failure test); Unknown is the
-%   planner's option unknown/1 (`prune`, a predicted percept holding unknown cells is a
-%   dead end, or `keep`: it is expanded).
-plan_learned(M, P, Goal, Fail, Unknown, Depth, Cap, Result) :-
-    (   Fail == none
-    ->  Options = [depth(Depth), node_cap(Cap), unknown(Unknown)]
-    ;   Options = [depth(Depth), node_cap(Cap), unknown(Unknown), fail(Fail)]
-    ),
-    plan:plan(M, P, Goal, Options, Result).
+plan_goal(percept, O, percept(G)) :- !, get_dict(goal_percept, O, G).
+plan_goal(local, O, local(Cells, Seen)) :- !,
+    get_dict(cells, O, Cells), get_dict(seen, O, Seen).
+plan_goal(G, _, G).
 
-%!  plan_local(+M, +P, +Cells, +Seen, +Fail, +Depth, +Cap, -Result:dict) is det.
-%
-%   plan:plan/5 from P to the nearest percept holding unknown cells or whose values at
-%   the indices Cells are none of the lists Seen (Goal local(Cells, Seen): the
-%   exploration extension for worlds drawn anew every episode), never through a percept
-%   passing the failure test of the goal-test store Fail (`none`: no failure test).
-plan_local(M, P, Cells, Seen, Fail, Depth, Cap, Result) :-
-    (   Fail == none
-    ->  Options = [depth(Depth), node_cap(Cap)]
-    ;   Options = [depth(Depth), node_cap(Cap), fail(Fail)]
-    ),
-    plan:plan(M, P, local(Cells, Seen), Options, Result).
+plan_option(O, depth(D)) :- get_dict(depth, O, D).
+plan_option(O, Cap) :-
+    get_dict(node_cap, O, C),
+    (   C == auto -> get_dict(node_per_depth, O, K), Cap = node_cap(auto(K))
+    ;   Cap = node_cap(C)
+    ).
+plan_option(O, unknown(U)) :- get_dict(unknown, O, U).
+plan_option(O, fail(F)) :- get_dict(fail, O, F), F \== none.
+plan_option(O, heuristic(H)) :- get_dict(heuristic, O, H).

@@ -67,7 +67,11 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %
 %   Options:
 %     - depth(D): depth limit (default 15, paper footnote 8)
-%     - node_cap(N): most nodes expanded (default 20000)
+%     - node_cap(N): most nodes expanded (default 20000); node_cap(auto(K)): a cap that
+%       grows with depth, at most K x (D + 1) nodes expanded by the end of depth D
+%       (the expansions of depths 0..D), so a search that widens early (a wrong model
+%       inventing percepts) stops early, and a long plan through few states gets room
+%       in proportion to its length
 %     - actions(As): the actions to try, in order (default: the model's actions, in its
 %       environment's order; vocabulary:model_actions/2)
 %     - unknown(prune|keep): what to do with a predicted percept holding `unknown`
@@ -171,7 +175,8 @@ bfs([], _, _, _, _, _, _, _, N, none, [], N) :- !.
 bfs(_, D, Max, _, _, _, _, _, N, none, [], N) :-
     D >= Max, !.
 bfs(Layer, D, Max, Cap, Actions, Step, Check, Seen, N0, Status, Plan, N) :-
-    expand_layer(Layer, Actions, Step, Check, Seen, Cap, N0, N1, Next, Found),
+    layer_cap(Cap, D, LayerCap),
+    expand_layer(Layer, Actions, Step, Check, Seen, LayerCap, N0, N1, Next, Found),
     (   Found = found(Rev)
     ->  reverse(Rev, Plan), Status = found, N = N1
     ;   Found == capped
@@ -179,6 +184,10 @@ bfs(Layer, D, Max, Cap, Actions, Step, Check, Seen, N0, Status, Plan, N) :-
     ;   D1 is D + 1,
         bfs(Next, D1, Max, Cap, Actions, Step, Check, Seen, N1, Status, Plan, N)
     ).
+
+%   layer_cap(+Cap, +D, -LayerCap): the most nodes expanded by the end of depth D
+layer_cap(auto(K), D, C) :- !, C is K * (D + 1).
+layer_cap(C, _, C).
 
 %   expand_layer(+Layer, ..., -NextLayer, -Found): Found is found(RevPlan), capped or none.
 expand_layer([], _, _, _, _, _, N, N, [], none).

@@ -30,6 +30,7 @@ Two things the pseudo-code leaves implicit, and what is done here:
 """
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import time
@@ -44,6 +45,11 @@ from lead1.model.vocabulary import PAPER_ACTIONS
 SEARCH_ORDERS = ("paper", "shallowest", "relative")
 EXPLORE = ("random", "novelty", "unknown", "local")
 UNKNOWN = ("prune", "keep")
+HEURISTICS = ("none", "distance")
+#: ``node_cap=auto``: the planner's cap grows with depth (per depth level, this many times
+#: the world's cells)
+NODE_CAP_AUTO = -1
+AUTO_PER_CELL = 8
 
 _model_ids = itertools.count(1)
 
@@ -64,7 +70,16 @@ class Lead1Config:
         of view cells. A wrong model invents new percepts at every step, so duplicate
         pruning alone does not bound the search; a right one never needs more nodes than
         the world has cells (one percept per agent position), so a search past ten times
-        that is chasing invented percepts.
+        that is chasing invented percepts. "auto" (our extension, ``docs/minigrid.md``):
+        a cap that grows with depth, at most 8 x the world's cells per depth level (by
+        the end of depth D, 8 x cells x (D + 1) nodes), so that a 60-step plan gets six
+        times the room of a 10-step one while a search that widens early stops early.
+    plan_heuristic: "none" (the default: breadth-first, the paper's) or "distance" (our
+        extension, with a learned goal test: best-first on plan length plus a lower
+        bound on the actions left, read from the goal test's distance literals, e.g.
+        the goal label's distance from the agent for ``near(P, goal, 0)``; it assumes a
+        label's distance from the agent changes by at most one per action, as moves and
+        turns do in grid worlds; ``docs/minigrid.md``). Plans stay shortest.
     node_budget: most nodes expanded when building one tree (0: no limit); a tree whose
         search runs out keeps no tree, its cell's predictions are unknown.
     time_limit: seconds allowed for building one tree (0: no limit).
@@ -109,19 +124,26 @@ class Lead1Config:
     max_depth: int = param(3, lo=0, hi=10)
     search: str = param("paper", choices=SEARCH_ORDERS)
     plan_depth: int = param(15, lo=1, hi=100)
-    node_cap: int = param(0, lo=0, note="0: 10 x the view's cells")
+    node_cap: int = param(0, lo=0, note="0: 10 x the view's cells; auto: grows with depth")
     node_budget: int = param(0, lo=0, note="0: no limit")
     time_limit: float = param(0.0, lo=0.0, note="0: no limit")
     learn_budget: float = param(0.0, lo=0.0, note="0: no limit")
     explore: str = param("random", choices=EXPLORE)
     try_unknown: float = param(0.0, lo=0.0, hi=1.0)
     plan_unknown: str = param("prune", choices=UNKNOWN)
+    plan_heuristic: str = param("none", choices=HEURISTICS)
     world_scale: bool = param(True)
 
     @classmethod
     def from_params(cls, params: dict) -> "Lead1Config":
-        """Build from text or values (as ``--param key=value`` gives), every one checked."""
-        return make_params(cls, params, "lead1 agent")
+        """Build from text or values (as ``--param key=value`` gives), every one checked
+        (``node_cap=auto`` is :data:`NODE_CAP_AUTO`)."""
+        params = dict(params or {})
+        auto = params.get("node_cap") == "auto"
+        if auto:
+            del params["node_cap"]
+        config = make_params(cls, params, "lead1 agent")
+        return dataclasses.replace(config, node_cap=NODE_CAP_AUTO) if auto else config
 
 
 class Lead1Agent(Agent):
@@ -183,11 +205,15 @@ class Lead1Agent(Agent):
         self._local_cells = [1 + centre + d for d in (0, -w) if 0 <= centre + d < cells] + list(
             range(cells + 1, cells + 1 + len(vocabulary.attributes if vocabulary else ())))
         self._depth = c.plan_depth
-        self._cap = c.node_cap or 10 * cells
+        auto = c.node_cap == NODE_CAP_AUTO
+        self._cap = "auto" if auto else c.node_cap or 10 * cells
+        world = cells                       # the world's cells the view shows
         if c.world_scale and tuple(actions) != PAPER_ACTIONS:
             self._depth = max(self._depth, 2 * (self.shape[0] + self.shape[1]))
             world = ((self.shape[0] + 1) // 2) * ((self.shape[1] + 1) // 2)
-            self._cap = max(self._cap, 32 * world)
+            if not auto:
+                self._cap = max(self._cap, 32 * world)
+        self._per_depth = AUTO_PER_CELL * world
         if self._model_in is not None:
             self.model.load(self._model_in)
             resized = tuple(self.model.shape) != self.shape
@@ -220,31 +246,30 @@ class Lead1Agent(Agent):
         self.counters["plans"] += 1
         found = []
         if self.goal_percept is not None or self.goaltest.rule() is not None:
-            found = self._search(percept, False)
+            found = self._search(percept, None)
         if not found and self.config.explore != "random":
-            found = self._search(percept, {"novelty": True, "unknown": "unpredicted",
+            found = self._search(percept, {"novelty": "novel", "unknown": "unpredicted",
                                            "local": "local"}[self.config.explore])
             if found:
                 self.counters["novelty_plans"] += 1
         return found
 
-    def _search(self, percept: Percept, novel: bool | str) -> list[str]:
+    def _search(self, percept: Percept, novel: str | None) -> list[str]:
         """One planner call: to the goal, or (``novel``) to an experience the model lacks."""
-        from lead1.model.planner import plan, plan_local
+        from lead1.model.planner import plan
 
         key = (tuple(percept), self.goal_percept, novel, len(self._local_seen))
         if key in self._failed_plans:      # same model, same question: the same answer
             return []
         t0 = time.perf_counter()
         fail = self.failtest.model if self._has_fail and self.goal_percept is None else None
-        if novel == "local":
-            result = plan_local(self._name, percept, self._local_cells, self._local_seen,
-                                depth=self._depth, node_cap=self._cap, fail=fail)
-        else:
-            result = plan(self._name, percept, self.goal_percept, depth=self._depth,
-                          node_cap=self._cap, fail=fail, novel=novel,
-                          unknown="prune" if self.goal_percept is not None
-                          else self.config.plan_unknown)
+        injected = self.goal_percept is not None
+        result = plan(self._name, percept, self.goal_percept, depth=self._depth,
+                      node_cap=self._cap, node_per_depth=self._per_depth, fail=fail,
+                      explore=novel or None,
+                      local=(self._local_cells, self._local_seen) if novel == "local" else None,
+                      unknown="prune" if injected or novel == "local" else self.config.plan_unknown,
+                      heuristic="none" if injected or novel else self.config.plan_heuristic)
         self.plan_seconds.append(time.perf_counter() - t0)
         self.counters["plan_nodes"] += result["nodes"]
         if result["status"] == "capped":
@@ -317,14 +342,12 @@ class Lead1Agent(Agent):
         """Store <previous percept, action, percept>; a percept met before with the same
         action and another successor (a non-deterministic world: moving obstacles) stops
         the agent with one message naming the two transitions' differing cells."""
-        from lead1.errors import PrologError
+        from lead1.model.world_model import ContradictionError
 
         try:
             return self.model.update(self.prev, self.action, percept)
-        except PrologError as e:
-            if "contradictory transitions" not in str(e):
-                raise
-            before = self.model.predict(self.prev, self.action)   # the stored successor
+        except ContradictionError as e:
+            before = e.old_next                 # the stored successor
             h, w = self.shape
             names = list(self.model.vocabulary.attributes)
 

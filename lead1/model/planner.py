@@ -1,54 +1,57 @@
 """Python face of the planner (``prolog/plan.pl``): one call of ``prolog/lead1_api.pl``
-returns a whole plan, over the model's own actions (its vocabulary's, in order)."""
+(``plan/4``, its options one dict) returns a whole plan, over the model's own actions
+(its vocabulary's, in order)."""
 from __future__ import annotations
 
 from lead1.model import bridge as prolog
 
-_PLAN_INJECTED = "lead1_api:plan_to_percept(M, P, G, D, C, R)"
-_PLAN_LEARNED = "lead1_api:plan_to_goal(M, P, D, C, R)"
-_PLAN_WITH = "lead1_api:plan_learned(M, P, Goal, Fail, U, D, C, R)"
-_PLAN_LOCAL = "lead1_api:plan_local(M, P, Cells, Seen, Fail, D, C, R)"
+_PLAN = "lead1_api:plan(M, P, Opts, R)"
+
+#: what a plan searches for besides an injected percept or the learned goal test: the
+#: exploration extensions (docs/minigrid.md)
+EXPLORE_GOALS = ("novel", "unpredicted", "local")
 
 
 def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
-         node_cap: int = 20000, fail: str | None = None, novel: bool | str = False,
-         unknown: str = "prune") -> dict:
-    """Shortest action sequence from ``percept`` to the goal, by BFS over ``model``.
+         node_cap: int | str = 20000, node_per_depth: int | None = None,
+         fail: str | None = None, explore: str | None = None, local=None,
+         unknown: str = "prune", heuristic: str = "none") -> dict:
+    """Shortest action sequence from ``percept`` to the goal, by search over ``model``.
 
-    ``goal_percept`` given: the injected goal (percept equality); None: the model's
-    learned goal test. Returns ``{"status": "found"|"none"|"capped", "actions": [...],
-    "nodes": int, "depth": int}``. ``fail``: the goal-test store of a failure test (a
-    percept passing it is never planned through); ``novel``: plan instead to the nearest
-    percept the model cannot fully predict (exploration; ``"unpredicted"``: to the nearest
-    holding cells the model cannot predict, never seen or not); both with no goal percept.
-    ``unknown``: "prune" (a predicted percept holding unknown cells is a dead end) or
-    "keep" (it is expanded), with no goal percept (``prolog/plan.pl``).
+    The goal: ``goal_percept`` given, the injected goal (percept equality); else the
+    model's learned goal test, or with ``explore`` an experience the model lacks
+    (``"local"`` whether or not a goal percept is given):
+    ``"novel"`` (the nearest percept never been in or not fully predicted),
+    ``"unpredicted"`` (the nearest not fully predicted) or ``"local"`` (the nearest
+    action never taken in a neighbourhood: ``local = (cells, seen)``, 1-based cell
+    indices and the ``(action, *values)`` tuples taken). ``node_cap``: most nodes
+    expanded, or ``"auto"``: at most ``node_per_depth`` x (D + 1) nodes by the end of
+    depth D. ``fail``: the goal-test store of a failure test (a percept passing it is
+    never planned through). ``unknown``: "prune" (a predicted percept holding unknown
+    cells is a dead end) or "keep" (it is expanded). ``heuristic``: "none"
+    (breadth-first) or "distance" (with a learned goal test: best-first on length plus
+    the goal test's distance bound; ``prolog/plan.pl``).
+
+    Returns ``{"status": "found"|"none"|"capped", "actions": [...], "nodes": int,
+    "depth": int}``.
     """
-    inputs = {"M": model, "P": list(percept), "D": depth, "C": node_cap}
-    if goal_percept is None and (fail is not None or novel or unknown != "prune"):
-        inputs.update(Goal=("unpredicted" if novel == "unpredicted" else
-                                 "novel" if novel else "learned"), Fail=fail or "none", U=unknown)
-        result = prolog.query_once(_PLAN_WITH, inputs)
-    elif goal_percept is None:
-        result = prolog.query_once(_PLAN_LEARNED, inputs)
+    opts: dict = {"depth": depth, "node_cap": node_cap, "unknown": unknown,
+                  "fail": fail or "none", "heuristic": heuristic}
+    if node_cap == "auto":
+        if not node_per_depth:
+            raise ValueError("node_cap='auto' needs node_per_depth")
+        opts["node_per_depth"] = int(node_per_depth)
+    if explore == "local":
+        cells, seen = local
+        opts.update(goal="local", cells=list(cells), seen=[list(k) for k in seen])
+    elif goal_percept is not None:
+        opts.update(goal="percept", goal_percept=list(goal_percept))
+    elif explore is not None:
+        if explore not in EXPLORE_GOALS:
+            raise ValueError(f"explore: expected one of {EXPLORE_GOALS}, got {explore!r}")
+        opts["goal"] = explore
     else:
-        inputs["G"] = list(goal_percept)
-        result = prolog.query_once(_PLAN_INJECTED, inputs)
-    return _result(result["R"])
-
-
-def plan_local(model: str, percept, cells, seen, *, depth: int = 15, node_cap: int = 20000,
-               fail: str | None = None) -> dict:
-    """Exploration: the shortest action sequence from ``percept`` ending in an action A
-    taken in a predicted percept P such that ``(A, *P's values at cells)`` (1-based
-    indices) is none of ``seen`` (an action never taken in that neighbourhood), or whose
-    predicted outcome holds unknown cells; as :func:`plan`."""
-    result = prolog.query_once(_PLAN_LOCAL, {
-        "M": model, "P": list(percept), "Cells": list(cells),
-        "Seen": [list(k) for k in seen], "Fail": fail or "none", "D": depth, "C": node_cap})
-    return _result(result["R"])
-
-
-def _result(r) -> dict:
+        opts["goal"] = "learned"
+    r = prolog.query_once(_PLAN, {"M": model, "P": list(percept), "Opts": opts})["R"]
     return {"status": str(r["status"]), "actions": [str(a) for a in r["actions"]],
             "nodes": int(r["nodes"]), "depth": int(r["depth"])}

@@ -37,7 +37,7 @@ _Q_NEW = "lead1_api:new_model(M, H, W, Actions, Labels, Attributes, Wraps, Opts)
 _Q_PUT = "lead1_api:set_trees(M, Trees, Opts)"
 _Q_ADD = "lead1_api:add_transition(M, P, A, N, New, Old)"
 _Q_LEARN = "lead1_api:learn(M, Pairs)"
-_Q_UPDATE = "lead1_api:update(M, P, A, N, Rebuilt)"
+_Q_UPDATE = "lead1_api:update(M, P, A, N, Rebuilt, Old)"
 _Q_PREDICT = "lead1_api:predict(M, P, A, N)"
 _Q_PREDICT_ACTIONS = "lead1_api:predict_actions(M, P, As, Ns)"
 _Q_SAVE = "lead1_api:save_model(M, F, R)"
@@ -75,6 +75,13 @@ class ContradictionError(InputError):
     def __init__(self, message: str, old_next: tuple[str, ...]):
         super().__init__(message)
         self.old_next = old_next
+
+
+def _contradiction(action, old: tuple[str, ...], new) -> ContradictionError:
+    cell = next_diff(old, new)
+    return ContradictionError(
+        f"contradictory transition: after '{action}' in the same percept, cell {cell} "
+        f"(0-based) was '{old[cell]}' before and is '{new[cell]}' now", old)
 
 
 def as_vocabulary(vocabulary) -> Vocabulary:
@@ -156,11 +163,7 @@ class WorldModel:
         r = self._q(_Q_ADD, P=p, A=str(action), N=n)
         new = r["New"]
         if new == "contradiction":
-            old = tuple(r["Old"])
-            cell = next_diff(old, n)
-            raise ContradictionError(
-                f"contradictory transition: after '{action}' in the same percept, cell {cell} "
-                f"(0-based) was '{old[cell]}' before and is '{n[cell]}' now", old)
+            raise _contradiction(action, tuple(r["Old"]), n)
         return new is True or new == "true"
 
     def learn(self) -> None:
@@ -179,9 +182,13 @@ class WorldModel:
     def update(self, percept: Sequence[str], action: str, next: Sequence[str]) -> list[int]:
         """Add a transition and rebuild only the trees that mispredict it.
 
-        Returns the rebuilt cells, 0-based.
+        Returns the rebuilt cells, 0-based. Raises ContradictionError (nothing changed)
+        when the same percept and action were stored with another next percept.
         """
-        r = self._q(_Q_UPDATE, P=self._percept(percept), A=str(action), N=self._percept(next))
+        n = self._percept(next)
+        r = self._q(_Q_UPDATE, P=self._percept(percept), A=str(action), N=n)
+        if r["Rebuilt"] == "contradiction":
+            raise _contradiction(action, tuple(r["Old"]), n)
         return [c - 1 for c in r["Rebuilt"]]
 
     def predict(self, percept: Sequence[str], action: str) -> list[str | None]:

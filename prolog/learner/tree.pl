@@ -186,8 +186,7 @@ learn_model(Model, Options) :-
         Shape = H-W, G is H * W,
         retractall(model_law(Model, _)),
         (   relative_law(Learned, Shape, Wraps, Law, _)
-        ->  assertz(model_law(Model, Law)),
-            include(>=(G), Rest, Grid),
+        ->  include(>=(G), Rest, Grid),
             law_cells(Model, Law, Shape, Wraps, Grid, LawPairs)
         ;   LawPairs = []
         ),
@@ -352,15 +351,17 @@ rebuild_cell(Model, Ix, Tag, Cell, Id, NewBit, Opts, Deadline, St) :-
 %   relative_update(+Model, +Ix, +Tag, +Id, +NewBit, +Opts, +Deadline, +St,
 %                   +Shape-Wraps, +Sample, +Wrong, -Rebuilt)
 %
-%   An update in search `relative`, the shared law restated as a full build states it:
-%   the sampled cells (the agent's, its neighbours, the attributes) that mispredict are
-%   searched again; the law most of them share (relative_law/5) is stated, where it
-%   holds on every stored instance (law_cells/6), for the other grid cells that
-%   mispredict and, when the law itself changed, for every other grid cell (a cell
-%   keeps a tree of its own only where the law does not hold); a mispredicting cell the
-%   law does not fit is searched. Rebuilt: every cell whose tree was searched or
-%   restated, in cell order. So the model stays a few laws through a run, not one tree
-%   per cell, as it is after learn_model/2.
+%   An update in search `relative`, the shared laws restated: the sampled cells (the
+%   agent's, its neighbours, the attributes) that mispredict are searched again; their
+%   trees' subtrees for each action, read relative to the agent and the cell, are the
+%   candidate laws of that action (tree_relative:action_laws/4), and a grid cell for
+%   which every action has a candidate that holds on every stored instance of it takes
+%   them (tree_relative:action_law_cells/6: of several that hold, the one that holds for
+%   the most cells). They are stated for the other grid cells that mispredict and, when
+%   the candidates changed, for every other grid cell, so a cell keeps a tree of its
+%   own only where no law fits it; a mispredicting cell no law fits is searched.
+%   Rebuilt: every cell whose tree was searched or restated, in cell order. So a model
+%   stays a few laws through a run, not one tree per cell (docs/minigrid.md).
 relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St, Shape-Wraps, Sample,
                 Wrong, Rebuilt) :-
     partition(in_list(Sample), Wrong, WrongSample, WrongRest),
@@ -369,18 +370,16 @@ relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St, Shape-Wraps, Sam
     (   WrongSample == [] -> true ; fill_alike(Model, Opts) ),
     findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
     Shape = H-W, G is H * W,
-    (   relative_law(Learned, Shape, Wraps, Law, _)
-    ->  (   model_law(Model, Law0), Law0 =@= Law
-        ->  include(>=(G), WrongRest, Restate)
-        ;   retractall(model_law(Model, _)),
-            assertz(model_law(Model, Law)),
-            findall(C, ( between(1, G, C), \+ memberchk(C, Sample),
-                         \+ cell_status(Model, C, failed(_)) ),
-                    Restate)
-        ),
-        law_cells(Model, Law, Shape, Wraps, Restate, LawPairs)
-    ;   LawPairs = []
+    action_laws(Learned, Shape, Wraps, Laws),
+    (   model_law(Model, Laws0), Laws0 =@= Laws
+    ->  include(>=(G), WrongRest, Restate)
+    ;   retractall(model_law(Model, _)),
+        assertz(model_law(Model, Laws)),
+        findall(C, ( between(1, G, C), \+ memberchk(C, Sample),
+                     \+ cell_status(Model, C, failed(_)) ),
+                Restate)
     ),
+    action_law_cells(Model, Laws, Shape, Wraps, Restate, LawPairs),
     findall(C, ( member(C-T, LawPairs), \+ ( raw_tree(Model, C, T0), T0 == T ) ), Stated),
     forall(member(C, Stated),
            (   memberchk(C-T, LawPairs),

@@ -5,12 +5,15 @@
             relative_law/5,             % +Pairs, +Shape, +Wraps, -Law, -Shared
             law_trees/5,                % +Law, +Shape, +Wraps, +Beyond, -Pairs
             law_cells/6,                % +Model, +Law, +Shape, +Wraps, +Cells, -Pairs
+            action_laws/4,              % +Pairs, +Shape, +Wraps, -ActionLaws
+            action_law_cells/6,         % +Model, +ActionLaws, +Shape, +Wraps, +Cells, -Pairs
             transfer_trees/6            % +Pairs, +FromShape, +Wraps, +NAttrs, +ToShape, -ToPairs
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(pairs)).
 :- use_module(library(error)).
+:- use_module(library(aggregate)).
 :- use_module('../experience').
 
 /** <module> A model's law, stated relative to the agent and the cell, in any view size
@@ -203,13 +206,18 @@ in_view(R, K, H-W) :- R >= 0, R < H, K >= 0, K < W.
 %   (compare its next label with the one its reference held), not by walking a tree
 %   per cell and instance.
 law_cells(Model, Law, Shape, Wraps, Cells, Pairs) :-
+    transition_count(Model, Count),
+    law_cells(Model, Law, _, Count, Shape, Wraps, Cells, Pairs).
+
+%   law_cells(+Model, +Law, ?Action, +Count, +Shape, +Wraps, +Cells, -Pairs): law_cells/6
+%   on the stored instances of Action (all of them if unbound), Count of them
+law_cells(Model, Law, Action, Count, Shape, Wraps, Cells, Pairs) :-
     number_leaves(Law, 0, _, Numbered, Forms),
     findall(I-(P-N),
-            ( experience_instance(Model, _, P, A, N),
-              law_leaf(Numbered, Shape, P, A, I) ),
+            ( experience_instance(Model, _, P, Action, N),
+              law_leaf(Numbered, Shape, P, Action, I) ),
             IPNs),
     length(IPNs, NReached),
-    transition_count(Model, Count),
     (   NReached =:= Count
     ->  keysort(IPNs, Sorted),
         group_pairs_by_key(Sorted, Groups),
@@ -294,6 +302,167 @@ fill_leaves(Numbered, Shape, Leaves, T) :-
 
 numbered_leaf(Leaves, I, L) :-
     memberchk(I-L, Leaves).
+
+                 /*******************************
+                 *        LAWS PER ACTION       *
+                 *******************************/
+
+%!  action_laws(+Pairs, +Shape, +Wraps, -ActionLaws) is det.
+%
+%   ActionLaws are Action-Laws pairs, one per action that some grid cell's tree of the
+%   Cell-Tree Pairs (a model of view Shape) splits on at its root, in standard order of
+%   the actions. Laws are the candidate laws of that action: the relative forms
+%   (relative_tree/5) of those trees' subtrees for the action (trees without tests on
+%   the action), the forms with the same tests merged into one law whose leaves list
+%   every reading the trees give there, alts([Form, ...]), the readings of more cells
+%   first; laws with more cells first. These are the laws action_law_cells/6 states
+%   for other cells: an action's law may be shared more widely than a whole tree's
+%   (the agent's own cell turns with no other cell, but moves forward as every cell
+%   does), and a leaf's reading more widely than a whole law's (a class that a few
+%   instances happened to show, where the law is a copy).
+action_laws(Pairs, H-W, Wraps, ActionLaws) :-
+    G is H * W,
+    findall(A-(Skel-Leaves),
+            ( member(C-T, Pairs), C =< G,
+              T = split(action, Bs, none),
+              member(A-Sub, Bs),
+              \+ sub_term(split(action, _, _), Sub),
+              relative_tree(Sub, C, H-W, Wraps, L),
+              number_leaves(L, 0, _, Skel, Forms),
+              pairs_values(Forms, Leaves) ),
+            ASLs0),
+    msort(ASLs0, ASLs),
+    group_pairs_by_key(ASLs, ByAction),
+    maplist(merge_laws, ByAction, ActionLaws).
+
+%   merge_laws(+A-SkelLeaves, -A-Laws): the laws of action A, one per skeleton (the law
+%   with its leaves numbered), each leaf's readings those of every law of A with a leaf
+%   on the same path of tests (most cells first)
+merge_laws(A-SLs, A-Laws) :-
+    findall(Path-Form,
+            ( member(Skel-Leaves, SLs),
+              skel_path(Skel, [], Path, I),
+              nth0(I, Leaves, Form) ),
+            PathForms0),
+    msort(PathForms0, PathForms),
+    group_pairs_by_key(PathForms, ByPath),
+    pairs_keys(SLs, Skels0),
+    msort(Skels0, Skels1),
+    clumped(Skels1, SkelCounts),
+    findall(NegN-Law,
+            ( member(Skel-N, SkelCounts), NegN is -N,
+              path_alts(Skel, [], ByPath, Law) ),
+            Ranked0),
+    keysort(Ranked0, Ranked),
+    pairs_values(Ranked, Laws).
+
+%   skel_path(+Skel, +Path0, -Path, -I): leaf I of Skel is reached by the tests Path
+%   (Attr=Value from the root, Attr=other for the other branch)
+skel_path(leaf(I), P0, P, I) :-
+    reverse(P0, P).
+skel_path(split(A, Bs, O), P0, P, I) :-
+    (   member(V-S, Bs), skel_path(S, [A=V|P0], P, I)
+    ;   O \== none, skel_path(O, [A=other|P0], P, I)
+    ).
+
+%   the skeleton with each leaf the readings on its path, most cells first
+path_alts(leaf(_), P0, ByPath, leaf(alts(Forms))) :-
+    reverse(P0, P),
+    memberchk(P-Column, ByPath),
+    ranked_readings(Column, Forms).
+path_alts(split(A, Bs0, O0), P0, ByPath, split(A, Bs, O)) :-
+    maplist(path_alts_branch(A, P0, ByPath), Bs0, Bs),
+    (   O0 == none -> O = none ; path_alts(O0, [A=other|P0], ByPath, O) ).
+
+path_alts_branch(A, P0, ByPath, V-S0, V-S) :-
+    path_alts(S0, [A=V|P0], ByPath, S).
+
+ranked_readings(Column, Forms) :-
+    msort(Column, Sorted),
+    clumped(Sorted, Clumps),
+    findall(NegN-F, ( member(F-N, Clumps), NegN is -N ), Ranked0),
+    keysort(Ranked0, Ranked),
+    pairs_values(Ranked, Forms).
+
+%!  action_law_cells(+Model, +ActionLaws, +Shape, +Wraps, +Cells, -Pairs) is det.
+%
+%   Pairs are the Cell-Tree pairs of those grid Cells of Model's view for which every
+%   action of ActionLaws with stored instances has a law (with, at each leaf, one of its
+%   readings) that predicts the cell's next label on every stored instance of that
+%   action: the tree split(action, [A-Tree_A, ...], none), Tree_A that law stated for
+%   the cell. Where several laws or readings hold for a cell, it takes the one that
+%   holds for the most of Cells (ties: the order of ActionLaws): where the data leave
+%   several consistent with some cells (a step onto the goal, met only in a corner,
+%   leaves the far cells as they were either way), the one that also fits the cells
+%   that tell them apart is stated. An action with no stored instance is left out of
+%   the trees (no prediction).
+action_law_cells(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
+    findall(A-Holding,
+            ( member(A-Laws, ActionLaws),
+              aggregate_all(count, experience_instance(Model, _, _, A, _), Count),
+              Count > 0,
+              findall(NegN-ByCell,
+                      ( member(Law, Laws),
+                        alt_law_cells(Model, Law, A, Count, Shape, Wraps, Cells, ByCell),
+                        ByCell \== [],
+                        length(ByCell, N), NegN is -N ),
+                      Ranked0),
+              keysort(Ranked0, Ranked),
+              pairs_values(Ranked, Holding) ),
+            PerAction),
+    (   PerAction == []
+    ->  Pairs = []
+    ;   findall(C-split(action, Bs, none),
+                ( member(C, Cells),
+                  maplist(action_branch(C), PerAction, Bs) ),
+                Pairs)
+    ).
+
+%   the first law of the action (most cells first) that holds for C, stated for C
+action_branch(C, A-Holding, A-T) :-
+    member(ByCell, Holding),
+    memberchk(C-T, ByCell), !.
+
+%   alt_law_cells(+Model, +Law, +Action, +Count, +Shape, +Wraps, +Cells, -Pairs):
+%   law_cells/8 for a law whose leaves are alts(Forms): a cell holds if every leaf has
+%   a reading that holds on the instances reaching it; of those, the reading that holds
+%   for the most of Cells (ties: the order of Forms)
+alt_law_cells(Model, Law, Action, Count, Shape, Wraps, Cells, Pairs) :-
+    number_leaves(Law, 0, _, Numbered, LeafAlts),
+    findall(I-(P-N),
+            ( experience_instance(Model, _, P, Action, N),
+              law_leaf(Numbered, Shape, P, Action, I) ),
+            IPNs),
+    length(IPNs, NReached),
+    (   NReached =:= Count
+    ->  keysort(IPNs, Sorted),
+        group_pairs_by_key(Sorted, Groups),
+        maplist(leaf_readings(Cells, Shape, Wraps, Groups), LeafAlts, Readings),
+        findall(C-T,
+                ( member(C, Cells),
+                  maplist(cell_reading(C), Readings, Leaves0),
+                  beyond_leaves(Leaves0, Leaves),
+                  fill_leaves(Numbered, Shape, Leaves, T) ),
+                Pairs)
+    ;   Pairs = []
+    ).
+
+%   leaf_readings(+Cells, +Shape, +Wraps, +Groups, +I-alts(Forms), -I-Ranked): for leaf
+%   I, its readings as ByCell lists (C-Leaf where it holds), most cells first
+leaf_readings(Cells, Shape, Wraps, Groups, I-alts(Forms), I-Ranked) :-
+    findall(NegN-ByCell,
+            ( member(F, Forms),
+              findall(C-Leaf, ( member(C, Cells),
+                                leaf_holds(C, Shape, Wraps, Groups, I-F, I-Leaf) ),
+                      ByCell),
+              length(ByCell, N), NegN is -N ),
+            Ranked0),
+    keysort(Ranked0, Ranked1),
+    pairs_values(Ranked1, Ranked).
+
+cell_reading(C, I-Ranked, I-Leaf) :-
+    member(ByCell, Ranked),
+    memberchk(C-Leaf, ByCell), !.
 
                  /*******************************
                  *      ACROSS VIEW SIZES       *
