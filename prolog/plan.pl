@@ -9,6 +9,7 @@
 :- use_module(library(apply)).
 :- use_module(library(error)).
 :- use_module(library(pairs)).
+:- use_module(library(assoc)).
 :- use_module(vocabulary).
 :- use_module(learner/tree).
 :- use_module(goal).
@@ -79,6 +80,10 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %     - fail(FailModel): a predicted percept that passes FailModel's induced test
 %       (goal:goal_holds(FailModel, Percept): the failure test, learned from episodes
 %       that ended without reward) is a dead end: never expanded, never a goal
+%     - heuristic(none|distance): breadth-first (none, the default, the paper's), or
+%       with a learned goal test best-first on plan length plus a lower bound on the
+%       actions left read from the goal test (distance; see "Best first" below), which
+%       finds plans as short in fewer nodes where the goal's distance guides it
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
 %       tree:predict_percept(Model, Percept, Action, Next) (for tests)
 %
@@ -105,9 +110,14 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ->  Check = avoid(Check0, FailModel)/Unknown
     ;   Check = Check0/Unknown
     ),
+    option(heuristic(Heur), Options, none),
+    must_be(oneof([none, distance]), Heur),
+    (   Heur == distance, Goal == learned, distance_spec(Model, Start, Spec)
+    ->  Search = best_first(Spec)
+    ;   Search = bfs
+    ),
     trie_new(Seen),
-    trie_insert(Seen, Start),
-    catch(bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes),
+    catch(search(Search, Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan, Nodes),
           E, (trie_destroy(Seen), goal_done(Check0), throw(E))),
     trie_destroy(Seen),
     goal_done(Check0),
@@ -170,6 +180,17 @@ failing(avoid(_, FailModel)/_, P) :- goal:goal_holds(FailModel, P).
 usable(_/keep, _) :- !.
 usable(_/prune, P) :- \+ memberchk(unknown, P).
 
+search(bfs, Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan, Nodes) :-
+    trie_insert(Seen, Start),
+    bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes).
+search(best_first(Spec), Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
+       Nodes) :-
+    trie_insert(Seen, Start, 0),
+    h_value(Spec, Start, H0),
+    push(H0, node(Start, 0, [], false), t, Q0),
+    best_first(Q0, MaxDepth, Cap, Actions, Step, Check/Spec, Seen, 0, Status, Rev, Nodes),
+    reverse(Rev, Plan).
+
 %   bfs(+Layer, +Depth, ...): Layer holds Percept-ReversedActions pairs at Depth.
 bfs([], _, _, _, _, _, _, _, N, none, [], N) :- !.
 bfs(_, D, Max, _, _, _, _, _, N, none, [], N) :-
@@ -220,6 +241,146 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     ;   expand_node(As, P, Rev, Step, Check, Seen, Next, Tail, Found)
     ).
 
+
+                 /*******************************
+                 *   BEST FIRST, FROM THE GOAL   *
+                 *******************************/
+
+%   Option heuristic(distance), with a learned goal test (our extension): the nodes are
+%   expanded in order of F = G + H, G the plan's length so far and H a lower bound on
+%   the actions left, read from the goal test: a literal near(L, D) needs a cell
+%   labelled L at distance D from the agent, and if the nearest cell labelled L (or
+%   unknown, which may be L) is at distance D', at least |D' - D| actions (within(L, D):
+%   D' - D; at(DR, DC, L): |D' - (|DR| + |DC|)|; none_within: 0); a conjunction needs
+%   the most of its literals, a disjunction the least of its terms. It assumes that a
+%   label's distance from the agent changes by at most one per action (a move shifts
+%   the view by one cell, a turn keeps every distance) and that no action makes a label
+%   appear nearer: true of the paper's worlds and MiniGrid's moves; with it H is
+%   admissible and consistent, so the plans found are shortest, as breadth-first ones.
+%   Nodes of equal F are expanded in the order met (F buckets, an assoc); a node met
+%   again by a shorter way is queued again (Seen maps a percept to its shortest G).
+%   The goal is tested where a node is met; such a node with G = F (the least F
+%   queued) is a shortest plan at once, else it is queued and returned when reached.
+%   node_cap(auto(K)) caps by K x (F + 1), F standing for the depth.
+
+%   distance_spec(+Model, +Start, -Spec) is semidet: the goal test as spec(Terms, H, W),
+%   each term a list of lit(Label, Kind, D); fails without a goal test or view shape
+distance_spec(Model, _, spec(Terms, H, W)) :-
+    goal:rule_(Model, Rule),
+    catch(goal:goal_model_shape(Model, H, W), _, fail),
+    maplist(term_lits, Rule, Terms).
+
+term_lits(Term, Lits) :-
+    foldl(lit_bound, Term, [], Lits).
+
+lit_bound(F, L0, L) :-
+    goal:lit_term(F, T),
+    (   T = near(Lab, D) -> L = [lit(Lab, near, D)|L0]
+    ;   T = within(Lab, D) -> L = [lit(Lab, within, D)|L0]
+    ;   T = at(DR, DC, Lab) -> D is abs(DR) + abs(DC), L = [lit(Lab, near, D)|L0]
+    ;   L = L0                              % none_within: no bound
+    ).
+
+%   h_value(+Spec, +Percept, -H): the lower bound of a percept (0 where nothing bounds)
+h_value(spec(Terms, H, W), P, Hv) :-
+    N is H * W,
+    (   nth0(A, P, agent), A < N -> true ; A is (H // 2) * W + W // 2 ),
+    AR is A // W, AC is A mod W,
+    foldl(term_h(P, N, H, W, AR, AC), Terms, inf, Hv0),
+    (   Hv0 == inf -> Hv = 0 ; Hv = Hv0 ).
+
+term_h(P, N, H, W, AR, AC, Lits, Min0, Min) :-
+    foldl(lit_h(P, N, H, W, AR, AC), Lits, 0, Max),
+    (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
+
+lit_h(P, N, H, W, AR, AC, lit(L, Kind, D), Max0, Max) :-
+    nearest(P, 0, N, L, H, W, AR, AC, inf, Near),
+    (   Near == inf -> B = 0
+    ;   Kind == near -> B is abs(Near - D)
+    ;   B is max(0, Near - D)
+    ),
+    Max is max(Max0, B).
+
+%   nearest(+P, +I, +N, +L, ...): the least distance from the agent of a grid cell
+%   labelled L or unknown (inf: none)
+nearest([], _, _, _, _, _, _, _, M, M).
+nearest([V|Vs], I, N, L, H, W, AR, AC, M0, M) :-
+    (   I >= N -> M = M0
+    ;   (   ( V == L ; V == unknown )
+        ->  R is I // W, C is I mod W,
+            DR is abs((R - AR + H // 2) mod H - H // 2),
+            DC is abs((C - AC + W // 2) mod W - W // 2),
+            D is DR + DC,
+            (   M0 == inf -> M1 = D ; M1 is min(M0, D) )
+        ;   M1 = M0
+        ),
+        I1 is I + 1,
+        nearest(Vs, I1, N, L, H, W, AR, AC, M1, M)
+    ).
+
+push(F, Node, Q0, Q) :-
+    (   Q0 == t -> empty_assoc(E), put_assoc(F, E, [Node], Q)
+    ;   get_assoc(F, Q0, Ns) -> put_assoc(F, Q0, [Node|Ns], Q)
+    ;   put_assoc(F, Q0, [Node], Q)
+    ).
+
+%   best_first(+Queue, +MaxDepth, +Cap, +Actions, +Step, +Check/Spec, +Seen, +N0,
+%              -Status, -RevPlan, -N)
+best_first(Q0, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N) :-
+    (   Q0 \== t, del_min_assoc(Q0, F, Batch, Q1)
+    ->  reverse(Batch, Nodes),
+        (   empty_assoc(Q1) -> Q2 = t ; Q2 = Q1 ),
+        bf_nodes(Nodes, F, Q2, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N)
+    ;   Status = none, Rev = [], N = N0
+    ).
+
+bf_nodes([], _, Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N) :-
+    best_first(Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N).
+bf_nodes([node(P, G, R, IsGoal)|Ns], F, Q, Max, Cap, Actions, Step, CS, Seen, N0,
+         Status, Rev, N) :-
+    layer_cap(Cap, F, C),
+    (   trie_lookup(Seen, P, GB), GB < G            % met again by a shorter way
+    ->  bf_nodes(Ns, F, Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N)
+    ;   IsGoal == true
+    ->  Status = found, Rev = R, N = N0
+    ;   N0 >= C
+    ->  Status = capped, Rev = [], N = N0
+    ;   G >= Max
+    ->  bf_nodes(Ns, F, Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N)
+    ;   N1 is N0 + 1,
+        G1 is G + 1,
+        bf_expand(Actions, P, G1, R, F, Max, Step, CS, Seen, Q, Q1, Found),
+        (   Found = found(Rev1)
+        ->  Status = found, Rev = Rev1, N = N1
+        ;   bf_nodes(Ns, F, Q1, Max, Cap, Actions, Step, CS, Seen, N1, Status, Rev, N)
+        )
+    ).
+
+bf_expand([], _, _, _, _, _, _, _, _, Q, Q, none).
+bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
+    call(Step, P, A, S),
+    (   S \== P,
+        (   trie_lookup(Seen, S, GB) -> GB > G1, trie_update(Seen, S, G1)
+        ;   trie_insert(Seen, S, G1)
+        ),
+        usable(Check, S), \+ failing(Check, S)
+    ->  check_goal(Check, Goal),
+        (   satisfies(Goal, S)
+        ->  (   G1 =< F
+            ->  Q = Q0, Found = found([A|R])
+            ;   push(G1, node(S, G1, [A|R], true), Q0, Q1),
+                bf_expand(As, P, G1, R, F, Max, Step, Check/Spec, Seen, Q1, Q, Found)
+            )
+        ;   h_value(Spec, S, H),
+            F1 is G1 + H,
+            (   F1 =< Max
+            ->  push(F1, node(S, G1, [A|R], false), Q0, Q1)
+            ;   Q1 = Q0
+            ),
+            bf_expand(As, P, G1, R, F, Max, Step, Check/Spec, Seen, Q1, Q, Found)
+        )
+    ;   bf_expand(As, P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found)
+    ).
 
                  /*******************************
                  *     COMPILED PREDICTION      *

@@ -148,3 +148,36 @@ def test_predict_resizes_a_model_with_attributes(tmp_path):
     assert r.exit_code == 0, r.output
     assert "relative law stated for 17x17 views" in r.output
     assert "0 cells without a prediction" in r.output
+
+
+_FORWARD_LAWS = (
+    "findall(_L, ( between(1, G, _C), tree:model_tree(Mo, _C, _T),"
+    "              _T = split(action, _Bs, none), memberchk(forward-_S, _Bs),"
+    "              tree_relative:relative_tree(_S, _C, H-W, false, _L) ), _Ls),"
+    "msort(_Ls, _Sorted), clumped(_Sorted, _Counts),"
+    "findall(_N, member(_-_N, _Counts), Ns),"
+    "tree:model_consistent(Mo, Violations)")
+
+
+def test_relative_updates_keep_one_shared_forward_law_through_a_run(prolog):
+    """The agent's way (update after update, no full build): the sampled cells' laws are
+    restated for the others, so the model is a few laws, not one tree per cell, and every
+    tree stays consistent with every stored instance (docs/minigrid.md)."""
+    rng = np.random.default_rng(3)
+    side = 2 * 5 - 1
+    m = WorldModel("t_upd", Vocabulary((side, side), ACTIONS, LABELS, ATTRIBUTES, False),
+                   search="relative")
+    for _ in range(3):
+        for t in _walk(rng, _rooms(rng, 5), 120):
+            m.update(*t)
+    r = prolog.query_once(_FORWARD_LAWS, {"Mo": m.name, "G": side * side, "H": side, "W": side})
+    assert r["Violations"] == []
+    counts = sorted(r["Ns"], reverse=True)
+    # one forward law for most of the 81 cells (in the full-build-free run before the
+    # update restated laws, every cell kept its own tree: dozens of forms)
+    assert counts[0] >= 0.6 * side * side, counts
+    assert len(counts) <= 16, counts
+    # and the model predicts unseen worlds as a full build does
+    right, _ = _scores(m, _unseen(5))
+    assert right > 0.98
+    m.clear()
