@@ -41,8 +41,8 @@ from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.agents.params import make_params, param
 from lead1.errors import InputError
 from lead1.model.vocabulary import PAPER_ACTIONS
+from lead1.model.world_model import SEARCHES
 
-SEARCH_ORDERS = ("paper", "shallowest", "relative")
 EXPLORE = ("random", "novelty", "unknown", "local")
 UNKNOWN = ("prune", "keep")
 HEURISTICS = ("none", "distance")
@@ -122,7 +122,7 @@ class Lead1Config:
 
     p_rnd: float = param(0.05, lo=0.0, hi=1.0)
     max_depth: int = param(3, lo=0, hi=10)
-    search: str = param("paper", choices=SEARCH_ORDERS)
+    search: str = param("paper", choices=SEARCHES)
     plan_depth: int = param(15, lo=1, hi=100)
     node_cap: int = param(0, lo=0, note="0: 10 x the view's cells; auto: grows with depth")
     node_budget: int = param(0, lo=0, note="0: no limit")
@@ -150,6 +150,7 @@ class Lead1Agent(Agent):
     """LEAD1: learns a world model of decision trees and plans with it by BFS."""
 
     name = "lead1"
+    Params = Lead1Config
 
     def __init__(self, task, rng, *, model_in=None, trace: IO[str] | None = None, **params):
         self.config = Lead1Config.from_params(params)
