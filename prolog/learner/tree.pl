@@ -357,9 +357,12 @@ rebuild_cell(Model, Ix, Tag, Cell, Id, NewBit, Opts, Deadline, St) :-
 %   candidate laws of that action (tree_relative:action_laws/4), and a grid cell for
 %   which every action has a candidate that holds on every stored instance of it takes
 %   them (tree_relative:action_law_cells/6: of several that hold, the one that holds for
-%   the most cells). They are stated for the other grid cells that mispredict and, when
-%   the candidates changed, for every other grid cell, so a cell keeps a tree of its
-%   own only where no law fits it; a mispredicting cell no law fits is searched.
+%   the most cells). They are stated for the other grid cells that mispredict; where an
+%   action's candidates changed, the cells whose trees are such laws (a split on the
+%   action at the root) take the new law of that action where one holds (their other
+%   branches stay), and the other cells take the laws where all of them hold, so a cell
+%   keeps a tree of its own only where no law fits it; a mispredicting cell no law fits
+%   is searched.
 %   Rebuilt: every cell whose tree was searched or restated, in cell order. So a model
 %   stays a few laws through a run, not one tree per cell (docs/minigrid.md).
 relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St, Shape-Wraps, Sample,
@@ -371,15 +374,30 @@ relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St, Shape-Wraps, Sam
     findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
     Shape = H-W, G is H * W,
     action_laws(Learned, Shape, Wraps, Laws),
-    (   model_law(Model, Laws0), Laws0 =@= Laws
-    ->  include(>=(G), WrongRest, Restate)
-    ;   retractall(model_law(Model, _)),
-        assertz(model_law(Model, Laws)),
-        findall(C, ( between(1, G, C), \+ memberchk(C, Sample),
-                     \+ cell_status(Model, C, failed(_)) ),
-                Restate)
+    (   model_law(Model, Laws0) -> true ; Laws0 = [] ),
+    exclude(law_kept(Laws0), Laws, Changed),
+    retractall(model_law(Model, _)),
+    assertz(model_law(Model, Laws)),
+    include(>=(G), WrongRest, WrongGrid),
+    (   Changed == []
+    ->  Whole = WrongGrid, Others = []
+    ;   findall(C, ( between(1, G, C), \+ memberchk(C, Sample),
+                     \+ memberchk(C, WrongRest), \+ cell_status(Model, C, failed(_)) ),
+                Rest),
+        partition(law_form(Model), Rest, Others, NotLaws),
+        append(WrongGrid, NotLaws, Whole)
     ),
-    action_law_cells(Model, Laws, Shape, Wraps, Restate, LawPairs),
+    action_law_cells(Model, Laws, Shape, Wraps, Whole, WrongPairs),
+    (   Others == []
+    ->  LawPairs = WrongPairs
+    ;   action_law_branches(Model, Changed, Shape, Wraps, Others, Branches),
+        findall(C-T, ( member(C-Bs, Branches),
+                       raw_tree(Model, C, split(action, Bs0, none)),
+                       replace_branches(Bs, Bs0, Bs1),
+                       T = split(action, Bs1, none) ),
+                Partial),
+        append(WrongPairs, Partial, LawPairs)
+    ),
     findall(C, ( member(C-T, LawPairs), \+ ( raw_tree(Model, C, T0), T0 == T ) ), Stated),
     forall(member(C, Stated),
            (   memberchk(C-T, LawPairs),
@@ -406,6 +424,24 @@ judged_tree(model, Model, Cell, T) :-
     model_tree(Model, Cell, T).
 
 in_list(List, X) :- memberchk(X, List).
+
+%   law_form(+Model, +Cell): Cell's tree has the form of stated laws (a split on the
+%   action at its root), so a law of one action can replace one branch
+law_form(Model, C) :-
+    raw_tree(Model, C, split(action, _, none)).
+
+%   law_kept(+Laws0, +A-Laws): action A's candidate laws are those of Laws0
+law_kept(Laws0, A-Laws) :-
+    memberchk(A-L0, Laws0), L0 =@= Laws.
+
+%   replace_branches(+New, +Old, -Branches): Old's Action-Tree branches with those of
+%   New in their place (or added, in standard order)
+replace_branches(New, Old, Bs) :-
+    foldl(put_branch, New, Old, Bs0),
+    keysort(Bs0, Bs).
+
+put_branch(A-T, Bs0, [A-T|Bs1]) :-
+    (   selectchk(A-_, Bs0, Bs1) -> true ; Bs1 = Bs0 ).
 has_pair(Pairs, K) :- memberchk(K-_, Pairs).
 
 %   budget_deadline(+Opts, +T0, -Deadline): when the learn_budget started at T0 ends

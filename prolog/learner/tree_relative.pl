@@ -8,6 +8,7 @@
             law_cells/6,                % +Model, +Law, +Shape, +Wraps, +Cells, -Pairs
             action_laws/4,              % +Pairs, +Shape, +Wraps, -ActionLaws
             action_law_cells/6,         % +Model, +ActionLaws, +Shape, +Wraps, +Cells, -Pairs
+            action_law_branches/6,      % +Model, +ActionLaws, +Shape, +Wraps, +Cells, -Pairs
             transfer_trees/6            % +Pairs, +FromShape, +Wraps, +NAttrs, +ToShape, -ToPairs
           ]).
 :- use_module(library(lists)).
@@ -415,6 +416,33 @@ ranked_readings(Column, Forms) :-
 %   that tell them apart is stated. An action with no stored instance is left out of
 %   the trees (no prediction).
 action_law_cells(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
+    action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction),
+    (   PerAction == []
+    ->  Pairs = []
+    ;   findall(C-split(action, Bs, none),
+                ( member(C, Cells),
+                  maplist(action_branch(C), PerAction, Bs) ),
+                Pairs)
+    ).
+
+%!  action_law_branches(+Model, +ActionLaws, +Shape, +Wraps, +Cells, -Pairs) is det.
+%
+%   Pairs are Cell-Branches pairs: for each of Cells, the Action-Tree branches of the
+%   actions of ActionLaws (with stored instances) that have a law holding for the cell
+%   (as action_law_cells/6 picks them), where there is at least one. What an update
+%   restates in a cell whose other actions' laws did not change.
+action_law_branches(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
+    action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction),
+    findall(C-Bs,
+            ( member(C, Cells),
+              findall(B, ( member(AH, PerAction), action_branch(C, AH, B) ), Bs),
+              Bs \== [] ),
+            Pairs).
+
+%   action_holding(+Model, +ActionLaws, +Shape, +Wraps, +Cells, -PerAction): per action
+%   with stored instances, A-Holding: its laws' ByCell lists (alt_law_cells/8), the law
+%   holding for the most cells first
+action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction) :-
     findall(A-Holding,
             ( member(A-Laws, ActionLaws),
               aggregate_all(count, experience_instance(Model, _, _, A, _), Count),
@@ -427,14 +455,7 @@ action_law_cells(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
                       Ranked0),
               keysort(Ranked0, Ranked),
               pairs_values(Ranked, Holding) ),
-            PerAction),
-    (   PerAction == []
-    ->  Pairs = []
-    ;   findall(C-split(action, Bs, none),
-                ( member(C, Cells),
-                  maplist(action_branch(C), PerAction, Bs) ),
-                Pairs)
-    ).
+            PerAction).
 
 %   the first law of the action (most cells first) that holds for C, stated for C
 action_branch(C, A-Holding, A-T) :-
