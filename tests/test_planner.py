@@ -73,3 +73,39 @@ def test_plans_are_shortest_in_unseen_worlds(prolog):
         checked += 1
     assert checked >= 5
     model.clear()
+
+
+def test_distance_heuristic_finds_plans_as_short_in_no_more_nodes(prolog):
+    """plan_heuristic=distance (best-first from the learned goal test, next to a tree):
+    every plan as long as breadth-first's (the true shortest: the bound is admissible
+    and consistent in these worlds), in no more nodes over all."""
+    from lead1.model.goal_test import GoalTest
+
+    model = WorldModel("plan_heur", (5, 5), search="shallowest")
+    for t in random_walks(np.random.default_rng(2), (5, 5), 1500, 4):
+        model.add(*t)
+    model.learn()
+    goal = GoalTest(model.name, (5, 5))
+    rng = np.random.default_rng(11)
+    worlds = [World(random_layout(rng, (5, 5), 0.3)) for _ in range(8)]
+    for w in worlds[:4]:
+        for pos in w.passable_cells():
+            goal.observe(w.percept(pos), int(w.next_to(pos, "tree")))
+    assert goal.rule() == "goal(P) :- near(P, tree, 1)."
+    nodes = {"none": 0, "distance": 0}
+    checked = 0
+    for w in worlds[4:]:
+        targets = set(w.goal_states("tree"))
+        for start in w.passable_cells():
+            best = w.shortest_path_length(start, targets)
+            if not best:
+                continue
+            for h in nodes:
+                r = plan(model.name, w.percept(start), heuristic=h, node_cap=100000)
+                assert r["status"] == "found" and len(r["actions"]) == best, (h, r)
+                nodes[h] += r["nodes"]
+            checked += 1
+    assert checked >= 10
+    assert nodes["distance"] <= nodes["none"], nodes
+    model.clear()
+    goal.clear()
