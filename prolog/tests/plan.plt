@@ -45,6 +45,13 @@ test(node_cap_stops_invented_percepts) :-
     assertion(R.status == capped),
     assertion(R.nodes == 50).
 
+%   node_cap(auto(K)): K x (D + 1) nodes by the end of depth D. Invented percepts, four
+%   a node: depth 0 expands 1 node, depth 1 four (5 <= 6), depth 2 stops at 9.
+test(node_cap_grows_with_depth) :-
+    plan(m, [0], percept([-1]), [successor(fresh), node_cap(auto(3))], R),
+    assertion(R.status == capped),
+    assertion(R.nodes == 9).
+
 test(bad_goal, [error(domain_error(plan_goal, foo))]) :-
     plan(m, [0, 0], foo, [successor(toy)], _).
 
