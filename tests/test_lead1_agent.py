@@ -178,3 +178,13 @@ def test_bad_parameter_is_one_line_and_exit_1(tmp_path, args):
     assert proc.returncode == 1
     assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("lead1: error: ")
     assert proc.stdout == "" and not out.exists()
+
+
+def test_node_cap_auto_and_the_heuristic_are_parameters():
+    from lead1.agents.lead1 import NODE_CAP_AUTO
+
+    c = Lead1Config.from_params({"node_cap": "auto", "plan_heuristic": "distance"})
+    assert (c.node_cap, c.plan_heuristic) == (NODE_CAP_AUTO, "distance")
+    assert Lead1Config.from_params({"node_cap": "300"}).node_cap == 300
+    with pytest.raises(InputError, match="'plan_heuristic'"):
+        Lead1Config.from_params({"plan_heuristic": "astar"})
