@@ -49,8 +49,9 @@ def test_relative_search_ends_empty_5x5_on_optimal_episodes():
     # the same start every episode: shallowest's forward law for the agent's cell tests a
     # proxy cell, so the shortest way's last step (onto the goal from above) is predicted
     # wrong and never taken (6 actions for 5, measured); relative's tests the cell in
-    # front of the agent
-    params = {"explore": "novelty", "plan_unknown": "keep"}
+    # front of the agent. No random actions (p_rnd=0): an episode lengthened by one
+    # would say nothing about either law
+    params = {"explore": "novelty", "plan_unknown": "keep", "p_rnd": 0.0}
     rows, _ = _trial(EMPTY5, 0, 40, {"search": "relative", **params})
     assert [r["actions"] for r in rows[-8:]] == [r["optimal"] for r in rows[-8:]] == [5] * 8
     rows, _ = _trial(EMPTY5, 0, 40, {"search": "shallowest", **params})
