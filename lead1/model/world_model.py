@@ -80,8 +80,8 @@ class ContradictionError(InputError):
 def _contradiction(action, old: tuple[str, ...], new) -> ContradictionError:
     cell = next_diff(old, new)
     return ContradictionError(
-        f"contradictory transition: after '{action}' in the same percept, cell {cell} "
-        f"(0-based) was '{old[cell]}' before and is '{new[cell]}' now", old)
+        f"contradictory transition: after '{action}' in the same percept, cell "
+        f"{cell + 1} was '{old[cell]}' before and is '{new[cell]}' now", old)
 
 
 def as_vocabulary(vocabulary) -> Vocabulary:
@@ -218,7 +218,7 @@ class WorldModel:
             self.save(path)
             return
         with whole_path(experience_path(path), "experience file") as exp:
-            self.save_experience(exp)
+            self.save_experience(exp, whole=False)
             self.save(path)
 
     def load(self, path: str | Path) -> None:
@@ -227,9 +227,9 @@ class WorldModel:
         The experience store is left as it was. A damaged file raises InputError naming
         the file and line.
         """
-        path = Path(path)
-        if not path.is_file():
-            raise InputError(f"{path}: no such model file")
+        from lead1.inputs import check_input
+
+        path = check_input(path, "model")   # a regular file within the bound: Prolog reads it
         r = self._q(_Q_LOAD, F=os.path.abspath(path), Opts=self.options())["R"]
         if r["ok"] is not True:
             raise InputError(f"{where(path, r['line'] or None)}: damaged model file: "
@@ -264,19 +264,21 @@ class WorldModel:
         data = [[self._percept(p), str(a), self._percept(n)] for p, a, n in triples]
         return int(self._q(_Q_ADD_MANY, Triples=data)["Added"])
 
-    def save_experience(self, path: str | Path) -> None:
-        """Write the stored transitions as a transitions file (docs/formats.md), whole."""
+    def save_experience(self, path: str | Path, whole: bool = True) -> None:
+        """Write the stored transitions as a transitions file (docs/formats.md), whole
+        (``whole=False``: into ``path`` as it is, a temporary file of
+        :func:`lead1.outputs.whole_path`)."""
         from lead1.model.transitions import Transition, write_transitions
 
         attrs = self.vocabulary.attributes
         write_transitions(path, (Transition(self.shape, p, a, n, attributes=attrs)
-                                 for p, a, n in self.experience()))
+                                 for p, a, n in self.experience()), whole=whole)
 
     def load_experience(self, path: str | Path) -> int:
         """Add the transitions of a transitions file to the store; how many were new."""
         from lead1.model.transitions import read_transitions
 
-        ts = read_transitions(path)
+        ts = read_transitions(path, what="experience")
         check_transitions(ts, path, self.vocabulary, "")
         try:
             return self.add_many((t.percept, t.action, t.next) for t in ts)
@@ -343,7 +345,7 @@ def check_transitions(ts, path, vocab: Vocabulary, model_file) -> None:
             for i, lab in enumerate(percept or ()):
                 if lab not in labels:
                     raise InputError(
-                        f"{where(path, t.line, field_name)}: cell {i} (0-based): "
+                        f"{where(path, t.line, field_name)}: cell {i + 1}: "
                         f"{lab!r} is not a label of {model} ({', '.join(vocab.labels)})")
 
 
