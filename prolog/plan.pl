@@ -8,6 +8,8 @@
 :- use_module(library(option)).
 :- use_module(library(apply)).
 :- use_module(library(error)).
+:- use_module(library(pairs)).
+:- use_module(library(assoc)).
 :- use_module(vocabulary).
 :- use_module(learner/tree).
 :- use_module(goal).
@@ -66,7 +68,11 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %
 %   Options:
 %     - depth(D): depth limit (default 15, paper footnote 8)
-%     - node_cap(N): most nodes expanded (default 20000)
+%     - node_cap(N): most nodes expanded (default 20000); node_cap(auto(K)): a cap that
+%       grows with depth, at most K x (D + 1) nodes expanded by the end of depth D
+%       (the expansions of depths 0..D), so a search that widens early (a wrong model
+%       inventing percepts) stops early, and a long plan through few states gets room
+%       in proportion to its length
 %     - actions(As): the actions to try, in order (default: the model's actions, in its
 %       environment's order; vocabulary:model_actions/2)
 %     - unknown(prune|keep): what to do with a predicted percept holding `unknown`
@@ -74,6 +80,10 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %     - fail(FailModel): a predicted percept that passes FailModel's induced test
 %       (goal:goal_holds(FailModel, Percept): the failure test, learned from episodes
 %       that ended without reward) is a dead end: never expanded, never a goal
+%     - heuristic(none|distance): breadth-first (none, the default, the paper's), or
+%       with a learned goal test best-first on plan length plus a lower bound on the
+%       actions left read from the goal test (distance; see "Best first" below), which
+%       finds plans as short in fewer nodes where the goal's distance guides it
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
 %       tree:predict_percept(Model, Percept, Action, Next) (for tests)
 %
@@ -100,9 +110,14 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ->  Check = avoid(Check0, FailModel)/Unknown
     ;   Check = Check0/Unknown
     ),
+    option(heuristic(Heur), Options, none),
+    must_be(oneof([none, distance]), Heur),
+    (   Heur == distance, Goal == learned, distance_spec(Model, Start, Spec)
+    ->  Search = best_first(Spec)
+    ;   Search = bfs
+    ),
     trie_new(Seen),
-    trie_insert(Seen, Start),
-    catch(bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes),
+    catch(search(Search, Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan, Nodes),
           E, (trie_destroy(Seen), goal_done(Check0), throw(E))),
     trie_destroy(Seen),
     goal_done(Check0),
@@ -165,12 +180,24 @@ failing(avoid(_, FailModel)/_, P) :- goal:goal_holds(FailModel, P).
 usable(_/keep, _) :- !.
 usable(_/prune, P) :- \+ memberchk(unknown, P).
 
+search(bfs, Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan, Nodes) :-
+    trie_insert(Seen, Start),
+    bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes).
+search(best_first(Spec), Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
+       Nodes) :-
+    trie_insert(Seen, Start, 0),
+    h_value(Spec, Start, H0),
+    push(H0, node(Start, 0, [], false), t, Q0),
+    best_first(Q0, MaxDepth, Cap, Actions, Step, Check/Spec, Seen, 0, Status, Rev, Nodes),
+    reverse(Rev, Plan).
+
 %   bfs(+Layer, +Depth, ...): Layer holds Percept-ReversedActions pairs at Depth.
 bfs([], _, _, _, _, _, _, _, N, none, [], N) :- !.
 bfs(_, D, Max, _, _, _, _, _, N, none, [], N) :-
     D >= Max, !.
 bfs(Layer, D, Max, Cap, Actions, Step, Check, Seen, N0, Status, Plan, N) :-
-    expand_layer(Layer, Actions, Step, Check, Seen, Cap, N0, N1, Next, Found),
+    layer_cap(Cap, D, LayerCap),
+    expand_layer(Layer, Actions, Step, Check, Seen, LayerCap, N0, N1, Next, Found),
     (   Found = found(Rev)
     ->  reverse(Rev, Plan), Status = found, N = N1
     ;   Found == capped
@@ -178,6 +205,10 @@ bfs(Layer, D, Max, Cap, Actions, Step, Check, Seen, N0, Status, Plan, N) :-
     ;   D1 is D + 1,
         bfs(Next, D1, Max, Cap, Actions, Step, Check, Seen, N1, Status, Plan, N)
     ).
+
+%   layer_cap(+Cap, +D, -LayerCap): the most nodes expanded by the end of depth D
+layer_cap(auto(K), D, C) :- !, C is K * (D + 1).
+layer_cap(C, _, C).
 
 %   expand_layer(+Layer, ..., -NextLayer, -Found): Found is found(RevPlan), capped or none.
 expand_layer([], _, _, _, _, _, N, N, [], none).
@@ -212,12 +243,152 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
 
 
                  /*******************************
+                 *   BEST FIRST, FROM THE GOAL   *
+                 *******************************/
+
+%   Option heuristic(distance), with a learned goal test (our extension): the nodes are
+%   expanded in order of F = G + H, G the plan's length so far and H a lower bound on
+%   the actions left, read from the goal test: a literal near(L, D) needs a cell
+%   labelled L at distance D from the agent, and if the nearest cell labelled L (or
+%   unknown, which may be L) is at distance D', at least |D' - D| actions (within(L, D):
+%   D' - D; at(DR, DC, L): |D' - (|DR| + |DC|)|; none_within: 0); a conjunction needs
+%   the most of its literals, a disjunction the least of its terms. It assumes that a
+%   label's distance from the agent changes by at most one per action (a move shifts
+%   the view by one cell, a turn keeps every distance) and that no action makes a label
+%   appear nearer: true of the paper's worlds and MiniGrid's moves; with it H is
+%   admissible and consistent, so the plans found are shortest, as breadth-first ones.
+%   Nodes of equal F are expanded in the order met (F buckets, an assoc); a node met
+%   again by a shorter way is queued again (Seen maps a percept to its shortest G).
+%   The goal is tested where a node is met; such a node with G = F (the least F
+%   queued) is a shortest plan at once, else it is queued and returned when reached.
+%   node_cap(auto(K)) caps by K x (F + 1), F standing for the depth.
+
+%   distance_spec(+Model, +Start, -Spec) is semidet: the goal test as spec(Terms, H, W),
+%   each term a list of lit(Label, Kind, D); fails without a goal test or view shape
+distance_spec(Model, _, spec(Terms, H, W)) :-
+    goal:rule_(Model, Rule),
+    catch(goal:goal_model_shape(Model, H, W), _, fail),
+    maplist(term_lits, Rule, Terms).
+
+term_lits(Term, Lits) :-
+    foldl(lit_bound, Term, [], Lits).
+
+lit_bound(F, L0, L) :-
+    goal:lit_term(F, T),
+    (   T = near(Lab, D) -> L = [lit(Lab, near, D)|L0]
+    ;   T = within(Lab, D) -> L = [lit(Lab, within, D)|L0]
+    ;   T = at(DR, DC, Lab) -> D is abs(DR) + abs(DC), L = [lit(Lab, near, D)|L0]
+    ;   L = L0                              % none_within: no bound
+    ).
+
+%   h_value(+Spec, +Percept, -H): the lower bound of a percept (0 where nothing bounds)
+h_value(spec(Terms, H, W), P, Hv) :-
+    N is H * W,
+    (   nth0(A, P, agent), A < N -> true ; A is (H // 2) * W + W // 2 ),
+    AR is A // W, AC is A mod W,
+    foldl(term_h(P, N, H, W, AR, AC), Terms, inf, Hv0),
+    (   Hv0 == inf -> Hv = 0 ; Hv = Hv0 ).
+
+term_h(P, N, H, W, AR, AC, Lits, Min0, Min) :-
+    foldl(lit_h(P, N, H, W, AR, AC), Lits, 0, Max),
+    (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
+
+lit_h(P, N, H, W, AR, AC, lit(L, Kind, D), Max0, Max) :-
+    nearest(P, 0, N, L, H, W, AR, AC, inf, Near),
+    (   Near == inf -> B = 0
+    ;   Kind == near -> B is abs(Near - D)
+    ;   B is max(0, Near - D)
+    ),
+    Max is max(Max0, B).
+
+%   nearest(+P, +I, +N, +L, ...): the least distance from the agent of a grid cell
+%   labelled L or unknown (inf: none)
+nearest([], _, _, _, _, _, _, _, M, M).
+nearest([V|Vs], I, N, L, H, W, AR, AC, M0, M) :-
+    (   I >= N -> M = M0
+    ;   (   ( V == L ; V == unknown )
+        ->  R is I // W, C is I mod W,
+            DR is abs((R - AR + H // 2) mod H - H // 2),
+            DC is abs((C - AC + W // 2) mod W - W // 2),
+            D is DR + DC,
+            (   M0 == inf -> M1 = D ; M1 is min(M0, D) )
+        ;   M1 = M0
+        ),
+        I1 is I + 1,
+        nearest(Vs, I1, N, L, H, W, AR, AC, M1, M)
+    ).
+
+push(F, Node, Q0, Q) :-
+    (   Q0 == t -> empty_assoc(E), put_assoc(F, E, [Node], Q)
+    ;   get_assoc(F, Q0, Ns) -> put_assoc(F, Q0, [Node|Ns], Q)
+    ;   put_assoc(F, Q0, [Node], Q)
+    ).
+
+%   best_first(+Queue, +MaxDepth, +Cap, +Actions, +Step, +Check/Spec, +Seen, +N0,
+%              -Status, -RevPlan, -N)
+best_first(Q0, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N) :-
+    (   Q0 \== t, del_min_assoc(Q0, F, Batch, Q1)
+    ->  reverse(Batch, Nodes),
+        (   empty_assoc(Q1) -> Q2 = t ; Q2 = Q1 ),
+        bf_nodes(Nodes, F, Q2, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N)
+    ;   Status = none, Rev = [], N = N0
+    ).
+
+bf_nodes([], _, Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N) :-
+    best_first(Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N).
+bf_nodes([node(P, G, R, IsGoal)|Ns], F, Q, Max, Cap, Actions, Step, CS, Seen, N0,
+         Status, Rev, N) :-
+    layer_cap(Cap, F, C),
+    (   trie_lookup(Seen, P, GB), GB < G            % met again by a shorter way
+    ->  bf_nodes(Ns, F, Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N)
+    ;   IsGoal == true
+    ->  Status = found, Rev = R, N = N0
+    ;   N0 >= C
+    ->  Status = capped, Rev = [], N = N0
+    ;   G >= Max
+    ->  bf_nodes(Ns, F, Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N)
+    ;   N1 is N0 + 1,
+        G1 is G + 1,
+        bf_expand(Actions, P, G1, R, F, Max, Step, CS, Seen, Q, Q1, Found),
+        (   Found = found(Rev1)
+        ->  Status = found, Rev = Rev1, N = N1
+        ;   bf_nodes(Ns, F, Q1, Max, Cap, Actions, Step, CS, Seen, N1, Status, Rev, N)
+        )
+    ).
+
+bf_expand([], _, _, _, _, _, _, _, _, Q, Q, none).
+bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
+    call(Step, P, A, S),
+    (   S \== P,
+        (   trie_lookup(Seen, S, GB) -> GB > G1, trie_update(Seen, S, G1)
+        ;   trie_insert(Seen, S, G1)
+        ),
+        usable(Check, S), \+ failing(Check, S)
+    ->  check_goal(Check, Goal),
+        (   satisfies(Goal, S)
+        ->  (   G1 =< F
+            ->  Q = Q0, Found = found([A|R])
+            ;   push(G1, node(S, G1, [A|R], true), Q0, Q1),
+                bf_expand(As, P, G1, R, F, Max, Step, Check/Spec, Seen, Q1, Q, Found)
+            )
+        ;   h_value(Spec, S, H),
+            F1 is G1 + H,
+            (   F1 =< Max
+            ->  push(F1, node(S, G1, [A|R], false), Q0, Q1)
+            ;   Q1 = Q0
+            ),
+            bf_expand(As, P, G1, R, F, Max, Step, Check/Spec, Seen, Q1, Q, Found)
+        )
+    ;   bf_expand(As, P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found)
+    ).
+
+                 /*******************************
                  *     COMPILED PREDICTION      *
                  *******************************/
 
 :- dynamic
-    compiled_hash/2,                    % Model, variant_sha1 of its trees
-    compiled_percept/4.                 % Model, PerceptCompound, Action, NextList
+    compiled_generation/2,              % Model, tree:model_generation/2 compiled
+    compiled_percept/4.                 % Model, Action, PerceptCompound, NextList
 
 %!  compiled_predict(+Model, +Percept:list, +Action, -Next:list) is det.
 %
@@ -228,43 +399,118 @@ compiled_predict(Model, Percept, Action, Next) :-
 
 compiled_step(Model, Percept, Action, Next) :-
     PT =.. [p|Percept],
-    compiled_percept(Model, PT, Action, Next), !.
+    (   compiled_percept(Model, Action, PT, Next0)
+    ->  Next = Next0
+    ;   tree:predict_percept(Model, Percept, Action, Next)   % an action the model lacks
+    ).
 
-%   ensure_compiled(+Model, +Percept): the compiled clause matches Model's current trees.
+%   ensure_compiled(+Model, +Percept): the compiled clauses match Model's current trees
+%   (tree:model_generation/2 changes whenever they may have changed).
+%
+%   One clause per action: each cell's tree is specialised to the action (its tests on
+%   the action decided now), then cells whose specialised trees differ only in their
+%   leaves (one law stated for many cells: its tests are on the same cells, at fixed
+%   offsets from the agent) are walked once, the leaf reached giving all their labels
+%   in one unification. A leaf copying cell J is the head's J-th argument, so a cell
+%   whose tree is a leaf costs nothing at run time: under a turn, a view that turns
+%   with the agent is one head unification.
 ensure_compiled(Model, Percept) :-
+    tree:model_generation(Model, Gen),
     length(Percept, N),
-    findall(C-T, tree:model_tree(Model, C, T), CTs),
-    variant_sha1(N-CTs, Hash),
-    (   compiled_hash(Model, Hash)
+    (   compiled_generation(Model, Gen-N)
     ->  true
     ;   retractall(compiled_percept(Model, _, _, _)),
-        retractall(compiled_hash(Model, _)),
-        numlist(1, N, Cells),
-        maplist(cell_goal(CTs, PT, A), Cells, Next, Goals),
-        list_conj(Goals, Body),
-        assertz((compiled_percept(Model, PT, A, Next) :- Body)),
-        assertz(compiled_hash(Model, Hash))
+        retractall(compiled_generation(Model, _)),
+        findall(C-T, tree:model_tree(Model, C, T), CTs),
+        (   catch(model_actions(Model, Actions), _, fail) -> true ; Actions = [] ),
+        forall(member(A, Actions), compile_action(Model, N, CTs, A)),
+        assertz(compiled_generation(Model, Gen-N))
     ).
 
-cell_goal(CTs, PT, A, Cell, V, Goal) :-
-    (   memberchk(Cell-T, CTs)
-    ->  tree_goal(T, PT, A, V, Goal)
-    ;   Goal = (V = unknown)
+compile_action(Model, N, CTs, A) :-
+    functor(PT, p, N),
+    length(Next, N),
+    numlist(1, N, Cells),
+    foldl(cell_skeleton(CTs, A, PT, Next), Cells, [], Keyed0),
+    msort(Keyed0, Keyed),
+    group_pairs_by_key(Keyed, Groups),
+    maplist(group_goal(PT), Groups, Goals),
+    list_conj(Goals, Body),
+    assertz((compiled_percept(Model, A, PT, Next) :- Body)).
+
+%   cell_skeleton(+CTs, +A, +PT, +Next, +Cell, +Keyed0, -Keyed): Cell's tree specialised
+%   to action A. A leaf (or no tree) is its label now, in Next; else the tree's skeleton
+%   (its leaves numbered) keyed with the cell's output variable and leaf labels.
+cell_skeleton(CTs, A, PT, Next, Cell, K0, K) :-
+    nth1(Cell, Next, V),
+    (   memberchk(Cell-T0, CTs)
+    ->  specialise(T0, A, T),
+        (   T = leaf(L)
+        ->  leaf_term(L, PT, V), K = K0
+        ;   skeleton(T, Skel, 0, _, Leaves, []),
+            K = [Skel-(V-Leaves)|K0]
+        )
+    ;   V = unknown, K = K0
     ).
 
-%   tree_goal(+Tree, ?PT, ?A, ?V, -Goal): Goal binds V as tree:tree_prediction/4 would.
-tree_goal(leaf(class(L)), _, _, V, V = L).
-tree_goal(leaf(copy(J)), PT, _, V, arg(J, PT, V)).
-tree_goal(split(Attr, Bs, O), PT, A, V, (Get, Switch)) :-
-    (   Attr = cell(J) -> Get = arg(J, PT, X) ; Get = (X = A) ),
-    branches_goal(Bs, O, X, PT, A, V, Switch).
+leaf_term(class(L), _, L).
+leaf_term(copy(J), PT, V) :- arg(J, PT, V).
 
-branches_goal([], none, _, _, _, V, V = unknown) :- !.
-branches_goal([], O, _, PT, A, V, G) :-
-    tree_goal(O, PT, A, V, G).
-branches_goal([Val-Sub|Bs], O, X, PT, A, V, (X == Val -> G ; Rest)) :-
-    tree_goal(Sub, PT, A, V, G),
-    branches_goal(Bs, O, X, PT, A, V, Rest).
+%   specialise(+Tree, +Action, -Tree1): Tree for Action alone (tests on the action
+%   decided; a split whose branches and `other` all became one leaf is that leaf)
+specialise(leaf(L), _, leaf(L)).
+specialise(split(action, Bs, O), A, T) :-
+    (   memberchk(A-S, Bs) -> specialise(S, A, T)
+    ;   O == none -> T = leaf(class(unknown))
+    ;   specialise(O, A, T)
+    ).
+specialise(split(cell(J), Bs0, O0), A, T) :-
+    maplist(specialise_branch(A), Bs0, Bs),
+    (   O0 == none -> O = none ; specialise(O0, A, O) ),
+    (   O = leaf(L), forall(member(_-S, Bs), S == leaf(L))
+    ->  T = O
+    ;   T = split(cell(J), Bs, O)
+    ).
+
+specialise_branch(A, V-S0, V-S) :-
+    specialise(S0, A, S).
+
+%   skeleton(+Tree, -Skel, +I0, -I, -Leaves, ?Tail): Skel is Tree with its leaves
+%   numbered from I0, Leaves their labels in that order
+skeleton(leaf(L), leaf(I0), I0, I, [L|T], T) :-
+    I is I0 + 1.
+skeleton(split(At, Bs0, O0), split(At, Bs, O), I0, I, Ls, T) :-
+    foldl(skel_branch, Bs0, Bs, I0-Ls, I1-L1),
+    (   O0 == none -> O = none, I = I1, L1 = T
+    ;   skeleton(O0, O, I1, I, L1, T)
+    ).
+
+skel_branch(V-S0, V-S, I0-L0, I-L) :-
+    skeleton(S0, S, I0, I, L0, L).
+
+%   group_goal(+PT, +Skel-Members, -Goal): walk Skel once; at leaf I bind every
+%   member's output variable to its I-th leaf label
+group_goal(PT, Skel-Members, Goal) :-
+    pairs_keys_values(Members, Vs, LeafLists),
+    skel_goal(Skel, PT, Vs, LeafLists, Goal).
+
+skel_goal(leaf(I), PT, Vs, LeafLists, Vs = Ts) :-
+    maplist(nth_leaf_term(I, PT), LeafLists, Ts).
+skel_goal(split(cell(J), Bs, O), PT, Vs, LLs, Goal) :-
+    arg(J, PT, X),
+    branches_goal(Bs, O, X, PT, Vs, LLs, Goal).
+
+nth_leaf_term(I, PT, Leaves, V) :-
+    nth0(I, Leaves, L),
+    leaf_term(L, PT, V).
+
+branches_goal([], none, _, _, Vs, _, Vs = Us) :- !,
+    length(Vs, N), length(Us, N), maplist(=(unknown), Us).
+branches_goal([], O, _, PT, Vs, LLs, G) :-
+    skel_goal(O, PT, Vs, LLs, G).
+branches_goal([Val-Sub|Bs], O, X, PT, Vs, LLs, (X == Val -> G ; Rest)) :-
+    skel_goal(Sub, PT, Vs, LLs, G),
+    branches_goal(Bs, O, X, PT, Vs, LLs, Rest).
 
 list_conj([], true).
 list_conj([G], G) :- !.
