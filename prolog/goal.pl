@@ -14,6 +14,8 @@
             goal_pair_count/3,          % +Model, -Positives, -Negatives
             goal_features/3,            % +Model, +Percept, -Features
             goal_literal/1,             % @Literal
+            mission_support_clause/1,   % ?Clause
+            mission_literal/1,          % @Literal
             seen_percept/2              % +Model, +Percept
           ]).
 :- use_module(library(lists)).
@@ -24,6 +26,7 @@
 :- use_module(library(aggregate)).
 :- use_module(library(yall)).
 :- use_module(vocabulary).
+:- use_module(label_features).
 
 /** <module> Goal test by constructive induction from <percept, reward> pairs
 
@@ -129,6 +132,8 @@ part, and goal_holds/2 looks at the grid part of a longer percept.
     nbits_/3,          % Model, Feature, Bitset over the negatives holding it
     rule_/2,           % Model, Terms: a list of conjunctions, each a sorted list of literals
     check_/3,          % Model, H-W-AgentIndex, Checks: the rule compiled for one agent cell
+    tail_/3,           % Model, Hash, Values: a stored percept's values the test does not read
+    layout_/4,         % Attributes, H, W, Layout: mission_layout/4's cache
     label_/2,          % Label, Index
     offsets_/4.        % H, W, AgentIndex, per-cell feature bases
 
@@ -172,10 +177,16 @@ lit_decode(F, G, D, K, DR, DC, Li) :-
 %   lit_term(?Lit, ?Term): a literal integer and its readable term
 %   near(L, D), within(L, D), none_within(L, D), at(DR, DC, L).
 lit_term(F, T) :-
+    integer(F), F < 0, !,
+    mission_lit_term(F, T).
+lit_term(F, T) :-
     integer(F), !,
     lit_decode(F, _, D, K, DR, DC, Li),
     label_(L, Li),
     kind_term(K, L, D, DR, DC, T).
+lit_term(F, T) :-
+    mission_literal(T), !,
+    mission_lit_term(F, T).
 lit_term(F, T) :-
     term_kind(T, G, D, K, DR, DC, L),
     label_index(L, Li),
@@ -228,7 +239,7 @@ goal_model_shape(Model, H, W) :-
 %   been there. The planner's novelty exploration plans to percepts that fail this.
 seen_percept(Model, Percept0) :-
     goal_model_shape(Model, H, W),
-    grid_part(Model, H, W, Percept0, Percept),
+    goal_view(Model, H, W, Percept0, Percept),
     term_hash(Percept, Hash),
     pair_(Model, Hash, Percept, _, _, _),
     !.
@@ -252,11 +263,11 @@ grid_part(Model, H, W, Percept, Grid) :-
 %   the preference order.
 goal_features(Model, Percept0, Features) :-
     goal_model_shape(Model, H, W),
-    grid_part(Model, H, W, Percept0, Percept),
-    check_percept(Percept, H, W),
-    percept_features(Percept, H, W, Fs0),
+    goal_view(Model, H, W, Percept0, Percept),
+    check_view(Model, Percept, H, W),
+    view_features(Model, Percept, H, W, Fs0),
     MaxD is H // 2 + W // 2,
-    findall(F, ( member(N, Fs0), lit_decode(N, 0, D0, 0, _, _, Li),
+    findall(F, ( member(N, Fs0), N >= 0, lit_decode(N, 0, D0, 0, _, _, Li),
                  between(D0, MaxD, D), lit_code(0, D, 1, 0, 0, Li, F) ), Ws),
     append(Fs0, Ws, Fs1),
     sort(Fs1, Fs),
@@ -334,8 +345,20 @@ cells([L|Ls], [AtB-NearB|Os], [At|Ats], [Near|Nears]) :-
 add_goal_pair(Model, Percept0, Reward, New) :-
     must_be(atom, Model),
     goal_model_shape(Model, H, W),
-    grid_part(Model, H, W, Percept0, Percept),
-    add_goal_pair(Model, H, W, Percept, Reward, New).
+    goal_view(Model, H, W, Percept0, Percept),
+    (   is_list(Percept), ground(Percept), ( Reward == 0 ; Reward == 1 ),
+        term_hash(Percept, Hash),
+        pair_(Model, Hash, Percept, R0, _, _), R0 =\= Reward
+    ->  contradiction_message(Model, Hash, Percept, Percept0, H, W, R0, Reward, Msg),
+        throw(error(lead1_reward_contradiction(Msg), context(goal:add_goal_pair/4, _)))
+    ;   true
+    ),
+    add_goal_pair(Model, H, W, Percept, Reward, New),
+    (   New == true, is_list(Percept0), append(Percept, Tail, Percept0), Tail \== []
+    ->  term_hash(Percept, Hash),       % for the message of a contradicting reward
+        assertz(tail_(Model, Hash, Tail))
+    ;   true
+    ).
 
 add_goal_pair(Model, H, W, Percept, Reward, New) :-
     (   ( Reward == 0 ; Reward == 1 )
@@ -343,18 +366,15 @@ add_goal_pair(Model, H, W, Percept, Reward, New) :-
     ;   throw(error(domain_error(reward, Reward),
                     context(goal:add_goal_pair/4, 'a reward is the integer 0 or 1')))
     ),
-    check_percept(Percept, H, W),
+    check_view(Model, Percept, H, W),
     term_hash(Percept, Hash),
     (   pair_(Model, Hash, Percept, R0, _, _)
     ->  (   R0 =:= Reward
         ->  New = false
-        ;   format(string(Msg),
-                   "percept ~q was stored with reward ~d and is now given reward ~d",
-                   [Percept, R0, Reward]),
-            throw(error(domain_error(consistent_reward, Percept),
-                        context(goal:add_goal_pair/4, Msg)))
+        ;   contradiction_message(Model, Hash, Percept, Percept, H, W, R0, Reward, Msg),
+            throw(error(lead1_reward_contradiction(Msg), context(goal:add_goal_pair/4, _)))
         )
-    ;   percept_features(Percept, H, W, Fs),
+    ;   view_features(Model, Percept, H, W, Fs),
         store_pair(Model, Hash, Percept, Reward, H-W, Fs),
         New = true
     ).
@@ -409,6 +429,7 @@ goal_pair_count(Model, P, N) :-
 clear_goal(Model) :-
     must_be(atom, Model),
     retractall(pair_(Model, _, _, _, _, _)),
+    retractall(tail_(Model, _, _)),
     retractall(count_(Model, _, _)),
     retractall(feat_(Model, _)),
     retractall(pbits_(Model, _, _)),
@@ -468,6 +489,14 @@ induce_goal(Model, Options, Found) :-
 
 %   literal_bits(+Model, +Lit, +AllPos, +AllNeg, -TruePos, -TrueNeg)
 literal_bits(Model, Lit, AllPos, AllNeg, TP, TN) :-
+    Lit < 0, !,
+    mission_positive(Lit, F, Neg),
+    feature_bits(Model, F, PB, NB),
+    (   Neg == true
+    ->  TP is AllPos xor PB, TN is AllNeg xor NB
+    ;   TP = PB, TN = NB
+    ).
+literal_bits(Model, Lit, AllPos, AllNeg, TP, TN) :-
     lit_decode(Lit, _, D, K, _, _, Li),
     (   ( K =:= 0 ; K =:= 3 )
     ->  feature_bits(Model, Lit, TP, TN)
@@ -513,11 +542,13 @@ lit_and(Model, AllPos, AllNeg, Lit, P0-N0, P-N) :-
 %   label met, within(L, D) and none_within(L, D) for D up to the largest distance met
 literals(Model, AllPos, AllNeg, Lits) :-
     findall(F-PB-NB, ( feat_(Model, F), feature_bits(Model, F, PB, NB) ), Stored),
-    findall(Li-D-PB-NB, ( member(F-PB-NB, Stored), lit_decode(F, 0, D, 0, _, _, Li) ), Nears),
+    findall(Li-D-PB-NB, ( member(F-PB-NB, Stored), F >= 0, lit_decode(F, 0, D, 0, _, _, Li) ), Nears),
     (   aggregate_all(max(D), member(_-D-_-_, Nears), MaxD0) -> MaxD = MaxD0 ; MaxD = -1 ),
     sort(Nears, NearsS),
     within_literals(NearsS, MaxD, AllPos, AllNeg, Withins),
-    append(Stored, Withins, Lits0),
+    findall(NF-NP-NN, ( member(F-PB-NB, Stored), F < 0, mission_negation(F, NF),
+                        NP is AllPos xor PB, NN is AllNeg xor NB ), Negations),
+    append([Stored, Withins, Negations], Lits0),
     sort(Lits0, Lits).
 
 within_literals([], _, _, _, []).
@@ -729,7 +760,7 @@ goal_holds(Model, Percept) :-
     agent_index(Percept, H, W, A),
     (   check_(Model, H-W-A, Checks)
     ->  true
-    ;   compile_rule(Rule, H, W, A, Checks),
+    ;   compile_rule(Model, Rule, H, W, A, Checks),
         assertz(check_(Model, H-W-A, Checks))
     ),
     member(Term, Checks),
@@ -745,8 +776,11 @@ check_holds(any(Cells, L), T) :-
     member(I, Cells), arg(I, T, L), !.
 check_holds(none(Cells, L), T) :-
     \+ ( member(I, Cells), arg(I, T, L) ).
+check_holds(mission(C), T) :-
+    mission_check_holds(C, T).
 
-compile_rule(Rule, H, W, A, Checks) :-
+compile_rule(Model, Rule, H, W, A, Checks) :-
+    mission_layout(Model, H, W, Layout),
     AR is A // W, AC is A mod W,
     N is H*W,
     findall(I-DR-DC-D,
@@ -756,14 +790,18 @@ compile_rule(Rule, H, W, A, Checks) :-
               DC is (C - AC + W // 2) mod W - W // 2,
               D is abs(DR) + abs(DC) ),
             Cells),
-    maplist(compile_term(Cells), Rule, Checks).
+    maplist(compile_term(Layout-Cells), Rule, Checks).
 
 compile_term(Cells, Term, Checks) :-
     maplist(compile_lit(Cells), Term, Checks).
 
-compile_lit(Cells, Lit, Check) :-
+compile_lit(Layout-Cells, Lit, Check) :-
     lit_term(Lit, T),
-    compile_lit_(T, Cells, Check).
+    (   mission_literal(T)
+    ->  mission_compile(T, Layout, Cells, C),
+        Check = mission(C)
+    ;   compile_lit_(T, Cells, Check)
+    ).
 
 compile_lit_(near(L, D), Cells, any(Is, L)) :-
     findall(I, member(I-_-_-D, Cells), Is).
@@ -796,7 +834,12 @@ term_text(Term, Text) :-
 
 lit_text(Lit, Text) :-
     lit_term(Lit, T),
-    (   T = at(DR, DC, L)
+    (   mission_literal(T)
+    ->  T =.. [F|Args],
+        maplist([A, AT]>>format(string(AT), "~q", [A]), Args, ATs),
+        atomic_list_concat(['P'|ATs], ', ', ArgText),
+        format(string(Text), "~w(~w)", [F, ArgText])
+    ;   T = at(DR, DC, L)
     ->  format(string(Text), "at(P, ~d, ~d, ~q)", [DR, DC, L])
     ;   T =.. [F, L, D],
         format(string(Text), "~w(P, ~q, ~d)", [F, L, D])
@@ -849,6 +892,7 @@ check_literal(L) :-
 %   Literal is a literal of the goal test's rules: near(L, D), within(L, D),
 %   none_within(L, D) or at(DR, DC, L), L a label, D a distance 0..127, DR and DC
 %   offsets -127..127.
+goal_literal(T) :- mission_literal(T), !.
 goal_literal(near(L, D)) :- atom(L), integer(D), between(0, 127, D).
 goal_literal(within(L, D)) :- atom(L), integer(D), between(0, 127, D).
 goal_literal(none_within(L, D)) :- atom(L), integer(D), between(0, 127, D).
@@ -878,3 +922,348 @@ set_goal_pairs(Model, Pairs) :-
            )),
     clear_goal(Model),
     forall(member(pair(H, W, R, P), Pairs), add_goal_pair(Model, H, W, P, R, _)).
+
+                 /*******************************
+                 *      MISSION FEATURES        *
+                 *******************************/
+
+% A model whose vocabulary has attributes named mission_* (lead1/envs/missions.py: the
+% slots of a MiniGrid or BabyAI mission) has a goal test that reads its attributes too
+% (docs/minigrid.md#missions). Its pairs are stored whole (grid and attributes), and a
+% percept has these mission features besides the grid's:
+%
+%     attr(Name, V)          attribute Name has value V (every attribute: the mission's
+%                            slots, carrying, last_action)
+%     obj_at(K, DR, DC)      the cell at offset (DR, DC) holds the mission's object K
+%     obj_within(K, D)       some cell at distance =< D holds the mission's object K
+%     obj_in(K, Name)        attribute Name (not a mission slot: carrying) holds object K
+%
+% and a rule's literals are these and their negations no_attr/2, no_obj_at/3,
+% no_obj_within/2, no_obj_in/2. The mission's object K is described by the slots
+% mission_F (K = 1) and mission_FK (K = 2, 3, ...), F a label feature (label_features.pl:
+% type, colour, state): a label holds object K iff it has every feature value the
+% description names (a slot `none` names nothing); a mission whose description of K names
+% nothing has no object K. So obj_at(1, -1, 0) reads "the cell in front of the agent is
+% the mission's object", whatever colour the mission names: a goal learned for "the red
+% door" holds at the blue door. Mission features precede the grid's in the preference
+% order (they are negative integers), the relations and their negations first, then the
+% attributes' values, so that of two rules of one length the one relating the mission to
+% the percept is chosen.
+
+mission_base(B) :- B is 1 << 36.
+mission_neg_bit(B) :- B is 1 << 33.
+
+%   mission_code(?Neg, ?Kind, ?A, ?XY, ?V, ?F): kinds 0 obj_in, 1 obj_at, 2 obj_within,
+%   3 attr, each kind's negation right after it; A the object, XY the offset, distance or
+%   attribute name's index, V the value's label index
+mission_code(Neg, Kind, A, XY, V, F) :-
+    integer(F), !,
+    mission_base(Base),
+    C is F + Base,
+    V is C mod 1024, C1 is C // 1024,
+    XY is C1 mod 65536, C2 is C1 // 65536,
+    A is C2 mod 128, C3 is C2 // 128,
+    Neg is C3 mod 2, Kind is C3 // 2.
+mission_code(Neg, Kind, A, XY, V, F) :-
+    mission_base(Base),
+    F is ((((Kind*2 + Neg)*128 + A)*65536 + XY)*1024 + V) - Base.
+
+%!  mission_literal(@Literal) is semidet.
+%
+%   Literal is a mission literal of the goal test's rules (the section above).
+mission_literal(T) :-
+    nonvar(T),
+    mission_literal_(T).
+
+mission_literal_(attr(N, V)) :- atom(N), atom(V).
+mission_literal_(no_attr(N, V)) :- atom(N), atom(V).
+mission_literal_(obj_in(K, N)) :- mission_object(K), atom(N).
+mission_literal_(no_obj_in(K, N)) :- mission_object(K), atom(N).
+mission_literal_(obj_at(K, DR, DC)) :- mission_object(K), mission_offset(DR), mission_offset(DC).
+mission_literal_(no_obj_at(K, DR, DC)) :- mission_object(K), mission_offset(DR), mission_offset(DC).
+mission_literal_(obj_within(K, D)) :- mission_object(K), integer(D), between(0, 127, D).
+mission_literal_(no_obj_within(K, D)) :- mission_object(K), integer(D), between(0, 127, D).
+
+mission_object(K) :- integer(K), between(1, 127, K).
+mission_offset(D) :- integer(D), between(-127, 127, D).
+
+%   mission_lit_term(?F, ?T): a mission literal's integer and its term
+mission_lit_term(F, T) :-
+    integer(F), !,
+    mission_code(Neg, Kind, A, XY, V, F),
+    mission_term(Kind, A, XY, V, T0),
+    (   Neg =:= 1 -> negated(T0, T) ; T = T0 ).
+mission_lit_term(F, T) :-
+    (   negated(T0, T) -> Neg = 1 ; T0 = T, Neg = 0 ),
+    mission_fields(T0, Kind, A, XY, V),
+    mission_code(Neg, Kind, A, XY, V, F).
+
+negated(attr(N, V), no_attr(N, V)).
+negated(obj_in(K, N), no_obj_in(K, N)).
+negated(obj_at(K, DR, DC), no_obj_at(K, DR, DC)).
+negated(obj_within(K, D), no_obj_within(K, D)).
+
+mission_term(0, K, NI, _, obj_in(K, N)) :- label_(N, NI).
+mission_term(1, K, XY, _, obj_at(K, DR, DC)) :-
+    DR is XY // 256 - 128, DC is XY mod 256 - 128.
+mission_term(2, K, D, _, obj_within(K, D)).
+mission_term(3, _, NI, VI, attr(N, V)) :- label_(N, NI), label_(V, VI).
+
+mission_fields(obj_in(K, N), 0, K, NI, 0) :- label_index(N, NI).
+mission_fields(obj_at(K, DR, DC), 1, K, XY, 0) :- XY is (DR + 128)*256 + DC + 128.
+mission_fields(obj_within(K, D), 2, K, D, 0).
+mission_fields(attr(N, V), 3, 0, NI, VI) :- label_index(N, NI), label_index(V, VI).
+
+%   mission_positive(+Lit, -Feature, -Negated): the stored feature a mission literal tests
+mission_positive(Lit, F, Neg) :-
+    mission_code(N, _, _, _, _, Lit),
+    (   N =:= 1
+    ->  mission_neg_bit(B), F is Lit - B, Neg = true
+    ;   F = Lit, Neg = false
+    ).
+
+mission_negation(F, NF) :-
+    mission_neg_bit(B),
+    NF is F + B.
+
+%   mission_layout(+Model, +H, +W, -Layout): `none` for a model without mission
+%   attributes, else mission(N, Attrs, Objects, Targets): N values in a percept, Attrs
+%   every attribute as Name-ArgIndex, Objects the mission's objects as K-[Feature-ArgIndex],
+%   Targets the attributes that are no mission slot (what obj_in/2 looks in)
+mission_layout(Model, H, W, Layout) :-
+    (   catch(vocabulary:model_vocabulary(Model, V), _, fail)
+    ->  vocab_attributes(V, Ats)
+    ;   Ats = []
+    ),
+    (   layout_(Ats, H, W, L0)
+    ->  Layout = L0
+    ;   layout(Ats, H, W, L0),
+        assertz(layout_(Ats, H, W, L0)),
+        Layout = L0
+    ).
+
+layout(Ats, H, W, Layout) :-
+    (   member(A, Ats), mission_attribute(A)
+    ->  G is H*W,
+        length(Ats, K),
+        N is G + K,
+        findall(A1-I, ( nth1(J, Ats, A1), I is G + J ), Attrs),
+        findall(Obj-F-I, ( member(A2-I, Attrs), mission_slot(A2, F, Obj) ), Slots),
+        findall(Obj, member(Obj-_-_, Slots), Objs0),
+        sort(Objs0, Objs),
+        findall(Obj-Desc, ( member(Obj, Objs), findall(F-I, member(Obj-F-I, Slots), Desc) ),
+                Objects),
+        findall(A3-I, ( member(A3-I, Attrs), \+ mission_attribute(A3) ), Targets),
+        Layout = mission(N, Attrs, Objects, Targets)
+    ;   Layout = none
+    ).
+
+mission_attribute(A) :-
+    sub_atom(A, 0, _, _, mission_).
+
+%   mission_slot(+Attribute, -Feature, -Object): mission_F describes object 1 by label
+%   feature F, mission_FK object K
+mission_slot(Name, F, K) :-
+    atom_concat(mission_, Rest, Name),
+    (   sub_atom(Rest, B, 1, 0, Digit), atom_number(Digit, K0), integer(K0), K0 > 1
+    ->  K = K0, sub_atom(Rest, 0, B, _, F)
+    ;   K = 1, F = Rest
+    ),
+    label_feature_names(Fs),
+    memberchk(F, Fs).
+
+%   goal_view(+Model, +H, +W, +Percept, -View): what the goal test reads of Percept: the
+%   whole percept for a mission model, else its grid part
+goal_view(Model, H, W, Percept, View) :-
+    (   is_list(Percept),
+        mission_layout(Model, H, W, mission(N, _, _, _)),
+        length(Percept, N)
+    ->  View = Percept
+    ;   grid_part(Model, H, W, Percept, View)
+    ).
+
+check_view(Model, View, H, W) :-
+    (   is_list(View),
+        mission_layout(Model, H, W, mission(N, _, _, _)),
+        length(View, N)
+    ->  (   member(L, View), \+ atom(L)
+        ->  format(string(Msg), "a percept value must be a label atom, not ~q", [L]),
+            throw(error(type_error(atom, L), context(goal:add_goal_pair/4, Msg)))
+        ;   true
+        )
+    ;   check_percept(View, H, W)
+    ).
+
+%   view_features(+Model, +View, +H, +W, -Features): the stored features of a view
+view_features(Model, View, H, W, Fs) :-
+    G is H*W,
+    length(View, Len),
+    (   Len > G
+    ->  length(Grid, G),
+        append(Grid, _, View),
+        percept_features(Grid, H, W, GridFs),
+        mission_layout(Model, H, W, Layout),
+        mission_features(Layout, View, H, W, MFs),
+        append(MFs, GridFs, Fs)
+    ;   percept_features(View, H, W, Fs)
+    ).
+
+mission_features(none, _, _, _, []).
+mission_features(mission(_, Attrs, Objects, Targets), View, H, W, Fs) :-
+    T =.. [p|View],
+    G is H*W,
+    length(Grid, G), append(Grid, _, View),
+    agent_index(Grid, H, W, A),
+    offsets(H, W, A, Offs),
+    findall(F, ( member(N-I, Attrs), arg(I, T, V),
+                 mission_lit_term(F, attr(N, V)) ), AttrFs),
+    findall(F, ( member(K-Desc, Objects), desc_values(Desc, T, Vals), Vals \== [],
+                 object_feature(K, Vals, T, Offs, Targets, H, W, F) ), ObjFs),
+    append(AttrFs, ObjFs, Fs0),
+    sort(Fs0, Fs).
+
+object_feature(K, Vals, T, _, Targets, _, _, F) :-
+    member(N-I, Targets), arg(I, T, L), object_label(Vals, L),
+    mission_lit_term(F, obj_in(K, N)).
+object_feature(K, Vals, T, Offs, _, _, _, F) :-
+    nth1(I, Offs, AtB-_), arg(I, T, L), object_label(Vals, L),
+    lit_decode(AtB, _, _, _, DR, DC, _),
+    mission_lit_term(F, obj_at(K, DR, DC)).
+object_feature(K, Vals, T, Offs, _, H, W, F) :-
+    aggregate_all(min(D), ( nth1(I, Offs, AtB-_), arg(I, T, L), object_label(Vals, L),
+                            lit_decode(AtB, _, D, _, _, _, _) ), Min),
+    MaxD is H // 2 + W // 2,
+    between(Min, MaxD, D),
+    mission_lit_term(F, obj_within(K, D)).
+
+%   desc_values(+Desc, +T, -Values): the feature values object K's slots name in T
+desc_values(Desc, T, Vals) :-
+    findall(F-V, ( member(F-I, Desc), arg(I, T, V), V \== none ), Vals).
+
+%   object_label(+Values, +Label): Label has every feature value of Values
+object_label(Vals, L) :-
+    forall(member(F-V, Vals), label_feature(L, F, V)).
+
+%   mission_compile(+Literal, +Layout, +Cells, -Check): a mission literal as a check
+%   on the percept term (Cells: I-DR-DC-D of every grid cell)
+mission_compile(T, Layout, Cells, C) :-
+    (   negated(T0, T)
+    ->  mission_compile_(T0, Layout, Cells, C0),
+        C = not(C0)
+    ;   mission_compile_(T, Layout, Cells, C)
+    ).
+
+mission_compile_(_, none, _, false) :- !.
+mission_compile_(attr(N, V), mission(_, Attrs, _, _), _, C) :- !,
+    ( memberchk(N-I, Attrs) -> C = attr(I, V) ; C = false ).
+mission_compile_(obj_in(K, N), mission(_, _, Objects, Targets), _, C) :- !,
+    (   memberchk(K-Desc, Objects), memberchk(N-I, Targets)
+    ->  C = obj(Desc, [I])
+    ;   C = false
+    ).
+mission_compile_(obj_at(K, DR, DC), mission(_, _, Objects, _), Cells, C) :- !,
+    (   memberchk(K-Desc, Objects)
+    ->  findall(I, member(I-DR-DC-_, Cells), Is), C = obj(Desc, Is)
+    ;   C = false
+    ).
+mission_compile_(obj_within(K, D), mission(_, _, Objects, _), Cells, C) :-
+    (   memberchk(K-Desc, Objects)
+    ->  findall(I, ( member(I-_-_-D1, Cells), D1 =< D ), Is), C = obj(Desc, Is)
+    ;   C = false
+    ).
+
+mission_check_holds(attr(I, V), T) :-
+    arg(I, T, V).
+mission_check_holds(obj(Desc, Is), T) :-
+    desc_values(Desc, T, Vals),
+    Vals \== [],
+    member(I, Is), arg(I, T, L), object_label(Vals, L),
+    !.
+mission_check_holds(not(C), T) :-
+    \+ mission_check_holds(C, T).
+
+                 /*******************************
+                 *   A REWARD THAT CONTRADICTS  *
+                 *******************************/
+
+%   contradiction_message(+Model, +Hash, +View, +Percept, +H, +W, +R0, +R, -Msg): what to
+%   say when View, stored with reward R0, comes again with reward R (Percept the whole
+%   percept it came in): in labels, what the goal test reads, what differs outside it
+contradiction_message(Model, Hash, View, Percept, H, W, R0, R, Msg) :-
+    G is H*W,
+    length(View, Len),
+    (   catch(vocabulary:model_vocabulary(Model, V), _, fail)
+    ->  vocab_attributes(V, Ats)
+    ;   Ats = []
+    ),
+    (   Len > G
+    ->  format(string(Reads), "its ~d grid cells and its attributes (~w)", [G, Ats])
+    ;   format(string(Reads), "its ~d grid cells", [G])
+    ),
+    (   tail_(Model, Hash, OldTail), append(View, NewTail, Percept),
+        length(OldTail, TL), length(NewTail, TL), length(Ats, TL),
+        findall(D, ( nth1(J, OldTail, X), nth1(J, NewTail, Y), X \== Y, nth1(J, Ats, N),
+                     format(string(D), "~w: ~w then ~w", [N, X, Y]) ), Ds),
+        Ds \== []
+    ->  atomic_list_concat(Ds, '; ', DT),
+        format(string(Diff), "; the two percepts differ only where the test does not look (~w)", [DT])
+    ;   Diff = ""
+    ),
+    length(Grid, G), append(Grid, Rest, View),
+    agent_index(Grid, H, W, A),
+    AR is A // W + 1, AC is A mod W + 1,
+    nth0(A, Grid, Here),
+    (   A >= W -> Up is A - W, nth0(Up, Grid, Front) ; Front = outside ),
+    (   ( Rest == [] ; \+ ( length(Rest, RL), length(Ats, RL) ) )
+    ->  AttrText = ""
+    ;   findall(S, ( nth1(J, Ats, N), nth1(J, Rest, X), format(string(S), "~w ~w", [N, X]) ), Ss),
+        atomic_list_concat(Ss, ', ', ST),
+        format(string(AttrText), "; attributes: ~w", [ST])
+    ),
+    format(string(Msg),
+           "contradictory rewards: a percept given reward ~d before is given reward ~d now, and the test reads the same in both (~w)~w; so the reward depends on something the percept does not show (the agent's cell, row ~d col ~d, shows ~w, the cell above it ~w~w)",
+           [R0, R, Reads, Diff, AR, AC, Here, Front, AttrText]).
+
+:- multifile prolog:error_message//1.
+prolog:error_message(lead1_reward_contradiction(Msg)) -->
+    [ '~w'-[Msg] ].
+
+%!  mission_support_clause(?Clause) is nondet.
+%
+%   The clauses a model file needs for the mission literals of its goal/1 or fail/1
+%   clauses (rules.pl writes them after goal.pl's other support clauses when a rule uses
+%   a mission literal): they read the file's shape/2 and attributes/1 and the label
+%   features of label_features.pl.
+mission_support_clause((attr(P, N, V) :- goal_attribute(P, N, V))).
+mission_support_clause((no_attr(P, N, V) :- \+ attr(P, N, V))).
+mission_support_clause((obj_in(P, K, N) :-
+                            goal_attribute(P, N, L),
+                            \+ sub_atom(N, 0, _, _, mission_),
+                            goal_object(P, K, L))).
+mission_support_clause((no_obj_in(P, K, N) :- \+ obj_in(P, K, N))).
+mission_support_clause((obj_at(P, K, DR, DC) :-
+                            goal_cell(P, DR1, DC1, _, L), DR1 =:= DR, DC1 =:= DC,
+                            goal_object(P, K, L), !)).
+mission_support_clause((no_obj_at(P, K, DR, DC) :- \+ obj_at(P, K, DR, DC))).
+mission_support_clause((obj_within(P, K, D) :-
+                            goal_cell(P, _, _, D1, L), D1 =< D,
+                            goal_object(P, K, L), !)).
+mission_support_clause((no_obj_within(P, K, D) :- \+ obj_within(P, K, D))).
+mission_support_clause((goal_attribute(P, N, V) :-
+                            shape(H, W), attributes(As),
+                            nth1(J, As, N), I is H*W + J, nth1(I, P, V))).
+mission_support_clause((goal_object(P, K, L) :-
+                            findall(F-V, ( goal_attribute(P, N, V), V \== none,
+                                           goal_mission_slot(N, F, K) ), Vs),
+                            Vs \== [],
+                            forall(member(F-V, Vs), goal_label_feature(L, F, V)))).
+mission_support_clause((goal_mission_slot(N, F, K) :-
+                            atom_concat(mission_, R, N),
+                            (   sub_atom(R, B, 1, 0, D), atom_number(D, K0), integer(K0), K0 > 1
+                            ->  K = K0, sub_atom(R, 0, B, _, F)
+                            ;   K = 1, F = R
+                            ),
+                            memberchk(F, [type, colour, state]))).
+mission_support_clause((goal_label_feature(L, F, V) :-
+                            atomic_list_concat(Ps, '_', L),
+                            nth1(I, [type, colour, state], F), nth1(I, Ps, V), V \== '')).

@@ -13,6 +13,16 @@ a 7 x 7 partial view, is not used). Labels name an object's type, colour and sta
 Actions: ``left``, ``right``, ``forward``, ``pickup``, ``drop``, ``toggle``, MiniGrid's
 indices 0-5 (``done`` is left out: it changes nothing).
 
+Missions (``docs/minigrid.md#missions``): an env whose mission varies between episodes
+(:func:`lead1.envs.missions.has_mission`: GoToDoor, Fetch, PutNear, BabyAI, ...) has
+seven more attributes after ``carrying``: the six slots of its mission
+(:data:`lead1.envs.missions.MISSION_ATTRIBUTES`) and ``last_action``, the action that led
+to the percept (``none`` at an episode's start), and the action ``done`` (index 6):
+GoToDoor and GoToObject reward ``done`` beside the right object and end the episode on
+``toggle``, steps that change nothing else in view, so without ``last_action`` the same
+percept would be rewarded after one action and not after another. Envs with a fixed
+mission keep the percept and actions above.
+
 Reinforcement: MiniGrid pays ``1 - 0.9 * steps / max_steps`` on reaching the goal and 0
 otherwise; the agents get 1 for a reward > 0 (the goal reached, as in the paper's
 worlds), -1 for an episode that *terminates* without reward (stepping into lava, hitting
@@ -33,6 +43,8 @@ from lead1.envs.adapter import EpochInfo, Percept
 from lead1.errors import InputError
 from lead1.envs.minigrid_view import (ACTIONS, ATTRIBUTES, DIRECTIONS, NOTHING, OUTSIDE,
                                  minigrid_percept, minigrid_shape, object_label)
+from lead1.envs.missions import (MISSION_ATTRIBUTES, NONE, has_mission, mission_labels,
+                                 mission_slots)
 from lead1.model.vocabulary import Vocabulary
 
 #: MiniGrid's colours and the kinds of objects its worlds hold (its constants, copied so
@@ -154,7 +166,10 @@ class MiniGridAdapter:
 
     def bind(self, env) -> "MiniGridAdapter":
         self._env = env
-        self._index = {a: i for i, a in enumerate(ACTIONS)}   # MiniGrid's own indices
+        self._missions = has_mission(env)
+        self._actions = ACTIONS + (("done",) if self._missions else ())
+        self._index = {a: i for i, a in enumerate(self._actions)}   # MiniGrid's own indices
+        self._last = NONE
         spec = getattr(env, "spec", None) or getattr(env.unwrapped, "spec", None)
         self._task_name = spec.id if spec is not None else type(env.unwrapped).__name__
         return self
@@ -164,17 +179,29 @@ class MiniGridAdapter:
         u = self._env.unwrapped
         if getattr(u, "grid", None) is None:
             self._env.reset(seed=0)
+        if self._missions:
+            extra = tuple(v for v in dict.fromkeys(mission_labels(COLOURS) + self._actions)
+                          if v not in labels())
+            return Vocabulary(minigrid_shape(self._env), self._actions, labels() + extra,
+                              ATTRIBUTES + MISSION_ATTRIBUTES + ("last_action",), False)
         return Vocabulary(minigrid_shape(self._env), ACTIONS, labels(), ATTRIBUTES, False)
 
     def percept(self, obs) -> Percept:
-        return minigrid_percept(self._env)
+        p = minigrid_percept(self._env)
+        if not self._missions:
+            return p
+        u = self._env.unwrapped
+        last = NONE if u.step_count == 0 else self._last    # a reset: no action yet
+        return p + mission_slots(u.mission, COLOURS) + (last,)
 
     def action(self, name: str) -> int:
         try:
-            return self._index[name]
+            index = self._index[name]
         except KeyError:
             raise InputError(f"unknown action {name!r}: this env's actions are "
-                             f"{', '.join(ACTIONS)}") from None
+                             f"{', '.join(self._actions)}") from None
+        self._last = name
+        return index
 
     def reward(self, reward, terminated, truncated, info) -> float:
         if reward > 0:

@@ -5,6 +5,7 @@
 :- use_module(library(plunit)).
 :- use_module(library(lists)).
 :- use_module('../goal').
+:- use_module('../label_features').
 
 % a 3x3 egocentric percept: all ground but the given (Cell-Label) cells (1-based)
 view3(Cells, P) :-
@@ -77,11 +78,30 @@ test(duplicates_once) :-
     assertion(N1 == true), assertion(N2 == false),
     assertion(Pos-Neg == 1-0).
 
-test(contradiction, [error(domain_error(consistent_reward, P))]) :-
+test(contradiction) :-
+    % one message, in labels: the rewards, what the test reads, the agent's surroundings
     fresh(c),
     view3([2-tree], P),
     add_goal_pair(c, P, 1, _),
-    add_goal_pair(c, P, 0, _).
+    catch(add_goal_pair(c, P, 0, _), error(lead1_reward_contradiction(Msg), _), true),
+    assertion(string(Msg)),
+    assertion(sub_string(Msg, _, _, _, "reward 1 before is given reward 0 now")),
+    assertion(sub_string(Msg, _, _, _, "its 9 grid cells")),
+    assertion(sub_string(Msg, _, _, _, "the cell above it tree")),
+    goal_pair_count(c, 1, 0).
+
+test(contradiction_names_unread_attributes) :-
+    % a model with an attribute the (grid-only) test does not read: the message names
+    % how the two percepts differ there
+    clear_goal(ca),
+    vocabulary:paper_vocabulary(3, 3, V0),
+    vocabulary:set_attributes_of_vocab([carrying], V0, V),
+    vocabulary:set_model_vocabulary(ca, V),
+    view3([2-tree], G),
+    append(G, [key], P1), append(G, [nothing], P2),
+    add_goal_pair(ca, P1, 1, _),
+    catch(add_goal_pair(ca, P2, 0, _), error(lead1_reward_contradiction(Msg), _), true),
+    assertion(sub_string(Msg, _, _, _, "carrying: key then nothing")).
 
 test(wrong_length, [error(domain_error(percept_length(9), 3))]) :-
     fresh(w),
@@ -268,3 +288,130 @@ test(attributes_are_not_features) :-
     assertion(\+ goal_holds(at, Q0)).
 
 :- end_tests(goal_terms).
+
+% --- missions: attributes read as features, relations between mission and labels ----
+
+% a 3x3 egocentric view with the mission attributes after carrying (the MiniGrid
+% adapter's order, lead1/envs/missions.py), all cells empty but the given ones
+mission_vocabulary(M) :-
+    clear_goal(M),
+    vocabulary:paper_vocabulary(3, 3, V0),
+    vocabulary:set_attributes_of_vocab(
+        [carrying, mission_verb, mission_colour, mission_type, mission_loc,
+         mission_colour2, mission_type2, last_action], V0, V),
+    vocabulary:set_model_vocabulary(M, V).
+
+mission_percept(Cells, Colour, Carrying, Last, P) :-
+    mission_percept(Cells, Colour, door, Carrying, Last, P).
+mission_percept(Cells, Colour, Type, Carrying, Last, P) :-
+    length(G, 9),
+    foldl([L, I, I1]>>( ( memberchk(I-L0, Cells) -> L = L0 ; L = empty ), I1 is I + 1 ),
+          G, 1, _),
+    append(G, [Carrying, go_to, Colour, Type, none, none, none, Last], P).
+
+% the door of colour C in front of the agent (cell 2), another colour's door right of it
+door_percept(C, Other, Last, R, P-R) :-
+    atomic_list_concat([door, C, closed], '_', D),
+    atomic_list_concat([door, Other, closed], '_', O),
+    mission_percept([2-D, 6-O], C, nothing, Last, P).
+wrong_door_percept(C, Other, Last, P-0) :-
+    % the mission names C, the agent faces the other door
+    atomic_list_concat([door, C, closed], '_', D),
+    atomic_list_concat([door, Other, closed], '_', O),
+    mission_percept([2-O, 6-D], C, nothing, Last, P).
+
+:- begin_tests(goal_missions).
+
+test(label_features) :-
+    findall(F-V, label_feature(door_red_closed, F, V), Fs),
+    assertion(Fs == [type-door, colour-red, state-closed]),
+    findall(F-V, label_feature(wall, F, V), Ws),
+    assertion(Ws == [type-wall]).
+
+test(mission_features) :-
+    mission_vocabulary(m1),
+    door_percept(red, blue, done, 1, P-_),
+    goal_features(m1, P, Fs),
+    assertion(memberchk(attr(mission_colour, red), Fs)),
+    assertion(memberchk(attr(last_action, done), Fs)),
+    assertion(memberchk(obj_at(1, -1, 0), Fs)),
+    assertion(memberchk(obj_within(1, 1), Fs)),
+    assertion(\+ memberchk(obj_at(1, 0, 1), Fs)),       % the blue door is not the mission's
+    assertion(\+ memberchk(obj_in(1, carrying), Fs)),
+    assertion(\+ memberchk(obj_at(2, _, _), Fs)),       % no second object in the mission
+    % mission features come first, the grid's after them
+    Fs = [First|_], assertion(First \= near(_, _)),
+    assertion(memberchk(at(-1, 0, door_red_closed), Fs)).
+
+test(relational_goal_carries_to_an_unseen_colour) :-
+    % rewarded at the mission's door (red, green) after done; not rewarded at the other
+    % door, nor at the right one after another action: the rule relates the mission's
+    % colour to the door's, so it holds at a blue or purple door never rewarded
+    mission_vocabulary(m2),
+    findall(P-R, ( member(C-O, [red-green, green-yellow]),
+                   ( door_percept(C, O, done, 1, P-R)
+                   ; door_percept(C, O, left, 0, P-R0), R = R0
+                   ; wrong_door_percept(C, O, done, P-R)
+                   ) ), Pairs0),
+    maplist([P-R0, P-R]>>( R = R0 ), Pairs0, Pairs),
+    forall(member(P-R, Pairs), add_goal_pair(m2, P, R, _)),
+    induce_goal(m2, true),
+    goal_rule_terms(m2, Terms),
+    assertion(Terms == [[obj_at(1, -1, 0), attr(last_action, done)]]),
+    door_percept(blue, purple, done, 1, Blue-_),
+    assertion(goal_holds(m2, Blue)),
+    wrong_door_percept(purple, blue, done, Wrong-_),
+    assertion(\+ goal_holds(m2, Wrong)),
+    door_percept(purple, blue, forward, 1, NotDone-_),
+    assertion(\+ goal_holds(m2, NotDone)).
+
+test(preferred_over_the_label_on_one_colour) :-
+    % one colour only: obj_at and at(-1, 0, door_red_closed) separate alike; the relation
+    % is preferred, so the rule carries to other colours from the start
+    mission_vocabulary(m3),
+    door_percept(red, green, done, 1, P1-_),
+    wrong_door_percept(red, green, done, P2-_),
+    door_percept(red, green, left, 0, P3-_),
+    add_goal_pair(m3, P1, 1, _), add_goal_pair(m3, P2, 0, _), add_goal_pair(m3, P3, 0, _),
+    induce_goal(m3, true),
+    door_percept(yellow, grey, done, 1, Y-_),
+    assertion(goal_holds(m3, Y)).
+
+test(carried_object_and_negation) :-
+    % Fetch: a failure is carrying something that is not the mission's object
+    mission_vocabulary(m4),
+    mission_percept([], red, key, key_red, pickup, Right),
+    mission_percept([], red, key, key_blue, pickup, Wrong),
+    mission_percept([], green, ball, key_red, pickup, Wrong2),
+    mission_percept([2-key_red], red, key, nothing, left, Idle),
+    assertion(( goal_features(m4, Right, FR), memberchk(obj_in(1, carrying), FR) )),
+    add_goal_pair(m4, Wrong, 1, _), add_goal_pair(m4, Wrong2, 1, _),
+    add_goal_pair(m4, Right, 0, _), add_goal_pair(m4, Idle, 0, _),
+    induce_goal(m4, true),
+    goal_rule_terms(m4, [Term]),
+    assertion(memberchk(no_obj_in(1, carrying), Term)),
+    mission_percept([], green, ball, ball_grey, pickup, Other),
+    assertion(goal_holds(m4, Other)),
+    mission_percept([], green, ball, ball_green, pickup, Fine),
+    assertion(\+ goal_holds(m4, Fine)).
+
+test(mission_terms_round_trip) :-
+    mission_vocabulary(m5),
+    Terms = [[obj_at(1, -1, 0), attr(last_action, done)], [no_obj_in(2, carrying), obj_within(2, 2)]],
+    set_goal_rule_terms(m5, Terms),
+    goal_rule_terms(m5, Back),
+    assertion(Back == Terms),
+    goal_rule(m5, Text),
+    assertion(sub_string(Text, _, _, _, "obj_at(P, 1, -1, 0), attr(P, last_action, done)")).
+
+test(no_mission_attributes_no_mission_features) :-
+    % a model whose attributes name no mission slot reads the grid only, as before
+    clear_goal(m6),
+    vocabulary:paper_vocabulary(3, 3, V0),
+    vocabulary:set_attributes_of_vocab([carrying], V0, V),
+    vocabulary:set_model_vocabulary(m6, V),
+    view3([2-tree], G), append(G, [key], P),
+    goal_features(m6, P, Fs),
+    goal_features(m6, G, Fs).
+
+:- end_tests(goal_missions).
