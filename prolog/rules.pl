@@ -232,6 +232,7 @@ goal_clause_label((goal(_) :- Body), L) :-
     literal_label(F, Args, L).
 
 literal_label(at, [_, _, L], L).
+literal_label(F, [_, L], L) :- memberchk(F, [attr, no_attr]).
 literal_label(F, [L, _], L) :- memberchk(F, [near, within, none_within]).
 
 conj_member(G, (A, B)) :- !, ( conj_member(G, A) ; conj_member(G, B) ).
@@ -372,7 +373,8 @@ leaf_goals(copy(J), 'L', [G]) :-
 %
 %   The predicates (Name/Arity) that goal_clauses/2 and goal_example_clauses/2 define:
 %   goal/1, the literals near/3, within/3, none_within/3, at/4, their helpers
-%   goal_cell/5 and goal_agent_cell/5, and goal_example/4.
+%   goal_cell/5 and goal_agent_cell/5, and goal_example/4; and the mission literals of
+%   goal:mission_support_clause/1 (attr/3, obj_at/4, ...).
 goal_support_predicate(goal/1).
 goal_support_predicate(near/3).
 goal_support_predicate(within/3).
@@ -381,6 +383,9 @@ goal_support_predicate(at/4).
 goal_support_predicate(goal_cell/5).
 goal_support_predicate(goal_agent_cell/5).
 goal_support_predicate(goal_example/4).
+goal_support_predicate(PI) :-          % the mission literals' (goal.pl), when a rule uses them
+    setof(F/A, C^H^B^( goal:mission_support_clause(C), C = (H :- B), functor(H, F, A) ), PIs),
+    member(PI, PIs).
 
 % The support clauses: what goal/1 calls. They need shape(H, W) from the model file, and
 % compute the offsets and distances of goal.pl (its module header) over the grid cells
@@ -438,8 +443,21 @@ goal_clauses(Model, Clauses) :-
     (   Terms == none
     ->  Clauses = []
     ;   maplist(goal_clause, Terms, GoalClauses),
-        findall(C, support_clause(C), Support),
+        findall(C, support_clause(C), Support0),
+        mission_support(Model, Support0, Support),
         append(GoalClauses, Support, Clauses)
+    ).
+
+%   mission_support(+Model, +Support0, -Support): with goal.pl's mission support clauses
+%   when Model's goal or failure test uses a mission literal (docs/minigrid.md#missions)
+mission_support(Model, Support0, Support) :-
+    fail_store(Model, Store),
+    (   member(M, [Model, Store]),
+        catch(goal:goal_rule_terms(M, Ts), _, fail), Ts \== none,
+        member(T, Ts), member(L, T), goal:mission_literal(L)
+    ->  findall(C, goal:mission_support_clause(C), Mission),
+        append(Support0, Mission, Support)
+    ;   Support = Support0
     ).
 
 goal_clause([], goal(_)) :- !.
@@ -508,7 +526,8 @@ classify_goal_clause(C, parts(Ts, Es), Parts) :-
         ->  Parts = parts(Ts, [C|Es])
         ;   bad_goal_clause(C, 'expected goal_example(H, W, Reward, Percept)')
         )
-    ;   ( support_clause(S) ; legacy_support_clause(S) ), C =@= S
+    ;   ( support_clause(S) ; legacy_support_clause(S) ; goal:mission_support_clause(S) ),
+        C =@= S
     ->  Parts = parts(Ts, Es)
     ;   bad_goal_clause(C, 'not a goal test clause in the form goal_clauses/2 writes')
     ).
@@ -1017,7 +1036,9 @@ write_fail(Out, Model, GoalRule) :-
                ( goal_clause(T, (goal(P) :- B)) -> portray_clause(Out, (fail(P) :- B))
                ; portray_clause(Out, fail(_)) )),
         (   GoalRule == []
-        ->  forall(support_clause(C), portray_clause(Out, C))
+        ->  findall(C, support_clause(C), Support0),
+            mission_support(Model, Support0, Support),
+            forall(member(C, Support), portray_clause(Out, C))
         ;   true
         )
     ;   true

@@ -180,8 +180,12 @@ class Lead1Agent(Agent):
         cells = self.shape[0] * self.shape[1]
         h, w = self.shape                  # the view's centre, the cell above, attributes
         centre = (h // 2) * w + w // 2
-        self._local_cells = [1 + centre + d for d in (0, -w) if 0 <= centre + d < cells] + list(
-            range(cells + 1, cells + 1 + len(vocabulary.attributes if vocabulary else ())))
+        # the attributes, but a mission's slots and the last action: they change nothing an
+        # action does (docs/minigrid.md#missions), so they would only multiply the keys
+        ats = vocabulary.attributes if vocabulary else ()
+        self._local_cells = [1 + centre + d for d in (0, -w) if 0 <= centre + d < cells] + [
+            cells + 1 + k for k, a in enumerate(ats)
+            if not (a.startswith("mission_") or a == "last_action")]
         self._depth = c.plan_depth
         self._cap = c.node_cap or 10 * cells
         if c.world_scale and tuple(actions) != PAPER_ACTIONS:
@@ -300,18 +304,32 @@ class Lead1Agent(Agent):
                 self._fail_started = True
             # store <percept, reward>; re-induce on a false positive, or on a reward the
             # test missed (the first reward included): one bridge call
-            if self.goaltest.observe(percept, int(reward > 0)):
+            if self._observe_pair(self.goaltest, "goal", percept, int(reward > 0)):
                 self.counters["goal_inductions"] += 1
                 self._failed_plans.clear()
                 self.queue = []
             # an epoch that ends without reward (reinforcement -1: lava) teaches the
             # failure test, induced from the same kind of pairs as the goal test
-            if self._fail_started and self.failtest.observe(percept, int(reward < 0)):
+            if self._fail_started and self._observe_pair(self.failtest, "failure", percept,
+                                                         int(reward < 0)):
                 self.counters["fail_inductions"] += 1
                 self._has_fail = self.failtest.rule() is not None
                 self._failed_plans.clear()
                 self.queue = []
         return surprised
+
+    def _observe_pair(self, test, what: str, percept: Percept, reward: int) -> bool:
+        """``test.observe``; a reward that contradicts a stored pair's stops the agent with
+        one InputError naming the test, the epoch and step, and what differed."""
+        try:
+            return test.observe(percept, reward)
+        except InputError as e:
+            if not str(e).startswith("contradictory rewards"):
+                raise
+            meaning = "reached the goal" if what == "goal" else "ended in failure"
+            raise InputError(
+                f"lead1 agent: the {what} test (epoch {self.epoch}, step "
+                f"{self.step_in_epoch}; reward 1 = {meaning}): {e}") from None
 
     def _update(self, percept: Percept) -> list[int]:
         """Store <previous percept, action, percept>; a percept met before with the same

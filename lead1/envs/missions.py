@@ -107,3 +107,38 @@ def has_mission(env) -> bool:
 def mission_labels(colours: tuple[str, ...]) -> tuple[str, ...]:
     """Every value a mission slot can take."""
     return (NONE,) + VERBS + tuple(colours) + TYPES + LOCATIONS
+
+
+def mission_of(env, colours: tuple[str, ...]) -> dict[str, str]:
+    """The slots of ``env``'s current mission by attribute name."""
+    u = getattr(env, "unwrapped", env)
+    return dict(zip(MISSION_ATTRIBUTES, mission_slots(u.mission, colours)))
+
+
+class MissionFilter:
+    """A Gymnasium wrapper (made on first use, so importing this module imports no
+    Gymnasium) whose episodes are those of ``env`` whose mission passes ``keep``, a
+    predicate on :func:`mission_of`'s dict: ``reset`` draws episodes until one does
+    (the seed, if given, seeds the first draw only). How a colour is held out:
+
+        MissionFilter.wrap(gym.make(ID), lambda m: m["mission_colour"] != "blue")
+    """
+
+    @staticmethod
+    def wrap(env, keep, colours: tuple[str, ...] | None = None, tries: int = 10_000):
+        import gymnasium as gym
+
+        from lead1.envs.minigrid import COLOURS
+
+        cols = COLOURS if colours is None else colours
+
+        class _Filter(gym.Wrapper):
+            def reset(self, *, seed=None, options=None):
+                for _ in range(tries):
+                    obs, info = self.env.reset(seed=seed, options=options)
+                    seed = None
+                    if keep(mission_of(self.env, cols)):
+                        return obs, info
+                raise ValueError(f"no mission passing the filter in {tries} episodes")
+
+        return _Filter(env)

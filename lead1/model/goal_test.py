@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from lead1.model import bridge as prolog
-from lead1.errors import InputError
+from lead1.errors import InputError, PrologError
 from lead1.model.vocabulary import Vocabulary
 
 _VOCABULARY = "lead1_api:goal_vocabulary(M, H, W, Actions, Labels, Attributes, Wraps)"
@@ -30,6 +30,20 @@ _RULE = "lead1_api:goal_rule(M, S)"
 _CLEAR = "lead1_api:goal_clear(M)"
 _COUNT = "lead1_api:goal_counts(M, P, N)"
 _SEED = "lead1_api:goal_seed_negatives(From, To)"
+#: how prolog/goal.pl begins the message of a reward that contradicts a stored one
+_CONTRADICTION = "contradictory rewards: "
+
+
+def _store(query: str, inputs: dict) -> dict:
+    """Run an add/observe query; a reward contradicting a stored pair's becomes one
+    InputError with goal.pl's message (in labels: what the test reads, what differs)."""
+    try:
+        return prolog.query_once(query, inputs)
+    except PrologError as e:
+        text = str(e)
+        if _CONTRADICTION not in text:
+            raise
+        raise InputError(text[text.index(_CONTRADICTION):]) from None
 
 
 class GoalTest:
@@ -39,7 +53,10 @@ class GoalTest:
     Creating one sets the model's vocabulary (a plain shape changes only the view shape
     of the model's vocabulary, the paper's if it has none); stored pairs and the rule
     stay (they mean the same in a view of another size: features are relations to the
-    agent's cell). The features look at the grid cells only, not at attributes.
+    agent's cell). The features look at the grid cells only, not at attributes, unless
+    the vocabulary has mission attributes (``mission_*``, :mod:`lead1.envs.missions`):
+    then at every attribute too, and at relations between the mission and the labels
+    (``prolog/goal.pl``, ``docs/minigrid.md#missions``).
     """
 
     def __init__(self, model_name: str, vocabulary):
@@ -87,12 +104,15 @@ class GoalTest:
     def add(self, percept: Sequence[str], reward) -> bool:
         """Store the pair <percept, reward> (reward 0 or 1); True iff it is new.
 
-        A percept stored before with the other reward raises PrologError naming it.
+        A percept stored before with the other reward (as far as the test reads it: the
+        grid, and for a model with mission attributes the attributes too) raises one
+        InputError beginning "contradictory rewards: " that says, in labels, what the
+        test reads and how the two percepts differ outside it.
         """
         if isinstance(reward, bool) or reward not in (0, 1):
             raise InputError(f"goal test: field 'reward': expected 0 or 1, got {reward!r}")
         cells = self._percept(percept, "percept")
-        r = prolog.query_once(_ADD, {"M": self.model, "P": cells, "R": int(reward)})
+        r = _store(_ADD, {"M": self.model, "P": cells, "R": int(reward)})
         return r["New"] == "true"
 
     def observe(self, percept: Sequence[str], reward) -> bool:
@@ -103,7 +123,7 @@ class GoalTest:
         if isinstance(reward, bool) or reward not in (0, 1):
             raise InputError(f"goal test: field 'reward': expected 0 or 1, got {reward!r}")
         cells = self._percept(percept, "percept")
-        r = prolog.query_once(_OBSERVE, {"M": self.model, "P": cells, "R": int(reward)})
+        r = _store(_OBSERVE, {"M": self.model, "P": cells, "R": int(reward)})
         return r["Induced"] == "true"
 
     def induce(self) -> bool:

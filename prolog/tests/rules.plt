@@ -395,3 +395,48 @@ test(emitted_clauses_load_on_their_own) :-
              assertion(G == F) )).
 
 :- end_tests(goal_clauses).
+
+% --- mission literals in model files (goal.pl's mission features) --------------------
+
+mission_model(M) :-
+    clear_goal(M),
+    paper_vocabulary(3, 3, V0),
+    set_attributes_of_vocab([carrying, mission_verb, mission_colour, mission_type, mission_loc,
+                             mission_colour2, mission_type2, last_action], V0, V1),
+    vocab_labels(V1, Ls0),
+    append(Ls0, [empty, door_red_closed, door_blue_closed, nothing, go_to, red, blue, door,
+                 none, done, left], Ls),
+    set_labels_of_vocab(Ls, V1, V),
+    set_model_vocabulary(M, V),
+    tree:set_model_trees(M, []).
+
+mission_view(Front, Colour, Last, P) :-
+    append([empty, Front, empty, empty, empty, empty, empty, empty, empty],
+           [nothing, go_to, Colour, door, none, none, none, Last], P).
+
+:- begin_tests(rules_missions).
+
+test(mission_goal_round_trip_and_plain_prolog) :-
+    mission_model(mm),
+    mission_view(door_red_closed, red, done, P1),
+    mission_view(door_blue_closed, red, done, P2),
+    mission_view(door_red_closed, red, left, P3),
+    add_goal_pair(mm, P1, 1, _), add_goal_pair(mm, P2, 0, _), add_goal_pair(mm, P3, 0, _),
+    induce_goal(mm, true),
+    goal_rule_terms(mm, Terms),
+    assertion(Terms == [[obj_at(1, -1, 0), attr(last_action, done)]]),
+    tmp_model_file(File),
+    save_model(mm, File),
+    load_model(mm2, File),
+    goal_rule_terms(mm2, Terms2),
+    assertion(Terms2 == Terms),
+    goal_pairs(mm, Pairs), goal_pairs(mm2, Pairs2),
+    assertion(Pairs2 == Pairs),
+    load_files(mission_plain:File, [silent(true)]),
+    delete_file(File),
+    mission_view(door_blue_closed, blue, done, Blue),
+    assertion(goal_holds(mm2, Blue)),
+    assertion(mission_plain:goal(Blue)),
+    forall(member(P, [P2, P3]), assertion(\+ mission_plain:goal(P))).
+
+:- end_tests(rules_missions).
