@@ -36,6 +36,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+import minigrid  # noqa: E402,F401  (registers the BabyAI ids too)
+
 from lead1.envs.missions import MissionFilter  # noqa: E402
 from lead1.envs.registration import make  # noqa: E402
 from lead1.runs.trial import make_agent, run_trial  # noqa: E402

@@ -1,0 +1,144 @@
+"""Missions in the percept (lead1/envs/missions.py, docs/minigrid.md#missions): the slots
+of MiniGrid's and BabyAI's mission grammar as attributes, a goal learned for some colours
+holding for an unseen one, and a reward contradicting a stored one as one message."""
+import subprocess
+import sys
+from pathlib import Path
+
+import minigrid  # noqa: F401  (registers the BabyAI ids)
+import pytest
+
+from lead1.agents.base import EpochStart
+from lead1.envs.adapter import PerceptEnv
+from lead1.envs.minigrid import COLOURS
+from lead1.envs.missions import MISSION_ATTRIBUTES, MissionFilter, mission_slots
+from lead1.envs.registration import make
+from lead1.errors import InputError
+from lead1.model.vocabulary import Vocabulary
+from lead1.runs.trial import make_agent, run_trial
+
+LEAD1 = [str(Path(sys.executable).with_name("lead1"))]
+MISSION_ENV_ATTRIBUTES = ("carrying",) + MISSION_ATTRIBUTES + ("last_action",)
+
+
+@pytest.mark.parametrize("mission, slots", [
+    ("go to the red door", ("go_to", "red", "door", "none", "none", "none")),
+    ("go to the blue key", ("go_to", "blue", "key", "none", "none", "none")),
+    ("you must fetch a purple key", ("pick_up", "purple", "key", "none", "none", "none")),
+    ("go get a green ball", ("pick_up", "green", "ball", "none", "none", "none")),
+    ("get a grey key", ("pick_up", "grey", "key", "none", "none", "none")),
+    ("put the blue key near the purple box", ("put", "blue", "key", "none", "purple", "box")),
+    ("put the green ball next to the green key", ("put", "green", "ball", "none", "green", "key")),
+    ("pick up a ball", ("pick_up", "none", "ball", "none", "none", "none")),
+    ("open the door on your right", ("open", "none", "door", "right", "none", "none")),
+    ("go to the red object in front of you", ("go_to", "red", "none", "front", "none", "none")),
+    # a BabyAI sequence: its first clause only
+    ("go to the green door and go to the yellow ball",
+     ("go_to", "green", "door", "none", "none", "none")),
+])
+def test_mission_slots_of_the_grammar(mission, slots):
+    assert mission_slots(mission, COLOURS) == slots
+
+
+@pytest.mark.parametrize("env_id", ["MiniGrid-GoToDoor-5x5-v0", "MiniGrid-Fetch-5x5-N2-v0",
+                                    "MiniGrid-GoToObject-6x6-N2-v0",
+                                    "BabyAI-GoToRedBallNoDists-v0"])
+def test_mission_attributes_in_the_percept(env_id):
+    penv = PerceptEnv(make(env_id))
+    v = penv.vocabulary
+    assert v.attributes == MISSION_ENV_ATTRIBUTES
+    assert v.actions[-1] == "done" and len(v.actions) == 7
+    seen = set()
+    for seed in range(4):
+        p, _, _ = penv.reset(seed=seed)
+        assert len(p) == v.size
+        tail = dict(zip(v.attributes, p[v.grid_cells:]))
+        mission = penv.env.unwrapped.mission
+        assert tuple(tail[a] for a in MISSION_ATTRIBUTES) == mission_slots(mission, COLOURS)
+        assert tail["mission_colour"] in mission and tail["mission_type"] in mission
+        assert tail["last_action"] == "none"
+        assert set(p) <= set(v.labels)
+        seen.add(tail["mission_colour"])
+        p, *_ = penv.step("left")
+        assert p[-1] == "left" and p[v.grid_cells + 1:-1] == tuple(
+            tail[a] for a in MISSION_ATTRIBUTES)          # the mission stays the episode's
+    if env_id.startswith("MiniGrid"):
+        assert len(seen) > 1                              # missions vary
+    penv.close()
+
+
+@pytest.mark.parametrize("env_id", ["MiniGrid-Empty-5x5-v0", "MiniGrid-DoorKey-5x5-v0"])
+def test_fixed_mission_envs_keep_their_percept(env_id):
+    penv = PerceptEnv(make(env_id))
+    assert penv.vocabulary.attributes == ("carrying",)
+    assert "done" not in penv.vocabulary.actions
+    assert not {"go_to", "none"} & set(penv.vocabulary.labels)
+    penv.close()
+
+
+def _gotodoor(keep):
+    return MissionFilter.wrap(make("MiniGrid-GoToDoor-5x5-v0"), keep)
+
+
+@pytest.mark.slow
+def test_goal_learned_on_some_colours_reaches_an_unseen_colour(tmp_path):
+    """Trained on GoToDoor missions that never name blue, the agent's goal test relates
+    the mission's colour to the door's; saved and loaded (--model-out, --model-in), it
+    goes to the blue door in its first blue episodes."""
+    params = {"search": "relative", "explore": "local", "plan_unknown": "keep",
+              "try_unknown": 0.2}
+    agent = make_agent("lead1", None, 7600, params)
+    try:
+        rows = run_trial(None, "lead1", 0, 7600, 40, agent=agent,
+                         env=_gotodoor(lambda m: m["mission_colour"] != "blue"))
+        rule = agent.goaltest.rule()
+        agent.save(tmp_path / "gtd.pl")
+    finally:
+        agent.close()
+    assert sum(r["reached"] for r in rows) >= 20
+    assert "obj_" in rule and "door_" not in rule        # a relation, no door's label
+    assert "attr(P, last_action, done)" in rule
+    assert "obj_" in (tmp_path / "gtd.pl").read_text()
+    # the test episodes: each a fresh agent from the file, no random action
+    quiet = dict(params, p_rnd=0.0, try_unknown=0.0)
+    reached = []
+    for k in range(4):
+        agent = make_agent("lead1", None, 7650 + k, quiet, model_in=tmp_path / "gtd.pl")
+        try:
+            reached += [r["reached"] for r in run_trial(
+                None, "lead1", 0, 7650 + k, 1, agent=agent,
+                env=_gotodoor(lambda m: m["mission_colour"] == "blue"))]
+            assert agent.goaltest.rule() == rule
+        finally:
+            agent.close()
+    assert reached == [True] * 4
+
+
+def test_contradicting_reward_is_one_message_naming_what_differed():
+    """The same grid rewarded after one percept and not after another that differs only
+    in an attribute the (grid-only) goal test does not read: one InputError in labels."""
+    v = Vocabulary((3, 3), ("stay", "grab"), ("empty", "key_red", "nothing"), ("carrying",))
+    grid = ("empty",) * 4 + ("empty",) + ("empty",) * 4
+    agent = make_agent("lead1", None, 0, {})
+    try:
+        agent.begin_epoch(grid + ("nothing",),
+                          EpochStart(None, "reinforcement", (3, 3), 0, v.actions, v))
+        agent.act(grid + ("nothing",), 0.0)
+        with pytest.raises(InputError) as e:
+            agent.end_epoch(grid + ("key_red",), 1.0, True)
+    finally:
+        agent.close()
+    msg = str(e.value)
+    assert msg.startswith("lead1 agent: the goal test (epoch 0, step 1;")
+    assert "contradictory rewards" in msg and "reward 0 before is given reward 1 now" in msg
+    assert "carrying: nothing then key_red" in msg
+    assert "\n" not in msg and "error(" not in msg and "domain_error" not in msg
+
+
+def test_cli_runs_gotodoor(tmp_path):
+    r = subprocess.run(LEAD1 + ["run", "--env", "MiniGrid-GoToDoor-5x5-v0", "--agent", "lead1",
+                                "--epochs", "5", "--seed", "7600",
+                                "--out", str(tmp_path / "r.jsonl")],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert len((tmp_path / "r.jsonl").read_text().splitlines()) == 5
