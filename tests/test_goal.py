@@ -180,12 +180,17 @@ def test_identical_pairs_are_stored_once(prolog):
 
 
 def test_contradictory_pair_is_an_error_naming_the_percept(prolog):
+    # one InputError in labels (the agent's cell and the one above it), no Prolog term
     rng = np.random.default_rng(13)
     (p, r), = walk_pairs(rng, worlds=1, steps=1)
     gt = learn("contra", [(p, r)])
-    with pytest.raises(PrologError) as e:
+    with pytest.raises(InputError) as e:
         gt.add(p, 1 - r)
-    assert p[0] in str(e.value) and "reward" in str(e.value)
+    msg = str(e.value)
+    assert msg.startswith("contradictory rewards: ")
+    assert f"given reward {r} before is given reward {1 - r} now" in msg
+    assert f"row 3 col 3, shows {p[12]}, the cell above it {p[7]}" in msg
+    assert "[" not in msg and "error(" not in msg
 
 
 @pytest.mark.parametrize("percept,reward,field", [

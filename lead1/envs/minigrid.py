@@ -43,13 +43,12 @@ from lead1.envs.adapter import EpochInfo, Percept
 from lead1.errors import InputError
 from lead1.envs.minigrid_view import (ACTIONS, ATTRIBUTES, DIRECTIONS, NOTHING, OUTSIDE,
                                  minigrid_percept, minigrid_shape, object_label)
-from lead1.envs.missions import (MISSION_ATTRIBUTES, NONE, has_mission, mission_labels,
-                                 mission_slots)
+from lead1.envs.missions import (COLOURS, MISSION_ATTRIBUTES, NONE, has_mission,
+                                 mission_labels, mission_slots)
 from lead1.model.vocabulary import Vocabulary
 
-#: MiniGrid's colours and the kinds of objects its worlds hold (its constants, copied so
-#: that the vocabulary is known without importing MiniGrid).
-COLOURS: tuple[str, ...] = ("red", "green", "blue", "purple", "yellow", "grey")
+#: MiniGrid's colours (lead1.envs.missions.COLOURS) and the kinds of objects its worlds
+#: hold (its constants, copied so that the vocabulary is known without importing MiniGrid).
 _PLAIN = ("empty", "wall", "floor", "goal", "lava", OUTSIDE)
 _CARRIED = ("key", "ball", "box")
 

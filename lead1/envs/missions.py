@@ -36,6 +36,9 @@ from __future__ import annotations
 
 import re
 
+#: MiniGrid's colours (its constants, copied so that nothing here imports MiniGrid): the
+#: words a colour slot can hold.
+COLOURS: tuple[str, ...] = ("red", "green", "blue", "purple", "yellow", "grey")
 #: The six slots, as the percept's attribute names, in this order.
 MISSION_ATTRIBUTES: tuple[str, ...] = ("mission_verb", "mission_colour", "mission_type",
                                        "mission_loc", "mission_colour2", "mission_type2")
@@ -127,8 +130,6 @@ class MissionFilter:
     @staticmethod
     def wrap(env, keep, colours: tuple[str, ...] | None = None, tries: int = 10_000):
         import gymnasium as gym
-
-        from lead1.envs.minigrid import COLOURS
 
         cols = COLOURS if colours is None else colours
 
