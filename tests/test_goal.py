@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import swipl_exe
-from lead1.errors import InputError, Lead1Error, PrologError
+from lead1.errors import InputError, Lead1Error
 from lead1.model.goal_test import GoalTest
 from lead1.envs.world import ACTIONS, World, random_layout
 
