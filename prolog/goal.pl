@@ -1197,7 +1197,8 @@ contradiction_message(Model, Hash, View, Percept, H, W, R0, R, Msg) :-
     ;   Ats = []
     ),
     (   Len > G
-    ->  format(string(Reads), "its ~d grid cells and its attributes (~w)", [G, Ats])
+    ->  atomic_list_concat(Ats, ', ', AtsText),
+        format(string(Reads), "its ~d grid cells and its attributes ~w", [G, AtsText])
     ;   format(string(Reads), "its ~d grid cells", [G])
     ),
     (   tail_(Model, Hash, OldTail), append(View, NewTail, Percept),

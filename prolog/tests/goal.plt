@@ -414,4 +414,15 @@ test(no_mission_attributes_no_mission_features) :-
     goal_features(m6, P, Fs),
     goal_features(m6, G, Fs).
 
+test(mission_contradiction_in_labels) :-
+    % PutNear's case: a drop of a carried object (failure) and a drop with nothing carried
+    % show the same percept; the message lists the attributes read and their values
+    mission_vocabulary(m7),
+    mission_percept([2-box_red], red, nothing, drop, P),
+    add_goal_pair(m7, P, 0, _),
+    catch(add_goal_pair(m7, P, 1, _), error(lead1_reward_contradiction(Msg), _), true),
+    assertion(sub_string(Msg, _, _, _, "its 9 grid cells and its attributes carrying, mission_verb, ")),
+    assertion(sub_string(Msg, _, _, _, "the cell above it box_red; attributes: carrying nothing, mission_verb go_to")),
+    assertion(\+ sub_string(Msg, _, _, _, "[")).
+
 :- end_tests(goal_missions).
