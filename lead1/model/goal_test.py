@@ -31,7 +31,7 @@ _CLEAR = "lead1_api:goal_clear(M)"
 _COUNT = "lead1_api:goal_counts(M, P, N)"
 _SEED = "lead1_api:goal_seed_negatives(From, To)"
 #: how prolog/goal.pl begins the message of a reward that contradicts a stored one
-_CONTRADICTION = "contradictory rewards: "
+CONTRADICTION = "contradictory rewards: "
 
 
 def _store(query: str, inputs: dict) -> dict:
@@ -41,9 +41,9 @@ def _store(query: str, inputs: dict) -> dict:
         return prolog.query_once(query, inputs)
     except PrologError as e:
         text = str(e)
-        if _CONTRADICTION not in text:
+        if CONTRADICTION not in text:
             raise
-        raise InputError(text[text.index(_CONTRADICTION):]) from None
+        raise InputError(text[text.index(CONTRADICTION):]) from None
 
 
 class GoalTest:
