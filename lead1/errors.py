@@ -28,24 +28,6 @@ class SetupError(Lead1Error):
     """The environment cannot run LEAD1 (e.g. no compatible SWI-Prolog)."""
 
 
-def read_text(path, what: str) -> str:
-    """The UTF-8 text of the ``what`` file ``path`` (e.g. "task"), or one InputError."""
-    from pathlib import Path
-
-    try:
-        data = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such {what} file") from None
-    except OSError as e:
-        raise InputError(f"{path}: cannot read {what} file ({e.strerror or e})") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        line = data.count(b"\n", 0, e.start) + 1
-        raise InputError(f"{path}:{line}: not UTF-8 text (byte {data[e.start]:#04x}); "
-                         f"a {what} file is UTF-8") from None
-
-
 def json_reason(e) -> str:
     """A json.JSONDecodeError as ``what at column N`` (its message may end in "at":
     "Unterminated string starting at")."""
@@ -60,4 +42,23 @@ def where(path, line=None, field=None) -> str:
         s += f":{line}"
     if field is not None:
         s += f": field '{field}'"
+    return s
+
+
+def printable(text, limit: int | None = None) -> str:
+    """``text`` safe to show on a terminal, on one line: control characters (an escape
+    sequence could retitle or clear the terminal), DEL, line breaks and lone surrogates
+    written as ``\\x1b``, ``\\u2028`` escapes; cut to ``limit`` characters (with its
+    length said) when longer."""
+    s = str(text)
+    out = []
+    for ch in s:
+        o = ord(ch)
+        if o < 0x20 or 0x7F <= o < 0xA0 or o in (0x2028, 0x2029) or 0xD800 <= o < 0xE000:
+            out.append(f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}")
+        else:
+            out.append(ch)
+    s = "".join(out)
+    if limit is not None and len(s) > limit:
+        s = f"{s[:limit]}... ({len(text)} characters)"
     return s
