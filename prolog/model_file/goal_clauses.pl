@@ -54,6 +54,9 @@ goal_support_predicate(at/4).
 goal_support_predicate(goal_cell/5).
 goal_support_predicate(goal_agent_cell/5).
 goal_support_predicate(goal_example/4).
+goal_support_predicate(PI) :-          % the mission literals' (goal.pl), when a rule uses them
+    setof(F/A, C^H^B^( goal:mission_support_clause(C), C = (H :- B), functor(H, F, A) ), PIs),
+    member(PI, PIs).
 
 %!  support_clause(?Clause) is nondet.
 %
@@ -113,8 +116,21 @@ goal_clauses(Model, Clauses) :-
     (   Terms == none
     ->  Clauses = []
     ;   maplist(rule_clause(goal), Terms, GoalClauses),
-        findall(C, support_clause(C), Support),
+        findall(C, support_clause(C), Support0),
+        mission_support(Model, Support0, Support),
         append(GoalClauses, Support, Clauses)
+    ).
+
+%   mission_support(+Model, +Support0, -Support): with goal.pl's mission support clauses
+%   when Model's goal or failure test uses a mission literal (docs/minigrid.md#missions)
+mission_support(Model, Support0, Support) :-
+    fail_store(Model, Store),
+    (   member(M, [Model, Store]),
+        catch(goal:goal_rule_terms(M, Ts), _, fail), Ts \== none,
+        member(T, Ts), member(L, T), goal:mission_literal(L)
+    ->  findall(C, goal:mission_support_clause(C), Mission),
+        append(Support0, Mission, Support)
+    ;   Support = Support0
     ).
 
 %   rule_clause(+Name, +Term, -Clause): one disjunct of a rule as a Name/1 clause
@@ -141,6 +157,7 @@ goal_clause_label((goal(_) :- Body), L) :-
     literal_label(F, Args, L).
 
 literal_label(at, [_, _, L], L).
+literal_label(F, [_, L], L) :- memberchk(F, [attr, no_attr]).
 literal_label(F, [L, _], L) :- memberchk(F, [near, within, none_within]).
 
 %!  goal_example_clauses(+Model, -Clauses:list) is det.
@@ -202,7 +219,8 @@ classify_goal_clause(C, parts(Ts, Es), Parts) :-
         ->  Parts = parts(Ts, [C|Es])
         ;   bad_goal_clause(C, 'expected goal_example(H, W, Reward, Percept)')
         )
-    ;   ( support_clause(S) ; legacy_support_clause(S) ), C =@= S
+    ;   ( support_clause(S) ; legacy_support_clause(S) ; goal:mission_support_clause(S) ),
+        C =@= S
     ->  Parts = parts(Ts, Es)
     ;   bad_goal_clause(C, 'not a goal test clause in the form goal_clauses/2 writes')
     ).
@@ -257,7 +275,8 @@ fail_clauses(Model, HasGoalTest, Clauses) :-
     ->  maplist(rule_clause(fail), Terms, FailClauses),
         (   HasGoalTest == true
         ->  Clauses = FailClauses
-        ;   findall(C, support_clause(C), Support),
+        ;   findall(C, support_clause(C), Support0),
+            mission_support(Model, Support0, Support),
             append(FailClauses, Support, Clauses)
         )
     ;   Clauses = []
