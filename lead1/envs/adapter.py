@@ -44,6 +44,8 @@ class EpochInfo:
     goal_percept: Percept | None
     given_by: str
     optimal: int | None
+    #: why ``optimal`` is None where the env could not tell (the rows' ``optimal_note``)
+    optimal_note: str | None = None
 
 
 class Adapter(Protocol):

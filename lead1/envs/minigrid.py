@@ -23,13 +23,17 @@ Optimal length: a breadth-first search over the true state (position, direction,
 object and every cell's object, so doors' states and a key picked up or dropped) from
 the epoch's start to a step onto the goal, never through lava (:func:`optimal_length`);
 the rows' ratio and verdicts then mean what they mean on the paper's tasks. Moving
-obstacles (``Dynamic-Obstacles``) are taken where they stand at the start.
+obstacles (``Dynamic-Obstacles``) are taken where they stand at the start. That search
+serves the envs that reward a step onto the goal square; every other goal (missions,
+BabyAI) is searched over the env's own dynamics (:mod:`lead1.envs.optimal`, which
+``epoch_info`` calls).
 """
 from __future__ import annotations
 
 from collections import deque
 
 from lead1.envs.adapter import EpochInfo, Percept
+from lead1.envs.defaults import LEAD1_MINIGRID
 from lead1.errors import InputError
 from lead1.envs.minigrid_view import (ACTIONS, ATTRIBUTES, DIRECTIONS, NOTHING, OUTSIDE,
                                  minigrid_percept, minigrid_shape, object_label)
@@ -141,6 +145,8 @@ class MiniGridAdapter:
     """The adapter of every ``minigrid.minigrid_env.MiniGridEnv`` (any wrappers around it)."""
 
     name = "minigrid"
+    #: the agents' defaults on MiniGrid and BabyAI, beneath --param (lead1.envs.defaults)
+    defaults = {"lead1": LEAD1_MINIGRID}
 
     def __init__(self):
         self._env = None
@@ -185,7 +191,10 @@ class MiniGridAdapter:
         return reward > 0
 
     def epoch_info(self, info) -> EpochInfo:
-        return EpochInfo(None, "reinforcement", optimal_length(self._env))
+        from lead1.envs.optimal import optimal   # any goal, by the env's own dynamics
+
+        best = optimal(self._env)
+        return EpochInfo(None, "reinforcement", best.length, best.note)
 
     def task_name(self, env=None) -> str:
         return self._task_name

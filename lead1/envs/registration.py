@@ -23,6 +23,8 @@ from lead1.errors import InputError, Lead1Error
 
 NAMESPACE = "lead1"
 GRID_ID = f"{NAMESPACE}/Grid-v0"
+#: the id prefixes of the envs the minigrid package registers when imported
+MINIGRID_PREFIXES = ("MiniGrid-", "BabyAI-")
 
 
 def task_id(n: int) -> str:
@@ -46,8 +48,9 @@ def make_grid_env(task=None, render_mode: str | None = None, seed: int | None = 
 def make(env_id: str, **kwargs):
     """``gym.make(env_id, **kwargs)``, raising one InputError line where Gymnasium would
     raise its own error (an unknown id, a version or namespace that does not exist, bad
-    arguments). A ``MiniGrid-...`` id imports MiniGrid first (which registers its ids)."""
-    if env_id.startswith("MiniGrid-") and env_id not in gym.registry:
+    arguments). A ``MiniGrid-...`` or ``BabyAI-...`` id imports MiniGrid first (whose
+    ``import`` registers both families: ``minigrid.register_minigrid_envs``)."""
+    if env_id.startswith(MINIGRID_PREFIXES) and env_id not in gym.registry:
         try:
             import minigrid  # noqa: F401
         except ImportError:

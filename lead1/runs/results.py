@@ -13,7 +13,9 @@ epoch's shortest path length, or ``null`` where it is not known (an external env
 ``env`` names the Gymnasium environment a run was made in (runs made with ``--env``);
 ``train_steps``, a deep-RL agent's environment steps trained on by the end of the epoch
 (``--agent ppo|dqn``); ``params``, the agent parameters of a ``lead1 sweep`` setting (an
-object of name -> number, string or boolean, keys sorted). The fields are
+object of name -> number, string or boolean, keys sorted); ``optimal_note``, why
+``optimal`` is null where the env's search could not tell (a MiniGrid search that stopped
+at its state cap: ``lead1/envs/optimal.py``). The fields are
 written in this order, so the same rows give the same bytes.
 
 A trial is identified by ``(task, agent, trial, seed)`` (:func:`trial_key`) and is finished
@@ -44,7 +46,7 @@ from lead1.errors import InputError, OutputError, json_reason, where
 FIELDS: tuple[str, ...] = (
     "task", "agent", "trial", "seed", "epoch", "actions", "optimal", "reached")
 #: Fields a row may carry after :data:`FIELDS`, in file order, each only when it is set.
-OPTIONAL_FIELDS: tuple[str, ...] = ("env", "train_steps", "params")
+OPTIONAL_FIELDS: tuple[str, ...] = ("env", "train_steps", "params", "optimal_note")
 #: How many final epochs of each trial the verdict pools.
 LAST_EPOCHS = 50
 #: Solved: pooled actions of the last epochs at most this many times their optimal sum.
@@ -123,6 +125,11 @@ def check_row(obj, path, line: int) -> dict:
             isinstance(v, (int, float, str, bool)) for v in obj["params"].values())):
         raise InputError(f"{where(path, line, 'params')}: expected an object of parameter "
                          f"values (numbers, strings, booleans), got {obj['params']!r}")
+    if "optimal_note" in obj and not (isinstance(obj["optimal_note"], str)
+                                      and obj["optimal"] is None):
+        raise InputError(f"{where(path, line, 'optimal_note')}: expected a string saying "
+                         f"why optimal is null (only with optimal null), got "
+                         f"{obj['optimal_note']!r}")
     if "train_steps" in obj and not _is_count(obj["train_steps"]):
         raise InputError(f"{where(path, line, 'train_steps')}: expected an integer >= 0 "
                          f"(a deep-RL agent's steps trained on), got {obj['train_steps']!r}")

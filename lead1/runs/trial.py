@@ -47,11 +47,16 @@ def agent_rng(seed: int) -> np.random.Generator:
 
 
 def make_agent(agent_name: str, task, seed: int, params: dict | None = None,
-               **options) -> Agent:
+               env_id: str | None = None, **options) -> Agent:
     """``agent_class(agent_name)(task, agent_rng(seed), **params, **options)``: the agent
-    of a trial seeded ``seed`` (``options``: an agent's own, e.g. LEAD1's ``model_in``)."""
+    of a trial seeded ``seed`` (``options``: an agent's own, e.g. LEAD1's ``model_in``).
+    ``env_id``: the Gymnasium env it will act in; its kind's defaults
+    (:mod:`lead1.envs.defaults`) lie beneath ``params``, which win."""
+    from lead1.envs.defaults import with_env_defaults
+
     cls = agent_class(agent_name)
-    return cls(task, agent_rng(seed), **(params or {}), **options)
+    return cls(task, agent_rng(seed), **with_env_defaults(env_id, agent_name, params),
+               **options)
 
 
 def _check_int(name: str, value, minimum: int) -> int:
@@ -103,7 +108,7 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
     penv = PerceptEnv(env, env_id=env_id)
     own = agent is None
     if own:
-        agent = make_agent(agent_name, task, seed, params)
+        agent = make_agent(agent_name, task, seed, params, env_id=env_id)
     vocabulary = penv.vocabulary
     shape, actions = vocabulary.shape, vocabulary.actions
     rows: list[dict] = []
@@ -141,7 +146,8 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
                 percept = nxt
             reached = info["reached"]
             agent.end_epoch(percept, reward, reached)
-            add_row(e, steps, start.optimal, reached)
+            note = {} if start.optimal_note is None else {"optimal_note": start.optimal_note}
+            add_row(e, steps, start.optimal, reached, **note)
     finally:
         if own:
             agent.close()
@@ -205,7 +211,7 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
                        else {})
 
             def build(t, k, s):
-                return make_agent(agent_name, t, s, params, **options)
+                return make_agent(agent_name, t, s, params, env_id=env_id, **options)
 
         agent = build(task, 0, trial_seed(seed, 0))
         stack.callback(lambda: agent is not None and agent.close())

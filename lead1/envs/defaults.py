@@ -1,0 +1,55 @@
+"""Agent defaults by kind of environment: what ``lead1 run --env ID`` runs with no
+``--param``.
+
+Each adapter class may declare ``defaults``, a mapping ``{agent name: {param: value}}``:
+the parameters that kind of env needs beyond the agent's own defaults (the paper's).
+The MiniGrid adapter (:class:`lead1.envs.minigrid.MiniGridAdapter`) declares LEAD1's
+MiniGrid configuration, the one the MiniGrid and suite benchmarks measured; the project's
+grid envs (the paper's ten tasks, task files, ``lead1/TaskNN-v0``) declare none, so they
+run the paper's defaults and their rows stay byte-identical.
+
+:func:`env_defaults` is the one place they are applied (by
+:func:`lead1.runs.trial.make_agent`, which every trial's agent comes from), *beneath* what
+the caller gives: a ``--param`` or ``--search`` of the user's always wins.
+"""
+from __future__ import annotations
+
+from lead1.envs.adapter import adapter_for
+
+#: LEAD1 on MiniGrid and BabyAI (docs/minigrid.md#defaults): the learner's ``relative``
+#: order, exploration to actions never taken in a neighbourhood, planning through
+#: unknown cells, trying now and then what the model cannot predict, and a node cap of
+#: at least 8,192 (the cap by world, 32 x its cells, still applies where it is larger).
+LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
+                                     "plan_unknown": "keep", "try_unknown": 0.2,
+                                     "node_cap": 8192}
+
+_CACHE: dict[tuple[str, str], dict] = {}
+
+
+def adapter_defaults(adapter, agent_name: str) -> dict:
+    """The defaults ``adapter`` (an instance or class) declares for ``agent_name``."""
+    return dict(getattr(adapter, "defaults", {}).get(agent_name, {}))
+
+
+def env_defaults(env_id: str | None, agent_name: str) -> dict:
+    """The parameters ``agent_name`` gets by default on the env ``env_id`` (none for
+    ``None``, a paper's task run by number or file); the env is made once to find its
+    adapter, and the answer kept."""
+    if env_id is None:
+        return {}
+    key = (env_id, agent_name)
+    if key not in _CACHE:
+        from lead1.envs.registration import make
+
+        env = make(env_id)
+        try:
+            _CACHE[key] = adapter_defaults(adapter_for(env, env_id), agent_name)
+        finally:
+            env.close()
+    return dict(_CACHE[key])
+
+
+def with_env_defaults(env_id: str | None, agent_name: str, params: dict | None) -> dict:
+    """``params`` over the env's defaults: a key the caller gives wins."""
+    return {**env_defaults(env_id, agent_name), **(params or {})}

@@ -1,0 +1,163 @@
+"""The optimal length of a MiniGrid or BabyAI episode, whatever its goal: a breadth-first
+search over the environment's own dynamics to the first rewarded step.
+
+    result = optimal(env)       # env: a MiniGrid env (any wrappers), just reset
+    result.length               # the fewest actions to a reward, or None
+    result.note                 # why None: "no reward within N states searched", ...
+
+Two searches, one meaning (the fewest of the agents' actions from the episode's start to
+a step the env rewards, never through a step that ends the episode without reward):
+
+- **goal square** (:func:`lead1.envs.minigrid.optimal_plan`, fast): an env whose class
+  keeps MiniGrid's own ``step`` (Empty, DoorKey, FourRooms, the crossings, MultiRoom,
+  LockedRoom, DistShift, LavaGap) rewards exactly a step onto the goal square, so a
+  search over a state of labels (position, direction, what is carried, every cell's
+  object) with MiniGrid's rules re-stated is enough;
+- **dynamics** (:func:`dynamics_plan`, general): every other env (KeyCorridor, Unlock,
+  Fetch, GoTo*, PutNear, ObstructedMaze, RedBlueDoors, every BabyAI level) rewards what
+  its own ``step`` says, missions included: the search copies the env
+  (``copy.deepcopy``) and calls its ``step`` for each action, so the env itself decides.
+  A state is the agent's position, direction and carried object and every movable
+  object's encoding (walls, goals, lava and floor never change; they are shared between
+  copies, not copied). What a mission's checker remembers between steps (BabyAI's
+  sequences: "open the red door, then ...") is not part of a state, so such a level may
+  be merged with an earlier state and come out longer or with no plan; the replay
+  below catches a plan that does not earn the reward.
+
+Either plan is replayed in a copy of the real env (its full ``step``): the reward must
+come at its last action and no earlier, or the length is None with the reason. Costs are
+bounded: at most ``max_states`` states (:data:`MAX_STATES`) are searched, and a search
+that stops there gives None with the reason, never a guess.
+"""
+from __future__ import annotations
+
+import copy
+from collections import deque
+from dataclasses import dataclass
+
+#: Most states one search over the dynamics visits (each costs six copies and steps of
+#: the env, 0.5-6 ms by the objects it holds; benchmarks/README.md#optimal-lengths); past
+#: it the episode's optimal is None ("no reward within ... states searched"). The goal
+#: square search keeps its own cap (200,000 states: they cost microseconds).
+MAX_STATES = 10_000
+#: Object types no action changes or moves: shared between the search's copies.
+STATIC_TYPES = ("wall", "goal", "lava", "floor")
+
+
+@dataclass(frozen=True)
+class Optimal:
+    """An episode's optimal length (None: unknown, ``note`` says why), how it was found
+    (``"goal square"`` or ``"dynamics"``) and how many states were searched."""
+
+    length: int | None
+    method: str
+    states: int = 0
+    note: str | None = None
+    plan: tuple[str, ...] | None = None
+
+
+def keeps_minigrid_step(env) -> bool:
+    """The env's class rewards exactly MiniGrid's own way, a step onto a goal square
+    (it does not override ``MiniGridEnv.step``)."""
+    from minigrid.minigrid_env import MiniGridEnv
+
+    return type(env.unwrapped).step is MiniGridEnv.step
+
+
+def _shared(u) -> dict:
+    """A deepcopy memo that shares what no step changes: static objects, spaces, the spec,
+    the render window (the random generator is copied: an env's step may draw from it)."""
+    memo = {id(o): o for o in u.grid.grid if o is not None and o.type in STATIC_TYPES}
+    for name in ("observation_space", "action_space", "mission_space", "spec", "window",
+                 "surface", "clock"):
+        v = getattr(u, name, None)
+        if v is not None:
+            memo[id(v)] = v
+    return memo
+
+
+def _no_obs():
+    """The search's stand-in for ``gen_obs``: the search reads the env's state, never its
+    observation (MiniGrid's 7 x 7 view costs most of a step)."""
+    return None
+
+
+def _key(u) -> tuple:
+    """A state of the search: position, direction, carried object, movable objects."""
+    cells = tuple((i, *o.encode()) for i, o in enumerate(u.grid.grid)
+                  if o is not None and o.type not in STATIC_TYPES)
+    carry = None if u.carrying is None else u.carrying.encode()
+    return (int(u.agent_pos[0]), int(u.agent_pos[1]), int(u.agent_dir), carry, cells)
+
+
+def dynamics_plan(env, actions: dict[str, int], max_states: int = MAX_STATES) -> Optimal:
+    """A shortest sequence of ``actions`` (name -> the env's index) from the env's current
+    state to a rewarded step, by breadth-first search over copies of the env stepped by
+    its own ``step`` (see the module's docstring)."""
+    root = copy.deepcopy(env.unwrapped, _shared(env.unwrapped))
+    root.gen_obs = _no_obs
+    budget = root.max_steps - root.step_count      # truncation ends the episode
+    parent: dict = {_key(root): None}
+    frontier = deque([(root, _key(root), 0)])
+    while frontier:
+        u, key, depth = frontier.popleft()
+        if depth >= budget:
+            continue
+        memo = _shared(u)
+        for name, index in actions.items():
+            c = copy.deepcopy(u, dict(memo))
+            _, reward, terminated, truncated, _ = c.step(index)
+            if reward > 0:
+                plan = [name]
+                while parent[key] is not None:
+                    key, step = parent[key]
+                    plan.append(step)
+                return Optimal(len(plan), "dynamics", len(parent), None, tuple(plan[::-1]))
+            if terminated or truncated:
+                continue
+            k = _key(c)
+            if k in parent:
+                continue
+            if len(parent) >= max_states:
+                return Optimal(None, "dynamics", len(parent),
+                               f"no reward within {max_states} states searched")
+            parent[k] = (key, name)
+            frontier.append((c, k, depth + 1))
+    return Optimal(None, "dynamics", len(parent),
+                   f"no rewarded step reachable ({len(parent)} states searched)")
+
+
+def replay(env, plan, actions: dict[str, int]) -> str | None:
+    """Play ``plan`` in a copy of ``env`` (its full ``step``): None if the reward comes at
+    its last action and not before, else what went wrong."""
+    c = copy.deepcopy(env.unwrapped)
+    for i, name in enumerate(plan):
+        _, reward, terminated, truncated, _ = c.step(actions[name])
+        last = i == len(plan) - 1
+        if reward > 0:
+            return None if last else f"the replay was rewarded early, at action {i + 1}"
+        if terminated or truncated:
+            return f"the replay's episode ended without reward at action {i + 1}"
+    return f"the replay of the {len(plan)}-action plan earned no reward"
+
+
+def optimal(env, max_states: int = MAX_STATES) -> Optimal:
+    """The optimal length of the episode ``env`` (a MiniGrid env, any wrappers) is at,
+    from its current state, checked by replay (the module's docstring)."""
+    from lead1.envs.minigrid import optimal_plan
+    from lead1.envs.minigrid_view import ACTIONS
+
+    actions = {a: i for i, a in enumerate(ACTIONS)}       # MiniGrid's own indices
+    if keeps_minigrid_step(env):
+        plan = optimal_plan(env)               # its own cap: 200,000 states
+        if plan is None:
+            return Optimal(None, "goal square", note="no way onto a goal square found")
+        result = Optimal(len(plan), "goal square", plan=tuple(plan))
+    else:
+        result = dynamics_plan(env, actions, max_states)
+        if result.length is None:
+            return result
+    wrong = replay(env, result.plan, actions)
+    if wrong is not None:
+        return Optimal(None, result.method, result.states, wrong)
+    return result
