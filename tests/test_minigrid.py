@@ -108,8 +108,11 @@ def test_failure_test_is_standing_in_lava_and_plans_avoid_it():
 
 
 def test_non_deterministic_world_stops_with_one_line(tmp_path):
+    # the paper's exploration (random): MiniGrid's default, explore=local, meets the
+    # moving ball's reward contradiction first
     r = subprocess.run(LEAD1 + ["run", "--env", "MiniGrid-Dynamic-Obstacles-5x5-v0",
-                                "--agent", "lead1", "--epochs", "10", "--seed", "0",
+                                "--agent", "lead1", "--param", "explore=random",
+                                "--epochs", "10", "--seed", "0",
                                 "--out", str(tmp_path / "r.jsonl")],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode != 0

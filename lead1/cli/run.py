@@ -104,10 +104,12 @@ def _print_summary(rows, agent_name, task_name):
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Results file (JSON Lines, one row per epoch; overwritten).")
 @click.option("--param", "params", multiple=True, metavar="KEY=VALUE",
-              help="An agent hyperparameter, e.g. --param epsilon=0.05 (repeatable).")
+              help="An agent hyperparameter, e.g. --param epsilon=0.05 (repeatable); it "
+                   "overrides the defaults of the env's kind (below).")
 @click.option("--search", type=click.Choice(["paper", "shallowest", "relative"]), default=None,
-              help="LEAD1's tree search order [default: paper]; relative: laws shared by "
-                   "cells, nearest the agent first (docs/minigrid.md).")
+              help="LEAD1's tree search order [default: paper; relative on MiniGrid and "
+                   "BabyAI]; relative: laws shared by cells, nearest the agent first "
+                   "(docs/minigrid.md).")
 @click.option("--model-in", type=click.Path(dir_okay=False, exists=True), default=None,
               help="LEAD1: start from this model file (trees, goal test, and the experience "
                    "saved beside it).")
@@ -123,12 +125,17 @@ def _print_summary(rows, agent_name, task_name):
               help="The epochs --record draws: numbers from 0, or 'last', comma-separated.")
 def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, model_in,
         model_out, trace, record_dir, record_epochs):
+    # (the docstring's {minigrid} is filled in below, from lead1/envs/defaults.py)
     """Run an agent (--agent) on TASK (or --env ID) for some trials; write the results,
     print a summary.
 
     The summary pools the last 50 epochs of every trial: SOLVED when their actions sum to
     at most 1.5 times their optimal lengths (docs/reconstruction.md#tasks-and-verdicts).
     For an env without optimal lengths it gives the success rate instead.
+
+    Defaults by kind of env: the paper's tasks (TASK, a task file, lead1/TaskNN-v0) run
+    LEAD1 with the paper's defaults; a MiniGrid or BabyAI id (--env) with {minigrid}
+    (lead1/envs/defaults.py, docs/minigrid.md). --param and --search override either.
     """
     from lead1.agents.base import agent_class
     from lead1.agents.params import merge_option, parse_assignments
@@ -154,3 +161,13 @@ def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, mod
                        model_in=model_in, model_out=model_out, trace=trace, **where)
     if model_out:
         click.echo(f"wrote the learned model to {model_out}")
+
+
+def _defaults_text() -> str:
+    """LEAD1's MiniGrid defaults as ``key=value`` words, for ``lead1 run --help``."""
+    from lead1.envs.defaults import LEAD1_MINIGRID
+
+    return " ".join(f"{k}={v}" for k, v in LEAD1_MINIGRID.items())
+
+
+run.help = run.help.replace("{minigrid}", _defaults_text())

@@ -16,13 +16,13 @@ from __future__ import annotations
 
 from lead1.envs.adapter import adapter_for
 
-#: LEAD1 on MiniGrid and BabyAI (docs/minigrid.md#defaults): the learner's ``relative``
-#: order, exploration to actions never taken in a neighbourhood, planning through
-#: unknown cells, trying now and then what the model cannot predict, and a node cap of
-#: at least 8,192 (the cap by world, 32 x its cells, still applies where it is larger).
+#: LEAD1 on MiniGrid and BabyAI (docs/minigrid.md#defaults-by-kind-of-environment): the
+#: learner's ``relative`` order, exploration to actions never taken in a neighbourhood,
+#: planning through unknown cells, trying now and then what the model cannot predict.
+#: The node cap stays the agent's own (by world: 32 x the world's cells): a fixed 8,192
+#: made Empty-Random-6x6 four times slower for the same episodes (measured, seed 7300).
 LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
-                                     "plan_unknown": "keep", "try_unknown": 0.2,
-                                     "node_cap": 8192}
+                                     "plan_unknown": "keep", "try_unknown": 0.2}
 
 _CACHE: dict[tuple[str, str], dict] = {}
 

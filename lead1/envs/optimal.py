@@ -90,10 +90,12 @@ def _key(u) -> tuple:
     return (int(u.agent_pos[0]), int(u.agent_pos[1]), int(u.agent_dir), carry, cells)
 
 
-def dynamics_plan(env, actions: dict[str, int], max_states: int = MAX_STATES) -> Optimal:
+def dynamics_plan(env, actions: dict[str, int], max_states: int | None = None) -> Optimal:
     """A shortest sequence of ``actions`` (name -> the env's index) from the env's current
     state to a rewarded step, by breadth-first search over copies of the env stepped by
-    its own ``step`` (see the module's docstring)."""
+    its own ``step`` (see the module's docstring); ``max_states``: :data:`MAX_STATES`
+    unless given."""
+    max_states = MAX_STATES if max_states is None else max_states
     root = copy.deepcopy(env.unwrapped, _shared(env.unwrapped))
     root.gen_obs = _no_obs
     budget = root.max_steps - root.step_count      # truncation ends the episode
@@ -141,15 +143,17 @@ def replay(env, plan, actions: dict[str, int]) -> str | None:
     return f"the replay of the {len(plan)}-action plan earned no reward"
 
 
-def optimal(env, max_states: int = MAX_STATES) -> Optimal:
+def optimal(env, max_states: int | None = None, goal_square=None) -> Optimal:
     """The optimal length of the episode ``env`` (a MiniGrid env, any wrappers) is at,
-    from its current state, checked by replay (the module's docstring)."""
-    from lead1.envs.minigrid import optimal_plan
+    from its current state, checked by replay (the module's docstring). ``goal_square``:
+    the goal-square search (the adapter passes :func:`lead1.envs.minigrid.optimal_plan`),
+    used where the env keeps MiniGrid's step; without it every env is searched over its
+    dynamics."""
     from lead1.envs.minigrid_view import ACTIONS
 
     actions = {a: i for i, a in enumerate(ACTIONS)}       # MiniGrid's own indices
-    if keeps_minigrid_step(env):
-        plan = optimal_plan(env)               # its own cap: 200,000 states
+    if goal_square is not None and keeps_minigrid_step(env):
+        plan = goal_square(env)                # its own cap: 200,000 states
         if plan is None:
             return Optimal(None, "goal square", note="no way onto a goal square found")
         result = Optimal(len(plan), "goal square", plan=tuple(plan))

@@ -1,0 +1,184 @@
+"""The MiniGrid and BabyAI suite out of the box (issue 21): defaults by kind of env
+(lead1/envs/defaults.py), the optimal length of any goal by the env's own dynamics
+(lead1/envs/optimal.py), BabyAI ids from the CLI, and the rows' ``optimal_note``."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from lead1.envs.defaults import LEAD1_MINIGRID, env_defaults, with_env_defaults
+from lead1.envs.minigrid import optimal_plan
+from lead1.envs.minigrid_view import ACTIONS
+from lead1.envs.optimal import dynamics_plan, keeps_minigrid_step, optimal, replay
+from lead1.envs.registration import make
+from lead1.errors import InputError
+
+LEAD1 = [sys.executable, "-m", "lead1.cli"]
+INDEX = {a: i for i, a in enumerate(ACTIONS)}
+
+
+# --- defaults by kind of environment ----------------------------------------------------
+
+def test_minigrid_and_babyai_ids_get_the_minigrid_defaults_for_lead1_only():
+    for env_id in ("MiniGrid-Empty-5x5-v0", "BabyAI-GoToRedBallNoDists-v0"):
+        assert env_defaults(env_id, "lead1") == LEAD1_MINIGRID
+        assert env_defaults(env_id, "adp") == {}
+    assert LEAD1_MINIGRID["search"] == "relative" and LEAD1_MINIGRID["explore"] == "local"
+
+
+def test_the_papers_tasks_get_no_defaults_by_id_or_by_number():
+    assert env_defaults("lead1/Task04-v0", "lead1") == {}
+    assert env_defaults(None, "lead1") == {}          # lead1 run 4, a task file
+
+
+def test_a_given_parameter_wins_over_the_default():
+    got = with_env_defaults("MiniGrid-Empty-5x5-v0", "lead1", {"explore": "novelty"})
+    assert got["explore"] == "novelty" and got["search"] == "relative"
+
+
+def test_make_agent_applies_the_defaults_beneath_the_params():
+    from lead1.runs.trial import make_agent
+
+    a = make_agent("lead1", None, 0, {}, env_id="MiniGrid-Empty-5x5-v0")
+    b = make_agent("lead1", None, 0, {"search": "paper"}, env_id="MiniGrid-Empty-5x5-v0")
+    c = make_agent("lead1", None, 0, {})
+    try:
+        assert (a.config.search, a.config.explore, a.config.plan_unknown,
+                a.config.try_unknown) == ("relative", "local", "keep", 0.2)
+        assert b.config.search == "paper" and b.config.explore == "local"
+        assert (c.config.search, c.config.explore) == ("paper", "random")
+    finally:
+        for x in (a, b, c):
+            x.close()
+
+
+def test_run_help_says_which_defaults_apply_where():
+    r = subprocess.run(LEAD1 + ["run", "--help"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0
+    text = " ".join(r.stdout.split())
+    assert "explore=local" in text and "search=relative" in text
+    assert "paper's defaults" in text
+
+
+def test_contradicting_search_option_and_param_still_refused():
+    r = subprocess.run(LEAD1 + ["run", "--env", "MiniGrid-Empty-5x5-v0", "--epochs", "1",
+                                "--search", "paper", "--param", "search=relative"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 1 and "contradict" in r.stderr
+
+
+# --- BabyAI ids ---------------------------------------------------------------------------
+
+def test_babyai_id_runs_from_the_cli_with_optimal_lengths(tmp_path):
+    out = tmp_path / "r.jsonl"
+    r = subprocess.run(LEAD1 + ["run", "--env", "BabyAI-GoToRedBallNoDists-v0",
+                                "--epochs", "2", "--seed", "7", "--out", str(out)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    rows = [json.loads(x) for x in out.read_text().splitlines()]
+    assert len(rows) == 2 and rows[0]["env"] == "BabyAI-GoToRedBallNoDists-v0"
+    assert all(isinstance(x["optimal"], int) and x["optimal"] > 0 for x in rows)
+    assert "no verdict" not in r.stdout
+
+
+def test_an_unknown_babyai_id_is_one_line():
+    with pytest.raises(InputError, match="BabyAI-NoSuchLevel-v0"):
+        make("BabyAI-NoSuchLevel-v0")
+
+
+# --- optimal lengths ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("env_id", ["MiniGrid-DoorKey-5x5-v0", "MiniGrid-LavaGapS5-v0",
+                                    "MiniGrid-Empty-Random-6x6-v0", "MiniGrid-DistShift2-v0"])
+def test_the_dynamics_search_agrees_with_the_goal_square_search(env_id):
+    env = make(env_id)
+    assert keeps_minigrid_step(env)
+    for seed in range(4):
+        env.reset(seed=seed)
+        d = dynamics_plan(env, INDEX)
+        assert d.length == len(optimal_plan(env)) and d.method == "dynamics"
+
+
+@pytest.mark.parametrize("env_id", ["MiniGrid-Unlock-v0", "MiniGrid-KeyCorridorS3R1-v0",
+                                    "MiniGrid-Fetch-5x5-N2-v0", "MiniGrid-PutNear-6x6-N2-v0",
+                                    "BabyAI-GoToRedBallNoDists-v0"])
+def test_goals_beyond_the_goal_square_get_a_length_checked_by_replay(env_id):
+    env = make(env_id)
+    assert not keeps_minigrid_step(env)
+    for seed in range(2):
+        env.reset(seed=seed)
+        best = optimal(env)
+        assert best.length == len(best.plan) > 0 and best.method == "dynamics"
+        assert replay(env, best.plan, INDEX) is None          # rewarded at the last action
+        assert replay(env, best.plan[:-1], INDEX) is not None  # and not before
+        # the search leaves the real env as it was: the same search again, the same plan
+        assert optimal(env).plan == best.plan
+
+
+def test_the_search_leaves_the_real_env_untouched():
+    env = make("MiniGrid-Unlock-v0")
+    env.reset(seed=3)
+    u = env.unwrapped
+    before = (tuple(u.agent_pos), u.agent_dir, u.step_count, u.grid.encode().tobytes(),
+              u.np_random.bit_generator.state["state"]["state"])
+    optimal(env)
+    assert before == (tuple(u.agent_pos), u.agent_dir, u.step_count,
+                      u.grid.encode().tobytes(),
+                      u.np_random.bit_generator.state["state"]["state"])
+
+
+def test_a_search_past_its_state_cap_gives_none_and_says_why():
+    env = make("MiniGrid-Unlock-v0")
+    env.reset(seed=0)
+    best = optimal(env, max_states=5)
+    assert best.length is None and best.note == "no reward within 5 states searched"
+
+
+def test_an_unreachable_reward_gives_none_and_says_why():
+    # GoToDoor pays only for MiniGrid's 'done' action, which the adapter leaves out
+    env = make("MiniGrid-GoToDoor-5x5-v0")
+    env.reset(seed=0)
+    best = optimal(env)
+    assert best.length is None and best.note.startswith("no rewarded step reachable")
+
+
+def test_the_rows_carry_the_note_where_optimal_is_null(tmp_path):
+    from lead1.runs.results import read_results, row_line
+
+    from lead1.runs.trial import run_trial
+
+    import lead1.envs.optimal as mod
+
+    cap = mod.MAX_STATES
+    mod.MAX_STATES = 3                  # the adapter's search stops at once
+    try:
+        rows = run_trial(None, "adp", 0, 5, epochs=1, env_id="MiniGrid-Unlock-v0")
+    finally:
+        mod.MAX_STATES = cap
+    assert rows[0]["optimal"] is None
+    assert rows[0]["optimal_note"] == "no reward within 3 states searched"
+    f = tmp_path / "r.jsonl"
+    f.write_text("".join(row_line(r) for r in rows))
+    assert read_results(f)[0]["optimal_note"] == rows[0]["optimal_note"]
+
+
+def test_a_note_beside_a_known_optimal_is_refused(tmp_path):
+    from lead1.runs.results import read_results
+
+    f = tmp_path / "r.jsonl"
+    f.write_text(json.dumps({"task": "t", "agent": "adp", "trial": 0, "seed": 0, "epoch": 0,
+                             "actions": 3, "optimal": 2, "reached": True,
+                             "optimal_note": "x"}) + "\n")
+    with pytest.raises(InputError, match="optimal_note"):
+        read_results(f)
+
+
+def test_the_adapter_uses_the_goal_square_search_only_where_the_env_keeps_minigrids_step():
+    door, unlock = make("MiniGrid-DoorKey-5x5-v0"), make("MiniGrid-Unlock-v0")
+    door.reset(seed=1)
+    unlock.reset(seed=1)
+    a = optimal(door, goal_square=optimal_plan)
+    assert a.method == "goal square" and a.length == len(optimal_plan(door))
+    assert optimal(unlock, goal_square=optimal_plan).method == "dynamics"
