@@ -27,6 +27,9 @@ adapter's percept (the whole grid, agent-centred and rotated, and what it carrie
 mission text); the Zoo's PPO MiniGrid's 7 x 7 partial view and the mission, flattened by
 ``FlatObsWrapper``.
 
+``--optimal N``: instead, the optimal-length search alone (``lead1/envs/optimal.py``) on
+the starts of N episodes of every env: its cost per episode and why a length is null.
+
 Prints one Markdown table on stdout and a line per trial on stderr; ``--out DIR`` writes
 each trial's rows to ``DIR/ENV.SEED.jsonl`` and the per-trial figures to
 ``DIR/trials.jsonl``.
@@ -216,6 +219,35 @@ HEAD = ("| env | trials | episodes | steps to 20 in a row (median) | success, la
         "(budget) | notes |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
+def optimal_costs(envs, seed: int, episodes: int) -> None:
+    """``--optimal N``: the optimal-length search alone, on N episodes of every env (the
+    starts of episodes seeded ``seed``, ``seed + 1``, ...): its method, the lengths, how
+    many are null and why, and the seconds and states per episode."""
+    from lead1.envs.minigrid import optimal_plan
+    from lead1.envs.optimal import optimal
+    from lead1.envs.registration import make
+
+    print("| env | search | episodes | optimal lengths | null | s per episode (mean, max) "
+          "| states (max) | why null |\n|---|---|---|---|---|---|---|---|")
+    for env_id in envs:
+        env = make(env_id)
+        got = []
+        for k in range(episodes):
+            env.reset(seed=seed + k)
+            t = time.perf_counter()
+            r = optimal(env, goal_square=optimal_plan)
+            got.append((r, time.perf_counter() - t))
+        env.close()
+        lengths = [r.length for r, _ in got if r.length is not None]
+        secs = [t for _, t in got]
+        notes = sorted({r.note for r, _ in got if r.note})
+        name = env_id.removeprefix("MiniGrid-").removesuffix("-v0")
+        span = f"{min(lengths)}-{max(lengths)}" if lengths else "-"
+        print(f"| {name} | {got[0][0].method} | {episodes} | {span} | "
+              f"{episodes - len(lengths)} | {statistics.mean(secs):.2f}, {max(secs):.2f} | "
+              f"{max(r.states for r, _ in got)} | {'; '.join(notes) or '-'} |", flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--envs", default=",".join(ENVS),
@@ -230,8 +262,14 @@ def main() -> int:
     ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                     help="a LEAD1 parameter over the defaults (not the suite's protocol: "
                          "for comparing a default with its alternative)")
+    ap.add_argument("--optimal", type=int, default=None, metavar="N",
+                    help="instead, time the optimal-length search alone on N episodes "
+                         "of every env")
     args = ap.parse_args()
     envs = [e if "-v" in e else f"MiniGrid-{e}-v0" for e in args.envs.split(",")]
+    if args.optimal is not None:
+        optimal_costs(envs, args.seed, args.optimal)
+        return 0
     work = [(e, args.seed + k) for e in envs for k in range(args.trials)]
     from lead1.agents.params import parse_assignments
 

@@ -182,3 +182,19 @@ def test_the_adapter_uses_the_goal_square_search_only_where_the_env_keeps_minigr
     a = optimal(door, goal_square=optimal_plan)
     assert a.method == "goal square" and a.length == len(optimal_plan(door))
     assert optimal(unlock, goal_square=optimal_plan).method == "dynamics"
+
+
+def test_the_suite_benchmark_runs_a_trial_with_the_defaults_and_times_the_search(tmp_path):
+    bench = Path(__file__).resolve().parent.parent / "benchmarks" / "bench_suite.py"
+    r = subprocess.run([sys.executable, str(bench), "--envs", "Empty-5x5", "--epochs", "2",
+                        "--seed", "7300", "--time-limit", "120", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    row = [x for x in r.stdout.splitlines() if x.startswith("| Empty-5x5 |")]
+    assert len(row) == 1 and row[0].split(" | ")[2] == "2"      # 2 episodes ran
+    rows = [json.loads(x) for x in
+            (tmp_path / "MiniGrid-Empty-5x5-v0.7300.jsonl").read_text().splitlines()]
+    assert [x["optimal"] for x in rows] == [5, 5]
+    r = subprocess.run([sys.executable, str(bench), "--envs", "Unlock", "--optimal", "1"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0 and "| Unlock | dynamics | 1 |" in r.stdout, r.stderr

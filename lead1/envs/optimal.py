@@ -106,8 +106,10 @@ def dynamics_plan(env, actions: dict[str, int], max_states: int | None = None) -
         if depth >= budget:
             continue
         memo = _shared(u)
+        spare = None             # a copy an action left as it was: the next one's start
         for name, index in actions.items():
-            c = copy.deepcopy(u, dict(memo))
+            c = spare if spare is not None else copy.deepcopy(u, dict(memo))
+            spare = None
             _, reward, terminated, truncated, _ = c.step(index)
             if reward > 0:
                 plan = [name]
@@ -118,6 +120,10 @@ def dynamics_plan(env, actions: dict[str, int], max_states: int | None = None) -
             if terminated or truncated:
                 continue
             k = _key(c)
+            if k == key:         # nothing moved (a wall ahead, nothing to pick up): reuse it
+                c.step_count = u.step_count
+                spare = c
+                continue
             if k in parent:
                 continue
             if len(parent) >= max_states:
