@@ -138,9 +138,13 @@ def zero_shot(work: Path) -> int:
 
     work.mkdir(parents=True, exist_ok=True)
     exe = str(Path(sys.executable).with_name("lead1"))
-    common = ["--agent", "lead1", "--search", "shallowest"]
-    steps = [("MiniGrid-Empty-Random-6x6-v0", 9000, ["--param", "p_rnd=1"], None, "walk1.pl"),
-             ("MiniGrid-LavaGapS6-v0", 9100, ["--param", "p_rnd=1"], "walk1.pl", "walk2.pl"),
+    # the configuration measured (the paper's defaults but for the order and explore):
+    # pinned, so that MiniGrid's defaults (lead1/envs/defaults.py) do not change it
+    common = ["--agent", "lead1", "--search", "shallowest", "--param", "plan_unknown=prune",
+              "--param", "try_unknown=0"]
+    walk = ["--param", "p_rnd=1", "--param", "explore=random"]
+    steps = [("MiniGrid-Empty-Random-6x6-v0", 9000, walk, None, "walk1.pl"),
+             ("MiniGrid-LavaGapS6-v0", 9100, walk, "walk1.pl", "walk2.pl"),
              ("MiniGrid-LavaGapS6-v0", 9500, ["--param", "explore=novelty"], "walk2.pl", None)]
     for k, (env, seed, params, model_in, model_out) in enumerate(steps):
         out = work / f"rows{k}.jsonl"
