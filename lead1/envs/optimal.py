@@ -35,11 +35,14 @@ import copy
 from collections import deque
 from dataclasses import dataclass
 
-#: Most states one search over the dynamics visits (each costs six copies and steps of
-#: the env, 0.5-6 ms by the objects it holds; benchmarks/README.md#optimal-lengths); past
-#: it the episode's optimal is None ("no reward within ... states searched"). The goal
+#: Most states one search over the dynamics visits (each costs up to six copies and
+#: steps of the env, 0.5-6 ms by the objects it holds on a quiet machine;
+#: benchmarks/README.md#the-suite); past it the episode's optimal is None ("no reward
+#: within ... states searched"). 3,000 covers UnlockPickup and KeyCorridorS3R2 (under
+#: 1,000) but not BlockedUnlockPickup (about 9,900) nor ObstructedMaze, whose searches
+#: would cost more than LEAD1's episodes. The goal
 #: square search keeps its own cap (200,000 states: they cost microseconds).
-MAX_STATES = 10_000
+MAX_STATES = 3_000
 #: Object types no action changes or moves: shared between the search's copies.
 STATIC_TYPES = ("wall", "goal", "lava", "floor")
 
