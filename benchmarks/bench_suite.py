@@ -27,7 +27,8 @@ adapter's percept (the whole grid, agent-centred and rotated, and what it carrie
 mission text); the Zoo's PPO MiniGrid's 7 x 7 partial view and the mission, flattened by
 ``FlatObsWrapper``.
 
-``--optimal N``: instead, the optimal-length search alone (``lead1/envs/optimal.py``) on
+``--table DIR [DIR ...]``: instead, the table of the trials earlier runs recorded
+(``DIR/trials.jsonl``), pooled. ``--optimal N``: instead, the optimal-length search alone (``lead1/envs/optimal.py``) on
 the starts of N episodes of every env: its cost per episode and why a length is null.
 
 Prints one Markdown table on stdout and a line per trial on stderr; ``--out DIR`` writes
@@ -179,6 +180,12 @@ def run_one(env_id, seed, epochs, limit, out, params=None):
     return figures(res, max_steps)
 
 
+def _short(error: str, n: int = 90) -> str:
+    """An error's first words (a Prolog error quotes whole percepts); ``|`` escaped."""
+    error = error.replace("|", "/").replace("`", "'")
+    return error if len(error) <= n else error[:n] + " ..."
+
+
 def _fmt(v, f="{:.2f}"):
     return "-" if v is None else f.format(v)
 
@@ -196,7 +203,7 @@ def row_of(env_id: str, fs: list[dict]) -> str:
     ratio = _fmt(statistics.mean(rs) if rs else None)
     eps = "/".join(str(f["episodes"]) for f in fs)
     how = "; ".join(sorted({("stopped at the time limit" if f["stopped"] else "")
-                            or (f["error"] or "") for f in fs} - {""}))
+                            or _short(f["error"] or "") for f in fs} - {""}))
     secs = [f["secs"] for f in fs if f["secs"] is not None]
     osecs = [f["optimal_secs"] for f in fs]
     mem = [f["peak_mb"] for f in fs if f["peak_mb"] is not None]
@@ -248,6 +255,20 @@ def optimal_costs(envs, seed: int, episodes: int) -> None:
               f"{max(r.states for r, _ in got)} | {'; '.join(notes) or '-'} |", flush=True)
 
 
+def table(dirs) -> int:
+    """``--table DIR...``: the table of the trials several runs recorded."""
+    found: dict[str, list[dict]] = {}
+    for d in dirs:
+        for line in (Path(d) / "trials.jsonl").read_text().splitlines():
+            f = json.loads(line)
+            found.setdefault(f["env"], []).append(f)
+    order = [e for e in ENVS if e in found] + sorted(set(found) - set(ENVS))
+    print(HEAD)
+    for e in order:
+        print(row_of(e, sorted(found[e], key=lambda f: f["seed"])))
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--envs", default=",".join(ENVS),
@@ -265,7 +286,12 @@ def main() -> int:
     ap.add_argument("--optimal", type=int, default=None, metavar="N",
                     help="instead, time the optimal-length search alone on N episodes "
                          "of every env")
+    ap.add_argument("--table", nargs="+", default=None, metavar="DIR",
+                    help="instead, print the table of the trials recorded in DIR/trials.jsonl "
+                         "(several runs' --out directories pooled, envs in suite order)")
     args = ap.parse_args()
+    if args.table is not None:
+        return table(args.table)
     envs = [e if "-v" in e else f"MiniGrid-{e}-v0" for e in args.envs.split(",")]
     if args.optimal is not None:
         optimal_costs(envs, args.seed, args.optimal)
