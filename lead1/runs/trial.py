@@ -78,7 +78,8 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
     name (and the rows' ``agent``). trial: its number (for the rows). seed: the trial's
     own seed (>= 0), from which the env and the agent's generator both derive. epochs:
     overrides ``task.epochs`` (required without a task). params: the agent's
-    hyperparameters (ignored when ``agent`` is given). progress: called with 1 after every
+    hyperparameters, over the env's kind's defaults with ``env_id`` (:func:`make_agent`;
+    ignored when ``agent`` is given). progress: called with 1 after every
     epoch (e.g. a progress bar's advance). on_epoch: called with each row as soon as its
     epoch ends (e.g. a results appender). agent: a prebuilt agent to drive instead of
     building ``agent_name`` (its owner then closes it; one built here is closed here).
