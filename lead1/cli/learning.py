@@ -33,10 +33,17 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wrap
 
     The model's vocabulary (actions, labels, attributes) is the file's.
     """
+    import math
+
+    from lead1.errors import InputError
     from lead1.model.world_model import WorldModel, model_outputs
     from lead1.model.laws import cell_ranges
     from lead1.model.transitions import file_vocabulary, read_transitions
 
+    if time_limit is not None and math.isinf(time_limit):
+        time_limit = None               # inf seconds: no limit, as without the option
+    elif time_limit is not None and math.isnan(time_limit):
+        raise InputError("--time-limit: nan is not a number of seconds")
     outputs = model_outputs(out, "--out")
     check_files({"T.jsonl": transitions}, outputs)
     ts = read_transitions(transitions)
@@ -90,7 +97,11 @@ def predict_cmd(model_file, transitions, out):
     from lead1.outputs import write_lines
     from lead1.model.transitions import read_transitions
 
-    check_files({"M.pl": model_file, "T.jsonl": transitions}, {"--out": out})
+    from lead1.model.world_model import experience_path
+
+    # the model's experience file is its own: `run --model-in M.pl` reads it next
+    check_files({"M.pl": model_file, "T.jsonl": transitions,
+                 "the experience file of M.pl": experience_path(model_file)}, {"--out": out})
     model = load_model_file(model_file, "lead1_predict")
     ts = read_transitions(transitions, require_next=False)
     if ts[0].shape != model.shape:

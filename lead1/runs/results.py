@@ -152,13 +152,10 @@ def parse_results(path) -> Parsed:
     """Read the results file ``path``. Every whole line (blank lines aside) must be a row;
     a last line without its newline is left out and reported as ``cut``. A missing file,
     a line that is not JSON or not a row: one :class:`InputError` naming file and line."""
+    from lead1.inputs import read_bytes
+
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{p}: no such results file") from None
-    except OSError as e:
-        raise InputError(f"{p}: cannot read results file ({e.strerror or e})") from None
+    data = read_bytes(p, "results")   # bounded, regular files only
     end = data.rfind(b"\n") + 1  # 0 when there is no whole line at all
     rows, spans, start = [], [], 0
     for n, raw in enumerate(data[:end].split(b"\n")[:-1], start=1):
@@ -182,6 +179,9 @@ def _parse_line(raw: bytes, path, n: int) -> dict:
         raise InputError(f"{where(path, n)}: not a JSON line ({json_reason(e)})") from None
     except RecursionError:
         raise InputError(f"{where(path, n)}: not a results row (JSON nested too deeply)") from None
+    except ValueError:      # an integer of more than 4,300 digits
+        raise InputError(f"{where(path, n)}: not a JSON line (an integer too long to "
+                         f"read)") from None
     return check_row(obj, path, n)
 
 
