@@ -47,11 +47,16 @@ def agent_rng(seed: int) -> np.random.Generator:
 
 
 def make_agent(agent_name: str, task, seed: int, params: dict | None = None,
-               **options) -> Agent:
+               env_id: str | None = None, **options) -> Agent:
     """``agent_class(agent_name)(task, agent_rng(seed), **params, **options)``: the agent
-    of a trial seeded ``seed`` (``options``: an agent's own, e.g. LEAD1's ``model_in``)."""
+    of a trial seeded ``seed`` (``options``: an agent's own, e.g. LEAD1's ``model_in``).
+    ``env_id``: the Gymnasium env it will act in; its kind's defaults
+    (:mod:`lead1.envs.defaults`) lie beneath ``params``, which win."""
+    from lead1.envs.defaults import with_env_defaults
+
     cls = agent_class(agent_name)
-    return cls(task, agent_rng(seed), **(params or {}), **options)
+    return cls(task, agent_rng(seed), **with_env_defaults(env_id, agent_name, params),
+               **options)
 
 
 def _check_int(name: str, value, minimum: int) -> int:
@@ -73,7 +78,8 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
     name (and the rows' ``agent``). trial: its number (for the rows). seed: the trial's
     own seed (>= 0), from which the env and the agent's generator both derive. epochs:
     overrides ``task.epochs`` (required without a task). params: the agent's
-    hyperparameters (ignored when ``agent`` is given). progress: called with 1 after every
+    hyperparameters, over the env's kind's defaults with ``env_id`` (:func:`make_agent`;
+    ignored when ``agent`` is given). progress: called with 1 after every
     epoch (e.g. a progress bar's advance). on_epoch: called with each row as soon as its
     epoch ends (e.g. a results appender). agent: a prebuilt agent to drive instead of
     building ``agent_name`` (its owner then closes it; one built here is closed here).
@@ -103,7 +109,7 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
     penv = PerceptEnv(env, env_id=env_id)
     own = agent is None
     if own:
-        agent = make_agent(agent_name, task, seed, params)
+        agent = make_agent(agent_name, task, seed, params, env_id=env_id)
     vocabulary = penv.vocabulary
     shape, actions = vocabulary.shape, vocabulary.actions
     rows: list[dict] = []
@@ -141,7 +147,8 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
                 percept = nxt
             reached = info["reached"]
             agent.end_epoch(percept, reward, reached)
-            add_row(e, steps, start.optimal, reached)
+            note = {} if start.optimal_note is None else {"optimal_note": start.optimal_note}
+            add_row(e, steps, start.optimal, reached, **note)
     finally:
         if own:
             agent.close()
@@ -213,7 +220,7 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
                        else {})
 
             def build(t, k, s):
-                return make_agent(agent_name, t, s, params, **options)
+                return make_agent(agent_name, t, s, params, env_id=env_id, **options)
 
         agent = build(task, 0, trial_seed(seed, 0))
         stack.callback(lambda: agent is not None and agent.close())
