@@ -28,7 +28,8 @@
             plan_to_percept/6,          % +M, +P, +Goal, +Depth, +Cap, -Result
             plan_to_goal/5,             % +M, +P, +Depth, +Cap, -Result
             plan_learned/8,             % +M, +P, +Goal, +Fail, +Unknown, +Depth, +Cap, -Result
-            plan_local/8                % +M, +P, +Cells, +Seen, +Fail, +Depth, +Cap, -Result
+            plan_local/8,               % +M, +P, +Cells, +Seen, +Fail, +Depth, +Cap, -Result
+            egomap_place/8              % +S, +Map, +Pred, +View, +Carry, +Turn, -Result, -How
           ]).
 :- use_module(library(error)).
 :- use_module(library(apply)).
@@ -43,6 +44,7 @@
 :- use_module(rules, []).
 :- use_module(goal, []).
 :- use_module(plan, []).
+:- use_module(egomap, []).
 
 /** <module> The Prolog API of LEAD1: the only predicates Python calls
 
@@ -89,6 +91,7 @@ time_limit); `inf` stands for no limit.
 :- det(plan_to_goal/5).
 :- det(plan_learned/8).
 :- det(plan_local/8).
+:- det(egomap_place/8).
 
                  /*******************************
                  *          THE MODEL           *
@@ -347,3 +350,16 @@ plan_local(M, P, Cells, Seen, Fail, Depth, Cap, Result) :-
     ;   Options = [depth(Depth), node_cap(Cap), fail(Fail)]
     ),
     plan:plan(M, P, local(Cells, Seen), Options, Result).
+
+
+                 /*******************************
+                 *      THE EGOCENTRIC MAP      *
+                 *******************************/
+
+%!  egomap_place(+S, +Map, +Pred, +View, +Carry, +Turn, -Result:dict, -How) is det.
+%
+%   Place a 7 x 7 partial view in the agent's S x S egocentric map (egomap.pl): the
+%   motion decided by the model's anticipated map Pred (or [] for none), else by the view
+%   and the observed turn; Result `_{map, target, motion}`, How how it was decided.
+egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) :-
+    egomap:egomap_place(S, Map, Pred, View, Carry, Turn, Result, How).

@@ -119,10 +119,15 @@ def _print_summary(rows, agent_name, task_name):
 @click.option("--record", "record_dir", type=click.Path(file_okay=False), default=None,
               help="Write an animated GIF of chosen epochs of every trial into this "
                    "directory (LEAD1's plan and mispredicted cells drawn).")
+@click.option("--view", type=click.Choice(["full", "native"]), default="full",
+              show_default=True,
+              help="MiniGrid: full (the whole world, agent-centred, from the env's state) "
+                   "or native (MiniGrid's own 7x7 observation only; LEAD1 builds its own "
+                   "map, docs/minigrid.md#the-native-view).")
 @click.option("--record-epochs", default="0,last", show_default=True,
               help="The epochs --record draws: numbers from 0, or 'last', comma-separated.")
 def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, model_in,
-        model_out, trace, record_dir, record_epochs):
+        model_out, trace, record_dir, record_epochs, view):
     """Run an agent (--agent) on TASK (or --env ID) for some trials; write the results,
     print a summary.
 
@@ -139,6 +144,8 @@ def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, mod
         raise InputError("run: give a TASK or --env ID (one of them)")
     where = {"env_id": env_id,
              "record": None if record_dir is None else (record_dir, record_epochs)}
+    if view != "full":
+        where["view"] = view
     agent_params = parse_assignments(params)
     if agent_name != "lead1":
         lead1_only = {"--search": search, "--model-in": model_in, "--model-out": model_out,

@@ -61,11 +61,13 @@ class Adapter(Protocol):
     def task_name(self, env) -> str: ...
 
 
-#: The adapters by name, tried in this order by :func:`adapter_for`: the project's grid
-#: envs, then Farama's MiniGrid. Each is ``"module:Class"``, imported on first use, so this
+#: The adapters by name, tried in this order by :func:`adapter_for`: MiniGrid on its own
+#: observation (only envs wrapped for it: ``--view native``), the project's grid envs,
+#: then Farama's MiniGrid. Each is ``"module:Class"``, imported on first use, so this
 #: contract imports none of its implementations (no import circle) and ``lead1 --help``
 #: imports no environment library.
 ADAPTERS: dict[str, str] = {
+    "minigrid-native": "lead1.envs.minigrid_native:MiniGridNativeAdapter",
     "lead1-grid": "lead1.envs.grid_adapter:GridAdapter",
     "minigrid": "lead1.envs.minigrid:MiniGridAdapter",
 }

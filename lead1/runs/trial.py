@@ -66,7 +66,7 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
               on_epoch: Callable[[dict], None] | None = None,
               agent: Agent | None = None,
               on_step: Callable[[dict], None] | None = None,
-              env=None, env_id: str | None = None) -> list[dict]:
+              env=None, env_id: str | None = None, view: str = "full") -> list[dict]:
     """Run one trial; its results rows, one per epoch (epochs numbered from 0).
 
     task: a :class:`lead1.envs.tasks.Task` (None with ``env_id``). agent_name: the registry
@@ -83,6 +83,8 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
     (e.g. one wrapped to record frames); env_id: run ``gym.make(env_id)`` instead, and
     write it in the rows' ``env`` field. Either goes through its adapter
     (:mod:`lead1.envs.adapter`); the env is seeded by its first ``reset(seed=seed)``.
+    view: ``"full"`` (the adapter's percept) or ``"native"`` (a MiniGrid ``env_id`` seen
+    through its own observation only, :mod:`lead1.envs.minigrid_native`).
     """
     from lead1.envs.adapter import PerceptEnv
 
@@ -96,6 +98,10 @@ def run_trial(task, agent_name: str, trial: int, seed: int, epochs: int | None =
             from lead1.envs.registration import make
 
             env = make(env_id)
+            if view == "native":
+                from lead1.envs.minigrid_native import native_env
+
+                env = native_env(env, env_id)
         else:
             from lead1.envs.grid_env import GridEnv
 
@@ -155,7 +161,7 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
                on_start: Callable[[int], None] | None = None,
                progress: Callable[[int], None] | None = None,
                on_step: Callable[[dict], None] | None = None,
-               env_id: str | None = None, record=None) -> list[dict]:
+               env_id: str | None = None, record=None, view: str = "full") -> list[dict]:
     """The trials ``0..trials-1`` of ``agent_name`` on ``task`` (a :class:`lead1.envs.tasks.Task`),
     trial ``k`` seeded ``trial_seed(seed, k)``; their rows, also written to ``out`` (a
     results file, overwritten) as each epoch ends.
@@ -176,7 +182,9 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
 
     ``env_id``: run that Gymnasium id (:func:`lead1.envs.registration.env_task` gives the
     ``task`` to pass with it). ``record``: a :class:`lead1.envs.record.Recording` that wraps each
-    trial's env to write GIFs of chosen epochs.
+    trial's env to write GIFs of chosen epochs. ``view``: ``"full"`` or ``"native"``
+    (MiniGrid's own observation; LEAD1 then builds its own map,
+    :class:`lead1.agents.egomap.EgoMapAgent`).
     """
     from lead1.model.world_model import experience_path, model_outputs
     from lead1.outputs import check_files, write_whole
@@ -189,6 +197,10 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
     inputs = {"--model-in": model_in}
     if model_in is not None and experience_path(model_in).is_file():
         inputs["the experience file of --model-in"] = experience_path(model_in)
+    if view not in ("full", "native"):
+        raise InputError(f"--view: full or native, not {view!r}")
+    if view == "native" and (env_id is None or record is not None):
+        raise InputError("--view native: only with --env (a MiniGrid id), without --record")
     check_files(inputs, {"--out": out, "--trace": trace,
                          **model_outputs(model_out, "--model-out")})
     if agent_name == "lead1" and agent_factory is None:
@@ -205,6 +217,10 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
                        else {})
 
             def build(t, k, s):
+                if view == "native" and agent_name == "lead1":
+                    from lead1.agents.egomap import EgoMapAgent
+
+                    return EgoMapAgent(t, agent_rng(s), **(params or {}), **options)
                 return make_agent(agent_name, t, s, params, **options)
 
         agent = build(task, 0, trial_seed(seed, 0))
@@ -222,7 +238,7 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
                                                              agent)
                 rows += run_trial(task, agent_name, trial=k, seed=s, epochs=n_epochs,
                                   agent=agent, on_epoch=writer, on_step=on_step,
-                                  progress=progress, env=env, env_id=env_id)
+                                  progress=progress, env=env, env_id=env_id, view=view)
                 if model_out is not None and k == trials - 1:
                     agent.save(model_out)
             finally:

@@ -1,0 +1,144 @@
+"""LEAD1 on a partial view: the agent that builds its own egocentric map.
+
+    lead1 run --env MiniGrid-DoorKey-5x5-v0 --view native --epochs 100
+
+:class:`EgoMapAgent` receives MiniGrid's own observation as a percept
+(:mod:`lead1.envs.minigrid_native`: the 7 x 7 view, ``carrying``, ``direction``) and gives
+the LEAD1 agent (:class:`lead1.agents.lead1.Lead1Agent`, unchanged in everything else)
+an S x S egocentric map instead: the agent at its centre facing up, ``unseen`` where it
+never looked, cells out of view as last seen, then ``carrying``. After each action the new
+view is placed in the map by one bridge call (:func:`lead1.model.egomap.place`, the logic
+in ``prolog/egomap.pl``): the motion the action made (stay, a quarter turn, a step
+forward) is the one the model's own anticipated map singles out, the one the LEAD1 agent
+computed when it chose the action; where the model cannot say, the one the new view
+(and the observed change of direction) agrees with.
+
+The learner, the goal and failure tests and the planner work on the map as on the full
+view's percept. What the model learns from a step is the map's *target*: the moved map
+with the view written only over cells it already knew, so that a cell seen for the first
+time is a discovery, not a law (the laws predict the world's dynamics, not what lies
+behind a wall). The agent still replans when it sees something new: its percept (the map
+with everything the view showed) differs from what it anticipated. A plan into ``unseen``
+cells is exploration: the model cannot predict what stepping there does, the planner's
+exploration (``explore=local``) heads for such a step, and the view reveals it on the way.
+
+Assumptions (docs/minigrid.md#the-native-view): a deterministic world, changed only by the
+agent and only in the cell ahead of it; the agent moves by the four rigid motions (which
+action makes which one is its model's to learn). A transition that contradicts one stored
+before (a view placed wrongly once) is dropped and counted (``map_contradictions``), not
+fatal as it is on a full view.
+"""
+from __future__ import annotations
+
+from lead1.agents.base import Agent, EpochStart, Percept
+from lead1.agents.lead1 import Lead1Agent
+from lead1.errors import InputError
+from lead1.model.vocabulary import Vocabulary
+
+#: the view side of MiniGrid's observation
+VIEW_CELLS = 49
+
+
+class _MapLead1(Lead1Agent):
+    """LEAD1 learning from the map's targets instead of its percepts."""
+
+    target: Percept | None = None
+
+    def _update(self, percept):
+        try:
+            return super()._update(self.target if self.target is not None else percept)
+        except InputError as e:
+            if "not deterministic" not in str(e):
+                raise
+            self.counters["map_contradictions"] = self.counters.get("map_contradictions",
+                                                                    0) + 1
+            return []
+
+
+class EgoMapAgent(Agent):
+    """LEAD1 on a native MiniGrid view, through the egocentric map it builds itself.
+
+    Parameters are the LEAD1 agent's (:class:`lead1.agents.lead1.Lead1Config`); the map's
+    side comes with the percepts' vocabulary
+    (:class:`lead1.envs.minigrid_native.NativeVocabulary`'s ``map_size``).
+    """
+
+    name = "lead1"
+
+    def __init__(self, task, rng, *, model_in=None, trace=None, map_size: int = 0,
+                 **params):
+        self.inner = _MapLead1(task, rng, model_in=model_in, trace=trace, **params)
+        self.config = self.inner.config
+        self._map_size = int(map_size)
+        self.side = 0
+        self.map: list[str] | None = None
+        self._dir: str | None = None
+        self._moved = False                 # an action was taken since the last view
+        self._vocab: Vocabulary | None = None
+        self.map_counters = {"first": 0, "predicted": 0, "view": 0, "overruled": 0}
+
+    @property
+    def plan_seconds(self) -> list[float]:
+        return self.inner.plan_seconds
+
+    def _map_vocabulary(self, v) -> Vocabulary:
+        side = self._map_size or getattr(v, "map_size", 0)
+        if not side:
+            raise InputError("lead1 agent on a native view: the map's size is unknown "
+                             "(give map_size)")
+        if v.grid_cells != VIEW_CELLS or "direction" not in v.attributes:
+            raise InputError("lead1 agent with a map: expects MiniGrid's 7x7 native view "
+                             "(--view native)")
+        self.side = side
+        labels = tuple(lab for lab in v.labels if lab not in ("east", "south", "west",
+                                                              "north"))
+        return Vocabulary((side, side), v.actions, labels, ("carrying",), False)
+
+    def _place(self, percept: Percept) -> None:
+        """Place the view ``percept`` in the map (one bridge call)."""
+        from lead1.model.egomap import place
+        from lead1.envs.minigrid_native import DIRECTION_NAMES
+
+        view, carrying, direction = percept[:VIEW_CELLS], percept[-2], percept[-1]
+        turn = None
+        if self.map is not None and self._dir is not None:
+            turn = DIRECTION_NAMES.index(direction) - DIRECTION_NAMES.index(self._dir)
+        pred = self.inner.anticipated if self.map is not None else None
+        r = place(self.side, self.map, pred, view, carrying, turn)
+        self.map_counters[r["how"]] += 1
+        self.map = r["map"][:-1]
+        self._dir = direction
+        self.inner.target = tuple(r["target"])
+        self._percept = tuple(r["map"])
+
+    def begin_epoch(self, percept: Percept, start: EpochStart) -> None:
+        if self._vocab is None:
+            self._vocab = self._map_vocabulary(start.vocabulary)
+        self.map, self._dir, self._moved = None, None, False
+        self._place(percept)
+        self.inner.begin_epoch(self._percept, EpochStart(
+            None, "reinforcement", self._vocab.shape, start.epoch, start.actions,
+            self._vocab))
+
+    def act(self, percept: Percept, reward: float) -> str:
+        if self._moved:
+            self._place(percept)
+        self._moved = True
+        return self.inner.act(self._percept, reward)
+
+    def end_epoch(self, percept: Percept, reward: float, reached: bool) -> None:
+        if self._moved:
+            self._place(percept)
+        self._moved = False
+        self.inner.end_epoch(self._percept, reward, reached)
+
+    def save(self, path) -> None:
+        self.inner.save(path)
+
+    def stats(self) -> dict:
+        out = self.inner.stats()
+        out["map"] = dict(self.map_counters, side=self.side)
+        return out
+
+    def close(self) -> None:
+        self.inner.close()

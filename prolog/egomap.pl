@@ -1,0 +1,206 @@
+/*  LEAD1 on a partial view: placing each view in the agent's own egocentric map.
+*/
+:- module(egomap,
+          [ egomap_place/8,             % +S, +Map, +Pred, +View, +Carry, +Turn, -Result, -How
+            egomap_motion/4             % +S, +Motion, +Cells, -Moved
+          ]).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(error)).
+
+/** <module> The egocentric map of an agent that sees a 7 x 7 partial view
+
+MiniGrid's own observation is a 7 x 7 view ahead of the agent (the agent at the middle of
+its bottom row, facing up; cells walls hide are `unseen`). The agent's percept is instead
+an S x S *map*, egocentric too (the agent at its centre, facing up), into which every
+view is placed; cells never seen are `unseen`, cells out of view keep what was last seen
+there. The map is the agent's own: nothing of the world's state is used to build it.
+
+After an action the agent has moved rigidly in one of four ways (the *motions*): `stay`
+(blocked, or an action that does not move it), `left`, `right` (a quarter turn) or
+`forward` (one cell ahead). Which one is decided, in this order:
+
+  1. by the model's prediction (its own learned laws of motion, the map it anticipated
+     for the action): a prediction whose known cells agree with exactly one motion's
+     outcome, when that motion's old cells also agree with the new view (how=predicted);
+  2. otherwise by the new view: among the motions that agree with the observed change of
+     direction (the observation's `direction`), the one whose moved map disagrees with the
+     fewest cells the new view shows (the cell ahead excluded: toggle, pickup and drop
+     change it), ties broken by the prediction's disagreements, then in the order stay,
+     forward, left, right (how=view; how=overruled when the prediction had singled out
+     another motion, which the view contradicts).
+
+The new map is the moved map with the view written over its window (the 7 x 7 cells
+ahead of the centre, clipped to the map), cells the view shows `unseen` (hidden) and the
+agent's own cell (MiniGrid shows there what it carries) keeping what the map had. The
+*target* is what the agent's laws can predict: the moved map with the view written only
+over cells the map already knew, so that a cell seen for the first time is a discovery,
+not a transition to learn (its cell stays `unseen` in the target).
+
+Assumptions: a deterministic world in which only the agent changes anything, and only the
+cell ahead of it; a grid in which the agent moves by these four rigid motions (which
+action does which is the model's to learn).
+*/
+
+:- det(egomap_place/8).
+:- det(egomap_motion/4).
+
+%   MiniGrid's view: 7 x 7, the agent at row 6 (0-based, the nearest), column 3.
+view_side(7).
+
+%!  egomap_place(+S, +Map, +Pred, +View, +Carry, +Turn, -Result:dict, -How) is det.
+%
+%   Place View (the 49 labels of a 7 x 7 view, row by row, farthest row first) in Map (the
+%   S*S labels of the old map, row by row; [] at an epoch's start: every cell `unseen`).
+%   Pred is the model's anticipated next map (S*S + 1 values, the atom `unknown` where it
+%   has no prediction; [] for none). Carry is what the agent carries now (the map's one
+%   attribute). Turn is the observed change of direction, 0..3 quarter turns clockwise
+%   (-1: unknown). Result is `_{map:NewMap, target:Target, motion:Motion}`, both maps
+%   with Carry appended; How is `first`, `predicted`, `view` or `overruled`.
+egomap_place(S, [], _, View, Carry, _, Result, How) =>
+    must_be(positive_integer, S),
+    N is S*S,
+    length(Blank, N),
+    maplist(=(unseen), Blank),
+    overlay(S, Blank, View, New, _),
+    append(New, [Carry], NewP),
+    Result = _{map:NewP, target:NewP, motion:stay},
+    How = first.
+egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) =>
+    must_be(positive_integer, S),
+    Motions = [stay, forward, left, right],
+    maplist(candidate(S, Map, View, Carry), Motions, Cands),
+    (   Pred == []
+    ->  PredFit = none
+    ;   maplist(pred_conflicts(Pred), Cands, PCs),
+        pairs_keys_values(Scored, PCs, Motions),
+        include([0-_]>>true, Scored, Zero),
+        (   Zero = [0-M] -> PredFit = M ; PredFit = none )
+    ),
+    (   PredFit \== none,
+        memberchk(c(PredFit, _, _, _, 0), Cands),
+        turn_agrees(PredFit, Turn)
+    ->  Motion = PredFit, How = predicted
+    ;   include(cand_turn_agrees(Turn), Cands, Agreeing0),
+        (   Agreeing0 == [] -> Agreeing = Cands ; Agreeing = Agreeing0 ),
+        best_by_view(Agreeing, Pred, Motion),
+        (   PredFit \== none, PredFit \== Motion -> How = overruled ; How = view )
+    ),
+    memberchk(c(Motion, New, Target, _, _), Cands),
+    Result = _{map:New, target:Target, motion:Motion}.
+
+%   candidate(+S, +Map, +View, +Carry, +Motion, -c(Motion, New, Target, Moved, ViewConflicts))
+candidate(S, Map, View, Carry, Motion, c(Motion, NewP, TargetP, Moved, VC)) :-
+    egomap_motion(S, Motion, Map, Moved),
+    overlay(S, Moved, View, New, Target),
+    view_conflicts(S, Moved, View, VC),
+    append(New, [Carry], NewP),
+    append(Target, [Carry], TargetP).
+
+%!  egomap_motion(+S, +Motion, +Cells:list, -Moved:list) is det.
+%
+%   The S x S map Cells (row by row, the agent at the centre facing up) after Motion:
+%   `stay`, `left`/`right` (the agent turned a quarter), `forward` (one cell ahead).
+%   Cells moved in from beyond the map are `unseen`.
+egomap_motion(_, stay, Cells, Moved) => Moved = Cells.
+egomap_motion(S, Motion, Cells, Moved) =>
+    must_be(oneof([forward, left, right]), Motion),
+    H is S // 2,
+    Old =.. [m|Cells],
+    N is S*S - 1,
+    numlist(0, N, Is),
+    maplist(moved_cell(S, H, Motion, Old), Is, Moved).
+
+moved_cell(S, H, Motion, Old, I, V) :-
+    R is I // S, C is I mod S,
+    A1 is H - R, B1 is C - H,               % ahead, right of the agent after the motion
+    source(Motion, A1, B1, A0, B0),         % ... and before it
+    R0 is H - A0, C0 is H + B0,
+    (   R0 >= 0, R0 < S, C0 >= 0, C0 < S
+    ->  J is R0*S + C0 + 1, arg(J, Old, V)
+    ;   V = unseen
+    ).
+
+%   source(+Motion, +AheadAfter, +RightAfter, -AheadBefore, -RightBefore)
+source(forward, A1, B1, A0, B1) :- A0 is A1 + 1.
+source(left, A1, B1, B1, B0) :- B0 is -A1.      % what was on the left is now ahead
+source(right, A1, B1, A0, A1) :- A0 is -B1.     % what was on the right is now ahead
+
+%   view_cell(+S, +VI, -MapIndex): the 0-based map index of view cell VI (0..48), or
+%   fails where the view's cell lies beyond the map. The agent's own cell is skipped.
+view_cell(S, VI, MI) :-
+    view_side(V),
+    VR is VI // V, VC is VI mod V,
+    \+ (VR =:= V - 1, VC =:= V // 2),
+    H is S // 2,
+    R is H - (V - 1 - VR), C is H + VC - V // 2,
+    R >= 0, R < S, C >= 0, C < S,
+    MI is R*S + C.
+
+%   overlay(+S, +Moved, +View, -New, -Target): write View over Moved (New: every shown
+%   cell; Target: only cells Moved knew)
+overlay(S, Moved, View, New, Target) :-
+    M =.. [m|Moved],
+    functor(M, _, N),
+    functor(NT, m, N), functor(TT, m, N),
+    numlist(1, N, Js),
+    forall(member(J, Js), (arg(J, M, X), nb_setarg(J, NT, X), nb_setarg(J, TT, X))),
+    foldl(write_view(S, M, NT, TT), View, 0, _),
+    NT =.. [_|New], TT =.. [_|Target].
+
+write_view(S, M, NT, TT, L, VI, VI1) :-
+    VI1 is VI + 1,
+    (   L \== unseen, view_cell(S, VI, MI)
+    ->  J is MI + 1,
+        nb_setarg(J, NT, L),
+        (   arg(J, M, Old), Old \== unseen -> nb_setarg(J, TT, L) ; true )
+    ;   true
+    ).
+
+%   view_conflicts(+S, +Moved, +View, -N): cells the view shows that the moved map knew
+%   otherwise (the cell ahead left out: the agent's actions change it)
+view_conflicts(S, Moved, View, N) :-
+    M =.. [m|Moved],
+    view_side(V),
+    Ahead is (V - 2) * V + V // 2,
+    foldl(view_conflict(S, M, Ahead), View, 0-0, _-N).
+
+view_conflict(S, M, Ahead, L, VI-N0, VI1-N) :-
+    VI1 is VI + 1,
+    (   VI =\= Ahead, L \== unseen, view_cell(S, VI, MI),
+        J is MI + 1, arg(J, M, Old), Old \== unseen, Old \== L
+    ->  N is N0 + 1
+    ;   N = N0
+    ).
+
+%   pred_conflicts(+Pred, +Cand, -N): known predicted cells the candidate's target
+%   contradicts (the attribute included)
+pred_conflicts(Pred, c(_, _, Target, _, _), N) :-
+    foldl(pred_conflict, Pred, Target, 0, N).
+
+pred_conflict(P, T, N0, N) :-
+    (   P \== unknown, P \== T -> N is N0 + 1 ; N = N0 ).
+
+%   turn_agrees(+Motion, +Turn): Motion's quarter turns equal the observed ones
+turn_agrees(_, -1) :- !.
+turn_agrees(Motion, Turn) :-
+    motion_turn(Motion, T),
+    T =:= Turn.
+
+motion_turn(stay, 0).
+motion_turn(forward, 0).
+motion_turn(left, 3).
+motion_turn(right, 1).
+
+cand_turn_agrees(Turn, c(M, _, _, _, _)) :- turn_agrees(M, Turn).
+
+%   best_by_view(+Cands, +Pred, -Motion): fewest view conflicts, then fewest prediction
+%   conflicts, then the candidates' order
+best_by_view(Cands, Pred, Motion) :-
+    foldl(rank(Pred), Cands, Keyed, 0, _),
+    keysort(Keyed, [_-Motion|_]).
+
+rank(Pred, C, k(VC, PC, I)-M, I, I1) :-
+    C = c(M, _, _, _, VC),
+    I1 is I + 1,
+    (   Pred == [] -> PC = 0 ; pred_conflicts(Pred, C, PC) ).
