@@ -1,0 +1,131 @@
+"""LEAD1 on MiniGrid's own observation (``--view native``): the observation-only adapter
+(lead1/envs/minigrid_native.py), the map the agent builds itself (lead1/agents/egomap.py,
+prolog/egomap.pl), and the CLI option."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lead1.agents.egomap import EgoMapAgent
+from lead1.envs.adapter import PerceptEnv, adapter_for
+from lead1.envs.minigrid_native import (MiniGridNativeAdapter, NativeView, ObservationOnly,
+                                        native_percept)
+from lead1.envs.minigrid_view import minigrid_percept
+from lead1.envs.registration import make
+from lead1.runs.trial import agent_rng, run_trial
+
+LEAD1 = [str(Path(sys.executable).with_name("lead1"))]
+PARAMS = {"search": "relative", "explore": "local", "plan_unknown": "keep",
+          "try_unknown": 0.2}
+
+
+def test_observation_only_wrapper_hides_the_state():
+    env = ObservationOnly(make("MiniGrid-DoorKey-5x5-v0"))
+    obs, info = env.reset(seed=1)
+    assert info == {} and set(obs) == {"image", "direction", "mission"}
+    for name in ("agent_pos", "grid", "carrying", "width"):
+        with pytest.raises(AttributeError):
+            getattr(env, name)
+    with pytest.raises(AttributeError):
+        env.unwrapped
+    assert isinstance(adapter_for(env), MiniGridNativeAdapter)
+
+
+def test_native_percept_is_the_view_the_direction_and_what_is_carried():
+    image = np.zeros((7, 7, 3), dtype=np.uint8)      # every cell unseen
+    image[3][5] = (5, 4, 0)                          # ahead of the agent: a yellow key
+    image[3][6] = (7, 0, 0)                          # the agent's own cell: a red box
+    image[0][6] = (4, 1, 2)                          # far left of its row: a locked door
+    p = native_percept({"image": image, "direction": 3, "mission": "m"})
+    assert len(p) == 51
+    assert p[5 * 7 + 3] == "key_yellow" and p[6 * 7] == "door_green_locked"
+    assert p[-2:] == ("box_red", "north")
+    assert p.count("unseen") == 46
+
+
+def test_agent_under_an_observation_only_env_acts_as_with_the_judge():
+    """The agent gets nothing but the observation: under ObservationOnly (no state at
+    all) it takes exactly the actions it takes under NativeView (which also tells the
+    runner the optimal length), episode after episode, and reaches the goal."""
+    def run(env):
+        agent = EgoMapAgent(None, agent_rng(3), map_size=9, **PARAMS)
+        actions = []
+        try:
+            rows = run_trial(None, "lead1", 0, 3, 6, agent=agent, env=env,
+                             on_step=lambda s: actions.append(s["action"]))
+        finally:
+            agent.close()
+        return rows, actions
+
+    hidden_rows, hidden = run(ObservationOnly(make("MiniGrid-Empty-5x5-v0")))
+    judged_rows, judged = run(NativeView(make("MiniGrid-Empty-5x5-v0")))
+    assert hidden == judged and len(hidden) > 20
+    assert [r["reached"] for r in hidden_rows] == [r["reached"] for r in judged_rows]
+    assert all(r["optimal"] is None for r in hidden_rows)
+    assert all(isinstance(r["optimal"], int) for r in judged_rows)
+    assert sum(r["reached"] for r in hidden_rows) >= 5
+
+
+def test_map_agrees_with_the_world_wherever_it_has_seen():
+    """At every step, every cell of the agent's map that is not ``unseen`` holds what the
+    world holds there (the env's state is read here, by the test, never by the agent),
+    and the placements were mostly decided by the model's own predictions."""
+    env = NativeView(make("MiniGrid-DoorKey-5x5-v0"))
+    agent = EgoMapAgent(None, agent_rng(8), **PARAMS)
+    checked, wrong = [0], []
+    act = agent.act
+
+    def checking_act(percept, reward):
+        a = act(percept, reward)
+        full, mine = minigrid_percept(env), agent._percept
+        centre = (len(full) - 1) // 2
+        for i in range(len(full) - 1):
+            if i != centre and mine[i] != "unseen" and full[i] != "outside":
+                checked[0] += 1
+                if mine[i] != full[i]:
+                    wrong.append((i, mine[i], full[i]))
+        assert mine[-1] == full[-1]                  # carrying
+        return a
+
+    agent.act = checking_act
+    try:
+        rows = run_trial(None, "lead1", 0, 8, 8, agent=agent, env=env)
+        counts = agent.stats()["map"]
+    finally:
+        agent.close()
+    assert wrong == [] and checked[0] > 1000
+    assert counts["predicted"] > counts["view"] > 0
+    assert any(r["reached"] for r in rows)
+
+
+def test_cli_run_view_native(tmp_path):
+    out = tmp_path / "r.jsonl"
+    r = subprocess.run(LEAD1 + ["run", "--env", "MiniGrid-Empty-5x5-v0", "--view", "native",
+                                "--epochs", "3", "--seed", "8300", "--out", str(out)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    rows = [json.loads(x) for x in out.read_text().splitlines()]
+    assert len(rows) == 3 and all(x["optimal"] == 5 for x in rows)
+    assert "lead1 on MiniGrid-Empty-5x5-v0" in r.stdout
+
+
+def test_cli_view_native_needs_a_minigrid_env():
+    r = subprocess.run(LEAD1 + ["run", "1", "--view", "native", "--epochs", "1"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 1
+    assert r.stderr.strip() == ("lead1: error: --view native: only with --env (a MiniGrid "
+                                "id), without --record")
+    r = subprocess.run(LEAD1 + ["run", "--env", "lead1/Task01-v0", "--view", "native",
+                                "--epochs", "1"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 1
+    assert "--view native: only for MiniGrid envs" in r.stderr
+
+
+def test_native_vocabulary_is_the_7x7_view():
+    env = NativeView(make("MiniGrid-DoorKey-8x8-v0"))
+    v = PerceptEnv(env).vocabulary
+    assert v.shape == (7, 7) and v.attributes == ("carrying", "direction")
+    assert v.map_size == 15 and "unseen" in v.labels
