@@ -31,7 +31,7 @@ fatal as it is on a full view.
 from __future__ import annotations
 
 from lead1.agents.base import Agent, EpochStart, Percept
-from lead1.agents.lead1 import Lead1Agent
+from lead1.agents.lead1 import Lead1Agent, Lead1Config
 from lead1.errors import InputError
 from lead1.model.vocabulary import Vocabulary
 
@@ -64,6 +64,7 @@ class EgoMapAgent(Agent):
     """
 
     name = "lead1"
+    Params = Lead1Config
 
     def __init__(self, task, rng, *, model_in=None, trace=None, map_size: int = 0,
                  **params):
