@@ -2,12 +2,14 @@
 
     .venv/bin/python benchmarks/bench_native.py [--envs DoorKey-5x5,FourRooms]
         [--views native,full] [--trials 1] [--epochs 100] [--seed 8300] [--minutes 20]
-        [--out DIR]
+        [--map-size S] [--out DIR]
 
 Protocol: per env (``MiniGrid-<name>-v0``) and view, ``--trials`` trials, trial k seeded
 ``--seed + k`` (from 8300 on: seeds the project never used before), ``--epochs`` episodes
 each (MiniGrid draws a new layout per episode), at most ``--minutes`` of wall time a
-trial (a trial stopped there reports the episodes it finished, marked). Both views run
+trial, checked when an episode ends (a trial stopped there reports the episodes it
+finished, marked). ``--map-size``: the side of the native agent's map (default 0:
+2 max(W, H) - 1, the full view's side). Both views run
 LEAD1 with the same parameters, :data:`PARAMS` (the MiniGrid extensions of the full-view
 benchmark, search ``relative``, ``explore=local``; ``--param`` adds to them). What each
 agent observes: ``native``, MiniGrid's observation only (the 7 x 7 image, the direction;
@@ -54,7 +56,7 @@ def steps_to_streak(rows, n=20):
     return None
 
 
-def trial(env_id, view, seed, epochs, minutes, params, out):
+def trial(env_id, view, seed, epochs, minutes, params, out, map_size=0):
     from lead1.envs.registration import make
 
     env = make(env_id)
@@ -62,7 +64,7 @@ def trial(env_id, view, seed, epochs, minutes, params, out):
         from lead1.agents.egomap import EgoMapAgent
         from lead1.envs.minigrid_native import native_env
 
-        env = native_env(env, env_id)
+        env = native_env(env, env_id, map_size)
         agent = EgoMapAgent(None, agent_rng(seed), **params)
     else:
         agent = make_agent("lead1", None, seed, dict(params))
@@ -104,6 +106,7 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=8300)
     ap.add_argument("--minutes", type=float, default=20.0)
     ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--map-size", type=int, default=0)
     ap.add_argument("--out", type=Path, default=None)
     a = ap.parse_args(argv)
     params = dict(PARAMS)
@@ -118,7 +121,8 @@ def main(argv=None):
             for k in range(a.trials):
                 seed = a.seed + k
                 rows, fails, s, stopped, stats = trial(env_id, view, seed, a.epochs,
-                                                       a.minutes, params, a.out)
+                                                       a.minutes, params, a.out,
+                                                       a.map_size)
                 last = rows[-50:]
                 ok = sum(r["reached"] for r in last)
                 act = sum(r["actions"] for r in last)
