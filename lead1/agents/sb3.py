@@ -79,7 +79,7 @@ def policy_env(env, adapter_name: str, algo: str):
     adapter named ``adapter_name`` (see the module docstring)."""
     import gymnasium as gym
 
-    if adapter_name == "minigrid":
+    if adapter_name in ("minigrid", "minigrid-native"):   # the same observation either way
         from minigrid.wrappers import FlatObsWrapper
 
         return FlatObsWrapper(env), algo == "PPO"
