@@ -28,7 +28,8 @@
             goal_counts/3,              % +M, -Positives, -Negatives
             goal_clear/1,               % +M
             goal_seed_negatives/2,      % +From, +To
-            plan/4                      % +M, +P, +Options, -Result
+            plan/4,                     % +M, +P, +Options, -Result
+            egomap_place/8              % +S, +Map, +Pred, +View, +Carry, +Turn, -Result, -How
           ]).
 :- use_module(library(error)).
 :- use_module(library(apply)).
@@ -45,6 +46,7 @@
 :- use_module(rules, []).
 :- use_module(goal, []).
 :- use_module(plan, []).
+:- use_module(egomap, []).
 
 /** <module> The Prolog API of LEAD1: the only predicates Python calls
 
@@ -93,6 +95,7 @@ default (no limit, for the budgets). Booleans cross as janus gives them: `@(true
 :- det(goal_clear/1).
 :- det(goal_seed_negatives/2).
 :- det(plan/4).
+:- det(egomap_place/8).
 
                  /*******************************
                  *          THE MODEL           *
@@ -388,3 +391,16 @@ plan_option(O, Cap) :-
 plan_option(O, unknown(U)) :- get_dict(unknown, O, U).
 plan_option(O, fail(F)) :- get_dict(fail, O, F), F \== none.
 plan_option(O, heuristic(H)) :- get_dict(heuristic, O, H).
+
+
+                 /*******************************
+                 *      THE EGOCENTRIC MAP      *
+                 *******************************/
+
+%!  egomap_place(+S, +Map, +Pred, +View, +Carry, +Turn, -Result:dict, -How) is det.
+%
+%   Place a 7 x 7 partial view in the agent's S x S egocentric map (egomap.pl): the
+%   motion decided by the model's anticipated map Pred (or [] for none), else by the view
+%   and the observed turn; Result `_{map, target, motion}`, How how it was decided.
+egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) :-
+    egomap:egomap_place(S, Map, Pred, View, Carry, Turn, Result, How).
