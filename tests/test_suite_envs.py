@@ -137,11 +137,25 @@ def test_a_search_past_its_state_cap_gives_none_and_says_why():
 
 
 def test_an_unreachable_reward_gives_none_and_says_why():
-    # GoToDoor pays only for MiniGrid's 'done' action, which the adapter leaves out
+    # GoToDoor pays only for MiniGrid's 'done' action, which MiniGrid's actions 0-5 leave out
     env = make("MiniGrid-GoToDoor-5x5-v0")
     env.reset(seed=0)
     best = optimal(env)
     assert best.length is None and best.note.startswith("no rewarded step reachable")
+
+
+def test_a_mission_env_is_searched_over_the_agents_actions_done_included():
+    """The adapter of a mission env gives the agents ``done``; the optimal length is
+    searched over those actions, so GoToDoor's rows have one (and a replayed plan)."""
+    from lead1.envs.adapter import adapter_for
+
+    env = make("MiniGrid-GoToDoor-5x5-v0")
+    adapter = adapter_for(env)
+    _, info = env.reset(seed=0)
+    epoch = adapter.epoch_info(info)
+    assert epoch.optimal is not None and epoch.optimal >= 1
+    best = optimal(env, actions={"forward": 2, "left": 0, "right": 1, "done": 6})
+    assert best.length == epoch.optimal and best.plan[-1] == "done"
 
 
 def test_the_rows_carry_the_note_where_optimal_is_null(tmp_path):

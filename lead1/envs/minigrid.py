@@ -219,7 +219,8 @@ class MiniGridAdapter:
     def epoch_info(self, info) -> EpochInfo:
         from lead1.envs.optimal import optimal   # any goal, by the env's own dynamics
 
-        best = optimal(self._env, goal_square=optimal_plan)
+        best = optimal(self._env, goal_square=optimal_plan,
+                       actions=self._index)
         return EpochInfo(None, "reinforcement", best.length, best.note)
 
     def task_name(self, env=None) -> str:

@@ -152,15 +152,18 @@ def replay(env, plan, actions: dict[str, int]) -> str | None:
     return f"the replay of the {len(plan)}-action plan earned no reward"
 
 
-def optimal(env, max_states: int | None = None, goal_square=None) -> Optimal:
+def optimal(env, max_states: int | None = None, goal_square=None,
+            actions: dict[str, int] | None = None) -> Optimal:
     """The optimal length of the episode ``env`` (a MiniGrid env, any wrappers) is at,
     from its current state, checked by replay (the module's docstring). ``goal_square``:
     the goal-square search (the adapter passes :func:`lead1.envs.minigrid.optimal_plan`),
     used where the env keeps MiniGrid's step; without it every env is searched over its
-    dynamics."""
+    dynamics. ``actions``: the agents' actions (name -> the env's index), by default
+    MiniGrid's 0-5; a mission env's adapter adds ``done``, which GoToDoor rewards."""
     from lead1.envs.minigrid_view import ACTIONS
 
-    actions = {a: i for i, a in enumerate(ACTIONS)}       # MiniGrid's own indices
+    if actions is None:
+        actions = {a: i for i, a in enumerate(ACTIONS)}   # MiniGrid's own indices
     if goal_square is not None and keeps_minigrid_step(env):
         plan = goal_square(env)                # its own cap: 200,000 states
         if plan is None:
