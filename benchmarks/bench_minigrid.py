@@ -51,6 +51,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from lead1.runs.results import steps_to_streak  # noqa: E402
 from lead1.runs.trial import make_agent, run_trial  # noqa: E402
 
 ENVS = ("Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5",
@@ -79,16 +80,6 @@ RL_ZOO_PPO = {"DoorKey-5x5": (0.964, "100k"), "Empty-Random-5x5": (0.968, "100k"
               "FourRooms": (0.573, "5M")}
 
 
-def steps_to_streak(rows, n=20):
-    """Environment steps until the n-th consecutive success (None if never; a deep-RL
-    trainer's rows count its ``train_steps``, the steps of all its env copies)."""
-    total = streak = 0
-    for r in rows:
-        total = r["train_steps"] if "train_steps" in r else total + r["actions"]
-        streak = streak + 1 if r["reached"] else 0
-        if streak >= n:
-            return total
-    return None
 
 
 def trial(env_id, agent_key, seed, epochs, out: Path | None = None):

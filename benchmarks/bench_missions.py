@@ -38,6 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import minigrid  # noqa: E402,F401  (registers the BabyAI ids too)
 
+from lead1.runs.results import steps_to_streak  # noqa: E402
 from lead1.envs.missions import MissionFilter  # noqa: E402
 from lead1.envs.registration import make  # noqa: E402
 from lead1.runs.trial import make_agent, run_trial  # noqa: E402
@@ -51,15 +52,6 @@ PARAMS = {"search": "relative", "explore": "local", "plan_unknown": "keep",
           "try_unknown": 0.2}
 
 
-def steps_to_streak(rows, n=20):
-    """Environment steps until the n-th consecutive success (None if never)."""
-    total = streak = 0
-    for r in rows:
-        total += r["actions"]
-        streak = streak + 1 if r["reached"] else 0
-        if streak >= n:
-            return total
-    return None
 
 
 def peak_mb() -> float:

@@ -33,6 +33,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from lead1.runs.results import steps_to_streak  # noqa: E402
 from lead1.runs.trial import agent_rng, make_agent, run_trial  # noqa: E402
 
 ENVS = ("Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5",
@@ -46,14 +47,6 @@ class _Stop(Exception):
     """The trial's wall-time limit."""
 
 
-def steps_to_streak(rows, n=20):
-    total = streak = 0
-    for r in rows:
-        total += r["actions"]
-        streak = streak + 1 if r["reached"] else 0
-        if streak >= n:
-            return total
-    return None
 
 
 def trial(env_id, view, seed, epochs, minutes, params, out, map_size=0):

@@ -47,7 +47,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-#: The suite: issue 21's MiniGrid envs, its BabyAI one-room levels, and the eight envs
+from lead1.runs.results import steps_to_streak  # noqa: E402
+
+#: The suite: MiniGrid's envs, BabyAI's one-room levels, and the eight envs
 #: of benchmarks/bench_minigrid.py.
 ENVS = tuple(f"MiniGrid-{e}-v0" for e in (
     "Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5", "DoorKey-8x8",
@@ -76,15 +78,6 @@ class _TimeUp(Exception):
     """The trial's time limit passed (raised between two steps)."""
 
 
-def steps_to_streak(rows, n=20):
-    """Environment steps until the n-th consecutive success (None if never)."""
-    total = streak = 0
-    for r in rows:
-        total += r["actions"]
-        streak = streak + 1 if r["reached"] else 0
-        if streak >= n:
-            return total
-    return None
 
 
 def _trial(env_id: str, seed: int, epochs: int, limit: float, out: str | None, q,

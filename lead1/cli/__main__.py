@@ -1,4 +1,5 @@
 """``python -m lead1.cli``: the ``lead1`` command."""
 from lead1.cli import main
 
-main()
+if __name__ == "__main__":
+    main()

@@ -441,3 +441,16 @@ def pool(task: str, agent: str, trials: Iterable[list[dict]],
     ratio = _ratio(tot_a, opt)
     return Summary(task, agent, len(means), len(opt), m, sd, tot_a / len(opt),
                    None if ratio is None else sum(opt) / len(opt), ratio, reached / len(opt))
+
+
+def steps_to_streak(rows, n: int = 20) -> int | None:
+    """Environment steps until the ``n``-th consecutive success (None if never): the
+    benchmarks' "steps to 20 in a row". A deep-RL trainer's rows count its
+    ``train_steps``, the steps of all its env copies."""
+    total = streak = 0
+    for r in rows:
+        total = r["train_steps"] if "train_steps" in r else total + r["actions"]
+        streak = streak + 1 if r["reached"] else 0
+        if streak >= n:
+            return total
+    return None
