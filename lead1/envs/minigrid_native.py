@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 
 from lead1.envs.adapter import EpochInfo, Percept
-from lead1.envs.minigrid import COLOURS, labels as minigrid_labels
+from lead1.envs.minigrid import COLOURS, MiniGridAdapter, labels as minigrid_labels
 from lead1.envs.minigrid_view import ACTIONS, NOTHING
 from lead1.errors import InputError
 from lead1.model.vocabulary import Vocabulary
@@ -178,13 +178,10 @@ class MiniGridNativeAdapter:
             raise InputError(f"unknown action {name!r}: this env's actions are "
                              f"{', '.join(ACTIONS)}") from None
 
-    def reward(self, reward, terminated, truncated, info) -> float:
-        if reward > 0:
-            return 1.0
-        return -1.0 if terminated else 0.0
-
-    def reached(self, reward, terminated, truncated, info) -> bool:
-        return reward > 0
+    # MiniGrid's reward read as the full view's adapter reads it: 1 on reaching a goal,
+    # -1 for an episode ended without reward (a failure: lava), else 0
+    reward = MiniGridAdapter.reward
+    reached = MiniGridAdapter.reached
 
     def epoch_info(self, info) -> EpochInfo:
         return EpochInfo(None, "reinforcement", info.get("optimal"))

@@ -232,15 +232,8 @@ law_cells(Model, Law, Shape, Wraps, Cells, Pairs) :-
 %   on the stored instances of Action (all of them if unbound), Count of them
 law_cells(Model, Law, Action, Count, Shape, Wraps, Cells, Pairs) :-
     number_leaves(Law, 0, _, Numbered, Forms),
-    findall(I-(P-N),
-            ( experience_instance(Model, _, P, Action, N),
-              law_leaf(Numbered, Shape, P, Action, I) ),
-            IPNs),
-    length(IPNs, NReached),
-    (   NReached =:= Count
-    ->  keysort(IPNs, Sorted),
-        group_pairs_by_key(Sorted, Groups),
-        findall(C-T,
+    (   leaf_groups(Model, Numbered, Action, Count, Shape, Groups)
+    ->  findall(C-T,
                 ( member(C, Cells),
                   maplist(leaf_holds(C, Shape, Wraps, Groups), Forms, Leaves0),
                   beyond_leaves(Leaves0, Leaves),
@@ -248,6 +241,19 @@ law_cells(Model, Law, Action, Count, Shape, Wraps, Cells, Pairs) :-
                 Pairs)
     ;   Pairs = []                      % the law predicts nothing for some instance
     ).
+
+%   leaf_groups(+Model, +Numbered, ?Action, +Count, +Shape, -Groups) is semidet: the
+%   stored instances of Action grouped by the leaf of the Numbered law they reach,
+%   I-[P-N, ...]; fails unless all Count of them reach a leaf (the law predicts
+%   nothing for some instance)
+leaf_groups(Model, Numbered, Action, Count, Shape, Groups) :-
+    findall(I-(P-N),
+            ( experience_instance(Model, _, P, Action, N),
+              law_leaf(Numbered, Shape, P, Action, I) ),
+            IPNs),
+    length(IPNs, Count),
+    keysort(IPNs, Sorted),
+    group_pairs_by_key(Sorted, Groups).
 
 %   the law with leaf(I) for its I-th leaf (0-based), Forms the I-Form pairs
 number_leaves(leaf(F), I0, I, leaf(I0), [I0-F]) :-
@@ -468,15 +474,8 @@ action_branch(C, A-Holding, A-T) :-
 %   for the most of Cells (ties: the order of Forms)
 alt_law_cells(Model, Law, Action, Count, Shape, Wraps, Cells, Pairs) :-
     number_leaves(Law, 0, _, Numbered, LeafAlts),
-    findall(I-(P-N),
-            ( experience_instance(Model, _, P, Action, N),
-              law_leaf(Numbered, Shape, P, Action, I) ),
-            IPNs),
-    length(IPNs, NReached),
-    (   NReached =:= Count
-    ->  keysort(IPNs, Sorted),
-        group_pairs_by_key(Sorted, Groups),
-        maplist(leaf_readings(Cells, Shape, Wraps, Groups), LeafAlts, Readings),
+    (   leaf_groups(Model, Numbered, Action, Count, Shape, Groups)
+    ->  maplist(leaf_readings(Cells, Shape, Wraps, Groups), LeafAlts, Readings),
         findall(C-T,
                 ( member(C, Cells),
                   maplist(cell_reading(C), Readings, Leaves0),
