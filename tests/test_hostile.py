@@ -450,6 +450,33 @@ def test_a_spent_learning_budget_keeps_the_previous_trees(prolog):
     assert m.stats()["without_tree"] == list(range(m.cells))   # 0-based: every cell
 
 
+
+def _learn_inferences(prolog, labels, search):
+    """Prolog inferences of one learn of a 1x2 world whose percepts are ``labels``
+    distinct labels (each transition shows new ones), in search order ``search``."""
+    from lead1.model.vocabulary import Vocabulary
+    from lead1.model.world_model import WorldModel
+
+    names = [f"v{k}" for k in range(labels)]
+    name = f"vocab_{search}_{labels}"
+    m = WorldModel(name, Vocabulary((1, 2), actions=("go",), labels=tuple(names)),
+                   search=search)
+    m.add_many(([names[2 * i], names[2 * i + 1]], "go",
+                [names[2 * i + 1], names[(2 * i + 2) % labels]]) for i in range(labels // 2))
+    return prolog.query_once("statistics(inferences, I0), lead1_api:learn(M, O), "
+                             "statistics(inferences, I1), I is I1 - I0",
+                             {"M": name, "O": m.options()})["I"]
+
+
+@pytest.mark.parametrize("search", ["paper", "shallowest"])
+def test_learning_work_grows_linearly_with_the_vocabulary(prolog, search):
+    # Issue 24 as reported: "learning time grows quadratically with the vocabulary (a
+    # 1x2 world: 21 s with 8,000 labels, over 200 s with 20,000)". Counted in inferences,
+    # not seconds: twice the labels (and transitions) are about twice the work (it was
+    # four times: every class tested at every child, conflict pairs over all classes).
+    small, large = (_learn_inferences(prolog, n, search) for n in (1000, 2000))
+    assert large / small < 2.5, (small, large)
+
 def test_the_learning_budget_is_a_parameter_of_the_agent(work):
     code, err, _ = lead1("run", "1", "--epochs", "1", "--param", "learn_budget=0.05",
                          "--out", "r.jsonl")
@@ -1039,3 +1066,4 @@ def test_a_fifo_as_model_file_is_not_called_missing(work):
 def test_time_limit_inf_is_no_limit(work):
     proc = lead1_process("learn", "T.jsonl", "--out", "m.pl", "--time-limit", "inf", cwd=work)
     assert proc.returncode == 0, proc.stderr
+

@@ -9,6 +9,7 @@
 :- use_module(library(pairs)).
 :- use_module(library(ordsets)).
 :- use_module(library(yall)).
+:- use_module(library(assoc)).
 
 /** <module> Reading an unseen value by the labels that behave like it
 
@@ -42,18 +43,27 @@ alike_fill(Pairs, Filled) :-
     findall(V-Same, ( member(_-T, Pairs), split_same(T, V, Same) ), VS0),
     keysort(VS0, VS),
     group_pairs_by_key(VS, Groups),
-    maplist(alike_of, Groups, Alike),
+    maplist(alike_of, Groups, Alike0),
+    exclude([_-A]>>(A == []), Alike0, Alike),   % no companion: nothing to fill with
     maplist(fill_pair(Alike), Pairs, Filled).
 
 alike_of(V-[S|Ss], V-A) :-
     foldl([X, A0, A1]>>ord_intersection(A0, X, A1), Ss, S, A).
 
+%   split_same(+T, -V, -Same): a value V of a split on a cell of T (no `other`) and the
+%   sorted values with the very same subtree. The values are grouped by subtree (a
+%   sort), not compared pairwise: a split with many values is no quadratic work. Within
+%   a split the values come in subtree order, which changes nothing: alike_fill/2
+%   keysorts them, and each value comes once from a split.
 split_same(T, V, Same) :-
     sub_split(T, split(cell(_), Bs, none)),
     Bs = [_, _|_],
-    member(V-Sub, Bs),
-    findall(W, ( member(W-SubW, Bs), W \== V, SubW == Sub ), Same0),
-    sort(Same0, Same).
+    transpose_pairs(Bs, SubVs),
+    group_pairs_by_key(SubVs, Groups),
+    member(_-Vs, Groups),
+    sort(Vs, Group),
+    member(V, Vs),
+    ord_del_element(Group, V, Same).
 
 sub_split(T, T) :-
     T = split(_, _, _).
@@ -70,10 +80,11 @@ fill(split(Attr, Bs0, O0), Alike, split(Attr, Bs, O)) :-
     maplist(fill_branch(Alike), Bs0, Bs1),
     (   O0 == none -> O = none ; fill(O0, Alike, O) ),
     (   Attr = cell(_), O == none
-    ->  findall(V-Sub,
+    ->  list_to_assoc(Bs1, Listed),     % a lookup per value, not a scan of Bs1
+        findall(V-Sub,
                 ( member(V-A, Alike),
-                  \+ memberchk(V-_, Bs1),
-                  alike_branch(A, Bs1, Sub) ),
+                  \+ get_assoc(V, Listed, _),
+                  alike_branch(A, Listed, Sub) ),
                 New),
         append(Bs1, New, Bs2),
         keysort(Bs2, Bs)
@@ -106,7 +117,8 @@ unguard_branch(A, Known, V-S0, V-S) :-
 fill_branch(Alike, V-S0, V-S) :-
     fill(S0, Alike, S).
 
-%   the one subtree of every listed value in A, if at least one is listed
-alike_branch(A, Bs, Sub) :-
-    findall(S, ( member(W, A), memberchk(W-S, Bs) ), [Sub|Subs]),
+%   the one subtree of every listed value in A (Listed: the split's branches as an
+%   assoc), if at least one is listed
+alike_branch(A, Listed, Sub) :-
+    findall(S, ( member(W, A), get_assoc(W, Listed, S) ), [Sub|Subs]),
     maplist(==(Sub), Subs).

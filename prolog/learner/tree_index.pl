@@ -17,6 +17,7 @@
 :- use_module(library(yall)).
 :- use_module(library(error)).
 :- use_module(library(record)).
+:- use_module(library(assoc)).
 :- use_module('../experience').
 :- use_module('../record_arg').
 
@@ -54,7 +55,10 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 %     instances  i(IM1, ..., IMCap): IMi = im(Action, Packed, Percept), Packed the
 %                percept as one integer, 4 bits a cell (cell j at bits 4j..4j+3) holding
 %                its label's code, or `none` once a model has more than 15 labels
-%     codes      codes(Label-Code pairs), codes 1, 2, ... in order of appearance
+%     codes      codes(Label-Code pairs), codes 1, 2, ... in order of appearance, or
+%                `many` once the percepts show more than 15 labels (no percept is
+%                packed from then on, so the codes are not needed; a list of all the
+%                labels would cost a scan per new instance)
 %     ones       the integer with bit 4j set for every cell j (the "nibble" positions)
 %     not_equal  a(X1, ..., Xt): Xc = 0 or ne(Count, NotE), the NotE of target cell c
 %                (see cell_not_equal/3) for instances 1..Count, brought up to date when
@@ -117,8 +121,11 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     findall(L, ( member(_-t(P, _, _), Insts), P =.. [_|Vs], sort(Vs, Ss), member(L, Ss) ),
             Ls0),
     sort(Ls0, Ls),
-    foldl([L, C0-[L-C0|T], C1-T]>>(C1 is C0 + 1), Ls, 1-Codes0, _-[]),
-    Codes = codes(Codes0),
+    (   longer_than(Ls, 15)
+    ->  Codes0 = [], Codes = many
+    ;   foldl([L, C0-[L-C0|T], C1-T]>>(C1 is C0 + 1), Ls, 1-Codes0, _-[]),
+        Codes = codes(Codes0)
+    ),
     maplist(instance_im(Codes, NCells), Insts, IMDs),
     pairs_keys_values(IMDs, IMl, Strs),
     numlist_or_empty(NCells, Js),
@@ -157,17 +164,23 @@ numlist_or_empty(N, L) :-
     (   N >= 1 -> numlist(1, N, L) ; L = [] ).
 
 %   the instance's im/3 term and its percept's hexadecimal digits as a term d(...) (cell
-%   NCells first), or `none` (more than 15 labels)
-instance_im(codes(Codes), NCells, _-t(P, A, _), im(A, Packed, P)-Str) :-
-    (   last(Codes, _-Max), Max > 15
-    ->  Packed = none, Str = none
-    ;   cell_digits(1, NCells, P, Codes, [0'0], Ds),
+%   NCells first), or `none` (more than 15 labels: Codes is `many`)
+instance_im(Codes, NCells, _-t(P, A, _), im(A, Packed, P)-Str) :-
+    (   Codes = codes(CodeList)
+    ->  cell_digits(1, NCells, P, CodeList, [0'0], Ds),
         hex_number(Ds, Packed),
         Str =.. [d|Ds]
+    ;   Packed = none, Str = none
     ).
 
 packed(Codes, NCells, P, Packed) :-
-    instance_im(codes(Codes), NCells, 0-t(P, 0, 0), im(_, Packed, _)-_).
+    instance_im(Codes, NCells, 0-t(P, 0, 0), im(_, Packed, _)-_).
+
+%   the list has more than N elements (it is not walked further)
+longer_than(L, N) :-
+    length(Prefix, N),
+    append(Prefix, [_|_], L),
+    !.
 
 %   grid_bits(+Strs, +NCells, +Codes, +OnesAll, +J, -VB): the Value-Bits of grid cell J
 %   from the instances' digit strings (instance Count most significant)
@@ -369,9 +382,7 @@ next_bits(Insts, C, NB) :-
 %   (Id-t(P, A, N), the Ids 1, 2, ... in order); through hex_number/2 and
 %   nibble_bits/4 while it takes at most 15 values
 value_bits(Insts, Get, VB) :-
-    value_digits(Insts, Get, Map, [0'0], Ds, 0, Count),
-    number_map(Map, 1, NV),
-    (   NV =< 15
+    (   value_digits(Insts, Get, [], Map, 0, [0'0], Ds, 0, Count)
     ->  hex_number(Ds, X),
         nibble_ones(Count, Ones),
         All is (1 << (Count + 1)) - 2,
@@ -382,27 +393,25 @@ value_bits(Insts, Get, VB) :-
         pairs_bits(Pairs, VB)
     ).
 
-value_digits([], _, _, Ds, Ds, N, N).
-value_digits([_-T|Ts], Get, Map, Ds0, Ds, N0, N) :-
+%   value_digits(+Insts, +Get, +Map0, -Map, +NV, +Ds0, -Ds, +N0, -N): the values'
+%   hexadecimal digits, Map their V-c(K, Digit) (K 1, 2, ... in order of appearance);
+%   fails at a 16th value (so the map, scanned once per instance, stays short)
+value_digits([], _, Map, Map, _, Ds, Ds, N, N).
+value_digits([_-T|Ts], Get, Map0, Map, NV0, Ds0, Ds, N0, N) :-
     get_value(Get, T, V),
-    memberchk(V-c(_, D), Map),          % Map is open: a new value joins it
+    (   memberchk(V-c(_, D), Map0)
+    ->  Map1 = Map0, NV1 = NV0
+    ;   NV0 < 15,
+        NV1 is NV0 + 1,
+        hex_digit(NV1, D),
+        Map1 = [V-c(NV1, D)|Map0]
+    ),
     N1 is N0 + 1,
-    value_digits(Ts, Get, Map, [D|Ds0], Ds, N1, N).
+    value_digits(Ts, Get, Map1, Map, NV1, [D|Ds0], Ds, N1, N).
 
 get_value(p(J), t(P, _, _), V) :- arg(J, P, V).
 get_value(n(C), t(_, _, N), V) :- arg(C, N, V).
 get_value(a, t(_, A, _), A).
-
-%   the values of the open Map numbered 1, 2, ... (their digits bound: up to 15); NV
-%   the number of values
-number_map(Map, K, NV) :-
-    (   var(Map)
-    ->  Map = [], NV is K - 1
-    ;   Map = [_-c(K, D)|T],
-        ( K =< 15 -> hex_digit(K, D) ; D = 0'0 ),
-        K1 is K + 1,
-        number_map(T, K1, NV)
-    ).
 
 pairs_bits(Pairs, VB) :-
     keysort(Pairs, Sorted),
@@ -469,9 +478,10 @@ index_add(Ix, Id, P, A, N) :-
     ix_classes(Ix, Cls),
     ix_pred_masks(Ix, PMs),
     ix_instances(Ix, IMs),
-    ix_codes(Ix, codes(CodeList)),
-    packed(CodeList, NCells, P, Packed),
+    ix_codes(Ix, Codes1),
+    packed(Codes1, NCells, P, Packed),
     ix_ones(Ix, Ones),
+    (   Codes1 = codes(CodeList) -> true ; CodeList = [] ),
     im_masks(CodeList, NCells, Ones, im(A, Packed, P), Masks),
     nb_setarg(Id, IMs, im(A, Packed, P)),
     ix_masks(Ix, MAs), nb_setarg(Id, MAs, Masks),
@@ -482,10 +492,13 @@ index_add(Ix, Id, P, A, N) :-
              arg(C, PMs, PM), nb_setarg(Id, PM, M) )),
     nb_set_count_of_ix(Id, Ix).
 
-add_codes(P, NCells, codes(C0), Codes) :-
+%   add_codes(+P, +NCells, +Codes0, -Codes): Codes0 with the labels of P it lacks
+%   (codes 16 and more: `many`, which stays)
+add_codes(_, _, many, Codes) => Codes = many.
+add_codes(P, NCells, codes(C0), Codes) =>
     numlist_or_empty(NCells, Js),
     foldl(add_code(P), Js, C0, C1),
-    Codes = codes(C1).
+    (   longer_than(C1, 15) -> Codes = many ; Codes = codes(C1) ).
 
 add_code(P, J, C0, C) :-
     arg(J, P, L),
@@ -559,7 +572,13 @@ mask_member(M, J) :-
 
 clear_bits(NE0, C, NE) :- NE is NE0 /\ \ C.
 
-not_predictive(NCells, Attrs, Classes, NotE) :-
+%   Classes is a list (a short one, scanned per value) or an assoc (a long one: a scan
+%   per value would make the work values x classes)
+not_predictive(NCells, Attrs, Classes0, NotE) :-
+    (   longer_than(Classes0, 16)
+    ->  list_to_assoc(Classes0, Classes)
+    ;   Classes = Classes0
+    ),
     numlist_or_empty(NCells, Js),
     maplist(ne_bits(Attrs, Classes), Js, NEs),
     NotE =.. [e|NEs].
@@ -570,4 +589,7 @@ ne_bits(Attrs, Classes, J, NE) :-
     NE is \ E.
 
 pred_bits(Classes, V-B, E0, E) :-
-    (   memberchk(V-C, Classes) -> E is E0 \/ (B /\ C) ; E = E0 ).
+    (   class_bits_of(V, Classes, C) -> E is E0 \/ (B /\ C) ; E = E0 ).
+
+class_bits_of(V, Classes, C) :-
+    (   is_list(Classes) -> memberchk(V-C, Classes) ; get_assoc(V, Classes, C) ).

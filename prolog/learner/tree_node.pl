@@ -3,19 +3,21 @@
 :- module(tree_node,
           [ cell_ctx/8,                 % +Ix, +Tag, +Cell, +Delta, +St, +Mode, +Max, -Ctx
             node_classes/4,             % +Classes, +S, +Bit0, -SC
+            ctx_node_classes/3,         % +Ctx, +S, -SC
             child_leaf/5,               % +S, +SC, +Ctx, -Leaf, -CM
             all_children/5,             % +VB, +S, +SC, +Ctx, -Children
-            kid_candidate/4,            % +Children, +J, +SC, -Cand
+            kid_candidate/5,            % +Children, +J, +SC, +Ctx, -Cand
             scratch_kids/8,             % +J, +NAttrs, +S, +SC, +Skip-Drop, +Ctx, -KL, -CL
             candidates_in/8,            % +Allowed, +S, +SC, +R, +Ctx, -Cands, +Open0, -Open
             conflict_pruned/3,          % +SC, +Ctx, -Pruned
             attr_name/3,                % +J, +Ctx, -Attr
+            value_bits_from/4,          % +V, +VB0, -Bits, -VB
             own_predictive/3,           % +S, +Ctx, -Cell
             ctx_cell/2, ctx_nattrs/2, ctx_ncells/2, ctx_attrs/2, ctx_classes/2,
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
             ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
             ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2,
-            ctx_inst_bit/2
+            ctx_inst_bit/2, ctx_nclasses/2
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -66,9 +68,11 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 Rn), Groups): the rank of every attribute and the attributes of each
 %                 rank, candidates by rank first (search relative: tree.pl's
 %                 near_rank/4, tree_search:order_candidates/3)
+%     nclasses    the number of classes (of `classes`): with many, a node's classes
+%                 are found from its instances, not by a scan of all of them
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none,
-              class_nbits, inst_bit).
+              class_nbits, inst_bit, nclasses).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -88,11 +92,18 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     functor(CNB, i, Count),
     functor(IB, i, Count),
     class_bits(Classes, 1, CNB, IB),
+    length(Classes, NClasses),
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
               mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
-              class_nbits(CNB), inst_bit(IB)],
+              class_nbits(CNB), inst_bit(IB), nclasses(NClasses)],
              Ctx).
+
+%   Beyond this many classes (labels of the cell) a node's classes and a child's class
+%   mask are found by walking the instances a class at a time (work: the classes
+%   present), not by testing every class (work: all of them, at every node and child:
+%   quadratic in a large vocabulary). Below it the scan is the cheaper.
+many_classes(32).
 
 %   class_bits(+Classes, +Bit, +CNB, +IB): every instance's slot of CNB bound to the
 %   complement of its class's Bits, of IB to the class's bit (Bit for the first class of
@@ -129,6 +140,49 @@ node_classes([K-B|T], S, Bit, SC) :-
     ),
     Bit1 is Bit << 1,
     node_classes(T, S, Bit1, SC1).
+
+%!  ctx_node_classes(+Ctx, +S, -SC) is det.
+%
+%   node_classes/4 on the context's classes (Bit0 1): by a scan of the classes, or with
+%   many classes from the instances of S, the lowest left of each class in turn (the
+%   same list: sorted on the bits, which follow the order of `classes`).
+ctx_node_classes(Ctx, S, SC) :-
+    ctx_nclasses(Ctx, NC),
+    many_classes(Many),
+    (   NC =< Many
+    ->  ctx_classes(Ctx, Classes),
+        node_classes(Classes, S, 1, SC)
+    ;   ctx_class_nbits(Ctx, CNB),
+        ctx_inst_bit(Ctx, IB),
+        ctx_class_of(Ctx, CL),
+        instance_classes(S, CNB, IB, CL, SC0),
+        sort(3, @<, SC0, SC)
+    ).
+
+instance_classes(S, CNB, IB, CL, SC) :-
+    (   S =:= 0
+    ->  SC = []
+    ;   I is lsb(S),
+        arg(I, CNB, NB),
+        arg(I, IB, Bit),
+        arg(I, CL, K),
+        X is S /\ \ NB,
+        S1 is S /\ NB,
+        SC = [c(K, X, Bit)|SC1],
+        instance_classes(S1, CNB, IB, CL, SC1)
+    ).
+
+%   the class bits of the instances of S (a subset of the node's), a class at a time
+instance_coverage(S, CNB, IB, Cov0, Cov) :-
+    (   S =:= 0
+    ->  Cov = Cov0
+    ;   I is lsb(S),
+        arg(I, CNB, NB),
+        arg(I, IB, Bit),
+        Cov1 is Cov0 \/ Bit,
+        S1 is S /\ NB,
+        instance_coverage(S1, CNB, IB, Cov1, Cov)
+    ).
 
 %!  child_leaf(+S, +SC, +Ctx, -Leaf, -CM) is det.
 %
@@ -242,7 +296,7 @@ scratch_kids(J, NAttrs, S, SC, SD, Ctx, KL, CL) :-
             all_children(VB, S, SC, Ctx, L),
             (   Skip /\ (1 << J) =\= 0
             ->  C = none
-            ;   kid_candidate(L, J, SC, C)
+            ;   kid_candidate(L, J, SC, Ctx, C)
             )
         ),
         KL = [L|KL1], CL = [C|CL1],
@@ -250,14 +304,14 @@ scratch_kids(J, NAttrs, S, SC, SD, Ctx, KL, CL) :-
         scratch_kids(J1, NAttrs, S, SC, SD, Ctx, KL1, CL1)
     ).
 
-%!  kid_candidate(+Children, +J, +SC, -Cand) is det.
+%!  kid_candidate(+Children, +J, +SC, +Ctx, -Cand) is det.
 %
 %   Cand is NU-cand(J, Branches, Other) (NU = -U) for an attribute with two or more
 %   children, else `none`.
-kid_candidate(Children, J, SC, C) :-
+kid_candidate(Children, J, SC, Ctx, C) :-
     (   Children = [_, _|_]
     ->  aggregate_other(Children, Branches, Other),
-        utility(Branches, Other, SC, U),
+        utility(Branches, Other, SC, Ctx, U),
         NU is -U,
         C = NU-cand(J, Branches, Other)
     ;   C = none
@@ -294,7 +348,7 @@ candidates_in(Allowed, S, SC, R, Ctx, Cands, Open0, Open) :-
         ->  Open1 is Open0 \/ JBit,
             (   Children = [_, _|_]
             ->  aggregate_other(Children, Branches, Other),
-                utility(Branches, Other, SC, U),
+                utility(Branches, Other, SC, Ctx, U),
                 NU is -U,
                 Cands = [NU-cand(J, Branches, Other)|Cands1]
             ;   Cands = Cands1
@@ -311,13 +365,54 @@ candidates_in(Allowed, S, SC, R, Ctx, Cands, Open0, Open) :-
 %   with no common predictive cell can share no leaf, so no attribute on which they
 %   agree can split this node: Pruned is the bitmask of those attributes (J at bit 4J),
 %   over pairs of the lowest instances of every class.
+%   With many classes the pairs are not all tried: an attribute is pruned if two
+%   representatives sharing its value conflict, so the representatives are grouped by
+%   value, an attribute at a time, and a group is searched only until one conflicting
+%   pair is found (the same mask; work no longer classes squared where the values differ).
 conflict_pruned(SC, Ctx, Pruned) :-
     class_lowest(SC, Reps),
     ctx_pred_masks(Ctx, PM),
     ctx_instances(Ctx, IMs),
     ctx_nattrs(Ctx, NAttrs),
     ctx_ones(Ctx, Ones),
-    conflict_pairs(Reps, PM, IMs, NAttrs-Ones, 0, Pruned).
+    many_classes(Many),
+    (   longer_than(Reps, Many)
+    ->  ctx_ncells(Ctx, NCells),
+        grouped_pruned(0, NAttrs, NCells, Reps, PM, IMs, 0, Pruned)
+    ;   conflict_pairs(Reps, PM, IMs, NAttrs-Ones, 0, Pruned)
+    ).
+
+longer_than(L, N) :-
+    length(Prefix, N),
+    append(Prefix, [_|_], L),
+    !.
+
+%   grouped_pruned(+J, +NAttrs, +NCells, +Reps, +PM, +IMs, +P0, -P): attributes J + 1 ..
+%   NAttrs (cells, then the action, which agrees only where it is not `none`)
+grouped_pruned(J0, NAttrs, NCells, Reps, PM, IMs, P0, P) :-
+    J is J0 + 1,
+    (   J > NAttrs
+    ->  P = P0
+    ;   findall(V-I, ( member(I, Reps), arg(I, IMs, IM), attr_value(J, NCells, IM, V) ),
+                Pairs),
+        keysort(Pairs, Sorted),
+        group_pairs_by_key(Sorted, Groups),
+        (   member(_-Is, Groups), Is = [_, _|_], conflicting_pair(Is, PM)
+        ->  P1 is P0 \/ (1 << (4 * J))
+        ;   P1 = P0
+        ),
+        grouped_pruned(J, NAttrs, NCells, Reps, PM, IMs, P1, P)
+    ).
+
+attr_value(J, NCells, im(A, _, P), V) :-
+    (   J =< NCells -> arg(J, P, V) ; A \== none, V = A ).
+
+conflicting_pair([X|Xs], PM) :-
+    arg(X, PM, MX),
+    (   member(Y, Xs), arg(Y, PM, MY), MX /\ MY =:= 0
+    ->  true
+    ;   conflicting_pair(Xs, PM)
+    ).
 
 class_lowest([], []).
 class_lowest([c(_, B, _)|T], [I|Is]) :-
@@ -397,7 +492,7 @@ aggregate_other(Children, Branches, Other) :-
     ;   Best = none
     ),
     (   Best = g(_, _, _, Leaf, Members)
-    ->  exclude(member_of(Members), Children, Branches),
+    ->  exclude(has_leaf(Leaf), Children, Branches),   % the group: the kids with Leaf
         or_members(Members, 0, SvU, 0, CM),
         Other = ch(other, SvU, Leaf, CM)
     ;   Branches = Children,
@@ -419,8 +514,8 @@ or_members([ch(_, Sv, _, C)|T], S0, S, CM0, CM) :-
     S1 is S0 \/ Sv, CM1 is CM0 \/ C,
     or_members(T, S1, S, CM1, CM).
 
-member_of(Members, ch(V, _, _, _)) :-
-    memberchk(ch(V, _, _, _), Members).
+has_leaf(Leaf, ch(_, _, L, _)) :-
+    L == Leaf.
 
 %   the largest group (values), then most instances, then smallest first value
 best_group([], Best, Best).
@@ -452,13 +547,27 @@ better_group(g(N, I, V, _, _), g(N0, I0, V0, _, _)) :-
 %   Only classes some leaf child covers (LC) contribute; a class covered by non-leaf
 %   children only adds 0. K_k + P_k counts the leaves whose class mask has k, N_k the
 %   non-leaf children covering k (their masks computed here, over LC only).
-utility(Branches, Other, SC, U) :-
+%   With many classes (many_classes/1) the masks are found from the kids' instances and
+%   U is summed over the classes the masks hold (sparse_utilities/2), not by a pass over
+%   the kids per class.
+utility(Branches, Other, SC, Ctx, U) :-
     (   Other == none -> Kids = Branches ; Kids = [Other|Branches] ),
-    leaf_masks(Kids, SC, 0, LC, Masks),
+    ctx_nclasses(Ctx, NC),
+    many_classes(Many),
+    (   NC =< Many
+    ->  Cov = SC
+    ;   ctx_class_nbits(Ctx, CNB),
+        ctx_inst_bit(Ctx, IB),
+        Cov = inst(CNB, IB)
+    ),
+    leaf_masks(Kids, Cov, 0, LC, Masks),
     (   LC =:= 0
     ->  U = 0
-    ;   node_masks(Masks, SC, LC, Masks1),
-        class_utilities(LC, Masks1, 0, U)
+    ;   node_masks(Masks, Cov, LC, Masks1),
+        (   NC =< Many
+        ->  class_utilities(LC, Masks1, 0, U)
+        ;   sparse_utilities(Masks1, U)
+        )
     ).
 
 %   the kids as l(CM) (a leaf, CM its classes) or n(Sv) (a non-leaf); LC the union of
@@ -467,7 +576,7 @@ leaf_masks([], _, LC, LC, []).
 leaf_masks([ch(_, Sv, Leaf, CM0)|T], SC, LC0, LC, [M|Ms]) :-
     (   Leaf == node -> M = n(Sv), LC1 = LC0
     ;   Leaf = class(_) -> M = l(CM0), LC1 is LC0 \/ CM0
-    ;   coverage(SC, Sv, 0, CM), M = l(CM), LC1 is LC0 \/ CM
+    ;   kid_coverage(SC, Sv, CM), M = l(CM), LC1 is LC0 \/ CM
     ),
     leaf_masks(T, SC, LC1, LC, Ms).
 
@@ -475,10 +584,23 @@ leaf_masks([ch(_, Sv, Leaf, CM0)|T], SC, LC0, LC, [M|Ms]) :-
 node_masks([], _, _, []).
 node_masks([M0|T], SC, LC, [M|Ms]) :-
     (   M0 = n(Sv)
-    ->  coverage_in(SC, Sv, LC, 0, NM), M = n(NM)
+    ->  kid_coverage_in(SC, Sv, LC, NM), M = n(NM)
     ;   M = M0
     ),
     node_masks(T, SC, LC, Ms).
+
+%   the class mask of a kid's instances Sv: by a scan of the node's classes SC, or
+%   (inst(CNB, IB): many classes) from the instances
+kid_coverage(inst(CNB, IB), Sv, CM) :- !,
+    instance_coverage(Sv, CNB, IB, 0, CM).
+kid_coverage(SC, Sv, CM) :-
+    coverage(SC, Sv, 0, CM).
+
+kid_coverage_in(inst(CNB, IB), Sv, LC, CM) :- !,
+    instance_coverage(Sv, CNB, IB, 0, CM0),
+    CM is CM0 /\ LC.
+kid_coverage_in(SC, Sv, LC, CM) :-
+    coverage_in(SC, Sv, LC, 0, CM).
 
 coverage([], _, Cov, Cov).
 coverage([c(_, B, Bit)|T], S, Cov0, Cov) :-
@@ -503,6 +625,47 @@ class_utilities(LC, Masks, U0, U) :-
         class_utilities(LC1, Masks, U1, U)
     ).
 
+%   sparse_utilities(+Masks, -U): the sum class_utilities/4 makes, from the classes the
+%   masks hold: every class bit of a leaf mask counts for K + P, of a non-leaf's for N
+%   (every class of a non-leaf's mask is in a leaf's: node_masks/4), the pairs sorted
+%   by class. The sum of exact fractions is the same in any order.
+sparse_utilities(Masks, U) :-
+    foldl(mask_keys, Masks, Keys, []),
+    msort(Keys, Sorted),
+    class_runs(Sorted, 0, U).
+
+%   2 * position for a leaf's class, 2 * position + 1 for a non-leaf's
+mask_keys(l(CM), K0, K) :- bit_keys(CM, 0, K0, K).
+mask_keys(n(CM), K0, K) :- bit_keys(CM, 1, K0, K).
+
+bit_keys(M, Odd, K0, K) :-
+    (   M =:= 0
+    ->  K0 = K
+    ;   P is lsb(M),
+        Key is 2 * P + Odd,
+        K0 = [Key|K1],
+        M1 is M xor (1 << P),
+        bit_keys(M1, Odd, K1, K)
+    ).
+
+class_runs([], U, U).
+class_runs([Key|Keys], U0, U) :-
+    P is Key >> 1,
+    run_counts([Key|Keys], P, 0, KP, 0, N, Rest),
+    U1 is U0 + KP rdiv (KP + N),
+    class_runs(Rest, U1, U).
+
+run_counts([], _, KP, KP, N, N, []).
+run_counts([Key|Keys], P, KP0, KP, N0, N, Rest) :-
+    (   Key >> 1 =:= P
+    ->  (   Key /\ 1 =:= 0
+        ->  KP1 is KP0 + 1, N1 = N0
+        ;   KP1 = KP0, N1 is N0 + 1
+        ),
+        run_counts(Keys, P, KP1, KP, N1, N, Rest)
+    ;   KP = KP0, N = N0, Rest = [Key|Keys]
+    ).
+
 %   K + P and N for the class with bit Bit
 kpn([], _, KP, KP, N, N).
 kpn([M|T], Bit, KP0, KP, N0, N) :-
@@ -512,6 +675,17 @@ kpn([M|T], Bit, KP0, KP, N0, N) :-
         KP1 = KP0, ( CM /\ Bit =:= 0 -> N1 = N0 ; N1 is N0 + 1 )
     ),
     kpn(T, Bit, KP1, KP, N1, N).
+
+%!  value_bits_from(+V, +VB0, -Bits, -VB) is semidet.
+%
+%   The Bits of value V in the Value-Bits list VB0, VB the pairs after it: values looked
+%   up in value order walk the list once (a memberchk/2 each would be values x values).
+%   Fails if V is not in VB0.
+value_bits_from(V, [W-B|T], Bits, VB) :-
+    (   W == V
+    ->  Bits = B, VB = T
+    ;   value_bits_from(V, T, Bits, VB)
+    ).
 
 %!  attr_name(+J, +Ctx, -Attr) is det.
 %

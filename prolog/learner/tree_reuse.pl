@@ -360,8 +360,8 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
             ;   Keep0 == true, C0 \== none,
                 unique_changed(CV, L)
             ->  C = C0, C0s = C0
-            ;   fill_sv(L, S, VB, SC, LF1),
-                kid_candidate(LF1, J, SC, C),
+            ;   fill_sv(L, S, VB, SC, Ctx, LF1),
+                kid_candidate(LF1, J, SC, Ctx, C),
                 strip_cand(C, C0s)
             )
         ),
@@ -431,12 +431,25 @@ unique_changed([V|Vs], L) :-
     unique_changed(Vs, L).
 
 %   the children's instance sets, and the class bits (in SC) of the class leaves
-fill_sv([], _, _, _, []).
-fill_sv([ch(V, _, Leaf, _)|T], S, VB, SC, [ch(V, Sv, Leaf, CM)|T1]) :-
-    memberchk(V-B, VB),
+fill_sv(L, S, VB, SC, Ctx, L1) :-
+    ctx_inst_bit(Ctx, IB),
+    fill_sv(L, S, VB, VB, SC-IB, L1).
+
+%   the children come in value order, as VB: its pairs are walked once (a lookup from
+%   the start should a value not be found ahead); a class leaf's bit is that of its
+%   lowest instance (ctx `inst_bit`), not looked up in SC
+fill_sv([], _, _, _, _, []).
+fill_sv([ch(V, _, Leaf, _)|T], S, VB, VB0, SC-IB, [ch(V, Sv, Leaf, CM)|T1]) :-
+    (   value_bits_from(V, VB0, B, VB1)
+    ->  true
+    ;   memberchk(V-B, VB), VB1 = VB0
+    ),
     Sv is S /\ B,
-    (   Leaf = class(K) -> memberchk(c(K, _, CM), SC) ; CM = 0 ),
-    fill_sv(T, S, VB, SC, T1).
+    (   Leaf = class(K)
+    ->  (   Sv =\= 0 -> I is lsb(Sv), arg(I, IB, CM) ; memberchk(c(K, _, CM), SC) )
+    ;   CM = 0
+    ),
+    fill_sv(T, S, VB, VB1, SC-IB, T1).
 
 %   the instances Sv adds to OSv are all of classes OSv has
 same_classes(OSv, Sv, Ctx) :-

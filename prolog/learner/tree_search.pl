@@ -19,6 +19,7 @@
 :- use_module(library(pairs)).
 :- use_module(library(record)).
 :- use_module(tree_index).
+:- use_module(library(assoc)).
 :- use_module(tree_node).
 :- use_module(tree_reuse).
 :- use_module('../record_arg').
@@ -114,8 +115,7 @@ learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, Budget, Outcome) :-
     All is (1 << (Count + 1)) - 2,
     (   Count =:= 0
     ->  Outcome = failed
-    ;   ctx_classes(Ctx, Classes),
-        node_classes(Classes, All, 1, SC),
+    ;   ctx_node_classes(Ctx, All, SC),
         child_leaf(All, SC, Ctx, Leaf, _),
         (   Leaf \== node
         ->  guarded_leaf(Leaf, All, Ctx, T0),
@@ -201,8 +201,7 @@ tick(Ctx) :-
 %   remembered for the next update.
 expand(S, R, Path, Ctx, Res) :-
     tick(Ctx),
-    ctx_classes(Ctx, Classes),
-    node_classes(Classes, S, 1, SC),
+    ctx_node_classes(Ctx, S, SC),
     ctx_nattrs(Ctx, NAttrs),
     (   R =:= 1
     ->  (   open_before(S, Ctx, Open0)
@@ -248,7 +247,7 @@ group_candidates([], _, _, _, _, []).
 group_candidates([J|Js], Attrs, S, SC, Ctx, Cands) :-
     arg(J, Attrs, VB),
     all_children(VB, S, SC, Ctx, L),
-    kid_candidate(L, J, SC, C),
+    kid_candidate(L, J, SC, Ctx, C),
     (   C == none -> Cands = Cands1 ; Cands = [C|Cands1] ),
     group_candidates(Js, Attrs, S, SC, Ctx, Cands1).
 
@@ -292,8 +291,9 @@ other_tree(ch(_, _, Leaf, _), J, S, Bs, Ctx, Bs1, OT) :-
     (   ctx_mode(Ctx, abstain)
     ->  ctx_attrs(Ctx, Attrs),
         arg(J, Attrs, VB),
+        list_to_assoc(Bs, Listed),      % a lookup per value, not a scan of Bs
         findall(V-leaf(Leaf),
-                ( member(V-B, VB), S /\ B =\= 0, \+ memberchk(V-_, Bs) ),
+                ( member(V-B, VB), S /\ B =\= 0, \+ get_assoc(V, Listed, _) ),
                 Group),
         append(Bs, Group, Bs2),
         keysort(Bs2, Bs1),
@@ -307,16 +307,21 @@ guard_branches(Bs, J, S, Ctx, Bs1) :-
     (   ctx_mode(Ctx, abstain)
     ->  ctx_attrs(Ctx, Attrs),
         arg(J, Attrs, VB),
-        maplist(guard_branch(VB, S, Ctx), Bs, Bs1)
+        foldl(guard_branch(VB, S, Ctx), Bs, Bs1, VB, _)
     ;   Bs1 = Bs
     ).
 
-guard_branch(VB, S, Ctx, V-T0, V-T) :-
+%   the branches come in value order, as VB: its pairs are walked once (VB1 what is
+%   left after V), or looked up from the start should a value not be found ahead
+guard_branch(VB, S, Ctx, V-T0, V-T, VB0, VB1) :-
     (   T0 = leaf(L)
-    ->  memberchk(V-B, VB),
+    ->  (   value_bits_from(V, VB0, B, VB1)
+        ->  true
+        ;   memberchk(V-B, VB), VB1 = VB0
+        ),
         Sv is S /\ B,
         guarded_leaf(L, Sv, Ctx, T)
-    ;   T = T0
+    ;   T = T0, VB1 = VB0
     ).
 
 %!  guarded_leaf(+Leaf, +S, +Ctx, -Tree) is det.
@@ -349,9 +354,9 @@ leaf_readings(S, Ctx, Rs) :-
     ctx_class_of(Ctx, CL),
     I0 is lsb(S),
     arg(I0, CL, K0),
-    ctx_classes(Ctx, Classes),
-    memberchk(K0-B0, Classes),
-    (   S /\ B0 =:= S -> Rs0 = [class(K0)] ; Rs0 = [] ),
+    ctx_class_nbits(Ctx, CNB),          % the complement of K0's instances: no lookup
+    arg(I0, CNB, NB0),
+    (   S /\ NB0 =:= 0 -> Rs0 = [class(K0)] ; Rs0 = [] ),
     (   own_predictive(S, Ctx, Cell) -> Rs1 = [copy(Cell)|Rs0] ; Rs1 = Rs0 ),
     ctx_pred_masks(Ctx, PM),
     and_masks(S, PM, -1, M),

@@ -6,6 +6,7 @@
 :- use_module(library(pairs)).
 :- use_module(library(error)).
 :- use_module(library(yall)).
+:- use_module(library(assoc)).
 :- use_module('../vocabulary').
 :- use_module('../learner/tree', []).
 :- use_module(next_clauses, [tree_next_clauses/4]).
@@ -84,8 +85,24 @@ declare_used(V0, Pairs, Rule, Examples, V) :-
     set_actions_of_vocab(As, V0, V1),
     set_labels_of_vocab(Ls, V1, V).
 
+%   add_new(+Used, +Known, -All): Known, then the elements of Used it lacks in order of
+%   first use; the ones seen kept in an assoc (a list scanned per element would make
+%   saving a model with many labels quadratic in them)
 add_new(Used, Known, All) :-
-    foldl([X, K0, K]>>( memberchk(X, K0) -> K = K0 ; append(K0, [X], K) ), Used, Known, All).
+    empty_assoc(Seen0),
+    foldl(seen, Known, Seen0, Seen),
+    new_in_order(Used, Seen, New),
+    append(Known, New, All).
+
+seen(X, S0, S) :- put_assoc(X, S0, true, S).
+
+new_in_order([], _, []).
+new_in_order([X|Xs], Seen, New) :-
+    (   get_assoc(X, Seen, _)
+    ->  New = New1, Seen1 = Seen
+    ;   New = [X|New1], put_assoc(X, Seen, true, Seen1)
+    ),
+    new_in_order(Xs, Seen1, New1).
 
 %   tree_uses(+Tree, ?Kind, -Value): an action or label that Tree tests or predicts
 tree_uses(leaf(class(L)), label, L).
