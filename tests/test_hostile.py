@@ -1067,3 +1067,35 @@ def test_time_limit_inf_is_no_limit(work):
     proc = lead1_process("learn", "T.jsonl", "--out", "m.pl", "--time-limit", "inf", cwd=work)
     assert proc.returncode == 0, proc.stderr
 
+
+def test_a_huge_seed_keeps_the_results_row_whole(work):
+    # Issue 24, cosmetic: a seed of 100 digits was cut at its column's edge
+    # ("10000000000000000000000000000…"), unreadable; it is now its first and last
+    # digits and how many there are, and the row keeps every column.
+    code, err, out = lead1("run", "1", "--seed", 10 ** 99, "--epochs", "1",
+                           "--agent", "qlearning")
+    assert code == 0, err
+    (row,) = [x for x in out.splitlines() if x.split()[:1] == ["0"]]
+    assert row.split()[1:4] == ["10000000\u20260000", "(100", "digits)"]
+    assert row.split()[4] == "1/1"
+
+
+def test_a_huge_total_keeps_the_progress_line_whole():
+    # Issue 24, cosmetic: with --epochs 10**30 the counts took the line (the task and
+    # the unit cut to "on t…" and "e…", the time left gone); they are now 1.00e30.
+    import io
+
+    from rich.console import Console
+
+    from lead1.cli.common import Bars
+
+    bars = Bars([("epochs", "[bold]qlearning[/] on task01", "epochs", True)],
+                terminal_only=True)         # not a terminal here: nothing drawn
+    bars.start(epochs=10 ** 30)
+    bars.set("epochs", 138020)
+    text = io.StringIO()
+    Console(file=text, width=80).print(bars.progress.make_tasks_table(bars.progress.tasks))
+    line = text.getvalue().strip()
+    bars.stop()
+    assert "qlearning on task01" in line and "138020/1.00e30 epochs" in line, line
+    assert "\u2026" not in line, line

@@ -130,6 +130,27 @@ def _terminated(signum, frame):
     raise _Terminated()
 
 
+def short_int(n: int, digits: int = 20) -> str:
+    """``n`` in full if it has at most ``digits`` digits, else its first and last digits
+    and how many there are (``"10000000...0000 (100 digits)"``, the dots one ellipsis
+    character): a huge seed keeps a table's row whole instead of cut at the column's edge."""
+    s = str(n)
+    if len(s) <= digits:
+        return s
+    sign = "-" if s.startswith("-") else ""
+    d = s.lstrip("-")
+    return f"{sign}{d[:8]}\u2026{d[-4:]} ({len(d)} digits)"
+
+
+def compact_count(n: int) -> str:
+    """A count for a progress bar: in full up to 12 digits, else as ``1.23e30`` (a
+    huge total must not push the bar's other columns out of the line)."""
+    s = str(n)
+    if len(s) <= 12:
+        return s
+    return f"{s[0]}.{s[1:3]}e{len(s) - 1}"
+
+
 def print_table(table, width: int) -> None:
     """Print a rich table on stdout; at a fixed width when stdout is not a terminal."""
     from rich.console import Console
@@ -159,20 +180,35 @@ class Bars:
         from rich.table import Column
         from rich.text import Text
 
-        class TimeLeft(TimeRemainingColumn):
-            """Time left, from the rate so far: on the rows that ask for it only."""
+        class Counts(MofNCompleteColumn):
+            """done/total, huge values shortened (compact_count)."""
 
             def render(self, task):
-                return super().render(task) if task.fields["left"] else Text("")
+                total = "?" if task.total is None else compact_count(int(task.total))
+                done = compact_count(int(task.completed))
+                return Text(f"{done:>{len(total)}}/{total}", style="progress.download")
+
+        class TimeLeft(TimeRemainingColumn):
+            """Time left, from the rate so far: on the rows that ask for it only; beyond
+            99 days, "> 99 days" (a huge number of hours would take the line)."""
+
+            def render(self, task):
+                if not task.fields["left"]:
+                    return Text("")
+                left = task.time_remaining
+                if left is not None and left > 99 * 86400:
+                    return Text("> 99 days", style="progress.remaining")
+                return super().render(task)
 
         err = Console(stderr=True)
         hide = terminal_only and not err.is_terminal
         self.rows = list(rows)
         self.progress = Progress(
-            # the counts never cut ("924/1000000…"): the bar gives way to them
+            # the counts never cut ("924/1000000…"): the bar gives way to them, and a
+            # huge total is shortened (1.00e30), so it cannot take the line either
             TextColumn("{task.description}"),
             BarColumn(table_column=Column(ratio=1, max_width=40)),
-            MofNCompleteColumn(table_column=Column(no_wrap=True)),
+            Counts(table_column=Column(no_wrap=True)),
             TextColumn("{task.fields[unit]}"), TimeElapsedColumn(),
             TextColumn("{task.fields[left]}"), TimeLeft(), console=err, transient=hide,
             disable=hide)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from lead1.cli.common import print_table
+from lead1.cli.common import print_table, short_int
 from lead1.model.world_model import SEARCHES
 
 
@@ -63,7 +63,7 @@ def _print_summary(rows, agent_name, task_name):
     for h in heads:
         table.add_column(h, justify="right")
     for st in results.summarize_trials(rows, last):
-        cells = [str(st.trial), str(st.seed), f"{st.reached}/{st.epochs}",
+        cells = [str(st.trial), short_int(st.seed), f"{st.reached}/{st.epochs}",
                  f"{st.actions_mean:.2f}"]
         cells += ([f"{st.optimal_mean:.2f}", f"{st.ratio:.2f}"] if known
                   else [f"{st.success:.0%}"])
