@@ -9,6 +9,7 @@
             kid_candidate/5,            % +Children, +J, +SC, +Ctx, -Cand
             scratch_kids/8,             % +J, +NAttrs, +S, +SC, +Skip-Drop, +Ctx, -KL, -CL
             candidates_in/8,            % +Allowed, +S, +SC, +R, +Ctx, -Cands, +Open0, -Open
+            leaves_candidate/2,         % +Cand0, -Cand
             conflict_pruned/3,          % +SC, +Ctx, -Pruned
             attr_name/3,                % +J, +Ctx, -Attr
             value_bits_from/4,          % +V, +VB0, -Bits, -VB
@@ -17,7 +18,7 @@
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
             ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
             ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2,
-            ctx_inst_bit/2, ctx_nclasses/2
+            ctx_inst_bit/2, ctx_many/2
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -68,11 +69,12 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 Rn), Groups): the rank of every attribute and the attributes of each
 %                 rank, candidates by rank first (search relative: tree.pl's
 %                 near_rank/4, tree_search:order_candidates/3)
-%     nclasses    the number of classes (of `classes`): with many, a node's classes
-%                 are found from its instances, not by a scan of all of them
+%     many        `true` if the cell has more classes than many_classes/1 (its node's
+%                 classes are then found from the instances, not by a scan of all of
+%                 them), else `false`
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none,
-              class_nbits, inst_bit, nclasses).
+              class_nbits, inst_bit, many).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -93,10 +95,12 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     functor(IB, i, Count),
     class_bits(Classes, 1, CNB, IB),
     length(Classes, NClasses),
+    many_classes(ManyN),
+    ( NClasses > ManyN -> Many = true ; Many = false ),
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
               mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
-              class_nbits(CNB), inst_bit(IB), nclasses(NClasses)],
+              class_nbits(CNB), inst_bit(IB), many(Many)],
              Ctx).
 
 %   Beyond this many classes (labels of the cell) a node's classes and a child's class
@@ -147,9 +151,7 @@ node_classes([K-B|T], S, Bit, SC) :-
 %   many classes from the instances of S, the lowest left of each class in turn (the
 %   same list: sorted on the bits, which follow the order of `classes`).
 ctx_node_classes(Ctx, S, SC) :-
-    ctx_nclasses(Ctx, NC),
-    many_classes(Many),
-    (   NC =< Many
+    (   ctx_many(Ctx, false)
     ->  ctx_classes(Ctx, Classes),
         node_classes(Classes, S, 1, SC)
     ;   ctx_class_nbits(Ctx, CNB),
@@ -337,27 +339,51 @@ all_children([V-B|T], S, SC, Ctx, L) :-
 %
 %   The candidates at R = 1 for the attributes in Allowed (attribute J at bit 4J); Open
 %   adds those that were not ruled out (all children leaves, or a single value on S).
+%   A candidate is NU-leaves(J, Children): at R = 1 every child is a leaf, so the leaves
+%   cover every class of S and none is covered by a non-leaf (K + P > 0, N = 0 for
+%   each): U, formula (2), is the number of classes of S for every candidate, and the
+%   candidates keep their order (by index, or rank) without it being computed. The
+%   `other` group of a candidate is made only if it is tried (leaves_candidate/2).
+%   Without a rank the first candidate is the one tried, and it gives a tree (its
+%   children are leaves): the scan stops there, Open adding the attributes not scanned
+%   (a superset of the open ones, which an update tries again: the same trees).
 candidates_in(Allowed, S, SC, R, Ctx, Cands, Open0, Open) :-
+    length(SC, NClasses),
+    NU is -NClasses,
+    (   ctx_rank(Ctx, none) -> First = true ; First = false ),
+    candidates_in(Allowed, S, SC, R, Ctx, NU-First, Cands, Open0, Open).
+
+candidates_in(Allowed, S, SC, R, Ctx, NUF, Cands, Open0, Open) :-
     (   Allowed =:= 0
     ->  Cands = [], Open = Open0
     ;   J is lsb(Allowed) >> 2,
         JBit is 1 << (4 * J),
         ctx_attrs(Ctx, Attrs),
         arg(J, Attrs, VB),
+        Allowed1 is Allowed xor JBit,
         (   split_children(VB, S, SC, R, Ctx, Children)
         ->  Open1 is Open0 \/ JBit,
             (   Children = [_, _|_]
-            ->  aggregate_other(Children, Branches, Other),
-                utility(Branches, Other, SC, Ctx, U),
-                NU is -U,
-                Cands = [NU-cand(J, Branches, Other)|Cands1]
-            ;   Cands = Cands1
+            ->  NUF = NU-First,
+                Cands = [NU-leaves(J, Children)|Cands1]
+            ;   First = false, Cands = Cands1
             )
-        ;   Open1 = Open0, Cands = Cands1
+        ;   First = false, Open1 = Open0, Cands = Cands1
         ),
-        Allowed1 is Allowed xor JBit,
-        candidates_in(Allowed1, S, SC, R, Ctx, Cands1, Open1, Open)
+        (   First == true
+        ->  Cands1 = [], Open is Open1 \/ Allowed1
+        ;   candidates_in(Allowed1, S, SC, R, Ctx, NUF, Cands1, Open1, Open)
+        )
     ).
+
+%!  leaves_candidate(+Cand0, -Cand) is det.
+%
+%   cand(J, Branches, Other) of a candidate of candidates_in/8 (a cand/3 stays).
+leaves_candidate(leaves(J, Children), C) =>
+    aggregate_other(Children, Branches, Other),
+    C = cand(J, Branches, Other).
+leaves_candidate(C0, C) =>
+    C = C0.
 
 %!  conflict_pruned(+SC, +Ctx, -Pruned) is det.
 %
@@ -375,8 +401,9 @@ conflict_pruned(SC, Ctx, Pruned) :-
     ctx_instances(Ctx, IMs),
     ctx_nattrs(Ctx, NAttrs),
     ctx_ones(Ctx, Ones),
-    many_classes(Many),
-    (   longer_than(Reps, Many)
+    (   ctx_many(Ctx, true),
+        many_classes(Many),
+        longer_than(Reps, Many)
     ->  ctx_ncells(Ctx, NCells),
         grouped_pruned(0, NAttrs, NCells, Reps, PM, IMs, 0, Pruned)
     ;   conflict_pairs(Reps, PM, IMs, NAttrs-Ones, 0, Pruned)
@@ -552,9 +579,8 @@ better_group(g(N, I, V, _, _), g(N0, I0, V0, _, _)) :-
 %   the kids per class.
 utility(Branches, Other, SC, Ctx, U) :-
     (   Other == none -> Kids = Branches ; Kids = [Other|Branches] ),
-    ctx_nclasses(Ctx, NC),
-    many_classes(Many),
-    (   NC =< Many
+    ctx_many(Ctx, Many),
+    (   Many == false
     ->  Cov = SC
     ;   ctx_class_nbits(Ctx, CNB),
         ctx_inst_bit(Ctx, IB),
@@ -564,7 +590,7 @@ utility(Branches, Other, SC, Ctx, U) :-
     (   LC =:= 0
     ->  U = 0
     ;   node_masks(Masks, Cov, LC, Masks1),
-        (   NC =< Many
+        (   Many == false
         ->  class_utilities(LC, Masks1, 0, U)
         ;   sparse_utilities(Masks1, U)
         )

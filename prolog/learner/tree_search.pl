@@ -265,11 +265,13 @@ order_candidates(Cands, Ctx, Ordered) :-
     ).
 
 rank_key(ranked(Rank, _), C, (K-NU)-C) :-
-    C = NU-cand(J, _, _),
+    C = NU-Cand,
+    arg(1, Cand, J),                    % cand(J, ...) or leaves(J, ...)
     arg(J, Rank, K).
 
 try_candidates([], _, _, _, _, fail, F, F).
-try_candidates([_-cand(J, Branches, Other)|Cs], S, R1, Path, Ctx, Res, F0, F) :-
+try_candidates([_-C0|Cs], S, R1, Path, Ctx, Res, F0, F) :-
+    leaves_candidate(C0, cand(J, Branches, Other)),
     (   solve_branches(Branches, S, R1, [J|Path], Ctx, Bs)
     ->  attr_name(J, Ctx, Attr),
         other_tree(Other, J, S, Bs, Ctx, Bs2, OT),
