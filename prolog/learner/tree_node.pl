@@ -8,9 +8,10 @@
             all_children/5,             % +VB, +S, +SC, +Ctx, -Children
             kid_candidate/5,            % +Children, +J, +SC, +Ctx, -Cand
             scratch_kids/8,             % +J, +NAttrs, +S, +SC, +Skip-Drop, +Ctx, -KL, -CL
-            candidates_in/8,            % +Allowed, +S, +SC, +R, +Ctx, -Cands, +Open0, -Open
+            candidates_in/8,            % +Allowed, +S, +NClasses, +R, +Ctx, -Cands, +Open0, -Open
+            node_reps/4,                % +S, +Ctx, -Reps, -NClasses
             leaves_candidate/2,         % +Cand0, -Cand
-            conflict_pruned/3,          % +SC, +Ctx, -Pruned
+            conflict_pruned/3,          % +Reps, +Ctx, -Pruned
             attr_name/3,                % +J, +Ctx, -Attr
             value_bits_from/4,          % +V, +VB0, -Bits, -VB
             own_predictive/3,           % +S, +Ctx, -Cell
@@ -335,7 +336,27 @@ all_children([V-B|T], S, SC, Ctx, L) :-
         all_children(T, S, SC, Ctx, L1)
     ).
 
-%!  candidates_in(+Allowed, +S, +SC, +R, +Ctx, -Cands, +Open0, -Open) is det.
+%!  node_reps(+S, +Ctx, -Reps, -NClasses) is det.
+%
+%   The lowest instance of every class of S (in instance order) and how many classes S
+%   has: what a node at R = 1 needs of its classes (conflict_pruned/3, candidates_in/8),
+%   found a class at a time by the instances' class complements.
+node_reps(S, Ctx, Reps, N) :-
+    ctx_class_nbits(Ctx, CNB),
+    node_reps_(S, CNB, Reps, 0, N).
+
+node_reps_(S, CNB, Reps, N0, N) :-
+    (   S =:= 0
+    ->  Reps = [], N = N0
+    ;   I is lsb(S),
+        arg(I, CNB, NB),
+        S1 is S /\ NB,
+        Reps = [I|Reps1],
+        N1 is N0 + 1,
+        node_reps_(S1, CNB, Reps1, N1, N)
+    ).
+
+%!  candidates_in(+Allowed, +S, +NClasses, +R, +Ctx, -Cands, +Open0, -Open) is det.
 %
 %   The candidates at R = 1 for the attributes in Allowed (attribute J at bit 4J); Open
 %   adds those that were not ruled out (all children leaves, or a single value on S).
@@ -347,11 +368,10 @@ all_children([V-B|T], S, SC, Ctx, L) :-
 %   Without a rank the first candidate is the one tried, and it gives a tree (its
 %   children are leaves): the scan stops there, Open adding the attributes not scanned
 %   (a superset of the open ones, which an update tries again: the same trees).
-candidates_in(Allowed, S, SC, R, Ctx, Cands, Open0, Open) :-
-    length(SC, NClasses),
+candidates_in(Allowed, S, NClasses, R, Ctx, Cands, Open0, Open) :-
     NU is -NClasses,
     (   ctx_rank(Ctx, none) -> First = true ; First = false ),
-    candidates_in(Allowed, S, SC, R, Ctx, NU-First, Cands, Open0, Open).
+    candidates_in(Allowed, S, [], R, Ctx, NU-First, Cands, Open0, Open).  % SC: unused
 
 candidates_in(Allowed, S, SC, R, Ctx, NUF, Cands, Open0, Open) :-
     (   Allowed =:= 0
@@ -390,13 +410,13 @@ leaves_candidate(C0, C) =>
 %   At remaining depth 1 every child must be a leaf. Two instances of different classes
 %   with no common predictive cell can share no leaf, so no attribute on which they
 %   agree can split this node: Pruned is the bitmask of those attributes (J at bit 4J),
-%   over pairs of the lowest instances of every class.
+%   over pairs of Reps, the lowest instances of every class (node_reps/4; the order
+%   changes nothing, the pairs being symmetric).
 %   With many classes the pairs are not all tried: an attribute is pruned if two
 %   representatives sharing its value conflict, so the representatives are grouped by
 %   value, an attribute at a time, and a group is searched only until one conflicting
 %   pair is found (the same mask; work no longer classes squared where the values differ).
-conflict_pruned(SC, Ctx, Pruned) :-
-    class_lowest(SC, Reps),
+conflict_pruned(Reps, Ctx, Pruned) :-
     ctx_pred_masks(Ctx, PM),
     ctx_instances(Ctx, IMs),
     ctx_nattrs(Ctx, NAttrs),
@@ -440,11 +460,6 @@ conflicting_pair([X|Xs], PM) :-
     ->  true
     ;   conflicting_pair(Xs, PM)
     ).
-
-class_lowest([], []).
-class_lowest([c(_, B, _)|T], [I|Is]) :-
-    I is lsb(B),
-    class_lowest(T, Is).
 
 conflict_pairs([], _, _, _, P, P).
 conflict_pairs([X|Xs], PM, IMs, NA, P0, P) :-

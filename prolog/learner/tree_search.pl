@@ -201,20 +201,22 @@ tick(Ctx) :-
 %   remembered for the next update.
 expand(S, R, Path, Ctx, Res) :-
     tick(Ctx),
-    ctx_node_classes(Ctx, S, SC),
     ctx_nattrs(Ctx, NAttrs),
-    (   R =:= 1
-    ->  (   open_before(S, Ctx, Open0)
+    (   R =:= 1                         % the classes' lowest instances only, no SC
+    ->  node_reps(S, Ctx, Reps, NClasses),
+        (   open_before(S, Ctx, Open0)
         ->  Allowed = Open0
-        ;   conflict_pruned(SC, Ctx, Pruned),
+        ;   conflict_pruned(Reps, Ctx, Pruned),
             ctx_ones(Ctx, Ones),
             Allowed is (Ones \/ (1 << (4 * NAttrs))) /\ \ Pruned
         ),
-        candidates_in(Allowed, S, SC, R, Ctx, Cands, 0, Open),
+        candidates_in(Allowed, S, NClasses, R, Ctx, Cands, 0, Open),
         remember_open(S, Ctx, Open)
-    ;   ctx_rank(Ctx, ranked(_, Groups)), ctx_delta(Ctx, 0)
-    ->  Key = none                      % a full build by rank: candidates made lazily
-    ;   node_kids(S, SC, Path, R, Ctx, Cands, Key)
+    ;   ctx_node_classes(Ctx, S, SC),
+        (   ctx_rank(Ctx, ranked(_, Groups)), ctx_delta(Ctx, 0)
+        ->  Key = none                  % a full build by rank: candidates made lazily
+        ;   node_kids(S, SC, Path, R, Ctx, Cands, Key)
+        )
     ),
     R1 is R - 1,
     (   var(Cands)
