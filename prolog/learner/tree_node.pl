@@ -426,7 +426,8 @@ conflict_pruned(Reps, Ctx, Pruned) :-
         longer_than(Reps, Many)
     ->  ctx_ncells(Ctx, NCells),
         grouped_pruned(0, NAttrs, NCells, Reps, PM, IMs, 0, Pruned)
-    ;   conflict_pairs(Reps, PM, IMs, NAttrs-Ones, 0, Pruned)
+    ;   conflict_pairs(Reps, PM, IMs, NAttrs, -1, T, 0, E),
+        Pruned is (Ones /\ \ T) \/ E
     ).
 
 longer_than(L, N) :-
@@ -461,37 +462,42 @@ conflicting_pair([X|Xs], PM) :-
     ;   conflicting_pair(Xs, PM)
     ).
 
-conflict_pairs([], _, _, _, P, P).
-conflict_pairs([X|Xs], PM, IMs, NA, P0, P) :-
+%   conflict_pairs(+Reps, +PM, +IMs, +NA, +T0, -T, +E0, -E): over the conflicting pairs,
+%   T the AND of the nibble masks of their packed percepts' differences (a cell agrees
+%   where its nibble in T is 0: the union of the agreeing cells is Ones /\ \ T, one
+%   operation at the end instead of one a pair) and E the union of the rest: the action,
+%   and the cells of pairs without packed percepts
+conflict_pairs([], _, _, _, T, T, E, E).
+conflict_pairs([X|Xs], PM, IMs, NA, T0, T, E0, E) :-
     arg(X, PM, MX),
     arg(X, IMs, IX),
-    conflicts_with(Xs, MX, IX, PM, IMs, NA, P0, P1),
-    conflict_pairs(Xs, PM, IMs, NA, P1, P).
+    conflicts_with(Xs, MX, IX, PM, IMs, NA, T0, T1, E0, E1),
+    conflict_pairs(Xs, PM, IMs, NA, T1, T, E1, E).
 
-conflicts_with([], _, _, _, _, _, P, P).
-conflicts_with([Y|Ys], MX, IX, PM, IMs, NA, P0, P) :-
+conflicts_with([], _, _, _, _, _, T, T, E, E).
+conflicts_with([Y|Ys], MX, IX, PM, IMs, NA, T0, T, E0, E) :-
     arg(Y, PM, MY),
     (   MX /\ MY =:= 0
     ->  arg(Y, IMs, IY),
-        agree_mask(IX, IY, NA, A),
-        P1 is P0 \/ A
-    ;   P1 = P0
+        pair_agree(IX, IY, NA, T0, T1, E0, E1)
+    ;   T1 = T0, E1 = E0
     ),
-    conflicts_with(Ys, MX, IX, PM, IMs, NA, P1, P).
+    conflicts_with(Ys, MX, IX, PM, IMs, NA, T1, T, E1, E).
 
-%   the attributes on which two instances agree (attribute J at bit 4J): cells with the
-%   same label, found with a few operations on the packed percepts (a nibble is zero in
-%   their xor), and the action (none in a plain sample set, which has no action)
-agree_mask(im(AX, CX, PX), im(AY, CY, PY), NA-Ones, A) :-
+%   the attributes on which two instances agree: cells with the same label, found with
+%   a few operations on the packed percepts (a nibble is zero in their xor), and the
+%   action (none in a plain sample set, which has no action)
+pair_agree(im(AX, CX, PX), im(AY, CY, PY), NA, T0, T, E0, E) :-
     (   CX \== none, CY \== none
     ->  Z is CX xor CY,
         Z1 is Z \/ (Z >> 1),
-        T is Z1 \/ (Z1 >> 2),
-        A0 is Ones /\ \ T
+        T is T0 /\ (Z1 \/ (Z1 >> 2)),
+        E1 = E0
     ;   functor(PX, _, N),
-        agree_cells(1, N, PX, PY, 0, A0)
+        agree_cells(1, N, PX, PY, E0, E1),
+        T = T0
     ),
-    (   AX == AY, AX \== none -> A is A0 \/ (1 << (4 * NA)) ; A = A0 ).
+    (   AX == AY, AX \== none -> E is E1 \/ (1 << (4 * NA)) ; E = E1 ).
 
 agree_cells(J, N, PX, PY, A0, A) :-
     (   J > N

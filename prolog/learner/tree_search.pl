@@ -274,7 +274,10 @@ rank_key(ranked(Rank, _), C, (K-NU)-C) :-
 try_candidates([], _, _, _, _, fail, F, F).
 try_candidates([_-C0|Cs], S, R1, Path, Ctx, Res, F0, F) :-
     leaves_candidate(C0, cand(J, Branches, Other)),
-    (   solve_branches(Branches, S, R1, [J|Path], Ctx, Bs)
+    (   (   C0 = leaves(_, _)           % R = 1: every branch a leaf, nothing to solve
+        ->  maplist(leaf_branch, Branches, Bs)
+        ;   solve_branches(Branches, S, R1, [J|Path], Ctx, Bs)
+        )
     ->  attr_name(J, Ctx, Attr),
         other_tree(Other, J, S, Bs, Ctx, Bs2, OT),
         guard_branches(Bs2, J, S, Ctx, Bs1),
@@ -439,6 +442,8 @@ solve_nodes([_-(V-Sv)|T], R1, JPath, Ctx, [V-Tree|Ts]) :-
     solve(Sv, R1, [J-V|Path], Ctx, Res),
     Res = tree(Tree),
     solve_nodes(T, R1, JPath, Ctx, Ts).
+
+leaf_branch(ch(V, _, Leaf, _), V-leaf(Leaf)).
 
 branch_tree(Solved, ch(V, _, Leaf, _), V-Tree) :-
     (   Leaf == node -> memberchk(V-Tree, Solved) ; Tree = leaf(Leaf) ).
