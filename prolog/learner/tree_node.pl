@@ -94,10 +94,15 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     ix_count(Ix, Count),
     functor(CNB, i, Count),
     functor(IB, i, Count),
-    class_bits(Classes, 1, CNB, IB),
     length(Classes, NClasses),
     many_classes(ManyN),
-    ( NClasses > ManyN -> Many = true ; Many = false ),
+    (   NClasses > ManyN
+    ->  Many = true,
+        class_bits(Classes, 1, CNB, IB)
+    ;   Many = false,
+        class_slot_pairs(Classes, 1, Slots),
+        instance_slots(1, Count, CL, Slots, CNB, IB)
+    ),
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
               mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
@@ -119,6 +124,25 @@ class_bits([_-B|T], Bit, CNB, IB) :-
     class_slots(NB, Bit, B, CNB, IB),
     Bit1 is Bit << 1,
     class_bits(T, Bit1, CNB, IB).
+
+%   With few classes the slots are filled instance by instance, from its class (a
+%   short list looked up per instance; no bigint walked a bit at a time)
+class_slot_pairs([], _, []).
+class_slot_pairs([K-B|T], Bit, [K-s(NB, Bit)|Ps]) :-
+    NB is \ B,
+    Bit1 is Bit << 1,
+    class_slot_pairs(T, Bit1, Ps).
+
+instance_slots(I, Count, CL, Slots, CNB, IB) :-
+    (   I > Count
+    ->  true
+    ;   arg(I, CL, K),
+        memberchk(K-s(NB, Bit), Slots),
+        arg(I, CNB, NB),
+        arg(I, IB, Bit),
+        I1 is I + 1,
+        instance_slots(I1, Count, CL, Slots, CNB, IB)
+    ).
 
 class_slots(NB, Bit, M, CNB, IB) :-
     (   M =:= 0

@@ -10,9 +10,8 @@
             new_since_built/5,          % +Tag, +Cell, +Id, +NewBit, -Delta
             set_cell_built/3,           % +Tag, +Cell, +Count
             known_answer/4,             % +S, +R, +Ctx, -Res
-            remember_answer/4,          % +S, +R, +Ctx, +Res
+            remember_answer/5,          % +S, +R, +Ctx, +Res, +Open
             open_before/3,              % +S, +Ctx, -Open
-            remember_open/3,            % +S, +Ctx, +Open
             node_kids/7,                % +S, +SC, +Path, +R, +Ctx, -Cands, -Key
             record_failed/4             % +Key, +R, +S, +Failed
           ]).
@@ -38,8 +37,9 @@ generation (ensure_memo_tag/2):
     a depth still has none when an instance is added (trees restrict), so the failure of
     S \ {new} answers S, where \ {new} is every instance added since the cell was last
     built (cell_built/3, new_since_built/5);
-  - open attributes (memo_open/4): at remaining depth 1, the attributes that could still
-    split S with leaf children only; an update's S + {new} tries only those;
+  - open attributes (in the memo entry of S at R = 1, open(Result, Open)): at remaining
+    depth 1, the attributes that could still split S with leaf children only; an
+    update's S + {new} tries only those;
   - split states (node_kids/7): the ranking of a node at depth R >= 2, per path of tests
     from the root; the next rebuild's node at that path (the same tests on more
     instances) recomputes only the children the added instances reach, and the utility
@@ -56,8 +56,8 @@ docs/reconstruction.md#the-learner.
 */
 
 :- dynamic
-    memo/5,                             % Tag, Cell, R, Subset, Result
-    memo_open/4,                        % Tag, Cell, Subset, Attrs (see remember_open/3)
+    memo/5,                             % Tag, Cell, R, Subset, Result (at R = 1 after an
+                                        % expansion: open(Result, Attrs), remember_answer/5)
     cell_built/3,                       % Tag, Cell, Count of instances at its last build
     state_key/2,                        % Tag, Key of a split state (see node_kids/7)
     path_failed/4,                      % Key, R, Subset, Attrs (see record_failed/4)
@@ -135,8 +135,7 @@ forget_memo(Tag) :-
     retractall(cell_built(Tag, _, _)),
     forall(retract(state_key(Tag, Key)),
            ( forall(recorded(Key, _, Ref), erase(Ref)),
-             retractall(path_failed(Key, _, _, _)) )),
-    retractall(memo_open(Tag, _, _, _)).
+             retractall(path_failed(Key, _, _, _)) )).
 
 %!  new_since_built(+Tag, +Cell, +Id, +NewBit, -Delta) is det.
 %
@@ -166,20 +165,31 @@ set_cell_built(Tag, Cell, Count) :-
 known_answer(S, R, Ctx, Res) :-
     ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
     (   memo(Tag, Cell, R, S, Res0)
-    ->  Res = Res0
+    ->  memo_result(Res0, Res)
     ;   inherited_failure(S, R, Ctx)
     ->  Res = fail,
         assertz(memo(Tag, Cell, R, S, fail))
     ).
 
-%!  remember_answer(+S, +R, +Ctx, +Res) is det.
-remember_answer(S, R, Ctx, Res) :-
+%!  remember_answer(+S, +R, +Ctx, +Res, +Open) is det.
+%
+%   Res is the answer for S at R; Open (attribute J at bit 4J) the attributes that can
+%   split S at remaining depth 1 with leaf children only (`none` at R > 1): kept in one
+%   entry, one assertz a node.
+remember_answer(S, R, Ctx, Res, Open) :-
     ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
-    assertz(memo(Tag, Cell, R, S, Res)).
+    (   Open == none
+    ->  assertz(memo(Tag, Cell, R, S, Res))
+    ;   assertz(memo(Tag, Cell, R, S, open(Res, Open)))
+    ).
+
+memo_result(open(Res0, _), Res) => Res = Res0.
+memo_result(Res0, Res) => Res = Res0.
 
 inherited_failure(S, R, Ctx) :-
     before_update(S, Ctx, S0, Tag, Cell),
-    memo(Tag, Cell, R0, S0, fail),
+    memo(Tag, Cell, R0, S0, Res0),
+    memo_result(Res0, fail),
     R0 >= R,
     !.
 
@@ -194,22 +204,14 @@ before_update(S, Ctx, S0, Tag, Cell) :-
 
 %!  open_before(+S, +Ctx, -Open) is semidet.
 %
-%   The attributes still open (remember_open/3) on S without the added instances. An
+%   The attributes still open (remember_answer/5) on S without the added instances. An
 %   attribute with a non-leaf child on S has one on every superset of S (impure and
 %   non-predictive stays so), as has one pruned by a conflicting pair, so an update's
 %   S + {new} need only try these.
 open_before(S, Ctx, Open) :-
     before_update(S, Ctx, S0, Tag, Cell),
-    memo_open(Tag, Cell, S0, Open),
+    memo(Tag, Cell, 1, S0, open(_, Open)),
     !.
-
-%!  remember_open(+S, +Ctx, +Open) is det.
-%
-%   Open (attribute J at bit 4J) are the attributes that can split S at remaining depth
-%   1 with leaf children only.
-remember_open(S, Ctx, Open) :-
-    ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
-    assertz(memo_open(Tag, Cell, S, Open)).
 
                  /*******************************
                  *   SPLIT STATES AND FAILURES  *

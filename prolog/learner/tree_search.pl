@@ -171,8 +171,8 @@ solve(S, R, Path, Ctx, Res) :-
     ->  Res = fail
     ;   known_answer(S, R, Ctx, Res0)
     ->  hit(Ctx), Res = Res0
-    ;   expand(S, R, Path, Ctx, Res),
-        remember_answer(S, R, Ctx, Res)
+    ;   expand(S, R, Path, Ctx, Res, Open),
+        remember_answer(S, R, Ctx, Res, Open)
     ).
 
 hit(Ctx) :-
@@ -195,11 +195,11 @@ tick(Ctx) :-
     ;   true
     ).
 
-%   expand(+S, +R, +Path, +Ctx, -Res): one node of the search. At R = 1 every child must
-%   be a leaf: only the attributes still open before an update (tree_reuse:open_before/3)
-%   or not pruned by a conflicting pair are tried, and those that can still do it are
-%   remembered for the next update.
-expand(S, R, Path, Ctx, Res) :-
+%   expand(+S, +R, +Path, +Ctx, -Res, -Open): one node of the search. At R = 1 every
+%   child must be a leaf: only the attributes still open before an update
+%   (tree_reuse:open_before/3) or not pruned by a conflicting pair are tried, and those
+%   that can still do it are Open, remembered for the next update (`none` at R > 1).
+expand(S, R, Path, Ctx, Res, Open) :-
     tick(Ctx),
     ctx_nattrs(Ctx, NAttrs),
     (   R =:= 1                         % the classes' lowest instances only, no SC
@@ -210,9 +210,9 @@ expand(S, R, Path, Ctx, Res) :-
             ctx_ones(Ctx, Ones),
             Allowed is (Ones \/ (1 << (4 * NAttrs))) /\ \ Pruned
         ),
-        candidates_in(Allowed, S, NClasses, R, Ctx, Cands, 0, Open),
-        remember_open(S, Ctx, Open)
-    ;   ctx_node_classes(Ctx, S, SC),
+        candidates_in(Allowed, S, NClasses, R, Ctx, Cands, 0, Open)
+    ;   Open = none,
+        ctx_node_classes(Ctx, S, SC),
         (   ctx_rank(Ctx, ranked(_, Groups)), ctx_delta(Ctx, 0)
         ->  Key = none                  % a full build by rank: candidates made lazily
         ;   node_kids(S, SC, Path, R, Ctx, Cands, Key)
