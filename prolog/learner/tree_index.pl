@@ -20,6 +20,7 @@
 :- use_module(library(assoc)).
 :- use_module('../experience').
 :- use_module('../record_arg').
+:- set_prolog_flag(optimise, true).   % arithmetic compiled inline (this file only)
 
 /** <module> The learner's index: instance subsets as bitsets
 
