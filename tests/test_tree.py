@@ -276,3 +276,52 @@ def test_shallowest_trees_have_no_other_branch_and_unseen_values_are_unknown(pro
     p[12 + 1] = "lava"                  # right of the agent: a label no instance showed
     n = predict(prolog, [[p, "right"]])[0]
     assert n.count("unknown") >= 20     # every cell that would shift left
+
+
+# The carrying attribute's law under `pickup` (cell 82) as a model that picked up red and
+# green keys learns it, and the cell in front (32), where a blue key was only walked into
+# (it blocks, as a wall does): Alike(key_blue) = {key_red, wall}, which go different ways
+# in cell 82's split, so the evidence gives key_blue no branch there.
+_PICKUP_TREES = (
+    "[82-split(cell(32), [empty-leaf(copy(82)), {g}-leaf(copy(32)), {r}-leaf(copy(32)),"
+    " wall-leaf(copy(82))], none),"
+    " 32-split(cell(32), [empty-leaf(class(floor)), {b}-leaf(copy(32)), {r}-leaf(copy(32)),"
+    " wall-leaf(copy(32))], none)]")
+_Q_FILL = ("tree_alike:alike_fill({trees}, _F), memberchk(82-_T, _F), "
+           "( _T = split(_, _Bs, _), memberchk({b}-_S, _Bs) -> format(string(S), '~q', [_S]) "
+           "; S = none )")
+
+
+def _filled_for(prolog, r, g, b):
+    trees = _PICKUP_TREES.format(r=r, g=g, b=b)
+    return prolog.query_once(_Q_FILL.format(trees=trees, b=b))["S"]
+
+
+def test_alike_fill_gives_an_unseen_colour_the_branch_of_its_colour_siblings(prolog):
+    # key_blue never picked up: its colour siblings key_red and key_green both take the
+    # label in front, so key_blue does too (a mission learned for some colours carries)
+    assert _filled_for(prolog, "key_red", "key_green", "key_blue") == "leaf(copy(32))"
+
+
+def test_alike_fill_colour_rule_needs_the_same_type_and_state(prolog):
+    # labels without colour features (the paper's kind) have no siblings: no branch
+    assert _filled_for(prolog, "keyred", "keygreen", "keyblue") == "none"
+    # another type, or the same type in another state, is no sibling
+    assert _filled_for(prolog, "ball_red", "ball_green", "key_blue") == "none"
+    assert _filled_for(prolog, "door_red_closed", "door_green_closed",
+                       "door_blue_locked") == "none"
+    assert _filled_for(prolog, "door_red_closed", "door_green_closed",
+                       "door_blue_closed") == "leaf(copy(32))"
+
+
+def test_alike_fill_colour_rule_needs_the_siblings_to_agree(prolog):
+    trees = ("[82-split(cell(32), [key_green-leaf(copy(82)), key_red-leaf(copy(32))], none),"
+             " 32-split(cell(32), [key_blue-leaf(copy(32)), key_red-leaf(copy(32)),"
+             " wall-leaf(class(x))], none)]")
+    # Alike(key_blue) = {key_red}: the evidence decides (copy(32)) before the colour rule
+    assert prolog.query_once(_Q_FILL.format(trees=trees, b="key_blue"))["S"] == "leaf(copy(32))"
+    disagree = ("[82-split(cell(32), [key_green-leaf(copy(82)), key_red-leaf(copy(32))], none),"
+                " 32-split(cell(32), [key_blue-leaf(class(x)), key_red-leaf(copy(32)),"
+                " wall-leaf(class(x))], none)]")
+    # Alike(key_blue) = {wall}, not in cell 82's split; key_red and key_green disagree there
+    assert prolog.query_once(_Q_FILL.format(trees=disagree, b="key_blue"))["S"] == "none"

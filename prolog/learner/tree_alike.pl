@@ -9,6 +9,7 @@
 :- use_module(library(pairs)).
 :- use_module(library(ordsets)).
 :- use_module(library(yall)).
+:- use_module('../label_features', [label_feature/3]).
 
 /** <module> Reading an unseen value by the labels that behave like it
 
@@ -24,7 +25,21 @@ it went the same way as tree and water. alike_fill/2 uses that evidence, and onl
     least one other value (so one split where V and W go different ways is enough to
     part them);
   - a split that never saw V, but saw some of Alike(V), all with the same subtree, gets
-    the branch V with that subtree. Otherwise V stays unknown there.
+    the branch V with that subtree;
+  - failing that (Alike(V) empty, or its members listed there go different ways), V's
+    *colour siblings* decide: the labels the split lists that read as V's type and state
+    with another colour (label_features: `key_red` for `key_blue`, `door_red_closed` for
+    `door_blue_closed`); if there are some and all have the same subtree, V gets it.
+    Otherwise V stays unknown there.
+
+The colour rule is a prior, not evidence: an object's colour names *which* object, not
+how it behaves (MiniGrid's laws are one law for every colour, but for a locked door's key,
+which must match it). It is what lets a model that picked up red and green keys, but
+never a blue one, predict `carrying` after picking up a blue key (a mission learned for
+some colours carried to an unseen one: docs/minigrid.md#missions). Labels without a
+colour feature (every label of the paper's tasks: no `_` in them) have no siblings, so
+there the fill is the evidence's alone. The values filled are those some split of the
+model lists.
 
 The search marks the leaves it guarded (guard(Leaf, Tests), tree_search): their
 Tests are not splits of the data, so they are neither evidence nor filled; unguard/2
@@ -42,8 +57,17 @@ alike_fill(Pairs, Filled) :-
     findall(V-Same, ( member(_-T, Pairs), split_same(T, V, Same) ), VS0),
     keysort(VS0, VS),
     group_pairs_by_key(VS, Groups),
-    maplist(alike_of, Groups, Alike),
+    maplist(alike_of, Groups, Alike0),
+    findall(V, ( member(_-T, Pairs), sub_split(T, split(cell(_), Bs, none)),
+                 member(V-_, Bs) ), Vs0),
+    sort(Vs0, Vs),
+    maplist(alike_or_none(Alike0), Vs, Alike),
     maplist(fill_pair(Alike), Pairs, Filled).
+
+%   every value some split lists, with its Alike set ([] where no split lists it with
+%   another value): the colour rule may still fill it
+alike_or_none(Alike, V, V-A) :-
+    (   memberchk(V-A0, Alike) -> A = A0 ; A = [] ).
 
 alike_of(V-[S|Ss], V-A) :-
     foldl([X, A0, A1]>>ord_intersection(A0, X, A1), Ss, S, A).
@@ -73,7 +97,10 @@ fill(split(Attr, Bs0, O0), Alike, split(Attr, Bs, O)) :-
     ->  findall(V-Sub,
                 ( member(V-A, Alike),
                   \+ memberchk(V-_, Bs1),
-                  alike_branch(A, Bs1, Sub) ),
+                  (   alike_branch(A, Bs1, Sub)
+                  ->  true
+                  ;   colour_branch(V, Bs1, Sub)
+                  ) ),
                 New),
         append(Bs1, New, Bs2),
         keysort(Bs2, Bs)
@@ -110,3 +137,21 @@ fill_branch(Alike, V-S0, V-S) :-
 alike_branch(A, Bs, Sub) :-
     findall(S, ( member(W, A), memberchk(W-S, Bs) ), [Sub|Subs]),
     maplist(==(Sub), Subs).
+
+%   the one subtree of every colour sibling of V listed in Bs, if at least one is listed
+colour_branch(V, Bs, Sub) :-
+    findall(S, ( member(W-S, Bs), colour_sibling(V, W) ), [Sub|Subs]),
+    maplist(==(Sub), Subs).
+
+%   W reads as V's type and state (both or neither with a state), another colour
+colour_sibling(V, W) :-
+    W \== V,
+    label_feature(V, colour, CV),
+    label_feature(W, colour, CW),
+    CV \== CW,
+    label_feature(V, type, T),
+    label_feature(W, type, T),
+    (   label_feature(V, state, S)
+    ->  label_feature(W, state, S)
+    ;   \+ label_feature(W, state, _)
+    ).
