@@ -937,9 +937,11 @@ set_goal_pairs(Model, Pairs) :-
 %     obj_at(K, DR, DC)      the cell at offset (DR, DC) holds the mission's object K
 %     obj_within(K, D)       some cell at distance =< D holds the mission's object K
 %     obj_in(K, Name)        attribute Name (not a mission slot: carrying) holds object K
+%     obj_near(K1, K2)       a cell holding object K1 is next to one holding object K2
+%                            (at most one row and one column apart: MiniGrid's "near")
 %
 % and a rule's literals are these and their negations no_attr/2, no_obj_at/3,
-% no_obj_within/2, no_obj_in/2. The mission's object K is described by the slots
+% no_obj_within/2, no_obj_in/2, no_obj_near/2. The mission's object K is described by the slots
 % mission_F (K = 1) and mission_FK (K = 2, 3, ...), F a label feature (label_features.pl:
 % type, colour, state): a label holds object K iff it has every feature value the
 % description names (a slot `none` names nothing); a mission whose description of K names
@@ -950,12 +952,12 @@ set_goal_pairs(Model, Pairs) :-
 % attributes' values, so that of two rules of one length the one relating the mission to
 % the percept is chosen.
 
-mission_base(B) :- B is 1 << 36.
+mission_base(B) :- B is 1 << 37.
 mission_neg_bit(B) :- B is 1 << 33.
 
 %   mission_code(?Neg, ?Kind, ?A, ?XY, ?V, ?F): kinds 0 obj_in, 1 obj_at, 2 obj_within,
-%   3 attr, each kind's negation right after it; A the object, XY the offset, distance or
-%   attribute name's index, V the value's label index
+%   3 obj_near, 4 attr, each kind's negation right after it; A the object, XY the offset,
+%   distance, second object or attribute name's index, V the value's label index
 mission_code(Neg, Kind, A, XY, V, F) :-
     integer(F), !,
     mission_base(Base),
@@ -983,6 +985,8 @@ mission_literal_(obj_at(K, DR, DC)) :- mission_object(K), mission_offset(DR), mi
 mission_literal_(no_obj_at(K, DR, DC)) :- mission_object(K), mission_offset(DR), mission_offset(DC).
 mission_literal_(obj_within(K, D)) :- mission_object(K), integer(D), between(0, 127, D).
 mission_literal_(no_obj_within(K, D)) :- mission_object(K), integer(D), between(0, 127, D).
+mission_literal_(obj_near(K1, K2)) :- mission_object(K1), mission_object(K2).
+mission_literal_(no_obj_near(K1, K2)) :- mission_object(K1), mission_object(K2).
 
 mission_object(K) :- integer(K), between(1, 127, K).
 mission_offset(D) :- integer(D), between(-127, 127, D).
@@ -1002,17 +1006,20 @@ negated(attr(N, V), no_attr(N, V)).
 negated(obj_in(K, N), no_obj_in(K, N)).
 negated(obj_at(K, DR, DC), no_obj_at(K, DR, DC)).
 negated(obj_within(K, D), no_obj_within(K, D)).
+negated(obj_near(K1, K2), no_obj_near(K1, K2)).
 
 mission_term(0, K, NI, _, obj_in(K, N)) :- label_(N, NI).
 mission_term(1, K, XY, _, obj_at(K, DR, DC)) :-
     DR is XY // 256 - 128, DC is XY mod 256 - 128.
 mission_term(2, K, D, _, obj_within(K, D)).
-mission_term(3, _, NI, VI, attr(N, V)) :- label_(N, NI), label_(V, VI).
+mission_term(3, K1, K2, _, obj_near(K1, K2)).
+mission_term(4, _, NI, VI, attr(N, V)) :- label_(N, NI), label_(V, VI).
 
 mission_fields(obj_in(K, N), 0, K, NI, 0) :- label_index(N, NI).
 mission_fields(obj_at(K, DR, DC), 1, K, XY, 0) :- XY is (DR + 128)*256 + DC + 128.
 mission_fields(obj_within(K, D), 2, K, D, 0).
-mission_fields(attr(N, V), 3, 0, NI, VI) :- label_index(N, NI), label_index(V, VI).
+mission_fields(obj_near(K1, K2), 3, K1, K2, 0).
+mission_fields(attr(N, V), 4, 0, NI, VI) :- label_index(N, NI), label_index(V, VI).
 
 %   mission_positive(+Lit, -Feature, -Negated): the stored feature a mission literal tests
 mission_positive(Lit, F, Neg) :-
@@ -1117,10 +1124,25 @@ mission_features(mission(_, Attrs, Objects, Targets), View, H, W, Fs) :-
     offsets(H, W, A, Offs),
     findall(F, ( member(N-I, Attrs), arg(I, T, V),
                  mission_lit_term(F, attr(N, V)) ), AttrFs),
-    findall(F, ( member(K-Desc, Objects), desc_values(Desc, T, Vals), Vals \== [],
+    findall(K-Vals, ( member(K-Desc, Objects), desc_values(Desc, T, Vals), Vals \== [] ),
+            Named),
+    findall(F, ( member(K-Vals, Named),
                  object_feature(K, Vals, T, Offs, Targets, H, W, F) ), ObjFs),
-    append(AttrFs, ObjFs, Fs0),
+    findall(F, ( member(K1-V1, Named), member(K2-V2, Named), K1 \== K2,
+                 objects_near(V1, V2, T, Offs),
+                 mission_lit_term(F, obj_near(K1, K2)) ), NearFs),
+    append([AttrFs, ObjFs, NearFs], Fs0),
     sort(Fs0, Fs).
+
+%   objects_near(+Vals1, +Vals2, +T, +Offs): a cell holding object Vals1 and another
+%   holding Vals2 at most one row and one column apart
+objects_near(V1, V2, T, Offs) :-
+    nth1(I, Offs, AtB1-_), arg(I, T, L1), object_label(V1, L1),
+    lit_decode(AtB1, _, _, _, R1, C1, _),
+    nth1(J, Offs, AtB2-_), J \== I, arg(J, T, L2), object_label(V2, L2),
+    lit_decode(AtB2, _, _, _, R2, C2, _),
+    abs(R1 - R2) =< 1, abs(C1 - C2) =< 1,
+    !.
 
 object_feature(K, Vals, T, _, Targets, _, _, F) :-
     member(N-I, Targets), arg(I, T, L), object_label(Vals, L),
@@ -1166,9 +1188,15 @@ mission_compile_(obj_at(K, DR, DC), mission(_, _, Objects, _), Cells, C) :- !,
     ->  findall(I, member(I-DR-DC-_, Cells), Is), C = obj(Desc, Is)
     ;   C = false
     ).
-mission_compile_(obj_within(K, D), mission(_, _, Objects, _), Cells, C) :-
+mission_compile_(obj_within(K, D), mission(_, _, Objects, _), Cells, C) :- !,
     (   memberchk(K-Desc, Objects)
     ->  findall(I, ( member(I-_-_-D1, Cells), D1 =< D ), Is), C = obj(Desc, Is)
+    ;   C = false
+    ).
+mission_compile_(obj_near(K1, K2), mission(_, _, Objects, _), Cells, C) :-
+    (   memberchk(K1-Desc1, Objects), memberchk(K2-Desc2, Objects)
+    ->  findall(I-DR-DC, member(I-DR-DC-_, Cells), Is),
+        C = near(Desc1, Desc2, Is)
     ;   C = false
     ).
 
@@ -1178,6 +1206,13 @@ mission_check_holds(obj(Desc, Is), T) :-
     desc_values(Desc, T, Vals),
     Vals \== [],
     member(I, Is), arg(I, T, L), object_label(Vals, L),
+    !.
+mission_check_holds(near(Desc1, Desc2, Is), T) :-
+    desc_values(Desc1, T, Vals1), Vals1 \== [],
+    desc_values(Desc2, T, Vals2), Vals2 \== [],
+    member(I-R1-C1, Is), arg(I, T, L1), object_label(Vals1, L1),
+    member(J-R2-C2, Is), J \== I, abs(R1 - R2) =< 1, abs(C1 - C2) =< 1,
+    arg(J, T, L2), object_label(Vals2, L2),
     !.
 mission_check_holds(not(C), T) :-
     \+ mission_check_holds(C, T).
@@ -1250,6 +1285,12 @@ mission_support_clause((obj_within(P, K, D) :-
                             goal_cell(P, _, _, D1, L), D1 =< D,
                             goal_object(P, K, L), !)).
 mission_support_clause((no_obj_within(P, K, D) :- \+ obj_within(P, K, D))).
+mission_support_clause((obj_near(P, K1, K2) :-
+                            goal_cell(P, R1, C1, _, L1), goal_object(P, K1, L1),
+                            goal_cell(P, R2, C2, _, L2), R2-C2 \== R1-C1,
+                            abs(R1 - R2) =< 1, abs(C1 - C2) =< 1,
+                            goal_object(P, K2, L2), !)).
+mission_support_clause((no_obj_near(P, K1, K2) :- \+ obj_near(P, K1, K2))).
 mission_support_clause((goal_attribute(P, N, V) :-
                             shape(H, W), attributes(As),
                             nth1(J, As, N), I is H*W + J, nth1(I, P, V))).

@@ -18,7 +18,7 @@ from lead1.model.vocabulary import Vocabulary
 from lead1.runs.trial import make_agent, run_trial
 
 LEAD1 = [str(Path(sys.executable).with_name("lead1"))]
-MISSION_ENV_ATTRIBUTES = ("carrying",) + MISSION_ATTRIBUTES + ("last_action",)
+MISSION_ENV_ATTRIBUTES = ("carrying",) + MISSION_ATTRIBUTES + ("last_action", "last_carrying")
 
 
 @pytest.mark.parametrize("mission, slots", [
@@ -56,11 +56,11 @@ def test_mission_attributes_in_the_percept(env_id):
         mission = penv.env.unwrapped.mission
         assert tuple(tail[a] for a in MISSION_ATTRIBUTES) == mission_slots(mission, COLOURS)
         assert tail["mission_colour"] in mission and tail["mission_type"] in mission
-        assert tail["last_action"] == "none"
+        assert tail["last_action"] == "none" and tail["last_carrying"] == tail["carrying"]
         assert set(p) <= set(v.labels)
         seen.add(tail["mission_colour"])
         p, *_ = penv.step("left")
-        assert p[-1] == "left" and p[v.grid_cells + 1:-1] == tuple(
+        assert p[-2:] == ("left", "nothing") and p[v.grid_cells + 1:-2] == tuple(
             tail[a] for a in MISSION_ATTRIBUTES)          # the mission stays the episode's
     if env_id.startswith("MiniGrid"):
         assert len(seen) > 1                              # missions vary
@@ -73,6 +73,23 @@ def test_fixed_mission_envs_keep_their_percept(env_id):
     assert penv.vocabulary.attributes == ("carrying",)
     assert "done" not in penv.vocabulary.actions
     assert not {"go_to", "none"} & set(penv.vocabulary.labels)
+    penv.close()
+
+
+def test_last_carrying_shows_what_a_drop_ended():
+    """PutNear ends an episode on a drop only when something was carried: after it,
+    `carrying` is `nothing` either way, `last_carrying` tells the two drops apart."""
+    penv = PerceptEnv(make("MiniGrid-PutNear-6x6-N2-v0"))
+    v = penv.vocabulary
+    u = penv.env.unwrapped
+    penv.reset(seed=3)
+    ats = lambda p: dict(zip(v.attributes, p[v.grid_cells:]))  # noqa: E731
+    p, _, done = penv.step("drop")[:3]                   # nothing carried: no effect
+    assert (ats(p)["last_action"], ats(p)["last_carrying"], done) == ("drop", "nothing", False)
+    from minigrid.core.world_object import Key
+    u.carrying = Key("red")                              # as if picked up
+    p = penv.step("left")[0]
+    assert ats(p)["last_carrying"] == "key_red" and ats(p)["carrying"] == "key_red"
     penv.close()
 
 

@@ -15,13 +15,16 @@ indices 0-5 (``done`` is left out: it changes nothing).
 
 Missions (``docs/minigrid.md#missions``): an env whose mission varies between episodes
 (:func:`lead1.envs.missions.has_mission`: GoToDoor, Fetch, PutNear, BabyAI, ...) has
-seven more attributes after ``carrying``: the six slots of its mission
-(:data:`lead1.envs.missions.MISSION_ATTRIBUTES`) and ``last_action``, the action that led
-to the percept (``none`` at an episode's start), and the action ``done`` (index 6):
+eight more attributes after ``carrying``: the six slots of its mission
+(:data:`lead1.envs.missions.MISSION_ATTRIBUTES`), ``last_action``, the action that led
+to the percept (``none`` at an episode's start), and ``last_carrying``, what the agent
+carried before that action (``carrying`` at the start); and the action ``done`` (index 6).
 GoToDoor and GoToObject reward ``done`` beside the right object and end the episode on
 ``toggle``, steps that change nothing else in view, so without ``last_action`` the same
-percept would be rewarded after one action and not after another. Envs with a fixed
-mission keep the percept and actions above.
+percept would be rewarded after one action and not after another; PutNear ends an
+episode on a ``drop`` only when something was carried, which only ``last_carrying``
+shows once it lies on the floor. Envs with a fixed mission keep the percept and actions
+above.
 
 Reinforcement: MiniGrid pays ``1 - 0.9 * steps / max_steps`` on reaching the goal and 0
 otherwise; the agents get 1 for a reward > 0 (the goal reached, as in the paper's
@@ -55,6 +58,9 @@ from lead1.model.vocabulary import Vocabulary
 #: hold (its constants, copied so that the vocabulary is known without importing MiniGrid).
 _PLAIN = ("empty", "wall", "floor", "goal", "lava", OUTSIDE)
 _CARRIED = ("key", "ball", "box")
+#: A mission env's attributes after the mission's slots: what the last step was, which
+#: its percept alone may not show (the action; what was carried before it).
+STEP_ATTRIBUTES = ("last_action", "last_carrying")
 
 
 def labels() -> tuple[str, ...]:
@@ -175,6 +181,7 @@ class MiniGridAdapter:
         self._actions = ACTIONS + (("done",) if self._missions else ())
         self._index = {a: i for i, a in enumerate(self._actions)}   # MiniGrid's own indices
         self._last = NONE
+        self._last_carrying = NOTHING
         spec = getattr(env, "spec", None) or getattr(env.unwrapped, "spec", None)
         self._task_name = spec.id if spec is not None else type(env.unwrapped).__name__
         return self
@@ -188,7 +195,7 @@ class MiniGridAdapter:
             extra = tuple(v for v in dict.fromkeys(mission_labels(COLOURS) + self._actions)
                           if v not in labels())
             return Vocabulary(minigrid_shape(self._env), self._actions, labels() + extra,
-                              ATTRIBUTES + MISSION_ATTRIBUTES + ("last_action",), False)
+                              ATTRIBUTES + MISSION_ATTRIBUTES + STEP_ATTRIBUTES, False)
         return Vocabulary(minigrid_shape(self._env), ACTIONS, labels(), ATTRIBUTES, False)
 
     def percept(self, obs) -> Percept:
@@ -196,8 +203,9 @@ class MiniGridAdapter:
         if not self._missions:
             return p
         u = self._env.unwrapped
-        last = NONE if u.step_count == 0 else self._last    # a reset: no action yet
-        return p + mission_slots(u.mission, COLOURS) + (last,)
+        if u.step_count == 0:                               # a reset: no action yet
+            return p + mission_slots(u.mission, COLOURS) + (NONE, p[-1])
+        return p + mission_slots(u.mission, COLOURS) + (self._last, self._last_carrying)
 
     def action(self, name: str) -> int:
         try:
@@ -206,6 +214,8 @@ class MiniGridAdapter:
             raise InputError(f"unknown action {name!r}: this env's actions are "
                              f"{', '.join(self._actions)}") from None
         self._last = name
+        carried = self._env.unwrapped.carrying      # before the step this action starts
+        self._last_carrying = object_label(carried) if carried is not None else NOTHING
         return index
 
     def reward(self, reward, terminated, truncated, info) -> float:

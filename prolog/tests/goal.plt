@@ -425,4 +425,57 @@ test(mission_contradiction_in_labels) :-
     assertion(sub_string(Msg, _, _, _, "the cell above it box_red; attributes: carrying nothing, mission_verb go_to")),
     assertion(\+ sub_string(Msg, _, _, _, "[")).
 
+% PutNear: "put the K1 near the K2"; the adapter's attributes after the mission's slots
+% (last_action, last_carrying); the agent has just dropped object 1 in front of it (cell 2)
+putnear_vocabulary(M) :-
+    clear_goal(M),
+    vocabulary:paper_vocabulary(3, 3, V0),
+    vocabulary:set_attributes_of_vocab(
+        [carrying, mission_verb, mission_colour, mission_type, mission_loc,
+         mission_colour2, mission_type2, last_action, last_carrying], V0, V),
+    vocabulary:set_model_vocabulary(M, V).
+
+putnear_percept(C1-T1, C2-T2, Cell2, Last, LastCarrying, P) :-
+    atomic_list_concat([T1, C1], '_', O1),
+    atomic_list_concat([T2, C2], '_', O2),
+    length(G, 9),
+    foldl([L, I, I1]>>( ( I =:= 2 -> L = O1 ; I =:= Cell2 -> L = O2 ; L = empty ),
+                        I1 is I + 1 ), G, 1, _),
+    append(G, [nothing, put, C1, T1, none, C2, T2, Last, LastCarrying], P).
+
+test(objects_near_each_other) :-
+    putnear_vocabulary(m8),
+    putnear_percept(red-key, blue-ball, 1, drop, key_red, Near),
+    putnear_percept(red-key, blue-ball, 9, drop, key_red, Far),
+    goal_features(m8, Near, FN),
+    assertion(memberchk(obj_near(1, 2), FN)),
+    assertion(memberchk(obj_near(2, 1), FN)),
+    assertion(memberchk(obj_in(1, last_carrying), FN)),
+    goal_features(m8, Far, FF),
+    assertion(\+ memberchk(obj_near(_, _), FF)).
+
+test(put_near_carries_to_unseen_colours) :-
+    % rewarded after dropping object 1 next to object 2; not after dropping it away from
+    % object 2, nor after a drop with nothing carried next to it: the rule relates the two
+    % objects, so it holds for colours never rewarded
+    putnear_vocabulary(m9),
+    forall(member(A-B-Near-Far, [red-blue-1-9, green-yellow-3-7, grey-red-6-8]),
+           ( putnear_percept(A-key, B-ball, Near, drop, _, _),
+             atomic_list_concat([key, A], '_', K),
+             putnear_percept(A-key, B-ball, Near, drop, K, P1),
+             putnear_percept(A-key, B-ball, Far, drop, K, P2),
+             putnear_percept(A-key, B-ball, Near, drop, nothing, P3),
+             putnear_percept(A-key, B-ball, Near, left, K, P4),
+             add_goal_pair(m9, P1, 1, _), add_goal_pair(m9, P2, 0, _),
+             add_goal_pair(m9, P3, 0, _), add_goal_pair(m9, P4, 0, _) )),
+    induce_goal(m9, true),
+    goal_rule_terms(m9, [Term]),
+    assertion(memberchk(obj_near(_, _), Term)),
+    putnear_percept(purple-key, grey-ball, 3, drop, key_purple, New),
+    assertion(goal_holds(m9, New)),
+    putnear_percept(purple-key, grey-ball, 7, drop, key_purple, NewFar),
+    assertion(\+ goal_holds(m9, NewFar)),
+    goal_rule(m9, Text),
+    assertion(sub_string(Text, _, _, _, "obj_near(P, ")).
+
 :- end_tests(goal_missions).
