@@ -320,6 +320,24 @@ wrong_door_percept(C, Other, Last, P-0) :-
     atomic_list_concat([door, Other, closed], '_', O),
     mission_percept([2-O, 6-D], C, nothing, Last, P).
 
+% PutNear: "put the K1 near the K2"; the adapter's attributes after the mission's slots
+% (last_action, last_carrying); the agent has just dropped object 1 in front of it (cell 2)
+putnear_vocabulary(M) :-
+    clear_goal(M),
+    vocabulary:paper_vocabulary(3, 3, V0),
+    vocabulary:set_attributes_of_vocab(
+        [carrying, mission_verb, mission_colour, mission_type, mission_loc,
+         mission_colour2, mission_type2, last_action, last_carrying], V0, V),
+    vocabulary:set_model_vocabulary(M, V).
+
+putnear_percept(C1-T1, C2-T2, Cell2, Last, LastCarrying, P) :-
+    atomic_list_concat([T1, C1], '_', O1),
+    atomic_list_concat([T2, C2], '_', O2),
+    length(G, 9),
+    foldl([L, I, I1]>>( ( I =:= 2 -> L = O1 ; I =:= Cell2 -> L = O2 ; L = empty ),
+                        I1 is I + 1 ), G, 1, _),
+    append(G, [nothing, put, C1, T1, none, C2, T2, Last, LastCarrying], P).
+
 :- begin_tests(goal_missions).
 
 test(label_features) :-
@@ -424,24 +442,6 @@ test(mission_contradiction_in_labels) :-
     assertion(sub_string(Msg, _, _, _, "its 9 grid cells and its attributes carrying, mission_verb, ")),
     assertion(sub_string(Msg, _, _, _, "the cell above it box_red; attributes: carrying nothing, mission_verb go_to")),
     assertion(\+ sub_string(Msg, _, _, _, "[")).
-
-% PutNear: "put the K1 near the K2"; the adapter's attributes after the mission's slots
-% (last_action, last_carrying); the agent has just dropped object 1 in front of it (cell 2)
-putnear_vocabulary(M) :-
-    clear_goal(M),
-    vocabulary:paper_vocabulary(3, 3, V0),
-    vocabulary:set_attributes_of_vocab(
-        [carrying, mission_verb, mission_colour, mission_type, mission_loc,
-         mission_colour2, mission_type2, last_action, last_carrying], V0, V),
-    vocabulary:set_model_vocabulary(M, V).
-
-putnear_percept(C1-T1, C2-T2, Cell2, Last, LastCarrying, P) :-
-    atomic_list_concat([T1, C1], '_', O1),
-    atomic_list_concat([T2, C2], '_', O2),
-    length(G, 9),
-    foldl([L, I, I1]>>( ( I =:= 2 -> L = O1 ; I =:= Cell2 -> L = O2 ; L = empty ),
-                        I1 is I + 1 ), G, 1, _),
-    append(G, [nothing, put, C1, T1, none, C2, T2, Last, LastCarrying], P).
 
 test(objects_near_each_other) :-
     putnear_vocabulary(m8),
