@@ -303,6 +303,46 @@ def test_alike_fill_gives_an_unseen_colour_the_branch_of_its_colour_siblings(pro
     assert _filled_for(prolog, "key_red", "key_green", "key_blue") == "leaf(copy(32))"
 
 
+def test_alike_fill_reads_a_siblings_subtree_in_the_unseen_colour(prolog):
+    # the law as the search finds it names each colour (class(key_red), class(key_green)):
+    # read in blue, both are class(key_blue), so they agree and key_blue gets that
+    trees = _PICKUP_TREES.format(r="key_red", g="key_green", b="key_blue").replace(
+        "key_green-leaf(copy(32))", "key_green-leaf(class(key_green))").replace(
+        "key_red-leaf(copy(32))", "key_red-leaf(class(key_red))", 1)
+    assert prolog.query_once(_Q_FILL.format(trees=trees, b="key_blue"))["S"] == \
+        "leaf(class(key_blue))"
+    # a toggle law on a locked door that opens with the key of its colour: read for blue
+    toggle = ("[32-split(cell(32), [door_red_locked-split(cell(82), [key_red-leaf("
+              "class(door_red_open)), nothing-leaf(copy(32))], none), wall-leaf(copy(32))],"
+              " none), 33-split(cell(32), [door_blue_locked-leaf(copy(33)),"
+              " wall-leaf(class(x))], none)]")
+    got = prolog.query_once(
+        "tree_alike:alike_fill(" + toggle + ", _F), memberchk(32-split(_, _Bs, _), _F), "
+        "memberchk(door_blue_locked-_S, _Bs), format(string(S), '~q', [_S])")["S"]
+    assert got == ("split(cell(82),[key_blue-leaf(class(door_blue_open)),"
+                   "nothing-leaf(copy(32))],none)")
+
+
+def test_a_model_read_from_a_file_keeps_its_trees_through_a_rebuild(prolog):
+    # a model given its trees whole (a model file read) and then updated: the alike fill
+    # reads every tree, not only those rebuilt, so no other cell loses its tree
+    rng = np.random.default_rng(5)
+    data = walk(rng, 5, 4, 400)
+    fresh(prolog, data)
+    learn(prolog, "shallowest")
+    trees = prolog.query_once("findall(_C-_T, tree:model_tree(M, _C, _T), _Ts), "
+                              "tree:set_model_trees(M, _Ts), "
+                              "tree:set_model_options(M, [search(shallowest), max_depth(3)]), "
+                              "aggregate_all(count, tree:model_tree(M, _, _), N)", {"M": MODEL})["N"]
+    p, a, q = walk(np.random.default_rng(6), 5, 1, 1)[0]
+    q = list(q)
+    q[0] = "lava" if q[0] != "lava" else "rock"          # a transition no tree predicts
+    prolog.query_once("tree:update_model(M, P, A, N, _)", {"M": MODEL, "P": p, "A": a, "N": q})
+    after = prolog.query_once("aggregate_all(count, tree:model_tree(M, _, _), N)",
+                              {"M": MODEL})["N"]
+    assert trees >= 20 and after >= trees - 1
+
+
 def test_alike_fill_colour_rule_needs_the_same_type_and_state(prolog):
     # labels without colour features (the paper's kind) have no siblings: no branch
     assert _filled_for(prolog, "keyred", "keygreen", "keyblue") == "none"

@@ -474,9 +474,12 @@ budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St) :-
 %   In `shallowest` order the trees as searched are kept (raw_tree/3) and the model's
 %   trees are them with the branches tree_alike gives to values a split never saw,
 %   recomputed over every tree whenever a tree changes (the evidence is the whole model's).
+%   A tree given whole (set_model_trees/2: a model file read) is its own searched tree
+%   (searched_tree/3), so a rebuild after a model file was read keeps the file's other
+%   trees rather than only the rebuilt ones.
 fill_alike(Model, Opts) :-
     (   abstaining(Opts)
-    ->  findall(C-T, raw_tree(Model, C, T), Raw),
+    ->  findall(C-T, searched_tree(Model, C, T), Raw),
         alike_fill(Raw, Filled),
         retractall(model_tree(Model, _, _)),
         forall(member(C-T0, Filled),

@@ -29,8 +29,10 @@ it went the same way as tree and water. alike_fill/2 uses that evidence, and onl
   - failing that (Alike(V) empty, or its members listed there go different ways), V's
     *colour siblings* decide: the labels the split lists that read as V's type and state
     with another colour (label_features: `key_red` for `key_blue`, `door_red_closed` for
-    `door_blue_closed`); if there are some and all have the same subtree, V gets it.
-    Otherwise V stays unknown there.
+    `door_blue_closed`), each subtree read in V's colour (every label of the sibling's
+    colour in it recoloured: `class(key_red)` is `class(key_blue)` for `key_blue`); if
+    there are some and all read the same, V gets that subtree. Otherwise V stays unknown
+    there.
 
 The colour rule is a prior, not evidence: an object's colour names *which* object, not
 how it behaves (MiniGrid's laws are one law for every colour, but for a locked door's key,
@@ -138,9 +140,12 @@ alike_branch(A, Bs, Sub) :-
     findall(S, ( member(W, A), memberchk(W-S, Bs) ), [Sub|Subs]),
     maplist(==(Sub), Subs).
 
-%   the one subtree of every colour sibling of V listed in Bs, if at least one is listed
+%   the one subtree of every colour sibling of V listed in Bs, each read in V's colour
+%   (recoloured/4), if at least one is listed
 colour_branch(V, Bs, Sub) :-
-    findall(S, ( member(W-S, Bs), colour_sibling(V, W) ), [Sub|Subs]),
+    label_feature(V, colour, CV),
+    findall(S, ( member(W-SW, Bs), colour_sibling(V, W),
+                 label_feature(W, colour, CW), recoloured(SW, CW, CV, S) ), [Sub|Subs]),
     maplist(==(Sub), Subs).
 
 %   W reads as V's type and state (both or neither with a state), another colour
@@ -154,4 +159,34 @@ colour_sibling(V, W) :-
     (   label_feature(V, state, S)
     ->  label_feature(W, state, S)
     ;   \+ label_feature(W, state, _)
+    ).
+
+%   recoloured(+Tree, +From, +To, -Tree1): Tree with every label of colour From, in its
+%   leaves and its splits' values, in colour To (key_red's pick-up law `class(key_red)`
+%   read for key_blue is `class(key_blue)`; door_red_locked's toggle law, open when
+%   carrying key_red, is for door_blue_locked open when carrying key_blue)
+recoloured(leaf(L0), From, To, leaf(L)) :-
+    recoloured_leaf(L0, From, To, L).
+recoloured(guard(L0, G0), From, To, guard(L, G)) :-
+    recoloured_leaf(L0, From, To, L),
+    recoloured(G0, From, To, G).
+recoloured(split(A, Bs0, O0), From, To, split(A, Bs, O)) :-
+    maplist(recoloured_branch(From, To), Bs0, Bs1),
+    keysort(Bs1, Bs),
+    (   O0 == none -> O = none ; recoloured(O0, From, To, O) ).
+
+recoloured_branch(From, To, V0-S0, V-S) :-
+    recoloured_label(V0, From, To, V),
+    recoloured(S0, From, To, S).
+
+recoloured_leaf(class(L0), From, To, class(L)) :- !,
+    recoloured_label(L0, From, To, L).
+recoloured_leaf(L, _, _, L).
+
+recoloured_label(L0, From, To, L) :-
+    (   label_feature(L0, colour, From)
+    ->  atomic_list_concat(Parts, '_', L0),
+        Parts = [T, From|Rest],
+        atomic_list_concat([T, To|Rest], '_', L)
+    ;   L = L0
     ).
