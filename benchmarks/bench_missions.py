@@ -139,10 +139,12 @@ def main() -> int:
         for env_id in envs:
             if env_id not in COLOURED:
                 continue
-            rs = [transfer(env_id, args.seed + 1000 + k, args.seed + 2000 + 100 * k, args.hold_out,
-                           args.train_epochs, args.test_episodes) for k in range(args.trials)]
-            for k, r in enumerate(rs):
-                print(f"  {env_id} trial {k}: {json.dumps(r)}", file=sys.stderr)
+            rs = []
+            for k in range(args.trials):            # each trial's line as soon as it ends
+                rs.append(transfer(env_id, args.seed + 1000 + k, args.seed + 2000 + 100 * k,
+                                   args.hold_out, args.train_epochs, args.test_episodes))
+                print(f"  {env_id} trial {k}: {json.dumps(rs[-1])}", file=sys.stderr,
+                      flush=True)
             test, of = sum(r["test"] for r in rs), sum(r["of"] for r in rs)
             print(f"| {env_id} | {args.hold_out} | {len(rs)} | "
                   f"{100 * statistics.mean(r['train_success'] for r in rs):.0f}% | "
