@@ -10,6 +10,7 @@
 :- use_module(library(ordsets)).
 :- use_module(library(yall)).
 :- use_module(library(assoc)).
+:- use_module('../label_features', [label_feature/3]).
 
 /** <module> Reading an unseen value by the labels that behave like it
 
@@ -25,7 +26,23 @@ it went the same way as tree and water. alike_fill/2 uses that evidence, and onl
     least one other value (so one split where V and W go different ways is enough to
     part them);
   - a split that never saw V, but saw some of Alike(V), all with the same subtree, gets
-    the branch V with that subtree. Otherwise V stays unknown there.
+    the branch V with that subtree;
+  - failing that (Alike(V) empty, or its members listed there go different ways), V's
+    *colour siblings* decide: the labels the split lists that read as V's type and state
+    with another colour (label_features: `key_red` for `key_blue`, `door_red_closed` for
+    `door_blue_closed`), each subtree read in V's colour (every label of the sibling's
+    colour in it recoloured: `class(key_red)` is `class(key_blue)` for `key_blue`); if
+    there are some and all read the same, V gets that subtree. Otherwise V stays unknown
+    there.
+
+The colour rule is a prior, not evidence: an object's colour names *which* object, not
+how it behaves (MiniGrid's laws are one law for every colour, but for a locked door's key,
+which must match it). It is what lets a model that picked up red and green keys, but
+never a blue one, predict `carrying` after picking up a blue key (a mission learned for
+some colours carried to an unseen one: docs/minigrid.md#missions). Labels without a
+colour feature (every label of the paper's tasks: no `_` in them) have no siblings, so
+there the fill is the evidence's alone. The values filled are those some split of the
+model lists.
 
 The search marks the leaves it guarded (guard(Leaf, Tests), tree_search): their
 Tests are not splits of the data, so they are neither evidence nor filled; unguard/2
@@ -44,8 +61,19 @@ alike_fill(Pairs, Filled) :-
     keysort(VS0, VS),
     group_pairs_by_key(VS, Groups),
     maplist(alike_of, Groups, Alike0),
-    exclude([_-A]>>(A == []), Alike0, Alike),   % no companion: nothing to fill with
+    list_to_assoc(Alike0, AlikeOf),
+    findall(V, ( member(_-T, Pairs), sub_split(T, split(cell(_), Bs, none)),
+                 member(V-_, Bs) ), Vs0),
+    sort(Vs0, Vs),
+    convlist(fillable(AlikeOf), Vs, Alike),
     maplist(fill_pair(Alike), Pairs, Filled).
+
+%   every value some split lists that something can fill: with its Alike set, or with
+%   [] where it has no companion but a colour, for the colour rule; a value with neither
+%   is left out (a lookup per value: a split with many values is no quadratic work)
+fillable(AlikeOf, V, V-A) :-
+    (   get_assoc(V, AlikeOf, A0) -> A = A0 ; A = [] ),
+    (   A \== [] -> true ; label_feature(V, colour, _) ).
 
 alike_of(V-[S|Ss], V-A) :-
     foldl([X, A0, A1]>>ord_intersection(A0, X, A1), Ss, S, A).
@@ -84,7 +112,10 @@ fill(split(Attr, Bs0, O0), Alike, split(Attr, Bs, O)) :-
         findall(V-Sub,
                 ( member(V-A, Alike),
                   \+ get_assoc(V, Listed, _),
-                  alike_branch(A, Listed, Sub) ),
+                  (   alike_branch(A, Listed, Sub)
+                  ->  true
+                  ;   colour_branch(V, Bs1, Sub)
+                  ) ),
                 New),
         append(Bs1, New, Bs2),
         keysort(Bs2, Bs)
@@ -122,3 +153,54 @@ fill_branch(Alike, V-S0, V-S) :-
 alike_branch(A, Listed, Sub) :-
     findall(S, ( member(W, A), get_assoc(W, Listed, S) ), [Sub|Subs]),
     maplist(==(Sub), Subs).
+
+%   the one subtree of every colour sibling of V listed in Bs, each read in V's colour
+%   (recoloured/4), if at least one is listed
+colour_branch(V, Bs, Sub) :-
+    label_feature(V, colour, CV),
+    findall(S, ( member(W-SW, Bs), colour_sibling(V, W),
+                 label_feature(W, colour, CW), recoloured(SW, CW, CV, S) ), [Sub|Subs]),
+    maplist(==(Sub), Subs).
+
+%   W reads as V's type and state (both or neither with a state), another colour
+colour_sibling(V, W) :-
+    W \== V,
+    label_feature(V, colour, CV),
+    label_feature(W, colour, CW),
+    CV \== CW,
+    label_feature(V, type, T),
+    label_feature(W, type, T),
+    (   label_feature(V, state, S)
+    ->  label_feature(W, state, S)
+    ;   \+ label_feature(W, state, _)
+    ).
+
+%   recoloured(+Tree, +From, +To, -Tree1): Tree with every label of colour From, in its
+%   leaves and its splits' values, in colour To (key_red's pick-up law `class(key_red)`
+%   read for key_blue is `class(key_blue)`; door_red_locked's toggle law, open when
+%   carrying key_red, is for door_blue_locked open when carrying key_blue)
+recoloured(leaf(L0), From, To, leaf(L)) :-
+    recoloured_leaf(L0, From, To, L).
+recoloured(guard(L0, G0), From, To, guard(L, G)) :-
+    recoloured_leaf(L0, From, To, L),
+    recoloured(G0, From, To, G).
+recoloured(split(A, Bs0, O0), From, To, split(A, Bs, O)) :-
+    maplist(recoloured_branch(From, To), Bs0, Bs1),
+    keysort(Bs1, Bs),
+    (   O0 == none -> O = none ; recoloured(O0, From, To, O) ).
+
+recoloured_branch(From, To, V0-S0, V-S) :-
+    recoloured_label(V0, From, To, V),
+    recoloured(S0, From, To, S).
+
+recoloured_leaf(class(L0), From, To, class(L)) :- !,
+    recoloured_label(L0, From, To, L).
+recoloured_leaf(L, _, _, L).
+
+recoloured_label(L0, From, To, L) :-
+    (   label_feature(L0, colour, From)
+    ->  atomic_list_concat(Parts, '_', L0),
+        Parts = [T, From|Rest],
+        atomic_list_concat([T, To|Rest], '_', L)
+    ;   L = L0
+    ).
