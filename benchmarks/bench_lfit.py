@@ -27,16 +27,24 @@ default, the seeds of run r being ``seed + r``).
 
 Every learner runs in this one process on the same split: LEAD1 in the paper's order
 at the paper's MaxDepth 3, and at ``--max-depth auto`` in the paper's and the
-``shallowest`` order; PRIDE; GULA. Per learner: learning seconds (wall, from the
-training transitions to the model: LEAD1's storing and learn, pylfit's fit), the peak
-resident memory of the process during the learning (Linux's VmHWM, reset before each
-fit through /proc/self/clear_refs; the process's size, LEAD1's and pylfit's own data
-included), the held-out accuracy, and ``exact``: whether the learned functions equal the
-true ones on all 2^n states (LEAD1: its trees, read as functions by
-``lead1.networks.functions``, compared with the network's on every assignment of the
-variables either mentions; pylfit: its model's most probable value on every state, for
-networks of at most ``--exact-max`` variables, else not checked). pylfit's fits are
-bounded by ``--lfit-timeout`` CPU seconds (the mlj2020 script bounds them by a SIGALRM
+``shallowest`` order; PRIDE; GULA. Per learner: the CPU seconds (and wall seconds) of
+the learning call alone, in this process: LEAD1's ``WorldModel.learn()`` (its index of
+the stored instances built and every cell's tree searched, in the embedded Prolog),
+pylfit's ``fit()``; on both sides the data are made ready before the clocks start (the
+transitions stored in LEAD1's model by ``add_many``, reported apart as
+``store_cpu_seconds``; pylfit's dataset built, its WDMVLP made and compiled). Then the
+peak resident memory of the process during the learning call (Linux's VmHWM, reset
+before it through /proc/self/clear_refs; the process's size, LEAD1's and pylfit's own
+data included), the held-out accuracy, and ``exact``: whether the functions learned
+from the training states equal the true ones on all 2^n states (LEAD1: its trees, read
+as functions by ``lead1.networks.functions``, compared with the network's on every
+assignment of the variables either mentions; pylfit: its model's most probable value on
+every state, for networks of at most ``--exact-max`` variables, else not checked);
+``exact_all``, for LEAD1 up to ``--exact-max`` variables: the same, learned from the
+transitions of all 2^n states (not timed). ``--via-cli DIR`` runs LEAD1 as a user does
+instead: ``lead1 bnet``, ``lead1 learn`` and ``lead1 predict`` in fresh processes on the
+same split (timed: the ``lead1 learn`` process, its start and file reading included).
+pylfit's fits are bounded by ``--lfit-timeout`` CPU seconds (the mlj2020 script bounds them by a SIGALRM
 of wall seconds; CPU seconds, ITIMER_PROF, give pylfit the same work on a loaded
 machine); GULA is run up to ``--gula-max`` variables. Both clocks are recorded: wall
 seconds and the process's CPU seconds (LEAD1's Prolog runs in this process, so both
@@ -49,8 +57,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import signal
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -144,17 +154,55 @@ def lfit_dataset(p, q, names):
     return DiscreteStateTransitionsDataset(data, features, targets)
 
 
-def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q):
+#: fits of fewer CPU seconds are repeated (up to --repeat times) and timed by the median:
+#: a single fit of milliseconds is within the noise of a shared machine
+REPEAT_BELOW = 1.0
+
+
+def again(cpus: list, repeat: int) -> bool:
+    """Whether to fit once more: fewer than ``repeat`` fits so far, each of them short."""
+    return len(cpus) < repeat and max(cpus) < REPEAT_BELOW
+
+
+def median(xs: list) -> float:
+    return float(np.median(xs))
+
+
+def lead1_exact(model, net) -> bool | None:
+    """Whether ``model``'s trees, read as functions, equal the network's on all 2^n
+    states (None: a tree with a region of no prediction, or no tree: not the true one)."""
+    fs = network_functions(model)
+    verdicts = [False if f["function"] is None else functions_equal(f["function"], g, net.size)
+                for f, g in zip(fs, net.functions)]
+    return None if None in verdicts else all(verdicts)
+
+
+def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q, exact_max,
+              repeat=1):
+    """One LEAD1 row. Timed: the learning call, ``WorldModel.learn()`` (one bridge call:
+    the index of the stored instances is built and every cell's tree searched), in this
+    process; the model made and its transitions stored (``add_many``, passing them to
+    Prolog) before the clocks start, as pylfit's dataset and model are made before its
+    ``fit`` is timed; that storing is reported apart (``store_cpu_seconds``). A fit of
+    less than REPEAT_BELOW CPU seconds is repeated (``again``) and timed by the median."""
     names = net.names
     vocab = Vocabulary((0, 0), (STEP,), LABELS, names)
-    reset_peak()
-    c0, t0 = time.process_time(), time.perf_counter()
-    model = WorldModel("bench_lfit", vocab, max_depth=depth, search=search)
-    model.add_many((p, STEP, q) for p, q in zip(train_p, train_q))
-    stored = time.perf_counter() - t0
-    model.learn()
-    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
-    peak = peak_mb()
+    cpus, walls = [], []
+    while True:
+        # a fresh model each time: nothing (memo, index) kept from the last fit
+        model = WorldModel("bench_lfit", vocab, max_depth=depth, search=search)
+        s0 = time.process_time()
+        model.add_many((p, STEP, q) for p, q in zip(train_p, train_q))
+        store_cpu = time.process_time() - s0
+        reset_peak()
+        c0, t0 = time.process_time(), time.perf_counter()
+        model.learn()
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+        peak = peak_mb()
+        if not again(cpus, repeat):
+            break
+    seconds, cpu = median(walls), median(cpus)
     stats = model.stats()
     predictions = {}
     for p in test_p:
@@ -164,47 +212,136 @@ def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q):
                        {"0": float(v == "0"), "1": float(v == "1")})
             for n, v in zip(names, pred)}
     acc = scored(predictions, test_p, test_q, names)
-    fs = network_functions(model)
-    # a function with a region of no prediction (or no tree) is not the true one
-    verdicts = [False if f["function"] is None else functions_equal(f["function"], g, net.size)
-                for f, g in zip(fs, net.functions)]
-    exact = None if None in verdicts else all(verdicts)
+    exact = lead1_exact(model, net)
+    depth_of = max(f["depth"] for f in network_functions(model))
     model.clear()
-    return {"learner": label, "seconds": seconds, "cpu_seconds": cpu, "store_seconds": stored,
-            "peak_mb": peak, "accuracy": acc,
-            "exact": exact, "without_tree": len(stats["without_tree"]),
-            "max_tree_depth": max(f["depth"] for f in fs)}
+    row = {"learner": label, "seconds": seconds, "cpu_seconds": cpu, "cpu_runs": cpus,
+           "store_cpu_seconds": store_cpu, "peak_mb": peak, "accuracy": acc,
+           "exact": exact, "without_tree": len(stats["without_tree"]),
+           "max_tree_depth": depth_of, "exact_all": None}
+    if net.size <= exact_max:
+        # the target's "recovered exactly from all 2^n transitions": learned from every
+        # state's transition (not timed), read as functions
+        states = all_states(net.size)
+        model = WorldModel("bench_lfit", vocab, max_depth=depth, search=search)
+        model.add_many((p, STEP, q) for p, q in
+                       zip(state_labels(states), state_labels(net.step(states))))
+        model.learn()
+        row["exact_all"] = lead1_exact(model, net)
+        model.clear()
+    return row
 
 
-def run_lfit(algorithm, net, train_p, train_q, test_p, test_q, timeout, exact_max):
+def lead1_cli(*args):
+    """Run ``lead1 ARGS`` (the venv's, the checkout's code) in a fresh process; its
+    resource usage alone (``os.wait4``: CPU seconds, peak resident size)."""
+    import tempfile
+
+    cmd = [sys.executable, "-m", "lead1.cli", *map(str, args)]
+    with tempfile.TemporaryFile() as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:
+            err.seek(0)
+            sys.exit(f"bench_lfit: {' '.join(cmd)}: {err.read().decode().strip()}")
+    return usage
+
+
+def run_lead1_cli(label, search, depth, net, path, states, seed, workdir: Path):
+    """One LEAD1 row through the command line, as a user runs it: ``lead1 bnet`` writes
+    the network's transitions (checked equal to this script's), split as the protocol
+    splits (the same states as pylfit's rows), ``lead1 learn`` the training file,
+    ``lead1 predict`` the held-out one. Timed: the ``lead1 learn`` process (CPU seconds
+    of the child: Python's start, reading, storing, learning, writing the model)."""
+    from lead1.model.world_model import load_model_file
+
+    workdir.mkdir(parents=True, exist_ok=True)
+    every = workdir / "all.jsonl"
+    if len(states) == 1 << net.size:
+        lead1_cli("bnet", path, "--out", every)
+    else:
+        lead1_cli("bnet", path, "--out", every, "--states", len(states), "--seed", seed)
+    lines = every.read_text().splitlines()
+    rows = [json.loads(line) for line in lines]
+    assert [r["percept"] for r in rows] == state_labels(states)
+    assert [r["next"] for r in rows] == state_labels(net.step(states))
+    order = np.random.default_rng(seed).permutation(len(states))
+    cut = max(1, int(0.8 * len(states)))
+    train, test = workdir / "train.jsonl", workdir / "test.jsonl"
+    train.write_text("".join(lines[i] + "\n" for i in order[:cut]))
+    test.write_text("".join(lines[i] + "\n" for i in order[cut:]))
+    model_file, pred_file = workdir / "model.pl", workdir / "pred.jsonl"
+    t0 = time.perf_counter()
+    usage = lead1_cli("learn", train, "--out", model_file, "--search", search,
+                      "--max-depth", depth)
+    seconds = time.perf_counter() - t0
+    cpu, peak = usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
+    lead1_cli("predict", model_file, test, "--out", pred_file)
+    preds = [json.loads(line)["next"] for line in pred_file.read_text().splitlines()]
+    test_rows = [rows[i] for i in order[cut:]]
+    test_p = [r["percept"] for r in test_rows]
+    test_q = [r["next"] for r in test_rows]
+    names = net.names
+    predictions = {tuple(p): {n + "_t": ({"0": 0.5, "1": 0.5} if v is None else
+                                         {"0": float(v == "0"), "1": float(v == "1")})
+                              for n, v in zip(names, pred)}
+                   for p, pred in zip(test_p, preds)}
+    acc = scored(predictions, test_p, test_q, names)
+    model = load_model_file(model_file, "bench_lfit_cli")
+    exact = lead1_exact(model, net)
+    return {"learner": label + " (CLI)", "seconds": seconds, "cpu_seconds": cpu,
+            "peak_mb": peak, "accuracy": acc, "exact": exact, "exact_all": None}
+
+
+def run_lfit(algorithm, net, train_p, train_q, test_p, test_q, timeout, exact_max, repeat=1):
     from pylfit.models import WDMVLP
 
     names = net.names
     train = lfit_dataset(train_p, train_q, names)
-    row = {"learner": algorithm.upper(), "timeout": timeout}
-    reset_peak()
-    # the bound is CPU seconds of this process (ITIMER_PROF), not wall seconds: on a
-    # loaded machine a wall clock would stop pylfit after a small share of a core
-    signal.signal(signal.SIGPROF, _alarm)
-    signal.setitimer(signal.ITIMER_PROF, timeout)
-    c0, t0 = time.process_time(), time.perf_counter()
-    try:
+    row = {"learner": algorithm.upper(), "timeout": timeout, "exact_all": None}
+    models = []
+    # timed: the learning call, fit(); the dataset and the model made before, as
+    # LEAD1's transitions are stored before its learn() is timed
+    cpus, walls = [], []
+    while True:
         model = WDMVLP(features=train.features, targets=train.targets)
         model.compile(algorithm=algorithm)
-        model.fit(dataset=train)
-        signal.setitimer(signal.ITIMER_PROF, 0)
-    except Timeout:
-        row.update(seconds=None, cpu_seconds=time.process_time() - c0, peak_mb=peak_mb(),
-                   accuracy=None, exact=None,
-                   status=f"stopped at {timeout} CPU s")
-        return row
-    finally:
-        signal.setitimer(signal.ITIMER_PROF, 0)
-    row.update(seconds=time.perf_counter() - t0, cpu_seconds=time.process_time() - c0,
-               peak_mb=peak_mb(), status="ok")
-    pred = model.predict([list(x) for x in test_p])
-    row["accuracy"] = scored({s: {v: {x: pv[x][0] for x in LABELS} for v, pv in item.items()}
-                              for s, item in pred.items()}, test_p, test_q, names)
+        reset_peak()
+        # the bound is CPU seconds of this process (ITIMER_PROF), not wall seconds: on a
+        # loaded machine a wall clock would stop pylfit after a small share of a core
+        signal.signal(signal.SIGPROF, _alarm)
+        signal.setitimer(signal.ITIMER_PROF, timeout)
+        c0, t0 = time.process_time(), time.perf_counter()
+        try:
+            model.fit(dataset=train)
+            signal.setitimer(signal.ITIMER_PROF, 0)
+        except Timeout:
+            row.update(seconds=None, cpu_seconds=time.process_time() - c0,
+                       peak_mb=peak_mb(), accuracy=None, exact=None,
+                       status=f"stopped at {timeout} CPU s")
+            return row
+        finally:
+            signal.setitimer(signal.ITIMER_PROF, 0)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+        peak = peak_mb()
+        models.append(model)
+        if not again(cpus, repeat):
+            break
+    row.update(seconds=median(walls), cpu_seconds=median(cpus), cpu_runs=cpus,
+               peak_mb=peak, status="ok")
+
+    def accuracy(m):
+        pred = m.predict([list(x) for x in test_p])
+        return scored({s: {v: {x: pv[x][0] for x in LABELS} for v, pv in item.items()}
+                       for s, item in pred.items()}, test_p, test_q, names)
+    # the first fit's model is scored, as one fit of the protocol (the repeated fits'
+    # accuracies kept beside it: pylfit's rules depend on the order of Python sets,
+    # fixed within a process by the hash seed, see main)
+    model = models[0]
+    row["accuracy"] = accuracy(model)
+    row["accuracy_runs"] = [accuracy(m) for m in models]
     row["exact"] = None
     if net.size <= exact_max:
         states = all_states(net.size)
@@ -244,8 +381,19 @@ def main(argv=None):
     ap.add_argument("--no-lfit", action="store_true", help="LEAD1 only")
     ap.add_argument("--lead1", nargs="*", default=[label for label, _, _ in LEAD1_CONFIGS],
                     metavar="CONFIG", help="LEAD1's configurations (default: all three)")
+    ap.add_argument("--repeat", type=int, default=9,
+                    help=f"fits of under {REPEAT_BELOW:g} CPU s are repeated this often "
+                         "(each from scratch) and timed by the median (default 9)")
+    ap.add_argument("--via-cli", type=Path, default=None, metavar="DIR",
+                    help="LEAD1 through `lead1 bnet`, `learn` and `predict` in fresh "
+                         "processes (their files in DIR), not in this process")
     ap.add_argument("--out", type=Path, default=None, help="results file (JSON lines)")
     args = ap.parse_args(argv)
+    if argv is None and os.environ.get("PYTHONHASHSEED") != str(args.seed):
+        # pylfit's rules depend on the order of Python sets of strings, which the hash
+        # seed sets: fixed, so that a run repeats PRIDE's and GULA's figures
+        os.environ["PYTHONHASHSEED"] = str(args.seed)
+        os.execv(sys.executable, [sys.executable, *sys.argv])
 
     found = find_networks(args.networks)
     names = args.only or (SMALL if args.quick else SMALL + LARGE)
@@ -269,14 +417,21 @@ def main(argv=None):
             train_q, test_q = state_labels(net.step(train_s)), state_labels(net.step(test_s))
             base = {"network": name, "variables": n, "states": how, "train": len(train_p),
                     "test": len(test_p), "run": run, "seed": seed}
-            results = [run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q)
-                       for label, search, depth in LEAD1_CONFIGS if label in args.lead1]
+            configs = [c for c in LEAD1_CONFIGS if c[0] in args.lead1]
+            if args.via_cli:
+                results = [run_lead1_cli(label, search, depth, net, found[name], states, seed,
+                                         args.via_cli / name / label.replace(" ", "_"))
+                           for label, search, depth in configs]
+            else:
+                results = [run_lead1(label, search, depth, net, train_p, train_q, test_p,
+                                     test_q, args.exact_max, args.repeat)
+                           for label, search, depth in configs]
             if not args.no_lfit:
                 results.append(run_lfit("pride", net, train_p, train_q, test_p, test_q,
-                                        args.lfit_timeout, args.exact_max))
+                                        args.lfit_timeout, args.exact_max, args.repeat))
                 if n <= args.gula_max:
                     results.append(run_lfit("gula", net, train_p, train_q, test_p, test_q,
-                                            args.lfit_timeout, args.exact_max))
+                                            args.lfit_timeout, args.exact_max, args.repeat))
             for r in results:
                 row = {**base, **r}
                 rows.append(row)
@@ -291,16 +446,18 @@ def main(argv=None):
 def table(rows) -> str:
     def f(x, fmt):
         return "-" if x is None else format(x, fmt)
-    out = ["| network | n | states (train/test) | learner | learn s | CPU s | peak MB | held-out acc. | exact |",
-           "|---|---:|---|---|---:|---:|---:|---:|---|"]
+    yes = {True: "yes", False: "no", None: "-"}
+    out = ["| network | n | states (train/test) | learner | learn CPU s | wall s | peak MB "
+           "| held-out acc. | exact (train) | exact (all 2^n) |",
+           "|---|---:|---|---|---:|---:|---:|---:|---|---|"]
     for r in rows:
-        exact = {True: "yes", False: "no", None: "-"}[r["exact"]]
-        secs = f(r["seconds"], ".2f") if r.get("status", "ok") == "ok" else r["status"]
+        ok = r.get("status", "ok") == "ok"
+        cpu = f(r.get("cpu_seconds"), ".3f") if ok else r["status"]
         acc = "-" if r["accuracy"] is None else f"{100 * r['accuracy']:.2f}%"
         out.append(f"| {r['network']} | {r['variables']} | {r['states']} "
-                   f"({r['train']}/{r['test']}) | {r['learner']} | {secs} | "
-                   f"{f(r.get('cpu_seconds'), '.2f')} | "
-                   f"{r['peak_mb']:.0f} | {acc} | {exact} |")
+                   f"({r['train']}/{r['test']}) | {r['learner']} | {cpu} | "
+                   f"{f(r['seconds'], '.2f')} | {r['peak_mb']:.0f} | {acc} | "
+                   f"{yes[r['exact']]} | {yes[r.get('exact_all')]} |")
     return "\n".join(out)
 
 

@@ -429,6 +429,31 @@ def test_evicting_the_memo_changes_no_tree(prolog):
     assert n["mem_evicted"] < n["mem_kept"] / 4   # over 1 MB: forgotten, again and again
 
 
+def test_one_learn_keeps_the_memo_within_its_bound(prolog):
+    """The bound holds within one learn of many cells, not only from one learn to the
+    next: the memo is forgotten between cells once over it (a network of 53 variables
+    and 80,000 instances grew past 2 GB in one learn), and the trees are the same."""
+    import numpy as np
+
+    from lead1.envs.walks import random_walks
+    from lead1.model.world_model import WorldModel
+
+    # a 9x9 view: a learn's memo passes 1 MB after a few of its 81 cells
+    walk = [(list(p), a, list(q))
+            for p, a, q in random_walks(np.random.default_rng(0), 9, 600, 20)]
+    trees, stats = {}, {}
+    for name, mb in (("learn_kept", 512), ("learn_evicted", 1)):
+        m = WorldModel(name, (9, 9), search="shallowest")
+        m.add_many(walk)
+        prolog.query_once("lead1_api:learn(M, O)", {"M": name,
+                                                    "O": {**m.options(), "memo_memory": mb}})
+        trees[name], stats[name] = m.trees(), m.stats()["learner"]
+    assert trees["learn_kept"] == trees["learn_evicted"]
+    kept, evicted = stats["learn_kept"], stats["learn_evicted"]
+    assert kept["memo_entries"] == kept["nodes"]            # never forgotten
+    assert evicted["memo_entries"] < evicted["nodes"] / 4   # forgotten within the learn
+
+
 def test_a_spent_learning_budget_keeps_the_previous_trees(prolog):
     from lead1.model.world_model import WorldModel
 

@@ -172,6 +172,11 @@ def test_learn_defaults_to_auto_depth_for_a_network(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "(max depth auto, search paper)" in proc.stderr
     assert "built 6 of 6 trees" in proc.stderr
+    # a network's percept is its variables alone: no grid, not a "0x0 view"
+    assert "64 transitions, no grid, 6 attributes, 1 actions" in proc.stderr
+    header = (tmp_path / "m.pl").read_text().split("\n\n")[0]
+    assert "%  No grid: a percept is the 6 attributes below, cells 1..6." in header
+    assert "View:" not in header and "agent" not in header
     proc = lead1_process("learn", t, "--out", tmp_path / "m3.pl", "--max-depth", "3")
     assert "no consistent tree within depth 3 for 1 cells (1)" in proc.stderr
     proc = lead1_process("learn", t, "--out", tmp_path / "x.pl", "--max-depth", "deep")

@@ -72,8 +72,10 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wrap
     h, w = vocab.shape
     n = vocab.size
     k = len(vocab.attributes)
-    attrs = f" and {k} attribute{'s' if k > 1 else ''}" if k else ""
-    click.echo(f"lead1 learn: {len(ts)} transitions, {h}x{w} view{attrs}, "
+    attrs = f"{k} attribute{'s' if k > 1 else ''}"
+    # a network's transitions have attributes alone: no grid, not a "0x0 view"
+    view = f"no grid, {attrs}" if vocab.grid_cells == 0 else f"{h}x{w} view" + (f" and {attrs}" if k else "")
+    click.echo(f"lead1 learn: {len(ts)} transitions, {view}, "
                f"{len(vocab.actions)} actions, {len(vocab.labels)} labels, from {transitions}",
                err=True)
     model = WorldModel("lead1_learn", vocab, max_depth=max_depth, search=search,

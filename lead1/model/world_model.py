@@ -366,8 +366,10 @@ def check_transitions(ts, path, vocab: Vocabulary, model_file) -> None:
     model = f"the model {model_file}" if model_file else "the model"
     t0 = ts[0]
     if tuple(t0.shape) != tuple(vocab.shape):
+        h, w = vocab.shape
+        view = "has no grid (its attributes alone)" if h * w == 0 else f"is for a {h}x{w} view"
         raise InputError(f"{where(path, t0.line, 'shape')}: {list(t0.shape)}, but "
-                         f"{model} is for a {vocab.shape[0]}x{vocab.shape[1]} view")
+                         f"{model} {view}")
     if tuple(t0.attributes) != tuple(vocab.attributes):
         raise InputError(f"{where(path, t0.line, 'attributes')}: {list(t0.attributes)}, "
                          f"but {model} declares {list(vocab.attributes)}")

@@ -466,10 +466,21 @@ cell_opts(Opts, Deadline, COpts) :-
 %   budget_cell_store(+Model, +Ix, +Tag, +Cell, +Opts, +Deadline, +St): learn_cell_store/7
 %   within the learn_budget left; none left: the cell is out of time (no tree)
 budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St) :-
+    cell_memo_bound(Model, Ix, Tag, Opts, St),
     (   cell_opts(Opts, Deadline, COpts)
     ->  learn_cell_store(Model, Ix, Tag, Cell, COpts, 0, St)
     ;   store_outcome(exhausted(time), Model, Cell, Opts)
     ).
+
+%   cell_memo_bound(+Model, +Ix, +Tag, +Opts, +St): the memo's memory bound, checked
+%   before each cell of a learn (tree_reuse:memo_memory_bound/5; prepare/4 checks it
+%   before the learn), Tag's memo restarted empty if it was forgotten
+cell_memo_bound(Model, Ix, Tag, Opts, St) :-
+    st_nodes(St, Pending),
+    ix_nattrs(Ix, NAttrs),
+    ix_count(Ix, Count),
+    memo_memory_bound(Model, NAttrs, Count, Opts.memo_memory, Pending),
+    ensure_memo_tag(Model, Tag).
 
 %   In `shallowest` order the trees as searched are kept (raw_tree/3) and the model's
 %   trees are them with the branches tree_alike gives to values a split never saw,

@@ -4,6 +4,7 @@
           [ ensure_memo_tag/2,          % +Model, +Tag
             memo_housekeeping/2,        % +Model, +Limit
             memo_memory_bound/4,        % +Model, +NAttrs, +Count, +MB
+            memo_memory_bound/5,        % +Model, +NAttrs, +Count, +MB, +Pending
             add_memo_entries/3,         % +Model, +N, -Total
             clear_memo/1,               % +Model
             forget_memo/1,              % +Tag
@@ -99,14 +100,29 @@ memo_housekeeping(Model, Limit) :-
 %   memo. The estimate (about 300 bytes an entry, 560 bytes per attribute of a state,
 %   and a bit per instance in each instance set) reads counters, it walks nothing.
 %   Clearing changes no tree: the memo only saves work.
-memo_memory_bound(_, _, _, inf) :- !.
 memo_memory_bound(Model, NAttrs, Count, MB) :-
-    (   memo_entries(Model, NE) -> true ; NE = 0 ),
+    memo_memory_bound(Model, NAttrs, Count, MB, 0).
+
+%!  memo_memory_bound(+Model:atom, +NAttrs:integer, +Count:integer, +MB,
+%!                    +Pending:integer) is det.
+%
+%   memo_memory_bound/4 within a learn, between two cells: Pending nodes were memoised
+%   by the cells built so far and are not yet counted (add_memo_entries/3 counts them
+%   when the learn ends). One learn of many cells over many instances fills the memo
+%   far past MB before its end (grieco_mapk, 53 variables, 80,000 instances: 2.3 GB
+%   after 77 CPU s), so tree:learn_model/2 checks the bound before each cell. After a
+%   clear here the count starts at -Pending, so that it is again the nodes memoised
+%   since the clear once the learn's nodes are added.
+memo_memory_bound(_, _, _, inf, _) :- !.
+memo_memory_bound(Model, NAttrs, Count, MB, Pending) :-
+    (   memo_entries(Model, NE0) -> true ; NE0 = 0 ),
+    NE is NE0 + Pending,
     aggregate_all(sum(N), ( memo_gen(Model, Tag, _), flag(lead1_states(Tag), N, N) ), NS),
     Set is Count // 8,                  % bytes of an instance set (a bit per instance)
     Bytes is NE * (300 + Set) + NS * (NAttrs * 560 + Set),
     (   Bytes > MB * 1048576
-    ->  clear_memo(Model)
+    ->  clear_memo(Model),
+        (   Pending =:= 0 -> true ; Start is -Pending, assertz(memo_entries(Model, Start)) )
     ;   true
     ).
 

@@ -138,9 +138,14 @@ write_header(Out, Model, V, Pairs) :-
     length(Pairs, NTrees),
     format(Out, '%  LEAD1 world model ~q: learned action definitions, as plain Prolog.~n', [Model]),
     format(Out, '%~n', []),
-    format(Out, '%  View: ~d rows x ~d columns; cells 1..~d row by row (cell 1 top left);~n',
-           [H, W, N]),
-    format(Out, '%  the agent\'s cell is ~d.~n', [Agent]),
+    (   N =:= 0
+    ->  % a model of attributes alone (a Boolean network's variables): no grid, no agent
+        format(Out, '%  No grid: a percept is the ~d attributes below, cells 1..~d.~n',
+               [K, K])
+    ;   format(Out, '%  View: ~d rows x ~d columns; cells 1..~d row by row (cell 1 top left);~n',
+               [H, W, N]),
+        format(Out, '%  the agent\'s cell is ~d.~n', [Agent])
+    ),
     forall(nth1(I, Attributes, Name),
            ( C is N + I,
              format(Out, '%  Cell ~d is the attribute ~q.~n', [C, Name]) )),
