@@ -44,11 +44,17 @@ every state, for networks of at most ``--exact-max`` variables, else not checked
 transitions of all 2^n states (not timed). ``--via-cli DIR`` runs LEAD1 as a user does
 instead: ``lead1 bnet``, ``lead1 learn`` and ``lead1 predict`` in fresh processes on the
 same split (timed: the ``lead1 learn`` process, its start and file reading included).
-pylfit's fits are bounded by ``--lfit-timeout`` CPU seconds (the mlj2020 script bounds them by a SIGALRM
+A fit of under a CPU second (milliseconds on the 7-variable networks, within a shared
+machine's noise) is repeated from scratch, up to ``--repeat`` times (9), on both sides,
+and timed by the median; the first fit's model is the one scored. pylfit's fits are
+bounded by ``--lfit-timeout`` CPU seconds (the mlj2020 script bounds them by a SIGALRM
 of wall seconds; CPU seconds, ITIMER_PROF, give pylfit the same work on a loaded
-machine); GULA is run up to ``--gula-max`` variables. Both clocks are recorded: wall
-seconds and the process's CPU seconds (LEAD1's Prolog runs in this process, so both
-count it); on a shared machine the CPU seconds are the comparable figure.
+machine); GULA is run up to ``--gula-max`` variables. pylfit's rules depend on the order
+of Python sets of strings, which the hash seed sets: the script runs itself with
+PYTHONHASHSEED set to ``--seed`` so that a run repeats their figures. Both clocks are
+recorded: wall seconds and the process's CPU seconds (LEAD1's Prolog runs in this
+process, so both count it); on a shared machine the CPU seconds are the comparable
+figure.
 
 Output: one JSON row per (network, run, learner) in ``--out`` (whole), then a markdown
 table on stdout.

@@ -557,6 +557,7 @@ prepare(Model, Opts, Ix, Tag) :-
     ),
     (   get_dict(rank, Opts, _) -> atom_concat(Tag0, '/near', Tag) ; Tag = Tag0 ),
     ensure_memo_tag(Model, Tag),
+    set_memo_cap(Tag, Opts.memo_memory),
     memo_housekeeping(Model, Opts.memo_limit),
     ix_nattrs(Ix, NAttrs),
     ix_count(Ix, Count),

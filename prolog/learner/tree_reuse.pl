@@ -5,6 +5,7 @@
             memo_housekeeping/2,        % +Model, +Limit
             memo_memory_bound/4,        % +Model, +NAttrs, +Count, +MB
             memo_memory_bound/5,        % +Model, +NAttrs, +Count, +MB, +Pending
+            set_memo_cap/2,             % +Tag, +MB
             add_memo_entries/3,         % +Model, +N, -Total
             clear_memo/1,               % +Model
             forget_memo/1,              % +Tag
@@ -147,6 +148,7 @@ clear_memo(Model) :-
 %   Forget everything kept under Tag.
 forget_memo(Tag) :-
     flag(lead1_states(Tag), _, 0),
+    flag(lead1_memo_bytes(Tag), _, 0),
     retractall(memo(Tag, _, _, _, _)),
     retractall(cell_built(Tag, _, _)),
     forall(retract(state_key(Tag, Key)),
@@ -175,6 +177,29 @@ set_cell_built(Tag, Cell, Count) :-
                  *            THE MEMO          *
                  *******************************/
 
+%!  set_memo_cap(+Tag:atom, +MB) is det.
+%
+%   Tag's memo takes no more answers (memo/5, memo_open/4) once those it holds take
+%   about MB megabytes (`inf`: no cap); they are counted as they are stored (an answer's
+%   instance set is a bit per instance, and about 300 bytes besides). The checks of
+%   memo_memory_bound/4,5 come between two cells' searches; the search of one cell can
+%   fill the memo by itself: remy_tumorigenesis's 35 cells over 80,000 instances (10 KB
+%   a set) took 3.9 GB. Past the cap the search finds the same answers again where it
+%   meets them (the memo only saves work): the same trees.
+set_memo_cap(Tag, MB) :-
+    (   MB == inf -> Cap = 0 ; Cap is MB * 1048576 ),
+    flag(lead1_memo_cap(Tag), _, Cap).
+
+%   memo_room(+Tag, +S): room for one more answer on S (counted); 0: no cap
+memo_room(Tag, S) :-
+    flag(lead1_memo_cap(Tag), Cap, Cap),
+    (   Cap =:= 0
+    ->  true
+    ;   Bytes is 300 + (msb(S) + 8) // 8,
+        flag(lead1_memo_bytes(Tag), B, B + Bytes),
+        B + Bytes =< Cap
+    ).
+
 %!  known_answer(+S, +R, +Ctx, -Res) is semidet.
 %
 %   Res (tree(T) or fail) is known for S at remaining depth R: memoised, or inherited:
@@ -185,13 +210,15 @@ known_answer(S, R, Ctx, Res) :-
     ->  Res = Res0
     ;   inherited_failure(S, R, Ctx)
     ->  Res = fail,
-        assertz(memo(Tag, Cell, R, S, fail))
+        (   memo_room(Tag, S) -> assertz(memo(Tag, Cell, R, S, fail)) ; true )
     ).
 
 %!  remember_answer(+S, +R, +Ctx, +Res) is det.
+%
+%   Memoise Res for S at remaining depth R, if the memo has room (set_memo_cap/2).
 remember_answer(S, R, Ctx, Res) :-
     ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
-    assertz(memo(Tag, Cell, R, S, Res)).
+    (   memo_room(Tag, S) -> assertz(memo(Tag, Cell, R, S, Res)) ; true ).
 
 inherited_failure(S, R, Ctx) :-
     before_update(S, Ctx, S0, Tag, Cell),
@@ -225,7 +252,7 @@ open_before(S, Ctx, Open) :-
 %   1 with leaf children only.
 remember_open(S, Ctx, Open) :-
     ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
-    assertz(memo_open(Tag, Cell, S, Open)).
+    (   memo_room(Tag, S) -> assertz(memo_open(Tag, Cell, S, Open)) ; true ).
 
                  /*******************************
                  *   SPLIT STATES AND FAILURES  *

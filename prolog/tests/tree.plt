@@ -398,6 +398,20 @@ test(memo_forgotten_when_experience_cleared, [cleanup(cleanup(t_memo))]) :-
     model_consistent(t_memo, V),
     V == [].
 
+%   the cap of one search's answers (tree_reuse:set_memo_cap/2): an answer on a set of
+%   80,000 instances takes about 10 KB, so 1 MB holds about a hundred of them
+test(memo_cap_counts_the_answers_bytes, [cleanup(tree_reuse:forget_memo(t_cap))]) :-
+    tree_reuse:forget_memo(t_cap),
+    tree_reuse:set_memo_cap(t_cap, 1),
+    S is (1 << 80000) - 2,
+    aggregate_all(count, ( between(1, 200, _), tree_reuse:memo_room(t_cap, S) ), Room),
+    Room =:= 1048576 // (300 + 80008 // 8),
+    \+ tree_reuse:memo_room(t_cap, 2),      % full, small or not
+    tree_reuse:forget_memo(t_cap),          % forgotten: room again
+    tree_reuse:memo_room(t_cap, S),
+    tree_reuse:set_memo_cap(t_cap, inf),
+    forall(between(1, 200, _), tree_reuse:memo_room(t_cap, S)).
+
 :- end_tests(memo).
 
 %   A plain reference BuildTree, written straight from docs/reconstruction.md#the-learner
