@@ -4,6 +4,8 @@
           [ ensure_memo_tag/2,          % +Model, +Tag
             memo_housekeeping/2,        % +Model, +Limit
             memo_memory_bound/4,        % +Model, +NAttrs, +Count, +MB
+            memo_memory_bound/5,        % +Model, +NAttrs, +Count, +MB, +Pending
+            set_memo_cap/2,             % +Tag, +MB
             add_memo_entries/3,         % +Model, +N, -Total
             clear_memo/1,               % +Model
             forget_memo/1,              % +Tag
@@ -99,14 +101,29 @@ memo_housekeeping(Model, Limit) :-
 %   memo. The estimate (about 300 bytes an entry, 560 bytes per attribute of a state,
 %   and a bit per instance in each instance set) reads counters, it walks nothing.
 %   Clearing changes no tree: the memo only saves work.
-memo_memory_bound(_, _, _, inf) :- !.
 memo_memory_bound(Model, NAttrs, Count, MB) :-
-    (   memo_entries(Model, NE) -> true ; NE = 0 ),
+    memo_memory_bound(Model, NAttrs, Count, MB, 0).
+
+%!  memo_memory_bound(+Model:atom, +NAttrs:integer, +Count:integer, +MB,
+%!                    +Pending:integer) is det.
+%
+%   memo_memory_bound/4 within a learn, between two cells: Pending nodes were memoised
+%   by the cells built so far and are not yet counted (add_memo_entries/3 counts them
+%   when the learn ends). One learn of many cells over many instances fills the memo
+%   far past MB before its end (grieco_mapk, 53 variables, 80,000 instances: 2.3 GB
+%   after 77 CPU s), so tree:learn_model/2 checks the bound before each cell. After a
+%   clear here the count starts at -Pending, so that it is again the nodes memoised
+%   since the clear once the learn's nodes are added.
+memo_memory_bound(_, _, _, inf, _) :- !.
+memo_memory_bound(Model, NAttrs, Count, MB, Pending) :-
+    (   memo_entries(Model, NE0) -> true ; NE0 = 0 ),
+    NE is NE0 + Pending,
     aggregate_all(sum(N), ( memo_gen(Model, Tag, _), flag(lead1_states(Tag), N, N) ), NS),
     Set is Count // 8,                  % bytes of an instance set (a bit per instance)
     Bytes is NE * (300 + Set) + NS * (NAttrs * 560 + Set),
     (   Bytes > MB * 1048576
-    ->  clear_memo(Model)
+    ->  clear_memo(Model),
+        (   Pending =:= 0 -> true ; Start is -Pending, assertz(memo_entries(Model, Start)) )
     ;   true
     ).
 
@@ -131,6 +148,7 @@ clear_memo(Model) :-
 %   Forget everything kept under Tag.
 forget_memo(Tag) :-
     flag(lead1_states(Tag), _, 0),
+    flag(lead1_memo_bytes(Tag), _, 0),
     retractall(memo(Tag, _, _, _, _)),
     retractall(cell_built(Tag, _, _)),
     forall(retract(state_key(Tag, Key)),
@@ -158,6 +176,29 @@ set_cell_built(Tag, Cell, Count) :-
                  *            THE MEMO          *
                  *******************************/
 
+%!  set_memo_cap(+Tag:atom, +MB) is det.
+%
+%   Tag's memo takes no more answers (memo/5) once those it holds take
+%   about MB megabytes (`inf`: no cap); they are counted as they are stored (an answer's
+%   instance set is a bit per instance, and about 300 bytes besides). The checks of
+%   memo_memory_bound/4,5 come between two cells' searches; the search of one cell can
+%   fill the memo by itself: remy_tumorigenesis's 35 cells over 80,000 instances (10 KB
+%   a set) took 3.9 GB. Past the cap the search finds the same answers again where it
+%   meets them (the memo only saves work): the same trees.
+set_memo_cap(Tag, MB) :-
+    (   MB == inf -> Cap = 0 ; Cap is MB * 1048576 ),
+    flag(lead1_memo_cap(Tag), _, Cap).
+
+%   memo_room(+Tag, +S): room for one more answer on S (counted); 0: no cap
+memo_room(Tag, S) :-
+    flag(lead1_memo_cap(Tag), Cap, Cap),
+    (   Cap =:= 0
+    ->  true
+    ;   Bytes is 300 + (msb(S) + 8) // 8,
+        flag(lead1_memo_bytes(Tag), B, B + Bytes),
+        B + Bytes =< Cap
+    ).
+
 %!  known_answer(+S, +R, +Ctx, -Res) is semidet.
 %
 %   Res (tree(T) or fail) is known for S at remaining depth R: memoised, or inherited:
@@ -168,17 +209,19 @@ known_answer(S, R, Ctx, Res) :-
     ->  memo_result(Res0, Res)
     ;   inherited_failure(S, R, Ctx)
     ->  Res = fail,
-        assertz(memo(Tag, Cell, R, S, fail))
+        (   memo_room(Tag, S) -> assertz(memo(Tag, Cell, R, S, fail)) ; true )
     ).
 
 %!  remember_answer(+S, +R, +Ctx, +Res, +Open) is det.
 %
 %   Res is the answer for S at R; Open (attribute J at bit 4J) the attributes that can
 %   split S at remaining depth 1 with leaf children only (`none` at R > 1): kept in one
-%   entry, one assertz a node.
+%   entry, one assertz a node, if the memo has room (set_memo_cap/2).
 remember_answer(S, R, Ctx, Res, Open) :-
     ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
-    (   Open == none
+    (   \+ memo_room(Tag, S)
+    ->  true
+    ;   Open == none
     ->  assertz(memo(Tag, Cell, R, S, Res))
     ;   assertz(memo(Tag, Cell, R, S, open(Res, Open)))
     ).
