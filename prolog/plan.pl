@@ -98,7 +98,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ;   model_actions(Model, Actions)
     ),
     (   option(successor(Succ), Options)
-    ->  Step = call(M:Succ)
+    ->  Step = list_step(M:Succ)
     ;   ensure_compiled(Model, Start),
         Step = compiled_step(Model)
     ),
@@ -107,7 +107,8 @@ plan(Model, Start, Goal, M:Options, Result) :-
     (   exploring(Goal) -> Unknown = keep ; Unknown = Unknown0 ),
     goal_check(Goal, Model, Check0),
     (   option(fail(FailModel), Options)
-    ->  Check = avoid(Check0, FailModel)/Unknown
+    ->  goal_tester(FailModel, FailTest),
+        Check = avoid(Check0, FailTest)/Unknown
     ;   Check = Check0/Unknown
     ),
     option(heuristic(Heur), Options, none),
@@ -116,16 +117,22 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ->  Search = best_first(Spec)
     ;   Search = bfs
     ),
-    trie_new(Seen),
-    catch(search(Search, Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan, Nodes),
-          E, (trie_destroy(Seen), goal_done(Check0), throw(E))),
-    trie_destroy(Seen),
+    StartT =.. [p|Start],
+    seen_new(Seen),
+    catch(search(Search, StartT, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
+                 Nodes),
+          E, (seen_destroy(Seen), goal_done(Check0), throw(E))),
+    seen_destroy(Seen),
     goal_done(Check0),
     length(Plan, Len),
     Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len}.
 
-goal_check(percept(G), _, equal(G)) :- !.
-goal_check(learned, Model, learned(Model)) :- !.
+%   goal_check(+Goal, +Model, -Check): what satisfies/2 tests a state against. States
+%   are percepts as compounds p(V1, ..., VN) (see "States" below).
+goal_check(percept(G), _, equal(GT)) :- !,
+    GT =.. [p|G].
+goal_check(learned, Model, learned(Test)) :- !,
+    goal_tester(Model, Test).
 goal_check(novel, Model, novel(Model)) :- !.
 goal_check(unpredicted, _, unpredicted) :- !.
 goal_check(local(Cells, Keys), _, local(Cells, T)) :- !,
@@ -136,17 +143,21 @@ goal_check(Goal, _, _) :-
     domain_error(plan_goal, Goal).
 
 satisfies(equal(G), P) :- P == G.
-satisfies(learned(Model), P) :- goal:goal_holds(Model, P).
+satisfies(learned(Test), P) :- test_holds(Test, P).
 satisfies(novel(Model), P) :-
-    (   memberchk(unknown, P)
+    (   has_unknown(P)
     ->  true
-    ;   \+ goal:seen_percept(Model, P)
+    ;   P =.. [_|List],
+        \+ goal:seen_percept(Model, List)
     ).
-
 satisfies(unpredicted, P) :-
-    memberchk(unknown, P).
+    has_unknown(P).
 satisfies(local(_, _), P) :-
-    memberchk(unknown, P).
+    has_unknown(P).
+
+%   has_unknown(+State): some cell of State is `unknown` (no prediction)
+has_unknown(P) :-
+    arg(_, P, unknown), !.
 
 %   untried(+Check, +Percept, +Action): with a local/2 goal, Action was never taken in
 %   Percept's neighbourhood
@@ -163,9 +174,8 @@ exploring(local(_, _)).
 goal_done(local(_, T)) :- !, trie_destroy(T).
 goal_done(_).
 
-%   local_key(+Cells, +Percept, -Key): Percept's values at Cells, in order
-local_key(Cells, P, K) :-
-    PT =.. [p|P],
+%   local_key(+Cells, +State, -Key): State's values at Cells, in order
+local_key(Cells, PT, K) :-
     cell_values(Cells, PT, K).
 
 cell_values([], _, []).
@@ -173,19 +183,19 @@ cell_values([I|Is], PT, [V|Vs]) :-
     arg(I, PT, V),
     cell_values(Is, PT, Vs).
 
-%   failing(+Check, +Percept): Percept passes the failure test of Check (if it has one).
-failing(avoid(_, FailModel)/_, P) :- goal:goal_holds(FailModel, P).
+%   failing(+Check, +State): State passes the failure test of Check (if it has one).
+failing(avoid(_, FailTest)/_, P) :- test_holds(FailTest, P).
 
-%   usable(+Check, +Percept): Percept may be a node of the search.
+%   usable(+Check, +State): State may be a node of the search.
 usable(_/keep, _) :- !.
-usable(_/prune, P) :- \+ memberchk(unknown, P).
+usable(_/prune, P) :- \+ has_unknown(P).
 
 search(bfs, Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan, Nodes) :-
-    trie_insert(Seen, Start),
+    seen_add(Seen, Start),
     bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes).
 search(best_first(Spec), Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
        Nodes) :-
-    trie_insert(Seen, Start, 0),
+    seen_put(Seen, Start, 0),
     h_value(Spec, Start, H0),
     push(H0, node(Start, 0, [], false), t, Q0),
     best_first(Q0, MaxDepth, Cap, Actions, Step, Check/Spec, Seen, 0, Status, Rev, Nodes),
@@ -231,7 +241,7 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
     (   untried(Check, P, A), \+ failing(Check, Q)
     ->  Next = Tail, Found = found([A|Rev])     % blocked or not, as predicted: try it
-    ;   Q \== P, trie_insert(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
+    ;   Q \== P, seen_add(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
     ->  check_goal(Check, Goal),
         (   satisfies(Goal, Q)
         ->  Next = Tail, Found = found([A|Rev])
@@ -240,6 +250,80 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
         )
     ;   expand_node(As, P, Rev, Step, Check, Seen, Next, Tail, Found)
     ).
+
+
+                 /*******************************
+                 *            STATES            *
+                 *******************************/
+
+%   A state of the search is a percept as one compound p(V1, ..., VN), cells and
+%   attributes in the percept's order: the compiled model (compiled_percept/4) reads
+%   its cells with arg/3 and builds the successor in one head unification, and no list
+%   is walked per state. The states met are kept by their hash (term_hash/2), each hash
+%   with the first state met that has it; a state whose hash another state already has
+%   (a collision) is kept whole in a second trie. So a lookup hashes the state once and
+%   compares it with at most one stored state, where a trie of whole percepts walked
+%   every cell. Each state has a value (its best plan length, for best-first search).
+
+seen_new(seen(ByHash, Whole)) :-
+    trie_new(ByHash),
+    trie_new(Whole).
+
+seen_destroy(seen(ByHash, Whole)) :-
+    trie_destroy(ByHash),
+    trie_destroy(Whole).
+
+%   seen_add(+Seen, +State) is semidet: add State; fails if it was met before
+seen_add(seen(ByHash, Whole), S) :-
+    term_hash(S, H),
+    (   trie_lookup(ByHash, H, _-S0)
+    ->  S0 \== S,
+        trie_insert(Whole, S, 0)
+    ;   trie_insert(ByHash, H, 0-S)
+    ).
+
+%   seen_get(+Seen, +State, -Value) is semidet: State's value, if it was met
+seen_get(seen(ByHash, Whole), S, V) :-
+    term_hash(S, H),
+    trie_lookup(ByHash, H, V0-S0),
+    (   S0 == S -> V = V0 ; trie_lookup(Whole, S, V) ).
+
+%   seen_put(+Seen, +State, +Value): State met, with Value (added or updated)
+seen_put(seen(ByHash, Whole), S, V) :-
+    term_hash(S, H),
+    (   trie_lookup(ByHash, H, _-S0)
+    ->  (   S0 == S
+        ->  trie_update(ByHash, H, V-S)
+        ;   trie_update(Whole, S, V)
+        )
+    ;   trie_insert(ByHash, H, V-S)
+    ).
+
+%   goal_tester(+Model, -Test): Model's learned goal (or failure) test, ready to be
+%   tested on states (test_holds/2): goal:goal_holds/2 without its per-call checks of a
+%   percept given from outside (a list of atoms of the model's length: the planner's
+%   states are the compiled model's) and without rebuilding a list from each state.
+%   The test's checks per agent cell are goal.pl's own (goal:compile_rule/6, kept in
+%   goal:check_/3), so the two agree by construction (tests/test_planner.py).
+goal_tester(Model, Test) :-
+    (   goal:rule_(Model, Rule)
+    ->  goal:goal_model_shape(Model, H, W),
+        N is H * W,
+        Test = test(Model, Rule, H, W, N)
+    ;   Test = none                     % no test yet: nothing passes it
+    ).
+
+%   test_holds(+Test, +State) is semidet: State passes the test
+test_holds(test(Model, Rule, H, W, _), P) :-
+    (   arg(A1, P, agent) -> A is A1 - 1 ; A is (H // 2) * W + W // 2 ),
+    (   goal:check_(Model, H-W-A, Checks)
+    ->  true
+    ;   goal:compile_rule(Model, Rule, H, W, A, Checks),
+        assertz(goal:check_(Model, H-W-A, Checks))
+    ),
+    member(Term, Checks),
+    goal:term_holds(Term, P),
+    !.
 
 
                  /*******************************
@@ -281,10 +365,10 @@ lit_bound(F, L0, L) :-
     ;   L = L0                              % none_within: no bound
     ).
 
-%   h_value(+Spec, +Percept, -H): the lower bound of a percept (0 where nothing bounds)
+%   h_value(+Spec, +State, -H): the lower bound of a state (0 where nothing bounds)
 h_value(spec(Terms, H, W), P, Hv) :-
     N is H * W,
-    (   nth0(A, P, agent), A < N -> true ; A is (H // 2) * W + W // 2 ),
+    (   arg(A1, P, agent), A1 =< N -> A is A1 - 1 ; A is (H // 2) * W + W // 2 ),
     AR is A // W, AC is A mod W,
     foldl(term_h(P, N, H, W, AR, AC), Terms, inf, Hv0),
     (   Hv0 == inf -> Hv = 0 ; Hv = Hv0 ).
@@ -294,7 +378,7 @@ term_h(P, N, H, W, AR, AC, Lits, Min0, Min) :-
     (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
 
 lit_h(P, N, H, W, AR, AC, lit(L, Kind, D), Max0, Max) :-
-    nearest(P, 0, N, L, H, W, AR, AC, inf, Near),
+    nearest(P, 1, N, L, H, W, AR, AC, inf, Near),
     (   Near == inf -> B = 0
     ;   Kind == near -> B is abs(Near - D)
     ;   B is max(0, Near - D)
@@ -302,12 +386,12 @@ lit_h(P, N, H, W, AR, AC, lit(L, Kind, D), Max0, Max) :-
     Max is max(Max0, B).
 
 %   nearest(+P, +I, +N, +L, ...): the least distance from the agent of a grid cell
-%   labelled L or unknown (inf: none)
-nearest([], _, _, _, _, _, _, _, M, M).
-nearest([V|Vs], I, N, L, H, W, AR, AC, M0, M) :-
-    (   I >= N -> M = M0
-    ;   (   ( V == L ; V == unknown )
-        ->  R is I // W, C is I mod W,
+%   (arguments I..N of state P) labelled L or unknown (inf: none)
+nearest(P, I, N, L, H, W, AR, AC, M0, M) :-
+    (   I > N -> M = M0
+    ;   arg(I, P, V),
+        (   ( V == L ; V == unknown )
+        ->  R is (I - 1) // W, C is (I - 1) mod W,
             DR is abs((R - AR + H // 2) mod H - H // 2),
             DC is abs((C - AC + W // 2) mod W - W // 2),
             D is DR + DC,
@@ -315,7 +399,7 @@ nearest([V|Vs], I, N, L, H, W, AR, AC, M0, M) :-
         ;   M1 = M0
         ),
         I1 is I + 1,
-        nearest(Vs, I1, N, L, H, W, AR, AC, M1, M)
+        nearest(P, I1, N, L, H, W, AR, AC, M1, M)
     ).
 
 push(F, Node, Q0, Q) :-
@@ -339,7 +423,7 @@ bf_nodes([], _, Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N) :-
 bf_nodes([node(P, G, R, IsGoal)|Ns], F, Q, Max, Cap, Actions, Step, CS, Seen, N0,
          Status, Rev, N) :-
     layer_cap(Cap, F, C),
-    (   trie_lookup(Seen, P, GB), GB < G            % met again by a shorter way
+    (   seen_get(Seen, P, GB), GB < G               % met again by a shorter way
     ->  bf_nodes(Ns, F, Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N)
     ;   IsGoal == true
     ->  Status = found, Rev = R, N = N0
@@ -360,9 +444,8 @@ bf_expand([], _, _, _, _, _, _, _, _, Q, Q, none).
 bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
     call(Step, P, A, S),
     (   S \== P,
-        (   trie_lookup(Seen, S, GB) -> GB > G1, trie_update(Seen, S, G1)
-        ;   trie_insert(Seen, S, G1)
-        ),
+        (   seen_get(Seen, S, GB) -> GB > G1 ; true ),
+        seen_put(Seen, S, G1),
         usable(Check, S), \+ failing(Check, S)
     ->  check_goal(Check, Goal),
         (   satisfies(Goal, S)
@@ -395,14 +478,24 @@ bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
 %   tree:predict_percept/4 through the compiled trees (compiled now if the trees changed).
 compiled_predict(Model, Percept, Action, Next) :-
     ensure_compiled(Model, Percept),
-    compiled_step(Model, Percept, Action, Next).
-
-compiled_step(Model, Percept, Action, Next) :-
     PT =.. [p|Percept],
-    (   compiled_percept(Model, Action, PT, Next0)
-    ->  Next = Next0
-    ;   tree:predict_percept(Model, Percept, Action, Next)   % an action the model lacks
+    compiled_step(Model, PT, Action, NT),
+    NT =.. [p|Next].
+
+%   compiled_step(+Model, +State, +Action, -Next): the successor state
+compiled_step(Model, PT, Action, NT) :-
+    (   compiled_percept(Model, Action, PT, NT0)
+    ->  NT = NT0
+    ;   PT =.. [p|Percept],                                 % an action the model lacks
+        tree:predict_percept(Model, Percept, Action, Next),
+        NT =.. [p|Next]
     ).
+
+%   list_step(:Pred, +State, +Action, -Next): option successor(Pred), on lists
+list_step(Pred, PT, Action, NT) :-
+    PT =.. [p|Percept],
+    call(Pred, Percept, Action, Next),
+    NT =.. [p|Next].
 
 %   ensure_compiled(+Model, +Percept): the compiled clauses match Model's current trees
 %   (tree:model_generation/2 changes whenever they may have changed).
@@ -436,7 +529,8 @@ compile_action(Model, N, CTs, A) :-
     group_pairs_by_key(Keyed, Groups),
     maplist(group_goal(PT), Groups, Goals),
     list_conj(Goals, Body),
-    assertz((compiled_percept(Model, A, PT, Next) :- Body)).
+    NT =.. [p|Next],
+    assertz((compiled_percept(Model, A, PT, NT) :- Body)).
 
 %   cell_skeleton(+CTs, +A, +PT, +Next, +Cell, +Keyed0, -Keyed): Cell's tree specialised
 %   to action A. A leaf (or no tree) is its label now, in Next; else the tree's skeleton

@@ -421,6 +421,8 @@ ranked_readings(Column, Forms) :-
 %   leaves the far cells as they were either way), the one that also fits the cells
 %   that tell them apart is stated. An action with no stored instance is left out of
 %   the trees (no prediction).
+action_law_cells(_, _, _, _, [], Pairs) :- !,
+    Pairs = [].                         % no cell to state them for: nothing to test
 action_law_cells(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
     action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction),
     (   PerAction == []
@@ -437,6 +439,8 @@ action_law_cells(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
 %   actions of ActionLaws (with stored instances) that have a law holding for the cell
 %   (as action_law_cells/6 picks them), where there is at least one. What an update
 %   restates in a cell whose other actions' laws did not change.
+action_law_branches(_, _, _, _, [], Pairs) :- !,
+    Pairs = [].
 action_law_branches(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
     action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction),
     findall(C-Bs,
