@@ -13,9 +13,12 @@ process's peak resident memory (Python, the embedded Prolog), and MiniGrid's own
 ``env.step`` (the ``gym.make``'d env's, its wrappers included, timed around every call the
 run made) in the same process, with the ratio of the agent's step to it; each also in CPU
 seconds (the process's over the run, the thread's around each env.step), which a loaded
-machine disturbs less than wall time. LEAD1 runs with
-the MiniGrid configuration (:data:`LEAD1_SPEED`: ``search=relative explore=local
-plan_unknown=keep try_unknown=0.2``).
+machine disturbs less than wall time. Besides: the environment steps until 20
+successes in a row, the ratio over the last 50 episodes (mean actions / mean BFS-optimal
+actions) and the run's CPU seconds. LEAD1 runs with the defaults of MiniGrid envs
+(``lead1/envs/defaults.py``, ``LEAD1_MINIGRID``: what ``lead1 run --env ID`` runs with no
+``--param``), each ``--param KEY=VALUE`` over them (``--param node_cap=0`` for the cap by
+world size).
 
 Table 2 (``--ppo AGENTS``, bench_minigrid's keys: ``ppo`` is RL Baselines3 Zoo's settings,
 ``ppo-nonorm`` the same without ``VecNormalize``): wall-clock seconds from the start of
@@ -29,6 +32,7 @@ budget). What each observes: LEAD1 the agent-centred view of the whole grid
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import resource
 import statistics
@@ -42,9 +46,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_minigrid import AGENTS, ENVS  # noqa: E402
 
-#: LEAD1's MiniGrid configuration for this benchmark.
-LEAD1_SPEED = {"search": "relative", "explore": "local", "plan_unknown": "keep",
-               "try_unknown": 0.2}
 STREAK = 20
 
 
@@ -70,21 +71,23 @@ def _pct(xs, q):
     return statistics.quantiles(xs, n=100, method="inclusive")[q - 1] if len(xs) > 1 else xs[0]
 
 
-def one(env_name: str, agent_key: str, seed: int, epochs: int, stop_at_streak: bool) -> dict:
-    """One trial in this process; its figures as a dict."""
+def one(env_name: str, agent_key: str, seed: int, epochs: int, stop_at_streak: bool,
+        extra: dict | None = None) -> dict:
+    """One trial in this process; its figures as a dict (``extra``: LEAD1's parameters
+    over the env's defaults)."""
     from lead1.envs.registration import make
     from lead1.model.world_model import WorldModel
     from lead1.runs.trial import make_agent, run_trial
 
     env_id = f"MiniGrid-{env_name}-v0"
-    if agent_key == "lead1":
-        name, params = "lead1", dict(LEAD1_SPEED)
+    if agent_key == "lead1":                   # the env's defaults, under extra
+        name, params, defaults_of = "lead1", dict(extra or {}), env_id
     else:
         name, params = AGENTS[agent_key]
-        params = dict(params)
+        params, defaults_of = dict(params), None
     updates: list = []
     WorldModel.update = _timed(WorldModel.update, updates)   # this process only
-    agent = make_agent(name, None, seed, params)
+    agent = make_agent(name, None, seed, params, env_id=defaults_of)
     if getattr(agent, "drives_env", False):
         epochs = agent.train_steps             # its budget is the limit
     env = make(env_id)
@@ -95,7 +98,10 @@ def one(env_name: str, agent_key: str, seed: int, epochs: int, stop_at_streak: b
     streak = [0]
     t0, c0 = time.perf_counter(), time.process_time()
 
+    rows: list = []
+
     def on_epoch(row):
+        rows.append(row)
         steps = row["train_steps"] if "train_steps" in row else None
         ends.append((time.perf_counter() - t0, row["reached"], row["actions"], steps))
         streak[0] = streak[0] + 1 if row["reached"] else 0
@@ -110,8 +116,13 @@ def one(env_name: str, agent_key: str, seed: int, epochs: int, stop_at_streak: b
     finally:
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         plans = list(getattr(agent, "plan_seconds", []))
+        config = dataclasses.asdict(agent.config) if agent_key == "lead1" else None
         agent.close()
     steps = sum(e[2] for e in ends)
+    last = rows[-50:]
+    opt = [r["optimal"] for r in last if r.get("optimal")]
+    ratio = (statistics.mean(r["actions"] for r in last) / statistics.mean(opt)
+             if opt and len(opt) == len(last) else None)
     to_streak = None
     run, total = 0, 0
     for secs, reached, actions, trained in ends:
@@ -120,8 +131,11 @@ def one(env_name: str, agent_key: str, seed: int, epochs: int, stop_at_streak: b
         if run >= STREAK:
             to_streak = {"seconds": secs, "steps": total}
             break
+    view = getattr(agent, "shape", None)
     return {"env": env_name, "agent": agent_key, "seed": seed, "episodes": len(ends),
-            "steps": steps, "wall": wall,
+            "view": f"{view[0]}x{view[1]}" if view else "-",
+            "steps": steps, "wall": wall, "cpu": cpu, "ratio_last50": ratio,
+            "config": config,
             "ms_step": 1000 * wall / max(1, len(env_steps)),
             "cpu_ms_step": 1000 * cpu / max(1, len(env_steps)),
             "env_steps": len(env_steps),
@@ -135,9 +149,9 @@ def one(env_name: str, agent_key: str, seed: int, epochs: int, stop_at_streak: b
             "to_streak": to_streak}
 
 
-def _child(env_name, agent_key, seed, epochs, stop) -> dict:
+def _child(env_name, agent_key, seed, epochs, stop, extra=None) -> dict:
     cmd = [sys.executable, __file__, "--one", env_name, agent_key, str(seed), str(epochs),
-           "stop" if stop else "run"]
+           "stop" if stop else "run", json.dumps(extra or {})]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise SystemExit(f"{env_name} {agent_key}: {r.stderr.strip()}")
@@ -156,29 +170,49 @@ def main() -> int:
     ap.add_argument("--ppo", default="", metavar="AGENTS",
                     help="also table 2: wall-clock to 20 in a row against these PPO "
                          "agents (bench_minigrid's keys, e.g. ppo-nonorm,ppo)")
-    ap.add_argument("--one", nargs=5, help=argparse.SUPPRESS)
+    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                    help="a LEAD1 parameter over the MiniGrid defaults (repeatable)")
+    ap.add_argument("--one", nargs=6, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
-        env_name, agent_key, seed, epochs, stop = args.one
-        print(json.dumps(one(env_name, agent_key, int(seed), int(epochs), stop == "stop")))
+        env_name, agent_key, seed, epochs, stop, extra = args.one
+        print(json.dumps(one(env_name, agent_key, int(seed), int(epochs), stop == "stop",
+                             json.loads(extra))))
         return 0
-    print(f"LEAD1 ({' '.join(f'{k}={v}' for k, v in LEAD1_SPEED.items())}), "
+    extra = {}
+    for kv in args.param:
+        key, sep, value = kv.partition("=")
+        if not sep:
+            raise SystemExit(f"--param {kv}: expected KEY=VALUE")
+        extra[key] = value
+    given = " ".join(f"{k}={v}" for k, v in extra.items())
+    print(f"LEAD1 with the MiniGrid defaults{' and ' + given if given else ''}, "
           f"{args.epochs} episodes, seed {args.seed}, one fresh process per env\n")
-    print("| env | episodes | env steps | success, last 50 | ms per agent step (CPU) | "
-          "ms per plan (median / p95) | plans | ms per update | MiniGrid env.step us (CPU) "
-          "| agent step / env.step (CPU) | peak MB |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| env | view | episodes | env steps | success, last 50 | steps to 20 in a row | "
+          "ratio, last 50 | ms per agent step (CPU) | ms per plan (median / p95) | plans | "
+          "ms per update | MiniGrid env.step us (CPU) | agent step / env.step (CPU) | "
+          "CPU s | peak MB |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     lead1_rows = {}
     for e in args.envs.split(","):
-        r = _child(e, "lead1", args.seed, args.epochs, False)
+        r = _child(e, "lead1", args.seed, args.epochs, False, extra)
         lead1_rows[e] = r
-        print(f"| {e} | {r['episodes']} | {r['env_steps']:,} | {r['success_last50']:.0%} | "
+        streak = r["to_streak"]
+        print(f"| {e} | {r['view']} | {r['episodes']} | {r['env_steps']:,} | "
+              f"{r['success_last50']:.0%} | {_f(streak and streak['steps'], '{:,}')} | "
+              f"{_f(r['ratio_last50'], '{:.2f}')} | "
               f"{r['ms_step']:.1f} ({r['cpu_ms_step']:.1f}) | {_f(r['plan_median'])} / "
               f"{_f(r['plan_p95'])} | {r['plans']:,} | {_f(r['update_ms'])} | "
               f"{r['env_us']:.0f} ({r['env_cpu_us']:.0f}) | "
               f"{r['ms_step'] * 1000 / r['env_us']:,.0f}x "
-              f"({r['cpu_ms_step'] * 1000 / r['env_cpu_us']:,.0f}x) | {r['peak_mb']:.0f} |",
-              flush=True)
+              f"({r['cpu_ms_step'] * 1000 / r['env_cpu_us']:,.0f}x) | {r['cpu']:.1f} | "
+              f"{r['peak_mb']:.0f} |", flush=True)
+    if lead1_rows:
+        config = next(iter(lead1_rows.values()))["config"]
+        keys = ("search", "explore", "plan_unknown", "try_unknown", "node_cap",
+                "plan_heuristic")
+        print("\nLEAD1's parameters: " + " ".join(f"{k}={config[k]}" for k in keys)
+              + " (node_cap -1: auto)")
     if not args.ppo:
         return 0
     print(f"\nWall-clock to {STREAK} successes in a row (seed {args.seed}, one process each, "

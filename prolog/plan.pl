@@ -369,37 +369,53 @@ lit_bound(F, L0, L) :-
 h_value(spec(Terms, H, W), P, Hv) :-
     N is H * W,
     (   arg(A1, P, agent), A1 =< N -> A is A1 - 1 ; A is (H // 2) * W + W // 2 ),
-    AR is A // W, AC is A mod W,
-    foldl(term_h(P, N, H, W, AR, AC), Terms, inf, Hv0),
+    rings(H, W, A, Rings),
+    foldl(term_h(P, Rings), Terms, inf, Hv0),
     (   Hv0 == inf -> Hv = 0 ; Hv = Hv0 ).
 
-term_h(P, N, H, W, AR, AC, Lits, Min0, Min) :-
-    foldl(lit_h(P, N, H, W, AR, AC), Lits, 0, Max),
+term_h(P, Rings, Lits, Min0, Min) :-
+    foldl(lit_h(P, Rings), Lits, 0, Max),
     (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
 
-lit_h(P, N, H, W, AR, AC, lit(L, Kind, D), Max0, Max) :-
-    nearest(P, 1, N, L, H, W, AR, AC, inf, Near),
-    (   Near == inf -> B = 0
-    ;   Kind == near -> B is abs(Near - D)
-    ;   B is max(0, Near - D)
+lit_h(P, Rings, lit(L, Kind, D), Max0, Max) :-
+    (   nearest(Rings, P, L, Near)
+    ->  (   Kind == near -> B is abs(Near - D)
+        ;   B is max(0, Near - D)
+        )
+    ;   B = 0
     ),
     Max is max(Max0, B).
 
-%   nearest(+P, +I, +N, +L, ...): the least distance from the agent of a grid cell
-%   (arguments I..N of state P) labelled L or unknown (inf: none)
-nearest(P, I, N, L, H, W, AR, AC, M0, M) :-
-    (   I > N -> M = M0
-    ;   arg(I, P, V),
-        (   ( V == L ; V == unknown )
-        ->  R is (I - 1) // W, C is (I - 1) mod W,
-            DR is abs((R - AR + H // 2) mod H - H // 2),
-            DC is abs((C - AC + W // 2) mod W - W // 2),
-            D is DR + DC,
-            (   M0 == inf -> M1 = D ; M1 is min(M0, D) )
-        ;   M1 = M0
-        ),
-        I1 is I + 1,
-        nearest(P, I1, N, L, H, W, AR, AC, M1, M)
+%   nearest(+Rings, +P, +L, -D) is semidet: the least distance D from the agent of a
+%   grid cell of state P labelled L or unknown (fails if there is none); the rings of
+%   cells at each distance are searched outwards, so a near label is found early
+nearest([D-Cells|Rings], P, L, Near) :-
+    (   member(I, Cells), arg(I, P, V), ( V == L ; V == unknown )
+    ->  Near = D
+    ;   nearest(Rings, P, L, Near)
+    ).
+
+:- dynamic rings_/2.
+
+%   rings(+H, +W, +A, -Rings): the grid cells (1-based) of an H x W view grouped by
+%   their distance from the agent's cell A (0-based), nearest first, as D-Cells pairs
+%   (distances across a wrapping view's edges as goal.pl measures them); kept per shape
+%   and agent cell
+rings(H, W, A, Rings) :-
+    (   rings_(H-W-A, Rings0)
+    ->  Rings = Rings0
+    ;   AR is A // W, AC is A mod W,
+        N is H * W,
+        findall(D-I,
+                ( between(1, N, I),
+                  R is (I - 1) // W, C is (I - 1) mod W,
+                  DR is abs((R - AR + H // 2) mod H - H // 2),
+                  DC is abs((C - AC + W // 2) mod W - W // 2),
+                  D is DR + DC ),
+                DIs0),
+        keysort(DIs0, DIs),
+        group_pairs_by_key(DIs, Rings),
+        assertz(rings_(H-W-A, Rings))
     ).
 
 push(F, Node, Q0, Q) :-
