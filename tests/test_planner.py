@@ -109,3 +109,29 @@ def test_distance_heuristic_finds_plans_as_short_in_no_more_nodes(prolog):
     assert nodes["distance"] <= nodes["none"], nodes
     model.clear()
     goal.clear()
+
+
+def test_goal_test_on_states_equals_goal_holds(prolog):
+    """The planner tests its states (percept compounds) with goal.pl's own compiled checks,
+    without goal_holds/2's list and validation: the two agree on every percept."""
+    from lead1.model.goal_test import GoalTest
+
+    rng = np.random.default_rng(5)
+    worlds = [World(random_layout(rng, (5, 5), 0.3)) for _ in range(6)]
+    goal = GoalTest("plan_states_goal", (5, 5))
+    for w in worlds[:3]:
+        for pos in w.passable_cells():
+            goal.observe(w.percept(pos), int(w.next_to(pos, "tree")))
+    assert goal.rule() is not None
+    holds = {True: 0, False: 0}
+    for w in worlds[3:]:
+        for pos in w.passable_cells():
+            p = list(w.percept(pos))
+            mine = prolog.query_bool(
+                "plan:goal_tester(M, _T), _S =.. [p|P], plan:test_holds(_T, _S)",
+                {"M": goal.model, "P": p})
+            theirs = prolog.query_bool("goal:goal_holds(M, P)", {"M": goal.model, "P": p})
+            assert mine == theirs, p
+            holds[mine] += 1
+    assert holds[True] and holds[False]          # both answers were checked
+    goal.clear()

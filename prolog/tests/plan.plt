@@ -108,4 +108,35 @@ test(local_none_where_every_action_was_tried) :-
     plan(m, [0, 0], local([2], Tried), [successor(toy)], R),
     assertion(R.status == none).
 
+%   The states met are kept by term_hash/2: two states of one hash (found here by
+%   search: hashes have 24 bits, so a few thousand terms hold a collision) are still
+%   two states, each met once, each with its own value.
+colliding(A, B) :-
+    findall(H-s(I, x), ( between(1, 50000, I), term_hash(s(I, x), H) ), HTs0),
+    keysort(HTs0, HTs),
+    append(_, [H-A, H-B|_], HTs), !.
+
+test(seen_states_by_hash_with_collisions) :-
+    colliding(A, B),
+    assertion(A \== B),
+    term_hash(A, HA), term_hash(B, HB), assertion(HA == HB),
+    plan:seen_new(S),
+    assertion(plan:seen_add(S, A)),
+    assertion(\+ plan:seen_get(S, B, _)),
+    assertion(plan:seen_add(S, B)),
+    assertion(\+ plan:seen_add(S, A)),
+    assertion(\+ plan:seen_add(S, B)),
+    plan:seen_put(S, B, 7),
+    plan:seen_put(S, A, 3),
+    assertion(plan:seen_get(S, A, 3)),
+    assertion(plan:seen_get(S, B, 7)),
+    assertion(\+ plan:seen_get(S, s(0, y), _)),
+    plan:seen_destroy(S).
+
+%   The distance bound's rings: every cell once, at its distance from the agent.
+test(rings_hold_every_cell_at_its_distance) :-
+    plan:rings(3, 5, 7, Rings),             % 3 x 5 view, agent at row 1 col 2 (0-based)
+    assertion(Rings == [0-[8], 1-[3, 7, 9, 13], 2-[2, 4, 6, 10, 12, 14],
+                        3-[1, 5, 11, 15]]).
+
 :- end_tests(plan).
