@@ -345,7 +345,15 @@ numbered_leaf(Leaves, I, L) :-
 %   (the agent's own cell turns with no other cell, but moves forward as every cell
 %   does), and a leaf's reading more widely than a whole law's (a class that a few
 %   instances happened to show, where the law is a copy).
-action_laws(Pairs, H-W, Wraps, ActionLaws) :-
+action_laws(Pairs, Shape, Wraps, ActionLaws) :-
+    (   nb_current(tree_relative_action_laws, Key-Laws0),
+        Key == Pairs/Shape/Wraps
+    ->  ActionLaws = Laws0              % an update whose sampled trees did not change
+    ;   action_laws_(Pairs, Shape, Wraps, ActionLaws),
+        nb_setval(tree_relative_action_laws, (Pairs/Shape/Wraps)-ActionLaws)
+    ).
+
+action_laws_(Pairs, H-W, Wraps, ActionLaws) :-
     G is H * W,
     findall(A-(Skel-Leaves),
             ( member(C-T, Pairs), C =< G,
