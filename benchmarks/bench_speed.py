@@ -7,7 +7,7 @@ Table 1, per env of the MiniGrid benchmark (``bench_minigrid.ENVS``), one LEAD1 
 ``--epochs`` episodes seeded ``--seed`` (7000 and on: seeds the project never used), in a
 fresh process each (so that its peak memory is its own): ms per agent step (the whole
 run's wall time over its environment steps: planning, model updates, the env, the
-loop), ms per plan (median and 95th percentile of the planner calls), ms per model update
+loop), ms per plan (median and 95th percentile of the planner calls, wall and CPU), ms per model update
 (mean of ``WorldModel.update``, the store and the rebuild of mispredicting trees), the
 process's peak resident memory (Python, the embedded Prolog), and MiniGrid's own
 ``env.step`` (the ``gym.make``'d env's, its wrappers included, timed around every call the
@@ -116,6 +116,7 @@ def one(env_name: str, agent_key: str, seed: int, epochs: int, stop_at_streak: b
     finally:
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         plans = list(getattr(agent, "plan_seconds", []))
+        plans_cpu = list(getattr(agent, "plan_cpu_seconds", []))
         config = dataclasses.asdict(agent.config) if agent_key == "lead1" else None
         agent.close()
     steps = sum(e[2] for e in ends)
@@ -141,6 +142,8 @@ def one(env_name: str, agent_key: str, seed: int, epochs: int, stop_at_streak: b
             "env_steps": len(env_steps),
             "plan_median": 1000 * statistics.median(plans) if plans else None,
             "plan_p95": 1000 * _pct(plans, 95) if plans else None, "plans": len(plans),
+            "plan_cpu_median": 1000 * statistics.median(plans_cpu) if plans_cpu else None,
+            "plan_cpu_p95": 1000 * _pct(plans_cpu, 95) if plans_cpu else None,
             "update_ms": 1000 * statistics.mean(updates) if updates else None,
             "env_us": 1e6 * statistics.mean(env_steps) if env_steps else None,
             "env_cpu_us": 1e6 * statistics.mean(env_cpu) if env_cpu else None,
@@ -189,7 +192,7 @@ def main() -> int:
     print(f"LEAD1 with the MiniGrid defaults{' and ' + given if given else ''}, "
           f"{args.epochs} episodes, seed {args.seed}, one fresh process per env\n")
     print("| env | view | episodes | env steps | success, last 50 | steps to 20 in a row | "
-          "ratio, last 50 | ms per agent step (CPU) | ms per plan (median / p95) | plans | "
+          "ratio, last 50 | ms per agent step (CPU) | ms per plan, median / p95 (CPU) | plans | "
           "ms per update | MiniGrid env.step us (CPU) | agent step / env.step (CPU) | "
           "CPU s | peak MB |")
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
@@ -202,7 +205,8 @@ def main() -> int:
               f"{r['success_last50']:.0%} | {_f(streak and streak['steps'], '{:,}')} | "
               f"{_f(r['ratio_last50'], '{:.2f}')} | "
               f"{r['ms_step']:.1f} ({r['cpu_ms_step']:.1f}) | {_f(r['plan_median'])} / "
-              f"{_f(r['plan_p95'])} | {r['plans']:,} | {_f(r['update_ms'])} | "
+              f"{_f(r['plan_p95'])} ({_f(r['plan_cpu_median'])} / {_f(r['plan_cpu_p95'])}) | "
+              f"{r['plans']:,} | {_f(r['update_ms'])} | "
               f"{r['env_us']:.0f} ({r['env_cpu_us']:.0f}) | "
               f"{r['ms_step'] * 1000 / r['env_us']:,.0f}x "
               f"({r['cpu_ms_step'] * 1000 / r['env_cpu_us']:,.0f}x) | {r['cpu']:.1f} | "

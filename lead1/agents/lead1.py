@@ -169,6 +169,7 @@ class Lead1Agent(Agent):
         self.goal_percept: Percept | None = None
         self.actions: tuple[str, ...] = PAPER_ACTIONS   # the env's, from each EpochStart
         self.plan_seconds: list[float] = []    # wall time of every planner call
+        self.plan_cpu_seconds: list[float] = []    # and its CPU time (this thread's)
         # plans that found nothing since the model or goal test last changed
         self._failed_plans: set = set()
         self._local_seen: set = set()      # (action, neighbourhood...) taken (explore=local)
@@ -270,7 +271,7 @@ class Lead1Agent(Agent):
         key = (tuple(percept), self.goal_percept, novel, len(self._local_seen))
         if key in self._failed_plans:      # same model, same question: the same answer
             return []
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         fail = self.failtest.model if self._has_fail and self.goal_percept is None else None
         injected = self.goal_percept is not None
         result = plan(self._name, percept, self.goal_percept, depth=self._depth,
@@ -280,6 +281,7 @@ class Lead1Agent(Agent):
                       unknown="prune" if injected or novel == "local" else self.config.plan_unknown,
                       heuristic="none" if injected or novel else self.config.plan_heuristic)
         self.plan_seconds.append(time.perf_counter() - t0)
+        self.plan_cpu_seconds.append(time.thread_time() - c0)
         self.counters["plan_nodes"] += result["nodes"]
         if result["status"] == "capped":
             self.counters["plans_capped"] += 1
