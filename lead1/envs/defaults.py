@@ -18,11 +18,15 @@ from lead1.envs.adapter import adapter_for
 
 #: LEAD1 on MiniGrid and BabyAI (docs/minigrid.md#defaults-by-kind-of-environment): the
 #: learner's ``relative`` order, exploration to actions never taken in a neighbourhood,
-#: planning through unknown cells, trying now and then what the model cannot predict.
-#: The node cap stays the agent's own (by world: 32 x the world's cells): a fixed 8,192
-#: made Empty-Random-6x6 four times slower for the same episodes (measured, seed 7300).
+#: planning through unknown cells, trying now and then what the model cannot predict,
+#: plans searched best-first on the goal test's distance bound (as short as breadth-first
+#: ones; on SimpleCrossingS9N1 fewer steps to 20 in a row and a better ratio, elsewhere
+#: the same episodes: measured, seed 7000). The node cap stays the agent's own (by world:
+#: 32 x the world's cells): ``node_cap=auto`` gave the same episodes on Empty-5x5,
+#: Empty-Random-6x6, LavaGapS5, DoorKey-5x5 and DoorKey-8x8 for 1.2-1.7 times the CPU.
 LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
-                                     "plan_unknown": "keep", "try_unknown": 0.2}
+                                     "plan_unknown": "keep", "try_unknown": 0.2,
+                                     "plan_heuristic": "distance"}
 
 _CACHE: dict[tuple[str, str], dict] = {}
 
