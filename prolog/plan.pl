@@ -10,6 +10,7 @@
 :- use_module(library(error)).
 :- use_module(library(pairs)).
 :- use_module(library(assoc)).
+:- use_module(library(aggregate)).
 :- use_module(vocabulary).
 :- use_module(learner/tree).
 :- use_module(goal).
@@ -347,12 +348,15 @@ test_holds(test(Model, Rule, H, W, _), P) :-
 %   queued) is a shortest plan at once, else it is queued and returned when reached.
 %   node_cap(auto(K)) caps by K x (F + 1), F standing for the depth.
 
-%   distance_spec(+Model, +Start, -Spec) is semidet: the goal test as spec(Terms, H, W),
-%   each term a list of lit(Label, Kind, D); fails without a goal test or view shape
-distance_spec(Model, _, spec(Terms, H, W)) :-
+%   distance_spec(+Model, +Start, -Spec) is semidet: the goal test as
+%   spec(Terms, H, W, A-Dists), each term a list of lit(Label, Kind, D), Dists the cells'
+%   distances from the view's centre cell A; fails without a goal test or view shape
+distance_spec(Model, _, spec(Terms, H, W, A0-D0)) :-
     goal:rule_(Model, Rule),
     catch(goal:goal_model_shape(Model, H, W), _, fail),
-    maplist(term_lits, Rule, Terms).
+    maplist(term_lits, Rule, Terms),
+    A0 is (H // 2) * W + W // 2,            % the agent's cell of an egocentric view
+    distances(H, W, A0, D0).
 
 term_lits(Term, Lits) :-
     foldl(lit_bound, Term, [], Lits).
@@ -366,19 +370,19 @@ lit_bound(F, L0, L) :-
     ).
 
 %   h_value(+Spec, +State, -H): the lower bound of a state (0 where nothing bounds)
-h_value(spec(Terms, H, W), P, Hv) :-
+h_value(spec(Terms, H, W, A0-D0), P, Hv) :-
     N is H * W,
     (   arg(A1, P, agent), A1 =< N -> A is A1 - 1 ; A is (H // 2) * W + W // 2 ),
-    rings(H, W, A, Rings),
-    foldl(term_h(P, Rings), Terms, inf, Hv0),
+    (   A == A0 -> Dists = D0 ; distances(H, W, A, Dists) ),
+    foldl(term_h(P, N, Dists), Terms, inf, Hv0),
     (   Hv0 == inf -> Hv = 0 ; Hv = Hv0 ).
 
-term_h(P, Rings, Lits, Min0, Min) :-
-    foldl(lit_h(P, Rings), Lits, 0, Max),
+term_h(P, N, Dists, Lits, Min0, Min) :-
+    foldl(lit_h(P, N, Dists), Lits, 0, Max),
     (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
 
-lit_h(P, Rings, lit(L, Kind, D), Max0, Max) :-
-    (   nearest(Rings, P, L, Near)
+lit_h(P, N, Dists, lit(L, Kind, D), Max0, Max) :-
+    (   nearest(P, N, Dists, L, Near)
     ->  (   Kind == near -> B is abs(Near - D)
         ;   B is max(0, Near - D)
         )
@@ -386,36 +390,38 @@ lit_h(P, Rings, lit(L, Kind, D), Max0, Max) :-
     ),
     Max is max(Max0, B).
 
-%   nearest(+Rings, +P, +L, -D) is semidet: the least distance D from the agent of a
-%   grid cell of state P labelled L or unknown (fails if there is none); the rings of
-%   cells at each distance are searched outwards, so a near label is found early
-nearest([D-Cells|Rings], P, L, Near) :-
-    (   member(I, Cells), arg(I, P, V), ( V == L ; V == unknown )
-    ->  Near = D
-    ;   nearest(Rings, P, L, Near)
-    ).
+%   nearest(+P, +N, +Dists, +L, -D) is semidet: the least distance D from the agent of a
+%   grid cell (arguments 1..N) of state P labelled L or unknown; fails if there is none.
+%   The cells holding L, then those holding unknown, are found by arg/3 (a scan in C),
+%   their distances read from Dists
+nearest(P, N, Dists, L, Near) :-
+    aggregate_all(min(D),
+                  ( ( arg(I, P, L) ; arg(I, P, unknown) ),
+                    I =< N,
+                    arg(I, Dists, D) ),
+                  Near0),
+    Near0 \== inf,
+    Near = Near0.
 
-:- dynamic rings_/2.
+:- dynamic distances_/2.
 
-%   rings(+H, +W, +A, -Rings): the grid cells (1-based) of an H x W view grouped by
-%   their distance from the agent's cell A (0-based), nearest first, as D-Cells pairs
-%   (distances across a wrapping view's edges as goal.pl measures them); kept per shape
-%   and agent cell
-rings(H, W, A, Rings) :-
-    (   rings_(H-W-A, Rings0)
-    ->  Rings = Rings0
+%   distances(+H, +W, +A, -Dists): Dists = d(D1, ..., DN), Di the distance of grid cell i
+%   (1-based) of an H x W view from the agent's cell A (0-based), across a wrapping
+%   view's edges as goal.pl measures them; kept per shape and agent cell
+distances(H, W, A, Dists) :-
+    (   distances_(H-W-A, Dists0)
+    ->  Dists = Dists0
     ;   AR is A // W, AC is A mod W,
         N is H * W,
-        findall(D-I,
+        findall(D,
                 ( between(1, N, I),
                   R is (I - 1) // W, C is (I - 1) mod W,
                   DR is abs((R - AR + H // 2) mod H - H // 2),
                   DC is abs((C - AC + W // 2) mod W - W // 2),
                   D is DR + DC ),
-                DIs0),
-        keysort(DIs0, DIs),
-        group_pairs_by_key(DIs, Rings),
-        assertz(rings_(H-W-A, Rings))
+                Ds),
+        Dists =.. [d|Ds],
+        assertz(distances_(H-W-A, Dists))
     ).
 
 push(F, Node, Q0, Q) :-

@@ -133,10 +133,20 @@ test(seen_states_by_hash_with_collisions) :-
     assertion(\+ plan:seen_get(S, s(0, y), _)),
     plan:seen_destroy(S).
 
-%   The distance bound's rings: every cell once, at its distance from the agent.
-test(rings_hold_every_cell_at_its_distance) :-
-    plan:rings(3, 5, 7, Rings),             % 3 x 5 view, agent at row 1 col 2 (0-based)
-    assertion(Rings == [0-[8], 1-[3, 7, 9, 13], 2-[2, 4, 6, 10, 12, 14],
-                        3-[1, 5, 11, 15]]).
+%   The distance bound's table: every cell's distance from the agent.
+test(distances_of_every_cell) :-
+    plan:distances(3, 5, 7, Dists),         % 3 x 5 view, agent at row 1 col 2 (0-based)
+    assertion(Dists == d(3, 2, 1, 2, 3, 2, 1, 0, 1, 2, 3, 2, 1, 2, 3)).
+
+%   The bound itself: the nearest goal or unknown cell, |distance - D| for near/2.
+test(distance_bound_reads_the_nearest_label) :-
+    plan:distances(3, 5, 7, Dists),
+    Spec = spec([[lit(g, near, 0)]], 3, 5, 7-Dists),
+    plan:h_value(Spec, p(e, e, e, e, g,  e, e, e, e, e,  e, e, e, e, e), H1),
+    assertion(H1 == 3),
+    plan:h_value(Spec, p(e, e, e, e, g,  e, e, e, unknown, e,  e, e, e, e, e), H2),
+    assertion(H2 == 1),
+    plan:h_value(Spec, p(e, e, e, e, e,  e, e, e, e, e,  e, e, e, e, e), H3),
+    assertion(H3 == 0).
 
 :- end_tests(plan).
