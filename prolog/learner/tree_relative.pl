@@ -345,7 +345,15 @@ numbered_leaf(Leaves, I, L) :-
 %   (the agent's own cell turns with no other cell, but moves forward as every cell
 %   does), and a leaf's reading more widely than a whole law's (a class that a few
 %   instances happened to show, where the law is a copy).
-action_laws(Pairs, H-W, Wraps, ActionLaws) :-
+action_laws(Pairs, Shape, Wraps, ActionLaws) :-
+    (   nb_current(tree_relative_action_laws, Key-Laws0),
+        Key == Pairs/Shape/Wraps
+    ->  ActionLaws = Laws0              % an update whose sampled trees did not change
+    ;   action_laws_(Pairs, Shape, Wraps, ActionLaws),
+        nb_setval(tree_relative_action_laws, (Pairs/Shape/Wraps)-ActionLaws)
+    ).
+
+action_laws_(Pairs, H-W, Wraps, ActionLaws) :-
     G is H * W,
     findall(A-(Skel-Leaves),
             ( member(C-T, Pairs), C =< G,
@@ -421,6 +429,8 @@ ranked_readings(Column, Forms) :-
 %   leaves the far cells as they were either way), the one that also fits the cells
 %   that tell them apart is stated. An action with no stored instance is left out of
 %   the trees (no prediction).
+action_law_cells(_, _, _, _, [], Pairs) :- !,
+    Pairs = [].                         % no cell to state them for: nothing to test
 action_law_cells(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
     action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction),
     (   PerAction == []
@@ -437,6 +447,8 @@ action_law_cells(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
 %   actions of ActionLaws (with stored instances) that have a law holding for the cell
 %   (as action_law_cells/6 picks them), where there is at least one. What an update
 %   restates in a cell whose other actions' laws did not change.
+action_law_branches(_, _, _, _, [], Pairs) :- !,
+    Pairs = [].
 action_law_branches(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
     action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction),
     findall(C-Bs,

@@ -108,4 +108,45 @@ test(local_none_where_every_action_was_tried) :-
     plan(m, [0, 0], local([2], Tried), [successor(toy)], R),
     assertion(R.status == none).
 
+%   The states met are kept by term_hash/2: two states of one hash (found here by
+%   search: hashes have 24 bits, so a few thousand terms hold a collision) are still
+%   two states, each met once, each with its own value.
+colliding(A, B) :-
+    findall(H-s(I, x), ( between(1, 50000, I), term_hash(s(I, x), H) ), HTs0),
+    keysort(HTs0, HTs),
+    append(_, [H-A, H-B|_], HTs), !.
+
+test(seen_states_by_hash_with_collisions) :-
+    colliding(A, B),
+    assertion(A \== B),
+    term_hash(A, HA), term_hash(B, HB), assertion(HA == HB),
+    plan:seen_new(S),
+    assertion(plan:seen_add(S, A)),
+    assertion(\+ plan:seen_get(S, B, _)),
+    assertion(plan:seen_add(S, B)),
+    assertion(\+ plan:seen_add(S, A)),
+    assertion(\+ plan:seen_add(S, B)),
+    plan:seen_put(S, B, 7),
+    plan:seen_put(S, A, 3),
+    assertion(plan:seen_get(S, A, 3)),
+    assertion(plan:seen_get(S, B, 7)),
+    assertion(\+ plan:seen_get(S, s(0, y), _)),
+    plan:seen_destroy(S).
+
+%   The distance bound's table: every cell's distance from the agent.
+test(distances_of_every_cell) :-
+    plan:distances(3, 5, 7, Dists),         % 3 x 5 view, agent at row 1 col 2 (0-based)
+    assertion(Dists == d(3, 2, 1, 2, 3, 2, 1, 0, 1, 2, 3, 2, 1, 2, 3)).
+
+%   The bound itself: the nearest goal or unknown cell, |distance - D| for near/2.
+test(distance_bound_reads_the_nearest_label) :-
+    plan:distances(3, 5, 7, Dists),
+    Spec = spec([[lit(g, near, 0)]], 3, 5, 7-Dists),
+    plan:h_value(Spec, p(e, e, e, e, g,  e, e, e, e, e,  e, e, e, e, e), H1),
+    assertion(H1 == 3),
+    plan:h_value(Spec, p(e, e, e, e, g,  e, e, e, unknown, e,  e, e, e, e, e), H2),
+    assertion(H2 == 1),
+    plan:h_value(Spec, p(e, e, e, e, e,  e, e, e, e, e,  e, e, e, e, e), H3),
+    assertion(H3 == 0).
+
 :- end_tests(plan).
