@@ -5,6 +5,8 @@
             induce_goal/2,              % +Model, -Found
             induce_goal/3,              % +Model, +Options, -Found
             goal_holds/2,               % +Model, +Percept
+            goal_state_test/2,          % +Model, -Test
+            state_test_holds/2,         % +Test, +State
             goal_rule/2,                % +Model, -Text
             goal_rule_terms/2,          % +Model, -Terms
             set_goal_rule_terms/2,      % +Model, +Terms
@@ -749,15 +751,34 @@ drop_covered_terms([TP-T|Ts], Kept, Terms) :-
 %
 %   True iff Percept passes Model's goal test; fails if Model has no goal test.
 goal_holds(Model, Percept) :-
-    rule_(Model, Rule),
-    goal_model_shape(Model, H, W),
+    goal_state_test(Model, Test),
+    Test = test(_, _, H, W),
     T =.. [p|Percept],
     (   functor(T, _, N), N =:= H*W
     ->  true
     ;   grid_part(Model, H, W, Percept, Grid),
         check_percept(Grid, H, W)
     ),
-    agent_index(Percept, H, W, A),
+    state_test_holds(Test, T).
+
+%!  goal_state_test(+Model, -Test) is det.
+%
+%   Model's goal test, ready to be tried on many states by state_test_holds/2 (the
+%   planner's), or `none` where Model has no goal test yet (then nothing passes it).
+goal_state_test(Model, Test) :-
+    (   rule_(Model, Rule)
+    ->  goal_model_shape(Model, H, W),
+        Test = test(Model, Rule, H, W)
+    ;   Test = none
+    ).
+
+%!  state_test_holds(+Test, +State) is semidet.
+%
+%   State, a percept of Test's model as one compound p(V1, ..., VN) (its cells, then its
+%   attributes), passes Test. State's form is not checked (goal_holds/2 checks a percept
+%   given from outside); the checks per agent cell are compiled once and kept.
+state_test_holds(test(Model, Rule, H, W), T) :-
+    (   arg(A1, T, agent) -> A is A1 - 1 ; A is (H // 2)*W + W // 2 ),
     (   check_(Model, H-W-A, Checks)
     ->  true
     ;   compile_rule(Model, Rule, H, W, A, Checks),

@@ -108,7 +108,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
     (   exploring(Goal) -> Unknown = keep ; Unknown = Unknown0 ),
     goal_check(Goal, Model, Check0),
     (   option(fail(FailModel), Options)
-    ->  goal_tester(FailModel, FailTest),
+    ->  goal_state_test(FailModel, FailTest),
         Check = avoid(Check0, FailTest)/Unknown
     ;   Check = Check0/Unknown
     ),
@@ -133,7 +133,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
 goal_check(percept(G), _, equal(GT)) :- !,
     GT =.. [p|G].
 goal_check(learned, Model, learned(Test)) :- !,
-    goal_tester(Model, Test).
+    goal_state_test(Model, Test).
 goal_check(novel, Model, novel(Model)) :- !.
 goal_check(unpredicted, _, unpredicted) :- !.
 goal_check(local(Cells, Keys), _, local(Cells, T)) :- !,
@@ -144,7 +144,7 @@ goal_check(Goal, _, _) :-
     domain_error(plan_goal, Goal).
 
 satisfies(equal(G), P) :- P == G.
-satisfies(learned(Test), P) :- test_holds(Test, P).
+satisfies(learned(Test), P) :- state_test_holds(Test, P).
 satisfies(novel(Model), P) :-
     (   has_unknown(P)
     ->  true
@@ -185,7 +185,7 @@ cell_values([I|Is], PT, [V|Vs]) :-
     cell_values(Is, PT, Vs).
 
 %   failing(+Check, +State): State passes the failure test of Check (if it has one).
-failing(avoid(_, FailTest)/_, P) :- test_holds(FailTest, P).
+failing(avoid(_, FailTest)/_, P) :- state_test_holds(FailTest, P).
 
 %   usable(+Check, +State): State may be a node of the search.
 usable(_/keep, _) :- !.
@@ -299,33 +299,6 @@ seen_put(seen(ByHash, Whole), S, V) :-
         )
     ;   trie_insert(ByHash, H, V-S)
     ).
-
-%   goal_tester(+Model, -Test): Model's learned goal (or failure) test, ready to be
-%   tested on states (test_holds/2): goal:goal_holds/2 without its per-call checks of a
-%   percept given from outside (a list of atoms of the model's length: the planner's
-%   states are the compiled model's) and without rebuilding a list from each state.
-%   The test's checks per agent cell are goal.pl's own (goal:compile_rule/6, kept in
-%   goal:check_/3), so the two agree by construction (tests/test_planner.py).
-goal_tester(Model, Test) :-
-    (   goal:rule_(Model, Rule)
-    ->  goal:goal_model_shape(Model, H, W),
-        N is H * W,
-        Test = test(Model, Rule, H, W, N)
-    ;   Test = none                     % no test yet: nothing passes it
-    ).
-
-%   test_holds(+Test, +State) is semidet: State passes the test
-test_holds(test(Model, Rule, H, W, _), P) :-
-    (   arg(A1, P, agent) -> A is A1 - 1 ; A is (H // 2) * W + W // 2 ),
-    (   goal:check_(Model, H-W-A, Checks)
-    ->  true
-    ;   goal:compile_rule(Model, Rule, H, W, A, Checks),
-        assertz(goal:check_(Model, H-W-A, Checks))
-    ),
-    member(Term, Checks),
-    goal:term_holds(Term, P),
-    !.
-
 
                  /*******************************
                  *   BEST FIRST, FROM THE GOAL   *

@@ -128,7 +128,7 @@ def test_goal_test_on_states_equals_goal_holds(prolog):
         for pos in w.passable_cells():
             p = list(w.percept(pos))
             mine = prolog.query_bool(
-                "plan:goal_tester(M, _T), _S =.. [p|P], plan:test_holds(_T, _S)",
+                "goal:goal_state_test(M, _T), _S =.. [p|P], goal:state_test_holds(_T, _S)",
                 {"M": goal.model, "P": p})
             theirs = prolog.query_bool("goal:goal_holds(M, P)", {"M": goal.model, "P": p})
             assert mine == theirs, p
