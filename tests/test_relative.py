@@ -181,3 +181,35 @@ def test_relative_updates_keep_one_shared_forward_law_through_a_run(prolog):
     right, _ = _scores(m, _unseen(5))
     assert right > 0.98
     m.clear()
+
+
+
+_STEP_READING = (
+    "findall(_C-_L, ( between(1, G, _C), tree:model_tree(Mo, _C, _T),"
+    "                 _T = split(action, _Bs, none), memberchk(forward-_S, _Bs),"
+    "                 tree_relative:relative_tree(_S, _C, H-W, false, _R),"
+    "                 _R = split(a(-1, 0), _Vs, _), memberchk(empty-_L0, _Vs),"
+    "                 term_string(_L0, _L) ), Pairs)")
+
+
+def test_relative_updates_give_the_sampled_cells_the_shared_law_where_it_holds(prolog):
+    """The cells beside the agent are sampled (searched on a misprediction), and their
+    own search reads a step forward as "keeps its label" where the shared law reads "takes
+    the label of the cell ahead" (the two differ only when a goal passes beside the
+    agent); the update gives them the shared law where it holds, so a plan sees the goal
+    come alongside."""
+    rng = np.random.default_rng(3)
+    side = 2 * 5 - 1
+    m = WorldModel("t_upd_sample", Vocabulary((side, side), ACTIONS, LABELS, ATTRIBUTES,
+                                              False), search="relative")
+    for _ in range(3):
+        for t in _walk(rng, _rooms(rng, 5), 120):
+            m.update(*t)
+    r = prolog.query_once(_STEP_READING, {"Mo": m.name, "G": side * side, "H": side,
+                                          "W": side})
+    step = dict(r["Pairs"])
+    agent = (side // 2) * side + side // 2 + 1
+    readings = [step.get(c) for c in range(1, side * side + 1)]
+    assert readings.count("leaf(c(-1,0))") >= 0.6 * side * side, step
+    assert [step.get(agent - 1), step.get(agent + 1)] == ["leaf(c(-1,0))"] * 2, step
+    m.clear()

@@ -323,6 +323,21 @@ def test_alike_fill_reads_a_siblings_subtree_in_the_unseen_colour(prolog):
                    "nothing-leaf(copy(32))],none)")
 
 
+def test_alike_fill_swaps_the_two_colours_in_a_siblings_subtree(prolog):
+    # the red door's toggle law names both keys (the blue one leaves it locked): read for
+    # the blue door the two keys trade places; a one-way recolouring made two branches
+    # of key_blue (a tree no later fill or update could read)
+    toggle = ("[32-split(cell(32), [door_red_locked-split(cell(82), [key_blue-leaf("
+              "copy(32)), key_red-leaf(class(door_red_open)), nothing-leaf(copy(32))],"
+              " none), wall-leaf(copy(32))], none), 33-split(cell(32),"
+              " [door_blue_locked-leaf(copy(33)), wall-leaf(class(x))], none)]")
+    got = prolog.query_once(
+        "tree_alike:alike_fill(" + toggle + ", _F), memberchk(32-split(_, _Bs, _), _F), "
+        "memberchk(door_blue_locked-_S, _Bs), format(string(S), '~q', [_S])")["S"]
+    assert got == ("split(cell(82),[key_blue-leaf(class(door_blue_open)),"
+                   "key_red-leaf(copy(32)),nothing-leaf(copy(32))],none)")
+
+
 def test_a_model_read_from_a_file_keeps_its_trees_through_a_rebuild(prolog):
     # a model given its trees whole (a model file read) and then updated: the alike fill
     # reads every tree, not only those rebuilt, so no other cell loses its tree

@@ -358,12 +358,14 @@ rebuild_cell(Model, Ix, Tag, Cell, Id, NewBit, Opts, Deadline, St) :-
 %   candidate laws of that action (tree_relative:action_laws/4), and a grid cell for
 %   which every action has a candidate that holds on every stored instance of it takes
 %   them (tree_relative:action_law_cells/6: of several that hold, the one that holds for
-%   the most cells). They are stated for the other grid cells that mispredict; where an
-%   action's candidates changed, the cells whose trees are such laws (a split on the
-%   action at the root) take the new law of that action where one holds (their other
-%   branches stay), and the other cells take the laws where all of them hold, so a cell
-%   keeps a tree of its own only where no law fits it; a mispredicting cell no law fits
-%   is searched.
+%   the most cells). They are stated for the other grid cells that mispredict and for
+%   the sampled grid cells just searched; where an action's candidates changed, the
+%   cells whose trees are such laws (a split on the action at the root) take the new law
+%   of that action where one holds (their other branches stay), and the other cells,
+%   the sampled ones included, take the laws where all of them hold, so a cell keeps a
+%   tree of its own only where no law fits it (a sampled cell's own search prefers the
+%   simplest tree, "keeps its label" under a step where the data cannot tell it from the
+%   law); a mispredicting cell no law fits is searched.
 %   Rebuilt: every cell whose tree was searched or restated, in cell order. So a model
 %   stays a few laws through a run, not one tree per cell (docs/minigrid.md).
 relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St, Shape-Wraps, Sample,
@@ -381,12 +383,15 @@ relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St, Shape-Wraps, Sam
     assertz(model_law(Model, Laws)),
     include(>=(G), WrongRest, WrongGrid),
     (   Changed == []
-    ->  Whole = WrongGrid, Others = []
-    ;   findall(C, ( between(1, G, C), \+ memberchk(C, Sample),
+    ->  include(>=(G), WrongSample, SampleGrid),
+        append(SampleGrid, WrongGrid, Whole), Others = []
+    ;   findall(C, ( member(C, Sample), C =< G, \+ cell_status(Model, C, failed(_)) ),
+                SampleGrid),
+        findall(C, ( between(1, G, C), \+ memberchk(C, Sample),
                      \+ memberchk(C, WrongRest), \+ cell_status(Model, C, failed(_)) ),
                 Rest),
         partition(law_form(Model), Rest, Others, NotLaws),
-        append(WrongGrid, NotLaws, Whole)
+        append([SampleGrid, WrongGrid, NotLaws], Whole)
     ),
     action_law_cells(Model, Laws, Shape, Wraps, Whole, WrongPairs),
     (   Others == []

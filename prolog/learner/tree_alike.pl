@@ -175,10 +175,13 @@ colour_sibling(V, W) :-
     ;   \+ label_feature(W, state, _)
     ).
 
-%   recoloured(+Tree, +From, +To, -Tree1): Tree with every label of colour From, in its
-%   leaves and its splits' values, in colour To (key_red's pick-up law `class(key_red)`
-%   read for key_blue is `class(key_blue)`; door_red_locked's toggle law, open when
-%   carrying key_red, is for door_blue_locked open when carrying key_blue)
+%   recoloured(+Tree, +From, +To, -Tree1): Tree with the colours From and To swapped in
+%   its leaves and its splits' values (key_red's pick-up law `class(key_red)` read for
+%   key_blue is `class(key_blue)`; door_red_locked's toggle law, open when carrying
+%   key_red, is for door_blue_locked open when carrying key_blue). A swap, not a
+%   one-way change: a subtree that tells From from To (what was carried before, key_red
+%   or key_blue) keeps the two apart, where a one-way change made two branches of one
+%   value.
 recoloured(leaf(L0), From, To, leaf(L)) :-
     recoloured_leaf(L0, From, To, L).
 recoloured(guard(L0, G0), From, To, guard(L, G)) :-
@@ -199,8 +202,13 @@ recoloured_leaf(L, _, _, L).
 
 recoloured_label(L0, From, To, L) :-
     (   label_feature(L0, colour, From)
-    ->  atomic_list_concat(Parts, '_', L0),
-        Parts = [T, From|Rest],
-        atomic_list_concat([T, To|Rest], '_', L)
+    ->  with_colour(L0, From, To, L)
+    ;   label_feature(L0, colour, To)
+    ->  with_colour(L0, To, From, L)
     ;   L = L0
     ).
+
+with_colour(L0, C0, C, L) :-
+    atomic_list_concat(Parts, '_', L0),
+    Parts = [T, C0|Rest],
+    atomic_list_concat([T, C|Rest], '_', L).
