@@ -46,9 +46,9 @@ def test_make_agent_applies_the_defaults_beneath_the_params():
     c = make_agent("lead1", None, 0, {})
     try:
         assert (a.config.search, a.config.explore, a.config.plan_unknown,
-                a.config.try_unknown) == ("relative", "local", "keep", 0.2)
+                a.config.try_unknown, a.config.p_rnd) == ("relative", "local", "keep", 0.2, 0)
         assert b.config.search == "paper" and b.config.explore == "local"
-        assert (c.config.search, c.config.explore) == ("paper", "random")
+        assert (c.config.search, c.config.explore, c.config.p_rnd) == ("paper", "random", 0.05)
     finally:
         for x in (a, b, c):
             x.close()

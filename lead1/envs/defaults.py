@@ -26,7 +26,7 @@ from lead1.envs.adapter import adapter_for
 #: Empty-Random-6x6, LavaGapS5, DoorKey-5x5 and DoorKey-8x8 for 1.2-1.7 times the CPU.
 LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
                                      "plan_unknown": "keep", "try_unknown": 0.2,
-                                     "plan_heuristic": "distance"}
+                                     "plan_heuristic": "distance", "p_rnd": 0.0}
 
 _CACHE: dict[tuple[str, str], dict] = {}
 
