@@ -971,12 +971,14 @@ set_goal_pairs(Model, Pairs) :-
 % door" holds at the blue door. Mission features precede the grid's in the preference
 % order (they are negative integers), the relations and their negations first, then the
 % attributes' values, so that of two rules of one length the one relating the mission to
-% the percept is chosen.
+% the percept is chosen; among the relations a distance (obj_within) precedes an offset
+% (obj_at), as the grid's distance literals precede its at literals: "beside the object"
+% before "the object on the left" where the pairs do not yet tell the two apart.
 
 mission_base(B) :- B is 1 << 37.
 mission_neg_bit(B) :- B is 1 << 33.
 
-%   mission_code(?Neg, ?Kind, ?A, ?XY, ?V, ?F): kinds 0 obj_in, 1 obj_at, 2 obj_within,
+%   mission_code(?Neg, ?Kind, ?A, ?XY, ?V, ?F): kinds 0 obj_in, 1 obj_within, 2 obj_at,
 %   3 obj_near, 4 attr, each kind's negation right after it; A the object, XY the offset,
 %   distance, second object or attribute name's index, V the value's label index
 mission_code(Neg, Kind, A, XY, V, F) :-
@@ -1030,15 +1032,15 @@ negated(obj_within(K, D), no_obj_within(K, D)).
 negated(obj_near(K1, K2), no_obj_near(K1, K2)).
 
 mission_term(0, K, NI, _, obj_in(K, N)) :- label_(N, NI).
-mission_term(1, K, XY, _, obj_at(K, DR, DC)) :-
+mission_term(1, K, D, _, obj_within(K, D)).
+mission_term(2, K, XY, _, obj_at(K, DR, DC)) :-
     DR is XY // 256 - 128, DC is XY mod 256 - 128.
-mission_term(2, K, D, _, obj_within(K, D)).
 mission_term(3, K1, K2, _, obj_near(K1, K2)).
 mission_term(4, _, NI, VI, attr(N, V)) :- label_(N, NI), label_(V, VI).
 
 mission_fields(obj_in(K, N), 0, K, NI, 0) :- label_index(N, NI).
-mission_fields(obj_at(K, DR, DC), 1, K, XY, 0) :- XY is (DR + 128)*256 + DC + 128.
-mission_fields(obj_within(K, D), 2, K, D, 0).
+mission_fields(obj_within(K, D), 1, K, D, 0).
+mission_fields(obj_at(K, DR, DC), 2, K, XY, 0) :- XY is (DR + 128)*256 + DC + 128.
 mission_fields(obj_near(K1, K2), 3, K1, K2, 0).
 mission_fields(attr(N, V), 4, 0, NI, VI) :- label_index(N, NI), label_index(V, VI).
 

@@ -159,3 +159,34 @@ def test_cli_runs_gotodoor(tmp_path):
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     assert len((tmp_path / "r.jsonl").read_text().splitlines()) == 5
+
+
+def test_goal_says_beside_the_object_before_on_which_side():
+    """Rewards that all came with the mission's door on the agent's left, and no pair that
+    tells the sides apart: the goal test says "within one step" (MiniGrid's GoToDoor
+    rewards `done` on any of the four sides), not "on the left"."""
+    from lead1.model.goal_test import GoalTest
+
+    attrs = MISSION_ATTRIBUTES + ("last_action",)
+    doors = tuple(f"door_{c}_closed" for c in COLOURS)
+    v = Vocabulary((5, 5), ("forward", "done"),
+                   ("empty", "wall", "none", "go_to", "door", *COLOURS, *doors,
+                    "forward", "done"), attrs)
+    gt = GoalTest("beside", v)
+
+    def percept(door_at, colour, door_colour, last):
+        grid = ["empty"] * 25
+        grid[door_at] = f"door_{door_colour}_closed"
+        return grid + ["go_to", colour, "door", "none", "none", "none", last]
+
+    try:
+        left, far = 11, 0                      # agent at cell 12; (0, -1); two rows up
+        for c in ("red", "green"):
+            gt.observe(percept(left, c, c, "done"), 1)
+            gt.observe(percept(far, c, c, "done"), 0)
+            gt.observe(percept(left, c, c, "forward"), 0)
+        gt.observe(percept(left, "red", "green", "done"), 0)
+        assert gt.rule() == ("goal(P) :- obj_within(P, 1, 1), "
+                             "attr(P, last_action, done).")
+    finally:
+        gt.clear()
