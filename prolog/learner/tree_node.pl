@@ -13,13 +13,14 @@
             leaves_candidate/2,         % +Cand0, -Cand
             conflict_pruned/3,          % +Reps, +Ctx, -Pruned
             attr_name/3,                % +J, +Ctx, -Attr
+            searched_depth/2,           % +Tree, -Depth
             value_bits_from/4,          % +V, +VB0, -Bits, -VB
             own_predictive/3,           % +S, +Ctx, -Cell
             ctx_cell/2, ctx_nattrs/2, ctx_ncells/2, ctx_attrs/2, ctx_classes/2,
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
             ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
             ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2,
-            ctx_inst_bit/2, ctx_many/2
+            ctx_inst_bit/2, ctx_many/2, ctx_across/2, set_across_of_ctx/3
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -73,9 +74,12 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %     many        `true` if the cell has more classes than many_classes/1 (its node's
 %                 classes are then found from the instances, not by a scan of all of
 %                 them), else `false`
+%     across      `true` if the memo answers a subset at one remaining depth from its
+%                 answer at another (tree_reuse:known_answer/4; max_depth `auto`, where
+%                 one cell is searched at several depths), else `false`
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none,
-              class_nbits, inst_bit, many).
+              class_nbits, inst_bit, many, across=false).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -764,3 +768,18 @@ value_bits_from(V, [W-B|T], Bits, VB) :-
 attr_name(J, Ctx, Attr) :-
     ctx_ncells(Ctx, NCells),
     (   J =< NCells -> Attr = cell(J) ; Attr = action ).
+
+%!  searched_depth(+Tree, -Depth:integer) is det.
+%
+%   The tests on the longest path of a tree as its search made it (a guarded leaf,
+%   guard/2, stands for its leaf: its tests are no split of the search).
+searched_depth(split(_, Bs, OT), D) =>
+    foldl(branch_depth, Bs, 0, D0),
+    searched_depth(OT, D1),
+    D is max(D0, D1) + 1.
+searched_depth(_, D) =>
+    D = 0.
+
+branch_depth(_-T, D0, D) :-
+    searched_depth(T, D1),
+    D is max(D0, D1).

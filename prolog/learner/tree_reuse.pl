@@ -207,6 +207,11 @@ known_answer(S, R, Ctx, Res) :-
     ctx_tag(Ctx, Tag), ctx_cell(Ctx, Cell),
     (   memo(Tag, Cell, R, S, Res0)
     ->  memo_result(Res0, Res)
+    ;   ctx_across(Ctx, true),
+        memo(Tag, Cell, R0, S, Res0),
+        memo_result(Res0, Res1),
+        answer_across(Res1, R0, R)
+    ->  Res = Res1
     ;   inherited_failure(S, R, Ctx)
     ->  Res = fail,
         (   memo_room(Tag, S) -> assertz(memo(Tag, Cell, R, S, fail)) ; true )
@@ -228,6 +233,15 @@ remember_answer(S, R, Ctx, Res, Open) :-
 
 memo_result(open(Res0, _), Res) => Res = Res0.
 memo_result(Res0, Res) => Res = Res0.
+
+%   answer_across(+Res, +R0, +R): the answer Res of a subset at remaining depth R0 is
+%   its answer at R too. A failure at R0 >= R is one at R (the search is complete: a
+%   tree within R would be one within R0). A tree of depth E found at R0 is the one
+%   found at every R from E to R0: the candidates before the one taken failed at
+%   R0 - 1, so fail at R - 1, and the children of the one taken, by induction, have
+%   the same trees (tree_search:descend_cell/10 relies on the same two facts).
+answer_across(fail, R0, R) => R0 >= R.
+answer_across(tree(T), R0, R) => R0 > R, searched_depth(T, E), E =< R.
 
 inherited_failure(S, R, Ctx) :-
     before_update(S, Ctx, S0, Tag, Cell),

@@ -78,29 +78,44 @@ new_counter(St) :-
 %   last built (0 in a full build). Outcome is tree(T), `failed` (no tree within
 %   MaxDepth) or exhausted(nodes|time).
 %
-%   max_depth `auto`: the cell's smallest depth that has a consistent tree, found by
-%   iterative deepening up to the number of attributes (the percept's cells and the
-%   action: a path that tests each once). In `paper` order the search runs with
-%   MaxDepth 1, 2, ... until one succeeds, each exactly the search with that MaxDepth
-%   (so the tree is the one `max_depth(D)` gives for the first D that has one); the
-%   `shallowest` orders deepen by themselves, so they run once with that bound. The
-%   node budget and time limit are the cell's, all depths together.
+%   max_depth `auto`: the cell's smallest depth that has a consistent tree, up to the
+%   number of attributes (the percept's cells and the action: a path that tests each
+%   once). The tree is the one `max_depth(D)` gives for the first D that has one (in
+%   the paper's order its search at MaxDepth D; in the `shallowest` orders, which deepen
+%   by themselves, their search at any bound of at least D). It is found from above
+%   (descend_cell/10), not by deepening 1, 2, ...: the failing searches below the
+%   smallest depth are the work (n12c5: 87,663 nodes deepening, all but 73 of them in
+%   failing searches), and from above only the one just below it is made. The node
+%   budget and time limit are the cell's, all depths together.
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
     (   Opts.max_depth == auto
     ->  ix_nattrs(Ix, Cap),
-        (   Opts.search == paper
-        ->  deepen_cell(1, Cap, Ix, Tag, Cell, Opts, NewBit, St, true, Outcome)
-        ;   learn_cell_at(Ix, Tag, Cell, Opts.put(max_depth, Cap), NewBit, St, true,
-                          Outcome)
-        )
+        descend_cell(Cap, Ix, Tag, Cell, Opts.put(exact_depth, true), NewBit, St, true,
+                     none, Outcome)
     ;   learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, true, Outcome)
     ).
 
-deepen_cell(D, Cap, Ix, Tag, Cell, Opts, NewBit, St, Budget, Outcome) :-
+%   descend_cell(+D, +Ix, +Tag, +Cell, +Opts, +Delta, +St, +Budget, +Best, -Outcome):
+%   the search at MaxDepth D exactly (search_root/5 with exact_depth) gives a tree of
+%   some depth E =< D, or fails. Two facts make E the next bound to try, E - 1: the
+%   search is complete, so a failure at D is one at every smaller depth (the smallest
+%   depth with a tree is D + 1, whose tree Best holds); and a search at D whose tree
+%   has depth E gives that same tree at every bound from E to D (by induction on the
+%   tree: the candidates before the one taken fail at D - 1, so at E - 1; the one
+%   taken has children whose trees have depth at most E - 1). So the last tree found
+%   before the first failure is the tree of the smallest depth, as deepening from 1
+%   finds it.
+descend_cell(D, Ix, Tag, Cell, Opts, NewBit, St, Budget, Best, Outcome) :-
     learn_cell_at(Ix, Tag, Cell, Opts.put(max_depth, D), NewBit, St, Budget, Out0),
-    (   Out0 == failed, D < Cap
-    ->  D1 is D + 1,
-        deepen_cell(D1, Cap, Ix, Tag, Cell, Opts, NewBit, St, false, Outcome)
+    (   Out0 = tree(T)
+    ->  searched_depth(T, E),
+        (   E >= 2                      % (a tree of depth 1: the root is no leaf)
+        ->  D1 is E - 1,
+            descend_cell(D1, Ix, Tag, Cell, Opts, NewBit, St, false, Out0, Outcome)
+        ;   Outcome = Out0
+        )
+    ;   Out0 == failed, Best \== none
+    ->  Outcome = Best
     ;   Outcome = Out0
     ).
 
@@ -110,7 +125,8 @@ deepen_cell(D, Cap, Ix, Tag, Cell, Opts, NewBit, St, Budget, Outcome) :-
 learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, Budget, Outcome) :-
     leaf_mode(Opts, Mode),
     cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Opts.max_depth, Ctx0),
-    (   get_dict(rank, Opts, Rank) -> set_rank_of_ctx(Rank, Ctx0, Ctx) ; Ctx = Ctx0 ),
+    (   get_dict(rank, Opts, Rank) -> set_rank_of_ctx(Rank, Ctx0, Ctx1) ; Ctx1 = Ctx0 ),
+    (   get_dict(exact_depth, Opts, true) -> set_across_of_ctx(true, Ctx1, Ctx) ; Ctx = Ctx1 ),
     ix_count(Ix, Count),
     All is (1 << (Count + 1)) - 2,
     (   Count =:= 0
@@ -121,7 +137,8 @@ learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, Budget, Outcome) :-
         ->  guarded_leaf(Leaf, All, Ctx, T0),
             Outcome = tree(T0)
         ;   ( Budget == true -> set_budget(St, Opts) ; true ),
-            catch(search_root(Opts.search, All, Opts.max_depth, Ctx, Res),
+            (   get_dict(exact_depth, Opts, true) -> Root = exact ; Root = Opts.search ),
+            catch(search_root(Root, All, Opts.max_depth, Ctx, Res),
                   lead1_budget(Why), Res = exhausted(Why)),
             (   Res = tree(T) -> Outcome = tree(T)
             ;   Res == fail -> Outcome = failed
@@ -147,6 +164,8 @@ set_budget(St, Opts) :-
     nb_set_deadline_of_st(D, St).
 
 search_root(paper, S, Max, Ctx, Res) :-
+    solve(S, Max, [], Ctx, Res).
+search_root(exact, S, Max, Ctx, Res) :-         % one depth (descend_cell/10)
     solve(S, Max, [], Ctx, Res).
 search_root(shallowest, S, Max, Ctx, Res) :-
     shallowest(1, Max, S, Ctx, Res).
