@@ -82,41 +82,86 @@ new_counter(St) :-
 %   number of attributes (the percept's cells and the action: a path that tests each
 %   once). The tree is the one `max_depth(D)` gives for the first D that has one (in
 %   the paper's order its search at MaxDepth D; in the `shallowest` orders, which deepen
-%   by themselves, their search at any bound of at least D). It is found from above
-%   (descend_cell/10), not by deepening 1, 2, ...: the failing searches below the
-%   smallest depth are the work (n12c5: 87,663 nodes deepening, all but 73 of them in
-%   failing searches), and from above only the one just below it is made. The node
-%   budget and time limit are the cell's, all depths together.
+%   by themselves, their search at any bound of at least D). It is found from below
+%   and from above (auto_cell/8), not by deepening 1, 2, ... alone: the failing
+%   searches below the smallest depth are the work (n12c5: 87,663 nodes deepening, all
+%   but 73 of them in failing searches). The node budget and time limit are the
+%   cell's, all depths together.
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
     (   Opts.max_depth == auto
     ->  ix_nattrs(Ix, Cap),
-        descend_cell(Cap, Ix, Tag, Cell, Opts.put(exact_depth, true), NewBit, St, true,
-                     none, Outcome)
+        auto_cell(Cap, Ix, Tag, Cell, Opts.put(exact_depth, true), NewBit, St, Outcome)
     ;   learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, true, Outcome)
     ).
 
-%   descend_cell(+D, +Ix, +Tag, +Cell, +Opts, +Delta, +St, +Budget, +Best, -Outcome):
-%   the search at MaxDepth D exactly (search_root/5 with exact_depth) gives a tree of
-%   some depth E =< D, or fails. Two facts make E the next bound to try, E - 1: the
-%   search is complete, so a failure at D is one at every smaller depth (the smallest
-%   depth with a tree is D + 1, whose tree Best holds); and a search at D whose tree
-%   has depth E gives that same tree at every bound from E to D (by induction on the
-%   tree: the candidates before the one taken fail at D - 1, so at E - 1; the one
-%   taken has children whose trees have depth at most E - 1). So the last tree found
-%   before the first failure is the tree of the smallest depth, as deepening from 1
-%   finds it.
-descend_cell(D, Ix, Tag, Cell, Opts, NewBit, St, Budget, Best, Outcome) :-
-    learn_cell_at(Ix, Tag, Cell, Opts.put(max_depth, D), NewBit, St, Budget, Out0),
-    (   Out0 = tree(T)
-    ->  searched_depth(T, E),
-        (   E >= 2                      % (a tree of depth 1: the root is no leaf)
-        ->  D1 is E - 1,
-            descend_cell(D1, Ix, Tag, Cell, Opts, NewBit, St, false, Out0, Outcome)
-        ;   Outcome = Out0
-        )
-    ;   Out0 == failed, Best \== none
+%   auto_cell(+Cap, +Ix, +Tag, +Cell, +Opts, +Delta, +St, -Outcome): max_depth `auto`.
+%   The search at one MaxDepth D (search_root/5 with exact_depth) gives a tree or fails,
+%   and two facts let any D be tried in any order: the search is complete, so a failure
+%   at D is one at every smaller depth; and a search at D whose tree has depth E gives
+%   that same tree at every bound from E to D (by induction on the tree: the candidates
+%   before the one taken fail at D - 1, so at E - 1; the one taken has children whose
+%   trees have depth at most E - 1). So the smallest depth is bracketed: Lo, the
+%   largest depth known to fail, and Hi, the depth of the tree found at the smallest
+%   bound so far, whose tree is the answer once Hi = Lo + 1. The search at Cap (every
+%   attribute) finds a tree of some depth Hi at the cost of its nodes, G. The failing
+%   searches below the smallest depth cost more the nearer they come to it, the
+%   successful ones above it more the nearer they come to it too: so the depths are
+%   tried upwards from 1 (deepening, cheap while they fail fast) until those failures
+%   have cost a few times G nodes (up_share/1), then downwards from Hi - 1 (up_cell/10,
+%   down_cell/9). Which depths are tried changes the work, never the tree.
+auto_cell(Cap, Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
+    probe_cell(Cap, Ix, Tag, Cell, Opts, NewBit, St, true, Out, G),
+    (   Out = tree(T)
+    ->  searched_depth(T, Hi),
+        up_share(K),
+        Left is K * G,
+        up_cell(0, Hi-Out, Left, Ix, Tag, Cell, Opts, NewBit, St, Outcome)
+    ;   Outcome = Out
+    ).
+
+%   the failing searches upwards may cost this many times the search at Cap (budding_yeast:
+%   its cells 6 and 9 need depth 5, and fail at 1..4 within 1.3 times their G; at 1,
+%   cell 9 would try 10, 9, ..., 5 from above: 12,000 nodes where deepening takes 2,500)
+up_share(4).
+
+%   probe_cell(+D, ..., +Budget, -Out, -Nodes): the search at MaxDepth D, the nodes it
+%   expanded
+probe_cell(D, Ix, Tag, Cell, Opts, NewBit, St, Budget, Out, Nodes) :-
+    st_nodes(St, N0),
+    learn_cell_at(Ix, Tag, Cell, Opts.put(max_depth, D), NewBit, St, Budget, Out),
+    st_nodes(St, N1),
+    Nodes is N1 - N0.
+
+%   up_cell(+Lo, +Hi-Best, +Left, ...): depths Lo + 1, Lo + 2, ... while Left nodes of
+%   failing searches remain
+up_cell(Lo, Hi-Best, Left, Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
+    D is Lo + 1,
+    (   D >= Hi
     ->  Outcome = Best
-    ;   Outcome = Out0
+    ;   Left =< 0
+    ->  down_cell(Lo, Hi-Best, Ix, Tag, Cell, Opts, NewBit, St, Outcome)
+    ;   probe_cell(D, Ix, Tag, Cell, Opts, NewBit, St, false, Out, N),
+        (   Out == failed
+        ->  Left1 is Left - N,
+            up_cell(D, Hi-Best, Left1, Ix, Tag, Cell, Opts, NewBit, St, Outcome)
+        ;   Outcome = Out               % a tree at D, none at D - 1 (or exhausted)
+        )
+    ).
+
+%   down_cell(+Lo, +Hi-Best, ...): depths Hi - 1, then one less than the depth of each
+%   tree found, until one fails or Lo + 1 is reached
+down_cell(Lo, Hi-Best, Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
+    D is Hi - 1,
+    (   D =< Lo
+    ->  Outcome = Best
+    ;   probe_cell(D, Ix, Tag, Cell, Opts, NewBit, St, false, Out, _),
+        (   Out = tree(T)
+        ->  searched_depth(T, E),
+            down_cell(Lo, E-Out, Ix, Tag, Cell, Opts, NewBit, St, Outcome)
+        ;   Out == failed
+        ->  Outcome = Best
+        ;   Outcome = Out
+        )
     ).
 
 %   learn_cell_at(+Ix, +Tag, +Cell, +Opts, +Delta, +St, +Budget, -Outcome): learn_cell/7
@@ -165,7 +210,7 @@ set_budget(St, Opts) :-
 
 search_root(paper, S, Max, Ctx, Res) :-
     solve(S, Max, [], Ctx, Res).
-search_root(exact, S, Max, Ctx, Res) :-         % one depth (descend_cell/10)
+search_root(exact, S, Max, Ctx, Res) :-         % one depth (auto_cell/8)
     solve(S, Max, [], Ctx, Res).
 search_root(shallowest, S, Max, Ctx, Res) :-
     shallowest(1, Max, S, Ctx, Res).
