@@ -19,8 +19,9 @@
             ctx_cell/2, ctx_nattrs/2, ctx_ncells/2, ctx_attrs/2, ctx_classes/2,
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
             ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
+            set_max_depth_of_ctx/3,
             ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2,
-            ctx_inst_bit/2, ctx_many/2, ctx_across/2, set_across_of_ctx/3
+            ctx_inst_bit/2, ctx_many/2, ctx_nclasses/2, ctx_across/2, set_across_of_ctx/3
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -74,12 +75,13 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %     many        `true` if the cell has more classes than many_classes/1 (its node's
 %                 classes are then found from the instances, not by a scan of all of
 %                 them), else `false`
+%     nclasses    the cell's classes (the length of `classes`)
 %     across      `true` if the memo answers a subset at one remaining depth from its
 %                 answer at another (tree_reuse:known_answer/4; max_depth `auto`, where
 %                 one cell is searched at several depths), else `false`
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none,
-              class_nbits, inst_bit, many, across=false).
+              class_nbits, inst_bit, many, nclasses, across=false).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -110,7 +112,7 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
               mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
-              class_nbits(CNB), inst_bit(IB), many(Many)],
+              class_nbits(CNB), inst_bit(IB), many(Many), nclasses(NClasses)],
              Ctx).
 
 %   Beyond this many classes (labels of the cell) a node's classes and a child's class
@@ -252,17 +254,27 @@ own_predictive(S, Ctx, Cell) :-
 %   I0 its lowest instance, Others those of S not in I0's class): the candidates are the cells
 %   that do so on the lowest instance of every class in S (an instance's class is a
 %   different label in each, so in views where most cells share one label, such as
-%   `outside`, few cells survive), then checked on the rest
+%   `outside`, few cells survive), then checked on the rest: up to 16 of them each on
+%   all of S (one operation on S a candidate, the lowest first), more narrowed first by
+%   a few instances one at a time (two operations on S an instance)
 predictive(S, I0, Others, CNB, Ctx, J) :-
     ctx_pred_masks(Ctx, PM),
     arg(I0, PM, C00),
     C00 =\= 0,
-    class_reps(Others, CNB, PM, C00, C0),
+    (   ctx_nclasses(Ctx, 2)            % one other class: its lowest instance
+    ->  I1 is lsb(Others),
+        arg(I1, PM, M1),
+        C0 is C00 /\ M1,
+        C0 =\= 0
+    ;   class_reps(Others, CNB, PM, C00, C0)
+    ),
     ctx_not_equal(Ctx, NotE),
     (   C0 /\ (C0 - 1) =:= 0
     ->  J is lsb(C0),
         arg(J, NotE, NE),
         S /\ NE =:= 0
+    ;   popcount(C0) =< 16              % few candidates: each checked on S at once
+    ->  first_predictive(C0, S, NotE, J)
     ;   Rest0 is S xor (1 << I0),
         narrow(Rest0, PM, 16, C0, C, Rest),
         C > 0,

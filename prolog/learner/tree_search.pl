@@ -90,11 +90,14 @@ new_counter(St) :-
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
     (   Opts.max_depth == auto
     ->  ix_nattrs(Ix, Cap),
-        auto_cell(Cap, Ix, Tag, Cell, Opts.put(exact_depth, true), NewBit, St, Outcome)
+        AOpts = Opts.put(_{exact_depth:true, max_depth:Cap}),
+        cell_search_ctx(Ix, Tag, Cell, AOpts, NewBit, St, Ctx),
+        auto_cell(Cap, p(Ix, Ctx, AOpts, St), Outcome)
     ;   learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, true, Outcome)
     ).
 
-%   auto_cell(+Cap, +Ix, +Tag, +Cell, +Opts, +Delta, +St, -Outcome): max_depth `auto`.
+%   auto_cell(+Cap, +P, -Outcome): max_depth `auto`, P = p(Ix, Ctx, Opts, St) (the
+%   cell's context made once, for every depth tried).
 %   The search at one MaxDepth D (search_root/5 with exact_depth) gives a tree or fails,
 %   and two facts let any D be tried in any order: the search is complete, so a failure
 %   at D is one at every smaller depth; and a search at D whose tree has depth E gives
@@ -107,15 +110,15 @@ learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
 %   searches below the smallest depth cost more the nearer they come to it, the
 %   successful ones above it more the nearer they come to it too: so the depths are
 %   tried upwards from 1 (deepening, cheap while they fail fast) until those failures
-%   have cost a few times G nodes (up_share/1), then downwards from Hi - 1 (up_cell/10,
-%   down_cell/9). Which depths are tried changes the work, never the tree.
-auto_cell(Cap, Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
-    probe_cell(Cap, Ix, Tag, Cell, Opts, NewBit, St, true, Out, G),
+%   have cost a few times G nodes (up_share/1), then downwards from Hi - 1 (up_cell/5,
+%   down_cell/4). Which depths are tried changes the work, never the tree.
+auto_cell(Cap, P, Outcome) :-
+    probe_cell(Cap, P, true, Out, G),
     (   Out = tree(T)
     ->  searched_depth(T, Hi),
         up_share(K),
         Left is K * G,
-        up_cell(0, Hi-Out, Left, Ix, Tag, Cell, Opts, NewBit, St, Outcome)
+        up_cell(0, Hi-Out, Left, P, Outcome)
     ;   Outcome = Out
     ).
 
@@ -124,40 +127,41 @@ auto_cell(Cap, Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
 %   cell 9 would try 10, 9, ..., 5 from above: 12,000 nodes where deepening takes 2,500)
 up_share(4).
 
-%   probe_cell(+D, ..., +Budget, -Out, -Nodes): the search at MaxDepth D, the nodes it
+%   probe_cell(+D, +P, +Budget, -Out, -Nodes): the search at MaxDepth D, the nodes it
 %   expanded
-probe_cell(D, Ix, Tag, Cell, Opts, NewBit, St, Budget, Out, Nodes) :-
+probe_cell(D, p(Ix, Ctx0, Opts, St), Budget, Out, Nodes) :-
     st_nodes(St, N0),
-    learn_cell_at(Ix, Tag, Cell, Opts.put(max_depth, D), NewBit, St, Budget, Out),
+    set_max_depth_of_ctx(D, Ctx0, Ctx),
+    search_cell(Ix, Ctx, Opts.put(max_depth, D), St, Budget, Out),
     st_nodes(St, N1),
     Nodes is N1 - N0.
 
 %   up_cell(+Lo, +Hi-Best, +Left, ...): depths Lo + 1, Lo + 2, ... while Left nodes of
 %   failing searches remain
-up_cell(Lo, Hi-Best, Left, Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
+up_cell(Lo, Hi-Best, Left, P, Outcome) :-
     D is Lo + 1,
     (   D >= Hi
     ->  Outcome = Best
     ;   Left =< 0
-    ->  down_cell(Lo, Hi-Best, Ix, Tag, Cell, Opts, NewBit, St, Outcome)
-    ;   probe_cell(D, Ix, Tag, Cell, Opts, NewBit, St, false, Out, N),
+    ->  down_cell(Lo, Hi-Best, P, Outcome)
+    ;   probe_cell(D, P, false, Out, N),
         (   Out == failed
         ->  Left1 is Left - N,
-            up_cell(D, Hi-Best, Left1, Ix, Tag, Cell, Opts, NewBit, St, Outcome)
+            up_cell(D, Hi-Best, Left1, P, Outcome)
         ;   Outcome = Out               % a tree at D, none at D - 1 (or exhausted)
         )
     ).
 
 %   down_cell(+Lo, +Hi-Best, ...): depths Hi - 1, then one less than the depth of each
 %   tree found, until one fails or Lo + 1 is reached
-down_cell(Lo, Hi-Best, Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
+down_cell(Lo, Hi-Best, P, Outcome) :-
     D is Hi - 1,
     (   D =< Lo
     ->  Outcome = Best
-    ;   probe_cell(D, Ix, Tag, Cell, Opts, NewBit, St, false, Out, _),
+    ;   probe_cell(D, P, false, Out, _),
         (   Out = tree(T)
         ->  searched_depth(T, E),
-            down_cell(Lo, E-Out, Ix, Tag, Cell, Opts, NewBit, St, Outcome)
+            down_cell(Lo, E-Out, P, Outcome)
         ;   Out == failed
         ->  Outcome = Best
         ;   Outcome = Out
@@ -168,10 +172,19 @@ down_cell(Lo, Hi-Best, Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
 %   at Opts.max_depth, an integer; Budget `true` starts the cell's node budget and time
 %   limit, `false` goes on with what is left of them (a deeper try of the same cell)
 learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, Budget, Outcome) :-
+    cell_search_ctx(Ix, Tag, Cell, Opts, NewBit, St, Ctx),
+    search_cell(Ix, Ctx, Opts, St, Budget, Outcome).
+
+%   the context of Cell's search with Opts (its rank; across depths with exact_depth)
+cell_search_ctx(Ix, Tag, Cell, Opts, NewBit, St, Ctx) :-
     leaf_mode(Opts, Mode),
     cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Opts.max_depth, Ctx0),
     (   get_dict(rank, Opts, Rank) -> set_rank_of_ctx(Rank, Ctx0, Ctx1) ; Ctx1 = Ctx0 ),
-    (   get_dict(exact_depth, Opts, true) -> set_across_of_ctx(true, Ctx1, Ctx) ; Ctx = Ctx1 ),
+    (   get_dict(exact_depth, Opts, true) -> set_across_of_ctx(true, Ctx1, Ctx) ; Ctx = Ctx1 ).
+
+%   search_cell(+Ix, +Ctx, +Opts, +St, +Budget, -Outcome): the search of Ctx's cell at
+%   Opts.max_depth (the same as Ctx's)
+search_cell(Ix, Ctx, Opts, St, Budget, Outcome) :-
     ix_count(Ix, Count),
     All is (1 << (Count + 1)) - 2,
     (   Count =:= 0
@@ -429,9 +442,31 @@ leaf_readings(S, Ctx, Rs) :-
     arg(I0, CNB, NB0),
     (   S /\ NB0 =:= 0 -> Rs0 = [class(K0)] ; Rs0 = [] ),
     (   own_predictive(S, Ctx, Cell) -> Rs1 = [copy(Cell)|Rs0] ; Rs1 = Rs0 ),
-    ctx_pred_masks(Ctx, PM),
-    and_masks(S, PM, -1, M),
+    common_cells(S, Ctx, M),
     mask_copies(M, Rs1, Rs).
+
+%   common_cells(+S, +Ctx, -M): bit J of M for every cell J that equals the class on
+%   every instance of S: the AND of the instances' predictive masks for a few
+%   instances, else a test of S against every cell's not_equal set (an instance at a
+%   time, each step an operation on S, made a root leaf of 80,000 instances quadratic:
+%   a third of klamt_tcr's learn)
+common_cells(S, Ctx, M) :-
+    ctx_ncells(Ctx, NCells),
+    (   popcount(S) =< NCells
+    ->  ctx_pred_masks(Ctx, PM),
+        and_masks(S, PM, -1, M)
+    ;   ctx_not_equal(Ctx, NotE),
+        common_cells(1, NCells, S, NotE, 0, M)
+    ).
+
+common_cells(J, NCells, S, NotE, M0, M) :-
+    (   J > NCells
+    ->  M = M0
+    ;   arg(J, NotE, NE),
+        (   S /\ NE =:= 0 -> M1 is M0 \/ (1 << J) ; M1 = M0 ),
+        J1 is J + 1,
+        common_cells(J1, NCells, S, NotE, M1, M)
+    ).
 
 mask_copies(M, Rs0, Rs) :-
     (   M =< 0
