@@ -242,7 +242,49 @@ nibble_ones(NCells, Ones) :-
 %   nibble mask (each nibble 0 or 1) printed in hexadecimal is the bitset in binary.
 hex_digit(C, D) :- C < 10 -> D is 0'0 + C ; D is 0'a + C - 10.
 
-hex_number(Ds, N) :- number_codes(N, [0'0, 0'x|Ds]).
+%   hex_number(+Digits, -N): N from its hexadecimal digits, most significant first.
+%   number_codes/2 reads a long number a digit at a time, each step an operation on
+%   the whole number so far: quadratic (an 80,000-digit bitset took 0.2 s, half of
+%   klamt_tcr's learn at 80,000 instances). So a long list is read in chunks of
+%   hex_chunk/1 digits, joined pairwise (n log n).
+hex_number(Ds, N) :-
+    hex_chunk(Max),
+    (   longer_than(Ds, Max)
+    ->  hex_chunks(Ds, Max, Chunks),
+        join_chunks(Chunks, N-_)
+    ;   number_codes(N, [0'0, 0'x|Ds])
+    ).
+
+hex_chunk(512).
+
+%   hex_chunks(+Ds, +Max, -Chunks): Value-Digits pairs of the chunks, most significant
+%   first
+hex_chunks([], _, []) :- !.
+hex_chunks(Ds, Max, [V-Len|Cs]) :-
+    take_digits(Max, Ds, Chunk, Rest, 0, Len),
+    number_codes(V, [0'0, 0'x|Chunk]),
+    hex_chunks(Rest, Max, Cs).
+
+take_digits(K, Ds, Chunk, Rest, L0, L) :-
+    (   ( K =:= 0 ; Ds == [] )
+    ->  Chunk = [], Rest = Ds, L = L0
+    ;   Ds = [D|Ds1], Chunk = [D|Chunk1],
+        K1 is K - 1, L1 is L0 + 1,
+        take_digits(K1, Ds1, Chunk1, Rest, L1, L)
+    ).
+
+%   the chunks joined, the more significant of each pair shifted above the other
+join_chunks([C], C) :- !.
+join_chunks(Cs, C) :-
+    join_pairs(Cs, Cs1),
+    join_chunks(Cs1, C).
+
+join_pairs([], []).
+join_pairs([C], [C]) :- !.
+join_pairs([Hi-HL, Lo-LL|T], [V-L|R]) :-
+    V is (Hi << (4 * LL)) \/ Lo,
+    L is HL + LL,
+    join_pairs(T, R).
 
 %   nibble_bits(+X, +K, +Ones, -Bits): bit j of Bits for every nibble j of Ones holding
 %   K in X (nibble_eq/4: that nibble mask)
