@@ -254,9 +254,11 @@ own_predictive(S, Ctx, Cell) :-
 %   I0 its lowest instance, Others those of S not in I0's class): the candidates are the cells
 %   that do so on the lowest instance of every class in S (an instance's class is a
 %   different label in each, so in views where most cells share one label, such as
-%   `outside`, few cells survive), then checked on the rest: up to 16 of them each on
-%   all of S (one operation on S a candidate, the lowest first), more narrowed first by
-%   a few instances one at a time (two operations on S an instance)
+%   `outside`, few cells survive), and on the highest instance of S and of Others (msb/1:
+%   no operation on S), then checked on the rest: up to 6 of them each on all of S (one
+%   operation on S a candidate, the lowest first; about two a child of n12c5, 12 cells),
+%   more narrowed first by a few instances one at a time (two operations on S an
+%   instance; grieco_mapk's 53 cells leave a dozen)
 predictive(S, I0, Others, CNB, Ctx, J) :-
     ctx_pred_masks(Ctx, PM),
     arg(I0, PM, C00),
@@ -264,16 +266,19 @@ predictive(S, I0, Others, CNB, Ctx, J) :-
     (   ctx_nclasses(Ctx, 2)            % one other class: its lowest instance
     ->  I1 is lsb(Others),
         arg(I1, PM, M1),
-        C0 is C00 /\ M1,
-        C0 =\= 0
-    ;   class_reps(Others, CNB, PM, C00, C0)
+        C01 is C00 /\ M1
+    ;   class_reps(Others, CNB, PM, C00, C01)
     ),
+    IH is msb(S), arg(IH, PM, MH),      % the highest instances: found in no time
+    IO is msb(Others), arg(IO, PM, MO),
+    C0 is C01 /\ MH /\ MO,
+    C0 =\= 0,
     ctx_not_equal(Ctx, NotE),
     (   C0 /\ (C0 - 1) =:= 0
     ->  J is lsb(C0),
         arg(J, NotE, NE),
         S /\ NE =:= 0
-    ;   popcount(C0) =< 16              % few candidates: each checked on S at once
+    ;   popcount(C0) =< 6               % few candidates: each checked on S at once
     ->  first_predictive(C0, S, NotE, J)
     ;   Rest0 is S xor (1 << I0),
         narrow(Rest0, PM, 16, C0, C, Rest),
