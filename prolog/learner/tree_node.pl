@@ -12,6 +12,7 @@
             node_reps/4,                % +S, +Ctx, -Reps, -NClasses
             leaves_candidate/2,         % +Cand0, -Cand
             conflict_pruned/3,          % +Reps, +Ctx, -Pruned
+            highest_pruned/5,           % +S, +Reps, +Ctx, +Pruned0, -Pruned
             attr_name/3,                % +J, +Ctx, -Attr
             searched_depth/2,           % +Tree, -Depth
             value_bits_from/4,          % +V, +VB0, -Bits, -VB
@@ -473,6 +474,40 @@ conflict_pruned(Reps, Ctx, Pruned) :-
         grouped_pruned(0, NAttrs, NCells, Reps, PM, IMs, 0, Pruned)
     ;   conflict_pairs(Reps, PM, IMs, NAttrs, -1, T, 0, E),
         Pruned is (Ones /\ \ T) \/ E
+    ).
+
+%!  highest_pruned(+S, +Reps, +Ctx, +Pruned0, -Pruned) is det.
+%
+%   Pruned0 (conflict_pruned/3) and the attributes pruned by the pairs of the highest
+%   instances of S's two classes with the other class's lowest and highest (for a cell
+%   of two classes, whose conflict_pruned/3 has one pair; the highest are found by
+%   msb/1, with two operations on S). Any conflicting pair of instances of different
+%   classes prunes the attributes on which they agree: more pairs, fewer attributes
+%   tried at remaining depth 1 (grieco_mapk: 53 tried with two leaf tests each), the
+%   same first one that gives leaves.
+highest_pruned(S, Reps, Ctx, P0, P) :-
+    (   Reps = [A, B],
+        ctx_nclasses(Ctx, 2)
+    ->  ctx_class_nbits(Ctx, CNB),
+        arg(A, CNB, NBA),
+        Others is S /\ NBA,            % B's class
+        HB is msb(Others),
+        HA is msb(S xor Others),
+        ctx_pred_masks(Ctx, PM),
+        ctx_instances(Ctx, IMs),
+        ctx_nattrs(Ctx, NA),
+        ctx_ones(Ctx, Ones),
+        foldl(pair_pruned(PM, IMs, NA), [A-HB, HA-B, HA-HB], -1-0, T-E),
+        P is P0 \/ (Ones /\ \ T) \/ E
+    ;   P = P0
+    ).
+
+pair_pruned(PM, IMs, NA, X-Y, T0-E0, T-E) :-
+    arg(X, PM, MX), arg(Y, PM, MY),
+    (   X =\= Y, MX /\ MY =:= 0
+    ->  arg(X, IMs, IX), arg(Y, IMs, IY),
+        pair_agree(IX, IY, NA, T0, T, E0, E)
+    ;   T = T0, E = E0
     ).
 
 longer_than(L, N) :-

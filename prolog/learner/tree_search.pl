@@ -283,7 +283,8 @@ expand(S, R, Path, Ctx, Res, Open) :-
     ->  node_reps(S, Ctx, Reps, NClasses),
         (   open_before(S, Ctx, Open0)
         ->  Allowed = Open0
-        ;   conflict_pruned(Reps, Ctx, Pruned),
+        ;   conflict_pruned(Reps, Ctx, Pruned0),
+            highest_pruned(S, Reps, Ctx, Pruned0, Pruned),
             ctx_ones(Ctx, Ones),
             Allowed is (Ones \/ (1 << (4 * NAttrs))) /\ \ Pruned
         ),
