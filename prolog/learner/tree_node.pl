@@ -247,6 +247,11 @@ own_predictive(S, Ctx, Cell) :-
     ctx_cell(Ctx, Cell),
     ctx_ncells(Ctx, NCells),
     Cell =< NCells,
+    ctx_pred_masks(Ctx, PM),            % first the lowest and highest instance: most
+    I0 is lsb(S), arg(I0, PM, M0),      % subsets that fail fail there, without an
+    M0 /\ (1 << Cell) =\= 0,           % operation on S
+    IH is msb(S), arg(IH, PM, MH),
+    MH /\ (1 << Cell) =\= 0,
     ctx_not_equal(Ctx, NotE),
     arg(Cell, NotE, NE),
     S /\ NE =:= 0.
