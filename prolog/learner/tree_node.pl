@@ -225,11 +225,24 @@ instance_coverage(S, CNB, IB, Cov0, Cov) :-
 child_leaf(S, _SC, Ctx, Leaf, CM) :-
     ctx_class_nbits(Ctx, CNB),
     I0 is lsb(S),
-    arg(I0, CNB, NB0),
-    Others is S /\ NB0,                % the instances not in I0's class
     (   ctx_mode(Ctx, Mode), Mode \== paper, own_predictive(S, Ctx, J)
     ->  Leaf = copy(J), CM = 0
-    ;   Others =:= 0
+    ;   ctx_nclasses(Ctx, 2),           % impure if its lowest and highest instances
+        IH is msb(S),                   % differ in class: no operation on S to tell
+        ctx_inst_bit(Ctx, IB),
+        arg(I0, IB, B0), arg(IH, IB, BH),
+        B0 =\= BH
+    ->  (   ends_predictive(S, I0, IH, Ctx, J)
+        ->  Leaf = copy(J), CM = 0
+        ;   Leaf = node, CM = 0
+        )
+    ;   arg(I0, CNB, NB0),
+        Others is S /\ NB0,            % the instances not in I0's class
+        child_leaf_(S, I0, Others, CNB, Ctx, Leaf, CM)
+    ).
+
+child_leaf_(S, I0, Others, CNB, Ctx, Leaf, CM) :-
+    (   Others =:= 0
     ->  ctx_class_of(Ctx, CL),
         arg(I0, CL, K0),
         ctx_inst_bit(Ctx, IB),
@@ -279,6 +292,20 @@ predictive(S, I0, Others, CNB, Ctx, J) :-
     IO is msb(Others), arg(IO, PM, MO),
     C0 is C01 /\ MH /\ MO,
     C0 =\= 0,
+    check_candidates(C0, S, I0, PM, Ctx, J).
+
+%   ends_predictive(+S, +I0, +IH, +Ctx, -J): predictive/6 for a subset whose lowest and
+%   highest instances, I0 and IH, differ in class (a cell of two classes: they are a
+%   representative of each)
+ends_predictive(S, I0, IH, Ctx, J) :-
+    ctx_pred_masks(Ctx, PM),
+    arg(I0, PM, M0), arg(IH, PM, MH),
+    C0 is M0 /\ MH,
+    C0 =\= 0,
+    check_candidates(C0, S, I0, PM, Ctx, J).
+
+%   the lowest cell of the candidates C0 that equals the class on every instance of S
+check_candidates(C0, S, I0, PM, Ctx, J) :-
     ctx_not_equal(Ctx, NotE),
     (   C0 /\ (C0 - 1) =:= 0
     ->  J is lsb(C0),
