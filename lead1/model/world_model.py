@@ -104,7 +104,7 @@ class WorldModel:
     ``(rows, columns)`` for the paper's vocabulary).
 
     ``max_depth`` is BuildTree's MaxDepth (tests on a path), or ``"auto"``: each cell's
-    smallest depth with a consistent tree (the learner's iterative deepening,
+    smallest depth with a consistent tree (found by the learner from below and above,
     prolog/learner/tree_search.pl learn_cell/7), ``search`` the search order
     (``paper`` or ``shallowest``, docs/reconstruction.md#the-learner), ``node_budget`` the
     most node expansions per tree and ``time_limit`` the seconds per tree (None: no

@@ -84,9 +84,10 @@ new_counter(St) :-
 %   the paper's order its search at MaxDepth D; in the `shallowest` orders, which deepen
 %   by themselves, their search at any bound of at least D). It is found from below
 %   and from above (auto_cell/8), not by deepening 1, 2, ... alone: the failing
-%   searches below the smallest depth are the work (n12c5: 87,663 nodes deepening, all
-%   but 73 of them in failing searches). The node budget and time limit are the
-%   cell's, all depths together.
+%   searches below the smallest depth are the work (n12c5: deepening expands 87,663
+%   nodes, the searches at MaxDepth 10, which give every cell a tree, 73). The node
+%   budget and time limit are the cell's, all depths together (so with a budget, which
+%   cells run out of it can differ from deepening's).
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
     (   Opts.max_depth == auto
     ->  ix_nattrs(Ix, Cap),
