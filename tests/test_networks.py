@@ -215,6 +215,11 @@ def test_auto_depth_is_each_cells_smallest(prolog, search):
                     assert at_d[c] == auto[c]
                 if d > 0:
                     assert c not in learn(d - 1)
+    if search != "paper":
+        # the shallowest orders deepen by themselves: auto is their search with a bound
+        # of every attribute (the six variables and the action), however the learner
+        # brackets the depth
+        assert learn(7) == auto
 
 
 # --- rules show and diff ----------------------------------------------------------------
