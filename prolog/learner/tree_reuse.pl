@@ -241,7 +241,7 @@ memo_result(Res0, Res) => Res = Res0.
 %   tree within R would be one within R0). A tree of depth E found at R0 is the one
 %   found at every R from E to R0: the candidates before the one taken failed at
 %   R0 - 1, so fail at R - 1, and the children of the one taken, by induction, have
-%   the same trees (tree_search:auto_cell/8 relies on the same two facts).
+%   the same trees (tree_search:auto_cell/3 relies on the same two facts).
 answer_across(fail, R0, R) => R0 >= R.
 answer_across(tree(T), R0, R) => R0 > R, searched_depth(T, E), E =< R.
 

@@ -83,7 +83,7 @@ new_counter(St) :-
 %   once). The tree is the one `max_depth(D)` gives for the first D that has one (in
 %   the paper's order its search at MaxDepth D; in the `shallowest` orders, which deepen
 %   by themselves, their search at any bound of at least D). It is found from below
-%   and from above (auto_cell/8), not by deepening 1, 2, ... alone: the failing
+%   and from above (auto_cell/3), not by deepening 1, 2, ... alone: the failing
 %   searches below the smallest depth are the work (n12c5: deepening expands 87,663
 %   nodes, the searches at MaxDepth 10, which give every cell a tree, 73). The node
 %   budget and time limit are the cell's, all depths together (so with a budget, which
@@ -224,7 +224,7 @@ set_budget(St, Opts) :-
 
 search_root(paper, S, Max, Ctx, Res) :-
     solve(S, Max, [], Ctx, Res).
-search_root(exact, S, Max, Ctx, Res) :-         % one depth (auto_cell/8)
+search_root(exact, S, Max, Ctx, Res) :-         % one depth (auto_cell/3)
     solve(S, Max, [], Ctx, Res).
 search_root(shallowest, S, Max, Ctx, Res) :-
     shallowest(1, Max, S, Ctx, Res).
