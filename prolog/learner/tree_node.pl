@@ -12,14 +12,17 @@
             node_reps/4,                % +S, +Ctx, -Reps, -NClasses
             leaves_candidate/2,         % +Cand0, -Cand
             conflict_pruned/3,          % +Reps, +Ctx, -Pruned
+            highest_pruned/5,           % +S, +Reps, +Ctx, +Pruned0, -Pruned
             attr_name/3,                % +J, +Ctx, -Attr
+            searched_depth/2,           % +Tree, -Depth
             value_bits_from/4,          % +V, +VB0, -Bits, -VB
             own_predictive/3,           % +S, +Ctx, -Cell
             ctx_cell/2, ctx_nattrs/2, ctx_ncells/2, ctx_attrs/2, ctx_classes/2,
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
             ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
+            set_max_depth_of_ctx/3,
             ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2,
-            ctx_inst_bit/2, ctx_many/2
+            ctx_inst_bit/2, ctx_many/2, ctx_nclasses/2, ctx_across/2, set_across_of_ctx/3
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -73,9 +76,13 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %     many        `true` if the cell has more classes than many_classes/1 (its node's
 %                 classes are then found from the instances, not by a scan of all of
 %                 them), else `false`
+%     nclasses    the cell's classes (the length of `classes`)
+%     across      `true` if the memo answers a subset at one remaining depth from its
+%                 answer at another (tree_reuse:known_answer/4; max_depth `auto`, where
+%                 one cell is searched at several depths), else `false`
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none,
-              class_nbits, inst_bit, many).
+              class_nbits, inst_bit, many, nclasses, across=false).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -106,7 +113,7 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
               mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
-              class_nbits(CNB), inst_bit(IB), many(Many)],
+              class_nbits(CNB), inst_bit(IB), many(Many), nclasses(NClasses)],
              Ctx).
 
 %   Beyond this many classes (labels of the cell) a node's classes and a child's class
@@ -218,11 +225,24 @@ instance_coverage(S, CNB, IB, Cov0, Cov) :-
 child_leaf(S, _SC, Ctx, Leaf, CM) :-
     ctx_class_nbits(Ctx, CNB),
     I0 is lsb(S),
-    arg(I0, CNB, NB0),
-    Others is S /\ NB0,                % the instances not in I0's class
     (   ctx_mode(Ctx, Mode), Mode \== paper, own_predictive(S, Ctx, J)
     ->  Leaf = copy(J), CM = 0
-    ;   Others =:= 0
+    ;   ctx_nclasses(Ctx, 2),           % impure if its lowest and highest instances
+        IH is msb(S),                   % differ in class: no operation on S to tell
+        ctx_inst_bit(Ctx, IB),
+        arg(I0, IB, B0), arg(IH, IB, BH),
+        B0 =\= BH
+    ->  (   ends_predictive(S, I0, IH, Ctx, J)
+        ->  Leaf = copy(J), CM = 0
+        ;   Leaf = node, CM = 0
+        )
+    ;   arg(I0, CNB, NB0),
+        Others is S /\ NB0,            % the instances not in I0's class
+        child_leaf_(S, I0, Others, CNB, Ctx, Leaf, CM)
+    ).
+
+child_leaf_(S, I0, Others, CNB, Ctx, Leaf, CM) :-
+    (   Others =:= 0
     ->  ctx_class_of(Ctx, CL),
         arg(I0, CL, K0),
         ctx_inst_bit(Ctx, IB),
@@ -240,6 +260,11 @@ own_predictive(S, Ctx, Cell) :-
     ctx_cell(Ctx, Cell),
     ctx_ncells(Ctx, NCells),
     Cell =< NCells,
+    ctx_pred_masks(Ctx, PM),            % first the lowest and highest instance: most
+    I0 is lsb(S), arg(I0, PM, M0),      % subsets that fail fail there, without an
+    M0 /\ (1 << Cell) =\= 0,           % operation on S
+    IH is msb(S), arg(IH, PM, MH),
+    MH /\ (1 << Cell) =\= 0,
     ctx_not_equal(Ctx, NotE),
     arg(Cell, NotE, NE),
     S /\ NE =:= 0.
@@ -248,17 +273,46 @@ own_predictive(S, Ctx, Cell) :-
 %   I0 its lowest instance, Others those of S not in I0's class): the candidates are the cells
 %   that do so on the lowest instance of every class in S (an instance's class is a
 %   different label in each, so in views where most cells share one label, such as
-%   `outside`, few cells survive), then checked on the rest
+%   `outside`, few cells survive), and on the highest instance of S and of Others (msb/1:
+%   no operation on S), then checked on the rest: up to 6 of them each on all of S (one
+%   operation on S a candidate, the lowest first; about two a child of n12c5, 12 cells),
+%   more narrowed first by a few instances one at a time (two operations on S an
+%   instance; grieco_mapk's 53 cells leave a dozen)
 predictive(S, I0, Others, CNB, Ctx, J) :-
     ctx_pred_masks(Ctx, PM),
     arg(I0, PM, C00),
     C00 =\= 0,
-    class_reps(Others, CNB, PM, C00, C0),
+    (   ctx_nclasses(Ctx, 2)            % one other class: its lowest instance
+    ->  I1 is lsb(Others),
+        arg(I1, PM, M1),
+        C01 is C00 /\ M1
+    ;   class_reps(Others, CNB, PM, C00, C01)
+    ),
+    IH is msb(S), arg(IH, PM, MH),      % the highest instances: found in no time
+    IO is msb(Others), arg(IO, PM, MO),
+    C0 is C01 /\ MH /\ MO,
+    C0 =\= 0,
+    check_candidates(C0, S, I0, PM, Ctx, J).
+
+%   ends_predictive(+S, +I0, +IH, +Ctx, -J): predictive/6 for a subset whose lowest and
+%   highest instances, I0 and IH, differ in class (a cell of two classes: they are a
+%   representative of each)
+ends_predictive(S, I0, IH, Ctx, J) :-
+    ctx_pred_masks(Ctx, PM),
+    arg(I0, PM, M0), arg(IH, PM, MH),
+    C0 is M0 /\ MH,
+    C0 =\= 0,
+    check_candidates(C0, S, I0, PM, Ctx, J).
+
+%   the lowest cell of the candidates C0 that equals the class on every instance of S
+check_candidates(C0, S, I0, PM, Ctx, J) :-
     ctx_not_equal(Ctx, NotE),
     (   C0 /\ (C0 - 1) =:= 0
     ->  J is lsb(C0),
         arg(J, NotE, NE),
         S /\ NE =:= 0
+    ;   popcount(C0) =< 6               % few candidates: each checked on S at once
+    ->  first_predictive(C0, S, NotE, J)
     ;   Rest0 is S xor (1 << I0),
         narrow(Rest0, PM, 16, C0, C, Rest),
         C > 0,
@@ -452,6 +506,40 @@ conflict_pruned(Reps, Ctx, Pruned) :-
         grouped_pruned(0, NAttrs, NCells, Reps, PM, IMs, 0, Pruned)
     ;   conflict_pairs(Reps, PM, IMs, NAttrs, -1, T, 0, E),
         Pruned is (Ones /\ \ T) \/ E
+    ).
+
+%!  highest_pruned(+S, +Reps, +Ctx, +Pruned0, -Pruned) is det.
+%
+%   Pruned0 (conflict_pruned/3) and the attributes pruned by the pairs of the highest
+%   instances of S's two classes with the other class's lowest and highest (for a cell
+%   of two classes, whose conflict_pruned/3 has one pair; the highest are found by
+%   msb/1, with two operations on S). Any conflicting pair of instances of different
+%   classes prunes the attributes on which they agree: more pairs, fewer attributes
+%   tried at remaining depth 1 (grieco_mapk: 53 tried with two leaf tests each), the
+%   same first one that gives leaves.
+highest_pruned(S, Reps, Ctx, P0, P) :-
+    (   Reps = [A, B],
+        ctx_nclasses(Ctx, 2)
+    ->  ctx_class_nbits(Ctx, CNB),
+        arg(A, CNB, NBA),
+        Others is S /\ NBA,            % B's class
+        HB is msb(Others),
+        HA is msb(S xor Others),
+        ctx_pred_masks(Ctx, PM),
+        ctx_instances(Ctx, IMs),
+        ctx_nattrs(Ctx, NA),
+        ctx_ones(Ctx, Ones),
+        foldl(pair_pruned(PM, IMs, NA), [A-HB, HA-B, HA-HB], -1-0, T-E),
+        P is P0 \/ (Ones /\ \ T) \/ E
+    ;   P = P0
+    ).
+
+pair_pruned(PM, IMs, NA, X-Y, T0-E0, T-E) :-
+    arg(X, PM, MX), arg(Y, PM, MY),
+    (   X =\= Y, MX /\ MY =:= 0
+    ->  arg(X, IMs, IX), arg(Y, IMs, IY),
+        pair_agree(IX, IY, NA, T0, T, E0, E)
+    ;   T = T0, E = E0
     ).
 
 longer_than(L, N) :-
@@ -764,3 +852,18 @@ value_bits_from(V, [W-B|T], Bits, VB) :-
 attr_name(J, Ctx, Attr) :-
     ctx_ncells(Ctx, NCells),
     (   J =< NCells -> Attr = cell(J) ; Attr = action ).
+
+%!  searched_depth(+Tree, -Depth:integer) is det.
+%
+%   The tests on the longest path of a tree as its search made it (a guarded leaf,
+%   guard/2, stands for its leaf: its tests are no split of the search).
+searched_depth(split(_, Bs, OT), D) =>
+    foldl(branch_depth, Bs, 0, D0),
+    searched_depth(OT, D1),
+    D is max(D0, D1) + 1.
+searched_depth(_, D) =>
+    D = 0.
+
+branch_depth(_-T, D0, D) :-
+    searched_depth(T, D1),
+    D is max(D0, D1).
