@@ -7,6 +7,8 @@
             goal_holds/2,               % +Model, +Percept
             goal_state_test/2,          % +Model, -Test
             state_test_holds/2,         % +Test, +State
+            goal_view_test/2,           % +Model, -Test
+            view_test_holds/2,          % +Test, +Access
             goal_rule/2,                % +Model, -Text
             goal_rule_terms/2,          % +Model, -Terms
             set_goal_rule_terms/2,      % +Model, +Terms
@@ -786,6 +788,74 @@ state_test_holds(test(Model, Rule, H, W), T) :-
     ),
     member(Term, Checks),
     term_holds(Term, T),
+    !.
+
+%!  goal_view_test(+Model, -Test) is det.
+%
+%   Model's goal test for states read cell by cell (view_test_holds/2: the planner's
+%   view states, plan_view.pl), whose agent is the view's centre cell: the checks of
+%   state_test_holds/2 for that cell, each with a mask of its cells (so that a check
+%   of many cells looks up where its label is rather than reading every cell), or
+%   `none` where Model has no goal test yet (then nothing passes it).
+goal_view_test(Model, Test) :-
+    (   rule_(Model, Rule)
+    ->  goal_model_shape(Model, H, W),
+        A is (H // 2)*W + W // 2,
+        (   check_(Model, H-W-A, Checks)
+        ->  true
+        ;   compile_rule(Model, Rule, H, W, A, Checks),
+            assertz(check_(Model, H-W-A, Checks))
+        ),
+        N is H*W,
+        maplist(maplist(masked_check(N)), Checks, ViewChecks),
+        Test = view_test(ViewChecks)
+    ;   Test = none
+    ).
+
+masked_check(N, Check, Masked) :-
+    masked_check_(Check, N, Masked).
+
+masked_check_(any(Is, L), N, any(Is, Len, Mask, L)) :- cells_mask(N, Is, Len, Mask).
+masked_check_(none(Is, L), N, none(Is, Len, Mask, L)) :- cells_mask(N, Is, Len, Mask).
+masked_check_(mission(C), _, mission(C)).
+
+cells_mask(N, Is, Len, Mask) :-
+    length(Is, Len),
+    functor(Mask, m, N),
+    forall(member(I, Is), arg(I, Mask, 1)).
+
+%!  view_test_holds(+Test, +Access) is semidet.
+%
+%   A state passes Test (goal_view_test/2), the state read through Access =
+%   access(:Value, :CellOf, :Whole): call(Value, I, L) gives cell I's label,
+%   call(CellOf, L, I) enumerates the grid cells I holding L, call(Whole, P) gives the
+%   whole state as a percept compound (for mission checks). The same answer as
+%   state_test_holds/2 on the whole state (tests/test_planner.py).
+view_test_holds(view_test(Checks), Access) :-
+    member(Term, Checks),
+    view_term_holds(Term, Access),
+    !.
+
+view_term_holds([], _).
+view_term_holds([C|Cs], Access) :-
+    view_check_holds(C, Access),
+    view_term_holds(Cs, Access).
+
+view_check_holds(any(Is, Len, Mask, L), Access) :-
+    some_cell(Is, Len, Mask, L, Access).
+view_check_holds(none(Is, Len, Mask, L), Access) :-
+    \+ some_cell(Is, Len, Mask, L, Access).
+view_check_holds(mission(C), access(_, _, Whole)) :-
+    call(Whole, T),
+    mission_check_holds(C, T).
+
+%   some_cell(+Cells, +Len, +Mask, +L, +Access) is semidet: a cell of Cells holds L:
+%   few cells are read, many are found among the cells holding L
+some_cell(Is, Len, Mask, L, access(Value, CellOf, _)) :-
+    (   Len =< 16
+    ->  member(I, Is), call(Value, I, V), V == L
+    ;   call(CellOf, L, I), arg(I, Mask, B), B == 1
+    ),
     !.
 
 term_holds([], _).

@@ -371,6 +371,9 @@ goal_rule(M, Text) :-
 %     - heuristic: `none` (default: breadth-first) or `distance` (with a learned goal
 %       test: best-first on plan length plus a lower bound read from the goal test;
 %       plan.pl)
+%     - states: `whole` (default: a state is the whole percept) or `view` (a pose over
+%       the start percept and the cells that differ, where the view allows it;
+%       plan.pl, plan_view.pl)
 plan(M, P, Options, Result) :-
     get_dict(goal, Options, G0),
     plan_goal(G0, Options, Goal),
@@ -391,6 +394,7 @@ plan_option(O, Cap) :-
 plan_option(O, unknown(U)) :- get_dict(unknown, O, U).
 plan_option(O, fail(F)) :- get_dict(fail, O, F), F \== none.
 plan_option(O, heuristic(H)) :- get_dict(heuristic, O, H).
+plan_option(O, states(S)) :- get_dict(states, O, S).
 
 
                  /*******************************

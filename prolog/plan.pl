@@ -2,7 +2,8 @@
 */
 :- module(plan,
           [ plan/5,                     % +Model, +Start, +Goal, +Options, -Result
-            compiled_predict/4          % +Model, +Percept, +Action, -Next
+            compiled_predict/4,         % +Model, +Percept, +Action, -Next
+            view_path/4                 % +Model, +Percept, +Actions, -Percepts
           ]).
 :- use_module(library(lists)).
 :- use_module(library(option)).
@@ -14,6 +15,7 @@
 :- use_module(vocabulary).
 :- use_module(learner/tree).
 :- use_module(goal).
+:- use_module(plan_view).
 
 /** <module> Breadth-first planning over predicted percepts
 
@@ -85,6 +87,12 @@ arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
 %       with a learned goal test best-first on plan length plus a lower bound on the
 %       actions left read from the goal test (distance; see "Best first" below), which
 %       finds plans as short in fewer nodes where the goal's distance guides it
+%     - states(whole|view): what a state of the search is: the whole percept (whole,
+%       the default) or, where the view is egocentric (odd, not wrapping, the agent at
+%       its centre) and the goal the learned test, `local` or `unpredicted`, a pose over
+%       the start percept and the cells that differ from it (view: plan_view.pl), whose
+%       successors cost the cells the laws compute specially, not the view's size; the
+%       same plans (see "States" below)
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
 %       tree:predict_percept(Model, Percept, Action, Next) (for tests)
 %
@@ -98,27 +106,34 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ->  Actions = Actions0
     ;   model_actions(Model, Actions)
     ),
+    option(states(States), Options, whole),
+    must_be(oneof([whole, view]), States),
     (   option(successor(Succ), Options)
-    ->  Step = list_step(M:Succ)
+    ->  Step = list_step(M:Succ),
+        Kind = whole
+    ;   States == view, view_states(Model, Start, Goal, Ctx)
+    ->  Kind = view(Ctx),
+        Step = view_step(Ctx, Model)
     ;   ensure_compiled(Model, Start),
+        Kind = whole,
         Step = compiled_step(Model)
     ),
     option(unknown(Unknown0), Options, prune),
     must_be(oneof([prune, keep]), Unknown0),
     (   exploring(Goal) -> Unknown = keep ; Unknown = Unknown0 ),
-    goal_check(Goal, Model, Check0),
+    goal_check(Goal, Model, Kind, Check0),
     (   option(fail(FailModel), Options)
-    ->  goal_state_test(FailModel, FailTest),
-        Check = avoid(Check0, FailTest)/Unknown
-    ;   Check = Check0/Unknown
+    ->  kind_test(Kind, FailModel, FailTest)
+    ;   FailTest = none
     ),
+    Check = check(Check0, FailTest, Unknown, Kind),
     option(heuristic(Heur), Options, none),
     must_be(oneof([none, distance]), Heur),
-    (   Heur == distance, Goal == learned, distance_spec(Model, Start, Spec)
+    (   Heur == distance, Goal == learned, distance_spec(Model, Kind, Spec)
     ->  Search = best_first(Spec)
     ;   Search = bfs
     ),
-    StartT =.. [p|Start],
+    start_state(Kind, Start, StartT),
     seen_new(Seen),
     catch(search(Search, StartT, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
                  Nodes),
@@ -128,43 +143,57 @@ plan(Model, Start, Goal, M:Options, Result) :-
     length(Plan, Len),
     Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len}.
 
-%   goal_check(+Goal, +Model, -Check): what satisfies/2 tests a state against. States
-%   are percepts as compounds p(V1, ..., VN) (see "States" below).
-goal_check(percept(G), _, equal(GT)) :- !,
+%   goal_check(+Goal, +Model, +Kind, -Check): what satisfies/3 tests a state against.
+%   States are percepts as compounds p(V1, ..., VN) (Kind `whole`) or view states
+%   (Kind view(Ctx)); see "States" below.
+goal_check(percept(G), _, _, equal(GT)) :- !,
     GT =.. [p|G].
-goal_check(learned, Model, learned(Test)) :- !,
-    goal_state_test(Model, Test).
-goal_check(novel, Model, novel(Model)) :- !.
-goal_check(unpredicted, _, unpredicted) :- !.
-goal_check(local(Cells, Keys), _, local(Cells, T)) :- !,
+goal_check(learned, Model, Kind, learned(Test)) :- !,
+    kind_test(Kind, Model, Test).
+goal_check(novel, Model, _, novel(Model)) :- !.
+goal_check(unpredicted, _, _, unpredicted) :- !.
+goal_check(local(Cells, Keys), _, _, local(Cells, T)) :- !,
     must_be(list(positive_integer), Cells),
     trie_new(T),
     forall(member(K, Keys), trie_insert(T, K)).
-goal_check(Goal, _, _) :-
+goal_check(Goal, _, _, _) :-
     domain_error(plan_goal, Goal).
 
-satisfies(equal(G), P) :- P == G.
-satisfies(learned(Test), P) :- state_test_holds(Test, P).
-satisfies(novel(Model), P) :-
-    (   has_unknown(P)
+%   kind_test(+Kind, +Model, -Test): Model's goal test in the form Kind's states take
+kind_test(whole, Model, Test) :- goal_state_test(Model, Test).
+kind_test(view(_), Model, Test) :- goal_view_test(Model, Test).
+
+satisfies(equal(G), _, P) :- P == G.
+satisfies(learned(Test), Kind, P) :- test_holds(Kind, Test, P).
+satisfies(novel(Model), Kind, P) :-
+    (   has_unknown(Kind, P)
     ->  true
     ;   P =.. [_|List],
         \+ goal:seen_percept(Model, List)
     ).
-satisfies(unpredicted, P) :-
-    has_unknown(P).
-satisfies(local(_, _), P) :-
-    has_unknown(P).
+satisfies(unpredicted, Kind, P) :-
+    has_unknown(Kind, P).
+satisfies(local(_, _), Kind, P) :-
+    has_unknown(Kind, P).
 
-%   has_unknown(+State): some cell of State is `unknown` (no prediction)
-has_unknown(P) :-
+%   test_holds(+Kind, +Test, +State): State passes the goal (or failure) test Test
+test_holds(whole, Test, P) :-
+    state_test_holds(Test, P).
+test_holds(view(Ctx), Test, S) :-
+    view_test_holds(Test, access(plan_view:view_value(Ctx, S),
+                                 plan_view:view_cell_of(Ctx, S),
+                                 plan_view:view_percept(Ctx, S))).
+
+%   has_unknown(+Kind, +State): some cell of State is `unknown` (no prediction)
+has_unknown(whole, P) :-
     arg(_, P, unknown), !.
+has_unknown(view(Ctx), S) :-
+    view_has_unknown(Ctx, S).
 
 %   untried(+Check, +Percept, +Action): with a local/2 goal, Action was never taken in
 %   Percept's neighbourhood
-untried(Check, P, A) :-
-    check_goal(Check, local(Cells, T)),
-    local_key(Cells, P, K),
+untried(check(local(Cells, T), _, _, Kind), P, A) :-
+    local_key(Kind, Cells, P, K),
     \+ trie_lookup(T, [A|K], _).
 
 exploring(novel).
@@ -175,9 +204,11 @@ exploring(local(_, _)).
 goal_done(local(_, T)) :- !, trie_destroy(T).
 goal_done(_).
 
-%   local_key(+Cells, +State, -Key): State's values at Cells, in order
-local_key(Cells, PT, K) :-
+%   local_key(+Kind, +Cells, +State, -Key): State's values at Cells, in order
+local_key(whole, Cells, PT, K) :-
     cell_values(Cells, PT, K).
+local_key(view(Ctx), Cells, S, K) :-
+    maplist(view_value(Ctx, S), Cells, K).
 
 cell_values([], _, []).
 cell_values([I|Is], PT, [V|Vs]) :-
@@ -185,11 +216,13 @@ cell_values([I|Is], PT, [V|Vs]) :-
     cell_values(Is, PT, Vs).
 
 %   failing(+Check, +State): State passes the failure test of Check (if it has one).
-failing(avoid(_, FailTest)/_, P) :- state_test_holds(FailTest, P).
+failing(check(_, FailTest, _, Kind), P) :-
+    FailTest \== none,
+    test_holds(Kind, FailTest, P).
 
 %   usable(+Check, +State): State may be a node of the search.
-usable(_/keep, _) :- !.
-usable(_/prune, P) :- \+ has_unknown(P).
+usable(check(_, _, keep, _), _) :- !.
+usable(check(_, _, prune, Kind), P) :- \+ has_unknown(Kind, P).
 
 search(bfs, Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan, Nodes) :-
     seen_add(Seen, Start),
@@ -234,8 +267,9 @@ expand_layer([P-Rev|Layer], Actions, Step, Check, Seen, Cap, N0, N, Next, Found)
         )
     ).
 
-check_goal(avoid(Goal, _)/_, Goal) :- !.
-check_goal(Goal/_, Goal).
+check_goal(check(Goal, _, _, _), Goal).
+
+check_kind(check(_, _, _, Kind), Kind).
 
 expand_node([], _, _, _, _, _, Next, Next, none).
 expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
@@ -244,7 +278,8 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     ->  Next = Tail, Found = found([A|Rev])     % blocked or not, as predicted: try it
     ;   Q \== P, seen_add(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
     ->  check_goal(Check, Goal),
-        (   satisfies(Goal, Q)
+        check_kind(Check, Kind),
+        (   satisfies(Goal, Kind, Q)
         ->  Next = Tail, Found = found([A|Rev])
         ;   Next = [Q-[A|Rev]|Next1],
             expand_node(As, P, Rev, Step, Check, Seen, Next1, Tail, Found)
@@ -321,10 +356,11 @@ seen_put(seen(ByHash, Whole), S, V) :-
 %   queued) is a shortest plan at once, else it is queued and returned when reached.
 %   node_cap(auto(K)) caps by K x (F + 1), F standing for the depth.
 
-%   distance_spec(+Model, +Start, -Spec) is semidet: the goal test as
-%   spec(Terms, H, W, A-Dists), each term a list of lit(Label, Kind, D), Dists the cells'
-%   distances from the view's centre cell A; fails without a goal test or view shape
-distance_spec(Model, _, spec(Terms, H, W, A0-D0)) :-
+%   distance_spec(+Model, +Kind, -Spec) is semidet: the goal test as
+%   spec(Terms, H, W, A-Dists, Kind), each term a list of lit(Label, Kind, D), Dists the
+%   cells' distances from the view's centre cell A, Kind the states' kind; fails
+%   without a goal test or view shape
+distance_spec(Model, Kind, spec(Terms, H, W, A0-D0, Kind)) :-
     goal:rule_(Model, Rule),
     catch(goal:goal_model_shape(Model, H, W), _, fail),
     maplist(term_lits, Rule, Terms),
@@ -343,7 +379,10 @@ lit_bound(F, L0, L) :-
     ).
 
 %   h_value(+Spec, +State, -H): the lower bound of a state (0 where nothing bounds)
-h_value(spec(Terms, H, W, A0-D0), P, Hv) :-
+h_value(spec(Terms, _, _, _-D0, view(Ctx)), S, Hv) :- !,
+    foldl(term_h(view(Ctx, S), D0), Terms, inf, Hv0),
+    (   Hv0 == inf -> Hv = 0 ; Hv = Hv0 ).
+h_value(spec(Terms, H, W, A0-D0, whole), P, Hv) :-
     N is H * W,
     (   arg(A1, P, agent), A1 =< N -> A is A1 - 1 ; A is (H // 2) * W + W // 2 ),
     (   A == A0 -> Dists = D0 ; distances(H, W, A, Dists) ),
@@ -353,6 +392,19 @@ h_value(spec(Terms, H, W, A0-D0), P, Hv) :-
 term_h(P, N, Dists, Lits, Min0, Min) :-
     foldl(lit_h(P, N, Dists), Lits, 0, Max),
     (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
+
+term_h(VS, Dists, Lits, Min0, Min) :-
+    foldl(lit_h(VS, Dists), Lits, 0, Max),
+    (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
+
+lit_h(VS, Dists, lit(L, Kind, D), Max0, Max) :-
+    (   nearest(VS, Dists, L, Near)
+    ->  (   Kind == near -> B is abs(Near - D)
+        ;   B is max(0, Near - D)
+        )
+    ;   B = 0
+    ),
+    Max is max(Max0, B).
 
 lit_h(P, N, Dists, lit(L, Kind, D), Max0, Max) :-
     (   nearest(P, N, Dists, L, Near)
@@ -367,6 +419,13 @@ lit_h(P, N, Dists, lit(L, Kind, D), Max0, Max) :-
 %   grid cell (arguments 1..N) of state P labelled L or unknown; fails if there is none.
 %   The cells holding L, then those holding unknown, are found by arg/3 (a scan in C),
 %   their distances read from Dists
+nearest(view(Ctx, S), Dists, L, Near) :- !,
+    aggregate_all(min(D),
+                  ( ( view_cell_of(Ctx, S, L, I) ; view_cell_of(Ctx, S, unknown, I) ),
+                    arg(I, Dists, D) ),
+                  Near0),
+    Near0 \== inf,
+    Near = Near0.
 nearest(P, N, Dists, L, Near) :-
     aggregate_all(min(D),
                   ( ( arg(I, P, L) ; arg(I, P, unknown) ),
@@ -443,7 +502,8 @@ bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
         seen_put(Seen, S, G1),
         usable(Check, S), \+ failing(Check, S)
     ->  check_goal(Check, Goal),
-        (   satisfies(Goal, S)
+        check_kind(Check, Kind),
+        (   satisfies(Goal, Kind, S)
         ->  (   G1 =< F
             ->  Q = Q0, Found = found([A|R])
             ;   push(G1, node(S, G1, [A|R], true), Q0, Q1),
@@ -466,7 +526,9 @@ bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
 
 :- dynamic
     compiled_generation/2,              % Model, tree:model_generation/2 compiled
-    compiled_percept/4.                 % Model, Action, PerceptCompound, NextList
+    compiled_percept/4,                 % Model, Action, PerceptCompound, NextList
+    view_generation/2,                  % Model, generation the view laws are of
+    view_law_/3.                        % Model, Action, Law (plan_view:view_law/5)
 
 %!  compiled_predict(+Model, +Percept:list, +Action, -Next:list) is det.
 %
@@ -477,6 +539,21 @@ compiled_predict(Model, Percept, Action, Next) :-
     compiled_step(Model, PT, Action, NT),
     NT =.. [p|Next].
 
+%!  view_path(+Model, +Percept:list, +Actions:list, -Percepts:list) is semidet.
+%
+%   The percepts predicted along Actions from Percept through view states (option
+%   states(view)), each read back whole: what the search's states show (for tests, to
+%   hold them to compiled_predict/4). Fails where view states do not apply.
+view_path(Model, Percept, Actions, Percepts) :-
+    view_states(Model, Percept, learned, Ctx),
+    view_start(Ctx, S0),
+    foldl(view_path_step(Ctx, Model), Actions, Percepts, S0, _).
+
+view_path_step(Ctx, Model, A, P, S0, S) :-
+    view_step(Ctx, Model, S0, A, S),
+    view_percept(Ctx, S, PT),
+    PT =.. [p|P].
+
 %   compiled_step(+Model, +State, +Action, -Next): the successor state
 compiled_step(Model, PT, Action, NT) :-
     (   compiled_percept(Model, Action, PT, NT0)
@@ -485,6 +562,47 @@ compiled_step(Model, PT, Action, NT) :-
         tree:predict_percept(Model, Percept, Action, Next),
         NT =.. [p|Next]
     ).
+
+%   start_state(+Kind, +Start, -State): the search's first state
+start_state(whole, Start, StartT) :-
+    StartT =.. [p|Start].
+start_state(view(Ctx), _, S) :-
+    view_start(Ctx, S).
+
+%   view_step(+Ctx, +Model, +State, +Action, -Next): the successor view state (for an
+%   action without a law, through the whole percept: the trees' own prediction)
+view_step(Ctx, Model, S, A, S1) :-
+    (   plan_view:view_step(Ctx, S, A, S1)
+    ->  true
+    ;   view_percept(Ctx, S, PT),
+        PT =.. [p|Percept],
+        tree:predict_percept(Model, Percept, A, Next),
+        NT =.. [p|Next],
+        S = vs(R, OY, OX, _, _),
+        percept_view_state(Ctx, R-OY-OX, NT, S1)
+    ).
+
+%   view_states(+Model, +Start, +Goal, -Ctx) is semidet: the context of view states
+%   for this plan, if they apply: a goal they test (the learned test, local, unpredicted),
+%   an odd view that does not wrap and whose agent is its centre cell (no `agent`
+%   label), a percept of the model's size
+view_states(Model, Start, Goal, Ctx) :-
+    view_goal(Goal),
+    catch(( vocabulary:model_shape(Model, H, W),
+            vocabulary:model_vocabulary(Model, V) ), _, fail),
+    H mod 2 =:= 1, W mod 2 =:= 1,
+    vocab_wraps(V, false),
+    vocab_labels(V, Labels),
+    \+ memberchk(agent, Labels),
+    length(Start, N),
+    N >= H * W,
+    ensure_view_laws(Model, N, H, W),
+    findall(A-Law, view_law_(Model, A, Law), Laws),
+    view_context(H, W, Start, Laws, Ctx).
+
+view_goal(learned).
+view_goal(local(_, _)).
+view_goal(unpredicted).
 
 %   list_step(:Pred, +State, +Action, -Next): option successor(Pred), on lists
 list_step(Pred, PT, Action, NT) :-
@@ -509,30 +627,78 @@ ensure_compiled(Model, Percept) :-
     ->  true
     ;   retractall(compiled_percept(Model, _, _, _)),
         retractall(compiled_generation(Model, _)),
-        findall(C-T, tree:model_tree(Model, C, T), CTs),
+        model_trees(Model, N, CTs),
         (   catch(model_actions(Model, Actions), _, fail) -> true ; Actions = [] ),
         forall(member(A, Actions), compile_action(Model, N, CTs, A)),
         assertz(compiled_generation(Model, Gen-N))
     ).
 
+%   ensure_view_laws(+Model, +N, +H, +W): the view laws (plan_view.pl) match Model's
+%   current trees: per action, every cell's tree specialised to it, grouped by skeleton
+%   as compile_action/4 groups them (a cell whose tree is a leaf, or that has none, in
+%   the group of skeleton leaf(0))
+ensure_view_laws(Model, N, H, W) :-
+    tree:model_generation(Model, Gen),
+    (   view_generation(Model, Gen-N)
+    ->  true
+    ;   retractall(view_law_(Model, _, _)),
+        retractall(view_generation(Model, _)),
+        model_trees(Model, N, CTs),
+        (   catch(model_actions(Model, Actions), _, fail) -> true ; Actions = [] ),
+        forall(member(A, Actions),
+               ( view_groups(CTs, A, N, Groups),
+                 view_law(H, W, N, Groups, Law),
+                 assertz(view_law_(Model, A, Law)) )),
+        assertz(view_generation(Model, Gen-N))
+    ).
+
+view_groups(CTs, A, N, Groups) :-
+    numlist(1, N, Cells),
+    maplist(view_cell_skeleton(CTs, A), Cells, Keyed0),
+    msort(Keyed0, Keyed),
+    group_pairs_by_key(Keyed, Groups).
+
+view_cell_skeleton(CTs, A, Cell, Skel-(Cell-Leaves)) :-
+    arg(Cell, CTs, T0),
+    (   nonvar(T0)
+    ->  specialise(T0, A, T),
+        (   T = leaf(L)
+        ->  Skel = leaf(0), Leaves = [L]
+        ;   skeleton(T, Skel, 0, _, Leaves, [])
+        )
+    ;   Skel = leaf(0), Leaves = [class(unknown)]
+    ).
+
 compile_action(Model, N, CTs, A) :-
     functor(PT, p, N),
-    length(Next, N),
+    functor(NT, p, N),
     numlist(1, N, Cells),
-    foldl(cell_skeleton(CTs, A, PT, Next), Cells, [], Keyed0),
+    foldl(cell_skeleton(CTs, A, PT, NT), Cells, [], Keyed0),
     msort(Keyed0, Keyed),
     group_pairs_by_key(Keyed, Groups),
     maplist(group_goal(PT), Groups, Goals),
     list_conj(Goals, Body),
-    NT =.. [p|Next],
     assertz((compiled_percept(Model, A, PT, NT) :- Body)).
+
+%   model_trees(+Model, +N, -Trees): Model's trees of cells 1..N as trees(T1, ..., TN),
+%   a cell without a tree an unbound argument (so that compiling N cells reads each
+%   cell's tree in constant time, where a list of pairs was walked for every cell)
+model_trees(Model, N, Trees) :-
+    functor(Trees, trees, N),
+    findall(C-T, ( tree:model_tree(Model, C, T), integer(C), C >= 1, C =< N ), CTs),
+    foldl(set_tree, CTs, Trees, _).
+
+set_tree(C-T, Trees, Trees) :-
+    arg(C, Trees, T0),
+    (   var(T0) -> T0 = T ; true ).             % the first tree of a cell, as memberchk/2
 
 %   cell_skeleton(+CTs, +A, +PT, +Next, +Cell, +Keyed0, -Keyed): Cell's tree specialised
 %   to action A. A leaf (or no tree) is its label now, in Next; else the tree's skeleton
 %   (its leaves numbered) keyed with the cell's output variable and leaf labels.
-cell_skeleton(CTs, A, PT, Next, Cell, K0, K) :-
-    nth1(Cell, Next, V),
-    (   memberchk(Cell-T0, CTs)
+cell_skeleton(CTs, A, PT, NT, Cell, K0, K) :-
+    arg(Cell, NT, V),
+    arg(Cell, CTs, T0),
+    (   nonvar(T0)
     ->  specialise(T0, A, T),
         (   T = leaf(L)
         ->  leaf_term(L, PT, V), K = K0

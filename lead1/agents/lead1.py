@@ -47,6 +47,7 @@ from lead1.model.world_model import SEARCHES
 EXPLORE = ("random", "novelty", "unknown", "local")
 UNKNOWN = ("prune", "keep")
 HEURISTICS = ("none", "distance")
+PLAN_STATES = ("whole", "view")
 #: ``node_cap=auto``: the planner's cap grows with depth (per depth level, this many times
 #: the world's cells)
 NODE_CAP_AUTO = -1
@@ -81,6 +82,14 @@ class Lead1Config:
         the goal label's distance from the agent for ``near(P, goal, 0)``; it assumes a
         label's distance from the agent changes by at most one per action, as moves and
         turns do in grid worlds; ``docs/minigrid.md``). Plans stay shortest.
+    plan_states: what a state of the planner's search is: "whole" (the default: the
+        whole percept, the paper's) or "view" (our extension, ``prolog/plan_view.pl``,
+        ``docs/minigrid.md``): in an egocentric view that does not wrap, a pose (an
+        offset and a rotation over the plan's start percept, composed along the path)
+        and the few cells that differ from what the pose shows, so that a successor
+        costs the cells the laws compute specially rather than the view's size. The same
+        plans, except where two poses show the same percept (two states, where the whole
+        percepts are one).
     node_budget: most nodes expanded when building one tree (0: no limit); a tree whose
         search runs out keeps no tree, its cell's predictions are unknown.
     time_limit: seconds allowed for building one tree (0: no limit).
@@ -133,6 +142,7 @@ class Lead1Config:
     try_unknown: float = param(0.0, lo=0.0, hi=1.0)
     plan_unknown: str = param("prune", choices=UNKNOWN)
     plan_heuristic: str = param("none", choices=HEURISTICS)
+    plan_states: str = param("whole", choices=PLAN_STATES)
     world_scale: bool = param(True)
 
     @classmethod
@@ -279,7 +289,8 @@ class Lead1Agent(Agent):
                       explore=novel or None,
                       local=(self._local_cells, self._local_seen) if novel == "local" else None,
                       unknown="prune" if injected or novel == "local" else self.config.plan_unknown,
-                      heuristic="none" if injected or novel else self.config.plan_heuristic)
+                      heuristic="none" if injected or novel else self.config.plan_heuristic,
+                      states=self.config.plan_states)
         self.plan_seconds.append(time.perf_counter() - t0)
         self.plan_cpu_seconds.append(time.thread_time() - c0)
         self.counters["plan_nodes"] += result["nodes"]

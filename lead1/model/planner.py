@@ -15,7 +15,7 @@ EXPLORE_GOALS = ("novel", "unpredicted", "local")
 def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
          node_cap: int | str = 20000, node_per_depth: int | None = None,
          fail: str | None = None, explore: str | None = None, local=None,
-         unknown: str = "prune", heuristic: str = "none") -> dict:
+         unknown: str = "prune", heuristic: str = "none", states: str = "whole") -> dict:
     """Shortest action sequence from ``percept`` to the goal, by search over ``model``.
 
     The goal: ``goal_percept`` given, the injected goal (percept equality); else the
@@ -30,13 +30,16 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     never planned through). ``unknown``: "prune" (a predicted percept holding unknown
     cells is a dead end) or "keep" (it is expanded). ``heuristic``: "none"
     (breadth-first) or "distance" (with a learned goal test: best-first on length plus
-    the goal test's distance bound; ``prolog/plan.pl``).
+    the goal test's distance bound; ``prolog/plan.pl``). ``states``: "whole" (a search
+    state is the whole percept) or "view" (in an egocentric view, a pose over the start
+    percept and the cells that differ from it: the same plans, successors costing the
+    cells the laws compute specially; ``prolog/plan_view.pl``).
 
     Returns ``{"status": "found"|"none"|"capped", "actions": [...], "nodes": int,
     "depth": int}``.
     """
     opts: dict = {"depth": depth, "node_cap": node_cap, "unknown": unknown,
-                  "fail": fail or "none", "heuristic": heuristic}
+                  "fail": fail or "none", "heuristic": heuristic, "states": states}
     if node_cap == "auto":
         if not node_per_depth:
             raise ValueError("node_cap='auto' needs node_per_depth")
