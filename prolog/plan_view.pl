@@ -9,7 +9,8 @@
             view_cell_of/4,             % +Ctx, +State, +Label, -Cell
             view_has_unknown/2,         % +Ctx, +State
             view_percept/3,             % +Ctx, +State, -PerceptCompound
-            percept_view_state/4        % +Ctx, +Pose, +PerceptCompound, -State
+            percept_view_state/4,       % +Ctx, +Pose, +PerceptCompound, -State
+            view_walk/4                 % +Ctx, +State, +Actions, -Percepts
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -318,6 +319,17 @@ percept_view_state(Ctx, R-OY-OX, P, vs(R, OY, OX, Ov, Attrs)) :-
             Ov0),
     msort(Ov0, Ov),
     attributes(P, HW, K, Attrs).
+
+%!  view_walk(+Ctx, +State, +Actions:list, -Percepts:list) is semidet.
+%
+%   The states along Actions from State by view_step/4, each read back as a percept list
+%   (for tests: what the laws make of a path).
+view_walk(_, _, [], []).
+view_walk(Ctx, S0, [A|As], [P|Ps]) :-
+    view_step(Ctx, S0, A, S),
+    view_percept(Ctx, S, PT),
+    PT =.. [_|P],
+    view_walk(Ctx, S, As, Ps).
 
                  /*******************************
                  *          SUCCESSORS          *

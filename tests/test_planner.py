@@ -135,3 +135,115 @@ def test_goal_test_on_states_equals_goal_holds(prolog):
             holds[mine] += 1
     assert holds[True] and holds[False]          # both answers were checked
     goal.clear()
+
+
+@pytest.fixture(scope="module")
+def doorkey_agent(prolog):
+    """An agent of MiniGrid DoorKey-5x5 after 8 episodes with the MiniGrid defaults (its
+    view egocentric: 9 x 9 cells and the carried object), kept for the view tests."""
+    from lead1.runs.trial import make_agent, run_trial
+
+    env = "MiniGrid-DoorKey-5x5-v0"
+    agent = make_agent("lead1", None, 3, {}, env_id=env)
+    run_trial(None, "lead1", 0, 3, 8, agent=agent, env_id=env)
+    yield agent
+    agent.close()
+
+
+def test_view_states_predict_what_the_trees_predict(prolog, doorkey_agent):
+    """plan_states=view: a state is a pose over the start percept and the cells that
+    differ (prolog/plan_view.pl); read back whole along random paths of ten actions, it
+    equals the compiled clause's percept, step after step, and the trees' own
+    (tree:predict_percept/4) on the first step: turns, steps into view, blocked moves."""
+    name = doorkey_agent._name
+    starts = [list(p) for p, _, _ in doorkey_agent.model.experience()]
+    actions = prolog.query_once("vocabulary:model_actions(M, As)", {"M": name})["As"]
+    rng = np.random.default_rng(0)
+    poses = set()
+    for _ in range(40):
+        p = starts[int(rng.integers(len(starts)))]
+        path = [actions[int(rng.integers(len(actions)))] for _ in range(10)]
+        view = prolog.query_once("plan:view_path(M, P, As, Ps)",
+                                 {"M": name, "P": p, "As": path})["Ps"]
+        trees = prolog.query_once("tree:predict_percept(M, P, A, N)",
+                                  {"M": name, "P": p, "A": path[0]})["N"]
+        assert list(view[0]) == list(trees)
+        for a, v in zip(path, view):
+            p = compiled_predict(prolog, doorkey_agent.model, p, a)
+            assert list(v) == list(p), (a, path)
+        poses.add(tuple(path))
+    assert len(poses) == 40
+
+
+def test_view_states_plan_as_whole_states_do(prolog, doorkey_agent):
+    """The same plans from view states as from whole percepts (the learned goal test
+    best-first, the local exploration goal breadth-first), from the agent's percepts."""
+    from lead1.model.planner import plan
+
+    name = doorkey_agent._name
+    starts = [list(p) for p, _, _ in doorkey_agent.model.experience()][::7]
+    cells = doorkey_agent._local_cells
+    found = 0
+    for p in starts:
+        for kw in ({"heuristic": "distance", "unknown": "keep"},
+                   {"explore": "local", "local": (cells, [])}):
+            whole = plan(name, p, node_cap=3000, states="whole", **kw)
+            view = plan(name, p, node_cap=3000, states="view", **kw)
+            assert (view["status"], view["actions"]) == (whole["status"], whole["actions"])
+            found += whole["status"] == "found"
+    assert found >= 10
+
+
+def test_plan_states_is_a_checked_parameter():
+    from lead1.agents.lead1 import Lead1Config
+    from lead1.errors import InputError
+
+    assert Lead1Config().plan_states == "whole"
+    assert Lead1Config.from_params({"plan_states": "view"}).plan_states == "view"
+    with pytest.raises(InputError, match="'plan_states'"):
+        Lead1Config.from_params({"plan_states": "lazy"})
+
+
+def _synthetic_laws(h):
+    """Laws of an h x h egocentric view as plan_view:view_law/5 takes them, and the same
+    laws on whole percepts: forward (every cell takes the label of the cell ahead, the
+    front row becomes outside), back (the cell behind, the back row outside), turn (a
+    quarter turn of the view); one group of leaves each."""
+    c = h // 2
+
+    def cell(y, x):
+        return (y + c) * h + (x + c) + 1 if abs(y) <= c and abs(x) <= c else None
+
+    moves = {"forward": lambda y, x: cell(y - 1, x), "back": lambda y, x: cell(y + 1, x),
+             "turn": lambda y, x: cell(x, -y)}
+    law = {}
+    for a, src in moves.items():
+        law[a] = [(cell(y, x), src(y, x)) for y in range(-c, c + 1) for x in range(-c, c + 1)]
+    text = {a: "[leaf(0)-[" + ",".join(f"{i}-[{'copy(%d)' % j if j else 'class(outside)'}]"
+                                       for i, j in pairs) + "]]"
+            for a, pairs in law.items()}
+    return law, text
+
+
+def test_view_states_write_what_a_step_brings_into_the_start_view(prolog):
+    """A row a step brings into view is `outside` by the law; where the pose shows it
+    inside the start view (after steps back), the start's labels there are overridden:
+    the view states along forward, back and turn paths equal the laws applied to whole
+    percepts."""
+    h = 5
+    law, text = _synthetic_laws(h)
+    laws = "[" + ",".join(f"{a}-_L{a}" for a in law) + "]"
+    goals = ", ".join(f"plan_view:view_law({h}, {h}, {h * h}, {t}, _L{a})"
+                      for a, t in text.items())
+    start = [f"l{i}" for i in range(1, h * h + 1)]          # no `outside` in the start
+    rng = np.random.default_rng(4)
+    for _ in range(30):
+        path = [str(a) for a in rng.choice(["forward", "back", "back", "turn"], 12)]
+        got = prolog.query_once(
+            f"{goals}, plan_view:view_context({h}, {h}, P, {laws}, _C), "
+            "plan_view:view_start(_C, _S0), plan_view:view_walk(_C, _S0, As, Vs)",
+            {"P": start, "As": path})["Vs"]
+        p = list(start)
+        for a, v in zip(path, got):
+            p = [p[j - 1] if j else "outside" for _, j in law[a]]
+            assert list(v) == p, path
