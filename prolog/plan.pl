@@ -40,7 +40,13 @@ Speed: a search predicts thousands of whole percepts from the same trees, and fe
 tree term from the database copies it at every call. So the model's trees are compiled,
 once per distinct set of trees, into a single clause per model that computes the whole
 next percept (compiled_predict/4): each tree becomes nested if-then-else goals on
-arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does.
+arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does. The trees
+and the next percept's cells are read by arg/3 while compiling, so compiling N cells costs
+N (a list of N cell-tree pairs walked for every cell made FourRooms' 37 x 37 view, 1,370
+cells, cost 0.45 s of CPU per compile, one per plan while the trees change every step).
+
+Option states(view) (plan_view.pl): a state is a pose over the start percept and the
+cells that differ from what the pose shows, not the whole percept.
 */
 
 :- meta_predicate plan(+, +, +, :, -).

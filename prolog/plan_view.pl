@@ -39,22 +39,32 @@ and show the same percept.
 
 A law moves the pose: an action's compiled trees (plan.pl gives them grouped by the cells
 their tests read, with one leaf label per member and leaf) are read here once per set of
-trees (view_law/5): for every group and leaf, the transform (a rotation of the view about
-the agent's cell and an offset: a step is an offset of one, a turn a rotation) that the
-most of its members' copy leaves follow ("takes the label of the cell ahead"). A
-successor walks each group's tests once on the state, takes the transform of the leaf
-reached that covers the most cells as the new pose, and computes only the cells it does
-not cover (the cells a step brings into view, the agent's and the sampled cells with
-their own trees, the attributes, any group whose leaf moves otherwise), as overrides. So
-a successor costs the cells the laws compute specially, not N, and predicts exactly what
-the compiled clause does (tests/test_planner.py compares the two, and tree:predict_percept/4).
+trees (view_law/5): the action's candidate moves (the up to three transforms, a rotation
+of the view about the agent's cell and an offset, that the most copy leaves of all its
+groups follow: a step is an offset of one, a turn a rotation, a blocked move none), and
+for every group, leaf and candidate the members the candidate gives and the others. A
+successor walks each group's tests once on the state, takes the candidate that gives the
+most cells over the leaves reached as the new pose, and computes only the cells it does
+not give (the agent's and the sampled cells with their own trees, the attributes, a
+group whose leaf moves otherwise), as overrides; the cells a step brings into view as
+`outside` cost nothing where the new pose shows them beyond the start view (their
+default there). So a successor costs the cells the laws compute specially, not N, and
+predicts exactly what the compiled clause does (tests/test_planner.py compares the two,
+and tree:predict_percept/4).
+
+What it costs: each cell computed specially costs some microseconds of Prolog, where the
+compiled clause builds a whole percept in one unification; a young model whose laws are
+split among many groups, or that leaves many cells unknown (each an override), computes
+most cells specially, and its view states cost more than whole ones (docs/minigrid.md,
+measured).
 
 What it assumes, checked by plan.pl before it uses view states: an odd H x W egocentric
 view that does not wrap, whose agent is its centre cell (no `agent` label). Where two
-poses show the same percept (only in a world that looks the same from two places, or a
-model that fills a view with unknown cells) the two view states are two states, where
-the whole states are one: the searches may then differ in nodes, never in what a plan
-predicts.
+poses show the same percept (a world that looks the same from two places, or a young
+model whose predictions move the room in a way its laws' moves do not: then the room is
+carried by overrides at one pose and shown by the start at another; seen on DoorKey-5x5)
+the two view states are two states, where the whole states are one: a search then meets
+more states and may stop at its node cap elsewhere; what its states predict is the same.
 */
 
                  /*******************************
