@@ -141,7 +141,7 @@ test(distances_of_every_cell) :-
 %   The bound itself: the nearest goal or unknown cell, |distance - D| for near/2.
 test(distance_bound_reads_the_nearest_label) :-
     plan:distances(3, 5, 7, Dists),
-    Spec = spec([[lit(g, near, 0)]], 3, 5, 7-Dists),
+    Spec = spec([[lit(g, near, 0)]], 3, 5, 7-Dists, whole),
     plan:h_value(Spec, p(e, e, e, e, g,  e, e, e, e, e,  e, e, e, e, e), H1),
     assertion(H1 == 3),
     plan:h_value(Spec, p(e, e, e, e, g,  e, e, e, unknown, e,  e, e, e, e, e), H2),
