@@ -421,7 +421,7 @@ test(mission_goal_round_trip_and_plain_prolog) :-
     add_goal_pair(mm, P1, 1, _), add_goal_pair(mm, P2, 0, _), add_goal_pair(mm, P3, 0, _),
     induce_goal(mm, true),
     goal_rule_terms(mm, Terms),
-    assertion(Terms == [[obj_at(1, -1, 0), attr(last_action, done)]]),
+    assertion(Terms == [[obj_within(1, 1), attr(last_action, done)]]),
     tmp_model_file(File),
     save_model(mm, File),
     load_model(mm2, File),
