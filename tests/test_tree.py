@@ -303,6 +303,13 @@ def test_alike_fill_gives_an_unseen_colour_the_branch_of_its_colour_siblings(pro
     assert _filled_for(prolog, "key_red", "key_green", "key_blue") == "leaf(copy(32))"
 
 
+def _door_blue_branch(prolog, trees):
+    """Cell 32's branch for door_blue_locked after the alike fill of ``trees``."""
+    return prolog.query_once(
+        "tree_alike:alike_fill(" + trees + ", _F), memberchk(32-split(_, _Bs, _), _F), "
+        "memberchk(door_blue_locked-_S, _Bs), format(string(S), '~q', [_S])")["S"]
+
+
 def test_alike_fill_reads_a_siblings_subtree_in_the_unseen_colour(prolog):
     # the law as the search finds it names each colour (class(key_red), class(key_green)):
     # read in blue, both are class(key_blue), so they agree and key_blue gets that
@@ -316,11 +323,8 @@ def test_alike_fill_reads_a_siblings_subtree_in_the_unseen_colour(prolog):
               "class(door_red_open)), nothing-leaf(copy(32))], none), wall-leaf(copy(32))],"
               " none), 33-split(cell(32), [door_blue_locked-leaf(copy(33)),"
               " wall-leaf(class(x))], none)]")
-    got = prolog.query_once(
-        "tree_alike:alike_fill(" + toggle + ", _F), memberchk(32-split(_, _Bs, _), _F), "
-        "memberchk(door_blue_locked-_S, _Bs), format(string(S), '~q', [_S])")["S"]
-    assert got == ("split(cell(82),[key_blue-leaf(class(door_blue_open)),"
-                   "nothing-leaf(copy(32))],none)")
+    assert _door_blue_branch(prolog, toggle) == (
+        "split(cell(82),[key_blue-leaf(class(door_blue_open)),nothing-leaf(copy(32))],none)")
 
 
 def test_alike_fill_swaps_the_two_colours_in_a_siblings_subtree(prolog):
@@ -331,11 +335,9 @@ def test_alike_fill_swaps_the_two_colours_in_a_siblings_subtree(prolog):
               "copy(32)), key_red-leaf(class(door_red_open)), nothing-leaf(copy(32))],"
               " none), wall-leaf(copy(32))], none), 33-split(cell(32),"
               " [door_blue_locked-leaf(copy(33)), wall-leaf(class(x))], none)]")
-    got = prolog.query_once(
-        "tree_alike:alike_fill(" + toggle + ", _F), memberchk(32-split(_, _Bs, _), _F), "
-        "memberchk(door_blue_locked-_S, _Bs), format(string(S), '~q', [_S])")["S"]
-    assert got == ("split(cell(82),[key_blue-leaf(class(door_blue_open)),"
-                   "key_red-leaf(copy(32)),nothing-leaf(copy(32))],none)")
+    assert _door_blue_branch(prolog, toggle) == (
+        "split(cell(82),[key_blue-leaf(class(door_blue_open)),key_red-leaf(copy(32)),"
+        "nothing-leaf(copy(32))],none)")
 
 
 def test_a_model_read_from_a_file_keeps_its_trees_through_a_rebuild(prolog):
