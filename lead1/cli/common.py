@@ -45,6 +45,9 @@ class Lead1Group(click.Group):
         try:
             return super().invoke(ctx)
         except Lead1Error as e:
+            if _SIGNALLED:              # the signal landed in Prolog, which reported it
+                click.echo("lead1: terminated", err=True)   # as an error of its own
+                sys.exit(143)
             # printable: a label or path from a file could hold a terminal's escapes
             click.echo(f"lead1: error: {printable(e)}", err=True)
             sys.exit(1)
