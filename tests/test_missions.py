@@ -190,3 +190,28 @@ def test_goal_says_beside_the_object_before_on_which_side():
                              "attr(P, last_action, done).")
     finally:
         gt.clear()
+
+
+def test_goal_probe_tests_whether_the_step_before_the_last_is_needed():
+    """GoToObject rewards `done` beside the mission's object. Seed 7301's first reward came
+    for `pickup, done`, so without the probe every goal test after it requires the object
+    carried (and every plan picks it up first: a step more in every episode); the probe
+    takes `done` alone once, is rewarded, and the goal test gains a clause that does not
+    require the object carried."""
+    from lead1.envs.defaults import LEAD1_MINIGRID
+
+    def rule(probe):
+        agent = make_agent("lead1", None, 7301, {**LEAD1_MINIGRID, "goal_probe": probe})
+        try:
+            run_trial(None, "lead1", 0, 7301, 8, agent=agent,
+                      env_id="MiniGrid-GoToObject-6x6-N2-v0")
+            return agent.goaltest.rule().splitlines(), agent.stats()["goal_probes"]
+        finally:
+            agent.close()
+
+    clauses, probes = rule(False)
+    assert probes == 0 and clauses
+    assert all("obj_in(P, 1, carrying)" in c for c in clauses)
+    clauses, probes = rule(True)
+    assert probes >= 1
+    assert any("carrying" not in c and "attr(P, last_action, done)" in c for c in clauses)

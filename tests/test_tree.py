@@ -382,3 +382,18 @@ def test_alike_fill_colour_rule_needs_the_siblings_to_agree(prolog):
                 " wall-leaf(class(x))], none)]")
     # Alike(key_blue) = {wall}, not in cell 82's split; key_red and key_green disagree there
     assert prolog.query_once(_Q_FILL.format(trees=disagree, b="key_blue"))["S"] == "none"
+
+
+def test_alike_fill_colour_rule_takes_what_most_siblings_read(prolog):
+    # Fetch-5x5-N2 seed 7302: the pick-up law for `carrying` had key_green and key_grey
+    # take the label in front and key_purple an odd proxy subtree (a test of cell 30);
+    # key_blue, never picked up, stayed unknown, so no plan could reach a blue key's
+    # pick-up and the agent walked at random to the episode's end. Two of three siblings
+    # agree: key_blue gets theirs; one against one (no majority) leaves it unknown.
+    three = ("[82-split(cell(32), [key_green-leaf(copy(32)), key_grey-leaf(copy(32)),"
+             " key_purple-split(cell(30), [key_purple-leaf(copy(30))], none),"
+             " wall-leaf(copy(82))], none),"
+             " 32-split(cell(32), [key_blue-leaf(copy(32)), wall-leaf(class(x))], none)]")
+    assert prolog.query_once(_Q_FILL.format(trees=three, b="key_blue"))["S"] == "leaf(copy(32))"
+    two = three.replace(" key_grey-leaf(copy(32)),", "")
+    assert prolog.query_once(_Q_FILL.format(trees=two, b="key_blue"))["S"] == "none"

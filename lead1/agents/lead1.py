@@ -122,6 +122,19 @@ class Lead1Config:
         its unknown cells equal no label, so it is never a goal by them). In a big view a
         young model leaves a few far cells unknown on most paths, and pruning them all
         leaves only detours (``docs/minigrid.md#exploration``).
+    goal_probe: after the goal test changes to one that reads the last action taken
+        (``attr(P, last_action, done)``: the goal is an action taken somewhere), at the
+        first goal plan whose last two actions are [a, last] with a != last, take
+        ``last`` alone, once (our extension; False, the default, is the paper's
+        behaviour). A goal test is induced from the rewarded
+        episodes the agent's own plans made, so a step those plans always took before
+        the last is in every positive, and the test may require it: GoToObject rewards
+        ``done`` beside the mission's object, and after a first reward for ``pickup,
+        done`` every later plan picked the object up first (a step more in every
+        episode). The probe tests whether that step is needed; if it is not, the reward
+        is a new positive and the test is refined; if it is, one negative (an episode,
+        where ``last`` ends it). One probe per change of the goal test bounds the cost
+        (``docs/minigrid.md#exploration``).
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
         right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
         least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
@@ -143,6 +156,7 @@ class Lead1Config:
     plan_unknown: str = param("prune", choices=UNKNOWN)
     plan_heuristic: str = param("none", choices=HEURISTICS)
     plan_states: str = param("whole", choices=PLAN_STATES)
+    goal_probe: bool = param(False)
     world_scale: bool = param(True)
 
     @classmethod
@@ -187,7 +201,8 @@ class Lead1Agent(Agent):
         self.counters = {"steps": 0, "plans": 0, "plans_found": 0, "plans_capped": 0,
                          "plan_nodes": 0, "surprises": 0, "trees_rebuilt": 0,
                          "goal_inductions": 0, "random_actions": 0, "fail_inductions": 0,
-                         "novelty_plans": 0, "unknown_actions": 0}
+                         "novelty_plans": 0, "unknown_actions": 0, "goal_probes": 0}
+        self._probe_due = False            # goal_probe: the goal test changed since the last
         self._reset_epoch_state()
 
     # --- the parts -----------------------------------------------------------------
@@ -258,6 +273,7 @@ class Lead1Agent(Agent):
         self.action: str | None = None
         self.anticipated: list | None = None
         self.queue: list[str] = []
+        self.queue_to_goal = False         # the queue is a plan to the goal (not exploration)
         self.epoch = 0
         self.step_in_epoch = 0
         self._pending_trace: dict | None = None
@@ -267,6 +283,7 @@ class Lead1Agent(Agent):
         found = []
         if self.goal_percept is not None or self.goaltest.rule() is not None:
             found = self._search(percept, None)
+        self.queue_to_goal = bool(found)
         if not found and self.config.explore != "random":
             found = self._search(percept, {"novelty": "novel", "unknown": "unpredicted",
                                            "local": "local"}[self.config.explore])
@@ -349,6 +366,11 @@ class Lead1Agent(Agent):
             # test missed (the first reward included): one bridge call
             if self._observe_pair(self.goaltest, "goal", percept, int(reward > 0)):
                 self.counters["goal_inductions"] += 1
+                # a goal that is an action taken somewhere (`done` beside the object):
+                # is the step before it needed? (a goal that is a state, Fetch's object
+                # carried, has no such question: its last step makes the state)
+                self._probe_due = self.config.goal_probe and "attr(P, last_action, " in (
+                    self.goaltest.rule() or "")
                 self._failed_plans.clear()
                 self.queue = []
             # an epoch that ends without reward (reinforcement -1: lava) teaches the
@@ -435,6 +457,12 @@ class Lead1Agent(Agent):
         elif self.config.try_unknown > 0 and (unknown := self._unknown_action(percept)):
             action, was_random = unknown, True
             self.queue = []
+        elif self._probe_due and self.queue_to_goal and len(self.queue) == 2 \
+                and self.queue[0] != self.queue[1]:
+            # goal_probe: is the plan's step before its last needed?
+            action, was_random = self.queue[1], False
+            self.queue, self._probe_due = [], False
+            self.counters["goal_probes"] += 1
         else:
             action, was_random = self.queue.pop(0), False
         self.anticipated = self.model.predict(percept, action)

@@ -24,9 +24,13 @@ from lead1.envs.adapter import adapter_for
 #: the same episodes: measured, seed 7000). The node cap stays the agent's own (by world:
 #: 32 x the world's cells): ``node_cap=auto`` gave the same episodes on Empty-5x5,
 #: Empty-Random-6x6, LavaGapS5, DoorKey-5x5 and DoorKey-8x8 for 1.2-1.7 times the CPU.
+#: ``goal_probe``: a goal that is an action taken somewhere (GoToObject's ``done`` beside
+#: the object) is tested once per change without the step before it, which rewarded
+#: plans may all have taken (a pick-up): GoToObject-6x6-N2, 5 trials, ratio 1.40 -> 1.12.
 LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
                                      "plan_unknown": "keep", "try_unknown": 0.2,
-                                     "plan_heuristic": "distance", "p_rnd": 0.0}
+                                     "plan_heuristic": "distance", "p_rnd": 0.0,
+                                     "goal_probe": True}
 
 _CACHE: dict[tuple[str, str], dict] = {}
 

@@ -32,8 +32,8 @@ it went the same way as tree and water. alike_fill/2 uses that evidence, and onl
     with another colour (label_features: `key_red` for `key_blue`, `door_red_closed` for
     `door_blue_closed`), each subtree read in V's colour (every label of the sibling's
     colour in it recoloured: `class(key_red)` is `class(key_blue)` for `key_blue`); if
-    there are some and all read the same, V gets that subtree. Otherwise V stays unknown
-    there.
+    there are some and more than half of them read the same, V gets that subtree.
+    Otherwise V stays unknown there.
 
 The colour rule is a prior, not evidence: an object's colour names *which* object, not
 how it behaves (MiniGrid's laws are one law for every colour, but for a locked door's key,
@@ -154,13 +154,21 @@ alike_branch(A, Listed, Sub) :-
     findall(S, ( member(W, A), get_assoc(W, Listed, S) ), [Sub|Subs]),
     maplist(==(Sub), Subs).
 
-%   the one subtree of every colour sibling of V listed in Bs, each read in V's colour
-%   (recoloured/4), if at least one is listed
+%   the subtree of most colour siblings of V listed in Bs, each read in V's colour
+%   (recoloured/4): the one more than half of them read alike, if there is one (one
+%   sibling whose data made an odd subtree, a proxy test for a label seen once, does
+%   not leave V unknown where the others agree; two that disagree, or a tie, do)
 colour_branch(V, Bs, Sub) :-
     label_feature(V, colour, CV),
     findall(S, ( member(W-SW, Bs), colour_sibling(V, W),
-                 label_feature(W, colour, CW), recoloured(SW, CW, CV, S) ), [Sub|Subs]),
-    maplist(==(Sub), Subs).
+                 label_feature(W, colour, CW), recoloured(SW, CW, CV, S) ), Subs),
+    length(Subs, N),
+    N > 0,
+    msort(Subs, Sorted),
+    clumped(Sorted, Counts),
+    member(Sub-K, Counts),
+    2*K > N,
+    !.
 
 %   W reads as V's type and state (both or neither with a state), another colour
 colour_sibling(V, W) :-
