@@ -40,6 +40,8 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
+import os
+import signal
 import statistics
 import sys
 import time
@@ -262,6 +264,17 @@ def table(dirs) -> int:
     return 0
 
 
+def _stop_trials_on_sigterm() -> None:
+    """A SIGTERM to the benchmark stops its trials too (each is its own process, which
+    would otherwise run on to its end unwatched), and the benchmark exits 143."""
+    def stop(signum, frame):
+        for child in mp.active_children():
+            child.kill()
+        os._exit(128 + signum)
+
+    signal.signal(signal.SIGTERM, stop)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--envs", default=",".join(ENVS),
@@ -289,6 +302,7 @@ def main() -> int:
     if args.optimal is not None:
         optimal_costs(envs, args.seed, args.optimal)
         return 0
+    _stop_trials_on_sigterm()
     work = [(e, args.seed + k) for e in envs for k in range(args.trials)]
     from lead1.agents.params import parse_assignments
 

@@ -2,8 +2,11 @@
 (lead1/envs/defaults.py), the optimal length of any goal by the env's own dynamics
 (lead1/envs/optimal.py), BabyAI ids from the CLI, and the rows' ``optimal_note``."""
 import json
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -212,3 +215,49 @@ def test_the_suite_benchmark_runs_a_trial_with_the_defaults_and_times_the_search
     r = subprocess.run([sys.executable, str(bench), "--envs", "Unlock", "--optimal", "1"],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0 and "| Unlock | dynamics | 1 |" in r.stdout, r.stderr
+
+
+def test_a_sigterm_to_the_suite_benchmark_stops_its_trials(tmp_path):
+    # each trial is its own process: before, killing the benchmark left the running
+    # trial computing on, unwatched, to its end
+    bench = Path(__file__).resolve().parent.parent / "benchmarks" / "bench_suite.py"
+    p = subprocess.Popen([sys.executable, str(bench), "--envs", "FourRooms", "--epochs", "50",
+                          "--time-limit", "600", "--out", str(tmp_path)],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        trial = []
+        while not trial and time.monotonic() < deadline:
+            time.sleep(0.5)
+            trial = _children(p.pid)
+        assert trial, "no trial process started"
+        p.send_signal(signal.SIGTERM)
+        assert p.wait(timeout=60) == 143
+        time.sleep(1)
+        assert not [c for c in trial if _alive(c)]
+    finally:
+        p.kill()
+
+
+def _children(pid):
+    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True,
+                         text=True).stdout
+    def is_trial(c):        # not multiprocessing's resource tracker
+        try:
+            with open(f"/proc/{c}/cmdline", "rb") as fh:
+                cmd = fh.read()
+        except FileNotFoundError:
+            return False
+        return b"spawn_main" in cmd and b"resource_tracker" not in cmd
+
+    return [c for c in map(int, out.split()) if is_trial(c)]
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # a zombie (exited, not yet reaped by init) is not running
+    with open(f"/proc/{pid}/stat") as fh:
+        return fh.read().split(")")[-1].split()[0] != "Z"
