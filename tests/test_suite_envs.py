@@ -224,9 +224,9 @@ def test_a_sigterm_to_the_suite_benchmark_stops_its_trials(tmp_path):
     p = subprocess.Popen([sys.executable, str(bench), "--envs", "FourRooms", "--epochs", "50",
                           "--time-limit", "600", "--out", str(tmp_path)],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    trial = []
     try:
         deadline = time.monotonic() + 120
-        trial = []
         while not trial and time.monotonic() < deadline:
             time.sleep(0.5)
             trial = _children(p.pid)
@@ -237,6 +237,9 @@ def test_a_sigterm_to_the_suite_benchmark_stops_its_trials(tmp_path):
         assert not [c for c in trial if _alive(c)]
     finally:
         p.kill()
+        for c in trial:                    # a failing run leaves none behind either
+            if _alive(c):
+                os.kill(c, signal.SIGKILL)
 
 
 def _children(pid):
