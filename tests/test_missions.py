@@ -215,3 +215,25 @@ def test_goal_probe_tests_whether_the_step_before_the_last_is_needed():
     clauses, probes = rule(True)
     assert probes >= 1
     assert any("carrying" not in c and "attr(P, last_action, done)" in c for c in clauses)
+
+
+def test_local_exploration_tries_a_neighbourhood_again_under_another_mission():
+    """GoToDoor rewards `done` beside the mission's door only. With the mission's slots
+    left out of what local exploration counts as tried, `done` beside each door was tried
+    once under whatever mission held then, and from then on exploration had nothing new:
+    random actions ended seed 7302's first 30 episodes without a reward. With them, a
+    neighbourhood under another mission is new again, and the first reward comes early."""
+    from lead1.envs.defaults import LEAD1_MINIGRID
+
+    def rewarded(local_mission):
+        agent = make_agent("lead1", None, 7302, {**LEAD1_MINIGRID,
+                                                 "local_mission": local_mission})
+        try:
+            rows = run_trial(None, "lead1", 0, 7302, 16, agent=agent,
+                             env_id="MiniGrid-GoToDoor-5x5-v0")
+            return [r["epoch"] for r in rows if r["reached"]]
+        finally:
+            agent.close()
+
+    assert rewarded(False) == []
+    assert rewarded(True)

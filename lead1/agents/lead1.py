@@ -107,6 +107,14 @@ class Lead1Config:
         centre cell, the cell above it and the attributes: in a view that turns with the
         agent, what it stands on, faces and carries; blocked or not as predicted; or
         whose outcome the model cannot predict).
+    local_mission: with ``explore=local``, a neighbourhood under another mission is
+        another neighbourhood: the mission's slots are part of what was tried (our
+        extension; False, the default: they change nothing an action does, so they only
+        multiply what there is to try). Before a first reward, what is rewarded may
+        depend on the mission: GoToDoor-5x5 rewards ``done`` beside the mission's door
+        only, and with the slots left out ``done`` beside each door was tried once under
+        whatever mission held then, after which exploration had nothing left and random
+        actions ended episode after episode (seed 7302: 30 episodes without a reward).
     try_unknown: probability, at a step where the agent has a plan, of taking instead an
         action whose outcome the model cannot fully predict in the current percept (its
         prediction holds unknown cells; uniform among those, never one it predicts to
@@ -153,6 +161,7 @@ class Lead1Config:
     learn_budget: float = param(0.0, lo=0.0, note="0: no limit")
     explore: str = param("random", choices=EXPLORE)
     try_unknown: float = param(0.0, lo=0.0, hi=1.0)
+    local_mission: bool = param(False)
     plan_unknown: str = param("prune", choices=UNKNOWN)
     plan_heuristic: str = param("none", choices=HEURISTICS)
     plan_states: str = param("whole", choices=PLAN_STATES)
@@ -230,12 +239,12 @@ class Lead1Agent(Agent):
         cells = self.shape[0] * self.shape[1]
         h, w = self.shape                  # the view's centre, the cell above, attributes
         centre = (h // 2) * w + w // 2
-        # the attributes, but a mission's slots and the last action: they change nothing an
-        # action does (docs/minigrid.md#missions), so they would only multiply the keys
+        # the attributes, but the last action (it changes nothing an action does) and,
+        # unless local_mission, a mission's slots (docs/minigrid.md#missions)
         ats = vocabulary.attributes if vocabulary else ()
         self._local_cells = [1 + centre + d for d in (0, -w) if 0 <= centre + d < cells] + [
             cells + 1 + k for k, a in enumerate(ats)
-            if not (a.startswith("mission_") or a == "last_action")]
+            if a != "last_action" and (c.local_mission or not a.startswith("mission_"))]
         self._depth = c.plan_depth
         auto = c.node_cap == NODE_CAP_AUTO
         self._cap = "auto" if auto else c.node_cap or 10 * cells
