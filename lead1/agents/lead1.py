@@ -107,11 +107,12 @@ class Lead1Config:
         centre cell, the cell above it and the attributes: in a view that turns with the
         agent, what it stands on, faces and carries; blocked or not as predicted; or
         whose outcome the model cannot predict).
-    local_mission: with ``explore=local``, a neighbourhood under another mission is
-        another neighbourhood: the mission's slots are part of what was tried (our
-        extension; False, the default: they change nothing an action does, so they only
-        multiply what there is to try). Before a first reward, what is rewarded may
-        depend on the mission: GoToDoor-5x5 rewards ``done`` beside the mission's door
+    local_mission: with ``explore=local`` and no goal test yet, a neighbourhood under
+        another mission is another neighbourhood: the mission's slots are part of what
+        was tried (our extension; False, the default: they change nothing an action
+        does, so they only multiply what there is to try; once there is a goal test,
+        it says what the mission means, and the slots are left out again). Before a
+        first reward, what is rewarded may depend on the mission: GoToDoor-5x5 rewards ``done`` beside the mission's door
         only, and with the slots left out ``done`` beside each door was tried once under
         whatever mission held then, after which exploration had nothing left and random
         actions ended episode after episode (seed 7302: 30 episodes without a reward).
@@ -207,6 +208,9 @@ class Lead1Agent(Agent):
         self._failed_plans: set = set()
         self._local_seen: set = set()      # (action, neighbourhood...) taken (explore=local)
         self._local_cells: list[int] = []
+        # local_mission: the same with the mission's slots, used while there is no goal test
+        self._mission_seen: set = set()
+        self._mission_cells: list[int] = []
         self.counters = {"steps": 0, "plans": 0, "plans_found": 0, "plans_capped": 0,
                          "plan_nodes": 0, "surprises": 0, "trees_rebuilt": 0,
                          "goal_inductions": 0, "random_actions": 0, "fail_inductions": 0,
@@ -239,12 +243,15 @@ class Lead1Agent(Agent):
         cells = self.shape[0] * self.shape[1]
         h, w = self.shape                  # the view's centre, the cell above, attributes
         centre = (h // 2) * w + w // 2
-        # the attributes, but the last action (it changes nothing an action does) and,
-        # unless local_mission, a mission's slots (docs/minigrid.md#missions)
+        # the attributes, but the last action and a mission's slots: they change nothing
+        # an action does (docs/minigrid.md#missions), so they would only multiply the
+        # keys; with local_mission the slots count until there is a goal test
         ats = vocabulary.attributes if vocabulary else ()
-        self._local_cells = [1 + centre + d for d in (0, -w) if 0 <= centre + d < cells] + [
-            cells + 1 + k for k, a in enumerate(ats)
-            if a != "last_action" and (c.local_mission or not a.startswith("mission_"))]
+        near = [1 + centre + d for d in (0, -w) if 0 <= centre + d < cells]
+        self._local_cells = near + [cells + 1 + k for k, a in enumerate(ats)
+                                    if not (a.startswith("mission_") or a == "last_action")]
+        self._mission_cells = near + [cells + 1 + k for k, a in enumerate(ats)
+                                      if a != "last_action"]
         self._depth = c.plan_depth
         auto = c.node_cap == NODE_CAP_AUTO
         self._cap = "auto" if auto else c.node_cap or 10 * cells
@@ -304,7 +311,8 @@ class Lead1Agent(Agent):
         """One planner call: to the goal, or (``novel``) to an experience the model lacks."""
         from lead1.model.planner import plan
 
-        key = (tuple(percept), self.goal_percept, novel, len(self._local_seen))
+        cells, seen = self._local_keys()
+        key = (tuple(percept), self.goal_percept, novel, len(seen), len(cells))
         if key in self._failed_plans:      # same model, same question: the same answer
             return []
         t0, c0 = time.perf_counter(), time.thread_time()
@@ -313,7 +321,7 @@ class Lead1Agent(Agent):
         result = plan(self._name, percept, self.goal_percept, depth=self._depth,
                       node_cap=self._cap, node_per_depth=self._per_depth, fail=fail,
                       explore=novel or None,
-                      local=(self._local_cells, self._local_seen) if novel == "local" else None,
+                      local=(cells, seen) if novel == "local" else None,
                       unknown="prune" if injected or novel == "local" else self.config.plan_unknown,
                       heuristic="none" if injected or novel else self.config.plan_heuristic,
                       states=self.config.plan_states)
@@ -327,6 +335,13 @@ class Lead1Agent(Agent):
         if result["status"] != "found":
             self._failed_plans.add(key)
         return list(result["actions"])
+
+    def _local_keys(self) -> tuple[list[int], set]:
+        """explore=local's neighbourhood cells and the keys tried: with local_mission and
+        no goal test yet, those with the mission's slots."""
+        if self.config.local_mission and self.goaltest.rule() is None:
+            return self._mission_cells, self._mission_seen
+        return self._local_cells, self._local_seen
 
     def _random_action(self) -> str:
         # the paper's: uniform over every action, unsafe ones included (a young model's
@@ -477,6 +492,8 @@ class Lead1Agent(Agent):
         self.anticipated = self.model.predict(percept, action)
         if self.config.explore == "local":
             self._local_seen.add((action, *(percept[i - 1] for i in self._local_cells)))
+            if self.config.local_mission:
+                self._mission_seen.add((action, *(percept[i - 1] for i in self._mission_cells)))
         self.prev, self.action = tuple(percept), action
         self.counters["steps"] += 1
         self.step_in_epoch += 1

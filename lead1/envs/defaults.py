@@ -28,8 +28,8 @@ from lead1.envs.adapter import adapter_for
 #: the object) is tested once per change without the step before it, which rewarded
 #: plans may all have taken (a pick-up): GoToObject-6x6-N2, 5 trials, ratio 1.40 -> 1.12.
 #: ``local_mission``: before a first reward, what is rewarded may depend on the mission,
-#: so local exploration counts a neighbourhood under another mission as new (GoToDoor-5x5
-#: seed 7302: the first reward in episode 11, not 30).
+#: so until there is a goal test local exploration counts a neighbourhood under another
+#: mission as new (GoToDoor-5x5 seed 7302: the first reward in episode 11, not 30).
 LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
                                      "plan_unknown": "keep", "try_unknown": 0.2,
                                      "plan_heuristic": "distance", "p_rnd": 0.0,
