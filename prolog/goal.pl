@@ -89,6 +89,13 @@ never revisits percepts (a within feature's bitsets are ORs of near ones).
      negatives; then a bounded hitting-set search over the negatives), ties broken by the
      lexicographically smallest sorted list of literals. The search gives up after
      search_budget(N) literal tests (default 200000) and goes on to 4.
+  3b. In a mission model only (the vocabulary has mission slots; docs/minigrid.md#missions):
+     otherwise two shortest conjunctions, one for the positives where some literal S
+     holds and one for the others, each false in every negative, the pair with the
+     fewest literals over the first 200 ways literals part the positives (split_rule/6),
+     within its own search_budget(N); failing that, 4. A mission's goal is often two ways
+     to one reward (GoToObject: `done` beside the object, or with it carried after a
+     pick-up), which 4 writes as terms of chance coincidences.
   4. Otherwise a disjunction of conjunctions found greedily (sequential covering: seed the
      first uncovered positive, add the literal with the best FOIL gain until no negative is
      left, drop literals not needed, remove the covered positives, repeat; then drop terms
@@ -484,7 +491,10 @@ induce_goal(Model, Options, Found) :-
     ->  set_rule(Model, [[]]),
         Found = true
     ;   literals(Model, AllPos, AllNeg, Lits),
-        catch(learn_rule(Lits, AllPos, AllNeg, K, Budget, Rule),
+        goal_model_shape(Model, H, W),
+        mission_layout(Model, H, W, Layout),
+        (   Layout == none -> Split = false ; Split = true ),
+        catch(learn_rule(Lits, AllPos, AllNeg, K, Budget, Split, Rule),
               goal_inseparable(Seed),
               inseparable(Model, Seed)),
         set_rule(Model, Rule),
@@ -578,13 +588,76 @@ cumulative(D, MaxD, Li, Bits, P0, N0, AllPos, AllNeg, [W-P-N, NW-NP-NN|Lits], Li
     D1 is D + 1,
     cumulative(D1, MaxD, Li, Bits1, P, N, AllPos, AllNeg, Lits, Lits1).
 
-learn_rule(Lits, AllPos, AllNeg, K, Budget, Rule) :-
+learn_rule(Lits, AllPos, AllNeg, K, Budget, Split, Rule) :-
     convlist(candidate(AllPos, AllNeg), Lits, Cands0),
     undominated(Cands0, [], Cands),
     (   shortest_conjunction(Cands, AllNeg, K, Budget, Term)
     ->  Rule = [Term]
+    ;   Split == true,
+        split_rule(Lits, AllPos, AllNeg, K, Budget, Rule0)
+    ->  Rule = Rule0
     ;   greedy_rule(Lits, AllPos, AllNeg, Rule)
     ).
+
+%   split_rule(+Lits, +AllPos, +AllNeg, +K, +Budget, -Rule): two shortest conjunctions,
+%   one for the positives where some literal S holds and one for the others, each false
+%   in every negative; of every S (the first max_splits distinct ways literals part the
+%   positives, in the preference order) the pair with the fewest literals, ties to the
+%   earlier S. Fails if no S gives two within the budget. A mission model's goal is
+%   often two ways to one reward (GoToObject: `done` with the object beside the agent,
+%   or with it carried, after a pick-up); sequential covering grows each term from one
+%   seed percept by gain and writes such a goal as terms of chance coincidences.
+split_rule(Lits, AllPos, AllNeg, K, Budget, [T1, T2]) :-
+    split_parts(Lits, AllPos, Parts),
+    Counter = count(0),
+    Best = best(none),
+    catch(forall(member(P1, Parts),
+                 try_split(Lits, P1, AllPos, AllNeg, K, Budget, Counter, Best)),
+          goal_search_budget, true),
+    arg(1, Best, found(_, T1, T2)).
+
+max_splits(200).
+
+split_parts(Lits, AllPos, Parts) :-
+    max_splits(Max),
+    foldl(split_part(AllPos), Lits, []-0, Rev-_),
+    reverse(Rev, Parts0),
+    length(Parts0, N),
+    (   N > Max -> length(Parts, Max), append(Parts, _, Parts0) ; Parts = Parts0 ).
+
+%   a literal's part of the positives (the smaller of it and its complement, so a literal
+%   and its negation are one split), once
+split_part(AllPos, _-TP-_, Acc-Seen, Out) :-
+    P is TP /\ AllPos,
+    Q is AllPos xor P,
+    (   ( P =:= 0 ; Q =:= 0 )
+    ->  Out = Acc-Seen
+    ;   Part is min(P, Q),
+        (   memberchk(Part, Acc) -> Out = Acc-Seen ; Out = [Part|Acc]-Seen )
+    ).
+
+try_split(Lits, P1, AllPos, AllNeg, K, Budget, Counter, Best) :-
+    P2 is AllPos xor P1,
+    (   part_conjunction(Lits, P1, AllNeg, K, Budget, Counter, T1),
+        part_conjunction(Lits, P2, AllNeg, K, Budget, Counter, T2)
+    ->  length(T1, N1), length(T2, N2),
+        N is N1 + N2,
+        (   arg(1, Best, found(N0, _, _)), N0 =< N
+        ->  true
+        ;   nb_setarg(1, Best, found(N, T1, T2))
+        )
+    ;   true
+    ).
+
+%   the shortest conjunction true in every positive of Part, false in every negative
+part_conjunction(Lits, Part, AllNeg, K, Budget, Counter, Term) :-
+    convlist(part_candidate(Part, AllNeg), Lits, Cands0),
+    undominated(Cands0, [], Cands),
+    shortest_conjunction_(1, K, Cands, AllNeg, Budget, Counter, Term).
+
+part_candidate(Part, AllNeg, L-TP-TN, L-TN) :-
+    TP /\ Part =:= Part,
+    TN =\= AllNeg.
 
 %   candidate(+AllPos, +AllNeg, +Lit-TP-TN, -Lit-TN): a literal true in every positive and
 %   false in some negative

@@ -196,14 +196,17 @@ def test_goal_probe_tests_whether_the_step_before_the_last_is_needed():
     """GoToObject rewards `done` beside the mission's object. Seed 7301's first reward came
     for `pickup, done`, so without the probe every goal test after it requires the object
     carried (and every plan picks it up first: a step more in every episode); the probe
-    takes `done` alone once, is rewarded, and the goal test gains a clause that does not
-    require the object carried."""
+    takes `done` alone once, is rewarded, and the goal test becomes MiniGrid's: `done` with
+    the object beside the agent, or carried. No one conjunction covers both ways, and
+    sequential covering wrote terms of chance coincidences (`attr(P, last_action,
+    done), at(P, 1, 2, wall)`); a mission model's goal is two shortest conjunctions,
+    the positives parted by one literal (prolog/goal.pl, split_rule/6)."""
     from lead1.envs.defaults import LEAD1_MINIGRID
 
     def rule(probe):
         agent = make_agent("lead1", None, 7301, {**LEAD1_MINIGRID, "goal_probe": probe})
         try:
-            run_trial(None, "lead1", 0, 7301, 8, agent=agent,
+            run_trial(None, "lead1", 0, 7301, 10, agent=agent,
                       env_id="MiniGrid-GoToObject-6x6-N2-v0")
             return agent.goaltest.rule().splitlines(), agent.stats()["goal_probes"]
         finally:
@@ -214,7 +217,9 @@ def test_goal_probe_tests_whether_the_step_before_the_last_is_needed():
     assert all("obj_in(P, 1, carrying)" in c for c in clauses)
     clauses, probes = rule(True)
     assert probes >= 1
-    assert any("carrying" not in c and "attr(P, last_action, done)" in c for c in clauses)
+    assert sorted(clauses) == [
+        "goal(P) :- obj_in(P, 1, carrying), attr(P, last_action, done).",
+        "goal(P) :- obj_within(P, 1, 1), attr(P, last_action, done)."]
 
 
 def test_local_exploration_tries_a_neighbourhood_again_under_another_mission():
