@@ -350,7 +350,9 @@ seen_put(seen(ByHash, Whole), S, V) :-
 %   the actions left, read from the goal test: a literal near(L, D) needs a cell
 %   labelled L at distance D from the agent, and if the nearest cell labelled L (or
 %   unknown, which may be L) is at distance D', at least |D' - D| actions (within(L, D):
-%   D' - D; at(DR, DC, L): |D' - (|DR| + |DC|)|; none_within: 0); a conjunction needs
+%   D' - D; at(DR, DC, L): |D' - (|DR| + |DC|)|; none_within: 0; a mission model's
+%   obj_at(K, DR, DC) and obj_within(K, D) as at and within, L any label that holds the
+%   mission's object K; other mission literals: 0); a conjunction needs
 %   the most of its literals, a disjunction the least of its terms. It assumes that a
 %   label's distance from the agent changes by at most one per action (a move shifts
 %   the view by one cell, a turn keeps every distance) and that no action makes a label
@@ -369,20 +371,31 @@ seen_put(seen(ByHash, Whole), S, V) :-
 distance_spec(Model, Kind, spec(Terms, H, W, A0-D0, Kind)) :-
     goal:rule_(Model, Rule),
     catch(goal:goal_model_shape(Model, H, W), _, fail),
-    maplist(term_lits, Rule, Terms),
+    goal:mission_layout(Model, H, W, Layout),
+    maplist(term_lits(Layout), Rule, Terms),
     A0 is (H // 2) * W + W // 2,            % the agent's cell of an egocentric view
     distances(H, W, A0, D0).
 
-term_lits(Term, Lits) :-
-    foldl(lit_bound, Term, [], Lits).
+term_lits(Layout, Term, Lits) :-
+    foldl(lit_bound(Layout), Term, [], Lits).
 
-lit_bound(F, L0, L) :-
+%   a mission model's relations bound as the grid's literals do, the label being "any
+%   label that holds the mission's object K" (obj(Desc)): obj_at(K, DR, DC) needs it at
+%   distance |DR| + |DC|, obj_within(K, D) within D (whole-percept states only)
+lit_bound(Layout, F, L0, L) :-
     goal:lit_term(F, T),
     (   T = near(Lab, D) -> L = [lit(Lab, near, D)|L0]
     ;   T = within(Lab, D) -> L = [lit(Lab, within, D)|L0]
     ;   T = at(DR, DC, Lab) -> D is abs(DR) + abs(DC), L = [lit(Lab, near, D)|L0]
-    ;   L = L0                              % none_within: no bound
+    ;   T = obj_at(K, DR, DC), mission_desc(Layout, K, Desc)
+    ->  D is abs(DR) + abs(DC), L = [lit(obj(Desc), near, D)|L0]
+    ;   T = obj_within(K, D), mission_desc(Layout, K, Desc)
+    ->  L = [lit(obj(Desc), within, D)|L0]
+    ;   L = L0                              % none_within, obj_in, attr, ...: no bound
     ).
+
+mission_desc(mission(_, _, Objects, _), K, Desc) :-
+    memberchk(K-Desc, Objects).
 
 %   h_value(+Spec, +State, -H): the lower bound of a state (0 where nothing bounds)
 h_value(spec(Terms, _, _, _-D0, view(Ctx)), S, Hv) :- !,
@@ -425,9 +438,21 @@ lit_h(P, N, Dists, lit(L, Kind, D), Max0, Max) :-
 %   grid cell (arguments 1..N) of state P labelled L or unknown; fails if there is none.
 %   The cells holding L, then those holding unknown, are found by arg/3 (a scan in C),
 %   their distances read from Dists
+nearest(view(_, _), _, obj(_), _) :- !,
+    fail.                                   % no bound there: admissible
 nearest(view(Ctx, S), Dists, L, Near) :- !,
     aggregate_all(min(D),
                   ( ( view_cell_of(Ctx, S, L, I) ; view_cell_of(Ctx, S, unknown, I) ),
+                    arg(I, Dists, D) ),
+                  Near0),
+    Near0 \== inf,
+    Near = Near0.
+nearest(P, N, Dists, obj(Desc), Near) :- !,
+    goal:desc_values(Desc, P, Vals),
+    Vals \== [],
+    aggregate_all(min(D),
+                  ( arg(I, P, L), I =< N,
+                    ( L == unknown -> true ; goal:object_label(Vals, L) ),
                     arg(I, Dists, D) ),
                   Near0),
     Near0 \== inf,

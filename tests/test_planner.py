@@ -247,3 +247,49 @@ def test_view_states_write_what_a_step_brings_into_the_start_view(prolog):
         for a, v in zip(path, got):
             p = [p[j - 1] if j else "outside" for _, j in law[a]]
             assert list(v) == p, path
+
+
+def test_distance_bound_reads_a_mission_relation(prolog):
+    """A mission model's goal `obj_at(P, 1, -1, 0)` (the mission's object in front of the
+    agent) bounds the actions left as the grid's `at` literal does, by the nearest cell
+    holding that object: BabyAI-GoToRedBall seed 7304, episode 28, with seven other
+    objects in the room, ran breadth-first into the node cap (2,250) without it and
+    explored instead of going to the red ball."""
+    from lead1.envs.missions import MISSION_ATTRIBUTES
+    from lead1.model.goal_test import GoalTest
+    from lead1.model.vocabulary import Vocabulary
+
+    attrs = MISSION_ATTRIBUTES + ("last_action",)
+    v = Vocabulary((7, 7), ("forward", "done"),
+                   ("empty", "wall", "none", "go_to", "ball", "key", "red", "blue",
+                    "ball_red", "ball_blue", "key_red", "forward", "done"), attrs)
+    gt = GoalTest("mission_bound", v)
+
+    def percept(cells, colour="red"):
+        grid = ["empty"] * 49
+        for i, label in cells.items():
+            grid[i] = label
+        return grid + ["go_to", colour, "ball", "none", "none", "none", "forward"]
+
+    try:
+        front, left, behind = 17, 23, 31      # agent at cell 24: (-1, 0), (0, -1), (1, 0)
+        for c, other in (("red", "blue"), ("blue", "red")):
+            gt.observe(percept({front: f"ball_{c}"}, c), 1)
+            gt.observe(percept({left: f"ball_{c}"}, c), 0)
+            gt.observe(percept({behind: f"ball_{c}"}, c), 0)
+            gt.observe(percept({front: f"ball_{other}", 0: f"ball_{c}"}, c), 0)
+        assert gt.rule() == "goal(P) :- obj_at(P, 1, -1, 0)."
+
+        def bound(cells):
+            return prolog.query_once(
+                "plan:distance_spec(M, whole, _S), _T =.. [p|P], plan:h_value(_S, _T, H)",
+                {"M": gt.model, "P": percept(cells)})["H"]
+
+        # the red ball 6 steps away (cell 48: three rows down, three columns right):
+        assert bound({48: "ball_red"}) == 6 - 1
+        # the blue ball and the red key are not the mission's object: only the red ball counts
+        assert bound({48: "ball_red", 16: "ball_blue", 18: "key_red"}) == 5
+        assert bound({front: "ball_red"}) == 0
+        assert bound({}) == 0                  # no such object in view: no bound
+    finally:
+        gt.clear()
