@@ -61,8 +61,8 @@ ENVS = tuple(f"MiniGrid-{e}-v0" for e in (
     "MultiRoom-N4-S5", "LavaCrossingS9N1", "SimpleCrossingS11N5", "DistShift2",
     "RedBlueDoors-6x6", "LockedRoom", "GoToDoor-5x5", "GoToObject-6x6-N2", "Fetch-5x5-N2",
     "PutNear-6x6-N2", "ObstructedMaze-1Dlhb", "ObstructedMaze-2Dlh")) + tuple(
-    f"BabyAI-{e}-v0" for e in ("GoToRedBallNoDists", "GoToRedBall", "GoToObj", "OpenDoor",
-                               "PickupLoc", "OneRoomS8"))
+    f"BabyAI-{e}-v0" for e in ("GoToRedBallNoDists", "GoToRedBallGrey", "GoToRedBall",
+                               "GoToObj", "OpenDoor", "PickupLoc", "OneRoomS8"))
 #: RL Baselines3 Zoo's PPO on MiniGrid (DLR-RM/rl-baselines3-zoo at commit 22e3ff24:
 #: benchmark.md's mean reward of the deterministic policy after training, and
 #: hyperparams/ppo.yml's n_timesteps; FlatObsWrapper, 8 envs, VecNormalize). None: the
