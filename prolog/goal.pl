@@ -620,21 +620,18 @@ max_splits(200).
 
 split_parts(Lits, AllPos, Parts) :-
     max_splits(Max),
-    foldl(split_part(AllPos), Lits, []-0, Rev-_),
+    foldl(split_part(AllPos), Lits, [], Rev),
     reverse(Rev, Parts0),
     length(Parts0, N),
     (   N > Max -> length(Parts, Max), append(Parts, _, Parts0) ; Parts = Parts0 ).
 
 %   a literal's part of the positives (the smaller of it and its complement, so a literal
 %   and its negation are one split), once
-split_part(AllPos, _-TP-_, Acc-Seen, Out) :-
+split_part(AllPos, _-TP-_, Acc, Out) :-
     P is TP /\ AllPos,
     Q is AllPos xor P,
-    (   ( P =:= 0 ; Q =:= 0 )
-    ->  Out = Acc-Seen
-    ;   Part is min(P, Q),
-        (   memberchk(Part, Acc) -> Out = Acc-Seen ; Out = [Part|Acc]-Seen )
-    ).
+    Part is min(P, Q),
+    (   ( Part =:= 0 ; memberchk(Part, Acc) ) -> Out = Acc ; Out = [Part|Acc] ).
 
 try_split(Lits, P1, AllPos, AllNeg, K, Budget, Counter, Best) :-
     P2 is AllPos xor P1,

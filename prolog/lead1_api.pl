@@ -25,6 +25,7 @@
             goal_induce/2,              % +M, -Found
             goal_holds/2,               % +M, +P
             goal_rule/2,                % +M, -Text
+            goal_reads_attribute/3,     % +M, +Name, -Reads
             goal_counts/3,              % +M, -Positives, -Negatives
             goal_clear/1,               % +M
             goal_seed_negatives/2,      % +From, +To
@@ -91,6 +92,7 @@ default (no limit, for the budgets). Booleans cross as janus gives them: `@(true
 :- det(goal_observe/5).
 :- det(goal_induce/2).
 :- det(goal_rule/2).
+:- det(goal_reads_attribute/3).
 :- det(goal_counts/3).
 :- det(goal_clear/1).
 :- det(goal_seed_negatives/2).
@@ -347,6 +349,17 @@ goal_rule(M, Text) :-
     (   goal:goal_rule(M, Text0)
     ->  Text = Text0
     ;   Text = @(none)
+    ).
+
+%!  goal_reads_attribute(+M, +Name, -Reads:boolean) is det.
+%
+%   Reads is `true` iff some term of M's goal test asks attribute Name for a value
+%   (`attr(Name, V)`): a goal that is, e.g., an action taken (`attr(last_action, done)`).
+goal_reads_attribute(M, Name, Reads) :-
+    goal:goal_rule_terms(M, Terms),
+    (   Terms \== none, member(Term, Terms), memberchk(attr(Name, _), Term)
+    ->  Reads = true
+    ;   Reads = false
     ).
 
                  /*******************************

@@ -393,8 +393,8 @@ class Lead1Agent(Agent):
                 # a goal that is an action taken somewhere (`done` beside the object):
                 # is the step before it needed? (a goal that is a state, Fetch's object
                 # carried, has no such question: its last step makes the state)
-                self._probe_due = self.config.goal_probe and "attr(P, last_action, " in (
-                    self.goaltest.rule() or "")
+                self._probe_due = (self.config.goal_probe
+                                   and self.goaltest.reads_attribute("last_action"))
                 self._failed_plans.clear()
                 self.queue = []
             # an epoch that ends without reward (reinforcement -1: lava) teaches the

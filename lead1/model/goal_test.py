@@ -27,6 +27,7 @@ _OBSERVE = "lead1_api:goal_observe(M, P, R, New, Induced)"
 _INDUCE = "lead1_api:goal_induce(M, Found)"
 _HOLDS = "lead1_api:goal_holds(M, P)"
 _RULE = "lead1_api:goal_rule(M, S)"
+_READS = "lead1_api:goal_reads_attribute(M, Name, Reads)"
 _CLEAR = "lead1_api:goal_clear(M)"
 _COUNT = "lead1_api:goal_counts(M, P, N)"
 _SEED = "lead1_api:goal_seed_negatives(From, To)"
@@ -137,6 +138,11 @@ class GoalTest:
     def rule(self) -> str | None:
         """The goal test as Prolog text (one clause a disjunct), or None if there is none."""
         return prolog.query_once(_RULE, {"M": self.model})["S"]
+
+    def reads_attribute(self, name: str) -> bool:
+        """True iff some term of the goal test asks attribute ``name`` for a value
+        (``attr(P, last_action, done)``); False without a goal test."""
+        return prolog.query_once(_READS, {"M": self.model, "Name": name})["Reads"]
 
     def counts(self) -> tuple[int, int]:
         """(rewarded, unrewarded) stored percepts."""
