@@ -353,14 +353,17 @@ goal_rule(M, Text) :-
 
 %!  goal_reads_attribute(+M, +Name, -Reads:boolean) is det.
 %
-%   Reads is `true` iff some term of M's goal test asks attribute Name for a value
-%   (`attr(Name, V)`): a goal that is, e.g., an action taken (`attr(last_action, done)`).
-goal_reads_attribute(M, Name, Reads) :-
+%   Reads is `true` iff some term of M's goal test reads attribute Name (`attr(Name, V)`
+%   or `no_attr(Name, V)`): a goal that is, e.g., an action taken (`attr(last_action,
+%   done)`).
+goal_reads_attribute(M, Name, PyReads) :-
     goal:goal_rule_terms(M, Terms),
-    (   Terms \== none, member(Term, Terms), memberchk(attr(Name, _), Term)
+    (   Terms \== none, member(Term, Terms),
+        ( memberchk(attr(Name, _), Term) ; memberchk(no_attr(Name, _), Term) )
     ->  Reads = true
     ;   Reads = false
-    ).
+    ),
+    py_bool(PyReads, Reads).
 
                  /*******************************
                  *         THE PLANNER          *

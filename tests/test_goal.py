@@ -221,3 +221,25 @@ def test_wrong_length_reaches_prolog_as_an_error_too(prolog):
 def test_bad_shape(prolog, shape):
     with pytest.raises(InputError, match="shape"):
         GoalTest("bad_shape", shape)
+
+
+def test_reads_attribute_names_the_attributes_the_goal_test_asks():
+    from lead1.envs.missions import MISSION_ATTRIBUTES
+    from lead1.model.goal_test import GoalTest
+    from lead1.model.vocabulary import Vocabulary
+
+    v = Vocabulary((3, 3), ("forward", "done"),
+                   ("empty", "wall", "none", "go_to", "door", "red", "door_red_closed",
+                    "forward", "done"), MISSION_ATTRIBUTES + ("last_action",))
+    gt = GoalTest("reads_attr", v)
+    try:
+        assert not gt.reads_attribute("last_action")          # no goal test yet
+        grid = ["empty"] * 9
+        slots = ["go_to", "red", "door", "none", "none", "none"]
+        gt.observe(grid + slots + ["done"], 1)
+        gt.observe(grid + slots + ["forward"], 0)
+        assert gt.rule() == "goal(P) :- attr(P, last_action, done)."
+        assert gt.reads_attribute("last_action")
+        assert not gt.reads_attribute("mission_colour")
+    finally:
+        gt.clear()

@@ -140,8 +140,8 @@ class GoalTest:
         return prolog.query_once(_RULE, {"M": self.model})["S"]
 
     def reads_attribute(self, name: str) -> bool:
-        """True iff some term of the goal test asks attribute ``name`` for a value
-        (``attr(P, last_action, done)``); False without a goal test."""
+        """True iff some term of the goal test reads attribute ``name``
+        (``attr(P, last_action, done)``, or its negation); False without a goal test."""
         return prolog.query_once(_READS, {"M": self.model, "Name": name})["Reads"]
 
     def counts(self) -> tuple[int, int]:
