@@ -10,8 +10,12 @@ each (MiniGrid draws a new layout per episode), at most ``--minutes`` of wall ti
 trial, checked when an episode ends (a trial stopped there reports the episodes it
 finished, marked). ``--map-size``: the side of the native agent's map (default 0:
 2 max(W, H) - 1, the full view's side). Both views run
-LEAD1 with the same parameters, :data:`PARAMS` (the MiniGrid extensions of the full-view
-benchmark, search ``relative``, ``explore=local``; ``--param`` adds to them). What each
+LEAD1 with the same parameters: the defaults of MiniGrid envs (what ``lead1 run --env ID
+--view native`` runs with no ``--param``: :data:`lead1.envs.defaults.LEAD1_MINIGRID`),
+each ``--param KEY=VALUE`` over them (``--param`` with the four flags
+``search=relative explore=local plan_unknown=keep try_unknown=0.2`` and ``p_rnd=0.05
+plan_heuristic=none goal_probe=false local_mission=false`` is what the table of
+2026-12-18 ran). What each
 agent observes: ``native``, MiniGrid's observation only (the 7 x 7 image, the direction;
 LEAD1 places it in a map it builds itself, lead1/agents/egomap.py); ``full``, the whole
 world agent-centred, read from the env's state (lead1/envs/minigrid.py). The optimal
@@ -39,8 +43,6 @@ from lead1.runs.trial import agent_rng, make_agent, run_trial  # noqa: E402
 ENVS = ("Empty-5x5", "Empty-Random-6x6", "LavaGapS5", "LavaGapS7", "DoorKey-5x5",
         "DoorKey-8x8", "SimpleCrossingS9N1", "DistShift1", "MultiRoom-N2-S4", "FourRooms",
         "KeyCorridorS3R1", "MemoryS7")
-PARAMS = {"search": "relative", "explore": "local", "plan_unknown": "keep",
-          "try_unknown": 0.2}
 
 
 class _Stop(Exception):
@@ -50,6 +52,7 @@ class _Stop(Exception):
 
 
 def trial(env_id, view, seed, epochs, minutes, params, out, map_size=0):
+    from lead1.envs.defaults import with_env_defaults
     from lead1.envs.registration import make
 
     env = make(env_id)
@@ -58,9 +61,9 @@ def trial(env_id, view, seed, epochs, minutes, params, out, map_size=0):
         from lead1.envs.minigrid_native import native_env
 
         env = native_env(env, env_id, map_size)
-        agent = EgoMapAgent(None, agent_rng(seed), **params)
+        agent = EgoMapAgent(None, agent_rng(seed), **with_env_defaults(env_id, "lead1", params))
     else:
-        agent = make_agent("lead1", None, seed, dict(params))
+        agent = make_agent("lead1", None, seed, dict(params), env_id=env_id)
     rows, fails = [], []
     t0 = time.perf_counter()
 
@@ -102,8 +105,7 @@ def main(argv=None):
     ap.add_argument("--map-size", type=int, default=0)
     ap.add_argument("--out", type=Path, default=None)
     a = ap.parse_args(argv)
-    params = dict(PARAMS)
-    params.update(kv.split("=", 1) for kv in a.param)
+    params = dict(kv.split("=", 1) for kv in a.param)
     print("| env | view | trials | steps to 20 in a row | success (last 50) | ratio | "
           "failures | s/trial | peak MB |")
     print("|---|---|---|---|---|---|---|---|---|")
