@@ -104,7 +104,9 @@ cells that differ from what the pose shows, not the whole percept.
 %
 %   Result is a dict `_{status:S, actions:As, nodes:N, depth:D}` where S is `found`
 %   (As is the plan), `none` (the reachable predicted space holds no goal within the
-%   depth limit) or `capped` (the node cap stopped the search). As is [] unless found.
+%   depth limit), `capped` (the node cap stopped the search) or `memory` (the search's
+%   states outgrew Prolog's stack before the cap: given up, N is -1). As is [] unless
+%   found.
 plan(Model, Start, Goal, M:Options, Result) :-
     option(depth(MaxDepth), Options, 15),
     option(node_cap(Cap), Options, 20000),
@@ -143,11 +145,22 @@ plan(Model, Start, Goal, M:Options, Result) :-
     seen_new(Seen),
     catch(search(Search, StartT, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
                  Nodes),
-          E, (seen_destroy(Seen), goal_done(Check0), throw(E))),
+          E, true),
     seen_destroy(Seen),
     goal_done(Check0),
+    (   var(E) -> true
+    ;   out_of_stack(E) -> Status = memory, Plan = [], Nodes = -1
+    ;   throw(E)
+    ),
     length(Plan, Len),
     Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len}.
+
+%   out_of_stack(+E): E is the error of a search whose frontier outgrew Prolog's stack
+%   (a wide search over big states: MultiRoom's 49 x 49 view, 2,402 values a state, ran
+%   past the default 1 GB within its node cap). Such a search is given up as the node
+%   cap gives one up (status `memory`), its frontier freed by the unwinding, so the
+%   agent goes on as after a capped search instead of stopping on the error.
+out_of_stack(error(resource_error(stack), _)).
 
 %   goal_check(+Goal, +Model, +Kind, -Check): what satisfies/3 tests a state against.
 %   States are percepts as compounds p(V1, ..., VN) (Kind `whole`) or view states

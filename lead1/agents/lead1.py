@@ -214,7 +214,8 @@ class Lead1Agent(Agent):
         self.counters = {"steps": 0, "plans": 0, "plans_found": 0, "plans_capped": 0,
                          "plan_nodes": 0, "surprises": 0, "trees_rebuilt": 0,
                          "goal_inductions": 0, "random_actions": 0, "fail_inductions": 0,
-                         "novelty_plans": 0, "unknown_actions": 0, "goal_probes": 0}
+                         "novelty_plans": 0, "unknown_actions": 0, "goal_probes": 0,
+                         "plans_out_of_memory": 0}
         self._probe_due = False            # goal_probe: the goal test changed since the last
         self._reset_epoch_state()
 
@@ -327,9 +328,11 @@ class Lead1Agent(Agent):
                       states=self.config.plan_states)
         self.plan_seconds.append(time.perf_counter() - t0)
         self.plan_cpu_seconds.append(time.thread_time() - c0)
-        self.counters["plan_nodes"] += result["nodes"]
+        self.counters["plan_nodes"] += max(0, result["nodes"])
         if result["status"] == "capped":
             self.counters["plans_capped"] += 1
+        elif result["status"] == "memory":      # given up as a capped search is
+            self.counters["plans_out_of_memory"] += 1
         if result["status"] == "found":
             self.counters["plans_found"] += 1
         if result["status"] != "found":

@@ -35,8 +35,9 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     percept and the cells that differ from it: the same plans, successors costing the
     cells the laws compute specially; ``prolog/plan_view.pl``).
 
-    Returns ``{"status": "found"|"none"|"capped", "actions": [...], "nodes": int,
-    "depth": int}``.
+    Returns ``{"status": "found"|"none"|"capped"|"memory", "actions": [...], "nodes":
+    int, "depth": int}``: ``memory``, the search's states outgrew Prolog's stack before
+    the node cap (given up as a capped search is; ``nodes`` -1).
     """
     opts: dict = {"depth": depth, "node_cap": node_cap, "unknown": unknown,
                   "fail": fail or "none", "heuristic": heuristic, "states": states}

@@ -18,6 +18,12 @@ fresh([N], A, [N1]) :-
     nth0(I, [up, down, left, right], A), !,
     N1 is N * 4 + I + 1.
 
+%   Invented percepts as big as a wide view's: 5,000 values each.
+big([N|_], A, [N1|Pad]) :-
+    nth0(I, [up, down, left, right], A), !,
+    N1 is N * 4 + I + 1,
+    numlist(1, 5000, Pad).
+
 :- begin_tests(plan).
 
 test(shortest_plan) :-
@@ -51,6 +57,20 @@ test(node_cap_grows_with_depth) :-
     plan(m, [0], percept([-1]), [successor(fresh), node_cap(auto(3))], R),
     assertion(R.status == capped),
     assertion(R.nodes == 9).
+
+%   A frontier that outgrows the stack (here a thread's 16 MB, in the agent Prolog's
+%   1 GB) within the node cap: the search is given up (status memory), not an error.
+test(out_of_stack_is_given_up) :-
+    thread_self(Me),
+    thread_create(( plan(m, [0], percept([-1]),
+                         [successor(big), node_cap(1000000), depth(30)], R),
+                    thread_send_message(Me, plan_result(R)) ),
+                  Id, [stack_limit(16_000_000)]),
+    thread_join(Id, Exit),
+    Exit == true,                       % the search's error, unhandled, is the thread's
+    thread_get_message(Me, plan_result(R), [timeout(0)]),
+    assertion(R.status == memory),
+    assertion(R.actions == []).
 
 test(bad_goal, [error(domain_error(plan_goal, foo))]) :-
     plan(m, [0, 0], foo, [successor(toy)], _).
