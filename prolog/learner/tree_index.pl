@@ -9,7 +9,7 @@
             numlist_or_empty/2,         % +N, -List
             ix_gen/2, ix_count/2, ix_ncells/2, ix_nattrs/2, ix_attrs/2, ix_nexts/2,
             ix_classes/2, ix_pred_masks/2, ix_instances/2, ix_codes/2, ix_ones/2,
-            ix_not_equal/2
+            ix_not_equal/2, ix_neighbours/2, nb_set_neighbours_of_ix/2
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -38,7 +38,7 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 */
 
 %   ix(Gen, Count, NCells, NAttrs, Attrs, Nexts, Classes, PredMasks, Instances, Codes,
-%      Ones, NotEqual, Masks, NextPercepts)
+%      Ones, NotEqual, Masks, NextPercepts, Neighbours)
 %     gen        the experience store's generation the index was built from
 %     count      the instances indexed (1..Count)
 %     ncells     the percept's cells; nattrs the attributes (cells, then the action)
@@ -68,9 +68,12 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 %                j for cell j), what the pred_masks of a target are made from
 %     next_percepts  i(N1, ..., NCap): Ni instance i's next percept, what the nexts of
 %                a target are made from
+%     neighbours `none`, or nb(Count, Groups): the groups of instances 1..Count that
+%                differ at one attribute (tree_bound:neighbour_groups/2), made on first
+%                use and made again once instances were added
 %   Fields are read with ix_<field>/2, compiled to arg/3 (record_arg).
 :- record ix(gen, count, ncells, nattrs, attrs, nexts, classes, pred_masks, instances,
-             codes, ones, not_equal, masks, next_percepts).
+             codes, ones, not_equal, masks, next_percepts, neighbours=none).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 

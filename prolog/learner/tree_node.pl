@@ -22,7 +22,8 @@
             ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
             set_max_depth_of_ctx/3,
             ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2,
-            ctx_inst_bit/2, ctx_many/2, ctx_nclasses/2, ctx_across/2, set_across_of_ctx/3
+            ctx_inst_bit/2, ctx_many/2, ctx_nclasses/2, ctx_across/2, set_across_of_ctx/3,
+            ctx_bound/2, set_bound_of_ctx/3
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -80,9 +81,13 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %     across      `true` if the memo answers a subset at one remaining depth from its
 %                 answer at another (tree_reuse:known_answer/4; max_depth `auto`, where
 %                 one cell is searched at several depths), else `false`
+%     bound       `none`, or the signatures of the cell's instances that bound the
+%                 depth of a subset's tree from below (tree_bound:depth_bound/4; max_depth
+%                 `auto`): a subset whose bound exceeds its remaining depth fails
+%                 without a search (tree_bound:below_bound/4)
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none,
-              class_nbits, inst_bit, many, nclasses, across=false).
+              class_nbits, inst_bit, many, nclasses, across=false, bound=none).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 

@@ -22,6 +22,7 @@
 :- use_module(library(assoc)).
 :- use_module(tree_node).
 :- use_module(tree_reuse).
+:- use_module(tree_bound).
 :- use_module('../record_arg').
 :- set_prolog_flag(optimise, true).   % arithmetic compiled inline (this file only)
 
@@ -113,13 +114,27 @@ learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
 %   tried upwards from 1 (deepening, cheap while they fail fast) until those failures
 %   have cost a few times G nodes (up_share/1), then downwards from Hi - 1 (up_cell/5,
 %   down_cell/4). Which depths are tried changes the work, never the tree.
+%   No search runs below the cell's lower bound L (tree_bound:depth_bound/4: from the
+%   instances that differ at one attribute and not in class, a bound every consistent
+%   tree meets, so every search below it fails): Lo starts at L - 1, and if the tree at
+%   Cap has depth L, or the search at L finds one, no failing search runs at all. The
+%   same bound on every subset (ctx `bound`, tree_bound:below_bound/4) fails a subset
+%   that needs more tests than its remaining depth without a search of it (solve/5).
 auto_cell(Cap, P, Outcome) :-
     probe_cell(Cap, P, true, Out, G),
     (   Out = tree(T)
     ->  searched_depth(T, Hi),
         up_share(K),
         Left is K * G,
-        up_cell(0, Hi-Out, Left, P, Outcome)
+        (   Hi >= 3                     % (at Hi = 2 only depth 1, a cheap search, is left)
+        ->  P = p(Ix, Ctx0, Opts, St),
+            depth_bound(Ix, Ctx0, L, Sigs),
+            set_bound_of_ctx(Sigs, Ctx0, Ctx),
+            P1 = p(Ix, Ctx, Opts, St),
+            Lo is max(0, min(L, Hi) - 1)
+        ;   Lo = 0, P1 = P
+        ),
+        up_cell(Lo, Hi-Out, Left, P1, Outcome)
     ;   Outcome = Out
     ).
 
@@ -249,6 +264,8 @@ solve(S, R, Path, Ctx, Res) :-
     ->  Res = fail
     ;   known_answer(S, R, Ctx, Res0)
     ->  hit(Ctx), Res = Res0
+    ;   below_bound(S, R, Path, Ctx)     % more tests needed than R (max_depth auto)
+    ->  Res = fail
     ;   expand(S, R, Path, Ctx, Res, Open),
         remember_answer(S, R, Ctx, Res, Open)
     ).

@@ -1,0 +1,167 @@
+:- use_module('../experience').
+:- use_module('../learner/tree').
+:- use_module('../learner/tree_index').
+:- use_module('../learner/tree_node').
+:- use_module('../learner/tree_search').
+:- use_module('../learner/tree_bound').
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(random)).
+:- use_module(library(yall)).
+
+%   tree_bound: the lower bound on a cell's tree depth used by --max-depth auto
+%   (tree_search:auto_cell/3), checked against the search at each fixed depth, which
+%   does not use it
+
+bits(N, Bs) :- length(Bs, N), maplist([B]>>member(B, ['0', '1']), Bs).
+
+and3(['1', '1', '1'], '1') :- !.
+and3(_, '0').
+
+xor('0', '0', '0').  xor('0', '1', '1').  xor('1', '0', '1').  xor('1', '1', '0').
+
+%   all 8 states of a, b, c: a' = a & b & c, b' = b xor c, c' = a xor b xor c
+store_abc(M) :-
+    clear_experience(M), clear_model(M),
+    forall(bits(3, [A, B, C]),
+           ( and3([A, B, C], A1), xor(B, C, B1), xor(A, B, AB), xor(AB, C, C1),
+             add_transition(M, [A, B, C], step, [A1, B1, C1], _) )).
+
+cell_bound(M, Cell, L) :-
+    model_index(M, Ix),
+    new_counter(St),
+    cell_ctx(Ix, none, Cell, 0, St, paper, 3, Ctx),
+    depth_bound(Ix, Ctx, L, _).
+
+%   learn_model/2 from no memo (clear_model/1 keeps the experience), its stats and trees
+fresh_learn(M, Opts, Stats, Trees) :-
+    clear_model(M),
+    learn_model(M, Opts),
+    model_stats(M, Stats),
+    findall(C-T, model_tree(M, C, T), Trees).
+
+%   the smallest MaxDepth at which the search (at that depth, no bound) gives Cell a
+%   tree, and that tree
+smallest_depth(M, Opts, Cell, D, T) :-
+    between(0, 12, D),
+    learn_model(M, [max_depth(D)|Opts]),
+    model_tree(M, Cell, T),
+    !.
+
+:- begin_tests(tree_bound).
+
+%   a' = a & b & c: at 1,1,1 each variable alone changes a', and a copy of c after
+%   testing a and b reads the third: bound 2, its depth. b' = b xor c: at b = c = 1 both
+%   change it and neither is a copy of it (b' = 0): bound 2, its depth. Parity: every
+%   state has three such neighbours, and some variable equal to its class: bound 2,
+%   where its smallest tree has depth 3 (the bound is not always the depth)
+test(bound_values, [cleanup((clear_experience(t_bd), clear_model(t_bd)))]) :-
+    store_abc(t_bd),
+    maplist(cell_bound(t_bd), [1, 2, 3], Ls),
+    Ls == [2, 2, 2],
+    smallest_depth(t_bd, [], 1, 2, _),
+    smallest_depth(t_bd, [], 2, 2, _),
+    smallest_depth(t_bd, [], 3, 3, _).
+
+%   at the bound auto finds its tree with no failing search: the search at every
+%   attribute (MaxDepth 5, the bound of auto) and nothing else, where the only cell of a
+%   depth of 3 or more has its depth as its bound (a' = a & b & c & d: bound 3, after
+%   testing three variables a copy of the fourth; b, c and d keep their values)
+test(auto_at_the_bound_runs_no_failing_search,
+     [cleanup((clear_experience(t_bd2), clear_model(t_bd2)))]) :-
+    clear_experience(t_bd2), clear_model(t_bd2),
+    forall(bits(4, [A, B, C, D]),
+           ( and4([A, B, C, D], A1),
+             add_transition(t_bd2, [A, B, C, D], step, [A1, B, C, D], _) )),
+    cell_bound(t_bd2, 1, 3),
+    fresh_learn(t_bd2, [max_depth(5)], S5, T5),
+    fresh_learn(t_bd2, [max_depth(auto)], SA, TA),
+    TA == T5,
+    smallest_depth(t_bd2, [], 1, 3, T1),
+    memberchk(1-T1, TA),
+    SA.nodes =:= S5.nodes.
+
+and4(['1', '1', '1', '1'], '1') :- !.
+and4(_, '0').
+
+%   on random networks (all states or a part of them, one action or two), every cell's
+%   bound is at most its smallest depth, and auto's tree is the search's at that depth
+%   (in the shallowest order too: it deepens by itself)
+test(bound_is_sound_and_auto_unchanged,
+     [forall(between(1, 40, Seed)),
+      cleanup((clear_experience(t_bd3), clear_model(t_bd3)))]) :-
+    set_random(seed(Seed)),
+    random_between(3, 6, N),
+    random_member(Actions, [[step], [step, hold]]),
+    random_member(Part, [all, some]),
+    findall(Cell-F, ( between(1, N, Cell), random_function(N, F) ), Fs),
+    clear_experience(t_bd3), clear_model(t_bd3),
+    forall(( bits(N, P), member(A, Actions),
+             ( Part == all -> true ; random(X), X < 0.6 ) ),
+           ( maplist(next_value(P, A), Fs, Next),
+             add_transition(t_bd3, P, A, Next, _) )),
+    random_member(Search, [paper, shallowest]),
+    Opts = [search(Search)],
+    learn_model(t_bd3, [max_depth(auto)|Opts]),
+    forall(between(1, N, Cell),
+           ( cell_bound(t_bd3, Cell, L),
+             learn_model(t_bd3, [max_depth(auto)|Opts]),
+             model_tree(t_bd3, Cell, TA),
+             smallest_depth(t_bd3, Opts, Cell, D, TD),
+             assertion(L =< D),
+             assertion(TA == TD) )).
+
+random_function(N, f(Ins, Table)) :-
+    random_between(0, 4, K0), K is min(K0, N),
+    numlist(1, N, All), random_permutation(All, Perm),
+    length(Ins, K), append(Ins, _, Perm),
+    findall(V, ( bits(K, _), random_member(V, ['0', '1']) ), Vs),
+    Table =.. [t|Vs].
+
+next_value(P, A, _-f(Ins, Table), V) :-
+    (   A == hold
+    ->  (   Ins = [J|_] -> nth1(J, P, V) ; V = '0' )
+    ;   foldl([J, I0, I]>>( nth1(J, P, B), ( B == '1' -> I is 2 * I0 + 1 ; I is 2 * I0 ) ),
+              Ins, 0, I),
+        I1 is I + 1,
+        arg(I1, Table, V)
+    ).
+
+%   the groups of neighbours are those of a comparison of every pair, packed percepts
+%   (up to 15 labels) or not (more), with the action
+test(neighbour_groups_are_every_pair_at_one_attribute,
+     [forall(member(Labels-Seed, [[p, q, r]-1, [p, q, r]-2, many-3])),
+      cleanup((clear_experience(t_bd4), clear_model(t_bd4)))]) :-
+    set_random(seed(Seed)),
+    (   Labels == many
+    ->  numlist(1, 20, Ns), maplist(label_n, Ns, Ls)
+    ;   Ls = Labels
+    ),
+    clear_experience(t_bd4), clear_model(t_bd4),
+    length(Base, 4), maplist(random_label(Ls), Base),
+    forall(between(1, 150, _),
+           ( maplist(mutated(Ls), Base, P),
+             random_member(A, [up, down]),
+             catch(add_transition(t_bd4, P, A, P, _), error(lead1_contradiction(_, _, _, _), _),
+                   true) )),
+    model_index(t_bd4, Ix),
+    neighbour_groups(Ix, Groups),
+    ix_count(Ix, Count), ix_instances(Ix, IMs),
+    findall(J-X-Y,
+            ( between(1, Count, X), between(1, Count, Y), X < Y,
+              arg(X, IMs, im(AX, _, PX)), arg(Y, IMs, im(AY, _, PY)),
+              PX =.. [_|VX], PY =.. [_|VY], append(VX, [AX], WX), append(VY, [AY], WY),
+              findall(K, ( nth1(K, WX, U), nth1(K, WY, W), U \== W ), [J]) ),
+            Pairs),
+    Pairs \== [],
+    findall(J-X-Y,
+            ( member(J-IdVs, Groups), member(X-_, IdVs), member(Y-_, IdVs), X < Y ),
+            Grouped0),
+    msort(Pairs, P1), msort(Grouped0, G1),
+    P1 == G1.
+
+:- end_tests(tree_bound).
+
+label_n(I, L) :- atom_concat(l, I, L).
+random_label(Ls, V) :- random_member(V, Ls).
+mutated(Ls, V0, V) :- random(X), ( X < 0.3 -> random_member(V, Ls) ; V = V0 ).
