@@ -56,8 +56,9 @@ recorded: wall seconds and the process's CPU seconds (LEAD1's Prolog runs in thi
 process, so both count it); on a shared machine the CPU seconds are the comparable
 figure.
 
-Output: one JSON row per (network, run, learner) in ``--out`` (whole), then a markdown
-table on stdout.
+Output: one JSON row per (network, run, learner) in ``--out`` (whole; LEAD1's rows also
+hold ``nodes``, the nodes its search expanded in the learn), then a markdown table on
+stdout.
 """
 from __future__ import annotations
 
@@ -224,6 +225,7 @@ def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q, exact
     row = {"learner": label, "seconds": seconds, "cpu_seconds": cpu, "cpu_runs": cpus,
            "store_cpu_seconds": store_cpu, "peak_mb": peak, "accuracy": acc,
            "exact": exact, "without_tree": len(stats["without_tree"]),
+           "nodes": stats["learner"].get("nodes"),
            "max_tree_depth": depth_of, "exact_all": None}
     if net.size <= exact_max:
         # the target's "recovered exactly from all 2^n transitions": learned from every
