@@ -51,11 +51,21 @@ attributes agree on every attribute of one of its halves, so the instances are g
 the values of one half and, within each group of two or more, by the values of the
 other half's attributes, recursively, down to single attributes; the same with the
 halves swapped. Keys are parts of the packed percept (tree_index's 4 bits a cell), so a
-level is one keysort of the instances. On sampled states the first level leaves next to
-no group. The groups hold each instance at most once per attribute (memory bounded by
-instances x attributes, reached only where every instance has a neighbour at every
-attribute). Per cell, depth_bound/3 reads every group once: the instances' classes
-compared within it.
+level is one keysort of the instances; a group of at most 12 is compared pair by pair
+instead (the attributes at which two differ alone, from the XOR of their integers). On
+sampled states the first level leaves next to no group. The groups hold each instance
+at most once per attribute (memory bounded by instances x attributes, reached only
+where every instance has a neighbour at every attribute). Per cell, depth_bound/4 reads
+every group once: the instances' classes compared within it, into each instance's A(x)
+and copyable attributes, and those into signatures (the distinct pairs, with the set of
+instances of each) for below_bound/4.
+
+**Subsets.** The same count bounds the tree of a subset S of a node, Path the tests
+from the root to it: an attribute J not tested on Path leaves x's neighbours at J in S
+(they agree with x at every attribute but J, so at every test of Path), so S's tree
+must tell them apart too; the attributes tested on Path are left out of A(x). A subset
+that needs more tests than its remaining depth fails without a search (tree_search:
+solve/5); at the root that is the cell's bound.
 */
 
 %!  depth_bound(+Ix, +Ctx, -Bound:nonneg, -Sigs) is det.
@@ -196,26 +206,12 @@ sensitive([X|Xs], All, Sens, Bit) :-
     ),
     sensitive(Xs, All, Sens, Bit).
 
-max_bound(I, Count, Sens, Copy, B0, B) :-
-    (   I > Count
-    ->  B = B0
-    ;   arg(I, Sens, S),
-        (   S =:= 0
-        ->  B1 = B0
-        ;   arg(I, Copy, C),
-            (   S /\ C =:= 0 -> X is popcount(S) ; X is popcount(S) - 1 ),
-            B1 is max(B0, X)
-        ),
-        I1 is I + 1,
-        max_bound(I1, Count, Sens, Copy, B1, B)
-    ).
-
 %!  neighbour_groups(+Ix, -Groups:list) is det.
 %
 %   Groups is a list of J-IdVs, IdVs the instances (two or more, in no set order) that
-%   agree at every attribute but J, as Id-V pairs (V the instance's value at J), every maximal such set of every attribute J; kept in
-%   the index for its count (tree_index `neighbours`), made again once instances were
-%   added.
+%   agree at every attribute but J, as Id-V pairs (V the instance's value at J): every
+%   maximal such set of every attribute J. Kept in the index for its count (tree_index
+%   `neighbours`), made again once instances were added.
 neighbour_groups(Ix, Groups) :-
     ix_count(Ix, Count),
     ix_neighbours(Ix, Cached),
@@ -272,7 +268,6 @@ groups([J], Items, KeyFn, [J-IdVs|T], T) :-
     !,
     maplist(id_value(J, KeyFn), Items, IdVs).
 groups(_, Items, packed(NCells, IMs), G, T) :-
-    Items = [_, _, _|_],
     small_group(Items, 12),
     !,                                  % few: compared pair by pair, not split again
     pair_attrs(Items, NCells, [], Js0),
