@@ -12,6 +12,7 @@
 :- use_module(library(pairs)).
 :- use_module(library(assoc)).
 :- use_module(library(aggregate)).
+:- use_module(library(ordsets)).
 :- use_module(vocabulary).
 :- use_module(learner/tree).
 :- use_module(goal).
@@ -169,9 +170,12 @@ goal_check(percept(G), _, _, equal(GT)) :- !,
     GT =.. [p|G].
 goal_check(learned, Model, Kind, learned(Test)) :- !,
     kind_test(Kind, Model, Test).
-goal_check(novel, Model, _, novel(Model)) :- !.
-goal_check(unpredicted, _, _, unpredicted) :- !.
-goal_check(local(Cells, Keys), _, _, local(Cells, T)) :- !,
+goal_check(novel, Model, _, novel(Model, F)) :- !,
+    failed_cells(Model, F).
+goal_check(unpredicted, Model, _, unpredicted(F)) :- !,
+    failed_cells(Model, F).
+goal_check(local(Cells, Keys), Model, _, local(Cells, T, F)) :- !,
+    failed_cells(Model, F),
     must_be(list(positive_integer), Cells),
     trie_new(T),
     forall(member(K, Keys), trie_insert(T, K)).
@@ -184,16 +188,36 @@ kind_test(view(_), Model, Test) :- goal_view_test(Model, Test).
 
 satisfies(equal(G), _, P) :- P == G.
 satisfies(learned(Test), Kind, P) :- test_holds(Kind, Test, P).
-satisfies(novel(Model), Kind, P) :-
-    (   has_unknown(Kind, P)
+satisfies(novel(Model, F), Kind, P) :-
+    (   open_unknown(Kind, F, P)
     ->  true
     ;   P =.. [_|List],
         \+ goal:seen_percept(Model, List)
     ).
-satisfies(unpredicted, Kind, P) :-
-    has_unknown(Kind, P).
-satisfies(local(_, _), Kind, P) :-
-    has_unknown(Kind, P).
+satisfies(unpredicted(F), Kind, P) :-
+    open_unknown(Kind, F, P).
+satisfies(local(_, _, F), Kind, P) :-
+    open_unknown(Kind, F, P).
+
+%   failed_cells(+Model, -Cells): the cells proved to have no tree within MaxDepth
+%   (tree:cell_status/3), ordered. More experience cannot give them one, so the
+%   `unknown` they predict everywhere is no experience the agent lacks: an exploration
+%   goal that counted it would be met by any step at all (the native view's DoorKey-5x5
+%   seed 8303: the cell left of the agent, which a turn fills from the map's memory or
+%   the new view, has no consistent tree, and the agent turned left for 250 steps).
+failed_cells(Model, Cells) :-
+    findall(C, tree:cell_status(Model, C, failed(_)), Cs),
+    sort(Cs, Cells).
+
+%   open_unknown(+Kind, +Failed, +State): a cell of State but the Failed ones is
+%   `unknown` (view states: any cell; plan_view.pl has no cell of its own to skip)
+open_unknown(whole, [], P) :- !,
+    arg(_, P, unknown), !.
+open_unknown(whole, F, P) :- !,
+    arg(I, P, unknown),
+    \+ ord_memberchk(I, F), !.
+open_unknown(Kind, _, S) :-
+    has_unknown(Kind, S).
 
 %   test_holds(+Kind, +Test, +State): State passes the goal (or failure) test Test
 test_holds(whole, Test, P) :-
@@ -211,7 +235,7 @@ has_unknown(view(Ctx), S) :-
 
 %   untried(+Check, +Percept, +Action): with a local/2 goal, Action was never taken in
 %   Percept's neighbourhood
-untried(check(local(Cells, T), _, _, Kind), P, A) :-
+untried(check(local(Cells, T, _), _, _, Kind), P, A) :-
     local_key(Kind, Cells, P, K),
     \+ trie_lookup(T, [A|K], _).
 
@@ -220,7 +244,7 @@ exploring(unpredicted).
 exploring(local(_, _)).
 
 %   goal_done(+Check): free what goal_check/3 made
-goal_done(local(_, T)) :- !, trie_destroy(T).
+goal_done(local(_, T, _)) :- !, trie_destroy(T).
 goal_done(_).
 
 %   local_key(+Kind, +Cells, +State, -Key): State's values at Cells, in order

@@ -18,6 +18,10 @@ fresh([N], A, [N1]) :-
     nth0(I, [up, down, left, right], A), !,
     N1 is N * 4 + I + 1.
 
+%   A model whose second cell is never predicted (as a cell with no tree's is).
+unk([N, _], inc, [N1, unknown]) :-
+    N1 is min(N + 1, 3).
+
 %   Invented percepts as big as a wide view's: 5,000 values each.
 big([N|_], A, [N1|Pad]) :-
     nth0(I, [up, down, left, right], A), !,
@@ -57,6 +61,18 @@ test(node_cap_grows_with_depth) :-
     plan(m, [0], percept([-1]), [successor(fresh), node_cap(auto(3))], R),
     assertion(R.status == capped),
     assertion(R.nodes == 9).
+
+%   An `unknown` in a cell proved to have no tree (tree:cell_status/3 failed) is no
+%   experience to explore for: an exploration goal is not met by it.
+test(failed_cells_are_no_exploration_goal,
+     [cleanup(retractall(tree:cell_status(mfail, _, _)))]) :-
+    plan(mfail, [0, x], unpredicted, [successor(unk), actions([inc])], R0),
+    assertion(R0.status == found),
+    assertz(tree:cell_status(mfail, 2, failed(3))),
+    plan(mfail, [0, x], unpredicted, [successor(unk), actions([inc])], R),
+    assertion(R.status == none),
+    plan(mfail, [0, x], local([1], []), [successor(unk), actions([inc])], R1),
+    assertion(R1.actions == [inc]).     % an action never taken there: still a goal
 
 %   A frontier that outgrows the stack (here a thread's 16 MB, in the agent Prolog's
 %   1 GB) within the node cap: the search is given up (status memory), not an error.
