@@ -211,8 +211,8 @@ failed_cells(Model, Cells) :-
 
 %   open_unknown(+Kind, +Failed, +State): a cell of State but the Failed ones is
 %   `unknown` (view states: any cell; plan_view.pl has no cell of its own to skip)
-open_unknown(whole, [], P) :- !,
-    arg(_, P, unknown), !.
+open_unknown(Kind, [], S) :- !,
+    has_unknown(Kind, S).
 open_unknown(whole, F, P) :- !,
     arg(I, P, unknown),
     \+ ord_memberchk(I, F), !.
