@@ -2,6 +2,8 @@
 agent, and their transfer across view sizes (prolog/learner/tree_relative.pl)."""
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from conftest import plain_next
@@ -213,3 +215,28 @@ def test_relative_updates_give_the_sampled_cells_the_shared_law_where_it_holds(p
     assert readings.count("leaf(c(-1,0))") >= 0.6 * side * side, step
     assert [step.get(agent - 1), step.get(agent + 1)] == ["leaf(c(-1,0))"] * 2, step
     m.clear()
+
+
+def test_an_agents_forward_law_keeps_its_wall_test_on_every_cell(tmp_path):
+    """MiniGrid's forward law ("takes the label of the cell ahead of it, unless a wall is
+    in front of the agent") is read at the sampled cells beside the agent; a step onto the
+    goal, rare, leaves those cells as they were either way, so they read that branch as
+    "keeps its label". A far cell whose goal steps refute that reading once took a tree
+    of its own with no wall test ("takes the label of the cell ahead", which its data
+    could not refute), and plans walked through walls. With the law's other readings
+    among its candidates, every cell below the top row takes the one law."""
+    from click.testing import CliRunner
+    from lead1.cli import main
+    runner = CliRunner()
+    r = runner.invoke(main, ["run", "--env", "MiniGrid-Empty-8x8-v0", "--epochs", "8",
+                             "--seed", "7303", "--out", str(tmp_path / "r.jsonl"),
+                             "--model-out", str(tmp_path / "m.pl")])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(main, ["rules", "show", str(tmp_path / "m.pl")])
+    assert r.exit_code == 0, r.output
+    forward = r.output.split("\nforward:")[1].split("\n\n")[0]
+    assert "cells 16-225 (210 cells):\n      if the cell in front of the agent (cell 98) is " \
+           "empty/goal: takes the label of the cell ahead of it\n" in forward, forward
+    unconditional = re.compile(r"^  cells? [0-9, -]+( \(\d+ cells\))?: takes the label of "
+                               r"the cell ahead of it$", re.M)
+    assert not unconditional.search(forward), forward

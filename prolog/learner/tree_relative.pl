@@ -382,9 +382,11 @@ merge_laws(A-SLs, A-Laws) :-
     pairs_keys(SLs, Skels0),
     msort(Skels0, Skels1),
     clumped(Skels1, SkelCounts),
+    findall(F, ( member(_-F, PathForms), F \= class(_) ), Copies0),
+    sort(Copies0, Copies),
     findall(NegN-Law,
             ( member(Skel-N, SkelCounts), NegN is -N,
-              path_alts(Skel, [], ByPath, Law) ),
+              path_alts(Skel, [], ByPath-Copies, Law) ),
             Ranked0),
     keysort(Ranked0, Ranked),
     pairs_values(Ranked, Laws).
@@ -398,11 +400,20 @@ skel_path(split(A, Bs, O), P0, P, I) :-
     ;   O \== none, skel_path(O, [A=other|P0], P, I)
     ).
 
-%   the skeleton with each leaf the readings on its path, most cells first
-path_alts(leaf(_), P0, ByPath, leaf(alts(Forms))) :-
+%   the skeleton with each leaf the readings on its path, most cells first, then the
+%   action's copies read on its other paths (Copies). A sampled cell reads a leaf as the
+%   simplest tree its own data allow: where a rare instance (a step onto the goal) left
+%   the sampled cells as they were either way, all of them read "keeps its label" on
+%   that branch, and a far cell whose data tell the readings apart would hold no
+%   candidate; searched alone, it gets a tree of its own without the law's other tests
+%   (no "unless a wall is in front"). With the other paths' copies among the readings,
+%   it takes the law with the reading that holds for it.
+path_alts(leaf(_), P0, ByPath-Copies, leaf(alts(Forms))) :-
     reverse(P0, P),
     memberchk(P-Column, ByPath),
-    ranked_readings(Column, Forms).
+    ranked_readings(Column, Forms0),
+    subtract(Copies, Forms0, Others),
+    append(Forms0, Others, Forms).
 path_alts(split(A, Bs0, O0), P0, ByPath, split(A, Bs, O)) :-
     maplist(path_alts_branch(A, P0, ByPath), Bs0, Bs),
     (   O0 == none -> O = none ; path_alts(O0, [A=other|P0], ByPath, O) ).
