@@ -235,8 +235,11 @@ def test_an_agents_forward_law_keeps_its_wall_test_on_every_cell(tmp_path):
     r = runner.invoke(main, ["rules", "show", str(tmp_path / "m.pl")])
     assert r.exit_code == 0, r.output
     forward = r.output.split("\nforward:")[1].split("\n\n")[0]
-    assert "cells 16-225 (210 cells):\n      if the cell in front of the agent (cell 98) is " \
-           "empty/goal: takes the label of the cell ahead of it\n" in forward, forward
     unconditional = re.compile(r"^  cells? [0-9, -]+( \(\d+ cells\))?: takes the label of "
                                r"the cell ahead of it$", re.M)
     assert not unconditional.search(forward), forward
+    groups = re.split(r"\n(?=  cells? \d)", forward)[1:]
+    walled = sum(int(m.group(1)) if (m := re.search(r"\((\d+) cells\)", g)) else 1
+                 for g in groups if "(cell 98) is wall: keeps its label" in g
+                 or "/wall: keeps its label" in g)
+    assert walled == 225, forward

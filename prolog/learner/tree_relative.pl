@@ -16,6 +16,8 @@
 :- use_module(library(pairs)).
 :- use_module(library(error)).
 :- use_module(library(aggregate)).
+:- use_module(library(ordsets)).
+:- use_module(library(occurs)).
 :- use_module('../experience').
 
 /** <module> A model's law, stated relative to the agent and the cell, in any view size
@@ -382,11 +384,9 @@ merge_laws(A-SLs, A-Laws) :-
     pairs_keys(SLs, Skels0),
     msort(Skels0, Skels1),
     clumped(Skels1, SkelCounts),
-    findall(F, ( member(_-F, PathForms), F \= class(_) ), Copies0),
-    sort(Copies0, Copies),
     findall(NegN-Law,
             ( member(Skel-N, SkelCounts), NegN is -N,
-              path_alts(Skel, [], ByPath-Copies, Law) ),
+              path_alts(Skel, [], ByPath, Law) ),
             Ranked0),
     keysort(Ranked0, Ranked),
     pairs_values(Ranked, Laws).
@@ -400,20 +400,11 @@ skel_path(split(A, Bs, O), P0, P, I) :-
     ;   O \== none, skel_path(O, [A=other|P0], P, I)
     ).
 
-%   the skeleton with each leaf the readings on its path, most cells first, then the
-%   action's copies read on its other paths (Copies). A sampled cell reads a leaf as the
-%   simplest tree its own data allow: where a rare instance (a step onto the goal) left
-%   the sampled cells as they were either way, all of them read "keeps its label" on
-%   that branch, and a far cell whose data tell the readings apart would hold no
-%   candidate; searched alone, it gets a tree of its own without the law's other tests
-%   (no "unless a wall is in front"). With the other paths' copies among the readings,
-%   it takes the law with the reading that holds for it.
-path_alts(leaf(_), P0, ByPath-Copies, leaf(alts(Forms))) :-
+%   the skeleton with each leaf the readings on its path, most cells first
+path_alts(leaf(_), P0, ByPath, leaf(alts(Forms))) :-
     reverse(P0, P),
     memberchk(P-Column, ByPath),
-    ranked_readings(Column, Forms0),
-    subtract(Copies, Forms0, Others),
-    append(Forms0, Others, Forms).
+    ranked_readings(Column, Forms).
 path_alts(split(A, Bs0, O0), P0, ByPath, split(A, Bs, O)) :-
     maplist(path_alts_branch(A, P0, ByPath), Bs0, Bs),
     (   O0 == none -> O = none ; path_alts(O0, [A=other|P0], ByPath, O) ).
@@ -470,21 +461,58 @@ action_law_branches(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
 
 %   action_holding(+Model, +ActionLaws, +Shape, +Wraps, +Cells, -PerAction): per action
 %   with stored instances, A-Holding: its laws' ByCell lists (alt_law_cells/8), the law
-%   holding for the most cells first
+%   holding for the most cells first; then, for the cells none of them holds for, the
+%   same laws with wider readings (widened_laws/2), again most cells first
 action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction) :-
     findall(A-Holding,
             ( member(A-Laws, ActionLaws),
               aggregate_all(count, experience_instance(Model, _, _, A, _), Count),
               Count > 0,
-              findall(NegN-ByCell,
-                      ( member(Law, Laws),
-                        alt_law_cells(Model, Law, A, Count, Shape, Wraps, Cells, ByCell),
-                        ByCell \== [],
-                        length(ByCell, N), NegN is -N ),
-                      Ranked0),
-              keysort(Ranked0, Ranked),
-              pairs_values(Ranked, Holding) ),
+              ranked_holding(Model, Laws, A, Count, Shape, Wraps, Cells, Holding1),
+              findall(C, ( member(ByCell, Holding1), member(C-_, ByCell) ), Covered0),
+              sort(Covered0, Covered),
+              sort(Cells, SortedCells),
+              ord_subtract(SortedCells, Covered, Uncovered),
+              (   Uncovered == []
+              ->  Holding = Holding1
+              ;   widened_laws(Laws, Wider),
+                  ranked_holding(Model, Wider, A, Count, Shape, Wraps, Uncovered,
+                                 Holding2),
+                  append(Holding1, Holding2, Holding)
+              ) ),
             PerAction).
+
+ranked_holding(Model, Laws, A, Count, Shape, Wraps, Cells, Holding) :-
+    findall(NegN-ByCell,
+            ( member(Law, Laws),
+              alt_law_cells(Model, Law, A, Count, Shape, Wraps, Cells, ByCell),
+              ByCell \== [],
+              length(ByCell, N), NegN is -N ),
+            Ranked0),
+    keysort(Ranked0, Ranked),
+    pairs_values(Ranked, Holding).
+
+%   widened_laws(+Laws, -Wider): the laws of an action whose leaves, after their own
+%   readings, take the copies read at any leaf of them (those that add one). A sampled
+%   cell reads a leaf as the simplest tree its own data allow: where a rare instance (a
+%   step onto the goal) left every sampled cell as it was either way, all of them read
+%   that branch "keeps its label", and a far cell whose data tell the readings apart
+%   holds none of the laws; searched alone, it would get a tree of its own without the
+%   law's other tests ("takes the label of the cell ahead", no "unless a wall is in
+%   front", which its own data never refuted), and plans would walk through walls. Only
+%   for such cells: where a law holds with its own readings it is stated as it was.
+widened_laws(Laws, Wider) :-
+    findall(F, ( member(L, Laws), sub_term(alts(Fs), L), member(F, Fs), F \= class(_) ),
+            Copies0),
+    sort(Copies0, Copies),
+    findall(W, ( member(L, Laws),
+                 map_tree(=, widen_leaf(Copies), L, W),
+                 W \=@= L ),
+            Wider).
+
+widen_leaf(Copies, alts(Fs0), alts(Fs)) :-
+    subtract(Copies, Fs0, More),
+    append(Fs0, More, Fs).
 
 %   the first law of the action (most cells first) that holds for C, stated for C
 action_branch(C, A-Holding, A-T) :-
