@@ -16,7 +16,6 @@
 :- use_module(library(pairs)).
 :- use_module(library(error)).
 :- use_module(library(aggregate)).
-:- use_module(library(ordsets)).
 :- use_module(library(occurs)).
 :- use_module('../experience').
 
@@ -460,47 +459,42 @@ action_law_branches(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
             Pairs).
 
 %   action_holding(+Model, +ActionLaws, +Shape, +Wraps, +Cells, -PerAction): per action
-%   with stored instances, A-Holding: its laws' ByCell lists (alt_law_cells/8), the law
-%   holding for the most cells first; then, for the cells none of them holds for, the
-%   same laws with wider readings (widened_laws/2), again most cells first
+%   with stored instances, A-Holding: the ByCell lists (alt_law_cells/8) of its laws and
+%   of the same laws with wider readings (widened_laws/2), the one holding for the most
+%   cells first; of two holding for as many, a law with its own readings before a
+%   widened one (a widened law that holds where its own does is no better, and may have
+%   branches the cell never needs: toggle's split on what the agent carries, stated for
+%   a cell that keeps its label under toggle whatever it carries)
 action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction) :-
     findall(A-Holding,
             ( member(A-Laws, ActionLaws),
               aggregate_all(count, experience_instance(Model, _, _, A, _), Count),
               Count > 0,
-              ranked_holding(Model, Laws, A, Count, Shape, Wraps, Cells, Holding1),
-              findall(C, ( member(ByCell, Holding1), member(C-_, ByCell) ), Covered0),
-              sort(Covered0, Covered),
-              sort(Cells, SortedCells),
-              ord_subtract(SortedCells, Covered, Uncovered),
-              (   Uncovered == []
-              ->  Holding = Holding1
-              ;   widened_laws(Laws, Wider),
-                  ranked_holding(Model, Wider, A, Count, Shape, Wraps, Uncovered,
-                                 Holding2),
-                  append(Holding1, Holding2, Holding)
-              ) ),
+              widened_laws(Laws, Wider),
+              findall((NegN-Tier)-ByCell,
+                      ( (   member(Law, Laws), Tier = 0
+                        ;   member(Law, Wider), Tier = 1
+                        ),
+                        alt_law_cells(Model, Law, A, Count, Shape, Wraps, Cells, ByCell),
+                        ByCell \== [],
+                        length(ByCell, N), NegN is -N ),
+                      Ranked0),
+              keysort(Ranked0, Ranked),
+              pairs_values(Ranked, Holding) ),
             PerAction).
-
-ranked_holding(Model, Laws, A, Count, Shape, Wraps, Cells, Holding) :-
-    findall(NegN-ByCell,
-            ( member(Law, Laws),
-              alt_law_cells(Model, Law, A, Count, Shape, Wraps, Cells, ByCell),
-              ByCell \== [],
-              length(ByCell, N), NegN is -N ),
-            Ranked0),
-    keysort(Ranked0, Ranked),
-    pairs_values(Ranked, Holding).
 
 %   widened_laws(+Laws, -Wider): the laws of an action whose leaves, after their own
 %   readings, take the copies read at any leaf of them (those that add one). A sampled
 %   cell reads a leaf as the simplest tree its own data allow: where a rare instance (a
 %   step onto the goal) left every sampled cell as it was either way, all of them read
-%   that branch "keeps its label", and a far cell whose data tell the readings apart
-%   holds none of the laws; searched alone, it would get a tree of its own without the
-%   law's other tests ("takes the label of the cell ahead", no "unless a wall is in
-%   front", which its own data never refuted), and plans would walk through walls. Only
-%   for such cells: where a law holds with its own readings it is stated as it was.
+%   that branch "keeps its label" (or a copy that one goal step happened to fit), and
+%   the law with the wall test holds only for the cells whose goal steps fit that
+%   reading. A simpler candidate without the test ("takes the label of the cell
+%   ahead"), which a cell's data refute only where a blocked step changed something
+%   there, then held for more cells and was stated for them (1,176 of FourRooms' 1,369
+%   after six episodes), or a far cell that held neither was searched alone and got it;
+%   and plans walked through walls. Widened, the law with the wall test holds for every
+%   cell, and is stated for them.
 widened_laws(Laws, Wider) :-
     findall(F, ( member(L, Laws), sub_term(alts(Fs), L), member(F, Fs), F \= class(_) ),
             Copies0),
