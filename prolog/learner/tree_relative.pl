@@ -17,6 +17,7 @@
 :- use_module(library(error)).
 :- use_module(library(aggregate)).
 :- use_module(library(occurs)).
+:- use_module(library(yall)).
 :- use_module('../experience').
 
 /** <module> A model's law, stated relative to the agent and the cell, in any view size
@@ -475,13 +476,33 @@ action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction) :-
                       ( (   member(Law, Laws), Tier = 0
                         ;   member(Law, Wider), Tier = 1
                         ),
-                        alt_law_cells(Model, Law, A, Count, Shape, Wraps, Cells, ByCell),
-                        ByCell \== [],
+                        alt_law_cells(Model, Law, A, Count, Shape, Wraps, Cells, ByCell0),
+                        ByCell0 \== [],
+                        (   Tier == 0 -> ByCell = ByCell0 ; maplist(merged_pair, ByCell0, ByCell) ),
                         length(ByCell, N), NegN is -N ),
                       Ranked0),
               keysort(Ranked0, Ranked),
               pairs_values(Ranked, Holding) ),
             PerAction).
+
+%   merged_pair(+C-Tree0, -C-Tree): a widened law as stated for a cell, a split whose
+%   branches all read alike one leaf (toggle's split on what the agent carries, stated
+%   for a cell that keeps its label whatever it carries: "keeps its label" on every
+%   branch). The split says nothing the leaf does not, and leaves the values it never
+%   saw unpredicted, where the cell's own search would have found the leaf
+merged_pair(C-T0, C-T) :-
+    merged(T0, T).
+
+merged(leaf(L), T) => T = leaf(L).
+merged(split(A, Bs0, O0), T) =>
+    maplist([V-S0, V-S]>>merged(S0, S), Bs0, Bs),
+    (   O0 == none -> O = none ; merged(O0, O) ),
+    (   Bs = [_-leaf(L)|_],
+        forall(member(_-S, Bs), S == leaf(L)),
+        ( O == none ; O == leaf(L) )
+    ->  T = leaf(L)
+    ;   T = split(A, Bs, O)
+    ).
 
 %   widened_laws(+Laws, -Wider): the laws of an action whose leaves, after their own
 %   readings, take the copies read at any leaf of them (those that add one). A sampled
