@@ -243,3 +243,29 @@ def test_an_agents_forward_law_keeps_its_wall_test_on_every_cell(tmp_path):
                  for g in groups if "(cell 98) is wall: keeps its label" in g
                  or "/wall: keeps its label" in g)
     assert walled == 225, forward
+
+
+def test_a_law_without_the_wall_test_is_not_stated_where_the_law_with_it_holds(tmp_path):
+    """FourRooms (37 x 37 view): "takes the label of the cell ahead", with no wall test, is
+    refuted only at cells where a blocked step changed something, so after six episodes it
+    held for 1,176 of the 1,369 cells, more than the law with the wall test (whose goal
+    branch the sampled cells read from one goal step), and was stated for them: planned
+    walks went through walls, and seed 7302 sat in capped searches at 10 s a step. With
+    the widened laws ranked beside their own, the law with the wall test holds for every
+    cell and is stated for all of them."""
+    from click.testing import CliRunner
+    from lead1.cli import main
+    runner = CliRunner()
+    r = runner.invoke(main, ["run", "--env", "MiniGrid-FourRooms-v0", "--epochs", "6",
+                             "--seed", "7302", "--out", str(tmp_path / "r.jsonl"),
+                             "--model-out", str(tmp_path / "m.pl")])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(main, ["rules", "show", str(tmp_path / "m.pl"), "--action", "forward"])
+    assert r.exit_code == 0, r.output
+    groups = re.split(r"\n(?=  cells? \d)", r.output.split("\nforward:")[1])[1:]
+    size = {g: int(m.group(1)) if (m := re.search(r"\((\d+) cells\)", g.split("\n")[0])) else 1
+            for g in groups}
+    walled = sum(n for g, n in size.items() if "is wall: keeps its label" in g
+                 or "/wall: keeps its label" in g)
+    top_row = sum(n for g, n in size.items() if g.startswith("  cells 1-37 (37 cells): becomes outside"))
+    assert walled + top_row == 37 * 37, r.output
