@@ -2,6 +2,8 @@
 */
 :- module(tree_bound,
           [ depth_bound/4,              % +Ix, +Ctx, -Bound, -Sigs
+            hitting_bound/5,            % +Ix, +Ctx, +Cap, -Bound, -Wits
+            hittable/4,                 % +Sets, +B, +Cx, +Steps
             below_bound/4,              % +S, +R, +Path, +Ctx
             neighbour_groups/2          % +Ix, -Groups
           ]).
@@ -129,12 +131,20 @@ sig_value(A, C, B) :-
 %   neighbours at C in S, which they are. Fails at once without a bound (ctx `bound`
 %   `none`) or where no signature's bound at the root exceeds R.
 below_bound(S, R, Path, Ctx) :-
-    ctx_bound(Ctx, Sigs),
-    Sigs = [s(B0, _, _, _)|_],
-    B0 > R,
-    path_mask(Path, 0, T),
-    NT is \ T,
-    over_bound(Sigs, S, R, NT).
+    (   ctx_bound(Ctx, Sigs),
+        Sigs = [s(B0, _, _, _)|_],
+        B0 > R,
+        path_mask(Path, 0, T),
+        NT is \ T,
+        over_bound(Sigs, S, R, NT)
+    ->  true
+    ;   ctx_hitting(Ctx, Wits),
+        Wits = [w(B1, _, _, _)|_],
+        B1 > R,
+        path_mask(Path, 0, T),
+        NT is \ T,
+        below_hitting(Wits, S, R, NT)
+    ).
 
 path_mask([], T, T).
 path_mask([J-_|Ps], T0, T) :-
@@ -364,3 +374,333 @@ attr_value(NCells, P, A, J, V) :-
 
 two_or_more(_-Ids, G0, G) :-
     (   Ids = [_, _|_] -> G0 = [Ids|G] ; G0 = G ).
+
+                 /*******************************
+                 *     THE HITTING-SET BOUND    *
+                 *******************************/
+
+%!  hitting_bound(+Ix, +Ctx, +Cap, -Bound:nonneg, -Wits) is det.
+%
+%   A lower bound on the depth of every tree consistent with the instances of index Ix
+%   for the cell of Ctx, at most Cap, from the sets of attributes at which an instance
+%   differs from the instances of other classes (see the module's header): the largest,
+%   over a few instances x of the cell's smallest class, of the smallest hitting set of
+%   the sets of x's nearest instances of other classes (less one where it holds an
+%   attribute x's leaf could copy). Wits: the instances' sets for below_bound/4, largest
+%   bound first, `none` where no instance needs a test.
+hitting_bound(Ix, Ctx, Cap, Bound, Wits) :-
+    ctx_classes(Ctx, Classes),
+    (   Classes = [_, _|_]
+    ->  ix_count(Ix, Count),
+        All is (1 << (Count + 1)) - 2,
+        map_list_to_pairs([_-B, N]>>(N is popcount(B)), Classes, Sized),
+        keysort(Sized, [_-(_-Few)|_]),
+        Others is All /\ \ Few,
+        hitting_instances(NX),
+        first_bits(Few, NX, Xs),
+        witnesses(Xs, Ix, Ctx, Others, Cap, 0, Bound, Ws0),
+        (   Ws0 == []
+        ->  Wits = none
+        ;   map_list_to_pairs([w(B, _, _, _), K]>>(K is -B), Ws0, Keyed),
+            keysort(Keyed, KSorted),
+            pairs_values(KSorted, Wits)
+        )
+    ;   Bound = 0, Wits = none
+    ).
+
+%   the instances of the smallest class whose sets are searched (each costs a pass over
+%   the instances, hitting_family/5), and how many of the nearest instances of other
+%   classes give x's sets
+hitting_instances(24).
+near_count(96).
+
+%   steps(-Steps): the budget of one hitting-set search (hittable/4): past it the search
+%   answers "hittable", which bounds nothing and so is always safe
+steps(s(20000)).
+
+first_bits(M, N, Xs) :-
+    (   N =:= 0 ; M =:= 0 )
+    ->  Xs = []
+    ;   X is lsb(M),
+        Xs = [X|Xs1],
+        M1 is M xor (1 << X),
+        N1 is N - 1,
+        first_bits(M1, N1, Xs1).
+
+%   witnesses(+Xs, ..., +B0, -B, -Ws): B the largest bound of Xs (at least B0, at most
+%   Cap); Ws: w(Bx, XBit, Cx, Sets) for every x that needs a test, Bx its bound
+witnesses([], _, _, _, _, B, B, []).
+witnesses([X|Xs], Ix, Ctx, Others, Cap, B0, B, Ws) :-
+    hitting_family(Ix, Ctx, X, Others, Sets0, Cx),
+    (   Sets0 == []
+    ->  Ws = Ws1, B1 = B0
+    ;   refine_rounds(Rounds),
+        refine(Rounds, Sets0, 0, Cap, Ix, X, Others, Cx, Bx, Sets),
+        XBit is 1 << X,
+        Ws = [w(Bx, XBit, Cx, Sets)|Ws1],
+        B1 is max(B0, Bx)
+    ),
+    witnesses(Xs, Ix, Ctx, Others, Cap, B1, B, Ws1).
+
+%   how often x's sets are completed from its smallest hitting set (refine/10)
+refine_rounds(40).
+
+%   refine(+N, +Sets0, +Lo, +Cap, +Ix, +X, +Others, +Cx, -Bx, -Sets): Bx the smallest
+%   cost (at least Lo, at most Cap) of a hitting set of Sets; a smallest one found that
+%   leaves instances of Others in x's cube (they agree with x at each of its attributes)
+%   misses their sets, which are added and the cost searched again, up to N times: the
+%   nearest instances alone can often be hit by fewer attributes than all of them
+%   (random attributes hit far sets), and the sets of the instances a hitting set
+%   misses are those that need the attributes it left out
+refine(N, Sets0, Lo, Cap, Ix, X, Others, Cx, Bx, Sets) :-
+    min_cost(Sets0, Lo, Cap, Cx, B, H),
+    (   H == none                       % Cap reached, or the steps ran out at B
+    ->  Bx = B, Sets = Sets0
+    ;   N =:= 0
+    ->  Bx = B, Sets = Sets0
+    ;   cube_others(H, Ix, X, Others, U),
+        (   U =:= 0
+        ->  Bx = B, Sets = Sets0        % H hits every set: B is x's exact cost
+        ;   ix_ncells(Ix, NCells),
+            ix_instances(Ix, IMs),
+            arg(X, IMs, IMX),
+            first_bits(U, 4, Ys),
+            maplist(diff_set(NCells, IMs, IMX), Ys, Ds),
+            append(Ds, Sets0, Sets1),
+            N1 is N - 1,
+            refine(N1, Sets1, B, Cap, Ix, X, Others, Cx, Bx, Sets)
+        )
+    ).
+
+%   min_cost(+Sets, +Lo, +Cap, +Cx, -B, -H): B the smallest cost from Lo up of a
+%   hitting set H of Sets; H = none if B = Cap is reached first, or if the search at B
+%   ran out of steps (every cost below B is proved too small: B is still a bound)
+min_cost(Sets, Lo, Cap, Cx, B, H) :-
+    (   Lo >= Cap
+    ->  B = Cap, H = none
+    ;   steps(Steps),
+        (   hitting_set(Sets, Lo, Cx, Steps, 0, H0)
+        ->  B = Lo,
+            (   arg(1, Steps, N), N =< 0 -> H = none ; H = H0 )
+        ;   Lo1 is Lo + 1,
+            min_cost(Sets, Lo1, Cap, Cx, B, H)
+        )
+    ).
+
+%   the instances of Others that agree with x at every attribute of H
+cube_others(H, Ix, X, Others, U) :-
+    ix_ncells(Ix, NCells),
+    ix_attrs(Ix, Attrs),
+    ix_instances(Ix, IMs),
+    arg(X, IMs, im(A, _, P)),
+    cube_others(H, NCells, Attrs, A, P, Others, U).
+
+cube_others(H, NCells, Attrs, A, P, U0, U) :-
+    (   H =:= 0 ; U0 =:= 0 )
+    ->  U = U0
+    ;   J is lsb(H),
+        H1 is H xor (1 << J),
+        arg(J, Attrs, VB),
+        (   J =< NCells -> arg(J, P, V) ; V = A ),
+        memberchk(V-Eq, VB),
+        U1 is U0 /\ Eq,
+        cube_others(H1, NCells, Attrs, A, P, U1, U).
+
+%   hitting_family(+Ix, +Ctx, +X, +Others, -Sets, -Cx): Sets the minimal ones of the
+%   sets of attributes (bit J for attribute J) at which x differs from its nearest
+%   instances of Others, smallest first; Cx the cells x's leaf could copy (those whose
+%   value in x is its class)
+hitting_family(Ix, Ctx, X, Others, Sets, Cx) :-
+    ix_nattrs(Ix, NAttrs),
+    ix_ncells(Ix, NCells),
+    ix_attrs(Ix, Attrs),
+    ix_instances(Ix, IMs),
+    arg(X, IMs, IMX),
+    count_diffs(1, NAttrs, NCells, Attrs, IMX, Others, c(0, 0, 0, 0, 0), Cnt),
+    near_count(Near),
+    nearest(1, Cnt, Others, Near, 0, Ys),
+    bits_list(Ys, YL),
+    maplist(diff_set(NCells, IMs, IMX), YL, Ds0),
+    map_list_to_pairs([D, N]>>(N is popcount(D)), Ds0, Sized),
+    keysort(Sized, SSorted),
+    pairs_values(SSorted, Ds1),
+    minimal_sets(Ds1, [], Sets),
+    ctx_class_of(Ctx, CL),
+    arg(X, CL, K),
+    IMX = im(_, _, PX),
+    copy_mask(1, NCells, PX, K, 0, Cx).
+
+%   count_diffs: a bit-sliced counter over the instances of Others (Cnt = c(C0, C1, C2,
+%   C3, Over): bit i of instance y's count in Ci, Over past 15) of the attributes at
+%   which y differs from x: one pass of a few operations on sets per attribute, not one
+%   comparison per instance
+count_diffs(J, NAttrs, NCells, Attrs, IMX, Others, C0, C) :-
+    (   J > NAttrs
+    ->  C = C0
+    ;   arg(J, Attrs, VB),
+        IMX = im(A, _, P),
+        (   J =< NCells -> arg(J, P, V) ; V = A ),
+        memberchk(V-Eq, VB),
+        D is Others /\ \ Eq,
+        add_count(D, C0, C1),
+        J1 is J + 1,
+        count_diffs(J1, NAttrs, NCells, Attrs, IMX, Others, C1, C)
+    ).
+
+add_count(D, c(C0, C1, C2, C3, Ov), c(N0, N1, N2, N3, NOv)) :-
+    N0 is C0 xor D, K0 is C0 /\ D,
+    N1 is C1 xor K0, K1 is C1 /\ K0,
+    N2 is C2 xor K1, K2 is C2 /\ K1,
+    N3 is C3 xor K2, K3 is C3 /\ K2,
+    NOv is Ov \/ K3.
+
+%   nearest(+D, +Cnt, +Others, +Near, +Ys0, -Ys): the instances of Others at a distance
+%   of at most D, D raised until there are Near of them (or 15)
+nearest(D, Cnt, Others, Near, Ys0, Ys) :-
+    (   D > 15
+    ->  Ys = Ys0
+    ;   at_count(D, Cnt, Others, AtD),
+        Ys1 is Ys0 \/ AtD,
+        (   popcount(Ys1) >= Near
+        ->  Ys = Ys1
+        ;   D1 is D + 1,
+            nearest(D1, Cnt, Others, Near, Ys1, Ys)
+        )
+    ).
+
+at_count(D, c(C0, C1, C2, C3, Ov), Others, M) :-
+    M0 is Others /\ \ Ov,
+    bit_match(D, 0, C0, M0, M1),
+    bit_match(D, 1, C1, M1, M2),
+    bit_match(D, 2, C2, M2, M3),
+    bit_match(D, 3, C3, M3, M).
+
+bit_match(D, I, Ci, M0, M) :-
+    (   D /\ (1 << I) =\= 0 -> M is M0 /\ Ci ; M is M0 /\ \ Ci ).
+
+bits_list(M, L) :-
+    (   M =:= 0
+    ->  L = []
+    ;   I is lsb(M),
+        L = [I|L1],
+        M1 is M xor (1 << I),
+        bits_list(M1, L1)
+    ).
+
+diff_set(NCells, IMs, im(AX, _, PX), Y, D) :-
+    arg(Y, IMs, im(AY, _, PY)),
+    diff_cells(1, NCells, PX, PY, 0, D0),
+    (   AX == AY -> D = D0 ; D is D0 \/ (1 << (NCells + 1)) ).
+
+diff_cells(J, NCells, PX, PY, D0, D) :-
+    (   J > NCells
+    ->  D = D0
+    ;   arg(J, PX, V), arg(J, PY, W),
+        (   V == W -> D1 = D0 ; D1 is D0 \/ (1 << J) ),
+        J1 is J + 1,
+        diff_cells(J1, NCells, PX, PY, D1, D)
+    ).
+
+copy_mask(J, NCells, PX, K, M0, M) :-
+    (   J > NCells
+    ->  M = M0
+    ;   arg(J, PX, V),
+        (   V == K -> M1 is M0 \/ (1 << J) ; M1 = M0 ),
+        J1 is J + 1,
+        copy_mask(J1, NCells, PX, K, M1, M)
+    ).
+
+%   the sets in size order, those with a subset among them dropped (hitting it hits them)
+minimal_sets([], Kept, Sets) :-
+    reverse(Kept, Sets).
+minimal_sets([D|Ds], Kept, Sets) :-
+    (   member(K, Kept), K /\ \ D =:= 0
+    ->  minimal_sets(Ds, Kept, Sets)
+    ;   minimal_sets(Ds, [D|Kept], Sets)
+    ).
+
+%!  hittable(+Sets, +B, +Cx, +Steps) is semidet.
+%
+%   Some set of attributes meets every set of Sets (masks, none 0) at a cost of at most
+%   B: its size, less one if it holds an attribute of Cx (the copy leaf reads one, for
+%   free: which one does not change the cost). Exact but for Steps (s(N), counted down
+%   by the calls): past it the answer is true, the answer that bounds nothing.
+hittable(Sets, B, Cx, Steps) :-
+    hitting_set(Sets, B, Cx, Steps, 0, _).
+
+%   hitting_set(+Sets, +B, +Cx, +Steps, +H0, -H): H0 and the attributes added to it hit
+%   Sets at a cost of at most B (true, with H = H0, once the steps ran out). A branch
+%   and bound: a greedy packing of disjoint sets bounds the cost from below (each needs
+%   its own attribute); the smallest set's attributes are tried in turn, each tried one
+%   left out of the sets of the next.
+hitting_set([], _, _, _, H, H) :- !.
+hitting_set(Sets, B, Cx, Steps, H0, H) :-
+    B >= 0,
+    arg(1, Steps, N),
+    (   N =< 0
+    ->  H = H0
+    ;   N1 is N - 1,
+        nb_setarg(1, Steps, N1),
+        packing(Sets, 0, 0, P, U),
+        (   Cx /\ U =\= 0 -> LB is P - 1 ; LB = P ),
+        LB =< B,
+        smallest_set(Sets, S0),
+        branch(S0, Sets, B, Cx, 0, Steps, H0, H)
+    ).
+
+packing([], P, U, P, U).
+packing([S|Ss], P0, U0, P, U) :-
+    (   S /\ U0 =:= 0
+    ->  P1 is P0 + 1, U1 is U0 \/ S
+    ;   P1 = P0, U1 = U0
+    ),
+    packing(Ss, P1, U1, P, U).
+
+smallest_set([S|Ss], Min) :-
+    foldl([X, M0, M]>>( popcount(X) < popcount(M0) -> M = X ; M = M0 ), Ss, S, Min).
+
+branch(Rem, Sets, B, Cx, F, Steps, H0, H) :-
+    Rem =\= 0,
+    J is lsb(Rem),
+    Bit is 1 << J,
+    Rem1 is Rem xor Bit,
+    (   Cx /\ Bit =\= 0 -> B1 = B, Cx1 = 0 ; B1 is B - 1, Cx1 = Cx ),
+    H1 is H0 \/ Bit,
+    (   B1 >= 0,
+        unhit(Sets, Bit, F, Sets1),
+        hitting_set(Sets1, B1, Cx1, Steps, H1, H2)
+    ->  H = H2
+    ;   F1 is F \/ Bit,
+        branch(Rem1, Sets, B, Cx, F1, Steps, H0, H)
+    ).
+
+%   the sets Bit does not meet, without the attributes F (left out of this branch);
+%   fails if one is left empty
+unhit([], _, _, []).
+unhit([S|Ss], Bit, F, Out) :-
+    (   S /\ Bit =\= 0
+    ->  unhit(Ss, Bit, F, Out)
+    ;   S1 is S /\ \ F,
+        S1 =\= 0,
+        Out = [S1|Out1],
+        unhit(Ss, Bit, F, Out1)
+    ).
+
+%   the sets no test of the path meets (their instances are in the subset)
+untested([], _, []).
+untested([D|Ds], NT, Out) :-
+    (   D /\ \ NT =:= 0 -> Out = [D|Out1] ; Out = Out1 ),
+    untested(Ds, NT, Out1).
+
+%   below_hitting(+Wits, +S, +R, +NT): some witness x in S whose sets that no test of
+%   the path meets (NT: the attributes not tested) cannot be hit at a cost of R
+below_hitting([w(Bx, XBit, Cx, Sets)|Ws], S, R, NT) :-
+    Bx > R,
+    (   S /\ XBit =\= 0,
+        untested(Sets, NT, Sets1),
+        Cx1 is Cx /\ NT,
+        steps(Steps),
+        \+ hittable(Sets1, R, Cx1, Steps)
+    ->  true
+    ;   below_hitting(Ws, S, R, NT)
+    ).

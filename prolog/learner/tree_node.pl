@@ -23,7 +23,7 @@
             set_max_depth_of_ctx/3,
             ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2,
             ctx_inst_bit/2, ctx_many/2, ctx_nclasses/2, ctx_across/2, set_across_of_ctx/3,
-            ctx_bound/2, set_bound_of_ctx/3
+            ctx_bound/2, set_bound_of_ctx/3, ctx_hitting/2, set_hitting_of_ctx/3
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -85,9 +85,12 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 depth of a subset's tree from below (tree_bound:depth_bound/4; max_depth
 %                 `auto`): a subset whose bound exceeds its remaining depth fails
 %                 without a search (tree_bound:below_bound/4)
+%     hitting     `none`, or the witnesses of the hitting-set bound (tree_bound:
+%                 hitting_bound/5; max_depth `auto`), read by below_bound/4 as `bound`
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none,
-              class_nbits, inst_bit, many, nclasses, across=false, bound=none).
+              class_nbits, inst_bit, many, nclasses, across=false, bound=none,
+              hitting=none).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 

@@ -128,8 +128,14 @@ auto_cell(Cap, P, Outcome) :-
         Left is K * G,
         (   Hi >= 3                     % (at Hi = 2 only depth 1, a cheap search, is left)
         ->  P = p(Ix, Ctx0, Opts, St),
-            depth_bound(Ix, Ctx0, L, Sigs),
-            set_bound_of_ctx(Sigs, Ctx0, Ctx),
+            depth_bound(Ix, Ctx0, L0, Sigs),
+            set_bound_of_ctx(Sigs, Ctx0, Ctx1),
+            (   L0 < Hi - 1
+            ->  hitting_bound(Ix, Ctx1, Hi, LH, Wits),
+                set_hitting_of_ctx(Wits, Ctx1, Ctx),
+                L is max(L0, LH)
+            ;   L = L0, Ctx = Ctx1
+            ),
             P1 = p(Ix, Ctx, Opts, St),
             Lo is max(0, min(L, Hi) - 1)
         ;   Lo = 0, P1 = P

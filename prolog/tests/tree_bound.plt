@@ -160,7 +160,54 @@ test(neighbour_groups_are_every_pair_at_one_attribute,
     msort(Pairs, P1), msort(Grouped0, G1),
     P1 == G1.
 
+%   a sparse instance set, as states sampled from many variables are: no two instances
+%   differ at one attribute alone, so sensitivity bounds nothing (0); a' = a & b & c is 1
+%   at x = 111000 alone, and its three instances of class 0 differ from it at {a, d},
+%   {b, e} and {c, f}: x's path meets each of these disjoint sets (or its leaf copies
+%   one of a, b, c, where x holds its class): the hitting-set bound is 2, the smallest
+%   depth (no single test leaves x with instances of class 0 that one cell copies)
+test(hitting_bound_on_a_sparse_set,
+     [cleanup((clear_experience(t_bd5), clear_model(t_bd5)))]) :-
+    clear_experience(t_bd5), clear_model(t_bd5),
+    forall(member(P, [['1','1','1','0','0','0'], ['0','1','1','1','0','0'],
+                      ['1','0','1','0','1','0'], ['1','1','0','0','0','1']]),
+           ( P = [A, B, C|Rest], and3([A, B, C], A1),
+             add_transition(t_bd5, P, step, [A1, B, C|Rest], _) )),
+    cell_bound(t_bd5, 1, 0),
+    cell_hitting_bound(t_bd5, 1, 6, 2),
+    smallest_depth(t_bd5, [], 1, 2, _),
+    fresh_learn(t_bd5, [max_depth(auto)], _, TA),
+    smallest_depth(t_bd5, [], 1, 2, T2),
+    memberchk(1-T2, TA).
+
+%   the hitting-set bound on random networks from a part of their states: every cell's
+%   bound is at most its smallest depth (auto's trees, which it prunes, are checked
+%   against the search at that depth by bound_is_sound_and_auto_unchanged above)
+test(hitting_bound_is_sound,
+     [forall(between(1, 40, Seed)),
+      cleanup((clear_experience(t_bd6), clear_model(t_bd6)))]) :-
+    set_random(seed(Seed)),
+    random_between(4, 7, N),
+    findall(Cell-F, ( between(1, N, Cell), random_function(N, F) ), Fs),
+    clear_experience(t_bd6), clear_model(t_bd6),
+    forall(( bits(N, P), ( maplist(==('0'), P) -> true ; random(X), X < 0.3 ) ),
+           ( maplist(next_value(P, step), Fs, Next),
+             add_transition(t_bd6, P, step, Next, _) )),
+    random_member(Search, [paper, shallowest]),
+    Opts = [search(Search)],
+    forall(between(1, N, Cell),
+           ( Cap is N + 1,
+             cell_hitting_bound(t_bd6, Cell, Cap, L),
+             smallest_depth(t_bd6, Opts, Cell, D, _),
+             assertion(L =< D) )).
+
 :- end_tests(tree_bound).
+
+cell_hitting_bound(M, Cell, Cap, L) :-
+    model_index(M, Ix),
+    new_counter(St),
+    cell_ctx(Ix, none, Cell, 0, St, paper, 3, Ctx),
+    hitting_bound(Ix, Ctx, Cap, L, _).
 
 label_n(I, L) :- atom_concat(l, I, L).
 random_label(Ls, V) :- random_member(V, Ls).
