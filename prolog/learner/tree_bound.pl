@@ -68,6 +68,31 @@ from the root to it: an attribute J not tested on Path leaves x's neighbours at 
 must tell them apart too; the attributes tested on Path are left out of A(x). A subset
 that needs more tests than its remaining depth fails without a search (tree_search:
 solve/5); at the root that is the cell's bound.
+
+**Sparse samples: the hitting-set bound** (hitting_bound/5). The argument above holds
+for any y of another class, not only a neighbour: if no node on x's path tests an
+attribute of diff(x, y), the attributes at which they differ, y reaches x's leaf, so
+the path meets diff(x, y) or x's leaf is copy(C) for a C in it (a cell whose value in x
+is x's class). So the attributes on x's path, with the copied cell, are a hitting set of
+the sets diff(x, y), y of another class, and the path has at least the smallest such
+set's size, less one if it can hold a copyable cell. On states sampled from 2^35, where
+no two differ at one attribute, these sets have 5 to 10 attributes, and a positive of
+remy_tumorigenesis's E2F1_high (a conjunction of 7 literals and of RAS or of two more)
+needs 7 or 8 tests where sensitivity gives 0. Exact on all of x's 80,000 sets it would
+cost too much, so it is computed on a subfamily, which bounds it from below: the sets of
+x's nearest instances of other classes (a bit-sliced count, over the instance sets, of
+the attributes at which each differs from x: a few operations on sets per attribute),
+the smallest hitting set of those (a branch and bound with a step budget, past which it
+answers "hittable", the answer that bounds nothing), and, while that set leaves
+instances of other classes in x's cube (those agreeing with x at its attributes), their
+sets added and the search made again: the nearest instances are often hit by random
+attributes, the instances a hitting set misses need the attributes it left out. x is
+taken among the first instances of the cell's smallest class (a conjunction's few
+positives; which ones changes the work, never the bound's soundness). On a subset, the
+sets that no test of Path meets are those of instances in the subset (they agree with x
+at every test of Path), and a subset none of whose hitting sets costs at most its
+remaining depth fails without a search (below_bound/4). It is computed only where the
+search at the bound found a tree deeper than one more than the sensitivity bound.
 */
 
 %!  depth_bound(+Ix, +Ctx, -Bound:nonneg, -Sigs) is det.
