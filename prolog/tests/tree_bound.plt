@@ -121,11 +121,16 @@ random_function(N, f(Ins, Table)) :-
 next_value(P, A, _-f(Ins, Table), V) :-
     (   A == hold
     ->  (   Ins = [J|_] -> nth1(J, P, V) ; V = '0' )
-    ;   foldl([J, I0, I]>>( nth1(J, P, B), ( B == '1' -> I is 2 * I0 + 1 ; I is 2 * I0 ) ),
-              Ins, 0, I),
+    ;   foldl(input_bit(P), Ins, 0, I),
         I1 is I + 1,
         arg(I1, Table, V)
     ).
+
+%   (a helper, not a yall lambda: a lambda's free P is copied unbound, and every
+%   function read its table's first entry)
+input_bit(P, J, I0, I) :-
+    nth1(J, P, B),
+    (   B == '1' -> I is 2 * I0 + 1 ; I is 2 * I0 ).
 
 %   the groups of neighbours are those of a comparison of every pair, packed percepts
 %   (up to 15 labels) or not (more), with the action
