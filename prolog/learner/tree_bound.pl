@@ -433,9 +433,9 @@ hitting_bound(Ix, Ctx, Cap, Bound, Wits) :-
     ;   Bound = 0, Wits = none
     ).
 
-%   the instances of the smallest class whose sets are searched (each costs a pass over
-%   the instances, hitting_family/5), and how many of the nearest instances of other
-%   classes give x's sets
+%   the instances of the smallest class whose sets are searched (each costs a few
+%   operations on the instance sets per attribute, hitting_family/6, and a branch and
+%   bound), and how many of the nearest instances of other classes give x's sets
 hitting_instances(24).
 near_count(96).
 
