@@ -485,11 +485,11 @@ action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction) :-
               pairs_values(Ranked, Holding) ),
             PerAction).
 
-%   merged_pair(+C-Tree0, -C-Tree): a widened law as stated for a cell, a split whose
-%   branches all read alike one leaf (toggle's split on what the agent carries, stated
-%   for a cell that keeps its label whatever it carries: "keeps its label" on every
-%   branch). The split says nothing the leaf does not, and leaves the values it never
-%   saw unpredicted, where the cell's own search would have found the leaf
+%   merged_pair(+C-Tree0, -C-Tree): Tree is a widened law as stated for cell C, Tree0,
+%   with every split whose branches all end in the same leaf replaced by that leaf (as
+%   toggle's split on what the agent carries, stated for a cell that keeps its label
+%   whatever it carries). Such a split says nothing the leaf does not, but leaves the
+%   values it never saw unpredicted, where the cell's own search finds the leaf.
 merged_pair(C-T0, C-T) :-
     merged(T0, T).
 
