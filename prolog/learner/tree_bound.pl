@@ -159,17 +159,20 @@ below_bound(S, R, Path, Ctx) :-
     (   ctx_bound(Ctx, Sigs),
         Sigs = [s(B0, _, _, _)|_],
         B0 > R,
-        path_mask(Path, 0, T),
-        NT is \ T,
+        untested(Path, NT),
         over_bound(Sigs, S, R, NT)
     ->  true
     ;   ctx_hitting(Ctx, Wits),
         Wits = [w(B1, _, _, _)|_],
         B1 > R,
-        path_mask(Path, 0, T),
-        NT is \ T,
+        untested(Path, NT),
         below_hitting(Wits, S, R, NT)
     ).
+
+%   untested(+Path, -NT): the mask of the attributes no test of Path is on
+untested(Path, NT) :-
+    path_mask(Path, 0, T),
+    NT is \ T.
 
 path_mask([], T, T).
 path_mask([J-_|Ps], T0, T) :-
