@@ -25,10 +25,20 @@ After an action the agent has moved rigidly in one of four ways (the *motions*):
      outcome, when that motion's old cells also agree with the new view (how=predicted);
   2. otherwise by the new view: among the motions that agree with the observed change of
      direction (the observation's `direction`), the one whose moved map disagrees with the
-     fewest cells the new view shows (the cell ahead excluded: toggle, pickup and drop
-     change it), ties broken by the prediction's disagreements, then in the order stay,
-     forward, left, right (how=view; how=overruled when the prediction had singled out
-     another motion, which the view contradicts).
+     fewest cells the new view shows (for `stay` the cell ahead excluded: toggle, pickup
+     and drop change it; after a move or a turn the cell ahead is one the action could
+     not change), ties broken first by whether the motion needs the world changed (`stay`
+     with the cell ahead shown otherwise than the map had it: a rigid motion that
+     explains the view without a change is preferred), then by the prediction's
+     disagreements, then in the order stay, forward, left, right (how=view;
+     how=overruled when the prediction had singled out another motion, which the view
+     contradicts). The change comes before the prediction because a young model's
+     prediction can confirm its own mistake: a step onto MiniGrid's goal in a corner of
+     the room shows, beside walls and a uniform floor, the same view as a blocked step
+     but for the cell ahead; placed as blocked once, the step teaches the laws that
+     stepping onto the goal is blocked, and their prediction then places every later
+     such step the same way (DoorKey-8x8 on the native view: the agent's own cell lost
+     its every tree to the contradictions, and the agent turned on the spot).
 
 The new map is the moved map with the view written over its window (the 7 x 7 cells
 ahead of the centre, clipped to the map), cells the view shows `unseen` (hidden) and the
@@ -78,7 +88,7 @@ egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) =>
         (   Zero = [0-M] -> PredFit = M ; PredFit = none )
     ),
     (   PredFit \== none,
-        memberchk(c(PredFit, _, _, _, 0), Cands),
+        memberchk(c(PredFit, _, _, _, 0, _), Cands),
         turn_agrees(PredFit, Turn)
     ->  Motion = PredFit, How = predicted
     ;   include(cand_turn_agrees(Turn), Cands, Agreeing0),
@@ -86,14 +96,15 @@ egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) =>
         best_by_view(Agreeing, Pred, Motion),
         (   PredFit \== none, PredFit \== Motion -> How = overruled ; How = view )
     ),
-    memberchk(c(Motion, New, Target, _, _), Cands),
+    memberchk(c(Motion, New, Target, _, _, _), Cands),
     Result = _{map:New, target:Target, motion:Motion}.
 
-%   candidate(+S, +Map, +View, +Carry, +Motion, -c(Motion, New, Target, Moved, ViewConflicts))
-candidate(S, Map, View, Carry, Motion, c(Motion, NewP, TargetP, Moved, VC)) :-
+%   candidate(+S, +Map, +View, +Carry, +Motion,
+%             -c(Motion, New, Target, Moved, ViewConflicts, Changed))
+candidate(S, Map, View, Carry, Motion, c(Motion, NewP, TargetP, Moved, VC, Changed)) :-
     egomap_motion(S, Motion, Map, Moved),
     overlay(S, Moved, View, New, Target),
-    view_conflicts(S, Moved, View, VC),
+    view_conflicts(S, Motion, Moved, View, VC, Changed),
     append(New, [Carry], NewP),
     append(Target, [Carry], TargetP).
 
@@ -157,25 +168,27 @@ write_view(S, M, NT, TT, L, VI, VI1) :-
     ;   true
     ).
 
-%   view_conflicts(+S, +Moved, +View, -N): cells the view shows that the moved map knew
-%   otherwise (the cell ahead left out: the agent's actions change it)
-view_conflicts(S, Moved, View, N) :-
+%   view_conflicts(+S, +Motion, +Moved, +View, -N, -Changed): N the cells the view shows
+%   that the moved map knew otherwise, Changed 1 if the motion needs the world changed
+%   (0 otherwise): under `stay` the cell ahead is left out of N (the agent's actions
+%   change it) and is Changed where the view shows it otherwise
+view_conflicts(S, Motion, Moved, View, N, Changed) :-
     M =.. [m|Moved],
     view_side(V),
-    Ahead is (V - 2) * V + V // 2,
-    foldl(view_conflict(S, M, Ahead), View, 0-0, _-N).
+    (   Motion == stay -> Ahead is (V - 2) * V + V // 2 ; Ahead = -1 ),
+    foldl(view_conflict(S, M, Ahead), View, 0-0-0, _-N-Changed).
 
-view_conflict(S, M, Ahead, L, VI-N0, VI1-N) :-
+view_conflict(S, M, Ahead, L, VI-N0-C0, VI1-N-C) :-
     VI1 is VI + 1,
-    (   VI =\= Ahead, L \== unseen, view_cell(S, VI, MI),
+    (   L \== unseen, view_cell(S, VI, MI),
         J is MI + 1, arg(J, M, Old), Old \== unseen, Old \== L
-    ->  N is N0 + 1
-    ;   N = N0
+    ->  (   VI =:= Ahead -> N = N0, C = 1 ; N is N0 + 1, C = C0 )
+    ;   N = N0, C = C0
     ).
 
 %   pred_conflicts(+Pred, +Cand, -N): known predicted cells the candidate's target
 %   contradicts (the attribute included)
-pred_conflicts(Pred, c(_, _, Target, _, _), N) :-
+pred_conflicts(Pred, c(_, _, Target, _, _, _), N) :-
     foldl(pred_conflict, Pred, Target, 0, N).
 
 pred_conflict(P, T, N0, N) :-
@@ -192,15 +205,15 @@ motion_turn(forward, 0).
 motion_turn(left, 3).
 motion_turn(right, 1).
 
-cand_turn_agrees(Turn, c(M, _, _, _, _)) :- turn_agrees(M, Turn).
+cand_turn_agrees(Turn, c(M, _, _, _, _, _)) :- turn_agrees(M, Turn).
 
-%   best_by_view(+Cands, +Pred, -Motion): fewest view conflicts, then fewest prediction
-%   conflicts, then the candidates' order
+%   best_by_view(+Cands, +Pred, -Motion): fewest view conflicts, then no change of the
+%   world needed, then fewest prediction conflicts, then the candidates' order
 best_by_view(Cands, Pred, Motion) :-
     foldl(rank(Pred), Cands, Keyed, 0, _),
     keysort(Keyed, [_-Motion|_]).
 
-rank(Pred, C, k(VC, PC, I)-M, I, I1) :-
-    C = c(M, _, _, _, VC),
+rank(Pred, C, k(VC, Changed, PC, I)-M, I, I1) :-
+    C = c(M, _, _, _, VC, Changed),
     I1 is I + 1,
     (   Pred == [] -> PC = 0 ; pred_conflicts(Pred, C, PC) ).

@@ -19,6 +19,12 @@ set(I, X, L, L1) :-
     once(nth0(I, L, _, Rest)),
     once(nth0(I, L1, X, Rest)).
 
+%   rows_view(+Rows, -View): a view from its rows 4, 5 and 6 (Rows, 7 labels each, two
+%   ahead, one ahead, the agent's), the rest hidden
+rows_view(Rows, View) :-
+    length(Hidden, 28), maplist(=(unseen), Hidden),
+    append([Hidden|Rows], View).
+
 :- begin_tests(egomap).
 
 test(motions_of_a_3x3_map) :-
@@ -80,5 +86,23 @@ test(a_wrong_prediction_gives_way_to_the_view) :-
     egomap_place(9, M0, Pred, V1, nothing, 0, R1, How),
     R1.motion == stay,
     How == view.
+
+test(a_step_onto_the_goal_at_a_corridors_end_is_a_step) :-
+    % in a corridor one cell wide that ends in a wall, the step onto the goal ahead shows
+    % what a blocked step would, walls either side, but for the cell ahead: the goal
+    % under the agent explains the view with nothing changed, a blocked step only if the
+    % goal had become a wall
+    rows_view([[unseen,unseen,wall,wall,wall,unseen,unseen],
+               [unseen,unseen,wall,goal,wall,unseen,unseen],
+               [unseen,unseen,wall,agent,wall,unseen,unseen]], V0),
+    egomap_place(9, [], [], V0, nothing, -1, R0, _),
+    once(append(M0, [_], R0.map)),
+    rows_view([[unseen,unseen,unseen,unseen,unseen,unseen,unseen],
+               [unseen,unseen,wall,wall,wall,unseen,unseen],
+               [unseen,unseen,wall,agent,wall,unseen,unseen]], V1),
+    egomap_place(9, M0, [], V1, nothing, 0, R1, How),
+    How == view,
+    R1.motion == forward,
+    nth0(40, R1.map, goal).
 
 :- end_tests(egomap).
