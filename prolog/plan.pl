@@ -15,6 +15,7 @@
 :- use_module(library(ordsets)).
 :- use_module(vocabulary).
 :- use_module(learner/tree).
+:- use_module(learner/tree_predict, [tree_prediction/4]).
 :- use_module(goal).
 :- use_module(plan_view).
 
@@ -123,9 +124,8 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ;   States == view, view_states(Model, Start, Goal, Ctx)
     ->  Kind = view(Ctx),
         Step = view_step(Ctx, Model)
-    ;   ensure_compiled(Model, Start),
-        Kind = whole,
-        Step = compiled_step(Model)
+    ;   whole_step(Model, Start, Step),
+        Kind = whole
     ),
     option(unknown(Unknown0), Options, prune),
     must_be(oneof([prune, keep]), Unknown0),
@@ -594,6 +594,7 @@ bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
 
 :- dynamic
     compiled_generation/2,              % Model, tree:model_generation/2 compiled
+    compiled_specs/4,                   % Model, Action, N, the specialised trees compiled
     compiled_percept/4,                 % Model, Action, PerceptCompound, NextList
     view_generation/2,                  % Model, generation the view laws are of
     view_law_/3.                        % Model, Action, Law (plan_view:view_law/5)
@@ -629,6 +630,56 @@ compiled_step(Model, PT, Action, NT) :-
     ;   PT =.. [p|Percept],                                 % an action the model lacks
         tree:predict_percept(Model, Percept, Action, Next),
         NT =.. [p|Next]
+    ).
+
+%   whole_step(+Model, +Start, -Step): the successor of whole percepts. Through the
+%   compiled clauses if they are those of Model's trees; else the search's first
+%   predictions walk the trees (read once, model_trees/3), and the clauses are compiled
+%   only once it has made interpret_limit/1 of them (lazy_step/7). Compiling costs
+%   about as much as a few hundred walks, and most searches of a learning agent, one
+%   after every update that changed a tree, predict a few dozen percepts (task 10:
+%   18 a search on average): compiling them all was four fifths of the planner's CPU.
+%   Either way the same percepts (the clauses are compiled from the same trees).
+whole_step(Model, Start, Step) :-
+    tree:model_generation(Model, Gen),
+    length(Start, N),
+    (   compiled_generation(Model, Gen-N)
+    ->  Step = compiled_step(Model)
+    ;   model_trees(Model, N, CTs),
+        interpret_limit(Limit),
+        Step = lazy_step(Model, Start, CTs, left(Limit))
+    ).
+
+%   the predictions a search makes by walking the trees before it compiles them
+interpret_limit(256).
+
+%   lazy_step(+Model, +Start, +CTs, +Left, +State, +Action, -Next): Left (mutable)
+%   holds the walks left, or `compiled`
+lazy_step(Model, Start, CTs, Left, PT, A, NT) :-
+    arg(1, Left, K),
+    (   K == compiled
+    ->  compiled_step(Model, PT, A, NT)
+    ;   K > 0
+    ->  K1 is K - 1,
+        nb_setarg(1, Left, K1),
+        functor(CTs, _, N),
+        functor(NT, p, N),
+        walk_cells(1, N, CTs, PT, A, NT)
+    ;   ensure_compiled(Model, Start),
+        nb_setarg(1, Left, compiled),
+        compiled_step(Model, PT, A, NT)
+    ).
+
+%   walk_cells(+C, +N, +CTs, +PT, +A, +NT): cells C..N of NT predicted by their trees
+%   (tree:predict_percept/4's walk: `unknown` for a cell without a tree)
+walk_cells(C, N, CTs, PT, A, NT) :-
+    (   C > N
+    ->  true
+    ;   arg(C, CTs, T),
+        arg(C, NT, V),
+        (   var(T) -> V = unknown ; tree_prediction(T, PT, A, V) ),
+        C1 is C + 1,
+        walk_cells(C1, N, CTs, PT, A, NT)
     ).
 
 %   start_state(+Kind, +Start, -State): the search's first state
@@ -688,17 +739,54 @@ list_step(Pred, PT, Action, NT) :-
 %   in one unification. A leaf copying cell J is the head's J-th argument, so a cell
 %   whose tree is a leaf costs nothing at run time: under a turn, a view that turns
 %   with the agent is one head unification.
+%
+%   An action's clause is a function of its specialised trees alone (and N), so it is
+%   compiled again only if they changed (compiled_specs/4 holds those it was compiled
+%   from): an update mostly rebuilds trees that split on the action first, and changes
+%   the branch of the action it observed, so most actions' clauses stay (task 10: three
+%   compilations of four avoided). The generation stays the first check, which costs
+%   nothing.
 ensure_compiled(Model, Percept) :-
     tree:model_generation(Model, Gen),
     length(Percept, N),
     (   compiled_generation(Model, Gen-N)
     ->  true
-    ;   retractall(compiled_percept(Model, _, _, _)),
-        retractall(compiled_generation(Model, _)),
+    ;   retractall(compiled_generation(Model, _)),
         model_trees(Model, N, CTs),
         (   catch(model_actions(Model, Actions), _, fail) -> true ; Actions = [] ),
-        forall(member(A, Actions), compile_action(Model, N, CTs, A)),
+        forall(( compiled_specs(Model, A, _, _), \+ memberchk(A, Actions) ),
+               forget_action(Model, A)),
+        forall(member(A, Actions), ensure_action(Model, N, CTs, A)),
         assertz(compiled_generation(Model, Gen-N))
+    ).
+
+%   ensure_action(+Model, +N, +CTs, +A): Model's clause for action A is that of the
+%   trees CTs specialised to A (compiled now unless those of its clause are the same)
+ensure_action(Model, N, CTs, A) :-
+    functor(Specs, s, N),
+    specialise_cells(1, N, CTs, A, Specs),
+    (   compiled_specs(Model, A, N, Specs0),
+        Specs0 == Specs
+    ->  true
+    ;   forget_action(Model, A),
+        compile_action(Model, N, Specs, A),
+        assertz(compiled_specs(Model, A, N, Specs))
+    ).
+
+forget_action(Model, A) :-
+    retractall(compiled_percept(Model, A, _, _)),
+    retractall(compiled_specs(Model, A, _, _)).
+
+%   specialise_cells(+C, +N, +CTs, +A, +Specs): argument C.. of Specs the tree of cell
+%   C.. specialised to A (`none`: the cell has no tree)
+specialise_cells(C, N, CTs, A, Specs) :-
+    (   C > N
+    ->  true
+    ;   arg(C, CTs, T0),
+        arg(C, Specs, T),
+        (   nonvar(T0) -> specialise(T0, A, T) ; T = none ),
+        C1 is C + 1,
+        specialise_cells(C1, N, CTs, A, Specs)
     ).
 
 %   ensure_view_laws(+Model, +N, +H, +W): the view laws (plan_view.pl) match Model's
@@ -737,11 +825,13 @@ view_cell_skeleton(CTs, A, Cell, Skel-(Cell-Leaves)) :-
     ;   Skel = leaf(0), Leaves = [class(unknown)]
     ).
 
-compile_action(Model, N, CTs, A) :-
+%   compile_action(+Model, +N, +Specs, +A): assert Model's clause for action A from the
+%   cells' trees specialised to it (Specs, specialise_cells/5)
+compile_action(Model, N, Specs, A) :-
     functor(PT, p, N),
     functor(NT, p, N),
     numlist(1, N, Cells),
-    foldl(cell_skeleton(CTs, A, PT, NT), Cells, [], Keyed0),
+    foldl(cell_skeleton(Specs, PT, NT), Cells, [], Keyed0),
     msort(Keyed0, Keyed),
     group_pairs_by_key(Keyed, Groups),
     maplist(group_goal(PT), Groups, Goals),
@@ -760,20 +850,19 @@ set_tree(C-T, Trees, Trees) :-
     arg(C, Trees, T0),
     (   var(T0) -> T0 = T ; true ).             % the first tree of a cell, as memberchk/2
 
-%   cell_skeleton(+CTs, +A, +PT, +Next, +Cell, +Keyed0, -Keyed): Cell's tree specialised
-%   to action A. A leaf (or no tree) is its label now, in Next; else the tree's skeleton
-%   (its leaves numbered) keyed with the cell's output variable and leaf labels.
-cell_skeleton(CTs, A, PT, NT, Cell, K0, K) :-
+%   cell_skeleton(+Specs, +PT, +Next, +Cell, +Keyed0, -Keyed): Cell's tree specialised
+%   to the action (in Specs). A leaf (or no tree) is its label now, in Next; else the
+%   tree's skeleton (its leaves numbered) keyed with the cell's output variable and leaf
+%   labels.
+cell_skeleton(Specs, PT, NT, Cell, K0, K) :-
     arg(Cell, NT, V),
-    arg(Cell, CTs, T0),
-    (   nonvar(T0)
-    ->  specialise(T0, A, T),
-        (   T = leaf(L)
-        ->  leaf_term(L, PT, V), K = K0
-        ;   skeleton(T, Skel, 0, _, Leaves, []),
-            K = [Skel-(V-Leaves)|K0]
-        )
-    ;   V = unknown, K = K0
+    arg(Cell, Specs, T),
+    (   T == none
+    ->  V = unknown, K = K0
+    ;   T = leaf(L)
+    ->  leaf_term(L, PT, V), K = K0
+    ;   skeleton(T, Skel, 0, _, Leaves, []),
+        K = [Skel-(V-Leaves)|K0]
     ).
 
 leaf_term(class(L), _, L).

@@ -185,4 +185,85 @@ test(distance_bound_reads_the_nearest_label) :-
     plan:h_value(Spec, p(e, e, e, e, e,  e, e, e, e, e,  e, e, e, e, e), H3),
     assertion(H3 == 0).
 
+%   A 3x3 model of hand-made trees for the compiled and walked successors: cell 1 moves
+%   under `up` and `down`, cell 5 reads cell 2, the rest keep their label; cell 9 has no
+%   tree.
+walk_model(M, Up) :-
+    vocabulary:paper_vocabulary(3, 3, V),
+    vocabulary:set_model_vocabulary(M, V),
+    findall(C-leaf(copy(C)), between(2, 4, C), Keep1),
+    findall(C-leaf(copy(C)), between(6, 8, C), Keep2),
+    T1 = split(action, [up-Up, down-leaf(class(rock))], leaf(copy(1))),
+    T5 = split(cell(2), [sand-leaf(class(tree)), rock-leaf(copy(4))], none),
+    append([[1-T1], Keep1, [5-T5], Keep2], Pairs),
+    tree:set_model_trees(M, Pairs).
+
+walk_percepts([[sand, sand, ground, rock, ground, flower, wall, water, tree],
+               [rock, rock, tree, sand, sand, ground, ground, ground, ground],
+               [tree, ground, sand, flower, rock, rock, sand, water, wall]]).
+
+%   The walk of a search's first predictions (lazy_step/7) is the compiled clauses'
+%   prediction and tree:predict_percept/4's, for every action and percept.
+test(walked_successor_is_the_compiled_one) :-
+    walk_model(wm1, leaf(copy(2))),
+    plan:model_trees(wm1, 9, CTs),
+    walk_percepts(Ps),
+    forall(( member(P, Ps), member(A, [up, down, left, right]) ),
+           ( PT =.. [p|P],
+             functor(NT, p, 9),
+             plan:walk_cells(1, 9, CTs, PT, A, NT),
+             NT =.. [p|Walked],
+             plan:compiled_predict(wm1, P, A, Compiled),
+             tree:predict_percept(wm1, P, A, Trees),
+             assertion(Walked == Compiled),
+             assertion(Walked == Trees) )).
+
+%   A search of a few predictions leaves the trees uncompiled; one that makes more than
+%   interpret_limit/1 compiles them at that prediction and goes on through the clauses,
+%   with the same successors.
+test(search_compiles_after_its_walks) :-
+    walk_model(wm2, leaf(copy(2))),
+    walk_percepts([P|_]),
+    tree:model_generation(wm2, Gen),
+    plan(wm2, P, percept([x]), [depth(1)], R),
+    assertion(R.status == none),
+    assertion(\+ plan:compiled_generation(wm2, Gen-9)),
+    plan:whole_step(wm2, P, Step),
+    Step = lazy_step(_, _, _, Left),
+    nb_setarg(1, Left, 1),
+    PT =.. [p|P],
+    call(plan:Step, PT, up, N1),
+    assertion(\+ plan:compiled_generation(wm2, Gen-9)),
+    call(plan:Step, PT, up, N2),
+    assertion(plan:compiled_generation(wm2, Gen-9)),
+    assertion(Left == left(compiled)),
+    call(plan:Step, PT, down, N3),
+    tree:predict_percept(wm2, P, up, U), UT =.. [p|U],
+    tree:predict_percept(wm2, P, down, D), DT =.. [p|D],
+    assertion(N1 == UT), assertion(N2 == UT), assertion(N3 == DT),
+    plan:whole_step(wm2, P, Step2),
+    assertion(Step2 == compiled_step(wm2)).
+
+%   Trees that changed for one action recompile that action's clause only (the others'
+%   clauses are the same clauses), and the predictions follow the new trees.
+test(only_changed_actions_recompile) :-
+    walk_model(wm3, leaf(copy(2))),
+    walk_percepts([P|_]),
+    plan:ensure_compiled(wm3, P),
+    findall(A-Ref, clause(plan:compiled_percept(wm3, A, _, _), _, Ref), Refs0),
+    length(Refs0, 4),
+    walk_model(wm3, leaf(class(water))),       % cell 1 under `up` changed
+    plan:ensure_compiled(wm3, P),
+    findall(A-Ref, clause(plan:compiled_percept(wm3, A, _, _), _, Ref), Refs1),
+    length(Refs1, 4),
+    forall(member(A, [down, left, right]),
+           ( memberchk(A-R0, Refs0), memberchk(A-R1, Refs1), assertion(R0 == R1) )),
+    memberchk(up-U0, Refs0), memberchk(up-U1, Refs1),
+    assertion(U0 \== U1),
+    forall(member(A, [up, down, left, right]),
+           ( plan:compiled_predict(wm3, P, A, C),
+             tree:predict_percept(wm3, P, A, T),
+             assertion(C == T) )),
+    plan:compiled_predict(wm3, P, up, [water|_]).
+
 :- end_tests(plan).
