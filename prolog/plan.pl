@@ -153,6 +153,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ;   out_of_stack(E) -> Status = memory, Plan = [], Nodes = -1
     ;   throw(E)
     ),
+    note_use(Kind, Model, Start, Nodes, Actions),
     length(Plan, Len),
     Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len}.
 
@@ -595,6 +596,7 @@ bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
 :- dynamic
     compiled_generation/2,              % Model, tree:model_generation/2 compiled
     compiled_specs/4,                   % Model, Action, N, the specialised trees compiled
+    plan_use/3,                         % Model, Generation-N, its predictions so far
     compiled_percept/4,                 % Model, Action, PerceptCompound, NextList
     view_generation/2,                  % Model, generation the view laws are of
     view_law_/3.                        % Model, Action, Law (plan_view:view_law/5)
@@ -632,26 +634,50 @@ compiled_step(Model, PT, Action, NT) :-
         NT =.. [p|Next]
     ).
 
-%   whole_step(+Model, +Start, -Step): the successor of whole percepts. Through the
-%   compiled clauses if they are those of Model's trees; else the search's first
-%   predictions walk the trees (read once, model_trees/3), and the clauses are compiled
-%   only once it has made interpret_limit/1 of them (lazy_step/7). Compiling costs
-%   about as much as a few hundred walks, and most searches of a learning agent, one
-%   after every update that changed a tree, predict a few dozen percepts (task 10:
-%   18 a search on average): compiling them all was four fifths of the planner's CPU.
-%   Either way the same percepts (the clauses are compiled from the same trees).
+%   whole_step(+Model, +Start, -Step): the successor of whole percepts: through the
+%   compiled clauses, or by walking the trees (read once, model_trees/3) for the first
+%   predictions of a generation of them (lazy_step/7). Compiling costs about what a few
+%   hundred walks cost more than as many compiled predictions. Most searches of a
+%   learning agent, one after every update that changed a tree, predict a few dozen
+%   percepts (task 10: 18 a search on average), and compiling every new generation was
+%   four fifths of the planner's CPU there; other runs search one generation for
+%   thousands (task 8). So a generation is compiled at once if the one before it was
+%   searched for more than interpret_limit/1 predictions (plan_use/3, estimated as the
+%   nodes expanded times the actions), else once its searches have walked that many.
+%   Either way the same percepts: the clauses are compiled from the same trees.
 whole_step(Model, Start, Step) :-
     tree:model_generation(Model, Gen),
     length(Start, N),
+    interpret_limit(Limit),
     (   compiled_generation(Model, Gen-N)
     ->  Step = compiled_step(Model)
+    ;   plan_use(Model, GN, Used), GN == Gen-N
+    ->  Left is max(0, Limit - Used),
+        model_trees(Model, N, CTs),
+        Step = lazy_step(Model, Start, CTs, left(Left))
+    ;   plan_use(Model, _, Used), Used > Limit
+    ->  ensure_compiled(Model, Start),
+        Step = compiled_step(Model)
     ;   model_trees(Model, N, CTs),
-        interpret_limit(Limit),
         Step = lazy_step(Model, Start, CTs, left(Limit))
     ).
 
-%   the predictions a search makes by walking the trees before it compiles them
+%   the predictions a generation of the trees is walked for before it is compiled
 interpret_limit(256).
+
+%   note_use(+Kind, +Model, +Start, +Nodes, +Actions): a search of whole states
+%   expanded Nodes nodes, each predicted for Actions: added to its generation's use
+note_use(Kind, Model, Start, Nodes, Actions) :-
+    (   Kind == whole, Nodes > 0
+    ->  tree:model_generation(Model, Gen),
+        length(Start, N),
+        length(Actions, NA),
+        (   plan_use(Model, GN, U0), GN == Gen-N -> true ; U0 = 0 ),
+        U is U0 + Nodes * NA,
+        retractall(plan_use(Model, _, _)),
+        assertz(plan_use(Model, Gen-N, U))
+    ;   true
+    ).
 
 %   lazy_step(+Model, +Start, +CTs, +Left, +State, +Action, -Next): Left (mutable)
 %   holds the walks left, or `compiled`

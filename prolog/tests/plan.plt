@@ -266,4 +266,28 @@ test(only_changed_actions_recompile) :-
              assertion(C == T) )),
     plan:compiled_predict(wm3, P, up, [water|_]).
 
+%   A new generation of trees is compiled at once after one whose searches made more
+%   than interpret_limit/1 predictions, walked after one that made fewer; a search's
+%   nodes times its actions are added to its generation's use.
+test(heavy_generation_compiles_the_next_at_once) :-
+    walk_model(wm4, leaf(copy(2))),
+    walk_percepts([P|_]),
+    plan:interpret_limit(Limit),
+    Heavy is Limit + 1,
+    retractall(plan:plan_use(wm4, _, _)),
+    assertz(plan:plan_use(wm4, old-9, Heavy)),
+    tree:model_generation(wm4, Gen),
+    plan:whole_step(wm4, P, Step),
+    assertion(Step == compiled_step(wm4)),
+    assertion(plan:compiled_generation(wm4, Gen-9)),
+    walk_model(wm4, leaf(class(water))),        % a new generation, after a light one
+    retractall(plan:plan_use(wm4, _, _)),
+    assertz(plan:plan_use(wm4, old-9, 3)),
+    plan:whole_step(wm4, P, Step2),
+    assertion(Step2 = lazy_step(wm4, _, _, left(Limit))),
+    plan(wm4, P, percept([x]), [depth(1)], R),
+    tree:model_generation(wm4, Gen2),
+    Used is R.nodes * 4,
+    assertion(plan:plan_use(wm4, Gen2-9, Used)).
+
 :- end_tests(plan).
