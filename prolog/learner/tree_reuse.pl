@@ -460,7 +460,10 @@ change_children([V|Vs], VB, Old, S0, S, SC, Ctx, K0, K, L) :-
             ->  K1 = true
             ;   K1 = false
             ),
-            replace_child(Old, V, Leaf, Old1)
+            (   Leaf == OLeaf                   % the same child (children are kept
+            ->  Old1 = Old                      % stripped, ch(V, 0, Leaf, 0))
+            ;   replace_child(Old, V, Leaf, Old1)
+            )
         ;   child_leaf(Sv, SC, Ctx, Leaf, _),
             K1 = false,
             insert_child(Old, V, Leaf, Old1)
@@ -512,22 +515,21 @@ fill_sv([ch(V, _, Leaf, _)|T], S, VB, VB0, SC-IB, [ch(V, Sv, Leaf, CM)|T1]) :-
     ),
     fill_sv(T, S, VB, VB1, SC-IB, T1).
 
-%   the instances Sv adds to OSv are all of classes OSv has
+%   the instances Sv adds to OSv are all of classes OSv has: for each, OSv is not
+%   within the complement of its class (ctx `class_nbits`, looked up by position)
 same_classes(OSv, Sv, Ctx) :-
     New is Sv xor OSv,
-    ctx_class_of(Ctx, CL),
-    ctx_classes(Ctx, Classes),
-    same_classes_(New, OSv, CL, Classes).
+    ctx_class_nbits(Ctx, CNB),
+    same_classes_(New, OSv, CNB).
 
-same_classes_(New, OSv, CL, Classes) :-
+same_classes_(New, OSv, CNB) :-
     (   New =:= 0
     ->  true
     ;   I is lsb(New),
-        arg(I, CL, K),
-        memberchk(K-B, Classes),
-        OSv /\ B =\= 0,
+        arg(I, CNB, NB),
+        OSv /\ NB =\= OSv,
         New1 is New xor (1 << I),
-        same_classes_(New1, OSv, CL, Classes)
+        same_classes_(New1, OSv, CNB)
     ).
 
 %   no child of L but that of V has leaf Leaf
