@@ -406,6 +406,7 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
         ->  L = failed, C = none, C0s = none
         ;   ctx_attrs(Ctx, Attrs),
             arg(J, Attrs, VB),
+            arg(J, CT0, C0),
             (   Old == failed
             ->  all_children(VB, S, SC, Ctx, LF),
                 maplist(strip_ch, LF, L),
@@ -413,9 +414,12 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
             ;   ctx_ncells(Ctx, NCells),
                 changed_values(Xs, J, NCells, CV0),
                 sort(CV0, CV),
-                change_children(CV, VB, Old, S0, S, SC, Ctx, true, Keep0, L)
+                (   C0 \== none, Skip /\ (1 << J) =:= 0
+                ->  Keep1 = true
+                ;   Keep1 = false               % no candidate to keep: Keep unused
+                ),
+                change_children(CV, VB, Old, S0, S, SC, Ctx, Keep1, Keep0, L)
             ),
-            arg(J, CT0, C0),
             (   Skip /\ (1 << J) =\= 0
             ->  C = none, C0s = none
             ;   Keep0 == true, C0 \== none,
