@@ -932,8 +932,9 @@ group_goal(PT, Skel-Members, Goal) :-
     pairs_keys_values(Members, Vs, LeafLists),
     skel_goal(Skel, PT, Vs, LeafLists, Goal).
 
-skel_goal(leaf(I), PT, Vs, LeafLists, Vs = Ts) :-
-    maplist(nth_leaf_term(I, PT), LeafLists, Ts).
+skel_goal(leaf(I), PT, Vs, LeafLists, Goal) :-
+    maplist(nth_leaf_term(I, PT), LeafLists, Ts),
+    unify_goal(Vs, Ts, Goal).
 skel_goal(split(cell(J), Bs, O), PT, Vs, LLs, Goal) :-
     arg(J, PT, X),
     branches_goal(Bs, O, X, PT, Vs, LLs, Goal).
@@ -942,13 +943,24 @@ nth_leaf_term(I, PT, Leaves, V) :-
     nth0(I, Leaves, L),
     leaf_term(L, PT, V).
 
-branches_goal([], none, _, _, Vs, _, Vs = Us) :- !,
-    length(Vs, N), length(Us, N), maplist(=(unknown), Us).
+branches_goal([], none, _, _, Vs, _, Goal) :- !,
+    length(Vs, N), length(Us, N), maplist(=(unknown), Us),
+    unify_goal(Vs, Us, Goal).
 branches_goal([], O, _, PT, Vs, LLs, G) :-
     skel_goal(O, PT, Vs, LLs, G).
 branches_goal([Val-Sub|Bs], O, X, PT, Vs, LLs, (X == Val -> G ; Rest)) :-
     skel_goal(Sub, PT, Vs, LLs, G),
     branches_goal(Bs, O, X, PT, Vs, LLs, Rest).
+
+%   unify_goal(+Vs, +Ts, -Goal): V1 = T1, ..., Vn = Tn, one unification a cell, which
+%   the clause compiler makes a VM instruction each; `Vs = Ts` on the two lists built
+%   both lists at every call and called =/2 on them (task 8: a third of the compiled
+%   step's time)
+unify_goal(Vs, Ts, Goal) :-
+    maplist(eq_goal, Vs, Ts, Eqs),
+    list_conj(Eqs, Goal).
+
+eq_goal(V, T, V = T).
 
 list_conj([], true).
 list_conj([G], G) :- !.
