@@ -303,11 +303,12 @@ failed_from(R, R0-F, A0, A) :-
 %
 %   The candidates NU-cand(J, Branches, Other) of S at remaining depth R >= 2
 %   (unordered; Branches without their instance sets: tree_search finds them again),
-%   and the key of the node's split state. The state, recorded under Key as ss(S, Kids,
-%   Cands, Skip): Kids k(L1, ..., Lm), Lj the children ch(V, 0, Leaf, 0) of every value
-%   V of attribute j on S (value order; one child, S itself, for an attribute with a
-%   single value on S; `failed` for an attribute dropped, see below), Cands c(C1, ...,
-%   Cm), Cj attribute j's candidate or `none`. The state of the node last expanded at
+%   and the key of the node's split state. The state, recorded under Key as ss(S, BRef,
+%   Skip) and kc(Kids, Cands) (BRef the reference of the second, record_stripped/5):
+%   Kids k(L1, ..., Lm), Lj the children ch(V, 0, Leaf, 0) of every value V of
+%   attribute j on S (value order; one child, S itself, for an attribute with a single
+%   value on S; `failed` for an attribute dropped, see below), Cands c(C1, ..., Cm), Cj
+%   attribute j's candidate or `none`. The state of the node last expanded at
 %   Path (a subset S0 of S: the same tests on fewer instances) is brought up to date
 %   with the instances of S \ S0 only (change_children/10): a child's leaf depends on
 %   its instances only, a non-leaf child stays one when instances are added, and an
@@ -324,19 +325,26 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
     MaxR is Max - Depth,
     path_skip(Key, S, R, MaxR, Skip, Drop),
     (   Key \== none,
-        recorded(Key, ss(S0, Kids0, CT0, Skip0), Ref0),
+        recorded(Key, ss(S0, BRef, Skip0), Ref0),
         S0 /\ \ S =:= 0
-    ->  D is S xor S0,
+    ->  instance(BRef, kc(Kids0, CT0)),
+        D is S xor S0,
         (   D =:= 0, Skip0 =:= Skip
         ->  CT = CT0
         ;   popcount(D) =< 16
         ->  delta_instances(D, Ctx, Xs),
             update_kids(1, NAttrs, Kids0, CT0, Xs, S0, S, SC, Skip-Drop, Ctx, KL, CL, CL0),
             CT =.. [c|CL],
-            erase(Ref0), record_stripped(Key, S, KL, CL0, Skip)
+            erase(Ref0),
+            (   Kids0 =.. [_|KL0], KL0 == KL,
+                CT0 =.. [_|CLs0], CLs0 == CL0
+            ->  recorda(Key, ss(S, BRef, Skip))     % the same children and candidates
+            ;   erase(BRef),
+                record_stripped(Key, S, KL, CL0, Skip)
+            )
         ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
             CT =.. [c|CL],
-            erase(Ref0), record_state(Key, S, KL, CL, Skip)
+            erase(Ref0), erase(BRef), record_state(Key, S, KL, CL, Skip)
         )
     ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
         CT =.. [c|CL],
@@ -370,10 +378,15 @@ record_state(Key, S, KL, CL, Skip) :-
     maplist(strip_cand, CL, CL0),
     record_stripped(Key, S, KL0, CL0, Skip).
 
+%   Two records under Key: kc(Kids, CT), and in front of it ss(S, BRef, Skip), BRef
+%   the reference of the first. An update of the node mostly leaves its children and
+%   candidates as they were (task 10: two updates in three), and then only the small
+%   ss/3 record is replaced; the big one is copied in again only when it changed.
 record_stripped(Key, S, KL, CL, Skip) :-
     Kids =.. [k|KL],
     CT =.. [c|CL],
-    recordz(Key, ss(S, Kids, CT, Skip)).
+    recordz(Key, kc(Kids, CT), BRef),
+    recorda(Key, ss(S, BRef, Skip)).
 
 strip_ch(ch(V, _, Leaf, _), ch(V, 0, Leaf, 0)).
 
