@@ -225,6 +225,25 @@ test(update_same_tree_as_full_rebuild_for_rebuilt_cells,
              forall(( member(C, Rebuilt), searched_tree(t_inc, C, TI) ),
                     ( searched_tree(t_full, C, TF), TI == TF )) )).
 
+%   A split state is two records under its key (tree_reuse:node_kids/7): ss(S, BRef,
+%   Skip) first, BRef the reference of the other, kc(Kids, Cands). After updates that
+%   replaced states, some only their ss/3 record and some both, every key holds just
+%   those two: no kc/2 record left behind, none referenced that is gone.
+test(split_states_are_two_records_a_key, [cleanup(cleanup(t_ss))]) :-
+    random_model(t_ss, 11, 5, 40),
+    experience_triples(t_ss, Ts),
+    append(First, Rest, Ts), length(First, 20), !,
+    cleanup(t_ss),
+    forall(member([P, A, N], First), add_transition(t_ss, P, A, N, _)),
+    learn_model(t_ss, [search(paper)]),
+    forall(member([P, A, N], Rest), update_model(t_ss, P, A, N, _)),
+    findall(Key, ( tree_reuse:memo_gen(t_ss, Tag, _), tree_reuse:state_key(Tag, Key) ),
+            Keys),
+    assertion(Keys \== []),
+    forall(member(Key, Keys),
+           ( findall(T-R, recorded(Key, T, R), Records),
+             assertion(Records = [ss(_, BRef, _)-_, kc(_, _)-BRef]) )).
+
 :- end_tests(consistency).
 
 :- begin_tests(prediction).
