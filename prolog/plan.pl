@@ -38,11 +38,15 @@ expanding them mostly fills the search with invented percepts. `unknown(keep)` e
 them all the same (their known cells still carry information). A prediction that equals
 its parent percept (a move the model says is blocked) is not a new node.
 
-Speed: a search predicts thousands of whole percepts from the same trees, and fetching a
-tree term from the database copies it at every call. So the model's trees are compiled,
-once per distinct set of trees, into a single clause per model that computes the whole
-next percept (compiled_predict/4): each tree becomes nested if-then-else goals on
-arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does. The trees
+Speed: a search may predict thousands of whole percepts from the same trees, and fetching
+a tree term from the database copies it at every call. So the model's trees are
+compiled, once per distinct set of trees, into a clause per action that computes the
+whole next percept (compiled_predict/4): each tree becomes nested if-then-else goals on
+arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does. Most
+searches of a learning agent predict a few dozen percepts from trees just changed, for
+which compiling costs more than it saves: they walk the trees, read once (whole_step/3),
+and compile them only when the searches of those trees have made a few hundred
+predictions. The trees
 and the next percept's cells are read by arg/3 while compiling, so compiling N cells costs
 N (a list of N cell-tree pairs walked for every cell made FourRooms' 37 x 37 view, 1,370
 cells, cost 0.45 s of CPU per compile, one per plan while the trees change every step).
