@@ -15,6 +15,7 @@
 :- use_module(library(ordsets)).
 :- use_module(vocabulary).
 :- use_module(learner/tree).
+:- use_module(learner/tree_predict, [tree_prediction/4]).
 :- use_module(goal).
 :- use_module(plan_view).
 
@@ -37,11 +38,15 @@ expanding them mostly fills the search with invented percepts. `unknown(keep)` e
 them all the same (their known cells still carry information). A prediction that equals
 its parent percept (a move the model says is blocked) is not a new node.
 
-Speed: a search predicts thousands of whole percepts from the same trees, and fetching a
-tree term from the database copies it at every call. So the model's trees are compiled,
-once per distinct set of trees, into a single clause per model that computes the whole
-next percept (compiled_predict/4): each tree becomes nested if-then-else goals on
-arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does. The trees
+Speed: a search may predict thousands of whole percepts from the same trees, and fetching
+a tree term from the database copies it at every call. So the model's trees are
+compiled, once per distinct set of trees, into a clause per action that computes the
+whole next percept (compiled_predict/4): each tree becomes nested if-then-else goals on
+arg/3 of the percept. It predicts exactly what tree:predict_percept/4 does. Most
+searches of a learning agent predict a few dozen percepts from trees just changed, for
+which compiling costs more than it saves: they walk the trees, read once (whole_step/3),
+and compile them only when the searches of those trees have made a few hundred
+predictions. The trees
 and the next percept's cells are read by arg/3 while compiling, so compiling N cells costs
 N (a list of N cell-tree pairs walked for every cell made FourRooms' 37 x 37 view, 1,370
 cells, cost 0.45 s of CPU per compile, one per plan while the trees change every step).
@@ -123,9 +128,8 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ;   States == view, view_states(Model, Start, Goal, Ctx)
     ->  Kind = view(Ctx),
         Step = view_step(Ctx, Model)
-    ;   ensure_compiled(Model, Start),
-        Kind = whole,
-        Step = compiled_step(Model)
+    ;   whole_step(Model, Start, Step),
+        Kind = whole
     ),
     option(unknown(Unknown0), Options, prune),
     must_be(oneof([prune, keep]), Unknown0),
@@ -153,6 +157,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ;   out_of_stack(E) -> Status = memory, Plan = [], Nodes = -1
     ;   throw(E)
     ),
+    note_use(Kind, Model, Start, Nodes, Actions),
     length(Plan, Len),
     Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len}.
 
@@ -594,6 +599,8 @@ bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
 
 :- dynamic
     compiled_generation/2,              % Model, tree:model_generation/2 compiled
+    compiled_specs/4,                   % Model, Action, N, the specialised trees compiled
+    plan_use/3,                         % Model, Generation-N, its predictions so far
     compiled_percept/4,                 % Model, Action, PerceptCompound, NextList
     view_generation/2,                  % Model, generation the view laws are of
     view_law_/3.                        % Model, Action, Law (plan_view:view_law/5)
@@ -629,6 +636,80 @@ compiled_step(Model, PT, Action, NT) :-
     ;   PT =.. [p|Percept],                                 % an action the model lacks
         tree:predict_percept(Model, Percept, Action, Next),
         NT =.. [p|Next]
+    ).
+
+%   whole_step(+Model, +Start, -Step): the successor of whole percepts: through the
+%   compiled clauses, or by walking the trees (read once, model_trees/3) for the first
+%   predictions of a generation of them (lazy_step/7). Compiling costs about what a few
+%   hundred walks cost more than as many compiled predictions. Most searches of a
+%   learning agent, one after every update that changed a tree, predict a few dozen
+%   percepts (task 10: 18 a search on average), and compiling every new generation was
+%   four fifths of the planner's CPU there; other runs search one generation for
+%   thousands (task 8). So a generation is compiled at once if the one before it was
+%   searched for more than interpret_limit/1 predictions (plan_use/3, estimated as the
+%   nodes expanded times the actions), else once its searches have walked that many.
+%   Either way the same percepts: the clauses are compiled from the same trees.
+whole_step(Model, Start, Step) :-
+    tree:model_generation(Model, Gen),
+    length(Start, N),
+    interpret_limit(Limit),
+    (   compiled_generation(Model, Gen-N)
+    ->  Step = compiled_step(Model)
+    ;   plan_use(Model, GN, Used), GN == Gen-N
+    ->  Left is max(0, Limit - Used),
+        model_trees(Model, N, CTs),
+        Step = lazy_step(Model, Start, CTs, left(Left))
+    ;   plan_use(Model, _, Used), Used > Limit
+    ->  ensure_compiled(Model, Start),
+        Step = compiled_step(Model)
+    ;   model_trees(Model, N, CTs),
+        Step = lazy_step(Model, Start, CTs, left(Limit))
+    ).
+
+%   the predictions a generation of the trees is walked for before it is compiled
+interpret_limit(256).
+
+%   note_use(+Kind, +Model, +Start, +Nodes, +Actions): a search of whole states
+%   expanded Nodes nodes, each predicted for Actions: added to its generation's use
+note_use(Kind, Model, Start, Nodes, Actions) :-
+    (   Kind == whole, Nodes > 0
+    ->  tree:model_generation(Model, Gen),
+        length(Start, N),
+        length(Actions, NA),
+        (   plan_use(Model, GN, U0), GN == Gen-N -> true ; U0 = 0 ),
+        U is U0 + Nodes * NA,
+        retractall(plan_use(Model, _, _)),
+        assertz(plan_use(Model, Gen-N, U))
+    ;   true
+    ).
+
+%   lazy_step(+Model, +Start, +CTs, +Left, +State, +Action, -Next): Left (mutable)
+%   holds the walks left, or `compiled`
+lazy_step(Model, Start, CTs, Left, PT, A, NT) :-
+    arg(1, Left, K),
+    (   K == compiled
+    ->  compiled_step(Model, PT, A, NT)
+    ;   K > 0
+    ->  K1 is K - 1,
+        nb_setarg(1, Left, K1),
+        functor(CTs, _, N),
+        functor(NT, p, N),
+        walk_cells(1, N, CTs, PT, A, NT)
+    ;   ensure_compiled(Model, Start),
+        nb_setarg(1, Left, compiled),
+        compiled_step(Model, PT, A, NT)
+    ).
+
+%   walk_cells(+C, +N, +CTs, +PT, +A, +NT): cells C..N of NT predicted by their trees
+%   (tree:predict_percept/4's walk: `unknown` for a cell without a tree)
+walk_cells(C, N, CTs, PT, A, NT) :-
+    (   C > N
+    ->  true
+    ;   arg(C, CTs, T),
+        arg(C, NT, V),
+        (   var(T) -> V = unknown ; tree_prediction(T, PT, A, V) ),
+        C1 is C + 1,
+        walk_cells(C1, N, CTs, PT, A, NT)
     ).
 
 %   start_state(+Kind, +Start, -State): the search's first state
@@ -688,17 +769,54 @@ list_step(Pred, PT, Action, NT) :-
 %   in one unification. A leaf copying cell J is the head's J-th argument, so a cell
 %   whose tree is a leaf costs nothing at run time: under a turn, a view that turns
 %   with the agent is one head unification.
+%
+%   An action's clause is a function of its specialised trees alone (and N), so it is
+%   compiled again only if they changed (compiled_specs/4 holds those it was compiled
+%   from): an update mostly rebuilds trees that split on the action first, and changes
+%   the branch of the action it observed, so most actions' clauses stay (task 10: three
+%   compilations of four avoided). The generation stays the first check, which costs
+%   nothing.
 ensure_compiled(Model, Percept) :-
     tree:model_generation(Model, Gen),
     length(Percept, N),
     (   compiled_generation(Model, Gen-N)
     ->  true
-    ;   retractall(compiled_percept(Model, _, _, _)),
-        retractall(compiled_generation(Model, _)),
+    ;   retractall(compiled_generation(Model, _)),
         model_trees(Model, N, CTs),
         (   catch(model_actions(Model, Actions), _, fail) -> true ; Actions = [] ),
-        forall(member(A, Actions), compile_action(Model, N, CTs, A)),
+        forall(( compiled_specs(Model, A, _, _), \+ memberchk(A, Actions) ),
+               forget_action(Model, A)),
+        forall(member(A, Actions), ensure_action(Model, N, CTs, A)),
         assertz(compiled_generation(Model, Gen-N))
+    ).
+
+%   ensure_action(+Model, +N, +CTs, +A): Model's clause for action A is that of the
+%   trees CTs specialised to A (compiled now unless those of its clause are the same)
+ensure_action(Model, N, CTs, A) :-
+    functor(Specs, s, N),
+    specialise_cells(1, N, CTs, A, Specs),
+    (   compiled_specs(Model, A, N, Specs0),
+        Specs0 == Specs
+    ->  true
+    ;   forget_action(Model, A),
+        compile_action(Model, N, Specs, A),
+        assertz(compiled_specs(Model, A, N, Specs))
+    ).
+
+forget_action(Model, A) :-
+    retractall(compiled_percept(Model, A, _, _)),
+    retractall(compiled_specs(Model, A, _, _)).
+
+%   specialise_cells(+C, +N, +CTs, +A, +Specs): argument C.. of Specs the tree of cell
+%   C.. specialised to A (`none`: the cell has no tree)
+specialise_cells(C, N, CTs, A, Specs) :-
+    (   C > N
+    ->  true
+    ;   arg(C, CTs, T0),
+        arg(C, Specs, T),
+        (   nonvar(T0) -> specialise(T0, A, T) ; T = none ),
+        C1 is C + 1,
+        specialise_cells(C1, N, CTs, A, Specs)
     ).
 
 %   ensure_view_laws(+Model, +N, +H, +W): the view laws (plan_view.pl) match Model's
@@ -737,11 +855,13 @@ view_cell_skeleton(CTs, A, Cell, Skel-(Cell-Leaves)) :-
     ;   Skel = leaf(0), Leaves = [class(unknown)]
     ).
 
-compile_action(Model, N, CTs, A) :-
+%   compile_action(+Model, +N, +Specs, +A): assert Model's clause for action A from the
+%   cells' trees specialised to it (Specs, specialise_cells/5)
+compile_action(Model, N, Specs, A) :-
     functor(PT, p, N),
     functor(NT, p, N),
     numlist(1, N, Cells),
-    foldl(cell_skeleton(CTs, A, PT, NT), Cells, [], Keyed0),
+    foldl(cell_skeleton(Specs, PT, NT), Cells, [], Keyed0),
     msort(Keyed0, Keyed),
     group_pairs_by_key(Keyed, Groups),
     maplist(group_goal(PT), Groups, Goals),
@@ -760,20 +880,19 @@ set_tree(C-T, Trees, Trees) :-
     arg(C, Trees, T0),
     (   var(T0) -> T0 = T ; true ).             % the first tree of a cell, as memberchk/2
 
-%   cell_skeleton(+CTs, +A, +PT, +Next, +Cell, +Keyed0, -Keyed): Cell's tree specialised
-%   to action A. A leaf (or no tree) is its label now, in Next; else the tree's skeleton
-%   (its leaves numbered) keyed with the cell's output variable and leaf labels.
-cell_skeleton(CTs, A, PT, NT, Cell, K0, K) :-
+%   cell_skeleton(+Specs, +PT, +Next, +Cell, +Keyed0, -Keyed): Cell's tree specialised
+%   to the action (in Specs). A leaf (or no tree) is its label now, in Next; else the
+%   tree's skeleton (its leaves numbered) keyed with the cell's output variable and leaf
+%   labels.
+cell_skeleton(Specs, PT, NT, Cell, K0, K) :-
     arg(Cell, NT, V),
-    arg(Cell, CTs, T0),
-    (   nonvar(T0)
-    ->  specialise(T0, A, T),
-        (   T = leaf(L)
-        ->  leaf_term(L, PT, V), K = K0
-        ;   skeleton(T, Skel, 0, _, Leaves, []),
-            K = [Skel-(V-Leaves)|K0]
-        )
-    ;   V = unknown, K = K0
+    arg(Cell, Specs, T),
+    (   T == none
+    ->  V = unknown, K = K0
+    ;   T = leaf(L)
+    ->  leaf_term(L, PT, V), K = K0
+    ;   skeleton(T, Skel, 0, _, Leaves, []),
+        K = [Skel-(V-Leaves)|K0]
     ).
 
 leaf_term(class(L), _, L).
@@ -817,8 +936,9 @@ group_goal(PT, Skel-Members, Goal) :-
     pairs_keys_values(Members, Vs, LeafLists),
     skel_goal(Skel, PT, Vs, LeafLists, Goal).
 
-skel_goal(leaf(I), PT, Vs, LeafLists, Vs = Ts) :-
-    maplist(nth_leaf_term(I, PT), LeafLists, Ts).
+skel_goal(leaf(I), PT, Vs, LeafLists, Goal) :-
+    maplist(nth_leaf_term(I, PT), LeafLists, Ts),
+    unify_goal(Vs, Ts, Goal).
 skel_goal(split(cell(J), Bs, O), PT, Vs, LLs, Goal) :-
     arg(J, PT, X),
     branches_goal(Bs, O, X, PT, Vs, LLs, Goal).
@@ -827,13 +947,24 @@ nth_leaf_term(I, PT, Leaves, V) :-
     nth0(I, Leaves, L),
     leaf_term(L, PT, V).
 
-branches_goal([], none, _, _, Vs, _, Vs = Us) :- !,
-    length(Vs, N), length(Us, N), maplist(=(unknown), Us).
+branches_goal([], none, _, _, Vs, _, Goal) :- !,
+    length(Vs, N), length(Us, N), maplist(=(unknown), Us),
+    unify_goal(Vs, Us, Goal).
 branches_goal([], O, _, PT, Vs, LLs, G) :-
     skel_goal(O, PT, Vs, LLs, G).
 branches_goal([Val-Sub|Bs], O, X, PT, Vs, LLs, (X == Val -> G ; Rest)) :-
     skel_goal(Sub, PT, Vs, LLs, G),
     branches_goal(Bs, O, X, PT, Vs, LLs, Rest).
+
+%   unify_goal(+Vs, +Ts, -Goal): V1 = T1, ..., Vn = Tn, one unification a cell, which
+%   the clause compiler makes a VM instruction each; `Vs = Ts` on the two lists built
+%   both lists at every call and called =/2 on them (task 8: a third of the compiled
+%   step's time)
+unify_goal(Vs, Ts, Goal) :-
+    maplist(eq_goal, Vs, Ts, Eqs),
+    list_conj(Eqs, Goal).
+
+eq_goal(V, T, V = T).
 
 list_conj([], true).
 list_conj([G], G) :- !.

@@ -303,11 +303,12 @@ failed_from(R, R0-F, A0, A) :-
 %
 %   The candidates NU-cand(J, Branches, Other) of S at remaining depth R >= 2
 %   (unordered; Branches without their instance sets: tree_search finds them again),
-%   and the key of the node's split state. The state, recorded under Key as ss(S, Kids,
-%   Cands, Skip): Kids k(L1, ..., Lm), Lj the children ch(V, 0, Leaf, 0) of every value
-%   V of attribute j on S (value order; one child, S itself, for an attribute with a
-%   single value on S; `failed` for an attribute dropped, see below), Cands c(C1, ...,
-%   Cm), Cj attribute j's candidate or `none`. The state of the node last expanded at
+%   and the key of the node's split state. The state, recorded under Key as ss(S, BRef,
+%   Skip) and kc(Kids, Cands) (BRef the reference of the second, record_stripped/5):
+%   Kids k(L1, ..., Lm), Lj the children ch(V, 0, Leaf, 0) of every value V of
+%   attribute j on S (value order; one child, S itself, for an attribute with a single
+%   value on S; `failed` for an attribute dropped, see below), Cands c(C1, ..., Cm), Cj
+%   attribute j's candidate or `none`. The state of the node last expanded at
 %   Path (a subset S0 of S: the same tests on fewer instances) is brought up to date
 %   with the instances of S \ S0 only (change_children/10): a child's leaf depends on
 %   its instances only, a non-leaf child stays one when instances are added, and an
@@ -324,19 +325,26 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
     MaxR is Max - Depth,
     path_skip(Key, S, R, MaxR, Skip, Drop),
     (   Key \== none,
-        recorded(Key, ss(S0, Kids0, CT0, Skip0), Ref0),
+        recorded(Key, ss(S0, BRef, Skip0), Ref0),
         S0 /\ \ S =:= 0
-    ->  D is S xor S0,
+    ->  instance(BRef, kc(Kids0, CT0)),
+        D is S xor S0,
         (   D =:= 0, Skip0 =:= Skip
         ->  CT = CT0
         ;   popcount(D) =< 16
         ->  delta_instances(D, Ctx, Xs),
             update_kids(1, NAttrs, Kids0, CT0, Xs, S0, S, SC, Skip-Drop, Ctx, KL, CL, CL0),
             CT =.. [c|CL],
-            erase(Ref0), record_stripped(Key, S, KL, CL0, Skip)
+            erase(Ref0),
+            (   Kids0 =.. [_|KL0], KL0 == KL,
+                CT0 =.. [_|CLs0], CLs0 == CL0
+            ->  recorda(Key, ss(S, BRef, Skip))     % the same children and candidates
+            ;   erase(BRef),
+                record_stripped(Key, S, KL, CL0, Skip)
+            )
         ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
             CT =.. [c|CL],
-            erase(Ref0), record_state(Key, S, KL, CL, Skip)
+            erase(Ref0), erase(BRef), record_state(Key, S, KL, CL, Skip)
         )
     ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
         CT =.. [c|CL],
@@ -370,10 +378,15 @@ record_state(Key, S, KL, CL, Skip) :-
     maplist(strip_cand, CL, CL0),
     record_stripped(Key, S, KL0, CL0, Skip).
 
+%   Two records under Key: kc(Kids, CT), and in front of it ss(S, BRef, Skip), BRef
+%   the reference of the first. An update of the node mostly leaves its children and
+%   candidates as they were (task 10: two updates in three), and then only the small
+%   ss/3 record is replaced; the big one is copied in again only when it changed.
 record_stripped(Key, S, KL, CL, Skip) :-
     Kids =.. [k|KL],
     CT =.. [c|CL],
-    recordz(Key, ss(S, Kids, CT, Skip)).
+    recordz(Key, kc(Kids, CT), BRef),
+    recorda(Key, ss(S, BRef, Skip)).
 
 strip_ch(ch(V, _, Leaf, _), ch(V, 0, Leaf, 0)).
 
@@ -406,6 +419,7 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
         ->  L = failed, C = none, C0s = none
         ;   ctx_attrs(Ctx, Attrs),
             arg(J, Attrs, VB),
+            arg(J, CT0, C0),
             (   Old == failed
             ->  all_children(VB, S, SC, Ctx, LF),
                 maplist(strip_ch, LF, L),
@@ -413,9 +427,12 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
             ;   ctx_ncells(Ctx, NCells),
                 changed_values(Xs, J, NCells, CV0),
                 sort(CV0, CV),
-                change_children(CV, VB, Old, S0, S, SC, Ctx, true, Keep0, L)
+                (   C0 \== none, Skip /\ (1 << J) =:= 0
+                ->  Keep1 = true
+                ;   Keep1 = false               % no candidate to keep: Keep unused
+                ),
+                change_children(CV, VB, Old, S0, S, SC, Ctx, Keep1, Keep0, L)
             ),
-            arg(J, CT0, C0),
             (   Skip /\ (1 << J) =\= 0
             ->  C = none, C0s = none
             ;   Keep0 == true, C0 \== none,
@@ -460,7 +477,10 @@ change_children([V|Vs], VB, Old, S0, S, SC, Ctx, K0, K, L) :-
             ->  K1 = true
             ;   K1 = false
             ),
-            replace_child(Old, V, Leaf, Old1)
+            (   Leaf == OLeaf                   % the same child (children are kept
+            ->  Old1 = Old                      % stripped, ch(V, 0, Leaf, 0))
+            ;   replace_child(Old, V, Leaf, Old1)
+            )
         ;   child_leaf(Sv, SC, Ctx, Leaf, _),
             K1 = false,
             insert_child(Old, V, Leaf, Old1)
@@ -512,22 +532,21 @@ fill_sv([ch(V, _, Leaf, _)|T], S, VB, VB0, SC-IB, [ch(V, Sv, Leaf, CM)|T1]) :-
     ),
     fill_sv(T, S, VB, VB1, SC-IB, T1).
 
-%   the instances Sv adds to OSv are all of classes OSv has
+%   the instances Sv adds to OSv are all of classes OSv has: for each, OSv is not
+%   within the complement of its class (ctx `class_nbits`, looked up by position)
 same_classes(OSv, Sv, Ctx) :-
     New is Sv xor OSv,
-    ctx_class_of(Ctx, CL),
-    ctx_classes(Ctx, Classes),
-    same_classes_(New, OSv, CL, Classes).
+    ctx_class_nbits(Ctx, CNB),
+    same_classes_(New, OSv, CNB).
 
-same_classes_(New, OSv, CL, Classes) :-
+same_classes_(New, OSv, CNB) :-
     (   New =:= 0
     ->  true
     ;   I is lsb(New),
-        arg(I, CL, K),
-        memberchk(K-B, Classes),
-        OSv /\ B =\= 0,
+        arg(I, CNB, NB),
+        OSv /\ NB =\= OSv,
         New1 is New xor (1 << I),
-        same_classes_(New1, OSv, CL, Classes)
+        same_classes_(New1, OSv, CNB)
     ).
 
 %   no child of L but that of V has leaf Leaf
