@@ -41,6 +41,7 @@
                               set_model_shape/3]).
 :- use_module(experience, []).
 :- use_module(learner/tree, []).
+:- use_module(learner/tree_index, []).
 :- use_module(learner/tree_relative, []).
 :- use_module(learner/tree_search, []).
 :- use_module(learner/tree_laws, []).
@@ -66,6 +67,15 @@ time_limit, learn_budget), read with option/2,3; an option left out takes the le
 default (no limit, for the budgets). Booleans cross as janus gives them: `@(true)` and
 `@(false)` (Python's True and False), both ways.
 */
+
+%   The global stack grows only when a garbage collection would free less than half of
+%   it (SWI-Prolog's default, factor 3, grows it already below two thirds). The
+%   learner's index lives on the global stack (tree_index), and a big index kept the
+%   stack at three times its size: learning grieco_mapk's 80,000 transitions peaked at
+%   2.7 GB with the default and 1.1 GB with this, in the same CPU time
+%   (benchmarks/README.md, Boolean networks). It changes when memory is collected,
+%   never what is computed.
+:- set_prolog_stack(global, factor(2)).
 
 :- det(search_orders/1).
 :- det(new_model/8).
@@ -124,6 +134,7 @@ new_model(M, H, W, Actions, Labels, Attributes, PyWraps, Options) :-
     make_vocab([height(H), width(W), actions(Actions), labels(Labels),
                 attributes(Attributes), wraps(Wraps)], V),
     experience:clear_experience(M),
+    tree_index:forget_index(M),
     rules:clear_model_trees(M),
     set_model_vocabulary(M, V),
     set_model_options(M, Options).

@@ -2,6 +2,7 @@
 */
 :- module(tree_index,
           [ model_index/2,              % +Model, -Ix
+            forget_index/1,             % +Model
             rows_index/2,               % +Rows, -Ix
             cell_not_equal/3,           % +Ix, +Cell, -NotE
             target_arrays/4,            % +Ix, +Cell, -ClassOf, -PredMasks
@@ -106,6 +107,16 @@ model_index(Model, Ix) :-
         nb_setval(Key, Ix0),
         nb_getval(Key, Ix)
     ).
+
+%!  forget_index(+Model:atom) is det.
+%
+%   Drop Model's index (when its experience is cleared). The index of a store whose
+%   generation changed is rebuilt on next use anyway, but until then it stays on the
+%   global stack, and while the next one is built both are live: a second network
+%   learned in the same process took the first one's index besides its own.
+forget_index(Model) :-
+    atom_concat(lead1_tree_ix_, Model, Key),
+    (   nb_current(Key, _) -> nb_delete(Key) ; true ).
 
 %!  rows_index(+Rows:list, -Ix) is det.
 %

@@ -2,6 +2,7 @@
 :- use_module('../learner/tree').
 :- use_module('../learner/tree_index').
 :- use_module('../learner/tree_node').
+:- use_module('../lead1_api', []).
 :- use_module(library(lists)).
 :- use_module(library(random)).
 :- use_module(library(apply)).
@@ -56,6 +57,25 @@ test(extended_index_equals_fresh, [cleanup((clear_experience(t_ix), clear_model(
            ( cell_not_equal(Extended, Cell, NE1),
              cell_not_equal(Fresh, Cell, NE2),
              assertion(NE1 == NE2) )).
+
+test(forget_index_drops_the_stored_index,
+     [cleanup((clear_experience(t_fx), clear_model(t_fx)))]) :-
+    random_store(t_fx, 5, 4, 30),
+    model_index(t_fx, Ix), index_view(Ix, V1),
+    forget_index(t_fx),
+    \+ nb_current(lead1_tree_ix_t_fx, _),
+    model_index(t_fx, Ix2), index_view(Ix2, V2),
+    V1 == V2.
+
+%   a model made anew (lead1_api:new_model/8, what WorldModel.clear() calls) keeps no
+%   index of its old experience on the global stack
+test(new_model_forgets_the_index,
+     [cleanup((clear_experience(t_nm), clear_model(t_nm)))]) :-
+    random_store(t_nm, 6, 4, 30),
+    model_index(t_nm, _),
+    assertion(nb_current(lead1_tree_ix_t_nm, _)),
+    lead1_api:new_model(t_nm, 2, 2, [up, down], [p, q, r, s], [], @(false), _{}),
+    \+ nb_current(lead1_tree_ix_t_nm, _).
 
 %   record fields are read with arg/3 in the compiled search (record_arg)
 test(accessors_compiled_to_arg) :-
