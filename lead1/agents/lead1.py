@@ -144,15 +144,6 @@ class Lead1Config:
         is a new positive and the test is refined; if it is, one negative (an episode,
         where ``last`` ends it). One probe per change of the goal test bounds the cost
         (``docs/minigrid.md#exploration``).
-    frontier: on an egocentric map built from a partial view (``--view native``) with
-        ``explore=local``: plan also to the map's frontier, the nearest state whose
-        view window holds cells never seen beside seen ones that do not hide what lies
-        behind them, the most of them among the states at that depth (our extension;
-        no effect elsewhere: the full view has no unseen cells;
-        ``docs/minigrid.md#the-native-view``). Without it the nearest action never
-        taken with the cell ahead unseen, which a real step never meets (the cell ahead
-        is always in view), leads the way: three left turns where one right turn shows
-        the far side of the room.
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
         right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
         least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
@@ -176,7 +167,6 @@ class Lead1Config:
     plan_heuristic: str = param("none", choices=HEURISTICS)
     plan_states: str = param("whole", choices=PLAN_STATES)
     goal_probe: bool = param(False)
-    frontier: bool = param(True)
     world_scale: bool = param(True)
 
     @classmethod
@@ -217,9 +207,6 @@ class Lead1Agent(Agent):
         # plans that found nothing since the model or goal test last changed
         self._failed_plans: set = set()
         self._local_seen: set = set()      # (action, neighbourhood...) taken (explore=local)
-        # (unseen label, opaque labels, window) of an egocentric map (EgoMapAgent sets
-        # it): the planner's frontier, with explore=local and the frontier param
-        self.frontier_spec: tuple | None = None
         self._local_cells: list[int] = []
         # local_mission: the same with the mission's slots, used while there is no goal test
         self._mission_seen: set = set()
@@ -336,8 +323,6 @@ class Lead1Agent(Agent):
                       node_cap=self._cap, node_per_depth=self._per_depth, fail=fail,
                       explore=novel or None,
                       local=(cells, seen) if novel == "local" else None,
-                      frontier=(self.frontier_spec if novel == "local"
-                                and self.config.frontier else None),
                       unknown="prune" if injected or novel == "local" else self.config.plan_unknown,
                       heuristic="none" if injected or novel else self.config.plan_heuristic,
                       states=self.config.plan_states)
