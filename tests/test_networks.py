@@ -183,6 +183,24 @@ def test_learn_defaults_to_auto_depth_for_a_network(tmp_path):
     assert proc.returncode == 2 and "'deep' is neither an integer >= 0 nor 'auto'" in proc.stderr
 
 
+def test_auto_with_a_budget_keeps_the_tree_found(tmp_path):
+    """--max-depth auto with a node budget: a cell whose budget runs out after a tree
+    was found keeps that tree (said on stderr), where it used to keep none; the tree
+    is still consistent with every transition (checked by predicting them)."""
+    _, t = _toy_transitions(tmp_path)
+    m = tmp_path / "m.pl"
+    proc = lead1_process("learn", t, "--out", m, "--node-budget", 30)
+    assert proc.returncode == 0, proc.stderr
+    assert "built 6 of 6 trees" in proc.stderr
+    assert ("the search budget ran out before the smallest depth was proved for 1 cells "
+            "(1): they keep the consistent tree found") in proc.stderr
+    proc = lead1_process("learn", t, "--out", tmp_path / "m10.pl", "--node-budget", 10)
+    assert "the search budget ran out for 1 cells (1): they keep no tree" in proc.stderr
+    proc = lead1_process("predict", m, t, "--out", tmp_path / "p.jsonl")
+    assert proc.returncode == 0, proc.stderr
+    assert "64/64 percepts exact (100.0%), 0 cells without a prediction" in proc.stderr
+
+
 def _depth(t) -> int:
     if t[0] != "split":
         return 0

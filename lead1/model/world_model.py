@@ -331,7 +331,7 @@ class WorldModel:
     def stats(self) -> dict:
         """``transitions`` stored, ``trees`` built, ``without_tree`` (0-based cells), ``shape``,
         ``learn_seconds``, and ``learner``: what the last learn or update did, from
-        tree:model_stats/2 (``nodes``, ``cache_hits``, ``failed`` and ``exhausted`` cells,
+        tree:model_stats/2 (``nodes``, ``cache_hits``, ``failed``, ``exhausted`` and ``unproven`` cells,
         1-based, ``seconds``, ...; empty before any learning).
         """
         r = self._q(_Q_STATS)

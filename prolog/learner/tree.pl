@@ -95,6 +95,7 @@ The learner is seven modules, one concern each:
     raw_tree/3,                         % Model, Cell, Tree as searched (shallowest)
     model_option/3,                     % Model, Key, Value
     cell_status/3,                      % Model, Cell, failed(MaxDepth) | exhausted(Why)
+                                        % | unproven(Why) (a tree, max_depth auto)
     model_stat/2,                       % Model, Dict of the last learn/update
     model_total/3,                      % Model, Key, Count (cumulative)
     generation/2,                       % Model, Generation (model_generation/2)
@@ -274,6 +275,9 @@ learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
     set_cell_built(Tag, Cell, Count),
     store_outcome(Outcome, Model, Cell, Opts).
 
+store_outcome(tree(T, unproven(Why)), Model, Cell, Opts) :-
+    store_outcome(tree(T), Model, Cell, Opts),
+    assertz(cell_status(Model, Cell, unproven(Why))).
 store_outcome(tree(T), Model, Cell, Opts) :-
     retractall(cell_status(Model, Cell, _)),
     retractall(raw_tree(Model, Cell, _)),
@@ -620,6 +624,7 @@ record_stats(Model, Op, Cells, St, Secs0) :-
     Secs is Secs0,
     findall(C, cell_status(Model, C, failed(_)), Failed),
     findall(C-W, cell_status(Model, C, exhausted(W)), Exh),
+    findall(C, cell_status(Model, C, unproven(_)), Unproven),
     aggregate_all(count, model_tree(Model, _, _), Trees),
     experience_width(Model, NCells),
     transition_count(Model, Count),
@@ -628,7 +633,8 @@ record_stats(Model, Op, Cells, St, Secs0) :-
     add_memo_entries(Model, Nodes, ME),
     pairs_keys(Exh, ExhCells),
     Dict = _{op:Op, cells:NCells, instances:Count, trees:Trees, nodes:Nodes,
-             cache_hits:Hits, failed:Failed, exhausted:ExhCells, rebuilt:Cells,
+             cache_hits:Hits, failed:Failed, exhausted:ExhCells, unproven:Unproven,
+             rebuilt:Cells,
              seconds:Secs, total_nodes:TN, total_cache_hits:TH, memo_entries:ME},
     retractall(model_stat(Model, _)),
     assertz(model_stat(Model, Dict)).
@@ -643,7 +649,9 @@ add_total(Model, Key, N, Total) :-
 %   What the last learn_model/2 or update_model/5 did: `op` (learn or update), `cells`,
 %   `instances`, `trees` (cells with a tree), `nodes` (nodes expanded), `cache_hits`,
 %   `failed` (cells with no consistent tree within MaxDepth), `exhausted` (cells whose
-%   search ran out of node or time budget), `rebuilt` (cells (re)built), `seconds`, and
+%   search ran out of node or time budget), `unproven` (cells whose tree, with max_depth
+%   `auto`, was kept when the budget ran out before its depth was proved the smallest),
+%   `rebuilt` (cells (re)built), `seconds`, and
 %   the cumulative `total_nodes`, `total_cache_hits`, `memo_entries`.
 model_stats(Model, Stats) :-
     (   model_stat(Model, S0)
@@ -651,7 +659,8 @@ model_stats(Model, Stats) :-
     ;   experience_width(Model, NCells),
         transition_count(Model, Count),
         Stats = _{op:none, cells:NCells, instances:Count, trees:0, nodes:0,
-                  cache_hits:0, failed:[], exhausted:[], rebuilt:[], seconds:0,
+                  cache_hits:0, failed:[], exhausted:[], unproven:[], rebuilt:[],
+                  seconds:0,
                   total_nodes:0, total_cache_hits:0, memo_entries:0}
     ).
 

@@ -77,7 +77,9 @@ new_counter(St) :-
 %   Search Cell's tree on the index Ix with the options Opts (search, max_depth,
 %   node_budget, time_limit). Delta: the bits of the instances added since the cell was
 %   last built (0 in a full build). Outcome is tree(T), `failed` (no tree within
-%   MaxDepth) or exhausted(nodes|time).
+%   MaxDepth), exhausted(nodes|time), or with max_depth `auto` tree(T, unproven(Why)):
+%   a tree whose depth was not proved the smallest, the budget having run out (Why) in
+%   a search at a smaller depth.
 %
 %   max_depth `auto`: the cell's smallest depth that has a consistent tree, up to the
 %   number of attributes (the percept's cells and the action: a path that tests each
@@ -88,7 +90,11 @@ new_counter(St) :-
 %   searches below the smallest depth are the work (n12c5: deepening expands 87,663
 %   nodes, the searches at MaxDepth 10, which give every cell a tree, 73). The node
 %   budget and time limit are the cell's, all depths together (so with a budget, which
-%   cells run out of it can differ from deepening's).
+%   cells run out of it can differ from deepening's). A cell whose budget runs out
+%   after a tree was found (at the bound, or at a depth above the smallest) keeps that
+%   tree, marked unproven: the shallowest tree is what `auto` promises, and where
+%   proving it is out of reach (remy_tumorigenesis: a depth-9 function over 35
+%   variables) a budget gives a consistent tree instead of none.
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
     (   Opts.max_depth == auto
     ->  ix_nattrs(Ix, Cap),
@@ -170,7 +176,9 @@ up_cell(Lo, Hi-Best, Left, P, Outcome) :-
         (   Out == failed
         ->  Left1 is Left - N,
             up_cell(D, Hi-Best, Left1, P, Outcome)
-        ;   Outcome = Out               % a tree at D, none at D - 1 (or exhausted)
+        ;   Out = exhausted(Why)
+        ->  unproven(Best, Why, Outcome)
+        ;   Outcome = Out               % a tree at D, none at D - 1
         )
     ).
 
@@ -186,9 +194,14 @@ down_cell(Lo, Hi-Best, P, Outcome) :-
             down_cell(Lo, E-Out, P, Outcome)
         ;   Out == failed
         ->  Outcome = Best
+        ;   Out = exhausted(Why)
+        ->  unproven(Best, Why, Outcome)
         ;   Outcome = Out
         )
     ).
+
+%   unproven(+Best, +Why, -Outcome): the tree found, its depth not proved the smallest
+unproven(tree(T), Why, tree(T, unproven(Why))).
 
 %   learn_cell_at(+Ix, +Tag, +Cell, +Opts, +Delta, +St, +Budget, -Outcome): learn_cell/7
 %   at Opts.max_depth, an integer; Budget `true` starts the cell's node budget and time
@@ -596,7 +609,7 @@ rows_tree(Rows, Options, Tree) :-
         true,
         learn_cell(Ix, Tag, 1, Opts, 0, St, Out),
         forget_memo(Tag)),
-    (   Out = tree(T) -> Tree = T ; Tree = none ).
+    (   ( Out = tree(T) ; Out = tree(T, _) ) -> Tree = T ; Tree = none ).
 
 %!  rows_utilities(+Rows:list, -Ranking:list) is det.
 %

@@ -111,6 +111,43 @@ test(bound_is_sound_and_auto_unchanged,
              assertion(L =< D),
              assertion(TA == TD) )).
 
+%   with a node budget, auto keeps the tree it found when the budget runs out before
+%   the depth is proved the smallest (status unproven): the tree is consistent with
+%   every stored instance and at least as deep as the smallest; with no budget no
+%   cell is unproven. Over these networks and budgets some cell is unproven (else the
+%   test would check nothing).
+test(auto_budget_keeps_the_tree_found,
+     [cleanup((clear_experience(t_bd6), clear_model(t_bd6)))]) :-
+    findall(x,
+            ( between(1, 30, Seed),
+              set_random(seed(Seed)),
+              random_between(4, 6, N),
+              findall(Cell-F, ( between(1, N, Cell), random_function(N, F) ), Fs),
+              clear_experience(t_bd6), clear_model(t_bd6),
+              forall(bits(N, P),
+                     ( maplist(next_value(P, step), Fs, Next),
+                       add_transition(t_bd6, P, step, Next, _) )),
+              fresh_learn(t_bd6, [max_depth(auto), search(shallowest)], S0, Smallest),
+              assertion(S0.unproven == []),
+              between(2, 12, B),
+              fresh_learn(t_bd6, [max_depth(auto), search(shallowest), node_budget(B)],
+                          _, Trees),
+              tree:cell_status(t_bd6, Cell, unproven(_)),
+              memberchk(Cell-T, Trees),
+              memberchk(Cell-T0, Smallest),
+              searched_depth(T, D), searched_depth(T0, D0),
+              assertion(D >= D0),
+              assertion(consistent(t_bd6, Cell)) ),
+            Unproven),
+    Unproven \== [].
+
+%   every stored instance's next value at Cell is what Cell's tree predicts
+consistent(M, Cell) :-
+    forall(experience_instance(M, _, PT, A, NT),
+           ( PT =.. [_|P],
+             predict_percept(M, P, A, Pred),
+             nth1(Cell, Pred, V), arg(Cell, NT, V) )).
+
 random_function(N, f(Ins, Table)) :-
     random_between(0, 4, K0), K is min(K0, N),
     numlist(1, N, All), random_permutation(All, Perm),
