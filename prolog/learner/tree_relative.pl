@@ -18,6 +18,7 @@
 :- use_module(library(aggregate)).
 :- use_module(library(occurs)).
 :- use_module(library(yall)).
+:- use_module(library(assoc)).
 :- use_module('../experience').
 
 /** <module> A model's law, stated relative to the agent and the cell, in any view size
@@ -482,7 +483,8 @@ action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction) :-
                         length(ByCell, N), NegN is -N ),
                       Ranked0),
               keysort(Ranked0, Ranked),
-              pairs_values(Ranked, Holding) ),
+              pairs_values(Ranked, Holding0),
+              maplist(list_to_assoc, Holding0, Holding) ),   % a lookup per cell, not a scan
             PerAction).
 
 %   merged_pair(+C-Tree0, -C-Tree): Tree is a widened law as stated for cell C, Tree0,
@@ -530,9 +532,10 @@ widen_leaf(Copies, alts(Fs0), alts(Fs)) :-
     append(Fs0, More, Fs).
 
 %   the first law of the action (most cells first) that holds for C, stated for C
+%   (Holding: the laws' ByCell lists as assocs)
 action_branch(C, A-Holding, A-T) :-
     member(ByCell, Holding),
-    memberchk(C-T, ByCell), !.
+    get_assoc(C, ByCell, T), !.
 
 %   alt_law_cells(+Model, +Law, +Action, +Count, +Shape, +Wraps, +Cells, -Pairs):
 %   law_cells/8 for a law whose leaves are alts(Forms): a cell holds if every leaf has
@@ -552,7 +555,7 @@ alt_law_cells(Model, Law, Action, Count, Shape, Wraps, Cells, Pairs) :-
     ).
 
 %   leaf_readings(+Cells, +Shape, +Wraps, +Groups, +I-alts(Forms), -I-Ranked): for leaf
-%   I, its readings as ByCell lists (C-Leaf where it holds), most cells first
+%   I, its readings as ByCell assocs (C to Leaf where it holds), most cells first
 leaf_readings(Cells, Shape, Wraps, Groups, I-alts(Forms), I-Ranked) :-
     findall(NegN-ByCell,
             ( member(F, Forms),
@@ -562,11 +565,12 @@ leaf_readings(Cells, Shape, Wraps, Groups, I-alts(Forms), I-Ranked) :-
               length(ByCell, N), NegN is -N ),
             Ranked0),
     keysort(Ranked0, Ranked1),
-    pairs_values(Ranked1, Ranked).
+    pairs_values(Ranked1, Ranked2),
+    maplist(list_to_assoc, Ranked2, Ranked).   % a lookup per cell, not a scan (2,401 cells)
 
 cell_reading(C, I-Ranked, I-Leaf) :-
     member(ByCell, Ranked),
-    memberchk(C-Leaf, ByCell), !.
+    get_assoc(C, ByCell, Leaf), !.
 
                  /*******************************
                  *      ACROSS VIEW SIZES       *
