@@ -84,7 +84,7 @@ goal_expansion(G, E) :- record_arg_expansion(G, E).
 %   instances added since, or a new one.
 model_index(Model, Ix) :-
     experience_state(Model, Gen, Count),
-    atom_concat(lead1_tree_ix_, Model, Key),
+    index_key(Model, Key),
     (   nb_current(Key, Ix0),
         ix_gen(Ix0, Gen),
         ix_count(Ix0, C0),
@@ -115,8 +115,12 @@ model_index(Model, Ix) :-
 %   global stack, and while the next one is built both are live: a second network
 %   learned in the same process took the first one's index besides its own.
 forget_index(Model) :-
-    atom_concat(lead1_tree_ix_, Model, Key),
+    index_key(Model, Key),
     (   nb_current(Key, _) -> nb_delete(Key) ; true ).
+
+%   index_key(+Model, -Key): the global variable holding Model's index
+index_key(Model, Key) :-
+    atom_concat(lead1_tree_ix_, Model, Key).
 
 %!  rows_index(+Rows:list, -Ix) is det.
 %
