@@ -4,6 +4,7 @@
             observe_goal_pair/5,        % +Model, +Percept, +Reward, -New, -Induced
             induce_goal/2,              % +Model, -Found
             induce_goal/3,              % +Model, +Options, -Found
+            set_goal_bounds/2,          % +Model, +Bounds
             goal_holds/2,               % +Model, +Percept
             goal_state_test/2,          % +Model, -Test
             state_test_holds/2,         % +Test, +State
@@ -103,6 +104,20 @@ never revisits percepts (a within feature's bitsets are ORs of near ones).
 
 With no negative pair the rule is `goal(_).`: every percept is a goal until one is not.
 
+  5. Bounds (set_goal_bounds/2; default `first`, the above alone). Of literals that exclude
+     the same negatives, step 3 keeps the first in the order: a distance met in the few
+     positives so far (RedBlueDoors: `near(door_red_open, 5)`, the red door's distance in
+     the first rewarded rooms). With `widest`, each distance literal of every term found
+     is then replaced by the widest of its label and kind for which the term is still
+     false in every negative: `within(L, D)` with the largest D (for `near(L, D)` too),
+     `none_within(L, D)` with the smallest; a goal test that errs wide is corrected by the
+     first predicted goal that is not rewarded, where a narrow one leaves goals unplanned.
+     With `narrowest` (a failure test, which the planner never plans through: one that
+     errs wide prunes the way to the goal), the narrowest for which the term still holds
+     in every positive it held in: `within(L, D)` with the smallest D, `none_within(L, D)`
+     with the largest. Only the grid's distance literals move; `at` and mission literals
+     stay as found.
+
 ## The agent's step
 
 observe_goal_pair/5 is what the behaviour control does with each <percept, reward> pair:
@@ -132,6 +147,7 @@ part, and goal_holds/2 looks at the grid part of a longer percept.
 :- det(goal_pairs/2).
 :- det(set_goal_pairs/2).
 :- det(clear_goal/1).
+:- det(set_goal_bounds/2).
 :- det(goal_pair_count/3).
 :- det(goal_features/3).
 
@@ -146,6 +162,7 @@ part, and goal_holds/2 looks at the grid part of a longer percept.
     tail_/3,           % Model, Hash, Values: a stored percept's values the test does not read
     layout_/4,         % Attributes, H, W, Layout: mission_layout/4's cache
     label_/2,          % Label, Index
+    bounds_/2,         % Model, Bounds: widest or narrowest (set_goal_bounds/2)
     offsets_/4.        % H, W, AgentIndex, per-cell feature bases
 
 label_(ground, 0).
@@ -494,12 +511,70 @@ induce_goal(Model, Options, Found) :-
         goal_model_shape(Model, H, W),
         mission_layout(Model, H, W, Layout),
         (   Layout == none -> Split = false ; Split = true ),
-        catch(learn_rule(Lits, AllPos, AllNeg, K, Budget, Split, Rule),
+        catch(learn_rule(Lits, AllPos, AllNeg, K, Budget, Split, Rule0),
               goal_inseparable(Seed),
               inseparable(Model, Seed)),
+        (   bounds_(Model, Bounds) -> true ; Bounds = first ),
+        maplist(bound_term(Bounds, Lits, AllPos, AllNeg), Rule0, Rule),
         set_rule(Model, Rule),
         Found = true
     ).
+
+%!  set_goal_bounds(+Model, +Bounds) is det.
+%
+%   How Model's later inductions bound the distance literals they find (the module
+%   header, step 5): `first` (the default: as found), `widest` (a goal test) or
+%   `narrowest` (a failure test). The current rule stays until a pair contradicts it.
+set_goal_bounds(Model, Bounds) :-
+    must_be(atom, Model),
+    must_be(oneof([first, widest, narrowest]), Bounds),
+    retractall(bounds_(Model, _)),
+    (   Bounds == first -> true ; assertz(bounds_(Model, Bounds)) ).
+
+%   bound_term(+Bounds, +Lits, +AllPos, +AllNeg, +Term0, -Term): Term0 (a sorted list of
+%   literals) with each grid distance literal moved to the widest or narrowest bound that
+%   keeps the term false in every negative (widest) or true in every positive it holds
+%   in (narrowest), one literal after another in the term's order
+bound_term(first, _, _, _, Term, Term) :- !.
+bound_term(Bounds, Lits, AllPos, AllNeg, Term0, Term) :-
+    foldl(bound_literal(Bounds, Lits, AllPos, AllNeg), Term0, Term0, Term1),
+    msort(Term1, Term).
+
+bound_literal(Bounds, Lits, AllPos, AllNeg, L, T0, T) :-
+    (   L >= 0,
+        lit_decode(L, 0, D, K, _, _, Li),
+        K =< 2,
+        selectchk(L, T0, Others),
+        foldl(lits_and(Lits), Others, AllPos-AllNeg, OP-ON),
+        lits_and(Lits, L, OP-ON, P0-_),
+        aggregate_all(max(Rank, W),
+                      ( member(W-TP-TN, Lits), W >= 0,
+                        lit_decode(W, 0, DW, KW, _, _, Li),
+                        moves_to(Bounds, K, D, KW, DW, Rank),
+                        bound_keeps(Bounds, TP, TN, OP, ON, P0) ),
+                      max(_, Best))
+    ->  T = [Best|Others]
+    ;   T = T0
+    ).
+
+%   moves_to(+Bounds, +K, +D, +KW, +DW, -Rank): the literal of kind KW at distance DW is
+%   one that kind K at D may move to (itself included; `near(L, 0)` not to `within(L, 0)`,
+%   which is the same feature), Rank the higher the further
+moves_to(widest, 0, D, 1, DW, DW) :- DW >= D, DW > 0.
+moves_to(widest, 1, D, 1, DW, DW) :- DW >= D.
+moves_to(widest, 2, D, 2, DW, R) :- DW =< D, R is -DW.
+moves_to(narrowest, 1, D, 1, DW, R) :- DW =< D, R is -DW.
+moves_to(narrowest, 2, D, 2, DW, DW) :- DW >= D.
+
+bound_keeps(widest, _, TN, _, ON, _) :-
+    TN /\ ON =:= 0.
+bound_keeps(narrowest, TP, _, OP, _, P0) :-
+    TP /\ OP /\ P0 =:= P0.
+
+lits_and(Lits, L, P0-N0, P-N) :-
+    memberchk(L-TP-TN, Lits),
+    P is P0 /\ TP,
+    N is N0 /\ TN.
 
 %   literal_bits(+Model, +Lit, +AllPos, +AllNeg, -TruePos, -TrueNeg)
 literal_bits(Model, Lit, AllPos, AllNeg, TP, TN) :-

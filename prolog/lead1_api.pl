@@ -20,6 +20,7 @@
             load_model/4,               % +M, +File, +Options, -Result
             goal_vocabulary/7,          % +M, +H, +W, +Actions, +Labels, +Attributes, +Wraps
             goal_shape/3,               % +M, +H, +W
+            goal_options/2,             % +M, +Options
             goal_add/4,                 % +M, +P, +R, -New
             goal_observe/5,             % +M, +P, +R, -New, -Induced
             goal_induce/2,              % +M, -Found
@@ -98,6 +99,7 @@ default (no limit, for the budgets). Booleans cross as janus gives them: `@(true
 :- det(load_model/4).
 :- det(goal_vocabulary/7).
 :- det(goal_shape/3).
+:- det(goal_options/2).
 :- det(goal_add/4).
 :- det(goal_observe/5).
 :- det(goal_induce/2).
@@ -314,6 +316,15 @@ goal_vocabulary(M, H, W, Actions, Labels, Attributes, PyWraps) :-
 %   Give M an H x W view, keeping the rest of its vocabulary (the paper's if it has none).
 goal_shape(M, H, W) :-
     goal:goal_shape(M, H, W).
+
+%!  goal_options(+M, +Options:dict) is det.
+%
+%   How M's goal test is induced from now on. Keys: `bounds`, `first` (the default),
+%   `widest` or `narrowest` (goal:set_goal_bounds/2).
+goal_options(M, Options) :-
+    must_be(dict, Options),
+    (   get_dict(bounds, Options, Bounds) -> true ; Bounds = first ),
+    goal:set_goal_bounds(M, Bounds).
 
 %!  goal_add(+M, +P, +R, -New) is det.
 %!  goal_observe(+M, +P, +R, -New, -Induced) is det.

@@ -243,3 +243,68 @@ def test_reads_attribute_names_the_attributes_the_goal_test_asks():
         assert not gt.reads_attribute("mission_colour")
     finally:
         gt.clear()
+
+
+def _view3(**cells):
+    """A 3x3 egocentric percept, ground but the given cells (1-based: c2 above the agent,
+    c9 the corner below right)."""
+    p = ["ground"] * 9
+    for k, label in cells.items():
+        p[int(k[1:]) - 1] = label
+    return p
+
+
+def _induced(test, pairs):
+    test.clear()
+    for p, r in pairs:
+        test.add(p, r)
+    test.induce()
+    return test.rule()
+
+
+def test_bounds_widest_goal_and_narrowest_failure(prolog):
+    # the goal: a rock anywhere; the one positive had it in the corner (distance 2)
+    goal_pairs = [(_view3(c2="tree", c9="rock"), 1), (_view3(), 0), (_view3(c2="tree"), 0)]
+    # the failure: no rock anywhere; the one negative had a rock beside the agent
+    fail_pairs = [(_view3(c2="tree"), 1), (_view3(c6="tree"), 1),
+                  (_view3(c4="rock", c2="tree"), 0)]
+    first = GoalTest("bounds_first", (3, 3))
+    widest = GoalTest("bounds_widest", (3, 3), bounds="widest")
+    narrowest = GoalTest("bounds_narrowest", (3, 3), bounds="narrowest")
+    try:
+        assert _induced(first, goal_pairs) == "goal(P) :- near(P, rock, 2)."
+        assert _induced(widest, goal_pairs) == "goal(P) :- within(P, rock, 2)."
+        assert widest.holds(_view3(c4="rock")) and not first.holds(_view3(c4="rock"))
+        assert _induced(first, fail_pairs) == "goal(P) :- none_within(P, rock, 1)."
+        assert _induced(narrowest, fail_pairs) == "goal(P) :- none_within(P, rock, 2)."
+        corner = _view3(c2="tree", c9="rock")
+        assert first.holds(corner) and not narrowest.holds(corner)
+    finally:
+        for t in (first, widest, narrowest):
+            t.clear()
+
+
+def test_bad_bounds(prolog):
+    with pytest.raises(InputError, match="field 'bounds'"):
+        GoalTest("bad_bounds", (3, 3), bounds="wide")
+
+
+def test_agent_test_bounds_optimistic_bounds_its_goal_and_failure_tests(prolog):
+    from lead1.runs.trial import make_agent
+
+    fail_pairs = [(_view3(c2="tree"), 1), (_view3(c6="tree"), 1),
+                  (_view3(c4="rock", c2="tree"), 0)]
+    goal_pairs = [(_view3(c2="tree", c9="rock"), 1), (_view3(), 0), (_view3(c2="tree"), 0)]
+    rules = {}
+    for bounds in ("first", "optimistic"):
+        agent = make_agent("lead1", None, 0, {"test_bounds": bounds})
+        try:
+            agent._ensure_model((3, 3))
+            rules[bounds] = (_induced(agent.goaltest, goal_pairs),
+                             _induced(agent.failtest, fail_pairs))
+        finally:
+            agent.close()
+    assert rules["first"] == ("goal(P) :- near(P, rock, 2).",
+                              "goal(P) :- none_within(P, rock, 1).")
+    assert rules["optimistic"] == ("goal(P) :- within(P, rock, 2).",
+                              "goal(P) :- none_within(P, rock, 2).")

@@ -144,6 +144,19 @@ class Lead1Config:
         is a new positive and the test is refined; if it is, one negative (an episode,
         where ``last`` ends it). One probe per change of the goal test bounds the cost
         (``docs/minigrid.md#exploration``).
+    test_bounds: how the goal and failure tests bound the distances they read, at each
+        induction: "first" (the paper's: of the literals that exclude the same
+        unrewarded percepts, the first in the preference order, often a distance met in
+        the few rewarded percepts so far) or "optimistic" (our extension: the goal test
+        as wide and the failure test as narrow as the stored percepts allow, so a goal
+        is wherever no unrewarded percept rules it out and a failure only where every
+        failure so far was; ``prolog/goal.pl``, step 5). RedBlueDoors-6x6 rewards
+        opening the blue door after the red one and ends an episode without reward when
+        the blue one opens first. Seed 7302 learned from its first rooms the failure
+        test "the blue door open beside the agent and no open red door within 5" (the
+        red door's distance there), and in a room with the doors farther apart it took
+        the goal for a failure, found no plan, and took 242 random steps
+        (``docs/minigrid.md#goal-and-failure-tests``).
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
         right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
         least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
@@ -167,6 +180,7 @@ class Lead1Config:
     plan_heuristic: str = param("none", choices=HEURISTICS)
     plan_states: str = param("whole", choices=PLAN_STATES)
     goal_probe: bool = param(False)
+    test_bounds: str = param("first", choices=("first", "optimistic"))
     world_scale: bool = param(True)
 
     @classmethod
@@ -238,8 +252,11 @@ class Lead1Agent(Agent):
                                       search=c.search, node_budget=c.node_budget or None,
                                       time_limit=c.time_limit or None,
                                       learn_budget=c.learn_budget or None)
-        self.goaltest = GoalTest(self._name, vocabulary or self.shape)
-        self.failtest = GoalTest(self._name + "_fail", vocabulary or self.shape)
+        optimistic = c.test_bounds == "optimistic"
+        self.goaltest = GoalTest(self._name, vocabulary or self.shape,
+                                 bounds="widest" if optimistic else "first")
+        self.failtest = GoalTest(self._name + "_fail", vocabulary or self.shape,
+                                 bounds="narrowest" if optimistic else "first")
         actions = vocabulary.actions if vocabulary is not None else PAPER_ACTIONS
         cells = self.shape[0] * self.shape[1]
         h, w = self.shape                  # the view's centre, the cell above, attributes

@@ -22,6 +22,9 @@ from lead1.model.vocabulary import Vocabulary
 
 _VOCABULARY = "lead1_api:goal_vocabulary(M, H, W, Actions, Labels, Attributes, Wraps)"
 _SHAPE = "lead1_api:goal_shape(M, H, W)"
+_OPTIONS = "lead1_api:goal_options(M, Opts)"
+#: how an induction bounds the distance literals it finds (prolog/goal.pl, step 5)
+BOUNDS = ("first", "widest", "narrowest")
 _ADD = "lead1_api:goal_add(M, P, R, New)"
 _OBSERVE = "lead1_api:goal_observe(M, P, R, New, Induced)"
 _INDUCE = "lead1_api:goal_induce(M, Found)"
@@ -58,13 +61,22 @@ class GoalTest:
     the vocabulary has mission attributes (``mission_*``, :mod:`lead1.envs.missions`):
     then at every attribute too, and at relations between the mission and the labels
     (``prolog/goal.pl``, ``docs/minigrid.md#missions``).
+
+    ``bounds``: how each induction bounds the distance literals it finds: ``"first"``
+    (the paper's: as found, the first in the preference order), ``"widest"`` (as wide
+    as the unrewarded percepts allow: for a goal test) or ``"narrowest"`` (as narrow as
+    the rewarded ones allow: for a failure test, which plans never pass through).
     """
 
-    def __init__(self, model_name: str, vocabulary):
+    def __init__(self, model_name: str, vocabulary, bounds: str = "first"):
         if not isinstance(model_name, str) or not model_name:
             raise InputError(f"goal test: field 'model_name': expected a non-empty string, "
                              f"got {model_name!r}")
+        if bounds not in BOUNDS:
+            raise InputError(f"goal test: field 'bounds': expected one of {', '.join(BOUNDS)}, "
+                             f"got {bounds!r}")
         self.model = model_name
+        prolog.query_once(_OPTIONS, {"M": model_name, "Opts": {"bounds": bounds}})
         if isinstance(vocabulary, Vocabulary):
             v = vocabulary
             self.shape = v.shape

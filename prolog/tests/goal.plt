@@ -246,6 +246,49 @@ test(inseparable_allocentric, [error(domain_error(separable_percept, P1))]) :-
     add_goal_pair(al, P2, 0, _),
     induce_goal(al, _).
 
+bounded(M, Bounds, Pairs, T) :-
+    fresh(M),
+    set_goal_bounds(M, Bounds),
+    add_all(M, Pairs),
+    rule_text(M, T).
+
+test(bounds_widest_goal) :-
+    % one positive, the rock at distance 2 (a corner): `first` keeps the distance met,
+    % `widest` any rock, which no negative has; a rock beside the agent passes it only
+    Pairs = [[2-tree, 9-rock]-1, []-0, [2-tree]-0],
+    bounded(bw1, first, Pairs, T1),
+    assertion(T1 == "goal(P) :- near(P, rock, 2)."),
+    bounded(bw2, widest, Pairs, T2),
+    assertion(T2 == "goal(P) :- within(P, rock, 2)."),
+    view3([4-rock], Q),
+    assertion(\+ goal_holds(bw1, Q)),
+    assertion(goal_holds(bw2, Q)).
+
+test(bounds_widest_stops_at_a_negative) :-
+    % a negative with a rock beside the agent: every within(rock, D) holds there, so
+    % the distance met stays
+    Pairs = [[2-tree, 9-rock]-1, []-0, [2-tree]-0, [4-rock]-0],
+    bounded(bw3, widest, Pairs, T),
+    assertion(T == "goal(P) :- near(P, rock, 2)."),
+    bounded(bw4, first, Pairs, T0),
+    assertion(T0 == T).
+
+test(bounds_narrowest_failure) :-
+    % failures: no rock anywhere; the negative has a rock at distance 1. `first` says
+    % "no rock within 1" (a rock at distance 2 passes as a failure), `narrowest` "no
+    % rock within 2", as narrow as the positives allow
+    Pairs = [[2-tree]-1, [6-tree]-1, [4-rock, 2-tree]-0],
+    bounded(bn1, first, Pairs, T1),
+    assertion(T1 == "goal(P) :- none_within(P, rock, 1)."),
+    bounded(bn2, narrowest, Pairs, T2),
+    assertion(T2 == "goal(P) :- none_within(P, rock, 2)."),
+    view3([2-tree, 9-rock], Q),
+    assertion(goal_holds(bn1, Q)),
+    assertion(\+ goal_holds(bn2, Q)).
+
+test(bounds_bad, [error(type_error(oneof([first, widest, narrowest]), wide))]) :-
+    set_goal_bounds(bb, wide).
+
 :- end_tests(goal_induction).
 
 :- begin_tests(goal_terms).
