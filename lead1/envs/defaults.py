@@ -30,10 +30,14 @@ from lead1.envs.adapter import adapter_for
 #: ``local_mission``: before a first reward, what is rewarded may depend on the mission,
 #: so until there is a goal test local exploration counts a neighbourhood under another
 #: mission as new (GoToDoor-5x5 seed 7302: the first reward in episode 11, not 30).
+#: ``test_bounds=optimistic``: the goal test's distances as wide and the failure test's as
+#: narrow as the stored pairs allow (RedBlueDoors-6x6, 5 trials: ratio 2.88 -> 1.00; the
+#: same episodes on 20 other envs of the suite, one seed each: benchmarks/README.md).
 LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
                                      "plan_unknown": "keep", "try_unknown": 0.2,
                                      "plan_heuristic": "distance", "p_rnd": 0.0,
-                                     "goal_probe": True, "local_mission": True}
+                                     "goal_probe": True, "local_mission": True,
+                                     "test_bounds": "optimistic"}
 
 _CACHE: dict[tuple[str, str], dict] = {}
 
