@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from lead1.envs.defaults import LEAD1_MINIGRID, env_defaults, with_env_defaults
-from lead1.envs.minigrid import optimal_plan
+from lead1.envs.minigrid import optimal_plan, pickup_target
 from lead1.envs.minigrid_view import ACTIONS
 from lead1.envs.optimal import dynamics_plan, keeps_minigrid_step, optimal, replay
 from lead1.envs.registration import make
@@ -118,6 +118,45 @@ def test_goals_beyond_the_goal_square_get_a_length_checked_by_replay(env_id):
         assert replay(env, best.plan[:-1], INDEX) is not None  # and not before
         # the search leaves the real env as it was: the same search again, the same plan
         assert optimal(env).plan == best.plan
+
+
+@pytest.mark.parametrize("env_id", ["MiniGrid-UnlockPickup-v0", "MiniGrid-KeyCorridorS3R1-v0",
+                                    "MiniGrid-ObstructedMaze-1Dlh-v0"])
+def test_pickup_envs_are_searched_over_labels_as_short_as_over_their_dynamics(env_id):
+    # ObstructedMaze-1Dlh: the door's key lies in a box, which a toggle opens
+    env = make(env_id)
+    for seed in range(2):
+        env.reset(seed=seed)
+        assert pickup_target(env) is env.unwrapped.obj is not None
+        best = optimal(env, goal_square=optimal_plan)
+        assert best.method == "pickup target"
+        assert best.length == dynamics_plan(env, INDEX).length == len(best.plan)
+        assert replay(env, best.plan, INDEX) is None
+
+
+def test_the_pickup_search_marks_the_rewarded_object_not_its_label():
+    # a box like UnlockPickup's rewarded one, nearer the agent: picking it up earns nothing
+    from minigrid.core.world_object import Box
+
+    env = make("MiniGrid-UnlockPickup-v0")
+    env.reset(seed=1)
+    u = env.unwrapped
+    alone = optimal(env, goal_square=optimal_plan)
+    x, y = (int(v) + d for v, d in zip(u.agent_pos, u.dir_vec))
+    assert u.grid.get(x, y) is None
+    u.grid.set(x, y, Box(u.obj.color))
+    best = optimal(env, goal_square=optimal_plan)
+    assert best.method == "pickup target" and best.length > 1
+    assert replay(env, ("pickup",), INDEX) is not None      # the look-alike is not it
+    assert replay(env, best.plan, INDEX) is None
+    assert best.length >= alone.length
+
+
+def test_envs_with_other_rewards_have_no_pickup_target():
+    for env_id in ("MiniGrid-Unlock-v0", "MiniGrid-Fetch-5x5-N2-v0", "MiniGrid-DoorKey-5x5-v0"):
+        env = make(env_id)
+        env.reset(seed=0)
+        assert pickup_target(env) is None
 
 
 def test_the_search_leaves_the_real_env_untouched():

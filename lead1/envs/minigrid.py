@@ -37,9 +37,10 @@ object and every cell's object, so doors' states and a key picked up or dropped)
 the epoch's start to a step onto the goal, never through lava (:func:`optimal_length`);
 the rows' ratio and verdicts then mean what they mean on the paper's tasks. Moving
 obstacles (``Dynamic-Obstacles``) are taken where they stand at the start. That search
-serves the envs that reward a step onto the goal square; every other goal (missions,
-BabyAI) is searched over the env's own dynamics (:mod:`lead1.envs.optimal`, which
-``epoch_info`` calls).
+serves the envs that reward a step onto the goal square and, with the rewarded object
+marked (:func:`pickup_target`), those that reward its pick-up; every other goal
+(missions, BabyAI) is searched over the env's own dynamics (:mod:`lead1.envs.optimal`,
+which ``epoch_info`` calls).
 """
 from __future__ import annotations
 
@@ -77,11 +78,20 @@ def _passable(label: str) -> bool:
     return label in ("empty", "floor", "goal", "lava") or label.endswith("_open")
 
 
+#: In a search state, what marks the object whose pick-up the env rewards (its ``obj``:
+#: :func:`pickup_target`), and what joins a box's label to its contents' label.
+TARGET = "*"
+CONTAINS = "|"
+
+
 def successor(width: int, state, action: str):
     """MiniGrid's dynamics on a state whose grid is a flat tuple of labels (row by row,
     ``width`` wide):
-    ``(next state, outcome)``, outcome ``"goal"``, ``"fail"`` (lava) or None. A state is
-    ``(x, y, direction, carried label, grid)``."""
+    ``(next state, outcome)``, outcome ``"goal"`` (a rewarded step: onto the goal square,
+    or the pick-up of the label marked :data:`TARGET`), ``"fail"`` (lava) or None. A state
+    is ``(x, y, direction, carried label, grid)``; a box's label carries its contents'
+    (``box_red|key_blue``, ``box_red|empty``: :func:`true_state`), which a ``toggle``
+    leaves in its place."""
     x, y, d, carry, g = state
     if action == "left":
         return (x, y, (d - 1) % 4, carry, g), None
@@ -101,7 +111,8 @@ def successor(width: int, state, action: str):
         return nxt, "goal" if front == "goal" else "fail" if front == "lava" else None
     if action == "pickup":
         if carry == NOTHING and front.split("_")[0] in _CARRIED:
-            return (x, y, d, front, g[:i] + ("empty",) + g[i + 1:]), None
+            nxt = (x, y, d, front, g[:i] + ("empty",) + g[i + 1:])
+            return nxt, "goal" if front.split(CONTAINS)[0].endswith(TARGET) else None
         return state, None
     if action == "drop":
         if carry != NOTHING and front == "empty":
@@ -110,27 +121,58 @@ def successor(width: int, state, action: str):
     if action == "toggle" and front.startswith("door_"):
         _, colour, s = front.split("_")
         if s == "locked":
-            s = "open" if carry == f"key_{colour}" else s
+            s = "open" if carry.rstrip(TARGET) == f"key_{colour}" else s
         else:
             s = "closed" if s == "open" else "open"
         return (x, y, d, carry, g[:i] + (f"door_{colour}_{s}",) + g[i + 1:]), None
-    return state, None                  # toggle elsewhere (a box's contents are unknown)
+    if action == "toggle" and CONTAINS in front:     # a box: its contents take its place
+        return (x, y, d, carry, g[:i] + (front.split(CONTAINS, 1)[1],) + g[i + 1:]), None
+    return state, None
 
 
-def true_state(env):
-    """``(state, width)`` of a MiniGrid env for :func:`successor`."""
+def _search_label(obj, target) -> str:
+    """:func:`object_label`, and for the search a box's contents after a
+    :data:`CONTAINS` and the rewarded object marked :data:`TARGET`."""
+    label = object_label(obj)
+    if obj is not None and obj is target:
+        label += TARGET
+    if obj is not None and obj.type == "box":
+        label += CONTAINS + _search_label(obj.contains, target)
+    return label
+
+
+def true_state(env, target=None):
+    """``(state, width)`` of a MiniGrid env for :func:`successor`; ``target``: the object
+    whose pick-up is rewarded (:func:`pickup_target`), marked in the state."""
     u = env.unwrapped
-    g = tuple(object_label(u.grid.get(x, y)) for y in range(u.grid.height)
+    g = tuple(_search_label(u.grid.get(x, y), target) for y in range(u.grid.height)
               for x in range(u.grid.width))
-    carry = object_label(u.carrying) if u.carrying is not None else NOTHING
+    carry = _search_label(u.carrying, target) if u.carrying is not None else NOTHING
     x, y = (int(v) for v in u.agent_pos)
     return (x, y, int(u.agent_dir), carry, g), u.grid.width
 
 
-def optimal_plan(env, cap: int = 200_000) -> list[str] | None:
-    """A shortest action sequence from the env's current state onto the goal, never
+def pickup_target(env):
+    """The object whose pick-up the env rewards, where its class's ``step`` is one of
+    MiniGrid's that add exactly that to MiniGrid's own (UnlockPickup, BlockedUnlockPickup,
+    KeyCorridor, ObstructedMaze: "reward and end the episode when the agent picks up
+    ``self.obj``"); None for any other env."""
+    from minigrid.envs.blockedunlockpickup import BlockedUnlockPickupEnv
+    from minigrid.envs.keycorridor import KeyCorridorEnv
+    from minigrid.envs.obstructedmaze import ObstructedMazeEnv
+    from minigrid.envs.unlockpickup import UnlockPickupEnv
+
+    u = env.unwrapped
+    steps = (BlockedUnlockPickupEnv.step, KeyCorridorEnv.step, ObstructedMazeEnv.step,
+             UnlockPickupEnv.step)
+    return getattr(u, "obj", None) if type(u).step in steps else None
+
+
+def optimal_plan(env, cap: int = 200_000, target=None) -> list[str] | None:
+    """A shortest action sequence from the env's current state to a rewarded step (onto
+    the goal; with ``target``, the pick-up of that object: :func:`pickup_target`), never
     through lava (None: unreachable, or more than ``cap`` states searched)."""
-    start, width = true_state(env)
+    start, width = true_state(env, target)
     parent = {start: None}
     frontier = deque([start])
     while frontier:

@@ -13,8 +13,14 @@ a step the env rewards, never through a step that ends the episode without rewar
   LockedRoom, DistShift, LavaGap) rewards exactly a step onto the goal square, so a
   search over a state of labels (position, direction, what is carried, every cell's
   object) with MiniGrid's rules re-stated is enough;
-- **dynamics** (:func:`dynamics_plan`, general): every other env (KeyCorridor, Unlock,
-  Fetch, GoTo*, PutNear, ObstructedMaze, RedBlueDoors, every BabyAI level) rewards what
+- **pickup target** (the same search, fast): an env whose class adds to MiniGrid's step
+  exactly "a reward when the agent picks up ``self.obj``" (UnlockPickup,
+  BlockedUnlockPickup, KeyCorridor, ObstructedMaze:
+  :func:`lead1.envs.minigrid.pickup_target`) is searched over the same state of labels,
+  that object marked and every box's contents in its label (a ``toggle`` opens a box
+  into them); where its plan does not replay, the dynamics search below decides;
+- **dynamics** (:func:`dynamics_plan`, general): every other env (Unlock,
+  Fetch, GoTo*, PutNear, RedBlueDoors, every BabyAI level) rewards what
   its own ``step`` says, missions included: the search copies the env
   (``copy.deepcopy``) and calls its ``step`` for each action, so the env itself decides.
   A state is the agent's position, direction and carried object and every movable
@@ -40,8 +46,9 @@ from dataclasses import dataclass
 #: benchmarks/README.md#the-suite); past it the episode's optimal is None ("no reward
 #: within ... states searched"). 3,000 covers UnlockPickup and KeyCorridorS3R2 (under
 #: 1,000) but not BlockedUnlockPickup (about 9,900) nor ObstructedMaze, whose searches
-#: would cost more than LEAD1's episodes. The goal
-#: square search keeps its own cap (200,000 states: they cost microseconds).
+#: would cost more than LEAD1's episodes: those are pickup-target envs, searched over
+#: labels first. The goal-square and pickup-target searches keep their own cap (200,000
+#: states: they cost microseconds).
 MAX_STATES = 3_000
 #: Object types no action changes or moves: shared between the search's copies.
 STATIC_TYPES = ("wall", "goal", "lava", "floor")
@@ -50,7 +57,8 @@ STATIC_TYPES = ("wall", "goal", "lava", "floor")
 @dataclass(frozen=True)
 class Optimal:
     """An episode's optimal length (None: unknown, ``note`` says why), how it was found
-    (``"goal square"`` or ``"dynamics"``) and how many states were searched."""
+    (``"goal square"``, ``"pickup target"`` or ``"dynamics"``) and how many states were
+    searched."""
 
     length: int | None
     method: str
@@ -157,22 +165,34 @@ def optimal(env, max_states: int | None = None, goal_square=None,
     """The optimal length of the episode ``env`` (a MiniGrid env, any wrappers) is at,
     from its current state, checked by replay (the module's docstring). ``goal_square``:
     the goal-square search (the adapter passes :func:`lead1.envs.minigrid.optimal_plan`),
-    used where the env keeps MiniGrid's step; without it every env is searched over its
-    dynamics. ``actions``: the agents' actions (name -> the env's index), by default
-    MiniGrid's 0-5; a mission env's adapter adds ``done``, which GoToDoor rewards."""
+    used where the env keeps MiniGrid's step and, with the env's rewarded object marked,
+    where it rewards a pick-up (:func:`lead1.envs.minigrid.pickup_target`); without it
+    every env is searched over its dynamics. ``actions``: the agents' actions (name ->
+    the env's index), by default MiniGrid's 0-5; a mission env's adapter adds ``done``,
+    which GoToDoor rewards."""
+    from lead1.envs.minigrid import pickup_target
     from lead1.envs.minigrid_view import ACTIONS
 
     if actions is None:
         actions = {a: i for i, a in enumerate(ACTIONS)}   # MiniGrid's own indices
+    target = None if goal_square is None else pickup_target(env)
     if goal_square is not None and keeps_minigrid_step(env):
         plan = goal_square(env)                # its own cap: 200,000 states
         if plan is None:
             return Optimal(None, "goal square", note="no way onto a goal square found")
         result = Optimal(len(plan), "goal square", plan=tuple(plan))
+    elif target is not None:
+        plan = goal_square(env, target=target)     # the same cap
+        if plan is None:      # the dynamics search, capped lower, would find none either
+            return Optimal(None, "pickup target", note="no pick-up of the env's object "
+                           "found (a label search of at most 200000 states)")
+        if replay(env, plan, actions) is None:
+            return Optimal(len(plan), "pickup target", plan=tuple(plan))
+        result = dynamics_plan(env, actions, max_states)   # a rule the labels miss
     else:
         result = dynamics_plan(env, actions, max_states)
-        if result.length is None:
-            return result
+    if result.length is None:
+        return result
     wrong = replay(env, result.plan, actions)
     if wrong is not None:
         return Optimal(None, result.method, result.states, wrong)
