@@ -245,9 +245,10 @@ def optimal_costs(envs, seed: int, episodes: int) -> None:
         notes = sorted({r.note for r, _ in got if r.note})
         name = env_id.removeprefix("MiniGrid-").removesuffix("-v0")
         span = f"{min(lengths)}-{max(lengths)}" if lengths else "-"
+        states = max(r.states for r, _ in got) or "-"    # the label searches count none
         print(f"| {name} | {got[0][0].method} | {episodes} | {span} | "
               f"{episodes - len(lengths)} | {statistics.mean(secs):.2f}, {max(secs):.2f} | "
-              f"{max(r.states for r, _ in got)} | {'; '.join(notes) or '-'} |", flush=True)
+              f"{states} | {'; '.join(notes) or '-'} |", flush=True)
 
 
 def table(dirs) -> int:
