@@ -152,6 +152,31 @@ def test_the_pickup_search_marks_the_rewarded_object_not_its_label():
     assert best.length >= alone.length
 
 
+def test_lockedroom_gets_a_length_where_the_search_ran_past_its_cap():
+    # seed 7303: more than 200,000 states before the search left out closing doors and
+    # dropping the only key; the plan is checked by replay in the real env
+    env = make("MiniGrid-LockedRoom-v0")
+    env.reset(seed=7303)
+    best = optimal(env, goal_square=optimal_plan)
+    assert best.method == "goal square" and best.length == len(best.plan) == 47
+    assert replay(env, best.plan, INDEX) is None
+
+
+def test_the_search_leaves_out_only_steps_no_shortest_plan_takes():
+    from lead1.envs.minigrid import _dominated
+
+    w = 3                                        # one row: agent at x=0 facing east (0)
+    door = (0, 0, 0, "key_red", ("empty", "door_red_open", "wall"))
+    assert _dominated(w, door, "toggle", {})                 # closing an open door
+    assert not _dominated(w, door, "forward", {})
+    alone = (0, 0, 0, "key_red", ("empty", "empty", "wall"))
+    assert _dominated(w, alone, "drop", {})                   # nothing else to pick up
+    other = (0, 0, 0, "key_red", ("empty", "empty", "ball_blue"))
+    assert not _dominated(w, other, "drop", {})               # room for the ball
+    closed = (0, 0, 0, "key_red", ("empty", "door_red_closed", "wall"))
+    assert not _dominated(w, closed, "toggle", {})
+
+
 def test_envs_with_other_rewards_have_no_pickup_target():
     for env_id in ("MiniGrid-Unlock-v0", "MiniGrid-Fetch-5x5-N2-v0", "MiniGrid-DoorKey-5x5-v0"):
         env = make(env_id)

@@ -168,16 +168,41 @@ def pickup_target(env):
     return getattr(u, "obj", None) if type(u).step in steps else None
 
 
+def _dominated(width: int, state, action: str, loose: dict) -> bool:
+    """A step no shortest plan takes, so the search need not: closing an open door (a
+    closed door only blocks, and opening it again costs a step), or a ``drop`` while no
+    other object lies in the world to be picked up (carrying blocks nothing, so the plan
+    without the drop and its pick-up is shorter). ``loose``: per grid (by identity, the
+    search keeps every grid alive), whether it holds an object to pick up."""
+    if action not in ("toggle", "drop"):
+        return False
+    x, y, d, carry, g = state
+    if action == "drop":
+        k = id(g)
+        if k not in loose:
+            loose[k] = any(c.split("_")[0] in _CARRIED for c in g)
+        return carry != NOTHING and not loose[k]
+    dx, dy = DIRECTIONS[d]
+    fx, fy = x + dx, y + dy
+    return (0 <= fx < width and 0 <= fy < len(g) // width
+            and g[fy * width + fx].startswith("door_") and g[fy * width + fx].endswith("_open"))
+
+
 def optimal_plan(env, cap: int = 200_000, target=None) -> list[str] | None:
     """A shortest action sequence from the env's current state to a rewarded step (onto
     the goal; with ``target``, the pick-up of that object: :func:`pickup_target`), never
-    through lava (None: unreachable, or more than ``cap`` states searched)."""
+    through lava (None: unreachable, or more than ``cap`` states searched). Steps no
+    shortest plan takes are not searched (:func:`_dominated`: LockedRoom's six doors and
+    its key, droppable anywhere, ran past the cap on some episodes without it)."""
     start, width = true_state(env, target)
     parent = {start: None}
     frontier = deque([start])
+    loose: dict = {}
     while frontier:
         s = frontier.popleft()
         for a in ACTIONS:
+            if _dominated(width, s, a, loose):
+                continue
             t, outcome = successor(width, s, a)
             if outcome == "goal":
                 plan = [a]
