@@ -12,9 +12,10 @@ from pathlib import Path
 import pytest
 
 from lead1.envs.defaults import LEAD1_MINIGRID, env_defaults, with_env_defaults
-from lead1.envs.minigrid import optimal_plan, pickup_target
+from lead1.envs.minigrid import optimal_plan
 from lead1.envs.minigrid_view import ACTIONS
-from lead1.envs.optimal import dynamics_plan, keeps_minigrid_step, optimal, replay
+from lead1.envs.optimal import (dynamics_plan, keeps_minigrid_step, optimal, pickup_target,
+                                 replay)
 from lead1.envs.registration import make
 from lead1.errors import InputError
 

@@ -38,9 +38,9 @@ the epoch's start to a step onto the goal, never through lava (:func:`optimal_le
 the rows' ratio and verdicts then mean what they mean on the paper's tasks. Moving
 obstacles (``Dynamic-Obstacles``) are taken where they stand at the start. That search
 serves the envs that reward a step onto the goal square and, with the rewarded object
-marked (:func:`pickup_target`), those that reward its pick-up; every other goal
-(missions, BabyAI) is searched over the env's own dynamics (:mod:`lead1.envs.optimal`,
-which ``epoch_info`` calls).
+marked (:func:`lead1.envs.optimal.pickup_target`), those that reward its pick-up; every
+other goal (missions, BabyAI) is searched over the env's own dynamics
+(:mod:`lead1.envs.optimal`, which ``epoch_info`` calls).
 """
 from __future__ import annotations
 
@@ -79,7 +79,8 @@ def _passable(label: str) -> bool:
 
 
 #: In a search state, what marks the object whose pick-up the env rewards (its ``obj``:
-#: :func:`pickup_target`), and what joins a box's label to its contents' label.
+#: :func:`lead1.envs.optimal.pickup_target`), and what joins a box's label to its
+#: contents' label.
 TARGET = "*"
 CONTAINS = "|"
 
@@ -143,29 +144,14 @@ def _search_label(obj, target) -> str:
 
 def true_state(env, target=None):
     """``(state, width)`` of a MiniGrid env for :func:`successor`; ``target``: the object
-    whose pick-up is rewarded (:func:`pickup_target`), marked in the state."""
+    whose pick-up is rewarded (:func:`lead1.envs.optimal.pickup_target`), marked in
+    the state."""
     u = env.unwrapped
     g = tuple(_search_label(u.grid.get(x, y), target) for y in range(u.grid.height)
               for x in range(u.grid.width))
     carry = _search_label(u.carrying, target) if u.carrying is not None else NOTHING
     x, y = (int(v) for v in u.agent_pos)
     return (x, y, int(u.agent_dir), carry, g), u.grid.width
-
-
-def pickup_target(env):
-    """The object whose pick-up the env rewards, where its class's ``step`` is one of
-    MiniGrid's that add exactly that to MiniGrid's own (UnlockPickup, BlockedUnlockPickup,
-    KeyCorridor, ObstructedMaze: "reward and end the episode when the agent picks up
-    ``self.obj``"); None for any other env."""
-    from minigrid.envs.blockedunlockpickup import BlockedUnlockPickupEnv
-    from minigrid.envs.keycorridor import KeyCorridorEnv
-    from minigrid.envs.obstructedmaze import ObstructedMazeEnv
-    from minigrid.envs.unlockpickup import UnlockPickupEnv
-
-    u = env.unwrapped
-    steps = (BlockedUnlockPickupEnv.step, KeyCorridorEnv.step, ObstructedMazeEnv.step,
-             UnlockPickupEnv.step)
-    return getattr(u, "obj", None) if type(u).step in steps else None
 
 
 def _dominated(width: int, state, action: str, loose: dict) -> bool:
@@ -190,8 +176,9 @@ def _dominated(width: int, state, action: str, loose: dict) -> bool:
 
 def optimal_plan(env, cap: int = 200_000, target=None) -> list[str] | None:
     """A shortest action sequence from the env's current state to a rewarded step (onto
-    the goal; with ``target``, the pick-up of that object: :func:`pickup_target`), never
-    through lava (None: unreachable, or more than ``cap`` states searched). Steps no
+    the goal; with ``target``, the pick-up of that object:
+    :func:`lead1.envs.optimal.pickup_target`), never through lava (None: unreachable, or
+    more than ``cap`` states searched). Steps no
     shortest plan takes are not searched (:func:`_dominated`: LockedRoom's six doors and
     its key, droppable anywhere, ran past the cap on some episodes without it)."""
     start, width = true_state(env, target)

@@ -16,7 +16,7 @@ a step the env rewards, never through a step that ends the episode without rewar
 - **pickup target** (the same search, fast): an env whose class adds to MiniGrid's step
   exactly "a reward when the agent picks up ``self.obj``" (UnlockPickup,
   BlockedUnlockPickup, KeyCorridor, ObstructedMaze:
-  :func:`lead1.envs.minigrid.pickup_target`) is searched over the same state of labels,
+  :func:`pickup_target`) is searched over the same state of labels,
   that object marked and every box's contents in its label (a ``toggle`` opens a box
   into them); where its plan does not replay, the dynamics search below decides;
 - **dynamics** (:func:`dynamics_plan`, general): every other env (Unlock,
@@ -101,6 +101,22 @@ def _key(u) -> tuple:
     return (int(u.agent_pos[0]), int(u.agent_pos[1]), int(u.agent_dir), carry, cells)
 
 
+def pickup_target(env):
+    """The object whose pick-up the env rewards, where its class's ``step`` is one of
+    MiniGrid's that add exactly that to MiniGrid's own (UnlockPickup, BlockedUnlockPickup,
+    KeyCorridor, ObstructedMaze: "reward and end the episode when the agent picks up
+    ``self.obj``"); None for any other env."""
+    from minigrid.envs.blockedunlockpickup import BlockedUnlockPickupEnv
+    from minigrid.envs.keycorridor import KeyCorridorEnv
+    from minigrid.envs.obstructedmaze import ObstructedMazeEnv
+    from minigrid.envs.unlockpickup import UnlockPickupEnv
+
+    u = env.unwrapped
+    steps = (BlockedUnlockPickupEnv.step, KeyCorridorEnv.step, ObstructedMazeEnv.step,
+             UnlockPickupEnv.step)
+    return getattr(u, "obj", None) if type(u).step in steps else None
+
+
 def dynamics_plan(env, actions: dict[str, int], max_states: int | None = None) -> Optimal:
     """A shortest sequence of ``actions`` (name -> the env's index) from the env's current
     state to a rewarded step, by breadth-first search over copies of the env stepped by
@@ -166,11 +182,10 @@ def optimal(env, max_states: int | None = None, goal_square=None,
     from its current state, checked by replay (the module's docstring). ``goal_square``:
     the goal-square search (the adapter passes :func:`lead1.envs.minigrid.optimal_plan`),
     used where the env keeps MiniGrid's step and, with the env's rewarded object marked,
-    where it rewards a pick-up (:func:`lead1.envs.minigrid.pickup_target`); without it
+    where it rewards a pick-up (:func:`pickup_target`); without it
     every env is searched over its dynamics. ``actions``: the agents' actions (name ->
     the env's index), by default MiniGrid's 0-5; a mission env's adapter adds ``done``,
     which GoToDoor rewards."""
-    from lead1.envs.minigrid import pickup_target
     from lead1.envs.minigrid_view import ACTIONS
 
     if actions is None:
