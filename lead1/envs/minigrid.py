@@ -85,6 +85,14 @@ TARGET = "*"
 CONTAINS = "|"
 
 
+def _front(width: int, state) -> int | None:
+    """The index in the state's grid of the cell the agent faces (None: off the grid)."""
+    x, y, d, _, g = state
+    dx, dy = DIRECTIONS[d]
+    fx, fy = x + dx, y + dy
+    return fy * width + fx if 0 <= fx < width and 0 <= fy < len(g) // width else None
+
+
 def successor(width: int, state, action: str):
     """MiniGrid's dynamics on a state whose grid is a flat tuple of labels (row by row,
     ``width`` wide):
@@ -98,12 +106,10 @@ def successor(width: int, state, action: str):
         return (x, y, (d - 1) % 4, carry, g), None
     if action == "right":
         return (x, y, (d + 1) % 4, carry, g), None
-    dx, dy = DIRECTIONS[d]
-    fx, fy = x + dx, y + dy
-    height = len(g) // width
-    if not (0 <= fx < width and 0 <= fy < height):
+    i = _front(width, state)
+    if i is None:
         return state, None
-    i = fy * width + fx
+    fx, fy = i % width, i // width
     front = g[i]
     if action == "forward":
         if not _passable(front):
@@ -162,16 +168,14 @@ def _dominated(width: int, state, action: str, loose: dict) -> bool:
     search keeps every grid alive), whether it holds an object to pick up."""
     if action not in ("toggle", "drop"):
         return False
-    x, y, d, carry, g = state
+    carry, g = state[3], state[4]
     if action == "drop":
         k = id(g)
         if k not in loose:
             loose[k] = any(c.split("_")[0] in _CARRIED for c in g)
         return carry != NOTHING and not loose[k]
-    dx, dy = DIRECTIONS[d]
-    fx, fy = x + dx, y + dy
-    return (0 <= fx < width and 0 <= fy < len(g) // width
-            and g[fy * width + fx].startswith("door_") and g[fy * width + fx].endswith("_open"))
+    i = _front(width, state)
+    return i is not None and g[i].startswith("door_") and g[i].endswith("_open")
 
 
 def optimal_plan(env, cap: int = 200_000, target=None) -> list[str] | None:
