@@ -190,13 +190,12 @@ def optimal(env, max_states: int | None = None, goal_square=None,
 
     if actions is None:
         actions = {a: i for i, a in enumerate(ACTIONS)}   # MiniGrid's own indices
-    target = None if goal_square is None else pickup_target(env)
     if goal_square is not None and keeps_minigrid_step(env):
         plan = goal_square(env)                # its own cap: 200,000 states
         if plan is None:
             return Optimal(None, "goal square", note="no way onto a goal square found")
         result = Optimal(len(plan), "goal square", plan=tuple(plan))
-    elif target is not None:
+    elif goal_square is not None and (target := pickup_target(env)) is not None:
         plan = goal_square(env, target=target)     # the same cap
         if plan is None:      # the dynamics search, capped lower, would find none either
             return Optimal(None, "pickup target", note="no pick-up of the env's object "
