@@ -75,6 +75,13 @@ def test_trace_shows_predictions_and_rebuilds(prolog, tmp_path):
     assert planned, "the agent never planned"
     # a step that made a plan takes its first action (unless it explored at random)
     assert all(ln["action"] == ln["new_plan"][0] for ln in planned if not ln["random"])
+    # where the time went: the plan made at a step, the update that stored it
+    assert all(ln["plan_seconds"] >= 0 for ln in planned)
+    assert all(ln["plan_seconds"] is None for ln in lines if ln["new_plan"] is None)
+    assert all(ln["update_seconds"] >= 0 for ln in lines)
+    # nodes are spent where trees were searched again, none where nothing changed
+    assert all(ln["update_nodes"] == 0 for ln in lines if not ln["rebuilt_trees"])
+    assert any(ln["update_nodes"] > 0 for ln in lines if ln["rebuilt_trees"])
 
 
 @pytest.mark.parametrize("params,field", [

@@ -390,7 +390,12 @@ class Lead1Agent(Agent):
         surprised = False
         rebuilt: list[int] = []
         if self.prev is not None:
+            t0 = time.perf_counter()
             rebuilt = self._update(percept)
+            if self._pending_trace is not None:
+                self._pending_trace.update(
+                    update_seconds=round(time.perf_counter() - t0, 4),
+                    update_nodes=self.model.stats()["learner"].get("nodes", 0))
             surprised = self.anticipated is None or list(self.anticipated) != list(percept)
             if surprised:
                 self.counters["surprises"] += 1
@@ -489,10 +494,11 @@ class Lead1Agent(Agent):
 
     def act(self, percept: Percept, reward: float) -> str:
         self._observe(percept, reward)
-        new_plan = None
+        new_plan, plan_seconds = None, None
         if not self.queue:
+            t0 = time.perf_counter()
             self.queue = self._plan(percept)
-            new_plan = list(self.queue)
+            new_plan, plan_seconds = list(self.queue), round(time.perf_counter() - t0, 4)
         if not self.queue:
             action, was_random = self._random_action(), True
         elif self.rng.random() < self.config.p_rnd:
@@ -520,7 +526,8 @@ class Lead1Agent(Agent):
         if self.trace is not None:
             self._pending_trace = {"epoch": self.epoch, "step": self.step_in_epoch,
                                    "action": action, "random": was_random,
-                                   "new_plan": new_plan, "plan_left": list(self.queue),
+                                   "new_plan": new_plan, "plan_seconds": plan_seconds,
+                                   "plan_left": list(self.queue),
                                    "predicted": list(self.anticipated)}
         return action
 
