@@ -77,6 +77,9 @@ def test_trace_shows_predictions_and_rebuilds(prolog, tmp_path):
     assert all(ln["action"] == ln["new_plan"][0] for ln in planned if not ln["random"])
     # where the time went: the plan made at a step, the update that stored it
     assert all(ln["plan_seconds"] >= 0 for ln in planned)
+    # a plan found is the last search of its step, and says so
+    assert all(ln["searches"][-1]["status"] == "found" and ln["searches"][-1]["nodes"] >= 0
+               for ln in planned)
     assert all(ln["plan_seconds"] is None for ln in lines if ln["new_plan"] is None)
     assert all(ln["update_seconds"] >= 0 for ln in lines)
     # nodes are spent where trees were searched again, none where nothing changed

@@ -311,6 +311,7 @@ class Lead1Agent(Agent):
         self.epoch = 0
         self.step_in_epoch = 0
         self._pending_trace: dict | None = None
+        self._step_searches: list[dict] = []     # the planner calls of this step (--trace)
 
     def _plan(self, percept: Percept) -> list[str]:
         self.counters["plans"] += 1
@@ -345,6 +346,10 @@ class Lead1Agent(Agent):
                       states=self.config.plan_states)
         self.plan_seconds.append(time.perf_counter() - t0)
         self.plan_cpu_seconds.append(time.thread_time() - c0)
+        if self.trace is not None:
+            self._step_searches.append({"goal": novel or "goal", "status": result["status"],
+                                        "nodes": result["nodes"],
+                                        "seconds": round(self.plan_seconds[-1], 4)})
         self.counters["plan_nodes"] += max(0, result["nodes"])
         if result["status"] == "capped":
             self.counters["plans_capped"] += 1
@@ -495,6 +500,7 @@ class Lead1Agent(Agent):
     def act(self, percept: Percept, reward: float) -> str:
         self._observe(percept, reward)
         new_plan, plan_seconds = None, None
+        self._step_searches = []
         if not self.queue:
             t0 = time.perf_counter()
             self.queue = self._plan(percept)
@@ -527,6 +533,7 @@ class Lead1Agent(Agent):
             self._pending_trace = {"epoch": self.epoch, "step": self.step_in_epoch,
                                    "action": action, "random": was_random,
                                    "new_plan": new_plan, "plan_seconds": plan_seconds,
+                                   "searches": self._step_searches,
                                    "plan_left": list(self.queue),
                                    "predicted": list(self.anticipated)}
         return action
