@@ -108,11 +108,14 @@ cells that differ from what the pose shows, not the whole percept.
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
 %       tree:predict_percept(Model, Percept, Action, Next) (for tests)
 %
-%   Result is a dict `_{status:S, actions:As, nodes:N, depth:D}` where S is `found`
-%   (As is the plan), `none` (the reachable predicted space holds no goal within the
-%   depth limit), `capped` (the node cap stopped the search) or `memory` (the search's
-%   states outgrew Prolog's stack before the cap: given up, N is -1). As is [] unless
-%   found.
+%   Result is a dict `_{status:S, actions:As, nodes:N, depth:D, exhausted:E}` where S
+%   is `found` (As is the plan), `none` (the reachable predicted space holds no goal
+%   within the depth limit), `capped` (the node cap stopped the search) or `memory`
+%   (the search's states outgrew Prolog's stack before the cap: given up, N is -1). As
+%   is [] unless found. E is `true` when S is `none` and the depth limit cut no path
+%   short: every state the predictions reach from Start was searched, so a search
+%   from any of them, with the same model and goal, finds none too (the agent need not
+%   search again after a step its model predicted right); otherwise `false`.
 plan(Model, Start, Goal, M:Options, Result) :-
     option(depth(MaxDepth), Options, 15),
     option(node_cap(Cap), Options, 20000),
@@ -148,6 +151,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ),
     start_state(Kind, Start, StartT),
     seen_new(Seen),
+    nb_setval(lead1_plan_cut, false),
     catch(search(Search, StartT, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
                  Nodes),
           E, true),
@@ -159,7 +163,14 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ),
     note_use(Kind, Model, Start, Nodes, Actions),
     length(Plan, Len),
-    Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len}.
+    nb_getval(lead1_plan_cut, Cut),
+    (   Status == none, Cut == false -> Exhausted = true ; Exhausted = false ),
+    Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len, exhausted:Exhausted}.
+
+%   depth_cut: the depth limit left a state unexpanded (a path cut short), so a `none`
+%   says nothing of the states beyond it (plan/5's `exhausted`)
+depth_cut :-
+    nb_setval(lead1_plan_cut, true).
 
 %   out_of_stack(+E): E is the error of a search whose frontier outgrew Prolog's stack
 %   (a wide search over big states: MultiRoom's 49 x 49 view, 2,402 values a state, ran
@@ -286,7 +297,8 @@ search(best_first(Spec), Start, MaxDepth, Cap, Actions, Step, Check, Seen, Statu
 %   bfs(+Layer, +Depth, ...): Layer holds Percept-ReversedActions pairs at Depth.
 bfs([], _, _, _, _, _, _, _, N, none, [], N) :- !.
 bfs(_, D, Max, _, _, _, _, _, N, none, [], N) :-
-    D >= Max, !.
+    D >= Max, !,
+    depth_cut.
 bfs(Layer, D, Max, Cap, Actions, Step, Check, Seen, N0, Status, Plan, N) :-
     layer_cap(Cap, D, LayerCap),
     expand_layer(Layer, Actions, Step, Check, Seen, LayerCap, N0, N1, Next, Found),
@@ -557,7 +569,8 @@ bf_nodes([node(P, G, R, IsGoal)|Ns], F, Q, Max, Cap, Actions, Step, CS, Seen, N0
     ;   N0 >= C
     ->  Status = capped, Rev = [], N = N0
     ;   G >= Max
-    ->  bf_nodes(Ns, F, Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N)
+    ->  depth_cut,
+        bf_nodes(Ns, F, Q, Max, Cap, Actions, Step, CS, Seen, N0, Status, Rev, N)
     ;   N1 is N0 + 1,
         G1 is G + 1,
         bf_expand(Actions, P, G1, R, F, Max, Step, CS, Seen, Q, Q1, Found),
@@ -586,7 +599,7 @@ bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
             F1 is G1 + H,
             (   F1 =< Max
             ->  push(F1, node(S, G1, [A|R], false), Q0, Q1)
-            ;   Q1 = Q0
+            ;   depth_cut, Q1 = Q0
             ),
             bf_expand(As, P, G1, R, F, Max, Step, Check/Spec, Seen, Q1, Q, Found)
         )

@@ -131,3 +131,69 @@ def test_run_offers_the_relative_order(tmp_path, monkeypatch):
     assert res.exit_code == 0, res.output
     assert len(out.read_text().splitlines()) == 2
     assert seen and set(seen) == {"relative"}
+
+
+def test_a_search_that_searched_everything_is_not_repeated(monkeypatch):
+    # GoToDoor-5x5 seed 7300: in episode 4 local exploration has tried every action its
+    # model predicts the agent can reach; while the agent's random steps go as predicted,
+    # the same search would search part of that space and find nothing again (its result
+    # says `exhausted`), so it is skipped: the same episodes, fewer nodes searched
+    from lead1.envs.defaults import with_env_defaults
+    import lead1.model.planner as planner
+
+    env = "MiniGrid-GoToDoor-5x5-v0"
+    params = with_env_defaults(env, "lead1", {})
+    rows, st = _trial(env, 7300, 6, params)
+    plan = planner.plan
+
+    def never_exhausted(*args, **kwargs):
+        return {**plan(*args, **kwargs), "exhausted": False}
+
+    monkeypatch.setattr(planner, "plan", never_exhausted)
+    rows0, st0 = _trial(env, 7300, 6, params)
+    assert rows == rows0
+    assert st["searches_skipped"] > 0 and st0["searches_skipped"] == 0
+    assert st["plan_nodes"] < st0["plan_nodes"]
+
+
+def test_retry_capped_false_waits_for_a_change_after_a_capped_search(tmp_path):
+    # a node cap of 20 (world_scale off: not raised by the world's size) stops most of
+    # DoorKey-5x5's searches: by default (the paper's
+    # control) each step without a plan searches again; with retry_capped=False a capped
+    # search of a kind is not run again until a surprise, a rebuild, a re-induced test
+    import json
+
+    import numpy as np
+
+    from lead1.agents.lead1 import Lead1Agent
+    from lead1.envs.defaults import with_env_defaults
+
+    def run(retry):
+        params = with_env_defaults(DOORKEY5, "lead1", {"node_cap": 20, "world_scale": False,
+                                                       "retry_capped": retry})
+        path = tmp_path / f"{retry}.jsonl"
+        with open(path, "w") as fh:
+            agent = Lead1Agent(None, np.random.default_rng(1), trace=fh, **params)
+            try:
+                run_trial(None, "lead1", 0, 1, 4, agent=agent, env_id=DOORKEY5)
+                st = agent.stats()
+            finally:
+                agent.close()
+        return [json.loads(s) for s in path.read_text().splitlines()], st
+
+    def repeats(lines):
+        # a capped search run again at the next step although that step went as predicted
+        # and rebuilt nothing
+        n = 0
+        for a, b in zip(lines, lines[1:]):
+            capped = {s["goal"] for s in a["searches"] if s["status"] == "capped"}
+            again = {s["goal"] for s in b["searches"] if not s.get("skipped")}
+            quiet = not a["mispredicted_cells"] and not a["rebuilt_trees"]
+            n += bool(a["epoch"] == b["epoch"] and quiet and capped & again)
+        return n
+
+    lines, st = run(True)
+    assert repeats(lines) > 0, "the cap never stopped a search twice: no test"
+    lines, st_wait = run(False)
+    assert repeats(lines) == 0
+    assert st_wait["searches_skipped"] > st["searches_skipped"]

@@ -157,6 +157,14 @@ class Lead1Config:
         red door's distance there), and in a room with the doors farther apart it took
         the goal for a failure, found no plan, and took 242 random steps
         (``docs/minigrid.md#goal-and-failure-tests``).
+    retry_capped: whether a search the node cap stopped (or Prolog's stack) is run again
+        at the agent's next step: True (the paper's control: with no plan, search again
+        at every step) or False (our extension): it waits, as one that searched every
+        percept its model predicts does (always), until something the search depends on
+        changes: a surprise, a tree rebuilt, the goal or failure test re-induced, another
+        episode. In a big world whose goal the model cannot reach yet, every step of
+        exploration otherwise pays a whole capped search (BabyAI-OpenDoor's 43 x 43 view:
+        18,490 nodes, 20-80 s a step, before each one-node exploration plan).
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
         right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
         least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
@@ -181,6 +189,7 @@ class Lead1Config:
     plan_states: str = param("whole", choices=PLAN_STATES)
     goal_probe: bool = param(False)
     test_bounds: str = param("first", choices=("first", "optimistic"))
+    retry_capped: bool = param(True)
     world_scale: bool = param(True)
 
     @classmethod
@@ -220,6 +229,13 @@ class Lead1Agent(Agent):
         self.plan_cpu_seconds: list[float] = []    # and its CPU time (this thread's)
         # plans that found nothing since the model or goal test last changed
         self._failed_plans: set = set()
+        # searches ("goal", or the exploration goal) whose answer stands: one that
+        # searched every percept its model predicts from where it started and found no
+        # goal (while the agent follows those predictions: no surprise, no tree rebuilt,
+        # the same goal and failure tests, the same episode, each percept it reaches is
+        # one of them, so the same search would search part of that space and find none
+        # again), and with retry_capped=False one the node cap stopped
+        self._settled: set[str] = set()
         self._local_seen: set = set()      # (action, neighbourhood...) taken (explore=local)
         self._local_cells: list[int] = []
         # local_mission: the same with the mission's slots, used while there is no goal test
@@ -229,7 +245,7 @@ class Lead1Agent(Agent):
                          "plan_nodes": 0, "surprises": 0, "trees_rebuilt": 0,
                          "goal_inductions": 0, "random_actions": 0, "fail_inductions": 0,
                          "novelty_plans": 0, "unknown_actions": 0, "goal_probes": 0,
-                         "plans_out_of_memory": 0}
+                         "plans_out_of_memory": 0, "searches_skipped": 0}
         self._probe_due = False            # goal_probe: the goal test changed since the last
         self._reset_epoch_state()
 
@@ -312,6 +328,7 @@ class Lead1Agent(Agent):
         self.step_in_epoch = 0
         self._pending_trace: dict | None = None
         self._step_searches: list[dict] = []     # the planner calls of this step (--trace)
+        self._settled = set()          # another episode: another world
 
     def _plan(self, percept: Percept) -> list[str]:
         self.counters["plans"] += 1
@@ -334,6 +351,13 @@ class Lead1Agent(Agent):
         key = (tuple(percept), self.goal_percept, novel, len(seen), len(cells))
         if key in self._failed_plans:      # same model, same question: the same answer
             return []
+        kind = novel or "goal"
+        if kind in self._settled:      # within a space searched whole: none again
+            self.counters["searches_skipped"] += 1
+            if self.trace is not None:
+                self._step_searches.append({"goal": kind, "status": "none", "nodes": 0,
+                                            "seconds": 0.0, "skipped": True})
+            return []
         t0, c0 = time.perf_counter(), time.thread_time()
         fail = self.failtest.model if self._has_fail and self.goal_percept is None else None
         injected = self.goal_percept is not None
@@ -347,7 +371,7 @@ class Lead1Agent(Agent):
         self.plan_seconds.append(time.perf_counter() - t0)
         self.plan_cpu_seconds.append(time.thread_time() - c0)
         if self.trace is not None:
-            self._step_searches.append({"goal": novel or "goal", "status": result["status"],
+            self._step_searches.append({"goal": kind, "status": result["status"],
                                         "nodes": result["nodes"],
                                         "seconds": round(self.plan_seconds[-1], 4)})
         self.counters["plan_nodes"] += max(0, result["nodes"])
@@ -359,6 +383,10 @@ class Lead1Agent(Agent):
             self.counters["plans_found"] += 1
         if result["status"] != "found":
             self._failed_plans.add(key)
+        if result["status"] == "none" and result["exhausted"]:
+            self._settled.add(kind)
+        elif result["status"] in ("capped", "memory") and not self.config.retry_capped:
+            self._settled.add(kind)
         return list(result["actions"])
 
     def _local_keys(self) -> tuple[list[int], set]:
@@ -405,9 +433,11 @@ class Lead1Agent(Agent):
             if surprised:
                 self.counters["surprises"] += 1
                 self.queue = []
+                self._settled.clear()     # a percept its predictions did not reach
             self.counters["trees_rebuilt"] += len(rebuilt)
             if rebuilt:
                 self._failed_plans.clear()
+                self._settled.clear()
         if self.trace is not None and self._pending_trace is not None:
             self._write_trace(percept, rebuilt)
         if self.goal_percept is None:
@@ -426,6 +456,7 @@ class Lead1Agent(Agent):
                 self._probe_due = (self.config.goal_probe
                                    and self.goaltest.reads_attribute("last_action"))
                 self._failed_plans.clear()
+                self._settled.clear()
                 self.queue = []
             # an epoch that ends without reward (reinforcement -1: lava) teaches the
             # failure test, induced from the same kind of pairs as the goal test
@@ -434,6 +465,7 @@ class Lead1Agent(Agent):
                 self.counters["fail_inductions"] += 1
                 self._has_fail = self.failtest.rule() is not None
                 self._failed_plans.clear()
+                self._settled.clear()
                 self.queue = []
         return surprised
 

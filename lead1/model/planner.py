@@ -36,8 +36,11 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     cells the laws compute specially; ``prolog/plan_view.pl``).
 
     Returns ``{"status": "found"|"none"|"capped"|"memory", "actions": [...], "nodes":
-    int, "depth": int}``: ``memory``, the search's states outgrew Prolog's stack before
-    the node cap (given up as a capped search is; ``nodes`` -1).
+    int, "depth": int, "exhausted": bool}``: ``memory``, the search's states outgrew
+    Prolog's stack before the node cap (given up as a capped search is; ``nodes`` -1);
+    ``exhausted``, the status is ``none`` and the depth limit cut no path short: every
+    percept the model predicts from ``percept`` was searched, so none of them leads to
+    the goal either.
     """
     opts: dict = {"depth": depth, "node_cap": node_cap, "unknown": unknown,
                   "fail": fail or "none", "heuristic": heuristic, "states": states}
@@ -58,4 +61,5 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
         opts["goal"] = "learned"
     r = prolog.query_once(_PLAN, {"M": model, "P": list(percept), "Opts": opts})["R"]
     return {"status": str(r["status"]), "actions": [str(a) for a in r["actions"]],
-            "nodes": int(r["nodes"]), "depth": int(r["depth"])}
+            "nodes": int(r["nodes"]), "depth": int(r["depth"]),
+            "exhausted": r["exhausted"] is True or r["exhausted"] == "true"}

@@ -44,11 +44,20 @@ test(already_adjacent) :-
 test(unreachable_goal_is_none) :-
     plan(m, [0, 0], percept([2, 0]), [successor(toy)], R),
     assertion(R.status == none),
-    assertion(R.actions == []).
+    assertion(R.actions == []),
+    assertion(R.exhausted == true).     % every reachable position searched
 
 test(depth_limit) :-
     plan(m, [0, 0], percept([4, 0]), [successor(toy), depth(5)], R),
-    assertion(R.status == none).
+    assertion(R.status == none),
+    assertion(R.exhausted == false).    % the goal lies beyond the cut
+
+%   a found plan, or a capped search, never says the space was searched whole
+test(exhausted_only_for_none) :-
+    plan(m, [0, 0], percept([4, 0]), [successor(toy)], R1),
+    assertion(R1.exhausted == false),
+    plan(m, [0], percept([-1]), [successor(fresh), node_cap(50)], R2),
+    assertion(R2.exhausted == false).
 
 test(node_cap_stops_invented_percepts) :-
     plan(m, [0], percept([-1]), [successor(fresh), node_cap(50)], R),
