@@ -1,5 +1,6 @@
 :- module(lead1_api,
           [ search_orders/1,            % -Orders
+            raise_stack_limit/2,        % +Bytes, -Limit
             new_model/8,                % +M, +H, +W, +Actions, +Labels, +Attributes, +Wraps, +Options
             set_model_options/2,        % +M, +Options
             add_transition/6,           % +M, +P, +A, +N, -New, -Old
@@ -78,7 +79,21 @@ default (no limit, for the budgets). Booleans cross as janus gives them: `@(true
 %   never what is computed.
 :- set_prolog_stack(global, factor(2)).
 
+%!  raise_stack_limit(+Bytes:integer, -Limit:integer) is det.
+%
+%   Let this thread's stacks grow to Bytes if their limit is lower (SWI-Prolog's default
+%   is 1 GB); Limit is the limit now. A big view's learner index lives on the global
+%   stack (tree_index: BabyAI-OpenDoor's 43 x 43 view, a few hundred steps, took most of
+%   1 GB), and a search or update on top of it then stopped the run with `Stack limit
+%   (1.0Gb) exceeded`. The stacks still grow only as far as they are used.
+raise_stack_limit(Bytes, Limit) :-
+    must_be(positive_integer, Bytes),
+    current_prolog_flag(stack_limit, L0),
+    (   Bytes > L0 -> set_prolog_flag(stack_limit, Bytes) ; true ),
+    current_prolog_flag(stack_limit, Limit).
+
 :- det(search_orders/1).
+:- det(raise_stack_limit/2).
 :- det(new_model/8).
 :- det(set_model_options/2).
 :- det(add_transition/6).
@@ -135,8 +150,8 @@ new_model(M, H, W, Actions, Labels, Attributes, PyWraps, Options) :-
     py_bool(PyWraps, Wraps),
     make_vocab([height(H), width(W), actions(Actions), labels(Labels),
                 attributes(Attributes), wraps(Wraps)], V),
-    experience:clear_experience(M),
-    tree_index:forget_index(M),
+    tree_index:forget_index(M),         % first: the index may fill most of the global
+    experience:clear_experience(M),     % stack (a big view's), which the clear needs
     rules:clear_model_trees(M),
     set_model_vocabulary(M, V),
     set_model_options(M, Options).

@@ -162,3 +162,33 @@ def test_learner_options_cross_as_one_dict(prolog):
                             " tree:model_option(M, node_budget, B),"
                             " tree:model_option(M, time_limit, T)", {"M": "opts_dict"})
     assert (got["D"], got["S"], got["B"], got["T"]) == (2, "shallowest", 50, "inf")
+
+
+def _stack_limit_in_fresh_process(value):
+    env = dict(os.environ)
+    env.pop("LEAD1_STACK_LIMIT", None)
+    if value is not None:
+        env["LEAD1_STACK_LIMIT"] = value
+    code = ("import lead1.model.bridge as b\n"
+            "from lead1.errors import SetupError\n"
+            "try:\n    j = b.janus()\nexcept SetupError as e:\n    print('SETUP', e)\n"
+            "else:\n    print(j.query_once('current_prolog_flag(stack_limit, X)')['X'])\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=env, timeout=120)
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip()
+
+
+def test_the_prolog_stacks_may_grow_past_swi_prologs_default():
+    # a big view's index fills most of SWI-Prolog's default 1 GB (BabyAI-OpenDoor)
+    from lead1.model.bridge import STACK_LIMIT_MAX
+    memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    expected = max(1 << 30, min(STACK_LIMIT_MAX, memory // 4))
+    assert int(_stack_limit_in_fresh_process(None)) == expected
+    assert int(_stack_limit_in_fresh_process("3G")) == 3 << 30
+    assert int(_stack_limit_in_fresh_process("1536M")) == 1536 << 20
+
+
+def test_a_bad_stack_limit_is_one_setup_line():
+    out = _stack_limit_in_fresh_process("lots")
+    assert out.startswith("SETUP LEAD1_STACK_LIMIT") and "'lots'" in out

@@ -106,8 +106,35 @@ def janus():
         j.consult(str(path))
     except j.PrologError as e:
         raise PrologError(f"loading {path}: {e}") from None
+    limit = stack_limit()
+    j.query_once("lead1_api:raise_stack_limit(B, _)", {"B": limit})
     _janus = j
     return j
+
+
+#: the most the Prolog stacks may take, whatever the machine
+STACK_LIMIT_MAX = 16 << 30
+
+
+def stack_limit() -> int:
+    """Bytes the Prolog stacks may grow to: ``LEAD1_STACK_LIMIT`` (bytes, or with a
+    K, M or G suffix) if set, else a quarter of the machine's memory, between SWI-Prolog's
+    default of 1 GB and :data:`STACK_LIMIT_MAX` (a big view's learner index lives there;
+    docs/minigrid.md)."""
+    text = os.environ.get("LEAD1_STACK_LIMIT", "").strip()
+    if text:
+        units = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30}
+        scale = units.get(text[-1].upper(), 1)
+        digits = text[:-1] if scale > 1 else text
+        if not digits.isdigit() or int(digits) == 0:
+            raise SetupError(f"LEAD1_STACK_LIMIT: expected a number of bytes (e.g. 4G), "
+                             f"got {text!r}")
+        return int(digits) * scale
+    try:
+        memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):   # pragma: no cover - not Linux
+        return 1 << 30
+    return max(1 << 30, min(STACK_LIMIT_MAX, memory // 4))
 
 
 def query_once(query: str, inputs: dict | None = None) -> dict:
