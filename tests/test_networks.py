@@ -193,7 +193,7 @@ def test_auto_with_a_budget_keeps_the_tree_found(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "built 6 of 6 trees" in proc.stderr
     assert ("the search budget ran out before the smallest depth was proved for 1 cells "
-            "(1): they keep the consistent tree found") in proc.stderr
+            "(1): they keep a consistent tree (the search's, or a greedy one)") in proc.stderr
     proc = lead1_process("learn", t, "--out", tmp_path / "m10.pl", "--node-budget", 10)
     assert "the search budget ran out for 1 cells (1): they keep no tree" in proc.stderr
     proc = lead1_process("predict", m, t, "--out", tmp_path / "p.jsonl")

@@ -100,7 +100,8 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wrap
     if unproven:
         click.echo(f"lead1 learn: the search budget ran out before the smallest depth was "
                    f"proved for {len(unproven)} cells ({cell_ranges(unproven)}): they keep "
-                   f"the consistent tree found, which may be deeper than needed", err=True)
+                   f"a consistent tree (the search's, or a greedy one), which may be deeper than "
+                   f"needed", err=True)
     model.save_files(out)
     exp = [p for k, p in outputs.items() if k != "--out"]
     click.echo(f"lead1 learn: wrote {out}"

@@ -108,7 +108,9 @@ class WorldModel:
     prolog/learner/tree_search.pl learn_cell/7), ``search`` the search order
     (``paper`` or ``shallowest``, docs/reconstruction.md#the-learner), ``node_budget`` the
     most node expansions per tree and ``time_limit`` the seconds per tree (None: no
-    limit); a cell whose search runs out keeps no tree and predicts None.
+    limit); a cell whose search runs out keeps no tree and predicts None (with
+    ``max_depth="auto"`` it keeps a consistent tree, the one found or a greedy one,
+    listed as ``unproven`` in :meth:`stats`).
     ``learn_budget`` bounds the seconds of tree search of one :meth:`learn` or
     :meth:`update`, all cells together (None: no limit): once spent, the cells not yet
     rebuilt keep their previous tree in an update (and are retried at their next

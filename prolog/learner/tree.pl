@@ -163,7 +163,9 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %
 %   Other options (such as shape(H, W)) are ignored. A cell with no consistent tree
 %   within MaxDepth, or whose search ran out of budget, keeps no tree; model_stats/2
-%   lists both kinds.
+%   lists both kinds. With max_depth(auto) a cell whose budget ran out keeps a
+%   consistent tree (the one found, or a greedy one: tree_search:learn_cell/7), listed
+%   as unproven, unless the greedy tree's own budget runs out too.
 learn_model(Model, Options) :-
     must_be(atom, Model),
     must_be_options(Options),

@@ -94,7 +94,9 @@ new_counter(St) :-
 %   after a tree was found (at the bound, or at a depth above the smallest) keeps that
 %   tree, marked unproven: the shallowest tree is what `auto` promises, and where
 %   proving it is out of reach (remy_tumorigenesis: a depth-9 function over 35
-%   variables) a budget gives a consistent tree instead of none.
+%   variables) a budget gives a consistent tree instead of none. A cell whose budget
+%   runs out (with a tree or none) also gets the greedy tree (out_of_budget/3) within
+%   a budget of its own, kept, unproven, if it is shallower or the cell had none.
 learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
     (   Opts.max_depth == auto
     ->  ix_nattrs(Ix, Cap),
@@ -127,6 +129,10 @@ learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
 %   same bound on every subset (ctx `bound`, tree_bound:below_bound/4) fails a subset
 %   that needs more tests than its remaining depth without a search of it (solve/5).
 auto_cell(Cap, P, Outcome) :-
+    auto_search(Cap, P, Outcome0),
+    out_of_budget(Outcome0, P, Outcome).
+
+auto_search(Cap, P, Outcome) :-
     probe_cell(Cap, P, true, Out, G),
     (   Out = tree(T)
     ->  searched_depth(T, Hi),
@@ -202,6 +208,93 @@ down_cell(Lo, Hi-Best, P, Outcome) :-
 
 %   unproven(+Best, +Why, -Outcome): the tree found, its depth not proved the smallest
 unproven(tree(T), Why, tree(T, unproven(Why))).
+
+%   out_of_budget(+Outcome0, +P, -Outcome): a cell whose budget ran out in auto_search/3
+%   gets the greedy tree (greedy_tree/3) too, with a budget of its own (the cell's node
+%   budget and time limit once more), and keeps the better of the two: no tree beside the
+%   greedy one, or the unproven tree found beside it. Why: the search orders a node's
+%   candidates by utility U (formula 2), which is 0 for every split of a subset none of
+%   whose children is a leaf, and 80,000 states sampled from 2^35 have next to no such
+%   splits near the root: there the order is the attributes' index order. The search at
+%   the bound (where nothing fails: a path can test every attribute) is then a greedy
+%   tree on index order, which memorises (remy_tumorigenesis' E2F1_medium: depth 17,
+%   11,118 nodes, 67% of held-out values right; its smallest depth is 5) and costs most
+%   of the budget; the searches below it run out before the smallest depth. The greedy
+%   tree orders by impurity instead and does not backtrack. A cell whose search ends in
+%   time is untouched: this is only what a budget that ran out gives.
+out_of_budget(Outcome0, P, Outcome) :-
+    (   Outcome0 = exhausted(Why)
+    ->  (   budget_greedy(P, G)
+        ->  Outcome = tree(G, unproven(Why))
+        ;   Outcome = Outcome0
+        )
+    ;   Outcome0 = tree(T, unproven(Why))
+    ->  (   budget_greedy(P, G),
+            better_fallback(G, T)
+        ->  Outcome = tree(G, unproven(Why))
+        ;   Outcome = Outcome0
+        )
+    ;   Outcome = Outcome0
+    ).
+
+%   budget_greedy(+P, -Tree) is semidet: the greedy tree of P's cell within a fresh
+%   budget of the cell's size; fails if that runs out too
+budget_greedy(p(Ix, Ctx, Opts, St), Tree) :-
+    ix_count(Ix, Count),
+    All is (1 << (Count + 1)) - 2,
+    set_budget(St, Opts),
+    catch(greedy_tree(All, Ctx, Tree), lead1_budget(_), fail).
+
+%   better_fallback(+G, +T): the greedy tree G is shallower than the unproven tree T
+%   (the searched one kept at equal depth)
+better_fallback(G, T) :-
+    searched_depth(G, DG),
+    searched_depth(T, DT),
+    DG < DT.
+
+%!  greedy_tree(+S, +Ctx, -Tree) is semidet.
+%
+%   A consistent tree of the non-leaf subset S without backtracking: each node takes the
+%   candidate whose non-leaf children hold the least class impurity (the sum over them
+%   of n * H, n the child's instances and H the entropy of their classes; leaves count
+%   0), ties by index; leaves, `other` groups and guards as the search makes them
+%   (try_candidates/8). Its depth is at most the number of attributes (each path tests
+%   an attribute once: one that takes a single value on a subset is no candidate). One
+%   node expansion per split, counted against the budget (tick/1). The memo is neither
+%   read nor written: these trees are not the search's answers.
+greedy_tree(S, Ctx, Tree) :-
+    tick(Ctx),
+    ctx_node_classes(Ctx, S, SC),
+    ctx_nattrs(Ctx, NAttrs),
+    scratch_kids(1, NAttrs, S, SC, 0-0, Ctx, _, CL),
+    ctx_classes(Ctx, Classes),
+    foldl(impurity_candidate(Classes), CL, Keyed, []),
+    keysort(Keyed, [_-cand(J, Branches, Other)|_]),
+    maplist(greedy_branch(Ctx), Branches, Bs),
+    attr_name(J, Ctx, Attr),
+    other_tree(Other, J, S, Bs, Ctx, Bs2, OT),
+    guard_branches(Bs2, J, S, Ctx, Bs1),
+    Tree = split(Attr, Bs1, OT).
+
+impurity_candidate(_, none) --> !.
+impurity_candidate(Classes, _-cand(J, Branches, Other)) -->
+    { foldl(child_impurity(Classes), Branches, 0.0, I) },
+    [I-cand(J, Branches, Other)].
+
+child_impurity(Classes, ch(_, Sv, Leaf, _), I0, I) :-
+    (   Leaf == node
+    ->  N is popcount(Sv),
+        foldl(class_entropy(Sv), Classes, 0.0, E),
+        I is I0 + N * log(N) - E
+    ;   I = I0
+    ).
+
+class_entropy(Sv, _-B, E0, E) :-
+    Nk is popcount(Sv /\ B),
+    (   Nk =:= 0 -> E = E0 ; E is E0 + Nk * log(Nk) ).
+
+greedy_branch(Ctx, ch(V, Sv, Leaf, _), V-T) :-
+    (   Leaf == node -> greedy_tree(Sv, Ctx, T) ; T = leaf(Leaf) ).
 
 %   learn_cell_at(+Ix, +Tag, +Cell, +Opts, +Delta, +St, +Budget, -Outcome): learn_cell/7
 %   at Opts.max_depth, an integer; Budget `true` starts the cell's node budget and time

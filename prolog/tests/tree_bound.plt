@@ -141,6 +141,35 @@ test(auto_budget_keeps_the_tree_found,
             Unproven),
     Unproven \== [].
 
+%   a budget that runs out gives the greedy tree (tree_search:out_of_budget/3) where
+%   the search has none or a deeper one. a' = c & d | e & f on all 64 states: no split
+%   of them has a leaf child, so every utility is 0 and the search at the bound takes
+%   the attributes in index order (a, then b, irrelevant: a tree of depth 5 after 16
+%   nodes); the greedy tree takes the splits that leave the least impurity, and gives a
+%   tree of the smallest depth, 3. With 6 nodes the search ran out with no tree
+%   (exhausted), with 25 after the depth-5 tree; both now keep a depth-3 tree, unproven
+%   and consistent with every instance.
+test(auto_budget_out_gives_the_greedy_tree,
+     [forall(( member(Search, [paper, shallowest]), member(B, [6, 25]) )),
+      cleanup((clear_experience(t_bd7), clear_model(t_bd7)))]) :-
+    clear_experience(t_bd7), clear_model(t_bd7),
+    forall(bits(6, P),
+           ( P = [_, _, C, D, E, F],
+             ( ( C-D == '1'-'1' ; E-F == '1'-'1' ) -> V = '1' ; V = '0' ),
+             add_transition(t_bd7, P, step, [V, '0', '0', '0', '0', '0'], _) )),
+    fresh_learn(t_bd7, [max_depth(auto), search(Search)], S0, Smallest),
+    assertion(S0.unproven == []),
+    memberchk(1-T0, Smallest),
+    searched_depth(T0, D0),
+    assertion(D0 =:= 3),
+    fresh_learn(t_bd7, [max_depth(auto), search(Search), node_budget(B)], S, Trees),
+    assertion(S.unproven == [1]),
+    assertion(S.exhausted == []),
+    memberchk(1-T, Trees),
+    searched_depth(T, D),
+    assertion(D =:= D0),
+    assertion(consistent(t_bd7, 1)).
+
 %   every stored instance's next value at Cell is what Cell's tree predicts
 consistent(M, Cell) :-
     forall(experience_instance(M, _, PT, A, NT),
