@@ -27,7 +27,8 @@ default, the seeds of run r being ``seed + r``).
 
 Every learner runs in this one process on the same split: LEAD1 in the paper's order
 at the paper's MaxDepth 3, and at ``--max-depth auto`` in the paper's and the
-``shallowest`` order; PRIDE; GULA. Per learner: the CPU seconds (and wall seconds) of
+``shallowest`` order, the latter also with 5 s a cell (a cell out of time keeps a tree:
+the configuration that finishes remy_tumorigenesis); PRIDE; GULA. Per learner: the CPU seconds (and wall seconds) of
 the learning call alone, in this process: LEAD1's ``WorldModel.learn()`` (its index of
 the stored instances built and every cell's tree searched, in the embedded Prolog),
 pylfit's ``fit()``; on both sides the data are made ready before the clocks start (the
@@ -84,8 +85,13 @@ SMALL = ["xiao_wnt5a", "randomnet_n7k3", "n7s3", "arellano_rootstem", "faure_cel
          "n12c5", "saadatpour_guardcell", "fission_yeast", "budding_yeast"]
 LARGE = ["randomnet_n15k3", "dinwoodie_life", "irons_yeast", "dahlhaus_neuroplastoma",
          "remy_tumorigenesis", "klamt_tcr", "grieco_mapk"]
-LEAD1_CONFIGS = [("LEAD1 paper d3", "paper", 3), ("LEAD1 paper auto", "paper", "auto"),
-                 ("LEAD1 shallowest auto", "shallowest", "auto")]
+#: (label, search order, max depth, seconds per tree or None): the last, `auto` with a time
+#: limit per cell, is the one that finishes on every network (remy_tumorigenesis' deep
+#: cells run out of it and keep a greedy tree; docs/networks.md)
+LEAD1_CONFIGS = [("LEAD1 paper d3", "paper", 3, None),
+                 ("LEAD1 paper auto", "paper", "auto", None),
+                 ("LEAD1 shallowest auto", "shallowest", "auto", None),
+                 ("LEAD1 shallowest auto 5s", "shallowest", "auto", 5.0)]
 
 
 class Timeout(Exception):
@@ -185,7 +191,7 @@ def lead1_exact(model, net) -> bool | None:
 
 
 def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q, exact_max,
-              repeat=1):
+              repeat=1, time_limit=None):
     """One LEAD1 row. Timed: the learning call, ``WorldModel.learn()`` (one bridge call:
     the index of the stored instances is built and every cell's tree searched), in this
     process; the model made and its transitions stored (``add_many``, passing them to
@@ -197,7 +203,8 @@ def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q, exact
     cpus, walls = [], []
     while True:
         # a fresh model each time: nothing (memo, index) kept from the last fit
-        model = WorldModel("bench_lfit", vocab, max_depth=depth, search=search)
+        model = WorldModel("bench_lfit", vocab, max_depth=depth, search=search,
+                           time_limit=time_limit)
         s0 = time.process_time()
         model.add_many((p, STEP, q) for p, q in zip(train_p, train_q))
         store_cpu = time.process_time() - s0
@@ -231,7 +238,8 @@ def run_lead1(label, search, depth, net, train_p, train_q, test_p, test_q, exact
         # the target's "recovered exactly from all 2^n transitions": learned from every
         # state's transition (not timed), read as functions
         states = all_states(net.size)
-        model = WorldModel("bench_lfit", vocab, max_depth=depth, search=search)
+        model = WorldModel("bench_lfit", vocab, max_depth=depth, search=search,
+                           time_limit=time_limit)
         model.add_many((p, STEP, q) for p, q in
                        zip(state_labels(states), state_labels(net.step(states))))
         model.learn()
@@ -256,7 +264,8 @@ def lead1_cli(*args):
     return usage
 
 
-def run_lead1_cli(label, search, depth, net, path, states, seed, workdir: Path):
+def run_lead1_cli(label, search, depth, net, path, states, seed, workdir: Path,
+                  time_limit=None):
     """One LEAD1 row through the command line, as a user runs it: ``lead1 bnet`` writes
     the network's transitions (checked equal to this script's), split as the protocol
     splits (the same states as pylfit's rows), ``lead1 learn`` the training file,
@@ -281,8 +290,9 @@ def run_lead1_cli(label, search, depth, net, path, states, seed, workdir: Path):
     test.write_text("".join(lines[i] + "\n" for i in order[cut:]))
     model_file, pred_file = workdir / "model.pl", workdir / "pred.jsonl"
     t0 = time.perf_counter()
+    limit = () if time_limit is None else ("--time-limit", time_limit)
     usage = lead1_cli("learn", train, "--out", model_file, "--search", search,
-                      "--max-depth", depth)
+                      "--max-depth", depth, *limit)
     seconds = time.perf_counter() - t0
     cpu, peak = usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
     lead1_cli("predict", model_file, test, "--out", pred_file)
@@ -387,8 +397,8 @@ def main(argv=None):
     ap.add_argument("--exact-max", type=int, default=13,
                     help="most variables pylfit's model is checked on all 2^n states")
     ap.add_argument("--no-lfit", action="store_true", help="LEAD1 only")
-    ap.add_argument("--lead1", nargs="*", default=[label for label, _, _ in LEAD1_CONFIGS],
-                    metavar="CONFIG", help="LEAD1's configurations (default: all three)")
+    ap.add_argument("--lead1", nargs="*", default=[c[0] for c in LEAD1_CONFIGS],
+                    metavar="CONFIG", help="LEAD1's configurations (default: all four)")
     ap.add_argument("--repeat", type=int, default=9,
                     help=f"fits of under {REPEAT_BELOW:g} CPU s are repeated this often "
                          "(each from scratch) and timed by the median (default 9)")
@@ -428,12 +438,12 @@ def main(argv=None):
             configs = [c for c in LEAD1_CONFIGS if c[0] in args.lead1]
             if args.via_cli:
                 results = [run_lead1_cli(label, search, depth, net, found[name], states, seed,
-                                         args.via_cli / name / label.replace(" ", "_"))
-                           for label, search, depth in configs]
+                                         args.via_cli / name / label.replace(" ", "_"), limit)
+                           for label, search, depth, limit in configs]
             else:
                 results = [run_lead1(label, search, depth, net, train_p, train_q, test_p,
-                                     test_q, args.exact_max, args.repeat)
-                           for label, search, depth in configs]
+                                     test_q, args.exact_max, args.repeat, limit)
+                           for label, search, depth, limit in configs]
             if not args.no_lfit:
                 results.append(run_lfit("pride", net, train_p, train_q, test_p, test_q,
                                         args.lfit_timeout, args.exact_max, args.repeat))
