@@ -436,8 +436,7 @@ class Lead1Agent(Agent):
                 self._settled.clear()     # a percept its predictions did not reach
             self.counters["trees_rebuilt"] += len(rebuilt)
             if rebuilt:
-                self._failed_plans.clear()
-                self._settled.clear()
+                self._forget_search_answers()
         if self.trace is not None and self._pending_trace is not None:
             self._write_trace(percept, rebuilt)
         if self.goal_percept is None:
@@ -455,8 +454,7 @@ class Lead1Agent(Agent):
                 # carried, has no such question: its last step makes the state)
                 self._probe_due = (self.config.goal_probe
                                    and self.goaltest.reads_attribute("last_action"))
-                self._failed_plans.clear()
-                self._settled.clear()
+                self._forget_search_answers()
                 self.queue = []
             # an epoch that ends without reward (reinforcement -1: lava) teaches the
             # failure test, induced from the same kind of pairs as the goal test
@@ -464,10 +462,14 @@ class Lead1Agent(Agent):
                                                          int(reward < 0)):
                 self.counters["fail_inductions"] += 1
                 self._has_fail = self.failtest.rule() is not None
-                self._failed_plans.clear()
-                self._settled.clear()
+                self._forget_search_answers()
                 self.queue = []
         return surprised
+
+    def _forget_search_answers(self) -> None:
+        """The model or a test changed: no earlier search's answer stands."""
+        self._failed_plans.clear()
+        self._settled.clear()
 
     def _observe_pair(self, test, what: str, percept: Percept, reward: int) -> bool:
         """``test.observe``; a reward that contradicts a stored pair's stops the agent with
