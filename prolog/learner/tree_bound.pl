@@ -115,7 +115,7 @@ depth_bound(Ix, Ctx, Bound, Sigs) :-
         functor(Copy, c, Sz),           % Copy[x]: bit J where x's leaf could copy J
         zero_slots(1, Sz, Sens),
         zero_slots(1, Sz, Copy),
-        maplist(group_sensitivity(NCells, CL, Sens, Copy), Groups),
+        groups_sensitivity(Groups, NCells, CL, Sens, Copy),
         signatures(Count, Sens, Copy, Sigs0),
         (   Sigs0 = [s(Bound, _, _, _)|_]
         ->  Sigs = Sigs0
@@ -127,20 +127,40 @@ depth_bound(Ix, Ctx, Bound, Sigs) :-
 %   A = A(x), C = the attributes of A(x) x's leaf could copy, Bits the instances that
 %   have it, B their bound (popcount(A), less 1 if C is not 0), largest B first
 signatures(Count, Sens, Copy, Sigs) :-
-    findall((A-C)-I,
-            ( between(1, Count, I), arg(I, Sens, A), A =\= 0,
-              arg(I, Copy, C0), C is C0 /\ A ),
-            Pairs),
+    sig_pairs(1, Count, Sens, Copy, Pairs),
     keysort(Pairs, Sorted),
     group_pairs_by_key(Sorted, Grouped),
-    findall(NB-s(B, A, C, Bits),
-            ( member((A-C)-Is, Grouped),
-              sig_value(A, C, B),
-              foldl([I, B0, B1]>>(B1 is B0 \/ (1 << I)), Is, 0, Bits),
-              NB is -B ),
-            Keyed),
+    keyed_sigs(Grouped, Keyed),
     keysort(Keyed, KSorted),
     pairs_values(KSorted, Sigs).
+
+%   (A-C)-I for every instance I from I0 to Count with a neighbour of another class
+sig_pairs(I, Count, Sens, Copy, Pairs) :-
+    (   I > Count
+    ->  Pairs = []
+    ;   arg(I, Sens, A),
+        I1 is I + 1,
+        (   A =:= 0
+        ->  sig_pairs(I1, Count, Sens, Copy, Pairs)
+        ;   arg(I, Copy, C0),
+            C is C0 /\ A,
+            Pairs = [(A-C)-I|Pairs1],
+            sig_pairs(I1, Count, Sens, Copy, Pairs1)
+        )
+    ).
+
+%   -B-s(B, A, C, Bits) for every signature, keyed for largest B first
+keyed_sigs([], []).
+keyed_sigs([(A-C)-Is|Gs], [NB-s(B, A, C, Bits)|Ks]) :-
+    sig_value(A, C, B),
+    ids_bits_or(Is, 0, Bits),
+    NB is -B,
+    keyed_sigs(Gs, Ks).
+
+ids_bits_or([], B, B).
+ids_bits_or([I|Is], B0, B) :-
+    B1 is B0 \/ (1 << I),
+    ids_bits_or(Is, B1, B).
 
 sig_value(A, C, B) :-
     (   C =:= 0 -> B is popcount(A) ; B is popcount(A) - 1 ).
@@ -198,6 +218,11 @@ zero_slots(I, N, T) :-
         I1 is I + 1,
         zero_slots(I1, N, T)
     ).
+
+groups_sensitivity([], _, _, _, _).
+groups_sensitivity([G|Gs], NCells, CL, Sens, Copy) :-
+    group_sensitivity(NCells, CL, Sens, Copy, G),
+    groups_sensitivity(Gs, NCells, CL, Sens, Copy).
 
 %   one group J-IdVs (Id-V pairs, V the instance's value at J): the instances agree
 %   everywhere but at J
@@ -269,12 +294,58 @@ make_groups(Ix, Groups) :-
     ->  Groups = []
     ;   numlist(1, NAttrs, Attrs),
         (   packed_codes(Count, NCells, IMs, Codes)
-        ->  KeyFn = packed(NCells, IMs)
+        ->  KeyFn = packed(NCells, IMs),
+            (   few_attributes(NAttrs)
+            ->  foldl(one_attr_groups(Codes, NCells, IMs), Attrs, Groups, [])
+            ;   groups(Attrs, Codes, KeyFn, Groups, [])
+            )
         ;   KeyFn = terms(NCells, IMs),
-            numlist(1, Count, Codes)
-        ),
-        groups(Attrs, Codes, KeyFn, Groups, [])
+            numlist(1, Count, Codes),
+            groups(Attrs, Codes, KeyFn, Groups, [])
+        )
     ).
+
+%   With at most this many attributes the groups are found an attribute at a time, each
+%   one keysort of all the instances on the other attributes (attr_group/5): fewer
+%   sorts and lists than halving (groups/5), whose levels pay off over many attributes
+%   (a sort per attribute would be 53 of 80,000 instances on grieco_mapk). The groups
+%   are the same (each maximal group once); their order differs, which depth_bound/4,
+%   a union over them, does not read.
+few_attributes(NAttrs) :-
+    NAttrs =< 16.
+
+%   one_attr_groups(+Codes, +NCells, +IMs, +J, -G0, ?G): the groups of attribute J: the
+%   instances keyed by their bits outside J, sorted, and each run of two or more
+%   emitted as it is met (most instances have no neighbour at J: no list of every run)
+one_attr_groups(Codes, NCells, IMs, J, G0, G) :-
+    attr_mask(NCells, J, 0, MJ),
+    Mask is \ MJ,
+    masked_ids(Codes, Mask, Keyed),
+    keysort(Keyed, Sorted),
+    sorted_groups(Sorted, J, NCells, IMs, G0, G).
+
+masked_ids([], _, []).
+masked_ids([X-I|T], Mask, [K-I|KT]) :-
+    K is X /\ Mask,
+    masked_ids(T, Mask, KT).
+
+sorted_groups([], _, _, _, G, G).
+sorted_groups([K-I|T], J, NCells, IMs, G0, G) :-
+    same_run(T, K, Is, Rest),
+    (   Is == []
+    ->  G1 = G0
+    ;   KeyFn = packed(NCells, IMs),
+        maplist(id_value(J, KeyFn), [I|Is], IdVs),
+        G0 = [J-IdVs|G1]
+    ),
+    sorted_groups(Rest, J, NCells, IMs, G1, G).
+
+same_run([K1-I|T], K, Is, Rest) :-
+    K1 =:= K,
+    !,
+    Is = [I|Is1],
+    same_run(T, K, Is1, Rest).
+same_run(Rest, _, [], Rest).
 
 %   packed_codes(+Count, +NCells, +IMs, -Codes): Codes = [X1-1, ..., XCount-Count], Xi
 %   instance i as one integer: its packed percept (tree_index: cell j at bits 4j..4j+3)
@@ -426,7 +497,8 @@ hitting_bound(Ix, Ctx, Cap, Bound, Wits) :-
         Others is All /\ \ Few,
         hitting_instances(NX),
         first_bits(Few, NX, Xs),
-        witnesses(Xs, Ix, Ctx, Others, Cap, 0, Bound, Ws0),
+        family_form(Ix, Others, Form),
+        witnesses(Xs, Ix, Ctx, Others-Form, Cap, 0, Bound, Ws0),
         (   Ws0 == []
         ->  Wits = none
         ;   map_list_to_pairs([w(B, _, _, _), K]>>(K is -B), Ws0, Keyed),
@@ -458,8 +530,8 @@ first_bits(M, N, Xs) :-
 %   witnesses(+Xs, ..., +B0, -B, -Ws): B the largest bound of Xs (at least B0, at most
 %   Cap); Ws: w(Bx, XBit, Cx, Sets) for every x that needs a test, Bx its bound
 witnesses([], _, _, _, _, B, B, []).
-witnesses([X|Xs], Ix, Ctx, Others, Cap, B0, B, Ws) :-
-    hitting_family(Ix, Ctx, X, Others, Sets0, Cx),
+witnesses([X|Xs], Ix, Ctx, Others-Form, Cap, B0, B, Ws) :-
+    hitting_family(Ix, Ctx, X, Others, Form, Sets0, Cx),
     (   Sets0 == []
     ->  Ws = Ws1, B1 = B0
     ;   refine_rounds(Rounds),
@@ -468,7 +540,7 @@ witnesses([X|Xs], Ix, Ctx, Others, Cap, B0, B, Ws) :-
         Ws = [w(Bx, XBit, Cx, Sets)|Ws1],
         B1 is max(B0, Bx)
     ),
-    witnesses(Xs, Ix, Ctx, Others, Cap, B1, B, Ws1).
+    witnesses(Xs, Ix, Ctx, Others-Form, Cap, B1, B, Ws1).
 
 %   how often x's sets are completed from its smallest hitting set (refine/10)
 refine_rounds(40).
@@ -489,11 +561,11 @@ refine(N, Sets0, Lo, Cap, Ix, X, Others, Cx, Bx, Sets) :-
     ;   cube_others(H, Ix, X, Others, U),
         (   U =:= 0
         ->  Bx = B, Sets = Sets0        % H hits every set: B is x's exact cost
-        ;   ix_ncells(Ix, NCells),
-            ix_instances(Ix, IMs),
+        ;   ix_instances(Ix, IMs),
             arg(X, IMs, IMX),
             first_bits(U, 4, Ys),
-            maplist(diff_set(NCells, IMs, IMX), Ys, Ds),
+            diff_context(Ix, DCx),
+            maplist(diff_set(DCx, IMX), Ys, Ds),
             append(Ds, Sets0, Sets1),
             N1 is N - 1,
             refine(N1, Sets1, B, Cap, Ix, X, Others, Cx, Bx, Sets)
@@ -534,11 +606,11 @@ cube_others(H, NCells, Attrs, A, P, U0, U) :-
         U1 is U0 /\ Eq,
         cube_others(H1, NCells, Attrs, A, P, U1, U).
 
-%   hitting_family(+Ix, +Ctx, +X, +Others, -Sets, -Cx): Sets the minimal ones of the
-%   sets of attributes (bit J for attribute J) at which x differs from its nearest
+%   hitting_family(+Ix, +Ctx, +X, +Others, +Form, -Sets, -Cx): Sets the minimal ones of
+%   the sets of attributes (bit J for attribute J) at which x differs from its nearest
 %   instances of Others, smallest first; Cx the cells x's leaf could copy (those whose
-%   value in x is its class)
-hitting_family(Ix, Ctx, X, Others, Sets, Cx) :-
+%   value in x is its class). Form: how the sets are made (family_form/3)
+hitting_family(Ix, Ctx, X, Others, Form, Sets, Cx) :-
     ix_nattrs(Ix, NAttrs),
     ix_ncells(Ix, NCells),
     ix_attrs(Ix, Attrs),
@@ -547,12 +619,11 @@ hitting_family(Ix, Ctx, X, Others, Sets, Cx) :-
     count_diffs(1, NAttrs, NCells, Attrs, IMX, Others, c(0, 0, 0, 0, 0), Cnt),
     near_count(Near),
     nearest(1, Cnt, Others, Near, 0, Ys),
-    bits_list(Ys, YL),
-    maplist(diff_set(NCells, IMs, IMX), YL, Ds0),
-    map_list_to_pairs([D, N]>>(N is popcount(D)), Ds0, Sized),
+    near_diffs(Form, Ys, Others, IMX, Sized),
     keysort(Sized, SSorted),
     pairs_values(SSorted, Ds1),
-    minimal_sets(Ds1, [], Sets),
+    minimal_sets(Ds1, [], Sets0),
+    form_bits(Form, Sets0, Sets),
     ctx_class_of(Ctx, CL),
     arg(X, CL, K),
     IMX = im(_, _, PX),
@@ -589,7 +660,7 @@ nearest(D, Cnt, Others, Near, Ys0, Ys) :-
     ->  Ys = Ys0
     ;   at_count(D, Cnt, Others, AtD),
         Ys1 is Ys0 \/ AtD,
-        (   popcount(Ys1) >= Near
+        (   ( Ys1 =:= Others ; popcount(Ys1) >= Near )  % (all of them: none to add)
         ->  Ys = Ys1
         ;   D1 is D + 1,
             nearest(D1, Cnt, Others, Near, Ys1, Ys)
@@ -606,19 +677,115 @@ at_count(D, c(C0, C1, C2, C3, Ov), Others, M) :-
 bit_match(D, I, Ci, M0, M) :-
     (   D /\ (1 << I) =\= 0 -> M is M0 /\ Ci ; M is M0 /\ \ Ci ).
 
-bits_list(M, L) :-
+%   diff_context(+Ix, -DCx): what diff_set/4 reads, d(NCells, IMs, Ones, Steps): the
+%   nibble positions and compress steps of the packed percepts
+diff_context(Ix, d(NCells, IMs, Ones, Steps)) :-
+    ix_ncells(Ix, NCells),
+    ix_instances(Ix, IMs),
+    ix_ones(Ix, Ones),
+    NC1 is NCells + 1,                  % the action's nibble too (nibble_diff/4)
+    nibble_steps(NC1, Steps).
+
+%   family_form(+Ix, +Others, -Form): how the families' sets are made before the minimal
+%   ones are kept (the same sets in the same order either way: the sizes and set
+%   operations are the same in both forms):
+%     - nibbles(Os, DCx) where every percept is packed (the last one is packed only if
+%       every other is): attribute J at bit 4J, from the packed percepts (nibble_diff/5),
+%       compressed to bit J for the few sets kept; Os the o(Y, Code, Action) of the
+%       instances Y of Others in order, read once for every x
+%     - bits(DCx): diff_set/4, cell by cell where a percept is not packed
+family_form(Ix, Others, Form) :-
+    ix_count(Ix, Count),
+    diff_context(Ix, DCx),
+    DCx = d(_, IMs, _, _),
+    arg(Count, IMs, im(_, CL, _)),
+    (   CL \== none
+    ->  Form = nibbles(Os, DCx),
+        I0 is lsb(Others), IH is msb(Others),
+        other_codes(I0, IH, Others, IMs, Os)
+    ;   Form = bits(DCx)
+    ).
+
+other_codes(I, IH, Others, IMs, Os) :-
+    (   I > IH
+    ->  Os = []
+    ;   getbit(Others, I) =:= 1
+    ->  arg(I, IMs, im(A, C, _)),
+        Os = [o(I, C, A)|Os1],
+        I1 is I + 1,
+        other_codes(I1, IH, Others, IMs, Os1)
+    ;   I1 is I + 1,
+        other_codes(I1, IH, Others, IMs, Os)
+    ).
+
+%   form_bits(+Form, +Sets0, -Sets): the sets of Form as attribute bits
+form_bits(bits(_), Sets, Sets).
+form_bits(nibbles(_, d(_, _, _, Steps)), Sets0, Sets) :-
+    maplist(nibbles_bits(Steps), Sets0, Sets).
+
+%   near_diffs(+Form, +Ys, +Others, +IMX, -Sized): N-D for every instance Y of Ys (a
+%   subset of Others) in order, D the attributes at which x and Y differ (in Form), N
+%   their number
+near_diffs(bits(DCx), Ys, _, IMX, Sized) :-
+    bit_list(Ys, YL),
+    maplist(sized_diff(DCx, IMX), YL, Sized).
+near_diffs(nibbles(Os, d(NCells, _, Ones, _)), Ys, Others, im(AX, CX, _), Sized) :-
+    ABit is 1 << (4 * (NCells + 1)),
+    (   Ys =:= Others
+    ->  all_nibble_diffs(Os, CX, AX, Ones, ABit, Sized)
+    ;   some_nibble_diffs(Os, Ys, CX, AX, Ones, ABit, Sized)
+    ).
+
+sized_diff(DCx, IMX, Y, N-D) :-
+    diff_set(DCx, IMX, Y, D),
+    N is popcount(D).
+
+all_nibble_diffs([], _, _, _, _, []).
+all_nibble_diffs([o(_, CY, AY)|Os], CX, AX, Ones, ABit, [N-E|Sized]) :-
+    nibble_diff(CX, AX, CY, AY, Ones, ABit, E),
+    N is popcount(E),
+    all_nibble_diffs(Os, CX, AX, Ones, ABit, Sized).
+
+some_nibble_diffs([], _, _, _, _, _, []).
+some_nibble_diffs([o(Y, CY, AY)|Os], Ys, CX, AX, Ones, ABit, Sized) :-
+    (   getbit(Ys, Y) =:= 1
+    ->  nibble_diff(CX, AX, CY, AY, Ones, ABit, E),
+        N is popcount(E),
+        Sized = [N-E|Sized1],
+        some_nibble_diffs(Os, Ys, CX, AX, Ones, ABit, Sized1)
+    ;   some_nibble_diffs(Os, Ys, CX, AX, Ones, ABit, Sized)
+    ).
+
+%   nibble_diff(+CX, +AX, +CY, +AY, +Ones, +ABit, -E): the attributes at which two
+%   instances differ as a nibble mask (attribute J at bit 4J): the nonzero nibbles of
+%   their packed percepts' xor, and ABit, the action's nibble, if their actions differ
+nibble_diff(CX, AX, CY, AY, Ones, ABit, E) :-
+    Z is CX xor CY,
+    Z1 is Z \/ (Z >> 1),
+    E0 is (Z1 \/ (Z1 >> 2)) /\ Ones,
+    (   AX == AY -> E = E0 ; E is E0 \/ ABit ).
+
+bit_list(M, L) :-
     (   M =:= 0
     ->  L = []
     ;   I is lsb(M),
         L = [I|L1],
         M1 is M xor (1 << I),
-        bits_list(M1, L1)
+        bit_list(M1, L1)
     ).
 
-diff_set(NCells, IMs, im(AX, _, PX), Y, D) :-
-    arg(Y, IMs, im(AY, _, PY)),
-    diff_cells(1, NCells, PX, PY, 0, D0),
-    (   AX == AY -> D = D0 ; D is D0 \/ (1 << (NCells + 1)) ).
+%   diff_set(+DCx, +IMX, +Y, -D): the attributes at which x and instance Y differ, bit J
+%   for cell J and NCells + 1 for the action: from the packed percepts where both are
+%   packed (nibble_diff/4 compressed), else cell by cell
+diff_set(d(NCells, IMs, Ones, Steps), im(AX, CX, PX), Y, D) :-
+    arg(Y, IMs, im(AY, CY, PY)),
+    (   CX \== none, CY \== none
+    ->  ABit is 1 << (4 * (NCells + 1)),
+        nibble_diff(CX, AX, CY, AY, Ones, ABit, E),
+        nibbles_bits(Steps, E, D)
+    ;   diff_cells(1, NCells, PX, PY, 0, D0),
+        (   AX == AY -> D = D0 ; D is D0 \/ (1 << (NCells + 1)) )
+    ).
 
 diff_cells(J, NCells, PX, PY, D0, D) :-
     (   J > NCells

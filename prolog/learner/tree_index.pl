@@ -8,6 +8,8 @@
             target_arrays/4,            % +Ix, +Cell, -ClassOf, -PredMasks
             target_nexts/3,             % +Ix, +Cell, -ClassBits
             numlist_or_empty/2,         % +N, -List
+            nibble_steps/2,             % +NCells, -Steps
+            nibbles_bits/3,             % +Steps, +NibbleMask, -Bits
             ix_gen/2, ix_count/2, ix_ncells/2, ix_nattrs/2, ix_attrs/2, ix_nexts/2,
             ix_classes/2, ix_pred_masks/2, ix_instances/2, ix_codes/2, ix_ones/2,
             ix_not_equal/2, ix_neighbours/2, nb_set_neighbours_of_ix/2
@@ -322,6 +324,24 @@ nibble_mask_bits(E, Bits) :-
         compress_steps(N, Steps),
         foldl(compress_step, Steps, E, Bits)
     ).
+
+%!  nibble_steps(+NCells, -Steps) is det.
+%
+%   The compress steps for a nibble mask of cells 1..NCells (nibbles_bits/3): found once
+%   for the many masks of one width (more steps than a mask needs change nothing: its
+%   bits are already at the bottom).
+nibble_steps(NCells, Steps) :-
+    L0 is 4 * (max(1, NCells) + 1),     % the bits of nibbles 0..NCells, rounded up to a
+    L is 1 << (msb(L0 - 1) + 1),        % power of two (compress_steps/2's masks are made
+    steps_(1, L, Steps).                % for twice that: more words than these need)
+
+%!  nibbles_bits(+Steps, +E, -Bits) is det.
+%
+%   nibble_mask_bits/2 with the Steps of nibble_steps/2: bit j of Bits for nibble j of E.
+nibbles_bits([], X, X).
+nibbles_bits([S-M|T], X0, X) :-
+    X1 is (X0 \/ (X0 >> S)) /\ M,
+    nibbles_bits(T, X1, X).
 
 %   Compressing a nibble mask: log2(N) steps, each merging neighbouring fields of bits
 %   into one of twice the width (Hacker's Delight's compress for a regular mask), the

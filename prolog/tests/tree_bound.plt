@@ -272,6 +272,39 @@ test(hitting_bound_is_sound,
              smallest_depth(t_bd6, Opts, Cell, D, _),
              assertion(L =< D) )).
 
+%   a family's sets are the same made from the packed percepts (attributes as nibbles,
+%   the form of every index with at most 15 labels) as cell by cell (the form of one
+%   with more): for every instance x of every cell of random networks, against the
+%   instances of the other classes
+test(hitting_families_alike_in_either_form,
+     [forall(between(1, 20, Seed)),
+      cleanup((clear_experience(t_bd7), clear_model(t_bd7)))]) :-
+    set_random(seed(Seed)),
+    random_between(3, 7, N),
+    findall(Cell-F, ( between(1, N, Cell), random_function(N, F) ), Fs),
+    clear_experience(t_bd7), clear_model(t_bd7),
+    forall(( bits(N, P), random(X), X < 0.6 ),
+           ( maplist(next_value(P, step), Fs, Next),
+             add_transition(t_bd7, P, step, Next, _) )),
+    model_index(t_bd7, Ix),
+    ix_count(Ix, Count),
+    All is (1 << (Count + 1)) - 2,
+    forall(( between(1, N, Cell),
+             new_counter(St),
+             cell_ctx(Ix, none, Cell, 0, St, paper, 3, Ctx),
+             ctx_classes(Ctx, Classes),
+             Classes = [_, _|_],
+             member(_-B, Classes),
+             Others is All /\ \ B,
+             between(1, Count, X),
+             B /\ (1 << X) =\= 0 ),
+           ( tree_bound:family_form(Ix, Others, Form),
+             assertion(Form = nibbles(_, _)),
+             Form = nibbles(_, DCx),
+             tree_bound:hitting_family(Ix, Ctx, X, Others, Form, S1, C1),
+             tree_bound:hitting_family(Ix, Ctx, X, Others, bits(DCx), S2, C2),
+             assertion(S1-C1 == S2-C2) )).
+
 :- end_tests(tree_bound).
 
 cell_hitting_bound(M, Cell, Cap, L) :-
