@@ -616,9 +616,13 @@ hitting_family(Ix, Ctx, X, Others, Form, Sets, Cx) :-
     ix_attrs(Ix, Attrs),
     ix_instances(Ix, IMs),
     arg(X, IMs, IMX),
-    count_diffs(1, NAttrs, NCells, Attrs, IMX, Others, c(0, 0, 0, 0, 0), Cnt),
     near_count(Near),
-    nearest(1, Cnt, Others, Near, 0, Ys),
+    (   NAttrs =< 15,                   % every instance within the counter's distance
+        popcount(Others) =< Near
+    ->  Ys = Others                     % (what nearest/6 would find: all of them)
+    ;   count_diffs(1, NAttrs, NCells, Attrs, IMX, Others, c(0, 0, 0, 0, 0), Cnt),
+        nearest(1, Cnt, Others, Near, 0, Ys)
+    ),
     near_diffs(Form, Ys, Others, IMX, Sized),
     keysort(Sized, SSorted),
     pairs_values(SSorted, Ds1),

@@ -170,7 +170,8 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     PMs =.. [a|CLs],
     padded_array(IMl, Cap, IMs),
     nibble_ones(NCells, Ones),
-    maplist(im_masks(Codes0, NCells, Ones), IMl, Ml),
+    nibble_steps(NCells, Steps),
+    maplist(im_masks(Codes0, m(NCells, Ones, Steps)), IMl, Ml),
     padded_array(Ml, Cap, MAs),
     length(NEl, NTargets), maplist(=(0), NEl),
     NEs =.. [a|NEl],
@@ -188,8 +189,7 @@ numlist_or_empty(N, L) :-
 %   NCells first), or `none` (more than 15 labels: Codes is `many`)
 instance_im(Codes, NCells, _-t(P, A, _), im(A, Packed, P)-Str) :-
     (   Codes = codes(CodeList)
-    ->  cell_digits(1, NCells, P, CodeList, [0'0], Ds),
-        hex_number(Ds, Packed),
+    ->  cell_digits(1, NCells, P, CodeList, [0'0], Ds, 0, Packed),
         Str =.. [d|Ds]
     ;   Packed = none, Str = none
     ).
@@ -242,15 +242,18 @@ or_bits(_-B, O0, O) :- ( B == most -> O = O0 ; O is O0 \/ B ).
 
 most_fill(M-_, Rest, L-B0, L-B) :- ( L == M -> B = Rest ; B = B0 ).
 
-%   the hexadecimal digits of the packed percept, cell NCells first (most significant)
-cell_digits(J, N, P, Codes, Ds0, Ds) :-
+%   the hexadecimal digits of the packed percept, cell NCells first (most significant),
+%   and the packed percept itself (cell J's code at bits 4J..4J+3, summed as it goes:
+%   no number read back from the digits)
+cell_digits(J, N, P, Codes, Ds0, Ds, X0, X) :-
     (   J > N
-    ->  Ds = Ds0
+    ->  Ds = Ds0, X = X0
     ;   arg(J, P, L),
         memberchk(L-C, Codes),
         hex_digit(C, D),
+        X1 is X0 \/ (C << (4 * J)),
         J1 is J + 1,
-        cell_digits(J1, N, P, Codes, [D|Ds0], Ds)
+        cell_digits(J1, N, P, Codes, [D|Ds0], Ds, X1, X)
     ).
 
 nibble_ones(NCells, Ones) :-
@@ -260,7 +263,23 @@ nibble_ones(NCells, Ones) :-
 %   the hexadecimal digits of one integer (a code 1..15 per position), the positions
 %   holding code K are the zero nibbles of its xor with K in every nibble, and that
 %   nibble mask (each nibble 0 or 1) printed in hexadecimal is the bitset in binary.
-hex_digit(C, D) :- C < 10 -> D is 0'0 + C ; D is 0'a + C - 10.
+%   (a table: the digit found by first-argument indexing, not computed per cell)
+hex_digit(0, 0'0).
+hex_digit(1, 0'1).
+hex_digit(2, 0'2).
+hex_digit(3, 0'3).
+hex_digit(4, 0'4).
+hex_digit(5, 0'5).
+hex_digit(6, 0'6).
+hex_digit(7, 0'7).
+hex_digit(8, 0'8).
+hex_digit(9, 0'9).
+hex_digit(10, 0'a).
+hex_digit(11, 0'b).
+hex_digit(12, 0'c).
+hex_digit(13, 0'd).
+hex_digit(14, 0'e).
+hex_digit(15, 0'f).
 
 %   hex_number(+Digits, -N): N from its hexadecimal digits, most significant first.
 %   number_codes/2 reads a long number a digit at a time, each step an operation on
@@ -371,12 +390,26 @@ steps_(W, L, Steps) :-
         steps_(W1, L, T)
     ).
 
-%   the Label-Bits list of a packed percept (bit j: cell j holds Label), in label order
-im_masks(Codes, NCells, Ones, im(_, Packed, P), Masks) :-
+%   the Label-Bits list of a packed percept (bit j: cell j holds Label), in label order;
+%   m(NCells, Ones, Steps): the cells, their nibble positions and compress steps
+%   (nibble_steps/2)
+im_masks(Codes, m(NCells, Ones, Steps), im(_, Packed, P), Masks) :-
     (   Packed == none
     ->  percept_masks(P, NCells, Masks)
-    ;   findall(L-B, ( member(L-C, Codes), nibble_bits(Packed, C, Ones, B), B =\= 0 ), Ms),
+    ;   code_masks(Codes, Packed, Ones, Steps, Ms),
         keysort(Ms, Masks)
+    ).
+
+%   the L-B pairs of the codes the packed percept holds (nibble_bits/4's), in the order
+%   of Codes
+code_masks([], _, _, _, []).
+code_masks([L-C|Cs], Packed, Ones, Steps, Ms) :-
+    nibble_eq(Packed, C, Ones, E),
+    (   E =:= 0
+    ->  code_masks(Cs, Packed, Ones, Steps, Ms)
+    ;   nibbles_bits(Steps, E, B),
+        Ms = [L-B|Ms1],
+        code_masks(Cs, Packed, Ones, Steps, Ms1)
     ).
 
 %!  target_arrays(+Ix, +Cell, -ClassOf, -PredMasks) is det.
@@ -425,19 +458,35 @@ target_nexts(Ix, Cell, Classes) :-
     ->  Classes = NB0
     ;   ix_count(Ix, Count),
         ix_next_percepts(Ix, NPs),
-        next_insts(1, Count, NPs, Insts),   % the percepts shared, not copied
-        next_bits(Insts, Cell, NB),
+        next_bits(NPs, Count, Cell, NB),
         nb_setarg(Cell, Nexts, NB),
         arg(Cell, Nexts, Classes)
     ).
 
-next_insts(Id, Count, NPs, Insts) :-
-    (   Id > Count
-    ->  Insts = []
-    ;   arg(Id, NPs, N),
-        Insts = [Id-t(0, 0, N)|T],
-        Id1 is Id + 1,
-        next_insts(Id1, Count, NPs, T)
+%   next_bits(+NPs, +Count, +Cell, -NB): value_bits/3 of cell Cell of the next percepts
+%   of instances 1..Count, read from the array (no list of the instances made)
+next_bits(NPs, Count, Cell, NB) :-
+    (   next_digits(1, Count, NPs, Cell, [], Map, 0, [0'0], Ds)
+    ->  digits_bits(Ds, Count, Map, NB)
+    ;   findall(V-Id, ( between(1, Count, Id), arg(Id, NPs, N), arg(Cell, N, V) ), Pairs),
+        pairs_bits(Pairs, NB)
+    ).
+
+%   value_digits/9 on instances I..Count's next labels at Cell
+next_digits(I, Count, NPs, Cell, Map0, Map, NV0, Ds0, Ds) :-
+    (   I > Count
+    ->  Map = Map0, Ds = Ds0
+    ;   arg(I, NPs, N),
+        arg(Cell, N, V),
+        (   memberchk(V-c(_, D), Map0)
+        ->  Map1 = Map0, NV1 = NV0
+        ;   NV0 < 15,
+            NV1 is NV0 + 1,
+            hex_digit(NV1, D),
+            Map1 = [V-c(NV1, D)|Map0]
+        ),
+        I1 is I + 1,
+        next_digits(I1, Count, NPs, Cell, Map1, Map, NV1, [D|Ds0], Ds)
     ).
 
 mask_of(K, Masks, M) :-
@@ -455,24 +504,26 @@ attr_bits(Insts, NCells, J, VB) :-
     (   J =< NCells -> Get = p(J) ; Get = a ),
     value_bits(Insts, Get, VB).
 
-next_bits(Insts, C, NB) :-
-    value_bits(Insts, n(C), NB).
-
 %   value_bits(+Insts, +Get, -VB): the Value-Bits list of one attribute (Get: p(J) cell
 %   J of the percept, n(C) cell C of the next percept, `a` the action) over Insts
 %   (Id-t(P, A, N), the Ids 1, 2, ... in order); through hex_number/2 and
 %   nibble_bits/4 while it takes at most 15 values
 value_bits(Insts, Get, VB) :-
     (   value_digits(Insts, Get, [], Map, 0, [0'0], Ds, 0, Count)
-    ->  hex_number(Ds, X),
-        nibble_ones(Count, Ones),
-        All is (1 << (Count + 1)) - 2,
-        msort(Map, Sorted),
-        maplist([V-c(K, _), V-K]>>true, Sorted, Codes),
-        code_bits(Codes, X, Ones-All, VB)
+    ->  digits_bits(Ds, Count, Map, VB)
     ;   findall(V-Id, ( member(Id-T, Insts), get_value(Get, T, V) ), Pairs),
         pairs_bits(Pairs, VB)
     ).
+
+%   digits_bits(+Ds, +Count, +Map, -VB): the Value-Bits list of the values whose
+%   hexadecimal digits (instance Count first) are Ds, Map their V-c(K, Digit)
+digits_bits(Ds, Count, Map, VB) :-
+    hex_number(Ds, X),
+    nibble_ones(Count, Ones),
+    All is (1 << (Count + 1)) - 2,
+    msort(Map, Sorted),
+    maplist([V-c(K, _), V-K]>>true, Sorted, Codes),
+    code_bits(Codes, X, Ones-All, VB).
 
 %   value_digits(+Insts, +Get, +Map0, -Map, +NV, +Ds0, -Ds, +N0, -N): the values'
 %   hexadecimal digits, Map their V-c(K, Digit) (K 1, 2, ... in order of appearance);
@@ -563,7 +614,8 @@ index_add(Ix, Id, P, A, N) :-
     packed(Codes1, NCells, P, Packed),
     ix_ones(Ix, Ones),
     (   Codes1 = codes(CodeList) -> true ; CodeList = [] ),
-    im_masks(CodeList, NCells, Ones, im(A, Packed, P), Masks),
+    nibble_steps(NCells, Steps),
+    im_masks(CodeList, m(NCells, Ones, Steps), im(A, Packed, P), Masks),
     nb_setarg(Id, IMs, im(A, Packed, P)),
     ix_masks(Ix, MAs), nb_setarg(Id, MAs, Masks),
     ix_next_percepts(Ix, NPs), nb_setarg(Id, NPs, N),
