@@ -4,6 +4,9 @@
           [ record_arg_expansion/2      % +Goal, -Expanded
           ]).
 :- use_module(library(record)).
+:- use_module(library(apply)).
+:- use_module(library(lists)).
+:- use_module(library(yall)).
 
 /** <module> Record field access compiled to arg/3
 
@@ -19,6 +22,12 @@ the accessor calls into arg/3 and nb_setarg/3 at compile time:
 
 The source names every field; the compiled code is that of positional access. The
 accessor predicates still exist (for the toplevel, tests and meta-calls).
+
+A record made from a literal field list, make_<c>([f1(V1), ...], R), is expanded too,
+into the term itself (R = c(...), the fields not listed their declared defaults):
+library(record)'s make_<c>/2 sets the fields one at a time, each a copy of the whole
+record (a context of 23 fields made per cell of a learn). Only records without typed
+fields are expanded (a type is a check make_<c>/2 makes).
 */
 
 %!  record_arg_expansion(+Goal, -Expanded) is semidet.
@@ -32,7 +41,12 @@ record_arg_expansion(Goal, Expanded) :-
     compound_name_arguments(Goal, Name, [A1, A2]),
     prolog_load_context(module, M),
     current_record(Cons, RM:Def),
-    (   atom_concat(Cons, '_', Prefix),
+    (   atom_concat(make_, Cons, Name),
+        literal_fields(A1)
+    ->  visible(M, RM, Name),
+        made_record(Def, A1, Term),
+        Expanded = (A2 = Term)
+    ;   atom_concat(Cons, '_', Prefix),
         atom_concat(Prefix, Field, Name),
         field_index(Def, Field, I)
     ->  Expanded = arg(I, A1, A2)
@@ -59,3 +73,39 @@ visible(M, RM, Name) :-
     functor(Head, Name, 2),
     predicate_property(M:Head, imported_from(RM)),
     !.
+
+%   literal_fields(+Fields): a proper list of Name(Value) terms, no name twice
+literal_fields(Fields) :-
+    is_list(Fields),
+    maplist([F, N]>>(compound(F), compound_name_arity(F, N, 1)), Fields, Names),
+    sort(Names, Set),
+    length(Names, L), length(Set, L).
+
+%   made_record(+Def, +Fields, -Term): the record Fields make (make_<c>/2), every field
+%   not among them its default (a fresh variable if it has none); fails if a field has
+%   a type or a name of Fields is not a field
+made_record(Def, Fields, Term) :-
+    functor(Def, Cons, Arity),
+    functor(Term, Cons, Arity),
+    forall(member(F, Fields),
+           ( compound_name_arguments(F, N, [_]), field_index(Def, N, _) )),
+    made_args(1, Arity, Def, Fields, Term).
+
+made_args(I, Arity, Def, Fields, Term) :-
+    (   I > Arity
+    ->  true
+    ;   arg(I, Def, Spec),
+        untyped(Spec, Field, Default),
+        (   compound_name_arguments(F, Field, [V]),
+            memberchk(F, Fields)
+        ->  arg(I, Term, V)
+        ;   Default = default(D)
+        ->  arg(I, Term, D)
+        ;   true
+        ),
+        I1 is I + 1,
+        made_args(I1, Arity, Def, Fields, Term)
+    ).
+
+untyped(Name=D, Name, default(D)) :- !, atom(Name).
+untyped(Name, Name, none) :- atom(Name).

@@ -813,10 +813,14 @@ copy_mask(J, NCells, PX, K, M0, M) :-
 minimal_sets([], Kept, Sets) :-
     reverse(Kept, Sets).
 minimal_sets([D|Ds], Kept, Sets) :-
-    (   member(K, Kept), K /\ \ D =:= 0
+    (   has_subset(Kept, D)
     ->  minimal_sets(Ds, Kept, Sets)
     ;   minimal_sets(Ds, [D|Kept], Sets)
     ).
+
+%   some set of the list is a subset of D (a plain recursion: no choice point a set)
+has_subset([K|Ks], D) :-
+    (   K /\ \ D =:= 0 -> true ; has_subset(Ks, D) ).
 
 %!  hittable(+Sets, +B, +Cx, +Steps) is semidet.
 %

@@ -426,26 +426,34 @@ target_arrays(Ix, Cell, CL, PM) :-
         ix_masks(Ix, MAs),
         functor(MAs, _, Cap),
         ix_next_percepts(Ix, NPs),
-        target_rows(1, Count, Cell, NPs, MAs, Ks, Ms),
-        padded_array(Ks, Cap, CL1),
-        padded_array(Ms, Cap, PM1),
+        Pad is Cap - Count,
+        zeros(Pad, Zs),                 % the free slots, one list for both arrays
+        target_rows(1, Count, Cell, NPs, MAs, Ks, Zs, Ms, Zs),
+        CL1 =.. [i|Ks],
+        PM1 =.. [i|Ms],
         nb_setarg(Cell, Cls, CL1),
         ix_pred_masks(Ix, PMs), nb_setarg(Cell, PMs, PM1),
         arg(Cell, Cls, CL), arg(Cell, PMs, PM)
     ).
 
-%   target_rows(+I, +Count, +Cell, +NPs, +MAs, -Ks, -Ms): for instances I..Count, the
-%   class at Cell (its next label) and the mask of the cells holding it; one pass, the
-%   arrays then made at once (no slot-by-slot setarg)
-target_rows(I, Count, Cell, NPs, MAs, Ks, Ms) :-
+%   target_rows(+I, +Count, +Cell, +NPs, +MAs, -Ks, +KT, -Ms, +MT): for instances
+%   I..Count, the class at Cell (its next label) and the mask of the cells holding it,
+%   the lists ending in KT and MT; one pass, the arrays then made at once (no
+%   slot-by-slot setarg)
+target_rows(I, Count, Cell, NPs, MAs, Ks, KT, Ms, MT) :-
     (   I > Count
-    ->  Ks = [], Ms = []
+    ->  Ks = KT, Ms = MT
     ;   arg(I, NPs, N), arg(Cell, N, K),
         arg(I, MAs, Masks), mask_of(K, Masks, M),
         Ks = [K|Ks1], Ms = [M|Ms1],
         I1 is I + 1,
-        target_rows(I1, Count, Cell, NPs, MAs, Ks1, Ms1)
+        target_rows(I1, Count, Cell, NPs, MAs, Ks1, KT, Ms1, MT)
     ).
+
+%   zeros(+N, -Zs): a list of N zeros
+zeros(N, Zs) :-
+    length(Zs, N),
+    maplist(=(0), Zs).
 
 %!  target_nexts(+Ix, +Cell, -Classes) is det.
 %
@@ -496,7 +504,7 @@ mask_of(K, Masks, M) :-
 padded_array(Es, Cap, Arr) :-
     length(Es, Len),
     Pad is Cap - Len,
-    length(Zs, Pad), maplist(=(0), Zs),
+    zeros(Pad, Zs),
     append(Es, Zs, Slots),
     Arr =.. [i|Slots].
 

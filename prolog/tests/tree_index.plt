@@ -83,4 +83,16 @@ test(accessors_compiled_to_arg) :-
     Body = (arg(I, C, X), _),
     I == 1, C == Ctx, X == Cell.
 
+%   a record made from a literal field list is the term itself (record_arg), the one
+%   library(record)'s make_<c>/2 makes: listed fields set, the others their defaults
+test(make_compiled_to_the_term) :-
+    \+ ( clause(tree_node:cell_ctx(_, _, _, _, _, _, _, _), Body),
+         sub_term(G, Body), compound(G), functor(G, make_ctx, 2) ),
+    Fields = [cell(3), nattrs(8), mode(paper), max_depth(2)],
+    current_record(ctx, tree_node:Def),
+    record_arg:made_record(Def, Fields, T1),
+    call(tree_node:make_ctx, Fields, T2),
+    assertion(T1 =@= T2),
+    assertion(\+ record_arg:made_record(v(a:integer), [a(1)], _)).
+
 :- end_tests(tree_index).
