@@ -334,11 +334,17 @@ sorted_groups([K-I|T], J, NCells, IMs, G0, G) :-
     same_run(T, K, Is, Rest),
     (   Is == []
     ->  G1 = G0
-    ;   KeyFn = packed(NCells, IMs),
-        maplist(id_value(J, KeyFn), [I|Is], IdVs),
+    ;   ids_values([I|Is], J, NCells, IMs, IdVs),
         G0 = [J-IdVs|G1]
     ),
     sorted_groups(Rest, J, NCells, IMs, G1, G).
+
+%   id_value/4 of instances Ids at J
+ids_values([], _, _, _, []).
+ids_values([Id|Ids], J, NCells, IMs, [Id-V|IdVs]) :-
+    arg(Id, IMs, im(A, _, P)),
+    (   J =< NCells -> arg(J, P, V) ; V = A ),
+    ids_values(Ids, J, NCells, IMs, IdVs).
 
 same_run([K1-I|T], K, Is, Rest) :-
     K1 =:= K,
@@ -625,8 +631,7 @@ hitting_family(Ix, Ctx, X, Others, Form, Sets, Cx) :-
     ),
     near_diffs(Form, Ys, Others, IMX, Sized),
     keysort(Sized, SSorted),
-    pairs_values(SSorted, Ds1),
-    minimal_sets(Ds1, [], Sets0),
+    minimal_sized(SSorted, [], Sets0),
     form_bits(Form, Sets0, Sets),
     ctx_class_of(Ctx, CL),
     arg(X, CL, K),
@@ -809,13 +814,14 @@ copy_mask(J, NCells, PX, K, M0, M) :-
         copy_mask(J1, NCells, PX, K, M1, M)
     ).
 
-%   the sets in size order, those with a subset among them dropped (hitting it hits them)
-minimal_sets([], Kept, Sets) :-
+%   minimal_sized(+Sized, +Kept, -Sets): the sets of the N-D pairs Sized (in size
+%   order), those with a subset among them dropped (hitting it hits them)
+minimal_sized([], Kept, Sets) :-
     reverse(Kept, Sets).
-minimal_sets([D|Ds], Kept, Sets) :-
+minimal_sized([_-D|Ds], Kept, Sets) :-
     (   has_subset(Kept, D)
-    ->  minimal_sets(Ds, Kept, Sets)
-    ;   minimal_sets(Ds, [D|Kept], Sets)
+    ->  minimal_sized(Ds, Kept, Sets)
+    ;   minimal_sized(Ds, [D|Kept], Sets)
     ).
 
 %   some set of the list is a subset of D (a plain recursion: no choice point a set)

@@ -115,8 +115,12 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     ->  Many = true,
         class_bits(Classes, 1, CNB, IB)
     ;   Many = false,
-        class_slot_pairs(Classes, 1, Slots),
-        instance_slots(1, Count, CL, Slots, CNB, IB)
+        (   Classes = [_-B1, _-B2]
+        ->  N1 is \ B1, N2 is \ B2,
+            two_class_slots(1, Count, B1, s(N1, 1), s(N2, 2), CNB, IB)
+        ;   class_slot_pairs(Classes, 1, Slots),
+            instance_slots(1, Count, CL, Slots, CNB, IB)
+        )
     ),
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
@@ -157,6 +161,18 @@ instance_slots(I, Count, CL, Slots, CNB, IB) :-
         arg(I, IB, Bit),
         I1 is I + 1,
         instance_slots(I1, Count, CL, Slots, CNB, IB)
+    ).
+
+%   two classes (most cells): an instance's class told by a bit of the first's set
+%   (a test in place: no lookup of its label)
+two_class_slots(I, Count, B1, S1, S2, CNB, IB) :-
+    (   I > Count
+    ->  true
+    ;   (   getbit(B1, I) =:= 1 -> S1 = s(NB, Bit) ; S2 = s(NB, Bit) ),
+        arg(I, CNB, NB),
+        arg(I, IB, Bit),
+        I1 is I + 1,
+        two_class_slots(I1, Count, B1, S1, S2, CNB, IB)
     ).
 
 class_slots(NB, Bit, M, CNB, IB) :-
