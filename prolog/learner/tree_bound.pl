@@ -111,10 +111,9 @@ depth_bound(Ix, Ctx, Bound, Sigs) :-
         ix_ncells(Ix, NCells),
         ctx_class_of(Ctx, CL),
         Sz is Count + 1,
-        functor(Sens, s, Sz),           % Sens[x]: bit J for every J in A(x)
-        functor(Copy, c, Sz),           % Copy[x]: bit J where x's leaf could copy J
-        zero_slots(1, Sz, Sens),
-        zero_slots(1, Sz, Copy),
+        length(Zs, Sz), maplist(=(0), Zs),
+        Sens =.. [s|Zs],                % Sens[x]: bit J for every J in A(x)
+        Copy =.. [c|Zs],                % Copy[x]: bit J where x's leaf could copy J
         groups_sensitivity(Groups, NCells, CL, Sens, Copy),
         signatures(Count, Sens, Copy, Sigs0),
         (   Sigs0 = [s(Bound, _, _, _)|_]
@@ -209,14 +208,6 @@ over_bound([s(B0, A, C, Bits)|Sigs], S, R, NT) :-
         B > R
     ->  true
     ;   over_bound(Sigs, S, R, NT)
-    ).
-
-zero_slots(I, N, T) :-
-    (   I > N
-    ->  true
-    ;   arg(I, T, 0),
-        I1 is I + 1,
-        zero_slots(I1, N, T)
     ).
 
 groups_sensitivity([], _, _, _, _).
@@ -629,9 +620,7 @@ hitting_family(Ix, Ctx, X, Others, Form, Sets, Cx) :-
     ;   count_diffs(1, NAttrs, NCells, Attrs, IMX, Others, c(0, 0, 0, 0, 0), Cnt),
         nearest(1, Cnt, Others, Near, 0, Ys)
     ),
-    near_diffs(Form, Ys, Others, IMX, Sized),
-    keysort(Sized, SSorted),
-    minimal_sized(SSorted, [], Sets0),
+    near_minimal(Form, Ys, Others, IMX, Sets0),
     form_bits(Form, Sets0, Sets),
     ctx_class_of(Ctx, CL),
     arg(X, CL, K),
@@ -732,38 +721,76 @@ form_bits(bits(_), Sets, Sets).
 form_bits(nibbles(_, d(_, _, _, Steps)), Sets0, Sets) :-
     maplist(nibbles_bits(Steps), Sets0, Sets).
 
-%   near_diffs(+Form, +Ys, +Others, +IMX, -Sized): N-D for every instance Y of Ys (a
-%   subset of Others) in order, D the attributes at which x and Y differ (in Form), N
-%   their number
-near_diffs(bits(DCx), Ys, _, IMX, Sized) :-
+%   near_minimal(+Form, +Ys, +Others, +IMX, -Sets): the minimal ones of the sets of
+%   attributes (in Form) at which x differs from the instances Y of Ys (a subset of
+%   Others), by size, then by the first Y that has the set: the order of a stable sort
+%   by size of every Y's set, in which the minimal ones are those with no subset kept
+%   before them. Each Y's set is kept or dropped as it is made (min_add/4), so no list of
+%   them is made or sorted: only the few kept are, at the end.
+near_minimal(bits(DCx), Ys, _, IMX, Sets) :-
     bit_list(Ys, YL),
-    maplist(sized_diff(DCx, IMX), YL, Sized).
-near_diffs(nibbles(Os, d(NCells, _, Ones, _)), Ys, Others, im(AX, CX, _), Sized) :-
+    bits_minimal(YL, DCx, IMX, [], Kept),
+    kept_sets(Kept, Sets).
+near_minimal(nibbles(Os, d(NCells, _, Ones, _)), Ys, Others, im(AX, CX, _), Sets) :-
     ABit is 1 << (4 * (NCells + 1)),
     (   Ys =:= Others
-    ->  all_nibble_diffs(Os, CX, AX, Ones, ABit, Sized)
-    ;   some_nibble_diffs(Os, Ys, CX, AX, Ones, ABit, Sized)
-    ).
+    ->  all_nibble_minimal(Os, CX, AX, Ones, ABit, [], Kept)
+    ;   some_nibble_minimal(Os, Ys, CX, AX, Ones, ABit, [], Kept)
+    ),
+    kept_sets(Kept, Sets).
 
-sized_diff(DCx, IMX, Y, N-D) :-
+bits_minimal([], _, _, K, K).
+bits_minimal([Y|Ys], DCx, IMX, K0, K) :-
     diff_set(DCx, IMX, Y, D),
-    N is popcount(D).
+    min_add(K0, D, Y, K1),
+    bits_minimal(Ys, DCx, IMX, K1, K).
 
-all_nibble_diffs([], _, _, _, _, []).
-all_nibble_diffs([o(_, CY, AY)|Os], CX, AX, Ones, ABit, [N-E|Sized]) :-
+all_nibble_minimal([], _, _, _, _, K, K).
+all_nibble_minimal([o(Y, CY, AY)|Os], CX, AX, Ones, ABit, K0, K) :-
     nibble_diff(CX, AX, CY, AY, Ones, ABit, E),
-    N is popcount(E),
-    all_nibble_diffs(Os, CX, AX, Ones, ABit, Sized).
+    min_add(K0, E, Y, K1),
+    all_nibble_minimal(Os, CX, AX, Ones, ABit, K1, K).
 
-some_nibble_diffs([], _, _, _, _, _, []).
-some_nibble_diffs([o(Y, CY, AY)|Os], Ys, CX, AX, Ones, ABit, Sized) :-
+some_nibble_minimal([], _, _, _, _, _, K, K).
+some_nibble_minimal([o(Y, CY, AY)|Os], Ys, CX, AX, Ones, ABit, K0, K) :-
     (   getbit(Ys, Y) =:= 1
     ->  nibble_diff(CX, AX, CY, AY, Ones, ABit, E),
-        N is popcount(E),
-        Sized = [N-E|Sized1],
-        some_nibble_diffs(Os, Ys, CX, AX, Ones, ABit, Sized1)
-    ;   some_nibble_diffs(Os, Ys, CX, AX, Ones, ABit, Sized)
+        min_add(K0, E, Y, K1)
+    ;   K1 = K0
+    ),
+    some_nibble_minimal(Os, Ys, CX, AX, Ones, ABit, K1, K).
+
+%   min_add(+Kept0, +D, +Y, -Kept): Kept0 (D0-Y0 pairs: the minimal sets so far, each
+%   with its first Y) with D, first met at Y: dropped if a kept set is a subset of it (a
+%   repeat included), else kept and the kept sets it is a subset of dropped
+min_add(K0, D, Y, K) :-
+    (   kept_subset(K0, D)
+    ->  K = K0
+    ;   drop_supersets(K0, D, K1),
+        K = [D-Y|K1]
     ).
+
+kept_subset([K-_|Ks], D) :-
+    (   K /\ \ D =:= 0 -> true ; kept_subset(Ks, D) ).
+
+drop_supersets([], _, []).
+drop_supersets([K-Y|Ks], D, Out) :-
+    (   D /\ \ K =:= 0
+    ->  Out = Out1
+    ;   Out = [K-Y|Out1]
+    ),
+    drop_supersets(Ks, D, Out1).
+
+%   kept_sets(+Kept, -Sets): the kept sets by size, then first Y
+kept_sets(Kept, Sets) :-
+    sized_keys(Kept, Keyed),
+    keysort(Keyed, Sorted),
+    pairs_values(Sorted, Sets).
+
+sized_keys([], []).
+sized_keys([D-Y|T], [(N-Y)-D|KT]) :-
+    N is popcount(D),
+    sized_keys(T, KT).
 
 %   nibble_diff(+CX, +AX, +CY, +AY, +Ones, +ABit, -E): the attributes at which two
 %   instances differ as a nibble mask (attribute J at bit 4J): the nonzero nibbles of
@@ -813,20 +840,6 @@ copy_mask(J, NCells, PX, K, M0, M) :-
         J1 is J + 1,
         copy_mask(J1, NCells, PX, K, M1, M)
     ).
-
-%   minimal_sized(+Sized, +Kept, -Sets): the sets of the N-D pairs Sized (in size
-%   order), those with a subset among them dropped (hitting it hits them)
-minimal_sized([], Kept, Sets) :-
-    reverse(Kept, Sets).
-minimal_sized([_-D|Ds], Kept, Sets) :-
-    (   has_subset(Kept, D)
-    ->  minimal_sized(Ds, Kept, Sets)
-    ;   minimal_sized(Ds, [D|Kept], Sets)
-    ).
-
-%   some set of the list is a subset of D (a plain recursion: no choice point a set)
-has_subset([K|Ks], D) :-
-    (   K /\ \ D =:= 0 -> true ; has_subset(Ks, D) ).
 
 %!  hittable(+Sets, +B, +Cx, +Steps) is semidet.
 %

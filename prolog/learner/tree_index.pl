@@ -171,7 +171,7 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     padded_array(IMl, Cap, IMs),
     nibble_ones(NCells, Ones),
     nibble_steps(NCells, Steps),
-    maplist(im_masks(Codes0, m(NCells, Ones, Steps)), IMl, Ml),
+    maplist(im_masks(Codes0, m(NCells, Ones, Steps, sorted)), IMl, Ml),
     padded_array(Ml, Cap, MAs),
     length(NEl, NTargets), maplist(=(0), NEl),
     NEs =.. [a|NEl],
@@ -391,11 +391,14 @@ steps_(W, L, Steps) :-
     ).
 
 %   the Label-Bits list of a packed percept (bit j: cell j holds Label), in label order;
-%   m(NCells, Ones, Steps): the cells, their nibble positions and compress steps
-%   (nibble_steps/2)
-im_masks(Codes, m(NCells, Ones, Steps), im(_, Packed, P), Masks) :-
+%   m(NCells, Ones, Steps, Order): the cells, their nibble positions and compress steps
+%   (nibble_steps/2), and whether Codes are in label order (`sorted`, as build_index/7
+%   makes them: the masks come in that order) or not (codes added since: `unsorted`)
+im_masks(Codes, m(NCells, Ones, Steps, Order), im(_, Packed, P), Masks) :-
     (   Packed == none
     ->  percept_masks(P, NCells, Masks)
+    ;   Order == sorted
+    ->  code_masks(Codes, Packed, Ones, Steps, Masks)
     ;   code_masks(Codes, Packed, Ones, Steps, Ms),
         keysort(Ms, Masks)
     ).
@@ -623,7 +626,7 @@ index_add(Ix, Id, P, A, N) :-
     ix_ones(Ix, Ones),
     (   Codes1 = codes(CodeList) -> true ; CodeList = [] ),
     nibble_steps(NCells, Steps),
-    im_masks(CodeList, m(NCells, Ones, Steps), im(A, Packed, P), Masks),
+    im_masks(CodeList, m(NCells, Ones, Steps, unsorted), im(A, Packed, P), Masks),
     nb_setarg(Id, IMs, im(A, Packed, P)),
     ix_masks(Ix, MAs), nb_setarg(Id, MAs, Masks),
     ix_next_percepts(Ix, NPs), nb_setarg(Id, NPs, N),

@@ -303,7 +303,30 @@ test(hitting_families_alike_in_either_form,
              Form = nibbles(_, DCx),
              tree_bound:hitting_family(Ix, Ctx, X, Others, Form, S1, C1),
              tree_bound:hitting_family(Ix, Ctx, X, Others, bits(DCx), S2, C2),
-             assertion(S1-C1 == S2-C2) )).
+             assertion(S1-C1 == S2-C2),
+             reference_family(Ix, X, Others, S3),
+             assertion(S1 == S3) )).
+
+%   a family as the module's header defines it, made the plain way (valid where every
+%   other instance is among the nearest: fewer than near_count/1 of them): the sets of
+%   attributes at which x differs from each other instance, cell by cell, in instance
+%   order, stably sorted by size, those with a subset before them dropped
+reference_family(Ix, X, Others, Sets) :-
+    ix_ncells(Ix, NCells),
+    ix_instances(Ix, IMs),
+    arg(X, IMs, im(AX, _, PX)),
+    findall(N-D,
+            ( between(1, 1000, Y), Others /\ (1 << Y) =\= 0,
+              arg(Y, IMs, im(AY, _, PY)),
+              findall(J, ( between(1, NCells, J), arg(J, PX, V), \+ arg(J, PY, V) ), Js),
+              ( AX == AY -> Js1 = Js ; NA is NCells + 1, append(Js, [NA], Js1) ),
+              foldl([J, B0, B]>>(B is B0 \/ (1 << J)), Js1, 0, D),
+              N is popcount(D) ),
+            Sized),
+    keysort(Sized, Sorted),
+    foldl([_-D, K0, K]>>( member(S, K0), S /\ \ D =:= 0 -> K = K0 ; K = [D|K0] ),
+          Sorted, [], Rev),
+    reverse(Rev, Sets).
 
 :- end_tests(tree_bound).
 
