@@ -7,6 +7,7 @@
             cell_not_equal/3,           % +Ix, +Cell, -NotE
             target_arrays/4,            % +Ix, +Cell, -ClassOf, -PredMasks
             target_nexts/3,             % +Ix, +Cell, -ClassBits
+            target_data/5,              % +Ix, +Cell, -ClassBits, -ClassOf, -PredMasks
             numlist_or_empty/2,         % +N, -List
             nibble_steps/2,             % +NCells, -Steps
             nibbles_bits/3,             % +Steps, +NibbleMask, -Bits
@@ -457,6 +458,60 @@ target_rows(I, Count, Cell, NPs, MAs, Ks, KT, Ms, MT) :-
 zeros(N, Zs) :-
     length(Zs, N),
     maplist(=(0), Zs).
+
+%!  target_data(+Ix, +Cell, -Classes, -ClassOf, -PredMasks) is det.
+%
+%   target_nexts/3 and target_arrays/4 of Cell. Made together where neither is made
+%   yet (a learn's every cell): one pass over the instances reads each one's class once
+%   for the class bits, its class slot and its predictive mask.
+target_data(Ix, Cell, Classes, CL, PM) :-
+    ix_nexts(Ix, Nexts),
+    arg(Cell, Nexts, NB0),
+    ix_classes(Ix, Cls),
+    arg(Cell, Cls, CL0),
+    (   NB0 == none,
+        CL0 == none,
+        ix_count(Ix, Count),
+        ix_next_percepts(Ix, NPs),
+        ix_masks(Ix, MAs),
+        functor(MAs, _, Cap),
+        Pad is Cap - Count,
+        zeros(Pad, Zs),
+        target_digit_rows(1, Count, Cell, NPs, MAs, [], Map, 0, [0'0], Ds,
+                          Ks, Zs, Ms, Zs)
+    ->  digits_bits(Ds, Count, Map, NB),
+        nb_setarg(Cell, Nexts, NB),
+        CL1 =.. [i|Ks],
+        PM1 =.. [i|Ms],
+        nb_setarg(Cell, Cls, CL1),
+        ix_pred_masks(Ix, PMs), nb_setarg(Cell, PMs, PM1),
+        arg(Cell, Nexts, Classes),
+        arg(Cell, Cls, CL), arg(Cell, PMs, PM)
+    ;   target_nexts(Ix, Cell, Classes),
+        target_arrays(Ix, Cell, CL, PM)
+    ).
+
+%   target_digit_rows(+I, +Count, +Cell, +NPs, +MAs, +Map0, -Map, +NV0, +Ds0, -Ds,
+%   -Ks, +KT, -Ms, +MT): next_digits/9 and target_rows/9 in one pass; fails at a 16th
+%   class (as next_digits/9)
+target_digit_rows(I, Count, Cell, NPs, MAs, Map0, Map, NV0, Ds0, Ds, Ks, KT, Ms, MT) :-
+    (   I > Count
+    ->  Map = Map0, Ds = Ds0, Ks = KT, Ms = MT
+    ;   arg(I, NPs, N),
+        arg(Cell, N, K),
+        (   memberchk(K-c(_, D), Map0)
+        ->  Map1 = Map0, NV1 = NV0
+        ;   NV0 < 15,
+            NV1 is NV0 + 1,
+            hex_digit(NV1, D),
+            Map1 = [K-c(NV1, D)|Map0]
+        ),
+        arg(I, MAs, Masks), mask_of(K, Masks, M),
+        Ks = [K|Ks1], Ms = [M|Ms1],
+        I1 is I + 1,
+        target_digit_rows(I1, Count, Cell, NPs, MAs, Map1, Map, NV1, [D|Ds0], Ds,
+                          Ks1, KT, Ms1, MT)
+    ).
 
 %!  target_nexts(+Ix, +Cell, -Classes) is det.
 %

@@ -9,6 +9,8 @@
 
 :- begin_tests(tree_index).
 
+random_pick(Ls, V) :- random_member(V, Ls).
+
 random_store(M, Seed, NCells, NInst) :-
     clear_experience(M), clear_model(M),
     set_random(seed(Seed)),
@@ -76,6 +78,31 @@ test(new_model_forgets_the_index,
     assertion(nb_current(lead1_tree_ix_t_nm, _)),
     lead1_api:new_model(t_nm, 2, 2, [up, down], [p, q, r, s], [], @(false), _{}),
     \+ nb_current(lead1_tree_ix_t_nm, _).
+
+%   a target's class bits and arrays made in one pass (target_data/5, what a learn
+%   uses) are those target_nexts/3 and target_arrays/4 make apart: with few labels, and
+%   with more than 15 (target_data/5 then makes them apart)
+test(target_data_as_apart,
+     [forall(member(Labels, [[p, q, r, s], many])),
+      cleanup((clear_experience(t_td), clear_model(t_td)))]) :-
+    clear_experience(t_td), clear_model(t_td),
+    set_random(seed(7)),
+    (   Labels == many -> numlist(1, 20, Ns), maplist([I, L]>>atom_concat(l, I, L), Ns, Ls)
+    ;   Ls = Labels
+    ),
+    forall(between(1, 80, _),
+           ( length(P, 4), maplist(random_pick(Ls), P),
+             length(N, 4), maplist(random_pick(Ls), N),
+             catch(add_transition(t_td, P, step, N, _),
+                   error(lead1_contradiction(_, _, _, _), _), true) )),
+    model_index(t_td, Ix),
+    forall(between(1, 4, Cell),
+           ( duplicate_term(Ix, IxA), duplicate_term(Ix, IxB),
+             target_data(IxA, Cell, NB1, CL1, PM1),
+             target_nexts(IxB, Cell, NB2),
+             target_arrays(IxB, Cell, CL2, PM2),
+             assertion(NB1-CL1-PM1 == NB2-CL2-PM2),
+             assertion(IxA == IxB) )).
 
 %   record fields are read with arg/3 in the compiled search (record_arg)
 test(accessors_compiled_to_arg) :-
