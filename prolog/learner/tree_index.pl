@@ -148,7 +148,8 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     ;   foldl([L, C0-[L-C0|T], C1-T]>>(C1 is C0 + 1), Ls, 1-Codes0, _-[]),
         Codes = codes(Codes0)
     ),
-    maplist(instance_im(Codes, NCells), Insts, IMDs),
+    digit_codes(Codes, DCodes),
+    maplist(instance_im(DCodes, NCells), Insts, IMDs),
     pairs_keys_values(IMDs, IMl, Strs),
     numlist_or_empty(NCells, Js),
     (   Strs = [S1|_], S1 \== none
@@ -188,6 +189,7 @@ numlist_or_empty(N, L) :-
 
 %   the instance's im/3 term and its percept's hexadecimal digits as a term d(...) (cell
 %   NCells first), or `none` (more than 15 labels: Codes is `many`)
+%   (Codes as digit_codes/2 gives them)
 instance_im(Codes, NCells, _-t(P, A, _), im(A, Packed, P)-Str) :-
     (   Codes = codes(CodeList)
     ->  cell_digits(1, NCells, P, CodeList, [0'0], Ds, 0, Packed),
@@ -195,8 +197,15 @@ instance_im(Codes, NCells, _-t(P, A, _), im(A, Packed, P)-Str) :-
     ;   Packed = none, Str = none
     ).
 
+%   digit_codes(+Codes, -DCodes): codes(Label-Code pairs) as codes(Label-c(Code,
+%   Digit)), the code's hexadecimal digit found once, not per cell; `many` stays
+digit_codes(many, many).
+digit_codes(codes(CL), codes(DL)) :-
+    maplist([L-C, L-c(C, D)]>>hex_digit(C, D), CL, DL).
+
 packed(Codes, NCells, P, Packed) :-
-    instance_im(Codes, NCells, 0-t(P, 0, 0), im(_, Packed, _)-_).
+    digit_codes(Codes, DCodes),
+    instance_im(DCodes, NCells, 0-t(P, 0, 0), im(_, Packed, _)-_).
 
 %   the list has more than N elements (it is not walked further)
 longer_than(L, N) :-
@@ -250,8 +259,7 @@ cell_digits(J, N, P, Codes, Ds0, Ds, X0, X) :-
     (   J > N
     ->  Ds = Ds0, X = X0
     ;   arg(J, P, L),
-        memberchk(L-C, Codes),
-        hex_digit(C, D),
+        memberchk(L-c(C, D), Codes),
         X1 is X0 \/ (C << (4 * J)),
         J1 is J + 1,
         cell_digits(J1, N, P, Codes, [D|Ds0], Ds, X1, X)
