@@ -688,9 +688,11 @@ diff_context(Ix, d(NCells, IMs, Ones, Steps)) :-
 %   ones are kept (the same sets in the same order either way: the sizes and set
 %   operations are the same in both forms):
 %     - nibbles(Os, DCx) where every percept is packed (the last one is packed only if
-%       every other is): attribute J at bit 4J, from the packed percepts (nibble_diff/5),
+%       every other is): attribute J at bit 4J, from the packed percepts (nibble_diff/7),
 %       compressed to bit J for the few sets kept; Os the o(Y, Code, Action) of the
-%       instances Y of Others in order, read once for every x
+%       instances Y of Others in order, read once for every x, or `none` where Others
+%       holds more than 4 x near_count/1 (each x's nearest, a few of many, are then
+%       read from the index: no walk of all of them for each)
 %     - bits(DCx): diff_set/4, cell by cell where a percept is not packed
 family_form(Ix, Others, Form) :-
     ix_count(Ix, Count),
@@ -699,8 +701,12 @@ family_form(Ix, Others, Form) :-
     arg(Count, IMs, im(_, CL, _)),
     (   CL \== none
     ->  Form = nibbles(Os, DCx),
-        I0 is lsb(Others), IH is msb(Others),
-        other_codes(I0, IH, Others, IMs, Os)
+        (   near_count(Near),
+            popcount(Others) =< 4 * Near
+        ->  I0 is lsb(Others), IH is msb(Others),
+            other_codes(I0, IH, Others, IMs, Os)
+        ;   Os = none                   % many: each x's nearest read from the index
+        )
     ;   Form = bits(DCx)
     ).
 
@@ -731,13 +737,23 @@ near_minimal(bits(DCx), Ys, _, IMX, Sets) :-
     bit_list(Ys, YL),
     bits_minimal(YL, DCx, IMX, [], Kept),
     kept_sets(Kept, Sets).
-near_minimal(nibbles(Os, d(NCells, _, Ones, _)), Ys, Others, im(AX, CX, _), Sets) :-
+near_minimal(nibbles(Os, d(NCells, IMs, Ones, _)), Ys, Others, im(AX, CX, _), Sets) :-
     ABit is 1 << (4 * (NCells + 1)),
-    (   Ys =:= Others
+    (   Os == none
+    ->  bit_list(Ys, YL),
+        index_nibble_minimal(YL, IMs, CX, AX, Ones, ABit, [], Kept)
+    ;   Ys =:= Others
     ->  all_nibble_minimal(Os, CX, AX, Ones, ABit, [], Kept)
     ;   some_nibble_minimal(Os, Ys, CX, AX, Ones, ABit, [], Kept)
     ),
     kept_sets(Kept, Sets).
+
+index_nibble_minimal([], _, _, _, _, _, K, K).
+index_nibble_minimal([Y|Ys], IMs, CX, AX, Ones, ABit, K0, K) :-
+    arg(Y, IMs, im(AY, CY, _)),
+    nibble_diff(CX, AX, CY, AY, Ones, ABit, E),
+    min_add(K0, E, Y, K1),
+    index_nibble_minimal(Ys, IMs, CX, AX, Ones, ABit, K1, K).
 
 bits_minimal([], _, _, K, K).
 bits_minimal([Y|Ys], DCx, IMX, K0, K) :-

@@ -192,7 +192,11 @@ numlist_or_empty(N, L) :-
 %   (Codes as digit_codes/2 gives them)
 instance_im(Codes, NCells, _-t(P, A, _), im(A, Packed, P)-Str) :-
     (   Codes = codes(CodeList)
-    ->  cell_digits(1, NCells, P, CodeList, [0'0], Ds, 0, Packed),
+    ->  (   NCells =< 13                % the packed percept a small integer: summed
+        ->  cell_digits(1, NCells, P, CodeList, [0'0], Ds, 0, Packed)
+        ;   cell_digits(1, NCells, P, CodeList, [0'0], Ds),
+            hex_number(Ds, Packed)      % (a bigint: read once, not made 4 bits a step)
+        ),
         Str =.. [d|Ds]
     ;   Packed = none, Str = none
     ).
@@ -253,8 +257,18 @@ or_bits(_-B, O0, O) :- ( B == most -> O = O0 ; O is O0 \/ B ).
 most_fill(M-_, Rest, L-B0, L-B) :- ( L == M -> B = Rest ; B = B0 ).
 
 %   the hexadecimal digits of the packed percept, cell NCells first (most significant),
-%   and the packed percept itself (cell J's code at bits 4J..4J+3, summed as it goes:
-%   no number read back from the digits)
+%   and (cell_digits/8) the packed percept itself, cell J's code at bits 4J..4J+3,
+%   summed as it goes where it stays a small integer (no number read back from the
+%   digits)
+cell_digits(J, N, P, Codes, Ds0, Ds) :-
+    (   J > N
+    ->  Ds = Ds0
+    ;   arg(J, P, L),
+        memberchk(L-c(_, D), Codes),
+        J1 is J + 1,
+        cell_digits(J1, N, P, Codes, [D|Ds0], Ds)
+    ).
+
 cell_digits(J, N, P, Codes, Ds0, Ds, X0, X) :-
     (   J > N
     ->  Ds = Ds0, X = X0

@@ -304,6 +304,8 @@ test(hitting_families_alike_in_either_form,
              tree_bound:hitting_family(Ix, Ctx, X, Others, Form, S1, C1),
              tree_bound:hitting_family(Ix, Ctx, X, Others, bits(DCx), S2, C2),
              assertion(S1-C1 == S2-C2),
+             tree_bound:hitting_family(Ix, Ctx, X, Others, nibbles(none, DCx), S4, C4),
+             assertion(S1-C1 == S4-C4),
              reference_family(Ix, X, Others, S3),
              assertion(S1 == S3) )).
 
