@@ -133,7 +133,7 @@ signatures(Count, Sens, Copy, Sigs) :-
     keysort(Keyed, KSorted),
     pairs_values(KSorted, Sigs).
 
-%   (A-C)-I for every instance I from I0 to Count with a neighbour of another class
+%   (A-C)-I for every instance I..Count with a neighbour of another class
 sig_pairs(I, Count, Sens, Copy, Pairs) :-
     (   I > Count
     ->  Pairs = []
@@ -297,7 +297,7 @@ make_groups(Ix, Groups) :-
     ).
 
 %   With at most this many attributes the groups are found an attribute at a time, each
-%   one keysort of all the instances on the other attributes (attr_group/5): fewer
+%   one keysort of all the instances on the other attributes (one_attr_groups/6): fewer
 %   sorts and lists than halving (groups/5), whose levels pay off over many attributes
 %   (a sort per attribute would be 53 of 80,000 instances on grieco_mapk). The groups
 %   are the same (each maximal group once); their order differs, which depth_bound/4,
@@ -681,7 +681,7 @@ diff_context(Ix, d(NCells, IMs, Ones, Steps)) :-
     ix_ncells(Ix, NCells),
     ix_instances(Ix, IMs),
     ix_ones(Ix, Ones),
-    NC1 is NCells + 1,                  % the action's nibble too (nibble_diff/4)
+    NC1 is NCells + 1,                  % the action's nibble too (nibble_diff/7)
     nibble_steps(NC1, Steps).
 
 %   family_form(+Ix, +Others, -Form): how the families' sets are made before the minimal
@@ -828,7 +828,7 @@ bit_list(M, L) :-
 
 %   diff_set(+DCx, +IMX, +Y, -D): the attributes at which x and instance Y differ, bit J
 %   for cell J and NCells + 1 for the action: from the packed percepts where both are
-%   packed (nibble_diff/4 compressed), else cell by cell
+%   packed (nibble_diff/7 compressed), else cell by cell
 diff_set(d(NCells, IMs, Ones, Steps), im(AX, CX, PX), Y, D) :-
     arg(Y, IMs, im(AY, CY, PY)),
     (   CX \== none, CY \== none
