@@ -556,7 +556,8 @@ alt_law_cells(Model, Law, Action, Count, Shape, Wraps, Cells, Pairs) :-
 
 %   leaf_readings(+Cells, +Shape, +Wraps, +Groups, +I-alts(Forms), -I-Ranked): for leaf
 %   I, its readings as ByCell assocs (C to Leaf where it holds), most cells first
-leaf_readings(Cells, Shape, Wraps, Groups, I-alts(Forms), I-Ranked) :-
+leaf_readings(Cells, Shape, Wraps, Groups, I-alts(Forms0), I-Ranked) :-
+    unreached_order(Groups, I, Forms0, Forms),
     findall(NegN-ByCell,
             ( member(F, Forms),
               findall(C-Leaf, ( member(C, Cells),
@@ -567,6 +568,19 @@ leaf_readings(Cells, Shape, Wraps, Groups, I-alts(Forms), I-Ranked) :-
     keysort(Ranked0, Ranked1),
     pairs_values(Ranked1, Ranked2),
     maplist(list_to_assoc, Ranked2, Ranked).   % a lookup per cell, not a scan (2,401 cells)
+
+%   unreached_order(+Groups, +I, +Forms0, -Forms): a leaf no stored instance reaches
+%   takes its copies before its classes. Every reading holds there for every cell, and
+%   the first would be stated for all of them: a class one sampled cell's tree gives a
+%   value its data never showed (the cell in front under `drop` "becomes key_yellow"
+%   where a far cell is a locked door) would be stated for every cell of the view, where
+%   the law's copy ("keeps its label") is what the law says of the cells it holds for.
+unreached_order(Groups, I, Forms0, Forms) :-
+    (   memberchk(I-_, Groups)
+    ->  Forms = Forms0
+    ;   partition([F]>>(F = class(_)), Forms0, Classes, Copies),
+        append(Copies, Classes, Forms)
+    ).
 
 cell_reading(C, I-Ranked, I-Leaf) :-
     member(ByCell, Ranked),

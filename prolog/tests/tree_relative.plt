@@ -99,4 +99,21 @@ test(law_cells_checks_every_instance_and_induces_beyond, [cleanup(cleanup(t_law)
     memberchk(1-T1, Pairs), T1 == leaf(class(out)),
     memberchk(7-T7, Pairs), T7 == leaf(copy(4)).
 
+test(unreached_leaf_states_the_copy_not_a_class, [cleanup(cleanup(t_unr))]) :-
+    % 3x3 view, no wrap, agent cell 5, one action `go` that changes nothing. The law's
+    % leaf where the cell ahead of the agent (cell 2) is `a` reads "becomes k" first
+    % (one sampled cell's guess for a value its data never showed), then "keeps its
+    % label"; no stored instance has cell 2 `a`. Cell 1 takes the copy there: the class,
+    % holding vacuously, would say every cell becomes k when the cell ahead is `a`.
+    cleanup(t_unr),
+    new_model(t_unr, 3, 3, [go], [a, b, k], [], @(false), _{}),
+    forall(member(P, [ [a,b,a, b,b,a, a,a,b], [b,b,b, a,b,b, b,a,a] ]),
+           experience:add_transition(t_unr, P, go, P, _)),
+    Law = split(a(-1, 0), [a-leaf(alts([class(k), c(0, 0)])),
+                           b-leaf(alts([c(0, 0)]))], none),
+    action_law_cells(t_unr, [go-[Law]], 3-3, false, [1, 3], Pairs),
+    memberchk(1-T1, Pairs),
+    assertion(\+ sub_term(class(k), T1)),
+    assertion(sub_term(leaf(copy(1)), T1)).
+
 :- end_tests(law_forms).
