@@ -17,6 +17,7 @@
 :- use_module(learner/tree).
 :- use_module(learner/tree_predict, [tree_prediction/4]).
 :- use_module(goal).
+:- use_module(experience, [experience_state/3, experience_instance/5]).
 :- use_module(plan_view).
 
 /** <module> Breadth-first planning over predicted percepts
@@ -105,6 +106,11 @@ cells that differ from what the pose shows, not the whole percept.
 %       the start percept and the cells that differ from it (view: plan_view.pl), whose
 %       successors cost the cells the laws compute specially, not the view's size; the
 %       same plans (see "States" below)
+%     - merge_movable(Bool): with a local/2 goal, whole states and breadth-first
+%       search (our extension, default false): two states that differ only where grid
+%       cells outside the neighbourhood Cells hold a label some attribute has held
+%       (an object the agent carries: where a key lies) are one state of the search,
+%       the first met; see "Merged states" below
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
 %       tree:predict_percept(Model, Percept, Action, Next) (for tests)
 %
@@ -150,7 +156,10 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ;   Search = bfs
     ),
     start_state(Kind, Start, StartT),
-    seen_new(Seen),
+    option(merge_movable(Merge), Options, false),
+    must_be(boolean, Merge),
+    merge_mask(Merge, Goal, Kind, Search, Model, StartT, Mask),
+    seen_new(Mask, Seen),
     nb_setval(lead1_plan_cut, false),
     catch(search(Search, StartT, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
                  Nodes),
@@ -284,7 +293,7 @@ usable(check(_, _, keep, _), _) :- !.
 usable(check(_, _, prune, Kind), P) :- \+ has_unknown(Kind, P).
 
 search(bfs, Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan, Nodes) :-
-    seen_add(Seen, Start),
+    seen_state(Seen, Start),
     bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes).
 search(best_first(Spec), Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
        Nodes) :-
@@ -336,7 +345,7 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
     (   untried(Check, P, A), \+ failing(Check, Q)
     ->  Next = Tail, Found = found([A|Rev])     % blocked or not, as predicted: try it
-    ;   Q \== P, seen_add(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
+    ;   Q \== P, seen_state(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
     ->  check_goal(Check, Goal),
         check_kind(Check, Kind),
         (   satisfies(Goal, Kind, Q)
@@ -365,9 +374,37 @@ seen_new(seen(ByHash, Whole)) :-
     trie_new(ByHash),
     trie_new(Whole).
 
+%   seen_new(+Mask, -Seen): the states met, each by itself (Mask `none`) or by its
+%   merged form (mask/3: merged(Seen, Mask, Exact), Exact the states' SHA-1s)
+seen_new(none, Seen) :- !,
+    seen_new(Seen).
+seen_new(Mask, merged(Seen, Mask, Exact)) :-
+    seen_new(Seen),
+    trie_new(Exact).
+
+seen_destroy(merged(Seen, _, Exact)) :- !,
+    seen_destroy(Seen),
+    trie_destroy(Exact).
 seen_destroy(seen(ByHash, Whole)) :-
     trie_destroy(ByHash),
     trie_destroy(Whole).
+
+%   seen_state(+Seen, +State) is semidet: State is new to the breadth-first search (by
+%   its merged form, where Seen merges). A state merged into another that is not the
+%   same state was cut from the search, as the depth limit cuts one: a `none` then
+%   says nothing of what lay beyond it (plan/5's `exhausted` is false)
+seen_state(seen(ByHash, Whole), S) :- !,
+    seen_add(seen(ByHash, Whole), S).
+seen_state(merged(Seen, Mask, Exact), S) :-
+    merged_form(Mask, S, M),
+    variant_sha1(S, H),
+    (   seen_add(Seen, M)
+    ->  trie_insert(Exact, H, 0)
+    ;   trie_insert(Exact, H, 0)        % not met itself: merged into another
+    ->  depth_cut,
+        fail
+    ;   fail
+    ).
 
 %   seen_add(+Seen, +State) is semidet: add State; fails if it was met before
 seen_add(seen(ByHash, Whole), S) :-
@@ -394,6 +431,95 @@ seen_put(seen(ByHash, Whole), S, V) :-
         )
     ;   trie_insert(ByHash, H, V-S)
     ).
+
+                 /*******************************
+                 *        MERGED STATES         *
+                 *******************************/
+
+%   Option merge_movable(true), for exploration to actions never taken in a
+%   neighbourhood (local/2): an object the agent can carry multiplies the states of a
+%   search by the places it can be put down. DoorKey-16x16 (a 31 x 31 view), the agent
+%   carrying the key in the goal's room: the nearest untried action (stepping onto the
+%   goal) is 20 actions away, and breadth-first search met 63,488 states before it,
+%   most of them the key dropped somewhere on the way; the node cap (9,610) stopped
+%   every such search, and the agent took random actions for hundreds of steps. What
+%   that search looks for is read at the neighbourhood's cells (the agent's cell, the
+%   one ahead, the attributes), so where an object lies beyond them does not change
+%   which actions are untried there: two states that differ only in grid cells outside
+%   the neighbourhood holding an object the agent has put down or taken up, read as
+%   the floor it lay on (the stored steps say which labels: DoorKey's key_yellow on
+%   empty), are merged, the first met kept. Its successors are computed whole, so every plan found is a path
+%   the model predicts, as before; but not always the shortest (a merged state could
+%   have been on a shorter way), and a search that finds none has not searched every
+%   state, so it is not `exhausted`. Before any attribute has held a grid label
+%   (nothing carried yet) no state is merged.
+
+%   merge_mask(+Merge, +Goal, +Kind, +Search, +Model, +Start, -Mask): mask(G, Keep,
+%   Objects, Floor) (grid cells 1..G; Keep the neighbourhood's cells, ordered; Objects
+%   the labels read as Floor, ordered), or none where nothing is merged
+merge_mask(true, local(Cells, _), whole, bfs, Model, Start, Mask) :-
+    vocabulary:model_vocabulary(Model, V),
+    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
+    G is H * W,
+    sort(Cells, Keep),
+    movable_labels(Model, Start, G, Keep, Objects-Floor),
+    Objects \== [], !,
+    Mask = mask(G, Keep, Objects, Floor).
+merge_mask(_, _, _, _, _, _, none).
+
+%   movable_labels(+Model, +Start, +G, +Keep, -Objects-Floor): Objects, the labels of
+%   objects put down or taken up: a stored step changed a kept grid cell (the agent's
+%   or the one ahead) to or from a label that an attribute (the percept's arguments
+%   after the G grid cells) holds in Start or a stored next percept; Floor, the label
+%   they most often replaced or left there (DoorKey's key_yellow on `empty`); []-none
+%   if no step did. Kept per state of the store
+movable_labels(Model, Start, G, Keep, Objects-Floor) :-
+    experience_state(Model, Gen, Count),
+    functor(Start, _, N),
+    Key = Model-Gen-Count-G-N-Keep,
+    (   nb_current(lead1_plan_movable, Key0-Value), Key0 =@= Key
+    ->  Value = Objects-Floor
+    ;   G1 is G + 1,
+        findall(L, ( (   arg(I, Start, L), I > G
+                     ;   experience_instance(Model, _, _, _, Next),
+                         between(G1, N, I), arg(I, Next, L)
+                     ) ),
+                Ls),
+        sort(Ls, Held),
+        findall(Obj-Fl, ( member(C, Keep), C =< G,
+                          experience_instance(Model, _, P, _, Next),
+                          arg(C, P, L0), arg(C, Next, L1), L0 \== L1,
+                          (   ord_memberchk(L1, Held), \+ ord_memberchk(L0, Held)
+                          ->  Obj-Fl = L1-L0          % put down on L0
+                          ;   ord_memberchk(L0, Held), \+ ord_memberchk(L1, Held)
+                          ->  Obj-Fl = L0-L1          % taken up, L1 left
+                          ) ),
+                Pairs),
+        pairs_keys(Pairs, Objs0), sort(Objs0, Objects),
+        pairs_values(Pairs, Fls0), msort(Fls0, Fls), clumped(Fls, Counts),
+        (   Counts == []
+        ->  Floor = none
+        ;   findall(NegK-F, ( member(F-K, Counts), NegK is -K ), Ranked0),
+            keysort(Ranked0, [_-Floor|_])
+        ),
+        nb_setval(lead1_plan_movable, Key-(Objects-Floor))
+    ).
+
+%   merged_form(+Mask, +State, -Merged): State with every grid cell outside the kept
+%   ones that holds an object read as the floor (a few cells: the objects lying about)
+merged_form(mask(G, Keep, Objects, Floor), S, M) :-
+    findall(I, ( member(L, Objects), arg(I, S, L), I =< G, \+ ord_memberchk(I, Keep) ),
+            Is),
+    (   Is == []
+    ->  M = S
+    ;   duplicate_term(S, M),
+        set_floor(Is, Floor, M)
+    ).
+
+set_floor([], _, _).
+set_floor([I|Is], Floor, M) :-
+    setarg(I, M, Floor),
+    set_floor(Is, Floor, M).
 
                  /*******************************
                  *   BEST FIRST, FROM THE GOAL   *

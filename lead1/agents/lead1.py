@@ -165,6 +165,14 @@ class Lead1Config:
         episode. In a big world whose goal the model cannot reach yet, every step of
         exploration otherwise pays a whole capped search (BabyAI-OpenDoor's 43 x 43 view:
         18,490 nodes, 20-80 s a step, before each one-node exploration plan).
+    local_merge: with ``explore=local``, whether the exploration search counts two
+        predicted percepts that differ only where a carried object lies (beyond the
+        agent's cell and the one ahead) as one state (our extension, ``prolog/plan.pl``,
+        "Merged states"). False: every percept is a state. An object the agent can put
+        down multiplies the states by the places it can lie: DoorKey-16x16 (31 x 31
+        view), carrying the key in the goal's room, the nearest action never taken was
+        20 steps away behind 63,488 states, past the node cap, and the agent took random
+        actions for hundreds of steps.
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
         right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
         least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
@@ -190,6 +198,7 @@ class Lead1Config:
     goal_probe: bool = param(False)
     test_bounds: str = param("first", choices=("first", "optimistic"))
     retry_capped: bool = param(True)
+    local_merge: bool = param(False)
     world_scale: bool = param(True)
 
     @classmethod
@@ -367,7 +376,8 @@ class Lead1Agent(Agent):
                       local=(cells, seen) if novel == "local" else None,
                       unknown="prune" if injected or novel == "local" else self.config.plan_unknown,
                       heuristic="none" if injected or novel else self.config.plan_heuristic,
-                      states=self.config.plan_states)
+                      states=self.config.plan_states,
+                      merge_movable=self.config.local_merge)
         self.plan_seconds.append(time.perf_counter() - t0)
         self.plan_cpu_seconds.append(time.thread_time() - c0)
         if self.trace is not None:

@@ -15,7 +15,8 @@ EXPLORE_GOALS = ("novel", "unpredicted", "local")
 def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
          node_cap: int | str = 20000, node_per_depth: int | None = None,
          fail: str | None = None, explore: str | None = None, local=None,
-         unknown: str = "prune", heuristic: str = "none", states: str = "whole") -> dict:
+         unknown: str = "prune", heuristic: str = "none", states: str = "whole",
+         merge_movable: bool = False) -> dict:
     """Shortest action sequence from ``percept`` to the goal, by search over ``model``.
 
     The goal: ``goal_percept`` given, the injected goal (percept equality); else the
@@ -33,7 +34,11 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     the goal test's distance bound; ``prolog/plan.pl``). ``states``: "whole" (a search
     state is the whole percept) or "view" (in an egocentric view, a pose over the start
     percept and the cells that differ from it: the same plans, successors costing the
-    cells the laws compute specially; ``prolog/plan_view.pl``).
+    cells the laws compute specially; ``prolog/plan_view.pl``). ``merge_movable``: with
+    ``explore="local"`` and whole states, two states that differ only where a carried
+    object lies beyond the neighbourhood's cells are one (a plan found is one the model
+    predicts, not always the shortest; a search that finds none is not exhausted;
+    ``prolog/plan.pl``, "Merged states").
 
     Returns ``{"status": "found"|"none"|"capped"|"memory", "actions": [...], "nodes":
     int, "depth": int, "exhausted": bool}``: ``memory``, the search's states outgrew
@@ -50,7 +55,8 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
         opts["node_per_depth"] = int(node_per_depth)
     if explore == "local":
         cells, seen = local
-        opts.update(goal="local", cells=list(cells), seen=[list(k) for k in seen])
+        opts.update(goal="local", cells=list(cells), seen=[list(k) for k in seen],
+                    merge_movable=bool(merge_movable))
     elif goal_percept is not None:
         opts.update(goal="percept", goal_percept=list(goal_percept))
     elif explore is not None:

@@ -1,4 +1,6 @@
 :- use_module('../plan').
+:- use_module('../lead1_api', [new_model/8]).
+:- use_module('../experience').
 
 %   A toy model on a 5x5 grid of positions, percept [Row, Col]; a wall at row 2 col 1..3.
 toy([R, C], A, [R1, C1]) :-
@@ -300,3 +302,85 @@ test(heavy_generation_compiles_the_next_at_once) :-
     assertion(plan:plan_use(wm4, Gen2-9, Used)).
 
 :- end_tests(plan).
+
+%   A corridor of four floor cells seen in an egocentric window of 7 cells (the agent's
+%   cell 4, the one ahead 5; `o` beyond the corridor), then the attribute carrying
+%   (cell 8, k or nothing). The agent faces right: `right` and `left` move it onto
+%   floor (`e`) only; `drop` puts the key it carries on the floor ahead, `drop_back` on
+%   the floor behind; `pick` takes up the key ahead.
+corridor(P, right, N) :- !,
+    (   nth1(5, P, e) -> shifted(P, 1, N) ; N = P ).
+corridor(P, left, N) :- !,
+    (   nth1(3, P, e) -> shifted(P, -1, N) ; N = P ).
+corridor(P, drop, N) :- !,
+    (   nth1(8, P, k), nth1(5, P, e) -> put([5-k, 8-nothing], P, N) ; N = P ).
+corridor(P, drop_back, N) :- !,
+    (   nth1(8, P, k), nth1(3, P, e) -> put([3-k, 8-nothing], P, N) ; N = P ).
+corridor(P, pick, N) :-
+    (   nth1(8, P, nothing), nth1(5, P, k) -> put([5-e, 8-k], P, N) ; N = P ).
+
+%   the window moved by D cells (the corridor stays, so its cells shift by -D)
+shifted(P, D, N) :-
+    length(G0, 7), append(G0, [C], P),
+    findall(V, ( between(1, 7, J), J1 is J + D,
+                 ( nth1(J1, G0, V0) -> V = V0 ; V = o ) ),
+            G),
+    append(G, [C], N).
+
+put([], P, P).
+put([I-V|T], P0, P) :-
+    nth1(I, P0, _, Rest), nth1(I, P1, V, Rest),
+    put(T, P1, P).
+
+corridor_model(M) :-
+    clear_experience(M),
+    new_model(M, 1, 7, [right, left, drop, drop_back, pick],
+                        [e, k, o, nothing], [carrying], @(false), _{}),
+    % one stored step: the key put down ahead, on the floor
+    add_transition(M, [o, o, o, e, e, e, e, k], drop,
+                              [o, o, o, e, k, e, e, nothing], _).
+
+%   every neighbourhood key [Action, AgentCell, Ahead, Carrying] tried but Untried
+tried_but(Untried, Keys) :-
+    findall([A, C, F, K],
+            ( member(A, [right, left, drop, drop_back, pick]),
+              member(C, [e, k, o]), member(F, [e, k, o]), member(K, [k, nothing]),
+              [A, C, F, K] \== Untried ),
+            Keys).
+
+:- begin_tests(merged_states, [setup(corridor_model(mc)),
+                               cleanup(clear_experience(mc))]).
+
+test(merged_search_finds_a_plan_in_fewer_nodes) :-
+    % the goal: `right` at the corridor's end (ahead `o`) with nothing carried; the key
+    % must be put down somewhere first, and where it lies multiplies the states
+    tried_but([right, e, o, nothing], Tried),
+    Start = [o, o, o, e, e, e, e, k],
+    Opts = [successor(corridor), depth(20), node_cap(10000)],
+    plan(mc, Start, local([4, 5, 8], Tried), Opts, R0),
+    plan(mc, Start, local([4, 5, 8], Tried), [merge_movable(true)|Opts], R1),
+    assertion(R0.status == found),
+    assertion(R1.status == found),
+    assertion(R1.nodes < R0.nodes),
+    foldl([A, P0, P]>>corridor(P0, A, P), R1.actions, Start, _),
+    once(append(Before, [right], R1.actions)),      % it ends with the untried action
+    foldl([A, P0, P]>>corridor(P0, A, P), Before, Start, End),
+    nth1(5, End, o), nth1(8, End, nothing).
+
+test(merged_search_that_finds_none_is_not_exhausted) :-
+    tried_but(none, Tried),
+    Start = [o, o, o, e, e, e, e, k],
+    Opts = [successor(corridor), depth(20), node_cap(10000)],
+    plan(mc, Start, local([4, 5, 8], Tried), Opts, R0),
+    plan(mc, Start, local([4, 5, 8], Tried), [merge_movable(true)|Opts], R1),
+    assertion(R0.status == none), assertion(R0.exhausted == true),
+    assertion(R1.status == none), assertion(R1.exhausted == false).
+
+test(nothing_merged_before_an_object_was_moved, [cleanup(corridor_model(mc))]) :-
+    clear_experience(mc),
+    tried_but(none, Tried),
+    plan(mc, [o, o, o, e, e, e, e, k], local([4, 5, 8], Tried),
+         [successor(corridor), depth(20), merge_movable(true)], R),
+    assertion(R.exhausted == true).
+
+:- end_tests(merged_states).
