@@ -427,8 +427,9 @@ goal_reads_attribute(M, Name, PyReads) :-
 %     - states: `whole` (default: a state is the whole percept) or `view` (a pose over
 %       the start percept and the cells that differ, where the view allows it;
 %       plan.pl, plan_view.pl)
-%     - merge_movable: true or false (default), with goal `local`: states differing
-%       only where a carried object lies beyond the neighbourhood are one (plan.pl)
+%     - merge_movable: `none` (default), `on_cap` or `always`, with goal `local`: states
+%       differing only where a put-down object lies beyond the neighbourhood are one,
+%       always or in a second search where the cap stopped the first (plan.pl)
 plan(M, P, Options, Result) :-
     get_dict(goal, Options, G0),
     plan_goal(G0, Options, Goal),
@@ -450,9 +451,7 @@ plan_option(O, unknown(U)) :- get_dict(unknown, O, U).
 plan_option(O, fail(F)) :- get_dict(fail, O, F), F \== none.
 plan_option(O, heuristic(H)) :- get_dict(heuristic, O, H).
 plan_option(O, states(S)) :- get_dict(states, O, S).
-plan_option(O, merge_movable(B)) :-
-    get_dict(merge_movable, O, B0),
-    (   B0 = @(B1) -> B = B1 ; B = B0 ).     % janus may pass a boolean as @(true)
+plan_option(O, merge_movable(B)) :- get_dict(merge_movable, O, B).
 
 
                  /*******************************

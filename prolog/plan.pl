@@ -106,22 +106,25 @@ cells that differ from what the pose shows, not the whole percept.
 %       the start percept and the cells that differ from it (view: plan_view.pl), whose
 %       successors cost the cells the laws compute specially, not the view's size; the
 %       same plans (see "States" below)
-%     - merge_movable(Bool): with a local/2 goal, whole states and breadth-first
-%       search (our extension, default false): two states that differ only where grid
-%       cells outside the neighbourhood Cells hold a label some attribute has held
-%       (an object the agent carries: where a key lies) are one state of the search,
-%       the first met; see "Merged states" below
+%     - merge_movable(none|on_cap|always): with a local/2 goal, whole states and
+%       breadth-first search (our extension, default none): states that differ only
+%       where grid cells outside the neighbourhood Cells hold an object the agent has
+%       put down or taken up are one state of the search, the first met (see "Merged
+%       states" below): `always`; `on_cap`, only in a second search where the node cap
+%       stopped the first, over whole percepts (so where it does not, the same search)
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
 %       tree:predict_percept(Model, Percept, Action, Next) (for tests)
 %
-%   Result is a dict `_{status:S, actions:As, nodes:N, depth:D, exhausted:E}` where S
-%   is `found` (As is the plan), `none` (the reachable predicted space holds no goal
+%   Result is a dict `_{status:S, actions:As, nodes:N, depth:D, exhausted:E, merged:B}`
+%   where S is `found` (As is the plan), `none` (the reachable predicted space holds no goal
 %   within the depth limit), `capped` (the node cap stopped the search) or `memory`
 %   (the search's states outgrew Prolog's stack before the cap: given up, N is -1). As
 %   is [] unless found. E is `true` when S is `none` and the depth limit cut no path
 %   short: every state the predictions reach from Start was searched, so a search
 %   from any of them, with the same model and goal, finds none too (the agent need not
-%   search again after a step its model predicted right); otherwise `false`.
+%   search again after a step its model predicted right); otherwise `false`. B is true
+%   when the result is that of a search whose states were merged (merge_movable), N
+%   then the nodes of both searches where there were two.
 plan(Model, Start, Goal, M:Options, Result) :-
     option(depth(MaxDepth), Options, 15),
     option(node_cap(Cap), Options, 20000),
@@ -156,25 +159,41 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ;   Search = bfs
     ),
     start_state(Kind, Start, StartT),
-    option(merge_movable(Merge), Options, false),
-    must_be(boolean, Merge),
-    merge_mask(Merge, Goal, Kind, Search, Model, StartT, Mask),
+    option(merge_movable(Merge), Options, none),
+    must_be(oneof([none, on_cap, always]), Merge),
+    (   Merge == none -> Mask = none ; merge_mask(Goal, Kind, Search, Model, StartT, Mask) ),
+    (   Merge == always -> First = Mask ; First = none ),
+    Run = run(Search, StartT, MaxDepth, Cap, Actions, Step, Check),
+    run_search(Run, First, Status1, Plan1, Nodes1, Cut1),
+    (   Merge == on_cap, Status1 == capped, Mask \== none
+    ->  run_search(Run, Mask, Status, Plan, Nodes2, Cut),
+        (   Nodes2 < 0 -> Nodes = Nodes2 ; Nodes is Nodes1 + Nodes2 ),
+        Merged = true
+    ;   Status = Status1, Plan = Plan1, Nodes = Nodes1, Cut = Cut1,
+        (   First == none -> Merged = false ; Merged = true )
+    ),
+    goal_done(Check0),
+    note_use(Kind, Model, Start, Nodes, Actions),
+    length(Plan, Len),
+    (   Status == none, Cut == false -> Exhausted = true ; Exhausted = false ),
+    Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len, exhausted:Exhausted,
+               merged:Merged}.
+
+%   run_search(+Run, +Mask, -Status, -Plan, -Nodes, -Cut): one search, its states
+%   merged by Mask (none: each state itself); Cut whether a path was cut short
+run_search(run(Search, StartT, MaxDepth, Cap, Actions, Step, Check), Mask, Status, Plan,
+           Nodes, Cut) :-
     seen_new(Mask, Seen),
     nb_setval(lead1_plan_cut, false),
     catch(search(Search, StartT, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
                  Nodes),
           E, true),
     seen_destroy(Seen),
-    goal_done(Check0),
     (   var(E) -> true
     ;   out_of_stack(E) -> Status = memory, Plan = [], Nodes = -1
     ;   throw(E)
     ),
-    note_use(Kind, Model, Start, Nodes, Actions),
-    length(Plan, Len),
-    nb_getval(lead1_plan_cut, Cut),
-    (   Status == none, Cut == false -> Exhausted = true ; Exhausted = false ),
-    Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len, exhausted:Exhausted}.
+    nb_getval(lead1_plan_cut, Cut).
 
 %   depth_cut: the depth limit left a state unexpanded (a path cut short), so a `none`
 %   says nothing of the states beyond it (plan/5's `exhausted`)
@@ -436,7 +455,7 @@ seen_put(seen(ByHash, Whole), S, V) :-
                  *        MERGED STATES         *
                  *******************************/
 
-%   Option merge_movable(true), for exploration to actions never taken in a
+%   Option merge_movable(on_cap|always), for exploration to actions never taken in a
 %   neighbourhood (local/2): an object the agent can carry multiplies the states of a
 %   search by the places it can be put down. DoorKey-16x16 (a 31 x 31 view), the agent
 %   carrying the key in the goal's room: the nearest untried action (stepping onto the
@@ -451,13 +470,16 @@ seen_put(seen(ByHash, Whole), S, V) :-
 %   empty), are merged, the first met kept. Its successors are computed whole, so every plan found is a path
 %   the model predicts, as before; but not always the shortest (a merged state could
 %   have been on a shorter way), and a search that finds none has not searched every
-%   state, so it is not `exhausted`. Before any attribute has held a grid label
-%   (nothing carried yet) no state is merged.
+%   state, so it is not `exhausted`. Before any object was put down or taken up no
+%   state is merged. With `on_cap` the merged search runs only where the node cap
+%   stopped the search over whole percepts: elsewhere the search, its plan and its
+%   exhaustion proof are the same as without the option, at no cost (DoorKey-8x8, 70
+%   episodes: the same rows in 19 s, against 39 s merging in every exploration).
 
-%   merge_mask(+Merge, +Goal, +Kind, +Search, +Model, +Start, -Mask): mask(G, Keep,
+%   merge_mask(+Goal, +Kind, +Search, +Model, +Start, -Mask): mask(G, Keep,
 %   Objects, Floor) (grid cells 1..G; Keep the neighbourhood's cells, ordered; Objects
 %   the labels read as Floor, ordered), or none where nothing is merged
-merge_mask(true, local(Cells, _), whole, bfs, Model, Start, Mask) :-
+merge_mask(local(Cells, _), whole, bfs, Model, Start, Mask) :-
     vocabulary:model_vocabulary(Model, V),
     vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
     G is H * W,
@@ -465,7 +487,7 @@ merge_mask(true, local(Cells, _), whole, bfs, Model, Start, Mask) :-
     movable_labels(Model, Start, G, Keep, Objects-Floor),
     Objects \== [], !,
     Mask = mask(G, Keep, Objects, Floor).
-merge_mask(_, _, _, _, _, _, none).
+merge_mask(_, _, _, _, _, none).
 
 %   movable_labels(+Model, +Start, +G, +Keep, -Objects-Floor): Objects, the labels of
 %   objects put down or taken up: a stored step changed a kept grid cell (the agent's

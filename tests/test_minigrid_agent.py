@@ -197,3 +197,32 @@ def test_retry_capped_false_waits_for_a_change_after_a_capped_search(tmp_path):
     lines, st_wait = run(False)
     assert repeats(lines) == 0
     assert st_wait["searches_skipped"] > st["searches_skipped"]
+
+
+def test_local_merge_runs_a_capped_exploration_search_again_merged(monkeypatch):
+    # DoorKey-5x5 with a node cap of 60 (world_scale off): once the key has been put
+    # down, exploration searches the cap stops are run again merged (local_merge, a
+    # MiniGrid default), and the episode's later ones merge from the start; with
+    # local_merge off, never
+    from lead1.envs.defaults import with_env_defaults
+    import lead1.model.planner as planner
+
+    plan = planner.plan
+    modes = []
+
+    def spy(*args, **kwargs):
+        r = plan(*args, **kwargs)
+        if kwargs.get("explore") == "local":
+            modes.append((kwargs["merge_movable"], r["merged"]))
+        return r
+
+    monkeypatch.setattr(planner, "plan", spy)
+    capped = {"node_cap": 60, "world_scale": False}
+    _, st = _trial(DOORKEY5, 1, 6, with_env_defaults(DOORKEY5, "lead1", capped))
+    assert st["merged_searches"] > 0
+    assert ("on_cap", True) in modes and ("always", True) in modes
+    assert {m for m, _ in modes} <= {"on_cap", "always"}
+    modes.clear()
+    _, st = _trial(DOORKEY5, 1, 6, with_env_defaults(DOORKEY5, "lead1",
+                                                     {**capped, "local_merge": False}))
+    assert st["merged_searches"] == 0 and {m for m, _ in modes} == {"none"}

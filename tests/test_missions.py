@@ -279,3 +279,38 @@ def test_local_exploration_tries_a_neighbourhood_again_under_another_mission():
 
     assert rewarded(False) == []
     assert rewarded(True)
+
+
+def test_mission_tries_counts_a_key_tried_under_that_many_missions_as_tried(monkeypatch):
+    # PutNear-6x6-N2 draws a mission each episode; with local_mission (a MiniGrid
+    # default) an action in a neighbourhood is new under every new mission. With
+    # mission_tries=1, one tried under one mission counts as tried under the next: the
+    # second episode's exploration searches are told the keys the first tried, under
+    # the second's mission
+    import lead1.model.planner as planner
+    from lead1.envs.defaults import with_env_defaults
+
+    env = "MiniGrid-PutNear-6x6-N2-v0"
+    plan = planner.plan
+    searches = []
+
+    def spy(*args, **kwargs):
+        if kwargs.get("explore") == "local":
+            searches.append((tuple(args[1]), set(kwargs["local"][1])))
+        return plan(*args, **kwargs)
+
+    monkeypatch.setattr(planner, "plan", spy)
+    agent = make_agent("lead1", None, 7300, with_env_defaults(env, "lead1",
+                                                             {"mission_tries": 1}))
+    try:
+        run_trial(None, "lead1", 0, 7300, 1, agent=agent, env_id=env)
+        tried = set(agent._missions_of)
+        first = tuple(searches[0][0][i - 1] for i in agent._mission_only)
+        searches.clear()
+        run_trial(None, "lead1", 0, 7301, 1, agent=agent, env_id=env)
+    finally:
+        agent.close()
+    percept, seen = searches[0]
+    mission = tuple(percept[i - 1] for i in agent._mission_only)
+    assert tried and mission != first
+    assert all(agent._with_mission(k, mission) in seen for k in tried)

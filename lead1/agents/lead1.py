@@ -116,6 +116,14 @@ class Lead1Config:
         only, and with the slots left out ``done`` beside each door was tried once under
         whatever mission held then, after which exploration had nothing left and random
         actions ended episode after episode (seed 7302: 30 episodes without a reward).
+    mission_tries: with ``local_mission``, under how many missions at most a
+        neighbourhood and action count as new (our extension; 0, the default: under
+        every one). PutNear-6x6-N2 draws one of hundreds of missions ("put the red ball
+        near the grey box") each episode, so under each new one every action was new
+        where the agent stood: it tried the seven there and at its next cells, never
+        carried an object far enough to be rewarded, and had no goal test after 70
+        episodes (seed 7300: 0 of 70 reached; 48% over the last 50 with the slots left
+        out).
     try_unknown: probability, at a step where the agent has a plan, of taking instead an
         action whose outcome the model cannot fully predict in the current percept (its
         prediction holds unknown cells; uniform among those, never one it predicts to
@@ -165,14 +173,16 @@ class Lead1Config:
         episode. In a big world whose goal the model cannot reach yet, every step of
         exploration otherwise pays a whole capped search (BabyAI-OpenDoor's 43 x 43 view:
         18,490 nodes, 20-80 s a step, before each one-node exploration plan).
-    local_merge: with ``explore=local``, whether the exploration search counts two
-        predicted percepts that differ only where a carried object lies (beyond the
-        agent's cell and the one ahead) as one state (our extension, ``prolog/plan.pl``,
-        "Merged states"). False: every percept is a state. An object the agent can put
-        down multiplies the states by the places it can lie: DoorKey-16x16 (31 x 31
-        view), carrying the key in the goal's room, the nearest action never taken was
-        20 steps away behind 63,488 states, past the node cap, and the agent took random
-        actions for hundreds of steps.
+    local_merge: with ``explore=local``, whether an exploration search the node cap
+        stops is run again counting two predicted percepts that differ only where an
+        object put down lies (beyond the agent's cell and the one ahead) as one state
+        (our extension, ``prolog/plan.pl``, "Merged states"), and, once one was in an
+        episode, the episode's exploration searches merge from the start. False: every
+        percept is a state. An object the agent can put down multiplies the states by
+        the places it can lie: DoorKey-16x16 (31 x 31 view), carrying the key in the
+        goal's room, the nearest action never taken was 20 steps away behind 63,488
+        states, past the node cap, and the agent took random actions for hundreds of
+        steps; merged, 3,761.
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
         right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
         least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
@@ -192,6 +202,7 @@ class Lead1Config:
     explore: str = param("random", choices=EXPLORE)
     try_unknown: float = param(0.0, lo=0.0, hi=1.0)
     local_mission: bool = param(False)
+    mission_tries: int = param(0, lo=0, note="0: no limit")
     plan_unknown: str = param("prune", choices=UNKNOWN)
     plan_heuristic: str = param("none", choices=HEURISTICS)
     plan_states: str = param("whole", choices=PLAN_STATES)
@@ -250,11 +261,18 @@ class Lead1Agent(Agent):
         # local_mission: the same with the mission's slots, used while there is no goal test
         self._mission_seen: set = set()
         self._mission_cells: list[int] = []
+        # mission_tries: each (action, neighbourhood) key tried, the missions it was tried
+        # under; and where each value of a mission key comes from (the neighbourhood key,
+        # or the mission's own slots)
+        self._missions_of: dict[tuple, set] = {}
+        self._mission_only: list[int] = []
+        self._mission_layout: list[tuple[bool, int]] = []
         self.counters = {"steps": 0, "plans": 0, "plans_found": 0, "plans_capped": 0,
                          "plan_nodes": 0, "surprises": 0, "trees_rebuilt": 0,
                          "goal_inductions": 0, "random_actions": 0, "fail_inductions": 0,
                          "novelty_plans": 0, "unknown_actions": 0, "goal_probes": 0,
-                         "plans_out_of_memory": 0, "searches_skipped": 0}
+                         "plans_out_of_memory": 0, "searches_skipped": 0,
+                         "merged_searches": 0}
         self._probe_due = False            # goal_probe: the goal test changed since the last
         self._reset_epoch_state()
 
@@ -295,6 +313,10 @@ class Lead1Agent(Agent):
                                     if not (a.startswith("mission_") or a == "last_action")]
         self._mission_cells = near + [cells + 1 + k for k, a in enumerate(ats)
                                       if a != "last_action"]
+        self._mission_only = [i for i in self._mission_cells if i not in self._local_cells]
+        self._mission_layout = [(True, self._local_cells.index(i)) if i in self._local_cells
+                                else (False, self._mission_only.index(i))
+                                for i in self._mission_cells]
         self._depth = c.plan_depth
         auto = c.node_cap == NODE_CAP_AUTO
         self._cap = "auto" if auto else c.node_cap or 10 * cells
@@ -338,6 +360,7 @@ class Lead1Agent(Agent):
         self._pending_trace: dict | None = None
         self._step_searches: list[dict] = []     # the planner calls of this step (--trace)
         self._settled = set()          # another episode: another world
+        self._merging = False          # local_merge: this episode's searches merge
 
     def _plan(self, percept: Percept) -> list[str]:
         self.counters["plans"] += 1
@@ -356,7 +379,7 @@ class Lead1Agent(Agent):
         """One planner call: to the goal, or (``novel``) to an experience the model lacks."""
         from lead1.model.planner import plan
 
-        cells, seen = self._local_keys()
+        cells, seen = self._local_keys(percept)
         key = (tuple(percept), self.goal_percept, novel, len(seen), len(cells))
         if key in self._failed_plans:      # same model, same question: the same answer
             return []
@@ -377,18 +400,22 @@ class Lead1Agent(Agent):
                       unknown="prune" if injected or novel == "local" else self.config.plan_unknown,
                       heuristic="none" if injected or novel else self.config.plan_heuristic,
                       states=self.config.plan_states,
-                      merge_movable=self.config.local_merge)
+                      merge_movable=self._merge_mode() if novel == "local" else "none")
         self.plan_seconds.append(time.perf_counter() - t0)
         self.plan_cpu_seconds.append(time.thread_time() - c0)
         if self.trace is not None:
             self._step_searches.append({"goal": kind, "status": result["status"],
                                         "nodes": result["nodes"],
-                                        "seconds": round(self.plan_seconds[-1], 4)})
+                                        "seconds": round(self.plan_seconds[-1], 4),
+                                        **({"merged": True} if result["merged"] else {})})
         self.counters["plan_nodes"] += max(0, result["nodes"])
         if result["status"] == "capped":
             self.counters["plans_capped"] += 1
         elif result["status"] == "memory":      # given up as a capped search is
             self.counters["plans_out_of_memory"] += 1
+        if result["merged"]:
+            self.counters["merged_searches"] += 1
+            self._merging = True
         if result["status"] == "found":
             self.counters["plans_found"] += 1
         if result["status"] != "found":
@@ -399,12 +426,31 @@ class Lead1Agent(Agent):
             self._settled.add(kind)
         return list(result["actions"])
 
-    def _local_keys(self) -> tuple[list[int], set]:
+    def _merge_mode(self) -> str:
+        """The planner's merge_movable for an exploration search (local_merge)."""
+        if not self.config.local_merge:
+            return "none"
+        return "always" if self._merging else "on_cap"
+
+    def _local_keys(self, percept: Percept) -> tuple[list[int], set]:
         """explore=local's neighbourhood cells and the keys tried: with local_mission and
-        no goal test yet, those with the mission's slots."""
+        no goal test yet, those with the mission's slots (with mission_tries, a key tried
+        under that many missions counts as tried under ``percept``'s too)."""
         if self.config.local_mission and self.goaltest.rule() is None:
-            return self._mission_cells, self._mission_seen
+            cap = self.config.mission_tries
+            if not cap:
+                return self._mission_cells, self._mission_seen
+            mission = tuple(percept[i - 1] for i in self._mission_only)
+            worn = {self._with_mission(k, mission) for k, ms in self._missions_of.items()
+                    if len(ms) >= cap}
+            return self._mission_cells, self._mission_seen | worn
         return self._local_cells, self._local_seen
+
+    def _with_mission(self, key: tuple, mission: tuple) -> tuple:
+        """The mission key of neighbourhood key ``key`` (action first) under ``mission``."""
+        values = key[1:]
+        return (key[0], *(values[j] if near else mission[j]
+                          for near, j in self._mission_layout))
 
     def _random_action(self) -> str:
         # the paper's: uniform over every action, unsafe ones included (a young model's
@@ -570,6 +616,9 @@ class Lead1Agent(Agent):
             self._local_seen.add((action, *(percept[i - 1] for i in self._local_cells)))
             if self.config.local_mission:
                 self._mission_seen.add((action, *(percept[i - 1] for i in self._mission_cells)))
+                base = (action, *(percept[i - 1] for i in self._local_cells))
+                self._missions_of.setdefault(base, set()).add(
+                    tuple(percept[i - 1] for i in self._mission_only))
         self.prev, self.action = tuple(percept), action
         self.counters["steps"] += 1
         self.step_in_epoch += 1

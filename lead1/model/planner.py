@@ -16,7 +16,7 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
          node_cap: int | str = 20000, node_per_depth: int | None = None,
          fail: str | None = None, explore: str | None = None, local=None,
          unknown: str = "prune", heuristic: str = "none", states: str = "whole",
-         merge_movable: bool = False) -> dict:
+         merge_movable: str = "none") -> dict:
     """Shortest action sequence from ``percept`` to the goal, by search over ``model``.
 
     The goal: ``goal_percept`` given, the injected goal (percept equality); else the
@@ -35,17 +35,18 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     state is the whole percept) or "view" (in an egocentric view, a pose over the start
     percept and the cells that differ from it: the same plans, successors costing the
     cells the laws compute specially; ``prolog/plan_view.pl``). ``merge_movable``: with
-    ``explore="local"`` and whole states, two states that differ only where a carried
-    object lies beyond the neighbourhood's cells are one (a plan found is one the model
-    predicts, not always the shortest; a search that finds none is not exhausted;
-    ``prolog/plan.pl``, "Merged states").
+    ``explore="local"`` and whole states, "none", "always" (two states that differ only
+    where an object put down lies beyond the neighbourhood's cells are one: a plan
+    found is one the model predicts, not always the shortest; a search that finds none
+    is not exhausted) or "on_cap" (so only in a second search where the node cap
+    stopped the first; ``prolog/plan.pl``, "Merged states").
 
     Returns ``{"status": "found"|"none"|"capped"|"memory", "actions": [...], "nodes":
-    int, "depth": int, "exhausted": bool}``: ``memory``, the search's states outgrew
+    int, "depth": int, "exhausted": bool, "merged": bool}``: ``memory``, the search's states outgrew
     Prolog's stack before the node cap (given up as a capped search is; ``nodes`` -1);
     ``exhausted``, the status is ``none`` and the depth limit cut no path short: every
     percept the model predicts from ``percept`` was searched, so none of them leads to
-    the goal either.
+    the goal either; ``merged``, the result is a search's whose states were merged.
     """
     opts: dict = {"depth": depth, "node_cap": node_cap, "unknown": unknown,
                   "fail": fail or "none", "heuristic": heuristic, "states": states}
@@ -56,7 +57,7 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     if explore == "local":
         cells, seen = local
         opts.update(goal="local", cells=list(cells), seen=[list(k) for k in seen],
-                    merge_movable=bool(merge_movable))
+                    merge_movable=merge_movable)
     elif goal_percept is not None:
         opts.update(goal="percept", goal_percept=list(goal_percept))
     elif explore is not None:
@@ -68,4 +69,5 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     r = prolog.query_once(_PLAN, {"M": model, "P": list(percept), "Opts": opts})["R"]
     return {"status": str(r["status"]), "actions": [str(a) for a in r["actions"]],
             "nodes": int(r["nodes"]), "depth": int(r["depth"]),
-            "exhausted": r["exhausted"] is True or r["exhausted"] == "true"}
+            "exhausted": r["exhausted"] is True or r["exhausted"] == "true",
+            "merged": r["merged"] is True or r["merged"] == "true"}

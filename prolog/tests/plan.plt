@@ -358,7 +358,7 @@ test(merged_search_finds_a_plan_in_fewer_nodes) :-
     Start = [o, o, o, e, e, e, e, k],
     Opts = [successor(corridor), depth(20), node_cap(10000)],
     plan(mc, Start, local([4, 5, 8], Tried), Opts, R0),
-    plan(mc, Start, local([4, 5, 8], Tried), [merge_movable(true)|Opts], R1),
+    plan(mc, Start, local([4, 5, 8], Tried), [merge_movable(always)|Opts], R1),
     assertion(R0.status == found),
     assertion(R1.status == found),
     assertion(R1.nodes < R0.nodes),
@@ -372,15 +372,33 @@ test(merged_search_that_finds_none_is_not_exhausted) :-
     Start = [o, o, o, e, e, e, e, k],
     Opts = [successor(corridor), depth(20), node_cap(10000)],
     plan(mc, Start, local([4, 5, 8], Tried), Opts, R0),
-    plan(mc, Start, local([4, 5, 8], Tried), [merge_movable(true)|Opts], R1),
+    plan(mc, Start, local([4, 5, 8], Tried), [merge_movable(always)|Opts], R1),
     assertion(R0.status == none), assertion(R0.exhausted == true),
     assertion(R1.status == none), assertion(R1.exhausted == false).
+
+test(on_cap_merges_only_where_the_cap_stopped_the_search) :-
+    tried_but([right, e, o, nothing], Tried),
+    Start = [o, o, o, e, e, e, e, k],
+    Opts = [successor(corridor), depth(20), merge_movable(on_cap)],
+    plan(mc, Start, local([4, 5, 8], Tried), [node_cap(10000)|Opts], R0),
+    plan(mc, Start, local([4, 5, 8], Tried), [node_cap(10000), merge_movable(none)|Opts],
+         R00),
+    assertion(R0.merged == false),
+    assertion(R0.actions == R00.actions), assertion(R0.nodes == R00.nodes),
+    plan(mc, Start, local([4, 5, 8], Tried), [node_cap(5000), merge_movable(always)|Opts],
+         RM),
+    Cap = RM.nodes,                  % room for the merged search, not for the whole one
+    assertion(R0.nodes > Cap),
+    plan(mc, Start, local([4, 5, 8], Tried), [node_cap(Cap)|Opts], R1),
+    assertion(R1.status == found), assertion(R1.merged == true),
+    assertion(R1.actions == RM.actions),
+    assertion(R1.nodes =:= Cap + RM.nodes).
 
 test(nothing_merged_before_an_object_was_moved, [cleanup(corridor_model(mc))]) :-
     clear_experience(mc),
     tried_but(none, Tried),
     plan(mc, [o, o, o, e, e, e, e, k], local([4, 5, 8], Tried),
-         [successor(corridor), depth(20), merge_movable(true)], R),
+         [successor(corridor), depth(20), merge_movable(always)], R),
     assertion(R.exhausted == true).
 
 :- end_tests(merged_states).
