@@ -230,21 +230,22 @@ def test_goal_of_two_ways_is_two_conjunctions():
 
 
 def test_goal_probe_tests_whether_the_step_before_the_last_is_needed():
-    """GoToObject rewards `done` beside the mission's object. Seed 7301's first reward came
+    """GoToObject rewards `done` beside the mission's object. Seed 7305's first reward came
     for `pickup, done`, so without the probe every goal test after it requires the object
     carried (and every plan picks it up first: a step more in every episode); the probe
     takes `done` alone once, is rewarded, and no clause of the goal test requires the
     pick-up any more. What the test reads instead after two or three positives is not
     asserted: it is whatever separates them from the negatives so far (MiniGrid's
-    "`done` beside the object", or, on this seed since the relative update's widened
-    laws changed its trajectory, a coincidence of the mission's type), and it is refined
-    by later rewards (benchmarks/README.md#the-suite)."""
+    "`done` beside the object", or a coincidence such as the mission's colour), and it
+    is refined by later rewards (benchmarks/README.md#the-suite). The seed was 7301 until
+    a law's unreached leaves took its copies (tree_relative.pl): that run's trajectory
+    changed, and it was rewarded once in its 10 episodes."""
     from lead1.envs.defaults import LEAD1_MINIGRID
 
     def rule(probe):
-        agent = make_agent("lead1", None, 7301, {**LEAD1_MINIGRID, "goal_probe": probe})
+        agent = make_agent("lead1", None, 7305, {**LEAD1_MINIGRID, "goal_probe": probe})
         try:
-            run_trial(None, "lead1", 0, 7301, 10, agent=agent,
+            run_trial(None, "lead1", 0, 7305, 10, agent=agent,
                       env_id="MiniGrid-GoToObject-6x6-N2-v0")
             return agent.goaltest.rule().splitlines(), agent.stats()["goal_probes"]
         finally:

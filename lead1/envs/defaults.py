@@ -33,9 +33,10 @@ from lead1.envs.adapter import adapter_for
 #: ``test_bounds=optimistic``: the goal test's distances as wide and the failure test's as
 #: narrow as the stored pairs allow (RedBlueDoors-6x6, 5 trials: ratio 2.88 -> 1.00; the
 #: same episodes on 20 other envs of the suite, one seed each: benchmarks/README.md).
-#: ``local_merge``: exploration's search counts the places a carried object may be put
-#: down as one state (DoorKey-16x16 seed 7300: a 20-step exploration plan in 3,761 nodes,
-#: not 63,488; the cap stopped every such search and the agent walked at random).
+#: ``local_merge``: an exploration search the node cap stops is run again counting the
+#: places a put-down object may lie as one state (DoorKey-16x16 seed 7300: a 20-step plan
+#: in 3,761 nodes, not 63,488; the cap stopped every such search and the agent walked at
+#: random; with it, 5 of 5 episodes reached, 4 at or near the optimal length).
 LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
                                      "plan_unknown": "keep", "try_unknown": 0.2,
                                      "plan_heuristic": "distance", "p_rnd": 0.0,
