@@ -17,6 +17,7 @@
 :- use_module(learner/tree).
 :- use_module(learner/tree_predict, [tree_prediction/4]).
 :- use_module(goal).
+:- use_module(experience, [experience_state/3, experience_instance/5]).
 :- use_module(plan_view).
 
 /** <module> Breadth-first planning over predicted percepts
@@ -105,17 +106,25 @@ cells that differ from what the pose shows, not the whole percept.
 %       the start percept and the cells that differ from it (view: plan_view.pl), whose
 %       successors cost the cells the laws compute specially, not the view's size; the
 %       same plans (see "States" below)
+%     - merge_movable(none|on_cap|always): with a local/2 goal, whole states and
+%       breadth-first search (our extension, default none): states that differ only
+%       where grid cells outside the neighbourhood Cells hold an object the agent has
+%       put down or taken up are one state of the search, the first met (see "Merged
+%       states" below): `always`; `on_cap`, only in a second search where the node cap
+%       stopped the first, over whole percepts (so where it does not, the same search)
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
 %       tree:predict_percept(Model, Percept, Action, Next) (for tests)
 %
-%   Result is a dict `_{status:S, actions:As, nodes:N, depth:D, exhausted:E}` where S
-%   is `found` (As is the plan), `none` (the reachable predicted space holds no goal
+%   Result is a dict `_{status:S, actions:As, nodes:N, depth:D, exhausted:E, merged:B}`
+%   where S is `found` (As is the plan), `none` (the reachable predicted space holds no goal
 %   within the depth limit), `capped` (the node cap stopped the search) or `memory`
 %   (the search's states outgrew Prolog's stack before the cap: given up, N is -1). As
 %   is [] unless found. E is `true` when S is `none` and the depth limit cut no path
 %   short: every state the predictions reach from Start was searched, so a search
 %   from any of them, with the same model and goal, finds none too (the agent need not
-%   search again after a step its model predicted right); otherwise `false`.
+%   search again after a step its model predicted right); otherwise `false`. B is true
+%   when the result is that of a search whose states were merged (merge_movable), N
+%   then the nodes of both searches where there were two.
 plan(Model, Start, Goal, M:Options, Result) :-
     option(depth(MaxDepth), Options, 15),
     option(node_cap(Cap), Options, 20000),
@@ -150,22 +159,41 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ;   Search = bfs
     ),
     start_state(Kind, Start, StartT),
-    seen_new(Seen),
+    option(merge_movable(Merge), Options, none),
+    must_be(oneof([none, on_cap, always]), Merge),
+    (   Merge == none -> Mask = none ; merge_mask(Goal, Kind, Search, Model, StartT, Mask) ),
+    (   Merge == always -> First = Mask ; First = none ),
+    Run = run(Search, StartT, MaxDepth, Cap, Actions, Step, Check),
+    run_search(Run, First, Status1, Plan1, Nodes1, Cut1),
+    (   Merge == on_cap, Status1 == capped, Mask \== none
+    ->  run_search(Run, Mask, Status, Plan, Nodes2, Cut),
+        (   Nodes2 < 0 -> Nodes = Nodes2 ; Nodes is Nodes1 + Nodes2 ),
+        Merged = true
+    ;   Status = Status1, Plan = Plan1, Nodes = Nodes1, Cut = Cut1,
+        (   First == none -> Merged = false ; Merged = true )
+    ),
+    goal_done(Check0),
+    note_use(Kind, Model, Start, Nodes, Actions),
+    length(Plan, Len),
+    (   Status == none, Cut == false -> Exhausted = true ; Exhausted = false ),
+    Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len, exhausted:Exhausted,
+               merged:Merged}.
+
+%   run_search(+Run, +Mask, -Status, -Plan, -Nodes, -Cut): one search, its states
+%   merged by Mask (none: each state itself); Cut whether a path was cut short
+run_search(run(Search, StartT, MaxDepth, Cap, Actions, Step, Check), Mask, Status, Plan,
+           Nodes, Cut) :-
+    seen_new(Mask, Seen),
     nb_setval(lead1_plan_cut, false),
     catch(search(Search, StartT, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
                  Nodes),
           E, true),
     seen_destroy(Seen),
-    goal_done(Check0),
     (   var(E) -> true
     ;   out_of_stack(E) -> Status = memory, Plan = [], Nodes = -1
     ;   throw(E)
     ),
-    note_use(Kind, Model, Start, Nodes, Actions),
-    length(Plan, Len),
-    nb_getval(lead1_plan_cut, Cut),
-    (   Status == none, Cut == false -> Exhausted = true ; Exhausted = false ),
-    Result = _{status:Status, actions:Plan, nodes:Nodes, depth:Len, exhausted:Exhausted}.
+    nb_getval(lead1_plan_cut, Cut).
 
 %   depth_cut: the depth limit left a state unexpanded (a path cut short), so a `none`
 %   says nothing of the states beyond it (plan/5's `exhausted`)
@@ -284,7 +312,7 @@ usable(check(_, _, keep, _), _) :- !.
 usable(check(_, _, prune, Kind), P) :- \+ has_unknown(Kind, P).
 
 search(bfs, Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan, Nodes) :-
-    seen_add(Seen, Start),
+    seen_state(Seen, Start),
     bfs([Start-[]], 0, MaxDepth, Cap, Actions, Step, Check, Seen, 0, Status, Plan, Nodes).
 search(best_first(Spec), Start, MaxDepth, Cap, Actions, Step, Check, Seen, Status, Plan,
        Nodes) :-
@@ -336,7 +364,7 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
     (   untried(Check, P, A), \+ failing(Check, Q)
     ->  Next = Tail, Found = found([A|Rev])     % blocked or not, as predicted: try it
-    ;   Q \== P, seen_add(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
+    ;   Q \== P, seen_state(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
     ->  check_goal(Check, Goal),
         check_kind(Check, Kind),
         (   satisfies(Goal, Kind, Q)
@@ -365,9 +393,37 @@ seen_new(seen(ByHash, Whole)) :-
     trie_new(ByHash),
     trie_new(Whole).
 
+%   seen_new(+Mask, -Seen): the states met, each by itself (Mask `none`) or by its
+%   merged form (mask/3: merged(Seen, Mask, Exact), Exact the states' SHA-1s)
+seen_new(none, Seen) :- !,
+    seen_new(Seen).
+seen_new(Mask, merged(Seen, Mask, Exact)) :-
+    seen_new(Seen),
+    trie_new(Exact).
+
+seen_destroy(merged(Seen, _, Exact)) :- !,
+    seen_destroy(Seen),
+    trie_destroy(Exact).
 seen_destroy(seen(ByHash, Whole)) :-
     trie_destroy(ByHash),
     trie_destroy(Whole).
+
+%   seen_state(+Seen, +State) is semidet: State is new to the breadth-first search (by
+%   its merged form, where Seen merges). A state merged into another that is not the
+%   same state was cut from the search, as the depth limit cuts one: a `none` then
+%   says nothing of what lay beyond it (plan/5's `exhausted` is false)
+seen_state(seen(ByHash, Whole), S) :- !,
+    seen_add(seen(ByHash, Whole), S).
+seen_state(merged(Seen, Mask, Exact), S) :-
+    merged_form(Mask, S, M),
+    variant_sha1(S, H),
+    (   seen_add(Seen, M)
+    ->  trie_insert(Exact, H, 0)
+    ;   trie_insert(Exact, H, 0)        % not met itself: merged into another
+    ->  depth_cut,
+        fail
+    ;   fail
+    ).
 
 %   seen_add(+Seen, +State) is semidet: add State; fails if it was met before
 seen_add(seen(ByHash, Whole), S) :-
@@ -394,6 +450,98 @@ seen_put(seen(ByHash, Whole), S, V) :-
         )
     ;   trie_insert(ByHash, H, V-S)
     ).
+
+                 /*******************************
+                 *        MERGED STATES         *
+                 *******************************/
+
+%   Option merge_movable(on_cap|always), for exploration to actions never taken in a
+%   neighbourhood (local/2): an object the agent can carry multiplies the states of a
+%   search by the places it can be put down. DoorKey-16x16 (a 31 x 31 view), the agent
+%   carrying the key in the goal's room: the nearest untried action (stepping onto the
+%   goal) is 20 actions away, and breadth-first search met 63,488 states before it,
+%   most of them the key dropped somewhere on the way; the node cap (9,610) stopped
+%   every such search, and the agent took random actions for hundreds of steps. What
+%   that search looks for is read at the neighbourhood's cells (the agent's cell, the
+%   one ahead, the attributes), so where an object lies beyond them does not change
+%   which actions are untried there: two states that differ only in grid cells outside
+%   the neighbourhood holding an object the agent has put down or taken up, read as
+%   the floor it lay on (the stored steps say which labels: DoorKey's key_yellow on
+%   empty), are merged, the first met kept. Its successors are computed whole, so every plan found is a path
+%   the model predicts, as before; but not always the shortest (a merged state could
+%   have been on a shorter way), and a search that finds none has not searched every
+%   state, so it is not `exhausted`. Before any object was put down or taken up no
+%   state is merged. With `on_cap` the merged search runs only where the node cap
+%   stopped the search over whole percepts: elsewhere the search, its plan and its
+%   exhaustion proof are the same as without the option, at no cost (DoorKey-8x8, 70
+%   episodes: the same rows in 19 s, against 39 s merging in every exploration).
+
+%   merge_mask(+Goal, +Kind, +Search, +Model, +Start, -Mask): mask(G, Keep,
+%   Objects, Floor) (grid cells 1..G; Keep the neighbourhood's cells, ordered; Objects
+%   the labels read as Floor, ordered), or none where nothing is merged
+merge_mask(local(Cells, _), whole, bfs, Model, Start, Mask) :-
+    vocabulary:model_vocabulary(Model, V),
+    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
+    G is H * W,
+    sort(Cells, Keep),
+    movable_labels(Model, Start, G, Keep, Objects-Floor),
+    Objects \== [], !,
+    Mask = mask(G, Keep, Objects, Floor).
+merge_mask(_, _, _, _, _, none).
+
+%   movable_labels(+Model, +Start, +G, +Keep, -Objects-Floor): Objects, the labels of
+%   objects put down or taken up: a stored step changed a kept grid cell (the agent's
+%   or the one ahead) to or from a label that an attribute (the percept's arguments
+%   after the G grid cells) holds in Start or a stored next percept; Floor, the label
+%   they most often replaced or left there (DoorKey's key_yellow on `empty`); []-none
+%   if no step did. Kept per state of the store
+movable_labels(Model, Start, G, Keep, Objects-Floor) :-
+    experience_state(Model, Gen, Count),
+    functor(Start, _, N),
+    Key = Model-Gen-Count-G-N-Keep,
+    (   nb_current(lead1_plan_movable, Key0-Value), Key0 =@= Key
+    ->  Value = Objects-Floor
+    ;   G1 is G + 1,
+        findall(L, ( (   arg(I, Start, L), I > G
+                     ;   experience_instance(Model, _, _, _, Next),
+                         between(G1, N, I), arg(I, Next, L)
+                     ) ),
+                Ls),
+        sort(Ls, Held),
+        findall(Obj-Fl, ( member(C, Keep), C =< G,
+                          experience_instance(Model, _, P, _, Next),
+                          arg(C, P, L0), arg(C, Next, L1), L0 \== L1,
+                          (   ord_memberchk(L1, Held), \+ ord_memberchk(L0, Held)
+                          ->  Obj-Fl = L1-L0          % put down on L0
+                          ;   ord_memberchk(L0, Held), \+ ord_memberchk(L1, Held)
+                          ->  Obj-Fl = L0-L1          % taken up, L1 left
+                          ) ),
+                Pairs),
+        pairs_keys(Pairs, Objs0), sort(Objs0, Objects),
+        pairs_values(Pairs, Fls0), msort(Fls0, Fls), clumped(Fls, Counts),
+        (   Counts == []
+        ->  Floor = none
+        ;   findall(NegK-F, ( member(F-K, Counts), NegK is -K ), Ranked0),
+            keysort(Ranked0, [_-Floor|_])
+        ),
+        nb_setval(lead1_plan_movable, Key-(Objects-Floor))
+    ).
+
+%   merged_form(+Mask, +State, -Merged): State with every grid cell outside the kept
+%   ones that holds an object read as the floor (a few cells: the objects lying about)
+merged_form(mask(G, Keep, Objects, Floor), S, M) :-
+    findall(I, ( member(L, Objects), arg(I, S, L), I =< G, \+ ord_memberchk(I, Keep) ),
+            Is),
+    (   Is == []
+    ->  M = S
+    ;   duplicate_term(S, M),
+        set_floor(Is, Floor, M)
+    ).
+
+set_floor([], _, _).
+set_floor([I|Is], Floor, M) :-
+    setarg(I, M, Floor),
+    set_floor(Is, Floor, M).
 
                  /*******************************
                  *   BEST FIRST, FROM THE GOAL   *
