@@ -566,13 +566,7 @@ next_digits(I, Count, NPs, Cell, Map0, Map, NV0, Ds0, Ds) :-
     ->  Map = Map0, Ds = Ds0
     ;   arg(I, NPs, N),
         arg(Cell, N, V),
-        (   memberchk(V-c(_, D), Map0)
-        ->  Map1 = Map0, NV1 = NV0
-        ;   NV0 < 15,
-            NV1 is NV0 + 1,
-            hex_digit(NV1, D),
-            Map1 = [V-c(NV1, D)|Map0]
-        ),
+        value_digit(V, Map0, Map1, NV0, NV1, D),
         I1 is I + 1,
         next_digits(I1, Count, NPs, Cell, Map1, Map, NV1, [D|Ds0], Ds)
     ).
@@ -619,15 +613,20 @@ digits_bits(Ds, Count, Map, VB) :-
 value_digits([], _, Map, Map, _, Ds, Ds, N, N).
 value_digits([_-T|Ts], Get, Map0, Map, NV0, Ds0, Ds, N0, N) :-
     get_value(Get, T, V),
-    (   memberchk(V-c(_, D), Map0)
-    ->  Map1 = Map0, NV1 = NV0
-    ;   NV0 < 15,
-        NV1 is NV0 + 1,
-        hex_digit(NV1, D),
-        Map1 = [V-c(NV1, D)|Map0]
-    ),
+    value_digit(V, Map0, Map1, NV0, NV1, D),
     N1 is N0 + 1,
     value_digits(Ts, Get, Map1, Map, NV1, [D|Ds0], Ds, N1, N).
+
+%   value_digit(+V, +Map0, -Map, +NV0, -NV, -D): V's hexadecimal digit D, from Map0 or
+%   the next one (NV values so far); fails at a 16th value
+value_digit(V, Map0, Map, NV0, NV, D) :-
+    (   memberchk(V-c(_, D), Map0)
+    ->  Map = Map0, NV = NV0
+    ;   NV0 < 15,
+        NV is NV0 + 1,
+        hex_digit(NV, D),
+        Map = [V-c(NV, D)|Map0]
+    ).
 
 get_value(p(J), t(P, _, _), V) :- arg(J, P, V).
 get_value(n(C), t(_, _, N), V) :- arg(C, N, V).
