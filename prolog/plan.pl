@@ -161,11 +161,12 @@ plan(Model, Start, Goal, M:Options, Result) :-
     start_state(Kind, Start, StartT),
     option(merge_movable(Merge), Options, none),
     must_be(oneof([none, on_cap, always]), Merge),
-    (   Merge == none -> Mask = none ; merge_mask(Goal, Kind, Search, Model, StartT, Mask) ),
-    (   Merge == always -> First = Mask ; First = none ),
+    MaskOf = merge_mask(Goal, Kind, Search, Model, StartT),   % made only where needed
+    (   Merge == always -> call(MaskOf, First) ; First = none ),
     Run = run(Search, StartT, MaxDepth, Cap, Actions, Step, Check),
     run_search(Run, First, Status1, Plan1, Nodes1, Cut1),
-    (   Merge == on_cap, Status1 == capped, Mask \== none
+    (   Merge == on_cap, Status1 == capped,
+        call(MaskOf, Mask), Mask \== none
     ->  run_search(Run, Mask, Status, Plan, Nodes2, Cut),
         (   Nodes2 < 0 -> Nodes = Nodes2 ; Nodes is Nodes1 + Nodes2 ),
         Merged = true

@@ -521,13 +521,7 @@ target_digit_rows(I, Count, Cell, NPs, MAs, Map0, Map, NV0, Ds0, Ds, Ks, KT, Ms,
     ->  Map = Map0, Ds = Ds0, Ks = KT, Ms = MT
     ;   arg(I, NPs, N),
         arg(Cell, N, K),
-        (   memberchk(K-c(_, D), Map0)
-        ->  Map1 = Map0, NV1 = NV0
-        ;   NV0 < 15,
-            NV1 is NV0 + 1,
-            hex_digit(NV1, D),
-            Map1 = [K-c(NV1, D)|Map0]
-        ),
+        value_digit(K, Map0, Map1, NV0, NV1, D),
         arg(I, MAs, Masks), mask_of(K, Masks, M),
         Ks = [K|Ks1], Ms = [M|Ms1],
         I1 is I + 1,
