@@ -613,12 +613,13 @@ class Lead1Agent(Agent):
             action, was_random = self.queue.pop(0), False
         self.anticipated = self.model.predict(percept, action)
         if self.config.explore == "local":
-            self._local_seen.add((action, *(percept[i - 1] for i in self._local_cells)))
+            base = (action, *(percept[i - 1] for i in self._local_cells))
+            self._local_seen.add(base)
             if self.config.local_mission:
                 self._mission_seen.add((action, *(percept[i - 1] for i in self._mission_cells)))
-                base = (action, *(percept[i - 1] for i in self._local_cells))
-                self._missions_of.setdefault(base, set()).add(
-                    tuple(percept[i - 1] for i in self._mission_only))
+                if self.config.mission_tries:
+                    self._missions_of.setdefault(base, set()).add(
+                        tuple(percept[i - 1] for i in self._mission_only))
         self.prev, self.action = tuple(percept), action
         self.counters["steps"] += 1
         self.step_in_epoch += 1
