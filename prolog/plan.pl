@@ -420,10 +420,9 @@ seen_state(merged(Seen, Mask, Exact), S) :-
     variant_sha1(S, H),
     (   seen_add(Seen, M)
     ->  trie_insert(Exact, H, 0)
-    ;   trie_insert(Exact, H, 0)        % not met itself: merged into another
+    ;   trie_insert(Exact, H, 0)        % S itself not met: merged into another
     ->  depth_cut,
         fail
-    ;   fail
     ).
 
 %   seen_add(+Seen, +State) is semidet: add State; fails if it was met before
@@ -503,10 +502,10 @@ movable_labels(Model, Start, G, Keep, Objects-Floor) :-
     (   nb_current(lead1_plan_movable, Key0-Value), Key0 =@= Key
     ->  Value = Objects-Floor
     ;   G1 is G + 1,
-        findall(L, ( (   arg(I, Start, L), I > G
-                     ;   experience_instance(Model, _, _, _, Next),
-                         between(G1, N, I), arg(I, Next, L)
-                     ) ),
+        findall(L, ( (   P = Start
+                     ;   experience_instance(Model, _, _, _, P)
+                     ),
+                     between(G1, N, I), arg(I, P, L) ),
                 Ls),
         sort(Ls, Held),
         findall(Obj-Fl, ( member(C, Keep), C =< G,
