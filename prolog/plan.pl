@@ -154,11 +154,12 @@ plan(Model, Start, Goal, M:Options, Result) :-
     Check = check(Check0, FailTest, Unknown, Kind),
     option(heuristic(Heur), Options, none),
     must_be(oneof([none, distance]), Heur),
-    (   Heur == distance, Goal == learned, distance_spec(Model, Kind, Spec)
-    ->  Search = best_first(Spec)
+    start_state(Kind, Start, StartT),
+    (   Heur == distance, Goal == learned, distance_spec(Model, Kind, Spec0)
+    ->  resolve_objects(Spec0, Model, StartT, Spec),
+        Search = best_first(Spec)
     ;   Search = bfs
     ),
-    start_state(Kind, Start, StartT),
     option(merge_movable(Merge), Options, none),
     must_be(oneof([none, on_cap, always]), Merge),
     MaskOf = merge_mask(Goal, Kind, Search, Model, StartT),   % made only where needed
@@ -554,7 +555,9 @@ set_floor([I|Is], Floor, M) :-
 %   unknown, which may be L) is at distance D', at least |D' - D| actions (within(L, D):
 %   D' - D; at(DR, DC, L): |D' - (|DR| + |DC|)|; none_within: 0; a mission model's
 %   obj_at(K, DR, DC) and obj_within(K, D) as at and within, L any label that holds the
-%   mission's object K; other mission literals: 0); a conjunction needs
+%   mission's object K; obj_in(K, carrying), where the agent carries no K, the distance
+%   of the nearest cell holding K: one step less brings it ahead, and a pick-up takes
+%   it; other mission literals: 0); a conjunction needs
 %   the most of its literals, a disjunction the least of its terms. It assumes that a
 %   label's distance from the agent changes by at most one per action (a move shifts
 %   the view by one cell, a turn keeps every distance) and that no action makes a label
@@ -593,11 +596,39 @@ lit_bound(Layout, F, L0, L) :-
     ->  D is abs(DR) + abs(DC), L = [lit(obj(Desc), near, D)|L0]
     ;   T = obj_within(K, D), mission_desc(Layout, K, Desc)
     ->  L = [lit(obj(Desc), within, D)|L0]
-    ;   L = L0                              % none_within, obj_in, attr, ...: no bound
+    ;   T = obj_in(K, carrying), mission_desc(Layout, K, Desc),
+        Layout = mission(_, _, _, Targets), memberchk(carrying-I, Targets)
+    ->  L = [lit(obj(Desc), carried(I), 0)|L0]
+    ;   L = L0                              % none_within, attr, ...: no bound
     ).
 
 mission_desc(mission(_, _, Objects, _), K, Desc) :-
     memberchk(K-Desc, Objects).
+
+%   resolve_objects(+Spec0, +Model, +Start, -Spec): Spec0 with each mission object
+%   obj(Desc) read as the labels that hold it, labels(Ls), under Start's mission (a
+%   search's states keep the mission's slots): the labels of the model's vocabulary
+%   and of Start with every feature value the slots name, so that a state's bound scans
+%   for a few labels instead of testing every cell's features. A mission that names
+%   no feature of the object bounds nothing (labels([]))
+resolve_objects(spec(Terms0, H, W, AD, whole), Model, Start, spec(Terms, H, W, AD, whole)) :- !,
+    (   catch(vocabulary:model_vocabulary(Model, V), _, fail)
+    ->  vocabulary:vocab_labels(V, VLs)
+    ;   VLs = []
+    ),
+    Start =.. [_|SLs],
+    append(VLs, SLs, Ls0),
+    sort(Ls0, Labels),
+    maplist(maplist(resolve_lit(Start, Labels)), Terms0, Terms).
+resolve_objects(Spec, _, _, Spec).
+
+resolve_lit(Start, Labels, lit(obj(Desc), Kind, D), lit(labels(Ls), Kind, D)) :- !,
+    goal:desc_values(Desc, Start, Vals),
+    (   Vals == []
+    ->  Ls = []
+    ;   include(goal:object_label(Vals), Labels, Ls)
+    ).
+resolve_lit(_, _, Lit, Lit).
 
 %   h_value(+Spec, +State, -H): the lower bound of a state (0 where nothing bounds)
 h_value(spec(Terms, _, _, _-D0, view(Ctx)), S, Hv) :- !,
@@ -618,6 +649,8 @@ term_h(VS, Dists, Lits, Min0, Min) :-
     foldl(lit_h(VS, Dists), Lits, 0, Max),
     (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
 
+lit_h(_, _, lit(_, carried(_), _), Max0, Max) :- !,
+    Max = Max0.                 % (mission models plan over whole percepts)
 lit_h(VS, Dists, lit(L, Kind, D), Max0, Max) :-
     (   nearest(VS, Dists, L, Near)
     ->  (   Kind == near -> B is abs(Near - D)
@@ -627,6 +660,15 @@ lit_h(VS, Dists, lit(L, Kind, D), Max0, Max) :-
     ),
     Max is max(Max0, B).
 
+lit_h(P, N, Dists, lit(Obj, carried(I), _), Max0, Max) :- !,
+    arg(I, P, C),
+    (   C \== unknown,
+        \+ holds_object(Obj, P, C),
+        nearest(P, N, Dists, Obj, Near)
+    ->  B = Near                % Near - 1 steps to bring it ahead, then the pick-up
+    ;   B = 0
+    ),
+    Max is max(Max0, B).
 lit_h(P, N, Dists, lit(L, Kind, D), Max0, Max) :-
     (   nearest(P, N, Dists, L, Near)
     ->  (   Kind == near -> B is abs(Near - D)
@@ -635,6 +677,14 @@ lit_h(P, N, Dists, lit(L, Kind, D), Max0, Max) :-
     ;   B = 0
     ),
     Max is max(Max0, B).
+
+%   holds_object(+Obj, +P, +Label): Label holds the mission object Obj (labels(Ls), or
+%   obj(Desc) read under P's mission)
+holds_object(labels(Ls), _, L) :- !,
+    memberchk(L, Ls).
+holds_object(obj(Desc), P, L) :-
+    goal:desc_values(Desc, P, Vals),
+    (   Vals == [] -> true ; goal:object_label(Vals, L) ).
 
 %   nearest(+P, +N, +Dists, +L, -D) is semidet: the least distance D from the agent of a
 %   grid cell (arguments 1..N) of state P labelled L or unknown; fails if there is none.
@@ -646,6 +696,13 @@ nearest(view(Ctx, S), Dists, L, Near) :- !,
     aggregate_all(min(D),
                   ( ( view_cell_of(Ctx, S, L, I) ; view_cell_of(Ctx, S, unknown, I) ),
                     arg(I, Dists, D) ),
+                  Near0),
+    Near0 \== inf,
+    Near = Near0.
+nearest(P, N, Dists, labels(Ls), Near) :- !,
+    Ls \== [],
+    aggregate_all(min(D),
+                  ( member(L, [unknown|Ls]), arg(I, P, L), I =< N, arg(I, Dists, D) ),
                   Near0),
     Near0 \== inf,
     Near = Near0.

@@ -293,3 +293,52 @@ def test_distance_bound_reads_a_mission_relation(prolog):
         assert bound({}) == 0                  # no such object in view: no bound
     finally:
         gt.clear()
+
+
+def test_distance_bound_reads_a_carried_mission_object(prolog):
+    """A mission model's goal `obj_in(P, 1, carrying)` (pick up the mission's object)
+    bounds the actions left by the nearest cell holding that object (one step less
+    brings it ahead, the pick-up takes it), and by nothing once it is carried:
+    KeyCorridor's and Fetch's goal searches were breadth-first without it."""
+    from lead1.envs.missions import MISSION_ATTRIBUTES
+    from lead1.model.goal_test import GoalTest
+    from lead1.model.vocabulary import Vocabulary
+
+    attrs = ("carrying",) + MISSION_ATTRIBUTES + ("last_action",)
+    v = Vocabulary((7, 7), ("forward", "pickup"),
+                   ("empty", "wall", "none", "nothing", "pick_up", "ball", "key", "red",
+                    "blue", "ball_red", "ball_blue", "key_red", "forward", "pickup"), attrs)
+    gt = GoalTest("carried_bound", v)
+
+    def percept(cells, carrying="nothing", colour="red"):
+        grid = ["empty"] * 49
+        for i, label in cells.items():
+            grid[i] = label
+        return grid + [carrying, "pick_up", colour, "ball", "none", "none", "none", "pickup"]
+
+    try:
+        front = 17                            # agent at cell 24, (-1, 0) ahead
+        for c, other in (("red", "blue"), ("blue", "red")):
+            gt.observe(percept({}, f"ball_{c}", c), 1)
+            gt.observe(percept({front: f"ball_{c}"}, "nothing", c), 0)
+            gt.observe(percept({}, f"ball_{other}", c), 0)
+        assert gt.rule() == "goal(P) :- obj_in(P, 1, carrying)."
+
+        def bound(cells, carrying="nothing"):
+            # as the planner reads it (the object's labels resolved under the start's
+            # mission) and as the goal test's features read it: the same bound
+            r = prolog.query_once(
+                "plan:distance_spec(M, whole, _S0), _T =.. [p|P], plan:h_value(_S0, _T, H0),"
+                "plan:resolve_objects(_S0, M, _T, _S), plan:h_value(_S, _T, H)",
+                {"M": gt.model, "P": percept(cells, carrying)})
+            assert r["H"] == r["H0"], r
+            return r["H"]
+
+        assert bound({48: "ball_red"}) == 6    # three rows down, three columns right
+        assert bound({48: "ball_red", 16: "ball_blue", 18: "key_red"}) == 6
+        assert bound({front: "ball_red"}) == 1
+        assert bound({48: "ball_red"}, carrying="ball_red") == 0
+        assert bound({48: "ball_red"}, carrying="key_red") == 6
+        assert bound({}) == 0                  # no such object in view: no bound
+    finally:
+        gt.clear()
