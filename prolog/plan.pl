@@ -610,7 +610,8 @@ mission_desc(mission(_, _, Objects, _), K, Desc) :-
 %   search's states keep the mission's slots): the labels of the model's vocabulary
 %   and of Start with every feature value the slots name, so that a state's bound scans
 %   for a few labels instead of testing every cell's features. A mission that names
-%   no feature of the object bounds nothing (labels([]))
+%   no feature of the object bounds nothing (labels([])). What h_value/3 reads of
+%   whole states (view states bound no mission literal)
 resolve_objects(spec(Terms0, H, W, AD, whole), Model, Start, spec(Terms, H, W, AD, whole)) :- !,
     (   catch(vocabulary:model_vocabulary(Model, V), _, fail)
     ->  vocabulary:vocab_labels(V, VLs)
@@ -660,11 +661,11 @@ lit_h(VS, Dists, lit(L, Kind, D), Max0, Max) :-
     ),
     Max is max(Max0, B).
 
-lit_h(P, N, Dists, lit(Obj, carried(I), _), Max0, Max) :- !,
+lit_h(P, N, Dists, lit(labels(Ls), carried(I), _), Max0, Max) :- !,
     arg(I, P, C),
     (   C \== unknown,
-        \+ holds_object(Obj, P, C),
-        nearest(P, N, Dists, Obj, Near)
+        \+ memberchk(C, Ls),
+        nearest(P, N, Dists, labels(Ls), Near)
     ->  B = Near                % Near - 1 steps to bring it ahead, then the pick-up
     ;   B = 0
     ),
@@ -677,14 +678,6 @@ lit_h(P, N, Dists, lit(L, Kind, D), Max0, Max) :-
     ;   B = 0
     ),
     Max is max(Max0, B).
-
-%   holds_object(+Obj, +P, +Label): Label holds the mission object Obj (labels(Ls), or
-%   obj(Desc) read under P's mission)
-holds_object(labels(Ls), _, L) :- !,
-    memberchk(L, Ls).
-holds_object(obj(Desc), P, L) :-
-    goal:desc_values(Desc, P, Vals),
-    (   Vals == [] -> true ; goal:object_label(Vals, L) ).
 
 %   nearest(+P, +N, +Dists, +L, -D) is semidet: the least distance D from the agent of a
 %   grid cell (arguments 1..N) of state P labelled L or unknown; fails if there is none.
@@ -703,16 +696,6 @@ nearest(P, N, Dists, labels(Ls), Near) :- !,
     Ls \== [],
     aggregate_all(min(D),
                   ( member(L, [unknown|Ls]), arg(I, P, L), I =< N, arg(I, Dists, D) ),
-                  Near0),
-    Near0 \== inf,
-    Near = Near0.
-nearest(P, N, Dists, obj(Desc), Near) :- !,
-    goal:desc_values(Desc, P, Vals),
-    Vals \== [],
-    aggregate_all(min(D),
-                  ( arg(I, P, L), I =< N,
-                    ( L == unknown -> true ; goal:object_label(Vals, L) ),
-                    arg(I, Dists, D) ),
                   Near0),
     Near0 \== inf,
     Near = Near0.

@@ -282,7 +282,8 @@ def test_distance_bound_reads_a_mission_relation(prolog):
 
         def bound(cells):
             return prolog.query_once(
-                "plan:distance_spec(M, whole, _S), _T =.. [p|P], plan:h_value(_S, _T, H)",
+                "plan:distance_spec(M, whole, _S0), _T =.. [p|P],"
+                "plan:resolve_objects(_S0, M, _T, _S), plan:h_value(_S, _T, H)",
                 {"M": gt.model, "P": percept(cells)})["H"]
 
         # the red ball 6 steps away (cell 48: three rows down, three columns right):
@@ -325,14 +326,11 @@ def test_distance_bound_reads_a_carried_mission_object(prolog):
         assert gt.rule() == "goal(P) :- obj_in(P, 1, carrying)."
 
         def bound(cells, carrying="nothing"):
-            # as the planner reads it (the object's labels resolved under the start's
-            # mission) and as the goal test's features read it: the same bound
-            r = prolog.query_once(
-                "plan:distance_spec(M, whole, _S0), _T =.. [p|P], plan:h_value(_S0, _T, H0),"
+            # as the planner reads it: the object's labels resolved under the mission
+            return prolog.query_once(
+                "plan:distance_spec(M, whole, _S0), _T =.. [p|P],"
                 "plan:resolve_objects(_S0, M, _T, _S), plan:h_value(_S, _T, H)",
-                {"M": gt.model, "P": percept(cells, carrying)})
-            assert r["H"] == r["H0"], r
-            return r["H"]
+                {"M": gt.model, "P": percept(cells, carrying)})["H"]
 
         assert bound({48: "ball_red"}) == 6    # three rows down, three columns right
         assert bound({48: "ball_red", 16: "ball_blue", 18: "key_red"}) == 6
