@@ -650,8 +650,6 @@ term_h(VS, Dists, Lits, Min0, Min) :-
     foldl(lit_h(VS, Dists), Lits, 0, Max),
     (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
 
-lit_h(_, _, lit(_, carried(_), _), Max0, Max) :- !,
-    Max = Max0.                 % (mission models plan over whole percepts)
 lit_h(VS, Dists, lit(L, Kind, D), Max0, Max) :-
     (   nearest(VS, Dists, L, Near)
     ->  (   Kind == near -> B is abs(Near - D)

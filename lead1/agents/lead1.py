@@ -265,6 +265,7 @@ class Lead1Agent(Agent):
         # under; and where each value of a mission key comes from (the neighbourhood key,
         # or the mission's own slots)
         self._missions_of: dict[tuple, set] = {}
+        self._worn: set[tuple] = set()     # the keys tried under mission_tries missions
         self._mission_only: list[int] = []
         self._mission_layout: list[tuple[bool, int]] = []
         self.counters = {"steps": 0, "plans": 0, "plans_found": 0, "plans_capped": 0,
@@ -441,8 +442,7 @@ class Lead1Agent(Agent):
             if not cap:
                 return self._mission_cells, self._mission_seen
             mission = tuple(percept[i - 1] for i in self._mission_only)
-            worn = {self._with_mission(k, mission) for k, ms in self._missions_of.items()
-                    if len(ms) >= cap}
+            worn = {self._with_mission(k, mission) for k in self._worn}
             return self._mission_cells, self._mission_seen | worn
         return self._local_cells, self._local_seen
 
@@ -618,8 +618,10 @@ class Lead1Agent(Agent):
             if self.config.local_mission:
                 self._mission_seen.add((action, *(percept[i - 1] for i in self._mission_cells)))
                 if self.config.mission_tries:
-                    self._missions_of.setdefault(base, set()).add(
-                        tuple(percept[i - 1] for i in self._mission_only))
+                    missions = self._missions_of.setdefault(base, set())
+                    missions.add(tuple(percept[i - 1] for i in self._mission_only))
+                    if len(missions) >= self.config.mission_tries:
+                        self._worn.add(base)
         self.prev, self.action = tuple(percept), action
         self.counters["steps"] += 1
         self.step_in_epoch += 1
