@@ -138,23 +138,51 @@ auto_search(Cap, P, Outcome) :-
     ->  searched_depth(T, Hi),
         up_share(K),
         Left is K * G,
-        (   Hi >= 3                     % (at Hi = 2 only depth 1, a cheap search, is left)
-        ->  P = p(Ix, Ctx0, Opts, St),
-            depth_bound(Ix, Ctx0, L0, Sigs),
-            set_bound_of_ctx(Sigs, Ctx0, Ctx1),
-            (   L0 < Hi - 1
-            ->  hitting_bound(Ix, Ctx1, Hi, LH, Wits),
-                set_hitting_of_ctx(Wits, Ctx1, Ctx),
-                L is max(L0, LH)
-            ;   L = L0, Ctx = Ctx1
-            ),
-            P1 = p(Ix, Ctx, Opts, St),
-            Lo is max(0, min(L, Hi) - 1)
-        ;   Lo = 0, P1 = P
-        ),
-        up_cell(Lo, Hi-Out, Left, P1, Outcome)
+        (   Hi >= 4                     % (at Hi = 3 only depths 1 and 2 are left, cheap
+        ->  bounded_cell(Hi-Out, Left, P, Outcome)      % searches beside the bounds)
+        ;   up_cell(0, Hi-Out, Left, P, Outcome)
+        )
     ;   Outcome = Out
     ).
+
+%   bounded_cell(+Hi-Best, +Left, +P, -Outcome): up_cell/5 from the cell's lower bound.
+%   The sensitivity bound L0 comes first; the hitting-set bound, the dearer (about 1 ms
+%   a cell on a 7-variable network, ten times the sensitivity bound), can only spare
+%   the failing searches from L0 up, so where L0 is at most 2 the search at L0 (at
+%   least 1: depth 0 is a leaf, tried before any search) runs first, and only if it
+%   fails is the hitting-set bound made, for the depths above it (randomnet_n7k3: the
+%   one cell that made it found a tree at L0 = 2, and its bound was 2). A search at a
+%   depth of at most 2 is cheap beside that bound; a deeper one is not, and there the
+%   hitting-set bound comes first, as it did before (n12c5, functions of 11 inputs).
+bounded_cell(Hi-Best, Left, p(Ix, Ctx0, Opts, St), Outcome) :-
+    depth_bound(Ix, Ctx0, L0, Sigs),
+    set_bound_of_ctx(Sigs, Ctx0, Ctx1),
+    P1 = p(Ix, Ctx1, Opts, St),
+    (   L0 >= Hi - 1
+    ->  Lo is max(0, min(L0, Hi) - 1),
+        up_cell(Lo, Hi-Best, Left, P1, Outcome)
+    ;   L0 =< 2
+    ->  D0 is max(L0, 1),
+        probe_cell(D0, P1, false, Out, N),
+        (   Out == failed
+        ->  Left1 is Left - N,
+            hitting_up(D0, L0, Hi-Best, Left1, P1, Outcome)
+        ;   Out = exhausted(Why)
+        ->  unproven(Best, Why, Outcome)
+        ;   Outcome = Out               % a tree at L0 (or 1), the smallest depth
+        )
+    ;   hitting_up(0, L0, Hi-Best, Left, P1, Outcome)
+    ).
+
+%   hitting_up(+Failed, +L0, +Hi-Best, +Left, +P, -Outcome): up_cell/5 above the depth
+%   Failed (0: none failed yet) and the larger of the two bounds less one, the
+%   hitting-set bound made now
+hitting_up(Failed, L0, Hi-Best, Left, p(Ix, Ctx1, Opts, St), Outcome) :-
+    hitting_bound(Ix, Ctx1, Hi, LH, Wits),
+    set_hitting_of_ctx(Wits, Ctx1, Ctx),
+    L is max(L0, LH),
+    Lo is max(Failed, max(0, min(L, Hi) - 1)),
+    up_cell(Lo, Hi-Best, Left, p(Ix, Ctx, Opts, St), Outcome).
 
 %   the failing searches upwards may cost this many times the search at Cap (budding_yeast:
 %   its cells 6 and 9 need depth 5, and fail at 1..4 within 1.3 times their G; at 1,

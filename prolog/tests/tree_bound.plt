@@ -64,25 +64,27 @@ test(bound_values, [cleanup((clear_experience(t_bd), clear_model(t_bd)))]) :-
     smallest_depth(t_bd, [], 3, 3, _).
 
 %   at the bound auto finds its tree with no failing search: the search at every
-%   attribute (MaxDepth 5, the bound of auto) and nothing else, where the only cell of a
-%   depth of 3 or more has its depth as its bound (a' = a & b & c & d: bound 3, after
-%   testing three variables a copy of the fourth; b, c and d keep their values)
+%   attribute (MaxDepth 6, the bound of auto) and nothing else, where the only cell of a
+%   depth of 4 or more has its depth as its bound (a' = a & b & c & d & e: bound 4,
+%   after testing four variables a copy of the fifth; b to e keep their values). (A
+%   cell whose tree at every attribute has depth 3 is deepened 1, 2 with no bound made:
+%   tree_search:auto_search/3.)
 test(auto_at_the_bound_runs_no_failing_search,
      [cleanup((clear_experience(t_bd2), clear_model(t_bd2)))]) :-
     clear_experience(t_bd2), clear_model(t_bd2),
-    forall(bits(4, [A, B, C, D]),
-           ( and4([A, B, C, D], A1),
-             add_transition(t_bd2, [A, B, C, D], step, [A1, B, C, D], _) )),
-    cell_bound(t_bd2, 1, 3),
-    fresh_learn(t_bd2, [max_depth(5)], S5, T5),
+    forall(bits(5, [A, B, C, D, E]),
+           ( and_all([A, B, C, D, E], A1),
+             add_transition(t_bd2, [A, B, C, D, E], step, [A1, B, C, D, E], _) )),
+    cell_bound(t_bd2, 1, 4),
+    fresh_learn(t_bd2, [max_depth(6)], S6, T6),
     fresh_learn(t_bd2, [max_depth(auto)], SA, TA),
-    TA == T5,
-    smallest_depth(t_bd2, [], 1, 3, T1),
+    TA == T6,
+    smallest_depth(t_bd2, [], 1, 4, T1),
     memberchk(1-T1, TA),
-    SA.nodes =:= S5.nodes.
+    SA.nodes =:= S6.nodes.
 
-and4(['1', '1', '1', '1'], '1') :- !.
-and4(_, '0').
+and_all(Vs, '1') :- maplist(==('1'), Vs), !.
+and_all(_, '0').
 
 %   on random networks (all states or a part of them, one action or two), every cell's
 %   bound is at most its smallest depth, and auto's tree is the search's at that depth
