@@ -38,6 +38,20 @@ def test_run_ppo_writes_train_steps(tmp_path):
     assert rows and all("train_steps" in r for r in rows)
 
 
+def test_training_leaves_no_directory_behind(tmp_path, monkeypatch):
+    """SB3's default logger makes tmp/SB3-<date> at every learn(); the agent's has no
+    outputs, so a run writes nothing outside what it was asked to write."""
+    import tempfile
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.delenv("SB3_LOGDIR", raising=False)
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    rows = run_trial(load_task(2), "ppo", trial=0, seed=1, epochs=2,
+                     params={"train_steps": 200})
+    assert rows
+    assert list(scratch.iterdir()) == []
+
+
 def test_deep_agent_bad_parameter_is_one_line():
     res = CliRunner().invoke(main, ["run", "2", "--agent", "dqn", "--param", "gama=0.9"])
     assert res.exit_code == 1

@@ -148,6 +148,7 @@ class _SB3Agent(Agent):
         import gymnasium as gym
         sb3, torch = _sb3()
         from stable_baselines3.common.callbacks import BaseCallback
+        from stable_baselines3.common.logger import Logger
         from stable_baselines3.common.monitor import Monitor
         from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
@@ -197,6 +198,9 @@ class _SB3Agent(Agent):
                 venv = VecNormalize(venv, gamma=self.hyper["gamma"])
             cls = getattr(sb3, self.algo)
             model = cls("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **self.hyper)
+            # a logger of no outputs: SB3's default one makes a directory under the
+            # system's temporary directory at every learn(), and leaves it there
+            model.set_logger(Logger(folder=None, output_formats=[]))
             model.learn(total_timesteps=self.train_steps, callback=Stop())
         finally:
             for e in copies[1:]:
