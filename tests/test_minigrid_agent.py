@@ -199,6 +199,51 @@ def test_retry_capped_false_waits_for_a_change_after_a_capped_search(tmp_path):
     assert st_wait["searches_skipped"] > st["searches_skipped"]
 
 
+def test_cap_rescue_runs_a_capped_goal_search_again_with_the_growing_cap(tmp_path):
+    # a node cap of 20 (world_scale off) stops DoorKey-5x5's goal searches and most of its
+    # exploration ones: with cap_rescue, a step whose goal search was capped and whose
+    # exploration found nothing searches the goal once more with node_cap=auto's cap,
+    # and plans it found are followed; without it, never
+    import json
+
+    import numpy as np
+
+    from lead1.agents.lead1 import Lead1Agent
+    from lead1.envs.defaults import with_env_defaults
+
+    def run(rescue):
+        params = with_env_defaults(DOORKEY5, "lead1", {"node_cap": 20, "world_scale": False,
+                                                       "cap_rescue": rescue})
+        path = tmp_path / f"{rescue}.jsonl"
+        with open(path, "w") as fh:
+            agent = Lead1Agent(None, np.random.default_rng(1), trace=fh, **params)
+            try:
+                rows = run_trial(None, "lead1", 0, 1, 6, agent=agent, env_id=DOORKEY5)
+                st = agent.stats()
+            finally:
+                agent.close()
+        return rows, [json.loads(x) for x in path.read_text().splitlines()], st
+
+    rows, lines, st = run(True)
+    rescued = 0
+    for line in lines:
+        ss = line["searches"]
+        for i, srch in enumerate(ss):
+            if srch.get("rescue"):
+                before = ss[:i]
+                assert any(b["goal"] == "goal" and b["status"] == "capped" for b in before)
+                assert all(b["status"] != "found" for b in before)
+                assert srch["nodes"] > 20 or srch["status"] != "capped"
+                if srch["status"] == "found":
+                    rescued += 1
+                    assert line["new_plan"] and not line["random"]
+    assert st["rescue_searches"] > 0 and st["rescue_plans"] == rescued > 0
+    rows_off, lines_off, st_off = run(False)
+    assert st_off["rescue_searches"] == 0
+    assert not any(s.get("rescue") for line in lines_off for s in line["searches"])
+    assert sum(r["reached"] for r in rows) >= sum(r["reached"] for r in rows_off)
+
+
 def test_local_merge_runs_a_capped_exploration_search_again_merged(monkeypatch):
     # DoorKey-5x5 with a node cap of 60 (world_scale off): once the key has been put
     # down, exploration searches the cap stops are run again merged (local_merge, a

@@ -173,6 +173,16 @@ class Lead1Config:
         episode. In a big world whose goal the model cannot reach yet, every step of
         exploration otherwise pays a whole capped search (BabyAI-OpenDoor's 43 x 43 view:
         18,490 nodes, 20-80 s a step, before each one-node exploration plan).
+    cap_rescue: whether, when the goal search was stopped by the node cap and exploration
+        found no plan either, the goal search runs once more with the cap growing with
+        the plan's depth (``node_cap=auto``'s) before the agent takes a random action
+        (our extension; False: the random action). A search that fails so waits, as a
+        capped one with ``retry_capped=False`` does, until something it depends on
+        changes. KeyCorridorS3R2 seed 7304, episode 38: a 23-step plan (the key behind
+        two doors, back, the locked door, the ball) past the cap of 1,690 nodes, every
+        exploration search capped too (all the small world's neighbourhoods tried), and
+        270 random actions; ``node_cap=auto`` for every search planned it, and slowed
+        a young model's learning on seed 7303 (every search widened to its cap).
     local_merge: with ``explore=local``, whether an exploration search the node cap
         stops is run again counting two predicted percepts that differ only where an
         object put down lies (beyond the agent's cell and the one ahead) as one state
@@ -209,6 +219,7 @@ class Lead1Config:
     goal_probe: bool = param(False)
     test_bounds: str = param("first", choices=("first", "optimistic"))
     retry_capped: bool = param(True)
+    cap_rescue: bool = param(False)
     local_merge: bool = param(False)
     world_scale: bool = param(True)
 
@@ -273,7 +284,8 @@ class Lead1Agent(Agent):
                          "goal_inductions": 0, "random_actions": 0, "fail_inductions": 0,
                          "novelty_plans": 0, "unknown_actions": 0, "goal_probes": 0,
                          "plans_out_of_memory": 0, "searches_skipped": 0,
-                         "merged_searches": 0}
+                         "merged_searches": 0, "rescue_searches": 0, "rescue_plans": 0}
+        self._last_status = "none"         # the last planner call's status (cap_rescue)
         self._probe_due = False            # goal_probe: the goal test changed since the last
         self._reset_epoch_state()
 
@@ -365,26 +377,34 @@ class Lead1Agent(Agent):
 
     def _plan(self, percept: Percept) -> list[str]:
         self.counters["plans"] += 1
-        found = []
+        found, goal_capped = [], False
         if self.goal_percept is not None or self.goaltest.rule() is not None:
             found = self._search(percept, None)
+            goal_capped = not found and self._last_status == "capped"
         self.queue_to_goal = bool(found)
         if not found and self.config.explore != "random":
             found = self._search(percept, {"novelty": "novel", "unknown": "unpredicted",
                                            "local": "local"}[self.config.explore])
             if found:
                 self.counters["novelty_plans"] += 1
+        if not found and goal_capped and self.config.cap_rescue and self._cap != "auto":
+            found = self._search(percept, None, rescue=True)
+            self.queue_to_goal = bool(found)
+            if found:
+                self.counters["rescue_plans"] += 1
         return found
 
-    def _search(self, percept: Percept, novel: str | None) -> list[str]:
-        """One planner call: to the goal, or (``novel``) to an experience the model lacks."""
+    def _search(self, percept: Percept, novel: str | None, rescue: bool = False) -> list[str]:
+        """One planner call: to the goal, or (``novel``) to an experience the model lacks;
+        ``rescue``: to the goal with the cap growing with depth (cap_rescue)."""
         from lead1.model.planner import plan
 
+        self._last_status = "skipped"
+        kind = "rescue" if rescue else novel or "goal"
         cells, seen = self._local_keys(percept)
-        key = (tuple(percept), self.goal_percept, novel, len(seen), len(cells))
+        key = (tuple(percept), self.goal_percept, kind, len(seen), len(cells))
         if key in self._failed_plans:      # same model, same question: the same answer
             return []
-        kind = novel or "goal"
         if kind in self._settled:      # within a space searched whole: none again
             self.counters["searches_skipped"] += 1
             if self.trace is not None:
@@ -395,7 +415,8 @@ class Lead1Agent(Agent):
         fail = self.failtest.model if self._has_fail and self.goal_percept is None else None
         injected = self.goal_percept is not None
         result = plan(self._name, percept, self.goal_percept, depth=self._depth,
-                      node_cap=self._cap, node_per_depth=self._per_depth, fail=fail,
+                      node_cap="auto" if rescue else self._cap,
+                      node_per_depth=self._per_depth, fail=fail,
                       explore=novel or None,
                       local=(cells, seen) if novel == "local" else None,
                       unknown="prune" if injected or novel == "local" else self.config.plan_unknown,
@@ -405,15 +426,19 @@ class Lead1Agent(Agent):
         self.plan_seconds.append(time.perf_counter() - t0)
         self.plan_cpu_seconds.append(time.thread_time() - c0)
         if self.trace is not None:
-            self._step_searches.append({"goal": kind, "status": result["status"],
+            self._step_searches.append({"goal": "goal" if rescue else kind,
+                                        "status": result["status"],
                                         "nodes": result["nodes"],
                                         "seconds": round(self.plan_seconds[-1], 4),
-                                        **({"merged": True} if result["merged"] else {})})
+                                        **({"merged": True} if result["merged"] else {}),
+                                        **({"rescue": True} if rescue else {})})
         self.counters["plan_nodes"] += max(0, result["nodes"])
         if result["status"] == "capped":
             self.counters["plans_capped"] += 1
         elif result["status"] == "memory":      # given up as a capped search is
             self.counters["plans_out_of_memory"] += 1
+        if rescue:
+            self.counters["rescue_searches"] += 1
         if result["merged"]:
             self.counters["merged_searches"] += 1
             self._merging = True
@@ -425,6 +450,9 @@ class Lead1Agent(Agent):
             self._settled.add(kind)
         elif result["status"] in ("capped", "memory") and not self.config.retry_capped:
             self._settled.add(kind)
+        elif rescue and result["status"] != "found":
+            self._settled.add(kind)        # once, until what the search depends on changes
+        self._last_status = result["status"]
         return list(result["actions"])
 
     def _merge_mode(self) -> str:
