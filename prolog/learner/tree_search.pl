@@ -122,10 +122,13 @@ learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
 %   tried upwards from 1 (deepening, cheap while they fail fast) until those failures
 %   have cost a few times G nodes (up_share/1), then downwards from Hi - 1 (up_cell/5,
 %   down_cell/4). Which depths are tried changes the work, never the tree.
-%   No search runs below the cell's lower bound L (tree_bound:depth_bound/4: from the
-%   instances that differ at one attribute and not in class, a bound every consistent
-%   tree meets, so every search below it fails): Lo starts at L - 1, and if the tree at
-%   Cap has depth L, or the search at L finds one, no failing search runs at all. The
+%   For a cell whose tree at Cap has depth 4 or more (at 3, only the cheap searches at
+%   1 and 2 are left, and no bound is made), lower bounds spare the failing searches
+%   (bounded_cell/4): no search runs below the sensitivity bound L0
+%   (tree_bound:depth_bound/4: from the instances that differ at one attribute and not
+%   in class, a bound every consistent tree meets, so every search below it fails), nor
+%   below the hitting-set bound once that is made; if the tree at Cap has depth L0, or
+%   the search at L0 finds one, no failing search runs at all. The
 %   same bound on every subset (ctx `bound`, tree_bound:below_bound/4) fails a subset
 %   that needs more tests than its remaining depth without a search of it (solve/5).
 auto_cell(Cap, P, Outcome) :-
