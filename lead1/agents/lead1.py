@@ -176,7 +176,8 @@ class Lead1Config:
     cap_rescue: whether, when the goal search was stopped by the node cap and exploration
         found no plan either, the goal search runs once more with the cap growing with
         the plan's depth (``node_cap=auto``'s) before the agent takes a random action
-        (our extension; False: the random action). A search that fails so waits, as a
+        (our extension, a MiniGrid default; False: the random action, the paper's).
+        A search that fails so waits, as a
         capped one with ``retry_capped=False`` does, until something it depends on
         changes. KeyCorridorS3R2 seed 7304, episode 38: a 23-step plan (the key behind
         two doors, back, the locked door, the ball) past the cap of 1,690 nodes, every

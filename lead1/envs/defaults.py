@@ -37,11 +37,16 @@ from lead1.envs.adapter import adapter_for
 #: places a put-down object may lie as one state (DoorKey-16x16 seed 7300: a 20-step plan
 #: in 3,761 nodes, not 63,488; the cap stopped every such search and the agent walked at
 #: random; with it, 5 of 5 episodes reached, 4 at or near the optimal length).
+#: ``cap_rescue``: a goal search the node cap stopped, with no exploration plan either,
+#: runs once more with ``node_cap=auto``'s growing cap before a random action
+#: (KeyCorridorS3R2, 5 trials: 98% at 1.39 -> 100% at 1.13, 359 s a trial, not 685; on
+#: 26 other envs of the suite, seed 7300, no such search ran: the same rows).
 LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
                                      "plan_unknown": "keep", "try_unknown": 0.2,
                                      "plan_heuristic": "distance", "p_rnd": 0.0,
                                      "goal_probe": True, "local_mission": True,
-                                     "test_bounds": "optimistic", "local_merge": True}
+                                     "test_bounds": "optimistic", "local_merge": True,
+                                     "cap_rescue": True}
 
 _CACHE: dict[tuple[str, str], dict] = {}
 
