@@ -176,14 +176,15 @@ class Lead1Config:
     cap_rescue: whether, when the goal search was stopped by the node cap and exploration
         found no plan either, the goal search runs once more with the cap growing with
         the plan's depth (``node_cap=auto``'s) before the agent takes a random action
-        (our extension, a MiniGrid default; False: the random action, the paper's).
-        A search that fails so waits, as a
-        capped one with ``retry_capped=False`` does, until something it depends on
-        changes. KeyCorridorS3R2 seed 7304, episode 38: a 23-step plan (the key behind
-        two doors, back, the locked door, the ball) past the cap of 1,690 nodes, every
-        exploration search capped too (all the small world's neighbourhoods tried), and
-        270 random actions; ``node_cap=auto`` for every search planned it, and slowed
-        a young model's learning on seed 7303 (every search widened to its cap).
+        (our extension, a MiniGrid default; False: the random action, the paper's). A
+        search that fails so waits, as a capped one with ``retry_capped=False`` does,
+        until something it depends on changes. KeyCorridorS3R2 seed 7304, episode 38:
+        a 23-step plan (the key behind two doors, back, the locked door, the ball) past
+        the cap of 1,690 nodes, every exploration search capped too (all the small
+        world's neighbourhoods tried), and 270 random actions; ``node_cap=auto`` for
+        every search planned it, and slowed a young model's learning on seed 7303 (every
+        search widened to its cap). Over the suite's five seeds: 98% at 1.39 -> 100% at
+        1.13.
     local_merge: with ``explore=local``, whether an exploration search the node cap
         stops is run again counting two predicted percepts that differ only where an
         object put down lies (beyond the agent's cell and the one ahead) as one state
