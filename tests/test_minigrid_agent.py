@@ -45,6 +45,30 @@ def _trial(env_id, seed, epochs, params):
         agent.close()
 
 
+def _traced_capped(tmp_path, epochs, **params):
+    """DoorKey-5x5, seed 1, the MiniGrid defaults with a node cap of 20 (world_scale
+    off: not raised by the world's size) and ``params``, traced: its rows, the trace's
+    lines and the agent's stats."""
+    import json
+
+    import numpy as np
+
+    from lead1.agents.lead1 import Lead1Agent
+    from lead1.envs.defaults import with_env_defaults
+
+    path = tmp_path / ("_".join(f"{k}{v}" for k, v in params.items()) + ".jsonl")
+    params = with_env_defaults(DOORKEY5, "lead1",
+                               {"node_cap": 20, "world_scale": False, **params})
+    with open(path, "w") as fh:
+        agent = Lead1Agent(None, np.random.default_rng(1), trace=fh, **params)
+        try:
+            rows = run_trial(None, "lead1", 0, 1, epochs, agent=agent, env_id=DOORKEY5)
+            st = agent.stats()
+        finally:
+            agent.close()
+    return rows, [json.loads(x) for x in path.read_text().splitlines()], st
+
+
 def test_relative_search_ends_empty_5x5_on_optimal_episodes():
     # the same start every episode: shallowest's forward law for the agent's cell tests a
     # proxy cell, so the shortest way's last step (onto the goal from above) is predicted
@@ -161,25 +185,9 @@ def test_retry_capped_false_waits_for_a_change_after_a_capped_search(tmp_path):
     # DoorKey-5x5's searches: by default (the paper's
     # control) each step without a plan searches again; with retry_capped=False a capped
     # search of a kind is not run again until a surprise, a rebuild, a re-induced test
-    import json
-
-    import numpy as np
-
-    from lead1.agents.lead1 import Lead1Agent
-    from lead1.envs.defaults import with_env_defaults
-
     def run(retry):
-        params = with_env_defaults(DOORKEY5, "lead1", {"node_cap": 20, "world_scale": False,
-                                                       "retry_capped": retry})
-        path = tmp_path / f"{retry}.jsonl"
-        with open(path, "w") as fh:
-            agent = Lead1Agent(None, np.random.default_rng(1), trace=fh, **params)
-            try:
-                run_trial(None, "lead1", 0, 1, 4, agent=agent, env_id=DOORKEY5)
-                st = agent.stats()
-            finally:
-                agent.close()
-        return [json.loads(s) for s in path.read_text().splitlines()], st
+        _, lines, st = _traced_capped(tmp_path, 4, retry_capped=retry)
+        return lines, st
 
     def repeats(lines):
         # a capped search run again at the next step although that step went as predicted
@@ -204,25 +212,8 @@ def test_cap_rescue_runs_a_capped_goal_search_again_with_the_growing_cap(tmp_pat
     # exploration ones: with cap_rescue, a step whose goal search was capped and whose
     # exploration found nothing searches the goal once more with node_cap=auto's cap,
     # and plans it found are followed; without it, never
-    import json
-
-    import numpy as np
-
-    from lead1.agents.lead1 import Lead1Agent
-    from lead1.envs.defaults import with_env_defaults
-
     def run(rescue):
-        params = with_env_defaults(DOORKEY5, "lead1", {"node_cap": 20, "world_scale": False,
-                                                       "cap_rescue": rescue})
-        path = tmp_path / f"{rescue}.jsonl"
-        with open(path, "w") as fh:
-            agent = Lead1Agent(None, np.random.default_rng(1), trace=fh, **params)
-            try:
-                rows = run_trial(None, "lead1", 0, 1, 6, agent=agent, env_id=DOORKEY5)
-                st = agent.stats()
-            finally:
-                agent.close()
-        return rows, [json.loads(x) for x in path.read_text().splitlines()], st
+        return _traced_capped(tmp_path, 6, cap_rescue=rescue)
 
     rows, lines, st = run(True)
     rescued = 0
