@@ -287,7 +287,6 @@ class Lead1Agent(Agent):
                          "novelty_plans": 0, "unknown_actions": 0, "goal_probes": 0,
                          "plans_out_of_memory": 0, "searches_skipped": 0,
                          "merged_searches": 0, "rescue_searches": 0, "rescue_plans": 0}
-        self._last_status = "none"         # the last planner call's status (cap_rescue)
         self._probe_due = False            # goal_probe: the goal test changed since the last
         self._reset_epoch_state()
 
@@ -379,40 +378,40 @@ class Lead1Agent(Agent):
 
     def _plan(self, percept: Percept) -> list[str]:
         self.counters["plans"] += 1
-        found, goal_capped = [], False
+        found, goal = [], None
         if self.goal_percept is not None or self.goaltest.rule() is not None:
-            found = self._search(percept, None)
-            goal_capped = not found and self._last_status == "capped"
+            found, goal = self._search(percept, None)
         self.queue_to_goal = bool(found)
         if not found and self.config.explore != "random":
-            found = self._search(percept, {"novelty": "novel", "unknown": "unpredicted",
-                                           "local": "local"}[self.config.explore])
+            found, _ = self._search(percept, {"novelty": "novel", "unknown": "unpredicted",
+                                              "local": "local"}[self.config.explore])
             if found:
                 self.counters["novelty_plans"] += 1
-        if not found and goal_capped and self.config.cap_rescue and self._cap != "auto":
-            found = self._search(percept, None, rescue=True)
+        if not found and goal == "capped" and self.config.cap_rescue and self._cap != "auto":
+            found, _ = self._search(percept, None, rescue=True)
             self.queue_to_goal = bool(found)
             if found:
                 self.counters["rescue_plans"] += 1
         return found
 
-    def _search(self, percept: Percept, novel: str | None, rescue: bool = False) -> list[str]:
+    def _search(self, percept: Percept, novel: str | None,
+                rescue: bool = False) -> tuple[list[str], str]:
         """One planner call: to the goal, or (``novel``) to an experience the model lacks;
-        ``rescue``: to the goal with the cap growing with depth (cap_rescue)."""
+        ``rescue``: to the goal with the cap growing with depth (cap_rescue). The plan
+        and the planner's status (``skipped``: no call, its answer known)."""
         from lead1.model.planner import plan
 
-        self._last_status = "skipped"
         kind = "rescue" if rescue else novel or "goal"
         cells, seen = self._local_keys(percept)
         key = (tuple(percept), self.goal_percept, kind, len(seen), len(cells))
         if key in self._failed_plans:      # same model, same question: the same answer
-            return []
+            return [], "skipped"
         if kind in self._settled:      # within a space searched whole: none again
             self.counters["searches_skipped"] += 1
             if self.trace is not None:
                 self._step_searches.append({"goal": kind, "status": "none", "nodes": 0,
                                             "seconds": 0.0, "skipped": True})
-            return []
+            return [], "skipped"
         t0, c0 = time.perf_counter(), time.thread_time()
         fail = self.failtest.model if self._has_fail and self.goal_percept is None else None
         injected = self.goal_percept is not None
@@ -454,8 +453,7 @@ class Lead1Agent(Agent):
             self._settled.add(kind)
         elif rescue and result["status"] != "found":
             self._settled.add(kind)        # once, until what the search depends on changes
-        self._last_status = result["status"]
-        return list(result["actions"])
+        return list(result["actions"]), result["status"]
 
     def _merge_mode(self) -> str:
         """The planner's merge_movable for an exploration search (local_merge)."""
