@@ -76,6 +76,7 @@ def test_sb3_accepts_the_multidiscrete_env_as_it_is():
 
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_checker import check_env
+    from stable_baselines3.common.logger import Logger
 
     from lead1.envs.grid_env import GridEnv
 
@@ -83,6 +84,7 @@ def test_sb3_accepts_the_multidiscrete_env_as_it_is():
         warnings.simplefilter("error")
         check_env(GridEnv(8))
     model = PPO("MlpPolicy", GridEnv(8), n_steps=64, batch_size=32, device="cpu", seed=0)
+    model.set_logger(Logger(folder=None, output_formats=[]))   # no tmp/SB3-<date> left
     model.learn(64)
     assert model.num_timesteps == 64
 
