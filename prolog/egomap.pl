@@ -2,7 +2,8 @@
 */
 :- module(egomap,
           [ egomap_place/8,             % +S, +Map, +Pred, +View, +Carry, +Turn, -Result, -How
-            egomap_motion/4             % +S, +Motion, +Cells, -Moved
+            egomap_motion/4,            % +S, +Motion, +Cells, -Moved
+            egomap_window/2             % +S, -Window
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -54,6 +55,7 @@ action does which is the model's to learn).
 
 :- det(egomap_place/8).
 :- det(egomap_motion/4).
+:- det(egomap_window/2).
 
 %   MiniGrid's view: 7 x 7, the agent at row 6 (0-based, the nearest), column 3.
 view_side(7).
@@ -147,6 +149,29 @@ view_cell(S, VI, MI) :-
     R is H - (V - 1 - VR), C is H + VC - V // 2,
     R >= 0, R < S, C >= 0, C < S,
     MI is R*S + C.
+
+%!  egomap_window(+S, -Window:list) is det.
+%
+%   The cells of an S x S map that the next view writes (its window: the 7 x 7 cells
+%   ahead of the centre, clipped to the map, the agent's own cell left out), each as
+%   [Cell, Neighbours]: 1-based map indices, Neighbours the cell's 4-neighbours in the
+%   map. What the planner's frontier reads (plan.pl, local/3).
+egomap_window(S, Window) :-
+    must_be(positive_integer, S),
+    view_side(V),
+    N is V*V - 1,
+    findall([Cell, Ns],
+            ( between(0, N, VI),
+              view_cell(S, VI, MI),
+              Cell is MI + 1,
+              R is MI // S, C is MI mod S,
+              findall(NI,
+                      ( member(DR-DC, [-1-0, 1-0, 0-(-1), 0-1]),
+                        R1 is R + DR, C1 is C + DC,
+                        R1 >= 0, R1 < S, C1 >= 0, C1 < S,
+                        NI is R1*S + C1 + 1 ),
+                      Ns) ),
+            Window).
 
 %   overlay(+S, +Moved, +View, -New, -Target): write View over Moved (New: every shown
 %   cell; Target: only cells Moved knew)

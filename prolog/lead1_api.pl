@@ -32,7 +32,8 @@
             goal_clear/1,               % +M
             goal_seed_negatives/2,      % +From, +To
             plan/4,                     % +M, +P, +Options, -Result
-            egomap_place/8              % +S, +Map, +Pred, +View, +Carry, +Turn, -Result, -How
+            egomap_place/8,             % +S, +Map, +Pred, +View, +Carry, +Turn, -Result, -How
+            egomap_window/2             % +S, -Window
           ]).
 :- use_module(library(error)).
 :- use_module(library(apply)).
@@ -125,6 +126,7 @@ raise_stack_limit(Bytes, Limit) :-
 :- det(goal_seed_negatives/2).
 :- det(plan/4).
 :- det(egomap_place/8).
+:- det(egomap_window/2).
 
                  /*******************************
                  *          THE MODEL           *
@@ -415,7 +417,9 @@ goal_reads_attribute(M, Name, PyReads) :-
 %       induced goal test), `novel`, `unpredicted` (the exploration extension: to the
 %       nearest percept never been in or not fully predicted, or not fully predicted
 %       only) or `local` (the nearest action never taken in the neighbourhood of the
-%       cells `cells`, `seen` the [Action|Values] lists taken; plan.pl)
+%       cells `cells`, `seen` the [Action|Values] lists taken; plan.pl), with
+%       `frontier` [Unseen, Opaque, Window] also to the map's frontier (plan.pl's
+%       local/3: an egocentric map's view window, each cell [Cell, Neighbours])
 %     - depth: depth limit (default 15); node_cap: most nodes expanded (an integer,
 %       default 20000) or `auto` with node_per_depth K: at most K x (D + 1) nodes by
 %       the end of depth D (plan.pl)
@@ -437,8 +441,12 @@ plan(M, P, Options, Result) :-
     plan:plan(M, P, Goal, Opts, Result).
 
 plan_goal(percept, O, percept(G)) :- !, get_dict(goal_percept, O, G).
-plan_goal(local, O, local(Cells, Seen)) :- !,
-    get_dict(cells, O, Cells), get_dict(seen, O, Seen).
+plan_goal(local, O, Goal) :- !,
+    get_dict(cells, O, Cells), get_dict(seen, O, Seen),
+    (   get_dict(frontier, O, [Unseen, Opaque, Window])
+    ->  Goal = local(Cells, Seen, frontier(Unseen, Opaque, Window))
+    ;   Goal = local(Cells, Seen)
+    ).
 plan_goal(G, _, G).
 
 plan_option(O, depth(D)) :- get_dict(depth, O, D).
@@ -465,3 +473,10 @@ plan_option(O, merge_movable(B)) :- get_dict(merge_movable, O, B).
 %   and the observed turn; Result `_{map, target, motion}`, How how it was decided.
 egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) :-
     egomap:egomap_place(S, Map, Pred, View, Carry, Turn, Result, How).
+
+%!  egomap_window(+S, -Window:list) is det.
+%
+%   The cells of an S x S map the next view writes, each [Cell, Neighbours] (1-based;
+%   egomap.pl): what the planner's frontier reads (plan/4's option `frontier`).
+egomap_window(S, Window) :-
+    egomap:egomap_window(S, Window).

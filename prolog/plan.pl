@@ -72,6 +72,11 @@ cells that differ from what the pose shows, not the whole percept.
 %       say what the last action does there): the same extension without the "never
 %       been in" part, which in a world drawn anew every episode holds for every
 %       percept (every plan would be one step long).
+%     - local(Cells, Tried, Frontier): as local(Cells, Tried), and with Frontier =
+%       frontier(Unseen, Opaque, Window) (an egocentric map's: Window its view window's
+%       cells, each [Cell, Neighbours]) also the nearest state whose window holds the
+%       most cells never seen (Unseen) beside a seen one that is not Opaque, the map's
+%       frontier (see note_frontier/3); Frontier `none` is local/2
 %     - local(Cells, Tried): the nearest action A, in a percept P reached by the plan,
 %       such that [A|K] is none of the lists Tried, K being P's values at the cells
 %       Cells (indices: e.g. the agent's cell, the one ahead and the attributes), or
@@ -220,9 +225,12 @@ goal_check(novel, Model, _, novel(Model, F)) :- !,
     failed_cells(Model, F).
 goal_check(unpredicted, Model, _, unpredicted(F)) :- !,
     failed_cells(Model, F).
-goal_check(local(Cells, Keys), Model, _, local(Cells, T, F)) :- !,
+goal_check(local(Cells, Keys), Model, Kind, Check) :- !,
+    goal_check(local(Cells, Keys, none), Model, Kind, Check).
+goal_check(local(Cells, Keys, Frontier), Model, _, local(Cells, T, F, FS)) :- !,
     failed_cells(Model, F),
     must_be(list(positive_integer), Cells),
+    frontier_spec(Frontier, FS),
     trie_new(T),
     forall(member(K, Keys), trie_insert(T, K)).
 goal_check(Goal, _, _, _) :-
@@ -242,7 +250,7 @@ satisfies(novel(Model, F), Kind, P) :-
     ).
 satisfies(unpredicted(F), Kind, P) :-
     open_unknown(Kind, F, P).
-satisfies(local(_, _, F), Kind, P) :-
+satisfies(local(_, _, F, _), Kind, P) :-
     open_unknown(Kind, F, P).
 
 %   failed_cells(+Model, -Cells): the cells proved to have no tree within MaxDepth
@@ -281,16 +289,17 @@ has_unknown(view(Ctx), S) :-
 
 %   untried(+Check, +Percept, +Action): with a local/2 goal, Action was never taken in
 %   Percept's neighbourhood
-untried(check(local(Cells, T, _), _, _, Kind), P, A) :-
+untried(check(local(Cells, T, _, _), _, _, Kind), P, A) :-
     local_key(Kind, Cells, P, K),
     \+ trie_lookup(T, [A|K], _).
 
 exploring(novel).
 exploring(unpredicted).
 exploring(local(_, _)).
+exploring(local(_, _, _)).
 
 %   goal_done(+Check): free what goal_check/3 made
-goal_done(local(_, T, _)) :- !, trie_destroy(T).
+goal_done(local(_, T, _, _)) :- !, trie_destroy(T).
 goal_done(_).
 
 %   local_key(+Kind, +Cells, +State, -Key): State's values at Cells, in order
@@ -303,6 +312,68 @@ cell_values([], _, []).
 cell_values([I|Is], PT, [V|Vs]) :-
     arg(I, PT, V),
     cell_values(Is, PT, Vs).
+
+%   The frontier (goal local/3, an egocentric map's exploration): a state reached by
+%   the plan whose view window (the cells the next observation writes) holds frontier
+%   cells, cells never seen (Unseen) beside a seen cell that does not hide what lies
+%   behind it (not Unseen, not one of the Opaque labels). The next view shows them,
+%   where a plan to an action never taken in a neighbourhood (local/2) only looks at
+%   the cells around the agent: at the start of a native LavaGapS7 episode that was
+%   three left turns to face the cell behind the agent, where one right turn shows the
+%   room's far side. A state's score is how many frontier cells its window holds; of
+%   the states of the first depth that holds one, the search returns the first with
+%   the highest score, once the depth is expanded (an action never taken, or an
+%   unknown cell, found on the way is returned at once, as with local/2).
+%
+%   frontier_spec(+Frontier, -Spec): Spec is `none` or fs(Unseen, Opaque, WinAdj, Best),
+%   WinAdj the window's cells each with its neighbours (W-Ns), Best the best state so
+%   far, best(Score, ReversedPlan) (changed in place, nb_setarg/3)
+frontier_spec(none, none) :- !.
+frontier_spec(frontier(Unseen, Opaque, Win), fs(Unseen, Opaque, WinAdj, best(0, []))) :-
+    must_be(atom, Unseen),
+    must_be(list(atom), Opaque),
+    maplist(window_cell, Win, WinAdj).
+
+window_cell([W, Ns], W-Ns) :- !,
+    must_be(positive_integer, W),
+    must_be(list(positive_integer), Ns).
+window_cell(W-Ns, W-Ns).
+
+%   note_frontier(+Check, +State, +Rev): keep State's plan if its window holds more
+%   frontier cells than the best state's so far
+note_frontier(check(local(_, _, _, FS), _, _, Kind), S, Rev) :-
+    FS = fs(Unseen, Opaque, WinAdj, Best),
+    !,
+    arg(1, Best, Best0),
+    frontier_score(WinAdj, Kind, S, Unseen, Opaque, 0, Score),
+    (   Score > Best0
+    ->  nb_setarg(1, Best, Score),
+        nb_setarg(2, Best, Rev)
+    ;   true
+    ).
+note_frontier(_, _, _).
+
+%   frontier_found(+Check, -Rev): the best frontier state's plan, if a state has one
+frontier_found(check(local(_, _, _, fs(_, _, _, best(Score, Rev))), _, _, _), Rev) :-
+    Score > 0.
+
+frontier_score([], _, _, _, _, N, N).
+frontier_score([W-Ns|T], Kind, S, Unseen, Opaque, N0, N) :-
+    (   state_value(Kind, S, W, Unseen),
+        member(I, Ns),
+        state_value(Kind, S, I, V),
+        V \== Unseen,
+        \+ memberchk(V, Opaque)
+    ->  N1 is N0 + 1
+    ;   N1 = N0
+    ),
+    frontier_score(T, Kind, S, Unseen, Opaque, N1, N).
+
+%   state_value(+Kind, +State, +Cell, -Value)
+state_value(whole, PT, I, V) :-
+    arg(I, PT, V).
+state_value(view(Ctx), S, I, V) :-
+    view_value(Ctx, S, I, V).
 
 %   failing(+Check, +State): State passes the failure test of Check (if it has one).
 failing(check(_, FailTest, _, Kind), P) :-
@@ -333,6 +404,8 @@ bfs(Layer, D, Max, Cap, Actions, Step, Check, Seen, N0, Status, Plan, N) :-
     layer_cap(Cap, D, LayerCap),
     expand_layer(Layer, Actions, Step, Check, Seen, LayerCap, N0, N1, Next, Found),
     (   Found = found(Rev)
+    ->  reverse(Rev, Plan), Status = found, N = N1
+    ;   frontier_found(Check, Rev)
     ->  reverse(Rev, Plan), Status = found, N = N1
     ;   Found == capped
     ->  Status = capped, Plan = [], N = N1
@@ -371,7 +444,8 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
         check_kind(Check, Kind),
         (   satisfies(Goal, Kind, Q)
         ->  Next = Tail, Found = found([A|Rev])
-        ;   Next = [Q-[A|Rev]|Next1],
+        ;   note_frontier(Check, Q, [A|Rev]),
+            Next = [Q-[A|Rev]|Next1],
             expand_node(As, P, Rev, Step, Check, Seen, Next1, Tail, Found)
         )
     ;   expand_node(As, P, Rev, Step, Check, Seen, Next, Tail, Found)
@@ -480,6 +554,8 @@ seen_put(seen(ByHash, Whole), S, V) :-
 %   merge_mask(+Goal, +Kind, +Search, +Model, +Start, -Mask): mask(G, Keep,
 %   Objects, Floor) (grid cells 1..G; Keep the neighbourhood's cells, ordered; Objects
 %   the labels read as Floor, ordered), or none where nothing is merged
+merge_mask(local(Cells, Keys, _), Kind, Search, Model, Start, Mask) :- !,
+    merge_mask(local(Cells, Keys), Kind, Search, Model, Start, Mask).
 merge_mask(local(Cells, _), whole, bfs, Model, Start, Mask) :-
     vocabulary:model_vocabulary(Model, V),
     vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
@@ -950,6 +1026,7 @@ view_states(Model, Start, Goal, Ctx) :-
 
 view_goal(learned).
 view_goal(local(_, _)).
+view_goal(local(_, _, _)).
 view_goal(unpredicted).
 
 %   list_step(:Pred, +State, +Action, -Next): option successor(Pred), on lists

@@ -33,6 +33,8 @@ from __future__ import annotations
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.agents.lead1 import Lead1Agent, Lead1Config
 from lead1.errors import InputError
+from lead1.envs.minigrid_native import UNSEEN, hides_behind
+from lead1.model.egomap import window
 from lead1.model.vocabulary import Vocabulary
 
 #: the view side of MiniGrid's observation
@@ -93,6 +95,8 @@ class EgoMapAgent(Agent):
         self.side = side
         labels = tuple(lab for lab in v.labels if lab not in ("east", "south", "west",
                                                               "north"))
+        self.inner.frontier_spec = (UNSEEN, tuple(lab for lab in labels if hides_behind(lab)),
+                                    window(side))
         return Vocabulary((side, side), v.actions, labels, ("carrying",), False)
 
     def _place(self, percept: Percept) -> None:

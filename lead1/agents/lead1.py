@@ -195,6 +195,15 @@ class Lead1Config:
         goal's room, the nearest action never taken was 20 steps away behind 63,488
         states, past the node cap, and the agent took random actions for hundreds of
         steps; merged, 3,761.
+    frontier: on an egocentric map built from a partial view (``--view native``) with
+        ``explore=local``: plan also to the map's frontier, the nearest state whose
+        view window holds cells never seen beside seen ones that do not hide what lies
+        behind them, the most of them among the states at that depth (our extension;
+        no effect elsewhere: the full view has no unseen cells;
+        ``docs/minigrid.md#the-native-view``). Without it the nearest action never
+        taken with the cell ahead unseen, which a real step never meets (the cell ahead
+        is always in view), leads the way: three left turns where one right turn shows
+        the far side of the room.
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
         right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
         least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
@@ -223,6 +232,7 @@ class Lead1Config:
     retry_capped: bool = param(True)
     cap_rescue: bool = param(False)
     local_merge: bool = param(False)
+    frontier: bool = param(True)
     world_scale: bool = param(True)
 
     @classmethod
@@ -270,6 +280,9 @@ class Lead1Agent(Agent):
         # again), and with retry_capped=False one the node cap stopped
         self._settled: set[str] = set()
         self._local_seen: set = set()      # (action, neighbourhood...) taken (explore=local)
+        # (unseen label, opaque labels, window) of an egocentric map (EgoMapAgent sets
+        # it): the planner's frontier, with explore=local and the frontier param
+        self.frontier_spec: tuple | None = None
         self._local_cells: list[int] = []
         # local_mission: the same with the mission's slots, used while there is no goal test
         self._mission_seen: set = set()
@@ -420,6 +433,8 @@ class Lead1Agent(Agent):
                       node_per_depth=self._per_depth, fail=fail,
                       explore=novel or None,
                       local=(cells, seen) if novel == "local" else None,
+                      frontier=(self.frontier_spec if novel == "local"
+                                and self.config.frontier else None),
                       unknown="prune" if injected or novel == "local" else self.config.plan_unknown,
                       heuristic="none" if injected or novel else self.config.plan_heuristic,
                       states=self.config.plan_states,

@@ -56,6 +56,13 @@ def native_labels() -> tuple[str, ...]:
     return minigrid_labels() + (UNSEEN,) + DIRECTION_NAMES
 
 
+def hides_behind(label: str) -> bool:
+    """Whether a cell showing ``label`` hides what lies behind it from MiniGrid's view
+    (its ``see_behind``: walls and closed or locked doors)."""
+    return label == "wall" or (label.startswith("door_")
+                               and label.endswith(("_closed", "_locked")))
+
+
 def cell_label(kind: int, colour: int, state: int) -> str:
     """The label of one encoded cell of MiniGrid's ``image`` (type, colour, state)."""
     name = _OBJECTS[kind]

@@ -7,6 +7,7 @@ from typing import Sequence
 from lead1.model import bridge as prolog
 
 _PLACE = "lead1_api:egomap_place(S, Map, Pred, View, Carry, Turn, R, How)"
+_WINDOW = "lead1_api:egomap_window(S, W)"
 
 
 def place(side: int, old_map: Sequence[str] | None, predicted: Sequence[str | None] | None,
@@ -34,3 +35,11 @@ def place(side: int, old_map: Sequence[str] | None, predicted: Sequence[str | No
     res = r["R"]
     return {"map": [str(x) for x in res["map"]], "target": [str(x) for x in res["target"]],
             "motion": str(res["motion"]), "how": str(r["How"])}
+
+
+def window(side: int) -> list[tuple[int, tuple[int, ...]]]:
+    """The cells of a ``side`` x ``side`` map that the next view writes (the 7 x 7 cells
+    ahead of the centre, clipped, the agent's own cell left out), each with its
+    4-neighbours: 1-based map indices, as the planner's ``frontier`` takes them."""
+    w = prolog.query_once(_WINDOW, {"S": int(side)})["W"]
+    return [(int(c), tuple(int(n) for n in ns)) for c, ns in w]

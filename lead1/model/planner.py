@@ -16,7 +16,7 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
          node_cap: int | str = 20000, node_per_depth: int | None = None,
          fail: str | None = None, explore: str | None = None, local=None,
          unknown: str = "prune", heuristic: str = "none", states: str = "whole",
-         merge_movable: str = "none") -> dict:
+         merge_movable: str = "none", frontier=None) -> dict:
     """Shortest action sequence from ``percept`` to the goal, by search over ``model``.
 
     The goal: ``goal_percept`` given, the injected goal (percept equality); else the
@@ -25,7 +25,11 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     ``"novel"`` (the nearest percept never been in or not fully predicted),
     ``"unpredicted"`` (the nearest not fully predicted) or ``"local"`` (the nearest
     action never taken in a neighbourhood: ``local = (cells, seen)``, 1-based cell
-    indices and the ``(action, *values)`` tuples taken). ``node_cap``: most nodes
+    indices and the ``(action, *values)`` tuples taken; with ``frontier = (unseen,
+    opaque, window)``, an egocentric map's, also the nearest state whose view window
+    holds the most cells never seen beside a seen one that hides nothing: ``window``
+    the ``(cell, neighbours)`` pairs of the cells the next view writes, ``opaque`` the
+    labels that hide what lies behind them). ``node_cap``: most nodes
     expanded, or ``"auto"``: at most ``node_per_depth`` x (D + 1) nodes by the end of
     depth D. ``fail``: the goal-test store of a failure test (a percept passing it is
     never planned through). ``unknown``: "prune" (a predicted percept holding unknown
@@ -58,6 +62,10 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
         cells, seen = local
         opts.update(goal="local", cells=list(cells), seen=[list(k) for k in seen],
                     merge_movable=merge_movable)
+        if frontier is not None:
+            unseen, opaque, window = frontier
+            opts["frontier"] = [unseen, list(opaque),
+                                [[int(w), [int(n) for n in ns]] for w, ns in window]]
     elif goal_percept is not None:
         opts.update(goal="percept", goal_percept=list(goal_percept))
     elif explore is not None:
