@@ -152,25 +152,21 @@ view_cell(S, VI, MI) :-
 
 %!  egomap_window(+S, -Window:list) is det.
 %
-%   The cells of an S x S map that the next view writes (its window: the 7 x 7 cells
-%   ahead of the centre, clipped to the map, the agent's own cell left out), each as
-%   [Cell, Neighbours]: 1-based map indices, Neighbours the cell's 4-neighbours in the
-%   map. What the planner's frontier reads (plan.pl, local/3).
+%   The 49 cells of MiniGrid's 7 x 7 view in an S x S map (row by row, the farthest row
+%   first; the agent's own cell, row 6 column 3, the map's centre) as 1-based map
+%   indices, 0 where the view's cell lies beyond the map. What the planner's frontier
+%   reads (plan.pl, frontier_score/4).
 egomap_window(S, Window) :-
     must_be(positive_integer, S),
     view_side(V),
     N is V*V - 1,
-    findall([Cell, Ns],
-            ( between(0, N, VI),
-              view_cell(S, VI, MI),
-              Cell is MI + 1,
-              R is MI // S, C is MI mod S,
-              findall(NI,
-                      ( member(DR-DC, [-1-0, 1-0, 0-(-1), 0-1]),
-                        R1 is R + DR, C1 is C + DC,
-                        R1 >= 0, R1 < S, C1 >= 0, C1 < S,
-                        NI is R1*S + C1 + 1 ),
-                      Ns) ),
+    H is S // 2,
+    findall(Cell,
+            (   between(0, N, VI),
+                (   view_cell(S, VI, MI) -> Cell is MI + 1
+                ;   VI =:= (V - 1)*V + V // 2 -> Cell is H*S + H + 1
+                ;   Cell = 0
+                ) ),
             Window).
 
 %   overlay(+S, +Moved, +View, -New, -Target): write View over Moved (New: every shown

@@ -418,8 +418,9 @@ goal_reads_attribute(M, Name, PyReads) :-
 %       nearest percept never been in or not fully predicted, or not fully predicted
 %       only) or `local` (the nearest action never taken in the neighbourhood of the
 %       cells `cells`, `seen` the [Action|Values] lists taken; plan.pl), with
-%       `frontier` [Unseen, Opaque, Window] also to the map's frontier (plan.pl's
-%       local/3: an egocentric map's view window, each cell [Cell, Neighbours])
+%       `frontier` [Unseen, Opaque, Window, Min] also to the map's frontier (plan.pl's
+%       local/3: Window the 7 x 7 view's cells in an egocentric map, egomap_window/2;
+%       a state counts whose next view shows at least Min cells never seen)
 %     - depth: depth limit (default 15); node_cap: most nodes expanded (an integer,
 %       default 20000) or `auto` with node_per_depth K: at most K x (D + 1) nodes by
 %       the end of depth D (plan.pl)
@@ -443,8 +444,8 @@ plan(M, P, Options, Result) :-
 plan_goal(percept, O, percept(G)) :- !, get_dict(goal_percept, O, G).
 plan_goal(local, O, Goal) :- !,
     get_dict(cells, O, Cells), get_dict(seen, O, Seen),
-    (   get_dict(frontier, O, [Unseen, Opaque, Window])
-    ->  Goal = local(Cells, Seen, frontier(Unseen, Opaque, Window))
+    (   get_dict(frontier, O, [Unseen, Opaque, Window, Min])
+    ->  Goal = local(Cells, Seen, frontier(Unseen, Opaque, Window, Min))
     ;   Goal = local(Cells, Seen)
     ).
 plan_goal(G, _, G).
@@ -476,7 +477,7 @@ egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) :-
 
 %!  egomap_window(+S, -Window:list) is det.
 %
-%   The cells of an S x S map the next view writes, each [Cell, Neighbours] (1-based;
-%   egomap.pl): what the planner's frontier reads (plan/4's option `frontier`).
+%   The 49 cells of the 7 x 7 view in an S x S map, as 1-based map indices (0 beyond
+%   the map; egomap.pl): what the planner's frontier reads (plan/4's option `frontier`).
 egomap_window(S, Window) :-
     egomap:egomap_window(S, Window).

@@ -73,10 +73,10 @@ cells that differ from what the pose shows, not the whole percept.
 %       been in" part, which in a world drawn anew every episode holds for every
 %       percept (every plan would be one step long).
 %     - local(Cells, Tried, Frontier): as local(Cells, Tried), and with Frontier =
-%       frontier(Unseen, Opaque, Window) (an egocentric map's: Window its view window's
-%       cells, each [Cell, Neighbours]) also the nearest state whose window holds the
-%       most cells never seen (Unseen) beside a seen one that is not Opaque, the map's
-%       frontier (see note_frontier/3); Frontier `none` is local/2
+%       frontier(Unseen, Opaque, Window, Min) (an egocentric map's: Window its view's
+%       49 cells as map indices) also the nearest state whose next view would show at
+%       least Min cells never seen (Unseen), the most of them at that depth: the
+%       map's frontier (see note_frontier/3); Frontier `none` is local/2
 %     - local(Cells, Tried): the nearest action A, in a percept P reached by the plan,
 %       such that [A|K] is none of the lists Tried, K being P's values at the cells
 %       Cells (indices: e.g. the agent's cell, the one ahead and the attributes), or
@@ -314,39 +314,45 @@ cell_values([I|Is], PT, [V|Vs]) :-
     cell_values(Is, PT, Vs).
 
 %   The frontier (goal local/3, an egocentric map's exploration): a state reached by
-%   the plan whose view window (the cells the next observation writes) holds frontier
-%   cells, cells never seen (Unseen) beside a seen cell that does not hide what lies
-%   behind it (not Unseen, not one of the Opaque labels). The next view shows them,
-%   where a plan to an action never taken in a neighbourhood (local/2) only looks at
-%   the cells around the agent: at the start of a native LavaGapS7 episode that was
-%   three left turns to face the cell behind the agent, where one right turn shows the
-%   room's far side. A state's score is how many frontier cells its window holds; of
-%   the states of the first depth that holds one, the search returns the first with
-%   the highest score, once the depth is expanded (an action never taken, or an
-%   unknown cell, found on the way is returned at once, as with local/2).
+%   the plan whose next view would show cells never seen (Unseen). Which cells a view
+%   shows is MiniGrid's own rule (its Grid.process_vis) run over the state's window:
+%   from the agent's cell, row by row away from it, a cell is shown when the cell
+%   beside it (towards the agent, or across on the same row) is shown and hides nothing
+%   behind it; cells never seen and cells of the Opaque labels (walls, closed doors)
+%   are taken to hide what lies behind them, so a cell counts only where the seen map
+%   says for certain that the view reaches it. Where a wall hides a cell from a pose,
+%   the pose does not count it, so the agent does not turn back and forth in front of
+%   it. The next view shows these cells, where a plan to an action never taken in a
+%   neighbourhood (local/2) only looks at the cells around the agent: at the start of
+%   a native LavaGapS7 episode that was three left turns to face the cell behind the
+%   agent, where one right turn shows the room's far side. A state's score is how
+%   many never-seen cells its view would show; of the states of the first depth where
+%   one shows at least Min, the search returns the first with the highest score, once
+%   the depth is expanded (an action never taken, or an unknown cell, found on the way
+%   is returned at once, as with local/2).
 %
-%   frontier_spec(+Frontier, -Spec): Spec is `none` or fs(Unseen, Opaque, WinAdj, Best),
-%   WinAdj the window's cells each with its neighbours (W-Ns), Best the best state so
+%   frontier_spec(+Frontier, -Spec): Spec is `none` or fs(Unseen, Opaque, Win, Min,
+%   Best), Win the view's 49 cells (row by row, the farthest row first; the agent's
+%   own at row 6, column 3) as map indices, 0 beyond the map; Best the best state so
 %   far, best(Score, ReversedPlan) (changed in place, nb_setarg/3)
 frontier_spec(none, none) :- !.
-frontier_spec(frontier(Unseen, Opaque, Win), fs(Unseen, Opaque, WinAdj, best(0, []))) :-
+frontier_spec(frontier(Unseen, Opaque, Win, Min),
+              fs(Unseen, Opaque, WinT, Min, best(0, []))) :-
     must_be(atom, Unseen),
     must_be(list(atom), Opaque),
-    maplist(window_cell, Win, WinAdj).
+    must_be(list(nonneg), Win),
+    must_be(positive_integer, Min),
+    length(Win, 49),
+    WinT =.. [w|Win].
 
-window_cell([W, Ns], W-Ns) :- !,
-    must_be(positive_integer, W),
-    must_be(list(positive_integer), Ns).
-window_cell(W-Ns, W-Ns).
-
-%   note_frontier(+Check, +State, +Rev): keep State's plan if its window holds more
-%   frontier cells than the best state's so far
+%   note_frontier(+Check, +State, +Rev): keep State's plan if its view would show
+%   more never-seen cells than the best state's so far (and at least Min)
 note_frontier(check(local(_, _, _, FS), _, _, Kind), S, Rev) :-
-    FS = fs(Unseen, Opaque, WinAdj, Best),
+    FS = fs(_, _, _, Min, Best),
     !,
     arg(1, Best, Best0),
-    frontier_score(WinAdj, Kind, S, Unseen, Opaque, 0, Score),
-    (   Score > Best0
+    frontier_score(FS, Kind, S, Score),
+    (   Score >= Min, Score > Best0
     ->  nb_setarg(1, Best, Score),
         nb_setarg(2, Best, Rev)
     ;   true
@@ -354,20 +360,79 @@ note_frontier(check(local(_, _, _, FS), _, _, Kind), S, Rev) :-
 note_frontier(_, _, _).
 
 %   frontier_found(+Check, -Rev): the best frontier state's plan, if a state has one
-frontier_found(check(local(_, _, _, fs(_, _, _, best(Score, Rev))), _, _, _), Rev) :-
+frontier_found(check(local(_, _, _, fs(_, _, _, _, best(Score, Rev))), _, _, _), Rev) :-
     Score > 0.
 
-frontier_score([], _, _, _, _, N, N).
-frontier_score([W-Ns|T], Kind, S, Unseen, Opaque, N0, N) :-
-    (   state_value(Kind, S, W, Unseen),
-        member(I, Ns),
-        state_value(Kind, S, I, V),
-        V \== Unseen,
-        \+ memberchk(V, Opaque)
-    ->  N1 is N0 + 1
-    ;   N1 = N0
-    ),
-    frontier_score(T, Kind, S, Unseen, Opaque, N1, N).
+%   frontier_score(+FS, +Kind, +State, -Score): the never-seen cells State's view shows
+frontier_score(fs(Unseen, Opaque, Win, _, _), Kind, S, Score) :-
+    length(Zs, 49), maplist(=(0), Zs),
+    Mask =.. [m|Zs],
+    setarg(46, Mask, 1),                % the agent's own cell (row 6, column 3)
+    Ctx = vis(Unseen, Opaque, Win, Kind, S),
+    vis_rows(6, Ctx, Mask),
+    vis_count(1, Ctx, Mask, 0, Score).
+
+%   vis_rows(+J, +Ctx, !Mask): Grid.process_vis's passes, rows J down to 0 (0 farthest)
+vis_rows(J, Ctx, Mask) :-
+    (   J < 0
+    ->  true
+    ;   vis_right(0, J, Ctx, Mask),
+        vis_left(6, J, Ctx, Mask),
+        J1 is J - 1,
+        vis_rows(J1, Ctx, Mask)
+    ).
+
+vis_right(I, J, Ctx, Mask) :-
+    (   I > 5
+    ->  true
+    ;   (   shown(I, J, Mask), clear(I, J, Ctx)
+        ->  I1 is I + 1, show(I1, J, Mask),
+            (   J > 0 -> J0 is J - 1, show(I1, J0, Mask), show(I, J0, Mask) ; true )
+        ;   true
+        ),
+        I2 is I + 1,
+        vis_right(I2, J, Ctx, Mask)
+    ).
+
+vis_left(I, J, Ctx, Mask) :-
+    (   I < 1
+    ->  true
+    ;   (   shown(I, J, Mask), clear(I, J, Ctx)
+        ->  I1 is I - 1, show(I1, J, Mask),
+            (   J > 0 -> J0 is J - 1, show(I1, J0, Mask), show(I, J0, Mask) ; true )
+        ;   true
+        ),
+        I2 is I - 1,
+        vis_left(I2, J, Ctx, Mask)
+    ).
+
+shown(I, J, Mask) :- K is J*7 + I + 1, arg(K, Mask, 1).
+show(I, J, Mask) :- K is J*7 + I + 1, setarg(K, Mask, 1).
+
+%   clear(+I, +J, +Ctx): view cell (I, J) hides nothing behind it: the agent's own, or
+%   a cell of the map seen and not of an Opaque label
+clear(3, 6, _) :- !.
+clear(I, J, vis(Unseen, Opaque, Win, Kind, S)) :-
+    K is J*7 + I + 1,
+    arg(K, Win, M),
+    M > 0,
+    state_value(Kind, S, M, V),
+    V \== Unseen,
+    \+ memberchk(V, Opaque).
+
+vis_count(K, Ctx, Mask, N0, N) :-
+    (   K > 49
+    ->  N = N0
+    ;   Ctx = vis(Unseen, _, Win, Kind, S),
+        (   K =\= 46,                   % not the agent's own cell
+            arg(K, Mask, 1), arg(K, Win, M), M > 0,
+            state_value(Kind, S, M, Unseen)
+        ->  N1 is N0 + 1
+        ;   N1 = N0
+        ),
+        K1 is K + 1,
+        vis_count(K1, Ctx, Mask, N1, N)
+    ).
 
 %   state_value(+Kind, +State, +Cell, -Value)
 state_value(whole, PT, I, V) :-

@@ -96,7 +96,7 @@ class EgoMapAgent(Agent):
         labels = tuple(lab for lab in v.labels if lab not in ("east", "south", "west",
                                                               "north"))
         self.inner.frontier_spec = (UNSEEN, tuple(lab for lab in labels if hides_behind(lab)),
-                                    window(side))
+                                    window(side), self.inner.config.frontier_min)
         return Vocabulary((side, side), v.actions, labels, ("carrying",), False)
 
     def _place(self, percept: Percept) -> None:

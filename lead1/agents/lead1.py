@@ -197,13 +197,15 @@ class Lead1Config:
         steps; merged, 3,761.
     frontier: on an egocentric map built from a partial view (``--view native``) with
         ``explore=local``: plan also to the map's frontier, the nearest state whose
-        view window holds cells never seen beside seen ones that do not hide what lies
-        behind them, the most of them among the states at that depth (our extension;
-        no effect elsewhere: the full view has no unseen cells;
-        ``docs/minigrid.md#the-native-view``). Without it the nearest action never
-        taken with the cell ahead unseen, which a real step never meets (the cell ahead
-        is always in view), leads the way: three left turns where one right turn shows
-        the far side of the room.
+        next view would show cells never seen (by MiniGrid's own visibility rule over
+        the map, walls and closed doors hiding what lies behind them), the most of them
+        among the states at that depth (our extension; no effect elsewhere: the full
+        view has no unseen cells; ``docs/minigrid.md#the-native-view``). Without it the
+        nearest action never taken with the cell ahead unseen, which a real step never
+        meets (the cell ahead is always in view), leads the way: three left turns
+        where one right turn shows the far side of the room.
+    frontier_min: the fewest never-seen cells a state's next view must show to count
+        as the frontier.
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
         right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
         least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
@@ -233,6 +235,7 @@ class Lead1Config:
     cap_rescue: bool = param(False)
     local_merge: bool = param(False)
     frontier: bool = param(True)
+    frontier_min: int = param(6, lo=1)
     world_scale: bool = param(True)
 
     @classmethod

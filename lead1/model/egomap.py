@@ -37,9 +37,8 @@ def place(side: int, old_map: Sequence[str] | None, predicted: Sequence[str | No
             "motion": str(res["motion"]), "how": str(r["How"])}
 
 
-def window(side: int) -> list[tuple[int, tuple[int, ...]]]:
-    """The cells of a ``side`` x ``side`` map that the next view writes (the 7 x 7 cells
-    ahead of the centre, clipped, the agent's own cell left out), each with its
-    4-neighbours: 1-based map indices, as the planner's ``frontier`` takes them."""
-    w = prolog.query_once(_WINDOW, {"S": int(side)})["W"]
-    return [(int(c), tuple(int(n) for n in ns)) for c, ns in w]
+def window(side: int) -> list[int]:
+    """The 49 cells of MiniGrid's 7 x 7 view in a ``side`` x ``side`` egocentric map (row
+    by row, the farthest first; the agent's own cell the map's centre): 1-based map
+    indices, 0 beyond the map, as the planner's ``frontier`` takes them."""
+    return [int(c) for c in prolog.query_once(_WINDOW, {"S": int(side)})["W"]]

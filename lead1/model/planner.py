@@ -26,9 +26,9 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     ``"unpredicted"`` (the nearest not fully predicted) or ``"local"`` (the nearest
     action never taken in a neighbourhood: ``local = (cells, seen)``, 1-based cell
     indices and the ``(action, *values)`` tuples taken; with ``frontier = (unseen,
-    opaque, window)``, an egocentric map's, also the nearest state whose view window
-    holds the most cells never seen beside a seen one that hides nothing: ``window``
-    the ``(cell, neighbours)`` pairs of the cells the next view writes, ``opaque`` the
+    opaque, window, least)``, an egocentric map's, also the nearest state whose next
+    view would show at least ``least`` cells never seen, by MiniGrid's own visibility
+    rule over the map: ``window`` the view's 49 cells as map indices, ``opaque`` the
     labels that hide what lies behind them). ``node_cap``: most nodes
     expanded, or ``"auto"``: at most ``node_per_depth`` x (D + 1) nodes by the end of
     depth D. ``fail``: the goal-test store of a failure test (a percept passing it is
@@ -63,9 +63,8 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
         opts.update(goal="local", cells=list(cells), seen=[list(k) for k in seen],
                     merge_movable=merge_movable)
         if frontier is not None:
-            unseen, opaque, window = frontier
-            opts["frontier"] = [unseen, list(opaque),
-                                [[int(w), [int(n) for n in ns]] for w, ns in window]]
+            unseen, opaque, window, least = frontier
+            opts["frontier"] = [unseen, list(opaque), [int(w) for w in window], int(least)]
     elif goal_percept is not None:
         opts.update(goal="percept", goal_percept=list(goal_percept))
     elif explore is not None:
