@@ -129,3 +129,47 @@ def test_native_vocabulary_is_the_7x7_view():
     v = PerceptEnv(env).vocabulary
     assert v.shape == (7, 7) and v.attributes == ("carrying", "direction")
     assert v.map_size == 15 and "unseen" in v.labels
+
+
+def test_frontier_counts_the_cells_minigrids_own_view_would_show():
+    """The planner's frontier (``frontier`` param) scores a pose by the never-seen cells
+    its next view shows; which cells a view shows is MiniGrid's own ``process_vis``, with
+    never-seen cells taken as hiding what lies behind them. Over random windows the
+    planner's count is the one MiniGrid's rule gives, and the agent's own cell (never
+    seen in the map: MiniGrid shows what it carries there) never counts."""
+    from minigrid.core.grid import Grid
+    from minigrid.core.world_object import Door, Lava, Wall
+
+    from lead1.model.bridge import query_once
+    from lead1.model.egomap import window
+
+    side = 13
+    win = window(side)
+    assert len(win) == 49 and win[45] == (side // 2) * side + side // 2 + 1
+    rng = np.random.default_rng(0)
+    kinds = ["empty", "empty", "empty", "wall", "lava", "unseen", "door_red_closed",
+             "door_red_open"]
+    counted = []
+    for _ in range(200):
+        view = [kinds[k] for k in rng.integers(0, len(kinds), 49)]
+        view[45] = "unseen"
+        grid = Grid(7, 7)
+        for k, lab in enumerate(view):
+            i, j = k % 7, k // 7
+            obj = {"wall": Wall(), "unseen": Wall(), "lava": Lava(),
+                   "door_red_closed": Door("red", is_open=False),
+                   "door_red_open": Door("red", is_open=True)}.get(lab)
+            if (i, j) != (3, 6) and obj is not None:
+                grid.set(i, j, obj)
+        mask = grid.process_vis((3, 6))
+        want = sum(1 for k, lab in enumerate(view)
+                   if k != 45 and lab == "unseen" and mask[k % 7, k // 7])
+        cells = ["unseen"] * (side * side) + ["nothing"]
+        for k, lab in enumerate(view):
+            cells[win[k] - 1] = lab
+        got = query_once("maplist(atom_string, _As, L), _S =.. [p|_As], "
+                         "_WT =.. [w|W], plan:frontier_score(fs(unseen, [wall, door_red_closed],"
+                         " _WT, 1, best(0, [])), whole, _S, N)", {"L": cells, "W": win})["N"]
+        assert got == want
+        counted.append(want)
+    assert max(counted) > 3 and min(counted) == 0      # the windows tell rules apart

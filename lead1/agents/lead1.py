@@ -205,7 +205,8 @@ class Lead1Config:
         meets (the cell ahead is always in view), leads the way: three left turns
         where one right turn shows the far side of the room.
     frontier_min: the fewest never-seen cells a state's next view must show to count
-        as the frontier.
+        as the frontier (6: of 4 to 8, the best on LavaGapS7 and SimpleCrossingS9N1
+        over 5 seeds; at 1 the agent takes every turn that shows one more wall cell).
     world_scale: outside the paper's vocabulary (actions other than up, down, left,
         right: e.g. MiniGrid), the plan depth and node cap follow the world: depth at
         least 2 x (H + W) of the view, node cap at least 32 x the world's cells (an
