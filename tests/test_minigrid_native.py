@@ -173,3 +173,30 @@ def test_frontier_counts_the_cells_minigrids_own_view_would_show():
         assert got == want
         counted.append(want)
     assert max(counted) > 3 and min(counted) == 0      # the windows tell rules apart
+
+
+def test_map_agent_drops_a_reward_its_map_cannot_explain():
+    """On the map a reward can depend on a cue the agent has not looked at this episode
+    (MemoryS7: the start room's object, behind it at the start), so a pair whose reward
+    contradicts a stored one is dropped and counted (``reward_contradictions``), the
+    stored pairs as they were; on a full view the same pair stops the agent (the world is
+    not what LEAD1 assumes)."""
+    from lead1.errors import InputError
+
+    agent = EgoMapAgent(None, agent_rng(3), **PARAMS)
+    try:
+        run_trial(None, "lead1", 0, 3, 1, agent=agent,
+                  env=NativeView(make("MiniGrid-Empty-5x5-v0")))
+        inner = agent.inner
+        percept = list(agent._percept)
+        percept[0] = "lava" if percept[0] != "lava" else "wall"      # a map never stored
+        before = inner.goaltest.counts()
+        inner._observe_pair(inner.goaltest, "goal", percept, 1)
+        assert inner.goaltest.counts() == (before[0] + 1, before[1])
+        assert inner._observe_pair(inner.goaltest, "goal", percept, 0) is False
+        assert inner.goaltest.counts() == (before[0] + 1, before[1])
+        assert agent.stats()["reward_contradictions"] == 1
+        with pytest.raises(InputError, match="contradictory rewards"):
+            super(type(inner), inner)._observe_pair(inner.goaltest, "goal", percept, 0)
+    finally:
+        agent.close()

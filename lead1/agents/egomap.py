@@ -56,6 +56,20 @@ class _MapLead1(Lead1Agent):
                                                                     0) + 1
             return []
 
+    def _observe_pair(self, test, what, percept, reward):
+        # The map shows only what the agent has looked at: a reward that contradicts a
+        # stored one can come from a cue it has not seen this episode (MemoryS7: the
+        # start room's object, behind the agent at the start), not a world other than
+        # assumed, so the pair is dropped and counted rather than fatal
+        try:
+            return super()._observe_pair(test, what, percept, reward)
+        except InputError as e:
+            if "contradictory rewards" not in str(e):
+                raise
+            self.counters["reward_contradictions"] = self.counters.get(
+                "reward_contradictions", 0) + 1
+            return False
+
 
 class EgoMapAgent(Agent):
     """LEAD1 on a native MiniGrid view, through the egocentric map it builds itself.
