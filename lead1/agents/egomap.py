@@ -26,7 +26,9 @@ Assumptions (docs/minigrid.md#the-native-view): a deterministic world, changed o
 agent and only in the cell ahead of it; the agent moves by the four rigid motions (which
 action makes which one is its model's to learn). A transition that contradicts one stored
 before (a view placed wrongly once) is dropped and counted (``map_contradictions``), not
-fatal as it is on a full view.
+fatal as it is on a full view; so is a reward that contradicts one stored for the same map
+(``reward_contradictions``: the map shows only what the agent has looked at, MemoryS7's
+cue among it or not).
 """
 from __future__ import annotations
 
