@@ -2,7 +2,8 @@
 */
 :- module(egomap,
           [ egomap_place/8,             % +S, +Map, +Pred, +View, +Carry, +Turn, -Result, -How
-            egomap_motion/4             % +S, +Motion, +Cells, -Moved
+            egomap_motion/4,            % +S, +Motion, +Cells, -Moved
+            egomap_window/2             % +S, -Window
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -54,6 +55,7 @@ action does which is the model's to learn).
 
 :- det(egomap_place/8).
 :- det(egomap_motion/4).
+:- det(egomap_window/2).
 
 %   MiniGrid's view: 7 x 7, the agent at row 6 (0-based, the nearest), column 3.
 view_side(7).
@@ -147,6 +149,25 @@ view_cell(S, VI, MI) :-
     R is H - (V - 1 - VR), C is H + VC - V // 2,
     R >= 0, R < S, C >= 0, C < S,
     MI is R*S + C.
+
+%!  egomap_window(+S, -Window:list) is det.
+%
+%   The 49 cells of MiniGrid's 7 x 7 view in an S x S map (row by row, the farthest row
+%   first; the agent's own cell, row 6 column 3, the map's centre) as 1-based map
+%   indices, 0 where the view's cell lies beyond the map. What the planner's frontier
+%   reads (plan.pl, frontier_score/4).
+egomap_window(S, Window) :-
+    must_be(positive_integer, S),
+    view_side(V),
+    N is V*V - 1,
+    H is S // 2,
+    findall(Cell,
+            (   between(0, N, VI),
+                (   view_cell(S, VI, MI) -> Cell is MI + 1
+                ;   VI =:= (V - 1)*V + V // 2 -> Cell is H*S + H + 1
+                ;   Cell = 0
+                ) ),
+            Window).
 
 %   overlay(+S, +Moved, +View, -New, -Target): write View over Moved (New: every shown
 %   cell; Target: only cells Moved knew)

@@ -72,6 +72,11 @@ cells that differ from what the pose shows, not the whole percept.
 %       say what the last action does there): the same extension without the "never
 %       been in" part, which in a world drawn anew every episode holds for every
 %       percept (every plan would be one step long).
+%     - local(Cells, Tried, Frontier): as local(Cells, Tried), and with Frontier =
+%       frontier(Unseen, Opaque, Window, Min) (an egocentric map's: Window its view's
+%       49 cells as map indices) also the nearest state whose next view would show at
+%       least Min cells never seen (Unseen), the most of them at that depth: the
+%       map's frontier (see note_frontier/3); Frontier `none` is local/2
 %     - local(Cells, Tried): the nearest action A, in a percept P reached by the plan,
 %       such that [A|K] is none of the lists Tried, K being P's values at the cells
 %       Cells (indices: e.g. the agent's cell, the one ahead and the attributes), or
@@ -220,9 +225,12 @@ goal_check(novel, Model, _, novel(Model, F)) :- !,
     failed_cells(Model, F).
 goal_check(unpredicted, Model, _, unpredicted(F)) :- !,
     failed_cells(Model, F).
-goal_check(local(Cells, Keys), Model, _, local(Cells, T, F)) :- !,
+goal_check(local(Cells, Keys), Model, Kind, Check) :- !,
+    goal_check(local(Cells, Keys, none), Model, Kind, Check).
+goal_check(local(Cells, Keys, Frontier), Model, _, local(Cells, T, F, FS)) :- !,
     failed_cells(Model, F),
     must_be(list(positive_integer), Cells),
+    frontier_spec(Frontier, FS),
     trie_new(T),
     forall(member(K, Keys), trie_insert(T, K)).
 goal_check(Goal, _, _, _) :-
@@ -242,7 +250,7 @@ satisfies(novel(Model, F), Kind, P) :-
     ).
 satisfies(unpredicted(F), Kind, P) :-
     open_unknown(Kind, F, P).
-satisfies(local(_, _, F), Kind, P) :-
+satisfies(local(_, _, F, _), Kind, P) :-
     open_unknown(Kind, F, P).
 
 %   failed_cells(+Model, -Cells): the cells proved to have no tree within MaxDepth
@@ -281,16 +289,17 @@ has_unknown(view(Ctx), S) :-
 
 %   untried(+Check, +Percept, +Action): with a local/2 goal, Action was never taken in
 %   Percept's neighbourhood
-untried(check(local(Cells, T, _), _, _, Kind), P, A) :-
+untried(check(local(Cells, T, _, _), _, _, Kind), P, A) :-
     local_key(Kind, Cells, P, K),
     \+ trie_lookup(T, [A|K], _).
 
 exploring(novel).
 exploring(unpredicted).
 exploring(local(_, _)).
+exploring(local(_, _, _)).
 
 %   goal_done(+Check): free what goal_check/3 made
-goal_done(local(_, T, _)) :- !, trie_destroy(T).
+goal_done(local(_, T, _, _)) :- !, trie_destroy(T).
 goal_done(_).
 
 %   local_key(+Kind, +Cells, +State, -Key): State's values at Cells, in order
@@ -303,6 +312,133 @@ cell_values([], _, []).
 cell_values([I|Is], PT, [V|Vs]) :-
     arg(I, PT, V),
     cell_values(Is, PT, Vs).
+
+%   The frontier (goal local/3, an egocentric map's exploration): a state reached by
+%   the plan whose next view would show cells never seen (Unseen). Which cells a view
+%   shows is MiniGrid's own rule (its Grid.process_vis) run over the state's window:
+%   from the agent's cell, row by row away from it, a cell is shown when the cell
+%   beside it (towards the agent, or across on the same row) is shown and hides nothing
+%   behind it; cells never seen and cells of the Opaque labels (walls, closed doors)
+%   are taken to hide what lies behind them, so a cell counts only where the seen map
+%   says for certain that the view reaches it. Where a wall hides a cell from a pose,
+%   the pose does not count it, so the agent does not turn back and forth in front of
+%   it. The next view shows these cells, where a plan to an action never taken in a
+%   neighbourhood (local/2) only looks at the cells around the agent: at the start of
+%   a native LavaGapS7 episode that was three left turns to face the cell behind the
+%   agent, where one right turn shows the room's far side. A state's score is how
+%   many never-seen cells its view would show; of the states of the first depth where
+%   one shows at least Min, the search returns the first with the highest score, once
+%   the depth is expanded (an action never taken, or an unknown cell, found on the way
+%   is returned at once, as with local/2).
+%
+%   frontier_spec(+Frontier, -Spec): Spec is `none` or fs(Unseen, Opaque, Win, Min,
+%   Best), Win the view's 49 cells (row by row, the farthest row first; the agent's
+%   own at row 6, column 3) as map indices, 0 beyond the map; Best the best state so
+%   far, best(Score, ReversedPlan) (changed in place, nb_setarg/3)
+frontier_spec(none, none) :- !.
+frontier_spec(frontier(Unseen, Opaque, Win, Min),
+              fs(Unseen, Opaque, WinT, Min, best(0, []))) :-
+    must_be(atom, Unseen),
+    must_be(list(atom), Opaque),
+    must_be(list(nonneg), Win),
+    must_be(positive_integer, Min),
+    length(Win, 49),
+    WinT =.. [w|Win].
+
+%   note_frontier(+Check, +State, +Rev): keep State's plan if its view would show
+%   more never-seen cells than the best state's so far (and at least Min)
+note_frontier(check(local(_, _, _, FS), _, _, Kind), S, Rev) :-
+    FS = fs(_, _, _, Min, Best),
+    !,
+    arg(1, Best, Best0),
+    frontier_score(FS, Kind, S, Score),
+    (   Score >= Min, Score > Best0
+    ->  nb_setarg(1, Best, Score),
+        nb_setarg(2, Best, Rev)
+    ;   true
+    ).
+note_frontier(_, _, _).
+
+%   frontier_found(+Check, -Rev): the best frontier state's plan, if a state has one
+frontier_found(check(local(_, _, _, fs(_, _, _, _, best(Score, Rev))), _, _, _), Rev) :-
+    Score > 0.
+
+%   frontier_score(+FS, +Kind, +State, -Score): the never-seen cells State's view shows
+frontier_score(fs(Unseen, Opaque, Win, _, _), Kind, S, Score) :-
+    length(Zs, 49), maplist(=(0), Zs),
+    Mask =.. [m|Zs],
+    setarg(46, Mask, 1),                % the agent's own cell (row 6, column 3)
+    Ctx = vis(Unseen, Opaque, Win, Kind, S),
+    vis_rows(6, Ctx, Mask),
+    vis_count(1, Ctx, Mask, 0, Score).
+
+%   vis_rows(+J, +Ctx, !Mask): Grid.process_vis's passes, rows J down to 0 (0 farthest)
+vis_rows(J, Ctx, Mask) :-
+    (   J < 0
+    ->  true
+    ;   vis_right(0, J, Ctx, Mask),
+        vis_left(6, J, Ctx, Mask),
+        J1 is J - 1,
+        vis_rows(J1, Ctx, Mask)
+    ).
+
+vis_right(I, J, Ctx, Mask) :-
+    (   I > 5
+    ->  true
+    ;   (   shown(I, J, Mask), clear(I, J, Ctx)
+        ->  I1 is I + 1, show(I1, J, Mask),
+            (   J > 0 -> J0 is J - 1, show(I1, J0, Mask), show(I, J0, Mask) ; true )
+        ;   true
+        ),
+        I2 is I + 1,
+        vis_right(I2, J, Ctx, Mask)
+    ).
+
+vis_left(I, J, Ctx, Mask) :-
+    (   I < 1
+    ->  true
+    ;   (   shown(I, J, Mask), clear(I, J, Ctx)
+        ->  I1 is I - 1, show(I1, J, Mask),
+            (   J > 0 -> J0 is J - 1, show(I1, J0, Mask), show(I, J0, Mask) ; true )
+        ;   true
+        ),
+        I2 is I - 1,
+        vis_left(I2, J, Ctx, Mask)
+    ).
+
+shown(I, J, Mask) :- K is J*7 + I + 1, arg(K, Mask, 1).
+show(I, J, Mask) :- K is J*7 + I + 1, setarg(K, Mask, 1).
+
+%   clear(+I, +J, +Ctx): view cell (I, J) hides nothing behind it: the agent's own, or
+%   a cell of the map seen and not of an Opaque label
+clear(3, 6, _) :- !.
+clear(I, J, vis(Unseen, Opaque, Win, Kind, S)) :-
+    K is J*7 + I + 1,
+    arg(K, Win, M),
+    M > 0,
+    state_value(Kind, S, M, V),
+    V \== Unseen,
+    \+ memberchk(V, Opaque).
+
+vis_count(K, Ctx, Mask, N0, N) :-
+    (   K > 49
+    ->  N = N0
+    ;   Ctx = vis(Unseen, _, Win, Kind, S),
+        (   K =\= 46,                   % not the agent's own cell
+            arg(K, Mask, 1), arg(K, Win, M), M > 0,
+            state_value(Kind, S, M, Unseen)
+        ->  N1 is N0 + 1
+        ;   N1 = N0
+        ),
+        K1 is K + 1,
+        vis_count(K1, Ctx, Mask, N1, N)
+    ).
+
+%   state_value(+Kind, +State, +Cell, -Value)
+state_value(whole, PT, I, V) :-
+    arg(I, PT, V).
+state_value(view(Ctx), S, I, V) :-
+    view_value(Ctx, S, I, V).
 
 %   failing(+Check, +State): State passes the failure test of Check (if it has one).
 failing(check(_, FailTest, _, Kind), P) :-
@@ -333,6 +469,8 @@ bfs(Layer, D, Max, Cap, Actions, Step, Check, Seen, N0, Status, Plan, N) :-
     layer_cap(Cap, D, LayerCap),
     expand_layer(Layer, Actions, Step, Check, Seen, LayerCap, N0, N1, Next, Found),
     (   Found = found(Rev)
+    ->  reverse(Rev, Plan), Status = found, N = N1
+    ;   frontier_found(Check, Rev)
     ->  reverse(Rev, Plan), Status = found, N = N1
     ;   Found == capped
     ->  Status = capped, Plan = [], N = N1
@@ -371,7 +509,8 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
         check_kind(Check, Kind),
         (   satisfies(Goal, Kind, Q)
         ->  Next = Tail, Found = found([A|Rev])
-        ;   Next = [Q-[A|Rev]|Next1],
+        ;   note_frontier(Check, Q, [A|Rev]),
+            Next = [Q-[A|Rev]|Next1],
             expand_node(As, P, Rev, Step, Check, Seen, Next1, Tail, Found)
         )
     ;   expand_node(As, P, Rev, Step, Check, Seen, Next, Tail, Found)
@@ -480,6 +619,8 @@ seen_put(seen(ByHash, Whole), S, V) :-
 %   merge_mask(+Goal, +Kind, +Search, +Model, +Start, -Mask): mask(G, Keep,
 %   Objects, Floor) (grid cells 1..G; Keep the neighbourhood's cells, ordered; Objects
 %   the labels read as Floor, ordered), or none where nothing is merged
+merge_mask(local(Cells, Keys, _), Kind, Search, Model, Start, Mask) :- !,
+    merge_mask(local(Cells, Keys), Kind, Search, Model, Start, Mask).
 merge_mask(local(Cells, _), whole, bfs, Model, Start, Mask) :-
     vocabulary:model_vocabulary(Model, V),
     vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
@@ -950,6 +1091,7 @@ view_states(Model, Start, Goal, Ctx) :-
 
 view_goal(learned).
 view_goal(local(_, _)).
+view_goal(local(_, _, _)).
 view_goal(unpredicted).
 
 %   list_step(:Pred, +State, +Action, -Next): option successor(Pred), on lists

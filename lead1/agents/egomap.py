@@ -26,13 +26,17 @@ Assumptions (docs/minigrid.md#the-native-view): a deterministic world, changed o
 agent and only in the cell ahead of it; the agent moves by the four rigid motions (which
 action makes which one is its model's to learn). A transition that contradicts one stored
 before (a view placed wrongly once) is dropped and counted (``map_contradictions``), not
-fatal as it is on a full view.
+fatal as it is on a full view; so is a reward that contradicts one stored for the same map
+(``reward_contradictions``: the map shows only what the agent has looked at, MemoryS7's
+cue among it or not).
 """
 from __future__ import annotations
 
 from lead1.agents.base import Agent, EpochStart, Percept
 from lead1.agents.lead1 import Lead1Agent, Lead1Config
 from lead1.errors import InputError
+from lead1.envs.minigrid_native import UNSEEN, hides_behind
+from lead1.model.egomap import window
 from lead1.model.vocabulary import Vocabulary
 
 #: the view side of MiniGrid's observation
@@ -53,6 +57,20 @@ class _MapLead1(Lead1Agent):
             self.counters["map_contradictions"] = self.counters.get("map_contradictions",
                                                                     0) + 1
             return []
+
+    def _observe_pair(self, test, what, percept, reward):
+        # The map shows only what the agent has looked at: a reward that contradicts a
+        # stored one can come from a cue it has not seen this episode (MemoryS7: the
+        # start room's object, behind the agent at the start), not a world other than
+        # assumed, so the pair is dropped and counted rather than fatal
+        try:
+            return super()._observe_pair(test, what, percept, reward)
+        except InputError as e:
+            if "contradictory rewards" not in str(e):
+                raise
+            self.counters["reward_contradictions"] = self.counters.get(
+                "reward_contradictions", 0) + 1
+            return False
 
 
 class EgoMapAgent(Agent):
@@ -93,6 +111,8 @@ class EgoMapAgent(Agent):
         self.side = side
         labels = tuple(lab for lab in v.labels if lab not in ("east", "south", "west",
                                                               "north"))
+        self.inner.frontier_spec = (UNSEEN, tuple(lab for lab in labels if hides_behind(lab)),
+                                    window(side), self.inner.config.frontier_min)
         return Vocabulary((side, side), v.actions, labels, ("carrying",), False)
 
     def _place(self, percept: Percept) -> None:

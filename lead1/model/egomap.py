@@ -7,6 +7,7 @@ from typing import Sequence
 from lead1.model import bridge as prolog
 
 _PLACE = "lead1_api:egomap_place(S, Map, Pred, View, Carry, Turn, R, How)"
+_WINDOW = "lead1_api:egomap_window(S, W)"
 
 
 def place(side: int, old_map: Sequence[str] | None, predicted: Sequence[str | None] | None,
@@ -34,3 +35,10 @@ def place(side: int, old_map: Sequence[str] | None, predicted: Sequence[str | No
     res = r["R"]
     return {"map": [str(x) for x in res["map"]], "target": [str(x) for x in res["target"]],
             "motion": str(res["motion"]), "how": str(r["How"])}
+
+
+def window(side: int) -> list[int]:
+    """The 49 cells of MiniGrid's 7 x 7 view in a ``side`` x ``side`` egocentric map (row
+    by row, the farthest first; the agent's own cell the map's centre): 1-based map
+    indices, 0 beyond the map, as the planner's ``frontier`` takes them."""
+    return [int(c) for c in prolog.query_once(_WINDOW, {"S": int(side)})["W"]]
