@@ -2,6 +2,7 @@
 */
 :- module(egomap,
           [ egomap_place/8,             % +S, +Map, +Pred, +View, +Carry, +Turn, -Result, -How
+            egomap_place/9,             % +S, +Map, +Pred, +View, +Carry, +Turn, +Solid, -Result, -How
             egomap_motion/4,            % +S, +Motion, +Cells, -Moved
             egomap_window/2             % +S, -Window
           ]).
@@ -54,6 +55,7 @@ action does which is the model's to learn).
 */
 
 :- det(egomap_place/8).
+:- det(egomap_place/9).
 :- det(egomap_motion/4).
 :- det(egomap_window/2).
 
@@ -69,7 +71,20 @@ view_side(7).
 %   attribute). Turn is the observed change of direction, 0..3 quarter turns clockwise
 %   (-1: unknown). Result is `_{map:NewMap, target:Target, motion:Motion}`, both maps
 %   with Carry appended; How is `first`, `predicted`, `view` or `overruled`.
-egomap_place(S, [], _, View, Carry, _, Result, How) =>
+egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) :-
+    egomap_place(S, Map, Pred, View, Carry, Turn, [], Result, How).
+
+%!  egomap_place(+S, +Map, +Pred, +View, +Carry, +Turn, +Solid, -Result:dict, -How) is det.
+%
+%   As egomap_place/8, where the agent cannot step into a cell of the Solid labels
+%   (MiniGrid's walls and closed doors): `forward` is no candidate while the old map
+%   shows one ahead of the agent. Where the agent faces a wall with walls either side
+%   (a one-cell corridor's end), a step into the wall and a blocked step show the same
+%   view (the cells behind the wall stay hidden, the agent's own cell is what it
+%   carries), and a young model's prediction that `forward` moves the agent placed it
+%   as a move: the map then had the agent inside the wall (DoorKey-8x8 native, seed
+%   8302: from episode 3 on, `forward` into the wall to the step limit).
+egomap_place(S, [], _, View, Carry, _, _, Result, How) =>
     must_be(positive_integer, S),
     N is S*S,
     length(Blank, N),
@@ -78,9 +93,13 @@ egomap_place(S, [], _, View, Carry, _, Result, How) =>
     append(New, [Carry], NewP),
     Result = _{map:NewP, target:NewP, motion:stay},
     How = first.
-egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) =>
+egomap_place(S, Map, Pred, View, Carry, Turn, Solid, Result, How) =>
     must_be(positive_integer, S),
-    Motions = [stay, forward, left, right],
+    must_be(list(atom), Solid),
+    (   ahead_cell(S, Map, Ahead), memberchk(Ahead, Solid)
+    ->  Motions = [stay, left, right]
+    ;   Motions = [stay, forward, left, right]
+    ),
     maplist(candidate(S, Map, View, Carry), Motions, Cands),
     (   Pred == []
     ->  PredFit = none
@@ -100,6 +119,13 @@ egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) =>
     ),
     memberchk(c(Motion, New, Target, _, _, _), Cands),
     Result = _{map:New, target:Target, motion:Motion}.
+
+%   ahead_cell(+S, +Map, -Label): the map's cell ahead of the agent (the one above the
+%   centre)
+ahead_cell(S, Map, Label) :-
+    H is S // 2,
+    I is (H - 1)*S + H,
+    nth0(I, Map, Label).
 
 %   candidate(+S, +Map, +View, +Carry, +Motion,
 %             -c(Motion, New, Target, Moved, ViewConflicts, Changed))

@@ -32,7 +32,7 @@
             goal_clear/1,               % +M
             goal_seed_negatives/2,      % +From, +To
             plan/4,                     % +M, +P, +Options, -Result
-            egomap_place/8,             % +S, +Map, +Pred, +View, +Carry, +Turn, -Result, -How
+            egomap_place/9,             % +S, +Map, +Pred, +View, +Carry, +Turn, +Solid, -Result, -How
             egomap_window/2             % +S, -Window
           ]).
 :- use_module(library(error)).
@@ -125,7 +125,7 @@ raise_stack_limit(Bytes, Limit) :-
 :- det(goal_clear/1).
 :- det(goal_seed_negatives/2).
 :- det(plan/4).
-:- det(egomap_place/8).
+:- det(egomap_place/9).
 :- det(egomap_window/2).
 
                  /*******************************
@@ -467,13 +467,14 @@ plan_option(O, merge_movable(B)) :- get_dict(merge_movable, O, B).
                  *      THE EGOCENTRIC MAP      *
                  *******************************/
 
-%!  egomap_place(+S, +Map, +Pred, +View, +Carry, +Turn, -Result:dict, -How) is det.
+%!  egomap_place(+S, +Map, +Pred, +View, +Carry, +Turn, +Solid, -Result:dict, -How) is det.
 %
 %   Place a 7 x 7 partial view in the agent's S x S egocentric map (egomap.pl): the
 %   motion decided by the model's anticipated map Pred (or [] for none), else by the view
-%   and the observed turn; Result `_{map, target, motion}`, How how it was decided.
-egomap_place(S, Map, Pred, View, Carry, Turn, Result, How) :-
-    egomap:egomap_place(S, Map, Pred, View, Carry, Turn, Result, How).
+%   and the observed turn, never a step into a cell of the Solid labels; Result
+%   `_{map, target, motion}`, How how it was decided.
+egomap_place(S, Map, Pred, View, Carry, Turn, Solid, Result, How) :-
+    egomap:egomap_place(S, Map, Pred, View, Carry, Turn, Solid, Result, How).
 
 %!  egomap_window(+S, -Window:list) is det.
 %

@@ -90,6 +90,7 @@ class EgoMapAgent(Agent):
         self.config = self.inner.config
         self._map_size = int(map_size)
         self.side = 0
+        self._solid: tuple[str, ...] = ()    # labels no step enters (walls, closed doors)
         self.map: list[str] | None = None
         self._dir: str | None = None
         self._moved = False                 # an action was taken since the last view
@@ -111,8 +112,10 @@ class EgoMapAgent(Agent):
         self.side = side
         labels = tuple(lab for lab in v.labels if lab not in ("east", "south", "west",
                                                               "north"))
-        self.inner.frontier_spec = (UNSEEN, tuple(lab for lab in labels if hides_behind(lab)),
-                                    window(side), self.inner.config.frontier_min)
+        # walls and closed doors: they hide what lies behind them, and no step enters them
+        self._solid = tuple(lab for lab in labels if hides_behind(lab))
+        self.inner.frontier_spec = (UNSEEN, self._solid, window(side),
+                                    self.inner.config.frontier_min)
         return Vocabulary((side, side), v.actions, labels, ("carrying",), False)
 
     def _place(self, percept: Percept) -> None:
@@ -125,7 +128,7 @@ class EgoMapAgent(Agent):
         if self.map is not None and self._dir is not None:
             turn = DIRECTION_NAMES.index(direction) - DIRECTION_NAMES.index(self._dir)
         pred = self.inner.anticipated if self.map is not None else None
-        r = place(self.side, self.map, pred, view, carrying, turn)
+        r = place(self.side, self.map, pred, view, carrying, turn, self._solid)
         self.map_counters[r["how"]] += 1
         self.map = r["map"][:-1]
         self._dir = direction

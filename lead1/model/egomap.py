@@ -6,19 +6,21 @@ from typing import Sequence
 
 from lead1.model import bridge as prolog
 
-_PLACE = "lead1_api:egomap_place(S, Map, Pred, View, Carry, Turn, R, How)"
+_PLACE = "lead1_api:egomap_place(S, Map, Pred, View, Carry, Turn, Solid, R, How)"
 _WINDOW = "lead1_api:egomap_window(S, W)"
 
 
 def place(side: int, old_map: Sequence[str] | None, predicted: Sequence[str | None] | None,
-          view: Sequence[str], carrying: str, turn: int | None) -> dict:
+          view: Sequence[str], carrying: str, turn: int | None,
+          solid: Sequence[str] = ()) -> dict:
     """The map after the agent's last action, with its new ``view`` placed in it.
 
     ``side``: S of the S x S map. ``old_map``: its S*S cells before the action (None at an
     epoch's start). ``predicted``: the model's anticipated next map (S*S cells and the
     attribute, None where it has no prediction; None for no prediction at all). ``view``:
     the 49 labels of the 7 x 7 view, farthest row first. ``turn``: quarter turns clockwise
-    between the two observations' directions (None: unknown). Returns ``{"map": [...],
+    between the two observations' directions (None: unknown). ``solid``: labels of cells
+    the agent cannot step into (a step forward is ruled out while one is ahead). Returns ``{"map": [...],
     "target": [...], "motion": "stay"|"forward"|"left"|"right", "how": "first"|
     "predicted"|"view"|"overruled"}``; ``map`` and ``target`` end with ``carrying``.
     """
@@ -31,7 +33,7 @@ def place(side: int, old_map: Sequence[str] | None, predicted: Sequence[str | No
     r = prolog.query_once(_PLACE, {
         "S": side, "Map": [] if old_map is None else [str(x) for x in old_map], "Pred": pred,
         "View": [str(x) for x in view], "Carry": str(carrying),
-        "Turn": -1 if turn is None else int(turn) % 4})
+        "Turn": -1 if turn is None else int(turn) % 4, "Solid": [str(x) for x in solid]})
     res = r["R"]
     return {"map": [str(x) for x in res["map"]], "target": [str(x) for x in res["target"]],
             "motion": str(res["motion"]), "how": str(r["How"])}

@@ -105,4 +105,22 @@ test(a_step_onto_the_goal_at_a_corridors_end_is_a_step) :-
     R1.motion == forward,
     nth0(40, R1.map, goal).
 
+test(no_step_into_a_wall_where_the_view_cannot_tell) :-
+    % facing a wall with walls either side (a one-cell corridor's end): a blocked step and
+    % a step into the wall show the same view (what lies behind the wall stays hidden),
+    % and a young model predicts the step succeeds; without the solid labels the
+    % prediction places the agent inside the wall, with them the step is blocked
+    rows_view([[unseen,unseen,unseen,unseen,unseen,unseen,unseen],
+               [unseen,unseen,wall,wall,wall,unseen,unseen],
+               [unseen,unseen,wall,agent,wall,unseen,unseen]], V0),
+    egomap_place(9, [], [], V0, nothing, -1, R0, _),
+    once(append(M0, [_], R0.map)),
+    egomap_motion(9, forward, M0, Moved),
+    append(Moved, [nothing], Pred),
+    egomap_place(9, M0, Pred, V0, nothing, 0, Into, _),
+    Into.motion == forward,
+    egomap_place(9, M0, Pred, V0, nothing, 0, [wall], R1, _),
+    R1.motion == stay,
+    nth0(31, R1.map, wall).
+
 :- end_tests(egomap).
