@@ -51,7 +51,8 @@ not a transition to learn (its cell stays `unseen` in the target).
 
 Assumptions: a deterministic world in which only the agent changes anything, and only the
 cell ahead of it; a grid in which the agent moves by these four rigid motions (which
-action does which is the model's to learn).
+action does which is the model's to learn), never into a cell of the Solid labels
+(egomap_place/9: MiniGrid's walls and closed doors).
 */
 
 :- det(egomap_place/8).
