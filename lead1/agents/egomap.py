@@ -25,11 +25,10 @@ exploration (``explore=local``) heads for such a step, and the view reveals it o
 Assumptions (docs/minigrid.md#the-native-view): a deterministic world, changed only by the
 agent and only in the cell ahead of it; the agent moves by the four rigid motions (which
 action makes which one is its model's to learn), never into a wall or a closed door. A
-transition that contradicts one stored
-before (a view placed wrongly once) is dropped and counted (``map_contradictions``), not
-fatal as it is on a full view; so is a reward that contradicts one stored for the same map
-(``reward_contradictions``: the map shows only what the agent has looked at, MemoryS7's
-cue among it or not).
+transition that contradicts one stored before (a view placed wrongly once) is dropped and
+counted (``map_contradictions``), not fatal as it is on a full view; so is a reward that
+contradicts one stored for the same map (``reward_contradictions``: the map shows only
+what the agent has looked at, MemoryS7's cue among it or not).
 """
 from __future__ import annotations
 

@@ -284,8 +284,8 @@ class Lead1Agent(Agent):
         # again), and with retry_capped=False one the node cap stopped
         self._settled: set[str] = set()
         self._local_seen: set = set()      # (action, neighbourhood...) taken (explore=local)
-        # (unseen label, opaque labels, window) of an egocentric map (EgoMapAgent sets
-        # it): the planner's frontier, with explore=local and the frontier param
+        # (unseen label, opaque labels, view window, frontier_min) of an egocentric map
+        # (EgoMapAgent sets it): the planner's frontier, with explore=local and frontier
         self.frontier_spec: tuple | None = None
         self._local_cells: list[int] = []
         # local_mission: the same with the mission's slots, used while there is no goal test

@@ -20,9 +20,10 @@ def place(side: int, old_map: Sequence[str] | None, predicted: Sequence[str | No
     attribute, None where it has no prediction; None for no prediction at all). ``view``:
     the 49 labels of the 7 x 7 view, farthest row first. ``turn``: quarter turns clockwise
     between the two observations' directions (None: unknown). ``solid``: labels of cells
-    the agent cannot step into (a step forward is ruled out while one is ahead). Returns ``{"map": [...],
-    "target": [...], "motion": "stay"|"forward"|"left"|"right", "how": "first"|
-    "predicted"|"view"|"overruled"}``; ``map`` and ``target`` end with ``carrying``.
+    the agent cannot step into (a step forward is ruled out while one is ahead). Returns
+    ``{"map": [...], "target": [...], "motion": "stay"|"forward"|"left"|"right", "how":
+    "first"|"predicted"|"view"|"overruled"}``; ``map`` and ``target`` end with
+    ``carrying``.
     """
     if old_map is not None and len(old_map) != side * side:
         raise ValueError(f"egomap: a map of {len(old_map)} cells, expected {side * side}")
