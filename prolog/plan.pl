@@ -376,34 +376,24 @@ frontier_score(fs(Unseen, Opaque, Win, _, _), Kind, S, Score) :-
 vis_rows(J, Ctx, Mask) :-
     (   J < 0
     ->  true
-    ;   vis_right(0, J, Ctx, Mask),
-        vis_left(6, J, Ctx, Mask),
+    ;   vis_pass(0, 1, 5, J, Ctx, Mask),       % left to right
+        vis_pass(6, -1, 1, J, Ctx, Mask),      % right to left
         J1 is J - 1,
         vis_rows(J1, Ctx, Mask)
     ).
 
-vis_right(I, J, Ctx, Mask) :-
-    (   I > 5
+%   vis_pass(+I, +Step, +Last, +J, +Ctx, !Mask): one pass along row J from column I to
+%   Last: a shown cell that hides nothing shows the next one along and the two beyond
+vis_pass(I, Step, Last, J, Ctx, Mask) :-
+    (   Step * (I - Last) > 0
     ->  true
     ;   (   shown(I, J, Mask), clear(I, J, Ctx)
-        ->  I1 is I + 1, show(I1, J, Mask),
+        ->  I1 is I + Step, show(I1, J, Mask),
             (   J > 0 -> J0 is J - 1, show(I1, J0, Mask), show(I, J0, Mask) ; true )
         ;   true
         ),
-        I2 is I + 1,
-        vis_right(I2, J, Ctx, Mask)
-    ).
-
-vis_left(I, J, Ctx, Mask) :-
-    (   I < 1
-    ->  true
-    ;   (   shown(I, J, Mask), clear(I, J, Ctx)
-        ->  I1 is I - 1, show(I1, J, Mask),
-            (   J > 0 -> J0 is J - 1, show(I1, J0, Mask), show(I, J0, Mask) ; true )
-        ;   true
-        ),
-        I2 is I - 1,
-        vis_left(I2, J, Ctx, Mask)
+        I2 is I + Step,
+        vis_pass(I2, Step, Last, J, Ctx, Mask)
     ).
 
 shown(I, J, Mask) :- K is J*7 + I + 1, arg(K, Mask, 1).

@@ -37,6 +37,7 @@ from lead1.agents.lead1 import Lead1Agent, Lead1Config
 from lead1.errors import InputError
 from lead1.envs.minigrid_native import UNSEEN, hides_behind
 from lead1.model.egomap import window
+from lead1.model.goal_test import CONTRADICTION
 from lead1.model.vocabulary import Vocabulary
 
 #: the view side of MiniGrid's observation
@@ -64,9 +65,9 @@ class _MapLead1(Lead1Agent):
         # start room's object, behind the agent at the start), not a world other than
         # assumed, so the pair is dropped and counted rather than fatal
         try:
-            return super()._observe_pair(test, what, percept, reward)
+            return test.observe(percept, reward)
         except InputError as e:
-            if "contradictory rewards" not in str(e):
+            if not str(e).startswith(CONTRADICTION):
                 raise
             self.counters["reward_contradictions"] = self.counters.get(
                 "reward_contradictions", 0) + 1
