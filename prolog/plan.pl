@@ -161,7 +161,8 @@ plan(Model, Start, Goal, M:Options, Result) :-
     must_be(oneof([none, distance]), Heur),
     start_state(Kind, Start, StartT),
     (   Heur == distance, Goal == learned, distance_spec(Model, Kind, Spec0)
-    ->  resolve_objects(Spec0, Model, StartT, Spec),
+    ->  resolve_objects(Spec0, Model, StartT, Spec1),
+        absent_bounds(Spec1, Model, Spec),
         Search = best_first(Spec)
     ;   Search = bfs
     ),
@@ -446,9 +447,13 @@ search(best_first(Spec), Start, MaxDepth, Cap, Actions, Step, Check, Seen, Statu
        Nodes) :-
     seen_put(Seen, Start, 0),
     h_value(Spec, Start, H0),
-    push(H0, node(Start, 0, [], false), t, Q0),
-    best_first(Q0, MaxDepth, Cap, Actions, Step, Check/Spec, Seen, 0, Status, Rev, Nodes),
-    reverse(Rev, Plan).
+    (   H0 == never                     % no goal reachable: none, the space searched
+    ->  Status = none, Plan = [], Nodes = 0
+    ;   push(H0, node(Start, 0, [], false), t, Q0),
+        best_first(Q0, MaxDepth, Cap, Actions, Step, Check/Spec, Seen, 0, Status, Rev,
+                   Nodes),
+        reverse(Rev, Plan)
+    ).
 
 %   bfs(+Layer, +Depth, ...): Layer holds Percept-ReversedActions pairs at Depth.
 bfs([], _, _, _, _, _, _, _, N, none, [], N) :- !.
@@ -720,16 +725,16 @@ term_lits(Layout, Term, Lits) :-
 %   distance |DR| + |DC|, obj_within(K, D) within D (whole-percept states only)
 lit_bound(Layout, F, L0, L) :-
     goal:lit_term(F, T),
-    (   T = near(Lab, D) -> L = [lit(Lab, near, D)|L0]
-    ;   T = within(Lab, D) -> L = [lit(Lab, within, D)|L0]
-    ;   T = at(DR, DC, Lab) -> D is abs(DR) + abs(DC), L = [lit(Lab, near, D)|L0]
+    (   T = near(Lab, D) -> L = [lit(Lab, near, D, 0)|L0]
+    ;   T = within(Lab, D) -> L = [lit(Lab, within, D, 0)|L0]
+    ;   T = at(DR, DC, Lab) -> D is abs(DR) + abs(DC), L = [lit(Lab, near, D, 0)|L0]
     ;   T = obj_at(K, DR, DC), mission_desc(Layout, K, Desc)
-    ->  D is abs(DR) + abs(DC), L = [lit(obj(Desc), near, D)|L0]
+    ->  D is abs(DR) + abs(DC), L = [lit(obj(Desc), near, D, 0)|L0]
     ;   T = obj_within(K, D), mission_desc(Layout, K, Desc)
-    ->  L = [lit(obj(Desc), within, D)|L0]
+    ->  L = [lit(obj(Desc), within, D, 0)|L0]
     ;   T = obj_in(K, carrying), mission_desc(Layout, K, Desc),
         Layout = mission(_, _, _, Targets), memberchk(carrying-I, Targets)
-    ->  L = [lit(obj(Desc), carried(I), 0)|L0]
+    ->  L = [lit(obj(Desc), carried(I), 0, 0)|L0]
     ;   L = L0                              % none_within, attr, ...: no bound
     ).
 
@@ -754,13 +759,53 @@ resolve_objects(spec(Terms0, H, W, AD, whole), Model, Start, spec(Terms, H, W, A
     maplist(maplist(resolve_lit(Start, Labels)), Terms0, Terms).
 resolve_objects(Spec, _, _, Spec).
 
-resolve_lit(Start, Labels, lit(obj(Desc), Kind, D), lit(labels(Ls), Kind, D)) :- !,
+resolve_lit(Start, Labels, lit(obj(Desc), Kind, D, B), lit(labels(Ls), Kind, D, B)) :- !,
     goal:desc_values(Desc, Start, Vals),
     (   Vals == []
     ->  Ls = []
     ;   include(goal:object_label(Vals), Labels, Ls)
     ).
 resolve_lit(_, _, Lit, Lit).
+
+%   absent_bounds(+Spec0, +Model, -Spec): Spec0 with the bound of each literal whose
+%   label no state holds (nor `unknown`) set to `never` where no leaf of Model's trees
+%   predicts that label (class(L)): copy leaves only move the labels a state holds, so
+%   none of its successors holds it either, and no goal of that term is reachable
+%   (an egocentric map before the goal was seen: without it, a search of the whole
+%   map). A label some leaf predicts (an opened door) keeps the bound 0, as do a
+%   mission object's that names no label (labels([]), obj(_))
+absent_bounds(spec(Terms0, H, W, AD, Kind), Model, spec(Terms, H, W, AD, Kind)) :-
+    predicted_labels(Model, Made),
+    maplist(maplist(absent_bound(Made)), Terms0, Terms).
+
+absent_bound(Made, lit(L, K, D, _), lit(L, K, D, B)) :-
+    (   made_label(L, Made) -> B = 0 ; B = never ).
+
+made_label(obj(_), _) :- !.
+made_label(labels([]), _) :- !.
+made_label(labels(Ls), Made) :- !,
+    member(L, Ls), ord_memberchk(L, Made), !.
+made_label(L, Made) :-
+    ord_memberchk(L, Made).
+
+:- dynamic predicted_labels_/3.        % Model, Generation, Labels
+
+%   predicted_labels(+Model, -Labels): the labels of the class leaves of Model's trees,
+%   an ordered set, kept per model generation
+predicted_labels(Model, Labels) :-
+    tree:model_generation(Model, Gen),
+    (   predicted_labels_(Model, Gen, Labels0)
+    ->  Labels = Labels0
+    ;   findall(L, ( tree:model_tree(Model, _, T), class_leaf(T, L) ), Ls),
+        sort(Ls, Labels),
+        retractall(predicted_labels_(Model, _, _)),
+        assertz(predicted_labels_(Model, Gen, Labels))
+    ).
+
+class_leaf(leaf(class(L)), L).
+class_leaf(split(_, Bs, O), L) :-
+    (   member(_-T, Bs) ; O \== none, T = O ),
+    class_leaf(T, L).
 
 %   h_value(+Spec, +State, -H): the lower bound of a state (0 where nothing bounds)
 h_value(spec(Terms, _, _, _-D0, view(Ctx)), S, Hv) :- !,
@@ -775,38 +820,50 @@ h_value(spec(Terms, H, W, A0-D0, whole), P, Hv) :-
 
 term_h(P, N, Dists, Lits, Min0, Min) :-
     foldl(lit_h(P, N, Dists), Lits, 0, Max),
-    (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
+    term_min(Min0, Max, Min).
 
 term_h(VS, Dists, Lits, Min0, Min) :-
     foldl(lit_h(VS, Dists), Lits, 0, Max),
-    (   Min0 == inf -> Min = Max ; Min is min(Min0, Max) ).
+    term_min(Min0, Max, Min).
 
-lit_h(VS, Dists, lit(L, Kind, D), Max0, Max) :-
+%   term_min(+Min0, +Max, -Min): the least bound of the terms so far (inf: no term yet;
+%   never: no goal of those terms reachable)
+term_min(inf, Max, Min) :- !, Min = Max.
+term_min(never, Max, Min) :- !, Min = Max.
+term_min(Min0, never, Min) :- !, Min = Min0.
+term_min(Min0, Max, Min) :- Min is min(Min0, Max).
+
+%   lit_max(+Max0, +B, -Max): the most any literal of a conjunction needs (never wins)
+lit_max(never, _, Max) :- !, Max = never.
+lit_max(_, never, Max) :- !, Max = never.
+lit_max(Max0, B, Max) :- Max is max(Max0, B).
+
+lit_h(VS, Dists, lit(L, Kind, D, IfNone), Max0, Max) :-
     (   nearest(VS, Dists, L, Near)
     ->  (   Kind == near -> B is abs(Near - D)
         ;   B is max(0, Near - D)
         )
-    ;   B = 0
+    ;   B = IfNone
     ),
-    Max is max(Max0, B).
+    lit_max(Max0, B, Max).
 
-lit_h(P, N, Dists, lit(labels(Ls), carried(I), _), Max0, Max) :- !,
+lit_h(P, N, Dists, lit(labels(Ls), carried(I), _, IfNone), Max0, Max) :- !,
     arg(I, P, C),
-    (   C \== unknown,
-        \+ memberchk(C, Ls),
-        nearest(P, N, Dists, labels(Ls), Near)
+    (   ( C == unknown ; memberchk(C, Ls) )
+    ->  B = 0
+    ;   nearest(P, N, Dists, labels(Ls), Near)
     ->  B = Near                % Near - 1 steps to bring it ahead, then the pick-up
-    ;   B = 0
+    ;   B = IfNone
     ),
-    Max is max(Max0, B).
-lit_h(P, N, Dists, lit(L, Kind, D), Max0, Max) :-
+    lit_max(Max0, B, Max).
+lit_h(P, N, Dists, lit(L, Kind, D, IfNone), Max0, Max) :-
     (   nearest(P, N, Dists, L, Near)
     ->  (   Kind == near -> B is abs(Near - D)
         ;   B is max(0, Near - D)
         )
-    ;   B = 0
+    ;   B = IfNone
     ),
-    Max is max(Max0, B).
+    lit_max(Max0, B, Max).
 
 %   nearest(+P, +N, +Dists, +L, -D) is semidet: the least distance D from the agent of a
 %   grid cell (arguments 1..N) of state P labelled L or unknown; fails if there is none.
@@ -913,8 +970,10 @@ bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
                 bf_expand(As, P, G1, R, F, Max, Step, Check/Spec, Seen, Q1, Q, Found)
             )
         ;   h_value(Spec, S, H),
-            F1 is G1 + H,
-            (   F1 =< Max
+            (   H == never                  % a dead end, whatever the depth limit
+            ->  Q1 = Q0
+            ;   F1 is G1 + H,
+                F1 =< Max
             ->  push(F1, node(S, G1, [A|R], false), Q0, Q1)
             ;   depth_cut, Q1 = Q0
             ),

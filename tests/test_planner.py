@@ -340,3 +340,46 @@ def test_distance_bound_reads_a_carried_mission_object(prolog):
         assert bound({}) == 0                  # no such object in view: no bound
     finally:
         gt.clear()
+
+
+def test_distance_search_ends_at_once_where_the_goal_label_cannot_appear(prolog):
+    """A goal test that needs a label no cell of the start holds and no leaf of the
+    model predicts (copy leaves only move labels): the search is `none` and exhausted
+    without expanding a node, where breadth-first searches the whole reachable space
+    (an egocentric map before its goal was seen); with the label in view, the same plan
+    as breadth-first's."""
+    from lead1.model.goal_test import GoalTest
+
+    model = WorldModel("plan_absent", (5, 5), search="shallowest")
+    for t in random_walks(np.random.default_rng(2), (5, 5), 1500, 4):
+        model.add(*t)
+    model.learn()
+    made = prolog.query_once("plan:predicted_labels(M, Ls)", {"M": model.name})["Ls"]
+    assert "tree" not in made, made
+    goal = GoalTest(model.name, (5, 5))
+    rng = np.random.default_rng(11)
+    worlds = [World(random_layout(rng, (5, 5), 0.3)) for _ in range(6)]
+    for w in worlds[:4]:
+        for pos in w.passable_cells():
+            goal.observe(w.percept(pos), int(w.next_to(pos, "tree")))
+    assert goal.rule() == "goal(P) :- near(P, tree, 1)."
+    checked = 0
+    for w in worlds[4:]:
+        for start in w.passable_cells():
+            p = list(w.percept(start))
+            if "tree" not in p or w.next_to(start, "tree"):
+                continue
+            bare = ["sand" if label == "tree" else label for label in p]
+            blind = plan(model.name, bare, heuristic="distance", node_cap=100000)
+            assert blind["status"] == "none" and blind["exhausted"], blind
+            assert blind["nodes"] == 0
+            bfs = plan(model.name, bare, heuristic="none", node_cap=100000)
+            assert bfs["status"] == "none" and bfs["nodes"] > 0, bfs
+            seen = plan(model.name, p, heuristic="distance", node_cap=100000)
+            wide = plan(model.name, p, heuristic="none", node_cap=100000)
+            assert seen["status"] == wide["status"] == "found"
+            assert len(seen["actions"]) == len(wide["actions"])
+            checked += 1
+    assert checked >= 5
+    model.clear()
+    goal.clear()

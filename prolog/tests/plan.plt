@@ -188,13 +188,27 @@ test(distances_of_every_cell) :-
 %   The bound itself: the nearest goal or unknown cell, |distance - D| for near/2.
 test(distance_bound_reads_the_nearest_label) :-
     plan:distances(3, 5, 7, Dists),
-    Spec = spec([[lit(g, near, 0)]], 3, 5, 7-Dists, whole),
+    Spec = spec([[lit(g, near, 0, 0)]], 3, 5, 7-Dists, whole),
     plan:h_value(Spec, p(e, e, e, e, g,  e, e, e, e, e,  e, e, e, e, e), H1),
     assertion(H1 == 3),
     plan:h_value(Spec, p(e, e, e, e, g,  e, e, e, unknown, e,  e, e, e, e, e), H2),
     assertion(H2 == 1),
     plan:h_value(Spec, p(e, e, e, e, e,  e, e, e, e, e,  e, e, e, e, e), H3),
     assertion(H3 == 0).
+
+%   A label no cell holds and no leaf predicts: no goal of that term (never); a second
+%   term still bounds the state, an unknown cell may be the label.
+test(distance_bound_never_where_the_label_cannot_appear) :-
+    plan:distances(3, 5, 7, Dists),
+    Empty = p(e, e, e, e, e,  e, e, e, e, e,  e, e, e, e, e),
+    plan:h_value(spec([[lit(g, near, 0, never)]], 3, 5, 7-Dists, whole), Empty, H1),
+    assertion(H1 == never),
+    plan:h_value(spec([[lit(g, near, 0, never)], [lit(e, near, 1, never)]], 3, 5,
+                      7-Dists, whole), Empty, H2),
+    assertion(H2 == 1),                     % e on the agent's own cell: one step away
+    plan:h_value(spec([[lit(g, near, 0, never)]], 3, 5, 7-Dists, whole),
+                 p(e, e, e, e, e,  e, e, e, unknown, e,  e, e, e, e, e), H3),
+    assertion(H3 == 1).
 
 %   A 3x3 model of hand-made trees for the compiled and walked successors: cell 1 moves
 %   under `up` and `down`, cell 5 reads cell 2, the rest keep their label; cell 9 has no
