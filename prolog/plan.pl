@@ -699,6 +699,10 @@ set_floor([I|Is], Floor, M) :-
 %   the view by one cell, a turn keeps every distance) and that no action makes a label
 %   appear nearer: true of the paper's worlds and MiniGrid's moves; with it H is
 %   admissible and consistent, so the plans found are shortest, as breadth-first ones.
+%   A literal whose label no cell holds (nor `unknown`) and no class leaf of the trees
+%   predicts bounds its term by `never` (absent_bounds/3): no successor holds the label
+%   either, so a state with every term `never` is a dead end, and a search from one is
+%   `none` at once, its space searched whole.
 %   Nodes of equal F are expanded in the order met (F buckets, an assoc); a node met
 %   again by a shorter way is queued again (Seen maps a percept to its shortest G).
 %   The goal is tested where a node is met; such a node with G = F (the least F
