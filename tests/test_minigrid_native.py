@@ -112,6 +112,20 @@ def test_cli_run_view_native(tmp_path):
     assert "lead1 on MiniGrid-Empty-5x5-v0" in r.stdout
 
 
+@pytest.mark.parametrize("env_id", ["MiniGrid-KeyCorridorS3R1-v0", "MiniGrid-MemoryS7-v0",
+                                    "MiniGrid-DoorKey-5x5-v0"])
+def test_native_rows_are_judged_as_the_full_views(env_id):
+    """The native view's optimal length is the full view's judge on the same episode:
+    a pick-up (KeyCorridor) or a step next to the matching object (Memory) has one, as
+    a step onto the goal square does."""
+    full, native = PerceptEnv(make(env_id)), PerceptEnv(NativeView(make(env_id)))
+    for seed in (8300, 8301, 8302):
+        _, full_info, _ = full.reset(seed=seed)
+        _, native_info, _ = native.reset(seed=seed)
+        assert isinstance(full_info.optimal, int) and full_info.optimal > 0
+        assert native_info.optimal == full_info.optimal, (env_id, seed)
+
+
 def test_cli_view_native_needs_a_minigrid_env():
     r = subprocess.run(LEAD1 + ["run", "1", "--view", "native", "--epochs", "1"],
                        capture_output=True, text=True, timeout=600)

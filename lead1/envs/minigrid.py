@@ -34,7 +34,7 @@ to every agent as the goal is. A truncated episode (MiniGrid's ``max_steps``) is
 
 Optimal length: a breadth-first search over the true state (position, direction, carried
 object and every cell's object, so doors' states and a key picked up or dropped) from
-the epoch's start to a step onto the goal, never through lava (:func:`optimal_length`);
+the epoch's start to a step onto the goal, never through lava (:func:`optimal_plan`);
 the rows' ratio and verdicts then mean what they mean on the paper's tasks. Moving
 obstacles (``Dynamic-Obstacles``) are taken where they stand at the start. That search
 serves the envs that reward a step onto the goal square and, with the rewarded object
@@ -208,12 +208,6 @@ def optimal_plan(env, cap: int = 200_000, target=None) -> list[str] | None:
             parent[t] = (s, a)
             frontier.append(t)
     return None
-
-
-def optimal_length(env) -> int | None:
-    """The length of :func:`optimal_plan` (None where it finds none)."""
-    plan = optimal_plan(env)
-    return None if plan is None else len(plan)
 
 
 class MiniGridAdapter:

@@ -20,8 +20,9 @@ width and height, read once when the env is wrapped: the full view's size, so th
 map can hold the whole world wherever the agent stands).
 
 The judge: :class:`NativeView` also puts the epoch's optimal length in ``reset``'s info,
-computed from the true state (:func:`lead1.envs.minigrid.optimal_length`, as for the full
-view), for the results rows only; the adapter gives it to the runner, never to an agent
+computed from the true state as for the full view (:func:`lead1.envs.optimal.optimal`: a
+step onto the goal square, or a search over the env's own dynamics to its first rewarded
+step, checked by replay), for the results rows only; the adapter gives it to the runner, never to an agent
 (:class:`lead1.agents.base.EpochStart` has no such field).
 """
 from __future__ import annotations
@@ -122,8 +123,8 @@ class ObservationOnly(gym.Wrapper):
 
 class NativeView(gym.Wrapper):
     """A MiniGrid env seen natively (:class:`MiniGridNativeAdapter`); ``reset``'s info
-    holds only ``optimal`` (the judge's, from the true state, for the rows), ``step``'s
-    nothing. ``map_size``: the side of the agent's map (0: 2 max(W, H) - 1)."""
+    holds only ``optimal`` and ``optimal_note`` (the judge's, from the true state, for the
+    rows), ``step``'s nothing. ``map_size``: the side of the agent's map (0: 2 max(W, H) - 1)."""
 
     def __init__(self, env, map_size: int = 0):
         super().__init__(env)
@@ -133,10 +134,12 @@ class NativeView(gym.Wrapper):
             raise InputError(f"map size: an odd number >= 1, got {self.map_size}")
 
     def reset(self, *, seed=None, options=None):
-        from lead1.envs.minigrid import optimal_length
+        from lead1.envs.minigrid import optimal_plan
+        from lead1.envs.optimal import optimal   # the full view's judge, any goal
 
         obs, _ = self.env.reset(seed=seed, options=options)
-        return obs, {"optimal": optimal_length(self.env)}
+        best = optimal(self.env, goal_square=optimal_plan)   # MiniGrid's own six actions
+        return obs, {"optimal": best.length, "optimal_note": best.note}
 
     def step(self, action):
         obs, reward, terminated, truncated, _ = self.env.step(action)
@@ -191,7 +194,7 @@ class MiniGridNativeAdapter:
     reached = MiniGridAdapter.reached
 
     def epoch_info(self, info) -> EpochInfo:
-        return EpochInfo(None, "reinforcement", info.get("optimal"))
+        return EpochInfo(None, "reinforcement", info.get("optimal"), info.get("optimal_note"))
 
     def task_name(self, env=None) -> str:
         return self._task_name
