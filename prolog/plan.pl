@@ -777,10 +777,13 @@ resolve_lit(_, _, Lit, Lit).
 %   none of its successors holds it either, and no goal of that term is reachable
 %   (an egocentric map before the goal was seen: without it, a search of the whole
 %   map). A label some leaf predicts (an opened door) keeps the bound 0, as do a
-%   mission object's that names no label (labels([]), obj(_))
-absent_bounds(spec(Terms0, H, W, AD, Kind), Model, spec(Terms, H, W, AD, Kind)) :-
+%   mission object's that names no label (labels([]), obj(_)); so does a label an
+%   attribute holds (lit_h/6: a drop copies what is carried into the grid). Whole
+%   states only: a view state's cells off the view keep the start's labels
+absent_bounds(spec(Terms0, H, W, AD, whole), Model, spec(Terms, H, W, AD, whole)) :- !,
     predicted_labels(Model, Made),
     maplist(maplist(absent_bound(Made)), Terms0, Terms).
+absent_bounds(Spec, _, Spec).       % view states: a label off the view may come back
 
 absent_bound(Made, lit(L, K, D, _), lit(L, K, D, B)) :-
     (   made_label(L, Made) -> B = 0 ; B = never ).
@@ -857,7 +860,7 @@ lit_h(P, N, Dists, lit(labels(Ls), carried(I), _, IfNone), Max0, Max) :- !,
     ->  B = 0
     ;   nearest(P, N, Dists, labels(Ls), Near)
     ->  B = Near                % Near - 1 steps to bring it ahead, then the pick-up
-    ;   B = IfNone
+    ;   absent(IfNone, P, labels(Ls), B)
     ),
     lit_max(Max0, B, Max).
 lit_h(P, N, Dists, lit(L, Kind, D, IfNone), Max0, Max) :-
@@ -865,9 +868,22 @@ lit_h(P, N, Dists, lit(L, Kind, D, IfNone), Max0, Max) :-
     ->  (   Kind == near -> B is abs(Near - D)
         ;   B is max(0, Near - D)
         )
-    ;   B = IfNone
+    ;   absent(IfNone, P, L, B)
     ),
     lit_max(Max0, B, Max).
+
+%   absent(+IfNone, +P, +L, -B): the bound of a literal whose label no grid cell of P
+%   holds: IfNone, but 0 where an attribute of P holds it (what is carried, which a
+%   drop puts in the grid)
+absent(never, P, L, B) :-
+    \+ state_holds(P, L), !,
+    B = never.
+absent(_, _, _, 0).
+
+state_holds(P, labels(Ls)) :- !,
+    member(L, Ls), arg(_, P, L), !.
+state_holds(P, L) :-
+    arg(_, P, L), !.
 
 %   nearest(+P, +N, +Dists, +L, -D) is semidet: the least distance D from the agent of a
 %   grid cell (arguments 1..N) of state P labelled L or unknown; fails if there is none.

@@ -197,7 +197,8 @@ test(distance_bound_reads_the_nearest_label) :-
     assertion(H3 == 0).
 
 %   A label no cell holds and no leaf predicts: no goal of that term (never); a second
-%   term still bounds the state, an unknown cell may be the label.
+%   term still bounds the state, an unknown cell may be the label, and so may an
+%   attribute's (what the agent carries).
 test(distance_bound_never_where_the_label_cannot_appear) :-
     plan:distances(3, 5, 7, Dists),
     Empty = p(e, e, e, e, e,  e, e, e, e, e,  e, e, e, e, e),
@@ -208,7 +209,10 @@ test(distance_bound_never_where_the_label_cannot_appear) :-
     assertion(H2 == 1),                     % e on the agent's own cell: one step away
     plan:h_value(spec([[lit(g, near, 0, never)]], 3, 5, 7-Dists, whole),
                  p(e, e, e, e, e,  e, e, e, unknown, e,  e, e, e, e, e), H3),
-    assertion(H3 == 1).
+    assertion(H3 == 1),
+    plan:h_value(spec([[lit(g, near, 0, never)]], 3, 5, 7-Dists, whole),
+                 p(e, e, e, e, e,  e, e, e, e, e,  e, e, e, e, e,  g), H4),
+    assertion(H4 == 0).                     % carried (an attribute): a drop may place it
 
 %   A 3x3 model of hand-made trees for the compiled and walked successors: cell 1 moves
 %   under `up` and `down`, cell 5 reads cell 2, the rest keep their label; cell 9 has no
