@@ -332,7 +332,7 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
         (   D =:= 0, Skip0 =:= Skip
         ->  CT = CT0
         ;   popcount(D) =< 16
-        ->  delta_instances(D, Ctx, Xs),
+        ->  delta_instances(D, S0, Ctx, Xs),
             update_kids(1, NAttrs, Kids0, CT0, Xs, S0, S, SC, Skip-Drop, Ctx, KL, CL, CL0),
             CT =.. [c|CL],
             erase(Ref0),
@@ -398,16 +398,21 @@ strip_cand(NU-cand(J, Bs, O), NU-cand(J, Bs0, O0)) :-
     maplist(strip_ch, Bs, Bs0),
     (   O == none -> O0 = none ; strip_ch(O, O0) ).
 
-%   the instances of D as im(Action, Packed, Percept) terms
-delta_instances(D, Ctx, Xs) :-
+%   delta_instances(+D, +S0, +Ctx, -Xs): the instances of D as d(IM, T), IM the
+%   im(Action, Packed, Percept) term, T the instances of S0 of its class (its class is
+%   one S0 /\ B has if T /\ B =\= 0: same_classes/2)
+delta_instances(D, S0, Ctx, Xs) :-
     (   D =:= 0
     ->  Xs = []
     ;   I is lsb(D),
         ctx_instances(Ctx, IMs),
         arg(I, IMs, X),
-        Xs = [X|Xs1],
+        ctx_class_nbits(Ctx, CNB),
+        arg(I, CNB, NB),
+        T is S0 /\ \ NB,
+        Xs = [d(X, T)|Xs1],
         D1 is D xor (1 << I),
-        delta_instances(D1, Ctx, Xs1)
+        delta_instances(D1, S0, Ctx, Xs1)
     ).
 
 update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
@@ -426,7 +431,7 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
                 Keep0 = false
             ;   ctx_ncells(Ctx, NCells),
                 changed_values(Xs, J, NCells, CV0),
-                sort(CV0, CV),
+                keysort(CV0, CV),
                 (   C0 \== none, Skip /\ (1 << J) =:= 0
                 ->  Keep1 = true
                 ;   Keep1 = false               % no candidate to keep: Keep unused
@@ -448,17 +453,20 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
         update_kids(J1, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL1, CL1, CLs1)
     ).
 
+%   the value V at attribute J of every new instance d(IM, T), as V-T
 changed_values([], _, _, []).
-changed_values([im(A, _, P)|T], J, NCells, [V|Vs]) :-
+changed_values([d(im(A, _, P), T)|Xs], J, NCells, [V-T|VTs]) :-
     (   J =< NCells -> arg(J, P, V) ; V = A ),
-    changed_values(T, J, NCells, Vs).
+    changed_values(Xs, J, NCells, VTs).
 
 %   change_children(+CV, +VB, +Old, +S0, +S, +SC, +Ctx, +Keep0, -Keep, -L): the
 %   children of S (without their instance sets) from those of S0 (Old): only the
-%   values CV the new instances take change. Keep stays true while every changed
-%   child existed on S0 and keeps its leaf and its classes.
+%   values the new instances take change (CV: their V-T pairs, changed_values/4, in
+%   value order). Keep stays true while every changed child existed on S0 and keeps
+%   its leaf and its classes.
 change_children([], _, Old, _, _, _, _, K, K, Old).
-change_children([V|Vs], VB, Old, S0, S, SC, Ctx, K0, K, L) :-
+change_children([V-T|VTs0], VB, Old, S0, S, SC, Ctx, K0, K, L) :-
+    same_value(VTs0, V, Ts, VTs),
     memberchk(V-B, VB),
     Sv is S /\ B,
     (   Sv =:= S
@@ -471,8 +479,7 @@ change_children([V|Vs], VB, Old, S0, S, SC, Ctx, K0, K, L) :-
             (   K0 == true, Leaf == OLeaf,
                 (   Leaf = class(_)
                 ->  true
-                ;   OSv is S0 /\ B,
-                    same_classes(OSv, Sv, Ctx)
+                ;   same_classes([T|Ts], B)
                 )
             ->  K1 = true
             ;   K1 = false
@@ -485,7 +492,7 @@ change_children([V|Vs], VB, Old, S0, S, SC, Ctx, K0, K, L) :-
             K1 = false,
             insert_child(Old, V, Leaf, Old1)
         ),
-        change_children(Vs, VB, Old1, S0, S, SC, Ctx, K1, K, L)
+        change_children(VTs, VB, Old1, S0, S, SC, Ctx, K1, K, L)
     ).
 
 replace_child([ch(W, X, L0, Y)|T], V, Leaf, R) :-
@@ -503,10 +510,21 @@ insert_child([ch(W, X, L0, Y)|T], V, Leaf, R) :-
         insert_child(T, V, Leaf, R1)
     ).
 
+%   same_value(+VTs0, +V, -Ts, -VTs): Ts the T of the pairs with key V that lead VTs0,
+%   VTs the pairs after them
+same_value([], _, [], []).
+same_value([W-T|VTs0], V, Ts, VTs) :-
+    (   W == V
+    ->  Ts = [T|Ts1],
+        same_value(VTs0, V, Ts1, VTs)
+    ;   Ts = [],
+        VTs = [W-T|VTs0]
+    ).
+
 %   every changed child is a non-leaf or a leaf no other child has (so in no group of
 %   identical leaves: the `other` group and the utility stay)
 unique_changed([], _).
-unique_changed([V|Vs], L) :-
+unique_changed([V-_|Vs], L) :-
     memberchk(ch(V, _, Leaf, _), L),
     (   Leaf == node -> true ; unique_leaf(L, V, Leaf) ),
     unique_changed(Vs, L).
@@ -532,22 +550,14 @@ fill_sv([ch(V, _, Leaf, _)|T], S, VB, VB0, SC-IB, [ch(V, Sv, Leaf, CM)|T1]) :-
     ),
     fill_sv(T, S, VB, VB1, SC-IB, T1).
 
-%   the instances Sv adds to OSv are all of classes OSv has: for each, OSv is not
-%   within the complement of its class (ctx `class_nbits`, looked up by position)
-same_classes(OSv, Sv, Ctx) :-
-    New is Sv xor OSv,
-    ctx_class_nbits(Ctx, CNB),
-    same_classes_(New, OSv, CNB).
-
-same_classes_(New, OSv, CNB) :-
-    (   New =:= 0
-    ->  true
-    ;   I is lsb(New),
-        arg(I, CNB, NB),
-        OSv /\ NB =\= OSv,
-        New1 is New xor (1 << I),
-        same_classes_(New1, OSv, CNB)
-    ).
+%   same_classes(+Ts, +B): the instances of a child of value bits B that are new are
+%   all of classes the child had, S0 /\ B: for each (its T, delta_instances/4), some
+%   instance of S0 of its class has the value (a walk of the new instances' T, not of
+%   the child's instances; the new ones of B are those whose value it is)
+same_classes([], _).
+same_classes([T|Ts], B) :-
+    T /\ B =\= 0,
+    same_classes(Ts, B).
 
 %   no child of L but that of V has leaf Leaf
 unique_leaf(L, V, Leaf) :-
