@@ -8,6 +8,7 @@
             target_arrays/4,            % +Ix, +Cell, -ClassOf, -PredMasks
             target_nexts/3,             % +Ix, +Cell, -ClassBits
             target_data/5,              % +Ix, +Cell, -ClassBits, -ClassOf, -PredMasks
+            class_positions/5,          % +Ix, +Cell, +ClassBits, -Pos, -Bit
             numlist_or_empty/2,         % +N, -List
             nibble_steps/2,             % +NCells, -Steps
             nibbles_bits/3,             % +Steps, +NibbleMask, -Bits
@@ -75,9 +76,13 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 %     neighbours `none`, or nb(Count, Groups): the groups of instances 1..Count that
 %                differ at one attribute (tree_bound:neighbour_groups/2), made on first
 %                use and made again once instances were added
+%     class_pos  a(X1, ..., Xt): Xc = none or cp(Count, Keys, Pos, Bit), for instances
+%                1..Count the position of their class at target c among its classes
+%                Keys (in order) and that position's bit (see class_positions/5),
+%                brought up to date when used
 %   Fields are read with ix_<field>/2, compiled to arg/3 (record_arg).
 :- record ix(gen, count, ncells, nattrs, attrs, nexts, classes, pred_masks, instances,
-             codes, ones, not_equal, masks, next_percepts, neighbours=none).
+             codes, ones, not_equal, masks, next_percepts, neighbours=none, class_pos).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -177,9 +182,11 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     padded_array(Ml, Cap, MAs),
     length(NEl, NTargets), maplist(=(0), NEl),
     NEs =.. [a|NEl],
+    CPs =.. [a|CLs],                    % made per target on use (class_positions/5)
     make_ix([gen(Gen), count(Count), ncells(NCells), nattrs(NAttrs), attrs(Attrs),
              nexts(Nexts), classes(Cls), pred_masks(PMs), instances(IMs), codes(Codes),
-             ones(Ones), not_equal(NEs), masks(MAs), next_percepts(NPs)], Ix).
+             ones(Ones), not_equal(NEs), masks(MAs), next_percepts(NPs),
+             class_pos(CPs)], Ix).
 
 %!  numlist_or_empty(+N, -List) is det.
 %
@@ -735,6 +742,88 @@ vb_add([W-B|T], V, Bit, L) :-
     (   O == (=) -> B1 is B \/ Bit, L = [W-B1|T]
     ;   O == (<) -> L = [V-Bit, W-B|T]
     ;   L = [W-B|L1], vb_add(T, V, Bit, L1)
+    ).
+
+%!  class_positions(+Ix, +Cell:integer, +Classes:list, -Pos, -Bit) is det.
+%
+%   For every instance I of 1..Count, arg I of Pos is the position P of its class at
+%   target Cell in Classes (the Class-Bits list of target_nexts/3, 1 for the first) and
+%   arg I of Bit is 1 << (P - 1); Pos and Bit have the index's capacity of slots (0
+%   past Count). Kept in the index per target cell (ix `class_pos`) and brought up to
+%   date with the instances added since it was last used, a lookup each, so that a
+%   search's context (tree_node:cell_ctx/8) does not walk every instance; made again
+%   from the class sets when Classes has another class (the positions move) or the
+%   capacity grew.
+class_positions(Ix, Cell, Classes, Pos, Bit) :-
+    ix_count(Ix, Count),
+    ix_class_pos(Ix, CPs),
+    arg(Cell, CPs, X0),
+    pairs_keys(Classes, Keys),
+    (   X0 = cp(C0, Keys0, Pos0, Bit0),
+        Keys0 == Keys,
+        functor(Pos0, _, Cap0),
+        Count =< Cap0
+    ->  (   C0 < Count
+        ->  ix_classes(Ix, Cls),
+            arg(Cell, Cls, CL),
+            C1 is C0 + 1,
+            add_positions(C1, Count, CL, Keys, Pos0, Bit0),
+            nb_setarg(1, X0, Count)
+        ;   true
+        ),
+        Pos = Pos0, Bit = Bit0
+    ;   ix_masks(Ix, MAs),
+        functor(MAs, _, Cap),
+        functor(Pos1, i, Cap),
+        functor(Bit1, i, Cap),
+        class_slots(Classes, 1, Pos1, Bit1),
+        C1 is Count + 1,
+        zero_slots(C1, Cap, Pos1, Bit1),
+        nb_setarg(Cell, CPs, cp(Count, Keys, Pos1, Bit1)),
+        arg(Cell, CPs, cp(_, _, Pos, Bit))
+    ).
+
+%   add_positions(+I, +Count, +CL, +Keys, +Pos, +Bit): the slots of instances I..Count
+%   set from their class (CL) and its position in Keys
+add_positions(I, Count, CL, Keys, Pos, Bit) :-
+    (   I > Count
+    ->  true
+    ;   arg(I, CL, K),
+        nth1(P, Keys, K), !,
+        B is 1 << (P - 1),
+        nb_setarg(I, Pos, P),
+        nb_setarg(I, Bit, B),
+        I1 is I + 1,
+        add_positions(I1, Count, CL, Keys, Pos, Bit)
+    ).
+
+%   class_slots(+Classes, +P, +Pos, +Bit): the slots of every class's instances, a
+%   class at a time (P the position of the first of Classes)
+class_slots([], _, _, _).
+class_slots([_-M|T], P, Pos, Bit) :-
+    B is 1 << (P - 1),
+    instance_slots(M, P, B, Pos, Bit),
+    P1 is P + 1,
+    class_slots(T, P1, Pos, Bit).
+
+instance_slots(M, P, B, Pos, Bit) :-
+    (   M =:= 0
+    ->  true
+    ;   I is lsb(M),
+        arg(I, Pos, P),
+        arg(I, Bit, B),
+        M1 is M xor (1 << I),
+        instance_slots(M1, P, B, Pos, Bit)
+    ).
+
+%   the free slots I..Cap hold 0
+zero_slots(I, Cap, Pos, Bit) :-
+    (   I > Cap
+    ->  true
+    ;   arg(I, Pos, 0),
+        arg(I, Bit, 0),
+        I1 is I + 1,
+        zero_slots(I1, Cap, Pos, Bit)
     ).
 
 %!  cell_not_equal(+Ix, +Cell:integer, -NotE) is det.

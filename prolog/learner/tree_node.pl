@@ -21,7 +21,7 @@
             ctx_not_equal/2, ctx_class_of/2, ctx_tag/2, ctx_counter/2, ctx_delta/2,
             ctx_mode/2, ctx_pred_masks/2, ctx_instances/2, ctx_ones/2, ctx_max_depth/2,
             set_max_depth_of_ctx/3,
-            ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2,
+            ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2, ctx_class_pos/2,
             ctx_inst_bit/2, ctx_many/2, ctx_nclasses/2, ctx_across/2, set_across_of_ctx/3,
             ctx_bound/2, set_bound_of_ctx/3, ctx_hitting/2, set_hitting_of_ctx/3
           ]).
@@ -64,11 +64,13 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 of itself, see child_leaf/5), `abstain` (the frame rule, and no
 %                 prediction without support: tree_search) or `paper`
 %     max_depth   the search's MaxDepth
-%     class_nbits i(NB1, ..., NBCount): NBi the complement of the instances of
-%                 instance i's class at the cell (of its Bits in `classes`), so a node
-%                 finds the instances of S outside one of its classes by position, in
-%                 one operation
-%     inst_bit    i(C1, ..., CCount): Ci the bit of instance i's class in every node's
+%     class_pos   i(P1, ..., PCap): Pi the position of instance i's class in `classes`
+%                 (tree_index:class_positions/5; slots past the count hold 0)
+%     class_nbits n(NB1, ..., NBk): NBp the complement of the instances of the class
+%                 at position p (of its Bits in `classes`), so a node finds the
+%                 instances of S outside instance i's class by position, in one
+%                 operation: NBp for p = Pi
+%     inst_bit    i(C1, ..., CCap): Ci the bit of instance i's class in every node's
 %                 class masks (a class has the same bit at every node: node_classes/4)
 %     rank        `none` (candidates by utility, then index) or ranked(r(R1, ...,
 %                 Rn), Groups): the rank of every attribute and the attributes of each
@@ -90,7 +92,7 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none,
               class_nbits, inst_bit, many, nclasses, across=false, bound=none,
-              hitting=none).
+              hitting=none, class_pos).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -105,26 +107,17 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     ix_instances(Ix, IMs),
     ix_ones(Ix, Ones),
     cell_not_equal(Ix, Cell, NotE),
-    ix_count(Ix, Count),
-    functor(CNB, i, Count),
-    functor(IB, i, Count),
+    class_positions(Ix, Cell, Classes, CP, IB),
+    class_nbits(Classes, NBs),
+    CNB =.. [n|NBs],
     length(Classes, NClasses),
     many_classes(ManyN),
-    (   NClasses > ManyN
-    ->  Many = true,
-        class_bits(Classes, 1, CNB, IB)
-    ;   Many = false,
-        (   Classes = [_-B1, _-B2]
-        ->  N1 is \ B1, N2 is \ B2,
-            two_class_slots(1, Count, B1, s(N1, 1), s(N2, 2), CNB, IB)
-        ;   class_slot_pairs(Classes, 1, Slots),
-            instance_slots(1, Count, CL, Slots, CNB, IB)
-        )
-    ),
+    (   NClasses > ManyN -> Many = true ; Many = false ),
     make_ctx([cell(Cell), nattrs(NAttrs), ncells(NCells), attrs(Attrs), classes(Classes),
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
               mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
-              class_nbits(CNB), inst_bit(IB), many(Many), nclasses(NClasses)],
+              class_pos(CP), class_nbits(CNB), inst_bit(IB), many(Many),
+              nclasses(NClasses)],
              Ctx).
 
 %   Beyond this many classes (labels of the cell) a node's classes and a child's class
@@ -133,56 +126,11 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
 %   quadratic in a large vocabulary). Below it the scan is the cheaper.
 many_classes(32).
 
-%   class_bits(+Classes, +Bit, +CNB, +IB): every instance's slot of CNB bound to the
-%   complement of its class's Bits, of IB to the class's bit (Bit for the first class of
-%   Classes, doubled for each next one: node_classes/4's)
-class_bits([], _, _, _).
-class_bits([_-B|T], Bit, CNB, IB) :-
+%   the complement of every class's Bits, in the order of Classes
+class_nbits([], []).
+class_nbits([_-B|T], [NB|NBs]) :-
     NB is \ B,
-    class_slots(NB, Bit, B, CNB, IB),
-    Bit1 is Bit << 1,
-    class_bits(T, Bit1, CNB, IB).
-
-%   With few classes the slots are filled instance by instance, from its class (a
-%   short list looked up per instance; no bigint walked a bit at a time)
-class_slot_pairs([], _, []).
-class_slot_pairs([K-B|T], Bit, [K-s(NB, Bit)|Ps]) :-
-    NB is \ B,
-    Bit1 is Bit << 1,
-    class_slot_pairs(T, Bit1, Ps).
-
-instance_slots(I, Count, CL, Slots, CNB, IB) :-
-    (   I > Count
-    ->  true
-    ;   arg(I, CL, K),
-        memberchk(K-s(NB, Bit), Slots),
-        arg(I, CNB, NB),
-        arg(I, IB, Bit),
-        I1 is I + 1,
-        instance_slots(I1, Count, CL, Slots, CNB, IB)
-    ).
-
-%   two classes (most cells): an instance's class told by a bit of the first's set
-%   (a test in place: no lookup of its label)
-two_class_slots(I, Count, B1, S1, S2, CNB, IB) :-
-    (   I > Count
-    ->  true
-    ;   (   getbit(B1, I) =:= 1 -> S1 = s(NB, Bit) ; S2 = s(NB, Bit) ),
-        arg(I, CNB, NB),
-        arg(I, IB, Bit),
-        I1 is I + 1,
-        two_class_slots(I1, Count, B1, S1, S2, CNB, IB)
-    ).
-
-class_slots(NB, Bit, M, CNB, IB) :-
-    (   M =:= 0
-    ->  true
-    ;   I is lsb(M),
-        arg(I, CNB, NB),
-        arg(I, IB, Bit),
-        M1 is M xor (1 << I),
-        class_slots(NB, Bit, M1, CNB, IB)
-    ).
+    class_nbits(T, NBs).
 
 %!  node_classes(+Classes, +S, +Bit0, -SC) is det.
 %
@@ -209,36 +157,37 @@ ctx_node_classes(Ctx, S, SC) :-
     (   ctx_many(Ctx, false)
     ->  ctx_classes(Ctx, Classes),
         node_classes(Classes, S, 1, SC)
-    ;   ctx_class_nbits(Ctx, CNB),
+    ;   ctx_class_pos(Ctx, CP),
+        ctx_class_nbits(Ctx, CNB),
         ctx_inst_bit(Ctx, IB),
         ctx_class_of(Ctx, CL),
-        instance_classes(S, CNB, IB, CL, SC0),
+        instance_classes(S, CP, CNB, IB, CL, SC0),
         sort(3, @<, SC0, SC)
     ).
 
-instance_classes(S, CNB, IB, CL, SC) :-
+instance_classes(S, CP, CNB, IB, CL, SC) :-
     (   S =:= 0
     ->  SC = []
     ;   I is lsb(S),
-        arg(I, CNB, NB),
+        arg(I, CP, P), arg(P, CNB, NB),
         arg(I, IB, Bit),
         arg(I, CL, K),
         X is S /\ \ NB,
         S1 is S /\ NB,
         SC = [c(K, X, Bit)|SC1],
-        instance_classes(S1, CNB, IB, CL, SC1)
+        instance_classes(S1, CP, CNB, IB, CL, SC1)
     ).
 
 %   the class bits of the instances of S (a subset of the node's), a class at a time
-instance_coverage(S, CNB, IB, Cov0, Cov) :-
+instance_coverage(S, CP, CNB, IB, Cov0, Cov) :-
     (   S =:= 0
     ->  Cov = Cov0
     ;   I is lsb(S),
-        arg(I, CNB, NB),
+        arg(I, CP, P), arg(P, CNB, NB),
         arg(I, IB, Bit),
         Cov1 is Cov0 \/ Bit,
         S1 is S /\ NB,
-        instance_coverage(S1, CNB, IB, Cov1, Cov)
+        instance_coverage(S1, CP, CNB, IB, Cov1, Cov)
     ).
 
 %!  child_leaf(+S, +SC, +Ctx, -Leaf, -CM) is det.
@@ -246,7 +195,6 @@ instance_coverage(S, CNB, IB, Cov0, Cov) :-
 %   Leaf is class(K) (CM its class bit), copy(J) or node (CM 0: their class masks are
 %   found by utility/4 when needed).
 child_leaf(S, _SC, Ctx, Leaf, CM) :-
-    ctx_class_nbits(Ctx, CNB),
     I0 is lsb(S),
     (   ctx_mode(Ctx, Mode), Mode \== paper, own_predictive(S, Ctx, J)
     ->  Leaf = copy(J), CM = 0
@@ -259,19 +207,21 @@ child_leaf(S, _SC, Ctx, Leaf, CM) :-
         ->  Leaf = copy(J), CM = 0
         ;   Leaf = node, CM = 0
         )
-    ;   arg(I0, CNB, NB0),
+    ;   ctx_class_pos(Ctx, CP),
+        ctx_class_nbits(Ctx, CNB),
+        arg(I0, CP, P0), arg(P0, CNB, NB0),
         Others is S /\ NB0,            % the instances not in I0's class
-        child_leaf_(S, I0, Others, CNB, Ctx, Leaf, CM)
+        child_leaf_(S, I0, Others, Ctx, Leaf, CM)
     ).
 
-child_leaf_(S, I0, Others, CNB, Ctx, Leaf, CM) :-
+child_leaf_(S, I0, Others, Ctx, Leaf, CM) :-
     (   Others =:= 0
     ->  ctx_class_of(Ctx, CL),
         arg(I0, CL, K0),
         ctx_inst_bit(Ctx, IB),
         arg(I0, IB, CM),
         Leaf = class(K0)
-    ;   predictive(S, I0, Others, CNB, Ctx, J)
+    ;   predictive(S, I0, Others, Ctx, J)
     ->  Leaf = copy(J), CM = 0
     ;   Leaf = node, CM = 0
     ).
@@ -301,7 +251,7 @@ own_predictive(S, Ctx, Cell) :-
 %   operation on S a candidate, the lowest first; about two a child of n12c5, 12 cells),
 %   more narrowed first by a few instances one at a time (two operations on S an
 %   instance; grieco_mapk's 53 cells leave a dozen)
-predictive(S, I0, Others, CNB, Ctx, J) :-
+predictive(S, I0, Others, Ctx, J) :-
     ctx_pred_masks(Ctx, PM),
     arg(I0, PM, C00),
     C00 =\= 0,
@@ -309,7 +259,9 @@ predictive(S, I0, Others, CNB, Ctx, J) :-
     ->  I1 is lsb(Others),
         arg(I1, PM, M1),
         C01 is C00 /\ M1
-    ;   class_reps(Others, CNB, PM, C00, C01)
+    ;   ctx_class_pos(Ctx, CP),
+        ctx_class_nbits(Ctx, CNB),
+        class_reps(Others, CP, CNB, PM, C00, C01)
     ),
     IH is msb(S), arg(IH, PM, MH),      % the highest instances: found in no time
     IO is msb(Others), arg(IO, PM, MO),
@@ -359,19 +311,19 @@ narrow(Rest0, PM, N, C0, C, Rest) :-
         narrow(Rest1, PM, N1, C1, C, Rest)
     ).
 
-%   class_reps(+Others, +CNB, +PM, +C0, -C): C0 and the masks of the lowest instance of
-%   every class in Others (the instances of the classes not yet represented); fails
-%   once no candidate is left
-class_reps(Others, CNB, PM, C0, C) :-
+%   class_reps(+Others, +CP, +CNB, +PM, +C0, -C): C0 and the masks of the lowest
+%   instance of every class in Others (the instances of the classes not yet
+%   represented); fails once no candidate is left
+class_reps(Others, CP, CNB, PM, C0, C) :-
     (   Others =:= 0
     ->  C = C0
     ;   I is lsb(Others),
         arg(I, PM, M),
         C1 is C0 /\ M,
         C1 =\= 0,
-        arg(I, CNB, NB),
+        arg(I, CP, P), arg(P, CNB, NB),
         Others1 is Others /\ NB,
-        class_reps(Others1, CNB, PM, C1, C)
+        class_reps(Others1, CP, CNB, PM, C1, C)
     ).
 
 first_predictive(Cand, S, NotE, J) :-
@@ -443,18 +395,19 @@ all_children([V-B|T], S, SC, Ctx, L) :-
 %   has: what a node at R = 1 needs of its classes (conflict_pruned/3, candidates_in/8),
 %   found a class at a time by the instances' class complements.
 node_reps(S, Ctx, Reps, N) :-
+    ctx_class_pos(Ctx, CP),
     ctx_class_nbits(Ctx, CNB),
-    node_reps_(S, CNB, Reps, 0, N).
+    node_reps_(S, CP, CNB, Reps, 0, N).
 
-node_reps_(S, CNB, Reps, N0, N) :-
+node_reps_(S, CP, CNB, Reps, N0, N) :-
     (   S =:= 0
     ->  Reps = [], N = N0
     ;   I is lsb(S),
-        arg(I, CNB, NB),
+        arg(I, CP, P), arg(P, CNB, NB),
         S1 is S /\ NB,
         Reps = [I|Reps1],
         N1 is N0 + 1,
-        node_reps_(S1, CNB, Reps1, N1, N)
+        node_reps_(S1, CP, CNB, Reps1, N1, N)
     ).
 
 %!  candidates_in(+Allowed, +S, +NClasses, +R, +Ctx, -Cands, +Open0, -Open) is det.
@@ -543,8 +496,9 @@ conflict_pruned(Reps, Ctx, Pruned) :-
 highest_pruned(S, Reps, Ctx, P0, P) :-
     (   Reps = [A, B],
         ctx_nclasses(Ctx, 2)
-    ->  ctx_class_nbits(Ctx, CNB),
-        arg(A, CNB, NBA),
+    ->  ctx_class_pos(Ctx, CP),
+        ctx_class_nbits(Ctx, CNB),
+        arg(A, CP, PA), arg(PA, CNB, NBA),
         Others is S /\ NBA,            % B's class
         HB is msb(Others),
         HA is msb(S xor Others),
@@ -738,9 +692,10 @@ utility(Branches, Other, SC, Ctx, U) :-
     ctx_many(Ctx, Many),
     (   Many == false
     ->  Cov = SC
-    ;   ctx_class_nbits(Ctx, CNB),
+    ;   ctx_class_pos(Ctx, CP),
+        ctx_class_nbits(Ctx, CNB),
         ctx_inst_bit(Ctx, IB),
-        Cov = inst(CNB, IB)
+        Cov = inst(CP, CNB, IB)
     ),
     leaf_masks(Kids, Cov, 0, LC, Masks),
     (   LC =:= 0
@@ -772,14 +727,14 @@ node_masks([M0|T], SC, LC, [M|Ms]) :-
     node_masks(T, SC, LC, Ms).
 
 %   the class mask of a kid's instances Sv: by a scan of the node's classes SC, or
-%   (inst(CNB, IB): many classes) from the instances
-kid_coverage(inst(CNB, IB), Sv, CM) :- !,
-    instance_coverage(Sv, CNB, IB, 0, CM).
+%   (inst(CP, CNB, IB): many classes) from the instances
+kid_coverage(inst(CP, CNB, IB), Sv, CM) :- !,
+    instance_coverage(Sv, CP, CNB, IB, 0, CM).
 kid_coverage(SC, Sv, CM) :-
     coverage(SC, Sv, 0, CM).
 
-kid_coverage_in(inst(CNB, IB), Sv, LC, CM) :- !,
-    instance_coverage(Sv, CNB, IB, 0, CM0),
+kid_coverage_in(inst(CP, CNB, IB), Sv, LC, CM) :- !,
+    instance_coverage(Sv, CP, CNB, IB, 0, CM0),
     CM is CM0 /\ LC.
 kid_coverage_in(SC, Sv, LC, CM) :-
     coverage_in(SC, Sv, LC, 0, CM).

@@ -600,8 +600,9 @@ leaf_readings(S, Ctx, Rs) :-
     ctx_class_of(Ctx, CL),
     I0 is lsb(S),
     arg(I0, CL, K0),
-    ctx_class_nbits(Ctx, CNB),          % the complement of K0's instances: no lookup
-    arg(I0, CNB, NB0),
+    ctx_class_pos(Ctx, CP),             % the complement of K0's instances: no lookup
+    ctx_class_nbits(Ctx, CNB),
+    arg(I0, CP, P0), arg(P0, CNB, NB0),
     (   S /\ NB0 =:= 0 -> Rs0 = [class(K0)] ; Rs0 = [] ),
     (   own_predictive(S, Ctx, Cell) -> Rs1 = [copy(Cell)|Rs0] ; Rs1 = Rs0 ),
     common_cells(S, Ctx, M),
