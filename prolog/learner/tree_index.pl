@@ -844,36 +844,40 @@ cell_not_equal(Ix, Cell, NotE) :-
         ix_pred_masks(Ix, PMs),
         arg(Cell, PMs, PM),
         NotE0 =.. [e|NEl0],
-        new_predictive(C1, Count, NCells, PM, Clear),
-        maplist(clear_bits, NEl0, Clear, NEl),
-        NotE =.. [e|NEl],
-        nb_setarg(Cell, NEs, ne(Count, NotE))
+        NotE1 =.. [e|NEl0],
+        clear_predictive(C1, Count, PM, NotE1),
+        nb_setarg(Cell, NEs, ne(Count, NotE1)),
+        arg(Cell, NEs, ne(_, NotE))
     ;   ix_attrs(Ix, Attrs),
         target_nexts(Ix, Cell, Classes),
         not_predictive(NCells, Attrs, Classes, NotE),
         nb_setarg(Cell, NEs, ne(Count, NotE))
     ).
 
-%   new_predictive(+I, +Count, +NCells, +PM, -Clear): Clear lists, for every cell j, the
-%   bits of the instances I..Count whose cell j equals their class (PM's masks)
-new_predictive(I, Count, NCells, PM, Clear) :-
-    length(Z, NCells), maplist(=(0), Z),
-    Clear0 =.. [c|Z],
-    forall(between(I, Count, K),
-           ( arg(K, PM, M), KBit is 1 << K,
-             forall(mask_member(M, J),
-                    ( arg(J, Clear0, C0), C1 is C0 \/ KBit, nb_setarg(J, Clear0, C1) )) )),
-    Clear0 =.. [c|Clear].
-
-mask_member(M, J) :-
-    M =\= 0,
-    J0 is lsb(M),
-    (   J = J0
-    ;   M1 is M xor (1 << J0),
-        mask_member(M1, J)
+%   clear_predictive(+I, +Count, +PM, +NotE): instances I..Count taken out of NotE's
+%   cell j wherever their cell j equals their class (PM's masks), a cell at a time in
+%   place (setarg/3 on a fresh copy of the record: only the cells of their masks
+%   change, the others keep their integer)
+clear_predictive(I, Count, PM, NotE) :-
+    (   I > Count
+    ->  true
+    ;   arg(I, PM, M),
+        NotBit is \ (1 << I),
+        clear_cells(M, NotBit, NotE),
+        I1 is I + 1,
+        clear_predictive(I1, Count, PM, NotE)
     ).
 
-clear_bits(NE0, C, NE) :- NE is NE0 /\ \ C.
+clear_cells(M, NotBit, NotE) :-
+    (   M =:= 0
+    ->  true
+    ;   J is lsb(M),
+        arg(J, NotE, NE0),
+        NE is NE0 /\ NotBit,
+        setarg(J, NotE, NE),
+        M1 is M xor (1 << J),
+        clear_cells(M1, NotBit, NotE)
+    ).
 
 %   Classes is a list (a short one, scanned per value) or an assoc (a long one: a scan
 %   per value would make the work values x classes)
