@@ -432,17 +432,17 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
                 Keep0 = false
             ;   ctx_ncells(Ctx, NCells),
                 changed_values(Xs, J, NCells, CV0),
-                keysort(CV0, CV),
+                (   CV0 = [_] -> CV = CV0 ; keysort(CV0, CV) ),
                 (   C0 \== none, Skip /\ (1 << J) =:= 0
-                ->  Keep1 = true
+                ->  Keep1 = nodes
                 ;   Keep1 = false               % no candidate to keep: Keep unused
                 ),
-                change_children(CV, VB, Old, S0, S, SC, Ctx, Keep1, Keep0, L)
+                change_children(CV, VB, Old, S, SC, Ctx, Keep1, Keep0, L)
             ),
             (   Skip /\ (1 << J) =\= 0
             ->  C = none, C0s = none
-            ;   Keep0 == true, C0 \== none,
-                unique_changed(CV, L)
+            ;   Keep0 \== false, C0 \== none,
+                (   Keep0 == nodes -> true ; unique_changed(CV, L) )
             ->  C = C0, C0s = C0
             ;   fill_sv(L, S, VB, SC, Ctx, LF1),
                 kid_candidate(LF1, J, SC, Ctx, C),
@@ -460,40 +460,53 @@ changed_values([d(im(A, _, P), T)|Xs], J, NCells, [V-T|VTs]) :-
     (   J =< NCells -> arg(J, P, V) ; V = A ),
     changed_values(Xs, J, NCells, VTs).
 
-%   change_children(+CV, +VB, +Old, +S0, +S, +SC, +Ctx, +Keep0, -Keep, -L): the
-%   children of S (without their instance sets) from those of S0 (Old): only the
-%   values the new instances take change (CV: their V-T pairs, changed_values/4, in
-%   value order). Keep stays true while every changed child existed on S0 and keeps
-%   its leaf and its classes.
-change_children([], _, Old, _, _, _, _, K, K, Old).
-change_children([V-T|VTs0], VB, Old, S0, S, SC, Ctx, K0, K, L) :-
+%   change_children(+CV, +VB, +Old, +S, +SC, +Ctx, +Keep0, -Keep, -L): the children of
+%   S (without their instance sets) from those of S0 (Old): only the values the new
+%   instances take change (CV: their V-T pairs, changed_values/4, in value order).
+%   Keep stays `nodes` while every changed child existed on S0 as a non-leaf and keeps
+%   its classes, becomes `leaves` once one of them is a leaf that keeps its leaf and
+%   classes, and `false` once one changed otherwise (or is new).
+change_children([], _, Old, _, _, _, K, K, Old).
+change_children([V-T|VTs0], VB, Old, S, SC, Ctx, K0, K, L) :-
     same_value(VTs0, V, Ts, VTs),
     memberchk(V-B, VB),
-    Sv is S /\ B,
-    (   Sv =:= S
+    (   Old = [_, _|_]                  % two values on S0, so on S: no child is all S
+    ->  changed_child(V, B, [T|Ts], Old, S, SC, Ctx, K0, K1, Old1),
+        change_children(VTs, VB, Old1, S, SC, Ctx, K1, K, L)
+    ;   Sv is S /\ B,
+        Sv =:= S
     ->  L = [ch(V, 0, node, 0)], K = false
-    ;   (   memberchk(ch(V, _, OLeaf, _), Old)
-        ->  (   OLeaf == node
-            ->  Leaf = node
-            ;   child_leaf(Sv, SC, Ctx, Leaf, _)
-            ),
-            (   K0 == true, Leaf == OLeaf,
+    ;   changed_child(V, B, [T|Ts], Old, S, SC, Ctx, K0, K1, Old1),
+        change_children(VTs, VB, Old1, S, SC, Ctx, K1, K, L)
+    ).
+
+%   changed_child(+V, +B, +Ts, +Old, +S, +SC, +Ctx, +Keep0, -Keep, -Old1): the child of
+%   value V (value bits B, Ts the new instances' T) brought up to date in the children
+%   Old. A non-leaf stays one, without its instance set made (S /\ B).
+changed_child(V, B, Ts, Old, S, SC, Ctx, K0, K, Old1) :-
+    (   memberchk(ch(V, _, OLeaf, _), Old)
+    ->  (   OLeaf == node
+        ->  Old1 = Old,
+            (   K0 \== false, same_classes(Ts, B) -> K = K0 ; K = false )
+        ;   Sv is S /\ B,
+            child_leaf(Sv, SC, Ctx, Leaf, _),
+            (   K0 \== false, Leaf == OLeaf,
                 (   Leaf = class(_)
                 ->  true
-                ;   same_classes([T|Ts], B)
+                ;   same_classes(Ts, B)
                 )
-            ->  K1 = true
-            ;   K1 = false
+            ->  K = leaves
+            ;   K = false
             ),
             (   Leaf == OLeaf                   % the same child (children are kept
             ->  Old1 = Old                      % stripped, ch(V, 0, Leaf, 0))
             ;   replace_child(Old, V, Leaf, Old1)
             )
-        ;   child_leaf(Sv, SC, Ctx, Leaf, _),
-            K1 = false,
-            insert_child(Old, V, Leaf, Old1)
-        ),
-        change_children(VTs, VB, Old1, S0, S, SC, Ctx, K1, K, L)
+        )
+    ;   Sv is S /\ B,
+        child_leaf(Sv, SC, Ctx, Leaf, _),
+        K = false,
+        insert_child(Old, V, Leaf, Old1)
     ).
 
 replace_child([ch(W, X, L0, Y)|T], V, Leaf, R) :-
