@@ -452,9 +452,17 @@ candidates_in(Allowed, S, SC, R, Ctx, NUF, Cands, Open0, Open) :-
 
 %!  leaves_candidate(+Cand0, -Cand) is det.
 %
-%   cand(J, Branches, Other) of a candidate of candidates_in/8 (a cand/3 stays).
+%   cand(J, Branches, Other) of a candidate of candidates_in/8, or of one kept in a
+%   split state (kids(J, Children, Other), tree_reuse:node_kids/7: the branches are
+%   the children but those of Other's leaf); a cand/3 stays.
 leaves_candidate(leaves(J, Children), C) =>
     aggregate_other(Children, Branches, Other),
+    C = cand(J, Branches, Other).
+leaves_candidate(kids(J, Children, Other), C) =>     % kept (tree_reuse:node_kids/7)
+    (   Other = ch(_, _, Leaf, _)
+    ->  exclude(has_leaf(Leaf), Children, Branches)
+    ;   Branches = Children
+    ),
     C = cand(J, Branches, Other).
 leaves_candidate(C0, C) =>
     C = C0.
@@ -702,7 +710,7 @@ utility(Branches, Other, SC, Ctx, U) :-
     ->  U = 0
     ;   node_masks(Masks, Cov, LC, Masks1),
         (   Many == false
-        ->  class_utilities(LC, Masks1, 0, U)
+        ->  class_utilities(LC, Masks1, 0, 1, U)
         ;   sparse_utilities(Masks1, U)
         )
     ).
@@ -752,17 +760,23 @@ coverage_in([c(_, B, Bit)|T], S, LC, Cov0, Cov) :-
     ),
     coverage_in(T, S, LC, Cov1, Cov).
 
-class_utilities(LC, Masks, U0, U) :-
+%   class_utilities(+LC, +Masks, +Num0, +Den0, -U): U is Num0/Den0 plus K + P over
+%   K + P + N for every class of LC, summed as a fraction of integers over the least
+%   common denominator and made a rational once (the same exact value as a sum of
+%   rationals, which normalises at every step: the cost of the utility)
+class_utilities(LC, Masks, Num0, Den0, U) :-
     (   LC =:= 0
-    ->  U = U0
+    ->  U is Num0 rdiv Den0
     ;   Bit is 1 << lsb(LC),
         kpn(Masks, Bit, 0, KP, 0, N),
-        U1 is U0 + KP rdiv (KP + N),
+        KPN is KP + N,
+        Den is lcm(Den0, KPN),
+        Num is Num0 * (Den // Den0) + KP * (Den // KPN),
         LC1 is LC xor Bit,
-        class_utilities(LC1, Masks, U1, U)
+        class_utilities(LC1, Masks, Num, Den, U)
     ).
 
-%   sparse_utilities(+Masks, -U): the sum class_utilities/4 makes, from the classes the
+%   sparse_utilities(+Masks, -U): the sum class_utilities/5 makes, from the classes the
 %   masks hold: every class bit of a leaf mask counts for K + P, of a non-leaf's for N
 %   (every class of a non-leaf's mask is in a leaf's: node_masks/4), the pairs sorted
 %   by class. The sum of exact fractions is the same in any order.

@@ -301,16 +301,18 @@ failed_from(R, R0-F, A0, A) :-
 
 %!  node_kids(+S, +SC, +Path, +R, +Ctx, -Cands, -Key) is det.
 %
-%   The candidates NU-cand(J, Branches, Other) of S at remaining depth R >= 2
-%   (unordered; Branches without their instance sets: tree_search finds them again),
-%   and the key of the node's split state. The state, recorded under Key as ss(S, BRef,
-%   Skip) and kc(Kids, Cands) (BRef the reference of the second, record_stripped/5):
-%   Kids k(L1, ..., Lm), Lj the children ch(V, 0, Leaf, 0) of every value V of
-%   attribute j on S (value order; one child, S itself, for an attribute with a single
-%   value on S; `failed` for an attribute dropped, see below), Cands c(C1, ..., Cm), Cj
-%   attribute j's candidate or `none`. The state of the node last expanded at
+%   The candidates NU-cand(J, Branches, Other) of S at remaining depth R >= 2, or
+%   NU-kids(J, Children, Other) for one kept from the state (its branches made when it
+%   is tried, tree_node:leaves_candidate/2) (unordered; Branches and Children without
+%   their instance sets: tree_search finds them again), and the key of the node's split
+%   state. The state, recorded under Key as ss(S, BRef, Skip) and kc(Kids, Cands) (BRef
+%   the reference of the second, record_stripped/5): Kids k(L1, ..., Lm), Lj the
+%   children ch(V, 0, Leaf, 0) of every value V of attribute j on S (value order; one
+%   child, S itself, for an attribute with a single value on S; `failed` for an
+%   attribute dropped, see below), Cands c(C1, ..., Cm), Cj attribute j's candidate as
+%   NU-k(J, Other) (strip_cand/2) or `none`. The state of the node last expanded at
 %   Path (a subset S0 of S: the same tests on fewer instances) is brought up to date
-%   with the instances of S \ S0 only (change_children/10): a child's leaf depends on
+%   with the instances of S \ S0 only (change_children/9): a child's leaf depends on
 %   its instances only, a non-leaf child stays one when instances are added, and an
 %   attribute's utility and `other` group stay the same when its changed children keep
 %   their leaf and classes and take part in no group of identical leaves. Attributes
@@ -330,11 +332,11 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
     ->  instance(BRef, kc(Kids0, CT0)),
         D is S xor S0,
         (   D =:= 0, Skip0 =:= Skip
-        ->  CT = CT0
+        ->  Kids0 =.. [_|KL],
+            CT0 =.. [_|CL]
         ;   popcount(D) =< 16
         ->  delta_instances(D, S0, Ctx, Xs),
             update_kids(1, NAttrs, Kids0, CT0, Xs, S0, S, SC, Skip-Drop, Ctx, KL, CL, CL0),
-            CT =.. [c|CL],
             erase(Ref0),
             (   Kids0 =.. [_|KL0], KL0 == KL,
                 CT0 =.. [_|CLs0], CLs0 == CL0
@@ -343,19 +345,29 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
                 record_stripped(Key, S, KL, CL0, Skip)
             )
         ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
-            CT =.. [c|CL],
             erase(Ref0), erase(BRef), record_state(Key, S, KL, CL, Skip)
         )
     ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
-        CT =.. [c|CL],
         (   Key == none
         ->  true
         ;   forall(recorded(Key, _, Ref), erase(Ref)),
             record_state(Key, S, KL, CL, Skip)
         )
     ),
-    CT =.. [_|CL1],
-    exclude(==(none), CL1, Cands).
+    node_cands(CL, KL, Cands).
+
+%   node_cands(+CL, +KL, -Cands): the candidates of CL (`none` left out), a kept one,
+%   NU-k(J, Other), as NU-kids(J, L, Other) with its children L (of KL): a state keeps
+%   a candidate's branches only as its children (strip_cand/2)
+node_cands([], [], []).
+node_cands([C|Cs], [L|Ls], Cands) :-
+    (   C == none
+    ->  Cands = Cands1
+    ;   C = NU-k(J, O)
+    ->  Cands = [NU-kids(J, L, O)|Cands1]
+    ;   Cands = [C|Cands1]
+    ),
+    node_cands(Cs, Ls, Cands1).
 
 %   the recorded-database key of the split state of Path (kept in state_key/2 for
 %   forget_memo/1), or `none`: a full build (no instance added since a last build) keeps
@@ -393,9 +405,11 @@ strip_ch(ch(V, _, Leaf, _), ch(V, 0, Leaf, 0)).
 strip_kids(failed, failed) :- !.
 strip_kids(L, L0) :- maplist(strip_ch, L, L0).
 
+%   a candidate kept in a state as NU-k(J, Other): its branches are its children but
+%   those of Other's leaf (aggregate_other/3), made again from them when it is tried
+%   (tree_node:leaves_candidate/2); a state's record is half the size to copy
 strip_cand(none, none).
-strip_cand(NU-cand(J, Bs, O), NU-cand(J, Bs0, O0)) :-
-    maplist(strip_ch, Bs, Bs0),
+strip_cand(NU-cand(J, _, O), NU-k(J, O0)) :-
     (   O == none -> O0 = none ; strip_ch(O, O0) ).
 
 %   delta_instances(+D, +S0, +Ctx, -Xs): the instances of D as d(IM, T), IM the
