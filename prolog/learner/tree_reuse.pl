@@ -291,13 +291,17 @@ record_failed(Key, R, S, Failed) :-
 path_skip(Key, S, R, MaxR, Skip, Drop) :-
     (   Key == none
     ->  Skip = 0, Drop = 0
-    ;   aggregate_all(bag(R0-F), ( path_failed(Key, R0, Sf, F), Sf /\ \ S =:= 0 ), RFs),
-        foldl(failed_from(R), RFs, 0, Skip),
-        foldl(failed_from(MaxR), RFs, 0, Drop)
+    ;   findall(R0-F, ( path_failed(Key, R0, Sf, F), Sf /\ S =:= Sf ), RFs),
+        failed_from(RFs, R, MaxR, 0, Skip, 0, Drop)
     ).
 
-failed_from(R, R0-F, A0, A) :-
-    (   R0 >= R -> A is A0 \/ F ; A = A0 ).
+%   failed_from(+RFs, +R, +MaxR, +Skip0, -Skip, +Drop0, -Drop): the union of the F
+%   recorded at R or more (Skip), and at MaxR or more (Drop)
+failed_from([], _, _, Skip, Skip, Drop, Drop).
+failed_from([R0-F|RFs], R, MaxR, Skip0, Skip, Drop0, Drop) :-
+    (   R0 >= R -> Skip1 is Skip0 \/ F ; Skip1 = Skip0 ),
+    (   R0 >= MaxR -> Drop1 is Drop0 \/ F ; Drop1 = Drop0 ),
+    failed_from(RFs, R, MaxR, Skip1, Skip, Drop1, Drop).
 
 %!  node_kids(+S, +SC, +Path, +R, +Ctx, -Cands, -Key) is det.
 %
