@@ -668,13 +668,11 @@ index_add(Ix, Id, P, A, N) :-
     (   Codes == Codes0 -> true ; nb_set_codes_of_ix(Codes, Ix) ),
     Bit is 1 << Id,
     forall(between(1, NCells, J),
-           ( arg(J, P, V), arg(J, Attrs, VB0), vb_add(VB0, V, Bit, VB),
-             nb_setarg(J, Attrs, VB) )),
-    arg(NAttrs, Attrs, AB0), vb_add(AB0, A, Bit, AB), nb_setarg(NAttrs, Attrs, AB),
+           ( arg(J, P, V), vb_set(Attrs, J, V, Bit) )),
+    vb_set(Attrs, NAttrs, A, Bit),
     functor(Nexts, _, NT),
     forall(( between(1, NT, C), arg(C, Nexts, NB0), NB0 \== none ),
-           ( arg(C, N, K), vb_add(NB0, K, Bit, NB),
-             nb_setarg(C, Nexts, NB) )),
+           ( arg(C, N, K), vb_set(Nexts, C, K, Bit) )),
     ix_masks(Ix, MAs0),
     functor(MAs0, _, Cap),
     (   Id > Cap
@@ -735,6 +733,28 @@ grow_arrays(Arrs, NT, Cap) :-
            ( Arr0 =.. [i|Old],
              padded_array(Old, Cap, Arr),
              nb_setarg(C, Arrs, Arr) )).
+
+%   vb_set(+Arr, +J, +V, +Bit): Bit added to the bits of value V in the Value-Bits list
+%   at arg J of Arr, in place: a value already listed has its pair's bits replaced
+%   (nb_setarg/3 copies that integer only, not the list and every value's bits), a new
+%   one is inserted in order (vb_add/4: the list copied in)
+vb_set(Arr, J, V, Bit) :-
+    arg(J, Arr, VB0),
+    (   value_pair(VB0, V, Pair)
+    ->  arg(2, Pair, B0),
+        B is B0 \/ Bit,
+        nb_setarg(2, Pair, B)
+    ;   vb_add(VB0, V, Bit, VB),
+        nb_setarg(J, Arr, VB)
+    ).
+
+%   value_pair(+VB, +V, -Pair): the pair of V in the sorted Value-Bits list VB
+value_pair([Pair|T], V, P) :-
+    Pair = W-_,
+    compare(O, V, W),
+    (   O == (=) -> P = Pair
+    ;   O == (>) -> value_pair(T, V, P)
+    ).
 
 vb_add([], V, Bit, [V-Bit]).
 vb_add([W-B|T], V, Bit, L) :-
