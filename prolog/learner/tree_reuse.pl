@@ -340,7 +340,7 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
             CT0 =.. [_|CL]
         ;   popcount(D) =< 16
         ->  delta_instances(D, S0, Ctx, Xs),
-            update_kids(1, NAttrs, Kids0, CT0, Xs, S0, S, SC, Skip-Drop, Ctx, KL, CL, CL0),
+            update_kids(1, NAttrs, Kids0, CT0, Xs, S, SC, Skip-Drop, Ctx, KL, CL, CL0),
             erase(Ref0),
             (   Kids0 =.. [_|KL0], KL0 == KL,
                 CT0 =.. [_|CLs0], CLs0 == CL0
@@ -434,7 +434,7 @@ delta_instances(D, S0, Ctx, Xs) :-
         delta_instances(D1, S0, Ctx, Xs1)
     ).
 
-update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
+update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
     (   J > NAttrs
     ->  KL = [], CL = [], CLs = []
     ;   SD = Skip-Drop,
@@ -469,7 +469,7 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL, CL, CLs) :-
         ),
         KL = [L|KL1], CL = [C|CL1], CLs = [C0s|CLs1],
         J1 is J + 1,
-        update_kids(J1, NAttrs, Kids0, CT0, Xs, S0, S, SC, SD, Ctx, KL1, CL1, CLs1)
+        update_kids(J1, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL1, CL1, CLs1)
     ).
 
 %   the value V at attribute J of every new instance d(IM, T), as V-T
