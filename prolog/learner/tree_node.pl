@@ -7,6 +7,7 @@
             child_leaf/5,               % +S, +SC, +Ctx, -Leaf, -CM
             all_children/5,             % +VB, +S, +SC, +Ctx, -Children
             kid_candidate/5,            % +Children, +J, +SC, +Ctx, -Cand
+            kid_candidate/6,            % +Children, +J, +SC, +Ctx, -Cand, -LC
             scratch_kids/8,             % +J, +NAttrs, +S, +SC, +Skip-Drop, +Ctx, -KL, -CL
             candidates_in/8,            % +Allowed, +S, +NClasses, +R, +Ctx, -Cands, +Open0, -Open
             node_reps/4,                % +S, +Ctx, -Reps, -NClasses
@@ -365,12 +366,19 @@ scratch_kids(J, NAttrs, S, SC, SD, Ctx, KL, CL) :-
 %   Cand is NU-cand(J, Branches, Other) (NU = -U) for an attribute with two or more
 %   children, else `none`.
 kid_candidate(Children, J, SC, Ctx, C) :-
+    kid_candidate(Children, J, SC, Ctx, C, _).
+
+%!  kid_candidate(+Children, +J, +SC, +Ctx, -Cand, -LC) is det.
+%
+%   kid_candidate/5, and LC the classes its leaf children cover (class bits; 0 for
+%   `none`): only these count in its utility (utility/6).
+kid_candidate(Children, J, SC, Ctx, C, LC) :-
     (   Children = [_, _|_]
     ->  aggregate_other(Children, Branches, Other),
-        utility(Branches, Other, SC, Ctx, U),
+        utility(Branches, Other, SC, Ctx, U, LC),
         NU is -U,
         C = NU-cand(J, Branches, Other)
-    ;   C = none
+    ;   C = none, LC = 0
     ).
 
 %!  all_children(+VB, +S, +SC, +Ctx, -Children) is det.
@@ -688,14 +696,15 @@ better_group(g(N, I, V, _, _), g(N0, I0, V0, _, _)) :-
     ;   N =:= N0, I =:= I0, V @< V0
     ).
 
-%   utility(+Branches, +Other, +SC, -U): formula (2) on the aggregated children.
+%   utility(+Branches, +Other, +SC, +Ctx, -U, -LC): formula (2) on the aggregated
+%   children.
 %   Only classes some leaf child covers (LC) contribute; a class covered by non-leaf
 %   children only adds 0. K_k + P_k counts the leaves whose class mask has k, N_k the
 %   non-leaf children covering k (their masks computed here, over LC only).
 %   With many classes (many_classes/1) the masks are found from the kids' instances and
 %   U is summed over the classes the masks hold (sparse_utilities/2), not by a pass over
 %   the kids per class.
-utility(Branches, Other, SC, Ctx, U) :-
+utility(Branches, Other, SC, Ctx, U, LC) :-
     (   Other == none -> Kids = Branches ; Kids = [Other|Branches] ),
     ctx_many(Ctx, Many),
     (   Many == false

@@ -245,10 +245,13 @@ memo_result(Res0, Res) => Res = Res0.
 answer_across(fail, R0, R) => R0 >= R.
 answer_across(tree(T), R0, R) => R0 > R, searched_depth(T, E), E =< R.
 
+%   (the answer matched against `fail` in the entry itself: a tree answer is not
+%   copied out of the clause only to be compared)
 inherited_failure(S, R, Ctx) :-
     before_update(S, Ctx, S0, Tag, Cell),
-    memo(Tag, Cell, R0, S0, Res0),
-    memo_result(Res0, fail),
+    (   memo(Tag, Cell, R0, S0, fail)
+    ;   memo(Tag, Cell, R0, S0, open(fail, _))
+    ),
     R0 >= R,
     !.
 
@@ -314,7 +317,7 @@ failed_from([R0-F|RFs], R, MaxR, Skip0, Skip, Drop0, Drop) :-
 %   children ch(V, 0, Leaf, 0) of every value V of attribute j on S (value order; one
 %   child, S itself, for an attribute with a single value on S; `failed` for an
 %   attribute dropped, see below), Cands c(C1, ..., Cm), Cj attribute j's candidate as
-%   NU-k(J, Other) (strip_cand/2) or `none`. The state of the node last expanded at
+%   NU-k(J, Other, LC) (strip_cand/3) or `none`. The state of the node last expanded at
 %   Path (a subset S0 of S: the same tests on fewer instances) is brought up to date
 %   with the instances of S \ S0 only (change_children/9): a child's leaf depends on
 %   its instances only, a non-leaf child stays one when instances are added, and an
@@ -361,13 +364,13 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
     node_cands(CL, KL, Cands).
 
 %   node_cands(+CL, +KL, -Cands): the candidates of CL (`none` left out), a kept one,
-%   NU-k(J, Other), as NU-kids(J, L, Other) with its children L (of KL): a state keeps
-%   a candidate's branches only as its children (strip_cand/2)
+%   NU-k(J, Other, LC), as NU-kids(J, L, Other) with its children L (of KL): a state
+%   keeps a candidate's branches only as its children (strip_cand/3)
 node_cands([], [], []).
 node_cands([C|Cs], [L|Ls], Cands) :-
     (   C == none
     ->  Cands = Cands1
-    ;   C = NU-k(J, O)
+    ;   C = NU-k(J, O, _)
     ->  Cands = [NU-kids(J, L, O)|Cands1]
     ;   Cands = [C|Cands1]
     ),
@@ -391,7 +394,7 @@ state_key(Ctx, Tag, Cell, Path, Key) :-
 %   children's instance sets (S /\ B again when used): a small term to copy
 record_state(Key, S, KL, CL, Skip) :-
     maplist(strip_kids, KL, KL0),
-    maplist(strip_cand, CL, CL0),
+    maplist(strip_scratch, CL, CL0),
     record_stripped(Key, S, KL0, CL0, Skip).
 
 %   Two records under Key: kc(Kids, CT), and in front of it ss(S, BRef, Skip), BRef
@@ -409,16 +412,30 @@ strip_ch(ch(V, _, Leaf, _), ch(V, 0, Leaf, 0)).
 strip_kids(failed, failed) :- !.
 strip_kids(L, L0) :- maplist(strip_ch, L, L0).
 
-%   a candidate kept in a state as NU-k(J, Other): its branches are its children but
+%   a candidate kept in a state as NU-k(J, Other, LC): its branches are its children but
 %   those of Other's leaf (aggregate_other/3), made again from them when it is tried
-%   (tree_node:leaves_candidate/2); a state's record is half the size to copy
-strip_cand(none, none).
-strip_cand(NU-cand(J, _, O), NU-k(J, O0)) :-
+%   (tree_node:leaves_candidate/2); a state's record is half the size to copy. LC is
+%   lc(NC, Bits), Bits the classes its leaves cover (tree_node:kid_candidate/6) when
+%   the cell had NC classes, or `unknown` (a state made from scratch, strip_scratch/2)
+strip_cand(none, _, none).
+strip_cand(NU-cand(J, _, O), LC, NU-k(J, O0, LC)) :-
     (   O == none -> O0 = none ; strip_ch(O, O0) ).
 
-%   delta_instances(+D, +S0, +Ctx, -Xs): the instances of D as d(IM, T), IM the
-%   im(Action, Packed, Percept) term, T the instances of S0 of its class (its class is
-%   one S0 /\ B has if T /\ B =\= 0: same_classes/2)
+strip_scratch(C, C0) :-
+    strip_cand(C, unknown, C0).
+
+%   leaf_classes(+LC0, +Ctx, -LC): the class bits of a kept candidate's leaves, or -1
+%   (every class) where not known: a class's bit is its position among the cell's
+%   classes, which moves when the cell has a class more
+leaf_classes(LC0, Ctx, LC) :-
+    (   LC0 = lc(NC, Bits), ctx_nclasses(Ctx, NC)
+    ->  LC = Bits
+    ;   LC = -1
+    ).
+
+%   delta_instances(+D, +S0, +Ctx, -Xs): the instances of D as d(IM, t(T, Bit)), IM
+%   the im(Action, Packed, Percept) term, T the instances of S0 of its class (its class
+%   is one S0 /\ B has if T /\ B =\= 0: same_classes/2), Bit its class bit
 delta_instances(D, S0, Ctx, Xs) :-
     (   D =:= 0
     ->  Xs = []
@@ -429,7 +446,9 @@ delta_instances(D, S0, Ctx, Xs) :-
         ctx_class_nbits(Ctx, CNB),
         arg(I, CP, P), arg(P, CNB, NB),
         T is S0 /\ \ NB,
-        Xs = [d(X, T)|Xs1],
+        ctx_inst_bit(Ctx, IB),
+        arg(I, IB, Bit),
+        Xs = [d(X, t(T, Bit))|Xs1],
         D1 is D xor (1 << I),
         delta_instances(D1, S0, Ctx, Xs1)
     ).
@@ -451,11 +470,12 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
             ;   ctx_ncells(Ctx, NCells),
                 changed_values(Xs, J, NCells, CV0),
                 (   CV0 = [_] -> CV = CV0 ; keysort(CV0, CV) ),
-                (   C0 \== none, Skip /\ (1 << J) =:= 0
-                ->  Keep1 = nodes
-                ;   Keep1 = false               % no candidate to keep: Keep unused
+                (   C0 = _-k(_, _, LC0), Skip /\ (1 << J) =:= 0
+                ->  Keep1 = nodes,
+                    leaf_classes(LC0, Ctx, LC)
+                ;   Keep1 = false, LC = 0       % no candidate to keep: Keep unused
                 ),
-                change_children(CV, VB, Old, S, SC, Ctx, Keep1, Keep0, L)
+                change_children(CV, VB, Old, S, SC, Ctx, LC, Keep1, Keep0, L)
             ),
             (   Skip /\ (1 << J) =\= 0
             ->  C = none, C0s = none
@@ -463,8 +483,9 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
                 (   Keep0 == nodes -> true ; unique_changed(CV, L) )
             ->  C = C0, C0s = C0
             ;   fill_sv(L, S, VB, SC, Ctx, LF1),
-                kid_candidate(LF1, J, SC, Ctx, C),
-                strip_cand(C, C0s)
+                kid_candidate(LF1, J, SC, Ctx, C, LC1),
+                ctx_nclasses(Ctx, NC),
+                strip_cand(C, lc(NC, LC1), C0s)
             )
         ),
         KL = [L|KL1], CL = [C|CL1], CLs = [C0s|CLs1],
@@ -472,40 +493,43 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
         update_kids(J1, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL1, CL1, CLs1)
     ).
 
-%   the value V at attribute J of every new instance d(IM, T), as V-T
+%   the value V at attribute J of every new instance d(IM, T), as V-T (T: t(Set, Bit))
 changed_values([], _, _, []).
 changed_values([d(im(A, _, P), T)|Xs], J, NCells, [V-T|VTs]) :-
     (   J =< NCells -> arg(J, P, V) ; V = A ),
     changed_values(Xs, J, NCells, VTs).
 
-%   change_children(+CV, +VB, +Old, +S, +SC, +Ctx, +Keep0, -Keep, -L): the children of
-%   S (without their instance sets) from those of S0 (Old): only the values the new
-%   instances take change (CV: their V-T pairs, changed_values/4, in value order).
-%   Keep stays `nodes` while every changed child existed on S0 as a non-leaf and keeps
-%   its classes, becomes `leaves` once one of them is a leaf that keeps its leaf and
-%   classes, and `false` once one changed otherwise (or is new).
-change_children([], _, Old, _, _, _, K, K, Old).
-change_children([V-T|VTs0], VB, Old, S, SC, Ctx, K0, K, L) :-
+%   change_children(+CV, +VB, +Old, +S, +SC, +Ctx, +LC, +Keep0, -Keep, -L): the
+%   children of S (without their instance sets) from those of S0 (Old): only the
+%   values the new instances take change (CV: their V-T pairs, changed_values/4, in
+%   value order). Keep stays `nodes` while every changed child existed on S0 as a
+%   non-leaf and its classes among LC (the candidate's leaf classes, the only ones its
+%   utility counts) stay, becomes `leaves` once one of them is a leaf that keeps its
+%   leaf and classes, and `false` once one changed otherwise (or is new).
+change_children([], _, Old, _, _, _, _, K, K, Old).
+change_children([V-T|VTs0], VB, Old, S, SC, Ctx, LC, K0, K, L) :-
     same_value(VTs0, V, Ts, VTs),
     memberchk(V-B, VB),
     (   Old = [_, _|_]                  % two values on S0, so on S: no child is all S
-    ->  changed_child(V, B, [T|Ts], Old, S, SC, Ctx, K0, K1, Old1),
-        change_children(VTs, VB, Old1, S, SC, Ctx, K1, K, L)
+    ->  changed_child(V, B, [T|Ts], Old, S, SC, Ctx, LC, K0, K1, Old1),
+        change_children(VTs, VB, Old1, S, SC, Ctx, LC, K1, K, L)
     ;   Sv is S /\ B,
         Sv =:= S
     ->  L = [ch(V, 0, node, 0)], K = false
-    ;   changed_child(V, B, [T|Ts], Old, S, SC, Ctx, K0, K1, Old1),
-        change_children(VTs, VB, Old1, S, SC, Ctx, K1, K, L)
+    ;   changed_child(V, B, [T|Ts], Old, S, SC, Ctx, LC, K0, K1, Old1),
+        change_children(VTs, VB, Old1, S, SC, Ctx, LC, K1, K, L)
     ).
 
-%   changed_child(+V, +B, +Ts, +Old, +S, +SC, +Ctx, +Keep0, -Keep, -Old1): the child of
-%   value V (value bits B, Ts the new instances' T) brought up to date in the children
-%   Old. A non-leaf stays one, without its instance set made (S /\ B).
-changed_child(V, B, Ts, Old, S, SC, Ctx, K0, K, Old1) :-
+%   changed_child(+V, +B, +Ts, +Old, +S, +SC, +Ctx, +LC, +Keep0, -Keep, -Old1): the
+%   child of value V (value bits B, Ts the new instances' T) brought up to date in the
+%   children Old. A non-leaf stays one, without its instance set made (S /\ B); its
+%   class mask in the utility (over LC, tree_node:utility/6) stays unless a new
+%   instance brings a class of LC it did not have.
+changed_child(V, B, Ts, Old, S, SC, Ctx, LC, K0, K, Old1) :-
     (   memberchk(ch(V, _, OLeaf, _), Old)
     ->  (   OLeaf == node
         ->  Old1 = Old,
-            (   K0 \== false, same_classes(Ts, B) -> K = K0 ; K = false )
+            (   K0 \== false, same_classes_in(Ts, B, LC) -> K = K0 ; K = false )
         ;   Sv is S /\ B,
             child_leaf(Sv, SC, Ctx, Leaf, _),
             (   K0 \== false, Leaf == OLeaf,
@@ -587,9 +611,16 @@ fill_sv([ch(V, _, Leaf, _)|T], S, VB, VB0, SC-IB, [ch(V, Sv, Leaf, CM)|T1]) :-
 %   instance of S0 of its class has the value (a walk of the new instances' T, not of
 %   the child's instances; the new ones of B are those whose value it is)
 same_classes([], _).
-same_classes([T|Ts], B) :-
+same_classes([t(T, _)|Ts], B) :-
     T /\ B =\= 0,
     same_classes(Ts, B).
+
+%   same_classes_in(+Ts, +B, +LC): same_classes/2 for the classes of LC: each new
+%   instance's class is one the child had, or not in LC (-1: every class)
+same_classes_in([], _, _).
+same_classes_in([t(T, Bit)|Ts], B, LC) :-
+    (   Bit /\ LC =:= 0 -> true ; T /\ B =\= 0 ),
+    same_classes_in(Ts, B, LC).
 
 %   no child of L but that of V has leaf Leaf
 unique_leaf(L, V, Leaf) :-
