@@ -8,6 +8,7 @@
             target_arrays/4,            % +Ix, +Cell, -ClassOf, -PredMasks
             target_nexts/3,             % +Ix, +Cell, -ClassBits
             target_data/5,              % +Ix, +Cell, -ClassBits, -ClassOf, -PredMasks
+            class_positions/5,          % +Ix, +Cell, +ClassBits, -Pos, -Bit
             numlist_or_empty/2,         % +N, -List
             nibble_steps/2,             % +NCells, -Steps
             nibbles_bits/3,             % +Steps, +NibbleMask, -Bits
@@ -75,9 +76,13 @@ See docs/reconstruction.md#the-learner for the search the index serves.
 %     neighbours `none`, or nb(Count, Groups): the groups of instances 1..Count that
 %                differ at one attribute (tree_bound:neighbour_groups/2), made on first
 %                use and made again once instances were added
+%     class_pos  a(X1, ..., Xt): Xc = none or cp(Count, Keys, Pos, Bit), for instances
+%                1..Count the position of their class at target c among its classes
+%                Keys (in order) and that position's bit (see class_positions/5),
+%                brought up to date when used
 %   Fields are read with ix_<field>/2, compiled to arg/3 (record_arg).
 :- record ix(gen, count, ncells, nattrs, attrs, nexts, classes, pred_masks, instances,
-             codes, ones, not_equal, masks, next_percepts, neighbours=none).
+             codes, ones, not_equal, masks, next_percepts, neighbours=none, class_pos).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -177,9 +182,11 @@ build_index(Insts, Gen, Count, NCells, NAttrs, NTargets, Ix) :-
     padded_array(Ml, Cap, MAs),
     length(NEl, NTargets), maplist(=(0), NEl),
     NEs =.. [a|NEl],
+    CPs =.. [a|CLs],                    % made per target on use (class_positions/5)
     make_ix([gen(Gen), count(Count), ncells(NCells), nattrs(NAttrs), attrs(Attrs),
              nexts(Nexts), classes(Cls), pred_masks(PMs), instances(IMs), codes(Codes),
-             ones(Ones), not_equal(NEs), masks(MAs), next_percepts(NPs)], Ix).
+             ones(Ones), not_equal(NEs), masks(MAs), next_percepts(NPs),
+             class_pos(CPs)], Ix).
 
 %!  numlist_or_empty(+N, -List) is det.
 %
@@ -661,13 +668,11 @@ index_add(Ix, Id, P, A, N) :-
     (   Codes == Codes0 -> true ; nb_set_codes_of_ix(Codes, Ix) ),
     Bit is 1 << Id,
     forall(between(1, NCells, J),
-           ( arg(J, P, V), arg(J, Attrs, VB0), vb_add(VB0, V, Bit, VB),
-             nb_setarg(J, Attrs, VB) )),
-    arg(NAttrs, Attrs, AB0), vb_add(AB0, A, Bit, AB), nb_setarg(NAttrs, Attrs, AB),
+           ( arg(J, P, V), vb_set(Attrs, J, V, Bit) )),
+    vb_set(Attrs, NAttrs, A, Bit),
     functor(Nexts, _, NT),
     forall(( between(1, NT, C), arg(C, Nexts, NB0), NB0 \== none ),
-           ( arg(C, N, K), vb_add(NB0, K, Bit, NB),
-             nb_setarg(C, Nexts, NB) )),
+           ( arg(C, N, K), vb_set(Nexts, C, K, Bit) )),
     ix_masks(Ix, MAs0),
     functor(MAs0, _, Cap),
     (   Id > Cap
@@ -729,12 +734,116 @@ grow_arrays(Arrs, NT, Cap) :-
              padded_array(Old, Cap, Arr),
              nb_setarg(C, Arrs, Arr) )).
 
+%   vb_set(+Arr, +J, +V, +Bit): Bit added to the bits of value V in the Value-Bits list
+%   at arg J of Arr, in place: a value already listed has its pair's bits replaced
+%   (nb_setarg/3 copies that integer only, not the list and every value's bits), a new
+%   one is inserted in order (vb_add/4: the list copied in)
+vb_set(Arr, J, V, Bit) :-
+    arg(J, Arr, VB0),
+    (   value_pair(VB0, V, Pair)
+    ->  arg(2, Pair, B0),
+        B is B0 \/ Bit,
+        nb_setarg(2, Pair, B)
+    ;   vb_add(VB0, V, Bit, VB),
+        nb_setarg(J, Arr, VB)
+    ).
+
+%   value_pair(+VB, +V, -Pair): the pair of V in the sorted Value-Bits list VB
+value_pair([Pair|T], V, P) :-
+    Pair = W-_,
+    compare(O, V, W),
+    (   O == (=) -> P = Pair
+    ;   O == (>) -> value_pair(T, V, P)
+    ).
+
 vb_add([], V, Bit, [V-Bit]).
 vb_add([W-B|T], V, Bit, L) :-
     compare(O, V, W),
     (   O == (=) -> B1 is B \/ Bit, L = [W-B1|T]
     ;   O == (<) -> L = [V-Bit, W-B|T]
     ;   L = [W-B|L1], vb_add(T, V, Bit, L1)
+    ).
+
+%!  class_positions(+Ix, +Cell:integer, +Classes:list, -Pos, -Bit) is det.
+%
+%   For every instance I of 1..Count, arg I of Pos is the position P of its class at
+%   target Cell in Classes (the Class-Bits list of target_nexts/3, 1 for the first) and
+%   arg I of Bit is 1 << (P - 1); Pos and Bit have the index's capacity of slots (0
+%   past Count). Kept in the index per target cell (ix `class_pos`) and brought up to
+%   date with the instances added since it was last used, a lookup each, so that a
+%   search's context (tree_node:cell_ctx/8) does not walk every instance; made again
+%   from the class sets when Classes has another class (the positions move) or the
+%   capacity grew.
+class_positions(Ix, Cell, Classes, Pos, Bit) :-
+    ix_count(Ix, Count),
+    ix_class_pos(Ix, CPs),
+    arg(Cell, CPs, X0),
+    pairs_keys(Classes, Keys),
+    (   X0 = cp(C0, Keys0, Pos0, Bit0),
+        Keys0 == Keys,
+        functor(Pos0, _, Cap0),
+        Count =< Cap0
+    ->  (   C0 < Count
+        ->  ix_classes(Ix, Cls),
+            arg(Cell, Cls, CL),
+            C1 is C0 + 1,
+            add_positions(C1, Count, CL, Keys, Pos0, Bit0),
+            nb_setarg(1, X0, Count)
+        ;   true
+        ),
+        Pos = Pos0, Bit = Bit0
+    ;   ix_masks(Ix, MAs),
+        functor(MAs, _, Cap),
+        functor(Pos1, i, Cap),
+        functor(Bit1, i, Cap),
+        class_slots(Classes, 1, Pos1, Bit1),
+        C1 is Count + 1,
+        zero_slots(C1, Cap, Pos1, Bit1),
+        nb_setarg(Cell, CPs, cp(Count, Keys, Pos1, Bit1)),
+        arg(Cell, CPs, cp(_, _, Pos, Bit))
+    ).
+
+%   add_positions(+I, +Count, +CL, +Keys, +Pos, +Bit): the slots of instances I..Count
+%   set from their class (CL) and its position in Keys
+add_positions(I, Count, CL, Keys, Pos, Bit) :-
+    (   I > Count
+    ->  true
+    ;   arg(I, CL, K),
+        nth1(P, Keys, K), !,
+        B is 1 << (P - 1),
+        nb_setarg(I, Pos, P),
+        nb_setarg(I, Bit, B),
+        I1 is I + 1,
+        add_positions(I1, Count, CL, Keys, Pos, Bit)
+    ).
+
+%   class_slots(+Classes, +P, +Pos, +Bit): the slots of every class's instances, a
+%   class at a time (P the position of the first of Classes)
+class_slots([], _, _, _).
+class_slots([_-M|T], P, Pos, Bit) :-
+    B is 1 << (P - 1),
+    instance_slots(M, P, B, Pos, Bit),
+    P1 is P + 1,
+    class_slots(T, P1, Pos, Bit).
+
+instance_slots(M, P, B, Pos, Bit) :-
+    (   M =:= 0
+    ->  true
+    ;   I is lsb(M),
+        arg(I, Pos, P),
+        arg(I, Bit, B),
+        M1 is M xor (1 << I),
+        instance_slots(M1, P, B, Pos, Bit)
+    ).
+
+%   the free slots I..Cap hold 0
+zero_slots(I, Cap, Pos, Bit) :-
+    (   I > Cap
+    ->  true
+    ;   arg(I, Pos, 0),
+        arg(I, Bit, 0),
+        I1 is I + 1,
+        zero_slots(I1, Cap, Pos, Bit)
     ).
 
 %!  cell_not_equal(+Ix, +Cell:integer, -NotE) is det.
@@ -755,36 +864,40 @@ cell_not_equal(Ix, Cell, NotE) :-
         ix_pred_masks(Ix, PMs),
         arg(Cell, PMs, PM),
         NotE0 =.. [e|NEl0],
-        new_predictive(C1, Count, NCells, PM, Clear),
-        maplist(clear_bits, NEl0, Clear, NEl),
-        NotE =.. [e|NEl],
-        nb_setarg(Cell, NEs, ne(Count, NotE))
+        NotE1 =.. [e|NEl0],
+        clear_predictive(C1, Count, PM, NotE1),
+        nb_setarg(Cell, NEs, ne(Count, NotE1)),
+        arg(Cell, NEs, ne(_, NotE))
     ;   ix_attrs(Ix, Attrs),
         target_nexts(Ix, Cell, Classes),
         not_predictive(NCells, Attrs, Classes, NotE),
         nb_setarg(Cell, NEs, ne(Count, NotE))
     ).
 
-%   new_predictive(+I, +Count, +NCells, +PM, -Clear): Clear lists, for every cell j, the
-%   bits of the instances I..Count whose cell j equals their class (PM's masks)
-new_predictive(I, Count, NCells, PM, Clear) :-
-    length(Z, NCells), maplist(=(0), Z),
-    Clear0 =.. [c|Z],
-    forall(between(I, Count, K),
-           ( arg(K, PM, M), KBit is 1 << K,
-             forall(mask_member(M, J),
-                    ( arg(J, Clear0, C0), C1 is C0 \/ KBit, nb_setarg(J, Clear0, C1) )) )),
-    Clear0 =.. [c|Clear].
-
-mask_member(M, J) :-
-    M =\= 0,
-    J0 is lsb(M),
-    (   J = J0
-    ;   M1 is M xor (1 << J0),
-        mask_member(M1, J)
+%   clear_predictive(+I, +Count, +PM, +NotE): instances I..Count taken out of NotE's
+%   cell j wherever their cell j equals their class (PM's masks), a cell at a time in
+%   place (setarg/3 on a fresh copy of the record: only the cells of their masks
+%   change, the others keep their integer)
+clear_predictive(I, Count, PM, NotE) :-
+    (   I > Count
+    ->  true
+    ;   arg(I, PM, M),
+        NotBit is \ (1 << I),
+        clear_cells(M, NotBit, NotE),
+        I1 is I + 1,
+        clear_predictive(I1, Count, PM, NotE)
     ).
 
-clear_bits(NE0, C, NE) :- NE is NE0 /\ \ C.
+clear_cells(M, NotBit, NotE) :-
+    (   M =:= 0
+    ->  true
+    ;   J is lsb(M),
+        arg(J, NotE, NE0),
+        NE is NE0 /\ NotBit,
+        setarg(J, NotE, NE),
+        M1 is M xor (1 << J),
+        clear_cells(M1, NotBit, NotE)
+    ).
 
 %   Classes is a list (a short one, scanned per value) or an assoc (a long one: a scan
 %   per value would make the work values x classes)
