@@ -803,16 +803,11 @@ predicted_labels(Model, Labels) :-
     tree:model_generation(Model, Gen),
     (   predicted_labels_(Model, Gen, Labels0)
     ->  Labels = Labels0
-    ;   findall(L, ( tree:model_tree(Model, _, T), class_leaf(T, L) ), Ls),
+    ;   findall(L, ( tree:model_tree(Model, _, T), sub_term(class(L), T) ), Ls),
         sort(Ls, Labels),
         retractall(predicted_labels_(Model, _, _)),
         assertz(predicted_labels_(Model, Gen, Labels))
     ).
-
-class_leaf(leaf(class(L)), L).
-class_leaf(split(_, Bs, O), L) :-
-    (   member(_-T, Bs) ; O \== none, T = O ),
-    class_leaf(T, L).
 
 %   h_value(+Spec, +State, -H): the lower bound of a state (0 where nothing bounds)
 h_value(spec(Terms, _, _, _-D0, view(Ctx)), S, Hv) :- !,
