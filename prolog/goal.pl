@@ -5,6 +5,7 @@
             induce_goal/2,              % +Model, -Found
             induce_goal/3,              % +Model, +Options, -Found
             set_goal_bounds/2,          % +Model, +Bounds
+            set_goal_twins/2,           % +Model, +Twins
             goal_holds/2,               % +Model, +Percept
             goal_state_test/2,          % +Model, -Test
             state_test_holds/2,         % +Test, +State
@@ -148,6 +149,7 @@ part, and goal_holds/2 looks at the grid part of a longer percept.
 :- det(set_goal_pairs/2).
 :- det(clear_goal/1).
 :- det(set_goal_bounds/2).
+:- det(set_goal_twins/2).
 :- det(goal_pair_count/3).
 :- det(goal_features/3).
 
@@ -163,6 +165,7 @@ part, and goal_holds/2 looks at the grid part of a longer percept.
     layout_/4,         % Attributes, H, W, Layout: mission_layout/4's cache
     label_/2,          % Label, Index
     bounds_/2,         % Model, Bounds: widest or narrowest (set_goal_bounds/2)
+    twins_/1,          % Model: its percepts have twin features (set_goal_twins/2)
     offsets_/4.        % H, W, AgentIndex, per-cell feature bases
 
 label_(ground, 0).
@@ -530,6 +533,17 @@ set_goal_bounds(Model, Bounds) :-
     must_be(oneof([first, widest, narrowest]), Bounds),
     retractall(bounds_(Model, _)),
     (   Bounds == first -> true ; assertz(bounds_(Model, Bounds)) ).
+
+%!  set_goal_twins(+Model, +Twins:boolean) is det.
+%
+%   Whether the percepts Model stores from now on have twin features (the section
+%   "Twin features"): a percept stored before keeps the features it had, so this is set
+%   once, before the first pair.
+set_goal_twins(Model, Twins) :-
+    must_be(atom, Model),
+    must_be(boolean, Twins),
+    retractall(twins_(Model)),
+    (   Twins == true -> assertz(twins_(Model)) ; true ).
 
 %   bound_term(+Bounds, +Lits, +AllPos, +AllNeg, +Term0, -Term): Term0 (a sorted list of
 %   literals) with each grid distance literal moved to the widest or narrowest bound that
@@ -1224,6 +1238,8 @@ mission_literal_(no_obj_at(K, DR, DC)) :- mission_object(K), mission_offset(DR),
 mission_literal_(obj_within(K, D)) :- mission_object(K), integer(D), between(0, 127, D).
 mission_literal_(no_obj_within(K, D)) :- mission_object(K), integer(D), between(0, 127, D).
 mission_literal_(obj_near(K1, K2)) :- mission_object(K1), mission_object(K2).
+mission_literal_(twin(DR, DC)) :- mission_offset(DR), mission_offset(DC).
+mission_literal_(no_twin(DR, DC)) :- mission_offset(DR), mission_offset(DC).
 mission_literal_(no_obj_near(K1, K2)) :- mission_object(K1), mission_object(K2).
 
 mission_object(K) :- integer(K), between(1, 127, K).
@@ -1245,6 +1261,7 @@ negated(obj_in(K, N), no_obj_in(K, N)).
 negated(obj_at(K, DR, DC), no_obj_at(K, DR, DC)).
 negated(obj_within(K, D), no_obj_within(K, D)).
 negated(obj_near(K1, K2), no_obj_near(K1, K2)).
+negated(twin(DR, DC), no_twin(DR, DC)).
 
 mission_term(0, K, NI, _, obj_in(K, N)) :- label_(N, NI).
 mission_term(1, K, D, _, obj_within(K, D)).
@@ -1252,12 +1269,15 @@ mission_term(2, K, XY, _, obj_at(K, DR, DC)) :-
     DR is XY // 256 - 128, DC is XY mod 256 - 128.
 mission_term(3, K1, K2, _, obj_near(K1, K2)).
 mission_term(4, _, NI, VI, attr(N, V)) :- label_(N, NI), label_(V, VI).
+mission_term(5, _, XY, _, twin(DR, DC)) :-
+    DR is XY // 256 - 128, DC is XY mod 256 - 128.
 
 mission_fields(obj_in(K, N), 0, K, NI, 0) :- label_index(N, NI).
 mission_fields(obj_within(K, D), 1, K, D, 0).
 mission_fields(obj_at(K, DR, DC), 2, K, XY, 0) :- XY is (DR + 128)*256 + DC + 128.
 mission_fields(obj_near(K1, K2), 3, K1, K2, 0).
 mission_fields(attr(N, V), 4, 0, NI, VI) :- label_index(N, NI), label_index(V, VI).
+mission_fields(twin(DR, DC), 5, 0, XY, 0) :- XY is (DR + 128)*256 + DC + 128.
 
 %   mission_positive(+Lit, -Feature, -Negated): the stored feature a mission literal tests
 mission_positive(Lit, F, Neg) :-
@@ -1346,12 +1366,35 @@ view_features(Model, View, H, W, Fs) :-
     (   Len > G
     ->  length(Grid, G),
         append(Grid, _, View),
-        percept_features(Grid, H, W, GridFs),
+        percept_features(Grid, H, W, GridFs0),
         mission_layout(Model, H, W, Layout),
         mission_features(Layout, View, H, W, MFs),
-        append(MFs, GridFs, Fs)
-    ;   percept_features(View, H, W, Fs)
+        append(MFs, GridFs0, Fs0)
+    ;   Grid = View,
+        percept_features(View, H, W, Fs0)
+    ),
+    (   twins_(Model)
+    ->  twin_features(Grid, H, W, TFs),
+        append(TFs, Fs0, Fs1),
+        sort(Fs1, Fs)
+    ;   Fs = Fs0
     ).
+
+%   twin_features(+Grid, +H, +W, -Features): twin(DR, DC) for each cell whose label
+%   exactly one other cell of Grid holds
+twin_features(Grid, H, W, Fs) :-
+    agent_index(Grid, H, W, A),
+    offsets(H, W, A, Offs),
+    msort(Grid, Sorted),
+    clumped(Sorted, Counts),
+    findall(L, member(L-2, Counts), Twice),
+    findall(F, ( member(L, Twice),
+                 nth1(I, Grid, L1), L1 == L,
+                 nth1(I, Offs, AtB-_),
+                 lit_decode(AtB, _, _, _, DR, DC, _),
+                 mission_lit_term(F, twin(DR, DC)) ),
+            Fs0),
+    sort(Fs0, Fs).
 
 mission_features(none, _, _, _, []).
 mission_features(mission(_, Attrs, Objects, Targets), View, H, W, Fs) :-
@@ -1413,6 +1456,10 @@ mission_compile(T, Layout, Cells, C) :-
     ;   mission_compile_(T, Layout, Cells, C)
     ).
 
+mission_compile_(twin(DR, DC), _, Cells, C) :- !,
+    findall(I, member(I-DR-DC-_, Cells), Is),
+    length(Cells, N),
+    C = twin(Is, N).
 mission_compile_(_, none, _, false) :- !.
 mission_compile_(attr(N, V), mission(_, Attrs, _, _), _, C) :- !,
     ( memberchk(N-I, Attrs) -> C = attr(I, V) ; C = false ).
@@ -1452,8 +1499,25 @@ mission_check_holds(near(Desc1, Desc2, Is), T) :-
     member(J-R2-C2, Is), J \== I, abs(R1 - R2) =< 1, abs(C1 - C2) =< 1,
     arg(J, T, L2), object_label(Vals2, L2),
     !.
+mission_check_holds(twin(Is, N), T) :-
+    member(I, Is), arg(I, T, L),
+    twin_label(N, T, L, 0),
+    !.
 mission_check_holds(not(C), T) :-
     \+ mission_check_holds(C, T).
+
+%   twin_label(+J, +T, +L, +Count0) is semidet: exactly two of T's first J arguments
+%   are L, Count0 of them counted already (counted down from J; stops at a third)
+twin_label(0, _, _, C) :- !,
+    C =:= 2.
+twin_label(J, T, L, C0) :-
+    arg(J, T, X),
+    (   X == L
+    ->  C is C0 + 1, C =< 2
+    ;   C = C0
+    ),
+    J1 is J - 1,
+    twin_label(J1, T, L, C).
 
                  /*******************************
                  *   A REWARD THAT CONTRADICTS  *
@@ -1529,6 +1593,10 @@ mission_support_clause((obj_near(P, K1, K2) :-
                             abs(R1 - R2) =< 1, abs(C1 - C2) =< 1,
                             goal_object(P, K2, L2), !)).
 mission_support_clause((no_obj_near(P, K1, K2) :- \+ obj_near(P, K1, K2))).
+mission_support_clause((twin(P, DR, DC) :-
+                            goal_cell(P, DR1, DC1, _, L), DR1 =:= DR, DC1 =:= DC, !,
+                            aggregate_all(count, goal_cell(P, _, _, _, L), 2))).
+mission_support_clause((no_twin(P, DR, DC) :- \+ twin(P, DR, DC))).
 mission_support_clause((goal_attribute(P, N, V) :-
                             shape(H, W), attributes(As),
                             nth1(J, As, N), I is H*W + J, nth1(I, P, V))).

@@ -337,11 +337,15 @@ goal_shape(M, H, W) :-
 %!  goal_options(+M, +Options:dict) is det.
 %
 %   How M's goal test is induced from now on. Keys: `bounds`, `first` (the default),
-%   `widest` or `narrowest` (goal:set_goal_bounds/2).
+%   `widest` or `narrowest` (goal:set_goal_bounds/2); `twins`, a boolean (default
+%   false): whether the percepts stored from now on have twin features
+%   (goal:set_goal_twins/2).
 goal_options(M, Options) :-
     must_be(dict, Options),
     (   get_dict(bounds, Options, Bounds) -> true ; Bounds = first ),
-    goal:set_goal_bounds(M, Bounds).
+    goal:set_goal_bounds(M, Bounds),
+    (   get_dict(twins, Options, PyTwins) -> py_bool(PyTwins, Twins) ; Twins = false ),
+    goal:set_goal_twins(M, Twins).
 
 %!  goal_add(+M, +P, +R, -New) is det.
 %!  goal_observe(+M, +P, +R, -New, -Induced) is det.

@@ -117,6 +117,7 @@ class EgoMapAgent(Agent):
         self._solid = tuple(lab for lab in labels if hides_behind(lab))
         self.inner.frontier_spec = (UNSEEN, self._solid, window(side),
                                     self.inner.config.frontier_min)
+        self.inner.on_map = True
         return Vocabulary((side, side), v.actions, labels, ("carrying",), False)
 
     def _place(self, percept: Percept) -> None:

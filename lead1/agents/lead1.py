@@ -204,6 +204,18 @@ class Lead1Config:
         nearest action never taken with the cell ahead unseen, which a real step never
         meets (the cell ahead is always in view), leads the way: three left turns
         where one right turn shows the far side of the room.
+    goal_twins: whether the goal and failure tests may read twin features, "the label
+        of the cell at offset (DR, DC) is held by exactly one other cell"
+        (``twin(P, DR, DC)`` and its negation; our extension, ``prolog/goal.pl``):
+        "map" (the default) on an egocentric map built from a partial view (``--view
+        native``) only, "on" everywhere, "off" nowhere (the paper's features). What it
+        relates is the object ahead to the one of its kind seen elsewhere: MiniGrid's
+        MemoryS7 rewards the step beside the object at the corridor's end that matches
+        the one in the start room, which with distances and offsets alone takes a
+        clause per kind and side, each learned from its own episodes; one twin literal
+        covers them all. Elsewhere it only adds features (a label held by exactly two
+        cells is rare), so it is not on by default in the full view, whose rows it could
+        change.
     frontier_min: the fewest never-seen cells a state's next view must show to count
         as the frontier (6: of 4 to 8, the best on LavaGapS7 and SimpleCrossingS9N1
         over 5 seeds; at 1 the agent takes every turn that shows one more wall cell).
@@ -237,6 +249,7 @@ class Lead1Config:
     local_merge: bool = param(False)
     frontier: bool = param(True)
     frontier_min: int = param(6, lo=1)
+    goal_twins: str = param("map", choices=("map", "on", "off"))
     world_scale: bool = param(True)
 
     @classmethod
@@ -287,6 +300,9 @@ class Lead1Agent(Agent):
         # (unseen label, opaque labels, view window, frontier_min) of an egocentric map
         # (EgoMapAgent sets it): the planner's frontier, with explore=local and frontier
         self.frontier_spec: tuple | None = None
+        # whether the percepts are an egocentric map the agent builds (EgoMapAgent sets
+        # it before the first epoch): goal_twins="map" turns twin features on there
+        self.on_map = False
         self._local_cells: list[int] = []
         # local_mission: the same with the mission's slots, used while there is no goal test
         self._mission_seen: set = set()
@@ -327,10 +343,12 @@ class Lead1Agent(Agent):
                                       time_limit=c.time_limit or None,
                                       learn_budget=c.learn_budget or None)
         optimistic = c.test_bounds == "optimistic"
+        twins = c.goal_twins == "on" or (c.goal_twins == "map" and self.on_map)
         self.goaltest = GoalTest(self._name, vocabulary or self.shape,
-                                 bounds="widest" if optimistic else "first")
+                                 bounds="widest" if optimistic else "first", twins=twins)
         self.failtest = GoalTest(self._name + "_fail", vocabulary or self.shape,
-                                 bounds="narrowest" if optimistic else "first")
+                                 bounds="narrowest" if optimistic else "first",
+                                 twins=twins)
         actions = vocabulary.actions if vocabulary is not None else PAPER_ACTIONS
         cells = self.shape[0] * self.shape[1]
         h, w = self.shape                  # the view's centre, the cell above, attributes

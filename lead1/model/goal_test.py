@@ -66,9 +66,15 @@ class GoalTest:
     (the paper's: as found, the first in the preference order), ``"widest"`` (as wide
     as the unrewarded percepts allow: for a goal test) or ``"narrowest"`` (as narrow as
     the rewarded ones allow: for a failure test, which plans never pass through).
+
+    ``twins``: whether each percept stored has twin features too, ``twin(P, DR, DC)``:
+    the label of the cell at offset (DR, DC) is held by exactly one other grid cell
+    (``prolog/goal.pl``, "Twin features"): what relates the object ahead to the one of
+    its kind seen elsewhere (MiniGrid's Memory envs, ``docs/minigrid.md``).
     """
 
-    def __init__(self, model_name: str, vocabulary, bounds: str = "first"):
+    def __init__(self, model_name: str, vocabulary, bounds: str = "first",
+                 twins: bool = False):
         if not isinstance(model_name, str) or not model_name:
             raise InputError(f"goal test: field 'model_name': expected a non-empty string, "
                              f"got {model_name!r}")
@@ -76,7 +82,8 @@ class GoalTest:
             raise InputError(f"goal test: field 'bounds': expected one of {', '.join(BOUNDS)}, "
                              f"got {bounds!r}")
         self.model = model_name
-        prolog.query_once(_OPTIONS, {"M": model_name, "Opts": {"bounds": bounds}})
+        prolog.query_once(_OPTIONS, {"M": model_name,
+                                     "Opts": {"bounds": bounds, "twins": bool(twins)}})
         if isinstance(vocabulary, Vocabulary):
             v = vocabulary
             self.shape = v.shape
