@@ -131,6 +131,26 @@ The model file module (rules.pl) writes and reads the goal test: goal_rule_terms
 the rule as readable literal terms, set_goal_rule_terms/2 takes them back (checking them);
 goal_pairs/2 and set_goal_pairs/2 do the same for the stored pairs.
 
+## Twin features
+
+A model given set_goal_twins(Model, true) (our extension; the LEAD1 agent's `goal_twins`,
+by default on an egocentric map the agent builds from a partial view) stores each percept
+with these features besides:
+
+    twin(DR, DC)        the label of the cell at offset (DR, DC) is held by exactly one
+                        other grid cell
+
+and a rule's literals include their negations, no_twin(DR, DC). They are coded as the
+mission features are (the section "Mission features" below: negative integers, kind 5,
+after the mission's), so in a tie they are preferred to the grid's literals: of "the
+object ahead is a key" and "the object ahead is the other one of its kind", both true in
+the rewarded percepts so far, the one that holds for every kind. What they relate is
+the object ahead to the one of its kind seen elsewhere: MiniGrid's MemoryS7 rewards the
+step beside the object at the corridor's end that matches the start room's, which the
+agent's map keeps once seen. A label held by exactly two cells is rare elsewhere (walls,
+floor and `unseen` fill many), so the features are few. The planner's distance bound
+reads nothing from them (bound 0).
+
 ## Attributes
 
 A percept may carry attribute values after its H*W grid cells (vocabulary.pl); the goal

@@ -2,6 +2,7 @@
 (lead1/envs/minigrid_native.py), the map the agent builds itself (lead1/agents/egomap.py,
 prolog/egomap.pl), and the CLI option."""
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -212,5 +213,52 @@ def test_map_agent_drops_a_reward_its_map_cannot_explain():
         assert agent.stats()["reward_contradictions"] == 1
         with pytest.raises(InputError, match="contradictory rewards"):
             super(type(inner), inner)._observe_pair(inner.goaltest, "goal", percept, 0)
+    finally:
+        agent.close()
+
+
+def test_memory_goal_relates_the_object_ahead_to_the_one_seen(tmp_path):
+    """MemoryS7 on the map (``goal_twins``, on by default there): the goal test learned
+    from reward relates the object ahead to the start room's object of its kind
+    (``twin``), one clause for keys and balls and either side, and the failure test is
+    its negation; the model file says so in plain Prolog."""
+    model = tmp_path / "m.pl"
+    r = subprocess.run(LEAD1 + ["run", "--env", "MiniGrid-MemoryS7-v0", "--view", "native",
+                                "--epochs", "40", "--seed", "8301", "--out",
+                                str(tmp_path / "r.jsonl"), "--model-out", str(model)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    # one clause per group of lines: a clause's first line is not indented
+    clauses = [" ".join(c.split())
+               for c in re.split(r"\n(?=\S)", model.read_text()) if c.strip()]
+    goal = [c for c in clauses if c.startswith("goal(A) :-")]
+    fail = [c for c in clauses if c.startswith("fail(A) :-")]
+    assert goal == ["goal(A) :- twin(A, -1, 0), at(A, 2, 0, empty)."], goal
+    assert fail == ["fail(A) :- no_twin(A, -1, 0), at(A, -1, 1, wall), at(A, 4, 0, wall)."], fail
+    # the rules docs/minigrid.md quotes for this run
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "minigrid.md").read_text()
+    assert all(c in doc for c in goal + fail)
+
+
+@pytest.mark.parametrize("view, goal_twins, expected", [
+    ("native", None, True), ("native", "off", False), ("full", None, False),
+    ("full", "on", True)])
+def test_twin_features_where_goal_twins_says(view, goal_twins, expected):
+    """``goal_twins="map"`` (the default) gives the goal and failure tests twin features
+    on the agent's own map only; "on" and "off" everywhere and nowhere."""
+    from lead1.agents.lead1 import Lead1Agent
+    from lead1.model import bridge
+
+    params = dict(PARAMS, **({"goal_twins": goal_twins} if goal_twins else {}))
+    env = make("MiniGrid-Empty-5x5-v0")
+    if view == "native":
+        agent, env = EgoMapAgent(None, agent_rng(3), **params), NativeView(env)
+        inner = agent.inner
+    else:
+        agent = inner = Lead1Agent(None, agent_rng(3), **params)
+    try:
+        run_trial(None, "lead1", 0, 3, 1, agent=agent, env=env)
+        for test in (inner.goaltest, inner.failtest):
+            assert bridge.query_bool("goal:twins_(M)", {"M": test.model}) is expected
     finally:
         agent.close()

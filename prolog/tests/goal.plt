@@ -522,3 +522,59 @@ test(put_near_carries_to_unseen_colours) :-
     assertion(sub_string(Text, _, _, _, "obj_near(P, ")).
 
 :- end_tests(goal_missions).
+
+% --- twin features (set_goal_twins/2) -------------------------------------------------
+
+:- begin_tests(goal_twins).
+
+% a 3x3 egocentric view: the object ahead (cell 2), the object remembered in a corner
+% (cell 7, "seen before") and another object in cell 9
+twin_view(Ahead, Seen, Other, [wall, Ahead, wall, empty, empty, empty, Seen, empty, Other]).
+
+test(no_twin_features_unless_set) :-
+    fresh(t0),
+    twin_view(key, key, ball, P),
+    goal_features(t0, P, Fs),
+    assertion(\+ memberchk(twin(_, _), Fs)).
+
+test(twin_features_exactly_two) :-
+    fresh(t1), set_goal_twins(t1, true),
+    twin_view(key, key, ball, P),
+    goal_features(t1, P, Fs),
+    findall(DR-DC, member(twin(DR, DC), Fs), Ts),
+    % key twice (ahead and the corner); wall twice too (the two cells beside the object
+    % ahead); ball once and empty five times: no twin
+    assertion(Ts == [-1-(-1), -1-0, -1-1, 1-(-1)]).
+
+test(goal_relates_the_object_ahead_to_the_one_seen) :-
+    % rewarded where the object ahead matches the one seen, whatever its kind; a rule
+    % learned from keys holds for balls, never rewarded
+    fresh(t2), set_goal_twins(t2, true),
+    forall(member(A-S-O-R, [key-key-ball-1, ball-key-key-0, key-ball-ball-0]),
+           ( twin_view(A, S, O, P), add_goal_pair(t2, P, R, _) )),
+    induce_goal(t2, true),
+    goal_rule(t2, Text),
+    assertion(Text == "goal(P) :- twin(P, -1, 0)."),
+    twin_view(ball, ball, key, Ball),
+    assertion(goal_holds(t2, Ball)),
+    twin_view(ball, key, key, Wrong),
+    assertion(\+ goal_holds(t2, Wrong)),
+    twin_view(ball, ball, ball, Three),
+    assertion(\+ goal_holds(t2, Three)).
+
+test(no_twin_negation) :-
+    fresh(t3), set_goal_twins(t3, true),
+    % rewarded where the object ahead is the only one of its kind
+    forall(member(A-S-R, [ball-key-1, key-key-0, ball-ball-0]),
+           ( twin_view(A, S, empty, P), add_goal_pair(t3, P, R, _) )),
+    induce_goal(t3, true),
+    goal_rule_terms(t3, Terms),
+    assertion(Terms == [[no_twin(-1, 0)]]),
+    twin_view(key, ball, empty, New),
+    assertion(goal_holds(t3, New)).
+
+test(bad_twins, [error(type_error(boolean, maybe))]) :-
+    set_goal_twins(t4, maybe).
+
+:- end_tests(goal_twins).
+

@@ -437,3 +437,40 @@ test(mission_goal_round_trip_and_plain_prolog) :-
     forall(member(P, [P2, P3]), assertion(\+ mission_plain:goal(P))).
 
 :- end_tests(rules_missions).
+
+% --- twin literals in model files (goal.pl's twin features) ----------------------------
+
+:- begin_tests(rules_twins).
+
+twin_view3(Ahead, Seen, [wall, Ahead, wall, empty, empty, empty, Seen, empty, empty]).
+
+test(twin_goal_round_trip_and_plain_prolog) :-
+    clear_goal(tw),
+    paper_vocabulary(3, 3, V0),
+    vocab_labels(V0, Ls0),
+    append(Ls0, [empty, key, ball], Ls),
+    set_labels_of_vocab(Ls, V0, V),
+    set_model_vocabulary(tw, V),
+    tree:set_model_trees(tw, []),
+    set_goal_twins(tw, true),
+    forall(member(A-S-R, [key-key-1, ball-key-0, key-ball-0]),
+           ( twin_view3(A, S, P), add_goal_pair(tw, P, R, _) )),
+    induce_goal(tw, true),
+    goal_rule_terms(tw, Terms),
+    assertion(Terms == [[twin(-1, 0)]]),
+    tmp_model_file(File),
+    save_model(tw, File),
+    load_model(tw2, File),
+    goal_rule_terms(tw2, Terms2),
+    assertion(Terms2 == Terms),
+    load_files(twin_plain:File, [silent(true)]),
+    delete_file(File),
+    twin_view3(ball, ball, Ball),
+    assertion(goal_holds(tw2, Ball)),
+    assertion(twin_plain:goal(Ball)),
+    twin_view3(ball, key, Wrong),
+    assertion(\+ twin_plain:goal(Wrong)),
+    assertion(\+ goal_holds(tw2, Wrong)).
+
+:- end_tests(rules_twins).
+
