@@ -458,11 +458,14 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
     ->  KL = [], CL = [], CLs = []
     ;   SD = Skip-Drop,
         arg(J, Kids0, Old),
+        arg(J, CT0, C0),
         (   Drop /\ (1 << J) =\= 0
         ->  L = failed, C = none, C0s = none
+        ;   Old \== failed,
+            quiet_attr(Old, C0, J, Skip, Xs, Ctx, C)
+        ->  L = Old, C0s = C
         ;   ctx_attrs(Ctx, Attrs),
             arg(J, Attrs, VB),
-            arg(J, CT0, C0),
             (   Old == failed
             ->  all_children(VB, S, SC, Ctx, LF),
                 maplist(strip_ch, LF, L),
@@ -492,6 +495,50 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
         J1 is J + 1,
         update_kids(J1, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL1, CL1, CLs1)
     ).
+
+%   quiet_attr(+Old, +C0, +J, +Skip, +Xs, +Ctx, -C) is semidet: attribute J keeps its
+%   children Old and its candidate C (C0, or `none`) when the new instances Xs are
+%   added, what update_kids/12's general path (change_children/10) would find, found
+%   without its lists: four attributes in five of task 10's updates. Either J has one
+%   value on S0 and every new instance takes it (the one child stays all of S: no
+%   candidate), or J has a kept candidate, is not skipped, and every new instance's
+%   child is a non-leaf on S0 that had the instance's class already, or whose class
+%   no leaf of the candidate covers (same_classes_in/3: the utility stays).
+quiet_attr([ch(W, _, _, _)], _, J, _, Xs, Ctx, C) :- !,
+    ctx_ncells(Ctx, NCells),
+    all_take(Xs, J, NCells, W),
+    C = none.
+quiet_attr(Old, C0, J, Skip, Xs, Ctx, C) :-
+    C0 = _-k(_, _, LC0),
+    Skip /\ (1 << J) =:= 0,
+    leaf_classes(LC0, Ctx, LC),
+    ctx_ncells(Ctx, NCells),
+    ctx_attrs(Ctx, Attrs),
+    arg(J, Attrs, VB),
+    nodes_keep(Xs, J, NCells, Old, VB, LC),
+    C = C0.
+
+%   every new instance has value W at attribute J
+all_take([], _, _, _).
+all_take([d(im(A, _, P), _)|Xs], J, NCells, W) :-
+    (   J =< NCells -> arg(J, P, V) ; V = A ),
+    V == W,
+    all_take(Xs, J, NCells, W).
+
+%   every new instance's child (its value V at J) is a non-leaf in Old whose classes
+%   stay over LC: its class is not in LC, or some instance of S0 of its class (T)
+%   takes V (value bits B)
+nodes_keep([], _, _, _, _, _).
+nodes_keep([d(im(A, _, P), t(T, Bit))|Xs], J, NCells, Old, VB, LC) :-
+    (   J =< NCells -> arg(J, P, V) ; V = A ),
+    memberchk(ch(V, _, OLeaf, _), Old),
+    OLeaf == node,
+    (   Bit /\ LC =:= 0
+    ->  true
+    ;   memberchk(V-B, VB),
+        T /\ B =\= 0
+    ),
+    nodes_keep(Xs, J, NCells, Old, VB, LC).
 
 %   the value V at attribute J of every new instance d(IM, T), as V-T (T: t(Set, Bit))
 changed_values([], _, _, []).
