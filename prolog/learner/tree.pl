@@ -317,7 +317,11 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
         PT =.. [p|Percept],
         NT =.. [p|Next],
         ix_ncells(Ix, NCells),
-        (   Opts0.search == relative -> Judged = searched ; Judged = model ),
+        (   Opts0.search == relative
+        ->  Judged = searched
+        ;   tree_array(Model, NCells, Trees),
+            Judged = model(Trees)
+        ),
         findall(Cell,
                 ( between(1, NCells, Cell),
                   \+ cell_status(Model, Cell, failed(_)),
@@ -333,7 +337,16 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
         ;   Rebuilt = Wrong,
             forall(member(Cell, Wrong),
                    rebuild_cell(Model, Ix, Tag, Cell, Id, NewBit, Opts, Deadline, St)),
-            (   Rebuilt == [] -> true ; fill_alike(Model, Opts), bump_generation(Model) )
+            (   Rebuilt == []
+            ->  true
+            ;   model_generation(Model, G0),
+                fill_alike(Model, Opts),
+                bump_generation(Model),
+                (   abstaining(Opts)
+                ->  true                    % every tree filled again: no refresh
+                ;   refresh_tree_array(Model, G0, Rebuilt)
+                )
+            )
         )
     ),
     get_time(T1),
@@ -432,8 +445,57 @@ relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St, Shape-Wraps, Sam
 %   tree, as the paper's control does.
 judged_tree(searched, Model, Cell, T) :-
     (   raw_tree(Model, Cell, T0) -> unguard(T0, T) ; model_tree(Model, Cell, T) ).
-judged_tree(model, Model, Cell, T) :-
-    model_tree(Model, Cell, T).
+judged_tree(model(Trees), _, Cell, T) :-
+    arg(Cell, Trees, T),
+    T \== no_tree.
+
+%   tree_array(+Model, +N, -Trees): arg C of Trees is model_tree/3's tree of cell C
+%   (1..N), or `no_tree`, for Model's current generation (model_generation/2), kept in
+%   a global variable (tree_array_key/2): reading it copies no tree, where model_tree/3
+%   copies the whole tree out of the database at every call (an update's check of
+%   every cell and each predict_percept/4 did, a copy of every tree each: 133,000 of
+%   the 253,000 copies in a replay of task 10's trial). Made anew (one copy of every
+%   tree) when the generation or N changed. A model without a generation has had no
+%   trees from this module (only facts asserted by hand, as tests do): its array is
+%   made at each call and not kept, since nothing would tell when those facts change.
+tree_array(Model, N, Trees) :-
+    tree_array_key(Model, Key),
+    (   generation(Model, G)
+    ->  (   nb_current(Key, ta(G, Trees0)),
+            functor(Trees0, _, N)
+        ->  Trees = Trees0
+        ;   fresh_tree_array(Model, N, Trees1),
+            nb_setval(Key, ta(G, Trees1)),
+            nb_getval(Key, ta(_, Trees))
+        )
+    ;   fresh_tree_array(Model, N, Trees)
+    ).
+
+fresh_tree_array(Model, N, Trees) :-
+    functor(Trees, t, N),
+    forall(between(1, N, C),
+           ( ( model_tree(Model, C, T) -> true ; T = no_tree ),
+             nb_setarg(C, Trees, T) )).
+
+
+%   refresh_tree_array(+Model, +G0, +Cells): the tree array of generation G0, if kept,
+%   made that of Model's current generation: only Cells' trees changed since G0 (an
+%   update in an order that fills nothing), so only they are copied in
+refresh_tree_array(Model, G0, Cells) :-
+    tree_array_key(Model, Key),
+    (   nb_current(Key, TA),
+        TA = ta(G0, Trees)
+    ->  functor(Trees, _, N),
+        forall(( member(C, Cells), C =< N ),
+               ( ( model_tree(Model, C, T) -> true ; T = no_tree ),
+                 nb_setarg(C, Trees, T) )),
+        model_generation(Model, G),
+        nb_setarg(1, TA, G)
+    ;   true
+    ).
+
+tree_array_key(Model, Key) :-
+    atom_concat(lead1_tree_array_, Model, Key).
 
 in_list(List, X) :- memberchk(X, List).
 
@@ -589,6 +651,8 @@ clear_model(Model) :-
     retractall(model_stat(Model, _)),
     retractall(model_total(Model, _, _)),
     retractall(model_law(Model, _)),
+    tree_array_key(Model, Key),
+    (   nb_current(Key, _) -> nb_delete(Key) ; true ),
     bump_generation(Model).
 
 %!  set_model_trees(+Model:atom, +Pairs:list) is det.
@@ -678,16 +742,19 @@ model_stats(Model, Stats) :-
 %   `unknown` where the cell has no tree or its tree meets a value it has no branch for.
 predict_percept(Model, Percept, Action, Next) :-
     PT =.. [p|Percept],
-    predict_cells(Percept, 1, Model, PT, Action, Next).
+    functor(PT, _, N),
+    tree_array(Model, N, Trees),
+    predict_cells(Percept, 1, Trees, PT, Action, Next).
 
 predict_cells([], _, _, _, _, []).
-predict_cells([_|T], C, Model, PT, A, [V|Vs]) :-
-    (   model_tree(Model, C, Tree)
-    ->  tree_prediction(Tree, PT, A, V)
-    ;   V = unknown
+predict_cells([_|T], C, Trees, PT, A, [V|Vs]) :-
+    arg(C, Trees, Tree),
+    (   Tree == no_tree
+    ->  V = unknown
+    ;   tree_prediction(Tree, PT, A, V)
     ),
     C1 is C + 1,
-    predict_cells(T, C1, Model, PT, A, Vs).
+    predict_cells(T, C1, Trees, PT, A, Vs).
 
 %!  predict_percepts(+Model:atom, +Queries:list, -Nexts:list) is det.
 %

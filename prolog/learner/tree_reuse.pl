@@ -504,19 +504,22 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
 %   candidate), or J has a kept candidate, is not skipped, and every new instance's
 %   child is a non-leaf on S0 that had the instance's class already, or whose class
 %   no leaf of the candidate covers (same_classes_in/3: the utility stays).
-quiet_attr([ch(W, _, _, _)], _, J, _, Xs, Ctx, C) :- !,
-    ctx_ncells(Ctx, NCells),
-    all_take(Xs, J, NCells, W),
-    C = none.
 quiet_attr(Old, C0, J, Skip, Xs, Ctx, C) :-
-    C0 = _-k(_, _, LC0),
-    Skip /\ (1 << J) =:= 0,
-    leaf_classes(LC0, Ctx, LC),
+    Old = [ch(W, _, _, _)|Rest],
     ctx_ncells(Ctx, NCells),
-    ctx_attrs(Ctx, Attrs),
-    arg(J, Attrs, VB),
-    nodes_keep(Xs, J, NCells, Old, VB, LC),
-    C = C0.
+    (   Rest == []
+    ->  all_take(Xs, J, NCells, W),
+        C = none
+    ;   C0 = _-k(_, _, LC0),
+        Skip /\ (1 << J) =:= 0,
+        (   LC0 = lc(NC, LC), ctx_nclasses(Ctx, NC)     % leaf_classes/3, inline
+        ->  true
+        ;   LC = -1
+        ),
+        ctx_attrs(Ctx, Attrs),
+        nodes_keep(Xs, J, NCells, Old, Attrs, LC),
+        C = C0
+    ).
 
 %   every new instance has value W at attribute J
 all_take([], _, _, _).
@@ -527,18 +530,19 @@ all_take([d(im(A, _, P), _)|Xs], J, NCells, W) :-
 
 %   every new instance's child (its value V at J) is a non-leaf in Old whose classes
 %   stay over LC: its class is not in LC, or some instance of S0 of its class (T)
-%   takes V (value bits B)
+%   takes V (its bits in J's Value-Bits list, looked up only then)
 nodes_keep([], _, _, _, _, _).
-nodes_keep([d(im(A, _, P), t(T, Bit))|Xs], J, NCells, Old, VB, LC) :-
+nodes_keep([d(im(A, _, P), t(T, Bit))|Xs], J, NCells, Old, Attrs, LC) :-
     (   J =< NCells -> arg(J, P, V) ; V = A ),
     memberchk(ch(V, _, OLeaf, _), Old),
     OLeaf == node,
     (   Bit /\ LC =:= 0
     ->  true
-    ;   memberchk(V-B, VB),
+    ;   arg(J, Attrs, VB),
+        memberchk(V-B, VB),
         T /\ B =\= 0
     ),
-    nodes_keep(Xs, J, NCells, Old, VB, LC).
+    nodes_keep(Xs, J, NCells, Old, Attrs, LC).
 
 %   the value V at attribute J of every new instance d(IM, T), as V-T (T: t(Set, Bit))
 changed_values([], _, _, []).
