@@ -8,7 +8,9 @@
             all_children/5,             % +VB, +S, +SC, +Ctx, -Children
             kid_candidate/5,            % +Children, +J, +SC, +Ctx, -Cand
             kid_candidate/6,            % +Children, +J, +SC, +Ctx, -Cand, -LC
+            kid_candidate/7,            % +Children, +J, +SC, +Ctx, -Cand, -LC, -Counts
             scratch_kids/8,             % +J, +NAttrs, +S, +SC, +Skip-Drop, +Ctx, -KL, -CL
+            scratch_kids/9,             % +J, +NAttrs, +S, +SC, +Skip-Drop, +Ctx, -KL, -CL, -LCL
             candidates_in/8,            % +Allowed, +S, +NClasses, +R, +Ctx, -Cands, +Open0, -Open
             node_reps/4,                % +S, +Ctx, -Reps, -NClasses
             leaves_candidate/2,         % +Cand0, -Cand
@@ -343,22 +345,32 @@ first_predictive(Cand, S, NotE, J) :-
 %   J..NAttrs computed from nothing. SkipDrop is Skip-Drop, attribute bitmasks (J at
 %   bit J): a skipped attribute is no candidate, a dropped one has `failed` children.
 scratch_kids(J, NAttrs, S, SC, SD, Ctx, KL, CL) :-
+    scratch_kids(J, NAttrs, S, SC, SD, Ctx, KL, CL, _).
+
+%!  scratch_kids(+J, +NAttrs, +S, +SC, +SkipDrop, +Ctx, -KL, -CL, -LCL) is det.
+%
+%   scratch_kids/8, and LCL, for each candidate of CL, lc(NClasses, LC, Counts): the
+%   classes its leaves cover and the counts of its utility (kid_candidate/7), what a
+%   split state keeps of it (tree_reuse:node_kids/7; `none` for no candidate).
+scratch_kids(J, NAttrs, S, SC, SD, Ctx, KL, CL, LCL) :-
     (   J > NAttrs
-    ->  KL = [], CL = []
+    ->  KL = [], CL = [], LCL = []
     ;   SD = Skip-Drop,
         (   Drop /\ (1 << J) =\= 0
-        ->  L = failed, C = none
+        ->  L = failed, C = none, LCI = none
         ;   ctx_attrs(Ctx, Attrs),
             arg(J, Attrs, VB),
             all_children(VB, S, SC, Ctx, L),
             (   Skip /\ (1 << J) =\= 0
-            ->  C = none
-            ;   kid_candidate(L, J, SC, Ctx, C)
+            ->  C = none, LCI = none
+            ;   kid_candidate(L, J, SC, Ctx, C, LC, Counts),
+                ctx_nclasses(Ctx, NC),
+                LCI = lc(NC, LC, Counts)
             )
         ),
-        KL = [L|KL1], CL = [C|CL1],
+        KL = [L|KL1], CL = [C|CL1], LCL = [LCI|LCL1],
         J1 is J + 1,
-        scratch_kids(J1, NAttrs, S, SC, SD, Ctx, KL1, CL1)
+        scratch_kids(J1, NAttrs, S, SC, SD, Ctx, KL1, CL1, LCL1)
     ).
 
 %!  kid_candidate(+Children, +J, +SC, +Ctx, -Cand) is det.
@@ -371,14 +383,24 @@ kid_candidate(Children, J, SC, Ctx, C) :-
 %!  kid_candidate(+Children, +J, +SC, +Ctx, -Cand, -LC) is det.
 %
 %   kid_candidate/5, and LC the classes its leaf children cover (class bits; 0 for
-%   `none`): only these count in its utility (utility/6).
+%   `none`): only these count in its utility (utility/7).
 kid_candidate(Children, J, SC, Ctx, C, LC) :-
+    kid_candidate(Children, J, SC, Ctx, C, LC, _).
+
+%!  kid_candidate(+Children, +J, +SC, +Ctx, -Cand, -LC, -Counts) is det.
+%
+%   kid_candidate/6, and Counts the terms of its utility: a list of Bit-KP-N, for
+%   every class of LC (Bit its class bit, lowest first) the leaves (K + P) and the
+%   non-leaf children (N) that cover it, formula (2), so that a change of N alone can
+%   be made to the utility without it summed again (tree_reuse's split states); `none`
+%   with many classes (many_classes/1: summed otherwise, no counts kept).
+kid_candidate(Children, J, SC, Ctx, C, LC, Counts) :-
     (   Children = [_, _|_]
     ->  aggregate_other(Children, Branches, Other),
-        utility(Branches, Other, SC, Ctx, U, LC),
+        utility(Branches, Other, SC, Ctx, U, LC, Counts),
         NU is -U,
         C = NU-cand(J, Branches, Other)
-    ;   C = none, LC = 0
+    ;   C = none, LC = 0, Counts = []
     ).
 
 %!  all_children(+VB, +S, +SC, +Ctx, -Children) is det.
@@ -696,15 +718,15 @@ better_group(g(N, I, V, _, _), g(N0, I0, V0, _, _)) :-
     ;   N =:= N0, I =:= I0, V @< V0
     ).
 
-%   utility(+Branches, +Other, +SC, +Ctx, -U, -LC): formula (2) on the aggregated
-%   children.
+%   utility(+Branches, +Other, +SC, +Ctx, -U, -LC, -Counts): formula (2) on the
+%   aggregated children; Counts as kid_candidate/7 gives them.
 %   Only classes some leaf child covers (LC) contribute; a class covered by non-leaf
 %   children only adds 0. K_k + P_k counts the leaves whose class mask has k, N_k the
 %   non-leaf children covering k (their masks computed here, over LC only).
 %   With many classes (many_classes/1) the masks are found from the kids' instances and
 %   U is summed over the classes the masks hold (sparse_utilities/2), not by a pass over
 %   the kids per class.
-utility(Branches, Other, SC, Ctx, U, LC) :-
+utility(Branches, Other, SC, Ctx, U, LC, Counts) :-
     (   Other == none -> Kids = Branches ; Kids = [Other|Branches] ),
     ctx_many(Ctx, Many),
     (   Many == false
@@ -716,11 +738,12 @@ utility(Branches, Other, SC, Ctx, U, LC) :-
     ),
     leaf_masks(Kids, Cov, 0, LC, Masks),
     (   LC =:= 0
-    ->  U = 0
+    ->  U = 0, Counts = []
     ;   node_masks(Masks, Cov, LC, Masks1),
         (   Many == false
-        ->  class_utilities(LC, Masks1, 0, 1, U)
-        ;   sparse_utilities(Masks1, U)
+        ->  class_utilities(LC, Masks1, 0, 1, U, Counts)
+        ;   sparse_utilities(Masks1, U),
+            Counts = none
         )
     ).
 
@@ -769,20 +792,22 @@ coverage_in([c(_, B, Bit)|T], S, LC, Cov0, Cov) :-
     ),
     coverage_in(T, S, LC, Cov1, Cov).
 
-%   class_utilities(+LC, +Masks, +Num0, +Den0, -U): U is Num0/Den0 plus K + P over
-%   K + P + N for every class of LC, summed as a fraction of integers over the least
+%   class_utilities(+LC, +Masks, +Num0, +Den0, -U, -Counts): U is Num0/Den0 plus K + P
+%   over K + P + N for every class of LC (Counts: their Bit-KP-N), summed as a fraction of integers over the least
 %   common denominator and made a rational once (the same exact value as a sum of
 %   rationals, which normalises at every step: the cost of the utility)
-class_utilities(LC, Masks, Num0, Den0, U) :-
+class_utilities(LC, Masks, Num0, Den0, U, Counts) :-
     (   LC =:= 0
-    ->  U is Num0 rdiv Den0
+    ->  U is Num0 rdiv Den0,
+        Counts = []
     ;   Bit is 1 << lsb(LC),
         kpn(Masks, Bit, 0, KP, 0, N),
         KPN is KP + N,
         Den is lcm(Den0, KPN),
         Num is Num0 * (Den // Den0) + KP * (Den // KPN),
         LC1 is LC xor Bit,
-        class_utilities(LC1, Masks, Num, Den, U)
+        Counts = [Bit-KP-N|Counts1],
+        class_utilities(LC1, Masks, Num, Den, U, Counts1)
     ).
 
 %   sparse_utilities(+Masks, -U): the sum class_utilities/5 makes, from the classes the

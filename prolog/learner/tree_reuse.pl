@@ -351,14 +351,14 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
             ;   erase(BRef),
                 record_stripped(Key, S, KL, CL0, Skip)
             )
-        ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
-            erase(Ref0), erase(BRef), record_state(Key, S, KL, CL, Skip)
+        ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL, LCL),
+            erase(Ref0), erase(BRef), record_state(Key, S, KL, CL, LCL, Skip)
         )
-    ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL),
+    ;   scratch_kids(1, NAttrs, S, SC, Skip-Drop, Ctx, KL, CL, LCL),
         (   Key == none
         ->  true
         ;   forall(recorded(Key, _, Ref), erase(Ref)),
-            record_state(Key, S, KL, CL, Skip)
+            record_state(Key, S, KL, CL, LCL, Skip)
         )
     ),
     node_cands(CL, KL, Cands).
@@ -392,9 +392,9 @@ state_key(Ctx, Tag, Cell, Path, Key) :-
 
 %   the state (Skip: the attributes left out of its candidates) is recorded without the
 %   children's instance sets (S /\ B again when used): a small term to copy
-record_state(Key, S, KL, CL, Skip) :-
+record_state(Key, S, KL, CL, LCL, Skip) :-
     maplist(strip_kids, KL, KL0),
-    maplist(strip_scratch, CL, CL0),
+    maplist(strip_cand, CL, LCL, CL0),
     record_stripped(Key, S, KL0, CL0, Skip).
 
 %   Two records under Key: kc(Kids, CT), and in front of it ss(S, BRef, Skip), BRef
@@ -415,20 +415,20 @@ strip_kids(L, L0) :- maplist(strip_ch, L, L0).
 %   a candidate kept in a state as NU-k(J, Other, LC): its branches are its children but
 %   those of Other's leaf (aggregate_other/3), made again from them when it is tried
 %   (tree_node:leaves_candidate/2); a state's record is half the size to copy. LC is
-%   lc(NC, Bits), Bits the classes its leaves cover (tree_node:kid_candidate/6) when
-%   the cell had NC classes, or `unknown` (a state made from scratch, strip_scratch/2)
+%   lc(NC, Bits, Counts), Bits the classes its leaves cover and Counts the terms of its
+%   utility (tree_node:kid_candidate/7) when the cell had NC classes. A state made from
+%   scratch keeps them too (tree_node:scratch_kids/9): a candidate kept from it then
+%   skips the class test of the classes its leaves do not cover, and can have its
+%   utility brought up to date (gained_attr/7)
 strip_cand(none, _, none).
 strip_cand(NU-cand(J, _, O), LC, NU-k(J, O0, LC)) :-
     (   O == none -> O0 = none ; strip_ch(O, O0) ).
-
-strip_scratch(C, C0) :-
-    strip_cand(C, unknown, C0).
 
 %   leaf_classes(+LC0, +Ctx, -LC): the class bits of a kept candidate's leaves, or -1
 %   (every class) where not known: a class's bit is its position among the cell's
 %   classes, which moves when the cell has a class more
 leaf_classes(LC0, Ctx, LC) :-
-    (   LC0 = lc(NC, Bits), ctx_nclasses(Ctx, NC)
+    (   LC0 = lc(NC, Bits, _), ctx_nclasses(Ctx, NC)
     ->  LC = Bits
     ;   LC = -1
     ).
@@ -464,6 +464,9 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
         ;   Old \== failed,
             quiet_attr(Old, C0, J, Skip, Xs, Ctx, C)
         ->  L = Old, C0s = C
+        ;   Old \== failed,
+            gained_attr(Old, C0, J, Skip, Xs, Ctx, C)
+        ->  L = Old, C0s = C
         ;   ctx_attrs(Ctx, Attrs),
             arg(J, Attrs, VB),
             (   Old == failed
@@ -486,9 +489,9 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
                 (   Keep0 == nodes -> true ; unique_changed(CV, L) )
             ->  C = C0, C0s = C0
             ;   fill_sv(L, S, VB, SC, Ctx, LF1),
-                kid_candidate(LF1, J, SC, Ctx, C, LC1),
+                kid_candidate(LF1, J, SC, Ctx, C, LC1, Counts),
                 ctx_nclasses(Ctx, NC),
-                strip_cand(C, lc(NC, LC1), C0s)
+                strip_cand(C, lc(NC, LC1, Counts), C0s)
             )
         ),
         KL = [L|KL1], CL = [C|CL1], CLs = [C0s|CLs1],
@@ -512,7 +515,7 @@ quiet_attr(Old, C0, J, Skip, Xs, Ctx, C) :-
         C = none
     ;   C0 = _-k(_, _, LC0),
         Skip /\ (1 << J) =:= 0,
-        (   LC0 = lc(NC, LC), ctx_nclasses(Ctx, NC)     % leaf_classes/3, inline
+        (   LC0 = lc(NC, LC, _), ctx_nclasses(Ctx, NC)  % leaf_classes/3, inline
         ->  true
         ;   LC = -1
         ),
@@ -543,6 +546,60 @@ nodes_keep([d(im(A, _, P), t(T, Bit))|Xs], J, NCells, Old, Attrs, LC) :-
         T /\ B =\= 0
     ),
     nodes_keep(Xs, J, NCells, Old, Attrs, LC).
+
+%   gained_attr(+Old, +C0, +J, +Skip, +Xs, +Ctx, -C) is semidet: attribute J keeps
+%   its children Old, and its kept candidate C0 changes only its utility, when every
+%   new instance's child is a non-leaf on S0 (so stays one, and every leaf stays) and
+%   some bring it a class of the candidate's leaf classes LC it did not have: each
+%   such class's N, formula (2), is one more for each child that gains it, and the
+%   utility is brought up to date from the candidate's counts (lc(NC, LC, Counts),
+%   tree_node:kid_candidate/7): U less KP/(KP + N) plus KP/(KP + N + 1), exact
+%   rationals, so the same number the sum over every class gives (what update_kids/12
+%   computed again before: a fifth of the candidates it made in task 10's updates).
+gained_attr(Old, C0, J, Skip, Xs, Ctx, C) :-
+    Old = [_, _|_],
+    C0 = NU0-k(J0, O, lc(NC, LC, Counts0)),
+    is_list(Counts0),
+    ctx_nclasses(Ctx, NC),
+    Skip /\ (1 << J) =:= 0,
+    ctx_ncells(Ctx, NCells),
+    ctx_attrs(Ctx, Attrs),
+    arg(J, Attrs, VB),
+    class_gains(Xs, J, NCells, Old, VB, LC, Gs0),
+    sort(Gs0, Gs),                      % a child gains a class once
+    U0 is -NU0,
+    foldl(gain_utility, Gs, U0-Counts0, U-Counts),
+    NU is -U,
+    C = NU-k(J0, O, lc(NC, LC, Counts)).
+
+%   class_gains(+Xs, +J, +NCells, +Old, +VB, +LC, -Gs): V-Bit for every new instance
+%   whose child (value V at J) had no instance of its class (Bit) while LC has it;
+%   fails if a new instance's child is not a non-leaf of Old
+class_gains([], _, _, _, _, _, []).
+class_gains([d(im(A, _, P), t(T, Bit))|Xs], J, NCells, Old, VB, LC, Gs) :-
+    (   J =< NCells -> arg(J, P, V) ; V = A ),
+    memberchk(ch(V, _, OLeaf, _), Old),
+    OLeaf == node,
+    (   Bit /\ LC =:= 0
+    ->  Gs = Gs1
+    ;   memberchk(V-B, VB),
+        (   T /\ B =\= 0 -> Gs = Gs1 ; Gs = [V-Bit|Gs1] )
+    ),
+    class_gains(Xs, J, NCells, Old, VB, LC, Gs1).
+
+gain_utility(_-Bit, U0-Counts0, U-Counts) :-
+    gain_count(Counts0, Bit, KP, N, Counts),
+    U is U0 - KP rdiv (KP + N) + KP rdiv (KP + N + 1).
+
+%   the counts with one more non-leaf child for class Bit (KP and N: before)
+gain_count([B-KP0-N0|T], Bit, KP, N, Counts) :-
+    (   B =:= Bit
+    ->  KP = KP0, N = N0,
+        N1 is N0 + 1,
+        Counts = [B-KP0-N1|T]
+    ;   Counts = [B-KP0-N0|Counts1],
+        gain_count(T, Bit, KP, N, Counts1)
+    ).
 
 %   the value V at attribute J of every new instance d(IM, T), as V-T (T: t(Set, Bit))
 changed_values([], _, _, []).
