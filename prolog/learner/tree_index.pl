@@ -667,12 +667,10 @@ index_add(Ix, Id, P, A, N) :-
     add_codes(P, NCells, Codes0, Codes),
     (   Codes == Codes0 -> true ; nb_set_codes_of_ix(Codes, Ix) ),
     Bit is 1 << Id,
-    forall(between(1, NCells, J),
-           ( arg(J, P, V), vb_set(Attrs, J, V, Bit) )),
+    cells_set(1, NCells, P, Attrs, Bit),
     vb_set(Attrs, NAttrs, A, Bit),
     functor(Nexts, _, NT),
-    forall(( between(1, NT, C), arg(C, Nexts, NB0), NB0 \== none ),
-           ( arg(C, N, K), vb_set(Nexts, C, K, Bit) )),
+    nexts_set(1, NT, N, Nexts, Bit),
     ix_masks(Ix, MAs0),
     functor(MAs0, _, Cap),
     (   Id > Cap
@@ -705,11 +703,56 @@ index_add(Ix, Id, P, A, N) :-
     nb_setarg(Id, IMs, im(A, Packed, P)),
     ix_masks(Ix, MAs), nb_setarg(Id, MAs, Masks),
     ix_next_percepts(Ix, NPs), nb_setarg(Id, NPs, N),
-    forall(( between(1, NT, C), arg(C, Cls, CL), CL \== none ),
-           ( arg(C, N, K), mask_of(K, Masks, M),
-             nb_setarg(Id, CL, K),
-             arg(C, PMs, PM), nb_setarg(Id, PM, M) )),
+    targets_set(1, NT, Id, N, Masks, Cls, PMs),
     nb_set_count_of_ix(Id, Ix).
+
+%   The loops of index_add/5 over the cells and the target cells, one step a cell (a
+%   forall/2 over between/3 makes a call of its goal term per cell, three times the
+%   cells per added instance).
+
+%   cells_set(+J, +NCells, +P, +Attrs, +Bit): Bit added to the bits of the value of
+%   cells J..NCells of percept P (vb_set/4)
+cells_set(J, NCells, P, Attrs, Bit) :-
+    (   J > NCells
+    ->  true
+    ;   arg(J, P, V),
+        vb_set(Attrs, J, V, Bit),
+        J1 is J + 1,
+        cells_set(J1, NCells, P, Attrs, Bit)
+    ).
+
+%   nexts_set(+C, +NT, +N, +Nexts, +Bit): Bit added to the class bits of the next
+%   label at each target C..NT whose class bits are made (not `none`)
+nexts_set(C, NT, N, Nexts, Bit) :-
+    (   C > NT
+    ->  true
+    ;   arg(C, Nexts, NB0),
+        (   NB0 == none
+        ->  true
+        ;   arg(C, N, K),
+            vb_set(Nexts, C, K, Bit)
+        ),
+        C1 is C + 1,
+        nexts_set(C1, NT, N, Nexts, Bit)
+    ).
+
+%   targets_set(+C, +NT, +Id, +N, +Masks, +Cls, +PMs): slot Id of the class and
+%   predictive-mask arrays of each target C..NT that has them (not `none`)
+targets_set(C, NT, Id, N, Masks, Cls, PMs) :-
+    (   C > NT
+    ->  true
+    ;   arg(C, Cls, CL),
+        (   CL == none
+        ->  true
+        ;   arg(C, N, K),
+            mask_of(K, Masks, M),
+            nb_setarg(Id, CL, K),
+            arg(C, PMs, PM),
+            nb_setarg(Id, PM, M)
+        ),
+        C1 is C + 1,
+        targets_set(C1, NT, Id, N, Masks, Cls, PMs)
+    ).
 
 %   add_codes(+P, +NCells, +Codes0, -Codes): Codes0 with the labels of P it lacks
 %   (codes 16 and more: `many`, which stays)
@@ -863,11 +906,9 @@ cell_not_equal(Ix, Cell, NotE) :-
     ->  C1 is C0 + 1,
         ix_pred_masks(Ix, PMs),
         arg(Cell, PMs, PM),
-        NotE0 =.. [e|NEl0],
-        NotE1 =.. [e|NEl0],
-        clear_predictive(C1, Count, PM, NotE1),
-        nb_setarg(Cell, NEs, ne(Count, NotE1)),
-        arg(Cell, NEs, ne(_, NotE))
+        clear_predictive(C1, Count, PM, NotE0),
+        nb_setarg(1, NE0, Count),
+        NotE = NotE0
     ;   ix_attrs(Ix, Attrs),
         target_nexts(Ix, Cell, Classes),
         not_predictive(NCells, Attrs, Classes, NotE),
@@ -876,8 +917,9 @@ cell_not_equal(Ix, Cell, NotE) :-
 
 %   clear_predictive(+I, +Count, +PM, +NotE): instances I..Count taken out of NotE's
 %   cell j wherever their cell j equals their class (PM's masks), a cell at a time in
-%   place (setarg/3 on a fresh copy of the record: only the cells of their masks
-%   change, the others keep their integer)
+%   place in the index (nb_setarg/3: only the cells of their masks change and are
+%   copied; the record is not copied whole, as a fresh copy put back in the index
+%   was, every cell's integer, at every rebuild of the cell)
 clear_predictive(I, Count, PM, NotE) :-
     (   I > Count
     ->  true
@@ -894,7 +936,7 @@ clear_cells(M, NotBit, NotE) :-
     ;   J is lsb(M),
         arg(J, NotE, NE0),
         NE is NE0 /\ NotBit,
-        setarg(J, NotE, NE),
+        nb_setarg(J, NotE, NE),
         M1 is M xor (1 << J),
         clear_cells(M1, NotBit, NotE)
     ).
