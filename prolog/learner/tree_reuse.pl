@@ -313,11 +313,12 @@ failed_from([R0-F|RFs], R, MaxR, Skip0, Skip, Drop0, Drop) :-
 %   is tried, tree_node:leaves_candidate/2) (unordered; Branches and Children without
 %   their instance sets: tree_search finds them again), and the key of the node's split
 %   state. The state, recorded under Key as ss(S, BRef, Skip) and kc(Kids, Cands) (BRef
-%   the reference of the second, record_stripped/5): Kids k(L1, ..., Lm), Lj the
-%   children ch(V, 0, Leaf, 0) of every value V of attribute j on S (value order; one
-%   child, S itself, for an attribute with a single value on S; `failed` for an
-%   attribute dropped, see below), Cands c(C1, ..., Cm), Cj attribute j's candidate as
-%   NU-k(J, Other, LC) (strip_cand/3) or `none`. The state of the node last expanded at
+%   the reference of the second, record_stripped/5): Kids the list [L1, ..., Lm], Lj
+%   the children ch(V, 0, Leaf, 0) of every value V of attribute j on S (value order;
+%   one child, S itself, for an attribute with a single value on S; `failed` for an
+%   attribute dropped, see below), Cands the list [C1, ..., Cm], Cj attribute j's
+%   candidate as NU-k(J, Other, LC) (strip_cand/3) or `none` (lists, as update_kids/12
+%   walks them and makes them: no term made of them to record, nor back to compare). The state of the node last expanded at
 %   Path (a subset S0 of S: the same tests on fewer instances) is brought up to date
 %   with the instances of S \ S0 only (change_children/9): a child's leaf depends on
 %   its instances only, a non-leaf child stays one when instances are added, and an
@@ -339,14 +340,14 @@ node_kids(S, SC, Path, R, Ctx, Cands, Key) :-
     ->  instance(BRef, kc(Kids0, CT0)),
         D is S xor S0,
         (   D =:= 0, Skip0 =:= Skip
-        ->  Kids0 =.. [_|KL],
-            CT0 =.. [_|CL]
+        ->  KL = Kids0,
+            CL = CT0
         ;   popcount(D) =< 16
         ->  delta_instances(D, S0, Ctx, Xs),
             update_kids(1, NAttrs, Kids0, CT0, Xs, S, SC, Skip-Drop, Ctx, KL, CL, CL0),
             erase(Ref0),
-            (   Kids0 =.. [_|KL0], KL0 == KL,
-                CT0 =.. [_|CLs0], CLs0 == CL0
+            (   Kids0 == KL,
+                CT0 == CL0
             ->  recorda(Key, ss(S, BRef, Skip))     % the same children and candidates
             ;   erase(BRef),
                 record_stripped(Key, S, KL, CL0, Skip)
@@ -397,14 +398,12 @@ record_state(Key, S, KL, CL, LCL, Skip) :-
     maplist(strip_cand, CL, LCL, CL0),
     record_stripped(Key, S, KL0, CL0, Skip).
 
-%   Two records under Key: kc(Kids, CT), and in front of it ss(S, BRef, Skip), BRef
+%   Two records under Key: kc(KL, CL), and in front of it ss(S, BRef, Skip), BRef
 %   the reference of the first. An update of the node mostly leaves its children and
 %   candidates as they were (task 10: two updates in three), and then only the small
 %   ss/3 record is replaced; the big one is copied in again only when it changed.
 record_stripped(Key, S, KL, CL, Skip) :-
-    Kids =.. [k|KL],
-    CT =.. [c|CL],
-    recordz(Key, kc(Kids, CT), BRef),
+    recordz(Key, kc(KL, CL), BRef),
     recorda(Key, ss(S, BRef, Skip)).
 
 strip_ch(ch(V, _, Leaf, _), ch(V, 0, Leaf, 0)).
@@ -457,8 +456,8 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
     (   J > NAttrs
     ->  KL = [], CL = [], CLs = []
     ;   SD = Skip-Drop,
-        arg(J, Kids0, Old),
-        arg(J, CT0, C0),
+        Kids0 = [Old|Kids1],
+        CT0 = [C0|CT1],
         (   Drop /\ (1 << J) =\= 0
         ->  L = failed, C = none, C0s = none
         ;   Old \== failed,
@@ -496,7 +495,7 @@ update_kids(J, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL, CL, CLs) :-
         ),
         KL = [L|KL1], CL = [C|CL1], CLs = [C0s|CLs1],
         J1 is J + 1,
-        update_kids(J1, NAttrs, Kids0, CT0, Xs, S, SC, SD, Ctx, KL1, CL1, CLs1)
+        update_kids(J1, NAttrs, Kids1, CT1, Xs, S, SC, SD, Ctx, KL1, CL1, CLs1)
     ).
 
 %   quiet_attr(+Old, +C0, +J, +Skip, +Xs, +Ctx, -C) is semidet: attribute J keeps its

@@ -37,6 +37,29 @@ test(fig6_u_o2_is_3_halves_where_the_paper_prints_2) :-
     U2 =:= 3r2,
     U2 =\= PaperU2.
 
+%   The counts a split state keeps of a candidate (tree_node:kid_candidate/7,
+%   tree_reuse:gained_attr/7 brings a utility up to date from them): for every class
+%   its leaves cover, K + P and N, whose K + P / (K + P + N) sum to U. Fig. 6's o2:
+%   class a (bit 1) K = 1, N = 0; class c (bit 4) K = 1, N = 1; b, covered by no
+%   leaf, not counted.
+test(fig6_counts_sum_to_utility) :-
+    fig6(Rows),
+    tree_index:rows_index(Rows, Ix),
+    tree_search:new_counter(St),
+    tree_node:cell_ctx(Ix, none, 1, 0, St, paper, 2, Ctx),
+    tree_index:ix_count(Ix, Count),
+    tree_node:ctx_nattrs(Ctx, NAttrs),
+    tree_node:ctx_classes(Ctx, Classes),
+    All is (1 << (Count + 1)) - 2,
+    tree_node:node_classes(Classes, All, 1, SC),
+    tree_node:scratch_kids(1, NAttrs, All, SC, 0-0, Ctx, _, CL, LCL),
+    forall(( nth1(J, CL, NU-cand(J, _, _)), nth1(J, LCL, lc(_, _, Counts)) ),
+           ( foldl([_-KP-N, U0, U1]>>(U1 is U0 + KP rdiv (KP + N)), Counts, 0, U),
+             assertion(U =:= -NU) )),
+    nth1(2, LCL, lc(3, LC2, Counts2)),
+    assertion(LC2 =:= 5),
+    assertion(Counts2 == [1-1-0, 4-1-1]).
+
 test(fig6_tree, [forall(member(S, [paper, shallowest, shallowest_plain]))]) :-
     fig6(Rows),
     rows_tree(Rows, [search(S)], T),
