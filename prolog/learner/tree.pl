@@ -502,10 +502,9 @@ cell_memo_bound(Model, Ix, Tag, Opts, St) :-
 fill_alike(Model, Opts) :-
     (   abstaining(Opts)
     ->  findall(C-T, searched_tree(Model, C, T), Raw),
-        alike_fill(Raw, Filled),
+        alike_fill_unguarded(Raw, Filled),
         retractall(model_tree(Model, _, _)),
-        forall(member(C-T0, Filled),
-               ( unguard(T0, T), assertz(model_tree(Model, C, T)) ))
+        forall(member(C-T, Filled), assertz(model_tree(Model, C, T)))
     ;   true
     ).
 

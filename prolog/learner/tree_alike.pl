@@ -2,6 +2,7 @@
 */
 :- module(tree_alike,
           [ alike_fill/2,               % +CellTreePairs, -FilledPairs
+            alike_fill_unguarded/2,     % +CellTreePairs, -FilledPairs
             unguard/2                   % +Tree, -ContractTree
           ]).
 :- use_module(library(lists)).
@@ -57,16 +58,36 @@ replaces a branch the data made.
 %   Pairs are Cell-Tree pairs of one model (`shallowest` trees); Filled the same trees
 %   with the branches Alike gives to values their splits never saw.
 alike_fill(Pairs, Filled) :-
-    findall(V-Same, ( member(_-T, Pairs), split_same(T, V, Same) ), VS0),
+    alike_fill(Pairs, guarded, Filled).
+
+%!  alike_fill_unguarded(+Pairs:list, -Filled:list) is det.
+%
+%   alike_fill/2, then unguard/2 on every tree: the model's trees (tree.pl).
+alike_fill_unguarded(Pairs, Filled) :-
+    alike_fill(Pairs, unguarded, Filled).
+
+%   The evidence is read from each tree's form (copy_form/3) once per form: it is the
+%   same for trees of one form (their subtrees are identical where the tree's are) and
+%   a set (Alike(V) an intersection), so a view's cells that follow one law give it once.
+alike_fill(Pairs, Guards, Filled) :-
+    maplist(tree_form, Pairs, Formed),
+    findall(K-F, member(_-form(K, F, _), Formed), KFs0),
+    sort(1, @<, KFs0, KFs),
+    findall(V-Same, ( member(_-F, KFs), split_same(F, V, Same) ), VS0),
     keysort(VS0, VS),
     group_pairs_by_key(VS, Groups),
     maplist(alike_of, Groups, Alike0),
     list_to_assoc(Alike0, AlikeOf),
-    findall(V, ( member(_-T, Pairs), sub_split(T, split(cell(_), Bs, none)),
+    findall(V, ( member(_-F, KFs), sub_split(F, split(cell(_), Bs, none)),
                  member(V-_, Bs) ), Vs0),
     sort(Vs0, Vs),
     convlist(fillable(AlikeOf), Vs, Alike),
-    maplist(fill_pair(Alike), Pairs, Filled).
+    variant_sha1(Alike, AlikeKey),
+    maplist(fill_pair(AlikeKey, Alike, Guards), Formed, Filled).
+
+tree_form(Cell-T, Cell-form(Key, Form, Cells)) :-
+    copy_form(T, Form, Cells),
+    variant_sha1(Form, Key).
 
 %   every value some split lists that something can fill: with its Alike set, or with
 %   [] where it has no companion but a colour, for the colour rule; a value with neither
@@ -99,8 +120,79 @@ sub_split(split(_, Bs, O), S) :-
     (   member(_-Sub, Bs) ; O \== none, Sub = O ),
     sub_split(Sub, S).
 
-fill_pair(Alike, Cell-T0, Cell-T) :-
-    fill(T0, Alike, T).
+%   fill_pair(+AlikeKey, +Alike, +Cell-Tree0, -Cell-Tree): Tree0 filled, from the memo
+%   where a tree of the same form was filled with the same Alike. The form is the tree
+%   with the cells its leaves copy numbered in order of first appearance (copy_form/3):
+%   the fill compares subtrees only for identity (==) and takes a majority of them, so
+%   it does the same to trees that differ only in which cells their leaves copy, and
+%   the cells of a view that follow one law (each copying its own neighbour) are filled
+%   once. (Ground numbers, not variables: the fill collects subtrees with findall/3,
+%   which would make each variable a new one.)
+fill_pair(AlikeKey, Alike, Guards, Cell-form(FormKey, Form, Cells), Cell-T) :-
+    (   alike_memo(AlikeKey, Guards, FormKey, FormOut)
+    ->  true
+    ;   fill(Form, Alike, Filled),
+        (   Guards == guarded -> FormOut = Filled ; unguard(Filled, FormOut) ),
+        assertz(alike_memo(AlikeKey, Guards, FormKey, FormOut)),
+        alike_memo_bound
+    ),
+    (   Cells == [] -> T = FormOut ; Map =.. [m|Cells], form_copies(FormOut, Map, T) ).
+
+:- dynamic alike_memo/4.                % AlikeKey, guarded|unguarded, FormKey, FilledForm
+
+%   the memo's bound: past this many forms it is forgotten (only time is lost)
+alike_memo_limit(50000).
+
+alike_memo_bound :-
+    alike_memo_limit(Max),
+    flag(tree_alike_memo, N, N + 1),
+    (   N >= Max
+    ->  retractall(alike_memo(_, _, _, _)),
+        flag(tree_alike_memo, _, 0)
+    ;   true
+    ).
+
+%   copy_form(+Tree, -Form, -Cells): Tree with every leaf copy(J) (guards' included)
+%   copy('$copy'(K)), J the K-th of Cells (in order of first appearance)
+copy_form(T0, T, Cells) :-
+    copy_form(T0, T, 0-[], _-Rev),
+    reverse(Rev, Cells).
+
+copy_form(leaf(L0), leaf(L), S0, S) :-
+    copy_label(L0, L, S0, S).
+copy_form(guard(L0, G0), guard(L, G), S0, S) :-
+    copy_label(L0, L, S0, S1),
+    copy_form(G0, G, S1, S).
+copy_form(split(A, Bs0, O0), split(A, Bs, O), S0, S) :-
+    foldl(copy_form_branch, Bs0, Bs, S0, S1),
+    (   O0 == none -> O = none, S = S1 ; copy_form(O0, O, S1, S) ).
+
+copy_form_branch(V-S0, V-S, M0, M) :-
+    copy_form(S0, S, M0, M).
+
+copy_label(copy(J), copy('$copy'(K)), N0-Js0, S) :- !,
+    (   nth1(K0, Js0, J)                % Js0 newest first
+    ->  K is N0 - K0 + 1, S = N0-Js0
+    ;   K is N0 + 1, S = K-[J|Js0]
+    ).
+copy_label(L, L, S, S).
+
+%   form_copies(+Form, +Map, -Tree): copy_form/3 undone, Map m(J1, ...) the cells
+form_copies(leaf(L0), Map, leaf(L)) :-
+    form_label(L0, Map, L).
+form_copies(guard(L0, G0), Map, guard(L, G)) :-
+    form_label(L0, Map, L),
+    form_copies(G0, Map, G).
+form_copies(split(A, Bs0, O0), Map, split(A, Bs, O)) :-
+    maplist(form_copies_branch(Map), Bs0, Bs),
+    (   O0 == none -> O = none ; form_copies(O0, Map, O) ).
+
+form_copies_branch(Map, V-S0, V-S) :-
+    form_copies(S0, Map, S).
+
+form_label(copy('$copy'(K)), Map, copy(J)) :- !,
+    arg(K, Map, J).
+form_label(L, _, L).
 
 fill(leaf(L), _, leaf(L)).
 fill(guard(L, G), _, guard(L, G)).

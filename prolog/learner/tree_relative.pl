@@ -440,7 +440,7 @@ action_law_cells(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
     ->  Pairs = []
     ;   findall(C-split(action, Bs, none),
                 ( member(C, Cells),
-                  maplist(action_branch(C), PerAction, Bs) ),
+                  maplist(action_branch(Shape, Wraps, C), PerAction, Bs) ),
                 Pairs)
     ).
 
@@ -456,35 +456,38 @@ action_law_branches(Model, ActionLaws, Shape, Wraps, Cells, Pairs) :-
     action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction),
     findall(C-Bs,
             ( member(C, Cells),
-              findall(B, ( member(AH, PerAction), action_branch(C, AH, B) ), Bs),
+              findall(B, ( member(AH, PerAction), action_branch(Shape, Wraps, C, AH, B) ),
+                      Bs),
               Bs \== [] ),
             Pairs).
 
 %   action_holding(+Model, +ActionLaws, +Shape, +Wraps, +Cells, -PerAction): per action
-%   with stored instances, A-Holding: the ByCell lists (alt_law_cells/8) of its laws and
-%   of the same laws with wider readings (widened_laws/2), the one holding for the most
-%   cells first; of two holding for as many, a law with its own readings before a
-%   widened one (a widened law that holds where its own does is no better, and may have
-%   branches the cell never needs: toggle's split on what the agent carries, stated for
-%   a cell that keeps its label under toggle whatever it carries)
+%   with stored instances, A-Holding: its laws and the same laws with wider readings
+%   (widened_laws/2) that hold for some of Cells, as Law-Tier (alt_law_holding/7, Tier
+%   1 for a widened law), the one holding for the most cells first; of two holding for
+%   as many, a law with its own readings before a widened one (a widened law that holds
+%   where its own does is no better, and may have branches the cell never needs:
+%   toggle's split on what the agent carries, stated for a cell that keeps its label
+%   under toggle whatever it carries). Cells are distinct grid cells. Which cells a law
+%   holds for is a bitset, and a law's tree is stated only for the cells that take it
+%   (action_branch/5): most of a view's cells hold for several laws of an action.
 action_holding(Model, ActionLaws, Shape, Wraps, Cells, PerAction) :-
+    cells_mask(Cells, 0, Want),
     findall(A-Holding,
             ( member(A-Laws, ActionLaws),
-              aggregate_all(count, experience_instance(Model, _, _, A, _), Count),
-              Count > 0,
+              \+ \+ experience_instance(Model, _, _, A, _),
               widened_laws(Laws, Wider),
-              findall((NegN-Tier)-ByCell,
+              findall((NegN-Tier)-(Holds-Tier),
                       ( (   member(Law, Laws), Tier = 0
                         ;   member(Law, Wider), Tier = 1
                         ),
-                        alt_law_cells(Model, Law, A, Count, Shape, Wraps, Cells, ByCell0),
-                        ByCell0 \== [],
-                        (   Tier == 0 -> ByCell = ByCell0 ; maplist(merged_pair, ByCell0, ByCell) ),
-                        length(ByCell, N), NegN is -N ),
+                        alt_law_holding(Model, Law, A, Shape, Wraps, Want, Holds),
+                        Holds = law(_, _, Mask),
+                        Mask =\= 0,
+                        NegN is -popcount(Mask) ),
                       Ranked0),
               keysort(Ranked0, Ranked),
-              pairs_values(Ranked, Holding0),
-              maplist(list_to_assoc, Holding0, Holding) ),   % a lookup per cell, not a scan
+              pairs_values(Ranked, Holding) ),
             PerAction).
 
 %   merged_pair(+C-Tree0, -C-Tree): Tree is a widened law as stated for cell C, Tree0,
@@ -531,43 +534,68 @@ widen_leaf(Copies, alts(Fs0), alts(Fs)) :-
     subtract(Copies, Fs0, More),
     append(Fs0, More, Fs).
 
-%   the first law of the action (most cells first) that holds for C, stated for C
-%   (Holding: the laws' ByCell lists as assocs)
-action_branch(C, A-Holding, A-T) :-
-    member(ByCell, Holding),
-    get_assoc(C, ByCell, T), !.
+%   action_branch(+Shape, +Wraps, +C, +A-Holding, -A-Tree) is semidet: the first law of
+%   the action (most cells first) that holds for C, stated for C; a widened one (Tier
+%   1) with its splits that say nothing merged (merged_pair/2)
+action_branch(Shape, Wraps, C, A-Holding, A-T) :-
+    member(law(Numbered, Readings, Mask)-Tier, Holding),
+    Mask >> C /\ 1 =:= 1, !,
+    law_leaves(C, Shape, Wraps, Readings, Leaves),
+    fill_leaves(Numbered, Shape, Leaves, T0),
+    (   Tier == 0 -> T = T0 ; merged(T0, T) ).
 
-%   alt_law_cells(+Model, +Law, +Action, +Count, +Shape, +Wraps, +Cells, -Pairs):
-%   law_cells/8 for a law whose leaves are alts(Forms): a cell holds if every leaf has
-%   a reading that holds on the instances reaching it; of those, the reading that holds
-%   for the most of Cells (ties: the order of Forms)
-alt_law_cells(Model, Law, Action, Count, Shape, Wraps, Cells, Pairs) :-
+%   alt_law_holding(+Model, +Law, +Action, +Shape, +Wraps, +Want, -Holds): Holds is
+%   law(Numbered, Readings, Mask): Law (leaves alts(Forms)) numbered, each leaf's
+%   readings ranked (leaf_readings/7) and the bitset Mask of the cells of the bitset Want
+%   it holds for, on the stored instances of Action. A cell holds if every leaf has a
+%   reading that holds on the instances reaching it; of those, it takes the reading
+%   that holds for the most of the cells asked about (ties: the order of Forms). Mask
+%   is 0 where the law predicts nothing for some instance. Whether a reading holds for
+%   a cell comes from the memo (LAW MEMO below), so an update checks each reading
+%   only against the instances stored since it was last asked about.
+alt_law_holding(Model, Law, Action, Shape, Wraps, Want, law(Numbered, Readings, Mask)) :-
     number_leaves(Law, 0, _, Numbered, LeafAlts),
-    (   leaf_groups(Model, Numbered, Action, Count, Shape, Groups)
-    ->  maplist(leaf_readings(Cells, Shape, Wraps, Groups), LeafAlts, Readings),
-        findall(C-T,
-                ( member(C, Cells),
-                  maplist(cell_reading(C), Readings, Leaves0),
-                  beyond_leaves(Leaves0, Leaves),
-                  fill_leaves(Numbered, Shape, Leaves, T) ),
-                Pairs)
-    ;   Pairs = []
+    (   memo_groups(Model, Numbered, Action, Shape, Wraps, Key, Groups),
+        map_tree(abs_attr(Shape), =, Numbered, _)  % else no cell's tree can be stated
+    ->  maplist(leaf_readings(Model-Key, Want, Shape, Wraps, Groups), LeafAlts, Readings),
+        foldl(leaf_some_reading, Readings, Want, Some),
+        (   memberchk(_-r(none, _), Readings)
+        ->  mask_cells(Some, Cands),    % a leaf no instance reaches: beyond_leaves/2 decides
+            include([C]>>law_leaves(C, Shape, Wraps, Readings, _), Cands, Held),
+            cells_mask(Held, 0, Mask)
+        ;   Mask = Some
+        )
+    ;   Readings = [], Mask = 0
     ).
 
-%   leaf_readings(+Cells, +Shape, +Wraps, +Groups, +I-alts(Forms), -I-Ranked): for leaf
-%   I, its readings as ByCell assocs (C to Leaf where it holds), most cells first
-leaf_readings(Cells, Shape, Wraps, Groups, I-alts(Forms0), I-Ranked) :-
+%   the cells of Mask0 with a reading that holds at the leaf
+leaf_some_reading(_-r(_, Ranked), M0, M) :-
+    foldl([_-RM, A0, A]>>(A is A0 \/ RM), Ranked, 0, Any),
+    M is M0 /\ Any.
+
+%   law_leaves(+C, +Shape, +Wraps, +Readings, -Leaves) is semidet: the law's leaves as
+%   stated for cell C (the first reading that holds for it at each leaf, beyond_leaves/2)
+law_leaves(C, Shape, Wraps, Readings, Leaves) :-
+    maplist(cell_reading(C, Shape, Wraps), Readings, Leaves0),
+    beyond_leaves(Leaves0, Leaves).
+
+%   leaf_readings(+Model-Key, +Want, +Shape, +Wraps, +Groups, +I-alts(Forms), -I-r(N0, Ranked)):
+%   for leaf I, its readings as Form-Mask pairs (Mask the cells it holds for), most cells
+%   of Want first; N0 the next percept of the first instance at the leaf (none: none
+%   reaches it)
+leaf_readings(MK, Want, Shape, Wraps, Groups, I-alts(Forms0), I-r(N0, Ranked)) :-
     unreached_order(Groups, I, Forms0, Forms),
-    findall(NegN-ByCell,
+    (   memberchk(I-Group, Groups) -> true ; Group = g(0, none, []) ),
+    Group = g(_, First, _),
+    MK = Model-_,
+    first_next(Model, First, N0),
+    findall(NegN-(F-M),
             ( member(F, Forms),
-              findall(C-Leaf, ( member(C, Cells),
-                                leaf_holds(C, Shape, Wraps, Groups, I-F, I-Leaf) ),
-                      ByCell),
-              length(ByCell, N), NegN is -N ),
+              reading_mask(MK, I, F, Group, N0, Want, Shape, Wraps, M),
+              NegN is -popcount(M /\ Want) ),
             Ranked0),
     keysort(Ranked0, Ranked1),
-    pairs_values(Ranked1, Ranked2),
-    maplist(list_to_assoc, Ranked2, Ranked).   % a lookup per cell, not a scan (2,401 cells)
+    pairs_values(Ranked1, Ranked).
 
 %   unreached_order(+Groups, +I, +Forms0, -Forms): a leaf no stored instance reaches
 %   takes its copies before its classes. Every reading holds there for every cell, and
@@ -582,9 +610,186 @@ unreached_order(Groups, I, Forms0, Forms) :-
         append(Copies, Classes, Forms)
     ).
 
-cell_reading(C, I-Ranked, I-Leaf) :-
-    member(ByCell, Ranked),
-    get_assoc(C, ByCell, Leaf), !.
+cell_reading(C, Shape, Wraps, I-r(N0, Ranked), I-Leaf) :-
+    member(F-M, Ranked),
+    M >> C /\ 1 =:= 1, !,
+    cell_leaf(F, C, Shape, Wraps, N0, Leaf).
+
+                 /*******************************
+                 *           LAW MEMO           *
+                 *******************************/
+
+%   An update restates the laws of every action whose candidates changed for most of
+%   the view's cells, and the candidates change at most steps (a sampled cell's new tree
+%   adds or drops a reading), while the stored instances grow by one. Whether a reading
+%   holds for a cell depends only on the instances reaching its leaf (the law's tests
+%   pick them, whatever the readings) and is a conjunction over them, so it is kept per
+%   (action, tests, leaf, reading) and brought up to date with the instances added
+%   since; the ranking of readings, which depends on the cells asked about, is not
+%   kept. Keyed by the experience's generation (a cleared store forgets it all).
+%
+%     law_memo_gen(Model, Gen)             the generation the memo is of
+%     law_memo_groups(Model, Key, Seen, Groups)
+%                                          Key: the action, shape and the law's tests
+%                                          (the law numbered, number_leaves/5); Groups
+%                                          the instances 1..Seen of the action by leaf,
+%                                          I-g(Len, FirstId, IdsNewestFirst) in order of
+%                                          I, or `broken` (one reaches no leaf: the law
+%                                          predicts nothing for it, now and later)
+%     law_memo_holds(Model, Key, I, Form, Len, Judged, Holding)
+%                                          of the cells in the bitset Judged, those for
+%                                          which reading Form of leaf I holds on the
+%                                          first Len instances reaching it (bit C: cell C)
+
+:- dynamic
+    law_memo_gen/2,
+    law_memo_groups/4,
+    law_memo_holds/7.
+
+%   the memo's bound: past this many readings kept, a model's memo is forgotten (only
+%   time is lost: it is recomputed from the instances)
+law_memo_limit(200000).
+
+%   memo_groups(+Model, +Numbered, +Action, +Shape, +Wraps, -Key, -Groups) is semidet:
+%   leaf_groups/6 from the memo, as I-g(Len, FirstId, Ids) (ids of the instances at leaf
+%   I, newest first); fails as leaf_groups/6 does
+memo_groups(Model, Numbered, Action, Shape, Wraps, Key, Groups) :-
+    experience_state(Model, Gen, Count),
+    memo_generation(Model, Gen),
+    variant_sha1(k(Action, Shape, Wraps, Numbered), Key),
+    (   law_memo_groups(Model, Key, Seen, Groups0) -> true ; Seen = 0, Groups0 = [] ),
+    (   Seen =:= Count
+    ->  Groups = Groups0
+    ;   Groups0 == broken
+    ->  Groups = broken
+    ;   From is Seen + 1,
+        route_ids(From, Count, Model, Numbered, Action, Shape, Groups0, Groups),
+        retractall(law_memo_groups(Model, Key, _, _)),
+        assertz(law_memo_groups(Model, Key, Count, Groups))
+    ),
+    Groups \== broken.
+
+memo_generation(Model, Gen) :-
+    (   law_memo_gen(Model, Gen)
+    ->  true
+    ;   forget_law_memo(Model),
+        assertz(law_memo_gen(Model, Gen))
+    ).
+
+forget_law_memo(Model) :-
+    flag(law_memo_size(Model), _, 0),
+    retractall(law_memo_gen(Model, _)),
+    retractall(law_memo_groups(Model, _, _, _)),
+    retractall(law_memo_holds(Model, _, _, _, _, _, _)).
+
+%   route_ids(+Id, +Count, +Model, +Numbered, +Action, +Shape, +Groups0, -Groups): the
+%   instances Id..Count of Action added to the leaves they reach
+route_ids(Id, Count, Model, Numbered, Action, Shape, G0, G) :-
+    (   Id > Count
+    ->  G = G0
+    ;   experience_instance(Model, Id, P, Action, _)
+    ->  (   law_leaf(Numbered, Shape, P, Action, I)
+        ->  add_to_leaf(G0, I, Id, G1),
+            Id1 is Id + 1,
+            route_ids(Id1, Count, Model, Numbered, Action, Shape, G1, G)
+        ;   G = broken
+        )
+    ;   Id1 is Id + 1,
+        route_ids(Id1, Count, Model, Numbered, Action, Shape, G0, G)
+    ).
+
+add_to_leaf([], I, Id, [I-g(1, Id, [Id])]).
+add_to_leaf([I0-g(L0, F, Ids)|T], I, Id, G) :-
+    compare(O, I0, I),
+    (   O == (=)
+    ->  L is L0 + 1, G = [I-g(L, F, [Id|Ids])|T]
+    ;   O == (<)
+    ->  G = [I0-g(L0, F, Ids)|G1],
+        add_to_leaf(T, I, Id, G1)
+    ;   G = [I-g(1, Id, [Id]), I0-g(L0, F, Ids)|T]
+    ).
+
+%   reading_mask(+Model-Key, +I, +Form, +Group, +N0, +Want, +Shape, +Wraps, -Mask): Mask
+%   holds the cells of the bitset Want (and others asked about before) for which
+%   reading Form of leaf I holds on the instances of Group reaching it (leaf_holds/6)
+reading_mask(Model-Key, I, F, g(Len, _, Ids), N0, Want, Shape, Wraps, Hold) :-
+    (   law_memo_holds(Model, Key, I, F, Len0, Judged0, Hold0)
+    ->  Stored = s(Len0, Judged0, Hold0)
+    ;   Len0 = 0, Judged0 = 0, Hold0 = 0, Stored = none
+    ),
+    (   Len > Len0, Hold0 =\= 0
+    ->  New is Len - Len0,              % the cells held so far, on the instances since
+        length(NewIds, New),
+        append(NewIds, _, Ids),
+        instances(NewIds, Model, NewPNs),
+        mask_cells(Hold0, Held),
+        include(cell_holds(F, Shape, Wraps, N0, NewPNs), Held, Held1),
+        cells_mask(Held1, 0, Hold1)
+    ;   Hold1 = Hold0
+    ),
+    Fresh is Want /\ \ Judged0,
+    (   Fresh =:= 0
+    ->  Judged = Judged0, Hold = Hold1
+    ;   instances(Ids, Model, PNs),     % cells not asked about before, on every instance
+        mask_cells(Fresh, FreshCells),
+        include(cell_holds(F, Shape, Wraps, N0, PNs), FreshCells, FreshHeld),
+        cells_mask(FreshHeld, Hold1, Hold),
+        Judged is Judged0 \/ Fresh
+    ),
+    (   Stored == s(Len, Judged, Hold)
+    ->  true
+    ;   retractall(law_memo_holds(Model, Key, I, F, _, _, _)),
+        assertz(law_memo_holds(Model, Key, I, F, Len, Judged, Hold)),
+        (   Stored == none -> law_memo_bound(Model) ; true )
+    ).
+
+%   law_memo_bound(+Model): one more reading kept; past the bound the model's memo is
+%   forgotten (a count per model, not predicate_property/2, which counts the clauses)
+law_memo_bound(Model) :-
+    law_memo_limit(Max),
+    flag(law_memo_size(Model), N, N + 1),
+    (   N >= Max -> forget_law_memo(Model) ; true ).
+
+%   cell_leaf(+Form, +C, +Shape, +Wraps, +N0, -Leaf): reading Form stated for cell C, as
+%   leaf_holds/6 states it: beyond the view the class of C's next label in N0 (the
+%   first instance at the leaf), `beyond` if no instance reaches the leaf (N0 = none)
+cell_leaf(F, C, Shape, Wraps, N0, Leaf) :-
+    (   abs_leaf(C, Shape, Wraps, none, F, Leaf0)
+    ->  Leaf = Leaf0
+    ;   N0 == none
+    ->  Leaf = beyond
+    ;   arg(C, N0, K),
+        Leaf = class(K)
+    ).
+
+%   cell_holds(+Form, +Shape, +Wraps, +N0, +PNs, +C): reading Form, stated for C, predicts
+%   C's next label on the P-N instances PNs (of a leaf whose first instance's next
+%   percept is N0)
+cell_holds(F, Shape, Wraps, N0, PNs, C) :-
+    cell_leaf(F, C, Shape, Wraps, N0, Leaf),
+    (   Leaf == beyond -> true ; leaf_agrees(Leaf, C, PNs) ).
+
+first_next(_, none, N0) :- !,
+    N0 = none.
+first_next(Model, Id, N0) :-
+    experience_instance(Model, Id, _, _, N0).
+
+instances([], _, []).
+instances([Id|Ids], Model, [P-N|PNs]) :-
+    experience_instance(Model, Id, P, _, N),
+    instances(Ids, Model, PNs).
+
+cells_mask([], M, M).
+cells_mask([C|Cs], M0, M) :-
+    M1 is M0 \/ (1 << C),
+    cells_mask(Cs, M1, M).
+
+mask_cells(0, Cs) :- !,
+    Cs = [].
+mask_cells(M, [C|Cs]) :-
+    C is lsb(M),
+    M1 is M xor (1 << C),
+    mask_cells(M1, Cs).
 
                  /*******************************
                  *      ACROSS VIEW SIZES       *
