@@ -85,9 +85,19 @@ alike_fill(Pairs, Guards, Filled) :-
     variant_sha1(Alike, AlikeKey),
     maplist(fill_pair(AlikeKey, Alike, Guards), Formed, Filled).
 
+%   tree_form(+Cell-Tree, -Cell-form(Key, Form, Cells)): Tree's form (copy_form/3) and
+%   its hash, kept by the tree's term_hash/2 (a model's trees mostly come again, the
+%   same, at its next fill; the tree kept is compared, so a hash shared is no error)
 tree_form(Cell-T, Cell-form(Key, Form, Cells)) :-
-    copy_form(T, Form, Cells),
-    variant_sha1(Form, Key).
+    term_hash(T, H),
+    (   alike_tree_form(H, T0, Key0, Form0, Cells0),
+        T0 == T
+    ->  Key = Key0, Form = Form0, Cells = Cells0
+    ;   copy_form(T, Form, Cells),
+        variant_sha1(Form, Key),
+        assertz(alike_tree_form(H, T, Key, Form, Cells)),
+        alike_memo_bound
+    ).
 
 %   every value some split lists that something can fill: with its Alike set, or with
 %   [] where it has no companion but a colour, for the colour rule; a value with neither
@@ -138,16 +148,20 @@ fill_pair(AlikeKey, Alike, Guards, Cell-form(FormKey, Form, Cells), Cell-T) :-
     ),
     (   Cells == [] -> T = FormOut ; Map =.. [m|Cells], form_copies(FormOut, Map, T) ).
 
-:- dynamic alike_memo/4.                % AlikeKey, guarded|unguarded, FormKey, FilledForm
+:- dynamic
+    alike_memo/4,                       % AlikeKey, guarded|unguarded, FormKey, FilledForm
+    alike_tree_form/5.                  % Hash, Tree, FormKey, Form, Cells (tree_form/2)
 
-%   the memo's bound: past this many forms it is forgotten (only time is lost)
-alike_memo_limit(50000).
+%   the memo's bound: past this many forms and filled forms it is forgotten (only time
+%   is lost; each holds a tree or two)
+alike_memo_limit(20000).
 
 alike_memo_bound :-
     alike_memo_limit(Max),
     flag(tree_alike_memo, N, N + 1),
     (   N >= Max
     ->  retractall(alike_memo(_, _, _, _)),
+        retractall(alike_tree_form(_, _, _, _, _)),
         flag(tree_alike_memo, _, 0)
     ;   true
     ).

@@ -52,6 +52,11 @@ laws for a view of another size. Where the law reads a cell beyond a view that d
 wrap, the cell's leaf is a class: induced from the data by law_cells/6 (in an
 egocentric view of a whole world, what lies beyond the view is always `outside`), or the
 one its model's cells show (transfer_trees/6).
+
+An update states an action's laws for most of the view's cells whenever they change
+(action_law_cells/6, action_law_branches/6). Which cells a reading of a law holds for is
+kept per model (LAW MEMO below) and brought up to date with the instances stored since it
+was last asked, and a law's tree is stated only for the cells that take it.
 */
 
 %!  relative_tree(+Tree, +Cell, +Shape, +Wraps, -Rel) is det.
@@ -646,9 +651,10 @@ cell_reading(C, Shape, Wraps, I-r(N0, Ranked), I-Leaf) :-
     law_memo_groups/4,
     law_memo_holds/7.
 
-%   the memo's bound: past this many readings kept, a model's memo is forgotten (only
-%   time is lost: it is recomputed from the instances)
-law_memo_limit(200000).
+%   the memo's bound: past this many readings kept plus instances routed, a model's
+%   memo is forgotten (only time is lost: it is recomputed from the instances). A few
+%   hundred thousand small facts, the instances' ids a few megabytes.
+law_memo_limit(400000).
 
 %   memo_groups(+Model, +Numbered, +Action, +Shape, +Wraps, -Key, -Groups) is semidet:
 %   leaf_groups/6 from the memo, as I-g(Len, FirstId, Ids) (ids of the instances at leaf
@@ -665,7 +671,9 @@ memo_groups(Model, Numbered, Action, Shape, Wraps, Key, Groups) :-
     ;   From is Seen + 1,
         route_ids(From, Count, Model, Numbered, Action, Shape, Groups0, Groups),
         retractall(law_memo_groups(Model, Key, _, _)),
-        assertz(law_memo_groups(Model, Key, Count, Groups))
+        assertz(law_memo_groups(Model, Key, Count, Groups)),
+        Routed is Count - Seen,
+        law_memo_bound(Model, Routed)
     ),
     Groups \== broken.
 
@@ -717,13 +725,14 @@ reading_mask(Model-Key, I, F, g(Len, _, Ids), N0, Want, Shape, Wraps, Hold) :-
     ->  Stored = s(Len0, Judged0, Hold0)
     ;   Len0 = 0, Judged0 = 0, Hold0 = 0, Stored = none
     ),
+    form_leaves(F, Shape, Wraps, Leaves),
     (   Len > Len0, Hold0 =\= 0
     ->  New is Len - Len0,              % the cells held so far, on the instances since
         length(NewIds, New),
         append(NewIds, _, Ids),
         instances(NewIds, Model, NewPNs),
         mask_cells(Hold0, Held),
-        include(cell_holds(F, Shape, Wraps, N0, NewPNs), Held, Held1),
+        include(cell_holds(Leaves, N0, NewPNs), Held, Held1),
         cells_mask(Held1, 0, Hold1)
     ;   Hold1 = Hold0
     ),
@@ -732,7 +741,7 @@ reading_mask(Model-Key, I, F, g(Len, _, Ids), N0, Want, Shape, Wraps, Hold) :-
     ->  Judged = Judged0, Hold = Hold1
     ;   instances(Ids, Model, PNs),     % cells not asked about before, on every instance
         mask_cells(Fresh, FreshCells),
-        include(cell_holds(F, Shape, Wraps, N0, PNs), FreshCells, FreshHeld),
+        include(cell_holds(Leaves, N0, PNs), FreshCells, FreshHeld),
         cells_mask(FreshHeld, Hold1, Hold),
         Judged is Judged0 \/ Fresh
     ),
@@ -740,15 +749,16 @@ reading_mask(Model-Key, I, F, g(Len, _, Ids), N0, Want, Shape, Wraps, Hold) :-
     ->  true
     ;   retractall(law_memo_holds(Model, Key, I, F, _, _, _)),
         assertz(law_memo_holds(Model, Key, I, F, Len, Judged, Hold)),
-        (   Stored == none -> law_memo_bound(Model) ; true )
+        (   Stored == none -> law_memo_bound(Model, 1) ; true )
     ).
 
-%   law_memo_bound(+Model): one more reading kept; past the bound the model's memo is
-%   forgotten (a count per model, not predicate_property/2, which counts the clauses)
-law_memo_bound(Model) :-
+%   law_memo_bound(+Model, +More): More readings kept or instances routed; past the
+%   bound the model's memo is forgotten (a count per model, not predicate_property/2,
+%   which counts the clauses)
+law_memo_bound(Model, More) :-
     law_memo_limit(Max),
-    flag(law_memo_size(Model), N, N + 1),
-    (   N >= Max -> forget_law_memo(Model) ; true ).
+    flag(law_memo_size(Model), N, N + More),
+    (   N + More > Max -> forget_law_memo(Model) ; true ).
 
 %   cell_leaf(+Form, +C, +Shape, +Wraps, +N0, -Leaf): reading Form stated for cell C, as
 %   leaf_holds/6 states it: beyond the view the class of C's next label in N0 (the
@@ -762,12 +772,36 @@ cell_leaf(F, C, Shape, Wraps, N0, Leaf) :-
         Leaf = class(K)
     ).
 
-%   cell_holds(+Form, +Shape, +Wraps, +N0, +PNs, +C): reading Form, stated for C, predicts
-%   C's next label on the P-N instances PNs (of a leaf whose first instance's next
-%   percept is N0)
-cell_holds(F, Shape, Wraps, N0, PNs, C) :-
-    cell_leaf(F, C, Shape, Wraps, N0, Leaf),
-    (   Leaf == beyond -> true ; leaf_agrees(Leaf, C, PNs) ).
+%   form_leaves(+Form, +Shape, +Wraps, -Leaves): Leaves is l(L1, ..., Ln), Lc reading
+%   Form stated for grid cell c of the view (abs_leaf/6), `beyond` where it reads beyond
+%   the view; made once per form and kept in a global variable (read without a copy,
+%   unlike a clause: the table has a leaf per cell)
+form_leaves(F, Shape, Wraps, Leaves) :-
+    Key = Shape/Wraps/F,
+    (   nb_current(tree_relative_form_leaves, Assoc0) -> true ; empty_assoc(Assoc0) ),
+    (   get_assoc(Key, Assoc0, Leaves0)
+    ->  Leaves = Leaves0
+    ;   Shape = H-W, G is H * W,
+        findall(L, ( between(1, G, C),
+                     (   abs_leaf(C, Shape, Wraps, none, F, L0) -> L = L0 ; L = beyond ) ),
+                Ls),
+        Leaves =.. [l|Ls],
+        put_assoc(Key, Assoc0, Leaves, Assoc),
+        nb_setval(tree_relative_form_leaves, Assoc)
+    ).
+
+%   cell_holds(+Leaves, +N0, +PNs, +C): the reading whose leaves are Leaves
+%   (form_leaves/4), stated for C, predicts C's next label on the P-N instances PNs (of
+%   a leaf whose first instance's next percept is N0), as leaf_holds/6 has it
+cell_holds(Leaves, N0, PNs, C) :-
+    arg(C, Leaves, Leaf0),
+    (   Leaf0 \== beyond
+    ->  leaf_agrees(Leaf0, C, PNs)
+    ;   N0 == none
+    ->  true
+    ;   arg(C, N0, K),
+        class_agrees(PNs, C, K)
+    ).
 
 first_next(_, none, N0) :- !,
     N0 = none.

@@ -559,3 +559,26 @@ test(update_equals_reference, [forall(member(S, [paper, shallowest])), cleanup(c
                       assertion(T == Ref) )) )).
 
 :- end_tests(reference).
+
+%   The alike fill works on each tree's form (its copies numbered) once per form
+%   (tree_alike:fill_pair/5): trees that differ only in the cells they copy each get
+%   their own copies back, and trees whose copies part differently are not one form.
+:- begin_tests(alike_forms).
+
+test(trees_of_one_form_keep_their_own_copies) :-
+    T1 = split(cell(5), [a-leaf(copy(1)), b-leaf(copy(1))], none),
+    T2 = split(cell(5), [a-leaf(copy(2)), b-leaf(copy(2))], none),
+    T3 = split(cell(5), [a-leaf(copy(3)), b-leaf(copy(3)), c-leaf(copy(3))], none),
+    T4 = split(cell(5), [a-leaf(copy(4)), b-leaf(copy(9))], none),
+    tree_alike:alike_fill([1-T1, 2-T2, 3-T3, 4-T4], Filled),
+    assertion(Filled == [ 1-split(cell(5), [a-leaf(copy(1)), b-leaf(copy(1)),
+                                            c-leaf(copy(1))], none),
+                          2-split(cell(5), [a-leaf(copy(2)), b-leaf(copy(2)),
+                                            c-leaf(copy(2))], none),
+                          3-T3,
+                          4-T4 ]),
+    tree_alike:alike_fill_unguarded([2-T2, 1-T1, 3-T3], Filled2),
+    assertion(Filled2 = [2-split(_, [_, _, c-leaf(copy(2))], none),
+                         1-split(_, [_, _, c-leaf(copy(1))], none), 3-T3]).
+
+:- end_tests(alike_forms).

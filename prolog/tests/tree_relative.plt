@@ -117,3 +117,55 @@ test(unreached_leaf_states_the_copy_not_a_class, [cleanup(cleanup(t_unr))]) :-
     assertion(sub_term(leaf(copy(1)), T1)).
 
 :- end_tests(law_forms).
+
+%   The law memo (tree_relative, LAW MEMO): what an update asks after more instances
+%   came must be what a memo made afresh gives.
+:- begin_tests(law_memo).
+
+test(memo_brought_up_to_date_is_a_fresh_one, [cleanup(cleanup(t_memo))]) :-
+    % 3x3 view, no wrap, one action `up`: every cell takes the label of the cell above
+    % it, the top row `out` but cell 2 `a` at the second instance; the law tests the
+    % cell ahead of the agent (cell 2), `b` at both instances (the leaf for `a` no
+    % instance reaches). Cell 2 holds for the first (`out` beyond the view), not both.
+    cleanup(t_memo),
+    new_model(t_memo, 3, 3, [up], [a, b, out], [], @(false), _{}),
+    Law = split(a(-1, 0), [a-leaf(alts([c(0, 0), c(-1, 0)])),
+                           b-leaf(alts([c(-1, 0), c(0, 0)]))], none),
+    Cells = [1, 2, 3, 4, 5, 6, 7, 8, 9],
+    experience:add_transition(t_memo, [a,b,a, b,b,a, a,a,b], up,
+                              [out,out,out, a,b,a, b,b,a], _),
+    action_law_cells(t_memo, [up-[Law]], 3-3, false, Cells, Pairs1),
+    experience:add_transition(t_memo, [b,b,b, a,b,b, b,a,a], up,
+                              [out,a,out, b,b,b, a,b,b], _),
+    action_law_cells(t_memo, [up-[Law]], 3-3, false, [4, 5], Pairs2a),
+    action_law_cells(t_memo, [up-[Law]], 3-3, false, Cells, Pairs2),
+    tree_relative:forget_law_memo(t_memo),
+    action_law_cells(t_memo, [up-[Law]], 3-3, false, Cells, Fresh),
+    assertion(Pairs2 == Fresh),
+    assertion(Pairs1 \== Pairs2),
+    assertion(memberchk(2-_, Pairs1)),
+    assertion(\+ memberchk(2-_, Pairs2)),
+    pairs_keys(Pairs2a, Keys2a),
+    assertion(Keys2a == [4, 5]).
+
+test(memo_forgotten_with_the_experience, [cleanup(cleanup(t_memo2))]) :-
+    % as above, one law "takes the label of the cell above": the first store's two
+    % instances part on cell 2 (`out`, then `a`), the next store's two (as many) agree
+    % on `a`. The memo of the first store (its generation) is not read for the next.
+    cleanup(t_memo2),
+    new_model(t_memo2, 3, 3, [up], [a, b, out], [], @(false), _{}),
+    Cells = [1, 2, 3, 4, 5, 6, 7, 8, 9],
+    Law = leaf(alts([c(-1, 0)])),
+    forall(member(P-N, [ [a,b,a, b,b,a, a,a,b]-[out,out,out, a,b,a, b,b,a],
+                         [b,a,b, a,b,b, b,a,a]-[out,a,out, b,a,b, a,b,b] ]),
+           experience:add_transition(t_memo2, P, up, N, _)),
+    action_law_cells(t_memo2, [up-[Law]], 3-3, false, Cells, Pairs1),
+    clear_experience(t_memo2),
+    forall(member(P-N, [ [b,a,b, a,b,b, b,a,a]-[out,a,out, b,a,b, a,b,b],
+                         [a,b,a, b,b,a, a,a,b]-[out,a,out, a,b,a, b,b,a] ]),
+           experience:add_transition(t_memo2, P, up, N, _)),
+    action_law_cells(t_memo2, [up-[Law]], 3-3, false, Cells, Pairs2),
+    assertion(\+ memberchk(2-_, Pairs1)),
+    assertion(memberchk(2-split(action, [up-leaf(class(a))], none), Pairs2)).
+
+:- end_tests(law_memo).
