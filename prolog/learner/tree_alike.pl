@@ -71,32 +71,45 @@ alike_fill_unguarded(Pairs, Filled) :-
 %   a set (Alike(V) an intersection), so a view's cells that follow one law give it once.
 alike_fill(Pairs, Guards, Filled) :-
     maplist(tree_form, Pairs, Formed),
-    findall(K-F, member(_-form(K, F, _), Formed), KFs0),
-    sort(1, @<, KFs0, KFs),
-    findall(V-Same, ( member(_-F, KFs), split_same(F, V, Same) ), VS0),
+    findall(K-T, member(_-form(K, T, _), Formed), KTs0),
+    sort(1, @<, KTs0, KTs),
+    maplist(form_evidence, KTs, Evidence),
+    findall(V-Same, ( member(e(VSames, _), Evidence), member(V-Same, VSames) ), VS0),
     keysort(VS0, VS),
     group_pairs_by_key(VS, Groups),
     maplist(alike_of, Groups, Alike0),
     list_to_assoc(Alike0, AlikeOf),
-    findall(V, ( member(_-F, KFs), sub_split(F, split(cell(_), Bs, none)),
-                 member(V-_, Bs) ), Vs0),
+    findall(V, ( member(e(_, Vs1), Evidence), member(V, Vs1) ), Vs0),
     sort(Vs0, Vs),
     convlist(fillable(AlikeOf), Vs, Alike),
     variant_sha1(Alike, AlikeKey),
     maplist(fill_pair(AlikeKey, Alike, Guards), Formed, Filled).
 
-%   tree_form(+Cell-Tree, -Cell-form(Key, Form, Cells)): Tree's form (copy_form/3) and
-%   its hash, kept by the tree's term_hash/2 (a model's trees mostly come again, the
-%   same, at its next fill; the tree kept is compared, so a hash shared is no error)
-tree_form(Cell-T, Cell-form(Key, Form, Cells)) :-
-    term_hash(T, H),
-    (   alike_tree_form(H, T0, Key0, Form0, Cells0),
-        T0 == T
-    ->  Key = Key0, Form = Form0, Cells = Cells0
+%   tree_form(+Cell-Tree, -Cell-form(Key, Tree, Cells)): the hash of Tree's form
+%   (copy_form/3) and the cells its copies name, kept by the tree's own hash (a model's
+%   trees mostly come again, the same, at its next fill; a hash, not the tree, is kept:
+%   a view's trees are large)
+tree_form(Cell-T, Cell-form(Key, T, Cells)) :-
+    variant_sha1(T, H),
+    (   alike_tree_form(H, Key0, Cells0)
+    ->  Key = Key0, Cells = Cells0
     ;   copy_form(T, Form, Cells),
         variant_sha1(Form, Key),
-        assertz(alike_tree_form(H, T, Key, Form, Cells)),
-        alike_memo_bound
+        assertz(alike_tree_form(H, Key, Cells)),
+        alike_memo_bound(Cells)
+    ).
+
+%   form_evidence(+Key-Tree, -e(VSames, Values)): what the form Key (that of Tree) tells
+%   the fill: its V-Same pairs (split_same/3) and the values its splits on a cell list
+form_evidence(Key-T, Evidence) :-
+    (   alike_form_evidence(Key, Evidence0)
+    ->  Evidence = Evidence0
+    ;   copy_form(T, Form, _),
+        findall(V-Same, split_same(Form, V, Same), VSames),
+        findall(V, ( sub_split(Form, split(cell(_), Bs, none)), member(V-_, Bs) ), Vs),
+        Evidence = e(VSames, Vs),
+        assertz(alike_form_evidence(Key, Evidence)),
+        alike_memo_bound(Evidence)
     ).
 
 %   every value some split lists that something can fill: with its Alike set, or with
@@ -138,30 +151,36 @@ sub_split(split(_, Bs, O), S) :-
 %   the cells of a view that follow one law (each copying its own neighbour) are filled
 %   once. (Ground numbers, not variables: the fill collects subtrees with findall/3,
 %   which would make each variable a new one.)
-fill_pair(AlikeKey, Alike, Guards, Cell-form(FormKey, Form, Cells), Cell-T) :-
+fill_pair(AlikeKey, Alike, Guards, Cell-form(FormKey, T0, Cells), Cell-T) :-
     (   alike_memo(AlikeKey, Guards, FormKey, FormOut)
     ->  true
-    ;   fill(Form, Alike, Filled),
+    ;   copy_form(T0, Form, _),
+        fill(Form, Alike, Filled),
         (   Guards == guarded -> FormOut = Filled ; unguard(Filled, FormOut) ),
         assertz(alike_memo(AlikeKey, Guards, FormKey, FormOut)),
-        alike_memo_bound
+        alike_memo_bound(FormOut)
     ),
     (   Cells == [] -> T = FormOut ; Map =.. [m|Cells], form_copies(FormOut, Map, T) ).
 
 :- dynamic
     alike_memo/4,                       % AlikeKey, guarded|unguarded, FormKey, FilledForm
-    alike_tree_form/5.                  % Hash, Tree, FormKey, Form, Cells (tree_form/2)
+    alike_tree_form/3,                  % TreeHash, FormKey, Cells (tree_form/2)
+    alike_form_evidence/2.              % FormKey, e(VSames, Values) (form_evidence/2)
 
-%   the memo's bound: past this many forms and filled forms it is forgotten (only time
-%   is lost; each holds a tree or two)
-alike_memo_limit(20000).
+%   the memo's bound: past this many cells of terms kept (term_size/2, 8 bytes each:
+%   some 32 MB) it is forgotten (only time is lost)
+alike_memo_limit(4000000).
 
-alike_memo_bound :-
+%   alike_memo_bound(+Kept): Kept was added to the memo
+alike_memo_bound(Kept) :-
     alike_memo_limit(Max),
-    flag(tree_alike_memo, N, N + 1),
-    (   N >= Max
+    term_size(Kept, Size0),
+    Size is Size0 + 10,                 % and the clause's own
+    flag(tree_alike_memo, N, N + Size),
+    (   N + Size > Max
     ->  retractall(alike_memo(_, _, _, _)),
-        retractall(alike_tree_form(_, _, _, _, _)),
+        retractall(alike_tree_form(_, _, _)),
+        retractall(alike_form_evidence(_, _)),
         flag(tree_alike_memo, _, 0)
     ;   true
     ).

@@ -651,10 +651,10 @@ cell_reading(C, Shape, Wraps, I-r(N0, Ranked), I-Leaf) :-
     law_memo_groups/4,
     law_memo_holds/7.
 
-%   the memo's bound: past this many readings kept plus instances routed, a model's
-%   memo is forgotten (only time is lost: it is recomputed from the instances). A few
-%   hundred thousand small facts, the instances' ids a few megabytes.
-law_memo_limit(400000).
+%   the memo's bound: past this many cells of terms kept (8 bytes each: some 32 MB), a
+%   model's memo is forgotten (only time is lost: it is recomputed from the instances).
+%   A reading kept is some 25 cells (its bitsets), an instance routed 3 (its id).
+law_memo_limit(4000000).
 
 %   memo_groups(+Model, +Numbered, +Action, +Shape, +Wraps, -Key, -Groups) is semidet:
 %   leaf_groups/6 from the memo, as I-g(Len, FirstId, Ids) (ids of the instances at leaf
@@ -672,7 +672,7 @@ memo_groups(Model, Numbered, Action, Shape, Wraps, Key, Groups) :-
         route_ids(From, Count, Model, Numbered, Action, Shape, Groups0, Groups),
         retractall(law_memo_groups(Model, Key, _, _)),
         assertz(law_memo_groups(Model, Key, Count, Groups)),
-        Routed is Count - Seen,
+        Routed is 3 * (Count - Seen),
         law_memo_bound(Model, Routed)
     ),
     Groups \== broken.
@@ -749,12 +749,11 @@ reading_mask(Model-Key, I, F, g(Len, _, Ids), N0, Want, Shape, Wraps, Hold) :-
     ->  true
     ;   retractall(law_memo_holds(Model, Key, I, F, _, _, _)),
         assertz(law_memo_holds(Model, Key, I, F, Len, Judged, Hold)),
-        (   Stored == none -> law_memo_bound(Model, 1) ; true )
+        (   Stored == none -> law_memo_bound(Model, 25) ; true )
     ).
 
-%   law_memo_bound(+Model, +More): More readings kept or instances routed; past the
-%   bound the model's memo is forgotten (a count per model, not predicate_property/2,
-%   which counts the clauses)
+%   law_memo_bound(+Model, +More): More cells kept; past the bound the model's memo is
+%   forgotten (a count per model, not predicate_property/2, which counts the clauses)
 law_memo_bound(Model, More) :-
     law_memo_limit(Max),
     flag(law_memo_size(Model), N, N + More),
