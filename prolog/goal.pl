@@ -310,8 +310,8 @@ grid_part(Model, H, W, Percept, Grid) :-
 
 %!  goal_features(+Model, +Percept:list, -Features:list) is det.
 %
-%   The features of Percept, as readable terms near(L, D), within(L, D), at(DR, DC, L), in
-%   the preference order.
+%   The features of Percept, as readable terms near(L, D), within(L, D), at(DR, DC, L)
+%   (and the mission and twin features where Model has them), in the preference order.
 goal_features(Model, Percept0, Features) :-
     goal_model_shape(Model, H, W),
     goal_view(Model, H, W, Percept0, Percept),
@@ -1228,8 +1228,9 @@ mission_base(B) :- B is 1 << 37.
 mission_neg_bit(B) :- B is 1 << 33.
 
 %   mission_code(?Neg, ?Kind, ?A, ?XY, ?V, ?F): kinds 0 obj_in, 1 obj_within, 2 obj_at,
-%   3 obj_near, 4 attr, each kind's negation right after it; A the object, XY the offset,
-%   distance, second object or attribute name's index, V the value's label index
+%   3 obj_near, 4 attr, 5 twin (the section "Twin features"), each kind's negation right
+%   after it; A the object, XY the offset, distance, second object or attribute name's
+%   index, V the value's label index
 mission_code(Neg, Kind, A, XY, V, F) :-
     integer(F), !,
     mission_base(Base),
