@@ -126,9 +126,12 @@ def test_the_bridge_consults_the_api_only():
 
 
 def test_help_does_not_start_prolog():
+    """``lead1 --help`` imports neither Prolog nor the modules that only commands need (the
+    world model, the output files' writer): its start-up is click's and the commands'."""
+    heavy = ('janus_swi', 'matplotlib', 'lead1.model.world_model', 'lead1.outputs')
     code = ("import sys\nfrom lead1.cli import main\n"
             "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
-            "print('HEAVY', sorted(m for m in ('janus_swi', 'matplotlib') if m in sys.modules))")
+            f"print('HEAVY', sorted(m for m in {heavy!r} if m in sys.modules))")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert "Usage" in proc.stdout
     assert proc.stdout.strip().splitlines()[-1] == "HEAVY []"

@@ -6,8 +6,7 @@ from pathlib import Path
 
 import click
 
-from lead1.model.world_model import SEARCHES
-from lead1.outputs import check_files
+from lead1.model.orders import SEARCHES
 
 
 class _DepthType(click.ParamType):
@@ -58,6 +57,7 @@ def learn_cmd(transitions, out, max_depth, search, node_budget, time_limit, wrap
     from lead1.model.world_model import WorldModel, model_outputs
     from lead1.model.laws import cell_ranges
     from lead1.model.transitions import file_vocabulary, read_transitions
+    from lead1.outputs import check_files
 
     if time_limit is not None and math.isinf(time_limit):
         time_limit = None               # inf seconds: no limit, as without the option
@@ -123,7 +123,7 @@ def predict_cmd(model_file, transitions, out):
 
     from lead1.model.evaluate import predict_transitions
     from lead1.model.world_model import check_transitions, load_model_file
-    from lead1.outputs import write_lines
+    from lead1.outputs import check_files, write_lines
     from lead1.model.transitions import read_transitions
 
     from lead1.model.world_model import experience_path

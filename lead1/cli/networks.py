@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import click
 
-from lead1.outputs import check_files
-
 
 @click.command("bnet")
 @click.argument("network", metavar="FILE", type=click.Path(dir_okay=False))
@@ -20,7 +18,7 @@ def bnet_cmd(network, out, states, seed):
     BooleNet .net): one line per state, one attribute per variable, labels 0 and 1,
     the action `step`."""
     from lead1.networks.bnet import all_states, network_transitions, read_network, sample_states
-    from lead1.outputs import write_lines
+    from lead1.outputs import check_files, write_lines
 
     check_files({"FILE": network}, {"--out": out})
     net = read_network(network)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from lead1.cli.common import print_table, short_int
-from lead1.model.world_model import SEARCHES
+from lead1.model.orders import SEARCHES
 
 
 def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params, **options):

@@ -27,14 +27,12 @@ from pathlib import Path
 from typing import Sequence
 
 from lead1.errors import InputError, Lead1Error, OutputError, where
+from lead1.model.orders import SEARCHES
 from lead1.model.vocabulary import Vocabulary, paper_vocabulary
 
 #: max_depth's value for each cell's smallest depth with a consistent tree
 AUTO_DEPTH = "auto"
 
-#: search orders: the paper's, the shallowest tree (with the frame rule), shallowest without it,
-#: and shallowest laws shared by cells relative to the agent and the cell
-SEARCHES = ("paper", "shallowest", "shallowest_plain", "relative")
 
 _Q_NEW = "lead1_api:new_model(M, H, W, Actions, Labels, Attributes, Wraps, Opts)"
 _Q_PUT = "lead1_api:set_trees(M, Trees, Opts)"
