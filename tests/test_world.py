@@ -195,6 +195,18 @@ def test_next_to_wraps_on_torus():
                                           if world.next_to(p, "tree")]
 
 
+def test_goal_states_kept_per_label_and_handed_out_as_copies():
+    """A fixed world's environment asks for its goal states at every reset: they are
+    kept per label, and a caller changing its list changes nothing kept."""
+    world = World(WORLD5)
+    trees = world.goal_states("tree")
+    trees.clear()
+    assert world.goal_states("tree") == [p for p in world.passable_cells()
+                                          if world.next_to(p, "tree")] != []
+    assert world.goal_states("rock") == [p for p in world.passable_cells()
+                                          if world.next_to(p, "rock")]
+
+
 def test_bfs_hand_checked():
     fig = World(lay(""". s .
 s . .

@@ -74,7 +74,7 @@ class World:
 
     __slots__ = (
         "layout", "height", "width", "topology", "view", "view_shape",
-        "_percepts", "_steps", "_passable", "_components",
+        "_percepts", "_steps", "_passable", "_components", "_goal_states",
     )
 
     def __init__(self, layout: Iterable[Iterable[str]], topology: str = "torus",
@@ -109,6 +109,7 @@ class World:
             if rows[r][c] not in OBSTACLES
         )
         self._components: dict[Pos, int] | None = None
+        self._goal_states: dict[str, tuple[Pos, ...]] = {}
 
     # -- cells ------------------------------------------------------------------------
     def __repr__(self) -> str:
@@ -272,8 +273,13 @@ class World:
         return self.passable(start) and self.component(start) == self.component(goal)
 
     def goal_states(self, label: str) -> list[Pos]:
-        """Passable cells where ``next_to(pos, label)`` holds, row by row."""
-        return [p for p in self.passable_cells() if self.next_to(p, label)]
+        """Passable cells where ``next_to(pos, label)`` holds, row by row. Kept per label:
+        a fixed world's environment asks at every reset, and the layout never changes."""
+        cells = self._goal_states.get(label)
+        if cells is None:
+            cells = tuple(p for p in self.passable_cells() if self.next_to(p, label))
+            self._goal_states[label] = cells
+        return list(cells)
 
     def unsolvable(self, start: Pos | None, goal: Pos | None = None,
                    label: str | None = None) -> tuple[str, str] | None:
