@@ -262,3 +262,33 @@ def test_local_merge_runs_a_capped_exploration_search_again_merged(monkeypatch):
     _, st = _trial(DOORKEY5, 1, 6, with_env_defaults(DOORKEY5, "lead1",
                                                      {**capped, "local_merge": False}))
     assert st["merged_searches"] == 0 and {m for m, _ in modes} == {"none"}
+
+
+def test_lava_crossing_goal_searches_stay_within_the_worlds_poses(monkeypatch):
+    # issue 22's 17 x 17 views: LavaCrossingS9N1 seed 7000 with the MiniGrid defaults.
+    # A model that predicts the world right meets at most one state per pose (4
+    # directions x the 9 x 9 world's cells; nothing to carry there), so its goal
+    # searches find their plans within that many nodes. Before the relative laws read
+    # the other paths' copies (commit 165d130), far cells' own trees predicted worlds
+    # with walls and lava gone and cells unknown: the same run's goal searches met
+    # thousands of them, the 2,890-node cap four times in the first 8 episodes (a
+    # median plan of 235 ms of CPU over 30 episodes, not 3)
+    from lead1.envs.defaults import with_env_defaults
+    import lead1.model.planner as planner
+
+    env = "MiniGrid-LavaCrossingS9N1-v0"
+    plan = planner.plan
+    goal_searches = []
+
+    def spy(model, percept, goal_percept=None, **kwargs):
+        r = plan(model, percept, goal_percept, **kwargs)
+        if kwargs.get("explore") is None and kwargs.get("node_cap") != "auto":
+            goal_searches.append((r["status"], r["nodes"]))
+        return r
+
+    monkeypatch.setattr(planner, "plan", spy)
+    rows, _ = _trial(env, 7000, 8, with_env_defaults(env, "lead1", {}))
+    assert len(goal_searches) >= 5, "too few goal searches: no test"
+    poses = 4 * 9 * 9
+    assert all(s == "found" and n <= poses for s, n in goal_searches), goal_searches
+    assert sum(r["reached"] for r in rows) >= 6
