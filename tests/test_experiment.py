@@ -196,6 +196,33 @@ def test_run_verdict_is_the_reports_on_the_same_rows(tmp_path, task, verdict):
     assert pooled[4:] == (["solved"] if verdict == "solved" else ["not", "solved"])
 
 
+def test_run_verdict_on_minigrid_asks_success_as_the_suite_does(capsys):
+    """Episodes that fail early (lava) lower the ratio: on a MiniGrid id `lead1 run`
+    judges as the suite benchmark does (success >= 95% and ratio <= 1.2), the paper's
+    tasks by the ratio alone."""
+    from lead1.cli.run import _print_summary
+    from lead1.envs.defaults import env_criterion
+    from lead1.runs.results import PAPER_CRITERION, make_row
+
+    minigrid = env_criterion("MiniGrid-LavaGapS5-v0")
+    assert (minigrid.max_ratio, minigrid.min_success) == (1.2, 0.95)
+    assert env_criterion("lead1/Task02-v0") == env_criterion(None) == PAPER_CRITERION
+    # 50 episodes of optimal length 5: 44 reached in 5 actions, 6 ended in lava after 1
+    rows = [make_row("t", "lead1", 0, 7, e, 5 if e >= 6 else 1, 5, e >= 6,
+                     env="MiniGrid-LavaGapS5-v0") for e in range(50)]
+    pooled = lambda out: [x.split() for x in out.splitlines() if x.split()[:1] == ["all"]][0]
+    _print_summary(rows, "lead1", "t")
+    assert pooled(capsys.readouterr().out)[-1] == "solved"          # ratio 0.90 <= 1.5
+    _print_summary(rows, "lead1", "t", minigrid)
+    out = capsys.readouterr().out
+    assert pooled(out)[-3:] == ["88%", "not", "solved"]
+    assert "success >= 95% and ratio <= 1.2 over the last 50 epochs" in out
+    for e in range(6):                                  # all reached: solved there too
+        rows[e] = make_row("t", "lead1", 0, 7, e, 5, 5, True, env="MiniGrid-LavaGapS5-v0")
+    _print_summary(rows, "lead1", "t", minigrid)
+    assert pooled(capsys.readouterr().out)[-2:] == ["100%", "solved"]
+
+
 def test_run_summary_without_optimal_lengths_gives_success_not_a_verdict(capsys):
     from lead1.cli.run import _print_summary
     from lead1.runs.results import make_row

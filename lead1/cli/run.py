@@ -37,7 +37,9 @@ def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params,
                                      on_start=lambda total: bar.start(epochs=total),
                                      progress=lambda n: bar.advance("epochs", n),
                                      env_id=env_id, record=record, **options)
-    _print_summary(rows, agent_name, env_id or t.name)
+    from lead1.envs.defaults import env_criterion
+
+    _print_summary(rows, agent_name, env_id or t.name, env_criterion(env_id))
     if out:
         click.echo(f"wrote {len(rows)} rows to {out}")
     for f in record.written if record is not None else ():
@@ -45,38 +47,48 @@ def _run_with_progress(task_spec, agent_name, trials, epochs, seed, out, params,
     return rows
 
 
-def _print_summary(rows, agent_name, task_name):
-    """The table of ``lead1 run``: each trial, then all pooled with the verdict; for rows
-    without optimal lengths, the success rate instead of the ratio (no verdict)."""
+def _print_summary(rows, agent_name, task_name, criterion=None):
+    """The table of ``lead1 run``: each trial, then all pooled with the verdict of
+    ``criterion`` (a :class:`lead1.runs.results.Criterion`; the paper's by default); for
+    rows without optimal lengths, the success rate instead of the ratio (no verdict).
+    Where the criterion asks a success rate, each row shows it beside the ratio."""
     from rich import box
     from rich.table import Table
 
     from lead1.runs import results
 
+    criterion = criterion or results.PAPER_CRITERION
     last = results.LAST_EPOCHS
     table = Table(title=f"{agent_name} on {task_name}: the last {last} epochs of each trial",
                   box=box.SIMPLE_HEAD)
     (pooled,) = results.summarize(rows, last).values()
     known = pooled.ratio is not None
+    with_success = not known or criterion.min_success > 0
     heads = ["trial", "seed", "reached", "mean actions"]
-    heads += ["mean optimal", "ratio"] if known else ["success"]
+    heads += ["mean optimal", "ratio"] if known else []
+    heads += ["success"] if with_success else []
     for h in heads:
         table.add_column(h, justify="right")
     for st in results.summarize_trials(rows, last):
         cells = [str(st.trial), short_int(st.seed), f"{st.reached}/{st.epochs}",
                  f"{st.actions_mean:.2f}"]
-        cells += ([f"{st.optimal_mean:.2f}", f"{st.ratio:.2f}"] if known
-                  else [f"{st.success:.0%}"])
+        cells += [f"{st.optimal_mean:.2f}", f"{st.ratio:.2f}"] if known else []
+        cells += [f"{st.success:.0%}"] if with_success else []
         table.add_row(*cells)
     if known:
-        verdict = "solved" if pooled.solved else "not solved"
-        table.add_row("all", "", "", f"{pooled.actions_pooled:.2f}",
-                      f"{pooled.optimal_mean:.2f}", f"{pooled.ratio:.2f} {verdict}",
-                      style="bold")
+        verdict = "solved" if criterion.holds(pooled.ratio, pooled.success) else "not solved"
+        cells = ["all", "", "", f"{pooled.actions_pooled:.2f}", f"{pooled.optimal_mean:.2f}"]
+        if with_success:
+            cells += [f"{pooled.ratio:.2f}", f"{pooled.success:.0%} {verdict}"]
+        else:
+            cells += [f"{pooled.ratio:.2f} {verdict}"]
+        table.add_row(*cells, style="bold")
     else:
         table.add_row("all", "", "", f"{pooled.actions_pooled:.2f}",
                       f"{pooled.success:.0%} (no optimal lengths: no verdict)", style="bold")
     print_table(table, width=100)
+    if known and with_success:
+        click.echo(f"solved: {criterion.describe()} over the last {last} epochs, pooled")
 
 
 @click.command("run")
@@ -127,8 +139,11 @@ def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, mod
     print a summary.
 
     The summary pools the last 50 epochs of every trial: SOLVED when their actions sum to
-    at most 1.5 times their optimal lengths (docs/reconstruction.md#tasks-and-verdicts).
-    For an env without optimal lengths it gives the success rate instead.
+    at most 1.5 times their optimal lengths (docs/reconstruction.md#tasks-and-verdicts);
+    on a MiniGrid or BabyAI id, as the suite benchmark judges, when at least 95% of
+    them reached the goal and their actions sum to at most 1.2 times their optimal
+    lengths (a failure there ends an episode early). For an env without optimal lengths
+    it gives the success rate instead.
 
     Defaults by kind of env: the paper's tasks (TASK, a task file, lead1/TaskNN-v0) run
     LEAD1 with the paper's defaults; a MiniGrid or BabyAI id (--env) with {minigrid}

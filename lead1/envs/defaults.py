@@ -74,6 +74,26 @@ def env_defaults(env_id: str | None, agent_name: str) -> dict:
     return dict(_CACHE[key])
 
 
+def env_criterion(env_id: str | None):
+    """The :class:`lead1.runs.results.Criterion` ``lead1 run`` judges the env ``env_id``
+    by: its adapter's ``verdict`` (MiniGrid and BabyAI: the suite benchmark's), else the
+    paper's (``None``, a paper's task, a task file, the project's grid envs)."""
+    from lead1.runs.results import PAPER_CRITERION, Criterion
+
+    if env_id is None:
+        return PAPER_CRITERION
+    key = (env_id, "verdict")
+    if key not in _CACHE:
+        from lead1.envs.registration import make
+
+        env = make(env_id)
+        try:
+            _CACHE[key] = dict(getattr(adapter_for(env, env_id), "verdict", {}))
+        finally:
+            env.close()
+    return Criterion(**_CACHE[key])
+
+
 def with_env_defaults(env_id: str | None, agent_name: str, params: dict | None) -> dict:
     """``params`` over the env's defaults: a key the caller gives wins."""
     return {**env_defaults(env_id, agent_name), **(params or {})}

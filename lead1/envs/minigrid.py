@@ -216,6 +216,10 @@ class MiniGridAdapter:
     name = "minigrid"
     #: the agents' defaults on MiniGrid and BabyAI, beneath --param (lead1.envs.defaults)
     defaults = {"lead1": LEAD1_MINIGRID}
+    #: ``lead1 run``'s verdict on MiniGrid and BabyAI (lead1.envs.defaults.env_criterion):
+    #: the suite benchmark's, since a failure (lava, a wrong pick-up) ends an episode in
+    #: few actions and the ratio alone would count it for the agent
+    verdict = {"max_ratio": 1.2, "min_success": 0.95}
 
     def __init__(self):
         self._env = None

@@ -383,6 +383,40 @@ def verdict(ratio: float | None) -> bool | None:
     return None if ratio is None else ratio <= SOLVED_RATIO
 
 
+@dataclass(frozen=True)
+class Criterion:
+    """When pooled last epochs count as solved: their ratio at most ``max_ratio`` and the
+    fraction of them that reached the goal at least ``min_success``.
+
+    The paper's (:data:`PAPER_CRITERION`) is the ratio alone: its tasks end an epoch
+    only at the goal or the step cap, so an epoch that missed the goal shows in the
+    ratio. Where an episode can end early without the goal (MiniGrid's lava, a wrong
+    object picked up), a failure ends it in few actions and lowers the ratio, so such
+    envs' adapters declare a success rate too (``verdict``, e.g. MiniGrid's: the
+    suite benchmark's criterion).
+    """
+
+    max_ratio: float = SOLVED_RATIO
+    min_success: float = 0.0
+
+    def holds(self, ratio: float | None, success: float) -> bool | None:
+        """Solved; None when there is no ratio."""
+        if ratio is None:
+            return None
+        return ratio <= self.max_ratio and success >= self.min_success
+
+    def describe(self) -> str:
+        """The criterion in words, e.g. ``ratio <= 1.5``."""
+        words = f"ratio <= {self.max_ratio:g}"
+        if self.min_success > 0:
+            words = f"success >= {self.min_success:.0%} and {words}"
+        return words
+
+
+#: The paper's verdict: the pooled ratio alone (docs/reconstruction.md#tasks-and-verdicts).
+PAPER_CRITERION = Criterion()
+
+
 def _trials(rows: Iterable[dict]) -> dict[tuple[str, str], dict[tuple[int, int], list[dict]]]:
     out: dict = {}
     for r in rows:
