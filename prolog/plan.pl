@@ -1275,15 +1275,25 @@ compile_action(Model, N, Specs, A) :-
 
 %   model_trees(+Model, +N, -Trees): Model's trees of cells 1..N as trees(T1, ..., TN),
 %   a cell without a tree an unbound argument (so that compiling N cells reads each
-%   cell's tree in constant time, where a list of pairs was walked for every cell)
+%   cell's tree in constant time, where a list of pairs was walked for every cell).
+%   Read from the learner's array of the current generation (tree:tree_array/3, the
+%   first model_tree/3 tree of each cell, as this read before), which copies no tree:
+%   a findall/3 of model_tree/3 copied every tree twice, out of the database and out of
+%   the bag, at each search of a new generation (task 10: 49,000 trees, about 2% of
+%   its trial's CPU).
 model_trees(Model, N, Trees) :-
+    tree:tree_array(Model, N, Array),
     functor(Trees, trees, N),
-    findall(C-T, ( tree:model_tree(Model, C, T), integer(C), C >= 1, C =< N ), CTs),
-    foldl(set_tree, CTs, Trees, _).
+    array_trees(1, N, Array, Trees).
 
-set_tree(C-T, Trees, Trees) :-
-    arg(C, Trees, T0),
-    (   var(T0) -> T0 = T ; true ).             % the first tree of a cell, as memberchk/2
+array_trees(C, N, Array, Trees) :-
+    (   C > N
+    ->  true
+    ;   arg(C, Array, T),
+        (   T == no_tree -> true ; arg(C, Trees, T) ),
+        C1 is C + 1,
+        array_trees(C1, N, Array, Trees)
+    ).
 
 %   cell_skeleton(+Specs, +PT, +Next, +Cell, +Keyed0, -Keyed): Cell's tree specialised
 %   to the action (in Specs). A leaf (or no tree) is its label now, in Next; else the

@@ -14,7 +14,8 @@
             model_consistent/2,         % +Model, -Violations
             clear_model/1,              % +Model
             set_model_trees/2,          % +Model, +CellTreePairs
-            model_generation/2          % +Model, -Generation
+            model_generation/2,         % +Model, -Generation
+            tree_array/3                % +Model, +N, -Trees
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -449,7 +450,9 @@ judged_tree(model(Trees), _, Cell, T) :-
     arg(Cell, Trees, T),
     T \== no_tree.
 
-%   tree_array(+Model, +N, -Trees): arg C of Trees is model_tree/3's tree of cell C
+%!  tree_array(+Model, +N, -Trees) is det.
+%
+%   Arg C of Trees is model_tree/3's tree of cell C
 %   (1..N), or `no_tree`, for Model's current generation (model_generation/2), kept in
 %   a global variable (tree_array_key/2): reading it copies no tree, where model_tree/3
 %   copies the whole tree out of the database at every call (an update's check of
