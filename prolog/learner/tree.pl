@@ -100,6 +100,7 @@ The learner is seven modules, one concern each:
     model_stat/2,                       % Model, Dict of the last learn/update
     model_total/3,                      % Model, Key, Count (cumulative)
     generation/2,                       % Model, Generation (model_generation/2)
+    tree_count/3,                       % Model, Generation, Trees (model_tree_count/2)
     model_law/2.                        % Model, the shared law of search `relative`
 
 %!  model_tree(?Model, ?Cell, ?Tree) is nondet.
@@ -653,6 +654,7 @@ clear_model(Model) :-
     retractall(model_stat(Model, _)),
     retractall(model_total(Model, _, _)),
     retractall(model_law(Model, _)),
+    retractall(tree_count(Model, _, _)),
     tree_array_key(Model, Key),
     (   nb_current(Key, _) -> nb_delete(Key) ; true ),
     bump_generation(Model).
@@ -693,7 +695,7 @@ record_stats(Model, Op, Cells, St, Secs0) :-
     findall(C, cell_status(Model, C, failed(_)), Failed),
     findall(C-W, cell_status(Model, C, exhausted(W)), Exh),
     findall(C, cell_status(Model, C, unproven(_)), Unproven),
-    aggregate_all(count, model_tree(Model, _, _), Trees),
+    model_tree_count(Model, Trees),
     experience_width(Model, NCells),
     transition_count(Model, Count),
     add_total(Model, nodes, Nodes, TN),
@@ -706,6 +708,24 @@ record_stats(Model, Op, Cells, St, Secs0) :-
              seconds:Secs, total_nodes:TN, total_cache_hits:TH, memo_entries:ME},
     retractall(model_stat(Model, _)),
     assertz(model_stat(Model, Dict)).
+
+%   model_tree_count(+Model, -Trees): the number of Model's model_tree/3 facts, counted
+%   once per model generation (model_generation/2 changes with every change of its
+%   trees). Counting them calls model_tree/3, which copies each tree out of the
+%   database, and an update that rebuilds nothing leaves them as they were: counted at
+%   every update, 70,000 tree copies in task 10's trial, four in five of them at
+%   updates that rebuilt nothing in task 8's. A model without a generation (facts
+%   asserted by hand) is counted at each call.
+model_tree_count(Model, Trees) :-
+    (   generation(Model, G)
+    ->  (   tree_count(Model, G, Trees0)
+        ->  Trees = Trees0
+        ;   aggregate_all(count, model_tree(Model, _, _), Trees),
+            retractall(tree_count(Model, _, _)),
+            assertz(tree_count(Model, G, Trees))
+        )
+    ;   aggregate_all(count, model_tree(Model, _, _), Trees)
+    ).
 
 add_total(Model, Key, N, Total) :-
     (   retract(model_total(Model, Key, T0)) -> true ; T0 = 0 ),
