@@ -379,11 +379,14 @@ node_cands([C|Cs], [L|Ls], Cands) :-
 
 %   the recorded-database key of the split state of Path (kept in state_key/2 for
 %   forget_memo/1), or `none`: a full build (no instance added since a last build) keeps
-%   no split states, as it would not use them
+%   no split states, as it would not use them. The key is made from the SHA-1 of
+%   Tag-Cell-Path (ground), about half the CPU of writing them out with format/3
+%   (one key a node expanded: 41,000 in task 10's trial)
 state_key(Ctx, Tag, Cell, Path, Key) :-
     (   ( Tag == none ; ctx_delta(Ctx, 0) )
     ->  Key = none
-    ;   format(atom(Key), 'lead1_tree_ss_~q_~q_~q', [Tag, Cell, Path]),
+    ;   variant_sha1(Tag-Cell-Path, Hash),
+        atom_concat(lead1_tree_ss_, Hash, Key),
         (   state_key(Tag, Key)
         ->  true
         ;   assertz(state_key(Tag, Key)),
