@@ -1180,33 +1180,75 @@ list_step(Pred, PT, Action, NT) :-
 %   from): an update mostly rebuilds trees that split on the action first, and changes
 %   the branch of the action it observed, so most actions' clauses stay (task 10: three
 %   compilations of four avoided). The generation stays the first check, which costs
-%   nothing.
+%   nothing. Where the learner tells which cells' trees changed since the generation
+%   compiled last (tree:changed_cells/3: the updates of the paper's order), only those
+%   cells are specialised again (changed_specs/6); the others keep their specialised
+%   trees (task 8: a few cells of 49 a generation, 539 generations compiled).
 ensure_compiled(Model, Percept) :-
     tree:model_generation(Model, Gen),
     length(Percept, N),
     (   compiled_generation(Model, Gen-N)
     ->  true
-    ;   retractall(compiled_generation(Model, _)),
+    ;   (   compiled_generation(Model, Gen0-N),
+            tree:changed_cells(Model, Gen0, Cells)
+        ->  Changed = cells(Cells)
+        ;   Changed = all
+        ),
+        retractall(compiled_generation(Model, _)),
         model_trees(Model, N, CTs),
         (   catch(model_actions(Model, Actions), _, fail) -> true ; Actions = [] ),
         forall(( compiled_specs(Model, A, _, _), \+ memberchk(A, Actions) ),
                forget_action(Model, A)),
-        forall(member(A, Actions), ensure_action(Model, N, CTs, A)),
+        forall(member(A, Actions), ensure_action(Model, N, CTs, Changed, A)),
         assertz(compiled_generation(Model, Gen-N))
     ).
 
-%   ensure_action(+Model, +N, +CTs, +A): Model's clause for action A is that of the
-%   trees CTs specialised to A (compiled now unless those of its clause are the same)
-ensure_action(Model, N, CTs, A) :-
-    functor(Specs, s, N),
-    specialise_cells(1, N, CTs, A, Specs),
-    (   compiled_specs(Model, A, N, Specs0),
-        Specs0 == Specs
-    ->  true
-    ;   forget_action(Model, A),
-        compile_action(Model, N, Specs, A),
-        assertz(compiled_specs(Model, A, N, Specs))
+%   ensure_action(+Model, +N, +CTs, +Changed, +A): Model's clause for action A is that
+%   of the trees CTs specialised to A (compiled now unless those of its clause are the
+%   same). Changed is cells(Cells), the cells whose trees may differ from those the
+%   clause was compiled from, or `all`.
+ensure_action(Model, N, CTs, Changed, A) :-
+    (   Changed = cells(Cells),
+        compiled_specs(Model, A, N, Specs0)
+    ->  changed_specs(Cells, N, CTs, A, Specs0, Same),
+        (   Same == true
+        ->  true
+        ;   recompile_action(Model, N, Specs0, A)
+        )
+    ;   functor(Specs, s, N),
+        specialise_cells(1, N, CTs, A, Specs),
+        (   compiled_specs(Model, A, N, Specs0),
+            Specs0 == Specs
+        ->  true
+        ;   recompile_action(Model, N, Specs, A)
+        )
     ).
+
+recompile_action(Model, N, Specs, A) :-
+    forget_action(Model, A),
+    compile_action(Model, N, Specs, A),
+    assertz(compiled_specs(Model, A, N, Specs)).
+
+%   changed_specs(+Cells, +N, +CTs, +A, !Specs, -Same): the specialised trees of Cells
+%   (those up to N) made again from CTs in Specs (the clause's, read from
+%   compiled_specs/4: a copy, set in place); Same is `true` if none of them changed.
+%   The other cells' trees are those Specs was made from, so it is then what
+%   specialise_cells/5 would make.
+changed_specs([], _, _, _, _, Same) :-
+    (   var(Same) -> Same = true ; true ).
+changed_specs([C|Cs], N, CTs, A, Specs, Same) :-
+    (   C =< N
+    ->  arg(C, CTs, T0),
+        (   nonvar(T0) -> specialise(T0, A, T) ; T = none ),
+        arg(C, Specs, T1),
+        (   T1 == T
+        ->  true
+        ;   setarg(C, Specs, T),
+            Same = false
+        )
+    ;   true
+    ),
+    changed_specs(Cs, N, CTs, A, Specs, Same).
 
 forget_action(Model, A) :-
     retractall(compiled_percept(Model, A, _, _)),

@@ -15,7 +15,8 @@
             clear_model/1,              % +Model
             set_model_trees/2,          % +Model, +CellTreePairs
             model_generation/2,         % +Model, -Generation
-            tree_array/3                % +Model, +N, -Trees
+            tree_array/3,               % +Model, +N, -Trees
+            changed_cells/3             % +Model, +Generation0, -Cells
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -101,6 +102,7 @@ The learner is seven modules, one concern each:
     model_total/3,                      % Model, Key, Count (cumulative)
     generation/2,                       % Model, Generation (model_generation/2)
     tree_count/3,                       % Model, Generation, Trees (model_tree_count/2)
+    generation_steps/2,                 % Model, [G-G0-Cells, ...] (changed_cells/3)
     model_law/2.                        % Model, the shared law of search `relative`
 
 %!  model_tree(?Model, ?Cell, ?Tree) is nondet.
@@ -346,7 +348,8 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
                 bump_generation(Model),
                 (   abstaining(Opts)
                 ->  true                    % every tree filled again: no refresh
-                ;   refresh_tree_array(Model, G0, Rebuilt)
+                ;   refresh_tree_array(Model, G0, Rebuilt),
+                    note_generation_step(Model, G0, Rebuilt)
                 )
             )
         )
@@ -497,6 +500,49 @@ refresh_tree_array(Model, G0, Cells) :-
         nb_setarg(1, TA, G)
     ;   true
     ).
+
+%!  changed_cells(+Model, +G0, -Cells) is semidet.
+%
+%   Cells holds every cell whose model_tree/3 tree may differ between Model's
+%   generation G0 and its current one (model_generation/2); fails where that is not
+%   known. Known across the last steps of updates that rebuilt Cells and filled no
+%   other tree (note_generation_step/3), what a compiled form of the trees (plan.pl)
+%   needs to make again only those cells. Any other change of the trees (a learn, an
+%   update in another order or that fills, trees given, a clear) breaks the chain.
+changed_cells(Model, G0, Cells) :-
+    model_generation(Model, G),
+    (   G == G0
+    ->  Cells = []
+    ;   generation_steps(Model, Steps),
+        steps_cells(Steps, G, G0, Cells0),
+        sort(Cells0, Cells)
+    ).
+
+steps_cells([G1-G01-Cs|Steps], G, G0, Cells) :-
+    G1 == G,
+    (   G01 == G0
+    ->  Cells = Cs
+    ;   append(Cs, Cells1, Cells),
+        steps_cells(Steps, G01, G0, Cells1)
+    ).
+
+%   note_generation_step(+Model, +G0, +Cells): Model's trees went from generation G0
+%   to the current one changing only Cells' trees; the last max_generation_steps/1
+%   steps are kept, newest first
+note_generation_step(Model, G0, Cells) :-
+    model_generation(Model, G),
+    (   retract(generation_steps(Model, Steps0)) -> true ; Steps0 = [] ),
+    max_generation_steps(Max),
+    length(Steps0, Len),
+    (   Len >= Max
+    ->  Keep is Max - 1,
+        length(Steps1, Keep),
+        append(Steps1, _, Steps0)
+    ;   Steps1 = Steps0
+    ),
+    assertz(generation_steps(Model, [G-G0-Cells|Steps1])).
+
+max_generation_steps(8).
 
 tree_array_key(Model, Key) :-
     atom_concat(lead1_tree_array_, Model, Key).
@@ -655,6 +701,7 @@ clear_model(Model) :-
     retractall(model_total(Model, _, _)),
     retractall(model_law(Model, _)),
     retractall(tree_count(Model, _, _)),
+    retractall(generation_steps(Model, _)),
     tree_array_key(Model, Key),
     (   nb_current(Key, _) -> nb_delete(Key) ; true ),
     bump_generation(Model).

@@ -267,6 +267,36 @@ test(split_states_are_two_records_a_key, [cleanup(cleanup(t_ss))]) :-
            ( findall(T-R, recorded(Key, T, R), Records),
              assertion(Records = [ss(_, BRef, _)-_, kc(_, _)-BRef]) )).
 
+%   changed_cells/3 after each update in the paper's order: every cell whose tree
+%   changed is among the cells it gives (plan.pl specialises only those again), and a
+%   learn breaks the chain
+test(changed_cells_cover_the_trees_an_update_changed, [cleanup(cleanup(t_cc))]) :-
+    random_model(t_cc, 11, 5, 40),
+    experience_triples(t_cc, Ts),
+    append(First, Rest, Ts), length(First, 20), !,
+    cleanup(t_cc),
+    forall(member([P, A, N], First), add_transition(t_cc, P, A, N, _)),
+    learn_model(t_cc, [search(paper)]),
+    model_generation(t_cc, GL),
+    assertion(changed_cells(t_cc, GL, [])),
+    foldl(changed_step(t_cc), Rest, 0, Known),
+    assertion(Known > 0),
+    learn_model(t_cc, [search(paper)]),
+    assertion(\+ changed_cells(t_cc, GL, _)).
+
+changed_step(M, [P, A, N], K0, K) :-
+    model_generation(M, G0),
+    findall(C-T, model_tree(M, C, T), Before),
+    update_model(M, P, A, N, Rebuilt),
+    findall(C-T, model_tree(M, C, T), After),
+    findall(C, ( member(C-T, After), \+ ( member(C-T0, Before), T0 == T ) ), Moved),
+    (   changed_cells(M, G0, Cells)
+    ->  assertion(subtract(Moved, Cells, [])),
+        assertion(msort(Rebuilt, Cells)),
+        K is K0 + 1
+    ;   K = K0
+    ).
+
 :- end_tests(consistency).
 
 :- begin_tests(prediction).
