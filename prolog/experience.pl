@@ -49,9 +49,9 @@ that the store under them changed.
 %   the model's first one (or from Next's).
 add_transition(Model, Percept, Action, Next, New) :-
     must_be(atom, Model),
-    must_be(list(atom), Percept),
+    atom_list(Percept),
     must_be(atom, Action),
-    must_be(list(atom), Next),
+    atom_list(Next),
     length(Percept, Len),
     length(Next, LenN),
     (   LenN =:= Len
@@ -78,6 +78,17 @@ add_transition(Model, Percept, Action, Next, New) :-
         assertz(exp_key(Model, Hash, Id)),
         New = true
     ).
+
+%   atom_list(@List): must_be(list(atom), List), checking the distinct elements only: a
+%   percept of 1,370 cells has a handful of labels, and must_be/2's walk of every
+%   element was a third of storing 3,000 such triples (`lead1 learn` on FourRooms)
+atom_list(List) :-
+    is_list(List),
+    sort(List, Distinct),
+    maplist(atom, Distinct),
+    !.
+atom_list(List) :-
+    must_be(list(atom), List).
 
 %!  add_transitions(+Model:atom, +Triples:list, -Added:integer) is det.
 %

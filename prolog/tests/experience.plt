@@ -52,6 +52,15 @@ test(next_length_must_match, [throws(error(domain_error(next_percept_of_length(2
 test(non_atoms_rejected, [throws(error(type_error(atom, 1), _))]) :-
     add_transition(t_exp_type, [1, b], up, [b, b], _).
 
+% the percept check reads each distinct element once (atom_list/1): what must_be/2
+% refused is still refused, with must_be/2's error
+test(non_atom_among_repeated_labels_rejected, [throws(error(type_error(atom, 3), _))]) :-
+    add_transition(t_exp, [a, a, 3, a], up, [a, a, a, a], _).
+test(partial_percept_rejected, [throws(error(instantiation_error, _))]) :-
+    add_transition(t_exp, [a, _, a], up, [a, a, a], _).
+test(next_not_a_list_rejected, [throws(error(type_error(list(atom), foo), _))]) :-
+    add_transition(t_exp, [a], up, foo, _).
+
 test(bulk_add_and_triples, [cleanup(clear_experience(t_exp))]) :-
     clear_experience(t_exp),
     add_transitions(t_exp, [[[a, b], up, [b, b]], [[a, b], up, [b, b]], [[b, b], left, [b, a]]],
