@@ -3,12 +3,14 @@
 :- module(experience,
           [ add_transition/5,           % +Model, +Percept, +Action, +Next, -New
             add_transitions/3,          % +Model, +Triples, -Added
+            add_shared_transitions/4,   % +Model, +Percepts, +Triples, -Added
             clear_experience/1,         % +Model
             transition_count/2,         % +Model, -N
             experience_state/3,         % +Model, -Generation, -Count
             experience_instance/5,      % ?Model, ?Id, ?Percept, ?Action, ?Next (compounds)
             experience_triples/2,       % +Model, -Triples (lists, for Python)
             experience_slice/4,         % +Model, +From, +To, -Triples
+            experience_shared_slice/5,  % +Model, +From, +To, -Percepts, -Triples
             experience_width/2          % +Model, -Cells
           ]).
 :- use_module(library(error)).
@@ -104,6 +106,32 @@ add_triple(Model, T, A0, A) :-
     add_transition(Model, P, Ac, N, New),
     (   New == true -> A is A0 + 1 ; A = A0 ).
 
+%!  add_shared_transitions(+Model:atom, +Percepts:list, +Triples:list, -Added:integer) is det.
+%
+%   add_transitions/3 for triples `[I, Action, J]` whose percepts are the I-th and J-th
+%   (0-based) of Percepts: a caller hands each distinct percept over once. A step's
+%   next percept is the following step's percept, so plain triples carry most percepts
+%   twice (8 million values for 3,000 steps of 37x37 views, half of them repeats).
+add_shared_transitions(Model, Percepts, Triples, Added) :-
+    must_be(list, Percepts),
+    must_be(list, Triples),
+    compound_name_arguments(Table, percepts, Percepts),
+    foldl(add_shared_triple(Model, Table), Triples, 0, Added).
+
+add_shared_triple(Model, Table, T, A0, A) :-
+    (   T = [I, Ac, J], shared_percept(Table, I, P), shared_percept(Table, J, N)
+    ->  true
+    ;   type_error(shared_transition_triple, T)
+    ),
+    add_transition(Model, P, Ac, N, New),
+    (   New == true -> A is A0 + 1 ; A = A0 ).
+
+shared_percept(Table, I, P) :-
+    integer(I),
+    I >= 0,
+    I1 is I + 1,
+    arg(I1, Table, P).
+
 next_id(Model, Id) :-
     (   retract(exp_count(Model, C0)) -> true ; C0 = 0 ),
     Id is C0 + 1,
@@ -163,6 +191,38 @@ experience_slice(Model, From, To, Triples) :-
             ( between(From, To, Id), exp_inst(Model, Id, P, A, N),
               P =.. [_|PL], N =.. [_|NL] ),
             Triples).
+
+%!  experience_shared_slice(+Model:atom, +From:integer, +To:integer, -Percepts:list,
+%!                          -Triples:list) is det.
+%
+%   experience_slice/4 with each distinct percept of the slice once: Percepts the
+%   distinct percepts (lists) in order of first appearance, Triples `[I, Action, J]`
+%   with I and J their 0-based positions (add_shared_transitions/4's form).
+experience_shared_slice(Model, From, To, Percepts, Triples) :-
+    must_be(integer, From),
+    must_be(integer, To),
+    findall(P-A-N, ( between(From, To, Id), exp_inst(Model, Id, P, A, N) ), Insts),
+    empty_assoc(Seen0),
+    foldl(shared_triple, Insts, Triples, s(Seen0, 0, []), s(_, _, RevPs)),
+    reverse(RevPs, Percepts).
+
+shared_triple(P-A-N, [I, A, J], S0, S) :-
+    percept_index(P, I, S0, S1),
+    percept_index(N, J, S1, S).
+
+%   percept_index(+P, -I, +S0, -S): P's position among the percepts met so far, keyed
+%   by its hash (colliding percepts compared whole), its list added if it is new
+percept_index(P, I, s(Seen0, N0, Ps0), S) :-
+    term_hash(P, H),
+    (   get_assoc(H, Seen0, Known), memberchk(P-I, Known)
+    ->  S = s(Seen0, N0, Ps0)
+    ;   ( get_assoc(H, Seen0, Known0) -> true ; Known0 = [] ),
+        I = N0,
+        N is N0 + 1,
+        put_assoc(H, Seen0, [P-I|Known0], Seen),
+        P =.. [_|PL],
+        S = s(Seen, N, [PL|Ps0])
+    ).
 
 %!  experience_width(+Model:atom, -Cells:integer) is det.
 %

@@ -4,9 +4,9 @@
             new_model/8,                % +M, +H, +W, +Actions, +Labels, +Attributes, +Wraps, +Options
             set_model_options/2,        % +M, +Options
             add_transition/6,           % +M, +P, +A, +N, -New, -Old
-            add_transitions/3,          % +M, +Triples, -Added
+            add_transitions/4,          % +M, +Percepts, +Triples, -Added
             experience_triples/2,       % +M, -Triples
-            experience_slice/4,         % +M, +From, +To, -Triples
+            experience_slice/5,         % +M, +From, +To, -Percepts, -Triples
             learn/2,                    % +M, +Options
             update/6,                   % +M, +P, +A, +N, -Rebuilt, -Old
             predict/4,                  % +M, +P, +A, -N
@@ -98,9 +98,9 @@ raise_stack_limit(Bytes, Limit) :-
 :- det(new_model/8).
 :- det(set_model_options/2).
 :- det(add_transition/6).
-:- det(add_transitions/3).
+:- det(add_transitions/4).
 :- det(experience_triples/2).
-:- det(experience_slice/4).
+:- det(experience_slice/5).
 :- det(learn/2).
 :- det(update/6).
 :- det(predict/4).
@@ -176,11 +176,13 @@ add_transition(M, P, A, N, New, Old) :-
           error(lead1_contradiction(_, _, Old, _), _),
           New = contradiction).
 
-%!  add_transitions(+M, +Triples, -Added) is det.
+%!  add_transitions(+M, +Percepts, +Triples, -Added) is det.
 %
-%   Store `[[P, A, N], ...]`; Added is how many were new.
-add_transitions(M, Triples, Added) :-
-    experience:add_transitions(M, Triples, Added).
+%   Store `[[I, A, J], ...]`, I and J the 0-based positions of the triple's percept and
+%   next percept in Percepts (each distinct percept given once); Added is how many were
+%   new.
+add_transitions(M, Percepts, Triples, Added) :-
+    experience:add_shared_transitions(M, Percepts, Triples, Added).
 
 %!  experience_triples(+M, -Triples) is det.
 %
@@ -188,12 +190,13 @@ add_transitions(M, Triples, Added) :-
 experience_triples(M, Triples) :-
     experience:experience_triples(M, Triples).
 
-%!  experience_slice(+M, +From, +To, -Triples) is det.
+%!  experience_slice(+M, +From, +To, -Percepts, -Triples) is det.
 %
-%   The stored transitions of M with ids From..To (1-based, in order of arrival), as
-%   experience_triples/2 gives them: a big store read a slice at a time.
-experience_slice(M, From, To, Triples) :-
-    experience:experience_slice(M, From, To, Triples).
+%   The stored transitions of M with ids From..To (1-based, in order of arrival), in
+%   add_transitions/4's form (each distinct percept once, triples of positions): a big
+%   store read a slice at a time.
+experience_slice(M, From, To, Percepts, Triples) :-
+    experience:experience_shared_slice(M, From, To, Percepts, Triples).
 
 %!  learn(+M, +Options:dict) is det.
 %

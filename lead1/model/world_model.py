@@ -45,11 +45,11 @@ _Q_SAVE = "lead1_api:save_model(M, F, R)"
 _Q_LOAD = "lead1_api:load_model(M, F, Opts, R)"
 _Q_TREES = "lead1_api:model_trees(M, Trees)"
 _Q_TRIPLES = "lead1_api:experience_triples(M, Triples)"
-_Q_SLICE = "lead1_api:experience_slice(M, From, To, Triples)"
+_Q_SLICE = "lead1_api:experience_slice(M, From, To, Percepts, Triples)"
 #: transitions a bridge call carries at most in add_many and save_experience: a whole
 #: store of big views in one term costs its size again on each side of the bridge
 CHUNK_CELLS = 200_000
-_Q_ADD_MANY = "lead1_api:add_transitions(M, Triples, Added)"
+_Q_ADD_MANY = "lead1_api:add_transitions(M, Percepts, Triples, Added)"
 _Q_STATS = "lead1_api:model_stats(M, N, Cells, S)"
 _Q_RESIZE = "lead1_api:resize_model(M, H, W, R)"
 
@@ -273,14 +273,27 @@ class WorldModel:
 
         The trees are left as they are (call :meth:`learn` to rebuild them).
         """
-        added, data, chunk = 0, [], self._chunk()
+        added, chunk = 0, self._chunk()
+        percepts: list[list[str]] = []          # this call's distinct percepts, once each
+        index: dict[tuple, int] = {}
+        data: list = []
+
+        def position(percept) -> int:
+            key = tuple(percept)
+            i = index.get(key)
+            if i is None:
+                i = index[key] = len(percepts)
+                percepts.append(self._percept(key))
+            return i
+
         for p, a, n in triples:
-            data.append([self._percept(p), str(a), self._percept(n)])
+            data.append([position(p), str(a), position(n)])
             if len(data) >= chunk:
-                added += int(self._q(_Q_ADD_MANY, Triples=data)["Added"])
-                data = []
+                added += int(self._q(_Q_ADD_MANY, Percepts=percepts, Triples=data)["Added"])
+                percepts, data = [], []
+                index.clear()
         if data:
-            added += int(self._q(_Q_ADD_MANY, Triples=data)["Added"])
+            added += int(self._q(_Q_ADD_MANY, Percepts=percepts, Triples=data)["Added"])
         return added
 
     def _chunk(self) -> int:
@@ -295,9 +308,11 @@ class WorldModel:
         total = self._q(_Q_STATS)["N"]
         step = self._chunk()
         for lo in range(1, total + 1, step):
-            for p, a, n in query_once(_Q_SLICE, {"M": self.name, "From": lo,
-                                                 "To": min(total, lo + step - 1)})["Triples"]:
-                yield tuple(p), a, tuple(n)
+            r = query_once(_Q_SLICE, {"M": self.name, "From": lo,
+                                      "To": min(total, lo + step - 1)})
+            percepts = [tuple(p) for p in r["Percepts"]]
+            for i, a, j in r["Triples"]:
+                yield percepts[i], a, percepts[j]
 
     def save_experience(self, path: str | Path, whole: bool = True) -> None:
         """Write the stored transitions as a transitions file (docs/formats.md), whole

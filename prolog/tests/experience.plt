@@ -61,6 +61,25 @@ test(partial_percept_rejected, [throws(error(instantiation_error, _))]) :-
 test(next_not_a_list_rejected, [throws(error(type_error(list(atom), foo), _))]) :-
     add_transition(t_exp, [a], up, foo, _).
 
+% each distinct percept crosses the bridge once: triples of positions into a percept list
+test(shared_add_and_slice_round_trip, [cleanup(clear_experience(t_exp))]) :-
+    clear_experience(t_exp),
+    add_shared_transitions(t_exp, [[a, b], [b, b], [b, a]],
+                           [[0, up, 1], [0, up, 1], [1, left, 2], [2, up, 0]], Added),
+    Added == 3,
+    experience_triples(t_exp, Triples),
+    Triples == [[[a, b], up, [b, b]], [[b, b], left, [b, a]], [[b, a], up, [a, b]]],
+    experience_shared_slice(t_exp, 1, 3, Ps, Ts),
+    Ps == [[a, b], [b, b], [b, a]],
+    Ts == [[0, up, 1], [1, left, 2], [2, up, 0]],
+    experience_shared_slice(t_exp, 2, 3, Ps2, Ts2),   % positions are the slice's own
+    Ps2 == [[b, b], [b, a], [a, b]],
+    Ts2 == [[0, left, 1], [1, up, 2]].
+test(shared_triple_out_of_range_rejected,
+     [ cleanup(clear_experience(t_exp)),
+       throws(error(type_error(shared_transition_triple, [0, up, 2]), _)) ]) :-
+    add_shared_transitions(t_exp, [[a], [b]], [[0, up, 2]], _).
+
 test(bulk_add_and_triples, [cleanup(clear_experience(t_exp))]) :-
     clear_experience(t_exp),
     add_transitions(t_exp, [[[a, b], up, [b, b]], [[a, b], up, [b, b]], [[b, b], left, [b, a]]],
