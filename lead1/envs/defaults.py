@@ -48,7 +48,21 @@ LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
                                      "test_bounds": "optimistic", "local_merge": True,
                                      "cap_rescue": True}
 
-_CACHE: dict[tuple[str, str], dict] = {}
+_ADAPTERS: dict[str, type] = {}
+
+
+def _adapter(env_id: str) -> type:
+    """The adapter class of the env ``env_id``: the env is made once to find it, and the
+    answer kept (the defaults and the verdict both read it)."""
+    if env_id not in _ADAPTERS:
+        from lead1.envs.registration import make
+
+        env = make(env_id)
+        try:
+            _ADAPTERS[env_id] = type(adapter_for(env, env_id))
+        finally:
+            env.close()
+    return _ADAPTERS[env_id]
 
 
 def adapter_defaults(adapter, agent_name: str) -> dict:
@@ -58,20 +72,8 @@ def adapter_defaults(adapter, agent_name: str) -> dict:
 
 def env_defaults(env_id: str | None, agent_name: str) -> dict:
     """The parameters ``agent_name`` gets by default on the env ``env_id`` (none for
-    ``None``, a paper's task run by number or file); the env is made once to find its
-    adapter, and the answer kept."""
-    if env_id is None:
-        return {}
-    key = (env_id, agent_name)
-    if key not in _CACHE:
-        from lead1.envs.registration import make
-
-        env = make(env_id)
-        try:
-            _CACHE[key] = adapter_defaults(adapter_for(env, env_id), agent_name)
-        finally:
-            env.close()
-    return dict(_CACHE[key])
+    ``None``, a paper's task run by number or file)."""
+    return {} if env_id is None else adapter_defaults(_adapter(env_id), agent_name)
 
 
 def env_criterion(env_id: str | None):
@@ -82,16 +84,7 @@ def env_criterion(env_id: str | None):
 
     if env_id is None:
         return PAPER_CRITERION
-    key = (env_id, "verdict")
-    if key not in _CACHE:
-        from lead1.envs.registration import make
-
-        env = make(env_id)
-        try:
-            _CACHE[key] = dict(getattr(adapter_for(env, env_id), "verdict", {}))
-        finally:
-            env.close()
-    return Criterion(**_CACHE[key])
+    return Criterion(**getattr(_adapter(env_id), "verdict", {}))
 
 
 def with_env_defaults(env_id: str | None, agent_name: str, params: dict | None) -> dict:
