@@ -118,6 +118,38 @@ def test_panel_styles_are_the_papers(rows):
     assert list(opt.get_ydata()) == [2.0, 2.0, 2.0]
 
 
+def _reaches_past_edges(fig) -> bool:
+    """Whether what ``fig`` draws (titles, labels, tick labels, legends) reaches past
+    its edges."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)                  # ticks are laid out by a draw
+    tight = fig.get_tightbbox(renderer)  # inches
+    w, h = fig.get_size_inches()
+    eps = 0.01
+    return tight.x0 < -eps or tight.y0 < -eps or tight.x1 > w + eps or tight.y1 > h + eps
+
+
+def test_figures_margins_keep_every_text_inside_and_apart(rows):
+    # the margins are fixed (no tight_layout): four-digit tick labels must still fit
+    big = [dict(r, actions=r["actions"] * 4000) for r in rows]
+    by_task = {}
+    for r in big:
+        by_task.setdefault(r["task"], []).append(r)
+    for task, rs in by_task.items():
+        assert not _reaches_past_edges(report.task_figure(task, rs)), task
+    fig8 = report.fig8_figure(by_task)
+    assert not _reaches_past_edges(fig8)
+    boxes = [ax.get_tightbbox() for ax in fig8.axes]    # the panels do not overlap
+    assert not any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:])
+    # and the check sees a text that does not fit
+    fig = report.task_figure("task01", by_task["task01"])
+    fig.axes[0].set_ylabel("a label far too long to fit beside the axis " * 3)
+    fig.axes[0].set_title("a title far too long to fit above the axis, " * 4)
+    assert _reaches_past_edges(fig)
+
+
 def _assert_png(path):
     import matplotlib.image as mpimg
 

@@ -253,11 +253,16 @@ def _plot_path(out: Path, task: str) -> Path:
         raise InputError(f"results of task '{shown}': {e}") from None
 
 
+#: the figures' margins, fixed: what ``tight_layout`` gives these figures with tick labels
+#: of up to four digits, without its text measurements (a quarter of the report's time)
+TASK_MARGINS = {"left": 0.13, "right": 0.97, "bottom": 0.15, "top": 0.9}
+FIG8_MARGINS = {"left": 0.035, "right": 0.992, "bottom": 0.12, "top": 0.87,
+                "wspace": 0.2, "hspace": 0.29}
+
+
 def plot_figures(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]:
     """DIR/task-NN.png for every task in ``rows`` and DIR/fig8.png with the paper's ten
     tasks as panels (2 x 5; a panel without results says so). Returns the files written."""
-    from matplotlib.figure import Figure
-
     rows = list(rows)
     out = Path(out_dir)
     by_task: dict[str, list[dict]] = {}
@@ -269,16 +274,34 @@ def plot_figures(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for t in tasks:
-        fig = Figure(figsize=(5, 3.4))
-        ax = fig.add_subplot()
-        _draw_panel(ax, t, by_task[t])
-        ax.legend(fontsize=7, frameon=False)
-        fig.tight_layout()
-        _save_figure(fig, out / plot_file_name(t))
+        _save_figure(task_figure(t, by_task[t]), out / plot_file_name(t))
         written.append(out / plot_file_name(t))
+    _save_figure(fig8_figure(by_task), out / "fig8.png")
+    written.append(out / "fig8.png")
+    return written
+
+
+def task_figure(task: str, rows: list[dict]):
+    """The figure of one task's curves (``rows``: that task's)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5, 3.4))
+    ax = fig.add_subplot()
+    _draw_panel(ax, task, rows)
+    ax.legend(fontsize=7, frameon=False)
+    fig.subplots_adjust(**TASK_MARGINS)
+    return fig
+
+
+def fig8_figure(by_task: dict[str, list[dict]]):
+    """The paper's Figure 8: the ten tasks' panels (``by_task``: task -> its rows; a
+    task outside the ten has no panel, a missing one says "no results")."""
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
     fig = Figure(figsize=(20, 7.5))
     axes = fig.subplots(2, 5).ravel()
-    panels = {task_number(t): t for t in tasks if task_number(t) is not None}
+    panels = {task_number(t): t for t in by_task if task_number(t) is not None}
     for i, ax in enumerate(axes):
         t = panels.get(i + 1)
         if t is None:
@@ -289,16 +312,12 @@ def plot_figures(rows: Iterable[dict], out_dir: str | os.PathLike) -> list[Path]
             ax.set_yticks([])
             continue
         _draw_panel(ax, t, by_task[t])
-    from matplotlib.lines import Line2D
-
     keys = [(AGENT_LABELS[a], st) for a, st in CURVES] + [("optimal", OPTIMAL_STYLE)]
     fig.legend([Line2D([], [], **st) for _, st in keys], [k for k, _ in keys],
                loc="lower center", ncol=len(keys), frameon=False)
     fig.suptitle("Figure 8: actions per epoch (sliding window of 20, mean over trials)")
-    fig.tight_layout(rect=(0, 0.05, 1, 0.96))
-    _save_figure(fig, out / "fig8.png")
-    written.append(out / "fig8.png")
-    return written
+    fig.subplots_adjust(**FIG8_MARGINS)
+    return fig
 
 
 def report_paths(rows: list[dict], out_dir: str | os.PathLike,
