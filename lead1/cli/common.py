@@ -165,6 +165,12 @@ def print_table(table, width: int) -> None:
 
 
 
+#: redraws of the bars a second: rich's 10 took 2.5% of a core from the workers of a
+#: reproduce on a terminal (0.18 s of drawing a wall second), for counts that change a
+#: few times a second
+REFRESH_PER_SECOND = 2
+
+
 class Bars:
     """The one progress display of ``lead1 run``, ``reproduce`` and ``sweep``: rows of
     done / total on stderr, started at the first :meth:`start` (so a bad option, found
@@ -214,7 +220,7 @@ class Bars:
             Counts(table_column=Column(no_wrap=True)),
             TextColumn("{task.fields[unit]}"), TimeElapsedColumn(),
             TextColumn("{task.fields[left]}"), TimeLeft(), console=err, transient=hide,
-            disable=hide)
+            disable=hide, refresh_per_second=REFRESH_PER_SECOND)
         self.ids: dict[str, int] = {}
 
     def start(self, **totals: int) -> None:
