@@ -87,6 +87,42 @@ def test_babyai_id_runs_from_the_cli_with_optimal_lengths(tmp_path):
     assert "no verdict" not in r.stdout
 
 
+def test_babyai_notes_of_rejected_level_draws_stay_off_stdout(capsys):
+    from lead1.envs.adapter import PerceptEnv
+    from lead1.envs.minigrid_native import NativeView
+
+    # seed 8's draw of this level is rejected four times: the env itself says so ...
+    make("BabyAI-GoToRedBlueBall-v0").reset(seed=8)
+    assert capsys.readouterr().out.count("Sampling rejected:") == 4
+    # ... the run's env does not, in either view, and the level drawn is the same
+    env = PerceptEnv(make("BabyAI-GoToRedBlueBall-v0"))
+    capsys.readouterr()                 # the vocabulary's first reset
+    percept, epoch, _ = env.reset(seed=8)
+    native = PerceptEnv(NativeView(make("BabyAI-GoToRedBlueBall-v0")))
+    native.reset(seed=8)
+    assert capsys.readouterr().out == ""
+    assert env.env.unwrapped.mission == make_mission(8) and epoch.optimal > 0
+
+
+def make_mission(seed: int) -> str:
+    env = make("BabyAI-GoToRedBlueBall-v0")
+    env.reset(seed=seed)
+    return env.unwrapped.mission
+
+
+def test_other_output_of_a_reset_still_passes(capsys):
+    from lead1.envs.minigrid import quiet_reset
+
+    class Talky:
+        def reset(self, **kw):
+            print("Sampling rejected: a retry")
+            print("something else")
+            return "obs", {}
+
+    assert quiet_reset(Talky(), seed=1) == ("obs", {})
+    assert capsys.readouterr().out == "something else\n"
+
+
 def test_an_unknown_babyai_id_is_one_line():
     with pytest.raises(InputError, match="BabyAI-NoSuchLevel-v0"):
         make("BabyAI-NoSuchLevel-v0")

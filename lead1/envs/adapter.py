@@ -28,6 +28,9 @@ itself (``reset_percept(seed=)`` -> ``(percept, info)``, ``step_percept(name)`` 
 five values with ``info["reached"]``), or None. :class:`PerceptEnv` then skips the
 observation round trip (label names -> index array -> label names), which cost the
 baselines more than the rest of the environment's step (benchmarks/README.md).
+
+An adapter may offer ``reset(seed)`` too, the bound env's reset as :class:`PerceptEnv`
+makes it (MiniGrid's: without BabyAI's notes of rejected level draws on stdout).
 """
 from __future__ import annotations
 
@@ -123,7 +126,8 @@ class PerceptEnv:
         if self._direct is not None:
             percept, info = self._direct.reset_percept(seed=seed)
             return percept, self.adapter.epoch_info(info), info
-        obs, info = self.env.reset(seed=seed)
+        reset = getattr(self.adapter, "reset", None)
+        obs, info = reset(seed) if reset is not None else self.env.reset(seed=seed)
         return self.adapter.percept(obs), self.adapter.epoch_info(info), info
 
     def step(self, action: str):

@@ -44,6 +44,9 @@ other goal (missions, BabyAI) is searched over the env's own dynamics
 """
 from __future__ import annotations
 
+import contextlib
+import io
+import sys
 from collections import deque
 
 from lead1.envs.adapter import EpochInfo, Percept
@@ -210,6 +213,26 @@ def optimal_plan(env, cap: int = 200_000, target=None) -> list[str] | None:
     return None
 
 
+#: what BabyAI's level generator prints on stdout at each rejected draw of a level
+#: (``RoomGridLevel._gen_grid``): it draws again, so these are retries, not errors
+GENERATION_NOTES = ("Sampling rejected:", "Timeout during mission generation:")
+
+
+def quiet_reset(env, **kwargs):
+    """``env.reset(**kwargs)`` without BabyAI's notes of rejected level draws on stdout
+    (GoToRedBlueBall: 113 lines in 70 episodes, before the run's summary); whatever
+    else the env prints passes."""
+    out = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out):
+            return env.reset(**kwargs)
+    finally:
+        kept = [line for line in out.getvalue().splitlines(keepends=True)
+                if not line.startswith(GENERATION_NOTES)]
+        if kept:
+            sys.stdout.write("".join(kept))
+
+
 class MiniGridAdapter:
     """The adapter of every ``minigrid.minigrid_env.MiniGridEnv`` (any wrappers around it)."""
 
@@ -246,13 +269,17 @@ class MiniGridAdapter:
         # the shape is known only once a grid exists: MiniGrid builds it at reset
         u = self._env.unwrapped
         if getattr(u, "grid", None) is None:
-            self._env.reset(seed=0)
+            quiet_reset(self._env, seed=0)
         if self._missions:
             extra = tuple(v for v in dict.fromkeys(mission_labels(COLOURS) + self._actions)
                           if v not in labels())
             return Vocabulary(minigrid_shape(self._env), self._actions, labels() + extra,
                               ATTRIBUTES + MISSION_ATTRIBUTES + STEP_ATTRIBUTES, False)
         return Vocabulary(minigrid_shape(self._env), ACTIONS, labels(), ATTRIBUTES, False)
+
+    def reset(self, seed: int | None = None):
+        """The env's reset (:class:`lead1.envs.adapter.PerceptEnv` calls it), quiet."""
+        return quiet_reset(self._env, seed=seed)
 
     def percept(self, obs) -> Percept:
         p = minigrid_percept(self._env)

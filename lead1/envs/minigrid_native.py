@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 
 from lead1.envs.adapter import EpochInfo, Percept
-from lead1.envs.minigrid import COLOURS, MiniGridAdapter, labels as minigrid_labels
+from lead1.envs.minigrid import COLOURS, MiniGridAdapter, labels as minigrid_labels, quiet_reset
 from lead1.envs.minigrid_view import ACTIONS, NOTHING
 from lead1.errors import InputError
 from lead1.model.vocabulary import Vocabulary
@@ -167,6 +167,7 @@ class MiniGridNativeAdapter:
         return isinstance(env, (NativeView, ObservationOnly))
 
     def bind(self, env) -> "MiniGridNativeAdapter":
+        self._env = env
         self._map_size = getattr(env, "map_size", 0) if isinstance(env, NativeView) else 0
         spec = env.spec if isinstance(env, NativeView) else None
         self._task_name = spec.id if spec is not None else getattr(env, "name", "MiniGrid")
@@ -177,6 +178,10 @@ class MiniGridNativeAdapter:
     def vocabulary(self, env=None) -> NativeVocabulary:
         return NativeVocabulary((self._side, self._side), ACTIONS, native_labels(),
                                 NATIVE_ATTRIBUTES, False, map_size=self._map_size)
+
+    def reset(self, seed: int | None = None):
+        """The env's reset (:class:`lead1.envs.adapter.PerceptEnv` calls it), quiet."""
+        return quiet_reset(self._env, seed=seed)
 
     def percept(self, obs) -> Percept:
         return native_percept(obs)
