@@ -32,7 +32,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 
 from lead1.envs.adapter import EpochInfo, Percept
-from lead1.envs.minigrid import COLOURS, MiniGridAdapter, labels as minigrid_labels, quiet_reset
+from lead1.envs.minigrid import (COLOURS, MiniGridAdapter, labels as minigrid_labels,
+                                 quiet_reset)
 from lead1.envs.minigrid_view import ACTIONS, NOTHING
 from lead1.errors import InputError
 from lead1.model.vocabulary import Vocabulary
