@@ -32,8 +32,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 
 from lead1.envs.adapter import EpochInfo, Percept
-from lead1.envs.minigrid import (COLOURS, MiniGridAdapter, labels as minigrid_labels,
-                                 quiet_reset)
+from lead1.envs.minigrid import COLOURS, MiniGridAdapter, labels as minigrid_labels
 from lead1.envs.minigrid_view import ACTIONS, NOTHING
 from lead1.errors import InputError
 from lead1.model.vocabulary import Vocabulary
@@ -180,10 +179,6 @@ class MiniGridNativeAdapter:
         return NativeVocabulary((self._side, self._side), ACTIONS, native_labels(),
                                 NATIVE_ATTRIBUTES, False, map_size=self._map_size)
 
-    def reset(self, seed: int | None = None):
-        """The env's reset (:class:`lead1.envs.adapter.PerceptEnv` calls it), quiet."""
-        return quiet_reset(self._env, seed=seed)
-
     def percept(self, obs) -> Percept:
         return native_percept(obs)
 
@@ -198,6 +193,8 @@ class MiniGridNativeAdapter:
     # -1 for an episode ended without reward (a failure: lava), else 0
     reward = MiniGridAdapter.reward
     reached = MiniGridAdapter.reached
+    # the bound env's reset, BabyAI's notes of rejected draws kept off stdout (quiet_reset)
+    reset = MiniGridAdapter.reset
 
     def epoch_info(self, info) -> EpochInfo:
         return EpochInfo(None, "reinforcement", info.get("optimal"), info.get("optimal_note"))
