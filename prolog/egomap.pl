@@ -31,7 +31,10 @@ After an action the agent has moved rigidly in one of four ways (the *motions*):
      and drop change it; after a move or a turn the cell ahead is one the action could
      not change), ties broken first by whether the motion needs the world changed (`stay`
      with the cell ahead shown otherwise than the map had it: a rigid motion that
-     explains the view without a change is preferred), then by the prediction's
+     explains the view without a change is preferred; a change of what the agent
+     carries is the other way round: a pick-up or a drop, an action on the cell ahead
+     that moves nothing, so it explains `stay`'s changed cell ahead and is a change no
+     move explains), then by the prediction's
      disagreements, then in the order stay, forward, left, right (how=view;
      how=overruled when the prediction had singled out another motion, which the view
      contradicts). The change comes before the prediction because a young model's
@@ -50,7 +53,8 @@ over cells the map already knew, so that a cell seen for the first time is a dis
 not a transition to learn (its cell stays `unseen` in the target).
 
 Assumptions: a deterministic world in which only the agent changes anything, and only the
-cell ahead of it; a grid in which the agent moves by these four rigid motions (which
+cell ahead of it (what it carries changing only with it, by an action that does not move
+it: MiniGrid's pickup and drop); a grid in which the agent moves by these four rigid motions (which
 action does which is the model's to learn), never into a cell of the Solid labels
 (egomap_place/9: MiniGrid's walls and closed doors).
 */
@@ -66,7 +70,8 @@ view_side(7).
 %!  egomap_place(+S, +Map, +Pred, +View, +Carry, +Turn, -Result:dict, -How) is det.
 %
 %   Place View (the 49 labels of a 7 x 7 view, row by row, farthest row first) in Map (the
-%   S*S labels of the old map, row by row; [] at an epoch's start: every cell `unseen`).
+%   S*S labels of the old map, row by row, or the old map as Result gave it, what the
+%   agent carried then appended; [] at an epoch's start: every cell `unseen`).
 %   Pred is the model's anticipated next map (S*S + 1 values, the atom `unknown` where it
 %   has no prediction; [] for none). Carry is what the agent carries now (the map's one
 %   attribute). Turn is the observed change of direction, 0..3 quarter turns clockwise
@@ -94,14 +99,16 @@ egomap_place(S, [], _, View, Carry, _, _, Result, How) =>
     append(New, [Carry], NewP),
     Result = _{map:NewP, target:NewP, motion:stay},
     How = first.
-egomap_place(S, Map, Pred, View, Carry, Turn, Solid, Result, How) =>
+egomap_place(S, Map0, Pred, View, Carry, Turn, Solid, Result, How) =>
     must_be(positive_integer, S),
     must_be(list(atom), Solid),
+    old_carry(S, Map0, Map, Carried),
     (   ahead_cell(S, Map, Ahead), memberchk(Ahead, Solid)
     ->  Motions = [stay, left, right]
     ;   Motions = [stay, forward, left, right]
     ),
-    maplist(candidate(S, Map, View, Carry), Motions, Cands),
+    (   Carried \== unknown, Carried \== Carry -> Handled = true ; Handled = false ),
+    maplist(candidate(S, Map, View, Carry, Handled), Motions, Cands),
     (   Pred == []
     ->  PredFit = none
     ;   maplist(pred_conflicts(Pred), Cands, PCs),
@@ -128,14 +135,37 @@ ahead_cell(S, Map, Label) :-
     I is (H - 1)*S + H,
     nth0(I, Map, Label).
 
-%   candidate(+S, +Map, +View, +Carry, +Motion,
+%   old_carry(+S, +Map0, -Map, -Carried): Map0's S*S cells, and what the agent carried
+%   before the action (Map0's last value where it has S*S + 1), else `unknown`
+old_carry(S, Map0, Map, Carried) :-
+    length(Map0, Len),
+    (   Len =:= S*S + 1
+    ->  once(append(Map, [Carried], Map0))
+    ;   Map = Map0, Carried = unknown
+    ).
+
+%   candidate(+S, +Map, +View, +Carry, +Handled, +Motion,
 %             -c(Motion, New, Target, Moved, ViewConflicts, Changed))
-candidate(S, Map, View, Carry, Motion, c(Motion, NewP, TargetP, Moved, VC, Changed)) :-
+%
+%   Handled is true where what the agent carries changed: a pick-up or a drop, which
+%   explains `stay`'s changed cell ahead and which no move explains. DoorKey-16x16 on the
+%   native view (seed 8300): the pick-up of the key ahead in a uniform room shows the
+%   same view as a step onto the key's cell (the carried key shown in the agent's own
+%   cell), and the step, "no change needed", was placed; the map was one row off from
+%   then on, and the agent turned on the spot for the rest of the episode.
+candidate(S, Map, View, Carry, Handled, Motion,
+          c(Motion, NewP, TargetP, Moved, VC, Changed)) :-
     egomap_motion(S, Motion, Map, Moved),
     overlay(S, Moved, View, New, Target),
-    view_conflicts(S, Motion, Moved, View, VC, Changed),
+    view_conflicts(S, Motion, Moved, View, VC, Changed0),
+    handled_change(Handled, Motion, Changed0, Changed),
     append(New, [Carry], NewP),
     append(Target, [Carry], TargetP).
+
+%   handled_change(+Handled, +Motion, +Changed0, -Changed)
+handled_change(false, _, C0, C) => C = C0.
+handled_change(true, stay, _, C) => C = 0.
+handled_change(true, _, _, C) => C = 1.
 
 %!  egomap_motion(+S, +Motion, +Cells:list, -Moved:list) is det.
 %

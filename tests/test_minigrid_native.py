@@ -102,6 +102,40 @@ def test_map_agrees_with_the_world_wherever_it_has_seen():
     assert any(r["reached"] for r in rows)
 
 
+def test_a_pick_up_in_a_bare_room_is_placed_as_no_step():
+    """Picking up the key ahead in a room of bare floor changes the view only at the cell
+    ahead (floor now) and the agent's own cell (MiniGrid shows the key carried there): a
+    step onto the key's cell would explain that view with nothing changed, and placed so
+    the map was one row off from then on (DoorKey-16x16 native, seed 8300). What the
+    agent carried before, kept with the map, tells: a pick-up moves nothing, and the map
+    then agrees with the world."""
+    from minigrid.core.world_object import Key
+    from minigrid.envs.empty import EmptyEnv
+
+    from lead1.model.egomap import place
+
+    class KeyAhead(EmptyEnv):
+        def _gen_grid(self, width, height):
+            super()._gen_grid(width, height)
+            self.put_obj(Key("yellow"), 2, 8)        # ahead of the agent, facing east
+
+    env = KeyAhead(size=16, agent_start_pos=(1, 8), agent_start_dir=0)
+    obs, _ = env.reset(seed=0)
+    side = 2 * 16 - 1
+    p0 = native_percept(obs)
+    r0 = place(side, None, None, p0[:49], p0[-2], None, ("wall",))
+    obs, *_ = env.step(env.actions.pickup)
+    p1 = native_percept(obs)
+    assert p1[-2] == "key_yellow" and p1[38] == "empty"
+    r1 = place(side, r0["map"], None, p1[:49], p1[-2], 0, ("wall",))
+    assert r1["motion"] == "stay"
+    full, centre = minigrid_percept(env), (side * side) // 2
+    assert all(m == f for i, (m, f) in enumerate(zip(r1["map"], full))
+               if i != centre and m != "unseen" and f != "outside")
+    blind = place(side, r0["map"][:-1], None, p1[:49], p1[-2], 0, ("wall",))
+    assert blind["motion"] == "forward"              # the map alone cannot tell
+
+
 def test_cli_run_view_native(tmp_path):
     out = tmp_path / "r.jsonl"
     r = subprocess.run(LEAD1 + ["run", "--env", "MiniGrid-Empty-5x5-v0", "--view", "native",

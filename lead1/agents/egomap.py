@@ -132,7 +132,7 @@ class EgoMapAgent(Agent):
         pred = self.inner.anticipated if self.map is not None else None
         r = place(self.side, self.map, pred, view, carrying, turn, self._solid)
         self.map_counters[r["how"]] += 1
-        self.map = r["map"][:-1]
+        self.map = r["map"]                 # with what the agent carries: see place()
         self._dir = direction
         self.inner.target = tuple(r["target"])
         self._percept = tuple(r["map"])

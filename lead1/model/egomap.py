@@ -15,8 +15,10 @@ def place(side: int, old_map: Sequence[str] | None, predicted: Sequence[str | No
           solid: Sequence[str] = ()) -> dict:
     """The map after the agent's last action, with its new ``view`` placed in it.
 
-    ``side``: S of the S x S map. ``old_map``: its S*S cells before the action (None at an
-    epoch's start). ``predicted``: the model's anticipated next map (S*S cells and the
+    ``side``: S of the S x S map. ``old_map``: its S*S cells before the action, or the
+    ``map`` this function returned then (what the agent carried before the action last:
+    a change of it is a pick-up or a drop, which does not move the agent); None at an
+    epoch's start. ``predicted``: the model's anticipated next map (S*S cells and the
     attribute, None where it has no prediction; None for no prediction at all). ``view``:
     the 49 labels of the 7 x 7 view, farthest row first. ``turn``: quarter turns clockwise
     between the two observations' directions (None: unknown). ``solid``: labels of cells
@@ -25,8 +27,9 @@ def place(side: int, old_map: Sequence[str] | None, predicted: Sequence[str | No
     "first"|"predicted"|"view"|"overruled"}``; ``map`` and ``target`` end with
     ``carrying``.
     """
-    if old_map is not None and len(old_map) != side * side:
-        raise ValueError(f"egomap: a map of {len(old_map)} cells, expected {side * side}")
+    if old_map is not None and len(old_map) not in (side * side, side * side + 1):
+        raise ValueError(f"egomap: a map of {len(old_map)} values, expected {side * side} "
+                         f"cells (and the attribute)")
     pred = [] if predicted is None else ["unknown" if x is None else str(x) for x in predicted]
     if pred and len(pred) != side * side + 1:
         raise ValueError(f"egomap: a prediction of {len(pred)} values, expected "

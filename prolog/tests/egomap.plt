@@ -105,6 +105,25 @@ test(a_step_onto_the_goal_at_a_corridors_end_is_a_step) :-
     R1.motion == forward,
     nth0(40, R1.map, goal).
 
+test(a_pick_up_in_a_uniform_room_is_no_step) :-
+    % the key ahead picked up in a room of bare floor: the new view is the old one but for
+    % the cell ahead, now floor, and the agent's own cell, which shows the key carried; a
+    % step onto the key's cell explains that view with nothing changed, but not that the
+    % agent now carries something, which only an action on the cell ahead does
+    findall(L, ( between(0, 48, I),
+                 ( I =:= 38 -> L = key_yellow ; I =:= 45 -> L = nothing ; L = empty ) ),
+            V0),
+    egomap_place(9, [], [], V0, nothing, -1, R0, _),
+    findall(L, ( between(0, 48, I), ( I =:= 45 -> L = key_yellow ; L = empty ) ), V1),
+    egomap_place(9, R0.map, [], V1, key_yellow, 0, R1, How),
+    How == view,
+    R1.motion == stay,
+    nth0(31, R1.map, empty),
+    last(R1.map, key_yellow),
+    once(append(M0, [_], R0.map)),             % without what was carried before
+    egomap_place(9, M0, [], V1, key_yellow, 0, Blind, _),
+    Blind.motion == forward.
+
 test(no_step_into_a_wall_where_the_view_cannot_tell) :-
     % facing a wall with walls either side (a one-cell corridor's end): a blocked step and
     % a step into the wall show the same view (what lies behind the wall stays hidden),
