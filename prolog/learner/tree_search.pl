@@ -410,8 +410,21 @@ solve(S, R, Path, Ctx, Res) :-
     ;   below_bound(S, R, Path, Ctx)     % more tests needed than R (max_depth auto)
     ->  Res = fail
     ;   expand(S, R, Path, Ctx, Res, Open),
-        remember_answer(S, R, Ctx, Res, Open)
+        (   unused_answer(Path, Res, Ctx)
+        ->  true
+        ;   remember_answer(S, R, Ctx, Res, Open)
+        )
     ).
+
+%   unused_answer(+Path, +Res, +Ctx): the tree found at the root is not memoised. The
+%   next rebuild of the cell has an instance more at its root, so no lookup finds the
+%   entry (task 10's LEAD1 trial: 12,829 root trees stored, none read again), and the
+%   whole tree was the largest clause the memo compiled. With max_depth `auto` (ctx
+%   `across`) the searches of one cell at other depths read it (answer_across/3), and
+%   a failure answers every superset (inherited_failure/3): both are kept. Leaving an
+%   entry out changes no tree, only the work of a search of the same root again.
+unused_answer([], tree(_), Ctx) :-
+    ctx_across(Ctx, false).
 
 hit(Ctx) :-
     ctx_counter(Ctx, St),
