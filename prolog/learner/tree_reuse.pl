@@ -38,9 +38,11 @@ generation (ensure_memo_tag/2):
     a new instance keeps its answer across rebuilds; and a subset that had no tree within
     a depth still has none when an instance is added (trees restrict), so the failure of
     S \ {new} answers S, where \ {new} is every instance added since the cell was last
-    built (cell_built/3, new_since_built/5). With max_depth `auto` (ctx `across`) an
-    answer at one remaining depth also answers another: a failure every smaller one, a
-    tree of depth E every one from E up (answer_across/3);
+    built (cell_built/3, new_since_built/5). A tree found at a rebuild's root is not
+    kept (tree_search:unused_answer/3: the next rebuild's root is another subset). With
+    max_depth `auto` (ctx `across`) an answer at one remaining depth also answers
+    another: a failure every smaller one, a tree of depth E every one from E up
+    (answer_across/3), and root trees are kept;
   - open attributes (in the memo entry of S at R = 1, open(Result, Open)): at remaining
     depth 1, the attributes that could still split S with leaf children only; an
     update's S + {new} tries only those;
