@@ -53,10 +53,10 @@ over cells the map already knew, so that a cell seen for the first time is a dis
 not a transition to learn (its cell stays `unseen` in the target).
 
 Assumptions: a deterministic world in which only the agent changes anything, and only the
-cell ahead of it (what it carries changing only with it, by an action that does not move
-it: MiniGrid's pickup and drop); a grid in which the agent moves by these four rigid motions (which
-action does which is the model's to learn), never into a cell of the Solid labels
-(egomap_place/9: MiniGrid's walls and closed doors).
+cell ahead of it (what it carries changing only with that cell, by an action that does
+not move it: MiniGrid's pickup and drop); a grid in which the agent moves by these four
+rigid motions (which action does which is the model's to learn), never into a cell of
+the Solid labels (egomap_place/9: MiniGrid's walls and closed doors).
 */
 
 :- det(egomap_place/8).
@@ -107,8 +107,10 @@ egomap_place(S, Map0, Pred, View, Carry, Turn, Solid, Result, How) =>
     ->  Motions = [stay, left, right]
     ;   Motions = [stay, forward, left, right]
     ),
-    (   Carried \== unknown, Carried \== Carry -> Handled = true ; Handled = false ),
-    maplist(candidate(S, Map, View, Carry, Handled), Motions, Cands),
+    (   Carried \== unknown, Carried \== Carry -> CarryChanged = true
+    ;   CarryChanged = false
+    ),
+    maplist(candidate(S, Map, View, Carry, CarryChanged), Motions, Cands),
     (   Pred == []
     ->  PredFit = none
     ;   maplist(pred_conflicts(Pred), Cands, PCs),
@@ -144,28 +146,31 @@ old_carry(S, Map0, Map, Carried) :-
     ;   Map = Map0, Carried = unknown
     ).
 
-%   candidate(+S, +Map, +View, +Carry, +Handled, +Motion,
+%   candidate(+S, +Map, +View, +Carry, +CarryChanged, +Motion,
 %             -c(Motion, New, Target, Moved, ViewConflicts, Changed))
 %
-%   Handled is true where what the agent carries changed: a pick-up or a drop, which
+%   CarryChanged is true where what the agent carries changed: a pick-up or a drop, which
 %   explains `stay`'s changed cell ahead and which no move explains. DoorKey-16x16 on the
 %   native view (seed 8300): the pick-up of the key ahead in a uniform room shows the
 %   same view as a step onto the key's cell (the carried key shown in the agent's own
 %   cell), and the step, "no change needed", was placed; the map was one row off from
 %   then on, and the agent turned on the spot for the rest of the episode.
-candidate(S, Map, View, Carry, Handled, Motion,
+candidate(S, Map, View, Carry, CarryChanged, Motion,
           c(Motion, NewP, TargetP, Moved, VC, Changed)) :-
     egomap_motion(S, Motion, Map, Moved),
     overlay(S, Moved, View, New, Target),
     view_conflicts(S, Motion, Moved, View, VC, Changed0),
-    handled_change(Handled, Motion, Changed0, Changed),
+    carry_changed(CarryChanged, Motion, Changed0, Changed),
     append(New, [Carry], NewP),
     append(Target, [Carry], TargetP).
 
-%   handled_change(+Handled, +Motion, +Changed0, -Changed)
-handled_change(false, _, C0, C) => C = C0.
-handled_change(true, stay, _, C) => C = 0.
-handled_change(true, _, _, C) => C = 1.
+%   carry_changed(+CarryChanged, +Motion, +Changed0, -Changed): Motion's "needs the
+%   world changed" (view_conflicts/6's Changed0) where what the agent carries changed:
+%   `stay` needs nothing more (the pick-up or drop changed the cell ahead), a move
+%   leaves the change unexplained
+carry_changed(false, _, C0, C) => C = C0.
+carry_changed(true, stay, _, C) => C = 0.
+carry_changed(true, _, _, C) => C = 1.
 
 %!  egomap_motion(+S, +Motion, +Cells:list, -Moved:list) is det.
 %
