@@ -112,6 +112,7 @@ class ADPAgent(Agent):
         self._n_e = p.n_e
         self._theta = p.theta
         self.actions: tuple[str, ...] = PAPER_ACTIONS  # the env's, from each EpochStart
+        self._backup = self._backup_four            # the backup for len(self.actions)
         # the model, over state ids
         self._ids: dict[Percept, int] = {}
         self._out: list[list[dict[int, int] | None]] = []   # s -> per action {s': count}
@@ -167,13 +168,22 @@ class ADPAgent(Agent):
             return u.get(s2, 0.0)
         return sum(c * u.get(s2, 0.0) for s2, c in d.items()) / n
 
-    def _backup(self, s: int) -> float:
+    # A Bellman backup of state s. ADP's inner loop: for the paper's four moves it is
+    # unrolled, and which of the two runs is chosen once per epoch (begin_epoch binds
+    # self._backup), not tested at every call (with the test in the loop ADP on task 8
+    # ran 4-10% slower than before the envs became Gymnasium's)
+    def _backup_four(self, s: int) -> float:
         r = self._r(s)
         if r > 0.0:                                   # a goal state is terminal
             return r
         q = self._q
-        if len(self.actions) == 4:   # the paper's four moves, unrolled: ADP's inner loop
-            return r + self._gamma * max(q(s, 0), q(s, 1), q(s, 2), q(s, 3))
+        return r + self._gamma * max(q(s, 0), q(s, 1), q(s, 2), q(s, 3))
+
+    def _backup_any(self, s: int) -> float:
+        r = self._r(s)
+        if r > 0.0:
+            return r
+        q = self._q
         return r + self._gamma * max([q(s, a) for a in range(len(self.actions))])
 
     def _closure(self, s0: int, skip_valued: bool) -> list[int]:
@@ -281,6 +291,7 @@ class ADPAgent(Agent):
     def begin_epoch(self, percept: Percept, start: EpochStart) -> None:
         p = self.params
         self.actions = _same_actions(self, start)
+        self._backup = self._backup_four if len(self.actions) == 4 else self._backup_any
         self._epsilon = epsilon_at(p.epsilon, p.epsilon_decay, p.epsilon_min, start.epoch)
         self._prev = None
         self._goal = None if start.goal_percept is None else self._state(

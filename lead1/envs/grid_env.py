@@ -245,9 +245,17 @@ class GridEnv(gym.Env):
         observation: ``(percept, reward, terminated, truncated, info)``, no array made;
         ``info["reached"]`` is ``terminated`` (the agents' loop through
         :class:`lead1.envs.adapter.PerceptEnv`, whose adapter checks the name)."""
-        reward, terminated, truncated, info = self._move(name)
-        info["reached"] = terminated
-        return self.world.percept(self.position), reward, terminated, truncated, info
+        # _move's body, not a call of it: the baselines' inner loop (a call a step was
+        # 2-3% of ADP's trial on task 8)
+        if self._done:
+            self._check_running()
+        self.position = position = self.world.step(self.position, name)
+        self.steps += 1
+        terminated = position in self.goal_states
+        truncated = not terminated and self.steps >= self.task.step_cap
+        self._done = terminated or truncated
+        return (self.world.percept(position), 1.0 if terminated else 0.0, terminated,
+                truncated, {"position": position, "steps": self.steps, "reached": terminated})
 
     def _check_running(self) -> None:
         if self._done:
