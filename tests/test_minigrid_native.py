@@ -99,6 +99,9 @@ def test_map_agrees_with_the_world_wherever_it_has_seen():
         agent.close()
     assert wrong == [] and checked[0] > 1000
     assert counts["predicted"] > counts["view"] > 0
+    # the map passed back to each placement keeps what the agent carried (a pick-up or a
+    # drop moves nothing: test_a_pick_up_in_a_bare_room_is_placed_as_no_step)
+    assert len(agent.map) == agent.side ** 2 + 1 and agent.map[-1] == agent._percept[-1]
     assert any(r["reached"] for r in rows)
 
 
