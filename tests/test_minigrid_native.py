@@ -139,6 +139,25 @@ def test_a_pick_up_in_a_bare_room_is_placed_as_no_step():
     assert blind["motion"] == "forward"              # the map alone cannot tell
 
 
+def test_native_trace_judges_the_prediction_against_the_target(tmp_path):
+    """On the map the model learns the target, where a cell seen for the first time stays
+    ``unseen``: a native trace's ``actual`` is that target and its mispredicted cells are
+    the prediction's differences from it; the map as the agent holds it is ``map``,
+    which differs where the view showed something new."""
+    out, trace = tmp_path / "r.jsonl", tmp_path / "t.jsonl"
+    subprocess.run(LEAD1 + ["run", "--env", "MiniGrid-Empty-5x5-v0", "--view", "native",
+                            "--epochs", "3", "--seed", "8300", "--out", str(out),
+                            "--trace", str(trace)], check=True, capture_output=True)
+    lines = [json.loads(x) for x in trace.read_text().splitlines()]
+    assert lines and all("map" in ln for ln in lines)
+    for ln in lines:
+        assert ln["mispredicted_cells"] == [
+            i + 1 for i, (p, a) in enumerate(zip(ln["predicted"], ln["actual"])) if p != a]
+    discovered = [ln for ln in lines if ln["map"] != ln["actual"]]
+    assert discovered and all(a == "unseen" for ln in discovered
+                              for m, a in zip(ln["map"], ln["actual"]) if m != a)
+
+
 def test_cli_run_view_native(tmp_path):
     out = tmp_path / "r.jsonl"
     r = subprocess.run(LEAD1 + ["run", "--env", "MiniGrid-Empty-5x5-v0", "--view", "native",

@@ -59,6 +59,15 @@ class _MapLead1(Lead1Agent):
                                                                     0) + 1
             return []
 
+    def _write_trace(self, actual, rebuilt):
+        # The model learns the map's target, where a cell seen for the first time stays
+        # `unseen` (a discovery, not a misprediction): the prediction is judged against
+        # it (`actual`), and the map as the agent then holds it is written beside (`map`)
+        if self.target is not None and self._pending_trace is not None:
+            self._pending_trace["map"] = list(actual)
+            actual = self.target
+        super()._write_trace(actual, rebuilt)
+
     def _observe_pair(self, test, what, percept, reward):
         # The map shows only what the agent has looked at: a reward that contradicts a
         # stored one can come from a cue it has not seen this episode (MemoryS7: the
