@@ -237,7 +237,9 @@ class GridEnv(gym.Env):
             names = ", ".join(f"{i} {a}" for i, a in enumerate(self.action_names))
             raise InputError(f"action {action!r}: expected an integer in 0..{n - 1} "
                              f"({names})")
-        reward, terminated, truncated, info = self._move(self.action_names[int(action)])
+        name = self.action_names[int(action)]
+        _, reward, terminated, truncated, info = self.step_percept(name)
+        del info["reached"]                 # the agents' loop's key, not Gymnasium's
         return self._obs_at(self.position), reward, terminated, truncated, info
 
     def step_percept(self, name: str):
@@ -245,8 +247,8 @@ class GridEnv(gym.Env):
         observation: ``(percept, reward, terminated, truncated, info)``, no array made;
         ``info["reached"]`` is ``terminated`` (the agents' loop through
         :class:`lead1.envs.adapter.PerceptEnv`, whose adapter checks the name)."""
-        # _move's body, not a call of it: the baselines' inner loop (a call a step was
-        # 2-3% of ADP's trial on task 8)
+        # the one body of a step (step() calls it): the baselines' inner loop, where a
+        # call more a step was 2-3% of ADP's trial on task 8
         if self._done:
             self._check_running()
         self.position = position = self.world.step(self.position, name)
@@ -260,18 +262,6 @@ class GridEnv(gym.Env):
     def _check_running(self) -> None:
         if self._done:
             raise RuntimeError("the epoch is over (or never began): call reset() first")
-
-    def _move(self, name: str):
-        """One step by action name: ``(reward, terminated, truncated, info)``."""
-        if self._done:
-            self._check_running()
-        self.position = self.world.step(self.position, name)
-        self.steps += 1
-        terminated = self.position in self.goal_states
-        truncated = not terminated and self.steps >= self.task.step_cap
-        self._done = terminated or truncated
-        reward = 1.0 if terminated else 0.0
-        return reward, terminated, truncated, {"position": self.position, "steps": self.steps}
 
     # -- rendering --------------------------------------------------------------------
     def render(self):
