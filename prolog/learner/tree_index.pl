@@ -14,7 +14,7 @@
             nibbles_bits/3,             % +Steps, +NibbleMask, -Bits
             ix_gen/2, ix_count/2, ix_ncells/2, ix_nattrs/2, ix_attrs/2, ix_nexts/2,
             ix_classes/2, ix_pred_masks/2, ix_instances/2, ix_codes/2, ix_ones/2,
-            ix_not_equal/2, ix_neighbours/2, nb_set_neighbours_of_ix/2
+            ix_not_equal/2, ix_neighbours/2, nb_set_neighbours_of_ix/2, ix_masks/2
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).

@@ -26,7 +26,8 @@
             set_max_depth_of_ctx/3,
             ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2, ctx_class_pos/2,
             ctx_inst_bit/2, ctx_many/2, ctx_nclasses/2, ctx_across/2, set_across_of_ctx/3,
-            ctx_bound/2, set_bound_of_ctx/3, ctx_hitting/2, set_hitting_of_ctx/3
+            ctx_bound/2, set_bound_of_ctx/3, ctx_hitting/2, set_hitting_of_ctx/3,
+            ctx_masks/2, ctx_spread/2
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -92,10 +93,16 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 without a search (tree_bound:below_bound/4)
 %     hitting     `none`, or the witnesses of the hitting-set bound (tree_bound:
 %                 hitting_bound/5; max_depth `auto`), read by below_bound/4 as `bound`
+%     masks       the index's i(X1, ..., XCap), Xi the Label-Bits list of instance i's
+%                 percept in label order (bit j: cell j holds the label), what two
+%                 percepts that are not packed agree on is read from
+%                 (conflict_pruned/3)
+%     spread      the steps that take bit j of a mask of cells 1..ncells to bit 4j
+%                 (spread_steps/2, bits_nibbles/3)
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none,
               class_nbits, inst_bit, many, nclasses, across=false, bound=none,
-              hitting=none, class_pos).
+              hitting=none, class_pos, masks=none, spread=[]).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 
@@ -108,6 +115,9 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
     ix_attrs(Ix, Attrs),
     target_data(Ix, Cell, Classes, CL, PM),
     ix_instances(Ix, IMs),
+    ix_masks(Ix, MAs),
+    nibble_steps(NCells, Steps),
+    spread_steps(Steps, Spread),
     ix_ones(Ix, Ones),
     cell_not_equal(Ix, Cell, NotE),
     class_positions(Ix, Cell, Classes, CP, IB),
@@ -120,7 +130,7 @@ cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Max, Ctx) :-
               not_equal(NotE), class_of(CL), tag(Tag), counter(St), delta(NewBit),
               mode(Mode), pred_masks(PM), instances(IMs), ones(Ones), max_depth(Max),
               class_pos(CP), class_nbits(CNB), inst_bit(IB), many(Many),
-              nclasses(NClasses)],
+              nclasses(NClasses), masks(MAs), spread(Spread)],
              Ctx).
 
 %   Beyond this many classes (labels of the cell) a node's classes and a child's class
@@ -518,7 +528,10 @@ conflict_pruned(Reps, Ctx, Pruned) :-
         longer_than(Reps, Many)
     ->  ctx_ncells(Ctx, NCells),
         grouped_pruned(0, NAttrs, NCells, Reps, PM, IMs, 0, Pruned)
-    ;   conflict_pairs(Reps, PM, IMs, NAttrs, -1, T, 0, E),
+    ;   ctx_masks(Ctx, MAs),
+        conflict_pairs(Reps, PM, IMs, MAs, NAttrs, -1, T, 0-0, E0-B),
+        ctx_spread(Ctx, Spread),
+        bits_nibbles(Spread, B, E0, E),
         Pruned is (Ones /\ \ T) \/ E
     ).
 
@@ -542,18 +555,21 @@ highest_pruned(S, Reps, Ctx, P0, P) :-
         HA is msb(S xor Others),
         ctx_pred_masks(Ctx, PM),
         ctx_instances(Ctx, IMs),
+        ctx_masks(Ctx, MAs),
         ctx_nattrs(Ctx, NA),
         ctx_ones(Ctx, Ones),
-        foldl(pair_pruned(PM, IMs, NA), [A-HB, HA-B, HA-HB], -1-0, T-E),
+        foldl(pair_pruned(PM, IMs, MAs, NA), [A-HB, HA-B, HA-HB], -1-(0-0), T-(E0-Bits)),
+        ctx_spread(Ctx, Spread),
+        bits_nibbles(Spread, Bits, E0, E),
         P is P0 \/ (Ones /\ \ T) \/ E
     ;   P = P0
     ).
 
-pair_pruned(PM, IMs, NA, X-Y, T0-E0, T-E) :-
+pair_pruned(PM, IMs, MAs, NA, X-Y, T0-E0, T-E) :-
     arg(X, PM, MX), arg(Y, PM, MY),
     (   X =\= Y, MX /\ MY =:= 0
     ->  arg(X, IMs, IX), arg(Y, IMs, IY),
-        pair_agree(IX, IY, NA, T0, T, E0, E)
+        pair_agree(X-IX, Y-IY, MAs, NA, T0, T, E0, E)
     ;   T = T0, E = E0
     ).
 
@@ -589,51 +605,88 @@ conflicting_pair([X|Xs], PM) :-
     ;   conflicting_pair(Xs, PM)
     ).
 
-%   conflict_pairs(+Reps, +PM, +IMs, +NA, +T0, -T, +E0, -E): over the conflicting pairs,
-%   T the AND of the nibble masks of their packed percepts' differences (a cell agrees
-%   where its nibble in T is 0: the union of the agreeing cells is Ones /\ \ T, one
-%   operation at the end instead of one a pair) and E the union of the rest: the action,
-%   and the cells of pairs without packed percepts
-conflict_pairs([], _, _, _, T, T, E, E).
-conflict_pairs([X|Xs], PM, IMs, NA, T0, T, E0, E) :-
+%   conflict_pairs(+Reps, +PM, +IMs, +MAs, +NA, +T0, -T, +E0-B0, -E-B): over the
+%   conflicting pairs, T the AND of the nibble masks of their packed percepts'
+%   differences (a cell agrees where its nibble in T is 0: the union of the agreeing
+%   cells is Ones /\ \ T, one operation at the end instead of one a pair), E the union
+%   of the action's nibble where their actions agree, and B the union of the cells on
+%   which the pairs without packed percepts agree, bit j for cell j (bits_nibbles/3
+%   makes it nibbles once, at the end)
+conflict_pairs([], _, _, _, _, T, T, EB, EB).
+conflict_pairs([X|Xs], PM, IMs, MAs, NA, T0, T, EB0, EB) :-
     arg(X, PM, MX),
     arg(X, IMs, IX),
-    conflicts_with(Xs, MX, IX, PM, IMs, NA, T0, T1, E0, E1),
-    conflict_pairs(Xs, PM, IMs, NA, T1, T, E1, E).
+    conflicts_with(Xs, X-IX, MX, PM, IMs, MAs, NA, T0, T1, EB0, EB1),
+    conflict_pairs(Xs, PM, IMs, MAs, NA, T1, T, EB1, EB).
 
-conflicts_with([], _, _, _, _, _, T, T, E, E).
-conflicts_with([Y|Ys], MX, IX, PM, IMs, NA, T0, T, E0, E) :-
+conflicts_with([], _, _, _, _, _, _, T, T, EB, EB).
+conflicts_with([Y|Ys], XI, MX, PM, IMs, MAs, NA, T0, T, EB0, EB) :-
     arg(Y, PM, MY),
     (   MX /\ MY =:= 0
     ->  arg(Y, IMs, IY),
-        pair_agree(IX, IY, NA, T0, T1, E0, E1)
-    ;   T1 = T0, E1 = E0
+        pair_agree(XI, Y-IY, MAs, NA, T0, T1, EB0, EB1)
+    ;   T1 = T0, EB1 = EB0
     ),
-    conflicts_with(Ys, MX, IX, PM, IMs, NA, T1, T, E1, E).
+    conflicts_with(Ys, XI, MX, PM, IMs, MAs, NA, T1, T, EB1, EB).
 
-%   the attributes on which two instances agree: cells with the same label, found with
-%   a few operations on the packed percepts (a nibble is zero in their xor), and the
-%   action (none in a plain sample set, which has no action)
-pair_agree(im(AX, CX, PX), im(AY, CY, PY), NA, T0, T, E0, E) :-
+%   the attributes on which two instances X and Y agree: cells with the same label,
+%   found with a few operations on the packed percepts (a nibble is zero in their xor),
+%   or, where one is not packed (more than 15 labels), from the cells each label holds
+%   in both (their Label-Bits lists, a few words a label where a walk of the percepts
+%   compared every cell: 99% of an update's time in ObstructedMaze's 970 cells), and
+%   the action (none in a plain sample set, which has no action)
+pair_agree(X-im(AX, CX, _), Y-im(AY, CY, _), MAs, NA, T0, T, E0-B0, E-B) :-
     (   CX \== none, CY \== none
     ->  Z is CX xor CY,
         Z1 is Z \/ (Z >> 1),
         T is T0 /\ (Z1 \/ (Z1 >> 2)),
-        E1 = E0
-    ;   functor(PX, _, N),
-        agree_cells(1, N, PX, PY, E0, E1),
+        B = B0
+    ;   arg(X, MAs, LX), arg(Y, MAs, LY),
+        common_bits(LX, LY, B0, B),
         T = T0
     ),
-    (   AX == AY, AX \== none -> E is E1 \/ (1 << (4 * NA)) ; E = E1 ).
+    (   AX == AY, AX \== none -> E is E0 \/ (1 << (4 * NA)) ; E = E0 ).
 
-agree_cells(J, N, PX, PY, A0, A) :-
-    (   J > N
-    ->  A = A0
-    ;   arg(J, PX, V), arg(J, PY, W),
-        ( V == W -> A1 is A0 \/ (1 << (4 * J)) ; A1 = A0 ),
-        J1 is J + 1,
-        agree_cells(J1, N, PX, PY, A1, A)
+%   common_bits(+LBs1, +LBs2, +B0, -B): B0 with the cells that hold the same label in
+%   both Label-Bits lists (each in label order)
+common_bits([], _, B, B) :- !.
+common_bits(_, [], B, B) :- !.
+common_bits([L1-B1|T1], [L2-B2|T2], B0, B) :-
+    (   L1 == L2                        % the same labels mostly: no compare/3
+    ->  B3 is B0 \/ (B1 /\ B2),
+        common_bits(T1, T2, B3, B)
+    ;   L1 @< L2
+    ->  common_bits(T1, [L2-B2|T2], B0, B)
+    ;   common_bits([L1-B1|T1], T2, B0, B)
     ).
+
+%   bits_nibbles(+Spread, +B, +E0, -E): E0 with bit 4j set for every bit j of B, a mask
+%   of cells 1..ncells (Spread: spread_steps/2 of the cells' nibble_steps/2)
+bits_nibbles(Spread, B, E0, E) :-
+    (   B =:= 0
+    ->  E = E0
+    ;   foldl(spread_step, Spread, B, N),
+        E is E0 \/ N
+    ).
+
+spread_step(S-M, X0, X) :-
+    X is (X0 \/ (X0 << S)) /\ M.
+
+%!  spread_steps(+Steps, -Spread) is det.
+%
+%   The steps that undo tree_index's compress Steps (nibbles_bits/3), last first: each
+%   moves the upper half of every field S bits up and keeps the fields of the step
+%   before (the first step's: bit 0 of every nibble).
+spread_steps([], []).
+spread_steps([S1-M1|Steps], Spread) :-
+    foldl([_-M, L0, L1]>>(L1 is max(L0, msb(M) + 1)), [S1-M1|Steps], 0, L),
+    L4 is 4 * (L + 1),                  % every nibble the masks' cells can reach
+    Nib is ((1 << L4) - 1) // 15,
+    spread_pairs([S1-M1|Steps], Nib, [], Spread).
+
+spread_pairs([], _, Spread, Spread).
+spread_pairs([S-M|Steps], Pre, Acc, Spread) :-
+    spread_pairs(Steps, M, [S-Pre|Acc], Spread).
 
 %   split_children(+VB, +S, +SC, +R, +Ctx, -Children): ch(V, Sv, Leaf, CM) in value
 %   order; [] at once for an attribute with a single value on S; fails at R = 1 on the

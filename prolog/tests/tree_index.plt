@@ -104,6 +104,60 @@ test(target_data_as_apart,
              assertion(NB1-CL1-PM1 == NB2-CL2-PM2),
              assertion(IxA == IxB) )).
 
+%   the attributes a node at remaining depth 1 prunes (tree_node:conflict_pruned/3: those
+%   on which two instances of different classes with no common predictive cell agree)
+%   are those a comparison of their percepts cell by cell gives, with percepts packed
+%   (few labels), not packed (more than 15) and both (a store that passed 15 labels
+%   after its first instances): the unpacked ones are compared by their Label-Bits
+%   lists, where a walk of every cell of each pair had taken an update of
+%   ObstructedMaze's 970 cells past 15 minutes
+test(conflict_pruned_as_cell_by_cell,
+     [forall(member(Kind, [few, many, mixed])),
+      cleanup((clear_experience(t_cp), clear_model(t_cp)))]) :-
+    clear_experience(t_cp), clear_model(t_cp),
+    set_random(seed(11)),
+    numlist(1, 20, Ns), maplist([I, L]>>atom_concat(l, I, L), Ns, Many),
+    length(Few, 4), append(Few, _, Many),
+    NCells = 40,
+    forall(between(1, 90, K),
+           ( (   Kind == few -> Ls = Few
+             ;   Kind == many -> Ls = Many
+             ;   K =< 40 -> Ls = Few
+             ;   Ls = Many
+             ),
+             length(P, NCells), maplist(random_pick(Ls), P),
+             length(N, NCells), maplist(random_pick(Few), N),
+             random_member(A, [up, down]),
+             catch(add_transition(t_cp, P, A, N, _),
+                   error(lead1_contradiction(_, _, _, _), _), true) )),
+    model_index(t_cp, Ix),
+    ix_count(Ix, Count),
+    tree_search:new_counter(St),
+    forall(member(Cell, [1, 17, 40]),
+           ( tree_node:cell_ctx(Ix, none, Cell, 0, St, abstain, 3, Ctx),
+             forall(between(1, 25, _),
+                    ( random_between(2, 14, Len),
+                      findall(I, ( between(1, Len, _), random_between(1, Count, I) ), Is0),
+                      sort(Is0, Reps),
+                      tree_node:conflict_pruned(Reps, Ctx, Pruned),
+                      cell_by_cell_pruned(Reps, Ctx, NCells, Ref),
+                      assertion(Pruned =:= Ref) )) )).
+
+cell_by_cell_pruned(Reps, Ctx, NCells, Pruned) :-
+    ctx_pred_masks(Ctx, PM),
+    ctx_instances(Ctx, IMs),
+    ctx_nattrs(Ctx, NA),
+    findall(Bit,
+            ( append(_, [X|Ys], Reps), member(Y, Ys),
+              arg(X, PM, MX), arg(Y, PM, MY), MX /\ MY =:= 0,
+              arg(X, IMs, im(AX, _, PX)), arg(Y, IMs, im(AY, _, PY)),
+              (   between(1, NCells, J), arg(J, PX, V), arg(J, PY, W), V == W,
+                  Bit is 1 << (4 * J)
+              ;   AX == AY, AX \== none, Bit is 1 << (4 * NA)
+              ) ),
+            Bits),
+    foldl([B, P0, P1]>>(P1 is P0 \/ B), Bits, 0, Pruned).
+
 %   record fields are read with arg/3 in the compiled search (record_arg)
 test(accessors_compiled_to_arg) :-
     clause(tree_node:own_predictive(_, Ctx, Cell), Body),
