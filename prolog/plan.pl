@@ -71,7 +71,8 @@ cells that differ from what the pose shows, not the whole percept.
 %     - unpredicted: a predicted percept holding `unknown` cells only (the model cannot
 %       say what the last action does there): the same extension without the "never
 %       been in" part, which in a world drawn anew every episode holds for every
-%       percept (every plan would be one step long).
+%       percept (every plan would be one step long). Its target is not judged by
+%       the failure test (failing_known/2): what that test reads there may be unknown.
 %     - local(Cells, Tried, Frontier): as local(Cells, Tried), and with Frontier =
 %       frontier(Unseen, Opaque, Window, Min) (an egocentric map's: Window its view's
 %       49 cells as map indices) also the nearest state whose next view would show at
@@ -100,7 +101,9 @@ cells that differ from what the pose shows, not the whole percept.
 %       cells (default prune: a dead end; see the module comment)
 %     - fail(FailModel): a predicted percept that passes FailModel's induced test
 %       (goal:goal_holds(FailModel, Percept): the failure test, learned from episodes
-%       that ended without reward) is a dead end: never expanded, never a goal
+%       that ended without reward) is a dead end: never expanded, never a goal; but
+%       the target of `unpredicted` (failing_known/2), whose unknown cells may be what
+%       the test reads
 %     - heuristic(none|distance): breadth-first (none, the default, the paper's), or
 %       with a learned goal test best-first on plan length plus a lower bound on the
 %       actions left read from the goal test (distance; see "Best first" below), which
@@ -436,6 +439,20 @@ failing(check(_, FailTest, _, Kind), P) :-
     FailTest \== none,
     test_holds(Kind, FailTest, P).
 
+%   failing_known(+Check, +State): State passes the failure test and is not the target
+%   of a search for the unpredicted (explore `unpredicted`): a target holds cells the
+%   model cannot predict, and what the failure test reads there may be one of them (an
+%   unknown cell equals no label, so a negated literal on it holds: Fetch's "carrying
+%   something that is not the mission's object" held where what a pick-up carries was
+%   unknown, and the one step that would tell was never taken). The states on the way
+%   are predicted whole, and the failure test prunes them as in every search.
+failing_known(Check, P) :-
+    (   Check = check(unpredicted(F), _, _, Kind),
+        open_unknown(Kind, F, P)
+    ->  fail
+    ;   failing(Check, P)
+    ).
+
 %   usable(+Check, +State): State may be a node of the search.
 usable(check(_, _, keep, _), _) :- !.
 usable(check(_, _, prune, Kind), P) :- \+ has_unknown(Kind, P).
@@ -499,7 +516,7 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
     (   untried(Check, P, A), \+ failing(Check, Q)
     ->  Next = Tail, Found = found([A|Rev])     % blocked or not, as predicted: try it
-    ;   Q \== P, seen_state(Seen, Q), usable(Check, Q), \+ failing(Check, Q)
+    ;   Q \== P, seen_state(Seen, Q), usable(Check, Q), \+ failing_known(Check, Q)
     ->  check_goal(Check, Goal),
         check_kind(Check, Kind),
         (   satisfies(Goal, Kind, Q)
@@ -975,7 +992,7 @@ bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
     (   S \== P,
         (   seen_get(Seen, S, GB) -> GB > G1 ; true ),
         seen_put(Seen, S, G1),
-        usable(Check, S), \+ failing(Check, S)
+        usable(Check, S), \+ failing_known(Check, S)
     ->  check_goal(Check, Goal),
         check_kind(Check, Kind),
         (   satisfies(Goal, Kind, S)

@@ -235,6 +235,50 @@ def test_cap_rescue_runs_a_capped_goal_search_again_with_the_growing_cap(tmp_pat
     assert sum(r["reached"] for r in rows) >= sum(r["reached"] for r in rows_off)
 
 
+def test_unknown_rescue_plans_to_an_abstained_outcome_before_a_random_action(tmp_path):
+    # Fetch-5x5-N2, seed 7303, the MiniGrid defaults: a grey key was once picked up with
+    # a second grey key beside it, so the model abstains on what a pick-up of a grey key
+    # carries; in later grey-key episodes neither the goal search nor exploration finds
+    # a plan. With unknown_rescue the agent plans to that unpredicted outcome (the
+    # failure test, "carrying something else", holds only by the unknown value) before
+    # any random action; without, it walks at random
+    import json
+
+    from lead1.agents.lead1 import Lead1Agent
+    from lead1.envs.defaults import with_env_defaults
+    from lead1.runs.trial import agent_rng
+
+    env = "MiniGrid-Fetch-5x5-N2-v0"
+
+    def run(rescue):
+        path = tmp_path / f"fetch{rescue}.jsonl"
+        params = with_env_defaults(env, "lead1", {"unknown_rescue": rescue})
+        with open(path, "w") as fh:
+            agent = Lead1Agent(None, agent_rng(7303), trace=fh, **params)
+            try:
+                rows = run_trial(None, "lead1", 0, 7303, 55, agent=agent, env_id=env)
+                st = agent.stats()
+            finally:
+                agent.close()
+        return rows, [json.loads(x) for x in path.read_text().splitlines()], st
+
+    rows, lines, st = run(True)
+    rescued = 0
+    for line in lines:
+        ss = line["searches"]
+        for i, srch in enumerate(ss):
+            if srch["goal"] == "unpredicted":
+                assert all(b["status"] != "found" for b in ss[:i])
+                if srch["status"] == "found":
+                    rescued += 1
+                    assert line["new_plan"] and not line["random"]
+    assert st["unknown_plans"] == rescued > 0
+    rows_off, lines_off, st_off = run(False)
+    assert st_off["unknown_plans"] == 0
+    assert not any(s["goal"] == "unpredicted" for line in lines_off for s in line["searches"])
+    assert sum(r["reached"] for r in rows) > sum(r["reached"] for r in rows_off)
+
+
 def test_local_merge_runs_a_capped_exploration_search_again_merged(monkeypatch):
     # DoorKey-5x5 with a node cap of 60 (world_scale off): once the key has been put
     # down, exploration searches the cap stops are run again merged (local_merge, a

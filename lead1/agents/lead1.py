@@ -185,6 +185,19 @@ class Lead1Config:
         every search planned it, and slowed a young model's learning on seed 7303 (every
         search widened to its cap). Over the suite's five seeds: 98% at 1.39 -> 100% at
         1.13.
+    unknown_rescue: with ``explore=local`` and a goal test, when neither the goal search
+        nor exploration (nor ``cap_rescue``'s search) found a plan, plan to the nearest
+        predicted percept holding cells the model cannot predict (``explore=unknown``'s
+        search, never through a percept it predicts whole to fail) before taking a
+        random action (our extension, a MiniGrid default; False: the random action, the
+        paper's). Where a tree abstains (two readings its data cannot tell apart), the
+        step that would tell is one no plan takes: Fetch-5x5-N2 seed 7303 once picked a
+        grey key up with a second grey key beside it, so what a pick-up of a grey key
+        carries was predicted only with both there; the goal (the mission's object
+        carried) could not be planned to, that pick-up had been tried, and the agent
+        walked at random until a wrong pick-up ended the episode, in three of its last
+        20. With it the agent picks the key up. Before a first goal test the random
+        action stays: there every outcome is unknown to the goal.
     local_merge: with ``explore=local``, whether an exploration search the node cap
         stops is run again counting two predicted percepts that differ only where an
         object put down lies (beyond the agent's cell and the one ahead) as one state
@@ -246,6 +259,7 @@ class Lead1Config:
     test_bounds: str = param("first", choices=("first", "optimistic"))
     retry_capped: bool = param(True)
     cap_rescue: bool = param(False)
+    unknown_rescue: bool = param(False)
     local_merge: bool = param(False)
     frontier: bool = param(True)
     frontier_min: int = param(6, lo=1)
@@ -319,7 +333,8 @@ class Lead1Agent(Agent):
                          "goal_inductions": 0, "random_actions": 0, "fail_inductions": 0,
                          "novelty_plans": 0, "unknown_actions": 0, "goal_probes": 0,
                          "plans_out_of_memory": 0, "searches_skipped": 0,
-                         "merged_searches": 0, "rescue_searches": 0, "rescue_plans": 0}
+                         "merged_searches": 0, "rescue_searches": 0, "rescue_plans": 0,
+                         "unknown_plans": 0}
         self._probe_due = False            # goal_probe: the goal test changed since the last
         self._reset_epoch_state()
 
@@ -427,13 +442,20 @@ class Lead1Agent(Agent):
             self.queue_to_goal = bool(found)
             if found:
                 self.counters["rescue_plans"] += 1
+        if not found and goal is not None and self.config.unknown_rescue \
+                and self.config.explore == "local":
+            found, _ = self._search(percept, "unpredicted", once=True)
+            if found:
+                self.counters["unknown_plans"] += 1
         return found
 
     def _search(self, percept: Percept, novel: str | None,
-                rescue: bool = False) -> tuple[list[str], str]:
+                rescue: bool = False, once: bool = False) -> tuple[list[str], str]:
         """One planner call: to the goal, or (``novel``) to an experience the model lacks;
-        ``rescue``: to the goal with the cap growing with depth (cap_rescue). The plan
-        and the planner's status (``skipped``: no call, its answer known)."""
+        ``rescue``: to the goal with the cap growing with depth (cap_rescue); ``once``: a
+        search that finds nothing is not run again until what it depends on changes (as
+        a rescue's; unknown_rescue). The plan and the planner's status (``skipped``: no
+        call, its answer known)."""
         from lead1.model.planner import plan
 
         kind = "rescue" if rescue else novel or "goal"
@@ -488,7 +510,7 @@ class Lead1Agent(Agent):
             self._settled.add(kind)
         elif result["status"] in ("capped", "memory") and not self.config.retry_capped:
             self._settled.add(kind)
-        elif rescue and result["status"] != "found":
+        elif (rescue or once) and result["status"] != "found":
             self._settled.add(kind)        # once, until what the search depends on changes
         return list(result["actions"]), result["status"]
 

@@ -41,12 +41,15 @@ from lead1.envs.adapter import adapter_for
 #: runs once more with ``node_cap=auto``'s growing cap before a random action
 #: (KeyCorridorS3R2, 5 trials: 98% at 1.39 -> 100% at 1.13, 359 s a trial, not 685; on
 #: 26 other envs of the suite, seed 7300, no such search ran: the same rows).
+#: ``unknown_rescue``: with a goal test and no plan from any search, a plan to the nearest
+#: outcome the model cannot predict before a random action (Fetch-5x5-N2, seed 7303: a
+#: pick-up the model abstained on, 86% at 2.20 -> 96% at 1.12).
 LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
                                      "plan_unknown": "keep", "try_unknown": 0.2,
                                      "plan_heuristic": "distance", "p_rnd": 0.0,
                                      "goal_probe": True, "local_mission": True,
                                      "test_bounds": "optimistic", "local_merge": True,
-                                     "cap_rescue": True}
+                                     "cap_rescue": True, "unknown_rescue": True}
 
 _ADAPTERS: dict[str, type] = {}
 
