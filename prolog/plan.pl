@@ -71,8 +71,9 @@ cells that differ from what the pose shows, not the whole percept.
 %     - unpredicted: a predicted percept holding `unknown` cells only (the model cannot
 %       say what the last action does there): the same extension without the "never
 %       been in" part, which in a world drawn anew every episode holds for every
-%       percept (every plan would be one step long). Its target is not judged by
-%       the failure test (failing_known/2): what that test reads there may be unknown.
+%       percept (every plan would be one step long). Its target is judged by the
+%       failure test with its unknown cells read as before the step too
+%       (failing_known/3): what that test reads there may be unknown.
 %     - local(Cells, Tried, Frontier): as local(Cells, Tried), and with Frontier =
 %       frontier(Unseen, Opaque, Window, Min) (an egocentric map's: Window its view's
 %       49 cells as map indices) also the nearest state whose next view would show at
@@ -101,9 +102,9 @@ cells that differ from what the pose shows, not the whole percept.
 %       cells (default prune: a dead end; see the module comment)
 %     - fail(FailModel): a predicted percept that passes FailModel's induced test
 %       (goal:goal_holds(FailModel, Percept): the failure test, learned from episodes
-%       that ended without reward) is a dead end: never expanded, never a goal; but
-%       the target of `unpredicted` (failing_known/2), whose unknown cells may be what
-%       the test reads
+%       that ended without reward) is a dead end: never expanded, never a goal (the
+%       target of `unpredicted` only where its unknown cells read as before the step
+%       pass it too: failing_known/3)
 %     - heuristic(none|distance): breadth-first (none, the default, the paper's), or
 %       with a learned goal test best-first on plan length plus a lower bound on the
 %       actions left read from the goal test (distance; see "Best first" below), which
@@ -439,19 +440,30 @@ failing(check(_, FailTest, _, Kind), P) :-
     FailTest \== none,
     test_holds(Kind, FailTest, P).
 
-%   failing_known(+Check, +State): State passes the failure test and is not the target
-%   of a search for the unpredicted (explore `unpredicted`): a target holds cells the
-%   model cannot predict, and what the failure test reads there may be one of them (an
-%   unknown cell equals no label, so a negated literal on it holds: Fetch's "carrying
-%   something that is not the mission's object" held where what a pick-up carries was
-%   unknown, and the one step that would tell was never taken). The states on the way
-%   are predicted whole, and the failure test prunes them as in every search.
-failing_known(Check, P) :-
-    (   Check = check(unpredicted(F), _, _, Kind),
-        open_unknown(Kind, F, P)
-    ->  fail
-    ;   failing(Check, P)
+%   failing_known(+Check, +Parent, +State): State, reached from Parent, passes the
+%   failure test. A target of a search for the unpredicted (explore `unpredicted`, whole
+%   states) holds cells the model cannot predict, and what the failure test reads there
+%   may be one of them (an unknown cell equals no label, so a negated literal on it
+%   holds: Fetch's "carrying something that is not the mission's object" held where what
+%   a pick-up carries was unknown, and the one step that would tell was never taken): it
+%   fails only if the test holds too with its unknown cells read as they were in Parent
+%   (what the step did not change), so a failure its known cells make (a `toggle` that
+%   ends the episode) still prunes it. The states on the way are predicted whole, and
+%   the failure test prunes them as in every search.
+failing_known(Check, Parent, P) :-
+    failing(Check, P),
+    (   Check = check(unpredicted(F), _, _, whole),
+        open_unknown(whole, F, P)
+    ->  P =.. [Name|Vs],
+        Parent =.. [_|Ps],
+        maplist(as_before, Vs, Ps, Ws),
+        Q =.. [Name|Ws],
+        failing(Check, Q)
+    ;   true
     ).
+
+as_before(unknown, Before, V) :- !, V = Before.
+as_before(V, _, V).
 
 %   usable(+Check, +State): State may be a node of the search.
 usable(check(_, _, keep, _), _) :- !.
@@ -516,7 +528,7 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
     (   untried(Check, P, A), \+ failing(Check, Q)
     ->  Next = Tail, Found = found([A|Rev])     % blocked or not, as predicted: try it
-    ;   Q \== P, seen_state(Seen, Q), usable(Check, Q), \+ failing_known(Check, Q)
+    ;   Q \== P, seen_state(Seen, Q), usable(Check, Q), \+ failing_known(Check, P, Q)
     ->  check_goal(Check, Goal),
         check_kind(Check, Kind),
         (   satisfies(Goal, Kind, Q)
@@ -992,7 +1004,7 @@ bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
     (   S \== P,
         (   seen_get(Seen, S, GB) -> GB > G1 ; true ),
         seen_put(Seen, S, G1),
-        usable(Check, S), \+ failing_known(Check, S)
+        usable(Check, S), \+ failing_known(Check, P, S)
     ->  check_goal(Check, Goal),
         check_kind(Check, Kind),
         (   satisfies(Goal, Kind, S)

@@ -127,18 +127,21 @@ test(unpredicted_is_the_nearest_unknown_outcome) :-
     assertion(R.actions == [right, right, right]).
 
 %   A model that predicts x beside the count up to 2, then an unknown cell, and a
-%   failure test "no x in view": the unknown cell equals no label, so the test holds at
-%   the target, which is still the search's target; a state it predicts whole to fail
-%   (y where x was) stays a dead end.
+%   failure test "no x in view, or a z": the unknown cell equals no label, so the test
+%   holds at the target, but not with the cell read as it was before the step (x): the
+%   target stays the search's. A state it predicts whole to fail (y where x was) stays
+%   a dead end, and so does a target whose known cells fail it (a z).
 unk_x([N, _], inc, Q) :-
     (   N < 2 -> N1 is N + 1, Q = [N1, x] ; Q = [3, unknown] ).
 unk_y([N, _], inc, Q) :-
     (   N < 1 -> N1 is N + 1, Q = [N1, x] ; N =:= 1 -> Q = [2, y] ; Q = [3, unknown] ).
+unk_z([N, _], inc, Q) :-
+    (   N < 1 -> N1 is N + 1, Q = [N1, x] ; Q = [z, unknown] ).
 
 fail_no_x(M) :-
     goal:clear_goal(M),
     goal:goal_shape(M, 1, 2),
-    goal:set_goal_rule_terms(M, [[none_within(x, 9)]]).
+    goal:set_goal_rule_terms(M, [[none_within(x, 9)], [within(z, 9)]]).
 
 test(unpredicted_target_is_not_judged_by_the_failure_test,
      [cleanup(goal:clear_goal(fx))]) :-
@@ -147,7 +150,9 @@ test(unpredicted_target_is_not_judged_by_the_failure_test,
     assertion(R.status == found),
     assertion(R.actions == [inc, inc, inc]),
     plan(m, [0, x], unpredicted, [successor(unk_y), actions([inc]), fail(fx)], R2),
-    assertion(R2.status == none).
+    assertion(R2.status == none),
+    plan(m, [0, x], unpredicted, [successor(unk_z), actions([inc]), fail(fx)], R3),
+    assertion(R3.status == none).
 
 test(unpredicted_none_where_the_model_predicts_everything) :-
     plan(m, [0, 0], unpredicted, [successor(toy)], R),
