@@ -429,7 +429,8 @@ class Lead1Agent(Agent):
     def _plan(self, percept: Percept) -> list[str]:
         self.counters["plans"] += 1
         found, goal = [], None
-        if self.goal_percept is not None or self.goaltest.rule() is not None:
+        has_goal = self.goal_percept is not None or self.goaltest.rule() is not None
+        if has_goal:
             found, goal = self._search(percept, None)
         self.queue_to_goal = bool(found)
         if not found and self.config.explore != "random":
@@ -442,7 +443,7 @@ class Lead1Agent(Agent):
             self.queue_to_goal = bool(found)
             if found:
                 self.counters["rescue_plans"] += 1
-        if not found and goal is not None and self.config.unknown_rescue \
+        if not found and has_goal and self.config.unknown_rescue \
                 and self.config.explore == "local":
             found, _ = self._search(percept, "unpredicted", once=True)
             if found:
