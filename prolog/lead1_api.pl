@@ -66,7 +66,7 @@ view, its Actions (in the environment's order), its Labels, its Attributes (the 
 values after the grid: cells H*W+1, ...) and Wraps (whether the view wraps around its
 edges). Percepts are lists of H*W + |Attributes| atoms. Options are `[[Name, Value], ...]`
 one dict of learner options (tree:learn_model/2: max_depth, search, node_budget,
-time_limit, learn_budget), read with option/2,3; an option left out takes the learner's
+time_limit, learn_budget, action_fallback), read with option/2,3; an option left out takes the learner's
 default (no limit, for the budgets). Booleans cross as janus gives them: `@(true)` and
 `@(false)` (Python's True and False), both ways.
 */
@@ -164,7 +164,18 @@ new_model(M, H, W, Actions, Labels, Attributes, PyWraps, Options) :-
 %   old ones (validated as tree:learn_model/2 validates them).
 set_model_options(M, Options) :-
     must_be(dict, Options),
-    tree:set_model_options(M, Options).
+    learner_options(Options, Opts),
+    tree:set_model_options(M, Opts).
+
+%   learner_options(+Options, -Opts): Options with janus's booleans as the learner's
+%   (action_fallback)
+learner_options(Options, Opts) :-
+    dict_pairs(Options, Tag, Pairs0),
+    maplist(learner_option, Pairs0, Pairs),
+    dict_pairs(Opts, Tag, Pairs).
+
+learner_option(K-V0, K-V) :-
+    (   py_bool(V0, V1) -> V = V1 ; V = V0 ).
 
 %!  add_transition(+M, +P, +A, +N, -New, -Old) is det.
 %
@@ -203,7 +214,8 @@ experience_slice(M, From, To, Percepts, Triples) :-
 %   Build every cell's tree of M from its experience, with the learner Options.
 learn(M, Options) :-
     must_be(dict, Options),
-    tree:learn_model(M, Options).
+    learner_options(Options, Opts),
+    tree:learn_model(M, Opts).
 
 %!  update(+M, +P, +A, +N, -Rebuilt, -Old) is det.
 %

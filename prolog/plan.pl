@@ -226,14 +226,17 @@ goal_check(percept(G), _, _, equal(GT)) :- !,
     GT =.. [p|G].
 goal_check(learned, Model, Kind, learned(Test)) :- !,
     kind_test(Kind, Model, Test).
-goal_check(novel, Model, _, novel(Model, F)) :- !,
-    failed_cells(Model, F).
-goal_check(unpredicted, Model, _, unpredicted(F)) :- !,
-    failed_cells(Model, F).
+goal_check(novel, Model, _, novel(Model, F, Ps)) :- !,
+    failed_cells(Model, F),
+    partial_cells(Model, Ps).
+goal_check(unpredicted, Model, _, unpredicted(F, Ps)) :- !,
+    failed_cells(Model, F),
+    partial_cells(Model, Ps).
 goal_check(local(Cells, Keys), Model, Kind, Check) :- !,
     goal_check(local(Cells, Keys, none), Model, Kind, Check).
-goal_check(local(Cells, Keys, Frontier), Model, _, local(Cells, T, F, FS)) :- !,
+goal_check(local(Cells, Keys, Frontier), Model, _, local(Cells, T, F, FS, Ps)) :- !,
     failed_cells(Model, F),
+    partial_cells(Model, Ps),
     must_be(list(positive_integer), Cells),
     frontier_spec(Frontier, FS),
     trie_new(T),
@@ -247,15 +250,15 @@ kind_test(view(_), Model, Test) :- goal_view_test(Model, Test).
 
 satisfies(equal(G), _, P) :- P == G.
 satisfies(learned(Test), Kind, P) :- test_holds(Kind, Test, P).
-satisfies(novel(Model, F), Kind, P) :-
+satisfies(novel(Model, F, _), Kind, P) :-
     (   open_unknown(Kind, F, P)
     ->  true
     ;   P =.. [_|List],
         \+ goal:seen_percept(Model, List)
     ).
-satisfies(unpredicted(F), Kind, P) :-
+satisfies(unpredicted(F, _), Kind, P) :-
     open_unknown(Kind, F, P).
-satisfies(local(_, _, F, _), Kind, P) :-
+satisfies(local(_, _, F, _, _), Kind, P) :-
     open_unknown(Kind, F, P).
 
 %   failed_cells(+Model, -Cells): the cells proved to have no tree within MaxDepth
@@ -264,8 +267,17 @@ satisfies(local(_, _, F, _), Kind, P) :-
 %   goal that counted it would be met by any step at all (the native view's DoorKey-5x5
 %   seed 8303: the cell left of the agent, which a turn fills from the map's memory or
 %   the new view, has no consistent tree, and the agent turned left for 250 steps).
+%   A `partial` cell (action_fallback: a tree for some actions only) counts too: the
+%   unknown its failed actions predict is no experience the agent lacks either.
 failed_cells(Model, Cells) :-
-    findall(C, tree:cell_status(Model, C, failed(_)), Cs),
+    findall(C, ( tree:cell_status(Model, C, failed(_))
+               ; tree:cell_status(Model, C, partial(_, _)) ), Cs),
+    sort(Cs, Cells).
+
+%   partial_cells(+Model, -Cells): the cells with a tree for some actions only
+%   (tree:cell_status/3 `partial`: action_fallback), ordered
+partial_cells(Model, Cells) :-
+    findall(C, tree:cell_status(Model, C, partial(_, _)), Cs),
     sort(Cs, Cells).
 
 %   open_unknown(+Kind, +Failed, +State): a cell of State but the Failed ones is
@@ -294,9 +306,28 @@ has_unknown(view(Ctx), S) :-
 
 %   untried(+Check, +Percept, +Action): with a local/2 goal, Action was never taken in
 %   Percept's neighbourhood
-untried(check(local(Cells, T, _, _), _, _, Kind), P, A) :-
+untried(check(local(Cells, T, _, _, _), _, _, Kind), P, A) :-
     local_key(Kind, Cells, P, K),
     \+ trie_lookup(T, [A|K], _).
+
+%   unknowable(+Check, +State): an exploration search's State holds `unknown` in a
+%   partial cell (partial_cells/2: what its failed actions do). No experience can
+%   predict it, and the model's laws carry it to other cells at the next steps, where
+%   it would read as an outcome the agent has not seen: ObstructedMaze-2Dlh's cell in
+%   front after a box's toggle (what the box held), turned into the cell beside by a
+%   `left`, made [toggle, left] the nearest "unpredicted" outcome wherever the agent
+%   stood, and it toggled in place until the episode ran out. So such a state is not a
+%   node of the search. (A cell failed for every action is left alone: its `unknown`
+%   follows every step, and pruning it would leave no state to search.)
+unknowable(check(Goal, _, _, whole), P) :-
+    exploration_partial(Goal, Ps),
+    Ps \== [],
+    arg(I, P, unknown),
+    ord_memberchk(I, Ps), !.
+
+exploration_partial(local(_, _, _, _, Ps), Ps).
+exploration_partial(novel(_, _, Ps), Ps).
+exploration_partial(unpredicted(_, Ps), Ps).
 
 exploring(novel).
 exploring(unpredicted).
@@ -304,7 +335,7 @@ exploring(local(_, _)).
 exploring(local(_, _, _)).
 
 %   goal_done(+Check): free what goal_check/3 made
-goal_done(local(_, T, _, _)) :- !, trie_destroy(T).
+goal_done(local(_, T, _, _, _)) :- !, trie_destroy(T).
 goal_done(_).
 
 %   local_key(+Kind, +Cells, +State, -Key): State's values at Cells, in order
@@ -352,7 +383,7 @@ frontier_spec(frontier(Unseen, Opaque, Win, Min),
 
 %   note_frontier(+Check, +State, +Rev): keep State's plan if its view would show
 %   more never-seen cells than the best state's so far (and at least Min)
-note_frontier(check(local(_, _, _, FS), _, _, Kind), S, Rev) :-
+note_frontier(check(local(_, _, _, FS, _), _, _, Kind), S, Rev) :-
     FS = fs(_, _, _, Min, Best),
     !,
     arg(1, Best, Best0),
@@ -365,7 +396,7 @@ note_frontier(check(local(_, _, _, FS), _, _, Kind), S, Rev) :-
 note_frontier(_, _, _).
 
 %   frontier_found(+Check, -Rev): the best frontier state's plan, if a state has one
-frontier_found(check(local(_, _, _, fs(_, _, _, _, best(Score, Rev))), _, _, _), Rev) :-
+frontier_found(check(local(_, _, _, fs(_, _, _, _, best(Score, Rev)), _), _, _, _), Rev) :-
     Score > 0.
 
 %   frontier_score(+FS, +Kind, +State, -Score): the never-seen cells State's view shows
@@ -452,7 +483,7 @@ failing(check(_, FailTest, _, Kind), P) :-
 %   the failure test prunes them as in every search.
 failing_known(Check, Parent, P) :-
     failing(Check, P),
-    (   Check = check(unpredicted(F), _, _, whole),
+    (   Check = check(unpredicted(F, _), _, _, whole),
         open_unknown(whole, F, P)
     ->  P =.. [Name|Vs],
         Parent =.. [_|Ps],
@@ -528,7 +559,8 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
     (   untried(Check, P, A), \+ failing(Check, Q)
     ->  Next = Tail, Found = found([A|Rev])     % blocked or not, as predicted: try it
-    ;   Q \== P, seen_state(Seen, Q), usable(Check, Q), \+ failing_known(Check, P, Q)
+    ;   Q \== P, seen_state(Seen, Q), usable(Check, Q), \+ unknowable(Check, Q),
+        \+ failing_known(Check, P, Q)
     ->  check_goal(Check, Goal),
         check_kind(Check, Kind),
         (   satisfies(Goal, Kind, Q)

@@ -93,6 +93,13 @@ class Lead1Config:
     node_budget: most nodes expanded when building one tree (0: no limit); a tree whose
         search runs out keeps no tree, its cell's predictions are unknown.
     time_limit: seconds allowed for building one tree (0: no limit).
+    action_fallback: a cell with no consistent tree within max_depth keeps a tree for
+        each action whose instances have one within max_depth - 1 (a split on the
+        action at the root) and predicts nothing only for the other actions (our
+        extension; False, the default: the cell predicts nothing for every action).
+        ObstructedMaze's boxes hold a key or nothing, which the percept does not show:
+        the cell in front has no tree, and without it the agent could predict no step
+        at all once it had opened a box (``docs/deviations.md#the-learner``).
     learn_budget: seconds of tree search per step, all trees together (0: no limit); it
         bounds the agent's total learning time. Trees not rebuilt within it keep their
         previous version (they may mispredict the step's transition) and are rebuilt
@@ -247,6 +254,7 @@ class Lead1Config:
     node_cap: int = param(0, lo=0, note="0: 10 x the view's cells; auto: grows with depth")
     node_budget: int = param(0, lo=0, note="0: no limit")
     time_limit: float = param(0.0, lo=0.0, note="0: no limit")
+    action_fallback: bool = param(False)
     learn_budget: float = param(0.0, lo=0.0, note="0: no limit")
     explore: str = param("random", choices=EXPLORE)
     try_unknown: float = param(0.0, lo=0.0, hi=1.0)
@@ -356,7 +364,8 @@ class Lead1Agent(Agent):
         self.model = WorldModel(self._name, vocabulary or self.shape, max_depth=c.max_depth,
                                       search=c.search, node_budget=c.node_budget or None,
                                       time_limit=c.time_limit or None,
-                                      learn_budget=c.learn_budget or None)
+                                      learn_budget=c.learn_budget or None,
+                                      action_fallback=c.action_fallback)
         optimistic = c.test_bounds == "optimistic"
         twins = c.goal_twins == "on" or (c.goal_twins == "map" and self.on_map)
         self.goaltest = GoalTest(self._name, vocabulary or self.shape,

@@ -49,7 +49,8 @@ LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
                                      "plan_heuristic": "distance", "p_rnd": 0.0,
                                      "goal_probe": True, "local_mission": True,
                                      "test_bounds": "optimistic", "local_merge": True,
-                                     "cap_rescue": True, "unknown_rescue": True}
+                                     "cap_rescue": True, "unknown_rescue": True,
+                                     "action_fallback": True}
 
 _ADAPTERS: dict[str, type] = {}
 

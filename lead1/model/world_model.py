@@ -112,7 +112,9 @@ class WorldModel:
     ``learn_budget`` bounds the seconds of tree search of one :meth:`learn` or
     :meth:`update`, all cells together (None: no limit): once spent, the cells not yet
     rebuilt keep their previous tree in an update (and are retried at their next
-    misprediction), and keep none in a learn.
+    misprediction), and keep none in a learn. ``action_fallback``: a cell with no tree
+    within ``max_depth`` keeps one for each action that has one within ``max_depth - 1``
+    (listed as ``partial`` in :meth:`stats`).
     """
 
     name: str
@@ -122,6 +124,7 @@ class WorldModel:
     node_budget: int | None = None
     time_limit: float | None = None
     learn_budget: float | None = None
+    action_fallback: bool = False
     last_learn_seconds: float = field(default=0.0, init=False)
 
     def __post_init__(self):
@@ -169,6 +172,8 @@ class WorldModel:
                 "node_budget": self.node_budget,
                 "time_limit": None if self.time_limit is None else float(self.time_limit),
                 "learn_budget": None if self.learn_budget is None else float(self.learn_budget)}
+        if self.action_fallback:            # left out when off: the paper's options
+            opts["action_fallback"] = True
         return {k: v for k, v in opts.items() if v is not None}
 
     def add(self, percept: Sequence[str], action: str, next: Sequence[str]) -> bool:

@@ -97,6 +97,7 @@ The learner is seven modules, one concern each:
     raw_tree/3,                         % Model, Cell, Tree as searched (shallowest)
     model_option/3,                     % Model, Key, Value
     cell_status/3,                      % Model, Cell, failed(MaxDepth) | exhausted(Why)
+                                        % | unproven(Why) | partial(MaxDepth, Actions)
                                         % | unproven(Why) (a tree, max_depth auto)
     model_stat/2,                       % Model, Dict of the last learn/update
     model_total/3,                      % Model, Key, Count (cumulative)
@@ -133,7 +134,8 @@ searched_tree(Model, Cell, Tree) :-
 :- det(set_model_options/2).
 
 defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
-          memo_limit(400000), memo_memory(512), learn_budget(inf), abstain(true)]).
+          memo_limit(400000), memo_memory(512), learn_budget(inf), abstain(true),
+          action_fallback(false)]).
 
                  /*******************************
                  *          LEARNING            *
@@ -164,6 +166,13 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %     - abstain(Bool): in `shallowest` order, predict nothing where the data gives no
 %       support (default true; see the module header); false gives the trees of the
 %       frame rule alone, with the paper's `other` semantics
+%     - action_fallback(Bool): a cell with no consistent tree within MaxDepth keeps,
+%       for each action whose instances have a tree within MaxDepth - 1, that tree
+%       under a split on the action at the root, and predicts `unknown` for the other
+%       actions only (default false: the cell keeps no tree and predicts `unknown`
+%       for every action; tree_search:action_fallback/8). Such a cell is listed as
+%       `partial`, with the actions that have no tree; more instances cannot give
+%       those one, so a misprediction of theirs rebuilds nothing
 %
 %   Other options (such as shape(H, W)) are ignored. A cell with no consistent tree
 %   within MaxDepth, or whose search ran out of budget, keeps no tree; model_stats/2
@@ -276,11 +285,32 @@ numlist_or_empty_from(L, H, Ns) :-
     (   L > H -> Ns = [] ; numlist(L, H, Ns) ).
 
 learn_cell_store(Model, Ix, Tag, Cell, Opts, NewBit, St) :-
-    learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome),
+    cell_outcome(Model, Ix, Tag, Cell, Opts, NewBit, St, Outcome),
     ix_count(Ix, Count),
     set_cell_built(Tag, Cell, Count),
     store_outcome(Outcome, Model, Cell, Opts).
 
+%   cell_outcome(+Model, +Ix, +Tag, +Cell, +Opts, +Delta, +St, -Outcome): Cell's search
+%   (tree_search:learn_cell/7) and, with action_fallback, where it fails the trees of
+%   each action's instances (tree_search:action_fallback/8). A cell already `partial`
+%   has no tree within MaxDepth (more instances cannot give it one), so its search is
+%   not run again: only the actions with a new instance are searched, its failed ones
+%   not at all.
+cell_outcome(Model, Ix, Tag, Cell, Opts, Delta, St, Outcome) :-
+    (   Opts.action_fallback == true,
+        cell_status(Model, Cell, partial(_, Failed)),
+        searched_tree(Model, Cell, Old)
+    ->  action_fallback(Ix, Tag, Cell, Opts, Delta, St, Failed-Old, Outcome)
+    ;   learn_cell(Ix, Tag, Cell, Opts, Delta, St, Outcome0),
+        (   Outcome0 == failed, Opts.action_fallback == true
+        ->  action_fallback(Ix, Tag, Cell, Opts, Delta, St, []-none, Outcome)
+        ;   Outcome = Outcome0
+        )
+    ).
+
+store_outcome(partial(T, Failed), Model, Cell, Opts) :-
+    store_outcome(tree(T), Model, Cell, Opts),
+    assertz(cell_status(Model, Cell, partial(Opts.max_depth, Failed))).
 store_outcome(tree(T, unproven(Why)), Model, Cell, Opts) :-
     store_outcome(tree(T), Model, Cell, Opts),
     assertz(cell_status(Model, Cell, unproven(Why))).
@@ -329,6 +359,8 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
         findall(Cell,
                 ( between(1, NCells, Cell),
                   \+ cell_status(Model, Cell, failed(_)),
+                  \+ ( cell_status(Model, Cell, partial(_, Failed)),
+                       memberchk(Action, Failed) ),
                   \+ ( judged_tree(Judged, Model, Cell, T),
                        tree_prediction(T, PT, Action, V),
                        arg(Cell, NT, V) ) ),
@@ -363,7 +395,7 @@ update_model(Model, Percept, Action, Next, Rebuilt) :-
 rebuild_cell(Model, Ix, Tag, Cell, Id, NewBit, Opts, Deadline, St) :-
     (   cell_opts(Opts, Deadline, COpts)
     ->  new_since_built(Tag, Cell, Id, NewBit, Delta),
-        learn_cell(Ix, Tag, Cell, COpts, Delta, St, Out),
+        cell_outcome(Model, Ix, Tag, Cell, COpts, Delta, St, Out),
         (   Out = exhausted(time), COpts.time_limit \== Opts.time_limit
         ->  true                            % the step's budget ran out: keep the old tree
         ;   retractall(model_tree(Model, Cell, _)),
@@ -661,6 +693,7 @@ check_option(memo_memory, V) :- !, ( V == inf -> true ; must_be(positive_integer
 check_option(learn_budget, V) :- !,
     (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
 check_option(abstain, V) :- !, must_be(boolean, V).
+check_option(action_fallback, V) :- !, must_be(boolean, V).
 check_option(_, _).
 
 model_opts(Model, Opts) :-
@@ -742,6 +775,7 @@ record_stats(Model, Op, Cells, St, Secs0) :-
     findall(C, cell_status(Model, C, failed(_)), Failed),
     findall(C-W, cell_status(Model, C, exhausted(W)), Exh),
     findall(C, cell_status(Model, C, unproven(_)), Unproven),
+    findall(C, cell_status(Model, C, partial(_, _)), Partial),
     model_tree_count(Model, Trees),
     experience_width(Model, NCells),
     transition_count(Model, Count),
@@ -751,6 +785,7 @@ record_stats(Model, Op, Cells, St, Secs0) :-
     pairs_keys(Exh, ExhCells),
     Dict = _{op:Op, cells:NCells, instances:Count, trees:Trees, nodes:Nodes,
              cache_hits:Hits, failed:Failed, exhausted:ExhCells, unproven:Unproven,
+             partial:Partial,
              rebuilt:Cells,
              seconds:Secs, total_nodes:TN, total_cache_hits:TH, memo_entries:ME},
     retractall(model_stat(Model, _)),

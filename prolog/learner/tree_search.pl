@@ -2,6 +2,7 @@
 */
 :- module(tree_search,
           [ learn_cell/7,               % +Ix, +Tag, +Cell, +Opts, +Delta, +St, -Outcome
+            action_fallback/8,          % +Ix, +Tag, +Cell, +Opts, +Delta, +St, +Old, -Out
             search_orders/1,            % -Orders
             check_search_order/1,       % +Order
             new_counter/1,              % -St
@@ -104,6 +105,90 @@ learn_cell(Ix, Tag, Cell, Opts, NewBit, St, Outcome) :-
         cell_search_ctx(Ix, Tag, Cell, AOpts, NewBit, St, Ctx),
         auto_cell(Cap, p(Ix, Ctx, AOpts, St), Outcome)
     ;   learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, true, Outcome)
+    ).
+
+%!  action_fallback(+Ix, +Tag, +Cell, +Opts:dict, +Delta, +St, +Failed0-Old,
+%!                  -Outcome) is det.
+%
+%   Where Cell has no consistent tree within MaxDepth (learn_cell/7 gave `failed`): for
+%   each action, the shallowest tree of its instances within MaxDepth - 1, under a
+%   split on the action at the root; an action whose instances have none has no branch
+%   and so predicts `unknown`. One action whose outcome the percept does not hold (a
+%   box's hidden content, shown by the toggle that opens it) then leaves the cell's
+%   other actions predicted, where the whole cell's failure had made it predict nothing
+%   (ObstructedMaze-2Dlh: the cell in front of the agent). Outcome is
+%   partial(split(action, Branches, none), Failed) (Failed: the actions with no tree,
+%   sorted), `failed` if no action has a tree, or exhausted(Why) if the budget ran out.
+%   Failed0 and Old, a rebuild's: the actions that failed before (no more instances
+%   can give them a tree, so they are not searched again) and the cell's tree as
+%   searched (its branch of an action with no new instance in Delta is kept), or []
+%   and `none`. A cell with a tree within MaxDepth never comes here, so its tree is
+%   the same with the option or without.
+action_fallback(Ix, Tag, Cell, Opts, Delta, St, Failed0-Old, Outcome) :-
+    integer(Opts.max_depth), Opts.max_depth >= 2,
+    cell_search_ctx(Ix, Tag, Cell, Opts, Delta, St, Ctx),
+    ctx_nattrs(Ctx, AJ),
+    attr_name(AJ, Ctx, action),
+    !,
+    ix_count(Ix, Count),
+    All is (1 << (Count + 1)) - 2,
+    ctx_attrs(Ctx, Attrs),
+    arg(AJ, Attrs, VB),
+    (   Old = split(action, OldBs, none) -> true ; OldBs = [] ),
+    R is Opts.max_depth - 1,
+    set_budget(St, Opts),
+    catch(( foldl(action_branch(All, AJ, R, Delta, Failed0, OldBs, Ctx), VB,
+                  []-[], Bs-Fs),
+            Res = done ),
+          lead1_budget(Why), Res = exhausted(Why)),
+    (   Res = exhausted(_)
+    ->  Outcome = Res
+    ;   Bs == []
+    ->  Outcome = failed
+    ;   reverse(Bs, Branches),
+        sort(Fs, Failed),
+        Outcome = partial(split(action, Branches, none), Failed)
+    ).
+action_fallback(_, _, _, _, _, _, _, failed).
+
+%   action_branch(+All, +AJ, +R, +Delta, +Failed0, +OldBs, +Ctx, +V-B, +Bs0-Fs0, -Bs-Fs):
+%   the branch of action V (its instances All /\ B) added to Bs, or V to the failed Fs
+action_branch(All, AJ, R, Delta, Failed0, OldBs, Ctx, V-B, Bs0-Fs0, Bs-Fs) :-
+    Sv is All /\ B,
+    (   Sv =:= 0
+    ->  Bs = Bs0, Fs = Fs0
+    ;   memberchk(V, Failed0)
+    ->  Bs = Bs0, Fs = [V|Fs0]
+    ;   Sv /\ Delta =:= 0, memberchk(V-T, OldBs)
+    ->  Bs = [V-T|Bs0], Fs = Fs0
+    ;   action_subtree(Sv, AJ-V, R, Ctx, Res),
+        (   Res = tree(T)
+        ->  Bs = [V-T|Bs0], Fs = Fs0
+        ;   Bs = Bs0, Fs = [V|Fs0]
+        )
+    ).
+
+%   action_subtree(+S, +Test, +R, +Ctx, -Res): the tree of the instances S below the
+%   root's test Test (J-V), shallowest first within R tests: a leaf where the leaf rules
+%   give one (guarded as any leaf), else tree(T) or fail
+action_subtree(S, Test, R, Ctx, Res) :-
+    ctx_node_classes(Ctx, S, SC),
+    child_leaf(S, SC, Ctx, Leaf, _),
+    (   Leaf \== node
+    ->  guarded_leaf(Leaf, S, Ctx, T),
+        Res = tree(T)
+    ;   action_subtree_at(1, R, S, Test, Ctx, Res)
+    ).
+
+action_subtree_at(L, R, S, Test, Ctx, Res) :-
+    (   L > R
+    ->  Res = fail
+    ;   solve(S, L, [Test], Ctx, Res0),
+        (   Res0 == fail
+        ->  L1 is L + 1,
+            action_subtree_at(L1, R, S, Test, Ctx, Res)
+        ;   Res = Res0
+        )
     ).
 
 %   auto_cell(+Cap, +P, -Outcome): max_depth `auto`, P = p(Ix, Ctx, Opts, St) (the

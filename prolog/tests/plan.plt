@@ -154,6 +154,34 @@ test(unpredicted_target_is_not_judged_by_the_failure_test,
     plan(m, [0, x], unpredicted, [successor(unk_z), actions([inc]), fail(fx)], R3),
     assertion(R3.status == none).
 
+%   A cell 2 whose `poke` outcome no experience can predict (a partial cell,
+%   action_fallback) and whose `unknown` the next `inc` carries into cell 1, as a turn
+%   carries the cell in front to the one beside: [poke, inc] reaches an unknown cell 1,
+%   which a search would take for an outcome not yet seen. With cell 2 partial the
+%   state after `poke` is no node of an exploration search, and the target is the
+%   unknown that four `inc`s reach; with cell 2 failed for every action (its unknown
+%   follows every step: left alone), it is [poke, inc].
+poke([N, V], A, Q) :-
+    (   A == poke -> Q = [N, unknown]
+    ;   V == unknown -> Q = [unknown, unknown]
+    ;   N < 3 -> N1 is N + 1, Q = [N1, V]
+    ;   Q = [unknown, V]
+    ).
+
+test(an_unknown_no_experience_can_predict_is_no_exploration_target,
+     [cleanup(retractall(tree:cell_status(m, 2, _)))]) :-
+    Opts = [successor(poke), actions([poke, inc]), unknown(keep)],
+    assertz(tree:cell_status(m, 2, failed(3))),
+    plan(m, [0, x], unpredicted, Opts, R0),
+    assertion(R0.actions == [poke, inc]),
+    retractall(tree:cell_status(m, 2, _)),
+    assertz(tree:cell_status(m, 2, partial(3, [poke]))),
+    plan(m, [0, x], unpredicted, Opts, R),
+    assertion(R.status == found),
+    assertion(R.actions == [inc, inc, inc, inc]),
+    plan(m, [0, x], local([2], []), Opts, RL),
+    assertion(RL.actions == [poke]).           % never tried there: tried, whatever it does
+
 test(unpredicted_none_where_the_model_predicts_everything) :-
     plan(m, [0, 0], unpredicted, [successor(toy)], R),
     assertion(R.status == none).

@@ -330,6 +330,74 @@ xor_model(M) :-
              ( ( X1 == X2 -> Y = a ; Y = b ),
                add_transition(M, [X1, X2, X3], up, [Y, X2, X3], _) )).
 
+%   cell 1 after `up`: a iff cells 2 and 3 agree (two tests); after `down`: cell 2's
+%   label where cells 2 and 3 agree (Down `agree`), else cell 3's: one test each, and no
+%   tree of depth 2 for the cell (the action and two cells); the `up` instance of
+%   percept [b, b, b] is left out
+fallback_model(M, Down) :-
+    cleanup(M),
+    forall(( member(X1, [a, b]), member(X2, [a, b]), member(X3, [a, b]),
+             [X1, X2, X3] \== [b, b, b] ),
+           ( ( X2 == X3 -> Y = a ; Y = b ),
+             add_transition(M, [X1, X2, X3], up, [Y, X2, X3], _) )),
+    forall(( member(X1, [a, b]), member(X2, [a, b]), member(X3, [a, b]),
+             ( Down == agree -> X2 == X3 ; true ) ),
+           add_transition(M, [X1, X2, X3], down, [X3, X2, X3], _)).
+
+fallback_options([max_depth(2), search(shallowest), action_fallback(true)]).
+
+:- begin_tests(action_fallback).
+
+test(a_failed_cell_keeps_the_actions_that_have_a_tree, [nondet, cleanup(cleanup(t_fb))]) :-
+    fallback_model(t_fb, all),
+    fallback_options(Opts),
+    learn_model(t_fb, Opts),
+    model_stats(t_fb, St),
+    St.failed == [], St.partial == [1],
+    tree:cell_status(t_fb, 1, partial(2, [up])),
+    searched_tree(t_fb, 1, split(action, [down-_], none)),
+    predict_percept(t_fb, [a, a, b], down, D),
+    D == [b, a, b],
+    predict_percept(t_fb, [a, a, b], up, U),
+    U == [unknown, a, b].
+
+test(without_it_the_cell_predicts_nothing, [cleanup(cleanup(t_fb))]) :-
+    fallback_model(t_fb, all),
+    learn_model(t_fb, [max_depth(2), search(shallowest)]),
+    model_stats(t_fb, St),
+    St.failed == [1], St.partial == [],
+    predict_percept(t_fb, [a, a, b], down, D),
+    D == [unknown, a, b].
+
+%   more instances cannot give `up` a tree: its misprediction rebuilds nothing
+test(a_failed_action_is_not_searched_again, [cleanup(cleanup(t_fb))]) :-
+    fallback_model(t_fb, all),
+    fallback_options(Opts),
+    learn_model(t_fb, Opts),
+    update_model(t_fb, [b, b, b], up, [a, b, b], Rebuilt),
+    \+ memberchk(1, Rebuilt),
+    model_stats(t_fb, St),
+    St.partial == [1], St.nodes =:= 0.
+
+%   `down` seen where cells 2 and 3 agree reads cell 2; a percept where they differ
+%   corrects it to cell 3, searched alone: the cell stays partial, `up` unsearched
+test(another_action_is_searched_again_alone, [cleanup(cleanup(t_fb))]) :-
+    fallback_model(t_fb, agree),
+    fallback_options(Opts),
+    learn_model(t_fb, Opts),
+    predict_percept(t_fb, [a, a, b], down, D0),
+    D0 \== [b, a, b],
+    update_model(t_fb, [a, a, b], down, [b, a, b], Rebuilt),
+    memberchk(1, Rebuilt),
+    tree:cell_status(t_fb, 1, partial(2, [up])),
+    predict_percept(t_fb, [b, b, a], down, D),
+    D == [a, b, a].
+
+test(checked, [throws(error(type_error(boolean, maybe), _))]) :-
+    set_model_options(t_bad, [action_fallback(maybe)]).
+
+:- end_tests(action_fallback).
+
 :- begin_tests(budget).
 
 test(learn_budget_spent_keeps_old_trees, [cleanup(cleanup(t_xor))]) :-
@@ -417,7 +485,8 @@ test(set_options_replace_those_updates_use, [cleanup(cleanup(t_xor))]) :-
     set_model_options(t_xor, [max_depth(2), search(shallowest), shape(3, 1)]),
     findall(K-V, model_option(t_xor, K, V), KVs),
     msort(KVs, Sorted),
-    Sorted == [abstain-true, learn_budget-inf, max_depth-2, memo_limit-400000,
+    Sorted == [abstain-true, action_fallback-false, learn_budget-inf, max_depth-2,
+               memo_limit-400000,
                memo_memory-512, node_budget-inf, search-shallowest, time_limit-inf],
     clear_model(t_xor),
     learn_model(t_xor, []),                 % depth 3: cell 1 has a tree
