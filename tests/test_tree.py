@@ -397,3 +397,37 @@ def test_alike_fill_colour_rule_takes_what_most_siblings_read(prolog):
     assert prolog.query_once(_Q_FILL.format(trees=three, b="key_blue"))["S"] == "leaf(copy(32))"
     two = three.replace(" key_grey-leaf(copy(32)),", "")
     assert prolog.query_once(_Q_FILL.format(trees=two, b="key_blue"))["S"] == "none"
+
+
+def test_action_fallback_reaches_the_learner_and_keeps_the_other_actions(prolog):
+    """``WorldModel(action_fallback=True)``: the option crosses the bridge (janus's True),
+    and a cell whose ``up`` outcome needs two tests where ``max_depth`` allows one after
+    the action (cell 1 after ``up``: ``a`` iff cells 2 and 3 agree; after ``down``: cell
+    3's label) keeps its ``down`` tree, listed ``partial``; without the option the cell
+    has no tree and predicts nothing for either action."""
+    from lead1.model.vocabulary import Vocabulary
+    from lead1.model.world_model import WorldModel
+
+    vocab = Vocabulary(shape=(1, 3), actions=("up", "down"), labels=("a", "b"))
+    triples = []
+    for x1 in "ab":
+        for x2 in "ab":
+            for x3 in "ab":
+                triples.append(([x1, x2, x3], "up", ["a" if x2 == x3 else "b", x2, x3]))
+                triples.append(([x1, x2, x3], "down", [x3, x2, x3]))
+    predictions = {}
+    for fallback in (True, False):
+        m = WorldModel("fallback_py", vocab, max_depth=2, search="shallowest",
+                       action_fallback=fallback)
+        assert ("action_fallback" in m.options()) == fallback
+        for p, a, n in triples:
+            m.add(p, a, n)
+        m.learn()
+        learner = m.stats()["learner"]
+        assert learner["partial"] == ([1] if fallback else [])
+        assert learner["failed"] == ([] if fallback else [1])
+        predictions[fallback] = (m.predict(["a", "a", "b"], "down"),
+                                 m.predict(["a", "a", "b"], "up"))
+        m.clear()
+    assert predictions[True] == (["b", "a", "b"], [None, "a", "b"])
+    assert predictions[False] == ([None, "a", "b"], [None, "a", "b"])
