@@ -66,8 +66,8 @@ view, its Actions (in the environment's order), its Labels, its Attributes (the 
 values after the grid: cells H*W+1, ...) and Wraps (whether the view wraps around its
 edges). Percepts are lists of H*W + |Attributes| atoms. Options are `[[Name, Value], ...]`
 one dict of learner options (tree:learn_model/2: max_depth, search, node_budget,
-time_limit, learn_budget, action_fallback), read with option/2,3; an option left out takes the learner's
-default (no limit, for the budgets). Booleans cross as janus gives them: `@(true)` and
+time_limit, learn_budget, action_fallback), read with option/2,3; an option left out
+takes the learner's default (no limit, for the budgets). Booleans cross as janus gives them: `@(true)` and
 `@(false)` (Python's True and False), both ways.
 */
 

@@ -97,8 +97,8 @@ The learner is seven modules, one concern each:
     raw_tree/3,                         % Model, Cell, Tree as searched (shallowest)
     model_option/3,                     % Model, Key, Value
     cell_status/3,                      % Model, Cell, failed(MaxDepth) | exhausted(Why)
-                                        % | unproven(Why) | partial(MaxDepth, Actions)
                                         % | unproven(Why) (a tree, max_depth auto)
+                                        % | partial(MaxDepth, Actions) (action_fallback)
     model_stat/2,                       % Model, Dict of the last learn/update
     model_total/3,                      % Model, Key, Count (cumulative)
     generation/2,                       % Model, Generation (model_generation/2)
