@@ -321,9 +321,8 @@ untried(check(local(Cells, T, _, _, _), _, _, Kind), P, A) :-
 %   follows every step, and pruning it would leave no state to search.)
 unknowable(check(Goal, _, _, whole), P) :-
     exploration_partial(Goal, Ps),
-    Ps \== [],
-    arg(I, P, unknown),
-    ord_memberchk(I, Ps), !.
+    member(I, Ps),                      % the few partial cells, not the state's cells
+    arg(I, P, unknown), !.
 
 exploration_partial(local(_, _, _, _, Ps), Ps).
 exploration_partial(novel(_, _, Ps), Ps).
