@@ -177,18 +177,7 @@ action_subtree(S, Test, R, Ctx, Res) :-
     (   Leaf \== node
     ->  guarded_leaf(Leaf, S, Ctx, T),
         Res = tree(T)
-    ;   action_subtree_at(1, R, S, Test, Ctx, Res)
-    ).
-
-action_subtree_at(L, R, S, Test, Ctx, Res) :-
-    (   L > R
-    ->  Res = fail
-    ;   solve(S, L, [Test], Ctx, Res0),
-        (   Res0 == fail
-        ->  L1 is L + 1,
-            action_subtree_at(L1, R, S, Test, Ctx, Res)
-        ;   Res = Res0
-        )
+    ;   shallowest(1, R, S, [Test], Ctx, Res)
     ).
 
 %   auto_cell(+Cap, +P, -Outcome): max_depth `auto`, P = p(Ix, Ctx, Opts, St) (the
@@ -470,17 +459,20 @@ search_root(paper, S, Max, Ctx, Res) :-
 search_root(exact, S, Max, Ctx, Res) :-         % one depth (auto_cell/3)
     solve(S, Max, [], Ctx, Res).
 search_root(shallowest, S, Max, Ctx, Res) :-
-    shallowest(1, Max, S, Ctx, Res).
+    shallowest(1, Max, S, [], Ctx, Res).
 search_root(shallowest_plain, S, Max, Ctx, Res) :-
-    shallowest(1, Max, S, Ctx, Res).
+    shallowest(1, Max, S, [], Ctx, Res).
 
-shallowest(L, Max, S, Ctx, Res) :-
+%   shallowest(+L, +Max, +S, +Path, +Ctx, -Res): the searches of S at depths L..Max, the
+%   first tree found (Path: the tests above S, [] at the root; action_fallback/8 searches
+%   an action's instances below the root's test on the action)
+shallowest(L, Max, S, Path, Ctx, Res) :-
     (   L > Max
     ->  Res = fail
-    ;   solve(S, L, [], Ctx, Res0),
+    ;   solve(S, L, Path, Ctx, Res0),
         (   Res0 == fail
         ->  L1 is L + 1,
-            shallowest(L1, Max, S, Ctx, Res)
+            shallowest(L1, Max, S, Path, Ctx, Res)
         ;   Res = Res0
         )
     ).
