@@ -22,6 +22,8 @@
             goal_literal/1,             % @Literal
             mission_support_clause/1,   % ?Clause
             mission_literal/1,          % @Literal
+            mission_key_spec/4,         % +Model, +Cells, +Ring, -Spec
+            mission_key/3,              % +Spec, +Values, -Key
             seen_percept/2              % +Model, +Percept
           ]).
 :- use_module(library(lists)).
@@ -1459,6 +1461,52 @@ object_feature(K, Vals, T, Offs, _, H, W, F) :-
     MaxD is H // 2 + W // 2,
     between(Min, MaxD, D),
     mission_lit_term(F, obj_within(K, D)).
+
+%!  mission_key_spec(+Model, +Cells, +Ring, -Spec) is semidet.
+%
+%   Spec reads a neighbourhood's values at Cells (percept indices, 1-based; the
+%   mission's slots among them, and the cells Ring) as mission_key/3 does; fails where
+%   Model's percept has no mission slots, or Cells none of them.
+mission_key_spec(Model, Cells, Ring, key(Labels, Objects, RingPos)) :-
+    vocabulary:model_vocabulary(Model, V),
+    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
+    mission_layout(Model, H, W, mission(_, _, Objects0, _)),
+    findall(K-Desc, ( member(K-Desc0, Objects0),
+                      findall(F-P, ( member(F-I, Desc0), nth1(P, Cells, I) ), Desc),
+                      Desc \== [] ),
+            Objects),
+    Objects \== [],
+    findall(I, ( member(_-Desc1, Objects0), member(_-I, Desc1) ), Slots),
+    findall(P, ( nth1(P, Cells, I), memberchk(I, Ring) ), RingPos),
+    findall(P, ( nth1(P, Cells, I), \+ memberchk(I, Slots), \+ memberchk(I, Ring) ),
+            Labels).
+
+%!  mission_key(+Spec, +Values, -Key) is det.
+%
+%   Key is a neighbourhood's Values (at mission_key_spec/4's Cells) with the mission's
+%   slots replaced by what the mission says of the other values: their labels, then for
+%   each the ordered list of the mission's objects it holds (object_label/2), then the
+%   ordered list of the objects the Ring cells hold (their labels are not in the key).
+%   "go to the red door" facing door_red_closed and "go to the blue door" facing
+%   door_blue_closed are one key, [door_blue_closed, [1]] and [door_red_closed, [1]]
+%   beside it, where the slots' words would make every mission a key of its own; with
+%   the cells around the agent as Ring, `done` with the mission's object beside the
+%   agent is one try, wherever it lies (GoToObject rewards it).
+mission_key(key(Labels, Objects, RingPos), Vals, Key) :-
+    T =.. [v|Vals],
+    findall(L, ( member(P, Labels), arg(P, T, L) ), Ls),
+    findall(K-KVals, ( member(K-Desc, Objects), desc_values(Desc, T, KVals),
+                       KVals \== [] ),
+            Named),
+    findall(Ks, ( member(L, Ls),
+                  findall(K, ( member(K-KVals, Named), object_label(KVals, L) ), Ks) ),
+            Rels),
+    findall(K, ( member(P, RingPos), arg(P, T, L), member(K-KVals, Named),
+                 object_label(KVals, L) ),
+            Near0),
+    sort(Near0, Near),
+    append(Ls, Rels, Key0),
+    append(Key0, [Near], Key).
 
 %   desc_values(+Desc, +T, -Values): the feature values object K's slots name in T
 desc_values(Desc, T, Vals) :-

@@ -439,7 +439,10 @@ goal_reads_attribute(M, Name, PyReads) :-
 %       cells `cells`, `seen` the [Action|Values] lists taken; plan.pl), with
 %       `frontier` [Unseen, Opaque, Window, Min] also to the map's frontier (plan.pl's
 %       local/3: Window the 7 x 7 view's cells in an egocentric map, egomap_window/2;
-%       a state counts whose next view shows at least Min cells never seen)
+%       a state counts whose next view shows at least Min cells never seen); with
+%       `relate` (a list, the ring: cells among `cells`) the mission's slots are read as
+%       which of the mission's objects each other cell holds, the ring's cells as the
+%       objects they hold together (plan.pl, goal:mission_key/3)
 %     - depth: depth limit (default 15); node_cap: most nodes expanded (an integer,
 %       default 20000) or `auto` with node_per_depth K: at most K x (D + 1) nodes by
 %       the end of depth D (plan.pl)
@@ -452,8 +455,11 @@ goal_reads_attribute(M, Name, PyReads) :-
 %       the start percept and the cells that differ, where the view allows it;
 %       plan.pl, plan_view.pl)
 %     - merge_movable: `none` (default), `on_cap` or `always`, with goal `local`: states
-%       differing only where a put-down object lies beyond the neighbourhood are one,
+%       differing only where a put-down object lies beyond the neighbourhood (or a
+%       door opened or closed there, or in an attribute nothing reads) are one,
 %       always or in a second search where the cap stopped the first (plan.pl)
+%     - merge_unread: true or false (default), with the learned goal test: states
+%       differing only in attributes nothing reads are one, an exact merge (plan.pl)
 plan(M, P, Options, Result) :-
     get_dict(goal, Options, G0),
     plan_goal(G0, Options, Goal),
@@ -462,7 +468,11 @@ plan(M, P, Options, Result) :-
 
 plan_goal(percept, O, percept(G)) :- !, get_dict(goal_percept, O, G).
 plan_goal(local, O, Goal) :- !,
-    get_dict(cells, O, Cells), get_dict(seen, O, Seen),
+    get_dict(cells, O, Cells0), get_dict(seen, O, Seen),
+    (   get_dict(relate, O, Ring), is_list(Ring)
+    ->  Cells = related(Cells0, Ring)
+    ;   Cells = Cells0
+    ),
     (   get_dict(frontier, O, [Unseen, Opaque, Window, Min])
     ->  Goal = local(Cells, Seen, frontier(Unseen, Opaque, Window, Min))
     ;   Goal = local(Cells, Seen)
@@ -480,6 +490,9 @@ plan_option(O, fail(F)) :- get_dict(fail, O, F), F \== none.
 plan_option(O, heuristic(H)) :- get_dict(heuristic, O, H).
 plan_option(O, states(S)) :- get_dict(states, O, S).
 plan_option(O, merge_movable(B)) :- get_dict(merge_movable, O, B).
+plan_option(O, merge_unread(B)) :-
+    get_dict(merge_unread, O, B0),
+    (   memberchk(B0, [true, @(true)]) -> B = true ; B = false ).   % janus's booleans
 
 
                  /*******************************

@@ -118,9 +118,13 @@ cells that differ from what the pose shows, not the whole percept.
 %     - merge_movable(none|on_cap|always): with a local/2 goal, whole states and
 %       breadth-first search (our extension, default none): states that differ only
 %       where grid cells outside the neighbourhood Cells hold an object the agent has
-%       put down or taken up are one state of the search, the first met (see "Merged
+%       put down or taken up (or a label changed in place, a door; or in attributes
+%       nothing reads) are one state of the search, the first met (see "Merged
 %       states" below): `always`; `on_cap`, only in a second search where the node cap
 %       stopped the first, over whole percepts (so where it does not, the same search)
+%     - merge_unread(Bool): with the learned goal test over whole states, states that
+%       differ only in attributes nothing reads are one state (default false; see
+%       unread_mask/4): exact, the same plan lengths in fewer nodes
 %     - successor(:Pred): call(Pred, Percept, Action, Next) instead of the model's
 %       tree:predict_percept(Model, Percept, Action, Next) (for tests)
 %
@@ -172,8 +176,17 @@ plan(Model, Start, Goal, M:Options, Result) :-
     ),
     option(merge_movable(Merge), Options, none),
     must_be(oneof([none, on_cap, always]), Merge),
-    MaskOf = merge_mask(Goal, Kind, Search, Model, StartT),   % made only where needed
-    (   Merge == always -> call(MaskOf, First) ; First = none ),
+    (   option(fail(FailM), Options) -> true ; FailM = none ),
+    MaskOf = merge_mask(Goal, Kind, Search, Model-FailM, StartT),   % made only where needed
+    option(merge_unread(Unread), Options, false),
+    must_be(boolean, Unread),
+    (   Merge == always
+    ->  call(MaskOf, First)
+    ;   Unread == true, Goal == learned, Kind == whole,
+        unread_mask(Model, FailM, StartT, First0)
+    ->  First = First0
+    ;   First = none
+    ),
     Run = run(Search, StartT, MaxDepth, Cap, Actions, Step, Check),
     run_search(Run, First, Status1, Plan1, Nodes1, Cut1),
     (   Merge == on_cap, Status1 == capped,
@@ -182,7 +195,7 @@ plan(Model, Start, Goal, M:Options, Result) :-
         (   Nodes2 < 0 -> Nodes = Nodes2 ; Nodes is Nodes1 + Nodes2 ),
         Merged = true
     ;   Status = Status1, Plan = Plan1, Nodes = Nodes1, Cut = Cut1,
-        (   First == none -> Merged = false ; Merged = true )
+        (   ( First == none ; First = unread(_) ) -> Merged = false ; Merged = true )
     ),
     goal_done(Check0),
     note_use(Kind, Model, Start, Nodes, Actions),
@@ -234,13 +247,18 @@ goal_check(unpredicted, Model, _, unpredicted(F, Ps)) :- !,
     partial_cells(Model, Ps).
 goal_check(local(Cells, Keys), Model, Kind, Check) :- !,
     goal_check(local(Cells, Keys, none), Model, Kind, Check).
-goal_check(local(Cells, Keys, Frontier), Model, _, local(Cells, T, F, FS, Ps)) :- !,
+goal_check(local(Cells0, Keys, Frontier), Model, _, local(Cells, T, F, FS, Ps)) :- !,
     failed_cells(Model, F),
     partial_cells(Model, Ps),
-    must_be(list(positive_integer), Cells),
+    key_cells(Cells0, Plain),
+    must_be(list(positive_integer), Plain),
+    key_reading(Cells0, Model, Cells),
     frontier_spec(Frontier, FS),
     trie_new(T),
-    forall(member(K, Keys), trie_insert(T, K)).
+    forall(member([A|Vs], Keys),
+           ( read_key(Cells, Vs, K),
+             (   trie_insert(T, [A|K]) -> true ; true )   % read alike: one key
+           )).
 goal_check(Goal, _, _, _) :-
     domain_error(plan_goal, Goal).
 
@@ -337,11 +355,42 @@ exploring(local(_, _, _)).
 goal_done(local(_, T, _, _, _)) :- !, trie_destroy(T).
 goal_done(_).
 
-%   local_key(+Kind, +Cells, +State, -Key): State's values at Cells, in order
+%   local_key(+Kind, +Cells, +State, -Key): State's values at Cells, in order (read as
+%   the mission relates them, where Cells is related/2: key_reading/3)
+local_key(Kind, related(Cells, _, Spec), S, K) :- !,
+    local_key(Kind, Cells, S, K0),
+    mission_key(Spec, K0, K).
 local_key(whole, Cells, PT, K) :-
     cell_values(Cells, PT, K).
 local_key(view(Ctx), Cells, S, K) :-
     maplist(view_value(Ctx, S), Cells, K).
+
+%   A local/2 goal's cells may be related(Cells, Ring) (our extension, the agent's
+%   mission_relations): the neighbourhood's values at Cells, a mission's slots and the
+%   cells Ring among them, are read with the slots replaced by which of the mission's
+%   objects each other value holds, and the Ring cells' labels by the objects they hold
+%   together (goal:mission_key/3). The keys tried are given as values at Cells and
+%   read the same way, so an action taken facing the mission's door under one mission
+%   is tried under every mission, facing that mission's door.
+
+%   key_cells(+Cells, -Plain): the percept indices of a local/2 goal's cells
+key_cells(related(Cells, _), Cells) :- !.
+key_cells(related(Cells, _, _), Cells) :- !.
+key_cells(Cells, Cells).
+
+%   key_reading(+Cells0, +Model, -Cells): the cells as local_key/4 reads them
+key_reading(related(Cells, Ring), Model, Reading) :- !,
+    (   mission_key_spec(Model, Cells, Ring, Spec)
+    ->  Reading = related(Cells, Ring, Spec)
+    ;   Reading = Cells                 % no mission in the percept: the values
+    ).
+key_reading(Cells, _, Cells).
+
+%   read_key(+Cells, +Values, -Key): a tried key's Values read as local_key/4 reads a
+%   state's
+read_key(related(_, _, Spec), Vs, K) :- !,
+    mission_key(Spec, Vs, K).
+read_key(_, Vs, Vs).
 
 cell_values([], _, []).
 cell_values([I|Is], PT, [V|Vs]) :-
@@ -593,10 +642,14 @@ seen_new(seen(ByHash, Whole)) :-
 %   merged form (mask/3: merged(Seen, Mask, Exact), Exact the states' SHA-1s)
 seen_new(none, Seen) :- !,
     seen_new(Seen).
+seen_new(unread(Free), unread(Seen, Free)) :- !,
+    seen_new(Seen).
 seen_new(Mask, merged(Seen, Mask, Exact)) :-
     seen_new(Seen),
     trie_new(Exact).
 
+seen_destroy(unread(Seen, _)) :- !,
+    seen_destroy(Seen).
 seen_destroy(merged(Seen, _, Exact)) :- !,
     seen_destroy(Seen),
     trie_destroy(Exact).
@@ -610,6 +663,9 @@ seen_destroy(seen(ByHash, Whole)) :-
 %   says nothing of what lay beyond it (plan/5's `exhausted` is false)
 seen_state(seen(ByHash, Whole), S) :- !,
     seen_add(seen(ByHash, Whole), S).
+seen_state(unread(Seen, Free), S) :- !,
+    unread_form(Free, S, M),
+    seen_add(Seen, M).
 seen_state(merged(Seen, Mask, Exact), S) :-
     merged_form(Mask, S, M),
     variant_sha1(S, H),
@@ -630,12 +686,18 @@ seen_add(seen(ByHash, Whole), S) :-
     ).
 
 %   seen_get(+Seen, +State, -Value) is semidet: State's value, if it was met
+seen_get(unread(Seen, Free), S, V) :- !,
+    unread_form(Free, S, M),
+    seen_get(Seen, M, V).
 seen_get(seen(ByHash, Whole), S, V) :-
     term_hash(S, H),
     trie_lookup(ByHash, H, V0-S0),
     (   S0 == S -> V = V0 ; trie_lookup(Whole, S, V) ).
 
 %   seen_put(+Seen, +State, +Value): State met, with Value (added or updated)
+seen_put(unread(Seen, Free), S, V) :- !,
+    unread_form(Free, S, M),
+    seen_put(Seen, M, V).
 seen_put(seen(ByHash, Whole), S, V) :-
     term_hash(S, H),
     (   trie_lookup(ByHash, H, _-S0)
@@ -666,38 +728,51 @@ seen_put(seen(ByHash, Whole), S, V) :-
 %   the model predicts, as before; but not always the shortest (a merged state could
 %   have been on a shorter way), and a search that finds none has not searched every
 %   state, so it is not `exhausted`. Before any object was put down or taken up no
-%   state is merged. With `on_cap` the merged search runs only where the node cap
+%   state is merged. Two more readings: a label a stored step changed in place (the
+%   cell ahead the one grid cell changed, neither label held: a door opened, closed or
+%   unlocked) reads as its class beyond the neighbourhood, so doors opened behind the
+%   agent do not multiply the states either; and an attribute outside the
+%   neighbourhood that nothing reads (free_attributes/6: a mission env's last action)
+%   reads as one value. With `on_cap` the merged search runs only where the node cap
 %   stopped the search over whole percepts: elsewhere the search, its plan and its
 %   exhaustion proof are the same as without the option, at no cost (DoorKey-8x8, 70
 %   episodes: the same rows in 19 s, against 39 s merging in every exploration).
 
 %   merge_mask(+Goal, +Kind, +Search, +Model, +Start, -Mask): mask(G, Keep,
-%   Objects, Floor) (grid cells 1..G; Keep the neighbourhood's cells, ordered; Objects
-%   the labels read as Floor, ordered), or none where nothing is merged
+%   Objects, Floor, Alike) (grid cells 1..G; Keep the neighbourhood's cells, ordered;
+%   Objects the labels read as Floor, ordered; Alike the labels changed in place, each
+%   paired with the one its class reads as, ordered), or none where nothing is merged
 merge_mask(local(Cells, Keys, _), Kind, Search, Model, Start, Mask) :- !,
     merge_mask(local(Cells, Keys), Kind, Search, Model, Start, Mask).
-merge_mask(local(Cells, _), whole, bfs, Model, Start, Mask) :-
+merge_mask(local(Cells0, _), whole, bfs, Model-FailM, Start, Mask) :-
     vocabulary:model_vocabulary(Model, V),
     vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
     G is H * W,
+    key_cells(Cells0, Cells),
     sort(Cells, Keep),
-    movable_labels(Model, Start, G, Keep, Objects-Floor),
-    Objects \== [], !,
-    Mask = mask(G, Keep, Objects, Floor).
+    movable_labels(Model, Start, G, Keep, Objects-Floor, Alike),
+    functor(Start, _, N),
+    free_attributes(Model, [FailM], G, N, Keep, Free),
+    ( Objects \== [] ; Alike \== [] ; Free \== [] ), !,
+    Mask = mask(G, Keep, Objects, Floor, Alike, Free).
 merge_mask(_, _, _, _, _, none).
 
-%   movable_labels(+Model, +Start, +G, +Keep, -Objects-Floor): Objects, the labels of
-%   objects put down or taken up: a stored step changed a kept grid cell (the agent's
-%   or the one ahead) to or from a label that an attribute (the percept's arguments
-%   after the G grid cells) holds in Start or a stored next percept; Floor, the label
-%   they most often replaced or left there (DoorKey's key_yellow on `empty`); []-none
-%   if no step did. Kept per state of the store
-movable_labels(Model, Start, G, Keep, Objects-Floor) :-
+%   movable_labels(+Model, +Start, +G, +Keep, -Objects-Floor, -Alike): Objects, the
+%   labels of objects put down or taken up: a stored step changed a kept grid cell (the
+%   agent's or the one ahead) to or from a label that an attribute (the percept's
+%   arguments after the G grid cells) holds in Start or a stored next percept; Floor,
+%   the label they most often replaced or left there (DoorKey's key_yellow on
+%   `empty`); []-none if no step did. Alike: the labels a stored step changed in place,
+%   a kept grid cell and no other grid cell changed and neither label held (a door
+%   toggled open, closed or unlocked), as Label-Class pairs, Class the least label of
+%   those such steps join (door_red_closed and door_red_open read alike). Kept per
+%   state of the store
+movable_labels(Model, Start, G, Keep, Objects-Floor, Alike) :-
     experience_state(Model, Gen, Count),
     functor(Start, _, N),
     Key = Model-Gen-Count-G-N-Keep,
     (   nb_current(lead1_plan_movable, Key0-Value), Key0 =@= Key
-    ->  Value = Objects-Floor
+    ->  Value = Objects-Floor-Alike
     ;   G1 is G + 1,
         findall(L, ( (   P = Start
                      ;   experience_instance(Model, _, _, _, P)
@@ -705,15 +780,12 @@ movable_labels(Model, Start, G, Keep, Objects-Floor) :-
                      between(G1, N, I), arg(I, P, L) ),
                 Ls),
         sort(Ls, Held),
-        findall(Obj-Fl, ( member(C, Keep), C =< G,
+        findall(Change, ( member(C, Keep), C =< G,
                           experience_instance(Model, _, P, _, Next),
                           arg(C, P, L0), arg(C, Next, L1), L0 \== L1,
-                          (   ord_memberchk(L1, Held), \+ ord_memberchk(L0, Held)
-                          ->  Obj-Fl = L1-L0          % put down on L0
-                          ;   ord_memberchk(L0, Held), \+ ord_memberchk(L1, Held)
-                          ->  Obj-Fl = L0-L1          % taken up, L1 left
-                          ) ),
-                Pairs),
+                          label_change(Held, G, C, P, Next, L0, L1, Change) ),
+                Changes),
+        findall(Obj-Fl, member(moved(Obj, Fl), Changes), Pairs),
         pairs_keys(Pairs, Objs0), sort(Objs0, Objects),
         pairs_values(Pairs, Fls0), msort(Fls0, Fls), clumped(Fls, Counts),
         (   Counts == []
@@ -721,24 +793,144 @@ movable_labels(Model, Start, G, Keep, Objects-Floor) :-
         ;   findall(NegK-F, ( member(F-K, Counts), NegK is -K ), Ranked0),
             keysort(Ranked0, [_-Floor|_])
         ),
-        nb_setval(lead1_plan_movable, Key-(Objects-Floor))
+        findall(L0-L1, member(in_place(L0, L1), Changes), Edges0),
+        sort(Edges0, Edges),
+        label_classes(Edges, Alike),
+        nb_setval(lead1_plan_movable, Key-(Objects-Floor-Alike))
     ).
 
+%   free_attributes(+Model, +FailModel, +G, +N, +Keep, -Free): the attributes (indices
+%   G+1..N) outside Keep that nothing reads: no tree of another cell tests or copies
+%   one, and no term of the failure test names it. Their values change nothing the
+%   model predicts elsewhere, nor which state fails, nor the neighbourhood's key, so
+%   states that differ only there are one state exactly (a mission env's last action:
+%   each of the seven actions made its own copy of every state). Where some tree reads
+%   one (a coincidence of the experience, such as a law of `forward` reading the last
+%   action), merging it would lose states: LockedRoom seed 7300 at its eighth episode,
+%   204 merged states against a plan 27 actions long in the whole search. A mission's
+%   slots are left out: the laws keep them, so they are the same in every state
+%   anyway. Kept per generation of the trees and failure test.
+free_attributes(Model, Tests, G, N, Keep, Free) :-
+    tree:model_generation(Model, Gen),
+    foldl(add_test_terms, Tests, [], Terms),
+    Key = Model-Gen-G-N-Keep-Terms,
+    (   nb_current(lead1_plan_free, Key0-Free0), Key0 =@= Key
+    ->  Free = Free0
+    ;   vocabulary:model_vocabulary(Model, V),
+        vocabulary:vocab_attributes(V, Ats),
+        tree:tree_array(Model, N, Trees),
+        G1 is G + 1,
+        findall(J-C, ( between(1, N, C), arg(C, Trees, T), T \== no_tree,
+                       tree_reads(T, J), J > G, J =\= C ),
+                Reads),
+        findall(I, ( between(G1, N, I), \+ ord_memberchk(I, Keep),
+                     \+ memberchk(I-_, Reads),
+                     K is I - G, nth1(K, Ats, Name),
+                     \+ sub_atom(Name, 0, _, _, mission_),
+                     \+ term_names(Terms, Name) ),
+                Free),
+        nb_setval(lead1_plan_free, Key-Free)
+    ).
+
+%   add_test_terms(+TestModel, +Terms0, -Terms): Terms0 and the terms of TestModel's
+%   induced test (`none`: no test)
+add_test_terms(none, Ts, Ts) :- !.
+add_test_terms(M, Ts0, Ts) :-
+    (   goal_rule_terms(M, Terms), Terms \== none
+    ->  append(Ts0, Terms, Ts)
+    ;   Ts = Ts0
+    ).
+
+%   Option merge_unread(true), with the learned goal test over whole states (our
+%   extension): the search counts two states that differ only in attributes nothing
+%   reads (no law of another cell, no term of the goal or failure test: a mission
+%   env's last action, where neither test names it) as one state. Their successors
+%   differ only there, and so do their goal and failure verdicts, so this is exact: the
+%   same plan lengths, in fewer nodes (each action leaves its own last action on a
+%   state, up to seven copies of each). It fails where no attribute is unread.
+unread_mask(Model, FailM, Start, unread(Free)) :-
+    vocabulary:model_vocabulary(Model, V),
+    vocabulary:vocab_height(V, H), vocabulary:vocab_width(V, W),
+    G is H * W,
+    functor(Start, _, N),
+    N > G,
+    free_attributes(Model, [FailM, Model], G, N, [], Free),
+    Free \== [].
+
+%   unread_form(+Free, +State, -Form): State with its unread attributes Free read as one
+unread_form(Free, S, M) :-
+    duplicate_term(S, M),
+    set_unread(Free, M).
+
+set_unread([], _).
+set_unread([I|Is], M) :-
+    setarg(I, M, -),
+    set_unread(Is, M).
+
+%   term_names(+Terms, +Name): a literal of Terms reads attribute Name
+term_names(Terms, Name) :-
+    member(Term, Terms), member(L, Term),
+    (   L = attr(Name, _) ; L = no_attr(Name, _)
+    ;   L = obj_in(_, Name) ; L = no_obj_in(_, Name)
+    ), !.
+
+%   tree_reads(+Tree, -J) is nondet: Tree tests or copies percept index J
+tree_reads(leaf(copy(J)), J).
+tree_reads(split(cell(J), _, _), J).
+tree_reads(split(_, Bs, _), J) :-
+    member(_-T, Bs), tree_reads(T, J).
+tree_reads(split(_, _, O), J) :-
+    O \== none, tree_reads(O, J).
+
+%   label_change(+Held, +G, +C, +P, +Next, +L0, +L1, -Change) is semidet: what the
+%   step P -> Next did at kept cell C (L0 to L1): moved(Object, Floor), an object put
+%   down on Floor or taken up from it, or in_place(L0, L1), the one grid cell changed
+label_change(Held, _, _, _, _, L0, L1, moved(L1, L0)) :-
+    ord_memberchk(L1, Held), \+ ord_memberchk(L0, Held), !.
+label_change(Held, _, _, _, _, L0, L1, moved(L0, L1)) :-
+    ord_memberchk(L0, Held), \+ ord_memberchk(L1, Held), !.
+label_change(Held, G, C, P, Next, L0, L1, in_place(L0, L1)) :-
+    \+ ord_memberchk(L0, Held), \+ ord_memberchk(L1, Held),
+    \+ ( between(1, G, I), I =\= C,
+         arg(I, P, X), arg(I, Next, Y), X \== Y ).
+
+%   label_classes(+Edges, -Alike): the classes the pairs Edges join, as Label-Least
+%   pairs ordered by Label, Least the least label of the class
+label_classes(Edges, Alike) :-
+    foldl(join_edge, Edges, [], Classes),
+    findall(L-Least, ( member(Class, Classes), Class = [Least|_], member(L, Class) ),
+            Alike0),
+    sort(Alike0, Alike).
+
+join_edge(A-B, Classes0, [Class|Rest]) :-
+    partition(holds_either(A, B), Classes0, Joined, Rest),
+    append([[A, B]|Joined], All),
+    sort(All, Class).
+
+holds_either(A, B, Class) :-
+    (   memberchk(A, Class) -> true ; memberchk(B, Class) ).
+
 %   merged_form(+Mask, +State, -Merged): State with every grid cell outside the kept
-%   ones that holds an object read as the floor (a few cells: the objects lying about)
-merged_form(mask(G, Keep, Objects, Floor), S, M) :-
-    findall(I, ( member(L, Objects), arg(I, S, L), I =< G, \+ ord_memberchk(I, Keep) ),
-            Is),
+%   ones that holds an object read as the floor, and one that holds a label changed in
+%   place read as its class (a few cells: the objects lying about, the doors)
+merged_form(mask(G, Keep, Objects, Floor, Alike, Free), S, M) :-
+    findall(I-(-), member(I, Free), Is1),
+    findall(I-Floor, ( member(L, Objects), arg(I, S, L), I =< G,
+                       \+ ord_memberchk(I, Keep) ),
+            Is0, Is1),
+    findall(I-Class, ( member(L-Class, Alike), L \== Class, arg(I, S, L), I =< G,
+                       \+ ord_memberchk(I, Keep) ),
+            Is, Is0),
     (   Is == []
     ->  M = S
     ;   duplicate_term(S, M),
-        set_floor(Is, Floor, M)
+        set_floor(Is, M)
     ).
 
-set_floor([], _, _).
-set_floor([I|Is], Floor, M) :-
-    setarg(I, M, Floor),
-    set_floor(Is, Floor, M).
+set_floor([], _).
+set_floor([I-L|Is], M) :-
+    setarg(I, M, L),
+    set_floor(Is, M).
 
                  /*******************************
                  *   BEST FIRST, FROM THE GOAL   *

@@ -336,3 +336,63 @@ def test_lava_crossing_goal_searches_stay_within_the_worlds_poses(monkeypatch):
     poses = 4 * 9 * 9
     assert all(s == "found" and n <= poses for s, n in goal_searches), goal_searches
     assert sum(r["reached"] for r in rows) >= 6
+
+
+def test_mission_relations_read_the_tries_by_what_the_mission_relates(monkeypatch):
+    # GoToDoor-5x5 seed 7300, 12 episodes: with mission_relations, local exploration
+    # before a goal test sends the planner the seven cells around the agent's as the
+    # ring, its tries keyed by them too, and the planner answers; the first reward comes
+    # no later than with the slots' words. Without it, no ring is sent.
+    from lead1.envs.defaults import with_env_defaults
+
+    rings = _spy_plans(monkeypatch, lambda kw, r: (kw.get("relate"), list(kw["local"][0]),
+                                                   r["status"])
+                       if kw.get("explore") == "local" else None)
+    env = "MiniGrid-GoToDoor-5x5-v0"
+    rows, _ = _trial(env, 7300, 12, with_env_defaults(env, "lead1",
+                                                      {"mission_relations": True}))
+    related = [(ring, cells) for ring, cells, _ in rings if ring is not None]
+    assert related and all(len(set(ring)) == 7 for ring, _ in related)
+    assert all(cells[-7:] == ring for ring, cells in related)    # tried keys hold them
+    first = next(i for i, r in enumerate(rows) if r["reached"])
+    rings.clear()
+    plain, _ = _trial(env, 7300, 12, with_env_defaults(env, "lead1", {}))
+    assert all(ring is None for ring, _, _ in rings)
+    assert first <= next(i for i, r in enumerate(plain) if r["reached"])
+
+
+def test_goal_merge_counts_states_differing_in_an_unread_attribute_once(monkeypatch):
+    # Fetch-5x5-N2 seed 7300: every goal search gets merge_unread with goal_merge, none
+    # without; the plans found are as long either way (the merge is exact)
+    from lead1.envs.defaults import with_env_defaults
+
+    calls = _spy_plans(monkeypatch, lambda kw, r: (kw["merge_unread"], r["status"],
+                                                   len(r["actions"]))
+                       if kw.get("explore") is None else None)
+    env = "MiniGrid-Fetch-5x5-N2-v0"
+    merged_rows, _ = _trial(env, 7300, 10, with_env_defaults(env, "lead1",
+                                                            {"goal_merge": True}))
+    assert calls and all(m for m, _, _ in calls)
+    calls.clear()
+    rows, _ = _trial(env, 7300, 10, with_env_defaults(env, "lead1", {}))
+    assert calls and not any(m for m, _, _ in calls)
+    assert [r["actions"] for r in merged_rows] == [r["actions"] for r in rows]
+
+
+def _spy_plans(monkeypatch, note):
+    """Every planner call from here on, through ``note(kwargs, result)``: the list of
+    what it returned (None: the call is left out)."""
+    import lead1.model.planner as planner
+
+    plan = planner.plan
+    notes = []
+
+    def spy(*args, **kwargs):
+        r = plan(*args, **kwargs)
+        n = note(kwargs, r)
+        if n is not None:
+            notes.append(n)
+        return r
+
+    monkeypatch.setattr(planner, "plan", spy)
+    return notes

@@ -131,6 +131,19 @@ class Lead1Config:
         carried an object far enough to be rewarded, and had no goal test after 70
         episodes (seed 7300: 0 of 70 reached; 48% over the last 50 with the slots left
         out).
+    mission_relations: with ``local_mission``, the mission's slots in a neighbourhood
+        are read as which of the mission's objects the cells and attributes of the
+        neighbourhood hold, and the seven other cells around the agent's as the objects
+        they hold together (the planner's, ``prolog/goal.pl`` ``mission_key/3``; our
+        extension; False, the default: the slots' words; ignored with
+        ``mission_tries``). ``done`` facing the red door under "go to the red door" and
+        facing the blue door under "go to the blue door" are then the same try, where
+        the words made every mission a neighbourhood of its own: LockedRoom ("get the
+        red key from the blue room, ...", colours drawn each episode) tried the seven
+        actions anew in each neighbourhood of each episode, and reached none of 30
+        episodes (seed 7300). The ring is what GoToObject rewards (``done`` with the
+        object beside the agent, not only ahead): without it, 70% at 2.40 over its
+        last 50 episodes (seed 7300), where the words give 100% at 1.02.
     try_unknown: probability, at a step where the agent has a plan, of taking instead an
         action whose outcome the model cannot fully predict in the current percept (its
         prediction holds unknown cells; uniform among those, never one it predicts to
@@ -207,14 +220,21 @@ class Lead1Config:
         action stays: there every outcome is unknown to the goal.
     local_merge: with ``explore=local``, whether an exploration search the node cap
         stops is run again counting two predicted percepts that differ only where an
-        object put down lies (beyond the agent's cell and the one ahead) as one state
-        (our extension, ``prolog/plan.pl``, "Merged states"), and, once one was in an
+        object put down lies (beyond the agent's cell and the one ahead), where a door
+        was opened or closed, or in an attribute nothing reads (a mission's last action)
+        as one state (our extension, ``prolog/plan.pl``, "Merged states"), and, once one was in an
         episode, the episode's exploration searches merge from the start. False: every
         percept is a state. An object the agent can put down multiplies the states by
         the places it can lie: DoorKey-16x16 (31 x 31 view), carrying the key in the
         goal's room, the nearest action never taken was 20 steps away behind 63,488
         states, past the node cap, and the agent took random actions for hundreds of
         steps; merged, 3,761.
+    goal_merge: whether a search to the goal counts two predicted percepts that differ
+        only in attributes nothing reads (no law of another cell, no term of the goal
+        or failure test: a mission env's last action, where the tests do not name it)
+        as one state (our extension, ``prolog/plan.pl`` ``unread_mask/4``). Exact: the
+        same plan lengths in fewer nodes, where each action leaves its own last action
+        on a state and so up to seven copies of it. False: every percept a state.
     frontier: on an egocentric map built from a partial view (``--view native``) with
         ``explore=local``: plan also to the map's frontier, the nearest state whose
         next view would show cells never seen (by MiniGrid's own visibility rule over
@@ -260,6 +280,8 @@ class Lead1Config:
     try_unknown: float = param(0.0, lo=0.0, hi=1.0)
     local_mission: bool = param(False)
     mission_tries: int = param(0, lo=0, note="0: no limit")
+    mission_relations: bool = param(False)
+    goal_merge: bool = param(False)
     plan_unknown: str = param("prune", choices=UNKNOWN)
     plan_heuristic: str = param("none", choices=HEURISTICS)
     plan_states: str = param("whole", choices=PLAN_STATES)
@@ -387,9 +409,15 @@ class Lead1Agent(Agent):
         self._mission_cells = near + [cells + 1 + k for k, a in enumerate(ats)
                                       if a != "last_action"]
         self._mission_only = [i for i in self._mission_cells if i not in self._local_cells]
+        # mission_relations: the cells around the agent's, read for the mission's objects
+        self._ring = [1 + centre + dr * w + dc for dr in (-1, 0, 1) for dc in (-1, 0, 1)
+                      if (dr, dc) not in ((0, 0), (-1, 0))
+                      and 0 <= centre // w + dr < h and 0 <= centre % w + dc < w] \
+            if c.mission_relations and ats and not c.mission_tries else []
         self._mission_layout = [(True, self._local_cells.index(i)) if i in self._local_cells
                                 else (False, self._mission_only.index(i))
                                 for i in self._mission_cells]
+        self._mission_cells = self._mission_cells + self._ring   # (no mission_tries)
         self._depth = c.plan_depth
         auto = c.node_cap == NODE_CAP_AUTO
         self._cap = "auto" if auto else c.node_cap or 10 * cells
@@ -492,7 +520,10 @@ class Lead1Agent(Agent):
                       unknown="prune" if injected or novel == "local" else self.config.plan_unknown,
                       heuristic="none" if injected or novel else self.config.plan_heuristic,
                       states=self.config.plan_states,
-                      merge_movable=self._merge_mode() if novel == "local" else "none")
+                      merge_movable=self._merge_mode() if novel == "local" else "none",
+                      relate=(self._ring if novel == "local" and self._ring
+                              and cells is self._mission_cells else None),
+                      merge_unread=self.config.goal_merge and not novel)
         self.plan_seconds.append(time.perf_counter() - t0)
         self.plan_cpu_seconds.append(time.thread_time() - c0)
         if self.trace is not None:

@@ -16,7 +16,8 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
          node_cap: int | str = 20000, node_per_depth: int | None = None,
          fail: str | None = None, explore: str | None = None, local=None,
          unknown: str = "prune", heuristic: str = "none", states: str = "whole",
-         merge_movable: str = "none", frontier=None) -> dict:
+         merge_movable: str = "none", frontier=None, relate=None,
+         merge_unread: bool = False) -> dict:
     """Shortest action sequence from ``percept`` to the goal, by search over ``model``.
 
     The goal: ``goal_percept`` given, the injected goal (percept equality); else the
@@ -43,7 +44,17 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     where an object put down lies beyond the neighbourhood's cells are one: a plan
     found is one the model predicts, not always the shortest; a search that finds none
     is not exhausted) or "on_cap" (so only in a second search where the node cap
-    stopped the first; ``prolog/plan.pl``, "Merged states").
+    stopped the first; ``prolog/plan.pl``, "Merged states"; states merge also where a
+    label an action changed in place, a door opened or closed, lies beyond the
+    neighbourhood, and where attributes nothing reads differ). ``relate``: with
+    ``explore="local"``, a list of cells among ``cells`` (the ring): the mission's slots
+    among ``cells`` are read as which of the mission's objects each other cell holds,
+    and the ring's labels as the objects they hold together (``goal:mission_key/3``),
+    so an action tried facing the mission's door counts as tried facing any mission's
+    door.
+    ``merge_unread``: with the learned goal test, two states that differ only in
+    attributes nothing reads (no law of another cell, no term of the goal or failure
+    test) are one: exact, the same plan lengths in fewer nodes.
 
     Returns ``{"status": "found"|"none"|"capped"|"memory", "actions": [...], "nodes":
     int, "depth": int, "exhausted": bool, "merged": bool}``: ``memory``, the search's states outgrew
@@ -53,7 +64,8 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
     the goal either; ``merged``, the result is a search's whose states were merged.
     """
     opts: dict = {"depth": depth, "node_cap": node_cap, "unknown": unknown,
-                  "fail": fail or "none", "heuristic": heuristic, "states": states}
+                  "fail": fail or "none", "heuristic": heuristic, "states": states,
+                  "merge_unread": bool(merge_unread)}
     if node_cap == "auto":
         if not node_per_depth:
             raise ValueError("node_cap='auto' needs node_per_depth")
@@ -62,6 +74,8 @@ def plan(model: str, percept, goal_percept=None, *, depth: int = 15,
         cells, seen = local
         opts.update(goal="local", cells=list(cells), seen=[list(k) for k in seen],
                     merge_movable=merge_movable)
+        if relate is not None:
+            opts["relate"] = [int(i) for i in relate]
         if frontier is not None:
             unseen, opaque, window, least = frontier
             opts["frontier"] = [unseen, list(opaque), [int(w) for w in window], int(least)]

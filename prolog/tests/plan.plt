@@ -476,3 +476,154 @@ test(nothing_merged_before_an_object_was_moved, [cleanup(corridor_model(mc))]) :
     assertion(R.exhausted == true).
 
 :- end_tests(merged_states).
+
+%   A corridor with doors seen in an egocentric window of 7 cells (the agent's cell 4,
+%   the one ahead 5), then the attribute last (the last action). `toggle` opens (c to
+%   d) or closes the door ahead and changes no other cell; `right` and `left` move the
+%   agent onto floor (e) or an open door (d).
+doors(P, A, N) :-
+    doors_grid(P, A, N0),
+    put([8-A], N0, N).
+
+doors_grid(P, toggle, N) :- !,
+    (   nth1(5, P, c) -> put([5-d], P, N)
+    ;   nth1(5, P, d) -> put([5-c], P, N)
+    ;   N = P
+    ).
+doors_grid(P, right, N) :- !,
+    (   nth1(5, P, L), memberchk(L, [e, d]) -> shifted(P, 1, N) ; N = P ).
+doors_grid(P, left, N) :-
+    (   nth1(3, P, L), memberchk(L, [e, d]) -> shifted(P, -1, N) ; N = P ).
+
+doors_model(M) :-
+    clear_experience(M),
+    new_model(M, 1, 7, [right, left, toggle], [c, d, e, o, none, right, left, toggle],
+              [last], @(false), _{}),
+    % two stored steps: a door opened in place, and a move (every cell shifts)
+    add_transition(M, [e, c, e, e, c, e, c, none], toggle,
+                      [e, c, e, e, d, e, c, toggle], _),
+    add_transition(M, [e, c, e, e, d, e, c, toggle], right,
+                      [c, e, e, d, e, c, o, right], _).
+
+%   every neighbourhood key [Action, AgentCell, Ahead] tried but Untried
+doors_tried_but(Untried, Keys) :-
+    findall([A, C, F],
+            ( member(A, [right, left, toggle]),
+              member(C, [c, d, e, o]), member(F, [c, d, e, o]),
+              [A, C, F] \== Untried ),
+            Keys).
+
+:- begin_tests(merged_in_place, [setup(doors_model(md)),
+                                 cleanup(clear_experience(md))]).
+
+test(labels_changed_in_place_read_alike_and_free_attributes_as_one) :-
+    Start = p(e, c, e, e, c, e, c, none),
+    plan:merge_mask(local([4, 5], []), whole, bfs, md-none, Start, Mask),
+    % the toggle joined c and d; the move, which changed many cells, joined nothing
+    assertion(Mask = mask(7, [4, 5], [], _, [c-c, d-c], [8])),
+    plan:merged_form(Mask, p(d, c, e, d, d, e, d, right), F),
+    % outside the kept cells 4 and 5 an open door reads closed; the attribute as one
+    assertion(F == p(c, c, e, d, d, e, c, -)).
+
+test(merged_search_over_doors_finds_the_plan_in_fewer_nodes) :-
+    % the untried action: `right` on the open far door, the corridor's end ahead;
+    % the doors behind, open or closed, and the last action multiply the states
+    doors_tried_but([right, d, o], Tried),
+    Start = [e, c, e, e, c, e, c, none],
+    Opts = [successor(doors), depth(20), node_cap(10000)],
+    plan(md, Start, local([4, 5], Tried), Opts, R0),
+    plan(md, Start, local([4, 5], Tried), [merge_movable(always)|Opts], R1),
+    assertion(R0.status == found), assertion(R1.status == found),
+    assertion(R1.nodes < R0.nodes),
+    once(append(Before, [right], R1.actions)),
+    foldl([A, P0, P]>>doors(P0, A, P), Before, Start, End),
+    nth1(4, End, d), nth1(5, End, o).
+
+test(an_attribute_the_failure_test_reads_is_not_merged,
+     [cleanup(goal:clear_goal(fd))]) :-
+    goal:clear_goal(fd),
+    goal:goal_shape(fd, 1, 7),
+    goal:set_goal_rule_terms(fd, [[attr(last, toggle)]]),
+    Start = p(e, c, e, e, c, e, c, none),
+    plan:merge_mask(local([4, 5], []), whole, bfs, md-fd, Start, Mask),
+    assertion(Mask = mask(7, [4, 5], [], _, [c-c, d-c], [])).
+
+test(a_goal_search_counts_states_differing_in_unread_attributes_once,
+     [cleanup(goal:clear_goal(md))]) :-
+    % the goal: the corridor's end ahead; the last action (cell 8) nothing reads
+    goal:clear_goal(md),
+    goal:goal_shape(md, 1, 7),
+    goal:set_goal_rule_terms(md, [[at(0, 1, o)]]),
+    Start = [e, c, e, e, c, e, c, none],
+    Opts = [successor(doors), depth(20), node_cap(10000)],
+    plan(md, Start, learned, Opts, R0),
+    plan(md, Start, learned, [merge_unread(true)|Opts], R1),
+    assertion(R0.status == found), assertion(R1.status == found),
+    length(R0.actions, L), assertion(length(R1.actions, L)),
+    assertion(R1.nodes < R0.nodes),
+    assertion(R1.merged == false),
+    % a goal test that names the attribute keeps every state
+    goal:set_goal_rule_terms(md, [[at(0, 1, o), attr(last, right)]]),
+    plan(md, Start, learned, Opts, R2),
+    plan(md, Start, learned, [merge_unread(true)|Opts], R3),
+    assertion(R3.nodes == R2.nodes), assertion(R3.actions == R2.actions).
+
+test(an_attribute_a_law_reads_is_not_merged,
+     [cleanup(tree:set_model_trees(md, []))]) :-
+    % the cell ahead's law reads the last action: states that differ there differ
+    tree:set_model_trees(md, [5-split(cell(8), [toggle-leaf(class(d))], leaf(copy(5)))]),
+    Start = p(e, c, e, e, c, e, c, none),
+    plan:merge_mask(local([4, 5], []), whole, bfs, md-none, Start, Mask),
+    assertion(Mask = mask(7, [4, 5], [], _, [c-c, d-c], [])).
+
+:- end_tests(merged_in_place).
+
+%   A mission model: a 1 x 3 window (the cell beside the agent 1, the agent's cell 2,
+%   the one ahead 3), then the attributes carrying and the mission's colour and type;
+%   `still` changes nothing
+mission_key_model(M) :-
+    new_model(M, 1, 3, [done, left],
+              [e, o, door_red_closed, door_blue_closed, nothing, red, blue, green, door],
+              [carrying, mission_colour, mission_type], @(false), _{}).
+
+still(P, _, P).
+
+:- begin_tests(mission_keys, [setup(mission_key_model(mk)),
+                              cleanup(clear_experience(mk))]).
+
+test(the_slots_read_as_the_objects_each_value_holds) :-
+    goal:mission_key_spec(mk, [2, 3, 4, 5, 6], [], Spec),
+    goal:mission_key(Spec, [e, door_red_closed, nothing, red, door], K1),
+    assertion(K1 == [e, door_red_closed, nothing, [], [1], [], []]),
+    goal:mission_key(Spec, [e, door_red_closed, nothing, blue, door], K2),
+    assertion(K2 == [e, door_red_closed, nothing, [], [], [], []]).
+
+test(the_ring_reads_as_the_objects_it_holds_not_its_labels) :-
+    goal:mission_key_spec(mk, [2, 3, 4, 5, 6, 1], [1], Spec),
+    goal:mission_key(Spec, [e, o, nothing, red, door, door_red_closed], K1),
+    assertion(K1 == [e, o, nothing, [], [], [], [1]]),
+    goal:mission_key(Spec, [e, o, nothing, blue, door, door_blue_closed], K2),
+    assertion(K2 == K1),
+    goal:mission_key(Spec, [e, o, nothing, blue, door, door_red_closed], K3),
+    assertion(K3 == [e, o, nothing, [], [], [], []]).
+
+test(no_slots_among_the_cells_no_spec, [fail]) :-
+    goal:mission_key_spec(mk, [2, 3, 4], [], _).
+
+test(an_action_tried_under_one_mission_is_tried_under_another_alike) :-
+    % `done` and `left` tried facing the blue door under "the red door"; now under "the
+    % green door": by the slots' words both are new, by what the mission relates not
+    Tried = [[done, e, door_blue_closed, nothing, red, door],
+             [left, e, door_blue_closed, nothing, red, door],
+             [left, e, door_blue_closed, nothing, green, door]],  % one key, read alike
+    Start = [o, e, door_blue_closed, nothing, green, door],
+    plan(mk, Start, local([2, 3, 4, 5, 6], Tried), [successor(still)], R0),
+    assertion(R0.actions == [done]),
+    plan(mk, Start, local(related([2, 3, 4, 5, 6], []), Tried), [successor(still)], R1),
+    assertion(R1.status == none),
+    % under "the blue door" the door ahead is the mission's: new by either reading
+    Blue = [o, e, door_blue_closed, nothing, blue, door],
+    plan(mk, Blue, local(related([2, 3, 4, 5, 6], []), Tried), [successor(still)], R2),
+    assertion(R2.actions == [done]).
+
+:- end_tests(mission_keys).
