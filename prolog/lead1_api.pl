@@ -492,7 +492,7 @@ plan_option(O, states(S)) :- get_dict(states, O, S).
 plan_option(O, merge_movable(B)) :- get_dict(merge_movable, O, B).
 plan_option(O, merge_unread(B)) :-
     get_dict(merge_unread, O, B0),
-    (   memberchk(B0, [true, @(true)]) -> B = true ; B = false ).   % janus's booleans
+    (   py_bool(B0, B1) -> B = B1 ; B = B0 ).
 
 
                  /*******************************

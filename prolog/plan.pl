@@ -375,7 +375,6 @@ local_key(view(Ctx), Cells, S, K) :-
 
 %   key_cells(+Cells, -Plain): the percept indices of a local/2 goal's cells
 key_cells(related(Cells, _), Cells) :- !.
-key_cells(related(Cells, _, _), Cells) :- !.
 key_cells(Cells, Cells).
 
 %   key_reading(+Cells0, +Model, -Cells): the cells as local_key/4 reads them
@@ -738,10 +737,11 @@ seen_put(seen(ByHash, Whole), S, V) :-
 %   exhaustion proof are the same as without the option, at no cost (DoorKey-8x8, 70
 %   episodes: the same rows in 19 s, against 39 s merging in every exploration).
 
-%   merge_mask(+Goal, +Kind, +Search, +Model, +Start, -Mask): mask(G, Keep,
-%   Objects, Floor, Alike) (grid cells 1..G; Keep the neighbourhood's cells, ordered;
-%   Objects the labels read as Floor, ordered; Alike the labels changed in place, each
-%   paired with the one its class reads as, ordered), or none where nothing is merged
+%   merge_mask(+Goal, +Kind, +Search, +Model-FailModel, +Start, -Mask): mask(G, Keep,
+%   Objects, Floor, Alike, Free) (grid cells 1..G; Keep the neighbourhood's cells,
+%   ordered; Objects the labels read as Floor, ordered; Alike the labels changed in
+%   place, each paired with the one its class reads as, ordered; Free the attributes
+%   nothing reads: free_attributes/6), or none where nothing is merged
 merge_mask(local(Cells, Keys, _), Kind, Search, Model, Start, Mask) :- !,
     merge_mask(local(Cells, Keys), Kind, Search, Model, Start, Mask).
 merge_mask(local(Cells0, _), whole, bfs, Model-FailM, Start, Mask) :-
@@ -799,9 +799,10 @@ movable_labels(Model, Start, G, Keep, Objects-Floor, Alike) :-
         nb_setval(lead1_plan_movable, Key-(Objects-Floor-Alike))
     ).
 
-%   free_attributes(+Model, +FailModel, +G, +N, +Keep, -Free): the attributes (indices
+%   free_attributes(+Model, +Tests, +G, +N, +Keep, -Free): the attributes (indices
 %   G+1..N) outside Keep that nothing reads: no tree of another cell tests or copies
-%   one, and no term of the failure test names it. Their values change nothing the
+%   one, and no term of the induced tests of the models Tests (the failure test's, the
+%   goal test's; `none`: no test) names it. Their values change nothing the
 %   model predicts elsewhere, nor which state fails, nor the neighbourhood's key, so
 %   states that differ only there are one state exactly (a mission env's last action:
 %   each of the seven actions made its own copy of every state). Where some tree reads
@@ -859,13 +860,9 @@ unread_mask(Model, FailM, Start, unread(Free)) :-
 
 %   unread_form(+Free, +State, -Form): State with its unread attributes Free read as one
 unread_form(Free, S, M) :-
+    findall(I-(-), member(I, Free), Is),
     duplicate_term(S, M),
-    set_unread(Free, M).
-
-set_unread([], _).
-set_unread([I|Is], M) :-
-    setarg(I, M, -),
-    set_unread(Is, M).
+    set_floor(Is, M).
 
 %   term_names(+Terms, +Name): a literal of Terms reads attribute Name
 term_names(Terms, Name) :-
