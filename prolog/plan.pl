@@ -322,10 +322,16 @@ has_unknown(whole, P) :-
 has_unknown(view(Ctx), S) :-
     view_has_unknown(Ctx, S).
 
-%   untried(+Check, +Percept, +Action): with a local/2 goal, Action was never taken in
-%   Percept's neighbourhood
-untried(check(local(Cells, T, _, _, _), _, _, Kind), P, A) :-
-    local_key(Kind, Cells, P, K),
+%   node_key(+Check, +Percept, -Key): with a local/2 goal, Percept's neighbourhood key
+%   (local_key/4), read once for all the actions expanded from it; else `none`
+node_key(check(local(Cells, _, _, _, _), _, _, Kind), P, K) :- !,
+    local_key(Kind, Cells, P, K).
+node_key(_, _, none).
+
+%   untried(+Check, +Key, +Action): with a local/2 goal, Action was never taken in the
+%   neighbourhood whose key (node_key/3) is Key
+untried(check(local(_, T, _, _, _), _, _, _), K, A) :-
+    K \== none,
     \+ trie_lookup(T, [A|K], _).
 
 %   unknowable(+Check, +State): an exploration search's State holds `unknown` in a
@@ -590,7 +596,8 @@ expand_layer([P-Rev|Layer], Actions, Step, Check, Seen, Cap, N0, N, Next, Found)
     (   N0 >= Cap
     ->  N = N0, Next = [], Found = capped
     ;   N1 is N0 + 1,
-        expand_node(Actions, P, Rev, Step, Check, Seen, Next, Next1, F),
+        node_key(Check, P, Key),
+        expand_node(Actions, P, Key, Rev, Step, Check, Seen, Next, Next1, F),
         (   F = found(_)
         ->  N = N1, Next1 = [], Found = F
         ;   expand_layer(Layer, Actions, Step, Check, Seen, Cap, N1, N, Next1, Found)
@@ -601,10 +608,10 @@ check_goal(check(Goal, _, _, _), Goal).
 
 check_kind(check(_, _, _, Kind), Kind).
 
-expand_node([], _, _, _, _, _, Next, Next, none).
-expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
+expand_node([], _, _, _, _, _, _, Next, Next, none).
+expand_node([A|As], P, Key, Rev, Step, Check, Seen, Next, Tail, Found) :-
     call(Step, P, A, Q),
-    (   untried(Check, P, A), \+ failing(Check, Q)
+    (   untried(Check, Key, A), \+ failing(Check, Q)
     ->  Next = Tail, Found = found([A|Rev])     % blocked or not, as predicted: try it
     ;   Q \== P, seen_state(Seen, Q), usable(Check, Q), \+ unknowable(Check, Q),
         \+ failing_known(Check, P, Q)
@@ -614,9 +621,9 @@ expand_node([A|As], P, Rev, Step, Check, Seen, Next, Tail, Found) :-
         ->  Next = Tail, Found = found([A|Rev])
         ;   note_frontier(Check, Q, [A|Rev]),
             Next = [Q-[A|Rev]|Next1],
-            expand_node(As, P, Rev, Step, Check, Seen, Next1, Tail, Found)
+            expand_node(As, P, Key, Rev, Step, Check, Seen, Next1, Tail, Found)
         )
-    ;   expand_node(As, P, Rev, Step, Check, Seen, Next, Tail, Found)
+    ;   expand_node(As, P, Key, Rev, Step, Check, Seen, Next, Tail, Found)
     ).
 
 
