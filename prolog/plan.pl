@@ -757,12 +757,22 @@ merge_mask(local(Cells0, _), whole, bfs, Model-FailM, Start, Mask) :-
     G is H * W,
     key_cells(Cells0, Cells),
     sort(Cells, Keep),
-    movable_labels(Model, Start, G, Keep, Objects-Floor, Alike),
+    movable_labels(Model, Start, G, Keep, Objects-Floor0, Alike),
+    floor_class(Floor0, Alike, Floor),
     functor(Start, _, N),
     free_attributes(Model, [FailM], G, N, Keep, Free),
     ( Objects \== [] ; Alike \== [] ; Free \== [] ), !,
     Mask = mask(G, Keep, Objects, Floor, Alike, Free).
 merge_mask(_, _, _, _, _, none).
+
+%   floor_class(+Floor0, +Alike, -Floor): the label an object's cell reads as: the
+%   floor's class where the floor is itself a label changed in place (a box toggled
+%   away leaves `empty`, so `empty` reads as the box's class): else a put-down object
+%   would read as `empty` among cells that read as the class, and where it lies would
+%   still tell states apart (UnlockPickup seed 7300, its fourth episode: 34 merged
+%   states a pose, one per place of the key, 4,488 in all, past the node cap of 4,410)
+floor_class(Floor0, Alike, Floor) :-
+    (   memberchk(Floor0-Class, Alike) -> Floor = Class ; Floor = Floor0 ).
 
 %   movable_labels(+Model, +Start, +G, +Keep, -Objects-Floor, -Alike): Objects, the
 %   labels of objects put down or taken up: a stored step changed a kept grid cell (the

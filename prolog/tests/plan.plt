@@ -468,6 +468,23 @@ test(on_cap_merges_only_where_the_cap_stopped_the_search) :-
     assertion(R1.actions == RM.actions),
     assertion(R1.nodes =:= Cap + RM.nodes).
 
+test(an_object_reads_as_the_class_of_the_floor_it_lies_on,
+     [cleanup(clear_experience(mb))]) :-
+    % a box toggled away leaves the floor (b to e in place: e reads as b's class), and
+    % the key put down on the floor: where it lies must read as the floor around it
+    clear_experience(mb),
+    new_model(mb, 1, 7, [right, left, drop, toggle], [b, e, k, o, nothing], [carrying],
+              @(false), _{}),
+    add_transition(mb, [o, o, o, e, e, e, e, k], drop, [o, o, o, e, k, e, e, nothing], _),
+    add_transition(mb, [o, o, o, e, b, e, e, nothing], toggle,
+                       [o, o, o, e, e, e, e, nothing], _),
+    Start = p(o, o, o, e, e, e, e, k),
+    plan:merge_mask(local([4, 5, 8], []), whole, bfs, mb-none, Start, Mask),
+    assertion(Mask = mask(7, [4, 5, 8], [k], b, [b-b, e-b], [])),
+    plan:merged_form(Mask, p(e, k, o, e, e, e, e, nothing), F1),
+    plan:merged_form(Mask, p(k, e, o, e, e, e, e, nothing), F2),
+    assertion(F1 == F2).
+
 test(nothing_merged_before_an_object_was_moved, [cleanup(corridor_model(mc))]) :-
     clear_experience(mc),
     tried_but(none, Tried),
