@@ -431,3 +431,102 @@ def test_action_fallback_reaches_the_learner_and_keeps_the_other_actions(prolog)
         m.clear()
     assert predictions[True] == (["b", "a", "b"], [None, "a", "b"])
     assert predictions[False] == ([None, "a", "b"], [None, "a", "b"])
+
+
+# The order `colour_first` (tree_alike.pl): UnlockPickup's kind of model. A yellow closed
+# door walked into blocks as the grey locked door does (cell 1's split), so Alike of it is
+# {door_grey_locked}; under `toggle` (cell 32) the grey closed door opens and the locked
+# one stays.
+_TOGGLE_TREES = (
+    "[1-split(cell(32), [door_grey_locked-leaf(copy(1)), door_yellow_closed-leaf(copy(1)),"
+    " empty-leaf(class(x))], none),"
+    " 32-split(cell(32), [door_grey_closed-leaf(class(door_grey_open)),"
+    " door_grey_locked-leaf(copy(32))], none)]")
+
+
+def _filled_in(prolog, trees, order, cell, path, value):
+    """The branch ``value`` gets in ``cell``'s tree filled in ``order``, at the split that
+    ``path`` (branch values from the root) leads to; "none" where it gets none."""
+    return prolog.query_once(
+        "tree_alike:alike_fill(" + trees + ", O, _F), memberchk(C-_T0, _F), "
+        "foldl([_V, split(_, _Bs0, _), _S0]>>memberchk(_V-_S0, _Bs0), Path, _T0, _T), "
+        "( _T = split(_, _Bs, _), memberchk(Value-_S, _Bs) -> format(string(S), '~q', [_S]) "
+        "; S = none )",
+        {"O": order, "C": cell, "Path": path, "Value": value})["S"]
+
+
+def test_colour_first_gives_an_unseen_colour_its_siblings_law_before_the_alike_labels(prolog):
+    # alike_first (the default): the evidence of one blocked walk decides, the yellow
+    # closed door stays under toggle; colour_first: its sibling, the grey closed door,
+    # read in yellow, opens
+    assert _filled_in(prolog, _TOGGLE_TREES, "alike_first", 32, [],
+                      "door_yellow_closed") == "leaf(copy(32))"
+    assert _filled_in(prolog, _TOGGLE_TREES, "colour_first", 32, [],
+                      "door_yellow_closed") == "leaf(class(door_yellow_open))"
+    # where no sibling is listed, colour_first falls back on Alike
+    no_sibling = _TOGGLE_TREES.replace("door_grey_closed-leaf(class(door_grey_open)),", "")
+    assert _filled_in(prolog, no_sibling, "colour_first", 32, [],
+                      "door_yellow_closed") == "leaf(copy(32))"
+
+
+def test_colour_first_reads_a_sibling_where_the_colour_swap_puts_it(prolog):
+    # under "carrying key_grey" (cell 82) the grey locked door opens: swapped with yellow
+    # that law is "key_yellow opens the yellow door", another branch, so it is no
+    # evidence for the yellow door under key_grey, which gets nothing there (alike_first
+    # reads the grey door's branch in yellow as it stands: the yellow door opens)
+    trees = ("[1-split(cell(32), [door_yellow_locked-leaf(copy(1)), wall-leaf(class(x))], none),"
+             " 32-split(cell(82), [key_grey-split(cell(32), [door_grey_locked-leaf("
+             "class(door_grey_open)), wall-leaf(copy(32))], none),"
+             " nothing-leaf(copy(32))], none)]")
+    assert _filled_in(prolog, trees, "alike_first", 32, ["key_grey"],
+                      "door_yellow_locked") == "leaf(class(door_yellow_open))"
+    assert _filled_in(prolog, trees, "colour_first", 32, ["key_grey"],
+                      "door_yellow_locked") == "none"
+    # a sibling of a third colour, whose swap leaves the way as it is, counts there
+    red = trees.replace("wall-leaf(copy(32))], none),", "door_red_locked-leaf(copy(32)), "
+                        "wall-leaf(copy(32))], none),")
+    assert _filled_in(prolog, red, "colour_first", 32, ["key_grey"],
+                      "door_yellow_locked") == "leaf(copy(32))"
+    # and the grey door's law is the yellow door's under key_yellow, the swapped way
+    yellow = trees.replace("nothing-leaf(copy(32))", "key_yellow-split(cell(32), "
+                           "[wall-leaf(copy(32))], none), nothing-leaf(copy(32))")
+    assert _filled_in(prolog, yellow, "colour_first", 32, ["key_yellow"],
+                      "door_yellow_locked") == "leaf(class(door_yellow_open))"
+    assert _filled_in(prolog, yellow, "alike_first", 32, ["key_yellow"],
+                      "door_yellow_locked") == "none"
+
+
+def test_colour_first_and_searched_laws_cross_the_bridge_and_are_kept(prolog):
+    from lead1.model.vocabulary import Vocabulary
+    from lead1.model.world_model import WorldModel
+
+    vocab = Vocabulary(shape=(1, 2), actions=("up", "down"), labels=("a", "b"))
+    for option in ("colour_first", "searched_laws"):
+        for on in (True, False):
+            m = WorldModel("colour_py", vocab, max_depth=2, search="shallowest",
+                           **{option: on})
+            assert (option in m.options()) == on
+            m.add(["a", "b"], "up", ["b", "b"])
+            m.learn()
+            kept = prolog.query_once("tree:model_option(M, K, V)",
+                                     {"M": "colour_py", "K": option})["V"]
+            assert kept == ("true" if on else "false")
+            m.clear()
+
+
+def test_searched_laws_reads_a_sampled_cells_law_without_the_fills_branches(prolog):
+    # search `relative` states the laws it reads from the sampled cells (law_source/4):
+    # by default their trees as the alike fill completed them (value b filled), with
+    # searched_laws their trees as searched, guards as tests and no filled branch
+    r = prolog.query_once(
+        "retractall(tree:raw_tree(lt_src, _, _)), retractall(tree:model_tree(lt_src, _, _)), "
+        "assertz(tree:raw_tree(lt_src, 1, split(cell(2), [a-guard(copy(1), "
+        "split(cell(3), [x-leaf(copy(1))], none))], none))), "
+        "assertz(tree:model_tree(lt_src, 1, split(cell(2), [a-leaf(copy(1)), "
+        "b-leaf(copy(1))], none))), "
+        "tree:law_source(lt_src, _{searched_laws: true}, 1, _T1), "
+        "tree:law_source(lt_src, _{searched_laws: false}, 1, _T2), "
+        "retractall(tree:raw_tree(lt_src, _, _)), retractall(tree:model_tree(lt_src, _, _)), "
+        "format(string(S1), '~q', [_T1]), format(string(S2), '~q', [_T2])", {})
+    assert r["S1"] == "split(cell(2),[a-split(cell(3),[x-leaf(copy(1))],none)],none)"
+    assert r["S2"] == "split(cell(2),[a-leaf(copy(1)),b-leaf(copy(1))],none)"

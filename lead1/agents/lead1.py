@@ -100,6 +100,16 @@ class Lead1Config:
         ObstructedMaze's boxes hold a key or nothing, which the percept does not show:
         the cell in front has no tree, and without it the agent could predict no step
         at all once it had opened a box (``docs/deviations.md#the-learner``).
+    colour_first: where a split never saw a label, the learner gives it the branch of
+        its colour siblings (the same type and state in another colour, their subtree
+        read in its colour) before that of the labels that behaved like it elsewhere
+        (our extension; False, the default: the siblings decide only where those do
+        not). A sibling counts only where the tests above the split name neither
+        colour (``prolog/learner/tree_alike.pl``, ``docs/deviations.md#the-learner``).
+    searched_laws: in search "relative", the laws shared by cells are read from the
+        sampled cells' trees as searched, not as the fill of unseen values (above)
+        completed them, so that a filled branch never becomes a law stated as data
+        (our extension; False, the default; ``prolog/learner/tree.pl``, law_source/4).
     learn_budget: seconds of tree search per step, all trees together (0: no limit); it
         bounds the agent's total learning time. Trees not rebuilt within it keep their
         previous version (they may mispredict the step's transition) and are rebuilt
@@ -275,6 +285,8 @@ class Lead1Config:
     node_budget: int = param(0, lo=0, note="0: no limit")
     time_limit: float = param(0.0, lo=0.0, note="0: no limit")
     action_fallback: bool = param(False)
+    colour_first: bool = param(False)
+    searched_laws: bool = param(False)
     learn_budget: float = param(0.0, lo=0.0, note="0: no limit")
     explore: str = param("random", choices=EXPLORE)
     try_unknown: float = param(0.0, lo=0.0, hi=1.0)
@@ -387,7 +399,9 @@ class Lead1Agent(Agent):
                                       search=c.search, node_budget=c.node_budget or None,
                                       time_limit=c.time_limit or None,
                                       learn_budget=c.learn_budget or None,
-                                      action_fallback=c.action_fallback)
+                                      action_fallback=c.action_fallback,
+                                      colour_first=c.colour_first,
+                                      searched_laws=c.searched_laws)
         optimistic = c.test_bounds == "optimistic"
         twins = c.goal_twins == "on" or (c.goal_twins == "map" and self.on_map)
         self.goaltest = GoalTest(self._name, vocabulary or self.shape,

@@ -114,7 +114,12 @@ class WorldModel:
     rebuilt keep their previous tree in an update (and are retried at their next
     misprediction), and keep none in a learn. ``action_fallback``: a cell with no tree
     within ``max_depth`` keeps one for each action that has one within ``max_depth - 1``
-    (listed as ``partial`` in :meth:`stats`).
+    (listed as ``partial`` in :meth:`stats`). ``colour_first``: where the model fills a
+    branch for a value a split never saw (``shallowest`` search), its colour siblings (the
+    same type and state in another colour) decide before the labels that behaved alike
+    (prolog/learner/tree_alike.pl). ``searched_laws``: in search ``relative`` the shared
+    laws are read from the sampled cells' trees as searched, not as that fill completed
+    them (prolog/learner/tree.pl, law_source/4).
     """
 
     name: str
@@ -125,6 +130,8 @@ class WorldModel:
     time_limit: float | None = None
     learn_budget: float | None = None
     action_fallback: bool = False
+    colour_first: bool = False
+    searched_laws: bool = False
     last_learn_seconds: float = field(default=0.0, init=False)
 
     def __post_init__(self):
@@ -174,6 +181,10 @@ class WorldModel:
                 "learn_budget": None if self.learn_budget is None else float(self.learn_budget)}
         if self.action_fallback:            # left out when off: the paper's options
             opts["action_fallback"] = True
+        if self.colour_first:
+            opts["colour_first"] = True
+        if self.searched_laws:
+            opts["searched_laws"] = True
         return {k: v for k, v in opts.items() if v is not None}
 
     def add(self, percept: Sequence[str], action: str, next: Sequence[str]) -> bool:

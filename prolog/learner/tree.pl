@@ -135,7 +135,7 @@ searched_tree(Model, Cell, Tree) :-
 
 defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
           memo_limit(400000), memo_memory(512), learn_budget(inf), abstain(true),
-          action_fallback(false)]).
+          action_fallback(false), colour_first(false), searched_laws(false)]).
 
                  /*******************************
                  *          LEARNING            *
@@ -198,7 +198,7 @@ learn_model(Model, Options) :-
     ->  forall(member(Cell, Sample),
                budget_cell_store(Model, Ix, Tag, Cell, Opts, Deadline, St)),
         fill_alike(Model, Opts),
-        findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
+        findall(C-T, ( member(C, Sample), law_source(Model, Opts, C, T) ), Learned),
         findall(C, ( between(1, NCells, C), \+ memberchk(C, Sample) ), Rest),
         Shape = H-W, G is H * W,
         retractall(model_law(Model, _)),
@@ -430,7 +430,7 @@ relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St, Shape-Wraps, Sam
     forall(member(Cell, WrongSample),
            rebuild_cell(Model, Ix, Tag, Cell, Id, NewBit, Opts, Deadline, St)),
     (   WrongSample == [] -> true ; fill_alike(Model, Opts) ),
-    findall(C-T, ( member(C, Sample), model_tree(Model, C, T) ), Learned),
+    findall(C-T, ( member(C, Sample), law_source(Model, Opts, C, T) ), Learned),
     Shape = H-W, G is H * W,
     action_laws(Learned, Shape, Wraps, Laws),
     (   model_law(Model, Laws0) -> true ; Laws0 = [] ),
@@ -471,6 +471,21 @@ relative_update(Model, Ix, Tag, Id, NewBit, Opts, Deadline, St, Shape-Wraps, Sam
     append([WrongSample, Stated, Search], Rebuilt0),
     sort(Rebuilt0, Rebuilt),
     (   Rebuilt == [] -> true ; fill_alike(Model, Opts), bump_generation(Model) ).
+
+%   law_source(+Model, +Opts, ?Cell, -Tree): the tree of a sampled Cell its laws are read
+%   from: as the alike fill completed it (the default), or with option searched_laws(true)
+%   as searched (its guards as tests). From the filled tree, a branch the fill gave (a
+%   prior: UnlockPickup's blue box under `toggle` read as the wall it was walked into
+%   like) is stated as a law for the cells it holds for, the sampled cell itself
+%   included, whose tree as searched then lists it as if its data had shown it: a later
+%   fill, with more evidence, can no longer replace it. From the searched tree, every
+%   cell's unseen values are the fill's, each fill's afresh.
+law_source(Model, Opts, Cell, T) :-
+    (   Opts.searched_laws == true
+    ->  searched_tree(Model, Cell, T0),
+        unguard(T0, T)
+    ;   model_tree(Model, Cell, T)
+    ).
 
 %   judged_tree(+Judged, +Model, +Cell, -Tree): the tree an update judges Cell by. In
 %   search `relative` its tree as searched (guards as tests): a value its splits never
@@ -646,7 +661,8 @@ cell_memo_bound(Model, Ix, Tag, Opts, St) :-
 fill_alike(Model, Opts) :-
     (   abstaining(Opts)
     ->  findall(C-T, searched_tree(Model, C, T), Raw),
-        alike_fill_unguarded(Raw, Filled),
+        (   Opts.colour_first == true -> Order = colour_first ; Order = alike_first ),
+        alike_fill_unguarded(Raw, Order, Filled),
         retractall(model_tree(Model, _, _)),
         forall(member(C-T, Filled), assertz(model_tree(Model, C, T)))
     ;   true
@@ -694,6 +710,8 @@ check_option(learn_budget, V) :- !,
     (   V == inf -> true ; must_be(number, V), ( V > 0 -> true ; domain_error(positive, V) ) ).
 check_option(abstain, V) :- !, must_be(boolean, V).
 check_option(action_fallback, V) :- !, must_be(boolean, V).
+check_option(colour_first, V) :- !, must_be(boolean, V).
+check_option(searched_laws, V) :- !, must_be(boolean, V).
 check_option(_, _).
 
 model_opts(Model, Opts) :-

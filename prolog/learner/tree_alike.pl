@@ -2,7 +2,9 @@
 */
 :- module(tree_alike,
           [ alike_fill/2,               % +CellTreePairs, -FilledPairs
+            alike_fill/3,               % +CellTreePairs, +Order, -FilledPairs
             alike_fill_unguarded/2,     % +CellTreePairs, -FilledPairs
+            alike_fill_unguarded/3,     % +CellTreePairs, +Order, -FilledPairs
             unguard/2                   % +Tree, -ContractTree
           ]).
 :- use_module(library(lists)).
@@ -11,6 +13,7 @@
 :- use_module(library(ordsets)).
 :- use_module(library(yall)).
 :- use_module(library(assoc)).
+:- use_module(library(error)).
 :- use_module('../label_features', [label_feature/3]).
 
 /** <module> Reading an unseen value by the labels that behave like it
@@ -36,6 +39,26 @@ it went the same way as tree and water. alike_fill/2 uses that evidence, and onl
     there are some and more than half of them read the same, V gets that subtree.
     Otherwise V stays unknown there.
 
+With the order `colour_first` (option `colour_first(true)` of the learner, ours; the default
+is the order above, `alike_first`) the colour siblings decide first and Alike(V) only
+where they do not, and a sibling's evidence is read where the colour swap puts it. The
+colour rule says a law read with two colours swapped is a law; swapping V's colour CV
+with a sibling's CW everywhere, V's branch at the split reached by the path P (the values
+the splits above took) is W's branch at the path P' (P with CV and CW swapped) read back
+in CV. Where P names neither colour, P' is P: W's branch in the same split, as above.
+Where it names one ("carrying key_grey" above the split), P' is another branch: the grey
+door's toggle law under "carrying key_grey" (it opens) is no evidence for the yellow door
+there, and the blue box's law under "carrying key_blue" is the grey box's under
+"carrying key_grey". A P' the tree does not have (no branch, or another test at some
+node) gives no evidence; the subtrees are read from the tree as searched. Alike(V) is
+evidence that V and its companions went one way wherever both were seen, but often few
+splits list V: a yellow closed door walked into (it blocks, as a locked door does) is
+alike the grey locked door, so under "carrying nothing" it took the locked door's
+`toggle` branch (it stays) where its sibling, the grey closed door, opens. MiniGrid's
+laws are one law for every colour, so there the siblings are the stronger evidence
+(UnlockPickup seed 7300 predicted a blue box to stay under `toggle` after grey ones had
+vanished: docs/minigrid.md).
+
 The colour rule is a prior, not evidence: an object's colour names *which* object, not
 how it behaves (MiniGrid's laws are one law for every colour, but for a locked door's key,
 which must match it). It is what lets a model that picked up red and green keys, but
@@ -58,18 +81,33 @@ replaces a branch the data made.
 %   Pairs are Cell-Tree pairs of one model (`shallowest` trees); Filled the same trees
 %   with the branches Alike gives to values their splits never saw.
 alike_fill(Pairs, Filled) :-
-    alike_fill(Pairs, guarded, Filled).
+    alike_fill(Pairs, alike_first, Filled).
+
+%!  alike_fill(+Pairs:list, +Order:atom, -Filled:list) is det.
+%
+%   alike_fill/2 in Order: `alike_first` (alike_fill/2's) or `colour_first` (the module
+%   header).
+alike_fill(Pairs, Order, Filled) :-
+    must_be(oneof([alike_first, colour_first]), Order),
+    alike_fill(Pairs, Order, guarded, Filled).
 
 %!  alike_fill_unguarded(+Pairs:list, -Filled:list) is det.
 %
 %   alike_fill/2, then unguard/2 on every tree: the model's trees (tree.pl).
 alike_fill_unguarded(Pairs, Filled) :-
-    alike_fill(Pairs, unguarded, Filled).
+    alike_fill_unguarded(Pairs, alike_first, Filled).
+
+%!  alike_fill_unguarded(+Pairs:list, +Order:atom, -Filled:list) is det.
+%
+%   alike_fill/3, then unguard/2 on every tree.
+alike_fill_unguarded(Pairs, Order, Filled) :-
+    must_be(oneof([alike_first, colour_first]), Order),
+    alike_fill(Pairs, Order, unguarded, Filled).
 
 %   The evidence is read from each tree's form (copy_form/3) once per form: it is the
 %   same for trees of one form (their subtrees are identical where the tree's are) and
 %   a set (Alike(V) an intersection), so a view's cells that follow one law give it once.
-alike_fill(Pairs, Guards, Filled) :-
+alike_fill(Pairs, Order, Guards, Filled) :-
     maplist(tree_form, Pairs, Formed),
     findall(K-T, member(_-form(K, T, _), Formed), KTs0),
     sort(1, @<, KTs0, KTs),
@@ -82,8 +120,8 @@ alike_fill(Pairs, Guards, Filled) :-
     findall(V, ( member(e(_, Vs1), Evidence), member(V, Vs1) ), Vs0),
     sort(Vs0, Vs),
     convlist(fillable(AlikeOf), Vs, Alike),
-    variant_sha1(Alike, AlikeKey),
-    maplist(fill_pair(AlikeKey, Alike, Guards), Formed, Filled).
+    variant_sha1(Order-Alike, AlikeKey),
+    maplist(fill_pair(AlikeKey, Order-Alike, Guards), Formed, Filled).
 
 %   tree_form(+Cell-Tree, -Cell-form(Key, Tree, Cells)): the hash of Tree's form
 %   (copy_form/3) and the cells its copies name, kept by the tree's own hash (a model's
@@ -151,11 +189,13 @@ sub_split(split(_, Bs, O), S) :-
 %   the cells of a view that follow one law (each copying its own neighbour) are filled
 %   once. (Ground numbers, not variables: the fill collects subtrees with findall/3,
 %   which would make each variable a new one.)
-fill_pair(AlikeKey, Alike, Guards, Cell-form(FormKey, T0, Cells), Cell-T) :-
+fill_pair(AlikeKey, Order-Alike, Guards, Cell-form(FormKey, T0, Cells), Cell-T) :-
     (   alike_memo(AlikeKey, Guards, FormKey, FormOut)
     ->  true
     ;   copy_form(T0, Form, _),
-        fill(Form, Alike, Filled),
+        findall(V, ( sub_split(Form, split(_, Bs, _)), member(V-_, Bs) ), Vs0),
+        sort(Vs0, Vs),
+        fill(Form, Order-Alike, root(Form, Vs)-[], Filled),
         (   Guards == guarded -> FormOut = Filled ; unguard(Filled, FormOut) ),
         assertz(alike_memo(AlikeKey, Guards, FormKey, FormOut)),
         alike_memo_bound(FormOut)
@@ -227,24 +267,41 @@ form_label(copy('$copy'(K)), Map, copy(J)) :- !,
     arg(K, Map, J).
 form_label(L, _, L).
 
-fill(leaf(L), _, leaf(L)).
-fill(guard(L, G), _, guard(L, G)).
-fill(split(Attr, Bs0, O0), Alike, split(Attr, Bs, O)) :-
-    maplist(fill_branch(Alike), Bs0, Bs1),
-    (   O0 == none -> O = none ; fill(O0, Alike, O) ),
+%   fill(+Tree0, +Order-Alike, +Root-Steps, -Tree): Tree0 with the branches the fill
+%   gives; Root is root(Tree, Values), the whole tree as searched and the values its
+%   splits list, and Steps the way from it to Tree0, newest first, Attr-Value (Value
+%   '$other' for an `other` branch): what the order `colour_first` reads a sibling's
+%   evidence by
+fill(leaf(L), _, _, leaf(L)).
+fill(guard(L, G), _, _, guard(L, G)).
+fill(split(Attr, Bs0, O0), OA, Root-Steps, split(Attr, Bs, O)) :-
+    maplist(fill_branch(OA, Attr, Root-Steps), Bs0, Bs1),
+    (   O0 == none -> O = none ; fill(O0, OA, Root-[Attr-'$other'|Steps], O) ),
     (   Attr = cell(_), O == none
-    ->  list_to_assoc(Bs1, Listed),     % a lookup per value, not a scan of Bs1
+    ->  OA = Order-Alike,
+        list_to_assoc(Bs1, Listed),     % a lookup per value, not a scan of Bs1
         findall(V-Sub,
                 ( member(V-A, Alike),
                   \+ get_assoc(V, Listed, _),
-                  (   alike_branch(A, Listed, Sub)
-                  ->  true
-                  ;   colour_branch(V, Bs1, Sub)
-                  ) ),
+                  unseen_branch(Order, V, A, Listed, Bs1, Root-Steps, Attr, Sub) ),
                 New),
         append(Bs1, New, Bs2),
         keysort(Bs2, Bs)
     ;   Bs = Bs1
+    ).
+
+%   unseen_branch(+Order, +V, +AlikeV, +Listed, +Bs, +Root-Steps, +Attr, -Sub) is
+%   semidet: the branch the fill gives V, never seen by the split on Attr with branches
+%   Bs (Listed as an assoc) that Steps lead to from Root
+unseen_branch(alike_first, V, A, Listed, Bs, _, _, Sub) :-
+    (   alike_branch(A, Listed, Sub)
+    ->  true
+    ;   colour_branch(V, Bs, Sub)
+    ).
+unseen_branch(colour_first, V, A, Listed, _, Root-Steps, Attr, Sub) :-
+    (   swapped_colour_branch(V, Root, Steps, Attr, Sub)
+    ->  true
+    ;   alike_branch(A, Listed, Sub)
     ).
 
 %!  unguard(+Tree, -ContractTree) is det.
@@ -270,8 +327,8 @@ unguard_branch(A, Known, V-S0, V-S) :-
     (   A = cell(J) -> Known1 = [J-V|Known] ; Known1 = Known ),
     unguard(S0, Known1, S).
 
-fill_branch(Alike, V-S0, V-S) :-
-    fill(S0, Alike, S).
+fill_branch(OA, Attr, Root-Steps, V-S0, V-S) :-
+    fill(S0, OA, Root-[Attr-V|Steps], S).
 
 %   the one subtree of every listed value in A (Listed: the split's branches as an
 %   assoc), if at least one is listed
@@ -287,6 +344,9 @@ colour_branch(V, Bs, Sub) :-
     label_feature(V, colour, CV),
     findall(S, ( member(W-SW, Bs), colour_sibling(V, W),
                  label_feature(W, colour, CW), recoloured(SW, CW, CV, S) ), Subs),
+    majority(Subs, Sub).
+
+majority(Subs, Sub) :-
     length(Subs, N),
     N > 0,
     msort(Subs, Sorted),
@@ -294,6 +354,45 @@ colour_branch(V, Bs, Sub) :-
     member(Sub-K, Counts),
     2*K > N,
     !.
+
+%   swapped_colour_branch(+V, +Root, +Steps, +Attr, -Sub) is semidet: the order
+%   `colour_first`'s reading of V's colour siblings (the module header): for each colour
+%   CW of a sibling some split of the tree lists, the branch of V's label in CW at the
+%   way with CV and CW swapped, read back in V's colour CV; the one more than half of
+%   those found read alike
+swapped_colour_branch(V, root(Tree, Values), Steps, Attr, Sub) :-
+    label_feature(V, colour, CV),
+    reverse(Steps, Way),
+    findall(CW, ( member(W, Values), colour_sibling(V, W), label_feature(W, colour, CW) ),
+            Cs0),
+    sort(Cs0, Cs),
+    findall(S, ( member(CW, Cs),
+                 with_colour(V, CV, CW, W),
+                 maplist(swapped_step(CV, CW), Way, Way1),
+                 way_split(Way1, Tree, Attr, Bs1),
+                 memberchk(W-SW, Bs1),
+                 recoloured(SW, CW, CV, S) ),
+            Subs),
+    majority(Subs, Sub).
+
+%   a step of the way with C1 and C2 swapped: in a label, or the colour word itself (a
+%   mission's slot)
+swapped_step(C1, C2, A-V0, A-V) :-
+    (   V0 == '$other' -> V = V0
+    ;   V0 == C1 -> V = C2
+    ;   V0 == C2 -> V = C1
+    ;   recoloured_label(V0, C1, C2, V)
+    ).
+
+%   way_split(+Way, +Tree, +Attr, -Bs) is semidet: the branches of the split on Attr that
+%   Way (Attr-Value steps from the root) leads to in Tree, each node on the way a split
+%   on its step's attribute
+way_split([], split(Attr, Bs, _), Attr, Bs).
+way_split([A-V|Way], split(A, Bs, O), Attr, BsF) :-
+    (   V == '$other'
+    ->  O \== none, way_split(Way, O, Attr, BsF)
+    ;   memberchk(V-T, Bs), way_split(Way, T, Attr, BsF)
+    ).
 
 %   W reads as V's type and state (both or neither with a state), another colour
 colour_sibling(V, W) :-
