@@ -193,8 +193,7 @@ fill_pair(AlikeKey, Order-Alike, Guards, Cell-form(FormKey, T0, Cells), Cell-T) 
     (   alike_memo(AlikeKey, Guards, FormKey, FormOut)
     ->  true
     ;   copy_form(T0, Form, _),
-        findall(V, ( sub_split(Form, split(_, Bs, _)), member(V-_, Bs) ), Vs0),
-        sort(Vs0, Vs),
+        root_values(Order, Form, Vs),
         fill(Form, Order-Alike, root(Form, Vs)-[], Filled),
         (   Guards == guarded -> FormOut = Filled ; unguard(Filled, FormOut) ),
         assertz(alike_memo(AlikeKey, Guards, FormKey, FormOut)),
@@ -224,6 +223,13 @@ alike_memo_bound(Kept) :-
         flag(tree_alike_memo, _, 0)
     ;   true
     ).
+
+%   root_values(+Order, +Tree, -Values): the values Tree's splits list, which the order
+%   colour_first reads its colour siblings from (alike_first reads none)
+root_values(alike_first, _, []).
+root_values(colour_first, T, Vs) :-
+    findall(V, ( sub_split(T, split(_, Bs, _)), member(V-_, Bs) ), Vs0),
+    sort(Vs0, Vs).
 
 %   copy_form(+Tree, -Form, -Cells): Tree with every leaf copy(J) (guards' included)
 %   copy('$copy'(K)), J the K-th of Cells (in order of first appearance)
