@@ -104,8 +104,10 @@ class Lead1Config:
         its colour siblings (the same type and state in another colour, their subtree
         read in its colour) before that of the labels that behaved like it elsewhere
         (our extension; False, the default: the siblings decide only where those do
-        not). A sibling counts only where the tests above the split name neither
-        colour (``prolog/learner/tree_alike.pl``, ``docs/deviations.md#the-learner``).
+        not). A sibling's branch is read where swapping the two colours puts it: under
+        a test "carrying key_grey" above the split, the grey door's law is evidence for
+        the yellow door only under "carrying key_yellow"
+        (``prolog/learner/tree_alike.pl``, ``docs/deviations.md#the-learner``).
     searched_laws: in search "relative", the laws shared by cells are read from the
         sampled cells' trees as searched, not as the fill of unseen values (above)
         completed them, so that a filled branch never becomes a law stated as data
