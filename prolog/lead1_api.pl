@@ -67,7 +67,7 @@ values after the grid: cells H*W+1, ...) and Wraps (whether the view wraps aroun
 edges). Percepts are lists of H*W + |Attributes| atoms. Options are `[[Name, Value], ...]`
 one dict of learner options (tree:learn_model/2: max_depth, search, node_budget,
 time_limit, learn_budget, action_fallback, colour_first,
-searched_laws), read with option/2,3; an option left out
+searched_laws, own_first), read with option/2,3; an option left out
 takes the learner's default (no limit, for the budgets). Booleans cross as janus gives them: `@(true)` and
 `@(false)` (Python's True and False), both ways.
 */
@@ -169,7 +169,7 @@ set_model_options(M, Options) :-
     tree:set_model_options(M, Opts).
 
 %   learner_options(+Options, -Opts): Options with janus's booleans as the learner's
-%   (action_fallback, colour_first, searched_laws)
+%   (action_fallback, colour_first, searched_laws, own_first)
 learner_options(Options, Opts) :-
     dict_pairs(Options, Tag, Pairs0),
     maplist(learner_option, Pairs0, Pairs),

@@ -496,12 +496,12 @@ def test_colour_first_reads_a_sibling_where_the_colour_swap_puts_it(prolog):
                       "door_yellow_locked") == "none"
 
 
-def test_colour_first_and_searched_laws_cross_the_bridge_and_are_kept(prolog):
+def test_colour_first_searched_laws_and_own_first_cross_the_bridge_and_are_kept(prolog):
     from lead1.model.vocabulary import Vocabulary
     from lead1.model.world_model import WorldModel
 
     vocab = Vocabulary(shape=(1, 2), actions=("up", "down"), labels=("a", "b"))
-    for option in ("colour_first", "searched_laws"):
+    for option in ("colour_first", "searched_laws", "own_first"):
         for on in (True, False):
             m = WorldModel("colour_py", vocab, max_depth=2, search="shallowest",
                            **{option: on})
@@ -530,3 +530,42 @@ def test_searched_laws_reads_a_sampled_cells_law_without_the_fills_branches(prol
         "format(string(S1), '~q', [_T1]), format(string(S2), '~q', [_T2])", {})
     assert r["S1"] == "split(cell(2),[a-split(cell(3),[x-leaf(copy(1))],none)],none)"
     assert r["S2"] == "split(cell(2),[a-leaf(copy(1)),b-leaf(copy(1))],none)"
+
+
+def _putnear_drops():
+    """PutNear's drops in a 3 x 3 view (the cell in front is cell 2, `carrying` cell 10):
+    a ball dropped on an empty cell, a key into a wall and on an empty cell, and drops
+    with nothing carried."""
+    def step(carry, ahead, ahead_after, carry_after):
+        p = ["empty"] * 9 + [carry]
+        n = ["empty"] * 9 + [carry_after]
+        p[1], n[1] = ahead, ahead_after
+        return p, "drop", n
+    return [step("ball", "empty", "ball", "nothing"), step("key", "wall", "wall", "key"),
+            step("key", "empty", "key", "nothing"), step("nothing", "empty", "empty", "nothing"),
+            step("nothing", "wall", "wall", "nothing")]
+
+
+def test_own_first_tests_the_cell_itself_before_what_is_carried(prolog):
+    """Search relative ranks the agent's attributes before any grid cell, so the cell in
+    front's `drop` law splits on `carrying` first, and a ball, seen dropped only on an
+    empty cell, is predicted to go into a wall too. With own_first the split is on the
+    cell itself (a wall keeps its label), as deep, and the drop into the wall is right."""
+    from lead1.model.vocabulary import Vocabulary
+    from lead1.model.world_model import WorldModel
+
+    vocab = Vocabulary((3, 3), ("drop", "noop"), ("empty", "wall", "ball", "key", "nothing"),
+                       ("carrying",))
+    ball_at_wall = ["empty"] * 9 + ["ball"]
+    ball_at_wall[1] = "wall"
+    ahead = {}
+    for on in (False, True):
+        m = WorldModel("own_first_py", vocab, max_depth=3, search="relative", own_first=on)
+        for p, a, n in _putnear_drops():
+            m.add(p, a, n)
+        m.learn()
+        ahead[on] = m.predict(ball_at_wall, "drop")[1]
+        # every stored drop is still predicted as it happened
+        assert all(m.predict(p, a) == n for p, a, n in _putnear_drops())
+        m.clear()
+    assert ahead == {False: "ball", True: "wall"}

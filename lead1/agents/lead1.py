@@ -112,6 +112,13 @@ class Lead1Config:
         sampled cells' trees as searched, not as the fill of unseen values (above)
         completed them, so that a filled branch never becomes a law stated as data
         (our extension; False, the default; ``prolog/learner/tree.pl``, law_source/4).
+    own_first: in search "relative", every subtree of a tree is the shallowest its
+        instances have within the depth left (not the first found, in the order of
+        nearness to the agent), and of the splits that give it, one on the cell's own
+        label is tried before the agent's attributes: PutNear's `drop` at the cell in
+        front is then "an empty cell takes what is carried, any other keeps its label",
+        not a list of the objects carried (our extension; False, the default;
+        ``prolog/learner/tree_search.pl``, own_first_rank/3).
     learn_budget: seconds of tree search per step, all trees together (0: no limit); it
         bounds the agent's total learning time. Trees not rebuilt within it keep their
         previous version (they may mispredict the step's transition) and are rebuilt
@@ -289,6 +296,7 @@ class Lead1Config:
     action_fallback: bool = param(False)
     colour_first: bool = param(False)
     searched_laws: bool = param(False)
+    own_first: bool = param(False)
     learn_budget: float = param(0.0, lo=0.0, note="0: no limit")
     explore: str = param("random", choices=EXPLORE)
     try_unknown: float = param(0.0, lo=0.0, hi=1.0)
@@ -403,7 +411,8 @@ class Lead1Agent(Agent):
                                       learn_budget=c.learn_budget or None,
                                       action_fallback=c.action_fallback,
                                       colour_first=c.colour_first,
-                                      searched_laws=c.searched_laws)
+                                      searched_laws=c.searched_laws,
+                                      own_first=c.own_first)
         optimistic = c.test_bounds == "optimistic"
         twins = c.goal_twins == "on" or (c.goal_twins == "map" and self.on_map)
         self.goaltest = GoalTest(self._name, vocabulary or self.shape,

@@ -119,7 +119,10 @@ class WorldModel:
     same type and state in another colour) decide before the labels that behaved alike
     (prolog/learner/tree_alike.pl). ``searched_laws``: in search ``relative`` the shared
     laws are read from the sampled cells' trees as searched, not as that fill completed
-    them (prolog/learner/tree.pl, law_source/4).
+    them (prolog/learner/tree.pl, law_source/4). ``own_first``: in search ``relative``
+    every child of a split is the shallowest tree its instances have, and a split on
+    the cell's own label is tried before the agent's attributes
+    (prolog/learner/tree_search.pl, own_first_rank/3).
     """
 
     name: str
@@ -132,6 +135,7 @@ class WorldModel:
     action_fallback: bool = False
     colour_first: bool = False
     searched_laws: bool = False
+    own_first: bool = False
     last_learn_seconds: float = field(default=0.0, init=False)
 
     def __post_init__(self):
@@ -185,6 +189,8 @@ class WorldModel:
             opts["colour_first"] = True
         if self.searched_laws:
             opts["searched_laws"] = True
+        if self.own_first:
+            opts["own_first"] = True
         return {k: v for k, v in opts.items() if v is not None}
 
     def add(self, percept: Sequence[str], action: str, next: Sequence[str]) -> bool:

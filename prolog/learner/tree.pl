@@ -135,7 +135,8 @@ searched_tree(Model, Cell, Tree) :-
 
 defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
           memo_limit(400000), memo_memory(512), learn_budget(inf), abstain(true),
-          action_fallback(false), colour_first(false), searched_laws(false)]).
+          action_fallback(false), colour_first(false), searched_laws(false),
+          own_first(false)]).
 
                  /*******************************
                  *          LEARNING            *
@@ -173,6 +174,11 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %       for every action; tree_search:action_fallback/8). Such a cell is listed as
 %       `partial`, with the actions that have no tree; more instances cannot give
 %       those one, so a misprediction of theirs rebuilds nothing
+%     - own_first(Bool): in `relative` order, every child of a split is the shallowest
+%       tree its instances have within the depth left (not the first found within it,
+%       in rank order), and of the splits that give it, one on the cell's own label is
+%       tried before the agent's attributes (default false; tree_search:
+%       own_first_rank/3)
 %
 %   Other options (such as shape(H, W)) are ignored. A cell with no consistent tree
 %   within MaxDepth, or whose search ran out of budget, keeps no tree; model_stats/2
@@ -712,6 +718,7 @@ check_option(abstain, V) :- !, must_be(boolean, V).
 check_option(action_fallback, V) :- !, must_be(boolean, V).
 check_option(colour_first, V) :- !, must_be(boolean, V).
 check_option(searched_laws, V) :- !, must_be(boolean, V).
+check_option(own_first, V) :- !, must_be(boolean, V).
 check_option(_, _).
 
 model_opts(Model, Opts) :-

@@ -27,7 +27,7 @@
             ctx_rank/2, set_rank_of_ctx/3, ctx_class_nbits/2, ctx_class_pos/2,
             ctx_inst_bit/2, ctx_many/2, ctx_nclasses/2, ctx_across/2, set_across_of_ctx/3,
             ctx_bound/2, set_bound_of_ctx/3, ctx_hitting/2, set_hitting_of_ctx/3,
-            ctx_masks/2, ctx_spread/2
+            ctx_masks/2, ctx_spread/2, ctx_deepen/2, set_deepen_of_ctx/3
           ]).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
@@ -99,10 +99,13 @@ once per tree by cell_ctx/8; its fields are read with ctx_<field>/2, compiled to
 %                 (conflict_pruned/3)
 %     spread      the steps that take bit j of a mask of cells 1..ncells to bit 4j
 %                 (spread_steps/2, bits_nibbles/3)
+%     deepen      `true` if every child of a split is the shallowest tree its instances
+%                 have within the depth left (option own_first, tree_search:
+%                 solve_nodes/5), `false` if the first found within it
 :- record ctx(cell, nattrs, ncells, attrs, classes, not_equal, class_of, tag, counter,
               delta, mode, pred_masks, instances, ones, max_depth, rank=none,
               class_nbits, inst_bit, many, nclasses, across=false, bound=none,
-              hitting=none, class_pos, masks=none, spread=[]).
+              hitting=none, class_pos, masks=none, spread=[], deepen=false).
 
 goal_expansion(G, E) :- record_arg_expansion(G, E).
 

@@ -408,12 +408,40 @@ learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, Budget, Outcome) :-
     cell_search_ctx(Ix, Tag, Cell, Opts, NewBit, St, Ctx),
     search_cell(Ix, Ctx, Opts, St, Budget, Outcome).
 
-%   the context of Cell's search with Opts (its rank; across depths with exact_depth)
+%   the context of Cell's search with Opts (its rank, and with own_first the cell's own
+%   label first and every child deepened; across depths with exact_depth)
 cell_search_ctx(Ix, Tag, Cell, Opts, NewBit, St, Ctx) :-
     leaf_mode(Opts, Mode),
     cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Opts.max_depth, Ctx0),
-    (   get_dict(rank, Opts, Rank) -> set_rank_of_ctx(Rank, Ctx0, Ctx1) ; Ctx1 = Ctx0 ),
+    (   get_dict(rank, Opts, Rank0)
+    ->  (   get_dict(own_first, Opts, true)
+        ->  own_first_rank(Rank0, Cell, Rank),
+            set_deepen_of_ctx(true, Ctx0, Ctx00)
+        ;   Rank = Rank0, Ctx00 = Ctx0
+        ),
+        set_rank_of_ctx(Rank, Ctx00, Ctx1)
+    ;   Ctx1 = Ctx0
+    ),
     (   get_dict(exact_depth, Opts, true) -> set_across_of_ctx(true, Ctx1, Ctx) ; Ctx = Ctx1 ).
+
+%   own_first_rank(+Rank0, +Cell, -Rank): the rank of search relative (tree.pl's
+%   near_rank/4) with Cell's own label between the action (rank 0) and the agent's
+%   attributes (rank 1): of the splits that give a subtree of the least depth, the one
+%   on the cell's own label is tried first. PutNear's `drop` at the cell in front: "an
+%   empty cell takes what is carried, any other keeps its label" (one split on the
+%   cell, then on `carrying` where it is empty) is then the law, where the split on
+%   `carrying` first, just as deep, lists for every object carried where it was seen
+%   dropped (into a wall: "stays") and knows nothing of the others.
+own_first_rank(ranked(R0, Groups0), Cell, ranked(R, Groups)) :-
+    duplicate_term(R0, R),
+    setarg(Cell, R, 0.5),
+    Groups0 = [Action|Groups1],
+    foldl(without_cell(Cell), Groups1, Groups2, []),
+    Groups = [Action, [Cell]|Groups2].
+
+without_cell(Cell, G0, Gs0, Gs) :-
+    exclude(==(Cell), G0, G),
+    (   G == [] -> Gs0 = Gs ; Gs0 = [G|Gs] ).
 
 %   search_cell(+Ix, +Ctx, +Opts, +St, +Budget, -Outcome): the search of Ctx's cell at
 %   Opts.max_depth (the same as Ctx's)
@@ -791,7 +819,10 @@ node_children([ch(V, Sv0, Leaf, _)|T], S, VB, L) :-
 solve_nodes([], _, _, _, []).
 solve_nodes([_-(V-Sv)|T], R1, JPath, Ctx, [V-Tree|Ts]) :-
     JPath = [J|Path],
-    solve(Sv, R1, [J-V|Path], Ctx, Res),
+    (   ctx_deepen(Ctx, true)               % own_first: the child's shallowest tree
+    ->  shallowest(1, R1, Sv, [J-V|Path], Ctx, Res)
+    ;   solve(Sv, R1, [J-V|Path], Ctx, Res)
+    ),
     Res = tree(Tree),
     solve_nodes(T, R1, JPath, Ctx, Ts).
 

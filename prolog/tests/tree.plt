@@ -488,8 +488,8 @@ test(set_options_replace_those_updates_use, [cleanup(cleanup(t_xor))]) :-
     Sorted == [abstain-true, action_fallback-false, colour_first-false, learn_budget-inf,
                max_depth-2,
                memo_limit-400000,
-               memo_memory-512, node_budget-inf, search-shallowest, searched_laws-false,
-               time_limit-inf],
+               memo_memory-512, node_budget-inf, own_first-false, search-shallowest,
+               searched_laws-false, time_limit-inf],
     clear_model(t_xor),
     learn_model(t_xor, []),                 % depth 3: cell 1 has a tree
     model_tree(t_xor, 1, _),
