@@ -118,7 +118,7 @@ class Lead1Config:
         label is tried before the agent's attributes: PutNear's `drop` at the cell in
         front is then "an empty cell takes what is carried, any other keeps its label",
         not a list of the objects carried (our extension; False, the default;
-        ``prolog/learner/tree_search.pl``, own_first_rank/3).
+        ``prolog/learner/tree_search.pl``, own_rank/2).
     learn_budget: seconds of tree search per step, all trees together (0: no limit); it
         bounds the agent's total learning time. Trees not rebuilt within it keep their
         previous version (they may mispredict the step's transition) and are rebuilt

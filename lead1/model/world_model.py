@@ -122,7 +122,7 @@ class WorldModel:
     them (prolog/learner/tree.pl, law_source/4). ``own_first``: in search ``relative``
     every child of a split is the shallowest tree its instances have, and a split on
     the cell's own label is tried before the agent's attributes
-    (prolog/learner/tree_search.pl, own_first_rank/3).
+    (prolog/learner/tree_search.pl, own_rank/2).
     """
 
     name: str

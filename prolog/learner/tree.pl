@@ -178,7 +178,7 @@ defaults([max_depth(3), search(paper), node_budget(inf), time_limit(inf),
 %       tree its instances have within the depth left (not the first found within it,
 %       in rank order), and of the splits that give it, one on the cell's own label is
 %       tried before the agent's attributes (default false; tree_search:
-%       own_first_rank/3)
+%       own_rank/2)
 %
 %   Other options (such as shape(H, W)) are ignored. A cell with no consistent tree
 %   within MaxDepth, or whose search ran out of budget, keeps no tree; model_stats/2

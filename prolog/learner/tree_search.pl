@@ -413,35 +413,26 @@ learn_cell_at(Ix, Tag, Cell, Opts, NewBit, St, Budget, Outcome) :-
 cell_search_ctx(Ix, Tag, Cell, Opts, NewBit, St, Ctx) :-
     leaf_mode(Opts, Mode),
     cell_ctx(Ix, Tag, Cell, NewBit, St, Mode, Opts.max_depth, Ctx0),
-    (   get_dict(rank, Opts, Rank0)
-    ->  (   get_dict(own_first, Opts, true)
-        ->  own_first_rank(Rank0, Cell, Rank),
-            set_deepen_of_ctx(true, Ctx0, Ctx00)
-        ;   Rank = Rank0, Ctx00 = Ctx0
-        ),
-        set_rank_of_ctx(Rank, Ctx00, Ctx1)
+    (   get_dict(rank, Opts, Rank)
+    ->  set_rank_of_ctx(Rank, Ctx0, Ctx00),
+        (   get_dict(own_first, Opts, true)
+        ->  set_deepen_of_ctx(true, Ctx00, Ctx1)
+        ;   Ctx1 = Ctx00
+        )
     ;   Ctx1 = Ctx0
     ),
     (   get_dict(exact_depth, Opts, true) -> set_across_of_ctx(true, Ctx1, Ctx) ; Ctx = Ctx1 ).
 
-%   own_first_rank(+Rank0, +Cell, -Rank): the rank of search relative (tree.pl's
-%   near_rank/4) with Cell's own label between the action (rank 0) and the agent's
-%   attributes (rank 1): of the splits that give a subtree of the least depth, the one
-%   on the cell's own label is tried first. PutNear's `drop` at the cell in front: "an
-%   empty cell takes what is carried, any other keeps its label" (one split on the
-%   cell, then on `carrying` where it is empty) is then the law, where the split on
-%   `carrying` first, just as deep, lists for every object carried where it was seen
-%   dropped (into a wall: "stays") and knows nothing of the others.
-own_first_rank(ranked(R0, Groups0), Cell, ranked(R, Groups)) :-
-    duplicate_term(R0, R),
-    setarg(Cell, R, 0.5),
-    Groups0 = [Action|Groups1],
-    foldl(without_cell(Cell), Groups1, Groups2, []),
-    Groups = [Action, [Cell]|Groups2].
-
-without_cell(Cell, G0, Gs0, Gs) :-
-    exclude(==(Cell), G0, G),
-    (   G == [] -> Gs0 = Gs ; Gs0 = [G|Gs] ).
+%   own_rank(+Ctx, -Own): with option own_first (ctx `deepen`), Own is the searched cell:
+%   its own label ranks between the action (rank 0) and the agent's attributes (rank 1)
+%   of search relative (tree.pl's near_rank/4), so that of the splits that give a subtree
+%   of the least depth the one on the cell itself is tried first; else `none`. PutNear's
+%   `drop` at the cell in front: "an empty cell takes what is carried, any other keeps
+%   its label" (a split on the cell, then on `carrying` where it is empty) is then the
+%   law, where the split on `carrying` first, just as deep, lists for every object
+%   carried what its own drops showed (into a wall: "stays") and knows nothing else.
+own_rank(Ctx, Own) :-
+    (   ctx_deepen(Ctx, true) -> ctx_cell(Ctx, Own) ; Own = none ).
 
 %   search_cell(+Ix, +Ctx, +Opts, +St, +Budget, -Outcome): the search of Ctx's cell at
 %   Opts.max_depth (the same as Ctx's)
@@ -577,7 +568,12 @@ expand(S, R, Path, Ctx, Res, Open) :-
     ),
     R1 is R - 1,
     (   var(Cands)
-    ->  try_groups(Groups, S, SC, R1, Path, Ctx, Res)
+    ->  own_rank(Ctx, Own),
+        (   Own == none
+        ->  try_groups(Groups, none, S, SC, R1, Path, Ctx, Res)
+        ;   Groups = [Action|Rest],             % the action's group, then the cell's
+            try_groups([Action, own(Own)|Rest], Own, S, SC, R1, Path, Ctx, Res)
+        )
     ;   order_candidates(Cands, Ctx, Ordered),
         try_candidates(Ordered, S, R1, Path, Ctx, Res, 0, Failed),
         (   R > 1, Failed =\= 0, Key \== none
@@ -586,29 +582,34 @@ expand(S, R, Path, Ctx, Res, Open) :-
         )
     ).
 
-%   try_groups(+Groups, +S, +SC, +R1, +Path, +Ctx, -Res): the candidates of one rank
-%   group at a time (Groups: the attributes by rank, each group in index order), best
-%   utility first within the group: the order order_candidates/3 gives all of them,
+%   try_groups(+Groups, +Own, +S, +SC, +R1, +Path, +Ctx, -Res): the candidates of one
+%   rank group at a time (Groups: the attributes by rank, each group in index order),
+%   best utility first within the group: the order order_candidates/3 gives all of them,
 %   without making the candidates of the ranks after the one that gives a tree (in a
-%   full build, where no split state is kept)
-try_groups([], _, _, _, _, _, fail).
-try_groups([G|Gs], S, SC, R1, Path, Ctx, Res) :-
+%   full build, where no split state is kept). Own (own_rank/2) has a group of its own,
+%   own(Own), before the attributes', and is left out of the one near_rank/4 put it in
+try_groups([], _, _, _, _, _, _, fail).
+try_groups([G|Gs], Own, S, SC, R1, Path, Ctx, Res) :-
     ctx_attrs(Ctx, Attrs),
-    group_candidates(G, Attrs, S, SC, Ctx, Cands),
+    (   G = own(J) -> Js = [J], Skip = none ; Js = G, Skip = Own ),
+    group_candidates(Js, Skip, Attrs, S, SC, Ctx, Cands),
     keysort(Cands, Ordered),
     try_candidates(Ordered, S, R1, Path, Ctx, Res0, 0, _),
     (   Res0 == fail
-    ->  try_groups(Gs, S, SC, R1, Path, Ctx, Res)
+    ->  try_groups(Gs, Own, S, SC, R1, Path, Ctx, Res)
     ;   Res = Res0
     ).
 
-group_candidates([], _, _, _, _, []).
-group_candidates([J|Js], Attrs, S, SC, Ctx, Cands) :-
-    arg(J, Attrs, VB),
-    all_children(VB, S, SC, Ctx, L),
-    kid_candidate(L, J, SC, Ctx, C),
-    (   C == none -> Cands = Cands1 ; Cands = [C|Cands1] ),
-    group_candidates(Js, Attrs, S, SC, Ctx, Cands1).
+group_candidates([], _, _, _, _, _, []).
+group_candidates([J|Js], Skip, Attrs, S, SC, Ctx, Cands) :-
+    (   J == Skip
+    ->  Cands = Cands1
+    ;   arg(J, Attrs, VB),
+        all_children(VB, S, SC, Ctx, L),
+        kid_candidate(L, J, SC, Ctx, C),
+        (   C == none -> Cands = Cands1 ; Cands = [C|Cands1] )
+    ),
+    group_candidates(Js, Skip, Attrs, S, SC, Ctx, Cands1).
 
 %   order_candidates(+Cands, +Ctx, -Ordered): best utility first, ties by index (the
 %   candidates come in index order; keysort is stable); with a rank (search relative)
@@ -618,15 +619,16 @@ order_candidates(Cands, Ctx, Ordered) :-
     ctx_rank(Ctx, Rank),
     (   Rank == none
     ->  keysort(Cands, Ordered)
-    ;   maplist(rank_key(Rank), Cands, Keyed),
+    ;   own_rank(Ctx, Own),
+        maplist(rank_key(Rank, Own), Cands, Keyed),
         keysort(Keyed, Sorted),
         pairs_values(Sorted, Ordered)
     ).
 
-rank_key(ranked(Rank, _), C, (K-NU)-C) :-
+rank_key(ranked(Rank, _), Own, C, (K-NU)-C) :-
     C = NU-Cand,
     arg(1, Cand, J),                    % cand(J, ...) or leaves(J, ...)
-    arg(J, Rank, K).
+    (   J == Own -> K = 0.5 ; arg(J, Rank, K) ).
 
 try_candidates([], _, _, _, _, fail, F, F).
 try_candidates([_-C0|Cs], S, R1, Path, Ctx, Res, F0, F) :-
