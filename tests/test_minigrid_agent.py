@@ -356,9 +356,23 @@ def test_mission_relations_read_the_tries_by_what_the_mission_relates(monkeypatc
     assert all(cells[-7:] == ring for ring, cells in related)    # tried keys hold them
     first = next(i for i, r in enumerate(rows) if r["reached"])
     rings.clear()
-    plain, _ = _trial(env, 7300, 12, with_env_defaults(env, "lead1", {}))
+    plain, _ = _trial(env, 7300, 12, with_env_defaults(env, "lead1",
+                                                       {"mission_relations": False}))
     assert all(ring is None for ring, _, _ in rings)
     assert first <= next(i for i, r in enumerate(plain) if r["reached"])
+
+
+def test_mission_relations_leave_an_env_without_a_mission_as_it_was():
+    # DoorKey-5x5 has one fixed mission, so no mission slots: the cells around the
+    # agent's must not enter exploration's keys there (they made every arrangement of
+    # neighbours a new try: MultiRoom-N4-S5 seed 7300 fell from 100% to 78%)
+    from lead1.envs.defaults import with_env_defaults
+
+    env = "MiniGrid-DoorKey-5x5-v0"
+    rows = {on: _trial(env, 7300, 8, with_env_defaults(env, "lead1",
+                                                      {"mission_relations": on}))[0]
+            for on in (False, True)}
+    assert [r["actions"] for r in rows[True]] == [r["actions"] for r in rows[False]]
 
 
 def test_goal_merge_counts_states_differing_in_an_unread_attribute_once(monkeypatch):
@@ -374,7 +388,7 @@ def test_goal_merge_counts_states_differing_in_an_unread_attribute_once(monkeypa
                                                             {"goal_merge": True}))
     assert calls and all(m for m, _, _ in calls)
     calls.clear()
-    rows, _ = _trial(env, 7300, 10, with_env_defaults(env, "lead1", {}))
+    rows, _ = _trial(env, 7300, 10, with_env_defaults(env, "lead1", {"goal_merge": False}))
     assert calls and not any(m for m, _, _ in calls)
     assert [r["actions"] for r in merged_rows] == [r["actions"] for r in rows]
 

@@ -155,7 +155,8 @@ class Lead1Config:
         neighbourhood hold, and the seven other cells around the agent's as the objects
         they hold together (the planner's, ``prolog/goal.pl`` ``mission_key/3``; our
         extension; False, the default: the slots' words; ignored with
-        ``mission_tries``). ``done`` facing the red door under "go to the red door" and
+        ``mission_tries``, and where the percept has no mission slots: an env with one
+        fixed mission). ``done`` facing the red door under "go to the red door" and
         facing the blue door under "go to the blue door" are then the same try, where
         the words made every mission a neighbourhood of its own: LockedRoom ("get the
         red key from the blue room, ...", colours drawn each episode) tried the seven
@@ -438,7 +439,7 @@ class Lead1Agent(Agent):
         self._ring = [1 + centre + dr * w + dc for dr in (-1, 0, 1) for dc in (-1, 0, 1)
                       if (dr, dc) not in ((0, 0), (-1, 0))
                       and 0 <= centre // w + dr < h and 0 <= centre % w + dc < w] \
-            if c.mission_relations and ats and not c.mission_tries else []
+            if c.mission_relations and self._mission_only and not c.mission_tries else []
         self._mission_layout = [(True, self._local_cells.index(i)) if i in self._local_cells
                                 else (False, self._mission_only.index(i))
                                 for i in self._mission_cells]
