@@ -19,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import pytest
@@ -59,16 +60,39 @@ class LocalCluster:
             raise
 
     def _wait_started(self, timeout: float = 90) -> None:
+        """Until ``ray start`` says the runtime started and its head answers where a
+        ``lead1`` driver will probe it (127.0.0.1 and this node's address)."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
                 raise RuntimeError(f"ray start exited {self.proc.returncode}:\n"
-                                   f"{(self.tmp / 'head.log').read_text()}")
-            if "Ray runtime started" in (self.tmp / "head.log").read_text():
+                                   f"{self.head_log()}")
+            if "Ray runtime started" in self.head_log() and self.answers():
                 return
             time.sleep(0.2)
-        raise RuntimeError("ray start did not start in time:\n"
-                           + (self.tmp / "head.log").read_text())
+        raise RuntimeError("ray start did not start in time:\n" + self.head_log())
+
+    def head_log(self) -> str:
+        return (self.tmp / "head.log").read_text(errors="replace")
+
+    def answers(self) -> bool:
+        """The head's ``ray start`` still runs and its GCS port accepts a connection on
+        every host a driver tries."""
+        if self.proc.poll() is not None:
+            return False
+        hosts = ["127.0.0.1"]
+        try:
+            from ray._private.services import get_node_ip_address
+
+            hosts.append(get_node_ip_address())
+        except Exception:  # noqa: BLE001 - a private API: 127.0.0.1 alone then
+            pass
+        for h in hosts:
+            try:
+                socket.create_connection((h, self.port), timeout=2).close()
+            except OSError:
+                return False
+        return True
 
     def descendants(self) -> list[int]:
         """The pids of every process below the head's ``ray start``."""
@@ -140,13 +164,44 @@ REPRODUCE = ["--tasks", "1,2", "--agents", "lead1,adp", "--trials", "2", "--epoc
 N_TRIALS, N_EPOCHS = 8, 4
 
 
+class Clusters:
+    """The module's one cluster, started again (on fresh ports) only if it is found dead
+    before a test begins: a head that died between tests is this machine's trouble, not
+    the test's. A head that dies *during* a test fails that test."""
+
+    def __init__(self):
+        self.current: LocalCluster | None = None
+
+    def live(self) -> LocalCluster:
+        if self.current is not None and not self.current.answers():
+            dead, self.current = self.current, None
+            warnings.warn(f"the test cluster at {dead.address} died between tests; "
+                          f"starting another. Its log ends:\n{dead.head_log()[-2000:]}")
+            dead.stop()
+        if self.current is None:
+            self.current = LocalCluster(cpus=2)
+        return self.current
+
+    def stop(self) -> None:
+        if self.current is not None:
+            self.current.stop()
+
+
 @pytest.fixture(scope="module")
-def cluster():
-    c = LocalCluster(cpus=2)
+def clusters():
+    c = Clusters()
     try:
         yield c
     finally:
         c.stop()
+
+
+@pytest.fixture
+def cluster(clusters):
+    """A live local cluster for one test; the test fails if its head dies during it."""
+    c = clusters.live()
+    yield c
+    assert c.answers(), f"the cluster's head died during the test:\n{c.head_log()[-4000:]}"
 
 
 def lead1(*args, env=None, **kw) -> subprocess.Popen:

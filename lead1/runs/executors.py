@@ -420,7 +420,9 @@ def _check_reachable(address: str, named: str | None = None) -> None:
         try:
             socket.create_connection((h, int(port)), timeout=CONNECT_TIMEOUT).close()
         except OSError as e:
-            raise SetupError(f"--executor ray: cannot connect to {named}: "
+            # which of the two refused: the address given, or Ray's reading of it
+            at = "" if h == hosts[0] else f" (as Ray reads it, {h}:{port})"
+            raise SetupError(f"--executor ray: cannot connect to {named}{at}: "
                              f"{e.strerror or e}") from None
 
 
