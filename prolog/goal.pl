@@ -24,6 +24,7 @@
             mission_literal/1,          % @Literal
             mission_key_spec/4,         % +Model, +Cells, +Ring, -Spec
             mission_key/3,              % +Spec, +Values, -Key
+            mission_reference/3,        % +Model, +Percept, -Place
             seen_percept/2              % +Model, +Percept
           ]).
 :- use_module(library(lists)).
@@ -1461,6 +1462,38 @@ object_feature(K, Vals, T, Offs, _, H, W, F) :-
     MaxD is H // 2 + W // 2,
     between(Min, MaxD, D),
     mission_lit_term(F, obj_within(K, D)).
+
+%!  mission_reference(+Model, +Percept:list, -Place) is det.
+%
+%   Where Percept has the object a mission's reward is placed by: the second object
+%   where the mission names two ("put the blue key near the grey ball": the ball),
+%   else the first. MiniGrid's GoToObject and PutNear and BabyAI's `go to` and `put
+%   next to` reward a cell beside where that object was *placed* when the episode
+%   began, not where it is (docs/minigrid.md#missions), so once the agent has carried
+%   it or it has gone from the view (a box toggled vanishes), an episode's rewards are
+%   on state the percept does not show. Place is `carried` where an attribute that is
+%   no mission slot (`carrying`, `last_carrying`) holds a label of every feature the
+%   mission names of it, else `cells(N)`, N the grid cells that do; `none` where Model
+%   has no mission slots or the mission names no object (every slot `none`).
+mission_reference(Model, Percept, Place) :-
+    goal_model_shape(Model, H, W),
+    mission_layout(Model, H, W, Layout),
+    (   Layout = mission(N, _, Objects, Targets),
+        length(Percept, N),
+        T =.. [p|Percept],
+        findall(K-Vals, ( member(K-Desc, Objects), desc_values(Desc, T, Vals),
+                          Vals \== [] ),
+                Named),
+        last(Named, _-Vals)
+    ->  (   member(_-I, Targets), arg(I, T, L), object_label(Vals, L)
+        ->  Place = carried
+        ;   G is H*W,
+            aggregate_all(count, ( between(1, G, I), arg(I, T, L), object_label(Vals, L) ),
+                          Count),
+            Place = cells(Count)
+        )
+    ;   Place = none
+    ).
 
 %!  mission_key_spec(+Model, +Cells, +Ring, -Spec) is semidet.
 %

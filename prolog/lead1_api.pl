@@ -28,6 +28,7 @@
             goal_holds/2,               % +M, +P
             goal_rule/2,                % +M, -Text
             goal_reads_attribute/3,     % +M, +Name, -Reads
+            goal_mission_reference/3,   % +M, +P, -Place
             goal_counts/3,              % +M, -Positives, -Negatives
             goal_clear/1,               % +M
             goal_seed_negatives/2,      % +From, +To
@@ -423,6 +424,17 @@ goal_reads_attribute(M, Name, PyReads) :-
     ;   Reads = false
     ),
     py_bool(PyReads, Reads).
+
+%!  goal_mission_reference(+M, +P, -Place) is det.
+%
+%   goal:mission_reference/3 for Python: Place is the string `carried`, the number of
+%   grid cells holding the object, or `@(none)` (None) where M's percept names none.
+goal_mission_reference(M, P, Place) :-
+    goal:mission_reference(M, P, Place0),
+    (   Place0 = cells(N) -> Place = N
+    ;   Place0 == carried -> Place = "carried"
+    ;   Place = @(none)
+    ).
 
                  /*******************************
                  *         THE PLANNER          *

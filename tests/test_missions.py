@@ -315,3 +315,61 @@ def test_mission_tries_counts_a_key_tried_under_that_many_missions_as_tried(monk
     mission = tuple(percept[i - 1] for i in agent._mission_only)
     assert tried and mission != first
     assert all(agent._with_mission(k, mission) in seen for k in tried)
+
+
+def _putnear_pairs(seed, epochs, goal_placed):
+    """PutNear-6x6-N2 with the MiniGrid defaults and ``goal_placed``: every percept the
+    agent met, by episode, and the goal test's pairs (the percepts it was given)."""
+    from lead1.agents.lead1 import Lead1Agent
+    from lead1.envs.defaults import with_env_defaults
+
+    env = "MiniGrid-PutNear-6x6-N2-v0"
+    agent = make_agent("lead1", None, seed,
+                       with_env_defaults(env, "lead1", {"goal_placed": goal_placed}))
+    met, paired = {}, {}
+    observe, pair = agent._observe, agent._observe_pair
+
+    def spy_observe(percept, reward):
+        met.setdefault(agent.epoch, []).append(tuple(percept))
+        return observe(percept, reward)
+
+    def spy_pair(test, what, percept, reward):
+        if what == "goal":
+            paired.setdefault(agent.epoch, []).append(tuple(percept))
+        return pair(test, what, percept, reward)
+
+    agent._observe, agent._observe_pair = spy_observe, spy_pair
+    try:
+        run_trial(None, "lead1", 0, seed, epochs, agent=agent, env_id=env)
+        assert isinstance(agent, Lead1Agent)
+        withheld = agent.stats()["pairs_withheld"]
+    finally:
+        agent.close()
+    return met, paired, withheld
+
+
+def _target_gone(percept, v) -> bool:
+    """The mission's second object is in no grid cell and not carried (read here from
+    the labels, independently of the agent)."""
+    ats = dict(zip(v.attributes, percept[v.grid_cells:]))
+    target = f"{ats['mission_type2']}_{ats['mission_colour2']}"
+    return target not in percept[:v.grid_cells] and ats["carrying"] != target
+
+
+def test_goal_placed_withholds_the_pairs_after_the_mission_target_has_gone():
+    # PutNear rewards a drop beside where its target was placed, and a target box
+    # toggled vanishes: after that no pair of the episode reaches the goal test
+    v = PerceptEnv(make("MiniGrid-PutNear-6x6-N2-v0")).vocabulary
+    met, paired, withheld = _putnear_pairs(7310, 6, True)
+    expected, gone_episodes = {}, 0
+    for epoch, percepts in met.items():
+        gone = [i for i, p in enumerate(percepts) if _target_gone(p, v)]
+        cut = gone[0] + 1 if gone else len(percepts)   # the first gone percept counts
+        gone_episodes += bool(gone)
+        expected[epoch] = percepts[:cut]
+    assert gone_episodes >= 1                           # the case this test is about
+    assert paired == {e: ps for e, ps in expected.items() if ps}
+    assert withheld == sum(len(met[e]) - len(expected[e]) for e in met) > 0
+    # without the parameter every percept is a pair
+    met, paired, withheld = _putnear_pairs(7310, 6, False)
+    assert paired == met and withheld == 0

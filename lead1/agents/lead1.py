@@ -249,6 +249,16 @@ class Lead1Config:
         goal's room, the nearest action never taken was 20 steps away behind 63,488
         states, past the node cap, and the agent took random actions for hundreds of
         steps; merged, 3,761.
+    goal_placed: in an env with missions, the goal and failure tests learn from an
+        episode's pairs only until the object the mission's reward is placed by (the
+        second it names, else the first: ``prolog/goal.pl`` ``mission_reference/3``)
+        has gone: fewer grid cells hold it than at the episode's start and the agent
+        does not carry it (our extension; False, the default: every pair). MiniGrid's
+        PutNear rewards a drop beside where its target was placed, and a target box
+        toggled vanishes, so from then on what is rewarded is on state the percept does
+        not show. An object carried is not gone: GoToObject's agent picks its object up
+        early in most episodes, and a reward after it is put down again is often where
+        it was. The world model learns from every step.
     goal_merge: whether a search to the goal counts two predicted percepts that differ
         only in attributes nothing reads (no law of another cell, no term of the goal
         or failure test: a mission env's last action, where the tests do not name it)
@@ -305,6 +315,7 @@ class Lead1Config:
     mission_tries: int = param(0, lo=0, note="0: no limit")
     mission_relations: bool = param(False)
     goal_merge: bool = param(False)
+    goal_placed: bool = param(False)
     plan_unknown: str = param("prune", choices=UNKNOWN)
     plan_heuristic: str = param("none", choices=HEURISTICS)
     plan_states: str = param("whole", choices=PLAN_STATES)
@@ -387,7 +398,7 @@ class Lead1Agent(Agent):
                          "novelty_plans": 0, "unknown_actions": 0, "goal_probes": 0,
                          "plans_out_of_memory": 0, "searches_skipped": 0,
                          "merged_searches": 0, "rescue_searches": 0, "rescue_plans": 0,
-                         "unknown_plans": 0}
+                         "unknown_plans": 0, "pairs_withheld": 0}
         self._probe_due = False            # goal_probe: the goal test changed since the last
         self._reset_epoch_state()
 
@@ -488,6 +499,10 @@ class Lead1Agent(Agent):
         self._step_searches: list[dict] = []     # the planner calls of this step (--trace)
         self._settled = set()          # another episode: another world
         self._merging = False          # local_merge: this episode's searches merge
+        # goal_placed: the mission's reference object at the episode's start (its cells),
+        # and whether it has gone since (then no pair is evidence)
+        self._placed: int | None = None
+        self._moved = False
 
     def _plan(self, percept: Percept) -> list[str]:
         self.counters["plans"] += 1
@@ -649,7 +664,9 @@ class Lead1Agent(Agent):
                 self._forget_search_answers()
         if self.trace is not None and self._pending_trace is not None:
             self._write_trace(percept, rebuilt)
-        if self.goal_percept is None:
+        if self.goal_percept is None and self._moved:
+            self.counters["pairs_withheld"] += 1
+        elif self.goal_percept is None:
             if reward < 0 and not self._fail_started:
                 # the first failure: the failure test's negatives are every percept met
                 # so far (the goal test's store), before this one joins it
@@ -674,6 +691,11 @@ class Lead1Agent(Agent):
                 self._has_fail = self.failtest.rule() is not None
                 self._forget_search_answers()
                 self.queue = []
+        if self._placed is not None and not self._moved:
+            # this pair counted; the next ones count until the object has gone (a
+            # carried one is not: "carried" is no count)
+            place = self.goaltest.mission_reference(percept)
+            self._moved = isinstance(place, int) and place < self._placed
         return surprised
 
     def _forget_search_answers(self) -> None:
@@ -740,6 +762,9 @@ class Lead1Agent(Agent):
         self.epoch = start.epoch
         injected = start.given_by == "injection" and start.goal_percept is not None
         self.goal_percept = tuple(start.goal_percept) if injected else None
+        if self.config.goal_placed and self.goal_percept is None:
+            place = self.goaltest.mission_reference(percept)
+            self._placed = place if isinstance(place, int) else None
 
     def act(self, percept: Percept, reward: float) -> str:
         self._observe(percept, reward)

@@ -31,6 +31,7 @@ _INDUCE = "lead1_api:goal_induce(M, Found)"
 _HOLDS = "lead1_api:goal_holds(M, P)"
 _RULE = "lead1_api:goal_rule(M, S)"
 _READS = "lead1_api:goal_reads_attribute(M, Name, Reads)"
+_REFERENCE = "lead1_api:goal_mission_reference(M, P, Place)"
 _CLEAR = "lead1_api:goal_clear(M)"
 _COUNT = "lead1_api:goal_counts(M, P, N)"
 _SEED = "lead1_api:goal_seed_negatives(From, To)"
@@ -162,6 +163,14 @@ class GoalTest:
         """True iff some term of the goal test reads attribute ``name``
         (``attr(P, last_action, done)``, or its negation); False without a goal test."""
         return prolog.query_once(_READS, {"M": self.model, "Name": name})["Reads"]
+
+    def mission_reference(self, percept: Sequence[str]) -> int | str | None:
+        """Where ``percept`` has the object a mission's reward is placed by (the second
+        the mission names, else the first; ``prolog/goal.pl``, ``mission_reference/3``):
+        ``"carried"`` if the agent holds it, else the number of grid cells holding it;
+        None where the percept has no mission slots or the mission names no object."""
+        cells = self._percept(percept, "percept")
+        return prolog.query_once(_REFERENCE, {"M": self.model, "P": cells})["Place"]
 
     def counts(self) -> tuple[int, int]:
         """(rewarded, unrewarded) stored percepts."""

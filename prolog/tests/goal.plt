@@ -521,6 +521,36 @@ test(put_near_carries_to_unseen_colours) :-
     goal_rule(m9, Text),
     assertion(sub_string(Text, _, _, _, "obj_near(P, ")).
 
+test(mission_reference) :-
+    % PutNear: the second object (the ball), not the one the agent moves
+    putnear_vocabulary(m10),
+    putnear_percept(red-key, blue-ball, 6, drop, key_red, P1),
+    mission_reference(m10, P1, Place1),
+    assertion(Place1 == cells(1)),
+    % the ball gone from the grid (a toggled box leaves nothing)
+    putnear_percept(red-key, blue-ball, 2, drop, key_red, P2),
+    mission_reference(m10, P2, Place2),
+    assertion(Place2 == cells(0)),
+    % one object named: that one, carried or in the grid; doors keep their colour
+    mission_vocabulary(m11),
+    mission_percept([2-key_red], red, key, nothing, left, P3),
+    mission_reference(m11, P3, Place3),
+    assertion(Place3 == cells(1)),
+    mission_percept([], red, key, key_red, pickup, P4),
+    mission_reference(m11, P4, Place4),
+    assertion(Place4 == carried),
+    mission_percept([2-door_red_open, 4-door_red_closed], red, nothing, toggle, P5),
+    mission_reference(m11, P5, Place5),
+    assertion(Place5 == cells(2)),
+    % no object named (every slot none), and no mission slots at all
+    length(G, 9), maplist(=(empty), G),
+    append(G, [nothing, none, none, none, none, none, none, left], P6),
+    mission_reference(m11, P6, Place6),
+    assertion(Place6 == none),
+    clear_goal(m12), goal_shape(m12, 3, 3),
+    mission_reference(m12, G, Place7),
+    assertion(Place7 == none).
+
 :- end_tests(goal_missions).
 
 % --- twin features (set_goal_twins/2) -------------------------------------------------
