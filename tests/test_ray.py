@@ -76,22 +76,18 @@ class LocalCluster:
         return (self.tmp / "head.log").read_text(errors="replace")
 
     def answers(self) -> bool:
-        """The head's ``ray start`` still runs and its GCS port accepts a connection on
-        every host a driver tries."""
+        """The head's ``ray start`` still runs and its GCS port answers the probe a
+        ``lead1`` driver makes first (every host it tries: the address and Ray's reading
+        of it)."""
+        from lead1.errors import SetupError
+        from lead1.runs.executors import _check_reachable
+
         if self.proc.poll() is not None:
             return False
-        hosts = ["127.0.0.1"]
         try:
-            from ray._private.services import get_node_ip_address
-
-            hosts.append(get_node_ip_address())
-        except Exception:  # noqa: BLE001 - a private API: 127.0.0.1 alone then
-            pass
-        for h in hosts:
-            try:
-                socket.create_connection((h, self.port), timeout=2).close()
-            except OSError:
-                return False
+            _check_reachable(self.address)
+        except SetupError:
+            return False
         return True
 
     def descendants(self) -> list[int]:
