@@ -691,11 +691,15 @@ class Lead1Agent(Agent):
                 self._has_fail = self.failtest.rule() is not None
                 self._forget_search_answers()
                 self.queue = []
-        if self._placed is not None and not self._moved:
-            # this pair counted; the next ones count until the object has gone (a
-            # carried one is not: "carried" is no count)
-            place = self.goaltest.mission_reference(percept)
-            self._moved = isinstance(place, int) and place < self._placed
+        if self.config.goal_placed and self.goal_percept is None:
+            if self.prev is None:          # the episode's first percept: as placed
+                place = self.goaltest.mission_reference(percept)
+                self._placed = place if isinstance(place, int) else None
+            elif self._placed is not None and not self._moved:
+                # this pair counted; the next ones count until the object has gone (a
+                # carried one is not: "carried" is no count)
+                place = self.goaltest.mission_reference(percept)
+                self._moved = isinstance(place, int) and place < self._placed
         return surprised
 
     def _forget_search_answers(self) -> None:
@@ -762,9 +766,6 @@ class Lead1Agent(Agent):
         self.epoch = start.epoch
         injected = start.given_by == "injection" and start.goal_percept is not None
         self.goal_percept = tuple(start.goal_percept) if injected else None
-        if self.config.goal_placed and self.goal_percept is None:
-            place = self.goaltest.mission_reference(percept)
-            self._placed = place if isinstance(place, int) else None
 
     def act(self, percept: Percept, reward: float) -> str:
         self._observe(percept, reward)
