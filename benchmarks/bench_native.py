@@ -10,8 +10,9 @@ each (MiniGrid draws a new layout per episode), at most ``--minutes`` of wall ti
 trial, checked when an episode ends (a trial stopped there reports the episodes it
 finished, marked). ``--map-size``: the side of the native agent's map (default 0:
 2 max(W, H) - 1, the full view's side). Both views run
-LEAD1 with the same parameters: the defaults of MiniGrid envs (what ``lead1 run --env ID
---view native`` runs with no ``--param``: :data:`lead1.envs.defaults.LEAD1_MINIGRID`),
+LEAD1 with the same parameters: the defaults of MiniGrid's own observation (what ``lead1
+run --env ID --view native`` runs with no ``--param``:
+:data:`lead1.envs.defaults.LEAD1_NATIVE`; the full view's own defaults add six more),
 each ``--param KEY=VALUE`` over them (``--param`` with the four flags
 ``search=relative explore=local plan_unknown=keep try_unknown=0.2`` and ``p_rnd=0.05
 plan_heuristic=none goal_probe=false local_mission=false`` is what the table of
@@ -61,9 +62,13 @@ def trial(env_id, view, seed, epochs, minutes, params, out, map_size=0):
         from lead1.envs.minigrid_native import native_env
 
         env = native_env(env, env_id, map_size)
-        agent = EgoMapAgent(None, agent_rng(seed), **with_env_defaults(env_id, "lead1", params))
+        agent = EgoMapAgent(None, agent_rng(seed), **with_env_defaults(env_id, "lead1", params,
+                                                                         view="native"))
     else:
-        agent = make_agent("lead1", None, seed, dict(params), env_id=env_id)
+        # the same parameters as the native view's (its defaults, not the full view's
+        # own six), so that the two columns differ in what the agent observes only
+        agent = make_agent("lead1", None, seed,
+                           with_env_defaults(env_id, "lead1", params, view="native"))
     rows, fails = [], []
     t0 = time.perf_counter()
 

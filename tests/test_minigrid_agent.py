@@ -236,7 +236,8 @@ def test_cap_rescue_runs_a_capped_goal_search_again_with_the_growing_cap(tmp_pat
 
 
 def test_unknown_rescue_plans_to_an_abstained_outcome_before_a_random_action(tmp_path):
-    # Fetch-5x5-N2, seed 7303, the MiniGrid defaults: a grey key was once picked up with
+    # Fetch-5x5-N2, seed 7303, the MiniGrid defaults without the full view's six learner
+    # and mission parameters (LEAD1_NATIVE; with them it reaches as often either way): a grey key was once picked up with
     # a second grey key beside it, so the model abstains on what a pick-up of a grey key
     # carries; in later grey-key episodes neither the goal search nor exploration finds
     # a plan. With unknown_rescue the agent plans to that unpredicted outcome (the
@@ -245,14 +246,14 @@ def test_unknown_rescue_plans_to_an_abstained_outcome_before_a_random_action(tmp
     import json
 
     from lead1.agents.lead1 import Lead1Agent
-    from lead1.envs.defaults import with_env_defaults
+    from lead1.envs.defaults import LEAD1_NATIVE
     from lead1.runs.trial import agent_rng
 
     env = "MiniGrid-Fetch-5x5-N2-v0"
 
     def run(rescue):
         path = tmp_path / f"fetch{rescue}.jsonl"
-        params = with_env_defaults(env, "lead1", {"unknown_rescue": rescue})
+        params = {**LEAD1_NATIVE, "unknown_rescue": rescue}
         with open(path, "w") as fh:
             agent = Lead1Agent(None, agent_rng(7303), trace=fh, **params)
             try:

@@ -265,11 +265,13 @@ def test_local_exploration_tries_a_neighbourhood_again_under_another_mission():
     left out of what local exploration counts as tried, `done` beside each door was tried
     once under whatever mission held then, and from then on exploration had nothing new:
     random actions ended seed 7302's first 30 episodes without a reward. With them, a
-    neighbourhood under another mission is new again, and the first reward comes early."""
-    from lead1.envs.defaults import LEAD1_MINIGRID
+    neighbourhood under another mission is new again, and the first reward comes early.
+    Measured on the defaults without the full view's six learner and mission parameters
+    (LEAD1_NATIVE): with them, seed 7302 is rewarded without the slots too."""
+    from lead1.envs.defaults import LEAD1_NATIVE
 
     def rewarded(local_mission):
-        agent = make_agent("lead1", None, 7302, {**LEAD1_MINIGRID,
+        agent = make_agent("lead1", None, 7302, {**LEAD1_NATIVE,
                                                  "local_mission": local_mission})
         try:
             rows = run_trial(None, "lead1", 0, 7302, 16, agent=agent,
@@ -318,14 +320,16 @@ def test_mission_tries_counts_a_key_tried_under_that_many_missions_as_tried(monk
 
 
 def _putnear_pairs(seed, epochs, goal_placed):
-    """PutNear-6x6-N2 with the MiniGrid defaults and ``goal_placed``: every percept the
-    agent met, by episode, and the goal test's pairs (the percepts it was given)."""
+    """PutNear-6x6-N2 with the MiniGrid defaults but the full view's six learner and
+    mission parameters (LEAD1_NATIVE; with them seed 7310's first episodes toggle no
+    target away) and ``goal_placed``: every percept the agent met, by episode, and the
+    goal test's pairs (the percepts it was given)."""
     from lead1.agents.lead1 import Lead1Agent
-    from lead1.envs.defaults import with_env_defaults
+    from lead1.envs.defaults import LEAD1_NATIVE
 
     env = "MiniGrid-PutNear-6x6-N2-v0"
     agent = make_agent("lead1", None, seed,
-                       with_env_defaults(env, "lead1", {"goal_placed": goal_placed}))
+                       {**LEAD1_NATIVE, "goal_placed": goal_placed})
     met, paired = {}, {}
     observe, pair = agent._observe, agent._observe_pair
 

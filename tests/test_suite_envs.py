@@ -32,6 +32,44 @@ def test_minigrid_and_babyai_ids_get_the_minigrid_defaults_for_lead1_only():
     assert LEAD1_MINIGRID["search"] == "relative" and LEAD1_MINIGRID["explore"] == "local"
 
 
+def test_the_native_view_gets_the_full_views_defaults_but_its_six():
+    # the six learner and mission parameters were measured on the full view only
+    from lead1.envs.defaults import LEAD1_NATIVE
+
+    full = env_defaults("MiniGrid-Empty-5x5-v0", "lead1")
+    native = env_defaults("MiniGrid-Empty-5x5-v0", "lead1", view="native")
+    assert native == LEAD1_NATIVE and {k: full[k] for k in native} == native
+    six = {"own_first", "colour_first", "searched_laws", "mission_relations", "goal_merge",
+           "goal_placed"}
+    assert set(full) - set(native) == six and all(full[k] is True for k in six)
+    assert with_env_defaults("MiniGrid-Empty-5x5-v0", "lead1", {"own_first": False},
+                             view="native") == {**LEAD1_NATIVE, "own_first": False}
+
+
+def _documented_defaults() -> dict:
+    """docs/minigrid.md's table of defaults by kind of env: parameter -> the first word
+    of its MiniGrid column, read as the CLI reads a --param value."""
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "minigrid.md").read_text()
+    section = doc.split("## Defaults by kind of environment", 1)[1].split("\n## ", 1)[0]
+    table = {}
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 3 and cells[0].startswith("`") and cells[1].startswith("`"):
+            word = cells[1].split("`")[1]
+            table[cells[0].strip("`")] = {"true": True, "false": False}.get(word, word)
+    return table
+
+
+def test_the_documented_defaults_are_the_codes():
+    table = _documented_defaults()
+    assert table.pop("node_cap") == "0"                 # the agent's own, not an env default
+    assert set(table) == set(LEAD1_MINIGRID)
+    for key, value in table.items():
+        default = LEAD1_MINIGRID[key]
+        assert (value == default if isinstance(default, (bool, str))
+                else float(value) == default), key
+
+
 def test_the_papers_tasks_get_no_defaults_by_id_or_by_number():
     assert env_defaults("lead1/Task04-v0", "lead1") == {}
     assert env_defaults(None, "lead1") == {}          # lead1 run 4, a task file

@@ -147,7 +147,8 @@ def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, mod
 
     Defaults by kind of env: the paper's tasks (TASK, a task file, lead1/TaskNN-v0) run
     LEAD1 with the paper's defaults; a MiniGrid or BabyAI id (--env) with {minigrid}
-    (lead1/envs/defaults.py, docs/minigrid.md). --param and --search override either.
+    ({native} with --view native; lead1/envs/defaults.py, docs/minigrid.md). --param
+    and --search override either.
     """
     from lead1.agents.base import agent_class
     from lead1.agents.params import merge_option, parse_assignments
@@ -180,11 +181,14 @@ def run(task, env_id, agent_name, trials, epochs, seed, out, params, search, mod
         click.echo(f"wrote the learned model to {model_out}")
 
 
-def _defaults_text() -> str:
-    """LEAD1's MiniGrid defaults as ``key=value`` words, for ``lead1 run --help``."""
-    from lead1.envs.defaults import LEAD1_MINIGRID
+def _defaults_text() -> tuple[str, str]:
+    """LEAD1's MiniGrid defaults as ``key=value`` words, for ``lead1 run --help``: the
+    full view's, and what the native view's leave out of them."""
+    from lead1.envs.defaults import LEAD1_MINIGRID, LEAD1_NATIVE
 
-    return " ".join(f"{k}={v}" for k, v in LEAD1_MINIGRID.items())
+    full = " ".join(f"{k}={v}" for k, v in LEAD1_MINIGRID.items())
+    return full, "without " + " ".join(k for k in LEAD1_MINIGRID if k not in LEAD1_NATIVE)
 
 
-run.help = run.help.replace("{minigrid}", _defaults_text())
+run.help = run.help.replace("{minigrid}", _defaults_text()[0]).replace(
+    "{native}", _defaults_text()[1])

@@ -4,7 +4,9 @@
 Each adapter class may declare ``defaults``, a mapping ``{agent name: {param: value}}``:
 the parameters that kind of env needs beyond the agent's own defaults (the paper's).
 The MiniGrid adapter (:class:`lead1.envs.minigrid.MiniGridAdapter`) declares LEAD1's
-MiniGrid configuration, the one the MiniGrid and suite benchmarks measured; the project's
+MiniGrid configuration, the one the MiniGrid and suite benchmarks measured (the native
+adapter, :mod:`lead1.envs.minigrid_native`, the same without the six measured on the full
+view only: ``view="native"`` below); the project's
 grid envs (the paper's ten tasks, task files, ``lead1/TaskNN-v0``) declare none, so they
 run the paper's defaults and their rows stay byte-identical.
 
@@ -14,7 +16,7 @@ the caller gives: a ``--param`` or ``--search`` of the user's always wins.
 """
 from __future__ import annotations
 
-from lead1.envs.adapter import adapter_for
+from lead1.envs.adapter import adapter_class, adapter_for
 
 #: LEAD1 on MiniGrid and BabyAI (docs/minigrid.md#defaults-by-kind-of-environment): the
 #: learner's ``relative`` order, exploration to actions never taken in a neighbourhood,
@@ -44,13 +46,36 @@ from lead1.envs.adapter import adapter_for
 #: ``unknown_rescue``: with a goal test and no plan from any search, a plan to the nearest
 #: outcome the model cannot predict before a random action (Fetch-5x5-N2, seed 7303: a
 #: pick-up the model abstained on, 86% at 2.20 -> 96% at 1.12).
-LEAD1_MINIGRID: dict[str, object] = {"search": "relative", "explore": "local",
-                                     "plan_unknown": "keep", "try_unknown": 0.2,
-                                     "plan_heuristic": "distance", "p_rnd": 0.0,
-                                     "goal_probe": True, "local_mission": True,
-                                     "test_bounds": "optimistic", "local_merge": True,
-                                     "cap_rescue": True, "unknown_rescue": True,
-                                     "action_fallback": True}
+#: ``action_fallback``: a cell with no tree keeps its laws for the actions that have one
+#: (ObstructedMaze's boxes, whose content the percept does not show).
+#: These are also the defaults of MiniGrid's own observation (``--view native``,
+#: :data:`LEAD1_NATIVE`), measured with them alone.
+LEAD1_NATIVE: dict[str, object] = {"search": "relative", "explore": "local",
+                                   "plan_unknown": "keep", "try_unknown": 0.2,
+                                   "plan_heuristic": "distance", "p_rnd": 0.0,
+                                   "goal_probe": True, "local_mission": True,
+                                   "test_bounds": "optimistic", "local_merge": True,
+                                   "cap_rescue": True, "unknown_rescue": True,
+                                   "action_fallback": True}
+
+#: The full view adds six learner and mission parameters, measured together
+#: (benchmarks/README.md, "Six learner and mission parameters as defaults"): PutNear-6x6-N2,
+#: 5 trials, 4% at 4.14 -> 71% at 2.07 over 70 episodes, 99% at 1.14 over 200; the 28 envs
+#: the defaults solved stay solved (UnlockPickup: 20 in a row after a median of 1,528
+#: steps, not 3,829). ``own_first``: a subtree the shallowest its instances have, a split
+#: on the cell's own label first (PutNear's ``drop`` in front: "an empty cell takes what
+#: is carried"). ``colour_first`` and ``searched_laws``: an unseen label takes its colour
+#: siblings' branch, and shared laws are read from the trees as searched, not as filled.
+#: ``mission_relations``: what was tried in a neighbourhood is keyed by which of the
+#: mission's objects it holds. ``goal_merge``: goal searches merge states that differ
+#: only where nothing reads. ``goal_placed``: the goal and failure tests stop learning
+#: from an episode once the object its mission's reward is placed by has vanished (a
+#: PutNear target box toggled away is still rewarded beside). BlockedUnlockPickup, not
+#: solved either way, reaches less with them.
+LEAD1_MINIGRID: dict[str, object] = {**LEAD1_NATIVE, "own_first": True,
+                                     "colour_first": True, "searched_laws": True,
+                                     "mission_relations": True, "goal_merge": True,
+                                     "goal_placed": True}
 
 _ADAPTERS: dict[str, type] = {}
 
@@ -74,10 +99,16 @@ def adapter_defaults(adapter, agent_name: str) -> dict:
     return dict(getattr(adapter, "defaults", {}).get(agent_name, {}))
 
 
-def env_defaults(env_id: str | None, agent_name: str) -> dict:
+def env_defaults(env_id: str | None, agent_name: str, view: str = "full") -> dict:
     """The parameters ``agent_name`` gets by default on the env ``env_id`` (none for
-    ``None``, a paper's task run by number or file)."""
-    return {} if env_id is None else adapter_defaults(_adapter(env_id), agent_name)
+    ``None``, a paper's task run by number or file) seen in ``view``: ``"full"``, its
+    adapter's percept, or ``"native"``, MiniGrid's own observation (the native adapter's
+    defaults)."""
+    if env_id is None:
+        return {}
+    if view == "native":  # the adapter by its registered name: no import of its module here
+        return adapter_defaults(adapter_class("minigrid-native"), agent_name)
+    return adapter_defaults(_adapter(env_id), agent_name)
 
 
 def env_criterion(env_id: str | None):
@@ -91,6 +122,7 @@ def env_criterion(env_id: str | None):
     return Criterion(**getattr(_adapter(env_id), "verdict", {}))
 
 
-def with_env_defaults(env_id: str | None, agent_name: str, params: dict | None) -> dict:
-    """``params`` over the env's defaults: a key the caller gives wins."""
-    return {**env_defaults(env_id, agent_name), **(params or {})}
+def with_env_defaults(env_id: str | None, agent_name: str, params: dict | None,
+                      view: str = "full") -> dict:
+    """``params`` over the env's defaults in ``view``: a key the caller gives wins."""
+    return {**env_defaults(env_id, agent_name, view), **(params or {})}

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 
 from lead1.envs.adapter import EpochInfo, Percept
+from lead1.envs.defaults import LEAD1_NATIVE
 from lead1.envs.minigrid import COLOURS, MiniGridAdapter, labels as minigrid_labels
 from lead1.envs.minigrid_view import ACTIONS, NOTHING
 from lead1.errors import InputError
@@ -162,6 +163,9 @@ class MiniGridNativeAdapter:
     percepts from the observation alone."""
 
     name = "minigrid-native"
+    #: the agents' defaults on MiniGrid's own observation, beneath --param
+    #: (lead1.envs.defaults: the full view's but for the six measured on it alone)
+    defaults = {"lead1": LEAD1_NATIVE}
 
     def matches(self, env) -> bool:
         return isinstance(env, (NativeView, ObservationOnly))

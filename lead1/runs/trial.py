@@ -237,7 +237,8 @@ def run_trials(task, agent_name: str, trials: int, epochs: int | None = None, se
                     from lead1.envs.defaults import with_env_defaults
 
                     return EgoMapAgent(t, agent_rng(s),
-                                       **with_env_defaults(env_id, agent_name, params),
+                                       **with_env_defaults(env_id, agent_name, params,
+                                                           view="native"),
                                        **options)
                 return make_agent(agent_name, t, s, params, env_id=env_id, **options)
 
