@@ -183,6 +183,28 @@ def test_native_rows_are_judged_as_the_full_views(env_id):
         assert native_info.optimal == full_info.optimal, (env_id, seed)
 
 
+def test_the_native_view_runs_with_its_own_defaults(monkeypatch):
+    # the full view's six learner and mission parameters were measured on it alone: a
+    # native run gets the native adapter's defaults, and a --param still wins
+    from lead1.agents import egomap
+    from lead1.envs.defaults import LEAD1_NATIVE
+    from lead1.runs.trial import run_trials
+
+    given = []
+    init = egomap.EgoMapAgent.__init__
+
+    def spy(self, task, rng, **params):
+        given.append(params)
+        init(self, task, rng, **params)
+
+    monkeypatch.setattr(egomap.EgoMapAgent, "__init__", spy)
+    for params in (None, {"own_first": True}):
+        run_trials(None, "lead1", 1, 1, 8300, params=params,
+                   env_id="MiniGrid-Empty-5x5-v0", view="native")
+    assert {k: given[0][k] for k in LEAD1_NATIVE} == LEAD1_NATIVE
+    assert "own_first" not in given[0] and given[1]["own_first"] is True
+
+
 def test_cli_view_native_needs_a_minigrid_env():
     r = subprocess.run(LEAD1 + ["run", "1", "--view", "native", "--epochs", "1"],
                        capture_output=True, text=True, timeout=600)
