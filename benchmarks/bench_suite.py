@@ -166,10 +166,11 @@ def run_one(env_id, seed, epochs, limit, out, params=None):
                "error": "killed: no answer", "stopped": True, "optimal_secs": 0.0,
                "peak_mb": None}
     p.join()
+    from lead1.envs.minigrid import quiet_reset
     from lead1.envs.registration import make
 
     env = make(env_id)
-    env.reset(seed=seed)                   # BabyAI sets max_steps at reset
+    quiet_reset(env, seed=seed)            # BabyAI sets max_steps at reset (and draws noisily)
     max_steps = env.unwrapped.max_steps
     env.close()
     return figures(res, max_steps)
@@ -225,7 +226,7 @@ def optimal_costs(envs, seed: int, episodes: int) -> None:
     """``--optimal N``: the optimal-length search alone, on N episodes of every env (the
     starts of episodes seeded ``seed``, ``seed + 1``, ...): its method, the lengths, how
     many are null and why, and the seconds and states per episode."""
-    from lead1.envs.minigrid import optimal_plan
+    from lead1.envs.minigrid import optimal_plan, quiet_reset
     from lead1.envs.optimal import optimal
     from lead1.envs.registration import make
 
@@ -235,7 +236,7 @@ def optimal_costs(envs, seed: int, episodes: int) -> None:
         env = make(env_id)
         got = []
         for k in range(episodes):
-            env.reset(seed=seed + k)
+            quiet_reset(env, seed=seed + k)
             t = time.perf_counter()
             r = optimal(env, goal_square=optimal_plan)
             got.append((r, time.perf_counter() - t))
