@@ -59,7 +59,7 @@ LEAD1_NATIVE: dict[str, object] = {"search": "relative", "explore": "local",
                                    "action_fallback": True}
 
 #: The full view adds six learner and mission parameters, measured together
-#: (benchmarks/README.md, "Six learner and mission parameters as defaults"): PutNear-6x6-N2,
+#: (benchmarks/README.md, "The six as MiniGrid's defaults"): PutNear-6x6-N2,
 #: 5 trials, 4% at 4.14 -> 71% at 2.07 over 70 episodes, 99% at 1.14 over 200; the 28 envs
 #: the defaults solved stay solved (UnlockPickup: 20 in a row after a median of 1,528
 #: steps, not 3,829). ``own_first``: a subtree the shallowest its instances have, a split
