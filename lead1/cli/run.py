@@ -190,5 +190,5 @@ def _defaults_text() -> tuple[str, str]:
     return full, "without " + " ".join(k for k in LEAD1_MINIGRID if k not in LEAD1_NATIVE)
 
 
-run.help = run.help.replace("{minigrid}", _defaults_text()[0]).replace(
-    "{native}", _defaults_text()[1])
+_FULL, _NATIVE = _defaults_text()
+run.help = run.help.replace("{minigrid}", _FULL).replace("{native}", _NATIVE)
