@@ -324,12 +324,18 @@ def _putnear_pairs(seed, epochs, goal_placed):
     mission parameters (LEAD1_NATIVE; with them seed 7310's first episodes toggle no
     target away) and ``goal_placed``: every percept the agent met, by episode, and the
     goal test's pairs (the percepts it was given)."""
-    from lead1.agents.lead1 import Lead1Agent
     from lead1.envs.defaults import LEAD1_NATIVE
 
-    env = "MiniGrid-PutNear-6x6-N2-v0"
-    agent = make_agent("lead1", None, seed,
-                       {**LEAD1_NATIVE, "goal_placed": goal_placed})
+    return _mission_pairs("MiniGrid-PutNear-6x6-N2-v0", seed, epochs,
+                          {**LEAD1_NATIVE, "goal_placed": goal_placed})
+
+
+def _mission_pairs(env, seed, epochs, params):
+    """``env`` run by LEAD1 with ``params``: every percept the agent met, by episode,
+    the goal test's pairs (the percepts it was given) and the pairs it withheld."""
+    from lead1.agents.lead1 import Lead1Agent
+
+    agent = make_agent("lead1", None, seed, params)
     met, paired = {}, {}
     observe, pair = agent._observe, agent._observe_pair
 
@@ -376,4 +382,33 @@ def test_goal_placed_withholds_the_pairs_after_the_mission_target_has_gone():
     assert withheld == sum(len(met[e]) - len(expected[e]) for e in met) > 0
     # without the parameter every percept is a pair
     met, paired, withheld = _putnear_pairs(7310, 6, False)
+    assert paired == met and withheld == 0
+
+
+def test_placed_carried_withholds_the_pairs_after_the_mission_object_is_carried():
+    # GoToObject rewards `done` beside where its object was placed: once the agent has
+    # carried it, no pair of the episode reaches the goal test (the first carried
+    # percept counts), even after it is put down again
+    from lead1.envs.defaults import LEAD1_MINIGRID
+
+    env = "MiniGrid-GoToObject-6x6-N2-v0"
+    v = PerceptEnv(make(env)).vocabulary
+    params = {**LEAD1_MINIGRID, "placed_carried": True}
+    met, paired, withheld = _mission_pairs(env, 7310, 3, params)
+
+    def carried(p):
+        ats = dict(zip(v.attributes, p[v.grid_cells:]))
+        return ats["carrying"] == f"{ats['mission_type']}_{ats['mission_colour']}"
+
+    expected, carried_episodes = {}, 0
+    for epoch, percepts in met.items():
+        held = [i for i, p in enumerate(percepts) if carried(p)]
+        cut = held[0] + 1 if held else len(percepts)
+        carried_episodes += bool(held) and held[0] + 1 < len(percepts)
+        expected[epoch] = percepts[:cut]
+    assert carried_episodes >= 1                        # the case this test is about
+    assert paired == {e: ps for e, ps in expected.items() if ps}
+    assert withheld == sum(len(met[e]) - len(expected[e]) for e in met) > 0
+    # goal_placed alone: a carried object is not gone (GoToObject's objects are no boxes)
+    met, paired, withheld = _mission_pairs(env, 7310, 3, LEAD1_MINIGRID)
     assert paired == met and withheld == 0

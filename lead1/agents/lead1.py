@@ -259,6 +259,12 @@ class Lead1Config:
         not show. An object carried is not gone: GoToObject's agent picks its object up
         early in most episodes, and a reward after it is put down again is often where
         it was. The world model learns from every step.
+    placed_carried: with goal_placed, the reference object counts as gone from the
+        first step the agent carries it too, for the rest of the episode (our
+        extension; False, the default). MiniGrid's GoToObject and BabyAI's `go to`
+        reward `done` (or facing) beside where the object was placed: once it has
+        been carried, a reward beside it or an unrewarded `done` beside it is on where
+        it was, which the percept does not show.
     goal_merge: whether a search to the goal counts two predicted percepts that differ
         only in attributes nothing reads (no law of another cell, no term of the goal
         or failure test: a mission env's last action, where the tests do not name it)
@@ -316,6 +322,7 @@ class Lead1Config:
     mission_relations: bool = param(False)
     goal_merge: bool = param(False)
     goal_placed: bool = param(False)
+    placed_carried: bool = param(False)
     plan_unknown: str = param("prune", choices=UNKNOWN)
     plan_heuristic: str = param("none", choices=HEURISTICS)
     plan_states: str = param("whole", choices=PLAN_STATES)
@@ -699,7 +706,8 @@ class Lead1Agent(Agent):
                 # this pair counted; the next ones count until the object has gone (a
                 # carried one is not: "carried" is no count)
                 place = self.goaltest.mission_reference(percept)
-                self._moved = isinstance(place, int) and place < self._placed
+                self._moved = ((isinstance(place, int) and place < self._placed)
+                               or (place == "carried" and self.config.placed_carried))
         return surprised
 
     def _forget_search_answers(self) -> None:
