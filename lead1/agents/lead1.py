@@ -256,9 +256,9 @@ class Lead1Config:
         does not carry it (our extension; False, the default: every pair). MiniGrid's
         PutNear rewards a drop beside where its target was placed, and a target box
         toggled vanishes, so from then on what is rewarded is on state the percept does
-        not show. An object carried is not gone: GoToObject's agent picks its object up
-        early in most episodes, and a reward after it is put down again is often where
-        it was. The world model learns from every step.
+        not show. An object carried is not gone (but see placed_carried): GoToObject's
+        agent picks its object up early in most episodes, and a reward after it is put
+        down again is often where it was. The world model learns from every step.
     placed_carried: with goal_placed, the reference object counts as gone from the
         first step the agent carries it too, for the rest of the episode (our
         extension; False, the default). MiniGrid's GoToObject and BabyAI's `go to`
@@ -704,7 +704,7 @@ class Lead1Agent(Agent):
                 self._placed = place if isinstance(place, int) else None
             elif self._placed is not None and not self._moved:
                 # this pair counted; the next ones count until the object has gone (a
-                # carried one is not: "carried" is no count)
+                # carried one is not, "carried" being no count, unless placed_carried)
                 place = self.goaltest.mission_reference(percept)
                 self._moved = ((isinstance(place, int) and place < self._placed)
                                or (place == "carried" and self.config.placed_carried))
