@@ -645,18 +645,20 @@ seen_new(seen(ByHash, Whole)) :-
     trie_new(Whole).
 
 %   seen_new(+Mask, -Seen): the states met, each by itself (Mask `none`) or by its
-%   merged form (mask/3: merged(Seen, Mask, Exact), Exact the states' SHA-1s)
+%   merged form (mask/3: merged(Seen, Mask, Exact, Count), Seen the merged forms met,
+%   each with a number (Count the numbers given), Exact each state met as its merged
+%   form's number and what merging changed in it; merged_state/4)
 seen_new(none, Seen) :- !,
     seen_new(Seen).
 seen_new(unread(Free), unread(Seen, Free)) :- !,
     seen_new(Seen).
-seen_new(Mask, merged(Seen, Mask, Exact)) :-
+seen_new(Mask, merged(Seen, Mask, Exact, count(0))) :-
     seen_new(Seen),
     trie_new(Exact).
 
 seen_destroy(unread(Seen, _)) :- !,
     seen_destroy(Seen).
-seen_destroy(merged(Seen, _, Exact)) :- !,
+seen_destroy(merged(Seen, _, Exact, _)) :- !,
     seen_destroy(Seen),
     trie_destroy(Exact).
 seen_destroy(seen(ByHash, Whole)) :-
@@ -672,15 +674,38 @@ seen_state(seen(ByHash, Whole), S) :- !,
 seen_state(unread(Seen, Free), S) :- !,
     unread_form(Free, S, M),
     seen_add(Seen, M).
-seen_state(merged(Seen, Mask, Exact), S) :-
-    merged_form(Mask, S, M),
-    variant_sha1(S, H),
-    (   seen_add(Seen, M)
-    ->  trie_insert(Exact, H, 0)
-    ;   trie_insert(Exact, H, 0)        % S itself not met: merged into another
+seen_state(merged(Seen, Mask, Exact, Count), S) :-
+    merged_state(Mask, S, M, Diff),
+    merged_id(Seen, Count, M, Id, New),
+    (   New == true
+    ->  trie_insert(Exact, Id-Diff, 0)
+    ;   trie_insert(Exact, Id-Diff, 0)  % S itself not met: merged into another
     ->  depth_cut,
         fail
     ).
+
+%   merged_id(+Seen, +Count, +M, -Id, -New): Id is merged form M's number among the
+%   merged forms met, New whether M was met just now (Count gives the numbers; a
+%   merged search's Seen holds Id-M where seen/2 holds Value-State). A state is its
+%   merged form and what merging changed in it, so Exact knows the states met by a
+%   few cells each, not by a hash of the whole state (variant_sha1/2 of a 37 x 37
+%   view was half a merged search's time: LockedRoom)
+merged_id(seen(ByHash, Whole), Count, M, Id, New) :-
+    term_hash(M, H),
+    (   trie_lookup(ByHash, H, Id0-M0)
+    ->  (   M0 == M
+        ->  Id = Id0, New = false
+        ;   trie_lookup(Whole, M, Id1)
+        ->  Id = Id1, New = false
+        ;   next_id(Count, Id), trie_insert(Whole, M, Id), New = true
+        )
+    ;   next_id(Count, Id), trie_insert(ByHash, H, Id-M), New = true
+    ).
+
+next_id(Count, Id) :-
+    arg(1, Count, Id0),
+    Id is Id0 + 1,
+    nb_setarg(1, Count, Id).
 
 %   seen_add(+Seen, +State) is semidet: add State; fails if it was met before
 seen_add(seen(ByHash, Whole), S) :-
@@ -924,10 +949,12 @@ join_edge(A-B, Classes0, [Class|Rest]) :-
 holds_either(A, B, Class) :-
     (   memberchk(A, Class) -> true ; memberchk(B, Class) ).
 
-%   merged_form(+Mask, +State, -Merged): State with every grid cell outside the kept
-%   ones that holds an object read as the floor, and one that holds a label changed in
-%   place read as its class (a few cells: the objects lying about, the doors)
-merged_form(mask(G, Keep, Objects, Floor, Alike, Free), S, M) :-
+%   merged_state(+Mask, +State, -Merged, -Diff): State with every grid cell outside the
+%   kept ones that holds an object read as the floor, and one that holds a label changed
+%   in place read as its class (a few cells: the objects lying about, the doors); Diff
+%   the cells so read, I-Label with State's label, so that Merged and Diff together
+%   are State
+merged_state(mask(G, Keep, Objects, Floor, Alike, Free), S, M, Diff) :-
     findall(I-(-), member(I, Free), Is1),
     findall(I-Floor, ( member(L, Objects), arg(I, S, L), I =< G,
                        \+ ord_memberchk(I, Keep) ),
@@ -936,8 +963,9 @@ merged_form(mask(G, Keep, Objects, Floor, Alike, Free), S, M) :-
                        \+ ord_memberchk(I, Keep) ),
             Is, Is0),
     (   Is == []
-    ->  M = S
-    ;   duplicate_term(S, M),
+    ->  M = S, Diff = []
+    ;   findall(I-L, ( member(I-_, Is), arg(I, S, L) ), Diff),
+        duplicate_term(S, M),
         set_floor(Is, M)
     ).
 

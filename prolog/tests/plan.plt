@@ -481,9 +481,13 @@ test(an_object_reads_as_the_class_of_the_floor_it_lies_on,
     Start = p(o, o, o, e, e, e, e, k),
     plan:merge_mask(local([4, 5, 8], []), whole, bfs, mb-none, Start, Mask),
     assertion(Mask = mask(7, [4, 5, 8], [k], b, [b-b, e-b], [])),
-    plan:merged_form(Mask, p(e, k, o, e, e, e, e, nothing), F1),
-    plan:merged_form(Mask, p(k, e, o, e, e, e, e, nothing), F2),
-    assertion(F1 == F2).
+    plan:merged_state(Mask, p(e, k, o, e, e, e, e, nothing), F1, D1),
+    plan:merged_state(Mask, p(k, e, o, e, e, e, e, nothing), F2, D2),
+    assertion(F1 == F2),
+    % what merging changed tells the two states apart: the key at cell 2 or at 1 (and
+    % the floor cells read as their class)
+    assertion(msort(D1, [1-e, 2-k, 6-e, 7-e])),
+    assertion(msort(D2, [1-k, 2-e, 6-e, 7-e])).
 
 test(nothing_merged_before_an_object_was_moved, [cleanup(corridor_model(mc))]) :-
     clear_experience(mc),
@@ -538,9 +542,11 @@ test(labels_changed_in_place_read_alike_and_free_attributes_as_one) :-
     plan:merge_mask(local([4, 5], []), whole, bfs, md-none, Start, Mask),
     % the toggle joined c and d; the move, which changed many cells, joined nothing
     assertion(Mask = mask(7, [4, 5], [], _, [c-c, d-c], [8])),
-    plan:merged_form(Mask, p(d, c, e, d, d, e, d, right), F),
+    plan:merged_state(Mask, p(d, c, e, d, d, e, d, right), F, Diff),
     % outside the kept cells 4 and 5 an open door reads closed; the attribute as one
-    assertion(F == p(c, c, e, d, d, e, c, -)).
+    assertion(F == p(c, c, e, d, d, e, c, -)),
+    % and the state is its merged form with what merging changed put back
+    assertion(msort(Diff, [1-d, 7-d, 8-right])).
 
 test(merged_search_over_doors_finds_the_plan_in_fewer_nodes) :-
     % the untried action: `right` on the open far door, the corridor's end ahead;
