@@ -739,6 +739,28 @@ seen_put(seen(ByHash, Whole), S, V) :-
     ;   trie_insert(ByHash, H, V-S)
     ).
 
+%   seen_relax(+Seen, +State, +Value) is semidet: State was not met, or was met with a
+%   value above Value; either way it is now met with Value. It is seen_get/3 and then
+%   seen_put/3 with the state's form and hash computed once (a best-first search's
+%   every successor: two copies and two hashes of a 37 x 37 view were a fifth of
+%   LockedRoom's goal searches)
+seen_relax(unread(Seen, Free), S, V) :- !,
+    unread_form(Free, S, M),
+    seen_relax(Seen, M, V).
+seen_relax(seen(ByHash, Whole), S, V) :-
+    term_hash(S, H),
+    (   trie_lookup(ByHash, H, V0-S0)
+    ->  (   S0 == S
+        ->  V0 > V,
+            trie_update(ByHash, H, V-S)
+        ;   trie_lookup(Whole, S, V1)
+        ->  V1 > V,
+            trie_update(Whole, S, V)
+        ;   trie_insert(Whole, S, V)
+        )
+    ;   trie_insert(ByHash, H, V-S)
+    ).
+
                  /*******************************
                  *        MERGED STATES         *
                  *******************************/
@@ -1267,8 +1289,7 @@ bf_expand([], _, _, _, _, _, _, _, _, Q, Q, none).
 bf_expand([A|As], P, G1, R, F, Max, Step, Check/Spec, Seen, Q0, Q, Found) :-
     call(Step, P, A, S),
     (   S \== P,
-        (   seen_get(Seen, S, GB) -> GB > G1 ; true ),
-        seen_put(Seen, S, G1),
+        seen_relax(Seen, S, G1),
         usable(Check, S), \+ failing_known(Check, P, S)
     ->  check_goal(Check, Goal),
         check_kind(Check, Kind),
