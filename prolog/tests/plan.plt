@@ -236,6 +236,30 @@ test(seen_states_by_hash_with_collisions) :-
     assertion(\+ plan:seen_get(S, s(0, y), _)),
     plan:seen_destroy(S).
 
+%   seen_relax/3, a best-first search's one lookup per successor: a state new or met
+%   by a longer way is taken and recorded, one met by a way as short or shorter is
+%   refused; colliding states keep their own values, and an unread form counts states
+%   that differ only in an unread attribute as one.
+test(seen_relax_keeps_the_shortest_way_to_each_state) :-
+    colliding(A, B),
+    plan:seen_new(S),
+    assertion(plan:seen_relax(S, A, 5)),
+    assertion(\+ plan:seen_relax(S, A, 5)),
+    assertion(\+ plan:seen_relax(S, A, 6)),
+    assertion(plan:seen_relax(S, B, 9)),          % B's hash is A's: B still new
+    assertion(plan:seen_relax(S, A, 2)),
+    assertion(plan:seen_get(S, A, 2)),
+    assertion(plan:seen_relax(S, B, 4)),
+    assertion(plan:seen_get(S, B, 4)),
+    assertion(\+ plan:seen_relax(S, B, 4)),
+    plan:seen_destroy(S),
+    plan:seen_new(unread([3]), U),
+    assertion(plan:seen_relax(U, p(a, b, left), 3)),
+    assertion(\+ plan:seen_relax(U, p(a, b, right), 3)),
+    assertion(plan:seen_relax(U, p(a, b, right), 1)),
+    assertion(plan:seen_get(U, p(a, b, toggle), 1)),
+    plan:seen_destroy(U).
+
 %   The distance bound's table: every cell's distance from the agent.
 test(distances_of_every_cell) :-
     plan:distances(3, 5, 7, Dists),         % 3 x 5 view, agent at row 1 col 2 (0-based)
