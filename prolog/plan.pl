@@ -672,8 +672,7 @@ seen_destroy(seen(ByHash, Whole)) :-
 seen_state(seen(ByHash, Whole), S) :- !,
     seen_add(seen(ByHash, Whole), S).
 seen_state(unread(Seen, Free), S) :- !,
-    unread_form(Free, S, M),
-    seen_add(Seen, M).
+    with_unread(Free, S, seen_add(Seen, S)).
 seen_state(merged(Seen, Mask, Exact, Count), S) :-
     merged_state(Mask, S, M, Diff),
     merged_id(Seen, Count, M, Id, New),
@@ -718,8 +717,7 @@ seen_add(seen(ByHash, Whole), S) :-
 
 %   seen_get(+Seen, +State, -Value) is semidet: State's value, if it was met
 seen_get(unread(Seen, Free), S, V) :- !,
-    unread_form(Free, S, M),
-    seen_get(Seen, M, V).
+    with_unread(Free, S, seen_get(Seen, S, V)).
 seen_get(seen(ByHash, Whole), S, V) :-
     term_hash(S, H),
     trie_lookup(ByHash, H, V0-S0),
@@ -727,8 +725,7 @@ seen_get(seen(ByHash, Whole), S, V) :-
 
 %   seen_put(+Seen, +State, +Value): State met, with Value (added or updated)
 seen_put(unread(Seen, Free), S, V) :- !,
-    unread_form(Free, S, M),
-    seen_put(Seen, M, V).
+    with_unread(Free, S, seen_put(Seen, S, V)).
 seen_put(seen(ByHash, Whole), S, V) :-
     term_hash(S, H),
     (   trie_lookup(ByHash, H, _-S0)
@@ -745,8 +742,7 @@ seen_put(seen(ByHash, Whole), S, V) :-
 %   every successor: two copies and two hashes of a 37 x 37 view were a fifth of
 %   LockedRoom's goal searches)
 seen_relax(unread(Seen, Free), S, V) :- !,
-    unread_form(Free, S, M),
-    seen_relax(Seen, M, V).
+    with_unread(Free, S, seen_relax(Seen, S, V)).
 seen_relax(seen(ByHash, Whole), S, V) :-
     term_hash(S, H),
     (   trie_lookup(ByHash, H, V0-S0)
@@ -922,11 +918,26 @@ unread_mask(Model, FailM, Start, unread(Free)) :-
     free_attributes(Model, [FailM, Model], G, N, [], Free),
     Free \== [].
 
-%   unread_form(+Free, +State, -Form): State with its unread attributes Free read as one
-unread_form(Free, S, M) :-
-    findall(I-(-), member(I, Free), Is),
-    duplicate_term(S, M),
-    set_floor(Is, M).
+%   with_unread(+Free, +State, :Goal) is semidet: Goal, once, on State with its unread
+%   attributes Free read as one (`-`: the state's form, which the tries store a copy
+%   of), and State as it was afterwards. The form is State itself changed in place by
+%   setarg/3, not a copy of it (a copy of a 37 x 37 view for every successor of a goal
+%   search was a seventh of LockedRoom's); failing, Goal's backtracking undoes the change
+with_unread(Free, S, Goal) :-
+    unread_set(Free, S, Olds),
+    once(Goal),
+    unread_restore(Free, Olds, S).
+
+unread_set([], _, []).
+unread_set([I|Is], S, [X|Xs]) :-
+    arg(I, S, X),
+    setarg(I, S, -),
+    unread_set(Is, S, Xs).
+
+unread_restore([], [], _).
+unread_restore([I|Is], [X|Xs], S) :-
+    setarg(I, S, X),
+    unread_restore(Is, Xs, S).
 
 %   term_names(+Terms, +Name): a literal of Terms reads attribute Name
 term_names(Terms, Name) :-
