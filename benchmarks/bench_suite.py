@@ -31,7 +31,9 @@ mission text); the Zoo's PPO MiniGrid's 7 x 7 partial view and the mission, flat
 (``DIR/trials.jsonl``), pooled. ``--optimal N``: instead, the optimal-length search alone (``lead1/envs/optimal.py``) on
 the starts of N episodes of every env: its cost per episode and why a length is null.
 
-Prints one Markdown table on stdout and a line per trial on stderr; ``--out DIR`` writes
+Prints one Markdown table on stdout and a line per trial on stderr, and while a trial
+runs a progress line at most every ``--progress`` seconds (60: episodes, steps, how many
+of the last ten reached the goal, the longest run of successes); ``--out DIR`` writes
 each trial's rows to ``DIR/ENV.SEED.jsonl`` and the per-trial figures to
 ``DIR/trials.jsonl``.
 """
@@ -74,6 +76,8 @@ RL_ZOO_PPO = {"DoorKey-5x5": (0.964, "100k"), "Empty-Random-5x5": (0.968, "100k"
               "PutNear-6x6-N2": (0.612, "10M"), "RedBlueDoors-6x6": (0.860, "1M"),
               "Unlock": (0.963, "100k"), "Fetch-5x5-N2": (None, "5M")}
 LAST = 50
+#: seconds between a trial's progress lines (``--progress``)
+PROGRESS = 60.0
 
 
 class _TimeUp(Exception):
@@ -83,8 +87,9 @@ class _TimeUp(Exception):
 
 
 def _trial(env_id: str, seed: int, epochs: int, limit: float, out: str | None, q,
-           params: dict) -> None:
-    """One trial, in its own process: its figures put on ``q``."""
+           params: dict, every: float = PROGRESS) -> None:
+    """One trial, in its own process: its figures put on ``q``; a progress line on
+    stderr when an episode ends ``every`` seconds or more after the last one."""
     import resource
 
     import lead1.envs.optimal as optimal_mod
@@ -104,6 +109,15 @@ def _trial(env_id: str, seed: int, epochs: int, limit: float, out: str | None, q
     rows, fails, error, stopped = [], [], None, False
     t0 = time.perf_counter()
 
+    last_line = [t0]
+
+    def on_epoch(row):
+        rows.append(row)
+        now = time.perf_counter()
+        if now - last_line[0] >= every:
+            last_line[0] = now
+            print(progress_line(env_id, seed, rows, now - t0), file=sys.stderr, flush=True)
+
     def on_step(s):
         if s["terminated"] and s["reward"] < 0:
             fails.append(s["epoch"])
@@ -114,7 +128,7 @@ def _trial(env_id: str, seed: int, epochs: int, limit: float, out: str | None, q
     try:
         agent = make_agent("lead1", None, seed, params, env_id=env_id)   # over the defaults
         run_trial(None, "lead1", 0, seed, epochs, agent=agent, env_id=env_id,
-                  on_epoch=rows.append, on_step=on_step)
+                  on_epoch=on_epoch, on_step=on_step)
     except _TimeUp:
         stopped = True
     except Exception as e:                      # reported, not hidden: the row says it
@@ -130,6 +144,20 @@ def _trial(env_id: str, seed: int, epochs: int, limit: float, out: str | None, q
     q.put({"env": env_id, "seed": seed, "rows": rows, "fails": fails, "error": error,
            "stopped": stopped, "secs": secs, "optimal_secs": spent[0],
            "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024})
+
+
+def progress_line(env_id: str, seed: int, rows: list[dict], secs: float) -> str:
+    """A running trial's progress: episodes and steps so far, how many of the last ten
+    episodes reached the goal, and the longest run of successes yet."""
+    last = rows[-10:]
+    streak = best = 0
+    for r in rows:
+        streak = streak + 1 if r["reached"] else 0
+        best = max(best, streak)
+    return (f"  ... {env_id} seed {seed}: {len(rows)} episode{'s' * (len(rows) != 1)}, "
+            f"{sum(r['actions'] for r in rows):,} steps, "
+            f"{sum(bool(r['reached']) for r in last)} of the last {len(last)} reached, "
+            f"{best} in a row at most, {secs:.0f} s")
 
 
 def figures(res: dict, max_steps: int) -> dict:
@@ -151,12 +179,12 @@ def figures(res: dict, max_steps: int) -> dict:
                                        else 0.0 for r in last) if last else None)}
 
 
-def run_one(env_id, seed, epochs, limit, out, params=None):
+def run_one(env_id, seed, epochs, limit, out, params=None, every=PROGRESS):
     """A trial in a fresh process (spawned: nothing shared with this one); its figures."""
     ctx = mp.get_context("spawn")
     q = ctx.Queue()
     p = ctx.Process(target=_trial, args=(env_id, seed, epochs, limit, out, q,
-                                                  params or {}))
+                                         params or {}, every))
     p.start()
     try:
         res = q.get(timeout=limit + 600)     # a step that never ends: give up on it
@@ -291,6 +319,9 @@ def main() -> int:
     ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                     help="a LEAD1 parameter over the defaults (not the suite's protocol: "
                          "for comparing a default with its alternative)")
+    ap.add_argument("--progress", type=float, default=PROGRESS, metavar="S",
+                    help="a running trial's progress line on stderr when an episode ends "
+                         "at least S seconds after its last one (0: every episode)")
     ap.add_argument("--optimal", type=int, default=None, metavar="N",
                     help="instead, time the optimal-length search alone on N episodes "
                          "of every env")
@@ -317,7 +348,7 @@ def main() -> int:
         trials_file.parent.mkdir(parents=True, exist_ok=True)
     with ThreadPoolExecutor(args.jobs) as pool:
         futures = [(e, s, pool.submit(run_one, e, s, args.epochs, args.time_limit,
-                                      args.out, params)) for e, s in work]
+                                      args.out, params, args.progress)) for e, s in work]
         for e, s, fut in futures:
             f = fut.result()
             results[e].append(f)

@@ -343,7 +343,8 @@ def test_the_adapter_uses_the_goal_square_search_only_where_the_env_keeps_minigr
 def test_the_suite_benchmark_runs_a_trial_with_the_defaults_and_times_the_search(tmp_path):
     bench = Path(__file__).resolve().parent.parent / "benchmarks" / "bench_suite.py"
     r = subprocess.run([sys.executable, str(bench), "--envs", "Empty-5x5", "--epochs", "2",
-                        "--seed", "7300", "--time-limit", "120", "--out", str(tmp_path)],
+                        "--seed", "7300", "--time-limit", "120", "--out", str(tmp_path),
+                        "--progress", "0"],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     row = [x for x in r.stdout.splitlines() if x.startswith("| Empty-5x5 |")]
@@ -351,6 +352,10 @@ def test_the_suite_benchmark_runs_a_trial_with_the_defaults_and_times_the_search
     rows = [json.loads(x) for x in
             (tmp_path / "MiniGrid-Empty-5x5-v0.7300.jsonl").read_text().splitlines()]
     assert [x["optimal"] for x in rows] == [5, 5]
+    # --progress 0: a line as each episode ends, with the steps so far
+    progress = [x for x in r.stderr.splitlines() if x.startswith("  ... MiniGrid-Empty-5x5")]
+    assert [x.split(": ")[1].split(",")[0] for x in progress] == ["1 episode", "2 episodes"]
+    assert f"{rows[0]['actions'] + rows[1]['actions']:,} steps" in progress[1]
     r = subprocess.run([sys.executable, str(bench), "--envs", "Unlock", "--optimal", "1"],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0 and "| Unlock | dynamics | 1 |" in r.stdout, r.stderr
