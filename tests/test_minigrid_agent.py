@@ -207,6 +207,33 @@ def test_retry_capped_false_waits_for_a_change_after_a_capped_search(tmp_path):
     assert st_wait["searches_skipped"] > st["searches_skipped"]
 
 
+def test_capped_wait_skips_a_capped_search_for_that_many_quiet_steps(tmp_path):
+    # capped_wait=2: a search the cap stopped is not run at the next two steps while they
+    # go as predicted and rebuild nothing, and runs at the third; capped_wait=0 (the
+    # default) runs it at the next step
+    def runs(wait):
+        _, lines, _ = _traced_capped(tmp_path, 4, capped_wait=wait)
+        soon = third = 0
+        for i, a in enumerate(lines):
+            nxt = lines[i + 1:i + 4]
+            if len(nxt) < 3 or any(x["epoch"] != a["epoch"] for x in nxt):
+                continue
+            quiet = [not x["mispredicted_cells"] and not x["rebuilt_trees"]
+                     for x in [a, *nxt[:2]]]
+            for kind in {s["goal"] for s in a["searches"] if s["status"] == "capped"}:
+                ran = [any(s["goal"] == kind and not s.get("skipped") for s in x["searches"])
+                       for x in nxt]
+                soon += (quiet[0] and ran[0]) + (quiet[0] and quiet[1] and ran[1])
+                third += all(quiet) and ran[2]
+        return soon, third
+
+    soon, _ = runs(0)
+    assert soon > 0, "no capped search ran again at a quiet step: no test"
+    soon, third = runs(2)
+    assert soon == 0
+    assert third > 0
+
+
 def test_cap_rescue_runs_a_capped_goal_search_again_with_the_growing_cap(tmp_path):
     # a node cap of 20 (world_scale off) stops DoorKey-5x5's goal searches and most of its
     # exploration ones: with cap_rescue, a step whose goal search was capped and whose

@@ -213,6 +213,13 @@ class Lead1Config:
         episode. In a big world whose goal the model cannot reach yet, every step of
         exploration otherwise pays a whole capped search (BabyAI-OpenDoor's 43 x 43 view:
         18,490 nodes, 20-80 s a step, before each one-node exploration plan).
+    capped_wait: with ``retry_capped``, how many of the agent's next steps a search the
+        node cap stopped (or Prolog's stack) skips before it runs again (our extension;
+        0: none, the paper's control). A surprise, a tree rebuilt, a test re-induced or
+        another episode ends the wait at once, as it ends ``retry_capped=False``'s. The
+        middle way between searching again at every step and waiting for a change:
+        a big world's capped goal search costs seconds (LockedRoom's 37 x 37 view:
+        13,690 nodes, 8-9 s), paid at every step of exploration.
     cap_rescue: whether, when the goal search was stopped by the node cap and exploration
         found no plan either, the goal search runs once more with the cap growing with
         the plan's depth (``node_cap=auto``'s) before the agent takes a random action
@@ -329,6 +336,7 @@ class Lead1Config:
     goal_probe: bool = param(False)
     test_bounds: str = param("first", choices=("first", "optimistic"))
     retry_capped: bool = param(True)
+    capped_wait: int = param(0, lo=0)
     cap_rescue: bool = param(False)
     unknown_rescue: bool = param(False)
     local_merge: bool = param(False)
@@ -381,6 +389,7 @@ class Lead1Agent(Agent):
         # one of them, so the same search would search part of that space and find none
         # again), and with retry_capped=False one the node cap stopped
         self._settled: set[str] = set()
+        self._waits: dict[str, int] = {}   # capped_wait: a search kind -> the step it waits for
         self._local_seen: set = set()      # (action, neighbourhood...) taken (explore=local)
         # (unseen label, opaque labels, view window, frontier_min) of an egocentric map
         # (EgoMapAgent sets it): the planner's frontier, with explore=local and frontier
@@ -505,6 +514,7 @@ class Lead1Agent(Agent):
         self._pending_trace: dict | None = None
         self._step_searches: list[dict] = []     # the planner calls of this step (--trace)
         self._settled = set()          # another episode: another world
+        self._waits: dict[str, int] = {}   # capped_wait: a search kind -> the step it waits for
         self._merging = False          # local_merge: this episode's searches merge
         # goal_placed: the mission's reference object at the episode's start (its cells),
         # and whether it has gone since (then no pair is evidence)
@@ -549,7 +559,8 @@ class Lead1Agent(Agent):
         key = (tuple(percept), self.goal_percept, kind, len(seen), len(cells))
         if key in self._failed_plans:      # same model, same question: the same answer
             return [], "skipped"
-        if kind in self._settled:      # within a space searched whole: none again
+        if kind in self._settled or self._waits.get(kind, 0) > self.step_in_epoch:
+            # within a space searched whole: none again; or capped, and waiting
             self.counters["searches_skipped"] += 1
             if self.trace is not None:
                 self._step_searches.append({"goal": kind, "status": "none", "nodes": 0,
@@ -599,6 +610,8 @@ class Lead1Agent(Agent):
             self._settled.add(kind)
         elif result["status"] in ("capped", "memory") and not self.config.retry_capped:
             self._settled.add(kind)
+        elif result["status"] in ("capped", "memory") and self.config.capped_wait:
+            self._waits[kind] = self.step_in_epoch + self.config.capped_wait + 1
         elif (rescue or once) and result["status"] != "found":
             self._settled.add(kind)        # once, until what the search depends on changes
         return list(result["actions"]), result["status"]
@@ -666,6 +679,7 @@ class Lead1Agent(Agent):
                 self.counters["surprises"] += 1
                 self.queue = []
                 self._settled.clear()     # a percept its predictions did not reach
+                self._waits.clear()
             self.counters["trees_rebuilt"] += len(rebuilt)
             if rebuilt:
                 self._forget_search_answers()
@@ -714,6 +728,7 @@ class Lead1Agent(Agent):
         """The model or a test changed: no earlier search's answer stands."""
         self._failed_plans.clear()
         self._settled.clear()
+        self._waits.clear()
 
     def _observe_pair(self, test, what: str, percept: Percept, reward: int) -> bool:
         """``test.observe``; a reward that contradicts a stored pair's stops the agent with
