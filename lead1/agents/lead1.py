@@ -216,7 +216,8 @@ class Lead1Config:
     capped_wait: with ``retry_capped``, how many of the agent's next steps a search the
         node cap stopped (or Prolog's stack) skips before it runs again (our extension;
         0: none, the paper's control). A surprise, a tree rebuilt, a test re-induced or
-        another episode ends the wait at once, as it ends ``retry_capped=False``'s. The
+        another episode ends the wait at once, as it ends ``retry_capped=False``'s; and
+        as there, a waiting goal search is no capped one for ``cap_rescue``. The
         middle way between searching again at every step and waiting for a change:
         a big world's capped goal search costs seconds (LockedRoom's 37 x 37 view:
         13,690 nodes, 8-9 s), paid at every step of exploration.
