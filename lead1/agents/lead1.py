@@ -33,6 +33,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import json
+import math
 import os
 import time
 from dataclasses import asdict, dataclass
@@ -388,9 +389,10 @@ class Lead1Agent(Agent):
         # goal (while the agent follows those predictions: no surprise, no tree rebuilt,
         # the same goal and failure tests, the same episode, each percept it reaches is
         # one of them, so the same search would search part of that space and find none
-        # again), and with retry_capped=False one the node cap stopped
-        self._settled: set[str] = set()
-        self._waits: dict[str, int] = {}   # capped_wait: a search kind -> the step it waits for
+        # again), and with retry_capped=False one the node cap stopped; each kind maps
+        # to the step of the episode it stands until (inf: until something changes;
+        # capped_wait: a capped search, that many steps on)
+        self._settled: dict[str, float] = {}
         self._local_seen: set = set()      # (action, neighbourhood...) taken (explore=local)
         # (unseen label, opaque labels, view window, frontier_min) of an egocentric map
         # (EgoMapAgent sets it): the planner's frontier, with explore=local and frontier
@@ -514,8 +516,7 @@ class Lead1Agent(Agent):
         self.step_in_epoch = 0
         self._pending_trace: dict | None = None
         self._step_searches: list[dict] = []     # the planner calls of this step (--trace)
-        self._settled = set()          # another episode: another world
-        self._waits: dict[str, int] = {}   # capped_wait: a search kind -> the step it waits for
+        self._settled = {}             # another episode: another world
         self._merging = False          # local_merge: this episode's searches merge
         # goal_placed: the mission's reference object at the episode's start (its cells),
         # and whether it has gone since (then no pair is evidence)
@@ -560,7 +561,7 @@ class Lead1Agent(Agent):
         key = (tuple(percept), self.goal_percept, kind, len(seen), len(cells))
         if key in self._failed_plans:      # same model, same question: the same answer
             return [], "skipped"
-        if kind in self._settled or self._waits.get(kind, 0) > self.step_in_epoch:
+        if self._settled.get(kind, 0) > self.step_in_epoch:
             # within a space searched whole: none again; or capped, and waiting
             self.counters["searches_skipped"] += 1
             if self.trace is not None:
@@ -608,13 +609,13 @@ class Lead1Agent(Agent):
         if result["status"] != "found":
             self._failed_plans.add(key)
         if result["status"] == "none" and result["exhausted"]:
-            self._settled.add(kind)
+            self._settled[kind] = math.inf
         elif result["status"] in ("capped", "memory") and not self.config.retry_capped:
-            self._settled.add(kind)
+            self._settled[kind] = math.inf
         elif result["status"] in ("capped", "memory") and self.config.capped_wait:
-            self._waits[kind] = self.step_in_epoch + self.config.capped_wait + 1
+            self._settled[kind] = self.step_in_epoch + self.config.capped_wait + 1
         elif (rescue or once) and result["status"] != "found":
-            self._settled.add(kind)        # once, until what the search depends on changes
+            self._settled[kind] = math.inf     # once, until what the search depends on changes
         return list(result["actions"]), result["status"]
 
     def _merge_mode(self) -> str:
@@ -680,7 +681,6 @@ class Lead1Agent(Agent):
                 self.counters["surprises"] += 1
                 self.queue = []
                 self._settled.clear()     # a percept its predictions did not reach
-                self._waits.clear()
             self.counters["trees_rebuilt"] += len(rebuilt)
             if rebuilt:
                 self._forget_search_answers()
@@ -729,7 +729,6 @@ class Lead1Agent(Agent):
         """The model or a test changed: no earlier search's answer stands."""
         self._failed_plans.clear()
         self._settled.clear()
-        self._waits.clear()
 
     def _observe_pair(self, test, what: str, percept: Percept, reward: int) -> bool:
         """``test.observe``; a reward that contradicts a stored pair's stops the agent with
