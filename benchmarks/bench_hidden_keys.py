@@ -101,12 +101,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", type=int, default=100, help="how many episode starts")
     p.add_argument("--seed", type=int, default=0, help="the first start's seed")
     args = p.parse_args(argv)
+    if args.seeds < 1:
+        p.error(f"--seeds must be at least 1, got {args.seeds}")
     import gymnasium as gym
     import minigrid  # noqa: F401  (registers MiniGrid's ids)
 
     from lead1.envs.optimal import pickup_target
 
-    env = gym.make(args.env)
+    try:
+        env = gym.make(args.env)
+    except gym.error.Error as e:
+        print(f"bench_hidden_keys: --env {args.env}: {e}", file=sys.stderr)
+        return 2
     env.reset(seed=args.seed)
     if pickup_target(env) is None:
         print(f"bench_hidden_keys: --env {args.env}: not an env whose reward is a pick-up",

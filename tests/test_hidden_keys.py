@@ -58,3 +58,14 @@ def test_an_env_without_a_rewarded_pick_up_is_refused_in_one_line():
     assert r.returncode == 2
     assert r.stderr.strip() == ("bench_hidden_keys: --env MiniGrid-Empty-5x5-v0: not an "
                                 "env whose reward is a pick-up")
+
+
+def test_an_unknown_env_and_no_starts_are_refused_in_one_line():
+    r = subprocess.run([sys.executable, str(BENCH), "--env", "Nope-v0"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert r.stderr.startswith("bench_hidden_keys: --env Nope-v0: ")
+    assert len(r.stderr.strip().splitlines()) == 1
+    r = subprocess.run([sys.executable, str(BENCH), "--seeds", "0"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "--seeds must be at least 1, got 0" in r.stderr
